@@ -1,0 +1,1 @@
+//! Static optimization: per-frame muscle redundancy solved as a convex program.

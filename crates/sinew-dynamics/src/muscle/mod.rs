@@ -1,0 +1,1 @@
+//! Muscle force laws with a rigid tendon, as OpenSim static optimization uses them.

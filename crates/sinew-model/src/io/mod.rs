@@ -1,0 +1,3 @@
+//! File formats: `.osim` models and `.sto`/`.mot` tables.
+
+pub mod osim;

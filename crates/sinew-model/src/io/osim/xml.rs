@@ -1,0 +1,144 @@
+//! Property access on OpenSim XML elements, with errors that carry the element's line.
+//!
+//! OpenSim writes a property as a child element named after the property. A
+//! one-object property appears either wrapped (`<function><SimmSpline/></function>`)
+//! or as the object element carrying the property name (`<SimmSpline name="function"/>`);
+//! [`object_prop`] handles both.
+
+use roxmltree::Node;
+
+/// An error located at an XML element (converted to [`crate::Error::Model`] by the loader).
+#[derive(Debug, Clone)]
+pub struct XmlErr {
+    /// 1-based line of the element.
+    pub line: u32,
+    /// Element description, e.g. `<Body name="r_humerus">`.
+    pub element: String,
+    /// What is wrong.
+    pub message: String,
+}
+
+/// Result of property access.
+pub type XResult<T> = std::result::Result<T, XmlErr>;
+
+/// `<tag name="...">` description of an element.
+pub fn describe(node: Node) -> String {
+    match node.attribute("name") {
+        Some(n) if !n.is_empty() => format!("<{} name=\"{}\">", node.tag_name().name(), n),
+        _ => format!("<{}>", node.tag_name().name()),
+    }
+}
+
+/// An error at `node`.
+pub fn err(node: Node, message: impl Into<String>) -> XmlErr {
+    let pos = node.document().text_pos_at(node.range().start);
+    XmlErr { line: pos.row, element: describe(node), message: message.into() }
+}
+
+/// The `name` attribute (empty if absent).
+pub fn name<'a>(node: Node<'a, '_>) -> &'a str {
+    node.attribute("name").unwrap_or("")
+}
+
+/// Element children of `node`.
+pub fn elements<'a, 'i>(node: Node<'a, 'i>) -> impl Iterator<Item = Node<'a, 'i>> {
+    node.children().filter(|c| c.is_element())
+}
+
+/// First element child with the given tag.
+pub fn child<'a, 'i>(node: Node<'a, 'i>, tag: &str) -> Option<Node<'a, 'i>> {
+    elements(node).find(|c| c.tag_name().name() == tag)
+}
+
+/// Trimmed text of a property element, if present.
+pub fn prop_text<'a>(node: Node<'a, '_>, tag: &str) -> Option<&'a str> {
+    child(node, tag).map(|c| c.text().unwrap_or("").trim())
+}
+
+/// Parses whitespace-separated numbers of an element's text.
+pub fn numbers(node: Node) -> XResult<Vec<f64>> {
+    let text = node.text().unwrap_or("");
+    text.split_whitespace()
+        .map(|t| parse_f64(t).ok_or_else(|| err(node, format!("'{t}' is not a number"))))
+        .collect()
+}
+
+/// Parses one number as OpenSim does (accepts `inf`, `-inf`, `Inf`, `NaN` spellings).
+pub fn parse_f64(t: &str) -> Option<f64> {
+    match t.to_ascii_lowercase().as_str() {
+        "inf" | "+inf" | "infinity" => Some(f64::INFINITY),
+        "-inf" | "-infinity" => Some(f64::NEG_INFINITY),
+        "nan" => Some(f64::NAN),
+        _ => t.parse::<f64>().ok(),
+    }
+}
+
+/// Optional scalar property; error if present but not one number.
+pub fn prop_f64(node: Node, tag: &str) -> XResult<Option<f64>> {
+    match child(node, tag) {
+        None => Ok(None),
+        Some(c) => {
+            let v = numbers(c)?;
+            if v.len() != 1 {
+                return Err(err(c, format!("expected one number, found {}", v.len())));
+            }
+            Ok(Some(v[0]))
+        }
+    }
+}
+
+/// Scalar property with a default.
+pub fn prop_f64_or(node: Node, tag: &str, default: f64) -> XResult<f64> {
+    Ok(prop_f64(node, tag)?.unwrap_or(default))
+}
+
+/// Optional list property of exactly `n` numbers.
+pub fn prop_vec(node: Node, tag: &str, n: usize) -> XResult<Option<Vec<f64>>> {
+    match child(node, tag) {
+        None => Ok(None),
+        Some(c) => {
+            let v = numbers(c)?;
+            if v.len() != n {
+                return Err(err(c, format!("expected {n} numbers, found {}", v.len())));
+            }
+            Ok(Some(v))
+        }
+    }
+}
+
+/// Optional Vec3 property.
+pub fn prop_vec3(node: Node, tag: &str) -> XResult<Option<nalgebra::Vector3<f64>>> {
+    Ok(prop_vec(node, tag, 3)?.map(|v| nalgebra::Vector3::new(v[0], v[1], v[2])))
+}
+
+/// Optional boolean property (`true`/`false`, also `1`/`0`).
+pub fn prop_bool(node: Node, tag: &str) -> XResult<Option<bool>> {
+    match child(node, tag) {
+        None => Ok(None),
+        Some(c) => match c.text().unwrap_or("").trim().to_ascii_lowercase().as_str() {
+            "true" | "1" => Ok(Some(true)),
+            "false" | "0" => Ok(Some(false)),
+            other => Err(err(c, format!("'{other}' is not true or false"))),
+        },
+    }
+}
+
+/// The object held by a one-object property `prop`: either `<prop><Type/></prop>`
+/// or `<Type name="prop"/>`. Returns `None` if absent or empty.
+pub fn object_prop<'a, 'i>(node: Node<'a, 'i>, prop: &str) -> Option<Node<'a, 'i>> {
+    if let Some(wrapper) = child(node, prop) {
+        if let Some(obj) = elements(wrapper).next() {
+            return Some(obj);
+        }
+        return None;
+    }
+    elements(node).find(|c| c.attribute("name") == Some(prop) && c.tag_name().name() != prop)
+}
+
+/// Objects of a set property: `<XSet><objects>...</objects></XSet>` (or a bare list).
+pub fn set_objects<'a, 'i>(set: Node<'a, 'i>) -> Vec<Node<'a, 'i>> {
+    match child(set, "objects") {
+        Some(objs) => elements(objs).collect(),
+        None => elements(set).filter(|c| c.tag_name().name() != "groups").collect(),
+    }
+}

@@ -1,0 +1,5 @@
+//! Mathematical building blocks of the model layer: rigid transforms, OpenSim's
+//! function types, data splines and filters.
+
+pub mod function;
+pub mod spatial;
