@@ -10,6 +10,7 @@ pub mod ids;
 pub mod io;
 pub mod math;
 pub mod model;
+pub mod reference;
 
 pub use error::{Error, Result};
 pub use ids::{BodyId, CoordId, ForceId, JointId, WrapId};

@@ -1,1 +1,64 @@
+//! `.osim` model reader for document versions 1.x (10901) to 4.x (40000+).
+//!
+//! The reader converts the old layouts (bodies owning their joints, `MusclePoint`,
+//! `<body>` references, `isDisabled`) the way OpenSim's `updateFromXMLNode` does, and
+//! builds an immutable [`Model`]. Purely visual elements are skipped; any other element
+//! that would change the mechanics and is not supported is an error naming the file,
+//! line and element.
+
+mod bodies;
+mod forces;
+mod frames;
+pub mod functions;
+mod paths;
 pub mod xml;
+
+use crate::error::{Error, Result};
+use crate::model::*;
+use std::path::{Path, PathBuf};
+use xml::{child, err, XmlErr};
+
+/// Reads an `.osim` file.
+pub fn load_osim(path: &Path) -> Result<Model> {
+    let text = std::fs::read_to_string(path).map_err(|source| Error::Io { path: path.to_path_buf(), source })?;
+    parse_osim(&text, path)
+}
+
+/// Parses `.osim` text; `path` is used for error messages and as the model's source.
+pub fn parse_osim(text: &str, path: &Path) -> Result<Model> {
+    let doc = roxmltree::Document::parse(text)
+        .map_err(|e| Error::Xml { path: path.to_path_buf(), message: e.to_string() })?;
+    let to_err = |e: XmlErr| Error::Model { path: path.to_path_buf(), line: e.line, element: e.element, message: e.message };
+    build(&doc, path).map_err(to_err)
+}
+
+fn build(doc: &roxmltree::Document, path: &Path) -> xml::XResult<Model> {
+    let root = doc.root_element();
+    let (version, model_node) = if root.tag_name().name() == "OpenSimDocument" {
+        let v = root
+            .attribute("Version")
+            .ok_or_else(|| err(root, "missing Version attribute"))?
+            .trim()
+            .parse::<u32>()
+            .map_err(|_| err(root, "Version attribute is not an integer"))?;
+        let m = child(root, "Model").ok_or_else(|| err(root, "no <Model> element"))?;
+        (v, m)
+    } else if root.tag_name().name() == "Model" {
+        (10500, root)
+    } else {
+        return Err(err(root, "not an OpenSim model: expected <OpenSimDocument> or <Model>"));
+    };
+    if version > 49999 {
+        return Err(err(root, format!("document version {version} is newer than this reader supports (up to 4.x)")));
+    }
+    let mut ctx = bodies::Builder::new(model_node, version);
+    ctx.read_bodies_and_joints()?;
+    paths::read_wrap_objects(&mut ctx)?;
+    forces::read_constraints(&mut ctx)?;
+    forces::read_forces(&mut ctx)?;
+    forces::read_markers(&mut ctx)?;
+    forces::check_other_sets(&ctx)?;
+    let name = model_node.attribute("name").unwrap_or("").to_string();
+    let model = ctx.finish(name, Some(PathBuf::from(path)))?;
+    Ok(model)
+}

@@ -1,0 +1,134 @@
+//! Velocity-level constraint Jacobians (`G u = 0`) of the model's constraints and of
+//! locked or prescribed coordinates, and OpenSim's moment-arm coupling vectors
+//! (Simbody `projectU` of a unit speed, primer section 2.5).
+
+use crate::forward::KinematicsData;
+use crate::tree::Tree;
+use nalgebra::{DMatrix, DVector};
+use sinew_model::math::spatial::Vec3;
+use sinew_model::{Constraint, Model};
+
+/// Rows of the velocity constraint Jacobian of the model's constraints (not locks), one per
+/// scalar equation, for the current pose. `g` is resized to (rows x nu).
+pub fn constraint_jacobian(model: &Model, tree: &Tree, kin: &KinematicsData, q: &[f64], g: &mut DMatrix<f64>) {
+    let rows: usize = model.constraints.iter().map(|c| c.equation_count()).sum();
+    if g.nrows() != rows || g.ncols() != tree.nu {
+        *g = DMatrix::zeros(rows, tree.nu);
+    } else {
+        g.fill(0.0);
+    }
+    let mut r = 0;
+    let mut col = vec![0.0; tree.nu];
+    for c in &model.constraints {
+        match c {
+            Constraint::Point { body1, location1_m, body2, location2_m, .. } => {
+                let (n1, n2) = (tree.node_of(*body1), tree.node_of(*body2));
+                let p1 = kin.station_in_ground(n1, location1_m);
+                let p2 = kin.station_in_ground(n2, location2_m);
+                for axis in 0..3 {
+                    let mut e = Vec3::zeros();
+                    e[axis] = 1.0;
+                    col.iter_mut().for_each(|x| *x = 0.0);
+                    kin.add_point_force(tree, n1, &p1, &e, &mut col);
+                    kin.add_point_force(tree, n2, &p2, &(-e), &mut col);
+                    for k in 0..tree.nu {
+                        g[(r + axis, k)] = col[k];
+                    }
+                }
+                r += 3;
+            }
+            Constraint::Weld { body1, frame1, body2, frame2, .. } => {
+                let (n1, n2) = (tree.node_of(*body1), tree.node_of(*body2));
+                let p1 = kin.station_in_ground(n1, &frame1.translation_m);
+                let p2 = kin.station_in_ground(n2, &frame2.translation_m);
+                for axis in 0..3 {
+                    let mut e = Vec3::zeros();
+                    e[axis] = 1.0;
+                    col.iter_mut().for_each(|x| *x = 0.0);
+                    kin.add_spatial_force(tree, n1, &e, &Vec3::zeros(), &mut col);
+                    kin.add_spatial_force(tree, n2, &(-e), &Vec3::zeros(), &mut col);
+                    for k in 0..tree.nu {
+                        g[(r + axis, k)] = col[k];
+                    }
+                    col.iter_mut().for_each(|x| *x = 0.0);
+                    kin.add_point_force(tree, n1, &p1, &e, &mut col);
+                    kin.add_point_force(tree, n2, &p2, &(-e), &mut col);
+                    for k in 0..tree.nu {
+                        g[(r + 3 + axis, k)] = col[k];
+                    }
+                }
+                r += 6;
+            }
+            Constraint::CoordinateCoupler { independent, dependent, function, scale, .. } => {
+                let mut x = [0.0; 6];
+                let mut grad = [0.0; 6];
+                let n = independent.len().min(6);
+                for (i, c) in independent.iter().enumerate().take(6) {
+                    x[i] = q[c.idx()];
+                }
+                function.eval_multi(&x[..n], &mut grad[..n]);
+                for (i, c) in independent.iter().enumerate().take(6) {
+                    g[(r, c.idx())] += scale * grad[i];
+                }
+                g[(r, dependent.idx())] -= 1.0;
+                r += 1;
+            }
+        }
+    }
+}
+
+/// OpenSim's coupling vectors for moment arms: for each coordinate `c` in `coords`, the
+/// least-squares projection of the unit speed `e_c` onto the velocity constraints (model
+/// constraints plus locked/prescribed coordinates other than `c`), divided by its
+/// component `c`. Without constraints this is `e_c`.
+pub struct CouplingSolver {
+    g: DMatrix<f64>,
+}
+
+impl Default for CouplingSolver {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl CouplingSolver {
+    /// New solver.
+    pub fn new() -> Self {
+        CouplingSolver { g: DMatrix::zeros(0, 0) }
+    }
+
+    /// Coupling vector of coordinate `c` (length nu) into `out`.
+    pub fn coupling(&mut self, model: &Model, tree: &Tree, kin: &KinematicsData, q: &[f64], c: usize, out: &mut [f64]) {
+        out.iter_mut().for_each(|x| *x = 0.0);
+        out[c] = 1.0;
+        if model.constraints.is_empty() {
+            return;
+        }
+        constraint_jacobian(model, tree, kin, q, &mut self.g);
+        let locks: Vec<usize> = model
+            .coordinates
+            .iter()
+            .enumerate()
+            .filter(|(i, co)| *i != c && (co.locked || co.prescribed_function.is_some()))
+            .map(|(i, _)| i)
+            .collect();
+        let nu = tree.nu;
+        let m = self.g.nrows() + locks.len();
+        let mut g = DMatrix::zeros(m, nu);
+        g.view_mut((0, 0), (self.g.nrows(), nu)).copy_from(&self.g);
+        for (k, l) in locks.iter().enumerate() {
+            g[(self.g.nrows() + k, *l)] = 1.0;
+        }
+        let u0 = DVector::from_element(nu, 0.0).map(|_| 0.0);
+        let mut u0 = u0;
+        u0[c] = 1.0;
+        let ggt = &g * g.transpose();
+        let rhs = &g * &u0;
+        let lambda = ggt.svd(true, true).solve(&rhs, 1e-12).unwrap_or_else(|_| DVector::zeros(m));
+        let u = u0 - g.transpose() * lambda;
+        let uc = u[c];
+        for k in 0..nu {
+            out[k] = if uc.abs() > 1e-300 { u[k] / uc } else { 0.0 };
+        }
+    }
+}

@@ -1,0 +1,390 @@
+//! Muscle and device paths: the current (wrapped) path, its length, lengthening speed,
+//! and the generalized force of a unit tension (OpenSim `GeometryPath`, primer section 2).
+//!
+//! [`PathSet`] is compiled once per model (immutable); [`PathData`] holds one path's
+//! per-thread scratch and results.
+
+use crate::forward::KinematicsData;
+use crate::tree::{NodeId, Tree};
+use sinew_model::math::function::Function;
+use sinew_model::math::spatial::{Transform, Vec3};
+use sinew_model::{ForceId, GeometryPath, Model, PathPointKind, Quadrant, WrapMethod, WrapShape};
+use sinew_wrap::{wrap_segment, WrapMemory, WrapStatus};
+
+/// A path point resolved to a tree node.
+#[derive(Clone, Debug)]
+pub struct CompiledPoint {
+    /// Node carrying the point.
+    pub node: NodeId,
+    /// Kind and location (in the node frame).
+    pub kind: PathPointKind,
+}
+
+/// A path wrap resolved to its surface and node.
+#[derive(Clone, Debug)]
+pub struct CompiledWrap {
+    /// Node carrying the surface.
+    pub node: NodeId,
+    /// Surface frame in the node frame.
+    pub frame_in_node: Transform,
+    /// Shape.
+    pub shape: WrapShape,
+    /// Side restriction.
+    pub quadrant: Quadrant,
+    /// Ellipsoid method.
+    pub method: WrapMethod,
+    /// First and last candidate point (0-based, inclusive) in the full point list.
+    pub range: (usize, usize),
+    /// Inactive surfaces are skipped.
+    pub active: bool,
+}
+
+/// One compiled path.
+#[derive(Clone, Debug)]
+pub struct CompiledPath {
+    /// Points in order.
+    pub points: Vec<CompiledPoint>,
+    /// Wraps in order.
+    pub wraps: Vec<CompiledWrap>,
+}
+
+impl CompiledPath {
+    /// Compiles a geometry path of a model.
+    pub fn new(model: &Model, tree: &Tree, path: &GeometryPath) -> CompiledPath {
+        let points = path.points.iter().map(|p| CompiledPoint { node: tree.node_of(p.body), kind: p.kind.clone() }).collect();
+        let n = path.points.len();
+        let wraps = path
+            .wraps
+            .iter()
+            .map(|w| {
+                let wo = &model.wrap_objects[w.wrap.idx()];
+                let start = if w.range[0] < 1 { 0 } else { (w.range[0] - 1) as usize };
+                let end = if w.range[1] < 1 { n - 1 } else { ((w.range[1] - 1) as usize).min(n - 1) };
+                CompiledWrap {
+                    node: tree.node_of(wo.body),
+                    frame_in_node: wo.frame_in_body,
+                    shape: wo.shape,
+                    quadrant: wo.quadrant,
+                    method: w.method,
+                    range: (start, end),
+                    active: wo.active,
+                }
+            })
+            .collect();
+        CompiledPath { points, wraps }
+    }
+
+    /// Number of points the current path can hold.
+    pub fn capacity(&self) -> usize {
+        self.points.len() + 2 * self.wraps.len()
+    }
+}
+
+/// Every path-based force of a model, compiled.
+#[derive(Clone, Debug)]
+pub struct PathSet {
+    /// The force each path belongs to.
+    pub force: Vec<ForceId>,
+    /// Compiled paths, same order as `force`.
+    pub paths: Vec<CompiledPath>,
+}
+
+impl PathSet {
+    /// Compiles the paths of every path-based force (muscles, springs, path actuators) that applies force.
+    pub fn new(model: &Model, tree: &Tree) -> PathSet {
+        let force: Vec<ForceId> = model.path_forces().collect();
+        let paths = force.iter().map(|f| CompiledPath::new(model, tree, model.forces[f.idx()].kind.path().expect("path force"))).collect();
+        PathSet { force, paths }
+    }
+    /// Index of a force's path in this set.
+    pub fn index_of(&self, f: ForceId) -> Option<usize> {
+        self.force.iter().position(|x| *x == f)
+    }
+}
+
+/// Origin of a point of the current path.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PointSource {
+    /// A point of the path's point list.
+    Point(usize),
+    /// First (`false`) or second (`true`) tangent point of path wrap `w`.
+    Wrap(usize, bool),
+}
+
+/// A point of the current path.
+#[derive(Clone, Copy, Debug)]
+pub struct CurrentPoint {
+    /// Where it comes from.
+    pub source: PointSource,
+    /// Node it is fixed to.
+    pub node: NodeId,
+    /// Location in the node frame, m.
+    pub in_node: Vec3,
+    /// Location in ground, m.
+    pub in_ground: Vec3,
+}
+
+/// A point force of a unit tension on the path.
+#[derive(Clone, Copy, Debug)]
+pub struct UnitPointForce {
+    /// Node the force acts on.
+    pub node: NodeId,
+    /// Application point in ground, m.
+    pub point: Vec3,
+    /// Force in ground per newton of tension.
+    pub force: Vec3,
+}
+
+/// Per-thread scratch and results of one path.
+#[derive(Clone, Debug)]
+pub struct PathData {
+    /// The current path (active points plus tangent points).
+    pub current: Vec<CurrentPoint>,
+    /// On-surface length of each wrap (valid while its points are in `current`), m.
+    pub wrap_length: Vec<f64>,
+    /// OpenSim's per-wrap memory.
+    pub wrap_memory: Vec<WrapMemory>,
+    /// Path length, m.
+    pub length_m: f64,
+    /// Lengthening speed, m/s (after [`PathData::compute_speed`]).
+    pub lengthening_speed_mps: f64,
+    /// Point forces of a unit tension (after [`PathData::compute_forces`]).
+    pub unit_forces: Vec<UnitPointForce>,
+    /// Generalized forces on coordinates of moving path points per unit tension: (mobility, value).
+    pub unit_mobility_forces: Vec<(usize, f64)>,
+    /// Generalized force per unit tension, = -dL/du under exact tangency (length nu).
+    pub unit_generalized_force: Vec<f64>,
+    order: Vec<usize>,
+    result: Vec<WrapStatus>,
+}
+
+/// Activity of a conditional point, as OpenSim tests it.
+#[inline]
+fn conditional_active(q: f64, range: [f64; 2]) -> bool {
+    range[0] - 1e-5 <= q && q <= range[1] + 1e-5
+}
+
+fn moving_location(functions: &[Function; 3], x: f64) -> Vec3 {
+    Vec3::new(functions[0].eval(x).value, functions[1].eval(x).value, functions[2].eval(x).value)
+}
+
+fn moving_derivative(functions: &[Function; 3], x: f64) -> Vec3 {
+    Vec3::new(functions[0].eval(x).d1, functions[1].eval(x).d1, functions[2].eval(x).d1)
+}
+
+impl PathData {
+    /// Buffers for a compiled path.
+    pub fn new(path: &CompiledPath, nu: usize) -> Self {
+        let cap = path.capacity();
+        let nw = path.wraps.len();
+        PathData {
+            current: Vec::with_capacity(cap),
+            wrap_length: vec![0.0; nw],
+            wrap_memory: vec![WrapMemory::default(); nw],
+            length_m: 0.0,
+            lengthening_speed_mps: 0.0,
+            unit_forces: Vec::with_capacity(2 * cap),
+            unit_mobility_forces: Vec::with_capacity(2 * cap),
+            unit_generalized_force: vec![0.0; nu],
+            order: (0..nw).collect(),
+            result: vec![WrapStatus::NoWrap; nw],
+        }
+    }
+
+    fn point_is_active(p: &CompiledPoint, q: &[f64]) -> bool {
+        match &p.kind {
+            PathPointKind::Conditional { coord, range, .. } => conditional_active(q[coord.idx()], *range),
+            _ => true,
+        }
+    }
+
+    fn point_in_node(p: &CompiledPoint, model: &Model, q: &[f64]) -> Vec3 {
+        match &p.kind {
+            PathPointKind::Fixed { location_m } | PathPointKind::Conditional { location_m, .. } => *location_m,
+            PathPointKind::Moving { coord, functions, frame_in_body } => {
+                let c = &model.coordinates[coord.idx()];
+                let x = q[coord.idx()].clamp(c.range[0], c.range[1]);
+                frame_in_body.apply(&moving_location(functions, x))
+            }
+        }
+    }
+
+    /// Builds the current path and its length for coordinates `q` (needs
+    /// [`KinematicsData::update_positions`] for the same `q`).
+    pub fn compute_geometry(&mut self, model: &Model, path: &CompiledPath, kin: &KinematicsData, q: &[f64]) {
+        self.current.clear();
+        for (i, p) in path.points.iter().enumerate() {
+            if Self::point_is_active(p, q) {
+                let loc = Self::point_in_node(p, model, q);
+                self.current.push(CurrentPoint { source: PointSource::Point(i), node: p.node, in_node: loc, in_ground: kin.station_in_ground(p.node, &loc) });
+            }
+        }
+        self.apply_wraps(path, kin, q);
+        self.length_m = self.current_length();
+    }
+
+    fn current_length(&self) -> f64 {
+        let mut len = 0.0;
+        for w in self.current.windows(2) {
+            match (w[0].source, w[1].source) {
+                (PointSource::Wrap(a, false), PointSource::Wrap(b, true)) if a == b => len += self.wrap_length[a],
+                _ => len += (w[1].in_ground - w[0].in_ground).norm(),
+            }
+        }
+        len
+    }
+
+    fn remove_wrap_points(&mut self, w: usize) {
+        if let Some(j) = self.current.iter().position(|p| p.source == PointSource::Wrap(w, false)) {
+            self.current.remove(j);
+            self.current.remove(j);
+        }
+    }
+
+    fn apply_wraps(&mut self, path: &CompiledPath, kin: &KinematicsData, q: &[f64]) {
+        let nw = path.wraps.len();
+        if nw == 0 {
+            return;
+        }
+        for (i, o) in self.order.iter_mut().enumerate() {
+            *o = i;
+        }
+        let single = nw == 1;
+        let max_iter = if nw < 2 { 1 } else { 8 };
+        let mut last_length = f64::INFINITY;
+        for kk in 0..max_iter {
+            for i in 0..nw {
+                self.result[i] = WrapStatus::NoWrap;
+                let wi = self.order[i];
+                let w = &path.wraps[wi];
+                self.remove_wrap_points(wi);
+                if !w.active {
+                    continue;
+                }
+                // First and last active point of the range, and their places in the current path.
+                let Some(jf) = (w.range.0..=w.range.1).find(|&j| Self::point_is_active(&path.points[j], q)) else { return };
+                let Some(jr) = (w.range.0..=w.range.1).rev().find(|&j| Self::point_is_active(&path.points[j], q)) else { return };
+                let start = self.current.iter().position(|p| p.source == PointSource::Point(jf));
+                let end = self.current.iter().position(|p| p.source == PointSource::Point(jr));
+                let (Some(start), Some(end)) = (start, end) else { return };
+                let x_gw = kin.node_pose[w.node.idx()].compose(&w.frame_in_node);
+                let mut best: Option<(usize, Vec3, Vec3, f64)> = None;
+                let mut min_change = f64::INFINITY;
+                for pt1 in start..end {
+                    let (a, b) = (self.current[pt1], self.current[pt1 + 1]);
+                    if let (PointSource::Wrap(wa, _), PointSource::Wrap(wb, _)) = (a.source, b.source) {
+                        if wa == wb {
+                            continue;
+                        }
+                    }
+                    let p1 = x_gw.apply_inverse(&a.in_ground);
+                    let p2 = x_gw.apply_inverse(&b.in_ground);
+                    let r = wrap_segment(&w.shape, w.quadrant, w.method, &p1, &p2, single, &mut self.wrap_memory[wi]);
+                    self.result[i] = r.status;
+                    match r.status {
+                        WrapStatus::MandatoryWrap => {
+                            best = Some((pt1 + 1, r.r1, r.r2, r.length_m));
+                            break;
+                        }
+                        WrapStatus::Wrapped => {
+                            let change = (p1 - r.r1).norm() + r.length_m + (r.r2 - p2).norm() - (p2 - p1).norm();
+                            if change < min_change {
+                                min_change = change;
+                                best = Some((pt1 + 1, r.r1, r.r2, r.length_m));
+                            }
+                        }
+                        _ => {}
+                    }
+                }
+                if let Some((at, r1, r2, len)) = best {
+                    let in_node1 = w.frame_in_node.apply(&r1);
+                    let in_node2 = w.frame_in_node.apply(&r2);
+                    self.wrap_length[wi] = len;
+                    self.current.insert(at, CurrentPoint { source: PointSource::Wrap(wi, false), node: w.node, in_node: in_node1, in_ground: x_gw.apply(&r1) });
+                    self.current.insert(at + 1, CurrentPoint { source: PointSource::Wrap(wi, true), node: w.node, in_node: in_node2, in_ground: x_gw.apply(&r2) });
+                }
+            }
+            let length = self.current_length();
+            if (length - last_length).abs() < 0.0005 {
+                break;
+            }
+            last_length = length;
+            if kk == 0 && nw > 1 && self.result[0] == WrapStatus::NoWrap && self.result[1] == WrapStatus::InsideRadius {
+                self.order[0] = 1;
+                self.order[1] = 0;
+                self.remove_wrap_points(0);
+            }
+        }
+    }
+
+    /// Ground velocity of a current-path point.
+    fn point_velocity(&self, model: &Model, path: &CompiledPath, kin: &KinematicsData, p: &CurrentPoint, q: &[f64], u: &[f64]) -> Vec3 {
+        let mut v = kin.point_velocity(p.node, &p.in_ground);
+        if let PointSource::Point(i) = p.source {
+            if let PathPointKind::Moving { coord, functions, frame_in_body } = &path.points[i].kind {
+                let _ = model;
+                let d = frame_in_body.rotation * moving_derivative(functions, q[coord.idx()]);
+                v += kin.node_pose[p.node.idx()].rotation * d * u[coord.idx()];
+            }
+        }
+        v
+    }
+
+    /// Lengthening speed for speeds `u` (after [`Self::compute_geometry`] and
+    /// [`KinematicsData::update_velocities`]).
+    pub fn compute_speed(&mut self, model: &Model, path: &CompiledPath, kin: &KinematicsData, q: &[f64], u: &[f64]) {
+        let mut speed = 0.0;
+        for i in 0..self.current.len().saturating_sub(1) {
+            let (a, b) = (self.current[i], self.current[i + 1]);
+            let d = a.in_ground - b.in_ground;
+            let dv = self.point_velocity(model, path, kin, &a, q, u) - self.point_velocity(model, path, kin, &b, q, u);
+            let n = d.norm();
+            speed += if n > f64::EPSILON { dv.dot(&d) / n } else { dv.norm() };
+        }
+        self.lengthening_speed_mps = speed;
+    }
+
+    /// Point forces and generalized force of a unit tension (OpenSim `produceForces`):
+    /// a segment whose ends are on different bodies pulls each end toward the other.
+    pub fn compute_forces(&mut self, model: &Model, tree: &Tree, path: &CompiledPath, kin: &KinematicsData, q: &[f64]) {
+        self.unit_forces.clear();
+        self.unit_mobility_forces.clear();
+        let moving_dpdq = |p: &CurrentPoint| -> Option<(usize, Vec3)> {
+            if let PointSource::Point(i) = p.source {
+                if let PathPointKind::Moving { coord, functions, frame_in_body } = &path.points[i].kind {
+                    let d = kin.node_pose[p.node.idx()].rotation * (frame_in_body.rotation * moving_derivative(functions, q[coord.idx()]));
+                    return Some((coord.idx(), d));
+                }
+            }
+            None
+        };
+        let _ = model;
+        for i in 0..self.current.len().saturating_sub(1) {
+            let (a, b) = (self.current[i], self.current[i + 1]);
+            if a.node == b.node {
+                continue;
+            }
+            let d = b.in_ground - a.in_ground;
+            let n = d.norm();
+            let dir = if n > 0.0 { d / n } else { Vec3::repeat(f64::NAN) };
+            self.unit_forces.push(UnitPointForce { node: a.node, point: a.in_ground, force: dir });
+            self.unit_forces.push(UnitPointForce { node: b.node, point: b.in_ground, force: -dir });
+            if let Some((c, dp)) = moving_dpdq(&a) {
+                self.unit_mobility_forces.push((c, dp.dot(&dir)));
+            }
+            if let Some((c, dp)) = moving_dpdq(&b) {
+                self.unit_mobility_forces.push((c, -dp.dot(&dir)));
+            }
+        }
+        let g = &mut self.unit_generalized_force;
+        g.iter_mut().for_each(|x| *x = 0.0);
+        for f in &self.unit_forces {
+            if f.force.iter().all(|x| x.is_finite()) {
+                kin.add_point_force(tree, f.node, &f.point, &f.force, g);
+            }
+        }
+        for (c, v) in &self.unit_mobility_forces {
+            g[*c] += v;
+        }
+    }
+}

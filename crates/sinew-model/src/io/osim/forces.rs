@@ -1,0 +1,186 @@
+//! Force elements, constraints and markers; a check that no unsupported mechanical
+//! component is silently ignored.
+
+use super::bodies::Builder;
+use super::functions::parse_function;
+use super::paths::read_path;
+use super::xml::*;
+use crate::ids::*;
+use crate::math::spatial::{Transform, Vec3};
+use crate::model::*;
+use roxmltree::Node;
+
+/// `appliesForce` (4.x) or the negation of `isDisabled` (old files).
+fn applies_force(node: Node) -> XResult<bool> {
+    if let Some(a) = prop_bool(node, "appliesForce")? {
+        return Ok(a);
+    }
+    Ok(!prop_bool(node, "isDisabled")?.unwrap_or(false))
+}
+
+/// `isEnforced` (4.x) or the negation of `isDisabled`.
+fn is_enforced(node: Node) -> XResult<bool> {
+    if let Some(a) = prop_bool(node, "isEnforced")? {
+        return Ok(a);
+    }
+    Ok(!prop_bool(node, "isDisabled")?.unwrap_or(false))
+}
+
+/// A 4.x socket value (`socket_<name>`) or an old-style property `<name>`.
+fn socket_or_prop<'a>(node: Node<'a, '_>, socket: &str, old: &str) -> Option<&'a str> {
+    child(node, &format!("socket_{socket}"))
+        .and_then(|c| c.text())
+        .or_else(|| child(node, old).and_then(|c| c.text()))
+        .map(str::trim)
+        .filter(|s| !s.is_empty())
+}
+
+/// Reads the `ConstraintSet`.
+pub fn read_constraints(b: &mut Builder) -> XResult<()> {
+    let Some(set) = child(b.model_node, "ConstraintSet") else { return Ok(()) };
+    for c in set_objects(set) {
+        let cname = name(c).to_string();
+        let owner = format!("/constraintset/{cname}");
+        if !is_enforced(c)? {
+            continue;
+        }
+        let con = match c.tag_name().name() {
+            "PointConstraint" => {
+                let b1 = socket_or_prop(c, "body_1", "body_1").ok_or_else(|| err(c, "PointConstraint without body_1"))?;
+                let b2 = socket_or_prop(c, "body_2", "body_2").ok_or_else(|| err(c, "PointConstraint without body_2"))?;
+                let f1 = b.frame(c, &owner, b1)?;
+                let f2 = b.frame(c, &owner, b2)?;
+                let l1 = prop_vec3(c, "location_body_1")?.unwrap_or_else(Vec3::zeros);
+                let l2 = prop_vec3(c, "location_body_2")?.unwrap_or_else(Vec3::zeros);
+                Constraint::Point { name: cname, body1: f1.body, location1_m: f1.in_body.apply(&l1), body2: f2.body, location2_m: f2.in_body.apply(&l2) }
+            }
+            "WeldConstraint" => {
+                b.frames.add_owned_frames(&owner, c)?;
+                let (f1, f2) = if let (Some(s1), Some(s2)) = (socket_or_prop(c, "frame1", "frame1"), socket_or_prop(c, "frame2", "frame2")) {
+                    (b.frame(c, &owner, s1)?, b.frame(c, &owner, s2)?)
+                } else {
+                    let b1 = prop_text(c, "body_1").ok_or_else(|| err(c, "WeldConstraint without frame1/body_1"))?;
+                    let b2 = prop_text(c, "body_2").ok_or_else(|| err(c, "WeldConstraint without frame2/body_2"))?;
+                    let t = |k: &str| prop_vec3(c, k).map(|v| v.unwrap_or_else(Vec3::zeros));
+                    let mut f1 = b.frame(c, &owner, b1)?;
+                    let mut f2 = b.frame(c, &owner, b2)?;
+                    f1.in_body = f1.in_body.compose(&Transform::from_xyz_euler(t("orientation_body_1")?, t("location_body_1")?));
+                    f2.in_body = f2.in_body.compose(&Transform::from_xyz_euler(t("orientation_body_2")?, t("location_body_2")?));
+                    (f1, f2)
+                };
+                Constraint::Weld { name: cname, body1: f1.body, frame1: f1.in_body, body2: f2.body, frame2: f2.in_body }
+            }
+            "CoordinateCouplerConstraint" => {
+                let fnode = object_prop(c, "coupled_coordinates_function").ok_or_else(|| err(c, "CoordinateCouplerConstraint without coupled_coordinates_function"))?;
+                let function = parse_function(fnode)?;
+                let indep_names = prop_text(c, "independent_coordinate_names").unwrap_or("");
+                let independent = indep_names.split_whitespace().map(|n| b.coord(c, n)).collect::<XResult<Vec<_>>>()?;
+                if independent.is_empty() {
+                    return Err(err(c, "CoordinateCouplerConstraint without independent coordinates"));
+                }
+                let dep_name = prop_text(c, "dependent_coordinate_name").ok_or_else(|| err(c, "CoordinateCouplerConstraint without dependent_coordinate_name"))?;
+                let dependent = b.coord(c, dep_name)?;
+                if function.arg_count() != independent.len() && independent.len() > 1 {
+                    return Err(err(c, "coupling function argument count differs from the independent coordinates"));
+                }
+                b.coordinates[dependent.idx()].dependent = true;
+                Constraint::CoordinateCoupler { name: cname, independent, dependent, function, scale: prop_f64_or(c, "scale_factor", 1.0)? }
+            }
+            other => return Err(err(c, format!("constraint type '{other}' is not supported (supported: PointConstraint, WeldConstraint, CoordinateCouplerConstraint)"))),
+        };
+        b.constraints.push(con);
+    }
+    Ok(())
+}
+
+fn control_range(node: Node, default: [f64; 2]) -> XResult<[f64; 2]> {
+    Ok([prop_f64_or(node, "min_control", default[0])?, prop_f64_or(node, "max_control", default[1])?])
+}
+
+fn required(node: Node, tag: &str) -> XResult<f64> {
+    let v = prop_f64(node, tag)?.ok_or_else(|| err(node, format!("<{tag}> must be given")))?;
+    if !v.is_finite() {
+        return Err(err(node, format!("<{tag}> must be finite, is {v}")));
+    }
+    Ok(v)
+}
+
+/// Reads the `ForceSet` (or old `ActuatorSet`).
+pub fn read_forces(b: &mut Builder) -> XResult<()> {
+    let sets: Vec<Node> = crate::io::osim::xml::elements(b.model_node).filter(|c| matches!(c.tag_name().name(), "ForceSet" | "ActuatorSet")).collect();
+    for set in sets {
+        for f in set_objects(set) {
+            let fname = name(f).to_string();
+            let owner = format!("/forceset/{fname}");
+            let type_name = f.tag_name().name().to_string();
+            let kind = match type_name.as_str() {
+                "Thelen2003Muscle" | "Thelen2003Muscle_Deprecated" | "Millard2012EquilibriumMuscle" | "RigidTendonMuscle" => {
+                    let params = parse_muscle(f, &type_name, b.version)?;
+                    ForceKind::Muscle { path: read_path(b, f, &owner)?, params }
+                }
+                "PathSpring" => {
+                    let resting = required(f, "resting_length")?;
+                    let k = required(f, "stiffness")?;
+                    let d = required(f, "dissipation")?;
+                    if resting < 0.0 || k < 0.0 {
+                        return Err(err(f, "resting_length and stiffness must be >= 0"));
+                    }
+                    ForceKind::PathSpring { path: read_path(b, f, &owner)?, resting_length_m: resting, stiffness_npm: k, dissipation_spm: d }
+                }
+                "PathActuator" => ForceKind::PathActuator {
+                    path: read_path(b, f, &owner)?,
+                    optimal_force_n: prop_f64_or(f, "optimal_force", 1.0)?,
+                    control_range: control_range(f, [f64::NEG_INFINITY, f64::INFINITY])?,
+                },
+                "CoordinateActuator" => {
+                    let cn = prop_text(f, "coordinate").ok_or_else(|| err(f, "CoordinateActuator without <coordinate>"))?;
+                    ForceKind::CoordinateActuator {
+                        coord: b.coord(f, cn)?,
+                        optimal_force: prop_f64_or(f, "optimal_force", 1.0)?,
+                        control_range: control_range(f, [f64::NEG_INFINITY, f64::INFINITY])?,
+                    }
+                }
+                other => return Err(err(f, format!("force type '{other}' is not supported (supported: Thelen2003Muscle, Thelen2003Muscle_Deprecated, Millard2012EquilibriumMuscle, RigidTendonMuscle, PathSpring, PathActuator, CoordinateActuator)"))),
+            };
+            if b.forces.iter().any(|o| o.name == fname) {
+                return Err(err(f, format!("duplicate force name '{fname}'")));
+            }
+            b.forces.push(Force { name: fname, type_name, applies_force: applies_force(f)?, kind });
+        }
+    }
+    Ok(())
+}
+
+/// Reads the `MarkerSet`.
+pub fn read_markers(b: &mut Builder) -> XResult<()> {
+    let Some(set) = child(b.model_node, "MarkerSet") else { return Ok(()) };
+    for m in set_objects(set) {
+        let owner = format!("/markerset/{}", name(m));
+        let fr = match socket_or_prop(m, "parent_frame", "body") {
+            Some(s) => b.frame(m, &owner, s)?,
+            None => return Err(err(m, "marker without a body")),
+        };
+        let loc = prop_vec3(m, "location")?.unwrap_or_else(Vec3::zeros);
+        b.markers.push(Marker { name: name(m).to_string(), body: fr.body, location_m: fr.in_body.apply(&loc) });
+    }
+    Ok(())
+}
+
+/// Rejects model-level components that would change the mechanics but are not supported.
+pub fn check_other_sets(b: &Builder) -> XResult<()> {
+    for c in elements(b.model_node) {
+        match c.tag_name().name() {
+            "ContactGeometrySet" | "ControllerSet" | "ProbeSet" => {}
+            "components" => {
+                for comp in elements(c) {
+                    if comp.tag_name().name() != "PhysicalOffsetFrame" {
+                        return Err(err(comp, format!("model component type '{}' is not supported", comp.tag_name().name())));
+                    }
+                }
+            }
+            _ => {}
+        }
+    }
+    let _ = ForceId(0);
+    Ok(())
+}

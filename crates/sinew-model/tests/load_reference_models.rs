@@ -1,0 +1,67 @@
+//! Every `.osim` in the OpenSim reference folder loads, with the component counts its inventory lists.
+
+use sinew_model::io::osim::load_osim;
+use sinew_model::reference::reference_or_skip;
+use sinew_model::{ForceKind, JointKind};
+
+fn all_osim(dir: &std::path::Path, out: &mut Vec<std::path::PathBuf>) {
+    for e in std::fs::read_dir(dir).unwrap() {
+        let p = e.unwrap().path();
+        if p.is_dir() {
+            if p.file_name().is_some_and(|n| n != "out") {
+                all_osim(&p, out);
+            }
+        } else if p.extension().is_some_and(|x| x == "osim") {
+            out.push(p);
+        }
+    }
+}
+
+#[test]
+fn every_reference_model_loads() {
+    let Some(dir) = reference_or_skip("every_reference_model_loads") else { return };
+    let mut files = Vec::new();
+    all_osim(&dir, &mut files);
+    files.sort();
+    assert!(files.len() >= 10, "expected the reference models, found {}", files.len());
+    for f in &files {
+        let m = load_osim(f).unwrap_or_else(|e| panic!("{e}"));
+        assert!(!m.bodies.is_empty(), "{}", f.display());
+    }
+}
+
+#[test]
+fn thoracoscapular_counts_match_inventory() {
+    let Some(dir) = reference_or_skip("thoracoscapular_counts_match_inventory") else { return };
+    let m = load_osim(&dir.join("thoracoscapular/tsm_thoraxlocked.osim")).unwrap();
+    assert_eq!(m.bodies.len(), 8); // ground + 7
+    assert_eq!(m.coordinates.len(), 17);
+    assert_eq!(m.constraints.len(), 1);
+    assert_eq!(m.wrap_objects.len(), 10);
+    assert_eq!(m.muscles().count(), 33);
+    assert_eq!(m.joints.iter().filter(|j| matches!(j.kind, JointKind::Scapulothoracic { .. })).count(), 1);
+    let moving = m
+        .forces
+        .iter()
+        .filter_map(|f| f.kind.path())
+        .flat_map(|p| p.points.iter())
+        .filter(|p| matches!(p.kind, sinew_model::PathPointKind::Moving { .. }))
+        .count();
+    assert_eq!(moving, 5);
+    let locked: Vec<&str> = m.coordinates.iter().filter(|c| c.locked).map(|c| c.name.as_str()).collect();
+    assert!(locked.contains(&"ground_thorax_rot_x"));
+}
+
+#[test]
+fn old_format_models_convert() {
+    let Some(dir) = reference_or_skip("old_format_models_convert") else { return };
+    let m = load_osim(&dir.join("arm26/id_tool/arm26.osim")).unwrap();
+    assert_eq!(m.document_version, 10901);
+    assert_eq!(m.coordinates.iter().map(|c| c.name.as_str()).collect::<Vec<_>>(), ["r_shoulder_elev", "r_elbow_flex"]);
+    assert_eq!(m.muscles().count(), 6);
+    let walk = load_osim(&dir.join("wrapping/subject_walk_armless_18musc.osim")).unwrap();
+    assert_eq!(walk.constraints.len(), 2);
+    assert_eq!(walk.forces.iter().filter(|f| matches!(f.kind, ForceKind::CoordinateActuator { .. })).count(), 15);
+    let springs = load_osim(&dir.join("wrapping/testGeometryPathWrapping_ShoulderWrappingWithPathSprings.osim")).unwrap();
+    assert_eq!(springs.forces.iter().filter(|f| matches!(f.kind, ForceKind::PathSpring { .. })).count(), 103);
+}
