@@ -1,1 +1,40 @@
-fn main() {}
+//! `sinew`: biomechanics-aware design of exosuits and exoskeletons, on OpenSim models.
+//!
+//! A thin command-line layer over the sinew library crates: argument parsing,
+//! progress output and file writing only.
+
+mod cmd;
+
+use clap::{Parser, Subcommand};
+use std::process::ExitCode;
+
+/// Command-line interface.
+#[derive(Parser)]
+#[command(name = "sinew", version, about = "Biomechanics-aware exosuit and exoskeleton design on OpenSim models")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Print a model's bodies, joints, coordinates, constraints, muscles, wrap objects and devices.
+    Inspect(cmd::inspect::Args),
+    /// Muscle path lengths and moment arms over a motion (OpenSim MuscleAnalysis files).
+    MuscleAnalysis(cmd::muscle_analysis::Args),
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Inspect(a) => cmd::inspect::run(a),
+        Command::MuscleAnalysis(a) => cmd::muscle_analysis::run(a),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}

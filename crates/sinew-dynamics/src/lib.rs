@@ -1,3 +1,7 @@
-//! sinew layer 3: multibody dynamics and muscle force laws.
+//! sinew layer 3: multibody dynamics (inverse dynamics, mass matrix, constrained forward
+//! dynamics, joint reactions) and muscle force laws.
 
+pub mod forward;
+pub mod inverse;
 pub mod muscle;
+pub mod spatial;

@@ -6,10 +6,10 @@
 //! mobilizers, with massless intermediate nodes where a joint is a chain, such as the
 //! `ScapulothoracicJoint`). Per-thread results and scratch live in [`KinematicsData`].
 
-// pub mod constraints;
+pub mod constraints;
 pub mod forward;
 pub mod mobilizer;
-// pub mod path;
+pub mod path;
 pub mod tree;
 
 pub use forward::KinematicsData;

@@ -1,1 +1,2 @@
 //! Static optimization: per-frame muscle redundancy solved as a convex program.
+pub mod solver;

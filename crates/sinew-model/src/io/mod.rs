@@ -1,3 +1,4 @@
 //! File formats: `.osim` models and `.sto`/`.mot` tables.
 
 pub mod osim;
+pub mod table;

@@ -1,5 +1,7 @@
 //! Mathematical building blocks of the model layer: rigid transforms, OpenSim's
 //! function types, data splines and filters.
 
+pub mod data_spline;
+pub mod filter;
 pub mod function;
 pub mod spatial;

@@ -40,6 +40,8 @@ pub struct Builder<'a, 'i> {
     pub markers: Vec<Marker>,
     /// Gravity.
     pub gravity: Vec3,
+    /// Muscle class override (see `LoadOptions::muscle_type`).
+    pub muscle_type: Option<String>,
 }
 
 struct RawCoord<'a, 'i> {
@@ -77,6 +79,7 @@ impl<'a, 'i> Builder<'a, 'i> {
             forces: Vec::new(),
             markers: Vec::new(),
             gravity: Vec3::new(0.0, -9.80665, 0.0),
+            muscle_type: None,
         }
     }
 

@@ -115,7 +115,8 @@ pub fn read_forces(b: &mut Builder) -> XResult<()> {
             let type_name = f.tag_name().name().to_string();
             let kind = match type_name.as_str() {
                 "Thelen2003Muscle" | "Thelen2003Muscle_Deprecated" | "Millard2012EquilibriumMuscle" | "RigidTendonMuscle" => {
-                    let params = parse_muscle(f, &type_name, b.version)?;
+                    let class = b.muscle_type.clone().unwrap_or_else(|| type_name.clone());
+                    let params = parse_muscle(f, &class, b.version)?;
                     ForceKind::Muscle { path: read_path(b, f, &owner)?, params }
                 }
                 "PathSpring" => {

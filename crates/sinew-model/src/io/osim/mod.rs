@@ -18,21 +18,39 @@ use crate::model::*;
 use std::path::{Path, PathBuf};
 use xml::{child, err, XmlErr};
 
+/// Options of the reader.
+#[derive(Clone, Debug, Default)]
+pub struct LoadOptions {
+    /// Read every muscle as this class instead (OpenSim's `Object::renameType`, as the
+    /// opensim-core tests use to run `Thelen2003Muscle` files as `Thelen2003Muscle_Deprecated`).
+    pub muscle_type: Option<String>,
+}
+
 /// Reads an `.osim` file.
 pub fn load_osim(path: &Path) -> Result<Model> {
+    load_osim_with(path, &LoadOptions::default())
+}
+
+/// Reads an `.osim` file with options.
+pub fn load_osim_with(path: &Path, options: &LoadOptions) -> Result<Model> {
     let text = std::fs::read_to_string(path).map_err(|source| Error::Io { path: path.to_path_buf(), source })?;
-    parse_osim(&text, path)
+    parse_osim_with(&text, path, options)
 }
 
 /// Parses `.osim` text; `path` is used for error messages and as the model's source.
 pub fn parse_osim(text: &str, path: &Path) -> Result<Model> {
+    parse_osim_with(text, path, &LoadOptions::default())
+}
+
+/// Parses `.osim` text with options.
+pub fn parse_osim_with(text: &str, path: &Path, options: &LoadOptions) -> Result<Model> {
     let doc = roxmltree::Document::parse(text)
         .map_err(|e| Error::Xml { path: path.to_path_buf(), message: e.to_string() })?;
     let to_err = |e: XmlErr| Error::Model { path: path.to_path_buf(), line: e.line, element: e.element, message: e.message };
-    build(&doc, path).map_err(to_err)
+    build(&doc, path, options).map_err(to_err)
 }
 
-fn build(doc: &roxmltree::Document, path: &Path) -> xml::XResult<Model> {
+fn build(doc: &roxmltree::Document, path: &Path, options: &LoadOptions) -> xml::XResult<Model> {
     let root = doc.root_element();
     let (version, model_node) = if root.tag_name().name() == "OpenSimDocument" {
         let v = root
@@ -52,6 +70,7 @@ fn build(doc: &roxmltree::Document, path: &Path) -> xml::XResult<Model> {
         return Err(err(root, format!("document version {version} is newer than this reader supports (up to 4.x)")));
     }
     let mut ctx = bodies::Builder::new(model_node, version);
+    ctx.muscle_type = options.muscle_type.clone();
     ctx.read_bodies_and_joints()?;
     paths::read_wrap_objects(&mut ctx)?;
     forces::read_constraints(&mut ctx)?;

@@ -1,0 +1,1633 @@
+//! Per-frame static-optimization solver.
+//!
+//! One frame of static optimization is the convex program
+//!
+//! ```text
+//! minimize    J(x) = Σ_i w_i |x_i|^p          (p ≥ 1, w_i > 0; OpenSim: w_i = 1, p = 2)
+//! subject to  A x = b                         (m equalities, A dense m×n, column-major)
+//!             lo_i ≤ x_i ≤ hi_i               (bounds may be ±∞, e.g. reserve actuators)
+//! ```
+//!
+//! [`Solver`] is created once for the largest sizes `(n, m)` and owns every scratch buffer, so
+//! [`Solver::solve`] never allocates. The caller passes the previous frame's solution in `x` as the
+//! warm start and receives the new solution in the same slice.
+//!
+//! # Algorithm
+//!
+//! * **p > 1 — dual Newton.** For a multiplier `λ ∈ R^m` let `c = Aᵀλ`; the Lagrangian
+//!   `J(x) − λᵀ(Ax − b)` separates, and each `x_i(c_i)` is the clamp to `[lo_i, hi_i]` of the
+//!   stationary point of `w_i|x|^p − c_i x`, a closed form `sign(c)(|c|/(p w))^{1/(p−1)}` (a
+//!   division for p = 2, a square root for p = 3). The dual `g(λ) = bᵀλ + Σ_i min_x(...)` is concave
+//!   and C¹ with gradient `b − A x(λ)`; it is maximised by Newton steps on the generalized Hessian
+//!   `A D Aᵀ` (`D_i = dx_i/dc_i`, zero for clamped variables), factorised by a Cholesky
+//!   decomposition whose tiny pivots are lifted (this handles rank-deficient `A`, e.g. redundant
+//!   rows of coupled coordinates), with an exact line search on the one-dimensional concave
+//!   function along the step (safeguarded Newton/regula-falsi on its derivative, jumping over flat
+//!   pieces from breakpoint to breakpoint). Stationarity, complementarity and bound feasibility
+//!   hold by construction at every iterate; the iteration stops when the equality residual meets
+//!   the tolerance.
+//! * **p = 1 — linear program.** Solved by a dense bounded-variable revised simplex (two phases,
+//!   Dantzig pricing with a switch to Bland's rule on degenerate stalls, periodic refactorisation).
+//! * **Infeasible or stalled frames — least squares first.** When the dual diverges (an
+//!   infeasibility certificate is found in the line search, or the residual stops decreasing) the
+//!   solver computes the bounded least-squares compromise `min ||Ax − b||²` over the box with a
+//!   Stark–Parker active-set method (Householder QR on at most `m` free columns). The achievable
+//!   right-hand side `b* = A x_ls` is unique; the variables that every least-squares solution holds
+//!   at a bound are fixed, and the effort problem is then solved exactly with `b*` in place of `b`
+//!   (the lexicographic "least residual, then least effort" solution). If `b*` equals `b` within
+//!   the tolerance the frame is reported [`SolveStatus::Optimal`], otherwise
+//!   [`SolveStatus::Infeasible`] with the residual `A x − b` available from [`Solver::residual`].
+//!
+//! # Warm start
+//!
+//! With [`Options::warm_start`] (the default) the multipliers are initialised from the incoming
+//! `x`: one SQP-style step linearised at `x` (projected on the box) on its free variables, which
+//! returns the previous multipliers exactly when the problem has not changed. An all-zero or
+//! non-finite `x`, or `warm_start = false`, gives a cold start from the minimum-norm unconstrained
+//! solution. The result depends only on `(problem, x, options)`: the solver keeps no state between
+//! calls other than scratch memory.
+#![allow(clippy::needless_range_loop)]
+
+/// One frame's problem. All slices are borrowed; nothing is copied into the solver except into
+/// its preallocated scratch.
+#[derive(Clone, Copy, Debug)]
+pub struct Problem<'a> {
+    /// The `m × n` equality matrix, **column-major**: entry `(row j, column i)` is `a[i * m + j]`,
+    /// so each actuator's column is contiguous. Length `m * n`.
+    pub a: &'a [f64],
+    /// Number of equality rows (free coordinates).
+    pub m: usize,
+    /// Number of variables (actuators).
+    pub n: usize,
+    /// Right-hand side, length `m`.
+    pub b: &'a [f64],
+    /// Lower bounds, length `n`; `f64::NEG_INFINITY` for none.
+    pub lower: &'a [f64],
+    /// Upper bounds, length `n`; `f64::INFINITY` for none.
+    pub upper: &'a [f64],
+    /// The exponent `p ≥ 1` of the effort `Σ w_i |x_i|^p` (OpenSim's `activation_exponent`).
+    pub exponent: f64,
+    /// Optional per-variable weights `w_i > 0` (length `n`); `None` means all ones.
+    pub weights: Option<&'a [f64]>,
+}
+
+impl<'a> Problem<'a> {
+    /// A problem with unit weights.
+    pub fn new(
+        a: &'a [f64],
+        m: usize,
+        n: usize,
+        b: &'a [f64],
+        lower: &'a [f64],
+        upper: &'a [f64],
+        exponent: f64,
+    ) -> Self {
+        Problem { a, m, n, b, lower, upper, exponent, weights: None }
+    }
+}
+
+/// Outcome of one solve.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SolveStatus {
+    /// The KKT conditions hold: `A x = b` within the tolerance, bounds exactly, optimal effort.
+    Optimal,
+    /// `A x = b` cannot be met within the bounds. `x` is the least-squares compromise (minimum
+    /// `||Ax − b||²` within the bounds, then minimum effort among those); see
+    /// [`Solver::residual`] for the per-row miss `A x − b`.
+    Infeasible,
+    /// The iteration budget ran out; `x` is the best iterate found (within bounds, finite).
+    MaxIterations,
+    /// Sizes mismatch, a non-finite entry in `A`, `b` or the weights, NaN or crossed bounds,
+    /// non-positive weights, or an exponent that is not a finite number ≥ 1. `x` is untouched.
+    InvalidInput,
+}
+
+/// Summary of one solve (the vectors live in the [`Solver`]: [`Solver::residual`],
+/// [`Solver::multipliers`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Solution {
+    /// What happened.
+    pub status: SolveStatus,
+    /// Total iterations: dual Newton steps, simplex pivots and least-squares active-set steps.
+    pub iterations: usize,
+    /// The effort `Σ w_i |x_i|^p` at the returned `x` (0 for `InvalidInput`).
+    pub objective: f64,
+    /// `max_j |(A x − b)_j|` at the returned `x` (`+∞` for `InvalidInput`).
+    pub max_equality_residual: f64,
+    /// `max_i max(lo_i − x_i, x_i − hi_i, 0)`; zero unless the input was invalid (`+∞` then).
+    pub max_bound_violation: f64,
+    /// True when the least-squares phase ran (an infeasible frame, or a dual stall).
+    pub used_least_squares: bool,
+}
+
+/// Solver settings.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Options {
+    /// Relative equality tolerance: row `j` is met when
+    /// `|(Ax − b)_j| ≤ tolerance · (s_j + 1e-3 · max_k s_k)` with `s_j = |b_j| + Σ_i |A_ji x_i|`.
+    /// Default `1e-11`.
+    pub tolerance: f64,
+    /// Iteration budget for each phase (dual Newton, least squares, simplex). Default 500.
+    pub max_iterations: usize,
+    /// Use the incoming `x` as warm start (default `true`).
+    pub warm_start: bool,
+}
+
+impl Default for Options {
+    fn default() -> Self {
+        Options { tolerance: 1e-11, max_iterations: 500, warm_start: true }
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Kind {
+    Lp,
+    P2,
+    P3,
+    General,
+}
+
+/// Cap on stationary points of unbounded variables for general exponents (avoids overflow).
+const X_CAP: f64 = 1e150;
+/// Relative size of lifted Cholesky pivots.
+const PIVOT_FLOOR: f64 = 1e-12;
+
+/// Per-variable data of the separable objective and the (effective) bounds.
+struct Vars {
+    kind: Kind,
+    p: f64,
+    q: f64,
+    lo: Vec<f64>,
+    hi: Vec<f64>,
+    w: Vec<f64>,
+    /// P2: 1/(2w); P3: 1/(3w); General: 1/(p w).
+    k: Vec<f64>,
+    /// General: 1/(p (p−1) w).
+    e: Vec<f64>,
+    /// Multiplier thresholds `f'(lo)`, `f'(hi)`: x(c) = lo for c ≤ clo, hi for c ≥ chi.
+    clo: Vec<f64>,
+    chi: Vec<f64>,
+    /// Floor on |x| when inverting f'' (p > 2 only).
+    floor: f64,
+}
+
+impl Vars {
+    fn new(n: usize) -> Self {
+        Vars {
+            kind: Kind::P2,
+            p: 2.0,
+            q: 1.0,
+            lo: vec![0.0; n],
+            hi: vec![0.0; n],
+            w: vec![1.0; n],
+            k: vec![0.0; n],
+            e: vec![0.0; n],
+            clo: vec![0.0; n],
+            chi: vec![0.0; n],
+            floor: 1e-12,
+        }
+    }
+
+    /// f'(x) = p w sign(x) |x|^{p−1}.
+    #[inline]
+    fn deriv(&self, i: usize, x: f64) -> f64 {
+        let w = self.w[i];
+        match self.kind {
+            Kind::P2 => 2.0 * w * x,
+            Kind::P3 => 3.0 * w * x * x.abs(),
+            Kind::General => self.p * w * x.signum() * x.abs().powf(self.p - 1.0),
+            Kind::Lp => w * x.signum(),
+        }
+    }
+
+    /// 1/f''(x), with |x| floored for p > 2.
+    #[inline]
+    fn inv_second(&self, i: usize, x: f64) -> f64 {
+        match self.kind {
+            Kind::P2 => self.k[i],
+            Kind::P3 => self.k[i] / (2.0 * x.abs().max(self.floor)),
+            Kind::General => {
+                let ax = if self.p > 2.0 { x.abs().max(self.floor) } else { x.abs() };
+                ax.powf(2.0 - self.p) * self.e[i]
+            }
+            Kind::Lp => 0.0,
+        }
+    }
+
+    /// Unclamped stationary point of w|x|^p − c x.
+    #[inline]
+    fn stat(&self, i: usize, c: f64) -> f64 {
+        match self.kind {
+            Kind::P2 => c * self.k[i],
+            Kind::P3 => c.signum() * (c.abs() * self.k[i]).sqrt(),
+            Kind::General => c.signum() * (c.abs() * self.k[i]).powf(self.q).min(X_CAP),
+            Kind::Lp => 0.0,
+        }
+    }
+
+    /// x_i(c).
+    #[inline]
+    fn x_of(&self, i: usize, c: f64) -> f64 {
+        if c <= self.clo[i] {
+            self.lo[i]
+        } else if c >= self.chi[i] {
+            self.hi[i]
+        } else {
+            self.stat(i, c).clamp(self.lo[i], self.hi[i])
+        }
+    }
+
+    /// (x_i(c), dx_i/dc).
+    #[inline]
+    fn xd_of(&self, i: usize, c: f64) -> (f64, f64) {
+        if c <= self.clo[i] {
+            (self.lo[i], 0.0)
+        } else if c >= self.chi[i] {
+            (self.hi[i], 0.0)
+        } else {
+            let s = self.stat(i, c).clamp(self.lo[i], self.hi[i]);
+            (s, self.inv_second(i, s))
+        }
+    }
+
+    /// Recompute the thresholds of variable i (after a bound change).
+    fn thresholds(&mut self, i: usize) {
+        self.clo[i] = self.deriv(i, self.lo[i]);
+        self.chi[i] = self.deriv(i, self.hi[i]);
+    }
+
+    fn effort(&self, n: usize, x: &[f64]) -> f64 {
+        let mut s = 0.0;
+        for i in 0..n {
+            let ax = x[i].abs();
+            s += self.w[i]
+                * match self.kind {
+                    Kind::Lp => ax,
+                    Kind::P2 => ax * ax,
+                    Kind::P3 => ax * ax * ax,
+                    Kind::General => ax.powf(self.p),
+                };
+        }
+        s
+    }
+}
+
+/// Result of a dual Newton run.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Outcome {
+    Converged,
+    /// A Farkas certificate was found: the equalities cannot be met within the bounds.
+    Infeasible,
+    /// No progress (slow convergence, divergence, or numerical trouble).
+    Stalled,
+    MaxIterations,
+}
+
+/// Result of the exact line search.
+enum Step {
+    /// Step length.
+    Length(f64),
+    /// The dual increases without bound along the direction: `φ'(t) → slope > 0`.
+    Unbounded(f64),
+}
+
+/// LP column bookkeeping state.
+const AT_LO: u8 = 0;
+const AT_HI: u8 = 1;
+const BASIC: u8 = 2;
+/// BVLS: non-basic at a value strictly between its (infinite) bounds.
+const NB_FREE: u8 = 3;
+
+/// Allocation-free per-frame solver; create once with [`Solver::new`] for the largest sizes.
+pub struct Solver {
+    nmax: usize,
+    mmax: usize,
+    options: Options,
+    vars: Vars,
+    // m-sized
+    b: Vec<f64>,
+    lam: Vec<f64>,
+    lam_prev: Vec<f64>,
+    dir: Vec<f64>,
+    r: Vec<f64>,
+    scale: Vec<f64>,
+    resid_out: Vec<f64>,
+    rdiag: Vec<f64>,
+    mwork: Vec<f64>,
+    mwork2: Vec<f64>,
+    // m*m
+    h: Vec<f64>,
+    mm2: Vec<f64>,
+    // n-sized
+    c: Vec<f64>,
+    v: Vec<f64>,
+    dd: Vec<f64>,
+    x: Vec<f64>,
+    xbest: Vec<f64>,
+    nwork: Vec<f64>,
+    state: Vec<u8>,
+    blocked: Vec<bool>,
+    basis: Vec<usize>,
+    // LP (2n + m columns)
+    lp_var: Vec<usize>,
+    lp_sign: Vec<f64>,
+    lp_l: Vec<f64>,
+    lp_u: Vec<f64>,
+    lp_cost: Vec<f64>,
+    lp_y: Vec<f64>,
+    lp_state: Vec<u8>,
+    lp_ncs: usize,
+    mlast: usize,
+    nlast: usize,
+}
+
+impl Solver {
+    /// A solver for problems with at most `n` variables and `m` equalities, default options.
+    pub fn new(n: usize, m: usize) -> Self {
+        Self::with_options(n, m, Options::default())
+    }
+
+    /// A solver with explicit options.
+    pub fn with_options(n: usize, m: usize, options: Options) -> Self {
+        let nc = 2 * n + m;
+        Solver {
+            nmax: n,
+            mmax: m,
+            options,
+            vars: Vars::new(n),
+            b: vec![0.0; m],
+            lam: vec![0.0; m],
+            lam_prev: vec![0.0; m],
+            dir: vec![0.0; m],
+            r: vec![0.0; m],
+            scale: vec![0.0; m],
+            resid_out: vec![0.0; m],
+            rdiag: vec![0.0; m],
+            mwork: vec![0.0; m],
+            mwork2: vec![0.0; m],
+            h: vec![0.0; m * m],
+            mm2: vec![0.0; m * m.max(1)],
+            c: vec![0.0; n],
+            v: vec![0.0; n],
+            dd: vec![0.0; n],
+            x: vec![0.0; n],
+            xbest: vec![0.0; n],
+            nwork: vec![0.0; n],
+            state: vec![0; n],
+            blocked: vec![false; n],
+            basis: vec![0; m.max(1)],
+            lp_var: vec![0; nc],
+            lp_sign: vec![0.0; nc],
+            lp_l: vec![0.0; nc],
+            lp_u: vec![0.0; nc],
+            lp_cost: vec![0.0; nc],
+            lp_y: vec![0.0; nc],
+            lp_state: vec![0; nc],
+            lp_ncs: 0,
+            mlast: 0,
+            nlast: 0,
+        }
+    }
+
+    /// The options in use.
+    pub fn options(&self) -> &Options {
+        &self.options
+    }
+
+    /// Mutable access to the options.
+    pub fn options_mut(&mut self) -> &mut Options {
+        &mut self.options
+    }
+
+    /// Capacity `(n, m)` this solver was created for.
+    pub fn capacity(&self) -> (usize, usize) {
+        (self.nmax, self.mmax)
+    }
+
+    /// The residual `A x − b` of the last solve (length = that problem's `m`). For an
+    /// [`SolveStatus::Infeasible`] frame it tells which rows (coordinates) miss, and by how much.
+    pub fn residual(&self) -> &[f64] {
+        &self.resid_out[..self.last_m()]
+    }
+
+    /// The equality multipliers `λ` of the last solve: `∇J(x) − Aᵀλ` lies in the normal cone of
+    /// the box at `x`. For an infeasible frame they belong to the effort problem with the
+    /// achievable right-hand side `A x`.
+    pub fn multipliers(&self) -> &[f64] {
+        &self.lam[..self.last_m()]
+    }
+
+    fn last_m(&self) -> usize {
+        self.mlast
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Small dense kernels (column-major A, row-major m×m work matrices).
+// ---------------------------------------------------------------------------------------------
+
+/// `out = Aᵀ y`.
+#[inline]
+fn at_mul(a: &[f64], m: usize, n: usize, y: &[f64], out: &mut [f64]) {
+    for i in 0..n {
+        let col = &a[i * m..i * m + m];
+        let mut s = 0.0;
+        for j in 0..m {
+            s += col[j] * y[j];
+        }
+        out[i] = s;
+    }
+}
+
+/// `r = b − A x` and `scale_j = |b_j| + Σ_i |A_ji x_i|`.
+fn residual(a: &[f64], m: usize, n: usize, b: &[f64], x: &[f64], r: &mut [f64], scale: &mut [f64]) {
+    r[..m].copy_from_slice(&b[..m]);
+    for j in 0..m {
+        scale[j] = b[j].abs();
+    }
+    for i in 0..n {
+        let xi = x[i];
+        if xi == 0.0 {
+            continue;
+        }
+        let col = &a[i * m..i * m + m];
+        for j in 0..m {
+            let t = col[j] * xi;
+            r[j] -= t;
+            scale[j] += t.abs();
+        }
+    }
+}
+
+/// Lower triangle (row-major) of `H = Σ_i d_i a_i a_iᵀ`.
+fn form_h(a: &[f64], m: usize, n: usize, d: &[f64], h: &mut [f64]) {
+    h[..m * m].fill(0.0);
+    for i in 0..n {
+        let di = d[i];
+        if di == 0.0 {
+            continue;
+        }
+        let col = &a[i * m..i * m + m];
+        for j in 0..m {
+            let f = di * col[j];
+            if f == 0.0 {
+                continue;
+            }
+            let row = &mut h[j * m..j * m + j + 1];
+            for (hk, &ak) in row.iter_mut().zip(&col[..=j]) {
+                *hk += f * ak;
+            }
+        }
+    }
+}
+
+/// In-place Cholesky factorisation (lower, row-major) with lifting of pivots below
+/// `PIVOT_FLOOR · max diag`. Returns the number of lifted pivots.
+fn cholesky(h: &mut [f64], m: usize) -> usize {
+    let mut maxd = 0.0f64;
+    for j in 0..m {
+        maxd = maxd.max(h[j * m + j]);
+    }
+    let floor = if maxd > 0.0 && maxd.is_finite() { PIVOT_FLOOR * maxd } else { 1.0 };
+    let mut lifted = 0;
+    for j in 0..m {
+        for k in 0..=j {
+            let mut s = h[j * m + k];
+            for l in 0..k {
+                s -= h[j * m + l] * h[k * m + l];
+            }
+            if k == j {
+                if !(s > floor) {
+                    s = floor;
+                    lifted += 1;
+                }
+                h[j * m + j] = s.sqrt();
+            } else {
+                h[j * m + k] = s / h[k * m + k];
+            }
+        }
+    }
+    lifted
+}
+
+/// Solve `L Lᵀ x = rhs` in place.
+fn chol_solve(l: &[f64], m: usize, x: &mut [f64]) {
+    for j in 0..m {
+        let mut s = x[j];
+        for k in 0..j {
+            s -= l[j * m + k] * x[k];
+        }
+        x[j] = s / l[j * m + j];
+    }
+    for j in (0..m).rev() {
+        let mut s = x[j];
+        for k in j + 1..m {
+            s -= l[k * m + j] * x[k];
+        }
+        x[j] = s / l[j * m + j];
+    }
+}
+
+#[inline]
+fn dot(x: &[f64], y: &[f64]) -> f64 {
+    x.iter().zip(y).map(|(a, b)| a * b).sum()
+}
+
+#[inline]
+fn col_norm(a: &[f64], m: usize, i: usize) -> f64 {
+    a[i * m..i * m + m].iter().map(|v| v * v).sum::<f64>().sqrt()
+}
+
+/// Least squares `min ||A_cols z − rhs||` by Householder QR. On success the first `cols.len()`
+/// entries of `rhs` hold `z`. Returns false when the columns are (numerically) dependent.
+fn ls_qr(
+    a: &[f64],
+    m: usize,
+    cols: &[usize],
+    qr: &mut [f64],
+    rdiag: &mut [f64],
+    rhs: &mut [f64],
+) -> bool {
+    let k = cols.len();
+    let mut cmax = 0.0f64;
+    for (jj, &i) in cols.iter().enumerate() {
+        qr[jj * m..jj * m + m].copy_from_slice(&a[i * m..i * m + m]);
+        cmax = cmax.max(col_norm(a, m, i));
+    }
+    if k > m {
+        return false;
+    }
+    for j in 0..k {
+        let (left, right) = qr.split_at_mut((j + 1) * m);
+        let v = &mut left[j * m + j..j * m + m];
+        let norm = v.iter().map(|t| t * t).sum::<f64>().sqrt();
+        if !(norm > 1e-12 * cmax) {
+            return false;
+        }
+        let alpha = if v[0] > 0.0 { -norm } else { norm };
+        v[0] -= alpha;
+        let vn2: f64 = v.iter().map(|t| t * t).sum();
+        for jj in 0..k - j - 1 {
+            let cj = &mut right[jj * m + j..jj * m + m];
+            let f = 2.0 * dot(v, cj) / vn2;
+            for (cl, vl) in cj.iter_mut().zip(v.iter()) {
+                *cl -= f * vl;
+            }
+        }
+        let rj = &mut rhs[j..m];
+        let f = 2.0 * dot(v, rj) / vn2;
+        for (cl, vl) in rj.iter_mut().zip(v.iter()) {
+            *cl -= f * vl;
+        }
+        rdiag[j] = alpha;
+    }
+    for j in (0..k).rev() {
+        let mut s = rhs[j];
+        for jj in j + 1..k {
+            s -= qr[jj * m + j] * rhs[jj];
+        }
+        rhs[j] = s / rdiag[j];
+    }
+    true
+}
+
+/// Whether every row meets the tolerance.
+fn rows_converged(r: &[f64], scale: &[f64], m: usize, tol: f64) -> bool {
+    let smax = scale[..m].iter().fold(0.0f64, |a, &b| a.max(b));
+    (0..m).all(|j| r[j].abs() <= tol * (scale[j] + 1e-3 * smax))
+}
+
+/// Relative residual measure used for progress tracking.
+fn rows_measure(r: &[f64], scale: &[f64], m: usize) -> f64 {
+    let smax = scale[..m].iter().fold(0.0f64, |a, &b| a.max(b));
+    let mut worst = 0.0f64;
+    for j in 0..m {
+        let d = scale[j] + 1e-3 * smax;
+        let v = if d > 0.0 { r[j].abs() / d } else if r[j] == 0.0 { 0.0 } else { f64::INFINITY };
+        worst = worst.max(v);
+    }
+    worst
+}
+
+/// Iterations without halving the residual before a dual Newton run is declared stalled.
+const STALL_WINDOW: usize = 30;
+/// Maximum function evaluations of one line search.
+const LS_MAX: usize = 100;
+
+impl Solver {
+    /// Solve one frame. `x` (length `problem.n`) is the warm start on entry (typically the
+    /// previous frame's solution) and the solution on exit. Never allocates, never panics on
+    /// finite or non-finite data, and never writes NaN into `x`.
+    pub fn solve(&mut self, problem: &Problem, x: &mut [f64]) -> Solution {
+        if !self.valid(problem, x) {
+            self.mlast = 0;
+            return Solution {
+                status: SolveStatus::InvalidInput,
+                iterations: 0,
+                objective: 0.0,
+                max_equality_residual: f64::INFINITY,
+                max_bound_violation: f64::INFINITY,
+                used_least_squares: false,
+            };
+        }
+        let (n, m, a) = (problem.n, problem.m, problem.a);
+        self.mlast = m;
+        self.nlast = n;
+        self.setup(problem);
+        let opts = self.options;
+        let warm = opts.warm_start
+            && x.iter().all(|v| v.is_finite())
+            && x.iter().any(|&v| v != 0.0);
+        let mut iters = 0usize;
+        let mut used_ls = false;
+        self.lam[..m].fill(0.0);
+
+        let status = if self.vars.kind == Kind::Lp {
+            self.solve_lp_frame(a, n, m, &mut iters, &mut used_ls)
+        } else {
+            for i in 0..n {
+                let x0 = if warm { x[i] } else { 0.0 };
+                self.x[i] = x0.clamp(self.vars.lo[i], self.vars.hi[i]);
+            }
+            self.init_dual(a, n, m, warm);
+            match self.newton(a, n, m, opts.max_iterations, &mut iters) {
+                Outcome::Converged => SolveStatus::Optimal,
+                _ => {
+                    used_ls = true;
+                    self.least_squares_branch(a, n, m, &mut iters, false)
+                }
+            }
+        };
+
+        // Report against the caller's data (the least-squares branch may have changed b/bounds).
+        for i in 0..n {
+            let v = self.x[i];
+            x[i] = if v.is_finite() { v } else { 0.0f64.clamp(problem.lower[i], problem.upper[i]) };
+        }
+        residual(a, m, n, problem.b, x, &mut self.r, &mut self.scale);
+        let mut max_eq = 0.0f64;
+        for j in 0..m {
+            self.resid_out[j] = -self.r[j];
+            max_eq = max_eq.max(self.r[j].abs());
+        }
+        let mut viol = 0.0f64;
+        for i in 0..n {
+            viol = viol.max(problem.lower[i] - x[i]).max(x[i] - problem.upper[i]);
+        }
+        Solution {
+            status,
+            iterations: iters,
+            objective: self.vars.effort(n, x),
+            max_equality_residual: max_eq,
+            max_bound_violation: viol,
+            used_least_squares: used_ls,
+        }
+    }
+
+    fn valid(&self, p: &Problem, x: &[f64]) -> bool {
+        let (n, m) = (p.n, p.m);
+        if n > self.nmax || m > self.mmax {
+            return false;
+        }
+        if p.a.len() != m * n || p.b.len() != m || p.lower.len() != n || p.upper.len() != n {
+            return false;
+        }
+        if x.len() != n {
+            return false;
+        }
+        if !(p.exponent.is_finite() && p.exponent >= 1.0) {
+            return false;
+        }
+        if !p.a.iter().all(|v| v.is_finite()) || !p.b.iter().all(|v| v.is_finite()) {
+            return false;
+        }
+        for i in 0..n {
+            let (lo, hi) = (p.lower[i], p.upper[i]);
+            if lo.is_nan() || hi.is_nan() || lo > hi || lo == f64::INFINITY || hi == f64::NEG_INFINITY
+            {
+                return false;
+            }
+        }
+        if let Some(w) = p.weights {
+            if w.len() != n || !w.iter().all(|&v| v.is_finite() && v > 0.0) {
+                return false;
+            }
+        }
+        true
+    }
+
+    fn setup(&mut self, p: &Problem) {
+        let e = p.exponent;
+        let vars = &mut self.vars;
+        vars.kind = if e == 1.0 {
+            Kind::Lp
+        } else if e == 2.0 {
+            Kind::P2
+        } else if e == 3.0 {
+            Kind::P3
+        } else {
+            Kind::General
+        };
+        vars.p = e;
+        vars.q = if e > 1.0 { 1.0 / (e - 1.0) } else { 0.0 };
+        vars.floor = 1e-12;
+        for i in 0..p.n {
+            let w = p.weights.map_or(1.0, |w| w[i]);
+            vars.w[i] = w;
+            vars.lo[i] = p.lower[i];
+            vars.hi[i] = p.upper[i];
+            vars.k[i] = match vars.kind {
+                Kind::P2 => 0.5 / w,
+                Kind::P3 => 1.0 / (3.0 * w),
+                _ => 1.0 / (e * w),
+            };
+            vars.e[i] = if e > 1.0 { 1.0 / (e * (e - 1.0) * w) } else { 0.0 };
+            vars.thresholds(i);
+        }
+        self.b[..p.m].copy_from_slice(p.b);
+    }
+
+    /// Floor for |x| in 1/f'' (p > 2), relative to the current iterate.
+    fn update_floor(&mut self, n: usize) {
+        let xm = self.x[..n].iter().fold(0.0f64, |a, &b| a.max(b.abs()));
+        self.vars.floor = (1e-6 * xm).max(1e-12);
+    }
+
+    /// Initial multipliers. Warm: one SQP step linearised at `self.x` on its free variables (exact
+    /// for an unchanged problem); falls back to the cold start when that system is singular.
+    /// Cold: the minimum-norm unconstrained solution, then (p ≠ 2) one all-free SQP step there.
+    fn init_dual(&mut self, a: &[f64], n: usize, m: usize, warm: bool) {
+        if m == 0 {
+            return;
+        }
+        if warm && self.sqp_init(a, n, m, false) {
+            return;
+        }
+        if self.vars.kind != Kind::P2 {
+            for i in 0..n {
+                self.dd[i] = if self.vars.lo[i] < self.vars.hi[i] { 0.5 / self.vars.w[i] } else { 0.0 };
+            }
+            form_h(a, m, n, &self.dd, &mut self.h);
+            cholesky(&mut self.h, m);
+            self.lam[..m].copy_from_slice(&self.b[..m]);
+            // b − A x_fixed for fixed variables.
+            for i in 0..n {
+                if self.vars.lo[i] == self.vars.hi[i] {
+                    let xi = self.vars.lo[i];
+                    for j in 0..m {
+                        self.lam[j] -= a[i * m + j] * xi;
+                    }
+                }
+            }
+            chol_solve(&self.h, m, &mut self.lam);
+            at_mul(a, m, n, &self.lam, &mut self.c);
+            for i in 0..n {
+                self.x[i] = (self.c[i] * self.dd[i]).clamp(self.vars.lo[i], self.vars.hi[i]);
+                if self.vars.lo[i] == self.vars.hi[i] {
+                    self.x[i] = self.vars.lo[i];
+                }
+            }
+        }
+        self.sqp_init(a, n, m, true);
+    }
+
+    /// λ from `(A D Aᵀ) λ = b − A x + A D ∇J(x)`, D = 1/J'' on the free variables (all
+    /// non-fixed ones when `all_free`). Returns false (λ untouched) if pivots were lifted in the
+    /// warm mode or the result is not finite.
+    fn sqp_init(&mut self, a: &[f64], n: usize, m: usize, all_free: bool) -> bool {
+        self.update_floor(n);
+        let vars = &self.vars;
+        for i in 0..n {
+            let (lo, hi, xi) = (vars.lo[i], vars.hi[i], self.x[i]);
+            let free = if all_free { lo < hi } else { lo < xi && xi < hi };
+            if free {
+                let d = vars.inv_second(i, xi);
+                self.dd[i] = d;
+                self.nwork[i] = d * vars.deriv(i, xi);
+            } else {
+                self.dd[i] = 0.0;
+                self.nwork[i] = 0.0;
+            }
+        }
+        residual(a, m, n, &self.b, &self.x, &mut self.mwork, &mut self.scale);
+        for i in 0..n {
+            let t = self.nwork[i];
+            if t != 0.0 {
+                let col = &a[i * m..i * m + m];
+                for j in 0..m {
+                    self.mwork[j] += col[j] * t;
+                }
+            }
+        }
+        form_h(a, m, n, &self.dd, &mut self.h);
+        let lifted = cholesky(&mut self.h, m);
+        if !all_free && lifted > 0 {
+            return false;
+        }
+        chol_solve(&self.h, m, &mut self.mwork);
+        if !self.mwork[..m].iter().all(|v| v.is_finite()) {
+            return false;
+        }
+        self.lam[..m].copy_from_slice(&self.mwork[..m]);
+        true
+    }
+
+    /// `c = Aᵀλ`, `x = x(c)`, `r = b − A x`.
+    fn refresh(&mut self, a: &[f64], n: usize, m: usize) {
+        at_mul(a, m, n, &self.lam, &mut self.c);
+        for i in 0..n {
+            self.x[i] = self.vars.x_of(i, self.c[i]);
+        }
+        residual(a, m, n, &self.b, &self.x, &mut self.r, &mut self.scale);
+    }
+
+    fn converged(&self, m: usize) -> bool {
+        rows_converged(&self.r, &self.scale, m, self.options.tolerance)
+    }
+
+    /// Dual Newton iterations from the current `self.lam`. On exit `self.x = x(λ)` and
+    /// `self.r = b − A x`.
+    fn newton(&mut self, a: &[f64], n: usize, m: usize, budget: usize, iters: &mut usize) -> Outcome {
+        self.refresh(a, n, m);
+        let mut best = rows_measure(&self.r, &self.scale, m);
+        let mut since_best = 0usize;
+        for _ in 0..budget {
+            if self.converged(m) {
+                return Outcome::Converged;
+            }
+            *iters += 1;
+            self.update_floor(n);
+            for i in 0..n {
+                self.dd[i] = self.vars.xd_of(i, self.c[i]).1;
+            }
+            form_h(a, m, n, &self.dd, &mut self.h);
+            cholesky(&mut self.h, m);
+            self.dir[..m].copy_from_slice(&self.r[..m]);
+            chol_solve(&self.h, m, &mut self.dir);
+            let mut g0 = dot(&self.dir[..m], &self.r[..m]);
+            if !(g0.is_finite() && g0 > 0.0) {
+                self.dir[..m].copy_from_slice(&self.r[..m]);
+                g0 = dot(&self.r[..m], &self.r[..m]);
+            }
+            if !(g0 > 0.0) {
+                return Outcome::Stalled;
+            }
+            at_mul(a, m, n, &self.dir, &mut self.v);
+            let t = match self.line_search(n, g0) {
+                Step::Length(t) => t,
+                Step::Unbounded(_) => return Outcome::Infeasible,
+            };
+            self.lam_prev[..m].copy_from_slice(&self.lam[..m]);
+            for j in 0..m {
+                self.lam[j] += t * self.dir[j];
+            }
+            if !self.lam[..m].iter().all(|v| v.is_finite()) {
+                self.lam[..m].copy_from_slice(&self.lam_prev[..m]);
+                self.refresh(a, n, m);
+                return Outcome::Stalled;
+            }
+            self.refresh(a, n, m);
+            let meas = rows_measure(&self.r, &self.scale, m);
+            if meas < 0.5 * best {
+                best = meas;
+                since_best = 0;
+            } else {
+                since_best += 1;
+                if since_best >= STALL_WINDOW {
+                    return Outcome::Stalled;
+                }
+            }
+        }
+        if self.converged(m) {
+            Outcome::Converged
+        } else {
+            Outcome::MaxIterations
+        }
+    }
+
+    /// φ'(t), -φ''(t), the rounding noise of φ'(t), and whether a moving variable is free.
+    #[inline]
+    fn ls_eval(&self, n: usize, t: f64, g0: f64) -> (f64, f64, f64, bool) {
+        let (mut s, mut h, mut noise, mut any_free) = (0.0, 0.0, 0.0, false);
+        for i in 0..n {
+            let vi = self.v[i];
+            if vi == 0.0 {
+                continue;
+            }
+            let ct = self.c[i] + t * vi;
+            let (xt, dt) = self.vars.xd_of(i, ct);
+            s += vi * (xt - self.x[i]);
+            h += vi * vi * dt;
+            noise += (vi * xt).abs() + (vi * self.x[i]).abs();
+            if ct > self.vars.clo[i] && ct < self.vars.chi[i] {
+                any_free = true;
+            }
+        }
+        (g0 - s, h, 4.0 * f64::EPSILON * noise, any_free)
+    }
+
+    /// Smallest breakpoint `≥ t` where a saturated, moving variable becomes free.
+    fn next_break(&self, n: usize, t: f64) -> Option<f64> {
+        let mut best = f64::INFINITY;
+        for i in 0..n {
+            let vi = self.v[i];
+            if vi == 0.0 || self.vars.lo[i] == self.vars.hi[i] {
+                continue;
+            }
+            let ct = self.c[i] + t * vi;
+            let tb = if vi > 0.0 && ct <= self.vars.clo[i] {
+                (self.vars.clo[i] - self.c[i]) / vi
+            } else if vi < 0.0 && ct >= self.vars.chi[i] {
+                (self.vars.chi[i] - self.c[i]) / vi
+            } else {
+                continue;
+            };
+            if tb.is_finite() && tb >= t && tb < best {
+                best = tb;
+            }
+        }
+        if best.is_finite() {
+            Some(best)
+        } else {
+            None
+        }
+    }
+
+    /// Exact line search: the root of the non-increasing φ'(t) = dᵀ(b − A x(λ + t d)).
+    fn line_search(&self, n: usize, g0: f64) -> Step {
+        let (mut tl, mut gl) = (0.0f64, g0);
+        let (mut tr, mut gr) = (f64::INFINITY, f64::NEG_INFINITY);
+        let mut t = 1.0f64;
+        let mut same_side = 0i32;
+        for _ in 0..LS_MAX {
+            let (g, h, noise, any_free) = self.ls_eval(n, t, g0);
+            if g.abs() <= (1e-13 * g0).max(noise) {
+                return Step::Length(t);
+            }
+            if g > 0.0 {
+                tl = t;
+                gl = g;
+                same_side = if same_side >= 0 { same_side + 1 } else { 1 };
+            } else {
+                tr = t;
+                gr = g;
+                same_side = if same_side <= 0 { same_side - 1 } else { -1 };
+            }
+            let newton = if h > 0.0 { t + g / h } else { f64::NAN };
+            let tn;
+            if tr.is_finite() {
+                if tr - tl <= 1e-15 * tr {
+                    break;
+                }
+                if newton > tl && newton < tr && same_side.abs() < 3 {
+                    tn = newton;
+                } else {
+                    let sec = tl + (tr - tl) * gl / (gl - gr);
+                    tn = if sec > tl && sec < tr && same_side.abs() < 4 {
+                        sec
+                    } else {
+                        0.5 * (tl + tr)
+                    };
+                    if same_side.abs() >= 4 {
+                        same_side = 0;
+                    }
+                }
+            } else if newton > t {
+                tn = newton;
+            } else if any_free {
+                tn = 2.0 * t;
+            } else {
+                match self.next_break(n, t) {
+                    Some(tb) => tn = tb * (1.0 + 1e-12) + f64::MIN_POSITIVE,
+                    None => return Step::Unbounded(g),
+                }
+            }
+            if !(tn < 1e200) {
+                return Step::Unbounded(g);
+            }
+            t = tn;
+        }
+        Step::Length(if tl > 0.0 { tl } else { 0.5 * tr.min(1.0) })
+    }
+
+    // -----------------------------------------------------------------------------------------
+    // Bounded least squares (Stark–Parker) and the lexicographic second stage.
+    // -----------------------------------------------------------------------------------------
+
+    /// `min ||A x − b||²` over the box, starting from `self.x`. On exit `self.x` is the
+    /// least-squares point, `self.r = b − A x`, `self.state` the final variable states.
+    fn bvls(&mut self, a: &[f64], n: usize, m: usize, iters: &mut usize) {
+        for i in 0..n {
+            let (lo, hi, xi) = (self.vars.lo[i], self.vars.hi[i], self.x[i]);
+            self.blocked[i] = false;
+            let (st, val) = if lo == hi {
+                (AT_LO, lo)
+            } else if lo.is_finite() && hi.is_finite() {
+                if xi - lo <= hi - xi {
+                    (AT_LO, lo)
+                } else {
+                    (AT_HI, hi)
+                }
+            } else if lo.is_finite() {
+                (AT_LO, lo)
+            } else if hi.is_finite() {
+                (AT_HI, hi)
+            } else {
+                (NB_FREE, if xi.is_finite() { xi } else { 0.0 })
+            };
+            self.state[i] = st;
+            self.x[i] = val;
+        }
+        let mut nb = 0usize;
+        let budget = self.options.max_iterations.max(3 * (n + m) + 10);
+        for _ in 0..budget {
+            residual(a, m, n, &self.b, &self.x, &mut self.r, &mut self.scale);
+            if self.converged(m) || nb >= m {
+                break;
+            }
+            let rn = dot(&self.r[..m], &self.r[..m]).sqrt();
+            at_mul(a, m, n, &self.r, &mut self.c);
+            let mut enter = usize::MAX;
+            let mut best = 0.0f64;
+            for i in 0..n {
+                if self.blocked[i] || self.vars.lo[i] == self.vars.hi[i] {
+                    continue;
+                }
+                let g = self.c[i];
+                let viol = match self.state[i] {
+                    AT_LO => g,
+                    AT_HI => -g,
+                    NB_FREE => g.abs(),
+                    _ => continue,
+                };
+                let cn = col_norm(a, m, i);
+                if cn == 0.0 {
+                    continue;
+                }
+                let score = viol / cn;
+                if score > 1e-11 * rn && score > best {
+                    best = score;
+                    enter = i;
+                }
+            }
+            if enter == usize::MAX {
+                break;
+            }
+            *iters += 1;
+            self.basis[nb] = enter;
+            let entered_from = self.state[enter];
+            self.state[enter] = BASIC;
+            nb += 1;
+            let mut moved = false;
+            for _inner in 0..=m {
+                // target = b − Σ_nonbasic a_i x_i
+                self.mwork[..m].copy_from_slice(&self.b[..m]);
+                for i in 0..n {
+                    if self.state[i] != BASIC && self.x[i] != 0.0 {
+                        let xi = self.x[i];
+                        for j in 0..m {
+                            self.mwork[j] -= a[i * m + j] * xi;
+                        }
+                    }
+                }
+                if !ls_qr(a, m, &self.basis[..nb], &mut self.mm2, &mut self.rdiag, &mut self.mwork)
+                {
+                    // Dependent: undo the last entry.
+                    nb -= 1;
+                    let i = self.basis[nb];
+                    self.state[i] = if i == enter { entered_from } else { AT_LO };
+                    self.blocked[i] = true;
+                    break;
+                }
+                let mut alpha = 1.0f64;
+                let mut leave = usize::MAX;
+                for k in 0..nb {
+                    let i = self.basis[k];
+                    let (z, xi) = (self.mwork[k], self.x[i]);
+                    let ak = if z < self.vars.lo[i] {
+                        (self.vars.lo[i] - xi) / (z - xi)
+                    } else if z > self.vars.hi[i] {
+                        (self.vars.hi[i] - xi) / (z - xi)
+                    } else {
+                        continue;
+                    };
+                    let ak = if ak.is_finite() { ak.max(0.0) } else { 0.0 };
+                    if ak < alpha {
+                        alpha = ak;
+                        leave = k;
+                    }
+                }
+                if leave == usize::MAX {
+                    for k in 0..nb {
+                        self.x[self.basis[k]] = self.mwork[k];
+                    }
+                    moved = true;
+                    break;
+                }
+                if alpha > 0.0 {
+                    moved = true;
+                }
+                for k in 0..nb {
+                    let i = self.basis[k];
+                    let xi = self.x[i] + alpha * (self.mwork[k] - self.x[i]);
+                    self.x[i] = xi.clamp(self.vars.lo[i], self.vars.hi[i]);
+                }
+                // Remove the blocking variable (and any other basic variable now at a bound
+                // it was heading past).
+                let mut k = 0;
+                while k < nb {
+                    let i = self.basis[k];
+                    let z = self.mwork[k];
+                    let hit_lo = z < self.vars.lo[i] && self.x[i] <= self.vars.lo[i];
+                    let hit_hi = z > self.vars.hi[i] && self.x[i] >= self.vars.hi[i];
+                    if k == leave || hit_lo || hit_hi {
+                        if z < self.vars.lo[i] {
+                            self.x[i] = self.vars.lo[i];
+                            self.state[i] = AT_LO;
+                        } else {
+                            self.x[i] = self.vars.hi[i];
+                            self.state[i] = AT_HI;
+                        }
+                        if i == enter && alpha == 0.0 {
+                            self.blocked[i] = true;
+                        }
+                        nb -= 1;
+                        self.basis[k] = self.basis[nb];
+                        self.mwork[k] = self.mwork[nb];
+                        if leave == nb {
+                            leave = k;
+                        }
+                    } else {
+                        k += 1;
+                    }
+                }
+            }
+            if moved {
+                for i in 0..n {
+                    if i != enter || self.state[i] == BASIC {
+                        self.blocked[i] = false;
+                    }
+                }
+            }
+        }
+        residual(a, m, n, &self.b, &self.x, &mut self.r, &mut self.scale);
+    }
+
+    /// Infeasible or stalled frame: bounded least squares, then the exact effort problem with
+    /// the achievable right-hand side. `lp` selects the simplex for the second stage.
+    fn least_squares_branch(
+        &mut self,
+        a: &[f64],
+        n: usize,
+        m: usize,
+        iters: &mut usize,
+        lp: bool,
+    ) -> SolveStatus {
+        self.bvls(a, n, m, iters);
+        let feasible = self.converged(m);
+        self.xbest[..n].copy_from_slice(&self.x[..n]);
+        if !feasible {
+            at_mul(a, m, n, &self.r, &mut self.c);
+            let rn = dot(&self.r[..m], &self.r[..m]).sqrt();
+            for i in 0..n {
+                let (lo, hi) = (self.vars.lo[i], self.vars.hi[i]);
+                if lo == hi {
+                    continue;
+                }
+                let g = self.c[i];
+                let tol = 1e-9 * col_norm(a, m, i) * rn;
+                let fix = (self.x[i] == lo && g < -tol) || (self.x[i] == hi && g > tol);
+                if fix {
+                    self.vars.lo[i] = self.x[i];
+                    self.vars.hi[i] = self.x[i];
+                    self.vars.thresholds(i);
+                }
+            }
+            // Achievable right-hand side b* = A x_ls.
+            self.b[..m].fill(0.0);
+            for i in 0..n {
+                let xi = self.x[i];
+                if xi != 0.0 {
+                    for j in 0..m {
+                        self.b[j] += a[i * m + j] * xi;
+                    }
+                }
+            }
+        }
+        let done = if lp {
+            self.lp(a, n, m, iters) == LpOutcome::Optimal
+        } else {
+            self.init_dual(a, n, m, true);
+            self.newton(a, n, m, self.options.max_iterations, iters) == Outcome::Converged
+        };
+        if done {
+            if feasible {
+                SolveStatus::Optimal
+            } else {
+                SolveStatus::Infeasible
+            }
+        } else {
+            self.x[..n].copy_from_slice(&self.xbest[..n]);
+            SolveStatus::MaxIterations
+        }
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// p = 1: dense bounded-variable revised simplex.
+// ---------------------------------------------------------------------------------------------
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum LpOutcome {
+    Optimal,
+    Infeasible,
+    IterationLimit,
+}
+
+/// Column `k` of the LP (structural `σ a_i` or artificial `s_j e_j`) into `out`.
+#[inline]
+fn lp_col(a: &[f64], m: usize, ncs: usize, var: &[usize], sign: &[f64], k: usize, out: &mut [f64]) {
+    if k < ncs {
+        let i = var[k];
+        let s = sign[k];
+        for j in 0..m {
+            out[j] = s * a[i * m + j];
+        }
+    } else {
+        out[..m].fill(0.0);
+        out[k - ncs] = sign[k];
+    }
+}
+
+/// Pivots between refactorisations of the basis inverse.
+const REFACTOR_EVERY: usize = 40;
+
+impl Solver {
+    fn solve_lp_frame(
+        &mut self,
+        a: &[f64],
+        n: usize,
+        m: usize,
+        iters: &mut usize,
+        used_ls: &mut bool,
+    ) -> SolveStatus {
+        match self.lp(a, n, m, iters) {
+            LpOutcome::Optimal => SolveStatus::Optimal,
+            LpOutcome::IterationLimit => SolveStatus::MaxIterations,
+            LpOutcome::Infeasible => {
+                *used_ls = true;
+                self.least_squares_branch(a, n, m, iters, true)
+            }
+        }
+    }
+
+    /// Column `k` of the LP (structural `σ a_i` or artificial `s_j e_j`) dotted with `y`.
+    #[inline]
+    fn lp_col_dot(&self, a: &[f64], m: usize, k: usize, y: &[f64]) -> f64 {
+        if k < self.lp_ncs {
+            let i = self.lp_var[k];
+            self.lp_sign[k] * dot(&a[i * m..i * m + m], &y[..m])
+        } else {
+            self.lp_sign[k] * y[k - self.lp_ncs]
+        }
+    }
+
+    /// Two-phase simplex for `min Σ w|x|` with the current `self.b` and bounds. On success
+    /// `self.x` holds the solution and `self.lam` the multipliers.
+    fn lp(&mut self, a: &[f64], n: usize, m: usize, iters: &mut usize) -> LpOutcome {
+        // Structural columns y ≥ l ≥ 0 with x = Σ σ y.
+        let mut k = 0usize;
+        for i in 0..n {
+            let (lo, hi, w) = (self.vars.lo[i], self.vars.hi[i], self.vars.w[i]);
+            let mut push = |s: &mut Solver, sign: f64, l: f64, u: f64| {
+                s.lp_var[k] = i;
+                s.lp_sign[k] = sign;
+                s.lp_l[k] = l;
+                s.lp_u[k] = u;
+                s.lp_cost[k] = w;
+                s.lp_y[k] = l;
+                s.lp_state[k] = AT_LO;
+                k += 1;
+            };
+            if lo >= 0.0 {
+                push(self, 1.0, lo, hi);
+            } else if hi <= 0.0 {
+                push(self, -1.0, -hi, -lo);
+            } else {
+                push(self, 1.0, 0.0, hi);
+                push(self, -1.0, 0.0, -lo);
+            }
+        }
+        let ncs = k;
+        self.lp_ncs = ncs;
+        // Artificials absorb b − N y_N.
+        self.mwork[..m].copy_from_slice(&self.b[..m]);
+        for kk in 0..ncs {
+            let y = self.lp_y[kk];
+            if y != 0.0 {
+                let i = self.lp_var[kk];
+                let s = self.lp_sign[kk] * y;
+                for j in 0..m {
+                    self.mwork[j] -= s * a[i * m + j];
+                }
+            }
+        }
+        self.h[..m * m].fill(0.0);
+        for j in 0..m {
+            let kk = ncs + j;
+            let t = self.mwork[j];
+            let s = if t < 0.0 { -1.0 } else { 1.0 };
+            self.lp_var[kk] = usize::MAX;
+            self.lp_sign[kk] = s;
+            self.lp_l[kk] = 0.0;
+            self.lp_u[kk] = f64::INFINITY;
+            self.lp_y[kk] = t.abs();
+            self.lp_state[kk] = BASIC;
+            self.basis[j] = kk;
+            self.h[j * m + j] = s;
+        }
+        let ncol = ncs + m;
+        let budget = self.options.max_iterations.max(20 * (ncol + m));
+        // Phase 1.
+        for kk in 0..ncol {
+            self.lp_cost[kk] = if kk < ncs { 0.0 } else { 1.0 };
+        }
+        if !self.simplex(a, m, ncol, iters, budget) {
+            self.lp_extract(n);
+            return LpOutcome::IterationLimit;
+        }
+        self.lp_extract(n);
+        residual(a, m, n, &self.b, &self.x, &mut self.r, &mut self.scale);
+        if !self.converged(m) {
+            return LpOutcome::Infeasible;
+        }
+        // Phase 2: artificials fixed at zero.
+        for kk in ncs..ncol {
+            self.lp_u[kk] = 0.0;
+            self.lp_y[kk] = 0.0;
+            self.lp_cost[kk] = 0.0;
+        }
+        for kk in 0..ncs {
+            self.lp_cost[kk] = self.vars.w[self.lp_var[kk]];
+        }
+        self.lp_refactor(a, m, ncol);
+        let ok = self.simplex(a, m, ncol, iters, budget);
+        self.lp_refactor(a, m, ncol);
+        // Clamp basic values onto their bounds (rounding) and extract.
+        for j in 0..m {
+            let kk = self.basis[j];
+            self.lp_y[kk] = self.lp_y[kk].clamp(self.lp_l[kk], self.lp_u[kk]);
+        }
+        self.lp_extract(n);
+        self.lp_duals(a, m);
+        if ok {
+            LpOutcome::Optimal
+        } else {
+            LpOutcome::IterationLimit
+        }
+    }
+
+    /// `self.x` from the LP columns, clamped onto the bounds.
+    fn lp_extract(&mut self, n: usize) {
+        self.x[..n].fill(0.0);
+        for kk in 0..self.lp_ncs {
+            self.x[self.lp_var[kk]] += self.lp_sign[kk] * self.lp_y[kk];
+        }
+        for i in 0..n {
+            self.x[i] = self.x[i].clamp(self.vars.lo[i], self.vars.hi[i]);
+        }
+    }
+
+    /// `π = c_Bᵀ B⁻¹` into `self.lam`.
+    fn lp_duals(&mut self, _a: &[f64], m: usize) {
+        for j in 0..m {
+            let mut s = 0.0;
+            for i in 0..m {
+                s += self.lp_cost[self.basis[i]] * self.h[i * m + j];
+            }
+            self.lam[j] = s;
+        }
+    }
+
+    /// Recompute `B⁻¹` (Gauss–Jordan, partial pivoting) and the basic values.
+    fn lp_refactor(&mut self, a: &[f64], m: usize, ncol: usize) -> bool {
+        // mm2 = B (row-major), h = I.
+        for i in 0..m {
+            let kk = self.basis[i];
+            if kk < self.lp_ncs {
+                let v = self.lp_var[kk];
+                let s = self.lp_sign[kk];
+                for j in 0..m {
+                    self.mm2[j * m + i] = s * a[v * m + j];
+                }
+            } else {
+                for j in 0..m {
+                    self.mm2[j * m + i] = 0.0;
+                }
+                self.mm2[(kk - self.lp_ncs) * m + i] = self.lp_sign[kk];
+            }
+        }
+        self.h[..m * m].fill(0.0);
+        for j in 0..m {
+            self.h[j * m + j] = 1.0;
+        }
+        for col in 0..m {
+            let mut p = col;
+            let mut pv = self.mm2[col * m + col].abs();
+            for r in col + 1..m {
+                let t = self.mm2[r * m + col].abs();
+                if t > pv {
+                    pv = t;
+                    p = r;
+                }
+            }
+            if !(pv > 1e-300) {
+                return false;
+            }
+            if p != col {
+                for j in 0..m {
+                    self.mm2.swap(p * m + j, col * m + j);
+                    self.h.swap(p * m + j, col * m + j);
+                }
+            }
+            let inv = 1.0 / self.mm2[col * m + col];
+            for j in 0..m {
+                self.mm2[col * m + j] *= inv;
+                self.h[col * m + j] *= inv;
+            }
+            for r in 0..m {
+                if r == col {
+                    continue;
+                }
+                let f = self.mm2[r * m + col];
+                if f != 0.0 {
+                    for j in 0..m {
+                        self.mm2[r * m + j] -= f * self.mm2[col * m + j];
+                        self.h[r * m + j] -= f * self.h[col * m + j];
+                    }
+                }
+            }
+        }
+        // Basic values: y_B = B⁻¹ (b − N y_N), with one refinement step.
+        for pass in 0..2 {
+            self.mwork[..m].copy_from_slice(&self.b[..m]);
+            for kk in 0..ncol {
+                if self.lp_state[kk] == BASIC && pass == 0 {
+                    continue;
+                }
+                let y = self.lp_y[kk];
+                if y != 0.0 {
+                    lp_col(a, m, self.lp_ncs, &self.lp_var, &self.lp_sign, kk, &mut self.rdiag);
+                    for j in 0..m {
+                        self.mwork[j] -= y * self.rdiag[j];
+                    }
+                }
+            }
+            for i in 0..m {
+                let mut s = 0.0;
+                for j in 0..m {
+                    s += self.h[i * m + j] * self.mwork[j];
+                }
+                let kk = self.basis[i];
+                if pass == 0 {
+                    self.lp_y[kk] = s;
+                } else {
+                    self.lp_y[kk] += s;
+                }
+            }
+        }
+        true
+    }
+
+    /// Simplex iterations with the current costs. Returns false on the iteration limit.
+    fn simplex(&mut self, a: &[f64], m: usize, ncol: usize, iters: &mut usize, budget: usize) -> bool {
+        let cmax = self.lp_cost[..ncol].iter().fold(0.0f64, |s, &c| s.max(c.abs()));
+        let dtol = 1e-11 * cmax.max(f64::MIN_POSITIVE);
+        let mut degenerate = 0usize;
+        let mut since_refactor = 0usize;
+        for _ in 0..budget {
+            if since_refactor >= REFACTOR_EVERY {
+                self.lp_refactor(a, m, ncol);
+                since_refactor = 0;
+            }
+            self.lp_duals(a, m);
+            let bland = degenerate > 2 * m + 5;
+            let mut q = usize::MAX;
+            let mut best = 0.0f64;
+            for kk in 0..ncol {
+                let st = self.lp_state[kk];
+                if st == BASIC || self.lp_l[kk] == self.lp_u[kk] {
+                    continue;
+                }
+                let d = self.lp_cost[kk] - self.lp_col_dot(a, m, kk, &self.lam);
+                let score = if st == AT_LO && d < -dtol {
+                    -d
+                } else if st == AT_HI && d > dtol {
+                    d
+                } else {
+                    continue;
+                };
+                if bland {
+                    q = kk;
+                    break;
+                }
+                if score > best {
+                    best = score;
+                    q = kk;
+                }
+            }
+            if q == usize::MAX {
+                return true;
+            }
+            *iters += 1;
+            let dirn = if self.lp_state[q] == AT_LO { 1.0 } else { -1.0 };
+            // alpha = B⁻¹ a_q into mwork2
+            lp_col(a, m, self.lp_ncs, &self.lp_var, &self.lp_sign, q, &mut self.rdiag);
+            let mut amax = 0.0f64;
+            for i in 0..m {
+                let mut s = 0.0;
+                for j in 0..m {
+                    s += self.h[i * m + j] * self.rdiag[j];
+                }
+                self.mwork2[i] = s;
+                amax = amax.max(s.abs());
+            }
+            let ptol = 1e-9 * amax;
+            let mut theta = self.lp_u[q] - self.lp_l[q];
+            let mut leave = usize::MAX;
+            let mut leave_up = false;
+            for i in 0..m {
+                let ai = self.mwork2[i];
+                if ai.abs() <= ptol {
+                    continue;
+                }
+                let bk = self.basis[i];
+                let delta = dirn * ai;
+                let (ratio, up) = if delta > 0.0 {
+                    ((self.lp_y[bk] - self.lp_l[bk]) / delta, false)
+                } else {
+                    ((self.lp_u[bk] - self.lp_y[bk]) / -delta, true)
+                };
+                let ratio = ratio.max(0.0);
+                let tie = 1e-12 * theta.abs().min(1e300);
+                if ratio < theta - tie
+                    || (ratio <= theta + tie
+                        && leave != usize::MAX
+                        && ai.abs() > self.mwork2[leave].abs())
+                {
+                    theta = ratio;
+                    leave = i;
+                    leave_up = up;
+                }
+            }
+            if !theta.is_finite() {
+                return false;
+            }
+            degenerate = if theta <= 1e-14 { degenerate + 1 } else { 0 };
+            self.lp_y[q] += dirn * theta;
+            for i in 0..m {
+                let bk = self.basis[i];
+                self.lp_y[bk] -= dirn * theta * self.mwork2[i];
+            }
+            if leave == usize::MAX {
+                // Bound flip.
+                if dirn > 0.0 {
+                    self.lp_state[q] = AT_HI;
+                    self.lp_y[q] = self.lp_u[q];
+                } else {
+                    self.lp_state[q] = AT_LO;
+                    self.lp_y[q] = self.lp_l[q];
+                }
+                continue;
+            }
+            let bo = self.basis[leave];
+            if leave_up {
+                self.lp_y[bo] = self.lp_u[bo];
+                self.lp_state[bo] = AT_HI;
+            } else {
+                self.lp_y[bo] = self.lp_l[bo];
+                self.lp_state[bo] = AT_LO;
+            }
+            self.basis[leave] = q;
+            self.lp_state[q] = BASIC;
+            // Update B⁻¹.
+            let piv = self.mwork2[leave];
+            for j in 0..m {
+                self.h[leave * m + j] /= piv;
+            }
+            for i in 0..m {
+                if i == leave {
+                    continue;
+                }
+                let f = self.mwork2[i];
+                if f != 0.0 {
+                    for j in 0..m {
+                        self.h[i * m + j] -= f * self.h[leave * m + j];
+                    }
+                }
+            }
+            since_refactor += 1;
+        }
+        false
+    }
+}

@@ -1,0 +1,153 @@
+//! `sinew inspect MODEL.osim`.
+
+use anyhow::Result;
+use sinew_model::io::osim::load_osim;
+use sinew_model::{Constraint, ForceKind, JointKind, MotionType, PathPointKind, WrapShape};
+use std::path::PathBuf;
+
+/// Arguments.
+#[derive(clap::Args)]
+pub struct Args {
+    /// The `.osim` model.
+    pub model: PathBuf,
+}
+
+fn joint_kind(k: &JointKind) -> &'static str {
+    match k {
+        JointKind::Weld => "weld",
+        JointKind::Pin => "pin",
+        JointKind::Slider => "slider",
+        JointKind::Universal => "universal",
+        JointKind::Gimbal => "gimbal",
+        JointKind::Ball => "ball",
+        JointKind::Free => "free",
+        JointKind::Planar => "planar",
+        JointKind::Ellipsoid { .. } => "ellipsoid",
+        JointKind::Custom(_) => "custom",
+        JointKind::Scapulothoracic { .. } => "scapulothoracic",
+    }
+}
+
+/// Prints the summary.
+pub fn run(a: Args) -> Result<()> {
+    let t0 = std::time::Instant::now();
+    let m = load_osim(&a.model)?;
+    let load_ms = t0.elapsed().as_secs_f64() * 1e3;
+    println!("model '{}' ({}; document version {}; loaded in {:.1} ms)", m.name, a.model.display(), m.document_version, load_ms);
+    println!("gravity: {:?} m/s^2", m.gravity_mps2.as_slice());
+    println!("\nbodies ({}):", m.bodies.len());
+    for b in &m.bodies {
+        println!("  {:<24} mass {:>9.4} kg   com [{:>8.4} {:>8.4} {:>8.4}] m", b.name, b.mass_kg, b.mass_center_m.x, b.mass_center_m.y, b.mass_center_m.z);
+    }
+    println!("\njoints ({}):", m.joints.len());
+    for j in &m.joints {
+        let coords: Vec<&str> = j.coord_ids().map(|c| m.coordinates[c.idx()].name.as_str()).collect();
+        println!("  {:<24} {:<20} {} -> {}   [{}]", j.name, format!("{} ({})", j.type_name, joint_kind(&j.kind)), m.bodies[j.parent.idx()].name, m.bodies[j.child.idx()].name, coords.join(", "));
+    }
+    println!("\ncoordinates ({}):", m.coordinates.len());
+    for c in &m.coordinates {
+        let (unit, s) = match c.motion_type {
+            MotionType::Rotational => ("deg", 180.0 / std::f64::consts::PI),
+            MotionType::Translational => ("m", 1.0),
+            MotionType::Coupled => ("(coupled)", 1.0),
+        };
+        let mut flags = Vec::new();
+        if c.locked {
+            flags.push("locked");
+        }
+        if c.clamped {
+            flags.push("clamped");
+        }
+        if c.prescribed_function.is_some() {
+            flags.push("prescribed");
+        }
+        if c.dependent {
+            flags.push("dependent");
+        }
+        println!(
+            "  {:<24} {:<13} default {:>9.3} range [{:>9.3}, {:>9.3}] {}  {}",
+            c.name,
+            format!("{:?}", c.motion_type).to_lowercase(),
+            c.default_value * s,
+            c.range[0] * s,
+            c.range[1] * s,
+            unit,
+            flags.join(" ")
+        );
+    }
+    println!("\nconstraints ({}):", m.constraints.len());
+    for c in &m.constraints {
+        match c {
+            Constraint::Point { name, body1, body2, .. } => println!("  {name:<24} point  {} <-> {}", m.bodies[body1.idx()].name, m.bodies[body2.idx()].name),
+            Constraint::Weld { name, body1, body2, .. } => println!("  {name:<24} weld   {} <-> {}", m.bodies[body1.idx()].name, m.bodies[body2.idx()].name),
+            Constraint::CoordinateCoupler { name, independent, dependent, .. } => {
+                let ind: Vec<&str> = independent.iter().map(|c| m.coordinates[c.idx()].name.as_str()).collect();
+                println!("  {name:<24} coupler {} = f({})", m.coordinates[dependent.idx()].name, ind.join(", "))
+            }
+        }
+    }
+    println!("\nwrap objects ({}):", m.wrap_objects.len());
+    for w in &m.wrap_objects {
+        let shape = match w.shape {
+            WrapShape::Cylinder { radius_m, length_m } => format!("cylinder r={radius_m} m, length={length_m} m"),
+            WrapShape::Sphere { radius_m } => format!("sphere r={radius_m} m"),
+            WrapShape::Ellipsoid { dimensions_m } => format!("ellipsoid {:?} m", dimensions_m.as_slice()),
+            WrapShape::Torus { inner_radius_m, outer_radius_m } => format!("torus r_in={inner_radius_m} m, r_out={outer_radius_m} m"),
+        };
+        println!("  {:<24} on {:<16} {}{}", w.name, m.bodies[w.body.idx()].name, shape, if w.active { "" } else { " (inactive)" });
+    }
+    let mut muscles = 0;
+    let mut devices = 0;
+    println!("\nmuscles:");
+    for f in &m.forces {
+        if let ForceKind::Muscle { path, params } = &f.kind {
+            muscles += 1;
+            let moving = path.points.iter().filter(|p| matches!(p.kind, PathPointKind::Moving { .. })).count();
+            let cond = path.points.iter().filter(|p| matches!(p.kind, PathPointKind::Conditional { .. })).count();
+            println!(
+                "  {:<24} {:<30} Fmax {:>7.1} N  lopt {:.4} m  lts {:.4} m  {} points ({} moving, {} conditional), {} wraps{}",
+                f.name,
+                f.type_name,
+                params.max_isometric_force_n,
+                params.optimal_fiber_length_m,
+                params.tendon_slack_length_m,
+                path.points.len(),
+                moving,
+                cond,
+                path.wraps.len(),
+                if f.applies_force { "" } else { " (disabled)" }
+            );
+        }
+    }
+    println!("\ndevices and other actuators:");
+    for f in &m.forces {
+        match &f.kind {
+            ForceKind::PathSpring { path, resting_length_m, stiffness_npm, dissipation_spm } => {
+                devices += 1;
+                println!("  {:<24} PathSpring  k {stiffness_npm} N/m, rest {resting_length_m} m, dissipation {dissipation_spm} s/m, {} points, {} wraps", f.name, path.points.len(), path.wraps.len())
+            }
+            ForceKind::PathActuator { path, optimal_force_n, .. } => {
+                devices += 1;
+                println!("  {:<24} PathActuator optimal force {optimal_force_n} N, {} points, {} wraps", f.name, path.points.len(), path.wraps.len())
+            }
+            ForceKind::CoordinateActuator { coord, optimal_force, .. } => {
+                devices += 1;
+                println!("  {:<24} CoordinateActuator on {} optimal force {optimal_force}", f.name, m.coordinates[coord.idx()].name)
+            }
+            ForceKind::Muscle { .. } => {}
+        }
+    }
+    println!(
+        "\ncounts: {} bodies, {} joints, {} coordinates ({} unlocked), {} constraints, {} wrap objects, {} muscles, {} devices/actuators, {} markers",
+        m.bodies.len(),
+        m.joints.len(),
+        m.coordinates.len(),
+        m.coordinates.iter().filter(|c| !c.locked).count(),
+        m.constraints.len(),
+        m.wrap_objects.len(),
+        muscles,
+        devices,
+        m.markers.len()
+    );
+    Ok(())
+}

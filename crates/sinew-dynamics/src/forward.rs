@@ -1,0 +1,231 @@
+//! Constrained forward dynamics: accelerations and constraint multipliers for given
+//! applied forces, with the model's constraints and locked coordinates enforced
+//! (Lagrange multipliers, as Simbody does).
+//!
+//! `M u-dot + C(q, u) = tau + G^T lambda`, `G u-dot = rhs`, where `G` stacks the
+//! velocity Jacobians of the model constraints and one row per locked coordinate.
+
+use crate::inverse::{inverse_dynamics, mass_matrix, node_accelerations, AppliedLoads, DynamicsData};
+use crate::spatial::Motion;
+use nalgebra::{DMatrix, DVector};
+use sinew_kinematics::constraints::constraint_jacobian;
+use sinew_kinematics::{KinematicsData, Tree};
+use sinew_model::{Constraint, Model};
+
+/// Per-frame constrained system: mass matrix factor, constraint Jacobian and the operators
+/// that map generalized forces to accelerations.
+#[derive(Clone, Debug)]
+pub struct ConstrainedSystem {
+    /// Constraint Jacobian rows (model constraints, then locked coordinates).
+    pub g: DMatrix<f64>,
+    /// Right-hand side of `G u-dot = rhs` (minus the velocity-product terms).
+    pub rhs: DVector<f64>,
+    /// `M^-1`.
+    pub m_inv: DMatrix<f64>,
+    /// Bias `C(q, u)` (Coriolis, centrifugal and gravity forces, with sign as in `M u-dot + C = tau`).
+    pub bias: DVector<f64>,
+    /// `P = M^-1 - M^-1 G^T (G M^-1 G^T)^+ G M^-1`: maps generalized force to constrained acceleration.
+    pub projected_inverse: DMatrix<f64>,
+    /// `(G M^-1 G^T)^+ G M^-1`: maps generalized force to minus the multipliers' response.
+    pub multiplier_map: DMatrix<f64>,
+    /// Acceleration part from `rhs` alone: `M^-1 G^T (G M^-1 G^T)^+ rhs`.
+    pub rhs_acceleration: DVector<f64>,
+    /// Multipliers from `rhs` alone: `(G M^-1 G^T)^+ rhs`.
+    pub rhs_multipliers: DVector<f64>,
+    gj: DMatrix<f64>,
+    scratch_u: Vec<f64>,
+    scratch_tau: Vec<f64>,
+    acc: Vec<Motion>,
+}
+
+impl ConstrainedSystem {
+    /// Buffers for a model.
+    pub fn new(model: &Model, tree: &Tree) -> Self {
+        let nu = tree.nu;
+        let m = model.constraints.iter().map(|c| c.equation_count()).sum::<usize>() + model.coordinates.iter().filter(|c| c.locked || c.prescribed_function.is_some()).count();
+        ConstrainedSystem {
+            g: DMatrix::zeros(m, nu),
+            rhs: DVector::zeros(m),
+            m_inv: DMatrix::zeros(nu, nu),
+            bias: DVector::zeros(nu),
+            projected_inverse: DMatrix::zeros(nu, nu),
+            multiplier_map: DMatrix::zeros(m, nu),
+            rhs_acceleration: DVector::zeros(nu),
+            rhs_multipliers: DVector::zeros(m),
+            gj: DMatrix::zeros(0, 0),
+            scratch_u: vec![0.0; nu],
+            scratch_tau: vec![0.0; nu],
+            acc: vec![Motion::zero(); tree.node_count()],
+        }
+    }
+
+    /// Number of constraint rows.
+    pub fn rows(&self) -> usize {
+        self.g.nrows()
+    }
+
+    /// Builds the system at (q, u) and time `t` (for prescribed coordinates).
+    /// Returns false if the mass matrix is singular.
+    pub fn update(&mut self, model: &Model, tree: &Tree, kin: &KinematicsData, q: &[f64], u: &[f64], t: f64, dyn_data: &mut DynamicsData) -> bool {
+        let nu = tree.nu;
+        mass_matrix(tree, kin, q, dyn_data);
+        // Bias forces C(q, u) including gravity.
+        self.scratch_u.iter_mut().for_each(|x| *x = 0.0);
+        inverse_dynamics(tree, kin, q, u, &self.scratch_u, true, None, dyn_data, &mut self.scratch_tau);
+        for i in 0..nu {
+            self.bias[i] = self.scratch_tau[i];
+        }
+        let chol = match dyn_data.mass.clone().cholesky() {
+            Some(c) => c,
+            None => return false,
+        };
+        self.m_inv = chol.inverse();
+        // Constraint rows and right-hand sides.
+        constraint_jacobian(model, tree, kin, q, &mut self.gj);
+        let nc = self.gj.nrows();
+        self.g.fill(0.0);
+        self.g.view_mut((0, 0), (nc, nu)).copy_from(&self.gj);
+        // Velocity-product terms of the model constraints: node accelerations with u-dot = 0.
+        node_accelerations(tree, kin, q, u, &self.scratch_u, &mut self.acc);
+        let mut r = 0;
+        for c in &model.constraints {
+            match c {
+                Constraint::Point { body1, location1_m, body2, location2_m, .. } => {
+                    let a1 = point_bias(tree, kin, &self.acc, tree.node_of(*body1), location1_m);
+                    let a2 = point_bias(tree, kin, &self.acc, tree.node_of(*body2), location2_m);
+                    for k in 0..3 {
+                        self.rhs[r + k] = -(a1[k] - a2[k]);
+                    }
+                    r += 3;
+                }
+                Constraint::Weld { body1, frame1, body2, frame2, .. } => {
+                    let (n1, n2) = (tree.node_of(*body1), tree.node_of(*body2));
+                    // Angular: alpha1 - alpha2 = 0 ; the bias of relative angular acceleration.
+                    let w1 = self.acc[n1.idx()].w;
+                    let w2 = self.acc[n2.idx()].w;
+                    let a1 = point_bias(tree, kin, &self.acc, n1, &frame1.translation_m);
+                    let a2 = point_bias(tree, kin, &self.acc, n2, &frame2.translation_m);
+                    for k in 0..3 {
+                        self.rhs[r + k] = -(w1[k] - w2[k]);
+                        self.rhs[r + 3 + k] = -(a1[k] - a2[k]);
+                    }
+                    r += 6;
+                }
+                Constraint::CoordinateCoupler { independent, function, scale, .. } => {
+                    let mut v = 0.0;
+                    if independent.len() == 1 {
+                        let i = independent[0].idx();
+                        v = scale * function.eval(q[i]).d2 * u[i] * u[i];
+                    }
+                    self.rhs[r] = -v;
+                    r += 1;
+                }
+            }
+        }
+        for (i, c) in model.coordinates.iter().enumerate() {
+            if c.locked || c.prescribed_function.is_some() {
+                self.g[(r, i)] = 1.0;
+                self.rhs[r] = match (&c.prescribed_function, c.locked) {
+                    (Some(f), false) => f.eval(t).d2,
+                    _ => 0.0,
+                };
+                r += 1;
+            }
+        }
+        // Projection operators.
+        if self.g.nrows() == 0 {
+            self.projected_inverse.copy_from(&self.m_inv);
+            self.rhs_acceleration.fill(0.0);
+            return true;
+        }
+        let y = &self.m_inv * self.g.transpose(); // nu x m
+        let s = &self.g * &y; // m x m
+        let svd = s.svd(true, true);
+        let tol = 1e-12 * svd.singular_values.max().max(1e-300);
+        let s_pinv = svd.pseudo_inverse(tol).unwrap_or_else(|_| DMatrix::zeros(self.g.nrows(), self.g.nrows()));
+        self.multiplier_map = &s_pinv * y.transpose();
+        self.projected_inverse = &self.m_inv - &y * &self.multiplier_map;
+        self.rhs_multipliers = &s_pinv * &self.rhs;
+        self.rhs_acceleration = &y * &self.rhs_multipliers;
+        true
+    }
+
+    /// Constrained accelerations for applied generalized forces `tau` (not including the bias):
+    /// `u-dot = P (tau - C) + M^-1 G^T S^+ rhs`.
+    pub fn accelerations(&self, tau: &[f64], udot: &mut [f64]) {
+        let nu = udot.len();
+        for i in 0..nu {
+            let mut s = self.rhs_acceleration[i];
+            for j in 0..nu {
+                s += self.projected_inverse[(i, j)] * (tau[j] - self.bias[j]);
+            }
+            udot[i] = s;
+        }
+    }
+
+    /// Multipliers for applied generalized forces `tau`: `lambda = S^+ (rhs - G M^-1 (tau - C))`,
+    /// so that the constraint generalized force is `G^T lambda`.
+    pub fn multipliers(&self, tau: &[f64], lambda: &mut [f64]) {
+        let nu = tau.len();
+        for r in 0..lambda.len() {
+            let mut s = self.rhs_multipliers[r];
+            for j in 0..nu {
+                s -= self.multiplier_map[(r, j)] * (tau[j] - self.bias[j]);
+            }
+            lambda[r] = s;
+        }
+    }
+
+    /// Adds the body wrenches of the model-constraint multipliers `lambda` to `loads`
+    /// (locked-coordinate multipliers act on their mobility and are added there).
+    pub fn add_constraint_loads(&self, model: &Model, tree: &Tree, kin: &KinematicsData, lambda: &[f64], loads: &mut AppliedLoads) {
+        let mut r = 0;
+        for c in &model.constraints {
+            match c {
+                Constraint::Point { body1, location1_m, body2, location2_m, .. } => {
+                    let (n1, n2) = (tree.node_of(*body1), tree.node_of(*body2));
+                    let f = sinew_model::math::spatial::Vec3::new(lambda[r], lambda[r + 1], lambda[r + 2]);
+                    loads.add_point_force(n1, &kin.station_in_ground(n1, location1_m), &f);
+                    loads.add_point_force(n2, &kin.station_in_ground(n2, location2_m), &(-f));
+                    r += 3;
+                }
+                Constraint::Weld { body1, frame1, body2, frame2, .. } => {
+                    let (n1, n2) = (tree.node_of(*body1), tree.node_of(*body2));
+                    let m = sinew_model::math::spatial::Vec3::new(lambda[r], lambda[r + 1], lambda[r + 2]);
+                    let f = sinew_model::math::spatial::Vec3::new(lambda[r + 3], lambda[r + 4], lambda[r + 5]);
+                    let w1 = &mut loads.node_wrench[n1.idx()];
+                    w1.m += m;
+                    let w2 = &mut loads.node_wrench[n2.idx()];
+                    w2.m -= m;
+                    loads.add_point_force(n1, &kin.station_in_ground(n1, &frame1.translation_m), &f);
+                    loads.add_point_force(n2, &kin.station_in_ground(n2, &frame2.translation_m), &(-f));
+                    r += 6;
+                }
+                Constraint::CoordinateCoupler { independent, dependent, .. } => {
+                    // G row = [scale f', -1]: generalized forces on the coordinates.
+                    let row = r;
+                    for c in independent {
+                        loads.mobility[c.idx()] += self.g[(row, c.idx())] * lambda[row];
+                    }
+                    loads.mobility[dependent.idx()] += self.g[(row, dependent.idx())] * lambda[row];
+                    r += 1;
+                }
+            }
+        }
+        for (i, c) in model.coordinates.iter().enumerate() {
+            if c.locked || c.prescribed_function.is_some() {
+                loads.mobility[i] += lambda[r];
+                r += 1;
+            }
+        }
+    }
+}
+
+/// Classical acceleration of the station `p_in_node` of `node` given spatial accelerations `acc`.
+fn point_bias(_tree: &Tree, kin: &KinematicsData, acc: &[Motion], node: sinew_kinematics::NodeId, p_in_node: &sinew_model::math::spatial::Vec3) -> sinew_model::math::spatial::Vec3 {
+    let p = kin.station_in_ground(node, p_in_node);
+    let a = &acc[node.idx()];
+    let w = kin.node_omega[node.idx()];
+    let v0 = kin.node_v0[node.idx()];
+    a.v + a.w.cross(&p) + w.cross(&(v0 + w.cross(&p)))
+}

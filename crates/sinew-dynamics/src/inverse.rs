@@ -1,0 +1,197 @@
+//! Recursive Newton-Euler inverse dynamics in ground coordinates, the mass matrix,
+//! and the bias (Coriolis, centrifugal, gravity) forces.
+
+use crate::spatial::{Motion, Wrench};
+use nalgebra::DMatrix;
+use sinew_kinematics::{KinematicsData, Tree};
+use sinew_model::math::spatial::Vec3;
+
+/// Forces applied to the system: wrenches on nodes (ground, about the ground origin)
+/// and generalized forces on mobilities.
+#[derive(Clone, Debug)]
+pub struct AppliedLoads {
+    /// Per node.
+    pub node_wrench: Vec<Wrench>,
+    /// Per mobility (N m or N).
+    pub mobility: Vec<f64>,
+}
+
+impl AppliedLoads {
+    /// No loads, sized for a tree.
+    pub fn new(tree: &Tree) -> Self {
+        AppliedLoads { node_wrench: vec![Wrench::zero(); tree.node_count()], mobility: vec![0.0; tree.nu] }
+    }
+    /// Removes every load.
+    pub fn clear(&mut self) {
+        self.node_wrench.iter_mut().for_each(|w| *w = Wrench::zero());
+        self.mobility.iter_mut().for_each(|x| *x = 0.0);
+    }
+    /// Adds a ground force `f` at ground point `p` on `node`.
+    pub fn add_point_force(&mut self, node: sinew_kinematics::NodeId, p: &Vec3, f: &Vec3) {
+        let w = &mut self.node_wrench[node.idx()];
+        *w = w.add(&Wrench::at_point(p, f));
+    }
+}
+
+/// Per-thread dynamics scratch; sized once.
+#[derive(Clone, Debug)]
+pub struct DynamicsData {
+    /// Spatial acceleration of every node (ground, about the origin).
+    pub node_acc: Vec<Motion>,
+    /// Spatial force each mobilizer transmits to its child subtree (ground, about the origin),
+    /// valid after [`inverse_dynamics`].
+    pub joint_wrench: Vec<Wrench>,
+    /// Mass matrix (nu x nu), valid after [`mass_matrix`].
+    pub mass: DMatrix<f64>,
+    zero_u: Vec<f64>,
+    unit: Vec<f64>,
+    col: Vec<f64>,
+}
+
+impl DynamicsData {
+    /// Buffers for a tree.
+    pub fn new(tree: &Tree) -> Self {
+        DynamicsData {
+            node_acc: vec![Motion::zero(); tree.node_count()],
+            joint_wrench: vec![Wrench::zero(); tree.node_count()],
+            mass: DMatrix::zeros(tree.nu, tree.nu),
+            zero_u: vec![0.0; tree.nu],
+            unit: vec![0.0; tree.nu],
+            col: vec![0.0; tree.nu],
+        }
+    }
+}
+
+/// Node spatial accelerations for speeds `u` and accelerations `udot` (kinematics at q, u updated).
+pub fn node_accelerations(tree: &Tree, kin: &KinematicsData, q: &[f64], u: &[f64], udot: &[f64], acc: &mut [Motion]) {
+    accelerations(tree, kin, q, u, udot, true, acc)
+}
+
+fn accelerations(tree: &Tree, kin: &KinematicsData, q: &[f64], u: &[f64], udot: &[f64], with_velocity: bool, acc: &mut [Motion]) {
+    acc[0] = Motion::zero();
+    for (mi, m) in tree.mobilizers.iter().enumerate() {
+        let p = m.parent.idx();
+        if !with_velocity {
+            let mut a = acc[p];
+            for k in 0..m.dof {
+                let g = m.first_mobility + k;
+                a = a.add(&Motion { w: kin.twist_w[g], v: kin.twist_v0[g] }.scale(udot[g]));
+            }
+            acc[m.child.idx()] = a;
+            continue;
+        }
+        let vp = Motion { w: kin.node_omega[p], v: kin.node_v0[p] };
+        let st = &kin.mobilizer_state[mi];
+        let r = kin.mobilizer_frame[mi].rotation;
+        let o_m = kin.node_pose[p].compose(&m.parent_frame).compose(&st.x_fm).translation_m;
+        let mut rel = Motion::zero();
+        let mut rel_dot = Motion::zero();
+        let mut w_rel = Vec3::zeros();
+        let mut v_rel = Vec3::zeros();
+        for k in 0..m.dof {
+            let g = m.first_mobility + k;
+            let s = Motion { w: kin.twist_w[g], v: kin.twist_v0[g] };
+            rel = rel.add(&s.scale(u[g]));
+            rel_dot = rel_dot.add(&s.scale(udot[g]));
+            w_rel += r * st.s_ang[k] * u[g];
+            v_rel += r * st.s_lin[k] * u[g];
+        }
+        let (ab, lb) = m.kind.bias(q, u, m.first_mobility, st);
+        let alpha = r * ab;
+        let internal = Motion { w: alpha, v: r * lb - alpha.cross(&o_m) - w_rel.cross(&v_rel) };
+        let a = acc[p].add(&rel_dot).add(&vp.cross_motion(&rel)).add(&internal);
+        acc[m.child.idx()] = a;
+    }
+}
+
+/// Inverse dynamics: `tau = M(q) udot + C(q, u) - tau_applied` per mobility, where
+/// tau_applied includes gravity (if `gravity`), `loads` and their mobility forces.
+/// Also fills `data.joint_wrench` (the spatial force each mobilizer applies to its child subtree).
+#[allow(clippy::too_many_arguments)]
+pub fn inverse_dynamics(
+    tree: &Tree,
+    kin: &KinematicsData,
+    q: &[f64],
+    u: &[f64],
+    udot: &[f64],
+    gravity: bool,
+    loads: Option<&AppliedLoads>,
+    data: &mut DynamicsData,
+    tau: &mut [f64],
+) {
+    rnea(tree, kin, q, u, udot, gravity, true, loads, data, tau)
+}
+
+#[allow(clippy::too_many_arguments)]
+fn rnea(
+    tree: &Tree,
+    kin: &KinematicsData,
+    q: &[f64],
+    u: &[f64],
+    udot: &[f64],
+    gravity: bool,
+    with_velocity: bool,
+    loads: Option<&AppliedLoads>,
+    data: &mut DynamicsData,
+    tau: &mut [f64],
+) {
+    accelerations(tree, kin, q, u, udot, with_velocity, &mut data.node_acc);
+    let g = if gravity { tree.gravity } else { Vec3::zeros() };
+    // Body (node) inertial wrenches minus applied wrenches.
+    for n in 1..tree.node_count() {
+        let mass = &tree.node_mass[n];
+        let mut w = Wrench::zero();
+        if mass.mass_kg > 0.0 {
+            let pose = &kin.node_pose[n];
+            let c = pose.apply(&mass.com_m);
+            let (omega, v0) = if with_velocity { (kin.node_omega[n], kin.node_v0[n]) } else { (Vec3::zeros(), Vec3::zeros()) };
+            let a = &data.node_acc[n];
+            let a_c = a.v + a.w.cross(&c) + omega.cross(&(v0 + omega.cross(&c)));
+            let ic = pose.rotation * mass.inertia_com * pose.rotation.transpose();
+            let f = (a_c - g) * mass.mass_kg;
+            let n_c = ic * a.w + omega.cross(&(ic * omega));
+            w = Wrench { m: n_c + c.cross(&f), f };
+        }
+        if let Some(l) = loads {
+            w = w.sub(&l.node_wrench[n]);
+        }
+        data.joint_wrench[n] = w;
+    }
+    // Backward pass.
+    for m in tree.mobilizers.iter().rev() {
+        let c = m.child.idx();
+        let w = data.joint_wrench[c];
+        for k in 0..m.dof {
+            let gi = m.first_mobility + k;
+            tau[gi] = kin.twist_w[gi].dot(&w.m) + kin.twist_v0[gi].dot(&w.f);
+        }
+        let p = m.parent.idx();
+        if p != 0 {
+            data.joint_wrench[p] = data.joint_wrench[p].add(&w);
+        }
+    }
+    if let Some(l) = loads {
+        for (t, f) in tau.iter_mut().zip(&l.mobility) {
+            *t -= f;
+        }
+    }
+}
+
+/// The mass matrix M(q) into `data.mass` (kinematics positions updated; velocities ignored).
+pub fn mass_matrix(tree: &Tree, kin: &KinematicsData, q: &[f64], data: &mut DynamicsData) {
+    let nu = tree.nu;
+    let zero = std::mem::take(&mut data.zero_u);
+    let mut unit = std::mem::take(&mut data.unit);
+    let mut col = std::mem::take(&mut data.col);
+    for k in 0..nu {
+        unit.iter_mut().for_each(|x| *x = 0.0);
+        unit[k] = 1.0;
+        rnea(tree, kin, q, &zero, &unit, false, false, None, data, &mut col);
+        for i in 0..nu {
+            data.mass[(i, k)] = col[i];
+        }
+    }
+    data.zero_u = zero;
+    data.unit = unit;
+    data.col = col;
+}

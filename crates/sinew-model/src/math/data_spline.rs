@@ -1,0 +1,705 @@
+//! Data splines as OpenSim fits them to motion data: `GCVSpline` with error
+//! variance 0, i.e. Woltring's GCVSPL in mode 3 (Simbody
+//! `SplineFitter::fitFromErrorVariance(degree, x, y, 0)`).
+//!
+//! With variance 0 the mode-3 criterion is the mean squared residual, so GCVSPL
+//! drives its smoothing parameter down until it hits its lower clamp
+//! (`p·el = 1e-15`). The result is, to rounding, the **natural interpolating
+//! spline** of degree `2m − 1` (`m` = half order): derivatives `m … 2m − 2` vanish
+//! at both end knots, and outside `[x_0, x_{n−1}]` the spline continues as the
+//! polynomial of degree `m − 1` that matches value and derivatives at the end
+//! knot (quadratic extrapolation for the quintic, linear for the cubic).
+//!
+//! "To rounding" is not good enough to match OpenSim to 1e-12: on real data a
+//! directly solved interpolant and GCVSPL differ by up to ~2e-11 (relative) in
+//! the third derivative, because GCVSPL's own fit carries that much rounding. This
+//! module therefore re-implements the GCVSPL computation itself — the same natural
+//! B-spline-like basis, the same divided-difference penalty matrix, the same banded
+//! LDU solve, the same search for the smoothing parameter and the same evaluation
+//! recursion, with the floating-point operations in the same order — so that it
+//! reproduces OpenSim's numbers bit for bit where the compiler does the same.
+//!
+//! Reference: H. J. Woltring (1986), "A FORTRAN package for generalized,
+//! cross-validatory spline smoothing and differentiation", Advances in
+//! Engineering Software 8(2):104–113.
+
+/// Largest half order supported (cubic: 2, quintic: 3).
+const MAX_HALF_ORDER: usize = 3;
+/// GCVSPL's clamp on the normalised smoothing parameter (`p·el`).
+const P_EPS: f64 = 1e-15;
+/// Iteration cap of the smoothing-parameter search (GCVSPL itself has none; in
+/// exact mode 3 with variance 0 it needs about 50 fits).
+const MAX_FITS: usize = 5000;
+
+/// A natural interpolating spline fitted to data the way OpenSim's
+/// `GCVSpline(degree, n, x, y, name, 0.0)` fits it.
+///
+/// The independent variable is usually time in seconds and the dependent one is
+/// in the data's own unit; derivative `k` is then in unit/s^k.
+#[derive(Clone, Debug, PartialEq)]
+pub struct DataSpline {
+    /// Half order `m` (degree `2m − 1`).
+    m: usize,
+    /// Knots (the data abscissae), strictly increasing.
+    x: Vec<f64>,
+    /// GCVSPL's spline coefficients, one per knot.
+    c: Vec<f64>,
+}
+
+impl DataSpline {
+    /// Fits the natural quintic interpolating spline (`GCVSpline` degree 5, error
+    /// variance 0) through `(t[i], y[i])`. Needs at least 6 points, finite values
+    /// and strictly increasing `t`.
+    pub fn natural_quintic(t: &[f64], y: &[f64]) -> Result<Self, String> {
+        Self::fit(3, t, y)
+    }
+
+    /// Fits the natural cubic interpolating spline (`GCVSpline` degree 3, error
+    /// variance 0; used by OpenSim for `ExternalForce` data) through
+    /// `(t[i], y[i])`. Needs at least 4 points, finite values and strictly
+    /// increasing `t`.
+    pub fn natural_cubic(t: &[f64], y: &[f64]) -> Result<Self, String> {
+        Self::fit(2, t, y)
+    }
+
+    /// Degree of the spline (5 or 3).
+    pub fn degree(&self) -> usize {
+        2 * self.m - 1
+    }
+
+    /// The knots (data abscissae) the spline was fitted at.
+    pub fn knots(&self) -> &[f64] {
+        &self.x
+    }
+
+    /// Value (`derivative = 0`) or `derivative`-th derivative at `t`, as
+    /// OpenSim's `calcValue` / `calcDerivative` return it, including outside the
+    /// knot range (natural polynomial continuation). Derivatives of order ≥ the
+    /// degree + 1 are 0. A NaN `t` gives NaN. Allocation-free, O(log n).
+    pub fn eval(&self, t: f64, derivative: usize) -> f64 {
+        if t.is_nan() {
+            return f64::NAN;
+        }
+        let m = self.m;
+        let n = self.x.len();
+        let m2 = 2 * m;
+        if derivative >= m2 {
+            return 0.0;
+        }
+        let x = |i: usize| self.x[i - 1]; // 1-based knots
+        let c = |i: usize| self.c[i - 1]; // 1-based coefficients
+
+        // Interval l (1-based): x_l <= t < x_{l+1}; 0 before the first knot, n at
+        // or after the last one.
+        let l = if t < self.x[0] {
+            0
+        } else if t >= self.x[n - 1] {
+            n
+        } else {
+            self.x.partition_point(|&v| v <= t)
+        };
+
+        let ider = derivative;
+        let k = m2 - ider; // order of the polynomial piece still to evaluate
+        // Working vector q[1..=2m] (index 0 unused).
+        let mut q = [0.0f64; 2 * MAX_HALF_ORDER + 1];
+
+        // The 2m coefficients that influence interval l (zero outside 1..=n).
+        for j in (l + 1)..=(l + m2) {
+            q[j - l] = if j > m && j <= n + m { c(j - m) } else { 0.0 };
+        }
+
+        // Differentiate: repeated divided differences of the coefficients.
+        if ider > 0 {
+            // jl and ml may become negative; work in isize.
+            let mut jl = (l + 1) as isize - m2 as isize;
+            let ml = m2 as isize - l as isize;
+            let mut ii = n as isize - m2 as isize;
+            for i in 1..=ider as isize {
+                jl += 1;
+                ii += 1;
+                let j1 = jl.max(1);
+                let j2 = (l as isize).min(ii);
+                let mi = m2 as isize - i;
+                let mut j = j2;
+                while j >= j1 {
+                    let jm = (ml + j) as usize;
+                    q[jm] = (q[jm] - q[jm - 1]) / (x((j + mi) as usize) - x(j as usize));
+                    j -= 1;
+                }
+                if jl >= 1 {
+                    continue;
+                }
+                // Left of the data the differences continue with alternating sign.
+                let mut j = ml;
+                while j > i {
+                    q[j as usize] = -q[(j - 1) as usize];
+                    j -= 1;
+                }
+            }
+            for j in 1..=k {
+                q[j] = q[j + ider];
+            }
+        }
+
+        // Evaluate the remaining order-k piece at t (de Boor-like recursion on the
+        // natural basis).
+        let nk = n as isize - k as isize;
+        let lk1 = l as isize - k as isize + 1;
+        for i in 1..k as isize {
+            let nki = nk + i;
+            let ki = k as isize - i;
+            let mut ir = k;
+            let mut jj = l as isize;
+            let mut j = nki + 1;
+            while j <= l as isize {
+                q[ir] = q[ir - 1] + (t - x(jj as usize)) * q[ir];
+                jj -= 1;
+                ir -= 1;
+                j += 1;
+            }
+            let lk1i = lk1 + i;
+            let j1 = lk1i.max(1);
+            let j2 = (l as isize).min(nki);
+            let mut j = j1;
+            while j <= j2 {
+                let xjki = x((jj + ki) as usize);
+                let z = q[ir];
+                q[ir] = z + (xjki - t) * (q[ir - 1] - z) / (xjki - x(jj as usize));
+                ir -= 1;
+                jj -= 1;
+                j += 1;
+            }
+            if lk1i <= 0 {
+                let mut jj = ki;
+                for _ in 0..(1 - lk1i) {
+                    q[ir] += (x(jj as usize) - t) * q[ir - 1];
+                    jj -= 1;
+                    ir -= 1;
+                }
+            }
+        }
+
+        let mut z = q[k];
+        if ider > 0 {
+            for j in k..m2 {
+                z *= j as f64;
+            }
+        }
+        z
+    }
+
+    /// GCVSPL, mode 3 with error variance 0, unit weights, one data column.
+    fn fit(m: usize, t: &[f64], y: &[f64]) -> Result<Self, String> {
+        debug_assert!((2..=MAX_HALF_ORDER).contains(&m));
+        let n = t.len();
+        if y.len() != n {
+            return Err(format!("spline data: {} abscissae but {} values", n, y.len()));
+        }
+        if n < 2 * m {
+            return Err(format!(
+                "a degree-{} data spline needs at least {} points, got {}",
+                2 * m - 1,
+                2 * m,
+                n
+            ));
+        }
+        if let Some(i) = t.iter().position(|v| !v.is_finite()) {
+            return Err(format!("spline data: abscissa {} is {}", i, t[i]));
+        }
+        if let Some(i) = y.iter().position(|v| !v.is_finite()) {
+            return Err(format!("spline data: value {} (at {}) is {}", i, t[i], y[i]));
+        }
+        if let Some(i) = (1..n).find(|&i| t[i - 1] >= t[i]) {
+            return Err(format!(
+                "spline data: abscissae must be strictly increasing, but x[{}] = {} >= x[{}] = {}",
+                i - 1,
+                t[i - 1],
+                i,
+                t[i]
+            ));
+        }
+
+        let mut fitter = Fitter::new(m, t, y);
+        let mut fits = 0usize;
+        let mut run = |f: &mut Fitter, p: f64| -> Result<(f64, f64), String> {
+            fits += 1;
+            if fits > MAX_FITS {
+                return Err("spline fit: smoothing-parameter search does not terminate".into());
+            }
+            Ok(f.fit(p))
+        };
+
+        // Start at p·el = 1 and search as GCVSPL does; with variance 0 this nearly
+        // always halves p until the lower clamp (stat p = 0) is reached.
+        let golden = 1.618033983f64;
+        let mut r1 = 1.0 / fitter.el;
+        let mut r2 = r1 * 2.0;
+        let (mut gf2, _) = run(&mut fitter, r2)?;
+        let final_p = 'search: {
+            loop {
+                let (gf1, p_used) = run(&mut fitter, r1)?;
+                if gf1 > gf2 {
+                    break;
+                }
+                if p_used <= 0.0 {
+                    break 'search r1;
+                }
+                r2 = r1;
+                gf2 = gf1;
+                r1 /= 2.0;
+            }
+            // The criterion rose when p decreased: bracket upwards, then golden
+            // section (only reached through rounding noise in practice).
+            let mut r3 = r2 * 2.0;
+            let mut gf3;
+            loop {
+                let (g, p_used) = run(&mut fitter, r3)?;
+                gf3 = g;
+                if gf3 > gf2 {
+                    break;
+                }
+                if p_used >= 999_999_999_999_999.88 {
+                    break 'search r1;
+                }
+                gf2 = gf3;
+                r3 *= 2.0;
+            }
+            r2 = r3;
+            let mut alpha = (r2 - r1) / golden;
+            let mut r4 = r1 + alpha;
+            r3 = r2 - alpha;
+            gf3 = run(&mut fitter, r3)?.0;
+            let mut gf4 = run(&mut fitter, r4)?.0;
+            loop {
+                if gf3 <= gf4 {
+                    r2 = r4;
+                    let err = (r2 - r1) / (r1 + r2);
+                    if err * err + 1.0 == 1.0 || err <= 1e-6 {
+                        break;
+                    }
+                    r4 = r3;
+                    gf4 = gf3;
+                    alpha /= golden;
+                    r3 = r2 - alpha;
+                    gf3 = run(&mut fitter, r3)?.0;
+                } else {
+                    r1 = r3;
+                    let err = (r2 - r1) / (r1 + r2);
+                    if err * err + 1.0 == 1.0 || err <= 1e-6 {
+                        break;
+                    }
+                    r3 = r4;
+                    gf3 = gf4;
+                    alpha /= golden;
+                    r4 = r1 + alpha;
+                    gf4 = run(&mut fitter, r4)?.0;
+                }
+            }
+            (r1 + r2) / 2.0
+        };
+        run(&mut fitter, final_p)?;
+        if let Some(i) = fitter.c.iter().position(|v| !v.is_finite()) {
+            return Err(format!("spline fit failed: coefficient {} is not finite (ill-conditioned abscissae?)", i));
+        }
+        Ok(DataSpline { m, x: t.to_vec(), c: fitter.c })
+    }
+}
+
+/// A band matrix `A(l, i)`, `l ∈ -h..=h`, `i ∈ 1..=n`, stored column by column.
+struct Band {
+    h: usize,
+    data: Vec<f64>,
+}
+
+impl Band {
+    fn new(h: usize, n: usize) -> Self {
+        Band { h, data: vec![0.0; (2 * h + 1) * n] }
+    }
+    #[inline]
+    fn idx(&self, l: isize, i: usize) -> usize {
+        (l + self.h as isize) as usize + (i - 1) * (2 * self.h + 1)
+    }
+    #[inline]
+    fn get(&self, l: isize, i: usize) -> f64 {
+        self.data[self.idx(l, i)]
+    }
+    #[inline]
+    fn set(&mut self, l: isize, i: usize, v: f64) {
+        let k = self.idx(l, i);
+        self.data[k] = v;
+    }
+}
+
+/// The state of one GCVSPL fit: basis matrix B, penalty matrix WE, their
+/// normalisation, and the workspace of the smoothing-parameter trials.
+struct Fitter<'a> {
+    m: usize,
+    y: &'a [f64],
+    /// Basis values at the knots, half-bandwidth m − 1.
+    b: Band,
+    /// Weighted divided-difference (penalty) matrix, half-bandwidth m.
+    we: Band,
+    /// `B + p·WE`, factorised in place on every trial.
+    bwe: Band,
+    /// Normalisation of p (mean |WE| / mean |B|).
+    el: f64,
+    /// Coefficients of the latest trial.
+    c: Vec<f64>,
+}
+
+impl<'a> Fitter<'a> {
+    fn new(m: usize, x: &[f64], y: &'a [f64]) -> Self {
+        let n = x.len();
+        let mut b = Band::new(m - 1, n);
+        let bl = basis(m, x, &mut b);
+        let mut we = Band::new(m, n);
+        let el = penalty(m, x, &mut we);
+        Fitter { m, y, b, we, bwe: Band::new(m, n), el: el / bl, c: vec![0.0; n] }
+    }
+
+    /// One trial with smoothing parameter `p`: solves `(B + p·WE) c = y` and
+    /// returns the mode-3 criterion (mean squared residual for variance 0) and the
+    /// parameter as GCVSPL reports it (0 when clamped below).
+    fn fit(&mut self, p: f64) -> (f64, f64) {
+        let m = self.m as isize;
+        let n = self.y.len();
+        let mut dp = p;
+        let mut p_used = p;
+        let pel = p * self.el;
+        if pel < P_EPS {
+            dp = P_EPS / self.el;
+            p_used = 0.0;
+        }
+        if pel * P_EPS > 1.0 {
+            dp = 1.0 / (self.el * P_EPS);
+            p_used = dp;
+        }
+        for i in 1..=n {
+            let km = -(m.min(i as isize - 1));
+            let kp = m.min((n - i) as isize);
+            for l in km..=kp {
+                let v = if l.abs() == m {
+                    dp * self.we.get(l, i)
+                } else {
+                    self.b.get(l, i) + dp * self.we.get(l, i)
+                };
+                self.bwe.set(l, i, v);
+            }
+        }
+        band_ldu(&mut self.bwe, self.m, n);
+        band_solve(&self.bwe, self.y, &mut self.c, self.m, n);
+        // (GCVSPL also computes the trace of the influence matrix here; with error
+        // variance 0 it is multiplied by 0 in the criterion and is not needed.)
+        let mut esn = 0.0;
+        for i in 1..=n {
+            let mut dt = -self.y[i - 1];
+            let km = -((m - 1).min(i as isize - 1));
+            let kp = (m - 1).min((n - i) as isize);
+            for l in km..=kp {
+                dt += self.b.get(l, i) * self.c[(i as isize + l - 1) as usize];
+            }
+            esn += dt * dt;
+        }
+        esn /= n as f64;
+        (esn, p_used)
+    }
+}
+
+/// Values of GCVSPL's natural-spline basis at the knots (band B, half-bandwidth
+/// m − 1); returns the mean absolute band entry.
+fn basis(m: usize, xs: &[f64], b: &mut Band) -> f64 {
+    let n = xs.len();
+    let x = |i: usize| xs[i - 1];
+    let mm1 = m as isize - 1;
+    let m2 = 2 * m;
+    // q(j), j ∈ 1−m..=m, stored at j + m − 1.
+    let mut qbuf = [0.0f64; 2 * MAX_HALF_ORDER];
+    let qi = |j: isize| (j + mm1) as usize;
+    for l in 1..=n {
+        qbuf.iter_mut().for_each(|v| *v = 0.0);
+        qbuf[qi(mm1)] = 1.0;
+        if l != 1 && l != n {
+            qbuf[qi(mm1)] = 1.0 / (x(l + 1) - x(l - 1));
+        }
+        let arg = x(l);
+        for i in 3..=m2 {
+            let mut ir = m as isize + 1 - i as isize;
+            let mut v = qbuf[qi(ir)];
+            if l < i {
+                for j in (l + 1)..=i {
+                    let u = v;
+                    v = qbuf[qi(ir + 1)];
+                    qbuf[qi(ir)] = u + (x(j) - arg) * v;
+                    ir += 1;
+                }
+            }
+            let j1 = (l as isize - i as isize + 1).max(1);
+            let j2 = (l as isize - 1).min(n as isize - i as isize);
+            if j1 <= j2 {
+                for j in j1 as usize..=j2 as usize {
+                    let u = v;
+                    v = qbuf[qi(ir + 1)];
+                    qbuf[qi(ir)] = if i < m2 {
+                        let yv = x(i + j);
+                        u + (v - u) * (yv - arg) / (yv - x(j))
+                    } else {
+                        (arg - x(j)) * u + (x(i + j) - arg) * v
+                    };
+                    ir += 1;
+                }
+            }
+            let nmip1 = n as isize - i as isize + 1;
+            if nmip1 < l as isize {
+                for j in nmip1 as usize..l {
+                    let u = v;
+                    v = qbuf[qi(ir + 1)];
+                    qbuf[qi(ir)] = (arg - x(j)) * u + v;
+                    ir += 1;
+                }
+            }
+        }
+        for j in -mm1..=mm1 {
+            b.set(j, l, qbuf[qi(j)]);
+        }
+    }
+    for i in 1..=(mm1 as usize) {
+        for k in i..=(mm1 as usize) {
+            b.set(-(k as isize), i, 0.0);
+            b.set(k as isize, n + 1 - i, 0.0);
+        }
+    }
+    let mut bl = 0.0;
+    for i in 1..=n {
+        for k in -mm1..=mm1 {
+            bl += b.get(k, i).abs();
+        }
+    }
+    bl / n as f64
+}
+
+/// GCVSPL's penalty matrix WE (m-th divided differences, scaled; band of
+/// half-bandwidth m, unit weights); returns its mean absolute band entry.
+fn penalty(m: usize, xs: &[f64], we: &mut Band) -> f64 {
+    let n = xs.len();
+    let x = |i: usize| xs[i - 1];
+    let m2 = 2 * m;
+    let m2p1 = m2 + 1;
+    let nm = n as isize - m as isize;
+    // Signed factorial-like scale factor.
+    let mut f1 = -1.0f64;
+    if m != 1 {
+        for i in 2..=m {
+            f1 = -f1 * i as f64;
+        }
+        for i in (m + 1)..m2 {
+            f1 *= i as f64;
+        }
+    }
+    // The band is filled along its anti-diagonals through the flat storage
+    // (0-based position jj − 1 of GCVSPL's 1-based `jj`).
+    let w = &mut we.data;
+    let mut i1 = 1usize;
+    let mut i2 = m;
+    let mut jm = m + 1;
+    for j in 1..=n {
+        let mut inc = m2p1;
+        let f;
+        if j as isize > nm {
+            f1 = -f1;
+            f = f1;
+        } else if j < m + 1 {
+            inc = 1;
+            f = f1;
+        } else {
+            f = f1 * (x(j + m) - x(j - m));
+        }
+        if j > m + 1 {
+            i1 += 1;
+        }
+        if i2 < n {
+            i2 += 1;
+        }
+        let mut jj = jm;
+        let mut ff = f;
+        let yv = x(i1);
+        for i in (i1 + 1)..=i2 {
+            ff /= yv - x(i);
+        }
+        w[jj - 1] = ff;
+        jj += m2;
+        if i1 + 1 < i2 {
+            for l in (i1 + 1)..i2 {
+                let mut ff = f;
+                let yv = x(l);
+                for i in i1..l {
+                    ff /= yv - x(i);
+                }
+                for i in (l + 1)..=i2 {
+                    ff /= yv - x(i);
+                }
+                w[jj - 1] = ff;
+                jj += m2;
+            }
+        }
+        let mut ff = f;
+        let yv = x(i2);
+        for i in i1..i2 {
+            ff /= yv - x(i);
+        }
+        w[jj - 1] = ff;
+        jm += inc;
+    }
+    // Clear the corners outside the matrix.
+    let n2m = m2p1 * n + 1;
+    let mut kl = 1usize;
+    for i in 1..=m {
+        let ku = kl + m - i;
+        for k in kl..=ku {
+            w[k - 1] = 0.0;
+            w[n2m - k - 1] = 0.0;
+        }
+        kl += m2p1;
+    }
+    // Unit weights: the division by the weight leaves the values unchanged.
+    let mut el = 0.0;
+    for v in w.iter() {
+        el += v.abs();
+    }
+    el / n as f64
+}
+
+/// In-place LDU factorisation of a band matrix (half-bandwidth m) without
+/// pivoting: afterwards the diagonal holds D, the upper band D·U and the lower band
+/// L (unit diagonal).
+fn band_ldu(e: &mut Band, m: usize, n: usize) {
+    let m = m as isize;
+    for i in 1..=n {
+        let ii = i as isize;
+        let mut di = e.get(0, i);
+        let mi = m.min(ii - 1);
+        if mi >= 1 {
+            for k in 1..=mi {
+                di -= e.get(-k, i) * e.get(k, (ii - k) as usize);
+            }
+            e.set(0, i, di);
+        }
+        let lm = m.min(n as isize - ii);
+        for l in 1..=lm {
+            let mut dl = e.get(-l, (ii + l) as usize);
+            let km = (m - l).min(ii - 1);
+            if km >= 1 {
+                let mut du = e.get(l, i);
+                for k in 1..=km {
+                    du -= e.get(-k, i) * e.get(l + k, (ii - k) as usize);
+                    dl -= e.get(-l - k, (l + ii) as usize) * e.get(k, (ii - k) as usize);
+                }
+                e.set(l, i, du);
+            }
+            e.set(-l, (ii + l) as usize, dl / di);
+        }
+    }
+}
+
+/// Solves `L·(D·U)·c = y` with the factors from [`band_ldu`].
+fn band_solve(e: &Band, y: &[f64], c: &mut [f64], m: usize, n: usize) {
+    let m = m as isize;
+    c[0] = y[0];
+    for i in 2..=n {
+        let mi = m.min(i as isize - 1);
+        let mut d = y[i - 1];
+        for l in 1..=mi {
+            d -= e.get(-l, i) * c[i - 1 - l as usize];
+        }
+        c[i - 1] = d;
+    }
+    c[n - 1] /= e.get(0, n);
+    for i in (1..n).rev() {
+        let mi = m.min((n - i) as isize);
+        let mut d = c[i - 1];
+        for l in 1..=mi {
+            d -= e.get(l, i) * c[i - 1 + l as usize];
+        }
+        c[i - 1] = d / e.get(0, i);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn data(n: usize) -> (Vec<f64>, Vec<f64>) {
+        // Slightly uneven abscissae, like printed times.
+        let t: Vec<f64> = (0..n).map(|i| i as f64 * 0.1 + if i % 3 == 1 { 1e-9 } else { 0.0 }).collect();
+        let y: Vec<f64> = t.iter().map(|&v| (2.0 * v).sin() + 0.3 * v * v).collect();
+        (t, y)
+    }
+
+    #[test]
+    fn quintic_interpolates_and_is_natural() {
+        let (t, y) = data(25);
+        let s = DataSpline::natural_quintic(&t, &y).unwrap();
+        assert_eq!(s.degree(), 5);
+        for (ti, yi) in t.iter().zip(&y) {
+            assert!((s.eval(*ti, 0) - yi).abs() < 1e-13, "{} {}", s.eval(*ti, 0), yi);
+        }
+        // Third derivative vanishes at the ends; beyond, the continuation is quadratic.
+        let (a, b) = (t[0], t[t.len() - 1]);
+        let scale = s.eval(a + 0.5, 3).abs().max(1.0);
+        assert!(s.eval(a, 3).abs() < 1e-8 * scale);
+        assert!(s.eval(b - 1e-12, 3).abs() < 1e-6 * scale);
+        assert_eq!(s.eval(b + 0.3, 3), 0.0);
+        let (v, d1, d2) = (s.eval(b, 0), s.eval(b, 1), s.eval(b, 2));
+        let h = 0.05;
+        let ext = v + h * d1 + 0.5 * h * h * d2;
+        assert!((s.eval(b + h, 0) - ext).abs() < 1e-12);
+        // Derivative consistency with finite differences inside.
+        let tm = 1.234;
+        let fd = (s.eval(tm + 1e-6, 0) - s.eval(tm - 1e-6, 0)) / 2e-6;
+        assert!((fd - s.eval(tm, 1)).abs() < 1e-7);
+        assert_eq!(s.eval(tm, 6), 0.0);
+        assert!(s.eval(f64::NAN, 0).is_nan());
+    }
+
+    #[test]
+    fn cubic_is_natural_with_linear_extrapolation() {
+        let (t, y) = data(12);
+        let s = DataSpline::natural_cubic(&t, &y).unwrap();
+        assert_eq!(s.degree(), 3);
+        for (ti, yi) in t.iter().zip(&y) {
+            assert!((s.eval(*ti, 0) - yi).abs() < 1e-13);
+        }
+        assert!(s.eval(t[0], 2).abs() < 1e-9);
+        assert_eq!(s.eval(t[0] - 1.0, 2), 0.0);
+        let d1 = s.eval(t[0], 1);
+        assert!((s.eval(t[0] - 0.2, 0) - (y[0] - 0.2 * d1)).abs() < 1e-12);
+    }
+
+    #[test]
+    fn reproduces_polynomials_of_low_degree() {
+        // A natural quintic reproduces any quadratic exactly (up to rounding).
+        let t: Vec<f64> = (0..10).map(|i| (i as f64).powf(1.3)).collect();
+        let y: Vec<f64> = t.iter().map(|&v| 1.0 - 2.0 * v + 0.5 * v * v).collect();
+        let s = DataSpline::natural_quintic(&t, &y).unwrap();
+        for &tt in &[0.3, 2.2, 7.7, 15.0, -1.0] {
+            let exact = 1.0 - 2.0 * tt + 0.5 * tt * tt;
+            assert!((s.eval(tt, 0) - exact).abs() < 1e-10, "{tt}");
+            assert!((s.eval(tt, 1) - (-2.0 + tt)).abs() < 1e-9, "{tt}");
+            assert!((s.eval(tt, 2) - 1.0).abs() < 1e-8, "{tt}");
+        }
+    }
+
+    #[test]
+    fn rejects_bad_input() {
+        let (t, y) = data(8);
+        assert!(DataSpline::natural_quintic(&t[..5], &y[..5]).is_err());
+        assert!(DataSpline::natural_cubic(&t[..3], &y[..3]).is_err());
+        assert!(DataSpline::natural_quintic(&t, &y[..7]).is_err());
+        let mut t2 = t.clone();
+        t2[4] = t2[3];
+        assert!(DataSpline::natural_quintic(&t2, &y).is_err());
+        let mut y2 = y.clone();
+        y2[2] = f64::NAN;
+        assert!(DataSpline::natural_quintic(&t, &y2).is_err());
+    }
+}

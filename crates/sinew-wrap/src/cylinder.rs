@@ -1,0 +1,484 @@
+//! `WrapCylinder`: a cylinder of radius `R` around the local z axis, spanning
+//! `z ∈ [-L/2, L/2]` (frame of the cylinder, m).
+//!
+//! Reproduces OpenSim 4.6's construction:
+//! 1. inside test against the infinite axis; closest points between the segment
+//!    and the axis segment decide a mandatory wrap (unconstrained) or, with a
+//!    quadrant, the rule set on which end points / candidates are on the active side;
+//! 2. 2-D tangent-point candidates from each end, the best pair chosen by the
+//!    largest dot product of their radial directions (or by the quadrant rule table,
+//!    which also decides the far-side/long wrap);
+//! 3. an axial placement step: a plane through both end points and an "apex" on
+//!    the cylinder surface slides the candidates along the cylinder's generators;
+//! 4. the helix length `sqrt((R θ)² + Δz²)` between the two points;
+//! 5. only when the path has more than one `PathWrap` (`single_wrap == false`), the
+//!    tangency refinement that moves the tangent points until the straight lines
+//!    meet the helix within 0.1° (at most 100 restarts).
+//!
+//! For a single-wrap path the result is therefore *not* exactly tangent (OpenSim
+//! quirk, up to ~0.1 mm of length error), and we keep it that way.
+
+use crate::math::{
+    closest_point_on_line, dist_sq_point_to_line, dsign, intersect_lines, intersect_segment_plane,
+    normalize_or_zero, unit,
+};
+use crate::{Raw, Side, Vec3, WrapStatus};
+
+const MAX_ITERATIONS: usize = 100;
+/// 0.1 degree, in radians.
+const TANGENCY_THRESHOLD: f64 = 0.1 * std::f64::consts::PI / 180.0;
+
+#[inline]
+fn axis_origin() -> Vec3 {
+    Vec3::new(0.0, 0.0, -1.0)
+}
+
+#[inline]
+fn axis_dir() -> Vec3 {
+    Vec3::new(0.0, 0.0, 1.0)
+}
+
+/// Wrap `p1 -> p2` over the cylinder (cylinder frame, m).
+pub(crate) fn wrap(
+    radius: f64,
+    length: f64,
+    side: Side,
+    p1: &Vec3,
+    p2: &Vec3,
+    single_wrap: bool,
+) -> Raw {
+    let p0 = axis_origin();
+    let dn = axis_dir();
+    let r_sq = radius * radius;
+    let constrained = side.constrained();
+    let (ax, sign) = (side.axis, side.sign);
+    let mut status = WrapStatus::Wrapped;
+    let mut far_side_wrap = false;
+    let mut long_wrap = false;
+
+    if dist_sq_point_to_line(p1, &p0, &dn) < r_sq || dist_sq_point_to_line(p2, &p0, &dn) < r_sq {
+        return Raw::none(WrapStatus::InsideRadius);
+    }
+
+    // Closest approach of the segment to the (finite) axis segment.
+    let cyl_start = Vec3::new(0.0, 0.0, -0.5 * length);
+    let cyl_end = Vec3::new(0.0, 0.0, 0.5 * length);
+    let (near12, t12, near00) = match intersect_lines(p1, p2, &cyl_start, &cyl_end) {
+        Some((a, s, b, _)) => (a, s, b),
+        None => {
+            let nan = Vec3::from_element(f64::NAN);
+            (nan, f64::NAN, nan)
+        }
+    };
+    let hits = (near12 - near00).norm_squared() < r_sq && t12 > 0.0 && t12 < 1.0;
+
+    if !constrained {
+        if hits {
+            status = WrapStatus::MandatoryWrap;
+        } else {
+            return Raw::none(WrapStatus::NoWrap);
+        }
+    }
+
+    // Projections of the end points on the axis.
+    let (p11, _) = closest_point_on_line(p1, &p0, &dn);
+    let (p22, _) = closest_point_on_line(p2, &p0, &dn);
+
+    let (r1a, r1b, p11_dist) = candidates(radius, p1, &p11, &dn);
+    let (r2a, r2b, p22_dist) = candidates(radius, p2, &p22, &dn);
+
+    let mut r1;
+    let mut r2;
+    if constrained {
+        let on = |v: &Vec3| dsign(v[ax]) == sign;
+        if on(p1) || on(p2) {
+            if hits {
+                status = WrapStatus::MandatoryWrap;
+            } else if dsign(p1[ax]) != dsign(p2[ax]) && dsign(near12[ax]) != sign {
+                status = WrapStatus::Wrapped;
+            } else {
+                return Raw::none(WrapStatus::NoWrap);
+            }
+        }
+
+        let r1am = r1a - p11;
+        let r1bm = r1b - p11;
+        let r2am = r2a - p22;
+        let r2bm = r2b - p22;
+        let alpha = (r1am.dot(&r2bm) / (r1am.norm() * r2bm.norm())).acos();
+        let beta = (r1bm.dot(&r2am) / (r1bm.norm() * r2am.norm())).acos();
+
+        // (r1a, r2b) is the pair that goes "one way", (r1b, r2a) the other.
+        // far side when the chosen pair's angle is the larger of the two.
+        let pick_a = |alpha_gt_beta: bool| (r1a, r2b, alpha_gt_beta);
+        let pick_b = |alpha_gt_beta: bool| (r1b, r2a, !alpha_gt_beta);
+        let agb = alpha > beta;
+        let (c1, c2, fsw) = match (on(&r1a), on(&r1b)) {
+            (true, true) => {
+                if on(&r2a) {
+                    pick_b(agb)
+                } else {
+                    pick_a(agb)
+                }
+            }
+            (true, false) => pick_a(agb),
+            (false, true) => pick_b(agb),
+            (false, false) => {
+                if on(&r2a) {
+                    pick_b(agb)
+                } else if on(&r2b) {
+                    pick_a(agb)
+                } else if agb {
+                    (r1a, r2b, true)
+                } else {
+                    (r1b, r2a, true)
+                }
+            }
+        };
+        r1 = c1;
+        r2 = c2;
+        far_side_wrap = fsw;
+
+        let sum_musc = (r1 - p1) + (r2 - p2);
+        let sum_r = (r1 - p11) + (r2 - p22);
+        if sum_r.dot(&sum_musc) < 0.0 {
+            long_wrap = true;
+        }
+    } else {
+        let r1am = unit(&(r1a - p11));
+        let r1bm = unit(&(r1b - p11));
+        let r2am = unit(&(r2a - p22));
+        let r2bm = unit(&(r2b - p22));
+        let dot1 = r1am.dot(&r2am);
+        let dot2 = r1am.dot(&r2bm);
+        let dot3 = r1bm.dot(&r2am);
+        let dot4 = r1bm.dot(&r2bm);
+        if dot1 > dot2 && dot1 > dot3 && dot1 > dot4 {
+            r1 = r1a;
+            r2 = r2a;
+        } else if dot2 > dot3 && dot2 > dot4 {
+            r1 = r1a;
+            r2 = r2b;
+        } else if dot3 > dot4 {
+            r1 = r1b;
+            r2 = r2a;
+        } else {
+            r1 = r1b;
+            r2 = r2b;
+        }
+    }
+
+    // Axial placement: find the apex on the cylinder between the two ends, then
+    // slide r1 / r2 along the generators onto the plane (p1, p2, apex).
+    let t = p11_dist / (p11_dist + p22_dist);
+    let mpt = p1 + (p2 - p1) * t;
+    let (axispt, _) = closest_point_on_line(&mpt, &p0, &dn);
+    let l1 = unit(&(p1 - axispt));
+    let l2 = unit(&(p2 - axispt));
+    let plane_normal = unit(&unit_exact(&l1.cross(&l2)));
+    let vert1 = unit(&dn.cross(&plane_normal));
+    let vert2 = unit(&plane_normal.cross(&dn));
+    let apex1 = axispt + vert1 * radius;
+    let apex2 = axispt + vert2 * radius;
+    let dist1 = (mpt - apex1).norm_squared();
+    let dist2 = (mpt - apex2).norm_squared();
+    let apex = if far_side_wrap {
+        if dist1 < dist2 {
+            apex2
+        } else {
+            apex1
+        }
+    } else if dist1 < dist2 {
+        apex1
+    } else {
+        apex2
+    };
+
+    let uu = unit(&(p1 - apex));
+    let vv = unit(&(p2 - apex));
+    let pn = unit_exact(&uu.cross(&vv));
+    let d = -p1[0] * pn[0] - p1[1] * pn[1] - p1[2] * pn[2];
+
+    let r1_lo = r1 - dn * 10.0;
+    let r2_lo = r2 - dn * 10.0;
+    let r1_hi = r1 + dn * 10.0;
+    let r2_hi = r2 + dn * 10.0;
+    let r1p = intersect_segment_plane(&r1_lo, &r1_hi, &pn, d);
+    let r2p = intersect_segment_plane(&r2_lo, &r2_hi, &pn, d);
+
+    let p11p22 = p22 - p11;
+    if let Some(r1p) = r1p {
+        let (proj, _) = closest_point_on_line(&r1p, &p11, &p11p22);
+        if (proj - p22).norm_squared() < (p11 - p22).norm_squared() {
+            r1 = r1p;
+        }
+    }
+    if let Some(r2p) = r2p {
+        let (proj, _) = closest_point_on_line(&r2p, &p11, &p11p22);
+        if (proj - p11).norm_squared() < (p22 - p11).norm_squared() {
+            r2 = r2p;
+        }
+    }
+
+    let half_l = length / 2.0;
+    if (r1[2] < -half_l || r1[2] > half_l) && (r2[2] < -half_l || r2[2] > half_l) {
+        return Raw::none(WrapStatus::NoWrap);
+    }
+
+    let len = spiral_path(radius, p1, p2, long_wrap, single_wrap, &mut r1, &mut r2);
+    Raw {
+        status,
+        r1,
+        r2,
+        length: len,
+    }
+}
+
+/// `SimTK::UnitVec3(v)`: divides by the norm (no zero check; NaN for zero input,
+/// caught by the caller's finiteness check).
+#[inline]
+fn unit_exact(v: &Vec3) -> Vec3 {
+    v / v.norm()
+}
+
+/// The two 2-D tangent-point candidates from end point `p` (projection `pa` on
+/// the axis), and the radial distance of `p` from the axis.
+#[inline]
+fn candidates(radius: f64, p: &Vec3, pa: &Vec3, dn: &Vec3) -> (Vec3, Vec3, f64) {
+    let (vv, p_dist) = normalize_or_zero(&(p - pa));
+    let sin_theta = radius / p_dist;
+    let dist = radius * sin_theta;
+    let pp = pa + vv * dist;
+    let dist = (radius * radius - dist * dist).sqrt();
+    let uu = dn.cross(&vv);
+    (pp + uu * dist, pp - uu * dist, p_dist)
+}
+
+/// Helix point at fraction `t` from `r1`: `r1` rotated about z by
+/// `sense·t·theta`, shifted by `t·axial` along z.
+#[inline]
+fn spiral_point(r1: &Vec3, sense: f64, theta: f64, axial: f64, t: f64) -> Vec3 {
+    let (s, c) = (sense * t * theta).sin_cos();
+    Vec3::new(
+        c * r1[0] - s * r1[1],
+        s * r1[0] + c * r1[1],
+        r1[2] + t * axial,
+    )
+}
+
+/// Length of the helix between `r1` and `r2`; runs the tangency refinement
+/// (which moves `r1`, `r2`) when `single_wrap` is false.
+fn spiral_path(
+    radius: f64,
+    p1: &Vec3,
+    p2: &Vec3,
+    far_side_wrap: bool,
+    single_wrap: bool,
+    r1: &mut Vec3,
+    r2: &mut Vec3,
+) -> f64 {
+    let p0 = axis_origin();
+    let dn = axis_dir();
+    let sense = if far_side_wrap { -1.0 } else { 1.0 };
+    let mut iterations = 0;
+    loop {
+        let (r1a, _) = closest_point_on_line(r1, &p0, &dn);
+        let (r2a, _) = closest_point_on_line(r2, &p0, &dn);
+        let axial = (r2a - r1a).dot(&dn);
+        let uu = *r1 - r1a;
+        let vv = *r2 - r2a;
+        let mut theta = uu.cross(&vv).dot(&dn).atan2(uu.dot(&vv));
+        if far_side_wrap {
+            theta = 2.0 * std::f64::consts::PI - theta;
+        }
+        let x = radius * theta;
+        let len = (x * x + axial * axial).sqrt();
+
+        if single_wrap || iterations >= MAX_ITERATIONS || !len.is_finite() {
+            return len;
+        }
+        let n = (len / 0.002) as i64;
+        if n < 2 {
+            return len;
+        }
+        let t = 1.0 / n as f64;
+        let w1 = spiral_point(r1, sense, theta, axial, t);
+        let adj1 = adjust_tangent_point(p1, &dn, r1, &w1);
+        // OpenSim evaluates the second sample after r1 may have moved.
+        let w2 = spiral_point(r1, sense, theta, axial, 1.0 - t);
+        let adj2 = adjust_tangent_point(p2, &dn, r2, &w2);
+        if adj1 || adj2 {
+            iterations += 1;
+        } else {
+            return len;
+        }
+    }
+}
+
+/// Slide `r` along the generator through it when the line `pt -> r` and the
+/// helix direction `r -> w` differ by more than the tangency threshold.
+fn adjust_tangent_point(pt: &Vec3, dn: &Vec3, r: &mut Vec3, w: &Vec3) -> bool {
+    let pr = unit(&(*r - pt));
+    let rw = unit(&(w - *r));
+    let alpha = pr.dot(dn).acos();
+    let omega = rw.dot(dn).acos();
+    if (alpha - omega).abs() > TANGENCY_THRESHOLD {
+        let (pa, _) = closest_point_on_line(pt, r, dn);
+        let (wa, _) = closest_point_on_line(w, r, dn);
+        match intersect_lines(pt, w, &pa, &wa) {
+            Some((_, _, x, _)) => {
+                *r += (x - *r) * 1.5;
+                true
+            }
+            None => false,
+        }
+    } else {
+        false
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::f64::consts::PI;
+
+    fn side_all() -> Side {
+        Side { axis: 0, sign: 0 }
+    }
+
+    /// Planar case (everything at z = 0): the helix is a circular arc and the
+    /// construction is exact.
+    #[test]
+    fn planar_wrap_matches_analytic() {
+        let r = 0.05;
+        let p1 = Vec3::new(-0.2, 0.01, 0.0);
+        let p2 = Vec3::new(0.2, 0.01, 0.0);
+        let res = wrap(r, 1.0, side_all(), &p1, &p2, true);
+        assert_eq!(res.status, WrapStatus::MandatoryWrap);
+        for (ri, pi) in [(res.r1, p1), (res.r2, p2)] {
+            assert!((ri.norm() - r).abs() < 1e-14);
+            assert!((ri - pi).dot(&ri).abs() < 1e-14);
+            assert!(ri[2].abs() < 1e-15 && ri[1] > 0.0);
+        }
+        let d = p1.norm();
+        let ang_total = (p1.dot(&p2) / (d * d)).acos();
+        let arc = r * (ang_total - 2.0 * (r / d).acos());
+        assert!(
+            (res.length - arc).abs() < 1e-14,
+            "{} vs {}",
+            res.length,
+            arc
+        );
+    }
+
+    #[test]
+    fn misses_and_inside() {
+        let p1 = Vec3::new(-0.2, 0.1, 0.0);
+        let p2 = Vec3::new(0.2, 0.1, 0.0);
+        assert_eq!(
+            wrap(0.05, 1.0, side_all(), &p1, &p2, true).status,
+            WrapStatus::NoWrap
+        );
+        let p1 = Vec3::new(-0.02, 0.0, 0.0);
+        assert_eq!(
+            wrap(0.05, 1.0, side_all(), &p1, &p2, true).status,
+            WrapStatus::InsideRadius
+        );
+        // Beyond the axial extent of the cylinder.
+        let p1 = Vec3::new(-0.2, 0.01, 0.8);
+        let p2 = Vec3::new(0.2, 0.01, 0.9);
+        assert_eq!(
+            wrap(0.05, 1.0, side_all(), &p1, &p2, true).status,
+            WrapStatus::NoWrap
+        );
+    }
+
+    #[test]
+    fn refined_wrap_is_a_tangent_helix() {
+        // With refinement (multi-wrap path) the points approach the exact geodesic:
+        // lines tangent to the helix.
+        let r = 0.05;
+        let p1 = Vec3::new(-0.2, 0.01, -0.1);
+        let p2 = Vec3::new(0.25, 0.02, 0.12);
+        let a = wrap(r, 1.0, side_all(), &p1, &p2, true);
+        let b = wrap(r, 1.0, side_all(), &p1, &p2, false);
+        assert!(a.status.is_wrapped() && b.status.is_wrapped());
+        let total = |x: &Raw| (p1 - x.r1).norm() + x.length + (x.r2 - p2).norm();
+        // Exact geodesic: unroll the cylinder. Planar (xy) length and axial length
+        // combine along a straight line on the developed surface.
+        let dp1 = (p1[0] * p1[0] + p1[1] * p1[1]).sqrt();
+        let dp2 = (p2[0] * p2[0] + p2[1] * p2[1]).sqrt();
+        let t1 = (dp1 * dp1 - r * r).sqrt();
+        let t2 = (dp2 * dp2 - r * r).sqrt();
+        let ang_total = ((p1[0] * p2[0] + p1[1] * p2[1]) / (dp1 * dp2)).acos();
+        let arc = r * (ang_total - (r / dp1).acos() - (r / dp2).acos());
+        let planar = t1 + arc + t2;
+        let axial = p2[2] - p1[2];
+        let exact = (planar * planar + axial * axial).sqrt();
+        assert!(
+            (total(&b) - exact).abs() < 1e-6,
+            "refined {} exact {}",
+            total(&b),
+            exact
+        );
+        assert!(total(&a) >= exact - 1e-9);
+        for x in [&a, &b] {
+            let rr1 = (x.r1[0].powi(2) + x.r1[1].powi(2)).sqrt();
+            let rr2 = (x.r2[0].powi(2) + x.r2[1].powi(2)).sqrt();
+            assert!((rr1 - r).abs() < 1e-12 && (rr2 - r).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn symmetric_under_end_swap_and_mirror() {
+        let r = 0.04;
+        let p1 = Vec3::new(-0.15, 0.01, 0.03);
+        let p2 = Vec3::new(0.18, 0.0, -0.05);
+        let a = wrap(r, 1.0, side_all(), &p1, &p2, true);
+        let b = wrap(r, 1.0, side_all(), &p2, &p1, true);
+        assert!(a.status.is_wrapped() && b.status.is_wrapped());
+        assert!((a.length - b.length).abs() < 1e-9);
+        // Mirror z -> -z.
+        let m = |v: &Vec3| Vec3::new(v[0], v[1], -v[2]);
+        let c = wrap(r, 1.0, side_all(), &m(&p1), &m(&p2), true);
+        assert!((a.length - c.length).abs() < 1e-12);
+        assert!((m(&a.r1) - c.r1).norm() < 1e-12);
+    }
+
+    #[test]
+    fn quadrant_rules() {
+        let r = 0.05;
+        // Segment passing the +y side without touching: with quadrant +y a wrap is
+        // forced (the ends are on opposite x sides only if the rule says so).
+        let p1 = Vec3::new(-0.2, 0.06, 0.0);
+        let p2 = Vec3::new(0.2, 0.06, 0.0);
+        let minus_y = Side { axis: 1, sign: -1 };
+        let plus_y = Side { axis: 1, sign: 1 };
+        // Both ends on the +y side, line misses: +y quadrant -> the line is
+        // outside and on the active side: no wrap.
+        assert_eq!(
+            wrap(r, 1.0, plus_y, &p1, &p2, true).status,
+            WrapStatus::NoWrap
+        );
+        // -y quadrant: both ends off the active side -> OpenSim still wraps, the
+        // long way around the -y side (planar, so the arc is exact).
+        let res = wrap(r, 1.0, minus_y, &p1, &p2, true);
+        assert_eq!(res.status, WrapStatus::Wrapped);
+        assert!(res.r1[1] < 0.0 && res.r2[1] < 0.0);
+        let d = p1.norm();
+        let bottom = 2.0 * PI - (p1.dot(&p2) / (d * d)).acos();
+        let arc = r * (bottom - 2.0 * (r / d).acos());
+        assert!(
+            (res.length - arc).abs() < 1e-12,
+            "{} vs {}",
+            res.length,
+            arc
+        );
+        // Ends on opposite sides of the x quadrant plane.
+        let p1 = Vec3::new(-0.2, 0.02, 0.0);
+        let p2 = Vec3::new(0.2, 0.02, 0.0);
+        let plus_x = Side { axis: 0, sign: 1 };
+        let res = wrap(r, 1.0, plus_x, &p1, &p2, true);
+        assert_eq!(res.status, WrapStatus::MandatoryWrap);
+    }
+}
