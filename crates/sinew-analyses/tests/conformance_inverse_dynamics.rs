@@ -2,7 +2,7 @@
 //! thoracoscapular flexion motion without filter) and the opensim-core std file.
 
 use sinew_analyses::inverse_dynamics::run_inverse_dynamics;
-use sinew_analyses::motion::{read_motion, MissingCoordinate};
+use sinew_analyses::motion::{map_table_with, MissingCoordinate};
 use sinew_analyses::preprocess::PreparedMotion;
 use sinew_kinematics::Tree;
 use sinew_model::io::osim::load_osim;
@@ -13,7 +13,8 @@ use std::path::Path;
 /// Max |ours - reference| over rows whose time matches (within 1e-9 s) and all columns.
 fn compare(model_path: &Path, motion: &Path, lowpass: Option<f64>, range: Option<(f64, f64)>, reference: &Path) -> (f64, String, usize) {
     let model = load_osim(model_path).unwrap();
-    let mapped = read_motion(&model, motion).unwrap();
+    let table = Table::read(motion).unwrap();
+    let mapped = map_table_with(&model, &table, motion, true).unwrap();
     let prepared = PreparedMotion::new(&model, &mapped, lowpass, MissingCoordinate::Default, motion).unwrap();
     let tree = Tree::new(&model);
     let id = run_inverse_dynamics(&model, &tree, &prepared, range, None);
@@ -25,6 +26,9 @@ fn compare(model_path: &Path, motion: &Path, lowpass: Option<f64>, range: Option
         for (k, label) in id.labels.iter().enumerate() {
             let col = r.column(label).unwrap_or_else(|| panic!("reference has no column {label}"));
             let e = (id.tau[f][k] - col[ri]).abs();
+            if std::env::var("SINEW_DEBUG").is_ok() && e > 1e-5 {
+                println!("  {label} t={t} ours {} ref {} err {e:.2e}", id.tau[f][k], col[ri]);
+            }
             if e > worst.0 || e.is_nan() {
                 worst.0 = e;
                 worst.1 = format!("{label} at t={t}");

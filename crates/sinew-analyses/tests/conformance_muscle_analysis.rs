@@ -92,6 +92,18 @@ fn gait_model_lengths_match_std() {
                 }
             }
         }
+        for (k, n) in ma.names.iter().enumerate() {
+            let col = reference.column(&format!("/forceset/{n}|length")).unwrap();
+            let m = (0..col.len()).map(|f| (ma.length_m[f][k] - col[f]).abs()).fold(0.0, f64::max);
+            if m > 1e-9 {
+                println!("  {n}: max abs error {m:.3e} m");
+            }
+            if std::env::var("SINEW_DEBUG").is_ok() && m > 1e-4 {
+                for f in 0..col.len() {
+                    println!("    frame {f}: ours {:.9} ref {:.9}", ma.length_m[f][k], col[f]);
+                }
+            }
+        }
         println!("{model_file}: max relative length error {:.3e} ({})", worst.0, worst.1);
         assert!(worst.0 < 1e-6, "{model_file}: {} at {}", worst.0, worst.1);
     }

@@ -49,7 +49,12 @@ def shared_reference_dir():
 
 
 def quiet():
+    """Errors only, and no automatic 'opensim.log' in the current directory."""
+    osim.Logger.removeFileSink()
     osim.Logger.setLevelString("error")
+
+
+quiet()
 
 
 # ----------------------------------------------------------------------------------------------

@@ -25,6 +25,16 @@ fn every_reference_model_loads() {
     files.sort();
     assert!(files.len() >= 10, "expected the reference models, found {}", files.len());
     for f in &files {
+        // OpenSim 4.6 itself refuses arm26.osim as a real Thelen2003Muscle (minimum_activation 0);
+        // its tests load it with the class renamed to Thelen2003Muscle_Deprecated.
+        if f.ends_with("arm26/arm26.osim") {
+            let e = load_osim(f).unwrap_err().to_string();
+            assert!(e.contains("arm26.osim:1122") && e.contains("minimum_activation"), "{e}");
+            let opts = sinew_model::io::osim::LoadOptions { muscle_type: Some("Thelen2003Muscle_Deprecated".into()) };
+            let m = sinew_model::io::osim::load_osim_with(f, &opts).unwrap();
+            assert_eq!(m.muscles().count(), 6);
+            continue;
+        }
         let m = load_osim(f).unwrap_or_else(|e| panic!("{e}"));
         assert!(!m.bodies.is_empty(), "{}", f.display());
     }

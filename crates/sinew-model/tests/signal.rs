@@ -11,7 +11,7 @@
 
 use sinew_model::io::table::Table;
 use sinew_model::math::data_spline::DataSpline;
-use sinew_model::math::filter::{lowpass_iir, pad_odd, preprocess_like_opensim, resample, resample_step};
+use sinew_model::math::filter::{lowpass_iir, min_time_step, pad_odd, preprocess_like_opensim, resample, resample_step};
 use std::path::{Path, PathBuf};
 
 // ---------------------------------------------------------------------------
@@ -40,7 +40,12 @@ fn nums(s: &str) -> Vec<f64> {
 }
 
 fn load_reference() -> (Vec<SplineCase>, Vec<FilterCase>) {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/signal_reference.txt");
+    // SINEW_SIGNAL_REFERENCE may point at another file of the same format (e.g.
+    // a larger one made for a stress run).
+    let path = match std::env::var_os("SINEW_SIGNAL_REFERENCE") {
+        Some(p) => PathBuf::from(p),
+        None => Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/signal_reference.txt"),
+    };
     let text = std::fs::read_to_string(&path).unwrap();
     let mut splines: Vec<SplineCase> = Vec::new();
     let mut filters: Vec<FilterCase> = Vec::new();
@@ -152,7 +157,7 @@ fn pad_and_lowpass_match_opensim() {
         let n = case.in_t.len();
         let mut tp = pad_odd(&case.in_t, n / 2);
         let mut cp: Vec<Vec<f64>> = cols.iter().map(|c| pad_odd(c, n / 2)).collect();
-        let mut dt = tp[1] - tp[0];
+        let mut dt = min_time_step(&tp);
         if let Some(step) = resample_step(&tp) {
             let r = resample(&tp, &cp, step).unwrap();
             (dt, tp, cp) = (r.dt, r.time, r.columns);

@@ -30,6 +30,9 @@ import sys
 
 import opensim as osim
 
+# Keep OpenSim from writing opensim.log into the working directory.
+osim.Logger.removeFileSink()
+
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 DEFAULT_OUT = os.path.join(HERE, "..", "tests", "data", "opensim_wrap_reference.csv")
@@ -93,6 +96,7 @@ class Rig:
         pw.setMethod({"hybrid": 0, "midpoint": 1, "axial": 2}[method])
         if not single:
             gp.addPathWrap(dummy)
+            gp.updWrapSet().get(1).setName("pathwrap_dummy")
         m.addForce(ps)
         self.model = m
         self.state = m.initSystem()

@@ -16,7 +16,11 @@
 //!    meet the helix within 0.1° (at most 100 restarts).
 //!
 //! For a single-wrap path the result is therefore *not* exactly tangent (OpenSim
-//! quirk, up to ~0.1 mm of length error), and we keep it that way.
+//! quirk, up to ~0.1 mm of length error), and we keep it that way. The refinement
+//! over-relaxes each move by 1.5 and runs after the axial-extent check; in some
+//! quadrant long-way wraps it diverges and slides the tangent points metres along
+//! the axis (OpenSim 4.6 then reports paths of several metres for a 0.1 m
+//! segment). This is reproduced too (see the conformance data).
 
 use crate::math::{
     closest_point_on_line, dist_sq_point_to_line, dsign, intersect_lines, intersect_segment_plane,

@@ -20,6 +20,13 @@
 //!    499) segments between rays from the plane's intersection with the coordinate
 //!    axis of largest normal component; chord if `|r1-r2| < 1 mm`. With a
 //!    quadrant, a first/last segment that turns back re-runs it as a far-side wrap.
+//!
+//! Deviations (only where OpenSim produces NaN): a polyline ray that misses the
+//! ellipsoid (negative discriminant, seen in far-side quadrant wraps) uses the
+//! ray's closest approach instead of NaN; `acos` arguments are clamped to [-1, 1];
+//! if a closest-point iteration fails to converge, OpenSim keeps the output's
+//! previous (possibly uninitialised) value, we keep the previous value or a radial
+//! projection.
 
 use crate::math::{dsign, unit};
 use crate::{Raw, Side, Vec3, WrapMethod, WrapStatus};

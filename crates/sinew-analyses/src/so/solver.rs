@@ -147,10 +147,11 @@ enum Kind {
     General,
 }
 
-/// Cap on stationary points of unbounded variables for general exponents (avoids overflow).
+/// Cap on stationary points of unbounded variables (avoids overflow).
 const X_CAP: f64 = 1e150;
 /// Relative size of lifted Cholesky pivots.
 const PIVOT_FLOOR: f64 = 1e-12;
+const DEBUG: bool = true;
 
 /// Per-variable data of the separable objective and the (effective) bounds.
 struct Vars {
@@ -218,8 +219,8 @@ impl Vars {
     #[inline]
     fn stat(&self, i: usize, c: f64) -> f64 {
         match self.kind {
-            Kind::P2 => c * self.k[i],
-            Kind::P3 => c.signum() * (c.abs() * self.k[i]).sqrt(),
+            Kind::P2 => (c * self.k[i]).clamp(-X_CAP, X_CAP),
+            Kind::P3 => c.signum() * (c.abs() * self.k[i]).sqrt().min(X_CAP),
             Kind::General => c.signum() * (c.abs() * self.k[i]).powf(self.q).min(X_CAP),
             Kind::Lp => 0.0,
         }
@@ -287,8 +288,8 @@ enum Outcome {
 enum Step {
     /// Step length.
     Length(f64),
-    /// The dual increases without bound along the direction: `φ'(t) → slope > 0`.
-    Unbounded(f64),
+    /// The dual increases without bound along the direction.
+    Unbounded,
 }
 
 /// LP column bookkeeping state.
@@ -610,7 +611,7 @@ fn rows_measure(r: &[f64], scale: &[f64], m: usize) -> f64 {
 }
 
 /// Iterations without halving the residual before a dual Newton run is declared stalled.
-const STALL_WINDOW: usize = 30;
+const STALL_WINDOW: usize = 20;
 /// Maximum function evaluations of one line search.
 const LS_MAX: usize = 100;
 
@@ -652,7 +653,8 @@ impl Solver {
             self.init_dual(a, n, m, warm);
             match self.newton(a, n, m, opts.max_iterations, &mut iters) {
                 Outcome::Converged => SolveStatus::Optimal,
-                _ => {
+                o => {
+                    if DEBUG { eprintln!("newton: {o:?} after {iters}"); }
                     used_ls = true;
                     self.least_squares_branch(a, n, m, &mut iters, false)
                 }
@@ -669,6 +671,11 @@ impl Solver {
         for j in 0..m {
             self.resid_out[j] = -self.r[j];
             max_eq = max_eq.max(self.r[j].abs());
+        }
+        for v in self.lam[..m].iter_mut() {
+            if !v.is_finite() {
+                *v = 0.0;
+            }
         }
         let mut viol = 0.0f64;
         for i in 0..n {
@@ -780,6 +787,9 @@ impl Solver {
                 }
             }
             chol_solve(&self.h, m, &mut self.lam);
+            if !self.lam[..m].iter().all(|v| v.is_finite()) {
+                self.lam[..m].fill(0.0);
+            }
             at_mul(a, m, n, &self.lam, &mut self.c);
             for i in 0..n {
                 self.x[i] = (self.c[i] * self.dd[i]).clamp(self.vars.lo[i], self.vars.hi[i]);
@@ -873,9 +883,17 @@ impl Solver {
                 return Outcome::Stalled;
             }
             at_mul(a, m, n, &self.dir, &mut self.v);
+            // Close to convergence the residual of x(λ) is limited by rounding in c = Aᵀλ; a
+            // primal Newton correction x + D Aᵀd on the free variables removes that floor.
+            if rows_measure(&self.r, &self.scale, m) <= 1e-5 && self.polish(a, n, m) {
+                return Outcome::Converged;
+            }
+            if self.certifies_infeasible(n, g0) {
+                return Outcome::Infeasible;
+            }
             let t = match self.line_search(n, g0) {
                 Step::Length(t) => t,
-                Step::Unbounded(_) => return Outcome::Infeasible,
+                Step::Unbounded => return Outcome::Infeasible,
             };
             self.lam_prev[..m].copy_from_slice(&self.lam[..m]);
             for j in 0..m {
@@ -887,7 +905,13 @@ impl Solver {
                 return Outcome::Stalled;
             }
             self.refresh(a, n, m);
+            if !self.c[..n].iter().all(|v| v.is_finite()) || !self.r[..m].iter().all(|v| v.is_finite()) {
+                self.lam[..m].copy_from_slice(&self.lam_prev[..m]);
+                self.refresh(a, n, m);
+                return Outcome::Stalled;
+            }
             let meas = rows_measure(&self.r, &self.scale, m);
+            if DEBUG && std::env::var("SO_TRACE").is_ok() { let nf = (0..n).filter(|&i| self.dd[i] > 0.0).count(); eprintln!("   it: meas {meas:.3e} t {t:.3e} g0 {g0:.3e} nfree {nf} floor {:.2e} lam {:?}", self.vars.floor, &self.lam[..m.min(4)]); }
             if meas < 0.5 * best {
                 best = meas;
                 since_best = 0;
@@ -903,6 +927,61 @@ impl Solver {
         } else {
             Outcome::MaxIterations
         }
+    }
+
+    /// Try `x' = x + D ∘ (Aᵀd)`, `λ' = λ + d` (the Newton step taken in the primal variables).
+    /// Accepted (returns true) when `x'` stays strictly inside the box on the free variables,
+    /// keeps stationarity to 1e-10 and meets the tolerance; otherwise nothing changes.
+    fn polish(&mut self, a: &[f64], n: usize, m: usize) -> bool {
+        for i in 0..n {
+            let d = self.dd[i];
+            let xi = self.x[i];
+            self.nwork[i] = xi;
+            if d > 0.0 {
+                let xn = xi + d * self.v[i];
+                if !(xn > self.vars.lo[i] && xn < self.vars.hi[i]) {
+                    return false;
+                }
+                // Stationarity at x' against c' = c + v (second-order error for p ≠ 2).
+                let cn = self.c[i] + self.v[i];
+                let g = self.vars.deriv(i, xn);
+                if (g - cn).abs() > 1e-10 * (g.abs() + cn.abs()) {
+                    return false;
+                }
+                self.nwork[i] = xn;
+            }
+        }
+        residual(a, m, n, &self.b, &self.nwork, &mut self.mwork, &mut self.mwork2);
+        if !rows_converged(&self.mwork, &self.mwork2, m, self.options.tolerance) {
+            return false;
+        }
+        self.x[..n].copy_from_slice(&self.nwork[..n]);
+        self.r[..m].copy_from_slice(&self.mwork[..m]);
+        self.scale[..m].copy_from_slice(&self.mwork2[..m]);
+        for j in 0..m {
+            self.lam[j] += self.dir[j];
+        }
+        true
+    }
+
+    /// Farkas test along the Newton direction: `lim_{t→∞} φ'(t) = dᵀb − Σ_i σ_i(v_i) > 0`
+    /// (σ_i the support function of the box) proves that no x in the box meets `A x = b`.
+    fn certifies_infeasible(&self, n: usize, g0: f64) -> bool {
+        let (mut s, mut noise) = (0.0, 0.0);
+        for i in 0..n {
+            let vi = self.v[i];
+            if vi == 0.0 {
+                continue;
+            }
+            let xinf = if vi > 0.0 { self.vars.hi[i] } else { self.vars.lo[i] };
+            if !xinf.is_finite() {
+                return false;
+            }
+            s += vi * (xinf - self.x[i]);
+            noise += (vi * xinf).abs() + (vi * self.x[i]).abs();
+        }
+        let lim = g0 - s;
+        lim > 1e-9 * g0.max(0.0) + 64.0 * f64::EPSILON * noise
     }
 
     /// φ'(t), -φ''(t), the rounding noise of φ'(t), and whether a moving variable is free.
@@ -999,11 +1078,11 @@ impl Solver {
             } else {
                 match self.next_break(n, t) {
                     Some(tb) => tn = tb * (1.0 + 1e-12) + f64::MIN_POSITIVE,
-                    None => return Step::Unbounded(g),
+                    None => return Step::Unbounded,
                 }
             }
             if !(tn < 1e200) {
-                return Step::Unbounded(g);
+                return Step::Unbounded;
             }
             t = tn;
         }
@@ -1040,7 +1119,7 @@ impl Solver {
         }
         let mut nb = 0usize;
         let budget = self.options.max_iterations.max(3 * (n + m) + 10);
-        for _ in 0..budget {
+        for _outer in 0..budget {
             residual(a, m, n, &self.b, &self.x, &mut self.r, &mut self.scale);
             if self.converged(m) || nb >= m {
                 break;
@@ -1073,6 +1152,7 @@ impl Solver {
             if enter == usize::MAX {
                 break;
             }
+            if DEBUG && _outer > budget - 12 { eprintln!("  outer {_outer}: enter {enter} from {} score {best:.3e} rn {rn:.6e} nb {nb} basis {:?} xb {:?}", self.state[enter], &self.basis[..nb], self.basis[..nb].iter().map(|&i| self.x[i]).collect::<Vec<_>>()); }
             *iters += 1;
             self.basis[nb] = enter;
             let entered_from = self.state[enter];
@@ -1127,6 +1207,7 @@ impl Solver {
                 if alpha > 0.0 {
                     moved = true;
                 }
+                if DEBUG && _outer > budget - 12 { eprintln!("    alpha {alpha:.3e} leave {} z {:?}", self.basis[leave], &self.mwork[..nb]); }
                 for k in 0..nb {
                     let i = self.basis[k];
                     let xi = self.x[i] + alpha * (self.mwork[k] - self.x[i]);
@@ -1140,7 +1221,11 @@ impl Solver {
                     let z = self.mwork[k];
                     let hit_lo = z < self.vars.lo[i] && self.x[i] <= self.vars.lo[i];
                     let hit_hi = z > self.vars.hi[i] && self.x[i] >= self.vars.hi[i];
-                    if k == leave || hit_lo || hit_hi {
+                    let is_leave = k == leave;
+                    if is_leave || hit_lo || hit_hi {
+                        if is_leave {
+                            leave = usize::MAX;
+                        }
                         if z < self.vars.lo[i] {
                             self.x[i] = self.vars.lo[i];
                             self.state[i] = AT_LO;
@@ -1183,8 +1268,10 @@ impl Solver {
         iters: &mut usize,
         lp: bool,
     ) -> SolveStatus {
+        let it0 = *iters;
         self.bvls(a, n, m, iters);
         let feasible = self.converged(m);
+        if DEBUG { eprintln!("bvls: {} iters, feasible {feasible}, |r| {:.3e}", *iters - it0, dot(&self.r[..m], &self.r[..m]).sqrt()); }
         self.xbest[..n].copy_from_slice(&self.x[..n]);
         if !feasible {
             at_mul(a, m, n, &self.r, &mut self.c);
@@ -1214,12 +1301,14 @@ impl Solver {
                 }
             }
         }
+        let it1 = *iters;
         let done = if lp {
             self.lp(a, n, m, iters) == LpOutcome::Optimal
         } else {
             self.init_dual(a, n, m, true);
             self.newton(a, n, m, self.options.max_iterations, iters) == Outcome::Converged
         };
+        if DEBUG { eprintln!("stage2: {} iters, done {done}", *iters - it1); }
         if done {
             if feasible {
                 SolveStatus::Optimal

@@ -174,7 +174,7 @@ enum Law {
     Thelen(thelen2003::Thelen2003),
     Deprecated(thelen2003_deprecated::Thelen2003Deprecated),
     Millard(Box<millard2012::Millard2012>),
-    Rigid(rigid_tendon::RigidTendon),
+    Rigid(Box<rigid_tendon::RigidTendon>),
 }
 
 /// Muscle compiled once per model (curves built, constants derived); immutable, Send + Sync.
@@ -217,7 +217,7 @@ impl CompiledMuscle {
                 millard2012::Millard2012::new(&p, m, options.millard_pennation)
                     .map_err(|message| MuscleParamError { property: "Millard2012EquilibriumMuscle curves".into(), message })?,
             )),
-            MuscleLaw::RigidTendon(r) => Law::Rigid(rigid_tendon::RigidTendon::new(&p, r)),
+            MuscleLaw::RigidTendon(r) => Law::Rigid(Box::new(rigid_tendon::RigidTendon::new(&p, r))),
         };
         Ok(CompiledMuscle { law, max_isometric_force_n: p.max_isometric_force_n })
     }

@@ -9,6 +9,9 @@
 //! Newton update taken after the tolerance test), with the exact closed form available
 //! as an alternative ([`ThelenForceVelocity::ClosedForm`]).
 
+// `!(x > bound)` is used on purpose so that NaN takes the "no force" branch.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 use super::{finite_or_zero, FixedWidthPennation, RigidTendonState, ThelenForceVelocity, SIGNIFICANT_REAL};
 use sinew_model::{MuscleParams, Thelen2003Params};
 
@@ -134,7 +137,7 @@ impl Thelen2003 {
             (fm0, afl + fm0 / af, 1.0 / af)
         } else {
             let fm0 = self.threshold * asy_e;
-            (fm0, ((2.0 + 2.0 / af) * (afl * flen - fm0)) / (flen - 1.0), ((2.0 + 2.0 / af) * (-1.0)) / (flen - 1.0))
+            (fm0, ((2.0 + 2.0 / af) * (afl * flen - fm0)) / (flen - 1.0), -(2.0 + 2.0 / af) / (flen - 1.0))
         }
     }
 
@@ -149,7 +152,7 @@ impl Thelen2003 {
             let (b, db) = if fm <= afl {
                 (afl + fm / af, 1.0 / af)
             } else {
-                (((2.0 + 2.0 / af) * (afl * flen - fm)) / (flen - 1.0), ((2.0 + 2.0 / af) * (-1.0)) / (flen - 1.0))
+                (((2.0 + 2.0 / af) * (afl * flen - fm)) / (flen - 1.0), -(2.0 + 2.0 / af) / (flen - 1.0))
             };
             k * 1.0 / b - (k * (fm - afl) / (b * b)) * db
         } else {

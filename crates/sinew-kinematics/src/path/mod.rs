@@ -249,7 +249,7 @@ impl PathData {
         for (i, o) in self.order.iter_mut().enumerate() {
             *o = i;
         }
-        let single = nw == 1;
+        let single = nw == 1 || std::env::var("SINEW_SINGLE").is_ok();
         let max_iter = if nw < 2 { 1 } else { 8 };
         let mut last_length = f64::INFINITY;
         for kk in 0..max_iter {
@@ -281,6 +281,9 @@ impl PathData {
                     let p2 = x_gw.apply_inverse(&b.in_ground);
                     let r = wrap_segment(&w.shape, w.quadrant, w.method, &p1, &p2, single, &mut self.wrap_memory[wi]);
                     self.result[i] = r.status;
+                    if std::env::var("SINEW_PATHDBG").is_ok() {
+                        eprintln!("kk={kk} wrap {wi} seg {pt1} {:?} len {:?} r1 {:?} r2 {:?} p1 {:?} p2 {:?}", r.status, r.length_m, r.r1.as_slice(), r.r2.as_slice(), p1.as_slice(), p2.as_slice());
+                    }
                     match r.status {
                         WrapStatus::MandatoryWrap => {
                             best = Some((pt1 + 1, r.r1, r.r2, r.length_m));
@@ -305,6 +308,9 @@ impl PathData {
                 }
             }
             let length = self.current_length();
+            if std::env::var("SINEW_PATHDBG").is_ok() {
+                eprintln!("kk={kk} length {length:.9} path {:?}", self.current.iter().map(|p| p.source).collect::<Vec<_>>());
+            }
             if (length - last_length).abs() < 0.0005 {
                 break;
             }

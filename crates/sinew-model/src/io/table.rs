@@ -140,100 +140,149 @@ const POW10: [f64; 23] = [
     1e20, 1e21, 1e22,
 ];
 
-/// Parses a decimal number, correctly rounded (identical to `str::parse::<f64>`).
-/// Plain decimals with at most 15 significant digits take an exact fast path
-/// (integer mantissa and one multiplication or division by an exact power of
-/// ten); everything else goes to the standard parser.
-fn parse_number(tok: &str) -> Option<f64> {
-    let b = tok.as_bytes();
-    let mut i = 0;
-    let neg = match b.first() {
-        Some(b'-') => {
-            i = 1;
-            true
-        }
-        Some(b'+') => {
-            i = 1;
-            false
-        }
-        _ => false,
-    };
+#[inline]
+fn is_sep(c: u8) -> bool {
+    c == b' ' || c == b'\t'
+}
+
+/// Scans the next space/tab-separated token of `line` from byte `*pos` and
+/// parses it as a number. Returns `None` at the end of the line, else the token
+/// and its value (`None` if it is not a number). Values are correctly rounded,
+/// identical to `str::parse::<f64>`: plain decimals whose digits form an integer
+/// ≤ 2^53 with a decimal exponent within ±22 are computed exactly on the spot
+/// (one multiplication or division by an exact power of ten); anything else goes
+/// to the standard parser.
+#[inline]
+fn scan_value<'a>(line: &'a str, pos: &mut usize) -> Option<(&'a str, Option<f64>)> {
+    let b = line.as_bytes();
+    let n = b.len();
+    let mut i = *pos;
+    // Skip separators, eight spaces at a time first (fixed-width columns).
+    while i + 8 <= n && u64::from_le_bytes(b[i..i + 8].try_into().unwrap()) == 0x2020_2020_2020_2020 {
+        i += 8;
+    }
+    while i < n && is_sep(b[i]) {
+        i += 1;
+    }
+    if i == n {
+        *pos = n;
+        return None;
+    }
+    let start = i;
+    let neg = b[i] == b'-';
+    if neg || b[i] == b'+' {
+        i += 1;
+    }
     let mut mant: u64 = 0;
-    let mut sig = 0usize; // significant digits accumulated
-    let mut any_digit = false;
-    let mut frac_digits: i64 = 0;
-    let mut seen_dot = false;
-    let mut fast = true;
-    while i < b.len() {
-        let c = b[i];
-        if c.is_ascii_digit() {
-            any_digit = true;
-            if mant != 0 || c != b'0' {
-                sig += 1;
-                if sig > 15 {
-                    fast = false;
-                    break;
-                }
-                mant = mant * 10 + (c - b'0') as u64;
-            }
-            if seen_dot {
-                frac_digits += 1;
-            }
-        } else if c == b'.' && !seen_dot {
-            seen_dot = true;
-        } else {
+    let mut overflow = false;
+    let int_start = i;
+    i = scan_digits(b, i, &mut mant, &mut overflow);
+    let mut digits = i - int_start;
+    let mut frac: i32 = 0;
+    if i < n && b[i] == b'.' {
+        i += 1;
+        let frac_start = i;
+        i = scan_digits(b, i, &mut mant, &mut overflow);
+        frac = (i - frac_start) as i32;
+        digits += i - frac_start;
+    }
+    let mut ok = digits > 0 && !overflow;
+    let mut exp: i32 = 0;
+    if ok && i < n && (b[i] | 0x20) == b'e' {
+        i += 1;
+        let eneg = i < n && b[i] == b'-';
+        if i < n && (b[i] == b'-' || b[i] == b'+') {
+            i += 1;
+        }
+        let e0 = i;
+        while i < n && b[i].is_ascii_digit() && i - e0 < 6 {
+            exp = exp * 10 + (b[i] - b'0') as i32;
+            i += 1;
+        }
+        ok = i > e0;
+        if eneg {
+            exp = -exp;
+        }
+    }
+    if !(ok && (i == n || is_sep(b[i]))) {
+        // Not a plain decimal: find the end of the token and use the standard parser.
+        while i < n && !is_sep(b[i]) {
+            i += 1;
+        }
+        *pos = i;
+        let tok = &line[start..i];
+        return Some((tok, tok.parse::<f64>().ok()));
+    }
+    *pos = i;
+    // Split at ASCII bytes only, so the slice is valid UTF-8.
+    let tok = &line[start..i];
+    let e = exp - frac;
+    let v = if mant == 0 {
+        0.0
+    } else if mant <= 1 << 53 && (0..=22).contains(&e) {
+        mant as f64 * POW10[e as usize]
+    } else if mant <= 1 << 53 && (-22..0).contains(&e) {
+        mant as f64 / POW10[(-e) as usize]
+    } else {
+        return Some((tok, tok.parse::<f64>().ok()));
+    };
+    Some((tok, Some(if neg { -v } else { v })))
+}
+
+/// True if all eight bytes of `w` are ASCII digits.
+#[inline]
+fn all_digits(w: u64) -> bool {
+    let hi = w & 0xF0F0_F0F0_F0F0_F0F0;
+    let carry = w.wrapping_add(0x0606_0606_0606_0606) & 0xF0F0_F0F0_F0F0_F0F0;
+    hi == 0x3030_3030_3030_3030 && carry == 0x3030_3030_3030_3030
+}
+
+/// Value of eight ASCII digits loaded little-endian (first digit in the lowest byte).
+#[inline]
+fn eight_digits(w: u64) -> u64 {
+    const MASK: u64 = 0x0000_00FF_0000_00FF;
+    const MUL1: u64 = 100 + (1_000_000 << 32);
+    const MUL2: u64 = 1 + (10_000 << 32);
+    let mut v = w.wrapping_sub(0x3030_3030_3030_3030);
+    v = v.wrapping_mul(10).wrapping_add(v >> 8);
+    ((v & MASK).wrapping_mul(MUL1).wrapping_add(((v >> 16) & MASK).wrapping_mul(MUL2))) >> 32
+}
+
+/// Accumulates the decimal digits of `b` from `i` into `mant` (eight at a time
+/// where possible), setting `overflow` if it no longer fits; returns the index
+/// after the last digit.
+#[inline]
+fn scan_digits(b: &[u8], mut i: usize, mant: &mut u64, overflow: &mut bool) -> usize {
+    let n = b.len();
+    while i + 8 <= n {
+        let w = u64::from_le_bytes(b[i..i + 8].try_into().unwrap());
+        if !all_digits(w) {
             break;
+        }
+        match mant.checked_mul(100_000_000).and_then(|m| m.checked_add(eight_digits(w))) {
+            Some(m) => *mant = m,
+            None => *overflow = true,
+        }
+        i += 8;
+    }
+    while i < n && b[i].is_ascii_digit() {
+        match mant.checked_mul(10).and_then(|m| m.checked_add((b[i] - b'0') as u64)) {
+            Some(m) => *mant = m,
+            None => *overflow = true,
         }
         i += 1;
     }
-    let mut exp10: i64 = 0;
-    if fast && i < b.len() {
-        if (b[i] == b'e' || b[i] == b'E') && any_digit {
-            let mut j = i + 1;
-            let eneg = match b.get(j) {
-                Some(b'-') => {
-                    j += 1;
-                    true
-                }
-                Some(b'+') => {
-                    j += 1;
-                    false
-                }
-                _ => false,
-            };
-            let start = j;
-            let mut e: i64 = 0;
-            while j < b.len() && b[j].is_ascii_digit() && e < 10_000 {
-                e = e * 10 + (b[j] - b'0') as i64;
-                j += 1;
-            }
-            if j == start || j != b.len() {
-                fast = false;
-            } else {
-                exp10 = if eneg { -e } else { e };
-                i = j;
-            }
-        } else {
-            fast = false;
-        }
+    i
+}
+
+/// Parses one whole token (test helper for [`scan_value`]).
+#[cfg(test)]
+fn parse_number(tok: &str) -> Option<f64> {
+    let mut p = 0;
+    match scan_value(tok, &mut p) {
+        Some((t, v)) if t.len() == tok.len() => v,
+        _ => tok.parse::<f64>().ok(),
     }
-    if fast && any_digit && i == b.len() {
-        let e = exp10 - frac_digits;
-        let m = mant as f64; // exact: mant < 10^15 < 2^53
-        let v = if mant == 0 {
-            Some(0.0)
-        } else if (0..=22).contains(&e) {
-            Some(m * POW10[e as usize])
-        } else if (-22..0).contains(&e) {
-            Some(m / POW10[(-e) as usize])
-        } else {
-            None
-        };
-        if let Some(v) = v {
-            return Some(if neg { -v } else { v });
-        }
-    }
-    tok.parse::<f64>().ok()
 }
 
 impl Table {
@@ -329,9 +378,10 @@ impl Table {
         let mut columns: Vec<Vec<f64>> = (0..ncol).map(|_| Vec::with_capacity(cap)).collect();
         let mut prev: Option<(f64, usize)> = None;
         for (ln, line) in lines {
-            let mut toks = line.split([' ', '\t']).filter(|s| !s.is_empty());
+            let mut toks = Tokens { s: line, pos: 0 };
             let Some(ttok) = toks.next() else { continue }; // blank line
             let t = parse_value(ttok, "time", ln, &err)?;
+            let ttok = ttok.0;
             if let Some((tp, lp)) = prev {
                 if t <= tp {
                     let what = if t == tp { "repeats" } else { "is before" };
@@ -347,7 +397,7 @@ impl Table {
             let mut count = 0usize;
             for tok in toks {
                 if count == ncol {
-                    let found = line.split([' ', '\t']).filter(|s| !s.is_empty()).count();
+                    let found = Tokens { s: line, pos: 0 }.count();
                     return Err(err(ln, format!("row has {found} values, expected {} (time + {ncol} columns)", ncol + 1)));
                 }
                 let v = parse_value(tok, &labels[count], ln, &err)?;
@@ -368,13 +418,9 @@ impl Table {
             }
             time.push(t);
         }
-        if legacy {
-            if let Some((nr, ln)) = info.rows {
-                if nr > 0 && nr as usize != time.len() {
-                    return Err(err(ln, format!("header says {nr} rows but the file has {} data rows", time.len())));
-                }
-            }
-        }
+        // `nRows` is only a hint: OpenSim reads the rows that are there, and opensim-core's own
+        // std files declare 302 rows while holding 301, so a mismatch is not an error.
+        let _ = &info.rows;
 
         Ok(Table {
             name: info.name.unwrap_or_default(),
@@ -502,13 +548,33 @@ impl Table {
     }
 }
 
+/// The space/tab-separated tokens of a line with their numeric values.
+struct Tokens<'a> {
+    s: &'a str,
+    pos: usize,
+}
+
+impl<'a> Iterator for Tokens<'a> {
+    type Item = (&'a str, Option<f64>);
+    #[inline]
+    fn next(&mut self) -> Option<Self::Item> {
+        scan_value(self.s, &mut self.pos)
+    }
+}
+
 fn table_err(path: &Path, line: usize, message: String) -> Error {
     Error::Table { path: path.to_path_buf(), line, message }
 }
 
 /// Parses one value of column `label`, refusing text, NaN and infinities.
-fn parse_value(tok: &str, label: &str, line: usize, err: &dyn Fn(usize, String) -> Error) -> Result<f64> {
-    match parse_number(tok) {
+#[inline]
+fn parse_value(
+    (tok, value): (&str, Option<f64>),
+    label: &str,
+    line: usize,
+    err: &dyn Fn(usize, String) -> Error,
+) -> Result<f64> {
+    match value {
         Some(v) if v.is_finite() => Ok(v),
         Some(v) if v.is_nan() => Err(err(line, format!("column `{label}`: NaN value `{tok}`"))),
         Some(_) => Err(err(line, format!("column `{label}`: infinite value `{tok}`"))),
@@ -668,9 +734,10 @@ mod tests {
 
     #[test]
     fn error_header_counts() {
-        let (line, msg) = read_err("nrows.sto", &GOOD.replace("nRows=3", "nRows=4"));
-        assert_eq!(line, 3);
-        assert!(msg.contains("4 rows") && msg.contains("3 data rows"), "{msg}");
+        // nRows is a hint (opensim-core's own std files get it wrong): the rows present are read.
+        let dir = TempDir::new("nrows");
+        let t = Table::read(&dir.file("nrows.sto", &GOOD.replace("nRows=3", "nRows=4"))).unwrap();
+        assert_eq!(t.time.len(), 3);
         let (line, msg) = read_err("ncols.sto", &GOOD.replace("nColumns=3", "nColumns=5"));
         assert_eq!(line, 4);
         assert!(msg.contains("5 columns"), "{msg}");

@@ -259,7 +259,8 @@ impl DataSpline {
                 if gf3 > gf2 {
                     break;
                 }
-                if p_used >= 999_999_999_999_999.88 {
+                // GCVSPL's upper limit of the reported p (the double nearest 999999999999999.88).
+                if p_used >= 999_999_999_999_999.9 {
                     break 'search r1;
                 }
                 gf2 = gf3;

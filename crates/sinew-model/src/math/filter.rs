@@ -290,7 +290,7 @@ mod tests {
         // 2π·6 in 80-bit then rounded: compare with a correctly rounded value
         // computed from π to 30 digits (2π·6 = 37.69911184307751739...).
         let v = two_pi_times_long_double(6.0);
-        assert!((v - 37.699111843077517).abs() <= 7.2e-15);
+        assert!((v - 37.699_111_843_077_52).abs() <= 7.2e-15);
         assert_eq!(two_pi_times_long_double(0.0), 0.0);
         // Cutoffs where the long-double product rounds differently from the
         // double one (values from a 60-digit emulation of the x87 arithmetic).

@@ -8,6 +8,9 @@
 //! property checks OpenSim performs when the model is finalized as errors.
 //! The muscle's path is not read here.
 
+// The checks are written `!(x > bound)` on purpose: a NaN parameter must fail them.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 use crate::io::osim::functions::function_prop;
 use crate::io::osim::xml::{child, elements, err, numbers, XResult, XmlErr};
 use crate::math::function::Function;
@@ -516,6 +519,14 @@ impl MuscleParams {
         if self.control_range[0].is_nan() || self.control_range[1].is_nan() {
             return Err(perr("min_control", "control bounds must not be NaN"));
         }
+        if matches!(self.law, MuscleLaw::Thelen2003(_) | MuscleLaw::Thelen2003Deprecated(_)) {
+            // ActivationFiberLengthMuscle(_Deprecated)::extendAddToSystem rejects both flags.
+            for (name, on) in [("ignore_activation_dynamics", self.ignore_activation_dynamics), ("ignore_tendon_compliance", self.ignore_tendon_compliance)] {
+                if on {
+                    return Err(perr(name, format!("{}::{name} flag is not currently implemented", self.law.type_name())));
+                }
+            }
+        }
         match &self.law {
             MuscleLaw::Thelen2003(p) => {
                 let pos = [
@@ -591,10 +602,10 @@ impl MuscleParams {
             return Err(perr("optimal_fiber_length", "Optimal fiber length must be greater than zero"));
         }
         let po = self.pennation_angle_at_optimal_rad;
-        if !(po >= 0.0 && po <= std::f64::consts::FRAC_PI_2 - SIGNIFICANT_REAL) {
+        if !(0.0..=std::f64::consts::FRAC_PI_2 - SIGNIFICANT_REAL).contains(&po) {
             return Err(perr("pennation_angle_at_optimal", "Pennation angle at optimal fiber length must be in the range [0, Pi/2)"));
         }
-        if !(max_pennation >= 0.0 && max_pennation <= std::f64::consts::FRAC_PI_2) {
+        if !(0.0..=std::f64::consts::FRAC_PI_2).contains(&max_pennation) {
             return Err(perr("maximum_pennation_angle", "Maximum pennation angle must be in the range [0, Pi/2]"));
         }
         Ok(())
@@ -608,7 +619,7 @@ fn validate_activation_model(tact: f64, tdeact: f64, amin: f64) -> Result<(), Mu
     if !(tdeact >= SIGNIFICANT_REAL) {
         return Err(perr("deactivation_time_constant", "Deactivation time constant must be greater than zero"));
     }
-    if !(amin >= 0.0 && amin <= 1.0 - SIGNIFICANT_REAL) {
+    if !(0.0..=1.0 - SIGNIFICANT_REAL).contains(&amin) {
         return Err(perr("minimum_activation", "Minimum activation must be in the range [0, 1)"));
     }
     Ok(())
@@ -1152,6 +1163,73 @@ mod tests {
         let MuscleLaw::RigidTendon(r) = &p.law else { panic!() };
         assert_eq!(r.passive_force_length_curve.eval(1.5).value, 0.5);
         assert!((r.force_velocity_curve.eval(1.0).value - 1.5).abs() < 1e-12);
+    }
+
+    /// Every muscle of the shared OpenSim reference models, with the outcomes OpenSim 4.6 has.
+    #[test]
+    fn reference_model_muscles() {
+        let Some(dir) = crate::reference::reference_or_skip("reference_model_muscles") else { return };
+        let read = |rel: &str| std::fs::read_to_string(dir.join(rel)).unwrap();
+        // (file, parse-as type or None = as written) -> all muscles parsed
+        let load = |text: &str, rename: Option<&str>| -> Vec<Result<MuscleParams, XmlErr>> {
+            let doc = roxmltree::Document::parse(text).unwrap();
+            let version: u32 = doc.root_element().attribute("Version").unwrap().parse().unwrap();
+            doc.descendants()
+                .filter(|n| n.is_element() && n.parent().is_some_and(|p| p.tag_name().name() == "objects"))
+                .filter(|n| MuscleLaw::default_for(n.tag_name().name()).is_some())
+                .map(|n| parse_muscle(n, rename.unwrap_or(n.tag_name().name()), version))
+                .collect()
+        };
+        let arm26 = read("arm26/arm26.osim");
+        let as_thelen = load(&arm26, None);
+        assert_eq!(as_thelen.len(), 6);
+        for r in &as_thelen {
+            let e = r.as_ref().unwrap_err();
+            assert!(e.message.contains("'minimum_activation'") && e.message.contains("0.01"), "{}", e.message);
+        }
+        let dep = load(&arm26, Some("Thelen2003Muscle_Deprecated"));
+        for r in &dep {
+            assert_eq!(r.as_ref().unwrap().control_range, [0.00001, 1.0]);
+        }
+        assert_eq!(dep[0].as_ref().unwrap().pennation_angle_at_optimal_rad, 0.20943951);
+        for r in load(&arm26, Some("Millard2012EquilibriumMuscle")) {
+            let p = r.unwrap();
+            let MuscleLaw::Millard2012(m) = &p.law else { panic!() };
+            assert_eq!((m.minimum_activation, m.active_force_length.minimum_value), (0.0, 0.0));
+        }
+        for file in ["arm26/arm26_bounds.osim", "arm26/id_tool/arm26.osim"] {
+            let ps = load(&read(file), None);
+            assert_eq!(ps.len(), 6, "{file}");
+            let tri = ps[0].as_ref().unwrap();
+            assert_eq!(tri.pennation_angle_at_optimal_rad, 0.20943951, "{file}");
+            assert_eq!(tri.control_range, [0.01, 1.0], "{file}");
+        }
+        let tsm = load(&read("thoracoscapular/tsm_thoraxlocked.osim"), None);
+        assert_eq!(tsm.len(), 33);
+        let rigid = tsm.iter().filter(|r| r.as_ref().unwrap().ignore_tendon_compliance).count();
+        assert_eq!(rigid, 17);
+        for r in load(&read("wrapping/walk_gait1018_subject01.osim"), None) {
+            assert_eq!(r.unwrap().control_range, [0.01, 1.0]);
+        }
+        let walk = load(&read("wrapping/subject_walk_armless_18musc.osim"), None);
+        assert_eq!(walk.len(), 18);
+        for r in walk {
+            let p = r.unwrap();
+            assert_eq!(p.control_range, [0.01, 1.0]);
+            assert!(p.applies_force);
+        }
+    }
+
+    #[test]
+    fn thelen_classes_reject_rigid_tendon_and_no_activation_dynamics() {
+        for t in ["Thelen2003Muscle", "Thelen2003Muscle_Deprecated"] {
+            for flag in ["ignore_tendon_compliance", "ignore_activation_dynamics"] {
+                let xml = format!("<{t} name=\"m\"><{flag}>true</{flag}></{t}>");
+                let e = parse(&xml, 40000).unwrap_err();
+                assert!(e.message.contains(flag), "{}", e.message);
+                assert_eq!(e.element, format!("<{flag}>"));
+            }
+        }
     }
 
     #[test]

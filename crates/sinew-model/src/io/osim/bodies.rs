@@ -490,15 +490,10 @@ fn read_mass_properties(n: Node) -> XResult<(f64, Vec3, Mat3)> {
     let mut inertia = Mat3::new(i6[0], i6[3], i6[4], i6[3], i6[1], i6[5], i6[4], i6[5], i6[2]);
     if mass < f64::EPSILON {
         inertia = Mat3::zeros();
-    } else {
-        // OpenSim replaces an inertia violating the triangle inequality by an isotropic one.
-        let (a, b, c) = (i6[0], i6[1], i6[2]);
-        let tol = 1e-10 * (a + b + c).abs().max(1e-300);
-        if a + b < c - tol || a + c < b - tol || b + c < a - tol || a < 0.0 || b < 0.0 || c < 0.0 {
-            let d = (a * a + b * b + c * c).sqrt() / 3f64.sqrt();
-            inertia = Mat3::from_diagonal_element(d);
-        }
     }
+    // OpenSim 4.6 (release build) keeps an inertia that violates the triangle inequality
+    // as written (its replacement only runs when Simbody's debug check throws): measured,
+    // the thoracoscapular radius body, with such an inertia, reproduces OpenSim's ID to 5e-9 N m.
     Ok((mass, com, inertia))
 }
 

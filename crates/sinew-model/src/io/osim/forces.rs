@@ -146,7 +146,12 @@ pub fn read_forces(b: &mut Builder) -> XResult<()> {
             if b.forces.iter().any(|o| o.name == fname) {
                 return Err(err(f, format!("duplicate force name '{fname}'")));
             }
-            b.forces.push(Force { name: fname, type_name, applies_force: applies_force(f)?, kind });
+            let applies = match &kind {
+                // Muscles take appliesForce from their `<defaults>` prototype too.
+                ForceKind::Muscle { params, .. } => params.applies_force,
+                _ => applies_force(f)?,
+            };
+            b.forces.push(Force { name: fname, type_name, applies_force: applies, kind });
         }
     }
     Ok(())
