@@ -11,7 +11,9 @@
 
 use sinew_model::io::table::Table;
 use sinew_model::math::data_spline::DataSpline;
-use sinew_model::math::filter::{lowpass_iir, min_time_step, pad_odd, preprocess_like_opensim, resample, resample_step};
+use sinew_model::math::filter::{
+    lowpass_iir, min_time_step, pad_odd, preprocess_like_opensim, resample, resample_step,
+};
 use std::path::{Path, PathBuf};
 
 // ---------------------------------------------------------------------------
@@ -126,12 +128,18 @@ fn gcvspline_matches_opensim() {
             let ours: Vec<f64> = case.evals.iter().map(|(t, _)| s.eval(*t, order)).collect();
             let theirs: Vec<f64> = case.evals.iter().map(|(_, v)| v[order]).collect();
             let (abs, rel) = scaled_err(&ours, &theirs);
-            println!("spline {:24} d{order}: max |diff| {abs:.3e}, relative to scale {rel:.3e}", case.name);
+            println!(
+                "spline {:24} d{order}: max |diff| {abs:.3e}, relative to scale {rel:.3e}",
+                case.name
+            );
             *w = w.max(rel);
             assert!(rel <= 1e-12, "{} derivative {order}: relative error {rel:e}", case.name);
         }
     }
-    println!("spline worst relative error by derivative order 0..3: {:.3e} {:.3e} {:.3e} {:.3e}", worst[0], worst[1], worst[2], worst[3]);
+    println!(
+        "spline worst relative error by derivative order 0..3: {:.3e} {:.3e} {:.3e} {:.3e}",
+        worst[0], worst[1], worst[2], worst[3]
+    );
 }
 
 // ---------------------------------------------------------------------------
@@ -149,7 +157,10 @@ fn pad_and_lowpass_match_opensim() {
         assert!(ta <= 1e-14, "{}: time differs by {ta:e}", case.name);
         for ((label, theirs), ours) in case.out_cols.iter().zip(&out) {
             let (abs, rel) = scaled_err(ours, theirs);
-            println!("filter {:22} {label:16}: max |diff| {abs:.3e}, relative to scale {rel:.3e}", case.name);
+            println!(
+                "filter {:22} {label:16}: max |diff| {abs:.3e}, relative to scale {rel:.3e}",
+                case.name
+            );
             assert!(rel <= 1e-12, "{} {label}: relative error {rel:e}", case.name);
         }
 
@@ -181,7 +192,9 @@ fn shared_reference() -> Option<PathBuf> {
     }
     // <repo>/crates/sinew-model -> <repo>/../shared/opensim-reference
     cands.push(Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/opensim-reference"));
-    let found = cands.into_iter().find(|c| c.join("arm26/arm26_InverseKinematics.mot").is_file());
+    let found = cands
+        .into_iter()
+        .find(|c| c.join("arm26/arm26_InverseKinematics.mot").is_file());
     if found.is_none() {
         println!("SKIPPED: shared opensim-reference folder not found (set SINEW_SHARED)");
     }
@@ -231,7 +244,10 @@ fn storage_files_round_trip() {
         ("arm26/results/muscle_analysis/arm26_states_used.sto", 20),
         ("arm26/results/muscle_analysis/arm26_MuscleAnalysis_Length.sto", 20),
         ("arm26/results/id_tool/arm26_InverseDynamics.sto", 8),
-        ("arm26/results/so_full_millard/arm26_StaticOptimization_activation.sto", 20),
+        (
+            "arm26/results/so_full_millard/arm26_StaticOptimization_activation.sto",
+            20,
+        ),
     ];
     for (rel, precision) in files {
         let src = root.join(rel);
@@ -246,7 +262,11 @@ fn storage_files_round_trip() {
         assert_eq!(again.time, table.time);
         assert_eq!(again.columns, table.columns);
         assert_eq!(again.labels, table.labels);
-        println!("round trip {rel}: identical ({} rows x {} columns)", table.time.len(), table.labels.len());
+        println!(
+            "round trip {rel}: identical ({} rows x {} columns)",
+            table.time.len(),
+            table.labels.len()
+        );
     }
     std::fs::remove_dir_all(&dir).ok();
 }

@@ -19,13 +19,16 @@
 //!   stationary point of `w_i|x|^p − c_i x`, a closed form `sign(c)(|c|/(p w))^{1/(p−1)}` (a
 //!   division for p = 2, a square root for p = 3). The dual `g(λ) = bᵀλ + Σ_i min_x(...)` is concave
 //!   and C¹ with gradient `b − A x(λ)`; it is maximised by Newton steps on the generalized Hessian
-//!   `A D Aᵀ` (`D_i = dx_i/dc_i`, zero for clamped variables), factorised by a Cholesky
-//!   decomposition whose tiny pivots are lifted (this handles rank-deficient `A`, e.g. redundant
-//!   rows of coupled coordinates), with an exact line search on the one-dimensional concave
+//!   `A D Aᵀ` (`D_i = dx_i/dc_i`, zero for clamped variables), factorised by a rank-revealing
+//!   Cholesky decomposition that drops dependent rows (rank-deficient `A`, e.g. redundant rows
+//!   of coupled coordinates) and regularises directions spanned only by clamped variables with a
+//!   small multiple of `Σ a_i a_iᵀ/(2w_i)`, with an exact line search on the one-dimensional concave
 //!   function along the step (safeguarded Newton/regula-falsi on its derivative, jumping over flat
 //!   pieces from breakpoint to breakpoint). Stationarity, complementarity and bound feasibility
 //!   hold by construction at every iterate; the iteration stops when the equality residual meets
-//!   the tolerance.
+//!   the tolerance. Near convergence a primal Newton correction on the free variables removes the
+//!   rounding floor of `c = Aᵀλ` (accepted only if it keeps stationarity to 1e-10). Along every
+//!   Newton direction an O(n) Farkas test detects infeasibility.
 //! * **p = 1 — linear program.** Solved by a dense bounded-variable revised simplex (two phases,
 //!   Dantzig pricing with a switch to Bland's rule on degenerate stalls, periodic refactorisation).
 //! * **Infeasible or stalled frames — least squares first.** When the dual diverges (an
@@ -149,9 +152,11 @@ enum Kind {
 
 /// Cap on stationary points of unbounded variables (avoids overflow).
 const X_CAP: f64 = 1e150;
-/// Relative size of lifted Cholesky pivots.
-const PIVOT_FLOOR: f64 = 1e-12;
-const DEBUG: bool = true;
+/// Relative weight of the structural metric G regularising directions that only clamped
+/// variables span.
+const REG: f64 = 1e-8;
+/// A Cholesky pivot that keeps less than this fraction of its diagonal marks a dependent row.
+const DEP_TOL: f64 = 1e-13;
 
 /// Per-variable data of the separable objective and the (effective) bounds.
 struct Vars {
@@ -319,6 +324,12 @@ pub struct Solver {
     // m*m
     h: Vec<f64>,
     mm2: Vec<f64>,
+    g: Vec<f64>,
+    gl: Vec<f64>,
+    g_ready: bool,
+    g_drops: usize,
+    g_trace: f64,
+    ew: Vec<f64>,
     // n-sized
     c: Vec<f64>,
     v: Vec<f64>,
@@ -337,6 +348,7 @@ pub struct Solver {
     lp_cost: Vec<f64>,
     lp_y: Vec<f64>,
     lp_state: Vec<u8>,
+    lp_skip: Vec<bool>,
     lp_ncs: usize,
     mlast: usize,
     nlast: usize,
@@ -368,6 +380,12 @@ impl Solver {
             mwork2: vec![0.0; m],
             h: vec![0.0; m * m],
             mm2: vec![0.0; m * m.max(1)],
+            g: vec![0.0; m * m],
+            gl: vec![0.0; m * m],
+            g_ready: false,
+            g_drops: 0,
+            g_trace: 0.0,
+            ew: vec![0.0; n],
             c: vec![0.0; n],
             v: vec![0.0; n],
             dd: vec![0.0; n],
@@ -384,6 +402,7 @@ impl Solver {
             lp_cost: vec![0.0; nc],
             lp_y: vec![0.0; nc],
             lp_state: vec![0; nc],
+            lp_skip: vec![false; nc],
             lp_ncs: 0,
             mlast: 0,
             nlast: 0,
@@ -482,33 +501,37 @@ fn form_h(a: &[f64], m: usize, n: usize, d: &[f64], h: &mut [f64]) {
     }
 }
 
-/// In-place Cholesky factorisation (lower, row-major) with lifting of pivots below
-/// `PIVOT_FLOOR · max diag`. Returns the number of lifted pivots.
+/// In-place rank-revealing Cholesky factorisation (lower, row-major). A pivot that keeps less
+/// than `DEP_TOL` of its own diagonal (a row dependent on the previous ones), or is below 1e-14 of the
+/// largest diagonal, is dropped: `L_jj = ∞` with a zero column below, so [`chol_solve`] returns a
+/// zero in that component (a basic solution of the singular system). Returns the number dropped.
 fn cholesky(h: &mut [f64], m: usize) -> usize {
     let mut maxd = 0.0f64;
     for j in 0..m {
         maxd = maxd.max(h[j * m + j]);
     }
-    let floor = if maxd > 0.0 && maxd.is_finite() { PIVOT_FLOOR * maxd } else { 1.0 };
-    let mut lifted = 0;
+    let tiny = 1e-14 * maxd;
+    let mut dropped = 0;
     for j in 0..m {
+        let hjj = h[j * m + j];
         for k in 0..=j {
             let mut s = h[j * m + k];
             for l in 0..k {
                 s -= h[j * m + l] * h[k * m + l];
             }
             if k == j {
-                if !(s > floor) {
-                    s = floor;
-                    lifted += 1;
+                if s > DEP_TOL * hjj && s > tiny && s.is_finite() {
+                    h[j * m + j] = s.sqrt();
+                } else {
+                    h[j * m + j] = f64::INFINITY;
+                    dropped += 1;
                 }
-                h[j * m + j] = s.sqrt();
             } else {
                 h[j * m + k] = s / h[k * m + k];
             }
         }
     }
-    lifted
+    dropped
 }
 
 /// Solve `L Lᵀ x = rhs` in place.
@@ -653,8 +676,7 @@ impl Solver {
             self.init_dual(a, n, m, warm);
             match self.newton(a, n, m, opts.max_iterations, &mut iters) {
                 Outcome::Converged => SolveStatus::Optimal,
-                o => {
-                    if DEBUG { eprintln!("newton: {o:?} after {iters}"); }
+                _ => {
                     used_ls = true;
                     self.least_squares_branch(a, n, m, &mut iters, false)
                 }
@@ -752,17 +774,36 @@ impl Solver {
             vars.thresholds(i);
         }
         self.b[..p.m].copy_from_slice(p.b);
+        self.g_ready = false;
     }
 
     /// Floor for |x| in 1/f'' (p > 2), relative to the current iterate.
     fn update_floor(&mut self, n: usize) {
         let xm = self.x[..n].iter().fold(0.0f64, |a, &b| a.max(b.abs()));
-        self.vars.floor = (1e-6 * xm).max(1e-12);
+        self.vars.floor = (1e-9 * xm).max(1e-15);
+    }
+
+    /// The structural metric `G = Σ_{i not fixed} a_i a_iᵀ / (2 w_i)` and its factor (formed at
+    /// most once per solve and bound set).
+    fn ensure_g(&mut self, a: &[f64], n: usize, m: usize) {
+        if self.g_ready {
+            return;
+        }
+        for i in 0..n {
+            self.ew[i] = if self.vars.lo[i] < self.vars.hi[i] { 0.5 / self.vars.w[i] } else { 0.0 };
+        }
+        form_h(a, m, n, &self.ew, &mut self.g);
+        self.g_trace = (0..m).map(|j| self.g[j * m + j]).sum();
+        self.gl[..m * m].copy_from_slice(&self.g[..m * m]);
+        self.g_drops = cholesky(&mut self.gl, m);
+        self.g_ready = true;
     }
 
     /// Initial multipliers. Warm: one SQP step linearised at `self.x` on its free variables (exact
-    /// for an unchanged problem); falls back to the cold start when that system is singular.
-    /// Cold: the minimum-norm unconstrained solution, then (p ≠ 2) one all-free SQP step there.
+    /// for an unchanged problem); falls back to the cold start when its free variables do not
+    /// span what the whole problem spans. Cold: the minimum-norm unconstrained solution
+    /// `λ = G⁻¹ (b − A x_fixed)` (the exact all-free SQP step for p = 2), then for p ≠ 2 one
+    /// all-free SQP step at that point projected on the box.
     fn init_dual(&mut self, a: &[f64], n: usize, m: usize, warm: bool) {
         if m == 0 {
             return;
@@ -770,40 +811,34 @@ impl Solver {
         if warm && self.sqp_init(a, n, m, false) {
             return;
         }
-        if self.vars.kind != Kind::P2 {
-            for i in 0..n {
-                self.dd[i] = if self.vars.lo[i] < self.vars.hi[i] { 0.5 / self.vars.w[i] } else { 0.0 };
-            }
-            form_h(a, m, n, &self.dd, &mut self.h);
-            cholesky(&mut self.h, m);
-            self.lam[..m].copy_from_slice(&self.b[..m]);
-            // b − A x_fixed for fixed variables.
-            for i in 0..n {
-                if self.vars.lo[i] == self.vars.hi[i] {
-                    let xi = self.vars.lo[i];
-                    for j in 0..m {
-                        self.lam[j] -= a[i * m + j] * xi;
-                    }
+        self.ensure_g(a, n, m);
+        self.lam[..m].copy_from_slice(&self.b[..m]);
+        for i in 0..n {
+            if self.vars.lo[i] == self.vars.hi[i] {
+                let xi = self.vars.lo[i];
+                for j in 0..m {
+                    self.lam[j] -= a[i * m + j] * xi;
                 }
             }
-            chol_solve(&self.h, m, &mut self.lam);
-            if !self.lam[..m].iter().all(|v| v.is_finite()) {
-                self.lam[..m].fill(0.0);
-            }
-            at_mul(a, m, n, &self.lam, &mut self.c);
-            for i in 0..n {
-                self.x[i] = (self.c[i] * self.dd[i]).clamp(self.vars.lo[i], self.vars.hi[i]);
-                if self.vars.lo[i] == self.vars.hi[i] {
-                    self.x[i] = self.vars.lo[i];
-                }
-            }
+        }
+        chol_solve(&self.gl, m, &mut self.lam);
+        if !self.lam[..m].iter().all(|v| v.is_finite()) {
+            self.lam[..m].fill(0.0);
+        }
+        if self.vars.kind == Kind::P2 {
+            return;
+        }
+        at_mul(a, m, n, &self.lam, &mut self.c);
+        for i in 0..n {
+            let (lo, hi) = (self.vars.lo[i], self.vars.hi[i]);
+            self.x[i] = if lo < hi { (self.c[i] * self.ew[i]).clamp(lo, hi) } else { lo };
         }
         self.sqp_init(a, n, m, true);
     }
 
     /// λ from `(A D Aᵀ) λ = b − A x + A D ∇J(x)`, D = 1/J'' on the free variables (all
-    /// non-fixed ones when `all_free`). Returns false (λ untouched) if pivots were lifted in the
-    /// warm mode or the result is not finite.
+    /// non-fixed ones when `all_free`). Returns false (λ untouched) if, in the warm mode, the
+    /// free variables span less than the problem, or the result is not finite.
     fn sqp_init(&mut self, a: &[f64], n: usize, m: usize, all_free: bool) -> bool {
         self.update_floor(n);
         let vars = &self.vars;
@@ -830,9 +865,12 @@ impl Solver {
             }
         }
         form_h(a, m, n, &self.dd, &mut self.h);
-        let lifted = cholesky(&mut self.h, m);
-        if !all_free && lifted > 0 {
-            return false;
+        let drops = cholesky(&mut self.h, m);
+        if !all_free && drops > 0 {
+            self.ensure_g(a, n, m);
+            if drops > self.g_drops {
+                return false;
+            }
         }
         chol_solve(&self.h, m, &mut self.mwork);
         if !self.mwork[..m].iter().all(|v| v.is_finite()) {
@@ -871,7 +909,21 @@ impl Solver {
                 self.dd[i] = self.vars.xd_of(i, self.c[i]).1;
             }
             form_h(a, m, n, &self.dd, &mut self.h);
-            cholesky(&mut self.h, m);
+            self.mm2[..m * m].copy_from_slice(&self.h[..m * m]);
+            let drops = cholesky(&mut self.h, m);
+            if drops > 0 {
+                // Directions spanned only by clamped variables: regularise with a small multiple
+                // of the structural metric (directions outside range(A) stay dropped).
+                self.ensure_g(a, n, m);
+                if drops > self.g_drops {
+                    let tr: f64 = (0..m).map(|j| self.mm2[j * m + j]).sum();
+                    let mu = if tr > 0.0 && self.g_trace > 0.0 { REG * tr / self.g_trace } else { 1.0 };
+                    for k in 0..m * m {
+                        self.h[k] = self.mm2[k] + mu * self.g[k];
+                    }
+                    cholesky(&mut self.h, m);
+                }
+            }
             self.dir[..m].copy_from_slice(&self.r[..m]);
             chol_solve(&self.h, m, &mut self.dir);
             let mut g0 = dot(&self.dir[..m], &self.r[..m]);
@@ -911,7 +963,6 @@ impl Solver {
                 return Outcome::Stalled;
             }
             let meas = rows_measure(&self.r, &self.scale, m);
-            if DEBUG && std::env::var("SO_TRACE").is_ok() { let nf = (0..n).filter(|&i| self.dd[i] > 0.0).count(); eprintln!("   it: meas {meas:.3e} t {t:.3e} g0 {g0:.3e} nfree {nf} floor {:.2e} lam {:?}", self.vars.floor, &self.lam[..m.min(4)]); }
             if meas < 0.5 * best {
                 best = meas;
                 since_best = 0;
@@ -1119,7 +1170,7 @@ impl Solver {
         }
         let mut nb = 0usize;
         let budget = self.options.max_iterations.max(3 * (n + m) + 10);
-        for _outer in 0..budget {
+        for _ in 0..budget {
             residual(a, m, n, &self.b, &self.x, &mut self.r, &mut self.scale);
             if self.converged(m) || nb >= m {
                 break;
@@ -1152,7 +1203,6 @@ impl Solver {
             if enter == usize::MAX {
                 break;
             }
-            if DEBUG && _outer > budget - 12 { eprintln!("  outer {_outer}: enter {enter} from {} score {best:.3e} rn {rn:.6e} nb {nb} basis {:?} xb {:?}", self.state[enter], &self.basis[..nb], self.basis[..nb].iter().map(|&i| self.x[i]).collect::<Vec<_>>()); }
             *iters += 1;
             self.basis[nb] = enter;
             let entered_from = self.state[enter];
@@ -1207,7 +1257,6 @@ impl Solver {
                 if alpha > 0.0 {
                     moved = true;
                 }
-                if DEBUG && _outer > budget - 12 { eprintln!("    alpha {alpha:.3e} leave {} z {:?}", self.basis[leave], &self.mwork[..nb]); }
                 for k in 0..nb {
                     let i = self.basis[k];
                     let xi = self.x[i] + alpha * (self.mwork[k] - self.x[i]);
@@ -1268,10 +1317,8 @@ impl Solver {
         iters: &mut usize,
         lp: bool,
     ) -> SolveStatus {
-        let it0 = *iters;
         self.bvls(a, n, m, iters);
         let feasible = self.converged(m);
-        if DEBUG { eprintln!("bvls: {} iters, feasible {feasible}, |r| {:.3e}", *iters - it0, dot(&self.r[..m], &self.r[..m]).sqrt()); }
         self.xbest[..n].copy_from_slice(&self.x[..n]);
         if !feasible {
             at_mul(a, m, n, &self.r, &mut self.c);
@@ -1288,6 +1335,7 @@ impl Solver {
                     self.vars.lo[i] = self.x[i];
                     self.vars.hi[i] = self.x[i];
                     self.vars.thresholds(i);
+                    self.g_ready = false;
                 }
             }
             // Achievable right-hand side b* = A x_ls.
@@ -1301,14 +1349,14 @@ impl Solver {
                 }
             }
         }
-        let it1 = *iters;
         let done = if lp {
             self.lp(a, n, m, iters) == LpOutcome::Optimal
         } else {
-            self.init_dual(a, n, m, true);
+            // The least-squares point is a poor effort warm start (its unbounded variables are
+            // arbitrary): start the effort stage cold.
+            self.init_dual(a, n, m, false);
             self.newton(a, n, m, self.options.max_iterations, iters) == Outcome::Converged
         };
-        if DEBUG { eprintln!("stage2: {} iters, done {done}", *iters - it1); }
         if done {
             if feasible {
                 SolveStatus::Optimal
@@ -1370,14 +1418,23 @@ impl Solver {
         }
     }
 
-    /// Column `k` of the LP (structural `σ a_i` or artificial `s_j e_j`) dotted with `y`.
+    /// Column `k` of the LP (structural `σ a_i` or artificial `s_j e_j`) dotted with `y`, and
+    /// the sum of the absolute products (for rounding-aware tolerances).
     #[inline]
-    fn lp_col_dot(&self, a: &[f64], m: usize, k: usize, y: &[f64]) -> f64 {
+    fn lp_col_dot(&self, a: &[f64], m: usize, k: usize, y: &[f64]) -> (f64, f64) {
         if k < self.lp_ncs {
             let i = self.lp_var[k];
-            self.lp_sign[k] * dot(&a[i * m..i * m + m], &y[..m])
+            let col = &a[i * m..i * m + m];
+            let (mut s, mut t) = (0.0, 0.0);
+            for j in 0..m {
+                let p = col[j] * y[j];
+                s += p;
+                t += p.abs();
+            }
+            (self.lp_sign[k] * s, t)
         } else {
-            self.lp_sign[k] * y[k - self.lp_ncs]
+            let p = self.lp_sign[k] * y[k - self.lp_ncs];
+            (p, p.abs())
         }
     }
 
@@ -1445,6 +1502,7 @@ impl Solver {
             self.lp_extract(n);
             return LpOutcome::IterationLimit;
         }
+        self.lp_refactor(a, m, ncol);
         self.lp_extract(n);
         residual(a, m, n, &self.b, &self.x, &mut self.r, &mut self.scale);
         if !self.converged(m) {
@@ -1557,8 +1615,8 @@ impl Solver {
                 }
             }
         }
-        // Basic values: y_B = B⁻¹ (b − N y_N), with one refinement step.
-        for pass in 0..2 {
+        // Basic values: y_B = B⁻¹ (b − N y_N), with two refinement steps.
+        for pass in 0..3 {
             self.mwork[..m].copy_from_slice(&self.b[..m]);
             for kk in 0..ncol {
                 if self.lp_state[kk] == BASIC && pass == 0 {
@@ -1594,6 +1652,7 @@ impl Solver {
         let dtol = 1e-11 * cmax.max(f64::MIN_POSITIVE);
         let mut degenerate = 0usize;
         let mut since_refactor = 0usize;
+        self.lp_skip[..ncol].fill(false);
         for _ in 0..budget {
             if since_refactor >= REFACTOR_EVERY {
                 self.lp_refactor(a, m, ncol);
@@ -1608,7 +1667,12 @@ impl Solver {
                 if st == BASIC || self.lp_l[kk] == self.lp_u[kk] {
                     continue;
                 }
-                let d = self.lp_cost[kk] - self.lp_col_dot(a, m, kk, &self.lam);
+                if self.lp_skip[kk] {
+                    continue;
+                }
+                let (pa, pabs) = self.lp_col_dot(a, m, kk, &self.lam);
+                let d = self.lp_cost[kk] - pa;
+                let dtol = dtol + 1e-12 * pabs;
                 let score = if st == AT_LO && d < -dtol {
                     -d
                 } else if st == AT_HI && d > dtol {
@@ -1670,7 +1734,10 @@ impl Solver {
                 }
             }
             if !theta.is_finite() {
-                return false;
+                // Only rounding can make the (bounded) LP look unbounded: drop the column until
+                // the next pivot.
+                self.lp_skip[q] = true;
+                continue;
             }
             degenerate = if theta <= 1e-14 { degenerate + 1 } else { 0 };
             self.lp_y[q] += dirn * theta;
@@ -1699,6 +1766,7 @@ impl Solver {
             }
             self.basis[leave] = q;
             self.lp_state[q] = BASIC;
+            self.lp_skip[..ncol].fill(false);
             // Update B⁻¹.
             let piv = self.mwork2[leave];
             for j in 0..m {

@@ -120,8 +120,15 @@ pub struct CurrentPoint {
     pub node: NodeId,
     /// Location in the node frame, m.
     pub in_node: Vec3,
-    /// Location in ground, m.
+    /// Location in ground, m: the node pose applied to [`Self::in_node`]. This is where
+    /// path forces act and velocities are taken (OpenSim's `getLocation` on the parent frame).
     pub in_ground: Vec3,
+    /// OpenSim's `Point::getLocationInGround`, used for the segment lengths and
+    /// directions, m. Equal to [`Self::in_ground`] except for a tangent point whose
+    /// location changed after its first ground evaluation during the path computation:
+    /// OpenSim caches that value (Stage::Position) and `PathWrapPoint::setLocation`
+    /// does not invalidate it, so it stays frozen (see `PathData::apply_wraps`).
+    pub cached_ground: Vec3,
 }
 
 /// A point force of a unit tension on the path.
@@ -156,6 +163,9 @@ pub struct PathData {
     pub unit_generalized_force: Vec<f64>,
     order: Vec<usize>,
     result: Vec<WrapStatus>,
+    /// OpenSim's ground-location cache of each wrap's two tangent points (see
+    /// [`CurrentPoint::cached_ground`]); cleared at the start of every path computation.
+    ground_cache: Vec<[Option<Vec3>; 2]>,
 }
 
 /// Activity of a conditional point, as OpenSim tests it.
@@ -188,6 +198,7 @@ impl PathData {
             unit_generalized_force: vec![0.0; nu],
             order: (0..nw).collect(),
             result: vec![WrapStatus::NoWrap; nw],
+            ground_cache: vec![[None; 2]; nw],
         }
     }
 
@@ -216,20 +227,44 @@ impl PathData {
         for (i, p) in path.points.iter().enumerate() {
             if Self::point_is_active(p, q) {
                 let loc = Self::point_in_node(p, model, q);
-                self.current.push(CurrentPoint { source: PointSource::Point(i), node: p.node, in_node: loc, in_ground: kin.station_in_ground(p.node, &loc) });
+                let g = kin.station_in_ground(p.node, &loc);
+                self.current.push(CurrentPoint { source: PointSource::Point(i), node: p.node, in_node: loc, in_ground: g, cached_ground: g });
             }
+        }
+        for c in self.ground_cache.iter_mut() {
+            *c = [None; 2];
         }
         self.apply_wraps(path, kin, q);
         self.length_m = self.current_length();
     }
 
-    fn current_length(&self) -> f64 {
+    /// OpenSim's `getLocationInGround` of current point `j`: a tangent point's first
+    /// evaluation (its location at that moment) is cached for the rest of the path
+    /// computation, later moves of the tangent point do not change it.
+    fn cached_ground(&mut self, j: usize) -> Vec3 {
+        let p = &mut self.current[j];
+        if let PointSource::Wrap(w, second) = p.source {
+            let g = *self.ground_cache[w][second as usize].get_or_insert(p.in_ground);
+            p.cached_ground = g;
+        }
+        p.cached_ground
+    }
+
+    /// OpenSim's `calcLengthAfterPathComputation`: straight segments between the
+    /// (cached) ground locations, plus the on-surface length of each wrap.
+    fn current_length(&mut self) -> f64 {
         let mut len = 0.0;
-        for w in self.current.windows(2) {
-            match (w[0].source, w[1].source) {
+        if self.current.is_empty() {
+            return len;
+        }
+        let mut g0 = self.cached_ground(0);
+        for j in 1..self.current.len() {
+            let g1 = self.cached_ground(j);
+            match (self.current[j - 1].source, self.current[j].source) {
                 (PointSource::Wrap(a, false), PointSource::Wrap(b, true)) if a == b => len += self.wrap_length[a],
-                _ => len += (w[1].in_ground - w[0].in_ground).norm(),
+                _ => len += (g0 - g1).norm(),
             }
+            g0 = g1;
         }
         len
     }
@@ -241,6 +276,17 @@ impl PathData {
         }
     }
 
+    /// OpenSim's `GeometryPath::applyWrapObjects`.
+    ///
+    /// The wrap calls take the segment ends from their current body-frame locations
+    /// (`getLocation`), but every length (the convergence test, `calcPathLengthChange`,
+    /// the final length) uses `Point::getLocationInGround`, which OpenSim caches at
+    /// Stage::Position. `PathWrapPoint::setLocation` does not invalidate that cache, so
+    /// a tangent point keeps the ground location of its first evaluation in this
+    /// computation (usually the first pass) while the iteration moves it and updates
+    /// its wrap length. With two or more wraps that interact (e.g. `med_gas_r` of the
+    /// gait model, a 5.6 mm effect) this changes both the converged path and its
+    /// length; we reproduce it with `ground_cache` / [`CurrentPoint::cached_ground`].
     fn apply_wraps(&mut self, path: &CompiledPath, kin: &KinematicsData, q: &[f64]) {
         let nw = path.wraps.len();
         if nw == 0 {
@@ -249,7 +295,7 @@ impl PathData {
         for (i, o) in self.order.iter_mut().enumerate() {
             *o = i;
         }
-        let single = nw == 1 || std::env::var("SINEW_SINGLE").is_ok();
+        let single = nw == 1;
         let max_iter = if nw < 2 { 1 } else { 8 };
         let mut last_length = f64::INFINITY;
         for kk in 0..max_iter {
@@ -281,16 +327,18 @@ impl PathData {
                     let p2 = x_gw.apply_inverse(&b.in_ground);
                     let r = wrap_segment(&w.shape, w.quadrant, w.method, &p1, &p2, single, &mut self.wrap_memory[wi]);
                     self.result[i] = r.status;
-                    if std::env::var("SINEW_PATHDBG").is_ok() {
-                        eprintln!("kk={kk} wrap {wi} seg {pt1} {:?} len {:?} r1 {:?} r2 {:?} p1 {:?} p2 {:?}", r.status, r.length_m, r.r1.as_slice(), r.r2.as_slice(), p1.as_slice(), p2.as_slice());
-                    }
                     match r.status {
                         WrapStatus::MandatoryWrap => {
                             best = Some((pt1 + 1, r.r1, r.r2, r.length_m));
                             break;
                         }
                         WrapStatus::Wrapped => {
-                            let change = (p1 - r.r1).norm() + r.length_m + (r.r2 - p2).norm() - (p2 - p1).norm();
+                            // OpenSim's calcPathLengthChange, on the cached ground locations of the
+                            // segment ends (this is also what first caches them).
+                            let g1 = self.cached_ground(pt1);
+                            let g2 = self.cached_ground(pt1 + 1);
+                            let straight = (g1 - g2).norm();
+                            let change = (g1 - x_gw.apply(&r.r1)).norm() + r.length_m + (g2 - x_gw.apply(&r.r2)).norm() - straight;
                             if change < min_change {
                                 min_change = change;
                                 best = Some((pt1 + 1, r.r1, r.r2, r.length_m));
@@ -303,14 +351,14 @@ impl PathData {
                     let in_node1 = w.frame_in_node.apply(&r1);
                     let in_node2 = w.frame_in_node.apply(&r2);
                     self.wrap_length[wi] = len;
-                    self.current.insert(at, CurrentPoint { source: PointSource::Wrap(wi, false), node: w.node, in_node: in_node1, in_ground: x_gw.apply(&r1) });
-                    self.current.insert(at + 1, CurrentPoint { source: PointSource::Wrap(wi, true), node: w.node, in_node: in_node2, in_ground: x_gw.apply(&r2) });
+                    let (g1, g2) = (x_gw.apply(&r1), x_gw.apply(&r2));
+                    let c1 = self.ground_cache[wi][0].unwrap_or(g1);
+                    let c2 = self.ground_cache[wi][1].unwrap_or(g2);
+                    self.current.insert(at, CurrentPoint { source: PointSource::Wrap(wi, false), node: w.node, in_node: in_node1, in_ground: g1, cached_ground: c1 });
+                    self.current.insert(at + 1, CurrentPoint { source: PointSource::Wrap(wi, true), node: w.node, in_node: in_node2, in_ground: g2, cached_ground: c2 });
                 }
             }
             let length = self.current_length();
-            if std::env::var("SINEW_PATHDBG").is_ok() {
-                eprintln!("kk={kk} length {length:.9} path {:?}", self.current.iter().map(|p| p.source).collect::<Vec<_>>());
-            }
             if (length - last_length).abs() < 0.0005 {
                 break;
             }
@@ -342,7 +390,7 @@ impl PathData {
         let mut speed = 0.0;
         for i in 0..self.current.len().saturating_sub(1) {
             let (a, b) = (self.current[i], self.current[i + 1]);
-            let d = a.in_ground - b.in_ground;
+            let d = a.cached_ground - b.cached_ground;
             let dv = self.point_velocity(model, path, kin, &a, q, u) - self.point_velocity(model, path, kin, &b, q, u);
             let n = d.norm();
             speed += if n > f64::EPSILON { dv.dot(&d) / n } else { dv.norm() };
@@ -370,7 +418,7 @@ impl PathData {
             if a.node == b.node {
                 continue;
             }
-            let d = b.in_ground - a.in_ground;
+            let d = b.cached_ground - a.cached_ground;
             let n = d.norm();
             let dir = if n > 0.0 { d / n } else { Vec3::repeat(f64::NAN) };
             self.unit_forces.push(UnitPointForce { node: a.node, point: a.in_ground, force: dir });

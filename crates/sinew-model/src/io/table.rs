@@ -136,8 +136,8 @@ fn parse_header(lines: &[(usize, &str)]) -> HeaderInfo {
 }
 
 const POW10: [f64; 23] = [
-    1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15, 1e16, 1e17, 1e18, 1e19,
-    1e20, 1e21, 1e22,
+    1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15, 1e16, 1e17, 1e18, 1e19, 1e20,
+    1e21, 1e22,
 ];
 
 #[inline]
@@ -152,17 +152,30 @@ fn is_sep(c: u8) -> bool {
 /// ≤ 2^53 with a decimal exponent within ±22 are computed exactly on the spot
 /// (one multiplication or division by an exact power of ten); anything else goes
 /// to the standard parser.
-#[inline]
+#[inline(always)]
 fn scan_value<'a>(line: &'a str, pos: &mut usize) -> Option<(&'a str, Option<f64>)> {
     let b = line.as_bytes();
     let n = b.len();
     let mut i = *pos;
-    // Skip separators, eight spaces at a time first (fixed-width columns).
-    while i + 8 <= n && u64::from_le_bytes(b[i..i + 8].try_into().unwrap()) == 0x2020_2020_2020_2020 {
-        i += 8;
-    }
-    while i < n && is_sep(b[i]) {
-        i += 1;
+    // Skip separators; runs of spaces (fixed-width columns) eight bytes at a time.
+    loop {
+        if i + 8 <= n {
+            let w = u64::from_le_bytes(b[i..i + 8].try_into().unwrap()) ^ 0x2020_2020_2020_2020;
+            if w == 0 {
+                i += 8;
+                continue;
+            }
+            i += (w.trailing_zeros() / 8) as usize; // first byte that is not a space
+        } else {
+            while i < n && b[i] == b' ' {
+                i += 1;
+            }
+        }
+        if i < n && b[i] == b'\t' {
+            i += 1;
+            continue;
+        }
+        break;
     }
     if i == n {
         *pos = n;
@@ -245,7 +258,10 @@ fn eight_digits(w: u64) -> u64 {
     const MUL2: u64 = 1 + (10_000 << 32);
     let mut v = w.wrapping_sub(0x3030_3030_3030_3030);
     v = v.wrapping_mul(10).wrapping_add(v >> 8);
-    ((v & MASK).wrapping_mul(MUL1).wrapping_add(((v >> 16) & MASK).wrapping_mul(MUL2))) >> 32
+    ((v & MASK)
+        .wrapping_mul(MUL1)
+        .wrapping_add(((v >> 16) & MASK).wrapping_mul(MUL2)))
+        >> 32
 }
 
 /// Accumulates the decimal digits of `b` from `i` into `mant` (eight at a time
@@ -259,7 +275,10 @@ fn scan_digits(b: &[u8], mut i: usize, mant: &mut u64, overflow: &mut bool) -> u
         if !all_digits(w) {
             break;
         }
-        match mant.checked_mul(100_000_000).and_then(|m| m.checked_add(eight_digits(w))) {
+        match mant
+            .checked_mul(100_000_000)
+            .and_then(|m| m.checked_add(eight_digits(w)))
+        {
             Some(m) => *mant = m,
             None => *overflow = true,
         }
@@ -289,9 +308,24 @@ impl Table {
     /// Reads a `.sto`/`.mot` file (legacy `Storage` version 0/1, SIMM-style
     /// headers, or `TimeSeriesTable` version 3 with scalar columns).
     pub fn read(path: &Path) -> Result<Table> {
-        let bytes = std::fs::read(path).map_err(|source| Error::Io { path: path.to_path_buf(), source })?;
+        Self::read_impl(path, false)
+    }
+
+    /// Like [`Table::read`], but accepts NaN data values (written as `nan`,
+    /// `NaN`, …), which OpenSim itself writes for quantities it could not
+    /// compute (e.g. MuscleAnalysis powers and velocities of a massless model).
+    /// The time column must still be finite.
+    pub fn read_allowing_nan(path: &Path) -> Result<Table> {
+        Self::read_impl(path, true)
+    }
+
+    fn read_impl(path: &Path, allow_nan: bool) -> Result<Table> {
+        let bytes = std::fs::read(path).map_err(|source| Error::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
         match std::str::from_utf8(&bytes) {
-            Ok(text) => Self::parse(text, path),
+            Ok(text) => Self::parse_impl(text, path, allow_nan),
             Err(e) => {
                 let line = 1 + bytes[..e.valid_up_to()].iter().filter(|&&c| c == b'\n').count();
                 Err(table_err(path, line, "the file is not UTF-8 text".into()))
@@ -302,6 +336,10 @@ impl Table {
     /// Parses the text of a table file; `path` is used in error messages and to
     /// recognise `.mot` files (for the version-0 degrees rule).
     pub fn parse(text: &str, path: &Path) -> Result<Table> {
+        Self::parse_impl(text, path, false)
+    }
+
+    fn parse_impl(text: &str, path: &Path, allow_nan: bool) -> Result<Table> {
         let err = |line: usize, message: String| table_err(path, line, message);
         let mut lines = text.lines().enumerate().map(|(i, l)| (i + 1, l));
 
@@ -329,7 +367,10 @@ impl Table {
             });
         };
         let info = parse_header(&header_lines);
-        let file_name = path.file_name().map(|f| f.to_string_lossy().to_lowercase()).unwrap_or_default();
+        let file_name = path
+            .file_name()
+            .map(|f| f.to_string_lossy().to_lowercase())
+            .unwrap_or_default();
         let in_degrees = info.in_degrees || (info.version < 1 && file_name.contains(".mot"));
 
         // ---- column labels (after optional blank lines)
@@ -342,7 +383,11 @@ impl Table {
             }
         };
         let mut all_labels: Vec<&str> = if label_line.contains('\t') {
-            label_line.split('\t').map(|s| s.trim()).filter(|s| !s.is_empty()).collect()
+            label_line
+                .split('\t')
+                .map(|s| s.trim())
+                .filter(|s| !s.is_empty())
+                .collect()
         } else {
             label_line.split_whitespace().collect()
         };
@@ -350,7 +395,10 @@ impl Table {
             Some(&"time") => {}
             first => {
                 let msg = match (first, all_labels.iter().position(|&l| l == "time")) {
-                    (_, Some(k)) => format!("missing `time` column: `time` must be the first column label, found it at position {}", k + 1),
+                    (_, Some(k)) => format!(
+                        "missing `time` column: `time` must be the first column label, found it at position {}",
+                        k + 1
+                    ),
                     (Some(f), None) => format!("missing `time` column: the first column label is `{f}`"),
                     (None, None) => "missing `time` column: the label line is empty".to_string(),
                 };
@@ -366,7 +414,10 @@ impl Table {
                 if nc > 0 && nc as usize != ncol + 1 {
                     return Err(err(
                         ln,
-                        format!("header says {nc} columns but the label line (line {label_ln}) has {}", ncol + 1),
+                        format!(
+                            "header says {nc} columns but the label line (line {label_ln}) has {}",
+                            ncol + 1
+                        ),
                     ));
                 }
             }
@@ -380,7 +431,7 @@ impl Table {
         for (ln, line) in lines {
             let mut toks = Tokens { s: line, pos: 0 };
             let Some(ttok) = toks.next() else { continue }; // blank line
-            let t = parse_value(ttok, "time", ln, &err)?;
+            let t = parse_value(ttok, "time", ln, false, &err)?;
             let ttok = ttok.0;
             if let Some((tp, lp)) = prev {
                 if t <= tp {
@@ -398,14 +449,22 @@ impl Table {
             for tok in toks {
                 if count == ncol {
                     let found = Tokens { s: line, pos: 0 }.count();
-                    return Err(err(ln, format!("row has {found} values, expected {} (time + {ncol} columns)", ncol + 1)));
+                    return Err(err(
+                        ln,
+                        format!("row has {found} values, expected {} (time + {ncol} columns)", ncol + 1),
+                    ));
                 }
-                let v = parse_value(tok, &labels[count], ln, &err)?;
+                let v = parse_value(tok, &labels[count], ln, allow_nan, &err)?;
                 columns[count].push(v);
                 count += 1;
             }
             if count != ncol {
-                let missing = labels[count..].iter().take(3).map(|l| format!("`{l}`")).collect::<Vec<_>>().join(", ");
+                let missing = labels[count..]
+                    .iter()
+                    .take(3)
+                    .map(|l| format!("`{l}`"))
+                    .collect::<Vec<_>>()
+                    .join(", ");
                 return Err(err(
                     ln,
                     format!(
@@ -448,7 +507,12 @@ impl Table {
 
     /// File format version from the header's `version` key (0 if absent).
     pub fn version(&self) -> i64 {
-        let lines: Vec<(usize, &str)> = self.header.iter().enumerate().map(|(i, l)| (i + 1, l.as_str())).collect();
+        let lines: Vec<(usize, &str)> = self
+            .header
+            .iter()
+            .enumerate()
+            .map(|(i, l)| (i + 1, l.as_str()))
+            .collect();
         parse_header(&lines).version
     }
 
@@ -483,22 +547,34 @@ impl Table {
     /// separated by tabs. NaN or infinite values are refused with an error (the
     /// reader would refuse them too).
     pub fn write_storage(&self, path: &Path, precision: usize) -> Result<()> {
-        let text = self.to_storage_string(precision).map_err(|(line, message)| table_err(path, line, message))?;
-        std::fs::write(path, text).map_err(|source| Error::Io { path: path.to_path_buf(), source })
+        let text = self
+            .to_storage_string(precision)
+            .map_err(|(line, message)| table_err(path, line, message))?;
+        std::fs::write(path, text).map_err(|source| Error::Io {
+            path: path.to_path_buf(),
+            source,
+        })
     }
 
     /// The text [`Table::write_storage`] writes, or (output line, message).
     fn to_storage_string(&self, precision: usize) -> std::result::Result<String, (usize, String)> {
         let n = self.time.len();
         if self.columns.len() != self.labels.len() {
-            return Err((1, format!("{} labels but {} columns", self.labels.len(), self.columns.len())));
+            return Err((
+                1,
+                format!("{} labels but {} columns", self.labels.len(), self.columns.len()),
+            ));
         }
         for (label, c) in self.labels.iter().zip(&self.columns) {
             if c.len() != n {
                 return Err((1, format!("column `{label}` has {} rows, the time column {n}", c.len())));
             }
         }
-        if let Some(l) = self.labels.iter().find(|l| l.is_empty() || l.contains(['\t', '\n', '\r', ' '])) {
+        if let Some(l) = self
+            .labels
+            .iter()
+            .find(|l| l.is_empty() || l.contains(['\t', '\n', '\r', ' ']))
+        {
             return Err((1, format!("column label `{l}` is empty or contains white space")));
         }
         if self.name.contains(['\n', '\r']) {
@@ -529,7 +605,10 @@ impl Table {
         for row in 0..n {
             let t = self.time[row];
             if !t.is_finite() {
-                return Err((first_row_line + row, format!("column `time`, row {row}: value is {t}; refusing to write it")));
+                return Err((
+                    first_row_line + row,
+                    format!("column `time`, row {row}: value is {t}; refusing to write it"),
+                ));
             }
             let _ = write!(s, "{t:>width$.precision$}");
             for (label, c) in self.labels.iter().zip(&self.columns) {
@@ -563,22 +642,36 @@ impl<'a> Iterator for Tokens<'a> {
 }
 
 fn table_err(path: &Path, line: usize, message: String) -> Error {
-    Error::Table { path: path.to_path_buf(), line, message }
+    Error::Table {
+        path: path.to_path_buf(),
+        line,
+        message,
+    }
 }
 
-/// Parses one value of column `label`, refusing text, NaN and infinities.
-#[inline]
+/// Parses one value of column `label`, refusing text, infinities and (unless
+/// `allow_nan`) NaN.
+#[inline(always)]
 fn parse_value(
     (tok, value): (&str, Option<f64>),
     label: &str,
     line: usize,
+    allow_nan: bool,
     err: &dyn Fn(usize, String) -> Error,
 ) -> Result<f64> {
     match value {
-        Some(v) if v.is_finite() => Ok(v),
-        Some(v) if v.is_nan() => Err(err(line, format!("column `{label}`: NaN value `{tok}`"))),
-        Some(_) => Err(err(line, format!("column `{label}`: infinite value `{tok}`"))),
-        None => Err(err(line, format!("column `{label}`: `{tok}` is not a number"))),
+        Some(v) if v.is_finite() || (allow_nan && v.is_nan()) => Ok(v),
+        _ => Err(value_error(tok, value, label, line, err)),
+    }
+}
+
+#[cold]
+#[inline(never)]
+fn value_error(tok: &str, value: Option<f64>, label: &str, line: usize, err: &dyn Fn(usize, String) -> Error) -> Error {
+    match value {
+        Some(v) if v.is_nan() => err(line, format!("column `{label}`: NaN value `{tok}`")),
+        Some(_) => err(line, format!("column `{label}`: infinite value `{tok}`")),
+        None => err(line, format!("column `{label}`: `{tok}` is not a number")),
     }
 }
 
@@ -613,7 +706,12 @@ mod tests {
         match Table::read(&p) {
             Err(Error::Table { path, line, message }) => {
                 assert_eq!(path, p);
-                let shown = Error::Table { path: path.clone(), line, message: message.clone() }.to_string();
+                let shown = Error::Table {
+                    path: path.clone(),
+                    line,
+                    message: message.clone(),
+                }
+                .to_string();
                 assert!(shown.contains(name) && shown.contains(&format!(":{line}:")), "{shown}");
                 (line, message)
             }
@@ -656,7 +754,11 @@ mod tests {
         // The same header as .sto: radians.
         assert!(!Table::read(&dir.file("ik.sto", simm)).unwrap().in_degrees);
         // inDegrees=Y, nr/nc keys.
-        let t = Table::read(&dir.file("y.sto", "a\nversion=1\nnr=1\nnc=2\ninDegrees=Y\nendheader\ntime q\n0 1\n")).unwrap();
+        let t = Table::read(&dir.file(
+            "y.sto",
+            "a\nversion=1\nnr=1\nnc=2\ninDegrees=Y\nendheader\ntime q\n0 1\n",
+        ))
+        .unwrap();
         assert!(t.in_degrees);
         // Version 3 (TimeSeriesTable): header metadata, DataType, stale nRows ignored.
         let v3 = "header line\ninDegrees=yes\nnRows=99\nDataType=double\nversion=3\nOpenSimVersion=4.6\nendheader\n\
@@ -688,13 +790,21 @@ mod tests {
         assert!(msg.contains("`b`") && msg.contains("NaN"), "{msg}");
         let (_, msg) = read_err("inf.sto", &GOOD.replace("2.5", "-inf"));
         assert!(msg.contains("`b`") && msg.contains("infinite"), "{msg}");
+        // OpenSim's own results may hold NaN: accepted on request, but not in time.
+        let dir = TempDir::new("nan_ok");
+        let t = Table::read_allowing_nan(&dir.file("n.sto", &GOOD.replace("2.5", "nan"))).unwrap();
+        assert!(t.column("b").unwrap()[1].is_nan());
+        assert!(Table::read_allowing_nan(&dir.file("t.sto", &GOOD.replace("\n0.5\t", "\nnan\t"))).is_err());
     }
 
     #[test]
     fn error_wrong_value_count() {
         let (line, msg) = read_err("short.sto", &GOOD.replace("0.5\t1.5\t2.5", "0.5\t1.5"));
         assert_eq!(line, 9);
-        assert!(msg.contains("row has 2 values, expected 3") && msg.contains("`b`"), "{msg}");
+        assert!(
+            msg.contains("row has 2 values, expected 3") && msg.contains("`b`"),
+            "{msg}"
+        );
         let (line, msg) = read_err("long.sto", &GOOD.replace("0.5\t1.5\t2.5", "0.5\t1.5\t2.5\t7\t8"));
         assert_eq!(line, 9);
         assert!(msg.contains("row has 5 values, expected 3"), "{msg}");
@@ -704,7 +814,10 @@ mod tests {
     fn error_time_not_increasing() {
         let (line, msg) = read_err("dec.sto", &GOOD.replace("\n1.0\t", "\n0.25\t"));
         assert_eq!(line, 10);
-        assert!(msg.contains("`time`") && msg.contains("is before") && msg.contains("line 9"), "{msg}");
+        assert!(
+            msg.contains("`time`") && msg.contains("is before") && msg.contains("line 9"),
+            "{msg}"
+        );
         let (line, msg) = read_err("rep.sto", &GOOD.replace("\n1.0\t", "\n0.5\t"));
         assert_eq!(line, 10);
         assert!(msg.contains("repeats"), "{msg}");
@@ -714,7 +827,10 @@ mod tests {
     fn error_missing_endheader() {
         let (line, msg) = read_err("noend.sto", &GOOD.replace("endheader\n", ""));
         assert_eq!(line, 6);
-        assert!(msg.contains("missing `endheader`") && msg.contains("column labels"), "{msg}");
+        assert!(
+            msg.contains("missing `endheader`") && msg.contains("column labels"),
+            "{msg}"
+        );
         let (line, msg) = read_err("noend2.sto", "just a name\nversion=1\n");
         assert_eq!(line, 2);
         assert!(msg.contains("missing `endheader`"), "{msg}");
@@ -745,7 +861,10 @@ mod tests {
 
     #[test]
     fn missing_file_is_io_error() {
-        assert!(matches!(Table::read(Path::new("/nonexistent/dir/x.sto")), Err(Error::Io { .. })));
+        assert!(matches!(
+            Table::read(Path::new("/nonexistent/dir/x.sto")),
+            Err(Error::Io { .. })
+        ));
     }
 
     #[test]
@@ -798,11 +917,35 @@ mod tests {
                 format!("{v}"),
                 format!("{:.3}", v * 1e6),
             ] {
-                assert_eq!(parse_number(&s).map(f64::to_bits), s.parse::<f64>().ok().map(f64::to_bits), "{s}");
+                assert_eq!(
+                    parse_number(&s).map(f64::to_bits),
+                    s.parse::<f64>().ok().map(f64::to_bits),
+                    "{s}"
+                );
             }
         }
-        for s in ["1", "-0", "-0.00000000", "+5.", ".5", "1e5", "1E-5", "5e", "1e+", "--1", "1.2.3", "abc", "inf", "NaN", ""] {
-            assert_eq!(parse_number(s).map(f64::to_bits), s.parse::<f64>().ok().map(f64::to_bits), "{s}");
+        for s in [
+            "1",
+            "-0",
+            "-0.00000000",
+            "+5.",
+            ".5",
+            "1e5",
+            "1E-5",
+            "5e",
+            "1e+",
+            "--1",
+            "1.2.3",
+            "abc",
+            "inf",
+            "NaN",
+            "",
+        ] {
+            assert_eq!(
+                parse_number(s).map(f64::to_bits),
+                s.parse::<f64>().ok().map(f64::to_bits),
+                "{s}"
+            );
         }
     }
 
@@ -829,6 +972,10 @@ mod tests {
             best = best.min(t1.elapsed().as_secs_f64());
             assert_eq!(t.columns.len(), 80);
         }
-        println!("400 x 80 table parsed in {:.3} ms (best of 5; total {:?})", best * 1e3, t0.elapsed());
+        println!(
+            "400 x 80 table parsed in {:.3} ms (best of 5; total {:?})",
+            best * 1e3,
+            t0.elapsed()
+        );
     }
 }

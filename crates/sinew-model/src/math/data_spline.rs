@@ -101,7 +101,7 @@ impl DataSpline {
 
         let ider = derivative;
         let k = m2 - ider; // order of the polynomial piece still to evaluate
-        // Working vector q[1..=2m] (index 0 unused).
+                           // Working vector q[1..=2m] (index 0 unused).
         let mut q = [0.0f64; 2 * MAX_HALF_ORDER + 1];
 
         // The 2m coefficients that influence interval l (zero outside 1..=n).
@@ -301,9 +301,16 @@ impl DataSpline {
         };
         run(&mut fitter, final_p)?;
         if let Some(i) = fitter.c.iter().position(|v| !v.is_finite()) {
-            return Err(format!("spline fit failed: coefficient {} is not finite (ill-conditioned abscissae?)", i));
+            return Err(format!(
+                "spline fit failed: coefficient {} is not finite (ill-conditioned abscissae?)",
+                i
+            ));
         }
-        Ok(DataSpline { m, x: t.to_vec(), c: fitter.c })
+        Ok(DataSpline {
+            m,
+            x: t.to_vec(),
+            c: fitter.c,
+        })
     }
 }
 
@@ -315,7 +322,10 @@ struct Band {
 
 impl Band {
     fn new(h: usize, n: usize) -> Self {
-        Band { h, data: vec![0.0; (2 * h + 1) * n] }
+        Band {
+            h,
+            data: vec![0.0; (2 * h + 1) * n],
+        }
     }
     #[inline]
     fn idx(&self, l: isize, i: usize) -> usize {
@@ -356,7 +366,15 @@ impl<'a> Fitter<'a> {
         let bl = basis(m, x, &mut b);
         let mut we = Band::new(m, n);
         let el = penalty(m, x, &mut we);
-        Fitter { m, y, b, we, bwe: Band::new(m, n), el: el / bl, c: vec![0.0; n] }
+        Fitter {
+            m,
+            y,
+            b,
+            we,
+            bwe: Band::new(m, n),
+            el: el / bl,
+            c: vec![0.0; n],
+        }
     }
 
     /// One trial with smoothing parameter `p`: solves `(B + p·WE) c = y` and
@@ -631,7 +649,9 @@ mod tests {
 
     fn data(n: usize) -> (Vec<f64>, Vec<f64>) {
         // Slightly uneven abscissae, like printed times.
-        let t: Vec<f64> = (0..n).map(|i| i as f64 * 0.1 + if i % 3 == 1 { 1e-9 } else { 0.0 }).collect();
+        let t: Vec<f64> = (0..n)
+            .map(|i| i as f64 * 0.1 + if i % 3 == 1 { 1e-9 } else { 0.0 })
+            .collect();
         let y: Vec<f64> = t.iter().map(|&v| (2.0 * v).sin() + 0.3 * v * v).collect();
         (t, y)
     }

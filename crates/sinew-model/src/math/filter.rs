@@ -129,8 +129,15 @@ pub fn resample(time: &[f64], columns: &[Vec<f64>], dt: f64) -> Result<Resampled
         new_time.push(t);
         t += dt;
     }
-    let new_columns = splines.iter().map(|s| new_time.iter().map(|&t| s.eval(t, 0)).collect()).collect();
-    Ok(Resampled { dt, time: new_time, columns: new_columns })
+    let new_columns = splines
+        .iter()
+        .map(|s| new_time.iter().map(|&t| s.eval(t, 0)).collect())
+        .collect();
+    Ok(Resampled {
+        dt,
+        time: new_time,
+        columns: new_columns,
+    })
 }
 
 /// `2·π·fc` evaluated as OpenSim's `Signal::LowpassIIR` does it: with `π` as an
@@ -148,7 +155,7 @@ fn two_pi_times_long_double(fc: f64) -> f64 {
     let p2 = fc * LO;
     let e2 = fc.mul_add(LO, -p2);
     let r = (e1 + p2) + e2; // exact product = p1 + r (to ~2^-106 relative)
-    // Spacing of the 64-bit-mantissa grid at |p1 + r|.
+                            // Spacing of the 64-bit-mantissa grid at |p1 + r|.
     let exp = p1.abs().log2().floor() as i32;
     let mut ulp64 = 2f64.powi(exp - 63);
     if p1.abs() == 2f64.powi(exp) && r.signum() != p1.signum() && r != 0.0 {
@@ -251,7 +258,9 @@ pub fn preprocess_like_opensim(
 
     let mut dt = min_time_step(&t);
     if dt < EPS {
-        return Err(format!("cannot resample: the smallest time step ({dt} s) is below 2.2e-16 s"));
+        return Err(format!(
+            "cannot resample: the smallest time step ({dt} s) is below 2.2e-16 s"
+        ));
     }
     if let Some(step) = resample_step(&t) {
         let r = resample(&t, &cols, step)?;
@@ -260,7 +269,10 @@ pub fn preprocess_like_opensim(
         cols = r.columns;
     }
     if t.len() < 4 {
-        return Err(format!("too few rows to filter: {} after padding (need at least 4)", t.len()));
+        return Err(format!(
+            "too few rows to filter: {} after padding (need at least 4)",
+            t.len()
+        ));
     }
     for c in &mut cols {
         lowpass_iir(dt, fc, c);
@@ -312,7 +324,9 @@ mod tests {
         for v in &c {
             assert!((v - 2.5).abs() < 1e-12);
         }
-        let mut s: Vec<f64> = (0..400).map(|i| (2.0 * std::f64::consts::PI * 45.0 * i as f64 * dt).sin()).collect();
+        let mut s: Vec<f64> = (0..400)
+            .map(|i| (2.0 * std::f64::consts::PI * 45.0 * i as f64 * dt).sin())
+            .collect();
         lowpass_iir(dt, 3.0, &mut s);
         let mid = s[100..300].iter().fold(0.0f64, |m, v| m.max(v.abs()));
         assert!(mid < 1e-3, "{mid}");
@@ -325,11 +339,15 @@ mod tests {
     fn preprocess_errors() {
         let t = [0.0, 0.1, 0.2, 0.2, 0.4];
         let c = vec![vec![0.0; 5]];
-        assert!(preprocess_like_opensim(&t, &c, Some(6.0)).unwrap_err().contains("strictly increasing"));
+        assert!(preprocess_like_opensim(&t, &c, Some(6.0))
+            .unwrap_err()
+            .contains("strictly increasing"));
         assert!(preprocess_like_opensim(&t, &c, None).is_err());
         let t = [0.0, 0.1, 0.05];
         assert!(preprocess_like_opensim(&t, &[vec![0.0; 3]], Some(6.0)).is_err());
-        assert!(preprocess_like_opensim(&[0.0], &[vec![0.0]], Some(6.0)).unwrap_err().contains("too few"));
+        assert!(preprocess_like_opensim(&[0.0], &[vec![0.0]], Some(6.0))
+            .unwrap_err()
+            .contains("too few"));
         assert!(preprocess_like_opensim(&[0.0, 1.0], &[vec![0.0]], Some(6.0)).is_err());
         assert!(preprocess_like_opensim(&[0.0, 1.0], &[vec![0.0, f64::NAN]], Some(6.0)).is_err());
         // Uneven three rows: padded to 5, needs resampling, too few for a quintic spline.
@@ -351,7 +369,9 @@ mod tests {
 
     #[test]
     fn resample_accumulates_time() {
-        let t: Vec<f64> = (0..10).map(|i| i as f64 * 0.1 + if i == 4 { 0.01 } else { 0.0 }).collect();
+        let t: Vec<f64> = (0..10)
+            .map(|i| i as f64 * 0.1 + if i == 4 { 0.01 } else { 0.0 })
+            .collect();
         let c = vec![t.clone()];
         let dt = resample_step(&t).unwrap();
         let r = resample(&t, &c, dt).unwrap();

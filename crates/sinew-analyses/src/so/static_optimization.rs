@@ -1,0 +1,321 @@
+//! Static optimization as OpenSim's `StaticOptimization` analysis poses it (primer section 4):
+//! per frame, activations `x` minimizing `sum |x_i|^p` such that the constrained forward
+//! dynamics with actuator forces `x_i * fOpt_i` reproduce the target accelerations of the
+//! free coordinates, within the actuators' control bounds.
+
+use super::solver::{Problem, SolveStatus, Solver};
+use crate::motion::States;
+use sinew_dynamics::forward::ConstrainedSystem;
+use sinew_dynamics::inverse::DynamicsData;
+use sinew_dynamics::muscle::CompiledMuscle;
+use sinew_kinematics::path::{PathData, PathSet};
+use sinew_kinematics::{KinematicsData, Tree};
+use sinew_model::math::data_spline::DataSpline;
+use sinew_model::{ForceKind, Model};
+
+/// What an SO variable drives.
+#[derive(Clone, Debug)]
+pub enum ActuatorKind {
+    /// A muscle (index into the path set); force = x * fOpt(L, L-dot).
+    Muscle {
+        /// Path index in the [`PathSet`].
+        path: usize,
+        /// Compiled force law.
+        law: Box<CompiledMuscle>,
+    },
+    /// A path actuator (cable); tension = x * optimal force.
+    Path {
+        /// Path index.
+        path: usize,
+        /// Optimal force, N.
+        optimal_force_n: f64,
+    },
+    /// A coordinate actuator or reserve; generalized force = x * optimal force.
+    Coordinate {
+        /// Coordinate index.
+        coord: usize,
+        /// Optimal force (N m or N).
+        optimal_force: f64,
+    },
+}
+
+/// One SO variable.
+#[derive(Clone, Debug)]
+pub struct Actuator {
+    /// Column label (force name).
+    pub name: String,
+    /// Kind.
+    pub kind: ActuatorKind,
+    /// Control bounds.
+    pub bounds: [f64; 2],
+}
+
+/// Settings of a static optimization.
+#[derive(Clone, Debug)]
+pub struct SoSettings {
+    /// Effort exponent p (OpenSim `activation_exponent`, default 2).
+    pub exponent: f64,
+    /// Add a reserve `CoordinateActuator` with this optimal force on every free coordinate.
+    pub reserve_optimal_force: Option<f64>,
+    /// Time window; frames outside are skipped.
+    pub time_range: Option<(f64, f64)>,
+    /// Keep each frame's equality system `(A, b)` in the result (for checks and debugging).
+    pub record_problems: bool,
+}
+
+impl Default for SoSettings {
+    fn default() -> Self {
+        SoSettings { exponent: 2.0, reserve_optimal_force: None, time_range: None, record_problems: false }
+    }
+}
+
+/// Per-frame outcome.
+#[derive(Clone, Debug, PartialEq)]
+pub enum FrameStatus {
+    /// Solved to the KKT tolerance.
+    Solved,
+    /// The torques cannot be met within the bounds: per free coordinate, the missing
+    /// acceleration (rad/s^2 or m/s^2) of the least-squares compromise.
+    Infeasible(Vec<(String, f64)>),
+    /// The solver ran out of iterations.
+    NotConverged,
+    /// Non-finite input (e.g. a degenerate pose).
+    InvalidInput,
+}
+
+/// Results of a static optimization.
+#[derive(Clone, Debug)]
+pub struct SoResult {
+    /// Frame times, s.
+    pub time: Vec<f64>,
+    /// Actuator names (columns).
+    pub names: Vec<String>,
+    /// Activation (control) per frame and actuator.
+    pub activation: Vec<Vec<f64>>,
+    /// Force per frame and actuator (N or N m).
+    pub force: Vec<Vec<f64>>,
+    /// Status per frame.
+    pub status: Vec<FrameStatus>,
+    /// Objective `sum |x|^p` per frame.
+    pub objective: Vec<f64>,
+    /// Free coordinates (those with an acceleration target).
+    pub free_coords: Vec<usize>,
+    /// Control bounds per actuator.
+    pub bounds: Vec<[f64; 2]>,
+    /// Per frame (if `record_problems`): `A` (column-major, free coordinates x actuators) and `b`
+    /// such that the accelerations match their targets iff `A x = b`.
+    pub problems: Vec<(Vec<f64>, Vec<f64>)>,
+}
+
+impl SoResult {
+    /// Effort integral `∫ sum |x_i|^p dt` by the trapezoid rule.
+    pub fn effort_integral(&self) -> f64 {
+        self.time.windows(2).zip(self.objective.windows(2)).map(|(t, o)| 0.5 * (t[1] - t[0]) * (o[0] + o[1])).sum()
+    }
+    /// True if actuator `k` is at (within 1e-9 of) one of its bounds at frame `f`.
+    pub fn at_bound(&self, f: usize, k: usize) -> bool {
+        let x = self.activation[f][k];
+        (x - self.bounds[k][0]).abs() < 1e-9 || (x - self.bounds[k][1]).abs() < 1e-9
+    }
+    /// Number of frames not solved.
+    pub fn failed_frames(&self) -> usize {
+        self.status.iter().filter(|s| **s != FrameStatus::Solved).count()
+    }
+}
+
+/// Coordinates with an acceleration target: not locked, prescribed, coupler-dependent or
+/// free to satisfy constraints (OpenSim's `_accelerationIndices`).
+pub fn free_coordinates(model: &Model) -> Vec<usize> {
+    model.coordinates.iter().enumerate().filter(|(_, c)| !c.is_constrained()).map(|(i, _)| i).collect()
+}
+
+/// The actuators of a model (muscles, path actuators, coordinate actuators that apply force),
+/// plus reserves if requested.
+pub fn actuators(model: &Model, paths: &PathSet, settings: &SoSettings) -> Result<Vec<Actuator>, String> {
+    let mut out = Vec::new();
+    for (fi, f) in model.forces.iter().enumerate() {
+        if !f.applies_force {
+            continue;
+        }
+        let fid = sinew_model::ForceId(fi as u32);
+        match &f.kind {
+            ForceKind::Muscle { params, .. } => {
+                let law = CompiledMuscle::try_new(params, Default::default()).map_err(|e| format!("muscle '{}': {e}", f.name))?;
+                out.push(Actuator { name: f.name.clone(), kind: ActuatorKind::Muscle { path: paths.index_of(fid).unwrap(), law: Box::new(law) }, bounds: params.control_range });
+            }
+            ForceKind::PathActuator { optimal_force_n, control_range, .. } => {
+                out.push(Actuator { name: f.name.clone(), kind: ActuatorKind::Path { path: paths.index_of(fid).unwrap(), optimal_force_n: *optimal_force_n }, bounds: *control_range })
+            }
+            ForceKind::CoordinateActuator { coord, optimal_force, control_range } => {
+                out.push(Actuator { name: f.name.clone(), kind: ActuatorKind::Coordinate { coord: coord.idx(), optimal_force: *optimal_force }, bounds: *control_range })
+            }
+            ForceKind::PathSpring { .. } => {}
+        }
+    }
+    if let Some(fr) = settings.reserve_optimal_force {
+        for c in free_coordinates(model) {
+            out.push(Actuator {
+                name: format!("reserve_{}", model.coordinates[c].name),
+                kind: ActuatorKind::Coordinate { coord: c, optimal_force: fr },
+                bounds: [f64::NEG_INFINITY, f64::INFINITY],
+            });
+        }
+    }
+    Ok(out)
+}
+
+/// Target accelerations per frame: the derivative of a natural quintic spline through the
+/// speed samples (OpenSim builds it over every stored row, padded rows included).
+pub fn target_accelerations(states: &States) -> Result<Vec<Vec<f64>>, String> {
+    let n = states.len();
+    let nu = states.u.first().map_or(0, |u| u.len());
+    let mut out = vec![vec![0.0; nu]; n];
+    for c in 0..nu {
+        let col: Vec<f64> = states.u.iter().map(|u| u[c]).collect();
+        let s = DataSpline::natural_quintic(&states.time, &col)?;
+        for (r, t) in states.time.iter().enumerate() {
+            out[r][c] = s.eval(*t, 1);
+        }
+    }
+    Ok(out)
+}
+
+/// Diagnoses free coordinates that no actuator can move (before solving).
+pub fn undriven_coordinates(model: &Model, tree: &Tree, paths: &PathSet, acts: &[Actuator], q: &[f64]) -> Vec<usize> {
+    let mut kin = KinematicsData::new(tree);
+    kin.update_positions(tree, q);
+    let mut driven = vec![false; tree.nu];
+    for a in acts {
+        match &a.kind {
+            ActuatorKind::Coordinate { coord, .. } => driven[*coord] = true,
+            ActuatorKind::Muscle { path, .. } | ActuatorKind::Path { path, .. } => {
+                // A path drives every mobility between its first and last body.
+                for p in &paths.paths[*path].points {
+                    for k in 0..tree.nu {
+                        if tree.mobility_moves(k, p.node) != tree.mobility_moves(k, paths.paths[*path].points[0].node) {
+                            driven[k] = true;
+                        }
+                    }
+                }
+            }
+        }
+    }
+    let _ = kin;
+    free_coordinates(model).into_iter().filter(|c| !driven[*c]).collect()
+}
+
+/// Rows an OpenSim analysis visits for a time range: from the last row at or before the initial
+/// time (the first row if none) to the last row at or before the final time (`Storage::findIndex`).
+pub fn analysis_rows(time: &[f64], range: Option<(f64, f64)>) -> std::ops::Range<usize> {
+    let Some((t0, t1)) = range else { return 0..time.len() };
+    let find = |t: f64| time.iter().rposition(|x| *x <= t).unwrap_or(0);
+    if time.is_empty() {
+        return 0..0;
+    }
+    let (a, b) = (find(t0), find(t1));
+    a..(b + 1).max(a)
+}
+
+/// Runs static optimization over every frame of `states` within the time range.
+pub fn run_static_optimization(model: &Model, tree: &Tree, paths: &PathSet, states: &States, settings: &SoSettings) -> Result<SoResult, String> {
+    let acts = actuators(model, paths, settings)?;
+    let free = free_coordinates(model);
+    if acts.len() < free.len() {
+        return Err(format!("{} actuators cannot drive {} free coordinates", acts.len(), free.len()));
+    }
+    let targets = target_accelerations(states)?;
+    let (n, m, nu) = (acts.len(), free.len(), tree.nu);
+    let mut kin = KinematicsData::new(tree);
+    let mut dd = DynamicsData::new(tree);
+    let mut sys = ConstrainedSystem::new(model, tree);
+    let mut pdata: Vec<PathData> = paths.paths.iter().map(|p| PathData::new(p, nu)).collect();
+    let mut solver = Solver::new(n, m);
+    let lower: Vec<f64> = acts.iter().map(|a| a.bounds[0]).collect();
+    let upper: Vec<f64> = acts.iter().map(|a| a.bounds[1]).collect();
+    let mut a_mat = vec![0.0; m * n];
+    let mut b = vec![0.0; m];
+    let mut gen = vec![0.0; nu];
+    let mut udot = vec![0.0; nu];
+    let mut fopt = vec![0.0; n];
+    let mut x = vec![0.0; n];
+    let mut res = SoResult { time: Vec::new(), names: acts.iter().map(|a| a.name.clone()).collect(), activation: Vec::new(), force: Vec::new(), status: Vec::new(), objective: Vec::new(), free_coords: free.clone(), bounds: acts.iter().map(|a| a.bounds).collect(), problems: Vec::new() };
+    let frames = analysis_rows(&states.time, settings.time_range);
+    for f in frames {
+        let t = states.time[f];
+        let (q, u) = (&states.q[f], &states.u[f]);
+        kin.update_positions(tree, q);
+        kin.update_velocities(tree, u);
+        for (pi, p) in paths.paths.iter().enumerate() {
+            let d = &mut pdata[pi];
+            d.compute_geometry(model, p, &kin, q);
+            d.compute_speed(model, p, &kin, q, u);
+            d.compute_forces(model, tree, p, &kin, q);
+        }
+        let ok = sys.update(model, tree, &kin, q, u, t, &mut dd);
+        // Known forces (path springs) enter the constant term.
+        gen.iter_mut().for_each(|v| *v = 0.0);
+        for (pi, fid) in paths.force.iter().enumerate() {
+            if let ForceKind::PathSpring { resting_length_m, stiffness_npm, dissipation_spm, .. } = &model.forces[fid.idx()].kind {
+                let d = &pdata[pi];
+                let tension = stiffness_npm * (d.length_m - resting_length_m).max(0.0) * (1.0 + dissipation_spm * d.lengthening_speed_mps);
+                for k in 0..nu {
+                    gen[k] += tension * d.unit_generalized_force[k];
+                }
+            }
+        }
+        sys.accelerations(&gen, &mut udot);
+        for (r, &c) in free.iter().enumerate() {
+            b[r] = targets[f][c] - udot[c];
+        }
+        // Columns: acceleration per unit control.
+        for (j, a) in acts.iter().enumerate() {
+            gen.iter_mut().for_each(|v| *v = 0.0);
+            match &a.kind {
+                ActuatorKind::Muscle { path, law } => {
+                    let d = &pdata[*path];
+                    fopt[j] = law.active_force_per_activation(d.length_m, d.lengthening_speed_mps);
+                    for k in 0..nu {
+                        gen[k] = fopt[j] * d.unit_generalized_force[k];
+                    }
+                }
+                ActuatorKind::Path { path, optimal_force_n } => {
+                    fopt[j] = *optimal_force_n;
+                    for k in 0..nu {
+                        gen[k] = optimal_force_n * pdata[*path].unit_generalized_force[k];
+                    }
+                }
+                ActuatorKind::Coordinate { coord, optimal_force } => {
+                    fopt[j] = *optimal_force;
+                    gen[*coord] = *optimal_force;
+                }
+            }
+            for (r, &c) in free.iter().enumerate() {
+                let mut s = 0.0;
+                for k in 0..nu {
+                    s += sys.projected_inverse[(c, k)] * gen[k];
+                }
+                a_mat[j * m + r] = s;
+            }
+        }
+        let prob = Problem::new(&a_mat, m, n, &b, &lower, &upper, settings.exponent);
+        let sol = if ok { Some(solver.solve(&prob, &mut x)) } else { None };
+        let status = match sol.map(|s| s.status) {
+            Some(SolveStatus::Optimal) => FrameStatus::Solved,
+            Some(SolveStatus::Infeasible) => FrameStatus::Infeasible(free.iter().zip(solver.residual()).map(|(c, r)| (model.coordinates[*c].name.clone(), *r)).collect()),
+            Some(SolveStatus::MaxIterations) => FrameStatus::NotConverged,
+            Some(SolveStatus::InvalidInput) | None => FrameStatus::InvalidInput,
+        };
+        if status == FrameStatus::InvalidInput {
+            x.iter_mut().for_each(|v| *v = 0.0);
+        }
+        if settings.record_problems {
+            res.problems.push((a_mat.clone(), b.clone()));
+        }
+        res.time.push(t);
+        res.objective.push(x.iter().map(|v| v.abs().powf(settings.exponent)).sum());
+        res.force.push(x.iter().zip(&fopt).map(|(a, f)| a * f).collect());
+        res.activation.push(x.clone());
+        res.status.push(status);
+    }
+    Ok(res)
+}
