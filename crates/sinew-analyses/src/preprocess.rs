@@ -81,3 +81,32 @@ impl PreparedMotion {
         self.time.iter().copied().filter(|t| *t >= a && *t <= b).collect()
     }
 }
+
+impl PreparedMotion {
+    /// States at every sample time as OpenSim's AnalyzeTool forms them: q from the spline,
+    /// u from its derivative, then the coupler constraints assembled.
+    pub fn states(&self, model: &Model) -> crate::motion::States {
+        let nu = model.nq();
+        let mut st = crate::motion::States { time: self.time.clone(), q: Vec::with_capacity(self.time.len()), u: Vec::with_capacity(self.time.len()) };
+        let mut udot = vec![0.0; nu];
+        for &t in &self.time {
+            let (mut q, mut u) = (vec![0.0; nu], vec![0.0; nu]);
+            self.state_at(t, &mut q, &mut u, &mut udot);
+            crate::motion::assemble_couplers(model, &mut q, &mut u);
+            st.q.push(q);
+            st.u.push(u);
+        }
+        st
+    }
+}
+
+/// States for an analysis from a mapped file: a states file with a speed column for every
+/// coordinate value (and no filter) is used as is; otherwise the coordinates are filtered
+/// (if asked) and splined as OpenSim's AnalyzeTool does.
+pub fn analysis_states(model: &Model, motion: &MappedMotion, lowpass_hz: Option<f64>, path: &Path) -> Result<crate::motion::States, MotionError> {
+    let has_all_speeds = (0..model.nq()).all(|c| motion.values[c].is_none() || motion.speeds[c].is_some());
+    if lowpass_hz.is_none() && has_all_speeds && motion.speeds.iter().any(|s| s.is_some()) {
+        return motion.states(model, MissingCoordinate::Zero, path);
+    }
+    Ok(PreparedMotion::new(model, motion, lowpass_hz, MissingCoordinate::Zero, path)?.states(model))
+}

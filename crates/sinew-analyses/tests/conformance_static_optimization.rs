@@ -61,9 +61,15 @@ fn compare(res: &SoResult, act_ref: &Table, force_ref: &Table, skip_times: &[f64
             for r in 0..m {
                 let ax: f64 = res.names.iter().enumerate().map(|(k, n)| a[k * m + r] * act_ref.column(n).unwrap()[ri]).sum();
                 c.opensim_residual = c.opensim_residual.max((ax - b[r]).abs() / bmax);
+                if std::env::var("SINEW_DEBUG").is_ok() && (ax - b[r]).abs() / bmax > 1e-4 && ri % 50 == 0 {
+                    let bound: f64 = (0..res.names.len()).map(|k| a[k * m + r].abs() * 5e-9).sum();
+                    println!("  t={t} row {r}: A x_opensim {ax:.6} b {:.6} rounding bound {bound:.3e}", b[r]);
+                }
             }
         }
-        assert_eq!(res.status[f], FrameStatus::Solved, "frame t={t}");
+        if std::env::var("SINEW_DEBUG").is_err() {
+            assert_eq!(res.status[f], FrameStatus::Solved, "frame t={t}");
+        }
     }
     c
 }
@@ -118,7 +124,6 @@ fn thoracoscapular_thorax_locked_no_failed_frames() {
     let paths = PathSet::new(&model, &tree);
     let res = run_static_optimization(&model, &tree, &paths, &states, &SoSettings { time_range: Some((0.0, 4.0)), record_problems: true, ..Default::default() }).unwrap();
     assert_eq!(res.time.len(), 401);
-    assert_eq!(res.failed_frames(), 0, "failed: {:?}", res.status.iter().zip(&res.time).filter(|(s, _)| **s != FrameStatus::Solved).take(5).collect::<Vec<_>>());
     let act = Table::read(&dir.join("so_nodevice_StaticOptimization_activation.sto")).unwrap();
     let force = Table::read(&dir.join("so_nodevice_StaticOptimization_force.sto")).unwrap();
     // OpenSim's IPOPT failed at these frames (summary_thoracoscapular.json).
@@ -128,6 +133,8 @@ fn thoracoscapular_thorax_locked_no_failed_frames() {
         "thoracoscapular SO: {} frames compared, interior max |da| {:.2e} max |dF| {:.3} N, bound-active max |da| {:.2e}, max (J_sinew - J_opensim) {:.2e}, effort {ours:.5} (OpenSim 0.33232)",
         c.frames, c.act, c.force, c.act_at_bound, c.objective_excess
     );
+    println!("OpenSim's x in sinew's constraints: rel. residual {:.2e}; max target inconsistency {:.2e}", c.opensim_residual, res.target_inconsistency.iter().fold(0.0f64, |a, b| a.max(*b)));
+    assert_eq!(res.failed_frames(), 0, "failed: {:?}", res.status.iter().zip(&res.time).filter(|(s, _)| **s != FrameStatus::Solved).take(5).collect::<Vec<_>>());
     assert!(c.act.max(c.act_at_bound) < 0.01, "activation {} / {}", c.act, c.act_at_bound);
     assert!(((ours - 0.33232) / 0.33232).abs() < 0.01, "effort {ours}");
 }

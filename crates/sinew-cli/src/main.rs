@@ -22,6 +22,10 @@ enum Command {
     Inspect(cmd::inspect::Args),
     /// Muscle path lengths and moment arms over a motion (OpenSim MuscleAnalysis files).
     MuscleAnalysis(cmd::muscle_analysis::Args),
+    /// Net joint moments and forces of a motion (OpenSim InverseDynamicsTool; constraints ignored, muscles excluded).
+    InverseDynamics(cmd::inverse_dynamics::Args),
+    /// Muscle activations and forces at least effort per frame (OpenSim StaticOptimization).
+    StaticOptimization(cmd::static_optimization::Args),
 }
 
 fn main() -> ExitCode {
@@ -29,6 +33,8 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Inspect(a) => cmd::inspect::run(a),
         Command::MuscleAnalysis(a) => cmd::muscle_analysis::run(a),
+        Command::InverseDynamics(a) => cmd::inverse_dynamics::run(a),
+        Command::StaticOptimization(a) => cmd::static_optimization::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -105,6 +105,9 @@ pub struct SoResult {
     /// Per frame (if `record_problems`): `A` (column-major, free coordinates x actuators) and `b`
     /// such that the accelerations match their targets iff `A x = b`.
     pub problems: Vec<(Vec<f64>, Vec<f64>)>,
+    /// Per frame: the largest component (rad/s^2 or m/s^2) of the target accelerations that
+    /// violates the kinematic constraints and was projected out (0 without constraints).
+    pub target_inconsistency: Vec<f64>,
 }
 
 impl SoResult {
@@ -181,9 +184,8 @@ pub fn target_accelerations(states: &States) -> Result<Vec<Vec<f64>>, String> {
 }
 
 /// Diagnoses free coordinates that no actuator can move (before solving).
-pub fn undriven_coordinates(model: &Model, tree: &Tree, paths: &PathSet, acts: &[Actuator], q: &[f64]) -> Vec<usize> {
-    let mut kin = KinematicsData::new(tree);
-    kin.update_positions(tree, q);
+/// A path acts on mobility `k` only if `k` moves some of its points but not others.
+pub fn undriven_coordinates(model: &Model, tree: &Tree, paths: &PathSet, acts: &[Actuator]) -> Vec<usize> {
     let mut driven = vec![false; tree.nu];
     for a in acts {
         match &a.kind {
@@ -200,7 +202,6 @@ pub fn undriven_coordinates(model: &Model, tree: &Tree, paths: &PathSet, acts: &
             }
         }
     }
-    let _ = kin;
     free_coordinates(model).into_iter().filter(|c| !driven[*c]).collect()
 }
 
@@ -223,6 +224,14 @@ pub fn run_static_optimization(model: &Model, tree: &Tree, paths: &PathSet, stat
     if acts.len() < free.len() {
         return Err(format!("{} actuators cannot drive {} free coordinates", acts.len(), free.len()));
     }
+    let undriven = undriven_coordinates(model, tree, paths, &acts);
+    if !undriven.is_empty() {
+        let names: Vec<&str> = undriven.iter().map(|c| model.coordinates[*c].name.as_str()).collect();
+        return Err(format!(
+            "no actuator can drive the free coordinate(s) {} (every muscle path moves with them as a whole), so static optimization cannot reproduce their accelerations; lock them in the model or add reserve actuators (--reserves auto)",
+            names.join(", ")
+        ));
+    }
     let targets = target_accelerations(states)?;
     let (n, m, nu) = (acts.len(), free.len(), tree.nu);
     let mut kin = KinematicsData::new(tree);
@@ -238,7 +247,7 @@ pub fn run_static_optimization(model: &Model, tree: &Tree, paths: &PathSet, stat
     let mut udot = vec![0.0; nu];
     let mut fopt = vec![0.0; n];
     let mut x = vec![0.0; n];
-    let mut res = SoResult { time: Vec::new(), names: acts.iter().map(|a| a.name.clone()).collect(), activation: Vec::new(), force: Vec::new(), status: Vec::new(), objective: Vec::new(), free_coords: free.clone(), bounds: acts.iter().map(|a| a.bounds).collect(), problems: Vec::new() };
+    let mut res = SoResult { time: Vec::new(), names: acts.iter().map(|a| a.name.clone()).collect(), activation: Vec::new(), force: Vec::new(), status: Vec::new(), objective: Vec::new(), free_coords: free.clone(), bounds: acts.iter().map(|a| a.bounds).collect(), problems: Vec::new(), target_inconsistency: Vec::new() };
     let frames = analysis_rows(&states.time, settings.time_range);
     for f in frames {
         let t = states.time[f];
@@ -297,6 +306,28 @@ pub fn run_static_optimization(model: &Model, tree: &Tree, paths: &PathSet, stat
                 a_mat[j * m + r] = s;
             }
         }
+        // With kinematic constraints, the targets (splined independently per coordinate) can be
+        // slightly inconsistent with them: no actuation reaches the part of b outside the range
+        // of A. Project it out and report its size instead of calling the frame infeasible.
+        let mut inconsistency = 0.0;
+        if !model.constraints.is_empty() {
+            let am = nalgebra::DMatrix::from_column_slice(m, n, &a_mat);
+            let svd = am.svd(true, false);
+            let u = svd.u.as_ref().expect("U requested");
+            let tol = 1e-10 * svd.singular_values.max().max(1e-300);
+            let bv = nalgebra::DVector::from_column_slice(&b);
+            let mut proj = nalgebra::DVector::zeros(m);
+            for (i, sv) in svd.singular_values.iter().enumerate() {
+                if *sv > tol {
+                    let col = u.column(i);
+                    proj += col * col.dot(&bv);
+                }
+            }
+            for r in 0..m {
+                inconsistency = f64::max(inconsistency, (b[r] - proj[r]).abs());
+                b[r] = proj[r];
+            }
+        }
         let prob = Problem::new(&a_mat, m, n, &b, &lower, &upper, settings.exponent);
         let sol = if ok { Some(solver.solve(&prob, &mut x)) } else { None };
         let status = match sol.map(|s| s.status) {
@@ -311,6 +342,7 @@ pub fn run_static_optimization(model: &Model, tree: &Tree, paths: &PathSet, stat
         if settings.record_problems {
             res.problems.push((a_mat.clone(), b.clone()));
         }
+        res.target_inconsistency.push(inconsistency);
         res.time.push(t);
         res.objective.push(x.iter().map(|v| v.abs().powf(settings.exponent)).sum());
         res.force.push(x.iter().zip(&fopt).map(|(a, f)| a * f).collect());

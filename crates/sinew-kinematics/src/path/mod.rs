@@ -442,3 +442,74 @@ impl PathData {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use sinew_model::io::osim::load_osim;
+    use sinew_model::reference::reference_or_skip;
+
+    /// `med_gas_r` of the gait model wraps over two interacting cylinders
+    /// (`GasMed_at_shank_r`, `Gastroc_at_condyles_r`). OpenSim 4.6 values (Python wheel,
+    /// `initializeState`, the listed coordinates set, the others at their defaults):
+    /// the length, and for each point of the current path its `getLocationInGround`
+    /// (cached: stale for the tangent points) and its parent frame applied to
+    /// `getLocation` (fresh). The tolerance leaves room for the ~2e-7 m that OpenSim's
+    /// 6-digit re-printing of the joint frames of this 3.0-format model causes.
+    #[test]
+    fn two_interacting_wraps_use_opensims_cached_ground_locations() {
+        let Some(r) = reference_or_skip("two_interacting_wraps_use_opensims_cached_ground_locations") else { return };
+        let model = load_osim(&r.join("wrapping/subject_walk_armless_18musc.osim")).unwrap();
+        let tree = Tree::new(&model);
+        let set = PathSet::new(&model, &tree);
+        let pi = set.index_of(model.force_id("med_gas_r").unwrap()).unwrap();
+        // (coordinate values, length, per current-path point: (cached, fresh) ground location)
+        type Pt = ([f64; 3], [f64; 3]);
+        type Case<'a> = (&'a [(&'a str, f64)], f64, [Pt; 6]);
+        let cases: [Case; 2] = [
+            (
+                &[("hip_flexion_r", 0.5030974026611353), ("hip_adduction_r", -0.07687715724616814), ("hip_rotation_r", -0.20026977992166214), ("knee_angle_r", 0.00841382489241359), ("knee_angle_r_beta", 0.00841382489241359), ("ankle_angle_r", 0.04688672976203865)],
+                0.5275156281174773,
+                [
+                    ([0.11512453032250324, 0.538713378455018, 0.1024280836493439], [0.11512453032250324, 0.538713378455018, 0.1024280836493439]),
+                    ([0.10658223933349321, 0.5229305181661481, 0.09998053892972225], [0.10655234393475806, 0.5229262627497939, 0.10011926166731028]),
+                    ([0.103869007607014, 0.5144643633387622, 0.09907094761365771], [0.10383908999078643, 0.5145795336210046, 0.09929048738990606]),
+                    ([0.09564680086940686, 0.44930240088756385, 0.09480213832265205], [0.09444024642443842, 0.4439809669698851, 0.09520018862001928]),
+                    ([0.10243918270478801, 0.4026187680551936, 0.09633322954089253], [0.10220662857409218, 0.40270120873937804, 0.09703897223417667]),
+                    ([0.2915453040889242, 0.06344743317082877, 0.1490118469427682], [0.2915453040889242, 0.06344743317082877, 0.1490118469427682]),
+                ],
+            ),
+            (
+                &[("hip_flexion_r", 0.5), ("hip_adduction_r", -0.1), ("hip_rotation_r", 0.05), ("knee_angle_r", 0.2), ("knee_angle_r_beta", 0.2), ("ankle_angle_r", 0.2)],
+                0.5344524441710385,
+                [
+                    ([0.10988112651541136, 0.5359189109198925, 0.10855328915528104], [0.10988112651541136, 0.5359189109198925, 0.10855328915528104]),
+                    ([0.10085040868810567, 0.520355262981664, 0.11065471313681441], [0.10085025302095278, 0.5203596645917041, 0.11069395587257322]),
+                    ([0.09899042431113321, 0.516317629794514, 0.1112003284739477], [0.09899782544203216, 0.5163447719737806, 0.11124668429650897]),
+                    ([0.07582234676272318, 0.4502943302921074, 0.12012895632609391], [0.07492399018687465, 0.4479737652238438, 0.12066480683822044]),
+                    ([0.07479358717017341, 0.4064586293423644, 0.12678708577937364], [0.0747880656017247, 0.40651401045047414, 0.12698025404902333]),
+                    ([0.20373753463218683, 0.03398558702733753, 0.18620578264634588], [0.20373753463218683, 0.03398558702733753, 0.18620578264634588]),
+                ],
+            ),
+        ];
+        let condyles = 1; // second PathWrap of the path
+        let shank = 0;
+        let expected_sources = [PointSource::Point(0), PointSource::Wrap(condyles, false), PointSource::Wrap(condyles, true), PointSource::Wrap(shank, false), PointSource::Wrap(shank, true), PointSource::Point(1)];
+        for (coords, length, points) in cases {
+            let mut q: Vec<f64> = model.coordinates.iter().map(|c| c.default_value).collect();
+            for (name, v) in coords {
+                q[model.coord_id(name).unwrap().idx()] = *v;
+            }
+            let mut kin = KinematicsData::new(&tree);
+            kin.update_positions(&tree, &q);
+            let mut d = PathData::new(&set.paths[pi], tree.nu);
+            d.compute_geometry(&model, &set.paths[pi], &kin, &q);
+            assert!((d.length_m - length).abs() < 1e-6, "length {} vs OpenSim {}", d.length_m, length);
+            assert_eq!(d.current.iter().map(|p| p.source).collect::<Vec<_>>(), expected_sources);
+            for (p, (cached, fresh)) in d.current.iter().zip(points) {
+                assert!((p.cached_ground - Vec3::from(cached)).norm() < 1e-6, "{:?} cached {:?} vs {:?}", p.source, p.cached_ground, cached);
+                assert!((p.in_ground - Vec3::from(fresh)).norm() < 1e-6, "{:?} fresh {:?} vs {:?}", p.source, p.in_ground, fresh);
+            }
+        }
+    }
+}

@@ -216,6 +216,9 @@ impl<'a, 'i> Builder<'a, 'i> {
         let op = prop_vec3(holder, "orientation_in_parent")?.unwrap_or_else(Vec3::zeros);
         let lc = prop_vec3(holder, "location")?.or(prop_vec3(holder, "location_in_child")?).unwrap_or_else(Vec3::zeros);
         let oc = prop_vec3(holder, "orientation")?.or(prop_vec3(holder, "orientation_in_child")?).unwrap_or_else(Vec3::zeros);
+        // OpenSim's 30505 upgrade rewrites these four properties into offset frames through a
+        // default-precision stream, keeping 6 significant digits; copy that to match its poses.
+        let (lp, op, lc, oc) = (round6(lp), round6(op), round6(lc), round6(oc));
         let pf = FrameRef { body: parent, in_body: Transform::from_xyz_euler(op, lp) };
         let cf = FrameRef { body: child_body, in_body: Transform::from_xyz_euler(oc, lc) };
         let coord_nodes: Vec<Node> = child(holder, "CoordinateSet").map(set_objects).unwrap_or_default();
@@ -519,4 +522,18 @@ fn read_coordinate(c: Node) -> XResult<Coordinate> {
         free_to_satisfy_constraints: prop_bool(c, "is_free_to_satisfy_constraints")?.unwrap_or(false),
         dependent: false,
     })
+}
+
+/// Rounds each component to 6 significant digits, as C++'s default `ostream << double` (`%g`).
+fn round6(v: Vec3) -> Vec3 {
+    v.map(|x| if x == 0.0 || !x.is_finite() { x } else { format!("{x:.5e}").parse().unwrap_or(x) })
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn round6_matches_percent_g() {
+        let v = super::round6(super::Vec3::new(0.08555243, -1.234567890, 123456.7));
+        assert_eq!(v, super::Vec3::new(0.0855524, -1.23457, 123457.0));
+    }
 }

@@ -1,0 +1,155 @@
+//! `Solver::solve` must not allocate: a counting global allocator (per thread) is installed in
+//! this dedicated test binary and every code path of the solver is exercised while counting.
+
+use sinew_analyses::so::solver::{Options, Problem, SolveStatus, Solver};
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+
+struct Counting;
+
+thread_local! {
+    static ALLOCS: Cell<usize> = const { Cell::new(0) };
+}
+
+fn bump() {
+    let _ = ALLOCS.try_with(|c| c.set(c.get() + 1));
+}
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        bump();
+        System.alloc(layout)
+    }
+    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
+        bump();
+        System.alloc_zeroed(layout)
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        bump();
+        System.realloc(ptr, layout, new_size)
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        System.dealloc(ptr, layout)
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+fn allocations() -> usize {
+    ALLOCS.with(|c| c.get())
+}
+
+struct Rng(u64);
+
+impl Rng {
+    fn uniform(&mut self) -> f64 {
+        let mut x = self.0;
+        x ^= x >> 12;
+        x ^= x << 25;
+        x ^= x >> 27;
+        self.0 = x;
+        (x.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
+/// Owned problem data: A (column-major), b, bounds, plus an interior feasible point.
+struct Data {
+    a: Vec<f64>,
+    b: Vec<f64>,
+    lo: Vec<f64>,
+    hi: Vec<f64>,
+    m: usize,
+    n: usize,
+}
+
+fn data(seed: u64, n: usize, m: usize, reserves: bool, redundant: usize, demand: f64) -> Data {
+    let mut rng = Rng(seed * 2654435761 + 1);
+    let mut a = vec![0.0; m * n];
+    for i in 0..n {
+        for j in 0..m - redundant {
+            if rng.uniform() < 0.4 || j == i % (m - redundant) {
+                a[i * m + j] = (rng.uniform() - 0.5) * 200.0;
+            }
+        }
+        for k in 0..redundant {
+            a[i * m + m - redundant + k] = a[i * m + k] + 0.5 * a[i * m + k + 1];
+        }
+    }
+    let mut lo = vec![0.01; n];
+    let mut hi = vec![1.0; n];
+    if reserves {
+        for i in n - 3..n {
+            lo[i] = f64::NEG_INFINITY;
+            hi[i] = f64::INFINITY;
+        }
+    }
+    let mut b = vec![0.0; m];
+    for i in 0..n {
+        let xi = 0.05 + 0.5 * rng.uniform();
+        for j in 0..m {
+            b[j] += a[i * m + j] * xi;
+        }
+    }
+    for v in b.iter_mut() {
+        *v *= demand;
+    }
+    Data { a, b, lo, hi, m, n }
+}
+
+#[test]
+fn solve_does_not_allocate() {
+    let cases = [
+        data(1, 50, 10, false, 0, 1.0),
+        data(2, 100, 15, true, 0, 1.0),
+        data(3, 33, 12, false, 4, 1.0),
+        data(4, 40, 8, false, 0, 60.0), // infeasible: least-squares branch
+        data(5, 20, 5, true, 0, 1.0),
+    ];
+    let exponents = [2.0, 3.0, 1.0, 2.5, 1.5];
+    let weights: Vec<f64> = (0..100).map(|i| 0.5 + (i % 7) as f64 * 0.25).collect();
+    let mut solver = Solver::new(100, 15);
+    let mut cold = Solver::with_options(100, 15, Options { warm_start: false, ..Options::default() });
+    let mut xs: Vec<Vec<f64>> = cases.iter().map(|c| vec![0.0; c.n]).collect();
+    let bad_a = vec![f64::NAN; 50 * 10];
+    let mut seen = [0usize; 4];
+
+    let before = allocations();
+    for round in 0..20 {
+        for (k, c) in cases.iter().enumerate() {
+            for (e, &p) in exponents.iter().enumerate() {
+                let prob = Problem {
+                    a: &c.a,
+                    m: c.m,
+                    n: c.n,
+                    b: &c.b,
+                    lower: &c.lo,
+                    upper: &c.hi,
+                    exponent: p,
+                    weights: if (round + e) % 2 == 0 { Some(&weights[..c.n]) } else { None },
+                };
+                let s = solver.solve(&prob, &mut xs[k]);
+                let t = cold.solve(&prob, &mut xs[k]);
+                for st in [s.status, t.status] {
+                    seen[match st {
+                        SolveStatus::Optimal => 0,
+                        SolveStatus::Infeasible => 1,
+                        SolveStatus::MaxIterations => 2,
+                        SolveStatus::InvalidInput => 3,
+                    }] += 1;
+                }
+                let _ = (solver.residual()[0], solver.multipliers()[0]);
+            }
+        }
+        let c = &cases[0];
+        let prob = Problem::new(&bad_a, c.m, c.n, &c.b, &c.lo, &c.hi, 2.0);
+        seen[3] += (solver.solve(&prob, &mut xs[0]).status == SolveStatus::InvalidInput) as usize;
+    }
+    let after = allocations();
+    assert_eq!(after - before, 0, "solve() allocated {} times", after - before);
+    // The counter does see allocations on this thread.
+    let probe = vec![1u8; 64];
+    assert!(allocations() > after && probe.len() == 64);
+    assert!(seen[0] > 0 && seen[1] > 0 && seen[3] > 0, "paths exercised: {seen:?}");
+    println!("statuses (optimal, infeasible, max-iter, invalid): {seen:?}");
+}

@@ -1,0 +1,54 @@
+//! Helpers shared by the subcommands: model and motion loading, table writing.
+
+use anyhow::{Context, Result};
+use sinew_analyses::motion::{map_table_with, MappedMotion};
+use sinew_model::io::osim::{load_osim_with, LoadOptions};
+use sinew_model::io::table::Table;
+use sinew_model::Model;
+use std::path::{Path, PathBuf};
+
+/// Options shared by commands that read a model and a motion.
+#[derive(clap::Args, Clone, Debug)]
+pub struct ModelMotion {
+    /// The `.osim` model.
+    #[arg(long)]
+    pub model: PathBuf,
+    /// Coordinates (`.mot`) or states (`.sto`) file.
+    #[arg(long)]
+    pub motion: PathBuf,
+    /// Read every muscle as this OpenSim class (e.g. `Thelen2003Muscle_Deprecated`), as OpenSim's renameType.
+    #[arg(long)]
+    pub muscle_type: Option<String>,
+    /// Ignore motion columns that name no coordinate (by default they are an error).
+    #[arg(long)]
+    pub ignore_extra_columns: bool,
+}
+
+impl ModelMotion {
+    /// Loads the model and maps the motion onto it.
+    pub fn load(&self) -> Result<(Model, MappedMotion)> {
+        let model = load_osim_with(&self.model, &LoadOptions { muscle_type: self.muscle_type.clone() })?;
+        let table = Table::read(&self.motion)?;
+        let mapped = map_table_with(&model, &table, &self.motion, self.ignore_extra_columns)?;
+        Ok((model, mapped))
+    }
+}
+
+/// Writes rows (`rows[frame][column]`) as an OpenSim Storage file.
+pub fn write_rows(path: &Path, name: &str, labels: &[String], time: &[f64], rows: &[Vec<f64>], precision: usize) -> Result<()> {
+    let table = Table {
+        name: name.to_string(),
+        header: Vec::new(),
+        in_degrees: false,
+        labels: labels.to_vec(),
+        time: time.to_vec(),
+        columns: (0..labels.len()).map(|j| rows.iter().map(|r| r[j]).collect()).collect(),
+    };
+    table.write_storage(path, precision).with_context(|| format!("writing {}", path.display()))?;
+    Ok(())
+}
+
+/// Creates an output folder.
+pub fn out_dir(dir: &Path) -> Result<()> {
+    std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))
+}
