@@ -1,5 +1,6 @@
 //! Tests of the per-frame static-optimization solver against an independent reference (a primal
 //! log-barrier Newton method written here), a duality-gap certificate and explicit KKT checks.
+#![allow(clippy::needless_range_loop)]
 
 use sinew_analyses::so::solver::{Options, Problem, SolveStatus, Solver};
 

@@ -148,7 +148,7 @@ fn solve_does_not_allocate() {
     let after = allocations();
     assert_eq!(after - before, 0, "solve() allocated {} times", after - before);
     // The counter does see allocations on this thread.
-    let probe = vec![1u8; 64];
+    let probe = std::hint::black_box(Box::new([1u8; 64]));
     assert!(allocations() > after && probe.len() == 64);
     assert!(seen[0] > 0 && seen[1] > 0 && seen[3] > 0, "paths exercised: {seen:?}");
     println!("statuses (optimal, infeasible, max-iter, invalid): {seen:?}");

@@ -49,7 +49,9 @@
 //! non-finite `x`, or `warm_start = false`, gives a cold start from the minimum-norm unconstrained
 //! solution. The result depends only on `(problem, x, options)`: the solver keeps no state between
 //! calls other than scratch memory.
-#![allow(clippy::needless_range_loop)]
+// Dense numerical kernels index several slices with one counter; negated float comparisons
+// (`!(x > t)`) deliberately treat NaN as failing the test.
+#![allow(clippy::needless_range_loop, clippy::neg_cmp_op_on_partial_ord)]
 
 /// One frame's problem. All slices are borrowed; nothing is copied into the solver except into
 /// its preallocated scratch.
@@ -688,7 +690,11 @@ impl Solver {
             let v = self.x[i];
             x[i] = if v.is_finite() { v } else { 0.0f64.clamp(problem.lower[i], problem.upper[i]) };
         }
-        residual(a, m, n, problem.b, x, &mut self.r, &mut self.scale);
+        // `self.r = b − A x` is current for the returned x unless b was replaced (least-squares
+        // branch) or x was restored/sanitised.
+        if used_ls || self.vars.kind == Kind::Lp || self.x[..n] != x[..n] {
+            residual(a, m, n, problem.b, x, &mut self.r, &mut self.scale);
+        }
         let mut max_eq = 0.0f64;
         for j in 0..m {
             self.resid_out[j] = -self.r[j];
@@ -854,16 +860,11 @@ impl Solver {
                 self.nwork[i] = 0.0;
             }
         }
-        residual(a, m, n, &self.b, &self.x, &mut self.mwork, &mut self.scale);
+        // rhs = b − A (x − D∇J) in one pass.
         for i in 0..n {
-            let t = self.nwork[i];
-            if t != 0.0 {
-                let col = &a[i * m..i * m + m];
-                for j in 0..m {
-                    self.mwork[j] += col[j] * t;
-                }
-            }
+            self.nwork[i] = self.x[i] - self.nwork[i];
         }
+        residual(a, m, n, &self.b, &self.nwork, &mut self.mwork, &mut self.scale);
         form_h(a, m, n, &self.dd, &mut self.h);
         let drops = cholesky(&mut self.h, m);
         if !all_free && drops > 0 {
