@@ -217,14 +217,36 @@ pub fn analysis_rows(time: &[f64], range: Option<(f64, f64)>) -> std::ops::Range
     a..(b + 1).max(a)
 }
 
-/// Runs static optimization over every frame of `states` within the time range.
-pub fn run_static_optimization(model: &Model, tree: &Tree, paths: &PathSet, states: &States, settings: &SoSettings) -> Result<SoResult, String> {
-    let acts = actuators(model, paths, settings)?;
+/// One frame's static-optimization problem, built once per motion and reusable across designs:
+/// `A x = b` over the free coordinates, with `P_free` to add further known forces or actuators.
+#[derive(Clone, Debug)]
+pub struct SoFrame {
+    /// Time, s.
+    pub time: f64,
+    /// Row index into the states.
+    pub row: usize,
+    /// `A` (column-major, m x n): free-coordinate acceleration per unit control of each actuator.
+    pub a: Vec<f64>,
+    /// `b` (m): target minus the acceleration of all known forces (gravity, velocity terms, springs).
+    pub b: Vec<f64>,
+    /// Rows of the projected inverse `P` for the free coordinates (row-major, m x nu): the
+    /// free-coordinate acceleration of any extra generalized force `f` is `P_free f`.
+    pub p_free: Vec<f64>,
+    /// Force per unit control of each actuator (fOpt for muscles, optimal force otherwise).
+    pub force_per_control: Vec<f64>,
+    /// Largest target component inconsistent with the kinematic constraints (projected out).
+    pub target_inconsistency: f64,
+    /// False if the mass matrix was singular at this frame.
+    pub valid: bool,
+}
+
+/// Builds the per-frame problems for the frames of `states` within the time range.
+pub fn build_frames(model: &Model, tree: &Tree, paths: &PathSet, states: &States, acts: &[Actuator], settings: &SoSettings) -> Result<Vec<SoFrame>, String> {
     let free = free_coordinates(model);
     if acts.len() < free.len() {
         return Err(format!("{} actuators cannot drive {} free coordinates", acts.len(), free.len()));
     }
-    let undriven = undriven_coordinates(model, tree, paths, &acts);
+    let undriven = undriven_coordinates(model, tree, paths, acts);
     if !undriven.is_empty() {
         let names: Vec<&str> = undriven.iter().map(|c| model.coordinates[*c].name.as_str()).collect();
         return Err(format!(
@@ -238,18 +260,10 @@ pub fn run_static_optimization(model: &Model, tree: &Tree, paths: &PathSet, stat
     let mut dd = DynamicsData::new(tree);
     let mut sys = ConstrainedSystem::new(model, tree);
     let mut pdata: Vec<PathData> = paths.paths.iter().map(|p| PathData::new(p, nu)).collect();
-    let mut solver = Solver::new(n, m);
-    let lower: Vec<f64> = acts.iter().map(|a| a.bounds[0]).collect();
-    let upper: Vec<f64> = acts.iter().map(|a| a.bounds[1]).collect();
-    let mut a_mat = vec![0.0; m * n];
-    let mut b = vec![0.0; m];
     let mut gen = vec![0.0; nu];
     let mut udot = vec![0.0; nu];
-    let mut fopt = vec![0.0; n];
-    let mut x = vec![0.0; n];
-    let mut res = SoResult { time: Vec::new(), names: acts.iter().map(|a| a.name.clone()).collect(), activation: Vec::new(), force: Vec::new(), status: Vec::new(), objective: Vec::new(), free_coords: free.clone(), bounds: acts.iter().map(|a| a.bounds).collect(), problems: Vec::new(), target_inconsistency: Vec::new() };
-    let frames = analysis_rows(&states.time, settings.time_range);
-    for f in frames {
+    let mut out = Vec::new();
+    for f in analysis_rows(&states.time, settings.time_range) {
         let t = states.time[f];
         let (q, u) = (&states.q[f], &states.u[f]);
         kin.update_positions(tree, q);
@@ -260,7 +274,7 @@ pub fn run_static_optimization(model: &Model, tree: &Tree, paths: &PathSet, stat
             d.compute_speed(model, p, &kin, q, u);
             d.compute_forces(model, tree, p, &kin, q);
         }
-        let ok = sys.update(model, tree, &kin, q, u, t, &mut dd);
+        let valid = sys.update(model, tree, &kin, q, u, t, &mut dd);
         // Known forces (path springs) enter the constant term.
         gen.iter_mut().for_each(|v| *v = 0.0);
         for (pi, fid) in paths.force.iter().enumerate() {
@@ -273,79 +287,124 @@ pub fn run_static_optimization(model: &Model, tree: &Tree, paths: &PathSet, stat
             }
         }
         sys.accelerations(&gen, &mut udot);
-        for (r, &c) in free.iter().enumerate() {
-            b[r] = targets[f][c] - udot[c];
-        }
-        // Columns: acceleration per unit control.
+        let mut fr = SoFrame {
+            time: t,
+            row: f,
+            a: vec![0.0; m * n],
+            b: free.iter().map(|&c| targets[f][c] - udot[c]).collect(),
+            p_free: free.iter().flat_map(|&c| (0..nu).map(move |k| (c, k))).map(|(c, k)| sys.projected_inverse[(c, k)]).collect(),
+            force_per_control: vec![0.0; n],
+            target_inconsistency: 0.0,
+            valid,
+        };
         for (j, a) in acts.iter().enumerate() {
             gen.iter_mut().for_each(|v| *v = 0.0);
             match &a.kind {
                 ActuatorKind::Muscle { path, law } => {
                     let d = &pdata[*path];
-                    fopt[j] = law.active_force_per_activation(d.length_m, d.lengthening_speed_mps);
+                    fr.force_per_control[j] = law.active_force_per_activation(d.length_m, d.lengthening_speed_mps);
                     for k in 0..nu {
-                        gen[k] = fopt[j] * d.unit_generalized_force[k];
+                        gen[k] = fr.force_per_control[j] * d.unit_generalized_force[k];
                     }
                 }
                 ActuatorKind::Path { path, optimal_force_n } => {
-                    fopt[j] = *optimal_force_n;
+                    fr.force_per_control[j] = *optimal_force_n;
                     for k in 0..nu {
                         gen[k] = optimal_force_n * pdata[*path].unit_generalized_force[k];
                     }
                 }
                 ActuatorKind::Coordinate { coord, optimal_force } => {
-                    fopt[j] = *optimal_force;
+                    fr.force_per_control[j] = *optimal_force;
                     gen[*coord] = *optimal_force;
                 }
             }
-            for (r, &c) in free.iter().enumerate() {
-                let mut s = 0.0;
-                for k in 0..nu {
-                    s += sys.projected_inverse[(c, k)] * gen[k];
-                }
-                a_mat[j * m + r] = s;
+            for r in 0..m {
+                let row = &fr.p_free[r * nu..(r + 1) * nu];
+                fr.a[j * m + r] = row.iter().zip(&gen).map(|(p, g)| p * g).sum();
             }
         }
         // With kinematic constraints, the targets (splined independently per coordinate) can be
         // slightly inconsistent with them: no actuation reaches the part of b outside the range
         // of A. Project it out and report its size instead of calling the frame infeasible.
-        let mut inconsistency = 0.0;
         if !model.constraints.is_empty() {
-            let am = nalgebra::DMatrix::from_column_slice(m, n, &a_mat);
-            let svd = am.svd(true, false);
-            let u = svd.u.as_ref().expect("U requested");
-            let tol = 1e-10 * svd.singular_values.max().max(1e-300);
-            let bv = nalgebra::DVector::from_column_slice(&b);
-            let mut proj = nalgebra::DVector::zeros(m);
-            for (i, sv) in svd.singular_values.iter().enumerate() {
-                if *sv > tol {
-                    let col = u.column(i);
-                    proj += col * col.dot(&bv);
-                }
-            }
-            for r in 0..m {
-                inconsistency = f64::max(inconsistency, (b[r] - proj[r]).abs());
-                b[r] = proj[r];
-            }
+            fr.target_inconsistency = project_onto_range(&fr.a, m, n, &mut fr.b);
         }
-        let prob = Problem::new(&a_mat, m, n, &b, &lower, &upper, settings.exponent);
-        let sol = if ok { Some(solver.solve(&prob, &mut x)) } else { None };
-        let status = match sol.map(|s| s.status) {
-            Some(SolveStatus::Optimal) => FrameStatus::Solved,
-            Some(SolveStatus::Infeasible) => FrameStatus::Infeasible(free.iter().zip(solver.residual()).map(|(c, r)| (model.coordinates[*c].name.clone(), *r)).collect()),
-            Some(SolveStatus::MaxIterations) => FrameStatus::NotConverged,
-            Some(SolveStatus::InvalidInput) | None => FrameStatus::InvalidInput,
-        };
-        if status == FrameStatus::InvalidInput {
-            x.iter_mut().for_each(|v| *v = 0.0);
+        out.push(fr);
+    }
+    Ok(out)
+}
+
+/// Replaces `b` by its projection onto the column space of `A` (m x n, column-major);
+/// returns the largest removed component.
+pub fn project_onto_range(a: &[f64], m: usize, n: usize, b: &mut [f64]) -> f64 {
+    let am = nalgebra::DMatrix::from_column_slice(m, n, a);
+    let svd = am.svd(true, false);
+    let u = svd.u.as_ref().expect("U requested");
+    let tol = 1e-10 * svd.singular_values.max().max(1e-300);
+    let bv = nalgebra::DVector::from_column_slice(b);
+    let mut proj = nalgebra::DVector::zeros(m);
+    for (i, sv) in svd.singular_values.iter().enumerate() {
+        if *sv > tol {
+            let col = u.column(i);
+            proj += col * col.dot(&bv);
         }
+    }
+    let mut worst = 0.0f64;
+    for r in 0..m {
+        worst = worst.max((b[r] - proj[r]).abs());
+        b[r] = proj[r];
+    }
+    worst
+}
+
+/// Solves one frame: `x` is the warm start on entry and the controls on exit.
+pub fn solve_frame(solver: &mut Solver, a: &[f64], b: &[f64], m: usize, lower: &[f64], upper: &[f64], exponent: f64, free: &[usize], model: &Model, valid: bool, x: &mut [f64]) -> FrameStatus {
+    let n = lower.len();
+    let prob = Problem::new(a, m, n, b, lower, upper, exponent);
+    let sol = if valid { Some(solver.solve(&prob, x)) } else { None };
+    let status = match sol.map(|s| s.status) {
+        Some(SolveStatus::Optimal) => FrameStatus::Solved,
+        Some(SolveStatus::Infeasible) => FrameStatus::Infeasible(free.iter().zip(solver.residual()).map(|(c, r)| (model.coordinates[*c].name.clone(), *r)).collect()),
+        Some(SolveStatus::MaxIterations) => FrameStatus::NotConverged,
+        Some(SolveStatus::InvalidInput) | None => FrameStatus::InvalidInput,
+    };
+    if status == FrameStatus::InvalidInput {
+        x.iter_mut().for_each(|v| *v = 0.0);
+    }
+    status
+}
+
+/// Runs static optimization over every frame of `states` within the time range.
+pub fn run_static_optimization(model: &Model, tree: &Tree, paths: &PathSet, states: &States, settings: &SoSettings) -> Result<SoResult, String> {
+    let acts = actuators(model, paths, settings)?;
+    let free = free_coordinates(model);
+    let frames = build_frames(model, tree, paths, states, &acts, settings)?;
+    let (n, m) = (acts.len(), free.len());
+    let mut solver = Solver::new(n, m);
+    let lower: Vec<f64> = acts.iter().map(|a| a.bounds[0]).collect();
+    let upper: Vec<f64> = acts.iter().map(|a| a.bounds[1]).collect();
+    let mut x = vec![0.0; n];
+    let mut res = SoResult {
+        time: Vec::new(),
+        names: acts.iter().map(|a| a.name.clone()).collect(),
+        activation: Vec::new(),
+        force: Vec::new(),
+        status: Vec::new(),
+        objective: Vec::new(),
+        free_coords: free.clone(),
+        bounds: acts.iter().map(|a| a.bounds).collect(),
+        problems: Vec::new(),
+        target_inconsistency: Vec::new(),
+    };
+    for fr in &frames {
+        let status = solve_frame(&mut solver, &fr.a, &fr.b, m, &lower, &upper, settings.exponent, &free, model, fr.valid, &mut x);
         if settings.record_problems {
-            res.problems.push((a_mat.clone(), b.clone()));
+            res.problems.push((fr.a.clone(), fr.b.clone()));
         }
-        res.target_inconsistency.push(inconsistency);
-        res.time.push(t);
+        res.target_inconsistency.push(fr.target_inconsistency);
+        res.time.push(fr.time);
         res.objective.push(x.iter().map(|v| v.abs().powf(settings.exponent)).sum());
-        res.force.push(x.iter().zip(&fopt).map(|(a, f)| a * f).collect());
+        res.force.push(x.iter().zip(&fr.force_per_control).map(|(a, f)| a * f).collect());
         res.activation.push(x.clone());
         res.status.push(status);
     }
