@@ -523,7 +523,7 @@ fn rank_deficient_consistent_systems() {
 
 /// Least-squares optimality of an infeasible result and effort optimality among the
 /// least-squares solutions (with the solver's multipliers for the second stage).
-fn check_infeasible(case: &Case, x: &[f64], solver: &Solver) {
+fn check_infeasible(case: &Case, x: &[f64], solver: &Solver, ls_tol: f64) {
     let (n, m) = (case.n, case.m);
     let r: Vec<f64> = (0..m).map(|j| case.b[j] - (0..n).map(|i| case.at(j, i) * x[i]).sum::<f64>()).collect();
     for j in 0..m {
@@ -537,14 +537,14 @@ fn check_infeasible(case: &Case, x: &[f64], solver: &Solver) {
         let col: Vec<f64> = (0..m).map(|j| case.at(j, i)).collect();
         let cn = col.iter().map(|v| v * v).sum::<f64>().sqrt();
         let g: f64 = (0..m).map(|j| col[j] * r[j]).sum();
-        let tol = 1e-8 * cn * rn;
+        let tol = ls_tol * cn * rn;
         if x[i] < case.hi[i] {
             assert!(g <= tol, "LS KKT: var {i} could move up (g={g}, tol={tol})");
         }
         if x[i] > case.lo[i] {
             assert!(g >= -tol, "LS KKT: var {i} could move down (g={g}, tol={tol})");
         }
-        if g.abs() <= tol {
+        if g.abs() <= 1e-10 * cn * rn {
             // Free for the effort stage: stationarity with the multipliers.
             let p = case.p;
             let w = case.weight(i);
@@ -607,7 +607,7 @@ fn infeasible_frames_report_least_squares_residual() {
             let mut x = vec![0.0; case.n];
             let sol = solver.solve(&case.problem(), &mut x);
             assert_eq!(sol.status, SolveStatus::Infeasible, "p={p} seed={seed} {sol:?}");
-            check_infeasible(&case, &x, &solver);
+            check_infeasible(&case, &x, &solver, 1e-8);
         }
     }
     // A row no actuator acts on.
@@ -623,6 +623,57 @@ fn infeasible_frames_report_least_squares_residual() {
     assert!((solver.residual()[2] + 7.0).abs() < 1e-12);
     for j in [0, 1, 3, 4] {
         assert!(solver.residual()[j].abs() < 1e-8, "{:?}", solver.residual());
+    }
+}
+
+/// Like a constrained shoulder (thoracoscapular model): 9 rows of rank 6 plus a weakly spanned
+/// 7th direction (singular-value ratio 1e-7). Consistent targets solve; a target pushed along the
+/// weak direction needs activations far outside the box, so the frame is infeasible and must come
+/// back as the least-squares compromise with its effort minimised.
+#[test]
+fn weakly_spanned_direction_shoulder_like() {
+    for seed in 0..6u64 {
+        let (n, m) = (33, 9);
+        let base = feasible_case(8800 + seed, n, 6, 2.0, false, true);
+        let mut rng = Rng::new(seed + 17);
+        let mut a = vec![0.0; m * n];
+        let weak: Vec<f64> = (0..n).map(|_| rng.range(-1.0, 1.0)).collect();
+        for i in 0..n {
+            let r = &base.a[i * 6..i * 6 + 6];
+            a[i * m..i * m + 6].copy_from_slice(r);
+            a[i * m + 6] = r[0] + r[1];
+            a[i * m + 7] = r[2] - r[3] + 1e-7 * 300.0 * weak[i];
+            a[i * m + 8] = 0.5 * r[4] + r[5];
+        }
+        let am = nalgebra::DMatrix::from_column_slice(m, n, &a);
+        let svd = am.clone().svd(true, false);
+        let u = svd.u.unwrap();
+        let mut order: Vec<usize> = (0..m).collect();
+        order.sort_by(|&p, &q| svd.singular_values[q].partial_cmp(&svd.singular_values[p]).unwrap());
+        let (s0, s6) = (svd.singular_values[order[0]], svd.singular_values[order[6]]);
+        assert!(s6 / s0 > 1e-10 && s6 / s0 < 1e-6, "weak direction ratio {}", s6 / s0);
+        let mut b = vec![0.0; m];
+        for i in 0..n {
+            for j in 0..m {
+                b[j] += a[i * m + j] * base.x_true[i];
+            }
+        }
+        let mut case = Case { a, m, n, b: b.clone(), ..base.clone() };
+        let mut x = vec![0.0; n];
+        let (sol, lam) = solve(&case, &mut x);
+        assert_eq!(sol.status, SolveStatus::Optimal, "consistent seed={seed}: {sol:?}");
+        let k = kkt(&case, &x, &lam);
+        assert!(k.eq < 1e-9 && k.stat < 1e-8, "{k:?}");
+        // Push along the weak left singular vector.
+        let bscale = b.iter().fold(0.0f64, |s, v| s.max(v.abs()));
+        for j in 0..m {
+            case.b[j] = b[j] + 1e-5 * bscale * u[(j, order[6])];
+        }
+        let mut solver = Solver::new(n, m);
+        let mut x = vec![0.0; n];
+        let sol = solver.solve(&case.problem(), &mut x);
+        assert_eq!(sol.status, SolveStatus::Infeasible, "pushed seed={seed}: {sol:?}");
+        check_infeasible(&case, &x, &solver, 1e-6);
     }
 }
 

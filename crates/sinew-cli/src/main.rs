@@ -26,6 +26,14 @@ enum Command {
     InverseDynamics(cmd::inverse_dynamics::Args),
     /// Muscle activations and forces at least effort per frame (OpenSim StaticOptimization).
     StaticOptimization(cmd::static_optimization::Args),
+    /// Loads each joint transmits, from the accelerations the applied forces produce (OpenSim JointReaction).
+    JointReaction(cmd::joint_reaction::Args),
+    /// Run an OpenSim InverseDynamicsTool or AnalyzeTool setup file (StaticOptimization, JointReaction, MuscleAnalysis).
+    RunTool(cmd::run_tool::Args),
+    /// Time model load, MuscleAnalysis, inverse dynamics and static optimization per frame (JSON on stdout).
+    Bench(cmd::bench::Args),
+    /// Evaluate a device design study (devices, objective, grid/GA/CMA-ES search) from a TOML file.
+    Study(cmd::study::Args),
 }
 
 fn main() -> ExitCode {
@@ -35,6 +43,10 @@ fn main() -> ExitCode {
         Command::MuscleAnalysis(a) => cmd::muscle_analysis::run(a),
         Command::InverseDynamics(a) => cmd::inverse_dynamics::run(a),
         Command::StaticOptimization(a) => cmd::static_optimization::run(a),
+        Command::Study(a) => cmd::study::run(a),
+        Command::JointReaction(a) => cmd::joint_reaction::run(a),
+        Command::RunTool(a) => cmd::run_tool::run(a),
+        Command::Bench(a) => cmd::bench::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -19,16 +19,19 @@
 //!   stationary point of `w_i|x|^p − c_i x`, a closed form `sign(c)(|c|/(p w))^{1/(p−1)}` (a
 //!   division for p = 2, a square root for p = 3). The dual `g(λ) = bᵀλ + Σ_i min_x(...)` is concave
 //!   and C¹ with gradient `b − A x(λ)`; it is maximised by Newton steps on the generalized Hessian
-//!   `A D Aᵀ` (`D_i = dx_i/dc_i`, zero for clamped variables), factorised by a rank-revealing
-//!   Cholesky decomposition that drops dependent rows (rank-deficient `A`, e.g. redundant rows
-//!   of coupled coordinates) and regularises directions spanned only by clamped variables with a
-//!   small multiple of `Σ a_i a_iᵀ/(2w_i)`, with an exact line search on the one-dimensional concave
-//!   function along the step (safeguarded Newton/regula-falsi on its derivative, jumping over flat
-//!   pieces from breakpoint to breakpoint). Stationarity, complementarity and bound feasibility
-//!   hold by construction at every iterate; the iteration stops when the equality residual meets
-//!   the tolerance. Near convergence a primal Newton correction on the free variables removes the
-//!   rounding floor of `c = Aᵀλ` (accepted only if it keeps stationarity to 1e-10). Along every
-//!   Newton direction an O(n) Farkas test detects infeasibility.
+//!   `A D Aᵀ` (`D_i = dx_i/dc_i`, zero for clamped variables) with an exact line search on the
+//!   one-dimensional concave function along the step (safeguarded Newton/regula-falsi on its
+//!   derivative, jumping over flat pieces from breakpoint to breakpoint). The Newton system is
+//!   factorised by Cholesky; when a pivot signals dependence (redundant rows of coupled
+//!   coordinates, weakly spanned directions) the step is recomputed from a column-pivoted
+//!   Householder QR of the factor `(A D^{1/2})ᵀ`, so rank is decided on singular values (ratio
+//!   1e-11), not on their squares; directions outside `range(A)` are dropped and directions that
+//!   only clamped variables reach are regularised with a small multiple of `Σ a_i a_iᵀ/(2w_i)`.
+//!   Stationarity, complementarity and bound feasibility hold by construction at every iterate;
+//!   the iteration stops when the equality residual meets the tolerance. Near convergence a
+//!   primal Newton correction on the free variables removes the rounding floor of `c = Aᵀλ`
+//!   (accepted only if it keeps stationarity to 1e-10). Along every Newton direction an O(n)
+//!   Farkas test detects infeasibility.
 //! * **p = 1 — linear program.** Solved by a dense bounded-variable revised simplex (two phases,
 //!   Dantzig pricing with a switch to Bland's rule on degenerate stalls, periodic refactorisation).
 //! * **Infeasible or stalled frames — least squares first.** When the dual diverges (an
@@ -37,9 +40,29 @@
 //!   Stark–Parker active-set method (Householder QR on at most `m` free columns). The achievable
 //!   right-hand side `b* = A x_ls` is unique; the variables that every least-squares solution holds
 //!   at a bound are fixed, and the effort problem is then solved exactly with `b*` in place of `b`
-//!   (the lexicographic "least residual, then least effort" solution). If `b*` equals `b` within
-//!   the tolerance the frame is reported [`SolveStatus::Optimal`], otherwise
-//!   [`SolveStatus::Infeasible`] with the residual `A x − b` available from [`Solver::residual`].
+//!   (the lexicographic "least residual, then least effort" solution), to a tolerance capped at
+//!   1e-6 of the least-squares residual. If the dual cannot finish that stage (directions spanned
+//!   only weakly), a primal active-set method takes over from `x_ls`, which is feasible for it:
+//!   null-space Newton steps from the same pivoted QR, ratio test, release of the most negative
+//!   bound multiplier. If `b*` equals `b` within the tolerance the frame is reported
+//!   [`SolveStatus::Optimal`], otherwise [`SolveStatus::Infeasible`] with the residual `A x − b`
+//!   available from [`Solver::residual`].
+//!
+//! # Example
+//!
+//! ```
+//! use sinew_analyses::so::solver::{Problem, SolveStatus, Solver};
+//! // Two coordinates, three muscles: A is column-major 2×3, b the target accelerations.
+//! let a = [2.0, 0.0, 1.0, 1.0, 0.0, 3.0];
+//! let b = [1.0, 1.5];
+//! let (lo, hi) = ([0.01; 3], [1.0; 3]);
+//! let mut solver = Solver::new(3, 2); // once, for the largest sizes
+//! let mut x = [0.0; 3]; // warm start: the previous frame's solution (zeros: cold)
+//! let sol = solver.solve(&Problem::new(&a, 2, 3, &b, &lo, &hi, 2.0), &mut x);
+//! assert_eq!(sol.status, SolveStatus::Optimal);
+//! assert!(sol.max_equality_residual < 1e-12);
+//! assert_eq!(solver.residual().len(), 2); // A x − b per row
+//! ```
 //!
 //! # Warm start
 //!
@@ -157,8 +180,11 @@ const X_CAP: f64 = 1e150;
 /// Relative weight of the structural metric G regularising directions that only clamped
 /// variables span.
 const REG: f64 = 1e-8;
-/// A Cholesky pivot that keeps less than this fraction of its diagonal marks a dependent row.
+/// A Cholesky pivot that keeps less than this fraction of its diagonal marks a (possibly)
+/// dependent row; the step is then recomputed from a pivoted QR of the factor.
 const DEP_TOL: f64 = 1e-13;
+/// Rank tolerance on `|R_jj| / |R_00|` of the pivoted QR of `(A D^{1/2})ᵀ`.
+const RANK_TOL: f64 = 1e-11;
 
 /// Per-variable data of the separable objective and the (effective) bounds.
 struct Vars {
@@ -331,7 +357,13 @@ pub struct Solver {
     g_ready: bool,
     g_drops: usize,
     g_trace: f64,
+    g_rank: usize,
     ew: Vec<f64>,
+    qbt: Vec<f64>,
+    qperm: Vec<usize>,
+    qnorm: Vec<f64>,
+    qrd: Vec<f64>,
+    qy: Vec<f64>,
     // n-sized
     c: Vec<f64>,
     v: Vec<f64>,
@@ -354,6 +386,8 @@ pub struct Solver {
     lp_ncs: usize,
     mlast: usize,
     nlast: usize,
+    /// Absolute cap on the per-row equality tolerance (least-squares second stage).
+    eq_cap: f64,
 }
 
 impl Solver {
@@ -387,7 +421,13 @@ impl Solver {
             g_ready: false,
             g_drops: 0,
             g_trace: 0.0,
+            g_rank: 0,
             ew: vec![0.0; n],
+            qbt: vec![0.0; n * m],
+            qperm: vec![0; m],
+            qnorm: vec![0.0; m],
+            qrd: vec![0.0; m],
+            qy: vec![0.0; n],
             c: vec![0.0; n],
             v: vec![0.0; n],
             dd: vec![0.0; n],
@@ -408,6 +448,7 @@ impl Solver {
             lp_ncs: 0,
             mlast: 0,
             nlast: 0,
+            eq_cap: f64::INFINITY,
         }
     }
 
@@ -536,6 +577,101 @@ fn cholesky(h: &mut [f64], m: usize) -> usize {
     dropped
 }
 
+/// Column-pivoted Householder QR of the `k × m` matrix `bt` (column-major, column `j` at
+/// `bt[j*k..j*k+k]`), in compact form: `R_ij = bt[j*k + i]` for `i < j`, `R_jj = rd[j]`, and the
+/// Householder vector of step `j` in `bt[j*k + j..j*k + k]`. `perm[j]` is the original column at
+/// position `j`. Returns the numerical rank: the factorisation stops at
+/// `|R_jj| ≤ RANK_TOL · |R_00|`. Rank is decided on the factor, not on `B Bᵀ`, so directions
+/// with a singular-value ratio down to `RANK_TOL` are kept.
+fn qr_pivoted(bt: &mut [f64], k: usize, m: usize, perm: &mut [usize], norms: &mut [f64], rd: &mut [f64]) -> usize {
+    for (j, p) in perm[..m].iter_mut().enumerate() {
+        *p = j;
+    }
+    let mut r00 = 0.0f64;
+    for j in 0..m.min(k) {
+        let mut piv = j;
+        let mut best = -1.0f64;
+        for p in j..m {
+            let nn: f64 = bt[p * k + j..p * k + k].iter().map(|v| v * v).sum();
+            norms[p] = nn;
+            if nn > best {
+                best = nn;
+                piv = p;
+            }
+        }
+        if piv != j {
+            for i in 0..k {
+                bt.swap(j * k + i, piv * k + i);
+            }
+            perm.swap(j, piv);
+        }
+        let nrm = norms[piv].sqrt();
+        if j == 0 {
+            r00 = nrm;
+        }
+        if !(nrm > RANK_TOL * r00 && nrm > 0.0 && nrm.is_finite()) {
+            return j;
+        }
+        let (left, right) = bt.split_at_mut((j + 1) * k);
+        let v = &mut left[j * k + j..j * k + k];
+        let alpha = if v[0] > 0.0 { -nrm } else { nrm };
+        v[0] -= alpha;
+        let vn2: f64 = v.iter().map(|t| t * t).sum();
+        if vn2 > 0.0 {
+            for q in 0..m - j - 1 {
+                let col = &mut right[q * k + j..q * k + k];
+                let f = 2.0 * dot(v, col) / vn2;
+                for (cl, vl) in col.iter_mut().zip(v.iter()) {
+                    *cl -= f * vl;
+                }
+            }
+        }
+        rd[j] = alpha;
+    }
+    m.min(k)
+}
+
+/// Apply the first `rank` Householder reflectors of [`qr_pivoted`] to `y` (length `k`):
+/// `y ← Qᵀ y` (`transpose`) or `y ← Q y`.
+fn qr_apply(bt: &[f64], k: usize, rank: usize, y: &mut [f64], transpose: bool) {
+    for s in 0..rank {
+        let j = if transpose { s } else { rank - 1 - s };
+        let v = &bt[j * k + j..j * k + k];
+        let vn2: f64 = v.iter().map(|t| t * t).sum();
+        if vn2 > 0.0 {
+            let yj = &mut y[j..k];
+            let f = 2.0 * dot(v, yj) / vn2;
+            for (yl, vl) in yj.iter_mut().zip(v.iter()) {
+                *yl -= f * vl;
+            }
+        }
+    }
+}
+
+/// Basic solution of `(B Bᵀ) d = r` from [`qr_pivoted`] of `Bᵀ`: `Rᵀ R y = Pᵀ r` on the leading
+/// `rank` block, zero elsewhere.
+#[allow(clippy::too_many_arguments)]
+fn qr_solve(bt: &[f64], rd: &[f64], k: usize, m: usize, rank: usize, perm: &[usize], r: &[f64], d: &mut [f64], z: &mut [f64]) {
+    for j in 0..rank {
+        let mut s = r[perm[j]];
+        for i in 0..j {
+            s -= bt[j * k + i] * z[i];
+        }
+        z[j] = s / rd[j];
+    }
+    for j in (0..rank).rev() {
+        let mut s = z[j];
+        for q in j + 1..rank {
+            s -= bt[q * k + j] * z[q];
+        }
+        z[j] = s / rd[j];
+    }
+    d[..m].fill(0.0);
+    for j in 0..rank {
+        d[perm[j]] = z[j];
+    }
+}
+
 /// Solve `L Lᵀ x = rhs` in place.
 fn chol_solve(l: &[f64], m: usize, x: &mut [f64]) {
     for j in 0..m {
@@ -617,10 +753,14 @@ fn ls_qr(
     true
 }
 
-/// Whether every row meets the tolerance.
-fn rows_converged(r: &[f64], scale: &[f64], m: usize, tol: f64) -> bool {
+/// Whether every row meets the tolerance `tol · (s_j + 1e-3 max s)`, capped at `cap` (but never
+/// below the rounding level of the row).
+fn rows_converged(r: &[f64], scale: &[f64], m: usize, tol: f64, cap: f64) -> bool {
     let smax = scale[..m].iter().fold(0.0f64, |a, &b| a.max(b));
-    (0..m).all(|j| r[j].abs() <= tol * (scale[j] + 1e-3 * smax))
+    (0..m).all(|j| {
+        let t = (tol * (scale[j] + 1e-3 * smax)).min(cap).max(64.0 * f64::EPSILON * scale[j]);
+        r[j].abs() <= t
+    })
 }
 
 /// Relative residual measure used for progress tracking.
@@ -781,6 +921,7 @@ impl Solver {
         }
         self.b[..p.m].copy_from_slice(p.b);
         self.g_ready = false;
+        self.eq_cap = f64::INFINITY;
     }
 
     /// Floor for |x| in 1/f'' (p > 2), relative to the current iterate.
@@ -802,7 +943,27 @@ impl Solver {
         self.g_trace = (0..m).map(|j| self.g[j * m + j]).sum();
         self.gl[..m * m].copy_from_slice(&self.g[..m * m]);
         self.g_drops = cholesky(&mut self.gl, m);
+        let k = self.load_factor(a, n, m, 0.0, 1.0);
+        self.g_rank = qr_pivoted(&mut self.qbt, k, m, &mut self.qperm, &mut self.qnorm, &mut self.qrd);
         self.g_ready = true;
+    }
+
+    /// Rows `sqrt(ω_i) a_iᵀ` of `Bᵀ` into `qbt` for `ω_i = α D_i + β e_i > 0`; returns the
+    /// number of rows.
+    fn load_factor(&mut self, a: &[f64], n: usize, m: usize, alpha: f64, beta: f64) -> usize {
+        let k = (0..n).filter(|&i| alpha * self.dd[i] + beta * self.ew[i] > 0.0).count();
+        let mut row = 0;
+        for i in 0..n {
+            let om = alpha * self.dd[i] + beta * self.ew[i];
+            if om > 0.0 {
+                let s = om.sqrt();
+                for j in 0..m {
+                    self.qbt[j * k + row] = s * a[i * m + j];
+                }
+                row += 1;
+            }
+        }
+        k
     }
 
     /// Initial multipliers. Warm: one SQP step linearised at `self.x` on its free variables (exact
@@ -891,7 +1052,7 @@ impl Solver {
     }
 
     fn converged(&self, m: usize) -> bool {
-        rows_converged(&self.r, &self.scale, m, self.options.tolerance)
+        rows_converged(&self.r, &self.scale, m, self.options.tolerance, self.eq_cap)
     }
 
     /// Dual Newton iterations from the current `self.lam`. On exit `self.x = x(λ)` and
@@ -912,21 +1073,33 @@ impl Solver {
             form_h(a, m, n, &self.dd, &mut self.h);
             self.mm2[..m * m].copy_from_slice(&self.h[..m * m]);
             let drops = cholesky(&mut self.h, m);
-            if drops > 0 {
-                // Directions spanned only by clamped variables: regularise with a small multiple
-                // of the structural metric (directions outside range(A) stay dropped).
+            if drops == 0 {
+                self.dir[..m].copy_from_slice(&self.r[..m]);
+                chol_solve(&self.h, m, &mut self.dir);
+            } else {
+                // Dependent or weak directions: decide the rank on the factor (A D^{1/2})ᵀ by a
+                // pivoted QR. If the free variables span less than the problem (directions only
+                // clamped variables reach), add a small multiple of the structural metric;
+                // directions outside range(A) stay dropped.
                 self.ensure_g(a, n, m);
-                if drops > self.g_drops {
+                let mut k = self.load_factor(a, n, m, 1.0, 0.0);
+                let mut rank = qr_pivoted(&mut self.qbt, k, m, &mut self.qperm, &mut self.qnorm, &mut self.qrd);
+                if rank < self.g_rank {
                     let tr: f64 = (0..m).map(|j| self.mm2[j * m + j]).sum();
-                    let mu = if tr > 0.0 && self.g_trace > 0.0 { REG * tr / self.g_trace } else { 1.0 };
-                    for k in 0..m * m {
-                        self.h[k] = self.mm2[k] + mu * self.g[k];
+                    let mut mu = if tr > 0.0 && self.g_trace > 0.0 { REG * tr / self.g_trace } else { 1.0 };
+                    // Grow the regularisation until it restores the structural rank (a weak
+                    // direction can stay below the rank tolerance at the smallest weight).
+                    for _ in 0..4 {
+                        k = self.load_factor(a, n, m, 1.0, mu);
+                        rank = qr_pivoted(&mut self.qbt, k, m, &mut self.qperm, &mut self.qnorm, &mut self.qrd);
+                        if rank >= self.g_rank {
+                            break;
+                        }
+                        mu *= 1e3;
                     }
-                    cholesky(&mut self.h, m);
                 }
+                qr_solve(&self.qbt, &self.qrd, k, m, rank, &self.qperm, &self.r, &mut self.dir, &mut self.mwork);
             }
-            self.dir[..m].copy_from_slice(&self.r[..m]);
-            chol_solve(&self.h, m, &mut self.dir);
             let mut g0 = dot(&self.dir[..m], &self.r[..m]);
             if !(g0.is_finite() && g0 > 0.0) {
                 self.dir[..m].copy_from_slice(&self.r[..m]);
@@ -1004,7 +1177,7 @@ impl Solver {
             }
         }
         residual(a, m, n, &self.b, &self.nwork, &mut self.mwork, &mut self.mwork2);
-        if !rows_converged(&self.mwork, &self.mwork2, m, self.options.tolerance) {
+        if !rows_converged(&self.mwork, &self.mwork2, m, self.options.tolerance, self.eq_cap) {
             return false;
         }
         self.x[..n].copy_from_slice(&self.nwork[..n]);
@@ -1171,12 +1344,26 @@ impl Solver {
         }
         let mut nb = 0usize;
         let budget = self.options.max_iterations.max(3 * (n + m) + 10);
+        let (mut best_rn, mut stale) = (f64::INFINITY, 0usize);
         for _ in 0..budget {
             residual(a, m, n, &self.b, &self.x, &mut self.r, &mut self.scale);
             if self.converged(m) || nb >= m {
                 break;
             }
             let rn = dot(&self.r[..m], &self.r[..m]).sqrt();
+            // No decrease of ||r|| for a while: at the optimum up to rounding.
+            if rn < best_rn * (1.0 - 1e-12) {
+                best_rn = rn;
+                stale = 0;
+            } else {
+                stale += 1;
+                if stale > 2 * m + 4 {
+                    break;
+                }
+            }
+            // Pricing threshold above the rounding noise of r = b − A x.
+            let noise = 64.0 * f64::EPSILON * dot(&self.scale[..m], &self.scale[..m]).sqrt();
+            let thresh = 1e-11 * rn + noise;
             at_mul(a, m, n, &self.r, &mut self.c);
             let mut enter = usize::MAX;
             let mut best = 0.0f64;
@@ -1196,7 +1383,7 @@ impl Solver {
                     continue;
                 }
                 let score = viol / cn;
-                if score > 1e-11 * rn && score > best {
+                if score > thresh && score > best {
                     best = score;
                     enter = i;
                 }
@@ -1339,6 +1526,9 @@ impl Solver {
                     self.g_ready = false;
                 }
             }
+            // Keep the miss of the effort stage far below the least-squares residual, so the
+            // least-squares optimality survives it.
+            self.eq_cap = 1e-6 * self.r[..m].iter().fold(0.0f64, |s, v| s.max(v.abs()));
             // Achievable right-hand side b* = A x_ls.
             self.b[..m].fill(0.0);
             for i in 0..n {
@@ -1353,10 +1543,15 @@ impl Solver {
         let done = if lp {
             self.lp(a, n, m, iters) == LpOutcome::Optimal
         } else {
-            // The least-squares point is a poor effort warm start (its unbounded variables are
-            // arbitrary): start the effort stage cold.
+            // The least-squares point is a poor effort warm start for the dual (its unbounded
+            // variables are arbitrary): start the dual cold; if it fails (weakly spanned
+            // directions), fall back to the primal active-set method from x_ls, which is
+            // feasible for this stage.
             self.init_dual(a, n, m, false);
-            self.newton(a, n, m, self.options.max_iterations, iters) == Outcome::Converged
+            self.newton(a, n, m, self.options.max_iterations, iters) == Outcome::Converged || {
+                self.x[..n].copy_from_slice(&self.xbest[..n]);
+                self.primal_active_set(a, n, m, iters)
+            }
         };
         if done {
             if feasible {
@@ -1365,9 +1560,200 @@ impl Solver {
                 SolveStatus::Infeasible
             }
         } else {
-            self.x[..n].copy_from_slice(&self.xbest[..n]);
+            if lp {
+                self.x[..n].copy_from_slice(&self.xbest[..n]);
+            }
             SolveStatus::MaxIterations
         }
+    }
+
+    /// Primal active-set method for the effort problem from a point `self.x` that meets the
+    /// bounds and `A x = self.b`: Newton steps in the null space of the free columns (weighted
+    /// least squares for the multipliers through the pivoted QR of `(A_F D^{1/2})ᵀ`), a ratio
+    /// test against the bounds, and release of the bound with the most negative multiplier.
+    /// Every iterate stays feasible and the effort never increases. Returns true at a KKT point
+    /// (`self.lam` then holds the multipliers).
+    fn primal_active_set(&mut self, a: &[f64], n: usize, m: usize, iters: &mut usize) -> bool {
+        for i in 0..n {
+            let (lo, hi, xi) = (self.vars.lo[i], self.vars.hi[i], self.x[i]);
+            self.state[i] = if lo == hi || xi <= lo {
+                AT_LO
+            } else if xi >= hi {
+                AT_HI
+            } else {
+                BASIC
+            };
+        }
+        let budget = self.options.max_iterations.max(4 * n + 20);
+        for _ in 0..budget {
+            *iters += 1;
+            self.update_floor(n);
+            let mut any_free = false;
+            for i in 0..n {
+                let xi = self.x[i];
+                self.nwork[i] = self.vars.deriv(i, xi);
+                self.dd[i] = if self.state[i] == BASIC { self.vars.inv_second(i, xi) } else { 0.0 };
+                any_free |= self.dd[i] > 0.0;
+            }
+            // Restore A x = b (rounding drift) by the minimum-D⁻¹-norm correction, then
+            // μ = argmin ||D^{1/2}(∇J − Aᵀμ)|| and the null-space step δ = −D^{1/2} e from the
+            // orthogonal residual e (Householder QR of (A_F D^{1/2})ᵀ, not normal equations).
+            self.lam[..m].fill(0.0);
+            self.v[..n].fill(0.0);
+            if any_free && m > 0 {
+                let k = self.load_factor(a, n, m, 1.0, 0.0);
+                let rank = qr_pivoted(&mut self.qbt, k, m, &mut self.qperm, &mut self.qnorm, &mut self.qrd);
+                residual(a, m, n, &self.b, &self.x, &mut self.r, &mut self.scale);
+                if !self.converged(m) {
+                    // w = Q [R⁻ᵀ Pᵀ r; 0], Δx = D^{1/2} w.
+                    self.qy[..k].fill(0.0);
+                    for j in 0..rank {
+                        let mut t = self.r[self.qperm[j]];
+                        for i in 0..j {
+                            t -= self.qbt[j * k + i] * self.qy[i];
+                        }
+                        self.qy[j] = t / self.qrd[j];
+                    }
+                    qr_apply(&self.qbt, k, rank, &mut self.qy, false);
+                    let mut row = 0;
+                    for i in 0..n {
+                        if self.dd[i] > 0.0 {
+                            let xn = self.x[i] + self.dd[i].sqrt() * self.qy[row];
+                            self.x[i] = xn.clamp(self.vars.lo[i], self.vars.hi[i]);
+                            self.nwork[i] = self.vars.deriv(i, self.x[i]);
+                            row += 1;
+                        }
+                    }
+                }
+                let mut row = 0;
+                for i in 0..n {
+                    if self.dd[i] > 0.0 {
+                        self.qy[row] = self.dd[i].sqrt() * self.nwork[i];
+                        row += 1;
+                    }
+                }
+                qr_apply(&self.qbt, k, rank, &mut self.qy, true);
+                // μ from R μ' = (Qᵀy)[..rank].
+                for j in (0..rank).rev() {
+                    let mut t = self.qy[j];
+                    for q in j + 1..rank {
+                        t -= self.qbt[q * k + j] * self.mwork[q];
+                    }
+                    self.mwork[j] = t / self.qrd[j];
+                }
+                for j in 0..rank {
+                    self.lam[self.qperm[j]] = self.mwork[j];
+                }
+                self.qy[..rank].fill(0.0);
+                qr_apply(&self.qbt, k, rank, &mut self.qy, false);
+                let mut row = 0;
+                for i in 0..n {
+                    if self.dd[i] > 0.0 {
+                        self.v[i] = -self.dd[i].sqrt() * self.qy[row];
+                        row += 1;
+                    }
+                }
+            }
+            at_mul(a, m, n, &self.lam, &mut self.c);
+            // Stationarity measure of the free variables.
+            let (mut stat, mut step) = (0.0f64, 0.0f64);
+            for i in 0..n {
+                let z = self.nwork[i] - self.c[i];
+                if self.dd[i] > 0.0 {
+                    stat = stat.max(z.abs() / (self.nwork[i].abs() + self.c[i].abs() + f64::MIN_POSITIVE));
+                    step = step.max(self.v[i].abs());
+                }
+            }
+            if stat <= 1e-11 || step == 0.0 {
+                // Stationary on the working set: release the most violated bound, if any.
+                let mut worst = 1e-10;
+                let mut release = usize::MAX;
+                for i in 0..n {
+                    if self.state[i] == BASIC || self.vars.lo[i] == self.vars.hi[i] {
+                        continue;
+                    }
+                    let z = self.nwork[i] - self.c[i];
+                    let viol = if self.state[i] == AT_LO { -z } else { z };
+                    let rel = viol / (self.nwork[i].abs() + self.c[i].abs() + f64::MIN_POSITIVE);
+                    if rel > worst {
+                        worst = rel;
+                        release = i;
+                    }
+                }
+                if release == usize::MAX {
+                    return true;
+                }
+                self.state[release] = BASIC;
+                continue;
+            }
+            // Ratio test, then the exact minimiser of the effort along the step (p ≠ 2).
+            let mut amax = f64::INFINITY;
+            let mut block = usize::MAX;
+            for i in 0..n {
+                let d = self.v[i];
+                let t = if d < 0.0 {
+                    (self.vars.lo[i] - self.x[i]) / d
+                } else if d > 0.0 {
+                    (self.vars.hi[i] - self.x[i]) / d
+                } else {
+                    continue;
+                };
+                if t < amax {
+                    amax = t;
+                    block = i;
+                }
+            }
+            let mut alpha = 1.0f64;
+            if self.vars.kind != Kind::P2 {
+                // φ'(α) = Σ f'(x + α δ) δ is increasing; safeguarded Newton/bisection on [0, hi].
+                let (mut lo_a, mut hi_a) = (0.0f64, amax.min(1e3));
+                alpha = 1.0f64.min(hi_a);
+                for _ in 0..60 {
+                    let (mut g, mut h) = (0.0, 0.0);
+                    for i in 0..n {
+                        let d = self.v[i];
+                        if d != 0.0 {
+                            let xi = self.x[i] + alpha * d;
+                            g += self.vars.deriv(i, xi) * d;
+                            let is = self.vars.inv_second(i, xi);
+                            if is > 0.0 {
+                                h += d * d / is;
+                            }
+                        }
+                    }
+                    if g > 0.0 {
+                        hi_a = alpha;
+                    } else {
+                        lo_a = alpha;
+                    }
+                    if g.abs() <= 1e-14 * h.max(f64::MIN_POSITIVE) * alpha.max(1.0) || hi_a - lo_a <= 1e-15 * hi_a {
+                        break;
+                    }
+                    let nt = if h > 0.0 { alpha - g / h } else { f64::NAN };
+                    alpha = if nt > lo_a && nt < hi_a { nt } else { 0.5 * (lo_a + hi_a) };
+                }
+            }
+            let blocked = amax <= alpha;
+            if blocked {
+                alpha = amax;
+            }
+            for i in 0..n {
+                if self.v[i] != 0.0 {
+                    self.x[i] = (self.x[i] + alpha * self.v[i]).clamp(self.vars.lo[i], self.vars.hi[i]);
+                }
+            }
+            if blocked && block != usize::MAX {
+                let i = block;
+                if self.v[i] < 0.0 {
+                    self.x[i] = self.vars.lo[i];
+                    self.state[i] = AT_LO;
+                } else {
+                    self.x[i] = self.vars.hi[i];
+                    self.state[i] = AT_HI;
+                }
+            }
+        }
+        false
     }
 }
 

@@ -2,16 +2,28 @@
 
 use super::common::{write_rows, ModelMotion};
 use anyhow::{Context, Result};
+use sinew_analyses::applied_forces::{ModelForces, ModelForcesOptions};
+use sinew_analyses::external_loads::ExternalLoads;
 use sinew_analyses::inverse_dynamics::run_inverse_dynamics;
 use sinew_analyses::motion::MissingCoordinate;
 use sinew_analyses::preprocess::PreparedMotion;
+use sinew_kinematics::path::PathSet;
 use sinew_kinematics::Tree;
 use std::path::PathBuf;
 
-/// Arguments. Like OpenSim's ID tool, kinematic constraints are ignored (the dependent
-/// coordinate of a coupler gets its own generalized force, loops are cut) and muscles
-/// are excluded; gravity and the bodies' inertia are included.
+/// Net generalized forces `tau = M(q) q'' + C(q, q') - gravity - applied` along a motion, as
+/// OpenSim's InverseDynamicsTool computes them with `forces_to_exclude = Muscles`.
+///
+/// Kinematic constraints are ignored, as in OpenSim's ID tool: the dependent coordinate of a
+/// coupler gets its own generalized force and closed loops are cut. Muscles are excluded;
+/// gravity, the bodies' inertia, PathSprings and the external loads of `--external-loads`
+/// (an OpenSim ExternalLoads XML file) are included. q, q' and q'' come from one natural
+/// quintic spline per coordinate, after the optional low-pass filter.
 #[derive(clap::Args)]
+#[command(after_help = "Kinematic constraints are ignored, as in OpenSim's ID tool: the dependent \
+coordinate of a coupler gets its own generalized force and closed loops are cut. Muscles are excluded; gravity, \
+the bodies' inertia, PathSprings and the loads of --external-loads (an OpenSim ExternalLoads XML file) are \
+included.")]
 pub struct Args {
     #[command(flatten)]
     io: ModelMotion,
@@ -24,6 +36,9 @@ pub struct Args {
     /// Last time, s.
     #[arg(long)]
     end: Option<f64>,
+    /// OpenSim ExternalLoads XML file (ExternalForce objects and their .mot data file, not filtered).
+    #[arg(long)]
+    external_loads: Option<PathBuf>,
     /// Output `.sto` file (`<coordinate>_moment` / `_force` columns).
     #[arg(long)]
     out: PathBuf,
@@ -41,8 +56,25 @@ pub fn run(a: Args) -> Result<()> {
         (None, None) => None,
         (s, e) => Some((s.unwrap_or(f64::NEG_INFINITY), e.unwrap_or(f64::INFINITY))),
     };
+    let external = match &a.external_loads {
+        Some(p) => Some(ExternalLoads::load(p, &model, &std::env::current_dir().context("reading the working directory")?)?),
+        None => None,
+    };
+    let times = prepared.times_in(range);
+    if let (Some(el), Some(first), Some(last)) = (&external, times.first(), times.last()) {
+        for w in el.warnings.iter().cloned().chain(el.range_warning(*first, *last)) {
+            eprintln!("warning: {w}");
+        }
+    }
+    let paths = PathSet::new(&model, &tree);
+    let mut forces = ModelForces::new(&model, &tree, &paths, ModelForcesOptions { path_springs: true, actuator_forces: None, external_loads: external.as_ref() });
     let t0 = std::time::Instant::now();
-    let id = run_inverse_dynamics(&model, &tree, &prepared, range, None);
+    let id = if forces.is_empty() {
+        run_inverse_dynamics(&model, &tree, &prepared, range, None)
+    } else {
+        let mut f = |t: f64, kin: &sinew_kinematics::KinematicsData, q: &[f64], u: &[f64], loads: &mut sinew_dynamics::inverse::AppliedLoads| forces.apply(t, kin, q, u, loads);
+        run_inverse_dynamics(&model, &tree, &prepared, range, Some(&mut f))
+    };
     let dt = t0.elapsed().as_secs_f64();
     if let Some(parent) = a.out.parent().filter(|p| !p.as_os_str().is_empty()) {
         std::fs::create_dir_all(parent).with_context(|| format!("creating {}", parent.display()))?;

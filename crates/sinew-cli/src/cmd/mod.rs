@@ -1,7 +1,11 @@
 //! One module per subcommand.
 
+pub mod bench;
 pub mod common;
 pub mod inspect;
 pub mod inverse_dynamics;
+pub mod joint_reaction;
 pub mod muscle_analysis;
+pub mod run_tool;
 pub mod static_optimization;
+pub mod study;

@@ -7,6 +7,7 @@
 //! - `coordinates` are in tree order and each joint's coordinates are contiguous
 //!   (`Joint::coords`), so a coordinate index is also its mobility index in `q`, `u` and `tau`.
 
+pub mod edit;
 mod muscle;
 
 pub use muscle::*;

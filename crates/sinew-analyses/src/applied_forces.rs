@@ -1,0 +1,225 @@
+//! The forces an analysis applies to the model besides gravity and inertia, filled per frame
+//! into [`AppliedLoads`]:
+//!
+//! - `PathSpring`s, from their own state (`T = k max(0, L - L0)(1 + d L-dot)`);
+//! - actuator forces read from a file ([`ActuatorForces`], e.g. a static-optimization force
+//!   file), applied as OpenSim's JointReaction `forces_file` does: each actuator found by name
+//!   is put in override mode with the value interpolated linearly in time (muscles and path
+//!   actuators: tension along the path; `CoordinateActuator`s: generalized force);
+//! - `ExternalLoads`.
+//!
+//! Muscles and actuators without a value from a file apply no force: sinew does not model
+//! muscle activation/fibre states, from which OpenSim would compute them.
+
+use crate::external_loads::ExternalLoads;
+use sinew_dynamics::inverse::AppliedLoads;
+use sinew_kinematics::path::{PathData, PathSet};
+use sinew_kinematics::{KinematicsData, Tree};
+use sinew_model::io::table::Table;
+use sinew_model::{Error, ForceId, ForceKind, Model};
+use std::path::{Path, PathBuf};
+
+/// Actuator forces over time from a Storage file (columns named by actuator), as OpenSim's
+/// JointReaction `forces_file`.
+#[derive(Clone, Debug)]
+pub struct ActuatorForces {
+    /// The file.
+    pub path: PathBuf,
+    /// Times of the rows, s.
+    time: Vec<f64>,
+    /// Per applied actuator: (force, column of the file), in the model's actuator order.
+    pub applied: Vec<(ForceId, usize)>,
+    /// The first actuator of the model missing from the file, if any. OpenSim's
+    /// `JointReaction::record` stops applying file values there (primer section 6), so it and
+    /// every later actuator apply no file force.
+    pub first_missing: Option<String>,
+    columns: Vec<Vec<f64>>,
+}
+
+/// True for the force kinds OpenSim lists in `Model::getActuators()`.
+fn is_actuator(kind: &ForceKind) -> bool {
+    matches!(kind, ForceKind::Muscle { .. } | ForceKind::PathActuator { .. } | ForceKind::CoordinateActuator { .. })
+}
+
+impl ActuatorForces {
+    /// Reads a forces file and matches its columns to the model's actuators (force-set order).
+    pub fn read(model: &Model, path: &Path) -> Result<ActuatorForces, Error> {
+        let table = Table::read(path)?;
+        Self::from_table(model, &table, path)
+    }
+
+    /// Matches a table's columns to the model's actuators (force-set order), stopping at the
+    /// first actuator without a column.
+    pub fn from_table(model: &Model, table: &Table, path: &Path) -> Result<ActuatorForces, Error> {
+        if table.time.is_empty() {
+            return Err(Error::Motion { path: path.to_path_buf(), message: "the forces file has no rows".into() });
+        }
+        let mut applied = Vec::new();
+        let mut first_missing = None;
+        for (i, f) in model.forces.iter().enumerate() {
+            if !is_actuator(&f.kind) {
+                continue;
+            }
+            match table.column_index(&f.name) {
+                Some(c) => applied.push((ForceId(i as u32), c)),
+                None => {
+                    first_missing = Some(f.name.clone());
+                    break;
+                }
+            }
+        }
+        if applied.is_empty() && first_missing.is_some() {
+            return Err(Error::Motion {
+                path: path.to_path_buf(),
+                message: format!("the forces file has no column for actuator '{}' (the first actuator of model '{}'), so no actuator force could be applied", first_missing.unwrap(), model.name),
+            });
+        }
+        Ok(ActuatorForces { path: path.to_path_buf(), time: table.time.clone(), applied, first_missing, columns: table.columns.clone() })
+    }
+
+    /// Value of file column `col` at time `t` by OpenSim's `Storage::getDataAtTime`: linear
+    /// between the rows around t (the last row at or before t and the next), extrapolating with
+    /// the first or last interval outside the data.
+    pub fn value_at(&self, t: f64, col: usize) -> f64 {
+        let time = &self.time;
+        let n = time.len();
+        let y = &self.columns[col];
+        if n == 1 {
+            return y[0];
+        }
+        // findIndex: last row with time <= t (0 if t is before the first row).
+        let i = time.partition_point(|x| *x <= t).saturating_sub(1);
+        let (i1, i2) = if i + 1 == n { (n - 2, n - 1) } else { (i, i + 1) };
+        let den = time[i2] - time[i1];
+        let pct = if den < f64::EPSILON { 0.0 } else { (t - time[i1]) / den };
+        if pct == 0.0 {
+            y[i1]
+        } else {
+            y[i1] + pct * (y[i2] - y[i1])
+        }
+    }
+
+    /// First and last time of the file, s.
+    pub fn time_range_s(&self) -> (f64, f64) {
+        (self.time[0], self.time[self.time.len() - 1])
+    }
+}
+
+/// What [`ModelForces`] applies.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct ModelForcesOptions<'a> {
+    /// Apply `PathSpring` tensions (OpenSim applies every non-excluded force).
+    pub path_springs: bool,
+    /// Actuator values from a file.
+    pub actuator_forces: Option<&'a ActuatorForces>,
+    /// External loads.
+    pub external_loads: Option<&'a ExternalLoads>,
+}
+
+/// Per-thread applier of the model's forces; sized once.
+pub struct ModelForces<'a> {
+    model: &'a Model,
+    tree: &'a Tree,
+    paths: &'a PathSet,
+    options: ModelForcesOptions<'a>,
+    data: Vec<PathData>,
+    /// Per path: apply it as a `PathSpring`.
+    spring: Vec<bool>,
+    /// Per path: index into `options.actuator_forces.applied`.
+    path_override: Vec<Option<usize>>,
+    /// Coordinate actuators overridden: (coordinate index, index into `applied`).
+    coord_override: Vec<(usize, usize)>,
+}
+
+impl<'a> ModelForces<'a> {
+    /// Buffers for a model.
+    pub fn new(model: &'a Model, tree: &'a Tree, paths: &'a PathSet, options: ModelForcesOptions<'a>) -> Self {
+        let np = paths.paths.len();
+        let mut spring = vec![false; np];
+        let mut path_override = vec![None; np];
+        let mut coord_override = Vec::new();
+        for (pi, f) in paths.force.iter().enumerate() {
+            spring[pi] = options.path_springs && matches!(model.forces[f.idx()].kind, ForceKind::PathSpring { .. });
+        }
+        if let Some(af) = options.actuator_forces {
+            for (k, (fid, _)) in af.applied.iter().enumerate() {
+                let f = &model.forces[fid.idx()];
+                if !f.applies_force {
+                    continue;
+                }
+                match &f.kind {
+                    ForceKind::CoordinateActuator { coord, .. } => coord_override.push((coord.idx(), k)),
+                    _ => {
+                        if let Some(pi) = paths.index_of(*fid) {
+                            path_override[pi] = Some(k);
+                        }
+                    }
+                }
+            }
+        }
+        let data = paths.paths.iter().map(|p| PathData::new(p, tree.nu)).collect();
+        ModelForces { model, tree, paths, options, data, spring, path_override, coord_override }
+    }
+
+    /// True if nothing would ever be applied.
+    pub fn is_empty(&self) -> bool {
+        !self.spring.iter().any(|s| *s) && self.path_override.iter().all(|o| o.is_none()) && self.coord_override.is_empty() && self.options.external_loads.is_none()
+    }
+
+    /// Adds the forces at time `t` and state (q, u) to `loads` (kinematics updated for q and u).
+    pub fn apply(&mut self, t: f64, kin: &KinematicsData, q: &[f64], u: &[f64], loads: &mut AppliedLoads) {
+        let (model, tree) = (self.model, self.tree);
+        for (pi, p) in self.paths.paths.iter().enumerate() {
+            let tension = if self.spring[pi] {
+                let d = &mut self.data[pi];
+                d.compute_geometry(model, p, kin, q);
+                d.compute_speed(model, p, kin, q, u);
+                match &model.forces[self.paths.force[pi].idx()].kind {
+                    ForceKind::PathSpring { resting_length_m, stiffness_npm, dissipation_spm, .. } => {
+                        stiffness_npm * (d.length_m - resting_length_m).max(0.0) * (1.0 + dissipation_spm * d.lengthening_speed_mps)
+                    }
+                    _ => 0.0,
+                }
+            } else if let (Some(k), Some(af)) = (self.path_override[pi], self.options.actuator_forces) {
+                self.data[pi].compute_geometry(model, p, kin, q);
+                af.value_at(t, af.applied[k].1)
+            } else {
+                continue;
+            };
+            let d = &mut self.data[pi];
+            d.compute_forces(model, tree, p, kin, q);
+            for f in &d.unit_forces {
+                if f.force.iter().all(|x| x.is_finite()) {
+                    loads.add_point_force(f.node, &f.point, &(f.force * tension));
+                }
+            }
+            for (c, v) in &d.unit_mobility_forces {
+                loads.mobility[*c] += v * tension;
+            }
+        }
+        if let Some(af) = self.options.actuator_forces {
+            for &(c, k) in &self.coord_override {
+                loads.mobility[c] += af.value_at(t, af.applied[k].1);
+            }
+        }
+        if let Some(el) = self.options.external_loads {
+            el.apply(t, tree, kin, loads);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn linear_interpolation_as_storage() {
+        let table = Table { name: "f".into(), header: vec![], in_degrees: false, labels: vec!["a".into()], time: vec![0.0, 1.0, 3.0], columns: vec![vec![1.0, 3.0, 7.0]] };
+        let af = ActuatorForces { path: "f.sto".into(), time: table.time.clone(), applied: vec![], first_missing: None, columns: table.columns.clone() };
+        assert_eq!(af.value_at(0.5, 0), 2.0);
+        assert_eq!(af.value_at(1.0, 0), 3.0);
+        assert_eq!(af.value_at(2.0, 0), 5.0);
+        assert_eq!(af.value_at(4.0, 0), 9.0); // last interval extrapolated
+        assert_eq!(af.value_at(-1.0, 0), -1.0); // first interval extrapolated
+    }
+}

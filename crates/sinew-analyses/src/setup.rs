@@ -1,0 +1,500 @@
+//! OpenSim tool setup files (`<InverseDynamicsTool>` and `<AnalyzeTool>` with
+//! `StaticOptimization`, `JointReaction` and `MuscleAnalysis` analyses), parsed into plain
+//! settings with every file path resolved as OpenSim resolves it: relative to the setup
+//! file's folder (the tools change the working directory there before running).
+//!
+//! Everything in a setup either has a meaning here, is known to have no effect on the
+//! results sinew writes (integrator settings of the AnalyzeTool, `in_degrees`, IPOPT
+//! settings: sinew solves SO exactly), or is an error naming the element and line. In
+//! particular unknown elements, analysis types other than the three above, and options
+//! sinew does not implement (`speeds_file`, `force_set_files`, `replace_force_set = true`,
+//! `step_interval` other than 1, `use_model_force_set = false`, `use_muscle_physiology =
+//! false`, `forces_to_exclude` entries other than `Muscles`, body forces at joints, controllers,
+//! external loads with StaticOptimization) are errors rather than silently ignored.
+
+use sinew_model::io::osim::xml::{describe, elements, err, parse_f64, XmlErr};
+use sinew_model::Error;
+use std::path::{Path, PathBuf};
+
+/// A parsed setup file.
+#[derive(Clone, Debug)]
+pub enum ToolSetup {
+    /// `<InverseDynamicsTool>`.
+    InverseDynamics(InverseDynamicsSetup),
+    /// `<AnalyzeTool>`.
+    Analyze(AnalyzeSetup),
+}
+
+/// `<InverseDynamicsTool>` settings.
+#[derive(Clone, Debug)]
+pub struct InverseDynamicsSetup {
+    /// The setup file.
+    pub file: PathBuf,
+    /// Tool name (`name` attribute).
+    pub name: String,
+    /// `model_file`, resolved.
+    pub model_file: PathBuf,
+    /// `results_directory`, resolved (default: the setup's folder).
+    pub results_directory: PathBuf,
+    /// `coordinates_file`, resolved.
+    pub coordinates_file: PathBuf,
+    /// `lowpass_cutoff_frequency_for_coordinates` if >= 0 (Hz).
+    pub lowpass_hz: Option<f64>,
+    /// `time_range`, s (default -inf..inf).
+    pub time_range_s: (f64, f64),
+    /// `forces_to_exclude` contains `Muscles`.
+    pub exclude_muscles: bool,
+    /// Where `forces_to_exclude` is (line, element), for errors found once the model is known.
+    pub forces_to_exclude_at: (u32, String),
+    /// `external_loads_file`, resolved.
+    pub external_loads_file: Option<PathBuf>,
+    /// `output_gen_force_file` (default `inverse_dynamics.sto`), a file name inside the results folder.
+    pub output_gen_force_file: String,
+    /// Elements accepted but without effect, for the user.
+    pub notes: Vec<String>,
+}
+
+/// Where an AnalyzeTool takes its states from.
+#[derive(Clone, Debug)]
+pub enum AnalyzeInput {
+    /// `coordinates_file` (filtered if `lowpass_hz`, splined, speeds from the spline).
+    Coordinates {
+        /// The file, resolved.
+        path: PathBuf,
+        /// `lowpass_cutoff_frequency_for_coordinates` if >= 0 (Hz).
+        lowpass_hz: Option<f64>,
+    },
+    /// `states_file` (values and speeds used as given; takes precedence, as in OpenSim).
+    States(PathBuf),
+}
+
+/// `<AnalyzeTool>` settings.
+#[derive(Clone, Debug)]
+pub struct AnalyzeSetup {
+    /// The setup file.
+    pub file: PathBuf,
+    /// Tool name (the prefix of every result file).
+    pub name: String,
+    /// `model_file`, resolved.
+    pub model_file: PathBuf,
+    /// `results_directory`, resolved.
+    pub results_directory: PathBuf,
+    /// `output_precision` (default 8).
+    pub output_precision: usize,
+    /// `initial_time`, `final_time`, s.
+    pub time_range_s: (f64, f64),
+    /// States input.
+    pub input: AnalyzeInput,
+    /// `external_loads_file`, resolved.
+    pub external_loads_file: Option<PathBuf>,
+    /// The analyses that are `on`, in file order.
+    pub analyses: Vec<AnalysisSetup>,
+    /// Elements accepted but without effect, for the user.
+    pub notes: Vec<String>,
+}
+
+/// One analysis of an AnalyzeTool.
+#[derive(Clone, Debug)]
+pub enum AnalysisSetup {
+    /// `<StaticOptimization>`.
+    StaticOptimization {
+        /// Analysis name (file infix).
+        name: String,
+        /// `activation_exponent` (default 2).
+        activation_exponent: f64,
+    },
+    /// `<JointReaction>`.
+    JointReaction {
+        /// Analysis name.
+        name: String,
+        /// `forces_file`, resolved.
+        forces_file: Option<PathBuf>,
+        /// `joint_names` (default `ALL`).
+        joint_names: Vec<String>,
+        /// `apply_on_bodies` (default `child`).
+        apply_on_bodies: Vec<String>,
+        /// `express_in_frame` (default `ground`).
+        express_in_frame: Vec<String>,
+    },
+    /// `<MuscleAnalysis>`.
+    MuscleAnalysis {
+        /// Analysis name.
+        name: String,
+        /// `muscle_list` (default `all`).
+        muscle_list: Vec<String>,
+        /// `moment_arm_coordinate_list` (default `all`).
+        coordinate_list: Vec<String>,
+        /// `compute_moments` (default false: no moment arms, as in OpenSim).
+        compute_moments: bool,
+    },
+}
+
+impl AnalysisSetup {
+    /// The analysis name.
+    pub fn name(&self) -> &str {
+        match self {
+            AnalysisSetup::StaticOptimization { name, .. } | AnalysisSetup::JointReaction { name, .. } | AnalysisSetup::MuscleAnalysis { name, .. } => name,
+        }
+    }
+}
+
+type Node<'a, 'i> = roxmltree::Node<'a, 'i>;
+
+fn text<'a>(n: Node<'a, '_>) -> &'a str {
+    n.text().unwrap_or("").trim()
+}
+
+/// An OpenSim file property: `None` if empty or `Unassigned`.
+fn file_value(n: Node) -> Option<String> {
+    let t = text(n);
+    (!t.is_empty() && t != "Unassigned").then(|| t.to_string())
+}
+
+fn number(n: Node) -> Result<f64, XmlErr> {
+    let t = text(n);
+    parse_f64(t).ok_or_else(|| err(n, format!("'{t}' is not a number")))
+}
+
+fn numbers(n: Node, count: usize) -> Result<Vec<f64>, XmlErr> {
+    let v: Vec<f64> = text(n).split_whitespace().map(|t| parse_f64(t).ok_or_else(|| err(n, format!("'{t}' is not a number")))).collect::<Result<_, _>>()?;
+    if v.len() != count {
+        return Err(err(n, format!("expected {count} numbers, found {}", v.len())));
+    }
+    Ok(v)
+}
+
+fn boolean(n: Node) -> Result<bool, XmlErr> {
+    match text(n).to_ascii_lowercase().as_str() {
+        "true" => Ok(true),
+        "false" => Ok(false),
+        o => Err(err(n, format!("'{o}' is not true or false"))),
+    }
+}
+
+fn list(n: Node) -> Vec<String> {
+    text(n).split_whitespace().map(str::to_string).collect()
+}
+
+fn line_of(n: Node) -> u32 {
+    n.document().text_pos_at(n.range().start).row
+}
+
+fn resolve(dir: &Path, value: &str) -> PathBuf {
+    let p = PathBuf::from(value);
+    if p.is_absolute() {
+        p
+    } else {
+        dir.join(p)
+    }
+}
+
+fn unknown(n: Node, owner: &str) -> XmlErr {
+    err(n, format!("<{}> in <{owner}> is not an option sinew supports (and not one OpenSim 4.6 reads there)", n.tag_name().name()))
+}
+
+impl ToolSetup {
+    /// Reads a setup file.
+    pub fn read(path: &Path) -> Result<ToolSetup, Error> {
+        let text = std::fs::read_to_string(path).map_err(|source| Error::Io { path: path.to_path_buf(), source })?;
+        Self::parse(&text, path)
+    }
+
+    /// Parses setup text; `path` locates relative files and names errors.
+    pub fn parse(text: &str, path: &Path) -> Result<ToolSetup, Error> {
+        let doc = roxmltree::Document::parse(text).map_err(|e| Error::Xml { path: path.to_path_buf(), message: e.to_string() })?;
+        let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
+        let dir = if dir.as_os_str().is_empty() { PathBuf::from(".") } else { dir };
+        parse_doc(&doc, path, &dir).map_err(|e| Error::Model { path: path.to_path_buf(), line: e.line, element: e.element, message: e.message })
+    }
+}
+
+fn parse_doc(doc: &roxmltree::Document, path: &Path, dir: &Path) -> Result<ToolSetup, XmlErr> {
+    let root = doc.root_element();
+    let tool = if root.tag_name().name() == "OpenSimDocument" {
+        let tools: Vec<Node> = elements(root).collect();
+        match tools.as_slice() {
+            [t] => *t,
+            [] => return Err(err(root, "no tool element inside <OpenSimDocument>")),
+            [_, t, ..] => return Err(err(*t, "more than one tool in one setup file")),
+        }
+    } else {
+        root
+    };
+    match tool.tag_name().name() {
+        "InverseDynamicsTool" => parse_id(tool, path, dir).map(ToolSetup::InverseDynamics),
+        "AnalyzeTool" => parse_analyze(tool, path, dir).map(ToolSetup::Analyze),
+        other => Err(err(tool, format!("<{other}> is not a tool sinew runs (supported: InverseDynamicsTool, AnalyzeTool)"))),
+    }
+}
+
+fn parse_id(tool: Node, path: &Path, dir: &Path) -> Result<InverseDynamicsSetup, XmlErr> {
+    let mut s = InverseDynamicsSetup {
+        file: path.to_path_buf(),
+        name: tool.attribute("name").unwrap_or("").to_string(),
+        model_file: PathBuf::new(),
+        results_directory: dir.to_path_buf(),
+        coordinates_file: PathBuf::new(),
+        lowpass_hz: None,
+        time_range_s: (f64::NEG_INFINITY, f64::INFINITY),
+        exclude_muscles: false,
+        forces_to_exclude_at: (line_of(tool), describe(tool)),
+        external_loads_file: None,
+        output_gen_force_file: "inverse_dynamics.sto".into(),
+        notes: Vec::new(),
+    };
+    let (mut model, mut coords) = (None, None);
+    for c in elements(tool) {
+        match c.tag_name().name() {
+            "model_file" => model = file_value(c),
+            "results_directory" => s.results_directory = file_value(c).map_or_else(|| dir.to_path_buf(), |v| resolve(dir, &v)),
+            "coordinates_file" => coords = file_value(c),
+            "lowpass_cutoff_frequency_for_coordinates" => {
+                let f = number(c)?;
+                s.lowpass_hz = (f >= 0.0).then_some(f);
+            }
+            "time_range" => {
+                let v = numbers(c, 2)?;
+                if !(v[0] <= v[1]) {
+                    return Err(err(c, format!("time_range start {} is after its end {}", v[0], v[1])));
+                }
+                s.time_range_s = (v[0], v[1]);
+            }
+            "forces_to_exclude" => {
+                s.forces_to_exclude_at = (line_of(c), describe(c));
+                for f in list(c) {
+                    if f.eq_ignore_ascii_case("muscles") {
+                        s.exclude_muscles = true;
+                    } else {
+                        return Err(err(c, format!("forces_to_exclude entry '{f}' is not supported: sinew's inverse dynamics can only exclude 'Muscles'")));
+                    }
+                }
+            }
+            "external_loads_file" => s.external_loads_file = file_value(c).map(|v| resolve(dir, &v)),
+            "output_gen_force_file" => {
+                if let Some(v) = file_value(c) {
+                    s.output_gen_force_file = v;
+                }
+            }
+            "joints_to_report_body_forces" => {
+                if !list(c).is_empty() {
+                    return Err(err(c, "joints_to_report_body_forces is not supported (equivalent body forces at joints are not computed)"));
+                }
+            }
+            "output_body_forces_file" => {}
+            "coordinates_in_degrees" => s.notes.push(format!("{}:{}: <coordinates_in_degrees> is ignored, as OpenSim 4 ignores it (the file's inDegrees header decides)", path.display(), line_of(c))),
+            _ => return Err(unknown(c, "InverseDynamicsTool")),
+        }
+    }
+    s.model_file = resolve(dir, &model.ok_or_else(|| err(tool, "no model_file given"))?);
+    s.coordinates_file = resolve(dir, &coords.ok_or_else(|| err(tool, "no coordinates_file given"))?);
+    Ok(s)
+}
+
+fn parse_analyze(tool: Node, path: &Path, dir: &Path) -> Result<AnalyzeSetup, XmlErr> {
+    let mut s = AnalyzeSetup {
+        file: path.to_path_buf(),
+        name: tool.attribute("name").unwrap_or("").to_string(),
+        model_file: PathBuf::new(),
+        results_directory: dir.to_path_buf(),
+        output_precision: 8,
+        time_range_s: (0.0, 1.0),
+        input: AnalyzeInput::States(PathBuf::new()),
+        external_loads_file: None,
+        analyses: Vec::new(),
+        notes: Vec::new(),
+    };
+    let (mut model, mut coords, mut states, mut lowpass) = (None, None, None, None);
+    let mut external_at = None;
+    let note = |c: Node, why: &str| format!("{}:{}: <{}> is ignored: {why}", path.display(), line_of(c), c.tag_name().name());
+    for c in elements(tool) {
+        match c.tag_name().name() {
+            "model_file" => model = file_value(c),
+            "results_directory" => s.results_directory = file_value(c).map_or_else(|| dir.to_path_buf(), |v| resolve(dir, &v)),
+            "output_precision" => {
+                let p = number(c)?;
+                if !(p >= 0.0 && p <= 30.0 && p.fract() == 0.0) {
+                    return Err(err(c, format!("output_precision must be an integer from 0 to 30, is {p}")));
+                }
+                s.output_precision = p as usize;
+            }
+            "initial_time" => s.time_range_s.0 = number(c)?,
+            "final_time" => s.time_range_s.1 = number(c)?,
+            "coordinates_file" => coords = file_value(c),
+            "states_file" => states = file_value(c),
+            "speeds_file" => {
+                if file_value(c).is_some() {
+                    return Err(err(c, "speeds_file is not supported: give the speeds in a states_file, or let them be computed from the coordinates"));
+                }
+            }
+            "lowpass_cutoff_frequency_for_coordinates" => lowpass = Some(number(c)?),
+            "external_loads_file" => {
+                s.external_loads_file = file_value(c).map(|v| resolve(dir, &v));
+                external_at = Some(c);
+            }
+            "replace_force_set" => {
+                if boolean(c)? {
+                    return Err(err(c, "replace_force_set = true is not supported (force_set_files are not read)"));
+                }
+            }
+            "force_set_files" => {
+                if !list(c).is_empty() {
+                    return Err(err(c, "force_set_files are not supported: add the forces to the model file"));
+                }
+            }
+            "solve_for_equilibrium_for_auxiliary_states" => {
+                if boolean(c)? {
+                    s.notes.push(note(c, "muscle states do not enter the results sinew writes (SO forces, reactions on given forces, path kinematics)"));
+                }
+            }
+            "maximum_number_of_integrator_steps" | "maximum_integrator_step_size" | "minimum_integrator_step_size" | "integrator_error_tolerance" => {}
+            "ControllerSet" => {
+                let objs = elements(c).find(|o| o.tag_name().name() == "objects");
+                if let Some(o) = objs.and_then(|o| elements(o).next()) {
+                    return Err(err(o, "controllers are not supported"));
+                }
+            }
+            "AnalysisSet" => {
+                for part in elements(c) {
+                    match part.tag_name().name() {
+                        "objects" => {
+                            for a in elements(part) {
+                                if let Some(a) = parse_analysis(a, dir)? {
+                                    s.analyses.push(a);
+                                }
+                            }
+                        }
+                        "groups" => {}
+                        _ => return Err(unknown(part, "AnalysisSet")),
+                    }
+                }
+            }
+            "external_loads_model_kinematics_file" | "lowpass_cutoff_frequency_for_load_kinematics" => {
+                if c.tag_name().name() == "external_loads_model_kinematics_file" && file_value(c).is_some() {
+                    return Err(err(c, "external_loads_model_kinematics_file is not supported (OpenSim 4 ignores it too; remove it)"));
+                }
+            }
+            _ => return Err(unknown(c, "AnalyzeTool")),
+        }
+    }
+    s.model_file = resolve(dir, &model.ok_or_else(|| err(tool, "no model_file given"))?);
+    s.input = match (states, coords) {
+        (Some(st), _) => AnalyzeInput::States(resolve(dir, &st)),
+        (None, Some(c)) => AnalyzeInput::Coordinates { path: resolve(dir, &c), lowpass_hz: lowpass.filter(|f| *f >= 0.0) },
+        (None, None) => return Err(err(tool, "either a states_file or a coordinates_file must be given")),
+    };
+    if !(s.time_range_s.0 <= s.time_range_s.1) {
+        return Err(err(tool, format!("initial_time {} is after final_time {}", s.time_range_s.0, s.time_range_s.1)));
+    }
+    if s.analyses.is_empty() {
+        return Err(err(tool, "no analysis is on"));
+    }
+    if s.external_loads_file.is_some() && s.analyses.iter().any(|a| matches!(a, AnalysisSetup::StaticOptimization { .. })) {
+        return Err(err(external_at.expect("element seen"), "external loads with StaticOptimization are not supported yet (sinew's static optimization takes no external loads)"));
+    }
+    Ok(s)
+}
+
+/// Parses one analysis; `None` if it is off.
+fn parse_analysis(a: Node, dir: &Path) -> Result<Option<AnalysisSetup>, XmlErr> {
+    let kind = a.tag_name().name();
+    if !matches!(kind, "StaticOptimization" | "JointReaction" | "MuscleAnalysis") {
+        return Err(err(a, format!("analysis type {kind} is not supported (supported: StaticOptimization, JointReaction, MuscleAnalysis)")));
+    }
+    let name = a.attribute("name").unwrap_or(kind).to_string();
+    let mut on = true;
+    let mut exponent = 2.0;
+    let (mut forces_file, mut joints, mut on_bodies, mut frames) = (None, vec!["ALL".to_string()], vec!["child".to_string()], vec!["ground".to_string()]);
+    let (mut muscles, mut coords, mut moments) = (vec!["all".to_string()], vec!["all".to_string()], false);
+    for c in elements(a) {
+        match (kind, c.tag_name().name()) {
+            (_, "on") => on = boolean(c)?,
+            (_, "start_time") | (_, "end_time") | (_, "in_degrees") => {}
+            (_, "step_interval") => {
+                let v = number(c)?;
+                if v != 1.0 {
+                    return Err(err(c, format!("step_interval {v} is not supported (only 1: every frame)")));
+                }
+            }
+            ("StaticOptimization", "use_model_force_set") => {
+                if !boolean(c)? {
+                    return Err(err(c, "use_model_force_set = false is not supported (use the CLI's --reserves auto for coordinate actuators)"));
+                }
+            }
+            ("StaticOptimization", "use_muscle_physiology") => {
+                if !boolean(c)? {
+                    return Err(err(c, "use_muscle_physiology = false is not supported"));
+                }
+            }
+            ("StaticOptimization", "activation_exponent") => {
+                exponent = number(c)?;
+                if !(exponent >= 1.0 && exponent.is_finite()) {
+                    return Err(err(c, format!("activation_exponent must be >= 1, is {exponent}")));
+                }
+            }
+            // IPOPT settings: sinew solves each frame's convex program exactly.
+            ("StaticOptimization", "optimizer_convergence_criterion") | ("StaticOptimization", "optimizer_max_iterations") => {}
+            ("JointReaction", "forces_file") => forces_file = file_value(c).map(|v| resolve(dir, &v)),
+            ("JointReaction", "joint_names") => joints = list(c),
+            ("JointReaction", "apply_on_bodies") => on_bodies = list(c),
+            ("JointReaction", "express_in_frame") => frames = list(c),
+            ("MuscleAnalysis", "muscle_list") => muscles = list(c),
+            ("MuscleAnalysis", "moment_arm_coordinate_list") => coords = list(c),
+            ("MuscleAnalysis", "compute_moments") => moments = boolean(c)?,
+            _ => return Err(unknown(c, kind)),
+        }
+    }
+    if !on {
+        return Ok(None);
+    }
+    Ok(Some(match kind {
+        "StaticOptimization" => AnalysisSetup::StaticOptimization { name, activation_exponent: exponent },
+        "JointReaction" => AnalysisSetup::JointReaction { name, forces_file, joint_names: joints, apply_on_bodies: on_bodies, express_in_frame: frames },
+        _ => AnalysisSetup::MuscleAnalysis { name, muscle_list: muscles, coordinate_list: coords, compute_moments: moments },
+    }))
+}
+
+/// The path OpenSim's `Storage::printResult` writes for a result named `name` in `dir`:
+/// `dir/name.sto`, except that a name containing a `.` keeps what follows the last dot as its
+/// "extension" and gets no `.sto` (OpenSim quirk, primer Q7).
+pub fn result_path(dir: &Path, name: &str) -> PathBuf {
+    let file = Path::new(name).file_name().map(|f| f.to_string_lossy().into_owned()).unwrap_or_else(|| name.to_string());
+    if file.contains('.') {
+        dir.join(file)
+    } else {
+        dir.join(format!("{file}.sto"))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn resolves_paths_and_rejects_unsupported_options() {
+        let p = Path::new("cases/run/setup.xml");
+        let id = r#"<OpenSimDocument Version="40000"><InverseDynamicsTool name="x">
+            <model_file> m.osim </model_file><results_directory>out</results_directory>
+            <coordinates_file>../q.mot</coordinates_file><time_range>0 1</time_range>
+            <forces_to_exclude>Muscles</forces_to_exclude><lowpass_cutoff_frequency_for_coordinates>6</lowpass_cutoff_frequency_for_coordinates>
+            <output_gen_force_file>x_id</output_gen_force_file></InverseDynamicsTool></OpenSimDocument>"#;
+        let ToolSetup::InverseDynamics(s) = ToolSetup::parse(id, p).unwrap() else { panic!() };
+        assert_eq!(s.model_file, Path::new("cases/run/m.osim"));
+        assert_eq!(s.coordinates_file, Path::new("cases/run/../q.mot"));
+        assert_eq!(s.results_directory, Path::new("cases/run/out"));
+        assert_eq!(s.lowpass_hz, Some(6.0));
+        assert!(s.exclude_muscles);
+        assert_eq!(result_path(&s.results_directory, &s.output_gen_force_file), Path::new("cases/run/out/x_id.sto"));
+        assert_eq!(result_path(Path::new("d"), "run_0.4_StaticOptimization_activation"), Path::new("d/run_0.4_StaticOptimization_activation"));
+        let bad = id.replace("<forces_to_exclude>Muscles", "<forces_to_exclude>Actuators");
+        let e = ToolSetup::parse(&bad, p).unwrap_err().to_string();
+        assert!(e.contains("setup.xml:4:") && e.contains("'Actuators'"), "{e}");
+        let bad = id.replace("<time_range>0 1</time_range>", "<time_range>0 1</time_range>\n<use_fancy_mode>true</use_fancy_mode>");
+        let e = ToolSetup::parse(&bad, p).unwrap_err().to_string();
+        assert!(e.contains("setup.xml:4:") && e.contains("use_fancy_mode"), "{e}");
+        let an = r#"<OpenSimDocument Version="40000"><AnalyzeTool name="a"><model_file>m.osim</model_file>
+            <coordinates_file>q.mot</coordinates_file><AnalysisSet><objects>
+            <Kinematics name="k"><on>true</on></Kinematics></objects></AnalysisSet></AnalyzeTool></OpenSimDocument>"#;
+        let e = ToolSetup::parse(an, p).unwrap_err().to_string();
+        assert!(e.contains(":3:") && e.contains("Kinematics"), "{e}");
+    }
+}

@@ -1,0 +1,266 @@
+//! `sinew run-tool SETUP.xml`: runs an OpenSim InverseDynamicsTool or AnalyzeTool setup
+//! (StaticOptimization, JointReaction, MuscleAnalysis) and writes the result files OpenSim
+//! would write, under the names OpenSim gives them.
+
+use super::common::out_dir;
+use super::joint_reaction::write_reactions;
+use anyhow::{anyhow, bail, Context, Result};
+use sinew_analyses::applied_forces::{ActuatorForces, ModelForces, ModelForcesOptions};
+use sinew_analyses::external_loads::ExternalLoads;
+use sinew_analyses::inverse_dynamics::run_inverse_dynamics;
+use sinew_analyses::joint_reaction_analysis::{reaction_requests, run_joint_reaction, JointReactionInputs};
+use sinew_analyses::motion::{map_table_with, MissingCoordinate, States};
+use sinew_analyses::muscle_analysis::{run_muscle_analysis, MomentArmMethod, MuscleAnalysisOptions};
+use sinew_analyses::preprocess::PreparedMotion;
+use sinew_analyses::setup::{result_path, AnalysisSetup, AnalyzeInput, AnalyzeSetup, InverseDynamicsSetup, ToolSetup};
+use sinew_analyses::so::{analysis_rows, run_static_optimization, FrameStatus, SoSettings};
+use sinew_kinematics::path::PathSet;
+use sinew_kinematics::{KinematicsData, Tree};
+use sinew_model::io::osim::{load_osim_with, LoadOptions};
+use sinew_model::io::table::Table;
+use sinew_model::{ForceKind, Model};
+use std::path::{Path, PathBuf};
+
+/// Arguments.
+#[derive(clap::Args)]
+#[command(after_help = "Paths in the setup are relative to the setup file's folder, as OpenSim resolves them. \
+Supported: InverseDynamicsTool (forces_to_exclude = Muscles, external_loads_file, time_range, \
+lowpass_cutoff_frequency_for_coordinates; kinematic constraints are ignored as in OpenSim's ID tool) and \
+AnalyzeTool with StaticOptimization, JointReaction and MuscleAnalysis (Length and MomentArm files). \
+Any other option or analysis is an error naming the element and line.")]
+pub struct Args {
+    /// The setup file (`<InverseDynamicsTool>` or `<AnalyzeTool>`).
+    pub setup: PathBuf,
+    /// Write the results here instead of the setup's `results_directory`.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Read every muscle as this OpenSim class (e.g. `Thelen2003Muscle_Deprecated`), as OpenSim's renameType.
+    #[arg(long)]
+    pub muscle_type: Option<String>,
+}
+
+/// Runs the setup.
+pub fn run(a: Args) -> Result<()> {
+    let setup = ToolSetup::read(&a.setup)?;
+    match setup {
+        ToolSetup::InverseDynamics(s) => run_id(&s, &a),
+        ToolSetup::Analyze(s) => run_analyze(&s, &a),
+    }
+}
+
+fn load_model(path: &Path, a: &Args) -> Result<Model> {
+    Ok(load_osim_with(path, &LoadOptions { muscle_type: a.muscle_type.clone() })?)
+}
+
+fn setup_dir(file: &Path) -> PathBuf {
+    match file.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+        _ => PathBuf::from("."),
+    }
+}
+
+fn external_loads(file: &Option<PathBuf>, model: &Model, setup_file: &Path) -> Result<Option<ExternalLoads>> {
+    let Some(p) = file else { return Ok(None) };
+    let el = ExternalLoads::load(p, model, &setup_dir(setup_file))?;
+    for w in &el.warnings {
+        eprintln!("warning: {w}");
+    }
+    Ok(Some(el))
+}
+
+fn write_table(path: &Path, name: &str, description: &[&str], labels: &[String], time: &[f64], rows: &[Vec<f64>], precision: usize) -> Result<()> {
+    let mut header = vec![name.to_string()];
+    header.extend(description.iter().map(|s| s.to_string()));
+    let table = Table {
+        name: name.to_string(),
+        header,
+        in_degrees: false,
+        labels: labels.to_vec(),
+        time: time.to_vec(),
+        columns: (0..labels.len()).map(|j| rows.iter().map(|r| r[j]).collect()).collect(),
+    };
+    table.write_storage(path, precision).with_context(|| format!("writing {}", path.display()))?;
+    println!("wrote {}", path.display());
+    Ok(())
+}
+
+fn run_id(s: &InverseDynamicsSetup, a: &Args) -> Result<()> {
+    for n in &s.notes {
+        eprintln!("note: {n}");
+    }
+    let model = load_model(&s.model_file, a)?;
+    if !s.exclude_muscles && model.muscles().next().is_some() {
+        bail!(
+            "{}:{}: {}: forces_to_exclude does not list Muscles: OpenSim would apply muscle forces from default muscle states, which sinew does not model; exclude them with <forces_to_exclude>Muscles</forces_to_exclude>",
+            s.file.display(),
+            s.forces_to_exclude_at.0,
+            s.forces_to_exclude_at.1
+        );
+    }
+    let table = Table::read(&s.coordinates_file)?;
+    let mapped = map_table_with(&model, &table, &s.coordinates_file, true)?;
+    let prepared = PreparedMotion::new(&model, &mapped, s.lowpass_hz, MissingCoordinate::Default, &s.coordinates_file)?;
+    // InverseDynamicsTool: start = max(first, t0), end = min(last, t1), then the rows from the
+    // last one at or before start to the last one at or before end (Storage::findIndex).
+    let (first, last) = (prepared.time[0], prepared.time[prepared.time.len() - 1]);
+    let rows = analysis_rows(&prepared.time, Some((first.max(s.time_range_s.0), last.min(s.time_range_s.1))));
+    if rows.is_empty() {
+        bail!("{}: no frame of {} in time_range", s.file.display(), s.coordinates_file.display());
+    }
+    let range = (prepared.time[rows.start], prepared.time[rows.end - 1]);
+    let tree = Tree::new(&model);
+    let paths = PathSet::new(&model, &tree);
+    let external = external_loads(&s.external_loads_file, &model, &s.file)?;
+    if let Some(w) = external.as_ref().and_then(|e| e.range_warning(range.0, range.1)) {
+        eprintln!("warning: {w}");
+    }
+    let mut forces = ModelForces::new(&model, &tree, &paths, ModelForcesOptions { path_springs: true, actuator_forces: None, external_loads: external.as_ref() });
+    let id = if forces.is_empty() {
+        run_inverse_dynamics(&model, &tree, &prepared, Some(range), None)
+    } else {
+        let mut f = |t: f64, kin: &KinematicsData, q: &[f64], u: &[f64], loads: &mut sinew_dynamics::inverse::AppliedLoads| forces.apply(t, kin, q, u, loads);
+        run_inverse_dynamics(&model, &tree, &prepared, Some(range), Some(&mut f))
+    };
+    let dir = a.out.clone().unwrap_or_else(|| s.results_directory.clone());
+    out_dir(&dir)?;
+    write_table(&result_path(&dir, &s.output_gen_force_file), "Inverse Dynamics Generalized Forces", &[], &id.labels, &id.time, &id.tau, 8)?;
+    Ok(())
+}
+
+/// The analysis states, as AnalyzeTool forms them.
+fn analyze_states(model: &Model, s: &AnalyzeSetup) -> Result<States> {
+    match &s.input {
+        AnalyzeInput::Coordinates { path, lowpass_hz } => {
+            let table = Table::read(path)?;
+            let mapped = map_table_with(model, &table, path, true)?;
+            Ok(PreparedMotion::new(model, &mapped, *lowpass_hz, MissingCoordinate::Zero, path)?.states(model))
+        }
+        AnalyzeInput::States(path) => {
+            let table = Table::read(path)?;
+            let mapped = map_table_with(model, &table, path, true)?;
+            let missing: Vec<&str> = (0..model.nq()).filter(|&c| mapped.values[c].is_some() && mapped.speeds[c].is_none()).map(|c| model.coordinates[c].name.as_str()).collect();
+            if !missing.is_empty() {
+                bail!(
+                    "{}: states_file has no speed column for {} (OpenSim would use the default speeds); give them, or use coordinates_file to have the speeds computed",
+                    path.display(),
+                    missing.join(", ")
+                );
+            }
+            Ok(mapped.states(model, MissingCoordinate::Zero, path)?)
+        }
+    }
+}
+
+const SO_ACTIVATION_DESCRIPTION: &[&str] = &["This file contains static optimization results.", ""];
+const FORCES_DESCRIPTION: &[&str] = &[
+    "",
+    "This file contains the forces exerted on a model during a simulation.",
+    "",
+    "A force is a generalized force, meaning that it can be either a force (N) or a torque (Nm).",
+    "",
+    "Units are S.I. units (second, meters, Newtons, ...)",
+    "If the header above contains a line with 'inDegrees', this indicates whether rotational values are in degrees (yes) or radians (no).",
+    "",
+];
+const MA_DESCRIPTION: &[&str] = &[
+    "",
+    "This analysis gathers basic information about muscles during a simulation (e.g., forces, tendon lengths, moment arms, etc).",
+    "Units are S.I. units (second, meters, Newtons, ...)",
+    "If the header above contains a line with 'inDegrees', this indicates whether rotational values are in degrees (yes) or radians (no).",
+    "",
+];
+
+fn run_analyze(s: &AnalyzeSetup, a: &Args) -> Result<()> {
+    for n in &s.notes {
+        eprintln!("note: {n}");
+    }
+    let model = load_model(&s.model_file, a)?;
+    let states = analyze_states(&model, s)?;
+    let rows = analysis_rows(&states.time, Some(s.time_range_s));
+    if rows.is_empty() {
+        bail!("{}: no state frame in initial_time..final_time", s.file.display());
+    }
+    let tree = Tree::new(&model);
+    let paths = PathSet::new(&model, &tree);
+    let external = external_loads(&s.external_loads_file, &model, &s.file)?;
+    if let Some(w) = external.as_ref().and_then(|e| e.range_warning(states.time[rows.start], states.time[rows.end - 1])) {
+        eprintln!("warning: {w}");
+    }
+    let dir = a.out.clone().unwrap_or_else(|| s.results_directory.clone());
+    out_dir(&dir)?;
+    let prec = s.output_precision;
+    for an in &s.analyses {
+        let prefix = format!("{}_{}", s.name, an.name());
+        match an {
+            AnalysisSetup::StaticOptimization { activation_exponent, .. } => {
+                let settings = SoSettings { exponent: *activation_exponent, reserve_optimal_force: None, time_range: Some(s.time_range_s), record_problems: false };
+                let res = run_static_optimization(&model, &tree, &paths, &states, &settings).map_err(|e| anyhow!("{}: {e}", s.model_file.display()))?;
+                for (t, st) in res.time.iter().zip(&res.status) {
+                    if *st != FrameStatus::Solved {
+                        eprintln!("warning: static optimization frame t = {t}: {st:?}");
+                    }
+                }
+                write_table(&result_path(&dir, &format!("{prefix}_activation")), "Static Optimization", SO_ACTIVATION_DESCRIPTION, &res.names, &res.time, &res.activation, prec)?;
+                write_table(&result_path(&dir, &format!("{prefix}_force")), "ModelForces", FORCES_DESCRIPTION, &res.names, &res.time, &res.force, prec)?;
+            }
+            AnalysisSetup::JointReaction { forces_file, joint_names, apply_on_bodies, express_in_frame, .. } => {
+                let forces = match forces_file {
+                    Some(p) => Some(ActuatorForces::read(&model, p)?),
+                    None => None,
+                };
+                if let Some(m) = forces.as_ref().and_then(|f| f.first_missing.as_ref()) {
+                    eprintln!("warning: {}: no column for actuator '{m}': it and every later actuator apply no force", forces_file.as_ref().unwrap().display());
+                }
+                let requests = reaction_requests(&model, joint_names, apply_on_bodies, express_in_frame).map_err(|e| anyhow!("{}: analysis '{}': {e}", s.file.display(), an.name()))?;
+                let res = run_joint_reaction(&model, &tree, &paths, &states, rows.clone(), &requests, JointReactionInputs { actuator_forces: forces.as_ref(), external_loads: external.as_ref() });
+                let p = result_path(&dir, &format!("{prefix}_ReactionLoads"));
+                write_reactions(&p, &res, prec)?;
+                println!("wrote {}", p.display());
+            }
+            AnalysisSetup::MuscleAnalysis { muscle_list, coordinate_list, compute_moments, .. } => {
+                run_ma(&model, &tree, &paths, &states, rows.clone(), muscle_list, coordinate_list, *compute_moments, &dir, &prefix, prec, &s.file)?;
+            }
+        }
+    }
+    Ok(())
+}
+
+#[allow(clippy::too_many_arguments)]
+fn run_ma(model: &Model, tree: &Tree, paths: &PathSet, states: &States, rows: std::ops::Range<usize>, muscle_list: &[String], coordinate_list: &[String], compute_moments: bool, dir: &Path, prefix: &str, prec: usize, file: &Path) -> Result<()> {
+    let is_all = |l: &[String]| l.is_empty() || (l.len() == 1 && l[0].eq_ignore_ascii_case("all"));
+    let coords: Vec<usize> = if !compute_moments {
+        Vec::new()
+    } else if is_all(coordinate_list) {
+        (0..model.nq()).collect()
+    } else {
+        coordinate_list.iter().map(|c| model.coord_id(c).map(|i| i.idx()).ok_or_else(|| anyhow!("{}: moment_arm_coordinate_list names '{c}', which is not a coordinate of model '{}'", file.display(), model.name))).collect::<Result<_>>()?
+    };
+    let sub = States { time: states.time[rows.clone()].to_vec(), q: states.q[rows.clone()].to_vec(), u: states.u[rows].to_vec() };
+    let ma = run_muscle_analysis(model, tree, paths, &sub, &MuscleAnalysisOptions { coords: coords.clone(), method: MomentArmMethod::GeneralizedForce, muscles_only: true });
+    let cols: Vec<usize> = if is_all(muscle_list) {
+        (0..ma.names.len()).collect()
+    } else {
+        muscle_list
+            .iter()
+            .map(|m| {
+                ma.names.iter().position(|n| n == m).ok_or_else(|| {
+                    let why = if matches!(model.force_id(m).map(|f| &model.forces[f.idx()].kind), Some(ForceKind::Muscle { .. })) { "a muscle that applies no force" } else { "not a muscle" };
+                    anyhow!("{}: muscle_list names '{m}', {why} of model '{}'", file.display(), model.name)
+                })
+            })
+            .collect::<Result<_>>()?
+    };
+    let labels: Vec<String> = cols.iter().map(|&k| ma.names[k].clone()).collect();
+    let pick = |rows: &[Vec<f64>]| -> Vec<Vec<f64>> { rows.iter().map(|r| cols.iter().map(|&k| r[k]).collect()).collect() };
+    write_table(&result_path(dir, &format!("{prefix}_Length")), "Length", MA_DESCRIPTION, &labels, &ma.time, &pick(&ma.length_m), prec)?;
+    for (ci, &c) in coords.iter().enumerate() {
+        let q = format!("MomentArm_{}", model.coordinates[c].name);
+        write_table(&result_path(dir, &format!("{prefix}_{q}")), &q, MA_DESCRIPTION, &labels, &ma.time, &pick(&ma.moment_arm_m[ci]), prec)?;
+    }
+    eprintln!(
+        "note: {}: MuscleAnalysis '{prefix}': only the kinematic files (Length{}) are written; fibre, tendon, force, moment and power quantities need muscle states, which sinew does not model",
+        file.display(),
+        if coords.is_empty() { "" } else { ", MomentArm_<coordinate>" }
+    );
+    Ok(())
+}

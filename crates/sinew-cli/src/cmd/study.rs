@@ -1,0 +1,86 @@
+//! `sinew study FILE.toml --out DIR`: evaluate a device design study.
+
+use anyhow::{bail, Context, Result};
+use indicatif::{ProgressBar, ProgressStyle};
+use sinew_design::run::{run_study, write_results};
+use sinew_design::runner::Engine;
+use sinew_design::study::Study;
+use std::path::PathBuf;
+
+/// Arguments.
+#[derive(clap::Args)]
+pub struct Args {
+    /// The study file (TOML; see examples/).
+    pub file: PathBuf,
+    /// Output folder for results.csv and best.toml.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Evaluate shard I of N (`I/N`, 0-based); defaults to SLURM_ARRAY_TASK_ID/SLURM_ARRAY_TASK_COUNT when set.
+    #[arg(long)]
+    pub shard: Option<String>,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    pub threads: Option<usize>,
+}
+
+fn parse_shard(a: &Args) -> Result<Option<(usize, usize)>> {
+    let spec = match (&a.shard, std::env::var("SLURM_ARRAY_TASK_ID"), std::env::var("SLURM_ARRAY_TASK_COUNT")) {
+        (Some(s), _, _) => s.clone(),
+        (None, Ok(i), Ok(n)) => format!("{i}/{n}"),
+        _ => return Ok(None),
+    };
+    let (i, n) = spec.split_once('/').with_context(|| format!("--shard must be I/N, got '{spec}'"))?;
+    let (i, n): (usize, usize) = (i.trim().parse().with_context(|| format!("shard index '{i}'"))?, n.trim().parse().with_context(|| format!("shard count '{n}'"))?);
+    if n == 0 || i >= n {
+        bail!("shard {i}/{n} is out of range: the index must be in 0..{n}");
+    }
+    Ok(Some((i, n)))
+}
+
+/// Runs the study.
+pub fn run(a: Args) -> Result<()> {
+    let shard = parse_shard(&a)?;
+    if let Some(t) = a.threads {
+        rayon::ThreadPoolBuilder::new().num_threads(t).build_global().ok();
+    }
+    let study = Study::load(&a.file).map_err(|e| anyhow::anyhow!("invalid study file:\n{e}"))?;
+    let t0 = std::time::Instant::now();
+    let engine = Engine::new(&study).map_err(|e| anyhow::anyhow!("{}: {e}", a.file.display()))?;
+    let prep = t0.elapsed().as_secs_f64();
+    for m in &engine.motions {
+        println!(
+            "motion '{}': {} frames, no-device effort {:.6}, {} failed frames",
+            m.name,
+            m.frames.len(),
+            m.baseline.metrics.effort,
+            m.baseline.failed_frames
+        );
+    }
+    let bar = ProgressBar::new(0);
+    bar.set_style(ProgressStyle::with_template("{bar:40} {pos}/{len} designs, {per_sec}, ETA {eta}").unwrap());
+    let t1 = std::time::Instant::now();
+    let run = run_study(&engine, shard, &|done, total| {
+        bar.set_length(total as u64);
+        bar.set_position(done as u64);
+    });
+    bar.finish_and_clear();
+    let dt = t1.elapsed().as_secs_f64();
+    write_results(&engine, &run, &a.out).with_context(|| format!("writing results to {}", a.out.display()))?;
+    println!(
+        "{} designs ({} search{}, {} excluded) in {:.2} s ({:.1} designs/s; caches built in {:.2} s)",
+        run.rows.len(),
+        run.strategy,
+        shard.map(|(i, n)| format!(", shard {i}/{n}")).unwrap_or_default(),
+        run.excluded,
+        dt,
+        run.rows.len() as f64 / dt.max(1e-9),
+        prep
+    );
+    if let Some(b) = run.best {
+        let r = &run.rows[b].result;
+        let vars: Vec<String> = study.variables.iter().zip(&r.x).map(|(v, x)| format!("{} = {x:.4}", v.name)).collect();
+        println!("best design {}: {} -> {} = {:.4} (1 = no device)", run.rows[b].id, vars.join(", "), study.objective.kind, r.score);
+    }
+    println!("wrote {}\nwrote {}", a.out.join("results.csv").display(), a.out.join("best.toml").display());
+    Ok(())
+}

@@ -1,0 +1,63 @@
+//! Design objectives, each computed per motion from the per-frame solution and reported
+//! as a ratio to the no-device baseline on the same motion.
+
+/// Every metric of one design on one motion.
+#[derive(Clone, Copy, Debug, Default, serde::Serialize)]
+pub struct Metrics {
+    /// `∫ Σ_all actuators |x|^p dt` (OpenSim SO objective integrated).
+    pub effort: f64,
+    /// `∫ Σ_muscles |a|^p dt`.
+    pub muscle_effort: f64,
+    /// `∫ Σ_devices F^2 dt` (N^2 s), device tensions/forces.
+    pub device_force_squared: f64,
+    /// Mean over frames of the largest muscle activation.
+    pub max_activation_mean: f64,
+    /// Largest muscle activation over the motion.
+    pub max_activation_peak: f64,
+    /// Muscle mechanical energy `∫ Σ |F_T L-dot| dt` (J) (= `∫ Σ |f_CE v_CE| dt` with a rigid tendon).
+    pub muscle_energy: f64,
+    /// Device energy `∫ Σ |P| dt` (J).
+    pub device_energy: f64,
+    /// Largest device power magnitude (W).
+    pub device_peak_power: f64,
+    /// Peak magnitude of the joint reaction force (N).
+    pub joint_reaction_peak: f64,
+    /// Root-sum-square over time of the reaction force magnitude, `sqrt(∫ |F|^2 dt)` (N s^0.5).
+    pub joint_reaction_rss: f64,
+}
+
+impl Metrics {
+    /// The metric named `kind` (an objective kind other than `weighted`).
+    pub fn get(&self, kind: &str) -> f64 {
+        match kind {
+            "effort" => self.effort,
+            "muscle_effort" => self.muscle_effort,
+            "device_force_squared" => self.device_force_squared,
+            "max_activation_mean" => self.max_activation_mean,
+            "max_activation_peak" => self.max_activation_peak,
+            "muscle_energy" => self.muscle_energy,
+            "device_energy" => self.device_energy,
+            "device_peak_power" => self.device_peak_power,
+            "joint_reaction_peak" => self.joint_reaction_peak,
+            "joint_reaction_rss" => self.joint_reaction_rss,
+            _ => f64::NAN,
+        }
+    }
+}
+
+/// Ratio `value / baseline`, exactly 1 when both are equal (slack devices), NaN-free:
+/// a zero baseline gives the raw value.
+pub fn ratio(value: f64, baseline: f64) -> f64 {
+    if value == baseline {
+        1.0
+    } else if baseline.abs() > 0.0 {
+        value / baseline
+    } else {
+        value
+    }
+}
+
+/// Trapezoid integral of `y` over `t`.
+pub fn integrate(t: &[f64], y: &[f64]) -> f64 {
+    t.windows(2).zip(y.windows(2)).map(|(t, y)| 0.5 * (t[1] - t[0]) * (y[0] + y[1])).sum()
+}
