@@ -9,7 +9,10 @@
 //! * `inverse_dynamics_frame/<model>`: spline evaluation of q, u, u-dot, kinematics and
 //!   recursive Newton-Euler, i.e. one frame of `run_inverse_dynamics`.
 //! * `static_optimization_frame/<model>`: a whole [`run_static_optimization`] over a short
-//!   window (its setup included) divided by its number of frames.
+//!   window (its setup included) divided by its number of frames; `so_build_frame/<model>`:
+//!   [`build_frames`] over that window per frame (target splines, kinematics, paths, mass
+//!   matrix, `A` and `b`); `so_solve_frame/<model>`: [`solve_frame`] on one built frame of the
+//!   whole analysis window, warm started from the previous frame.
 //! * `model_load/<model>`: `.osim` parse; `model_compile/<model>`: [`Tree::new`] + [`PathSet::new`].
 //!
 //! The per-frame benchmarks step through the frames of the states file in order (as an
@@ -24,7 +27,8 @@ use sinew_analyses::inverse_dynamics::run_inverse_dynamics;
 use sinew_analyses::motion::{map_table, MissingCoordinate, States};
 use sinew_analyses::muscle_analysis::{run_muscle_analysis, MomentArmMethod, MuscleAnalysisOptions};
 use sinew_analyses::preprocess::PreparedMotion;
-use sinew_analyses::so::{run_static_optimization, SoSettings};
+use sinew_analyses::so::solver::Solver;
+use sinew_analyses::so::{actuators, analysis_rows, build_frames, free_coordinates, run_static_optimization, solve_frame, SoSettings};
 use sinew_dynamics::inverse::{inverse_dynamics, DynamicsData};
 use sinew_kinematics::constraints::CouplingSolver;
 use sinew_kinematics::path::{PathData, PathSet};
@@ -84,7 +88,7 @@ struct Loaded {
     paths: PathSet,
     /// Every row of the states file.
     states: States,
-    /// The rows inside the analysis window.
+    /// The rows an OpenSim analysis over the window visits.
     frames: Vec<usize>,
     coords: Vec<usize>,
     prepared: PreparedMotion,
@@ -98,7 +102,7 @@ fn load(c: &Case) -> Loaded {
     let prepared = PreparedMotion::new(&model, &mapped, None, MissingCoordinate::Default, &c.states_file).unwrap();
     let tree = Tree::new(&model);
     let paths = PathSet::new(&model, &tree);
-    let frames = (0..states.len()).filter(|&i| states.time[i] >= c.window.0 - 1e-9 && states.time[i] <= c.window.1 + 1e-9).collect();
+    let frames = analysis_rows(&states.time, Some(c.window)).collect();
     let coords = c.coords.iter().map(|n| model.coord_id(n).unwrap_or_else(|| panic!("no coordinate {n}")).idx()).collect();
     Loaded { model, tree, paths, states, frames, coords, prepared }
 }
@@ -244,6 +248,46 @@ fn bench(c: &mut Criterion) {
                     }
                     let per_frame = t0.elapsed().as_secs_f64() / (runs * frames) as f64;
                     Duration::from_secs_f64(per_frame * iters as f64)
+                })
+            });
+        }
+        g.finish();
+        // The two halves: building one frame's problem (build_frames over the window, divided by
+        // its frames; includes the target splines), and solving one built frame (warm started
+        // from the previous frame, stepping through the window in order).
+        let mut g = c.benchmark_group("so_build_frame");
+        for (case, l) in cases.iter().zip(&loaded) {
+            let settings = SoSettings { time_range: Some(case.so_window), ..Default::default() };
+            let acts = actuators(&l.model, &l.paths, &settings).unwrap();
+            let frames = build_frames(&l.model, &l.tree, &l.paths, &l.states, &acts, &settings).unwrap().len();
+            g.bench_function(case.name, |b| {
+                b.iter_custom(|iters| {
+                    let runs = (iters as usize).div_ceil(frames).max(1);
+                    let t0 = Instant::now();
+                    for _ in 0..runs {
+                        black_box(build_frames(&l.model, &l.tree, &l.paths, &l.states, &acts, &settings).unwrap());
+                    }
+                    Duration::from_secs_f64(t0.elapsed().as_secs_f64() / (runs * frames) as f64 * iters as f64)
+                })
+            });
+        }
+        g.finish();
+        let mut g = c.benchmark_group("so_solve_frame");
+        for (case, l) in cases.iter().zip(&loaded) {
+            let settings = SoSettings { time_range: Some(case.window), ..Default::default() };
+            let acts = actuators(&l.model, &l.paths, &settings).unwrap();
+            let free = free_coordinates(&l.model);
+            let frames = build_frames(&l.model, &l.tree, &l.paths, &l.states, &acts, &settings).unwrap();
+            let lower: Vec<f64> = acts.iter().map(|a| a.bounds[0]).collect();
+            let upper: Vec<f64> = acts.iter().map(|a| a.bounds[1]).collect();
+            let mut solver = Solver::new(acts.len(), free.len());
+            let mut x = vec![0.0; acts.len()];
+            let mut i = 0usize;
+            g.bench_function(case.name, |b| {
+                b.iter(|| {
+                    i = (i + 1) % frames.len();
+                    let fr = &frames[i];
+                    black_box(solve_frame(&mut solver, &fr.a, &fr.b, free.len(), &lower, &upper, settings.exponent, &free, &l.model, fr.valid, &mut x))
                 })
             });
         }

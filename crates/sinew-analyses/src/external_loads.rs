@@ -486,6 +486,46 @@ mod tests {
     }
 
     #[test]
+    fn welded_mass_equals_its_weight_as_an_external_force_when_static() {
+        use crate::inverse_dynamics::run_inverse_dynamics;
+        use crate::motion::{MappedMotion, MissingCoordinate};
+        use crate::preprocess::PreparedMotion;
+        use sinew_model::math::spatial::Mat3;
+        use sinew_model::model::edit::{add_welded_load, solid_sphere_inertia};
+        let model = parse_osim(MODEL, Path::new("pend.osim")).unwrap();
+        let (m, c) = (5.0, Vec3::new(0.03, -0.9, 0.01));
+        let mut heavy = model.clone();
+        add_welded_load(&mut heavy, "rod", m, c, solid_sphere_inertia(m, 0.06)).unwrap();
+        assert_ne!(heavy.bodies[1].inertia_com_kgm2, Mat3::zeros());
+        let d = temp_dir("weld");
+        let mut s = "w\nversion=1\nnRows=4\nnColumns=10\ninDegrees=no\nendheader\ntime\tfx\tfy\tfz\tpx\tpy\tpz\tmx\tmy\tmz\n".to_string();
+        for r in 0..4 {
+            s += &format!("{}\t0\t{}\t0\t{}\t{}\t{}\t0\t0\t0\n", r as f64 * 0.5, -m * 9.80665, c.x, c.y, c.z);
+        }
+        std::fs::write(d.join("push.mot"), s).unwrap();
+        let p = d.join("l.xml");
+        std::fs::write(&p, xml("rod", "f", "rod")).unwrap();
+        let el = ExternalLoads::load(&p, &model, &d).unwrap();
+        let time: Vec<f64> = (0..11).map(|i| i as f64 * 0.1).collect();
+        let mapped = MappedMotion { time, values: vec![Some(vec![0.7; 11])], speeds: vec![None] };
+        let run = |model: &Model, loads: Option<&ExternalLoads>| {
+            let tree = Tree::new(model);
+            let prepared = PreparedMotion::new(model, &mapped, None, MissingCoordinate::Default, Path::new("still.mot")).unwrap();
+            match loads {
+                Some(el) => {
+                    let mut f = |t: f64, kin: &KinematicsData, _q: &[f64], _u: &[f64], l: &mut AppliedLoads| el.apply(t, &tree, kin, l);
+                    run_inverse_dynamics(model, &tree, &prepared, None, Some(&mut f)).tau
+                }
+                None => run_inverse_dynamics(model, &tree, &prepared, None, None).tau,
+            }
+        };
+        let (with_mass, with_force) = (run(&heavy, None), run(&model, Some(&el)));
+        for (a, b) in with_mass.iter().zip(&with_force) {
+            assert!((a[0] - b[0]).abs() < 1e-12 * a[0].abs().max(1.0), "welded {} vs external {}", a[0], b[0]);
+        }
+    }
+
+    #[test]
     fn bad_inputs_name_the_problem() {
         let model = parse_osim(MODEL, Path::new("pend.osim")).unwrap();
         let d = temp_dir("bad");

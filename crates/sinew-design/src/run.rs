@@ -143,8 +143,31 @@ pub fn write_results(engine: &Engine, run: &StudyRun, dir: &Path) -> std::io::Re
         csv.push('\n');
     }
     std::fs::write(dir.join("results.csv"), csv)?;
+    std::fs::write(dir.join("study.toml"), &engine.study.text)?;
     if let Some(b) = run.best {
         std::fs::write(dir.join("best.toml"), best_toml(engine, &run.rows[b]))?;
+        write_series(engine, &run.rows[b].result.x, dir)?;
+    }
+    Ok(())
+}
+
+/// Writes `series_<motion>.json`: the per-frame series of the no-device baseline and of the
+/// design `x` (controls, device force/length/speed/power, joint reaction), for plots and reports.
+pub fn write_series(engine: &Engine, x: &[f64], dir: &Path) -> std::io::Result<()> {
+    let devices = engine.study.devices_at(&engine.tree, x);
+    for (mi, m) in engine.motions.iter().enumerate() {
+        let base = engine.evaluate_motion(&[], mi, true);
+        let best = engine.evaluate_motion(&devices, mi, true);
+        let doc = serde_json::json!({
+            "motion": m.name,
+            "design": x,
+            "variables": engine.study.variables.iter().map(|v| v.name.clone()).collect::<Vec<_>>(),
+            "baseline": base.series,
+            "best": best.series,
+            "baseline_metrics": base.metrics,
+            "best_metrics": best.metrics,
+        });
+        std::fs::write(dir.join(format!("series_{}.json", m.name)), serde_json::to_string(&doc).map_err(std::io::Error::other)?)?;
     }
     Ok(())
 }

@@ -873,7 +873,9 @@ impl Solver {
         if !(p.exponent.is_finite() && p.exponent >= 1.0) {
             return false;
         }
-        if !p.a.iter().all(|v| v.is_finite()) || !p.b.iter().all(|v| v.is_finite()) {
+        // Σ v·0 is NaN iff some entry is ±∞ or NaN (and it vectorises, unlike `all`).
+        let probe = |s: &[f64]| s.iter().fold(0.0f64, |acc, &v| acc + v * 0.0);
+        if probe(p.a).is_nan() || probe(p.b).is_nan() {
             return false;
         }
         for i in 0..n {

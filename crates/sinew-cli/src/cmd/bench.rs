@@ -14,7 +14,9 @@
 //! * `inverse_dynamics`: [`run_inverse_dynamics`] over the spline sample times in the range.
 //! * `static_optimization`: [`run_static_optimization`] over the range (its own setup,
 //!   target splines and actuator compilation included), plus a 1-frame run to separate the
-//!   fixed cost from the marginal cost per frame.
+//!   fixed cost from the marginal cost per frame, and its two halves timed apart:
+//!   [`build_frames`] (targets, kinematics, paths, mass matrix, `A` and `b` of every frame) and
+//!   [`solve_frame`] over the built frames in order (warm started, as in a run).
 //!
 //! `per_frame_ms` is the run time divided by the number of frames; `end_to_end_per_frame_ms`
 //! adds `prepare` (and for SO nothing else is needed), which is what OpenSim's `tool.run()`
@@ -26,7 +28,8 @@ use sinew_analyses::inverse_dynamics::run_inverse_dynamics;
 use sinew_analyses::motion::{map_table_with, MissingCoordinate, States};
 use sinew_analyses::muscle_analysis::{run_muscle_analysis, unlocked_coordinates, MomentArmMethod, MuscleAnalysisOptions};
 use sinew_analyses::preprocess::PreparedMotion;
-use sinew_analyses::so::{analysis_rows, run_static_optimization, SoSettings};
+use sinew_analyses::so::solver::Solver;
+use sinew_analyses::so::{actuators, analysis_rows, build_frames, free_coordinates, run_static_optimization, solve_frame, SoSettings};
 use sinew_kinematics::path::PathSet;
 use sinew_kinematics::Tree;
 use sinew_model::io::osim::{load_osim_with, LoadOptions};
@@ -229,7 +232,23 @@ pub fn run(a: Args) -> Result<()> {
         let t_first = res.time.first().copied().unwrap_or(0.0);
         let one = SoSettings { time_range: Some((t_first, t_first)), ..Default::default() };
         let (s1, _) = time_repeated(r, || run_static_optimization(&model, &tree, &paths, &all_states, &one));
-        let per: Vec<f64> = s.iter().map(|x| x / n.max(1) as f64).collect();
+        // The two halves of a run: building every frame's problem (targets, kinematics, paths,
+        // mass matrix, A and b) and solving them in sequence (warm started, as in a run).
+        let acts = actuators(&model, &paths, &settings).map_err(|e| anyhow::anyhow!(e))?;
+        let free = free_coordinates(&model);
+        let (sb, frames) = time_repeated(r, || build_frames(&model, &tree, &paths, &all_states, &acts, &settings));
+        let frames = frames.map_err(|e| anyhow::anyhow!(e))?;
+        let lower: Vec<f64> = acts.iter().map(|a| a.bounds[0]).collect();
+        let upper: Vec<f64> = acts.iter().map(|a| a.bounds[1]).collect();
+        let (ss, _) = time_repeated(r, || {
+            let mut solver = Solver::new(acts.len(), free.len());
+            let mut x = vec![0.0; acts.len()];
+            for fr in &frames {
+                black_box(solve_frame(&mut solver, &fr.a, &fr.b, free.len(), &lower, &upper, settings.exponent, &free, &model, fr.valid, &mut x));
+            }
+        });
+        let nf = n.max(1) as f64;
+        let per: Vec<f64> = s.iter().map(|x| x / nf).collect();
         let marginal = if n > 1 { (median(&s) - median(&s1)) * 1e3 / (n - 1) as f64 } else { f64::NAN };
         report["static_optimization"] = json!({
             "frames": n,
@@ -240,7 +259,9 @@ pub fn run(a: Args) -> Result<()> {
             "one_frame_run_ms": stats_ms(&s1),
             "per_frame_ms": stats_ms(&per),
             "marginal_per_frame_ms": marginal,
-            "end_to_end_per_frame_ms": (median(&s) + prep_med) * 1e3 / n.max(1) as f64,
+            "build_per_frame_ms": median(&sb) * 1e3 / nf,
+            "solve_per_frame_ms": median(&ss) * 1e3 / nf,
+            "end_to_end_per_frame_ms": (median(&s) + prep_med) * 1e3 / nf,
         });
     }
     println!("{}", serde_json::to_string_pretty(&report)?);

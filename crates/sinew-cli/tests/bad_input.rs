@@ -1,0 +1,142 @@
+//! Bad inputs to the `sinew` binary: each must exit non-zero with a message that says what
+//! and where, and never panic. Uses the project's own example model (`examples/elbow`).
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn example_model() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/elbow/elbow.osim")
+}
+
+fn temp_dir(tag: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("sinew_bad_input_{tag}_{}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// Runs the binary; asserts failure without a panic and returns stderr.
+fn fails(args: &[&std::ffi::OsStr]) -> String {
+    let o = Command::new(env!("CARGO_BIN_EXE_sinew")).args(args).output().unwrap();
+    let stderr = String::from_utf8_lossy(&o.stderr).into_owned();
+    assert!(!o.status.success(), "expected failure of {args:?}; stdout {}", String::from_utf8_lossy(&o.stdout));
+    assert!(!stderr.contains("panicked"), "panic: {stderr}");
+    assert!(stderr.starts_with("error: "), "{stderr}");
+    stderr
+}
+
+fn motion(rows: &[(f64, f64)]) -> String {
+    let mut s = format!("m\nversion=1\nnRows={}\nnColumns=2\ninDegrees=yes\nendheader\ntime\telbow_flexion\n", rows.len());
+    for (t, q) in rows {
+        s += &format!("{t}\t{q}\n");
+    }
+    s
+}
+
+#[test]
+fn motion_with_irregular_or_too_short_time_is_refused() {
+    let d = temp_dir("motion");
+    let model = example_model();
+    let out = d.join("id.sto");
+    // A repeated time.
+    let p = d.join("repeated_time.mot");
+    std::fs::write(&p, motion(&[(0.0, 10.0), (0.01, 11.0), (0.02, 12.0), (0.02, 13.0), (0.04, 14.0), (0.05, 15.0)])).unwrap();
+    let e = fails(&["inverse-dynamics".as_ref(), "--model".as_ref(), model.as_os_str(), "--motion".as_ref(), p.as_os_str(), "--out".as_ref(), out.as_os_str()]);
+    assert!(e.contains("repeated_time.mot:11:") && e.contains("strictly increasing"), "{e}");
+    // A time step too small to resample at before filtering.
+    let p = d.join("tiny_step.mot");
+    std::fs::write(&p, motion(&[(0.0, 10.0), (1e-17, 11.0), (0.02, 12.0), (0.03, 13.0), (0.04, 14.0), (0.05, 15.0)])).unwrap();
+    for cmd in ["inverse-dynamics", "joint-reaction"] {
+        let target = if cmd == "joint-reaction" { d.clone() } else { out.clone() };
+        let e = fails(&[cmd.as_ref(), "--model".as_ref(), model.as_os_str(), "--motion".as_ref(), p.as_os_str(), "--lowpass-hz".as_ref(), "6".as_ref(), "--out".as_ref(), target.as_os_str()]);
+        assert!(e.contains("tiny_step.mot") && e.contains("time step"), "{cmd}: {e}");
+    }
+    // Too few rows to spline (and filter).
+    let p = d.join("short.mot");
+    std::fs::write(&p, motion(&[(0.0, 10.0), (0.01, 11.0), (0.02, 12.0)])).unwrap();
+    let e = fails(&["inverse-dynamics".as_ref(), "--model".as_ref(), model.as_os_str(), "--motion".as_ref(), p.as_os_str(), "--lowpass-hz".as_ref(), "6".as_ref(), "--out".as_ref(), out.as_os_str()]);
+    assert!(e.contains("short.mot") && e.contains("3"), "{e}");
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn external_load_on_a_missing_body_is_refused() {
+    let d = temp_dir("extload");
+    let model = example_model();
+    let mot = d.join("q.mot");
+    std::fs::write(&mot, motion(&(0..20).map(|i| (i as f64 * 0.01, 90.0 + i as f64)).collect::<Vec<_>>())).unwrap();
+    std::fs::write(
+        d.join("load.mot"),
+        "load\nversion=1\nnRows=2\nnColumns=4\ninDegrees=no\nendheader\ntime\tfx\tfy\tfz\n0\t0\t-20\t0\n1\t0\t-20\t0\n",
+    )
+    .unwrap();
+    let xml = d.join("loads.xml");
+    std::fs::write(
+        &xml,
+        r#"<?xml version="1.0" encoding="UTF-8" ?>
+<OpenSimDocument Version="40000">
+  <ExternalLoads name="held">
+    <objects>
+      <ExternalForce name="weight">
+        <applied_to_body>hand</applied_to_body>
+        <force_identifier>f</force_identifier>
+      </ExternalForce>
+    </objects>
+    <datafile>load.mot</datafile>
+  </ExternalLoads>
+</OpenSimDocument>
+"#,
+    )
+    .unwrap();
+    let out = d.join("id.sto");
+    let e = fails(&["inverse-dynamics".as_ref(), "--model".as_ref(), model.as_os_str(), "--motion".as_ref(), mot.as_os_str(), "--external-loads".as_ref(), xml.as_os_str(), "--out".as_ref(), out.as_os_str()]);
+    assert!(e.contains("loads.xml:6:") && e.contains("'hand'") && e.contains("forearm"), "{e}");
+    // The same file with the right body runs.
+    std::fs::write(&xml, std::fs::read_to_string(&xml).unwrap().replace(">hand<", ">forearm<")).unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_sinew"))
+        .args(["inverse-dynamics".as_ref(), "--model".as_ref(), model.as_os_str(), "--motion".as_ref(), mot.as_os_str(), "--external-loads".as_ref(), xml.as_os_str(), "--out".as_ref(), out.as_os_str()])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn setup_with_an_unsupported_option_is_refused() {
+    let d = temp_dir("setup");
+    let model = example_model();
+    let setup = |extra: &str| {
+        format!(
+            r#"<?xml version="1.0" encoding="UTF-8" ?>
+<OpenSimDocument Version="40000">
+  <AnalyzeTool name="elbow">
+    <model_file>{}</model_file>
+    <coordinates_file>q.mot</coordinates_file>
+    <initial_time>0</initial_time>
+    <final_time>0.1</final_time>
+    {extra}
+    <AnalysisSet name="Analyses"><objects>
+      <StaticOptimization name="StaticOptimization"><use_muscle_physiology>true</use_muscle_physiology></StaticOptimization>
+    </objects></AnalysisSet>
+  </AnalyzeTool>
+</OpenSimDocument>
+"#,
+            model.display()
+        )
+    };
+    std::fs::write(d.join("q.mot"), motion(&(0..20).map(|i| (i as f64 * 0.01, 90.0 + i as f64)).collect::<Vec<_>>())).unwrap();
+    let p = d.join("setup.xml");
+    for (extra, expect) in [
+        ("<speeds_file>u.sto</speeds_file>", "speeds_file"),
+        ("<replace_force_set>true</replace_force_set>", "replace_force_set"),
+        ("<use_fancy_integrator>yes</use_fancy_integrator>", "use_fancy_integrator"),
+    ] {
+        std::fs::write(&p, setup(extra)).unwrap();
+        let e = fails(&["run-tool".as_ref(), p.as_os_str(), "--out".as_ref(), d.join("out").as_os_str()]);
+        assert!(e.contains("setup.xml:8:") && e.contains(expect), "{e}");
+    }
+    // An unsupported analysis type names its element and line.
+    std::fs::write(&p, setup("").replace("<StaticOptimization name=\"StaticOptimization\"><use_muscle_physiology>true</use_muscle_physiology></StaticOptimization>", "<BodyKinematics name=\"bk\"/>")).unwrap();
+    let e = fails(&["run-tool".as_ref(), p.as_os_str()]);
+    assert!(e.contains("setup.xml:10:") && e.contains("BodyKinematics"), "{e}");
+    let _ = std::fs::remove_dir_all(&d);
+}
