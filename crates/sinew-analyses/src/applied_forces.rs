@@ -68,10 +68,10 @@ impl ActuatorForces {
                 }
             }
         }
-        if applied.is_empty() && first_missing.is_some() {
+        if let (true, Some(m)) = (applied.is_empty(), &first_missing) {
             return Err(Error::Motion {
                 path: path.to_path_buf(),
-                message: format!("the forces file has no column for actuator '{}' (the first actuator of model '{}'), so no actuator force could be applied", first_missing.unwrap(), model.name),
+                message: format!("the forces file has no column for actuator '{m}' (the first actuator of model '{}'), so no actuator force could be applied", model.name),
             });
         }
         Ok(ActuatorForces { path: path.to_path_buf(), time: table.time.clone(), applied, first_missing, columns: table.columns.clone() })

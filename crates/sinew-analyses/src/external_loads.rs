@@ -280,8 +280,8 @@ impl ExternalLoads {
         if fid.is_none() && tid.is_none() {
             return Err(err(f, format!("ExternalForce '{fname}' has neither a force_identifier nor a torque_identifier")));
         }
-        if fid.is_none() && pid.is_some() {
-            return Err(err(pid.unwrap().0, format!("ExternalForce '{fname}' specifies a point but no force")));
+        if let (None, Some((pnode, _))) = (&fid, &pid) {
+            return Err(err(*pnode, format!("ExternalForce '{fname}' specifies a point but no force")));
         }
         let point_expressed_in = if pid.is_some() { frame(point_in, "point_expressed_in_body")? } else { BodyId(0) };
         let columns = |v: Option<(roxmltree::Node, String)>, what: &str| -> Result<Option<Vec3Curve>, XmlErr> {

@@ -254,7 +254,7 @@ fn parse_id(tool: Node, path: &Path, dir: &Path) -> Result<InverseDynamicsSetup,
             }
             "time_range" => {
                 let v = numbers(c, 2)?;
-                if !(v[0] <= v[1]) {
+                if v[0].partial_cmp(&v[1]) == Some(std::cmp::Ordering::Greater) || v.iter().any(|x| x.is_nan()) {
                     return Err(err(c, format!("time_range start {} is after its end {}", v[0], v[1])));
                 }
                 s.time_range_s = (v[0], v[1]);
@@ -312,7 +312,7 @@ fn parse_analyze(tool: Node, path: &Path, dir: &Path) -> Result<AnalyzeSetup, Xm
             "results_directory" => s.results_directory = file_value(c).map_or_else(|| dir.to_path_buf(), |v| resolve(dir, &v)),
             "output_precision" => {
                 let p = number(c)?;
-                if !(p >= 0.0 && p <= 30.0 && p.fract() == 0.0) {
+                if !((0.0..=30.0).contains(&p) && p.fract() == 0.0) {
                     return Err(err(c, format!("output_precision must be an integer from 0 to 30, is {p}")));
                 }
                 s.output_precision = p as usize;
@@ -382,7 +382,7 @@ fn parse_analyze(tool: Node, path: &Path, dir: &Path) -> Result<AnalyzeSetup, Xm
         (None, Some(c)) => AnalyzeInput::Coordinates { path: resolve(dir, &c), lowpass_hz: lowpass.filter(|f| *f >= 0.0) },
         (None, None) => return Err(err(tool, "either a states_file or a coordinates_file must be given")),
     };
-    if !(s.time_range_s.0 <= s.time_range_s.1) {
+    if s.time_range_s.0.is_nan() || s.time_range_s.1.is_nan() || s.time_range_s.0 > s.time_range_s.1 {
         return Err(err(tool, format!("initial_time {} is after final_time {}", s.time_range_s.0, s.time_range_s.1)));
     }
     if s.analyses.is_empty() {
@@ -397,6 +397,9 @@ fn parse_analyze(tool: Node, path: &Path, dir: &Path) -> Result<AnalyzeSetup, Xm
 /// Parses one analysis; `None` if it is off.
 fn parse_analysis(a: Node, dir: &Path) -> Result<Option<AnalysisSetup>, XmlErr> {
     let kind = a.tag_name().name();
+    if kind == "InverseDynamics" {
+        return Err(err(a, "the InverseDynamics analysis is not supported: use an InverseDynamicsTool setup (OpenSim 4.6 cannot run this analysis either: unregistered type, and a crash once registered)"));
+    }
     if !matches!(kind, "StaticOptimization" | "JointReaction" | "MuscleAnalysis") {
         return Err(err(a, format!("analysis type {kind} is not supported (supported: StaticOptimization, JointReaction, MuscleAnalysis)")));
     }

@@ -200,6 +200,7 @@ fn inverse_dynamics_recovers_applied_forces_of_a_simulated_motion() {
     assert_eq!(id.time.len(), samples);
     let edge = 30;
     let (mut worst, mut at, mut peak, mut worst_edge, mut worst_inner) = (0.0f64, String::new(), 0.0f64, 0.0f64, 0.0f64);
+    #[allow(clippy::needless_range_loop)]
     for f in 0..samples {
         for c in 0..nu {
             let e = (id.tau[f][c] - taus[f][c]).abs();

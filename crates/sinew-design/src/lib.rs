@@ -4,6 +4,7 @@
 pub mod device;
 pub mod spec;
 pub mod objective;
+pub mod merge;
 pub mod run;
 pub mod runner;
 pub mod study;

@@ -334,13 +334,24 @@ pub fn build_frames(model: &Model, tree: &Tree, paths: &PathSet, states: &States
     Ok(out)
 }
 
-/// Replaces `b` by its projection onto the column space of `A` (m x n, column-major);
-/// returns the largest removed component.
+/// Relative singular-value cutoff below which a direction of `A` counts as unreachable.
+///
+/// With a closed chain (the thoracoscapular AC joint) `A` is rank deficient, and at some poses a
+/// further direction is reachable only with forces ~1e-8..1e-6 of the others: the independently
+/// splined targets then ask for accelerations along it that the muscles cannot make within their
+/// bounds. Measured on the thorax-locked model: at 1e-10 the least-squares compromise costs 30x
+/// OpenSim's effort on 92 of 401 frames (where OpenSim's IPOPT, tol 1e-4, misses the equalities by
+/// 10-25x more); at 1e-6 every frame solves exactly and the removed target part is reported.
+pub const UNREACHABLE_RELATIVE_SINGULAR_VALUE: f64 = 1e-6;
+
+/// Replaces `b` by its projection onto the column space of `A` (m x n, column-major), ignoring
+/// directions with singular values below [`UNREACHABLE_RELATIVE_SINGULAR_VALUE`] times the
+/// largest; returns the largest removed component.
 pub fn project_onto_range(a: &[f64], m: usize, n: usize, b: &mut [f64]) -> f64 {
     let am = nalgebra::DMatrix::from_column_slice(m, n, a);
     let svd = am.svd(true, false);
     let u = svd.u.as_ref().expect("U requested");
-    let tol = 1e-10 * svd.singular_values.max().max(1e-300);
+    let tol = UNREACHABLE_RELATIVE_SINGULAR_VALUE * svd.singular_values.max().max(1e-300);
     let bv = nalgebra::DVector::from_column_slice(b);
     let mut proj = nalgebra::DVector::zeros(m);
     for (i, sv) in svd.singular_values.iter().enumerate() {

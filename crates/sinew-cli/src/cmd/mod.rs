@@ -9,3 +9,4 @@ pub mod muscle_analysis;
 pub mod run_tool;
 pub mod static_optimization;
 pub mod study;
+pub mod study_merge;

@@ -1,26 +1,43 @@
-//! `sinew study FILE.toml --out DIR`: evaluate a device design study.
+//! `sinew study FILE.toml --out DIR [--shard I/N]`: evaluate a device design study (or one shard
+//! of it); `sinew study merge SHARD_DIR... --out DIR` joins shards; `sinew study slurm FILE.toml`
+//! prints a Slurm driver script (job array + dependent merge job).
 
 use anyhow::{bail, Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};
+use sinew_design::merge::ShardInfo;
 use sinew_design::run::{run_study, write_results};
 use sinew_design::runner::Engine;
 use sinew_design::study::Study;
 use std::path::PathBuf;
 
-/// Arguments.
+/// Arguments. `sinew study FILE --out DIR` runs a study; the subcommands `merge` and `slurm`
+/// (recognized only as the first word after `study`) handle sharded runs.
 #[derive(clap::Args)]
+#[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
 pub struct Args {
+    #[command(subcommand)]
+    pub command: Option<StudyCommand>,
     /// The study file (TOML; see examples/).
-    pub file: PathBuf,
-    /// Output folder for results.csv and best.toml.
-    #[arg(long)]
-    pub out: PathBuf,
+    #[arg(required = true)]
+    pub file: Option<PathBuf>,
+    /// Output folder for results.csv, best.toml, series_<motion>.json, study.toml and shard.json.
+    #[arg(long, required = true)]
+    pub out: Option<PathBuf>,
     /// Evaluate shard I of N (`I/N`, 0-based); defaults to SLURM_ARRAY_TASK_ID/SLURM_ARRAY_TASK_COUNT when set.
     #[arg(long)]
     pub shard: Option<String>,
     /// Worker threads (default: all cores).
     #[arg(long)]
     pub threads: Option<usize>,
+}
+
+/// Subcommands of `sinew study`.
+#[derive(clap::Subcommand)]
+pub enum StudyCommand {
+    /// Merge the output folders of shards 0..N of one study into the output of a single run.
+    Merge(super::study_merge::MergeArgs),
+    /// Print a driver script that submits the study as a Slurm job array plus a dependent merge job.
+    Slurm(super::study_merge::SlurmArgs),
 }
 
 fn parse_shard(a: &Args) -> Result<Option<(usize, usize)>> {
@@ -39,13 +56,21 @@ fn parse_shard(a: &Args) -> Result<Option<(usize, usize)>> {
 
 /// Runs the study.
 pub fn run(a: Args) -> Result<()> {
+    match a.command {
+        Some(StudyCommand::Merge(m)) => return super::study_merge::merge(m),
+        Some(StudyCommand::Slurm(s)) => return super::study_merge::slurm(s),
+        None => {}
+    }
     let shard = parse_shard(&a)?;
+    let (Some(file), Some(out)) = (a.file.clone(), a.out.clone()) else {
+        bail!("usage: sinew study FILE.toml --out DIR");
+    };
     if let Some(t) = a.threads {
         rayon::ThreadPoolBuilder::new().num_threads(t).build_global().ok();
     }
-    let study = Study::load(&a.file).map_err(|e| anyhow::anyhow!("invalid study file:\n{e}"))?;
+    let study = Study::load(&file).map_err(|e| anyhow::anyhow!("invalid study file:\n{e}"))?;
     let t0 = std::time::Instant::now();
-    let engine = Engine::new(&study).map_err(|e| anyhow::anyhow!("{}: {e}", a.file.display()))?;
+    let engine = Engine::new(&study).map_err(|e| anyhow::anyhow!("{}: {e}", file.display()))?;
     let prep = t0.elapsed().as_secs_f64();
     for m in &engine.motions {
         println!(
@@ -65,7 +90,8 @@ pub fn run(a: Args) -> Result<()> {
     });
     bar.finish_and_clear();
     let dt = t1.elapsed().as_secs_f64();
-    write_results(&engine, &run, &a.out).with_context(|| format!("writing results to {}", a.out.display()))?;
+    write_results(&engine, &run, &out).with_context(|| format!("writing results to {}", out.display()))?;
+    ShardInfo::of_run(&engine, &run, shard).write(&out).with_context(|| format!("writing {}", out.join(sinew_design::merge::SHARD_FILE).display()))?;
     println!(
         "{} designs ({} search{}, {} excluded) in {:.2} s ({:.1} designs/s; caches built in {:.2} s)",
         run.rows.len(),
@@ -81,6 +107,6 @@ pub fn run(a: Args) -> Result<()> {
         let vars: Vec<String> = study.variables.iter().zip(&r.x).map(|(v, x)| format!("{} = {x:.4}", v.name)).collect();
         println!("best design {}: {} -> {} = {:.4} (1 = no device)", run.rows[b].id, vars.join(", "), study.objective.kind, r.score);
     }
-    println!("wrote {}\nwrote {}", a.out.join("results.csv").display(), a.out.join("best.toml").display());
+    println!("wrote {}\nwrote {}", out.join("results.csv").display(), out.join("best.toml").display());
     Ok(())
 }

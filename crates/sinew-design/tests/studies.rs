@@ -1,0 +1,152 @@
+//! Design studies on the project's own elbow model: qualitative results the seed papers report,
+//! exact baseline ratios for slack devices, determinism, and bad study files.
+
+use sinew_design::run::run_study;
+use sinew_design::runner::Engine;
+use sinew_design::study::Study;
+use std::path::{Path, PathBuf};
+
+fn repo() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+/// Writes a study file next to the elbow example (so its relative paths resolve) in a temp dir.
+fn study_file(name: &str, body: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("sinew_study_test_{}_{name}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let elbow = repo().join("examples/elbow");
+    let text = body.replace("@ELBOW@", &elbow.to_string_lossy());
+    let p = dir.join(format!("{name}.toml"));
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+const EXOTENDON: &str = r#"
+[study]
+name = "elbow_exotendon"
+model = "@ELBOW@/elbow.osim"
+
+[[motion]]
+name = "flexion"
+file = "@ELBOW@/elbow_flexion.mot"
+
+[[load]]
+body = "forearm"
+mass_kg = 3.0
+location_m = [0.0, -0.33, 0.0]
+
+# An elastic band in front of the elbow: stretched when the elbow extends, it helps the flexors
+# hold the load; too short, it pulls harder than the motion needs and the extensors must fight it.
+[[device]]
+name = "band"
+kind = "exotendon"
+stiffness_npm = 2000.0
+rest_length_m = "$rest"
+point = [
+  { body = "humerus", location_m = [0.05, -0.10, 0.0] },
+  { body = "forearm", location_m = [0.04, -0.12, 0.0] },
+]
+
+[[variable]]
+name = "rest"
+range = [0.05, 0.45]
+steps = 9
+
+[objective]
+kind = "muscle_effort"
+"#;
+
+#[test]
+fn exotendon_slack_is_exactly_baseline_and_too_short_costs_effort() {
+    let f = study_file("exotendon", EXOTENDON);
+    let study = Study::load(&f).unwrap();
+    let engine = Engine::new(&study).unwrap();
+    assert_eq!(engine.motions[0].baseline.failed_frames, 0);
+    let run = run_study(&engine, None, &|_, _| {});
+    assert_eq!(run.rows.len(), 9);
+    let by_rest: Vec<(f64, f64)> = run.rows.iter().map(|r| (r.result.x[0], r.result.score)).collect();
+    println!("rest length -> muscle effort ratio: {by_rest:?}");
+    // Longest rest lengths: the band never stretches over the motion -> exactly the no-device effort.
+    let slack = by_rest.iter().filter(|(r, _)| *r >= 0.4).collect::<Vec<_>>();
+    assert!(!slack.is_empty());
+    for (r, s) in slack {
+        assert_eq!(*s, 1.0, "slack band at rest length {r} must give a ratio of exactly 1");
+    }
+    // Some rest length helps, the shortest one hurts (seed 000: too short a rest length raises effort).
+    let best = by_rest.iter().map(|(_, s)| *s).fold(f64::INFINITY, f64::min);
+    assert!(best < 0.95, "a well-tuned band should lower effort, best ratio {best}");
+    assert!(by_rest[0].1 > 1.0, "the shortest band should raise effort, ratio {}", by_rest[0].1);
+    // Same study, same results (also across threads: rayon is used for the grid).
+    let again = run_study(&engine, None, &|_, _| {});
+    for (a, b) in run.rows.iter().zip(&again.rows) {
+        assert_eq!(a.result.score.to_bits(), b.result.score.to_bits());
+    }
+}
+
+#[test]
+fn distal_ventral_cable_anchor_lowers_peak_elbow_reaction() {
+    let study = Study::load(&repo().join("examples/studies/elbow_cable_grid.toml")).unwrap();
+    let engine = Engine::new(&study).unwrap();
+    let run = run_study(&engine, None, &|_, _| {});
+    let score = |ventral: f64, distal: f64| {
+        run.rows.iter().find(|r| (r.result.x[0] - ventral).abs() < 1e-9 && (r.result.x[1] - distal).abs() < 1e-9).unwrap().result.score
+    };
+    // Seed 002: a more distal and more ventral forearm anchor lowers the peak elbow reaction force.
+    assert!(score(0.05, -0.20) < score(0.01, -0.20));
+    assert!(score(0.05, -0.20) < score(0.05, -0.04));
+    assert!(score(0.05, -0.20) < 1.0);
+    let best = &run.rows[run.best.unwrap()].result;
+    assert_eq!((best.x[0], best.x[1]), (0.05, -0.20));
+}
+
+#[test]
+fn bad_study_file_lists_every_problem_with_its_line() {
+    let f = study_file(
+        "bad",
+        r#"
+[study]
+name = "bad"
+model = "@ELBOW@/elbow.osim"
+
+[[motion]]
+name = "missing"
+file = "@ELBOW@/no_such_motion.mot"
+
+[[device]]
+name = "band"
+kind = "exotendon"
+stiffness_npm = 500.0
+rest_length_m = "$rest"
+point = [
+  { body = "humerus", location_m = [0.05, -0.10, 0.0] },
+  { body = "radius_nonexistent", location_m = [0.04, -0.12, 0.0] },
+]
+
+[[device]]
+name = "assist"
+kind = "joint_assist"
+coordinate = "wrist_flexion"
+profile = "gravity_compensation"
+gain = 0.3
+
+[[variable]]
+name = "rest"
+range = [-0.1, 0.5]
+steps = 3
+
+[objective]
+kind = "joint_reaction_peak"
+joint = "wrist"
+"#,
+    );
+    let e = Study::load(&f).err().expect("the study is invalid").problems;
+    let all = e.join("\n");
+    println!("{all}");
+    assert!(e.len() >= 5, "every problem listed at once: {all}");
+    let has = |needle: &str, line: usize| e.iter().any(|p| p.contains(needle) && p.contains(&format!("bad.toml:{line}:")));
+    assert!(has("no body 'radius_nonexistent'", 17), "{all}");
+    assert!(has("rest_length_m` must be > 0", 10), "{all}");
+    assert!(has("no coordinate 'wrist_flexion'", 23), "{all}");
+    assert!(has("no joint 'wrist'", 34), "{all}");
+    assert!(has("does not exist", 6), "{all}");
+}
