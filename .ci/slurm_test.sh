@@ -32,10 +32,9 @@ MUNGED=$(command -v munged || echo /usr/sbin/munged)
 SLURMCTLD=$(command -v slurmctld)
 SLURMD=$(command -v slurmd)
 
-W=$(mktemp -d "${TMPDIR:-/tmp}/sinew-slurm.XXXXXX")
-chmod 711 "$W"
+W=
 PIDS=()
-STEPD_BEFORE=" $(pgrep -x slurmstepd | tr '\n' ' ') "
+STEPD_BEFORE=" $(pgrep -x slurmstepd | tr '\n' ' ' || true) "
 cleanup() {
     local rc=$?
     set +e
@@ -54,16 +53,18 @@ cleanup() {
     for p in "${stepd[@]}"; do
         for _ in $(seq 1 100); do kill -0 "$p" 2>/dev/null || break; sleep 0.1; done
     done
-    if [ "$rc" != 0 ]; then
+    if [ "$rc" != 0 ] && [ -n "$W" ]; then
         for f in "$W"/log/* "$W"/out/logs/*; do
             [ -f "$f" ] && { echo "---- $f" >&2; tail -n 30 "$f" >&2; }
         done
     fi
-    rm -rf "$W"
+    [ -n "$W" ] && rm -rf "$W"
     exit "$rc"
 }
 trap cleanup EXIT
 trap 'exit 130' INT TERM
+W=$(mktemp -d "${TMPDIR:-/tmp}/sinew-slurm.XXXXXX")
+chmod 711 "$W"
 
 mkdir -p "$W"/{spool/ctld,spool/d,log,munge,out}
 chmod 711 "$W/munge"  # munged requires execute permission for all on the socket folder

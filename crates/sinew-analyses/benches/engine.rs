@@ -8,11 +8,11 @@
 //!   repeated here with the same public calls so a single frame can be timed).
 //! * `inverse_dynamics_frame/<model>`: spline evaluation of q, u, u-dot, kinematics and
 //!   recursive Newton-Euler, i.e. one frame of `run_inverse_dynamics`.
-//! * `static_optimization_frame/<model>`: a whole [`run_static_optimization`] over a short
+//! * `static_optimization_frame/<model>`: a whole [`run_static_optimization`] over OpenSim's
 //!   window (its setup included) divided by its number of frames; `so_build_frame/<model>`:
 //!   [`build_frames`] over that window per frame (target splines, kinematics, paths, mass
-//!   matrix, `A` and `b`); `so_solve_frame/<model>`: [`solve_frame`] on one built frame of the
-//!   whole analysis window, warm started from the previous frame.
+//!   matrix, `A` and `b`); `so_solve_frame/<model>`: [`solve_frame`] on one built frame,
+//!   warm started from the previous frame.
 //! * `model_load/<model>`: `.osim` parse; `model_compile/<model>`: [`Tree::new`] + [`PathSet::new`].
 //!
 //! The per-frame benchmarks step through the frames of the states file in order (as an
@@ -52,9 +52,7 @@ struct Case {
     states_file: PathBuf,
     /// MuscleAnalysis coordinates of OpenSim's reference run.
     coords: &'static [&'static str],
-    /// Static-optimization window benchmarked (a short part of OpenSim's run), s.
-    so_window: (f64, f64),
-    /// Analysis window of MuscleAnalysis and ID (OpenSim's run), s.
+    /// Analysis window of every analysis (OpenSim's run), s.
     window: (f64, f64),
 }
 
@@ -66,7 +64,6 @@ fn cases(r: &Path) -> Vec<Case> {
             options: LoadOptions { muscle_type: Some("Thelen2003Muscle_Deprecated".into()) },
             states_file: r.join("arm26/results/muscle_analysis/arm26_states_used.sto"),
             coords: &["r_shoulder_elev", "r_elbow_flex"],
-            so_window: (0.0, 1.0),
             window: (0.0, 1.0),
         },
         Case {
@@ -75,7 +72,6 @@ fn cases(r: &Path) -> Vec<Case> {
             options: LoadOptions::default(),
             states_file: r.join("thoracoscapular/results/so_nodevice/so_nodevice_states_used.sto"),
             coords: &["clav_prot", "clav_elev", "scapula_abduction", "scapula_elevation", "scapula_upward_rot", "scapula_winging", "plane_elv", "shoulder_elv", "axial_rot"],
-            so_window: (0.0, 0.5),
             window: (0.0, 4.0),
         },
     ]
@@ -234,8 +230,10 @@ fn bench(c: &mut Criterion) {
     }
     {
         let mut g = c.benchmark_group("static_optimization_frame");
+        // A whole thoracoscapular run takes ~0.2 s; give the run-based groups time for 20 samples.
+        g.measurement_time(Duration::from_secs(3));
         for (case, l) in cases.iter().zip(&loaded) {
-            let settings = SoSettings { time_range: Some(case.so_window), ..Default::default() };
+            let settings = SoSettings { time_range: Some(case.window), ..Default::default() };
             let frames = run_static_optimization(&l.model, &l.tree, &l.paths, &l.states, &settings).unwrap().time.len();
             g.bench_function(case.name, |b| {
                 // One criterion iteration = one frame: run whole windows and charge each
@@ -256,8 +254,9 @@ fn bench(c: &mut Criterion) {
         // its frames; includes the target splines), and solving one built frame (warm started
         // from the previous frame, stepping through the window in order).
         let mut g = c.benchmark_group("so_build_frame");
+        g.measurement_time(Duration::from_secs(3));
         for (case, l) in cases.iter().zip(&loaded) {
-            let settings = SoSettings { time_range: Some(case.so_window), ..Default::default() };
+            let settings = SoSettings { time_range: Some(case.window), ..Default::default() };
             let acts = actuators(&l.model, &l.paths, &settings).unwrap();
             let frames = build_frames(&l.model, &l.tree, &l.paths, &l.states, &acts, &settings).unwrap().len();
             g.bench_function(case.name, |b| {

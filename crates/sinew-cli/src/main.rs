@@ -34,6 +34,8 @@ enum Command {
     Bench(cmd::bench::Args),
     /// Evaluate a device design study (devices, objective, grid/GA/CMA-ES search) from a TOML file.
     Study(cmd::study::Args),
+    /// Plots and a self-contained HTML report (report.html) of a study's output folder.
+    Report(cmd::report::Args),
 }
 
 fn main() -> ExitCode {
@@ -44,6 +46,7 @@ fn main() -> ExitCode {
         Command::InverseDynamics(a) => cmd::inverse_dynamics::run(a),
         Command::StaticOptimization(a) => cmd::static_optimization::run(a),
         Command::Study(a) => cmd::study::run(a),
+        Command::Report(a) => cmd::report::run(a),
         Command::JointReaction(a) => cmd::joint_reaction::run(a),
         Command::RunTool(a) => cmd::run_tool::run(a),
         Command::Bench(a) => cmd::bench::run(a),

@@ -205,11 +205,16 @@ impl<'s> Engine<'s> {
                     col_k += 1;
                 }
             }
-            for r in 0..m {
-                let dv: f64 = fr.p_free[r * nu..(r + 1) * nu].iter().zip(&s.gen).map(|(a, b)| a * b).sum();
-                s.b[r] -= dv;
+            // A device that applies nothing this frame (a slack band) leaves the frame's problem
+            // bit-identical to the baseline's, so its ratio is exactly 1.
+            let touched = extra > 0 || s.gen.iter().any(|g| *g != 0.0);
+            if touched {
+                for r in 0..m {
+                    let dv: f64 = fr.p_free[r * nu..(r + 1) * nu].iter().zip(&s.gen).map(|(a, b)| a * b).sum();
+                    s.b[r] -= dv;
+                }
             }
-            if !devices.is_empty() && !model.constraints.is_empty() {
+            if touched && !model.constraints.is_empty() {
                 sinew_analyses::so::project_onto_range(&s.a, m, n, &mut s.b);
             }
             let status = solve_frame(&mut s.solver, &s.a, &s.b, m, &lower, &upper, p, &self.free, model, fr.valid, &mut s.x);

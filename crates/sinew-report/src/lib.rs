@@ -1,1 +1,42 @@
-pub fn x(){}
+//! Plots and a self-contained HTML report of a design study's output folder (`results.csv`,
+//! `best.toml`, `study.toml`, `series_<motion>.json`, as written by `sinew study`).
+//!
+//! [`write_report`] draws every plot as SVG and PNG into `DIR/plots/` and writes `DIR/report.html`,
+//! which inlines the SVGs and CSS (no network, no JavaScript). This crate reads files only: it
+//! does not depend on the engine crates.
+
+pub mod contour;
+pub mod data;
+pub mod figure;
+pub mod html;
+pub mod plots;
+
+use anyhow::{Context, Result};
+use std::path::{Path, PathBuf};
+
+/// What [`write_report`] wrote.
+#[derive(Clone, Debug)]
+pub struct Report {
+    /// `DIR/report.html`.
+    pub html: PathBuf,
+    /// The plot files (`DIR/plots/*.svg` and `*.png`).
+    pub plot_files: Vec<PathBuf>,
+    /// Plots or inputs that could not be used (the report notes them too).
+    pub warnings: Vec<String>,
+}
+
+/// Draws the plots of the study output in `dir` into `dir/plots/` and writes `dir/report.html`.
+pub fn write_report(dir: &Path) -> Result<Report> {
+    let out = data::StudyOutput::load(dir)?;
+    let plots_dir = dir.join("plots");
+    std::fs::create_dir_all(&plots_dir).with_context(|| format!("creating {}", plots_dir.display()))?;
+    let (plots, mut warnings) = plots::make_plots(&out, &plots_dir);
+    if out.series.is_empty() {
+        warnings.push("no series_<motion>.json files: time-series plots are missing".into());
+    }
+    let html = html::report_html(&out, &plots, &warnings);
+    let path = dir.join("report.html");
+    std::fs::write(&path, html).with_context(|| format!("writing {}", path.display()))?;
+    let plot_files = plots.iter().flat_map(|p| [plots_dir.join(format!("{}.svg", p.name)), plots_dir.join(format!("{}.png", p.name))]).collect();
+    Ok(Report { html: path, plot_files, warnings })
+}

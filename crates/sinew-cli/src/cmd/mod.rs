@@ -6,6 +6,7 @@ pub mod inspect;
 pub mod inverse_dynamics;
 pub mod joint_reaction;
 pub mod muscle_analysis;
+pub mod report;
 pub mod run_tool;
 pub mod static_optimization;
 pub mod study;

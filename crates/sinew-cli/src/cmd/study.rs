@@ -29,6 +29,9 @@ pub struct Args {
     /// Worker threads (default: all cores).
     #[arg(long)]
     pub threads: Option<usize>,
+    /// Do not write plots and report.html (see `sinew report`).
+    #[arg(long)]
+    pub no_report: bool,
 }
 
 /// Subcommands of `sinew study`.
@@ -105,8 +108,15 @@ pub fn run(a: Args) -> Result<()> {
     if let Some(b) = run.best {
         let r = &run.rows[b].result;
         let vars: Vec<String> = study.variables.iter().zip(&r.x).map(|(v, x)| format!("{} = {x:.4}", v.name)).collect();
-        println!("best design {}: {} -> {} = {:.4} (1 = no device)", run.rows[b].id, vars.join(", "), study.objective.kind, r.score);
+        let unit = if study.objective.ratio.unwrap_or(true) { " (ratio to no device)" } else { "" };
+        println!("best design {}: {} -> {} = {:.6}{unit}", run.rows[b].id, vars.join(", "), study.objective.kind, r.score);
     }
     println!("wrote {}\nwrote {}", out.join("results.csv").display(), out.join("best.toml").display());
+    if !a.no_report {
+        // The results are written: a failed report is a warning, not a failed study.
+        if let Err(e) = super::report::write(&out) {
+            eprintln!("warning: {e:#}");
+        }
+    }
     Ok(())
 }
