@@ -24,7 +24,9 @@ two ways, as in the reference README section 6:
 * ``marginal/frame`` = (run() - run() of the same setup on 3 frames) / (frames - 3).
 
 sinew is timed by ``target/release/sinew bench`` (median of repeats, one thread) on the
-``*_states_used.sto`` files of the reference runs (the exact q and u OpenSim's analyses saw).
+``*_states_used.sto`` files of the reference runs (the exact q and u OpenSim's analyses saw),
+once before and once after the OpenSim runs of a case; the two medians are averaged, so a
+change of machine load in between does not favour either engine.
 sinew's ``per-frame`` is the analysis over the frames divided by their number; its
 ``e2e/frame`` adds reading and preparing the states (and for SO the run's own setup is already
 inside). Two ratios are printed: ``run/e2e`` (OpenSim run()/frame over sinew e2e/frame) and
@@ -155,7 +157,7 @@ def opensim_case(case, ref, tmp, reps, quick):
         return s, rdir, tool.getName()
 
     res = {"opensim_version": osim.GetVersion()}
-    short_reps = max(3, reps)
+    short_reps = max(5, reps)  # short runs are noisy: at least 5 repeats
     if case == "arm26":
         osim.OpenSimObject.renameType("Thelen2003Muscle", "Thelen2003Muscle_Deprecated")
         d = os.path.join(ref, "arm26")
@@ -329,7 +331,8 @@ def opensim_case(case, ref, tmp, reps, quick):
             "short_run_frames": n3,
             "short_run_s": run3_s,
             "run_per_frame_ms": 1e3 * run_s / n,
-            "marginal_per_frame_ms": 1e3 * (run_s - run3_s) / (n - n3) if n > n3 else None,
+            # None when noise makes the difference meaningless (not positive).
+            "marginal_per_frame_ms": 1e3 * (run_s - run3_s) / (n - n3) if n > n3 and run_s > run3_s else None,
             "wall_s": time.perf_counter() - t_wall,
         }
     return res
@@ -361,6 +364,19 @@ def sinew_case(case, ref, repeats, quick):
     if p.returncode != 0:
         raise RuntimeError("sinew bench failed for %s:\n%s" % (case, p.stderr))
     return json.loads(p.stdout)
+
+
+def bracket(before, after):
+    """sinew timings taken before and after the (long) OpenSim runs, merged: every median
+    and per-frame figure becomes the mean of the two, so a change of machine load during the
+    OpenSim runs biases neither side."""
+    def merge(a, b):
+        if isinstance(a, dict) and isinstance(b, dict):
+            return {k: merge(a[k], b[k]) if k in b else a[k] for k in a}
+        if isinstance(a, float) and isinstance(b, float):
+            return 0.5 * (a + b)
+        return a
+    return merge(before, after)
 
 
 # ---------------------------------------------------------------------------
@@ -409,8 +425,8 @@ def main():
     tmp = tempfile.mkdtemp(prefix="sinew_bench_vs_opensim_")
     try:
         for case in cases:
-            print("[%s] sinew bench ..." % case, file=sys.stderr)
-            s = sinew_case(case, ref, args.repeats, args.quick)
+            print("[%s] sinew bench (before OpenSim) ..." % case, file=sys.stderr)
+            s_before = sinew_case(case, ref, args.repeats, args.quick)
             print("[%s] OpenSim 4.6 (%s) ..." % (case, args.python), file=sys.stderr)
             result = os.path.join(tmp, case + "_opensim.json")
             log = os.path.join(tmp, case + "_opensim_console.txt")
@@ -423,7 +439,10 @@ def main():
                 raise RuntimeError("OpenSim case %s failed (rc %s):\n%s" % (case, p.returncode, "\n".join(tail)))
             with open(result) as f:
                 o = json.load(f)
-            report["cases"][case] = {"opensim": o, "sinew": s}
+            print("[%s] sinew bench (after OpenSim) ..." % case, file=sys.stderr)
+            s_after = sinew_case(case, ref, args.repeats, args.quick)
+            report["cases"][case] = {"opensim": o, "sinew": bracket(s_before, s_after),
+                                     "sinew_before": s_before, "sinew_after": s_after}
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
 
@@ -475,6 +494,8 @@ def main():
                 case, so["failed_frames"]))
     try:
         report["loadavg_at_end"] = os.getloadavg()
+        print("load average at end %s (on %d cores; above the core count, every figure is inflated and noisy)" % (
+            "/".join("%.2f" % x for x in report["loadavg_at_end"]), machine["nproc"]))
     except OSError:
         pass
     if args.json:

@@ -250,6 +250,10 @@ pub struct StudyInfo {
     pub joint: Option<String>,
     /// `[objective] frame`.
     pub frame: Option<String>,
+    /// `[objective] ratio` (default true: scores are ratios to the no-device baseline).
+    pub ratio: bool,
+    /// `[objective] terms` of a weighted objective: (metric, weight).
+    pub terms: Vec<(String, f64)>,
     /// Variables.
     pub variables: Vec<VariableInfo>,
     /// Devices.
@@ -282,6 +286,12 @@ impl StudyInfo {
             .iter()
             .filter_map(|d| Some(DeviceInfo { name: d.get("name")?.as_str()?.to_string(), kind: d.get("kind").and_then(|k| k.as_str()).unwrap_or("").to_string() }))
             .collect();
+        let terms = objective
+            .and_then(|o| o.get("terms"))
+            .and_then(|t| t.as_array())
+            .map(|t| t.iter().filter_map(|p| p.as_array().filter(|p| p.len() == 2).and_then(|p| Some((p[0].as_str()?.to_string(), num(&p[1])?)))).collect())
+            .unwrap_or_default();
+        let ratio = objective.and_then(|o| o.get("ratio")).and_then(|r| r.as_bool()).unwrap_or(true);
         let motions = arr("motion").iter().filter_map(|m| m.get("name")?.as_str().map(str::to_string)).collect();
         StudyInfo {
             text: text.to_string(),
@@ -291,6 +301,8 @@ impl StudyInfo {
             objective: s(objective, "kind"),
             joint: s(objective, "joint"),
             frame: s(objective, "frame"),
+            ratio,
+            terms,
             variables,
             devices,
             motions,
@@ -399,6 +411,32 @@ impl StudyOutput {
         id.and_then(|id| self.results.designs.iter().find(|d| d.id as i64 == id)).or_else(|| self.results.ranked().first().copied())
     }
 
+    /// The score of "no device" (the level the device must beat): 1 for ratio objectives, the
+    /// sum of the weights for weighted ones, the mean baseline value for raw (`ratio = false`)
+    /// objectives; None when it cannot be told from the files.
+    pub fn no_device_score(&self) -> Option<f64> {
+        let st = &self.study;
+        let weighted = st.objective.as_deref() == Some("weighted") || self.results.objective == "weighted";
+        match (st.ratio, weighted) {
+            (true, false) => Some(1.0),
+            (true, true) => (!st.terms.is_empty()).then(|| st.terms.iter().map(|t| t.1).sum()),
+            (false, false) => {
+                let d = self.results.designs.first()?;
+                let b: Vec<f64> = d.motions.iter().map(|m| m.baseline).collect();
+                let v = b.iter().sum::<f64>() / b.len().max(1) as f64;
+                v.is_finite().then_some(v)
+            }
+            (false, true) => {
+                if st.terms.is_empty() || self.series.len() != self.results.motions.len() {
+                    return None;
+                }
+                let per: Vec<f64> = self.series.iter().map(|s| st.terms.iter().map(|(k, w)| w * s.baseline_metrics.get(k).copied().flatten().unwrap_or(f64::NAN)).sum()).collect();
+                let v = per.iter().sum::<f64>() / per.len().max(1) as f64;
+                v.is_finite().then_some(v)
+            }
+        }
+    }
+
     /// Axis label of variable `i`: its name and unit.
     pub fn variable_label(&self, i: usize) -> String {
         let name = &self.results.variables[i];
@@ -425,6 +463,18 @@ mod tests {
         assert!(r.designs[1].score.is_nan());
         assert_eq!(r.designs[1].motions[0].failed_frames, 3.0);
         assert_eq!(r.ranked().len(), 1);
+    }
+
+    #[test]
+    fn no_device_level() {
+        let csv = "design,a,score,m_effort,m_effort_baseline,m_score,m_effort_ratio,m_failed_frames\n0,1,3,3,4,3,0.75,0\n";
+        let mut o = StudyOutput { results: Results::parse(csv).unwrap(), ..Default::default() };
+        o.study = StudyInfo::parse("[objective]\nkind = \"effort\"\n");
+        assert_eq!(o.no_device_score(), Some(1.0));
+        o.study = StudyInfo::parse("[objective]\nkind = \"effort\"\nratio = false\n");
+        assert_eq!(o.no_device_score(), Some(4.0));
+        o.study = StudyInfo::parse("[objective]\nkind = \"weighted\"\nterms = [[\"effort\", 0.5], [\"joint_reaction_peak\", 2]]\n");
+        assert_eq!(o.no_device_score(), Some(2.5));
     }
 
     #[test]

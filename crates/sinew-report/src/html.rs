@@ -93,7 +93,18 @@ pub fn report_html(out: &StudyOutput, plots: &[Plot], warnings: &[String]) -> St
         meta.push(format!("model <code>{}</code>", esc(m)));
     }
     let _ = writeln!(h, "<p class=\"meta\">{}</p>", meta.join(" · "));
-    let _ = writeln!(h, "<p class=\"meta\">Scores are normalized: the objective with the device divided by its value without a device, so <b>1 = no device</b> and lower is better.</p>");
+    let level = out.no_device_score();
+    match level {
+        Some(l) if l == 1.0 => {
+            let _ = writeln!(h, "<p class=\"meta\">Scores are normalized: the objective with the device divided by its value without a device, so <b>1 = no device</b> and lower is better.</p>");
+        }
+        Some(l) => {
+            let _ = writeln!(h, "<p class=\"meta\">Lower scores are better; without a device the score is <b>{}</b>.</p>", num(l));
+        }
+        None => {
+            let _ = writeln!(h, "<p class=\"meta\">Lower scores are better.</p>");
+        }
+    }
     let _ = writeln!(h, "<nav><a href=\"#best\">Best design</a><a href=\"#plots\">Plots</a><a href=\"#top\">Top designs</a><a href=\"#settings\">Study settings</a></nav>");
 
     // Warnings.
@@ -127,11 +138,17 @@ pub fn report_html(out: &StudyOutput, plots: &[Plot], warnings: &[String]) -> St
     // Best design.
     let _ = writeln!(h, "<h2 id=\"best\">Best design</h2>");
     if let Some(b) = best {
-        let cls = if b.score < 1.0 { "good" } else { "bad" };
+        let cls = match level {
+            Some(l) if b.score < l => "good",
+            Some(_) => "bad",
+            None => "",
+        };
         let _ = writeln!(h, "<div class=\"cards\">");
         let _ = writeln!(h, "<div class=\"card\"><div class=\"k\">design</div><div class=\"v\">#{}</div></div>", b.id);
-        let _ = writeln!(h, "<div class=\"card\"><div class=\"k\">score (1 = no device)</div><div class=\"v {cls}\">{}</div></div>", num(b.score));
-        let _ = writeln!(h, "<div class=\"card\"><div class=\"k\">change of {}</div><div class=\"v {cls}\">{}</div></div>", esc(&objective), pct(b.score));
+        let _ = writeln!(h, "<div class=\"card\"><div class=\"k\">score ({} = no device)</div><div class=\"v {cls}\">{}</div></div>", level.map(num).unwrap_or_else(|| "?".into()), num(b.score));
+        if let Some(l) = level.filter(|l| *l != 0.0) {
+            let _ = writeln!(h, "<div class=\"card\"><div class=\"k\">change of {} vs no device</div><div class=\"v {cls}\">{}</div></div>", esc(&objective), pct(b.score / l));
+        }
         let _ = writeln!(h, "<div class=\"card\"><div class=\"k\">failed frames</div><div class=\"v\">{}</div></div>", num(b.failed_frames()));
         let _ = writeln!(h, "</div>");
         let _ = writeln!(h, "<table id=\"best-variables\"><tr><th class=\"l\">variable</th><th>value</th><th class=\"l\">unit</th><th>range searched</th></tr>");

@@ -125,21 +125,31 @@ pub fn make_plots(out: &StudyOutput, plots_dir: &Path) -> (Vec<Plot>, Vec<String
     let best = out.best_design();
     let objective = out.study.objective.clone().unwrap_or_else(|| res.objective.clone());
     let n_designs = res.designs.len();
+    // The no-device level (1 for ratio objectives).
+    let level = out.no_device_score();
+    let lv = level.map(fmt_num).unwrap_or_else(|| "?".into());
+    let norm = if level == Some(1.0) { format!("{objective} relative to no device") } else { format!("{objective} objective") };
+    let score_axis = match level {
+        Some(l) => format!("score ({} = no device; lower is better)", fmt_num(l)),
+        None => "score (lower is better)".into(),
+    };
+    let level_label = format!("score = {lv} (no device)");
 
     // Cost surfaces.
     for (i, j) in pairs(nv) {
         let (surf, binned) = surface_of(out, i, j, &|d| d.score);
         let (lo, hi) = surf.range().unwrap_or((f64::NAN, f64::NAN));
-        let crosses = lo < 1.0 && hi > 1.0;
-        let mut sub = format!("{objective} relative to no device, {n_designs} designs");
+        let crosses = level.is_some_and(|l| lo < l && hi > l);
+        let mut sub = format!("{norm}, {n_designs} designs");
         if nv > 2 {
             sub.push_str("; minimum over the other variables");
         }
         if binned {
             sub.push_str(&format!("; best per cell of a {BINS} x {BINS} binning"));
         }
-        if !crosses && lo.is_finite() {
-            sub.push_str(if hi <= 1.0 { "; every design is at or below 1 (no level-1 line)" } else { "; no design goes below 1 (no level-1 line)" });
+        if let (false, true, Some(l)) = (crosses, lo.is_finite(), level) {
+            sub.push_str(&if hi <= l { format!("; every design is at or below the no-device level {lv}") } else { format!("; no design goes below the no-device level {lv}") });
+            let _ = l;
         }
         let marker = best.map(|b| ((b.x[i], b.x[j]), format!("best design #{}: score {}", b.id, fmt_num(b.score))));
         let (vi, vj) = (&res.variables[i], &res.variables[j]);
@@ -149,16 +159,16 @@ pub fn make_plots(out: &StudyOutput, plots_dir: &Path) -> (Vec<Plot>, Vec<String
             x_label: out.variable_label(i),
             y_label: out.variable_label(j),
             surface: surf,
-            value_label: "score (1 = no device; lower is better)".into(),
-            level: crosses.then(|| (1.0, "score = 1 (no-device level)".to_string())),
+            value_label: score_axis.clone(),
+            level: level.filter(|_| crosses).map(|l| (l, format!("score = {} (no-device level)", fmt_num(l)))),
             marker,
             points: if binned { res.designs.iter().map(|d| (d.x[i], d.x[j])).collect() } else { vec![] },
             points_label: "evaluated designs".into(),
             value_range: None,
         };
         let caption = format!(
-            "Normalized cost (score = the objective with the device divided by its value without; 1 = no device, below 1 = the device helps) for every pair of \
-             {vi} and {vj}. The black line is the score-1 level (where the device stops helping); the red circle marks the best design."
+            "{} over {vi} and {vj}. The black line is the no-device level {lv} (where the device stops helping); the red circle marks the best design.",
+            if level == Some(1.0) { "Normalized cost (score = the objective with the device divided by its value without; 1 = no device, below 1 = the device helps)" } else { "Cost (score; lower is better)" }
         );
         sink.add(format!("surface_{}_{}", file_safe(vi), file_safe(vj)), format!("Cost surface over {vi} and {vj}"), caption, fig);
     }
@@ -170,12 +180,12 @@ pub fn make_plots(out: &StudyOutput, plots_dir: &Path) -> (Vec<Plot>, Vec<String
         let stroke = if out.study.is_iterative() { Stroke::Dots } else { Stroke::Solid };
         let fig = Panels {
             title: format!("Score over {}", res.variables[0]),
-            subtitle: format!("{objective} relative to no device (1 = no device), {n_designs} designs"),
+            subtitle: format!("{norm}, {n_designs} designs"),
             x_label: out.variable_label(0),
-            panels: vec![Panel { title: String::new(), y_label: "score".into(), lines: vec![Line { xs: pts.iter().map(|p| p.0).collect(), ys: pts.iter().map(|p| p.1).collect(), color: BEST, stroke, width: 2 }], y_range: None, hline: Some(1.0) }],
+            panels: vec![Panel { title: String::new(), y_label: "score".into(), lines: vec![Line { xs: pts.iter().map(|p| p.0).collect(), ys: pts.iter().map(|p| p.1).collect(), color: BEST, stroke, width: 2 }], y_range: None, hline: level }],
             columns: 1,
             panel_size: (1000, 420),
-            legend: vec![LegendEntry { color: BEST, stroke, label: "score".into() }, LegendEntry { color: RGBColor(110, 110, 110), stroke: Stroke::Solid, label: "score = 1 (no device)".into() }],
+            legend: vec![LegendEntry { color: BEST, stroke, label: "score".into() }, LegendEntry { color: RGBColor(110, 110, 110), stroke: Stroke::Solid, label: level_label.clone() }],
         };
         sink.add(format!("score_{}", file_safe(&res.variables[0])), format!("Score over {}", res.variables[0]), "Score of each design against the single design variable; the grey line is the no-device level.".into(), fig);
     }
@@ -234,21 +244,24 @@ pub fn make_plots(out: &StudyOutput, plots_dir: &Path) -> (Vec<Plot>, Vec<String
                 vec![
                     LegendEntry { color: RGBColor(150, 150, 150), stroke: Stroke::Dots, label: "score of each evaluation".into() },
                     LegendEntry { color: BEST, stroke: Stroke::Solid, label: "best so far".into() },
-                    LegendEntry { color: RGBColor(110, 110, 110), stroke: Stroke::Solid, label: "score = 1 (no device)".into() },
+                    LegendEntry { color: RGBColor(110, 110, 110), stroke: Stroke::Solid, label: level_label.clone() },
                 ],
                 "Score of each evaluated design in evaluation order (design id), and the best score found so far. A flat best-so-far line at the end means the search has converged.".to_string(),
             )
         } else {
             let mut s: Vec<f64> = scores.iter().copied().filter(|s| s.is_finite()).collect();
             s.sort_by(|a, b| a.partial_cmp(b).unwrap());
-            let better = s.iter().filter(|&&v| v < 1.0).count();
+            let better = s.iter().filter(|&&v| level.is_some_and(|l| v < l)).count();
             let xs: Vec<f64> = (1..=s.len()).map(|k| k as f64).collect();
             (
                 "Designs ranked by score".to_string(),
-                format!("{} of {} designs beat no device (score < 1)", better, s.len()),
+                match level {
+                    Some(_) => format!("{} of {} designs beat no device (score < {lv})", better, s.len()),
+                    None => format!("{} designs", s.len()),
+                },
                 "rank".to_string(),
                 vec![Line { xs, ys: s, color: BEST, stroke: Stroke::Solid, width: 2 }],
-                vec![LegendEntry { color: BEST, stroke: Stroke::Solid, label: "score, sorted".into() }, LegendEntry { color: RGBColor(110, 110, 110), stroke: Stroke::Solid, label: "score = 1 (no device)".into() }],
+                vec![LegendEntry { color: BEST, stroke: Stroke::Solid, label: "score, sorted".into() }, LegendEntry { color: RGBColor(110, 110, 110), stroke: Stroke::Solid, label: level_label.clone() }],
                 "Every grid design's score, sorted from best to worst: how many designs help, and how much the best ones differ.".to_string(),
             )
         };
@@ -257,7 +270,7 @@ pub fn make_plots(out: &StudyOutput, plots_dir: &Path) -> (Vec<Plot>, Vec<String
             title: title.clone(),
             subtitle: sub,
             x_label: xl,
-            panels: vec![Panel { title: String::new(), y_label: "score (1 = no device)".into(), lines, y_range: None, hline: Some(1.0) }],
+            panels: vec![Panel { title: String::new(), y_label: score_axis.clone(), lines, y_range: None, hline: level }],
             columns: 1,
             panel_size: (1000, 420),
             legend,
