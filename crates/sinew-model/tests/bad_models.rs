@@ -1,0 +1,84 @@
+//! Bad model files give an error naming the file, the line and the element, never a panic.
+
+use sinew_model::io::osim::parse_osim;
+use std::path::Path;
+
+const HEADER: &str = r#"<?xml version="1.0" encoding="UTF-8"?>
+<OpenSimDocument Version="40000">
+<Model name="m">
+<Ground name="ground"/>
+<BodySet name="bodyset"><objects>
+<Body name="link"><mass>1</mass><mass_center>0 -0.5 0</mass_center><inertia>0.1 0.1 0.1 0 0 0</inertia></Body>
+</objects></BodySet>
+<JointSet name="jointset"><objects>
+<PinJoint name="pin">
+<socket_parent_frame>ground_offset</socket_parent_frame>
+<socket_child_frame>link_offset</socket_child_frame>
+<coordinates><Coordinate name="q"><range>-3 3</range></Coordinate></coordinates>
+<frames>
+<PhysicalOffsetFrame name="ground_offset"><socket_parent>/ground</socket_parent></PhysicalOffsetFrame>
+<PhysicalOffsetFrame name="link_offset"><socket_parent>/bodyset/link</socket_parent></PhysicalOffsetFrame>
+</frames>
+</PinJoint>
+</objects></JointSet>
+"#;
+
+fn err(text: &str) -> String {
+    parse_osim(text, Path::new("bad.osim")).expect_err("must be rejected").to_string()
+}
+
+#[test]
+fn a_good_model_parses() {
+    let m = parse_osim(&format!("{HEADER}</Model></OpenSimDocument>"), Path::new("good.osim")).unwrap();
+    assert_eq!(m.coordinates.len(), 1);
+}
+
+#[test]
+fn malformed_xml_names_file_line_and_column() {
+    let e = err("<OpenSimDocument Version=\"40000\">\n<Model name=\"m\">\n<BodySet>\n</Model>");
+    assert!(e.starts_with("bad.osim: malformed XML") && e.contains("4:"), "{e}");
+}
+
+#[test]
+fn unsupported_force_is_an_error_not_ignored() {
+    let e = err(&format!("{HEADER}<ForceSet><objects>\n<CoordinateLimitForce name=\"lim\"/>\n</objects></ForceSet></Model></OpenSimDocument>"));
+    assert!(e.contains("bad.osim:20") && e.contains("<CoordinateLimitForce name=\"lim\">") && e.contains("not supported"), "{e}");
+}
+
+#[test]
+fn unsupported_joint_is_an_error() {
+    let text = HEADER.replace("<PinJoint name=\"pin\">", "<ZoomJoint name=\"pin\">").replace("</PinJoint>", "</ZoomJoint>");
+    let e = err(&format!("{text}</Model></OpenSimDocument>"));
+    assert!(e.contains("bad.osim:9") && e.contains("joint type 'ZoomJoint' is not supported"), "{e}");
+}
+
+#[test]
+fn path_point_on_a_missing_body_names_point_and_body() {
+    let e = err(&format!(
+        "{HEADER}<ForceSet><objects><PathSpring name=\"band\"><resting_length>0.1</resting_length><stiffness>100</stiffness><dissipation>0</dissipation>\n<GeometryPath name=\"path\"><PathPointSet><objects>\n<PathPoint name=\"p1\"><socket_parent_frame>/ground</socket_parent_frame><location>0 0 0</location></PathPoint>\n<PathPoint name=\"p2\"><socket_parent_frame>/bodyset/forearm</socket_parent_frame><location>0 0 0</location></PathPoint>\n</objects></PathPointSet></GeometryPath></PathSpring></objects></ForceSet></Model></OpenSimDocument>"
+    ));
+    assert!(e.contains("bad.osim:22") && e.contains("<PathPoint name=\"p2\">") && e.contains("'/bodyset/forearm'"), "{e}");
+}
+
+#[test]
+fn bad_numbers_and_missing_properties_are_reported() {
+    let text = HEADER.replace("<mass>1</mass>", "<mass>heavy</mass>");
+    let e = err(&format!("{text}</Model></OpenSimDocument>"));
+    assert!(e.contains("bad.osim:6") && e.contains("'heavy' is not a number"), "{e}");
+    let text = HEADER.replace("<mass>1</mass>", "<mass>-2</mass>");
+    assert!(err(&format!("{text}</Model></OpenSimDocument>")).contains("mass must be a finite number >= 0"));
+    let e = err(&format!("{HEADER}<ForceSet><objects><PathSpring name=\"band\"><stiffness>100</stiffness></PathSpring></objects></ForceSet></Model></OpenSimDocument>"));
+    assert!(e.contains("<resting_length> must be given"), "{e}");
+}
+
+#[test]
+fn reference_to_a_missing_coordinate_is_reported() {
+    let e = err(&format!("{HEADER}<ForceSet><objects>\n<CoordinateActuator name=\"motor\"><coordinate>knee</coordinate></CoordinateActuator>\n</objects></ForceSet></Model></OpenSimDocument>"));
+    assert!(e.contains("bad.osim:20") && e.contains("coordinate 'knee'"), "{e}");
+}
+
+#[test]
+fn not_an_opensim_file() {
+    let e = err("<html><body/></html>");
+    assert!(e.contains("not an OpenSim model"), "{e}");
+}
