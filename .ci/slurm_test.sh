@@ -25,8 +25,16 @@ die() { echo "FAIL slurm_test: $*" >&2; exit 1; }
 if ! command -v slurmctld >/dev/null || ! command -v slurmd >/dev/null || ! command -v sbatch >/dev/null \
     || ! command -v munged >/dev/null; then
     say "installing slurm-wlm munge"
-    apt-get update -qq
-    DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends slurm-wlm munge >/dev/null
+    # Keep the packages' scripts from starting system munged/slurmctld/slurmd services: this
+    # script runs its own daemons and must leave none behind.
+    policy=
+    if [ ! -e /usr/sbin/policy-rc.d ]; then
+        printf '#!/bin/sh\nexit 101\n' >/usr/sbin/policy-rc.d && chmod 755 /usr/sbin/policy-rc.d && policy=1
+    fi
+    rc=0
+    { apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends slurm-wlm munge >/dev/null; } || rc=$?
+    [ -z "$policy" ] || rm -f /usr/sbin/policy-rc.d
+    [ "$rc" = 0 ] || die "apt-get install slurm-wlm munge failed ($rc)"
 fi
 MUNGED=$(command -v munged || echo /usr/sbin/munged)
 SLURMCTLD=$(command -v slurmctld)

@@ -42,7 +42,7 @@ Usage:
 ``--python`` (or the environment variable ``OPENSIM_PYTHON``) selects the interpreter that has
 ``opensim==4.6`` installed (default: the one running this script). The reference folder is
 ``$SINEW_SHARED/opensim-reference`` or ``../shared/opensim-reference`` beside the repository.
-``--quick`` shortens the thoracoscapular MuscleAnalysis and SO windows to 0-1 s (101 frames)
+``--quick`` shortens the thoracoscapular windows (MuscleAnalysis, ID, SO) to 0-1 s (101 frames)
 for both engines.
 """
 import argparse
@@ -299,7 +299,7 @@ def opensim_case(case, ref, tmp, reps, quick):
 
         runs = {
             "muscle_analysis": (ma_run(t_end), ma_run(0.02), reps),
-            "inverse_dynamics": (id_run(4.0), id_run(0.02), short_reps),
+            "inverse_dynamics": (id_run(t_end), id_run(0.02), short_reps),
             "static_optimization": (so_run(t_end), so_run(0.02), reps),
         }
 

@@ -75,9 +75,7 @@ pub fn run_muscle_analysis(model: &Model, tree: &Tree, paths: &PathSet, states: 
         let u = &states.u[f];
         kin.update_positions(tree, q);
         kin.update_velocities(tree, u);
-        for (ci, &c) in opts.coords.iter().enumerate() {
-            coupling.coupling(model, tree, &kin, q, c, &mut cvec[ci]);
-        }
+        coupling.coupling_many(model, tree, &kin, q, &opts.coords, &mut cvec);
         for (k, &pi) in sel.iter().enumerate() {
             let p = &paths.paths[pi];
             let d = &mut data[k];

@@ -47,7 +47,7 @@ fn fails(o: Output) -> String {
 
 /// Runs `study` as shard `i` of `n` into `dir`.
 fn run_shard(study: &Path, dir: &Path, i: usize, n: usize) {
-    ok(&[OsStr::new("study"), study.as_os_str(), OsStr::new("--out"), dir.as_os_str(), OsStr::new("--shard"), OsStr::new(&format!("{i}/{n}")), OsStr::new("--threads"), OsStr::new("2")]);
+    ok(&[OsStr::new("study"), study.as_os_str(), OsStr::new("--out"), dir.as_os_str(), OsStr::new("--shard"), OsStr::new(&format!("{i}/{n}")), OsStr::new("--threads"), OsStr::new("2"), OsStr::new("--no-report")]);
 }
 
 fn merge(dirs: &[PathBuf], out: &Path) -> Output {

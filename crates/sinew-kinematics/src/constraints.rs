@@ -83,6 +83,8 @@ pub fn constraint_jacobian(model: &Model, tree: &Tree, kin: &KinematicsData, q: 
 /// component `c`. Without constraints this is `e_c`.
 pub struct CouplingSolver {
     g: DMatrix<f64>,
+    /// Projector onto the velocity-constraint null space for the current pose (with every lock).
+    projector: DMatrix<f64>,
 }
 
 impl Default for CouplingSolver {
@@ -94,7 +96,45 @@ impl Default for CouplingSolver {
 impl CouplingSolver {
     /// New solver.
     pub fn new() -> Self {
-        CouplingSolver { g: DMatrix::zeros(0, 0) }
+        CouplingSolver { g: DMatrix::zeros(0, 0), projector: DMatrix::zeros(0, 0) }
+    }
+
+    /// Coupling vectors of several coordinates at one pose (`out[i]` for `coords[i]`): the
+    /// projector is built once per pose and shared by every unlocked coordinate.
+    pub fn coupling_many(&mut self, model: &Model, tree: &Tree, kin: &KinematicsData, q: &[f64], coords: &[usize], out: &mut [Vec<f64>]) {
+        let nu = tree.nu;
+        if model.constraints.is_empty() {
+            for (o, &c) in out.iter_mut().zip(coords) {
+                o.iter_mut().for_each(|x| *x = 0.0);
+                o[c] = 1.0;
+            }
+            return;
+        }
+        let is_locked = |i: usize| model.coordinates[i].locked || model.coordinates[i].prescribed_function.is_some();
+        if coords.iter().any(|&c| !is_locked(c)) {
+            constraint_jacobian(model, tree, kin, q, &mut self.g);
+            let locks: Vec<usize> = (0..nu).filter(|&i| is_locked(i)).collect();
+            let m = self.g.nrows() + locks.len();
+            let mut g = DMatrix::zeros(m, nu);
+            g.view_mut((0, 0), (self.g.nrows(), nu)).copy_from(&self.g);
+            for (k, l) in locks.iter().enumerate() {
+                g[(self.g.nrows() + k, *l)] = 1.0;
+            }
+            let ggt = &g * g.transpose();
+            let svd = ggt.svd(true, true);
+            let pinv = svd.pseudo_inverse(1e-12).unwrap_or_else(|_| DMatrix::zeros(m, m));
+            self.projector = DMatrix::identity(nu, nu) - g.transpose() * pinv * &g;
+        }
+        for (o, &c) in out.iter_mut().zip(coords) {
+            if is_locked(c) {
+                self.coupling(model, tree, kin, q, c, o);
+                continue;
+            }
+            let uc = self.projector[(c, c)];
+            for k in 0..nu {
+                o[k] = if uc.abs() > 1e-300 { self.projector[(k, c)] / uc } else { 0.0 };
+            }
+        }
     }
 
     /// Coupling vector of coordinate `c` (length nu) into `out`.

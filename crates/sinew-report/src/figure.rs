@@ -5,6 +5,7 @@ use crate::contour::{viridis, Surface};
 use anyhow::{anyhow, Result};
 use plotters::coord::Shift;
 use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
 use std::path::Path;
 
 /// Drawing result on backend `DB`.
@@ -43,6 +44,8 @@ pub fn render<F: Figure>(fig: &F, dir: &Path, name: &str) -> Result<String> {
         fig.draw(&root).map_err(|e| anyhow!("drawing {name}.svg: {e:?}"))?;
         root.present().map_err(|e| anyhow!("drawing {name}.svg: {e:?}"))?;
     }
+    // Filled cells and bars without anti-aliased seams between neighbours.
+    let svg = svg.replace("<rect ", "<rect shape-rendering=\"crispEdges\" ");
     std::fs::write(dir.join(format!("{name}.svg")), &svg)?;
     let png = dir.join(format!("{name}.png"));
     {
@@ -55,7 +58,7 @@ pub fn render<F: Figure>(fig: &F, dir: &Path, name: &str) -> Result<String> {
 
 /// Tick label: up to 4 significant digits, no trailing zeros.
 pub fn fmt_num(v: f64) -> String {
-    if v == 0.0 || !v.is_finite() {
+    if v.abs() < 1e-12 || !v.is_finite() {
         return if v.is_nan() { "–".into() } else { format!("{v}") };
     }
     let a = v.abs();
@@ -97,6 +100,8 @@ pub enum Stroke {
     Dashed,
     /// Markers only.
     Dots,
+    /// A circled cross (legend of a marked point).
+    Marker,
 }
 
 /// One legend entry.
@@ -136,6 +141,10 @@ fn draw_legend<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, entries: &[Leg
                 for k in 0..3 {
                     area.draw(&Circle::new((x + 5 + k * 10, y), 3, e.color.filled()))?;
                 }
+            }
+            Stroke::Marker => {
+                area.draw(&Circle::new((x + 15, y), 9, e.color.stroke_width(2)))?;
+                area.draw(&Cross::new((x + 15, y), 5, e.color.stroke_width(2)))?;
             }
         }
         let (tw, th) = area.estimate_text_size(&e.label, &style)?;
@@ -262,6 +271,27 @@ impl Figure for Heatmap {
             }
         }
         chart.draw_series(cells)?;
+        // Values in the cells of small grids.
+        let (nx, ny) = (self.surface.xs.len(), self.surface.ys.len());
+        if nx <= 10 && ny <= 10 {
+            for (i, col) in self.surface.z.iter().enumerate() {
+                for (j, &v) in col.iter().enumerate() {
+                    if !v.is_finite() {
+                        continue;
+                    }
+                    let t = (v - vlo) / (vhi - vlo);
+                    let c = if t > 0.6 { BLACK } else { WHITE };
+                    let style = (FONT, 14).into_font().color(&c).pos(Pos::new(HPos::Center, VPos::Center));
+                    let (px, py) = chart.backend_coord(&(self.surface.xs[i], self.surface.ys[j]));
+                    // Below the marker where the marked design sits in this cell.
+                    let marked = self.marker.as_ref().is_some_and(|((mx, my), _)| {
+                        let (qx, qy) = chart.backend_coord(&(*mx, *my));
+                        (qx - px).abs() < 14 && (qy - py).abs() < 14
+                    });
+                    root.draw(&Text::new(fmt_num(v), (px, if marked { py + 24 } else { py }), style))?;
+                }
+            }
+        }
         // Axis frame over the cells.
         chart.plotting_area().draw(&Rectangle::new([(x0, y0), (x1, y1)], BLACK.stroke_width(1)))?;
         let mut entries = Vec::new();
@@ -280,7 +310,7 @@ impl Figure for Heatmap {
             chart.draw_series([Circle::new(*p, 11, WHITE.stroke_width(5))])?;
             chart.draw_series([Circle::new(*p, 11, RED.stroke_width(2))])?;
             chart.draw_series([Cross::new(*p, 6, RED.stroke_width(2))])?;
-            entries.push(LegendEntry { color: RED, stroke: Stroke::Dots, label: label.clone() });
+            entries.push(LegendEntry { color: RED, stroke: Stroke::Marker, label: label.clone() });
         }
         if any_missing {
             entries.push(LegendEntry { color: MISSING, stroke: Stroke::Solid, label: "grey: no finite value".into() });
@@ -422,14 +452,15 @@ impl Figure for Panels {
             let (xlo, xhi) = if xlo.is_finite() { padded(xlo, xhi, 0.0) } else { (0.0, 1.0) };
             let (ylo, yhi) = p.y_range.unwrap_or_else(|| padded(ylo, yhi, 0.06));
             let mut chart = ChartBuilder::on(area)
-                .caption(p.title.as_str(), (FONT, 15))
+                .caption(p.title.as_str(), (FONT, 14))
                 .margin(6)
                 .margin_right(14)
-                .x_label_area_size(if bottom { 44 } else { 24 })
-                .y_label_area_size(if p.y_label.is_empty() { 52 } else { 70 })
+                .x_label_area_size(40)
+                .y_label_area_size(66)
                 .build_cartesian_2d(xlo..xhi, ylo..yhi)?;
             let mut mesh = chart.configure_mesh();
-            mesh.light_line_style(RGBColor(240, 240, 240))
+            mesh.light_line_style(RGBColor(244, 244, 244))
+                .max_light_lines(1)
                 .bold_line_style(RGBColor(215, 215, 215))
                 .x_labels(6)
                 .y_labels(5)
@@ -454,7 +485,9 @@ impl Figure for Panels {
                         chart.draw_series(pts.iter().filter(|p| p.0.is_finite() && p.1.is_finite()).map(|&p| Circle::new(p, l.width, l.color.mix(0.7).filled())))?;
                     }
                     _ => {
-                        for run in pts.split(|p| !(p.0.is_finite() && p.1.is_finite())).filter(|r| !r.is_empty()) {
+                        let runs = pts.split(|p| !(p.0.is_finite() && p.1.is_finite())).filter(|r| !r.is_empty());
+                        let runs: Vec<Vec<(f64, f64)>> = runs.flat_map(|r| split_sharp(r, &|p| chart.backend_coord(p))).collect();
+                        for run in &runs {
                             let style = l.color.stroke_width(l.width);
                             if l.stroke == Stroke::Dashed {
                                 chart.draw_series(DashedLineSeries::new(run.iter().copied(), 7, 5, style))?;
@@ -470,6 +503,41 @@ impl Figure for Panels {
     }
 }
 
+/// Splits a polyline where it turns sharply (in pixels), so that thick lines get no long
+/// miter spikes at the turns (the bitmap rasterizer has no miter limit).
+fn split_sharp(pts: &[(f64, f64)], px: &dyn Fn(&(f64, f64)) -> (i32, i32)) -> Vec<Vec<(f64, f64)>> {
+    let mut out = Vec::new();
+    let mut cur: Vec<(f64, f64)> = Vec::new();
+    let mut last_dir: Option<(f64, f64)> = None;
+    let mut last_px: Option<(i32, i32)> = None;
+    for p in pts {
+        let q = px(p);
+        if let Some(lp) = last_px {
+            if q == lp {
+                continue;
+            }
+            let d = ((q.0 - lp.0) as f64, (q.1 - lp.1) as f64);
+            let n = (d.0 * d.0 + d.1 * d.1).sqrt();
+            let d = (d.0 / n, d.1 / n);
+            if let Some(ld) = last_dir {
+                // Direction change above ~100 degrees: start a new polyline at the vertex.
+                if ld.0 * d.0 + ld.1 * d.1 < -0.17 && cur.len() >= 2 {
+                    let v = *cur.last().unwrap();
+                    out.push(std::mem::take(&mut cur));
+                    cur.push(v);
+                }
+            }
+            last_dir = Some(d);
+        }
+        cur.push(*p);
+        last_px = Some(q);
+    }
+    if !cur.is_empty() {
+        out.push(cur);
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -482,6 +550,17 @@ mod tests {
         assert_eq!(fmt_num(476.0875), "476.1");
         assert_eq!(fmt_num(12345.0), "12345");
         assert_eq!(fmt_num(1e-5), "1.00e-5");
+    }
+
+    #[test]
+    fn sharp_turns_split_lines() {
+        let px = |p: &(f64, f64)| (p.0 as i32, p.1 as i32);
+        let zigzag = [(0.0, 0.0), (10.0, 100.0), (20.0, 0.0), (30.0, 100.0)];
+        let runs = split_sharp(&zigzag, &px);
+        assert_eq!(runs.len(), 3);
+        assert_eq!(runs[1], vec![(10.0, 100.0), (20.0, 0.0)]);
+        let smooth = [(0.0, 0.0), (10.0, 1.0), (20.0, 3.0), (30.0, 2.0)];
+        assert_eq!(split_sharp(&smooth, &px).len(), 1);
     }
 
     #[test]

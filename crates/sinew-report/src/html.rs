@@ -199,7 +199,7 @@ pub fn report_html(out: &StudyOutput, plots: &[Plot], warnings: &[String]) -> St
         let narrow = if p.name.starts_with("surface_") || p.name.starts_with("failed_frames_") { " narrow" } else { "" };
         let _ = writeln!(
             h,
-            "<figure id=\"plot-{}\" class=\"plot{narrow}\">\n<h3>{}</h3>\n{svg}\n<figcaption>{} <span class=\"files\">(plots/{1}.png, plots/{1}.svg)</span></figcaption>\n</figure>",
+            "<figure id=\"plot-{0}\" class=\"plot{narrow}\">\n{svg}\n<figcaption><b>{1}.</b> {2} <span class=\"files\">(plots/{0}.png, plots/{0}.svg)</span></figcaption>\n</figure>",
             esc(&p.name),
             esc(&p.title),
             esc(&p.caption),

@@ -78,6 +78,15 @@ fn surface_of(out: &StudyOutput, i: usize, j: usize, value: &dyn Fn(&Design) -> 
     (Surface { xs, ys, z }, !gridded)
 }
 
+/// Two significant digits.
+fn fmt_sig2(v: f64) -> String {
+    if !v.is_finite() || v == 0.0 {
+        return fmt_num(v);
+    }
+    let d = (1 - v.abs().log10().floor() as i32).clamp(0, 8) as usize;
+    format!("{v:.d$}")
+}
+
 fn pairs(n: usize) -> Vec<(usize, usize)> {
     let mut p = Vec::new();
     for i in 0..n {
@@ -167,8 +176,14 @@ pub fn make_plots(out: &StudyOutput, plots_dir: &Path) -> (Vec<Plot>, Vec<String
             value_range: None,
         };
         let caption = format!(
-            "{} over {vi} and {vj}. The black line is the no-device level {lv} (where the device stops helping); the red circle marks the best design.",
-            if level == Some(1.0) { "Normalized cost (score = the objective with the device divided by its value without; 1 = no device, below 1 = the device helps)" } else { "Cost (score; lower is better)" }
+            "{} over {vi} and {vj}. {} The red circle marks the best design.",
+            if level == Some(1.0) { "Normalized cost (score = the objective with the device divided by its value without; 1 = no device, below 1 = the device helps)" } else { "Cost (score; lower is better)" },
+            match (crosses, level) {
+                (true, _) => format!("The black line is the no-device level {lv}: designs on its low side beat no device."),
+                (false, Some(l)) if hi <= l => format!("Every design scores at or below the no-device level {lv}, so there is no level line."),
+                (false, Some(_)) => format!("No design scores below the no-device level {lv}, so there is no level line."),
+                (false, None) => String::new(),
+            }
         );
         sink.add(format!("surface_{}_{}", file_safe(vi), file_safe(vj)), format!("Cost surface over {vi} and {vj}"), caption, fig);
     }
@@ -337,7 +352,7 @@ fn series_plots(out: &StudyOutput, ms: &MotionSeries, best_id: &str, sink: &mut 
         let in_unit = |v: &[f64]| v.iter().filter(|x| x.is_finite()).all(|x| (-1e-6..=1.0 + 1e-6).contains(x));
         let shared_max = data.iter().filter(|(_, a, b)| in_unit(a) && in_unit(b)).flat_map(|(_, a, b)| a.iter().chain(b.iter())).filter(|x| x.is_finite()).fold(0.0f64, |a, &x| a.max(x));
         let shared = (0.0, (shared_max * 1.06).max(0.05));
-        let cols = if names.len() <= 4 { names.len() } else if names.len() <= 12 { 4 } else { 5 };
+        let cols = if names.len() <= 4 { names.len() } else if names.len() <= 16 { 4 } else { 5 };
         let mean = |v: &[f64]| {
             let f: Vec<f64> = v.iter().copied().filter(|x| x.is_finite()).collect();
             if f.is_empty() {
@@ -350,7 +365,7 @@ fn series_plots(out: &StudyOutput, ms: &MotionSeries, best_id: &str, sink: &mut 
             .iter()
             .enumerate()
             .map(|(k, (n, a, b))| Panel {
-                title: format!("{n}  (mean {} → {})", fmt_num(mean(a)), fmt_num(mean(b))),
+                title: format!("{n}  {} → {}", fmt_sig2(mean(a)), fmt_sig2(mean(b))),
                 y_label: if k % cols == 0 { "activation".into() } else { String::new() },
                 lines: vec![
                     Line { xs: b0.time.clone(), ys: a.clone(), color: BASE, stroke: Stroke::Dashed, width: 2 },
@@ -360,10 +375,10 @@ fn series_plots(out: &StudyOutput, ms: &MotionSeries, best_id: &str, sink: &mut 
                 hline: None,
             })
             .collect();
-        let pw = if cols <= 3 { 440 } else if cols == 4 { 340 } else { 276 };
+        let pw = if cols <= 3 { 440 } else if cols == 4 { 340 } else { 280 };
         let fig = Panels {
             title: format!("Muscle activations on motion '{m}'"),
-            subtitle: format!("{} actuators; panel titles give the mean activation without → with the device; activations share one y axis", names.len()),
+            subtitle: format!("{} actuators; each title gives the mean activation without → with the device; panels share one y axis", names.len()),
             x_label: "time (s)".into(),
             panels,
             columns: cols,
@@ -384,6 +399,16 @@ fn series_plots(out: &StudyOutput, ms: &MotionSeries, best_id: &str, sink: &mut 
             s.reaction.iter().map(|r| if k < 3 { r.get(k).copied().unwrap_or(f64::NAN) } else { r.iter().map(|v| v * v).sum::<f64>().sqrt() }).collect()
         };
         let labels = ["Fx", "Fy", "Fz", "|F| (magnitude)"];
+        // Components share one y range (a component that is zero then reads as zero, not as
+        // magnified round-off); the magnitude starts at 0.
+        let ext = |ks: &[usize]| {
+            let vals: Vec<f64> = ks.iter().flat_map(|&k| comp(b0, k).into_iter().chain(comp(bs, k))).filter(|v| v.is_finite()).collect();
+            let lo = vals.iter().copied().fold(0.0f64, f64::min);
+            let hi = vals.iter().copied().fold(0.0f64, f64::max);
+            let pad = 0.06 * (hi - lo).max(1e-9);
+            (lo - if lo < 0.0 { pad } else { 0.0 }, hi + pad)
+        };
+        let ranges = [ext(&[0, 1, 2]), ext(&[0, 1, 2]), ext(&[0, 1, 2]), ext(&[3])];
         let panels: Vec<Panel> = (0..4)
             .map(|k| Panel {
                 title: labels[k].into(),
@@ -392,7 +417,7 @@ fn series_plots(out: &StudyOutput, ms: &MotionSeries, best_id: &str, sink: &mut 
                     Line { xs: b0.time.clone(), ys: comp(b0, k), color: BASE, stroke: Stroke::Dashed, width: 2 },
                     Line { xs: bs.time.clone(), ys: comp(bs, k), color: BEST, stroke: Stroke::Solid, width: 2 },
                 ],
-                y_range: None,
+                y_range: Some(ranges[k]),
                 hline: Some(0.0),
             })
             .collect();

@@ -22,7 +22,7 @@ pub fn write(dir: &std::path::Path) -> Result<()> {
     for w in &r.warnings {
         eprintln!("warning: {w}");
     }
-    println!("wrote {} plots to {}", r.plot_files.len(), dir.join("plots").display());
+    println!("wrote {} plots (SVG and PNG) to {}", r.plot_files.len() / 2, dir.join("plots").display());
     println!("wrote {}", r.html.display());
     Ok(())
 }

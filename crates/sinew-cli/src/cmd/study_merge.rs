@@ -15,6 +15,9 @@ pub struct MergeArgs {
     /// Folder for the merged results.csv, best.toml, series_<motion>.json, study.toml and shard.json.
     #[arg(long)]
     pub out: PathBuf,
+    /// Do not write plots and report.html (see `sinew report`).
+    #[arg(long)]
+    pub no_report: bool,
 }
 
 /// Merges shard folders.
@@ -27,6 +30,12 @@ pub fn merge(a: MergeArgs) -> Result<()> {
     }
     for p in &m.written {
         println!("wrote {}", p.display());
+    }
+    if !a.no_report {
+        // As for `sinew study`: the merged results are written, so a failed report is a warning.
+        if let Err(e) = super::report::write(&a.out) {
+            eprintln!("warning: {e:#}");
+        }
     }
     Ok(())
 }
@@ -86,7 +95,7 @@ pub fn slurm_script(name: &str, study: &Path, out: &Path, sinew: &Path, shards: 
     writeln!(w, "#!/usr/bin/env bash").unwrap();
     writeln!(w, "set -euo pipefail").unwrap();
     writeln!(w, ": \"\\${{SLURM_ARRAY_TASK_ID:?not an array task}}\" \"\\${{SLURM_ARRAY_TASK_COUNT:?not an array task}}\"").unwrap();
-    writeln!(w, "exec $(q \"$SINEW\") study $(q \"$STUDY\") --out $(q \"$OUT\")/shard_\\${{SLURM_ARRAY_TASK_ID}} --threads \\${{SLURM_CPUS_PER_TASK:-{cpus}}}").unwrap();
+    writeln!(w, "exec $(q \"$SINEW\") study $(q \"$STUDY\") --out $(q \"$OUT\")/shard_\\${{SLURM_ARRAY_TASK_ID}} --threads \\${{SLURM_CPUS_PER_TASK:-{cpus}}} --no-report").unwrap();
     writeln!(w, "EOF").unwrap();
     writeln!(w, ")").unwrap();
     writeln!(w, "array=${{array%%;*}}").unwrap();
