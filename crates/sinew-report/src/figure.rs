@@ -58,8 +58,14 @@ pub fn render<F: Figure>(fig: &F, dir: &Path, name: &str) -> Result<String> {
 
 /// Tick label: up to 4 significant digits, no trailing zeros.
 pub fn fmt_num(v: f64) -> String {
-    if v.abs() < 1e-12 || !v.is_finite() {
-        return if v.is_nan() { "–".into() } else { format!("{v}") };
+    if v.is_nan() {
+        return "–".into();
+    }
+    if v.abs() < 1e-12 {
+        return "0".into();
+    }
+    if v.is_infinite() {
+        return if v > 0.0 { "∞".into() } else { "−∞".into() };
     }
     let a = v.abs();
     if !(1e-3..1e5).contains(&a) {
@@ -208,8 +214,10 @@ pub struct Heatmap {
     pub points: Vec<(f64, f64)>,
     /// Legend text for the dots.
     pub points_label: String,
-    /// Fixed colour range (else the surface's range).
+    /// Fixed colour range (else the surface's range); values beyond it get the end colours.
     pub value_range: Option<(f64, f64)>,
+    /// Legend text of cells without a value.
+    pub missing_label: String,
 }
 
 impl Heatmap {
@@ -313,7 +321,7 @@ impl Figure for Heatmap {
             entries.push(LegendEntry { color: RED, stroke: Stroke::Marker, label: label.clone() });
         }
         if any_missing {
-            entries.push(LegendEntry { color: MISSING, stroke: Stroke::Solid, label: "grey: no finite value".into() });
+            entries.push(LegendEntry { color: MISSING, stroke: Stroke::Solid, label: self.missing_label.clone() });
         }
         draw_legend(&legend, &entries, 90)?;
 
@@ -342,6 +350,10 @@ impl Figure for Heatmap {
             Rectangle::new([(0.0, a), (1.0, b)], colour(0.5 * (a + b)).filled())
         }))?;
         cb.plotting_area().draw(&Rectangle::new([(0.0, vlo), (1.0, vhi)], BLACK.stroke_width(1)))?;
+        if self.surface.range().is_some_and(|(_, hi)| hi > vhi) {
+            let (px, py) = cb.backend_coord(&(0.5, vhi));
+            root.draw(&Text::new(format!("≥ {}", fmt_num(vhi)), (px, py - 4), (FONT, 13).into_font().color(&BLACK).pos(Pos::new(HPos::Center, VPos::Bottom))))?;
+        }
         if let Some((level, _)) = &self.level {
             if *level >= vlo && *level <= vhi {
                 cb.draw_series([PathElement::new(vec![(0.0, *level), (1.0, *level)], WHITE.stroke_width(4))])?;
@@ -550,6 +562,8 @@ mod tests {
         assert_eq!(fmt_num(476.0875), "476.1");
         assert_eq!(fmt_num(12345.0), "12345");
         assert_eq!(fmt_num(1e-5), "1.00e-5");
+        assert_eq!(fmt_num(-1.3877787807814457e-17), "0");
+        assert_eq!(fmt_num(f64::NAN), "–");
     }
 
     #[test]

@@ -162,7 +162,29 @@ pub fn make_plots(out: &StudyOutput, plots_dir: &Path) -> (Vec<Plot>, Vec<String
         }
         let marker = best.map(|b| ((b.x[i], b.x[j]), format!("best design #{}: score {}", b.id, fmt_num(b.score))));
         let (vi, vj) = (&res.variables[i], &res.variables[j]);
+        // When a few bad designs stretch the colour range, a second map zooms the colours onto
+        // the designs near and below the no-device level.
+        let zoom = match level {
+            Some(l) if crosses && hi - l > 4.0 * (l - lo) => Some(l + 2.0 * (l - lo)),
+            _ => None,
+        };
+        let missing_label = if binned { "grey: no design evaluated in the cell" } else { "grey: no finite score" }.to_string();
+        let zoomed = zoom.map(|cap| Heatmap {
+            title: format!("Cost surface (zoomed colours): score over {vi} and {vj}"),
+            subtitle: format!("{sub}; colours saturate at {}", fmt_num(cap)),
+            x_label: out.variable_label(i),
+            y_label: out.variable_label(j),
+            surface: surf.clone(),
+            value_label: score_axis.clone(),
+            level: level.map(|l| (l, format!("score = {} (no-device level)", fmt_num(l)))),
+            marker: marker.clone(),
+            points: if binned { res.designs.iter().map(|d| (d.x[i], d.x[j])).collect() } else { vec![] },
+            points_label: "evaluated designs".into(),
+            value_range: Some((lo, cap)),
+            missing_label: missing_label.clone(),
+        });
         let fig = Heatmap {
+            missing_label,
             title: format!("Cost surface: score over {vi} and {vj}"),
             subtitle: sub,
             x_label: out.variable_label(i),
@@ -186,6 +208,14 @@ pub fn make_plots(out: &StudyOutput, plots_dir: &Path) -> (Vec<Plot>, Vec<String
             }
         );
         sink.add(format!("surface_{}_{}", file_safe(vi), file_safe(vj)), format!("Cost surface over {vi} and {vj}"), caption, fig);
+        if let (Some(z), Some(cap)) = (zoomed, zoom) {
+            sink.add(
+                format!("surface_{}_{}_zoom", file_safe(vi), file_safe(vj)),
+                format!("Cost surface over {vi} and {vj}, colours zoomed near the no-device level"),
+                format!("The same surface with the colour scale ending at {}: every score above it is drawn in the top colour, so the differences among the designs that help stand out.", fmt_num(cap)),
+                z,
+            );
+        }
     }
 
     // One variable: score against it.
@@ -222,6 +252,7 @@ pub fn make_plots(out: &StudyOutput, plots_dir: &Path) -> (Vec<Plot>, Vec<String
                 points: vec![],
                 points_label: String::new(),
                 value_range: None,
+                missing_label: if binned { "grey: no design evaluated in the cell" } else { "grey: no value" }.into(),
             };
             sink.add(
                 format!("failed_frames_{}_{}", file_safe(vi), file_safe(vj)),
