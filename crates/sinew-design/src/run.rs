@@ -4,7 +4,7 @@
 //! GA/CMA-ES: an independent restart with seed `seed + shard`).
 
 use crate::runner::{DesignResult, Engine};
-use crate::search::{cmaes, genetic, grid, shard_of, CmaesSettings, Feasibility, GaSettings, Strategy, Variable};
+use crate::search::{cmaes, genetic, grid, shard_of, CmaesSettings, Feasibility, GaSettings, Strategy};
 use crate::study::Study;
 use std::fmt::Write as _;
 use std::path::Path;
@@ -30,43 +30,43 @@ pub struct StudyRun {
     pub strategy: &'static str,
 }
 
-fn variables(study: &Study) -> Vec<Variable> {
-    study.variables.iter().map(|v| Variable { name: v.name.clone(), lower: v.lower, upper: v.upper, steps: v.steps }).collect()
+
+/// True if `x` lies in none of the excluded boxes of `search` (variables in `vars` order).
+fn outside_excluded(search: &crate::spec::SearchSpec, vars: &[crate::study::Variable], x: &[f64]) -> bool {
+    !search.exclude.iter().any(|ex| ex.iter().all(|(name, [lo, hi])| vars.iter().position(|v| &v.name == name).is_some_and(|i| x[i] >= *lo && x[i] <= *hi)))
 }
 
 /// True if `x` lies in none of the study's excluded boxes.
 pub fn feasible(study: &Study, x: &[f64]) -> bool {
-    !study.search.exclude.iter().any(|ex| {
-        ex.iter().all(|(name, [lo, hi])| study.variables.iter().position(|v| &v.name == name).is_some_and(|i| x[i] >= *lo && x[i] <= *hi))
-    })
+    outside_excluded(&study.search, &study.variables, x)
+}
+
+/// The study's excluded boxes as a strategy feasibility predicate.
+fn feasibility(study: &Study) -> Feasibility {
+    let (search, vars) = (study.search.clone(), study.variables.clone());
+    Box::new(move |x: &[f64]| outside_excluded(&search, &vars, x))
 }
 
 /// Runs the search (optionally as shard `shard` of `shards`), reporting progress as designs finish.
 pub fn run_study(engine: &Engine, shard: Option<(usize, usize)>, progress: &(dyn Fn(usize, usize) + Sync)) -> StudyRun {
     let study = engine.study;
-    let vars = variables(study);
+    let vars = &study.variables;
     let seed = study.search.seed.unwrap_or(0);
     let (si, sn) = shard.unwrap_or((0, 1));
     let mut excluded = 0;
     let strategy: Box<dyn Strategy> = match study.search.kind.as_deref().unwrap_or("grid") {
         "ga" => {
             let s = GaSettings { population: study.search.population.unwrap_or(40), generations: study.search.generations.unwrap_or(30), seed, ..GaSettings::default() }.reseeded(si);
-            let st = study.search.clone();
-            let vs = study.variables.clone();
-            let feas: Feasibility = Box::new(move |x: &[f64]| !st.exclude.iter().any(|ex| ex.iter().all(|(n, [lo, hi])| vs.iter().position(|v| &v.name == n).is_some_and(|i| x[i] >= *lo && x[i] <= *hi))));
-            Box::new(genetic(&vars, s).with_feasibility(feas))
+            Box::new(genetic(vars, s).with_feasibility(feasibility(study)))
         }
         "cmaes" => {
             let s = CmaesSettings { max_evaluations: study.search.budget.unwrap_or(400), seed, ..CmaesSettings::default() }.reseeded(si);
-            Box::new(cmaes(&vars, None, s))
+            Box::new(cmaes(vars, None, s))
         }
         _ => {
-            let g = grid(&vars);
+            let g = grid(vars);
             excluded = (0..g.len()).filter(|&id| shard_of(id, si, sn) && !feasible(study, &g.point(id).unwrap())).count();
-            let st = study.search.clone();
-            let vs = study.variables.clone();
-            let feas: Feasibility = Box::new(move |x: &[f64]| !st.exclude.iter().any(|ex| ex.iter().all(|(n, [lo, hi])| vs.iter().position(|v| &v.name == n).is_some_and(|i| x[i] >= *lo && x[i] <= *hi))));
-            Box::new(g.sharded(si, sn).with_feasibility(feas))
+            Box::new(g.sharded(si, sn).with_feasibility(feasibility(study)))
         }
     };
     let mut strategy = strategy;

@@ -27,18 +27,7 @@ pub struct StudyError {
     pub problems: Vec<String>,
 }
 
-/// A design variable.
-#[derive(Clone, Debug)]
-pub struct Variable {
-    /// Name.
-    pub name: String,
-    /// Lower bound.
-    pub lower: f64,
-    /// Upper bound.
-    pub upper: f64,
-    /// Grid points.
-    pub steps: Option<usize>,
-}
+pub use crate::search::Variable;
 
 /// A motion ready for evaluation.
 pub struct StudyMotion {

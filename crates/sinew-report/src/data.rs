@@ -65,7 +65,7 @@ impl Results {
         let si = header.iter().position(|h| h == "score").context("results.csv: no `score` column")?;
         let variables = header[1..si].to_vec();
         let rest = &header[si + 1..];
-        if rest.len() % 5 != 0 {
+        if !rest.len().is_multiple_of(5) {
             bail!("results.csv: expected 5 columns per motion after `score`, found {}", rest.len());
         }
         let mut motions = Vec::new();

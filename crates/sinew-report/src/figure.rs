@@ -95,7 +95,7 @@ pub const PALETTE: [RGBColor; 10] = [
     RGBColor(23, 190, 207),
 ];
 const GREY_TEXT: RGBColor = RGBColor(70, 70, 70);
-const MISSING: RGBColor = RGBColor(200, 200, 200);
+const MISSING: RGBColor = RGBColor(218, 218, 218);
 
 /// How a series is drawn.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -515,9 +515,12 @@ impl Figure for Panels {
     }
 }
 
+type Polyline = Vec<(f64, f64)>;
+type ToPixel = dyn Fn(&(f64, f64)) -> (i32, i32);
+
 /// Splits a polyline where it turns sharply (in pixels), so that thick lines get no long
 /// miter spikes at the turns (the bitmap rasterizer has no miter limit).
-fn split_sharp(pts: &[(f64, f64)], px: &dyn Fn(&(f64, f64)) -> (i32, i32)) -> Vec<Vec<(f64, f64)>> {
+fn split_sharp(pts: &[(f64, f64)], px: &ToPixel) -> Vec<Polyline> {
     let mut out = Vec::new();
     let mut cur: Vec<(f64, f64)> = Vec::new();
     let mut last_dir: Option<(f64, f64)> = None;

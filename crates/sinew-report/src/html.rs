@@ -95,7 +95,7 @@ pub fn report_html(out: &StudyOutput, plots: &[Plot], warnings: &[String]) -> St
     let _ = writeln!(h, "<p class=\"meta\">{}</p>", meta.join(" · "));
     let level = out.no_device_score();
     match level {
-        Some(l) if l == 1.0 => {
+        Some(1.0) => {
             let _ = writeln!(h, "<p class=\"meta\">Scores are normalized: the objective with the device divided by its value without a device, so <b>1 = no device</b> and lower is better.</p>");
         }
         Some(l) => {

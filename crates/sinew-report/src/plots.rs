@@ -56,7 +56,7 @@ fn surface_of(out: &StudyOutput, i: usize, j: usize, value: &dyn Fn(&Design) -> 
         let w = (hi - lo) / BINS as f64;
         ((0..BINS).map(|b| lo + (b as f64 + 0.5) * w).collect(), lo, w)
     };
-    let (xs, ys, index): (Vec<f64>, Vec<f64>, Box<dyn Fn(f64, f64) -> Option<(usize, usize)>>) = if gridded {
+    let (xs, ys, index): (Vec<f64>, Vec<f64>, Box<NodeOf>) = if gridded {
         let (ux2, uy2) = (ux.clone(), uy.clone());
         let find = move |u: &[f64], v: f64| u.iter().position(|w| close(*w, v));
         (ux, uy, Box::new(move |a, b| Some((find(&ux2, a)?, find(&uy2, b)?))))
@@ -70,7 +70,8 @@ fn surface_of(out: &StudyOutput, i: usize, j: usize, value: &dyn Fn(&Design) -> 
     for d in ds {
         if let Some((a, b)) = index(d.x[i], d.x[j]) {
             let v = value(d);
-            if v.is_finite() && !(z[a][b] <= v) {
+            // Keep the smallest value (the node starts as NaN).
+            if v.is_finite() && (z[a][b].is_nan() || v < z[a][b]) {
                 z[a][b] = v;
             }
         }
@@ -86,6 +87,9 @@ fn fmt_sig2(v: f64) -> String {
     let d = (1 - v.abs().log10().floor() as i32).clamp(0, 8) as usize;
     format!("{v:.d$}")
 }
+
+/// The node of a design's two variable values.
+type NodeOf = dyn Fn(f64, f64) -> Option<(usize, usize)>;
 
 fn pairs(n: usize) -> Vec<(usize, usize)> {
     let mut p = Vec::new();
