@@ -114,9 +114,11 @@ pub struct DeviceSpec {
     /// Path points (exotendon, cable).
     #[serde(default)]
     pub point: Vec<Spanned<PointSpec>>,
-    /// Wrap surfaces the path uses, by name (model or study wraps), with an optional point range.
+    /// Wrap surfaces the path uses (model or study wraps): a name, or
+    /// `{ name = "...", range = [first, last] }` with OpenSim's 1-based PathWrap point range
+    /// (the wrap is tried only on segments between those points; -1 = first/last point).
     #[serde(default)]
-    pub wraps: Vec<Spanned<String>>,
+    pub wraps: Vec<Spanned<WrapUse>>,
     /// Exotendon stiffness, N/m.
     pub stiffness_npm: Option<Value>,
     /// Exotendon rest length, m.
@@ -143,6 +145,37 @@ pub struct DeviceSpec {
     pub direction: Option<Vec3Spec>,
     /// Body force magnitude, N (or a time table via `table`).
     pub force_n: Option<Value>,
+}
+
+/// A wrap surface used by a device path.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(untagged)]
+pub enum WrapUse {
+    /// By name, on the whole path.
+    Name(String),
+    /// By name, on a point range, with an optional ellipsoid method (`hybrid`, `midpoint`, `axial`).
+    Ranged {
+        /// Wrap object name.
+        name: String,
+        /// 1-based `[first, last]` path points (-1 = first/last).
+        #[serde(default = "full_range")]
+        range: [i32; 2],
+        /// Ellipsoid method.
+        method: Option<String>,
+    },
+}
+
+fn full_range() -> [i32; 2] {
+    [-1, -1]
+}
+
+impl WrapUse {
+    /// The wrap object's name.
+    pub fn name(&self) -> &str {
+        match self {
+            WrapUse::Name(n) | WrapUse::Ranged { name: n, .. } => n,
+        }
+    }
 }
 
 /// A path point.

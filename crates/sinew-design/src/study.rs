@@ -299,8 +299,17 @@ fn check_device(cx: &mut Ctx, model: &Model, vars: &[Variable], d: &Spanned<Devi
             }
         }
         for w in &ds.wraps {
-            if model.wrap_id(w.get_ref()).is_none() {
-                cx.at(w, format!("device '{}': no wrap object '{}' in the model or the study's [[wrap]]s", ds.name, w.get_ref()));
+            if model.wrap_id(w.get_ref().name()).is_none() {
+                cx.at(w, format!("device '{}': no wrap object '{}' in the model or the study's [[wrap]]s", ds.name, w.get_ref().name()));
+            }
+            if let WrapUse::Ranged { range, method, .. } = w.get_ref() {
+                let n = ds.point.len() as i32;
+                if range.iter().any(|r| *r == 0 || *r > n || *r < -1) || (range[0] > 0 && range[1] > 0 && range[0] > range[1]) {
+                    cx.at(w, format!("device '{}': wrap range {range:?} is not within the path's points 1..{n} (-1 = first/last)", ds.name));
+                }
+                if method.as_deref().is_some_and(|m| !["hybrid", "midpoint", "axial"].contains(&m)) {
+                    cx.at(w, format!("device '{}': wrap method {method:?} is not hybrid, midpoint or axial", ds.name));
+                }
             }
         }
     }
@@ -360,7 +369,24 @@ fn instantiate(study: &Study, tree: &Tree, d: &DeviceSpec, x: &[f64]) -> Device 
                     PathPoint { name: format!("{}-P{}", d.name, i + 1), body: model.body_id(ps.body.get_ref()).unwrap(), kind: PathPointKind::Fixed { location_m: v3(&ps.location_m) } }
                 })
                 .collect(),
-            wraps: d.wraps.iter().map(|w| PathWrap { wrap: model.wrap_id(w.get_ref()).unwrap(), method: WrapMethod::Hybrid, range: [-1, -1] }).collect(),
+            wraps: d
+                .wraps
+                .iter()
+                .map(|w| {
+                    let (range, method) = match w.get_ref() {
+                        WrapUse::Name(_) => ([-1, -1], WrapMethod::Hybrid),
+                        WrapUse::Ranged { range, method, .. } => (
+                            *range,
+                            match method.as_deref() {
+                                Some("midpoint") => WrapMethod::Midpoint,
+                                Some("axial") => WrapMethod::Axial,
+                                _ => WrapMethod::Hybrid,
+                            },
+                        ),
+                    };
+                    PathWrap { wrap: model.wrap_id(w.get_ref().name()).unwrap(), method, range }
+                })
+                .collect(),
         };
         CompiledPath::new(model, tree, &gp)
     };

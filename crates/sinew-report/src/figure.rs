@@ -516,11 +516,11 @@ impl Figure for Panels {
 }
 
 type Polyline = Vec<(f64, f64)>;
-type ToPixel = dyn Fn(&(f64, f64)) -> (i32, i32);
+type ToPixel<'a> = dyn Fn(&(f64, f64)) -> (i32, i32) + 'a;
 
 /// Splits a polyline where it turns sharply (in pixels), so that thick lines get no long
 /// miter spikes at the turns (the bitmap rasterizer has no miter limit).
-fn split_sharp(pts: &[(f64, f64)], px: &ToPixel) -> Vec<Polyline> {
+fn split_sharp(pts: &[(f64, f64)], px: &ToPixel<'_>) -> Vec<Polyline> {
     let mut out = Vec::new();
     let mut cur: Vec<(f64, f64)> = Vec::new();
     let mut last_dir: Option<(f64, f64)> = None;

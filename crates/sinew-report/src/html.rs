@@ -210,8 +210,8 @@ pub fn report_html(out: &StudyOutput, plots: &[Plot], warnings: &[String]) -> St
     let ranked = res.ranked();
     let _ = writeln!(h, "<h2 id=\"top\">Top {} designs</h2>", ranked.len().min(10));
     let _ = write!(h, "<table id=\"top-designs\"><tr><th>rank</th><th>design</th>");
-    for v in &res.variables {
-        let _ = write!(h, "<th>{}</th>", esc(v));
+    for i in 0..res.variables.len() {
+        let _ = write!(h, "<th>{}</th>", esc(&out.variable_label(i)));
     }
     let _ = write!(h, "<th>score</th>");
     for m in &res.motions {
