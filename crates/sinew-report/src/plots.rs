@@ -231,10 +231,22 @@ pub fn make_plots(out: &StudyOutput, plots_dir: &Path) -> (Vec<Plot>, Vec<String
             title: format!("Score over {}", res.variables[0]),
             subtitle: format!("{norm}, {n_designs} designs"),
             x_label: out.variable_label(0),
-            panels: vec![Panel { title: String::new(), y_label: "score".into(), lines: vec![Line { xs: pts.iter().map(|p| p.0).collect(), ys: pts.iter().map(|p| p.1).collect(), color: BEST, stroke, width: 2 }], y_range: None, hline: level }],
+            panels: vec![Panel {
+                title: String::new(),
+                y_label: score_axis.clone(),
+                lines: std::iter::once(Line { xs: pts.iter().map(|p| p.0).collect(), ys: pts.iter().map(|p| p.1).collect(), color: BEST, stroke, width: 2 })
+                    .chain(best.map(|b| Line { xs: vec![b.x[0]], ys: vec![b.score], color: RGBColor(214, 39, 40), stroke: Stroke::Dots, width: 7 }))
+                    .collect(),
+                y_range: None,
+                hline: level,
+            }],
             columns: 1,
             panel_size: (1000, 420),
-            legend: vec![LegendEntry { color: BEST, stroke, label: "score".into() }, LegendEntry { color: RGBColor(110, 110, 110), stroke: Stroke::Solid, label: level_label.clone() }],
+            legend: vec![
+                LegendEntry { color: BEST, stroke, label: "score".into() },
+                LegendEntry { color: RGBColor(214, 39, 40), stroke: Stroke::Dots, label: best.map(|b| format!("best design #{}: score {}", b.id, fmt_num(b.score))).unwrap_or_default() },
+                LegendEntry { color: RGBColor(110, 110, 110), stroke: Stroke::Solid, label: level_label.clone() },
+            ],
         };
         sink.add(format!("score_{}", file_safe(&res.variables[0])), format!("Score over {}", res.variables[0]), "Score of each design against the single design variable; the grey line is the no-device level.".into(), fig);
     }
