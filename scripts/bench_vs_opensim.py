@@ -37,13 +37,16 @@ Nothing is built except ``cargo build --release -p sinew-cli`` when the binary i
 
 Usage:
     python3 scripts/bench_vs_opensim.py [--python PY] [--repeats N] [--opensim-repeats N]
-                                        [--quick] [--json FILE] [--cases arm26,thoracoscapular]
+                                        [--rounds K] [--quick] [--json FILE]
+                                        [--cases arm26,thoracoscapular]
 
 ``--python`` (or the environment variable ``OPENSIM_PYTHON``) selects the interpreter that has
 ``opensim==4.6`` installed (default: the one running this script). The reference folder is
 ``$SINEW_SHARED/opensim-reference`` or ``../shared/opensim-reference`` beside the repository.
 ``--quick`` shortens the thoracoscapular windows (MuscleAnalysis, ID, SO) to 0-1 s (101 frames)
-for both engines.
+for both engines. On a shared machine, ``--rounds 3`` (about 4 minutes) gives per-figure medians
+over three complete comparisons; the load average is printed because every figure degrades
+once it exceeds the core count.
 """
 import argparse
 import json
@@ -379,6 +382,17 @@ def bracket(before, after):
     return merge(before, after)
 
 
+def median_of(dicts):
+    """Element-wise median of structurally equal nested dicts (non-numbers from the first)."""
+    a = dicts[0]
+    if isinstance(a, dict):
+        return {k: median_of([d[k] for d in dicts if isinstance(d, dict) and k in d]) for k in a}
+    nums = [d for d in dicts if isinstance(d, (int, float)) and not isinstance(d, bool)]
+    if isinstance(a, float) or (a is None and nums):
+        return float(statistics.median(nums)) if nums else None
+    return a
+
+
 # ---------------------------------------------------------------------------
 def fmt_ms(v):
     if v is None:
@@ -400,8 +414,10 @@ def main():
                     help="interpreter with opensim==4.6 (default: $OPENSIM_PYTHON or this one)")
     ap.add_argument("--repeats", type=int, default=7, help="sinew repeats (median reported)")
     ap.add_argument("--opensim-repeats", type=int, default=1,
-                    help="repeats of the long OpenSim runs (thoracoscapular MuscleAnalysis and SO); short runs get at least 3")
-    ap.add_argument("--quick", action="store_true", help="thoracoscapular MuscleAnalysis and SO over 0-1 s only")
+                    help="repeats of the long OpenSim runs (thoracoscapular MuscleAnalysis and SO); short runs get at least 5")
+    ap.add_argument("--quick", action="store_true", help="thoracoscapular analyses over 0-1 s only")
+    ap.add_argument("--rounds", type=int, default=1,
+                    help="repeat the whole comparison; every figure is then the median over the rounds")
     ap.add_argument("--cases", default="arm26,thoracoscapular")
     ap.add_argument("--json", help="also write every number to this file")
     ap.add_argument("--opensim-case", help=argparse.SUPPRESS)
@@ -423,28 +439,44 @@ def main():
     machine = machine_info()
     report = {"machine": machine, "cases": {}}
     tmp = tempfile.mkdtemp(prefix="sinew_bench_vs_opensim_")
+    rounds = []
     try:
-        for case in cases:
-            print("[%s] sinew bench (before OpenSim) ..." % case, file=sys.stderr)
-            s_before = sinew_case(case, ref, args.repeats, args.quick)
-            print("[%s] OpenSim 4.6 (%s) ..." % (case, args.python), file=sys.stderr)
-            result = os.path.join(tmp, case + "_opensim.json")
-            log = os.path.join(tmp, case + "_opensim_console.txt")
-            cmd = [args.python, os.path.abspath(__file__), "--opensim-case", case, "--result", result, "--tmp", tmp,
-                   "--opensim-repeats", str(args.opensim_repeats)] + (["--quick"] if args.quick else [])
-            with open(log, "w") as lf:
-                p = subprocess.run(cmd, stdout=lf, stderr=subprocess.STDOUT, cwd=tmp)
-            if p.returncode != 0 or not os.path.exists(result):
-                tail = open(log).read().splitlines()[-15:]
-                raise RuntimeError("OpenSim case %s failed (rc %s):\n%s" % (case, p.returncode, "\n".join(tail)))
-            with open(result) as f:
-                o = json.load(f)
-            print("[%s] sinew bench (after OpenSim) ..." % case, file=sys.stderr)
-            s_after = sinew_case(case, ref, args.repeats, args.quick)
-            report["cases"][case] = {"opensim": o, "sinew": bracket(s_before, s_after),
-                                     "sinew_before": s_before, "sinew_after": s_after}
+        for rnd in range(args.rounds):
+            this = {}
+            for case in cases:
+                tag = "[%s, round %d/%d]" % (case, rnd + 1, args.rounds)
+                print("%s sinew bench (before OpenSim) ..." % tag, file=sys.stderr)
+                s_before = sinew_case(case, ref, args.repeats, args.quick)
+                print("%s OpenSim 4.6 (%s) ..." % (tag, args.python), file=sys.stderr)
+                result = os.path.join(tmp, "%s_%d_opensim.json" % (case, rnd))
+                log = os.path.join(tmp, "%s_%d_opensim_console.txt" % (case, rnd))
+                cmd = [args.python, os.path.abspath(__file__), "--opensim-case", case, "--result", result, "--tmp", tmp,
+                       "--opensim-repeats", str(args.opensim_repeats)] + (["--quick"] if args.quick else [])
+                with open(log, "w") as lf:
+                    p = subprocess.run(cmd, stdout=lf, stderr=subprocess.STDOUT, cwd=tmp)
+                if p.returncode != 0 or not os.path.exists(result):
+                    tail = open(log).read().splitlines()[-15:]
+                    raise RuntimeError("OpenSim case %s failed (rc %s):\n%s" % (case, p.returncode, "\n".join(tail)))
+                with open(result) as f:
+                    o = json.load(f)
+                print("%s sinew bench (after OpenSim) ..." % tag, file=sys.stderr)
+                s_after = sinew_case(case, ref, args.repeats, args.quick)
+                this[case] = {"opensim": o, "sinew": bracket(s_before, s_after),
+                              "sinew_before": s_before, "sinew_after": s_after}
+                try:
+                    this[case]["loadavg_after"] = os.getloadavg()
+                except OSError:
+                    pass
+            rounds.append(this)
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
+    # Several rounds: every figure is the median over the rounds (each round's figures are kept).
+    for case in cases:
+        report["cases"][case] = {
+            "opensim": median_of([r[case]["opensim"] for r in rounds]),
+            "sinew": median_of([r[case]["sinew"] for r in rounds]),
+            "rounds": [r[case] for r in rounds],
+        }
 
     # Table.
     rows = []
@@ -481,8 +513,9 @@ def main():
         "/".join("%.2f" % x for x in machine["loadavg_at_start"]) if machine["loadavg_at_start"] else "?"))
     if report["cases"]:
         first = next(iter(report["cases"].values()))
-        print("OpenSim %s; sinew single thread, median of %d repeats; OpenSim median of its repeats" % (
-            first["opensim"]["opensim_version"], first["sinew"]["repeats"]))
+        print("OpenSim %s; sinew single thread, median of %d repeats; OpenSim median of its repeats; %d round(s)%s" % (
+            first["opensim"]["opensim_version"], first["sinew"]["repeats"], args.rounds,
+            " (median over rounds)" if args.rounds > 1 else ""))
     for i, t in enumerate(table):
         print("  ".join(str(c).ljust(widths[k]) if k < 2 else str(c).rjust(widths[k]) for k, c in enumerate(t)))
         if i == 0:

@@ -141,7 +141,7 @@ pub fn map_table_with(model: &Model, table: &Table, path: &Path, allow_extra_col
             message: format!("column(s) {} name no coordinate of model '{}'", unknown.join(", "), model.name),
         });
     }
-    if values.iter().all(|v| v.is_none()) {
+    if model.nq() > 0 && values.iter().all(|v| v.is_none()) {
         return Err(MotionError { path: path.to_path_buf(), message: format!("no column names a coordinate of model '{}'", model.name) });
     }
     Ok(MappedMotion { time: table.time.clone(), values, speeds })

@@ -71,25 +71,10 @@ pub struct Args {
     pub skip: Vec<String>,
 }
 
-/// Median, minimum and maximum (ms) of a set of durations (s).
-fn stats_ms(samples: &[f64]) -> Value {
-    let mut v: Vec<f64> = samples.iter().map(|s| s * 1e3).collect();
-    v.sort_by(|a, b| a.partial_cmp(b).unwrap());
-    let n = v.len();
-    let median = if n == 0 {
-        f64::NAN
-    } else if n % 2 == 1 {
-        v[n / 2]
-    } else {
-        0.5 * (v[n / 2 - 1] + v[n / 2])
-    };
-    json!({"median": median, "min": v.first().copied().unwrap_or(f64::NAN), "max": v.last().copied().unwrap_or(f64::NAN), "samples": n})
-}
-
-/// Median of a set of values.
+/// Median of a set of values (NaN for none).
 fn median(samples: &[f64]) -> f64 {
     let mut v = samples.to_vec();
-    v.sort_by(|a, b| a.partial_cmp(b).unwrap());
+    v.sort_by(|a, b| a.total_cmp(b));
     let n = v.len();
     if n == 0 {
         f64::NAN
@@ -98,6 +83,14 @@ fn median(samples: &[f64]) -> f64 {
     } else {
         0.5 * (v[n / 2 - 1] + v[n / 2])
     }
+}
+
+/// Median, minimum and maximum (ms) of a set of durations (s).
+fn stats_ms(samples: &[f64]) -> Value {
+    let ms: Vec<f64> = samples.iter().map(|s| s * 1e3).collect();
+    let min = ms.iter().copied().fold(f64::INFINITY, f64::min);
+    let max = ms.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    json!({"median": median(&ms), "min": min, "max": max, "samples": ms.len()})
 }
 
 /// Runs `f` once untimed, then `repeats` times timed; returns the durations in seconds and the last result.

@@ -1,7 +1,7 @@
 //! `sinew inspect MODEL.osim`.
 
 use anyhow::Result;
-use sinew_model::io::osim::load_osim;
+use sinew_model::io::osim::{load_osim_with, LoadOptions};
 use sinew_model::{Constraint, ForceKind, JointKind, MotionType, PathPointKind, WrapShape};
 use std::path::PathBuf;
 
@@ -10,6 +10,9 @@ use std::path::PathBuf;
 pub struct Args {
     /// The `.osim` model.
     pub model: PathBuf,
+    /// Read every muscle as this OpenSim class (e.g. `Thelen2003Muscle_Deprecated`), as OpenSim's renameType.
+    #[arg(long)]
+    pub muscle_type: Option<String>,
 }
 
 fn joint_kind(k: &JointKind) -> &'static str {
@@ -31,7 +34,7 @@ fn joint_kind(k: &JointKind) -> &'static str {
 /// Prints the summary.
 pub fn run(a: Args) -> Result<()> {
     let t0 = std::time::Instant::now();
-    let m = load_osim(&a.model)?;
+    let m = load_osim_with(&a.model, &LoadOptions { muscle_type: a.muscle_type.clone() })?;
     let load_ms = t0.elapsed().as_secs_f64() * 1e3;
     println!("model '{}' ({}; document version {}; loaded in {:.1} ms)", m.name, a.model.display(), m.document_version, load_ms);
     println!("gravity: {:?} m/s^2", m.gravity_mps2.as_slice());

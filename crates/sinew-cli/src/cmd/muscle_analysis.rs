@@ -1,24 +1,20 @@
 //! `sinew muscle-analysis --model M --motion F --out DIR`.
 
 use anyhow::{Context, Result};
-use sinew_analyses::motion::{read_motion, MissingCoordinate};
+use sinew_analyses::motion::MissingCoordinate;
 use sinew_analyses::muscle_analysis::{run_muscle_analysis, unlocked_coordinates, MomentArmMethod, MuscleAnalysisOptions};
 use sinew_kinematics::path::PathSet;
 use sinew_kinematics::Tree;
-use sinew_model::io::osim::load_osim;
 use sinew_model::io::table::Table;
 use std::path::PathBuf;
 
 /// Arguments.
 #[derive(clap::Args)]
 pub struct Args {
-    /// The `.osim` model.
-    #[arg(long)]
-    pub model: PathBuf,
-    /// Coordinates (`.mot`) or states (`.sto`) file; speeds are taken from `/speed` columns
-    /// when present, else from a natural quintic spline of the values (as OpenSim).
-    #[arg(long)]
-    pub motion: PathBuf,
+    /// Model and motion (coordinates `.mot` or states `.sto`; speeds are taken from `/speed`
+    /// columns when present, else from a natural quintic spline of the values, as OpenSim).
+    #[command(flatten)]
+    pub io: super::common::ModelMotion,
     /// Output folder (created if needed).
     #[arg(long)]
     pub out: PathBuf,
@@ -32,9 +28,8 @@ pub struct Args {
 
 /// Runs the analysis and writes the files.
 pub fn run(a: Args) -> Result<()> {
-    let model = load_osim(&a.model)?;
-    let motion = read_motion(&model, &a.motion)?;
-    let states = motion.states(&model, MissingCoordinate::Zero, &a.motion)?;
+    let (model, motion) = a.io.load()?;
+    let states = motion.states(&model, MissingCoordinate::Zero, &a.io.motion)?;
     let tree = Tree::new(&model);
     let paths = PathSet::new(&model, &tree);
     let coords = unlocked_coordinates(&model);
