@@ -60,6 +60,11 @@ impl PreparedMotion {
             })
             .collect();
         for (k, &c) in present.iter().enumerate() {
+            // A constant column's interpolating spline is that constant (skip the spline fit).
+            if cols[k].iter().all(|v| *v == cols[k][0]) {
+                coords[c] = CoordinateCurve::Constant(cols[k][0]);
+                continue;
+            }
             let s = DataSpline::natural_quintic(&time, &cols[k]).map_err(|m| err(format!("coordinate '{}': {m}", model.coordinates[c].name)))?;
             coords[c] = CoordinateCurve::Spline(s);
         }

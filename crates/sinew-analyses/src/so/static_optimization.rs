@@ -175,6 +175,9 @@ pub fn target_accelerations(states: &States) -> Result<Vec<Vec<f64>>, String> {
     let mut out = vec![vec![0.0; nu]; n];
     for c in 0..nu {
         let col: Vec<f64> = states.u.iter().map(|u| u[c]).collect();
+        if col.iter().all(|v| *v == col[0]) {
+            continue; // constant speed: zero target acceleration (the spline of a constant)
+        }
         let s = DataSpline::natural_quintic(&states.time, &col)?;
         for (r, t) in states.time.iter().enumerate() {
             out[r][c] = s.eval(*t, 1);

@@ -146,7 +146,7 @@ pub fn run(a: Args) -> Result<()> {
     // Model load and compile. Loading is cheap, so it gets more repeats.
     let load_repeats = r.max(15);
     let (load_s, model) = time_repeated(load_repeats, || load_osim_with(&a.model, &opts));
-    let model = model.with_context(|| format!("loading {}", a.model.display()))?;
+    let model = model?;
     let (compile_s, (tree, paths)) = time_repeated(load_repeats, || {
         let tree = Tree::new(&model);
         let paths = PathSet::new(&model, &tree);
