@@ -71,7 +71,7 @@ const EZ: Vec3 = Vec3::new(0.0, 0.0, 1.0);
 
 impl MobilizerKind {
     /// The mobilizer for a (non-composite) joint kind whose first mobility is `first`.
-    pub fn from_joint(kind: &JointKind, first: usize) -> MobilizerKind {
+    pub fn from_joint(kind: &JointKind) -> MobilizerKind {
         match kind {
             JointKind::Weld => MobilizerKind::Weld,
             JointKind::Pin => MobilizerKind::Pin,
@@ -88,11 +88,6 @@ impl MobilizerKind {
             }
             JointKind::Scapulothoracic { .. } => unreachable!("composite joints are expanded by Tree::new"),
         }
-        .with_first(first)
-    }
-
-    fn with_first(self, _first: usize) -> Self {
-        self
     }
 
     /// Pose and velocity map at the global coordinate vector `q` (mobilities from `first`).

@@ -113,7 +113,7 @@ impl Tree {
                     let child = t.push_node(Some(&model.bodies[j.child.idx()]));
                     t.body_node[j.child.idx()] = child;
                     t.push_mobilizer(Mobilizer {
-                        kind: MobilizerKind::from_joint(kind, first),
+                        kind: MobilizerKind::from_joint(kind),
                         parent,
                         child,
                         parent_frame: j.parent_frame,

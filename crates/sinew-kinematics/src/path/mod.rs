@@ -372,11 +372,10 @@ impl PathData {
     }
 
     /// Ground velocity of a current-path point.
-    fn point_velocity(&self, model: &Model, path: &CompiledPath, kin: &KinematicsData, p: &CurrentPoint, q: &[f64], u: &[f64]) -> Vec3 {
+    fn point_velocity(&self, _model: &Model, path: &CompiledPath, kin: &KinematicsData, p: &CurrentPoint, q: &[f64], u: &[f64]) -> Vec3 {
         let mut v = kin.point_velocity(p.node, &p.in_ground);
         if let PointSource::Point(i) = p.source {
             if let PathPointKind::Moving { coord, functions, frame_in_body } = &path.points[i].kind {
-                let _ = model;
                 let d = frame_in_body.rotation * moving_derivative(functions, q[coord.idx()]);
                 v += kin.node_pose[p.node.idx()].rotation * d * u[coord.idx()];
             }
@@ -400,7 +399,7 @@ impl PathData {
 
     /// Point forces and generalized force of a unit tension (OpenSim `produceForces`):
     /// a segment whose ends are on different bodies pulls each end toward the other.
-    pub fn compute_forces(&mut self, model: &Model, tree: &Tree, path: &CompiledPath, kin: &KinematicsData, q: &[f64]) {
+    pub fn compute_forces(&mut self, _model: &Model, tree: &Tree, path: &CompiledPath, kin: &KinematicsData, q: &[f64]) {
         self.unit_forces.clear();
         self.unit_mobility_forces.clear();
         let moving_dpdq = |p: &CurrentPoint| -> Option<(usize, Vec3)> {
@@ -412,7 +411,6 @@ impl PathData {
             }
             None
         };
-        let _ = model;
         for i in 0..self.current.len().saturating_sub(1) {
             let (a, b) = (self.current[i], self.current[i + 1]);
             if a.node == b.node {
