@@ -52,3 +52,28 @@ pub fn write_rows(path: &Path, name: &str, labels: &[String], time: &[f64], rows
 pub fn out_dir(dir: &Path) -> Result<()> {
     std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))
 }
+
+/// Filter and time window shared by the analysis commands.
+#[derive(clap::Args, Clone, Debug)]
+pub struct TimeWindow {
+    /// Low-pass cutoff for the coordinates, Hz (3rd-order Butterworth forward and backward, as
+    /// OpenSim; not applied to a states file that has speeds).
+    #[arg(long)]
+    pub lowpass_hz: Option<f64>,
+    /// First time, s (the last frame at or before it is the first analysed, as OpenSim).
+    #[arg(long)]
+    pub start: Option<f64>,
+    /// Last time, s.
+    #[arg(long)]
+    pub end: Option<f64>,
+}
+
+impl TimeWindow {
+    /// The `[start, end]` range, open-ended where not given; `None` if neither is given.
+    pub fn range(&self) -> Option<(f64, f64)> {
+        match (self.start, self.end) {
+            (None, None) => None,
+            (s, e) => Some((s.unwrap_or(f64::NEG_INFINITY), e.unwrap_or(f64::INFINITY))),
+        }
+    }
+}

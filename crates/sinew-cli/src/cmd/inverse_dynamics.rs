@@ -27,15 +27,8 @@ included.")]
 pub struct Args {
     #[command(flatten)]
     io: ModelMotion,
-    /// Low-pass cutoff for the coordinates, Hz (3rd-order Butterworth forward and backward, as OpenSim).
-    #[arg(long)]
-    lowpass_hz: Option<f64>,
-    /// First time, s.
-    #[arg(long)]
-    start: Option<f64>,
-    /// Last time, s.
-    #[arg(long)]
-    end: Option<f64>,
+    #[command(flatten)]
+    window: super::common::TimeWindow,
     /// OpenSim ExternalLoads XML file (ExternalForce objects and their .mot data file, not filtered).
     #[arg(long)]
     external_loads: Option<PathBuf>,
@@ -50,12 +43,9 @@ pub struct Args {
 /// Runs ID and writes the file.
 pub fn run(a: Args) -> Result<()> {
     let (model, mapped) = a.io.load()?;
-    let prepared = PreparedMotion::new(&model, &mapped, a.lowpass_hz, MissingCoordinate::Default, &a.io.motion)?;
+    let prepared = PreparedMotion::new(&model, &mapped, a.window.lowpass_hz, MissingCoordinate::Default, &a.io.motion)?;
     let tree = Tree::new(&model);
-    let range = match (a.start, a.end) {
-        (None, None) => None,
-        (s, e) => Some((s.unwrap_or(f64::NEG_INFINITY), e.unwrap_or(f64::INFINITY))),
-    };
+    let range = a.window.range();
     let external = match &a.external_loads {
         Some(p) => Some(ExternalLoads::load(p, &model, &std::env::current_dir().context("reading the working directory")?)?),
         None => None,

@@ -40,15 +40,8 @@ pub struct Args {
     /// OpenSim ExternalLoads XML file.
     #[arg(long)]
     external_loads: Option<PathBuf>,
-    /// Low-pass cutoff for the coordinates, Hz (ignored for a states file with speeds, as OpenSim).
-    #[arg(long)]
-    lowpass_hz: Option<f64>,
-    /// First time, s (the last frame at or before it is the first analysed, as OpenSim).
-    #[arg(long)]
-    start: Option<f64>,
-    /// Last time, s.
-    #[arg(long)]
-    end: Option<f64>,
+    #[command(flatten)]
+    window: super::common::TimeWindow,
     /// Output folder; the file is `<model>_JointReaction_ReactionLoads.sto`.
     #[arg(long)]
     out: PathBuf,
@@ -86,7 +79,7 @@ pub fn write_reactions(path: &Path, res: &JointReactionResult, precision: usize)
 /// Runs the analysis and writes the file.
 pub fn run(a: Args) -> Result<()> {
     let (model, mapped) = a.io.load()?;
-    let states = analysis_states(&model, &mapped, a.lowpass_hz, &a.io.motion)?;
+    let states = analysis_states(&model, &mapped, a.window.lowpass_hz, &a.io.motion)?;
     let tree = Tree::new(&model);
     let paths = PathSet::new(&model, &tree);
     let requests = reaction_requests(&model, &split(&a.joints), &split(&a.on), &split(&a.in_frame)).map_err(|e| anyhow!("{}: {e}", a.io.model.display()))?;
@@ -106,10 +99,7 @@ pub fn run(a: Args) -> Result<()> {
         Some(p) => Some(ExternalLoads::load(p, &model, &std::env::current_dir().context("reading the working directory")?)?),
         None => None,
     };
-    let range = match (a.start, a.end) {
-        (None, None) => None,
-        (s, e) => Some((s.unwrap_or(f64::NEG_INFINITY), e.unwrap_or(f64::INFINITY))),
-    };
+    let range = a.window.range();
     let rows = analysis_rows(&states.time, range);
     if rows.is_empty() {
         return Err(anyhow!("{}: no frame in the requested time range", a.io.motion.display()));

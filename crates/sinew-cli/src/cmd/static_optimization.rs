@@ -25,15 +25,8 @@ pub struct Args {
     /// Optimal force of the reserve actuators (N m or N).
     #[arg(long, default_value_t = 1.0)]
     reserve_optimal_force: f64,
-    /// Low-pass cutoff for the coordinates, Hz.
-    #[arg(long)]
-    lowpass_hz: Option<f64>,
-    /// First time, s.
-    #[arg(long)]
-    start: Option<f64>,
-    /// Last time, s.
-    #[arg(long)]
-    end: Option<f64>,
+    #[command(flatten)]
+    window: super::common::TimeWindow,
     /// Output folder.
     #[arg(long)]
     out: PathBuf,
@@ -45,7 +38,7 @@ pub struct Args {
 /// Runs SO and writes activations, forces and a summary.
 pub fn run(a: Args) -> Result<()> {
     let (model, mapped) = a.io.load()?;
-    let states = analysis_states(&model, &mapped, a.lowpass_hz, &a.io.motion)?;
+    let states = analysis_states(&model, &mapped, a.window.lowpass_hz, &a.io.motion)?;
     let tree = Tree::new(&model);
     let paths = PathSet::new(&model, &tree);
     let reserve = match a.reserves.as_str() {
@@ -56,10 +49,7 @@ pub fn run(a: Args) -> Result<()> {
     if !(a.exponent >= 1.0) {
         bail!("--exponent must be >= 1, is {}", a.exponent);
     }
-    let range = match (a.start, a.end) {
-        (None, None) => None,
-        (s, e) => Some((s.unwrap_or(f64::NEG_INFINITY), e.unwrap_or(f64::INFINITY))),
-    };
+    let range = a.window.range();
     let settings = SoSettings { exponent: a.exponent, reserve_optimal_force: reserve, time_range: range, record_problems: false };
     let t0 = std::time::Instant::now();
     let res = run_static_optimization(&model, &tree, &paths, &states, &settings).map_err(|e| anyhow::anyhow!("{}: {e}", a.io.model.display()))?;
@@ -72,7 +62,7 @@ pub fn run(a: Args) -> Result<()> {
     // Reserve check: reserve torque as a fraction of the net joint moment (seed 001).
     let mut reserve_report = Vec::new();
     if reserve.is_some() {
-        let prepared = PreparedMotion::new(&model, &mapped, a.lowpass_hz, MissingCoordinate::Zero, &a.io.motion)?;
+        let prepared = PreparedMotion::new(&model, &mapped, a.window.lowpass_hz, MissingCoordinate::Zero, &a.io.motion)?;
         let id = run_inverse_dynamics(&model, &tree, &prepared, range, None);
         for (k, name) in res.names.iter().enumerate() {
             let Some(cname) = name.strip_prefix("reserve_") else { continue };
