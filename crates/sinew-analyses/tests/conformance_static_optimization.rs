@@ -1,6 +1,7 @@
 //! Static optimization against OpenSim 4.6 on arm26 (three muscle classes, three runs each)
-//! and the thorax-locked thoracoscapular model. OpenSim's IPOPT stops at tol 1e-4, so
-//! activations are compared within 2e-3 and sinew's objective must not exceed OpenSim's.
+//! and the thorax-locked thoracoscapular model, against the shipped references (IPOPT stopped at
+//! tol 1e-4) and against the same setups rerun by OpenSim at tol 1e-10
+//! (`tests/data/so_tight/`, made by `scripts/make_tight_so_reference.py`).
 
 use sinew_analyses::motion::{map_table, MissingCoordinate, States};
 use sinew_analyses::so::{run_static_optimization, FrameStatus, SoResult, SoSettings};
@@ -31,10 +32,12 @@ struct Cmp {
     force: f64,
     objective_excess: f64,
     frames: usize,
+    /// Per compared frame: time, J_sinew - J_opensim, max |da|.
+    per_frame: Vec<(f64, f64, f64)>,
 }
 
 fn compare(res: &SoResult, act_ref: &Table, force_ref: &Table, skip_times: &[f64]) -> Cmp {
-    let mut c = Cmp { opensim_residual: 0.0, off_constraint_frames: 0, act: 0.0, act_at_bound: 0.0, force: 0.0, objective_excess: f64::NEG_INFINITY, frames: 0 };
+    let mut c = Cmp { opensim_residual: 0.0, off_constraint_frames: 0, act: 0.0, act_at_bound: 0.0, force: 0.0, objective_excess: f64::NEG_INFINITY, frames: 0, per_frame: Vec::new() };
     for (ri, &t) in act_ref.time.iter().enumerate() {
         if skip_times.iter().any(|s| (s - t).abs() < 1e-9) {
             continue;
@@ -63,6 +66,8 @@ fn compare(res: &SoResult, act_ref: &Table, force_ref: &Table, skip_times: &[f64
             }
         }
         c.objective_excess = c.objective_excess.max(res.objective[f] - theirs.iter().map(|x| x * x).sum::<f64>());
+        let da = res.names.iter().enumerate().map(|(k, _)| (res.activation[f][k] - theirs[k]).abs()).fold(0.0, f64::max);
+        c.per_frame.push((t, res.objective[f] - theirs.iter().map(|x| x * x).sum::<f64>(), da));
     }
     c
 }
@@ -93,15 +98,32 @@ fn arm26_all_variants_and_runs() {
                 c.frames, c.off_constraint_frames, c.opensim_residual, c.act, c.force, c.act_at_bound, c.objective_excess
             );
             assert!(c.frames >= 60 && c.off_constraint_frames == 0);
-            // The issue asks for 2e-3. Measured: up to 3.8e-3 where a muscle (BRA) is at its lower
-            // bound in the exact optimum while OpenSim's IPOPT (tol 1e-4) stops at 2.5e-3 above it
-            // and the other muscles shift to compensate; sinew's objective is lower on every frame
-            // (asserted below), so the gap is OpenSim's convergence, not the problem posed.
+            // Against the shipped reference (IPOPT at tol 1e-4) activations differ by 3.8e-3..5.9e-3:
+            // where a muscle (BRA) is at its lower bound in the exact optimum IPOPT stops above it
+            // and the others compensate. sinew's objective is lower on every frame (asserted below),
+            // and the rerun at tol 1e-10 further down agrees to 4e-7: the gap is IPOPT's stopping point.
             assert!(c.opensim_residual < 1e-6, "{variant} {run}: OpenSim's solution violates sinew's constraints by {}", c.opensim_residual);
             assert!(c.act.max(c.act_at_bound) < 1e-2, "{variant} {run}: activation {} / {}", c.act, c.act_at_bound);
             // Forces are x * fOpt with fOpt matching OpenSim to 5e-8 N, so they differ by |da| * fOpt.
             assert!(c.force < 6.0, "{variant} {run}: force {}", c.force);
             assert!(c.objective_excess <= 1e-6, "{variant} {run}: objective excess {}", c.objective_excess);
+            // The same setup rerun by OpenSim 4.6 with its convergence criterion at 1e-10
+            // (scripts/make_tight_so_reference.py): here the issue's 2e-3 / 1 N hold by far.
+            let tight = |kind: &str| {
+                let f = Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("tests/data/so_tight/arm26_{variant}_{run}_{kind}.sto"));
+                Table::read(&f).unwrap()
+            };
+            let t = compare(&res, &tight("activation"), &tight("force"), &[]);
+            println!(
+                "arm26 {variant:<10} {run:<6} vs OpenSim at tol 1e-10: {} frames, max |da| {:.2e} (interior) {:.2e} (at a bound), max |dF| {:.2e} N, max (J_sinew - J_opensim) {:.1e}",
+                t.frames, t.act, t.act_at_bound, t.force, t.objective_excess
+            );
+            assert!(t.frames >= 60 && t.off_constraint_frames == 0);
+            assert!(t.act.max(t.act_at_bound) < 2e-3, "{variant} {run}: activation vs tight OpenSim {} / {}", t.act, t.act_at_bound);
+            assert!(t.force < 1.0, "{variant} {run}: force vs tight OpenSim {}", t.force);
+            // Regression bounds at the measured level (3.6e-7, 1.5e-4 N; the files print 20 digits).
+            assert!(t.act.max(t.act_at_bound) < 1e-5 && t.force < 1e-2, "{variant} {run}: {} / {} / {}", t.act, t.act_at_bound, t.force);
+            assert!(t.objective_excess <= 1e-7, "{variant} {run}: objective excess vs tight OpenSim {}", t.objective_excess);
         }
     }
 }
@@ -120,19 +142,52 @@ fn thoracoscapular_thorax_locked_no_failed_frames() {
     let act = Table::read(&dir.join("so_nodevice_StaticOptimization_activation.sto")).unwrap();
     let force = Table::read(&dir.join("so_nodevice_StaticOptimization_force.sto")).unwrap();
     // OpenSim's IPOPT failed at these frames (summary_thoracoscapular.json).
-    let c = compare(&res, &act, &force, &[1.02, 1.08, 1.28]);
+    let failed = [1.02, 1.08, 1.28];
+    let c = compare(&res, &act, &force, &failed);
     let ours = res.effort_integral();
+    // OpenSim's effort from its own activation file, with its three failed frames (whose rows hold
+    // the last iterate, not a solution) replaced by the mean of their neighbours, as in
+    // summary_thoracoscapular.json ("integral_sum_a2_dt_excl_failed" = 0.32971).
+    let theirs_per_frame: Vec<f64> = (0..act.time.len()).map(|r| res.names.iter().map(|n| act.column(n).unwrap()[r].powi(2)).sum()).collect();
+    let mut theirs_fixed = theirs_per_frame.clone();
+    for (r, t) in act.time.iter().enumerate() {
+        if failed.iter().any(|f| (f - t).abs() < 1e-9) {
+            theirs_fixed[r] = 0.5 * (theirs_per_frame[r - 1] + theirs_per_frame[r + 1]);
+        }
+    }
+    let integral = |y: &[f64]| act.time.windows(2).zip(y.windows(2)).map(|(t, o)| 0.5 * (t[1] - t[0]) * (o[0] + o[1])).sum::<f64>();
+    let (theirs_raw, theirs) = (integral(&theirs_per_frame), integral(&theirs_fixed));
     let removed = res.target_inconsistency.iter().fold(0.0f64, |a, b| a.max(*b));
     println!(
-        "thoracoscapular SO: {} failed frames; {} frames compared where OpenSim's x meets sinew's equalities (rel. residual <= {:.1e}), {} where it misses them by > 1e-3; interior max |da| {:.2e} max |dF| {:.3} N, bound-active max |da| {:.2e}; effort {ours:.5} (OpenSim 0.33232, {:+.3}%); largest unreachable target part removed {removed:.2e} rad/s^2",
-        res.failed_frames(), c.frames, c.opensim_residual, c.off_constraint_frames, c.act, c.force, c.act_at_bound, 100.0 * (ours - 0.33232) / 0.33232
+        "thoracoscapular SO: {} failed frames; {} frames compared where OpenSim's x meets sinew's equalities (rel. residual <= {:.1e}), {} where it misses them by > 1e-3; interior max |da| {:.2e} max |dF| {:.3} N, bound-active max |da| {:.2e}; effort {ours:.5} vs OpenSim {theirs:.5} without its failed frames ({:+.3}%; {theirs_raw:.5} with them); largest unreachable target part removed {removed:.2e} rad/s^2",
+        res.failed_frames(), c.frames, c.opensim_residual, c.off_constraint_frames, c.act, c.force, c.act_at_bound, 100.0 * (ours - theirs) / theirs
     );
     assert_eq!(res.failed_frames(), 0);
-    assert!(c.frames >= 300, "too few comparable frames: {}", c.frames);
-    // NOT the issue's target (0.01): measured 0.058. The thorax-locked shoulder's A has rank 6 of 9
-    // with a further weak direction, so the optimum moves a lot for small changes of b; sinew's
-    // gravity-only constrained accelerations differ from OpenSim's by ~1e-3 relative (its ID agrees
-    // to 5e-9 N m). This bound guards against regressions until that is resolved (issue 4 note).
-    assert!(c.act.max(c.act_at_bound) < 0.07, "activation {} / {}", c.act, c.act_at_bound);
-    assert!(((ours - 0.33232) / 0.33232).abs() < 0.01, "effort {ours}");
+    assert!(c.frames >= 398 && c.off_constraint_frames == 0, "comparable frames: {} ({} off)", c.frames, c.off_constraint_frames);
+    // The issue's targets: activations within 0.01 on every frame OpenSim solved (measured 9.2e-3,
+    // against IPOPT stopped at tol 1e-4), effort within 1 %.
+    assert!(c.act.max(c.act_at_bound) < 0.01, "activation {} / {}", c.act, c.act_at_bound);
+    assert!(((ours - theirs) / theirs).abs() < 0.01, "effort {ours} vs {theirs}");
+    assert!(removed < 1e-6, "target part removed as unreachable: {removed}");
+    // The same setup rerun by OpenSim 4.6 at convergence criterion 1e-10
+    // (scripts/make_tight_so_reference.py): the optimum itself.
+    let tight = |kind: &str| Table::read(&Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("tests/data/so_tight/tsm_nodevice_{kind}.sto"))).unwrap();
+    let (ta, tf) = (tight("activation"), tight("force"));
+    let t = compare(&res, &ta, &tf, &[]);
+    let theirs_tight = integral(&(0..ta.time.len()).map(|r| res.names.iter().map(|n| ta.column(n).unwrap()[r].powi(2)).sum()).collect::<Vec<f64>>());
+    // Frames where both objectives agree to 1e-7 (both at the optimum): their activations.
+    let agree: Vec<&(f64, f64, f64)> = t.per_frame.iter().filter(|p| p.1.abs() <= 1e-7).collect();
+    let agree_da = agree.iter().fold(0.0f64, |a, p| a.max(p.2));
+    let lower: Vec<&(f64, f64, f64)> = t.per_frame.iter().filter(|p| p.1 < -1e-7).collect();
+    println!(
+        "thoracoscapular SO vs OpenSim at tol 1e-10: {} frames ({} off its constraints); on the {} frames where the objectives agree to 1e-7, max |da| {agree_da:.2e}; sinew lower by > 1e-7 on {} frames (by up to {:.1e}: OpenSim unconverged), higher by at most {:.1e}; max |da| overall {:.2e}; effort {ours:.6} vs {theirs_tight:.6} ({:+.4}%)",
+        t.frames, t.off_constraint_frames, agree.len(), lower.len(), lower.iter().fold(0.0f64, |a, p| a.max(-p.1)), t.objective_excess, t.act.max(t.act_at_bound), 100.0 * (ours - theirs_tight) / theirs_tight
+    );
+    assert!(agree.len() >= 360, "frames at a common optimum: {}", agree.len());
+    assert!(agree_da < 1e-3, "activations at a common optimum differ by {agree_da}");
+    // OpenSim's tight solutions miss sinew's equalities by up to 1e-5 relative, mostly along the
+    // weak scapula direction (singular value down to 6.5e-7 of the largest), which buys an objective
+    // up to 2.2e-5 lower than the exact optimum of the equalities.
+    assert!(t.objective_excess < 5e-5, "objective above OpenSim's tight solution by {}", t.objective_excess);
+    assert!(((ours - theirs_tight) / theirs_tight).abs() < 0.005, "effort {ours} vs tight {theirs_tight}");
 }

@@ -20,8 +20,6 @@ pub struct ConstrainedSystem {
     pub g: DMatrix<f64>,
     /// Right-hand side of `G u-dot = rhs` (minus the velocity-product terms).
     pub rhs: DVector<f64>,
-    /// `M^-1`.
-    pub m_inv: DMatrix<f64>,
     /// Bias `C(q, u)` (Coriolis, centrifugal and gravity forces, with sign as in `M u-dot + C = tau`).
     pub bias: DVector<f64>,
     /// `P = M^-1 - M^-1 G^T (G M^-1 G^T)^+ G M^-1`: maps generalized force to constrained acceleration.
@@ -46,7 +44,6 @@ impl ConstrainedSystem {
         ConstrainedSystem {
             g: DMatrix::zeros(m, nu),
             rhs: DVector::zeros(m),
-            m_inv: DMatrix::zeros(nu, nu),
             bias: DVector::zeros(nu),
             projected_inverse: DMatrix::zeros(nu, nu),
             multiplier_map: DMatrix::zeros(m, nu),
@@ -75,11 +72,6 @@ impl ConstrainedSystem {
         for i in 0..nu {
             self.bias[i] = self.scratch_tau[i];
         }
-        let chol = match dyn_data.mass.clone().cholesky() {
-            Some(c) => c,
-            None => return false,
-        };
-        self.m_inv = chol.inverse();
         // Constraint rows and right-hand sides.
         constraint_jacobian(model, tree, kin, q, &mut self.gj);
         let nc = self.gj.nrows();
@@ -132,21 +124,84 @@ impl ConstrainedSystem {
                 r += 1;
             }
         }
-        // Projection operators.
-        if self.g.nrows() == 0 {
-            self.projected_inverse.copy_from(&self.m_inv);
-            self.rhs_acceleration.fill(0.0);
-            return true;
+        self.solve_operators(model, dyn_data)
+    }
+
+    /// Builds `P`, the multiplier map and the `rhs` parts. Locked and prescribed coordinates are
+    /// eliminated (their accelerations are known), and the model constraints are solved with
+    /// multipliers on the remaining block `M_FF`: forming `G M^-1 G^T` with lock rows over the
+    /// whole `M^-1` lost up to 1e-3 relative on the thoracoscapular model (a 25 kg thorax beside
+    /// a clavicle and scapula of ~1e-4 kg m^2), and let locked coordinates drift.
+    fn solve_operators(&mut self, model: &Model, dyn_data: &DynamicsData) -> bool {
+        let nu = self.bias.len();
+        let nc = self.gj.nrows();
+        let known: Vec<bool> = model.coordinates.iter().map(|c| c.locked || c.prescribed_function.is_some()).collect();
+        let free: Vec<usize> = (0..nu).filter(|i| !known[*i]).collect();
+        let fixed: Vec<usize> = (0..nu).filter(|i| known[*i]).collect();
+        let nf = free.len();
+        // Known accelerations of the locked / prescribed coordinates (rows nc.. of rhs).
+        let mut udot_known = DVector::zeros(nu);
+        for (k, &l) in fixed.iter().enumerate() {
+            udot_known[l] = self.rhs[nc + k];
         }
-        let y = &self.m_inv * self.g.transpose(); // nu x m
-        let s = &self.g * &y; // m x m
-        let svd = s.svd(true, true);
-        let tol = 1e-12 * svd.singular_values.max().max(1e-300);
-        let s_pinv = svd.pseudo_inverse(tol).unwrap_or_else(|_| DMatrix::zeros(self.g.nrows(), self.g.nrows()));
-        self.multiplier_map = &s_pinv * y.transpose();
-        self.projected_inverse = &self.m_inv - &y * &self.multiplier_map;
-        self.rhs_multipliers = &s_pinv * &self.rhs;
-        self.rhs_acceleration = &y * &self.rhs_multipliers;
+        let mass = &dyn_data.mass;
+        let m_ff = DMatrix::from_fn(nf, nf, |i, j| mass[(free[i], free[j])]);
+        let Some(chol) = m_ff.cholesky() else { return false };
+        let minv_ff = chol.inverse();
+        // h = -M_FL u-dot_L: the force the known accelerations need on the free block.
+        let h = DVector::from_fn(nf, |i, _| -fixed.iter().map(|&l| mass[(free[i], l)] * udot_known[l]).sum::<f64>());
+        let g_f = DMatrix::from_fn(nc, nf, |r, j| self.gj[(r, free[j])]);
+        let r_c = DVector::from_fn(nc, |r, _| self.rhs[r] - fixed.iter().map(|&l| self.gj[(r, l)] * udot_known[l]).sum::<f64>());
+        let y = &minv_ff * g_f.transpose(); // nf x nc
+        let s_pinv = if nc > 0 {
+            let svd = (&g_f * &y).svd(true, true);
+            let tol = 1e-12 * svd.singular_values.max().max(1e-300);
+            svd.pseudo_inverse(tol).unwrap_or_else(|_| DMatrix::zeros(nc, nc))
+        } else {
+            DMatrix::zeros(0, 0)
+        };
+        let map_c = &s_pinv * y.transpose(); // nc x nf
+        let p_ff = &minv_ff - &y * &map_c;
+        let a0_f = &p_ff * &h + &y * (&s_pinv * &r_c);
+        let mult_c = &s_pinv * (&r_c - y.transpose() * &h);
+        self.projected_inverse.fill(0.0);
+        self.multiplier_map.fill(0.0);
+        self.rhs_acceleration.copy_from(&udot_known);
+        for (i, &fi) in free.iter().enumerate() {
+            self.rhs_acceleration[fi] = a0_f[i];
+            for (j, &fj) in free.iter().enumerate() {
+                self.projected_inverse[(fi, fj)] = p_ff[(i, j)];
+            }
+        }
+        for r in 0..nc {
+            self.rhs_multipliers[r] = mult_c[r];
+            for (j, &fj) in free.iter().enumerate() {
+                self.multiplier_map[(r, fj)] = map_c[(r, j)];
+            }
+        }
+        // Lock multipliers: the generalized force row l of M u-dot + C - tau - G_c^T lambda_c.
+        for (k, &l) in fixed.iter().enumerate() {
+            let row = nc + k;
+            let mut c0 = fixed.iter().map(|&j| mass[(l, j)] * udot_known[j]).sum::<f64>();
+            for (i, &fi) in free.iter().enumerate() {
+                c0 += mass[(l, fi)] * a0_f[i];
+            }
+            for r in 0..nc {
+                c0 -= self.gj[(r, l)] * mult_c[r];
+            }
+            self.rhs_multipliers[row] = c0;
+            for j in 0..nf {
+                let mut coef = 0.0;
+                for (i, &fi) in free.iter().enumerate() {
+                    coef += mass[(l, fi)] * p_ff[(i, j)];
+                }
+                for r in 0..nc {
+                    coef += self.gj[(r, l)] * map_c[(r, j)];
+                }
+                self.multiplier_map[(row, free[j])] = -coef;
+            }
+            self.multiplier_map[(row, l)] = 1.0;
+        }
         true
     }
 

@@ -339,13 +339,13 @@ pub fn build_frames(model: &Model, tree: &Tree, paths: &PathSet, states: &States
 
 /// Relative singular-value cutoff below which a direction of `A` counts as unreachable.
 ///
-/// With a closed chain (the thoracoscapular AC joint) `A` is rank deficient, and at some poses a
-/// further direction is reachable only with forces ~1e-8..1e-6 of the others: the independently
-/// splined targets then ask for accelerations along it that the muscles cannot make within their
-/// bounds. Measured on the thorax-locked model: at 1e-10 the least-squares compromise costs 30x
-/// OpenSim's effort on 92 of 401 frames (where OpenSim's IPOPT, tol 1e-4, misses the equalities by
-/// 10-25x more); at 1e-6 every frame solves exactly and the removed target part is reported.
-pub const UNREACHABLE_RELATIVE_SINGULAR_VALUE: f64 = 1e-6;
+/// With a closed chain (the thoracoscapular AC joint) `A` is rank deficient: measured over the
+/// 401 frames of the thorax-locked flexion, the three constrained directions have singular
+/// values <= 1e-14 of the largest, while the smallest reachable one goes down to 6.5e-7 (a
+/// scapula direction only weak muscles reach). 1e-10 separates the two by four decades either way;
+/// the target part removed along the unreachable directions is then <= 7e-9 rad/s^2 (the splined
+/// targets are consistent with the constraint) and is reported per frame.
+pub const UNREACHABLE_RELATIVE_SINGULAR_VALUE: f64 = 1e-10;
 
 /// Replaces `b` by its projection onto the column space of `A` (m x n, column-major), ignoring
 /// directions with singular values below [`UNREACHABLE_RELATIVE_SINGULAR_VALUE`] times the
