@@ -4,7 +4,7 @@
 use crate::spatial::{Motion, Wrench};
 use nalgebra::DMatrix;
 use sinew_kinematics::{KinematicsData, Tree};
-use sinew_model::math::spatial::Vec3;
+use sinew_model::math::spatial::{Mat3, Vec3};
 
 /// Forces applied to the system: wrenches on nodes (ground, about the ground origin)
 /// and generalized forces on mobilities.
@@ -46,6 +46,8 @@ pub struct DynamicsData {
     zero_u: Vec<f64>,
     unit: Vec<f64>,
     col: Vec<f64>,
+    /// Per node: subtree mass (kg), first moment (kg m) and inertia about the ground origin.
+    composite: Vec<(f64, Vec3, Mat3)>,
 }
 
 impl DynamicsData {
@@ -58,6 +60,7 @@ impl DynamicsData {
             zero_u: vec![0.0; tree.nu],
             unit: vec![0.0; tree.nu],
             col: vec![0.0; tree.nu],
+            composite: vec![(0.0, Vec3::zeros(), Mat3::zeros()); tree.node_count()],
         }
     }
 }
@@ -178,7 +181,64 @@ fn rnea(
 }
 
 /// The mass matrix M(q) into `data.mass` (kinematics positions updated; velocities ignored).
-pub fn mass_matrix(tree: &Tree, kin: &KinematicsData, q: &[f64], data: &mut DynamicsData) {
+///
+/// Composite-rigid-body algorithm in ground coordinates: every subtree's inertia about the
+/// ground origin is a sum (mass, first moment, inertia about the origin), and with all twists
+/// already in ground `M[i][j] = S_i . (I_subtree(j) S_j)` for mobility `i` at or above `j`.
+pub fn mass_matrix(tree: &Tree, kin: &KinematicsData, _q: &[f64], data: &mut DynamicsData) {
+    // Own inertias about the ground origin.
+    for n in 0..tree.node_count() {
+        let mass = &tree.node_mass[n];
+        data.composite[n] = if n > 0 && mass.mass_kg > 0.0 {
+            let pose = &kin.node_pose[n];
+            let c = pose.apply(&mass.com_m);
+            let ic = pose.rotation * mass.inertia_com * pose.rotation.transpose();
+            let i_o = ic + (Mat3::identity() * c.dot(&c) - c * c.transpose()) * mass.mass_kg;
+            (mass.mass_kg, c * mass.mass_kg, i_o)
+        } else {
+            (0.0, Vec3::zeros(), Mat3::zeros())
+        };
+    }
+    for m in tree.mobilizers.iter().rev() {
+        let (c, p) = (m.child.idx(), m.parent.idx());
+        if p != 0 {
+            let (mc, hc, ic) = data.composite[c];
+            let e = &mut data.composite[p];
+            e.0 += mc;
+            e.1 += hc;
+            e.2 += ic;
+        }
+    }
+    data.mass.fill(0.0);
+    for (mi, m) in tree.mobilizers.iter().enumerate() {
+        let (mass, h, i_o) = data.composite[m.child.idx()];
+        for k in 0..m.dof {
+            let j = m.first_mobility + k;
+            let (w, v0) = (kin.twist_w[j], kin.twist_v0[j]);
+            // Momentum (about the origin) of the subtree moving with unit speed of mobility j.
+            let f = v0 * mass - h.cross(&w);
+            let mo = h.cross(&v0) + i_o * w;
+            let mut walk = Some(mi);
+            while let Some(a) = walk {
+                let am = &tree.mobilizers[a];
+                for kk in 0..am.dof {
+                    let i = am.first_mobility + kk;
+                    if a == mi && i > j {
+                        continue;
+                    }
+                    let v = kin.twist_w[i].dot(&mo) + kin.twist_v0[i].dot(&f);
+                    data.mass[(i, j)] = v;
+                    data.mass[(j, i)] = v;
+                }
+                walk = tree.node_mobilizer[am.parent.idx()];
+            }
+        }
+    }
+}
+
+/// The mass matrix column by column with the recursive Newton-Euler pass (unit accelerations,
+/// no velocity or gravity): slower than [`mass_matrix`], kept as its independent check.
+pub fn mass_matrix_by_columns(tree: &Tree, kin: &KinematicsData, q: &[f64], data: &mut DynamicsData) {
     let nu = tree.nu;
     let zero = std::mem::take(&mut data.zero_u);
     let mut unit = std::mem::take(&mut data.unit);

@@ -351,8 +351,14 @@ pub const UNREACHABLE_RELATIVE_SINGULAR_VALUE: f64 = 1e-10;
 /// directions with singular values below [`UNREACHABLE_RELATIVE_SINGULAR_VALUE`] times the
 /// largest; returns the largest removed component.
 pub fn project_onto_range(a: &[f64], m: usize, n: usize, b: &mut [f64]) -> f64 {
-    let am = nalgebra::DMatrix::from_column_slice(m, n, a);
-    let svd = am.svd(true, false);
+    // A = R^T Q^T with A^T = Q R (n x m, n >= m): A's singular values and left singular vectors
+    // are those of the small m x m R^T, so the SVD runs on m x m instead of m x n.
+    let svd = if n > m {
+        let at = nalgebra::DMatrix::from_fn(n, m, |i, j| a[i * m + j]);
+        at.qr().r().transpose().svd(true, false)
+    } else {
+        nalgebra::DMatrix::from_column_slice(m, n, a).svd(true, false)
+    };
     let u = svd.u.as_ref().expect("U requested");
     let tol = UNREACHABLE_RELATIVE_SINGULAR_VALUE * svd.singular_values.max().max(1e-300);
     let bv = nalgebra::DVector::from_column_slice(b);
