@@ -24,6 +24,9 @@ pub struct Metrics {
     pub joint_reaction_peak: f64,
     /// Root-sum-square over time of the reaction force magnitude, `sqrt(∫ |F|^2 dt)` (N s^0.5).
     pub joint_reaction_rss: f64,
+    /// Largest force a path device applies at one of its attachments, via points or wrap
+    /// surfaces (N; 0 without path devices): the load on the worst cuff, strap or bracket.
+    pub device_interface_peak: f64,
 }
 
 impl Metrics {
@@ -40,6 +43,7 @@ impl Metrics {
             "device_peak_power" => self.device_peak_power,
             "joint_reaction_peak" => self.joint_reaction_peak,
             "joint_reaction_rss" => self.joint_reaction_rss,
+            "device_interface_peak" => self.device_interface_peak,
             _ => f64::NAN,
         }
     }

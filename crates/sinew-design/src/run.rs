@@ -152,7 +152,9 @@ pub fn write_results(engine: &Engine, run: &StudyRun, dir: &Path) -> std::io::Re
 }
 
 /// Writes `series_<motion>.json`: the per-frame series of the no-device baseline and of the
-/// design `x` (controls, device force/length/speed/power, joint reaction), for plots and reports.
+/// design `x` (controls, device force/length/speed/power, interface forces, joint reaction), for
+/// plots and reports; and `interfaces_<motion>.csv` with the forces the design's path devices
+/// apply at their attachments, via points and wrap surfaces.
 pub fn write_series(engine: &Engine, x: &[f64], dir: &Path) -> std::io::Result<()> {
     let devices = engine.study.devices_at(&engine.tree, x);
     for (mi, m) in engine.motions.iter().enumerate() {
@@ -168,8 +170,38 @@ pub fn write_series(engine: &Engine, x: &[f64], dir: &Path) -> std::io::Result<(
             "best_metrics": best.metrics,
         });
         std::fs::write(dir.join(format!("series_{}.json", m.name)), serde_json::to_string(&doc).map_err(std::io::Error::other)?)?;
+        if let Some(se) = best.series.as_ref() {
+            if se.interface_names.iter().any(|n| !n.is_empty()) {
+                std::fs::write(dir.join(format!("interfaces_{}.csv", m.name)), interfaces_csv(se))?;
+            }
+        }
     }
     Ok(())
+}
+
+/// The device interface forces of a series as CSV: time, then per path device and slot the
+/// ground components and magnitude (N) it applies there.
+fn interfaces_csv(se: &crate::runner::Series) -> String {
+    let mut s = String::from("time");
+    for (di, names) in se.interface_names.iter().enumerate() {
+        for n in names {
+            for c in ["fx", "fy", "fz", "magnitude"] {
+                write!(s, ",{}/{n}/{c}_N", se.device_names[di]).unwrap();
+            }
+        }
+    }
+    s.push('\n');
+    for (fi, t) in se.time.iter().enumerate() {
+        write!(s, "{t}").unwrap();
+        for dev in &se.interfaces[fi] {
+            for f in dev {
+                let mag = (f[0] * f[0] + f[1] * f[1] + f[2] * f[2]).sqrt();
+                write!(s, ",{},{},{},{mag}", f[0], f[1], f[2]).unwrap();
+            }
+        }
+        s.push('\n');
+    }
+    s
 }
 
 /// `best.toml`: the best design's values and scores, then the study file with every `"$var"`

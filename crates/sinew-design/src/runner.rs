@@ -59,6 +59,11 @@ pub struct Series {
     pub device_names: Vec<String>,
     /// Joint reaction force (x, y, z) per frame, if an objective needs it.
     pub reaction: Vec<[f64; 3]>,
+    /// Per device, the names of its interface slots (path points, then wrap surfaces; empty for
+    /// devices without a path), as in [`Engine::interface_names`].
+    pub interface_names: Vec<Vec<String>>,
+    /// Force (ground x, y, z, N) each path device applies at each interface slot, per frame and device.
+    pub interfaces: Vec<Vec<Vec<[f64; 3]>>>,
 }
 
 /// The study prepared for evaluation.
@@ -181,8 +186,10 @@ impl<'s> Engine<'s> {
         let mut series = with_series.then(|| Series {
             control_names: self.actuators.iter().map(|a| a.name.clone()).chain(devices.iter().filter(|d| d.controls() > 0).map(|d| d.name().to_string())).collect(),
             device_names: devices.iter().map(|d| d.name().to_string()).collect(),
+            interface_names: (0..devices.len()).map(|di| self.interface_names(di)).collect(),
             ..Default::default()
         });
+        let mut iface: Vec<Vec<sinew_model::math::spatial::Vec3>> = devices.iter().map(|d| d.path().map_or(Vec::new(), |p| vec![sinew_model::math::spatial::Vec3::zeros(); p.points.len() + p.wraps.len()])).collect();
         let mut jr = self.reaction.as_ref().map(|_| (JointReactionSolver::new(model, &self.tree), Vec::new(), self.paths.paths.iter().map(|p| PathData::new(p, nu)).collect::<Vec<_>>()));
         let mut dframes = vec![crate::device::DeviceFrame::default(); devices.len()];
         let mut fpc_extra = vec![0.0; extra];
@@ -236,6 +243,13 @@ impl<'s> Engine<'s> {
                 };
                 fsq[fi] += force * force;
                 dpow[fi] += dframes[di].power_w.abs();
+                if let (Some(path), Some(pd)) = (d.path(), dev_scratch[di].path.as_ref()) {
+                    pd.interface_forces(path, &mut iface[di]);
+                    for f in iface[di].iter_mut() {
+                        *f *= force;
+                        metrics.device_interface_peak = metrics.device_interface_peak.max(f.norm());
+                    }
+                }
                 metrics.device_peak_power = metrics.device_peak_power.max(dframes[di].power_w.abs());
             }
             for j in 0..n {
@@ -299,6 +313,7 @@ impl<'s> Engine<'s> {
                 se.time.push(fr.time);
                 se.controls.push(s.x.clone());
                 se.device.push(dframes.iter().map(|d| [d.force, d.length, d.speed, d.power_w]).collect());
+                se.interfaces.push(iface.iter().map(|v| v.iter().map(|f| [f[0], f[1], f[2]]).collect()).collect());
             }
         }
         metrics.effort = integrate(&t, &eff);
@@ -310,6 +325,17 @@ impl<'s> Engine<'s> {
         metrics.device_energy = integrate(&t, &dpow);
         metrics.joint_reaction_rss = integrate(&t, &jr2).sqrt();
         Evaluation { metrics, failed_frames: failed, series }
+    }
+
+    /// Names of device `di`'s interface slots: `p<k>_<body>` for its k-th path point (1-based)
+    /// and `wrap_<name>` for each wrap surface; empty for devices without a path.
+    pub fn interface_names(&self, di: usize) -> Vec<String> {
+        let d = &self.study.devices[di];
+        if !matches!(d.kind.as_str(), "exotendon" | "cable") {
+            return Vec::new();
+        }
+        let points = d.point.iter().enumerate().map(|(k, p)| format!("p{}_{}", k + 1, p.get_ref().body.get_ref()));
+        points.chain(d.wraps.iter().map(|w| format!("wrap_{}", w.get_ref().name()))).collect()
     }
 
     /// Objective of a design on one motion: the chosen metric (as a ratio to the baseline

@@ -247,7 +247,8 @@ pub struct VariableSpec {
 pub struct ObjectiveSpec {
     /// `effort`, `device_force_squared`, `joint_reaction_peak`, `joint_reaction_rss`,
     /// `max_activation_mean`, `max_activation_peak`, `muscle_energy`, `device_energy`,
-    /// `device_peak_power`, or `weighted` (with `terms`).
+    /// `device_peak_power`, `device_interface_peak` (largest force at a device attachment, via
+    /// point or wrap surface, N; use with `ratio = false`), or `weighted` (with `terms`).
     pub kind: String,
     /// Joint (reaction objectives).
     pub joint: Option<Spanned<String>>,

@@ -177,7 +177,7 @@ impl Study {
         }
         // Objective.
         let obj = spec.objective.get_ref();
-        const KINDS: [&str; 11] = ["effort", "muscle_effort", "device_force_squared", "joint_reaction_peak", "joint_reaction_rss", "max_activation_mean", "max_activation_peak", "muscle_energy", "device_energy", "device_peak_power", "weighted"];
+        const KINDS: [&str; 12] = ["effort", "muscle_effort", "device_force_squared", "joint_reaction_peak", "joint_reaction_rss", "max_activation_mean", "max_activation_peak", "muscle_energy", "device_energy", "device_peak_power", "device_interface_peak", "weighted"];
         if !KINDS.contains(&obj.kind.as_str()) {
             cx.at(&spec.objective, format!("objective kind '{}' is not one of {}", obj.kind, KINDS.join(", ")));
         }

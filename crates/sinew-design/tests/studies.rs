@@ -150,3 +150,67 @@ joint = "wrist"
     assert!(has("no joint 'wrist'", 34), "{all}");
     assert!(has("does not exist", 6), "{all}");
 }
+
+const BACK_BAND: &str = r#"
+[study]
+name = "elbow_back_band"
+model = "@ELBOW@/elbow.osim"
+
+[[motion]]
+name = "flexion"
+file = "@ELBOW@/elbow_flexion.mot"
+
+# A band behind the elbow over the olecranon cylinder, with a strap (via point) on the upper arm.
+[[device]]
+name = "band"
+kind = "exotendon"
+stiffness_npm = 1500.0
+rest_length_m = 0.2
+point = [
+  { body = "humerus", location_m = [-0.03, -0.08, 0.0] },
+  { body = "humerus", location_m = [-0.035, -0.18, 0.0] },
+  { body = "forearm", location_m = [-0.025, -0.10, 0.0] },
+]
+wraps = ["TRI_olecranon"]
+
+[[variable]]
+name = "unused"
+range = [0.0, 1.0]
+steps = 2
+
+[objective]
+kind = "device_interface_peak"
+ratio = false
+"#;
+
+#[test]
+fn exotendon_interface_forces_balance_the_tension() {
+    let f = study_file("back_band", BACK_BAND);
+    let study = Study::load(&f).unwrap();
+    let engine = Engine::new(&study).unwrap();
+    let devices = study.devices_at(&engine.tree, &[0.0]);
+    let e = engine.evaluate_motion(&devices, 0, true);
+    let se = e.series.unwrap();
+    assert_eq!(se.interface_names[0], ["p1_humerus", "p2_humerus", "p3_forearm", "wrap_TRI_olecranon"]);
+    let (mut worst_sum, mut worst_end, mut wrapped, mut peak) = (0.0f64, 0.0f64, 0, 0.0f64);
+    for (fi, dev) in se.interfaces.iter().enumerate() {
+        let tension = se.device[fi][0][0];
+        let slots = &dev[0];
+        let norm = |f: &[f64; 3]| (f[0] * f[0] + f[1] * f[1] + f[2] * f[2]).sqrt();
+        // An internal tension: the forces on the bodies it touches sum to zero.
+        let sum: Vec<f64> = (0..3).map(|k| slots.iter().map(|f| f[k]).sum::<f64>()).collect();
+        worst_sum = worst_sum.max(norm(&[sum[0], sum[1], sum[2]]) / tension.max(1.0));
+        // The end attachments each carry the tension.
+        for end in [0, 2] {
+            worst_end = worst_end.max((norm(&slots[end]) - tension).abs() / tension.max(1.0));
+        }
+        if norm(&slots[3]) > 0.0 {
+            wrapped += 1;
+        }
+        peak = slots.iter().map(norm).fold(peak, f64::max);
+    }
+    println!("back band: {} frames, {wrapped} wrapped; |sum of interface forces| <= {worst_sum:.1e} T, end forces - T <= {worst_end:.1e} T, peak {peak:.2} N", se.time.len());
+    assert!(wrapped > 10, "the band should wrap the olecranon on part of the motion ({wrapped} frames)");
+    assert!(worst_sum < 1e-12 && worst_end < 1e-12, "{worst_sum} {worst_end}");
+    assert!(peak > 0.0 && (e.metrics.device_interface_peak - peak).abs() <= 1e-12 * peak);
+}

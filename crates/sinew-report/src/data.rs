@@ -154,6 +154,10 @@ fn v3<'de, D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Vec<Vec<Vec
     Ok(Vec::<Vec<Vec<F>>>::deserialize(d)?.into_iter().map(|r| r.into_iter().map(|c| c.into_iter().map(|f| f.0).collect()).collect()).collect())
 }
 
+fn v4<'de, D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Vec<Vec<Vec<Vec<f64>>>>, D::Error> {
+    Ok(Vec::<Vec<Vec<Vec<F>>>>::deserialize(d)?.into_iter().map(|r| r.into_iter().map(|c| c.into_iter().map(|v| v.into_iter().map(|f| f.0).collect()).collect()).collect()).collect())
+}
+
 /// The per-frame series of one design on one motion.
 #[derive(Clone, Debug, Default, Deserialize)]
 #[serde(default)]
@@ -174,6 +178,11 @@ pub struct Series {
     /// Joint reaction force per frame (x, y, z), N; empty when the objective needs none.
     #[serde(deserialize_with = "v2")]
     pub reaction: Vec<Vec<f64>>,
+    /// Per device, its interface slots (path points, wrap surfaces); empty for other devices.
+    pub interface_names: Vec<Vec<String>>,
+    /// Per frame, device and slot: force (ground x, y, z), N.
+    #[serde(deserialize_with = "v4")]
+    pub interfaces: Vec<Vec<Vec<Vec<f64>>>>,
 }
 
 impl Series {
@@ -181,6 +190,27 @@ impl Series {
     pub fn control(&self, name: &str) -> Option<Vec<f64>> {
         let j = self.control_names.iter().position(|n| n == name)?;
         Some(self.controls.iter().map(|r| r.get(j).copied().unwrap_or(f64::NAN)).collect())
+    }
+
+    /// Per device and interface slot: (device name, slot name, peak |F| in N, time of the peak in s,
+    /// mean |F| in N over the frames).
+    pub fn interface_peaks(&self) -> Vec<(String, String, f64, f64, f64)> {
+        let mut out = Vec::new();
+        for (di, names) in self.interface_names.iter().enumerate() {
+            for (k, n) in names.iter().enumerate() {
+                let mags: Vec<f64> = self.interfaces.iter().map(|fr| fr.get(di).and_then(|d| d.get(k)).map_or(f64::NAN, |f| f.iter().map(|c| c * c).sum::<f64>().sqrt())).collect();
+                let (mut peak, mut at) = (0.0f64, f64::NAN);
+                for (fi, m) in mags.iter().enumerate() {
+                    if *m > peak || at.is_nan() {
+                        peak = peak.max(*m);
+                        at = self.time.get(fi).copied().unwrap_or(f64::NAN);
+                    }
+                }
+                let mean = if mags.is_empty() { f64::NAN } else { mags.iter().sum::<f64>() / mags.len() as f64 };
+                out.push((self.device_names.get(di).cloned().unwrap_or_default(), n.clone(), peak, at, mean));
+            }
+        }
+        out
     }
 
     /// Component `k` (0 force, 1 length, 2 speed, 3 power) of device `name`, if present.

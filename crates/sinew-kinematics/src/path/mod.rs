@@ -397,6 +397,37 @@ impl PathData {
         self.lengthening_speed_mps = speed;
     }
 
+    /// Force a unit tension applies where the path meets bodies (ground frame, N per N of
+    /// tension), one slot per path point (`0..points.len()`) and one per wrap surface
+    /// (`points.len() + w`, both tangent points together: the net contact force on the surface's
+    /// body). A point's force pulls toward both its neighbours, also those on the same body:
+    /// such pairs cancel in the body's net load (`compute_forces` skips them) but load the cuff,
+    /// strap or bracket at that point. Inactive points and wraps get zero. `out` must have
+    /// `path.points.len() + path.wraps.len()` entries. Valid after [`Self::compute_geometry`].
+    pub fn interface_forces(&self, path: &CompiledPath, out: &mut [Vec3]) {
+        out.iter_mut().for_each(|v| *v = Vec3::zeros());
+        let n = self.current.len();
+        for k in 0..n {
+            let here = &self.current[k];
+            let mut f = Vec3::zeros();
+            for j in [k.wrapping_sub(1), k + 1] {
+                let same_wrap = matches!((here.source, self.current.get(j).map(|p| p.source)), (PointSource::Wrap(a, _), Some(PointSource::Wrap(b, _))) if a == b);
+                if j < n && !same_wrap {
+                    let d = self.current[j].cached_ground - here.cached_ground;
+                    let len = d.norm();
+                    if len > 0.0 {
+                        f += d / len;
+                    }
+                }
+            }
+            let slot = match here.source {
+                PointSource::Point(i) => i,
+                PointSource::Wrap(w, _) => path.points.len() + w,
+            };
+            out[slot] += f;
+        }
+    }
+
     /// Point forces and generalized force of a unit tension (OpenSim `produceForces`):
     /// a segment whose ends are on different bodies pulls each end toward the other.
     pub fn compute_forces(&mut self, _model: &Model, tree: &Tree, path: &CompiledPath, kin: &KinematicsData, q: &[f64]) {
