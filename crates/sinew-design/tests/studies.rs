@@ -214,3 +214,35 @@ fn exotendon_interface_forces_balance_the_tension() {
     assert!(worst_sum < 1e-12 && worst_end < 1e-12, "{worst_sum} {worst_end}");
     assert!(peak > 0.0 && (e.metrics.device_interface_peak - peak).abs() <= 1e-12 * peak);
 }
+
+/// Seed 001 on sinew's arm model: the GA's elbow-wrist exosuit (two 1000 N tendons as SO
+/// actuators) lifts the 3 kg load with far less muscle effort, relieving the elbow flexors and the
+/// wrist/finger flexors that hold the load; the best anchors move to the ends of their ranges
+/// that give the tendons the longest moment arms (the paper's optimized parameters also sit at
+/// their limits).
+#[test]
+fn seed001_elbow_wrist_exosuit_relieves_elbow_and_wrist_flexors() {
+    let study = Study::load(&repo().join("examples/studies/elbow_wrist_exosuit_seed001.toml")).unwrap();
+    let engine = Engine::new(&study).unwrap();
+    assert_eq!(engine.motions[0].baseline.failed_frames, 0, "the model must lift 3 kg without the suit");
+    let run = run_study(&engine, None, &|_, _| {});
+    let best = &run.rows[run.best.unwrap()].result;
+    assert_eq!(best.evaluations[0].failed_frames, 0);
+    let devices = study.devices_at(&engine.tree, &best.x);
+    let with = engine.evaluate_motion(&devices, 0, true);
+    let base = &engine.motions[0].baseline;
+    let ratio = with.metrics.muscle_effort / base.metrics.muscle_effort;
+    let (bs, ws) = (base.series.as_ref().unwrap(), with.series.as_ref().unwrap());
+    let mean = |s: &sinew_design::runner::Series, name: &str| {
+        let j = s.control_names.iter().position(|n| n == name).unwrap();
+        s.controls.iter().map(|c| c[j]).sum::<f64>() / s.controls.len() as f64
+    };
+    for m in ["BIClong", "BRA", "FCR", "FDS", "FDP"] {
+        println!("{m}: mean activation {:.3} without, {:.3} with the suit", mean(bs, m), mean(ws, m));
+        assert!(mean(ws, m) < 0.5 * mean(bs, m), "{m} is not relieved");
+    }
+    println!("seed 001: muscle effort ratio {ratio:.4}, tendon force^2 integral {:.0} N^2 s, best anchors {:?}", best.score, best.x);
+    assert!(ratio < 0.1, "muscle effort ratio {ratio}");
+    // Upper-arm anchor as far forward as allowed (longest elbow moment arm).
+    assert!(best.x[0] > 0.06, "arm_x {}", best.x[0]);
+}
