@@ -21,16 +21,25 @@
 //! quadrant long-way wraps it diverges and slides the tangent points metres along
 //! the axis (OpenSim 4.6 then reports paths of several metres for a 0.1 m
 //! segment). This is reproduced too (see the conformance data).
+//!
+//! Evaluation differs from OpenSim's code in the refinement only: the tangency
+//! test is evaluated without `acos` (same decision except exactly at the
+//! threshold, see `tangency_exceeded`), the projections onto the generator reuse
+//! the unit vectors already computed, and `atan2` / `sin_cos` are re-evaluated
+//! only when their arguments change (see `Memo`); the numbers are OpenSim's.
 
 use crate::math::{
-    closest_point_on_line, dist_sq_point_to_line, dsign, intersect_lines, intersect_segment_plane,
-    normalize_or_zero, unit,
+    closest_point_on_line, dist_sq_point_to_line, dsign, intersect_line_with_direction,
+    intersect_lines, intersect_segment_plane, normalize_or_zero, unit,
 };
 use crate::{Raw, Side, Vec3, WrapStatus};
 
 const MAX_ITERATIONS: usize = 100;
-/// 0.1 degree, in radians.
+/// OpenSim's tangency threshold, 0.1 degree, in radians (only its sine is used).
+#[cfg(test)]
 const TANGENCY_THRESHOLD: f64 = 0.1 * std::f64::consts::PI / 180.0;
+/// `sin(TANGENCY_THRESHOLD)`, i.e. sin(0.1 degree).
+const SIN_TANGENCY_THRESHOLD: f64 = 0.0017453283658983088;
 
 #[inline]
 fn axis_origin() -> Vec3 {
@@ -259,15 +268,40 @@ fn candidates(radius: f64, p: &Vec3, pa: &Vec3, dn: &Vec3) -> (Vec3, Vec3, f64) 
 }
 
 /// Helix point at fraction `t` from `r1`: `r1` rotated about z by
-/// `sense·t·theta`, shifted by `t·axial` along z.
+/// `sense·t·theta`, shifted by `t·axial` along z. `memo` holds the last angle
+/// and its sine and cosine (see [`Memo`]).
 #[inline]
-fn spiral_point(r1: &Vec3, sense: f64, theta: f64, axial: f64, t: f64) -> Vec3 {
-    let (s, c) = (sense * t * theta).sin_cos();
+fn spiral_point(r1: &Vec3, sense: f64, theta: f64, axial: f64, t: f64, memo: &mut Memo) -> Vec3 {
+    let (s, c) = memo.get(sense * t * theta, 0.0, |angle, _| angle.sin_cos());
     Vec3::new(
         c * r1[0] - s * r1[1],
         s * r1[0] + c * r1[1],
         r1[2] + t * axial,
     )
+}
+
+/// The last arguments and value of a pure function, so that the refinement loop
+/// calls `atan2` / `sin_cos` only when their arguments change (not in OpenSim,
+/// same numbers). The refinement moves the tangent points only along the axis,
+/// so the angle about the axis, and with it these arguments, are usually
+/// bitwise the same as in the previous iteration.
+#[derive(Default)]
+struct Memo {
+    key: Option<(u64, u64)>,
+    value: (f64, f64),
+}
+
+impl Memo {
+    /// `f(x, y)`, recomputed only when `(x, y)` differ bitwise from the last call.
+    #[inline]
+    fn get(&mut self, x: f64, y: f64, f: impl Fn(f64, f64) -> (f64, f64)) -> (f64, f64) {
+        let key = (x.to_bits(), y.to_bits());
+        if self.key != Some(key) {
+            self.key = Some(key);
+            self.value = f(x, y);
+        }
+        self.value
+    }
 }
 
 /// Length of the helix between `r1` and `r2`; runs the tangency refinement
@@ -285,13 +319,17 @@ fn spiral_path(
     let dn = axis_dir();
     let sense = if far_side_wrap { -1.0 } else { 1.0 };
     let mut iterations = 0;
+    let (mut atan2_memo, mut w1_memo, mut w2_memo) =
+        (Memo::default(), Memo::default(), Memo::default());
     loop {
         let (r1a, _) = closest_point_on_line(r1, &p0, &dn);
         let (r2a, _) = closest_point_on_line(r2, &p0, &dn);
         let axial = (r2a - r1a).dot(&dn);
         let uu = *r1 - r1a;
         let vv = *r2 - r2a;
-        let mut theta = uu.cross(&vv).dot(&dn).atan2(uu.dot(&vv));
+        let (mut theta, _) = atan2_memo.get(uu.cross(&vv).dot(&dn), uu.dot(&vv), |y, x| {
+            (y.atan2(x), 0.0)
+        });
         if far_side_wrap {
             theta = 2.0 * std::f64::consts::PI - theta;
         }
@@ -306,11 +344,11 @@ fn spiral_path(
             return len;
         }
         let t = 1.0 / n as f64;
-        let w1 = spiral_point(r1, sense, theta, axial, t);
-        let adj1 = adjust_tangent_point(p1, &dn, r1, &w1);
+        let w1 = spiral_point(r1, sense, theta, axial, t, &mut w1_memo);
+        let adj1 = adjust_tangent_point(p1, r1, &w1);
         // OpenSim evaluates the second sample after r1 may have moved.
-        let w2 = spiral_point(r1, sense, theta, axial, 1.0 - t);
-        let adj2 = adjust_tangent_point(p2, &dn, r2, &w2);
+        let w2 = spiral_point(r1, sense, theta, axial, 1.0 - t, &mut w2_memo);
+        let adj2 = adjust_tangent_point(p2, r2, &w2);
         if adj1 || adj2 {
             iterations += 1;
         } else {
@@ -320,17 +358,32 @@ fn spiral_path(
 }
 
 /// Slide `r` along the generator through it when the line `pt -> r` and the
-/// helix direction `r -> w` differ by more than the tangency threshold.
-fn adjust_tangent_point(pt: &Vec3, dn: &Vec3, r: &mut Vec3, w: &Vec3) -> bool {
-    let pr = unit(&(*r - pt));
-    let rw = unit(&(w - *r));
-    let alpha = pr.dot(dn).acos();
-    let omega = rw.dot(dn).acos();
-    if (alpha - omega).abs() > TANGENCY_THRESHOLD {
-        let (pa, _) = closest_point_on_line(pt, r, dn);
-        let (wa, _) = closest_point_on_line(w, r, dn);
-        match intersect_lines(pt, w, &pa, &wa) {
-            Some((_, _, x, _)) => {
+/// helix direction `r -> w` differ by more than the tangency threshold (their
+/// angles with the cylinder axis, which is z).
+#[inline(always)]
+fn adjust_tangent_point(pt: &Vec3, r: &mut Vec3, w: &Vec3) -> bool {
+    let dn = axis_dir();
+    let (pr, pr_mag) = normalize_or_zero(&(*r - pt));
+    let (rw, rw_mag) = normalize_or_zero(&(w - *r));
+    let (pr_z, rw_z) = (pr.dot(&dn), rw.dot(&dn));
+    if tangency_exceeded(pr_z, rw_z) {
+        // Projections of `pt` and `w` on the generator through `r`, i.e.
+        // `closest_point_on_line(pt, r, dn)` and `closest_point_on_line(w, r, dn)`
+        // (OpenSim's calls), from the unit vectors above: `pt - r` is exactly
+        // `-(r - pt)`, so these are the same numbers without normalising again.
+        let pa = *r + dn * (-pr_z * pr_mag);
+        let wa = *r + dn * (rw_z * rw_mag);
+        // `wa - pa` is exactly `(0, 0, dz)`, whose norm is `|dz|` (in binary
+        // arithmetic `sqrt(dz * dz) == |dz|` without under/overflow), so its unit
+        // vector needs no square root.
+        let dz = wa[2] - pa[2];
+        let gen_dir = if dz.abs() >= f64::EPSILON {
+            Vec3::new(0.0, 0.0, dz * (1.0 / dz.abs()))
+        } else {
+            Vec3::zeros()
+        };
+        match intersect_line_with_direction(pt, w, &pa, &gen_dir) {
+            Some(x) => {
                 *r += (x - *r) * 1.5;
                 true
             }
@@ -341,10 +394,88 @@ fn adjust_tangent_point(pt: &Vec3, dn: &Vec3, r: &mut Vec3, w: &Vec3) -> bool {
     }
 }
 
+/// OpenSim's test `|acos(x) - acos(y)| > TANGENCY_THRESHOLD`, evaluated without
+/// the two `acos` calls (not OpenSim's code, same decision up to round-off at the
+/// threshold itself): with `alpha = acos(x)`, `omega = acos(y)` in `[0, pi]`,
+/// `|alpha - omega| > threshold` iff `cos(alpha - omega) < 0` or
+/// `|sin(alpha - omega)| > sin(threshold)`, both from `sin(acos(x)) =
+/// sqrt((1 - x)(1 + x))`. Arguments outside `[-1, 1]` (or NaN) make `acos` NaN
+/// and OpenSim's comparison false; so does this.
+#[inline]
+fn tangency_exceeded(x: f64, y: f64) -> bool {
+    if !(x.abs() <= 1.0 && y.abs() <= 1.0) {
+        return false;
+    }
+    let sx = ((1.0 - x) * (1.0 + x)).sqrt();
+    let sy = ((1.0 - y) * (1.0 + y)).sqrt();
+    let cos_diff = x * y + sx * sy;
+    let sin_diff = sx * y - x * sy;
+    cos_diff < 0.0 || sin_diff.abs() > SIN_TANGENCY_THRESHOLD
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use std::f64::consts::PI;
+
+    /// The acos-free test decides as OpenSim's `|acos(x) - acos(y)| > 0.1 deg`,
+    /// except within round-off of the threshold.
+    #[test]
+    fn tangency_test_matches_acos_form() {
+        assert!((TANGENCY_THRESHOLD.sin() - SIN_TANGENCY_THRESHOLD).abs() < 1e-18);
+        let acos_form = |x: f64, y: f64| (x.acos() - y.acos()).abs() > TANGENCY_THRESHOLD;
+        let mut state: u64 = 0x0bad_cafe_dead_beef;
+        let mut rnd = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        let mut near = 0;
+        for k in 0..200_000 {
+            let x = rnd();
+            let y = match k % 4 {
+                0 => rnd(),
+                // Near the threshold, on both sides.
+                1 | 2 => {
+                    let d = TANGENCY_THRESHOLD * (1.0 + 1e-3 * rnd());
+                    let s = if k % 4 == 1 { 1.0 } else { -1.0 };
+                    (x.acos() + s * d).cos()
+                }
+                // Nearly parallel to the axis.
+                _ => x.signum() * (1.0 - 1e-9 * rnd().abs()),
+            };
+            let margin = ((x.acos() - y.acos()).abs() - TANGENCY_THRESHOLD).abs();
+            if margin < 1e-13 {
+                continue;
+            }
+            if margin < 1e-5 {
+                near += 1;
+            }
+            assert_eq!(tangency_exceeded(x, y), acos_form(x, y), "{x} {y}");
+        }
+        assert!(near > 10_000);
+        // acos is NaN outside [-1, 1]: OpenSim's comparison is false.
+        for (x, y) in [
+            (1.0 + f64::EPSILON, 0.0),
+            (0.3, -1.0 - f64::EPSILON),
+            (f64::NAN, 0.5),
+            (2.0, -2.0),
+        ] {
+            assert_eq!(tangency_exceeded(x, y), acos_form(x, y));
+            assert!(!tangency_exceeded(x, y));
+        }
+        // End points of the range and far-apart angles.
+        for (x, y) in [
+            (1.0, -1.0),
+            (1.0, 1.0),
+            (-1.0, -1.0),
+            (0.0, -1.0),
+            (1.0, 0.0),
+        ] {
+            assert_eq!(tangency_exceeded(x, y), acos_form(x, y), "{x} {y}");
+        }
+    }
 
     fn side_all() -> Side {
         Side { axis: 0, sign: 0 }

@@ -27,6 +27,10 @@
 //! if a closest-point iteration fails to converge, OpenSim keeps the output's
 //! previous (possibly uninitialised) value, we keep the previous value or a radial
 //! projection.
+//!
+//! Evaluation order differs from OpenSim's code in one place, with bit-identical
+//! results: the fan's 298 closest-point iterations run `LANES` at a time (see
+//! `Ell::fan_sum`).
 
 use crate::math::{dsign, unit};
 use crate::{Raw, Side, Vec3, WrapMethod, WrapStatus};
@@ -40,6 +44,9 @@ const NUM_FAN_SAMPLES: usize = 300;
 const SV_BOUNDARY_BLEND: f64 = 0.3;
 const ROUNDOFF_ERROR: f64 = 0.0000000000002;
 const DESIRED_SEG_LENGTH: f64 = 0.001;
+/// Number of fan samples whose closest points are solved side by side in
+/// [`Ell::fan_sum`] (fastest of 4..16 on x86-64 with SSE2).
+const LANES: usize = 12;
 
 #[inline]
 fn near_zero(x: f64) -> bool {
@@ -146,6 +153,139 @@ impl Ell {
             t -= f / fp;
         }
         false
+    }
+
+    /// Sum over the hybrid method's fan samples `r1 + r1r2 * i/300`
+    /// (`i = 1..=298`) of the unit vectors from each sample to its closest point,
+    /// exactly as the sequential OpenSim loop computes it (same sample order, and
+    /// a failed closest point keeps the previous one, or the sample itself for
+    /// `i = 1`).
+    ///
+    /// Not OpenSim's code structure, same numbers: the general Newton iterations
+    /// of [`Ell::closest`] for `LANES` consecutive samples run side by side
+    /// (same cold start, same operations in the same order, each sample frozen
+    /// once its own `|f| < 1e-9` test passes), so the results are bit-identical
+    /// while the compiler can use SIMD and overlap the divisions. Chunks with a
+    /// sample near a coordinate plane (2-D cross-section) use [`Ell::closest`].
+    fn fan_sum(&self, r1: &Vec3, r1r2: &Vec3) -> Vec3 {
+        let mut v_sum = Vec3::zeros();
+        let mut scratch = *r1;
+        let mut i0 = 1;
+        while i0 < NUM_FAN_SAMPLES - 1 {
+            let n = (NUM_FAN_SAMPLES - 1 - i0).min(LANES);
+            // Samples of this chunk; unused lanes repeat the last sample.
+            let mut samples = [Vec3::zeros(); LANES];
+            for (k, s) in samples.iter_mut().enumerate() {
+                let tt = (i0 + k.min(n - 1)) as f64 / NUM_FAN_SAMPLES as f64;
+                *s = r1 + r1r2 * tt;
+            }
+            let general = samples[..n]
+                .iter()
+                .all(|q| !(0..3).any(|j| near_zero(q[j])));
+            let mut found = [None; LANES];
+            if general {
+                found = self.newton_lanes(&samples);
+            } else {
+                for k in 0..n {
+                    let mut out = scratch;
+                    if self.closest(&samples[k], &mut out, -1) {
+                        found[k] = Some(out);
+                    }
+                }
+            }
+            for k in 0..n {
+                match found[k] {
+                    Some(x) => scratch = x,
+                    None if i0 + k == 1 => scratch = samples[k],
+                    None => {}
+                }
+                v_sum += unit(&(scratch - samples[k]));
+            }
+            i0 += n;
+        }
+        v_sum
+    }
+
+    /// The general 3-D Newton iteration of [`Ell::closest`] (cold start, at most
+    /// 64 steps, stop at `|f| < 1e-9`) for `LANES` points at once; `None` for a
+    /// point whose iteration does not converge.
+    #[inline]
+    fn newton_lanes(&self, qs: &[Vec3; LANES]) -> [Option<Vec3>; LANES] {
+        let (a, b, c) = (self.a[0], self.a[1], self.a[2]);
+        let (a2, b2, c2) = (a * a, b * b, c * c);
+        let mut max = a;
+        if b > max {
+            max = b;
+        }
+        if c > max {
+            max = c;
+        }
+        let mut u = [0.0; LANES];
+        let mut v = [0.0; LANES];
+        let mut w = [0.0; LANES];
+        let mut a2u2 = [0.0; LANES];
+        let mut b2v2 = [0.0; LANES];
+        let mut c2w2 = [0.0; LANES];
+        let mut t = [0.0; LANES];
+        for k in 0..LANES {
+            let (uk, vk, wk) = (qs[k][0], qs[k][1], qs[k][2]);
+            u[k] = uk;
+            v[k] = vk;
+            w[k] = wk;
+            a2u2[k] = a2 * (uk * uk);
+            b2v2[k] = b2 * (vk * vk);
+            c2w2[k] = c2 * (wk * wk);
+            t[k] = if (uk / a) * (uk / a) + (vk / b) * (vk / b) + (wk / c) * (wk / c) < 1.0 {
+                0.0
+            } else {
+                max * (uk * uk + vk * vk + wk * wk).sqrt()
+            };
+        }
+        // All-ones bits for lanes whose iteration has converged (their `t` is
+        // frozen); bit masks instead of `bool`s so that the selects vectorize.
+        let mut done = [0u64; LANES];
+        for _ in 0..64 {
+            let mut f = [0.0; LANES];
+            let mut fp = [0.0; LANES];
+            for k in 0..LANES {
+                let p = t[k] + a2;
+                let p2 = p * p;
+                let qq = t[k] + b2;
+                let q2 = qq * qq;
+                let r = t[k] + c2;
+                let r2 = r * r;
+                f[k] = p2 * q2 * r2 - a2u2[k] * q2 * r2 - b2v2[k] * p2 * r2 - c2w2[k] * p2 * q2;
+                let pq = p * qq;
+                let pr = p * r;
+                let qr = qq * r;
+                let pqr = p * qq * r;
+                fp[k] = 2.0
+                    * (pqr * (qr + pr + pq)
+                        - a2u2[k] * qr * (qq + r)
+                        - b2v2[k] * pr * (p + r)
+                        - c2w2[k] * pq * (p + qq));
+            }
+            let mut all = !0u64;
+            for k in 0..LANES {
+                done[k] |= 0u64.wrapping_sub((f[k].abs() < 1e-09) as u64);
+                let step = t[k] - f[k] / fp[k];
+                t[k] = f64::from_bits((t[k].to_bits() & done[k]) | (step.to_bits() & !done[k]));
+                all &= done[k];
+            }
+            if all != 0 {
+                break;
+            }
+        }
+        let mut out = [None; LANES];
+        for k in 0..LANES {
+            if done[k] != 0 {
+                let p = t[k] + a2;
+                let qq = t[k] + b2;
+                let r = t[k] + c2;
+                out[k] = Some(Vec3::new(a2 * u[k] / p, b2 * v[k] / qq, c2 * w[k] / r));
+            }
+        }
+        out
     }
 }
 
@@ -307,17 +447,7 @@ pub(crate) fn wrap(
             if method == WrapMethod::Hybrid && mu_best < MU_BLEND_MAX {
                 // Fan: average unit vectors from chord samples to their closest points.
                 let mid = r1 + r1r2 * 0.5;
-                let mut v_sum = Vec3::zeros();
-                let mut scratch = r1;
-                for i in 1..NUM_FAN_SAMPLES - 1 {
-                    let tt = i as f64 / NUM_FAN_SAMPLES as f64;
-                    let sample = r1 + r1r2 * tt;
-                    if !ell.closest(&sample, &mut scratch, -1) && i == 1 {
-                        scratch = sample;
-                    }
-                    v_sum += unit(&(scratch - sample));
-                }
-                let v_sum = unit(&v_sum);
+                let v_sum = unit(&ell.fan_sum(&r1, &r1r2));
                 let tc = mid + v_sum;
                 if mu_best <= MU_BLEND_MIN {
                     ell.closest(&tc, &mut c1, -1);
@@ -760,5 +890,77 @@ mod tests {
         let n = 499.0;
         let chord = 2.0 * (exact / (2.0 * n)).sin() * n;
         assert!((pl.length - chord).abs() < 1e-12);
+    }
+
+    /// The fan loop as OpenSim writes it: one `closest` per sample, in order.
+    fn fan_sum_sequential(ell: &Ell, r1: &Vec3, r1r2: &Vec3) -> Vec3 {
+        let mut v_sum = Vec3::zeros();
+        let mut scratch = *r1;
+        for i in 1..NUM_FAN_SAMPLES - 1 {
+            let tt = i as f64 / NUM_FAN_SAMPLES as f64;
+            let sample = r1 + r1r2 * tt;
+            if !ell.closest(&sample, &mut scratch, -1) && i == 1 {
+                scratch = sample;
+            }
+            v_sum += unit(&(scratch - sample));
+        }
+        v_sum
+    }
+
+    /// `fan_sum` (samples solved `LANES` at a time) is bit-identical to the
+    /// sequential loop, also when samples fall on a coordinate plane (2-D
+    /// section) or the chord runs along one.
+    #[test]
+    fn fan_sum_is_bit_identical_to_sequential_loop() {
+        let mut state: u64 = 0x1234_5678_9abc_def1;
+        let mut rnd = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        let mut n = 0;
+        for k in 0..300 {
+            let dims = Vec3::new(
+                0.03 + 0.05 * rnd().abs(),
+                0.03 + 0.08 * rnd().abs(),
+                0.03 + 0.1 * rnd().abs(),
+            );
+            let factor = 3.0 / (dims[0] + dims[1] + dims[2]);
+            let ell = Ell {
+                a: dims * factor,
+                dims,
+            };
+            let mut r1 = ell.radial(&Vec3::new(rnd(), rnd(), rnd()));
+            let mut r2 = ell.radial(&Vec3::new(rnd(), rnd(), rnd()));
+            match k % 5 {
+                // Sample 150 (tt = 0.5) exactly on the plane x = 0.
+                0 => {
+                    r2[0] = -r1[0];
+                    r2 = ell.radial(&r2);
+                    r2[0] = -r1[0];
+                }
+                // Chord in the plane z = 0.
+                1 => {
+                    r1[2] = 0.0;
+                    r2[2] = 0.0;
+                }
+                // Short chord.
+                2 => r2 = ell.radial(&(r1 + Vec3::new(rnd(), rnd(), rnd()) * 1e-3)),
+                _ => {}
+            }
+            let r1r2 = r2 - r1;
+            let lanes = ell.fan_sum(&r1, &r1r2);
+            let seq = fan_sum_sequential(&ell, &r1, &r1r2);
+            for i in 0..3 {
+                assert_eq!(
+                    lanes[i].to_bits(),
+                    seq[i].to_bits(),
+                    "case {k}: {lanes:?} {seq:?}"
+                );
+            }
+            n += 1;
+        }
+        assert_eq!(n, 300);
     }
 }

@@ -25,6 +25,7 @@
 
 #![warn(missing_docs)]
 
+mod call_cache;
 mod cylinder;
 mod ellipsoid;
 mod math;
@@ -107,15 +108,22 @@ impl WrapResult {
 /// the `PathWrap` ends up not wrapping (OpenSim resets its previous result then).
 /// (OpenSim's sphere "reuse the previous points" fallback multiplies them by a
 /// NaN factor in 4.6, so it never produces a wrap; we return `NoWrap` there.)
+///
+/// It also remembers the last few calls of `wrap_segment` with their results, so
+/// that an exactly repeated call (same arguments and memory state) is answered
+/// without recomputing; the results are the same either way.
 #[derive(Default, Clone, Debug)]
 pub struct WrapMemory {
     prev: Option<(Vec3, Vec3)>,
     /// Last ellipsoid surface point `c1` (scaled ellipsoid units), see `ellipsoid`.
     prev_c1: Option<Vec3>,
+    /// Recent calls and their results (see `call_cache`; not in OpenSim).
+    cache: call_cache::CallCache,
 }
 
 impl WrapMemory {
-    /// Forget the previous wrap.
+    /// Forget the previous wrap. (The remembered calls stay: each is tied to the
+    /// memory state it saw, so they remain valid.)
     pub fn clear(&mut self) {
         self.prev = None;
         self.prev_c1 = None;
@@ -197,6 +205,45 @@ pub fn wrap_segment(
     single_wrap: bool,
     memory: &mut WrapMemory,
 ) -> WrapResult {
+    // A repeated call (same arguments and memory value, bitwise) returns the
+    // remembered result and memory update (see `call_cache`).
+    let key = call_cache::CallKey::new(
+        shape,
+        quadrant,
+        method,
+        p1,
+        p2,
+        single_wrap,
+        &memory.prev_c1,
+    );
+    if let Some(call) = memory.cache.get(&key) {
+        let (result, prev_c1) = (call.result, call.prev_c1_after);
+        memory.prev_c1 = prev_c1;
+        if result.status.is_wrapped() {
+            memory.store(&result.r1, &result.r2);
+        }
+        return result;
+    }
+    let result = compute_wrap(shape, quadrant, method, p1, p2, single_wrap, memory);
+    memory.cache.insert(call_cache::CachedCall {
+        key,
+        result,
+        prev_c1_after: memory.prev_c1,
+    });
+    result
+}
+
+/// [`wrap_segment`] without the call cache. Reads `memory.prev_c1` and updates it
+/// (ellipsoid), and stores the tangent points of a wrapped result.
+fn compute_wrap(
+    shape: &WrapShape,
+    quadrant: Quadrant,
+    method: WrapMethod,
+    p1: &Vec3,
+    p2: &Vec3,
+    single_wrap: bool,
+    memory: &mut WrapMemory,
+) -> WrapResult {
     let finite = |v: &Vec3| v.iter().all(|x| x.is_finite());
     if !finite(p1) || !finite(p2) {
         return WrapResult::not_wrapped(WrapStatus::NoWrap, p1, p2);
@@ -254,6 +301,17 @@ pub fn wrap_segment(
 mod tests {
     use super::*;
 
+    /// Deterministic xorshift numbers, uniform in [-1, 1).
+    fn uniform(seed: u64) -> impl FnMut() -> f64 {
+        let mut state = seed;
+        move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        }
+    }
+
     #[test]
     fn non_finite_input_is_no_wrap() {
         let mut m = WrapMemory::default();
@@ -291,13 +349,7 @@ mod tests {
     /// and very small coordinates): never a panic, never a non-finite output.
     #[test]
     fn robust_on_random_and_degenerate_inputs() {
-        let mut state: u64 = 0x2545_f491_4f6c_dd1d;
-        let mut rnd = move || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            (state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
-        };
+        let mut rnd = uniform(0x2545_f491_4f6c_dd1d);
         let shapes = [
             WrapShape::Sphere { radius_m: 0.05 },
             WrapShape::Cylinder {
@@ -404,5 +456,90 @@ mod tests {
             assert_eq!(r.status, WrapStatus::NoWrap);
             assert!(r.total_length(&p1, &p2).is_finite());
         }
+    }
+
+    /// Repeated calls answered from the call cache give the results and leave the
+    /// memory state of recomputing, bit for bit.
+    #[test]
+    fn call_cache_is_transparent() {
+        let mut rnd = uniform(0x5eed_1234_abcd_0001);
+        let shapes = [
+            WrapShape::Ellipsoid {
+                dimensions_m: Vec3::new(0.04, 0.07, 0.1),
+            },
+            WrapShape::Cylinder {
+                radius_m: 0.03,
+                length_m: 0.3,
+            },
+            WrapShape::Sphere { radius_m: 0.05 },
+            WrapShape::Torus {
+                inner_radius_m: 0.01,
+                outer_radius_m: 0.05,
+            },
+        ];
+        let quadrants = [
+            Quadrant::All,
+            Quadrant::Axis {
+                axis: 1,
+                positive: false,
+            },
+        ];
+        let bits = |v: &Vec3| [v[0].to_bits(), v[1].to_bits(), v[2].to_bits()];
+        let same = |a: &WrapResult, b: &WrapResult| {
+            a.status == b.status
+                && bits(&a.r1) == bits(&b.r1)
+                && bits(&a.r2) == bits(&b.r2)
+                && a.length_m.to_bits() == b.length_m.to_bits()
+        };
+        let mut hits = 0;
+        for shape in &shapes {
+            for quadrant in quadrants {
+                for method in [WrapMethod::Hybrid, WrapMethod::Midpoint] {
+                    // A few segments, called in a repeating, shuffled order; the
+                    // cached memory and a memory that always recomputes must agree.
+                    let segs: Vec<(Vec3, Vec3)> = (0..3)
+                        .map(|_| {
+                            let p1 = Vec3::new(rnd(), rnd(), rnd()) * 0.2;
+                            let p2 = Vec3::new(rnd(), rnd(), rnd()) * 0.2;
+                            (p1, p2)
+                        })
+                        .collect();
+                    let mut cached = WrapMemory::default();
+                    let mut fresh = WrapMemory::default();
+                    for k in 0..60 {
+                        let i = (k + k / 4) % segs.len();
+                        let (p1, p2) = segs[i];
+                        let single = i != 1;
+                        let key = call_cache::CallKey::new(
+                            shape,
+                            quadrant,
+                            method,
+                            &p1,
+                            &p2,
+                            single,
+                            &cached.prev_c1,
+                        );
+                        hits += cached.cache.get(&key).is_some() as usize;
+                        let a =
+                            wrap_segment(shape, quadrant, method, &p1, &p2, single, &mut cached);
+                        let b = compute_wrap(shape, quadrant, method, &p1, &p2, single, &mut fresh);
+                        assert!(same(&a, &b), "{shape:?} {k}: {a:?} {b:?}");
+                        assert_eq!(
+                            cached.prev_c1.map(|c| bits(&c)),
+                            fresh.prev_c1.map(|c| bits(&c))
+                        );
+                        assert_eq!(
+                            cached.prev.map(|(r1, r2)| (bits(&r1), bits(&r2))),
+                            fresh.prev.map(|(r1, r2)| (bits(&r1), bits(&r2)))
+                        );
+                        if k == 30 {
+                            cached.clear();
+                            fresh.clear();
+                        }
+                    }
+                }
+            }
+        }
+        assert!(hits > 100, "{hits}");
     }
 }

@@ -84,6 +84,28 @@ pub(crate) fn intersect_lines(
     Some((on_first, s / mag1, on_second, t / mag2))
 }
 
+/// The point on the second line of [`intersect_lines`] only, with that line
+/// given by a point `p3` and its unit direction `vec2` (as
+/// `normalize_or_zero(p4 - p3)` gives it): the same operations, so the same
+/// numbers, without the first line's point and the parameters.
+#[inline]
+pub(crate) fn intersect_line_with_direction(
+    p1: &Vec3,
+    p2: &Vec3,
+    p3: &Vec3,
+    vec2: &Vec3,
+) -> Option<Vec3> {
+    let (vec1, _) = normalize_or_zero(&(p2 - p1));
+    let cross = vec1.cross(vec2);
+    let denom = cross.norm_squared();
+    if denom.abs() <= 2e-13 {
+        return None;
+    }
+    let row0 = p3 - p1;
+    let t = det_rows(&row0, &vec1, &cross) / denom;
+    Some(p3 + vec2 * t)
+}
+
 /// Intersection of the segment `pt1->pt2` (with a 1e-5 parameter margin) with
 /// the plane `n·x + d = 0`; `None` when nearly parallel or outside the segment.
 #[inline]
@@ -140,6 +162,35 @@ mod tests {
                 .abs()
                 < 1e-12
         );
+        // The second-point-only version gives the same numbers.
+        for (p1, p2, p3, p4) in [
+            (
+                Vec3::new(-1.0, 0.3, 1.0),
+                Vec3::new(1.1, 0.2, 0.9),
+                Vec3::new(0.5, -1.0, 0.1),
+                Vec3::new(0.45, 1.3, 0.0),
+            ),
+            (
+                Vec3::new(0.02, -0.013, 0.07),
+                Vec3::new(0.031, 0.04, -0.02),
+                Vec3::new(0.011, 0.019, -0.3),
+                Vec3::new(0.011, 0.019, 0.25),
+            ),
+        ] {
+            let full = intersect_lines(&p1, &p2, &p3, &p4).unwrap().2;
+            let dir = unit(&(p4 - p3));
+            assert_eq!(
+                intersect_line_with_direction(&p1, &p2, &p3, &dir),
+                Some(full)
+            );
+        }
+        assert!(intersect_line_with_direction(
+            &Vec3::zeros(),
+            &Vec3::new(1.0, 0.0, 0.0),
+            &Vec3::new(0.0, 1.0, 0.0),
+            &Vec3::new(1.0, 0.0, 0.0)
+        )
+        .is_none());
         let p = intersect_segment_plane(
             &Vec3::new(0.0, 0.0, -1.0),
             &Vec3::new(0.0, 0.0, 1.0),
