@@ -59,14 +59,20 @@ impl PreparedMotion {
                 })
             })
             .collect();
+        // A constant column's interpolating spline is that constant (skip the spline fit); the
+        // others share GCVSPL's factorisations (same knots).
+        let mut varying = Vec::new();
         for (k, &c) in present.iter().enumerate() {
-            // A constant column's interpolating spline is that constant (skip the spline fit).
             if cols[k].iter().all(|v| *v == cols[k][0]) {
                 coords[c] = CoordinateCurve::Constant(cols[k][0]);
-                continue;
+            } else {
+                varying.push(k);
             }
-            let s = DataSpline::natural_quintic(&time, &cols[k]).map_err(|m| err(format!("coordinate '{}': {m}", model.coordinates[c].name)))?;
-            coords[c] = CoordinateCurve::Spline(s);
+        }
+        let refs: Vec<&[f64]> = varying.iter().map(|&k| cols[k].as_slice()).collect();
+        let splines = DataSpline::natural_quintic_columns(&time, &refs).map_err(|(j, m)| err(format!("coordinate '{}': {m}", model.coordinates[present[varying[j]]].name)))?;
+        for (s, &k) in splines.into_iter().zip(&varying) {
+            coords[present[k]] = CoordinateCurve::Spline(s);
         }
         Ok(PreparedMotion { time, coords })
     }

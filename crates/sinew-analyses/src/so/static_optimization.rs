@@ -173,14 +173,14 @@ pub fn target_accelerations(states: &States) -> Result<Vec<Vec<f64>>, String> {
     let n = states.len();
     let nu = states.u.first().map_or(0, |u| u.len());
     let mut out = vec![vec![0.0; nu]; n];
-    for c in 0..nu {
-        let col: Vec<f64> = states.u.iter().map(|u| u[c]).collect();
-        if col.iter().all(|v| *v == col[0]) {
-            continue; // constant speed: zero target acceleration (the spline of a constant)
-        }
-        let s = DataSpline::natural_quintic(&states.time, &col)?;
+    // Constant speeds have zero target acceleration (the spline of a constant); the other
+    // columns are fitted together (shared factorisations, bit-identical to one by one).
+    let cols: Vec<(usize, Vec<f64>)> = (0..nu).map(|c| (c, states.u.iter().map(|u| u[c]).collect::<Vec<f64>>())).filter(|(_, col)| col.iter().any(|v| *v != col[0])).collect();
+    let refs: Vec<&[f64]> = cols.iter().map(|(_, col)| col.as_slice()).collect();
+    let splines = DataSpline::natural_quintic_columns(&states.time, &refs).map_err(|(_, e)| e)?;
+    for ((c, _), s) in cols.iter().zip(&splines) {
         for (r, t) in states.time.iter().enumerate() {
-            out[r][c] = s.eval(*t, 1);
+            out[r][*c] = s.eval(*t, 1);
         }
     }
     Ok(out)

@@ -62,6 +62,16 @@ impl DataSpline {
         Self::fit(2, t, y)
     }
 
+    /// [`Self::natural_quintic`] of several columns sampled at the same `t`, bit-identical to
+    /// fitting each alone but cheaper: GCVSPL's matrix `B + p·WE` depends only on the knots and
+    /// on `p`, and every column follows the same sequence of trial `p` (halving down to the
+    /// clamp), so each trial is factorised once and solved per column. A column whose search
+    /// leaves that sequence (its criterion rises: rounding noise) is fitted on its own.
+    /// The error names the failing column's index.
+    pub fn natural_quintic_columns(t: &[f64], columns: &[&[f64]]) -> Result<Vec<Self>, (usize, String)> {
+        Self::fit_columns(3, t, columns)
+    }
+
     /// Degree of the spline (5 or 3).
     pub fn degree(&self) -> usize {
         2 * self.m - 1
@@ -189,6 +199,81 @@ impl DataSpline {
         z
     }
 
+    /// GCVSPL on several columns with a shared factorisation (see [`Self::natural_quintic_columns`]).
+    fn fit_columns(m: usize, t: &[f64], columns: &[&[f64]]) -> Result<Vec<Self>, (usize, String)> {
+        let k = columns.len();
+        if k < 2 {
+            return columns.iter().enumerate().map(|(j, y)| Self::fit(m, t, y).map_err(|e| (j, e))).collect();
+        }
+        // The single-column checks (lengths, finiteness, increasing t), with its messages.
+        for (j, y) in columns.iter().enumerate() {
+            if y.len() != t.len() || t.len() < 2 * m || t.iter().chain(y.iter()).any(|v| !v.is_finite()) || (1..t.len()).any(|i| t[i - 1] >= t[i]) {
+                if let Err(e) = Self::fit(m, t, y) {
+                    return Err((j, e));
+                }
+            }
+        }
+        let n = t.len();
+        let mut fitter = Fitter::new(m, t);
+        let mut coef = vec![vec![0.0; n]; k];
+        let mut gf2 = vec![0.0; k];
+        // Per column: where its search left the shared halving sequence, (r1, r2, gf2).
+        let mut left: Vec<Option<(f64, f64, f64)>> = vec![None; k];
+        let mut fits = 0usize;
+        let mut r1 = 1.0 / fitter.el;
+        let mut r2 = r1 * 2.0;
+        let err = |e: String| (0, e);
+        fitter.trial(r2, columns[0], &mut coef[0], &mut fits).map_err(err)?;
+        for j in 0..k {
+            gf2[j] = fitter.solve(columns[j], &mut coef[j]);
+        }
+        loop {
+            let p_used = fitter.trial(r1, columns[0], &mut coef[0], &mut fits).map_err(err)?.1;
+            let mut on = 0;
+            for j in 0..k {
+                if left[j].is_some() {
+                    continue;
+                }
+                let gf1 = fitter.solve(columns[j], &mut coef[j]);
+                if gf1 > gf2[j] {
+                    left[j] = Some((r1, r2, gf2[j]));
+                } else {
+                    gf2[j] = gf1;
+                    on += 1;
+                }
+            }
+            if p_used <= 0.0 || on == 0 {
+                break;
+            }
+            r2 = r1;
+            r1 /= 2.0;
+        }
+        // The final fits: at the clamped parameter for the columns that stayed on the shared
+        // sequence (one factorisation), after their own search for the others.
+        let final_shared = r1;
+        fitter.trial(final_shared, columns[0], &mut coef[0], &mut fits).map_err(err)?;
+        for j in 0..k {
+            if left[j].is_none() {
+                fitter.solve(columns[j], &mut coef[j]);
+            }
+        }
+        for j in 0..k {
+            if let Some((a, b, g)) = left[j] {
+                let mut own = fits;
+                let p = fitter.finish_search(columns[j], &mut coef[j], a, b, g, &mut own).map_err(|e| (j, e))?;
+                fitter.trial(p, columns[j], &mut coef[j], &mut own).map_err(|e| (j, e))?;
+            }
+        }
+        let mut out = Vec::with_capacity(k);
+        for (j, c) in coef.into_iter().enumerate() {
+            if let Some(i) = c.iter().position(|v| !v.is_finite()) {
+                return Err((j, format!("spline fit failed: coefficient {i} is not finite (ill-conditioned abscissae?)")));
+            }
+            out.push(DataSpline { m, x: t.to_vec(), c });
+        }
+        Ok(out)
+    }
+
     /// GCVSPL, mode 3 with error variance 0, unit weights, one data column.
     fn fit(m: usize, t: &[f64], y: &[f64]) -> Result<Self, String> {
         debug_assert!((2..=MAX_HALF_ORDER).contains(&m));
@@ -220,86 +305,28 @@ impl DataSpline {
             ));
         }
 
-        let mut fitter = Fitter::new(m, t, y);
+        let mut fitter = Fitter::new(m, t);
         let mut fits = 0usize;
-        let mut run = |f: &mut Fitter, p: f64| -> Result<(f64, f64), String> {
-            fits += 1;
-            if fits > MAX_FITS {
-                return Err("spline fit: smoothing-parameter search does not terminate".into());
-            }
-            Ok(f.fit(p))
-        };
-
+        let mut c = vec![0.0; n];
         // Start at p·el = 1 and search as GCVSPL does; with variance 0 this nearly
         // always halves p until the lower clamp (stat p = 0) is reached.
-        let golden = 1.618033983f64;
         let mut r1 = 1.0 / fitter.el;
         let mut r2 = r1 * 2.0;
-        let (mut gf2, _) = run(&mut fitter, r2)?;
-        let final_p = 'search: {
-            loop {
-                let (gf1, p_used) = run(&mut fitter, r1)?;
-                if gf1 > gf2 {
-                    break;
-                }
-                if p_used <= 0.0 {
-                    break 'search r1;
-                }
-                r2 = r1;
-                gf2 = gf1;
-                r1 /= 2.0;
+        let mut gf2 = fitter.trial(r2, y, &mut c, &mut fits)?.0;
+        let final_p = loop {
+            let (gf1, p_used) = fitter.trial(r1, y, &mut c, &mut fits)?;
+            if gf1 > gf2 {
+                break fitter.finish_search(y, &mut c, r1, r2, gf2, &mut fits)?;
             }
-            // The criterion rose when p decreased: bracket upwards, then golden
-            // section (only reached through rounding noise in practice).
-            let mut r3 = r2 * 2.0;
-            let mut gf3;
-            loop {
-                let (g, p_used) = run(&mut fitter, r3)?;
-                gf3 = g;
-                if gf3 > gf2 {
-                    break;
-                }
-                // GCVSPL's upper limit of the reported p (the double nearest 999999999999999.88).
-                if p_used >= 999_999_999_999_999.9 {
-                    break 'search r1;
-                }
-                gf2 = gf3;
-                r3 *= 2.0;
+            if p_used <= 0.0 {
+                break r1;
             }
-            r2 = r3;
-            let mut alpha = (r2 - r1) / golden;
-            let mut r4 = r1 + alpha;
-            r3 = r2 - alpha;
-            gf3 = run(&mut fitter, r3)?.0;
-            let mut gf4 = run(&mut fitter, r4)?.0;
-            loop {
-                if gf3 <= gf4 {
-                    r2 = r4;
-                    let err = (r2 - r1) / (r1 + r2);
-                    if err * err + 1.0 == 1.0 || err <= 1e-6 {
-                        break;
-                    }
-                    r4 = r3;
-                    gf4 = gf3;
-                    alpha /= golden;
-                    r3 = r2 - alpha;
-                    gf3 = run(&mut fitter, r3)?.0;
-                } else {
-                    r1 = r3;
-                    let err = (r2 - r1) / (r1 + r2);
-                    if err * err + 1.0 == 1.0 || err <= 1e-6 {
-                        break;
-                    }
-                    r3 = r4;
-                    gf3 = gf4;
-                    alpha /= golden;
-                    r4 = r1 + alpha;
-                    gf4 = run(&mut fitter, r4)?.0;
-                }
-            }
-            (r1 + r2) / 2.0
+            r2 = r1;
+            gf2 = gf1;
+            r1 /= 2.0;
         };
-        run(&mut fitter, final_p)?;
+        fitter.trial(final_p, y, &mut c, &mut fits)?;
+        fitter.c = c;
         if let Some(i) = fitter.c.iter().position(|v| !v.is_finite()) {
             return Err(format!(
                 "spline fit failed: coefficient {} is not finite (ill-conditioned abscissae?)",
@@ -344,9 +371,8 @@ impl Band {
 
 /// The state of one GCVSPL fit: basis matrix B, penalty matrix WE, their
 /// normalisation, and the workspace of the smoothing-parameter trials.
-struct Fitter<'a> {
+struct Fitter {
     m: usize,
-    y: &'a [f64],
     /// Basis values at the knots, half-bandwidth m − 1.
     b: Band,
     /// Weighted divided-difference (penalty) matrix, half-bandwidth m.
@@ -359,8 +385,8 @@ struct Fitter<'a> {
     c: Vec<f64>,
 }
 
-impl<'a> Fitter<'a> {
-    fn new(m: usize, x: &[f64], y: &'a [f64]) -> Self {
+impl Fitter {
+    fn new(m: usize, x: &[f64]) -> Self {
         let n = x.len();
         let mut b = Band::new(m - 1, n);
         let bl = basis(m, x, &mut b);
@@ -368,7 +394,6 @@ impl<'a> Fitter<'a> {
         let el = penalty(m, x, &mut we);
         Fitter {
             m,
-            y,
             b,
             we,
             bwe: Band::new(m, n),
@@ -377,12 +402,11 @@ impl<'a> Fitter<'a> {
         }
     }
 
-    /// One trial with smoothing parameter `p`: solves `(B + p·WE) c = y` and
-    /// returns the mode-3 criterion (mean squared residual for variance 0) and the
-    /// parameter as GCVSPL reports it (0 when clamped below).
-    fn fit(&mut self, p: f64) -> (f64, f64) {
+    /// Forms and factorises `B + p·WE` (it does not depend on the data column); returns the
+    /// parameter as GCVSPL reports it.
+    fn factor(&mut self, p: f64) -> f64 {
         let m = self.m as isize;
-        let n = self.y.len();
+        let n = self.c.len();
         let mut dp = p;
         let mut p_used = p;
         let pel = p * self.el;
@@ -407,21 +431,91 @@ impl<'a> Fitter<'a> {
             }
         }
         band_ldu(&mut self.bwe, self.m, n);
-        band_solve(&self.bwe, self.y, &mut self.c, self.m, n);
+        p_used
+    }
+
+    /// One counted trial at `p` for data `y` (coefficients into `c`): (criterion, reported p).
+    fn trial(&mut self, p: f64, y: &[f64], c: &mut [f64], fits: &mut usize) -> Result<(f64, f64), String> {
+        *fits += 1;
+        if *fits > MAX_FITS {
+            return Err("spline fit: smoothing-parameter search does not terminate".into());
+        }
+        let p_used = self.factor(p);
+        Ok((self.solve(y, c), p_used))
+    }
+
+    /// GCVSPL's search after the criterion rose when p was halved from `r2` to `r1` (`gf2`
+    /// the criterion at `r2`; only reached through rounding noise in practice): bracket
+    /// upwards, then golden section. Returns the final p.
+    fn finish_search(&mut self, y: &[f64], c: &mut [f64], mut r1: f64, r2: f64, mut gf2: f64, fits: &mut usize) -> Result<f64, String> {
+        let golden = 1.618033983f64;
+        let mut r3 = r2 * 2.0;
+        let mut gf3;
+        loop {
+            let (g, p_used) = self.trial(r3, y, c, fits)?;
+            gf3 = g;
+            if gf3 > gf2 {
+                break;
+            }
+            // GCVSPL's upper limit of the reported p (the double nearest 999999999999999.88).
+            if p_used >= 999_999_999_999_999.9 {
+                return Ok(r1);
+            }
+            gf2 = gf3;
+            r3 *= 2.0;
+        }
+        let mut r2 = r3;
+        let mut alpha = (r2 - r1) / golden;
+        let mut r4 = r1 + alpha;
+        r3 = r2 - alpha;
+        gf3 = self.trial(r3, y, c, fits)?.0;
+        let mut gf4 = self.trial(r4, y, c, fits)?.0;
+        loop {
+            if gf3 <= gf4 {
+                r2 = r4;
+                let err = (r2 - r1) / (r1 + r2);
+                if err * err + 1.0 == 1.0 || err <= 1e-6 {
+                    break;
+                }
+                r4 = r3;
+                gf4 = gf3;
+                alpha /= golden;
+                r3 = r2 - alpha;
+                gf3 = self.trial(r3, y, c, fits)?.0;
+            } else {
+                r1 = r3;
+                let err = (r2 - r1) / (r1 + r2);
+                if err * err + 1.0 == 1.0 || err <= 1e-6 {
+                    break;
+                }
+                r3 = r4;
+                gf3 = gf4;
+                alpha /= golden;
+                r4 = r1 + alpha;
+                gf4 = self.trial(r4, y, c, fits)?.0;
+            }
+        }
+        Ok((r1 + r2) / 2.0)
+    }
+
+    /// With the current factorisation: the coefficients `c` for data `y` and the criterion.
+    fn solve(&self, y: &[f64], c: &mut [f64]) -> f64 {
+        let m = self.m as isize;
+        let n = y.len();
+        band_solve(&self.bwe, y, c, self.m, n);
         // (GCVSPL also computes the trace of the influence matrix here; with error
         // variance 0 it is multiplied by 0 in the criterion and is not needed.)
         let mut esn = 0.0;
         for i in 1..=n {
-            let mut dt = -self.y[i - 1];
+            let mut dt = -y[i - 1];
             let km = -((m - 1).min(i as isize - 1));
             let kp = (m - 1).min((n - i) as isize);
             for l in km..=kp {
-                dt += self.b.get(l, i) * self.c[(i as isize + l - 1) as usize];
+                dt += self.b.get(l, i) * c[(i as isize + l - 1) as usize];
             }
             esn += dt * dt;
         }
-        esn /= n as f64;
-        (esn, p_used)
+        esn / n as f64
     }
 }
 
@@ -646,6 +740,42 @@ fn band_solve(e: &Band, y: &[f64], c: &mut [f64], m: usize, n: usize) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The shared-factorisation fit of several columns is bit-identical to fitting each alone,
+    /// on smooth, noisy, tiny, large and nearly constant columns.
+    #[test]
+    fn columns_fit_is_bit_identical_to_single_fits() {
+        let n = 241;
+        let t: Vec<f64> = (0..n).map(|i| i as f64 * 0.008333 + 1e-9 * ((i * 7919) % 13) as f64).collect();
+        let mut state = 0x1234_5678_9abc_def0u64;
+        let mut noise = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        let cols: Vec<Vec<f64>> = vec![
+            t.iter().map(|x| (2.0 * x).sin()).collect(),
+            t.iter().map(|x| 1e3 * (7.0 * x).cos() + 3.0).collect(),
+            t.iter().map(|_| noise()).collect(),
+            t.iter().map(|x| 1e-9 * x * x).collect(),
+            t.iter().map(|x| 0.5 + 1e-14 * x).collect(),
+            t.iter().map(|x| if *x < 1.0 { 0.0 } else { 1.0 }).collect(),
+        ];
+        let refs: Vec<&[f64]> = cols.iter().map(|c| c.as_slice()).collect();
+        let many = DataSpline::natural_quintic_columns(&t, &refs).unwrap();
+        for (j, c) in cols.iter().enumerate() {
+            let one = DataSpline::natural_quintic(&t, c).unwrap();
+            assert!(one == many[j], "column {j} differs");
+        }
+        // Errors name the column.
+        let mut bad = cols.clone();
+        bad[3][10] = f64::NAN;
+        let refs: Vec<&[f64]> = bad.iter().map(|c| c.as_slice()).collect();
+        let e = DataSpline::natural_quintic_columns(&t, &refs).unwrap_err();
+        assert_eq!(e.0, 3);
+        assert!(e.1.contains("value 10"), "{}", e.1);
+    }
 
     fn data(n: usize) -> (Vec<f64>, Vec<f64>) {
         // Slightly uneven abscissae, like printed times.

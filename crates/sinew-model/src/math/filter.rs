@@ -118,11 +118,8 @@ pub fn resample(time: &[f64], columns: &[Vec<f64>], dt: f64) -> Result<Resampled
     if (t1 - t0) / dt > MAX_RESAMPLE_SIZE {
         dt = (t1 - t0) / MAX_RESAMPLE_SIZE;
     }
-    let splines = columns
-        .iter()
-        .enumerate()
-        .map(|(j, c)| DataSpline::natural_quintic(time, c).map_err(|e| format!("resample: column {j}: {e}")))
-        .collect::<Result<Vec<_>, _>>()?;
+    let refs: Vec<&[f64]> = columns.iter().map(|c| c.as_slice()).collect();
+    let splines = DataSpline::natural_quintic_columns(time, &refs).map_err(|(j, e)| format!("resample: column {j}: {e}"))?;
     let mut new_time = Vec::with_capacity(((t1 - t0) / dt) as usize + 2);
     let mut t = t0;
     while t <= t1 {
