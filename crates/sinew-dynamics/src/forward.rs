@@ -1,9 +1,12 @@
 //! Constrained forward dynamics: accelerations and constraint multipliers for given
-//! applied forces, with the model's constraints and locked coordinates enforced
-//! (Lagrange multipliers, as Simbody does).
+//! applied forces, with the model's constraints and locked coordinates enforced.
 //!
 //! `M u-dot + C(q, u) = tau + G^T lambda`, `G u-dot = rhs`, where `G` stacks the
-//! velocity Jacobians of the model constraints and one row per locked coordinate.
+//! velocity Jacobians of the model constraints and one row per locked coordinate. The
+//! locked and prescribed rows are eliminated (their accelerations are known) and the model
+//! constraints solved with multipliers on the free block of `M`; the lock multipliers are then
+//! the generalized forces their rows need. Same solution as Simbody's multiplier solve, and
+//! numerically robust when `M` mixes a heavy trunk with light shoulder-girdle bones.
 
 use crate::inverse::{inverse_dynamics, mass_matrix, node_accelerations, AppliedLoads, DynamicsData};
 use crate::spatial::Motion;
