@@ -418,16 +418,18 @@ impl Fitter {
             dp = 1.0 / (self.el * P_EPS);
             p_used = dp;
         }
-        for i in 1..=n {
+        // (flat band indices: entry (l, i) of a band with half-width h is at (i - 1)(2h + 1) + h + l)
+        let (hb, hw) = (self.b.h, self.we.h);
+        let (wb, ww) = (2 * hb + 1, 2 * hw + 1);
+        let (b, we, bwe) = (&self.b.data, &self.we.data, &mut self.bwe.data);
+        for i in 1..n + 1 {
             let km = -(m.min(i as isize - 1));
             let kp = m.min((n - i) as isize);
-            for l in km..=kp {
-                let v = if l.abs() == m {
-                    dp * self.we.get(l, i)
-                } else {
-                    self.b.get(l, i) + dp * self.we.get(l, i)
-                };
-                self.bwe.set(l, i, v);
+            let rb = ((i - 1) * wb + hb) as isize;
+            let rw = ((i - 1) * ww + hw) as isize;
+            for l in km..kp + 1 {
+                let wv = we[(rw + l) as usize];
+                bwe[(rw + l) as usize] = if l.abs() == m { dp * wv } else { b[(rb + l) as usize] + dp * wv };
             }
         }
         band_ldu(&mut self.bwe, self.m, n);
@@ -506,12 +508,16 @@ impl Fitter {
         // (GCVSPL also computes the trace of the influence matrix here; with error
         // variance 0 it is multiplied by 0 in the criterion and is not needed.)
         let mut esn = 0.0;
-        for i in 1..=n {
+        let hb = self.b.h;
+        let wb = 2 * hb + 1;
+        let b = &self.b.data;
+        for i in 1..n + 1 {
             let mut dt = -y[i - 1];
             let km = -((m - 1).min(i as isize - 1));
             let kp = (m - 1).min((n - i) as isize);
-            for l in km..=kp {
-                dt += self.b.get(l, i) * c[(i as isize + l - 1) as usize];
+            let rb = ((i - 1) * wb + hb) as isize;
+            for l in km..kp + 1 {
+                dt += b[(rb + l) as usize] * c[(i as isize + l - 1) as usize];
             }
             esn += dt * dt;
         }
@@ -686,54 +692,64 @@ fn penalty(m: usize, xs: &[f64], we: &mut Band) -> f64 {
 /// pivoting: afterwards the diagonal holds D, the upper band D·U and the lower band
 /// L (unit diagonal).
 fn band_ldu(e: &mut Band, m: usize, n: usize) {
-    let m = m as isize;
-    for i in 1..=n {
-        let ii = i as isize;
-        let mut di = e.get(0, i);
-        let mi = m.min(ii - 1);
+    // GCVSPL's LDU with the same operations in the same order; entry (l, i) at
+    // (i - 1) w + h + l.
+    let h = e.h;
+    let w = 2 * h + 1;
+    let d = &mut e.data;
+    for i in 1..n + 1 {
+        let row = (i - 1) * w + h;
+        let mut di = d[row];
+        let mi = m.min(i - 1);
         if mi >= 1 {
-            for k in 1..=mi {
-                di -= e.get(-k, i) * e.get(k, (ii - k) as usize);
+            for k in 1..mi + 1 {
+                di -= d[row - k] * d[(i - 1 - k) * w + h + k];
             }
-            e.set(0, i, di);
+            d[row] = di;
         }
-        let lm = m.min(n as isize - ii);
-        for l in 1..=lm {
-            let mut dl = e.get(-l, (ii + l) as usize);
-            let km = (m - l).min(ii - 1);
+        let lm = m.min(n - i);
+        for l in 1..lm + 1 {
+            let rowl = (i - 1 + l) * w + h;
+            let mut dl = d[rowl - l];
+            let km = (m - l).min(i - 1);
             if km >= 1 {
-                let mut du = e.get(l, i);
-                for k in 1..=km {
-                    du -= e.get(-k, i) * e.get(l + k, (ii - k) as usize);
-                    dl -= e.get(-l - k, (l + ii) as usize) * e.get(k, (ii - k) as usize);
+                let mut du = d[row + l];
+                for k in 1..km + 1 {
+                    let up = (i - 1 - k) * w + h;
+                    du -= d[row - k] * d[up + l + k];
+                    dl -= d[rowl - l - k] * d[up + k];
                 }
-                e.set(l, i, du);
+                d[row + l] = du;
             }
-            e.set(-l, (ii + l) as usize, dl / di);
+            d[rowl - l] = dl / di;
         }
     }
 }
 
 /// Solves `L·(D·U)·c = y` with the factors from [`band_ldu`].
 fn band_solve(e: &Band, y: &[f64], c: &mut [f64], m: usize, n: usize) {
-    let m = m as isize;
+    let h = e.h;
+    let w = 2 * h + 1;
+    let d = &e.data;
     c[0] = y[0];
-    for i in 2..=n {
-        let mi = m.min(i as isize - 1);
-        let mut d = y[i - 1];
-        for l in 1..=mi {
-            d -= e.get(-l, i) * c[i - 1 - l as usize];
+    for i in 2..n + 1 {
+        let row = (i - 1) * w + h;
+        let mi = m.min(i - 1);
+        let mut v = y[i - 1];
+        for l in 1..mi + 1 {
+            v -= d[row - l] * c[i - 1 - l];
         }
-        c[i - 1] = d;
+        c[i - 1] = v;
     }
-    c[n - 1] /= e.get(0, n);
+    c[n - 1] /= d[(n - 1) * w + h];
     for i in (1..n).rev() {
-        let mi = m.min((n - i) as isize);
-        let mut d = c[i - 1];
-        for l in 1..=mi {
-            d -= e.get(l, i) * c[i - 1 + l as usize];
+        let row = (i - 1) * w + h;
+        let mi = m.min(n - i);
+        let mut v = c[i - 1];
+        for l in 1..mi + 1 {
+            v -= d[row + l] * c[i - 1 + l];
         }
-        c[i - 1] = d / e.get(0, i);
+        c[i - 1] = v / d[row];
     }
 }
 
