@@ -135,7 +135,8 @@ pub struct DeviceSpec {
     pub profile: Option<String>,
     /// Table `[[x, y], ...]`: angle (deg) -> moment (N m) or time (s) -> moment.
     pub table: Option<Vec<[f64; 2]>>,
-    /// Fraction of the biological ID torque, or gravity-compensation gain K.
+    /// Fraction of the biological ID torque, gravity-compensation gain K, or for `angle` and
+    /// `time` profiles a factor on the table's moments (default 1).
     pub gain: Option<Value>,
     /// Body force: body, point in body (m), direction in body.
     pub body: Option<Spanned<String>>,

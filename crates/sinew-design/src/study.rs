@@ -331,7 +331,7 @@ fn check_device(cx: &mut Ctx, model: &Model, vars: &[Variable], d: &Spanned<Devi
                 _ => {}
             }
             match ds.profile.as_deref() {
-                Some("angle") | Some("time") if ds.table.as_ref().is_some_and(|t| t.len() >= 2 && t.windows(2).all(|w| w[1][0] > w[0][0])) => {}
+                Some("angle") | Some("time") if ds.table.as_ref().is_some_and(|t| t.len() >= 2 && t.windows(2).all(|w| w[1][0] > w[0][0])) => check_value(cx, d, vars, "gain", &ds.gain, false, None),
                 Some("angle") | Some("time") => cx.at(d, format!("device '{}': profile needs `table` with >= 2 rows of ascending x", ds.name)),
                 Some("id_fraction") | Some("gravity_compensation") => check_value(cx, d, vars, "gain", &ds.gain, true, None),
                 other => cx.at(d, format!("device '{}': profile {other:?} is not angle, time, id_fraction or gravity_compensation", ds.name)),
@@ -352,6 +352,11 @@ fn check_device(cx: &mut Ctx, model: &Model, vars: &[Variable], d: &Spanned<Devi
         }
         other => cx.at(d, format!("device '{}': kind '{other}' is not exotendon, cable, joint_assist or body_force", ds.name)),
     }
+}
+
+/// A profile table with its moments multiplied by `gain`.
+fn scaled(table: &[[f64; 2]], gain: f64) -> Vec<[f64; 2]> {
+    table.iter().map(|[x, y]| [*x, y * gain]).collect()
 }
 
 fn instantiate(study: &Study, tree: &Tree, d: &DeviceSpec, x: &[f64]) -> Device {
@@ -402,8 +407,8 @@ fn instantiate(study: &Study, tree: &Tree, d: &DeviceSpec, x: &[f64]) -> Device 
         "joint_assist" => {
             let c = model.coord_id(d.coordinate.as_ref().unwrap().get_ref()).unwrap().idx();
             let profile = match d.profile.as_deref() {
-                Some("angle") => Profile::Angle(d.table.clone().unwrap()),
-                Some("time") => Profile::Time(d.table.clone().unwrap()),
+                Some("angle") => Profile::Angle(scaled(d.table.as_ref().unwrap(), val(&d.gain, 1.0))),
+                Some("time") => Profile::Time(scaled(d.table.as_ref().unwrap(), val(&d.gain, 1.0))),
                 Some("id_fraction") => Profile::IdFraction(val(&d.gain, 0.0)),
                 _ => Profile::GravityCompensation(val(&d.gain, 0.0)),
             };

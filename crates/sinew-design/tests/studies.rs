@@ -246,3 +246,34 @@ fn seed001_elbow_wrist_exosuit_relieves_elbow_and_wrist_flexors() {
     // Upper-arm anchor as far forward as allowed (longest elbow moment arm).
     assert!(best.x[0] > 0.06, "arm_x {}", best.x[0]);
 }
+
+/// Seed 003's EksoVest-like shoulder zone on the thorax-locked thoracoscapular model (needs the
+/// OpenSim reference folder): the paper's 10 N m peak lowers muscle effort and the deltoid's
+/// activity; far too much torque costs effort (the muscles must then hold the arm down).
+#[test]
+fn seed003_shoulder_assistance_zone_lowers_effort() {
+    if sinew_model::reference::reference_or_skip("seed003_shoulder_assistance_zone_lowers_effort").is_none() {
+        return;
+    }
+    let study = Study::load(&repo().join("examples/studies/shoulder_eksovest_seed003.toml")).unwrap();
+    let engine = Engine::new(&study).unwrap();
+    let run = run_study(&engine, None, &|_, _| {});
+    let at = |scale: f64| run.rows.iter().find(|r| (r.result.x[0] - scale).abs() < 1e-9).unwrap().result.score;
+    println!("EksoVest zone: muscle effort ratio {:?}", run.rows.iter().map(|r| (r.result.x[0], r.result.score)).collect::<Vec<_>>());
+    assert_eq!(at(0.0), 1.0);
+    assert!(at(1.0) < 0.95, "10 N m peak: {}", at(1.0));
+    assert!(at(1.5) > at(1.0), "15 N m should cost more than 10 N m");
+    for r in &run.rows {
+        assert_eq!(r.result.evaluations[0].failed_frames, 0);
+    }
+    let devices = study.devices_at(&engine.tree, &[1.0]);
+    let with = engine.evaluate_motion(&devices, 0, true);
+    let (bs, ws) = (engine.motions[0].baseline.series.as_ref().unwrap(), with.series.as_ref().unwrap());
+    let mean = |s: &sinew_design::runner::Series, name: &str| {
+        let j = s.control_names.iter().position(|n| n == name).unwrap();
+        s.controls.iter().map(|c| c[j]).sum::<f64>() / s.controls.len() as f64
+    };
+    let (b, w) = (mean(bs, "DeltoideusScapula_M"), mean(ws, "DeltoideusScapula_M"));
+    println!("middle deltoid mean activation {b:.4} without, {w:.4} with the zone");
+    assert!(w < b);
+}
