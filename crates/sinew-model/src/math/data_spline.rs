@@ -692,12 +692,57 @@ fn penalty(m: usize, xs: &[f64], we: &mut Band) -> f64 {
 /// pivoting: afterwards the diagonal holds D, the upper band D·U and the lower band
 /// L (unit diagonal).
 fn band_ldu(e: &mut Band, m: usize, n: usize) {
-    // GCVSPL's LDU with the same operations in the same order; entry (l, i) at
-    // (i - 1) w + h + l.
+    match (m, e.h) {
+        (3, 3) => band_ldu_with::<3, 7, 49>(e, n),
+        (2, 2) => band_ldu_with::<2, 5, 25>(e, n),
+        _ => band_ldu_rows(e, m, 1, n, n),
+    }
+}
+
+/// [`band_ldu`] with the half-bandwidth `M` known at compile time (`W = 2M + 1`, `N = W * W`):
+/// the interior rows, whose loops all run full length, work on a fixed-size window of the band
+/// (rows i - M ..= i + M); the first and last M rows take the general path. Same operations in
+/// the same order as the general loop.
+fn band_ldu_with<const M: usize, const W: usize, const N: usize>(e: &mut Band, n: usize) {
+    if n < 2 * M + 2 {
+        return band_ldu_rows(e, M, 1, n, n);
+    }
+    band_ldu_rows(e, M, 1, M, n);
+    let h = M;
+    for i in M + 1..n - M + 1 {
+        let start = (i - 1 - M) * W;
+        let win: &mut [f64; N] = (&mut e.data[start..start + N]).try_into().expect("band window");
+        let row = M * W + h;
+        let mut di = win[row];
+        for k in 1..M + 1 {
+            di -= win[row - k] * win[(M - k) * W + h + k];
+        }
+        win[row] = di;
+        for l in 1..M + 1 {
+            let rowl = (M + l) * W + h;
+            let mut dl = win[rowl - l];
+            if M - l >= 1 {
+                let mut du = win[row + l];
+                for k in 1..M - l + 1 {
+                    let up = (M - k) * W + h;
+                    du -= win[row - k] * win[up + l + k];
+                    dl -= win[rowl - l - k] * win[up + k];
+                }
+                win[row + l] = du;
+            }
+            win[rowl - l] = dl / di;
+        }
+    }
+    band_ldu_rows(e, M, n - M + 1, n, n);
+}
+
+/// GCVSPL's LDU for rows `first..=last` of an n-row band (rows before `first` already done);
+/// entry (l, i) at (i - 1) w + h + l.
+fn band_ldu_rows(e: &mut Band, m: usize, first: usize, last: usize, n: usize) {
     let h = e.h;
     let w = 2 * h + 1;
     let d = &mut e.data;
-    for i in 1..n + 1 {
+    for i in first..last + 1 {
         let row = (i - 1) * w + h;
         let mut di = d[row];
         let mi = m.min(i - 1);
@@ -733,11 +778,14 @@ fn band_solve(e: &Band, y: &[f64], c: &mut [f64], m: usize, n: usize) {
     let d = &e.data;
     c[0] = y[0];
     for i in 2..n + 1 {
-        let row = (i - 1) * w + h;
         let mi = m.min(i - 1);
+        let start = (i - 1) * w + h - mi;
+        let lower = &d[start..start + mi];
+        let prev = &c[i - 1 - mi..i - 1];
         let mut v = y[i - 1];
+        // l = 1..=mi: lower[mi - l] * c[i - 1 - l] = lower[mi - l] * prev[mi - l]
         for l in 1..mi + 1 {
-            v -= d[row - l] * c[i - 1 - l];
+            v -= lower[mi - l] * prev[mi - l];
         }
         c[i - 1] = v;
     }
@@ -745,9 +793,11 @@ fn band_solve(e: &Band, y: &[f64], c: &mut [f64], m: usize, n: usize) {
     for i in (1..n).rev() {
         let row = (i - 1) * w + h;
         let mi = m.min(n - i);
+        let upper = &d[row + 1..row + 1 + mi];
         let mut v = c[i - 1];
+        let next = &c[i..i + mi];
         for l in 1..mi + 1 {
-            v -= d[row + l] * c[i - 1 + l];
+            v -= upper[l - 1] * next[l - 1];
         }
         c[i - 1] = v / d[row];
     }
