@@ -151,7 +151,7 @@ fn read_point(b: &Builder, p: Node, owner: &str) -> XResult<PathPoint> {
         "MovingPathPoint" | "MovingMusclePoint" => {
             let mut coord: Option<CoordId> = None;
             let mut functions: Vec<Function> = Vec::new();
-            for (axis, (fprop, old_prop)) in [("x_location", "XAttachment"), ("y_location", "YAttachment"), ("z_location", "ZAttachment")].iter().enumerate() {
+            for (fprop, old_prop) in [("x_location", "XAttachment"), ("y_location", "YAttachment"), ("z_location", "ZAttachment")].iter() {
                 let f = match function_prop(p, fprop)? {
                     Some(f) => Some(f),
                     None => function_prop(p, old_prop)?,
@@ -167,7 +167,7 @@ fn read_point(b: &Builder, p: Node, owner: &str) -> XResult<PathPoint> {
                     }
                     coord = Some(c);
                 }
-                functions.push(f.unwrap_or(Function::Constant(if axis == 0 { 0.0 } else { 0.0 })));
+                functions.push(f.unwrap_or(Function::Constant(0.0)));
             }
             let coord = coord.ok_or_else(|| err(p, "MovingPathPoint without a coordinate"))?;
             let functions: [Function; 3] = functions.try_into().expect("three axes");
