@@ -179,8 +179,8 @@ pub fn write_series(engine: &Engine, x: &[f64], dir: &Path) -> std::io::Result<(
     Ok(())
 }
 
-/// The device interface forces of a series as CSV: time, then per path device and slot the
-/// ground components and magnitude (N) it applies there.
+/// The device interface forces of a series as CSV: time, then per device and slot (path points,
+/// wrap surfaces, cuffs) the ground components and magnitude (N) it applies there.
 fn interfaces_csv(se: &crate::runner::Series) -> String {
     let mut s = String::from("time");
     for (di, names) in se.interface_names.iter().enumerate() {
@@ -196,7 +196,8 @@ fn interfaces_csv(se: &crate::runner::Series) -> String {
         for dev in &se.interfaces[fi] {
             for f in dev {
                 let mag = (f[0] * f[0] + f[1] * f[1] + f[2] * f[2]).sqrt();
-                write!(s, ",{},{},{},{mag}", f[0], f[1], f[2]).unwrap();
+                // (+ 0.0 writes a negative zero as 0)
+                write!(s, ",{},{},{},{mag}", f[0] + 0.0, f[1] + 0.0, f[2] + 0.0).unwrap();
             }
         }
         s.push('\n');

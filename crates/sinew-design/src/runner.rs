@@ -189,7 +189,7 @@ impl<'s> Engine<'s> {
             interface_names: (0..devices.len()).map(|di| self.interface_names(di)).collect(),
             ..Default::default()
         });
-        let mut iface: Vec<Vec<sinew_model::math::spatial::Vec3>> = devices.iter().map(|d| d.path().map_or(Vec::new(), |p| vec![sinew_model::math::spatial::Vec3::zeros(); p.points.len() + p.wraps.len()])).collect();
+        let mut iface: Vec<Vec<sinew_model::math::spatial::Vec3>> = devices.iter().map(|d| vec![sinew_model::math::spatial::Vec3::zeros(); d.interface_count()]).collect();
         let mut jr = self.reaction.as_ref().map(|_| (JointReactionSolver::new(model, &self.tree), Vec::new(), self.paths.paths.iter().map(|p| PathData::new(p, nu)).collect::<Vec<_>>()));
         let mut dframes = vec![crate::device::DeviceFrame::default(); devices.len()];
         let mut fpc_extra = vec![0.0; extra];
@@ -247,8 +247,17 @@ impl<'s> Engine<'s> {
                     pd.interface_forces(path, &mut iface[di]);
                     for f in iface[di].iter_mut() {
                         *f *= force;
-                        metrics.device_interface_peak = metrics.device_interface_peak.max(f.norm());
                     }
+                }
+                if let crate::device::Device::JointAssist(ja) = d {
+                    let ctx = FrameContext { model, tree: &self.tree, kin: &mc.kin[fi], q, u, time: fr.time, id_tau: &mc.id_tau[fi], gravity_tau: &mc.gravity_tau[fi] };
+                    if let Some(l) = ja.cuff_loads(&ctx, force) {
+                        iface[di][0] = l.distal_force;
+                        iface[di][1] = l.proximal_force;
+                    }
+                }
+                for f in &iface[di] {
+                    metrics.device_interface_peak = metrics.device_interface_peak.max(f.norm());
                 }
                 metrics.device_peak_power = metrics.device_peak_power.max(dframes[di].power_w.abs());
             }
@@ -328,9 +337,13 @@ impl<'s> Engine<'s> {
     }
 
     /// Names of device `di`'s interface slots: `p<k>_<body>` for its k-th path point (1-based)
-    /// and `wrap_<name>` for each wrap surface; empty for devices without a path.
+    /// and `wrap_<name>` for each wrap surface; `cuff_<body>` and `harness_<body>` (force only)
+    /// for joint assistance through cuffs; empty otherwise.
     pub fn interface_names(&self, di: usize) -> Vec<String> {
         let d = &self.study.devices[di];
+        if d.kind == "joint_assist" && d.point.len() == 2 {
+            return vec![format!("cuff_{}", d.point[1].get_ref().body.get_ref()), format!("harness_{}", d.point[0].get_ref().body.get_ref())];
+        }
         if !matches!(d.kind.as_str(), "exotendon" | "cable") {
             return Vec::new();
         }

@@ -5,7 +5,7 @@
 use crate::device::body_force::BodyForce;
 use crate::device::cable::Cable;
 use crate::device::exotendon::Exotendon;
-use crate::device::joint_assist::{JointAssist, Profile};
+use crate::device::joint_assist::{Cuffs, JointAssist, Profile};
 use crate::device::Device;
 use crate::spec::*;
 use sinew_analyses::motion::{map_table, States};
@@ -280,6 +280,21 @@ fn check_value(cx: &mut Ctx, d: &Spanned<DeviceSpec>, vars: &[Variable], what: &
     }
 }
 
+/// Every device point names a model body and only defined variables.
+fn check_points(cx: &mut Ctx, model: &Model, vars: &[Variable], ds: &DeviceSpec) {
+    for p in &ds.point {
+        let ps = p.get_ref();
+        if model.body_id(ps.body.get_ref()).is_none() {
+            cx.at(&ps.body, format!("device '{}': the model has no body '{}'", ds.name, ps.body.get_ref()));
+        }
+        for c in &ps.location_m {
+            if var_range(vars, c).is_none() {
+                cx.at(p, format!("device '{}': location refers to an undefined variable {c:?}", ds.name));
+            }
+        }
+    }
+}
+
 fn check_device(cx: &mut Ctx, model: &Model, vars: &[Variable], d: &Spanned<DeviceSpec>) {
     let ds = d.get_ref();
     let path_kind = matches!(ds.kind.as_str(), "exotendon" | "cable");
@@ -287,17 +302,7 @@ fn check_device(cx: &mut Ctx, model: &Model, vars: &[Variable], d: &Spanned<Devi
         if ds.point.len() < 2 {
             cx.at(d, format!("device '{}': a path needs at least 2 points", ds.name));
         }
-        for p in &ds.point {
-            let ps = p.get_ref();
-            if model.body_id(ps.body.get_ref()).is_none() {
-                cx.at(&ps.body, format!("device '{}': the model has no body '{}'", ds.name, ps.body.get_ref()));
-            }
-            for c in &ps.location_m {
-                if var_range(vars, c).is_none() {
-                    cx.at(p, format!("device '{}': location refers to an undefined variable {c:?}", ds.name));
-                }
-            }
-        }
+        check_points(cx, model, vars, ds);
         for w in &ds.wraps {
             if model.wrap_id(w.get_ref().name()).is_none() {
                 cx.at(w, format!("device '{}': no wrap object '{}' in the model or the study's [[wrap]]s", ds.name, w.get_ref().name()));
@@ -325,6 +330,17 @@ fn check_device(cx: &mut Ctx, model: &Model, vars: &[Variable], d: &Spanned<Devi
             }
         }
         "joint_assist" => {
+            if !ds.point.is_empty() {
+                if ds.point.len() != 2 {
+                    cx.at(d, format!("device '{}': joint_assist cuffs are `point = [proximal attachment, distal cuff]` (2 points), got {}", ds.name, ds.point.len()));
+                }
+                check_points(cx, model, vars, ds);
+                if let Some(cid) = ds.coordinate.as_ref().and_then(|c| model.coord_id(c.get_ref())) {
+                    if model.coordinates[cid.idx()].motion_type != MotionType::Rotational {
+                        cx.at(d, format!("device '{}': cuffs need a rotational coordinate", ds.name));
+                    }
+                }
+            }
             match &ds.coordinate {
                 Some(c) if model.coord_id(c.get_ref()).is_none() => cx.at(c, format!("device '{}': the model has no coordinate '{}'", ds.name, c.get_ref())),
                 None => cx.at(d, format!("device '{}': joint_assist needs `coordinate`", ds.name)),
@@ -412,7 +428,14 @@ fn instantiate(study: &Study, tree: &Tree, d: &DeviceSpec, x: &[f64]) -> Device 
                 Some("id_fraction") => Profile::IdFraction(val(&d.gain, 0.0)),
                 _ => Profile::GravityCompensation(val(&d.gain, 0.0)),
             };
-            Device::JointAssist(JointAssist { name: d.name.clone(), coord: c, rotational: model.coordinates[c].motion_type == MotionType::Rotational, profile })
+            let cuffs = (d.point.len() == 2).then(|| {
+                let at = |k: usize| {
+                    let ps = d.point[k].get_ref();
+                    (tree.node_of(model.body_id(ps.body.get_ref()).unwrap()), v3(&ps.location_m))
+                };
+                Cuffs { proximal: at(0), distal: at(1) }
+            });
+            Device::JointAssist(JointAssist { name: d.name.clone(), coord: c, rotational: model.coordinates[c].motion_type == MotionType::Rotational, profile, cuffs })
         }
         _ => {
             let b = model.body_id(d.body.as_ref().unwrap().get_ref()).unwrap();

@@ -137,6 +137,14 @@ steps = 3
 [objective]
 kind = "joint_reaction_peak"
 joint = "wrist"
+
+[[device]]
+name = "exo"
+kind = "joint_assist"
+coordinate = "elbow_flexion"
+profile = "angle"
+table = [[0.0, 0.0], [90.0, 5.0]]
+point = [{ body = "forearm", location_m = [0.0, -0.2, "$cuff_z"] }]
 "#,
     );
     let e = Study::load(&f).err().expect("the study is invalid").problems;
@@ -149,6 +157,8 @@ joint = "wrist"
     assert!(has("no coordinate 'wrist_flexion'", 23), "{all}");
     assert!(has("no joint 'wrist'", 34), "{all}");
     assert!(has("does not exist", 6), "{all}");
+    assert!(has("joint_assist cuffs are `point = [proximal attachment, distal cuff]` (2 points), got 1", 36), "{all}");
+    assert!(has("undefined variable", 42), "{all}");
 }
 
 const BACK_BAND: &str = r#"
@@ -276,4 +286,41 @@ fn seed003_shoulder_assistance_zone_lowers_effort() {
     let (b, w) = (mean(bs, "DeltoideusScapula_M"), mean(ws, "DeltoideusScapula_M"));
     println!("middle deltoid mean activation {b:.4} without, {w:.4} with the zone");
     assert!(w < b);
+}
+
+/// Seed 004's exoskeleton torque through cuffs (the example) against the same torque as an ideal
+/// joint torque: the muscles see the same elbow moment, so the effort is the same; the forearm
+/// cuff carries |tau| / 0.2 m and, pressing on the forearm, changes the elbow reaction force.
+#[test]
+fn seed004_cuffs_deliver_the_ideal_torque_and_load_the_elbow() {
+    let cuffs = Study::load(&repo().join("examples/studies/elbow_gravity_compensation_seed004.toml")).unwrap();
+    let text = std::fs::read_to_string(repo().join("examples/studies/elbow_gravity_compensation_seed004.toml")).unwrap();
+    let start = text.find("point = [").unwrap();
+    let end = start + text[start..].find("]\n\n").unwrap() + 2;
+    let ideal_text = format!("{}{}", &text[..start], &text[end..]).replace("../elbow/", "@ELBOW@/");
+    let ideal = Study::load(&study_file("seed004_ideal", &ideal_text)).unwrap();
+    let (ec, ei) = (Engine::new(&cuffs).unwrap(), Engine::new(&ideal).unwrap());
+    let k = [0.5];
+    let wc = ec.evaluate_motion(&cuffs.devices_at(&ec.tree, &k), 0, true);
+    let wi = ei.evaluate_motion(&ideal.devices_at(&ei.tree, &k), 0, true);
+    let rel = (wc.metrics.muscle_effort - wi.metrics.muscle_effort).abs() / wi.metrics.muscle_effort;
+    let sc = wc.series.as_ref().unwrap();
+    let mut worst_lever = 0.0f64;
+    let mut jr_change = 0.0f64;
+    let si = wi.series.as_ref().unwrap();
+    for f in 0..sc.time.len() {
+        let tau = sc.device[f][0][0];
+        let cuff = sc.interfaces[f][0][0];
+        let harness = sc.interfaces[f][0][1];
+        let mag = (cuff[0] * cuff[0] + cuff[1] * cuff[1] + cuff[2] * cuff[2]).sqrt();
+        worst_lever = worst_lever.max((mag * 0.2 - tau.abs()).abs());
+        assert!((0..3).all(|c| (cuff[c] + harness[c]).abs() < 1e-12), "harness force must balance the cuff");
+        let d: f64 = (0..3).map(|c| (sc.reaction[f][c] - si.reaction[f][c]).powi(2)).sum::<f64>().sqrt();
+        jr_change = jr_change.max(d);
+    }
+    println!("seed 004 K=0.5: muscle effort with cuffs vs ideal torque differs by {rel:.1e} relative; |cuff force| x 0.2 m - |tau| <= {worst_lever:.1e} N m; elbow reaction changes by up to {jr_change:.2} N; interface peak {:.1} N", wc.metrics.device_interface_peak);
+    assert!(rel < 1e-9, "effort differs by {rel}");
+    assert!(worst_lever < 1e-9);
+    assert!(jr_change > 1.0, "the cuff force should change the elbow reaction");
+    assert_eq!(sc.interface_names[0], ["cuff_forearm", "harness_humerus"]);
 }

@@ -10,6 +10,7 @@ pub mod exotendon;
 pub mod joint_assist;
 
 use sinew_kinematics::path::{CompiledPath, PathData};
+use sinew_model::math::spatial::Vec3;
 use sinew_kinematics::{KinematicsData, Tree};
 use sinew_model::Model;
 
@@ -85,6 +86,15 @@ impl Device {
         }
     }
 
+    /// Number of interface slots (see `Engine::interface_names`).
+    pub fn interface_count(&self) -> usize {
+        match self {
+            Device::Exotendon(_) | Device::Cable(_) => self.path().map_or(0, |p| p.points.len() + p.wraps.len()),
+            Device::JointAssist(d) if d.cuffs.is_some() => 2,
+            _ => 0,
+        }
+    }
+
     /// Scratch sized for this device.
     pub fn scratch(&self, nu: usize) -> DeviceScratch {
         DeviceScratch { path: self.path().map(|p| PathData::new(p, nu)) }
@@ -125,7 +135,22 @@ impl Device {
                     mobility[*c] += v * value;
                 }
             }
-            Device::JointAssist(d) => mobility[d.coord] += value,
+            Device::JointAssist(d) => match (d.cuffs.as_ref(), d.cuff_loads(ctx, value)) {
+                (Some(c), Some(l)) => {
+                    apply(c.distal.0, &l.distal_point, &l.distal_force);
+                    apply(c.proximal.0, &l.proximal_point, &l.proximal_force);
+                    // The harness moment as a couple of two point forces 0.1 m apart.
+                    let mm = l.proximal_moment;
+                    if mm.norm() > 0.0 {
+                        let pick = if mm.x.abs() < 0.9 * mm.norm() { Vec3::x() } else { Vec3::y() };
+                        let u = (pick - mm * (pick.dot(&mm) / mm.norm_squared())).normalize() * 0.1;
+                        let f = mm.cross(&u) / u.norm_squared();
+                        apply(c.proximal.0, &(l.proximal_point + u), &f);
+                        apply(c.proximal.0, &l.proximal_point, &(-f));
+                    }
+                }
+                _ => mobility[d.coord] += value,
+            },
             Device::BodyForce(d) => d.point_force(ctx, value, apply),
         }
     }
