@@ -27,6 +27,9 @@ pub struct Metrics {
     /// Largest force a path device applies at one of its attachments, via points or wrap
     /// surfaces (N; 0 without path devices): the load on the worst cuff, strap or bracket.
     pub device_interface_peak: f64,
+    /// Largest interface pressure (kPa) over the device points that give a `contact_area_m2`
+    /// (force / area; 0 if none does).
+    pub device_interface_pressure_peak: f64,
 }
 
 impl Metrics {
@@ -44,6 +47,7 @@ impl Metrics {
             "joint_reaction_peak" => self.joint_reaction_peak,
             "joint_reaction_rss" => self.joint_reaction_rss,
             "device_interface_peak" => self.device_interface_peak,
+            "device_interface_pressure_peak" => self.device_interface_pressure_peak,
             _ => f64::NAN,
         }
     }

@@ -183,21 +183,28 @@ pub fn write_series(engine: &Engine, x: &[f64], dir: &Path) -> std::io::Result<(
 /// wrap surfaces, cuffs) the ground components and magnitude (N) it applies there.
 fn interfaces_csv(se: &crate::runner::Series) -> String {
     let mut s = String::from("time");
+    let area = |di: usize, k: usize| se.interface_areas_m2.get(di).and_then(|a| a.get(k)).copied().flatten();
     for (di, names) in se.interface_names.iter().enumerate() {
-        for n in names {
+        for (k, n) in names.iter().enumerate() {
             for c in ["fx", "fy", "fz", "magnitude"] {
                 write!(s, ",{}/{n}/{c}_N", se.device_names[di]).unwrap();
+            }
+            if area(di, k).is_some() {
+                write!(s, ",{}/{n}/pressure_kPa", se.device_names[di]).unwrap();
             }
         }
     }
     s.push('\n');
     for (fi, t) in se.time.iter().enumerate() {
         write!(s, "{t}").unwrap();
-        for dev in &se.interfaces[fi] {
-            for f in dev {
+        for (di, dev) in se.interfaces[fi].iter().enumerate() {
+            for (k, f) in dev.iter().enumerate() {
                 let mag = (f[0] * f[0] + f[1] * f[1] + f[2] * f[2]).sqrt();
                 // (+ 0.0 writes a negative zero as 0)
                 write!(s, ",{},{},{},{mag}", f[0] + 0.0, f[1] + 0.0, f[2] + 0.0).unwrap();
+                if let Some(a) = area(di, k) {
+                    write!(s, ",{}", mag / a * 1e-3).unwrap();
+                }
             }
         }
         s.push('\n');

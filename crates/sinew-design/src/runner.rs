@@ -64,6 +64,8 @@ pub struct Series {
     pub interface_names: Vec<Vec<String>>,
     /// Force (ground x, y, z, N) each path device applies at each interface slot, per frame and device.
     pub interfaces: Vec<Vec<Vec<[f64; 3]>>>,
+    /// Per device and slot, the contact area (m^2) if the study gives one.
+    pub interface_areas_m2: Vec<Vec<Option<f64>>>,
 }
 
 /// The study prepared for evaluation.
@@ -187,9 +189,11 @@ impl<'s> Engine<'s> {
             control_names: self.actuators.iter().map(|a| a.name.clone()).chain(devices.iter().filter(|d| d.controls() > 0).map(|d| d.name().to_string())).collect(),
             device_names: devices.iter().map(|d| d.name().to_string()).collect(),
             interface_names: (0..devices.len()).map(|di| self.interface_names(di)).collect(),
+            interface_areas_m2: (0..devices.len()).map(|di| self.interface_areas(di)).collect(),
             ..Default::default()
         });
         let mut iface: Vec<Vec<sinew_model::math::spatial::Vec3>> = devices.iter().map(|d| vec![sinew_model::math::spatial::Vec3::zeros(); d.interface_count()]).collect();
+        let areas: Vec<Vec<Option<f64>>> = (0..devices.len()).map(|di| self.interface_areas(di)).collect();
         let mut jr = self.reaction.as_ref().map(|_| (JointReactionSolver::new(model, &self.tree), Vec::new(), self.paths.paths.iter().map(|p| PathData::new(p, nu)).collect::<Vec<_>>()));
         let mut dframes = vec![crate::device::DeviceFrame::default(); devices.len()];
         let mut fpc_extra = vec![0.0; extra];
@@ -256,8 +260,11 @@ impl<'s> Engine<'s> {
                         iface[di][1] = l.proximal_force;
                     }
                 }
-                for f in &iface[di] {
+                for (k, f) in iface[di].iter().enumerate() {
                     metrics.device_interface_peak = metrics.device_interface_peak.max(f.norm());
+                    if let Some(a) = areas[di].get(k).copied().flatten() {
+                        metrics.device_interface_pressure_peak = metrics.device_interface_pressure_peak.max(f.norm() / a * 1e-3);
+                    }
                 }
                 metrics.device_peak_power = metrics.device_peak_power.max(dframes[di].power_w.abs());
             }
@@ -349,6 +356,20 @@ impl<'s> Engine<'s> {
         }
         let points = d.point.iter().enumerate().map(|(k, p)| format!("p{}_{}", k + 1, p.get_ref().body.get_ref()));
         points.chain(d.wraps.iter().map(|w| format!("wrap_{}", w.get_ref().name()))).collect()
+    }
+
+    /// Contact areas (m^2) of device `di`'s interface slots, aligned with
+    /// [`Engine::interface_names`] (`None` where the study gives none, and for wrap surfaces).
+    pub fn interface_areas(&self, di: usize) -> Vec<Option<f64>> {
+        let d = &self.study.devices[di];
+        let area = |k: usize| d.point[k].get_ref().contact_area_m2;
+        if d.kind == "joint_assist" && d.point.len() == 2 {
+            return vec![area(1), area(0)];
+        }
+        if !matches!(d.kind.as_str(), "exotendon" | "cable") {
+            return Vec::new();
+        }
+        (0..d.point.len()).map(area).chain(d.wraps.iter().map(|_| None)).collect()
     }
 
     /// Objective of a design on one motion: the chosen metric (as a ratio to the baseline

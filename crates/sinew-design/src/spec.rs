@@ -187,6 +187,9 @@ pub struct PointSpec {
     pub body: Spanned<String>,
     /// Location in the body frame, m.
     pub location_m: Vec3Spec,
+    /// Skin contact area of the strap, cuff or pad at this point, m^2: its interface pressure
+    /// (force / area) is then reported.
+    pub contact_area_m2: Option<f64>,
 }
 
 /// `[[wrap]]`: a wrap surface added to the model.

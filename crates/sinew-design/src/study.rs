@@ -177,7 +177,7 @@ impl Study {
         }
         // Objective.
         let obj = spec.objective.get_ref();
-        const KINDS: [&str; 12] = ["effort", "muscle_effort", "device_force_squared", "joint_reaction_peak", "joint_reaction_rss", "max_activation_mean", "max_activation_peak", "muscle_energy", "device_energy", "device_peak_power", "device_interface_peak", "weighted"];
+        const KINDS: [&str; 13] = ["effort", "muscle_effort", "device_force_squared", "joint_reaction_peak", "joint_reaction_rss", "max_activation_mean", "max_activation_peak", "muscle_energy", "device_energy", "device_peak_power", "device_interface_peak", "device_interface_pressure_peak", "weighted"];
         if !KINDS.contains(&obj.kind.as_str()) {
             cx.at(&spec.objective, format!("objective kind '{}' is not one of {}", obj.kind, KINDS.join(", ")));
         }
@@ -290,6 +290,11 @@ fn check_points(cx: &mut Ctx, model: &Model, vars: &[Variable], ds: &DeviceSpec)
         for c in &ps.location_m {
             if var_range(vars, c).is_none() {
                 cx.at(p, format!("device '{}': location refers to an undefined variable {c:?}", ds.name));
+            }
+        }
+        if let Some(a) = ps.contact_area_m2 {
+            if !(a.is_finite() && a > 0.0) {
+                cx.at(p, format!("device '{}': contact_area_m2 must be a positive area, got {a}", ds.name));
             }
         }
     }

@@ -144,7 +144,7 @@ kind = "joint_assist"
 coordinate = "elbow_flexion"
 profile = "angle"
 table = [[0.0, 0.0], [90.0, 5.0]]
-point = [{ body = "forearm", location_m = [0.0, -0.2, "$cuff_z"] }]
+point = [{ body = "forearm", location_m = [0.0, -0.2, "$cuff_z"], contact_area_m2 = -0.01 }]
 "#,
     );
     let e = Study::load(&f).err().expect("the study is invalid").problems;
@@ -159,6 +159,7 @@ point = [{ body = "forearm", location_m = [0.0, -0.2, "$cuff_z"] }]
     assert!(has("does not exist", 6), "{all}");
     assert!(has("joint_assist cuffs are `point = [proximal attachment, distal cuff]` (2 points), got 1", 36), "{all}");
     assert!(has("undefined variable", 42), "{all}");
+    assert!(has("contact_area_m2 must be a positive area, got -0.01", 42), "{all}");
 }
 
 const BACK_BAND: &str = r#"
@@ -323,4 +324,8 @@ fn seed004_cuffs_deliver_the_ideal_torque_and_load_the_elbow() {
     assert!(worst_lever < 1e-9);
     assert!(jr_change > 1.0, "the cuff force should change the elbow reaction");
     assert_eq!(sc.interface_names[0], ["cuff_forearm", "harness_humerus"]);
+    // Interface pressure: the cuff's force over its 0.006 m^2 (the harness's is larger, same force).
+    let expect_kpa = wc.metrics.device_interface_peak / 0.006 * 1e-3;
+    println!("peak cuff pressure {:.2} kPa", wc.metrics.device_interface_pressure_peak);
+    assert!((wc.metrics.device_interface_pressure_peak - expect_kpa).abs() < 1e-12 * expect_kpa);
 }

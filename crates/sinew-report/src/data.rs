@@ -183,6 +183,8 @@ pub struct Series {
     /// Per frame, device and slot: force (ground x, y, z), N.
     #[serde(deserialize_with = "v4")]
     pub interfaces: Vec<Vec<Vec<Vec<f64>>>>,
+    /// Per device and slot: contact area (m^2), where the study gives one.
+    pub interface_areas_m2: Vec<Vec<Option<f64>>>,
 }
 
 impl Series {
@@ -193,8 +195,8 @@ impl Series {
     }
 
     /// Per device and interface slot: (device name, slot name, peak |F| in N, time of the peak in s,
-    /// mean |F| in N over the frames).
-    pub fn interface_peaks(&self) -> Vec<(String, String, f64, f64, f64)> {
+    /// mean |F| in N over the frames, peak pressure in kPa if the slot has a contact area).
+    pub fn interface_peaks(&self) -> Vec<(String, String, f64, f64, f64, Option<f64>)> {
         let mut out = Vec::new();
         for (di, names) in self.interface_names.iter().enumerate() {
             for (k, n) in names.iter().enumerate() {
@@ -207,7 +209,8 @@ impl Series {
                     }
                 }
                 let mean = if mags.is_empty() { f64::NAN } else { mags.iter().sum::<f64>() / mags.len() as f64 };
-                out.push((self.device_names.get(di).cloned().unwrap_or_default(), n.clone(), peak, at, mean));
+                let area = self.interface_areas_m2.get(di).and_then(|a| a.get(k)).copied().flatten();
+                out.push((self.device_names.get(di).cloned().unwrap_or_default(), n.clone(), peak, at, mean, area.map(|a| peak / a * 1e-3)));
             }
         }
         out

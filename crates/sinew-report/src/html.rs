@@ -186,9 +186,10 @@ pub fn report_html(out: &StudyOutput, plots: &[Plot], warnings: &[String]) -> St
             if !peaks.is_empty() {
                 let _ = writeln!(h, "<h3>Device interface loads on motion <code>{}</code></h3>", esc(&s.motion));
                 let _ = writeln!(h, "<p class=\"meta\">Force each device applies at its attachments, via points (straps, brackets), wrap surfaces and exoskeleton cuffs with the best design; per frame in <code>interfaces_{}.csv</code>.</p>", esc(&s.motion));
-                let _ = writeln!(h, "<table id=\"interfaces\"><tr><th class=\"l\">device</th><th class=\"l\">where</th><th>peak |F| (N)</th><th>at t (s)</th><th>mean |F| (N)</th></tr>");
-                for (d, slot, peak, at, mean) in peaks {
-                    let _ = writeln!(h, "<tr><td class=\"l\"><code>{}</code></td><td class=\"l\"><code>{}</code></td><td>{}</td><td>{}</td><td>{}</td></tr>", esc(&d), esc(&slot), num(peak), num(at), num(mean));
+                let _ = writeln!(h, "<table id=\"interfaces\"><tr><th class=\"l\">device</th><th class=\"l\">where</th><th>peak |F| (N)</th><th>at t (s)</th><th>mean |F| (N)</th><th>peak pressure (kPa)</th></tr>");
+                for (d, slot, peak, at, mean, pressure) in peaks {
+                    let p = pressure.map(num).unwrap_or_else(|| "–".into());
+                    let _ = writeln!(h, "<tr><td class=\"l\"><code>{}</code></td><td class=\"l\"><code>{}</code></td><td>{}</td><td>{}</td><td>{}</td><td>{p}</td></tr>", esc(&d), esc(&slot), num(peak), num(at), num(mean));
                 }
                 let _ = writeln!(h, "</table>");
             }
