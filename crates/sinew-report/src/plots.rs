@@ -374,6 +374,22 @@ fn series_plots(out: &StudyOutput, ms: &MotionSeries, best_id: &str, sink: &mut 
             panels.push(Panel { title: length_label.split(" (").next().unwrap_or("").to_string(), y_label: length_label.into(), lines: vec![length], y_range: None, hline: None });
         }
         panels.push(Panel { title: "power absorbed by the device (+) / delivered (−)".into(), y_label: "power (W)".into(), lines: vec![ln(3)], y_range: None, hline: Some(0.0) });
+        // Interface loads (attachments, straps, cuffs, wrap surfaces): |F| per slot.
+        let mut legend = vec![LegendEntry { color: col, stroke: Stroke::Solid, label: format!("{dname}, best design {best_id}") }];
+        if let Some(slots) = bs.interface_names.get(di).filter(|s| !s.is_empty()) {
+            let lines: Vec<Line> = slots
+                .iter()
+                .enumerate()
+                .map(|(k, _)| {
+                    let ys = bs.interfaces.iter().map(|fr| fr.get(di).and_then(|d| d.get(k)).map_or(f64::NAN, |f| f.iter().map(|c| c * c).sum::<f64>().sqrt())).collect();
+                    Line { xs: bs.time.clone(), ys, color: PALETTE[(di + 1 + k) % PALETTE.len()], stroke: if k % 2 == 0 { Stroke::Solid } else { Stroke::Dashed }, width: 2 }
+                })
+                .collect();
+            for (k, n) in slots.iter().enumerate() {
+                legend.push(LegendEntry { color: lines[k].color, stroke: lines[k].stroke, label: format!("|F| at {n}") });
+            }
+            panels.push(Panel { title: "interface loads".into(), y_label: "force (N)".into(), lines, y_range: None, hline: Some(0.0) });
+        }
         let peak = bs.device(dname, 0).unwrap_or_default().iter().filter(|v| v.is_finite()).fold(0.0f64, |a, v| a.max(v.abs()));
         let fig = Panels {
             title: format!("Device '{dname}' on motion '{m}'"),
@@ -382,12 +398,12 @@ fn series_plots(out: &StudyOutput, ms: &MotionSeries, best_id: &str, sink: &mut 
             panels,
             columns: 1,
             panel_size: (1000, 230),
-            legend: vec![LegendEntry { color: col, stroke: Stroke::Solid, label: format!("{dname}, best design {best_id}") }],
+            legend,
         };
         sink.add(
             format!("device_{mf}_{}", file_safe(dname)),
             format!("Device '{dname}' over motion '{m}'"),
-            format!("Tension (or force/moment), length and power of device '{dname}' over motion '{m}' with the best design. Power is tension × lengthening speed: positive when the device absorbs energy (is stretched), negative when it delivers it."),
+            format!("Tension (or force/moment), length and power of device '{dname}' over motion '{m}' with the best design, and the force it applies at each attachment, strap, cuff or wrap surface. Power is tension × lengthening speed: positive when the device absorbs energy (is stretched), negative when it delivers it."),
             fig,
         );
     }
