@@ -93,27 +93,7 @@ def wrist_tendon_slack_length(name, l0, penn_deg):
 
 def wrist_joint_xml():
     lo, hi = (math.radians(d) for d in WRIST_RANGE_DEG)
-    return (
-        '\t\t\t\t<PinJoint name="wrist">\n'
-        "\t\t\t\t\t<socket_parent_frame>forearm_wrist</socket_parent_frame>\n"
-        "\t\t\t\t\t<socket_child_frame>hand_wrist</socket_child_frame>\n"
-        "\t\t\t\t\t<coordinates>\n"
-        '\t\t\t\t\t\t<Coordinate name="wrist_flexion">\n'
-        "\t\t\t\t\t\t\t<default_value>0</default_value>\n"
-        "\t\t\t\t\t\t\t<default_speed_value>0</default_speed_value>\n"
-        f"\t\t\t\t\t\t\t<range>{E.vec(lo, hi)}</range>\n"
-        "\t\t\t\t\t\t\t<clamped>true</clamped>\n"
-        "\t\t\t\t\t\t\t<locked>false</locked>\n"
-        "\t\t\t\t\t\t\t<prescribed_function />\n"
-        "\t\t\t\t\t\t\t<prescribed>false</prescribed>\n"
-        "\t\t\t\t\t\t</Coordinate>\n"
-        "\t\t\t\t\t</coordinates>\n"
-        "\t\t\t\t\t<frames>\n"
-        + E.offset_frame("forearm_wrist", "/bodyset/forearm", WRIST_IN_FOREARM)
-        + E.offset_frame("hand_wrist", "/bodyset/hand")
-        + "\t\t\t\t\t</frames>\n"
-        "\t\t\t\t</PinJoint>\n"
-    )
+    return E.pin_joint_xml("wrist", "forearm", "hand", "wrist_flexion", "0", (lo, hi), WRIST_IN_FOREARM)
 
 
 def model_xml():

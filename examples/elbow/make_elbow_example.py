@@ -295,6 +295,32 @@ def body_xml(name, mass, y_com, inertia):
     )
 
 
+def pin_joint_xml(name, parent, child, coord, default, range_rad, translation):
+    """A PinJoint `name` from `parent` (its frame offset by `translation`) to `child`, with one
+    clamped coordinate (`default` already formatted, range in rad)."""
+    return (
+        f'\t\t\t\t<PinJoint name="{name}">\n'
+        f"\t\t\t\t\t<socket_parent_frame>{parent}_{name}</socket_parent_frame>\n"
+        f"\t\t\t\t\t<socket_child_frame>{child}_{name}</socket_child_frame>\n"
+        "\t\t\t\t\t<coordinates>\n"
+        f'\t\t\t\t\t\t<Coordinate name="{coord}">\n'
+        f"\t\t\t\t\t\t\t<default_value>{default}</default_value>\n"
+        "\t\t\t\t\t\t\t<default_speed_value>0</default_speed_value>\n"
+        f"\t\t\t\t\t\t\t<range>{vec(*range_rad)}</range>\n"
+        "\t\t\t\t\t\t\t<clamped>true</clamped>\n"
+        "\t\t\t\t\t\t\t<locked>false</locked>\n"
+        "\t\t\t\t\t\t\t<prescribed_function />\n"
+        "\t\t\t\t\t\t\t<prescribed>false</prescribed>\n"
+        "\t\t\t\t\t\t</Coordinate>\n"
+        "\t\t\t\t\t</coordinates>\n"
+        "\t\t\t\t\t<frames>\n"
+        + offset_frame(f"{parent}_{name}", f"/bodyset/{parent}", translation)
+        + offset_frame(f"{child}_{name}", f"/bodyset/{child}")
+        + "\t\t\t\t\t</frames>\n"
+        "\t\t\t\t</PinJoint>\n"
+    )
+
+
 def joints_xml():
     lo, hi = (math.radians(d) for d in ELBOW_RANGE_DEG)
     return (
@@ -308,26 +334,8 @@ def joints_xml():
         + offset_frame("humerus_offset", "/bodyset/humerus")
         + "\t\t\t\t\t</frames>\n"
         "\t\t\t\t</WeldJoint>\n"
-        '\t\t\t\t<PinJoint name="elbow">\n'
-        "\t\t\t\t\t<socket_parent_frame>humerus_elbow</socket_parent_frame>\n"
-        "\t\t\t\t\t<socket_child_frame>forearm_elbow</socket_child_frame>\n"
-        "\t\t\t\t\t<coordinates>\n"
-        '\t\t\t\t\t\t<Coordinate name="elbow_flexion">\n'
-        f"\t\t\t\t\t\t\t<default_value>{fmt(math.radians(ELBOW_DEFAULT_DEG))}</default_value>\n"
-        "\t\t\t\t\t\t\t<default_speed_value>0</default_speed_value>\n"
-        f"\t\t\t\t\t\t\t<range>{vec(lo, hi)}</range>\n"
-        "\t\t\t\t\t\t\t<clamped>true</clamped>\n"
-        "\t\t\t\t\t\t\t<locked>false</locked>\n"
-        "\t\t\t\t\t\t\t<prescribed_function />\n"
-        "\t\t\t\t\t\t\t<prescribed>false</prescribed>\n"
-        "\t\t\t\t\t\t</Coordinate>\n"
-        "\t\t\t\t\t</coordinates>\n"
-        "\t\t\t\t\t<frames>\n"
-        + offset_frame("humerus_elbow", "/bodyset/humerus", ELBOW_IN_HUMERUS)
-        + offset_frame("forearm_elbow", "/bodyset/forearm")
-        + "\t\t\t\t\t</frames>\n"
-        "\t\t\t\t</PinJoint>\n"
-        "\t\t\t</objects>\n"
+        + pin_joint_xml("elbow", "humerus", "forearm", "elbow_flexion", fmt(math.radians(ELBOW_DEFAULT_DEG)), (lo, hi), ELBOW_IN_HUMERUS)
+        + "\t\t\t</objects>\n"
         "\t\t\t<groups />\n"
         "\t\t</JointSet>\n"
     )

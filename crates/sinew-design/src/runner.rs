@@ -60,7 +60,7 @@ pub struct Series {
     /// Joint reaction force (x, y, z) per frame, if an objective needs it.
     pub reaction: Vec<[f64; 3]>,
     /// Per device, the names of its interface slots (path points, then wrap surfaces; empty for
-    /// devices without a path), as in [`Engine::interface_names`].
+    /// devices without a path), as in [`Engine::interface_slots`].
     pub interface_names: Vec<Vec<String>>,
     /// Force (ground x, y, z, N) each path device applies at each interface slot, per frame and device.
     pub interfaces: Vec<Vec<Vec<[f64; 3]>>>,
@@ -185,15 +185,16 @@ impl<'s> Engine<'s> {
         let (mut t, mut eff, mut meff, mut fsq, mut maxact, mut mpow, mut dpow, mut jr2): (Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>) = (vec![0.0; nf], vec![0.0; nf], vec![0.0; nf], vec![0.0; nf], vec![0.0; nf], vec![0.0; nf], vec![0.0; nf], vec![0.0; nf]);
         let mut metrics = Metrics::default();
         let mut failed = 0;
+        let slots: Vec<Vec<(String, Option<f64>)>> = (0..devices.len()).map(|di| self.interface_slots(di)).collect();
         let mut series = with_series.then(|| Series {
             control_names: self.actuators.iter().map(|a| a.name.clone()).chain(devices.iter().filter(|d| d.controls() > 0).map(|d| d.name().to_string())).collect(),
             device_names: devices.iter().map(|d| d.name().to_string()).collect(),
-            interface_names: (0..devices.len()).map(|di| self.interface_names(di)).collect(),
-            interface_areas_m2: (0..devices.len()).map(|di| self.interface_areas(di)).collect(),
+            interface_names: slots.iter().map(|s| s.iter().map(|(n, _)| n.clone()).collect()).collect(),
+            interface_areas_m2: slots.iter().map(|s| s.iter().map(|(_, a)| *a).collect()).collect(),
             ..Default::default()
         });
         let mut iface: Vec<Vec<sinew_model::math::spatial::Vec3>> = devices.iter().map(|d| vec![sinew_model::math::spatial::Vec3::zeros(); d.interface_count()]).collect();
-        let areas: Vec<Vec<Option<f64>>> = (0..devices.len()).map(|di| self.interface_areas(di)).collect();
+
         let mut jr = self.reaction.as_ref().map(|_| (JointReactionSolver::new(model, &self.tree), Vec::new(), self.paths.paths.iter().map(|p| PathData::new(p, nu)).collect::<Vec<_>>()));
         let mut dframes = vec![crate::device::DeviceFrame::default(); devices.len()];
         let mut fpc_extra = vec![0.0; extra];
@@ -254,7 +255,6 @@ impl<'s> Engine<'s> {
                     }
                 }
                 if let crate::device::Device::JointAssist(ja) = d {
-                    let ctx = FrameContext { model, tree: &self.tree, kin: &mc.kin[fi], q, u, time: fr.time, id_tau: &mc.id_tau[fi], gravity_tau: &mc.gravity_tau[fi] };
                     if let Some(l) = ja.cuff_loads(&ctx, force) {
                         iface[di][0] = l.distal_force;
                         iface[di][1] = l.proximal_force;
@@ -262,7 +262,7 @@ impl<'s> Engine<'s> {
                 }
                 for (k, f) in iface[di].iter().enumerate() {
                     metrics.device_interface_peak = metrics.device_interface_peak.max(f.norm());
-                    if let Some(a) = areas[di].get(k).copied().flatten() {
+                    if let Some(a) = slots[di].get(k).and_then(|s| s.1) {
                         metrics.device_interface_pressure_peak = metrics.device_interface_pressure_peak.max(f.norm() / a * 1e-3);
                     }
                 }
@@ -343,33 +343,24 @@ impl<'s> Engine<'s> {
         Evaluation { metrics, failed_frames: failed, series }
     }
 
-    /// Names of device `di`'s interface slots: `p<k>_<body>` for its k-th path point (1-based)
-    /// and `wrap_<name>` for each wrap surface; `cuff_<body>` and `harness_<body>` (force only)
-    /// for joint assistance through cuffs; empty otherwise.
-    pub fn interface_names(&self, di: usize) -> Vec<String> {
+    /// Device `di`'s interface slots, each with its contact area (m^2) if the study gives one:
+    /// `p<k>_<body>` for its k-th path point (1-based) and `wrap_<name>` for each wrap surface
+    /// (no area); `cuff_<body>` and `harness_<body>` for joint assistance through cuffs; empty
+    /// otherwise. Same order as `Device::interface_count` slots.
+    pub fn interface_slots(&self, di: usize) -> Vec<(String, Option<f64>)> {
         let d = &self.study.devices[di];
+        let point = |prefix: String, k: usize| {
+            let p = d.point[k].get_ref();
+            (format!("{prefix}_{}", p.body.get_ref()), p.contact_area_m2)
+        };
         if d.kind == "joint_assist" && d.point.len() == 2 {
-            return vec![format!("cuff_{}", d.point[1].get_ref().body.get_ref()), format!("harness_{}", d.point[0].get_ref().body.get_ref())];
+            return vec![point("cuff".into(), 1), point("harness".into(), 0)];
         }
         if !matches!(d.kind.as_str(), "exotendon" | "cable") {
             return Vec::new();
         }
-        let points = d.point.iter().enumerate().map(|(k, p)| format!("p{}_{}", k + 1, p.get_ref().body.get_ref()));
-        points.chain(d.wraps.iter().map(|w| format!("wrap_{}", w.get_ref().name()))).collect()
-    }
-
-    /// Contact areas (m^2) of device `di`'s interface slots, aligned with
-    /// [`Engine::interface_names`] (`None` where the study gives none, and for wrap surfaces).
-    pub fn interface_areas(&self, di: usize) -> Vec<Option<f64>> {
-        let d = &self.study.devices[di];
-        let area = |k: usize| d.point[k].get_ref().contact_area_m2;
-        if d.kind == "joint_assist" && d.point.len() == 2 {
-            return vec![area(1), area(0)];
-        }
-        if !matches!(d.kind.as_str(), "exotendon" | "cable") {
-            return Vec::new();
-        }
-        (0..d.point.len()).map(area).chain(d.wraps.iter().map(|_| None)).collect()
+        let points = (0..d.point.len()).map(|k| point(format!("p{}", k + 1), k));
+        points.chain(d.wraps.iter().map(|w| (format!("wrap_{}", w.get_ref().name()), None))).collect()
     }
 
     /// Objective of a design on one motion: the chosen metric (as a ratio to the baseline

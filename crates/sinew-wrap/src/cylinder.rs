@@ -424,13 +424,7 @@ mod tests {
     fn tangency_test_matches_acos_form() {
         assert!((TANGENCY_THRESHOLD.sin() - SIN_TANGENCY_THRESHOLD).abs() < 1e-18);
         let acos_form = |x: f64, y: f64| (x.acos() - y.acos()).abs() > TANGENCY_THRESHOLD;
-        let mut state: u64 = 0x0bad_cafe_dead_beef;
-        let mut rnd = move || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            (state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
-        };
+        let mut rnd = crate::test_uniform(0x0bad_cafe_dead_beef);
         let mut near = 0;
         for k in 0..200_000 {
             let x = rnd();

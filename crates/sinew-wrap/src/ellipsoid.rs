@@ -912,13 +912,7 @@ mod tests {
     /// section) or the chord runs along one.
     #[test]
     fn fan_sum_is_bit_identical_to_sequential_loop() {
-        let mut state: u64 = 0x1234_5678_9abc_def1;
-        let mut rnd = move || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            (state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
-        };
+        let mut rnd = crate::test_uniform(0x1234_5678_9abc_def1);
         let mut n = 0;
         for k in 0..300 {
             let dims = Vec3::new(

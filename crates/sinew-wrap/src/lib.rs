@@ -297,20 +297,21 @@ fn compute_wrap(
     }
 }
 
+/// Deterministic xorshift numbers, uniform in [-1, 1), for the tests of every module.
+#[cfg(test)]
+pub(crate) fn test_uniform(seed: u64) -> impl FnMut() -> f64 {
+    let mut state = seed;
+    move || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        (state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    /// Deterministic xorshift numbers, uniform in [-1, 1).
-    fn uniform(seed: u64) -> impl FnMut() -> f64 {
-        let mut state = seed;
-        move || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            (state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
-        }
-    }
 
     #[test]
     fn non_finite_input_is_no_wrap() {
@@ -349,7 +350,7 @@ mod tests {
     /// and very small coordinates): never a panic, never a non-finite output.
     #[test]
     fn robust_on_random_and_degenerate_inputs() {
-        let mut rnd = uniform(0x2545_f491_4f6c_dd1d);
+        let mut rnd = crate::test_uniform(0x2545_f491_4f6c_dd1d);
         let shapes = [
             WrapShape::Sphere { radius_m: 0.05 },
             WrapShape::Cylinder {
@@ -462,7 +463,7 @@ mod tests {
     /// memory state of recomputing, bit for bit.
     #[test]
     fn call_cache_is_transparent() {
-        let mut rnd = uniform(0x5eed_1234_abcd_0001);
+        let mut rnd = crate::test_uniform(0x5eed_1234_abcd_0001);
         let shapes = [
             WrapShape::Ellipsoid {
                 dimensions_m: Vec3::new(0.04, 0.07, 0.1),

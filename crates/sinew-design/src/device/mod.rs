@@ -86,7 +86,7 @@ impl Device {
         }
     }
 
-    /// Number of interface slots (see `Engine::interface_names`).
+    /// Number of interface slots (see `Engine::interface_slots`).
     pub fn interface_count(&self) -> usize {
         match self {
             Device::Exotendon(_) | Device::Cable(_) => self.path().map_or(0, |p| p.points.len() + p.wraps.len()),

@@ -223,12 +223,12 @@ impl DataSpline {
         let mut r1 = 1.0 / fitter.el;
         let mut r2 = r1 * 2.0;
         let err = |e: String| (0, e);
-        fitter.trial(r2, columns[0], &mut coef[0], &mut fits).map_err(err)?;
+        fitter.counted_factor(r2, &mut fits).map_err(err)?;
         for j in 0..k {
             gf2[j] = fitter.solve(columns[j], &mut coef[j]);
         }
         loop {
-            let p_used = fitter.trial(r1, columns[0], &mut coef[0], &mut fits).map_err(err)?.1;
+            let p_used = fitter.counted_factor(r1, &mut fits).map_err(err)?;
             let mut on = 0;
             for j in 0..k {
                 if left[j].is_some() {
@@ -251,7 +251,7 @@ impl DataSpline {
         // The final fits: at the clamped parameter for the columns that stayed on the shared
         // sequence (one factorisation), after their own search for the others.
         let final_shared = r1;
-        fitter.trial(final_shared, columns[0], &mut coef[0], &mut fits).map_err(err)?;
+        fitter.counted_factor(final_shared, &mut fits).map_err(err)?;
         for j in 0..k {
             if left[j].is_none() {
                 fitter.solve(columns[j], &mut coef[j]);
@@ -438,12 +438,17 @@ impl Fitter {
 
     /// One counted trial at `p` for data `y` (coefficients into `c`): (criterion, reported p).
     fn trial(&mut self, p: f64, y: &[f64], c: &mut [f64], fits: &mut usize) -> Result<(f64, f64), String> {
+        let p_used = self.counted_factor(p, fits)?;
+        Ok((self.solve(y, c), p_used))
+    }
+
+    /// [`Self::factor`], counted against GCVSPL's trial budget.
+    fn counted_factor(&mut self, p: f64, fits: &mut usize) -> Result<f64, String> {
         *fits += 1;
         if *fits > MAX_FITS {
             return Err("spline fit: smoothing-parameter search does not terminate".into());
         }
-        let p_used = self.factor(p);
-        Ok((self.solve(y, c), p_used))
+        Ok(self.factor(p))
     }
 
     /// GCVSPL's search after the criterion rose when p was halved from `r2` to `r1` (`gf2`
