@@ -42,7 +42,7 @@ Usage:
 
 ``--python`` (or the environment variable ``OPENSIM_PYTHON``) selects the interpreter that has
 ``opensim==4.6`` installed (default: the one running this script). The reference folder is
-``$SINEW_SHARED/opensim-reference`` or ``../shared/opensim-reference`` beside the repository.
+``testdata/opensim-reference`` in the repository.
 ``--quick`` shortens the thoracoscapular windows (MuscleAnalysis, ID, SO) to 0-1 s (101 frames)
 for both engines. On a shared machine, ``--rounds 3`` (about 4 minutes) gives per-figure medians
 over three complete comparisons; the load average is printed because every figure degrades
@@ -77,9 +77,7 @@ LOAD_GOAL_MS = 16.0  # thoracoscapular model load, sinew
 
 
 def reference_dir():
-    shared = os.environ.get("SINEW_SHARED")
-    base = Path(shared) if shared else REPO.parent / "shared"
-    d = base / "opensim-reference"
+    d = REPO / "testdata" / "opensim-reference"
     return d if d.is_dir() else None
 
 

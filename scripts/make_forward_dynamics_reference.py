@@ -12,7 +12,7 @@ import opensim as osim
 osim.Logger.setLevelString("error")
 here = os.path.dirname(os.path.abspath(__file__))
 repo = os.path.dirname(here)
-shared = os.environ.get("SINEW_SHARED", os.path.join(repo, "..", "shared"))
+shared = os.path.join(repo, "testdata")  # the repository's test data (testdata/PROVENANCE.tsv)
 d = os.path.join(shared, "opensim-reference", "thoracoscapular")
 model = osim.Model(os.path.join(d, "tsm_thoraxlocked.osim"))
 s = model.initSystem()

@@ -23,7 +23,7 @@ import tempfile
 
 here = os.path.dirname(os.path.abspath(__file__))
 repo = os.path.dirname(here)
-shared = os.environ.get("SINEW_SHARED", os.path.join(repo, "..", "shared"))
+shared = os.path.join(repo, "testdata")  # the repository's test data (testdata/PROVENANCE.tsv)
 ref = os.path.join(shared, "opensim-reference")
 out_dir = os.path.join(repo, "crates", "sinew-analyses", "tests", "data", "so_tight")
 TOL = 1e-10

@@ -169,10 +169,7 @@ impl IdFrame {
 }
 
 fn bench(c: &mut Criterion) {
-    let Some(r) = sinew_model::reference::opensim_reference_dir() else {
-        eprintln!("SKIPPED engine benchmarks: the OpenSim reference folder (../shared/opensim-reference beside the repository, or $SINEW_SHARED/opensim-reference) was not found");
-        return;
-    };
+    let r = sinew_model::reference::opensim_reference();
     let cases = cases(&r);
     let loaded: Vec<Loaded> = cases.iter().map(load).collect();
 

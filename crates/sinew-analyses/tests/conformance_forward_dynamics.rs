@@ -10,12 +10,11 @@ use sinew_dynamics::inverse::{mass_matrix, mass_matrix_by_columns, DynamicsData}
 use sinew_kinematics::{KinematicsData, Tree};
 use sinew_model::io::osim::load_osim;
 use sinew_model::io::table::Table;
-use sinew_model::reference::reference_or_skip;
 use std::path::Path;
 
 #[test]
 fn thoracoscapular_gravity_accelerations_match_opensim() {
-    let Some(r) = reference_or_skip("thoracoscapular_gravity_accelerations_match_opensim") else { return };
+    let r = sinew_model::reference::opensim_reference();
     let model = load_osim(&r.join("thoracoscapular/tsm_thoraxlocked.osim")).unwrap();
     let tree = Tree::new(&model);
     let nu = tree.nu;

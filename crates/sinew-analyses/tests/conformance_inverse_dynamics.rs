@@ -7,7 +7,6 @@ use sinew_analyses::preprocess::PreparedMotion;
 use sinew_kinematics::Tree;
 use sinew_model::io::osim::load_osim;
 use sinew_model::io::table::Table;
-use sinew_model::reference::reference_or_skip;
 use std::path::Path;
 
 /// Max |ours - reference| over rows whose time matches (within 1e-9 s) and all columns.
@@ -40,7 +39,7 @@ fn compare(model_path: &Path, motion: &Path, lowpass: Option<f64>, range: Option
 
 #[test]
 fn arm26_matches_opensim_and_std() {
-    let Some(r) = reference_or_skip("arm26_matches_opensim_and_std") else { return };
+    let r = sinew_model::reference::opensim_reference();
     let d = r.join("arm26/id_tool");
     let (e, at, n) = compare(&d.join("arm26.osim"), &d.join("arm26_InverseKinematics.mot"), Some(6.0), Some((0.0, 1.0)), &r.join("arm26/results/id_tool/arm26_InverseDynamics.sto"));
     println!("arm26 ID vs OpenSim 4.6: max {e:.3e} N m ({at}) over {n} rows");
@@ -54,7 +53,7 @@ fn arm26_matches_opensim_and_std() {
 
 #[test]
 fn thoracoscapular_flexion_matches_opensim() {
-    let Some(r) = reference_or_skip("thoracoscapular_flexion_matches_opensim") else { return };
+    let r = sinew_model::reference::opensim_reference();
     let t = r.join("thoracoscapular");
     for (model, reference) in [("tsm_thoraxlocked.osim", "results/id_motion_locked/tsm_id_locked.sto"), ("ThoracoscapularShoulderModel.osim", "results/id_motion_asis/tsm_id_asis.sto")] {
         let (e, at, n) = compare(&t.join(model), &t.join("tsm_flexion_motion.mot"), None, None, &t.join(reference));

@@ -6,11 +6,10 @@ use sinew_analyses::motion::{map_table, MissingCoordinate};
 use sinew_kinematics::Tree;
 use sinew_model::io::osim::load_osim;
 use sinew_model::io::table::Table;
-use sinew_model::reference::reference_or_skip;
 
 /// Runs the analysis on OpenSim's states and compares with the std file at matching times.
 fn check(model_file: &str, states_dir: &str, std_file: &str, joints: &[&str], frames: &[&str]) -> (f64, String, usize) {
-    let r = reference_or_skip("joint reaction").unwrap();
+    let r = sinew_model::reference::opensim_reference();
     let d = r.join("jointreaction");
     let model = load_osim(&d.join(model_file)).unwrap();
     let states_path = std::fs::read_dir(d.join("results").join(states_dir)).unwrap().map(|e| e.unwrap().path()).find(|p| p.to_string_lossy().ends_with("_states_used.sto")).unwrap();
@@ -52,9 +51,6 @@ fn check(model_file: &str, states_dir: &str, std_file: &str, joints: &[&str], fr
 
 #[test]
 fn single_pin_reactions_match_std() {
-    if reference_or_skip("single_pin_reactions_match_std").is_none() {
-        return;
-    }
     let (e, at, n) = check("SinglePin.osim", "SinglePin", "std_SinglePin_JointReaction_ReactionLoads.sto", &["pin1", "pin1", "pin1"], &["rod1", "pin1/rod1_offset", "ground"]);
     println!("SinglePin: max {e:.3e} ({at}) over {n} rows");
     assert!(n >= 300 && e < 1e-5, "{e} at {at}");
@@ -65,9 +61,6 @@ fn single_pin_reactions_match_std() {
 
 #[test]
 fn double_pendulum_reactions_match_std() {
-    if reference_or_skip("double_pendulum_reactions_match_std").is_none() {
-        return;
-    }
     let (e, at, n) = check("DoublePendulum3D.osim", "DoublePendulum3D", "std_DoublePendulum3D_JointReaction_ReactionLoads.sto", &["pin1", "pin2"], &["rod1", "rod2"]);
     println!("DoublePendulum3D: max {e:.3e} ({at}) over {n} rows");
     assert!(n >= 300 && e < 1e-5, "{e} at {at}");

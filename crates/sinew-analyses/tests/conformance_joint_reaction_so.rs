@@ -13,11 +13,10 @@ use sinew_kinematics::path::PathSet;
 use sinew_kinematics::Tree;
 use sinew_model::io::osim::{load_osim_with, LoadOptions};
 use sinew_model::io::table::Table;
-use sinew_model::reference::reference_or_skip;
 
 #[test]
 fn arm26_reactions_on_so_forces_match_opensim() {
-    let Some(r) = reference_or_skip("arm26_reactions_on_so_forces_match_opensim") else { return };
+    let r = sinew_model::reference::opensim_reference();
     let a = r.join("arm26");
     let model = load_osim_with(&a.join("arm26.osim"), &LoadOptions { muscle_type: Some("Thelen2003Muscle_Deprecated".into()) }).unwrap();
     let tree = Tree::new(&model);

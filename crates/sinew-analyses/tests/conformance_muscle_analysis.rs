@@ -1,5 +1,5 @@
 //! Conformance of path lengths and moment arms with OpenSim 4.6 (reference folder
-//! `../shared/opensim-reference`): arm26 and thoracoscapular MuscleAnalysis, and the
+//! `testdata/opensim-reference`): arm26 and thoracoscapular MuscleAnalysis, and the
 //! gait-model path lengths of `testGeometryPathWrapping`.
 
 use sinew_analyses::motion::{map_table, map_table_with, MissingCoordinate, States};
@@ -8,7 +8,6 @@ use sinew_kinematics::path::PathSet;
 use sinew_kinematics::Tree;
 use sinew_model::io::osim::{load_osim, load_osim_with, LoadOptions};
 use sinew_model::io::table::Table;
-use sinew_model::reference::reference_or_skip;
 use sinew_model::Model;
 use std::path::Path;
 
@@ -49,7 +48,7 @@ fn max_err(ours: &[Vec<f64>], times: &[f64], names: &[String], reference: &Table
 
 #[test]
 fn arm26_lengths_and_moment_arms() {
-    let Some(r) = reference_or_skip("arm26_lengths_and_moment_arms") else { return };
+    let r = sinew_model::reference::opensim_reference();
     let dir = r.join("arm26/results/muscle_analysis");
     let opts = LoadOptions { muscle_type: Some("Thelen2003Muscle_Deprecated".into()) };
     let model = load_osim_with(&r.join("arm26/arm26.osim"), &opts).unwrap();
@@ -69,7 +68,7 @@ fn arm26_lengths_and_moment_arms() {
 
 #[test]
 fn gait_model_lengths_match_std() {
-    let Some(r) = reference_or_skip("gait_model_lengths_match_std") else { return };
+    let r = sinew_model::reference::opensim_reference();
     for (model_file, motion, std) in [
         ("subject_walk_armless_18musc.osim", "subject_walk_armless_coordinates.mot", "std_testGeometryPathWrapping_subject_walk_armless_muscle_lengths.sto"),
         ("walk_gait1018_subject01.osim", "walk_gait1018_state_reference.mot", "std_testGeometryPathWrapping_walk_gait1018_muscle_lengths.sto"),
@@ -128,7 +127,7 @@ fn consistent_pairs(r: &Path) -> Vec<(String, String, bool)> {
 
 #[test]
 fn thoracoscapular_lengths_and_consistent_moment_arms() {
-    let Some(r) = reference_or_skip("thoracoscapular_lengths_and_consistent_moment_arms") else { return };
+    let r = sinew_model::reference::opensim_reference();
     let t = r.join("thoracoscapular");
     let res = t.join("results/tsm_muscle_analysis");
     let model = load_osim(&t.join("tsm_thoraxlocked.osim")).unwrap();

@@ -9,11 +9,10 @@ use sinew_kinematics::path::PathSet;
 use sinew_kinematics::Tree;
 use sinew_model::io::osim::load_osim;
 use sinew_model::io::table::Table;
-use sinew_model::reference::reference_or_skip;
 
 #[test]
 fn shoulder_pathspring_lengths_over_a_sweep() {
-    let Some(r) = reference_or_skip("shoulder_pathspring_lengths_over_a_sweep") else { return };
+    let r = sinew_model::reference::opensim_reference();
     let model = load_osim(&r.join("wrapping/testGeometryPathWrapping_ShoulderWrappingWithPathSprings.osim")).unwrap();
     let data = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/pathspring_sweep.sto");
     let table = Table::read(&data).unwrap();

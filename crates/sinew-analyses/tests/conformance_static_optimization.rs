@@ -9,7 +9,6 @@ use sinew_kinematics::path::PathSet;
 use sinew_kinematics::Tree;
 use sinew_model::io::osim::{load_osim_with, LoadOptions};
 use sinew_model::io::table::Table;
-use sinew_model::reference::reference_or_skip;
 use std::path::Path;
 
 fn states_of(model: &sinew_model::Model, file: &Path) -> States {
@@ -74,7 +73,7 @@ fn compare(res: &SoResult, act_ref: &Table, force_ref: &Table, skip_times: &[f64
 
 #[test]
 fn arm26_all_variants_and_runs() {
-    let Some(r) = reference_or_skip("arm26_all_variants_and_runs") else { return };
+    let r = sinew_model::reference::opensim_reference();
     let a = r.join("arm26");
     for (variant, rename, model_setup, model_bounds) in [
         ("deprecated", Some("Thelen2003Muscle_Deprecated"), "arm26.osim", "arm26_bounds.osim"),
@@ -130,7 +129,7 @@ fn arm26_all_variants_and_runs() {
 
 #[test]
 fn thoracoscapular_thorax_locked_no_failed_frames() {
-    let Some(r) = reference_or_skip("thoracoscapular_thorax_locked_no_failed_frames") else { return };
+    let r = sinew_model::reference::opensim_reference();
     let t = r.join("thoracoscapular");
     let model = load_osim_with(&t.join("tsm_thoraxlocked.osim"), &LoadOptions::default()).unwrap();
     let dir = t.join("results/so_nodevice");

@@ -17,7 +17,7 @@ fn models(dir: &Path, out: &mut Vec<PathBuf>) {
 
 #[test]
 fn inspect_and_muscle_analysis_on_every_reference_model() {
-    let Some(r) = sinew_model::reference::reference_or_skip("inspect_and_muscle_analysis_on_every_reference_model") else { return };
+    let r = sinew_model::reference::opensim_reference();
     let mut files = Vec::new();
     models(&r, &mut files);
     files.sort();

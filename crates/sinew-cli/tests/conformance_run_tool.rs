@@ -4,7 +4,6 @@
 //! DoublePendulum3D JointReaction setups, and the thoracoscapular MuscleAnalysis and ID setups.
 
 use sinew_model::io::table::Table;
-use sinew_model::reference::reference_or_skip;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -45,7 +44,7 @@ fn max_diff(ours: &Path, reference: &Path, skip: &dyn Fn(&str) -> bool) -> (f64,
 
 #[test]
 fn arm26_static_optimization_and_inverse_dynamics_setups() {
-    let Some(r) = reference_or_skip("arm26_static_optimization_and_inverse_dynamics_setups") else { return };
+    let r = sinew_model::reference::opensim_reference();
     let a = r.join("arm26");
     let out = temp_dir("arm26");
     run_tool(&a.join("arm26_Setup_StaticOptimization.xml"), &out.join("so"), &["--muscle-type", "Thelen2003Muscle_Deprecated"]);
@@ -63,7 +62,7 @@ fn arm26_static_optimization_and_inverse_dynamics_setups() {
 
 #[test]
 fn joint_reaction_setups() {
-    let Some(r) = reference_or_skip("joint_reaction_setups") else { return };
+    let r = sinew_model::reference::opensim_reference();
     let d = r.join("jointreaction");
     let out = temp_dir("jr");
     for (setup, file, run) in [
@@ -82,7 +81,7 @@ fn joint_reaction_setups() {
 
 #[test]
 fn thoracoscapular_muscle_analysis_and_id_setups() {
-    let Some(r) = reference_or_skip("thoracoscapular_muscle_analysis_and_id_setups") else { return };
+    let r = sinew_model::reference::opensim_reference();
     let t = r.join("thoracoscapular");
     let out = temp_dir("tsm");
     run_tool(&t.join("setups/tsm_muscle_analysis_Setup_MA.xml"), &out.join("ma"), &[]);

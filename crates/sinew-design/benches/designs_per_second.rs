@@ -9,9 +9,6 @@ use std::time::Instant;
 
 fn main() {
     let file = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/studies/shoulder_exotendon_seed000.toml");
-    if sinew_model::reference::reference_or_skip("designs_per_second").is_none() {
-        return;
-    }
     let study = Study::load(&file).expect("seed 000 study");
     let t0 = Instant::now();
     let engine = Engine::new(&study).expect("engine");

@@ -263,9 +263,6 @@ fn seed001_elbow_wrist_exosuit_relieves_elbow_and_wrist_flexors() {
 /// activity; far too much torque costs effort (the muscles must then hold the arm down).
 #[test]
 fn seed003_shoulder_assistance_zone_lowers_effort() {
-    if sinew_model::reference::reference_or_skip("seed003_shoulder_assistance_zone_lowers_effort").is_none() {
-        return;
-    }
     let study = Study::load(&repo().join("examples/studies/shoulder_eksovest_seed003.toml")).unwrap();
     let engine = Engine::new(&study).unwrap();
     let run = run_study(&engine, None, &|_, _| {});

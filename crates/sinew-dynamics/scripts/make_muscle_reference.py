@@ -18,7 +18,7 @@ with `sinew_model::parse_muscle`):
 Synthetic cases put the muscle on a tiny model: a body on a SliderJoint along ground x, the
 path from the ground origin to the body origin, so L = q and L-dot = u. The arm26 and
 subject_walk_armless cases load those models from the shared OpenSim reference folder
-(../../../../shared/opensim-reference, or $SINEW_SHARED/opensim-reference) and sample
+(the repository's testdata/opensim-reference) and sample
 coordinate states; each class rename (Object.renameType is process-global) runs in its own
 subprocess, as in the reference package.
 
@@ -43,9 +43,7 @@ DEFAULT_OUT = HERE.parent / "tests" / "data" / "muscle_reference.json"
 
 
 def shared_reference_dir():
-    env = os.environ.get("SINEW_SHARED")
-    base = Path(env) if env else HERE.parents[3] / "shared"
-    return base / "opensim-reference"
+    return HERE.parents[2] / "testdata" / "opensim-reference"
 
 
 def quiet():

@@ -4,9 +4,7 @@
 Writes `crates/sinew-model/tests/data/signal_reference.txt` (read by
 `crates/sinew-model/tests/signal.rs`). Requires `pip install opensim==4.6`.
 
-Inputs: the arm26 IK motion from the shared OpenSim reference folder, found at
-`<repo>/../shared/opensim-reference` or `$SINEW_SHARED` (either the
-`opensim-reference` folder itself or its parent), plus synthetic signals.
+Inputs: the arm26 IK motion from the repository's test data, `testdata/opensim-reference`, plus synthetic signals.
 
 Format (plain text, whitespace separated, every number printed with `repr`, i.e.
 the shortest string that reads back to the same double):
@@ -37,15 +35,7 @@ REPO = CRATE.parent.parent
 
 
 def shared_reference() -> Path:
-    env = os.environ.get("SINEW_SHARED")
-    cands = []
-    if env:
-        cands += [Path(env) / "opensim-reference", Path(env)]
-    cands.append(REPO.parent / "shared" / "opensim-reference")
-    for c in cands:
-        if (c / "arm26" / "arm26_InverseKinematics.mot").is_file():
-            return c
-    raise SystemExit("cannot find the shared opensim-reference folder (set SINEW_SHARED)")
+    return REPO / "testdata" / "opensim-reference"
 
 
 def fmt(vals):

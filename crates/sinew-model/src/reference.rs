@@ -1,9 +1,9 @@
-//! Locating the read-only OpenSim reference data (`../shared/opensim-reference` beside the
-//! repository) for conformance tests and benchmarks.
+//! Locating the test data committed with the repository (`testdata/` at the repository root):
+//! OpenSim's models, motions and setups and OpenSim 4.6 outputs on them, each with a provenance
+//! record in `testdata/PROVENANCE.tsv` (written by `scripts/import_testdata.py`).
 //!
-//! The folder is found from the environment variable `SINEW_SHARED` (the `shared` folder)
-//! or relative to the repository root. When `SINEW_REQUIRE_REFERENCE=1` (set by `.ci/run`),
-//! a missing folder is a hard failure instead of a skip.
+//! The data are part of the repository, so a test that needs them and does not find them fails:
+//! it is never skipped or reported as passed.
 
 use std::path::PathBuf;
 
@@ -12,25 +12,27 @@ pub fn repo_root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..").join("..")
 }
 
-/// `opensim-reference` folder, if present.
-pub fn opensim_reference_dir() -> Option<PathBuf> {
-    let shared = std::env::var_os("SINEW_SHARED").map(PathBuf::from).unwrap_or_else(|| repo_root().join("..").join("shared"));
-    let dir = shared.join("opensim-reference");
-    if dir.is_dir() {
-        Some(dir)
-    } else {
-        if std::env::var("SINEW_REQUIRE_REFERENCE").as_deref() == Ok("1") {
-            panic!("SINEW_REQUIRE_REFERENCE=1 but the OpenSim reference folder {} does not exist", dir.display());
-        }
-        None
-    }
+/// The repository's `testdata/` folder.
+pub fn testdata_dir() -> PathBuf {
+    repo_root().join("testdata")
 }
 
-/// The reference folder, or `None` after printing why the calling test is skipped.
-pub fn reference_or_skip(test: &str) -> Option<PathBuf> {
-    let d = opensim_reference_dir();
-    if d.is_none() {
-        eprintln!("SKIPPED {test}: ../shared/opensim-reference not found (set SINEW_SHARED to the shared folder)");
+fn required(sub: &str) -> PathBuf {
+    let dir = testdata_dir().join(sub);
+    if !dir.is_dir() {
+        panic!("test data folder {} is missing: it is part of the repository (restore it with `git checkout -- testdata` or `python3 scripts/import_testdata.py`)", dir.display());
     }
-    d
+    dir
+}
+
+/// `testdata/opensim-reference`: opensim-core test models and OpenSim 4.6 outputs on them.
+/// Panics (failing the calling test) if the folder is missing.
+pub fn opensim_reference() -> PathBuf {
+    required("opensim-reference")
+}
+
+/// `testdata/opensim-models`: models, pipelines and tutorial data of opensim-org/opensim-models.
+/// Panics (failing the calling test) if the folder is missing.
+pub fn opensim_models() -> PathBuf {
+    required("opensim-models")
 }

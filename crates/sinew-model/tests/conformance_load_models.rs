@@ -1,7 +1,6 @@
 //! Every `.osim` in the OpenSim reference folder loads, with the component counts its inventory lists.
 
 use sinew_model::io::osim::load_osim;
-use sinew_model::reference::reference_or_skip;
 use sinew_model::{ForceKind, JointKind};
 
 fn all_osim(dir: &std::path::Path, out: &mut Vec<std::path::PathBuf>) {
@@ -19,7 +18,7 @@ fn all_osim(dir: &std::path::Path, out: &mut Vec<std::path::PathBuf>) {
 
 #[test]
 fn every_reference_model_loads() {
-    let Some(dir) = reference_or_skip("every_reference_model_loads") else { return };
+    let dir = sinew_model::reference::opensim_reference();
     let mut files = Vec::new();
     all_osim(&dir, &mut files);
     files.sort();
@@ -42,7 +41,7 @@ fn every_reference_model_loads() {
 
 #[test]
 fn thoracoscapular_counts_match_inventory() {
-    let Some(dir) = reference_or_skip("thoracoscapular_counts_match_inventory") else { return };
+    let dir = sinew_model::reference::opensim_reference();
     let m = load_osim(&dir.join("thoracoscapular/tsm_thoraxlocked.osim")).unwrap();
     assert_eq!(m.bodies.len(), 8); // ground + 7
     assert_eq!(m.coordinates.len(), 17);
@@ -64,7 +63,7 @@ fn thoracoscapular_counts_match_inventory() {
 
 #[test]
 fn old_format_models_convert() {
-    let Some(dir) = reference_or_skip("old_format_models_convert") else { return };
+    let dir = sinew_model::reference::opensim_reference();
     let m = load_osim(&dir.join("arm26/id_tool/arm26.osim")).unwrap();
     assert_eq!(m.document_version, 10901);
     assert_eq!(m.coordinates.iter().map(|c| c.name.as_str()).collect::<Vec<_>>(), ["r_shoulder_elev", "r_elbow_flex"]);

@@ -3,9 +3,8 @@
 //! * `tests/data/signal_reference.txt` holds OpenSim's numbers (written by
 //!   `scripts/make_signal_reference.py`): `GCVSpline` values and derivatives at,
 //!   between and just outside the knots, and `Storage::pad` + `lowpassIIR` output.
-//! * The end-to-end and round-trip tests read the shared OpenSim reference folder
-//!   (`<repo>/../shared/opensim-reference`, or `$SINEW_SHARED`); they are skipped
-//!   with a message when it is absent.
+//! * The end-to-end and round-trip tests read the repository's `testdata/opensim-reference`;
+//!   they fail when it is missing.
 //!
 //! Run with `--nocapture` to see the measured maxima.
 
@@ -182,23 +181,10 @@ fn pad_and_lowpass_match_opensim() {
 }
 
 // ---------------------------------------------------------------------------
-// shared OpenSim reference folder
+// the repository's OpenSim reference data (testdata/opensim-reference)
 
-fn shared_reference() -> Option<PathBuf> {
-    let mut cands = Vec::new();
-    if let Ok(s) = std::env::var("SINEW_SHARED") {
-        cands.push(PathBuf::from(&s).join("opensim-reference"));
-        cands.push(PathBuf::from(s));
-    }
-    // <repo>/crates/sinew-model -> <repo>/../shared/opensim-reference
-    cands.push(Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/opensim-reference"));
-    let found = cands
-        .into_iter()
-        .find(|c| c.join("arm26/arm26_InverseKinematics.mot").is_file());
-    if found.is_none() {
-        println!("SKIPPED: shared opensim-reference folder not found (set SINEW_SHARED)");
-    }
-    found
+fn shared_reference() -> PathBuf {
+    sinew_model::reference::opensim_reference()
 }
 
 /// AnalyzeTool's state pipeline on arm26: IK motion (degrees) → pad, resample,
@@ -207,7 +193,7 @@ fn shared_reference() -> Option<PathBuf> {
 /// `arm26_states_used.sto` (printed with 20 decimals).
 #[test]
 fn arm26_states_used_reproduced() {
-    let Some(root) = shared_reference() else { return };
+    let root = shared_reference();
     let ik = Table::read(&root.join("arm26/arm26_InverseKinematics.mot")).unwrap();
     assert!(ik.in_degrees, "a version-0 .mot is read as degrees");
     let states = Table::read(&root.join("arm26/results/muscle_analysis/arm26_states_used.sto")).unwrap();
@@ -237,7 +223,7 @@ fn arm26_states_used_reproduced() {
 /// (legacy Storage layout, 8 and 20 decimals, with and without description).
 #[test]
 fn storage_files_round_trip() {
-    let Some(root) = shared_reference() else { return };
+    let root = shared_reference();
     let dir = std::env::temp_dir().join(format!("sinew-signal-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let files = [

@@ -476,8 +476,7 @@ impl PathData {
 mod tests {
     use super::*;
     use sinew_model::io::osim::load_osim;
-    use sinew_model::reference::reference_or_skip;
-
+    
     /// `med_gas_r` of the gait model wraps over two interacting cylinders
     /// (`GasMed_at_shank_r`, `Gastroc_at_condyles_r`). OpenSim 4.6 values (Python wheel,
     /// `initializeState`, the listed coordinates set, the others at their defaults):
@@ -487,7 +486,7 @@ mod tests {
     /// 6-digit re-printing of the joint frames of this 3.0-format model causes.
     #[test]
     fn two_interacting_wraps_use_opensims_cached_ground_locations() {
-        let Some(r) = reference_or_skip("two_interacting_wraps_use_opensims_cached_ground_locations") else { return };
+        let r = sinew_model::reference::opensim_reference();
         let model = load_osim(&r.join("wrapping/subject_walk_armless_18musc.osim")).unwrap();
         let tree = Tree::new(&model);
         let set = PathSet::new(&model, &tree);

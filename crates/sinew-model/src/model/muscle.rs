@@ -1168,7 +1168,7 @@ mod tests {
     /// Every muscle of the shared OpenSim reference models, with the outcomes OpenSim 4.6 has.
     #[test]
     fn reference_model_muscles() {
-        let Some(dir) = crate::reference::reference_or_skip("reference_model_muscles") else { return };
+        let dir = crate::reference::opensim_reference();
         let read = |rel: &str| std::fs::read_to_string(dir.join(rel)).unwrap();
         // (file, parse-as type or None = as written) -> all muscles parsed
         let load = |text: &str, rename: Option<&str>| -> Vec<Result<MuscleParams, XmlErr>> {
