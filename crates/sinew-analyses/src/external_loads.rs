@@ -151,7 +151,7 @@ impl ExternalLoads {
     /// without a force.
     pub fn load(path: &Path, model: &Model, cwd: &Path) -> Result<ExternalLoads, Error> {
         let text = std::fs::read_to_string(path).map_err(|source| Error::Io { path: path.to_path_buf(), source })?;
-        let doc = roxmltree::Document::parse(&text).map_err(|e| Error::Xml { path: path.to_path_buf(), message: e.to_string() })?;
+        let doc = sinew_model::io::osim::xml::parse_document(&text).map_err(|message| Error::Xml { path: path.to_path_buf(), message })?;
         Self::build(&doc, path, model, cwd).map_err(|e| to_error(path, e))
     }
 

@@ -82,3 +82,10 @@ fn not_an_opensim_file() {
     let e = err("<html><body/></html>");
     assert!(e.contains("not an OpenSim model"), "{e}");
 }
+
+#[test]
+fn deeply_nested_xml_is_an_error_not_a_stack_overflow() {
+    let text = format!("<?xml version=\"1.0\"?><OpenSimDocument Version=\"40000\"><Model name=\"m\">{}{}</Model></OpenSimDocument>", "<a>".repeat(20000), "</a>".repeat(20000));
+    let e = sinew_model::io::osim::parse_osim(&text, std::path::Path::new("deep.osim")).unwrap_err().to_string();
+    assert!(e.contains("deep.osim") && e.contains("nested deeper than 256") && e.contains("1:"), "{e}");
+}

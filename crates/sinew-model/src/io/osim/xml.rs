@@ -142,3 +142,66 @@ pub fn set_objects<'a, 'i>(set: Node<'a, 'i>) -> Vec<Node<'a, 'i>> {
         None => elements(set).filter(|c| c.tag_name().name() != "groups").collect(),
     }
 }
+
+/// Deepest element nesting any OpenSim file needs (real files stay below 30 levels); deeper
+/// documents are refused before any recursive reader walks them.
+pub const MAX_ELEMENT_DEPTH: usize = 256;
+
+/// Parses XML text and refuses documents nested deeper than [`MAX_ELEMENT_DEPTH`] elements,
+/// naming the line and column of the first element past the limit. The depth is measured by an
+/// iterative scan of the text before roxmltree (whose tokenizer recurses per level) sees it.
+pub fn parse_document(text: &str) -> std::result::Result<roxmltree::Document<'_>, String> {
+    if let Some(at) = first_too_deep(text.as_bytes(), MAX_ELEMENT_DEPTH) {
+        let line = text.as_bytes()[..at].iter().filter(|&&b| b == b'\n').count() + 1;
+        let col = at - text[..at].rfind('\n').map_or(0, |i| i + 1) + 1;
+        return Err(format!("elements nested deeper than {MAX_ELEMENT_DEPTH} levels at {line}:{col}"));
+    }
+    roxmltree::Document::parse(text).map_err(|e| e.to_string())
+}
+
+/// Byte offset of the first start tag nested deeper than `limit`, skipping comments, CDATA,
+/// processing instructions, declarations and quoted attribute values.
+fn first_too_deep(b: &[u8], limit: usize) -> Option<usize> {
+    let find = |from: usize, pat: &[u8]| b[from.min(b.len())..].windows(pat.len()).position(|w| w == pat).map(|p| from + p + pat.len());
+    let (mut i, mut depth) = (0usize, 0usize);
+    while i < b.len() {
+        if b[i] != b'<' {
+            i += 1;
+            continue;
+        }
+        let rest = &b[i..];
+        if rest.starts_with(b"<!--") {
+            i = find(i + 4, b"-->")?;
+        } else if rest.starts_with(b"<![CDATA[") {
+            i = find(i + 9, b"]]>")?;
+        } else if rest.starts_with(b"<?") {
+            i = find(i + 2, b"?>")?;
+        } else if rest.starts_with(b"<!") {
+            i = find(i + 2, b">")?;
+        } else if rest.starts_with(b"</") {
+            depth = depth.saturating_sub(1);
+            i = find(i + 2, b">")?;
+        } else {
+            let start = i;
+            let mut quote = None;
+            i += 1;
+            while i < b.len() {
+                match (quote, b[i]) {
+                    (Some(q), c) if c == q => quote = None,
+                    (None, b'"' | b'\'') => quote = Some(b[i]),
+                    (None, b'>') => break,
+                    _ => {}
+                }
+                i += 1;
+            }
+            if i < b.len() && b[i - 1] != b'/' {
+                depth += 1;
+                if depth > limit {
+                    return Some(start);
+                }
+            }
+            i += 1;
+        }
+    }
+    None
+}

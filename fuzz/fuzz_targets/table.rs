@@ -1,0 +1,9 @@
+//! `.mot` / `.sto` reader: any bytes give a table or an error, never a panic.
+#![no_main]
+use libfuzzer_sys::fuzz_target;
+
+fuzz_target!(|data: &[u8]| {
+    if let Ok(text) = std::str::from_utf8(data) {
+        let _ = sinew_model::io::table::Table::parse(text, std::path::Path::new("fuzz.sto"));
+    }
+});
