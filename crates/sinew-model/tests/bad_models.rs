@@ -89,3 +89,37 @@ fn deeply_nested_xml_is_an_error_not_a_stack_overflow() {
     let e = sinew_model::io::osim::parse_osim(&text, std::path::Path::new("deep.osim")).unwrap_err().to_string();
     assert!(e.contains("deep.osim") && e.contains("nested deeper than 256") && e.contains("1:"), "{e}");
 }
+
+/// Physically invalid values: refused where OpenSim 4.6 refuses them (reversed range, default
+/// outside the range, non-finite gravity), refused where they would poison every result
+/// (a non-finite path point), warned about where OpenSim accepts them (negative inertia).
+#[test]
+fn physically_invalid_models_are_refused_or_warned_about() {
+    let src = std::fs::read_to_string(sinew_model::reference::opensim_reference().join("arm26/arm26.osim")).unwrap();
+    let path = std::path::Path::new("bad.osim");
+    let opts = sinew_model::io::osim::LoadOptions { muscle_type: Some("Thelen2003Muscle_Deprecated".into()) };
+    let load = |text: &str| sinew_model::io::osim::parse_osim_with(text, path, &opts);
+    assert!(load(&src).unwrap().warnings.is_empty());
+    let first_range = src.find("<range>").unwrap();
+    let end = src[first_range..].find("</range>").unwrap() + first_range;
+    let reversed = format!("{}<range> 1 -1{}", &src[..first_range], &src[end..]);
+    let e = load(&reversed).unwrap_err().to_string();
+    assert!(e.contains("bad.osim:") && e.contains("<range>") && e.contains("lower <= upper"), "{e}");
+    let outside = src.replacen("<default_value>0</default_value>", "<default_value>100</default_value>", 1);
+    if outside != src {
+        let e = load(&outside).unwrap_err().to_string();
+        assert!(e.contains("outside the range"), "{e}");
+    }
+    let g = src.find("<gravity>").unwrap();
+    let ge = src[g..].find("</gravity>").unwrap() + g;
+    let e = load(&format!("{}<gravity>0 NaN 0{}", &src[..g], &src[ge..])).unwrap_err().to_string();
+    assert!(e.contains("<gravity>") && e.contains("finite"), "{e}");
+    let l = src.find("<PathPoint").unwrap() + src[src.find("<PathPoint").unwrap()..].find("<location>").unwrap();
+    let le = src[l..].find("</location>").unwrap() + l;
+    let e = load(&format!("{}<location>0 inf 0{}", &src[..l], &src[le..])).unwrap_err().to_string();
+    assert!(e.contains("<location>") && e.contains("finite"), "{e}");
+    let i = src.rfind("<inertia_xx>").unwrap();
+    let ie = src[i..].find("</inertia_xx>").unwrap() + i;
+    let m = load(&format!("{}<inertia_xx>-1{}", &src[..i], &src[ie..])).unwrap();
+    assert!(m.warnings.iter().any(|w| w.contains("negative principal moment")), "{:?}", m.warnings);
+}

@@ -28,9 +28,18 @@ impl ModelMotion {
     /// Loads the model and maps the motion onto it.
     pub fn load(&self) -> Result<(Model, MappedMotion)> {
         let model = load_osim_with(&self.model, &LoadOptions { muscle_type: self.muscle_type.clone() })?;
+        warn_model(&model);
         let table = Table::read(&self.motion)?;
         let mapped = map_table_with(&model, &table, &self.motion, self.ignore_extra_columns)?;
         Ok((model, mapped))
+    }
+}
+
+/// Prints the loader's warnings about a model (file and line in each).
+pub fn warn_model(model: &Model) {
+    let file = model.source.as_deref().map(|p| p.display().to_string()).unwrap_or_default();
+    for w in &model.warnings {
+        eprintln!("warning: {file}: {w}");
     }
 }
 

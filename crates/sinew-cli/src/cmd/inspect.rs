@@ -35,6 +35,7 @@ fn joint_kind(k: &JointKind) -> &'static str {
 pub fn run(a: Args) -> Result<()> {
     let t0 = std::time::Instant::now();
     let m = load_osim_with(&a.model, &LoadOptions { muscle_type: a.muscle_type.clone() })?;
+    super::common::warn_model(&m);
     let load_ms = t0.elapsed().as_secs_f64() * 1e3;
     println!("model '{}' ({}; document version {}; loaded in {:.1} ms)", m.name, a.model.display(), m.document_version, load_ms);
     println!("gravity: {:?} m/s^2", m.gravity_mps2.as_slice());

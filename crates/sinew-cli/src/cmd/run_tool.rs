@@ -49,7 +49,9 @@ pub fn run(a: Args) -> Result<()> {
 }
 
 fn load_model(path: &Path, a: &Args) -> Result<Model> {
-    Ok(load_osim_with(path, &LoadOptions { muscle_type: a.muscle_type.clone() })?)
+    let model = load_osim_with(path, &LoadOptions { muscle_type: a.muscle_type.clone() })?;
+    super::common::warn_model(&model);
+    Ok(model)
 }
 
 fn setup_dir(file: &Path) -> PathBuf {

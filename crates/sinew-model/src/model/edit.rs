@@ -98,6 +98,7 @@ mod tests {
             joints: vec![],
             coordinates: vec![],
             constraints: vec![],
+            warnings: vec![],
             wrap_objects: vec![],
             forces: vec![],
             markers: vec![],

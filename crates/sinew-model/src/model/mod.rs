@@ -42,6 +42,9 @@ pub struct Model {
     pub forces: Vec<Force>,
     /// Markers.
     pub markers: Vec<Marker>,
+    /// What the loader accepted as OpenSim does but a biomechanist should know (e.g. an inertia
+    /// with a negative principal moment), each naming the file line and element.
+    pub warnings: Vec<String>,
 }
 
 /// A rigid body.

@@ -40,6 +40,8 @@ pub struct Builder<'a, 'i> {
     pub markers: Vec<Marker>,
     /// Gravity.
     pub gravity: Vec3,
+    /// Loader warnings (see [`Model::warnings`]).
+    pub warnings: Vec<String>,
     /// Muscle class override (see `LoadOptions::muscle_type`).
     pub muscle_type: Option<String>,
 }
@@ -79,6 +81,7 @@ impl<'a, 'i> Builder<'a, 'i> {
             forces: Vec::new(),
             markers: Vec::new(),
             gravity: Vec3::new(0.0, -9.80665, 0.0),
+            warnings: Vec::new(),
             muscle_type: None,
         }
     }
@@ -181,6 +184,15 @@ impl<'a, 'i> Builder<'a, 'i> {
             (Some(n), false) => read_mass_properties(n)?,
             _ => (0.0, Vec3::zeros(), Mat3::zeros()),
         };
+        if let Some(n) = node.filter(|_| !is_ground) {
+            // OpenSim 4.6 loads an inertia with a negative principal moment; it is physically
+            // impossible, so sinew loads it too (for OpenSim's numbers) and says so.
+            let smallest = inertia.symmetric_eigenvalues().min();
+            if smallest < -1e-12 * inertia.norm().max(1e-300) {
+                let e = err(n, "");
+                self.warnings.push(format!("line {}: {}: inertia has a negative principal moment ({smallest:e} kg m^2), which no real body has", e.line, e.element));
+            }
+        }
         self.bodies.push(Body { name: body_name, mass_kg: mass, mass_center_m: com, inertia_com_kgm2: inertia, parent_joint: None });
         self.body_nodes.push(node);
         Ok(())
@@ -466,6 +478,7 @@ impl<'a, 'i> Builder<'a, 'i> {
             wrap_objects: self.wrap_objects,
             forces: self.forces,
             markers: self.markers,
+            warnings: self.warnings,
         })
     }
 }
@@ -506,6 +519,18 @@ fn read_coordinate(c: Node) -> XResult<Coordinate> {
         return Err(err(c, "coordinate without a name"));
     }
     let range = prop_vec(c, "range", 2)?.unwrap_or(vec![-10.0, 10.0]);
+    // OpenSim's Coordinate::extendFinalizeFromProperties refuses both cases.
+    if range.iter().any(|x| x.is_nan()) || range[0] > range[1] {
+        return Err(err(child(c, "range").unwrap_or(c), format!("range must be [lower, upper] with lower <= upper, is [{}, {}]", range[0], range[1])));
+    }
+    let default_value = prop_f64_or(c, "default_value", 0.0)?;
+    if !default_value.is_finite() || default_value < range[0] || default_value > range[1] {
+        return Err(err(child(c, "default_value").unwrap_or(c), format!("default_value {default_value} is outside the range [{}, {}]", range[0], range[1])));
+    }
+    let default_speed = prop_f64_or(c, "default_speed_value", 0.0)?;
+    if !default_speed.is_finite() {
+        return Err(err(child(c, "default_speed_value").unwrap_or(c), format!("default_speed_value must be finite, is {default_speed}")));
+    }
     let prescribed = prop_bool(c, "prescribed")?.unwrap_or(false);
     let pf = function_prop(c, "prescribed_function")?;
     let _ = parse_function; // re-exported for other stages
@@ -513,8 +538,8 @@ fn read_coordinate(c: Node) -> XResult<Coordinate> {
         name: cname,
         joint: JointId(0),
         motion_type: MotionType::Rotational,
-        default_value: prop_f64_or(c, "default_value", 0.0)?,
-        default_speed: prop_f64_or(c, "default_speed_value", 0.0)?,
+        default_value,
+        default_speed,
         range: [range[0], range[1]],
         clamped: prop_bool(c, "clamped")?.unwrap_or(false),
         locked: prop_bool(c, "locked")?.unwrap_or(false),

@@ -106,9 +106,14 @@ pub fn prop_vec(node: Node, tag: &str, n: usize) -> XResult<Option<Vec<f64>>> {
     }
 }
 
-/// Optional Vec3 property.
+/// Optional Vec3 property (a location, orientation, direction, gravity or size); every
+/// component must be finite.
 pub fn prop_vec3(node: Node, tag: &str) -> XResult<Option<nalgebra::Vector3<f64>>> {
-    Ok(prop_vec(node, tag, 3)?.map(|v| nalgebra::Vector3::new(v[0], v[1], v[2])))
+    let Some(v) = prop_vec(node, tag, 3)? else { return Ok(None) };
+    if !v.iter().all(|x| x.is_finite()) {
+        return Err(err(child(node, tag).unwrap_or(node), format!("<{tag}> must be three finite numbers, is {} {} {}", v[0], v[1], v[2])));
+    }
+    Ok(Some(nalgebra::Vector3::new(v[0], v[1], v[2])))
 }
 
 /// Optional boolean property (`true`/`false`, also `1`/`0`).
