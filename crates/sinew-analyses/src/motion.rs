@@ -101,6 +101,10 @@ pub struct MappedMotion {
     pub speeds: Vec<Option<Vec<f64>>>,
 }
 
+/// Largest coordinate value or speed a motion file may hold (in its own units: degrees, rad, m,
+/// or per second); larger values are errors.
+pub const MAX_COORDINATE_MAGNITUDE: f64 = 1e6;
+
 /// Maps a table onto a model. Every column must name a coordinate (or be another
 /// component's state in a states file); anything else is an error naming the column.
 pub fn map_table(model: &Model, table: &Table, path: &Path) -> Result<MappedMotion, MotionError> {
@@ -133,6 +137,24 @@ pub fn map_table_with(model: &Model, table: &Table, path: &Path, allow_extra_col
             }
             Some(ColumnRole::OtherState) => {}
             None => unknown.push(format!("'{label}' (column {})", j + 2)),
+        }
+    }
+    // A value no coordinate can take (finite, but beyond any joint angle or translation) would
+    // overflow the splines and be blamed on the time column; name its row and column instead.
+    for (j, label) in table.labels.iter().enumerate() {
+        if !matches!(column_role(model, label), Some(ColumnRole::Value(_) | ColumnRole::Speed(_))) {
+            continue;
+        }
+        if let Some((r, v)) = table.columns[j].iter().enumerate().find(|(_, v)| v.abs() > MAX_COORDINATE_MAGNITUDE) {
+            return Err(MotionError {
+                path: path.to_path_buf(),
+                message: format!(
+                    "column '{label}' (column {}), data row {} (time {} s): value {v:e} is beyond +-{MAX_COORDINATE_MAGNITUDE:e} (degrees, rad or m): no coordinate moves that far",
+                    j + 2,
+                    r + 1,
+                    table.time[r]
+                ),
+            });
         }
     }
     if !unknown.is_empty() && !allow_extra_columns {

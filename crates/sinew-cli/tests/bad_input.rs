@@ -140,3 +140,30 @@ fn setup_with_an_unsupported_option_is_refused() {
     assert!(e.contains("setup.xml:10:") && e.contains("BodyKinematics"), "{e}");
     let _ = std::fs::remove_dir_all(&d);
 }
+
+#[test]
+fn a_coordinate_value_no_joint_can_take_names_its_row_and_column() {
+    let d = temp_dir("huge");
+    let model = example_model();
+    let p = d.join("huge.mot");
+    let mut rows: Vec<(f64, f64)> = (0..20).map(|i| (i as f64 * 0.01, 90.0 + i as f64)).collect();
+    rows[5].1 = 1e308;
+    std::fs::write(&p, motion(&rows)).unwrap();
+    let out = d.join("so");
+    let e = fails(&["static-optimization".as_ref(), "--model".as_ref(), model.as_os_str(), "--motion".as_ref(), p.as_os_str(), "--out".as_ref(), out.as_os_str()]);
+    assert!(e.contains("huge.mot") && e.contains("'elbow_flexion'") && e.contains("data row 6") && !e.contains("abscissae"), "{e}");
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn static_optimization_whose_every_frame_fails_exits_non_zero() {
+    let d = temp_dir("allfail");
+    let model = example_model();
+    // 1e6 deg/s^2 of elbow acceleration: no muscle of the model can produce it (no reserves).
+    let p = d.join("violent.mot");
+    std::fs::write(&p, motion(&(0..60).map(|i| (i as f64 * 0.001, 0.5e6 * (i as f64 * 0.001).powi(2))).collect::<Vec<_>>())).unwrap();
+    let out = d.join("so");
+    let e = fails(&["static-optimization".as_ref(), "--model".as_ref(), model.as_os_str(), "--motion".as_ref(), p.as_os_str(), "--out".as_ref(), out.as_os_str()]);
+    assert!(e.contains("violent.mot") && e.contains("every one of the 60 frames failed") && e.contains("infeasible"), "{e}");
+    let _ = std::fs::remove_dir_all(&d);
+}

@@ -115,5 +115,8 @@ pub fn run(a: Args) -> Result<()> {
     for f in &failed {
         println!("  failed frame: {f}");
     }
+    if !res.time.is_empty() && failed.len() == res.time.len() {
+        bail!("{}: every one of the {} frames failed (first: {}); the outputs hold no solution", a.io.motion.display(), res.time.len(), failed[0]);
+    }
     Ok(())
 }
