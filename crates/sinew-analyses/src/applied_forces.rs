@@ -1,7 +1,8 @@
 //! The forces an analysis applies to the model besides gravity and inertia, filled per frame
 //! into [`AppliedLoads`]:
 //!
-//! - `PathSpring`s, from their own state (`T = k max(0, L - L0)(1 + d L-dot)`);
+//! - `PathSpring`s, from their own state (`T = k max(0, L - L0)(1 + d L-dot)`), and the other
+//!   state forces (`sinew_dynamics::force`: coordinate limits, bushings, springs, contact);
 //! - actuator forces read from a file ([`ActuatorForces`], e.g. a static-optimization force
 //!   file), applied as OpenSim's JointReaction `forces_file` does: each actuator found by name
 //!   is put in override mode with the value interpolated linearly in time (muscles and path
@@ -108,7 +109,9 @@ impl ActuatorForces {
 /// What [`ModelForces`] applies.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct ModelForcesOptions<'a> {
-    /// Apply `PathSpring` tensions (OpenSim applies every non-excluded force).
+    /// Apply the passive forces that follow from the state: `PathSpring` tensions and the
+    /// state forces of `sinew_dynamics::force` (CoordinateLimitForce, BushingForce,
+    /// PointToPointSpring, HuntCrossleyForce). OpenSim applies every non-excluded force.
     pub path_springs: bool,
     /// Actuator values from a file.
     pub actuator_forces: Option<&'a ActuatorForces>,
@@ -163,7 +166,7 @@ impl<'a> ModelForces<'a> {
 
     /// True if nothing would ever be applied.
     pub fn is_empty(&self) -> bool {
-        !self.spring.iter().any(|s| *s) && self.path_override.iter().all(|o| o.is_none()) && self.coord_override.is_empty() && self.options.external_loads.is_none()
+        !self.spring.iter().any(|s| *s) && !(self.options.path_springs && self.model.state_forces().next().is_some()) && self.path_override.iter().all(|o| o.is_none()) && self.coord_override.is_empty() && self.options.external_loads.is_none()
     }
 
     /// Adds the forces at time `t` and state (q, u) to `loads` (kinematics updated for q and u).
@@ -196,6 +199,9 @@ impl<'a> ModelForces<'a> {
             for (c, v) in &d.unit_mobility_forces {
                 loads.mobility[*c] += v * tension;
             }
+        }
+        if self.options.path_springs {
+            sinew_dynamics::force::apply_state_forces(model, tree, kin, q, u, loads);
         }
         if let Some(af) = self.options.actuator_forces {
             for &(c, k) in &self.coord_override {

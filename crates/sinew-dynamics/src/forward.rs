@@ -11,7 +11,7 @@
 use crate::inverse::{inverse_dynamics, mass_matrix, node_accelerations, AppliedLoads, DynamicsData};
 use crate::spatial::Motion;
 use nalgebra::{DMatrix, DVector};
-use sinew_kinematics::constraints::constraint_jacobian;
+use sinew_kinematics::constraints::{constraint_jacobian, point_on_line_geometry};
 use sinew_kinematics::{KinematicsData, Tree};
 use sinew_model::{Constraint, Model};
 
@@ -105,6 +105,20 @@ impl ConstrainedSystem {
                         self.rhs[r + 3 + k] = -(a1[k] - a2[k]);
                     }
                     r += 6;
+                }
+                Constraint::PointOnLine { line_body, direction, follower_body, point_on_follower_m, .. } => {
+                    let (nl, nf) = (tree.node_of(*line_body), tree.node_of(*follower_body));
+                    let (p, normals) = point_on_line_geometry(kin, nl, direction, nf, point_on_follower_m);
+                    // d/dt[(v_F(p) - v_L(p)) . n] at u-dot = 0: (a_F - a_L) . n + 2 dv . (w_L x n),
+                    // the line body's material point at p accelerating as a station of it.
+                    let a_f = point_bias(tree, kin, &self.acc, nf, point_on_follower_m);
+                    let a_l = point_bias(tree, kin, &self.acc, nl, &kin.node_pose[nl.idx()].apply_inverse(&p));
+                    let w_l = kin.node_omega[nl.idx()];
+                    let dv = kin.point_velocity(nf, &p) - kin.point_velocity(nl, &p);
+                    for (i, n) in normals.iter().enumerate() {
+                        self.rhs[r + i] = -((a_f - a_l).dot(n) + 2.0 * dv.dot(&w_l.cross(n)));
+                    }
+                    r += 2;
                 }
                 Constraint::CoordinateCoupler { independent, function, scale, .. } => {
                     let mut v = 0.0;
@@ -258,6 +272,14 @@ impl ConstrainedSystem {
                     loads.add_point_force(n1, &kin.station_in_ground(n1, &frame1.translation_m), &f);
                     loads.add_point_force(n2, &kin.station_in_ground(n2, &frame2.translation_m), &(-f));
                     r += 6;
+                }
+                Constraint::PointOnLine { line_body, direction, follower_body, point_on_follower_m, .. } => {
+                    let (nl, nf) = (tree.node_of(*line_body), tree.node_of(*follower_body));
+                    let (p, normals) = point_on_line_geometry(kin, nl, direction, nf, point_on_follower_m);
+                    let f = normals[0] * lambda[r] + normals[1] * lambda[r + 1];
+                    loads.add_point_force(nf, &p, &f);
+                    loads.add_point_force(nl, &p, &(-f));
+                    r += 2;
                 }
                 Constraint::CoordinateCoupler { independent, dependent, .. } => {
                     // G row = [scale f', -1]: generalized forces on the coordinates.

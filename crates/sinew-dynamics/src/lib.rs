@@ -1,6 +1,7 @@
 //! sinew layer 3: multibody dynamics (inverse dynamics, mass matrix, constrained forward
 //! dynamics, joint reactions) and muscle force laws.
 
+pub mod force;
 pub mod forward;
 pub mod inverse;
 pub mod muscle;

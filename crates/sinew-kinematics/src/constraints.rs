@@ -59,6 +59,19 @@ pub fn constraint_jacobian(model: &Model, tree: &Tree, kin: &KinematicsData, q: 
                 }
                 r += 6;
             }
+            Constraint::PointOnLine { line_body, direction, follower_body, point_on_follower_m, .. } => {
+                let (nl, nf) = (tree.node_of(*line_body), tree.node_of(*follower_body));
+                let (p, normals) = point_on_line_geometry(kin, nl, direction, nf, point_on_follower_m);
+                for (i, n) in normals.iter().enumerate() {
+                    col.iter_mut().for_each(|x| *x = 0.0);
+                    kin.add_point_force(tree, nf, &p, n, &mut col);
+                    kin.add_point_force(tree, nl, &p, &(-n), &mut col);
+                    for k in 0..tree.nu {
+                        g[(r + i, k)] = col[k];
+                    }
+                }
+                r += 2;
+            }
             Constraint::CoordinateCoupler { independent, dependent, function, scale, .. } => {
                 let mut x = [0.0; 6];
                 let mut grad = [0.0; 6];
@@ -75,6 +88,19 @@ pub fn constraint_jacobian(model: &Model, tree: &Tree, kin: &KinematicsData, q: 
             }
         }
     }
+}
+
+/// Geometry of a `PointOnLine` constraint at the current pose: the follower station in ground
+/// and two unit normals of the line in ground (fixed in the line body). The constraint rows are
+/// `(v_follower(p) - v_line_body(p)) . n_i = 0`.
+pub fn point_on_line_geometry(kin: &KinematicsData, line_node: crate::NodeId, direction: &Vec3, follower_node: crate::NodeId, point_on_follower: &Vec3) -> (Vec3, [Vec3; 2]) {
+    let p = kin.station_in_ground(follower_node, point_on_follower);
+    let d = kin.node_pose[line_node.idx()].rotation * direction;
+    // Any orthonormal pair normal to d gives the same constraint.
+    let seed = if d.x.abs() < 0.9 { Vec3::x() } else { Vec3::y() };
+    let n0 = d.cross(&seed).normalize();
+    let n1 = d.cross(&n0);
+    (p, [n0, n1])
 }
 
 /// OpenSim's coupling vectors for moment arms: for each coordinate `c` in `coords`, the

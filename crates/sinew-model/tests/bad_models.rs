@@ -41,8 +41,8 @@ fn malformed_xml_names_file_line_and_column() {
 
 #[test]
 fn unsupported_force_is_an_error_not_ignored() {
-    let e = err(&format!("{HEADER}<ForceSet><objects>\n<CoordinateLimitForce name=\"lim\"/>\n</objects></ForceSet></Model></OpenSimDocument>"));
-    assert!(e.contains("bad.osim:20") && e.contains("<CoordinateLimitForce name=\"lim\">") && e.contains("not supported"), "{e}");
+    let e = err(&format!("{HEADER}<ForceSet><objects>\n<ZoomForce name=\"lim\"/>\n</objects></ForceSet></Model></OpenSimDocument>"));
+    assert!(e.contains("bad.osim:20") && e.contains("<ZoomForce name=\"lim\">") && e.contains("not supported"), "{e}");
 }
 
 #[test]
@@ -81,4 +81,41 @@ fn reference_to_a_missing_coordinate_is_reported() {
 fn not_an_opensim_file() {
     let e = err("<html><body/></html>");
     assert!(e.contains("not an OpenSim model"), "{e}");
+}
+
+fn with_forces(forces: &str) -> String {
+    format!("{HEADER}<ForceSet><objects>\n{forces}\n</objects></ForceSet></Model></OpenSimDocument>")
+}
+
+#[test]
+fn coordinate_limit_force_on_a_missing_coordinate() {
+    let e = err(&with_forces("<CoordinateLimitForce name=\"lim\"><coordinate>knee</coordinate></CoordinateLimitForce>"));
+    assert!(e.contains("bad.osim:20") && e.contains("<CoordinateLimitForce name=\"lim\">") && e.contains("coordinate 'knee'"), "{e}");
+}
+
+#[test]
+fn bushing_and_spring_on_a_missing_body() {
+    let e = err(&with_forces("<BushingForce name=\"b\"><socket_frame1>/ground</socket_frame1><socket_frame2>/bodyset/thigh</socket_frame2></BushingForce>"));
+    assert!(e.contains("bad.osim:20") && e.contains("<BushingForce name=\"b\">") && e.contains("'/bodyset/thigh'"), "{e}");
+    let e = err(&with_forces("<PointToPointSpring name=\"s\">\n<socket_body1>/bodyset/shank</socket_body1><socket_body2>/bodyset/link</socket_body2></PointToPointSpring>"));
+    assert!(e.contains("bad.osim:20") && e.contains("<PointToPointSpring name=\"s\">") && e.contains("'/bodyset/shank'"), "{e}");
+}
+
+#[test]
+fn contact_force_on_a_missing_geometry_keeps_the_line_of_a_scoped_tag() {
+    // `::` in tag names is legal for OpenSim; the reader keeps line numbers and prints the tag as written.
+    let e = err(&with_forces(
+        "<HuntCrossleyForce name=\"hc\">\n<HuntCrossleyForce::ContactParametersSet name=\"contact_parameters\"><objects>\n<HuntCrossleyForce::ContactParameters>\n<geometry>floor</geometry></HuntCrossleyForce::ContactParameters></objects></HuntCrossleyForce::ContactParametersSet></HuntCrossleyForce>",
+    ));
+    assert!(e.contains("bad.osim:22") && e.contains("<HuntCrossleyForce::ContactParameters>") && e.contains("contact geometry 'floor'"), "{e}");
+}
+
+#[test]
+fn empty_numeric_element_takes_the_default() {
+    let m = parse_osim(&with_forces("<PointToPointSpring name=\"s\"><socket_body1>/ground</socket_body1><socket_body2>/bodyset/link</socket_body2><stiffness/><rest_length> </rest_length></PointToPointSpring>"), Path::new("ok.osim")).unwrap();
+    let sinew_model::ForceKind::PointToPointSpring(p) = &m.forces[0].kind else { panic!() };
+    assert_eq!((p.stiffness_npm, p.rest_length_m), (1.0, 0.0));
+    // A malformed (non-empty) value is still an error.
+    let e = err(&with_forces("<PointToPointSpring name=\"s\"><socket_body1>/ground</socket_body1><socket_body2>/bodyset/link</socket_body2><stiffness>stiff</stiffness></PointToPointSpring>"));
+    assert!(e.contains("bad.osim:20") && e.contains("'stiff' is not a number"), "{e}");
 }

@@ -74,3 +74,58 @@ fn old_format_models_convert() {
     let springs = load_osim(&dir.join("wrapping/testGeometryPathWrapping_ShoulderWrappingWithPathSprings.osim")).unwrap();
     assert_eq!(springs.forces.iter().filter(|f| matches!(f.kind, ForceKind::PathSpring { .. })).count(), 103);
 }
+
+/// Every `.osim` of the opensim-models snapshot loads, with OpenSim 4.6's counts of bodies,
+/// joints, coordinates, enforced constraints, muscles and forces by class (disabled forces
+/// included, as OpenSim's ForceSet holds them). Reference: `crates/sinew-model/tests/data/model_counts.json`,
+/// written by `scripts/make_model_counts_reference.py`.
+#[test]
+fn opensim_models_load_with_opensim_counts() {
+    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/model_counts.json")).expect("model_counts.json");
+    let reference: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let reference = reference.as_object().unwrap();
+    let dir = sinew_model::reference::opensim_models();
+    let mut files = Vec::new();
+    all_osim(&dir, &mut files);
+    files.sort();
+    assert_eq!(files.len(), 50, "expected the 50 models of testdata/opensim-models");
+    assert_eq!(reference.len(), files.len(), "reference and testdata list different models");
+    let mut failures = Vec::new();
+    let mut forces_checked = 0;
+    for f in &files {
+        let rel = f.strip_prefix(&dir).unwrap().to_string_lossy().replace('\\', "/");
+        let r = reference.get(&rel).unwrap_or_else(|| panic!("{rel} is missing from model_counts.json"));
+        let m = match load_osim(f) {
+            Ok(m) => m,
+            Err(e) => {
+                failures.push(format!("{rel}: does not load: {e}"));
+                continue;
+            }
+        };
+        let count = |k: &str| r[k].as_u64().unwrap() as usize;
+        let mut mine: std::collections::BTreeMap<String, usize> = Default::default();
+        for force in &m.forces {
+            *mine.entry(force.type_name.clone()).or_default() += 1;
+        }
+        let theirs: std::collections::BTreeMap<String, usize> = r["forces"].as_object().unwrap().iter().map(|(k, v)| (k.clone(), v.as_u64().unwrap() as usize)).collect();
+        forces_checked += theirs.values().sum::<usize>();
+        let checks = [
+            ("bodies (without ground)", m.bodies.len() - 1, count("bodies")),
+            ("joints", m.joints.len(), count("joints")),
+            ("coordinates", m.coordinates.len(), count("coordinates")),
+            ("enforced constraints", m.constraints.len(), count("constraints_enforced")),
+            ("muscles", m.forces.iter().filter(|f| matches!(f.kind, ForceKind::Muscle { .. })).count(), count("muscles")),
+            ("forces applying force", m.forces.iter().filter(|f| f.applies_force).count(), count("forces_applying")),
+        ];
+        for (what, a, b) in checks {
+            if a != b {
+                failures.push(format!("{rel}: {what}: sinew {a}, OpenSim {b}"));
+            }
+        }
+        if mine != theirs {
+            failures.push(format!("{rel}: forces by type: sinew {mine:?}, OpenSim {theirs:?}"));
+        }
+    }
+    println!("{} models, {forces_checked} forces compared by type; {} mismatches", files.len(), failures.len());
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}

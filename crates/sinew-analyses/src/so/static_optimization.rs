@@ -153,6 +153,7 @@ pub fn actuators(model: &Model, paths: &PathSet, settings: &SoSettings) -> Resul
                 out.push(Actuator { name: f.name.clone(), kind: ActuatorKind::Coordinate { coord: coord.idx(), optimal_force: *optimal_force }, bounds: *control_range })
             }
             ForceKind::PathSpring { .. } => {}
+            ForceKind::CoordinateLimit(_) | ForceKind::Bushing(_) | ForceKind::PointToPointSpring(_) | ForceKind::HuntCrossley(_) => {}
         }
     }
     if let Some(fr) = settings.reserve_optimal_force {
@@ -289,6 +290,8 @@ pub fn build_frames(model: &Model, tree: &Tree, paths: &PathSet, states: &States
                 }
             }
         }
+        // The other passive state forces (coordinate limits, bushings, springs, contact).
+        sinew_dynamics::force::apply_state_forces(model, tree, &kin, q, u, &mut sinew_dynamics::force::GeneralizedForces { tree, kin: &kin, tau: &mut gen });
         sys.accelerations(&gen, &mut udot);
         let mut fr = SoFrame {
             time: t,

@@ -87,6 +87,9 @@ pub fn run(a: Args) -> Result<()> {
                 let ind: Vec<&str> = independent.iter().map(|c| m.coordinates[c.idx()].name.as_str()).collect();
                 println!("  {name:<24} coupler {} = f({})", m.coordinates[dependent.idx()].name, ind.join(", "))
             }
+            Constraint::PointOnLine { name, line_body, follower_body, .. } => {
+                println!("  {name:<24} point on line  {} on a line of {}", m.bodies[follower_body.idx()].name, m.bodies[line_body.idx()].name)
+            }
         }
     }
     println!("\nwrap objects ({}):", m.wrap_objects.len());
@@ -138,6 +141,23 @@ pub fn run(a: Args) -> Result<()> {
                 println!("  {:<24} CoordinateActuator on {} optimal force {optimal_force}", f.name, m.coordinates[coord.idx()].name)
             }
             ForceKind::Muscle { .. } => {}
+            ForceKind::CoordinateLimit(p) => {
+                devices += 1;
+                println!("  {:<24} CoordinateLimitForce on {} [{}, {}]", f.name, m.coordinates[p.coord.idx()].name, p.lower_limit, p.upper_limit)
+            }
+            ForceKind::Bushing(p) => {
+                devices += 1;
+                println!("  {:<24} BushingForce {} <-> {}", f.name, m.bodies[p.body1.idx()].name, m.bodies[p.body2.idx()].name)
+            }
+            ForceKind::PointToPointSpring(p) => {
+                devices += 1;
+                println!("  {:<24} PointToPointSpring {} <-> {} k {} N/m, rest {} m", f.name, m.bodies[p.body1.idx()].name, m.bodies[p.body2.idx()].name, p.stiffness_npm, p.rest_length_m)
+            }
+            ForceKind::HuntCrossley(p) => {
+                devices += 1;
+                let names: Vec<&str> = p.surfaces.iter().map(|s| s.name.as_str()).collect();
+                println!("  {:<24} HuntCrossleyForce over {}", f.name, names.join(", "))
+            }
         }
     }
     println!(

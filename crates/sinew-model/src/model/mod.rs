@@ -8,8 +8,10 @@
 //!   (`Joint::coords`), so a coordinate index is also its mobility index in `q`, `u` and `tau`.
 
 pub mod edit;
+mod force_elements;
 mod muscle;
 
+pub use force_elements::*;
 pub use muscle::*;
 
 use crate::ids::*;
@@ -222,6 +224,22 @@ pub enum Constraint {
         /// Frame on body 2.
         frame2: Transform,
     },
+    /// `PointOnLineConstraint`: a station of the follower body stays on a line fixed in the
+    /// line body (two equations: no motion normal to the line).
+    PointOnLine {
+        /// Name.
+        name: String,
+        /// Body holding the line.
+        line_body: BodyId,
+        /// Unit line direction in the line body frame.
+        direction: Vec3,
+        /// A point of the line in the line body frame, m.
+        point_on_line_m: Vec3,
+        /// Follower body.
+        follower_body: BodyId,
+        /// Station on the follower, in its body frame, m.
+        point_on_follower_m: Vec3,
+    },
     /// `CoordinateCouplerConstraint`: `q_dep = scale * f(q_indep)`.
     CoordinateCoupler {
         /// Name.
@@ -241,7 +259,7 @@ impl Constraint {
     /// Constraint name.
     pub fn name(&self) -> &str {
         match self {
-            Constraint::Point { name, .. } | Constraint::Weld { name, .. } | Constraint::CoordinateCoupler { name, .. } => name,
+            Constraint::Point { name, .. } | Constraint::Weld { name, .. } | Constraint::CoordinateCoupler { name, .. } | Constraint::PointOnLine { name, .. } => name,
         }
     }
     /// Number of scalar equations.
@@ -250,6 +268,7 @@ impl Constraint {
             Constraint::Point { .. } => 3,
             Constraint::Weld { .. } => 6,
             Constraint::CoordinateCoupler { .. } => 1,
+            Constraint::PointOnLine { .. } => 2,
         }
     }
 }
@@ -436,14 +455,27 @@ pub enum ForceKind {
         /// Control bounds.
         control_range: [f64; 2],
     },
+    /// `CoordinateLimitForce`: spring-damper beyond a coordinate's limits.
+    CoordinateLimit(Box<CoordinateLimitForceParams>),
+    /// `BushingForce`: linear 6-DOF spring-damper between two frames.
+    Bushing(Box<BushingParams>),
+    /// `PointToPointSpring`: linear spring between two stations.
+    PointToPointSpring(Box<PointToPointSpringParams>),
+    /// `HuntCrossleyForce`: Hertz contact with Hunt-Crossley dissipation and friction.
+    HuntCrossley(Box<ContactForceParams>),
 }
 
 impl ForceKind {
+    /// True for the non-path kinds whose force follows from (q, u, t) alone.
+    pub fn is_state_force(&self) -> bool {
+        matches!(self, ForceKind::CoordinateLimit(_) | ForceKind::Bushing(_) | ForceKind::PointToPointSpring(_) | ForceKind::HuntCrossley(_))
+    }
     /// The path, for path-based forces.
     pub fn path(&self) -> Option<&GeometryPath> {
         match self {
             ForceKind::Muscle { path, .. } | ForceKind::PathSpring { path, .. } | ForceKind::PathActuator { path, .. } => Some(path),
             ForceKind::CoordinateActuator { .. } => None,
+            ForceKind::CoordinateLimit(_) | ForceKind::Bushing(_) | ForceKind::PointToPointSpring(_) | ForceKind::HuntCrossley(_) => None,
         }
     }
 }
@@ -490,6 +522,15 @@ impl Model {
             .iter()
             .enumerate()
             .filter(|(_, f)| f.applies_force && matches!(f.kind, ForceKind::Muscle { .. }))
+            .map(|(i, _)| ForceId(i as u32))
+    }
+    /// Ids of the forces that apply force and act from the state alone (no control):
+    /// the passive elements OpenSim's inverse dynamics, SO and joint reactions include.
+    pub fn state_forces(&self) -> impl Iterator<Item = ForceId> + '_ {
+        self.forces
+            .iter()
+            .enumerate()
+            .filter(|(_, f)| f.applies_force && f.kind.is_state_force())
             .map(|(i, _)| ForceId(i as u32))
     }
     /// Ids of every path-based force that applies force (muscles, springs, path actuators).

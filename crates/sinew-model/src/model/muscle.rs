@@ -62,6 +62,42 @@ pub enum MuscleLaw {
     Millard2012(Millard2012Params),
     /// `RigidTendonMuscle`.
     RigidTendon(RigidTendonParams),
+    /// `Schutte1993Muscle_Deprecated` (parameters only: sinew has no force law for it, so an
+    /// analysis that needs its force reports the muscle by name).
+    Schutte1993Deprecated(Schutte1993DeprecatedParams),
+}
+
+/// `Schutte1993Muscle_Deprecated` parameters (OpenSim defaults in [`Default`], curves as read).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Schutte1993DeprecatedParams {
+    /// `time_scale`: scale of the activation/fibre dynamics, s (default 0.1).
+    pub time_scale_s: f64,
+    /// `activation1`: activation rate parameter (default 7.667).
+    pub activation1: f64,
+    /// `activation2`: activation rate parameter (default 1.459).
+    pub activation2: f64,
+    /// `damping`: normalized fibre damping (default 0.1).
+    pub damping: f64,
+    /// `tendon_force_length_curve`: normalized tendon force of tendon strain (if given).
+    pub tendon_force_length_curve: Option<Function>,
+    /// `active_force_length_curve`: of normalized fibre length (if given).
+    pub active_force_length_curve: Option<Function>,
+    /// `passive_force_length_curve`: of normalized fibre length (if given).
+    pub passive_force_length_curve: Option<Function>,
+}
+
+impl Default for Schutte1993DeprecatedParams {
+    fn default() -> Self {
+        Schutte1993DeprecatedParams {
+            time_scale_s: 0.1,
+            activation1: 7.667,
+            activation2: 1.459,
+            damping: 0.1,
+            tendon_force_length_curve: None,
+            active_force_length_curve: None,
+            passive_force_length_curve: None,
+        }
+    }
 }
 
 /// `Thelen2003Muscle` parameters (OpenSim defaults in [`Default`]).
@@ -439,6 +475,7 @@ impl MuscleLaw {
             "Thelen2003Muscle_Deprecated" => MuscleLaw::Thelen2003Deprecated(Thelen2003DeprecatedParams::default()),
             "Millard2012EquilibriumMuscle" => MuscleLaw::Millard2012(Millard2012Params::default()),
             "RigidTendonMuscle" => MuscleLaw::RigidTendon(RigidTendonParams::default()),
+            "Schutte1993Muscle_Deprecated" => MuscleLaw::Schutte1993Deprecated(Schutte1993DeprecatedParams::default()),
             _ => return None,
         })
     }
@@ -450,6 +487,7 @@ impl MuscleLaw {
             MuscleLaw::Thelen2003Deprecated(_) => "Thelen2003Muscle_Deprecated",
             MuscleLaw::Millard2012(_) => "Millard2012EquilibriumMuscle",
             MuscleLaw::RigidTendon(_) => "RigidTendonMuscle",
+            MuscleLaw::Schutte1993Deprecated(_) => "Schutte1993Muscle_Deprecated",
         }
     }
 
@@ -457,7 +495,7 @@ impl MuscleLaw {
     pub fn default_min_control(&self) -> f64 {
         match self {
             MuscleLaw::Thelen2003(_) | MuscleLaw::Millard2012(_) => 0.01,
-            MuscleLaw::Thelen2003Deprecated(_) | MuscleLaw::RigidTendon(_) => 0.0,
+            MuscleLaw::Thelen2003Deprecated(_) | MuscleLaw::RigidTendon(_) | MuscleLaw::Schutte1993Deprecated(_) => 0.0,
         }
     }
 }
@@ -592,7 +630,7 @@ impl MuscleParams {
                     validate_activation_model(p.activation_time_constant_s, p.deactivation_time_constant_s, p.minimum_activation)?;
                 }
             }
-            MuscleLaw::Thelen2003Deprecated(_) | MuscleLaw::RigidTendon(_) => {}
+            MuscleLaw::Thelen2003Deprecated(_) | MuscleLaw::RigidTendon(_) | MuscleLaw::Schutte1993Deprecated(_) => {}
         }
         Ok(())
     }
@@ -740,7 +778,7 @@ impl<'a, 'i> Layers<'a, 'i> {
 
     fn find_in(&self, n: Node<'a, 'i>, tag: &str) -> Option<Node<'a, 'i>> {
         let v = self.version;
-        match tag {
+        let found = match tag {
             // <= 20301: `pennation_angle` is renamed (the first of either spelling is read).
             "pennation_angle_at_optimal" if v <= 20301 => {
                 elements(n).find(|c| matches!(c.tag_name().name(), "pennation_angle" | "pennation_angle_at_optimal"))
@@ -755,7 +793,9 @@ impl<'a, 'i> Layers<'a, 'i> {
                 }
             }
             _ => child(n, tag),
-        }
+        };
+        // An empty element keeps the default (OpenSim: the property is left unset).
+        found.filter(|c| !crate::io::osim::xml::is_empty_element(*c))
     }
 
     fn f64(&self, tag: &str) -> XResult<Option<f64>> {
@@ -917,7 +957,7 @@ pub fn parse_muscle(node: Node, type_name: &str, document_version: u32) -> Resul
         err(
             node,
             format!(
-                "muscle type '{type_name}' is not supported (supported: Thelen2003Muscle, Thelen2003Muscle_Deprecated, Millard2012EquilibriumMuscle, RigidTendonMuscle)"
+                "muscle type '{type_name}' is not supported (supported: Thelen2003Muscle, Thelen2003Muscle_Deprecated, Millard2012EquilibriumMuscle, RigidTendonMuscle, Schutte1993Muscle_Deprecated)"
             ),
         )
     })?;
@@ -998,6 +1038,25 @@ pub fn parse_muscle(node: Node, type_name: &str, document_version: u32) -> Resul
                 for &n in &l.nodes {
                     if let Some(f) = function_prop(n, prop)? {
                         *slot = f;
+                        break;
+                    }
+                }
+            }
+        }
+        MuscleLaw::Schutte1993Deprecated(m) => {
+            let d = Schutte1993DeprecatedParams::default();
+            m.time_scale_s = l.f64_or("time_scale", d.time_scale_s)?;
+            m.activation1 = l.f64_or("activation1", d.activation1)?;
+            m.activation2 = l.f64_or("activation2", d.activation2)?;
+            m.damping = l.f64_or("damping", d.damping)?;
+            for (prop, slot) in [
+                ("tendon_force_length_curve", &mut m.tendon_force_length_curve),
+                ("active_force_length_curve", &mut m.active_force_length_curve),
+                ("passive_force_length_curve", &mut m.passive_force_length_curve),
+            ] {
+                for &n in &l.nodes {
+                    if let Some(f) = function_prop(n, prop)? {
+                        *slot = Some(f);
                         break;
                     }
                 }

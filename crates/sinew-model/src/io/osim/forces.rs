@@ -2,6 +2,7 @@
 //! component is silently ignored.
 
 use super::bodies::Builder;
+use super::force_elements as fe;
 use super::functions::parse_function;
 use super::paths::read_path;
 use super::xml::*;
@@ -27,7 +28,7 @@ fn is_enforced(node: Node) -> XResult<bool> {
 }
 
 /// A 4.x socket value (`socket_<name>`) or an old-style property `<name>`.
-fn socket_or_prop<'a>(node: Node<'a, '_>, socket: &str, old: &str) -> Option<&'a str> {
+pub(super) fn socket_or_prop<'a>(node: Node<'a, '_>, socket: &str, old: &str) -> Option<&'a str> {
     child(node, &format!("socket_{socket}"))
         .and_then(|c| c.text())
         .or_else(|| child(node, old).and_then(|c| c.text()))
@@ -86,7 +87,28 @@ pub fn read_constraints(b: &mut Builder) -> XResult<()> {
                 b.coordinates[dependent.idx()].dependent = true;
                 Constraint::CoordinateCoupler { name: cname, independent, dependent, function, scale: prop_f64_or(c, "scale_factor", 1.0)? }
             }
-            other => return Err(err(c, format!("constraint type '{other}' is not supported (supported: PointConstraint, WeldConstraint, CoordinateCouplerConstraint)"))),
+            "PointOnLineConstraint" => {
+                let lb = socket_or_prop(c, "line_body", "line_body").ok_or_else(|| err(c, "PointOnLineConstraint without line_body"))?;
+                let fb = socket_or_prop(c, "follower_body", "follower_body").ok_or_else(|| err(c, "PointOnLineConstraint without follower_body"))?;
+                let fl = b.frame(c, &owner, lb)?;
+                let ff = b.frame(c, &owner, fb)?;
+                let dir = prop_vec3(c, "line_direction_vec")?.unwrap_or_else(|| Vec3::new(1.0, 0.0, 0.0));
+                if dir.norm() == 0.0 || !dir.norm().is_finite() {
+                    // (NaN components fail the second test)
+                    return Err(err(c, "line_direction_vec must be finite and not zero"));
+                }
+                let pl = prop_vec3(c, "point_on_line")?.unwrap_or_else(Vec3::zeros);
+                let pf = prop_vec3(c, "point_on_follower")?.unwrap_or_else(Vec3::zeros);
+                Constraint::PointOnLine {
+                    name: cname,
+                    line_body: fl.body,
+                    direction: fl.in_body.rotation * dir.normalize(),
+                    point_on_line_m: fl.in_body.apply(&pl),
+                    follower_body: ff.body,
+                    point_on_follower_m: ff.in_body.apply(&pf),
+                }
+            }
+            other => return Err(err(c, format!("constraint type '{other}' is not supported (supported: PointConstraint, WeldConstraint, CoordinateCouplerConstraint, PointOnLineConstraint)"))),
         };
         b.constraints.push(con);
     }
@@ -114,7 +136,7 @@ pub fn read_forces(b: &mut Builder) -> XResult<()> {
             let owner = format!("/forceset/{fname}");
             let type_name = f.tag_name().name().to_string();
             let kind = match type_name.as_str() {
-                "Thelen2003Muscle" | "Thelen2003Muscle_Deprecated" | "Millard2012EquilibriumMuscle" | "RigidTendonMuscle" => {
+                "Thelen2003Muscle" | "Thelen2003Muscle_Deprecated" | "Millard2012EquilibriumMuscle" | "RigidTendonMuscle" | "Schutte1993Muscle_Deprecated" => {
                     let class = b.muscle_type.clone().unwrap_or_else(|| type_name.clone());
                     let params = parse_muscle(f, &class, b.version)?;
                     ForceKind::Muscle { path: read_path(b, f, &owner)?, params }
@@ -141,7 +163,11 @@ pub fn read_forces(b: &mut Builder) -> XResult<()> {
                         control_range: control_range(f, [f64::NEG_INFINITY, f64::INFINITY])?,
                     }
                 }
-                other => return Err(err(f, format!("force type '{other}' is not supported (supported: Thelen2003Muscle, Thelen2003Muscle_Deprecated, Millard2012EquilibriumMuscle, RigidTendonMuscle, PathSpring, PathActuator, CoordinateActuator)"))),
+                "CoordinateLimitForce" => ForceKind::CoordinateLimit(Box::new(fe::coordinate_limit(b, f)?)),
+                "BushingForce" => ForceKind::Bushing(Box::new(fe::bushing(b, f, &owner)?)),
+                "PointToPointSpring" => ForceKind::PointToPointSpring(Box::new(fe::point_to_point_spring(b, f, &owner)?)),
+                "HuntCrossleyForce" => ForceKind::HuntCrossley(Box::new(fe::contact_force(b, f)?)),
+                other => return Err(err(f, format!("force type '{other}' is not supported (supported: Thelen2003Muscle, Thelen2003Muscle_Deprecated, Millard2012EquilibriumMuscle, RigidTendonMuscle, Schutte1993Muscle_Deprecated, PathSpring, PathActuator, CoordinateActuator, CoordinateLimitForce, BushingForce, PointToPointSpring, HuntCrossleyForce)"))),
             };
             if b.forces.iter().any(|o| o.name == fname) {
                 return Err(err(f, format!("duplicate force name '{fname}'")));

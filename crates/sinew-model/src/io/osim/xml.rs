@@ -21,12 +21,74 @@ pub struct XmlErr {
 /// Result of property access.
 pub type XResult<T> = std::result::Result<T, XmlErr>;
 
+/// What [`legalize_tag_names`] writes for the `::` of a scoped OpenSim tag name.
+pub const SCOPE_SEPARATOR: &str = "__";
+
+/// OpenSim writes nested class names as element names with `::`
+/// (`<HuntCrossleyForce::ContactParametersSet>`), which XML parsers reject as a name token.
+/// Rewrites `::` inside tag names to [`SCOPE_SEPARATOR`] (same length, so line and column
+/// numbers of every element stay those of the file); text, attributes and comments are kept.
+pub fn legalize_tag_names(text: &str) -> std::borrow::Cow<'_, str> {
+    if !text.contains("::") {
+        return std::borrow::Cow::Borrowed(text);
+    }
+    let bytes = text.as_bytes();
+    let mut out = Vec::with_capacity(bytes.len());
+    let mut i = 0;
+    while i < bytes.len() {
+        let b = bytes[i];
+        out.push(b);
+        i += 1;
+        if b != b'<' {
+            continue;
+        }
+        // Comments, CDATA and declarations are copied verbatim.
+        if text[i..].starts_with("!--") {
+            let end = text[i..].find("-->").map_or(bytes.len(), |e| i + e + 3);
+            out.extend_from_slice(&bytes[i..end]);
+            i = end;
+            continue;
+        }
+        if bytes.get(i) == Some(&b'/') {
+            out.push(b'/');
+            i += 1;
+        }
+        while i < bytes.len() && !matches!(bytes[i], b' ' | b'\t' | b'\r' | b'\n' | b'>' | b'/') {
+            if bytes[i] == b':' && bytes.get(i + 1) == Some(&b':') {
+                out.extend_from_slice(SCOPE_SEPARATOR.as_bytes());
+                i += 2;
+            } else {
+                out.push(bytes[i]);
+                i += 1;
+            }
+        }
+    }
+    // Only ASCII bytes were replaced by ASCII bytes.
+    std::borrow::Cow::Owned(String::from_utf8(out).expect("still UTF-8"))
+}
+
+/// The tag name as written in the file (`::` restored, see [`legalize_tag_names`]).
+pub fn tag_name(node: Node) -> String {
+    node.tag_name().name().replace(SCOPE_SEPARATOR, "::")
+}
+
 /// `<tag name="...">` description of an element.
 pub fn describe(node: Node) -> String {
     match node.attribute("name") {
-        Some(n) if !n.is_empty() => format!("<{} name=\"{}\">", node.tag_name().name(), n),
-        _ => format!("<{}>", node.tag_name().name()),
+        Some(n) if !n.is_empty() => format!("<{} name=\"{}\">", tag_name(node), n),
+        _ => format!("<{}>", tag_name(node)),
     }
+}
+
+/// True if the element holds no text and no child element (`<stiffness/>`, `<x> </x>`):
+/// OpenSim then keeps the property's default value.
+pub fn is_empty_element(node: Node) -> bool {
+    node.children().all(|c| c.is_comment() || (c.is_text() && c.text().unwrap_or("").trim().is_empty()))
+}
+
+/// A property element that holds a value: present and not empty.
+fn value_child<'a, 'i>(node: Node<'a, 'i>, tag: &str) -> Option<Node<'a, 'i>> {
+    child(node, tag).filter(|c| !is_empty_element(*c))
 }
 
 /// An error at `node`.
@@ -73,9 +135,10 @@ pub fn parse_f64(t: &str) -> Option<f64> {
     }
 }
 
-/// Optional scalar property; error if present but not one number.
+/// Optional scalar property; error if present but not one number. An empty element
+/// counts as absent (the property keeps its default, as in OpenSim).
 pub fn prop_f64(node: Node, tag: &str) -> XResult<Option<f64>> {
-    match child(node, tag) {
+    match value_child(node, tag) {
         None => Ok(None),
         Some(c) => {
             let v = numbers(c)?;
@@ -92,9 +155,9 @@ pub fn prop_f64_or(node: Node, tag: &str, default: f64) -> XResult<f64> {
     Ok(prop_f64(node, tag)?.unwrap_or(default))
 }
 
-/// Optional list property of exactly `n` numbers.
+/// Optional list property of exactly `n` numbers (an empty element counts as absent).
 pub fn prop_vec(node: Node, tag: &str, n: usize) -> XResult<Option<Vec<f64>>> {
-    match child(node, tag) {
+    match value_child(node, tag) {
         None => Ok(None),
         Some(c) => {
             let v = numbers(c)?;
@@ -111,9 +174,9 @@ pub fn prop_vec3(node: Node, tag: &str) -> XResult<Option<nalgebra::Vector3<f64>
     Ok(prop_vec(node, tag, 3)?.map(|v| nalgebra::Vector3::new(v[0], v[1], v[2])))
 }
 
-/// Optional boolean property (`true`/`false`, also `1`/`0`).
+/// Optional boolean property (`true`/`false`, also `1`/`0`; an empty element counts as absent).
 pub fn prop_bool(node: Node, tag: &str) -> XResult<Option<bool>> {
-    match child(node, tag) {
+    match value_child(node, tag) {
         None => Ok(None),
         Some(c) => match c.text().unwrap_or("").trim().to_ascii_lowercase().as_str() {
             "true" | "1" => Ok(Some(true)),

@@ -1,0 +1,155 @@
+//! Readers of the state-dependent force elements: `CoordinateLimitForce`, `BushingForce`,
+//! `PointToPointSpring`, `HuntCrossleyForce` (with the `ContactGeometrySet` it refers to).
+
+use super::bodies::Builder;
+use super::frames::FrameRef;
+use super::xml::*;
+use crate::math::spatial::{Transform, Vec3};
+use crate::model::*;
+use roxmltree::Node;
+
+use super::forces::socket_or_prop as socket;
+
+fn vec3_or_zero(node: Node, tag: &str) -> XResult<Vec3> {
+    Ok(prop_vec3(node, tag)?.unwrap_or_else(Vec3::zeros))
+}
+
+/// `CoordinateLimitForce`; rotational values converted from per-degree to per-radian.
+pub fn coordinate_limit(b: &Builder, f: Node) -> XResult<CoordinateLimitForceParams> {
+    let cn = prop_text(f, "coordinate").filter(|s| !s.is_empty()).ok_or_else(|| err(f, "CoordinateLimitForce without <coordinate>"))?;
+    let coord = b.coord(f, cn)?;
+    // OpenSim: w = pi/180 for rotational coordinates; limits and transition scale by w,
+    // stiffness and damping (given per degree) by 1/w.
+    let w = if b.coordinates[coord.idx()].motion_type == MotionType::Rotational { std::f64::consts::PI / 180.0 } else { 1.0 };
+    let p = CoordinateLimitForceParams {
+        coord,
+        upper_limit: w * prop_f64_or(f, "upper_limit", 0.0)?,
+        upper_stiffness: prop_f64_or(f, "upper_stiffness", 1.0)? / w,
+        lower_limit: w * prop_f64_or(f, "lower_limit", 0.0)?,
+        lower_stiffness: prop_f64_or(f, "lower_stiffness", 1.0)? / w,
+        damping: prop_f64_or(f, "damping", 0.001)? / w,
+        transition: w * prop_f64_or(f, "transition", 0.1)?,
+        compute_dissipation_energy: prop_bool(f, "compute_dissipation_energy")?.unwrap_or(false),
+    };
+    for (tag, v) in [("upper_limit", p.upper_limit), ("lower_limit", p.lower_limit), ("upper_stiffness", p.upper_stiffness), ("lower_stiffness", p.lower_stiffness), ("damping", p.damping), ("transition", p.transition)] {
+        if !v.is_finite() {
+            return Err(err(f, format!("<{tag}> must be finite, is {v}")));
+        }
+    }
+    if p.upper_limit < p.lower_limit {
+        return Err(err(f, format!("upper_limit is below lower_limit ({} < {})", p.upper_limit / w, p.lower_limit / w)));
+    }
+    if p.transition <= 0.0 {
+        return Err(err(f, "transition must be greater than zero"));
+    }
+    Ok(p)
+}
+
+/// The two frames of a `TwoFrameLinker` (4.x sockets `frame1`/`frame2` with owned offset
+/// frames, or 3.x `body_1`/`location_body_1`/`orientation_body_1`...).
+fn linker_frames(b: &mut Builder, f: Node, owner: &str) -> XResult<(FrameRef, FrameRef)> {
+    b.frames.add_owned_frames(owner, f)?;
+    if let (Some(s1), Some(s2)) = (socket(f, "frame1", "frame1"), socket(f, "frame2", "frame2")) {
+        return Ok((b.frame(f, owner, s1)?, b.frame(f, owner, s2)?));
+    }
+    let b1 = prop_text(f, "body_1").filter(|s| !s.is_empty()).ok_or_else(|| err(f, "needs frame1/frame2 (or body_1/body_2)"))?;
+    let b2 = prop_text(f, "body_2").filter(|s| !s.is_empty()).ok_or_else(|| err(f, "needs frame1/frame2 (or body_1/body_2)"))?;
+    let mut f1 = b.frame(f, owner, b1)?;
+    let mut f2 = b.frame(f, owner, b2)?;
+    f1.in_body = f1.in_body.compose(&Transform::from_xyz_euler(vec3_or_zero(f, "orientation_body_1")?, vec3_or_zero(f, "location_body_1")?));
+    f2.in_body = f2.in_body.compose(&Transform::from_xyz_euler(vec3_or_zero(f, "orientation_body_2")?, vec3_or_zero(f, "location_body_2")?));
+    Ok((f1, f2))
+}
+
+/// `BushingForce`.
+pub fn bushing(b: &mut Builder, f: Node, owner: &str) -> XResult<BushingParams> {
+    let (f1, f2) = linker_frames(b, f, owner)?;
+    let p = BushingParams {
+        body1: f1.body,
+        frame1: f1.in_body,
+        body2: f2.body,
+        frame2: f2.in_body,
+        rotational_stiffness: vec3_or_zero(f, "rotational_stiffness")?,
+        translational_stiffness: vec3_or_zero(f, "translational_stiffness")?,
+        rotational_damping: vec3_or_zero(f, "rotational_damping")?,
+        translational_damping: vec3_or_zero(f, "translational_damping")?,
+    };
+    if p.body1 == p.body2 {
+        return Err(err(f, "frame1 and frame2 are on the same body"));
+    }
+    Ok(p)
+}
+
+/// `PointToPointSpring`.
+pub fn point_to_point_spring(b: &mut Builder, f: Node, owner: &str) -> XResult<PointToPointSpringParams> {
+    b.frames.add_owned_frames(owner, f)?;
+    let s1 = socket(f, "body1", "body1").ok_or_else(|| err(f, "PointToPointSpring without body1"))?;
+    let s2 = socket(f, "body2", "body2").ok_or_else(|| err(f, "PointToPointSpring without body2"))?;
+    let (f1, f2) = (b.frame(f, owner, s1)?, b.frame(f, owner, s2)?);
+    if f1.body == f2.body {
+        return Err(err(f, "body1 and body2 are on the same body"));
+    }
+    Ok(PointToPointSpringParams {
+        body1: f1.body,
+        // Simbody receives the points as base-body stations (the offset is ignored, as OpenSim).
+        point1_m: vec3_or_zero(f, "point1")?,
+        body2: f2.body,
+        point2_m: vec3_or_zero(f, "point2")?,
+        stiffness_npm: prop_f64_or(f, "stiffness", 1.0)?,
+        rest_length_m: prop_f64_or(f, "rest_length", 0.0)?,
+    })
+}
+
+/// One `ContactGeometry` of the model's `ContactGeometrySet`, by name.
+fn contact_geometry(b: &Builder, user: Node, gname: &str) -> XResult<(BodyIdFrame, ContactShape)> {
+    let set = child(b.model_node, "ContactGeometrySet");
+    let g = set.map(set_objects).unwrap_or_default().into_iter().find(|g| name(*g) == gname).ok_or_else(|| {
+        err(user, format!("refers to contact geometry '{gname}', which the model's ContactGeometrySet does not have"))
+    })?;
+    let owner = format!("/contactgeometryset/{gname}");
+    let fr = socket(g, "frame", "body_name").ok_or_else(|| err(g, "contact geometry without a frame"))?;
+    let fr = b.frame(g, &owner, fr)?;
+    let x_fp = Transform::from_xyz_euler(vec3_or_zero(g, "orientation")?, vec3_or_zero(g, "location")?);
+    let shape = match g.tag_name().name() {
+        "ContactSphere" => {
+            let r = prop_f64(g, "radius")?.ok_or_else(|| err(g, "ContactSphere without <radius>"))?;
+            if r <= 0.0 || !r.is_finite() {
+                return Err(err(g, format!("radius must be positive and finite, is {r}")));
+            }
+            ContactShape::Sphere { radius_m: r }
+        }
+        "ContactHalfSpace" => ContactShape::HalfSpace,
+        "ContactMesh" => ContactShape::Mesh { file: prop_text(g, "filename").unwrap_or("").to_string() },
+        other => return Err(err(g, format!("contact geometry type '{other}' is not supported (supported: ContactSphere, ContactHalfSpace, ContactMesh)"))),
+    };
+    Ok(((fr.body, fr.in_body.compose(&x_fp)), shape))
+}
+
+type BodyIdFrame = (crate::ids::BodyId, Transform);
+
+/// `HuntCrossleyForce` (and `ElasticFoundationForce`, same layout): every `ContactParameters`
+/// of `contact_parameters` with its geometries resolved.
+pub fn contact_force(b: &Builder, f: Node) -> XResult<ContactForceParams> {
+    let mut surfaces = Vec::new();
+    let set = child(f, "contact_parameters").and_then(|c| elements(c).next()).or_else(|| {
+        elements(f).find(|c| c.attribute("name") == Some("contact_parameters"))
+    });
+    for p in set.map(set_objects).unwrap_or_default() {
+        let geoms = prop_text(p, "geometry").unwrap_or("");
+        for gname in geoms.split_whitespace() {
+            let ((body, frame_in_body), shape) = contact_geometry(b, p, gname)?;
+            surfaces.push(ContactSurface {
+                name: gname.to_string(),
+                body,
+                frame_in_body,
+                shape,
+                stiffness: prop_f64_or(p, "stiffness", 0.0)?,
+                dissipation: prop_f64_or(p, "dissipation", 0.0)?,
+                static_friction: prop_f64_or(p, "static_friction", 0.0)?,
+                dynamic_friction: prop_f64_or(p, "dynamic_friction", 0.0)?,
+                viscous_friction: prop_f64_or(p, "viscous_friction", 0.0)?,
+            });
+        }
+    }
+    Ok(ContactForceParams { surfaces, transition_velocity_mps: prop_f64_or(f, "transition_velocity", 0.01)? })
+}
