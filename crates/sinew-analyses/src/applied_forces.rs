@@ -166,7 +166,8 @@ impl<'a> ModelForces<'a> {
 
     /// True if nothing would ever be applied.
     pub fn is_empty(&self) -> bool {
-        !self.spring.iter().any(|s| *s) && !(self.options.path_springs && self.model.state_forces().next().is_some()) && self.path_override.iter().all(|o| o.is_none()) && self.coord_override.is_empty() && self.options.external_loads.is_none()
+        let state_forces = self.options.path_springs && self.model.state_forces().next().is_some();
+        !state_forces && !self.spring.iter().any(|s| *s) && self.path_override.iter().all(|o| o.is_none()) && self.coord_override.is_empty() && self.options.external_loads.is_none()
     }
 
     /// Adds the forces at time `t` and state (q, u) to `loads` (kinematics updated for q and u).
