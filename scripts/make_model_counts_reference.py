@@ -12,6 +12,9 @@ import sys
 
 import opensim as osim
 
+# No opensim.log in the data folders (the testdata provenance check lists every file).
+osim.Logger.removeFileSink()
+
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 MODELS = os.path.join(ROOT, "testdata", "opensim-models")
 OUT = os.path.join(ROOT, "crates", "sinew-model", "tests", "data", "model_counts.json")

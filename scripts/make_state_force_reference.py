@@ -18,6 +18,9 @@ import random
 
 import opensim as osim
 
+# No opensim.log in the data folders (the testdata provenance check lists every file).
+osim.Logger.removeFileSink()
+
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 MODELS = os.path.join(ROOT, "testdata", "opensim-models", "Models")
 OUT = os.path.join(ROOT, "crates", "sinew-analyses", "tests", "data", "state_forces.json")
@@ -26,8 +29,11 @@ CASES = [
     ("BouncingBlock/bouncing_block.osim", 8, 1.0, 0.05, 1.0),
     ("ToyLanding/ToyLandingModel.osim", 8, 0.3, 0.02, 0.5),
     ("Gait10dof18musc/subject01_metabolics_spring.osim", 6, 0.6, 0.02, 1.0),
+    # Written by scripts/make_extra_forces_model.py (kinds no opensim-models file uses).
+    ("crates/sinew-analyses/tests/data/extra_forces.osim", 8, 1.5, 0.05, 2.0),
 ]
-KINDS = {"CoordinateLimitForce", "BushingForce", "PointToPointSpring", "HuntCrossleyForce"}
+KINDS = {"CoordinateLimitForce", "BushingForce", "PointToPointSpring", "HuntCrossleyForce", "SpringGeneralizedForce",
+         "ExpressionBasedCoordinateForce", "Ligament", "PrescribedForce", "ExpressionBasedBushingForce"}
 # Coordinates that move the contact spheres up (+1) or the half space up (-1); clamped
 # coordinates may stop short, so the next one takes the rest.
 VERTICAL = [("yTranslation", 1.0), ("pelvis_ty", 1.0), ("platform_ty", -1.0)]
@@ -71,7 +77,7 @@ def main():
     rng = random.Random(20261216)
     out = {}
     for rel, nstates, ang, tr, speed in CASES:
-        path = os.path.join(MODELS, rel)
+        path = os.path.join(ROOT, rel) if rel.startswith("crates/") else os.path.join(MODELS, rel)
         cwd = os.getcwd()
         os.chdir(os.path.dirname(path))
         m = osim.Model(path)
@@ -117,6 +123,7 @@ def main():
                         c.setValue(s, c.getValue(s) + sign * (d - target), False)
                 m.realizePosition(s)
                 assert abs(lowest_contact_depth(m, s) - target) < 1e-9, rel
+            s.setTime(rng.uniform(0.0, 2.0))
             m.realizeVelocity(s)
             udot = osim.Vector(s.getNU(), 0.0)
             forces = {}
@@ -128,6 +135,7 @@ def main():
                 f.setAppliesForce(s, True)
                 forces[f.getName()] = {c.getName(): off.get(ui[c.getName()]) - on.get(ui[c.getName()]) for c in coords}
             states.append({
+                "t": s.getTime(),
                 "q": {c.getName(): c.getValue(s) for c in coords},
                 "u": {c.getName(): c.getSpeedValue(s) for c in coords},
                 "forces": forces,

@@ -1,7 +1,7 @@
 //! The forces an analysis applies to the model besides gravity and inertia, filled per frame
 //! into [`AppliedLoads`]:
 //!
-//! - `PathSpring`s, from their own state (`T = k max(0, L - L0)(1 + d L-dot)`), and the other
+//! - `PathSpring`s and `Ligament`s, from their path length and speed, and the other
 //!   state forces (`sinew_dynamics::force`: coordinate limits, bushings, springs, contact);
 //! - actuator forces read from a file ([`ActuatorForces`], e.g. a static-optimization force
 //!   file), applied as OpenSim's JointReaction `forces_file` does: each actuator found by name
@@ -13,6 +13,7 @@
 //! muscle activation/fibre states, from which OpenSim would compute them.
 
 use crate::external_loads::ExternalLoads;
+use sinew_dynamics::force::ligament::path_tension;
 use sinew_dynamics::inverse::AppliedLoads;
 use sinew_kinematics::path::{PathData, PathSet};
 use sinew_kinematics::{KinematicsData, Tree};
@@ -126,7 +127,7 @@ pub struct ModelForces<'a> {
     paths: &'a PathSet,
     options: ModelForcesOptions<'a>,
     data: Vec<PathData>,
-    /// Per path: apply it as a `PathSpring`.
+    /// Per path: apply it as a passive path force (`PathSpring`, `Ligament`).
     spring: Vec<bool>,
     /// Per path: index into `options.actuator_forces.applied`.
     path_override: Vec<Option<usize>>,
@@ -142,7 +143,7 @@ impl<'a> ModelForces<'a> {
         let mut path_override = vec![None; np];
         let mut coord_override = Vec::new();
         for (pi, f) in paths.force.iter().enumerate() {
-            spring[pi] = options.path_springs && matches!(model.forces[f.idx()].kind, ForceKind::PathSpring { .. });
+            spring[pi] = options.path_springs && matches!(model.forces[f.idx()].kind, ForceKind::PathSpring { .. } | ForceKind::Ligament { .. });
         }
         if let Some(af) = options.actuator_forces {
             for (k, (fid, _)) in af.applied.iter().enumerate() {
@@ -178,12 +179,7 @@ impl<'a> ModelForces<'a> {
                 let d = &mut self.data[pi];
                 d.compute_geometry(model, p, kin, q);
                 d.compute_speed(model, p, kin, q, u);
-                match &model.forces[self.paths.force[pi].idx()].kind {
-                    ForceKind::PathSpring { resting_length_m, stiffness_npm, dissipation_spm, .. } => {
-                        stiffness_npm * (d.length_m - resting_length_m).max(0.0) * (1.0 + dissipation_spm * d.lengthening_speed_mps)
-                    }
-                    _ => 0.0,
-                }
+                path_tension(&model.forces[self.paths.force[pi].idx()].kind, d.length_m, d.lengthening_speed_mps).unwrap_or(0.0)
             } else if let (Some(k), Some(af)) = (self.path_override[pi], self.options.actuator_forces) {
                 self.data[pi].compute_geometry(model, p, kin, q);
                 af.value_at(t, af.applied[k].1)
@@ -202,7 +198,7 @@ impl<'a> ModelForces<'a> {
             }
         }
         if self.options.path_springs {
-            sinew_dynamics::force::apply_state_forces(model, tree, kin, q, u, loads);
+            sinew_dynamics::force::apply_state_forces(model, t, tree, kin, q, u, loads);
         }
         if let Some(af) = self.options.actuator_forces {
             for &(c, k) in &self.coord_override {

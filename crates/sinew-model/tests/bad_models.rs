@@ -119,3 +119,9 @@ fn empty_numeric_element_takes_the_default() {
     let e = err(&with_forces("<PointToPointSpring name=\"s\"><socket_body1>/ground</socket_body1><socket_body2>/bodyset/link</socket_body2><stiffness>stiff</stiffness></PointToPointSpring>"));
     assert!(e.contains("bad.osim:20") && e.contains("'stiff' is not a number"), "{e}");
 }
+
+#[test]
+fn bad_expression_names_the_element_and_the_character() {
+    let e = err(&with_forces("<ExpressionBasedCoordinateForce name=\"e\"><coordinate>q</coordinate>\n<expression>-10*q^3+w</expression></ExpressionBasedCoordinateForce>"));
+    assert!(e.contains("bad.osim:21") && e.contains("<expression>") && e.contains("unknown variable 'w'") && e.contains("character 9"), "{e}");
+}

@@ -154,6 +154,7 @@ pub fn actuators(model: &Model, paths: &PathSet, settings: &SoSettings) -> Resul
             }
             ForceKind::PathSpring { .. } => {}
             ForceKind::CoordinateLimit(_) | ForceKind::Bushing(_) | ForceKind::PointToPointSpring(_) | ForceKind::HuntCrossley(_) => {}
+            ForceKind::SpringGeneralized(_) | ForceKind::ExpressionCoordinate(_) | ForceKind::Ligament { .. } | ForceKind::Prescribed(_) | ForceKind::ExpressionBushing(_) => {}
         }
     }
     if let Some(fr) = settings.reserve_optimal_force {
@@ -282,16 +283,15 @@ pub fn build_frames(model: &Model, tree: &Tree, paths: &PathSet, states: &States
         // Known forces (path springs) enter the constant term.
         gen.iter_mut().for_each(|v| *v = 0.0);
         for (pi, fid) in paths.force.iter().enumerate() {
-            if let ForceKind::PathSpring { resting_length_m, stiffness_npm, dissipation_spm, .. } = &model.forces[fid.idx()].kind {
-                let d = &pdata[pi];
-                let tension = stiffness_npm * (d.length_m - resting_length_m).max(0.0) * (1.0 + dissipation_spm * d.lengthening_speed_mps);
+            let d = &pdata[pi];
+            if let Some(tension) = sinew_dynamics::force::ligament::path_tension(&model.forces[fid.idx()].kind, d.length_m, d.lengthening_speed_mps) {
                 for k in 0..nu {
                     gen[k] += tension * d.unit_generalized_force[k];
                 }
             }
         }
         // The other passive state forces (coordinate limits, bushings, springs, contact).
-        sinew_dynamics::force::apply_state_forces(model, tree, &kin, q, u, &mut sinew_dynamics::force::GeneralizedForces { tree, kin: &kin, tau: &mut gen });
+        sinew_dynamics::force::apply_state_forces(model, t, tree, &kin, q, u, &mut sinew_dynamics::force::GeneralizedForces { tree, kin: &kin, tau: &mut gen });
         sys.accelerations(&gen, &mut udot);
         let mut fr = SoFrame {
             time: t,

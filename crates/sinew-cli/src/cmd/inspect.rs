@@ -158,6 +158,26 @@ pub fn run(a: Args) -> Result<()> {
                 let names: Vec<&str> = p.surfaces.iter().map(|s| s.name.as_str()).collect();
                 println!("  {:<24} HuntCrossleyForce over {}", f.name, names.join(", "))
             }
+            ForceKind::SpringGeneralized(p) => {
+                devices += 1;
+                println!("  {:<24} SpringGeneralizedForce on {} k {}, rest {}, viscosity {}", f.name, m.coordinates[p.coord.idx()].name, p.stiffness, p.rest_length, p.viscosity)
+            }
+            ForceKind::ExpressionCoordinate(p) => {
+                devices += 1;
+                println!("  {:<24} ExpressionBasedCoordinateForce on {}: {}", f.name, m.coordinates[p.coord.idx()].name, p.expression.text)
+            }
+            ForceKind::Ligament { path, params } => {
+                devices += 1;
+                println!("  {:<24} Ligament rest {} m, pcsa force {} N, {} points, {} wraps", f.name, params.resting_length_m, params.pcsa_force_n, path.points.len(), path.wraps.len())
+            }
+            ForceKind::Prescribed(p) => {
+                devices += 1;
+                println!("  {:<24} PrescribedForce on {}", f.name, m.bodies[p.body.idx()].name)
+            }
+            ForceKind::ExpressionBushing(p) => {
+                devices += 1;
+                println!("  {:<24} ExpressionBasedBushingForce {} <-> {}", f.name, m.bodies[p.bushing.body1.idx()].name, m.bodies[p.bushing.body2.idx()].name)
+            }
         }
     }
     println!(

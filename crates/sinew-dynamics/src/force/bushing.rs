@@ -41,13 +41,20 @@ pub fn deflection(p: &BushingParams, tree: &Tree, kin: &KinematicsData) -> (Vec3
 
 /// Applies the bushing's loads on both bodies.
 pub fn apply(p: &BushingParams, tree: &Tree, kin: &KinematicsData, sink: &mut impl ForceSink) {
-    let (n1, n2) = (tree.node_of(p.body1), tree.node_of(p.body2));
     let (theta, delta, theta_dot, delta_dot) = deflection(p, tree, kin);
     let f_rot = -(p.rotational_stiffness.component_mul(&theta) + p.rotational_damping.component_mul(&theta_dot));
     let f_tr = -(p.translational_stiffness.component_mul(&delta) + p.translational_damping.component_mul(&delta_dot));
+    apply_internal(p, tree, kin, &theta, &f_rot, &f_tr, sink);
+}
+
+/// Applies the generalized forces `f_rot` (per angle, N m) and `f_tr` (per translation, N) of
+/// the deflection coordinates at angles `theta` as loads on the two frames' bodies
+/// (OpenSim's `convertInternalForceToForcesOnFrames`).
+pub fn apply_internal(p: &BushingParams, tree: &Tree, kin: &KinematicsData, theta: &Vec3, f_rot: &Vec3, f_tr: &Vec3, sink: &mut impl ForceSink) {
+    let (n1, n2) = (tree.node_of(p.body1), tree.node_of(p.body2));
     let x_gf = kin.node_pose[n1.idx()].compose(&p.frame1);
     let x_gm = kin.node_pose[n2.idx()].compose(&p.frame2);
-    let m_g = x_gm.rotation * (n_body_xyz_in_body(&theta).transpose() * f_rot);
+    let m_g = x_gm.rotation * (n_body_xyz_in_body(theta).transpose() * f_rot);
     let f_g = x_gf.rotation * f_tr;
     let o_m = x_gm.translation_m;
     sink.moment(n2, &m_g);

@@ -4,8 +4,13 @@
 
 pub mod bushing;
 pub mod coordinate_limit;
+pub mod expression_bushing;
+pub mod expression_coordinate;
 pub mod hunt_crossley;
+pub mod ligament;
 pub mod point_to_point_spring;
+pub mod prescribed;
+pub mod spring_generalized;
 
 use crate::inverse::AppliedLoads;
 use crate::spatial::Wrench;
@@ -58,22 +63,27 @@ impl ForceSink for GeneralizedForces<'_> {
     }
 }
 
-/// Applies force `id` of the model if it is a state force ([`ForceKind::is_state_force`]);
-/// returns false (and applies nothing) for any other kind. `kin` must hold (q, u).
-pub fn apply_state_force(model: &Model, id: ForceId, tree: &Tree, kin: &KinematicsData, q: &[f64], u: &[f64], sink: &mut impl ForceSink) -> bool {
+/// Applies force `id` of the model at time `t` (s) if it is a state force
+/// ([`ForceKind::is_state_force`]); returns false (and applies nothing) for any other kind.
+/// `kin` must hold (q, u).
+pub fn apply_state_force(model: &Model, id: ForceId, t: f64, tree: &Tree, kin: &KinematicsData, q: &[f64], u: &[f64], sink: &mut impl ForceSink) -> bool {
     match &model.forces[id.idx()].kind {
         ForceKind::CoordinateLimit(p) => coordinate_limit::apply(p, q, u, sink),
         ForceKind::Bushing(p) => bushing::apply(p, tree, kin, sink),
         ForceKind::PointToPointSpring(p) => point_to_point_spring::apply(p, tree, kin, sink),
         ForceKind::HuntCrossley(p) => hunt_crossley::apply(p, tree, kin, sink),
+        ForceKind::SpringGeneralized(p) => spring_generalized::apply(p, q, u, sink),
+        ForceKind::ExpressionCoordinate(p) => expression_coordinate::apply(p, q, u, sink),
+        ForceKind::Prescribed(p) => prescribed::apply(p, t, tree, kin, sink),
+        ForceKind::ExpressionBushing(p) => expression_bushing::apply(p, tree, kin, sink),
         _ => return false,
     }
     true
 }
 
-/// Applies every state force of the model that applies force (`Model::state_forces`).
-pub fn apply_state_forces(model: &Model, tree: &Tree, kin: &KinematicsData, q: &[f64], u: &[f64], sink: &mut impl ForceSink) {
+/// Applies every state force of the model that applies force (`Model::state_forces`) at time `t`, s.
+pub fn apply_state_forces(model: &Model, t: f64, tree: &Tree, kin: &KinematicsData, q: &[f64], u: &[f64], sink: &mut impl ForceSink) {
     for id in model.state_forces() {
-        apply_state_force(model, id, tree, kin, q, u, sink);
+        apply_state_force(model, id, t, tree, kin, q, u, sink);
     }
 }

@@ -2,6 +2,8 @@
 //! bushings, contact). Their force laws live in `sinew-dynamics` (`force/`).
 
 use crate::ids::{BodyId, CoordId};
+use crate::math::expression::Expression;
+use crate::math::function::Function;
 use crate::math::spatial::{Transform, Vec3};
 
 /// `CoordinateLimitForce`: a stiff spring-damper that acts beyond a coordinate's limits.
@@ -115,4 +117,69 @@ pub struct ContactForceParams {
     pub surfaces: Vec<ContactSurface>,
     /// `transition_velocity`: slip speed of peak static friction, m/s.
     pub transition_velocity_mps: f64,
+}
+
+/// `SpringGeneralizedForce`: `tau = -k (q - q_rest) - eta q-dot` on one coordinate (SI units).
+#[derive(Clone, Debug, PartialEq)]
+pub struct SpringGeneralizedForceParams {
+    /// The coordinate.
+    pub coord: CoordId,
+    /// `stiffness`, N m/rad or N/m.
+    pub stiffness: f64,
+    /// `rest_length`, rad or m.
+    pub rest_length: f64,
+    /// `viscosity`, N m s/rad or N s/m.
+    pub viscosity: f64,
+}
+
+/// `ExpressionBasedCoordinateForce`: generalized force = expression of `q` and `qdot`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ExpressionCoordinateForceParams {
+    /// The coordinate.
+    pub coord: CoordId,
+    /// The expression in the variables `q` (rad or m) and `qdot`, giving N m or N.
+    pub expression: Expression,
+}
+
+/// `Ligament` parameters (its path is in the `ForceKind::Ligament` arm): tension
+/// `pcsa_force * f(L / resting_length)` when `L > resting_length`, else 0.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LigamentParams {
+    /// `resting_length`, m (> 0).
+    pub resting_length_m: f64,
+    /// `pcsa_force`: force scale, N.
+    pub pcsa_force_n: f64,
+    /// `force_length_curve` of the normalized length (default: OpenSim's 13-knot SimmSpline).
+    pub force_length_curve: Function,
+}
+
+/// `PrescribedForce`: force, application point and torque as functions of time on one frame.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PrescribedForceParams {
+    /// Body of the frame.
+    pub body: BodyId,
+    /// The frame in its body.
+    pub frame_in_body: Transform,
+    /// `forceIsGlobal`: force and torque in ground (else in the frame).
+    pub force_is_global: bool,
+    /// `pointIsGlobal`: the point is in ground (else in the frame).
+    pub point_is_global: bool,
+    /// `forceFunctions` x, y, z of time (N), if given.
+    pub force: Option<Box<[Function; 3]>>,
+    /// `pointFunctions` x, y, z of time (m), if given (else the frame origin).
+    pub point: Option<Box<[Function; 3]>>,
+    /// `torqueFunctions` x, y, z of time (N m), if given.
+    pub torque: Option<Box<[Function; 3]>>,
+}
+
+/// `ExpressionBasedBushingForce`: the linear bushing's frames and damping (its stiffness
+/// fields are zero) plus moment and force expressions of the deflections
+/// `theta_x, theta_y, theta_z, delta_x, delta_y, delta_z`; the elastic part is `-expr`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ExpressionBushingParams {
+    /// Frames and damping.
+    pub bushing: BushingParams,
+    /// `Mx_expression`, `My_expression`, `Mz_expression` (N m), `Fx_expression`,
+    /// `Fy_expression`, `Fz_expression` (N).
+    pub expressions: Box<[Expression; 6]>,
 }

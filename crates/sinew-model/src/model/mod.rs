@@ -463,12 +463,37 @@ pub enum ForceKind {
     PointToPointSpring(Box<PointToPointSpringParams>),
     /// `HuntCrossleyForce`: Hertz contact with Hunt-Crossley dissipation and friction.
     HuntCrossley(Box<ContactForceParams>),
+    /// `SpringGeneralizedForce`: linear spring-damper on a coordinate.
+    SpringGeneralized(Box<SpringGeneralizedForceParams>),
+    /// `ExpressionBasedCoordinateForce`: generalized force from an expression of q and q-dot.
+    ExpressionCoordinate(Box<ExpressionCoordinateForceParams>),
+    /// `Ligament`: passive path force with a force-length curve.
+    Ligament {
+        /// Path.
+        path: GeometryPath,
+        /// Resting length, force scale and curve.
+        params: Box<LigamentParams>,
+    },
+    /// `PrescribedForce`: force, point and torque as functions of time.
+    Prescribed(Box<PrescribedForceParams>),
+    /// `ExpressionBasedBushingForce`: bushing with expression stiffness.
+    ExpressionBushing(Box<ExpressionBushingParams>),
 }
 
 impl ForceKind {
     /// True for the non-path kinds whose force follows from (q, u, t) alone.
     pub fn is_state_force(&self) -> bool {
-        matches!(self, ForceKind::CoordinateLimit(_) | ForceKind::Bushing(_) | ForceKind::PointToPointSpring(_) | ForceKind::HuntCrossley(_))
+        matches!(
+            self,
+            ForceKind::CoordinateLimit(_)
+                | ForceKind::Bushing(_)
+                | ForceKind::PointToPointSpring(_)
+                | ForceKind::HuntCrossley(_)
+                | ForceKind::SpringGeneralized(_)
+                | ForceKind::ExpressionCoordinate(_)
+                | ForceKind::Prescribed(_)
+                | ForceKind::ExpressionBushing(_)
+        )
     }
     /// The path, for path-based forces.
     pub fn path(&self) -> Option<&GeometryPath> {
@@ -476,6 +501,8 @@ impl ForceKind {
             ForceKind::Muscle { path, .. } | ForceKind::PathSpring { path, .. } | ForceKind::PathActuator { path, .. } => Some(path),
             ForceKind::CoordinateActuator { .. } => None,
             ForceKind::CoordinateLimit(_) | ForceKind::Bushing(_) | ForceKind::PointToPointSpring(_) | ForceKind::HuntCrossley(_) => None,
+            ForceKind::Ligament { path, .. } => Some(path),
+            ForceKind::SpringGeneralized(_) | ForceKind::ExpressionCoordinate(_) | ForceKind::Prescribed(_) | ForceKind::ExpressionBushing(_) => None,
         }
     }
 }

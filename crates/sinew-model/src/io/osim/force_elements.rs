@@ -153,3 +153,98 @@ pub fn contact_force(b: &Builder, f: Node) -> XResult<ContactForceParams> {
     }
     Ok(ContactForceParams { surfaces, transition_velocity_mps: prop_f64_or(f, "transition_velocity", 0.01)? })
 }
+
+/// Parses a Lepton expression property with the given variables; errors name the element.
+fn expression_prop(node: Node, tag: &str, variables: &[&str]) -> XResult<crate::math::expression::Expression> {
+    let c = child(node, tag);
+    let text = c.and_then(|c| c.text()).map(str::trim).filter(|t| !t.is_empty()).unwrap_or("0");
+    crate::math::expression::Expression::parse(text, variables).map_err(|e| err(c.unwrap_or(node), format!("'{text}': {e}")))
+}
+
+fn coordinate_of(b: &Builder, f: Node) -> XResult<crate::ids::CoordId> {
+    let cn = prop_text(f, "coordinate").filter(|s| !s.is_empty()).ok_or_else(|| err(f, format!("{} without <coordinate>", tag_name(f))))?;
+    b.coord(f, cn)
+}
+
+/// `SpringGeneralizedForce`.
+pub fn spring_generalized(b: &Builder, f: Node) -> XResult<SpringGeneralizedForceParams> {
+    Ok(SpringGeneralizedForceParams {
+        coord: coordinate_of(b, f)?,
+        stiffness: prop_f64_or(f, "stiffness", 0.0)?,
+        rest_length: prop_f64_or(f, "rest_length", 0.0)?,
+        viscosity: prop_f64_or(f, "viscosity", 0.0)?,
+    })
+}
+
+/// `ExpressionBasedCoordinateForce` (variables `q`, `qdot`).
+pub fn expression_coordinate(b: &Builder, f: Node) -> XResult<ExpressionCoordinateForceParams> {
+    Ok(ExpressionCoordinateForceParams { coord: coordinate_of(b, f)?, expression: expression_prop(f, "expression", &["q", "qdot"])? })
+}
+
+/// `Ligament` parameters (the path is read by the caller).
+pub fn ligament(f: Node) -> XResult<LigamentParams> {
+    let resting = prop_f64(f, "resting_length")?.ok_or_else(|| err(f, "<resting_length> must be given"))?;
+    if resting <= 0.0 || !resting.is_finite() {
+        return Err(err(f, format!("resting_length must be positive and finite, is {resting}")));
+    }
+    let curve = match super::functions::function_prop(f, "force_length_curve")? {
+        Some(c) => c,
+        // OpenSim's default is the RigidTendonMuscle passive force-length spline.
+        None => RigidTendonParams::default().passive_force_length_curve,
+    };
+    Ok(LigamentParams { resting_length_m: resting, pcsa_force_n: prop_f64_or(f, "pcsa_force", 0.0)?, force_length_curve: curve })
+}
+
+/// Three functions of a `FunctionSet` property (`None` if absent or empty).
+fn function_triple(f: Node, prop: &str) -> XResult<Option<Box<[crate::math::function::Function; 3]>>> {
+    let Some(set) = object_prop(f, prop).or_else(|| elements(f).find(|c| c.attribute("name") == Some(prop))) else { return Ok(None) };
+    let funcs = set_objects(set);
+    match funcs.len() {
+        0 => Ok(None),
+        3 => Ok(Some(Box::new([
+            super::functions::parse_function(funcs[0])?,
+            super::functions::parse_function(funcs[1])?,
+            super::functions::parse_function(funcs[2])?,
+        ]))),
+        n => Err(err(set, format!("{prop} needs 3 functions (x, y, z), has {n}"))),
+    }
+}
+
+/// `PrescribedForce`.
+pub fn prescribed(b: &mut Builder, f: Node, owner: &str) -> XResult<PrescribedForceParams> {
+    b.frames.add_owned_frames(owner, f)?;
+    let s = socket(f, "frame", "body").ok_or_else(|| err(f, "PrescribedForce without a frame"))?;
+    let fr = b.frame(f, owner, s)?;
+    Ok(PrescribedForceParams {
+        body: fr.body,
+        frame_in_body: fr.in_body,
+        force_is_global: prop_bool(f, "forceIsGlobal")?.unwrap_or(true),
+        point_is_global: prop_bool(f, "pointIsGlobal")?.unwrap_or(false),
+        force: function_triple(f, "forceFunctions")?,
+        point: function_triple(f, "pointFunctions")?,
+        torque: function_triple(f, "torqueFunctions")?,
+    })
+}
+
+/// `ExpressionBasedBushingForce`.
+pub fn expression_bushing(b: &mut Builder, f: Node, owner: &str) -> XResult<ExpressionBushingParams> {
+    let (f1, f2) = linker_frames(b, f, owner)?;
+    if f1.body == f2.body {
+        return Err(err(f, "frame1 and frame2 are on the same body"));
+    }
+    let vars = ["theta_x", "theta_y", "theta_z", "delta_x", "delta_y", "delta_z"];
+    let e = |tag: &str| expression_prop(f, tag, &vars);
+    Ok(ExpressionBushingParams {
+        bushing: BushingParams {
+            body1: f1.body,
+            frame1: f1.in_body,
+            body2: f2.body,
+            frame2: f2.in_body,
+            rotational_stiffness: Vec3::zeros(),
+            translational_stiffness: Vec3::zeros(),
+            rotational_damping: vec3_or_zero(f, "rotational_damping")?,
+            translational_damping: vec3_or_zero(f, "translational_damping")?,
+        },
+        expressions: Box::new([e("Mx_expression")?, e("My_expression")?, e("Mz_expression")?, e("Fx_expression")?, e("Fy_expression")?, e("Fz_expression")?]),
+    })
+}

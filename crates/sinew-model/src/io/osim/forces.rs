@@ -167,7 +167,12 @@ pub fn read_forces(b: &mut Builder) -> XResult<()> {
                 "BushingForce" => ForceKind::Bushing(Box::new(fe::bushing(b, f, &owner)?)),
                 "PointToPointSpring" => ForceKind::PointToPointSpring(Box::new(fe::point_to_point_spring(b, f, &owner)?)),
                 "HuntCrossleyForce" => ForceKind::HuntCrossley(Box::new(fe::contact_force(b, f)?)),
-                other => return Err(err(f, format!("force type '{other}' is not supported (supported: Thelen2003Muscle, Thelen2003Muscle_Deprecated, Millard2012EquilibriumMuscle, RigidTendonMuscle, Schutte1993Muscle_Deprecated, PathSpring, PathActuator, CoordinateActuator, CoordinateLimitForce, BushingForce, PointToPointSpring, HuntCrossleyForce)"))),
+                "SpringGeneralizedForce" => ForceKind::SpringGeneralized(Box::new(fe::spring_generalized(b, f)?)),
+                "ExpressionBasedCoordinateForce" => ForceKind::ExpressionCoordinate(Box::new(fe::expression_coordinate(b, f)?)),
+                "Ligament" => ForceKind::Ligament { params: Box::new(fe::ligament(f)?), path: read_path(b, f, &owner)? },
+                "PrescribedForce" => ForceKind::Prescribed(Box::new(fe::prescribed(b, f, &owner)?)),
+                "ExpressionBasedBushingForce" => ForceKind::ExpressionBushing(Box::new(fe::expression_bushing(b, f, &owner)?)),
+                other => return Err(err(f, format!("force type '{other}' is not supported (supported: Thelen2003Muscle, Thelen2003Muscle_Deprecated, Millard2012EquilibriumMuscle, RigidTendonMuscle, Schutte1993Muscle_Deprecated, PathSpring, PathActuator, CoordinateActuator, CoordinateLimitForce, BushingForce, PointToPointSpring, HuntCrossleyForce, SpringGeneralizedForce, ExpressionBasedCoordinateForce, Ligament, PrescribedForce, ExpressionBasedBushingForce)"))),
             };
             if b.forces.iter().any(|o| o.name == fname) {
                 return Err(err(f, format!("duplicate force name '{fname}'")));
