@@ -48,6 +48,8 @@ MODEL_DATA_DIRS = [
 # Files inside OutputReference folders that the setups above read as inputs.
 MODEL_EXTRA_FILES = [
     "Pipelines/Gait2392_Simbody/OutputReference/subject01_walk1_ik.mot",
+    # gait10dof18musc walking IK: the motion of the gait static-optimization conformance case.
+    "Pipelines/Gait10dof18musc/OutputReference/IK/subject01_walk_IK.mot",
 ]
 DATA_SUFFIXES = {".osim", ".xml", ".mot", ".sto", ".trc"}
 

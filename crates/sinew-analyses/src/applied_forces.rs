@@ -5,7 +5,8 @@
 //! - actuator forces read from a file ([`ActuatorForces`], e.g. a static-optimization force
 //!   file), applied as OpenSim's JointReaction `forces_file` does: each actuator found by name
 //!   is put in override mode with the value interpolated linearly in time (muscles and path
-//!   actuators: tension along the path; `CoordinateActuator`s: generalized force);
+//!   actuators: tension along the path; `CoordinateActuator`s: generalized force;
+//!   `PointActuator`s and `TorqueActuator`s: a force at a body point, a torque pair, [`BodyLoad`]);
 //! - `ExternalLoads`.
 //!
 //! Muscles and actuators without a value from a file apply no force: sinew does not model
@@ -14,8 +15,9 @@
 use crate::external_loads::ExternalLoads;
 use sinew_dynamics::inverse::AppliedLoads;
 use sinew_kinematics::path::{PathData, PathSet};
-use sinew_kinematics::{KinematicsData, Tree};
+use sinew_kinematics::{KinematicsData, NodeId, Tree};
 use sinew_model::io::table::Table;
+use sinew_model::math::spatial::Vec3;
 use sinew_model::{Error, ForceId, ForceKind, Model};
 use std::path::{Path, PathBuf};
 
@@ -38,7 +40,81 @@ pub struct ActuatorForces {
 
 /// True for the force kinds OpenSim lists in `Model::getActuators()`.
 fn is_actuator(kind: &ForceKind) -> bool {
-    matches!(kind, ForceKind::Muscle { .. } | ForceKind::PathActuator { .. } | ForceKind::CoordinateActuator { .. })
+    matches!(kind, ForceKind::Muscle { .. } | ForceKind::PathActuator { .. } | ForceKind::CoordinateActuator { .. } | ForceKind::PointActuator(_) | ForceKind::TorqueActuator(_))
+}
+
+/// The body load of a `PointActuator` or `TorqueActuator` at the current pose, in ground.
+#[derive(Clone, Copy, Debug)]
+pub enum BodyLoad {
+    /// A force (N) at a ground point (m) on a node.
+    Point {
+        /// Node the force acts on.
+        node: NodeId,
+        /// Application point in ground, m.
+        point_g: Vec3,
+        /// Force in ground, N.
+        force_g: Vec3,
+    },
+    /// A torque (N m, ground) on node A and its opposite on node B.
+    Torque {
+        /// Node receiving `+torque`.
+        node_a: NodeId,
+        /// Node receiving `-torque`.
+        node_b: NodeId,
+        /// Torque on A in ground, N m.
+        torque_g: Vec3,
+    },
+}
+
+impl BodyLoad {
+    /// The load of `kind` (a `PointActuator` or `TorqueActuator`; `None` for other kinds)
+    /// applying `force` (N or N m, i.e. control * optimal force or an override value).
+    #[inline]
+    pub fn of(kind: &ForceKind, force: f64, tree: &Tree, kin: &KinematicsData) -> Option<BodyLoad> {
+        match kind {
+            ForceKind::PointActuator(p) => {
+                let node = tree.node_of(p.body);
+                let (point_g, force_g) = p.load_in_ground(&kin.node_pose[node.idx()], force);
+                Some(BodyLoad::Point { node, point_g, force_g })
+            }
+            ForceKind::TorqueActuator(t) => {
+                let node_a = tree.node_of(t.body_a);
+                Some(BodyLoad::Torque { node_a, node_b: tree.node_of(t.body_b), torque_g: t.torque_in_ground(&kin.node_pose[node_a.idx()].rotation, force) })
+            }
+            _ => None,
+        }
+    }
+
+    /// Adds the load to `loads` (nothing is added to ground).
+    #[inline]
+    pub fn add_to(&self, loads: &mut AppliedLoads) {
+        match *self {
+            BodyLoad::Point { node, point_g, force_g } => {
+                if node.0 != 0 {
+                    loads.add_point_force(node, &point_g, &force_g);
+                }
+            }
+            BodyLoad::Torque { node_a, node_b, torque_g } => {
+                for (n, m) in [(node_a, torque_g), (node_b, -torque_g)] {
+                    if n.0 != 0 {
+                        loads.node_wrench[n.idx()].m += m;
+                    }
+                }
+            }
+        }
+    }
+
+    /// Adds the generalized force `J^T` of the load to `tau` (length nu).
+    #[inline]
+    pub fn add_generalized(&self, tree: &Tree, kin: &KinematicsData, tau: &mut [f64]) {
+        match *self {
+            BodyLoad::Point { node, point_g, force_g } => kin.add_spatial_force(tree, node, &point_g.cross(&force_g), &force_g, tau),
+            BodyLoad::Torque { node_a, node_b, torque_g } => {
+                kin.add_spatial_force(tree, node_a, &torque_g, &Vec3::zeros(), tau);
+                kin.add_spatial_force(tree, node_b, &-torque_g, &Vec3::zeros(), tau);
+            }
+        }
+    }
 }
 
 impl ActuatorForces {
@@ -129,6 +205,8 @@ pub struct ModelForces<'a> {
     path_override: Vec<Option<usize>>,
     /// Coordinate actuators overridden: (coordinate index, index into `applied`).
     coord_override: Vec<(usize, usize)>,
+    /// Point and torque actuators overridden: (force, index into `applied`).
+    body_override: Vec<(ForceId, usize)>,
 }
 
 impl<'a> ModelForces<'a> {
@@ -138,6 +216,7 @@ impl<'a> ModelForces<'a> {
         let mut spring = vec![false; np];
         let mut path_override = vec![None; np];
         let mut coord_override = Vec::new();
+        let mut body_override = Vec::new();
         for (pi, f) in paths.force.iter().enumerate() {
             spring[pi] = options.path_springs && matches!(model.forces[f.idx()].kind, ForceKind::PathSpring { .. });
         }
@@ -149,6 +228,7 @@ impl<'a> ModelForces<'a> {
                 }
                 match &f.kind {
                     ForceKind::CoordinateActuator { coord, .. } => coord_override.push((coord.idx(), k)),
+                    ForceKind::PointActuator(_) | ForceKind::TorqueActuator(_) => body_override.push((*fid, k)),
                     _ => {
                         if let Some(pi) = paths.index_of(*fid) {
                             path_override[pi] = Some(k);
@@ -158,12 +238,12 @@ impl<'a> ModelForces<'a> {
             }
         }
         let data = paths.paths.iter().map(|p| PathData::new(p, tree.nu)).collect();
-        ModelForces { model, tree, paths, options, data, spring, path_override, coord_override }
+        ModelForces { model, tree, paths, options, data, spring, path_override, coord_override, body_override }
     }
 
     /// True if nothing would ever be applied.
     pub fn is_empty(&self) -> bool {
-        !self.spring.iter().any(|s| *s) && self.path_override.iter().all(|o| o.is_none()) && self.coord_override.is_empty() && self.options.external_loads.is_none()
+        !self.spring.iter().any(|s| *s) && self.path_override.iter().all(|o| o.is_none()) && self.coord_override.is_empty() && self.body_override.is_empty() && self.options.external_loads.is_none()
     }
 
     /// Adds the forces at time `t` and state (q, u) to `loads` (kinematics updated for q and u).
@@ -200,6 +280,11 @@ impl<'a> ModelForces<'a> {
         if let Some(af) = self.options.actuator_forces {
             for &(c, k) in &self.coord_override {
                 loads.mobility[c] += af.value_at(t, af.applied[k].1);
+            }
+            for &(fid, k) in &self.body_override {
+                if let Some(l) = BodyLoad::of(&model.forces[fid.idx()].kind, af.value_at(t, af.applied[k].1), tree, kin) {
+                    l.add_to(loads);
+                }
             }
         }
         if let Some(el) = self.options.external_loads {

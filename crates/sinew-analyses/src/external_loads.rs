@@ -182,7 +182,9 @@ impl ExternalLoads {
                         force_nodes.push(f);
                     }
                 }
-                "groups" => {}
+                // Default objects (prototypes of the GUI's setups); the ExternalForces sinew reads
+                // give every property they use.
+                "groups" | "defaults" => {}
                 "external_loads_model_kinematics_file" => {
                     if !unassigned(c.text().unwrap_or("")) {
                         warnings.push(format!(

@@ -16,7 +16,7 @@ use sinew_model::Model;
 pub const REACTION_SUFFIXES: [&str; 9] = ["fx", "fy", "fz", "mx", "my", "mz", "px", "py", "pz"];
 
 /// Builds the reaction requests as `JointReaction::setupReactionList` does: `joints` is
-/// `["ALL"]` (any case; every joint in model order) or joint names; `on` and `frames` hold
+/// `["ALL"]` (any case; every joint in JointSet order, as OpenSim) or joint names; `on` and `frames` hold
 /// one entry for all joints or one per joint (`child`/`parent`; `ground`, `child`, `parent`,
 /// a body name or a joint frame path such as `pin1/rod1_offset`).
 ///
@@ -24,7 +24,9 @@ pub const REACTION_SUFFIXES: [&str; 9] = ["fx", "fy", "fz", "mx", "my", "mz", "p
 /// is an error.
 pub fn reaction_requests(model: &Model, joints: &[String], on: &[String], frames: &[String]) -> Result<Vec<ReactionRequest>, String> {
     let joints: Vec<String> = if joints.is_empty() || (joints.len() == 1 && joints[0].eq_ignore_ascii_case("all")) {
-        model.joints.iter().map(|j| j.name.clone()).collect()
+        let mut set: Vec<&sinew_model::Joint> = model.joints.iter().collect();
+        set.sort_by_key(|j| j.set_index);
+        set.iter().map(|j| j.name.clone()).collect()
     } else {
         joints.to_vec()
     };
@@ -83,13 +85,14 @@ pub struct JointReactionInputs<'a> {
     pub external_loads: Option<&'a ExternalLoads>,
 }
 
-/// Computes the requested reactions at the state frames `rows` (indices into `states`).
+/// Computes the requested reactions at the state frames `rows` (indices into `states`, e.g. a
+/// range or [`crate::so::recorded_rows`]).
 pub fn run_joint_reaction(
     model: &Model,
     tree: &Tree,
     paths: &PathSet,
     states: &States,
-    rows: std::ops::Range<usize>,
+    rows: impl ExactSizeIterator<Item = usize>,
     requests: &[ReactionRequest],
     inputs: JointReactionInputs,
 ) -> JointReactionResult {

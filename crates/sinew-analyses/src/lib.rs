@@ -1,6 +1,7 @@
 //! sinew layer 4: OpenSim-compatible analyses (MuscleAnalysis, inverse dynamics,
 //! static optimization, joint reactions) and the motion preprocessing they share.
 
+pub mod analyze_tool;
 pub mod applied_forces;
 pub mod external_loads;
 pub mod inverse_dynamics;

@@ -7,10 +7,10 @@
 //! results sinew writes (integrator settings of the AnalyzeTool, `in_degrees`, IPOPT
 //! settings: sinew solves SO exactly), or is an error naming the element and line. In
 //! particular unknown elements, analysis types other than the three above, and options
-//! sinew does not implement (`speeds_file`, `force_set_files`, `replace_force_set = true`,
-//! `step_interval` other than 1, `use_model_force_set = false`, `use_muscle_physiology =
-//! false`, `forces_to_exclude` entries other than `Muscles`, body forces at joints, controllers,
-//! external loads with StaticOptimization) are errors rather than silently ignored.
+//! sinew does not implement (`speeds_file`, `step_interval` other than 1 in MuscleAnalysis,
+//! `use_model_force_set = false`, `forces_to_exclude` entries other than `Muscles`, body forces
+//! at joints, controllers) are errors rather than silently ignored. `force_set_files` (with
+//! `replace_force_set`) are read by [`sinew_model::io::osim::update_model_forces`].
 
 use sinew_model::io::osim::xml::{describe, elements, err, parse_f64, XmlErr};
 use sinew_model::Error;
@@ -87,6 +87,10 @@ pub struct AnalyzeSetup {
     pub input: AnalyzeInput,
     /// `external_loads_file`, resolved.
     pub external_loads_file: Option<PathBuf>,
+    /// `force_set_files`, resolved, in order (appended to the model's forces).
+    pub force_set_files: Vec<PathBuf>,
+    /// `replace_force_set`: the model's whole force set (muscles included) is removed first.
+    pub replace_force_set: bool,
     /// The analyses that are `on`, in file order.
     pub analyses: Vec<AnalysisSetup>,
     /// Elements accepted but without effect, for the user.
@@ -102,6 +106,10 @@ pub enum AnalysisSetup {
         name: String,
         /// `activation_exponent` (default 2).
         activation_exponent: f64,
+        /// `use_muscle_physiology` (default true).
+        use_muscle_physiology: bool,
+        /// `step_interval` (default 1).
+        step_interval: usize,
     },
     /// `<JointReaction>`.
     JointReaction {
@@ -115,6 +123,8 @@ pub enum AnalysisSetup {
         apply_on_bodies: Vec<String>,
         /// `express_in_frame` (default `ground`).
         express_in_frame: Vec<String>,
+        /// `step_interval` (default 1).
+        step_interval: usize,
     },
     /// `<MuscleAnalysis>`.
     MuscleAnalysis {
@@ -300,11 +310,12 @@ fn parse_analyze(tool: Node, path: &Path, dir: &Path) -> Result<AnalyzeSetup, Xm
         time_range_s: (0.0, 1.0),
         input: AnalyzeInput::States(PathBuf::new()),
         external_loads_file: None,
+        force_set_files: Vec::new(),
+        replace_force_set: false,
         analyses: Vec::new(),
         notes: Vec::new(),
     };
     let (mut model, mut coords, mut states, mut lowpass) = (None, None, None, None);
-    let mut external_at = None;
     let note = |c: Node, why: &str| format!("{}:{}: <{}> is ignored: {why}", path.display(), line_of(c), c.tag_name().name());
     for c in elements(tool) {
         match c.tag_name().name() {
@@ -327,20 +338,9 @@ fn parse_analyze(tool: Node, path: &Path, dir: &Path) -> Result<AnalyzeSetup, Xm
                 }
             }
             "lowpass_cutoff_frequency_for_coordinates" => lowpass = Some(number(c)?),
-            "external_loads_file" => {
-                s.external_loads_file = file_value(c).map(|v| resolve(dir, &v));
-                external_at = Some(c);
-            }
-            "replace_force_set" => {
-                if boolean(c)? {
-                    return Err(err(c, "replace_force_set = true is not supported (force_set_files are not read)"));
-                }
-            }
-            "force_set_files" => {
-                if !list(c).is_empty() {
-                    return Err(err(c, "force_set_files are not supported: add the forces to the model file"));
-                }
-            }
+            "external_loads_file" => s.external_loads_file = file_value(c).map(|v| resolve(dir, &v)),
+            "replace_force_set" => s.replace_force_set = boolean(c)?,
+            "force_set_files" => s.force_set_files = list(c).iter().map(|v| resolve(dir, v)).collect(),
             "solve_for_equilibrium_for_auxiliary_states" => {
                 if boolean(c)? {
                     s.notes.push(note(c, "muscle states do not enter the results sinew writes (SO forces, reactions on given forces, path kinematics)"));
@@ -388,9 +388,6 @@ fn parse_analyze(tool: Node, path: &Path, dir: &Path) -> Result<AnalyzeSetup, Xm
     if s.analyses.is_empty() {
         return Err(err(tool, "no analysis is on"));
     }
-    if s.external_loads_file.is_some() && s.analyses.iter().any(|a| matches!(a, AnalysisSetup::StaticOptimization { .. })) {
-        return Err(err(external_at.expect("element seen"), "external loads with StaticOptimization are not supported yet (sinew's static optimization takes no external loads)"));
-    }
     Ok(s)
 }
 
@@ -406,6 +403,7 @@ fn parse_analysis(a: Node, dir: &Path) -> Result<Option<AnalysisSetup>, XmlErr> 
     let name = a.attribute("name").unwrap_or(kind).to_string();
     let mut on = true;
     let mut exponent = 2.0;
+    let (mut physiology, mut step_interval) = (true, 1usize);
     let (mut forces_file, mut joints, mut on_bodies, mut frames) = (None, vec!["ALL".to_string()], vec!["child".to_string()], vec!["ground".to_string()]);
     let (mut muscles, mut coords, mut moments) = (vec!["all".to_string()], vec!["all".to_string()], false);
     for c in elements(a) {
@@ -414,20 +412,20 @@ fn parse_analysis(a: Node, dir: &Path) -> Result<Option<AnalysisSetup>, XmlErr> 
             (_, "start_time") | (_, "end_time") | (_, "in_degrees") => {}
             (_, "step_interval") => {
                 let v = number(c)?;
-                if v != 1.0 {
-                    return Err(err(c, format!("step_interval {v} is not supported (only 1: every frame)")));
+                if !(v >= 1.0 && v.fract() == 0.0 && v < 1e9) {
+                    return Err(err(c, format!("step_interval must be a positive integer, is {v}")));
                 }
+                if kind == "MuscleAnalysis" && v != 1.0 {
+                    return Err(err(c, format!("step_interval {v} is not supported in MuscleAnalysis (only 1: every frame)")));
+                }
+                step_interval = v as usize;
             }
             ("StaticOptimization", "use_model_force_set") => {
                 if !boolean(c)? {
                     return Err(err(c, "use_model_force_set = false is not supported (use the CLI's --reserves auto for coordinate actuators)"));
                 }
             }
-            ("StaticOptimization", "use_muscle_physiology") => {
-                if !boolean(c)? {
-                    return Err(err(c, "use_muscle_physiology = false is not supported"));
-                }
-            }
+            ("StaticOptimization", "use_muscle_physiology") => physiology = boolean(c)?,
             ("StaticOptimization", "activation_exponent") => {
                 exponent = number(c)?;
                 if !(exponent >= 1.0 && exponent.is_finite()) {
@@ -450,8 +448,8 @@ fn parse_analysis(a: Node, dir: &Path) -> Result<Option<AnalysisSetup>, XmlErr> 
         return Ok(None);
     }
     Ok(Some(match kind {
-        "StaticOptimization" => AnalysisSetup::StaticOptimization { name, activation_exponent: exponent },
-        "JointReaction" => AnalysisSetup::JointReaction { name, forces_file, joint_names: joints, apply_on_bodies: on_bodies, express_in_frame: frames },
+        "StaticOptimization" => AnalysisSetup::StaticOptimization { name, activation_exponent: exponent, use_muscle_physiology: physiology, step_interval },
+        "JointReaction" => AnalysisSetup::JointReaction { name, forces_file, joint_names: joints, apply_on_bodies: on_bodies, express_in_frame: frames, step_interval },
         _ => AnalysisSetup::MuscleAnalysis { name, muscle_list: muscles, coordinate_list: coords, compute_moments: moments },
     }))
 }

@@ -101,7 +101,7 @@ impl<'s> Engine<'s> {
         let model = &study.model;
         let tree = Tree::new(model);
         let paths = PathSet::new(model, &tree);
-        let settings = SoSettings { exponent: study.exponent, reserve_optimal_force: study.reserve_optimal_force, time_range: None, record_problems: false };
+        let settings = SoSettings { exponent: study.exponent, reserve_optimal_force: study.reserve_optimal_force, ..Default::default() };
         let acts = actuators(model, &paths, &settings)?;
         let free = free_coordinates(model);
         let reaction = study.objective.joint.as_ref().map(|j| {
@@ -307,6 +307,11 @@ impl<'s> Engine<'s> {
                                 }
                             }
                             ActuatorKind::Coordinate { coord, .. } => loads.mobility[*coord] += f,
+                            ActuatorKind::Body { force, .. } => {
+                                if let Some(l) = sinew_analyses::applied_forces::BodyLoad::of(&model.forces[force.idx()].kind, f, tree, kin) {
+                                    l.add_to(loads);
+                                }
+                            }
                         }
                     }
                     let dctx = FrameContext { model, tree, kin, q, u, time: fr.time, id_tau: &mc.id_tau[fi], gravity_tau: &mc.gravity_tau[fi] };

@@ -11,7 +11,12 @@ use sinew_dynamics::muscle::CompiledMuscle;
 use sinew_kinematics::path::{PathData, PathSet};
 use sinew_kinematics::{KinematicsData, Tree};
 use sinew_model::math::data_spline::DataSpline;
+use sinew_model::math::spatial::Vec3;
+use crate::applied_forces::BodyLoad;
+use crate::external_loads::ExternalLoads;
+use sinew_dynamics::inverse::AppliedLoads;
 use sinew_model::{ForceKind, Model};
+use std::sync::Arc;
 
 /// What an SO variable drives.
 #[derive(Clone, Debug)]
@@ -22,6 +27,8 @@ pub enum ActuatorKind {
         path: usize,
         /// Compiled force law.
         law: Box<CompiledMuscle>,
+        /// Maximum isometric force, N (fOpt when `use_muscle_physiology` is false).
+        max_isometric_force_n: f64,
     },
     /// A path actuator (cable); tension = x * optimal force.
     Path {
@@ -35,6 +42,13 @@ pub enum ActuatorKind {
         /// Coordinate index.
         coord: usize,
         /// Optimal force (N m or N).
+        optimal_force: f64,
+    },
+    /// A `PointActuator` or `TorqueActuator` (the model force): force or torque = x * optimal force.
+    Body {
+        /// The force in the model.
+        force: sinew_model::ForceId,
+        /// Optimal force (N or N m).
         optimal_force: f64,
     },
 }
@@ -61,11 +75,19 @@ pub struct SoSettings {
     pub time_range: Option<(f64, f64)>,
     /// Keep each frame's equality system `(A, b)` in the result (for checks and debugging).
     pub record_problems: bool,
+    /// OpenSim's `use_muscle_physiology` (default true): muscle force per activation from the
+    /// active force-length-velocity law; false: `max_isometric_force` (an ideal force generator).
+    pub use_muscle_physiology: bool,
+    /// OpenSim's `step_interval` (default 1): analyse the first and last frame of the range and
+    /// those whose absolute row index is a multiple of it ([`recorded_rows`]).
+    pub step_interval: usize,
+    /// External loads (ground reactions): applied forces of the constant term `b`.
+    pub external_loads: Option<Arc<ExternalLoads>>,
 }
 
 impl Default for SoSettings {
     fn default() -> Self {
-        SoSettings { exponent: 2.0, reserve_optimal_force: None, time_range: None, record_problems: false }
+        SoSettings { exponent: 2.0, reserve_optimal_force: None, time_range: None, record_problems: false, use_muscle_physiology: true, step_interval: 1, external_loads: None }
     }
 }
 
@@ -144,7 +166,11 @@ pub fn actuators(model: &Model, paths: &PathSet, settings: &SoSettings) -> Resul
         match &f.kind {
             ForceKind::Muscle { params, .. } => {
                 let law = CompiledMuscle::try_new(params, Default::default()).map_err(|e| format!("muscle '{}': {e}", f.name))?;
-                out.push(Actuator { name: f.name.clone(), kind: ActuatorKind::Muscle { path: paths.index_of(fid).unwrap(), law: Box::new(law) }, bounds: params.control_range });
+                out.push(Actuator {
+                    name: f.name.clone(),
+                    kind: ActuatorKind::Muscle { path: paths.index_of(fid).unwrap(), law: Box::new(law), max_isometric_force_n: params.max_isometric_force_n },
+                    bounds: params.control_range,
+                });
             }
             ForceKind::PathActuator { optimal_force_n, control_range, .. } => {
                 out.push(Actuator { name: f.name.clone(), kind: ActuatorKind::Path { path: paths.index_of(fid).unwrap(), optimal_force_n: *optimal_force_n }, bounds: *control_range })
@@ -152,6 +178,8 @@ pub fn actuators(model: &Model, paths: &PathSet, settings: &SoSettings) -> Resul
             ForceKind::CoordinateActuator { coord, optimal_force, control_range } => {
                 out.push(Actuator { name: f.name.clone(), kind: ActuatorKind::Coordinate { coord: coord.idx(), optimal_force: *optimal_force }, bounds: *control_range })
             }
+            ForceKind::PointActuator(p) => out.push(Actuator { name: f.name.clone(), kind: ActuatorKind::Body { force: fid, optimal_force: p.optimal_force_n }, bounds: p.control_range }),
+            ForceKind::TorqueActuator(t) => out.push(Actuator { name: f.name.clone(), kind: ActuatorKind::Body { force: fid, optimal_force: t.optimal_force_nm }, bounds: t.control_range }),
             ForceKind::PathSpring { .. } => {}
         }
     }
@@ -193,6 +221,19 @@ pub fn undriven_coordinates(model: &Model, tree: &Tree, paths: &PathSet, acts: &
     for a in acts {
         match &a.kind {
             ActuatorKind::Coordinate { coord, .. } => driven[*coord] = true,
+            ActuatorKind::Body { force, .. } => {
+                // A body load drives the mobilities that move one of its bodies but not the other.
+                let (a, b) = match &model.forces[force.idx()].kind {
+                    ForceKind::PointActuator(p) => (tree.node_of(p.body), sinew_kinematics::NodeId(0)),
+                    ForceKind::TorqueActuator(t) => (tree.node_of(t.body_a), tree.node_of(t.body_b)),
+                    _ => continue,
+                };
+                for (k, d) in driven.iter_mut().enumerate() {
+                    if tree.mobility_moves(k, a) != tree.mobility_moves(k, b) {
+                        *d = true;
+                    }
+                }
+            }
             ActuatorKind::Muscle { path, .. } | ActuatorKind::Path { path, .. } => {
                 // A path drives every mobility between its first and last body.
                 for p in &paths.paths[*path].points {
@@ -218,6 +259,16 @@ pub fn analysis_rows(time: &[f64], range: Option<(f64, f64)>) -> std::ops::Range
     }
     let (a, b) = (find(t0), find(t1));
     a..(b + 1).max(a)
+}
+
+/// The rows an AnalyzeTool analysis with `step_interval` records within the range: the first
+/// and last row of [`analysis_rows`] (`begin` and `end`) and every row between whose absolute
+/// index in the states is a multiple of `step_interval` (`Analysis::proceed`; primer part 2 §4.6).
+pub fn recorded_rows(time: &[f64], range: Option<(f64, f64)>, step_interval: usize) -> Vec<usize> {
+    let rows = analysis_rows(time, range);
+    let (first, last) = (rows.start, rows.end.saturating_sub(1));
+    let n = step_interval.max(1);
+    rows.filter(|&i| i == first || i == last || i % n == 0).collect()
 }
 
 /// One frame's static-optimization problem, built once per motion and reusable across designs:
@@ -265,8 +316,9 @@ pub fn build_frames(model: &Model, tree: &Tree, paths: &PathSet, states: &States
     let mut pdata: Vec<PathData> = paths.paths.iter().map(|p| PathData::new(p, nu)).collect();
     let mut gen = vec![0.0; nu];
     let mut udot = vec![0.0; nu];
+    let mut loads = AppliedLoads::new(tree);
     let mut out = Vec::new();
-    for f in analysis_rows(&states.time, settings.time_range) {
+    for f in recorded_rows(&states.time, settings.time_range, settings.step_interval) {
         let t = states.time[f];
         let (q, u) = (&states.q[f], &states.u[f]);
         kin.update_positions(tree, q);
@@ -289,6 +341,19 @@ pub fn build_frames(model: &Model, tree: &Tree, paths: &PathSet, states: &States
                 }
             }
         }
+        // External loads (ground reactions) are applied forces too.
+        if let Some(el) = &settings.external_loads {
+            loads.clear();
+            el.apply(t, tree, &kin, &mut loads);
+            for (n, w) in loads.node_wrench.iter().enumerate().skip(1) {
+                if w.m != Vec3::zeros() || w.f != Vec3::zeros() {
+                    kin.add_spatial_force(tree, sinew_kinematics::NodeId(n as u32), &w.m, &w.f, &mut gen);
+                }
+            }
+            for (g, m) in gen.iter_mut().zip(&loads.mobility) {
+                *g += m;
+            }
+        }
         sys.accelerations(&gen, &mut udot);
         let mut fr = SoFrame {
             time: t,
@@ -303,9 +368,9 @@ pub fn build_frames(model: &Model, tree: &Tree, paths: &PathSet, states: &States
         for (j, a) in acts.iter().enumerate() {
             gen.iter_mut().for_each(|v| *v = 0.0);
             match &a.kind {
-                ActuatorKind::Muscle { path, law } => {
+                ActuatorKind::Muscle { path, law, max_isometric_force_n } => {
                     let d = &pdata[*path];
-                    fr.force_per_control[j] = law.active_force_per_activation(d.length_m, d.lengthening_speed_mps);
+                    fr.force_per_control[j] = if settings.use_muscle_physiology { law.active_force_per_activation(d.length_m, d.lengthening_speed_mps) } else { *max_isometric_force_n };
                     for k in 0..nu {
                         gen[k] = fr.force_per_control[j] * d.unit_generalized_force[k];
                     }
@@ -319,6 +384,12 @@ pub fn build_frames(model: &Model, tree: &Tree, paths: &PathSet, states: &States
                 ActuatorKind::Coordinate { coord, optimal_force } => {
                     fr.force_per_control[j] = *optimal_force;
                     gen[*coord] = *optimal_force;
+                }
+                ActuatorKind::Body { force, optimal_force } => {
+                    fr.force_per_control[j] = *optimal_force;
+                    if let Some(l) = BodyLoad::of(&model.forces[force.idx()].kind, *optimal_force, tree, &kin) {
+                        l.add_generalized(tree, &kin, &mut gen);
+                    }
                 }
             }
             for r in 0..m {

@@ -1,6 +1,7 @@
 //! Helpers shared by the subcommands: model and motion loading, table writing.
 
 use anyhow::{Context, Result};
+use sinew_analyses::external_loads::ExternalLoads;
 use sinew_analyses::motion::{map_table_with, MappedMotion};
 use sinew_model::io::osim::{load_osim_with, LoadOptions};
 use sinew_model::io::table::Table;
@@ -27,10 +28,30 @@ pub struct ModelMotion {
 impl ModelMotion {
     /// Loads the model and maps the motion onto it.
     pub fn load(&self) -> Result<(Model, MappedMotion)> {
-        let model = load_osim_with(&self.model, &LoadOptions { muscle_type: self.muscle_type.clone() })?;
+        self.load_with_actuators(&[])
+    }
+
+    /// Loads the model, appends the actuators of ForceSet files (as AnalyzeTool's
+    /// `force_set_files`) and maps the motion onto it.
+    pub fn load_with_actuators(&self, actuator_files: &[PathBuf]) -> Result<(Model, MappedMotion)> {
+        let mut model = load_osim_with(&self.model, &LoadOptions { muscle_type: self.muscle_type.clone() })?;
+        sinew_model::io::osim::update_model_forces(&mut model, false, actuator_files)?;
         let table = Table::read(&self.motion)?;
         let mapped = map_table_with(&model, &table, &self.motion, self.ignore_extra_columns)?;
         Ok((model, mapped))
+    }
+}
+
+impl ModelMotion {
+    /// Reads an ExternalLoads file for `model` (its data file relative to the working
+    /// directory, then to the XML file) and prints its warnings.
+    pub fn external_loads(&self, file: &Option<PathBuf>, model: &Model) -> Result<Option<ExternalLoads>> {
+        let Some(p) = file else { return Ok(None) };
+        let el = ExternalLoads::load(p, model, &std::env::current_dir().context("reading the working directory")?)?;
+        for w in &el.warnings {
+            eprintln!("warning: {w}");
+        }
+        Ok(Some(el))
     }
 }
 

@@ -137,6 +137,14 @@ pub fn run(a: Args) -> Result<()> {
                 devices += 1;
                 println!("  {:<24} CoordinateActuator on {} optimal force {optimal_force}", f.name, m.coordinates[coord.idx()].name)
             }
+            ForceKind::PointActuator(p) => {
+                devices += 1;
+                println!("  {:<24} PointActuator on {} optimal force {} N", f.name, m.bodies[p.body.idx()].name, p.optimal_force_n)
+            }
+            ForceKind::TorqueActuator(t) => {
+                devices += 1;
+                println!("  {:<24} TorqueActuator on {} / {} optimal force {} N m", f.name, m.bodies[t.body_a.idx()].name, m.bodies[t.body_b.idx()].name, t.optimal_force_nm)
+            }
             ForceKind::Muscle { .. } => {}
         }
     }

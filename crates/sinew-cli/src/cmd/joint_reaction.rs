@@ -3,10 +3,9 @@
 use super::common::{out_dir, ModelMotion};
 use anyhow::{anyhow, Context, Result};
 use sinew_analyses::applied_forces::ActuatorForces;
-use sinew_analyses::external_loads::ExternalLoads;
 use sinew_analyses::joint_reaction_analysis::{reaction_requests, run_joint_reaction, JointReactionInputs, JointReactionResult};
 use sinew_analyses::preprocess::analysis_states;
-use sinew_analyses::so::analysis_rows;
+use sinew_analyses::so::recorded_rows;
 use sinew_kinematics::path::PathSet;
 use sinew_kinematics::Tree;
 use sinew_model::io::table::Table;
@@ -40,6 +39,14 @@ pub struct Args {
     /// OpenSim ExternalLoads XML file.
     #[arg(long)]
     external_loads: Option<PathBuf>,
+    /// OpenSim ForceSet file of actuators appended to the model (CoordinateActuator,
+    /// PointActuator, TorqueActuator), whose values --forces may then give.
+    #[arg(long)]
+    actuators: Vec<PathBuf>,
+    /// Analyse the first and last frame and every frame whose row index is a multiple of this
+    /// (OpenSim's step_interval).
+    #[arg(long, default_value_t = 1)]
+    step_interval: usize,
     #[command(flatten)]
     window: super::common::TimeWindow,
     /// Output folder; the file is `<model>_JointReaction_ReactionLoads.sto`.
@@ -78,7 +85,7 @@ pub fn write_reactions(path: &Path, res: &JointReactionResult, precision: usize)
 
 /// Runs the analysis and writes the file.
 pub fn run(a: Args) -> Result<()> {
-    let (model, mapped) = a.io.load()?;
+    let (model, mapped) = a.io.load_with_actuators(&a.actuators)?;
     let states = analysis_states(&model, &mapped, a.window.lowpass_hz, &a.io.motion)?;
     let tree = Tree::new(&model);
     let paths = PathSet::new(&model, &tree);
@@ -95,18 +102,15 @@ pub fn run(a: Args) -> Result<()> {
             );
         }
     }
-    let external = match &a.external_loads {
-        Some(p) => Some(ExternalLoads::load(p, &model, &std::env::current_dir().context("reading the working directory")?)?),
-        None => None,
-    };
+    let external = a.io.external_loads(&a.external_loads, &model)?;
     let range = a.window.range();
-    let rows = analysis_rows(&states.time, range);
-    if rows.is_empty() {
+    let rows = recorded_rows(&states.time, range, a.step_interval);
+    let (Some(&first), Some(&last)) = (rows.first(), rows.last()) else {
         return Err(anyhow!("{}: no frame in the requested time range", a.io.motion.display()));
-    }
-    let (t0, t1) = (states.time[rows.start], states.time[rows.end - 1]);
+    };
+    let (t0, t1) = (states.time[first], states.time[last]);
     if let Some(el) = &external {
-        for w in el.warnings.iter().cloned().chain(el.range_warning(t0, t1)) {
+        if let Some(w) = el.range_warning(t0, t1) {
             eprintln!("warning: {w}");
         }
     }
@@ -117,7 +121,7 @@ pub fn run(a: Args) -> Result<()> {
         }
     }
     let clock = std::time::Instant::now();
-    let res = run_joint_reaction(&model, &tree, &paths, &states, rows, &requests, JointReactionInputs { actuator_forces: forces.as_ref(), external_loads: external.as_ref() });
+    let res = run_joint_reaction(&model, &tree, &paths, &states, rows.into_iter(), &requests, JointReactionInputs { actuator_forces: forces.as_ref(), external_loads: external.as_ref() });
     let dt = clock.elapsed().as_secs_f64();
     out_dir(&a.out)?;
     let path = a.out.join(format!("{}_JointReaction_ReactionLoads.sto", model.name));

@@ -12,8 +12,9 @@ use sinew_analyses::joint_reaction_analysis::{reaction_requests, run_joint_react
 use sinew_analyses::motion::{map_table_with, MissingCoordinate, States};
 use sinew_analyses::muscle_analysis::{run_muscle_analysis, MomentArmMethod, MuscleAnalysisOptions};
 use sinew_analyses::preprocess::PreparedMotion;
-use sinew_analyses::setup::{result_path, AnalysisSetup, AnalyzeInput, AnalyzeSetup, InverseDynamicsSetup, ToolSetup};
-use sinew_analyses::so::{analysis_rows, run_static_optimization, FrameStatus, SoSettings};
+use sinew_analyses::setup::{result_path, AnalysisSetup, AnalyzeSetup, InverseDynamicsSetup, ToolSetup};
+use sinew_analyses::analyze_tool::{analyze_external_loads, analyze_model, analyze_states, so_settings};
+use sinew_analyses::so::{analysis_rows, recorded_rows, run_static_optimization, FrameStatus};
 use sinew_kinematics::path::PathSet;
 use sinew_kinematics::{KinematicsData, Tree};
 use sinew_model::io::osim::{load_osim_with, LoadOptions};
@@ -127,30 +128,6 @@ fn run_id(s: &InverseDynamicsSetup, a: &Args) -> Result<()> {
     Ok(())
 }
 
-/// The analysis states, as AnalyzeTool forms them.
-fn analyze_states(model: &Model, s: &AnalyzeSetup) -> Result<States> {
-    match &s.input {
-        AnalyzeInput::Coordinates { path, lowpass_hz } => {
-            let table = Table::read(path)?;
-            let mapped = map_table_with(model, &table, path, true)?;
-            Ok(PreparedMotion::new(model, &mapped, *lowpass_hz, MissingCoordinate::Zero, path)?.states(model))
-        }
-        AnalyzeInput::States(path) => {
-            let table = Table::read(path)?;
-            let mapped = map_table_with(model, &table, path, true)?;
-            let missing: Vec<&str> = (0..model.nq()).filter(|&c| mapped.values[c].is_some() && mapped.speeds[c].is_none()).map(|c| model.coordinates[c].name.as_str()).collect();
-            if !missing.is_empty() {
-                bail!(
-                    "{}: states_file has no speed column for {} (OpenSim would use the default speeds); give them, or use coordinates_file to have the speeds computed",
-                    path.display(),
-                    missing.join(", ")
-                );
-            }
-            Ok(mapped.states(model, MissingCoordinate::Zero, path)?)
-        }
-    }
-}
-
 const SO_ACTIVATION_DESCRIPTION: &[&str] = &["This file contains static optimization results.", ""];
 const FORCES_DESCRIPTION: &[&str] = &[
     "",
@@ -174,7 +151,7 @@ fn run_analyze(s: &AnalyzeSetup, a: &Args) -> Result<()> {
     for n in &s.notes {
         eprintln!("note: {n}");
     }
-    let model = load_model(&s.model_file, a)?;
+    let model = analyze_model(s, &LoadOptions { muscle_type: a.muscle_type.clone() })?;
     let states = analyze_states(&model, s)?;
     let rows = analysis_rows(&states.time, Some(s.time_range_s));
     if rows.is_empty() {
@@ -182,7 +159,10 @@ fn run_analyze(s: &AnalyzeSetup, a: &Args) -> Result<()> {
     }
     let tree = Tree::new(&model);
     let paths = PathSet::new(&model, &tree);
-    let external = external_loads(&s.external_loads_file, &model, &s.file)?;
+    let external = analyze_external_loads(s, &model)?.map(std::sync::Arc::new);
+    for w in external.iter().flat_map(|e| &e.warnings) {
+        eprintln!("warning: {w}");
+    }
     if let Some(w) = external.as_ref().and_then(|e| e.range_warning(states.time[rows.start], states.time[rows.end - 1])) {
         eprintln!("warning: {w}");
     }
@@ -192,18 +172,14 @@ fn run_analyze(s: &AnalyzeSetup, a: &Args) -> Result<()> {
     for an in &s.analyses {
         let prefix = format!("{}_{}", s.name, an.name());
         match an {
-            AnalysisSetup::StaticOptimization { activation_exponent, .. } => {
-                let settings = SoSettings { exponent: *activation_exponent, reserve_optimal_force: None, time_range: Some(s.time_range_s), record_problems: false };
+            AnalysisSetup::StaticOptimization { .. } => {
+                let settings = so_settings(s, an, external.clone()).expect("a StaticOptimization analysis");
                 let res = run_static_optimization(&model, &tree, &paths, &states, &settings).map_err(|e| anyhow!("{}: {e}", s.model_file.display()))?;
-                for (t, st) in res.time.iter().zip(&res.status) {
-                    if *st != FrameStatus::Solved {
-                        eprintln!("warning: static optimization frame t = {t}: {st:?}");
-                    }
-                }
+                report_failed_frames(&res);
                 write_table(&result_path(&dir, &format!("{prefix}_activation")), "Static Optimization", SO_ACTIVATION_DESCRIPTION, &res.names, &res.time, &res.activation, prec)?;
                 write_table(&result_path(&dir, &format!("{prefix}_force")), "ModelForces", FORCES_DESCRIPTION, &res.names, &res.time, &res.force, prec)?;
             }
-            AnalysisSetup::JointReaction { forces_file, joint_names, apply_on_bodies, express_in_frame, .. } => {
+            AnalysisSetup::JointReaction { forces_file, joint_names, apply_on_bodies, express_in_frame, step_interval, .. } => {
                 let forces = match forces_file {
                     Some(p) => Some(ActuatorForces::read(&model, p)?),
                     None => None,
@@ -212,7 +188,8 @@ fn run_analyze(s: &AnalyzeSetup, a: &Args) -> Result<()> {
                     eprintln!("warning: {}: no column for actuator '{m}': it and every later actuator apply no force", forces_file.as_ref().unwrap().display());
                 }
                 let requests = reaction_requests(&model, joint_names, apply_on_bodies, express_in_frame).map_err(|e| anyhow!("{}: analysis '{}': {e}", s.file.display(), an.name()))?;
-                let res = run_joint_reaction(&model, &tree, &paths, &states, rows.clone(), &requests, JointReactionInputs { actuator_forces: forces.as_ref(), external_loads: external.as_ref() });
+                let jr_rows = recorded_rows(&states.time, Some(s.time_range_s), *step_interval);
+                let res = run_joint_reaction(&model, &tree, &paths, &states, jr_rows.into_iter(), &requests, JointReactionInputs { actuator_forces: forces.as_ref(), external_loads: external.as_deref() });
                 let p = result_path(&dir, &format!("{prefix}_ReactionLoads"));
                 write_reactions(&p, &res, prec)?;
                 println!("wrote {}", p.display());
@@ -223,6 +200,21 @@ fn run_analyze(s: &AnalyzeSetup, a: &Args) -> Result<()> {
         }
     }
     Ok(())
+}
+
+/// Prints every frame static optimization did not solve, with the acceleration it misses per
+/// coordinate for an infeasible frame.
+pub fn report_failed_frames(res: &sinew_analyses::so::SoResult) {
+    for (t, st) in res.time.iter().zip(&res.status) {
+        match st {
+            FrameStatus::Solved => {}
+            FrameStatus::Infeasible(miss) => {
+                let worst = miss.iter().filter(|(_, v)| v.abs() > 1e-9).map(|(c, v)| format!("{c} {v:.3e}")).collect::<Vec<_>>();
+                eprintln!("warning: static optimization frame t = {t}: infeasible within the control bounds; acceleration missed (rad/s^2 or m/s^2): {}", worst.join(", "));
+            }
+            other => eprintln!("warning: static optimization frame t = {t}: {other:?}"),
+        }
+    }
 }
 
 #[allow(clippy::too_many_arguments)]

@@ -27,6 +27,21 @@ pub struct Args {
     reserve_optimal_force: f64,
     #[command(flatten)]
     window: super::common::TimeWindow,
+    /// OpenSim ExternalLoads XML file (e.g. ground reactions): applied forces, as in OpenSim's SO.
+    #[arg(long)]
+    external_loads: Option<PathBuf>,
+    /// OpenSim ForceSet file of actuators appended to the model (CoordinateActuator,
+    /// PointActuator, TorqueActuator: residuals and reserves, as AnalyzeTool's force_set_files).
+    #[arg(long)]
+    actuators: Vec<PathBuf>,
+    /// Muscles as ideal force generators (force = activation * max isometric force), as
+    /// OpenSim's `use_muscle_physiology = false`.
+    #[arg(long)]
+    no_muscle_physiology: bool,
+    /// Analyse the first and last frame and every frame whose row index is a multiple of this
+    /// (OpenSim's step_interval).
+    #[arg(long, default_value_t = 1)]
+    step_interval: usize,
     /// Output folder.
     #[arg(long)]
     out: PathBuf,
@@ -37,7 +52,8 @@ pub struct Args {
 
 /// Runs SO and writes activations, forces and a summary.
 pub fn run(a: Args) -> Result<()> {
-    let (model, mapped) = a.io.load()?;
+    let (model, mapped) = a.io.load_with_actuators(&a.actuators)?;
+    let external = a.io.external_loads(&a.external_loads, &model)?.map(std::sync::Arc::new);
     let states = analysis_states(&model, &mapped, a.window.lowpass_hz, &a.io.motion)?;
     let tree = Tree::new(&model);
     let paths = PathSet::new(&model, &tree);
@@ -50,7 +66,15 @@ pub fn run(a: Args) -> Result<()> {
         bail!("--exponent must be >= 1, is {}", a.exponent);
     }
     let range = a.window.range();
-    let settings = SoSettings { exponent: a.exponent, reserve_optimal_force: reserve, time_range: range, record_problems: false };
+    let settings = SoSettings {
+        exponent: a.exponent,
+        reserve_optimal_force: reserve,
+        time_range: range,
+        use_muscle_physiology: !a.no_muscle_physiology,
+        step_interval: a.step_interval.max(1),
+        external_loads: external,
+        ..Default::default()
+    };
     let t0 = std::time::Instant::now();
     let res = run_static_optimization(&model, &tree, &paths, &states, &settings).map_err(|e| anyhow::anyhow!("{}: {e}", a.io.model.display()))?;
     let dt = t0.elapsed().as_secs_f64();

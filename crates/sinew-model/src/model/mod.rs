@@ -7,9 +7,11 @@
 //! - `coordinates` are in tree order and each joint's coordinates are contiguous
 //!   (`Joint::coords`), so a coordinate index is also its mobility index in `q`, `u` and `tau`.
 
+pub mod body_actuator;
 pub mod edit;
 mod muscle;
 
+pub use body_actuator::{PointActuator, TorqueActuator};
 pub use muscle::*;
 
 use crate::ids::*;
@@ -79,6 +81,9 @@ pub struct Joint {
     pub child_frame: Transform,
     /// The joint's coordinates, contiguous, in joint order.
     pub coords: std::ops::Range<u32>,
+    /// Position in OpenSim's JointSet (file order; for old layouts, the order of the bodies that
+    /// hold the joints), which `joint_names = ALL` of a JointReaction follows.
+    pub set_index: u32,
 }
 
 impl Joint {
@@ -436,6 +441,10 @@ pub enum ForceKind {
         /// Control bounds.
         control_range: [f64; 2],
     },
+    /// `PointActuator`: force `control * optimal_force` at a body point.
+    PointActuator(PointActuator),
+    /// `TorqueActuator`: torque `control * optimal_force` between two bodies.
+    TorqueActuator(TorqueActuator),
 }
 
 impl ForceKind {
@@ -443,7 +452,7 @@ impl ForceKind {
     pub fn path(&self) -> Option<&GeometryPath> {
         match self {
             ForceKind::Muscle { path, .. } | ForceKind::PathSpring { path, .. } | ForceKind::PathActuator { path, .. } => Some(path),
-            ForceKind::CoordinateActuator { .. } => None,
+            ForceKind::CoordinateActuator { .. } | ForceKind::PointActuator(_) | ForceKind::TorqueActuator(_) => None,
         }
     }
 }

@@ -323,12 +323,12 @@ impl<'a, 'i> Builder<'a, 'i> {
         let mut raw: Vec<Option<RawJoint>> = raw.into_iter().map(Some).collect();
         for i in order {
             let r = raw[i].take().expect("each joint placed once");
-            self.add_joint(r)?;
+            self.add_joint(r, i as u32)?;
         }
         Ok(())
     }
 
-    fn add_joint(&mut self, mut r: RawJoint<'a, 'i>) -> XResult<()> {
+    fn add_joint(&mut self, mut r: RawJoint<'a, 'i>, set_index: u32) -> XResult<()> {
         let jid = JointId(self.joints.len() as u32);
         // Coordinate order: CustomJoint = first appearance over the axes, then unused ones.
         if r.type_name == "CustomJoint" {
@@ -448,6 +448,7 @@ impl<'a, 'i> Builder<'a, 'i> {
             parent_frame: r.parent_frame,
             child_frame: r.child_frame,
             coords: first..last,
+            set_index,
         });
         Ok(())
     }

@@ -105,6 +105,93 @@ fn required(node: Node, tag: &str) -> XResult<f64> {
     Ok(v)
 }
 
+/// Coordinate and body lookups for the actuator reader (the model being read, or a finished
+/// [`Model`] when a force-set file is appended to it).
+pub trait ComponentNames {
+    /// Coordinate by name, or an error at `node`.
+    fn coordinate(&self, node: Node, name: &str) -> XResult<CoordId>;
+    /// Body (or ground) by name or component path (`/bodyset/pelvis`, `/ground`), or an error at `node`.
+    fn body(&self, node: Node, name: &str) -> XResult<BodyId>;
+}
+
+impl ComponentNames for Builder<'_, '_> {
+    fn coordinate(&self, node: Node, name: &str) -> XResult<CoordId> {
+        self.coord(node, name)
+    }
+    fn body(&self, node: Node, name: &str) -> XResult<BodyId> {
+        Builder::body(self, node, strip_body_path(name))
+    }
+}
+
+impl ComponentNames for Model {
+    fn coordinate(&self, node: Node, name: &str) -> XResult<CoordId> {
+        self.coord_id(name.trim()).ok_or_else(|| err(node, format!("refers to coordinate '{}', which model '{}' does not have", name.trim(), self.name)))
+    }
+    fn body(&self, node: Node, name: &str) -> XResult<BodyId> {
+        let n = strip_body_path(name);
+        self.body_id(n).ok_or_else(|| {
+            let all: Vec<&str> = self.bodies.iter().map(|b| b.name.as_str()).collect();
+            err(node, format!("refers to body '{n}', which model '{}' does not have (bodies: {})", self.name, all.join(", ")))
+        })
+    }
+}
+
+/// `pelvis` from `pelvis`, `./bodyset/pelvis`, `/bodyset/pelvis` or `bodyset/pelvis`; `ground` from `/ground`.
+fn strip_body_path(name: &str) -> &str {
+    let v = name.trim().trim_start_matches("./").trim_start_matches('/');
+    v.strip_prefix("bodyset/").unwrap_or(v)
+}
+
+/// Reads a `CoordinateActuator`, `PointActuator` or `TorqueActuator`. Properties missing from
+/// `f` are taken from `proto` (the document's `<defaults>` object of that type) if given, else
+/// OpenSim's defaults (optimal force 1, controls unbounded, direction x, axis z,
+/// `torque_is_global` true, `point_is_global` and `force_is_global` false).
+pub fn read_scalar_actuator(f: Node, proto: Option<Node>, names: &dyn ComponentNames) -> XResult<ForceKind> {
+    let src = |tag: &str| if child(f, tag).is_some() { f } else { proto.filter(|d| child(*d, tag).is_some()).unwrap_or(f) };
+    let at = |tag: &str| child(src(tag), tag).unwrap_or(f);
+    let text = |tag: &str| prop_text(src(tag), tag).filter(|t| !t.is_empty() && *t != "Unassigned");
+    let flag = |tag: &str, default: bool| -> XResult<bool> { Ok(prop_bool(src(tag), tag)?.unwrap_or(default)) };
+    let vec = |tag: &str, default: Vec3| -> XResult<Vec3> { Ok(prop_vec3(src(tag), tag)?.unwrap_or(default)) };
+    let control_range = [prop_f64_or(src("min_control"), "min_control", f64::NEG_INFINITY)?, prop_f64_or(src("max_control"), "max_control", f64::INFINITY)?];
+    let optimal = prop_f64_or(src("optimal_force"), "optimal_force", 1.0)?;
+    let kind = f.tag_name().name();
+    let unit_of = |tag: &str, v: Vec3| crate::model::body_actuator::unit(v).ok_or_else(|| err(at(tag), format!("{kind} <{tag}> must be a non-zero vector, is {} {} {}", v.x, v.y, v.z)));
+    let body = |tag: &str| -> XResult<BodyId> {
+        let n = text(tag).ok_or_else(|| err(f, format!("{kind} without <{tag}>")))?;
+        names.body(at(tag), n)
+    };
+    Ok(match kind {
+        "CoordinateActuator" => {
+            let cn = text("coordinate").ok_or_else(|| err(f, "CoordinateActuator without <coordinate>"))?;
+            ForceKind::CoordinateActuator { coord: names.coordinate(at("coordinate"), cn)?, optimal_force: optimal, control_range }
+        }
+        "PointActuator" => {
+            let b = body("body")?;
+            if b.0 == 0 {
+                return Err(err(at("body"), "PointActuator <body> must be a body of the BodySet, not ground (OpenSim throws too)"));
+            }
+            ForceKind::PointActuator(PointActuator {
+                body: b,
+                point_m: vec("point", Vec3::zeros())?,
+                point_is_global: flag("point_is_global", false)?,
+                direction: unit_of("direction", vec("direction", Vec3::x())?)?,
+                force_is_global: flag("force_is_global", false)?,
+                optimal_force_n: optimal,
+                control_range,
+            })
+        }
+        "TorqueActuator" => ForceKind::TorqueActuator(TorqueActuator {
+            body_a: body("bodyA")?,
+            body_b: body("bodyB")?,
+            axis: unit_of("axis", vec("axis", Vec3::z())?)?,
+            torque_is_global: flag("torque_is_global", true)?,
+            optimal_force_nm: optimal,
+            control_range,
+        }),
+        other => return Err(err(f, format!("'{other}' is not a CoordinateActuator, PointActuator or TorqueActuator"))),
+    })
+}
+
 /// Reads the `ForceSet` (or old `ActuatorSet`).
 pub fn read_forces(b: &mut Builder) -> XResult<()> {
     let sets: Vec<Node> = crate::io::osim::xml::elements(b.model_node).filter(|c| matches!(c.tag_name().name(), "ForceSet" | "ActuatorSet")).collect();
@@ -133,15 +220,8 @@ pub fn read_forces(b: &mut Builder) -> XResult<()> {
                     optimal_force_n: prop_f64_or(f, "optimal_force", 1.0)?,
                     control_range: control_range(f, [f64::NEG_INFINITY, f64::INFINITY])?,
                 },
-                "CoordinateActuator" => {
-                    let cn = prop_text(f, "coordinate").ok_or_else(|| err(f, "CoordinateActuator without <coordinate>"))?;
-                    ForceKind::CoordinateActuator {
-                        coord: b.coord(f, cn)?,
-                        optimal_force: prop_f64_or(f, "optimal_force", 1.0)?,
-                        control_range: control_range(f, [f64::NEG_INFINITY, f64::INFINITY])?,
-                    }
-                }
-                other => return Err(err(f, format!("force type '{other}' is not supported (supported: Thelen2003Muscle, Thelen2003Muscle_Deprecated, Millard2012EquilibriumMuscle, RigidTendonMuscle, PathSpring, PathActuator, CoordinateActuator)"))),
+                "CoordinateActuator" | "PointActuator" | "TorqueActuator" => read_scalar_actuator(f, None, &*b)?,
+                other => return Err(err(f, format!("force type '{other}' is not supported (supported: Thelen2003Muscle, Thelen2003Muscle_Deprecated, Millard2012EquilibriumMuscle, RigidTendonMuscle, PathSpring, PathActuator, CoordinateActuator, PointActuator, TorqueActuator)"))),
             };
             if b.forces.iter().any(|o| o.name == fname) {
                 return Err(err(f, format!("duplicate force name '{fname}'")));

@@ -7,11 +7,15 @@
 //! line and element.
 
 mod bodies;
+mod force_set;
 mod forces;
 mod frames;
 pub mod functions;
 mod paths;
 pub mod xml;
+
+pub use force_set::{read_force_set_file, update_model_forces};
+pub use forces::{read_scalar_actuator, ComponentNames};
 
 use crate::error::{Error, Result};
 use crate::model::*;
