@@ -8,7 +8,9 @@ Writes into crates/sinew-analyses/tests/data/gait_so/:
                                        time range (to keep the reference small) and, where OpenSim can
                                        converge, optimizer_convergence_criterion 1e-10;
   <case>_StaticOptimization_activation.sto / _force.sto   OpenSim's SO outputs;
-  <case>_JointReaction_ReactionLoads.sto                  OpenSim's JointReaction on that force file.
+  <case>_opensim_frames.sto                               per SO frame: OpenSim's logged objective,
+                                                          constraint violation, and whether IPOPT failed;
+  <case>_jr_JointReaction_ReactionLoads.sto               OpenSim's JointReaction on that force file.
 
 Cases:
   jrl      Tutorials/Estimating_Joint_Reaction_Loads: the 92-muscle gait2392 model
@@ -24,6 +26,7 @@ Cases:
            (gait2354_CMC_Actuators.xml), external loads and time range, with its analyses replaced by
            StaticOptimization (the shipped Analyze setups run Kinematics/Actuation/BodyKinematics on CMC
            states) and the IK coordinates as input; criterion 1e-10.
+  g10_tol4, g2354_tol4: the same SO setups at OpenSim's default criterion 1e-4.
 
 Run with `pip install opensim==4.6`:  python3 scripts/make_gait_so_reference.py [jrl] [g10] [g2354]
 """
@@ -115,13 +118,39 @@ def analyze_setup(name, model, force_sets, loads, coords, lowpass, t0, t1, analy
 """ % (name, model, force_sets, t0, t1, analysis, loads, coords, lowpass)
 
 
+FRAME = re.compile(r"time = (\S+) Performance = (\S+) Constraint violation = (\S+)")
+
+
+def write_frame_status(case, log):
+    """<case>_opensim_frames.sto: per SO frame OpenSim's logged objective ("Performance"), constraint
+    violation and whether IPOPT failed there ("OPTIMIZATION FAILED": OpenSim then writes the last
+    iterate)."""
+    rows, failed = [], False
+    for line in open(log):
+        if "OPTIMIZATION FAILED" in line:
+            failed = True
+        m = FRAME.search(line)
+        if m:
+            rows.append((float(m.group(1)), float(m.group(2)), float(m.group(3)), 1 if failed else 0))
+            failed = False
+    with open(os.path.join(out_dir, case + "_opensim_frames.sto"), "w") as f:
+        f.write("OpenSim SO frames\nversion=1\nnRows=%d\nnColumns=4\ninDegrees=no\nendheader\n" % len(rows))
+        f.write("time\tperformance\tconstraint_violation\tfailed\n")
+        for r in rows:
+            f.write("%.12f\t%.12f\t%.6e\t%d\n" % r)
+    print("  %s: %d frames, %d failed" % (case, len(rows), sum(r[3] for r in rows)))
+
+
 def run(case, xml):
     """Writes <case>_setup.xml, runs it with OpenSim in a scratch results folder, keeps the outputs."""
     import opensim as osim
-    osim.Logger.setLevelString("error")
     setup = os.path.join(out_dir, case + "_setup.xml")
     open(setup, "w").write(xml)
     with tempfile.TemporaryDirectory() as work:
+        log = os.path.join(work, "opensim.log")
+        osim.Logger.setLevelString("info")
+        osim.Logger.removeFileSink()
+        osim.Logger.addFileSink(log)
         cwd = os.getcwd()
         os.chdir(out_dir)
         try:
@@ -132,6 +161,9 @@ def run(case, xml):
             print("%s: OpenSim %.1f s" % (case, time.time() - clock))
         finally:
             os.chdir(cwd)
+            osim.Logger.removeFileSink()
+        if not case.endswith("_jr"):
+            write_frame_status(case, log)
         for f in sorted(os.listdir(work)):
             if f.endswith(".sto"):
                 shutil.copy(os.path.join(work, f), os.path.join(out_dir, f))
@@ -139,8 +171,13 @@ def run(case, xml):
 
 
 def case(name, base, step_interval, tol):
-    """The SO run of a case, then JointReaction on OpenSim's SO forces (same setup otherwise)."""
+    """The SO run of a case, then JointReaction on OpenSim's SO forces (same setup otherwise).
+    At 1e-10 IPOPT fails ("Restoration failed") on every frame of g10 and g2354 and OpenSim writes
+    its last iterates, so those cases also run at OpenSim's default 1e-4 (<case>_tol4), where
+    every frame converges."""
     run(name, base % so_block(step_interval, tol))
+    if tol < 1e-4:
+        run(name + "_tol4", (base % so_block(step_interval, 1e-4)).replace('name="%s"' % name, 'name="%s_tol4"' % name))
     jr = base % jr_block(step_interval, "%s_StaticOptimization_force.sto" % name)
     run(name + "_jr", jr.replace('name="%s"' % name, 'name="%s_jr"' % name))
 
@@ -172,6 +209,10 @@ def main():
     what = sys.argv[1:] or ["g10", "g2354", "jrl"]
     for w in what:
         {"jrl": jrl, "g10": g10, "g2354": g2354}[w]()
+    # OpenSim's default log file, written into the folder the tool ran in.
+    stray = os.path.join(out_dir, "opensim.log")
+    if os.path.exists(stray):
+        os.remove(stray)
 
 
 if __name__ == "__main__":

@@ -177,7 +177,7 @@ impl ExternalLoads {
                 "objects" => {
                     for f in elements(c) {
                         if f.tag_name().name() != "ExternalForce" {
-                            return Err(err(f, "only ExternalForce objects are supported in an ExternalLoads file"));
+                            return Err(err(f, format!("only ExternalForce objects are supported in an ExternalLoads file, not {} (OpenSim 4.6 refuses it too: \"Attempting to append invalid object of type {}\")", f.tag_name().name(), f.tag_name().name())));
                         }
                         force_nodes.push(f);
                     }

@@ -4,9 +4,13 @@
 //! in `tests/data/gait_so/`; the setups point into `testdata/opensim-models`). sinew runs each
 //! setup through the same functions `sinew run-tool` uses (`sinew_analyses::analyze_tool`).
 //!
+//! Per frame, OpenSim's log says whether IPOPT solved it (`<case>_opensim_frames.sto`); see
+//! [`check_against`] for what is compared where.
+//!
 //! Cases: `g10` (gait10dof18musc, 18 muscles, GRF, gait10dof_Reserve_Actuators.xml, 6 Hz,
 //! 0.6-1.4 s) and `g2354` (gait2354, 54 muscles, GRF, gait2354_CMC_Actuators.xml, 6 Hz,
-//! 0.8-1.18 s), both with OpenSim at optimizer_convergence_criterion 1e-10; `jrl`
+//! 0.8-1.18 s), both with OpenSim at optimizer_convergence_criterion 1e-10 (where IPOPT fails
+//! every frame) and at its default 1e-4 (`_tol4`); `jrl`
 //! (Estimating_Joint_Reaction_Loads: 92 muscles, GRF, weak pelvis residuals, 1 kHz, step_interval
 //! 10, 0.5-0.8 s) with OpenSim at its default 1e-4, since at 1e-10 OpenSim fails every frame.
 
@@ -14,7 +18,8 @@ use sinew_analyses::analyze_tool::{analyze_external_loads, analyze_model, analyz
 use sinew_analyses::applied_forces::ActuatorForces;
 use sinew_analyses::joint_reaction_analysis::{reaction_requests, run_joint_reaction, JointReactionInputs};
 use sinew_analyses::setup::{AnalysisSetup, AnalyzeSetup, ToolSetup};
-use sinew_analyses::so::{recorded_rows, run_static_optimization, FrameStatus, SoResult};
+use sinew_analyses::so::solver::Solver;
+use sinew_analyses::so::{recorded_rows, run_static_optimization, solve_frame, FrameStatus, SoResult};
 use sinew_kinematics::path::PathSet;
 use sinew_kinematics::Tree;
 use sinew_model::io::osim::LoadOptions;
@@ -65,52 +70,111 @@ fn run_so(case: &str) -> Run {
     Run { model, res, opensim }
 }
 
-/// Per frame: (sinew objective, OpenSim objective, largest |A x - b| of OpenSim's x in sinew's
-/// problem, largest |A x - b| of sinew's x, largest activation difference).
-fn frame_stats(r: &Run) -> Vec<(f64, f64, f64, f64, f64)> {
-    let p = 2.0;
-    let m = r.res.free_coords.len();
-    (0..r.res.time.len())
-        .map(|f| {
-            let (a, b) = &r.res.problems[f];
-            let resid = |x: &[f64]| (0..m).map(|i| (x.iter().enumerate().map(|(j, xj)| a[j * m + i] * xj).sum::<f64>() - b[i]).abs()).fold(0.0, f64::max);
-            let (xs, xo) = (&r.res.activation[f], &r.opensim[f]);
-            let jo: f64 = xo.iter().map(|v: &f64| v.abs().powf(p)).sum();
-            let da = xs.iter().zip(xo).map(|(s, o)| (s - o).abs()).fold(0.0, f64::max);
-            (r.res.objective[f], jo, resid(xo), resid(xs), da)
-        })
-        .collect()
+/// OpenSim's per-frame log of a run (`<case>_opensim_frames.sto`): whether IPOPT failed there.
+fn opensim_failed(case: &str, times: &[f64]) -> Vec<bool> {
+    let t = Table::read(&data().join(format!("{case}_opensim_frames.sto"))).unwrap();
+    assert_eq!(t.time.len(), times.len(), "{case}: logged frames");
+    let col = t.column("failed").unwrap();
+    t.time.iter().zip(times).zip(col).map(|((a, b), f)| {
+        assert!((a - b).abs() < 1e-7, "{case}: logged frame {a} vs {b}");
+        *f != 0.0
+    }).collect()
 }
 
-fn check_tight(case: &str) {
+/// Largest |A x - b| (rad/s^2 or m/s^2) of frame `f`'s problem.
+fn residual(r: &Run, f: usize, x: &[f64]) -> f64 {
+    let m = r.res.free_coords.len();
+    let (a, b) = &r.res.problems[f];
+    (0..m).map(|i| (x.iter().enumerate().map(|(j, xj)| a[j * m + i] * xj).sum::<f64>() - b[i]).abs()).fold(0.0, f64::max)
+}
+
+/// sinew's optimum of frame `f` with the targets replaced by the accelerations OpenSim's
+/// controls `xo` achieve (`b' = A xo`): OpenSim's point is feasible there, so an exact solver's
+/// objective cannot exceed OpenSim's.
+fn optimum_at_opensim_accelerations(r: &Run, f: usize, xo: &[f64]) -> f64 {
+    let m = r.res.free_coords.len();
+    let n = xo.len();
+    let (a, _) = &r.res.problems[f];
+    let b2: Vec<f64> = (0..m).map(|i| (0..n).map(|j| a[j * m + i] * xo[j]).sum()).collect();
+    let lower: Vec<f64> = r.res.bounds.iter().map(|b| b[0]).collect();
+    let upper: Vec<f64> = r.res.bounds.iter().map(|b| b[1]).collect();
+    let mut solver = Solver::new(n, m);
+    let mut x = vec![0.0; n];
+    let st = solve_frame(&mut solver, a, &b2, m, &lower, &upper, 2.0, &r.res.free_coords, &r.model, true, &mut x);
+    assert_eq!(st, FrameStatus::Solved, "frame {f}: re-solve at OpenSim's accelerations");
+    x.iter().map(|v| v * v).sum()
+}
+
+/// Compares sinew with one OpenSim run of `case`. On frames OpenSim solved: objective within
+/// OpenSim's + 1e-6 and, if `activation_tol` is given, activations within it. On frames where
+/// IPOPT failed (OpenSim writes its last iterate, which misses the targets by up to ~1e-3):
+/// sinew's optimum at the accelerations OpenSim's iterate achieves is within its objective + 1e-6.
+/// Everywhere sinew's own constraint residual stays below 1e-6. Returns the largest activation
+/// difference on solved frames.
+fn check_against(case: &str, activation_tol: Option<f64>) -> f64 {
     let r = run_so(case);
     assert_eq!(r.res.failed_frames(), 0, "{case}: frames sinew did not solve: {:?}", r.res.status.iter().zip(&r.res.time).filter(|(s, _)| **s != FrameStatus::Solved).collect::<Vec<_>>());
-    let st = frame_stats(&r);
-    let (mut worst_obj, mut worst_act, mut worst_res_s, mut worst_res_o) = (f64::NEG_INFINITY, 0.0f64, 0.0f64, 0.0f64);
-    for (f, &(js, jo, ro, rs, da)) in st.iter().enumerate() {
-        println!("{case} t={:.4}: J sinew {js:.9} OpenSim {jo:.9} (sinew - OpenSim {:+.3e}); |Ax-b| OpenSim {ro:.2e} sinew {rs:.2e}; max |da| {da:.2e}", r.res.time[f], js - jo);
-        worst_obj = worst_obj.max(js - jo);
-        worst_act = worst_act.max(da);
-        worst_res_s = worst_res_s.max(rs);
-        worst_res_o = worst_res_o.max(ro);
+    let failed = opensim_failed(case, &r.res.time);
+    let (mut obj_ok, mut obj_failed, mut act, mut res_s, mut res_o) = (f64::NEG_INFINITY, f64::NEG_INFINITY, 0.0f64, 0.0f64, 0.0f64);
+    for f in 0..r.res.time.len() {
+        let (xs, xo) = (&r.res.activation[f], &r.opensim[f]);
+        let (js, jo) = (r.res.objective[f], xo.iter().map(|v| v * v).sum::<f64>());
+        let (rs, ro) = (residual(&r, f, xs), residual(&r, f, xo));
+        let da = xs.iter().zip(xo).map(|(s, o)| (s - o).abs()).fold(0.0, f64::max);
+        res_s = res_s.max(rs);
+        res_o = res_o.max(ro);
+        let t = r.res.time[f];
+        if failed[f] {
+            let jb = optimum_at_opensim_accelerations(&r, f, xo);
+            println!("{case} t={t:.4} (OpenSim failed): J sinew {js:.9} OpenSim {jo:.9} ({:+.2e}); sinew at OpenSim's accelerations {:+.2e}; |Ax-b| sinew {rs:.1e} OpenSim {ro:.1e}; max |da| {da:.1e}", js - jo, jb - jo);
+            obj_failed = obj_failed.max(jb - jo);
+            assert!(jb <= jo + 1e-6, "{case} t={t}: sinew's optimum at OpenSim's accelerations {jb} exceeds OpenSim's objective {jo}");
+        } else {
+            println!("{case} t={t:.4}: J sinew {js:.9} OpenSim {jo:.9} ({:+.2e}); |Ax-b| sinew {rs:.1e} OpenSim {ro:.1e}; max |da| {da:.1e}", js - jo);
+            obj_ok = obj_ok.max(js - jo);
+            act = act.max(da);
+            assert!(js <= jo + 1e-6, "{case} t={t}: objective {js} exceeds OpenSim's {jo} + 1e-6");
+            if let Some(tol) = activation_tol {
+                assert!(da <= tol, "{case} t={t}: activation difference {da} (tolerance {tol})");
+            }
+        }
+        assert!(rs < 1e-6, "{case} t={t}: sinew's constraint residual {rs}");
     }
-    println!("{case}: {} frames, {} actuators: max (J sinew - J OpenSim) {worst_obj:.3e}, max activation difference {worst_act:.3e}, max residual sinew {worst_res_s:.2e} OpenSim {worst_res_o:.2e}", st.len(), r.res.names.len());
-    let _ = &r.model;
+    let nf = failed.iter().filter(|f| **f).count();
+    println!(
+        "{case}: {} frames x {} actuators, OpenSim failed on {nf}: max (J sinew - J OpenSim) on solved frames {obj_ok:.2e}, on failed frames (at OpenSim's accelerations) {obj_failed:.2e}; max activation difference on solved frames {act:.2e}; max |Ax-b| sinew {res_s:.1e}, OpenSim {res_o:.1e}",
+        r.res.time.len(),
+        r.res.names.len()
+    );
+    act
 }
 
+/// OpenSim's activations at its default criterion 1e-4 stop a few 1e-3 short of the optimum
+/// (primer part 1 §4.3; measured here up to 3.9e-3 on g10, 5.9e-3 on g2354, 6.4e-3 on the
+/// tutorial, with sinew's objective lower on every frame). OpenSim cannot be run tighter on these
+/// models: at 1e-6, 1e-8 and 1e-10 IPOPT fails ("Restoration failed") on every frame of g10 and
+/// g2354 (and on the tutorial at 1e-10) and writes its last iterates instead.
+const ACTIVATION_TOL_AT_1E4: f64 = 1e-2;
+
+/// gait10dof18musc at OpenSim's criterion 1e-10 (IPOPT fails on every frame) and 1e-4.
 #[test]
 fn gait10dof18musc_with_grf_and_reserves_matches_opensim() {
-    check_tight("g10");
+    check_against("g10", None);
+    check_against("g10_tol4", Some(ACTIVATION_TOL_AT_1E4));
 }
 
+/// gait2354 at OpenSim's criterion 1e-10 (IPOPT fails on every frame) and 1e-4.
 #[test]
 fn gait2354_with_grf_and_cmc_actuators_matches_opensim() {
-    check_tight("g2354");
+    check_against("g2354", None);
+    check_against("g2354_tol4", Some(ACTIVATION_TOL_AT_1E4));
 }
 
+/// The 92-muscle tutorial at OpenSim's 1e-4 (where OpenSim converges on every frame; at 1e-10
+/// it fails them all, after ~460 s).
 #[test]
 fn gait2392_joint_reaction_tutorial_matches_opensim() {
-    check_tight("jrl");
+    check_against("jrl", Some(ACTIVATION_TOL_AT_1E4));
 }
 
 /// JointReaction on OpenSim's SO force file of each case, against OpenSim's JointReaction.
@@ -149,4 +213,95 @@ fn joint_reactions_on_opensim_so_forces_match_opensim() {
         assert!(worst[1].0 < 1e-9, "{case}: moment: {}", worst[1].1);
         assert!(worst[2].0 < 1e-9, "{case}: point: {}", worst[2].1);
     }
+}
+
+/// An opensim-models setup as shipped, parsed from its own folder (so every relative path
+/// resolves as OpenSim resolves it) with two edits the shipped files need before any tool can
+/// run them: `model_file` names a model the folder does not contain (OpenSim 4.6 stops with
+/// "Cannot open file"), so it is pointed at `model`; and the GUI's `<defaults>` block is dropped
+/// (it only holds prototype objects; reading it is another part of issue 10).
+fn shipped_setup(folder: &str, file: &str, model: &str) -> AnalyzeSetup {
+    let dir = sinew_model::reference::opensim_models().join(folder);
+    let path = dir.join(file);
+    let mut text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    if let (Some(a), Some(b)) = (text.find("<defaults>"), text.find("</defaults>")) {
+        text.replace_range(a..b + "</defaults>".len(), "");
+    }
+    let (a, b) = (text.find("<model_file>").unwrap(), text.find("</model_file>").unwrap());
+    text.replace_range(a..b + "</model_file>".len(), &format!("<model_file>{model}</model_file>"));
+    match ToolSetup::parse(&text, &path).unwrap_or_else(|e| panic!("{e}")) {
+        ToolSetup::Analyze(s) => s,
+        _ => panic!("not an AnalyzeTool setup"),
+    }
+}
+
+fn run_setup(s: &AnalyzeSetup) -> (Model, SoResult) {
+    let model = analyze_model(s, &LoadOptions::default()).unwrap_or_else(|e| panic!("{e}"));
+    let states = analyze_states(&model, s).unwrap_or_else(|e| panic!("{e}"));
+    let external = analyze_external_loads(s, &model).unwrap_or_else(|e| panic!("{e}")).map(Arc::new);
+    let settings = so_settings(s, &s.analyses[0], external).expect("StaticOptimization first");
+    let tree = Tree::new(&model);
+    let paths = PathSet::new(&model, &tree);
+    let res = run_static_optimization(&model, &tree, &paths, &states, &settings).unwrap();
+    (model, res)
+}
+
+/// The tutorial's SO setup over its whole range (0.5-1.999 s, step_interval 10): every frame
+/// solves, and the frames the shortened reference setup (`jrl`) holds are the same frames with
+/// the same solution.
+#[test]
+fn joint_reaction_tutorial_setup_runs_whole() {
+    let s = shipped_setup("Tutorials/Estimating_Joint_Reaction_Loads", "setup_static_optimization.xml", "subject01_simbody_adjusted_StaticOp.osim");
+    assert_eq!(s.force_set_files.len(), 1);
+    let clock = std::time::Instant::now();
+    let (_, res) = run_setup(&s);
+    let dt = clock.elapsed().as_secs_f64();
+    let short = run_so("jrl");
+    println!("tutorial SO: {} frames x {} actuators in {dt:.2} s ({:.2} ms/frame, whole run incl. loading), {} failed", res.time.len(), res.names.len(), 1e3 * dt / res.time.len() as f64, res.failed_frames());
+    assert_eq!(res.failed_frames(), 0);
+    // Rows 500, 510, ..., 1990 of the 1 kHz states, then the last row (1.999 s).
+    assert_eq!(res.time.len(), 151);
+    assert!((res.time[1] - 0.51).abs() < 1e-9 && (res.time[150] - 1.999).abs() < 1e-9, "{:?}", &res.time[..3]);
+    let mut worst = 0.0f64;
+    for (f, t) in short.res.time.iter().enumerate() {
+        let g = res.time.iter().position(|x| (x - t).abs() < 1e-9).unwrap_or_else(|| panic!("frame {t} missing from the whole run"));
+        for (a, b) in res.activation[g].iter().zip(&short.res.activation[f]) {
+            worst = worst.max((a - b).abs());
+        }
+    }
+    println!("tutorial SO: the {} frames of the shortened setup agree to {worst:.1e}", short.res.time.len());
+    assert!(worst < 1e-9);
+}
+
+/// Pipelines/Gait2392_Simbody's SO setup (on its OutputReference model, which the setup names).
+/// Its `foot_floor_loads.xml` holds OpenSim 2.x `PrescribedForce` objects, which OpenSim 4.6
+/// refuses ("Attempting to append invalid object of type PrescribedForce") and so does sinew,
+/// naming the file and line. With the folder's ExternalForce file of the same trial
+/// (`subject01_walk1_grf.xml`) sinew runs every frame and reports each frame it cannot solve
+/// with the acceleration it misses per coordinate.
+#[test]
+fn gait2392_pipeline_setup_runs_and_reports_infeasible_frames() {
+    let mut s = shipped_setup("Pipelines/Gait2392_Simbody", "setup_static_optimization.xml", "OutputReference/subject01_simbody_adjusted.osim");
+    let model = analyze_model(&s, &LoadOptions::default()).unwrap();
+    let e = analyze_external_loads(&s, &model).unwrap_err().to_string();
+    println!("gait2392 pipeline, shipped loads: {e}");
+    assert!(e.contains("foot_floor_loads.xml:256:") && e.contains("PrescribedForce"), "{e}");
+    s.external_loads_file = Some(sinew_model::reference::opensim_models().join("Pipelines/Gait2392_Simbody/subject01_walk1_grf.xml"));
+    let (_, res) = run_setup(&s);
+    let mut infeasible = 0;
+    for (t, st) in res.time.iter().zip(&res.status) {
+        match st {
+            FrameStatus::Solved => {}
+            FrameStatus::Infeasible(miss) => {
+                infeasible += 1;
+                let worst = miss.iter().fold(("", 0.0f64), |w, (c, v)| if v.abs() > w.1.abs() { (c.as_str(), *v) } else { w });
+                println!("gait2392 pipeline t={t:.3}: infeasible, largest missed acceleration {} {:.3e}", worst.0, worst.1);
+                assert_eq!(miss.len(), res.free_coords.len());
+                assert!(worst.1.abs() > 0.0 && worst.1.is_finite());
+            }
+            other => panic!("gait2392 pipeline t={t}: {other:?}"),
+        }
+    }
+    println!("gait2392 pipeline SO: {} frames x {} actuators, {infeasible} infeasible", res.time.len(), res.names.len());
+    assert!(!res.time.is_empty());
 }

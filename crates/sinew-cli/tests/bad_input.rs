@@ -127,16 +127,75 @@ fn setup_with_an_unsupported_option_is_refused() {
     let p = d.join("setup.xml");
     for (extra, expect) in [
         ("<speeds_file>u.sto</speeds_file>", "speeds_file"),
-        ("<replace_force_set>true</replace_force_set>", "replace_force_set"),
         ("<use_fancy_integrator>yes</use_fancy_integrator>", "use_fancy_integrator"),
     ] {
         std::fs::write(&p, setup(extra)).unwrap();
         let e = fails(&["run-tool".as_ref(), p.as_os_str(), "--out".as_ref(), d.join("out").as_os_str()]);
         assert!(e.contains("setup.xml:8:") && e.contains(expect), "{e}");
     }
+    // A force-set file naming a coordinate the model does not have names that file and line.
+    std::fs::write(d.join("acts.xml"), ACTUATORS.replace("{COORD}", "knee").replace("{BODY}", "forearm")).unwrap();
+    std::fs::write(&p, setup("<force_set_files>acts.xml</force_set_files>")).unwrap();
+    let e = fails(&["run-tool".as_ref(), p.as_os_str(), "--out".as_ref(), d.join("out").as_os_str()]);
+    assert!(e.contains("acts.xml:5:") && e.contains("'knee'"), "{e}");
     // An unsupported analysis type names its element and line.
     std::fs::write(&p, setup("").replace("<StaticOptimization name=\"StaticOptimization\"><use_muscle_physiology>true</use_muscle_physiology></StaticOptimization>", "<BodyKinematics name=\"bk\"/>")).unwrap();
     let e = fails(&["run-tool".as_ref(), p.as_os_str()]);
     assert!(e.contains("setup.xml:10:") && e.contains("BodyKinematics"), "{e}");
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+/// A ForceSet file with a reserve on `{COORD}` (line 5) and a residual force on `{BODY}` (line 8).
+const ACTUATORS: &str = r#"<?xml version="1.0" encoding="UTF-8" ?>
+<OpenSimDocument Version="40000"><ForceSet name="acts">
+  <objects>
+    <CoordinateActuator name="reserve">
+      <coordinate>{COORD}</coordinate><optimal_force>10</optimal_force>
+    </CoordinateActuator>
+    <PointActuator name="FY">
+      <body>{BODY}</body><direction>0 1 0</direction><force_is_global>true</force_is_global>
+    </PointActuator>
+  </objects>
+</ForceSet></OpenSimDocument>
+"#;
+
+#[test]
+fn static_optimization_with_bad_actuators_or_ground_reactions_is_refused() {
+    let d = temp_dir("so_inputs");
+    let model = example_model();
+    let mot = d.join("q.mot");
+    std::fs::write(&mot, motion(&(0..20).map(|i| (i as f64 * 0.01, 90.0 + i as f64)).collect::<Vec<_>>())).unwrap();
+    let acts = d.join("acts.xml");
+    let out = d.join("out");
+    let so = |extra: &[&std::ffi::OsStr]| {
+        let mut a: Vec<&std::ffi::OsStr> = vec!["static-optimization".as_ref(), "--model".as_ref(), model.as_os_str(), "--motion".as_ref(), mot.as_os_str(), "--out".as_ref(), out.as_os_str()];
+        a.extend_from_slice(extra);
+        a.into_iter().map(|s| s.to_os_string()).collect::<Vec<_>>()
+    };
+    let run = |args: Vec<std::ffi::OsString>| fails(&args.iter().map(|s| s.as_os_str()).collect::<Vec<_>>());
+    // A residual on a body the model does not have: file, line, body, the model's bodies.
+    std::fs::write(&acts, ACTUATORS.replace("{COORD}", "elbow_flexion").replace("{BODY}", "pelvis")).unwrap();
+    let e = run(so(&["--actuators".as_ref(), acts.as_os_str()]));
+    assert!(e.contains("acts.xml:8:") && e.contains("'pelvis'") && e.contains("forearm"), "{e}");
+    // A reserve on a missing coordinate.
+    std::fs::write(&acts, ACTUATORS.replace("{COORD}", "knee_angle_r").replace("{BODY}", "forearm")).unwrap();
+    let e = run(so(&["--actuators".as_ref(), acts.as_os_str()]));
+    assert!(e.contains("acts.xml:5:") && e.contains("'knee_angle_r'"), "{e}");
+    // Ground reactions whose file lacks the columns the ExternalForce names.
+    std::fs::write(d.join("grf.mot"), "grf\nversion=1\nnRows=2\nnColumns=4\ninDegrees=no\nendheader\ntime\tground_force_vx\tground_force_vy\tground_force_vz\n0\t0\t-20\t0\n1\t0\t-20\t0\n").unwrap();
+    let xml = d.join("grf.xml");
+    std::fs::write(
+        &xml,
+        "<OpenSimDocument Version=\"40000\"><ExternalLoads name=\"grf\"><objects>\n<ExternalForce name=\"right\"><applied_to_body>forearm</applied_to_body>\n<force_identifier>ground_force_v</force_identifier>\n<point_identifier>ground_force_p</point_identifier>\n</ExternalForce></objects><datafile>grf.mot</datafile></ExternalLoads></OpenSimDocument>\n",
+    )
+    .unwrap();
+    let e = run(so(&["--external-loads".as_ref(), xml.as_os_str()]));
+    assert!(e.contains("grf.xml:4:") && e.contains("'ground_force_p'") && e.contains("found 0"), "{e}");
+    // The good files run.
+    std::fs::write(&xml, std::fs::read_to_string(&xml).unwrap().replace("<point_identifier>ground_force_p</point_identifier>", "")).unwrap();
+    std::fs::write(&acts, ACTUATORS.replace("{COORD}", "elbow_flexion").replace("{BODY}", "forearm")).unwrap();
+    let args = so(&["--external-loads".as_ref(), xml.as_os_str(), "--actuators".as_ref(), acts.as_os_str()]);
+    let o = Command::new(env!("CARGO_BIN_EXE_sinew")).args(&args).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let _ = std::fs::remove_dir_all(&d);
 }

@@ -126,10 +126,10 @@ mod tests {
         let ForceKind::CoordinateActuator { control_range, .. } = &ok[2].kind else { panic!() };
         assert_eq!(*control_range, [f64::NEG_INFINITY, 5.0]);
         let e = read(&file("<PointActuator name=\"FX\">\n<body>torso</body></PointActuator>")).unwrap_err().to_string();
-        assert!(e.contains("acts.xml:9:") && e.contains("'torso'"), "{e}");
+        assert!(e.contains("acts.xml:8:") && e.contains("'torso'"), "{e}");
         let e = read(&file("<CoordinateActuator name=\"r\">\n<coordinate>knee</coordinate></CoordinateActuator>")).unwrap_err().to_string();
-        assert!(e.contains("acts.xml:9:") && e.contains("'knee'"), "{e}");
+        assert!(e.contains("acts.xml:8:") && e.contains("'knee'"), "{e}");
         let e = read(&file("<Thelen2003Muscle name=\"m\"/>")).unwrap_err().to_string();
-        assert!(e.contains("acts.xml:8:") && e.contains("Thelen2003Muscle"), "{e}");
+        assert!(e.contains("acts.xml:7:") && e.contains("Thelen2003Muscle"), "{e}");
     }
 }
