@@ -48,6 +48,9 @@ MODEL_DATA_DIRS = [
 # Files inside OutputReference folders that the setups above read as inputs.
 MODEL_EXTRA_FILES = [
     "Pipelines/Gait2392_Simbody/OutputReference/subject01_walk1_ik.mot",
+    # Scale / IK outputs the gait ID setups read beside them (conformance_gait_id stages them).
+    "Pipelines/Gait2392_Simbody/OutputReference/subject01_simbody.osim",
+    "Pipelines/Gait10dof18musc/OutputReference/IK/subject01_walk_IK.mot",
 ]
 DATA_SUFFIXES = {".osim", ".xml", ".mot", ".sto", ".trc"}
 

@@ -192,7 +192,13 @@ impl ExternalLoads {
                     }
                 }
                 "lowpass_cutoff_frequency_for_load_kinematics" => {}
-                other => return Err(err(c, format!("unknown element <{other}> in <ExternalLoads> (expected objects, groups, datafile)"))),
+                "defaults" => {
+                    // OpenSim fills properties the ExternalForces below omit from these templates.
+                    let d = crate::setup::TypeDefaults::parse(c, path);
+                    d.check(doc)?;
+                    warnings.extend(d.note());
+                }
+                other => return Err(err(c, format!("unknown element <{other}> in <ExternalLoads> (expected objects, groups, datafile, defaults)"))),
             }
         }
         let (dnode, dname) = datafile.ok_or_else(|| err(node, "no <datafile>: the ExternalLoads file must name its data file"))?;
@@ -542,5 +548,22 @@ mod tests {
         assert!(e.contains("'missing.mot' not found"), "{e}");
         let e = ExternalLoads::load(&d.join("nope.xml"), &model, &d).unwrap_err().to_string();
         assert!(e.contains("nope.xml") && e.contains("cannot read"), "{e}");
+    }
+
+    #[test]
+    fn defaults_block_is_noted_or_refused_when_a_force_depends_on_it() {
+        let model = parse_osim(MODEL, Path::new("pend.osim")).unwrap();
+        let d = temp_dir("defaults");
+        write_data(&d, 4);
+        let p = d.join("l.xml");
+        let with = |template: &str| xml("rod", "f", "ground").replace("<objects>", &format!("<defaults>{template}</defaults>\n  <objects>"));
+        std::fs::write(&p, with(r#"<CoordinateActuator name="default"><optimal_force>300</optimal_force></CoordinateActuator>"#)).unwrap();
+        let el = ExternalLoads::load(&p, &model, &d).unwrap();
+        assert_eq!(el.forces.len(), 1);
+        assert!(el.warnings.iter().any(|w| w.contains("l.xml:4: <defaults> (CoordinateActuator) has no effect")), "{:?}", el.warnings);
+        // A template for ExternalForce that sets a property the force omits would change it.
+        std::fs::write(&p, with(r#"<ExternalForce name="default"><isDisabled>true</isDisabled></ExternalForce>"#)).unwrap();
+        let e = ExternalLoads::load(&p, &model, &d).unwrap_err().to_string();
+        assert!(e.contains("l.xml:6:") && e.contains("<ExternalForce name=\"push\">") && e.contains("omits <isDisabled>"), "{e}");
     }
 }

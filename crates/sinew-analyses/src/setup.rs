@@ -5,7 +5,8 @@
 //!
 //! Everything in a setup either has a meaning here, is known to have no effect on the
 //! results sinew writes (integrator settings of the AnalyzeTool, `in_degrees`, IPOPT
-//! settings: sinew solves SO exactly), or is an error naming the element and line. In
+//! settings: sinew solves SO exactly, `input_directory`, a `<defaults>` block that no object
+//! read after it depends on: [`TypeDefaults`]), or is an error naming the element and line. In
 //! particular unknown elements, analysis types other than the three above, and options
 //! sinew does not implement (`speeds_file`, `force_set_files`, `replace_force_set = true`,
 //! `step_interval` other than 1, `use_model_force_set = false`, `use_muscle_physiology =
@@ -50,6 +51,8 @@ pub struct InverseDynamicsSetup {
     pub external_loads_file: Option<PathBuf>,
     /// `output_gen_force_file` (default `inverse_dynamics.sto`), a file name inside the results folder.
     pub output_gen_force_file: String,
+    /// The `<defaults>` block, if any (checked against the model before it is loaded).
+    pub defaults: TypeDefaults,
     /// Elements accepted but without effect, for the user.
     pub notes: Vec<String>,
 }
@@ -89,6 +92,8 @@ pub struct AnalyzeSetup {
     pub external_loads_file: Option<PathBuf>,
     /// The analyses that are `on`, in file order.
     pub analyses: Vec<AnalysisSetup>,
+    /// The `<defaults>` block, if any (checked against the model before it is loaded).
+    pub defaults: TypeDefaults,
     /// Elements accepted but without effect, for the user.
     pub notes: Vec<String>,
 }
@@ -139,6 +144,96 @@ impl AnalysisSetup {
 }
 
 type Node<'a, 'i> = roxmltree::Node<'a, 'i>;
+
+/// A `<defaults>` block (in a setup or an ExternalLoads file). OpenSim 4.6 registers each object
+/// in it as the template of its type: every object of that type read afterwards (the model, the
+/// forces of the same ExternalLoads file) takes the template's value for each property it omits.
+/// sinew applies no templates, so [`TypeDefaults::check`] refuses an object that omits one of
+/// its template's properties; when none does, the block has no effect and is only noted.
+#[derive(Clone, Debug, Default)]
+pub struct TypeDefaults {
+    /// The file holding the block.
+    pub file: PathBuf,
+    /// Line of the `<defaults>` element (0: no block).
+    pub line: u32,
+    /// Per template: type name, the properties it sets (child element names), its line.
+    pub templates: Vec<(String, Vec<String>, u32)>,
+}
+
+impl TypeDefaults {
+    /// Reads a `<defaults>` element of `file`.
+    pub fn parse(node: Node, file: &Path) -> TypeDefaults {
+        let templates = elements(node).map(|t| (t.tag_name().name().to_string(), elements(t).map(|p| p.tag_name().name().to_string()).collect(), line_of(t))).collect();
+        TypeDefaults { file: file.to_path_buf(), line: line_of(node), templates }
+    }
+
+    /// The one-line note for the user (`None` without a block).
+    pub fn note(&self) -> Option<String> {
+        (self.line > 0).then(|| {
+            let types: Vec<&str> = self.templates.iter().map(|t| t.0.as_str()).collect();
+            format!(
+                "{}:{}: <defaults> ({}) has no effect here: no object read after it omits a property its template sets",
+                self.file.display(),
+                self.line,
+                if types.is_empty() { "empty".to_string() } else { types.join(", ") }
+            )
+        })
+    }
+
+    /// Errors at the first element of `doc` whose type has a template here and that omits one
+    /// of the template's properties (OpenSim would fill it from the template).
+    pub fn check(&self, doc: &roxmltree::Document) -> Result<(), XmlErr> {
+        if self.templates.is_empty() {
+            return Ok(());
+        }
+        for e in doc.descendants().filter(|e| e.is_element()) {
+            // Templates inside a `<defaults>` block of the checked file itself are not objects.
+            if e.ancestors().any(|a| a.tag_name().name() == "defaults") {
+                continue;
+            }
+            for (ty, props, line) in &self.templates {
+                if e.tag_name().name() != ty {
+                    continue;
+                }
+                if let Some(p) = props.iter().find(|p| elements(e).all(|c| c.tag_name().name() != p.as_str())) {
+                    return Err(err(
+                        e,
+                        format!(
+                            "this {ty} omits <{p}>, which the <defaults> template at {}:{line} sets: OpenSim 4.6 would take that value, sinew applies no templates; give <{p}> in the element",
+                            self.file.display()
+                        ),
+                    ));
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// [`TypeDefaults::check`] on an XML file (e.g. the model, before it is loaded).
+    pub fn check_file(&self, path: &Path) -> Result<(), Error> {
+        if self.templates.is_empty() {
+            return Ok(());
+        }
+        let text = std::fs::read_to_string(path).map_err(|source| Error::Io { path: path.to_path_buf(), source })?;
+        let doc = roxmltree::Document::parse(&text).map_err(|e| Error::Xml { path: path.to_path_buf(), message: e.to_string() })?;
+        self.check(&doc).map_err(|e| Error::Model { path: path.to_path_buf(), line: e.line, element: e.element, message: e.message })
+    }
+}
+
+/// Elements both tools accept with the same meaning; `true` if `c` was one of them.
+fn common_element(c: Node, path: &Path, defaults: &mut TypeDefaults, notes: &mut Vec<String>) -> bool {
+    match c.tag_name().name() {
+        "input_directory" => {
+            notes.push(format!("{}:{}: <input_directory> is ignored, as OpenSim 4.6 ignores it (files are found relative to the setup's folder)", path.display(), line_of(c)));
+            true
+        }
+        "defaults" => {
+            *defaults = TypeDefaults::parse(c, path);
+            true
+        }
+        _ => false,
+    }
+}
 
 fn text<'a>(n: Node<'a, '_>) -> &'a str {
     n.text().unwrap_or("").trim()
@@ -240,12 +335,13 @@ fn parse_id(tool: Node, path: &Path, dir: &Path) -> Result<InverseDynamicsSetup,
         forces_to_exclude_at: (line_of(tool), describe(tool)),
         external_loads_file: None,
         output_gen_force_file: "inverse_dynamics.sto".into(),
+        defaults: TypeDefaults::default(),
         notes: Vec::new(),
     };
-    let (mut model, mut coords) = (None, None);
+    let (mut model, mut coords, mut model_at) = (None, None, tool);
     for c in elements(tool) {
         match c.tag_name().name() {
-            "model_file" => model = file_value(c),
+            "model_file" => (model, model_at) = (file_value(c), c),
             "results_directory" => s.results_directory = file_value(c).map_or_else(|| dir.to_path_buf(), |v| resolve(dir, &v)),
             "coordinates_file" => coords = file_value(c),
             "lowpass_cutoff_frequency_for_coordinates" => {
@@ -282,10 +378,17 @@ fn parse_id(tool: Node, path: &Path, dir: &Path) -> Result<InverseDynamicsSetup,
             }
             "output_body_forces_file" => {}
             "coordinates_in_degrees" => s.notes.push(format!("{}:{}: <coordinates_in_degrees> is ignored, as OpenSim 4 ignores it (the file's inDegrees header decides)", path.display(), line_of(c))),
+            "output_precision" => s.notes.push(format!(
+                "{}:{}: <output_precision> is ignored, as OpenSim 4.6's InverseDynamicsTool has no such property (it writes 8 decimals)",
+                path.display(),
+                line_of(c)
+            )),
+            _ if common_element(c, path, &mut s.defaults, &mut s.notes) => {}
             _ => return Err(unknown(c, "InverseDynamicsTool")),
         }
     }
-    s.model_file = resolve(dir, &model.ok_or_else(|| err(tool, "no model_file given"))?);
+    let no_model = "no model_file given (OpenSim 4.6 cannot run this setup outside the GUI either, whose current model fills it in): name the model file";
+    s.model_file = resolve(dir, &model.ok_or_else(|| err(model_at, no_model))?);
     s.coordinates_file = resolve(dir, &coords.ok_or_else(|| err(tool, "no coordinates_file given"))?);
     Ok(s)
 }
@@ -301,6 +404,7 @@ fn parse_analyze(tool: Node, path: &Path, dir: &Path) -> Result<AnalyzeSetup, Xm
         input: AnalyzeInput::States(PathBuf::new()),
         external_loads_file: None,
         analyses: Vec::new(),
+        defaults: TypeDefaults::default(),
         notes: Vec::new(),
     };
     let (mut model, mut coords, mut states, mut lowpass) = (None, None, None, None);
@@ -373,6 +477,7 @@ fn parse_analyze(tool: Node, path: &Path, dir: &Path) -> Result<AnalyzeSetup, Xm
                     return Err(err(c, "external_loads_model_kinematics_file is not supported (OpenSim 4 ignores it too; remove it)"));
                 }
             }
+            _ if common_element(c, path, &mut s.defaults, &mut s.notes) => {}
             _ => return Err(unknown(c, "AnalyzeTool")),
         }
     }
@@ -499,5 +604,35 @@ mod tests {
             <Kinematics name="k"><on>true</on></Kinematics></objects></AnalysisSet></AnalyzeTool></OpenSimDocument>"#;
         let e = ToolSetup::parse(an, p).unwrap_err().to_string();
         assert!(e.contains(":3:") && e.contains("Kinematics"), "{e}");
+    }
+
+    #[test]
+    fn input_directory_and_defaults_are_accepted_and_defaults_checked() {
+        let p = Path::new("run/setup.xml");
+        let id = r#"<OpenSimDocument Version="20302"><InverseDynamicsTool name="x">
+            <input_directory> </input_directory><output_precision>4</output_precision>
+            <defaults><CoordinateActuator name="default"><optimal_force>300</optimal_force></CoordinateActuator></defaults>
+            <model_file>m.osim</model_file><coordinates_file>q.mot</coordinates_file></InverseDynamicsTool></OpenSimDocument>"#;
+        let ToolSetup::InverseDynamics(s) = ToolSetup::parse(id, p).unwrap() else { panic!() };
+        assert_eq!(s.notes.len(), 2, "{:?}", s.notes);
+        assert!(s.notes[0].contains("setup.xml:2: <input_directory>") && s.notes[1].contains("<output_precision>"), "{:?}", s.notes);
+        assert_eq!(s.defaults.templates, vec![("CoordinateActuator".to_string(), vec!["optimal_force".to_string()], 3)]);
+        assert!(s.defaults.note().unwrap().contains("setup.xml:3: <defaults> (CoordinateActuator)"));
+        // A model whose actuator gives the property: no effect. One that omits it: an error at its line.
+        let ok = roxmltree::Document::parse("<Model>\n<CoordinateActuator name=\"a\"><optimal_force>1</optimal_force></CoordinateActuator></Model>").unwrap();
+        s.defaults.check(&ok).unwrap();
+        let bad = roxmltree::Document::parse("<Model>\n<PointActuator name=\"p\"/>\n<CoordinateActuator name=\"hip\"><coordinate>q</coordinate></CoordinateActuator></Model>").unwrap();
+        let e = s.defaults.check(&bad).unwrap_err();
+        assert_eq!((e.line, e.element.as_str()), (3, "<CoordinateActuator name=\"hip\">"));
+        assert!(e.message.contains("omits <optimal_force>") && e.message.contains("setup.xml:3"), "{}", e.message);
+        // The AnalyzeTool takes the same elements.
+        let an = r#"<OpenSimDocument Version="20302"><AnalyzeTool name="a"><defaults/><input_directory>x</input_directory><model_file>m.osim</model_file>
+            <coordinates_file>q.mot</coordinates_file><AnalysisSet><objects>
+            <MuscleAnalysis name="ma"><on>true</on></MuscleAnalysis></objects></AnalysisSet></AnalyzeTool></OpenSimDocument>"#;
+        let ToolSetup::Analyze(a) = ToolSetup::parse(an, p).unwrap() else { panic!() };
+        assert!(a.notes[0].contains("<input_directory>") && a.defaults.note().unwrap().contains("(empty)"), "{:?}", a.notes);
+        // An empty model_file is named with its line.
+        let e = ToolSetup::parse(&id.replace("<model_file>m.osim</model_file>", "\n<model_file />"), p).unwrap_err().to_string();
+        assert!(e.contains("setup.xml:5:") && e.contains("<model_file>") && e.contains("no model_file"), "{e}");
     }
 }

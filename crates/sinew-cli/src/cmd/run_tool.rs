@@ -12,7 +12,7 @@ use sinew_analyses::joint_reaction_analysis::{reaction_requests, run_joint_react
 use sinew_analyses::motion::{map_table_with, MissingCoordinate, States};
 use sinew_analyses::muscle_analysis::{run_muscle_analysis, MomentArmMethod, MuscleAnalysisOptions};
 use sinew_analyses::preprocess::PreparedMotion;
-use sinew_analyses::setup::{result_path, AnalysisSetup, AnalyzeInput, AnalyzeSetup, InverseDynamicsSetup, ToolSetup};
+use sinew_analyses::setup::{result_path, AnalysisSetup, AnalyzeInput, AnalyzeSetup, InverseDynamicsSetup, ToolSetup, TypeDefaults};
 use sinew_analyses::so::{analysis_rows, run_static_optimization, FrameStatus, SoSettings};
 use sinew_kinematics::path::PathSet;
 use sinew_kinematics::{KinematicsData, Tree};
@@ -48,7 +48,12 @@ pub fn run(a: Args) -> Result<()> {
     }
 }
 
-fn load_model(path: &Path, a: &Args) -> Result<Model> {
+/// Loads the setup's model, after checking that the setup's `<defaults>` would change none of its objects.
+fn load_model(path: &Path, defaults: &TypeDefaults, a: &Args) -> Result<Model> {
+    defaults.check_file(path)?;
+    if let Some(n) = defaults.note() {
+        eprintln!("note: {n}");
+    }
     Ok(load_osim_with(path, &LoadOptions { muscle_type: a.muscle_type.clone() })?)
 }
 
@@ -88,7 +93,7 @@ fn run_id(s: &InverseDynamicsSetup, a: &Args) -> Result<()> {
     for n in &s.notes {
         eprintln!("note: {n}");
     }
-    let model = load_model(&s.model_file, a)?;
+    let model = load_model(&s.model_file, &s.defaults, a)?;
     if !s.exclude_muscles && model.muscles().next().is_some() {
         bail!(
             "{}:{}: {}: forces_to_exclude does not list Muscles: OpenSim would apply muscle forces from default muscle states, which sinew does not model; exclude them with <forces_to_exclude>Muscles</forces_to_exclude>",
@@ -174,7 +179,7 @@ fn run_analyze(s: &AnalyzeSetup, a: &Args) -> Result<()> {
     for n in &s.notes {
         eprintln!("note: {n}");
     }
-    let model = load_model(&s.model_file, a)?;
+    let model = load_model(&s.model_file, &s.defaults, a)?;
     let states = analyze_states(&model, s)?;
     let rows = analysis_rows(&states.time, Some(s.time_range_s));
     if rows.is_empty() {
