@@ -51,6 +51,8 @@ MODEL_EXTRA_FILES = [
     # Scale / IK outputs the gait ID setups read beside them (conformance_gait_id stages them).
     "Pipelines/Gait2392_Simbody/OutputReference/subject01_simbody.osim",
     "Pipelines/Gait10dof18musc/OutputReference/IK/subject01_walk_IK.mot",
+    # A running motion of the Hamner model (locked subtalar/mtp/wrist): locked-coordinate moment arms.
+    "Pipelines/Hamner/outputReference/ResultsIK/subject02_running_ik.mot",
 ]
 DATA_SUFFIXES = {".osim", ".xml", ".mot", ".sto", ".trc"}
 

@@ -44,6 +44,18 @@ pub struct MuscleAnalysisOptions {
     pub muscles_only: bool,
 }
 
+/// Every coordinate, in model order: what OpenSim's MuscleAnalysis reports moment arms about
+/// for `moment_arm_coordinate_list = all`, locked ones included. For a locked coordinate
+/// OpenSim's `MomentArmSolver::computeCouplingVector` removes that coordinate's own lock (in the
+/// solver's private state) before projecting its unit speed onto the remaining constraints and
+/// locks, so its moment arm is the generalized force of the unit tension on it plus what the
+/// model's constraints couple to it; [`CouplingSolver`] does the same. (OpenSim's removed lock stays
+/// removed in that private state for the later coordinates and frames; that changes nothing unless
+/// the locked coordinate's speed enters a model constraint, which none of the conformance models has.)
+pub fn all_coordinates(model: &Model) -> Vec<usize> {
+    (0..model.nq()).collect()
+}
+
 /// Indices of the unlocked coordinates, in model order.
 pub fn unlocked_coordinates(model: &Model) -> Vec<usize> {
     model.coordinates.iter().enumerate().filter(|(_, c)| !c.locked).map(|(i, _)| i).collect()

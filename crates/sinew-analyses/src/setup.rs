@@ -131,6 +131,9 @@ pub enum AnalysisSetup {
         coordinate_list: Vec<String>,
         /// `compute_moments` (default false: no moment arms, as in OpenSim).
         compute_moments: bool,
+        /// Where `muscle_list` and `moment_arm_coordinate_list` are (line, element; the analysis
+        /// element if absent), for names found wrong once the model is known.
+        lists_at: [(u32, String); 2],
     },
 }
 
@@ -513,6 +516,7 @@ fn parse_analysis(a: Node, dir: &Path) -> Result<Option<AnalysisSetup>, XmlErr> 
     let mut exponent = 2.0;
     let (mut forces_file, mut joints, mut on_bodies, mut frames) = (None, vec!["ALL".to_string()], vec!["child".to_string()], vec!["ground".to_string()]);
     let (mut muscles, mut coords, mut moments) = (vec!["all".to_string()], vec!["all".to_string()], false);
+    let mut lists_at = [(line_of(a), describe(a)), (line_of(a), describe(a))];
     for c in elements(a) {
         match (kind, c.tag_name().name()) {
             (_, "on") => on = boolean(c)?,
@@ -545,8 +549,8 @@ fn parse_analysis(a: Node, dir: &Path) -> Result<Option<AnalysisSetup>, XmlErr> 
             ("JointReaction", "joint_names") => joints = list(c),
             ("JointReaction", "apply_on_bodies") => on_bodies = list(c),
             ("JointReaction", "express_in_frame") => frames = list(c),
-            ("MuscleAnalysis", "muscle_list") => muscles = list(c),
-            ("MuscleAnalysis", "moment_arm_coordinate_list") => coords = list(c),
+            ("MuscleAnalysis", "muscle_list") => (muscles, lists_at[0]) = (list(c), (line_of(c), describe(c))),
+            ("MuscleAnalysis", "moment_arm_coordinate_list") => (coords, lists_at[1]) = (list(c), (line_of(c), describe(c))),
             ("MuscleAnalysis", "compute_moments") => moments = boolean(c)?,
             _ => return Err(unknown(c, kind)),
         }
@@ -557,7 +561,7 @@ fn parse_analysis(a: Node, dir: &Path) -> Result<Option<AnalysisSetup>, XmlErr> 
     Ok(Some(match kind {
         "StaticOptimization" => AnalysisSetup::StaticOptimization { name, activation_exponent: exponent },
         "JointReaction" => AnalysisSetup::JointReaction { name, forces_file, joint_names: joints, apply_on_bodies: on_bodies, express_in_frame: frames },
-        _ => AnalysisSetup::MuscleAnalysis { name, muscle_list: muscles, coordinate_list: coords, compute_moments: moments },
+        _ => AnalysisSetup::MuscleAnalysis { name, muscle_list: muscles, coordinate_list: coords, compute_moments: moments, lists_at },
     }))
 }
 

@@ -24,6 +24,26 @@ fn fails(args: &[&std::ffi::OsStr]) -> String {
     stderr
 }
 
+/// An AnalyzeTool setup on `model` reading `q.mot`, with `extra` elements (from line 6) and the
+/// `analyses` (from line 8).
+fn analyze_setup(model: &Path, extra: &str, analyses: &str) -> String {
+    format!(
+        r#"<?xml version="1.0" encoding="UTF-8" ?>
+<OpenSimDocument Version="40000">
+  <AnalyzeTool name="elbow">
+    <model_file>{}</model_file>
+    <coordinates_file>q.mot</coordinates_file>
+    {extra}
+    <AnalysisSet name="Analyses"><objects>
+      {analyses}
+    </objects></AnalysisSet>
+  </AnalyzeTool>
+</OpenSimDocument>
+"#,
+        model.display()
+    )
+}
+
 fn motion(rows: &[(f64, f64)]) -> String {
     let mut s = format!("m\nversion=1\nnRows={}\nnColumns=2\ninDegrees=yes\nendheader\ntime\telbow_flexion\n", rows.len());
     for (t, q) in rows {
@@ -105,22 +125,10 @@ fn setup_with_an_unsupported_option_is_refused() {
     let d = temp_dir("setup");
     let model = example_model();
     let setup = |extra: &str| {
-        format!(
-            r#"<?xml version="1.0" encoding="UTF-8" ?>
-<OpenSimDocument Version="40000">
-  <AnalyzeTool name="elbow">
-    <model_file>{}</model_file>
-    <coordinates_file>q.mot</coordinates_file>
-    <initial_time>0</initial_time>
-    <final_time>0.1</final_time>
-    {extra}
-    <AnalysisSet name="Analyses"><objects>
-      <StaticOptimization name="StaticOptimization"><use_muscle_physiology>true</use_muscle_physiology></StaticOptimization>
-    </objects></AnalysisSet>
-  </AnalyzeTool>
-</OpenSimDocument>
-"#,
-            model.display()
+        analyze_setup(
+            &model,
+            &format!("<initial_time>0</initial_time>\n    <final_time>0.1</final_time>\n    {extra}"),
+            r#"<StaticOptimization name="StaticOptimization"><use_muscle_physiology>true</use_muscle_physiology></StaticOptimization>"#,
         )
     };
     std::fs::write(d.join("q.mot"), motion(&(0..20).map(|i| (i as f64 * 0.01, 90.0 + i as f64)).collect::<Vec<_>>())).unwrap();
@@ -138,5 +146,36 @@ fn setup_with_an_unsupported_option_is_refused() {
     std::fs::write(&p, setup("").replace("<StaticOptimization name=\"StaticOptimization\"><use_muscle_physiology>true</use_muscle_physiology></StaticOptimization>", "<BodyKinematics name=\"bk\"/>")).unwrap();
     let e = fails(&["run-tool".as_ref(), p.as_os_str()]);
     assert!(e.contains("setup.xml:10:") && e.contains("BodyKinematics"), "{e}");
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn muscle_analysis_lists_and_defaults_templates_name_file_line_and_element() {
+    let d = temp_dir("ma_setup");
+    let model = example_model();
+    let setup = |extra: &str, coords: &str| {
+        let ma = format!("<MuscleAnalysis name=\"MuscleAnalysis\">\n        <moment_arm_coordinate_list>{coords}</moment_arm_coordinate_list><compute_moments>true</compute_moments></MuscleAnalysis>");
+        analyze_setup(&model, extra, &ma)
+    };
+    std::fs::write(d.join("q.mot"), motion(&(0..20).map(|i| (i as f64 * 0.01, 90.0 + i as f64)).collect::<Vec<_>>())).unwrap();
+    let p = d.join("setup.xml");
+    // A coordinate the model does not have: the list's line and element.
+    std::fs::write(&p, setup("", "elbow_flexion knee_angle_r")).unwrap();
+    let e = fails(&["run-tool".as_ref(), p.as_os_str(), "--out".as_ref(), d.join("out").as_os_str()]);
+    assert!(e.contains("setup.xml:9: <moment_arm_coordinate_list>") && e.contains("'knee_angle_r'"), "{e}");
+    // A <defaults> template that would fill a property the model's coordinate omits: the model's
+    // file, line and element, and where the template is.
+    let template = "<defaults><Coordinate name=\"default\"><is_free_to_satisfy_constraints>true</is_free_to_satisfy_constraints></Coordinate></defaults>";
+    std::fs::write(&p, setup(template, "all")).unwrap();
+    let e = fails(&["run-tool".as_ref(), p.as_os_str(), "--out".as_ref(), d.join("out").as_os_str()]);
+    assert!(e.contains("elbow.osim:81: <Coordinate name=\"elbow_flexion\">") && e.contains("omits <is_free_to_satisfy_constraints>") && e.contains("setup.xml:6"), "{e}");
+    // A template the model does not depend on is accepted (and noted).
+    let template = "<defaults><Coordinate name=\"default\"><clamped>true</clamped></Coordinate></defaults>";
+    std::fs::write(&p, setup(&format!("<input_directory />{template}"), "all")).unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_sinew")).args(["run-tool".as_ref(), p.as_os_str(), "--out".as_ref(), d.join("out").as_os_str()]).output().unwrap();
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{stderr}");
+    assert!(stderr.contains("setup.xml:6: <input_directory> is ignored") && stderr.contains("setup.xml:6: <defaults> (Coordinate) has no effect"), "{stderr}");
+    assert!(d.join("out/elbow_MuscleAnalysis_MomentArm_elbow_flexion.sto").is_file());
     let _ = std::fs::remove_dir_all(&d);
 }

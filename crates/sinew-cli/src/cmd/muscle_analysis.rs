@@ -2,7 +2,7 @@
 
 use anyhow::{Context, Result};
 use sinew_analyses::motion::MissingCoordinate;
-use sinew_analyses::muscle_analysis::{run_muscle_analysis, unlocked_coordinates, MomentArmMethod, MuscleAnalysisOptions};
+use sinew_analyses::muscle_analysis::{all_coordinates, run_muscle_analysis, MomentArmMethod, MuscleAnalysisOptions};
 use sinew_kinematics::path::PathSet;
 use sinew_kinematics::Tree;
 use sinew_model::io::table::Table;
@@ -32,7 +32,8 @@ pub fn run(a: Args) -> Result<()> {
     let states = motion.states(&model, MissingCoordinate::Zero, &a.io.motion)?;
     let tree = Tree::new(&model);
     let paths = PathSet::new(&model, &tree);
-    let coords = unlocked_coordinates(&model);
+    // Every coordinate, locked ones included, as OpenSim's MuscleAnalysis with `all`.
+    let coords = all_coordinates(&model);
     let method = if a.length_derivative { MomentArmMethod::LengthDerivative } else { MomentArmMethod::GeneralizedForce };
     let t0 = std::time::Instant::now();
     let ma = run_muscle_analysis(&model, &tree, &paths, &states, &MuscleAnalysisOptions { coords: coords.clone(), method, muscles_only: true });

@@ -10,7 +10,7 @@ use sinew_analyses::external_loads::ExternalLoads;
 use sinew_analyses::inverse_dynamics::run_inverse_dynamics;
 use sinew_analyses::joint_reaction_analysis::{reaction_requests, run_joint_reaction, JointReactionInputs};
 use sinew_analyses::motion::{map_table_with, MissingCoordinate, States};
-use sinew_analyses::muscle_analysis::{run_muscle_analysis, MomentArmMethod, MuscleAnalysisOptions};
+use sinew_analyses::muscle_analysis::{all_coordinates, run_muscle_analysis, MomentArmMethod, MuscleAnalysisOptions};
 use sinew_analyses::preprocess::PreparedMotion;
 use sinew_analyses::setup::{result_path, AnalysisSetup, AnalyzeInput, AnalyzeSetup, InverseDynamicsSetup, ToolSetup, TypeDefaults};
 use sinew_analyses::so::{analysis_rows, run_static_optimization, FrameStatus, SoSettings};
@@ -222,23 +222,33 @@ fn run_analyze(s: &AnalyzeSetup, a: &Args) -> Result<()> {
                 write_reactions(&p, &res, prec)?;
                 println!("wrote {}", p.display());
             }
-            AnalysisSetup::MuscleAnalysis { muscle_list, coordinate_list, compute_moments, .. } => {
-                run_ma(&model, &tree, &paths, &states, rows.clone(), muscle_list, coordinate_list, *compute_moments, &dir, &prefix, prec, &s.file)?;
+            AnalysisSetup::MuscleAnalysis { muscle_list, coordinate_list, compute_moments, lists_at, .. } => {
+                let lists = MaLists { muscles: muscle_list, coordinates: coordinate_list, at: lists_at };
+                run_ma(&model, &tree, &paths, &states, rows.clone(), &lists, *compute_moments, &dir, &prefix, prec, &s.file)?;
             }
         }
     }
     Ok(())
 }
 
+/// A MuscleAnalysis' `muscle_list` and `moment_arm_coordinate_list`, with where they are in the setup.
+struct MaLists<'a> {
+    muscles: &'a [String],
+    coordinates: &'a [String],
+    at: &'a [(u32, String); 2],
+}
+
 #[allow(clippy::too_many_arguments)]
-fn run_ma(model: &Model, tree: &Tree, paths: &PathSet, states: &States, rows: std::ops::Range<usize>, muscle_list: &[String], coordinate_list: &[String], compute_moments: bool, dir: &Path, prefix: &str, prec: usize, file: &Path) -> Result<()> {
+fn run_ma(model: &Model, tree: &Tree, paths: &PathSet, states: &States, rows: std::ops::Range<usize>, lists: &MaLists, compute_moments: bool, dir: &Path, prefix: &str, prec: usize, file: &Path) -> Result<()> {
+    let (muscle_list, coordinate_list) = (lists.muscles, lists.coordinates);
+    let where_ = |k: usize| format!("{}:{}: {}", file.display(), lists.at[k].0, lists.at[k].1);
     let is_all = |l: &[String]| l.is_empty() || (l.len() == 1 && l[0].eq_ignore_ascii_case("all"));
     let coords: Vec<usize> = if !compute_moments {
         Vec::new()
     } else if is_all(coordinate_list) {
-        (0..model.nq()).collect()
+        all_coordinates(model)
     } else {
-        coordinate_list.iter().map(|c| model.coord_id(c).map(|i| i.idx()).ok_or_else(|| anyhow!("{}: moment_arm_coordinate_list names '{c}', which is not a coordinate of model '{}'", file.display(), model.name))).collect::<Result<_>>()?
+        coordinate_list.iter().map(|c| model.coord_id(c).map(|i| i.idx()).ok_or_else(|| anyhow!("{}: moment_arm_coordinate_list names '{c}', which is not a coordinate of model '{}'", where_(1), model.name))).collect::<Result<_>>()?
     };
     let sub = States { time: states.time[rows.clone()].to_vec(), q: states.q[rows.clone()].to_vec(), u: states.u[rows].to_vec() };
     let ma = run_muscle_analysis(model, tree, paths, &sub, &MuscleAnalysisOptions { coords: coords.clone(), method: MomentArmMethod::GeneralizedForce, muscles_only: true });
@@ -250,7 +260,7 @@ fn run_ma(model: &Model, tree: &Tree, paths: &PathSet, states: &States, rows: st
             .map(|m| {
                 ma.names.iter().position(|n| n == m).ok_or_else(|| {
                     let why = if matches!(model.force_id(m).map(|f| &model.forces[f.idx()].kind), Some(ForceKind::Muscle { .. })) { "a muscle that applies no force" } else { "not a muscle" };
-                    anyhow!("{}: muscle_list names '{m}', {why} of model '{}'", file.display(), model.name)
+                    anyhow!("{}: muscle_list names '{m}', {why} of model '{}'", where_(0), model.name)
                 })
             })
             .collect::<Result<_>>()?
