@@ -361,10 +361,12 @@ fn parse_id(tool: Node, path: &Path, dir: &Path) -> Result<InverseDynamicsSetup,
             "forces_to_exclude" => {
                 s.forces_to_exclude_at = (line_of(c), describe(c));
                 for f in list(c) {
-                    if f.eq_ignore_ascii_case("muscles") {
+                    // Muscles are actuators; the other actuators apply nothing in OpenSim's ID
+                    // (no controller: zero controls), and sinew's applies none.
+                    if f.eq_ignore_ascii_case("muscles") || f.eq_ignore_ascii_case("actuators") {
                         s.exclude_muscles = true;
                     } else {
-                        return Err(err(c, format!("forces_to_exclude entry '{f}' is not supported: sinew's inverse dynamics can only exclude 'Muscles'")));
+                        return Err(err(c, format!("forces_to_exclude entry '{f}' is not supported: sinew's inverse dynamics can only exclude 'Muscles' or 'Actuators'")));
                     }
                 }
             }
@@ -597,9 +599,11 @@ mod tests {
         assert!(s.exclude_muscles);
         assert_eq!(result_path(&s.results_directory, &s.output_gen_force_file), Path::new("cases/run/out/x_id.sto"));
         assert_eq!(result_path(Path::new("d"), "run_0.4_StaticOptimization_activation"), Path::new("d/run_0.4_StaticOptimization_activation"));
-        let bad = id.replace("<forces_to_exclude>Muscles", "<forces_to_exclude>Actuators");
+        let ToolSetup::InverseDynamics(a) = ToolSetup::parse(&id.replace("<forces_to_exclude>Muscles", "<forces_to_exclude>Actuators"), p).unwrap() else { panic!() };
+        assert!(a.exclude_muscles);
+        let bad = id.replace("<forces_to_exclude>Muscles", "<forces_to_exclude>knee_spring");
         let e = ToolSetup::parse(&bad, p).unwrap_err().to_string();
-        assert!(e.contains("setup.xml:4:") && e.contains("'Actuators'"), "{e}");
+        assert!(e.contains("setup.xml:4:") && e.contains("'knee_spring'"), "{e}");
         let bad = id.replace("<time_range>0 1</time_range>", "<time_range>0 1</time_range>\n<use_fancy_mode>true</use_fancy_mode>");
         let e = ToolSetup::parse(&bad, p).unwrap_err().to_string();
         assert!(e.contains("setup.xml:4:") && e.contains("use_fancy_mode"), "{e}");

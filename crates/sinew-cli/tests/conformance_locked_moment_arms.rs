@@ -92,6 +92,12 @@ fn run_tool_moment_arms_about_locked_coordinates_match_opensim() {
         let (e, at, _) = compare(&out.join(&len), &data().join("opensim").join(&len));
         println!("{prefix} Length: max {e:.2e} m ({at})");
         assert!(e <= tol, "{prefix}: length {e} at {at}");
+        // output_precision (10 and 8) decides the decimals written, as in OpenSim's files.
+        let text = std::fs::read_to_string(out.join(&len)).unwrap();
+        let row = text.lines().skip_while(|l| l.trim() != "endheader").nth(2).unwrap();
+        let decimals: Vec<usize> = row.split_whitespace().map(|v| v.split('.').nth(1).map_or(0, str::len)).collect();
+        let want = if prefix == "hamner_running" { 10 } else { 8 };
+        assert!(decimals.iter().all(|&d| d == want), "{prefix}: decimals {decimals:?}, output_precision {want}");
         let _ = std::fs::remove_dir_all(&out);
     }
     // The subtalar moment arms are not trivially zero: the test sees them.
