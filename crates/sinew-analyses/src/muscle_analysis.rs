@@ -49,9 +49,10 @@ pub struct MuscleAnalysisOptions {
 /// OpenSim's `MomentArmSolver::computeCouplingVector` removes that coordinate's own lock (in the
 /// solver's private state) before projecting its unit speed onto the remaining constraints and
 /// locks, so its moment arm is the generalized force of the unit tension on it plus what the
-/// model's constraints couple to it; [`CouplingSolver`] does the same. (OpenSim's removed lock stays
-/// removed in that private state for the later coordinates and frames; that changes nothing unless
-/// the locked coordinate's speed enters a model constraint, which none of the conformance models has.)
+/// model's constraints couple to it; [`run_muscle_analysis`] does the same. OpenSim's removed lock
+/// stays removed in that private state for the later coordinates and frames, which matters when
+/// the locked coordinate's speed enters a model constraint (e.g. a locked knee whose patella
+/// coordinate is coupled to it): replayed too, so the coordinate order of the list matters.
 pub fn all_coordinates(model: &Model) -> Vec<usize> {
     (0..model.nq()).collect()
 }
@@ -82,12 +83,30 @@ pub fn run_muscle_analysis(model: &Model, tree: &Tree, paths: &PathSet, states: 
     };
     let mut qpert = vec![0.0; tree.nu];
     let mut kin2 = KinematicsData::new(tree);
+    // OpenSim's MomentArmSolver unlocks a locked coordinate in its private state before that
+    // coordinate's moment arm and never locks it again, so from then on (later coordinates of the
+    // list, later frames) the lock is gone. With model constraints that can change a coupling
+    // vector: replayed here in the list's order. `moves[ci]` false: the constraints leave the
+    // coordinate no motion, which OpenSim writes as NaN (0/0).
+    let replay_unlocks = !model.constraints.is_empty() && opts.coords.iter().any(|&c| model.coordinates[c].locked);
+    let mut unlocked = vec![false; model.nq()];
+    let mut locks: Vec<usize> = Vec::with_capacity(model.nq());
+    let mut moves = vec![true; opts.coords.len()];
     for f in 0..n {
         let q = &states.q[f];
         let u = &states.u[f];
         kin.update_positions(tree, q);
         kin.update_velocities(tree, u);
-        coupling.coupling_many(model, tree, &kin, q, &opts.coords, &mut cvec);
+        if replay_unlocks {
+            for (ci, &c) in opts.coords.iter().enumerate() {
+                unlocked[c] |= model.coordinates[c].locked;
+                locks.clear();
+                locks.extend((0..model.nq()).filter(|&i| i != c && ((model.coordinates[i].locked && !unlocked[i]) || model.coordinates[i].prescribed_function.is_some())));
+                moves[ci] = coupling.coupling_with_locks(model, tree, &kin, q, c, &locks, &mut cvec[ci]);
+            }
+        } else {
+            coupling.coupling_many(model, tree, &kin, q, &opts.coords, &mut cvec);
+        }
         for (k, &pi) in sel.iter().enumerate() {
             let p = &paths.paths[pi];
             let d = &mut data[k];
@@ -98,7 +117,7 @@ pub fn run_muscle_analysis(model: &Model, tree: &Tree, paths: &PathSet, states: 
             if opts.method == MomentArmMethod::GeneralizedForce {
                 d.compute_forces(model, tree, p, &kin, q);
                 for ci in 0..opts.coords.len() {
-                    out.moment_arm_m[ci][f][k] = cvec[ci].iter().zip(&d.unit_generalized_force).map(|(a, b)| a * b).sum();
+                    out.moment_arm_m[ci][f][k] = if moves[ci] { cvec[ci].iter().zip(&d.unit_generalized_force).map(|(a, b)| a * b).sum() } else { f64::NAN };
                 }
             }
         }

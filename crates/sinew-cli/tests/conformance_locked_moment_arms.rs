@@ -5,7 +5,12 @@
 //! model with thorax, elbow and forearm locked and a scapula point constraint, 6 frames), against
 //! OpenSim 4.6's AnalyzeTool on the same setups (`scripts/make_locked_moment_arm_reference.py`
 //! writes `tests/data/locked_ma/opensim/`), and `sinew muscle-analysis` on the Hamner motion,
-//! which writes a file for every coordinate, locked ones included.
+//! which writes a file for every coordinate, locked ones included. A third setup locks
+//! Rajagopal2016's right knee, to which the patella coordinate is coupled: OpenSim's solver drops
+//! a lock the first time it computes about that coordinate and never restores it, so the patella
+//! coordinate (listed first) has no motion, NaN, in the first frame and a moment arm afterwards;
+//! the model (a text edit of the testdata model, the same as the script's) and the motion are
+//! staged beside the setup in a temporary folder.
 //! Tolerance: 1e-9 m, the references' print precision (10 decimals in the Hamner setup, 8 in
 //! the thoracoscapular one: 1e-8 m there).
 
@@ -32,15 +37,19 @@ fn sinew(args: &[&std::ffi::OsStr]) {
 /// Max |ours - reference| over the reference's rows (matched by time in `ours`) and columns,
 /// and the largest |reference| value.
 fn compare(ours: &Path, reference: &Path) -> (f64, String, f64) {
-    let a = Table::read(ours).unwrap_or_else(|e| panic!("{e}"));
-    let b = Table::read(reference).unwrap_or_else(|e| panic!("{e}"));
+    let a = Table::read_allowing_nan(ours).unwrap_or_else(|e| panic!("{e}"));
+    let b = Table::read_allowing_nan(reference).unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(a.labels, b.labels, "{}: columns", ours.display());
     let (mut worst, mut at, mut size) = (0.0f64, "every value".to_string(), 0.0f64);
     for (r, t) in b.time.iter().enumerate() {
         let ra = a.time.iter().position(|ta| (ta - t).abs() < 1e-9).unwrap_or_else(|| panic!("{}: no row at t = {t}", ours.display()));
         for (j, l) in b.labels.iter().enumerate() {
-            let e = (a.columns[j][ra] - b.columns[j][r]).abs();
-            size = size.max(b.columns[j][r].abs());
+            let (x, y) = (a.columns[j][ra], b.columns[j][r]);
+            // NaN (no motion left to the coordinate) must be NaN on both sides.
+            let e = if x.is_nan() && y.is_nan() { 0.0 } else { (x - y).abs() };
+            if !y.is_nan() {
+                size = size.max(y.abs());
+            }
             if e > worst || e.is_nan() {
                 (worst, at) = (e, format!("{l} at t = {t}"));
             }
@@ -100,6 +109,26 @@ fn run_tool_moment_arms_about_locked_coordinates_match_opensim() {
         assert!(decimals.iter().all(|&d| d == want), "{prefix}: decimals {decimals:?}, output_precision {want}");
         let _ = std::fs::remove_dir_all(&out);
     }
+    // The locked knee: staged, then the same comparison; the first frame's NaN is compared too.
+    let stage = temp_dir("raj_stage");
+    std::fs::create_dir_all(&stage).unwrap();
+    let raj = std::fs::read_to_string(sinew_model::reference::opensim_models().join("Models/Rajagopal/Rajagopal2016.osim")).unwrap();
+    std::fs::write(stage.join("raj_kneelocked.osim"), locked_knee_model(&raj)).unwrap();
+    for f in ["raj_kneelocked_motion.mot", "raj_kneelocked_Setup_MuscleAnalysis.xml"] {
+        std::fs::copy(data().join(f), stage.join(f)).unwrap();
+    }
+    let out = stage.join("out");
+    sinew(&["run-tool".as_ref(), stage.join("raj_kneelocked_Setup_MuscleAnalysis.xml").as_os_str(), "--out".as_ref(), out.as_os_str()]);
+    let refs = references("raj_kneelocked");
+    assert_eq!(refs.len(), 4, "raj_kneelocked: reference files");
+    for (c, p) in &refs {
+        let (e, at, size) = compare(&out.join(p.file_name().unwrap()), p);
+        println!("raj_kneelocked MomentArm_{c}: max |sinew - OpenSim 4.6| {e:.2e} m ({at}), largest |r| {size:.3e} m");
+        assert!(e <= 1e-9, "raj_kneelocked {c}: {e} at {at}");
+    }
+    let beta = Table::read_allowing_nan(&refs.iter().find(|r| r.0 == "knee_angle_r_beta").unwrap().1).unwrap();
+    assert!(beta.columns.iter().all(|col| col[0].is_nan() && col[1..].iter().all(|v| v.is_finite())), "the reference shows the first-frame NaN");
+    let _ = std::fs::remove_dir_all(&stage);
     // The subtalar moment arms are not trivially zero: the test sees them.
     let (_, p) = references("hamner_running").into_iter().find(|(c, _)| c == "subtalar_angle_r").unwrap();
     let t = Table::read(&p).unwrap();
@@ -126,4 +155,13 @@ fn muscle_analysis_command_writes_locked_coordinates_too() {
     println!("sinew muscle-analysis, Hamner running, every reference coordinate (8 locked): max {:.2e} m ({})", worst.0, worst.1);
     assert!(worst.0 <= 1e-9, "{} at {}", worst.0, worst.1);
     let _ = std::fs::remove_dir_all(&out);
+}
+
+/// Rajagopal2016 with knee_angle_r locked at a default of 0.5 rad (the script's `locked_knee_model`).
+fn locked_knee_model(text: &str) -> String {
+    let i = text.find("<Coordinate name=\"knee_angle_r\">").expect("knee_angle_r");
+    let j = i + text[i..].find("</Coordinate>").unwrap();
+    let block = text[i..j].replacen("<default_value>0</default_value>", "<default_value>0.5</default_value>", 1).replacen("<locked>false</locked>", "<locked>true</locked>", 1);
+    assert_ne!(block, text[i..j]);
+    format!("{}{block}{}", &text[..i], &text[j..])
 }

@@ -139,12 +139,6 @@ impl CouplingSolver {
 
     /// Coupling vector of coordinate `c` (length nu) into `out`.
     pub fn coupling(&mut self, model: &Model, tree: &Tree, kin: &KinematicsData, q: &[f64], c: usize, out: &mut [f64]) {
-        out.iter_mut().for_each(|x| *x = 0.0);
-        out[c] = 1.0;
-        if model.constraints.is_empty() {
-            return;
-        }
-        constraint_jacobian(model, tree, kin, q, &mut self.g);
         let locks: Vec<usize> = model
             .coordinates
             .iter()
@@ -152,6 +146,21 @@ impl CouplingSolver {
             .filter(|(i, co)| *i != c && (co.locked || co.prescribed_function.is_some()))
             .map(|(i, _)| i)
             .collect();
+        self.coupling_with_locks(model, tree, kin, q, c, &locks, out);
+    }
+
+    /// Coupling vector of coordinate `c` with the model constraints plus the speeds `locks` held
+    /// at zero (the caller's lock set; `c` itself must not be in it). Returns `false` (and a zero
+    /// vector) when they leave `c` no motion (projected `u_c` below 1e-10: OpenSim's 0/0).
+    #[allow(clippy::too_many_arguments)]
+    pub fn coupling_with_locks(&mut self, model: &Model, tree: &Tree, kin: &KinematicsData, q: &[f64], c: usize, locks: &[usize], out: &mut [f64]) -> bool {
+        out.iter_mut().for_each(|x| *x = 0.0);
+        out[c] = 1.0;
+        // Locks of other coordinates alone leave the unit speed of `c` as it is.
+        if model.constraints.is_empty() {
+            return true;
+        }
+        constraint_jacobian(model, tree, kin, q, &mut self.g);
         let nu = tree.nu;
         let m = self.g.nrows() + locks.len();
         let mut g = DMatrix::zeros(m, nu);
@@ -166,9 +175,11 @@ impl CouplingSolver {
         let rhs = &g * &u0;
         let lambda = ggt.svd(true, true).solve(&rhs, 1e-12).unwrap_or_else(|_| DVector::zeros(m));
         let u = u0 - g.transpose() * lambda;
-        let uc = u[c];
+        // The unit speed projected: a u_c below OpenSim's projection tolerance is no motion.
+        let moves = u[c].abs() > 1e-10;
         for k in 0..nu {
-            out[k] = if uc.abs() > 1e-300 { u[k] / uc } else { 0.0 };
+            out[k] = if moves { u[k] / u[c] } else { 0.0 };
         }
+        moves
     }
 }

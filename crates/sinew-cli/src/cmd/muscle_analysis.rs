@@ -50,7 +50,8 @@ pub fn run(a: Args) -> Result<()> {
             time: ma.time.clone(),
             columns: (0..ncol).map(|j| rows.iter().map(|r| r[j]).collect()).collect(),
         };
-        table.write_storage(&path, a.precision)?;
+        // Moment arms may be NaN where the constraints leave a coordinate no motion (as OpenSim).
+        table.write_storage_allowing_nan(&path, a.precision)?;
         Ok(path)
     };
     let p = write("Length", &ma.length_m)?;

@@ -73,18 +73,21 @@ fn external_loads(file: &Option<PathBuf>, model: &Model, setup_file: &Path) -> R
     Ok(Some(el))
 }
 
-fn write_table(path: &Path, name: &str, description: &[&str], labels: &[String], time: &[f64], rows: &[Vec<f64>], precision: usize) -> Result<()> {
+fn storage_table(name: &str, description: &[&str], labels: &[String], time: &[f64], rows: &[Vec<f64>]) -> Table {
     let mut header = vec![name.to_string()];
     header.extend(description.iter().map(|s| s.to_string()));
-    let table = Table {
+    Table {
         name: name.to_string(),
         header,
         in_degrees: false,
         labels: labels.to_vec(),
         time: time.to_vec(),
         columns: (0..labels.len()).map(|j| rows.iter().map(|r| r[j]).collect()).collect(),
-    };
-    table.write_storage(path, precision).with_context(|| format!("writing {}", path.display()))?;
+    }
+}
+
+fn write_table(path: &Path, name: &str, description: &[&str], labels: &[String], time: &[f64], rows: &[Vec<f64>], precision: usize) -> Result<()> {
+    storage_table(name, description, labels, time, rows).write_storage(path, precision).with_context(|| format!("writing {}", path.display()))?;
     println!("wrote {}", path.display());
     Ok(())
 }
@@ -270,7 +273,10 @@ fn run_ma(model: &Model, tree: &Tree, paths: &PathSet, states: &States, rows: st
     write_table(&result_path(dir, &format!("{prefix}_Length")), "Length", MA_DESCRIPTION, &labels, &ma.time, &pick(&ma.length_m), prec)?;
     for (ci, &c) in coords.iter().enumerate() {
         let q = format!("MomentArm_{}", model.coordinates[c].name);
-        write_table(&result_path(dir, &format!("{prefix}_{q}")), &q, MA_DESCRIPTION, &labels, &ma.time, &pick(&ma.moment_arm_m[ci]), prec)?;
+        // NaN where the constraints leave the coordinate no motion, as OpenSim writes it.
+        let p = result_path(dir, &format!("{prefix}_{q}"));
+        storage_table(&q, MA_DESCRIPTION, &labels, &ma.time, &pick(&ma.moment_arm_m[ci])).write_storage_allowing_nan(&p, prec).with_context(|| format!("writing {}", p.display()))?;
+        println!("wrote {}", p.display());
     }
     eprintln!(
         "note: {}: MuscleAnalysis '{prefix}': only the kinematic files (Length{}) are written; fibre, tendon, force, moment and power quantities need muscle states, which sinew does not model",

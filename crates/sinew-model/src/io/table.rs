@@ -547,8 +547,19 @@ impl Table {
     /// separated by tabs. NaN or infinite values are refused with an error (the
     /// reader would refuse them too).
     pub fn write_storage(&self, path: &Path, precision: usize) -> Result<()> {
+        self.write_storage_impl(path, precision, false)
+    }
+
+    /// Like [`Table::write_storage`], but writes NaN data values as `nan` (as OpenSim's
+    /// MuscleAnalysis does for a quantity it cannot compute; [`Table::read_allowing_nan`]
+    /// reads them back). Infinite values and a NaN time are still refused.
+    pub fn write_storage_allowing_nan(&self, path: &Path, precision: usize) -> Result<()> {
+        self.write_storage_impl(path, precision, true)
+    }
+
+    fn write_storage_impl(&self, path: &Path, precision: usize, allow_nan: bool) -> Result<()> {
         let text = self
-            .to_storage_string(precision)
+            .to_storage_string(precision, allow_nan)
             .map_err(|(line, message)| table_err(path, line, message))?;
         std::fs::write(path, text).map_err(|source| Error::Io {
             path: path.to_path_buf(),
@@ -557,7 +568,7 @@ impl Table {
     }
 
     /// The text [`Table::write_storage`] writes, or (output line, message).
-    fn to_storage_string(&self, precision: usize) -> std::result::Result<String, (usize, String)> {
+    fn to_storage_string(&self, precision: usize, allow_nan: bool) -> std::result::Result<String, (usize, String)> {
         let n = self.time.len();
         if self.columns.len() != self.labels.len() {
             return Err((
@@ -613,6 +624,10 @@ impl Table {
             let _ = write!(s, "{t:>width$.precision$}");
             for (label, c) in self.labels.iter().zip(&self.columns) {
                 let v = c[row];
+                if allow_nan && v.is_nan() {
+                    let _ = write!(s, "\t{:>width$}", "nan");
+                    continue;
+                }
                 if !v.is_finite() {
                     return Err((
                         first_row_line + row,
@@ -795,6 +810,12 @@ mod tests {
         let t = Table::read_allowing_nan(&dir.file("n.sto", &GOOD.replace("2.5", "nan"))).unwrap();
         assert!(t.column("b").unwrap()[1].is_nan());
         assert!(Table::read_allowing_nan(&dir.file("t.sto", &GOOD.replace("\n0.5\t", "\nnan\t"))).is_err());
+        // ... and written on request as `nan` (round trip); the plain writer refuses it.
+        let out = dir.0.join("w.sto");
+        t.write_storage_allowing_nan(&out, 4).unwrap();
+        let back = Table::read_allowing_nan(&out).unwrap();
+        assert!(back.column("b").unwrap()[1].is_nan() && back.column("a").unwrap() == t.column("a").unwrap());
+        assert!(t.write_storage(&out, 4).is_err());
     }
 
     #[test]
