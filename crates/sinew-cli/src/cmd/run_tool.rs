@@ -10,9 +10,9 @@ use sinew_analyses::external_loads::ExternalLoads;
 use sinew_analyses::inverse_dynamics::run_inverse_dynamics;
 use sinew_analyses::joint_reaction_analysis::{reaction_requests, run_joint_reaction, JointReactionInputs};
 use sinew_analyses::motion::{map_table_with, MissingCoordinate, States};
-use sinew_analyses::muscle_analysis::{run_muscle_analysis, MomentArmMethod, MuscleAnalysisOptions};
+use sinew_analyses::muscle_analysis::{all_coordinates, run_muscle_analysis, MomentArmMethod, MuscleAnalysisOptions};
 use sinew_analyses::preprocess::PreparedMotion;
-use sinew_analyses::setup::{result_path, AnalysisSetup, AnalyzeSetup, InverseDynamicsSetup, ToolSetup};
+use sinew_analyses::setup::{result_path, AnalysisSetup, AnalyzeSetup, InverseDynamicsSetup, ToolSetup, TypeDefaults};
 use sinew_analyses::analyze_tool::{analyze_external_loads, analyze_model, analyze_states, so_settings};
 use sinew_analyses::so::{analysis_rows, recorded_rows, run_static_optimization, FrameStatus};
 use sinew_kinematics::path::PathSet;
@@ -49,10 +49,21 @@ pub fn run(a: Args) -> Result<()> {
     }
 }
 
-fn load_model(path: &Path, a: &Args) -> Result<Model> {
+/// Loads the setup's model, after checking that the setup's `<defaults>` would change none of its objects.
+fn load_model(path: &Path, defaults: &TypeDefaults, a: &Args) -> Result<Model> {
+    check_defaults(path, defaults)?;
     let model = load_osim_with(path, &LoadOptions { muscle_type: a.muscle_type.clone() })?;
     super::common::warn_model(&model);
     Ok(model)
+}
+
+/// Checks that the setup's `<defaults>` would change none of the objects of `path`, and notes them.
+fn check_defaults(path: &Path, defaults: &TypeDefaults) -> Result<()> {
+    defaults.check_file(path)?;
+    if let Some(n) = defaults.note() {
+        eprintln!("note: {n}");
+    }
+    Ok(())
 }
 
 fn setup_dir(file: &Path) -> PathBuf {
@@ -71,18 +82,21 @@ fn external_loads(file: &Option<PathBuf>, model: &Model, setup_file: &Path) -> R
     Ok(Some(el))
 }
 
-fn write_table(path: &Path, name: &str, description: &[&str], labels: &[String], time: &[f64], rows: &[Vec<f64>], precision: usize) -> Result<()> {
+fn storage_table(name: &str, description: &[&str], labels: &[String], time: &[f64], rows: &[Vec<f64>]) -> Table {
     let mut header = vec![name.to_string()];
     header.extend(description.iter().map(|s| s.to_string()));
-    let table = Table {
+    Table {
         name: name.to_string(),
         header,
         in_degrees: false,
         labels: labels.to_vec(),
         time: time.to_vec(),
         columns: (0..labels.len()).map(|j| rows.iter().map(|r| r[j]).collect()).collect(),
-    };
-    table.write_storage(path, precision).with_context(|| format!("writing {}", path.display()))?;
+    }
+}
+
+fn write_table(path: &Path, name: &str, description: &[&str], labels: &[String], time: &[f64], rows: &[Vec<f64>], precision: usize) -> Result<()> {
+    storage_table(name, description, labels, time, rows).write_storage(path, precision).with_context(|| format!("writing {}", path.display()))?;
     println!("wrote {}", path.display());
     Ok(())
 }
@@ -91,7 +105,7 @@ fn run_id(s: &InverseDynamicsSetup, a: &Args) -> Result<()> {
     for n in &s.notes {
         eprintln!("note: {n}");
     }
-    let model = load_model(&s.model_file, a)?;
+    let model = load_model(&s.model_file, &s.defaults, a)?;
     if !s.exclude_muscles && model.muscles().next().is_some() {
         bail!(
             "{}:{}: {}: forces_to_exclude does not list Muscles: OpenSim would apply muscle forces from default muscle states, which sinew does not model; exclude them with <forces_to_exclude>Muscles</forces_to_exclude>",
@@ -153,7 +167,9 @@ fn run_analyze(s: &AnalyzeSetup, a: &Args) -> Result<()> {
     for n in &s.notes {
         eprintln!("note: {n}");
     }
+    check_defaults(&s.model_file, &s.defaults)?;
     let model = analyze_model(s, &LoadOptions { muscle_type: a.muscle_type.clone() })?;
+    super::common::warn_model(&model);
     let states = analyze_states(&model, s)?;
     let rows = analysis_rows(&states.time, Some(s.time_range_s));
     if rows.is_empty() {
@@ -196,8 +212,9 @@ fn run_analyze(s: &AnalyzeSetup, a: &Args) -> Result<()> {
                 write_reactions(&p, &res, prec)?;
                 println!("wrote {}", p.display());
             }
-            AnalysisSetup::MuscleAnalysis { muscle_list, coordinate_list, compute_moments, .. } => {
-                run_ma(&model, &tree, &paths, &states, rows.clone(), muscle_list, coordinate_list, *compute_moments, &dir, &prefix, prec, &s.file)?;
+            AnalysisSetup::MuscleAnalysis { muscle_list, coordinate_list, compute_moments, lists_at, .. } => {
+                let lists = MaLists { muscles: muscle_list, coordinates: coordinate_list, at: lists_at };
+                run_ma(&model, &tree, &paths, &states, rows.clone(), &lists, *compute_moments, &dir, &prefix, prec, &s.file)?;
             }
         }
     }
@@ -219,15 +236,24 @@ pub fn report_failed_frames(res: &sinew_analyses::so::SoResult) {
     }
 }
 
+/// A MuscleAnalysis' `muscle_list` and `moment_arm_coordinate_list`, with where they are in the setup.
+struct MaLists<'a> {
+    muscles: &'a [String],
+    coordinates: &'a [String],
+    at: &'a [(u32, String); 2],
+}
+
 #[allow(clippy::too_many_arguments)]
-fn run_ma(model: &Model, tree: &Tree, paths: &PathSet, states: &States, rows: std::ops::Range<usize>, muscle_list: &[String], coordinate_list: &[String], compute_moments: bool, dir: &Path, prefix: &str, prec: usize, file: &Path) -> Result<()> {
+fn run_ma(model: &Model, tree: &Tree, paths: &PathSet, states: &States, rows: std::ops::Range<usize>, lists: &MaLists, compute_moments: bool, dir: &Path, prefix: &str, prec: usize, file: &Path) -> Result<()> {
+    let (muscle_list, coordinate_list) = (lists.muscles, lists.coordinates);
+    let where_ = |k: usize| format!("{}:{}: {}", file.display(), lists.at[k].0, lists.at[k].1);
     let is_all = |l: &[String]| l.is_empty() || (l.len() == 1 && l[0].eq_ignore_ascii_case("all"));
     let coords: Vec<usize> = if !compute_moments {
         Vec::new()
     } else if is_all(coordinate_list) {
-        (0..model.nq()).collect()
+        all_coordinates(model)
     } else {
-        coordinate_list.iter().map(|c| model.coord_id(c).map(|i| i.idx()).ok_or_else(|| anyhow!("{}: moment_arm_coordinate_list names '{c}', which is not a coordinate of model '{}'", file.display(), model.name))).collect::<Result<_>>()?
+        coordinate_list.iter().map(|c| model.coord_id(c).map(|i| i.idx()).ok_or_else(|| anyhow!("{}: moment_arm_coordinate_list names '{c}', which is not a coordinate of model '{}'", where_(1), model.name))).collect::<Result<_>>()?
     };
     let sub = States { time: states.time[rows.clone()].to_vec(), q: states.q[rows.clone()].to_vec(), u: states.u[rows].to_vec() };
     let ma = run_muscle_analysis(model, tree, paths, &sub, &MuscleAnalysisOptions { coords: coords.clone(), method: MomentArmMethod::GeneralizedForce, muscles_only: true });
@@ -239,7 +265,7 @@ fn run_ma(model: &Model, tree: &Tree, paths: &PathSet, states: &States, rows: st
             .map(|m| {
                 ma.names.iter().position(|n| n == m).ok_or_else(|| {
                     let why = if matches!(model.force_id(m).map(|f| &model.forces[f.idx()].kind), Some(ForceKind::Muscle { .. })) { "a muscle that applies no force" } else { "not a muscle" };
-                    anyhow!("{}: muscle_list names '{m}', {why} of model '{}'", file.display(), model.name)
+                    anyhow!("{}: muscle_list names '{m}', {why} of model '{}'", where_(0), model.name)
                 })
             })
             .collect::<Result<_>>()?
@@ -249,7 +275,10 @@ fn run_ma(model: &Model, tree: &Tree, paths: &PathSet, states: &States, rows: st
     write_table(&result_path(dir, &format!("{prefix}_Length")), "Length", MA_DESCRIPTION, &labels, &ma.time, &pick(&ma.length_m), prec)?;
     for (ci, &c) in coords.iter().enumerate() {
         let q = format!("MomentArm_{}", model.coordinates[c].name);
-        write_table(&result_path(dir, &format!("{prefix}_{q}")), &q, MA_DESCRIPTION, &labels, &ma.time, &pick(&ma.moment_arm_m[ci]), prec)?;
+        // NaN where the constraints leave the coordinate no motion, as OpenSim writes it.
+        let p = result_path(dir, &format!("{prefix}_{q}"));
+        storage_table(&q, MA_DESCRIPTION, &labels, &ma.time, &pick(&ma.moment_arm_m[ci])).write_storage_allowing_nan(&p, prec).with_context(|| format!("writing {}", p.display()))?;
+        println!("wrote {}", p.display());
     }
     eprintln!(
         "note: {}: MuscleAnalysis '{prefix}': only the kinematic files (Length{}) are written; fibre, tendon, force, moment and power quantities need muscle states, which sinew does not model",
