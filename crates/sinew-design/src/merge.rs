@@ -70,7 +70,7 @@ pub struct ShardInfo {
 impl ShardInfo {
     /// The identity of `run`, shard `shard` (`None`: unsharded, recorded as 0 of 1).
     pub fn of_run(engine: &crate::runner::Engine, run: &crate::run::StudyRun, shard: Option<(usize, usize)>) -> ShardInfo {
-        let study = engine.study;
+        let study = &engine.study;
         let (shard, shards) = shard.unwrap_or((0, 1));
         ShardInfo {
             study: study.name.clone(),

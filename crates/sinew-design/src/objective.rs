@@ -1,6 +1,8 @@
 //! Design objectives, each computed per motion from the per-frame solution and reported
 //! as a ratio to the no-device baseline on the same motion.
 
+use crate::spec::{Metric, ObjectiveKind};
+
 /// Every metric of one design on one motion.
 #[derive(Clone, Copy, Debug, Default, serde::Serialize)]
 pub struct Metrics {
@@ -33,22 +35,46 @@ pub struct Metrics {
 }
 
 impl Metrics {
-    /// The metric named `kind` (an objective kind other than `weighted`).
-    pub fn get(&self, kind: &str) -> f64 {
-        match kind {
-            "effort" => self.effort,
-            "muscle_effort" => self.muscle_effort,
-            "device_force_squared" => self.device_force_squared,
-            "max_activation_mean" => self.max_activation_mean,
-            "max_activation_peak" => self.max_activation_peak,
-            "muscle_energy" => self.muscle_energy,
-            "device_energy" => self.device_energy,
-            "device_peak_power" => self.device_peak_power,
-            "joint_reaction_peak" => self.joint_reaction_peak,
-            "joint_reaction_rss" => self.joint_reaction_rss,
-            "device_interface_peak" => self.device_interface_peak,
-            "device_interface_pressure_peak" => self.device_interface_pressure_peak,
-            _ => f64::NAN,
+    /// The value of metric `m`.
+    pub fn get(&self, m: Metric) -> f64 {
+        match m {
+            Metric::Effort => self.effort,
+            Metric::MuscleEffort => self.muscle_effort,
+            Metric::DeviceForceSquared => self.device_force_squared,
+            Metric::MaxActivationMean => self.max_activation_mean,
+            Metric::MaxActivationPeak => self.max_activation_peak,
+            Metric::MuscleEnergy => self.muscle_energy,
+            Metric::DeviceEnergy => self.device_energy,
+            Metric::DevicePeakPower => self.device_peak_power,
+            Metric::JointReactionPeak => self.joint_reaction_peak,
+            Metric::JointReactionRss => self.joint_reaction_rss,
+            Metric::DeviceInterfacePeak => self.device_interface_peak,
+            Metric::DeviceInterfacePressurePeak => self.device_interface_pressure_peak,
+        }
+    }
+}
+
+/// A compiled objective: what to minimize per motion.
+#[derive(Clone, Debug)]
+pub struct Objective {
+    /// The kind as written (results.csv column names).
+    pub kind: ObjectiveKind,
+    /// Weighted terms (metric, weight); one term of weight 1 for a single metric.
+    pub terms: Vec<(Metric, f64)>,
+    /// Minimize the ratio to the no-device baseline (true) or the raw value.
+    pub ratio: bool,
+    /// Joint reaction to compute, if a term needs one: joint and the frame it is expressed in.
+    pub joint: Option<(sinew_model::JointId, String)>,
+}
+
+impl Objective {
+    /// The objective of a design's metrics `e` against the baseline's `base` on one motion: the
+    /// metric (as a ratio to the baseline unless `ratio = false`), or the weighted sum of ratios.
+    pub fn score(&self, e: &Metrics, base: &Metrics) -> f64 {
+        let one = |m: Metric| if self.ratio { ratio(e.get(m), base.get(m)) } else { e.get(m) };
+        match self.kind {
+            ObjectiveKind::Weighted => self.terms.iter().map(|(m, w)| w * one(*m)).sum(),
+            ObjectiveKind::Metric(m) => one(m),
         }
     }
 }

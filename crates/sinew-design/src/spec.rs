@@ -29,7 +29,7 @@ pub struct StudySpec {
     pub motion: Vec<Spanned<MotionSpec>>,
     /// Devices attached to the model.
     #[serde(default)]
-    pub device: Vec<Spanned<DeviceSpec>>,
+    pub device: Vec<Spanned<crate::device::DeviceSpec>>,
     /// Masses welded to bodies (hand-held loads), part of the model for every design and the baseline.
     #[serde(default)]
     pub load: Vec<Spanned<LoadSpec>>,
@@ -44,6 +44,8 @@ pub struct StudySpec {
     /// How to search.
     #[serde(default)]
     pub search: SearchSpec,
+    /// The design a `best.toml` describes (its id and scores; not read by the study).
+    pub best: Option<toml::Table>,
 }
 
 /// `[study]`.
@@ -57,17 +59,22 @@ pub struct StudySection {
     /// Lock these coordinates (e.g. free thorax rotations no muscle can drive).
     #[serde(default)]
     pub lock: Vec<Spanned<String>>,
-    /// Effort exponent p.
+    /// Effort exponent p (1 to 20).
     #[serde(default = "two")]
-    pub exponent: f64,
+    pub exponent: Spanned<f64>,
     /// Reserve actuators on every free coordinate with this optimal force (none if absent).
-    pub reserve_optimal_force: Option<f64>,
+    pub reserve_optimal_force: Option<Spanned<f64>>,
     /// Low-pass cutoff for motion files, Hz.
-    pub lowpass_hz: Option<f64>,
+    pub lowpass_hz: Option<Spanned<f64>>,
+    /// Largest study size accepted, in design-frames (designs x frames of all motions); default
+    /// [`crate::study::Limits::default`].
+    pub max_design_frames: Option<u64>,
+    /// Largest generated motion accepted, in frames; default [`crate::study::Limits::default`].
+    pub max_motion_frames: Option<u64>,
 }
 
-fn two() -> f64 {
-    2.0
+fn two() -> Spanned<f64> {
+    Spanned::new(0..0, 2.0)
 }
 
 /// `[[motion]]`: a file, or a generated motion.
@@ -101,51 +108,6 @@ pub struct CoordinateTrajectory {
     pub min_jerk: Option<Vec<f64>>,
     /// Cosine between `[from, to]`: from -> to -> from over the duration.
     pub cosine: Option<[f64; 2]>,
-}
-
-/// `[[device]]`.
-#[derive(Clone, Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct DeviceSpec {
-    /// Name.
-    pub name: String,
-    /// `exotendon`, `cable`, `joint_assist`, `body_force`.
-    pub kind: String,
-    /// Path points (exotendon, cable).
-    #[serde(default)]
-    pub point: Vec<Spanned<PointSpec>>,
-    /// Wrap surfaces the path uses (model or study wraps): a name, or
-    /// `{ name = "...", range = [first, last] }` with OpenSim's 1-based PathWrap point range
-    /// (the wrap is tried only on segments between those points; -1 = first/last point).
-    #[serde(default)]
-    pub wraps: Vec<Spanned<WrapUse>>,
-    /// Exotendon stiffness, N/m.
-    pub stiffness_npm: Option<Value>,
-    /// Exotendon rest length, m.
-    pub rest_length_m: Option<Value>,
-    /// Exotendon dissipation, s/m (default 0).
-    pub dissipation_spm: Option<Value>,
-    /// Cable optimal force, N (SO actuator), or joint assistance peak.
-    pub optimal_force_n: Option<Value>,
-    /// Cable tension profile instead of SO control: `[[t, N], ...]`.
-    pub tension_profile: Option<Vec<[f64; 2]>>,
-    /// Joint assistance: the coordinate.
-    pub coordinate: Option<Spanned<String>>,
-    /// Joint assistance profile: `angle` | `id_fraction` | `time` | `gravity_compensation`.
-    pub profile: Option<String>,
-    /// Table `[[x, y], ...]`: angle (deg) -> moment (N m) or time (s) -> moment.
-    pub table: Option<Vec<[f64; 2]>>,
-    /// Fraction of the biological ID torque, gravity-compensation gain K, or for `angle` and
-    /// `time` profiles a factor on the table's moments (default 1).
-    pub gain: Option<Value>,
-    /// Body force: body, point in body (m), direction in body.
-    pub body: Option<Spanned<String>>,
-    /// Body force application point in the body, m.
-    pub location_m: Option<Vec3Spec>,
-    /// Body force direction in the body frame.
-    pub direction: Option<Vec3Spec>,
-    /// Body force magnitude, N (or a time table via `table`).
-    pub force_n: Option<Value>,
 }
 
 /// A wrap surface used by a device path.
@@ -241,8 +203,8 @@ pub struct VariableSpec {
     pub name: String,
     /// `[lower, upper]`.
     pub range: [f64; 2],
-    /// Grid points (>= 2) for grid search.
-    pub steps: Option<usize>,
+    /// Grid points (a whole number >= 2) for grid search (read as any number, checked in `study.rs`).
+    pub steps: Option<Spanned<toml::Value>>,
 }
 
 /// `[objective]`.
@@ -253,13 +215,13 @@ pub struct ObjectiveSpec {
     /// `max_activation_mean`, `max_activation_peak`, `muscle_energy`, `device_energy`,
     /// `device_peak_power`, `device_interface_peak` (largest force at a device attachment, via
     /// point or wrap surface, N; use with `ratio = false`), or `weighted` (with `terms`).
-    pub kind: String,
+    pub kind: ObjectiveKind,
     /// Joint (reaction objectives).
     pub joint: Option<Spanned<String>>,
     /// Frame the reaction is expressed in (`ground`, `child`, `parent`, a body).
     pub frame: Option<String>,
     /// Weighted-sum terms `[[kind, weight], ...]` of ratio-to-baseline objectives.
-    pub terms: Option<Vec<(String, f64)>>,
+    pub terms: Option<Vec<(Metric, f64)>>,
     /// Minimize the ratio to the no-device baseline (default true) or the raw value.
     pub ratio: Option<bool>,
 }
@@ -269,7 +231,8 @@ pub struct ObjectiveSpec {
 #[serde(deny_unknown_fields)]
 pub struct SearchSpec {
     /// `grid` (default), `ga`, `cmaes`.
-    pub kind: Option<String>,
+    #[serde(default)]
+    pub kind: SearchKind,
     /// Random seed.
     pub seed: Option<u64>,
     /// Evaluation budget (CMA-ES) .
@@ -281,4 +244,123 @@ pub struct SearchSpec {
     /// Excluded boxes of the design space: each maps variable names to `[lo, hi]`.
     #[serde(default)]
     pub exclude: Vec<std::collections::BTreeMap<String, [f64; 2]>>,
+}
+
+/// A search strategy.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SearchKind {
+    /// Full-factorial grid (every variable needs `steps`).
+    #[default]
+    Grid,
+    /// Real-coded genetic algorithm (`population`, `generations`, `seed`).
+    Ga,
+    /// CMA-ES (`budget`, `seed`).
+    Cmaes,
+}
+
+/// A metric of one design on one motion (see [`crate::objective::Metrics`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Metric {
+    /// `∫ Σ_all actuators |x|^p dt`.
+    Effort,
+    /// `∫ Σ_muscles |a|^p dt`.
+    MuscleEffort,
+    /// `∫ Σ_devices F^2 dt`.
+    DeviceForceSquared,
+    /// Peak joint reaction force.
+    JointReactionPeak,
+    /// Root-sum-square joint reaction force.
+    JointReactionRss,
+    /// Mean largest activation.
+    MaxActivationMean,
+    /// Peak activation.
+    MaxActivationPeak,
+    /// Muscle mechanical energy.
+    MuscleEnergy,
+    /// Device energy.
+    DeviceEnergy,
+    /// Device peak power.
+    DevicePeakPower,
+    /// Largest force at a device attachment.
+    DeviceInterfacePeak,
+    /// Largest interface pressure.
+    DeviceInterfacePressurePeak,
+}
+
+impl Metric {
+    /// The name in study files and results.csv headers.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Metric::Effort => "effort",
+            Metric::MuscleEffort => "muscle_effort",
+            Metric::DeviceForceSquared => "device_force_squared",
+            Metric::JointReactionPeak => "joint_reaction_peak",
+            Metric::JointReactionRss => "joint_reaction_rss",
+            Metric::MaxActivationMean => "max_activation_mean",
+            Metric::MaxActivationPeak => "max_activation_peak",
+            Metric::MuscleEnergy => "muscle_energy",
+            Metric::DeviceEnergy => "device_energy",
+            Metric::DevicePeakPower => "device_peak_power",
+            Metric::DeviceInterfacePeak => "device_interface_peak",
+            Metric::DeviceInterfacePressurePeak => "device_interface_pressure_peak",
+        }
+    }
+
+    /// True for the joint reaction metrics (they need `joint`).
+    pub fn needs_joint(&self) -> bool {
+        matches!(self, Metric::JointReactionPeak | Metric::JointReactionRss)
+    }
+}
+
+/// `[objective] kind`: one metric, or `weighted` (a sum of metric ratios, `terms`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[serde(try_from = "String")]
+pub enum ObjectiveKind {
+    /// One metric.
+    Metric(Metric),
+    /// `weighted`.
+    Weighted,
+}
+
+impl Metric {
+    /// Every metric.
+    pub const ALL: [Metric; 12] = [
+        Metric::Effort,
+        Metric::MuscleEffort,
+        Metric::DeviceForceSquared,
+        Metric::JointReactionPeak,
+        Metric::JointReactionRss,
+        Metric::MaxActivationMean,
+        Metric::MaxActivationPeak,
+        Metric::MuscleEnergy,
+        Metric::DeviceEnergy,
+        Metric::DevicePeakPower,
+        Metric::DeviceInterfacePeak,
+        Metric::DeviceInterfacePressurePeak,
+    ];
+}
+
+impl TryFrom<String> for ObjectiveKind {
+    type Error = String;
+    fn try_from(s: String) -> Result<Self, String> {
+        if s == "weighted" {
+            return Ok(ObjectiveKind::Weighted);
+        }
+        Metric::ALL.into_iter().find(|m| m.name() == s).map(ObjectiveKind::Metric).ok_or_else(|| {
+            let names: Vec<&str> = Metric::ALL.iter().map(|m| m.name()).collect();
+            format!("objective kind '{s}' is not one of {}, weighted", names.join(", "))
+        })
+    }
+}
+
+impl ObjectiveKind {
+    /// The name in study files and results.csv headers.
+    pub fn name(&self) -> &'static str {
+        match self {
+            ObjectiveKind::Metric(m) => m.name(),
+            ObjectiveKind::Weighted => "weighted",
+        }
+    }
 }

@@ -1,25 +1,23 @@
 //! A study compiled from its file: the model (with locks, welded loads and added wrap surfaces),
 //! motions, device templates, design variables, objective and search. Every problem in the file
-//! is collected with its line before anything runs.
+//! is collected with its line before anything runs; names are resolved to ids and `"$var"`
+//! values to variable indices once, here.
 
-use crate::device::body_force::BodyForce;
-use crate::device::cable::Cable;
-use crate::device::exotendon::Exotendon;
-use crate::device::joint_assist::{Cuffs, JointAssist, Profile};
-use crate::device::Device;
+use crate::check::{Checker, DeviceCx};
+use crate::device::{Device, DeviceTemplate};
+use crate::objective::Objective;
 use crate::spec::*;
 use sinew_analyses::motion::{map_table, States};
 use sinew_analyses::preprocess::analysis_states;
-use sinew_kinematics::path::CompiledPath;
 use sinew_kinematics::Tree;
 use sinew_model::io::osim::load_osim;
 use sinew_model::io::table::Table;
 use sinew_model::math::spatial::{Mat3, Transform, Vec3};
-use sinew_model::{GeometryPath, Model, MotionType, PathPoint, PathPointKind, PathWrap, Quadrant, WrapMethod, WrapObject, WrapShape};
+use sinew_model::{Model, MotionType, Quadrant, WrapObject, WrapShape};
 use std::path::{Path, PathBuf};
 use toml::Spanned;
 
-/// Problems found in a study file, each with its line.
+/// Problems found in a study file, each `file:line: message`.
 #[derive(Debug, thiserror::Error)]
 #[error("{}", .problems.join("\n"))]
 pub struct StudyError {
@@ -28,6 +26,25 @@ pub struct StudyError {
 }
 
 pub use crate::search::Variable;
+
+/// Size limits checked before anything large is allocated (a study file is untrusted input).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Limits {
+    /// Largest study size in design-frames (designs x frames of all motions). Lifted by
+    /// `[study] max_design_frames` or `sinew study --max-design-frames`.
+    pub max_design_frames: u64,
+    /// Largest generated motion, frames. Lifted by `[study] max_motion_frames` or
+    /// `sinew study --max-motion-frames`.
+    pub max_motion_frames: u64,
+}
+
+impl Default for Limits {
+    /// 10^8 design-frames (about two hours of one core on the 401-frame shoulder model) and
+    /// 10^6 frames per generated motion.
+    fn default() -> Limits {
+        Limits { max_design_frames: 100_000_000, max_motion_frames: 1_000_000 }
+    }
+}
 
 /// A motion ready for evaluation.
 pub struct StudyMotion {
@@ -39,11 +56,46 @@ pub struct StudyMotion {
     pub time_range: Option<(f64, f64)>,
 }
 
+impl StudyMotion {
+    /// Rows within the time window.
+    pub fn frame_count(&self) -> usize {
+        match self.time_range {
+            Some((a, b)) => self.states.time.iter().filter(|t| **t >= a - 1e-12 && **t <= b + 1e-12).count(),
+            None => self.states.time.len(),
+        }
+    }
+}
+
+/// The compiled search settings.
+#[derive(Clone, Debug)]
+pub struct Search {
+    /// Strategy.
+    pub kind: SearchKind,
+    /// Random seed (GA, CMA-ES).
+    pub seed: u64,
+    /// CMA-ES evaluation budget.
+    pub budget: usize,
+    /// GA population.
+    pub population: usize,
+    /// GA generations.
+    pub generations: usize,
+    /// Excluded boxes: per box, (variable index, [lo, hi]).
+    pub exclude: Vec<Vec<(usize, [f64; 2])>>,
+}
+
+impl Search {
+    /// True if `x` lies in none of the excluded boxes.
+    pub fn feasible(&self, x: &[f64]) -> bool {
+        !self.exclude.iter().any(|b| b.iter().all(|(i, [lo, hi])| x[*i] >= *lo && x[*i] <= *hi))
+    }
+}
+
 /// A compiled study.
 pub struct Study {
     /// Name.
     pub name: String,
-    /// Study file.
+    /// Study file, or the origin given to [`Study::from_toml_str`] (relative paths resolve
+    /// against its folder).
     pub file: PathBuf,
     /// The model (locks, loads and study wraps applied).
     pub model: Model,
@@ -53,32 +105,16 @@ pub struct Study {
     pub reserve_optimal_force: Option<f64>,
     /// Motions.
     pub motions: Vec<StudyMotion>,
-    /// Device templates.
-    pub devices: Vec<DeviceSpec>,
+    /// Compiled devices.
+    pub devices: Vec<DeviceTemplate>,
     /// Variables.
     pub variables: Vec<Variable>,
     /// Objective.
-    pub objective: ObjectiveSpec,
+    pub objective: Objective,
     /// Search settings.
-    pub search: SearchSpec,
+    pub search: Search,
     /// The file text (for `best.toml` and reports).
     pub text: String,
-}
-
-struct Ctx<'a> {
-    file: &'a Path,
-    text: &'a str,
-    problems: Vec<String>,
-}
-
-impl Ctx<'_> {
-    fn line(&self, span: std::ops::Range<usize>) -> usize {
-        self.text[..span.start.min(self.text.len())].matches('\n').count() + 1
-    }
-    fn at<T>(&mut self, s: &Spanned<T>, msg: impl AsRef<str>) {
-        let l = self.line(s.span());
-        self.problems.push(format!("{}:{}: {}", self.file.display(), l, msg.as_ref()));
-    }
 }
 
 fn parse_quadrant(q: &str) -> Option<Quadrant> {
@@ -94,15 +130,40 @@ fn parse_quadrant(q: &str) -> Option<Quadrant> {
     })
 }
 
+/// The largest load a study accepts, kg (a sanity bound on hand-held and worn masses).
+pub const MAX_LOAD_MASS_KG: f64 = 1000.0;
+
+/// Accepted effort exponents (OpenSim's `activation_exponent`; the CLI refuses < 1 too).
+pub const EXPONENT_RANGE: [f64; 2] = [1.0, 20.0];
+
 impl Study {
-    /// Reads and validates a study file.
+    /// Reads and compiles a study file with the default [`Limits`].
     pub fn load(file: &Path) -> Result<Study, StudyError> {
-        let text = std::fs::read_to_string(file).map_err(|e| StudyError { problems: vec![format!("{}: cannot read: {e}", file.display())] })?;
-        let spec: StudySpec = toml::from_str(&text).map_err(|e| {
+        Study::load_with(file, Limits::default())
+    }
+
+    /// Reads and compiles a study file; `limits` unless the file lifts them.
+    pub fn load_with(file: &Path, limits: Limits) -> Result<Study, StudyError> {
+        let text = std::fs::read_to_string(file).map_err(|e| StudyError { problems: vec![format!("{}: cannot read the study file: {}", file.display(), io_reason(&e))] })?;
+        Study::from_toml_str_with(&text, file, limits)
+    }
+
+    /// Compiles a study from its TOML text; `origin` names it in messages and its folder
+    /// resolves the relative model and motion paths.
+    pub fn from_toml_str(text: &str, origin: &Path) -> Result<Study, StudyError> {
+        Study::from_toml_str_with(text, origin, Limits::default())
+    }
+
+    /// [`Study::from_toml_str`] with explicit limits (the file's own `max_*` keys win).
+    pub fn from_toml_str_with(text: &str, origin: &Path, limits: Limits) -> Result<Study, StudyError> {
+        let file = origin;
+        crate::device::read_kinds(text);
+        let spec: StudySpec = toml::from_str(text).map_err(|e| {
             let line = e.span().map(|s| text[..s.start.min(text.len())].matches('\n').count() + 1).unwrap_or(0);
             StudyError { problems: vec![format!("{}:{}: {}", file.display(), line, e.message())] }
         })?;
-        let mut cx = Ctx { file, text: &text, problems: Vec::new() };
+        let limits = Limits { max_design_frames: spec.study.max_design_frames.unwrap_or(limits.max_design_frames), max_motion_frames: spec.study.max_motion_frames.unwrap_or(limits.max_motion_frames) };
+        let mut cx = Checker { origin: file, text, problems: Vec::new() };
         let dir = file.parent().unwrap_or(Path::new("."));
         let model_path = dir.join(spec.study.model.get_ref());
         let mut model = match load_osim(&model_path) {
@@ -112,7 +173,19 @@ impl Study {
                 return Err(StudyError { problems: cx.problems });
             }
         };
-        for l in &spec.study.lock {
+        let st = &spec.study;
+        let exponent = *st.exponent.get_ref();
+        if !(exponent >= EXPONENT_RANGE[0] && exponent <= EXPONENT_RANGE[1]) {
+            cx.at(&st.exponent, format!("[study] exponent must be a number from {} to {}, got {exponent}", EXPONENT_RANGE[0], EXPONENT_RANGE[1]));
+        }
+        for (key, v) in [("reserve_optimal_force", &st.reserve_optimal_force), ("lowpass_hz", &st.lowpass_hz)] {
+            if let Some(v) = v {
+                if !(v.get_ref().is_finite() && *v.get_ref() > 0.0) {
+                    cx.at(v, format!("[study] {key} must be a finite number > 0, got {}", v.get_ref()));
+                }
+            }
+        }
+        for l in &st.lock {
             match model.coord_id(l.get_ref()) {
                 Some(c) => model.coordinates[c.idx()].locked = true,
                 None => cx.at(l, format!("lock: the model has no coordinate '{}'", l.get_ref())),
@@ -120,8 +193,13 @@ impl Study {
         }
         for l in &spec.load {
             let ls = l.get_ref();
-            if !(ls.mass_kg > 0.0) {
-                cx.at(l, format!("load mass must be > 0 kg, is {}", ls.mass_kg));
+            if !(ls.mass_kg > 0.0 && ls.mass_kg <= MAX_LOAD_MASS_KG) {
+                cx.at(l, format!("load on '{}': mass_kg must be > 0 and <= {MAX_LOAD_MASS_KG} kg, is {}", ls.body.get_ref(), ls.mass_kg));
+                continue;
+            }
+            if !ls.location_m.iter().all(|v| v.is_finite()) || !ls.inertia_kgm2.iter().all(|v| v.is_finite() && *v >= 0.0) {
+                cx.at(l, format!("load on '{}': location_m must be finite and inertia_kgm2 finite and >= 0", ls.body.get_ref()));
+                continue;
             }
             let inertia = Mat3::from_diagonal(&Vec3::from(ls.inertia_kgm2));
             if let Err(e) = sinew_model::model::edit::add_welded_load(&mut model, ls.body.get_ref(), ls.mass_kg, Vec3::from(ls.location_m), inertia) {
@@ -134,11 +212,15 @@ impl Study {
                 cx.at(&ws.body, format!("wrap '{}': the model has no body '{}'", ws.name, ws.body.get_ref()));
                 continue;
             };
-            let pos = |v: Option<f64>| v.filter(|x| *x > 0.0);
+            if !ws.translation_m.iter().chain(&ws.xyz_rotation_rad).all(|v| v.is_finite()) {
+                cx.at(w, format!("wrap '{}': translation_m and xyz_rotation_rad must be finite", ws.name));
+                continue;
+            }
+            let pos = |v: Option<f64>| v.filter(|x| x.is_finite() && *x > 0.0);
             let shape = match (ws.shape.as_str(), pos(ws.radius_m), pos(ws.length_m), ws.dimensions_m) {
                 ("cylinder", Some(r), Some(l), _) => WrapShape::Cylinder { radius_m: r, length_m: l },
                 ("sphere", Some(r), _, _) => WrapShape::Sphere { radius_m: r },
-                ("ellipsoid", _, _, Some(d)) if d.iter().all(|x| *x > 0.0) => WrapShape::Ellipsoid { dimensions_m: Vec3::from(d) },
+                ("ellipsoid", _, _, Some(d)) if d.iter().all(|x| x.is_finite() && *x > 0.0) => WrapShape::Ellipsoid { dimensions_m: Vec3::from(d) },
                 (s, ..) => {
                     cx.at(w, format!("wrap '{}': shape '{s}' needs cylinder: radius_m and length_m > 0; sphere: radius_m > 0; ellipsoid: dimensions_m > 0", ws.name));
                     continue;
@@ -157,67 +239,37 @@ impl Study {
                 active: true,
             });
         }
-        let variables: Vec<Variable> = spec
-            .variable
-            .iter()
-            .map(|v| {
-                let vs = v.get_ref();
-                if !(vs.range[0] <= vs.range[1]) || !vs.range.iter().all(|x| x.is_finite()) {
-                    cx.at(v, format!("variable '{}': range [{}, {}] is not an ascending pair of numbers", vs.name, vs.range[0], vs.range[1]));
-                }
-                if vs.steps.is_some_and(|s| s < 2) {
-                    cx.at(v, format!("variable '{}': steps must be >= 2", vs.name));
-                }
-                Variable { name: vs.name.clone(), lower: vs.range[0], upper: vs.range[1], steps: vs.steps }
-            })
-            .collect();
-        // Devices: check names and that every bound value is valid over its variable's range.
-        for d in &spec.device {
-            check_device(&mut cx, &model, &variables, d);
-        }
-        // Objective.
-        let obj = spec.objective.get_ref();
-        const KINDS: [&str; 13] = ["effort", "muscle_effort", "device_force_squared", "joint_reaction_peak", "joint_reaction_rss", "max_activation_mean", "max_activation_peak", "muscle_energy", "device_energy", "device_peak_power", "device_interface_peak", "device_interface_pressure_peak", "weighted"];
-        if !KINDS.contains(&obj.kind.as_str()) {
-            cx.at(&spec.objective, format!("objective kind '{}' is not one of {}", obj.kind, KINDS.join(", ")));
-        }
-        let needs_joint = obj.kind.starts_with("joint_reaction") || obj.terms.iter().flatten().any(|(k, _)| k.starts_with("joint_reaction"));
-        if needs_joint {
-            match &obj.joint {
-                Some(j) if model.joint_id(j.get_ref()).is_none() => cx.at(j, format!("objective: the model has no joint '{}'", j.get_ref())),
-                None => cx.at(&spec.objective, "joint reaction objectives need `joint`"),
-                _ => {}
-            }
-        }
-        for (k, _) in obj.terms.iter().flatten() {
-            if !KINDS.contains(&k.as_str()) || k == "weighted" {
-                cx.at(&spec.objective, format!("weighted term '{k}' is not an objective kind"));
-            }
-        }
-        // Search.
-        let kind = spec.search.kind.as_deref().unwrap_or("grid");
-        if !["grid", "ga", "cmaes"].contains(&kind) {
-            cx.problems.push(format!("{}: [search] kind '{kind}' is not grid, ga or cmaes", file.display()));
-        }
-        if kind == "grid" && variables.iter().any(|v| v.steps.is_none()) {
-            cx.problems.push(format!("{}: [search] grid needs `steps` on every variable", file.display()));
-        }
-        for ex in &spec.search.exclude {
-            for k in ex.keys() {
-                if !variables.iter().any(|v| &v.name == k) {
-                    cx.problems.push(format!("{}: [search] exclude names no variable '{k}'", file.display()));
+        let variables = read_variables(&mut cx, &spec.variable);
+        // Devices: names resolved, every value checked over its variable's range.
+        let mut devices = Vec::new();
+        {
+            let mut dcx = DeviceCx { ck: &mut cx, model: &model, vars: &variables };
+            for d in &spec.device {
+                if let Some(t) = d.get_ref().kind().compile(&mut dcx, d) {
+                    devices.push(t);
                 }
             }
         }
+        for (i, d) in spec.device.iter().enumerate() {
+            let name = d.get_ref().kind().name();
+            if spec.device[..i].iter().any(|e| e.get_ref().kind().name() == name) {
+                cx.at(d, format!("device name '{name}' is used twice"));
+            }
+        }
+        let objective = read_objective(&mut cx, &model, &spec.objective);
+        let search = read_search(&mut cx, &spec.search, &variables);
         // Motions.
         if spec.motion.is_empty() {
-            cx.problems.push(format!("{}: the study has no [[motion]]", file.display()));
+            cx.file("the study has no [[motion]]");
         }
         let mut motions = Vec::new();
         for m in &spec.motion {
-            if let Some(sm) = read_motion(&mut cx, &model, dir, m, spec.study.lowpass_hz) {
+            if let Some(sm) = read_motion(&mut cx, &model, dir, m, spec.study.lowpass_hz.as_ref().map(|l| *l.get_ref()), &limits) {
                 motions.push(sm);
             }
+        }
+        if cx.problems.is_empty() {
+            check_size(&mut cx, &variables, &search, &motions, &limits);
         }
         if !cx.problems.is_empty() {
             return Err(StudyError { problems: cx.problems });
@@ -226,243 +278,157 @@ impl Study {
             name: spec.study.name.clone(),
             file: file.to_path_buf(),
             model,
-            exponent: spec.study.exponent,
-            reserve_optimal_force: spec.study.reserve_optimal_force,
+            exponent,
+            reserve_optimal_force: spec.study.reserve_optimal_force.as_ref().map(|r| *r.get_ref()),
             motions,
-            devices: spec.device.iter().map(|d| d.get_ref().clone()).collect(),
+            devices,
             variables,
-            objective: obj.clone(),
-            search: spec.search.clone(),
-            text,
+            objective: objective.expect("no problems"),
+            search,
+            text: text.to_string(),
         })
     }
 
-    /// Binds a value for a design point `x` (variables in study order).
-    pub fn value(&self, v: &Value, x: &[f64]) -> f64 {
-        match v {
-            Value::Number(n) => *n,
-            Value::Var(s) => {
-                let name = s.trim_start_matches('$');
-                let i = self.variables.iter().position(|v| v.name == name).expect("validated");
-                x[i]
-            }
-        }
-    }
-
-    /// The devices for design point `x`.
+    /// The devices for design point `x` (variables in study order).
     pub fn devices_at(&self, tree: &Tree, x: &[f64]) -> Vec<Device> {
-        self.devices.iter().map(|d| instantiate(self, tree, d, x)).collect()
+        self.devices.iter().map(|d| d.kind().bind(&self.model, tree, x)).collect()
+    }
+
+    /// Number of designs the search evaluates at most.
+    pub fn design_count(&self) -> u128 {
+        design_count(&self.variables, &self.search)
     }
 }
 
-fn var_range(vars: &[Variable], v: &Value) -> Option<(f64, f64)> {
-    match v {
-        Value::Number(n) => Some((*n, *n)),
-        Value::Var(s) => s.strip_prefix('$').and_then(|n| vars.iter().find(|v| v.name == n)).map(|v| (v.lower, v.upper)),
+/// The OS reason of an I/O error without its `(os error N)` suffix repeated by callers.
+fn io_reason(e: &std::io::Error) -> String {
+    match e.kind() {
+        std::io::ErrorKind::NotFound => "no such file".into(),
+        std::io::ErrorKind::PermissionDenied => "permission denied".into(),
+        _ => e.to_string(),
     }
 }
 
-fn check_value(cx: &mut Ctx, d: &Spanned<DeviceSpec>, vars: &[Variable], what: &str, v: &Option<Value>, required: bool, min_exclusive: Option<f64>) {
-    let name = d.get_ref().name.clone();
-    match v {
-        None if required => cx.at(d, format!("device '{name}': `{what}` is required")),
-        None => {}
-        Some(v) => match var_range(vars, v) {
-            None => cx.at(d, format!("device '{name}': `{what}` refers to an undefined variable {v:?} (write \"$name\" for a [[variable]])")),
-            Some((lo, _)) => {
-                if let Some(m) = min_exclusive {
-                    if !(lo > m) {
-                        cx.at(d, format!("device '{name}': `{what}` must be > {m} over its whole range, lowest value is {lo}"));
-                    }
-                }
+fn read_variables(cx: &mut Checker, specs: &[Spanned<VariableSpec>]) -> Vec<Variable> {
+    let mut vars: Vec<Variable> = Vec::new();
+    for v in specs {
+        let vs = v.get_ref();
+        if vars.iter().any(|w| w.name == vs.name) {
+            cx.at(v, format!("variable '{}' is defined twice", vs.name));
+            continue;
+        }
+        if !(vs.range[0] <= vs.range[1]) || !vs.range.iter().all(|x| x.is_finite()) {
+            cx.at(v, format!("variable '{}': range [{}, {}] is not an ascending pair of finite numbers", vs.name, vs.range[0], vs.range[1]));
+        }
+        let steps = vs.steps.as_ref().and_then(|s| match s.get_ref() {
+            toml::Value::Integer(i) if *i >= 2 => Some(*i as u64),
+            other => {
+                cx.at(s, format!("variable '{}': steps must be a whole number >= 2, got {other}", vs.name));
+                None
             }
-        },
+        });
+        // Each axis is also bounded by the study size check; clamp so that no axis is allocated
+        // before it (the check reports the real count).
+        vars.push(Variable { name: vs.name.clone(), lower: vs.range[0], upper: vs.range[1], steps: steps.map(|s| s.min(usize::MAX as u64) as usize) });
     }
+    vars
 }
 
-/// Every device point names a model body and only defined variables.
-fn check_points(cx: &mut Ctx, model: &Model, vars: &[Variable], ds: &DeviceSpec) {
-    for p in &ds.point {
-        let ps = p.get_ref();
-        if model.body_id(ps.body.get_ref()).is_none() {
-            cx.at(&ps.body, format!("device '{}': the model has no body '{}'", ds.name, ps.body.get_ref()));
+fn read_objective(cx: &mut Checker, model: &Model, o: &Spanned<ObjectiveSpec>) -> Option<Objective> {
+    let obj = o.get_ref();
+    let terms: Vec<(Metric, f64)> = match obj.kind {
+        ObjectiveKind::Metric(m) => {
+            if obj.terms.is_some() {
+                cx.at(o, "`terms` need kind = \"weighted\"");
+            }
+            vec![(m, 1.0)]
         }
-        for c in &ps.location_m {
-            if var_range(vars, c).is_none() {
-                cx.at(p, format!("device '{}': location refers to an undefined variable {c:?}", ds.name));
+        ObjectiveKind::Weighted => {
+            let t = obj.terms.clone().unwrap_or_default();
+            if t.is_empty() {
+                cx.at(o, "a weighted objective needs `terms = [[\"metric\", weight], ...]`");
+            } else if t.iter().any(|(_, w)| !w.is_finite()) {
+                cx.at(o, format!("weighted objective: every weight must be a finite number, got {:?}", t.iter().map(|(_, w)| *w).collect::<Vec<_>>()));
+            } else if t.iter().all(|(_, w)| *w == 0.0) {
+                cx.at(o, "weighted objective: all weights are 0 (every design would score 0)");
             }
+            t
         }
-        if let Some(a) = ps.contact_area_m2 {
-            if !(a.is_finite() && a > 0.0) {
-                cx.at(p, format!("device '{}': contact_area_m2 must be a positive area, got {a}", ds.name));
-            }
-        }
-    }
-}
-
-fn check_device(cx: &mut Ctx, model: &Model, vars: &[Variable], d: &Spanned<DeviceSpec>) {
-    let ds = d.get_ref();
-    let path_kind = matches!(ds.kind.as_str(), "exotendon" | "cable");
-    if path_kind {
-        if ds.point.len() < 2 {
-            cx.at(d, format!("device '{}': a path needs at least 2 points", ds.name));
-        }
-        check_points(cx, model, vars, ds);
-        for w in &ds.wraps {
-            if model.wrap_id(w.get_ref().name()).is_none() {
-                cx.at(w, format!("device '{}': no wrap object '{}' in the model or the study's [[wrap]]s", ds.name, w.get_ref().name()));
-            }
-            if let WrapUse::Ranged { range, method, .. } = w.get_ref() {
-                let n = ds.point.len() as i32;
-                if range.iter().any(|r| *r == 0 || *r > n || *r < -1) || (range[0] > 0 && range[1] > 0 && range[0] > range[1]) {
-                    cx.at(w, format!("device '{}': wrap range {range:?} is not within the path's points 1..{n} (-1 = first/last)", ds.name));
-                }
-                if method.as_deref().is_some_and(|m| !["hybrid", "midpoint", "axial"].contains(&m)) {
-                    cx.at(w, format!("device '{}': wrap method {method:?} is not hybrid, midpoint or axial", ds.name));
-                }
-            }
-        }
-    }
-    match ds.kind.as_str() {
-        "exotendon" => {
-            check_value(cx, d, vars, "stiffness_npm", &ds.stiffness_npm, true, Some(0.0));
-            check_value(cx, d, vars, "rest_length_m", &ds.rest_length_m, true, Some(0.0));
-            check_value(cx, d, vars, "dissipation_spm", &ds.dissipation_spm, false, None);
-        }
-        "cable" => {
-            if ds.tension_profile.is_none() {
-                check_value(cx, d, vars, "optimal_force_n", &ds.optimal_force_n, true, Some(0.0));
-            }
-        }
-        "joint_assist" => {
-            if !ds.point.is_empty() {
-                if ds.point.len() != 2 {
-                    cx.at(d, format!("device '{}': joint_assist cuffs are `point = [proximal attachment, distal cuff]` (2 points), got {}", ds.name, ds.point.len()));
-                }
-                check_points(cx, model, vars, ds);
-                if let Some(cid) = ds.coordinate.as_ref().and_then(|c| model.coord_id(c.get_ref())) {
-                    if model.coordinates[cid.idx()].motion_type != MotionType::Rotational {
-                        cx.at(d, format!("device '{}': cuffs need a rotational coordinate", ds.name));
-                    }
-                }
-            }
-            match &ds.coordinate {
-                Some(c) if model.coord_id(c.get_ref()).is_none() => cx.at(c, format!("device '{}': the model has no coordinate '{}'", ds.name, c.get_ref())),
-                None => cx.at(d, format!("device '{}': joint_assist needs `coordinate`", ds.name)),
-                _ => {}
-            }
-            match ds.profile.as_deref() {
-                Some("angle") | Some("time") if ds.table.as_ref().is_some_and(|t| t.len() >= 2 && t.windows(2).all(|w| w[1][0] > w[0][0])) => check_value(cx, d, vars, "gain", &ds.gain, false, None),
-                Some("angle") | Some("time") => cx.at(d, format!("device '{}': profile needs `table` with >= 2 rows of ascending x", ds.name)),
-                Some("id_fraction") | Some("gravity_compensation") => check_value(cx, d, vars, "gain", &ds.gain, true, None),
-                other => cx.at(d, format!("device '{}': profile {other:?} is not angle, time, id_fraction or gravity_compensation", ds.name)),
-            }
-        }
-        "body_force" => {
-            match &ds.body {
-                Some(b) if model.body_id(b.get_ref()).is_none() => cx.at(b, format!("device '{}': the model has no body '{}'", ds.name, b.get_ref())),
-                None => cx.at(d, format!("device '{}': body_force needs `body`", ds.name)),
-                _ => {}
-            }
-            if ds.location_m.is_none() || ds.direction.is_none() {
-                cx.at(d, format!("device '{}': body_force needs `location_m` and `direction`", ds.name));
-            }
-            if ds.force_n.is_none() && ds.table.is_none() {
-                cx.at(d, format!("device '{}': body_force needs `force_n` or a time `table`", ds.name));
-            }
-        }
-        other => cx.at(d, format!("device '{}': kind '{other}' is not exotendon, cable, joint_assist or body_force", ds.name)),
-    }
-}
-
-/// A profile table with its moments multiplied by `gain`.
-fn scaled(table: &[[f64; 2]], gain: f64) -> Vec<[f64; 2]> {
-    table.iter().map(|[x, y]| [*x, y * gain]).collect()
-}
-
-fn instantiate(study: &Study, tree: &Tree, d: &DeviceSpec, x: &[f64]) -> Device {
-    let model = &study.model;
-    let val = |v: &Option<Value>, default: f64| v.as_ref().map(|v| study.value(v, x)).unwrap_or(default);
-    let v3 = |v: &Vec3Spec| Vec3::new(study.value(&v[0], x), study.value(&v[1], x), study.value(&v[2], x));
-    let path = || {
-        let gp = GeometryPath {
-            points: d
-                .point
-                .iter()
-                .enumerate()
-                .map(|(i, p)| {
-                    let ps = p.get_ref();
-                    PathPoint { name: format!("{}-P{}", d.name, i + 1), body: model.body_id(ps.body.get_ref()).unwrap(), kind: PathPointKind::Fixed { location_m: v3(&ps.location_m) } }
-                })
-                .collect(),
-            wraps: d
-                .wraps
-                .iter()
-                .map(|w| {
-                    let (range, method) = match w.get_ref() {
-                        WrapUse::Name(_) => ([-1, -1], WrapMethod::Hybrid),
-                        WrapUse::Ranged { range, method, .. } => (
-                            *range,
-                            match method.as_deref() {
-                                Some("midpoint") => WrapMethod::Midpoint,
-                                Some("axial") => WrapMethod::Axial,
-                                _ => WrapMethod::Hybrid,
-                            },
-                        ),
-                    };
-                    PathWrap { wrap: model.wrap_id(w.get_ref().name()).unwrap(), method, range }
-                })
-                .collect(),
-        };
-        CompiledPath::new(model, tree, &gp)
     };
-    match d.kind.as_str() {
-        "exotendon" => Device::Exotendon(Exotendon {
-            name: d.name.clone(),
-            path: path(),
-            stiffness_npm: val(&d.stiffness_npm, 0.0),
-            rest_length_m: val(&d.rest_length_m, 1.0),
-            dissipation_spm: val(&d.dissipation_spm, 0.0),
-        }),
-        "cable" => Device::Cable(Cable { name: d.name.clone(), path: path(), optimal_force_n: val(&d.optimal_force_n, 1.0), tension_profile: d.tension_profile.clone() }),
-        "joint_assist" => {
-            let c = model.coord_id(d.coordinate.as_ref().unwrap().get_ref()).unwrap().idx();
-            let profile = match d.profile.as_deref() {
-                Some("angle") => Profile::Angle(scaled(d.table.as_ref().unwrap(), val(&d.gain, 1.0))),
-                Some("time") => Profile::Time(scaled(d.table.as_ref().unwrap(), val(&d.gain, 1.0))),
-                Some("id_fraction") => Profile::IdFraction(val(&d.gain, 0.0)),
-                _ => Profile::GravityCompensation(val(&d.gain, 0.0)),
-            };
-            let cuffs = (d.point.len() == 2).then(|| {
-                let at = |k: usize| {
-                    let ps = d.point[k].get_ref();
-                    (tree.node_of(model.body_id(ps.body.get_ref()).unwrap()), v3(&ps.location_m))
-                };
-                Cuffs { proximal: at(0), distal: at(1) }
-            });
-            Device::JointAssist(JointAssist { name: d.name.clone(), coord: c, rotational: model.coordinates[c].motion_type == MotionType::Rotational, profile, cuffs })
+    let mut joint = None;
+    if terms.iter().any(|(m, _)| m.needs_joint()) {
+        match &obj.joint {
+            Some(j) => match model.joint_id(j.get_ref()) {
+                Some(id) => joint = Some((id, obj.frame.clone().unwrap_or_else(|| "ground".into()))),
+                None => cx.at(j, format!("objective: the model has no joint '{}'", j.get_ref())),
+            },
+            None => cx.at(o, "joint reaction objectives need `joint`"),
         }
-        _ => {
-            let b = model.body_id(d.body.as_ref().unwrap().get_ref()).unwrap();
-            let dir = v3(d.direction.as_ref().unwrap());
-            Device::BodyForce(BodyForce {
-                name: d.name.clone(),
-                node: tree.node_of(b),
-                location_m: v3(d.location_m.as_ref().unwrap()),
-                direction: if dir.norm() > 0.0 { dir.normalize() } else { dir },
-                magnitude: match (&d.force_n, &d.table) {
-                    (Some(f), _) => Ok(study.value(f, x)),
-                    (None, Some(t)) => Err(t.clone()),
-                    _ => Ok(0.0),
-                },
-            })
+        if let (Some((id, frame)), Some(j)) = (&joint, &obj.joint) {
+            if sinew_analyses::joint_reaction::resolve_frame(model, *id, frame).is_none() {
+                cx.at(j, format!("objective: frame '{frame}' is not ground, child, parent or a body of the model"));
+            }
         }
+    }
+    Some(Objective { kind: obj.kind, terms, ratio: obj.ratio.unwrap_or(true), joint })
+}
+
+fn read_search(cx: &mut Checker, s: &SearchSpec, vars: &[Variable]) -> Search {
+    if s.kind == SearchKind::Grid && vars.iter().any(|v| v.steps.is_none()) {
+        let names: Vec<&str> = vars.iter().filter(|v| v.steps.is_none()).map(|v| v.name.as_str()).collect();
+        cx.file(format!("[search] grid needs `steps` on every variable (missing on {})", names.join(", ")));
+    }
+    for (key, v) in [("budget", s.budget), ("population", s.population), ("generations", s.generations)] {
+        if v == Some(0) {
+            cx.file(format!("[search] {key} must be >= 1"));
+        }
+    }
+    let mut exclude = Vec::new();
+    for ex in &s.exclude {
+        let mut b = Vec::new();
+        for (k, r) in ex {
+            match vars.iter().position(|v| &v.name == k) {
+                Some(i) if r.iter().all(|x| !x.is_nan()) => b.push((i, *r)),
+                Some(_) => cx.file(format!("[search] exclude '{k}': NaN bound")),
+                None => cx.file(format!("[search] exclude names no variable '{k}'")),
+            }
+        }
+        exclude.push(b);
+    }
+    Search { kind: s.kind, seed: s.seed.unwrap_or(0), budget: s.budget.unwrap_or(400), population: s.population.unwrap_or(40), generations: s.generations.unwrap_or(30), exclude }
+}
+
+/// Designs the search evaluates at most (grid: the product of the steps; GA: population x
+/// generations; CMA-ES: the budget), without overflow.
+fn design_count(vars: &[Variable], s: &Search) -> u128 {
+    match s.kind {
+        SearchKind::Grid => vars.iter().map(|v| if v.upper > v.lower { v.steps.unwrap_or(1).max(1) as u128 } else { 1 }).fold(1u128, |a, b| a.saturating_mul(b)),
+        SearchKind::Ga => (s.population as u128).saturating_mul(s.generations as u128 + 1),
+        SearchKind::Cmaes => s.budget as u128,
     }
 }
 
-fn read_motion(cx: &mut Ctx, model: &Model, dir: &Path, m: &Spanned<MotionSpec>, lowpass: Option<f64>) -> Option<StudyMotion> {
+fn check_size(cx: &mut Checker, vars: &[Variable], s: &Search, motions: &[StudyMotion], limits: &Limits) {
+    let designs = design_count(vars, s);
+    let frames: u128 = motions.iter().map(|m| m.frame_count() as u128).sum();
+    let size = designs.saturating_mul(frames.max(1));
+    if size > limits.max_design_frames as u128 {
+        cx.file(format!(
+            "the study has {designs} designs x {frames} frames = {size} design-frames, more than the limit of {} (set `max_design_frames` in [study] or pass --max-design-frames to run it anyway)",
+            limits.max_design_frames
+        ));
+    }
+}
+
+fn read_motion(cx: &mut Checker, model: &Model, dir: &Path, m: &Spanned<MotionSpec>, lowpass: Option<f64>, limits: &Limits) -> Option<StudyMotion> {
     let ms = m.get_ref();
     let range = ms.time_range.map(|r| (r[0], r[1]));
+    if let Some((a, b)) = range {
+        if !(a.is_finite() && b.is_finite() && a < b) {
+            cx.at(m, format!("motion '{}': time_range [{a}, {b}] is not an ascending pair of finite times", ms.name));
+            return None;
+        }
+    }
     if let Some(f) = &ms.file {
         let p = dir.join(f);
         if !p.is_file() {
@@ -481,12 +447,24 @@ fn read_motion(cx: &mut Ctx, model: &Model, dir: &Path, m: &Spanned<MotionSpec>,
             }
         };
     }
-    let Some(duration) = ms.duration_s.filter(|d| *d > 0.0) else {
-        cx.at(m, format!("motion '{}': needs `file`, or `duration_s` > 0 and [[motion.coordinate]] trajectories", ms.name));
+    let Some(duration) = ms.duration_s.filter(|d| d.is_finite() && *d > 0.0) else {
+        cx.at(m, format!("motion '{}': needs `file`, or a finite `duration_s` > 0 and [[motion.coordinate]] trajectories", ms.name));
         return None;
     };
     let rate = ms.rate_hz.unwrap_or(100.0);
-    let n = (duration * rate).round() as usize + 1;
+    if !(rate.is_finite() && rate > 0.0) {
+        cx.at(m, format!("motion '{}': rate_hz must be a finite number > 0, got {rate}", ms.name));
+        return None;
+    }
+    let frames = (duration * rate).round() + 1.0;
+    if !(frames <= limits.max_motion_frames as f64) {
+        cx.at(m, format!(
+            "motion '{}': duration_s = {duration} at rate_hz = {rate} is {frames} frames, more than the limit of {} (set `max_motion_frames` in [study] or pass --max-motion-frames to generate it anyway)",
+            ms.name, limits.max_motion_frames
+        ));
+        return None;
+    }
+    let n = frames as usize;
     let time: Vec<f64> = (0..n).map(|i| i as f64 / rate).collect();
     let mut values: Vec<Option<Vec<f64>>> = vec![None; model.nq()];
     for c in &ms.coordinate {
@@ -496,6 +474,11 @@ fn read_motion(cx: &mut Ctx, model: &Model, dir: &Path, m: &Spanned<MotionSpec>,
             continue;
         };
         let scale = if model.coordinates[id.idx()].motion_type == MotionType::Rotational { std::f64::consts::PI / 180.0 } else { 1.0 };
+        let values_given = cs.constant.iter().chain(cs.min_jerk.iter().flatten()).chain(cs.cosine.iter().flatten());
+        if values_given.clone().any(|v| !v.is_finite()) {
+            cx.at(c, format!("motion '{}': coordinate '{}' has a value that is not a finite number", ms.name, cs.name.get_ref()));
+            continue;
+        }
         let col: Vec<f64> = match (&cs.constant, &cs.min_jerk, &cs.cosine) {
             (Some(v), None, None) => vec![v * scale; n],
             (None, Some(pts), None) if pts.len() >= 2 => time.iter().map(|t| min_jerk(pts, t / duration) * scale).collect(),

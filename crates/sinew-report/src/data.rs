@@ -1,7 +1,7 @@
 //! Reading a study's output folder: `results.csv`, `best.toml`, `study.toml` and
 //! `series_<motion>.json`, as written by `sinew study`.
 
-use anyhow::{bail, Context, Result};
+use crate::{io_err, ReportError, Result};
 use serde::Deserialize;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -58,20 +58,20 @@ impl Results {
     /// Parses the text of `results.csv`.
     pub fn parse(text: &str) -> Result<Results> {
         let mut lines = text.lines().filter(|l| !l.trim().is_empty());
-        let header: Vec<String> = split_csv(lines.next().context("results.csv is empty")?);
+        let header: Vec<String> = split_csv(lines.next().ok_or_else(|| ReportError::Invalid("results.csv is empty".into()))?);
         if header.first().map(String::as_str) != Some("design") {
-            bail!("results.csv: the first column must be `design`");
+            return Err(ReportError::Invalid(format!("results.csv: the first column must be `design`")));
         }
-        let si = header.iter().position(|h| h == "score").context("results.csv: no `score` column")?;
+        let si = header.iter().position(|h| h == "score").ok_or_else(|| ReportError::Invalid("results.csv: no `score` column".into()))?;
         let variables = header[1..si].to_vec();
         let rest = &header[si + 1..];
         if !rest.len().is_multiple_of(5) {
-            bail!("results.csv: expected 5 columns per motion after `score`, found {}", rest.len());
+            return Err(ReportError::Invalid(format!("results.csv: expected 5 columns per motion after `score`, found {}", rest.len())));
         }
         let mut motions = Vec::new();
         let mut objective = String::new();
         for g in rest.chunks(5) {
-            let m = g[2].strip_suffix("_score").with_context(|| format!("results.csv: column `{}` should be `<motion>_score`", g[2]))?;
+            let m = g[2].strip_suffix("_score").ok_or_else(|| ReportError::Invalid(format!("results.csv: column `{}` should be `<motion>_score`", g[2])))?;
             let o = g[0].strip_prefix(&format!("{m}_")).unwrap_or(&g[0]);
             objective = o.to_string();
             motions.push(m.to_string());
@@ -80,10 +80,10 @@ impl Results {
         for (li, line) in lines.enumerate() {
             let f = split_csv(line);
             if f.len() != header.len() {
-                bail!("results.csv line {}: {} fields, the header has {}", li + 2, f.len(), header.len());
+                return Err(ReportError::Invalid(format!("results.csv line {}: {} fields, the header has {}", li + 2, f.len(), header.len())));
             }
             let num = |s: &str| -> f64 { parse_f64(s) };
-            let id: usize = f[0].trim().parse().with_context(|| format!("results.csv line {}: design id `{}`", li + 2, f[0]))?;
+            let id: usize = f[0].trim().parse().map_err(|_| ReportError::Invalid(format!("results.csv line {}: design id `{}` is not a whole number", li + 2, f[0])))?;
             let x = f[1..si].iter().map(|s| num(s)).collect();
             let score = num(&f[si]);
             let motions = f[si + 1..]
@@ -408,8 +408,8 @@ impl StudyOutput {
     /// Reads the folder `dir` (only `results.csv` is required).
     pub fn load(dir: &Path) -> Result<StudyOutput> {
         let rpath = dir.join("results.csv");
-        let text = std::fs::read_to_string(&rpath).with_context(|| format!("reading {}", rpath.display()))?;
-        let results = Results::parse(&text).with_context(|| format!("parsing {}", rpath.display()))?;
+        let text = std::fs::read_to_string(&rpath).map_err(io_err(&rpath))?;
+        let results = Results::parse(&text).map_err(|e| ReportError::Parse { path: rpath.clone(), message: e.to_string() })?;
         let study = std::fs::read_to_string(dir.join("study.toml")).map(|t| StudyInfo::parse(&t)).unwrap_or_default();
         let best = std::fs::read_to_string(dir.join("best.toml"))
             .ok()
@@ -429,7 +429,7 @@ impl StudyOutput {
         for m in names {
             let p = dir.join(format!("series_{m}.json"));
             let Ok(t) = std::fs::read_to_string(&p) else { continue };
-            let mut s: MotionSeries = serde_json::from_str(&t).with_context(|| format!("parsing {}", p.display()))?;
+            let mut s: MotionSeries = serde_json::from_str(&t).map_err(|e| ReportError::Parse { path: p.clone(), message: e.to_string() })?;
             if s.motion.is_empty() {
                 s.motion = m;
             }

@@ -2,7 +2,7 @@
 //! and level line, and small multiples of line charts.
 
 use crate::contour::{viridis, Surface};
-use anyhow::{anyhow, Result};
+use crate::{io_err, ReportError, Result};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
@@ -41,17 +41,20 @@ pub fn render<F: Figure>(fig: &F, dir: &Path, name: &str) -> Result<String> {
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, size).into_drawing_area();
-        fig.draw(&root).map_err(|e| anyhow!("drawing {name}.svg: {e:?}"))?;
-        root.present().map_err(|e| anyhow!("drawing {name}.svg: {e:?}"))?;
+        let draw = |e: &dyn std::fmt::Debug| ReportError::Draw { name: format!("{name}.svg"), message: format!("{e:?}") };
+        fig.draw(&root).map_err(|e| draw(&e))?;
+        root.present().map_err(|e| draw(&e))?;
     }
     // Filled cells and bars without anti-aliased seams between neighbours.
     let svg = svg.replace("<rect ", "<rect shape-rendering=\"crispEdges\" ");
-    std::fs::write(dir.join(format!("{name}.svg")), &svg)?;
+    let svg_path = dir.join(format!("{name}.svg"));
+    std::fs::write(&svg_path, &svg).map_err(io_err(&svg_path))?;
     let png = dir.join(format!("{name}.png"));
     {
         let root = BitMapBackend::new(&png, size).into_drawing_area();
-        fig.draw(&root).map_err(|e| anyhow!("drawing {name}.png: {e:?}"))?;
-        root.present().map_err(|e| anyhow!("writing {}: {e:?}", png.display()))?;
+        let draw = |e: &dyn std::fmt::Debug| ReportError::Draw { name: png.display().to_string(), message: format!("{e:?}") };
+        fig.draw(&root).map_err(|e| draw(&e))?;
+        root.present().map_err(|e| draw(&e))?;
     }
     Ok(svg)
 }

@@ -11,8 +11,46 @@ pub mod figure;
 pub mod html;
 pub mod plots;
 
-use anyhow::{Context, Result};
 use std::path::{Path, PathBuf};
+
+/// Why a report could not be written.
+#[derive(Debug, thiserror::Error)]
+pub enum ReportError {
+    /// Reading or writing a file or folder failed.
+    #[error("{}: {source}", path.display())]
+    Io {
+        /// The file or folder.
+        path: PathBuf,
+        /// The OS error.
+        source: std::io::Error,
+    },
+    /// An input file of the output folder is malformed.
+    #[error("{}: {message}", path.display())]
+    Parse {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong (with the line where known).
+        message: String,
+    },
+    /// `results.csv` text is malformed (see [`data::Results::parse`]).
+    #[error("{0}")]
+    Invalid(String),
+    /// A plot could not be drawn.
+    #[error("drawing {name}: {message}")]
+    Draw {
+        /// The plot file.
+        name: String,
+        /// The backend's message.
+        message: String,
+    },
+}
+
+/// Results of this crate.
+pub type Result<T> = std::result::Result<T, ReportError>;
+
+pub(crate) fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> ReportError + '_ {
+    move |source| ReportError::Io { path: path.to_path_buf(), source }
+}
 
 /// What [`write_report`] wrote.
 #[derive(Clone, Debug)]
@@ -29,14 +67,14 @@ pub struct Report {
 pub fn write_report(dir: &Path) -> Result<Report> {
     let out = data::StudyOutput::load(dir)?;
     let plots_dir = dir.join("plots");
-    std::fs::create_dir_all(&plots_dir).with_context(|| format!("creating {}", plots_dir.display()))?;
+    std::fs::create_dir_all(&plots_dir).map_err(io_err(&plots_dir))?;
     let (plots, mut warnings) = plots::make_plots(&out, &plots_dir);
     if out.series.is_empty() {
         warnings.push("no series_<motion>.json files: time-series plots are missing".into());
     }
     let html = html::report_html(&out, &plots, &warnings);
     let path = dir.join("report.html");
-    std::fs::write(&path, html).with_context(|| format!("writing {}", path.display()))?;
+    std::fs::write(&path, html).map_err(io_err(&path))?;
     let plot_files = plots.iter().flat_map(|p| [plots_dir.join(format!("{}.svg", p.name)), plots_dir.join(format!("{}.png", p.name))]).collect();
     Ok(Report { html: path, plot_files, warnings })
 }

@@ -377,6 +377,64 @@ pub fn project_onto_range(a: &[f64], m: usize, n: usize, b: &mut [f64]) -> f64 {
     worst
 }
 
+/// The projection of [`project_onto_range`] for one fixed `A`, built once (QR + SVD) and applied
+/// to many right-hand sides `b` (a design study re-solves the same frame for every design).
+/// [`RangeProjector::project`] gives bit for bit the result of `project_onto_range` on the same
+/// `A` and `b`.
+#[derive(Clone, Debug)]
+pub struct RangeProjector {
+    /// The reachable left singular vectors of `A` (m x k), in `project_onto_range`'s order.
+    basis: nalgebra::DMatrix<f64>,
+}
+
+/// Per-thread buffers of [`RangeProjector::project`] (m each), so projecting allocates nothing.
+#[derive(Clone, Debug)]
+pub struct ProjectorWork {
+    bv: nalgebra::DVector<f64>,
+    proj: nalgebra::DVector<f64>,
+}
+
+impl ProjectorWork {
+    /// Buffers for `m` free coordinates.
+    pub fn new(m: usize) -> ProjectorWork {
+        ProjectorWork { bv: nalgebra::DVector::zeros(m), proj: nalgebra::DVector::zeros(m) }
+    }
+}
+
+impl RangeProjector {
+    /// Factors `A` (m x n, column-major) once.
+    pub fn new(a: &[f64], m: usize, n: usize) -> RangeProjector {
+        let svd = if n > m {
+            let at = nalgebra::DMatrix::from_fn(n, m, |i, j| a[i * m + j]);
+            at.qr().r().transpose().svd(true, false)
+        } else {
+            nalgebra::DMatrix::from_column_slice(m, n, a).svd(true, false)
+        };
+        let u = svd.u.as_ref().expect("U requested");
+        let tol = UNREACHABLE_RELATIVE_SINGULAR_VALUE * svd.singular_values.max().max(1e-300);
+        let kept: Vec<usize> = svd.singular_values.iter().enumerate().filter(|(_, sv)| **sv > tol).map(|(i, _)| i).collect();
+        RangeProjector { basis: nalgebra::DMatrix::from_fn(m, kept.len(), |r, k| u[(r, kept[k])]) }
+    }
+
+    /// Replaces `b` by its projection onto the range of `A`; returns the largest removed component.
+    pub fn project(&self, b: &mut [f64], work: &mut ProjectorWork) -> f64 {
+        work.bv.copy_from_slice(b);
+        work.proj.fill(0.0);
+        for col in self.basis.column_iter() {
+            let d = col.dot(&work.bv);
+            for (p, c) in work.proj.iter_mut().zip(col.iter()) {
+                *p += c * d;
+            }
+        }
+        let mut worst = 0.0f64;
+        for (bi, pi) in b.iter_mut().zip(work.proj.iter()) {
+            worst = worst.max((*bi - pi).abs());
+            *bi = *pi;
+        }
+        worst
+    }
+}
+
 /// Solves one frame: `x` is the warm start on entry and the controls on exit.
 pub fn solve_frame(solver: &mut Solver, a: &[f64], b: &[f64], m: usize, lower: &[f64], upper: &[f64], exponent: f64, free: &[usize], model: &Model, valid: bool, x: &mut [f64]) -> FrameStatus {
     let n = lower.len();

@@ -5,9 +5,11 @@
 use anyhow::{bail, Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};
 use sinew_design::merge::ShardInfo;
-use sinew_design::run::{run_study, write_results};
+use sinew_design::output::{objective_baselines, write_results};
+use sinew_design::run::{on_boundary, run_study};
 use sinew_design::runner::Engine;
-use sinew_design::study::Study;
+use sinew_design::study::{Limits, Study};
+use std::io::IsTerminal;
 use std::path::PathBuf;
 
 /// Arguments. `sinew study FILE --out DIR` runs a study; the subcommands `merge` and `slurm`
@@ -32,6 +34,12 @@ pub struct Args {
     /// Do not write plots and report.html (see `sinew report`).
     #[arg(long)]
     pub no_report: bool,
+    /// Accept a study of up to N design-frames (designs x frames; default 10^8; `[study] max_design_frames` in the file wins).
+    #[arg(long)]
+    pub max_design_frames: Option<u64>,
+    /// Accept generated motions of up to N frames (default 10^6; `[study] max_motion_frames` in the file wins).
+    #[arg(long)]
+    pub max_motion_frames: Option<u64>,
 }
 
 /// Subcommands of `sinew study`.
@@ -71,29 +79,38 @@ pub fn run(a: Args) -> Result<()> {
     if let Some(t) = a.threads {
         rayon::ThreadPoolBuilder::new().num_threads(t).build_global().ok();
     }
-    let study = Study::load(&file).map_err(|e| anyhow::anyhow!("invalid study file:\n{e}"))?;
+    let defaults = Limits::default();
+    let limits = Limits { max_design_frames: a.max_design_frames.unwrap_or(defaults.max_design_frames), max_motion_frames: a.max_motion_frames.unwrap_or(defaults.max_motion_frames) };
+    let study = Study::load_with(&file, limits).map_err(|e| anyhow::anyhow!("invalid study file:\n{e}"))?;
     let t0 = std::time::Instant::now();
-    let engine = Engine::new(&study).map_err(|e| anyhow::anyhow!("{}: {e}", file.display()))?;
+    let engine = Engine::new(study)?;
+    let study = engine.study.clone();
     let prep = t0.elapsed().as_secs_f64();
-    for m in &engine.motions {
-        println!(
-            "motion '{}': {} frames, no-device effort {:.6}, {} failed frames",
-            m.name,
-            m.frames.len(),
-            m.baseline.metrics.effort,
-            m.baseline.failed_frames
-        );
+    let objective = study.objective.kind.name();
+    for (m, (_, base)) in engine.motions.iter().zip(objective_baselines(&engine)) {
+        println!("motion '{}': {} frames, no-device {objective} {base:.6}, {} failed frames", m.name, m.frames.len(), m.baseline.failed_frames);
     }
-    let bar = ProgressBar::new(0);
+    // A bar on a terminal; a progress line every few seconds otherwise (logs, pipes, batch jobs).
+    let terminal = std::io::stdout().is_terminal();
+    let bar = if terminal { ProgressBar::new(0) } else { ProgressBar::hidden() };
     bar.set_style(ProgressStyle::with_template("{bar:40} {pos}/{len} designs, {per_sec}, ETA {eta}").unwrap());
     let t1 = std::time::Instant::now();
+    let last_line = std::sync::Mutex::new(std::time::Instant::now());
     let run = run_study(&engine, shard, &|done, total| {
         bar.set_length(total as u64);
         bar.set_position(done as u64);
+        if !terminal {
+            let mut last = last_line.lock().unwrap();
+            if last.elapsed().as_secs_f64() >= 5.0 {
+                *last = std::time::Instant::now();
+                let dt = t1.elapsed().as_secs_f64();
+                println!("progress: {done}/{total} designs in {dt:.0} s ({:.1} designs/s)", done as f64 / dt.max(1e-9));
+            }
+        }
     });
     bar.finish_and_clear();
     let dt = t1.elapsed().as_secs_f64();
-    write_results(&engine, &run, &out).with_context(|| format!("writing results to {}", out.display()))?;
+    write_results(&engine, &run, &out)?;
     ShardInfo::of_run(&engine, &run, shard).write(&out).with_context(|| format!("writing {}", out.join(sinew_design::merge::SHARD_FILE).display()))?;
     println!(
         "{} designs ({} search{}, {} excluded) in {:.2} s ({:.1} designs/s; caches built in {:.2} s)",
@@ -105,13 +122,23 @@ pub fn run(a: Args) -> Result<()> {
         run.rows.len() as f64 / dt.max(1e-9),
         prep
     );
-    if let Some(b) = run.best {
-        let r = &run.rows[b].result;
-        let vars: Vec<String> = study.variables.iter().zip(&r.x).map(|(v, x)| format!("{} = {x:.4}", v.name)).collect();
-        let unit = if study.objective.ratio.unwrap_or(true) { " (ratio to no device)" } else { "" };
-        println!("best design {}: {} -> {} = {:.6}{unit}", run.rows[b].id, vars.join(", "), study.objective.kind, r.score);
+    println!("wrote {}", out.join("results.csv").display());
+    let Some(b) = run.best else {
+        let failed = run.rows.iter().filter(|r| r.result.failed_frames() > 0).count();
+        bail!(
+            "no design solved every frame ({failed} of {} designs have failed frames; see the failed_frames columns of {}): the devices as specified cannot be evaluated (check their points, values and the loads)",
+            run.rows.len(),
+            out.join("results.csv").display()
+        );
+    };
+    let r = &run.rows[b].result;
+    let vars: Vec<String> = study.variables.iter().enumerate().map(|(i, v)| format!("{} = {}", v.name, sinew_design::output::design_value(&engine, i, r.x[i]))).collect();
+    let unit = if study.objective.ratio { " (ratio to no device)" } else { "" };
+    println!("best design {}: {} -> {objective} = {:.6}{unit}", run.rows[b].id, vars.join(", "), r.score);
+    for (name, x) in on_boundary(&study, &r.x) {
+        eprintln!("warning: the best design has {name} = {x} on the bound of its range: the optimum may lie outside it (widen the range to check)");
     }
-    println!("wrote {}\nwrote {}", out.join("results.csv").display(), out.join("best.toml").display());
+    println!("wrote {}", out.join("best.toml").display());
     if !a.no_report {
         // The results are written: a failed report is a warning, not a failed study.
         if let Err(e) = super::report::write(&out) {

@@ -9,9 +9,140 @@
 //! applies no net wrench to the body; the coordinate gets the same generalized force as the ideal
 //! torque, but the joint reactions and the interface loads are those of the cuffs.
 
-use super::{interpolate, DeviceFrame, FrameContext};
-use sinew_kinematics::NodeId;
+use super::path::{compile_points, PointTemplate};
+use super::{interpolate, Device, DeviceBehaviour, DeviceFrame, DeviceScratch, DeviceSpec, DeviceSpecKind, DeviceTemplate, DeviceTemplateKind, FrameContext, InterfaceSlot, Param};
+use crate::check::DeviceCx;
+use crate::spec::{PointSpec, Value};
+use serde::Deserialize;
+use sinew_kinematics::{NodeId, Tree};
 use sinew_model::math::spatial::Vec3;
+use sinew_model::{Model, MotionType};
+use toml::Spanned;
+
+/// The assistance profile's kind in the study file.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ProfileKind {
+    /// Moment from `table` over the coordinate value (degrees for rotational coordinates), times `gain` (default 1).
+    Angle,
+    /// Moment from `table` over time, times `gain` (default 1).
+    Time,
+    /// `gain` x the net inverse-dynamics torque.
+    IdFraction,
+    /// `gain` x the gravity-holding torque.
+    GravityCompensation,
+}
+
+/// `[[device]] kind = "joint_assist"`.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct JointAssistSpec {
+    /// Name.
+    pub name: String,
+    /// `"joint_assist"`.
+    pub kind: serde::de::IgnoredAny,
+    /// The coordinate.
+    pub coordinate: Spanned<String>,
+    /// Profile.
+    pub profile: Spanned<ProfileKind>,
+    /// Table `[[x, y], ...]`: angle (deg) -> moment (N m) or time (s) -> moment.
+    pub table: Option<Vec<[f64; 2]>>,
+    /// Fraction of the ID torque, gravity-compensation gain K, or a factor on the table's moments.
+    pub gain: Option<Value>,
+    /// Cuffs: `[proximal attachment, distal cuff]` (2 points), or none for an ideal torque.
+    #[serde(default)]
+    pub point: Vec<Spanned<PointSpec>>,
+}
+
+/// A compiled joint assistance.
+#[derive(Clone, Debug)]
+pub struct JointAssistTemplate {
+    name: String,
+    coord: usize,
+    rotational: bool,
+    profile: ProfileKind,
+    table: Vec<[f64; 2]>,
+    gain: Param,
+    cuffs: Option<[PointTemplate; 2]>,
+}
+
+impl DeviceSpecKind for JointAssistSpec {
+    fn name(&self) -> &str {
+        &self.name
+    }
+
+    fn compile(&self, cx: &mut DeviceCx, at: &Spanned<DeviceSpec>) -> Option<DeviceTemplate> {
+        let n = &self.name;
+        let coord = cx.model.coord_id(self.coordinate.get_ref()).map(|c| c.idx());
+        if coord.is_none() {
+            cx.problem(&self.coordinate, n, format!("the model has no coordinate '{}'", self.coordinate.get_ref()));
+        }
+        let rotational = coord.is_some_and(|c| cx.model.coordinates[c].motion_type == MotionType::Rotational);
+        let mut cuffs = None;
+        let mut ok = true;
+        if !self.point.is_empty() {
+            if self.point.len() != 2 {
+                cx.problem(at, n, format!("joint_assist cuffs are `point = [proximal attachment, distal cuff]` (2 points), got {}", self.point.len()));
+                ok = false;
+            }
+            if coord.is_some() && !rotational {
+                cx.problem(at, n, "cuffs need a rotational coordinate");
+                ok = false;
+            }
+            let pts = compile_points(cx, n, &self.point);
+            cuffs = pts.and_then(|p| <[PointTemplate; 2]>::try_from(p).ok());
+            ok &= cuffs.is_some();
+        }
+        let profile = *self.profile.get_ref();
+        let (table, gain) = match profile {
+            ProfileKind::Angle | ProfileKind::Time => match &self.table {
+                Some(t) if cx.table(&self.profile, n, "table", t) => (t.clone(), cx.param_or(at, n, "gain", &self.gain, 1.0, None)),
+                Some(_) => (Vec::new(), None),
+                None => {
+                    cx.problem(&self.profile, n, "profile needs `table` with >= 2 rows of ascending x");
+                    (Vec::new(), None)
+                }
+            },
+            ProfileKind::IdFraction | ProfileKind::GravityCompensation => match &self.gain {
+                Some(g) => (Vec::new(), cx.param(at, n, "gain", g, None)),
+                None => {
+                    cx.problem(at, n, "`gain` is required");
+                    (Vec::new(), None)
+                }
+            },
+        };
+        if !ok {
+            return None;
+        }
+        Some(DeviceTemplate::JointAssist(JointAssistTemplate { name: n.clone(), coord: coord?, rotational, profile, table, gain: gain?, cuffs }))
+    }
+}
+
+impl DeviceTemplateKind for JointAssistTemplate {
+    fn name(&self) -> &str {
+        &self.name
+    }
+
+    fn bind(&self, _model: &Model, tree: &Tree, x: &[f64]) -> Device {
+        let gain = self.gain.at(x);
+        let scaled = || self.table.iter().map(|[t, y]| [*t, y * gain]).collect();
+        let profile = match self.profile {
+            ProfileKind::Angle => Profile::Angle(scaled()),
+            ProfileKind::Time => Profile::Time(scaled()),
+            ProfileKind::IdFraction => Profile::IdFraction(gain),
+            ProfileKind::GravityCompensation => Profile::GravityCompensation(gain),
+        };
+        let cuffs = self.cuffs.as_ref().map(|[p, d]| Cuffs { proximal: (tree.node_of(p.body), Param::vec3(&p.location_m, x)), distal: (tree.node_of(d.body), Param::vec3(&d.location_m, x)) });
+        Device::JointAssist(JointAssist { name: self.name.clone(), coord: self.coord, rotational: self.rotational, profile, cuffs })
+    }
+
+    fn interface_slots(&self) -> Vec<InterfaceSlot> {
+        match &self.cuffs {
+            Some([p, d]) => vec![(format!("cuff_{}", d.body_name), d.contact_area_m2), (format!("harness_{}", p.body_name), p.contact_area_m2)],
+            None => Vec::new(),
+        }
+    }
+}
 
 /// Where a rigid exoskeleton's torque enters the body.
 #[derive(Clone, Debug)]
@@ -102,8 +233,23 @@ impl JointAssist {
         Some(CuffLoads { distal_point: b, distal_force: f, proximal_point: a, proximal_force: -f, proximal_moment: -(b - a).cross(&f) })
     }
 
+}
+
+impl DeviceBehaviour for JointAssist {
+    fn name(&self) -> &str {
+        &self.name
+    }
+
+    fn interface_count(&self) -> usize {
+        if self.cuffs.is_some() {
+            2
+        } else {
+            0
+        }
+    }
+
     /// Adds the moment (or its cuff loads) to `gen`.
-    pub fn evaluate(&self, ctx: &FrameContext, gen: &mut [f64]) -> DeviceFrame {
+    fn evaluate(&self, ctx: &FrameContext, _scratch: &mut DeviceScratch, gen: &mut [f64], _column: &mut [f64]) -> DeviceFrame {
         let m = self.moment(ctx);
         match (self.cuffs.as_ref(), self.cuff_loads(ctx, m)) {
             (Some(c), Some(l)) => {
@@ -115,5 +261,31 @@ impl JointAssist {
         }
         let speed = ctx.u[self.coord];
         DeviceFrame { force: m, length: ctx.q[self.coord], speed, power_w: -m * speed }
+    }
+
+    fn point_forces(&self, ctx: &FrameContext, _scratch: &DeviceScratch, value: f64, apply: &mut dyn FnMut(NodeId, &Vec3, &Vec3), mobility: &mut [f64]) {
+        match (self.cuffs.as_ref(), self.cuff_loads(ctx, value)) {
+            (Some(c), Some(l)) => {
+                apply(c.distal.0, &l.distal_point, &l.distal_force);
+                apply(c.proximal.0, &l.proximal_point, &l.proximal_force);
+                // The harness moment as a couple of two point forces 0.1 m apart.
+                let mm = l.proximal_moment;
+                if mm.norm() > 0.0 {
+                    let pick = if mm.x.abs() < 0.9 * mm.norm() { Vec3::x() } else { Vec3::y() };
+                    let u = (pick - mm * (pick.dot(&mm) / mm.norm_squared())).normalize() * 0.1;
+                    let f = mm.cross(&u) / u.norm_squared();
+                    apply(c.proximal.0, &(l.proximal_point + u), &f);
+                    apply(c.proximal.0, &l.proximal_point, &(-f));
+                }
+            }
+            _ => mobility[self.coord] += value,
+        }
+    }
+
+    fn interface_forces(&self, ctx: &FrameContext, _scratch: &DeviceScratch, value: f64, out: &mut [Vec3]) {
+        if let Some(l) = self.cuff_loads(ctx, value) {
+            out[0] = l.distal_force;
+            out[1] = l.proximal_force;
+        }
     }
 }

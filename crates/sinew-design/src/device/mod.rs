@@ -2,17 +2,58 @@
 //! (exotendon, prescribed cable, joint assistance, body force), entering static optimization as
 //! part of the constant term, or adds an actuator that SO controls (cable with an optimal force).
 //!
-//! Templates hold values that may be design variables; [`DeviceTemplate::instantiate`] binds them.
+//! Each kind's file holds three types and their behaviour:
+//! - its `[[device]]` keys as read (`XSpec`, serde) and [`DeviceSpecKind::compile`], which checks
+//!   them against the model and the design variables once (names resolved to ids, `"$var"` to
+//!   variable indices) and gives
+//! - its template (`XTemplate`, [`DeviceTemplateKind`]), which binds a design vector to
+//! - the device itself ([`DeviceBehaviour`]): its forces at a frame.
+//!
+//! A new kind is one new file plus one arm in the [`device_kinds!`] list below; the compiler
+//! then checks every place that dispatches on the kind.
 
 pub mod body_force;
 pub mod cable;
 pub mod exotendon;
 pub mod joint_assist;
+pub mod path;
 
+use crate::check::DeviceCx;
+use serde::Deserialize;
 use sinew_kinematics::path::{CompiledPath, PathData};
+use sinew_kinematics::{KinematicsData, NodeId, Tree};
 use sinew_model::math::spatial::Vec3;
-use sinew_kinematics::{KinematicsData, Tree};
 use sinew_model::Model;
+use std::cell::RefCell;
+use std::collections::VecDeque;
+use toml::Spanned;
+
+/// A device number fixed by the study file or given by a design variable (resolved once).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Param {
+    /// A literal.
+    Const(f64),
+    /// Index of the design variable.
+    Var(usize),
+}
+
+impl Param {
+    /// The value at design point `x` (variables in study order).
+    pub fn at(&self, x: &[f64]) -> f64 {
+        match self {
+            Param::Const(v) => *v,
+            Param::Var(i) => x[*i],
+        }
+    }
+
+    /// A 3-vector at design point `x`.
+    pub fn vec3(p: &[Param; 3], x: &[f64]) -> Vec3 {
+        Vec3::new(p[0].at(x), p[1].at(x), p[2].at(x))
+    }
+}
+
+/// An interface slot of a device: its name and contact area (m^2) if the study gives one.
+pub type InterfaceSlot = (String, Option<f64>);
 
 /// What a device sees at one frame.
 pub struct FrameContext<'a> {
@@ -47,52 +88,178 @@ pub struct DeviceFrame {
     pub power_w: f64,
 }
 
-/// A device with its values bound.
-#[derive(Clone, Debug)]
-pub enum Device {
-    /// Passive elastic band along a path.
-    Exotendon(exotendon::Exotendon),
-    /// Cable along a path, SO-controlled or with a prescribed tension.
-    Cable(cable::Cable),
-    /// Ideal generalized force on a coordinate.
-    JointAssist(joint_assist::JointAssist),
-    /// Force at a body point along a body-fixed direction.
-    BodyForce(body_force::BodyForce),
-}
-
 /// Per-thread scratch of a device (its path buffers).
 pub struct DeviceScratch {
     /// Path buffers, for path devices.
     pub path: Option<PathData>,
 }
 
+/// The `[[device]]` keys of one kind, as read.
+pub trait DeviceSpecKind {
+    /// The device's name.
+    fn name(&self) -> &str;
+    /// Checks the keys against the model and the variables (problems go to `cx`, at `at` or a
+    /// finer element) and resolves them into a template.
+    fn compile(&self, cx: &mut DeviceCx, at: &Spanned<DeviceSpec>) -> Option<DeviceTemplate>;
+}
+
+/// A compiled device of one kind, waiting for a design vector.
+pub trait DeviceTemplateKind {
+    /// The device's name.
+    fn name(&self) -> &str;
+    /// The device at design point `x`.
+    fn bind(&self, model: &Model, tree: &Tree, x: &[f64]) -> Device;
+    /// Interface slots (`p<k>_<body>` per path point then `wrap_<name>`; `cuff_<body>` and
+    /// `harness_<body>` for cuffs; none otherwise), in the order of
+    /// [`DeviceBehaviour::interface_forces`].
+    fn interface_slots(&self) -> Vec<InterfaceSlot> {
+        Vec::new()
+    }
+}
+
+/// A device with its values bound: what it does at a frame.
+pub trait DeviceBehaviour {
+    /// Name.
+    fn name(&self) -> &str;
+    /// The device's compiled path, if it has one.
+    fn path(&self) -> Option<&CompiledPath> {
+        None
+    }
+    /// Number of SO controls the device adds (0 or 1).
+    fn controls(&self) -> usize {
+        0
+    }
+    /// Number of interface slots.
+    fn interface_count(&self) -> usize {
+        0
+    }
+    /// Updates the device's path at this frame (if any) and adds its known generalized force
+    /// into `gen`; an SO-controlled device fills `column` (generalized force per unit control)
+    /// and returns the force per unit control in `DeviceFrame::force`.
+    fn evaluate(&self, ctx: &FrameContext, scratch: &mut DeviceScratch, gen: &mut [f64], column: &mut [f64]) -> DeviceFrame;
+    /// Calls `apply(node, point, force)` (ground) for the device's point forces at tension/force
+    /// `value`, and adds generalized forces it applies directly into `mobility` (joint reactions).
+    fn point_forces(&self, ctx: &FrameContext, scratch: &DeviceScratch, value: f64, apply: &mut dyn FnMut(NodeId, &Vec3, &Vec3), mobility: &mut [f64]);
+    /// The force (ground, N) at each interface slot for tension/force `value`, after `evaluate`
+    /// at this frame. Slots the frame does not define keep their previous value.
+    fn interface_forces(&self, _ctx: &FrameContext, _scratch: &DeviceScratch, _value: f64, _out: &mut [Vec3]) {}
+}
+
+/// Declares the device kinds: `Variant(module::{Spec, Template, Device}) = "kind"`. Generates
+/// [`DeviceSpec`], [`DeviceTemplate`] and [`Device`] and their dispatch.
+macro_rules! device_kinds {
+    ($($variant:ident($module:ident::{$spec:ident, $template:ident, $device:ident}) = $tag:literal),* $(,)?) => {
+        /// `[[device]]` as read, by `kind`.
+        #[derive(Clone, Debug)]
+        pub enum DeviceSpec {
+            $(#[doc = concat!("`kind = \"", $tag, "\"`.")] $variant($module::$spec),)*
+        }
+
+        /// A compiled device template (see the module docs).
+        #[derive(Clone, Debug)]
+        pub enum DeviceTemplate {
+            $(#[doc = concat!("`kind = \"", $tag, "\"`.")] $variant($module::$template),)*
+        }
+
+        /// A device with its values bound.
+        #[derive(Clone, Debug)]
+        pub enum Device {
+            $(#[doc = concat!("`kind = \"", $tag, "\"`.")] $variant($module::$device),)*
+        }
+
+        /// Every `kind` a `[[device]]` may have.
+        pub const DEVICE_KINDS: &[&str] = &[$($tag),*];
+
+        impl DeviceSpec {
+            fn deserialize_kind<'de, D: serde::Deserializer<'de>>(kind: &str, d: D) -> Result<DeviceSpec, D::Error> {
+                match kind {
+                    $($tag => $module::$spec::deserialize(d).map(DeviceSpec::$variant),)*
+                    other => Err(serde::de::Error::custom(format!("device kind '{other}' is not one of {}", DEVICE_KINDS.join(", ")))),
+                }
+            }
+
+            /// The kind's keys.
+            pub fn kind(&self) -> &dyn DeviceSpecKind {
+                match self {
+                    $(DeviceSpec::$variant(s) => s,)*
+                }
+            }
+        }
+
+        impl DeviceTemplate {
+            /// The kind's template.
+            pub fn kind(&self) -> &dyn DeviceTemplateKind {
+                match self {
+                    $(DeviceTemplate::$variant(s) => s,)*
+                }
+            }
+        }
+
+        impl Device {
+            /// The kind's behaviour.
+            pub fn kind(&self) -> &dyn DeviceBehaviour {
+                match self {
+                    $(Device::$variant(s) => s,)*
+                }
+            }
+        }
+    };
+}
+
+device_kinds! {
+    Exotendon(exotendon::{ExotendonSpec, ExotendonTemplate, Exotendon}) = "exotendon",
+    Cable(cable::{CableSpec, CableTemplate, Cable}) = "cable",
+    JointAssist(joint_assist::{JointAssistSpec, JointAssistTemplate, JointAssist}) = "joint_assist",
+    BodyForce(body_force::{BodyForceSpec, BodyForceTemplate, BodyForce}) = "body_force",
+}
+
+thread_local! {
+    /// The `kind` of each `[[device]]` of the file being read, in file order (see [`read_kinds`]).
+    static KINDS: RefCell<VecDeque<String>> = const { RefCell::new(VecDeque::new()) };
+}
+
+/// Reads every `[[device]]`'s `kind` first, so that [`DeviceSpec`] can deserialize the right
+/// kind's keys directly from the TOML deserializer (an internally tagged serde enum would buffer
+/// the table and lose the line numbers of its elements). Call before deserializing a study text;
+/// the queue is consumed as the devices are read.
+pub(crate) fn read_kinds(text: &str) {
+    #[derive(Deserialize)]
+    struct Kind {
+        kind: Option<String>,
+    }
+    #[derive(Deserialize)]
+    struct Kinds {
+        #[serde(default)]
+        device: Vec<Kind>,
+    }
+    let kinds: VecDeque<String> = toml::from_str::<Kinds>(text).map(|k| k.device.into_iter().map(|d| d.kind.unwrap_or_default()).collect()).unwrap_or_default();
+    KINDS.with(|k| *k.borrow_mut() = kinds);
+}
+
+impl<'de> Deserialize<'de> for DeviceSpec {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        match KINDS.with(|k| k.borrow_mut().pop_front()) {
+            Some(kind) if kind.is_empty() => Err(serde::de::Error::custom(format!("a [[device]] needs `kind` (one of {})", DEVICE_KINDS.join(", ")))),
+            Some(kind) => DeviceSpec::deserialize_kind(&kind, d),
+            None => Err(serde::de::Error::custom("device tables are read through sinew_design::study::Study (which reads their kinds first)")),
+        }
+    }
+}
+
 impl Device {
     /// Name.
     pub fn name(&self) -> &str {
-        match self {
-            Device::Exotendon(d) => &d.name,
-            Device::Cable(d) => &d.name,
-            Device::JointAssist(d) => &d.name,
-            Device::BodyForce(d) => &d.name,
-        }
+        self.kind().name()
     }
 
     /// The device's compiled path, if it has one.
     pub fn path(&self) -> Option<&CompiledPath> {
-        match self {
-            Device::Exotendon(d) => Some(&d.path),
-            Device::Cable(d) => Some(&d.path),
-            _ => None,
-        }
+        self.kind().path()
     }
 
-    /// Number of interface slots (see `Engine::interface_slots`).
+    /// Number of interface slots.
     pub fn interface_count(&self) -> usize {
-        match self {
-            Device::Exotendon(_) | Device::Cable(_) => self.path().map_or(0, |p| p.points.len() + p.wraps.len()),
-            Device::JointAssist(d) if d.cuffs.is_some() => 2,
-            _ => 0,
-        }
+        self.kind().interface_count()
     }
 
     /// Scratch sized for this device.
@@ -102,72 +269,23 @@ impl Device {
 
     /// Number of SO controls the device adds (0 or 1).
     pub fn controls(&self) -> usize {
-        match self {
-            Device::Cable(c) if c.tension_profile.is_none() => 1,
-            _ => 0,
-        }
+        self.kind().controls()
     }
 
-    /// Updates the device's path at this frame (if any) and adds its known generalized force
-    /// into `gen`; for SO-controlled devices fills `column` (generalized force per unit control)
-    /// and returns the force per unit control in `DeviceFrame::force`.
+    /// See [`DeviceBehaviour::evaluate`].
     pub fn evaluate(&self, ctx: &FrameContext, scratch: &mut DeviceScratch, gen: &mut [f64], column: &mut [f64]) -> DeviceFrame {
-        match self {
-            Device::Exotendon(d) => d.evaluate(ctx, scratch.path.as_mut().expect("path device"), gen),
-            Device::Cable(d) => d.evaluate(ctx, scratch.path.as_mut().expect("path device"), gen, column),
-            Device::JointAssist(d) => d.evaluate(ctx, gen),
-            Device::BodyForce(d) => d.evaluate(ctx, gen),
-        }
+        self.kind().evaluate(ctx, scratch, gen, column)
     }
 
-    /// Adds the device's point forces (ground) for a tension/force value into `apply`
-    /// (used for joint reactions).
-    pub fn point_forces(&self, ctx: &FrameContext, scratch: &DeviceScratch, value: f64, apply: &mut dyn FnMut(sinew_kinematics::NodeId, &sinew_model::math::spatial::Vec3, &sinew_model::math::spatial::Vec3), mobility: &mut [f64]) {
-        match self {
-            Device::Exotendon(_) | Device::Cable(_) => {
-                let p = scratch.path.as_ref().expect("path device");
-                for f in &p.unit_forces {
-                    if f.force.iter().all(|x| x.is_finite()) {
-                        apply(f.node, &f.point, &(f.force * value));
-                    }
-                }
-                for (c, v) in &p.unit_mobility_forces {
-                    mobility[*c] += v * value;
-                }
-            }
-            Device::JointAssist(d) => match (d.cuffs.as_ref(), d.cuff_loads(ctx, value)) {
-                (Some(c), Some(l)) => {
-                    apply(c.distal.0, &l.distal_point, &l.distal_force);
-                    apply(c.proximal.0, &l.proximal_point, &l.proximal_force);
-                    // The harness moment as a couple of two point forces 0.1 m apart.
-                    let mm = l.proximal_moment;
-                    if mm.norm() > 0.0 {
-                        let pick = if mm.x.abs() < 0.9 * mm.norm() { Vec3::x() } else { Vec3::y() };
-                        let u = (pick - mm * (pick.dot(&mm) / mm.norm_squared())).normalize() * 0.1;
-                        let f = mm.cross(&u) / u.norm_squared();
-                        apply(c.proximal.0, &(l.proximal_point + u), &f);
-                        apply(c.proximal.0, &l.proximal_point, &(-f));
-                    }
-                }
-                _ => mobility[d.coord] += value,
-            },
-            Device::BodyForce(d) => d.point_force(ctx, value, apply),
-        }
+    /// See [`DeviceBehaviour::point_forces`].
+    pub fn point_forces(&self, ctx: &FrameContext, scratch: &DeviceScratch, value: f64, apply: &mut dyn FnMut(NodeId, &Vec3, &Vec3), mobility: &mut [f64]) {
+        self.kind().point_forces(ctx, scratch, value, apply, mobility)
     }
-}
 
-/// Adds `tension * unit generalized force` of a computed path into `gen`.
-pub(crate) fn add_path_force(path: &PathData, tension: f64, gen: &mut [f64]) {
-    for (g, u) in gen.iter_mut().zip(&path.unit_generalized_force) {
-        *g += tension * u;
+    /// See [`DeviceBehaviour::interface_forces`].
+    pub fn interface_forces(&self, ctx: &FrameContext, scratch: &DeviceScratch, value: f64, out: &mut [Vec3]) {
+        self.kind().interface_forces(ctx, scratch, value, out)
     }
-}
-
-/// Computes a device path's geometry, speed and unit forces at the frame.
-pub(crate) fn update_path(ctx: &FrameContext, path: &CompiledPath, data: &mut PathData) {
-    data.compute_geometry(ctx.model, path, ctx.kin, ctx.q);
-    data.compute_speed(ctx.model, path, ctx.kin, ctx.q, ctx.u);
-    data.compute_forces(ctx.model, ctx.tree, path, ctx.kin, ctx.q);
 }
 
 /// Piecewise-linear interpolation in a table of `[x, y]` rows (ascending x), constant outside.
