@@ -11,7 +11,7 @@ fn main() {
     let file = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/studies/shoulder_exotendon_seed000.toml");
     let study = Study::load(&file).expect("seed 000 study");
     let t0 = Instant::now();
-    let engine = Engine::new(&study).expect("engine");
+    let engine = Engine::new(study).expect("engine");
     println!("cache build (401 frames, baseline SO included): {:.3} s", t0.elapsed().as_secs_f64());
     // A 6 x 6 sub-grid of the study's design space (rest length 0.6-0.85 m, waist -0.1..0.1 m).
     let xs: Vec<Vec<f64>> = (0..36).map(|i| vec![0.6 + 0.05 * (i / 6) as f64, -0.1 + 0.04 * (i % 6) as f64]).collect();

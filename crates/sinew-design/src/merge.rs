@@ -147,6 +147,8 @@ struct CsvRow {
     local_id: usize,
     shard: usize,
     score: f64,
+    /// True if some frame of some motion failed (such a design is never the best).
+    failed: bool,
     /// The line after its id field and comma.
     rest: String,
 }
@@ -227,6 +229,7 @@ fn read_rows(s: &Shard, grid: bool, n: usize) -> Result<(String, Vec<CsvRow>), M
     let mut lines = text.split_terminator('\n');
     let header = lines.next().ok_or_else(|| err(format!("{}: empty file", path.display())))?.to_string();
     let score_col = 1 + s.info.variables.len();
+    let failed_cols: Vec<usize> = header.split(',').enumerate().filter(|(_, h)| h.ends_with("_failed_frames")).map(|(i, _)| i).collect();
     if header.split(',').nth(score_col) != Some("score") || !header.starts_with("design,") {
         return Err(err(format!("{}: unexpected header (expected design, {} variables, score, ...)", path.display(), s.info.variables.len())));
     }
@@ -240,7 +243,8 @@ fn read_rows(s: &Shard, grid: bool, n: usize) -> Result<(String, Vec<CsvRow>), M
             return Err(bad(&format!("grid design {local_id} does not belong to shard {} of {n} (id % {n} = {})", s.info.shard, local_id % n)));
         }
         let id = if grid { local_id } else { local_id * n + s.info.shard };
-        rows.push(CsvRow { id, local_id, shard: s.info.shard, score, rest: rest.to_string() });
+        let failed = failed_cols.iter().any(|c| rest.split(',').nth(c - 1).is_some_and(|v| v.trim() != "0"));
+        rows.push(CsvRow { id, local_id, shard: s.info.shard, score, failed, rest: rest.to_string() });
     }
     if rows.len() != s.info.designs {
         return Err(err(format!(
@@ -293,10 +297,11 @@ pub fn merge_shards(dirs: &[PathBuf], out: &Path) -> Result<MergeSummary, MergeE
         writeln!(csv, "{},{}", r.id, r.rest).unwrap();
     }
 
-    // Best: lowest finite score, ties to the lowest id (as in run_study).
+    // Best: lowest finite score of the designs that solved every frame, ties to the lowest id
+    // (as in run_study).
     let best = rows
         .iter()
-        .filter(|r| r.score.is_finite())
+        .filter(|r| r.score.is_finite() && !r.failed)
         .min_by(|a, b| a.score.partial_cmp(&b.score).unwrap().then(a.id.cmp(&b.id)));
     let mut best_files: Vec<(String, Vec<u8>)> = Vec::new();
     if let Some(b) = best {

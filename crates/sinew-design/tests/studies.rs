@@ -60,7 +60,7 @@ kind = "muscle_effort"
 fn exotendon_slack_is_exactly_baseline_and_too_short_costs_effort() {
     let f = study_file("exotendon", EXOTENDON);
     let study = Study::load(&f).unwrap();
-    let engine = Engine::new(&study).unwrap();
+    let engine = Engine::new(study).unwrap();
     assert_eq!(engine.motions[0].baseline.failed_frames, 0);
     let run = run_study(&engine, None, &|_, _| {});
     assert_eq!(run.rows.len(), 9);
@@ -86,7 +86,7 @@ fn exotendon_slack_is_exactly_baseline_and_too_short_costs_effort() {
 #[test]
 fn distal_ventral_cable_anchor_lowers_peak_elbow_reaction() {
     let study = Study::load(&repo().join("examples/studies/elbow_cable_grid.toml")).unwrap();
-    let engine = Engine::new(&study).unwrap();
+    let engine = Engine::new(study).unwrap();
     let run = run_study(&engine, None, &|_, _| {});
     let score = |ventral: f64, distal: f64| {
         run.rows.iter().find(|r| (r.result.x[0] - ventral).abs() < 1e-9 && (r.result.x[1] - distal).abs() < 1e-9).unwrap().result.score
@@ -198,7 +198,8 @@ ratio = false
 fn exotendon_interface_forces_balance_the_tension() {
     let f = study_file("back_band", BACK_BAND);
     let study = Study::load(&f).unwrap();
-    let engine = Engine::new(&study).unwrap();
+    let engine = Engine::new(study).unwrap();
+    let study = engine.study.clone();
     let devices = study.devices_at(&engine.tree, &[0.0]);
     let e = engine.evaluate_motion(&devices, 0, true);
     let se = e.series.unwrap();
@@ -234,7 +235,8 @@ fn exotendon_interface_forces_balance_the_tension() {
 #[test]
 fn seed001_elbow_wrist_exosuit_relieves_elbow_and_wrist_flexors() {
     let study = Study::load(&repo().join("examples/studies/elbow_wrist_exosuit_seed001.toml")).unwrap();
-    let engine = Engine::new(&study).unwrap();
+    let engine = Engine::new(study).unwrap();
+    let study = engine.study.clone();
     assert_eq!(engine.motions[0].baseline.failed_frames, 0, "the model must lift 3 kg without the suit");
     let run = run_study(&engine, None, &|_, _| {});
     let best = &run.rows[run.best.unwrap()].result;
@@ -264,7 +266,8 @@ fn seed001_elbow_wrist_exosuit_relieves_elbow_and_wrist_flexors() {
 #[test]
 fn seed003_shoulder_assistance_zone_lowers_effort() {
     let study = Study::load(&repo().join("examples/studies/shoulder_eksovest_seed003.toml")).unwrap();
-    let engine = Engine::new(&study).unwrap();
+    let engine = Engine::new(study).unwrap();
+    let study = engine.study.clone();
     let run = run_study(&engine, None, &|_, _| {});
     let at = |scale: f64| run.rows.iter().find(|r| (r.result.x[0] - scale).abs() < 1e-9).unwrap().result.score;
     println!("EksoVest zone: muscle effort ratio {:?}", run.rows.iter().map(|r| (r.result.x[0], r.result.score)).collect::<Vec<_>>());
@@ -297,7 +300,8 @@ fn seed004_cuffs_deliver_the_ideal_torque_and_load_the_elbow() {
     let end = start + text[start..].find("]\n\n").unwrap() + 2;
     let ideal_text = format!("{}{}", &text[..start], &text[end..]).replace("../elbow/", "@ELBOW@/");
     let ideal = Study::load(&study_file("seed004_ideal", &ideal_text)).unwrap();
-    let (ec, ei) = (Engine::new(&cuffs).unwrap(), Engine::new(&ideal).unwrap());
+    let (ec, ei) = (Engine::new(cuffs).unwrap(), Engine::new(ideal).unwrap());
+    let (cuffs, ideal) = (ec.study.clone(), ei.study.clone());
     let k = [0.5];
     let wc = ec.evaluate_motion(&cuffs.devices_at(&ec.tree, &k), 0, true);
     let wi = ei.evaluate_motion(&ideal.devices_at(&ei.tree, &k), 0, true);

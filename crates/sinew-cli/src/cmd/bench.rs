@@ -137,10 +137,7 @@ pub fn run(a: Args) -> Result<()> {
     }
     let skip = |k: &str| a.skip.iter().any(|s| s == k);
     let opts = LoadOptions { muscle_type: a.muscle_type.clone() };
-    let range = match (a.start, a.end) {
-        (None, None) => None,
-        (s, e) => Some((s.unwrap_or(f64::NEG_INFINITY), e.unwrap_or(f64::INFINITY))),
-    };
+    let range = super::common::time_window(a.start, a.end)?;
     let r = a.repeats;
 
     // Model load and compile. Loading is cheap, so it gets more repeats.

@@ -69,11 +69,20 @@ pub struct TimeWindow {
 }
 
 impl TimeWindow {
-    /// The `[start, end]` range, open-ended where not given; `None` if neither is given.
-    pub fn range(&self) -> Option<(f64, f64)> {
-        match (self.start, self.end) {
-            (None, None) => None,
-            (s, e) => Some((s.unwrap_or(f64::NEG_INFINITY), e.unwrap_or(f64::INFINITY))),
+    /// The `[start, end]` range, open-ended where not given; `None` if neither is given. An
+    /// empty or NaN window, or a cutoff that is not a positive number, is an error.
+    pub fn range(&self) -> anyhow::Result<Option<(f64, f64)>> {
+        if let Some(f) = self.lowpass_hz {
+            anyhow::ensure!(f.is_finite() && f > 0.0, "--lowpass-hz must be a finite number > 0, got {f}");
         }
+        time_window(self.start, self.end)
     }
+}
+
+/// `--start`/`--end` as a range (see [`TimeWindow::range`]).
+pub fn time_window(start: Option<f64>, end: Option<f64>) -> anyhow::Result<Option<(f64, f64)>> {
+    let (s, e) = (start.unwrap_or(f64::NEG_INFINITY), end.unwrap_or(f64::INFINITY));
+    anyhow::ensure!(!s.is_nan() && !e.is_nan(), "--start and --end must be numbers");
+    anyhow::ensure!(s <= e, "--start {s} is after --end {e}: the time window is empty");
+    Ok((start.is_some() || end.is_some()).then_some((s, e)))
 }

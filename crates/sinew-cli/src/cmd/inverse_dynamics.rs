@@ -45,7 +45,7 @@ pub fn run(a: Args) -> Result<()> {
     let (model, mapped) = a.io.load()?;
     let prepared = PreparedMotion::new(&model, &mapped, a.window.lowpass_hz, MissingCoordinate::Default, &a.io.motion)?;
     let tree = Tree::new(&model);
-    let range = a.window.range();
+    let range = a.window.range()?;
     let external = match &a.external_loads {
         Some(p) => Some(ExternalLoads::load(p, &model, &std::env::current_dir().context("reading the working directory")?)?),
         None => None,

@@ -99,7 +99,7 @@ pub fn run(a: Args) -> Result<()> {
         Some(p) => Some(ExternalLoads::load(p, &model, &std::env::current_dir().context("reading the working directory")?)?),
         None => None,
     };
-    let range = a.window.range();
+    let range = a.window.range()?;
     let rows = analysis_rows(&states.time, range);
     if rows.is_empty() {
         return Err(anyhow!("{}: no frame in the requested time range", a.io.motion.display()));

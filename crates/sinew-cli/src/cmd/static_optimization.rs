@@ -49,7 +49,7 @@ pub fn run(a: Args) -> Result<()> {
     if !(a.exponent >= 1.0) {
         bail!("--exponent must be >= 1, is {}", a.exponent);
     }
-    let range = a.window.range();
+    let range = a.window.range()?;
     let settings = SoSettings { exponent: a.exponent, reserve_optimal_force: reserve, time_range: range, record_problems: false };
     let t0 = std::time::Instant::now();
     let res = run_static_optimization(&model, &tree, &paths, &states, &settings).map_err(|e| anyhow::anyhow!("{}: {e}", a.io.model.display()))?;
