@@ -73,7 +73,7 @@ impl DeviceCx<'_, '_> {
             },
         };
         if let Some(m) = min_exclusive {
-            if !(lo > m) {
+            if lo.is_nan() || lo <= m {
                 self.problem(at, device, format!("`{what}` must be > {m} over its whole range, lowest value is {lo}"));
                 return None;
             }

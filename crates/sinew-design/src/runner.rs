@@ -252,8 +252,8 @@ impl Engine {
         let nu = self.tree.nu;
         let mut lower: Vec<f64> = self.actuators.iter().map(|a| a.bounds[0]).collect();
         let mut upper: Vec<f64> = self.actuators.iter().map(|a| a.bounds[1]).collect();
-        lower.extend(std::iter::repeat(0.0).take(extra));
-        upper.extend(std::iter::repeat(f64::INFINITY).take(extra));
+        lower.extend(std::iter::repeat_n(0.0, extra));
+        upper.extend(std::iter::repeat_n(f64::INFINITY, extra));
         Workspace {
             solver: Solver::new(n, m),
             x: vec![0.0; n],

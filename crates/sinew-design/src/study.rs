@@ -175,7 +175,7 @@ impl Study {
         };
         let st = &spec.study;
         let exponent = *st.exponent.get_ref();
-        if !(exponent >= EXPONENT_RANGE[0] && exponent <= EXPONENT_RANGE[1]) {
+        if !(EXPONENT_RANGE[0]..=EXPONENT_RANGE[1]).contains(&exponent) {
             cx.at(&st.exponent, format!("[study] exponent must be a number from {} to {}, got {exponent}", EXPONENT_RANGE[0], EXPONENT_RANGE[1]));
         }
         for (key, v) in [("reserve_optimal_force", &st.reserve_optimal_force), ("lowpass_hz", &st.lowpass_hz)] {
@@ -317,7 +317,7 @@ fn read_variables(cx: &mut Checker, specs: &[Spanned<VariableSpec>]) -> Vec<Vari
             cx.at(v, format!("variable '{}' is defined twice", vs.name));
             continue;
         }
-        if !(vs.range[0] <= vs.range[1]) || !vs.range.iter().all(|x| x.is_finite()) {
+        if !vs.range.iter().all(|x| x.is_finite()) || vs.range[0] > vs.range[1] {
             cx.at(v, format!("variable '{}': range [{}, {}] is not an ascending pair of finite numbers", vs.name, vs.range[0], vs.range[1]));
         }
         let steps = vs.steps.as_ref().and_then(|s| match s.get_ref() {
@@ -457,7 +457,7 @@ fn read_motion(cx: &mut Checker, model: &Model, dir: &Path, m: &Spanned<MotionSp
         return None;
     }
     let frames = (duration * rate).round() + 1.0;
-    if !(frames <= limits.max_motion_frames as f64) {
+    if frames.is_nan() || frames > limits.max_motion_frames as f64 {
         cx.at(m, format!(
             "motion '{}': duration_s = {duration} at rate_hz = {rate} is {frames} frames, more than the limit of {} (set `max_motion_frames` in [study] or pass --max-motion-frames to generate it anyway)",
             ms.name, limits.max_motion_frames

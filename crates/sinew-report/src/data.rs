@@ -60,7 +60,7 @@ impl Results {
         let mut lines = text.lines().filter(|l| !l.trim().is_empty());
         let header: Vec<String> = split_csv(lines.next().ok_or_else(|| ReportError::Invalid("results.csv is empty".into()))?);
         if header.first().map(String::as_str) != Some("design") {
-            return Err(ReportError::Invalid(format!("results.csv: the first column must be `design`")));
+            return Err(ReportError::Invalid("results.csv: the first column must be `design`".to_string()));
         }
         let si = header.iter().position(|h| h == "score").ok_or_else(|| ReportError::Invalid("results.csv: no `score` column".into()))?;
         let variables = header[1..si].to_vec();
@@ -154,7 +154,10 @@ fn v3<'de, D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Vec<Vec<Vec
     Ok(Vec::<Vec<Vec<F>>>::deserialize(d)?.into_iter().map(|r| r.into_iter().map(|c| c.into_iter().map(|f| f.0).collect()).collect()).collect())
 }
 
-fn v4<'de, D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Vec<Vec<Vec<Vec<f64>>>>, D::Error> {
+/// Per frame, device, slot and component.
+type Nested4 = Vec<Vec<Vec<Vec<f64>>>>;
+
+fn v4<'de, D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Nested4, D::Error> {
     Ok(Vec::<Vec<Vec<Vec<F>>>>::deserialize(d)?.into_iter().map(|r| r.into_iter().map(|c| c.into_iter().map(|v| v.into_iter().map(|f| f.0).collect()).collect()).collect()).collect())
 }
 

@@ -46,7 +46,7 @@ pub fn run(a: Args) -> Result<()> {
         "none" => None,
         other => bail!("--reserves must be auto or none, not '{other}'"),
     };
-    if !(a.exponent >= 1.0) {
+    if a.exponent.is_nan() || a.exponent < 1.0 {
         bail!("--exponent must be >= 1, is {}", a.exponent);
     }
     let range = a.window.range()?;
