@@ -118,32 +118,50 @@ impl Variable {
     }
 
     /// Checks that the bounds are finite and ordered and that `steps`, if given, is at least 1.
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> Result<(), VariableError> {
         if !self.lower.is_finite() || !self.upper.is_finite() {
-            return Err(format!("variable '{}': bounds must be finite", self.name));
+            return Err(VariableError::NotFinite(self.name.clone()));
         }
         if self.lower > self.upper {
-            return Err(format!(
-                "variable '{}': lower bound {} exceeds upper bound {}",
-                self.name, self.lower, self.upper
-            ));
+            return Err(VariableError::Swapped { name: self.name.clone(), lower: self.lower, upper: self.upper });
         }
         if self.steps == Some(0) {
-            return Err(format!(
-                "variable '{}': steps must be at least 1",
-                self.name
-            ));
+            return Err(VariableError::NoSteps(self.name.clone()));
         }
         Ok(())
     }
 }
 
+/// A design variable that the strategies cannot use.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum VariableError {
+    /// A bound is NaN or infinite.
+    #[error("variable '{0}': bounds must be finite")]
+    NotFinite(String),
+    /// `lower > upper`.
+    #[error("variable '{name}': lower bound {lower} exceeds upper bound {upper}")]
+    Swapped {
+        /// Variable.
+        name: String,
+        /// Lower bound.
+        lower: f64,
+        /// Upper bound.
+        upper: f64,
+    },
+    /// `steps = 0`.
+    #[error("variable '{0}': steps must be at least 1")]
+    NoSteps(String),
+    /// Two variables share a name.
+    #[error("variable '{0}' is defined twice")]
+    Duplicate(String),
+}
+
 /// Checks every variable ([`Variable::validate`]) and that names are unique.
-pub fn validate(vars: &[Variable]) -> Result<(), String> {
+pub fn validate(vars: &[Variable]) -> Result<(), VariableError> {
     for (i, v) in vars.iter().enumerate() {
         v.validate()?;
         if vars[..i].iter().any(|w| w.name == v.name) {
-            return Err(format!("variable '{}' is defined twice", v.name));
+            return Err(VariableError::Duplicate(v.name.clone()));
         }
     }
     Ok(())
