@@ -233,14 +233,14 @@ pub struct SearchSpec {
     /// `grid` (default), `ga`, `cmaes`.
     #[serde(default)]
     pub kind: SearchKind,
-    /// Random seed.
-    pub seed: Option<u64>,
-    /// Evaluation budget (CMA-ES) .
-    pub budget: Option<usize>,
-    /// GA population.
-    pub population: Option<usize>,
-    /// GA generations.
-    pub generations: Option<usize>,
+    /// Random seed (a whole number >= 0; numbers are checked in `study.rs`).
+    pub seed: Option<Spanned<toml::Value>>,
+    /// Evaluation budget (CMA-ES, >= 1).
+    pub budget: Option<Spanned<toml::Value>>,
+    /// GA population (>= 1).
+    pub population: Option<Spanned<toml::Value>>,
+    /// GA generations (>= 1).
+    pub generations: Option<Spanned<toml::Value>>,
     /// Excluded boxes of the design space: each maps variable names to `[lo, hi]`.
     #[serde(default)]
     pub exclude: Vec<std::collections::BTreeMap<String, [f64; 2]>>,

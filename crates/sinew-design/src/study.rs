@@ -378,11 +378,22 @@ fn read_search(cx: &mut Checker, s: &SearchSpec, vars: &[Variable]) -> Search {
         let names: Vec<&str> = vars.iter().filter(|v| v.steps.is_none()).map(|v| v.name.as_str()).collect();
         cx.file(format!("[search] grid needs `steps` on every variable (missing on {})", names.join(", ")));
     }
-    for (key, v) in [("budget", s.budget), ("population", s.population), ("generations", s.generations)] {
-        if v == Some(0) {
-            cx.file(format!("[search] {key} must be >= 1"));
+    let mut whole = |key: &str, v: &Option<Spanned<toml::Value>>, min: i64, default: u64| -> u64 {
+        match v {
+            None => default,
+            Some(s) => match s.get_ref() {
+                toml::Value::Integer(i) if *i >= min => *i as u64,
+                other => {
+                    cx.at(s, format!("[search] {key} must be a whole number >= {min}, got {other}"));
+                    default
+                }
+            },
         }
-    }
+    };
+    let seed = whole("seed", &s.seed, 0, 0);
+    let budget = whole("budget", &s.budget, 1, 400) as usize;
+    let population = whole("population", &s.population, 1, 40) as usize;
+    let generations = whole("generations", &s.generations, 1, 30) as usize;
     let mut exclude = Vec::new();
     for ex in &s.exclude {
         let mut b = Vec::new();
@@ -395,7 +406,7 @@ fn read_search(cx: &mut Checker, s: &SearchSpec, vars: &[Variable]) -> Search {
         }
         exclude.push(b);
     }
-    Search { kind: s.kind, seed: s.seed.unwrap_or(0), budget: s.budget.unwrap_or(400), population: s.population.unwrap_or(40), generations: s.generations.unwrap_or(30), exclude }
+    Search { kind: s.kind, seed, budget, population, generations, exclude }
 }
 
 /// Designs the search evaluates at most (grid: the product of the steps; GA: population x

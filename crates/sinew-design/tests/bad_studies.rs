@@ -178,3 +178,11 @@ fn a_design_whose_frames_fail_is_never_the_best() {
     }
     assert!(run.best.is_none(), "a design with failed frames was chosen as best");
 }
+
+#[test]
+fn search_numbers_are_whole_numbers_with_their_line() {
+    for (key, v) in [("budget", "1e9"), ("population", "-3"), ("generations", "2.5"), ("seed", "-1")] {
+        let e = problems(&study_text(&[("kind = \"muscle_effort\"\n", &format!("kind = \"muscle_effort\"\n\n[search]\nkind = \"ga\"\n{key} = {v}\n"))]));
+        assert!(e.contains("bad_study.toml:30:") && e.contains(&format!("[search] {key} must be a whole number")) && !e.contains("usize"), "{e}");
+    }
+}
