@@ -237,7 +237,8 @@ impl Engine {
     /// Number of SO controls the study's devices add.
     fn extra_controls(&self) -> usize {
         // Every design binds the same kinds, so the count does not depend on `x`.
-        self.study.devices_at(&self.tree, &vec![0.0; self.study.variables.len()]).iter().map(|d| d.controls()).sum()
+        let lower: Vec<f64> = self.study.variables.iter().map(|v| v.lower).collect();
+        self.study.devices_at(&self.tree, &lower).iter().map(|d| d.controls()).sum()
     }
 
     /// A worker's buffers for designs of this study.
