@@ -132,3 +132,18 @@ fn an_empty_time_window_is_refused() {
     assert!(!o.status.success() && stderr.contains("--start 5 is after --end 1"), "{stderr}");
     assert!(!out.join("id.sto").exists(), "no empty file written");
 }
+
+#[test]
+fn a_piped_run_prints_progress_lines() {
+    let out = temp_dir("progress");
+    let o = Command::new(env!("CARGO_BIN_EXE_sinew"))
+        .args([OsStr::new("study"), root().join("examples/studies/elbow_cable_grid.toml").as_os_str(), OsStr::new("--out"), out.as_os_str(), OsStr::new("--no-report")])
+        .env("SINEW_PROGRESS_INTERVAL_S", "0")
+        .output()
+        .unwrap();
+    let (stdout, stderr) = text(&o);
+    println!("{stdout}{stderr}");
+    assert!(o.status.success());
+    let lines: Vec<&str> = stdout.lines().filter(|l| l.starts_with("progress: ")).collect();
+    assert!(!lines.is_empty() && lines.iter().all(|l| l.contains("/25 designs in ")), "{stdout}");
+}

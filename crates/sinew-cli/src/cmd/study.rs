@@ -95,16 +95,20 @@ pub fn run(a: Args) -> Result<()> {
     let bar = if terminal { ProgressBar::new(0) } else { ProgressBar::hidden() };
     bar.set_style(ProgressStyle::with_template("{bar:40} {pos}/{len} designs, {per_sec}, ETA {eta}").unwrap());
     let t1 = std::time::Instant::now();
-    let last_line = std::sync::Mutex::new(std::time::Instant::now());
+    // Seconds between progress lines (SINEW_PROGRESS_INTERVAL_S, default 5).
+    let interval = std::env::var("SINEW_PROGRESS_INTERVAL_S").ok().and_then(|v| v.parse::<f64>().ok()).filter(|v| *v >= 0.0).unwrap_or(5.0);
+    // (time of the last line, most designs done so far: workers report out of order)
+    let last_line = std::sync::Mutex::new((std::time::Instant::now(), 0usize));
     let run = run_study(&engine, shard, &|done, total| {
         bar.set_length(total as u64);
         bar.set_position(done as u64);
         if !terminal {
             let mut last = last_line.lock().unwrap();
-            if last.elapsed().as_secs_f64() >= 5.0 {
-                *last = std::time::Instant::now();
+            last.1 = last.1.max(done);
+            if last.0.elapsed().as_secs_f64() >= interval {
+                last.0 = std::time::Instant::now();
                 let dt = t1.elapsed().as_secs_f64();
-                println!("progress: {done}/{total} designs in {dt:.0} s ({:.1} designs/s)", done as f64 / dt.max(1e-9));
+                println!("progress: {}/{total} designs in {dt:.0} s ({:.1} designs/s)", last.1, last.1 as f64 / dt.max(1e-9));
             }
         }
     });
