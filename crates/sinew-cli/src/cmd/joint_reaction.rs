@@ -103,7 +103,7 @@ pub fn run(a: Args) -> Result<()> {
         }
     }
     let external = a.io.external_loads(&a.external_loads, &model)?;
-    let range = a.window.range();
+    let range = a.window.range()?;
     let rows = recorded_rows(&states.time, range, a.step_interval);
     let (Some(&first), Some(&last)) = (rows.first(), rows.last()) else {
         return Err(anyhow!("{}: no frame in the requested time range", a.io.motion.display()));
