@@ -159,14 +159,37 @@ pub struct TypeDefaults {
     pub file: PathBuf,
     /// Line of the `<defaults>` element (0: no block).
     pub line: u32,
-    /// Per template: type name, the properties it sets (child element names), its line.
-    pub templates: Vec<(String, Vec<String>, u32)>,
+    /// Per template: type name, the properties it sets (child element name, trimmed text of
+    /// simple values), its line.
+    pub templates: Vec<(String, Vec<(String, String)>, u32)>,
+}
+
+/// Template properties that change nothing in OpenSim 4.6 when an object omits them (checked
+/// against its class defaults): `isDisabled` false is the default `appliesForce`; the
+/// Thelen2003Muscle has no `Vmax`, `Vmax0` or `damping` (ignored) and defaults to controls
+/// 0.01..1. `None`: any value.
+const NO_EFFECT: &[(&str, &str, Option<f64>)] = &[
+    ("*", "isDisabled", Some(0.0)),
+    ("Thelen2003Muscle", "Vmax", None),
+    ("Thelen2003Muscle", "Vmax0", None),
+    ("Thelen2003Muscle", "damping", None),
+    ("Thelen2003Muscle", "min_control", Some(0.01)),
+    ("Thelen2003Muscle", "max_control", Some(1.0)),
+];
+
+fn no_effect(ty: &str, prop: &str, value: &str) -> bool {
+    let v = match value.to_ascii_lowercase().as_str() {
+        "false" => Some(0.0),
+        "true" => Some(1.0),
+        t => parse_f64(t),
+    };
+    NO_EFFECT.iter().any(|(t, p, want)| (*t == "*" || *t == ty) && *p == prop && want.is_none_or(|w| v == Some(w)))
 }
 
 impl TypeDefaults {
     /// Reads a `<defaults>` element of `file`.
     pub fn parse(node: Node, file: &Path) -> TypeDefaults {
-        let templates = elements(node).map(|t| (t.tag_name().name().to_string(), elements(t).map(|p| p.tag_name().name().to_string()).collect(), line_of(t))).collect();
+        let templates = elements(node).map(|t| (t.tag_name().name().to_string(), elements(t).map(|p| (p.tag_name().name().to_string(), text(p).to_string())).collect(), line_of(t))).collect();
         TypeDefaults { file: file.to_path_buf(), line: line_of(node), templates }
     }
 
@@ -175,7 +198,7 @@ impl TypeDefaults {
         (self.line > 0).then(|| {
             let types: Vec<&str> = self.templates.iter().map(|t| t.0.as_str()).collect();
             format!(
-                "{}:{}: <defaults> ({}) has no effect here: no object read after it omits a property its template sets",
+                "{}:{}: <defaults> ({}) has no effect here: no object read after it lacks a property its template would change",
                 self.file.display(),
                 self.line,
                 if types.is_empty() { "empty".to_string() } else { types.join(", ") }
@@ -184,7 +207,8 @@ impl TypeDefaults {
     }
 
     /// Errors at the first element of `doc` whose type has a template here and that omits one
-    /// of the template's properties (OpenSim would fill it from the template).
+    /// of the template's properties (OpenSim would fill it from the template), except the
+    /// property values known to change nothing (`NO_EFFECT`).
     pub fn check(&self, doc: &roxmltree::Document) -> Result<(), XmlErr> {
         if self.templates.is_empty() {
             return Ok(());
@@ -198,7 +222,7 @@ impl TypeDefaults {
                 if e.tag_name().name() != ty {
                     continue;
                 }
-                if let Some(p) = props.iter().find(|p| elements(e).all(|c| c.tag_name().name() != p.as_str())) {
+                if let Some((p, _)) = props.iter().find(|(p, v)| !no_effect(ty, p, v) && elements(e).all(|c| c.tag_name().name() != p.as_str())) {
                     return Err(err(
                         e,
                         format!(
@@ -624,7 +648,7 @@ mod tests {
         let ToolSetup::InverseDynamics(s) = ToolSetup::parse(id, p).unwrap() else { panic!() };
         assert_eq!(s.notes.len(), 2, "{:?}", s.notes);
         assert!(s.notes[0].contains("setup.xml:2: <input_directory>") && s.notes[1].contains("<output_precision>"), "{:?}", s.notes);
-        assert_eq!(s.defaults.templates, vec![("CoordinateActuator".to_string(), vec!["optimal_force".to_string()], 3)]);
+        assert_eq!(s.defaults.templates, vec![("CoordinateActuator".to_string(), vec![("optimal_force".to_string(), "300".to_string())], 3)]);
         assert!(s.defaults.note().unwrap().contains("setup.xml:3: <defaults> (CoordinateActuator)"));
         // A model whose actuator gives the property: no effect. One that omits it: an error at its line.
         let ok = roxmltree::Document::parse("<Model>\n<CoordinateActuator name=\"a\"><optimal_force>1</optimal_force></CoordinateActuator></Model>").unwrap();
@@ -633,6 +657,14 @@ mod tests {
         let e = s.defaults.check(&bad).unwrap_err();
         assert_eq!((e.line, e.element.as_str()), (3, "<CoordinateActuator name=\"hip\">"));
         assert!(e.message.contains("omits <optimal_force>") && e.message.contains("setup.xml:3"), "{}", e.message);
+        // Template values known to change nothing are not required (gait2392's setups carry them).
+        let mut thelen = s.defaults.clone();
+        let props = [("isDisabled", "false"), ("Vmax", "10"), ("min_control", "0.01000000"), ("max_control", "1")];
+        thelen.templates = vec![("Thelen2003Muscle".into(), props.iter().map(|(p, v)| (p.to_string(), v.to_string())).collect(), 3)];
+        let model = roxmltree::Document::parse("<Model><Thelen2003Muscle name=\"m\"><max_isometric_force>1</max_isometric_force></Thelen2003Muscle></Model>").unwrap();
+        thelen.check(&model).unwrap();
+        thelen.templates[0].1[2].1 = "0.2".into();
+        assert!(thelen.check(&model).unwrap_err().message.contains("omits <min_control>"));
         // The AnalyzeTool takes the same elements.
         let an = r#"<OpenSimDocument Version="20302"><AnalyzeTool name="a"><defaults/><input_directory>x</input_directory><model_file>m.osim</model_file>
             <coordinates_file>q.mot</coordinates_file><AnalysisSet><objects>

@@ -26,8 +26,9 @@ use std::path::{Path, PathBuf};
 #[command(after_help = "Paths in the setup are relative to the setup file's folder, as OpenSim resolves them. \
 Supported: InverseDynamicsTool (forces_to_exclude = Muscles, external_loads_file, time_range, \
 lowpass_cutoff_frequency_for_coordinates; kinematic constraints are ignored as in OpenSim's ID tool) and \
-AnalyzeTool with StaticOptimization, JointReaction and MuscleAnalysis (Length and MomentArm files). \
-Any other option or analysis is an error naming the element and line.")]
+AnalyzeTool with StaticOptimization, JointReaction and MuscleAnalysis (Length and MomentArm files, locked \
+coordinates included). Elements OpenSim 4.6 ignores (input_directory, a <defaults> block no object depends on) \
+are noted. Any other option or analysis is an error naming the element and line.")]
 pub struct Args {
     /// The setup file (`<InverseDynamicsTool>` or `<AnalyzeTool>`).
     pub setup: PathBuf,
