@@ -125,3 +125,23 @@ fn bad_expression_names_the_element_and_the_character() {
     let e = err(&with_forces("<ExpressionBasedCoordinateForce name=\"e\"><coordinate>q</coordinate>\n<expression>-10*q^3+w</expression></ExpressionBasedCoordinateForce>"));
     assert!(e.contains("bad.osim:21") && e.contains("<expression>") && e.contains("unknown variable 'w'") && e.contains("character 9"), "{e}");
 }
+
+/// The 4.0 development documents (30505-30515) name sockets as `<connectors>` with a
+/// `connectee_name`; they read like the 4.x `socket_*` elements.
+#[test]
+fn connectors_layout_reads_like_sockets() {
+    let conn = |name: &str, v: &str| format!("<connectors><Connector_PhysicalFrame_ name=\"{name}\"><connectee_name>{v}</connectee_name></Connector_PhysicalFrame_></connectors>");
+    let text = HEADER
+        .replace("Version=\"40000\"", "Version=\"30510\"")
+        .replace("<socket_parent_frame>ground_offset</socket_parent_frame>\n<socket_child_frame>link_offset</socket_child_frame>", "<connectors><Connector_PhysicalFrame_ name=\"parent_frame\"><connectee_name>ground_offset</connectee_name></Connector_PhysicalFrame_><Connector_PhysicalFrame_ name=\"child_frame\"><connectee_name>link_offset</connectee_name></Connector_PhysicalFrame_></connectors>")
+        .replace("<socket_parent>/ground</socket_parent>", &conn("parent", "/ground"))
+        .replace("<socket_parent>/bodyset/link</socket_parent>", &conn("parent", "/bodyset/link"));
+    assert!(!text.contains("socket_"));
+    // Sockets of forces, too (body1 through connectors, body2 through the 4.x element).
+    let spring = format!("<PointToPointSpring name=\"s\">{}<socket_body2>/bodyset/link</socket_body2><point2>0 -1 0</point2></PointToPointSpring>", conn("body1", "/ground"));
+    let m = parse_osim(&format!("{text}<ForceSet><objects>{spring}</objects></ForceSet></Model></OpenSimDocument>"), Path::new("dev.osim")).unwrap();
+    assert_eq!(m.joints.len(), 1);
+    assert_eq!(m.joints[0].parent.idx(), 0);
+    let sinew_model::ForceKind::PointToPointSpring(p) = &m.forces[0].kind else { panic!() };
+    assert_eq!((p.body1.idx(), p.body2.idx()), (0, 1));
+}

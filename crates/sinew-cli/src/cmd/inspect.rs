@@ -125,7 +125,7 @@ pub fn run(a: Args) -> Result<()> {
             );
         }
     }
-    println!("\ndevices and other actuators:");
+    println!("\ndevices, other actuators and passive forces:");
     for f in &m.forces {
         match &f.kind {
             ForceKind::PathSpring { path, resting_length_m, stiffness_npm, dissipation_spm } => {
@@ -181,7 +181,7 @@ pub fn run(a: Args) -> Result<()> {
         }
     }
     println!(
-        "\ncounts: {} bodies, {} joints, {} coordinates ({} unlocked), {} constraints, {} wrap objects, {} muscles, {} devices/actuators, {} markers",
+        "\ncounts: {} bodies, {} joints, {} coordinates ({} unlocked), {} constraints, {} wrap objects, {} muscles, {} devices/actuators/passive forces, {} markers",
         m.bodies.len(),
         m.joints.len(),
         m.coordinates.len(),

@@ -190,8 +190,8 @@ impl<'a, 'i> Builder<'a, 'i> {
         let jname = name(j).to_string();
         let owner = format!("/jointset/{jname}");
         self.frames.add_owned_frames(&owner, j)?;
-        let parent_val = child(j, "socket_parent_frame").and_then(|c| c.text()).map(str::trim);
-        let child_val = child(j, "socket_child_frame").and_then(|c| c.text()).map(str::trim);
+        let parent_val = socket_text(j, "parent_frame");
+        let child_val = socket_text(j, "child_frame");
         let (pv, cv) = match (parent_val, child_val) {
             (Some(p), Some(c)) => (p, c),
             _ => return Err(err(j, "joint without socket_parent_frame / socket_child_frame")),

@@ -29,8 +29,7 @@ fn is_enforced(node: Node) -> XResult<bool> {
 
 /// A 4.x socket value (`socket_<name>`) or an old-style property `<name>`.
 pub(super) fn socket_or_prop<'a>(node: Node<'a, '_>, socket: &str, old: &str) -> Option<&'a str> {
-    child(node, &format!("socket_{socket}"))
-        .and_then(|c| c.text())
+    socket_text(node, socket)
         .or_else(|| child(node, old).and_then(|c| c.text()))
         .map(str::trim)
         .filter(|s| !s.is_empty())

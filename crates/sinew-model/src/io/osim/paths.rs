@@ -123,7 +123,7 @@ pub fn read_path(b: &Builder, force: Node, owner_path: &str) -> XResult<Geometry
 }
 
 fn point_frame(b: &Builder, p: Node, owner: &str) -> XResult<(BodyId, Transform)> {
-    if let Some(s) = child(p, "socket_parent_frame").and_then(|c| c.text()) {
+    if let Some(s) = socket_text(p, "parent_frame") {
         let f = b.frame(p, owner, s)?;
         return Ok((f.body, f.in_body));
     }
@@ -139,9 +139,8 @@ fn read_point(b: &Builder, p: Node, owner: &str) -> XResult<PathPoint> {
     let kind = match p.tag_name().name() {
         "PathPoint" | "MusclePoint" => PathPointKind::Fixed { location_m: frame.apply(&loc) },
         "ConditionalPathPoint" | "MuscleViaPoint" => {
-            let cname = child(p, "socket_coordinate")
-                .and_then(|c| c.text())
-                .map(|t| t.trim().rsplit('/').next().unwrap_or("").to_string())
+            let cname = socket_text(p, "coordinate")
+                .map(|t| t.rsplit('/').next().unwrap_or("").to_string())
                 .or_else(|| prop_text(p, "coordinate").map(String::from))
                 .ok_or_else(|| err(p, "ConditionalPathPoint without a coordinate"))?;
             let coord = b.coord(p, &cname)?;
@@ -156,9 +155,10 @@ fn read_point(b: &Builder, p: Node, owner: &str) -> XResult<PathPoint> {
                     Some(f) => Some(f),
                     None => function_prop(p, old_prop)?,
                 };
-                let cn = [format!("socket_{}_coordinate", &fprop[..1]), format!("{}_coordinate", &fprop[..1])]
-                    .iter()
-                    .find_map(|t| child(p, t).and_then(|c| c.text()).map(|t| t.trim().rsplit('/').next().unwrap_or("").to_string()))
+                let old = format!("{}_coordinate", &fprop[..1]);
+                let cn = socket_text(p, &old)
+                    .or_else(|| child(p, &old).and_then(|c| c.text()))
+                    .map(|t| t.trim().rsplit('/').next().unwrap_or("").to_string())
                     .filter(|s| !s.is_empty());
                 if let Some(cn) = cn {
                     let c = b.coord(p, &cn)?;

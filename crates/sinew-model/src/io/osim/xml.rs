@@ -112,6 +112,20 @@ pub fn child<'a, 'i>(node: Node<'a, 'i>, tag: &str) -> Option<Node<'a, 'i>> {
     elements(node).find(|c| c.tag_name().name() == tag)
 }
 
+/// A socket's value (trimmed, non-empty): 4.x `<socket_NAME>`, or the layout of the 4.0
+/// development documents (`<connectors><Connector_T_ name="NAME"><connectee_name>`).
+pub fn socket_text<'a>(node: Node<'a, '_>, socket: &str) -> Option<&'a str> {
+    let direct = child(node, &format!("socket_{socket}"));
+    let value = match direct {
+        Some(c) => c.text(),
+        None => child(node, "connectors")
+            .and_then(|conns| elements(conns).find(|c| c.attribute("name") == Some(socket)))
+            .and_then(|c| child(c, "connectee_name"))
+            .and_then(|c| c.text()),
+    };
+    value.map(str::trim).filter(|s| !s.is_empty())
+}
+
 /// Trimmed text of a property element, if present.
 pub fn prop_text<'a>(node: Node<'a, '_>, tag: &str) -> Option<&'a str> {
     child(node, tag).map(|c| c.text().unwrap_or("").trim())
