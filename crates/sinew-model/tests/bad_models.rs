@@ -145,3 +145,11 @@ fn connectors_layout_reads_like_sockets() {
     let sinew_model::ForceKind::PointToPointSpring(p) = &m.forces[0].kind else { panic!() };
     assert_eq!((p.body1.idx(), p.body2.idx()), (0, 1));
 }
+
+#[test]
+fn delp_muscle_loads_its_parameters() {
+    let m = parse_osim(&with_forces("<Delp1990Muscle_Deprecated name=\"d\"><max_isometric_force>300</max_isometric_force><time_scale>0.1</time_scale><mass>0.00287</mass>\n<GeometryPath name=\"path\"><PathPointSet><objects>\n<PathPoint name=\"p1\"><socket_parent_frame>/ground</socket_parent_frame><location>0 0 0</location></PathPoint>\n<PathPoint name=\"p2\"><socket_parent_frame>/bodyset/link</socket_parent_frame><location>0 0 0</location></PathPoint>\n</objects></PathPointSet></GeometryPath></Delp1990Muscle_Deprecated>"), Path::new("ok.osim")).unwrap();
+    let sinew_model::ForceKind::Muscle { params, .. } = &m.forces[0].kind else { panic!() };
+    let sinew_model::MuscleLaw::Delp1990Deprecated(d) = &params.law else { panic!() };
+    assert_eq!((params.max_isometric_force_n, d.time_scale_s, d.mass, d.activation1), (300.0, Some(0.1), Some(0.00287), None));
+}

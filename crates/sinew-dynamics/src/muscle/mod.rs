@@ -218,11 +218,12 @@ impl CompiledMuscle {
                     .map_err(|message| MuscleParamError { property: "Millard2012EquilibriumMuscle curves".into(), message })?,
             )),
             MuscleLaw::RigidTendon(r) => Law::Rigid(Box::new(rigid_tendon::RigidTendon::new(&p, r))),
-            MuscleLaw::Schutte1993Deprecated(_) => {
+            MuscleLaw::Schutte1993Deprecated(_) | MuscleLaw::Delp1990Deprecated(_) => {
+                let class = p.law.type_name();
                 return Err(MuscleParamError {
-                    property: "Schutte1993Muscle_Deprecated".into(),
-                    message: "sinew has no force law for Schutte1993Muscle_Deprecated yet (its parameters are loaded; analyses that need the muscle's force cannot run)".into(),
-                })
+                    property: class.into(),
+                    message: format!("sinew has no force law for {class} yet (its parameters are loaded; analyses that need the muscle's force cannot run)"),
+                });
             }
         };
         Ok(CompiledMuscle { law, max_isometric_force_n: p.max_isometric_force_n })

@@ -65,6 +65,30 @@ pub enum MuscleLaw {
     /// `Schutte1993Muscle_Deprecated` (parameters only: sinew has no force law for it, so an
     /// analysis that needs its force reports the muscle by name).
     Schutte1993Deprecated(Schutte1993DeprecatedParams),
+    /// `Delp1990Muscle_Deprecated` (parameters only, as for Schutte1993).
+    Delp1990Deprecated(Delp1990DeprecatedParams),
+}
+
+/// `Delp1990Muscle_Deprecated` parameters as written in the file (`None` where absent: sinew
+/// has no force law for this class, so OpenSim's class defaults are not reproduced).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Delp1990DeprecatedParams {
+    /// `time_scale`, s.
+    pub time_scale_s: Option<f64>,
+    /// `activation1`.
+    pub activation1: Option<f64>,
+    /// `activation2`.
+    pub activation2: Option<f64>,
+    /// `mass`: normalized fibre mass.
+    pub mass: Option<f64>,
+    /// `tendon_force_length_curve`.
+    pub tendon_force_length_curve: Option<Function>,
+    /// `active_force_length_curve`.
+    pub active_force_length_curve: Option<Function>,
+    /// `passive_force_length_curve`.
+    pub passive_force_length_curve: Option<Function>,
+    /// `force_velocity_curve`.
+    pub force_velocity_curve: Option<Function>,
 }
 
 /// `Schutte1993Muscle_Deprecated` parameters (OpenSim defaults in [`Default`], curves as read).
@@ -476,6 +500,7 @@ impl MuscleLaw {
             "Millard2012EquilibriumMuscle" => MuscleLaw::Millard2012(Millard2012Params::default()),
             "RigidTendonMuscle" => MuscleLaw::RigidTendon(RigidTendonParams::default()),
             "Schutte1993Muscle_Deprecated" => MuscleLaw::Schutte1993Deprecated(Schutte1993DeprecatedParams::default()),
+            "Delp1990Muscle_Deprecated" => MuscleLaw::Delp1990Deprecated(Delp1990DeprecatedParams::default()),
             _ => return None,
         })
     }
@@ -488,6 +513,7 @@ impl MuscleLaw {
             MuscleLaw::Millard2012(_) => "Millard2012EquilibriumMuscle",
             MuscleLaw::RigidTendon(_) => "RigidTendonMuscle",
             MuscleLaw::Schutte1993Deprecated(_) => "Schutte1993Muscle_Deprecated",
+            MuscleLaw::Delp1990Deprecated(_) => "Delp1990Muscle_Deprecated",
         }
     }
 
@@ -495,7 +521,7 @@ impl MuscleLaw {
     pub fn default_min_control(&self) -> f64 {
         match self {
             MuscleLaw::Thelen2003(_) | MuscleLaw::Millard2012(_) => 0.01,
-            MuscleLaw::Thelen2003Deprecated(_) | MuscleLaw::RigidTendon(_) | MuscleLaw::Schutte1993Deprecated(_) => 0.0,
+            MuscleLaw::Thelen2003Deprecated(_) | MuscleLaw::RigidTendon(_) | MuscleLaw::Schutte1993Deprecated(_) | MuscleLaw::Delp1990Deprecated(_) => 0.0,
         }
     }
 }
@@ -630,7 +656,7 @@ impl MuscleParams {
                     validate_activation_model(p.activation_time_constant_s, p.deactivation_time_constant_s, p.minimum_activation)?;
                 }
             }
-            MuscleLaw::Thelen2003Deprecated(_) | MuscleLaw::RigidTendon(_) | MuscleLaw::Schutte1993Deprecated(_) => {}
+            MuscleLaw::Thelen2003Deprecated(_) | MuscleLaw::RigidTendon(_) | MuscleLaw::Schutte1993Deprecated(_) | MuscleLaw::Delp1990Deprecated(_) => {}
         }
         Ok(())
     }
@@ -811,6 +837,16 @@ impl<'a, 'i> Layers<'a, 'i> {
         }
     }
 
+    /// A function property from the first layer that has it.
+    fn function(&self, prop: &str) -> XResult<Option<Function>> {
+        for &n in &self.nodes {
+            if let Some(f) = function_prop(n, prop)? {
+                return Ok(Some(f));
+            }
+        }
+        Ok(None)
+    }
+
     fn f64_or(&self, tag: &str, default: f64) -> XResult<f64> {
         Ok(self.f64(tag)?.unwrap_or(default))
     }
@@ -957,7 +993,7 @@ pub fn parse_muscle(node: Node, type_name: &str, document_version: u32) -> Resul
         err(
             node,
             format!(
-                "muscle type '{type_name}' is not supported (supported: Thelen2003Muscle, Thelen2003Muscle_Deprecated, Millard2012EquilibriumMuscle, RigidTendonMuscle, Schutte1993Muscle_Deprecated)"
+                "muscle type '{type_name}' is not supported (supported: Thelen2003Muscle, Thelen2003Muscle_Deprecated, Millard2012EquilibriumMuscle, RigidTendonMuscle, Schutte1993Muscle_Deprecated, Delp1990Muscle_Deprecated)"
             ),
         )
     })?;
@@ -1035,11 +1071,8 @@ pub fn parse_muscle(node: Node, type_name: &str, document_version: u32) -> Resul
                 ("passive_force_length_curve", &mut r.passive_force_length_curve),
                 ("force_velocity_curve", &mut r.force_velocity_curve),
             ] {
-                for &n in &l.nodes {
-                    if let Some(f) = function_prop(n, prop)? {
-                        *slot = f;
-                        break;
-                    }
+                if let Some(f) = l.function(prop)? {
+                    *slot = f;
                 }
             }
         }
@@ -1054,12 +1087,21 @@ pub fn parse_muscle(node: Node, type_name: &str, document_version: u32) -> Resul
                 ("active_force_length_curve", &mut m.active_force_length_curve),
                 ("passive_force_length_curve", &mut m.passive_force_length_curve),
             ] {
-                for &n in &l.nodes {
-                    if let Some(f) = function_prop(n, prop)? {
-                        *slot = Some(f);
-                        break;
-                    }
-                }
+                *slot = l.function(prop)?;
+            }
+        }
+        MuscleLaw::Delp1990Deprecated(m) => {
+            m.time_scale_s = l.f64("time_scale")?;
+            m.activation1 = l.f64("activation1")?;
+            m.activation2 = l.f64("activation2")?;
+            m.mass = l.f64("mass")?;
+            for (prop, slot) in [
+                ("tendon_force_length_curve", &mut m.tendon_force_length_curve),
+                ("active_force_length_curve", &mut m.active_force_length_curve),
+                ("passive_force_length_curve", &mut m.passive_force_length_curve),
+                ("force_velocity_curve", &mut m.force_velocity_curve),
+            ] {
+                *slot = l.function(prop)?;
             }
         }
     }

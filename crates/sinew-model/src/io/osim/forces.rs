@@ -135,7 +135,7 @@ pub fn read_forces(b: &mut Builder) -> XResult<()> {
             let owner = format!("/forceset/{fname}");
             let type_name = f.tag_name().name().to_string();
             let kind = match type_name.as_str() {
-                "Thelen2003Muscle" | "Thelen2003Muscle_Deprecated" | "Millard2012EquilibriumMuscle" | "RigidTendonMuscle" | "Schutte1993Muscle_Deprecated" => {
+                "Thelen2003Muscle" | "Thelen2003Muscle_Deprecated" | "Millard2012EquilibriumMuscle" | "RigidTendonMuscle" | "Schutte1993Muscle_Deprecated" | "Delp1990Muscle_Deprecated" => {
                     let class = b.muscle_type.clone().unwrap_or_else(|| type_name.clone());
                     let params = parse_muscle(f, &class, b.version)?;
                     ForceKind::Muscle { path: read_path(b, f, &owner)?, params }
@@ -171,7 +171,7 @@ pub fn read_forces(b: &mut Builder) -> XResult<()> {
                 "Ligament" => ForceKind::Ligament { params: Box::new(fe::ligament(f)?), path: read_path(b, f, &owner)? },
                 "PrescribedForce" => ForceKind::Prescribed(Box::new(fe::prescribed(b, f, &owner)?)),
                 "ExpressionBasedBushingForce" => ForceKind::ExpressionBushing(Box::new(fe::expression_bushing(b, f, &owner)?)),
-                other => return Err(err(f, format!("force type '{other}' is not supported (supported: Thelen2003Muscle, Thelen2003Muscle_Deprecated, Millard2012EquilibriumMuscle, RigidTendonMuscle, Schutte1993Muscle_Deprecated, PathSpring, PathActuator, CoordinateActuator, CoordinateLimitForce, BushingForce, PointToPointSpring, HuntCrossleyForce, SpringGeneralizedForce, ExpressionBasedCoordinateForce, Ligament, PrescribedForce, ExpressionBasedBushingForce)"))),
+                other => return Err(err(f, format!("force type '{other}' is not supported (supported: Thelen2003Muscle, Thelen2003Muscle_Deprecated, Millard2012EquilibriumMuscle, RigidTendonMuscle, Schutte1993Muscle_Deprecated, Delp1990Muscle_Deprecated, PathSpring, PathActuator, CoordinateActuator, CoordinateLimitForce, BushingForce, PointToPointSpring, HuntCrossleyForce, SpringGeneralizedForce, ExpressionBasedCoordinateForce, Ligament, PrescribedForce, ExpressionBasedBushingForce)"))),
             };
             if b.forces.iter().any(|o| o.name == fname) {
                 return Err(err(f, format!("duplicate force name '{fname}'")));
