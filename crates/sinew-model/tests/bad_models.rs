@@ -166,3 +166,31 @@ fn bad_expression_names_the_element_and_the_character() {
     let e = err(&with_forces("<ExpressionBasedCoordinateForce name=\"e\"><coordinate>q</coordinate>\n<expression>-10*q^3+w</expression></ExpressionBasedCoordinateForce>"));
     assert!(e.contains("bad.osim:21") && e.contains("<expression>") && e.contains("unknown variable 'w'") && e.contains("character 9"), "{e}");
 }
+
+/// The 4.0 development documents (30505-30515) name sockets as `<connectors>` with a
+/// `connectee_name`; they read like the 4.x `socket_*` elements.
+#[test]
+fn connectors_layout_reads_like_sockets() {
+    let conn = |name: &str, v: &str| format!("<connectors><Connector_PhysicalFrame_ name=\"{name}\"><connectee_name>{v}</connectee_name></Connector_PhysicalFrame_></connectors>");
+    let text = HEADER
+        .replace("Version=\"40000\"", "Version=\"30510\"")
+        .replace("<socket_parent_frame>ground_offset</socket_parent_frame>\n<socket_child_frame>link_offset</socket_child_frame>", "<connectors><Connector_PhysicalFrame_ name=\"parent_frame\"><connectee_name>ground_offset</connectee_name></Connector_PhysicalFrame_><Connector_PhysicalFrame_ name=\"child_frame\"><connectee_name>link_offset</connectee_name></Connector_PhysicalFrame_></connectors>")
+        .replace("<socket_parent>/ground</socket_parent>", &conn("parent", "/ground"))
+        .replace("<socket_parent>/bodyset/link</socket_parent>", &conn("parent", "/bodyset/link"));
+    assert!(!text.contains("socket_"));
+    // Sockets of forces, too (body1 through connectors, body2 through the 4.x element).
+    let spring = format!("<PointToPointSpring name=\"s\">{}<socket_body2>/bodyset/link</socket_body2><point2>0 -1 0</point2></PointToPointSpring>", conn("body1", "/ground"));
+    let m = parse_osim(&format!("{text}<ForceSet><objects>{spring}</objects></ForceSet></Model></OpenSimDocument>"), Path::new("dev.osim")).unwrap();
+    assert_eq!(m.joints.len(), 1);
+    assert_eq!(m.joints[0].parent.idx(), 0);
+    let sinew_model::ForceKind::PointToPointSpring(p) = &m.forces[0].kind else { panic!() };
+    assert_eq!((p.body1.idx(), p.body2.idx()), (0, 1));
+}
+
+#[test]
+fn delp_muscle_loads_its_parameters() {
+    let m = parse_osim(&with_forces("<Delp1990Muscle_Deprecated name=\"d\"><max_isometric_force>300</max_isometric_force><time_scale>0.1</time_scale><mass>0.00287</mass>\n<GeometryPath name=\"path\"><PathPointSet><objects>\n<PathPoint name=\"p1\"><socket_parent_frame>/ground</socket_parent_frame><location>0 0 0</location></PathPoint>\n<PathPoint name=\"p2\"><socket_parent_frame>/bodyset/link</socket_parent_frame><location>0 0 0</location></PathPoint>\n</objects></PathPointSet></GeometryPath></Delp1990Muscle_Deprecated>"), Path::new("ok.osim")).unwrap();
+    let sinew_model::ForceKind::Muscle { params, .. } = &m.forces[0].kind else { panic!() };
+    let sinew_model::MuscleLaw::Delp1990Deprecated(d) = &params.law else { panic!() };
+    assert_eq!((params.max_isometric_force_n, d.time_scale_s, d.mass, d.activation1), (300.0, Some(0.1), Some(0.00287), None));
+}
