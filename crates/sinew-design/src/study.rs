@@ -98,6 +98,12 @@ impl Study {
     /// Reads and validates a study file.
     pub fn load(file: &Path) -> Result<Study, StudyError> {
         let text = std::fs::read_to_string(file).map_err(|e| StudyError { problems: vec![format!("{}: cannot read: {e}", file.display())] })?;
+        Study::parse(text, file)
+    }
+
+    /// Validates the text of a study file; `file` names it in messages, and relative paths in
+    /// the text start from its folder (the working directory for a bare name like `<string>`).
+    pub fn parse(text: String, file: &Path) -> Result<Study, StudyError> {
         let spec: StudySpec = toml::from_str(&text).map_err(|e| {
             let line = e.span().map(|s| text[..s.start.min(text.len())].matches('\n').count() + 1).unwrap_or(0);
             StudyError { problems: vec![format!("{}:{}: {}", file.display(), line, e.message())] }
