@@ -112,3 +112,23 @@ def test_bad_study_names_file_and_line(study):
         study.evaluate([0.3, -0.1])
     with pytest.raises(sinew.SinewError, match="2 variables"):
         study.evaluate([0.03])
+
+
+def test_seed000_evaluate_equals_results_csv(tmp_path):
+    """The issue's seed-000 example (exotendon on the thorax-locked thoracoscapular shoulder,
+    21 x 21 grid, ~10 s for the CLI): every 10th design and the best equal their results.csv rows."""
+    file = STUDIES / "shoulder_exotendon_seed000.toml"
+    run_cli("study", file, "--out", tmp_path, "--no-report")
+    with open(tmp_path / "results.csv", newline="") as f:
+        rows = list(csv.DictReader(f))
+    assert len(rows) == 441
+    study = sinew.Study.from_toml(file)
+    best = min(rows, key=lambda row: (float(row["score"]), int(row["design"])))
+    checked = rows[::10] + [best]
+    for row in checked:
+        x = [float(row[v]) for v in study.variable_names]
+        d = study.evaluate_design(x)
+        assert d["score"] == float(row["score"]), (row["design"], d["score"], row["score"])
+        assert d["motions"]["flexion"]["metrics"]["effort"] == float(row["flexion_effort"])
+        assert d["motions"]["flexion"]["failed_frames"] == int(row["flexion_failed_frames"])
+    print(f"seed 000: {len(checked)} of {len(rows)} designs equal results.csv; best design {best['design']} score {best['score']}")
