@@ -71,7 +71,17 @@ fn cases(r: &Path) -> Vec<Case> {
             model_file: r.join("thoracoscapular/tsm_thoraxlocked.osim"),
             options: LoadOptions::default(),
             states_file: r.join("thoracoscapular/results/so_nodevice/so_nodevice_states_used.sto"),
-            coords: &["clav_prot", "clav_elev", "scapula_abduction", "scapula_elevation", "scapula_upward_rot", "scapula_winging", "plane_elv", "shoulder_elv", "axial_rot"],
+            coords: &[
+                "clav_prot",
+                "clav_elev",
+                "scapula_abduction",
+                "scapula_elevation",
+                "scapula_upward_rot",
+                "scapula_winging",
+                "plane_elv",
+                "shoulder_elv",
+                "axial_rot",
+            ],
             window: (0.0, 4.0),
         },
     ]
@@ -117,7 +127,14 @@ impl MaFrame {
     fn new(l: &Loaded) -> Self {
         let sel: Vec<usize> = (0..l.paths.paths.len()).filter(|&i| matches!(l.model.forces[l.paths.force[i].idx()].kind, ForceKind::Muscle { .. })).collect();
         let data = sel.iter().map(|&i| PathData::new(&l.paths.paths[i], l.tree.nu)).collect();
-        MaFrame { kin: KinematicsData::new(&l.tree), coupling: CouplingSolver::new(), cvec: vec![vec![0.0; l.tree.nu]; l.coords.len()], out: vec![0.0; sel.len() * (l.coords.len() + 2)], sel, data }
+        MaFrame {
+            kin: KinematicsData::new(&l.tree),
+            coupling: CouplingSolver::new(),
+            cvec: vec![vec![0.0; l.tree.nu]; l.coords.len()],
+            out: vec![0.0; sel.len() * (l.coords.len() + 2)],
+            sel,
+            data,
+        }
     }
 
     fn run(&mut self, l: &Loaded, f: usize) {
@@ -157,7 +174,14 @@ struct IdFrame {
 impl IdFrame {
     fn new(l: &Loaded) -> Self {
         let nu = l.tree.nu;
-        IdFrame { kin: KinematicsData::new(&l.tree), dd: DynamicsData::new(&l.tree), q: vec![0.0; nu], u: vec![0.0; nu], udot: vec![0.0; nu], tau: vec![0.0; nu] }
+        IdFrame {
+            kin: KinematicsData::new(&l.tree),
+            dd: DynamicsData::new(&l.tree),
+            q: vec![0.0; nu],
+            u: vec![0.0; nu],
+            udot: vec![0.0; nu],
+            tau: vec![0.0; nu],
+        }
     }
 
     fn run(&mut self, l: &Loaded, t: f64) {
@@ -178,7 +202,13 @@ fn bench(c: &mut Criterion) {
     for l in &loaded {
         let f = l.frames[l.frames.len() / 2];
         let one = States { time: vec![l.states.time[f]], q: vec![l.states.q[f].clone()], u: vec![l.states.u[f].clone()] };
-        let ma = run_muscle_analysis(&l.model, &l.tree, &l.paths, &one, &MuscleAnalysisOptions { coords: l.coords.clone(), method: MomentArmMethod::GeneralizedForce, muscles_only: true });
+        let ma = run_muscle_analysis(
+            &l.model,
+            &l.tree,
+            &l.paths,
+            &one,
+            &MuscleAnalysisOptions { coords: l.coords.clone(), method: MomentArmMethod::GeneralizedForce, muscles_only: true },
+        );
         let mut fr = MaFrame::new(l);
         fr.run(l, f);
         let nk = fr.sel.len();

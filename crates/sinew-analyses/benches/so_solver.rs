@@ -41,9 +41,7 @@ fn muscle_matrix(rng: &mut Rng, m: usize, n: usize, dense: bool) -> Vec<f64> {
         }
     }
     if dense {
-        let c: Vec<f64> = (0..m * m)
-            .map(|k| if k / m == k % m { 1.0 } else { rng.range(-0.3, 0.3) })
-            .collect();
+        let c: Vec<f64> = (0..m * m).map(|k| if k / m == k % m { 1.0 } else { rng.range(-0.3, 0.3) }).collect();
         let mut out = vec![0.0; m * n];
         for i in 0..n {
             for j in 0..m {
@@ -91,10 +89,7 @@ fn bench(c: &mut Criterion) {
     for &(n, m) in &[(50usize, 10usize), (100, 15)] {
         for &dense in &[false, true] {
             let fr = frames(7 + n as u64, n, m, dense, 200);
-            let mut group = c.benchmark_group(format!(
-                "so_solver/{}/n{n}_m{m}",
-                if dense { "dense" } else { "sparse" }
-            ));
+            let mut group = c.benchmark_group(format!("so_solver/{}/n{n}_m{m}", if dense { "dense" } else { "sparse" }));
             for &p in &[2.0f64, 3.0] {
                 for &warm in &[false, true] {
                     let opts = Options { warm_start: warm, ..Options::default() };

@@ -64,7 +64,8 @@ pub fn analyze_states(model: &Model, s: &AnalyzeSetup) -> Result<States, Analyze
         AnalyzeInput::States(path) => {
             let table = Table::read(path)?;
             let mapped = map_table_with(model, &table, path, true)?;
-            let missing: Vec<&str> = (0..model.nq()).filter(|&c| mapped.values[c].is_some() && mapped.speeds[c].is_none()).map(|c| model.coordinates[c].name.as_str()).collect();
+            let missing: Vec<&str> =
+                (0..model.nq()).filter(|&c| mapped.values[c].is_some() && mapped.speeds[c].is_none()).map(|c| model.coordinates[c].name.as_str()).collect();
             if !missing.is_empty() {
                 return Err(MotionError {
                     path: path.clone(),

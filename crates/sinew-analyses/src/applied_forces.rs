@@ -42,7 +42,14 @@ pub struct ActuatorForces {
 
 /// True for the force kinds OpenSim lists in `Model::getActuators()`.
 fn is_actuator(kind: &ForceKind) -> bool {
-    matches!(kind, ForceKind::Muscle { .. } | ForceKind::PathActuator { .. } | ForceKind::CoordinateActuator { .. } | ForceKind::PointActuator(_) | ForceKind::TorqueActuator(_))
+    matches!(
+        kind,
+        ForceKind::Muscle { .. }
+            | ForceKind::PathActuator { .. }
+            | ForceKind::CoordinateActuator { .. }
+            | ForceKind::PointActuator(_)
+            | ForceKind::TorqueActuator(_)
+    )
 }
 
 /// The body load of a `PointActuator` or `TorqueActuator` at the current pose, in ground.
@@ -149,7 +156,10 @@ impl ActuatorForces {
         if let (true, Some(m)) = (applied.is_empty(), &first_missing) {
             return Err(Error::Motion {
                 path: path.to_path_buf(),
-                message: format!("the forces file has no column for actuator '{m}' (the first actuator of model '{}'), so no actuator force could be applied", model.name),
+                message: format!(
+                    "the forces file has no column for actuator '{m}' (the first actuator of model '{}'), so no actuator force could be applied",
+                    model.name
+                ),
             });
         }
         Ok(ActuatorForces { path: path.to_path_buf(), time: table.time.clone(), applied, first_missing, columns: table.columns.clone() })
@@ -248,7 +258,12 @@ impl<'a> ModelForces<'a> {
     /// True if nothing would ever be applied.
     pub fn is_empty(&self) -> bool {
         let state_forces = self.options.path_springs && self.model.state_forces().next().is_some();
-        !state_forces && !self.spring.iter().any(|s| *s) && self.path_override.iter().all(|o| o.is_none()) && self.coord_override.is_empty() && self.body_override.is_empty() && self.options.external_loads.is_none()
+        !state_forces
+            && !self.spring.iter().any(|s| *s)
+            && self.path_override.iter().all(|o| o.is_none())
+            && self.coord_override.is_empty()
+            && self.body_override.is_empty()
+            && self.options.external_loads.is_none()
     }
 
     /// Adds the forces at time `t` and state (q, u) to `loads` (kinematics updated for q and u).
@@ -302,7 +317,14 @@ mod tests {
 
     #[test]
     fn linear_interpolation_as_storage() {
-        let table = Table { name: "f".into(), header: vec![], in_degrees: false, labels: vec!["a".into()], time: vec![0.0, 1.0, 3.0], columns: vec![vec![1.0, 3.0, 7.0]] };
+        let table = Table {
+            name: "f".into(),
+            header: vec![],
+            in_degrees: false,
+            labels: vec!["a".into()],
+            time: vec![0.0, 1.0, 3.0],
+            columns: vec![vec![1.0, 3.0, 7.0]],
+        };
         let af = ActuatorForces { path: "f.sto".into(), time: table.time.clone(), applied: vec![], first_missing: None, columns: table.columns.clone() };
         assert_eq!(af.value_at(0.5, 0), 2.0);
         assert_eq!(af.value_at(1.0, 0), 3.0);

@@ -159,7 +159,8 @@ impl ExternalLoads {
         let root = doc.root_element();
         let (version, node) = match root.tag_name().name() {
             "OpenSimDocument" => {
-                let v = root.attribute("Version").and_then(|v| v.trim().parse::<u32>().ok()).ok_or_else(|| err(root, "missing or invalid Version attribute"))?;
+                let v =
+                    root.attribute("Version").and_then(|v| v.trim().parse::<u32>().ok()).ok_or_else(|| err(root, "missing or invalid Version attribute"))?;
                 (v, child(root, "ExternalLoads").ok_or_else(|| err(root, "no <ExternalLoads> element: this is not an ExternalLoads file"))?)
             }
             "ExternalLoads" => (20301, root),
@@ -271,7 +272,9 @@ impl ExternalLoads {
         let fname = name(f).to_string();
         let bodies_list = || model.bodies.iter().map(|b| b.name.as_str()).collect::<Vec<_>>().join(", ");
         let (bnode, bname) = body.ok_or_else(|| err(f, "no <applied_to_body>"))?;
-        let applied_to = resolve_body(model, &bname).ok_or_else(|| err(bnode, format!("body '{bname}' (applied_to_body of ExternalForce '{fname}') is not in model '{}' (bodies: {})", model.name, bodies_list())))?;
+        let applied_to = resolve_body(model, &bname).ok_or_else(|| {
+            err(bnode, format!("body '{bname}' (applied_to_body of ExternalForce '{fname}') is not in model '{}' (bodies: {})", model.name, bodies_list()))
+        })?;
         let frame = |v: Option<(roxmltree::Node, String)>, prop: &str| -> Result<BodyId, XmlErr> {
             match v {
                 None => Ok(BodyId(0)),

@@ -21,11 +21,7 @@ pub struct InverseDynamicsResult {
 
 /// OpenSim's ID column labels.
 pub fn id_labels(model: &Model) -> Vec<String> {
-    model
-        .coordinates
-        .iter()
-        .map(|c| format!("{}_{}", c.name, if c.motion_type == MotionType::Rotational { "moment" } else { "force" }))
-        .collect()
+    model.coordinates.iter().map(|c| format!("{}_{}", c.name, if c.motion_type == MotionType::Rotational { "moment" } else { "force" })).collect()
 }
 
 /// Runs ID at every sample time in `range`; `loads` (external forces, devices) are

@@ -53,8 +53,13 @@ pub fn reaction_requests(model: &Model, joints: &[String], on: &[String], frames
             other => return Err(format!("apply_on_bodies must be 'child' or 'parent', not '{other}'")),
         };
         let frame_name = pick(frames, i, "ground", "express_in_frame")?;
-        let (frame, fname) = resolve_frame(model, jid, &frame_name)
-            .ok_or_else(|| format!("express_in_frame '{}' for joint '{jname}' is neither ground, child, parent, a body of model '{}' nor one of the joint's frames", frame_name.trim(), model.name))?;
+        let (frame, fname) = resolve_frame(model, jid, &frame_name).ok_or_else(|| {
+            format!(
+                "express_in_frame '{}' for joint '{jname}' is neither ground, child, parent, a body of model '{}' nor one of the joint's frames",
+                frame_name.trim(),
+                model.name
+            )
+        })?;
         out.push(ReactionRequest { joint: jid, on: on_body, frame, label: format!("{jname}_on_{}_in_{fname}", model.bodies[body.idx()].name) });
     }
     Ok(out)
@@ -97,7 +102,12 @@ pub fn run_joint_reaction(
     inputs: JointReactionInputs,
 ) -> JointReactionResult {
     let mut solver = JointReactionSolver::new(model, tree);
-    let mut forces = ModelForces::new(model, tree, paths, ModelForcesOptions { path_springs: true, actuator_forces: inputs.actuator_forces, external_loads: inputs.external_loads });
+    let mut forces = ModelForces::new(
+        model,
+        tree,
+        paths,
+        ModelForcesOptions { path_springs: true, actuator_forces: inputs.actuator_forces, external_loads: inputs.external_loads },
+    );
     let mut row = Vec::with_capacity(requests.len());
     let mut out = JointReactionResult { time: Vec::with_capacity(rows.len()), labels: reaction_labels(requests), rows: Vec::with_capacity(rows.len()) };
     for f in rows {

@@ -101,7 +101,10 @@ pub fn run_muscle_analysis(model: &Model, tree: &Tree, paths: &PathSet, states: 
             for (ci, &c) in opts.coords.iter().enumerate() {
                 unlocked[c] |= model.coordinates[c].locked;
                 locks.clear();
-                locks.extend((0..model.nq()).filter(|&i| i != c && ((model.coordinates[i].locked && !unlocked[i]) || model.coordinates[i].prescribed_function.is_some())));
+                locks.extend(
+                    (0..model.nq())
+                        .filter(|&i| i != c && ((model.coordinates[i].locked && !unlocked[i]) || model.coordinates[i].prescribed_function.is_some())),
+                );
                 moves[ci] = coupling.coupling_with_locks(model, tree, &kin, q, c, &locks, &mut cvec[ci]);
             }
         } else {

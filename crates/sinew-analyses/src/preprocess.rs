@@ -70,7 +70,8 @@ impl PreparedMotion {
             }
         }
         let refs: Vec<&[f64]> = varying.iter().map(|&k| cols[k].as_slice()).collect();
-        let splines = DataSpline::natural_quintic_columns(&time, &refs).map_err(|(j, m)| err(format!("coordinate '{}': {m}", model.coordinates[present[varying[j]]].name)))?;
+        let splines = DataSpline::natural_quintic_columns(&time, &refs)
+            .map_err(|(j, m)| err(format!("coordinate '{}': {m}", model.coordinates[present[varying[j]]].name)))?;
         for (s, &k) in splines.into_iter().zip(&varying) {
             coords[present[k]] = CoordinateCurve::Spline(s);
         }

@@ -199,7 +199,9 @@ fn no_effect(ty: &str, prop: &str, value: &str) -> bool {
 impl TypeDefaults {
     /// Reads a `<defaults>` element of `file`.
     pub fn parse(node: Node, file: &Path) -> TypeDefaults {
-        let templates = elements(node).map(|t| (t.tag_name().name().to_string(), elements(t).map(|p| (p.tag_name().name().to_string(), text(p).to_string())).collect(), line_of(t))).collect();
+        let templates = elements(node)
+            .map(|t| (t.tag_name().name().to_string(), elements(t).map(|p| (p.tag_name().name().to_string(), text(p).to_string())).collect(), line_of(t)))
+            .collect();
         TypeDefaults { file: file.to_path_buf(), line: line_of(node), templates }
     }
 
@@ -261,7 +263,11 @@ impl TypeDefaults {
 fn common_element(c: Node, path: &Path, defaults: &mut TypeDefaults, notes: &mut Vec<String>) -> bool {
     match c.tag_name().name() {
         "input_directory" => {
-            notes.push(format!("{}:{}: <input_directory> is ignored, as OpenSim 4.6 ignores it (files are found relative to the setup's folder)", path.display(), line_of(c)));
+            notes.push(format!(
+                "{}:{}: <input_directory> is ignored, as OpenSim 4.6 ignores it (files are found relative to the setup's folder)",
+                path.display(),
+                line_of(c)
+            ));
             true
         }
         "defaults" => {
@@ -400,7 +406,10 @@ fn parse_id(tool: Node, path: &Path, dir: &Path) -> Result<InverseDynamicsSetup,
                     if f.eq_ignore_ascii_case("muscles") || f.eq_ignore_ascii_case("actuators") {
                         s.exclude_muscles = true;
                     } else {
-                        return Err(err(c, format!("forces_to_exclude entry '{f}' is not supported: sinew's inverse dynamics can only exclude 'Muscles' or 'Actuators'")));
+                        return Err(err(
+                            c,
+                            format!("forces_to_exclude entry '{f}' is not supported: sinew's inverse dynamics can only exclude 'Muscles' or 'Actuators'"),
+                        ));
                     }
                 }
             }
@@ -416,7 +425,11 @@ fn parse_id(tool: Node, path: &Path, dir: &Path) -> Result<InverseDynamicsSetup,
                 }
             }
             "output_body_forces_file" => {}
-            "coordinates_in_degrees" => s.notes.push(format!("{}:{}: <coordinates_in_degrees> is ignored, as OpenSim 4 ignores it (the file's inDegrees header decides)", path.display(), line_of(c))),
+            "coordinates_in_degrees" => s.notes.push(format!(
+                "{}:{}: <coordinates_in_degrees> is ignored, as OpenSim 4 ignores it (the file's inDegrees header decides)",
+                path.display(),
+                line_of(c)
+            )),
             "output_precision" => s.notes.push(format!(
                 "{}:{}: <output_precision> is ignored, as OpenSim 4.6's InverseDynamicsTool has no such property (it writes 8 decimals)",
                 path.display(),
@@ -584,7 +597,9 @@ fn parse_analysis(a: Node, dir: &Path) -> Result<Option<AnalysisSetup>, XmlErr> 
     }
     Ok(Some(match kind {
         "StaticOptimization" => AnalysisSetup::StaticOptimization { name, activation_exponent: exponent, use_muscle_physiology: physiology, step_interval },
-        "JointReaction" => AnalysisSetup::JointReaction { name, forces_file, joint_names: joints, apply_on_bodies: on_bodies, express_in_frame: frames, step_interval },
+        "JointReaction" => {
+            AnalysisSetup::JointReaction { name, forces_file, joint_names: joints, apply_on_bodies: on_bodies, express_in_frame: frames, step_interval }
+        }
         _ => AnalysisSetup::MuscleAnalysis { name, muscle_list: muscles, coordinate_list: coords, compute_moments: moments, lists_at },
     }))
 }
@@ -621,7 +636,9 @@ mod tests {
         assert!(s.exclude_muscles);
         assert_eq!(result_path(&s.results_directory, &s.output_gen_force_file), Path::new("cases/run/out/x_id.sto"));
         assert_eq!(result_path(Path::new("d"), "run_0.4_StaticOptimization_activation"), Path::new("d/run_0.4_StaticOptimization_activation"));
-        let ToolSetup::InverseDynamics(a) = ToolSetup::parse(&id.replace("<forces_to_exclude>Muscles", "<forces_to_exclude>Actuators"), p).unwrap() else { panic!() };
+        let ToolSetup::InverseDynamics(a) = ToolSetup::parse(&id.replace("<forces_to_exclude>Muscles", "<forces_to_exclude>Actuators"), p).unwrap() else {
+            panic!()
+        };
         assert!(a.exclude_muscles);
         let bad = id.replace("<forces_to_exclude>Muscles", "<forces_to_exclude>knee_spring");
         let e = ToolSetup::parse(&bad, p).unwrap_err().to_string();
@@ -651,7 +668,10 @@ mod tests {
         // A model whose actuator gives the property: no effect. One that omits it: an error at its line.
         let ok = roxmltree::Document::parse("<Model>\n<CoordinateActuator name=\"a\"><optimal_force>1</optimal_force></CoordinateActuator></Model>").unwrap();
         s.defaults.check(&ok).unwrap();
-        let bad = roxmltree::Document::parse("<Model>\n<PointActuator name=\"p\"/>\n<CoordinateActuator name=\"hip\"><coordinate>q</coordinate></CoordinateActuator></Model>").unwrap();
+        let bad = roxmltree::Document::parse(
+            "<Model>\n<PointActuator name=\"p\"/>\n<CoordinateActuator name=\"hip\"><coordinate>q</coordinate></CoordinateActuator></Model>",
+        )
+        .unwrap();
         let e = s.defaults.check(&bad).unwrap_err();
         assert_eq!((e.line, e.element.as_str()), (3, "<CoordinateActuator name=\"hip\">"));
         assert!(e.message.contains("omits <optimal_force>") && e.message.contains("setup.xml:3"), "{}", e.message);
@@ -659,7 +679,8 @@ mod tests {
         let mut thelen = s.defaults.clone();
         let props = [("isDisabled", "false"), ("Vmax", "10"), ("min_control", "0.01000000"), ("max_control", "1")];
         thelen.templates = vec![("Thelen2003Muscle".into(), props.iter().map(|(p, v)| (p.to_string(), v.to_string())).collect(), 3)];
-        let model = roxmltree::Document::parse("<Model><Thelen2003Muscle name=\"m\"><max_isometric_force>1</max_isometric_force></Thelen2003Muscle></Model>").unwrap();
+        let model =
+            roxmltree::Document::parse("<Model><Thelen2003Muscle name=\"m\"><max_isometric_force>1</max_isometric_force></Thelen2003Muscle></Model>").unwrap();
         thelen.check(&model).unwrap();
         thelen.templates[0].1[2].1 = "0.2".into();
         assert!(thelen.check(&model).unwrap_err().message.contains("omits <min_control>"));

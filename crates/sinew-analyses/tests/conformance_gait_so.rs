@@ -75,10 +75,15 @@ fn opensim_failed(case: &str, times: &[f64]) -> Vec<bool> {
     let t = Table::read(&data().join(format!("{case}_opensim_frames.sto"))).unwrap();
     assert_eq!(t.time.len(), times.len(), "{case}: logged frames");
     let col = t.column("failed").unwrap();
-    t.time.iter().zip(times).zip(col).map(|((a, b), f)| {
-        assert!((a - b).abs() < 1e-7, "{case}: logged frame {a} vs {b}");
-        *f != 0.0
-    }).collect()
+    t.time
+        .iter()
+        .zip(times)
+        .zip(col)
+        .map(|((a, b), f)| {
+            assert!((a - b).abs() < 1e-7, "{case}: logged frame {a} vs {b}");
+            *f != 0.0
+        })
+        .collect()
 }
 
 /// Largest |A x - b| (rad/s^2 or m/s^2) of frame `f`'s problem.
@@ -113,7 +118,12 @@ fn optimum_at_opensim_accelerations(r: &Run, f: usize, xo: &[f64]) -> f64 {
 /// difference on solved frames.
 fn check_against(case: &str, activation_tol: Option<f64>) -> f64 {
     let r = run_so(case);
-    assert_eq!(r.res.failed_frames(), 0, "{case}: frames sinew did not solve: {:?}", r.res.status.iter().zip(&r.res.time).filter(|(s, _)| **s != FrameStatus::Solved).collect::<Vec<_>>());
+    assert_eq!(
+        r.res.failed_frames(),
+        0,
+        "{case}: frames sinew did not solve: {:?}",
+        r.res.status.iter().zip(&r.res.time).filter(|(s, _)| **s != FrameStatus::Solved).collect::<Vec<_>>()
+    );
     let failed = opensim_failed(case, &r.res.time);
     let (mut obj_ok, mut obj_failed, mut act, mut res_s, mut res_o) = (f64::NEG_INFINITY, f64::NEG_INFINITY, 0.0f64, 0.0f64, 0.0f64);
     for f in 0..r.res.time.len() {
@@ -185,14 +195,24 @@ fn joint_reactions_on_opensim_so_forces_match_opensim() {
         let model = analyze_model(&s, &LoadOptions::default()).unwrap();
         let states = analyze_states(&model, &s).unwrap();
         let external = analyze_external_loads(&s, &model).unwrap();
-        let Some(AnalysisSetup::JointReaction { forces_file, joint_names, apply_on_bodies, express_in_frame, step_interval, .. }) = s.analyses.first() else { panic!("{case}_jr: no JointReaction") };
+        let Some(AnalysisSetup::JointReaction { forces_file, joint_names, apply_on_bodies, express_in_frame, step_interval, .. }) = s.analyses.first() else {
+            panic!("{case}_jr: no JointReaction")
+        };
         let forces = ActuatorForces::read(&model, forces_file.as_ref().unwrap()).unwrap();
         assert!(forces.first_missing.is_none(), "{case}: forces file misses {:?}", forces.first_missing);
         let tree = Tree::new(&model);
         let paths = PathSet::new(&model, &tree);
         let requests = reaction_requests(&model, joint_names, apply_on_bodies, express_in_frame).unwrap();
         let rows = recorded_rows(&states.time, Some(s.time_range_s), *step_interval);
-        let res = run_joint_reaction(&model, &tree, &paths, &states, rows.into_iter(), &requests, JointReactionInputs { actuator_forces: Some(&forces), external_loads: external.as_ref() });
+        let res = run_joint_reaction(
+            &model,
+            &tree,
+            &paths,
+            &states,
+            rows.into_iter(),
+            &requests,
+            JointReactionInputs { actuator_forces: Some(&forces), external_loads: external.as_ref() },
+        );
         let reference = Table::read(&data().join(format!("{case}_jr_JointReaction_ReactionLoads.sto"))).unwrap();
         assert_eq!(res.labels, reference.labels, "{case}: reaction columns (JointSet order)");
         assert_eq!(res.time.len(), reference.time.len(), "{case}: frames");
@@ -207,7 +227,16 @@ fn joint_reactions_on_opensim_so_forces_match_opensim() {
                 }
             }
         }
-        println!("{case} JR: {} frames x {} joints: max force error {:.3e} N ({}), moment {:.3e} N m ({}), point {:.3e} m", res.time.len(), requests.len(), worst[0].0, worst[0].1, worst[1].0, worst[1].1, worst[2].0);
+        println!(
+            "{case} JR: {} frames x {} joints: max force error {:.3e} N ({}), moment {:.3e} N m ({}), point {:.3e} m",
+            res.time.len(),
+            requests.len(),
+            worst[0].0,
+            worst[0].1,
+            worst[1].0,
+            worst[1].1,
+            worst[2].0
+        );
         // Required within 1 N; measured at the reference's print precision (12 decimals).
         assert!(worst[0].0 < 1e-9, "{case}: force (required 1 N): {}", worst[0].1);
         assert!(worst[1].0 < 1e-9, "{case}: moment: {}", worst[1].1);
@@ -257,7 +286,13 @@ fn joint_reaction_tutorial_setup_runs_whole() {
     let (_, res) = run_setup(&s);
     let dt = clock.elapsed().as_secs_f64();
     let short = run_so("jrl");
-    println!("tutorial SO: {} frames x {} actuators in {dt:.2} s ({:.2} ms/frame, whole run incl. loading), {} failed", res.time.len(), res.names.len(), 1e3 * dt / res.time.len() as f64, res.failed_frames());
+    println!(
+        "tutorial SO: {} frames x {} actuators in {dt:.2} s ({:.2} ms/frame, whole run incl. loading), {} failed",
+        res.time.len(),
+        res.names.len(),
+        1e3 * dt / res.time.len() as f64,
+        res.failed_frames()
+    );
     assert_eq!(res.failed_frames(), 0);
     // Rows 500, 510, ..., 1990 of the 1 kHz states, then the last row (1.999 s).
     assert_eq!(res.time.len(), 151);

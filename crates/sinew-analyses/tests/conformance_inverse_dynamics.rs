@@ -41,11 +41,18 @@ fn compare(model_path: &Path, motion: &Path, lowpass: Option<f64>, range: Option
 fn arm26_matches_opensim_and_std() {
     let r = sinew_model::reference::opensim_reference();
     let d = r.join("arm26/id_tool");
-    let (e, at, n) = compare(&d.join("arm26.osim"), &d.join("arm26_InverseKinematics.mot"), Some(6.0), Some((0.0, 1.0)), &r.join("arm26/results/id_tool/arm26_InverseDynamics.sto"));
+    let (e, at, n) = compare(
+        &d.join("arm26.osim"),
+        &d.join("arm26_InverseKinematics.mot"),
+        Some(6.0),
+        Some((0.0, 1.0)),
+        &r.join("arm26/results/id_tool/arm26_InverseDynamics.sto"),
+    );
     println!("arm26 ID vs OpenSim 4.6: max {e:.3e} N m ({at}) over {n} rows");
     assert!(n >= 120);
     assert!(e < 1e-5, "{e} at {at}");
-    let (e, at, n) = compare(&d.join("arm26.osim"), &d.join("arm26_InverseKinematics.mot"), Some(6.0), Some((0.0, 1.0)), &d.join("std_arm26_InverseDynamics.sto"));
+    let (e, at, n) =
+        compare(&d.join("arm26.osim"), &d.join("arm26_InverseKinematics.mot"), Some(6.0), Some((0.0, 1.0)), &d.join("std_arm26_InverseDynamics.sto"));
     println!("arm26 ID vs std: max {e:.3e} N m ({at}) over {n} rows");
     assert!(n >= 100);
     assert!(e < 2e-3, "{e} at {at}");
@@ -55,7 +62,10 @@ fn arm26_matches_opensim_and_std() {
 fn thoracoscapular_flexion_matches_opensim() {
     let r = sinew_model::reference::opensim_reference();
     let t = r.join("thoracoscapular");
-    for (model, reference) in [("tsm_thoraxlocked.osim", "results/id_motion_locked/tsm_id_locked.sto"), ("ThoracoscapularShoulderModel.osim", "results/id_motion_asis/tsm_id_asis.sto")] {
+    for (model, reference) in [
+        ("tsm_thoraxlocked.osim", "results/id_motion_locked/tsm_id_locked.sto"),
+        ("ThoracoscapularShoulderModel.osim", "results/id_motion_asis/tsm_id_asis.sto"),
+    ] {
         let (e, at, n) = compare(&t.join(model), &t.join("tsm_flexion_motion.mot"), None, None, &t.join(reference));
         println!("thoracoscapular ID ({model}) vs OpenSim 4.6: max {e:.3e} N m ({at}) over {n} rows");
         assert!(n == 401);

@@ -12,7 +12,11 @@ fn check(model_file: &str, states_dir: &str, std_file: &str, joints: &[&str], fr
     let r = sinew_model::reference::opensim_reference();
     let d = r.join("jointreaction");
     let model = load_osim(&d.join(model_file)).unwrap();
-    let states_path = std::fs::read_dir(d.join("results").join(states_dir)).unwrap().map(|e| e.unwrap().path()).find(|p| p.to_string_lossy().ends_with("_states_used.sto")).unwrap();
+    let states_path = std::fs::read_dir(d.join("results").join(states_dir))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .find(|p| p.to_string_lossy().ends_with("_states_used.sto"))
+        .unwrap();
     let table = Table::read(&states_path).unwrap();
     let states = map_table(&model, &table, &states_path).unwrap().states(&model, MissingCoordinate::Zero, &states_path).unwrap();
     let tree = Tree::new(&model);
@@ -51,20 +55,39 @@ fn check(model_file: &str, states_dir: &str, std_file: &str, joints: &[&str], fr
 
 #[test]
 fn single_pin_reactions_match_std() {
-    let (e, at, n) = check("SinglePin.osim", "SinglePin", "std_SinglePin_JointReaction_ReactionLoads.sto", &["pin1", "pin1", "pin1"], &["rod1", "pin1/rod1_offset", "ground"]);
+    let (e, at, n) = check(
+        "SinglePin.osim",
+        "SinglePin",
+        "std_SinglePin_JointReaction_ReactionLoads.sto",
+        &["pin1", "pin1", "pin1"],
+        &["rod1", "pin1/rod1_offset", "ground"],
+    );
     println!("SinglePin: max {e:.3e} ({at}) over {n} rows");
     assert!(n >= 300 && e < 1e-5, "{e} at {at}");
-    let (e, at, n) = check("SinglePin.osim", "SinglePin_FrameKeyword", "std_SinglePin_JointReaction_ReactionLoads_FrameKeyword.sto", &["pin1", "pin1"], &["child", "ground"]);
+    let (e, at, n) = check(
+        "SinglePin.osim",
+        "SinglePin_FrameKeyword",
+        "std_SinglePin_JointReaction_ReactionLoads_FrameKeyword.sto",
+        &["pin1", "pin1"],
+        &["child", "ground"],
+    );
     println!("SinglePin frame keywords: max {e:.3e} ({at}) over {n} rows");
     assert!(n >= 300 && e < 1e-5, "{e} at {at}");
 }
 
 #[test]
 fn double_pendulum_reactions_match_std() {
-    let (e, at, n) = check("DoublePendulum3D.osim", "DoublePendulum3D", "std_DoublePendulum3D_JointReaction_ReactionLoads.sto", &["pin1", "pin2"], &["rod1", "rod2"]);
+    let (e, at, n) =
+        check("DoublePendulum3D.osim", "DoublePendulum3D", "std_DoublePendulum3D_JointReaction_ReactionLoads.sto", &["pin1", "pin2"], &["rod1", "rod2"]);
     println!("DoublePendulum3D: max {e:.3e} ({at}) over {n} rows");
     assert!(n >= 300 && e < 1e-5, "{e} at {at}");
-    let (e, at, n) = check("DoublePendulum3D.osim", "DoublePendulum3D_FrameKeyword_setup", "std_DoublePendulum3D_JointReaction_ReactionLoads_FrameKeyword.sto", &["pin1", "pin2"], &["child", "child"]);
+    let (e, at, n) = check(
+        "DoublePendulum3D.osim",
+        "DoublePendulum3D_FrameKeyword_setup",
+        "std_DoublePendulum3D_JointReaction_ReactionLoads_FrameKeyword.sto",
+        &["pin1", "pin2"],
+        &["child", "child"],
+    );
     println!("DoublePendulum3D frame keywords: max {e:.3e} ({at}) over {n} rows");
     assert!(n >= 300 && e < 1e-5, "{e} at {at}");
 }

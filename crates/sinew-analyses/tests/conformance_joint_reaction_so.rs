@@ -32,7 +32,15 @@ fn arm26_reactions_on_so_forces_match_opensim() {
     let mut total_rows = 0;
     for frame in ["child", "ground", "parent"] {
         let requests = reaction_requests(&model, &["ALL".into()], &["child".into()], &[frame.into()]).unwrap();
-        let res = run_joint_reaction(&model, &tree, &paths, &states, rows.clone(), &requests, JointReactionInputs { actuator_forces: Some(&forces), external_loads: None });
+        let res = run_joint_reaction(
+            &model,
+            &tree,
+            &paths,
+            &states,
+            rows.clone(),
+            &requests,
+            JointReactionInputs { actuator_forces: Some(&forces), external_loads: None },
+        );
         let reference = Table::read(&dir.join(format!("arm26_JointReaction_{frame}_ReactionLoads.sto"))).unwrap();
         assert_eq!(res.time.len(), reference.time.len(), "row count ({frame})");
         // Worst error per quantity kind: force (N), moment (N m), point (m).
@@ -49,7 +57,10 @@ fn arm26_reactions_on_so_forces_match_opensim() {
             }
         }
         total_rows += res.time.len();
-        println!("arm26 JR on SO forces, in {frame}: max force error {:.3e} N ({}), moment {:.3e} N m ({}), point {:.3e} m", worst[0].0, worst[0].1, worst[1].0, worst[1].1, worst[2].0);
+        println!(
+            "arm26 JR on SO forces, in {frame}: max force error {:.3e} N ({}), moment {:.3e} N m ({}), point {:.3e} m",
+            worst[0].0, worst[0].1, worst[1].0, worst[1].1, worst[2].0
+        );
         // Required: forces within 1 N. Measured ~2.4e-11 N (20-decimal reference), so guard at 1e-6 N.
         assert!(worst[0].0 < 1e-6, "force columns (required within 1 N, measured ~2e-11 N): {}", worst[0].1);
         assert!(worst[1].0 < 1e-7, "moment columns: {}", worst[1].1);

@@ -25,12 +25,8 @@ fn analyse(model: &Model, states: &States, coords: &[&str], method: MomentArmMet
 
 /// Max abs difference between our per-frame values and a reference table column by name.
 fn max_err(ours: &[Vec<f64>], times: &[f64], names: &[String], reference: &Table, col_name: impl Fn(&str) -> String) -> (f64, String) {
-    let rows: Vec<(usize, usize)> = reference
-        .time
-        .iter()
-        .enumerate()
-        .filter_map(|(ri, t)| times.iter().position(|x| (x - t).abs() < 1e-9).map(|f| (ri, f)))
-        .collect();
+    let rows: Vec<(usize, usize)> =
+        reference.time.iter().enumerate().filter_map(|(ri, t)| times.iter().position(|x| (x - t).abs() < 1e-9).map(|f| (ri, f))).collect();
     assert_eq!(rows.len(), reference.time.len(), "every reference row has a frame");
     let mut worst = (0.0, String::new());
     for (k, n) in names.iter().enumerate() {
@@ -132,7 +128,8 @@ fn thoracoscapular_lengths_and_consistent_moment_arms() {
     let res = t.join("results/tsm_muscle_analysis");
     let model = load_osim(&t.join("tsm_thoraxlocked.osim")).unwrap();
     let states = states_of(&model, &t.join("results/so_nodevice/so_nodevice_states_used.sto"));
-    let coords = ["clav_prot", "clav_elev", "scapula_abduction", "scapula_elevation", "scapula_upward_rot", "scapula_winging", "plane_elv", "shoulder_elv", "axial_rot"];
+    let coords =
+        ["clav_prot", "clav_elev", "scapula_abduction", "scapula_elevation", "scapula_upward_rot", "scapula_winging", "plane_elv", "shoulder_elv", "axial_rot"];
     let ma = analyse(&model, &states, &coords, MomentArmMethod::GeneralizedForce);
     let len_ref = Table::read(&res.join("tsm_muscle_analysis_MuscleAnalysis_Length.sto")).unwrap();
     let (e, at) = max_err(&ma.length_m, &ma.time, &ma.names, &len_ref, |n| n.to_string());

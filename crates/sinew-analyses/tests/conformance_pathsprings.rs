@@ -23,7 +23,13 @@ fn shoulder_pathspring_lengths_over_a_sweep() {
     }
     let tree = Tree::new(&model);
     let paths = PathSet::new(&model, &tree);
-    let ma = run_muscle_analysis(&model, &tree, &paths, &states, &MuscleAnalysisOptions { coords: vec![], method: MomentArmMethod::GeneralizedForce, muscles_only: false });
+    let ma = run_muscle_analysis(
+        &model,
+        &tree,
+        &paths,
+        &states,
+        &MuscleAnalysisOptions { coords: vec![], method: MomentArmMethod::GeneralizedForce, muscles_only: false },
+    );
     assert_eq!(ma.names.len(), 103);
     let mut worst = (0.0f64, String::new());
     for (k, n) in ma.names.iter().enumerate() {

@@ -10,9 +10,9 @@
 //! Tolerance: |sinew - OpenSim| <= 1e-9 * max(1, max |tau| of that force in that state).
 
 use sinew_analyses::applied_forces::{ModelForces, ModelForcesOptions};
+use sinew_dynamics::force::ligament::path_tension;
 use sinew_dynamics::force::{apply_state_force, GeneralizedForces};
 use sinew_dynamics::inverse::{inverse_dynamics, AppliedLoads, DynamicsData};
-use sinew_dynamics::force::ligament::path_tension;
 use sinew_kinematics::path::{PathData, PathSet};
 use sinew_kinematics::{KinematicsData, Tree};
 use sinew_model::io::osim::load_osim;
@@ -78,7 +78,10 @@ fn state_forces_match_opensim_at_random_states() {
                 e.2 += usize::from(r.iter().any(|x| *x != 0.0));
                 if !(err <= TOL) {
                     let k = (0..nu).max_by(|&a, &b| (tau[a] - r[a]).abs().total_cmp(&(tau[b] - r[b]).abs())).unwrap();
-                    failures.push(format!("{rel} state {si} {kind} '{fname}': relative error {err:.3e} (at {}: sinew {} OpenSim {})", model.coordinates[k].name, tau[k], r[k]));
+                    failures.push(format!(
+                        "{rel} state {si} {kind} '{fname}': relative error {err:.3e} (at {}: sinew {} OpenSim {})",
+                        model.coordinates[k].name, tau[k], r[k]
+                    ));
                 }
                 for k in 0..nu {
                     sum_ref[k] += r[k];

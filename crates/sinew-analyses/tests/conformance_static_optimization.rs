@@ -36,7 +36,16 @@ struct Cmp {
 }
 
 fn compare(res: &SoResult, act_ref: &Table, force_ref: &Table, skip_times: &[f64]) -> Cmp {
-    let mut c = Cmp { opensim_residual: 0.0, off_constraint_frames: 0, act: 0.0, act_at_bound: 0.0, force: 0.0, objective_excess: f64::NEG_INFINITY, frames: 0, per_frame: Vec::new() };
+    let mut c = Cmp {
+        opensim_residual: 0.0,
+        off_constraint_frames: 0,
+        act: 0.0,
+        act_at_bound: 0.0,
+        force: 0.0,
+        objective_excess: f64::NEG_INFINITY,
+        frames: 0,
+        per_frame: Vec::new(),
+    };
     for (ri, &t) in act_ref.time.iter().enumerate() {
         if skip_times.iter().any(|s| (s - t).abs() < 1e-9) {
             continue;
@@ -80,7 +89,9 @@ fn arm26_all_variants_and_runs() {
         ("thelen2003", None, "models/arm26_Thelen2003Muscle_minact0p01.osim", "models/arm26_bounds_Thelen2003Muscle_minact0p01.osim"),
         ("millard", Some("Millard2012EquilibriumMuscle"), "arm26.osim", "arm26_bounds.osim"),
     ] {
-        for (run, model_file, range, prefix) in [("setup", model_setup, (0.25, 0.75), "arm26"), ("full", model_setup, (0.0, 1.0), "arm26"), ("bounds", model_bounds, (0.4, 0.9), "arm26_bounds")] {
+        for (run, model_file, range, prefix) in
+            [("setup", model_setup, (0.25, 0.75), "arm26"), ("full", model_setup, (0.0, 1.0), "arm26"), ("bounds", model_bounds, (0.4, 0.9), "arm26_bounds")]
+        {
             let opts = LoadOptions { muscle_type: rename.map(String::from) };
             let model = load_osim_with(&a.join(model_file), &opts).unwrap();
             let dir = a.join(format!("results/so_{run}_{variant}"));
@@ -136,7 +147,9 @@ fn thoracoscapular_thorax_locked_no_failed_frames() {
     let states = states_of(&model, &dir.join("so_nodevice_states_used.sto"));
     let tree = Tree::new(&model);
     let paths = PathSet::new(&model, &tree);
-    let res = run_static_optimization(&model, &tree, &paths, &states, &SoSettings { time_range: Some((0.0, 4.0)), record_problems: true, ..Default::default() }).unwrap();
+    let res =
+        run_static_optimization(&model, &tree, &paths, &states, &SoSettings { time_range: Some((0.0, 4.0)), record_problems: true, ..Default::default() })
+            .unwrap();
     assert_eq!(res.time.len(), 401);
     let act = Table::read(&dir.join("so_nodevice_StaticOptimization_activation.sto")).unwrap();
     let force = Table::read(&dir.join("so_nodevice_StaticOptimization_force.sto")).unwrap();

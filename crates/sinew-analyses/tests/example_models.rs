@@ -23,7 +23,13 @@ fn check(model_rel: &str, reference: &str) {
     let tree = Tree::new(&model);
     let paths = PathSet::new(&model, &tree);
     let coords: Vec<usize> = (0..model.coordinates.len()).collect();
-    let ma = run_muscle_analysis(&model, &tree, &paths, &states, &MuscleAnalysisOptions { coords: coords.clone(), method: MomentArmMethod::GeneralizedForce, muscles_only: true });
+    let ma = run_muscle_analysis(
+        &model,
+        &tree,
+        &paths,
+        &states,
+        &MuscleAnalysisOptions { coords: coords.clone(), method: MomentArmMethod::GeneralizedForce, muscles_only: true },
+    );
     let (mut dl, mut dr) = ((0.0f64, String::new()), (0.0f64, String::new()));
     for (k, n) in ma.names.iter().enumerate() {
         let col = table.column(&format!("{n}|length")).unwrap();
@@ -44,7 +50,15 @@ fn check(model_rel: &str, reference: &str) {
             }
         }
     }
-    println!("{model_rel}: {} muscles x {} poses: lengths max {:.2e} m ({}), moment arms max {:.2e} m ({})", ma.names.len(), table.time.len(), dl.0, dl.1, dr.0, dr.1);
+    println!(
+        "{model_rel}: {} muscles x {} poses: lengths max {:.2e} m ({}), moment arms max {:.2e} m ({})",
+        ma.names.len(),
+        table.time.len(),
+        dl.0,
+        dl.1,
+        dr.0,
+        dr.1
+    );
     assert!(dl.0 < 1e-12, "length {}", dl.1);
     assert!(dr.0 < 1e-12, "moment arm {}", dr.1);
 }

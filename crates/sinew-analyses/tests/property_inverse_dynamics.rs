@@ -27,7 +27,9 @@ use sinew_model::{Model, MotionType};
 use std::path::Path;
 
 fn offset(name: &str, parent: &str, t: &str, o: &str) -> String {
-    format!(r#"<PhysicalOffsetFrame name="{name}"><socket_parent>{parent}</socket_parent><translation>{t}</translation><orientation>{o}</orientation></PhysicalOffsetFrame>"#)
+    format!(
+        r#"<PhysicalOffsetFrame name="{name}"><socket_parent>{parent}</socket_parent><translation>{t}</translation><orientation>{o}</orientation></PhysicalOffsetFrame>"#
+    )
 }
 
 fn axis(name: &str, coords: &str, dir: &str, function: &str) -> String {
@@ -50,7 +52,8 @@ fn spline(f: impl Fn(f64) -> f64) -> String {
 }
 
 fn chain_model() -> Model {
-    let body = |name: &str, m: f64, c: &str, i: &str| format!("<Body name=\"{name}\"><mass>{m}</mass><mass_center>{c}</mass_center><inertia>{i}</inertia></Body>");
+    let body =
+        |name: &str, m: f64, c: &str, i: &str| format!("<Body name=\"{name}\"><mass>{m}</mass><mass_center>{c}</mass_center><inertia>{i}</inertia></Body>");
     let coord = |name: &str| format!("<Coordinate name=\"{name}\"><default_value>0</default_value><range>-10 10</range></Coordinate>");
     let j1 = format!(
         r#"<CustomJoint name="j1"><socket_parent_frame>ground_offset</socket_parent_frame><socket_child_frame>b1_offset</socket_child_frame>
@@ -142,7 +145,14 @@ fn inverse_dynamics_recovers_applied_forces_of_a_simulated_motion() {
     assert_eq!(model.coordinates[1].motion_type, MotionType::Coupled, "q2 drives splines: Coupled");
     let tree = Tree::new(&model);
     let nu = tree.nu;
-    let mut it = Integrator { model: &model, tree: &tree, kin: KinematicsData::new(&tree), dd: DynamicsData::new(&tree), sys: ConstrainedSystem::new(&model, &tree), tau: vec![0.0; nu] };
+    let mut it = Integrator {
+        model: &model,
+        tree: &tree,
+        kin: KinematicsData::new(&tree),
+        dd: DynamicsData::new(&tree),
+        sys: ConstrainedSystem::new(&model, &tree),
+        tau: vec![0.0; nu],
+    };
     let (dt, sub, samples) = (1e-4, 10usize, 1001usize);
     let mut q = vec![0.1, -0.2, 0.15, -0.1, 0.2, 0.1, 0.05];
     let mut u = vec![0.0; nu];

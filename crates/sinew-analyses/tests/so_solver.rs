@@ -49,16 +49,7 @@ struct Case {
 
 impl Case {
     fn problem(&self) -> Problem<'_> {
-        Problem {
-            a: &self.a,
-            m: self.m,
-            n: self.n,
-            b: &self.b,
-            lower: &self.lo,
-            upper: &self.hi,
-            exponent: self.p,
-            weights: self.w.as_deref(),
-        }
+        Problem { a: &self.a, m: self.m, n: self.n, b: &self.b, lower: &self.lo, upper: &self.hi, exponent: self.p, weights: self.w.as_deref() }
     }
     fn weight(&self, i: usize) -> f64 {
         self.w.as_ref().map_or(1.0, |w| w[i])
@@ -110,9 +101,7 @@ fn feasible_case(seed: u64, n: usize, m: usize, p: f64, reserves: bool, dense: b
     let mut a = am;
     let mut lo = vec![0.01; nm];
     let mut hi = vec![1.0; nm];
-    let mut x_true: Vec<f64> = (0..nm)
-        .map(|_| if rng.uniform() < 0.1 { rng.range(0.9, 0.99) } else { rng.range(0.02, 0.6) })
-        .collect();
+    let mut x_true: Vec<f64> = (0..nm).map(|_| if rng.uniform() < 0.1 { rng.range(0.9, 0.99) } else { rng.range(0.02, 0.6) }).collect();
     let mut w = None;
     if reserves {
         let mut ww = vec![1.0; nm];
@@ -570,17 +559,8 @@ fn infeasible_frames_report_least_squares_residual() {
     // Analytic case: one coordinate, two muscles with max accelerations 3 and 2; demand 10.
     // Least squares puts both at the upper bound; the miss is 10 − 5 = 5 on row 0. Row 1 is
     // reachable with the third muscle.
-    let case = Case {
-        a: vec![3.0, 0.0, 2.0, 0.0, 0.0, 4.0],
-        m: 2,
-        n: 3,
-        b: vec![10.0, 1.0],
-        lo: vec![0.01; 3],
-        hi: vec![1.0; 3],
-        w: None,
-        p: 2.0,
-        x_true: vec![],
-    };
+    let case =
+        Case { a: vec![3.0, 0.0, 2.0, 0.0, 0.0, 4.0], m: 2, n: 3, b: vec![10.0, 1.0], lo: vec![0.01; 3], hi: vec![1.0; 3], w: None, p: 2.0, x_true: vec![] };
     let mut solver = Solver::new(3, 2);
     let mut x = vec![0.0; 3];
     let sol = solver.solve(&case.problem(), &mut x);
@@ -832,9 +812,7 @@ fn never_nan_on_hostile_inputs() {
         let n = 1 + rng.below(40);
         let m = rng.below(11);
         let mag = 10f64.powf(rng.range(-8.0, 8.0));
-        let a: Vec<f64> = (0..m * n)
-            .map(|_| if rng.uniform() < 0.3 { 0.0 } else { mag * rng.range(-1.0, 1.0) })
-            .collect();
+        let a: Vec<f64> = (0..m * n).map(|_| if rng.uniform() < 0.3 { 0.0 } else { mag * rng.range(-1.0, 1.0) }).collect();
         let b: Vec<f64> = (0..m).map(|_| mag * rng.range(-5.0, 5.0) * 10f64.powf(rng.range(-3.0, 3.0))).collect();
         let mut lo = Vec::new();
         let mut hi = Vec::new();
@@ -856,16 +834,7 @@ fn never_nan_on_hostile_inputs() {
         }
         let p = [1.0, 2.0, 3.0, 1.7, 2.5][trial % 5];
         let weights: Vec<f64> = (0..n).map(|_| 10f64.powf(rng.range(-3.0, 3.0))).collect();
-        let prob = Problem {
-            a: &a,
-            m,
-            n,
-            b: &b,
-            lower: &lo,
-            upper: &hi,
-            exponent: p,
-            weights: if trial % 2 == 0 { Some(&weights) } else { None },
-        };
+        let prob = Problem { a: &a, m, n, b: &b, lower: &lo, upper: &hi, exponent: p, weights: if trial % 2 == 0 { Some(&weights) } else { None } };
         let mut x: Vec<f64> = (0..n).map(|_| rng.range(-2.0, 2.0)).collect();
         let sol = solver.solve(&prob, &mut x);
         *stats.entry(format!("{:?}", sol.status)).or_insert(0usize) += 1;
@@ -878,10 +847,8 @@ fn never_nan_on_hostile_inputs() {
         assert!(solver.residual().iter().all(|v| v.is_finite()));
         assert!(solver.multipliers().iter().all(|v| v.is_finite()), "trial {trial} p={p} n={n} m={m} {sol:?} {:?}", solver.multipliers());
         if sol.status == SolveStatus::Optimal {
-            let scale: f64 = b.iter().map(|v| v.abs()).fold(0.0, f64::max)
-                + (0..m)
-                    .map(|j| (0..n).map(|i| (a[i * m + j] * x[i]).abs()).sum::<f64>())
-                    .fold(0.0, f64::max);
+            let scale: f64 =
+                b.iter().map(|v| v.abs()).fold(0.0, f64::max) + (0..m).map(|j| (0..n).map(|i| (a[i * m + j] * x[i]).abs()).sum::<f64>()).fold(0.0, f64::max);
             assert!(sol.max_equality_residual <= 1e-9 * scale.max(1e-300), "trial {trial}: {sol:?}");
         }
     }

@@ -67,13 +67,33 @@ fn motion_with_irregular_or_too_short_time_is_refused() {
     std::fs::write(&p, motion(&[(0.0, 10.0), (1e-17, 11.0), (0.02, 12.0), (0.03, 13.0), (0.04, 14.0), (0.05, 15.0)])).unwrap();
     for cmd in ["inverse-dynamics", "joint-reaction"] {
         let target = if cmd == "joint-reaction" { d.clone() } else { out.clone() };
-        let e = fails(&[cmd.as_ref(), "--model".as_ref(), model.as_os_str(), "--motion".as_ref(), p.as_os_str(), "--lowpass-hz".as_ref(), "6".as_ref(), "--out".as_ref(), target.as_os_str()]);
+        let e = fails(&[
+            cmd.as_ref(),
+            "--model".as_ref(),
+            model.as_os_str(),
+            "--motion".as_ref(),
+            p.as_os_str(),
+            "--lowpass-hz".as_ref(),
+            "6".as_ref(),
+            "--out".as_ref(),
+            target.as_os_str(),
+        ]);
         assert!(e.contains("tiny_step.mot") && e.contains("time step"), "{cmd}: {e}");
     }
     // Too few rows to spline (and filter).
     let p = d.join("short.mot");
     std::fs::write(&p, motion(&[(0.0, 10.0), (0.01, 11.0), (0.02, 12.0)])).unwrap();
-    let e = fails(&["inverse-dynamics".as_ref(), "--model".as_ref(), model.as_os_str(), "--motion".as_ref(), p.as_os_str(), "--lowpass-hz".as_ref(), "6".as_ref(), "--out".as_ref(), out.as_os_str()]);
+    let e = fails(&[
+        "inverse-dynamics".as_ref(),
+        "--model".as_ref(),
+        model.as_os_str(),
+        "--motion".as_ref(),
+        p.as_os_str(),
+        "--lowpass-hz".as_ref(),
+        "6".as_ref(),
+        "--out".as_ref(),
+        out.as_os_str(),
+    ]);
     assert!(e.contains("short.mot") && e.contains("3"), "{e}");
     let _ = std::fs::remove_dir_all(&d);
 }
@@ -84,11 +104,8 @@ fn external_load_on_a_missing_body_is_refused() {
     let model = example_model();
     let mot = d.join("q.mot");
     std::fs::write(&mot, motion(&(0..20).map(|i| (i as f64 * 0.01, 90.0 + i as f64)).collect::<Vec<_>>())).unwrap();
-    std::fs::write(
-        d.join("load.mot"),
-        "load\nversion=1\nnRows=2\nnColumns=4\ninDegrees=no\nendheader\ntime\tfx\tfy\tfz\n0\t0\t-20\t0\n1\t0\t-20\t0\n",
-    )
-    .unwrap();
+    std::fs::write(d.join("load.mot"), "load\nversion=1\nnRows=2\nnColumns=4\ninDegrees=no\nendheader\ntime\tfx\tfy\tfz\n0\t0\t-20\t0\n1\t0\t-20\t0\n")
+        .unwrap();
     let xml = d.join("loads.xml");
     std::fs::write(
         &xml,
@@ -108,12 +125,32 @@ fn external_load_on_a_missing_body_is_refused() {
     )
     .unwrap();
     let out = d.join("id.sto");
-    let e = fails(&["inverse-dynamics".as_ref(), "--model".as_ref(), model.as_os_str(), "--motion".as_ref(), mot.as_os_str(), "--external-loads".as_ref(), xml.as_os_str(), "--out".as_ref(), out.as_os_str()]);
+    let e = fails(&[
+        "inverse-dynamics".as_ref(),
+        "--model".as_ref(),
+        model.as_os_str(),
+        "--motion".as_ref(),
+        mot.as_os_str(),
+        "--external-loads".as_ref(),
+        xml.as_os_str(),
+        "--out".as_ref(),
+        out.as_os_str(),
+    ]);
     assert!(e.contains("loads.xml:6:") && e.contains("'hand'") && e.contains("forearm"), "{e}");
     // The same file with the right body runs.
     std::fs::write(&xml, std::fs::read_to_string(&xml).unwrap().replace(">hand<", ">forearm<")).unwrap();
     let o = Command::new(env!("CARGO_BIN_EXE_sinew"))
-        .args(["inverse-dynamics".as_ref(), "--model".as_ref(), model.as_os_str(), "--motion".as_ref(), mot.as_os_str(), "--external-loads".as_ref(), xml.as_os_str(), "--out".as_ref(), out.as_os_str()])
+        .args([
+            "inverse-dynamics".as_ref(),
+            "--model".as_ref(),
+            model.as_os_str(),
+            "--motion".as_ref(),
+            mot.as_os_str(),
+            "--external-loads".as_ref(),
+            xml.as_os_str(),
+            "--out".as_ref(),
+            out.as_os_str(),
+        ])
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
@@ -133,10 +170,7 @@ fn setup_with_an_unsupported_option_is_refused() {
     };
     std::fs::write(d.join("q.mot"), motion(&(0..20).map(|i| (i as f64 * 0.01, 90.0 + i as f64)).collect::<Vec<_>>())).unwrap();
     let p = d.join("setup.xml");
-    for (extra, expect) in [
-        ("<speeds_file>u.sto</speeds_file>", "speeds_file"),
-        ("<use_fancy_integrator>yes</use_fancy_integrator>", "use_fancy_integrator"),
-    ] {
+    for (extra, expect) in [("<speeds_file>u.sto</speeds_file>", "speeds_file"), ("<use_fancy_integrator>yes</use_fancy_integrator>", "use_fancy_integrator")] {
         std::fs::write(&p, setup(extra)).unwrap();
         let e = fails(&["run-tool".as_ref(), p.as_os_str(), "--out".as_ref(), d.join("out").as_os_str()]);
         assert!(e.contains("setup.xml:8:") && e.contains(expect), "{e}");
@@ -147,7 +181,14 @@ fn setup_with_an_unsupported_option_is_refused() {
     let e = fails(&["run-tool".as_ref(), p.as_os_str(), "--out".as_ref(), d.join("out").as_os_str()]);
     assert!(e.contains("acts.xml:5:") && e.contains("'knee'"), "{e}");
     // An unsupported analysis type names its element and line.
-    std::fs::write(&p, setup("").replace("<StaticOptimization name=\"StaticOptimization\"><use_muscle_physiology>true</use_muscle_physiology></StaticOptimization>", "<BodyKinematics name=\"bk\"/>")).unwrap();
+    std::fs::write(
+        &p,
+        setup("").replace(
+            "<StaticOptimization name=\"StaticOptimization\"><use_muscle_physiology>true</use_muscle_physiology></StaticOptimization>",
+            "<BodyKinematics name=\"bk\"/>",
+        ),
+    )
+    .unwrap();
     let e = fails(&["run-tool".as_ref(), p.as_os_str()]);
     assert!(e.contains("setup.xml:10:") && e.contains("BodyKinematics"), "{e}");
     let _ = std::fs::remove_dir_all(&d);
@@ -162,7 +203,8 @@ fn a_coordinate_value_no_joint_can_take_names_its_row_and_column() {
     rows[5].1 = 1e308;
     std::fs::write(&p, motion(&rows)).unwrap();
     let out = d.join("so");
-    let e = fails(&["static-optimization".as_ref(), "--model".as_ref(), model.as_os_str(), "--motion".as_ref(), p.as_os_str(), "--out".as_ref(), out.as_os_str()]);
+    let e =
+        fails(&["static-optimization".as_ref(), "--model".as_ref(), model.as_os_str(), "--motion".as_ref(), p.as_os_str(), "--out".as_ref(), out.as_os_str()]);
     assert!(e.contains("huge.mot") && e.contains("'elbow_flexion'") && e.contains("data row 6") && !e.contains("abscissae"), "{e}");
     let _ = std::fs::remove_dir_all(&d);
 }
@@ -175,7 +217,8 @@ fn static_optimization_whose_every_frame_fails_exits_non_zero() {
     let p = d.join("violent.mot");
     std::fs::write(&p, motion(&(0..60).map(|i| (i as f64 * 0.001, 0.5e6 * (i as f64 * 0.001).powi(2))).collect::<Vec<_>>())).unwrap();
     let out = d.join("so");
-    let e = fails(&["static-optimization".as_ref(), "--model".as_ref(), model.as_os_str(), "--motion".as_ref(), p.as_os_str(), "--out".as_ref(), out.as_os_str()]);
+    let e =
+        fails(&["static-optimization".as_ref(), "--model".as_ref(), model.as_os_str(), "--motion".as_ref(), p.as_os_str(), "--out".as_ref(), out.as_os_str()]);
     assert!(e.contains("violent.mot") && e.contains("every one of the 60 frames failed") && e.contains("infeasible"), "{e}");
     let _ = std::fs::remove_dir_all(&d);
 }
@@ -203,7 +246,15 @@ fn static_optimization_with_bad_actuators_or_ground_reactions_is_refused() {
     let acts = d.join("acts.xml");
     let out = d.join("out");
     let so = |extra: &[&std::ffi::OsStr]| {
-        let mut a: Vec<&std::ffi::OsStr> = vec!["static-optimization".as_ref(), "--model".as_ref(), model.as_os_str(), "--motion".as_ref(), mot.as_os_str(), "--out".as_ref(), out.as_os_str()];
+        let mut a: Vec<&std::ffi::OsStr> = vec![
+            "static-optimization".as_ref(),
+            "--model".as_ref(),
+            model.as_os_str(),
+            "--motion".as_ref(),
+            mot.as_os_str(),
+            "--out".as_ref(),
+            out.as_os_str(),
+        ];
         a.extend_from_slice(extra);
         a.into_iter().map(|s| s.to_os_string()).collect::<Vec<_>>()
     };
@@ -217,7 +268,11 @@ fn static_optimization_with_bad_actuators_or_ground_reactions_is_refused() {
     let e = run(so(&["--actuators".as_ref(), acts.as_os_str()]));
     assert!(e.contains("acts.xml:5:") && e.contains("'knee_angle_r'"), "{e}");
     // Ground reactions whose file lacks the columns the ExternalForce names.
-    std::fs::write(d.join("grf.mot"), "grf\nversion=1\nnRows=2\nnColumns=4\ninDegrees=no\nendheader\ntime\tground_force_vx\tground_force_vy\tground_force_vz\n0\t0\t-20\t0\n1\t0\t-20\t0\n").unwrap();
+    std::fs::write(
+        d.join("grf.mot"),
+        "grf\nversion=1\nnRows=2\nnColumns=4\ninDegrees=no\nendheader\ntime\tground_force_vx\tground_force_vy\tground_force_vz\n0\t0\t-20\t0\n1\t0\t-20\t0\n",
+    )
+    .unwrap();
     let xml = d.join("grf.xml");
     std::fs::write(
         &xml,
@@ -254,7 +309,10 @@ fn muscle_analysis_lists_and_defaults_templates_name_file_line_and_element() {
     let template = "<defaults><Coordinate name=\"default\"><is_free_to_satisfy_constraints>true</is_free_to_satisfy_constraints></Coordinate></defaults>";
     std::fs::write(&p, setup(template, "all")).unwrap();
     let e = fails(&["run-tool".as_ref(), p.as_os_str(), "--out".as_ref(), d.join("out").as_os_str()]);
-    assert!(e.contains("elbow.osim:81: <Coordinate name=\"elbow_flexion\">") && e.contains("omits <is_free_to_satisfy_constraints>") && e.contains("setup.xml:6"), "{e}");
+    assert!(
+        e.contains("elbow.osim:81: <Coordinate name=\"elbow_flexion\">") && e.contains("omits <is_free_to_satisfy_constraints>") && e.contains("setup.xml:6"),
+        "{e}"
+    );
     // A template the model does not depend on is accepted (and noted).
     let template = "<defaults><Coordinate name=\"default\"><clamped>true</clamped></Coordinate></defaults>";
     std::fs::write(&p, setup(&format!("<input_directory />{template}"), "all")).unwrap();

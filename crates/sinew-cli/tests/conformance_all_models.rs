@@ -47,7 +47,17 @@ fn inspect_and_muscle_analysis_on_every_reference_model() {
         }
         let motion = tmp.join(format!("{}.mot", model.name));
         std::fs::write(&motion, text).unwrap();
-        let o = Command::new(exe).arg("muscle-analysis").arg("--model").arg(f).args(&extra).arg("--motion").arg(&motion).arg("--out").arg(tmp.join(&model.name)).output().unwrap();
+        let o = Command::new(exe)
+            .arg("muscle-analysis")
+            .arg("--model")
+            .arg(f)
+            .args(&extra)
+            .arg("--motion")
+            .arg(&motion)
+            .arg("--out")
+            .arg(tmp.join(&model.name))
+            .output()
+            .unwrap();
         assert!(o.status.success(), "muscle-analysis {}: {}", f.display(), String::from_utf8_lossy(&o.stderr));
         assert!(!String::from_utf8_lossy(&o.stderr).contains("panicked"));
     }

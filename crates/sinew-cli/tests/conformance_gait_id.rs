@@ -78,7 +78,11 @@ fn gait_id_setups_unmodified_match_opensim_4_6() {
         assert!(dt < 1e-12, "{case}: times differ by {dt}");
         let (mut worst, mut at) = (0.0f64, "every column".to_string());
         for (j, label) in ours.labels.iter().enumerate() {
-            let e = ours.columns[j].iter().zip(&reference.columns[j]).map(|(a, b)| (a - b).abs()).fold(0.0, |m: f64, x| if x.is_nan() { f64::NAN } else { m.max(x) });
+            let e = ours.columns[j]
+                .iter()
+                .zip(&reference.columns[j])
+                .map(|(a, b)| (a - b).abs())
+                .fold(0.0, |m: f64, x| if x.is_nan() { f64::NAN } else { m.max(x) });
             if e.is_nan() || e > worst {
                 (worst, at) = (e, label.clone());
             }

@@ -73,12 +73,24 @@ fn references(prefix: &str) -> Vec<(String, PathBuf)> {
     v
 }
 
-const HAMNER_LOCKED: [&str; 8] = ["subtalar_angle_r", "mtp_angle_r", "subtalar_angle_l", "mtp_angle_l", "wrist_flex_r", "wrist_dev_r", "wrist_flex_l", "wrist_dev_l"];
-const TSM_LOCKED: [&str; 8] = ["ground_thorax_rot_x", "ground_thorax_rot_y", "ground_thorax_rot_z", "ground_thorax_tx", "ground_thorax_ty", "ground_thorax_tz", "elbow_flexion", "pro_sup"];
+const HAMNER_LOCKED: [&str; 8] =
+    ["subtalar_angle_r", "mtp_angle_r", "subtalar_angle_l", "mtp_angle_l", "wrist_flex_r", "wrist_dev_r", "wrist_flex_l", "wrist_dev_l"];
+const TSM_LOCKED: [&str; 8] = [
+    "ground_thorax_rot_x",
+    "ground_thorax_rot_y",
+    "ground_thorax_rot_z",
+    "ground_thorax_tx",
+    "ground_thorax_ty",
+    "ground_thorax_tz",
+    "elbow_flexion",
+    "pro_sup",
+];
 
 #[test]
 fn run_tool_moment_arms_about_locked_coordinates_match_opensim() {
-    for (setup, prefix, locked, tol) in [("hamner_Setup_MuscleAnalysis.xml", "hamner_running", &HAMNER_LOCKED, 1e-9), ("tsm_Setup_MuscleAnalysis.xml", "tsm_locked", &TSM_LOCKED, 1e-8)] {
+    for (setup, prefix, locked, tol) in
+        [("hamner_Setup_MuscleAnalysis.xml", "hamner_running", &HAMNER_LOCKED, 1e-9), ("tsm_Setup_MuscleAnalysis.xml", "tsm_locked", &TSM_LOCKED, 1e-8)]
+    {
         let out = temp_dir(prefix);
         sinew(&["run-tool".as_ref(), data().join(setup).as_os_str(), "--out".as_ref(), out.as_os_str()]);
         let refs = references(prefix);
@@ -88,7 +100,10 @@ fn run_tool_moment_arms_about_locked_coordinates_match_opensim() {
             let name = p.file_name().unwrap();
             let (e, at, size) = compare(&out.join(name), p);
             let is_locked = locked.contains(&c.as_str());
-            println!("{prefix} MomentArm_{c}{}: max |sinew - OpenSim 4.6| {e:.2e} m ({at}), largest |r| {size:.3e} m", if is_locked { " (locked)" } else { "" });
+            println!(
+                "{prefix} MomentArm_{c}{}: max |sinew - OpenSim 4.6| {e:.2e} m ({at}), largest |r| {size:.3e} m",
+                if is_locked { " (locked)" } else { "" }
+            );
             let w = if is_locked { &mut worst_locked } else { &mut worst_free };
             if e > w.0 || e.is_nan() {
                 *w = (e, format!("{c}: {at}"));
@@ -142,7 +157,17 @@ fn muscle_analysis_command_writes_locked_coordinates_too() {
     let out = temp_dir("cli");
     let model = models.join("Models/Hamner/FullBodyModel_Hamner2010_v2_0.osim");
     let motion = models.join("Pipelines/Hamner/outputReference/ResultsIK/subject02_running_ik.mot");
-    sinew(&["muscle-analysis".as_ref(), "--model".as_ref(), model.as_os_str(), "--motion".as_ref(), motion.as_os_str(), "--out".as_ref(), out.as_os_str(), "--precision".as_ref(), "10".as_ref()]);
+    sinew(&[
+        "muscle-analysis".as_ref(),
+        "--model".as_ref(),
+        model.as_os_str(),
+        "--motion".as_ref(),
+        motion.as_os_str(),
+        "--out".as_ref(),
+        out.as_os_str(),
+        "--precision".as_ref(),
+        "10".as_ref(),
+    ]);
     let mut worst = (0.0f64, "every value".to_string());
     for (c, p) in references("hamner_running") {
         let ours = out.join(format!("3DGaitModelwithSimpleArms_MuscleAnalysis_MomentArm_{c}.sto"));
@@ -161,7 +186,11 @@ fn muscle_analysis_command_writes_locked_coordinates_too() {
 fn locked_knee_model(text: &str) -> String {
     let i = text.find("<Coordinate name=\"knee_angle_r\">").expect("knee_angle_r");
     let j = i + text[i..].find("</Coordinate>").unwrap();
-    let block = text[i..j].replacen("<default_value>0</default_value>", "<default_value>0.5</default_value>", 1).replacen("<locked>false</locked>", "<locked>true</locked>", 1);
+    let block = text[i..j].replacen("<default_value>0</default_value>", "<default_value>0.5</default_value>", 1).replacen(
+        "<locked>false</locked>",
+        "<locked>true</locked>",
+        1,
+    );
     assert_ne!(block, text[i..j]);
     format!("{}{block}{}", &text[..i], &text[j..])
 }

@@ -48,10 +48,15 @@ fn arm26_static_optimization_and_inverse_dynamics_setups() {
     let a = r.join("arm26");
     let out = temp_dir("arm26");
     run_tool(&a.join("arm26_Setup_StaticOptimization.xml"), &out.join("so"), &["--muscle-type", "Thelen2003Muscle_Deprecated"]);
-    let (e, at) = max_diff(&out.join("so/arm26_StaticOptimization_activation.sto"), &a.join("results/so_setup_deprecated/arm26_StaticOptimization_activation.sto"), &|_| false);
+    let (e, at) = max_diff(
+        &out.join("so/arm26_StaticOptimization_activation.sto"),
+        &a.join("results/so_setup_deprecated/arm26_StaticOptimization_activation.sto"),
+        &|_| false,
+    );
     println!("run-tool arm26 SO setup: activations max {e:.3e} ({at}) vs OpenSim 4.6");
     assert!(e < 1e-2, "{e} at {at}");
-    let (e, at) = max_diff(&out.join("so/arm26_StaticOptimization_force.sto"), &a.join("results/so_setup_deprecated/arm26_StaticOptimization_force.sto"), &|_| false);
+    let (e, at) =
+        max_diff(&out.join("so/arm26_StaticOptimization_force.sto"), &a.join("results/so_setup_deprecated/arm26_StaticOptimization_force.sto"), &|_| false);
     println!("run-tool arm26 SO setup: forces max {e:.3e} N ({at})");
     run_tool(&a.join("id_tool/arm26_Setup_InverseDynamics.xml"), &out.join("id"), &[]);
     let (e, at) = max_diff(&out.join("id/arm26_InverseDynamics.sto"), &a.join("results/id_tool/arm26_InverseDynamics.sto"), &|_| false);
@@ -69,7 +74,11 @@ fn joint_reaction_setups() {
         ("SinglePin_Setup_JointReaction.xml", "SinglePin_JointReaction_ReactionLoads.sto", "SinglePin"),
         ("SinglePin_Setup_JointReaction_FrameKeyword.xml", "SinglePin_FrameKeyword_JointReaction_ReactionLoads.sto", "SinglePin_FrameKeyword"),
         ("DoublePendulum3D_Setup_JointReaction.xml", "DoublePendulum3D_JointReaction_ReactionLoads.sto", "DoublePendulum3D"),
-        ("DoublePendulum3D_Setup_JointReaction_FrameKeyword.xml", "DoublePendulum3D_FrameKeyword_JointReaction_ReactionLoads.sto", "DoublePendulum3D_FrameKeyword_setup"),
+        (
+            "DoublePendulum3D_Setup_JointReaction_FrameKeyword.xml",
+            "DoublePendulum3D_FrameKeyword_JointReaction_ReactionLoads.sto",
+            "DoublePendulum3D_FrameKeyword_setup",
+        ),
     ] {
         run_tool(&d.join(setup), &out.join(run), &[]);
         let (e, at) = max_diff(&out.join(run).join(file), &d.join("results").join(run).join(file), &|_| false);

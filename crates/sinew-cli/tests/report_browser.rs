@@ -19,7 +19,11 @@ fn chromium() -> Result<PathBuf, String> {
     if let Ok(p) = std::env::var("SINEW_CHROMIUM") {
         return if Path::new(&p).exists() { Ok(PathBuf::from(p)) } else { Err(format!("SINEW_CHROMIUM={p} does not exist")) };
     }
-    ["/usr/bin/chromium", "/usr/bin/chromium-browser"].iter().map(PathBuf::from).find(|p| p.exists()).ok_or_else(|| "no /usr/bin/chromium (install: apt-get install -y chromium)".to_string())
+    ["/usr/bin/chromium", "/usr/bin/chromium-browser"]
+        .iter()
+        .map(PathBuf::from)
+        .find(|p| p.exists())
+        .ok_or_else(|| "no /usr/bin/chromium (install: apt-get install -y chromium)".to_string())
 }
 
 /// Runs `cmd` with a time limit; returns (success, stdout). Stderr goes to `log`.
@@ -70,7 +74,13 @@ fn chromium_cmd(exe: &Path, profile: &Path) -> Command {
 /// Console errors, uncaught exceptions and failed loads in a Chromium log.
 fn console_errors(log: &str) -> Vec<String> {
     log.lines()
-        .filter(|l| l.contains("Uncaught") || l.contains("ERROR:CONSOLE") || (l.contains(":CONSOLE") && l.contains("rror")) || l.contains("Failed to load resource") || l.contains("net::ERR_"))
+        .filter(|l| {
+            l.contains("Uncaught")
+                || l.contains("ERROR:CONSOLE")
+                || (l.contains(":CONSOLE") && l.contains("rror"))
+                || l.contains("Failed to load resource")
+                || l.contains("net::ERR_")
+        })
         .map(str::to_string)
         .collect()
 }
@@ -189,7 +199,9 @@ fn report_opens_in_chromium_with_a_drawn_heatmap() {
         *counts.entry(*p).or_default() += 1;
     }
     let lut: Vec<(u8, u8, u8)> = (0..=512).map(|k| sinew_report::contour::viridis(k as f64 / 512.0)).collect();
-    let viridis_like = |p: &[u8; 3]| lut.iter().any(|q| (p[0] as i32 - q.0 as i32).abs() <= 6 && (p[1] as i32 - q.1 as i32).abs() <= 6 && (p[2] as i32 - q.2 as i32).abs() <= 6);
+    let viridis_like = |p: &[u8; 3]| {
+        lut.iter().any(|q| (p[0] as i32 - q.0 as i32).abs() <= 6 && (p[1] as i32 - q.1 as i32).abs() <= 6 && (p[2] as i32 - q.2 as i32).abs() <= 6)
+    };
     let big_viridis: Vec<_> = counts.iter().filter(|(p, n)| **n >= 300 && viridis_like(p)).collect();
     let summary = format!(
         "screenshot {w}x{h}: {:.1}% non-white pixels, {} distinct colours, {} viridis colours covering >= 300 px each\n",

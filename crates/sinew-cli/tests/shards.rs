@@ -22,12 +22,7 @@ fn temp_dir(tag: &str) -> PathBuf {
 }
 
 fn sinew<S: AsRef<OsStr>>(args: &[S]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_sinew"))
-        .args(args)
-        .env_remove("SLURM_ARRAY_TASK_ID")
-        .env_remove("SLURM_ARRAY_TASK_COUNT")
-        .output()
-        .unwrap()
+    Command::new(env!("CARGO_BIN_EXE_sinew")).args(args).env_remove("SLURM_ARRAY_TASK_ID").env_remove("SLURM_ARRAY_TASK_COUNT").output().unwrap()
 }
 
 fn ok<S: AsRef<OsStr> + std::fmt::Debug>(args: &[S]) -> String {
@@ -47,7 +42,17 @@ fn fails(o: Output) -> String {
 
 /// Runs `study` as shard `i` of `n` into `dir`.
 fn run_shard(study: &Path, dir: &Path, i: usize, n: usize) {
-    ok(&[OsStr::new("study"), study.as_os_str(), OsStr::new("--out"), dir.as_os_str(), OsStr::new("--shard"), OsStr::new(&format!("{i}/{n}")), OsStr::new("--threads"), OsStr::new("2"), OsStr::new("--no-report")]);
+    ok(&[
+        OsStr::new("study"),
+        study.as_os_str(),
+        OsStr::new("--out"),
+        dir.as_os_str(),
+        OsStr::new("--shard"),
+        OsStr::new(&format!("{i}/{n}")),
+        OsStr::new("--threads"),
+        OsStr::new("2"),
+        OsStr::new("--no-report"),
+    ]);
 }
 
 fn merge(dirs: &[PathBuf], out: &Path) -> Output {
@@ -175,7 +180,15 @@ fn merging_with_a_missing_or_duplicate_shard_is_refused() {
 fn slurm_driver_script_submits_an_array_and_a_dependent_merge() {
     let d = temp_dir("slurm");
     let study = elbow_study();
-    let script = ok(&[OsStr::new("study"), OsStr::new("slurm"), study.as_os_str(), OsStr::new("--shards"), OsStr::new("3"), OsStr::new("--out"), d.join("out").as_os_str()]);
+    let script = ok(&[
+        OsStr::new("study"),
+        OsStr::new("slurm"),
+        study.as_os_str(),
+        OsStr::new("--shards"),
+        OsStr::new("3"),
+        OsStr::new("--out"),
+        d.join("out").as_os_str(),
+    ]);
     assert!(script.starts_with("#!/usr/bin/env bash\n"), "{script}");
     for needle in ["--array=0-2", "--dependency=afterok:\"$array\"", "study merge", "shard_\\${SLURM_ARRAY_TASK_ID}", "SHARDS=3"] {
         assert!(script.contains(needle), "missing {needle:?} in\n{script}");

@@ -30,7 +30,13 @@ fn text(o: &Output) -> (String, String) {
 #[test]
 fn console_reports_the_objectives_baseline_boundary_and_progress_and_best_toml_runs() {
     let out = temp_dir("cable");
-    let o = sinew(&[OsStr::new("study"), root().join("examples/studies/elbow_cable_grid.toml").as_os_str(), OsStr::new("--out"), out.as_os_str(), OsStr::new("--no-report")]);
+    let o = sinew(&[
+        OsStr::new("study"),
+        root().join("examples/studies/elbow_cable_grid.toml").as_os_str(),
+        OsStr::new("--out"),
+        out.as_os_str(),
+        OsStr::new("--no-report"),
+    ]);
     let (stdout, stderr) = text(&o);
     println!("{stdout}{stderr}");
     assert!(o.status.success());
@@ -137,7 +143,13 @@ fn an_empty_time_window_is_refused() {
 fn a_piped_run_prints_progress_lines() {
     let out = temp_dir("progress");
     let o = Command::new(env!("CARGO_BIN_EXE_sinew"))
-        .args([OsStr::new("study"), root().join("examples/studies/elbow_cable_grid.toml").as_os_str(), OsStr::new("--out"), out.as_os_str(), OsStr::new("--no-report")])
+        .args([
+            OsStr::new("study"),
+            root().join("examples/studies/elbow_cable_grid.toml").as_os_str(),
+            OsStr::new("--out"),
+            out.as_os_str(),
+            OsStr::new("--no-report"),
+        ])
         .env("SINEW_PROGRESS_INTERVAL_S", "0")
         .output()
         .unwrap();

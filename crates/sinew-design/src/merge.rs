@@ -299,15 +299,13 @@ pub fn merge_shards(dirs: &[PathBuf], out: &Path) -> Result<MergeSummary, MergeE
 
     // Best: lowest finite score of the designs that solved every frame, ties to the lowest id
     // (as in run_study).
-    let best = rows
-        .iter()
-        .filter(|r| r.score.is_finite() && !r.failed)
-        .min_by(|a, b| a.score.partial_cmp(&b.score).unwrap().then(a.id.cmp(&b.id)));
+    let best = rows.iter().filter(|r| r.score.is_finite() && !r.failed).min_by(|a, b| a.score.partial_cmp(&b.score).unwrap().then(a.id.cmp(&b.id)));
     let mut best_files: Vec<(String, Vec<u8>)> = Vec::new();
     if let Some(b) = best {
         let sdir = &shards[b.shard].dir;
         let path = sdir.join("best.toml");
-        let text = std::fs::read_to_string(&path).map_err(|e| err(format!("{}: cannot read: {e} (the shard's best design is {})", path.display(), b.local_id)))?;
+        let text =
+            std::fs::read_to_string(&path).map_err(|e| err(format!("{}: cannot read: {e} (the shard's best design is {})", path.display(), b.local_id)))?;
         let design_line = format!("design = {}", b.local_id);
         let score_line = format!("score = {}", b.score);
         if !text.lines().any(|l| l == design_line) || !text.lines().any(|l| l == score_line) {
@@ -327,7 +325,8 @@ pub fn merge_shards(dirs: &[PathBuf], out: &Path) -> Result<MergeSummary, MergeE
                 if !renumbered && l.trim_end() == design_line {
                     renumbered = true;
                     writeln!(t, "design = {}", b.id).unwrap();
-                    writeln!(t, "# merged from {n} {} restarts: design {} of shard {} (merged id = id * {n} + shard)", first.search, b.local_id, b.shard).unwrap();
+                    writeln!(t, "# merged from {n} {} restarts: design {} of shard {} (merged id = id * {n} + shard)", first.search, b.local_id, b.shard)
+                        .unwrap();
                 } else {
                     t.push_str(l);
                 }
@@ -353,7 +352,12 @@ pub fn merge_shards(dirs: &[PathBuf], out: &Path) -> Result<MergeSummary, MergeE
     let study_path = shards[0].dir.join("study.toml");
     let study_text = std::fs::read_to_string(&study_path).map_err(|e| err(format!("{}: cannot read: {e}", study_path.display())))?;
     if study_hash(&study_text) != first.study_hash {
-        return Err(err(format!("{}: its hash {} differs from the shard's recorded study hash {}", study_path.display(), study_hash(&study_text), first.study_hash)));
+        return Err(err(format!(
+            "{}: its hash {} differs from the shard's recorded study hash {}",
+            study_path.display(),
+            study_hash(&study_text),
+            first.study_hash
+        )));
     }
 
     let info = ShardInfo {

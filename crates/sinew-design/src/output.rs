@@ -193,7 +193,12 @@ fn substitute_value(v: &mut toml_edit::Value, values: &[(String, f64)]) {
 pub fn write_best_toml(engine: &Engine, row: &Row, w: &mut dyn Write) -> Result<(), OutputError> {
     let study = &engine.study;
     let mut doc: toml_edit::DocumentMut = study.text.parse().map_err(|e: toml_edit::TomlError| OutputError::Best(e.to_string()))?;
-    let values: Vec<(String, f64)> = study.variables.iter().enumerate().map(|(i, v)| (v.name.clone(), design_value(engine, i, row.result.x[i]).parse().unwrap_or(row.result.x[i]))).collect();
+    let values: Vec<(String, f64)> = study
+        .variables
+        .iter()
+        .enumerate()
+        .map(|(i, v)| (v.name.clone(), design_value(engine, i, row.result.x[i]).parse().unwrap_or(row.result.x[i])))
+        .collect();
     for (_, item) in doc.iter_mut() {
         substitute(item, &values);
     }
@@ -231,7 +236,8 @@ pub fn write_best_toml(engine: &Engine, row: &Row, w: &mut dyn Write) -> Result<
     }
     best.decor_mut().set_prefix("\n# The best design of the study (not read by `sinew study`).\n");
     doc.insert("best", toml_edit::Item::Table(best));
-    let header = format!("# Best design {} of study '{}' (score {}): the study with the design's values, runnable as is.\n", row.id, study.name, row.result.score);
+    let header =
+        format!("# Best design {} of study '{}' (score {}): the study with the design's values, runnable as is.\n", row.id, study.name, row.result.score);
     let bad = |e: std::io::Error| OutputError::Io { path: PathBuf::from("best.toml"), source: e };
     w.write_all(header.as_bytes()).map_err(bad)?;
     w.write_all(doc.to_string().as_bytes()).map_err(bad)?;

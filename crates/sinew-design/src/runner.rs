@@ -11,7 +11,9 @@ use crate::study::Study;
 use rayon::prelude::*;
 use sinew_analyses::joint_reaction::{ExpressIn, JointReactionSolver, OnBody, ReactionRequest};
 use sinew_analyses::so::solver::Solver;
-use sinew_analyses::so::{actuators, build_frames, free_coordinates, solve_frame, Actuator, ActuatorKind, FrameStatus, ProjectorWork, RangeProjector, SoFrame, SoSettings};
+use sinew_analyses::so::{
+    actuators, build_frames, free_coordinates, solve_frame, Actuator, ActuatorKind, FrameStatus, ProjectorWork, RangeProjector, SoFrame, SoSettings,
+};
 use sinew_dynamics::inverse::{inverse_dynamics, AppliedLoads, DynamicsData};
 use sinew_kinematics::path::{PathData, PathSet};
 use sinew_kinematics::{KinematicsData, Tree};
@@ -268,7 +270,10 @@ impl Engine {
             per_frame: std::array::from_fn(|_| Vec::with_capacity(nf)),
             dframes: Vec::new(),
             fpc_extra: vec![0.0; extra],
-            jr: self.reaction.as_ref().map(|_| (JointReactionSolver::new(model, &self.tree), Vec::new(), self.paths.paths.iter().map(|p| PathData::new(p, nu)).collect())),
+            jr: self
+                .reaction
+                .as_ref()
+                .map(|_| (JointReactionSolver::new(model, &self.tree), Vec::new(), self.paths.paths.iter().map(|p| PathData::new(p, nu)).collect())),
         }
     }
 
@@ -291,7 +296,10 @@ impl Engine {
         }
         ws.dframes.clear();
         ws.dframes.resize(devices.len(), DeviceFrame::default());
-        let mut bufs = DeviceBuffers { scratch: devices.iter().map(|d| d.scratch(nu)).collect(), iface: devices.iter().map(|d| vec![Vec3::zeros(); d.interface_count()]).collect() };
+        let mut bufs = DeviceBuffers {
+            scratch: devices.iter().map(|d| d.scratch(nu)).collect(),
+            iface: devices.iter().map(|d| vec![Vec3::zeros(); d.interface_count()]).collect(),
+        };
         let mut series = with_series.then(|| self.empty_series(devices));
         let mut metrics = Metrics::default();
         let mut failed = 0;
@@ -325,7 +333,12 @@ impl Engine {
     fn empty_series(&self, devices: &[Device]) -> Series {
         let slots: Vec<&Vec<InterfaceSlot>> = (0..devices.len()).map(|di| &self.slots[di]).collect();
         Series {
-            control_names: self.actuators.iter().map(|a| a.name.clone()).chain(devices.iter().filter(|d| d.controls() > 0).map(|d| d.name().to_string())).collect(),
+            control_names: self
+                .actuators
+                .iter()
+                .map(|a| a.name.clone())
+                .chain(devices.iter().filter(|d| d.controls() > 0).map(|d| d.name().to_string()))
+                .collect(),
             device_names: devices.iter().map(|d| d.name().to_string()).collect(),
             interface_names: slots.iter().map(|s| s.iter().map(|(n, _)| n.clone()).collect()).collect(),
             interface_areas_m2: slots.iter().map(|s| s.iter().map(|(_, a)| *a).collect()).collect(),
@@ -336,7 +349,16 @@ impl Engine {
     fn frame_context<'a>(&'a self, mi: usize, fi: usize, kin: &'a KinematicsData) -> FrameContext<'a> {
         let (mc, motion) = (&self.motions[mi], &self.study.motions[mi]);
         let fr = &mc.frames[fi];
-        FrameContext { model: &self.study.model, tree: &self.tree, kin, q: &motion.states.q[fr.row], u: &motion.states.u[fr.row], time: fr.time, id_tau: &mc.id_tau[fi], gravity_tau: &mc.gravity_tau[fi] }
+        FrameContext {
+            model: &self.study.model,
+            tree: &self.tree,
+            kin,
+            q: &motion.states.q[fr.row],
+            u: &motion.states.u[fr.row],
+            time: fr.time,
+            id_tau: &mc.id_tau[fi],
+            gravity_tau: &mc.gravity_tau[fi],
+        }
     }
 
     /// Adds the devices' forces and actuator columns to frame `fi`'s SO problem and solves it

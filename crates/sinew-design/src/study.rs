@@ -144,7 +144,8 @@ impl Study {
 
     /// Reads and compiles a study file; `limits` unless the file lifts them.
     pub fn load_with(file: &Path, limits: Limits) -> Result<Study, StudyError> {
-        let text = std::fs::read_to_string(file).map_err(|e| StudyError { problems: vec![format!("{}: cannot read the study file: {}", file.display(), io_reason(&e))] })?;
+        let text = std::fs::read_to_string(file)
+            .map_err(|e| StudyError { problems: vec![format!("{}: cannot read the study file: {}", file.display(), io_reason(&e))] })?;
         Study::from_toml_str_with(&text, file, limits)
     }
 
@@ -162,7 +163,10 @@ impl Study {
             let line = e.span().map(|s| text[..s.start.min(text.len())].matches('\n').count() + 1).unwrap_or(0);
             StudyError { problems: vec![format!("{}:{}: {}", file.display(), line, e.message())] }
         })?;
-        let limits = Limits { max_design_frames: spec.study.max_design_frames.unwrap_or(limits.max_design_frames), max_motion_frames: spec.study.max_motion_frames.unwrap_or(limits.max_motion_frames) };
+        let limits = Limits {
+            max_design_frames: spec.study.max_design_frames.unwrap_or(limits.max_design_frames),
+            max_motion_frames: spec.study.max_motion_frames.unwrap_or(limits.max_motion_frames),
+        };
         let mut cx = Checker { origin: file, text, problems: Vec::new() };
         let dir = file.parent().unwrap_or(Path::new("."));
         let model_path = dir.join(spec.study.model.get_ref());
@@ -222,7 +226,10 @@ impl Study {
                 ("sphere", Some(r), _, _) => WrapShape::Sphere { radius_m: r },
                 ("ellipsoid", _, _, Some(d)) if d.iter().all(|x| x.is_finite() && *x > 0.0) => WrapShape::Ellipsoid { dimensions_m: Vec3::from(d) },
                 (s, ..) => {
-                    cx.at(w, format!("wrap '{}': shape '{s}' needs cylinder: radius_m and length_m > 0; sphere: radius_m > 0; ellipsoid: dimensions_m > 0", ws.name));
+                    cx.at(
+                        w,
+                        format!("wrap '{}': shape '{s}' needs cylinder: radius_m and length_m > 0; sphere: radius_m > 0; ellipsoid: dimensions_m > 0", ws.name),
+                    );
                     continue;
                 }
             };
@@ -413,7 +420,9 @@ fn read_search(cx: &mut Checker, s: &SearchSpec, vars: &[Variable]) -> Search {
 /// generations; CMA-ES: the budget), without overflow.
 fn design_count(vars: &[Variable], s: &Search) -> u128 {
     match s.kind {
-        SearchKind::Grid => vars.iter().map(|v| if v.upper > v.lower { v.steps.unwrap_or(1).max(1) as u128 } else { 1 }).fold(1u128, |a, b| a.saturating_mul(b)),
+        SearchKind::Grid => {
+            vars.iter().map(|v| if v.upper > v.lower { v.steps.unwrap_or(1).max(1) as u128 } else { 1 }).fold(1u128, |a, b| a.saturating_mul(b))
+        }
         SearchKind::Ga => (s.population as u128).saturating_mul(s.generations as u128 + 1),
         SearchKind::Cmaes => s.budget as u128,
     }
@@ -493,7 +502,9 @@ fn read_motion(cx: &mut Checker, model: &Model, dir: &Path, m: &Spanned<MotionSp
         let col: Vec<f64> = match (&cs.constant, &cs.min_jerk, &cs.cosine) {
             (Some(v), None, None) => vec![v * scale; n],
             (None, Some(pts), None) if pts.len() >= 2 => time.iter().map(|t| min_jerk(pts, t / duration) * scale).collect(),
-            (None, None, Some([a, b])) => time.iter().map(|t| (a + (b - a) * 0.5 * (1.0 - (2.0 * std::f64::consts::PI * t / duration).cos())) * scale).collect(),
+            (None, None, Some([a, b])) => {
+                time.iter().map(|t| (a + (b - a) * 0.5 * (1.0 - (2.0 * std::f64::consts::PI * t / duration).cos())) * scale).collect()
+            }
             _ => {
                 cx.at(c, format!("motion '{}': coordinate '{}' needs exactly one of constant, min_jerk (>= 2 values), cosine", ms.name, cs.name.get_ref()));
                 continue;

@@ -221,7 +221,10 @@ fn exotendon_interface_forces_balance_the_tension() {
         }
         peak = slots.iter().map(norm).fold(peak, f64::max);
     }
-    println!("back band: {} frames, {wrapped} wrapped; |sum of interface forces| <= {worst_sum:.1e} T, end forces - T <= {worst_end:.1e} T, peak {peak:.2} N", se.time.len());
+    println!(
+        "back band: {} frames, {wrapped} wrapped; |sum of interface forces| <= {worst_sum:.1e} T, end forces - T <= {worst_end:.1e} T, peak {peak:.2} N",
+        se.time.len()
+    );
     assert!(wrapped > 10, "the band should wrap the olecranon on part of the motion ({wrapped} frames)");
     assert!(worst_sum < 1e-12 && worst_end < 1e-12, "{worst_sum} {worst_end}");
     assert!(peak > 0.0 && (e.metrics.device_interface_peak - peak).abs() <= 1e-12 * peak);

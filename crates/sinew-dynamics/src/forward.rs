@@ -43,7 +43,8 @@ impl ConstrainedSystem {
     /// Buffers for a model.
     pub fn new(model: &Model, tree: &Tree) -> Self {
         let nu = tree.nu;
-        let m = model.constraints.iter().map(|c| c.equation_count()).sum::<usize>() + model.coordinates.iter().filter(|c| c.locked || c.prescribed_function.is_some()).count();
+        let m = model.constraints.iter().map(|c| c.equation_count()).sum::<usize>()
+            + model.coordinates.iter().filter(|c| c.locked || c.prescribed_function.is_some()).count();
         ConstrainedSystem {
             g: DMatrix::zeros(m, nu),
             rhs: DVector::zeros(m),
@@ -302,7 +303,13 @@ impl ConstrainedSystem {
 }
 
 /// Classical acceleration of the station `p_in_node` of `node` given spatial accelerations `acc`.
-fn point_bias(_tree: &Tree, kin: &KinematicsData, acc: &[Motion], node: sinew_kinematics::NodeId, p_in_node: &sinew_model::math::spatial::Vec3) -> sinew_model::math::spatial::Vec3 {
+fn point_bias(
+    _tree: &Tree,
+    kin: &KinematicsData,
+    acc: &[Motion],
+    node: sinew_kinematics::NodeId,
+    p_in_node: &sinew_model::math::spatial::Vec3,
+) -> sinew_model::math::spatial::Vec3 {
     let p = kin.station_in_ground(node, p_in_node);
     let a = &acc[node.idx()];
     let w = kin.node_omega[node.idx()];

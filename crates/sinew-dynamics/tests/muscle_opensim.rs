@@ -27,10 +27,7 @@ fn compile(case: &Value) -> CompiledMuscle {
         case["muscle_xml"].as_str().unwrap()
     );
     let doc = roxmltree::Document::parse(&xml).expect("case XML");
-    let node = doc
-        .descendants()
-        .find(|n| n.is_element() && n.parent().is_some_and(|p| p.tag_name().name() == "objects"))
-        .unwrap();
+    let node = doc.descendants().find(|n| n.is_element() && n.parent().is_some_and(|p| p.tag_name().name() == "objects")).unwrap();
     let params = parse_muscle(node, type_name, version).unwrap_or_else(|e| panic!("{}: {} {}", case["name"], e.element, e.message));
     let m = CompiledMuscle::new(&params);
     assert_eq!(m.type_name(), type_name);
@@ -135,7 +132,8 @@ fn thelen_closed_form_is_within_newton_tolerance() {
 #[test]
 fn rigid_tendon_state_matches_opensim() {
     let r = reference();
-    let columns = ["fiber_length", "pennation_angle", "tendon_length", "fiber_velocity", "active_fiber_force", "passive_fiber_force", "fiber_force", "tendon_force"];
+    let columns =
+        ["fiber_length", "pennation_angle", "tendon_length", "fiber_velocity", "active_fiber_force", "passive_fiber_force", "fiber_force", "tendon_force"];
     let mut stats: Vec<Stats> = columns.iter().map(|_| Stats::default()).collect();
     let mut rows = 0;
     for case in r["cases"].as_array().unwrap() {
@@ -145,7 +143,16 @@ fn rigid_tendon_state_matches_opensim() {
         for row in states {
             let x = nums(row);
             let s = m.rigid_tendon_state(x[0], x[1], x[2]);
-            let ours = [s.fiber_length_m, s.pennation_angle_rad, s.tendon_length_m, s.fiber_velocity_mps, s.active_fiber_force_n, s.passive_fiber_force_n, s.fiber_force_n, s.tendon_force_n];
+            let ours = [
+                s.fiber_length_m,
+                s.pennation_angle_rad,
+                s.tendon_length_m,
+                s.fiber_velocity_mps,
+                s.active_fiber_force_n,
+                s.passive_fiber_force_n,
+                s.fiber_force_n,
+                s.tendon_force_n,
+            ];
             for (k, st) in stats.iter_mut().enumerate() {
                 st.add(ours[k], x[3 + k], || format!("{name}: L={} Ldot={} a={}: {} ours {} OpenSim {}", x[0], x[1], x[2], columns[k], ours[k], x[3 + k]));
             }

@@ -93,7 +93,13 @@ pub fn constraint_jacobian(model: &Model, tree: &Tree, kin: &KinematicsData, q: 
 /// Geometry of a `PointOnLine` constraint at the current pose: the follower station in ground
 /// and two unit normals of the line in ground (fixed in the line body). The constraint rows are
 /// `(v_follower(p) - v_line_body(p)) . n_i = 0`.
-pub fn point_on_line_geometry(kin: &KinematicsData, line_node: crate::NodeId, direction: &Vec3, follower_node: crate::NodeId, point_on_follower: &Vec3) -> (Vec3, [Vec3; 2]) {
+pub fn point_on_line_geometry(
+    kin: &KinematicsData,
+    line_node: crate::NodeId,
+    direction: &Vec3,
+    follower_node: crate::NodeId,
+    point_on_follower: &Vec3,
+) -> (Vec3, [Vec3; 2]) {
     let p = kin.station_in_ground(follower_node, point_on_follower);
     let d = kin.node_pose[line_node.idx()].rotation * direction;
     // Any orthonormal pair normal to d gives the same constraint.
@@ -165,13 +171,8 @@ impl CouplingSolver {
 
     /// Coupling vector of coordinate `c` (length nu) into `out`.
     pub fn coupling(&mut self, model: &Model, tree: &Tree, kin: &KinematicsData, q: &[f64], c: usize, out: &mut [f64]) {
-        let locks: Vec<usize> = model
-            .coordinates
-            .iter()
-            .enumerate()
-            .filter(|(i, co)| *i != c && (co.locked || co.prescribed_function.is_some()))
-            .map(|(i, _)| i)
-            .collect();
+        let locks: Vec<usize> =
+            model.coordinates.iter().enumerate().filter(|(i, co)| *i != c && (co.locked || co.prescribed_function.is_some())).map(|(i, _)| i).collect();
         self.coupling_with_locks(model, tree, kin, q, c, &locks, out);
     }
 

@@ -20,7 +20,10 @@ pub fn testdata_dir() -> PathBuf {
 fn required(sub: &str) -> PathBuf {
     let dir = testdata_dir().join(sub);
     if !dir.is_dir() {
-        panic!("test data folder {} is missing: it is part of the repository (restore it with `git checkout -- testdata` or `python3 scripts/import_testdata.py`)", dir.display());
+        panic!(
+            "test data folder {} is missing: it is part of the repository (restore it with `git checkout -- testdata` or `python3 scripts/import_testdata.py`)",
+            dir.display()
+        );
     }
     dir
 }

@@ -67,7 +67,9 @@ fn bad_numbers_and_missing_properties_are_reported() {
     assert!(e.contains("bad.osim:6") && e.contains("'heavy' is not a number"), "{e}");
     let text = HEADER.replace("<mass>1</mass>", "<mass>-2</mass>");
     assert!(err(&format!("{text}</Model></OpenSimDocument>")).contains("mass must be a finite number >= 0"));
-    let e = err(&format!("{HEADER}<ForceSet><objects><PathSpring name=\"band\"><stiffness>100</stiffness></PathSpring></objects></ForceSet></Model></OpenSimDocument>"));
+    let e = err(&format!(
+        "{HEADER}<ForceSet><objects><PathSpring name=\"band\"><stiffness>100</stiffness></PathSpring></objects></ForceSet></Model></OpenSimDocument>"
+    ));
     assert!(e.contains("<resting_length> must be given"), "{e}");
 }
 
@@ -85,7 +87,11 @@ fn not_an_opensim_file() {
 
 #[test]
 fn deeply_nested_xml_is_an_error_not_a_stack_overflow() {
-    let text = format!("<?xml version=\"1.0\"?><OpenSimDocument Version=\"40000\"><Model name=\"m\">{}{}</Model></OpenSimDocument>", "<a>".repeat(20000), "</a>".repeat(20000));
+    let text = format!(
+        "<?xml version=\"1.0\"?><OpenSimDocument Version=\"40000\"><Model name=\"m\">{}{}</Model></OpenSimDocument>",
+        "<a>".repeat(20000),
+        "</a>".repeat(20000)
+    );
     let e = sinew_model::io::osim::parse_osim(&text, std::path::Path::new("deep.osim")).unwrap_err().to_string();
     assert!(e.contains("deep.osim") && e.contains("nested deeper than 256") && e.contains("1:"), "{e}");
 }
@@ -138,7 +144,9 @@ fn coordinate_limit_force_on_a_missing_coordinate() {
 fn bushing_and_spring_on_a_missing_body() {
     let e = err(&with_forces("<BushingForce name=\"b\"><socket_frame1>/ground</socket_frame1><socket_frame2>/bodyset/thigh</socket_frame2></BushingForce>"));
     assert!(e.contains("bad.osim:20") && e.contains("<BushingForce name=\"b\">") && e.contains("'/bodyset/thigh'"), "{e}");
-    let e = err(&with_forces("<PointToPointSpring name=\"s\">\n<socket_body1>/bodyset/shank</socket_body1><socket_body2>/bodyset/link</socket_body2></PointToPointSpring>"));
+    let e = err(&with_forces(
+        "<PointToPointSpring name=\"s\">\n<socket_body1>/bodyset/shank</socket_body1><socket_body2>/bodyset/link</socket_body2></PointToPointSpring>",
+    ));
     assert!(e.contains("bad.osim:20") && e.contains("<PointToPointSpring name=\"s\">") && e.contains("'/bodyset/shank'"), "{e}");
 }
 
@@ -163,7 +171,9 @@ fn empty_numeric_element_takes_the_default() {
 
 #[test]
 fn bad_expression_names_the_element_and_the_character() {
-    let e = err(&with_forces("<ExpressionBasedCoordinateForce name=\"e\"><coordinate>q</coordinate>\n<expression>-10*q^3+w</expression></ExpressionBasedCoordinateForce>"));
+    let e = err(&with_forces(
+        "<ExpressionBasedCoordinateForce name=\"e\"><coordinate>q</coordinate>\n<expression>-10*q^3+w</expression></ExpressionBasedCoordinateForce>",
+    ));
     assert!(e.contains("bad.osim:21") && e.contains("<expression>") && e.contains("unknown variable 'w'") && e.contains("character 9"), "{e}");
 }
 
@@ -171,7 +181,9 @@ fn bad_expression_names_the_element_and_the_character() {
 /// `connectee_name`; they read like the 4.x `socket_*` elements.
 #[test]
 fn connectors_layout_reads_like_sockets() {
-    let conn = |name: &str, v: &str| format!("<connectors><Connector_PhysicalFrame_ name=\"{name}\"><connectee_name>{v}</connectee_name></Connector_PhysicalFrame_></connectors>");
+    let conn = |name: &str, v: &str| {
+        format!("<connectors><Connector_PhysicalFrame_ name=\"{name}\"><connectee_name>{v}</connectee_name></Connector_PhysicalFrame_></connectors>")
+    };
     let text = HEADER
         .replace("Version=\"40000\"", "Version=\"30510\"")
         .replace("<socket_parent_frame>ground_offset</socket_parent_frame>\n<socket_child_frame>link_offset</socket_child_frame>", "<connectors><Connector_PhysicalFrame_ name=\"parent_frame\"><connectee_name>ground_offset</connectee_name></Connector_PhysicalFrame_><Connector_PhysicalFrame_ name=\"child_frame\"><connectee_name>link_offset</connectee_name></Connector_PhysicalFrame_></connectors>")
@@ -179,7 +191,10 @@ fn connectors_layout_reads_like_sockets() {
         .replace("<socket_parent>/bodyset/link</socket_parent>", &conn("parent", "/bodyset/link"));
     assert!(!text.contains("socket_"));
     // Sockets of forces, too (body1 through connectors, body2 through the 4.x element).
-    let spring = format!("<PointToPointSpring name=\"s\">{}<socket_body2>/bodyset/link</socket_body2><point2>0 -1 0</point2></PointToPointSpring>", conn("body1", "/ground"));
+    let spring = format!(
+        "<PointToPointSpring name=\"s\">{}<socket_body2>/bodyset/link</socket_body2><point2>0 -1 0</point2></PointToPointSpring>",
+        conn("body1", "/ground")
+    );
     let m = parse_osim(&format!("{text}<ForceSet><objects>{spring}</objects></ForceSet></Model></OpenSimDocument>"), Path::new("dev.osim")).unwrap();
     assert_eq!(m.joints.len(), 1);
     assert_eq!(m.joints[0].parent.idx(), 0);

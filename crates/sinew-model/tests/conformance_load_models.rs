@@ -107,7 +107,8 @@ fn opensim_models_load_with_opensim_counts() {
         for force in &m.forces {
             *mine.entry(force.type_name.clone()).or_default() += 1;
         }
-        let theirs: std::collections::BTreeMap<String, usize> = r["forces"].as_object().unwrap().iter().map(|(k, v)| (k.clone(), v.as_u64().unwrap() as usize)).collect();
+        let theirs: std::collections::BTreeMap<String, usize> =
+            r["forces"].as_object().unwrap().iter().map(|(k, v)| (k.clone(), v.as_u64().unwrap() as usize)).collect();
         forces_checked += theirs.values().sum::<usize>();
         let checks = [
             ("bodies (without ground)", m.bodies.len() - 1, count("bodies")),

@@ -10,9 +10,7 @@
 
 use sinew_model::io::table::Table;
 use sinew_model::math::data_spline::DataSpline;
-use sinew_model::math::filter::{
-    lowpass_iir, min_time_step, pad_odd, preprocess_like_opensim, resample, resample_step,
-};
+use sinew_model::math::filter::{lowpass_iir, min_time_step, pad_odd, preprocess_like_opensim, resample, resample_step};
 use std::path::{Path, PathBuf};
 
 // ---------------------------------------------------------------------------
@@ -60,13 +58,7 @@ fn load_reference() -> (Vec<SplineCase>, Vec<FilterCase>) {
             "spline" => {
                 in_filter = false;
                 let f: Vec<&str> = rest.split_whitespace().collect();
-                splines.push(SplineCase {
-                    name: f[0].into(),
-                    degree: f[1].parse().unwrap(),
-                    x: vec![],
-                    y: vec![],
-                    evals: vec![],
-                });
+                splines.push(SplineCase { name: f[0].into(), degree: f[1].parse().unwrap(), x: vec![], y: vec![], evals: vec![] });
             }
             "x" => splines.last_mut().unwrap().x = nums(rest),
             "y" => splines.last_mut().unwrap().y = nums(rest),
@@ -77,14 +69,7 @@ fn load_reference() -> (Vec<SplineCase>, Vec<FilterCase>) {
             "filter" => {
                 in_filter = true;
                 let f: Vec<&str> = rest.split_whitespace().collect();
-                filters.push(FilterCase {
-                    name: f[0].into(),
-                    cutoff: f[1].parse().unwrap(),
-                    in_t: vec![],
-                    in_cols: vec![],
-                    out_t: vec![],
-                    out_cols: vec![],
-                });
+                filters.push(FilterCase { name: f[0].into(), cutoff: f[1].parse().unwrap(), in_t: vec![], in_cols: vec![], out_t: vec![], out_cols: vec![] });
             }
             "end" => in_filter = false,
             "in_t" if in_filter => filters.last_mut().unwrap().in_t = nums(rest),
@@ -127,18 +112,12 @@ fn gcvspline_matches_opensim() {
             let ours: Vec<f64> = case.evals.iter().map(|(t, _)| s.eval(*t, order)).collect();
             let theirs: Vec<f64> = case.evals.iter().map(|(_, v)| v[order]).collect();
             let (abs, rel) = scaled_err(&ours, &theirs);
-            println!(
-                "spline {:24} d{order}: max |diff| {abs:.3e}, relative to scale {rel:.3e}",
-                case.name
-            );
+            println!("spline {:24} d{order}: max |diff| {abs:.3e}, relative to scale {rel:.3e}", case.name);
             *w = w.max(rel);
             assert!(rel <= 1e-12, "{} derivative {order}: relative error {rel:e}", case.name);
         }
     }
-    println!(
-        "spline worst relative error by derivative order 0..3: {:.3e} {:.3e} {:.3e} {:.3e}",
-        worst[0], worst[1], worst[2], worst[3]
-    );
+    println!("spline worst relative error by derivative order 0..3: {:.3e} {:.3e} {:.3e} {:.3e}", worst[0], worst[1], worst[2], worst[3]);
 }
 
 // ---------------------------------------------------------------------------
@@ -156,10 +135,7 @@ fn pad_and_lowpass_match_opensim() {
         assert!(ta <= 1e-14, "{}: time differs by {ta:e}", case.name);
         for ((label, theirs), ours) in case.out_cols.iter().zip(&out) {
             let (abs, rel) = scaled_err(ours, theirs);
-            println!(
-                "filter {:22} {label:16}: max |diff| {abs:.3e}, relative to scale {rel:.3e}",
-                case.name
-            );
+            println!("filter {:22} {label:16}: max |diff| {abs:.3e}, relative to scale {rel:.3e}", case.name);
             assert!(rel <= 1e-12, "{} {label}: relative error {rel:e}", case.name);
         }
 
@@ -230,10 +206,7 @@ fn storage_files_round_trip() {
         ("arm26/results/muscle_analysis/arm26_states_used.sto", 20),
         ("arm26/results/muscle_analysis/arm26_MuscleAnalysis_Length.sto", 20),
         ("arm26/results/id_tool/arm26_InverseDynamics.sto", 8),
-        (
-            "arm26/results/so_full_millard/arm26_StaticOptimization_activation.sto",
-            20,
-        ),
+        ("arm26/results/so_full_millard/arm26_StaticOptimization_activation.sto", 20),
     ];
     for (rel, precision) in files {
         let src = root.join(rel);
@@ -248,11 +221,7 @@ fn storage_files_round_trip() {
         assert_eq!(again.time, table.time);
         assert_eq!(again.columns, table.columns);
         assert_eq!(again.labels, table.labels);
-        println!(
-            "round trip {rel}: identical ({} rows x {} columns)",
-            table.time.len(),
-            table.labels.len()
-        );
+        println!("round trip {rel}: identical ({} rows x {} columns)", table.time.len(), table.labels.len());
     }
     std::fs::remove_dir_all(&dir).ok();
 }

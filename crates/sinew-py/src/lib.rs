@@ -20,12 +20,7 @@ use std::sync::Arc;
 mod analyses;
 mod study;
 
-pyo3::create_exception!(
-    sinew,
-    SinewError,
-    PyException,
-    "An invalid model, motion, setup or study: the message names the file, line and element."
-);
+pyo3::create_exception!(sinew, SinewError, PyException, "An invalid model, motion, setup or study: the message names the file, line and element.");
 
 /// A library error as a [`SinewError`] (its `Display` text, which names file and line).
 pub(crate) fn err(e: impl std::fmt::Display) -> PyErr {
@@ -45,11 +40,7 @@ pub(crate) fn array1<'py>(py: Python<'py>, v: &[f64]) -> Bound<'py, PyArray1<f64
 }
 
 /// A 2-D float array from rows (`rows[i]` all of length `ncol`; `(0, ncol)` for no rows).
-pub(crate) fn array2<'py>(
-    py: Python<'py>,
-    rows: &[Vec<f64>],
-    ncol: usize,
-) -> PyResult<Bound<'py, PyArray2<f64>>> {
+pub(crate) fn array2<'py>(py: Python<'py>, rows: &[Vec<f64>], ncol: usize) -> PyResult<Bound<'py, PyArray2<f64>>> {
     if rows.is_empty() {
         return PyArray1::<f64>::zeros(py, 0, false).reshape([0, ncol]);
     }
@@ -74,30 +65,17 @@ impl Model {
     fn load(py: Python<'_>, path: PathBuf, muscle_type: Option<String>) -> PyResult<Self> {
         let opts = LoadOptions { muscle_type };
         let model = py.detach(|| load_osim_with(&path, &opts)).map_err(err)?;
-        Ok(Model {
-            inner: Arc::new(model),
-            path,
-        })
+        Ok(Model { inner: Arc::new(model), path })
     }
 
     /// Parses the XML text of an `.osim` model; `name` stands for the file in error messages.
     #[staticmethod]
     #[pyo3(signature = (text, name = "<string>", muscle_type = None))]
-    fn from_xml(
-        py: Python<'_>,
-        text: String,
-        name: &str,
-        muscle_type: Option<String>,
-    ) -> PyResult<Self> {
+    fn from_xml(py: Python<'_>, text: String, name: &str, muscle_type: Option<String>) -> PyResult<Self> {
         let opts = LoadOptions { muscle_type };
         let path = PathBuf::from(name);
-        let model = py
-            .detach(|| parse_osim_with(&text, &path, &opts))
-            .map_err(err)?;
-        Ok(Model {
-            inner: Arc::new(model),
-            path,
-        })
+        let model = py.detach(|| parse_osim_with(&text, &path, &opts)).map_err(err)?;
+        Ok(Model { inner: Arc::new(model), path })
     }
 
     /// The model's name.
@@ -115,11 +93,7 @@ impl Model {
     /// Coordinate names, in model order (the columns of `inverse_dynamics`).
     #[getter]
     fn coordinate_names(&self) -> Vec<String> {
-        self.inner
-            .coordinates
-            .iter()
-            .map(|c| c.name.clone())
-            .collect()
+        self.inner.coordinates.iter().map(|c| c.name.clone()).collect()
     }
 
     /// Body names (ground first).
@@ -137,12 +111,7 @@ impl Model {
     /// Muscle names, in force-set order.
     #[getter]
     fn muscle_names(&self) -> Vec<String> {
-        self.inner
-            .forces
-            .iter()
-            .filter(|f| matches!(f.kind, ForceKind::Muscle { .. }))
-            .map(|f| f.name.clone())
-            .collect()
+        self.inner.forces.iter().filter(|f| matches!(f.kind, ForceKind::Muscle { .. })).map(|f| f.name.clone()).collect()
     }
 
     /// Every force's name (muscles, path springs, actuators), in force-set order.
@@ -171,11 +140,7 @@ impl Model {
 }
 
 /// The summary of [`Model::inspect`].
-fn inspect_dict<'py>(
-    py: Python<'py>,
-    m: &sinew_model::Model,
-    path: &Path,
-) -> PyResult<Bound<'py, PyDict>> {
+fn inspect_dict<'py>(py: Python<'py>, m: &sinew_model::Model, path: &Path) -> PyResult<Bound<'py, PyDict>> {
     use sinew_model::{Constraint, MotionType, PathPointKind, WrapShape};
     let d = PyDict::new(py);
     d.set_item("name", &m.name)?;
@@ -199,12 +164,7 @@ fn inspect_dict<'py>(
         e.set_item("type", &j.type_name)?;
         e.set_item("parent", body_name(j.parent))?;
         e.set_item("child", body_name(j.child))?;
-        e.set_item(
-            "coordinates",
-            j.coord_ids()
-                .map(|c| m.coordinates[c.idx()].name.clone())
-                .collect::<Vec<_>>(),
-        )?;
+        e.set_item("coordinates", j.coord_ids().map(|c| m.coordinates[c.idx()].name.clone()).collect::<Vec<_>>())?;
         joints.append(e)?;
     }
     d.set_item("joints", joints)?;
@@ -233,46 +193,26 @@ fn inspect_dict<'py>(
     for c in &m.constraints {
         let e = PyDict::new(py);
         match c {
-            Constraint::Point {
-                name, body1, body2, ..
-            } => {
+            Constraint::Point { name, body1, body2, .. } => {
                 e.set_item("name", name)?;
                 e.set_item("kind", "point")?;
                 e.set_item("bodies", (body_name(*body1), body_name(*body2)))?;
             }
-            Constraint::Weld {
-                name, body1, body2, ..
-            } => {
+            Constraint::Weld { name, body1, body2, .. } => {
                 e.set_item("name", name)?;
                 e.set_item("kind", "weld")?;
                 e.set_item("bodies", (body_name(*body1), body_name(*body2)))?;
             }
-            Constraint::PointOnLine {
-                name,
-                line_body,
-                follower_body,
-                ..
-            } => {
+            Constraint::PointOnLine { name, line_body, follower_body, .. } => {
                 e.set_item("name", name)?;
                 e.set_item("kind", "point_on_line")?;
                 e.set_item("bodies", (body_name(*line_body), body_name(*follower_body)))?;
             }
-            Constraint::CoordinateCoupler {
-                name,
-                independent,
-                dependent,
-                ..
-            } => {
+            Constraint::CoordinateCoupler { name, independent, dependent, .. } => {
                 e.set_item("name", name)?;
                 e.set_item("kind", "coordinate_coupler")?;
                 e.set_item("dependent", &m.coordinates[dependent.idx()].name)?;
-                e.set_item(
-                    "independent",
-                    independent
-                        .iter()
-                        .map(|c| m.coordinates[c.idx()].name.clone())
-                        .collect::<Vec<_>>(),
-                )?;
+                e.set_item("independent", independent.iter().map(|c| m.coordinates[c.idx()].name.clone()).collect::<Vec<_>>())?;
             }
         }
         constraints.append(e)?;
@@ -297,10 +237,7 @@ fn inspect_dict<'py>(
                 e.set_item("shape", "ellipsoid")?;
                 e.set_item("dimensions_m", dimensions_m.as_slice().to_vec())?;
             }
-            WrapShape::Torus {
-                inner_radius_m,
-                outer_radius_m,
-            } => {
+            WrapShape::Torus { inner_radius_m, outer_radius_m } => {
                 e.set_item("shape", "torus")?;
                 e.set_item("inner_radius_m", inner_radius_m)?;
                 e.set_item("outer_radius_m", outer_radius_m)?;
@@ -322,29 +259,12 @@ fn inspect_dict<'py>(
                 e.set_item("optimal_fiber_length_m", params.optimal_fiber_length_m)?;
                 e.set_item("tendon_slack_length_m", params.tendon_slack_length_m)?;
                 e.set_item("path_points", path.points.len())?;
-                e.set_item(
-                    "moving_points",
-                    path.points
-                        .iter()
-                        .filter(|p| matches!(p.kind, PathPointKind::Moving { .. }))
-                        .count(),
-                )?;
-                e.set_item(
-                    "conditional_points",
-                    path.points
-                        .iter()
-                        .filter(|p| matches!(p.kind, PathPointKind::Conditional { .. }))
-                        .count(),
-                )?;
+                e.set_item("moving_points", path.points.iter().filter(|p| matches!(p.kind, PathPointKind::Moving { .. })).count())?;
+                e.set_item("conditional_points", path.points.iter().filter(|p| matches!(p.kind, PathPointKind::Conditional { .. })).count())?;
                 e.set_item("wraps", path.wraps.len())?;
                 muscles.append(e)?;
             }
-            ForceKind::PathSpring {
-                path,
-                resting_length_m,
-                stiffness_npm,
-                dissipation_spm,
-            } => {
+            ForceKind::PathSpring { path, resting_length_m, stiffness_npm, dissipation_spm } => {
                 e.set_item("resting_length_m", resting_length_m)?;
                 e.set_item("stiffness_npm", stiffness_npm)?;
                 e.set_item("dissipation_spm", dissipation_spm)?;
@@ -352,21 +272,13 @@ fn inspect_dict<'py>(
                 e.set_item("wraps", path.wraps.len())?;
                 actuators.append(e)?;
             }
-            ForceKind::PathActuator {
-                path,
-                optimal_force_n,
-                ..
-            } => {
+            ForceKind::PathActuator { path, optimal_force_n, .. } => {
                 e.set_item("optimal_force_n", optimal_force_n)?;
                 e.set_item("path_points", path.points.len())?;
                 e.set_item("wraps", path.wraps.len())?;
                 actuators.append(e)?;
             }
-            ForceKind::CoordinateActuator {
-                coord,
-                optimal_force,
-                ..
-            } => {
+            ForceKind::CoordinateActuator { coord, optimal_force, .. } => {
                 e.set_item("coordinate", &m.coordinates[coord.idx()].name)?;
                 e.set_item("optimal_force", optimal_force)?;
                 actuators.append(e)?;
@@ -395,10 +307,7 @@ fn inspect_dict<'py>(
     counts.set_item("bodies", m.bodies.len())?;
     counts.set_item("joints", m.joints.len())?;
     counts.set_item("coordinates", m.coordinates.len())?;
-    counts.set_item(
-        "unlocked_coordinates",
-        m.coordinates.iter().filter(|c| !c.locked).count(),
-    )?;
+    counts.set_item("unlocked_coordinates", m.coordinates.iter().filter(|c| !c.locked).count())?;
     counts.set_item("constraints", m.constraints.len())?;
     counts.set_item("wrap_objects", m.wrap_objects.len())?;
     counts.set_item("muscles", muscles.len())?;
@@ -426,32 +335,18 @@ pub struct Motion {
 /// increasing time, one column per label); rows are reported 1-based.
 fn check_table(t: &Table, path: &Path) -> Result<(), String> {
     let p = path.display();
-    if t.labels
-        .iter()
-        .any(|l| l.is_empty() || l.contains(['\t', '\n', '\r', ' ']))
-    {
-        return Err(format!(
-            "{p}: column labels must be non-empty and contain no white space"
-        ));
+    if t.labels.iter().any(|l| l.is_empty() || l.contains(['\t', '\n', '\r', ' '])) {
+        return Err(format!("{p}: column labels must be non-empty and contain no white space"));
     }
     if let Some(r) = t.time.iter().position(|v| !v.is_finite()) {
-        return Err(format!(
-            "{p}: row {}: column `time`: value is {}",
-            r + 1,
-            t.time[r]
-        ));
+        return Err(format!("{p}: row {}: column `time`: value is {}", r + 1, t.time[r]));
     }
     if let Some(r) = t.time.windows(2).position(|w| w[1] <= w[0]) {
         return Err(format!("{p}: row {}: column `time`: time {} does not follow {}; times must be strictly increasing", r + 2, t.time[r + 1], t.time[r]));
     }
     for (label, c) in t.labels.iter().zip(&t.columns) {
         if let Some(r) = c.iter().position(|v| !v.is_finite()) {
-            return Err(format!(
-                "{p}: row {} (time {}): column `{label}`: value is {}",
-                r + 1,
-                t.time[r],
-                c[r]
-            ));
+            return Err(format!("{p}: row {} (time {}): column `{label}`: value is {}", r + 1, t.time[r], c[r]));
         }
     }
     Ok(())
@@ -459,51 +354,33 @@ fn check_table(t: &Table, path: &Path) -> Result<(), String> {
 
 impl Motion {
     /// A motion from arrays: `values[frame, column]` belongs to `labels[column]`.
-    fn from_arrays(
-        time: &[f64],
-        values: numpy::ndarray::ArrayView2<'_, f64>,
-        labels: Vec<String>,
-        in_degrees: bool,
-        name: &str,
-    ) -> PyResult<Motion> {
+    fn from_arrays(time: &[f64], values: numpy::ndarray::ArrayView2<'_, f64>, labels: Vec<String>, in_degrees: bool, name: &str) -> PyResult<Motion> {
         let path = PathBuf::from(name);
         let (rows, cols) = values.dim();
         if rows != time.len() || cols != labels.len() {
-            return Err(err(format!("{name}: values have shape ({rows}, {cols}) but there are {} times and {} labels; expected (times, labels)", time.len(), labels.len())));
+            return Err(err(format!(
+                "{name}: values have shape ({rows}, {cols}) but there are {} times and {} labels; expected (times, labels)",
+                time.len(),
+                labels.len()
+            )));
         }
         let columns = (0..cols).map(|j| values.column(j).to_vec()).collect();
-        let table = Table {
-            name: name.to_string(),
-            header: Vec::new(),
-            in_degrees,
-            labels,
-            time: time.to_vec(),
-            columns,
-        };
+        let table = Table { name: name.to_string(), header: Vec::new(), in_degrees, labels, time: time.to_vec(), columns };
         check_table(&table, &path).map_err(err)?;
-        Ok(Motion {
-            table: Arc::new(table),
-            path,
-        })
+        Ok(Motion { table: Arc::new(table), path })
     }
 
     /// Reads a `.mot`/`.sto` file.
     fn read(py: Python<'_>, path: PathBuf) -> PyResult<Motion> {
         let table = py.detach(|| Table::read(&path)).map_err(err)?;
-        Ok(Motion {
-            table: Arc::new(table),
-            path,
-        })
+        Ok(Motion { table: Arc::new(table), path })
     }
 
     /// A motion argument: a `Motion`, a `(time, values, labels[, in_degrees])` tuple or a file path.
     pub(crate) fn from_arg(py: Python<'_>, arg: &Bound<'_, PyAny>) -> PyResult<Motion> {
         if let Ok(m) = arg.cast::<Motion>() {
             let m = m.get();
-            return Ok(Motion {
-                table: m.table.clone(),
-                path: m.path.clone(),
-            });
+            return Ok(Motion { table: m.table.clone(), path: m.path.clone() });
         }
         if let Ok(t) = arg.cast::<PyTuple>() {
             if !(3..=4).contains(&t.len()) {
@@ -512,15 +389,13 @@ impl Motion {
             let time: PyArrayLike1<'_, f64, AllowTypeChange> = t.get_item(0)?.extract()?;
             let values: PyArrayLike2<'_, f64, AllowTypeChange> = t.get_item(1)?.extract()?;
             let labels: Vec<String> = t.get_item(2)?.extract()?;
-            let in_degrees = if t.len() == 4 {
-                t.get_item(3)?.extract()?
-            } else {
-                false
-            };
+            let in_degrees = if t.len() == 4 { t.get_item(3)?.extract()? } else { false };
             let time = time.as_array().to_vec();
             return Motion::from_arrays(&time, values.as_array(), labels, in_degrees, "<array>");
         }
-        let path: PathBuf = arg.extract().map_err(|_| pyo3::exceptions::PyTypeError::new_err("motion must be a sinew.Motion, a (time, values, labels[, in_degrees]) tuple or a file path"))?;
+        let path: PathBuf = arg.extract().map_err(|_| {
+            pyo3::exceptions::PyTypeError::new_err("motion must be a sinew.Motion, a (time, values, labels[, in_degrees]) tuple or a file path")
+        })?;
         Motion::read(py, path)
     }
 }
@@ -557,9 +432,7 @@ impl Motion {
     #[getter]
     fn values<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let t = &self.table;
-        let rows: Vec<Vec<f64>> = (0..t.time.len())
-            .map(|r| t.columns.iter().map(|c| c[r]).collect())
-            .collect();
+        let rows: Vec<Vec<f64>> = (0..t.time.len()).map(|r| t.columns.iter().map(|c| c[r]).collect()).collect();
         array2(py, &rows, t.labels.len())
     }
 
@@ -582,12 +455,7 @@ impl Motion {
     }
 
     fn __repr__(&self) -> String {
-        format!(
-            "<sinew.Motion {}: {} frames x {} columns>",
-            self.path.display(),
-            self.table.time.len(),
-            self.table.labels.len()
-        )
+        format!("<sinew.Motion {}: {} frames x {} columns>", self.path.display(), self.table.time.len(), self.table.labels.len())
     }
 }
 

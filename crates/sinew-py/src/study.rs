@@ -36,9 +36,7 @@ fn source(arg: &Bound<'_, PyAny>, base_dir: Option<PathBuf>) -> PyResult<Source>
         if one_line && (text.trim_end().ends_with(".toml") || Path::new(&text).is_file()) {
             return Ok(Source::File(PathBuf::from(text)));
         }
-        let name = base_dir
-            .map(|d| d.join("<string>"))
-            .unwrap_or_else(|| PathBuf::from("<string>"));
+        let name = base_dir.map(|d| d.join("<string>")).unwrap_or_else(|| PathBuf::from("<string>"));
         return Ok(Source::Text(text, name));
     }
     Ok(Source::File(arg.extract::<PathBuf>()?))
@@ -52,13 +50,7 @@ fn json_to_py<'py>(py: Python<'py>, v: &serde_json::Value) -> PyResult<Bound<'py
         serde_json::Value::Bool(b) => b.into_bound_py_any(py)?,
         serde_json::Value::Number(n) => n.as_f64().unwrap_or(f64::NAN).into_bound_py_any(py)?,
         serde_json::Value::String(s) => s.into_bound_py_any(py)?,
-        serde_json::Value::Array(a) => PyList::new(
-            py,
-            a.iter()
-                .map(|x| json_to_py(py, x))
-                .collect::<PyResult<Vec<_>>>()?,
-        )?
-        .into_any(),
+        serde_json::Value::Array(a) => PyList::new(py, a.iter().map(|x| json_to_py(py, x)).collect::<PyResult<Vec<_>>>()?)?.into_any(),
         serde_json::Value::Object(o) => {
             let d = PyDict::new(py);
             for (k, x) in o {
@@ -96,21 +88,12 @@ impl PyStudy {
                 self.study().file.display(),
                 x.len(),
                 vars.len(),
-                vars.iter()
-                    .map(|v| v.name.as_str())
-                    .collect::<Vec<_>>()
-                    .join(", ")
+                vars.iter().map(|v| v.name.as_str()).collect::<Vec<_>>().join(", ")
             )));
         }
         for (v, &xi) in vars.iter().zip(x) {
             if !(v.lower..=v.upper).contains(&xi) {
-                return Err(err(format!(
-                    "{}: variable '{}' = {xi} is outside its range [{}, {}]",
-                    self.study().file.display(),
-                    v.name,
-                    v.lower,
-                    v.upper
-                )));
+                return Err(err(format!("{}: variable '{}' = {xi} is outside its range [{}, {}]", self.study().file.display(), v.name, v.lower, v.upper)));
             }
         }
         Ok(())
@@ -140,11 +123,7 @@ impl PyStudy {
     /// no-device baselines.
     #[staticmethod]
     #[pyo3(signature = (source, base_dir = None))]
-    fn from_toml(
-        py: Python<'_>,
-        source: &Bound<'_, PyAny>,
-        base_dir: Option<PathBuf>,
-    ) -> PyResult<Self> {
+    fn from_toml(py: Python<'_>, source: &Bound<'_, PyAny>, base_dir: Option<PathBuf>) -> PyResult<Self> {
         let src = self::source(source, base_dir)?;
         let engine = py
             .detach(|| -> Result<Engine, String> {
@@ -174,21 +153,13 @@ impl PyStudy {
     /// Design variable names, in the order `evaluate` takes them.
     #[getter]
     fn variable_names(&self) -> Vec<String> {
-        self.study()
-            .variables
-            .iter()
-            .map(|v| v.name.clone())
-            .collect()
+        self.study().variables.iter().map(|v| v.name.clone()).collect()
     }
 
     /// `(lower, upper)` per variable (e.g. scipy's `bounds`).
     #[getter]
     fn bounds(&self) -> Vec<(f64, f64)> {
-        self.study()
-            .variables
-            .iter()
-            .map(|v| (v.lower, v.upper))
-            .collect()
+        self.study().variables.iter().map(|v| (v.lower, v.upper)).collect()
     }
 
     /// Grid steps per variable (`None` where not given).
@@ -200,11 +171,7 @@ impl PyStudy {
     /// Motion names.
     #[getter]
     fn motion_names(&self) -> Vec<String> {
-        self.engine()
-            .motions
-            .iter()
-            .map(|m| m.name.clone())
-            .collect()
+        self.engine().motions.iter().map(|m| m.name.clone()).collect()
     }
 
     /// The objective kind (e.g. `joint_reaction_peak`); scores are ratios to the no-device
@@ -247,8 +214,7 @@ impl PyStudy {
             .detach(|| -> Result<_, String> {
                 let run = run_study(engine, None, &|_, _| {});
                 if let Some(dir) = &out {
-                    write_results(engine, &run, dir)
-                        .map_err(|e| format!("writing results to {}: {e}", dir.display()))?;
+                    write_results(engine, &run, dir).map_err(|e| format!("writing results to {}: {e}", dir.display()))?;
                 }
                 Ok(run)
             })
@@ -258,13 +224,7 @@ impl PyStudy {
         d.set_item("ids", run.rows.iter().map(|r| r.id).collect::<Vec<_>>())?;
         let xs: Vec<Vec<f64>> = run.rows.iter().map(|r| r.result.x.clone()).collect();
         d.set_item("x", array2(py, &xs, self.study().variables.len())?)?;
-        d.set_item(
-            "score",
-            array1(
-                py,
-                &run.rows.iter().map(|r| r.result.score).collect::<Vec<_>>(),
-            ),
-        )?;
+        d.set_item("score", array1(py, &run.rows.iter().map(|r| r.result.score).collect::<Vec<_>>()))?;
         d.set_item("excluded", run.excluded)?;
         match run.best {
             Some(b) => {

@@ -83,7 +83,8 @@ impl Results {
                 return Err(ReportError::Invalid(format!("results.csv line {}: {} fields, the header has {}", li + 2, f.len(), header.len())));
             }
             let num = |s: &str| -> f64 { parse_f64(s) };
-            let id: usize = f[0].trim().parse().map_err(|_| ReportError::Invalid(format!("results.csv line {}: design id `{}` is not a whole number", li + 2, f[0])))?;
+            let id: usize =
+                f[0].trim().parse().map_err(|_| ReportError::Invalid(format!("results.csv line {}: design id `{}` is not a whole number", li + 2, f[0])))?;
             let x = f[1..si].iter().map(|s| num(s)).collect();
             let score = num(&f[si]);
             let motions = f[si + 1..]
@@ -158,7 +159,10 @@ fn v3<'de, D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Vec<Vec<Vec
 type Nested4 = Vec<Vec<Vec<Vec<f64>>>>;
 
 fn v4<'de, D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Nested4, D::Error> {
-    Ok(Vec::<Vec<Vec<Vec<F>>>>::deserialize(d)?.into_iter().map(|r| r.into_iter().map(|c| c.into_iter().map(|v| v.into_iter().map(|f| f.0).collect()).collect()).collect()).collect())
+    Ok(Vec::<Vec<Vec<Vec<F>>>>::deserialize(d)?
+        .into_iter()
+        .map(|r| r.into_iter().map(|c| c.into_iter().map(|v| v.into_iter().map(|f| f.0).collect()).collect()).collect())
+        .collect())
 }
 
 /// The per-frame series of one design on one motion.
@@ -203,7 +207,11 @@ impl Series {
         let mut out = Vec::new();
         for (di, names) in self.interface_names.iter().enumerate() {
             for (k, n) in names.iter().enumerate() {
-                let mags: Vec<f64> = self.interfaces.iter().map(|fr| fr.get(di).and_then(|d| d.get(k)).map_or(f64::NAN, |f| f.iter().map(|c| c * c).sum::<f64>().sqrt())).collect();
+                let mags: Vec<f64> = self
+                    .interfaces
+                    .iter()
+                    .map(|fr| fr.get(di).and_then(|d| d.get(k)).map_or(f64::NAN, |f| f.iter().map(|c| c * c).sum::<f64>().sqrt()))
+                    .collect();
                 let (mut peak, mut at) = (0.0f64, f64::NAN);
                 for (fi, m) in mags.iter().enumerate() {
                     if *m > peak || at.is_nan() {
@@ -320,7 +328,9 @@ impl StudyInfo {
             .collect();
         let devices = arr("device")
             .iter()
-            .filter_map(|d| Some(DeviceInfo { name: d.get("name")?.as_str()?.to_string(), kind: d.get("kind").and_then(|k| k.as_str()).unwrap_or("").to_string() }))
+            .filter_map(|d| {
+                Some(DeviceInfo { name: d.get("name")?.as_str()?.to_string(), kind: d.get("kind").and_then(|k| k.as_str()).unwrap_or("").to_string() })
+            })
             .collect();
         let terms = objective
             .and_then(|o| o.get("terms"))
@@ -466,7 +476,11 @@ impl StudyOutput {
                 if st.terms.is_empty() || self.series.len() != self.results.motions.len() {
                     return None;
                 }
-                let per: Vec<f64> = self.series.iter().map(|s| st.terms.iter().map(|(k, w)| w * s.baseline_metrics.get(k).copied().flatten().unwrap_or(f64::NAN)).sum()).collect();
+                let per: Vec<f64> = self
+                    .series
+                    .iter()
+                    .map(|s| st.terms.iter().map(|(k, w)| w * s.baseline_metrics.get(k).copied().flatten().unwrap_or(f64::NAN)).sum())
+                    .collect();
                 let v = per.iter().sum::<f64>() / per.len().max(1) as f64;
                 v.is_finite().then_some(v)
             }

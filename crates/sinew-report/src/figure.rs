@@ -497,7 +497,9 @@ impl Figure for Panels {
                 let pts: Vec<(f64, f64)> = l.xs.iter().copied().zip(l.ys.iter().copied()).collect();
                 match l.stroke {
                     Stroke::Dots => {
-                        chart.draw_series(pts.iter().filter(|p| p.0.is_finite() && p.1.is_finite()).map(|&p| Circle::new(p, l.width, l.color.mix(0.7).filled())))?;
+                        chart.draw_series(
+                            pts.iter().filter(|p| p.0.is_finite() && p.1.is_finite()).map(|&p| Circle::new(p, l.width, l.color.mix(0.7).filled())),
+                        )?;
                     }
                     _ => {
                         let runs = pts.split(|p| !(p.0.is_finite() && p.1.is_finite())).filter(|r| !r.is_empty());

@@ -84,11 +84,16 @@ pub fn report_html(out: &StudyOutput, plots: &[Plot], warnings: &[String]) -> St
         esc(&name)
     );
     let _ = writeln!(h, "<h1>Design study <code>{}</code></h1>", esc(&name));
-    let mut meta = vec![format!("{} search", esc(&st.search)), format!("{} designs evaluated", res.designs.len()), format!("objective <code>{}</code>", esc(&objective))];
+    let mut meta =
+        vec![format!("{} search", esc(&st.search)), format!("{} designs evaluated", res.designs.len()), format!("objective <code>{}</code>", esc(&objective))];
     if let Some(j) = &st.joint {
         meta.push(format!("joint <code>{}</code>", esc(j)));
     }
-    meta.push(format!("motion{} {}", if res.motions.len() == 1 { "" } else { "s" }, res.motions.iter().map(|m| format!("<code>{}</code>", esc(m))).collect::<Vec<_>>().join(", ")));
+    meta.push(format!(
+        "motion{} {}",
+        if res.motions.len() == 1 { "" } else { "s" },
+        res.motions.iter().map(|m| format!("<code>{}</code>", esc(m))).collect::<Vec<_>>().join(", ")
+    ));
     if let Some(m) = &st.model {
         meta.push(format!("model <code>{}</code>", esc(m)));
     }
@@ -105,7 +110,10 @@ pub fn report_html(out: &StudyOutput, plots: &[Plot], warnings: &[String]) -> St
             let _ = writeln!(h, "<p class=\"meta\">Lower scores are better.</p>");
         }
     }
-    let _ = writeln!(h, "<nav><a href=\"#best\">Best design</a><a href=\"#plots\">Plots</a><a href=\"#top\">Top designs</a><a href=\"#settings\">Study settings</a></nav>");
+    let _ = writeln!(
+        h,
+        "<nav><a href=\"#best\">Best design</a><a href=\"#plots\">Plots</a><a href=\"#top\">Top designs</a><a href=\"#settings\">Study settings</a></nav>"
+    );
 
     // Warnings.
     let mut notes: Vec<String> = warnings.iter().map(|w| esc(w)).collect();
@@ -145,24 +153,54 @@ pub fn report_html(out: &StudyOutput, plots: &[Plot], warnings: &[String]) -> St
         };
         let _ = writeln!(h, "<div class=\"cards\">");
         let _ = writeln!(h, "<div class=\"card\"><div class=\"k\">design</div><div class=\"v\">#{}</div></div>", b.id);
-        let _ = writeln!(h, "<div class=\"card\"><div class=\"k\">score ({} = no device)</div><div class=\"v {cls}\">{}</div></div>", level.map(num).unwrap_or_else(|| "?".into()), num(b.score));
+        let _ = writeln!(
+            h,
+            "<div class=\"card\"><div class=\"k\">score ({} = no device)</div><div class=\"v {cls}\">{}</div></div>",
+            level.map(num).unwrap_or_else(|| "?".into()),
+            num(b.score)
+        );
         if let Some(l) = level.filter(|l| *l != 0.0) {
-            let _ = writeln!(h, "<div class=\"card\"><div class=\"k\">change of {} vs no device</div><div class=\"v {cls}\">{}</div></div>", esc(&objective), pct(b.score / l));
+            let _ = writeln!(
+                h,
+                "<div class=\"card\"><div class=\"k\">change of {} vs no device</div><div class=\"v {cls}\">{}</div></div>",
+                esc(&objective),
+                pct(b.score / l)
+            );
         }
         let _ = writeln!(h, "<div class=\"card\"><div class=\"k\">failed frames</div><div class=\"v\">{}</div></div>", num(b.failed_frames()));
         let _ = writeln!(h, "</div>");
-        let _ = writeln!(h, "<table id=\"best-variables\"><tr><th class=\"l\">variable</th><th>value</th><th class=\"l\">unit</th><th>range searched</th></tr>");
+        let _ =
+            writeln!(h, "<table id=\"best-variables\"><tr><th class=\"l\">variable</th><th>value</th><th class=\"l\">unit</th><th>range searched</th></tr>");
         for (i, v) in res.variables.iter().enumerate() {
             let info = st.variable(v);
             let unit = info.and_then(|i| i.unit.clone()).unwrap_or_default();
-            let range = info.and_then(|i| i.range).map(|r| format!("{} … {}{}", num(r[0]), num(r[1]), info.and_then(|i| i.steps).map(|s| format!(" ({s} steps)")).unwrap_or_default())).unwrap_or_default();
-            let _ = writeln!(h, "<tr><td class=\"l\"><code>{}</code></td><td>{}</td><td class=\"l\">{}</td><td>{}</td></tr>", esc(v), num(b.x[i]), esc(&unit), range);
+            let range = info
+                .and_then(|i| i.range)
+                .map(|r| format!("{} … {}{}", num(r[0]), num(r[1]), info.and_then(|i| i.steps).map(|s| format!(" ({s} steps)")).unwrap_or_default()))
+                .unwrap_or_default();
+            let _ = writeln!(
+                h,
+                "<tr><td class=\"l\"><code>{}</code></td><td>{}</td><td class=\"l\">{}</td><td>{}</td></tr>",
+                esc(v),
+                num(b.x[i]),
+                esc(&unit),
+                range
+            );
         }
         let _ = writeln!(h, "</table>");
         let _ = writeln!(h, "<table id=\"best-motions\"><tr><th class=\"l\">motion</th><th>{0} with device</th><th>{0} without</th><th>score</th><th>effort ratio</th><th>failed frames</th></tr>", esc(&objective));
         for (mi, m) in res.motions.iter().enumerate() {
             if let Some(c) = b.motions.get(mi) {
-                let _ = writeln!(h, "<tr><td class=\"l\"><code>{}</code></td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>", esc(m), num(c.value), num(c.baseline), num(c.score), num(c.effort_ratio), num(c.failed_frames));
+                let _ = writeln!(
+                    h,
+                    "<tr><td class=\"l\"><code>{}</code></td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
+                    esc(m),
+                    num(c.value),
+                    num(c.baseline),
+                    num(c.score),
+                    num(c.effort_ratio),
+                    num(c.failed_frames)
+                );
             }
         }
         let _ = writeln!(h, "</table>");
@@ -189,7 +227,15 @@ pub fn report_html(out: &StudyOutput, plots: &[Plot], warnings: &[String]) -> St
                 let _ = writeln!(h, "<table id=\"interfaces\"><tr><th class=\"l\">device</th><th class=\"l\">where</th><th>peak |F| (N)</th><th>at t (s)</th><th>mean |F| (N)</th><th>peak pressure (kPa)</th></tr>");
                 for (d, slot, peak, at, mean, pressure) in peaks {
                     let p = pressure.map(num).unwrap_or_else(|| "–".into());
-                    let _ = writeln!(h, "<tr><td class=\"l\"><code>{}</code></td><td class=\"l\"><code>{}</code></td><td>{}</td><td>{}</td><td>{}</td><td>{p}</td></tr>", esc(&d), esc(&slot), num(peak), num(at), num(mean));
+                    let _ = writeln!(
+                        h,
+                        "<tr><td class=\"l\"><code>{}</code></td><td class=\"l\"><code>{}</code></td><td>{}</td><td>{}</td><td>{}</td><td>{p}</td></tr>",
+                        esc(&d),
+                        esc(&slot),
+                        num(peak),
+                        num(at),
+                        num(mean)
+                    );
                 }
                 let _ = writeln!(h, "</table>");
             }

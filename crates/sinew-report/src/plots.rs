@@ -51,7 +51,12 @@ fn surface_of(out: &StudyOutput, i: usize, j: usize, value: &dyn Fn(&Design) -> 
     let gridded = !out.study.is_iterative() && ux.len() <= MAX_GRID && uy.len() <= MAX_GRID;
     let bins = |k: usize, u: &[f64]| -> (Vec<f64>, f64, f64) {
         let name = &out.results.variables[k];
-        let (lo, hi) = out.study.variable(name).and_then(|v| v.range).map(|r| (r[0].min(r[1]), r[0].max(r[1]))).unwrap_or((u.first().copied().unwrap_or(0.0), u.last().copied().unwrap_or(1.0)));
+        let (lo, hi) = out
+            .study
+            .variable(name)
+            .and_then(|v| v.range)
+            .map(|r| (r[0].min(r[1]), r[0].max(r[1])))
+            .unwrap_or((u.first().copied().unwrap_or(0.0), u.last().copied().unwrap_or(1.0)));
         let (lo, hi) = if hi > lo { (lo, hi) } else { (lo - 0.5, hi + 0.5) };
         let w = (hi - lo) / BINS as f64;
         ((0..BINS).map(|b| lo + (b as f64 + 0.5) * w).collect(), lo, w)
@@ -161,7 +166,11 @@ pub fn make_plots(out: &StudyOutput, plots_dir: &Path) -> (Vec<Plot>, Vec<String
             sub.push_str(&format!("; best per cell of a {BINS} x {BINS} binning"));
         }
         if let (false, true, Some(l)) = (crosses, lo.is_finite(), level) {
-            sub.push_str(&if hi <= l { format!("; every design is at or below the no-device level {lv}") } else { format!("; no design goes below the no-device level {lv}") });
+            sub.push_str(&if hi <= l {
+                format!("; every design is at or below the no-device level {lv}")
+            } else {
+                format!("; no design goes below the no-device level {lv}")
+            });
             let _ = l;
         }
         let marker = best.map(|b| ((b.x[i], b.x[j]), format!("best design #{}: score {}", b.id, fmt_num(b.score))));
@@ -203,7 +212,11 @@ pub fn make_plots(out: &StudyOutput, plots_dir: &Path) -> (Vec<Plot>, Vec<String
         };
         let caption = format!(
             "{} over {vi} and {vj}. {} The red circle marks the best design.",
-            if level == Some(1.0) { "Normalized cost (score = the objective with the device divided by its value without; 1 = no device, below 1 = the device helps)" } else { "Cost (score; lower is better)" },
+            if level == Some(1.0) {
+                "Normalized cost (score = the objective with the device divided by its value without; 1 = no device, below 1 = the device helps)"
+            } else {
+                "Cost (score; lower is better)"
+            },
             match (crosses, level) {
                 (true, _) => format!("The black line is the no-device level {lv}: designs on its low side beat no device."),
                 (false, Some(l)) if hi <= l => format!("Every design scores at or below the no-device level {lv}, so there is no level line."),
@@ -244,11 +257,20 @@ pub fn make_plots(out: &StudyOutput, plots_dir: &Path) -> (Vec<Plot>, Vec<String
             panel_size: (1000, 420),
             legend: vec![
                 LegendEntry { color: BEST, stroke, label: "score".into() },
-                LegendEntry { color: RGBColor(214, 39, 40), stroke: Stroke::Dots, label: best.map(|b| format!("best design #{}: score {}", b.id, fmt_num(b.score))).unwrap_or_default() },
+                LegendEntry {
+                    color: RGBColor(214, 39, 40),
+                    stroke: Stroke::Dots,
+                    label: best.map(|b| format!("best design #{}: score {}", b.id, fmt_num(b.score))).unwrap_or_default(),
+                },
                 LegendEntry { color: RGBColor(110, 110, 110), stroke: Stroke::Solid, label: level_label.clone() },
             ],
         };
-        sink.add(format!("score_{}", file_safe(&res.variables[0])), format!("Score over {}", res.variables[0]), "Score of each design against the single design variable; the grey line is the no-device level.".into(), fig);
+        sink.add(
+            format!("score_{}", file_safe(&res.variables[0])),
+            format!("Score over {}", res.variables[0]),
+            "Score of each design against the single design variable; the grey line is the no-device level.".into(),
+            fig,
+        );
     }
 
     // Failed frames.
@@ -323,7 +345,10 @@ pub fn make_plots(out: &StudyOutput, plots_dir: &Path) -> (Vec<Plot>, Vec<String
                 },
                 "rank".to_string(),
                 vec![Line { xs, ys: s, color: BEST, stroke: Stroke::Solid, width: 2 }],
-                vec![LegendEntry { color: BEST, stroke: Stroke::Solid, label: "score, sorted".into() }, LegendEntry { color: RGBColor(110, 110, 110), stroke: Stroke::Solid, label: level_label.clone() }],
+                vec![
+                    LegendEntry { color: BEST, stroke: Stroke::Solid, label: "score, sorted".into() },
+                    LegendEntry { color: RGBColor(110, 110, 110), stroke: Stroke::Solid, label: level_label.clone() },
+                ],
                 "Every grid design's score, sorted from best to worst: how many designs help, and how much the best ones differ.".to_string(),
             )
         };
@@ -368,12 +393,30 @@ fn series_plots(out: &StudyOutput, ms: &MotionSeries, best_id: &str, sink: &mut 
         };
         let col = PALETTE[di % PALETTE.len()];
         let ln = |k: usize| Line { xs: bs.time.clone(), ys: bs.device(dname, k).unwrap_or_default(), color: col, stroke: Stroke::Solid, width: 2 };
-        let mut panels = vec![Panel { title: force_label.split(' ').next().unwrap_or("").to_string(), y_label: force_label.into(), lines: vec![ln(0)], y_range: None, hline: Some(0.0) }];
+        let mut panels = vec![Panel {
+            title: force_label.split(' ').next().unwrap_or("").to_string(),
+            y_label: force_label.into(),
+            lines: vec![ln(0)],
+            y_range: None,
+            hline: Some(0.0),
+        }];
         let length = ln(1);
         if length.ys.iter().any(|v| *v != 0.0 && v.is_finite()) {
-            panels.push(Panel { title: length_label.split(" (").next().unwrap_or("").to_string(), y_label: length_label.into(), lines: vec![length], y_range: None, hline: None });
+            panels.push(Panel {
+                title: length_label.split(" (").next().unwrap_or("").to_string(),
+                y_label: length_label.into(),
+                lines: vec![length],
+                y_range: None,
+                hline: None,
+            });
         }
-        panels.push(Panel { title: "power absorbed by the device (+) / delivered (−)".into(), y_label: "power (W)".into(), lines: vec![ln(3)], y_range: None, hline: Some(0.0) });
+        panels.push(Panel {
+            title: "power absorbed by the device (+) / delivered (−)".into(),
+            y_label: "power (W)".into(),
+            lines: vec![ln(3)],
+            y_range: None,
+            hline: Some(0.0),
+        });
         // Interface loads (attachments, straps, cuffs, wrap surfaces): |F| per slot.
         let mut legend = vec![LegendEntry { color: col, stroke: Stroke::Solid, label: format!("{dname}, best design {best_id}") }];
         if let Some(slots) = bs.interface_names.get(di).filter(|s| !s.is_empty()) {
@@ -381,8 +424,18 @@ fn series_plots(out: &StudyOutput, ms: &MotionSeries, best_id: &str, sink: &mut 
                 .iter()
                 .enumerate()
                 .map(|(k, _)| {
-                    let ys = bs.interfaces.iter().map(|fr| fr.get(di).and_then(|d| d.get(k)).map_or(f64::NAN, |f| f.iter().map(|c| c * c).sum::<f64>().sqrt())).collect();
-                    Line { xs: bs.time.clone(), ys, color: PALETTE[(di + 1 + k) % PALETTE.len()], stroke: if k % 2 == 0 { Stroke::Solid } else { Stroke::Dashed }, width: 2 }
+                    let ys = bs
+                        .interfaces
+                        .iter()
+                        .map(|fr| fr.get(di).and_then(|d| d.get(k)).map_or(f64::NAN, |f| f.iter().map(|c| c * c).sum::<f64>().sqrt()))
+                        .collect();
+                    Line {
+                        xs: bs.time.clone(),
+                        ys,
+                        color: PALETTE[(di + 1 + k) % PALETTE.len()],
+                        stroke: if k % 2 == 0 { Stroke::Solid } else { Stroke::Dashed },
+                        width: 2,
+                    }
                 })
                 .collect();
             for (k, n) in slots.iter().enumerate() {
@@ -393,7 +446,12 @@ fn series_plots(out: &StudyOutput, ms: &MotionSeries, best_id: &str, sink: &mut 
         let peak = bs.device(dname, 0).unwrap_or_default().iter().filter(|v| v.is_finite()).fold(0.0f64, |a, v| a.max(v.abs()));
         let fig = Panels {
             title: format!("Device '{dname}' on motion '{m}'"),
-            subtitle: format!("{} with the best design {best_id}; peak {} {}", if kind.is_empty() { "device" } else { kind }, fmt_num(peak), force_label.rsplit('(').next().unwrap_or("").trim_end_matches(')')),
+            subtitle: format!(
+                "{} with the best design {best_id}; peak {} {}",
+                if kind.is_empty() { "device" } else { kind },
+                fmt_num(peak),
+                force_label.rsplit('(').next().unwrap_or("").trim_end_matches(')')
+            ),
             x_label: "time (s)".into(),
             panels,
             columns: 1,
@@ -409,13 +467,29 @@ fn series_plots(out: &StudyOutput, ms: &MotionSeries, best_id: &str, sink: &mut 
     }
 
     // Muscle activations (actuator controls; devices' own controls are shown above).
-    let names: Vec<String> = if !b0.control_names.is_empty() { b0.control_names.clone() } else { bs.control_names.iter().filter(|n| !bs.device_names.contains(n)).cloned().collect() };
+    let names: Vec<String> = if !b0.control_names.is_empty() {
+        b0.control_names.clone()
+    } else {
+        bs.control_names.iter().filter(|n| !bs.device_names.contains(n)).cloned().collect()
+    };
     if !names.is_empty() {
-        let data: Vec<(String, Vec<f64>, Vec<f64>)> = names.iter().map(|n| (n.clone(), b0.control(n).unwrap_or_default(), bs.control(n).unwrap_or_default())).collect();
+        let data: Vec<(String, Vec<f64>, Vec<f64>)> =
+            names.iter().map(|n| (n.clone(), b0.control(n).unwrap_or_default(), bs.control(n).unwrap_or_default())).collect();
         let in_unit = |v: &[f64]| v.iter().filter(|x| x.is_finite()).all(|x| (-1e-6..=1.0 + 1e-6).contains(x));
-        let shared_max = data.iter().filter(|(_, a, b)| in_unit(a) && in_unit(b)).flat_map(|(_, a, b)| a.iter().chain(b.iter())).filter(|x| x.is_finite()).fold(0.0f64, |a, &x| a.max(x));
+        let shared_max = data
+            .iter()
+            .filter(|(_, a, b)| in_unit(a) && in_unit(b))
+            .flat_map(|(_, a, b)| a.iter().chain(b.iter()))
+            .filter(|x| x.is_finite())
+            .fold(0.0f64, |a, &x| a.max(x));
         let shared = (0.0, (shared_max * 1.06).max(0.05));
-        let cols = if names.len() <= 4 { names.len() } else if names.len() <= 16 { 4 } else { 5 };
+        let cols = if names.len() <= 4 {
+            names.len()
+        } else if names.len() <= 16 {
+            4
+        } else {
+            5
+        };
         let mean = |v: &[f64]| {
             let f: Vec<f64> = v.iter().copied().filter(|x| x.is_finite()).collect();
             if f.is_empty() {
@@ -438,7 +512,13 @@ fn series_plots(out: &StudyOutput, ms: &MotionSeries, best_id: &str, sink: &mut 
                 hline: None,
             })
             .collect();
-        let pw = if cols <= 3 { 440 } else if cols == 4 { 340 } else { 280 };
+        let pw = if cols <= 3 {
+            440
+        } else if cols == 4 {
+            340
+        } else {
+            280
+        };
         let fig = Panels {
             title: format!("Muscle activations on motion '{m}'"),
             subtitle: format!("{} actuators; each title gives the mean activation without → with the device; panels share one y axis", names.len()),

@@ -23,25 +23,12 @@ pub(crate) struct CallKey([u64; 13]);
 impl CallKey {
     /// Key of a call with these arguments and memory value `prev_c1`.
     #[inline]
-    pub(crate) fn new(
-        shape: &WrapShape,
-        quadrant: Quadrant,
-        method: WrapMethod,
-        p1: &Vec3,
-        p2: &Vec3,
-        single_wrap: bool,
-        prev_c1: &Option<Vec3>,
-    ) -> CallKey {
+    pub(crate) fn new(shape: &WrapShape, quadrant: Quadrant, method: WrapMethod, p1: &Vec3, p2: &Vec3, single_wrap: bool, prev_c1: &Option<Vec3>) -> CallKey {
         let (kind, dims) = match *shape {
             WrapShape::Cylinder { radius_m, length_m } => (0u64, [radius_m, length_m, 0.0]),
             WrapShape::Sphere { radius_m } => (1, [radius_m, 0.0, 0.0]),
-            WrapShape::Ellipsoid { dimensions_m } => {
-                (2, [dimensions_m[0], dimensions_m[1], dimensions_m[2]])
-            }
-            WrapShape::Torus {
-                inner_radius_m,
-                outer_radius_m,
-            } => (3, [inner_radius_m, outer_radius_m, 0.0]),
+            WrapShape::Ellipsoid { dimensions_m } => (2, [dimensions_m[0], dimensions_m[1], dimensions_m[2]]),
+            WrapShape::Torus { inner_radius_m, outer_radius_m } => (3, [inner_radius_m, outer_radius_m, 0.0]),
         };
         let quad = match quadrant {
             Quadrant::All => 0u64,
@@ -53,11 +40,7 @@ impl CallKey {
             WrapMethod::Axial => 2,
         };
         let c1 = prev_c1.unwrap_or_else(Vec3::zeros);
-        let tag = kind
-            | quad << 2
-            | method << 12
-            | (single_wrap as u64) << 14
-            | (prev_c1.is_some() as u64) << 15;
+        let tag = kind | quad << 2 | method << 12 | (single_wrap as u64) << 14 | (prev_c1.is_some() as u64) << 15;
         CallKey([
             tag,
             dims[0].to_bits(),

@@ -29,8 +29,7 @@
 //! only when their arguments change (see `Memo`); the numbers are OpenSim's.
 
 use crate::math::{
-    closest_point_on_line, dist_sq_point_to_line, dsign, intersect_line_with_direction,
-    intersect_lines, intersect_segment_plane, normalize_or_zero, unit,
+    closest_point_on_line, dist_sq_point_to_line, dsign, intersect_line_with_direction, intersect_lines, intersect_segment_plane, normalize_or_zero, unit,
 };
 use crate::{Raw, Side, Vec3, WrapStatus};
 
@@ -52,14 +51,7 @@ fn axis_dir() -> Vec3 {
 }
 
 /// Wrap `p1 -> p2` over the cylinder (cylinder frame, m).
-pub(crate) fn wrap(
-    radius: f64,
-    length: f64,
-    side: Side,
-    p1: &Vec3,
-    p2: &Vec3,
-    single_wrap: bool,
-) -> Raw {
+pub(crate) fn wrap(radius: f64, length: f64, side: Side, p1: &Vec3, p2: &Vec3, single_wrap: bool) -> Raw {
     let p0 = axis_origin();
     let dn = axis_dir();
     let r_sq = radius * radius;
@@ -239,12 +231,7 @@ pub(crate) fn wrap(
     }
 
     let len = spiral_path(radius, p1, p2, long_wrap, single_wrap, &mut r1, &mut r2);
-    Raw {
-        status,
-        r1,
-        r2,
-        length: len,
-    }
+    Raw { status, r1, r2, length: len }
 }
 
 /// `SimTK::UnitVec3(v)`: divides by the norm (no zero check; NaN for zero input,
@@ -273,11 +260,7 @@ fn candidates(radius: f64, p: &Vec3, pa: &Vec3, dn: &Vec3) -> (Vec3, Vec3, f64) 
 #[inline]
 fn spiral_point(r1: &Vec3, sense: f64, theta: f64, axial: f64, t: f64, memo: &mut Memo) -> Vec3 {
     let (s, c) = memo.get(sense * t * theta, 0.0, |angle, _| angle.sin_cos());
-    Vec3::new(
-        c * r1[0] - s * r1[1],
-        s * r1[0] + c * r1[1],
-        r1[2] + t * axial,
-    )
+    Vec3::new(c * r1[0] - s * r1[1], s * r1[0] + c * r1[1], r1[2] + t * axial)
 }
 
 /// The last arguments and value of a pure function, so that the refinement loop
@@ -306,30 +289,19 @@ impl Memo {
 
 /// Length of the helix between `r1` and `r2`; runs the tangency refinement
 /// (which moves `r1`, `r2`) when `single_wrap` is false.
-fn spiral_path(
-    radius: f64,
-    p1: &Vec3,
-    p2: &Vec3,
-    far_side_wrap: bool,
-    single_wrap: bool,
-    r1: &mut Vec3,
-    r2: &mut Vec3,
-) -> f64 {
+fn spiral_path(radius: f64, p1: &Vec3, p2: &Vec3, far_side_wrap: bool, single_wrap: bool, r1: &mut Vec3, r2: &mut Vec3) -> f64 {
     let p0 = axis_origin();
     let dn = axis_dir();
     let sense = if far_side_wrap { -1.0 } else { 1.0 };
     let mut iterations = 0;
-    let (mut atan2_memo, mut w1_memo, mut w2_memo) =
-        (Memo::default(), Memo::default(), Memo::default());
+    let (mut atan2_memo, mut w1_memo, mut w2_memo) = (Memo::default(), Memo::default(), Memo::default());
     loop {
         let (r1a, _) = closest_point_on_line(r1, &p0, &dn);
         let (r2a, _) = closest_point_on_line(r2, &p0, &dn);
         let axial = (r2a - r1a).dot(&dn);
         let uu = *r1 - r1a;
         let vv = *r2 - r2a;
-        let (mut theta, _) = atan2_memo.get(uu.cross(&vv).dot(&dn), uu.dot(&vv), |y, x| {
-            (y.atan2(x), 0.0)
-        });
+        let (mut theta, _) = atan2_memo.get(uu.cross(&vv).dot(&dn), uu.dot(&vv), |y, x| (y.atan2(x), 0.0));
         if far_side_wrap {
             theta = 2.0 * std::f64::consts::PI - theta;
         }
@@ -377,11 +349,7 @@ fn adjust_tangent_point(pt: &Vec3, r: &mut Vec3, w: &Vec3) -> bool {
         // arithmetic `sqrt(dz * dz) == |dz|` without under/overflow), so its unit
         // vector needs no square root.
         let dz = wa[2] - pa[2];
-        let gen_dir = if dz.abs() >= f64::EPSILON {
-            Vec3::new(0.0, 0.0, dz * (1.0 / dz.abs()))
-        } else {
-            Vec3::zeros()
-        };
+        let gen_dir = if dz.abs() >= f64::EPSILON { Vec3::new(0.0, 0.0, dz * (1.0 / dz.abs())) } else { Vec3::zeros() };
         match intersect_line_with_direction(pt, w, &pa, &gen_dir) {
             Some(x) => {
                 *r += (x - *r) * 1.5;
@@ -450,23 +418,12 @@ mod tests {
         }
         assert!(near > 10_000);
         // acos is NaN outside [-1, 1]: OpenSim's comparison is false.
-        for (x, y) in [
-            (1.0 + f64::EPSILON, 0.0),
-            (0.3, -1.0 - f64::EPSILON),
-            (f64::NAN, 0.5),
-            (2.0, -2.0),
-        ] {
+        for (x, y) in [(1.0 + f64::EPSILON, 0.0), (0.3, -1.0 - f64::EPSILON), (f64::NAN, 0.5), (2.0, -2.0)] {
             assert_eq!(tangency_exceeded(x, y), acos_form(x, y));
             assert!(!tangency_exceeded(x, y));
         }
         // End points of the range and far-apart angles.
-        for (x, y) in [
-            (1.0, -1.0),
-            (1.0, 1.0),
-            (-1.0, -1.0),
-            (0.0, -1.0),
-            (1.0, 0.0),
-        ] {
+        for (x, y) in [(1.0, -1.0), (1.0, 1.0), (-1.0, -1.0), (0.0, -1.0), (1.0, 0.0)] {
             assert_eq!(tangency_exceeded(x, y), acos_form(x, y), "{x} {y}");
         }
     }
@@ -492,34 +449,20 @@ mod tests {
         let d = p1.norm();
         let ang_total = (p1.dot(&p2) / (d * d)).acos();
         let arc = r * (ang_total - 2.0 * (r / d).acos());
-        assert!(
-            (res.length - arc).abs() < 1e-14,
-            "{} vs {}",
-            res.length,
-            arc
-        );
+        assert!((res.length - arc).abs() < 1e-14, "{} vs {}", res.length, arc);
     }
 
     #[test]
     fn misses_and_inside() {
         let p1 = Vec3::new(-0.2, 0.1, 0.0);
         let p2 = Vec3::new(0.2, 0.1, 0.0);
-        assert_eq!(
-            wrap(0.05, 1.0, side_all(), &p1, &p2, true).status,
-            WrapStatus::NoWrap
-        );
+        assert_eq!(wrap(0.05, 1.0, side_all(), &p1, &p2, true).status, WrapStatus::NoWrap);
         let p1 = Vec3::new(-0.02, 0.0, 0.0);
-        assert_eq!(
-            wrap(0.05, 1.0, side_all(), &p1, &p2, true).status,
-            WrapStatus::InsideRadius
-        );
+        assert_eq!(wrap(0.05, 1.0, side_all(), &p1, &p2, true).status, WrapStatus::InsideRadius);
         // Beyond the axial extent of the cylinder.
         let p1 = Vec3::new(-0.2, 0.01, 0.8);
         let p2 = Vec3::new(0.2, 0.01, 0.9);
-        assert_eq!(
-            wrap(0.05, 1.0, side_all(), &p1, &p2, true).status,
-            WrapStatus::NoWrap
-        );
+        assert_eq!(wrap(0.05, 1.0, side_all(), &p1, &p2, true).status, WrapStatus::NoWrap);
     }
 
     #[test]
@@ -544,12 +487,7 @@ mod tests {
         let planar = t1 + arc + t2;
         let axial = p2[2] - p1[2];
         let exact = (planar * planar + axial * axial).sqrt();
-        assert!(
-            (total(&b) - exact).abs() < 1e-6,
-            "refined {} exact {}",
-            total(&b),
-            exact
-        );
+        assert!((total(&b) - exact).abs() < 1e-6, "refined {} exact {}", total(&b), exact);
         assert!(total(&a) >= exact - 1e-9);
         for x in [&a, &b] {
             let rr1 = (x.r1[0].powi(2) + x.r1[1].powi(2)).sqrt();
@@ -585,10 +523,7 @@ mod tests {
         let plus_y = Side { axis: 1, sign: 1 };
         // Both ends on the +y side, line misses: +y quadrant -> the line is
         // outside and on the active side: no wrap.
-        assert_eq!(
-            wrap(r, 1.0, plus_y, &p1, &p2, true).status,
-            WrapStatus::NoWrap
-        );
+        assert_eq!(wrap(r, 1.0, plus_y, &p1, &p2, true).status, WrapStatus::NoWrap);
         // -y quadrant: both ends off the active side -> OpenSim still wraps, the
         // long way around the -y side (planar, so the arc is exact).
         let res = wrap(r, 1.0, minus_y, &p1, &p2, true);
@@ -597,12 +532,7 @@ mod tests {
         let d = p1.norm();
         let bottom = 2.0 * PI - (p1.dot(&p2) / (d * d)).acos();
         let arc = r * (bottom - 2.0 * (r / d).acos());
-        assert!(
-            (res.length - arc).abs() < 1e-12,
-            "{} vs {}",
-            res.length,
-            arc
-        );
+        assert!((res.length - arc).abs() < 1e-12, "{} vs {}", res.length, arc);
         // Ends on opposite sides of the x quadrant plane.
         let p1 = Vec3::new(-0.2, 0.02, 0.0);
         let p2 = Vec3::new(0.2, 0.02, 0.0);

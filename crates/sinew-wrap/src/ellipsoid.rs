@@ -145,11 +145,7 @@ impl Ell {
             let pr = p * r;
             let qr = qq * r;
             let pqr = p * qq * r;
-            let fp = 2.0
-                * (pqr * (qr + pr + pq)
-                    - a2u2 * qr * (qq + r)
-                    - b2v2 * pr * (p + r)
-                    - c2w2 * pq * (p + qq));
+            let fp = 2.0 * (pqr * (qr + pr + pq) - a2u2 * qr * (qq + r) - b2v2 * pr * (p + r) - c2w2 * pq * (p + qq));
             t -= f / fp;
         }
         false
@@ -179,9 +175,7 @@ impl Ell {
                 let tt = (i0 + k.min(n - 1)) as f64 / NUM_FAN_SAMPLES as f64;
                 *s = r1 + r1r2 * tt;
             }
-            let general = samples[..n]
-                .iter()
-                .all(|q| !(0..3).any(|j| near_zero(q[j])));
+            let general = samples[..n].iter().all(|q| !(0..3).any(|j| near_zero(q[j])));
             let mut found = [None; LANES];
             if general {
                 found = self.newton_lanes(&samples);
@@ -235,11 +229,7 @@ impl Ell {
             a2u2[k] = a2 * (uk * uk);
             b2v2[k] = b2 * (vk * vk);
             c2w2[k] = c2 * (wk * wk);
-            t[k] = if (uk / a) * (uk / a) + (vk / b) * (vk / b) + (wk / c) * (wk / c) < 1.0 {
-                0.0
-            } else {
-                max * (uk * uk + vk * vk + wk * wk).sqrt()
-            };
+            t[k] = if (uk / a) * (uk / a) + (vk / b) * (vk / b) + (wk / c) * (wk / c) < 1.0 { 0.0 } else { max * (uk * uk + vk * vk + wk * wk).sqrt() };
         }
         // All-ones bits for lanes whose iteration has converged (their `t` is
         // frozen); bit masks instead of `bool`s so that the selects vectorize.
@@ -259,11 +249,7 @@ impl Ell {
                 let pr = p * r;
                 let qr = qq * r;
                 let pqr = p * qq * r;
-                fp[k] = 2.0
-                    * (pqr * (qr + pr + pq)
-                        - a2u2[k] * qr * (qq + r)
-                        - b2v2[k] * pr * (p + r)
-                        - c2w2[k] * pq * (p + qq));
+                fp[k] = 2.0 * (pqr * (qr + pr + pq) - a2u2[k] * qr * (qq + r) - b2v2[k] * pr * (p + r) - c2w2[k] * pq * (p + qq));
             }
             let mut all = !0u64;
             for k in 0..LANES {
@@ -298,11 +284,7 @@ fn closest_on_ellipse(a: f64, b: f64, u: f64, v: f64) -> (f64, f64) {
     let near_x = near_zero(u);
     let near_y = near_zero(v);
     if near_x && near_y {
-        return if a < b {
-            (if u < 0.0 { -a } else { a }, v)
-        } else {
-            (u, if v < 0.0 { -b } else { b })
-        };
+        return if a < b { (if u < 0.0 { -a } else { a }, v) } else { (u, if v < 0.0 { -b } else { b }) };
     }
     if near_x {
         if a >= b || v.abs() >= b - a2 / b {
@@ -346,14 +328,7 @@ fn closest_on_ellipse(a: f64, b: f64, u: f64, v: f64) -> (f64, f64) {
 
 /// Wrap `p1 -> p2` (ellipsoid frame, m). `prev_c1` is the memory of the last
 /// surface point `c1` (scaled units), used only if a closest-point iteration fails.
-pub(crate) fn wrap(
-    dims: &Vec3,
-    side: Side,
-    method: WrapMethod,
-    p1_m: &Vec3,
-    p2_m: &Vec3,
-    prev_c1: &mut Option<Vec3>,
-) -> Raw {
+pub(crate) fn wrap(dims: &Vec3, side: Side, method: WrapMethod, p1_m: &Vec3, p2_m: &Vec3, prev_c1: &mut Option<Vec3>) -> Raw {
     let factor = 3.0 / (dims[0] + dims[1] + dims[2]);
     let p1 = p1_m * factor;
     let p2 = p2_m * factor;
@@ -518,12 +493,7 @@ pub(crate) fn wrap(
         }
     }
 
-    Raw {
-        status: WrapStatus::MandatoryWrap,
-        r1: r1 / factor,
-        r2: r2 / factor,
-        length: path.length / factor,
-    }
+    Raw { status: WrapStatus::MandatoryWrap, r1: r1 / factor, r2: r2 / factor, length: path.length / factor }
 }
 
 /// Residuals of the tangent-point equations for point `r` and plane offset `d`.
@@ -617,11 +587,7 @@ fn tangent_point(pe: f64, r: &mut Vec3, p: &Vec3, a: &Vec3, vs: &Vec3, vs4: f64)
         dedth[(3, 3)] = 1.0;
 
         let pcos = unit(&(p - *r)).dot(&pm);
-        let dd = if pcos > 0.1 {
-            1.0 - pcos.powf(100.0)
-        } else {
-            1.0
-        };
+        let dd = if pcos > 0.1 { 1.0 - pcos.powf(100.0) } else { 1.0 };
 
         let mut v = Vector4::<f64>::zeros();
         for i in 0..4 {
@@ -705,33 +671,15 @@ struct Polyline {
     w2: Vec3,
 }
 
-fn polyline(
-    r1: &Vec3,
-    r2: &Vec3,
-    a: &Vec3,
-    vs: &Vec3,
-    vs4: f64,
-    far_side: bool,
-    factor: f64,
-) -> Polyline {
+fn polyline(r1: &Vec3, r2: &Vec3, a: &Vec3, vs: &Vec3, vs4: f64, far_side: bool, factor: f64) -> Polyline {
     let len = (r1 - r2).norm() / factor;
     if len < DESIRED_SEG_LENGTH {
-        return Polyline {
-            length: len * factor,
-            n_points: 2,
-            w1: *r1,
-            w2: *r2,
-        };
+        return Polyline { length: len * factor, n_points: 2, w1: *r1, w2: *r2 };
     }
     let mut n = (len / DESIRED_SEG_LENGTH) as usize;
     if n == 0 {
         // Unreachable for len >= 1 mm; kept as in OpenSim (length in metres).
-        return Polyline {
-            length: len,
-            n_points: 2,
-            w1: *r1,
-            w2: *r2,
-        };
+        return Polyline { length: len, n_points: 2, w1: *r1, w2: *r2 };
     }
     if n > 499 {
         n = 499;
@@ -749,11 +697,7 @@ fn polyline(
     let ar1 = unit(&(r1 - a0));
     let ar2 = unit(&(r2 - a0));
     let phi0 = ar1.dot(&ar2).clamp(-1.0, 1.0).acos();
-    let dphi = if far_side {
-        -(2.0 * PI - phi0) / n as f64
-    } else {
-        phi0 / n as f64
-    };
+    let dphi = if far_side { -(2.0 * PI - phi0) / n as f64 } else { phi0 / n as f64 };
     let vsz = unit(&ar1.cross(&ar2));
     let vsy = vsz.cross(&ar1);
 
@@ -782,12 +726,7 @@ fn polyline(
         prev = pt;
     }
     length += (r2 - prev).norm();
-    Polyline {
-        length,
-        n_points: n + 1,
-        w1,
-        w2,
-    }
+    Polyline { length, n_points: n + 1, w1, w2 }
 }
 
 #[cfg(test)]
@@ -798,10 +737,7 @@ mod tests {
 
     #[test]
     fn closest_point_on_sphere_and_ellipse() {
-        let ell = Ell {
-            a: Vec3::new(1.0, 1.0, 1.0),
-            dims: Vec3::new(1.0, 1.0, 1.0),
-        };
+        let ell = Ell { a: Vec3::new(1.0, 1.0, 1.0), dims: Vec3::new(1.0, 1.0, 1.0) };
         let q = Vec3::new(0.3, 0.8, 1.2);
         let mut out = Vec3::zeros();
         assert!(ell.closest(&q, &mut out, -1));
@@ -815,10 +751,7 @@ mod tests {
         let d = (u - x, v - y);
         assert!((n.0 * d.1 - n.1 * d.0).abs() < 1e-9);
         // General ellipsoid: on the surface, normal parallel to q - x.
-        let ell = Ell {
-            a: Vec3::new(1.2, 0.8, 1.0),
-            dims: Vec3::new(1.2, 0.8, 1.0),
-        };
+        let ell = Ell { a: Vec3::new(1.2, 0.8, 1.0), dims: Vec3::new(1.2, 0.8, 1.0) };
         let q = Vec3::new(0.9, -0.7, 1.1);
         assert!(ell.closest(&q, &mut out, -1));
         let e: f64 = (0..3).map(|i| (out[i] / ell.a[i]).powi(2)).sum();
@@ -843,12 +776,7 @@ mod tests {
             assert!((res.r1 - s.r1).norm() < 2e-4, "{:?} {:?}", res.r1, s.r1);
             assert!((res.r2 - s.r2).norm() < 2e-4);
             let tot = |x: &Raw| (p1 - x.r1).norm() + x.length + (x.r2 - p2).norm();
-            assert!(
-                (tot(&res) - tot(&s)).abs() < 1e-5,
-                "{} {}",
-                tot(&res),
-                tot(&s)
-            );
+            assert!((tot(&res) - tot(&s)).abs() < 1e-5, "{} {}", tot(&res), tot(&s));
         }
     }
 
@@ -856,23 +784,9 @@ mod tests {
     fn no_wrap_and_inside() {
         let dims = Vec3::new(0.05, 0.08, 0.1);
         let mut mem = None;
-        let res = wrap(
-            &dims,
-            ALL,
-            WrapMethod::Hybrid,
-            &Vec3::new(-0.2, 0.09, 0.0),
-            &Vec3::new(0.2, 0.09, 0.0),
-            &mut mem,
-        );
+        let res = wrap(&dims, ALL, WrapMethod::Hybrid, &Vec3::new(-0.2, 0.09, 0.0), &Vec3::new(0.2, 0.09, 0.0), &mut mem);
         assert_eq!(res.status, WrapStatus::NoWrap);
-        let res = wrap(
-            &dims,
-            ALL,
-            WrapMethod::Hybrid,
-            &Vec3::new(0.0, 0.0, 0.05),
-            &Vec3::new(0.2, 0.09, 0.0),
-            &mut mem,
-        );
+        let res = wrap(&dims, ALL, WrapMethod::Hybrid, &Vec3::new(0.0, 0.0, 0.05), &Vec3::new(0.2, 0.09, 0.0), &mut mem);
         assert_eq!(res.status, WrapStatus::InsideRadius);
     }
 
@@ -915,16 +829,9 @@ mod tests {
         let mut rnd = crate::test_uniform(0x1234_5678_9abc_def1);
         let mut n = 0;
         for k in 0..300 {
-            let dims = Vec3::new(
-                0.03 + 0.05 * rnd().abs(),
-                0.03 + 0.08 * rnd().abs(),
-                0.03 + 0.1 * rnd().abs(),
-            );
+            let dims = Vec3::new(0.03 + 0.05 * rnd().abs(), 0.03 + 0.08 * rnd().abs(), 0.03 + 0.1 * rnd().abs());
             let factor = 3.0 / (dims[0] + dims[1] + dims[2]);
-            let ell = Ell {
-                a: dims * factor,
-                dims,
-            };
+            let ell = Ell { a: dims * factor, dims };
             let mut r1 = ell.radial(&Vec3::new(rnd(), rnd(), rnd()));
             let mut r2 = ell.radial(&Vec3::new(rnd(), rnd(), rnd()));
             match k % 5 {
@@ -947,11 +854,7 @@ mod tests {
             let lanes = ell.fan_sum(&r1, &r1r2);
             let seq = fan_sum_sequential(&ell, &r1, &r1r2);
             for i in 0..3 {
-                assert_eq!(
-                    lanes[i].to_bits(),
-                    seq[i].to_bits(),
-                    "case {k}: {lanes:?} {seq:?}"
-                );
+                assert_eq!(lanes[i].to_bits(), seq[i].to_bits(), "case {k}: {lanes:?} {seq:?}");
             }
             n += 1;
         }

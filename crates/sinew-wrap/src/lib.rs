@@ -75,12 +75,7 @@ pub struct WrapResult {
 impl WrapResult {
     /// A non-wrapping result with the given status (`r1 = p1`, `r2 = p2`, length 0).
     pub fn not_wrapped(status: WrapStatus, p1: &Vec3, p2: &Vec3) -> Self {
-        WrapResult {
-            status,
-            r1: *p1,
-            r2: *p2,
-            length_m: 0.0,
-        }
+        WrapResult { status, r1: *p1, r2: *p2, length_m: 0.0 }
     }
 
     /// Total wrapped length `|p1 - r1| + length_m + |r2 - p2|` of the segment, m.
@@ -151,10 +146,7 @@ impl Side {
     pub(crate) fn from_quadrant(q: Quadrant) -> Side {
         match q {
             Quadrant::All => Side { axis: 0, sign: 0 },
-            Quadrant::Axis { axis, positive } if axis <= 2 => Side {
-                axis: axis as usize,
-                sign: if positive { 1 } else { -1 },
-            },
+            Quadrant::Axis { axis, positive } if axis <= 2 => Side { axis: axis as usize, sign: if positive { 1 } else { -1 } },
             Quadrant::Axis { .. } => Side { axis: 0, sign: 0 },
         }
     }
@@ -174,12 +166,7 @@ pub(crate) struct Raw {
 
 impl Raw {
     pub(crate) fn none(status: WrapStatus) -> Raw {
-        Raw {
-            status,
-            r1: Vec3::zeros(),
-            r2: Vec3::zeros(),
-            length: 0.0,
-        }
+        Raw { status, r1: Vec3::zeros(), r2: Vec3::zeros(), length: 0.0 }
     }
 }
 
@@ -196,26 +183,10 @@ impl Raw {
 ///
 /// Returns the status, the tangent points `r1` (nearer `p1`) and `r2` in the
 /// same frame, and the on-surface length between them (m).
-pub fn wrap_segment(
-    shape: &WrapShape,
-    quadrant: Quadrant,
-    method: WrapMethod,
-    p1: &Vec3,
-    p2: &Vec3,
-    single_wrap: bool,
-    memory: &mut WrapMemory,
-) -> WrapResult {
+pub fn wrap_segment(shape: &WrapShape, quadrant: Quadrant, method: WrapMethod, p1: &Vec3, p2: &Vec3, single_wrap: bool, memory: &mut WrapMemory) -> WrapResult {
     // A repeated call (same arguments and memory value, bitwise) returns the
     // remembered result and memory update (see `call_cache`).
-    let key = call_cache::CallKey::new(
-        shape,
-        quadrant,
-        method,
-        p1,
-        p2,
-        single_wrap,
-        &memory.prev_c1,
-    );
+    let key = call_cache::CallKey::new(shape, quadrant, method, p1, p2, single_wrap, &memory.prev_c1);
     if let Some(call) = memory.cache.get(&key) {
         let (result, prev_c1) = (call.result, call.prev_c1_after);
         memory.prev_c1 = prev_c1;
@@ -225,25 +196,13 @@ pub fn wrap_segment(
         return result;
     }
     let result = compute_wrap(shape, quadrant, method, p1, p2, single_wrap, memory);
-    memory.cache.insert(call_cache::CachedCall {
-        key,
-        result,
-        prev_c1_after: memory.prev_c1,
-    });
+    memory.cache.insert(call_cache::CachedCall { key, result, prev_c1_after: memory.prev_c1 });
     result
 }
 
 /// [`wrap_segment`] without the call cache. Reads `memory.prev_c1` and updates it
 /// (ellipsoid), and stores the tangent points of a wrapped result.
-fn compute_wrap(
-    shape: &WrapShape,
-    quadrant: Quadrant,
-    method: WrapMethod,
-    p1: &Vec3,
-    p2: &Vec3,
-    single_wrap: bool,
-    memory: &mut WrapMemory,
-) -> WrapResult {
+fn compute_wrap(shape: &WrapShape, quadrant: Quadrant, method: WrapMethod, p1: &Vec3, p2: &Vec3, single_wrap: bool, memory: &mut WrapMemory) -> WrapResult {
     let finite = |v: &Vec3| v.iter().all(|x| x.is_finite());
     if !finite(p1) || !finite(p2) {
         return WrapResult::not_wrapped(WrapStatus::NoWrap, p1, p2);
@@ -268,15 +227,8 @@ fn compute_wrap(
             }
             ellipsoid::wrap(&dimensions_m, side, method, p1, p2, &mut memory.prev_c1)
         }
-        WrapShape::Torus {
-            inner_radius_m,
-            outer_radius_m,
-        } => {
-            if !(inner_radius_m > 0.0
-                && inner_radius_m.is_finite()
-                && outer_radius_m > 0.0
-                && outer_radius_m.is_finite())
-            {
+        WrapShape::Torus { inner_radius_m, outer_radius_m } => {
+            if !(inner_radius_m > 0.0 && inner_radius_m.is_finite() && outer_radius_m > 0.0 && outer_radius_m.is_finite()) {
                 return WrapResult::not_wrapped(WrapStatus::NoWrap, p1, p2);
             }
             torus::wrap(inner_radius_m, outer_radius_m, side, p1, p2, single_wrap)
@@ -289,12 +241,7 @@ fn compute_wrap(
         return WrapResult::not_wrapped(WrapStatus::NoWrap, p1, p2);
     }
     memory.store(&raw.r1, &raw.r2);
-    WrapResult {
-        status: raw.status,
-        r1: raw.r1,
-        r2: raw.r2,
-        length_m: raw.length,
-    }
+    WrapResult { status: raw.status, r1: raw.r1, r2: raw.r2, length_m: raw.length }
 }
 
 /// Deterministic xorshift numbers, uniform in [-1, 1), for the tests of every module.
@@ -320,27 +267,11 @@ mod tests {
         let p2 = Vec3::new(1.0, 0.0, 0.0);
         for shape in [
             WrapShape::Sphere { radius_m: 0.1 },
-            WrapShape::Cylinder {
-                radius_m: 0.1,
-                length_m: 1.0,
-            },
-            WrapShape::Ellipsoid {
-                dimensions_m: Vec3::new(0.1, 0.2, 0.3),
-            },
-            WrapShape::Torus {
-                inner_radius_m: 0.01,
-                outer_radius_m: 0.05,
-            },
+            WrapShape::Cylinder { radius_m: 0.1, length_m: 1.0 },
+            WrapShape::Ellipsoid { dimensions_m: Vec3::new(0.1, 0.2, 0.3) },
+            WrapShape::Torus { inner_radius_m: 0.01, outer_radius_m: 0.05 },
         ] {
-            let r = wrap_segment(
-                &shape,
-                Quadrant::All,
-                WrapMethod::Hybrid,
-                &p1,
-                &p2,
-                true,
-                &mut m,
-            );
+            let r = wrap_segment(&shape, Quadrant::All, WrapMethod::Hybrid, &p1, &p2, true, &mut m);
             assert_eq!(r.status, WrapStatus::NoWrap);
         }
     }
@@ -353,32 +284,15 @@ mod tests {
         let mut rnd = crate::test_uniform(0x2545_f491_4f6c_dd1d);
         let shapes = [
             WrapShape::Sphere { radius_m: 0.05 },
-            WrapShape::Cylinder {
-                radius_m: 0.05,
-                length_m: 0.3,
-            },
-            WrapShape::Ellipsoid {
-                dimensions_m: Vec3::new(0.04, 0.07, 0.1),
-            },
-            WrapShape::Torus {
-                inner_radius_m: 0.01,
-                outer_radius_m: 0.05,
-            },
+            WrapShape::Cylinder { radius_m: 0.05, length_m: 0.3 },
+            WrapShape::Ellipsoid { dimensions_m: Vec3::new(0.04, 0.07, 0.1) },
+            WrapShape::Torus { inner_radius_m: 0.01, outer_radius_m: 0.05 },
         ];
         let quadrants = [
             Quadrant::All,
-            Quadrant::Axis {
-                axis: 0,
-                positive: true,
-            },
-            Quadrant::Axis {
-                axis: 1,
-                positive: false,
-            },
-            Quadrant::Axis {
-                axis: 2,
-                positive: true,
-            },
+            Quadrant::Axis { axis: 0, positive: true },
+            Quadrant::Axis { axis: 1, positive: false },
+            Quadrant::Axis { axis: 2, positive: true },
         ];
         let methods = [WrapMethod::Hybrid, WrapMethod::Midpoint, WrapMethod::Axial];
         let special = [
@@ -433,27 +347,11 @@ mod tests {
         let p2 = Vec3::new(1.0, 0.01, 0.0);
         for shape in [
             WrapShape::Sphere { radius_m: 0.0 },
-            WrapShape::Cylinder {
-                radius_m: -0.1,
-                length_m: 1.0,
-            },
-            WrapShape::Ellipsoid {
-                dimensions_m: Vec3::new(0.1, 0.0, 0.3),
-            },
-            WrapShape::Torus {
-                inner_radius_m: 0.0,
-                outer_radius_m: 0.05,
-            },
+            WrapShape::Cylinder { radius_m: -0.1, length_m: 1.0 },
+            WrapShape::Ellipsoid { dimensions_m: Vec3::new(0.1, 0.0, 0.3) },
+            WrapShape::Torus { inner_radius_m: 0.0, outer_radius_m: 0.05 },
         ] {
-            let r = wrap_segment(
-                &shape,
-                Quadrant::All,
-                WrapMethod::Hybrid,
-                &p1,
-                &p2,
-                true,
-                &mut m,
-            );
+            let r = wrap_segment(&shape, Quadrant::All, WrapMethod::Hybrid, &p1, &p2, true, &mut m);
             assert_eq!(r.status, WrapStatus::NoWrap);
             assert!(r.total_length(&p1, &p2).is_finite());
         }
@@ -465,32 +363,15 @@ mod tests {
     fn call_cache_is_transparent() {
         let mut rnd = crate::test_uniform(0x5eed_1234_abcd_0001);
         let shapes = [
-            WrapShape::Ellipsoid {
-                dimensions_m: Vec3::new(0.04, 0.07, 0.1),
-            },
-            WrapShape::Cylinder {
-                radius_m: 0.03,
-                length_m: 0.3,
-            },
+            WrapShape::Ellipsoid { dimensions_m: Vec3::new(0.04, 0.07, 0.1) },
+            WrapShape::Cylinder { radius_m: 0.03, length_m: 0.3 },
             WrapShape::Sphere { radius_m: 0.05 },
-            WrapShape::Torus {
-                inner_radius_m: 0.01,
-                outer_radius_m: 0.05,
-            },
+            WrapShape::Torus { inner_radius_m: 0.01, outer_radius_m: 0.05 },
         ];
-        let quadrants = [
-            Quadrant::All,
-            Quadrant::Axis {
-                axis: 1,
-                positive: false,
-            },
-        ];
+        let quadrants = [Quadrant::All, Quadrant::Axis { axis: 1, positive: false }];
         let bits = |v: &Vec3| [v[0].to_bits(), v[1].to_bits(), v[2].to_bits()];
         let same = |a: &WrapResult, b: &WrapResult| {
-            a.status == b.status
-                && bits(&a.r1) == bits(&b.r1)
-                && bits(&a.r2) == bits(&b.r2)
-                && a.length_m.to_bits() == b.length_m.to_bits()
+            a.status == b.status && bits(&a.r1) == bits(&b.r1) && bits(&a.r2) == bits(&b.r2) && a.length_m.to_bits() == b.length_m.to_bits()
         };
         let mut hits = 0;
         for shape in &shapes {
@@ -511,28 +392,13 @@ mod tests {
                         let i = (k + k / 4) % segs.len();
                         let (p1, p2) = segs[i];
                         let single = i != 1;
-                        let key = call_cache::CallKey::new(
-                            shape,
-                            quadrant,
-                            method,
-                            &p1,
-                            &p2,
-                            single,
-                            &cached.prev_c1,
-                        );
+                        let key = call_cache::CallKey::new(shape, quadrant, method, &p1, &p2, single, &cached.prev_c1);
                         hits += cached.cache.get(&key).is_some() as usize;
-                        let a =
-                            wrap_segment(shape, quadrant, method, &p1, &p2, single, &mut cached);
+                        let a = wrap_segment(shape, quadrant, method, &p1, &p2, single, &mut cached);
                         let b = compute_wrap(shape, quadrant, method, &p1, &p2, single, &mut fresh);
                         assert!(same(&a, &b), "{shape:?} {k}: {a:?} {b:?}");
-                        assert_eq!(
-                            cached.prev_c1.map(|c| bits(&c)),
-                            fresh.prev_c1.map(|c| bits(&c))
-                        );
-                        assert_eq!(
-                            cached.prev.map(|(r1, r2)| (bits(&r1), bits(&r2))),
-                            fresh.prev.map(|(r1, r2)| (bits(&r1), bits(&r2)))
-                        );
+                        assert_eq!(cached.prev_c1.map(|c| bits(&c)), fresh.prev_c1.map(|c| bits(&c)));
+                        assert_eq!(cached.prev.map(|(r1, r2)| (bits(&r1), bits(&r2))), fresh.prev.map(|(r1, r2)| (bits(&r1), bits(&r2))));
                         if k == 30 {
                             cached.clear();
                             fresh.clear();

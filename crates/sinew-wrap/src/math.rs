@@ -54,8 +54,7 @@ pub(crate) fn dist_sq_point_to_line(point: &Vec3, line_pt: &Vec3, line: &Vec3) -
 /// Determinant of the 3x3 matrix with rows `a`, `b`, `c`.
 #[inline]
 fn det_rows(a: &Vec3, b: &Vec3, c: &Vec3) -> f64 {
-    a[0] * (b[1] * c[2] - b[2] * c[1]) - a[1] * (b[0] * c[2] - b[2] * c[0])
-        + a[2] * (b[0] * c[1] - b[1] * c[0])
+    a[0] * (b[1] * c[2] - b[2] * c[1]) - a[1] * (b[0] * c[2] - b[2] * c[0]) + a[2] * (b[0] * c[1] - b[1] * c[0])
 }
 
 /// Closest points between the lines `p1->p2` and `p3->p4`.
@@ -63,12 +62,7 @@ fn det_rows(a: &Vec3, b: &Vec3, c: &Vec3) -> f64 {
 /// `p1->p2` and `p3->p4` (0 at the first point, 1 at the second), or `None`
 /// when the lines are (nearly) parallel.
 #[inline]
-pub(crate) fn intersect_lines(
-    p1: &Vec3,
-    p2: &Vec3,
-    p3: &Vec3,
-    p4: &Vec3,
-) -> Option<(Vec3, f64, Vec3, f64)> {
+pub(crate) fn intersect_lines(p1: &Vec3, p2: &Vec3, p3: &Vec3, p4: &Vec3) -> Option<(Vec3, f64, Vec3, f64)> {
     let (vec1, mag1) = normalize_or_zero(&(p2 - p1));
     let (vec2, mag2) = normalize_or_zero(&(p4 - p3));
     let cross = vec1.cross(&vec2);
@@ -89,12 +83,7 @@ pub(crate) fn intersect_lines(
 /// `normalize_or_zero(p4 - p3)` gives it): the same operations, so the same
 /// numbers, without the first line's point and the parameters.
 #[inline]
-pub(crate) fn intersect_line_with_direction(
-    p1: &Vec3,
-    p2: &Vec3,
-    p3: &Vec3,
-    vec2: &Vec3,
-) -> Option<Vec3> {
+pub(crate) fn intersect_line_with_direction(p1: &Vec3, p2: &Vec3, p3: &Vec3, vec2: &Vec3) -> Option<Vec3> {
     let (vec1, _) = normalize_or_zero(&(p2 - p1));
     let cross = vec1.cross(vec2);
     let denom = cross.norm_squared();
@@ -129,75 +118,27 @@ mod tests {
 
     #[test]
     fn closest_point_and_lines() {
-        let (c, t) = closest_point_on_line(
-            &Vec3::new(1.0, 2.0, 3.0),
-            &Vec3::new(0.0, 0.0, -1.0),
-            &Vec3::new(0.0, 0.0, 2.0),
-        );
+        let (c, t) = closest_point_on_line(&Vec3::new(1.0, 2.0, 3.0), &Vec3::new(0.0, 0.0, -1.0), &Vec3::new(0.0, 0.0, 2.0));
         assert!((c - Vec3::new(0.0, 0.0, 3.0)).norm() < 1e-15);
         assert!((t - 2.0).abs() < 1e-15);
-        let (a, s, b, t) = intersect_lines(
-            &Vec3::new(-1.0, 0.0, 1.0),
-            &Vec3::new(1.0, 0.0, 1.0),
-            &Vec3::new(0.5, -1.0, 0.0),
-            &Vec3::new(0.5, 1.0, 0.0),
-        )
-        .unwrap();
+        let (a, s, b, t) =
+            intersect_lines(&Vec3::new(-1.0, 0.0, 1.0), &Vec3::new(1.0, 0.0, 1.0), &Vec3::new(0.5, -1.0, 0.0), &Vec3::new(0.5, 1.0, 0.0)).unwrap();
         assert!((a - Vec3::new(0.5, 0.0, 1.0)).norm() < 1e-15);
         assert!((b - Vec3::new(0.5, 0.0, 0.0)).norm() < 1e-15);
         assert!((s - 0.75).abs() < 1e-15 && (t - 0.5).abs() < 1e-15);
-        assert!(intersect_lines(
-            &Vec3::zeros(),
-            &Vec3::new(1.0, 0.0, 0.0),
-            &Vec3::new(0.0, 1.0, 0.0),
-            &Vec3::new(2.0, 1.0, 0.0)
-        )
-        .is_none());
-        assert!(
-            (dist_sq_point_to_line(
-                &Vec3::new(3.0, 4.0, 7.0),
-                &Vec3::zeros(),
-                &Vec3::new(0.0, 0.0, 1.0)
-            ) - 25.0)
-                .abs()
-                < 1e-12
-        );
+        assert!(intersect_lines(&Vec3::zeros(), &Vec3::new(1.0, 0.0, 0.0), &Vec3::new(0.0, 1.0, 0.0), &Vec3::new(2.0, 1.0, 0.0)).is_none());
+        assert!((dist_sq_point_to_line(&Vec3::new(3.0, 4.0, 7.0), &Vec3::zeros(), &Vec3::new(0.0, 0.0, 1.0)) - 25.0).abs() < 1e-12);
         // The second-point-only version gives the same numbers.
         for (p1, p2, p3, p4) in [
-            (
-                Vec3::new(-1.0, 0.3, 1.0),
-                Vec3::new(1.1, 0.2, 0.9),
-                Vec3::new(0.5, -1.0, 0.1),
-                Vec3::new(0.45, 1.3, 0.0),
-            ),
-            (
-                Vec3::new(0.02, -0.013, 0.07),
-                Vec3::new(0.031, 0.04, -0.02),
-                Vec3::new(0.011, 0.019, -0.3),
-                Vec3::new(0.011, 0.019, 0.25),
-            ),
+            (Vec3::new(-1.0, 0.3, 1.0), Vec3::new(1.1, 0.2, 0.9), Vec3::new(0.5, -1.0, 0.1), Vec3::new(0.45, 1.3, 0.0)),
+            (Vec3::new(0.02, -0.013, 0.07), Vec3::new(0.031, 0.04, -0.02), Vec3::new(0.011, 0.019, -0.3), Vec3::new(0.011, 0.019, 0.25)),
         ] {
             let full = intersect_lines(&p1, &p2, &p3, &p4).unwrap().2;
             let dir = unit(&(p4 - p3));
-            assert_eq!(
-                intersect_line_with_direction(&p1, &p2, &p3, &dir),
-                Some(full)
-            );
+            assert_eq!(intersect_line_with_direction(&p1, &p2, &p3, &dir), Some(full));
         }
-        assert!(intersect_line_with_direction(
-            &Vec3::zeros(),
-            &Vec3::new(1.0, 0.0, 0.0),
-            &Vec3::new(0.0, 1.0, 0.0),
-            &Vec3::new(1.0, 0.0, 0.0)
-        )
-        .is_none());
-        let p = intersect_segment_plane(
-            &Vec3::new(0.0, 0.0, -1.0),
-            &Vec3::new(0.0, 0.0, 1.0),
-            &Vec3::new(0.0, 0.0, 1.0),
-            -0.25,
-        )
-        .unwrap();
+        assert!(intersect_line_with_direction(&Vec3::zeros(), &Vec3::new(1.0, 0.0, 0.0), &Vec3::new(0.0, 1.0, 0.0), &Vec3::new(1.0, 0.0, 0.0)).is_none());
+        let p = intersect_segment_plane(&Vec3::new(0.0, 0.0, -1.0), &Vec3::new(0.0, 0.0, 1.0), &Vec3::new(0.0, 0.0, 1.0), -0.25).unwrap();
         assert!((p - Vec3::new(0.0, 0.0, 0.25)).norm() < 1e-15);
     }
 }

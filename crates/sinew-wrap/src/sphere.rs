@@ -133,12 +133,7 @@ pub(crate) fn wrap(radius: f64, side: Side, p1: &Vec3, p2: &Vec3) -> Raw {
     if far_side_wrap {
         angle = -(2.0 * PI - angle);
     }
-    Raw {
-        status,
-        r1,
-        r2,
-        length: radius * angle,
-    }
+    Raw { status, r1, r2, length: radius * angle }
 }
 
 /// Tangent-point candidates from `p` in the plane with normal `n` through the centre.
@@ -189,28 +184,13 @@ mod tests {
     fn no_wrap_cases() {
         let r = 0.05;
         // Line misses.
-        let res = wrap(
-            r,
-            ALL,
-            &Vec3::new(-0.2, 0.06, 0.0),
-            &Vec3::new(0.2, 0.06, 0.0),
-        );
+        let res = wrap(r, ALL, &Vec3::new(-0.2, 0.06, 0.0), &Vec3::new(0.2, 0.06, 0.0));
         assert_eq!(res.status, WrapStatus::NoWrap);
         // Line meets the sphere but outside the segment.
-        let res = wrap(
-            r,
-            ALL,
-            &Vec3::new(0.1, 0.0, 0.0),
-            &Vec3::new(0.3, 0.01, 0.0),
-        );
+        let res = wrap(r, ALL, &Vec3::new(0.1, 0.0, 0.0), &Vec3::new(0.3, 0.01, 0.0));
         assert_eq!(res.status, WrapStatus::NoWrap);
         // Inside.
-        let res = wrap(
-            r,
-            ALL,
-            &Vec3::new(0.01, 0.0, 0.0),
-            &Vec3::new(0.3, 0.01, 0.0),
-        );
+        let res = wrap(r, ALL, &Vec3::new(0.01, 0.0, 0.0), &Vec3::new(0.3, 0.01, 0.0));
         assert_eq!(res.status, WrapStatus::InsideRadius);
     }
 

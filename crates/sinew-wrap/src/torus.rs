@@ -23,14 +23,7 @@ use crate::{cylinder, Raw, Side, Vec3, WrapStatus};
 const CYL_LENGTH: f64 = 10000.0;
 
 /// Wrap `p1 -> p2` over the torus (torus frame, m).
-pub(crate) fn wrap(
-    inner: f64,
-    outer: f64,
-    side: Side,
-    p1: &Vec3,
-    p2: &Vec3,
-    single_wrap: bool,
-) -> Raw {
+pub(crate) fn wrap(inner: f64, outer: f64, side: Side, p1: &Vec3, p2: &Vec3, single_wrap: bool) -> Raw {
     let c = match closest_circle_point(outer, p1, p2, side) {
         Some(c) => c,
         None => return Raw::none(WrapStatus::NoWrap),
@@ -57,12 +50,7 @@ pub(crate) fn wrap(
     if !res.status.is_wrapped() {
         return Raw::none(WrapStatus::NoWrap);
     }
-    Raw {
-        status: WrapStatus::Wrapped,
-        r1: from_cyl(&res.r1),
-        r2: from_cyl(&res.r2),
-        length: res.length,
-    }
+    Raw { status: WrapStatus::Wrapped, r1: from_cyl(&res.r1), r2: from_cyl(&res.r2), length: res.length }
 }
 
 /// OpenSim's residual along the line from `a` toward `b` at distance `u` from `a`
@@ -80,13 +68,7 @@ impl CircleResidual {
         let d = b - a;
         let mag = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
         let (nx, ny, nz) = (d[0] / mag, d[1] / mag, d[2] / mag);
-        CircleResidual {
-            c2: 2.0 * (a[0] * nx + a[1] * ny + a[2] * nz),
-            c3: a[0] * nx + a[1] * ny,
-            c4: nx * nx + ny * ny,
-            c5: a[0] * a[0] + a[1] * a[1],
-            r,
-        }
+        CircleResidual { c2: 2.0 * (a[0] * nx + a[1] * ny + a[2] * nz), c3: a[0] * nx + a[1] * ny, c4: nx * nx + ny * ny, c5: a[0] * a[0] + a[1] * a[1], r }
     }
 
     #[inline]
@@ -107,9 +89,7 @@ fn closest_circle_point(radius: f64, p1: &Vec3, p2: &Vec3, side: Side) -> Option
         let n = Vec3::new(d[0] / mag, d[1] / mag, d[2] / mag);
         let pt = a + n * u;
         let (x, y, z) = (pt[0], pt[1], pt[2]);
-        let dist = (x * x + y * y + z * z + radius * radius
-            - 2.0 * radius * (x * x + y * y).sqrt())
-        .sqrt();
+        let dist = (x * x + y * y + z * z + radius * radius - 2.0 * radius * (x * x + y * y).sqrt()).sqrt();
         (pt, dist)
     };
     let (a1, distance1) = pass(p1, p2);
@@ -243,11 +223,7 @@ fn lmdif_1d(fcn: impl Fn(f64) -> f64, x0: f64) -> f64 {
             }
 
             if ratio <= 0.25 {
-                let mut temp = if actred >= 0.0 {
-                    0.5
-                } else {
-                    0.5 * dirder / (dirder + 0.5 * actred)
-                };
+                let mut temp = if actred >= 0.0 { 0.5 } else { 0.5 * dirder / (dirder + 0.5 * actred) };
                 if 0.1 * fnorm1 >= fnorm || temp < 0.1 {
                     temp = 0.1;
                 }
@@ -276,11 +252,7 @@ fn lmdif_1d(fcn: impl Fn(f64) -> f64, x0: f64) -> f64 {
             if info != 0 {
                 return x;
             }
-            if nfev >= MAXFEV
-                || (actred.abs() <= MACHEP && prered <= MACHEP && 0.5 * ratio <= 1.0)
-                || delta <= MACHEP * xnorm
-                || gnorm <= MACHEP
-            {
+            if nfev >= MAXFEV || (actred.abs() <= MACHEP && prered <= MACHEP && 0.5 * ratio <= 1.0) || delta <= MACHEP * xnorm || gnorm <= MACHEP {
                 return x;
             }
             if !(delta.is_finite() && par.is_finite() && x.is_finite()) {
@@ -430,10 +402,7 @@ mod tests {
         let u2 = argmin(2.0 * r);
         let u1 = argmin(r);
         assert!((u - u2).abs() < 1e-3, "lmdif {u} vs 2R argmin {u2}");
-        assert!(
-            (u - u1).abs() > 1e-2,
-            "should differ from the R argmin {u1}"
-        );
+        assert!((u - u1).abs() > 1e-2, "should differ from the R argmin {u1}");
         let c = closest_circle_point(r, &p1, &p2, ALL).unwrap();
         assert!((c.norm() - r).abs() < 1e-12 && c[2] == 0.0);
     }
@@ -458,12 +427,7 @@ mod tests {
         let d = (p1 - c).norm();
         let through_inside = (p1 - c).angle(&(p2 - c));
         let arc = ri * (through_inside - 2.0 * (ri / d).acos());
-        assert!(
-            (res.length - arc).abs() < 1e-12,
-            "{} vs {}",
-            res.length,
-            arc
-        );
+        assert!((res.length - arc).abs() < 1e-12, "{} vs {}", res.length, arc);
         // A line well inside the hole does not touch the rim.
         let q1 = Vec3::new(0.02, 0.0, -0.1);
         let q2 = Vec3::new(0.02, 0.0, 0.1);

@@ -25,10 +25,7 @@ struct Case {
 }
 
 fn load() -> Vec<Case> {
-    let path = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/tests/data/opensim_wrap_reference.csv"
-    );
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/opensim_wrap_reference.csv");
     let text = std::fs::read_to_string(path).expect("reference data");
     let mut lines = text.lines().filter(|l| !l.starts_with('#'));
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
@@ -40,13 +37,7 @@ fn load() -> Vec<Case> {
         }
         let f: Vec<&str> = line.split(',').collect();
         let num = |name: &str| -> f64 { f[col(name)].parse().unwrap() };
-        let vec = |prefix: &str| {
-            Vec3::new(
-                num(&format!("{prefix}x")),
-                num(&format!("{prefix}y")),
-                num(&format!("{prefix}z")),
-            )
-        };
+        let vec = |prefix: &str| Vec3::new(num(&format!("{prefix}x")), num(&format!("{prefix}y")), num(&format!("{prefix}z")));
         out.push(Case {
             id: f[col("id")].parse().unwrap(),
             shape: f[col("shape")].to_string(),
@@ -99,18 +90,10 @@ fn matches_opensim_4_6() {
     let mut negative_sphere = 0;
     for c in &cases {
         let shape = match c.shape.as_str() {
-            "cylinder" => WrapShape::Cylinder {
-                radius_m: c.d[0],
-                length_m: c.d[1],
-            },
+            "cylinder" => WrapShape::Cylinder { radius_m: c.d[0], length_m: c.d[1] },
             "sphere" => WrapShape::Sphere { radius_m: c.d[0] },
-            "ellipsoid" => WrapShape::Ellipsoid {
-                dimensions_m: Vec3::new(c.d[0], c.d[1], c.d[2]),
-            },
-            "torus" => WrapShape::Torus {
-                inner_radius_m: c.d[0],
-                outer_radius_m: c.d[1],
-            },
+            "ellipsoid" => WrapShape::Ellipsoid { dimensions_m: Vec3::new(c.d[0], c.d[1], c.d[2]) },
+            "torus" => WrapShape::Torus { inner_radius_m: c.d[0], outer_radius_m: c.d[1] },
             s => panic!("unknown shape {s}"),
         };
         let method = match c.method.as_str() {
@@ -119,21 +102,9 @@ fn matches_opensim_4_6() {
             _ => WrapMethod::Hybrid,
         };
         let mut mem = WrapMemory::default();
-        let res = wrap_segment(
-            &shape,
-            quadrant(&c.quadrant),
-            method,
-            &c.p1,
-            &c.p2,
-            c.single,
-            &mut mem,
-        );
+        let res = wrap_segment(&shape, quadrant(&c.quadrant), method, &c.p1, &c.p2, c.single, &mut mem);
         let total = res.total_length(&c.p1, &c.p2);
-        let key = format!(
-            "{}{}",
-            c.shape,
-            if c.single { "" } else { " (2 PathWraps)" }
-        );
+        let key = format!("{}{}", c.shape, if c.single { "" } else { " (2 PathWraps)" });
         let st = stats.entry(key).or_default();
         st.n += 1;
         let e_len = (total - c.length).abs();
@@ -173,15 +144,7 @@ fn matches_opensim_4_6() {
             // The same segment treated as a single-wrap path skips the tangency
             // refinement: the data must be able to tell the two apart.
             let mut m2 = WrapMemory::default();
-            let r1 = wrap_segment(
-                &shape,
-                quadrant(&c.quadrant),
-                method,
-                &c.p1,
-                &c.p2,
-                true,
-                &mut m2,
-            );
+            let r1 = wrap_segment(&shape, quadrant(&c.quadrant), method, &c.p1, &c.p2, true, &mut m2);
             let d = (r1.total_length(&c.p1, &c.p2) - c.length).abs();
             let e = refine_effect.entry(c.shape.clone()).or_insert(0.0);
             *e = e.max(d);
@@ -204,10 +167,7 @@ fn matches_opensim_4_6() {
     }
     for (k, e) in &refine_effect {
         println!("{k}: 2-PathWrap cases recomputed as single-wrap differ from OpenSim by up to {e:.2e} m");
-        assert!(
-            *e > 1e-7,
-            "{k}: the data does not exercise the tangency refinement"
-        );
+        assert!(*e > 1e-7, "{k}: the data does not exercise the tangency refinement");
     }
     println!("sphere far-side cases with OpenSim's negative wrap length: {negative_sphere}");
     assert!(negative_sphere >= 5);
@@ -215,10 +175,6 @@ fn matches_opensim_4_6() {
         for f in failures.iter().take(40) {
             println!("{f}");
         }
-        panic!(
-            "{} of {} cases disagree with OpenSim",
-            failures.len(),
-            cases.len()
-        );
+        panic!("{} of {} cases disagree with OpenSim", failures.len(), cases.len());
     }
 }

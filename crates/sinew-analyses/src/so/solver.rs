@@ -101,15 +101,7 @@ pub struct Problem<'a> {
 
 impl<'a> Problem<'a> {
     /// A problem with unit weights.
-    pub fn new(
-        a: &'a [f64],
-        m: usize,
-        n: usize,
-        b: &'a [f64],
-        lower: &'a [f64],
-        upper: &'a [f64],
-        exponent: f64,
-    ) -> Self {
+    pub fn new(a: &'a [f64], m: usize, n: usize, b: &'a [f64], lower: &'a [f64], upper: &'a [f64], exponent: f64) -> Self {
         Problem { a, m, n, b, lower, upper, exponent, weights: None }
     }
 }
@@ -702,14 +694,7 @@ fn col_norm(a: &[f64], m: usize, i: usize) -> f64 {
 
 /// Least squares `min ||A_cols z − rhs||` by Householder QR. On success the first `cols.len()`
 /// entries of `rhs` hold `z`. Returns false when the columns are (numerically) dependent.
-fn ls_qr(
-    a: &[f64],
-    m: usize,
-    cols: &[usize],
-    qr: &mut [f64],
-    rdiag: &mut [f64],
-    rhs: &mut [f64],
-) -> bool {
+fn ls_qr(a: &[f64], m: usize, cols: &[usize], qr: &mut [f64], rdiag: &mut [f64], rhs: &mut [f64]) -> bool {
     let k = cols.len();
     let mut cmax = 0.0f64;
     for (jj, &i) in cols.iter().enumerate() {
@@ -769,7 +754,13 @@ fn rows_measure(r: &[f64], scale: &[f64], m: usize) -> f64 {
     let mut worst = 0.0f64;
     for j in 0..m {
         let d = scale[j] + 1e-3 * smax;
-        let v = if d > 0.0 { r[j].abs() / d } else if r[j] == 0.0 { 0.0 } else { f64::INFINITY };
+        let v = if d > 0.0 {
+            r[j].abs() / d
+        } else if r[j] == 0.0 {
+            0.0
+        } else {
+            f64::INFINITY
+        };
         worst = worst.max(v);
     }
     worst
@@ -801,9 +792,7 @@ impl Solver {
         self.nlast = n;
         self.setup(problem);
         let opts = self.options;
-        let warm = opts.warm_start
-            && x.iter().all(|v| v.is_finite())
-            && x.iter().any(|&v| v != 0.0);
+        let warm = opts.warm_start && x.iter().all(|v| v.is_finite()) && x.iter().any(|&v| v != 0.0);
         let mut iters = 0usize;
         let mut used_ls = false;
         self.lam[..m].fill(0.0);
@@ -880,8 +869,7 @@ impl Solver {
         }
         for i in 0..n {
             let (lo, hi) = (p.lower[i], p.upper[i]);
-            if lo.is_nan() || hi.is_nan() || lo > hi || lo == f64::INFINITY || hi == f64::NEG_INFINITY
-            {
+            if lo.is_nan() || hi.is_nan() || lo > hi || lo == f64::INFINITY || hi == f64::NEG_INFINITY {
                 return false;
             }
         }
@@ -1289,11 +1277,7 @@ impl Solver {
                     tn = newton;
                 } else {
                     let sec = tl + (tr - tl) * gl / (gl - gr);
-                    tn = if sec > tl && sec < tr && same_side.abs() < 4 {
-                        sec
-                    } else {
-                        0.5 * (tl + tr)
-                    };
+                    tn = if sec > tl && sec < tr && same_side.abs() < 4 { sec } else { 0.5 * (tl + tr) };
                     if same_side.abs() >= 4 {
                         same_side = 0;
                     }
@@ -1410,8 +1394,7 @@ impl Solver {
                         }
                     }
                 }
-                if !ls_qr(a, m, &self.basis[..nb], &mut self.mm2, &mut self.rdiag, &mut self.mwork)
-                {
+                if !ls_qr(a, m, &self.basis[..nb], &mut self.mm2, &mut self.rdiag, &mut self.mwork) {
                     // Dependent: undo the last entry.
                     nb -= 1;
                     let i = self.basis[nb];
@@ -1499,14 +1482,7 @@ impl Solver {
 
     /// Infeasible or stalled frame: bounded least squares, then the exact effort problem with
     /// the achievable right-hand side. `lp` selects the simplex for the second stage.
-    fn least_squares_branch(
-        &mut self,
-        a: &[f64],
-        n: usize,
-        m: usize,
-        iters: &mut usize,
-        lp: bool,
-    ) -> SolveStatus {
+    fn least_squares_branch(&mut self, a: &[f64], n: usize, m: usize, iters: &mut usize, lp: bool) -> SolveStatus {
         self.bvls(a, n, m, iters);
         let feasible = self.converged(m);
         self.xbest[..n].copy_from_slice(&self.x[..n]);
@@ -1789,14 +1765,7 @@ fn lp_col(a: &[f64], m: usize, ncs: usize, var: &[usize], sign: &[f64], k: usize
 const REFACTOR_EVERY: usize = 40;
 
 impl Solver {
-    fn solve_lp_frame(
-        &mut self,
-        a: &[f64],
-        n: usize,
-        m: usize,
-        iters: &mut usize,
-        used_ls: &mut bool,
-    ) -> SolveStatus {
+    fn solve_lp_frame(&mut self, a: &[f64], n: usize, m: usize, iters: &mut usize, used_ls: &mut bool) -> SolveStatus {
         match self.lp(a, n, m, iters) {
             LpOutcome::Optimal => SolveStatus::Optimal,
             LpOutcome::IterationLimit => SolveStatus::MaxIterations,
@@ -2105,18 +2074,10 @@ impl Solver {
                 }
                 let bk = self.basis[i];
                 let delta = dirn * ai;
-                let (ratio, up) = if delta > 0.0 {
-                    ((self.lp_y[bk] - self.lp_l[bk]) / delta, false)
-                } else {
-                    ((self.lp_u[bk] - self.lp_y[bk]) / -delta, true)
-                };
+                let (ratio, up) = if delta > 0.0 { ((self.lp_y[bk] - self.lp_l[bk]) / delta, false) } else { ((self.lp_u[bk] - self.lp_y[bk]) / -delta, true) };
                 let ratio = ratio.max(0.0);
                 let tie = 1e-12 * theta.abs().min(1e300);
-                if ratio < theta - tie
-                    || (ratio <= theta + tie
-                        && leave != usize::MAX
-                        && ai.abs() > self.mwork2[leave].abs())
-                {
+                if ratio < theta - tie || (ratio <= theta + tie && leave != usize::MAX && ai.abs() > self.mwork2[leave].abs()) {
                     theta = ratio;
                     leave = i;
                     leave_up = up;

@@ -4,17 +4,17 @@
 //! free coordinates, within the actuators' control bounds.
 
 use super::solver::{Problem, SolveStatus, Solver};
+use crate::applied_forces::BodyLoad;
+use crate::external_loads::ExternalLoads;
 use crate::motion::States;
 use sinew_dynamics::forward::ConstrainedSystem;
+use sinew_dynamics::inverse::AppliedLoads;
 use sinew_dynamics::inverse::DynamicsData;
 use sinew_dynamics::muscle::CompiledMuscle;
 use sinew_kinematics::path::{PathData, PathSet};
 use sinew_kinematics::{KinematicsData, Tree};
 use sinew_model::math::data_spline::DataSpline;
 use sinew_model::math::spatial::Vec3;
-use crate::applied_forces::BodyLoad;
-use crate::external_loads::ExternalLoads;
-use sinew_dynamics::inverse::AppliedLoads;
 use sinew_model::{ForceKind, Model};
 use std::sync::Arc;
 
@@ -87,7 +87,15 @@ pub struct SoSettings {
 
 impl Default for SoSettings {
     fn default() -> Self {
-        SoSettings { exponent: 2.0, reserve_optimal_force: None, time_range: None, record_problems: false, use_muscle_physiology: true, step_interval: 1, external_loads: None }
+        SoSettings {
+            exponent: 2.0,
+            reserve_optimal_force: None,
+            time_range: None,
+            record_problems: false,
+            use_muscle_physiology: true,
+            step_interval: 1,
+            external_loads: None,
+        }
     }
 }
 
@@ -172,17 +180,29 @@ pub fn actuators(model: &Model, paths: &PathSet, settings: &SoSettings) -> Resul
                     bounds: params.control_range,
                 });
             }
-            ForceKind::PathActuator { optimal_force_n, control_range, .. } => {
-                out.push(Actuator { name: f.name.clone(), kind: ActuatorKind::Path { path: paths.index_of(fid).unwrap(), optimal_force_n: *optimal_force_n }, bounds: *control_range })
+            ForceKind::PathActuator { optimal_force_n, control_range, .. } => out.push(Actuator {
+                name: f.name.clone(),
+                kind: ActuatorKind::Path { path: paths.index_of(fid).unwrap(), optimal_force_n: *optimal_force_n },
+                bounds: *control_range,
+            }),
+            ForceKind::CoordinateActuator { coord, optimal_force, control_range } => out.push(Actuator {
+                name: f.name.clone(),
+                kind: ActuatorKind::Coordinate { coord: coord.idx(), optimal_force: *optimal_force },
+                bounds: *control_range,
+            }),
+            ForceKind::PointActuator(p) => {
+                out.push(Actuator { name: f.name.clone(), kind: ActuatorKind::Body { force: fid, optimal_force: p.optimal_force_n }, bounds: p.control_range })
             }
-            ForceKind::CoordinateActuator { coord, optimal_force, control_range } => {
-                out.push(Actuator { name: f.name.clone(), kind: ActuatorKind::Coordinate { coord: coord.idx(), optimal_force: *optimal_force }, bounds: *control_range })
+            ForceKind::TorqueActuator(t) => {
+                out.push(Actuator { name: f.name.clone(), kind: ActuatorKind::Body { force: fid, optimal_force: t.optimal_force_nm }, bounds: t.control_range })
             }
-            ForceKind::PointActuator(p) => out.push(Actuator { name: f.name.clone(), kind: ActuatorKind::Body { force: fid, optimal_force: p.optimal_force_n }, bounds: p.control_range }),
-            ForceKind::TorqueActuator(t) => out.push(Actuator { name: f.name.clone(), kind: ActuatorKind::Body { force: fid, optimal_force: t.optimal_force_nm }, bounds: t.control_range }),
             ForceKind::PathSpring { .. } => {}
             ForceKind::CoordinateLimit(_) | ForceKind::Bushing(_) | ForceKind::PointToPointSpring(_) | ForceKind::HuntCrossley(_) => {}
-            ForceKind::SpringGeneralized(_) | ForceKind::ExpressionCoordinate(_) | ForceKind::Ligament { .. } | ForceKind::Prescribed(_) | ForceKind::ExpressionBushing(_) => {}
+            ForceKind::SpringGeneralized(_)
+            | ForceKind::ExpressionCoordinate(_)
+            | ForceKind::Ligament { .. }
+            | ForceKind::Prescribed(_)
+            | ForceKind::ExpressionBushing(_) => {}
         }
     }
     if let Some(fr) = settings.reserve_optimal_force {
@@ -205,7 +225,8 @@ pub fn target_accelerations(states: &States) -> Result<Vec<Vec<f64>>, String> {
     let mut out = vec![vec![0.0; nu]; n];
     // Constant speeds have zero target acceleration (the spline of a constant); the other
     // columns are fitted together (shared factorisations, bit-identical to one by one).
-    let cols: Vec<(usize, Vec<f64>)> = (0..nu).map(|c| (c, states.u.iter().map(|u| u[c]).collect::<Vec<f64>>())).filter(|(_, col)| col.iter().any(|v| *v != col[0])).collect();
+    let cols: Vec<(usize, Vec<f64>)> =
+        (0..nu).map(|c| (c, states.u.iter().map(|u| u[c]).collect::<Vec<f64>>())).filter(|(_, col)| col.iter().any(|v| *v != col[0])).collect();
     let refs: Vec<&[f64]> = cols.iter().map(|(_, col)| col.as_slice()).collect();
     let splines = DataSpline::natural_quintic_columns(&states.time, &refs).map_err(|(_, e)| e)?;
     for ((c, _), s) in cols.iter().zip(&splines) {
@@ -373,7 +394,11 @@ pub fn build_frames(model: &Model, tree: &Tree, paths: &PathSet, states: &States
             match &a.kind {
                 ActuatorKind::Muscle { path, law, max_isometric_force_n } => {
                     let d = &pdata[*path];
-                    fr.force_per_control[j] = if settings.use_muscle_physiology { law.active_force_per_activation(d.length_m, d.lengthening_speed_mps) } else { *max_isometric_force_n };
+                    fr.force_per_control[j] = if settings.use_muscle_physiology {
+                        law.active_force_per_activation(d.length_m, d.lengthening_speed_mps)
+                    } else {
+                        *max_isometric_force_n
+                    };
                     for k in 0..nu {
                         gen[k] = fr.force_per_control[j] * d.unit_generalized_force[k];
                     }
@@ -510,13 +535,27 @@ impl RangeProjector {
 }
 
 /// Solves one frame: `x` is the warm start on entry and the controls on exit.
-pub fn solve_frame(solver: &mut Solver, a: &[f64], b: &[f64], m: usize, lower: &[f64], upper: &[f64], exponent: f64, free: &[usize], model: &Model, valid: bool, x: &mut [f64]) -> FrameStatus {
+pub fn solve_frame(
+    solver: &mut Solver,
+    a: &[f64],
+    b: &[f64],
+    m: usize,
+    lower: &[f64],
+    upper: &[f64],
+    exponent: f64,
+    free: &[usize],
+    model: &Model,
+    valid: bool,
+    x: &mut [f64],
+) -> FrameStatus {
     let n = lower.len();
     let prob = Problem::new(a, m, n, b, lower, upper, exponent);
     let sol = if valid { Some(solver.solve(&prob, x)) } else { None };
     let status = match sol.map(|s| s.status) {
         Some(SolveStatus::Optimal) => FrameStatus::Solved,
-        Some(SolveStatus::Infeasible) => FrameStatus::Infeasible(free.iter().zip(solver.residual()).map(|(c, r)| (model.coordinates[*c].name.clone(), *r)).collect()),
+        Some(SolveStatus::Infeasible) => {
+            FrameStatus::Infeasible(free.iter().zip(solver.residual()).map(|(c, r)| (model.coordinates[*c].name.clone(), *r)).collect())
+        }
         Some(SolveStatus::MaxIterations) => FrameStatus::NotConverged,
         Some(SolveStatus::InvalidInput) | None => FrameStatus::InvalidInput,
     };

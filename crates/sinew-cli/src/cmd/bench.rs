@@ -173,7 +173,10 @@ pub fn run(a: Args) -> Result<()> {
         let coords: Vec<usize> = if a.coords.is_empty() {
             unlocked_coordinates(&model)
         } else {
-            a.coords.iter().map(|c| model.coord_id(c).map(|i| i.idx()).with_context(|| format!("model '{}' has no coordinate '{c}'", model.name))).collect::<Result<_>>()?
+            a.coords
+                .iter()
+                .map(|c| model.coord_id(c).map(|i| i.idx()).with_context(|| format!("model '{}' has no coordinate '{c}'", model.name)))
+                .collect::<Result<_>>()?
         };
         let states = window(&all_states, range);
         if states.is_empty() {

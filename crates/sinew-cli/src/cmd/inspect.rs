@@ -46,7 +46,14 @@ pub fn run(a: Args) -> Result<()> {
     println!("\njoints ({}):", m.joints.len());
     for j in &m.joints {
         let coords: Vec<&str> = j.coord_ids().map(|c| m.coordinates[c.idx()].name.as_str()).collect();
-        println!("  {:<24} {:<20} {} -> {}   [{}]", j.name, format!("{} ({})", j.type_name, joint_kind(&j.kind)), m.bodies[j.parent.idx()].name, m.bodies[j.child.idx()].name, coords.join(", "));
+        println!(
+            "  {:<24} {:<20} {} -> {}   [{}]",
+            j.name,
+            format!("{} ({})", j.type_name, joint_kind(&j.kind)),
+            m.bodies[j.parent.idx()].name,
+            m.bodies[j.child.idx()].name,
+            coords.join(", ")
+        );
     }
     println!("\ncoordinates ({}):", m.coordinates.len());
     for c in &m.coordinates {
@@ -131,7 +138,12 @@ pub fn run(a: Args) -> Result<()> {
         match &f.kind {
             ForceKind::PathSpring { path, resting_length_m, stiffness_npm, dissipation_spm } => {
                 devices += 1;
-                println!("  {:<24} PathSpring  k {stiffness_npm} N/m, rest {resting_length_m} m, dissipation {dissipation_spm} s/m, {} points, {} wraps", f.name, path.points.len(), path.wraps.len())
+                println!(
+                    "  {:<24} PathSpring  k {stiffness_npm} N/m, rest {resting_length_m} m, dissipation {dissipation_spm} s/m, {} points, {} wraps",
+                    f.name,
+                    path.points.len(),
+                    path.wraps.len()
+                )
             }
             ForceKind::PathActuator { path, optimal_force_n, .. } => {
                 devices += 1;
@@ -147,7 +159,13 @@ pub fn run(a: Args) -> Result<()> {
             }
             ForceKind::TorqueActuator(t) => {
                 devices += 1;
-                println!("  {:<24} TorqueActuator on {} / {} optimal force {} N m", f.name, m.bodies[t.body_a.idx()].name, m.bodies[t.body_b.idx()].name, t.optimal_force_nm)
+                println!(
+                    "  {:<24} TorqueActuator on {} / {} optimal force {} N m",
+                    f.name,
+                    m.bodies[t.body_a.idx()].name,
+                    m.bodies[t.body_b.idx()].name,
+                    t.optimal_force_nm
+                )
             }
             ForceKind::Muscle { .. } => {}
             ForceKind::CoordinateLimit(p) => {
@@ -160,7 +178,14 @@ pub fn run(a: Args) -> Result<()> {
             }
             ForceKind::PointToPointSpring(p) => {
                 devices += 1;
-                println!("  {:<24} PointToPointSpring {} <-> {} k {} N/m, rest {} m", f.name, m.bodies[p.body1.idx()].name, m.bodies[p.body2.idx()].name, p.stiffness_npm, p.rest_length_m)
+                println!(
+                    "  {:<24} PointToPointSpring {} <-> {} k {} N/m, rest {} m",
+                    f.name,
+                    m.bodies[p.body1.idx()].name,
+                    m.bodies[p.body2.idx()].name,
+                    p.stiffness_npm,
+                    p.rest_length_m
+                )
             }
             ForceKind::HuntCrossley(p) => {
                 devices += 1;
@@ -169,7 +194,14 @@ pub fn run(a: Args) -> Result<()> {
             }
             ForceKind::SpringGeneralized(p) => {
                 devices += 1;
-                println!("  {:<24} SpringGeneralizedForce on {} k {}, rest {}, viscosity {}", f.name, m.coordinates[p.coord.idx()].name, p.stiffness, p.rest_length, p.viscosity)
+                println!(
+                    "  {:<24} SpringGeneralizedForce on {} k {}, rest {}, viscosity {}",
+                    f.name,
+                    m.coordinates[p.coord.idx()].name,
+                    p.stiffness,
+                    p.rest_length,
+                    p.viscosity
+                )
             }
             ForceKind::ExpressionCoordinate(p) => {
                 devices += 1;
@@ -177,7 +209,14 @@ pub fn run(a: Args) -> Result<()> {
             }
             ForceKind::Ligament { path, params } => {
                 devices += 1;
-                println!("  {:<24} Ligament rest {} m, pcsa force {} N, {} points, {} wraps", f.name, params.resting_length_m, params.pcsa_force_n, path.points.len(), path.wraps.len())
+                println!(
+                    "  {:<24} Ligament rest {} m, pcsa force {} N, {} points, {} wraps",
+                    f.name,
+                    params.resting_length_m,
+                    params.pcsa_force_n,
+                    path.points.len(),
+                    path.wraps.len()
+                )
             }
             ForceKind::Prescribed(p) => {
                 devices += 1;

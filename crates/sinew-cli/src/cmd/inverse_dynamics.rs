@@ -57,12 +57,15 @@ pub fn run(a: Args) -> Result<()> {
         }
     }
     let paths = PathSet::new(&model, &tree);
-    let mut forces = ModelForces::new(&model, &tree, &paths, ModelForcesOptions { path_springs: true, actuator_forces: None, external_loads: external.as_ref() });
+    let mut forces =
+        ModelForces::new(&model, &tree, &paths, ModelForcesOptions { path_springs: true, actuator_forces: None, external_loads: external.as_ref() });
     let t0 = std::time::Instant::now();
     let id = if forces.is_empty() {
         run_inverse_dynamics(&model, &tree, &prepared, range, None)
     } else {
-        let mut f = |t: f64, kin: &sinew_kinematics::KinematicsData, q: &[f64], u: &[f64], loads: &mut sinew_dynamics::inverse::AppliedLoads| forces.apply(t, kin, q, u, loads);
+        let mut f = |t: f64, kin: &sinew_kinematics::KinematicsData, q: &[f64], u: &[f64], loads: &mut sinew_dynamics::inverse::AppliedLoads| {
+            forces.apply(t, kin, q, u, loads)
+        };
         run_inverse_dynamics(&model, &tree, &prepared, range, Some(&mut f))
     };
     let dt = t0.elapsed().as_secs_f64();

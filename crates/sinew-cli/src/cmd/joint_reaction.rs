@@ -117,11 +117,22 @@ pub fn run(a: Args) -> Result<()> {
     if let Some(f) = &forces {
         let (a0, a1) = f.time_range_s();
         if t0 < a0 - 1e-9 || t1 > a1 + 1e-9 {
-            eprintln!("warning: {}: the analysis spans {t0} to {t1} s but the forces cover {a0} to {a1} s; values outside are extrapolated linearly, as OpenSim does", f.path.display());
+            eprintln!(
+                "warning: {}: the analysis spans {t0} to {t1} s but the forces cover {a0} to {a1} s; values outside are extrapolated linearly, as OpenSim does",
+                f.path.display()
+            );
         }
     }
     let clock = std::time::Instant::now();
-    let res = run_joint_reaction(&model, &tree, &paths, &states, rows.into_iter(), &requests, JointReactionInputs { actuator_forces: forces.as_ref(), external_loads: external.as_ref() });
+    let res = run_joint_reaction(
+        &model,
+        &tree,
+        &paths,
+        &states,
+        rows.into_iter(),
+        &requests,
+        JointReactionInputs { actuator_forces: forces.as_ref(), external_loads: external.as_ref() },
+    );
     let dt = clock.elapsed().as_secs_f64();
     out_dir(&a.out)?;
     let path = a.out.join(format!("{}_JointReaction_ReactionLoads.sto", model.name));

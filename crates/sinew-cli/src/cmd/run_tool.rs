@@ -5,6 +5,7 @@
 use super::common::out_dir;
 use super::joint_reaction::write_reactions;
 use anyhow::{anyhow, bail, Context, Result};
+use sinew_analyses::analyze_tool::{analyze_external_loads, analyze_model, analyze_states, so_settings};
 use sinew_analyses::applied_forces::{ActuatorForces, ModelForces, ModelForcesOptions};
 use sinew_analyses::external_loads::ExternalLoads;
 use sinew_analyses::inverse_dynamics::run_inverse_dynamics;
@@ -13,7 +14,6 @@ use sinew_analyses::motion::{map_table_with, MissingCoordinate, States};
 use sinew_analyses::muscle_analysis::{all_coordinates, run_muscle_analysis, MomentArmMethod, MuscleAnalysisOptions};
 use sinew_analyses::preprocess::PreparedMotion;
 use sinew_analyses::setup::{result_path, AnalysisSetup, AnalyzeSetup, InverseDynamicsSetup, ToolSetup, TypeDefaults};
-use sinew_analyses::analyze_tool::{analyze_external_loads, analyze_model, analyze_states, so_settings};
 use sinew_analyses::so::{analysis_rows, recorded_rows, run_static_optimization, FrameStatus};
 use sinew_kinematics::path::PathSet;
 use sinew_kinematics::{KinematicsData, Tree};
@@ -132,7 +132,8 @@ fn run_id(s: &InverseDynamicsSetup, a: &Args) -> Result<()> {
     if let Some(w) = external.as_ref().and_then(|e| e.range_warning(range.0, range.1)) {
         eprintln!("warning: {w}");
     }
-    let mut forces = ModelForces::new(&model, &tree, &paths, ModelForcesOptions { path_springs: true, actuator_forces: None, external_loads: external.as_ref() });
+    let mut forces =
+        ModelForces::new(&model, &tree, &paths, ModelForcesOptions { path_springs: true, actuator_forces: None, external_loads: external.as_ref() });
     let id = if forces.is_empty() {
         run_inverse_dynamics(&model, &tree, &prepared, Some(range), None)
     } else {
@@ -195,7 +196,15 @@ fn run_analyze(s: &AnalyzeSetup, a: &Args) -> Result<()> {
                 let settings = so_settings(s, an, external.clone()).expect("a StaticOptimization analysis");
                 let res = run_static_optimization(&model, &tree, &paths, &states, &settings).map_err(|e| anyhow!("{}: {e}", s.model_file.display()))?;
                 report_failed_frames(&res);
-                write_table(&result_path(&dir, &format!("{prefix}_activation")), "Static Optimization", SO_ACTIVATION_DESCRIPTION, &res.names, &res.time, &res.activation, prec)?;
+                write_table(
+                    &result_path(&dir, &format!("{prefix}_activation")),
+                    "Static Optimization",
+                    SO_ACTIVATION_DESCRIPTION,
+                    &res.names,
+                    &res.time,
+                    &res.activation,
+                    prec,
+                )?;
                 write_table(&result_path(&dir, &format!("{prefix}_force")), "ModelForces", FORCES_DESCRIPTION, &res.names, &res.time, &res.force, prec)?;
             }
             AnalysisSetup::JointReaction { forces_file, joint_names, apply_on_bodies, express_in_frame, step_interval, .. } => {
@@ -206,9 +215,18 @@ fn run_analyze(s: &AnalyzeSetup, a: &Args) -> Result<()> {
                 if let Some(m) = forces.as_ref().and_then(|f| f.first_missing.as_ref()) {
                     eprintln!("warning: {}: no column for actuator '{m}': it and every later actuator apply no force", forces_file.as_ref().unwrap().display());
                 }
-                let requests = reaction_requests(&model, joint_names, apply_on_bodies, express_in_frame).map_err(|e| anyhow!("{}: analysis '{}': {e}", s.file.display(), an.name()))?;
+                let requests = reaction_requests(&model, joint_names, apply_on_bodies, express_in_frame)
+                    .map_err(|e| anyhow!("{}: analysis '{}': {e}", s.file.display(), an.name()))?;
                 let jr_rows = recorded_rows(&states.time, Some(s.time_range_s), *step_interval);
-                let res = run_joint_reaction(&model, &tree, &paths, &states, jr_rows.into_iter(), &requests, JointReactionInputs { actuator_forces: forces.as_ref(), external_loads: external.as_deref() });
+                let res = run_joint_reaction(
+                    &model,
+                    &tree,
+                    &paths,
+                    &states,
+                    jr_rows.into_iter(),
+                    &requests,
+                    JointReactionInputs { actuator_forces: forces.as_ref(), external_loads: external.as_deref() },
+                );
                 let p = result_path(&dir, &format!("{prefix}_ReactionLoads"));
                 write_reactions(&p, &res, prec)?;
                 println!("wrote {}", p.display());
@@ -230,7 +248,10 @@ pub fn report_failed_frames(res: &sinew_analyses::so::SoResult) {
             FrameStatus::Solved => {}
             FrameStatus::Infeasible(miss) => {
                 let worst = miss.iter().filter(|(_, v)| v.abs() > 1e-9).map(|(c, v)| format!("{c} {v:.3e}")).collect::<Vec<_>>();
-                eprintln!("warning: static optimization frame t = {t}: infeasible within the control bounds; acceleration missed (rad/s^2 or m/s^2): {}", worst.join(", "));
+                eprintln!(
+                    "warning: static optimization frame t = {t}: infeasible within the control bounds; acceleration missed (rad/s^2 or m/s^2): {}",
+                    worst.join(", ")
+                );
             }
             other => eprintln!("warning: static optimization frame t = {t}: {other:?}"),
         }
@@ -245,7 +266,19 @@ struct MaLists<'a> {
 }
 
 #[allow(clippy::too_many_arguments)]
-fn run_ma(model: &Model, tree: &Tree, paths: &PathSet, states: &States, rows: std::ops::Range<usize>, lists: &MaLists, compute_moments: bool, dir: &Path, prefix: &str, prec: usize, file: &Path) -> Result<()> {
+fn run_ma(
+    model: &Model,
+    tree: &Tree,
+    paths: &PathSet,
+    states: &States,
+    rows: std::ops::Range<usize>,
+    lists: &MaLists,
+    compute_moments: bool,
+    dir: &Path,
+    prefix: &str,
+    prec: usize,
+    file: &Path,
+) -> Result<()> {
     let (muscle_list, coordinate_list) = (lists.muscles, lists.coordinates);
     let where_ = |k: usize| format!("{}:{}: {}", file.display(), lists.at[k].0, lists.at[k].1);
     let is_all = |l: &[String]| l.is_empty() || (l.len() == 1 && l[0].eq_ignore_ascii_case("all"));
@@ -254,10 +287,24 @@ fn run_ma(model: &Model, tree: &Tree, paths: &PathSet, states: &States, rows: st
     } else if is_all(coordinate_list) {
         all_coordinates(model)
     } else {
-        coordinate_list.iter().map(|c| model.coord_id(c).map(|i| i.idx()).ok_or_else(|| anyhow!("{}: moment_arm_coordinate_list names '{c}', which is not a coordinate of model '{}'", where_(1), model.name))).collect::<Result<_>>()?
+        coordinate_list
+            .iter()
+            .map(|c| {
+                model
+                    .coord_id(c)
+                    .map(|i| i.idx())
+                    .ok_or_else(|| anyhow!("{}: moment_arm_coordinate_list names '{c}', which is not a coordinate of model '{}'", where_(1), model.name))
+            })
+            .collect::<Result<_>>()?
     };
     let sub = States { time: states.time[rows.clone()].to_vec(), q: states.q[rows.clone()].to_vec(), u: states.u[rows].to_vec() };
-    let ma = run_muscle_analysis(model, tree, paths, &sub, &MuscleAnalysisOptions { coords: coords.clone(), method: MomentArmMethod::GeneralizedForce, muscles_only: true });
+    let ma = run_muscle_analysis(
+        model,
+        tree,
+        paths,
+        &sub,
+        &MuscleAnalysisOptions { coords: coords.clone(), method: MomentArmMethod::GeneralizedForce, muscles_only: true },
+    );
     let cols: Vec<usize> = if is_all(muscle_list) {
         (0..ma.names.len()).collect()
     } else {
@@ -265,7 +312,11 @@ fn run_ma(model: &Model, tree: &Tree, paths: &PathSet, states: &States, rows: st
             .iter()
             .map(|m| {
                 ma.names.iter().position(|n| n == m).ok_or_else(|| {
-                    let why = if matches!(model.force_id(m).map(|f| &model.forces[f.idx()].kind), Some(ForceKind::Muscle { .. })) { "a muscle that applies no force" } else { "not a muscle" };
+                    let why = if matches!(model.force_id(m).map(|f| &model.forces[f.idx()].kind), Some(ForceKind::Muscle { .. })) {
+                        "a muscle that applies no force"
+                    } else {
+                        "not a muscle"
+                    };
                     anyhow!("{}: muscle_list names '{m}', {why} of model '{}'", where_(0), model.name)
                 })
             })
@@ -278,7 +329,9 @@ fn run_ma(model: &Model, tree: &Tree, paths: &PathSet, states: &States, rows: st
         let q = format!("MomentArm_{}", model.coordinates[c].name);
         // NaN where the constraints leave the coordinate no motion, as OpenSim writes it.
         let p = result_path(dir, &format!("{prefix}_{q}"));
-        storage_table(&q, MA_DESCRIPTION, &labels, &ma.time, &pick(&ma.moment_arm_m[ci])).write_storage_allowing_nan(&p, prec).with_context(|| format!("writing {}", p.display()))?;
+        storage_table(&q, MA_DESCRIPTION, &labels, &ma.time, &pick(&ma.moment_arm_m[ci]))
+            .write_storage_allowing_nan(&p, prec)
+            .with_context(|| format!("writing {}", p.display()))?;
         println!("wrote {}", p.display());
     }
     eprintln!(

@@ -134,7 +134,13 @@ pub fn run(a: Args) -> Result<()> {
         dt * 1e6 / res.time.len().max(1) as f64
     );
     for r in &reserve_report {
-        println!("  reserve {}: RMS {:.3}, peak {:.3} ({:.1}% of peak net moment)", r["coordinate"].as_str().unwrap(), r["rms"], r["peak"], 100.0 * r["peak_fraction_of_peak_net"].as_f64().unwrap());
+        println!(
+            "  reserve {}: RMS {:.3}, peak {:.3} ({:.1}% of peak net moment)",
+            r["coordinate"].as_str().unwrap(),
+            r["rms"],
+            r["peak"],
+            100.0 * r["peak_fraction_of_peak_net"].as_f64().unwrap()
+        );
     }
     for f in &failed {
         println!("  failed frame: {f}");

@@ -58,7 +58,8 @@ fn parse_shard(a: &Args) -> Result<Option<(usize, usize)>> {
         _ => return Ok(None),
     };
     let (i, n) = spec.split_once('/').with_context(|| format!("--shard must be I/N, got '{spec}'"))?;
-    let (i, n): (usize, usize) = (i.trim().parse().with_context(|| format!("shard index '{i}'"))?, n.trim().parse().with_context(|| format!("shard count '{n}'"))?);
+    let (i, n): (usize, usize) =
+        (i.trim().parse().with_context(|| format!("shard index '{i}'"))?, n.trim().parse().with_context(|| format!("shard count '{n}'"))?);
     if n == 0 || i >= n {
         bail!("shard {i}/{n} is out of range: the index must be in 0..{n}");
     }
@@ -80,7 +81,10 @@ pub fn run(a: Args) -> Result<()> {
         rayon::ThreadPoolBuilder::new().num_threads(t).build_global().ok();
     }
     let defaults = Limits::default();
-    let limits = Limits { max_design_frames: a.max_design_frames.unwrap_or(defaults.max_design_frames), max_motion_frames: a.max_motion_frames.unwrap_or(defaults.max_motion_frames) };
+    let limits = Limits {
+        max_design_frames: a.max_design_frames.unwrap_or(defaults.max_design_frames),
+        max_motion_frames: a.max_motion_frames.unwrap_or(defaults.max_motion_frames),
+    };
     let study = Study::load_with(&file, limits).map_err(|e| anyhow::anyhow!("invalid study file:\n{e}"))?;
     let t0 = std::time::Instant::now();
     let engine = Engine::new(study)?;
@@ -136,7 +140,8 @@ pub fn run(a: Args) -> Result<()> {
         );
     };
     let r = &run.rows[b].result;
-    let vars: Vec<String> = study.variables.iter().enumerate().map(|(i, v)| format!("{} = {}", v.name, sinew_design::output::design_value(&engine, i, r.x[i]))).collect();
+    let vars: Vec<String> =
+        study.variables.iter().enumerate().map(|(i, v)| format!("{} = {}", v.name, sinew_design::output::design_value(&engine, i, r.x[i]))).collect();
     let unit = if study.objective.ratio { " (ratio to no device)" } else { "" };
     println!("best design {}: {} -> {objective} = {:.6}{unit}", run.rows[b].id, vars.join(", "), r.score);
     for (name, x) in on_boundary(&study, &r.x) {

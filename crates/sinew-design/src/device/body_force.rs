@@ -1,7 +1,9 @@
 //! A force at a point of a body along a direction fixed in that body (e.g. a back-support
 //! force perpendicular or parallel to the spine), with a constant or time-tabulated magnitude.
 
-use super::{interpolate, Device, DeviceBehaviour, DeviceFrame, DeviceScratch, DeviceSpec, DeviceSpecKind, DeviceTemplate, DeviceTemplateKind, FrameContext, Param};
+use super::{
+    interpolate, Device, DeviceBehaviour, DeviceFrame, DeviceScratch, DeviceSpec, DeviceSpecKind, DeviceTemplate, DeviceTemplateKind, FrameContext, Param,
+};
 use crate::check::DeviceCx;
 use crate::spec::{Value, Vec3Spec};
 use serde::Deserialize;
@@ -101,7 +103,6 @@ impl BodyForce {
             Err(table) => interpolate(table, t),
         }
     }
-
 }
 
 impl DeviceBehaviour for BodyForce {

@@ -3,7 +3,10 @@
 //! prescribed tension profile over time.
 
 use super::path::{add_path_force, compile_path, path_interface_forces, path_point_forces, update_path, PathTemplate};
-use super::{interpolate, Device, DeviceBehaviour, DeviceFrame, DeviceScratch, DeviceSpec, DeviceSpecKind, DeviceTemplate, DeviceTemplateKind, FrameContext, InterfaceSlot, Param};
+use super::{
+    interpolate, Device, DeviceBehaviour, DeviceFrame, DeviceScratch, DeviceSpec, DeviceSpecKind, DeviceTemplate, DeviceTemplateKind, FrameContext,
+    InterfaceSlot, Param,
+};
 use crate::check::DeviceCx;
 use crate::spec::{PointSpec, Value, WrapUse};
 use serde::Deserialize;
@@ -80,7 +83,12 @@ impl DeviceTemplateKind for CableTemplate {
     }
 
     fn bind(&self, model: &Model, tree: &Tree, x: &[f64]) -> Device {
-        Device::Cable(Cable { name: self.name.clone(), path: self.path.bind(model, tree, &self.name, x), optimal_force_n: self.optimal_force_n.at(x), tension_profile: self.tension_profile.clone() })
+        Device::Cable(Cable {
+            name: self.name.clone(),
+            path: self.path.bind(model, tree, &self.name, x),
+            optimal_force_n: self.optimal_force_n.at(x),
+            tension_profile: self.tension_profile.clone(),
+        })
     }
 
     fn interface_slots(&self) -> Vec<InterfaceSlot> {

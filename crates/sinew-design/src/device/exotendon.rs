@@ -2,7 +2,9 @@
 //! `T = k max(0, L - L0) (1 + d L-dot)`, tension only.
 
 use super::path::{add_path_force, compile_path, path_interface_forces, path_point_forces, update_path, PathTemplate};
-use super::{Device, DeviceBehaviour, DeviceFrame, DeviceScratch, DeviceSpec, DeviceSpecKind, DeviceTemplate, DeviceTemplateKind, FrameContext, InterfaceSlot, Param};
+use super::{
+    Device, DeviceBehaviour, DeviceFrame, DeviceScratch, DeviceSpec, DeviceSpecKind, DeviceTemplate, DeviceTemplateKind, FrameContext, InterfaceSlot, Param,
+};
 use crate::check::DeviceCx;
 use crate::spec::{PointSpec, Value, WrapUse};
 use serde::Deserialize;

@@ -10,7 +10,10 @@
 //! torque, but the joint reactions and the interface loads are those of the cuffs.
 
 use super::path::{compile_points, PointTemplate};
-use super::{interpolate, Device, DeviceBehaviour, DeviceFrame, DeviceScratch, DeviceSpec, DeviceSpecKind, DeviceTemplate, DeviceTemplateKind, FrameContext, InterfaceSlot, Param};
+use super::{
+    interpolate, Device, DeviceBehaviour, DeviceFrame, DeviceScratch, DeviceSpec, DeviceSpecKind, DeviceTemplate, DeviceTemplateKind, FrameContext,
+    InterfaceSlot, Param,
+};
 use crate::check::DeviceCx;
 use crate::spec::{PointSpec, Value};
 use serde::Deserialize;
@@ -132,7 +135,10 @@ impl DeviceTemplateKind for JointAssistTemplate {
             ProfileKind::IdFraction => Profile::IdFraction(gain),
             ProfileKind::GravityCompensation => Profile::GravityCompensation(gain),
         };
-        let cuffs = self.cuffs.as_ref().map(|[p, d]| Cuffs { proximal: (tree.node_of(p.body), Param::vec3(&p.location_m, x)), distal: (tree.node_of(d.body), Param::vec3(&d.location_m, x)) });
+        let cuffs = self.cuffs.as_ref().map(|[p, d]| Cuffs {
+            proximal: (tree.node_of(p.body), Param::vec3(&p.location_m, x)),
+            distal: (tree.node_of(d.body), Param::vec3(&d.location_m, x)),
+        });
         Device::JointAssist(JointAssist { name: self.name.clone(), coord: self.coord, rotational: self.rotational, profile, cuffs })
     }
 
@@ -232,7 +238,6 @@ impl JointAssist {
         let f = axis.cross(&r_perp) * (m / wn / d2);
         Some(CuffLoads { distal_point: b, distal_force: f, proximal_point: a, proximal_force: -f, proximal_moment: -(b - a).cross(&f) })
     }
-
 }
 
 impl DeviceBehaviour for JointAssist {

@@ -38,7 +38,9 @@ pub fn compile_points(cx: &mut DeviceCx, device: &str, points: &[Spanned<PointSp
             }
         }
         match (body, loc) {
-            (Some(body), Some(location_m)) => out.push(PointTemplate { body, body_name: ps.body.get_ref().clone(), location_m, contact_area_m2: ps.contact_area_m2 }),
+            (Some(body), Some(location_m)) => {
+                out.push(PointTemplate { body, body_name: ps.body.get_ref().clone(), location_m, contact_area_m2: ps.contact_area_m2 })
+            }
             _ => ok = false,
         }
     }
@@ -55,7 +57,13 @@ pub struct PathTemplate {
 }
 
 /// Compiles a path of >= 2 points over wrap surfaces of the model or the study.
-pub fn compile_path(cx: &mut DeviceCx, at: &Spanned<DeviceSpec>, device: &str, points: &[Spanned<PointSpec>], wraps: &[Spanned<WrapUse>]) -> Option<PathTemplate> {
+pub fn compile_path(
+    cx: &mut DeviceCx,
+    at: &Spanned<DeviceSpec>,
+    device: &str,
+    points: &[Spanned<PointSpec>],
+    wraps: &[Spanned<WrapUse>],
+) -> Option<PathTemplate> {
     if points.len() < 2 {
         cx.problem(at, device, "a path needs at least 2 points");
     }
@@ -101,7 +109,11 @@ impl PathTemplate {
                 .points
                 .iter()
                 .enumerate()
-                .map(|(i, p)| PathPoint { name: format!("{device}-P{}", i + 1), body: p.body, kind: PathPointKind::Fixed { location_m: Param::vec3(&p.location_m, x) } })
+                .map(|(i, p)| PathPoint {
+                    name: format!("{device}-P{}", i + 1),
+                    body: p.body,
+                    kind: PathPointKind::Fixed { location_m: Param::vec3(&p.location_m, x) },
+                })
                 .collect(),
             wraps: self.wraps.iter().map(|(w, _)| w.clone()).collect(),
         };

@@ -56,22 +56,14 @@ pub struct CmaesSettings {
 impl Default for CmaesSettings {
     /// `population None, sigma0 0.3, max_evaluations 1000, seed 0`.
     fn default() -> Self {
-        CmaesSettings {
-            population: None,
-            sigma0: 0.3,
-            max_evaluations: 1000,
-            seed: 0,
-        }
+        CmaesSettings { population: None, sigma0: 0.3, max_evaluations: 1000, seed: 0 }
     }
 }
 
 impl CmaesSettings {
     /// Same settings with the seed of shard `shard` (`seed + shard`, an independent restart).
     pub fn reseeded(&self, shard: usize) -> Self {
-        CmaesSettings {
-            seed: super::restart_seed(self.seed, shard),
-            ..self.clone()
-        }
+        CmaesSettings { seed: super::restart_seed(self.seed, shard), ..self.clone() }
     }
 }
 
@@ -98,25 +90,14 @@ pub enum CmaesStop {
 pub fn cmaes(vars: &[Variable], x0: Option<Vec<f64>>, settings: CmaesSettings) -> Cmaes {
     let (lower, upper): (Vec<f64>, Vec<f64>) = vars.iter().map(Variable::bounds).unzip();
     if let Some(x0) = &x0 {
-        assert_eq!(
-            x0.len(),
-            vars.len(),
-            "cmaes: x0 has {} values for {} variables",
-            x0.len(),
-            vars.len()
-        );
+        assert_eq!(x0.len(), vars.len(), "cmaes: x0 has {} values for {} variables", x0.len(), vars.len());
     }
     let free: Vec<usize> = (0..vars.len()).filter(|&i| upper[i] > lower[i]).collect();
     let n = free.len();
     let nf = n.max(1) as f64;
-    let lambda = settings
-        .population
-        .unwrap_or_else(|| 4 + (3.0 * nf.ln()).floor() as usize)
-        .max(2);
+    let lambda = settings.population.unwrap_or_else(|| 4 + (3.0 * nf.ln()).floor() as usize).max(2);
     let mu = lambda / 2;
-    let raw: Vec<f64> = (1..=mu)
-        .map(|i| ((lambda as f64 + 1.0) / 2.0).ln() - (i as f64).ln())
-        .collect();
+    let raw: Vec<f64> = (1..=mu).map(|i| ((lambda as f64 + 1.0) / 2.0).ln() - (i as f64).ln()).collect();
     let sum: f64 = raw.iter().sum();
     let weights = DVector::from_iterator(mu, raw.iter().map(|w| w / sum));
     let mueff = 1.0 / weights.iter().map(|w| w * w).sum::<f64>();
@@ -129,17 +110,11 @@ pub fn cmaes(vars: &[Variable], x0: Option<Vec<f64>>, settings: CmaesSettings) -
     let mean = DVector::from_iterator(
         n,
         free.iter().map(|&i| match &x0 {
-            Some(x0) if x0[i].is_finite() => {
-                ((x0[i] - lower[i]) / (upper[i] - lower[i])).clamp(0.0, 1.0)
-            }
+            Some(x0) if x0[i].is_finite() => ((x0[i] - lower[i]) / (upper[i] - lower[i])).clamp(0.0, 1.0),
             _ => 0.5,
         }),
     );
-    let sigma = if settings.sigma0.is_finite() && settings.sigma0 > 0.0 {
-        settings.sigma0
-    } else {
-        0.3
-    };
+    let sigma = if settings.sigma0.is_finite() && settings.sigma0 > 0.0 { settings.sigma0 } else { 0.3 };
     let template: Vec<f64> = (0..vars.len())
         .map(|i| match &x0 {
             Some(x0) if x0[i].is_finite() => x0[i].clamp(lower[i], upper[i]),
@@ -325,11 +300,7 @@ impl Cmaes {
 
     /// Draws one sample; returns `(y, dist2, x, feasible)`.
     fn draw(&mut self) -> (DVector<f64>, f64, Vec<f64>, bool) {
-        let tries = if self.feasible.is_some() {
-            Self::MAX_TRIES
-        } else {
-            1
-        };
+        let tries = if self.feasible.is_some() { Self::MAX_TRIES } else { 1 };
         let mut last = None;
         for _ in 0..tries {
             let z = DVector::from_iterator(self.n, (0..self.n).map(|_| self.rng.normal()));
@@ -354,11 +325,7 @@ impl Cmaes {
         for _ in 0..self.lambda {
             let (y, dist2, x, ok) = self.draw();
             let asked = if ok && self.candidates.len() < remaining {
-                self.candidates.push(Candidate {
-                    id: self.next_id,
-                    x,
-                    generation: self.generation,
-                });
+                self.candidates.push(Candidate { id: self.next_id, x, generation: self.generation });
                 self.next_id += 1;
                 Some(self.candidates.len() - 1)
             } else {
@@ -395,17 +362,7 @@ impl Cmaes {
         if !(w.is_finite() && w > 0.0) {
             w = 1.0;
         }
-        let ranked: Vec<f64> = raw
-            .iter()
-            .zip(&self.pending)
-            .map(|(&f, s)| {
-                if f.is_finite() {
-                    f + w * s.dist2
-                } else {
-                    f64::INFINITY
-                }
-            })
-            .collect();
+        let ranked: Vec<f64> = raw.iter().zip(&self.pending).map(|(&f, s)| if f.is_finite() { f + w * s.dist2 } else { f64::INFINITY }).collect();
         let mut order: Vec<usize> = (0..self.lambda).collect();
         order.sort_by(|&a, &b| ranked[a].total_cmp(&ranked[b]).then(a.cmp(&b)));
 
@@ -416,16 +373,11 @@ impl Cmaes {
         self.mean.axpy(self.sigma, &y_w, 1.0);
 
         let cs = self.cs;
-        self.ps = &self.ps * (1.0 - cs)
-            + (&self.inv_sqrt_c * &y_w) * (cs * (2.0 - cs) * self.mueff).sqrt();
+        self.ps = &self.ps * (1.0 - cs) + (&self.inv_sqrt_c * &y_w) * (cs * (2.0 - cs) * self.mueff).sqrt();
         let ps_norm = self.ps.norm();
         let gen = (self.generation + 1) as f64;
         let hsig_lhs = ps_norm / (1.0 - (1.0 - cs).powf(2.0 * gen)).sqrt() / self.chin;
-        let hsig = if hsig_lhs < 1.4 + 2.0 / (n + 1.0) {
-            1.0
-        } else {
-            0.0
-        };
+        let hsig = if hsig_lhs < 1.4 + 2.0 / (n + 1.0) { 1.0 } else { 0.0 };
         let cc = self.cc;
         self.pc = &self.pc * (1.0 - cc) + &y_w * (hsig * (cc * (2.0 - cc) * self.mueff).sqrt());
         let delta_h = (1.0 - hsig) * cc * (2.0 - cc);
@@ -494,11 +446,7 @@ impl Strategy for Cmaes {
         if self.n == 0 {
             // Nothing to optimize: evaluate the single point once.
             if self.max_evaluations == 0 || self.evaluations > 0 {
-                self.stop = Some(if self.max_evaluations == 0 {
-                    CmaesStop::Budget
-                } else {
-                    CmaesStop::NoFreeVariables
-                });
+                self.stop = Some(if self.max_evaluations == 0 { CmaesStop::Budget } else { CmaesStop::NoFreeVariables });
                 return Vec::new();
             }
             let x = self.template.clone();
@@ -506,18 +454,10 @@ impl Strategy for Cmaes {
                 self.stop = Some(CmaesStop::NoFeasibleSamples);
                 return Vec::new();
             }
-            self.candidates = vec![Candidate {
-                id: self.next_id,
-                x,
-                generation: 0,
-            }];
+            self.candidates = vec![Candidate { id: self.next_id, x, generation: 0 }];
             self.next_id += 1;
             self.evaluations = 1;
-            self.pending = vec![Sample {
-                y: DVector::zeros(0),
-                dist2: 0.0,
-                asked: Some(0),
-            }];
+            self.pending = vec![Sample { y: DVector::zeros(0), dist2: 0.0, asked: Some(0) }];
             return self.candidates.clone();
         }
         let mut empty = 0;
@@ -584,18 +524,13 @@ mod tests {
     use super::*;
 
     fn cube(n: usize, lo: f64, hi: f64) -> Vec<Variable> {
-        (0..n)
-            .map(|i| Variable::new(format!("x{i}"), lo, hi))
-            .collect()
+        (0..n).map(|i| Variable::new(format!("x{i}"), lo, hi)).collect()
     }
 
     fn ellipsoid(x: &[f64]) -> f64 {
         let c = [1.0, -2.0, 0.5, 3.0, -1.5];
         let n = x.len();
-        x.iter()
-            .enumerate()
-            .map(|(i, &v)| 10f64.powf(4.0 * i as f64 / (n - 1) as f64) * (v - c[i]).powi(2))
-            .sum()
+        x.iter().enumerate().map(|(i, &v)| 10f64.powf(4.0 * i as f64 / (n - 1) as f64) * (v - c[i]).powi(2)).sum()
     }
 
     fn rosenbrock(x: &[f64]) -> f64 {
@@ -603,11 +538,7 @@ mod tests {
     }
 
     fn settings(max_evaluations: usize, seed: u64) -> CmaesSettings {
-        CmaesSettings {
-            max_evaluations,
-            seed,
-            ..CmaesSettings::default()
-        }
+        CmaesSettings { max_evaluations, seed, ..CmaesSettings::default() }
     }
 
     #[test]
@@ -616,11 +547,7 @@ mod tests {
             let mut es = cmaes(&cube(5, -5.0, 5.0), None, settings(3000, seed));
             let (asked, best) = run(&mut es, ellipsoid);
             let (_, x, f) = best.unwrap();
-            assert!(
-                f < 1e-8,
-                "seed {seed}: f = {f} after {} evaluations, x = {x:?}",
-                asked.len()
-            );
+            assert!(f < 1e-8, "seed {seed}: f = {f} after {} evaluations, x = {x:?}", asked.len());
             assert!(asked.len() <= 3000);
         }
     }
@@ -628,18 +555,10 @@ mod tests {
     #[test]
     fn rosenbrock_2d() {
         for seed in 0..5 {
-            let mut es = cmaes(
-                &cube(2, -2.0, 2.0),
-                Some(vec![-1.0, 1.5]),
-                settings(2000, seed),
-            );
+            let mut es = cmaes(&cube(2, -2.0, 2.0), Some(vec![-1.0, 1.5]), settings(2000, seed));
             let (asked, best) = run(&mut es, rosenbrock);
             let (_, x, f) = best.unwrap();
-            assert!(
-                f < 1e-6,
-                "seed {seed}: f = {f} after {} evaluations, x = {x:?}",
-                asked.len()
-            );
+            assert!(f < 1e-6, "seed {seed}: f = {f} after {} evaluations, x = {x:?}", asked.len());
         }
     }
 
@@ -647,15 +566,10 @@ mod tests {
     fn optimum_outside_the_box_lands_on_the_boundary() {
         let mut es = cmaes(&cube(2, -5.0, 5.0), None, settings(2000, 1));
         let (asked, best) = run(&mut es, |x| (x[0] - 7.0).powi(2) + (x[1] + 1.0).powi(2));
-        assert!(asked
-            .iter()
-            .all(|c| c.x.iter().all(|v| (-5.0..=5.0).contains(v))));
+        assert!(asked.iter().all(|c| c.x.iter().all(|v| (-5.0..=5.0).contains(v))));
         let (_, x, f) = best.unwrap();
         assert_eq!(x[0], 5.0);
-        assert!(
-            (x[1] + 1.0).abs() < 1e-5 && (f - 4.0).abs() < 1e-9,
-            "x = {x:?}, f = {f}"
-        );
+        assert!((x[1] + 1.0).abs() < 1e-5 && (f - 4.0).abs() < 1e-9, "x = {x:?}, f = {f}");
     }
 
     #[test]
@@ -692,9 +606,7 @@ mod tests {
         assert_eq!(best.unwrap().1, vec![1.0, 2.0]);
         assert_eq!(es.stop_reason(), Some(CmaesStop::NoFreeVariables));
         let vars = vec![Variable::new("a", 1.0, 1.0), Variable::new("b", -1.0, 1.0)];
-        let (asked, best) = run(&mut cmaes(&vars, None, settings(500, 0)), |x| {
-            (x[1] - 0.25).powi(2)
-        });
+        let (asked, best) = run(&mut cmaes(&vars, None, settings(500, 0)), |x| (x[1] - 0.25).powi(2));
         assert!(asked.iter().all(|c| c.x[0] == 1.0));
         assert!((best.unwrap().1[1] - 0.25).abs() < 1e-6);
     }
@@ -722,18 +634,14 @@ mod tests {
         assert_eq!(a, es.ask());
         es.tell(&[(a[1].id, 1.0)]);
         assert_eq!(es.best().unwrap().0, a[1].id);
-        assert!(es
-            .ask()
-            .iter()
-            .all(|c| c.id >= a.len() && c.generation == 1));
+        assert!(es.ask().iter().all(|c| c.id >= a.len() && c.generation == 1));
     }
 
     #[test]
     fn feasibility_respected() {
         let vars = cube(2, -2.0, 2.0);
         let feasible = |x: &[f64]| x[0] + x[1] >= 1.0;
-        let mut es = cmaes(&vars, Some(vec![1.5, 1.5]), settings(2000, 7))
-            .with_feasibility(Box::new(feasible));
+        let mut es = cmaes(&vars, Some(vec![1.5, 1.5]), settings(2000, 7)).with_feasibility(Box::new(feasible));
         let (asked, best) = run(&mut es, |x| x[0] * x[0] + x[1] * x[1]);
         assert!(!asked.is_empty());
         assert!(asked.iter().all(|c| feasible(&c.x)));

@@ -46,25 +46,14 @@ impl Default for GaSettings {
     /// `population 40, generations 30, seed 0, crossover_rate 0.9, mutation_rate 0.2,
     /// tournament 2, elitism 2`.
     fn default() -> Self {
-        GaSettings {
-            population: 40,
-            generations: 30,
-            seed: 0,
-            crossover_rate: 0.9,
-            mutation_rate: 0.2,
-            tournament: 2,
-            elitism: 2,
-        }
+        GaSettings { population: 40, generations: 30, seed: 0, crossover_rate: 0.9, mutation_rate: 0.2, tournament: 2, elitism: 2 }
     }
 }
 
 impl GaSettings {
     /// Same settings with the seed of shard `shard` (`seed + shard`, an independent restart).
     pub fn reseeded(&self, shard: usize) -> Self {
-        GaSettings {
-            seed: super::restart_seed(self.seed, shard),
-            ..self.clone()
-        }
+        GaSettings { seed: super::restart_seed(self.seed, shard), ..self.clone() }
     }
 }
 
@@ -184,10 +173,7 @@ impl Ga {
 
     /// Current population as `(id, x, f)` with non-finite results reported as `+inf`.
     pub fn population(&self) -> Vec<(usize, Vec<f64>, f64)> {
-        self.members
-            .iter()
-            .map(|m| (m.id, m.x.clone(), m.f))
-            .collect()
+        self.members.iter().map(|m| (m.id, m.x.clone(), m.f)).collect()
     }
 
     fn is_feasible(&self, x: &[f64]) -> bool {
@@ -195,9 +181,7 @@ impl Ga {
     }
 
     fn uniform_point(&mut self) -> Vec<f64> {
-        (0..self.lower.len())
-            .map(|i| self.rng.range(self.lower[i], self.upper[i]))
-            .collect()
+        (0..self.lower.len()).map(|i| self.rng.range(self.lower[i], self.upper[i])).collect()
     }
 
     fn tournament_pick(&mut self) -> usize {
@@ -222,11 +206,7 @@ impl Ga {
             if yu <= yl || self.rng.uniform() > 0.5 || (p1[i] - p2[i]).abs() <= 1e-14 * (yu - yl) {
                 continue;
             }
-            let (y1, y2) = if p1[i] < p2[i] {
-                (p1[i], p2[i])
-            } else {
-                (p2[i], p1[i])
-            };
+            let (y1, y2) = if p1[i] < p2[i] { (p1[i], p2[i]) } else { (p2[i], p1[i]) };
             let r = self.rng.uniform();
             let betaq = |beta: f64| {
                 let alpha = 2.0 - beta.powf(-(eta + 1.0));
@@ -298,10 +278,7 @@ impl Ga {
             ma.f.total_cmp(&mb.f).then(ma.id.cmp(&mb.id))
         });
         let k = self.elitism.min(self.members.len());
-        let elites: Vec<Member> = order[..k]
-            .iter()
-            .map(|&i| self.members[i].clone())
-            .collect();
+        let elites: Vec<Member> = order[..k].iter().map(|&i| self.members[i].clone()).collect();
         let count = self.population - k;
         let limit = count.saturating_mul(Self::MAX_TRIES);
         let mut failures = 0;
@@ -309,11 +286,7 @@ impl Ga {
             let i1 = self.tournament_pick();
             let i2 = self.tournament_pick();
             let (p1, p2) = (self.members[i1].x.clone(), self.members[i2].x.clone());
-            let (mut c1, mut c2) = if self.rng.bernoulli(self.crossover_rate) {
-                self.sbx(&p1, &p2)
-            } else {
-                (p1, p2)
-            };
+            let (mut c1, mut c2) = if self.rng.bernoulli(self.crossover_rate) { self.sbx(&p1, &p2) } else { (p1, p2) };
             self.mutate(&mut c1);
             self.mutate(&mut c2);
             for c in [c1, c2] {
@@ -352,15 +325,7 @@ impl Strategy for Ga {
                 continue;
             }
             let generation = self.generation;
-            self.pending = xs
-                .into_iter()
-                .enumerate()
-                .map(|(k, x)| Candidate {
-                    id: self.next_id + k,
-                    x,
-                    generation,
-                })
-                .collect();
+            self.pending = xs.into_iter().enumerate().map(|(k, x)| Candidate { id: self.next_id + k, x, generation }).collect();
             self.next_id += self.pending.len();
             self.pending_elites = elites;
             return self.pending.clone();
@@ -377,11 +342,7 @@ impl Strategy for Ga {
         for c in std::mem::take(&mut self.pending) {
             let f = score(map.get(&c.id).copied().unwrap_or(f64::NAN));
             self.best.offer(c.id, &c.x, f);
-            members.push(Member {
-                id: c.id,
-                x: c.x,
-                f,
-            });
+            members.push(Member { id: c.id, x: c.x, f });
             self.evaluations += 1;
         }
         self.members = members;
@@ -411,10 +372,7 @@ mod tests {
     }
 
     fn settings(seed: u64) -> GaSettings {
-        GaSettings {
-            seed,
-            ..GaSettings::default()
-        }
+        GaSettings { seed, ..GaSettings::default() }
     }
 
     #[test]
@@ -428,21 +386,12 @@ mod tests {
             assert_eq!(asked.last().unwrap().generation, 29);
             let (_, x, f) = best.unwrap();
             let dist = ((x[0] - c[0]).powi(2) + (x[1] - c[1]).powi(2)).sqrt();
-            assert!(
-                f < 1e-2 && dist < 5e-2,
-                "seed {seed}: x = {x:?}, f = {f}, dist = {dist}"
-            );
-            assert!(asked
-                .iter()
-                .all(|c| c.x.iter().all(|v| (-5.0..=5.0).contains(v))));
+            assert!(f < 1e-2 && dist < 5e-2, "seed {seed}: x = {x:?}, f = {f}, dist = {dist}");
+            assert!(asked.iter().all(|c| c.x.iter().all(|v| (-5.0..=5.0).contains(v))));
         }
         // Sharper mutation (eta_m = 100) and tournament 3: the point itself within 1e-2.
         for seed in 0..20 {
-            let s = GaSettings {
-                tournament: 3,
-                mutation_rate: 0.5,
-                ..settings(seed)
-            };
+            let s = GaSettings { tournament: 3, mutation_rate: 0.5, ..settings(seed) };
             let mut ga = genetic(&box2(-5.0, 5.0), s).with_distribution_indices(20.0, 100.0);
             let (_, best) = run(&mut ga, sphere(c));
             let (_, x, _) = best.unwrap();
@@ -478,15 +427,7 @@ mod tests {
 
     #[test]
     fn never_feasible_asks_nothing() {
-        let mut ga = genetic(
-            &box2(0.0, 1.0),
-            GaSettings {
-                population: 5,
-                generations: 3,
-                ..settings(0)
-            },
-        )
-        .with_feasibility(Box::new(|_| false));
+        let mut ga = genetic(&box2(0.0, 1.0), GaSettings { population: 5, generations: 3, ..settings(0) }).with_feasibility(Box::new(|_| false));
         assert!(ga.ask().is_empty());
         assert!(ga.best().is_none());
     }
@@ -514,24 +455,14 @@ mod tests {
 
     #[test]
     fn ask_twice_and_partial_results() {
-        let mut ga = genetic(
-            &box2(0.0, 1.0),
-            GaSettings {
-                population: 6,
-                generations: 2,
-                ..settings(1)
-            },
-        );
+        let mut ga = genetic(&box2(0.0, 1.0), GaSettings { population: 6, generations: 2, ..settings(1) });
         let a = ga.ask();
         assert_eq!(a, ga.ask());
         // Only half the results reported; the rest count as failures.
         let half: Vec<(usize, f64)> = a.iter().take(3).map(|c| (c.id, c.x[0])).collect();
         ga.tell(&half);
         assert_eq!(ga.evaluations(), 6);
-        assert_eq!(
-            ga.population().iter().filter(|m| m.2.is_infinite()).count(),
-            3
-        );
+        assert_eq!(ga.population().iter().filter(|m| m.2.is_infinite()).count(), 3);
         let b = ga.ask();
         assert_eq!(b.len(), 4);
         assert!(b.iter().all(|c| c.id >= 6 && c.generation == 1));

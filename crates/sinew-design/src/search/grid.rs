@@ -17,23 +17,13 @@ pub fn grid_axis(var: &Variable) -> Vec<f64> {
         return vec![lo];
     }
     let last = (n - 1) as f64;
-    (0..n)
-        .map(|i| {
-            if i == n - 1 {
-                hi
-            } else {
-                lo + (hi - lo) * (i as f64 / last)
-            }
-        })
-        .collect()
+    (0..n).map(|i| if i == n - 1 { hi } else { lo + (hi - lo) * (i as f64 / last) }).collect()
 }
 
 /// Number of grid points (product of the axis lengths, saturating at `usize::MAX`); 1 for an empty
 /// variable list (the single empty design vector).
 pub fn grid_len(vars: &[Variable]) -> usize {
-    vars.iter()
-        .map(|v| grid_axis(v).len())
-        .fold(1usize, |a, b| a.saturating_mul(b))
+    vars.iter().map(|v| grid_axis(v).len()).fold(1usize, |a, b| a.saturating_mul(b))
 }
 
 /// All grid points in lexicographic order with the FIRST variable varying slowest (and the last
@@ -41,10 +31,7 @@ pub fn grid_len(vars: &[Variable]) -> usize {
 /// grid between processes.
 pub fn grid_points(vars: &[Variable]) -> Vec<Vec<f64>> {
     let axes: Vec<Vec<f64>> = vars.iter().map(grid_axis).collect();
-    let len = axes
-        .iter()
-        .map(Vec::len)
-        .fold(1usize, |a, b| a.saturating_mul(b));
+    let len = axes.iter().map(Vec::len).fold(1usize, |a, b| a.saturating_mul(b));
     (0..len).map(|id| point_of(&axes, id)).collect()
 }
 
@@ -62,21 +49,8 @@ fn point_of(axes: &[Vec<f64>], id: usize) -> Vec<f64> {
 /// indices `0..N`, and by default all points are asked in one batch.
 pub fn grid(vars: &[Variable]) -> Grid {
     let axes: Vec<Vec<f64>> = vars.iter().map(grid_axis).collect();
-    let len = axes
-        .iter()
-        .map(Vec::len)
-        .fold(1usize, |a, b| a.saturating_mul(b));
-    Grid {
-        axes,
-        len,
-        next: 0,
-        batch_size: usize::MAX,
-        shard: 0,
-        shards: 1,
-        feasible: None,
-        batches: 0,
-        best: BestSoFar::default(),
-    }
+    let len = axes.iter().map(Vec::len).fold(1usize, |a, b| a.saturating_mul(b));
+    Grid { axes, len, next: 0, batch_size: usize::MAX, shard: 0, shards: 1, feasible: None, batches: 0, best: BestSoFar::default() }
 }
 
 /// Grid-search strategy created by [`grid`].
@@ -159,19 +133,11 @@ impl Strategy for Grid {
         }
         // First id >= next that belongs to this shard.
         let rem = self.next % self.shards;
-        let mut id = if rem <= self.shard {
-            self.next.saturating_add(self.shard - rem)
-        } else {
-            self.next.saturating_add(self.shards - rem + self.shard)
-        };
+        let mut id = if rem <= self.shard { self.next.saturating_add(self.shard - rem) } else { self.next.saturating_add(self.shards - rem + self.shard) };
         while id < self.len && out.len() < self.batch_size {
             let x = point_of(&self.axes, id);
             if self.feasible.as_ref().is_none_or(|p| p(&x)) {
-                out.push(Candidate {
-                    id,
-                    x,
-                    generation: self.batches,
-                });
+                out.push(Candidate { id, x, generation: self.batches });
             }
             id = id.saturating_add(self.shards);
         }
@@ -208,10 +174,7 @@ mod tests {
     use super::*;
 
     fn vars21() -> Vec<Variable> {
-        vec![
-            Variable::new("a", -1.0, 1.0).with_steps(21),
-            Variable::new("b", 0.1, 0.7).with_steps(21),
-        ]
+        vec![Variable::new("a", -1.0, 1.0).with_steps(21), Variable::new("b", 0.1, 0.7).with_steps(21)]
     }
 
     #[test]
@@ -250,10 +213,7 @@ mod tests {
             assert_eq!(c.generation, 0);
         }
         assert!(g.ask().is_empty());
-        let results: Vec<(usize, f64)> = batch
-            .iter()
-            .map(|c| (c.id, (c.x[0] - 0.3).powi(2) + (c.x[1] - 0.4).powi(2)))
-            .collect();
+        let results: Vec<(usize, f64)> = batch.iter().map(|c| (c.id, (c.x[0] - 0.3).powi(2) + (c.x[1] - 0.4).powi(2))).collect();
         g.tell(&results);
         let (id, x, f) = g.best().unwrap();
         assert_eq!(x, pts[id]);
@@ -279,10 +239,7 @@ mod tests {
 
     #[test]
     fn shards_and_batches_cover_grid_exactly_once() {
-        let vars = vec![
-            Variable::new("a", 0.0, 1.0).with_steps(5),
-            Variable::new("b", 0.0, 1.0).with_steps(7),
-        ];
+        let vars = vec![Variable::new("a", 0.0, 1.0).with_steps(5), Variable::new("b", 0.0, 1.0).with_steps(7)];
         let shards = 4;
         let mut seen = vec![0usize; 35];
         for s in 0..shards {

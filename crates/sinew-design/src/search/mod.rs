@@ -77,12 +77,7 @@ pub struct Variable {
 impl Variable {
     /// A continuous variable on `[lower, upper]` with no explicit grid resolution.
     pub fn new(name: impl Into<String>, lower: f64, upper: f64) -> Self {
-        Variable {
-            name: name.into(),
-            lower,
-            upper,
-            steps: None,
-        }
+        Variable { name: name.into(), lower, upper, steps: None }
     }
 
     /// Sets the number of grid points (see [`Variable::steps`]).
@@ -296,10 +291,7 @@ mod tests {
         assert!(Variable::new("a", 0.0, 1.0).validate().is_ok());
         assert!(Variable::new("a", 1.0, 0.0).validate().is_err());
         assert!(Variable::new("a", f64::NAN, 0.0).validate().is_err());
-        assert!(Variable::new("a", 0.0, 1.0)
-            .with_steps(0)
-            .validate()
-            .is_err());
+        assert!(Variable::new("a", 0.0, 1.0).with_steps(0).validate().is_err());
         let dup = [Variable::new("a", 0.0, 1.0), Variable::new("a", 0.0, 2.0)];
         assert!(validate(&dup).is_err());
         assert_eq!(Variable::new("a", 2.0, -1.0).bounds(), (-1.0, 2.0));

@@ -28,12 +28,7 @@ impl Rng {
     /// Creates a generator from a 64-bit seed (the state is filled with splitmix64 outputs).
     pub fn new(seed: u64) -> Self {
         let mut sm = seed;
-        let s = [
-            splitmix64(&mut sm),
-            splitmix64(&mut sm),
-            splitmix64(&mut sm),
-            splitmix64(&mut sm),
-        ];
+        let s = [splitmix64(&mut sm), splitmix64(&mut sm), splitmix64(&mut sm), splitmix64(&mut sm)];
         Self::from_state(s)
     }
 
@@ -41,10 +36,7 @@ impl Rng {
     /// of the generator) is replaced by `[1, 0, 0, 0]`.
     pub fn from_state(s: [u64; 4]) -> Self {
         let s = if s == [0; 4] { [1, 0, 0, 0] } else { s };
-        Rng {
-            s,
-            spare_normal: None,
-        }
+        Rng { s, spare_normal: None }
     }
 
     /// Next raw 64-bit output.

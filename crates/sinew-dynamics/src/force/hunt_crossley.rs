@@ -26,12 +26,7 @@ fn halfspace_sphere(h: &ContactSurface, hn: NodeId, s: &ContactSurface, sn: Node
     let x_gh = kin.node_pose[hn.idx()].compose(&h.frame_in_body);
     let p = x_gh.apply_inverse(&sphere_centre(s, sn, kin));
     let depth = r + p.x;
-    (depth > 0.0).then(|| PointContact {
-        depth,
-        normal: -(x_gh.rotation * Vec3::x()),
-        location: x_gh.apply(&Vec3::new(depth / 2.0, p.y, p.z)),
-        radius: r,
-    })
+    (depth > 0.0).then(|| PointContact { depth, normal: -(x_gh.rotation * Vec3::x()), location: x_gh.apply(&Vec3::new(depth / 2.0, p.y, p.z)), radius: r })
 }
 
 fn sphere_sphere(a: &ContactSurface, an: NodeId, ra: f64, b: &ContactSurface, bn: NodeId, rb: f64, kin: &KinematicsData) -> Option<PointContact> {

@@ -229,11 +229,7 @@ pub fn corner_control_points(x0: f64, y0: f64, dydx0: f64, x1: f64, y1: f64, dyd
     if !(0.0..=1.0).contains(&c) {
         return Err("curviness must be between 0 and 1".into());
     }
-    let xc = if (dydx0 - dydx1).abs() > f64::EPSILON.sqrt() {
-        (y1 - y0 - x1 * dydx1 + x0 * dydx0) / (dydx0 - dydx1)
-    } else {
-        (x1 + x0) / 2.0
-    };
+    let xc = if (dydx0 - dydx1).abs() > f64::EPSILON.sqrt() { (y1 - y0 - x1 * dydx1 + x0 * dydx0) / (dydx0 - dydx1) } else { (x1 + x0) / 2.0 };
     let yc = (xc - x1) * dydx1 + y1;
     let a = (xc - x0).powi(2) + (yc - y0).powi(2);
     let b = (xc - x1).powi(2) + (yc - y1).powi(2);

@@ -332,7 +332,15 @@ mod tests {
                         let f = m.active_fiber_force_along_tendon(l, v, a);
                         assert!(f.is_finite(), "{} L={l} v={v} a={a}: {f}", m.type_name());
                         let s = m.rigid_tendon_state(l, v, a);
-                        for x in [s.fiber_length_m, s.tendon_length_m, s.pennation_angle_rad, s.fiber_velocity_mps, s.active_fiber_force_n, s.passive_fiber_force_n, s.tendon_force_n] {
+                        for x in [
+                            s.fiber_length_m,
+                            s.tendon_length_m,
+                            s.pennation_angle_rad,
+                            s.fiber_velocity_mps,
+                            s.active_fiber_force_n,
+                            s.passive_fiber_force_n,
+                            s.tendon_force_n,
+                        ] {
                             assert!(x.is_finite(), "{} state L={l} v={v} a={a}: {s:?}", m.type_name());
                         }
                     }

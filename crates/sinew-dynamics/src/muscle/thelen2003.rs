@@ -149,11 +149,8 @@ impl Thelen2003 {
         let asy_e = a * fal * flen;
         let k = 0.25 + 0.75 * a;
         if fm > 0.0 && fm < asy_e * th {
-            let (b, db) = if fm <= afl {
-                (afl + fm / af, 1.0 / af)
-            } else {
-                (((2.0 + 2.0 / af) * (afl * flen - fm)) / (flen - 1.0), -(2.0 + 2.0 / af) / (flen - 1.0))
-            };
+            let (b, db) =
+                if fm <= afl { (afl + fm / af, 1.0 / af) } else { (((2.0 + 2.0 / af) * (afl * flen - fm)) / (flen - 1.0), -(2.0 + 2.0 / af) / (flen - 1.0)) };
             k * 1.0 / b - (k * (fm - afl) / (b * b)) * db
         } else {
             let (fm0, b, db) = self.extrapolation_anchor(afl, fm, asy_e);

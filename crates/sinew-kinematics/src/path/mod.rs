@@ -354,8 +354,12 @@ impl PathData {
                     let (g1, g2) = (x_gw.apply(&r1), x_gw.apply(&r2));
                     let c1 = self.ground_cache[wi][0].unwrap_or(g1);
                     let c2 = self.ground_cache[wi][1].unwrap_or(g2);
-                    self.current.insert(at, CurrentPoint { source: PointSource::Wrap(wi, false), node: w.node, in_node: in_node1, in_ground: g1, cached_ground: c1 });
-                    self.current.insert(at + 1, CurrentPoint { source: PointSource::Wrap(wi, true), node: w.node, in_node: in_node2, in_ground: g2, cached_ground: c2 });
+                    self.current
+                        .insert(at, CurrentPoint { source: PointSource::Wrap(wi, false), node: w.node, in_node: in_node1, in_ground: g1, cached_ground: c1 });
+                    self.current.insert(
+                        at + 1,
+                        CurrentPoint { source: PointSource::Wrap(wi, true), node: w.node, in_node: in_node2, in_ground: g2, cached_ground: c2 },
+                    );
                 }
             }
             let length = self.current_length();
@@ -411,7 +415,8 @@ impl PathData {
             let here = &self.current[k];
             let mut f = Vec3::zeros();
             for j in [k.wrapping_sub(1), k + 1] {
-                let same_wrap = matches!((here.source, self.current.get(j).map(|p| p.source)), (PointSource::Wrap(a, _), Some(PointSource::Wrap(b, _))) if a == b);
+                let same_wrap =
+                    matches!((here.source, self.current.get(j).map(|p| p.source)), (PointSource::Wrap(a, _), Some(PointSource::Wrap(b, _))) if a == b);
                 if j < n && !same_wrap {
                     let d = self.current[j].cached_ground - here.cached_ground;
                     let len = d.norm();
@@ -476,7 +481,7 @@ impl PathData {
 mod tests {
     use super::*;
     use sinew_model::io::osim::load_osim;
-    
+
     /// `med_gas_r` of the gait model wraps over two interacting cylinders
     /// (`GasMed_at_shank_r`, `Gastroc_at_condyles_r`). OpenSim 4.6 values (Python wheel,
     /// `initializeState`, the listed coordinates set, the others at their defaults):
@@ -496,7 +501,14 @@ mod tests {
         type Case<'a> = (&'a [(&'a str, f64)], f64, [Pt; 6]);
         let cases: [Case; 2] = [
             (
-                &[("hip_flexion_r", 0.5030974026611353), ("hip_adduction_r", -0.07687715724616814), ("hip_rotation_r", -0.20026977992166214), ("knee_angle_r", 0.00841382489241359), ("knee_angle_r_beta", 0.00841382489241359), ("ankle_angle_r", 0.04688672976203865)],
+                &[
+                    ("hip_flexion_r", 0.5030974026611353),
+                    ("hip_adduction_r", -0.07687715724616814),
+                    ("hip_rotation_r", -0.20026977992166214),
+                    ("knee_angle_r", 0.00841382489241359),
+                    ("knee_angle_r_beta", 0.00841382489241359),
+                    ("ankle_angle_r", 0.04688672976203865),
+                ],
                 0.5275156281174773,
                 [
                     ([0.11512453032250324, 0.538713378455018, 0.1024280836493439], [0.11512453032250324, 0.538713378455018, 0.1024280836493439]),
@@ -508,7 +520,14 @@ mod tests {
                 ],
             ),
             (
-                &[("hip_flexion_r", 0.5), ("hip_adduction_r", -0.1), ("hip_rotation_r", 0.05), ("knee_angle_r", 0.2), ("knee_angle_r_beta", 0.2), ("ankle_angle_r", 0.2)],
+                &[
+                    ("hip_flexion_r", 0.5),
+                    ("hip_adduction_r", -0.1),
+                    ("hip_rotation_r", 0.05),
+                    ("knee_angle_r", 0.2),
+                    ("knee_angle_r_beta", 0.2),
+                    ("ankle_angle_r", 0.2),
+                ],
                 0.5344524441710385,
                 [
                     ([0.10988112651541136, 0.5359189109198925, 0.10855328915528104], [0.10988112651541136, 0.5359189109198925, 0.10855328915528104]),
@@ -522,7 +541,14 @@ mod tests {
         ];
         let condyles = 1; // second PathWrap of the path
         let shank = 0;
-        let expected_sources = [PointSource::Point(0), PointSource::Wrap(condyles, false), PointSource::Wrap(condyles, true), PointSource::Wrap(shank, false), PointSource::Wrap(shank, true), PointSource::Point(1)];
+        let expected_sources = [
+            PointSource::Point(0),
+            PointSource::Wrap(condyles, false),
+            PointSource::Wrap(condyles, true),
+            PointSource::Wrap(shank, false),
+            PointSource::Wrap(shank, true),
+            PointSource::Point(1),
+        ];
         for (coords, length, points) in cases {
             let mut q: Vec<f64> = model.coordinates.iter().map(|c| c.default_value).collect();
             for (name, v) in coords {

@@ -40,20 +40,7 @@ pub struct Table {
 /// Keys of the standard legacy header that [`Table::write_storage`] writes
 /// itself (and that are therefore not part of the description).
 fn is_structural_key(key: &str) -> bool {
-    matches!(
-        key,
-        "name"
-            | "version"
-            | "nRows"
-            | "nr"
-            | "datarows"
-            | "nColumns"
-            | "nc"
-            | "datacolumns"
-            | "inDegrees"
-            | "DataType"
-            | "OpenSimVersion"
-    )
+    matches!(key, "name" | "version" | "nRows" | "nr" | "datarows" | "nColumns" | "nc" | "datacolumns" | "inDegrees" | "DataType" | "OpenSimVersion")
 }
 
 /// Splits a trimmed header line into OpenSim's key (up to the first space, tab
@@ -135,10 +122,7 @@ fn parse_header(lines: &[(usize, &str)]) -> HeaderInfo {
     h
 }
 
-const POW10: [f64; 23] = [
-    1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15, 1e16, 1e17, 1e18, 1e19, 1e20,
-    1e21, 1e22,
-];
+const POW10: [f64; 23] = [1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15, 1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22];
 
 #[inline]
 fn is_sep(c: u8) -> bool {
@@ -258,10 +242,7 @@ fn eight_digits(w: u64) -> u64 {
     const MUL2: u64 = 1 + (10_000 << 32);
     let mut v = w.wrapping_sub(0x3030_3030_3030_3030);
     v = v.wrapping_mul(10).wrapping_add(v >> 8);
-    ((v & MASK)
-        .wrapping_mul(MUL1)
-        .wrapping_add(((v >> 16) & MASK).wrapping_mul(MUL2)))
-        >> 32
+    ((v & MASK).wrapping_mul(MUL1).wrapping_add(((v >> 16) & MASK).wrapping_mul(MUL2))) >> 32
 }
 
 /// Accumulates the decimal digits of `b` from `i` into `mant` (eight at a time
@@ -275,10 +256,7 @@ fn scan_digits(b: &[u8], mut i: usize, mant: &mut u64, overflow: &mut bool) -> u
         if !all_digits(w) {
             break;
         }
-        match mant
-            .checked_mul(100_000_000)
-            .and_then(|m| m.checked_add(eight_digits(w)))
-        {
+        match mant.checked_mul(100_000_000).and_then(|m| m.checked_add(eight_digits(w))) {
             Some(m) => *mant = m,
             None => *overflow = true,
         }
@@ -320,10 +298,7 @@ impl Table {
     }
 
     fn read_impl(path: &Path, allow_nan: bool) -> Result<Table> {
-        let bytes = std::fs::read(path).map_err(|source| Error::Io {
-            path: path.to_path_buf(),
-            source,
-        })?;
+        let bytes = std::fs::read(path).map_err(|source| Error::Io { path: path.to_path_buf(), source })?;
         match std::str::from_utf8(&bytes) {
             Ok(text) => Self::parse_impl(text, path, allow_nan),
             Err(e) => {
@@ -355,9 +330,7 @@ impl Table {
         }
         let Some(endheader_ln) = endheader else {
             // Point at the label line if the header runs into it.
-            let label_line = header_lines
-                .iter()
-                .find(|(_, l)| l.split_whitespace().next() == Some("time") && l.split_whitespace().count() > 1);
+            let label_line = header_lines.iter().find(|(_, l)| l.split_whitespace().next() == Some("time") && l.split_whitespace().count() > 1);
             return Err(match label_line {
                 Some(&(ln, _)) => err(ln, "missing `endheader` line before the column labels".into()),
                 None => {
@@ -367,10 +340,7 @@ impl Table {
             });
         };
         let info = parse_header(&header_lines);
-        let file_name = path
-            .file_name()
-            .map(|f| f.to_string_lossy().to_lowercase())
-            .unwrap_or_default();
+        let file_name = path.file_name().map(|f| f.to_string_lossy().to_lowercase()).unwrap_or_default();
         let in_degrees = info.in_degrees || (info.version < 1 && file_name.contains(".mot"));
 
         // ---- column labels (after optional blank lines)
@@ -383,11 +353,7 @@ impl Table {
             }
         };
         let mut all_labels: Vec<&str> = if label_line.contains('\t') {
-            label_line
-                .split('\t')
-                .map(|s| s.trim())
-                .filter(|s| !s.is_empty())
-                .collect()
+            label_line.split('\t').map(|s| s.trim()).filter(|s| !s.is_empty()).collect()
         } else {
             label_line.split_whitespace().collect()
         };
@@ -395,10 +361,7 @@ impl Table {
             Some(&"time") => {}
             first => {
                 let msg = match (first, all_labels.iter().position(|&l| l == "time")) {
-                    (_, Some(k)) => format!(
-                        "missing `time` column: `time` must be the first column label, found it at position {}",
-                        k + 1
-                    ),
+                    (_, Some(k)) => format!("missing `time` column: `time` must be the first column label, found it at position {}", k + 1),
                     (Some(f), None) => format!("missing `time` column: the first column label is `{f}`"),
                     (None, None) => "missing `time` column: the label line is empty".to_string(),
                 };
@@ -412,13 +375,7 @@ impl Table {
         if legacy {
             if let Some((nc, ln)) = info.cols {
                 if nc > 0 && nc as usize != ncol + 1 {
-                    return Err(err(
-                        ln,
-                        format!(
-                            "header says {nc} columns but the label line (line {label_ln}) has {}",
-                            ncol + 1
-                        ),
-                    ));
+                    return Err(err(ln, format!("header says {nc} columns but the label line (line {label_ln}) has {}", ncol + 1)));
                 }
             }
         }
@@ -436,12 +393,7 @@ impl Table {
             if let Some((tp, lp)) = prev {
                 if t <= tp {
                     let what = if t == tp { "repeats" } else { "is before" };
-                    return Err(err(
-                        ln,
-                        format!(
-                            "column `time`: time {ttok} {what} the time {tp} on line {lp}; times must be strictly increasing"
-                        ),
-                    ));
+                    return Err(err(ln, format!("column `time`: time {ttok} {what} the time {tp} on line {lp}; times must be strictly increasing")));
                 }
             }
             prev = Some((t, ln));
@@ -449,22 +401,14 @@ impl Table {
             for tok in toks {
                 if count == ncol {
                     let found = Tokens { s: line, pos: 0 }.count();
-                    return Err(err(
-                        ln,
-                        format!("row has {found} values, expected {} (time + {ncol} columns)", ncol + 1),
-                    ));
+                    return Err(err(ln, format!("row has {found} values, expected {} (time + {ncol} columns)", ncol + 1)));
                 }
                 let v = parse_value(tok, &labels[count], ln, allow_nan, &err)?;
                 columns[count].push(v);
                 count += 1;
             }
             if count != ncol {
-                let missing = labels[count..]
-                    .iter()
-                    .take(3)
-                    .map(|l| format!("`{l}`"))
-                    .collect::<Vec<_>>()
-                    .join(", ");
+                let missing = labels[count..].iter().take(3).map(|l| format!("`{l}`")).collect::<Vec<_>>().join(", ");
                 return Err(err(
                     ln,
                     format!(
@@ -481,14 +425,7 @@ impl Table {
         // std files declare 302 rows while holding 301, so a mismatch is not an error.
         let _ = &info.rows;
 
-        Ok(Table {
-            name: info.name.unwrap_or_default(),
-            header: header_lines.iter().map(|(_, l)| l.to_string()).collect(),
-            in_degrees,
-            labels,
-            time,
-            columns,
-        })
+        Ok(Table { name: info.name.unwrap_or_default(), header: header_lines.iter().map(|(_, l)| l.to_string()).collect(), in_degrees, labels, time, columns })
     }
 
     /// The column with this label (`"time"` gives the time column), if any.
@@ -507,12 +444,7 @@ impl Table {
 
     /// File format version from the header's `version` key (0 if absent).
     pub fn version(&self) -> i64 {
-        let lines: Vec<(usize, &str)> = self
-            .header
-            .iter()
-            .enumerate()
-            .map(|(i, l)| (i + 1, l.as_str()))
-            .collect();
+        let lines: Vec<(usize, &str)> = self.header.iter().enumerate().map(|(i, l)| (i + 1, l.as_str())).collect();
         parse_header(&lines).version
     }
 
@@ -558,34 +490,22 @@ impl Table {
     }
 
     fn write_storage_impl(&self, path: &Path, precision: usize, allow_nan: bool) -> Result<()> {
-        let text = self
-            .to_storage_string(precision, allow_nan)
-            .map_err(|(line, message)| table_err(path, line, message))?;
-        std::fs::write(path, text).map_err(|source| Error::Io {
-            path: path.to_path_buf(),
-            source,
-        })
+        let text = self.to_storage_string(precision, allow_nan).map_err(|(line, message)| table_err(path, line, message))?;
+        std::fs::write(path, text).map_err(|source| Error::Io { path: path.to_path_buf(), source })
     }
 
     /// The text [`Table::write_storage`] writes, or (output line, message).
     fn to_storage_string(&self, precision: usize, allow_nan: bool) -> std::result::Result<String, (usize, String)> {
         let n = self.time.len();
         if self.columns.len() != self.labels.len() {
-            return Err((
-                1,
-                format!("{} labels but {} columns", self.labels.len(), self.columns.len()),
-            ));
+            return Err((1, format!("{} labels but {} columns", self.labels.len(), self.columns.len())));
         }
         for (label, c) in self.labels.iter().zip(&self.columns) {
             if c.len() != n {
                 return Err((1, format!("column `{label}` has {} rows, the time column {n}", c.len())));
             }
         }
-        if let Some(l) = self
-            .labels
-            .iter()
-            .find(|l| l.is_empty() || l.contains(['\t', '\n', '\r', ' ']))
-        {
+        if let Some(l) = self.labels.iter().find(|l| l.is_empty() || l.contains(['\t', '\n', '\r', ' '])) {
             return Err((1, format!("column label `{l}` is empty or contains white space")));
         }
         if self.name.contains(['\n', '\r']) {
@@ -594,14 +514,8 @@ impl Table {
         let width = 8 + precision;
         let desc = self.description_lines();
         let mut s = String::with_capacity((n + 10) * (self.labels.len() + 1) * (width + 1) + 256);
-        let _ = write!(
-            s,
-            "{}\nversion=1\nnRows={}\nnColumns={}\ninDegrees={}\n",
-            self.name,
-            n,
-            self.labels.len() + 1,
-            if self.in_degrees { "yes" } else { "no" }
-        );
+        let _ =
+            write!(s, "{}\nversion=1\nnRows={}\nnColumns={}\ninDegrees={}\n", self.name, n, self.labels.len() + 1, if self.in_degrees { "yes" } else { "no" });
         for d in &desc {
             s.push_str(d);
             s.push('\n');
@@ -616,10 +530,7 @@ impl Table {
         for row in 0..n {
             let t = self.time[row];
             if !t.is_finite() {
-                return Err((
-                    first_row_line + row,
-                    format!("column `time`, row {row}: value is {t}; refusing to write it"),
-                ));
+                return Err((first_row_line + row, format!("column `time`, row {row}: value is {t}; refusing to write it")));
             }
             let _ = write!(s, "{t:>width$.precision$}");
             for (label, c) in self.labels.iter().zip(&self.columns) {
@@ -629,10 +540,7 @@ impl Table {
                     continue;
                 }
                 if !v.is_finite() {
-                    return Err((
-                        first_row_line + row,
-                        format!("column `{label}` at time {t}: value is {v}; refusing to write a non-finite number"),
-                    ));
+                    return Err((first_row_line + row, format!("column `{label}` at time {t}: value is {v}; refusing to write a non-finite number")));
                 }
                 let _ = write!(s, "\t{v:>width$.precision$}");
             }
@@ -657,23 +565,13 @@ impl<'a> Iterator for Tokens<'a> {
 }
 
 fn table_err(path: &Path, line: usize, message: String) -> Error {
-    Error::Table {
-        path: path.to_path_buf(),
-        line,
-        message,
-    }
+    Error::Table { path: path.to_path_buf(), line, message }
 }
 
 /// Parses one value of column `label`, refusing text, infinities and (unless
 /// `allow_nan`) NaN.
 #[inline(always)]
-fn parse_value(
-    (tok, value): (&str, Option<f64>),
-    label: &str,
-    line: usize,
-    allow_nan: bool,
-    err: &dyn Fn(usize, String) -> Error,
-) -> Result<f64> {
+fn parse_value((tok, value): (&str, Option<f64>), label: &str, line: usize, allow_nan: bool, err: &dyn Fn(usize, String) -> Error) -> Result<f64> {
     match value {
         Some(v) if v.is_finite() || (allow_nan && v.is_nan()) => Ok(v),
         _ => Err(value_error(tok, value, label, line, err)),
@@ -721,12 +619,7 @@ mod tests {
         match Table::read(&p) {
             Err(Error::Table { path, line, message }) => {
                 assert_eq!(path, p);
-                let shown = Error::Table {
-                    path: path.clone(),
-                    line,
-                    message: message.clone(),
-                }
-                .to_string();
+                let shown = Error::Table { path: path.clone(), line, message: message.clone() }.to_string();
                 assert!(shown.contains(name) && shown.contains(&format!(":{line}:")), "{shown}");
                 (line, message)
             }
@@ -769,11 +662,7 @@ mod tests {
         // The same header as .sto: radians.
         assert!(!Table::read(&dir.file("ik.sto", simm)).unwrap().in_degrees);
         // inDegrees=Y, nr/nc keys.
-        let t = Table::read(&dir.file(
-            "y.sto",
-            "a\nversion=1\nnr=1\nnc=2\ninDegrees=Y\nendheader\ntime q\n0 1\n",
-        ))
-        .unwrap();
+        let t = Table::read(&dir.file("y.sto", "a\nversion=1\nnr=1\nnc=2\ninDegrees=Y\nendheader\ntime q\n0 1\n")).unwrap();
         assert!(t.in_degrees);
         // Version 3 (TimeSeriesTable): header metadata, DataType, stale nRows ignored.
         let v3 = "header line\ninDegrees=yes\nnRows=99\nDataType=double\nversion=3\nOpenSimVersion=4.6\nendheader\n\
@@ -822,10 +711,7 @@ mod tests {
     fn error_wrong_value_count() {
         let (line, msg) = read_err("short.sto", &GOOD.replace("0.5\t1.5\t2.5", "0.5\t1.5"));
         assert_eq!(line, 9);
-        assert!(
-            msg.contains("row has 2 values, expected 3") && msg.contains("`b`"),
-            "{msg}"
-        );
+        assert!(msg.contains("row has 2 values, expected 3") && msg.contains("`b`"), "{msg}");
         let (line, msg) = read_err("long.sto", &GOOD.replace("0.5\t1.5\t2.5", "0.5\t1.5\t2.5\t7\t8"));
         assert_eq!(line, 9);
         assert!(msg.contains("row has 5 values, expected 3"), "{msg}");
@@ -835,10 +721,7 @@ mod tests {
     fn error_time_not_increasing() {
         let (line, msg) = read_err("dec.sto", &GOOD.replace("\n1.0\t", "\n0.25\t"));
         assert_eq!(line, 10);
-        assert!(
-            msg.contains("`time`") && msg.contains("is before") && msg.contains("line 9"),
-            "{msg}"
-        );
+        assert!(msg.contains("`time`") && msg.contains("is before") && msg.contains("line 9"), "{msg}");
         let (line, msg) = read_err("rep.sto", &GOOD.replace("\n1.0\t", "\n0.5\t"));
         assert_eq!(line, 10);
         assert!(msg.contains("repeats"), "{msg}");
@@ -848,10 +731,7 @@ mod tests {
     fn error_missing_endheader() {
         let (line, msg) = read_err("noend.sto", &GOOD.replace("endheader\n", ""));
         assert_eq!(line, 6);
-        assert!(
-            msg.contains("missing `endheader`") && msg.contains("column labels"),
-            "{msg}"
-        );
+        assert!(msg.contains("missing `endheader`") && msg.contains("column labels"), "{msg}");
         let (line, msg) = read_err("noend2.sto", "just a name\nversion=1\n");
         assert_eq!(line, 2);
         assert!(msg.contains("missing `endheader`"), "{msg}");
@@ -882,10 +762,7 @@ mod tests {
 
     #[test]
     fn missing_file_is_io_error() {
-        assert!(matches!(
-            Table::read(Path::new("/nonexistent/dir/x.sto")),
-            Err(Error::Io { .. })
-        ));
+        assert!(matches!(Table::read(Path::new("/nonexistent/dir/x.sto")), Err(Error::Io { .. })));
     }
 
     #[test]
@@ -931,42 +808,12 @@ mod tests {
             let mant = (r >> 11) as f64 / (1u64 << 53) as f64;
             let e = (r % 40) as i32 - 20;
             let v = (mant - 0.5) * 10f64.powi(e);
-            for s in [
-                format!("{v:.8}"),
-                format!("{v:.20}"),
-                format!("{v:e}"),
-                format!("{v}"),
-                format!("{:.3}", v * 1e6),
-            ] {
-                assert_eq!(
-                    parse_number(&s).map(f64::to_bits),
-                    s.parse::<f64>().ok().map(f64::to_bits),
-                    "{s}"
-                );
+            for s in [format!("{v:.8}"), format!("{v:.20}"), format!("{v:e}"), format!("{v}"), format!("{:.3}", v * 1e6)] {
+                assert_eq!(parse_number(&s).map(f64::to_bits), s.parse::<f64>().ok().map(f64::to_bits), "{s}");
             }
         }
-        for s in [
-            "1",
-            "-0",
-            "-0.00000000",
-            "+5.",
-            ".5",
-            "1e5",
-            "1E-5",
-            "5e",
-            "1e+",
-            "--1",
-            "1.2.3",
-            "abc",
-            "inf",
-            "NaN",
-            "",
-        ] {
-            assert_eq!(
-                parse_number(s).map(f64::to_bits),
-                s.parse::<f64>().ok().map(f64::to_bits),
-                "{s}"
-            );
+        for s in ["1", "-0", "-0.00000000", "+5.", ".5", "1e5", "1E-5", "5e", "1e+", "--1", "1.2.3", "abc", "inf", "NaN", ""] {
+            assert_eq!(parse_number(s).map(f64::to_bits), s.parse::<f64>().ok().map(f64::to_bits), "{s}");
         }
     }
 
@@ -993,10 +840,6 @@ mod tests {
             best = best.min(t1.elapsed().as_secs_f64());
             assert_eq!(t.columns.len(), 80);
         }
-        println!(
-            "400 x 80 table parsed in {:.3} ms (best of 5; total {:?})",
-            best * 1e3,
-            t0.elapsed()
-        );
+        println!("400 x 80 table parsed in {:.3} ms (best of 5; total {:?})", best * 1e3, t0.elapsed());
     }
 }

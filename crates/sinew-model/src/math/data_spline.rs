@@ -282,12 +282,7 @@ impl DataSpline {
             return Err(format!("spline data: {} abscissae but {} values", n, y.len()));
         }
         if n < 2 * m {
-            return Err(format!(
-                "a degree-{} data spline needs at least {} points, got {}",
-                2 * m - 1,
-                2 * m,
-                n
-            ));
+            return Err(format!("a degree-{} data spline needs at least {} points, got {}", 2 * m - 1, 2 * m, n));
         }
         if let Some(i) = t.iter().position(|v| !v.is_finite()) {
             return Err(format!("spline data: abscissa {} is {}", i, t[i]));
@@ -296,13 +291,7 @@ impl DataSpline {
             return Err(format!("spline data: value {} (at {}) is {}", i, t[i], y[i]));
         }
         if let Some(i) = (1..n).find(|&i| t[i - 1] >= t[i]) {
-            return Err(format!(
-                "spline data: abscissae must be strictly increasing, but x[{}] = {} >= x[{}] = {}",
-                i - 1,
-                t[i - 1],
-                i,
-                t[i]
-            ));
+            return Err(format!("spline data: abscissae must be strictly increasing, but x[{}] = {} >= x[{}] = {}", i - 1, t[i - 1], i, t[i]));
         }
 
         let mut fitter = Fitter::new(m, t);
@@ -328,16 +317,9 @@ impl DataSpline {
         fitter.trial(final_p, y, &mut c, &mut fits)?;
         fitter.c = c;
         if let Some(i) = fitter.c.iter().position(|v| !v.is_finite()) {
-            return Err(format!(
-                "spline fit failed: coefficient {} is not finite (ill-conditioned abscissae?)",
-                i
-            ));
+            return Err(format!("spline fit failed: coefficient {} is not finite (ill-conditioned abscissae?)", i));
         }
-        Ok(DataSpline {
-            m,
-            x: t.to_vec(),
-            c: fitter.c,
-        })
+        Ok(DataSpline { m, x: t.to_vec(), c: fitter.c })
     }
 }
 
@@ -349,10 +331,7 @@ struct Band {
 
 impl Band {
     fn new(h: usize, n: usize) -> Self {
-        Band {
-            h,
-            data: vec![0.0; (2 * h + 1) * n],
-        }
+        Band { h, data: vec![0.0; (2 * h + 1) * n] }
     }
     #[inline]
     fn idx(&self, l: isize, i: usize) -> usize {
@@ -392,14 +371,7 @@ impl Fitter {
         let bl = basis(m, x, &mut b);
         let mut we = Band::new(m, n);
         let el = penalty(m, x, &mut we);
-        Fitter {
-            m,
-            b,
-            we,
-            bwe: Band::new(m, n),
-            el: el / bl,
-            c: vec![0.0; n],
-        }
+        Fitter { m, b, we, bwe: Band::new(m, n), el: el / bl, c: vec![0.0; n] }
     }
 
     /// Forms and factorises `B + p·WE` (it does not depend on the data column); returns the
@@ -850,9 +822,7 @@ mod tests {
 
     fn data(n: usize) -> (Vec<f64>, Vec<f64>) {
         // Slightly uneven abscissae, like printed times.
-        let t: Vec<f64> = (0..n)
-            .map(|i| i as f64 * 0.1 + if i % 3 == 1 { 1e-9 } else { 0.0 })
-            .collect();
+        let t: Vec<f64> = (0..n).map(|i| i as f64 * 0.1 + if i % 3 == 1 { 1e-9 } else { 0.0 }).collect();
         let y: Vec<f64> = t.iter().map(|&v| (2.0 * v).sin() + 0.3 * v * v).collect();
         (t, y)
     }

@@ -126,15 +126,8 @@ pub fn resample(time: &[f64], columns: &[Vec<f64>], dt: f64) -> Result<Resampled
         new_time.push(t);
         t += dt;
     }
-    let new_columns = splines
-        .iter()
-        .map(|s| new_time.iter().map(|&t| s.eval(t, 0)).collect())
-        .collect();
-    Ok(Resampled {
-        dt,
-        time: new_time,
-        columns: new_columns,
-    })
+    let new_columns = splines.iter().map(|s| new_time.iter().map(|&t| s.eval(t, 0)).collect()).collect();
+    Ok(Resampled { dt, time: new_time, columns: new_columns })
 }
 
 /// `2·π·fc` evaluated as OpenSim's `Signal::LowpassIIR` does it: with `π` as an
@@ -191,10 +184,7 @@ pub fn lowpass_iir(dt: f64, cutoff_hz: f64, x: &mut [f64]) {
     let pass = |s: &[f64], f: &mut [f64]| {
         f[..3].copy_from_slice(&s[..3]);
         for i in 3..s.len() {
-            f[i] = a[0] * s[i] + a[1] * s[i - 1] + a[2] * s[i - 2] + a[3] * s[i - 3]
-                - b1 * f[i - 1]
-                - b2 * f[i - 2]
-                - b3 * f[i - 3];
+            f[i] = a[0] * s[i] + a[1] * s[i - 1] + a[2] * s[i - 2] + a[3] * s[i - 3] - b1 * f[i - 1] - b2 * f[i - 2] - b3 * f[i - 3];
         }
     };
     let mut f = vec![0.0; n];
@@ -214,11 +204,7 @@ pub fn lowpass_iir(dt: f64, cutoff_hz: f64, x: &mut [f64]) {
 /// Errors: columns of a different length than `time`, non-finite values,
 /// non-increasing (decreasing or repeated) times, or too few rows to filter
 /// (fewer than 4 after padding, or fewer than 6 when resampling is needed).
-pub fn preprocess_like_opensim(
-    time: &[f64],
-    columns: &[Vec<f64>],
-    cutoff_hz: Option<f64>,
-) -> Result<(Vec<f64>, Vec<Vec<f64>>), String> {
+pub fn preprocess_like_opensim(time: &[f64], columns: &[Vec<f64>], cutoff_hz: Option<f64>) -> Result<(Vec<f64>, Vec<Vec<f64>>), String> {
     let n = time.len();
     for (j, c) in columns.iter().enumerate() {
         if c.len() != n {
@@ -232,13 +218,7 @@ pub fn preprocess_like_opensim(
         return Err(format!("time column, row {i}: value is {}", time[i]));
     }
     if let Some(i) = (1..n).find(|&i| time[i] <= time[i - 1]) {
-        return Err(format!(
-            "time is not strictly increasing: row {} has t = {} after t = {} in row {}",
-            i,
-            time[i],
-            time[i - 1],
-            i - 1
-        ));
+        return Err(format!("time is not strictly increasing: row {} has t = {} after t = {} in row {}", i, time[i], time[i - 1], i - 1));
     }
     let fc = match cutoff_hz {
         Some(fc) if fc.is_nan() => return Err("cutoff frequency is NaN".into()),
@@ -255,9 +235,7 @@ pub fn preprocess_like_opensim(
 
     let mut dt = min_time_step(&t);
     if dt < EPS {
-        return Err(format!(
-            "cannot resample: the smallest time step ({dt} s) is below 2.2e-16 s"
-        ));
+        return Err(format!("cannot resample: the smallest time step ({dt} s) is below 2.2e-16 s"));
     }
     if let Some(step) = resample_step(&t) {
         let r = resample(&t, &cols, step)?;
@@ -266,10 +244,7 @@ pub fn preprocess_like_opensim(
         cols = r.columns;
     }
     if t.len() < 4 {
-        return Err(format!(
-            "too few rows to filter: {} after padding (need at least 4)",
-            t.len()
-        ));
+        return Err(format!("too few rows to filter: {} after padding (need at least 4)", t.len()));
     }
     for c in &mut cols {
         lowpass_iir(dt, fc, c);
@@ -321,9 +296,7 @@ mod tests {
         for v in &c {
             assert!((v - 2.5).abs() < 1e-12);
         }
-        let mut s: Vec<f64> = (0..400)
-            .map(|i| (2.0 * std::f64::consts::PI * 45.0 * i as f64 * dt).sin())
-            .collect();
+        let mut s: Vec<f64> = (0..400).map(|i| (2.0 * std::f64::consts::PI * 45.0 * i as f64 * dt).sin()).collect();
         lowpass_iir(dt, 3.0, &mut s);
         let mid = s[100..300].iter().fold(0.0f64, |m, v| m.max(v.abs()));
         assert!(mid < 1e-3, "{mid}");
@@ -336,15 +309,11 @@ mod tests {
     fn preprocess_errors() {
         let t = [0.0, 0.1, 0.2, 0.2, 0.4];
         let c = vec![vec![0.0; 5]];
-        assert!(preprocess_like_opensim(&t, &c, Some(6.0))
-            .unwrap_err()
-            .contains("strictly increasing"));
+        assert!(preprocess_like_opensim(&t, &c, Some(6.0)).unwrap_err().contains("strictly increasing"));
         assert!(preprocess_like_opensim(&t, &c, None).is_err());
         let t = [0.0, 0.1, 0.05];
         assert!(preprocess_like_opensim(&t, &[vec![0.0; 3]], Some(6.0)).is_err());
-        assert!(preprocess_like_opensim(&[0.0], &[vec![0.0]], Some(6.0))
-            .unwrap_err()
-            .contains("too few"));
+        assert!(preprocess_like_opensim(&[0.0], &[vec![0.0]], Some(6.0)).unwrap_err().contains("too few"));
         assert!(preprocess_like_opensim(&[0.0, 1.0], &[vec![0.0]], Some(6.0)).is_err());
         assert!(preprocess_like_opensim(&[0.0, 1.0], &[vec![0.0, f64::NAN]], Some(6.0)).is_err());
         // Uneven three rows: padded to 5, needs resampling, too few for a quintic spline.
@@ -366,9 +335,7 @@ mod tests {
 
     #[test]
     fn resample_accumulates_time() {
-        let t: Vec<f64> = (0..10)
-            .map(|i| i as f64 * 0.1 + if i == 4 { 0.01 } else { 0.0 })
-            .collect();
+        let t: Vec<f64> = (0..10).map(|i| i as f64 * 0.1 + if i == 4 { 0.01 } else { 0.0 }).collect();
         let c = vec![t.clone()];
         let dt = resample_step(&t).unwrap();
         let r = resample(&t, &c, dt).unwrap();

@@ -271,11 +271,7 @@ impl CubicSpline {
             if (x - xs[n - 1]) <= END_EPS {
                 return FnValue { value: self.y[n - 1], d1: self.b[n - 1], d2: 2.0 * self.c[n - 1] };
             }
-            return FnValue {
-                value: self.y[n - 1] + (x - xs[n - 1]) * self.b[n - 1],
-                d1: self.b[n - 1],
-                d2: 0.0,
-            };
+            return FnValue { value: self.y[n - 1] + (x - xs[n - 1]) * self.b[n - 1], d1: self.b[n - 1], d2: 0.0 };
         }
         let k = interval(xs, x);
         let dx = x - xs[k];

@@ -39,10 +39,7 @@ impl Transform {
     /// `X_AC = X_AB * X_BC`.
     #[inline]
     pub fn compose(&self, other: &Transform) -> Transform {
-        Transform {
-            rotation: self.rotation * other.rotation,
-            translation_m: self.rotation * other.translation_m + self.translation_m,
-        }
+        Transform { rotation: self.rotation * other.rotation, translation_m: self.rotation * other.translation_m + self.translation_m }
     }
     /// `X_BA = X_AB^-1`.
     #[inline]

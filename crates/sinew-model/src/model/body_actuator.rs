@@ -83,14 +83,29 @@ mod tests {
     #[test]
     fn global_and_body_fixed_point_and_direction() {
         let x = Transform::new(rot_z(std::f64::consts::FRAC_PI_2), Vec3::new(1.0, 2.0, 0.0));
-        let mut a = PointActuator { body: BodyId(1), point_m: Vec3::new(0.5, 0.0, 0.0), point_is_global: false, direction: Vec3::x(), force_is_global: true, optimal_force_n: 1.0, control_range: [-1.0, 1.0] };
+        let mut a = PointActuator {
+            body: BodyId(1),
+            point_m: Vec3::new(0.5, 0.0, 0.0),
+            point_is_global: false,
+            direction: Vec3::x(),
+            force_is_global: true,
+            optimal_force_n: 1.0,
+            control_range: [-1.0, 1.0],
+        };
         let (p, f) = a.load_in_ground(&x, 3.0);
         assert!((p - Vec3::new(1.0, 2.5, 0.0)).norm() < 1e-15 && (f - Vec3::new(3.0, 0.0, 0.0)).norm() < 1e-15);
         a.point_is_global = true;
         a.force_is_global = false;
         let (p, f) = a.load_in_ground(&x, 3.0);
         assert!((p - Vec3::new(0.5, 0.0, 0.0)).norm() < 1e-15 && (f - Vec3::new(0.0, 3.0, 0.0)).norm() < 1e-15);
-        let t = TorqueActuator { body_a: BodyId(1), body_b: BodyId(0), axis: Vec3::x(), torque_is_global: false, optimal_force_nm: 1.0, control_range: [-1.0, 1.0] };
+        let t = TorqueActuator {
+            body_a: BodyId(1),
+            body_b: BodyId(0),
+            axis: Vec3::x(),
+            torque_is_global: false,
+            optimal_force_nm: 1.0,
+            control_range: [-1.0, 1.0],
+        };
         assert!((t.torque_in_ground(&x.rotation, 2.0) - Vec3::new(0.0, 2.0, 0.0)).norm() < 1e-15);
         assert_eq!(unit(Vec3::zeros()), None);
     }

@@ -32,7 +32,9 @@ pub fn add_welded_load(model: &mut Model, body: &str, mass_kg: f64, com_in_body_
     if !com_in_body_m.iter().all(|x| x.is_finite()) {
         return Err(Error::Invalid(format!("add_welded_load: mass centre {:?} m is not finite", com_in_body_m.as_slice())));
     }
-    if !inertia_com_kgm2.iter().all(|x| x.is_finite()) || (inertia_com_kgm2 - inertia_com_kgm2.transpose()).abs().max() > 1e-12 * inertia_com_kgm2.abs().max().max(1.0) {
+    if !inertia_com_kgm2.iter().all(|x| x.is_finite())
+        || (inertia_com_kgm2 - inertia_com_kgm2.transpose()).abs().max() > 1e-12 * inertia_com_kgm2.abs().max().max(1.0)
+    {
         return Err(Error::Invalid("add_welded_load: inertia must be a finite symmetric matrix".into()));
     }
     let b = &mut model.bodies[id.idx()];

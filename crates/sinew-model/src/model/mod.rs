@@ -12,8 +12,8 @@ pub mod edit;
 mod force_elements;
 mod muscle;
 
-pub use force_elements::*;
 pub use body_actuator::{PointActuator, TorqueActuator};
+pub use force_elements::*;
 pub use muscle::*;
 
 use crate::ids::*;
@@ -267,7 +267,10 @@ impl Constraint {
     /// Constraint name.
     pub fn name(&self) -> &str {
         match self {
-            Constraint::Point { name, .. } | Constraint::Weld { name, .. } | Constraint::CoordinateCoupler { name, .. } | Constraint::PointOnLine { name, .. } => name,
+            Constraint::Point { name, .. }
+            | Constraint::Weld { name, .. }
+            | Constraint::CoordinateCoupler { name, .. }
+            | Constraint::PointOnLine { name, .. } => name,
         }
     }
     /// Number of scalar equations.
@@ -557,28 +560,16 @@ impl Model {
     }
     /// Ids of the muscles that apply force, in force-set order.
     pub fn muscles(&self) -> impl Iterator<Item = ForceId> + '_ {
-        self.forces
-            .iter()
-            .enumerate()
-            .filter(|(_, f)| f.applies_force && matches!(f.kind, ForceKind::Muscle { .. }))
-            .map(|(i, _)| ForceId(i as u32))
+        self.forces.iter().enumerate().filter(|(_, f)| f.applies_force && matches!(f.kind, ForceKind::Muscle { .. })).map(|(i, _)| ForceId(i as u32))
     }
     /// Ids of the forces that apply force and act from the state alone (no control):
     /// the passive elements OpenSim's inverse dynamics, SO and joint reactions include.
     pub fn state_forces(&self) -> impl Iterator<Item = ForceId> + '_ {
-        self.forces
-            .iter()
-            .enumerate()
-            .filter(|(_, f)| f.applies_force && f.kind.is_state_force())
-            .map(|(i, _)| ForceId(i as u32))
+        self.forces.iter().enumerate().filter(|(_, f)| f.applies_force && f.kind.is_state_force()).map(|(i, _)| ForceId(i as u32))
     }
     /// Ids of every path-based force that applies force (muscles, springs, path actuators).
     pub fn path_forces(&self) -> impl Iterator<Item = ForceId> + '_ {
-        self.forces
-            .iter()
-            .enumerate()
-            .filter(|(_, f)| f.applies_force && f.kind.path().is_some())
-            .map(|(i, _)| ForceId(i as u32))
+        self.forces.iter().enumerate().filter(|(_, f)| f.applies_force && f.kind.path().is_some()).map(|(i, _)| ForceId(i as u32))
     }
     /// The chain of joints from ground to `body`, root first.
     pub fn joint_chain(&self, body: BodyId) -> Vec<JointId> {

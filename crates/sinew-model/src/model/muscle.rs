@@ -402,9 +402,7 @@ impl FiberForceLengthCurveParams {
     pub fn resolved(&self) -> Option<(f64, f64, f64)> {
         match (self.stiffness_at_low_force, self.stiffness_at_one_norm_force, self.curviness) {
             (Some(kl), Some(ki), Some(c)) => Some((kl, ki, c)),
-            (None, None, None) => {
-                Some((0.2, 2.0 / (self.strain_at_one_norm_force - self.strain_at_zero_force), 0.75))
-            }
+            (None, None, None) => Some((0.2, 2.0 / (self.strain_at_one_norm_force - self.strain_at_zero_force), 0.75)),
             _ => None,
         }
     }
@@ -425,12 +423,7 @@ pub struct TendonForceLengthCurveParams {
 
 impl Default for TendonForceLengthCurveParams {
     fn default() -> Self {
-        TendonForceLengthCurveParams {
-            strain_at_one_norm_force: 0.049,
-            stiffness_at_one_norm_force: None,
-            norm_force_at_toe_end: None,
-            curviness: None,
-        }
+        TendonForceLengthCurveParams { strain_at_one_norm_force: 0.049, stiffness_at_one_norm_force: None, norm_force_at_toe_end: None, curviness: None }
     }
 }
 
@@ -470,25 +463,23 @@ impl Default for RigidTendonParams {
 
 // Default knots of RigidTendonMuscle (RigidTendonMuscle.cpp, constructProperties).
 const RIGID_AFL_X: [f64; 21] = [
-    -5.307692, -4.307692, -1.923077, -0.884615, -0.269231, 0.230769, 0.461538, 0.52725, 0.62875, 0.71875, 0.86125,
-    1.045, 1.2175, 1.43875, 1.5, 1.615385, 2.0, 2.961538, 3.692308, 5.461538, 9.901902,
+    -5.307692, -4.307692, -1.923077, -0.884615, -0.269231, 0.230769, 0.461538, 0.52725, 0.62875, 0.71875, 0.86125, 1.045, 1.2175, 1.43875, 1.5, 1.615385, 2.0,
+    2.961538, 3.692308, 5.461538, 9.901902,
 ];
 const RIGID_AFL_Y: [f64; 21] = [
-    0.012188, 0.021899, 0.036466, 0.052493, 0.075312, 0.114158, 0.157859, 0.226667, 0.636667, 0.856667, 0.95,
-    0.993333, 0.77, 0.246667, 0.193821, 0.133252, 0.072683, 0.044417, 0.036341, 0.021899, 0.007332,
+    0.012188, 0.021899, 0.036466, 0.052493, 0.075312, 0.114158, 0.157859, 0.226667, 0.636667, 0.856667, 0.95, 0.993333, 0.77, 0.246667, 0.193821, 0.133252,
+    0.072683, 0.044417, 0.036341, 0.021899, 0.007332,
 ];
 const RIGID_PFL_X: [f64; 13] = [-5.0, 0.998, 0.999, 1.0, 1.1, 1.2, 1.3, 1.4, 1.5, 1.6, 1.601, 1.602, 5.0];
 const RIGID_PFL_Y: [f64; 13] = [0.0, 0.0, 0.0, 0.0, 0.035, 0.12, 0.26, 0.55, 1.17, 2.0, 2.0, 2.0, 2.0];
 const RIGID_FV_X: [f64; 42] = [
-    -1.001, -1.0, -0.95, -0.9, -0.85, -0.8, -0.75, -0.7, -0.65, -0.6, -0.55, -0.5, -0.45, -0.4, -0.35, -0.3, -0.25,
-    -0.2, -0.15, -0.1, -0.05, 0.0, 0.05, 0.1, 0.15, 0.2, 0.25, 0.3, 0.35, 0.4, 0.45, 0.5, 0.55, 0.6, 0.65, 0.7,
-    0.75, 0.8, 0.85, 0.9, 0.95, 1.0,
+    -1.001, -1.0, -0.95, -0.9, -0.85, -0.8, -0.75, -0.7, -0.65, -0.6, -0.55, -0.5, -0.45, -0.4, -0.35, -0.3, -0.25, -0.2, -0.15, -0.1, -0.05, 0.0, 0.05, 0.1,
+    0.15, 0.2, 0.25, 0.3, 0.35, 0.4, 0.45, 0.5, 0.55, 0.6, 0.65, 0.7, 0.75, 0.8, 0.85, 0.9, 0.95, 1.0,
 ];
 const RIGID_FV_Y: [f64; 42] = [
-    0.0, 0.0, 0.010417, 0.021739, 0.034091, 0.047619, 0.0625, 0.078947, 0.097222, 0.117647, 0.140625, 0.166667,
-    0.196429, 0.230769, 0.270833, 0.318182, 0.375, 0.444444, 0.53125, 0.642857, 0.791667, 1.0, 1.482014, 1.601571,
-    1.655791, 1.686739, 1.706751, 1.720753, 1.731099, 1.739055, 1.745365, 1.75049, 1.754736, 1.758312, 1.761364,
-    1.763999, 1.766298, 1.768321, 1.770115, 1.771717, 1.773155, 1.774455,
+    0.0, 0.0, 0.010417, 0.021739, 0.034091, 0.047619, 0.0625, 0.078947, 0.097222, 0.117647, 0.140625, 0.166667, 0.196429, 0.230769, 0.270833, 0.318182, 0.375,
+    0.444444, 0.53125, 0.642857, 0.791667, 1.0, 1.482014, 1.601571, 1.655791, 1.686739, 1.706751, 1.720753, 1.731099, 1.739055, 1.745365, 1.75049, 1.754736,
+    1.758312, 1.761364, 1.763999, 1.766298, 1.768321, 1.770115, 1.771717, 1.773155, 1.774455,
 ];
 
 impl MuscleLaw {
@@ -626,7 +617,10 @@ impl MuscleParams {
             MuscleLaw::Millard2012(p) => {
                 let fv = &p.force_velocity;
                 if !(fv.concentric_slope_near_vmax >= SQRT_EPS) {
-                    return Err(perr("ForceVelocityCurve/concentric_slope_near_vmax", "Slope near concentric vmax cannot be less than SimTK::SqrtEps (1.49e-8)"));
+                    return Err(perr(
+                        "ForceVelocityCurve/concentric_slope_near_vmax",
+                        "Slope near concentric vmax cannot be less than SimTK::SqrtEps (1.49e-8)",
+                    ));
                 }
                 if !(fv.eccentric_slope_near_vmax >= SQRT_EPS) {
                     return Err(perr("ForceVelocityCurve/eccentric_slope_near_vmax", "Slope near eccentric vmax cannot be less than SimTK::SqrtEps (1.49e-8)"));
@@ -693,10 +687,7 @@ fn validate_active_force_length(c: &ActiveForceLengthCurveParams) -> Result<(), 
     let p = "ActiveForceLengthCurve";
     let (x0, x1, x2, x3) = (c.min_norm_active_fiber_length, c.transition_norm_fiber_length, 1.0, c.max_norm_active_fiber_length);
     if !(x0 >= 0.0 && x1 > x0 + SQRT_EPS && x2 > x1 + SQRT_EPS && x3 > x2 + SQRT_EPS) {
-        return Err(perr(
-            p,
-            "this must be true: 0 <= min_norm_active_fiber_length < transition_norm_fiber_length < 1 < max_norm_active_fiber_length",
-        ));
+        return Err(perr(p, "this must be true: 0 <= min_norm_active_fiber_length < transition_norm_fiber_length < 1 < max_norm_active_fiber_length"));
     }
     if !(c.minimum_value >= 0.0) {
         return Err(perr(&format!("{p}/minimum_value"), "minimum_value must be greater than or equal to 0"));
@@ -806,9 +797,7 @@ impl<'a, 'i> Layers<'a, 'i> {
         let v = self.version;
         let found = match tag {
             // <= 20301: `pennation_angle` is renamed (the first of either spelling is read).
-            "pennation_angle_at_optimal" if v <= 20301 => {
-                elements(n).find(|c| matches!(c.tag_name().name(), "pennation_angle" | "pennation_angle_at_optimal"))
-            }
+            "pennation_angle_at_optimal" if v <= 20301 => elements(n).find(|c| matches!(c.tag_name().name(), "pennation_angle" | "pennation_angle_at_optimal")),
             // < 30513: min_control == 0 and max_control == 1 are deleted (muscle default applies).
             "min_control" | "max_control" if v < 30513 => {
                 let c = child(n, tag)?;
@@ -943,11 +932,7 @@ fn read_force_velocity(obj: Option<Node>) -> XResult<ForceVelocityCurveParams> {
         isometric_slope: read_f64(o, "isometric_slope", d.isometric_slope)?,
         eccentric_slope_at_vmax: read_f64(o, "eccentric_slope_at_vmax", d.eccentric_slope_at_vmax)?,
         eccentric_slope_near_vmax: read_f64(o, "eccentric_slope_near_vmax", d.eccentric_slope_near_vmax)?,
-        max_eccentric_velocity_force_multiplier: read_f64(
-            o,
-            "max_eccentric_velocity_force_multiplier",
-            d.max_eccentric_velocity_force_multiplier,
-        )?,
+        max_eccentric_velocity_force_multiplier: read_f64(o, "max_eccentric_velocity_force_multiplier", d.max_eccentric_velocity_force_multiplier)?,
         concentric_curviness: read_f64(o, "concentric_curviness", d.concentric_curviness)?,
         eccentric_curviness: read_f64(o, "eccentric_curviness", d.eccentric_curviness)?,
     })
@@ -1167,8 +1152,7 @@ mod tests {
         let e = parse(r#"<Thelen2003Muscle name="m"><min_control>0</min_control></Thelen2003Muscle>"#, 40000).unwrap_err();
         assert!(e.message.contains("'min_control'"), "{}", e.message);
         // Class default min_control is 0.01 whatever minimum_activation says.
-        let e = parse(r#"<Thelen2003Muscle name="m"><minimum_activation>0.05</minimum_activation></Thelen2003Muscle>"#, 40000)
-            .unwrap_err();
+        let e = parse(r#"<Thelen2003Muscle name="m"><minimum_activation>0.05</minimum_activation></Thelen2003Muscle>"#, 40000).unwrap_err();
         assert!(e.message.contains("min_control"), "{}", e.message);
     }
 

@@ -88,24 +88,17 @@ impl<'a, 'i> Builder<'a, 'i> {
 
     /// Coordinate id by name, or an error at `node`.
     pub fn coord(&self, node: Node, name: &str) -> XResult<CoordId> {
-        self.coord_by_name
-            .get(name.trim())
-            .copied()
-            .ok_or_else(|| err(node, format!("refers to coordinate '{}', which the model does not have", name.trim())))
+        self.coord_by_name.get(name.trim()).copied().ok_or_else(|| err(node, format!("refers to coordinate '{}', which the model does not have", name.trim())))
     }
 
     /// Body by bare name, or an error at `node`.
     pub fn body(&self, node: Node, name: &str) -> XResult<BodyId> {
-        self.frames
-            .body_by_name(name)
-            .ok_or_else(|| err(node, format!("refers to body '{}', which the model does not have", name.trim())))
+        self.frames.body_by_name(name).ok_or_else(|| err(node, format!("refers to body '{}', which the model does not have", name.trim())))
     }
 
     /// Resolves a frame reference (socket path or body name) owned by `owner_path`.
     pub fn frame(&self, node: Node, owner_path: &str, value: &str) -> XResult<FrameRef> {
-        self.frames
-            .resolve(owner_path, value)
-            .ok_or_else(|| err(node, format!("refers to frame or body '{}', which the model does not have", value.trim())))
+        self.frames.resolve(owner_path, value).ok_or_else(|| err(node, format!("refers to frame or body '{}', which the model does not have", value.trim())))
     }
 
     /// Reads gravity, bodies, frames, joints and coordinates.
@@ -190,7 +183,8 @@ impl<'a, 'i> Builder<'a, 'i> {
             let smallest = inertia.symmetric_eigenvalues().min();
             if smallest < -1e-12 * inertia.norm().max(1e-300) {
                 let e = err(n, "");
-                self.warnings.push(format!("line {}: {}: inertia has a negative principal moment ({smallest:e} kg m^2), which no real body has", e.line, e.element));
+                self.warnings
+                    .push(format!("line {}: {}: inertia has a negative principal moment ({smallest:e} kg m^2), which no real body has", e.line, e.element));
             }
         }
         self.bodies.push(Body { name: body_name, mass_kg: mass, mass_center_m: com, inertia_com_kgm2: inertia, parent_joint: None });
@@ -237,14 +231,7 @@ impl<'a, 'i> Builder<'a, 'i> {
         self.make_raw_joint(holder, jname, pf, cf, coord_nodes)
     }
 
-    fn make_raw_joint(
-        &self,
-        j: Node<'a, 'i>,
-        jname: String,
-        pf: FrameRef,
-        cf: FrameRef,
-        coord_nodes: Vec<Node<'a, 'i>>,
-    ) -> XResult<RawJoint<'a, 'i>> {
+    fn make_raw_joint(&self, j: Node<'a, 'i>, jname: String, pf: FrameRef, cf: FrameRef, coord_nodes: Vec<Node<'a, 'i>>) -> XResult<RawJoint<'a, 'i>> {
         let type_name = j.tag_name().name().to_string();
         if jname.is_empty() {
             return Err(err(j, "joint without a name"));
@@ -407,12 +394,9 @@ impl<'a, 'i> Builder<'a, 'i> {
             "BallJoint" => JointKind::Ball,
             "FreeJoint" => JointKind::Free,
             "PlanarJoint" => JointKind::Planar,
-            "EllipsoidJoint" => JointKind::Ellipsoid {
-                radii_m: p("radii_x_y_z")?.ok_or_else(|| err(r.node, "EllipsoidJoint without radii_x_y_z"))?,
-            },
+            "EllipsoidJoint" => JointKind::Ellipsoid { radii_m: p("radii_x_y_z")?.ok_or_else(|| err(r.node, "EllipsoidJoint without radii_x_y_z"))? },
             "ScapulothoracicJoint" => {
-                let radii = p("thoracic_ellipsoid_radii_x_y_z")?
-                    .ok_or_else(|| err(r.node, "ScapulothoracicJoint without thoracic_ellipsoid_radii_x_y_z"))?;
+                let radii = p("thoracic_ellipsoid_radii_x_y_z")?.ok_or_else(|| err(r.node, "ScapulothoracicJoint without thoracic_ellipsoid_radii_x_y_z"))?;
                 let o = prop_vec(r.node, "scapula_winging_axis_origin", 2)?.unwrap_or(vec![0.0, 0.0]);
                 let d = prop_f64_or(r.node, "scapula_winging_axis_direction", 0.0)?;
                 JointKind::Scapulothoracic { radii_m: radii, winging_origin_m: [o[0], o[1]], winging_direction_rad: d }

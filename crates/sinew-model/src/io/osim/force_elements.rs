@@ -31,7 +31,14 @@ pub fn coordinate_limit(b: &Builder, f: Node) -> XResult<CoordinateLimitForcePar
         transition: w * prop_f64_or(f, "transition", 0.1)?,
         compute_dissipation_energy: prop_bool(f, "compute_dissipation_energy")?.unwrap_or(false),
     };
-    for (tag, v) in [("upper_limit", p.upper_limit), ("lower_limit", p.lower_limit), ("upper_stiffness", p.upper_stiffness), ("lower_stiffness", p.lower_stiffness), ("damping", p.damping), ("transition", p.transition)] {
+    for (tag, v) in [
+        ("upper_limit", p.upper_limit),
+        ("lower_limit", p.lower_limit),
+        ("upper_stiffness", p.upper_stiffness),
+        ("lower_stiffness", p.lower_stiffness),
+        ("damping", p.damping),
+        ("transition", p.transition),
+    ] {
         if !v.is_finite() {
             return Err(err(f, format!("<{tag}> must be finite, is {v}")));
         }
@@ -103,9 +110,12 @@ pub fn point_to_point_spring(b: &mut Builder, f: Node, owner: &str) -> XResult<P
 /// One `ContactGeometry` of the model's `ContactGeometrySet`, by name.
 fn contact_geometry(b: &Builder, user: Node, gname: &str) -> XResult<(BodyIdFrame, ContactShape)> {
     let set = child(b.model_node, "ContactGeometrySet");
-    let g = set.map(set_objects).unwrap_or_default().into_iter().find(|g| name(*g) == gname).ok_or_else(|| {
-        err(user, format!("refers to contact geometry '{gname}', which the model's ContactGeometrySet does not have"))
-    })?;
+    let g = set
+        .map(set_objects)
+        .unwrap_or_default()
+        .into_iter()
+        .find(|g| name(*g) == gname)
+        .ok_or_else(|| err(user, format!("refers to contact geometry '{gname}', which the model's ContactGeometrySet does not have")))?;
     let owner = format!("/contactgeometryset/{gname}");
     let fr = socket(g, "frame", "body_name").ok_or_else(|| err(g, "contact geometry without a frame"))?;
     let fr = b.frame(g, &owner, fr)?;
@@ -131,9 +141,8 @@ type BodyIdFrame = (crate::ids::BodyId, Transform);
 /// of `contact_parameters` with its geometries resolved.
 pub fn contact_force(b: &Builder, f: Node) -> XResult<ContactForceParams> {
     let mut surfaces = Vec::new();
-    let set = child(f, "contact_parameters").and_then(|c| elements(c).next()).or_else(|| {
-        elements(f).find(|c| c.attribute("name") == Some("contact_parameters"))
-    });
+    let set =
+        child(f, "contact_parameters").and_then(|c| elements(c).next()).or_else(|| elements(f).find(|c| c.attribute("name") == Some("contact_parameters")));
     for p in set.map(set_objects).unwrap_or_default() {
         let geoms = prop_text(p, "geometry").unwrap_or("");
         for gname in geoms.split_whitespace() {

@@ -29,7 +29,9 @@ fn applies_force(f: Node, proto: Option<Node>) -> XResult<bool> {
 fn parse(doc: &roxmltree::Document, model: &Model) -> XResult<Vec<Force>> {
     let root = doc.root_element();
     let set = match root.tag_name().name() {
-        "OpenSimDocument" => elements(root).find(|c| matches!(c.tag_name().name(), "ForceSet" | "ActuatorSet")).ok_or_else(|| err(root, "no <ForceSet> element: this is not a force-set file"))?,
+        "OpenSimDocument" => elements(root)
+            .find(|c| matches!(c.tag_name().name(), "ForceSet" | "ActuatorSet"))
+            .ok_or_else(|| err(root, "no <ForceSet> element: this is not a force-set file"))?,
         "ForceSet" | "ActuatorSet" => root,
         other => return Err(err(root, format!("expected <OpenSimDocument> or <ForceSet>, found <{other}>: this is not a force-set file"))),
     };

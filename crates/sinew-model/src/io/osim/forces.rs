@@ -29,10 +29,7 @@ fn is_enforced(node: Node) -> XResult<bool> {
 
 /// A 4.x socket value (`socket_<name>`) or an old-style property `<name>`.
 pub(super) fn socket_or_prop<'a>(node: Node<'a, '_>, socket: &str, old: &str) -> Option<&'a str> {
-    socket_text(node, socket)
-        .or_else(|| child(node, old).and_then(|c| c.text()))
-        .map(str::trim)
-        .filter(|s| !s.is_empty())
+    socket_text(node, socket).or_else(|| child(node, old).and_then(|c| c.text())).map(str::trim).filter(|s| !s.is_empty())
 }
 
 /// Reads the `ConstraintSet`.
@@ -176,7 +173,9 @@ pub fn read_scalar_actuator(f: Node, proto: Option<Node>, names: &dyn ComponentN
     let control_range = [prop_f64_or(src("min_control"), "min_control", f64::NEG_INFINITY)?, prop_f64_or(src("max_control"), "max_control", f64::INFINITY)?];
     let optimal = prop_f64_or(src("optimal_force"), "optimal_force", 1.0)?;
     let kind = f.tag_name().name();
-    let unit_of = |tag: &str, v: Vec3| crate::model::body_actuator::unit(v).ok_or_else(|| err(at(tag), format!("{kind} <{tag}> must be a non-zero vector, is {} {} {}", v.x, v.y, v.z)));
+    let unit_of = |tag: &str, v: Vec3| {
+        crate::model::body_actuator::unit(v).ok_or_else(|| err(at(tag), format!("{kind} <{tag}> must be a non-zero vector, is {} {} {}", v.x, v.y, v.z)))
+    };
     let body = |tag: &str| -> XResult<BodyId> {
         let n = text(tag).ok_or_else(|| err(f, format!("{kind} without <{tag}>")))?;
         names.body(at(tag), n)

@@ -54,9 +54,7 @@ impl Frames {
     /// Registers a `PhysicalOffsetFrame` element owned by the component at `owner_path`.
     pub fn add_offset_frame(&mut self, owner_path: &str, node: Node) -> XResult<String> {
         let path = join_path(owner_path, name(node));
-        let parent_rel = super::xml::socket_text(node, "parent")
-            .map(str::to_string)
-            .ok_or_else(|| err(node, "PhysicalOffsetFrame without socket_parent"))?;
+        let parent_rel = super::xml::socket_text(node, "parent").map(str::to_string).ok_or_else(|| err(node, "PhysicalOffsetFrame without socket_parent"))?;
         let parent = join_path(owner_path, &parent_rel);
         let t = prop_vec3(node, "translation")?.unwrap_or_else(Vec3::zeros);
         let o = prop_vec3(node, "orientation")?.unwrap_or_else(Vec3::zeros);

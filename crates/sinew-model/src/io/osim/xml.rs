@@ -134,9 +134,7 @@ pub fn prop_text<'a>(node: Node<'a, '_>, tag: &str) -> Option<&'a str> {
 /// Parses whitespace-separated numbers of an element's text.
 pub fn numbers(node: Node) -> XResult<Vec<f64>> {
     let text = node.text().unwrap_or("");
-    text.split_whitespace()
-        .map(|t| parse_f64(t).ok_or_else(|| err(node, format!("'{t}' is not a number"))))
-        .collect()
+    text.split_whitespace().map(|t| parse_f64(t).ok_or_else(|| err(node, format!("'{t}' is not a number")))).collect()
 }
 
 /// Parses one number as OpenSim does (accepts `inf`, `-inf`, `Inf`, `NaN` spellings).
