@@ -116,7 +116,7 @@ fn check_against(case: &str, activation_tol: Option<f64>) -> f64 {
     assert_eq!(r.res.failed_frames(), 0, "{case}: frames sinew did not solve: {:?}", r.res.status.iter().zip(&r.res.time).filter(|(s, _)| **s != FrameStatus::Solved).collect::<Vec<_>>());
     let failed = opensim_failed(case, &r.res.time);
     let (mut obj_ok, mut obj_failed, mut act, mut res_s, mut res_o) = (f64::NEG_INFINITY, f64::NEG_INFINITY, 0.0f64, 0.0f64, 0.0f64);
-    for f in 0..r.res.time.len() {
+    for (f, &opensim_failed_here) in failed.iter().enumerate() {
         let (xs, xo) = (&r.res.activation[f], &r.opensim[f]);
         let (js, jo) = (r.res.objective[f], xo.iter().map(|v| v * v).sum::<f64>());
         let (rs, ro) = (residual(&r, f, xs), residual(&r, f, xo));
@@ -124,7 +124,7 @@ fn check_against(case: &str, activation_tol: Option<f64>) -> f64 {
         res_s = res_s.max(rs);
         res_o = res_o.max(ro);
         let t = r.res.time[f];
-        if failed[f] {
+        if opensim_failed_here {
             let jb = optimum_at_opensim_accelerations(&r, f, xo);
             println!("{case} t={t:.4} (OpenSim failed): J sinew {js:.9} OpenSim {jo:.9} ({:+.2e}); sinew at OpenSim's accelerations {:+.2e}; |Ax-b| sinew {rs:.1e} OpenSim {ro:.1e}; max |da| {da:.1e}", js - jo, jb - jo);
             obj_failed = obj_failed.max(jb - jo);
@@ -202,7 +202,7 @@ fn joint_reactions_on_opensim_so_forces_match_opensim() {
             for (k, col) in reference.columns.iter().enumerate() {
                 let e = (res.rows[f][k] - col[f]).abs();
                 let kind = (k % 9) / 3;
-                if !(e <= worst[kind].0) {
+                if e > worst[kind].0 || e.is_nan() {
                     worst[kind] = (e, format!("{} at t={t}: sinew {} OpenSim {}", res.labels[k], res.rows[f][k], col[f]));
                 }
             }
