@@ -27,6 +27,7 @@ Cases:
            StaticOptimization (the shipped Analyze setups run Kinematics/Actuation/BodyKinematics on CMC
            states) and the IK coordinates as input; criterion 1e-10.
   g10_tol4, g2354_tol4: the same SO setups at OpenSim's default criterion 1e-4.
+  g10_nophys: g10 at 1e-4 with use_muscle_physiology = false (muscle force = activation * Fmax).
 
 Run with `pip install opensim==4.6`:  python3 scripts/make_gait_so_reference.py [jrl] [g10] [g2354]
 """
@@ -191,10 +192,13 @@ def jrl():
 
 def g10():
     d = ("Pipelines", "Gait10dof18musc")
-    case("g10", analyze_setup(
+    base = analyze_setup(
         "g10", rel(*d, "OutputReference", "subject01.osim"), rel(*d, "gait10dof_Reserve_Actuators.xml"),
         rel(*d, "ExperimentalData", "subject01_walk_grf.xml"), rel(*d, "OutputReference", "IK", "subject01_walk_IK.mot"),
-        6.0, 0.6, 1.4, "%s"), 1, 1e-10)
+        6.0, 0.6, 1.4, "%s")
+    case("g10", base, 1, 1e-10)
+    nophys = base % so_block(1, 1e-4, physiology="false")
+    run("g10_nophys", nophys.replace('name="g10"', 'name="g10_nophys"'))
 
 
 def g2354():

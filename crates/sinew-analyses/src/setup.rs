@@ -498,4 +498,24 @@ mod tests {
         let e = ToolSetup::parse(an, p).unwrap_err().to_string();
         assert!(e.contains(":3:") && e.contains("Kinematics"), "{e}");
     }
+
+    #[test]
+    fn reads_force_sets_loads_and_so_jr_options() {
+        let p = Path::new("cases/run/setup.xml");
+        let an = r#"<OpenSimDocument Version="40000"><AnalyzeTool name="a"><model_file>m.osim</model_file>
+            <replace_force_set>true</replace_force_set><force_set_files> r1.xml ../r2.xml </force_set_files>
+            <external_loads_file>grf.xml</external_loads_file><coordinates_file>q.mot</coordinates_file><AnalysisSet><objects>
+            <StaticOptimization name="so"><step_interval>10</step_interval><use_muscle_physiology>false</use_muscle_physiology></StaticOptimization>
+            <JointReaction name="jr"><step_interval>5</step_interval></JointReaction>
+            </objects></AnalysisSet></AnalyzeTool></OpenSimDocument>"#;
+        let ToolSetup::Analyze(s) = ToolSetup::parse(an, p).unwrap() else { panic!() };
+        assert!(s.replace_force_set);
+        assert_eq!(s.force_set_files, vec![PathBuf::from("cases/run/r1.xml"), PathBuf::from("cases/run/../r2.xml")]);
+        assert_eq!(s.external_loads_file, Some(PathBuf::from("cases/run/grf.xml")));
+        assert!(matches!(s.analyses[0], AnalysisSetup::StaticOptimization { use_muscle_physiology: false, step_interval: 10, .. }));
+        assert!(matches!(s.analyses[1], AnalysisSetup::JointReaction { step_interval: 5, .. }));
+        let bad = an.replace("<step_interval>10</step_interval>", "<step_interval>0</step_interval>");
+        let e = ToolSetup::parse(&bad, p).unwrap_err().to_string();
+        assert!(e.contains("setup.xml:4:") && e.contains("positive integer"), "{e}");
+    }
 }

@@ -10,7 +10,8 @@
 //! Cases: `g10` (gait10dof18musc, 18 muscles, GRF, gait10dof_Reserve_Actuators.xml, 6 Hz,
 //! 0.6-1.4 s) and `g2354` (gait2354, 54 muscles, GRF, gait2354_CMC_Actuators.xml, 6 Hz,
 //! 0.8-1.18 s), both with OpenSim at optimizer_convergence_criterion 1e-10 (where IPOPT fails
-//! every frame) and at its default 1e-4 (`_tol4`); `jrl`
+//! every frame) and at its default 1e-4 (`_tol4`; `g10_nophys` with `use_muscle_physiology =
+//! false`); `jrl`
 //! (Estimating_Joint_Reaction_Loads: 92 muscles, GRF, weak pelvis residuals, 1 kHz, step_interval
 //! 10, 0.5-0.8 s) with OpenSim at its default 1e-4, since at 1e-10 OpenSim fails every frame.
 
@@ -161,6 +162,28 @@ const ACTIVATION_TOL_AT_1E4: f64 = 1e-2;
 fn gait10dof18musc_with_grf_and_reserves_matches_opensim() {
     check_against("g10", None);
     check_against("g10_tol4", Some(ACTIVATION_TOL_AT_1E4));
+}
+
+/// gait10dof18musc with `use_muscle_physiology = false` (OpenSim 1e-4): muscles are ideal force
+/// generators, force = activation * max isometric force, in both engines.
+#[test]
+fn gait10dof18musc_without_muscle_physiology_matches_opensim() {
+    check_against("g10_nophys", Some(ACTIVATION_TOL_AT_1E4));
+    let r = run_so("g10_nophys");
+    let forces = Table::read(&data().join("g10_nophys_StaticOptimization_force.sto")).unwrap();
+    let mut worst = 0.0f64;
+    for (k, name) in r.res.names.iter().enumerate() {
+        let col = forces.column(name).unwrap_or_else(|| panic!("OpenSim force file has no {name}"));
+        for f in 0..r.res.time.len() {
+            // Force per unit activation, sinew against OpenSim.
+            let (ps, po) = (r.res.force[f][k] / r.res.activation[f][k], col[f] / r.opensim[f][k]);
+            if r.opensim[f][k].abs() > 1e-3 {
+                worst = worst.max((ps - po).abs() / po.abs());
+            }
+        }
+    }
+    println!("g10_nophys: force per activation (max isometric force for muscles, optimal force otherwise) within {worst:.1e} relative of OpenSim's");
+    assert!(worst < 1e-6, "{worst}");
 }
 
 /// gait2354 at OpenSim's criterion 1e-10 (IPOPT fails on every frame) and 1e-4.

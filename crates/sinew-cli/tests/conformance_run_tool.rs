@@ -103,3 +103,36 @@ fn thoracoscapular_muscle_analysis_and_id_setups() {
     assert!(e < 1e-6, "{e} at {at}");
     let _ = std::fs::remove_dir_all(&out);
 }
+
+/// The gait setups of `scripts/make_gait_so_reference.py` (ground reactions, residual and reserve
+/// actuators from `force_set_files`, `step_interval`) through the binary: the activation files
+/// have OpenSim's frames and columns, the objective is below OpenSim's (IPOPT 1e-4) on every
+/// frame, and JointReaction on OpenSim's SO forces writes OpenSim's reactions.
+#[test]
+fn gait_setups_with_grf_and_residuals() {
+    let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("../sinew-analyses/tests/data/gait_so");
+    for case in ["jrl", "g10_tol4"] {
+        let out = temp_dir(case);
+        run_tool(&data.join(format!("{case}_setup.xml")), &out, &[]);
+        let name = format!("{case}_StaticOptimization_activation.sto");
+        let (a, b) = (Table::read(&out.join(&name)).unwrap(), Table::read(&data.join(&name)).unwrap());
+        assert_eq!((a.time.len(), &a.labels), (b.time.len(), &b.labels), "{case}: frames and columns");
+        let mut worst = f64::NEG_INFINITY;
+        for r in 0..a.time.len() {
+            assert!((a.time[r] - b.time[r]).abs() < 1e-9, "{case}: time {} vs {}", a.time[r], b.time[r]);
+            let j = |t: &Table| t.columns.iter().map(|c| c[r] * c[r]).sum::<f64>();
+            worst = worst.max(j(&a) - j(&b));
+        }
+        println!("run-tool {case}: {} frames x {} actuators, max (J sinew - J OpenSim) {worst:.2e}", a.time.len(), a.labels.len());
+        // The files hold 12 decimals: the objective of the printed values is within ~1e-9 of sinew's.
+        assert!(worst < 1e-6, "{case}: objective above OpenSim's by {worst}");
+        let _ = std::fs::remove_dir_all(&out);
+    }
+    let out = temp_dir("jrl_jr");
+    run_tool(&data.join("jrl_jr_setup.xml"), &out, &[]);
+    let name = "jrl_jr_JointReaction_ReactionLoads.sto";
+    let (e, at) = max_diff(&out.join(name), &data.join(name), &|_| false);
+    println!("run-tool jrl_jr: max reaction difference {e:.2e} ({at})");
+    assert!(e < 1e-9, "reaction {e} at {at} (required within 1 N)");
+    let _ = std::fs::remove_dir_all(&out);
+}

@@ -501,3 +501,17 @@ pub fn run_static_optimization(model: &Model, tree: &Tree, paths: &PathSet, stat
     }
     Ok(res)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn step_interval_records_first_last_and_multiples_of_the_absolute_row() {
+        let time: Vec<f64> = (0..30).map(|i| i as f64 * 0.1).collect();
+        // Rows 7 ..= 24: begin (7), every absolute multiple of 5 between, end (24).
+        assert_eq!(recorded_rows(&time, Some((0.75, 2.45)), 5), vec![7, 10, 15, 20, 24]);
+        assert_eq!(recorded_rows(&time, Some((0.75, 1.05)), 1), vec![7, 8, 9, 10]);
+        assert_eq!(recorded_rows(&time, None, 10), vec![0, 10, 20, 29]);
+    }
+}
