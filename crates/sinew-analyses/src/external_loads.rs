@@ -99,6 +99,36 @@ impl ExternalForce {
         (f, p, m)
     }
 
+    /// Labels of this force's columns in OpenSim's force reporter (`ExternalForce::getRecordLabels`):
+    /// `<applied body>_<name>_Fx/Fy/Fz` if it gives a force, `_px/py/pz` if a point, `_Tx/Ty/Tz`
+    /// if a torque.
+    pub fn record_labels(&self, model: &Model) -> Vec<String> {
+        let prefix = format!("{}_{}", model.bodies[self.applied_to.idx()].name, self.name);
+        let mut out = Vec::new();
+        for (given, part) in [(self.force.is_some(), "F"), (self.point.is_some(), "p"), (self.torque.is_some(), "T")] {
+            if given {
+                out.extend(["x", "y", "z"].iter().map(|a| format!("{prefix}_{part}{a}")));
+            }
+        }
+        out
+    }
+
+    /// Appends this force's record values at time `t` and the pose of `kin`, in the order of
+    /// [`Self::record_labels`]: force (N) and torque (N m) in ground, point (m) in the applied body.
+    pub fn record_values(&self, t: f64, tree: &Tree, kin: &KinematicsData, out: &mut Vec<f64>) {
+        let r_force = kin.node_pose[tree.node_of(self.force_expressed_in).idx()].rotation;
+        if let Some(c) = &self.force {
+            out.extend((r_force * c.eval(t)).iter());
+        }
+        if let Some(c) = &self.point {
+            let p_g = kin.node_pose[tree.node_of(self.point_expressed_in).idx()].apply(&c.eval(t));
+            out.extend(kin.node_pose[tree.node_of(self.applied_to).idx()].apply_inverse(&p_g).iter());
+        }
+        if let Some(c) = &self.torque {
+            out.extend((r_force * c.eval(t)).iter());
+        }
+    }
+
     /// The data columns used (force, point, torque), for reporting.
     pub fn columns(&self) -> Vec<&str> {
         [&self.force, &self.point, &self.torque].iter().filter_map(|c| c.as_ref()).flat_map(|c| c.labels.iter().map(|s| s.as_str())).collect()

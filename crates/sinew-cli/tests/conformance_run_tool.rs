@@ -124,6 +124,19 @@ fn gait_setups_with_grf_and_residuals() {
             worst = worst.max(j(&a) - j(&b));
         }
         println!("run-tool {case}: {} frames x {} actuators, max (J sinew - J OpenSim) {worst:.2e}", a.time.len(), a.labels.len());
+        // The force file: actuator forces, then each ExternalForce's record (its data), as OpenSim.
+        let name = format!("{case}_StaticOptimization_force.sto");
+        let (f, g) = (Table::read(&out.join(&name)).unwrap(), Table::read(&data.join(&name)).unwrap());
+        assert_eq!(f.labels, g.labels, "{case}: force file columns");
+        let mut ext = 0.0f64;
+        for (j, l) in f.labels.iter().enumerate().skip(a.labels.len()) {
+            for r in 0..f.time.len() {
+                let e = (f.columns[j][r] - g.columns[j][r]).abs();
+                assert!(e < 1e-9, "{case}: {l} at t={}: sinew {} OpenSim {}", f.time[r], f.columns[j][r], g.columns[j][r]);
+                ext = ext.max(e);
+            }
+        }
+        println!("run-tool {case}: external-force records within {ext:.1e} of OpenSim's");
         // The files hold 12 decimals: the objective of the printed values is within ~1e-9 of sinew's.
         assert!(worst < 1e-6, "{case}: objective above OpenSim's by {worst}");
         let _ = std::fs::remove_dir_all(&out);

@@ -177,7 +177,19 @@ fn run_analyze(s: &AnalyzeSetup, a: &Args) -> Result<()> {
                 let res = run_static_optimization(&model, &tree, &paths, &states, &settings).map_err(|e| anyhow!("{}: {e}", s.model_file.display()))?;
                 report_failed_frames(&res);
                 write_table(&result_path(&dir, &format!("{prefix}_activation")), "Static Optimization", SO_ACTIVATION_DESCRIPTION, &res.names, &res.time, &res.activation, prec)?;
-                write_table(&result_path(&dir, &format!("{prefix}_force")), "ModelForces", FORCES_DESCRIPTION, &res.names, &res.time, &res.force, prec)?;
+                // OpenSim's force reporter also records every ExternalForce (its data at each time).
+                let (mut labels, mut rows) = (res.names.clone(), res.force.clone());
+                if let Some(el) = &external {
+                    labels.extend(el.forces.iter().flat_map(|f| f.record_labels(&model)));
+                    let mut kin = KinematicsData::new(&tree);
+                    for (row, f) in rows.iter_mut().zip(recorded_rows(&states.time, settings.time_range, settings.step_interval)) {
+                        kin.update_positions(&tree, &states.q[f]);
+                        for ef in &el.forces {
+                            ef.record_values(states.time[f], &tree, &kin, row);
+                        }
+                    }
+                }
+                write_table(&result_path(&dir, &format!("{prefix}_force")), "ModelForces", FORCES_DESCRIPTION, &labels, &res.time, &rows, prec)?;
             }
             AnalysisSetup::JointReaction { forces_file, joint_names, apply_on_bodies, express_in_frame, step_interval, .. } => {
                 let forces = match forces_file {
