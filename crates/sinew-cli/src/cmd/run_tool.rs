@@ -27,8 +27,10 @@ use std::path::{Path, PathBuf};
 #[command(after_help = "Paths in the setup are relative to the setup file's folder, as OpenSim resolves them. \
 Supported: InverseDynamicsTool (forces_to_exclude = Muscles, external_loads_file, time_range, \
 lowpass_cutoff_frequency_for_coordinates; kinematic constraints are ignored as in OpenSim's ID tool) and \
-AnalyzeTool with StaticOptimization, JointReaction and MuscleAnalysis (Length and MomentArm files). \
-Any other option or analysis is an error naming the element and line.")]
+AnalyzeTool with StaticOptimization, JointReaction and MuscleAnalysis (Length and MomentArm files), with \
+external_loads_file (ground reactions), force_set_files and replace_force_set (CoordinateActuator, PointActuator, \
+TorqueActuator residuals and reserves), step_interval (first and last frame, and every row whose index is a \
+multiple of it) and use_muscle_physiology. Any other option or analysis is an error naming the element and line.")]
 pub struct Args {
     /// The setup file (`<InverseDynamicsTool>` or `<AnalyzeTool>`).
     pub setup: PathBuf,
