@@ -28,8 +28,11 @@ use std::path::{Path, PathBuf};
 Supported: InverseDynamicsTool (forces_to_exclude = Muscles, external_loads_file, time_range, \
 lowpass_cutoff_frequency_for_coordinates; kinematic constraints are ignored as in OpenSim's ID tool) and \
 AnalyzeTool with StaticOptimization, JointReaction and MuscleAnalysis (Length and MomentArm files, locked \
-coordinates included). Elements OpenSim 4.6 ignores (input_directory, a <defaults> block no object depends on) \
-are noted. Any other option or analysis is an error naming the element and line.")]
+coordinates included), with external_loads_file (ground reactions), force_set_files and replace_force_set \
+(CoordinateActuator, PointActuator, TorqueActuator residuals and reserves), step_interval (first and last frame, \
+and every row whose index is a multiple of it) and use_muscle_physiology. Elements OpenSim 4.6 ignores \
+(input_directory, a <defaults> block no object depends on) are noted. Any other option or analysis is an error \
+naming the element and line.")]
 pub struct Args {
     /// The setup file (`<InverseDynamicsTool>` or `<AnalyzeTool>`).
     pub setup: PathBuf,
@@ -205,7 +208,19 @@ fn run_analyze(s: &AnalyzeSetup, a: &Args) -> Result<()> {
                     &res.activation,
                     prec,
                 )?;
-                write_table(&result_path(&dir, &format!("{prefix}_force")), "ModelForces", FORCES_DESCRIPTION, &res.names, &res.time, &res.force, prec)?;
+                // OpenSim's force reporter also records every ExternalForce (its data at each time).
+                let (mut labels, mut rows) = (res.names.clone(), res.force.clone());
+                if let Some(el) = &external {
+                    labels.extend(el.forces.iter().flat_map(|f| f.record_labels(&model)));
+                    let mut kin = KinematicsData::new(&tree);
+                    for (row, f) in rows.iter_mut().zip(recorded_rows(&states.time, settings.time_range, settings.step_interval)) {
+                        kin.update_positions(&tree, &states.q[f]);
+                        for ef in &el.forces {
+                            ef.record_values(states.time[f], &tree, &kin, row);
+                        }
+                    }
+                }
+                write_table(&result_path(&dir, &format!("{prefix}_force")), "ModelForces", FORCES_DESCRIPTION, &labels, &res.time, &rows, prec)?;
             }
             AnalysisSetup::JointReaction { forces_file, joint_names, apply_on_bodies, express_in_frame, step_interval, .. } => {
                 let forces = match forces_file {
