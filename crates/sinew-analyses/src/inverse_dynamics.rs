@@ -24,6 +24,9 @@ pub fn id_labels(model: &Model) -> Vec<String> {
     model.coordinates.iter().map(|c| format!("{}_{}", c.name, if c.motion_type == MotionType::Rotational { "moment" } else { "force" })).collect()
 }
 
+/// A per-frame filler of applied loads: `(time_s, kinematics, q, u, loads)`.
+pub type LoadsFiller<'a> = dyn FnMut(f64, &KinematicsData, &[f64], &[f64], &mut AppliedLoads) + 'a;
+
 /// Runs ID at every sample time in `range`; `loads` (external forces, devices) are
 /// subtracted as applied forces when given (a closure filling them per frame).
 pub fn run_inverse_dynamics(
@@ -31,7 +34,7 @@ pub fn run_inverse_dynamics(
     tree: &Tree,
     motion: &PreparedMotion,
     range: Option<(f64, f64)>,
-    mut loads: Option<&mut dyn FnMut(f64, &KinematicsData, &[f64], &[f64], &mut AppliedLoads)>,
+    mut loads: Option<&mut LoadsFiller<'_>>,
 ) -> InverseDynamicsResult {
     let nu = tree.nu;
     let times = motion.times_in(range);

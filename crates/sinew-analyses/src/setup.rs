@@ -171,8 +171,11 @@ pub struct TypeDefaults {
     pub line: u32,
     /// Per template: type name, the properties it sets (child element name, trimmed text of
     /// simple values), its line.
-    pub templates: Vec<(String, Vec<(String, String)>, u32)>,
+    pub templates: Vec<DefaultsTemplate>,
 }
+
+/// One `<defaults>` template: (type name, the (property, value) pairs it sets, its line).
+pub type DefaultsTemplate = (String, Vec<(String, String)>, u32);
 
 /// Template properties that change nothing in OpenSim 4.6 when an object omits them (checked
 /// against its class defaults): `isDisabled` false is the default `appliesForce`; the

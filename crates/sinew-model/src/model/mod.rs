@@ -434,8 +434,8 @@ pub enum ForceKind {
     Muscle {
         /// Path.
         path: GeometryPath,
-        /// Parameters and force law.
-        params: MuscleParams,
+        /// Parameters and force law (boxed: the largest variant by far).
+        params: Box<MuscleParams>,
     },
     /// `PathSpring`: `T = k max(0, L - L0) (1 + d L-dot)`.
     PathSpring {

@@ -224,7 +224,7 @@ pub fn read_forces(b: &mut Builder) -> XResult<()> {
                 "Thelen2003Muscle" | "Thelen2003Muscle_Deprecated" | "Millard2012EquilibriumMuscle" | "RigidTendonMuscle" | "Schutte1993Muscle_Deprecated" | "Delp1990Muscle_Deprecated" => {
                     let class = b.muscle_type.clone().unwrap_or_else(|| type_name.clone());
                     let params = parse_muscle(f, &class, b.version)?;
-                    ForceKind::Muscle { path: read_path(b, f, &owner)?, params }
+                    ForceKind::Muscle { path: read_path(b, f, &owner)?, params: Box::new(params) }
                 }
                 "PathSpring" => {
                     let resting = required(f, "resting_length")?;
