@@ -4,7 +4,7 @@
 
 use crate::run::{Row, StudyRun};
 use crate::runner::{Engine, Series};
-use crate::spec::{ObjectiveKind, SearchKind};
+use crate::spec::ObjectiveKind;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
@@ -28,21 +28,12 @@ fn io(path: &Path) -> impl FnOnce(std::io::Error) -> OutputError + '_ {
     move |source| OutputError::Io { path: path.to_path_buf(), source }
 }
 
-/// A design variable's value as written: grid values are printed at 12 significant digits of
-/// the variable's range (so `-0.1 + 9 * 0.01` reads `-0.01`, not `-0.009999999999999995`; the
-/// printed value is within 1e-12 of the range of the evaluated one); values of continuous
-/// searches are printed exactly (shortest round-trip form).
-pub fn design_value(engine: &Engine, var: usize, x: f64) -> String {
-    let study = &engine.study;
-    if study.search.kind != SearchKind::Grid {
-        return format!("{x}");
-    }
-    let v = &study.variables[var];
-    let width = (v.upper - v.lower).abs().max(x.abs()).max(1e-300);
-    let decimals = (11 - width.log10().floor() as i32).clamp(0, 300) as usize;
-    let r: f64 = format!("{x:.decimals$}").parse().unwrap_or(x);
+/// A design variable's value as written: the shortest text that reads back as the evaluated
+/// value (grid values are already clean decimals, see [`crate::search::grid::grid_axis`]), so
+/// every row of `results.csv` can be re-evaluated exactly.
+pub fn design_value(x: f64) -> String {
     // `+ 0.0` writes a negative zero as 0.
-    format!("{}", r + 0.0)
+    format!("{}", x + 0.0)
 }
 
 /// The header of `results.csv`.
@@ -65,9 +56,9 @@ pub fn csv_header(engine: &Engine) -> String {
 pub fn csv_row(engine: &Engine, row: &Row) -> String {
     let study = &engine.study;
     let mut s = format!("{}", row.id);
-    for (i, v) in row.result.x.iter().enumerate() {
+    for v in &row.result.x {
         s.push(',');
-        s.push_str(&design_value(engine, i, *v));
+        s.push_str(&design_value(*v));
     }
     s.push_str(&format!(",{}", row.result.score));
     for (mi, m) in engine.motions.iter().enumerate() {
@@ -193,12 +184,7 @@ fn substitute_value(v: &mut toml_edit::Value, values: &[(String, f64)]) {
 pub fn write_best_toml(engine: &Engine, row: &Row, w: &mut dyn Write) -> Result<(), OutputError> {
     let study = &engine.study;
     let mut doc: toml_edit::DocumentMut = study.text.parse().map_err(|e: toml_edit::TomlError| OutputError::Best(e.to_string()))?;
-    let values: Vec<(String, f64)> = study
-        .variables
-        .iter()
-        .enumerate()
-        .map(|(i, v)| (v.name.clone(), design_value(engine, i, row.result.x[i]).parse().unwrap_or(row.result.x[i])))
-        .collect();
+    let values: Vec<(String, f64)> = study.variables.iter().zip(&row.result.x).map(|(v, x)| (v.name.clone(), *x)).collect();
     for (_, item) in doc.iter_mut() {
         substitute(item, &values);
     }

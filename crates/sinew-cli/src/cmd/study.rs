@@ -140,8 +140,7 @@ pub fn run(a: Args) -> Result<()> {
         );
     };
     let r = &run.rows[b].result;
-    let vars: Vec<String> =
-        study.variables.iter().enumerate().map(|(i, v)| format!("{} = {}", v.name, sinew_design::output::design_value(&engine, i, r.x[i]))).collect();
+    let vars: Vec<String> = study.variables.iter().enumerate().map(|(i, v)| format!("{} = {}", v.name, sinew_design::output::design_value(r.x[i]))).collect();
     let unit = if study.objective.ratio { " (ratio to no device)" } else { "" };
     println!("best design {}: {} -> {objective} = {:.6}{unit}", run.rows[b].id, vars.join(", "), r.score);
     for (name, x) in on_boundary(&study, &r.x) {

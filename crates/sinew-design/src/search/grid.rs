@@ -10,6 +10,11 @@ pub const DEFAULT_GRID_STEPS: usize = 11;
 /// `steps = n >= 2` gives `lower + (upper - lower) * i / (n - 1)` for `i = 0..n` (the last one is
 /// `upper` exactly); `steps` of 1 or 0 gives `[lower]`; `None` uses [`DEFAULT_GRID_STEPS`]; a fixed
 /// variable (`lower == upper`) gives a single value. Swapped bounds are reordered.
+///
+/// Interior values are rounded to 12 significant digits of the range (see [`snap_to_range`]), so
+/// the grid holds the decimal values the user meant (`-0.12`, not `-0.12000000000000001`): the
+/// value written to `results.csv` is then exactly the value evaluated, and a row can be
+/// re-evaluated to the same score.
 pub fn grid_axis(var: &Variable) -> Vec<f64> {
     let (lo, hi) = var.bounds();
     let n = var.steps.unwrap_or(DEFAULT_GRID_STEPS);
@@ -17,7 +22,30 @@ pub fn grid_axis(var: &Variable) -> Vec<f64> {
         return vec![lo];
     }
     let last = (n - 1) as f64;
-    (0..n).map(|i| if i == n - 1 { hi } else { lo + (hi - lo) * (i as f64 / last) }).collect()
+    (0..n)
+        .map(|i| {
+            if i == n - 1 {
+                hi
+            } else if i == 0 {
+                lo
+            } else {
+                snap_to_range(lo + (hi - lo) * (i as f64 / last), hi - lo)
+            }
+        })
+        .collect()
+}
+
+/// `x` rounded to 12 significant digits of `width` (the variable's range): at most 5e-13 of the
+/// range away from `x`, and free of the last-bit noise of the grid arithmetic.
+pub fn snap_to_range(x: f64, width: f64) -> f64 {
+    let scale = width.abs().max(x.abs()).max(1e-300);
+    let decimals = (11 - scale.log10().floor() as i32).clamp(0, 300) as usize;
+    let r: f64 = format!("{x:.decimals$}").parse().unwrap_or(x);
+    if r.is_finite() {
+        r + 0.0
+    } else {
+        x
+    }
 }
 
 /// Number of grid points (product of the axis lengths, saturating at `usize::MAX`); 1 for an empty
