@@ -221,13 +221,33 @@ impl SmoothSegmentedFunction {
     }
 }
 
+/// Why a Millard curve cannot be built from its parameters.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum CurveError {
+    /// A scaled curviness outside [0, 1].
+    #[error("curviness must be between 0 and 1")]
+    Curviness {
+        /// The scaled curviness.
+        value: f64,
+    },
+    /// The end tangents of a corner do not intersect between its ends.
+    #[error("the end tangents do not form a C-shaped corner (inconsistent curve parameters)")]
+    NotCShaped,
+    /// Some but not all of a curve's optional parameters are set.
+    #[error("{curve}: optional parameters must be all set or all absent")]
+    PartialOptional {
+        /// OpenSim class of the curve, e.g. `FiberForceLengthCurve`.
+        curve: &'static str,
+    },
+}
+
 /// Control points (x, y) of a quintic Bézier corner from `(x0, y0)` with slope `dydx0`
 /// to `(x1, y1)` with slope `dydx1`; `c` is the already scaled curviness in [0, 1].
 /// Errors if the tangent intersection is not consistent with a C-shaped corner.
 #[allow(clippy::too_many_arguments)]
-pub fn corner_control_points(x0: f64, y0: f64, dydx0: f64, x1: f64, y1: f64, dydx1: f64, c: f64) -> Result<([f64; 6], [f64; 6]), String> {
+pub fn corner_control_points(x0: f64, y0: f64, dydx0: f64, x1: f64, y1: f64, dydx1: f64, c: f64) -> Result<([f64; 6], [f64; 6]), CurveError> {
     if !(0.0..=1.0).contains(&c) {
-        return Err("curviness must be between 0 and 1".into());
+        return Err(CurveError::Curviness { value: c });
     }
     let xc = if (dydx0 - dydx1).abs() > f64::EPSILON.sqrt() { (y1 - y0 - x1 * dydx1 + x0 * dydx0) / (dydx0 - dydx1) } else { (x1 + x0) / 2.0 };
     let yc = (xc - x1) * dydx1 + y1;
@@ -235,7 +255,7 @@ pub fn corner_control_points(x0: f64, y0: f64, dydx0: f64, x1: f64, y1: f64, dyd
     let b = (xc - x1).powi(2) + (yc - y1).powi(2);
     let d = (x1 - x0).powi(2) + (y1 - y0).powi(2);
     if !(d > a && d > b) {
-        return Err("the end tangents do not form a C-shaped corner (inconsistent curve parameters)".into());
+        return Err(CurveError::NotCShaped);
     }
     let x0m = x0 + c * (xc - x0);
     let y0m = y0 + c * (yc - y0);
@@ -250,7 +270,7 @@ fn scale_curviness(c: f64) -> f64 {
 }
 
 /// Builds a curve from a list of corners `(x, y, dy/dx)` joined in order.
-fn from_corners(points: &[(f64, f64, f64)], c: &[f64], x_range: [f64; 2], y_ext: [f64; 2], slope_ext: [f64; 2]) -> Result<SmoothSegmentedFunction, String> {
+fn from_corners(points: &[(f64, f64, f64)], c: &[f64], x_range: [f64; 2], y_ext: [f64; 2], slope_ext: [f64; 2]) -> Result<SmoothSegmentedFunction, CurveError> {
     let mut cx = Vec::with_capacity(points.len() - 1);
     let mut cy = Vec::with_capacity(points.len() - 1);
     for (i, w) in points.windows(2).enumerate() {
@@ -262,7 +282,7 @@ fn from_corners(points: &[(f64, f64, f64)], c: &[f64], x_range: [f64; 2], y_ext:
 }
 
 /// Millard active force-length curve f_AL(l̃) (`ActiveForceLengthCurve`; curviness fixed at 1).
-pub fn active_force_length_curve(p: &ActiveForceLengthCurveParams) -> Result<SmoothSegmentedFunction, String> {
+pub fn active_force_length_curve(p: &ActiveForceLengthCurveParams) -> Result<SmoothSegmentedFunction, CurveError> {
     let (x0, x1, x2, x3) = (p.min_norm_active_fiber_length, p.transition_norm_fiber_length, 1.0, p.max_norm_active_fiber_length);
     let (ylow, slope) = (p.minimum_value, p.shallow_ascending_slope);
     let c = scale_curviness(1.0);
@@ -282,7 +302,7 @@ pub fn active_force_length_curve(p: &ActiveForceLengthCurveParams) -> Result<Smo
 }
 
 /// Millard force-velocity curve f_V(ṽ) (`ForceVelocityCurve`), ṽ in [−1, 1], lengthening positive.
-pub fn force_velocity_curve(p: &ForceVelocityCurveParams) -> Result<SmoothSegmentedFunction, String> {
+pub fn force_velocity_curve(p: &ForceVelocityCurveParams) -> Result<SmoothSegmentedFunction, CurveError> {
     let (mc, mnc, miso, me, mne, fe) = (
         p.concentric_slope_at_vmax,
         p.concentric_slope_near_vmax,
@@ -304,8 +324,8 @@ pub fn force_velocity_curve(p: &ForceVelocityCurveParams) -> Result<SmoothSegmen
 }
 
 /// Millard passive fibre force-length curve f_PE(l̃) (`FiberForceLengthCurve`).
-pub fn fiber_force_length_curve(p: &FiberForceLengthCurveParams) -> Result<SmoothSegmentedFunction, String> {
-    let (k_low, k_iso, curv) = p.resolved().ok_or("FiberForceLengthCurve: optional parameters must be all set or all absent")?;
+pub fn fiber_force_length_curve(p: &FiberForceLengthCurveParams) -> Result<SmoothSegmentedFunction, CurveError> {
+    let (k_low, k_iso, curv) = p.resolved().ok_or(CurveError::PartialOptional { curve: "FiberForceLengthCurve" })?;
     let c = scale_curviness(curv);
     let x_zero = 1.0 + p.strain_at_zero_force;
     let x_iso = 1.0 + p.strain_at_one_norm_force;
@@ -318,8 +338,8 @@ pub fn fiber_force_length_curve(p: &FiberForceLengthCurveParams) -> Result<Smoot
 }
 
 /// Millard tendon force-length curve f_SE(l_t / l_ts) (`TendonForceLengthCurve`).
-pub fn tendon_force_length_curve(p: &TendonForceLengthCurveParams) -> Result<SmoothSegmentedFunction, String> {
-    let (k_iso, f_toe, curv) = p.resolved().ok_or("TendonForceLengthCurve: optional parameters must be all set or all absent")?;
+pub fn tendon_force_length_curve(p: &TendonForceLengthCurveParams) -> Result<SmoothSegmentedFunction, CurveError> {
+    let (k_iso, f_toe, curv) = p.resolved().ok_or(CurveError::PartialOptional { curve: "TendonForceLengthCurve" })?;
     let c = scale_curviness(curv);
     let x_iso = 1.0 + p.strain_at_one_norm_force;
     let x_toe = (f_toe - 1.0) / k_iso + x_iso;

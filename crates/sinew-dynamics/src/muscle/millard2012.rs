@@ -29,9 +29,19 @@ pub struct Millard2012 {
     tendon_force_length: SmoothSegmentedFunction,
 }
 
+/// A Millard curve that cannot be built, with the curve's OpenSim class.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("{curve}: {source}")]
+pub struct Millard2012Error {
+    /// OpenSim class of the curve, e.g. `ActiveForceLengthCurve`.
+    pub curve: &'static str,
+    /// Why it cannot be built.
+    pub source: curves::CurveError,
+}
+
 impl Millard2012 {
     /// Compiles from validated, load-time adjusted parameters; errors if a curve cannot be built.
-    pub fn new(p: &MuscleParams, m: &Millard2012Params, pennation: MillardPennation) -> Result<Self, String> {
+    pub fn new(p: &MuscleParams, m: &Millard2012Params, pennation: MillardPennation) -> Result<Self, Millard2012Error> {
         let lo = p.optimal_fiber_length_m;
         let penn = FixedWidthPennation::new(lo, p.pennation_angle_at_optimal_rad, m.maximum_pennation_angle_rad);
         let l_min = SIGNIFICANT_REAL.max((m.active_force_length.min_norm_active_fiber_length * lo).max(penn.l_min));
@@ -48,10 +58,10 @@ impl Millard2012 {
             min_activation,
             damping: m.fiber_damping,
             pennation,
-            active_force_length: curves::active_force_length_curve(&m.active_force_length).map_err(|e| format!("ActiveForceLengthCurve: {e}"))?,
-            force_velocity: curves::force_velocity_curve(&m.force_velocity).map_err(|e| format!("ForceVelocityCurve: {e}"))?,
-            fiber_force_length: curves::fiber_force_length_curve(&m.fiber_force_length).map_err(|e| format!("FiberForceLengthCurve: {e}"))?,
-            tendon_force_length: curves::tendon_force_length_curve(&m.tendon_force_length).map_err(|e| format!("TendonForceLengthCurve: {e}"))?,
+            active_force_length: curves::active_force_length_curve(&m.active_force_length).map_err(|source| Millard2012Error { curve: "ActiveForceLengthCurve", source })?,
+            force_velocity: curves::force_velocity_curve(&m.force_velocity).map_err(|source| Millard2012Error { curve: "ForceVelocityCurve", source })?,
+            fiber_force_length: curves::fiber_force_length_curve(&m.fiber_force_length).map_err(|source| Millard2012Error { curve: "FiberForceLengthCurve", source })?,
+            tendon_force_length: curves::tendon_force_length_curve(&m.tendon_force_length).map_err(|source| Millard2012Error { curve: "TendonForceLengthCurve", source })?,
         })
     }
 

@@ -215,7 +215,7 @@ impl CompiledMuscle {
             MuscleLaw::Thelen2003Deprecated(t) => Law::Deprecated(thelen2003_deprecated::Thelen2003Deprecated::new(&p, t)),
             MuscleLaw::Millard2012(m) => Law::Millard(Box::new(
                 millard2012::Millard2012::new(&p, m, options.millard_pennation)
-                    .map_err(|message| MuscleParamError { property: "Millard2012EquilibriumMuscle curves".into(), message })?,
+                    .map_err(|e| MuscleParamError { property: "Millard2012EquilibriumMuscle curves".into(), message: e.to_string() })?,
             )),
             MuscleLaw::RigidTendon(r) => Law::Rigid(Box::new(rigid_tendon::RigidTendon::new(&p, r))),
             MuscleLaw::Schutte1993Deprecated(_) | MuscleLaw::Delp1990Deprecated(_) => {
