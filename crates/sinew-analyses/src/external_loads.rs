@@ -38,10 +38,24 @@ enum Curve {
     Spline(DataSpline),
 }
 
+/// Why a data column cannot be turned into a [`Curve`].
+#[derive(Debug, thiserror::Error)]
+enum CurveError {
+    /// The data file has no rows.
+    #[error("the data file has no rows")]
+    NoRows,
+    /// Two or three rows that do not make a piecewise-linear function.
+    #[error(transparent)]
+    Linear(#[from] sinew_model::math::function::FunctionError),
+    /// Four or more rows that do not make a cubic data spline.
+    #[error(transparent)]
+    Spline(#[from] sinew_model::math::data_spline::SplineError),
+}
+
 impl Curve {
-    fn new(time: &[f64], y: &[f64]) -> Result<Curve, String> {
+    fn new(time: &[f64], y: &[f64]) -> Result<Curve, CurveError> {
         Ok(match time.len() {
-            0 => return Err("the data file has no rows".into()),
+            0 => return Err(CurveError::NoRows),
             1 => Curve::Constant(y[0]),
             2 | 3 => Curve::Linear(Function::piecewise_linear(time.to_vec(), y.to_vec())?),
             _ => Curve::Spline(DataSpline::natural_cubic(time, y)?),
@@ -181,7 +195,7 @@ impl ExternalLoads {
     /// without a force.
     pub fn load(path: &Path, model: &Model, cwd: &Path) -> Result<ExternalLoads, Error> {
         let text = std::fs::read_to_string(path).map_err(|source| Error::Io { path: path.to_path_buf(), source })?;
-        let doc = sinew_model::io::osim::xml::parse_document(&text).map_err(|message| Error::Xml { path: path.to_path_buf(), message })?;
+        let doc = sinew_model::io::osim::xml::parse_document(&text).map_err(|e| Error::Xml { path: path.to_path_buf(), message: e.to_string() })?;
         Self::build(&doc, path, model, cwd).map_err(|e| to_error(path, e))
     }
 

@@ -15,6 +15,47 @@ use sinew_model::Model;
 /// Column suffixes of one reaction, in order.
 pub const REACTION_SUFFIXES: [&str; 9] = ["fx", "fy", "fz", "mx", "my", "mz", "px", "py", "pz"];
 
+/// Why the reaction requests of a JointReaction analysis cannot be built.
+#[derive(Debug, thiserror::Error)]
+pub enum ReactionRequestError {
+    /// A per-joint list (`apply_on_bodies`, `express_in_frame`) has the wrong length.
+    #[error("{property} has {entries} entries; it must have 1 or one per joint ({joints})")]
+    ListLength {
+        /// The property, e.g. `apply_on_bodies`.
+        property: &'static str,
+        /// Entries given.
+        entries: usize,
+        /// Number of joints requested.
+        joints: usize,
+    },
+    /// A requested joint is not in the model.
+    #[error("model '{model}' has no joint '{joint}' (joints: {})", .known.join(", "))]
+    UnknownJoint {
+        /// Model name.
+        model: String,
+        /// The joint asked for.
+        joint: String,
+        /// The model's joints.
+        known: Vec<String>,
+    },
+    /// An `apply_on_bodies` entry other than `child` or `parent`.
+    #[error("apply_on_bodies must be 'child' or 'parent', not '{on}'")]
+    OnBody {
+        /// The entry (lower case).
+        on: String,
+    },
+    /// An `express_in_frame` entry that names no frame.
+    #[error("express_in_frame '{frame}' for joint '{joint}' is neither ground, child, parent, a body of model '{model}' nor one of the joint's frames")]
+    UnknownFrame {
+        /// The entry (trimmed).
+        frame: String,
+        /// The joint it is for.
+        joint: String,
+        /// Model name.
+        model: String,
+    },
+}
+
 /// Builds the reaction requests as `JointReaction::setupReactionList` does: `joints` is
 /// `["ALL"]` (any case; every joint in JointSet order, as OpenSim) or joint names; `on` and `frames` hold
 /// one entry for all joints or one per joint (`child`/`parent`; `ground`, `child`, `parent`,
@@ -22,7 +63,7 @@ pub const REACTION_SUFFIXES: [&str; 9] = ["fx", "fy", "fz", "mx", "my", "mz", "p
 ///
 /// Unlike OpenSim, which warns and skips an unknown joint name, an unknown joint or frame
 /// is an error.
-pub fn reaction_requests(model: &Model, joints: &[String], on: &[String], frames: &[String]) -> Result<Vec<ReactionRequest>, String> {
+pub fn reaction_requests(model: &Model, joints: &[String], on: &[String], frames: &[String]) -> Result<Vec<ReactionRequest>, ReactionRequestError> {
     let joints: Vec<String> = if joints.is_empty() || (joints.len() == 1 && joints[0].eq_ignore_ascii_case("all")) {
         let mut set: Vec<&sinew_model::Joint> = model.joints.iter().collect();
         set.sort_by_key(|j| j.set_index);
@@ -30,35 +71,34 @@ pub fn reaction_requests(model: &Model, joints: &[String], on: &[String], frames
     } else {
         joints.to_vec()
     };
-    let pick = |list: &[String], i: usize, default: &str, what: &str| -> Result<String, String> {
+    let pick = |list: &[String], i: usize, default: &str, property: &'static str| -> Result<String, ReactionRequestError> {
         match list.len() {
             0 => Ok(default.to_string()),
             1 => Ok(list[0].clone()),
             n if n == joints.len() => Ok(list[i].clone()),
-            n => Err(format!("{what} has {n} entries; it must have 1 or one per joint ({})", joints.len())),
+            entries => Err(ReactionRequestError::ListLength { property, entries, joints: joints.len() }),
         }
     };
     let mut out = Vec::with_capacity(joints.len());
     for (i, jname) in joints.iter().enumerate() {
         let jname = jname.trim();
-        let jid = model.joint_id(jname).ok_or_else(|| {
-            let all: Vec<&str> = model.joints.iter().map(|j| j.name.as_str()).collect();
-            format!("model '{}' has no joint '{jname}' (joints: {})", model.name, all.join(", "))
+        let jid = model.joint_id(jname).ok_or_else(|| ReactionRequestError::UnknownJoint {
+            model: model.name.clone(),
+            joint: jname.to_string(),
+            known: model.joints.iter().map(|j| j.name.clone()).collect(),
         })?;
         let j = &model.joints[jid.idx()];
         let on_name = pick(on, i, "child", "apply_on_bodies")?.trim().to_ascii_lowercase();
         let (on_body, body) = match on_name.as_str() {
             "child" => (OnBody::Child, j.child),
             "parent" => (OnBody::Parent, j.parent),
-            other => return Err(format!("apply_on_bodies must be 'child' or 'parent', not '{other}'")),
+            other => return Err(ReactionRequestError::OnBody { on: other.to_string() }),
         };
         let frame_name = pick(frames, i, "ground", "express_in_frame")?;
-        let (frame, fname) = resolve_frame(model, jid, &frame_name).ok_or_else(|| {
-            format!(
-                "express_in_frame '{}' for joint '{jname}' is neither ground, child, parent, a body of model '{}' nor one of the joint's frames",
-                frame_name.trim(),
-                model.name
-            )
+        let (frame, fname) = resolve_frame(model, jid, &frame_name).ok_or_else(|| ReactionRequestError::UnknownFrame {
+            frame: frame_name.trim().to_string(),
+            joint: jname.to_string(),
+            model: model.name.clone(),
         })?;
         out.push(ReactionRequest { joint: jid, on: on_body, frame, label: format!("{jname}_on_{}_in_{fname}", model.bodies[body.idx()].name) });
     }

@@ -50,7 +50,7 @@ impl PreparedMotion {
         if motion.time.len() < 4 {
             return Err(err(format!("a motion needs at least 4 rows to be splined, this one has {}", motion.time.len())));
         }
-        let (time, cols) = preprocess_like_opensim(&motion.time, &cols, lowpass_hz).map_err(err)?;
+        let (time, cols) = preprocess_like_opensim(&motion.time, &cols, lowpass_hz).map_err(|e| err(e.to_string()))?;
         let mut coords: Vec<CoordinateCurve> = (0..model.nq())
             .map(|c| {
                 CoordinateCurve::Constant(match missing {
@@ -71,7 +71,7 @@ impl PreparedMotion {
         }
         let refs: Vec<&[f64]> = varying.iter().map(|&k| cols[k].as_slice()).collect();
         let splines = DataSpline::natural_quintic_columns(&time, &refs)
-            .map_err(|(j, m)| err(format!("coordinate '{}': {m}", model.coordinates[present[varying[j]]].name)))?;
+            .map_err(|e| err(format!("coordinate '{}': {}", model.coordinates[present[varying[e.column]]].name, e.source)))?;
         for (s, &k) in splines.into_iter().zip(&varying) {
             coords[present[k]] = CoordinateCurve::Spline(s);
         }

@@ -342,7 +342,7 @@ impl ToolSetup {
 
     /// Parses setup text; `path` locates relative files and names errors.
     pub fn parse(text: &str, path: &Path) -> Result<ToolSetup, Error> {
-        let doc = sinew_model::io::osim::xml::parse_document(text).map_err(|message| Error::Xml { path: path.to_path_buf(), message })?;
+        let doc = sinew_model::io::osim::xml::parse_document(text).map_err(|e| Error::Xml { path: path.to_path_buf(), message: e.to_string() })?;
         let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
         let dir = if dir.as_os_str().is_empty() { PathBuf::from(".") } else { dir };
         parse_doc(&doc, path, &dir).map_err(|e| Error::Model { path: path.to_path_buf(), line: e.line, element: e.element, message: e.message })

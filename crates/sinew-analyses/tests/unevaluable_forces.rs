@@ -11,5 +11,7 @@ fn static_optimization_names_a_muscle_without_a_force_law() {
     let tree = Tree::new(&model);
     let paths = sinew_kinematics::path::PathSet::new(&model, &tree);
     let Err(e) = sinew_analyses::so::actuators(&model, &paths, &Default::default()) else { panic!("must be refused") };
+    assert!(matches!(&e, sinew_analyses::so::SoError::Muscle { muscle, .. } if muscle == "FCR"), "{e}");
+    let e = e.to_string();
     assert!(e.contains("muscle 'FCR'") && e.contains("Schutte1993Muscle_Deprecated"), "{e}");
 }

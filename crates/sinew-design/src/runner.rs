@@ -12,7 +12,7 @@ use rayon::prelude::*;
 use sinew_analyses::joint_reaction::{ExpressIn, JointReactionSolver, OnBody, ReactionRequest};
 use sinew_analyses::so::solver::Solver;
 use sinew_analyses::so::{
-    actuators, build_frames, free_coordinates, solve_frame, Actuator, ActuatorKind, FrameStatus, ProjectorWork, RangeProjector, SoFrame, SoSettings,
+    actuators, build_frames, free_coordinates, solve_frame, Actuator, ActuatorKind, FrameStatus, ProjectorWork, RangeProjector, SoError, SoFrame, SoSettings,
 };
 use sinew_dynamics::inverse::{inverse_dynamics, AppliedLoads, DynamicsData};
 use sinew_kinematics::path::{PathData, PathSet};
@@ -23,23 +23,23 @@ use std::sync::Arc;
 /// Why the engine could not be prepared.
 #[derive(Debug, thiserror::Error)]
 pub enum EngineError {
-    /// The model's actuators cannot be set up (e.g. no actuator drives a free coordinate).
-    #[error("{file}: {message}")]
+    /// The model's actuators cannot be set up (e.g. a muscle without a force law).
+    #[error("{file}: {source}")]
     Actuators {
         /// Study file.
         file: String,
-        /// The analysis' message.
-        message: String,
+        /// The analysis' error.
+        source: SoError,
     },
-    /// A motion's SO problems or targets cannot be built.
-    #[error("{file}: motion '{motion}': {message}")]
+    /// A motion's SO problems or targets cannot be built (e.g. no actuator drives a free coordinate).
+    #[error("{file}: motion '{motion}': {source}")]
     Motion {
         /// Study file.
         file: String,
         /// Motion name.
         motion: String,
-        /// The analysis' message.
-        message: String,
+        /// The analysis' error.
+        source: SoError,
     },
     /// The model cannot perform a motion without any device: every frame of its no-device
     /// baseline fails, so no design can be scored against it.
@@ -166,7 +166,7 @@ impl Engine {
         let tree = Tree::new(model);
         let paths = PathSet::new(model, &tree);
         let settings = SoSettings { exponent: study.exponent, reserve_optimal_force: study.reserve_optimal_force, ..Default::default() };
-        let acts = actuators(model, &paths, &settings).map_err(|message| EngineError::Actuators { file: file.clone(), message })?;
+        let acts = actuators(model, &paths, &settings).map_err(|source| EngineError::Actuators { file: file.clone(), source })?;
         let free = free_coordinates(model);
         let reaction = study.objective.joint.as_ref().map(|(jid, frame)| {
             let (f, fname) = sinew_analyses::joint_reaction::resolve_frame(model, *jid, frame).unwrap_or((ExpressIn::Ground, "ground".into()));
@@ -175,7 +175,7 @@ impl Engine {
         let slots = study.devices.iter().map(|d| d.kind().interface_slots()).collect();
         let mut engine = Engine { study: study.clone(), tree, paths, actuators: acts, free, motions: Vec::new(), reaction, slots };
         for m in &study.motions {
-            let cache = engine.motion_cache(m, &settings).map_err(|message| EngineError::Motion { file: file.clone(), motion: m.name.clone(), message })?;
+            let cache = engine.motion_cache(m, &settings).map_err(|source| EngineError::Motion { file: file.clone(), motion: m.name.clone(), source })?;
             engine.motions.push(cache);
         }
         let mut ws = engine.workspace_for(0);
@@ -192,7 +192,7 @@ impl Engine {
 
     /// States, SO problems and projectors, kinematics, ID and gravity torques and muscle
     /// speeds of one motion.
-    fn motion_cache(&self, m: &crate::study::StudyMotion, settings: &SoSettings) -> Result<MotionCache, String> {
+    fn motion_cache(&self, m: &crate::study::StudyMotion, settings: &SoSettings) -> Result<MotionCache, SoError> {
         let model = &self.study.model;
         let settings = SoSettings { time_range: m.time_range, ..settings.clone() };
         let frames = build_frames(model, &self.tree, &self.paths, &m.states, &self.actuators, &settings)?;

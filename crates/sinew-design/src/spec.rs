@@ -342,16 +342,21 @@ impl Metric {
     ];
 }
 
+/// An objective `kind` that names no metric and is not `weighted`.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("objective kind '{kind}' is not one of {}, weighted", Metric::ALL.iter().map(|m| m.name()).collect::<Vec<_>>().join(", "))]
+pub struct UnknownObjectiveKind {
+    /// The kind as written.
+    pub kind: String,
+}
+
 impl TryFrom<String> for ObjectiveKind {
-    type Error = String;
-    fn try_from(s: String) -> Result<Self, String> {
+    type Error = UnknownObjectiveKind;
+    fn try_from(s: String) -> Result<Self, UnknownObjectiveKind> {
         if s == "weighted" {
             return Ok(ObjectiveKind::Weighted);
         }
-        Metric::ALL.into_iter().find(|m| m.name() == s).map(ObjectiveKind::Metric).ok_or_else(|| {
-            let names: Vec<&str> = Metric::ALL.iter().map(|m| m.name()).collect();
-            format!("objective kind '{s}' is not one of {}, weighted", names.join(", "))
-        })
+        Metric::ALL.into_iter().find(|m| m.name() == s).map(ObjectiveKind::Metric).ok_or(UnknownObjectiveKind { kind: s })
     }
 }
 

@@ -13,10 +13,45 @@ use sinew_dynamics::inverse::DynamicsData;
 use sinew_dynamics::muscle::CompiledMuscle;
 use sinew_kinematics::path::{PathData, PathSet};
 use sinew_kinematics::{KinematicsData, Tree};
-use sinew_model::math::data_spline::DataSpline;
+use sinew_model::math::data_spline::{DataSpline, SplineError};
 use sinew_model::math::spatial::Vec3;
-use sinew_model::{ForceKind, Model};
+use sinew_model::{ForceKind, Model, MuscleParamError};
 use std::sync::Arc;
+
+/// Why static optimization cannot be set up for a model and motion.
+#[derive(Debug, thiserror::Error)]
+pub enum SoError {
+    /// A muscle's parameters cannot be compiled into a force law.
+    #[error("muscle '{muscle}': {source}")]
+    Muscle {
+        /// Name of the muscle.
+        muscle: String,
+        /// What is wrong with its parameters.
+        source: MuscleParamError,
+    },
+    /// The spline through a generalized speed (for its target acceleration) cannot be fitted.
+    #[error("{source}")]
+    TargetSpline {
+        /// Index of the generalized speed (coordinate).
+        speed: usize,
+        /// Why the fit failed.
+        source: SplineError,
+    },
+    /// Fewer actuators than free coordinates.
+    #[error("{actuators} actuators cannot drive {free} free coordinates")]
+    TooFewActuators {
+        /// Number of actuators.
+        actuators: usize,
+        /// Number of free coordinates.
+        free: usize,
+    },
+    /// Free coordinates that no actuator can accelerate.
+    #[error("no actuator can drive the free coordinate(s) {} (every muscle path moves with them as a whole), so static optimization cannot reproduce their accelerations; lock them in the model or add reserve actuators (--reserves auto)", .coordinates.join(", "))]
+    Undriven {
+        /// Names of the undriven coordinates.
+        coordinates: Vec<String>,
+    },
+}
 
 /// What an SO variable drives.
 #[derive(Clone, Debug)]
@@ -164,7 +199,7 @@ pub fn free_coordinates(model: &Model) -> Vec<usize> {
 
 /// The actuators of a model (muscles, path actuators, coordinate actuators that apply force),
 /// plus reserves if requested.
-pub fn actuators(model: &Model, paths: &PathSet, settings: &SoSettings) -> Result<Vec<Actuator>, String> {
+pub fn actuators(model: &Model, paths: &PathSet, settings: &SoSettings) -> Result<Vec<Actuator>, SoError> {
     let mut out = Vec::new();
     for (fi, f) in model.forces.iter().enumerate() {
         if !f.applies_force {
@@ -173,7 +208,7 @@ pub fn actuators(model: &Model, paths: &PathSet, settings: &SoSettings) -> Resul
         let fid = sinew_model::ForceId(fi as u32);
         match &f.kind {
             ForceKind::Muscle { params, .. } => {
-                let law = CompiledMuscle::try_new(params, Default::default()).map_err(|e| format!("muscle '{}': {e}", f.name))?;
+                let law = CompiledMuscle::try_new(params, Default::default()).map_err(|source| SoError::Muscle { muscle: f.name.clone(), source })?;
                 out.push(Actuator {
                     name: f.name.clone(),
                     kind: ActuatorKind::Muscle { path: paths.index_of(fid).unwrap(), law: Box::new(law), max_isometric_force_n: params.max_isometric_force_n },
@@ -219,7 +254,7 @@ pub fn actuators(model: &Model, paths: &PathSet, settings: &SoSettings) -> Resul
 
 /// Target accelerations per frame: the derivative of a natural quintic spline through the
 /// speed samples (OpenSim builds it over every stored row, padded rows included).
-pub fn target_accelerations(states: &States) -> Result<Vec<Vec<f64>>, String> {
+pub fn target_accelerations(states: &States) -> Result<Vec<Vec<f64>>, SoError> {
     let n = states.len();
     let nu = states.u.first().map_or(0, |u| u.len());
     let mut out = vec![vec![0.0; nu]; n];
@@ -228,7 +263,7 @@ pub fn target_accelerations(states: &States) -> Result<Vec<Vec<f64>>, String> {
     let cols: Vec<(usize, Vec<f64>)> =
         (0..nu).map(|c| (c, states.u.iter().map(|u| u[c]).collect::<Vec<f64>>())).filter(|(_, col)| col.iter().any(|v| *v != col[0])).collect();
     let refs: Vec<&[f64]> = cols.iter().map(|(_, col)| col.as_slice()).collect();
-    let splines = DataSpline::natural_quintic_columns(&states.time, &refs).map_err(|(_, e)| e)?;
+    let splines = DataSpline::natural_quintic_columns(&states.time, &refs).map_err(|e| SoError::TargetSpline { speed: cols[e.column].0, source: e.source })?;
     for ((c, _), s) in cols.iter().zip(&splines) {
         for (r, t) in states.time.iter().enumerate() {
             out[r][*c] = s.eval(*t, 1);
@@ -318,18 +353,14 @@ pub struct SoFrame {
 }
 
 /// Builds the per-frame problems for the frames of `states` within the time range.
-pub fn build_frames(model: &Model, tree: &Tree, paths: &PathSet, states: &States, acts: &[Actuator], settings: &SoSettings) -> Result<Vec<SoFrame>, String> {
+pub fn build_frames(model: &Model, tree: &Tree, paths: &PathSet, states: &States, acts: &[Actuator], settings: &SoSettings) -> Result<Vec<SoFrame>, SoError> {
     let free = free_coordinates(model);
     if acts.len() < free.len() {
-        return Err(format!("{} actuators cannot drive {} free coordinates", acts.len(), free.len()));
+        return Err(SoError::TooFewActuators { actuators: acts.len(), free: free.len() });
     }
     let undriven = undriven_coordinates(model, tree, paths, acts);
     if !undriven.is_empty() {
-        let names: Vec<&str> = undriven.iter().map(|c| model.coordinates[*c].name.as_str()).collect();
-        return Err(format!(
-            "no actuator can drive the free coordinate(s) {} (every muscle path moves with them as a whole), so static optimization cannot reproduce their accelerations; lock them in the model or add reserve actuators (--reserves auto)",
-            names.join(", ")
-        ));
+        return Err(SoError::Undriven { coordinates: undriven.iter().map(|c| model.coordinates[*c].name.clone()).collect() });
     }
     let targets = target_accelerations(states)?;
     let (n, m, nu) = (acts.len(), free.len(), tree.nu);
@@ -566,7 +597,7 @@ pub fn solve_frame(
 }
 
 /// Runs static optimization over every frame of `states` within the time range.
-pub fn run_static_optimization(model: &Model, tree: &Tree, paths: &PathSet, states: &States, settings: &SoSettings) -> Result<SoResult, String> {
+pub fn run_static_optimization(model: &Model, tree: &Tree, paths: &PathSet, states: &States, settings: &SoSettings) -> Result<SoResult, SoError> {
     let acts = actuators(model, paths, settings)?;
     let free = free_coordinates(model);
     let frames = build_frames(model, tree, paths, states, &acts, settings)?;

@@ -31,6 +31,76 @@ const P_EPS: f64 = 1e-15;
 /// exact mode 3 with variance 0 it needs about 50 fits).
 const MAX_FITS: usize = 5000;
 
+/// Why a data spline could not be fitted.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum SplineError {
+    /// The abscissae and the values differ in length.
+    #[error("spline data: {abscissae} abscissae but {values} values")]
+    LengthMismatch {
+        /// Number of abscissae.
+        abscissae: usize,
+        /// Number of values.
+        values: usize,
+    },
+    /// Fewer points than the spline's order needs.
+    #[error("a degree-{degree} data spline needs at least {needed} points, got {got}")]
+    TooFewPoints {
+        /// Spline degree (5 or 3).
+        degree: usize,
+        /// Points needed.
+        needed: usize,
+        /// Points given.
+        got: usize,
+    },
+    /// An abscissa is NaN or infinite.
+    #[error("spline data: abscissa {index} is {value}")]
+    NonFiniteAbscissa {
+        /// 0-based index of the abscissa.
+        index: usize,
+        /// Its value.
+        value: f64,
+    },
+    /// A value is NaN or infinite.
+    #[error("spline data: value {index} (at {at}) is {value}")]
+    NonFiniteValue {
+        /// 0-based index of the value.
+        index: usize,
+        /// Its abscissa.
+        at: f64,
+        /// The value.
+        value: f64,
+    },
+    /// The abscissae are not strictly increasing.
+    #[error("spline data: abscissae must be strictly increasing, but x[{previous_index}] = {previous} >= x[{index}] = {value}", previous_index = .index - 1)]
+    NotIncreasing {
+        /// 0-based index of the first abscissa not above its predecessor.
+        index: usize,
+        /// The predecessor `x[index - 1]`.
+        previous: f64,
+        /// `x[index]`.
+        value: f64,
+    },
+    /// The fit produced a non-finite coefficient.
+    #[error("spline fit failed: coefficient {index} is not finite (ill-conditioned abscissae?)")]
+    NonFiniteCoefficient {
+        /// 0-based index of the coefficient.
+        index: usize,
+    },
+    /// The smoothing-parameter search exceeded its trial budget.
+    #[error("spline fit: smoothing-parameter search does not terminate")]
+    NoTermination,
+}
+
+/// A [`SplineError`] of one column of a multi-column fit.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("column {column}: {source}")]
+pub struct ColumnSplineError {
+    /// 0-based index of the failing column.
+    pub column: usize,
+    /// What is wrong with it.
+    pub source: SplineError,
+}
+
 /// A natural interpolating spline fitted to data the way OpenSim's
 /// `GCVSpline(degree, n, x, y, name, 0.0)` fits it.
 ///
@@ -50,7 +120,7 @@ impl DataSpline {
     /// Fits the natural quintic interpolating spline (`GCVSpline` degree 5, error
     /// variance 0) through `(t[i], y[i])`. Needs at least 6 points, finite values
     /// and strictly increasing `t`.
-    pub fn natural_quintic(t: &[f64], y: &[f64]) -> Result<Self, String> {
+    pub fn natural_quintic(t: &[f64], y: &[f64]) -> Result<Self, SplineError> {
         Self::fit(3, t, y)
     }
 
@@ -58,7 +128,7 @@ impl DataSpline {
     /// variance 0; used by OpenSim for `ExternalForce` data) through
     /// `(t[i], y[i])`. Needs at least 4 points, finite values and strictly
     /// increasing `t`.
-    pub fn natural_cubic(t: &[f64], y: &[f64]) -> Result<Self, String> {
+    pub fn natural_cubic(t: &[f64], y: &[f64]) -> Result<Self, SplineError> {
         Self::fit(2, t, y)
     }
 
@@ -68,7 +138,7 @@ impl DataSpline {
     /// clamp), so each trial is factorised once and solved per column. A column whose search
     /// leaves that sequence (its criterion rises: rounding noise) is fitted on its own.
     /// The error names the failing column's index.
-    pub fn natural_quintic_columns(t: &[f64], columns: &[&[f64]]) -> Result<Vec<Self>, (usize, String)> {
+    pub fn natural_quintic_columns(t: &[f64], columns: &[&[f64]]) -> Result<Vec<Self>, ColumnSplineError> {
         Self::fit_columns(3, t, columns)
     }
 
@@ -200,16 +270,16 @@ impl DataSpline {
     }
 
     /// GCVSPL on several columns with a shared factorisation (see [`Self::natural_quintic_columns`]).
-    fn fit_columns(m: usize, t: &[f64], columns: &[&[f64]]) -> Result<Vec<Self>, (usize, String)> {
+    fn fit_columns(m: usize, t: &[f64], columns: &[&[f64]]) -> Result<Vec<Self>, ColumnSplineError> {
         let k = columns.len();
         if k < 2 {
-            return columns.iter().enumerate().map(|(j, y)| Self::fit(m, t, y).map_err(|e| (j, e))).collect();
+            return columns.iter().enumerate().map(|(j, y)| Self::fit(m, t, y).map_err(|source| ColumnSplineError { column: j, source })).collect();
         }
         // The single-column checks (lengths, finiteness, increasing t), with its messages.
         for (j, y) in columns.iter().enumerate() {
             if y.len() != t.len() || t.len() < 2 * m || t.iter().chain(y.iter()).any(|v| !v.is_finite()) || (1..t.len()).any(|i| t[i - 1] >= t[i]) {
-                if let Err(e) = Self::fit(m, t, y) {
-                    return Err((j, e));
+                if let Err(source) = Self::fit(m, t, y) {
+                    return Err(ColumnSplineError { column: j, source });
                 }
             }
         }
@@ -222,7 +292,7 @@ impl DataSpline {
         let mut fits = 0usize;
         let mut r1 = 1.0 / fitter.el;
         let mut r2 = r1 * 2.0;
-        let err = |e: String| (0, e);
+        let err = |source| ColumnSplineError { column: 0, source };
         fitter.counted_factor(r2, &mut fits).map_err(err)?;
         for j in 0..k {
             gf2[j] = fitter.solve(columns[j], &mut coef[j]);
@@ -260,14 +330,14 @@ impl DataSpline {
         for j in 0..k {
             if let Some((a, b, g)) = left[j] {
                 let mut own = fits;
-                let p = fitter.finish_search(columns[j], &mut coef[j], a, b, g, &mut own).map_err(|e| (j, e))?;
-                fitter.trial(p, columns[j], &mut coef[j], &mut own).map_err(|e| (j, e))?;
+                let p = fitter.finish_search(columns[j], &mut coef[j], a, b, g, &mut own).map_err(|source| ColumnSplineError { column: j, source })?;
+                fitter.trial(p, columns[j], &mut coef[j], &mut own).map_err(|source| ColumnSplineError { column: j, source })?;
             }
         }
         let mut out = Vec::with_capacity(k);
         for (j, c) in coef.into_iter().enumerate() {
             if let Some(i) = c.iter().position(|v| !v.is_finite()) {
-                return Err((j, format!("spline fit failed: coefficient {i} is not finite (ill-conditioned abscissae?)")));
+                return Err(ColumnSplineError { column: j, source: SplineError::NonFiniteCoefficient { index: i } });
             }
             out.push(DataSpline { m, x: t.to_vec(), c });
         }
@@ -275,23 +345,23 @@ impl DataSpline {
     }
 
     /// GCVSPL, mode 3 with error variance 0, unit weights, one data column.
-    fn fit(m: usize, t: &[f64], y: &[f64]) -> Result<Self, String> {
+    fn fit(m: usize, t: &[f64], y: &[f64]) -> Result<Self, SplineError> {
         debug_assert!((2..=MAX_HALF_ORDER).contains(&m));
         let n = t.len();
         if y.len() != n {
-            return Err(format!("spline data: {} abscissae but {} values", n, y.len()));
+            return Err(SplineError::LengthMismatch { abscissae: n, values: y.len() });
         }
         if n < 2 * m {
-            return Err(format!("a degree-{} data spline needs at least {} points, got {}", 2 * m - 1, 2 * m, n));
+            return Err(SplineError::TooFewPoints { degree: 2 * m - 1, needed: 2 * m, got: n });
         }
         if let Some(i) = t.iter().position(|v| !v.is_finite()) {
-            return Err(format!("spline data: abscissa {} is {}", i, t[i]));
+            return Err(SplineError::NonFiniteAbscissa { index: i, value: t[i] });
         }
         if let Some(i) = y.iter().position(|v| !v.is_finite()) {
-            return Err(format!("spline data: value {} (at {}) is {}", i, t[i], y[i]));
+            return Err(SplineError::NonFiniteValue { index: i, at: t[i], value: y[i] });
         }
         if let Some(i) = (1..n).find(|&i| t[i - 1] >= t[i]) {
-            return Err(format!("spline data: abscissae must be strictly increasing, but x[{}] = {} >= x[{}] = {}", i - 1, t[i - 1], i, t[i]));
+            return Err(SplineError::NotIncreasing { index: i, previous: t[i - 1], value: t[i] });
         }
 
         let mut fitter = Fitter::new(m, t);
@@ -317,7 +387,7 @@ impl DataSpline {
         fitter.trial(final_p, y, &mut c, &mut fits)?;
         fitter.c = c;
         if let Some(i) = fitter.c.iter().position(|v| !v.is_finite()) {
-            return Err(format!("spline fit failed: coefficient {} is not finite (ill-conditioned abscissae?)", i));
+            return Err(SplineError::NonFiniteCoefficient { index: i });
         }
         Ok(DataSpline { m, x: t.to_vec(), c: fitter.c })
     }
@@ -409,16 +479,16 @@ impl Fitter {
     }
 
     /// One counted trial at `p` for data `y` (coefficients into `c`): (criterion, reported p).
-    fn trial(&mut self, p: f64, y: &[f64], c: &mut [f64], fits: &mut usize) -> Result<(f64, f64), String> {
+    fn trial(&mut self, p: f64, y: &[f64], c: &mut [f64], fits: &mut usize) -> Result<(f64, f64), SplineError> {
         let p_used = self.counted_factor(p, fits)?;
         Ok((self.solve(y, c), p_used))
     }
 
     /// [`Self::factor`], counted against GCVSPL's trial budget.
-    fn counted_factor(&mut self, p: f64, fits: &mut usize) -> Result<f64, String> {
+    fn counted_factor(&mut self, p: f64, fits: &mut usize) -> Result<f64, SplineError> {
         *fits += 1;
         if *fits > MAX_FITS {
-            return Err("spline fit: smoothing-parameter search does not terminate".into());
+            return Err(SplineError::NoTermination);
         }
         Ok(self.factor(p))
     }
@@ -426,7 +496,7 @@ impl Fitter {
     /// GCVSPL's search after the criterion rose when p was halved from `r2` to `r1` (`gf2`
     /// the criterion at `r2`; only reached through rounding noise in practice): bracket
     /// upwards, then golden section. Returns the final p.
-    fn finish_search(&mut self, y: &[f64], c: &mut [f64], mut r1: f64, r2: f64, mut gf2: f64, fits: &mut usize) -> Result<f64, String> {
+    fn finish_search(&mut self, y: &[f64], c: &mut [f64], mut r1: f64, r2: f64, mut gf2: f64, fits: &mut usize) -> Result<f64, SplineError> {
         let golden = 1.618033983f64;
         let mut r3 = r2 * 2.0;
         let mut gf3;
@@ -816,8 +886,8 @@ mod tests {
         bad[3][10] = f64::NAN;
         let refs: Vec<&[f64]> = bad.iter().map(|c| c.as_slice()).collect();
         let e = DataSpline::natural_quintic_columns(&t, &refs).unwrap_err();
-        assert_eq!(e.0, 3);
-        assert!(e.1.contains("value 10"), "{}", e.1);
+        assert_eq!(e.column, 3);
+        assert!(e.source.to_string().contains("value 10"), "{}", e.source);
     }
 
     fn data(n: usize) -> (Vec<f64>, Vec<f64>) {

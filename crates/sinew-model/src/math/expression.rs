@@ -5,18 +5,13 @@
 //! `atan2 min max` of two, `select` of three). Parsed once; evaluated allocation-free.
 
 /// A parse error: what is wrong and the byte offset in the expression.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("at character {character}: {message}", character = .offset + 1)]
 pub struct ExpressionError {
     /// Byte offset of the problem in the expression text.
     pub offset: usize,
     /// What is wrong.
     pub message: String,
-}
-
-impl std::fmt::Display for ExpressionError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "at character {}: {}", self.offset + 1, self.message)
-    }
 }
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -303,7 +298,7 @@ impl Parser<'_, '_> {
                         args.push(self.expr()?);
                     }
                     self.expect(b')')?;
-                    return function(name, args).map_err(|m| ExpressionError { offset: start, message: m });
+                    return function(name, args, start);
                 }
                 match self.variables.iter().position(|v| *v == name) {
                     Some(k) => Ok(Node::Variable(k)),
@@ -347,7 +342,9 @@ impl Parser<'_, '_> {
     }
 }
 
-fn function(name: &str, mut args: Vec<Node>) -> Result<Node, String> {
+/// The call `name(args)` at byte `offset`, or why it is not a Lepton function call.
+fn function(name: &str, mut args: Vec<Node>, offset: usize) -> Result<Node, ExpressionError> {
+    let fail = |message: String| Err(ExpressionError { offset, message });
     let f1 = match name {
         "sqrt" => Some(Func1::Sqrt),
         "exp" => Some(Func1::Exp),
@@ -378,7 +375,7 @@ fn function(name: &str, mut args: Vec<Node>) -> Result<Node, String> {
     };
     let n = args.len();
     if let Some(f) = f1 {
-        return if n == 1 { Ok(Node::Unary(f, Box::new(args.remove(0)))) } else { Err(format!("{name}() takes 1 argument, got {n}")) };
+        return if n == 1 { Ok(Node::Unary(f, Box::new(args.remove(0)))) } else { fail(format!("{name}() takes 1 argument, got {n}")) };
     }
     let f2 = match name {
         "atan2" => Some(Func2::Atan2),
@@ -388,20 +385,20 @@ fn function(name: &str, mut args: Vec<Node>) -> Result<Node, String> {
     };
     if let Some(f) = f2 {
         if n != 2 {
-            return Err(format!("{name}() takes 2 arguments, got {n}"));
+            return fail(format!("{name}() takes 2 arguments, got {n}"));
         }
         let b = args.remove(1);
         return Ok(Node::Binary(f, Box::new(args.remove(0)), Box::new(b)));
     }
     if name == "select" {
         if n != 3 {
-            return Err(format!("select() takes 3 arguments, got {n}"));
+            return fail(format!("select() takes 3 arguments, got {n}"));
         }
         let c = args.remove(2);
         let b = args.remove(1);
         return Ok(Node::Select(Box::new(args.remove(0)), Box::new(b), Box::new(c)));
     }
-    Err(format!("unknown function '{name}'"))
+    fail(format!("unknown function '{name}'"))
 }
 
 #[cfg(test)]

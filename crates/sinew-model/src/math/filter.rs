@@ -15,7 +15,90 @@
 //! floating-point operations, so the results agree with OpenSim 4.6 to rounding.
 //! Times are in seconds, frequencies in Hz; the data columns may be in any unit.
 
-use super::data_spline::DataSpline;
+use super::data_spline::{DataSpline, SplineError};
+
+/// Why motion data could not be resampled or filtered. Rows and columns are 0-based.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum FilterError {
+    /// The resampling step is not a positive finite number.
+    #[error("resample: time step must be positive, got {dt}")]
+    NonPositiveStep {
+        /// The step (s).
+        dt: f64,
+    },
+    /// There is no row to resample.
+    #[error("resample: no rows")]
+    NoRows,
+    /// The spline through one column could not be fitted.
+    #[error("resample: column {column}: {source}")]
+    Spline {
+        /// 0-based column index.
+        column: usize,
+        /// Why the fit failed.
+        source: SplineError,
+    },
+    /// A column has a different length than the time column.
+    #[error("column {column} has {rows} rows but the time column has {time_rows}")]
+    ColumnLength {
+        /// 0-based column index.
+        column: usize,
+        /// Its length.
+        rows: usize,
+        /// Length of the time column.
+        time_rows: usize,
+    },
+    /// A data value is NaN or infinite.
+    #[error("column {column}, row {row} (t = {time_s}): value is {value}")]
+    NonFiniteValue {
+        /// 0-based column index.
+        column: usize,
+        /// 0-based row index.
+        row: usize,
+        /// Time of the row (s).
+        time_s: f64,
+        /// The value.
+        value: f64,
+    },
+    /// A time is NaN or infinite.
+    #[error("time column, row {row}: value is {value}")]
+    NonFiniteTime {
+        /// 0-based row index.
+        row: usize,
+        /// The value.
+        value: f64,
+    },
+    /// A time is not above the one before it.
+    #[error("time is not strictly increasing: row {row} has t = {time_s} after t = {previous_s} in row {previous_row}", previous_row = .row - 1)]
+    NotIncreasing {
+        /// 0-based row index.
+        row: usize,
+        /// Its time (s).
+        time_s: f64,
+        /// Time of the row before (s).
+        previous_s: f64,
+    },
+    /// The cutoff frequency is NaN.
+    #[error("cutoff frequency is NaN")]
+    NanCutoff,
+    /// Fewer than 2 rows to filter.
+    #[error("too few rows to filter: {rows} (need at least 2)")]
+    TooFewRows {
+        /// Rows given.
+        rows: usize,
+    },
+    /// The smallest time step is below `SimTK::Eps`.
+    #[error("cannot resample: the smallest time step ({dt} s) is below 2.2e-16 s")]
+    StepTooSmall {
+        /// The smallest step (s).
+        dt: f64,
+    },
+    /// Fewer than 4 rows after padding (and resampling).
+    #[error("too few rows to filter: {rows} after padding (need at least 4)")]
+    TooFewPadded {
+        /// Rows after padding.
+        rows: usize,
+    },
+}
 
 /// `SimTK::Eps`, the threshold of OpenSim's "is the sampling uniform" test.
 const EPS: f64 = f64::EPSILON;
@@ -106,12 +189,12 @@ pub struct Resampled {
 /// Resamples every column at step `dt` (s) with natural quintic data splines
 /// through `(time, column)`, as `Storage::resample(dt, 5)` does. `time` must be
 /// strictly increasing with at least 6 rows; `dt` must be positive.
-pub fn resample(time: &[f64], columns: &[Vec<f64>], dt: f64) -> Result<Resampled, String> {
+pub fn resample(time: &[f64], columns: &[Vec<f64>], dt: f64) -> Result<Resampled, FilterError> {
     if !(dt > 0.0 && dt.is_finite()) {
-        return Err(format!("resample: time step must be positive, got {dt}"));
+        return Err(FilterError::NonPositiveStep { dt });
     }
     if time.is_empty() {
-        return Err("resample: no rows".into());
+        return Err(FilterError::NoRows);
     }
     let (t0, t1) = (time[0], time[time.len() - 1]);
     let mut dt = dt;
@@ -119,7 +202,7 @@ pub fn resample(time: &[f64], columns: &[Vec<f64>], dt: f64) -> Result<Resampled
         dt = (t1 - t0) / MAX_RESAMPLE_SIZE;
     }
     let refs: Vec<&[f64]> = columns.iter().map(|c| c.as_slice()).collect();
-    let splines = DataSpline::natural_quintic_columns(time, &refs).map_err(|(j, e)| format!("resample: column {j}: {e}"))?;
+    let splines = DataSpline::natural_quintic_columns(time, &refs).map_err(|e| FilterError::Spline { column: e.column, source: e.source })?;
     let mut new_time = Vec::with_capacity(((t1 - t0) / dt) as usize + 2);
     let mut t = t0;
     while t <= t1 {
@@ -204,29 +287,29 @@ pub fn lowpass_iir(dt: f64, cutoff_hz: f64, x: &mut [f64]) {
 /// Errors: columns of a different length than `time`, non-finite values,
 /// non-increasing (decreasing or repeated) times, or too few rows to filter
 /// (fewer than 4 after padding, or fewer than 6 when resampling is needed).
-pub fn preprocess_like_opensim(time: &[f64], columns: &[Vec<f64>], cutoff_hz: Option<f64>) -> Result<(Vec<f64>, Vec<Vec<f64>>), String> {
+pub fn preprocess_like_opensim(time: &[f64], columns: &[Vec<f64>], cutoff_hz: Option<f64>) -> Result<(Vec<f64>, Vec<Vec<f64>>), FilterError> {
     let n = time.len();
     for (j, c) in columns.iter().enumerate() {
         if c.len() != n {
-            return Err(format!("column {j} has {} rows but the time column has {n}", c.len()));
+            return Err(FilterError::ColumnLength { column: j, rows: c.len(), time_rows: n });
         }
         if let Some(i) = c.iter().position(|v| !v.is_finite()) {
-            return Err(format!("column {j}, row {i} (t = {}): value is {}", time[i], c[i]));
+            return Err(FilterError::NonFiniteValue { column: j, row: i, time_s: time[i], value: c[i] });
         }
     }
     if let Some(i) = time.iter().position(|v| !v.is_finite()) {
-        return Err(format!("time column, row {i}: value is {}", time[i]));
+        return Err(FilterError::NonFiniteTime { row: i, value: time[i] });
     }
     if let Some(i) = (1..n).find(|&i| time[i] <= time[i - 1]) {
-        return Err(format!("time is not strictly increasing: row {} has t = {} after t = {} in row {}", i, time[i], time[i - 1], i - 1));
+        return Err(FilterError::NotIncreasing { row: i, time_s: time[i], previous_s: time[i - 1] });
     }
     let fc = match cutoff_hz {
-        Some(fc) if fc.is_nan() => return Err("cutoff frequency is NaN".into()),
+        Some(fc) if fc.is_nan() => return Err(FilterError::NanCutoff),
         Some(fc) if fc >= 0.0 => fc,
         _ => return Ok((time.to_vec(), columns.to_vec())),
     };
     if n < 2 {
-        return Err(format!("too few rows to filter: {n} (need at least 2)"));
+        return Err(FilterError::TooFewRows { rows: n });
     }
 
     let pad = n / 2;
@@ -235,7 +318,7 @@ pub fn preprocess_like_opensim(time: &[f64], columns: &[Vec<f64>], cutoff_hz: Op
 
     let mut dt = min_time_step(&t);
     if dt < EPS {
-        return Err(format!("cannot resample: the smallest time step ({dt} s) is below 2.2e-16 s"));
+        return Err(FilterError::StepTooSmall { dt });
     }
     if let Some(step) = resample_step(&t) {
         let r = resample(&t, &cols, step)?;
@@ -244,7 +327,7 @@ pub fn preprocess_like_opensim(time: &[f64], columns: &[Vec<f64>], cutoff_hz: Op
         cols = r.columns;
     }
     if t.len() < 4 {
-        return Err(format!("too few rows to filter: {} after padding (need at least 4)", t.len()));
+        return Err(FilterError::TooFewPadded { rows: t.len() });
     }
     for c in &mut cols {
         lowpass_iir(dt, fc, c);
@@ -309,11 +392,11 @@ mod tests {
     fn preprocess_errors() {
         let t = [0.0, 0.1, 0.2, 0.2, 0.4];
         let c = vec![vec![0.0; 5]];
-        assert!(preprocess_like_opensim(&t, &c, Some(6.0)).unwrap_err().contains("strictly increasing"));
+        assert!(preprocess_like_opensim(&t, &c, Some(6.0)).unwrap_err().to_string().contains("strictly increasing"));
         assert!(preprocess_like_opensim(&t, &c, None).is_err());
         let t = [0.0, 0.1, 0.05];
         assert!(preprocess_like_opensim(&t, &[vec![0.0; 3]], Some(6.0)).is_err());
-        assert!(preprocess_like_opensim(&[0.0], &[vec![0.0]], Some(6.0)).unwrap_err().contains("too few"));
+        assert!(preprocess_like_opensim(&[0.0], &[vec![0.0]], Some(6.0)).unwrap_err().to_string().contains("too few"));
         assert!(preprocess_like_opensim(&[0.0, 1.0], &[vec![0.0]], Some(6.0)).is_err());
         assert!(preprocess_like_opensim(&[0.0, 1.0], &[vec![0.0, f64::NAN]], Some(6.0)).is_err());
         // Uneven three rows: padded to 5, needs resampling, too few for a quintic spline.

@@ -1,6 +1,33 @@
 //! OpenSim's `Function` types as they appear in `.osim` files, evaluated exactly
 //! as OpenSim 4.6 evaluates them (value, first and second derivative).
 
+/// Why a tabulated function cannot be built from its knots.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum FunctionError {
+    /// `x` and `y` differ in length.
+    #[error("{x} x values but {y} y values")]
+    LengthMismatch {
+        /// Number of x values.
+        x: usize,
+        /// Number of y values.
+        y: usize,
+    },
+    /// Fewer knots than the function type needs.
+    #[error("needs at least {min} points, has {got}")]
+    TooFewPoints {
+        /// Points needed.
+        min: usize,
+        /// Points given.
+        got: usize,
+    },
+    /// A knot coordinate is NaN or infinite.
+    #[error("non-finite knot value")]
+    NonFinite,
+    /// The x values decrease somewhere.
+    #[error("x values are not ascending")]
+    NotAscending,
+}
+
 /// Value and first two derivatives of a scalar function of one argument.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct FnValue {
@@ -62,7 +89,7 @@ const END_EPS: f64 = 2e-13;
 
 impl Function {
     /// A `PiecewiseLinearFunction` through the points; `x` must be ascending with at least 2 points.
-    pub fn piecewise_linear(x: Vec<f64>, y: Vec<f64>) -> Result<Function, String> {
+    pub fn piecewise_linear(x: Vec<f64>, y: Vec<f64>) -> Result<Function, FunctionError> {
         check_knots(&x, &y, 2)?;
         let n = x.len();
         let mut b = vec![0.0; n];
@@ -74,7 +101,7 @@ impl Function {
     }
 
     /// A `SimmSpline` through the points (FMM end conditions); at least 2 points.
-    pub fn simm_spline(x: Vec<f64>, y: Vec<f64>) -> Result<Function, String> {
+    pub fn simm_spline(x: Vec<f64>, y: Vec<f64>) -> Result<Function, FunctionError> {
         check_knots(&x, &y, 2)?;
         Ok(Function::SimmSpline(CubicSpline::fmm(x, y)))
     }
@@ -164,18 +191,18 @@ impl Function {
     }
 }
 
-fn check_knots(x: &[f64], y: &[f64], min: usize) -> Result<(), String> {
+fn check_knots(x: &[f64], y: &[f64], min: usize) -> Result<(), FunctionError> {
     if x.len() != y.len() {
-        return Err(format!("{} x values but {} y values", x.len(), y.len()));
+        return Err(FunctionError::LengthMismatch { x: x.len(), y: y.len() });
     }
     if x.len() < min {
-        return Err(format!("needs at least {min} points, has {}", x.len()));
+        return Err(FunctionError::TooFewPoints { min, got: x.len() });
     }
     if x.iter().chain(y.iter()).any(|v| !v.is_finite()) {
-        return Err("non-finite knot value".into());
+        return Err(FunctionError::NonFinite);
     }
     if x.windows(2).any(|w| w[1] < w[0]) {
-        return Err("x values are not ascending".into());
+        return Err(FunctionError::NotAscending);
     }
     Ok(())
 }

@@ -518,18 +518,13 @@ impl MuscleLaw {
 }
 
 /// A parameter that OpenSim rejects when the model is finalized.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("property '{property}': {message}")]
 pub struct MuscleParamError {
     /// The offending property, e.g. `minimum_activation` or `ForceVelocityCurve/isometric_slope`.
     pub property: String,
     /// What is wrong.
     pub message: String,
-}
-
-impl std::fmt::Display for MuscleParamError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "property '{}': {}", self.property, self.message)
-    }
 }
 
 fn perr(property: &str, message: impl Into<String>) -> MuscleParamError {

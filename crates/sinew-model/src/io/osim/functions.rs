@@ -44,7 +44,7 @@ pub fn parse_function(node: Node) -> XResult<Function> {
             } else {
                 Function::simm_spline(x, y)
             };
-            r.map_err(|m| err(node, m))?
+            r.map_err(|e| err(node, e.to_string()))?
         }
         other => {
             return Err(err(

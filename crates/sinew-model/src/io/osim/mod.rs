@@ -50,7 +50,7 @@ pub fn parse_osim(text: &str, path: &Path) -> Result<Model> {
 /// Parses `.osim` text with options.
 pub fn parse_osim_with(text: &str, path: &Path, options: &LoadOptions) -> Result<Model> {
     let text = xml::legalize_tag_names(text);
-    let doc = xml::parse_document(&text).map_err(|message| Error::Xml { path: path.to_path_buf(), message })?;
+    let doc = xml::parse_document(&text).map_err(|e| Error::Xml { path: path.to_path_buf(), message: e.to_string() })?;
     let to_err = |e: XmlErr| Error::Model { path: path.to_path_buf(), line: e.line, element: e.element, message: e.message };
     build(&doc, path, options).map_err(to_err)
 }

@@ -227,16 +227,32 @@ pub fn set_objects<'a, 'i>(set: Node<'a, 'i>) -> Vec<Node<'a, 'i>> {
 /// documents are refused before any recursive reader walks them.
 pub const MAX_ELEMENT_DEPTH: usize = 256;
 
+/// Why XML text could not be parsed (the caller adds the file).
+#[derive(Debug, thiserror::Error)]
+pub enum XmlParseError {
+    /// Elements nest deeper than [`MAX_ELEMENT_DEPTH`].
+    #[error("elements nested deeper than {MAX_ELEMENT_DEPTH} levels at {line}:{column}")]
+    TooDeep {
+        /// 1-based line of the first element past the limit.
+        line: usize,
+        /// 1-based column of that element.
+        column: usize,
+    },
+    /// The text is not well-formed XML (roxmltree's message names line and column).
+    #[error("{0}")]
+    Syntax(roxmltree::Error),
+}
+
 /// Parses XML text and refuses documents nested deeper than [`MAX_ELEMENT_DEPTH`] elements,
 /// naming the line and column of the first element past the limit. The depth is measured by an
 /// iterative scan of the text before roxmltree (whose tokenizer recurses per level) sees it.
-pub fn parse_document(text: &str) -> std::result::Result<roxmltree::Document<'_>, String> {
+pub fn parse_document(text: &str) -> std::result::Result<roxmltree::Document<'_>, XmlParseError> {
     if let Some(at) = first_too_deep(text.as_bytes(), MAX_ELEMENT_DEPTH) {
         let line = text.as_bytes()[..at].iter().filter(|&&b| b == b'\n').count() + 1;
         let col = at - text[..at].rfind('\n').map_or(0, |i| i + 1) + 1;
-        return Err(format!("elements nested deeper than {MAX_ELEMENT_DEPTH} levels at {line}:{col}"));
+        return Err(XmlParseError::TooDeep { line, column: col });
     }
-    roxmltree::Document::parse(text).map_err(|e| e.to_string())
+    roxmltree::Document::parse(text).map_err(XmlParseError::Syntax)
 }
 
 /// Byte offset of the first start tag nested deeper than `limit`, skipping comments, CDATA,
