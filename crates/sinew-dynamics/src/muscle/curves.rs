@@ -419,7 +419,8 @@ mod tests {
     #[test]
     fn inconsistent_corner_is_an_error() {
         // Tangents from (0, 0) with slope 2 and (1, 0.1) with slope 3 meet at x = 2.9.
-        assert!(corner_control_points(0.0, 0.0, 2.0, 1.0, 0.1, 3.0, 0.5).is_err());
+        assert_eq!(corner_control_points(0.0, 0.0, 2.0, 1.0, 0.1, 3.0, 0.5).unwrap_err(), CurveError::NotCShaped);
+        assert_eq!(corner_control_points(0.0, 0.0, 0.0, 1.0, 1.0, 2.0, 1.5).unwrap_err().to_string(), "curviness must be between 0 and 1");
         assert!(corner_control_points(0.0, 0.0, 0.0, 1.0, 1.0, 2.0, 0.5).is_ok());
     }
 }

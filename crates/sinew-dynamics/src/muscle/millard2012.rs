@@ -58,10 +58,13 @@ impl Millard2012 {
             min_activation,
             damping: m.fiber_damping,
             pennation,
-            active_force_length: curves::active_force_length_curve(&m.active_force_length).map_err(|source| Millard2012Error { curve: "ActiveForceLengthCurve", source })?,
+            active_force_length: curves::active_force_length_curve(&m.active_force_length)
+                .map_err(|source| Millard2012Error { curve: "ActiveForceLengthCurve", source })?,
             force_velocity: curves::force_velocity_curve(&m.force_velocity).map_err(|source| Millard2012Error { curve: "ForceVelocityCurve", source })?,
-            fiber_force_length: curves::fiber_force_length_curve(&m.fiber_force_length).map_err(|source| Millard2012Error { curve: "FiberForceLengthCurve", source })?,
-            tendon_force_length: curves::tendon_force_length_curve(&m.tendon_force_length).map_err(|source| Millard2012Error { curve: "TendonForceLengthCurve", source })?,
+            fiber_force_length: curves::fiber_force_length_curve(&m.fiber_force_length)
+                .map_err(|source| Millard2012Error { curve: "FiberForceLengthCurve", source })?,
+            tendon_force_length: curves::tendon_force_length_curve(&m.tendon_force_length)
+                .map_err(|source| Millard2012Error { curve: "TendonForceLengthCurve", source })?,
         })
     }
 

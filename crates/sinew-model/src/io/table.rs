@@ -490,26 +490,26 @@ impl Table {
     }
 
     fn write_storage_impl(&self, path: &Path, precision: usize, allow_nan: bool) -> Result<()> {
-        let text = self.to_storage_string(precision, allow_nan).map_err(|(line, message)| table_err(path, line, message))?;
+        let text = self.to_storage_string(path, precision, allow_nan)?;
         std::fs::write(path, text).map_err(|source| Error::Io { path: path.to_path_buf(), source })
     }
 
-    /// The text [`Table::write_storage`] writes, or (output line, message).
-    fn to_storage_string(&self, precision: usize, allow_nan: bool) -> std::result::Result<String, (usize, String)> {
+    /// The text [`Table::write_storage`] writes to `path`, or an error naming the output line.
+    fn to_storage_string(&self, path: &Path, precision: usize, allow_nan: bool) -> Result<String> {
         let n = self.time.len();
         if self.columns.len() != self.labels.len() {
-            return Err((1, format!("{} labels but {} columns", self.labels.len(), self.columns.len())));
+            return Err(table_err(path, 1, format!("{} labels but {} columns", self.labels.len(), self.columns.len())));
         }
         for (label, c) in self.labels.iter().zip(&self.columns) {
             if c.len() != n {
-                return Err((1, format!("column `{label}` has {} rows, the time column {n}", c.len())));
+                return Err(table_err(path, 1, format!("column `{label}` has {} rows, the time column {n}", c.len())));
             }
         }
         if let Some(l) = self.labels.iter().find(|l| l.is_empty() || l.contains(['\t', '\n', '\r', ' '])) {
-            return Err((1, format!("column label `{l}` is empty or contains white space")));
+            return Err(table_err(path, 1, format!("column label `{l}` is empty or contains white space")));
         }
         if self.name.contains(['\n', '\r']) {
-            return Err((1, "the table name contains a line break".into()));
+            return Err(table_err(path, 1, "the table name contains a line break".into()));
         }
         let width = 8 + precision;
         let desc = self.description_lines();
@@ -530,7 +530,7 @@ impl Table {
         for row in 0..n {
             let t = self.time[row];
             if !t.is_finite() {
-                return Err((first_row_line + row, format!("column `time`, row {row}: value is {t}; refusing to write it")));
+                return Err(table_err(path, first_row_line + row, format!("column `time`, row {row}: value is {t}; refusing to write it")));
             }
             let _ = write!(s, "{t:>width$.precision$}");
             for (label, c) in self.labels.iter().zip(&self.columns) {
@@ -540,7 +540,11 @@ impl Table {
                     continue;
                 }
                 if !v.is_finite() {
-                    return Err((first_row_line + row, format!("column `{label}` at time {t}: value is {v}; refusing to write a non-finite number")));
+                    return Err(table_err(
+                        path,
+                        first_row_line + row,
+                        format!("column `{label}` at time {t}: value is {v}; refusing to write a non-finite number"),
+                    ));
                 }
                 let _ = write!(s, "\t{v:>width$.precision$}");
             }

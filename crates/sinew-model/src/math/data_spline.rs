@@ -854,6 +854,17 @@ fn band_solve(e: &Band, y: &[f64], c: &mut [f64], m: usize, n: usize) {
 mod tests {
     use super::*;
 
+    #[test]
+    fn errors_name_the_index_and_values() {
+        let e = DataSpline::natural_quintic(&[0.0, 0.1, 0.3, 0.2, 0.4, 0.5], &[0.0; 6]).unwrap_err();
+        assert_eq!(e, SplineError::NotIncreasing { index: 3, previous: 0.3, value: 0.2 });
+        assert_eq!(e.to_string(), "spline data: abscissae must be strictly increasing, but x[2] = 0.3 >= x[3] = 0.2");
+        let e = DataSpline::natural_cubic(&[0.0, 1.0, 2.0], &[0.0; 3]).unwrap_err();
+        assert_eq!(e.to_string(), "a degree-3 data spline needs at least 4 points, got 3");
+        let e = DataSpline::natural_cubic(&[0.0, 1.0, 2.0, 3.0], &[0.0, f64::NAN, 0.0, 0.0]).unwrap_err();
+        assert_eq!(e.to_string(), "spline data: value 1 (at 1) is NaN");
+    }
+
     /// The shared-factorisation fit of several columns is bit-identical to fitting each alone,
     /// on smooth, noisy, tiny, large and nearly constant columns.
     #[test]

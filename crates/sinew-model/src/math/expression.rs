@@ -424,6 +424,7 @@ mod tests {
         assert_eq!(e.offset, 2);
         assert!(e.message.contains("'w'"));
         assert!(Expression::parse("sin(q", &["q"]).is_err());
-        assert!(Expression::parse("atan2(q)", &["q"]).is_err());
+        let e = Expression::parse("1+atan2(q)", &["q"]).unwrap_err();
+        assert_eq!(e.to_string(), "at character 3: atan2() takes 2 arguments, got 1");
     }
 }

@@ -392,7 +392,9 @@ mod tests {
     fn preprocess_errors() {
         let t = [0.0, 0.1, 0.2, 0.2, 0.4];
         let c = vec![vec![0.0; 5]];
-        assert!(preprocess_like_opensim(&t, &c, Some(6.0)).unwrap_err().to_string().contains("strictly increasing"));
+        let e = preprocess_like_opensim(&t, &c, Some(6.0)).unwrap_err();
+        assert_eq!(e, FilterError::NotIncreasing { row: 3, time_s: 0.2, previous_s: 0.2 });
+        assert_eq!(e.to_string(), "time is not strictly increasing: row 3 has t = 0.2 after t = 0.2 in row 2");
         assert!(preprocess_like_opensim(&t, &c, None).is_err());
         let t = [0.0, 0.1, 0.05];
         assert!(preprocess_like_opensim(&t, &[vec![0.0; 3]], Some(6.0)).is_err());

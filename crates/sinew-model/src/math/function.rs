@@ -315,6 +315,16 @@ mod tests {
     use super::*;
 
     #[test]
+    fn knot_errors() {
+        let e = Function::piecewise_linear(vec![0.0, 1.0], vec![0.0]).unwrap_err();
+        assert_eq!(e.to_string(), "2 x values but 1 y values");
+        let e = Function::simm_spline(vec![0.0], vec![0.0]).unwrap_err();
+        assert_eq!(e, FunctionError::TooFewPoints { min: 2, got: 1 });
+        assert_eq!(e.to_string(), "needs at least 2 points, has 1");
+        assert_eq!(Function::simm_spline(vec![1.0, 0.0], vec![0.0, 0.0]).unwrap_err(), FunctionError::NotAscending);
+    }
+
+    #[test]
     fn spline_interpolates_and_extrapolates_linearly() {
         let x = vec![0.0, 0.5, 1.2, 2.0, 3.0];
         let y = vec![0.0, 0.3, -0.2, 0.8, 1.0];
