@@ -9,6 +9,7 @@ use crate::device::{Device, DeviceFrame, DeviceScratch, FrameContext, InterfaceS
 use crate::objective::{integrate, Metrics};
 use crate::study::Study;
 use rayon::prelude::*;
+use sinew_analyses::applied_forces::{ModelForces, ModelForcesOptions};
 use sinew_analyses::joint_reaction::{ExpressIn, JointReactionSolver, OnBody, ReactionRequest};
 use sinew_analyses::so::solver::Solver;
 use sinew_analyses::so::{
@@ -65,10 +66,16 @@ pub struct MotionCache {
     pub projectors: Vec<Option<RangeProjector>>,
     /// Kinematics per frame.
     pub kin: Vec<KinematicsData>,
-    /// Net ID generalized forces per frame.
+    /// Net ID generalized forces per frame (passive forces and external loads applied as known
+    /// forces, as OpenSim's InverseDynamicsTool).
     pub id_tau: Vec<Vec<f64>>,
-    /// Gravity-holding generalized forces per frame.
+    /// Gravity-holding generalized forces per frame (passive state forces at zero speed
+    /// applied as known forces; no external loads).
     pub gravity_tau: Vec<Vec<f64>>,
+    /// Per frame, the loads every design shares: passive forces of the model (path springs,
+    /// ligaments, state forces) at (q, u) and the motion's external loads, as OpenSim's
+    /// InverseDynamicsTool and JointReaction apply them; `None` if the model and motion have none.
+    pub known_loads: Option<Vec<AppliedLoads>>,
     /// Muscle lengthening speed per frame and actuator (0 for non-muscles), m/s.
     pub actuator_speed: Vec<Vec<f64>>,
     /// The no-device result.
@@ -194,7 +201,7 @@ impl Engine {
     /// speeds of one motion.
     fn motion_cache(&self, m: &crate::study::StudyMotion, settings: &SoSettings) -> Result<MotionCache, String> {
         let model = &self.study.model;
-        let settings = SoSettings { time_range: m.time_range, ..settings.clone() };
+        let settings = SoSettings { time_range: m.time_range, external_loads: m.external_loads.clone(), ..settings.clone() };
         let frames = build_frames(model, &self.tree, &self.paths, &m.states, &self.actuators, &settings)?;
         let nu = self.tree.nu;
         let (n0, nm) = (self.actuators.len(), self.free.len());
@@ -208,18 +215,34 @@ impl Engine {
         let mut dd = DynamicsData::new(&self.tree);
         let mut pdata: Vec<PathData> = self.paths.paths.iter().map(|p| PathData::new(p, nu)).collect();
         let zero = vec![0.0; nu];
+        let options = ModelForcesOptions { path_springs: true, actuator_forces: None, external_loads: m.external_loads.as_deref() };
+        let mut known = ModelForces::new(model, &self.tree, &self.paths, options);
+        let mut passive = ModelForces::new(model, &self.tree, &self.paths, ModelForcesOptions { external_loads: None, ..options });
+        let mut known_all = (!known.is_empty()).then(|| Vec::with_capacity(frames.len()));
+        let mut held = AppliedLoads::new(&self.tree);
         for fr in &frames {
             let (q, u) = (&m.states.q[fr.row], &m.states.u[fr.row]);
             let mut kin = KinematicsData::new(&self.tree);
             kin.update_positions(&self.tree, q);
             kin.update_velocities(&self.tree, u);
             let mut tau = vec![0.0; nu];
-            inverse_dynamics(&self.tree, &kin, q, u, &targets[fr.row], true, None, &mut dd, &mut tau);
+            let loads = known_all.as_mut().map(|all: &mut Vec<AppliedLoads>| {
+                let mut l = AppliedLoads::new(&self.tree);
+                known.apply(fr.time, &kin, q, u, &mut l);
+                all.push(l);
+                &all[all.len() - 1]
+            });
+            inverse_dynamics(&self.tree, &kin, q, u, &targets[fr.row], true, loads, &mut dd, &mut tau);
             id_tau.push(tau);
             let mut k0 = kin.clone();
             k0.update_velocities(&self.tree, &zero);
             let mut g = vec![0.0; nu];
-            inverse_dynamics(&self.tree, &k0, q, &zero, &zero, true, None, &mut dd, &mut g);
+            let held = (!passive.is_empty()).then(|| {
+                held.clear();
+                passive.apply(fr.time, &k0, q, &zero, &mut held);
+                &held
+            });
+            inverse_dynamics(&self.tree, &k0, q, &zero, &zero, true, held, &mut dd, &mut g);
             gravity_tau.push(g);
             let mut sp = vec![0.0; n0];
             for (j, a) in self.actuators.iter().enumerate() {
@@ -233,7 +256,17 @@ impl Engine {
             speeds.push(sp);
             kin_all.push(kin);
         }
-        Ok(MotionCache { name: m.name.clone(), frames, projectors, kin: kin_all, id_tau, gravity_tau, actuator_speed: speeds, baseline: Evaluation::default() })
+        Ok(MotionCache {
+            name: m.name.clone(),
+            frames,
+            projectors,
+            kin: kin_all,
+            id_tau,
+            gravity_tau,
+            known_loads: known_all,
+            actuator_speed: speeds,
+            baseline: Evaluation::default(),
+        })
     }
 
     /// Number of SO controls the study's devices add.
@@ -468,7 +501,18 @@ impl Engine {
         }
         let (x, fpc, dfs) = (&ws.x, &fr.force_per_control, &ws.dframes);
         let pd = &*pd;
+        let known = mc.known_loads.as_ref().map(|k| &k[fi]);
         let mut apply = |kin: &KinematicsData, loads: &mut AppliedLoads| {
+            // The model's passive forces and the external loads (JointReaction applies every force).
+            if let Some(k) = known {
+                for (w, kw) in loads.node_wrench.iter_mut().zip(&k.node_wrench) {
+                    w.m += kw.m;
+                    w.f += kw.f;
+                }
+                for (v, kv) in loads.mobility.iter_mut().zip(&k.mobility) {
+                    *v += kv;
+                }
+            }
             for (j, a) in acts.iter().enumerate() {
                 let f = x[j] * fpc[j];
                 match &a.kind {

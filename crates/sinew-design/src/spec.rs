@@ -94,6 +94,9 @@ pub struct MotionSpec {
     /// Generated motion: per-coordinate trajectories.
     #[serde(default)]
     pub coordinate: Vec<Spanned<CoordinateTrajectory>>,
+    /// OpenSim external loads file (ground reactions), relative to the study file: applied in
+    /// the motion's SO problems, inverse dynamics and joint reactions.
+    pub external_loads: Option<String>,
 }
 
 /// A generated coordinate trajectory (angles in degrees for rotational coordinates).

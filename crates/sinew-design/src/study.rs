@@ -7,6 +7,7 @@ use crate::check::{Checker, DeviceCx};
 use crate::device::{Device, DeviceTemplate};
 use crate::objective::Objective;
 use crate::spec::*;
+use sinew_analyses::external_loads::ExternalLoads;
 use sinew_analyses::motion::{map_table, States};
 use sinew_analyses::preprocess::analysis_states;
 use sinew_kinematics::Tree;
@@ -15,6 +16,7 @@ use sinew_model::io::table::Table;
 use sinew_model::math::spatial::{Mat3, Transform, Vec3};
 use sinew_model::{Model, MotionType, Quadrant, WrapObject, WrapShape};
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 use toml::Spanned;
 
 /// Problems found in a study file, each `file:line: message`.
@@ -54,6 +56,8 @@ pub struct StudyMotion {
     pub states: States,
     /// Time window.
     pub time_range: Option<(f64, f64)>,
+    /// External loads (ground reactions) of the motion, if the study gives a file.
+    pub external_loads: Option<Arc<ExternalLoads>>,
 }
 
 impl StudyMotion {
@@ -449,6 +453,16 @@ fn read_motion(cx: &mut Checker, model: &Model, dir: &Path, m: &Spanned<MotionSp
             return None;
         }
     }
+    let external_loads = match &ms.external_loads {
+        Some(f) => match ExternalLoads::load(&dir.join(f), model, dir) {
+            Ok(el) => Some(Arc::new(el)),
+            Err(e) => {
+                cx.at(m, format!("motion '{}': external_loads: {e}", ms.name));
+                return None;
+            }
+        },
+        None => None,
+    };
     if let Some(f) = &ms.file {
         let p = dir.join(f);
         if !p.is_file() {
@@ -460,7 +474,7 @@ fn read_motion(cx: &mut Checker, model: &Model, dir: &Path, m: &Spanned<MotionSp
             .and_then(|t| map_table(model, &t, &p).map_err(|e| e.to_string()))
             .and_then(|mm| analysis_states(model, &mm, lowpass, &p).map_err(|e| e.to_string()));
         return match states {
-            Ok(states) => Some(StudyMotion { name: ms.name.clone(), states, time_range: range }),
+            Ok(states) => Some(StudyMotion { name: ms.name.clone(), states, time_range: range, external_loads }),
             Err(e) => {
                 cx.at(m, format!("motion '{}': {e}", ms.name));
                 None
@@ -520,7 +534,7 @@ fn read_motion(cx: &mut Checker, model: &Model, dir: &Path, m: &Spanned<MotionSp
     }
     let mapped = sinew_analyses::motion::MappedMotion { time, values, speeds: vec![None; model.nq()] };
     match analysis_states(model, &mapped, None, Path::new(&ms.name)) {
-        Ok(states) => Some(StudyMotion { name: ms.name.clone(), states, time_range: range }),
+        Ok(states) => Some(StudyMotion { name: ms.name.clone(), states, time_range: range, external_loads }),
         Err(e) => {
             cx.at(m, format!("motion '{}': {e}", ms.name));
             None

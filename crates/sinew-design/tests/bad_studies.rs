@@ -186,3 +186,9 @@ fn search_numbers_are_whole_numbers_with_their_line() {
         assert!(e.contains("bad_study.toml:30:") && e.contains(&format!("[search] {key} must be a whole number")) && !e.contains("usize"), "{e}");
     }
 }
+
+#[test]
+fn a_missing_external_loads_file_is_named_with_the_motion_line() {
+    let e = problems(&study_text(&[("file = \"elbow_flexion.mot\"", "file = \"elbow_flexion.mot\"\nexternal_loads = \"no_such_grf.xml\"")]));
+    assert!(e.contains("bad_study.toml:6:") && e.contains("external_loads") && e.contains("no_such_grf.xml"), "{e}");
+}
