@@ -153,3 +153,43 @@ fn solve_does_not_allocate() {
     assert!(seen[0] > 0 && seen[1] > 0 && seen[3] > 0, "paths exercised: {seen:?}");
     println!("statuses (optimal, infeasible, max-iter, invalid): {seen:?}");
 }
+
+/// The per-frame step shared by `run_static_optimization` and the design runner
+/// (`FrameSolver::solve`, `FrameSolver::solve_extended`, `FrameSolver::effort`) allocates nothing
+/// on solved frames: the project's elbow model over its 301-frame flexion, with one extra column.
+#[test]
+fn frame_solver_does_not_allocate_per_frame() {
+    use sinew_analyses::motion::{map_table, MissingCoordinate};
+    use sinew_analyses::so::{actuators, build_frames, FrameSolver, FrameStatus, SoSettings};
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/elbow");
+    let model = sinew_model::io::osim::load_osim(&dir.join("elbow.osim")).unwrap();
+    let tree = sinew_kinematics::Tree::new(&model);
+    let paths = sinew_kinematics::path::PathSet::new(&model, &tree);
+    let file = dir.join("elbow_flexion.mot");
+    let t = sinew_model::io::table::Table::read(&file).unwrap();
+    let states = map_table(&model, &t, &file).unwrap().states(&model, MissingCoordinate::Zero, &file).unwrap();
+    let settings = SoSettings::default();
+    let acts = actuators(&model, &paths, &settings).unwrap();
+    let frames = build_frames(&model, &tree, &paths, &states, &acts, &settings).unwrap();
+    let mut plain = FrameSolver::new(&model, &acts, 0, settings.exponent);
+    let mut extended = FrameSolver::new(&model, &acts, 1, settings.exponent);
+    let m = frames[0].b.len();
+    let n0 = acts.len();
+    let mut effort = 0.0;
+    let before = allocations();
+    for fr in &frames {
+        assert_eq!(plain.solve(fr, &model), FrameStatus::Solved);
+        let st = extended.solve_extended(fr, &model, |a, b| {
+            // An extra actuator as strong as the first one, and a small known force.
+            for r in 0..m {
+                a[n0 * m + r] = a[r];
+                b[r] -= 0.01 * a[r];
+            }
+        });
+        assert_eq!(st, FrameStatus::Solved);
+        effort += plain.effort() + extended.effort();
+    }
+    let n = allocations() - before;
+    println!("FrameSolver over {} frames (plain and extended): {n} allocations, effort sum {effort}", frames.len());
+    assert_eq!(n, 0);
+}

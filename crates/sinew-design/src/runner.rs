@@ -11,9 +11,8 @@ use crate::study::Study;
 use rayon::prelude::*;
 use sinew_analyses::applied_forces::{ModelForces, ModelForcesOptions};
 use sinew_analyses::joint_reaction::{ExpressIn, JointReactionSolver, OnBody, ReactionRequest};
-use sinew_analyses::so::solver::Solver;
 use sinew_analyses::so::{
-    actuators, build_frames, free_coordinates, solve_frame, Actuator, ActuatorKind, FrameStatus, ProjectorWork, RangeProjector, SoFrame, SoSettings,
+    actuators, build_frames, free_coordinates, Actuator, ActuatorKind, FrameSolver, FrameStatus, ProjectorWork, RangeProjector, SoFrame, SoSettings,
 };
 use sinew_dynamics::inverse::{inverse_dynamics, AppliedLoads, DynamicsData};
 use sinew_kinematics::path::{PathData, PathSet};
@@ -138,15 +137,10 @@ pub struct Engine {
 
 /// Per-worker buffers for evaluating designs, sized once for the study's devices.
 pub struct Workspace {
-    solver: Solver,
-    /// Controls (warm start on entry to each frame).
-    x: Vec<f64>,
-    a: Vec<f64>,
-    b: Vec<f64>,
+    /// The frame solver (controls warm started from frame to frame, the extended `A` and `b`).
+    fs: FrameSolver,
     gen: Vec<f64>,
     column: Vec<f64>,
-    lower: Vec<f64>,
-    upper: Vec<f64>,
     projector: ProjectorWork,
     /// Per-frame sums (time, effort, muscle effort, device force^2, max activation, muscle
     /// power, device power, reaction^2).
@@ -282,23 +276,14 @@ impl Engine {
     }
 
     fn workspace_for(&self, extra: usize) -> Workspace {
-        let (n, m) = (self.actuators.len() + extra, self.free.len());
+        let m = self.free.len();
         let nf = self.motions.iter().map(|c| c.frames.len()).max().unwrap_or(0);
         let model = &self.study.model;
         let nu = self.tree.nu;
-        let mut lower: Vec<f64> = self.actuators.iter().map(|a| a.bounds[0]).collect();
-        let mut upper: Vec<f64> = self.actuators.iter().map(|a| a.bounds[1]).collect();
-        lower.extend(std::iter::repeat_n(0.0, extra));
-        upper.extend(std::iter::repeat_n(f64::INFINITY, extra));
         Workspace {
-            solver: Solver::new(n, m),
-            x: vec![0.0; n],
-            a: vec![0.0; m * n],
-            b: vec![0.0; m],
+            fs: FrameSolver::new(model, &self.actuators, extra, self.study.exponent),
             gen: vec![0.0; nu],
             column: vec![0.0; nu],
-            lower,
-            upper,
             projector: ProjectorWork::new(m),
             per_frame: std::array::from_fn(|_| Vec::with_capacity(nf)),
             dframes: Vec::new(),
@@ -322,7 +307,7 @@ impl Engine {
         let mc = &self.motions[mi];
         let nf = mc.frames.len();
         let nu = self.tree.nu;
-        ws.x.iter_mut().for_each(|v| *v = 0.0);
+        ws.fs.reset();
         for v in ws.per_frame.iter_mut() {
             v.clear();
             v.resize(nf, 0.0);
@@ -353,7 +338,7 @@ impl Engine {
             }
             if let Some(se) = series.as_mut() {
                 se.time.push(mc.frames[fi].time);
-                se.controls.push(ws.x.clone());
+                se.controls.push(ws.fs.x().to_vec());
                 se.device.push(ws.dframes.iter().map(|d| [d.force, d.length, d.speed, d.power_w]).collect());
                 se.interfaces.push(bufs.iface.iter().map(|v| v.iter().map(|f| [f[0], f[1], f[2]]).collect()).collect());
             }
@@ -404,41 +389,41 @@ impl Engine {
         let (nu, n0, m) = (self.tree.nu, self.actuators.len(), self.free.len());
         let extra = ws.fpc_extra.len();
         let n = n0 + extra;
-        ws.a[..m * n0].copy_from_slice(&fr.a);
-        ws.b.copy_from_slice(&fr.b);
-        ws.gen.iter_mut().for_each(|g| *g = 0.0);
-        let mut col_k = 0;
-        for (di, d) in devices.iter().enumerate() {
-            ws.column.iter_mut().for_each(|c| *c = 0.0);
-            ws.dframes[di] = d.evaluate(&ctx, &mut bufs.scratch[di], &mut ws.gen, &mut ws.column);
-            if d.controls() > 0 {
-                let j = n0 + col_k;
-                ws.fpc_extra[col_k] = ws.dframes[di].force;
+        let Workspace { fs, gen, column, projector, dframes, fpc_extra, .. } = ws;
+        fs.solve_extended(fr, model, |a, b| {
+            gen.iter_mut().for_each(|g| *g = 0.0);
+            let mut col_k = 0;
+            for (di, d) in devices.iter().enumerate() {
+                column.iter_mut().for_each(|c| *c = 0.0);
+                dframes[di] = d.evaluate(&ctx, &mut bufs.scratch[di], gen, column);
+                if d.controls() > 0 {
+                    let j = n0 + col_k;
+                    fpc_extra[col_k] = dframes[di].force;
+                    for r in 0..m {
+                        a[j * m + r] = fr.p_free[r * nu..(r + 1) * nu].iter().zip(column.iter()).map(|(a, b)| a * b).sum();
+                    }
+                    col_k += 1;
+                }
+            }
+            // A device that applies nothing this frame (a slack band) leaves the frame's problem
+            // bit-identical to the baseline's, so its ratio is exactly 1.
+            let touched = extra > 0 || gen.iter().any(|g| *g != 0.0);
+            if touched {
                 for r in 0..m {
-                    ws.a[j * m + r] = fr.p_free[r * nu..(r + 1) * nu].iter().zip(&ws.column).map(|(a, b)| a * b).sum();
+                    let dv: f64 = fr.p_free[r * nu..(r + 1) * nu].iter().zip(gen.iter()).map(|(a, b)| a * b).sum();
+                    b[r] -= dv;
                 }
-                col_k += 1;
-            }
-        }
-        // A device that applies nothing this frame (a slack band) leaves the frame's problem
-        // bit-identical to the baseline's, so its ratio is exactly 1.
-        let touched = extra > 0 || ws.gen.iter().any(|g| *g != 0.0);
-        if touched {
-            for r in 0..m {
-                let dv: f64 = fr.p_free[r * nu..(r + 1) * nu].iter().zip(&ws.gen).map(|(a, b)| a * b).sum();
-                ws.b[r] -= dv;
-            }
-            match (&mc.projectors[fi], extra) {
-                (Some(p), 0) => {
-                    p.project(&mut ws.b, &mut ws.projector);
+                match (&mc.projectors[fi], extra) {
+                    (Some(p), 0) => {
+                        p.project(b, projector);
+                    }
+                    (Some(_), _) => {
+                        sinew_analyses::so::project_onto_range(a, m, n, b);
+                    }
+                    (None, _) => {}
                 }
-                (Some(_), _) => {
-                    sinew_analyses::so::project_onto_range(&ws.a, m, n, &mut ws.b);
-                }
-                (None, _) => {}
             }
-        }
-        solve_frame(&mut ws.solver, &ws.a, &ws.b, m, &ws.lower, &ws.upper, self.study.exponent, &self.free, model, fr.valid, &mut ws.x)
+        })
     }
 
     /// Per-frame sums and running maxima of the solved frame `fi`.
@@ -454,7 +439,7 @@ impl Engine {
         for (di, d) in devices.iter().enumerate() {
             let df = &mut ws.dframes[di];
             let force = if d.controls() > 0 {
-                let v = ws.x[n0 + col_k] * ws.fpc_extra[col_k];
+                let v = ws.fs.x()[n0 + col_k] * ws.fpc_extra[col_k];
                 col_k += 1;
                 df.power_w = v * df.speed;
                 df.force = v;
@@ -473,11 +458,10 @@ impl Engine {
             }
             metrics.device_peak_power = metrics.device_peak_power.max(df.power_w.abs());
         }
-        for (j, xj) in ws.x.iter().enumerate() {
-            let xa = xj.abs().powf(p);
-            eff[fi] += xa;
+        eff[fi] = ws.fs.effort();
+        for (j, xj) in ws.fs.x().iter().enumerate() {
             if j < n0 && matches!(self.actuators[j].kind, ActuatorKind::Muscle { .. }) {
-                meff[fi] += xa;
+                meff[fi] += xj.abs().powf(p);
                 maxact[fi] = maxact[fi].max(*xj);
                 mpow[fi] += (xj * fr.force_per_control[j] * mc.actuator_speed[fi][j]).abs();
             }
@@ -499,7 +483,7 @@ impl Engine {
                 pd[*path].compute_forces(model, tree, &paths.paths[*path], &mc.kin[fi], q);
             }
         }
-        let (x, fpc, dfs) = (&ws.x, &fr.force_per_control, &ws.dframes);
+        let (x, fpc, dfs) = (ws.fs.x(), &fr.force_per_control, &ws.dframes);
         let pd = &*pd;
         let known = mc.known_loads.as_ref().map(|k| &k[fi]);
         let mut apply = |kin: &KinematicsData, loads: &mut AppliedLoads| {

@@ -3,6 +3,7 @@
 //! dynamics with actuator forces `x_i * fOpt_i` reproduce the target accelerations of the
 //! free coordinates, within the actuators' control bounds.
 
+use super::frame_solver::FrameSolver;
 use super::solver::{Problem, SolveStatus, Solver};
 use crate::applied_forces::BodyLoad;
 use crate::external_loads::ExternalLoads;
@@ -570,11 +571,7 @@ pub fn run_static_optimization(model: &Model, tree: &Tree, paths: &PathSet, stat
     let acts = actuators(model, paths, settings)?;
     let free = free_coordinates(model);
     let frames = build_frames(model, tree, paths, states, &acts, settings)?;
-    let (n, m) = (acts.len(), free.len());
-    let mut solver = Solver::new(n, m);
-    let lower: Vec<f64> = acts.iter().map(|a| a.bounds[0]).collect();
-    let upper: Vec<f64> = acts.iter().map(|a| a.bounds[1]).collect();
-    let mut x = vec![0.0; n];
+    let mut fs = FrameSolver::new(model, &acts, 0, settings.exponent);
     let mut res = SoResult {
         time: Vec::new(),
         names: acts.iter().map(|a| a.name.clone()).collect(),
@@ -582,21 +579,22 @@ pub fn run_static_optimization(model: &Model, tree: &Tree, paths: &PathSet, stat
         force: Vec::new(),
         status: Vec::new(),
         objective: Vec::new(),
-        free_coords: free.clone(),
+        free_coords: free,
         bounds: acts.iter().map(|a| a.bounds).collect(),
         problems: Vec::new(),
         target_inconsistency: Vec::new(),
     };
     for fr in &frames {
-        let status = solve_frame(&mut solver, &fr.a, &fr.b, m, &lower, &upper, settings.exponent, &free, model, fr.valid, &mut x);
+        let status = fs.solve(fr, model);
+        let x = fs.x();
         if settings.record_problems {
             res.problems.push((fr.a.clone(), fr.b.clone()));
         }
         res.target_inconsistency.push(fr.target_inconsistency);
         res.time.push(fr.time);
-        res.objective.push(x.iter().map(|v| v.abs().powf(settings.exponent)).sum());
+        res.objective.push(fs.effort());
         res.force.push(x.iter().zip(&fr.force_per_control).map(|(a, f)| a * f).collect());
-        res.activation.push(x.clone());
+        res.activation.push(x.to_vec());
         res.status.push(status);
     }
     Ok(res)
