@@ -226,24 +226,38 @@ fn check_shards(dirs: &[PathBuf]) -> Result<Vec<Shard>, MergeError> {
 fn read_rows(s: &Shard, grid: bool, n: usize) -> Result<(String, Vec<CsvRow>), MergeError> {
     let path = s.dir.join("results.csv");
     let text = std::fs::read_to_string(&path).map_err(|e| err(format!("{}: cannot read: {e}", path.display())))?;
-    let mut lines = text.split_terminator('\n');
-    let header = lines.next().ok_or_else(|| err(format!("{}: empty file", path.display())))?.to_string();
+    let bytes = text.as_bytes();
+    // Each record's raw text is kept (the merged file repeats the shard's rows byte for byte):
+    // from its start (past the blank lines its position includes) to the next record's start.
+    let skip_blank = |at: usize| at + bytes[at..].iter().take_while(|b| matches!(b, b'\n' | b'\r')).count();
+    let line_at = |at: usize| bytes[..at].iter().filter(|b| **b == b'\n').count() + 1;
+    let mut records = Vec::new();
+    let mut reader = csv::ReaderBuilder::new().has_headers(false).flexible(true).from_reader(bytes);
+    for r in reader.records() {
+        let r = r.map_err(|e| err(format!("{}: {e}", path.display())))?;
+        let start = skip_blank((r.position().map_or(0, |p| p.byte()) as usize).min(bytes.len()));
+        records.push((start, r));
+    }
+    let ends: Vec<usize> = records.iter().skip(1).map(|(start, _)| *start).chain(std::iter::once(bytes.len())).collect();
+    let raw = |k: usize| text[records[k].0..ends[k]].trim_end_matches(['\n', '\r']);
+    let Some((_, head)) = records.first() else { return Err(err(format!("{}: empty file", path.display()))) };
+    let header = raw(0).to_string();
     let score_col = 1 + s.info.variables.len();
-    let failed_cols: Vec<usize> = header.split(',').enumerate().filter(|(_, h)| h.ends_with("_failed_frames")).map(|(i, _)| i).collect();
-    if header.split(',').nth(score_col) != Some("score") || !header.starts_with("design,") {
+    let failed_cols: Vec<usize> = head.iter().enumerate().filter(|(_, h)| h.ends_with("_failed_frames")).map(|(i, _)| i).collect();
+    if head.get(score_col) != Some("score") || head.get(0) != Some("design") {
         return Err(err(format!("{}: unexpected header (expected design, {} variables, score, ...)", path.display(), s.info.variables.len())));
     }
     let mut rows = Vec::new();
-    for (k, line) in lines.enumerate() {
-        let bad = |what: &str| err(format!("{}:{}: {what}", path.display(), k + 2));
-        let (id, rest) = line.split_once(',').ok_or_else(|| bad("not a CSV row"))?;
-        let local_id: usize = id.parse().map_err(|_| bad("design id is not an integer"))?;
-        let score: f64 = rest.split(',').nth(score_col - 1).ok_or_else(|| bad("missing score"))?.parse().map_err(|_| bad("score is not a number"))?;
+    for (k, (start, rec)) in records.iter().enumerate().skip(1) {
+        let bad = |what: &str| err(format!("{}:{}: {what}", path.display(), line_at(*start)));
+        let rest = raw(k).split_once(',').ok_or_else(|| bad("not a CSV row"))?.1;
+        let local_id: usize = rec[0].trim().parse().map_err(|_| bad("design id is not an integer"))?;
+        let score: f64 = rec.get(score_col).ok_or_else(|| bad("missing score"))?.trim().parse().map_err(|_| bad("score is not a number"))?;
         if grid && local_id % n != s.info.shard {
             return Err(bad(&format!("grid design {local_id} does not belong to shard {} of {n} (id % {n} = {})", s.info.shard, local_id % n)));
         }
         let id = if grid { local_id } else { local_id * n + s.info.shard };
-        let failed = failed_cols.iter().any(|c| rest.split(',').nth(c - 1).is_some_and(|v| v.trim() != "0"));
+        let failed = failed_cols.iter().any(|c| rec.get(*c).is_some_and(|v| v.trim() != "0"));
         rows.push(CsvRow { id, local_id, shard: s.info.shard, score, failed, rest: rest.to_string() });
     }
     if rows.len() != s.info.designs {

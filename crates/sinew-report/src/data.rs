@@ -57,8 +57,23 @@ pub struct Results {
 impl Results {
     /// Parses the text of `results.csv`.
     pub fn parse(text: &str) -> Result<Results> {
-        let mut lines = text.lines().filter(|l| !l.trim().is_empty());
-        let header: Vec<String> = split_csv(lines.next().ok_or_else(|| ReportError::Invalid("results.csv is empty".into()))?);
+        // The file line of a record: its position counts from the end of the previous record,
+        // blank lines included, so they are skipped here.
+        let line_at = |p: &csv::Position| {
+            let bytes = text.as_bytes();
+            let start = (p.byte() as usize).min(bytes.len());
+            let start = start + bytes[start..].iter().take_while(|b| matches!(b, b'\n' | b'\r')).count();
+            bytes[..start].iter().filter(|b| **b == b'\n').count() + 1
+        };
+        let invalid = |e: csv::Error| {
+            let line = e.position().map(|p| format!(" line {}", line_at(p))).unwrap_or_default();
+            ReportError::Invalid(format!("results.csv{line}: {e}"))
+        };
+        let mut reader = csv::ReaderBuilder::new().has_headers(false).flexible(true).from_reader(text.as_bytes());
+        // Lines with nothing but blanks are skipped (the csv reader skips empty ones).
+        let mut records = reader.records().filter(|r| !matches!(r, Ok(rec) if rec.len() == 1 && rec[0].trim().is_empty()));
+        let first = records.next().ok_or_else(|| ReportError::Invalid("results.csv is empty".into()))?.map_err(invalid)?;
+        let header: Vec<String> = first.iter().map(str::to_string).collect();
         if header.first().map(String::as_str) != Some("design") {
             return Err(ReportError::Invalid("results.csv: the first column must be `design`".to_string()));
         }
@@ -77,19 +92,21 @@ impl Results {
             motions.push(m.to_string());
         }
         let mut designs = Vec::new();
-        for (li, line) in lines.enumerate() {
-            let f = split_csv(line);
+        for rec in records {
+            let rec = rec.map_err(invalid)?;
+            let line = rec.position().map_or(0, line_at);
+            let f: Vec<&str> = rec.iter().collect();
             if f.len() != header.len() {
-                return Err(ReportError::Invalid(format!("results.csv line {}: {} fields, the header has {}", li + 2, f.len(), header.len())));
+                return Err(ReportError::Invalid(format!("results.csv line {line}: {} fields, the header has {}", f.len(), header.len())));
             }
             let num = |s: &str| -> f64 { parse_f64(s) };
             let id: usize =
-                f[0].trim().parse().map_err(|_| ReportError::Invalid(format!("results.csv line {}: design id `{}` is not a whole number", li + 2, f[0])))?;
+                f[0].trim().parse().map_err(|_| ReportError::Invalid(format!("results.csv line {line}: design id `{}` is not a whole number", f[0])))?;
             let x = f[1..si].iter().map(|s| num(s)).collect();
-            let score = num(&f[si]);
+            let score = num(f[si]);
             let motions = f[si + 1..]
                 .chunks(5)
-                .map(|g| MotionColumns { value: num(&g[0]), baseline: num(&g[1]), score: num(&g[2]), effort_ratio: num(&g[3]), failed_frames: num(&g[4]) })
+                .map(|g| MotionColumns { value: num(g[0]), baseline: num(g[1]), score: num(g[2]), effort_ratio: num(g[3]), failed_frames: num(g[4]) })
                 .collect();
             designs.push(Design { id, x, score, motions });
         }
@@ -114,27 +131,6 @@ fn parse_f64(s: &str) -> f64 {
         "-inf" | "-infinity" => f64::NEG_INFINITY,
         _ => t.parse().unwrap_or(f64::NAN),
     }
-}
-
-/// Splits one CSV line (commas; fields may be double-quoted with `""` escapes).
-fn split_csv(line: &str) -> Vec<String> {
-    let mut out = Vec::new();
-    let mut cur = String::new();
-    let mut quoted = false;
-    let mut chars = line.trim_end_matches('\r').chars().peekable();
-    while let Some(c) = chars.next() {
-        match c {
-            '"' if quoted && chars.peek() == Some(&'"') => {
-                cur.push('"');
-                chars.next();
-            }
-            '"' => quoted = !quoted,
-            ',' if !quoted => out.push(std::mem::take(&mut cur)),
-            _ => cur.push(c),
-        }
-    }
-    out.push(cur);
-    out
 }
 
 /// A value that may be serialized as `null` (NaN and infinities are written as `null` in JSON).
@@ -513,6 +509,18 @@ mod tests {
         assert!(r.designs[1].score.is_nan());
         assert_eq!(r.designs[1].motions[0].failed_frames, 3.0);
         assert_eq!(r.ranked().len(), 1);
+    }
+
+    #[test]
+    fn parses_quoted_fields_crlf_and_blank_lines_and_names_the_bad_line() {
+        let t = "design,\"a,b\",score,walk_effort,walk_effort_baseline,walk_score,walk_effort_ratio,walk_failed_frames\r\n\r\n0,\"0.5\",0.8,1.6,2,0.8,0.8,0\r\n  \n";
+        let r = Results::parse(t).unwrap();
+        assert_eq!(r.variables, ["a,b"]);
+        assert_eq!(r.designs.len(), 1);
+        assert_eq!(r.designs[0].x, [0.5]);
+        let bad = "design,a,score,walk_effort,walk_effort_baseline,walk_score,walk_effort_ratio,walk_failed_frames\n0,1,1,1,1,1,1,0\n\n1,2,1\n";
+        let e = Results::parse(bad).err().unwrap().to_string();
+        assert!(e.contains("line 4: 3 fields, the header has 8"), "{e}");
     }
 
     #[test]
