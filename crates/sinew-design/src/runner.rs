@@ -9,10 +9,10 @@ use crate::device::{Device, DeviceFrame, DeviceScratch, FrameContext, InterfaceS
 use crate::objective::{integrate, Metrics};
 use crate::study::Study;
 use rayon::prelude::*;
+use sinew_analyses::applied_forces::{ModelForces, ModelForcesOptions};
 use sinew_analyses::joint_reaction::{ExpressIn, JointReactionSolver, OnBody, ReactionRequest};
-use sinew_analyses::so::solver::Solver;
 use sinew_analyses::so::{
-    actuators, build_frames, free_coordinates, solve_frame, Actuator, ActuatorKind, FrameStatus, ProjectorWork, RangeProjector, SoError, SoFrame, SoSettings,
+    actuators, build_frames, free_coordinates, Actuator, ActuatorKind, FrameSolver, FrameStatus, ProjectorWork, RangeProjector, SoError, SoFrame, SoSettings,
 };
 use sinew_dynamics::inverse::{inverse_dynamics, AppliedLoads, DynamicsData};
 use sinew_kinematics::path::{PathData, PathSet};
@@ -65,10 +65,16 @@ pub struct MotionCache {
     pub projectors: Vec<Option<RangeProjector>>,
     /// Kinematics per frame.
     pub kin: Vec<KinematicsData>,
-    /// Net ID generalized forces per frame.
+    /// Net ID generalized forces per frame (passive forces and external loads applied as known
+    /// forces, as OpenSim's InverseDynamicsTool).
     pub id_tau: Vec<Vec<f64>>,
-    /// Gravity-holding generalized forces per frame.
+    /// Gravity-holding generalized forces per frame (passive state forces at zero speed
+    /// applied as known forces; no external loads).
     pub gravity_tau: Vec<Vec<f64>>,
+    /// Per frame, the loads every design shares: passive forces of the model (path springs,
+    /// ligaments, state forces) at (q, u) and the motion's external loads, as OpenSim's
+    /// InverseDynamicsTool and JointReaction apply them; `None` if the model and motion have none.
+    pub known_loads: Option<Vec<AppliedLoads>>,
     /// Muscle lengthening speed per frame and actuator (0 for non-muscles), m/s.
     pub actuator_speed: Vec<Vec<f64>>,
     /// The no-device result.
@@ -131,15 +137,10 @@ pub struct Engine {
 
 /// Per-worker buffers for evaluating designs, sized once for the study's devices.
 pub struct Workspace {
-    solver: Solver,
-    /// Controls (warm start on entry to each frame).
-    x: Vec<f64>,
-    a: Vec<f64>,
-    b: Vec<f64>,
+    /// The frame solver (controls warm started from frame to frame, the extended `A` and `b`).
+    fs: FrameSolver,
     gen: Vec<f64>,
     column: Vec<f64>,
-    lower: Vec<f64>,
-    upper: Vec<f64>,
     projector: ProjectorWork,
     /// Per-frame sums (time, effort, muscle effort, device force^2, max activation, muscle
     /// power, device power, reaction^2).
@@ -194,7 +195,7 @@ impl Engine {
     /// speeds of one motion.
     fn motion_cache(&self, m: &crate::study::StudyMotion, settings: &SoSettings) -> Result<MotionCache, SoError> {
         let model = &self.study.model;
-        let settings = SoSettings { time_range: m.time_range, ..settings.clone() };
+        let settings = SoSettings { time_range: m.time_range, external_loads: m.external_loads.clone(), ..settings.clone() };
         let frames = build_frames(model, &self.tree, &self.paths, &m.states, &self.actuators, &settings)?;
         let nu = self.tree.nu;
         let (n0, nm) = (self.actuators.len(), self.free.len());
@@ -208,18 +209,34 @@ impl Engine {
         let mut dd = DynamicsData::new(&self.tree);
         let mut pdata: Vec<PathData> = self.paths.paths.iter().map(|p| PathData::new(p, nu)).collect();
         let zero = vec![0.0; nu];
+        let options = ModelForcesOptions { path_springs: true, actuator_forces: None, external_loads: m.external_loads.as_deref() };
+        let mut known = ModelForces::new(model, &self.tree, &self.paths, options);
+        let mut passive = ModelForces::new(model, &self.tree, &self.paths, ModelForcesOptions { external_loads: None, ..options });
+        let mut known_all = (!known.is_empty()).then(|| Vec::with_capacity(frames.len()));
+        let mut held = AppliedLoads::new(&self.tree);
         for fr in &frames {
             let (q, u) = (&m.states.q[fr.row], &m.states.u[fr.row]);
             let mut kin = KinematicsData::new(&self.tree);
             kin.update_positions(&self.tree, q);
             kin.update_velocities(&self.tree, u);
             let mut tau = vec![0.0; nu];
-            inverse_dynamics(&self.tree, &kin, q, u, &targets[fr.row], true, None, &mut dd, &mut tau);
+            let loads = known_all.as_mut().map(|all: &mut Vec<AppliedLoads>| {
+                let mut l = AppliedLoads::new(&self.tree);
+                known.apply(fr.time, &kin, q, u, &mut l);
+                all.push(l);
+                &all[all.len() - 1]
+            });
+            inverse_dynamics(&self.tree, &kin, q, u, &targets[fr.row], true, loads, &mut dd, &mut tau);
             id_tau.push(tau);
             let mut k0 = kin.clone();
             k0.update_velocities(&self.tree, &zero);
             let mut g = vec![0.0; nu];
-            inverse_dynamics(&self.tree, &k0, q, &zero, &zero, true, None, &mut dd, &mut g);
+            let held = (!passive.is_empty()).then(|| {
+                held.clear();
+                passive.apply(fr.time, &k0, q, &zero, &mut held);
+                &held
+            });
+            inverse_dynamics(&self.tree, &k0, q, &zero, &zero, true, held, &mut dd, &mut g);
             gravity_tau.push(g);
             let mut sp = vec![0.0; n0];
             for (j, a) in self.actuators.iter().enumerate() {
@@ -233,7 +250,17 @@ impl Engine {
             speeds.push(sp);
             kin_all.push(kin);
         }
-        Ok(MotionCache { name: m.name.clone(), frames, projectors, kin: kin_all, id_tau, gravity_tau, actuator_speed: speeds, baseline: Evaluation::default() })
+        Ok(MotionCache {
+            name: m.name.clone(),
+            frames,
+            projectors,
+            kin: kin_all,
+            id_tau,
+            gravity_tau,
+            known_loads: known_all,
+            actuator_speed: speeds,
+            baseline: Evaluation::default(),
+        })
     }
 
     /// Number of SO controls the study's devices add.
@@ -249,23 +276,14 @@ impl Engine {
     }
 
     fn workspace_for(&self, extra: usize) -> Workspace {
-        let (n, m) = (self.actuators.len() + extra, self.free.len());
+        let m = self.free.len();
         let nf = self.motions.iter().map(|c| c.frames.len()).max().unwrap_or(0);
         let model = &self.study.model;
         let nu = self.tree.nu;
-        let mut lower: Vec<f64> = self.actuators.iter().map(|a| a.bounds[0]).collect();
-        let mut upper: Vec<f64> = self.actuators.iter().map(|a| a.bounds[1]).collect();
-        lower.extend(std::iter::repeat_n(0.0, extra));
-        upper.extend(std::iter::repeat_n(f64::INFINITY, extra));
         Workspace {
-            solver: Solver::new(n, m),
-            x: vec![0.0; n],
-            a: vec![0.0; m * n],
-            b: vec![0.0; m],
+            fs: FrameSolver::new(model, &self.actuators, extra, self.study.exponent),
             gen: vec![0.0; nu],
             column: vec![0.0; nu],
-            lower,
-            upper,
             projector: ProjectorWork::new(m),
             per_frame: std::array::from_fn(|_| Vec::with_capacity(nf)),
             dframes: Vec::new(),
@@ -289,7 +307,7 @@ impl Engine {
         let mc = &self.motions[mi];
         let nf = mc.frames.len();
         let nu = self.tree.nu;
-        ws.x.iter_mut().for_each(|v| *v = 0.0);
+        ws.fs.reset();
         for v in ws.per_frame.iter_mut() {
             v.clear();
             v.resize(nf, 0.0);
@@ -320,7 +338,7 @@ impl Engine {
             }
             if let Some(se) = series.as_mut() {
                 se.time.push(mc.frames[fi].time);
-                se.controls.push(ws.x.clone());
+                se.controls.push(ws.fs.x().to_vec());
                 se.device.push(ws.dframes.iter().map(|d| [d.force, d.length, d.speed, d.power_w]).collect());
                 se.interfaces.push(bufs.iface.iter().map(|v| v.iter().map(|f| [f[0], f[1], f[2]]).collect()).collect());
             }
@@ -371,41 +389,41 @@ impl Engine {
         let (nu, n0, m) = (self.tree.nu, self.actuators.len(), self.free.len());
         let extra = ws.fpc_extra.len();
         let n = n0 + extra;
-        ws.a[..m * n0].copy_from_slice(&fr.a);
-        ws.b.copy_from_slice(&fr.b);
-        ws.gen.iter_mut().for_each(|g| *g = 0.0);
-        let mut col_k = 0;
-        for (di, d) in devices.iter().enumerate() {
-            ws.column.iter_mut().for_each(|c| *c = 0.0);
-            ws.dframes[di] = d.evaluate(&ctx, &mut bufs.scratch[di], &mut ws.gen, &mut ws.column);
-            if d.controls() > 0 {
-                let j = n0 + col_k;
-                ws.fpc_extra[col_k] = ws.dframes[di].force;
+        let Workspace { fs, gen, column, projector, dframes, fpc_extra, .. } = ws;
+        fs.solve_extended(fr, model, |a, b| {
+            gen.iter_mut().for_each(|g| *g = 0.0);
+            let mut col_k = 0;
+            for (di, d) in devices.iter().enumerate() {
+                column.iter_mut().for_each(|c| *c = 0.0);
+                dframes[di] = d.evaluate(&ctx, &mut bufs.scratch[di], gen, column);
+                if d.controls() > 0 {
+                    let j = n0 + col_k;
+                    fpc_extra[col_k] = dframes[di].force;
+                    for r in 0..m {
+                        a[j * m + r] = fr.p_free[r * nu..(r + 1) * nu].iter().zip(column.iter()).map(|(a, b)| a * b).sum();
+                    }
+                    col_k += 1;
+                }
+            }
+            // A device that applies nothing this frame (a slack band) leaves the frame's problem
+            // bit-identical to the baseline's, so its ratio is exactly 1.
+            let touched = extra > 0 || gen.iter().any(|g| *g != 0.0);
+            if touched {
                 for r in 0..m {
-                    ws.a[j * m + r] = fr.p_free[r * nu..(r + 1) * nu].iter().zip(&ws.column).map(|(a, b)| a * b).sum();
+                    let dv: f64 = fr.p_free[r * nu..(r + 1) * nu].iter().zip(gen.iter()).map(|(a, b)| a * b).sum();
+                    b[r] -= dv;
                 }
-                col_k += 1;
-            }
-        }
-        // A device that applies nothing this frame (a slack band) leaves the frame's problem
-        // bit-identical to the baseline's, so its ratio is exactly 1.
-        let touched = extra > 0 || ws.gen.iter().any(|g| *g != 0.0);
-        if touched {
-            for r in 0..m {
-                let dv: f64 = fr.p_free[r * nu..(r + 1) * nu].iter().zip(&ws.gen).map(|(a, b)| a * b).sum();
-                ws.b[r] -= dv;
-            }
-            match (&mc.projectors[fi], extra) {
-                (Some(p), 0) => {
-                    p.project(&mut ws.b, &mut ws.projector);
+                match (&mc.projectors[fi], extra) {
+                    (Some(p), 0) => {
+                        p.project(b, projector);
+                    }
+                    (Some(_), _) => {
+                        sinew_analyses::so::project_onto_range(a, m, n, b);
+                    }
+                    (None, _) => {}
                 }
-                (Some(_), _) => {
-                    sinew_analyses::so::project_onto_range(&ws.a, m, n, &mut ws.b);
-                }
-                (None, _) => {}
             }
-        }
-        solve_frame(&mut ws.solver, &ws.a, &ws.b, m, &ws.lower, &ws.upper, self.study.exponent, &self.free, model, fr.valid, &mut ws.x)
+        })
     }
 
     /// Per-frame sums and running maxima of the solved frame `fi`.
@@ -421,7 +439,7 @@ impl Engine {
         for (di, d) in devices.iter().enumerate() {
             let df = &mut ws.dframes[di];
             let force = if d.controls() > 0 {
-                let v = ws.x[n0 + col_k] * ws.fpc_extra[col_k];
+                let v = ws.fs.x()[n0 + col_k] * ws.fpc_extra[col_k];
                 col_k += 1;
                 df.power_w = v * df.speed;
                 df.force = v;
@@ -440,11 +458,10 @@ impl Engine {
             }
             metrics.device_peak_power = metrics.device_peak_power.max(df.power_w.abs());
         }
-        for (j, xj) in ws.x.iter().enumerate() {
-            let xa = xj.abs().powf(p);
-            eff[fi] += xa;
+        eff[fi] = ws.fs.effort();
+        for (j, xj) in ws.fs.x().iter().enumerate() {
             if j < n0 && matches!(self.actuators[j].kind, ActuatorKind::Muscle { .. }) {
-                meff[fi] += xa;
+                meff[fi] += xj.abs().powf(p);
                 maxact[fi] = maxact[fi].max(*xj);
                 mpow[fi] += (xj * fr.force_per_control[j] * mc.actuator_speed[fi][j]).abs();
             }
@@ -466,9 +483,20 @@ impl Engine {
                 pd[*path].compute_forces(model, tree, &paths.paths[*path], &mc.kin[fi], q);
             }
         }
-        let (x, fpc, dfs) = (&ws.x, &fr.force_per_control, &ws.dframes);
+        let (x, fpc, dfs) = (ws.fs.x(), &fr.force_per_control, &ws.dframes);
         let pd = &*pd;
+        let known = mc.known_loads.as_ref().map(|k| &k[fi]);
         let mut apply = |kin: &KinematicsData, loads: &mut AppliedLoads| {
+            // The model's passive forces and the external loads (JointReaction applies every force).
+            if let Some(k) = known {
+                for (w, kw) in loads.node_wrench.iter_mut().zip(&k.node_wrench) {
+                    w.m += kw.m;
+                    w.f += kw.f;
+                }
+                for (v, kv) in loads.mobility.iter_mut().zip(&k.mobility) {
+                    *v += kv;
+                }
+            }
             for (j, a) in acts.iter().enumerate() {
                 let f = x[j] * fpc[j];
                 match &a.kind {
