@@ -257,7 +257,9 @@ impl TypeDefaults {
             return Ok(());
         }
         let text = std::fs::read_to_string(path).map_err(|source| Error::Io { path: path.to_path_buf(), source })?;
-        let doc = roxmltree::Document::parse(&text).map_err(|e| Error::Xml { path: path.to_path_buf(), message: e.to_string() })?;
+        // Read as the model loader reads it: scoped (`::`) tag names, bounded nesting depth.
+        let text = sinew_model::io::osim::xml::legalize_tag_names(&text);
+        let doc = sinew_model::io::osim::xml::parse_document(&text).map_err(|e| Error::Xml { path: path.to_path_buf(), message: e.to_string() })?;
         self.check(&doc).map_err(|e| Error::Model { path: path.to_path_buf(), line: e.line, element: e.element, message: e.message })
     }
 }

@@ -268,21 +268,24 @@ fn joint_reactions_on_opensim_so_forces_match_opensim() {
 }
 
 /// An opensim-models setup as shipped, parsed from its own folder (so every relative path
-/// resolves as OpenSim resolves it) with two edits the shipped files need before any tool can
+/// resolves as OpenSim resolves it) with the one edit the shipped files need before any tool can
 /// run them: `model_file` names a model the folder does not contain (OpenSim 4.6 stops with
-/// "Cannot open file"), so it is pointed at `model`; and the GUI's `<defaults>` block is dropped
-/// (it only holds prototype objects; reading it is another part of issue 10).
+/// "Cannot open file"), so it is pointed at `model`. The GUI's `<defaults>` block is kept; the
+/// check that its templates change nothing in the model and the force-set files must pass.
 fn shipped_setup(folder: &str, file: &str, model: &str) -> AnalyzeSetup {
     let dir = sinew_model::reference::opensim_models().join(folder);
     let path = dir.join(file);
     let mut text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    if let (Some(a), Some(b)) = (text.find("<defaults>"), text.find("</defaults>")) {
-        text.replace_range(a..b + "</defaults>".len(), "");
-    }
     let (a, b) = (text.find("<model_file>").unwrap(), text.find("</model_file>").unwrap());
     text.replace_range(a..b + "</model_file>".len(), &format!("<model_file>{model}</model_file>"));
     match ToolSetup::parse(&text, &path).unwrap_or_else(|e| panic!("{e}")) {
-        ToolSetup::Analyze(s) => s,
+        ToolSetup::Analyze(s) => {
+            assert!(s.defaults.line > 0, "{file}: the shipped setup has a <defaults> block");
+            for f in std::iter::once(&s.model_file).chain(&s.force_set_files) {
+                s.defaults.check_file(f).unwrap_or_else(|e| panic!("{e}"));
+            }
+            s
+        }
         _ => panic!("not an AnalyzeTool setup"),
     }
 }

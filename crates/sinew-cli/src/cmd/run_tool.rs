@@ -173,6 +173,10 @@ fn run_analyze(s: &AnalyzeSetup, a: &Args) -> Result<()> {
         eprintln!("note: {n}");
     }
     check_defaults(&s.model_file, &s.defaults)?;
+    for f in &s.force_set_files {
+        // The setup's templates fill properties the force-set files' actuators omit, too.
+        check_defaults(f, &s.defaults)?;
+    }
     let model = analyze_model(s, &LoadOptions { muscle_type: a.muscle_type.clone() })?;
     super::common::warn_model(&model);
     let states = analyze_states(&model, s)?;

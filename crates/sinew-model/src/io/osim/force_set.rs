@@ -67,7 +67,8 @@ fn parse(doc: &roxmltree::Document, model: &Model) -> XResult<Vec<Force>> {
 /// object type, a coordinate or body the model does not have, a duplicate force name.
 pub fn read_force_set_file(path: &Path, model: &Model) -> Result<Vec<Force>> {
     let text = std::fs::read_to_string(path).map_err(|source| Error::Io { path: path.to_path_buf(), source })?;
-    let doc = roxmltree::Document::parse(&text).map_err(|e| Error::Xml { path: path.to_path_buf(), message: e.to_string() })?;
+    let text = super::xml::legalize_tag_names(&text);
+    let doc = super::xml::parse_document(&text).map_err(|e| Error::Xml { path: path.to_path_buf(), message: e.to_string() })?;
     parse(&doc, model).map_err(|e| Error::Model { path: path.to_path_buf(), line: e.line, element: e.element, message: e.message })
 }
 
