@@ -1,4 +1,5 @@
-//! File formats: `.osim` models and `.sto`/`.mot` tables.
+//! File formats: `.osim` models, `.sto`/`.mot` tables and `.trc` marker trajectories.
 
 pub mod osim;
 pub mod table;
+pub mod trc;
