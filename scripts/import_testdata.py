@@ -32,6 +32,8 @@ OPENSIM = "OpenSim 4.6 (pip opensim==4.6, 4.6-2026-06-22-85aaf64)"
 # opensim-reference: everything but scripts and prose.
 REFERENCE_SKIP_DIRS = {"scripts", "out"}
 REFERENCE_SKIP_FILES = {".gitignore", "README.md", "summary_tables.md", "MANIFEST.txt", "model_components.md"}
+# Run logs and summaries the snapshot's own scripts wrote (documents, not read by any test).
+REFERENCE_SKIP_NAMES = ("log.txt", "summary_", "model_inventory.json", "model_components.json")
 
 # opensim-models: every model, plus the inputs of the ID / SO / JR / IK / Scale setups of these folders
 # (not their OutputReference results, which older OpenSim versions made).
@@ -115,7 +117,7 @@ def main():
     copied, generated = reference_manifest(ref)
     for src in sorted(ref.rglob("*")):
         rel = src.relative_to(ref)
-        if not src.is_file() or rel.parts[0] in REFERENCE_SKIP_DIRS or src.name in REFERENCE_SKIP_FILES:
+        if not src.is_file() or rel.parts[0] in REFERENCE_SKIP_DIRS or src.name in REFERENCE_SKIP_FILES or src.name.startswith(REFERENCE_SKIP_NAMES):
             continue
         dst = OUT / "opensim-reference" / rel
         key = rel.as_posix()

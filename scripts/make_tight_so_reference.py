@@ -1,6 +1,6 @@
 """OpenSim 4.6 static optimization run to a tight IPOPT tolerance, as a reference for the exact optimum.
 
-The shipped references (../shared/opensim-reference) were made with OpenSim's default
+The shipped references (testdata/opensim-reference) were made with OpenSim's default
 optimizer_convergence_criterion 1e-4, where IPOPT stops a few 1e-3 of activation away from the optimum.
 This script reruns the same setups with the criterion at 1e-10 (and up to 3000 iterations), everything
 else unchanged, and writes the activations and forces to crates/sinew-analyses/tests/data/so_tight/:

@@ -153,13 +153,14 @@ fn thoracoscapular_thorax_locked_no_failed_frames() {
     assert_eq!(res.time.len(), 401);
     let act = Table::read(&dir.join("so_nodevice_StaticOptimization_activation.sto")).unwrap();
     let force = Table::read(&dir.join("so_nodevice_StaticOptimization_force.sto")).unwrap();
-    // OpenSim's IPOPT failed at these frames (summary_thoracoscapular.json).
+    // OpenSim's IPOPT failed at these frames (its run log in the opensim-reference snapshot,
+    // thoracoscapular/results/so_nodevice; the log itself is not test data).
     let failed = [1.02, 1.08, 1.28];
     let c = compare(&res, &act, &force, &failed);
     let ours = res.effort_integral();
     // OpenSim's effort from its own activation file, with its three failed frames (whose rows hold
     // the last iterate, not a solution) replaced by the mean of their neighbours, as in
-    // summary_thoracoscapular.json ("integral_sum_a2_dt_excl_failed" = 0.32971).
+    // that snapshot's summary (0.32971 without the failed frames).
     let theirs_per_frame: Vec<f64> = (0..act.time.len()).map(|r| res.names.iter().map(|n| act.column(n).unwrap()[r].powi(2)).sum()).collect();
     let mut theirs_fixed = theirs_per_frame.clone();
     for (r, t) in act.time.iter().enumerate() {

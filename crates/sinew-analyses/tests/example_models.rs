@@ -1,7 +1,7 @@
 //! sinew's own example models (`examples/elbow/elbow.osim`, `examples/arm/arm.osim`) against
 //! OpenSim 4.6: every muscle's length and moment arms over a grid of poses (elbow 0-150 deg, wrist
 //! -60..60 deg). The references (`tests/data/*_muscle_reference.sto`) were made by
-//! `scripts/make_example_model_reference.py`; this test needs no OpenSim files from ../shared.
+//! `scripts/make_example_model_reference.py`; this test reads only the project's own models and references.
 
 use sinew_analyses::motion::{map_table_with, MissingCoordinate};
 use sinew_analyses::muscle_analysis::{run_muscle_analysis, MomentArmMethod, MuscleAnalysisOptions};
