@@ -482,39 +482,15 @@ pub const UNREACHABLE_RELATIVE_SINGULAR_VALUE: f64 = 1e-10;
 /// directions with singular values below [`UNREACHABLE_RELATIVE_SINGULAR_VALUE`] times the
 /// largest; returns the largest removed component.
 pub fn project_onto_range(a: &[f64], m: usize, n: usize, b: &mut [f64]) -> f64 {
-    // A = R^T Q^T with A^T = Q R (n x m, n >= m): A's singular values and left singular vectors
-    // are those of the small m x m R^T, so the SVD runs on m x m instead of m x n.
-    let svd = if n > m {
-        let at = nalgebra::DMatrix::from_fn(n, m, |i, j| a[i * m + j]);
-        at.qr().r().transpose().svd(true, false)
-    } else {
-        nalgebra::DMatrix::from_column_slice(m, n, a).svd(true, false)
-    };
-    let u = svd.u.as_ref().expect("U requested");
-    let tol = UNREACHABLE_RELATIVE_SINGULAR_VALUE * svd.singular_values.max().max(1e-300);
-    let bv = nalgebra::DVector::from_column_slice(b);
-    let mut proj = nalgebra::DVector::zeros(m);
-    for (i, sv) in svd.singular_values.iter().enumerate() {
-        if *sv > tol {
-            let col = u.column(i);
-            proj += col * col.dot(&bv);
-        }
-    }
-    let mut worst = 0.0f64;
-    for r in 0..m {
-        worst = worst.max((b[r] - proj[r]).abs());
-        b[r] = proj[r];
-    }
-    worst
+    RangeProjector::new(a, m, n).project(b, &mut ProjectorWork::new(m))
 }
 
 /// The projection of [`project_onto_range`] for one fixed `A`, built once (QR + SVD) and applied
-/// to many right-hand sides `b` (a design study re-solves the same frame for every design).
-/// [`RangeProjector::project`] gives bit for bit the result of `project_onto_range` on the same
-/// `A` and `b`.
+/// to many right-hand sides `b` (a design study re-solves the same frame for every design);
+/// [`project_onto_range`] is the one-shot form.
 #[derive(Clone, Debug)]
 pub struct RangeProjector {
-    /// The reachable left singular vectors of `A` (m x k), in `project_onto_range`'s order.
+    /// The reachable left singular vectors of `A` (m x k), in the SVD's order.
     basis: nalgebra::DMatrix<f64>,
 }
 
