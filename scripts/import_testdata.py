@@ -46,6 +46,14 @@ MODEL_DATA_DIRS = [
     "Tutorials/Design_to_Reduce_Metabolic_Cost/ID",
     "Tutorials/Design_to_Reduce_Metabolic_Cost/IK",
     "Tutorials/Design_to_Reduce_Metabolic_Cost/ExperimentalData",
+    # Lab data to a subject (Scale, marker IK, OpenSense IMU IK, EMG).
+    "Pipelines/Hamner",
+    "Pipelines/Leg39",
+    "Pipelines/Rajagopal/ExpData",
+    "Pipelines/Rajagopal/IK",
+    "Pipelines/Rajagopal/ID",
+    "Pipelines/Rajagopal/Scale",
+    "Tutorials/Inverese_Kinematics_with_IMUs",
 ]
 # Files inside OutputReference folders that the setups above read as inputs.
 MODEL_EXTRA_FILES = [
@@ -56,7 +64,7 @@ MODEL_EXTRA_FILES = [
     # A running motion of the Hamner model (locked subtalar/mtp/wrist): locked-coordinate moment arms.
     "Pipelines/Hamner/outputReference/ResultsIK/subject02_running_ik.mot",
 ]
-DATA_SUFFIXES = {".osim", ".xml", ".mot", ".sto", ".trc"}
+DATA_SUFFIXES = {".osim", ".xml", ".mot", ".sto", ".trc", ".anc"}
 
 
 def sha256(p: Path) -> str:
