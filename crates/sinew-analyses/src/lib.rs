@@ -10,5 +10,6 @@ pub mod joint_reaction_analysis;
 pub mod motion;
 pub mod muscle_analysis;
 pub mod preprocess;
+pub mod scale;
 pub mod setup;
 pub mod so;

@@ -24,6 +24,8 @@ pub enum ToolSetup {
     InverseDynamics(InverseDynamicsSetup),
     /// `<AnalyzeTool>`.
     Analyze(AnalyzeSetup),
+    /// `<ScaleTool>`.
+    Scale(crate::scale::ScaleSetup),
 }
 
 /// `<InverseDynamicsTool>` settings.
@@ -366,7 +368,8 @@ fn parse_doc(doc: &roxmltree::Document, path: &Path, dir: &Path) -> Result<ToolS
     match tool.tag_name().name() {
         "InverseDynamicsTool" => parse_id(tool, path, dir).map(ToolSetup::InverseDynamics),
         "AnalyzeTool" => parse_analyze(tool, path, dir).map(ToolSetup::Analyze),
-        other => Err(err(tool, format!("<{other}> is not a tool sinew runs (supported: InverseDynamicsTool, AnalyzeTool)"))),
+        "ScaleTool" => crate::scale::ScaleSetup::parse_tool(tool, path, dir).map(ToolSetup::Scale),
+        other => Err(err(tool, format!("<{other}> is not a tool sinew runs (supported: InverseDynamicsTool, AnalyzeTool, ScaleTool)"))),
     }
 }
 

@@ -2,7 +2,7 @@
 //! with every file resolved relative to the setup's folder (OpenSim's `getPathToSubject`).
 //!
 //! Elements OpenSim 4.6 reads but that change nothing sinew writes (`height`, `age`, `notes`,
-//! the 3.x `output_joint_file`/`output_muscle_file`) are noted; any other unknown element is an
+//! the 3.x `output_joint_file`, `output_muscle_file` and `optimizer_algorithm`) are noted; any other unknown element is an
 //! error naming the file, line and element.
 
 use sinew_model::io::osim::xml::{elements, err, parse_f64, set_objects, XmlErr};
@@ -198,7 +198,10 @@ fn number(n: Node) -> Result<f64, XmlErr> {
 }
 
 fn numbers(n: Node, count: usize) -> Result<Vec<f64>, XmlErr> {
-    let v: Vec<f64> = text(n).split_whitespace().map(|t| parse_f64(t).filter(|x| !x.is_nan()).ok_or_else(|| err(n, format!("'{t}' is not a number")))).collect::<Result<_, _>>()?;
+    let v: Vec<f64> = text(n)
+        .split_whitespace()
+        .map(|t| parse_f64(t).filter(|x| !x.is_nan()).ok_or_else(|| err(n, format!("'{t}' is not a number"))))
+        .collect::<Result<_, _>>()?;
     if v.len() != count {
         return Err(err(n, format!("expected {count} numbers, found {}", v.len())));
     }
@@ -406,7 +409,7 @@ fn parse_placer(n: Node, dir: &Path, path: &Path, notes: &mut Vec<String>) -> Re
             "output_model_file" => s.output_model_file = file_value(dir, c),
             "output_marker_file" => s.output_marker_file = file_value(dir, c),
             "max_marker_movement" => s.max_marker_movement = number(c)?,
-            "output_joint_file" | "output_muscle_file" => note_old(c, path, notes),
+            "output_joint_file" | "output_muscle_file" | "optimizer_algorithm" => note_old(c, path, notes),
             _ => return Err(unknown(c, "MarkerPlacer")),
         }
     }

@@ -12,7 +12,9 @@ mod force_set;
 mod forces;
 mod frames;
 pub mod functions;
+pub mod marker_set;
 mod paths;
+pub mod patch;
 pub mod xml;
 
 pub use force_set::{read_force_set_file, update_model_forces};

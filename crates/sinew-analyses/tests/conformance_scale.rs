@@ -1,0 +1,224 @@
+//! ScaleTool against OpenSim 4.6 on the opensim-models Scale setups (gait2354, gait2392, Hamner,
+//! Rajagopal). References: `scripts/make_scale_reference.py` (cases in
+//! `tests/data/scale/cases.tsv`: gait2392's setup names a model opensim-models does not ship,
+//! `gait2392_thelen2003muscle.osim` is used; Hamner's model is Unassigned, the pipeline's model is
+//! used; Rajagopal's `generic_unscaled.osim` is `Rajagopal2016.osim`).
+//!
+//! Tolerances: measurement scale factors 1e-12 (relative); the scale set as printed (6 digits)
+//! 5e-6 relative; body masses and inertias 1e-9 (relative to max(1, |value|)); optimal fiber and
+//! tendon slack lengths 1e-9 m; geometry (mass centres, joint frames, path points, wrap objects,
+//! markers after scaling) 1e-9 m. The written model, read again, equals the in-memory scaled
+//! model exactly.
+
+use sinew_analyses::scale::{run_scale_tool, ScaleRunOptions, ScaleSetup};
+use sinew_analyses::setup::ToolSetup;
+use sinew_model::model::*;
+use sinew_model::reference::opensim_models;
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+
+fn data_dir() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/scale")
+}
+
+struct Case {
+    name: String,
+    setup: PathBuf,
+    model: PathBuf,
+}
+
+fn cases() -> Vec<Case> {
+    let text = std::fs::read_to_string(data_dir().join("cases.tsv")).expect("cases.tsv");
+    text.lines()
+        .filter(|l| !l.trim().is_empty() && !l.starts_with('#'))
+        .map(|l| {
+            let f: Vec<&str> = l.split('\t').collect();
+            Case { name: f[0].into(), setup: opensim_models().join(f[1]), model: opensim_models().join(f[2]) }
+        })
+        .collect()
+}
+
+/// Reference rows by kind: kind -> [(key, numbers, extra text fields)].
+fn reference(case: &str) -> HashMap<String, Vec<(String, Vec<f64>, Vec<String>)>> {
+    let text = std::fs::read_to_string(data_dir().join(format!("{case}.tsv"))).unwrap_or_else(|e| panic!("{case}.tsv: {e}"));
+    let mut out: HashMap<String, Vec<_>> = HashMap::new();
+    for l in text.lines() {
+        let f: Vec<&str> = l.split('\t').collect();
+        let (nums, words): (Vec<&str>, Vec<&str>) = f[2..].iter().partition(|s| s.parse::<f64>().is_ok());
+        out.entry(f[0].to_string()).or_default().push((
+            f[1].to_string(),
+            nums.iter().map(|s| s.parse().unwrap()).collect(),
+            words.iter().map(|s| s.to_string()).collect(),
+        ));
+    }
+    out
+}
+
+fn setup_of(path: &Path) -> ScaleSetup {
+    match ToolSetup::read(path).unwrap_or_else(|e| panic!("{e}")) {
+        ToolSetup::Scale(s) => s,
+        _ => panic!("not a ScaleTool setup"),
+    }
+}
+
+#[derive(Default)]
+struct Max(HashMap<&'static str, f64>);
+impl Max {
+    fn put(&mut self, k: &'static str, v: f64) {
+        let e = self.0.entry(k).or_insert(0.0);
+        assert!(!v.is_nan(), "{k}: NaN");
+        *e = e.max(v);
+    }
+}
+
+fn inertia6(b: &Body) -> [f64; 6] {
+    let i = &b.inertia_com_kgm2;
+    [i[(0, 0)], i[(1, 1)], i[(2, 2)], i[(0, 1)], i[(0, 2)], i[(1, 2)]]
+}
+
+fn path_of<'a>(m: &'a Model, force: &str) -> &'a GeometryPath {
+    m.forces[m.force_id(force).unwrap_or_else(|| panic!("no force {force}")).idx()].kind.path().unwrap()
+}
+
+#[test]
+fn scale_tool_matches_opensim_4_6() {
+    let mut all = Max::default();
+    for case in cases() {
+        let setup = setup_of(&case.setup);
+        let out = run_scale_tool(&setup, &ScaleRunOptions { model_file: Some(case.model.clone()), ..Default::default() })
+            .unwrap_or_else(|e| panic!("{}: {e}", case.name));
+        let r = reference(&case.name);
+        let m = &out.scaled;
+        let f = out.factors.as_ref().expect("factors");
+        let mut mx = Max::default();
+        // Measurement factors (log precision) and the scale set (file precision).
+        let refs = &r["measurement"];
+        assert_eq!(refs.len(), f.measurements.len(), "{}: number of measurements", case.name);
+        for ((name, v, _), got) in refs.iter().zip(&f.measurements) {
+            assert_eq!(name, &got.name);
+            mx.put("scale factor (rel)", ((got.factor - v[0]) / v[0]).abs());
+        }
+        for (seg, v, _) in &r["scale"] {
+            if let Some(b) = m.body_id(seg) {
+                for k in 0..3 {
+                    let d = ((f.per_body[b.idx()][k] - v[k]) / v[k]).abs();
+                    assert!(d < 5e-6, "{}: scale set {seg}[{k}]: sinew {} OpenSim file {}", case.name, f.per_body[b.idx()][k], v[k]);
+                }
+            }
+        }
+        for (body, v, _) in &r["body"] {
+            let b = &m.bodies[m.body_id(body).unwrap().idx()];
+            mx.put("mass (rel)", (b.mass_kg - v[0]).abs() / v[0].abs().max(1.0));
+            for k in 0..3 {
+                mx.put("mass centre m", (b.mass_center_m[k] - v[1 + k]).abs());
+            }
+            for (k, x) in inertia6(b).iter().enumerate() {
+                mx.put("inertia (rel)", (x - v[4 + k]).abs() / v[4 + k].abs().max(1.0));
+            }
+        }
+        for (key, v, _) in &r["frame"] {
+            let (joint, which) = key.split_once('/').unwrap();
+            let j = &m.joints[m.joint_id(joint).unwrap().idx()];
+            let t = if which == "parent" { j.parent_frame.translation_m } else { j.child_frame.translation_m };
+            for k in 0..3 {
+                mx.put("joint frame m", (t[k] - v[k]).abs());
+            }
+        }
+        for (key, v, _) in r.get("point").into_iter().flatten() {
+            let (force, point) = key.split_once('/').unwrap();
+            let p = path_of(m, force).points.iter().find(|p| p.name == point).unwrap();
+            let (PathPointKind::Fixed { location_m } | PathPointKind::Conditional { location_m, .. }) = &p.kind else { panic!("{key} is moving") };
+            for k in 0..3 {
+                mx.put("path point m", (location_m[k] - v[k]).abs());
+            }
+        }
+        for (key, v, _) in r.get("wrap").into_iter().flatten() {
+            let (body, name) = key.split_once('/').unwrap();
+            let b = m.body_id(body).unwrap();
+            let w = m.wrap_objects.iter().find(|w| w.body == b && w.name == name).unwrap();
+            for k in 0..3 {
+                mx.put("wrap translation m", (w.frame_in_body.translation_m[k] - v[k]).abs());
+            }
+            let dims: Vec<f64> = match w.shape {
+                WrapShape::Cylinder { radius_m, length_m } => vec![radius_m, length_m],
+                WrapShape::Ellipsoid { dimensions_m } => dimensions_m.iter().copied().collect(),
+                WrapShape::Sphere { radius_m } => vec![radius_m],
+                WrapShape::Torus { inner_radius_m, outer_radius_m } => vec![inner_radius_m, outer_radius_m],
+            };
+            assert_eq!(dims.len(), v.len() - 3, "{key}");
+            for (d, x) in dims.iter().zip(&v[3..]) {
+                mx.put("wrap size m", (d - x).abs());
+            }
+        }
+        for (name, v, _) in &r["muscle"] {
+            let ForceKind::Muscle { params, .. } = &m.forces[m.force_id(name).unwrap().idx()].kind else { panic!() };
+            mx.put("optimal fiber length m", (params.optimal_fiber_length_m - v[0]).abs());
+            mx.put("tendon slack length m", (params.tendon_slack_length_m - v[1]).abs());
+        }
+        let scaled_markers = &r["marker_scaled"];
+        assert_eq!(scaled_markers.len(), m.markers.len(), "{}: marker count after scaling", case.name);
+        for ((name, v, w), mk) in scaled_markers.iter().zip(&m.markers) {
+            assert_eq!(name, &mk.name, "{}: marker order", case.name);
+            assert_eq!(w[0], m.bodies[mk.body.idx()].name, "{}: body of marker {name}", case.name);
+            for k in 0..3 {
+                mx.put("marker (scaled) m", (mk.location_m[k] - v[k]).abs());
+            }
+        }
+        // The written document, read again, is the in-memory model.
+        let again = sinew_model::io::osim::parse_osim(&out.scaled_text, &case.model).unwrap_or_else(|e| panic!("{}: re-read: {e}", case.name));
+        assert_models_equal(m, &again, &case.name);
+        println!("{}:", case.name);
+        let mut keys: Vec<_> = mx.0.iter().collect();
+        keys.sort_by(|a, b| a.0.cmp(b.0));
+        for (k, v) in keys {
+            println!("  {k:28} max {v:.3e}");
+            all.put(k, *v);
+        }
+    }
+    let tol: &[(&str, f64)] = &[
+        ("scale factor (rel)", 1e-12),
+        ("mass (rel)", 1e-9),
+        ("inertia (rel)", 1e-9),
+        ("optimal fiber length m", 1e-9),
+        ("tendon slack length m", 1e-9),
+        ("mass centre m", 1e-9),
+        ("joint frame m", 1e-9),
+        ("path point m", 1e-9),
+        ("wrap translation m", 1e-9),
+        ("wrap size m", 1e-9),
+        ("marker (scaled) m", 1e-9),
+    ];
+    for (k, t) in tol {
+        let v = all.0.get(k).copied().unwrap_or_else(|| panic!("{k} never measured"));
+        assert!(v <= *t, "{k}: max {v:e} > {t:e}");
+    }
+}
+
+/// Every number the scaler changes, compared exactly.
+fn assert_models_equal(a: &Model, b: &Model, case: &str) {
+    for (x, y) in a.bodies.iter().zip(&b.bodies) {
+        assert_eq!((x.mass_kg, x.mass_center_m, inertia6(x)), (y.mass_kg, y.mass_center_m, inertia6(y)), "{case}: body {}", x.name);
+    }
+    for (x, y) in a.joints.iter().zip(&b.joints) {
+        assert_eq!(x.parent_frame.translation_m, y.parent_frame.translation_m, "{case}: joint {}", x.name);
+        assert_eq!(x.child_frame.translation_m, y.child_frame.translation_m, "{case}: joint {}", x.name);
+        if let (JointKind::Custom(p), JointKind::Custom(q)) = (&x.kind, &y.kind) {
+            for (u, v) in p.axes.iter().zip(&q.axes) {
+                assert_eq!(format!("{:?}", u.function), format!("{:?}", v.function), "{case}: joint {}", x.name);
+            }
+        }
+    }
+    for (x, y) in a.constraints.iter().zip(&b.constraints) {
+        assert_eq!(format!("{x:?}"), format!("{y:?}"), "{case}: constraint");
+    }
+    for (x, y) in a.wrap_objects.iter().zip(&b.wrap_objects) {
+        assert_eq!((x.frame_in_body.translation_m, x.shape), (y.frame_in_body.translation_m, y.shape), "{case}: wrap {}", x.name);
+    }
+    for (x, y) in a.forces.iter().zip(&b.forces) {
+        assert_eq!(format!("{:?}", x.kind), format!("{:?}", y.kind), "{case}: force {}", x.name);
+    }
+    assert_eq!(a.markers.len(), b.markers.len(), "{case}: markers");
+    for (x, y) in a.markers.iter().zip(&b.markers) {
+        assert_eq!((&x.name, x.body, x.location_m), (&y.name, y.body, y.location_m), "{case}: marker");
+    }
+}
