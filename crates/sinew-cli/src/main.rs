@@ -30,6 +30,8 @@ enum Command {
     JointReaction(cmd::joint_reaction::Args),
     /// Run an OpenSim InverseDynamicsTool or AnalyzeTool setup file (StaticOptimization, JointReaction, MuscleAnalysis).
     RunTool(cmd::run_tool::Args),
+    /// Scale a generic model to a subject and place its markers (OpenSim ScaleTool setup).
+    Scale(cmd::scale::Args),
     /// Time model load, MuscleAnalysis, inverse dynamics and static optimization per frame (JSON on stdout).
     Bench(cmd::bench::Args),
     /// Evaluate a device design study (devices, objective, grid/GA/CMA-ES search) from a TOML file.
@@ -50,6 +52,7 @@ fn main() -> ExitCode {
         Command::JointReaction(a) => cmd::joint_reaction::run(a),
         Command::RunTool(a) => cmd::run_tool::run(a),
         Command::Bench(a) => cmd::bench::run(a),
+        Command::Scale(a) => cmd::scale::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -8,6 +8,7 @@ pub mod joint_reaction;
 pub mod muscle_analysis;
 pub mod report;
 pub mod run_tool;
+pub mod scale;
 pub mod static_optimization;
 pub mod study;
 pub mod study_merge;
