@@ -1,0 +1,486 @@
+//! The IK problem and its box-constrained Levenberg-Marquardt (Gauss-Newton) solver.
+
+use super::{Goal, GoalGroup, IkError};
+use nalgebra::{DMatrix, DVector};
+use sinew_kinematics::mobilizer::MobilizerKind;
+use sinew_kinematics::{KinematicsData, Tree};
+use sinew_model::{Constraint, Model};
+
+/// Solver settings.
+#[derive(Clone, Copy, Debug)]
+pub struct IkOptions {
+    /// OpenSim's `accuracy`: the solve stops when no free coordinate changes by more than
+    /// `accuracy * 1e-1` (rad or m) in a step, or when the projected gradient of the goal vanishes.
+    pub accuracy: f64,
+    /// Iteration cap per solve (a frame that hits it is reported unconverged, not an error).
+    pub max_iterations: usize,
+}
+
+impl Default for IkOptions {
+    fn default() -> Self {
+        IkOptions { accuracy: 1e-5, max_iterations: 200 }
+    }
+}
+
+/// Outcome of one solve.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct IkReport {
+    /// Iterations taken.
+    pub iterations: usize,
+    /// True if the stopping test was met before `max_iterations`.
+    pub converged: bool,
+    /// Simbody's total goal `F(q)` at the solution (see the module doc).
+    pub cost: f64,
+}
+
+#[derive(Clone, Debug)]
+struct Coupler {
+    independent: Vec<usize>,
+    dependent: usize,
+    function: sinew_model::math::function::Function,
+    scale: f64,
+}
+
+/// An IK problem for one model and one list of goals, with every buffer sized once.
+pub struct IkProblem<'m> {
+    model: &'m Model,
+    tree: &'m Tree,
+    goals: Vec<Goal>,
+    options: IkOptions,
+    /// Free coordinate of each z entry.
+    free: Vec<usize>,
+    bounds: Vec<[f64; 2]>,
+    /// Couplers in evaluation order (independents before dependents).
+    couplers: Vec<Coupler>,
+    /// Mobilities moving each goal's node (empty for coordinate goals).
+    chains: Vec<Vec<usize>>,
+    /// First residual row of each goal.
+    row0: Vec<usize>,
+    kin: KinematicsData,
+    r: DVector<f64>,
+    j_full: DMatrix<f64>,
+    /// dq/dz (nq x nz).
+    dq_dz: DMatrix<f64>,
+    j: DMatrix<f64>,
+    h: DMatrix<f64>,
+    g: DVector<f64>,
+    a: DMatrix<f64>,
+    b: DVector<f64>,
+    idx: Vec<usize>,
+    z: Vec<f64>,
+    z_trial: Vec<f64>,
+    q_trial: Vec<f64>,
+    grad_tmp: Vec<f64>,
+    x_tmp: Vec<f64>,
+}
+
+impl<'m> IkProblem<'m> {
+    /// Builds the problem: classifies coordinates (free, held, coupler-dependent), checks joints,
+    /// constraints and goals against the model, and sizes all buffers.
+    pub fn new(model: &'m Model, tree: &'m Tree, goals: Vec<Goal>, options: IkOptions) -> Result<Self, IkError> {
+        let nq = tree.nu;
+        for m in &tree.mobilizers {
+            if matches!(m.kind, MobilizerKind::Ball | MobilizerKind::Free | MobilizerKind::Ellipsoid { .. }) && m.dof > 0 {
+                let c = &model.coordinates[m.first_mobility];
+                let j = &model.joints[c.joint.idx()];
+                return Err(IkError::UnsupportedJoint { joint: j.name.clone(), kind: j.type_name.clone() });
+            }
+        }
+        let mut raw = Vec::new();
+        for c in &model.constraints {
+            match c {
+                Constraint::CoordinateCoupler { independent, dependent, function, scale, .. } => {
+                    raw.push(Coupler {
+                        independent: independent.iter().map(|c| c.idx()).collect(),
+                        dependent: dependent.idx(),
+                        function: function.clone(),
+                        scale: *scale,
+                    });
+                }
+                Constraint::Point { name, .. } => return Err(IkError::UnsupportedConstraint { name: name.clone(), kind: "PointConstraint" }),
+                Constraint::Weld { name, .. } => return Err(IkError::UnsupportedConstraint { name: name.clone(), kind: "WeldConstraint" }),
+                Constraint::PointOnLine { name, .. } => return Err(IkError::UnsupportedConstraint { name: name.clone(), kind: "PointOnLineConstraint" }),
+            }
+        }
+        let mut is_dep = vec![false; nq];
+        for c in &raw {
+            if is_dep[c.dependent] {
+                return Err(IkError::DoublyDependent { coordinate: model.coordinates[c.dependent].name.clone() });
+            }
+            is_dep[c.dependent] = true;
+        }
+        // Order couplers so that each one's independents are resolved first.
+        let mut resolved: Vec<bool> = (0..nq).map(|k| !is_dep[k]).collect();
+        let mut couplers = Vec::with_capacity(raw.len());
+        let mut pending: Vec<Coupler> = raw;
+        while !pending.is_empty() {
+            let before = pending.len();
+            let mut rest = Vec::new();
+            for c in pending {
+                if c.independent.iter().all(|&i| resolved[i]) {
+                    resolved[c.dependent] = true;
+                    couplers.push(c);
+                } else {
+                    rest.push(c);
+                }
+            }
+            if rest.len() == before {
+                return Err(IkError::CouplerCycle { coordinate: model.coordinates[rest[0].dependent].name.clone() });
+            }
+            pending = rest;
+        }
+        let mut free = Vec::new();
+        let mut bounds = Vec::new();
+        for (k, c) in model.coordinates.iter().enumerate() {
+            if is_dep[k] || c.locked || c.prescribed_function.is_some() {
+                continue;
+            }
+            free.push(k);
+            bounds.push(if c.clamped { [c.range[0].min(c.range[1]), c.range[0].max(c.range[1])] } else { [f64::NEG_INFINITY, f64::INFINITY] });
+        }
+        let mut chains = Vec::with_capacity(goals.len());
+        let mut row0 = Vec::with_capacity(goals.len());
+        let mut nrows = 0;
+        for (index, goal) in goals.iter().enumerate() {
+            let bad = |reason: String| IkError::BadGoal { index, name: goal.name().to_string(), reason };
+            if !(goal.weight() >= 0.0) || !goal.weight().is_finite() {
+                return Err(bad(format!("weight {} is not a finite non-negative number", goal.weight())));
+            }
+            let node = match goal {
+                Goal::Marker(g) => Some(g.node),
+                Goal::Orientation(g) => Some(g.node),
+                Goal::Coordinate(g) => {
+                    if g.coordinate.idx() >= nq {
+                        return Err(bad("coordinate index out of range".into()));
+                    }
+                    None
+                }
+            };
+            let chain = match node {
+                Some(n) if n.idx() >= tree.node_count() => return Err(bad("node index out of range".into())),
+                Some(n) => (0..nq).filter(|&k| tree.mobility_moves(k, n)).collect(),
+                None => Vec::new(),
+            };
+            chains.push(chain);
+            row0.push(nrows);
+            nrows += goal.rows();
+        }
+        let nz = free.len();
+        let max_args = couplers.iter().map(|c| c.independent.len()).max().unwrap_or(0);
+        let mut dq_dz = DMatrix::zeros(nq, nz);
+        for (zi, &k) in free.iter().enumerate() {
+            dq_dz[(k, zi)] = 1.0;
+        }
+        Ok(IkProblem {
+            model,
+            tree,
+            goals,
+            options,
+            free,
+            bounds,
+            couplers,
+            chains,
+            row0,
+            kin: KinematicsData::new(tree),
+            r: DVector::zeros(nrows),
+            j_full: DMatrix::zeros(nrows, nq),
+            dq_dz,
+            j: DMatrix::zeros(nrows, nz),
+            h: DMatrix::zeros(nz, nz),
+            g: DVector::zeros(nz),
+            a: DMatrix::zeros(nz, nz),
+            b: DVector::zeros(nz),
+            idx: Vec::with_capacity(nz),
+            z: vec![0.0; nz],
+            z_trial: vec![0.0; nz],
+            q_trial: vec![0.0; nq],
+            grad_tmp: vec![0.0; max_args],
+            x_tmp: vec![0.0; max_args],
+        })
+    }
+
+    /// The goals (in the order given to [`IkProblem::new`]).
+    pub fn goals(&self) -> &[Goal] {
+        &self.goals
+    }
+
+    /// The goals, to update targets and weights between frames (the goal kinds and their
+    /// bodies must not change).
+    pub fn goals_mut(&mut self) -> &mut [Goal] {
+        &mut self.goals
+    }
+
+    /// Solver settings.
+    pub fn options_mut(&mut self) -> &mut IkOptions {
+        &mut self.options
+    }
+
+    /// Kinematics at the last evaluated pose (the solution after [`IkProblem::solve`]).
+    pub fn kinematics(&self) -> &KinematicsData {
+        &self.kin
+    }
+
+    /// Model coordinates the solver moves (coordinate indices).
+    pub fn free_coordinates(&self) -> &[usize] {
+        &self.free
+    }
+
+    /// Number of marker goals active in the current frame.
+    pub fn active_marker_count(&self) -> usize {
+        self.goals.iter().filter(|g| g.group() == GoalGroup::Markers && g.active()).count()
+    }
+
+    /// Squared distance (m^2) between model marker and target for marker goal `i` at the last
+    /// evaluated pose; `None` if goal `i` is not a marker or is inactive in this frame.
+    pub fn marker_squared_error(&self, i: usize) -> Option<f64> {
+        let g = self.goals.get(i)?;
+        if !g.active() {
+            return None;
+        }
+        let m = g.as_marker()?;
+        Some((m.location_in_ground(&self.kin) - m.target_in_ground_m).norm_squared())
+    }
+
+    /// Sets the dependent coordinates of `q` from the couplers (q_dep = scale * f(q_indep)).
+    pub fn apply_couplers(&mut self, q: &mut [f64]) {
+        for c in &self.couplers {
+            let n = c.independent.len();
+            for (i, &k) in c.independent.iter().enumerate() {
+                self.x_tmp[i] = q[k];
+            }
+            q[c.dependent] = c.scale * c.function.eval_multi(&self.x_tmp[..n], &mut self.grad_tmp[..n]);
+        }
+    }
+
+    /// Evaluates residuals (and the reduced Jacobian if `jac`) at `q`; returns the cost.
+    fn evaluate(&mut self, q: &[f64], jac: bool) -> f64 {
+        self.kin.update_positions(self.tree, q);
+        let (mut w_markers, mut w_orient) = (0.0, 0.0);
+        for g in &self.goals {
+            if g.active() {
+                match g.group() {
+                    GoalGroup::Markers => w_markers += g.weight(),
+                    GoalGroup::Orientations => w_orient += g.weight(),
+                    GoalGroup::Single => {}
+                }
+            }
+        }
+        if jac {
+            self.j_full.fill(0.0);
+        }
+        self.r.fill(0.0);
+        for (gi, goal) in self.goals.iter().enumerate() {
+            if !goal.active() {
+                continue;
+            }
+            let row = self.row0[gi];
+            let rows = goal.rows();
+            let r = &mut self.r.as_mut_slice()[row..row + rows];
+            match goal {
+                Goal::Marker(m) => {
+                    let s = (m.weight / w_markers).sqrt();
+                    if jac {
+                        m.fill(&self.kin, s, &self.chains[gi], r, &mut self.j_full, row);
+                    } else {
+                        let e = m.location_in_ground(&self.kin) - m.target_in_ground_m;
+                        for a in 0..3 {
+                            r[a] = s * e[a];
+                        }
+                    }
+                }
+                Goal::Orientation(o) => {
+                    let s = (o.weight / w_orient).sqrt();
+                    if jac {
+                        o.fill(&self.kin, s, &self.chains[gi], r, &mut self.j_full, row);
+                    } else {
+                        let e = o.error_vector(&self.kin);
+                        for a in 0..3 {
+                            r[a] = s * e[a];
+                        }
+                    }
+                }
+                Goal::Coordinate(c) => {
+                    let s = c.weight.sqrt();
+                    let k = c.coordinate.idx();
+                    r[0] = s * (q[k] - c.target);
+                    if jac {
+                        self.j_full[(row, k)] = s;
+                    }
+                }
+            }
+        }
+        if jac {
+            // Chain rule through the couplers: rows of dq/dz for dependent coordinates.
+            for c in &self.couplers {
+                let n = c.independent.len();
+                for (i, &k) in c.independent.iter().enumerate() {
+                    self.x_tmp[i] = q[k];
+                }
+                c.function.eval_multi(&self.x_tmp[..n], &mut self.grad_tmp[..n]);
+                for zi in 0..self.free.len() {
+                    let mut v = 0.0;
+                    for (i, &k) in c.independent.iter().enumerate() {
+                        v += c.scale * self.grad_tmp[i] * self.dq_dz[(k, zi)];
+                    }
+                    self.dq_dz[(c.dependent, zi)] = v;
+                }
+            }
+            // j = j_full * dq_dz, using its structure (identity on free coordinates, coupler
+            // rows for dependents); nalgebra's gemm would allocate packing buffers.
+            let rows = self.j.nrows();
+            for (zi, &k) in self.free.iter().enumerate() {
+                for row in 0..rows {
+                    self.j[(row, zi)] = self.j_full[(row, k)];
+                }
+                for c in &self.couplers {
+                    let d = self.dq_dz[(c.dependent, zi)];
+                    if d != 0.0 {
+                        for row in 0..rows {
+                            self.j[(row, zi)] += d * self.j_full[(row, c.dependent)];
+                        }
+                    }
+                }
+            }
+        }
+        0.5 * self.r.norm_squared()
+    }
+
+    /// Solves from `q` (coordinate order, rad or m; held coordinates keep their values) and
+    /// leaves the solution in `q`. Does not allocate.
+    pub fn solve(&mut self, q: &mut [f64]) -> Result<IkReport, IkError> {
+        let nq = self.tree.nu;
+        if q.len() != nq {
+            return Err(IkError::WrongQLength { expected: nq, got: q.len() });
+        }
+        if let Some(k) = q.iter().position(|v| !v.is_finite()) {
+            return Err(IkError::NonFiniteQ { coordinate: self.model.coordinates[k].name.clone() });
+        }
+        let nz = self.free.len();
+        for zi in 0..nz {
+            let [lo, hi] = self.bounds[zi];
+            self.z[zi] = q[self.free[zi]].clamp(lo, hi);
+            q[self.free[zi]] = self.z[zi];
+        }
+        self.apply_couplers(q);
+        let mut cost = self.evaluate(q, true);
+        if !cost.is_finite() {
+            return Err(IkError::NonFiniteCost);
+        }
+        let step_tol = self.options.accuracy * 0.1;
+        let mut lambda = 1e-8;
+        let mut converged = nz == 0;
+        let mut it = 0;
+        while !converged && it < self.options.max_iterations {
+            it += 1;
+            self.g.gemv_tr(1.0, &self.j, &self.r, 0.0);
+            self.h.gemm_tr(1.0, &self.j, &self.j, 0.0);
+            // Active bounds: at a bound with the gradient pushing outward.
+            self.idx.clear();
+            let mut pg: f64 = 0.0;
+            for zi in 0..nz {
+                let [lo, hi] = self.bounds[zi];
+                let gi = self.g[zi];
+                if (self.z[zi] <= lo && gi > 0.0) || (self.z[zi] >= hi && gi < 0.0) {
+                    continue;
+                }
+                self.idx.push(zi);
+                pg = pg.max(gi.abs());
+            }
+            if pg <= 1e-15 * (1.0 + cost) {
+                converged = true;
+                break;
+            }
+            let mut accepted = false;
+            let mut step: f64 = 0.0;
+            while lambda < 1e12 {
+                let n = self.idx.len();
+                for (a, &ia) in self.idx.iter().enumerate() {
+                    for (bb, &ib) in self.idx.iter().enumerate() {
+                        self.a[(a, bb)] = self.h[(ia, ib)];
+                    }
+                    self.a[(a, a)] += lambda * (self.h[(ia, ia)] + 1e-12);
+                    self.b[a] = -self.g[ia];
+                }
+                if !cholesky_solve(&mut self.a, &mut self.b, n) {
+                    lambda = (lambda * 10.0).max(1e-6);
+                    continue;
+                }
+                self.z_trial.copy_from_slice(&self.z);
+                for (a, &ia) in self.idx.iter().enumerate() {
+                    let [lo, hi] = self.bounds[ia];
+                    self.z_trial[ia] = (self.z[ia] + self.b[a]).clamp(lo, hi);
+                }
+                self.q_trial.copy_from_slice(q);
+                for zi in 0..nz {
+                    self.q_trial[self.free[zi]] = self.z_trial[zi];
+                }
+                let mut qt = std::mem::take(&mut self.q_trial);
+                self.apply_couplers(&mut qt);
+                let trial = self.evaluate(&qt, true);
+                step = (0..nz).map(|zi| (self.z_trial[zi] - self.z[zi]).abs()).fold(0.0, f64::max);
+                if trial.is_finite() && trial <= cost {
+                    q.copy_from_slice(&qt);
+                    self.q_trial = qt;
+                    std::mem::swap(&mut self.z, &mut self.z_trial);
+                    cost = trial;
+                    lambda = (lambda * 0.1).max(1e-12);
+                    accepted = true;
+                    break;
+                }
+                self.q_trial = qt;
+                lambda *= 10.0;
+                if step <= step_tol * 1e-3 {
+                    break;
+                }
+            }
+            if !accepted {
+                // No descent possible at this precision: restore the pose's kinematics.
+                self.evaluate(q, true);
+                converged = true;
+                break;
+            }
+            if step <= step_tol {
+                converged = true;
+            }
+        }
+        Ok(IkReport { iterations: it, converged, cost })
+    }
+}
+
+/// In-place Cholesky solve of the leading `n x n` block of `a` (SPD) with right side `b[..n]`;
+/// false if not positive definite.
+fn cholesky_solve(a: &mut DMatrix<f64>, b: &mut DVector<f64>, n: usize) -> bool {
+    for j in 0..n {
+        let mut d = a[(j, j)];
+        for k in 0..j {
+            d -= a[(j, k)] * a[(j, k)];
+        }
+        if !(d > 0.0) || !d.is_finite() {
+            return false;
+        }
+        let d = d.sqrt();
+        a[(j, j)] = d;
+        for i in j + 1..n {
+            let mut s = a[(i, j)];
+            for k in 0..j {
+                s -= a[(i, k)] * a[(j, k)];
+            }
+            a[(i, j)] = s / d;
+        }
+    }
+    for i in 0..n {
+        let mut s = b[i];
+        for k in 0..i {
+            s -= a[(i, k)] * b[k];
+        }
+        b[i] = s / a[(i, i)];
+    }
+    for i in (0..n).rev() {
+        let mut s = b[i];
+        for k in i + 1..n {
+            s -= a[(k, i)] * b[k];
+        }
+        b[i] = s / a[(i, i)];
+    }
+    true
+}
