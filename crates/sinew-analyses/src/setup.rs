@@ -24,6 +24,8 @@ pub enum ToolSetup {
     InverseDynamics(InverseDynamicsSetup),
     /// `<AnalyzeTool>`.
     Analyze(AnalyzeSetup),
+    /// `<InverseKinematicsTool>`.
+    InverseKinematics(crate::ik::InverseKinematicsSetup),
 }
 
 /// `<InverseDynamicsTool>` settings.
@@ -366,6 +368,7 @@ fn parse_doc(doc: &roxmltree::Document, path: &Path, dir: &Path) -> Result<ToolS
     match tool.tag_name().name() {
         "InverseDynamicsTool" => parse_id(tool, path, dir).map(ToolSetup::InverseDynamics),
         "AnalyzeTool" => parse_analyze(tool, path, dir).map(ToolSetup::Analyze),
+        "InverseKinematicsTool" => crate::ik::setup::parse_inverse_kinematics(tool, path, dir).map(ToolSetup::InverseKinematics),
         other => Err(err(tool, format!("<{other}> is not a tool sinew runs (supported: InverseDynamicsTool, AnalyzeTool)"))),
     }
 }

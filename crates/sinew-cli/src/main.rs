@@ -24,6 +24,8 @@ enum Command {
     MuscleAnalysis(cmd::muscle_analysis::Args),
     /// Net joint moments and forces of a motion (OpenSim InverseDynamicsTool; constraints ignored, muscles excluded).
     InverseDynamics(cmd::inverse_dynamics::Args),
+    /// Joint angles from marker trajectories (OpenSim InverseKinematicsTool: .mot, marker errors, marker locations).
+    InverseKinematics(cmd::inverse_kinematics::Args),
     /// Muscle activations and forces at least effort per frame (OpenSim StaticOptimization).
     StaticOptimization(cmd::static_optimization::Args),
     /// Loads each joint transmits, from the accelerations the applied forces produce (OpenSim JointReaction).
@@ -44,6 +46,7 @@ fn main() -> ExitCode {
         Command::Inspect(a) => cmd::inspect::run(a),
         Command::MuscleAnalysis(a) => cmd::muscle_analysis::run(a),
         Command::InverseDynamics(a) => cmd::inverse_dynamics::run(a),
+        Command::InverseKinematics(a) => cmd::inverse_kinematics::run(a),
         Command::StaticOptimization(a) => cmd::static_optimization::run(a),
         Command::Study(a) => cmd::study::run(a),
         Command::Report(a) => cmd::report::run(a),

@@ -35,12 +35,15 @@ mod coordinate_goal;
 mod goal;
 mod marker_goal;
 mod orientation_goal;
+pub mod setup;
 mod solver;
+pub mod tool;
 
 pub use coordinate_goal::CoordinateGoal;
 pub use goal::{Goal, GoalGroup};
 pub use marker_goal::MarkerGoal;
 pub use orientation_goal::OrientationGoal;
+pub use setup::{CoordinateTaskValue, IkTask, InverseKinematicsSetup};
 pub use solver::{IkOptions, IkProblem, IkReport};
 
 /// Errors building or solving an IK problem.

@@ -14,11 +14,16 @@ pub struct IkOptions {
     pub accuracy: f64,
     /// Iteration cap per solve (a frame that hits it is reported unconverged, not an error).
     pub max_iterations: usize,
+    /// OpenSim's `constraint_weight`: `Infinity` enforces the model constraints exactly (coupler
+    /// dependents eliminated); a finite weight `w` adds Simbody's penalty goal
+    /// `w |qerr|^2 / 2` instead, with `qerr = scale f(q_indep) - q_dep` per coupler and the
+    /// dependents solved for as free coordinates.
+    pub constraint_weight: f64,
 }
 
 impl Default for IkOptions {
     fn default() -> Self {
-        IkOptions { accuracy: 1e-5, max_iterations: 200 }
+        IkOptions { accuracy: 1e-5, max_iterations: 200, constraint_weight: f64::INFINITY }
     }
 }
 
@@ -50,8 +55,11 @@ pub struct IkProblem<'m> {
     /// Free coordinate of each z entry.
     free: Vec<usize>,
     bounds: Vec<[f64; 2]>,
-    /// Couplers in evaluation order (independents before dependents).
+    /// Couplers in evaluation order (independents before dependents), eliminated.
     couplers: Vec<Coupler>,
+    /// Couplers penalised (finite constraint weight), with their residual rows from `soft_row0`.
+    soft: Vec<Coupler>,
+    soft_row0: usize,
     /// Mobilities moving each goal's node (empty for coordinate goals).
     chains: Vec<Vec<usize>>,
     /// First residual row of each goal.
@@ -102,6 +110,7 @@ impl<'m> IkProblem<'m> {
                 Constraint::PointOnLine { name, .. } => return Err(IkError::UnsupportedConstraint { name: name.clone(), kind: "PointOnLineConstraint" }),
             }
         }
+        let soft = if options.constraint_weight.is_finite() { std::mem::take(&mut raw) } else { Vec::new() };
         let mut is_dep = vec![false; nq];
         for c in &raw {
             if is_dep[c.dependent] {
@@ -165,8 +174,10 @@ impl<'m> IkProblem<'m> {
             row0.push(nrows);
             nrows += goal.rows();
         }
+        let soft_row0 = nrows;
+        nrows += soft.len();
         let nz = free.len();
-        let max_args = couplers.iter().map(|c| c.independent.len()).max().unwrap_or(0);
+        let max_args = couplers.iter().chain(&soft).map(|c| c.independent.len()).max().unwrap_or(0);
         let mut dq_dz = DMatrix::zeros(nq, nz);
         for (zi, &k) in free.iter().enumerate() {
             dq_dz[(k, zi)] = 1.0;
@@ -179,6 +190,8 @@ impl<'m> IkProblem<'m> {
             free,
             bounds,
             couplers,
+            soft,
+            soft_row0,
             chains,
             row0,
             kin: KinematicsData::new(tree),
@@ -306,6 +319,24 @@ impl<'m> IkProblem<'m> {
                     if jac {
                         self.j_full[(row, k)] = s;
                     }
+                }
+            }
+        }
+        if !self.soft.is_empty() {
+            let sw = self.options.constraint_weight.sqrt();
+            for (i, c) in self.soft.iter().enumerate() {
+                let n = c.independent.len();
+                for (a, &k) in c.independent.iter().enumerate() {
+                    self.x_tmp[a] = q[k];
+                }
+                let f = c.function.eval_multi(&self.x_tmp[..n], &mut self.grad_tmp[..n]);
+                let row = self.soft_row0 + i;
+                self.r[row] = sw * (c.scale * f - q[c.dependent]);
+                if jac {
+                    for (a, &k) in c.independent.iter().enumerate() {
+                        self.j_full[(row, k)] += sw * c.scale * self.grad_tmp[a];
+                    }
+                    self.j_full[(row, c.dependent)] -= sw;
                 }
             }
         }

@@ -4,6 +4,7 @@ pub mod bench;
 pub mod common;
 pub mod inspect;
 pub mod inverse_dynamics;
+pub mod inverse_kinematics;
 pub mod joint_reaction;
 pub mod muscle_analysis;
 pub mod report;
