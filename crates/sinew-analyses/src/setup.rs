@@ -26,6 +26,8 @@ pub enum ToolSetup {
     Analyze(AnalyzeSetup),
     /// `<ScaleTool>`.
     Scale(crate::scale::ScaleSetup),
+    /// `<InverseKinematicsTool>`.
+    InverseKinematics(crate::ik::InverseKinematicsSetup),
 }
 
 /// `<InverseDynamicsTool>` settings.
@@ -369,7 +371,8 @@ fn parse_doc(doc: &roxmltree::Document, path: &Path, dir: &Path) -> Result<ToolS
         "InverseDynamicsTool" => parse_id(tool, path, dir).map(ToolSetup::InverseDynamics),
         "AnalyzeTool" => parse_analyze(tool, path, dir).map(ToolSetup::Analyze),
         "ScaleTool" => crate::scale::ScaleSetup::parse_tool(tool, path, dir).map(ToolSetup::Scale),
-        other => Err(err(tool, format!("<{other}> is not a tool sinew runs (supported: InverseDynamicsTool, AnalyzeTool, ScaleTool)"))),
+        "InverseKinematicsTool" => crate::ik::setup::parse_inverse_kinematics(tool, path, dir).map(ToolSetup::InverseKinematics),
+        other => Err(err(tool, format!("<{other}> is not a tool sinew runs (supported: InverseDynamicsTool, AnalyzeTool, InverseKinematicsTool, ScaleTool)"))),
     }
 }
 

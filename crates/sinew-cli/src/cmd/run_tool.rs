@@ -51,6 +51,7 @@ pub fn run(a: Args) -> Result<()> {
         ToolSetup::InverseDynamics(s) => run_id(&s, &a),
         ToolSetup::Analyze(s) => run_analyze(&s, &a),
         ToolSetup::Scale(s) => super::scale::run_setup(&s, a.out.clone(), None, false),
+        ToolSetup::InverseKinematics(s) => super::inverse_kinematics::run_setup(&s, a.out.as_deref()),
     }
 }
 
