@@ -19,7 +19,8 @@ The numbers are written with 17 significant digits to `crates/sinew-analyses/tes
   muscle  <muscle> optimal_fiber_length tendon_slack_length   (scaled model)
   marker_scaled <marker> <body> location(3)              (after scaling, before placement)
   marker  <marker> <body> location(3)                    (after placement)
-  coord   <coordinate> value                            (static pose solved by the placer, rad or m)
+  coord   <coordinate> value                            (static pose solved by the placer, rad or m, as the .mot prints it)
+  coord_tight / marker_tight: the same placement with the IK solved to accuracy 1e-10 (see tight_placement)
 
 Usage: python3 scripts/make_scale_reference.py   (needs `pip install opensim==4.6`)
 """
@@ -111,6 +112,86 @@ def dump_markers(m, rows, tag):
         rows.append([tag, mk.getName(), mk.getParentFrame().findBaseFrame().getName()] + v3(mk.get_location()))
 
 
+def tight_placement(stage, tool, rows):
+    """The MarkerPlacer's steps on OpenSim's own scaled model, with its IK solved to accuracy
+    1e-10 (the placer's InverseKinematicsSolver keeps AssemblySolver's default 1e-4): the averaged
+    static pose (TimeSeriesTable::averageRow over [t0, t1] clamped to the data) as the IK target,
+    marker weights from the applied IKMarkerTasks (others: MarkersReference's default 1), the
+    coordinate tasks, then every non-fixed marker moved to MarkerData::averageFrames' position."""
+    mp = tool.getMarkerPlacer()
+    trc = str(stage / mp.getStaticPoseFileName()) if hasattr(mp, "getStaticPoseFileName") else None
+    trc = str(stage / mp.getPropertyByName("marker_file").toString())
+    table = opensim.TimeSeriesTableVec3(trc)
+    times = list(table.getIndependentColumn())
+    tr = mp.getPropertyByName("time_range")
+    t0, t1 = opensim.PropertyHelper.getValueDouble(tr, 0), opensim.PropertyHelper.getValueDouble(tr, 1)
+    t0, t1 = max(t0, times[0]), min(t1, times[-1])
+    units = table.getTableMetaDataAsString("Units").strip()
+    k = {"mm": 1e-3, "cm": 1e-2, "m": 1.0}[units]
+    labels = list(table.getColumnLabels())
+    n = table.getNumRows()
+    data = [[table.getRowAtIndex(r).getElt(0, c) for c in range(len(labels))] for r in range(n)]
+    ik_avg, pose_avg = [], []
+    # MarkerData::findFrameRange for the marker average; averageRow's [t0, t1] test for the IK target.
+    start = max([i for i in range(n) if times[i] <= t0], default=0)
+    end = next((i for i in range(start, n) if times[i] >= t1), n - 1)
+    for c in range(len(labels)):
+        rs = [r for r in range(n) if t0 <= times[r] <= t1]
+        ik_avg.append([sum(data[r][c].get(a) for r in rs) / len(rs) * k for a in range(3)])
+        ok = [r for r in range(start, end + 1) if not math.isnan(data[r][c].get(0))]
+        pose_avg.append([sum(data[r][c].get(a) for r in ok) / len(ok) * k for a in range(3)] if ok else [math.nan] * 3)
+    # One-frame marker file in metres at full precision for MarkersReference.
+    path = stage / "sinew_ik_target.trc"
+    with open(path, "w") as f:
+        f.write("PathFileType\t4\t(X/Y/Z)\tsinew_ik_target.trc\n")
+        f.write("DataRate\tCameraRate\tNumFrames\tNumMarkers\tUnits\tOrigDataRate\tOrigDataStartFrame\tOrigNumFrames\n")
+        f.write(f"100\t100\t1\t{len(labels)}\tm\t100\t1\t1\n")
+        f.write("Frame#\tTime\t" + "\t\t\t".join(labels) + "\n")
+        f.write("\t\t" + "\t".join(f"X{i+1}\tY{i+1}\tZ{i+1}" for i in range(len(labels))) + "\n")
+        f.write(f"1\t{t0!r}\t" + "\t".join("" if math.isnan(v) else repr(v) for p in ik_avg for v in p) + "\n")
+    model = opensim.Model(str(stage / "sinew_scaled.osim"))
+    ms = model.updMarkerSet()
+    for i in reversed(range(ms.getSize())):
+        if ms.get(i).getName() not in labels:
+            ms.remove(i)
+    s = model.initSystem()
+    s.setTime(t0)
+    weights = opensim.SetMarkerWeights()
+    tasks = mp.getIKTaskSet()
+    crefs = opensim.SimTKArrayCoordinateReference()
+    for i in range(tasks.getSize()):
+        t = tasks.get(i)
+        mt = opensim.IKMarkerTask.safeDownCast(t)
+        if mt is not None and mt.getApply():
+            weights.cloneAndAppend(opensim.MarkerWeight(mt.getName(), mt.getWeight()))
+        ct = opensim.IKCoordinateTask.safeDownCast(t)
+        if ct is not None and ct.getApply():
+            vt = ct.getValueType()
+            if vt == opensim.IKCoordinateTask.ManualValue:
+                v = ct.getValue()
+            elif vt == opensim.IKCoordinateTask.DefaultValue:
+                v = model.getCoordinateSet().get(ct.getName()).getValue(s)
+            else:
+                sys.exit("from_file coordinate tasks are not used by these cases")
+            ref = opensim.CoordinateReference(ct.getName(), opensim.Constant(v))
+            ref.setWeight(ct.getWeight())
+            crefs.push_back(ref)
+    mref = opensim.MarkersReference(str(path), weights)
+    ik = opensim.InverseKinematicsSolver(model, mref, crefs, math.inf)
+    ik.setAccuracy(1e-10)
+    ik.assemble(s)
+    model.realizePosition(s)
+    for c in model.getCoordinateSet():
+        rows.append(["coord_tight", c.getName(), g(c.getValue(s))])
+    for mk in model.getMarkerSet():
+        loc = mk.get_location()
+        if not mk.get_fixed():
+            p = pose_avg[labels.index(mk.getName())]
+            if not math.isnan(p[0]):
+                loc = model.getGround().findStationLocationInAnotherFrame(s, opensim.Vec3(*p), mk.getParentFrame())
+        rows.append(["marker_tight", mk.getName(), mk.getParentFrame().findBaseFrame().getName()] + v3(loc))
+
+
 def main():
     OUT.mkdir(parents=True, exist_ok=True)
     for case, setup, model, files in read_cases():
@@ -171,6 +252,7 @@ def main():
                 if in_deg and c is not None and c.getMotionType() == 1:
                     v = math.radians(v)
                 rows.append(["coord", name, g(v)])
+            tight_placement(stage, tool, rows)
             (OUT / f"{case}.tsv").write_text("".join("\t".join(r) + "\n" for r in rows))
             print(f"{case}: {len(rows)} rows -> {OUT / (case + '.tsv')}")
 
