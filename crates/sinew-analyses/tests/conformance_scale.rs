@@ -7,7 +7,9 @@
 //! Tolerances: measurement scale factors 1e-12 (relative); the scale set as printed (6 digits)
 //! 5e-6 relative; body masses and inertias 1e-9 (relative to max(1, |value|)); optimal fiber and
 //! tendon slack lengths 1e-9 m; geometry (mass centres, joint frames, path points, wrap objects,
-//! markers after scaling) 1e-9 m. The written model, read again, equals the in-memory scaled
+//! markers after scaling) 1e-9 m; marker locations after placement 1e-6 m against OpenSim's
+//! MarkerPlacer steps with the IK at accuracy 1e-10 (4.6's placer stops at 1e-4, up to 6e-3 rad
+//! from the optimum; its own output is compared loosely and the difference printed). The written model, read again, equals the in-memory scaled
 //! model exactly.
 
 use sinew_analyses::scale::{run_scale_tool, ScaleRunOptions, ScaleSetup};
@@ -167,6 +169,32 @@ fn scale_tool_matches_opensim_4_6() {
         // The written document, read again, is the in-memory model.
         let again = sinew_model::io::osim::parse_osim(&out.scaled_text, &case.model).unwrap_or_else(|e| panic!("{}: re-read: {e}", case.name));
         assert_models_equal(m, &again, &case.name);
+        // MarkerPlacer: against OpenSim's placer steps at IK accuracy 1e-10, and (reported) its own 1e-4 output.
+        let (pm, ptext, placement) = out.placed.as_ref().expect("placer");
+        let tight = &r["marker_tight"];
+        assert_eq!(tight.len(), pm.markers.len(), "{}: markers after placement", case.name);
+        for ((name, v, w), mk) in tight.iter().zip(&pm.markers) {
+            assert_eq!(name, &mk.name, "{}: marker order after placement", case.name);
+            assert_eq!(w[0], pm.bodies[mk.body.idx()].name, "{}: body of {name}", case.name);
+            for k in 0..3 {
+                mx.put("marker placed m", (mk.location_m[k] - v[k]).abs());
+            }
+        }
+        for (name, v, _) in &r["coord_tight"] {
+            let c = pm.coord_id(name).unwrap().idx();
+            mx.put("static pose q (tight)", (placement.q[c] - v[0]).abs());
+        }
+        let mut vs_default = 0.0f64;
+        for ((name, v, _), mk) in r["marker"].iter().zip(&pm.markers) {
+            assert_eq!(name, &mk.name);
+            for k in 0..3 {
+                vs_default = vs_default.max((mk.location_m[k] - v[k]).abs());
+            }
+        }
+        println!("  (placed markers vs OpenSim's own placer at accuracy 1e-4: max {vs_default:.3e} m; IK {} iterations, converged {})", placement.iterations, placement.converged);
+        assert!(vs_default < 0.05, "{}: placed markers {vs_default} m from OpenSim's placer output", case.name);
+        let again = sinew_model::io::osim::parse_osim(ptext, &case.model).unwrap_or_else(|e| panic!("{}: re-read placed: {e}", case.name));
+        assert_models_equal(pm, &again, &case.name);
         println!("{}:", case.name);
         let mut keys: Vec<_> = mx.0.iter().collect();
         keys.sort_by(|a, b| a.0.cmp(b.0));
@@ -187,6 +215,7 @@ fn scale_tool_matches_opensim_4_6() {
         ("wrap translation m", 1e-9),
         ("wrap size m", 1e-9),
         ("marker (scaled) m", 1e-9),
+        ("marker placed m", 1e-6),
     ];
     for (k, t) in tol {
         let v = all.0.get(k).copied().unwrap_or_else(|| panic!("{k} never measured"));

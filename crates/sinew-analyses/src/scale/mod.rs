@@ -9,9 +9,11 @@
 //! [`ScaleRunOptions::strict`]; the scale-set file is written with full precision (4.6 prints 6
 //! significant digits).
 
+pub mod placer;
 pub mod scaler;
 pub mod setup;
 
+pub use placer::{place_markers, Placement, PlacerOptions};
 pub use scaler::{compute_scale_factors, scale_model, MeasurementResult, ScaleFactors, ScaleReport};
 pub use setup::{BodyScale, CoordinateTarget, IkTask, ManualScale, MarkerPlacerSetup, Measurement, ModelScalerSetup, ScaleSetup, ScalingStep};
 
@@ -93,6 +95,8 @@ pub struct ScaleRunOptions {
     pub write: bool,
     /// A body or manual scale naming no body is an error (default: a note, as 4.6 ignores it).
     pub strict: bool,
+    /// MarkerPlacer settings.
+    pub placer: PlacerOptions,
 }
 
 /// Everything a ScaleTool run produced.
@@ -108,6 +112,8 @@ pub struct ScaleOutcome {
     pub scaled: Model,
     /// Its document.
     pub scaled_text: String,
+    /// After the MarkerPlacer (if present and applied): the model, its document, the placement.
+    pub placed: Option<(Model, String, Placement)>,
     /// Files written, in order.
     pub written: Vec<PathBuf>,
     /// Notes for the user (ignored elements, skipped steps).
@@ -199,5 +205,36 @@ pub fn run_scale_tool(setup: &ScaleSetup, options: &ScaleRunOptions) -> Result<S
             }
         }
     }
-    Ok(ScaleOutcome { generic, factors, report, scaled, scaled_text, written, notes })
+    let mut placed = None;
+    match setup.placer.as_ref().filter(|p| p.apply) {
+        Some(pl) => {
+            let file = pl.marker_file.as_ref().ok_or_else(|| ScaleError::Setup {
+                path: setup.file.clone(),
+                line: pl.line,
+                element: "<MarkerPlacer>".into(),
+                message: "marker_file is not set".into(),
+            })?;
+            let trial = MarkerTrajectories::read(file)?;
+            let mut model = scaled.clone();
+            let placement = place_markers(&mut model, &generic.marker_fixed, pl, &setup.file, &trial, &options.placer)?;
+            notes.extend(placement.notes.iter().cloned());
+            let text = patch_osim_with(&generic.text, &generic.path, &model, &PatchOptions { marker_fixed: generic.marker_fixed.clone() })?;
+            if options.write {
+                if let Some(p) = &pl.output_model_file {
+                    write(&output_path(p, options.out_dir.as_deref()), &text, &mut written)?;
+                }
+                if let Some(p) = &pl.output_marker_file {
+                    write(&output_path(p, options.out_dir.as_deref()), &placer::marker_set_xml(&model, &generic.marker_fixed), &mut written)?;
+                }
+                if let Some(p) = &pl.output_motion_file {
+                    let mut buf = Vec::new();
+                    placer::write_static_motion(&model, &placement, &mut buf).expect("in-memory write");
+                    write(&output_path(p, options.out_dir.as_deref()), &String::from_utf8_lossy(&buf), &mut written)?;
+                }
+            }
+            placed = Some((model, text, placement));
+        }
+        None => notes.push("the MarkerPlacer is absent or off (apply false): no markers are moved".into()),
+    }
+    Ok(ScaleOutcome { generic, factors, report, scaled, scaled_text, placed, written, notes })
 }
