@@ -21,7 +21,7 @@ use super::ScaleError;
 use crate::ik::{CoordinateGoal, Goal, IkOptions, IkProblem, MarkerGoal};
 use sinew_kinematics::Tree;
 use sinew_model::io::trc::MarkerTrajectories;
-use sinew_model::math::spatial::Vec3;
+use sinew_model::math::spatial::{Transform, Vec3};
 use sinew_model::model::Model;
 use std::collections::HashMap;
 use std::path::Path;
@@ -31,11 +31,13 @@ use std::path::Path;
 pub struct PlacerOptions {
     /// IK accuracy (see [`IkOptions::accuracy`]).
     pub accuracy: f64,
+    /// IK iteration cap.
+    pub max_iterations: usize,
 }
 
 impl Default for PlacerOptions {
     fn default() -> Self {
-        PlacerOptions { accuracy: 1e-9 }
+        PlacerOptions { accuracy: 1e-9, max_iterations: 10000 }
     }
 }
 
@@ -46,6 +48,8 @@ pub struct Placement {
     pub q: Vec<f64>,
     /// Time of the static pose (the clamped start of `time_range`), s.
     pub time_s: f64,
+    /// The IK objective at the pose (Simbody's assembler goal).
+    pub cost: f64,
     /// Per IK marker: name, squared error at the solution, m^2.
     pub marker_squared_errors: Vec<(String, f64)>,
     /// IK iterations and convergence.
@@ -56,15 +60,15 @@ pub struct Placement {
     pub notes: Vec<String>,
 }
 
-/// Runs the MarkerPlacer on `model` (already scaled); `fixed` gives each marker's `fixed` flag.
-pub fn place_markers(
-    model: &mut Model,
-    fixed: &HashMap<String, bool>,
-    setup: &MarkerPlacerSetup,
-    setup_file: &Path,
-    trial: &MarkerTrajectories,
-    options: &PlacerOptions,
-) -> Result<Placement, ScaleError> {
+/// The averaged static trial: the clamped time range, the IK target and the averaged position
+/// of every trial marker (NaN where none).
+struct StaticTrial {
+    t0: f64,
+    target: Vec<Vec3>,
+    pose: Vec<Vec3>,
+}
+
+fn static_trial(setup: &MarkerPlacerSetup, setup_file: &Path, trial: &MarkerTrajectories) -> Result<StaticTrial, ScaleError> {
     let at = |line: u32, element: &str, message: String| ScaleError::Setup { path: setup_file.to_path_buf(), line, element: element.to_string(), message };
     let file = trial.path.display().to_string();
     let times = &trial.time_s;
@@ -84,6 +88,11 @@ pub fn place_markers(
     let (i0, i1) = super::scaler::find_frame_range(times, t0, t1);
     let mut target = vec![Vec3::repeat(f64::NAN); nm];
     let mut pose = vec![Vec3::repeat(f64::NAN); nm];
+    let unit = match trial.units.as_str() {
+        "mm" => 1e-3,
+        "cm" => 1e-2,
+        _ => 1.0,
+    };
     for k in 0..nm {
         let mut sum = Vec3::zeros();
         let mut ok = true;
@@ -101,30 +110,49 @@ pub fn place_markers(
             pose[k] = seen.iter().sum::<Vec3>() / seen.len() as f64;
         }
         if setup.max_marker_movement > 0.0 && !seen.is_empty() {
-            let scale = match trial.units.as_str() {
-                "mm" => 1e-3,
-                "cm" => 1e-2,
-                _ => 1.0,
-            };
             for a in 0..3 {
                 let (lo, hi) = seen.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), p| (l.min(p[a]), h.max(p[a])));
-                if hi - lo > setup.max_marker_movement * scale {
+                if hi - lo > setup.max_marker_movement * unit {
                     return Err(at(
                         setup.line,
                         "<max_marker_movement>",
-                        format!("marker '{}' of {file} moves {} {} along axis {a} between {t0} and {t1} s, more than max_marker_movement {}", trial.marker_names[k], (hi - lo) / scale, trial.units, setup.max_marker_movement),
+                        format!(
+                            "marker '{}' of {file} moves {} {} along axis {a} between {t0} and {t1} s, more than max_marker_movement {}",
+                            trial.marker_names[k],
+                            (hi - lo) / unit,
+                            trial.units,
+                            setup.max_marker_movement
+                        ),
                     ));
                 }
             }
         }
     }
-    let mut notes = Vec::new();
+    Ok(StaticTrial { t0, target, pose })
+}
+
+/// Deletes the model markers the trial lacks (`deleteUnusedMarkers`); a note if any.
+fn delete_unused_markers(model: &mut Model, trial: &MarkerTrajectories, notes: &mut Vec<String>) {
     let before = model.markers.len();
     model.markers.retain(|m| trial.marker_index(&m.name).is_some());
     if model.markers.len() < before {
-        notes.push(format!("{} model markers that {file} does not have were deleted (as OpenSim's MarkerPlacer does)", before - model.markers.len()));
+        notes.push(format!(
+            "{} model markers that {} does not have were deleted (as OpenSim's MarkerPlacer does)",
+            before - model.markers.len(),
+            trial.path.display()
+        ));
     }
-    let tree = Tree::new(model);
+}
+
+fn goals(
+    model: &Model,
+    tree: &Tree,
+    setup: &MarkerPlacerSetup,
+    setup_file: &Path,
+    trial: &MarkerTrajectories,
+    st: &StaticTrial,
+) -> Result<Vec<Goal>, ScaleError> {
+    let at = |line: u32, element: &str, message: String| ScaleError::Setup { path: setup_file.to_path_buf(), line, element: element.to_string(), message };
     let weights: HashMap<&str, f64> = setup
         .tasks
         .iter()
@@ -140,12 +168,12 @@ pub fn place_markers(
             name: name.clone(),
             node: tree.node_of(mk.body),
             station_m: mk.location_m,
-            target_in_ground_m: target[k],
+            target_in_ground_m: st.target[k],
             weight: weights.get(name.as_str()).copied().unwrap_or(1.0),
         }));
     }
     if goals.is_empty() {
-        return Err(at(setup.line, "<MarkerPlacer>", format!("no marker of {file} is a marker of model '{}'", model.name)));
+        return Err(at(setup.line, "<MarkerPlacer>", format!("no marker of {} is a marker of model '{}'", trial.path.display(), model.name)));
     }
     for t in &setup.tasks {
         let IkTask::Coordinate { name, apply: true, weight, target, line } = t else { continue };
@@ -158,30 +186,90 @@ pub fn place_markers(
         };
         goals.push(Goal::Coordinate(CoordinateGoal { name: name.clone(), coordinate: c, target: value, weight: *weight }));
     }
-    let mut problem = IkProblem::new(model, &tree, goals, IkOptions { accuracy: options.accuracy, max_iterations: 1000, ..Default::default() })
-        .map_err(|e| at(setup.line, "<MarkerPlacer>", e.to_string()))?;
+    Ok(goals)
+}
+
+fn move_markers(
+    model: &mut Model,
+    fixed: &HashMap<String, bool>,
+    trial: &MarkerTrajectories,
+    st: &StaticTrial,
+    poses: &[Transform],
+    tree: &Tree,
+    notes: &mut Vec<String>,
+) {
+    for m in model.markers.iter_mut() {
+        if fixed.get(&m.name).copied().unwrap_or(false) {
+            continue;
+        }
+        let k = trial.marker_index(&m.name).expect("kept markers are in the trial");
+        if st.pose[k].iter().any(|v| v.is_nan()) {
+            notes.push(format!("marker '{}' has no position in {} in the time range: not moved", m.name, trial.path.display()));
+            continue;
+        }
+        m.location_m = poses[tree.node_of(m.body).idx()].apply_inverse(&st.pose[k]);
+    }
+}
+
+/// Runs the MarkerPlacer on `model` (already scaled); `fixed` gives each marker's `fixed` flag.
+pub fn place_markers(
+    model: &mut Model,
+    fixed: &HashMap<String, bool>,
+    setup: &MarkerPlacerSetup,
+    setup_file: &Path,
+    trial: &MarkerTrajectories,
+    options: &PlacerOptions,
+) -> Result<Placement, ScaleError> {
+    let at = |message: String| ScaleError::Setup { path: setup_file.to_path_buf(), line: setup.line, element: "<MarkerPlacer>".into(), message };
+    let st = static_trial(setup, setup_file, trial)?;
+    let mut notes = Vec::new();
+    delete_unused_markers(model, trial, &mut notes);
+    let tree = Tree::new(model);
+    let goals = goals(model, &tree, setup, setup_file, trial, &st)?;
+    let mut problem =
+        IkProblem::new(model, &tree, goals, IkOptions { accuracy: options.accuracy, max_iterations: options.max_iterations, ..Default::default() })
+            .map_err(|e| at(e.to_string()))?;
     let mut q = model.default_q();
-    let report = problem.solve(&mut q).map_err(|e| at(setup.line, "<MarkerPlacer>", format!("static pose at t = {t0} s: {e}")))?;
+    let report = problem.solve(&mut q).map_err(|e| at(format!("static pose at t = {} s: {e}", st.t0)))?;
     let marker_squared_errors = problem
         .goals()
         .iter()
         .enumerate()
         .filter_map(|(i, g)| g.as_marker().and_then(|m| problem.marker_squared_error(i).map(|e| (m.name.clone(), e))))
         .collect();
-    let poses: Vec<_> = problem.kinematics().node_pose.clone();
+    let poses: Vec<Transform> = problem.kinematics().node_pose.clone();
     drop(problem);
-    for m in model.markers.iter_mut() {
-        if fixed.get(&m.name).copied().unwrap_or(false) {
-            continue;
-        }
-        let k = trial.marker_index(&m.name).expect("kept markers are in the trial");
-        if pose[k].iter().any(|v| v.is_nan()) {
-            notes.push(format!("marker '{}' has no position in {file} between {t0} and {t1} s: not moved", m.name));
-            continue;
-        }
-        m.location_m = poses[tree.node_of(m.body).idx()].apply_inverse(&pose[k]);
+    move_markers(model, fixed, trial, &st, &poses, &tree, &mut notes);
+    Ok(Placement { q, time_s: st.t0, cost: report.cost, marker_squared_errors, iterations: report.iterations, converged: report.converged, notes })
+}
+
+/// The placer's steps with a given static pose `q` instead of its IK (for checking the marker
+/// moves against another solver's pose): markers the trial lacks deleted, non-fixed markers
+/// moved; returns the IK objective at `q` (Simbody's assembler goal, see [`crate::ik`]).
+pub fn place_markers_at_pose(
+    model: &mut Model,
+    fixed: &HashMap<String, bool>,
+    setup: &MarkerPlacerSetup,
+    setup_file: &Path,
+    trial: &MarkerTrajectories,
+    q: &[f64],
+) -> Result<f64, ScaleError> {
+    let at = |message: String| ScaleError::Setup { path: setup_file.to_path_buf(), line: setup.line, element: "<MarkerPlacer>".into(), message };
+    let st = static_trial(setup, setup_file, trial)?;
+    let mut notes = Vec::new();
+    delete_unused_markers(model, trial, &mut notes);
+    let tree = Tree::new(model);
+    let goals = goals(model, &tree, setup, setup_file, trial, &st)?;
+    let mut problem = IkProblem::new(model, &tree, goals, IkOptions { max_iterations: 0, ..Default::default() }).map_err(|e| at(e.to_string()))?;
+    let mut qq = q.to_vec();
+    let report = problem.solve(&mut qq).map_err(|e| at(e.to_string()))?;
+    if qq.iter().zip(q).any(|(a, b)| a != b) {
+        return Err(at("the given pose is outside a coordinate's range or violates a coupler constraint".into()));
     }
-    Ok(Placement { q, time_s: t0, marker_squared_errors, iterations: report.iterations, converged: report.converged, notes })
+    let poses: Vec<Transform> = problem.kinematics().node_pose.clone();
+    drop(problem);
+    move_markers(model, fixed, trial, &st, &poses, &tree, &mut notes);
+    Ok(report.cost)
 }
 
 /// The static pose as OpenSim's placer writes it (`output_motion_file`): one row at the pose's
@@ -202,7 +290,8 @@ pub fn write_static_motion(model: &Model, placement: &Placement, w: &mut dyn std
 
 /// A `<MarkerSet>` document of the model's markers (`output_marker_file`).
 pub fn marker_set_xml(model: &Model, fixed: &HashMap<String, bool>) -> String {
-    let mut out = String::from("<?xml version=\"1.0\" encoding=\"UTF-8\" ?>\n<OpenSimDocument Version=\"40600\">\n\t<MarkerSet name=\"markerset\">\n\t\t<objects>\n");
+    let mut out =
+        String::from("<?xml version=\"1.0\" encoding=\"UTF-8\" ?>\n<OpenSimDocument Version=\"40600\">\n\t<MarkerSet name=\"markerset\">\n\t\t<objects>\n");
     for m in &model.markers {
         let frame = if m.body.0 == 0 { "/ground".to_string() } else { format!("/bodyset/{}", model.bodies[m.body.idx()].name) };
         out.push_str(&format!(
