@@ -36,7 +36,7 @@ pub fn run(a: Args) -> Result<()> {
 
 /// Runs a parsed ScaleTool setup and prints what it wrote (also used by `run-tool`).
 pub fn run_setup(s: &ScaleSetup, out: Option<PathBuf>, model: Option<PathBuf>, strict: bool) -> Result<()> {
-    let outcome = run_scale_tool(s, &ScaleRunOptions { model_file: model, out_dir: out, write: true, strict })?;
+    let outcome = run_scale_tool(s, &ScaleRunOptions { model_file: model, out_dir: out, write: true, strict, ..Default::default() })?;
     for n in &outcome.notes {
         eprintln!("note: {n}");
     }
@@ -49,6 +49,18 @@ pub fn run_setup(s: &ScaleSetup, out: Option<PathBuf>, model: Option<PathBuf>, s
         if r.mass_factor != 1.0 {
             eprintln!("masses scaled by {:.6} to the subject mass {} kg", r.mass_factor, s.subject_mass_kg);
         }
+    }
+    if let Some((_, _, p)) = &outcome.placed {
+        let n = p.marker_squared_errors.len().max(1) as f64;
+        let rms = (p.marker_squared_errors.iter().map(|e| e.1).sum::<f64>() / n).sqrt();
+        let (worst, max) = p.marker_squared_errors.iter().fold(("", 0.0f64), |a, e| if e.1 > a.1 { (e.0.as_str(), e.1) } else { a });
+        eprintln!(
+            "static pose at t = {} s: marker error RMS {rms:.6} m, max {:.6} m ({worst}); IK {} iterations{}",
+            p.time_s,
+            max.sqrt(),
+            p.iterations,
+            if p.converged { "" } else { ", NOT converged" }
+        );
     }
     for w in &outcome.written {
         println!("wrote {}", w.display());
