@@ -23,6 +23,7 @@
 //!   at the default pose after and before scaling (if `L0 > 0`); a `RigidTendonMuscle` keeps
 //!   its lengths (4.6's `Muscle` has no post-scale); PathSpring and Ligament resting lengths
 //!   the same way.
+//!
 //! The default pose is the coordinates' default values (4.6 assembles it; sinew requires the
 //! default pose to satisfy the model's constraints and says so otherwise).
 
@@ -484,11 +485,9 @@ pub fn scale_model(model: &mut Model, factors: &ScaleFactors, preserve_mass_dist
         }
         let k = l1 / l0;
         match &mut model.forces[i].kind {
-            ForceKind::Muscle { params, .. } => {
-                if !matches!(params.law, MuscleLaw::RigidTendon(_)) {
-                    params.optimal_fiber_length_m *= k;
-                    params.tendon_slack_length_m *= k;
-                }
+            ForceKind::Muscle { params, .. } if !matches!(params.law, MuscleLaw::RigidTendon(_)) => {
+                params.optimal_fiber_length_m *= k;
+                params.tendon_slack_length_m *= k;
             }
             ForceKind::PathSpring { resting_length_m, .. } => *resting_length_m *= k,
             ForceKind::Ligament { params, .. } => params.resting_length_m *= k,

@@ -24,6 +24,7 @@
 //! - the `MarkerSet`: marker `location`s and frames; if markers were added, removed or
 //!   reordered, the set's objects are rewritten in the model's order (markers already in the
 //!   document keep their text, new ones get `socket_parent_frame`, `location` and `fixed`).
+//!
 //! Anything else that differs between the model and the document is not detected: the
 //! function is for edits of the kinds above. A change the document cannot hold (a value on an
 //! offset frame fixed to another offset frame, a missing element) is an error naming the line.
