@@ -5,8 +5,10 @@
 //! As 4.6 does:
 //! - with at least one applied `IKMarkerTask`, only the markers of applied tasks are tracked (with
 //!   their weights); with none, every marker of the trial, weight 1;
-//! - trial markers the model lacks are ignored (sinew adds a warning naming file and marker), as
-//!   are tasks naming markers absent from the trial (warning naming setup line and file);
+//! - trial markers the model lacks are ignored (sinew adds a warning naming file and markers), as
+//!   are tasks naming markers absent from the trial (warning naming setup, lines and file);
+//! - a frame in which no tracked marker is observed keeps the previous pose (warning; in 4.6
+//!   Simbody's goal would divide 0 by a zero weight sum);
 //! - a marker missing (NaN) in a frame is dropped from that frame's goal, and its error is
 //!   reported as 0 (Simbody's `findCurrentMarkerErrorSquared`), while the RMS still divides by
 //!   the number of markers in use;
@@ -25,7 +27,7 @@ use sinew_model::io::table::Table;
 use sinew_model::io::trc::MarkerTrajectories;
 use sinew_model::math::data_spline::DataSpline;
 use sinew_model::math::spatial::Vec3;
-use sinew_model::{CoordId, Model, MotionType};
+use sinew_model::{Model, MotionType};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
@@ -36,7 +38,8 @@ pub struct IkSettings {
     pub tasks: Vec<IkTask>,
     /// `accuracy`.
     pub accuracy: f64,
-    /// `constraint_weight`.
+    /// `constraint_weight` as read; the tool enforces the constraints whatever its value, as 4.6's
+    /// results do (see `run_inverse_kinematics`).
     pub constraint_weight: f64,
     /// `time_range`, s.
     pub time_range_s: (f64, f64),
@@ -181,11 +184,11 @@ pub fn run_inverse_kinematics(
             _ => None,
         })
         .collect();
-    for (name, _, line) in &marker_tasks {
-        if markers.marker_index(name).is_none() {
-            warnings.push(format!("{setup}:{line}: IKMarkerTask '{name}' names a marker that {} does not have; ignored", file.display()));
-        }
+    let absent: Vec<String> = marker_tasks.iter().filter(|t| markers.marker_index(t.0).is_none()).map(|t| format!("'{}' (line {})", t.0, t.2)).collect();
+    if !absent.is_empty() {
+        warnings.push(format!("{setup}: IKMarkerTask(s) naming markers that {} does not have, ignored: {}", file.display(), absent.join(", ")));
     }
+    let mut not_in_model = Vec::new();
     let mut goals = Vec::new();
     let mut marker_cols = Vec::new();
     let mut marker_names = Vec::new();
@@ -199,7 +202,7 @@ pub fn run_inverse_kinematics(
             }
         };
         let Some(mk) = model.markers.iter().find(|m| &m.name == name) else {
-            warnings.push(format!("{}: marker '{name}' is not a marker of the model; ignored", file.display()));
+            not_in_model.push(format!("'{name}'"));
             continue;
         };
         goals.push(Goal::Marker(MarkerGoal {
@@ -212,6 +215,9 @@ pub fn run_inverse_kinematics(
         marker_cols.push(col);
         marker_names.push(name.clone());
     }
+    if !not_in_model.is_empty() {
+        warnings.push(format!("{}: marker(s) the model does not have, ignored: {}", file.display(), not_in_model.join(", ")));
+    }
     if goals.is_empty() {
         return Err(IkToolError::NoMarkersInCommon { file });
     }
@@ -219,7 +225,6 @@ pub fn run_inverse_kinematics(
     // Coordinate tasks.
     let mut q0 = model.default_q();
     let mut coord_targets = Vec::new();
-    let mut hard_locks: Vec<CoordId> = Vec::new();
     for t in &settings.tasks {
         let IkTask::Coordinate { name, apply: true, weight, value, line } = t else { continue };
         let Some(cid) = model.coord_id(name) else {
@@ -239,7 +244,6 @@ pub fn run_inverse_kinematics(
             }
         };
         if c.locked {
-            hard_locks.push(cid);
             continue;
         }
         if c.free_to_satisfy_constraints {
@@ -248,8 +252,15 @@ pub fn run_inverse_kinematics(
         coord_targets.push((goals.len(), target));
         goals.push(Goal::Coordinate(CoordinateGoal { name: name.clone(), coordinate: cid, target: 0.0, weight: *weight }));
     }
-    let _ = &hard_locks; // Locked coordinates are held exactly in every mode (see the solver).
-    let options = IkOptions { accuracy: settings.accuracy, max_iterations: 500, constraint_weight: settings.constraint_weight };
+    // Locked coordinates are held exactly whether or not a task names them (4.6 lockQ's those with
+    // a task; the others stay at their default through the lock constraint, which 4.6's solution
+    // satisfies exactly: leg39's locked pelvis_tilt is 0 in every frame).
+    // 4.6 quirk: a finite constraint_weight does not soften the constraints in what the tool writes:
+    // leg39's setup has constraint_weight 20, yet 4.6's motion satisfies its five
+    // CoordinateCouplerConstraints to 1e-11 (a weight-20 penalty would leave errors near 2e-5).
+    // So the tool always enforces them; `IkOptions::constraint_weight` keeps the penalty form for
+    // library users.
+    let options = IkOptions { accuracy: settings.accuracy, max_iterations: 500, constraint_weight: f64::INFINITY };
     let mut problem = IkProblem::new(model, &tree, goals, options).map_err(|source| IkToolError::Solver { file: file.clone(), source })?;
     // Frames.
     let (t_first, t_last) = (markers.time_s[0], *markers.time_s.last().unwrap());
@@ -270,7 +281,7 @@ pub fn run_inverse_kinematics(
         marker_locations_m: Vec::new(),
         warnings,
     };
-    let mut unconverged = Vec::new();
+    let (mut unconverged, mut blind) = (Vec::new(), Vec::new());
     for row in i0..=i1 {
         let t = markers.time_s[row];
         for (g, &col) in problem.goals_mut()[..nm].iter_mut().zip(&marker_cols) {
@@ -283,6 +294,9 @@ pub fn run_inverse_kinematics(
                 CoordTarget::Spline(s) => s.eval(t, 0),
             };
             problem.goals_mut()[*gi].as_coordinate_mut().expect("coordinate goal").target = v;
+        }
+        if problem.active_marker_count() == 0 {
+            blind.push(t);
         }
         let rep = problem.solve(&mut q0).map_err(|source| IkToolError::Frame { file: file.clone(), frame: row, time_s: t, source })?;
         if !rep.converged {
@@ -307,6 +321,14 @@ pub fn run_inverse_kinematics(
         }
         run.time_s.push(t);
         run.q.push(q0.clone());
+    }
+    if !blind.is_empty() {
+        run.warnings.push(format!(
+            "{}: {} frame(s) with no tracked marker observed keep the previous frame's pose (first at t = {} s)",
+            file.display(),
+            blind.len(),
+            blind[0]
+        ));
     }
     if !unconverged.is_empty() {
         run.warnings.push(format!(
