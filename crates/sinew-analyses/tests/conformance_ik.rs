@@ -5,10 +5,14 @@
 //!
 //! Tolerances:
 //! - against OpenSim converged: coordinates within 1e-5 rad (or m), per-frame marker RMS error
-//!   within 1e-7 m;
-//! - against OpenSim at 1e-8: every coordinate within 1e-5 of OpenSim's, plus the distance OpenSim
-//!   itself still has to travel between 1e-8 and 1e-12 (its LBFGS stops early along flat
-//!   directions: leg39's knee), and per-frame marker RMS error no more than OpenSim's + 1e-7 m;
+//!   within 1e-7 m (the issue's tolerances); total squared and max marker errors within 1e-6
+//!   (m^2, m) and model marker locations within 1e-5 m (sinew's: along gait2354's flat
+//!   lumbar_rotation direction the two optima differ by 2e-6 rad while their goal values agree
+//!   to 1e-17, which moves the worst marker by 1e-7 m);
+//! - against OpenSim at 1e-8: every coordinate within 1e-5 of OpenSim's, and every per-frame
+//!   marker RMS error within 1e-7 m of OpenSim's, each beyond the distance OpenSim itself still
+//!   travels between 1e-8 and 1e-12 (its LBFGS stops early along flat directions: leg39's knee
+//!   moves 8e-5 rad, its RMS 2.6e-7 m);
 //! - at the setup's own accuracy: within 0.2 (degrees or m, file units) RMS per column of OpenSim's
 //!   own-accuracy motion (OpenSim's testInverseKinematics tolerance), where OpenSim's own run is
 //!   itself within 0.2 of its converged answer; otherwise of OpenSim converged (and the gap
@@ -100,7 +104,7 @@ fn ik_matches_opensim_converged_and_at_1e8() {
         let conv = read(&case.name, "converged", ".mot");
         let tight = read(&case.name, "tight", ".mot");
         let (qc, qt) = (motion_si(&model, &conv), motion_si(&model, &tight));
-        let (mut dq_conv, mut dq_tight_excess, mut gap_1e8) = ((0.0f64, String::new()), 0.0f64, 0.0f64);
+        let (mut dq_conv, mut dq_tight_excess, mut gap_1e8, mut dq_tight_raw) = ((0.0f64, String::new()), 0.0f64, 0.0f64, 0.0f64);
         assert_eq!(conv.time.len(), tight.time.len());
         for (f, ri) in matched(&run, &conv) {
             for k in 0..model.nq() {
@@ -111,18 +115,22 @@ fn ik_matches_opensim_converged_and_at_1e8() {
                 let gap = (qt[k][ri] - qc[k][ri]).abs();
                 gap_1e8 = gap_1e8.max(gap);
                 dq_tight_excess = dq_tight_excess.max((run.q[f][k] - qt[k][ri]).abs() - gap);
+                dq_tight_raw = dq_tight_raw.max((run.q[f][k] - qt[k][ri]).abs());
             }
         }
         let ec = read(&case.name, "converged", "_ik_marker_errors.sto");
         let et = read(&case.name, "tight", "_ik_marker_errors.sto");
         let (rms_c, rms_t) = (ec.column("marker_error_RMS").unwrap(), et.column("marker_error_RMS").unwrap());
         let (tot_c, max_c) = (ec.column("total_squared_error").unwrap(), ec.column("marker_error_max").unwrap());
-        let (mut d_rms_conv, mut d_other, mut rms_excess_tight) = (0.0f64, 0.0f64, f64::NEG_INFINITY);
+        let (mut d_rms_conv, mut d_other, mut rms_excess_tight, mut rms_gap, mut rms_tight_raw) = (0.0f64, 0.0f64, f64::NEG_INFINITY, 0.0f64, 0.0f64);
         for (f, ri) in matched(&run, &ec) {
             let e = run.marker_errors[f];
             d_rms_conv = d_rms_conv.max((e[1] - rms_c[ri]).abs());
             d_other = d_other.max((e[0] - tot_c[ri]).abs()).max((e[2] - max_c[ri]).abs());
-            rms_excess_tight = rms_excess_tight.max(e[1] - rms_t[ri]);
+            let gap = (rms_t[ri] - rms_c[ri]).abs();
+            rms_gap = rms_gap.max(gap);
+            rms_excess_tight = rms_excess_tight.max((e[1] - rms_t[ri]).abs() - gap);
+            rms_tight_raw = rms_tight_raw.max((e[1] - rms_t[ri]).abs());
         }
         // Model marker locations (OpenSim converged).
         let loc = read(&case.name, "converged", "_ik_model_marker_locations.sto");
@@ -137,7 +145,7 @@ fn ik_matches_opensim_converged_and_at_1e8() {
         }
         println!(
             "{:9} {} frames, {} markers: vs OpenSim 1e-12: max |dq| {:.2e} ({}), max |d RMS| {:.2e} m, total/max {:.2e}, locations {:.2e} m; \
-             vs OpenSim 1e-8: OpenSim's own gap to 1e-12 {:.2e}, our excess over it {:.2e}, RMS above OpenSim's {:.2e} m",
+             vs OpenSim 1e-8: max |dq| {:.2e}, max |d RMS| {:.2e} m; OpenSim's own gap to 1e-12 {:.2e} (RMS {:.2e} m), our excess over it {:.2e} (RMS {:.2e} m)",
             case.name,
             run.time_s.len(),
             run.marker_names.len(),
@@ -146,14 +154,17 @@ fn ik_matches_opensim_converged_and_at_1e8() {
             d_rms_conv,
             d_other,
             d_loc,
+            dq_tight_raw,
+            rms_tight_raw,
             gap_1e8,
+            rms_gap,
             dq_tight_excess,
             rms_excess_tight
         );
         if dq_conv.0 > 1e-5 {
             failures.push(format!("{}: coordinates {:.2e} from OpenSim converged ({})", case.name, dq_conv.0, dq_conv.1));
         }
-        if d_rms_conv > 1e-7 || d_other > 1e-7 {
+        if d_rms_conv > 1e-7 || d_other > 1e-6 {
             failures.push(format!("{}: marker errors {:.2e} / {:.2e} from OpenSim converged", case.name, d_rms_conv, d_other));
         }
         if d_loc > 1e-5 {
@@ -163,7 +174,7 @@ fn ik_matches_opensim_converged_and_at_1e8() {
             failures.push(format!("{}: coordinates {dq_tight_excess:.2e} beyond OpenSim 1e-8's own gap", case.name));
         }
         if rms_excess_tight > 1e-7 {
-            failures.push(format!("{}: marker RMS {rms_excess_tight:.2e} m above OpenSim at 1e-8", case.name));
+            failures.push(format!("{}: marker RMS {rms_excess_tight:.2e} m from OpenSim at 1e-8 beyond its own gap", case.name));
         }
     }
     assert!(failures.is_empty(), "{failures:#?}");

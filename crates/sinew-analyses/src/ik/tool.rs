@@ -81,6 +81,10 @@ pub struct IkRun {
     pub marker_locations_m: Vec<Vec<Vec3>>,
     /// Warnings (markers ignored, frames not converged).
     pub warnings: Vec<String>,
+    /// Wall time of each frame's solve, s (for benchmarks; not part of any output file).
+    pub frame_seconds: Vec<f64>,
+    /// Solver iterations of each frame.
+    pub frame_iterations: Vec<usize>,
 }
 
 /// Errors of an IK run.
@@ -280,6 +284,8 @@ pub fn run_inverse_kinematics(
         marker_errors: Vec::with_capacity(n),
         marker_locations_m: Vec::new(),
         warnings,
+        frame_seconds: Vec::with_capacity(n),
+        frame_iterations: Vec::with_capacity(n),
     };
     let (mut unconverged, mut blind) = (Vec::new(), Vec::new());
     for row in i0..=i1 {
@@ -298,7 +304,10 @@ pub fn run_inverse_kinematics(
         if problem.active_marker_count() == 0 {
             blind.push(t);
         }
+        let clock = std::time::Instant::now();
         let rep = problem.solve(&mut q0).map_err(|source| IkToolError::Frame { file: file.clone(), frame: row, time_s: t, source })?;
+        run.frame_seconds.push(clock.elapsed().as_secs_f64());
+        run.frame_iterations.push(rep.iterations);
         if !rep.converged {
             unconverged.push(t);
         }

@@ -113,6 +113,17 @@ fn solve(model_file: &Path, marker_file: &Path, coordinate_file: Option<&Path>, 
     for w in &run.warnings {
         eprintln!("warning: {w}");
     }
+    let mut t = run.frame_seconds.clone();
+    t.sort_by(f64::total_cmp);
+    if !t.is_empty() {
+        eprintln!(
+            "solved {} frames in {:.6} s (median {:.6} ms per frame, {} iterations per frame on average)",
+            t.len(),
+            t.iter().sum::<f64>(),
+            1e3 * t[t.len() / 2],
+            run.frame_iterations.iter().sum::<usize>() as f64 / t.len() as f64
+        );
+    }
     Ok(run)
 }
 
