@@ -88,7 +88,7 @@ fn set_targets(p: &mut IkProblem, tree: &Tree, q: &[f64]) {
 fn recover(rel: &str) {
     let m = model(rel);
     let tree = Tree::new(&m);
-    let mut p = IkProblem::new(&m, &tree, marker_goals(&m, &tree), IkOptions { accuracy: 1e-10, max_iterations: 500 }).unwrap();
+    let mut p = IkProblem::new(&m, &tree, marker_goals(&m, &tree), IkOptions { accuracy: 1e-10, max_iterations: 500, ..IkOptions::default() }).unwrap();
     let truth = pose(&m, &mut p, 0.3);
     set_targets(&mut p, &tree, &truth);
     let mut q = m.default_q();
@@ -128,7 +128,7 @@ fn clamped_coordinates_stay_in_range() {
     // A strong coordinate goal beyond the range pulls the knee to its bound, not past it.
     let hi = m.coordinates[k].range[1];
     goals.push(Goal::Coordinate(CoordinateGoal { name: "clamped".into(), coordinate: cid, target: hi + 1.0, weight: 1e3 }));
-    let mut p = IkProblem::new(&m, &tree, goals, IkOptions { accuracy: 1e-9, max_iterations: 500 }).unwrap();
+    let mut p = IkProblem::new(&m, &tree, goals, IkOptions { accuracy: 1e-9, max_iterations: 500, ..IkOptions::default() }).unwrap();
     let truth = pose(&m, &mut p, 0.2);
     set_targets(&mut p, &tree, &truth);
     let mut q = m.default_q();
@@ -158,7 +158,7 @@ fn orientation_goals_recover_pose() {
             })
         })
         .collect();
-    let mut p = IkProblem::new(&m, &tree, goals, IkOptions { accuracy: 1e-10, max_iterations: 500 }).unwrap();
+    let mut p = IkProblem::new(&m, &tree, goals, IkOptions { accuracy: 1e-10, max_iterations: 500, ..IkOptions::default() }).unwrap();
     let truth = pose(&m, &mut p, 0.15);
     set_targets(&mut p, &tree, &truth);
     let mut q = m.default_q();
@@ -190,4 +190,33 @@ fn frame_solve_does_not_allocate() {
     let after = allocations();
     assert!(rep.converged);
     assert_eq!(after - before, 0, "a frame's solve allocated");
+}
+
+#[test]
+fn finite_constraint_weight_penalises_couplers() {
+    // Leg39's couplers, with targets off the constraint manifold (a pose with a dependent moved).
+    let m = model("Models/Leg39/leg39.osim");
+    let tree = Tree::new(&m);
+    let mut hard = IkProblem::new(&m, &tree, marker_goals(&m, &tree), IkOptions { accuracy: 1e-10, ..IkOptions::default() }).unwrap();
+    let mut truth = pose(&m, &mut hard, 0.2);
+    let dep = m.coordinates.iter().position(|c| c.dependent).expect("leg39 has coupler dependents");
+    truth[dep] += 0.01;
+    set_targets(&mut hard, &tree, &truth);
+    let mut q_hard = m.default_q();
+    hard.solve(&mut q_hard).unwrap();
+    let mut errs = Vec::new();
+    for w in [20.0, 1e6] {
+        let mut soft = IkProblem::new(&m, &tree, marker_goals(&m, &tree), IkOptions { accuracy: 1e-12, constraint_weight: w, ..IkOptions::default() }).unwrap();
+        set_targets(&mut soft, &tree, &truth);
+        let mut q = m.default_q();
+        soft.solve(&mut q).unwrap();
+        let mut q_proj = q.clone();
+        hard.apply_couplers(&mut q_proj);
+        let violation = (q[dep] - q_proj[dep]).abs();
+        let to_hard = q.iter().zip(&q_hard).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+        println!("constraint weight {w:e}: coupler violation {violation:e}, distance to the enforced solution {to_hard:e}");
+        errs.push((violation, to_hard));
+    }
+    assert!(errs[0].0 > 1e-6, "a weight of 20 leaves the coupler violated");
+    assert!(errs[1].0 < 1e-8 && errs[1].1 < 1e-6, "a huge weight approaches the enforced solution");
 }

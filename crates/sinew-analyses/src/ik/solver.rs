@@ -17,7 +17,8 @@ pub struct IkOptions {
     /// OpenSim's `constraint_weight`: `Infinity` enforces the model constraints exactly (coupler
     /// dependents eliminated); a finite weight `w` adds Simbody's penalty goal
     /// `w |qerr|^2 / 2` instead, with `qerr = scale f(q_indep) - q_dep` per coupler and the
-    /// dependents solved for as free coordinates.
+    /// dependents solved for as free coordinates (weights far above ~1e6 make that problem
+    /// ill-conditioned; use `Infinity` to enforce).
     pub constraint_weight: f64,
 }
 
@@ -64,6 +65,9 @@ pub struct IkProblem<'m> {
     chains: Vec<Vec<usize>>,
     /// First residual row of each goal.
     row0: Vec<usize>,
+    /// Residual row blocks (first row, row count, z columns the rows can depend on): one per
+    /// goal, then one per penalised coupler. `H = J^T J` and `g = J^T r` are summed over them.
+    blocks: Vec<(usize, usize, Vec<usize>)>,
     kin: KinematicsData,
     r: DVector<f64>,
     j_full: DMatrix<f64>,
@@ -75,6 +79,16 @@ pub struct IkProblem<'m> {
     a: DMatrix<f64>,
     b: DVector<f64>,
     idx: Vec<usize>,
+    /// Secant estimate of the second-order term `sum r_i grad^2 r_i` (NL2SOL's structured
+    /// update), kept across frames: with marker residuals of centimetres Gauss-Newton alone
+    /// converges only linearly (step ratio near 0.5 on Hamner running).
+    sec: DMatrix<f64>,
+    j_prev: DMatrix<f64>,
+    g_prev: DVector<f64>,
+    s_step: DVector<f64>,
+    y_vec: DVector<f64>,
+    y_sharp: DVector<f64>,
+    tmp: DVector<f64>,
     z: Vec<f64>,
     z_trial: Vec<f64>,
     q_trial: Vec<f64>,
@@ -177,6 +191,35 @@ impl<'m> IkProblem<'m> {
         let soft_row0 = nrows;
         nrows += soft.len();
         let nz = free.len();
+        // z columns each coordinate can depend on (free: itself; eliminated dependents: those of
+        // their independents; held: none).
+        let mut zdeps: Vec<Vec<usize>> = vec![Vec::new(); nq];
+        for (zi, &k) in free.iter().enumerate() {
+            zdeps[k].push(zi);
+        }
+        for c in &couplers {
+            let mut d: Vec<usize> = c.independent.iter().flat_map(|&i| zdeps[i].clone()).collect();
+            d.sort_unstable();
+            d.dedup();
+            zdeps[c.dependent] = d;
+        }
+        let union = |coords: &mut dyn Iterator<Item = usize>| -> Vec<usize> {
+            let mut d: Vec<usize> = coords.flat_map(|k| zdeps[k].iter().copied()).collect();
+            d.sort_unstable();
+            d.dedup();
+            d
+        };
+        let mut blocks = Vec::with_capacity(goals.len() + soft.len());
+        for (gi, goal) in goals.iter().enumerate() {
+            let cols = match goal {
+                Goal::Coordinate(c) => union(&mut std::iter::once(c.coordinate.idx())),
+                _ => union(&mut chains[gi].iter().copied()),
+            };
+            blocks.push((row0[gi], goal.rows(), cols));
+        }
+        for (i, c) in soft.iter().enumerate() {
+            blocks.push((soft_row0 + i, 1, union(&mut c.independent.iter().copied().chain(std::iter::once(c.dependent)))));
+        }
         let max_args = couplers.iter().chain(&soft).map(|c| c.independent.len()).max().unwrap_or(0);
         let mut dq_dz = DMatrix::zeros(nq, nz);
         for (zi, &k) in free.iter().enumerate() {
@@ -194,6 +237,7 @@ impl<'m> IkProblem<'m> {
             soft_row0,
             chains,
             row0,
+            blocks,
             kin: KinematicsData::new(tree),
             r: DVector::zeros(nrows),
             j_full: DMatrix::zeros(nrows, nq),
@@ -204,6 +248,13 @@ impl<'m> IkProblem<'m> {
             a: DMatrix::zeros(nz, nz),
             b: DVector::zeros(nz),
             idx: Vec::with_capacity(nz),
+            sec: DMatrix::zeros(nz, nz),
+            j_prev: DMatrix::zeros(nrows, nz),
+            g_prev: DVector::zeros(nz),
+            s_step: DVector::zeros(nz),
+            y_vec: DVector::zeros(nz),
+            y_sharp: DVector::zeros(nz),
+            tmp: DVector::zeros(nz),
             z: vec![0.0; nz],
             z_trial: vec![0.0; nz],
             q_trial: vec![0.0; nq],
@@ -376,6 +427,71 @@ impl<'m> IkProblem<'m> {
         0.5 * self.r.norm_squared()
     }
 
+    /// NL2SOL's structured secant update of `sec` after an accepted step `s_step` (Dennis, Gay
+    /// and Welsch 1981): `y = g - g_prev`, `y# = g - J_prev^T r`, sized by
+    /// `min(1, |s.y#| / s.S s)`, then the symmetric rank-two correction making `(S + dS) s = y#`.
+    fn secant_update(&mut self) {
+        self.y_vec.copy_from(&self.g);
+        self.y_vec -= &self.g_prev;
+        self.y_sharp.gemv_tr(-1.0, &self.j_prev, &self.r, 0.0);
+        self.y_sharp += &self.g;
+        let ys = self.y_vec.dot(&self.s_step);
+        if !(ys > 1e-14 * self.y_vec.norm() * self.s_step.norm()) {
+            return;
+        }
+        self.tmp.gemv(1.0, &self.sec, &self.s_step, 0.0);
+        let s_s_s = self.s_step.dot(&self.tmp);
+        if s_s_s > 0.0 {
+            let tau = (self.s_step.dot(&self.y_sharp).abs() / s_s_s).min(1.0);
+            self.sec *= tau;
+            self.tmp *= tau;
+        }
+        // tmp <- w = y# - S s
+        self.tmp.neg_mut();
+        self.tmp += &self.y_sharp;
+        let ws = self.tmp.dot(&self.s_step);
+        let nz = self.free.len();
+        for a in 0..nz {
+            for b in 0..nz {
+                self.sec[(a, b)] += (self.tmp[a] * self.y_vec[b] + self.y_vec[a] * self.tmp[b]) / ys - ws * self.y_vec[a] * self.y_vec[b] / (ys * ys);
+            }
+        }
+        if self.sec.iter().any(|v| !v.is_finite()) {
+            self.sec.fill(0.0);
+        }
+    }
+
+    /// `h = J^T J` and `g = J^T r`, summed block by block over the columns each block touches
+    /// (a marker depends on the coordinates of its chain only).
+    fn normal_equations(&mut self) {
+        self.h.fill(0.0);
+        self.g.fill(0.0);
+        for (row0, rows, cols) in &self.blocks {
+            for row in *row0..*row0 + *rows {
+                let r = self.r[row];
+                if r == 0.0 && cols.iter().all(|&a| self.j[(row, a)] == 0.0) {
+                    continue;
+                }
+                for (ia, &a) in cols.iter().enumerate() {
+                    let ja = self.j[(row, a)];
+                    if ja == 0.0 {
+                        continue;
+                    }
+                    self.g[a] += ja * r;
+                    for &b in &cols[ia..] {
+                        self.h[(a, b)] += ja * self.j[(row, b)];
+                    }
+                }
+            }
+        }
+        let nz = self.free.len();
+        for a in 0..nz {
+            for b in a + 1..nz {
+                self.h[(b, a)] = self.h[(a, b)];
+            }
+        }
+    }
+
     /// Solves from `q` (coordinate order, rad or m; held coordinates keep their values) and
     /// leaves the solution in `q`. Does not allocate.
     pub fn solve(&mut self, q: &mut [f64]) -> Result<IkReport, IkError> {
@@ -401,10 +517,13 @@ impl<'m> IkProblem<'m> {
         let mut lambda = 1e-8;
         let mut converged = nz == 0;
         let mut it = 0;
+        let mut have_prev = false;
         while !converged && it < self.options.max_iterations {
             it += 1;
-            self.g.gemv_tr(1.0, &self.j, &self.r, 0.0);
-            self.h.gemm_tr(1.0, &self.j, &self.j, 0.0);
+            self.normal_equations();
+            if have_prev {
+                self.secant_update();
+            }
             // Active bounds: at a bound with the gradient pushing outward.
             self.idx.clear();
             let mut pg: f64 = 0.0;
@@ -423,17 +542,24 @@ impl<'m> IkProblem<'m> {
             }
             let mut accepted = false;
             let mut step: f64 = 0.0;
+            self.j_prev.copy_from(&self.j);
+            self.g_prev.copy_from(&self.g);
             while lambda < 1e12 {
                 let n = self.idx.len();
                 for (a, &ia) in self.idx.iter().enumerate() {
                     for (bb, &ib) in self.idx.iter().enumerate() {
-                        self.a[(a, bb)] = self.h[(ia, ib)];
+                        self.a[(a, bb)] = self.h[(ia, ib)] + self.sec[(ia, ib)];
                     }
                     self.a[(a, a)] += lambda * (self.h[(ia, ia)] + 1e-12);
                     self.b[a] = -self.g[ia];
                 }
                 if !cholesky_solve(&mut self.a, &mut self.b, n) {
-                    lambda = (lambda * 10.0).max(1e-6);
+                    if self.sec.iter().any(|v| *v != 0.0) {
+                        // The secant term made the model indefinite: back to Gauss-Newton.
+                        self.sec.fill(0.0);
+                    } else {
+                        lambda = (lambda * 10.0).max(1e-6);
+                    }
                     continue;
                 }
                 self.z_trial.copy_from_slice(&self.z);
@@ -450,6 +576,10 @@ impl<'m> IkProblem<'m> {
                 let trial = self.evaluate(&qt, true);
                 step = (0..nz).map(|zi| (self.z_trial[zi] - self.z[zi]).abs()).fold(0.0, f64::max);
                 if trial.is_finite() && trial <= cost {
+                    for zi in 0..nz {
+                        self.s_step[zi] = self.z_trial[zi] - self.z[zi];
+                    }
+                    have_prev = true;
                     q.copy_from_slice(&qt);
                     self.q_trial = qt;
                     std::mem::swap(&mut self.z, &mut self.z_trial);
