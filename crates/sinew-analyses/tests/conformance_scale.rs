@@ -46,8 +46,11 @@ fn cases() -> Vec<Case> {
         .collect()
 }
 
-/// Reference rows by kind: kind -> [(key, numbers, extra text fields)].
-fn reference(case: &str) -> HashMap<String, Vec<(String, Vec<f64>, Vec<String>)>> {
+/// A reference row: key, numbers, extra text fields.
+type Row = (String, Vec<f64>, Vec<String>);
+
+/// Reference rows by kind.
+fn reference(case: &str) -> HashMap<String, Vec<Row>> {
     let text = std::fs::read_to_string(data_dir().join(format!("{case}.tsv"))).unwrap_or_else(|e| panic!("{case}.tsv: {e}"));
     let mut out: HashMap<String, Vec<_>> = HashMap::new();
     for l in text.lines() {
