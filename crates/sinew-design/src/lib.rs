@@ -15,5 +15,6 @@ pub mod runner;
 pub mod search;
 pub mod spec;
 pub mod study;
+pub mod subject;
 
 pub use check::DeviceCx;

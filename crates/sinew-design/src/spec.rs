@@ -46,6 +46,9 @@ pub struct StudySpec {
     pub search: SearchSpec,
     /// The design a `best.toml` describes (its id and scores; not read by the study).
     pub best: Option<toml::Table>,
+    /// Subjects: the study runs once per subject on the model scaled to it (see `subject.rs`).
+    #[serde(default)]
+    pub subject: Vec<Spanned<crate::subject::SubjectSpec>>,
 }
 
 /// `[study]`.

@@ -119,6 +119,8 @@ pub struct Study {
     pub search: Search,
     /// The file text (for `best.toml` and reports).
     pub text: String,
+    /// The `[[subject]]` the model was scaled to, if the study has subjects.
+    pub subject: Option<String>,
 }
 
 fn parse_quadrant(q: &str) -> Option<Quadrant> {
@@ -159,8 +161,30 @@ impl Study {
         Study::from_toml_str_with(text, origin, Limits::default())
     }
 
-    /// [`Study::from_toml_str`] with explicit limits (the file's own `max_*` keys win).
+    /// [`Study::from_toml_str`] with explicit limits (the file's own `max_*` keys win). A study
+    /// with `[[subject]]`s is an error here: compile it with [`Study::load_subjects_with`].
     pub fn from_toml_str_with(text: &str, origin: &Path, limits: Limits) -> Result<Study, StudyError> {
+        Study::compile(text, origin, limits, None)
+    }
+
+    /// Reads a study file and compiles it once per `[[subject]]` (the model scaled to each, in
+    /// file order), or once if it has none.
+    pub fn load_subjects_with(file: &Path, limits: Limits) -> Result<Vec<Study>, StudyError> {
+        let text = std::fs::read_to_string(file)
+            .map_err(|e| StudyError { problems: vec![format!("{}: cannot read the study file: {}", file.display(), io_reason(&e))] })?;
+        Study::from_toml_str_subjects(&text, file, limits)
+    }
+
+    /// [`Study::load_subjects_with`] on TOML text.
+    pub fn from_toml_str_subjects(text: &str, origin: &Path, limits: Limits) -> Result<Vec<Study>, StudyError> {
+        let n = toml::from_str::<toml::Table>(text).ok().and_then(|t| t.get("subject").and_then(|s| s.as_array()).map(|a| a.len())).unwrap_or(0);
+        if n == 0 {
+            return Ok(vec![Study::compile(text, origin, limits, None)?]);
+        }
+        (0..n).map(|i| Study::compile(text, origin, limits, Some(i))).collect()
+    }
+
+    fn compile(text: &str, origin: &Path, limits: Limits, subject: Option<usize>) -> Result<Study, StudyError> {
         let file = origin;
         crate::device::read_kinds(text);
         let spec: StudySpec = toml::from_str(text).map_err(|e| {
@@ -181,6 +205,29 @@ impl Study {
                 return Err(StudyError { problems: cx.problems });
             }
         };
+        let mut subject_name = None;
+        match (subject, spec.subject.as_slice()) {
+            (None, []) => {}
+            (None, subs) => {
+                cx.at(&subs[0], format!("this study has {} [[subject]]s: compile it with Study::load_subjects_with (as `sinew study` does)", subs.len()));
+                return Err(StudyError { problems: cx.problems });
+            }
+            (Some(i), subs) => {
+                let sub = subs[i].get_ref();
+                let mut names: Vec<&str> = subs.iter().map(|s| s.get_ref().name.get_ref().as_str()).collect();
+                names.sort_unstable();
+                if names.windows(2).any(|w| w[0] == w[1]) || sub.name.get_ref().is_empty() || sub.name.get_ref().contains(['/', '\\']) {
+                    cx.at(&sub.name, "subject names must be distinct, non-empty and without path separators (they name output folders)");
+                }
+                if let Err(problems) = crate::subject::apply_subject(&mut model, sub) {
+                    for (span, m) in problems {
+                        cx.at_span(span, m);
+                    }
+                    return Err(StudyError { problems: cx.problems });
+                }
+                subject_name = Some(sub.name.get_ref().clone());
+            }
+        }
         let st = &spec.study;
         let exponent = *st.exponent.get_ref();
         if !(EXPONENT_RANGE[0]..=EXPONENT_RANGE[1]).contains(&exponent) {
@@ -297,6 +344,7 @@ impl Study {
             objective: objective.expect("no problems"),
             search,
             text: text.to_string(),
+            subject: subject_name,
         })
     }
 

@@ -85,7 +85,24 @@ pub fn run(a: Args) -> Result<()> {
         max_design_frames: a.max_design_frames.unwrap_or(defaults.max_design_frames),
         max_motion_frames: a.max_motion_frames.unwrap_or(defaults.max_motion_frames),
     };
-    let study = Study::load_with(&file, limits).map_err(|e| anyhow::anyhow!("invalid study file:\n{e}"))?;
+    let studies = Study::load_subjects_with(&file, limits).map_err(|e| anyhow::anyhow!("invalid study file:\n{e}"))?;
+    let many = studies.len() > 1 || studies.iter().any(|s| s.subject.is_some());
+    for study in studies {
+        match study.subject.clone() {
+            // One output folder per subject.
+            Some(name) if many => {
+                println!("subject '{name}':");
+                run_one(study, &out.join(&name), shard, &a)?;
+            }
+            _ => run_one(study, &out, shard, &a)?,
+        }
+    }
+    Ok(())
+}
+
+/// Runs one compiled study (one subject) into `out`.
+fn run_one(study: Study, out: &std::path::Path, shard: Option<(usize, usize)>, a: &Args) -> Result<()> {
+    let out = out.to_path_buf();
     let t0 = std::time::Instant::now();
     let engine = Engine::new(study)?;
     let study = engine.study.clone();
