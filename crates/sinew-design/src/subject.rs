@@ -91,7 +91,7 @@ pub fn apply_subject(model: &mut Model, subject: &SubjectSpec) -> Result<ScaleFa
             continue;
         };
         let model_m = (a - b).norm();
-        if !(seg.length_m.is_finite() && seg.length_m > 0.0) || !(model_m > 0.0) {
+        if !(seg.length_m.is_finite() && seg.length_m > 0.0 && model_m > 0.0) {
             problems.push((s.span(), format!("subject '{name}': segment length_m must be > 0 and its landmarks distinct (model length {model_m} m)")));
             continue;
         }
