@@ -262,3 +262,19 @@ pub fn write_results(engine: &Engine, run: &StudyRun, dir: &Path) -> Result<Vec<
     }
     Ok(written)
 }
+
+/// `subjects.csv` of a study over `[[subject]]`s: one line per subject and evaluated design
+/// (`subject,design_id,score,failed_frames`), then the worst-case-best design
+/// ([`crate::subject::robust_design`]) as `robust,<id>,<worst score>,<subject where it is worst>`.
+pub fn write_subjects_csv(scores: &[crate::subject::SubjectScores], w: &mut dyn Write) -> std::io::Result<()> {
+    writeln!(w, "subject,design_id,score,failed_frames")?;
+    for (name, rows) in scores {
+        for (id, s, failed) in rows {
+            writeln!(w, "{name},{id},{s:?},{failed}")?;
+        }
+    }
+    if let Some((id, s, worst)) = crate::subject::robust_design(scores) {
+        writeln!(w, "robust,{id},{s:?},{worst}")?;
+    }
+    Ok(())
+}

@@ -115,3 +115,33 @@ pub fn apply_subject(model: &mut Model, subject: &SubjectSpec) -> Result<ScaleFa
     scale_model(model, &factors, subject.preserve_mass_distribution, mass).map_err(|e| vec![(subject.name.span(), format!("subject '{name}': {e}"))])?;
     Ok(factors)
 }
+
+/// One subject's evaluated designs: `(design id, score, failed frames)`.
+pub type SubjectScores = (String, Vec<(usize, f64, usize)>);
+
+/// The design that is best in the worst case over the subjects: among the design ids evaluated
+/// on every subject with no failed frame and a finite score, the lowest maximum score; returns
+/// `(id, worst score, the subject where it is worst)`. (Ids are comparable across subjects for
+/// grid searches and fixed designs; a genetic or CMA-ES search samples each subject anew.)
+pub fn robust_design(scores: &[SubjectScores]) -> Option<(usize, f64, String)> {
+    let first = scores.first()?;
+    let mut best: Option<(usize, f64, String)> = None;
+    for &(id, _, _) in &first.1 {
+        let mut worst = (f64::NEG_INFINITY, String::new());
+        let mut ok = true;
+        for (name, rows) in scores {
+            match rows.iter().find(|r| r.0 == id) {
+                Some(&(_, s, 0)) if s.is_finite() => {
+                    if s > worst.0 {
+                        worst = (s, name.clone());
+                    }
+                }
+                _ => ok = false,
+            }
+        }
+        if ok && best.as_ref().is_none_or(|b| worst.0 < b.1) {
+            best = Some((id, worst.0, worst.1));
+        }
+    }
+    best
+}

@@ -59,3 +59,13 @@ fn bad_subjects_name_the_line() {
     let e = Study::from_toml_str_with(&text, &example(), Limits::default()).err().expect("subjects need load_subjects_with").to_string();
     assert!(e.contains("[[subject]]") && e.contains(&format!(":{}:", line_of("[[subject]]"))), "{e}");
 }
+
+#[test]
+fn robust_design_is_best_in_the_worst_case() {
+    use sinew_design::subject::robust_design;
+    let s = |n: &str, rows: &[(usize, f64, usize)]| (n.to_string(), rows.to_vec());
+    // Design 0 wins on A but is worst on B; design 1 is best in the worst case; design 2 fails a frame on B.
+    let scores = vec![s("A", &[(0, 1.0, 0), (1, 2.0, 0), (2, 0.5, 0)]), s("B", &[(0, 5.0, 0), (1, 3.0, 0), (2, 0.1, 4)])];
+    assert_eq!(robust_design(&scores), Some((1, 3.0, "B".to_string())));
+    assert_eq!(robust_design(&[s("A", &[(0, f64::NAN, 0)])]), None);
+}

@@ -87,21 +87,36 @@ pub fn run(a: Args) -> Result<()> {
     };
     let studies = Study::load_subjects_with(&file, limits).map_err(|e| anyhow::anyhow!("invalid study file:\n{e}"))?;
     let many = studies.len() > 1 || studies.iter().any(|s| s.subject.is_some());
+    let mut scores = Vec::new();
     for study in studies {
         match study.subject.clone() {
             // One output folder per subject.
             Some(name) if many => {
                 println!("subject '{name}':");
-                run_one(study, &out.join(&name), shard, &a)?;
+                let rows = run_one(study, &out.join(&name), shard, &a)?;
+                scores.push((name, rows));
             }
-            _ => run_one(study, &out, shard, &a)?,
+            _ => {
+                run_one(study, &out, shard, &a)?;
+            }
         }
+    }
+    if many {
+        let path = out.join("subjects.csv");
+        let mut buf = Vec::new();
+        sinew_design::output::write_subjects_csv(&scores, &mut buf)?;
+        std::fs::write(&path, buf).with_context(|| format!("writing {}", path.display()))?;
+        match sinew_design::subject::robust_design(&scores) {
+            Some((id, s, worst)) => println!("robust design over {} subjects: {id} (worst score {s:.6}, on subject '{worst}')", scores.len()),
+            None => println!("no design solved every frame of every subject"),
+        }
+        println!("wrote {}", path.display());
     }
     Ok(())
 }
 
-/// Runs one compiled study (one subject) into `out`.
-fn run_one(study: Study, out: &std::path::Path, shard: Option<(usize, usize)>, a: &Args) -> Result<()> {
+/// Runs one compiled study (one subject) into `out`; returns each design's (id, score, failed frames).
+fn run_one(study: Study, out: &std::path::Path, shard: Option<(usize, usize)>, a: &Args) -> Result<Vec<(usize, f64, usize)>> {
     let out = out.to_path_buf();
     let t0 = std::time::Instant::now();
     let engine = Engine::new(study)?;
@@ -170,5 +185,5 @@ fn run_one(study: Study, out: &std::path::Path, shard: Option<(usize, usize)>, a
             eprintln!("warning: {e:#}");
         }
     }
-    Ok(())
+    Ok(run.rows.iter().map(|r| (r.id, r.result.score, r.result.failed_frames())).collect())
 }
