@@ -28,12 +28,15 @@ SINEW = ROOT / "target" / "release" / "sinew"
 
 def main():
     worst = 0.0
-    for case, setup, model, files in ref.read_cases():
+    for case, setup, model, files, edits in ref.read_cases():
         with tempfile.TemporaryDirectory() as d:
             stage = Path(d) / "a" / "b"
             src = ref.MODELS / setup
             stage.mkdir(parents=True)
-            shutil.copyfile(src, stage / src.name)
+            text = src.read_text()
+            for old, new in edits:
+                text = text.replace(old, new, 1)
+            (stage / src.name).write_text(text)
             for f in files:
                 (stage / f).parent.mkdir(parents=True, exist_ok=True)
                 shutil.copyfile((src.parent / f).resolve(), stage / f)

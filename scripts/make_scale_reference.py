@@ -3,9 +3,10 @@
 
 The cases are listed in `crates/sinew-analyses/tests/data/scale/cases.tsv` (shared with the test
 `conformance_scale.rs`): the setup, the generic model used instead of the setup's `model_file`
-(gait2392's and Rajagopal's named models are not shipped, Hamner's is `Unassigned`), and the files
-the setup reads. The setup and those files are staged in a temporary folder in the setup's own
-layout; the setup is read unmodified by `opensim.ScaleTool`, then only the generic model file and
+(gait2392's and Rajagopal's named models are not shipped, Hamner's is `Unassigned`), the files
+the setup reads, and for added cases text edits of the setup (gait2354_volume). The setup and
+those files are staged in a temporary folder in the setup's own layout; the setup (unmodified
+but for a case's edits) is read by `opensim.ScaleTool`, then only the generic model file and
 the output file names are set through the API so the outputs can be collected:
   - the ModelScaler's scale set and scaled model (before marker placement),
   - the MarkerPlacer's model and static-pose motion.
@@ -44,8 +45,9 @@ def read_cases():
     for line in (OUT / "cases.tsv").read_text().splitlines():
         if not line.strip() or line.startswith("#"):
             continue
-        case, setup, model, files = line.split("\t")
-        cases.append((case, setup, model, [f for f in files.split(",") if f]))
+        case, setup, model, files, *edits = line.split("\t")
+        edits = [e.split("=>") for e in edits[0].split(";")] if edits else []
+        cases.append((case, setup, model, [f for f in files.split(",") if f], edits))
     return cases
 
 
@@ -194,12 +196,17 @@ def tight_placement(stage, tool, rows):
 
 def main():
     OUT.mkdir(parents=True, exist_ok=True)
-    for case, setup, model, files in read_cases():
+    for case, setup, model, files, edits in read_cases():
         with tempfile.TemporaryDirectory() as d:
             stage = Path(d) / "a" / "b"
             setup_src = MODELS / setup
             stage.mkdir(parents=True)
-            shutil.copyfile(setup_src, stage / setup_src.name)
+            text = setup_src.read_text()
+            for old, new in edits:
+                if old not in text:
+                    sys.exit(f"{case}: edit target not in the setup: {old}")
+                text = text.replace(old, new, 1)
+            (stage / setup_src.name).write_text(text)
             for f in files:
                 (stage / f).parent.mkdir(parents=True, exist_ok=True)
                 shutil.copyfile((setup_src.parent / f).resolve(), stage / f)

@@ -2,7 +2,8 @@
 //! Rajagopal). References: `scripts/make_scale_reference.py` (cases in
 //! `tests/data/scale/cases.tsv`: gait2392's setup names a model opensim-models does not ship,
 //! `gait2392_thelen2003muscle.osim` is used; Hamner's model is Unassigned, the pipeline's model is
-//! used; Rajagopal's `generic_unscaled.osim` is `Rajagopal2016.osim`).
+//! used; Rajagopal's `generic_unscaled.osim` is `Rajagopal2016.osim`; gait2354_volume is the gait2354
+//! setup with preserve_mass_distribution false and non-uniform manual factors).
 //!
 //! Tolerances: measurement scale factors 1e-12 (relative); the scale set as printed (6 digits)
 //! 5e-6 relative; body masses and inertias 1e-9 (relative to max(1, |value|)); optimal fiber and
@@ -35,13 +36,32 @@ struct Case {
     model: PathBuf,
 }
 
+/// The cases, each staged as the script stages it: the setup (with the case's edits) and the
+/// files it reads copied into a temporary folder in the setup's own layout.
 fn cases() -> Vec<Case> {
     let text = std::fs::read_to_string(data_dir().join("cases.tsv")).expect("cases.tsv");
     text.lines()
         .filter(|l| !l.trim().is_empty() && !l.starts_with('#'))
         .map(|l| {
             let f: Vec<&str> = l.split('\t').collect();
-            Case { name: f[0].into(), setup: opensim_models().join(f[1]), model: opensim_models().join(f[2]) }
+            let src = opensim_models().join(f[1]);
+            let stage = std::env::temp_dir().join(format!("sinew_scale_conf_{}_{}", f[0], std::process::id())).join("a/b");
+            let _ = std::fs::remove_dir_all(stage.parent().unwrap());
+            std::fs::create_dir_all(&stage).unwrap();
+            let mut setup = std::fs::read_to_string(&src).unwrap();
+            for e in f.get(4).map(|e| e.split(';').collect::<Vec<_>>()).unwrap_or_default() {
+                let (old, new) = e.split_once("=>").expect("OLD=>NEW");
+                assert!(setup.contains(old), "{}: edit target not in the setup: {old}", f[0]);
+                setup = setup.replacen(old, new, 1);
+            }
+            let staged = stage.join(src.file_name().unwrap());
+            std::fs::write(&staged, setup).unwrap();
+            for file in f[3].split(',').filter(|s| !s.is_empty()) {
+                let to = stage.join(file);
+                std::fs::create_dir_all(to.parent().unwrap()).unwrap();
+                std::fs::copy(src.parent().unwrap().join(file), &to).unwrap_or_else(|e| panic!("{file}: {e}"));
+            }
+            Case { name: f[0].into(), setup: staged, model: opensim_models().join(f[2]) }
         })
         .collect()
 }
