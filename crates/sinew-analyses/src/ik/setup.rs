@@ -251,3 +251,72 @@ fn parse_task(t: Node) -> Result<IkTask, XmlErr> {
         IkTask::Marker { name, apply, weight, line }
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use crate::setup::ToolSetup;
+    use std::path::Path;
+
+    use super::*;
+
+    fn parse(body: &str) -> Result<InverseKinematicsSetup, String> {
+        let text = format!("<OpenSimDocument Version=\"30000\">\n<InverseKinematicsTool name=\"trial\">\n{body}\n</InverseKinematicsTool>\n</OpenSimDocument>");
+        match ToolSetup::parse(&text, Path::new("runs/ik.xml")) {
+            Ok(ToolSetup::InverseKinematics(s)) => Ok(s),
+            Ok(_) => Err("other tool".into()),
+            Err(e) => Err(e.to_string()),
+        }
+    }
+
+    #[test]
+    fn defaults_paths_tasks_and_time_ranges() {
+        let s = parse("<model_file>m.osim</model_file><marker_file>../t.trc</marker_file>").unwrap();
+        assert_eq!(s.name, "trial");
+        assert_eq!(s.model_file.as_deref(), Some(Path::new("runs/m.osim")));
+        assert_eq!(s.marker_file.as_deref(), Some(Path::new("runs/../t.trc")));
+        assert_eq!(s.results_directory, Path::new("runs"));
+        assert_eq!((s.accuracy, s.constraint_weight, s.report_errors, s.report_marker_locations), (1e-5, f64::INFINITY, true, false));
+        assert_eq!(s.time_range_s, (f64::NEG_INFINITY, f64::INFINITY));
+        assert!(s.output_motion_file.is_none() && s.coordinate_file.is_none());
+        // 4.6 quirk: an empty <time_range/> is [-inf, 2].
+        assert_eq!(parse("<time_range/>").unwrap().time_range_s, EMPTY_TIME_RANGE_S);
+        assert_eq!(parse("<time_range> 0.4 1.6</time_range>").unwrap().time_range_s, (0.4, 1.6));
+        let s = parse(
+            "<constraint_weight>Inf</constraint_weight><accuracy>1e-005</accuracy><results_directory>out</results_directory>
+             <IKTaskSet name=\"t\"><objects>
+               <IKMarkerTask name=\"A\"><apply> true </apply><weight> 10.0 </weight></IKMarkerTask>
+               <IKMarkerTask name=\"B\"><apply>false</apply></IKMarkerTask>
+               <IKCoordinateTask name=\"q1\"><weight>1000</weight><value_type>default_value</value_type><value>0</value></IKCoordinateTask>
+               <IKCoordinateTask name=\"q2\"><value_type>manual_value</value_type><value>0.5</value></IKCoordinateTask>
+               <IKCoordinateTask name=\"q3\"><value_type>from_file</value_type></IKCoordinateTask>
+             </objects><groups/></IKTaskSet>
+             <output_motion_file>./out/x_ik.mot</output_motion_file><report_marker_locations>true</report_marker_locations>",
+        )
+        .unwrap();
+        assert_eq!(s.constraint_weight, f64::INFINITY);
+        assert_eq!(s.accuracy, 1e-5);
+        assert_eq!(s.results_directory, Path::new("runs/out"));
+        assert_eq!(s.output_motion_file.as_deref(), Some(Path::new("runs/./out/x_ik.mot")));
+        assert!(s.report_marker_locations);
+        assert_eq!(s.tasks.len(), 5);
+        assert_eq!(s.tasks[0], IkTask::Marker { name: "A".into(), apply: true, weight: 10.0, line: 5 });
+        assert!(matches!(&s.tasks[1], IkTask::Marker { apply: false, weight, .. } if *weight == 1.0));
+        assert!(matches!(&s.tasks[2], IkTask::Coordinate { value: CoordinateTaskValue::Default, weight, .. } if *weight == 1000.0));
+        assert!(matches!(&s.tasks[3], IkTask::Coordinate { value: CoordinateTaskValue::Manual(v), .. } if *v == 0.5));
+        assert!(matches!(&s.tasks[4], IkTask::Coordinate { value: CoordinateTaskValue::FromFile, .. }));
+    }
+
+    #[test]
+    fn bad_setups_name_line_and_element() {
+        let e = parse("<accuracy>fast</accuracy>").unwrap_err();
+        assert!(e.contains("ik.xml") && e.contains(":3") && e.contains("'fast'"), "{e}");
+        let e = parse("<time_range>2 1</time_range>").unwrap_err();
+        assert!(e.contains("after its end"), "{e}");
+        let e = parse("<IKTaskSet><objects><IKMarkerTask name=\"A\"><weight>-1</weight></IKMarkerTask></objects></IKTaskSet>").unwrap_err();
+        assert!(e.contains("weight -1"), "{e}");
+        let e = parse("<IKTaskSet><objects><IKCoordinateTask name=\"q\"><value_type>spline</value_type></IKCoordinateTask></objects></IKTaskSet>").unwrap_err();
+        assert!(e.contains("'spline'"), "{e}");
+        let e = parse("<optimizer_algorithm>ipopt</optimizer_algorithm>").unwrap_err();
+        assert!(e.contains("optimizer_algorithm"), "{e}");
+    }
+}
