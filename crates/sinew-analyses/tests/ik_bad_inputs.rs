@@ -162,3 +162,28 @@ fn time_range_outside_the_trial_and_unknown_coordinate_tasks_are_errors() {
     let k = m.coord_id("hip_angle_r").unwrap().idx();
     assert!((run.q[0][k] - 0.3).abs() < 1e-3, "{}", run.q[0][k]);
 }
+
+#[test]
+fn from_file_coordinate_tasks_follow_the_file_and_need_one() {
+    let (m, t) = leg39();
+    let k = m.coord_id("hip_angle_r").unwrap().idx();
+    // A coordinate file in degrees: hip_angle_r ramps from 10 to 23.5 deg over the trial.
+    let n = t.time_s.len();
+    let deg: Vec<f64> = (0..n).map(|i| 10.0 + 1.5 * i as f64).collect();
+    let mut text = format!("coords\nversion=1\nnRows={n}\nnColumns=2\ninDegrees=yes\nendheader\ntime\thip_angle_r\n");
+    for (ti, v) in t.time_s.iter().zip(&deg) {
+        text += &format!("{ti}\t{v}\n");
+    }
+    let table = sinew_model::io::table::Table::parse(&text, Path::new("coords.mot")).unwrap();
+    let tasks = vec![IkTask::Coordinate { name: "hip_angle_r".into(), apply: true, weight: 1e6, value: CoordinateTaskValue::FromFile, line: 8 }];
+    let s = IkSettings { tasks: tasks.clone(), setup_file: Some("s.xml".into()), ..IkSettings::default() };
+    let run = run_inverse_kinematics(&m, &t, Some(&table), &s).unwrap();
+    for (f, v) in deg.iter().enumerate() {
+        assert!((run.q[f][k].to_degrees() - v).abs() < 0.05, "frame {f}: {} vs {v}", run.q[f][k].to_degrees());
+    }
+    let e = run_inverse_kinematics(&m, &t, None, &s).unwrap_err().to_string();
+    assert!(e.contains("s.xml:8") && e.contains("no coordinate_file"), "{e}");
+    let other = sinew_model::io::table::Table::parse(&text.replace("hip_angle_r\n", "knee_angle_r\n"), Path::new("c.mot")).unwrap();
+    let e = run_inverse_kinematics(&m, &t, Some(&other), &s).unwrap_err().to_string();
+    assert!(e.contains("no column 'hip_angle_r'"), "{e}");
+}
