@@ -351,14 +351,14 @@ pub fn run_inverse_kinematics(
     Ok(run)
 }
 
-/// Row whose time is nearest `t` (the earlier on a tie), as `getNearestRowIndexForTime`.
+/// Row whose time is nearest `t` (the later on a tie), as 4.6's `getNearestRowIndexForTime`.
 fn nearest_row(times: &[f64], t: f64) -> usize {
     let i = times.partition_point(|&x| x < t);
     if i == 0 {
         0
     } else if i >= times.len() {
         times.len() - 1
-    } else if (times[i] - t).abs() < (t - times[i - 1]).abs() {
+    } else if times[i] - t <= t - times[i - 1] {
         i
     } else {
         i - 1
@@ -431,4 +431,17 @@ pub fn write_marker_locations(run: &IkRun, w: &mut dyn Write) -> std::io::Result
 /// File names of the outputs in `dir` for tool name `name`.
 pub fn output_paths(dir: &Path, name: &str) -> (PathBuf, PathBuf) {
     (dir.join(format!("{name}_ik_marker_errors.sto")), dir.join(format!("{name}_ik_model_marker_locations.sto")))
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn nearest_row_takes_the_later_row_on_a_tie() {
+        let t = [0.0, 0.1, 0.2, 0.3];
+        assert_eq!(super::nearest_row(&t, -1.0), 0);
+        assert_eq!(super::nearest_row(&t, 0.14), 1);
+        assert_eq!(super::nearest_row(&t, 0.16), 2);
+        assert_eq!(super::nearest_row(&[0.0, 1.0], 0.5), 1);
+        assert_eq!(super::nearest_row(&t, 7.0), 3);
+    }
 }
