@@ -115,6 +115,12 @@ fn recovers_gait2354_pose_from_its_markers() {
 #[test]
 fn recovers_leg39_pose_with_couplers() {
     recover("Models/Leg39/leg39.osim");
+    let m = model("Models/Leg39/leg39.osim");
+    let tree = Tree::new(&m);
+    let g = MarkerGoal::for_model_marker(&m, &tree, &m.markers[2].name, 2.0).unwrap();
+    assert_eq!((g.node, g.station_m, g.weight), (tree.node_of(m.markers[2].body), m.markers[2].location_m, 2.0));
+    assert!(g.target_in_ground_m.x.is_nan());
+    assert!(MarkerGoal::for_model_marker(&m, &tree, "No.Such", 1.0).is_none());
 }
 
 #[test]

@@ -20,6 +20,13 @@ pub struct MarkerGoal {
 }
 
 impl MarkerGoal {
+    /// The goal for the model marker `name` (its body's node and its station), target unset
+    /// (NaN: inactive until a target is given); `None` if the model has no such marker.
+    pub fn for_model_marker(model: &sinew_model::Model, tree: &sinew_kinematics::Tree, name: &str, weight: f64) -> Option<MarkerGoal> {
+        let mk = model.markers.iter().find(|m| m.name == name)?;
+        Some(MarkerGoal { name: name.to_string(), node: tree.node_of(mk.body), station_m: mk.location_m, target_in_ground_m: Vec3::repeat(f64::NAN), weight })
+    }
+
     /// Model position of the marker in ground at the current pose, m.
     pub fn location_in_ground(&self, kin: &KinematicsData) -> Vec3 {
         kin.station_in_ground(self.node, &self.station_m)

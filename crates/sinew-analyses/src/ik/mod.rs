@@ -29,6 +29,20 @@
 //! 4. Read the pose at the solution from [`IkProblem::kinematics`] (e.g. model marker locations),
 //!    and per-goal errors from [`IkProblem::marker_squared_error`].
 //!
+//! ```text
+//! let tree = Tree::new(&model);
+//! let goals = names.iter().filter_map(|(n, w)| MarkerGoal::for_model_marker(&model, &tree, n, *w)).map(Goal::Marker).collect();
+//! let mut ik = IkProblem::new(&model, &tree, goals, IkOptions { accuracy: 1e-5, ..IkOptions::default() })?;
+//! let mut q = model.default_q();
+//! for frame in frames {
+//!     for (g, x) in ik.goals_mut().iter_mut().zip(frame) { g.as_marker_mut().unwrap().target_in_ground_m = x; }
+//!     let report = ik.solve(&mut q)?;   // q: this frame's solution, next frame's start
+//! }
+//! ```
+//!
+//! The OpenSim tool around it (which markers, task value types, frames, output files) is
+//! [`tool::run_inverse_kinematics`]; the setup file is [`setup::parse_inverse_kinematics`].
+//!
 //! Adding a goal kind: one new file with its struct, one arm in [`Goal`] (see `goal.rs`).
 
 mod coordinate_goal;
