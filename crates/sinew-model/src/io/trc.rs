@@ -75,8 +75,10 @@ impl MarkerTrajectories {
         if !line(0)?.starts_with("PathFileType") {
             return Err(err(1, "not a .trc file: the first line must start with PathFileType".into()));
         }
-        let keys: Vec<&str> = line(1)?.split('\t').map(str::trim).collect();
-        let values: Vec<&str> = line(2)?.split('\t').map(str::trim).collect();
+        // As TRCFileAdapter (`IO::eraseEmptyElements`): empty fields of the key and value lines
+        // are dropped, so values separated by runs of tabs (Rajagopal's walking trial) line up.
+        let keys: Vec<&str> = line(1)?.split('\t').map(str::trim).filter(|t| !t.is_empty()).collect();
+        let values: Vec<&str> = line(2)?.split('\t').map(str::trim).filter(|t| !t.is_empty()).collect();
         let value_of = |key: &str| keys.iter().position(|k| k.eq_ignore_ascii_case(key)).and_then(|i| values.get(i).copied());
         let data_rate_hz = match value_of("DataRate").map(str::parse::<f64>) {
             Some(Ok(r)) if r.is_finite() && r > 0.0 => r,
@@ -170,6 +172,13 @@ mod tests {
     use super::*;
 
     const HEADER: &str = "PathFileType\t4\t(X/Y/Z)\tt.trc\nDataRate\tCameraRate\tNumFrames\tNumMarkers\tUnits\n100\t100\t2\t2\tmm\nFrame#\tTime\tA\t\t\tB\t\t\t\n\t\tX1\tY1\tZ1\tX2\tY2\tZ2\n\n";
+
+    #[test]
+    fn header_values_separated_by_runs_of_tabs() {
+        let text = HEADER.replace("100\t100\t2\t2\tmm", "  100.0\t\t  100.0\t\t 2\t\t 2\t\t mm") + "1\t0\t1\t2\t3\t4\t5\t6\n2\t0.01\t1\t2\t3\t4\t5\t6\n";
+        let t = MarkerTrajectories::parse(&text, Path::new("t.trc")).unwrap();
+        assert_eq!((t.data_rate_hz, t.units.as_str(), t.time_s.len()), (100.0, "mm", 2));
+    }
 
     fn parse(body: &str) -> Result<MarkerTrajectories, TrcError> {
         MarkerTrajectories::parse(&format!("{HEADER}{body}"), Path::new("t.trc"))
