@@ -1,5 +1,7 @@
-//! File formats: `.osim` models, `.sto`/`.mot` tables and `.trc` marker trajectories.
+//! File formats: `.osim` models, `.sto`/`.mot` tables, `.trc` marker trajectories and OpenSense
+//! orientation `.sto` files (quaternions).
 
+pub mod orientations;
 pub mod osim;
 pub mod table;
 pub mod trc;

@@ -288,7 +288,8 @@ pub fn check_other_sets(b: &Builder) -> XResult<()> {
             "ContactGeometrySet" | "ControllerSet" | "ProbeSet" => {}
             "components" => {
                 for comp in elements(c) {
-                    if comp.tag_name().name() != "PhysicalOffsetFrame" {
+                    // An IMU (OpenSense) is a sensor on a frame: it applies nothing.
+                    if comp.tag_name().name() != "PhysicalOffsetFrame" && comp.tag_name().name() != "IMU" {
                         return Err(err(comp, format!("model component type '{}' is not supported", comp.tag_name().name())));
                     }
                 }

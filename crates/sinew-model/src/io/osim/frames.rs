@@ -27,6 +27,8 @@ enum Entry {
 pub struct Frames {
     entries: HashMap<String, Entry>,
     body_names: HashMap<String, BodyId>,
+    /// Every `PhysicalOffsetFrame` registered: (document position, absolute path).
+    offset_order: Vec<(usize, String)>,
 }
 
 /// Joins a relative component path to an owner path and normalizes `.` and `..`.
@@ -59,6 +61,7 @@ impl Frames {
         let t = prop_vec3(node, "translation")?.unwrap_or_else(Vec3::zeros);
         let o = prop_vec3(node, "orientation")?.unwrap_or_else(Vec3::zeros);
         self.entries.insert(path.clone(), Entry::Offset { parent, transform: Transform::from_xyz_euler(o, t) });
+        self.offset_order.push((node.range().start, path.clone()));
         Ok(path)
     }
 
@@ -113,6 +116,14 @@ impl Frames {
             (Some(k), None) => self.resolve_abs(k),
             _ => None,
         }
+    }
+
+    /// Every `PhysicalOffsetFrame` that resolves to a body: (document position, absolute path,
+    /// the frame in its body), in document order.
+    pub fn offset_frames(&self) -> Vec<(usize, String, FrameRef)> {
+        let mut v: Vec<(usize, String, FrameRef)> = self.offset_order.iter().filter_map(|(pos, p)| Some((*pos, p.clone(), self.resolve_abs(p)?))).collect();
+        v.sort_by_key(|e| e.0);
+        v
     }
 
     /// Body id by bare name.

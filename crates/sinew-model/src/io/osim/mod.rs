@@ -55,7 +55,36 @@ pub fn parse_osim_with(text: &str, path: &Path, options: &LoadOptions) -> Result
     build(&doc, path, options).map_err(to_err)
 }
 
+/// A physical frame of a model file by name: ground, a body or a `PhysicalOffsetFrame`, resolved
+/// to the body it is fixed to (e.g. the `<name>_imu` frames of an OpenSense calibrated model).
+#[derive(Clone, Debug)]
+pub struct NamedFrame {
+    /// The frame's name (last path segment).
+    pub name: String,
+    /// Its absolute component path, e.g. `/bodyset/pelvis/pelvis_imu`.
+    pub path: String,
+    /// The body it is fixed to.
+    pub body: crate::ids::BodyId,
+    /// `X_body,frame`: its pose in that body (m, rad).
+    pub in_body: crate::math::spatial::Transform,
+}
+
+/// Reads an `.osim` file and also lists its physical frames (ground, bodies, offset frames), in
+/// the order OpenSim's component list visits them (document order: a body, then the frames it
+/// owns).
+pub fn load_osim_with_frames(path: &Path) -> Result<(Model, Vec<NamedFrame>)> {
+    let text = std::fs::read_to_string(path).map_err(|source| Error::Io { path: path.to_path_buf(), source })?;
+    let text = xml::legalize_tag_names(&text);
+    let doc = xml::parse_document(&text).map_err(|e| Error::Xml { path: path.to_path_buf(), message: e.to_string() })?;
+    let to_err = |e: XmlErr| Error::Model { path: path.to_path_buf(), line: e.line, element: e.element, message: e.message };
+    build_with_frames(&doc, path, &LoadOptions::default()).map_err(to_err)
+}
+
 fn build(doc: &roxmltree::Document, path: &Path, options: &LoadOptions) -> xml::XResult<Model> {
+    build_with_frames(doc, path, options).map(|(m, _)| m)
+}
+
+fn build_with_frames(doc: &roxmltree::Document, path: &Path, options: &LoadOptions) -> xml::XResult<(Model, Vec<NamedFrame>)> {
     let root = doc.root_element();
     let (version, model_node) = if root.tag_name().name() == "OpenSimDocument" {
         let v = root
@@ -83,6 +112,22 @@ fn build(doc: &roxmltree::Document, path: &Path, options: &LoadOptions) -> xml::
     forces::read_markers(&mut ctx)?;
     forces::check_other_sets(&ctx)?;
     let name = model_node.attribute("name").unwrap_or("").to_string();
+    let mut frames: Vec<(usize, NamedFrame)> = ctx
+        .body_nodes
+        .iter()
+        .enumerate()
+        .filter_map(|(i, n)| {
+            let n = (*n)?;
+            let bname = ctx.bodies[i].name.clone();
+            let path = if i == 0 { "/ground".to_string() } else { format!("/bodyset/{bname}") };
+            Some((n.range().start, NamedFrame { name: bname, path, body: crate::ids::BodyId(i as u32), in_body: crate::math::spatial::Transform::identity() }))
+        })
+        .collect();
+    for (pos, p, f) in ctx.frames.offset_frames() {
+        let name = p.rsplit('/').next().unwrap_or("").to_string();
+        frames.push((pos, NamedFrame { name, path: p, body: f.body, in_body: f.in_body }));
+    }
+    frames.sort_by_key(|e| e.0);
     let model = ctx.finish(name, Some(PathBuf::from(path)))?;
-    Ok(model)
+    Ok((model, frames.into_iter().map(|e| e.1).collect()))
 }
