@@ -5,6 +5,7 @@ pub mod analyze_tool;
 pub mod applied_forces;
 pub mod external_loads;
 pub mod ik;
+pub mod imu;
 pub mod inverse_dynamics;
 pub mod joint_reaction;
 pub mod joint_reaction_analysis;

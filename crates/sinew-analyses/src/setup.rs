@@ -24,6 +24,10 @@ pub enum ToolSetup {
     InverseDynamics(InverseDynamicsSetup),
     /// `<AnalyzeTool>`.
     Analyze(AnalyzeSetup),
+    /// `<IMUPlacer>` (OpenSense calibration).
+    ImuPlacer(crate::imu::setup::ImuPlacerSetup),
+    /// `<IMUInverseKinematicsTool>` (OpenSense IMU IK).
+    ImuInverseKinematics(crate::imu::setup::ImuIkSetup),
 }
 
 /// `<InverseDynamicsTool>` settings.
@@ -366,7 +370,9 @@ fn parse_doc(doc: &roxmltree::Document, path: &Path, dir: &Path) -> Result<ToolS
     match tool.tag_name().name() {
         "InverseDynamicsTool" => parse_id(tool, path, dir).map(ToolSetup::InverseDynamics),
         "AnalyzeTool" => parse_analyze(tool, path, dir).map(ToolSetup::Analyze),
-        other => Err(err(tool, format!("<{other}> is not a tool sinew runs (supported: InverseDynamicsTool, AnalyzeTool)"))),
+        "IMUPlacer" => crate::imu::setup::parse_placer(tool, path, dir).map(ToolSetup::ImuPlacer),
+        "IMUInverseKinematicsTool" => crate::imu::setup::parse_ik(tool, path, dir).map(ToolSetup::ImuInverseKinematics),
+        other => Err(err(tool, format!("<{other}> is not a tool sinew runs (supported: InverseDynamicsTool, AnalyzeTool, IMUPlacer, IMUInverseKinematicsTool)"))),
     }
 }
 

@@ -57,7 +57,9 @@ impl Frames {
     pub fn add_offset_frame(&mut self, owner_path: &str, node: Node) -> XResult<String> {
         let path = join_path(owner_path, name(node));
         let parent_rel = super::xml::socket_text(node, "parent").map(str::to_string).ok_or_else(|| err(node, "PhysicalOffsetFrame without socket_parent"))?;
-        let parent = join_path(owner_path, &parent_rel);
+        // A socket path is relative to the component owning the socket: the frame itself
+        // (`..` is the frame's owner, as OpenSense's calibrated `<body>_imu` frames write it).
+        let parent = join_path(&path, &parent_rel);
         let t = prop_vec3(node, "translation")?.unwrap_or_else(Vec3::zeros);
         let o = prop_vec3(node, "orientation")?.unwrap_or_else(Vec3::zeros);
         self.entries.insert(path.clone(), Entry::Offset { parent, transform: Transform::from_xyz_euler(o, t) });

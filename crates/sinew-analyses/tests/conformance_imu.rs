@@ -1,0 +1,151 @@
+//! OpenSense against OpenSim 4.6 on the opensim-models tutorial Tutorials/Inverese_Kinematics_with_IMUs
+//! (Rajagopal2015_opensense.osim). References in tests/data/imu/ are written by
+//! `scripts/make_imu_reference.py` (OpenSim 4.6 IMUPlacer, then IMUInverseKinematicsTool on its
+//! calibrated model, report_errors on).
+//!
+//! - Calibrated IMU frames: rotation in the body within 1e-10, translation (the body's mass
+//!   center) within 1e-12 m; also after the calibrated model sinew writes is read back.
+//! - IMU IK over the setup's time_range: every coordinate within 1e-3 rad (4.6 solves at its fixed
+//!   accuracy 1e-4, sinew at the same setting), from sinew's calibrated model and from OpenSim's;
+//!   orientation errors within 1e-3 rad.
+
+use sinew_analyses::imu::{ik, placer};
+use sinew_analyses::setup::ToolSetup;
+use sinew_model::io::orientations::Orientations;
+use sinew_model::io::osim::load_osim_with_frames;
+use sinew_model::io::table::Table;
+use sinew_model::math::spatial::Mat3;
+use sinew_model::model::MotionType;
+use sinew_model::reference::opensim_models;
+use std::path::{Path, PathBuf};
+
+fn tutorial() -> PathBuf {
+    opensim_models().join("Tutorials").join("Inverese_Kinematics_with_IMUs")
+}
+
+fn model_path() -> PathBuf {
+    opensim_models().join("Models").join("Rajagopal_OpenSense").join("Rajagopal2015_opensense.osim")
+}
+
+fn data_dir() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests").join("data").join("imu")
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("sinew_imu_{}_{name}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// (name, parent, R, p) rows of imu_frames.csv.
+fn reference_frames() -> Vec<(String, String, Mat3, [f64; 3])> {
+    let text = std::fs::read_to_string(data_dir().join("imu_frames.csv")).expect("tests/data/imu/imu_frames.csv (scripts/make_imu_reference.py)");
+    text.lines()
+        .skip(1)
+        .map(|l| {
+            let f: Vec<&str> = l.split(',').collect();
+            let v: Vec<f64> = f[2..].iter().map(|s| s.parse().unwrap()).collect();
+            (f[0].to_string(), f[1].to_string(), Mat3::from_row_slice(&v[..9]), [v[9], v[10], v[11]])
+        })
+        .collect()
+}
+
+fn calibrate() -> (placer::Calibration, PathBuf) {
+    let ToolSetup::ImuPlacer(setup) = ToolSetup::read(&tutorial().join("imuPlacer_Setup.xml")).unwrap() else { panic!("not an IMUPlacer setup") };
+    let (model, frames) = load_osim_with_frames(&model_path()).unwrap();
+    let data = Orientations::read(&setup.orientation_file).unwrap();
+    let cal = placer::calibrate(&model, &frames, &setup, &data).unwrap();
+    let source = std::fs::read_to_string(model_path()).unwrap();
+    let text = placer::calibrated_model_text(&source, &model_path(), &model, &cal).unwrap();
+    let out = tmp("placer").join("calibrated.osim");
+    std::fs::write(&out, text).unwrap();
+    (cal, out)
+}
+
+#[test]
+fn placer_frames_match_opensim() {
+    let (cal, out) = calibrate();
+    let (model, _) = load_osim_with_frames(&model_path()).unwrap();
+    let reference = reference_frames();
+    assert_eq!(cal.frames.len(), reference.len());
+    println!("heading correction: {:.12} deg", cal.heading_rad.unwrap().to_degrees());
+    let (mut max_r, mut max_p) = (0.0f64, 0.0f64);
+    for (name, parent, r, p) in &reference {
+        let f = cal.frames.iter().find(|f| f.name == *name).unwrap_or_else(|| panic!("no frame {name}"));
+        assert_eq!(model.bodies[f.body.0 as usize].name, *parent);
+        max_r = max_r.max((f.rotation - r).abs().max());
+        for k in 0..3 {
+            max_p = max_p.max((f.translation_m[k] - p[k]).abs());
+        }
+    }
+    // Read back from the written model (orientation through body-fixed XYZ angles).
+    let (_, frames) = load_osim_with_frames(&out).unwrap();
+    let mut max_back = 0.0f64;
+    for (name, parent, r, _) in &reference {
+        let f = frames.iter().find(|f| f.name == *name).unwrap_or_else(|| panic!("written model lacks {name}"));
+        assert_eq!(f.path, format!("/bodyset/{parent}/{name}"));
+        max_back = max_back.max((f.in_body.rotation - r).abs().max());
+    }
+    println!("IMU frames: max |R - R_4.6| {max_r:.3e}, read back {max_back:.3e}; max |p - p_4.6| {max_p:.3e} m");
+    assert!(max_r < 1e-10 && max_back < 1e-10, "rotation {max_r:e}, read back {max_back:e}");
+    assert!(max_p < 1e-12, "translation {max_p:e}");
+}
+
+fn compare_ik(model_file: &Path, label: &str) {
+    let ToolSetup::ImuInverseKinematics(mut setup) = ToolSetup::read(&tutorial().join("imuInverseKinematics_Setup.xml")).unwrap() else { panic!() };
+    setup.report_errors = true;
+    setup.results_directory = tmp(label);
+    let (model, frames) = load_osim_with_frames(model_file).unwrap();
+    let data = Orientations::read(&setup.orientations_file).unwrap();
+    let res = ik::run(&model, &frames, &setup, &data, &ik::ImuIkOptions::default()).unwrap();
+    let written = ik::write_outputs(&model, &setup, &res).unwrap();
+    assert_eq!(written.len(), 2);
+    let ours = Table::read(&written[0]).unwrap();
+    let theirs = Table::read(&data_dir().join("walking_motion.sto")).unwrap();
+    assert_eq!(ours.time.len(), theirs.time.len(), "rows in time_range");
+    for (a, b) in ours.time.iter().zip(&theirs.time) {
+        assert!((a - b).abs() < 1e-12, "time {a} vs {b}");
+    }
+    assert_eq!(ours.labels, theirs.labels);
+    let mut worst = (0.0f64, String::new(), 0.0);
+    for (j, l) in theirs.labels.iter().enumerate() {
+        let c = &model.coordinates[model.coord_id(l).unwrap().idx()];
+        let scale = if c.motion_type == MotionType::Rotational { 1f64.to_radians() } else { 1.0 };
+        for (i, (a, b)) in ours.columns[j].iter().zip(&theirs.columns[j]).enumerate() {
+            let d = (a - b).abs() * scale;
+            if d > worst.0 {
+                worst = (d, l.clone(), theirs.time[i]);
+            }
+        }
+    }
+    let errs_ours = Table::read(&written[1]).unwrap();
+    let errs_theirs = Table::read(&data_dir().join("walking_motion.sto_orientationErrors.sto")).unwrap();
+    assert_eq!(errs_ours.labels, errs_theirs.labels, "sensor order");
+    let mut worst_e = 0.0f64;
+    for (a, b) in errs_ours.columns.iter().zip(&errs_theirs.columns) {
+        for (x, y) in a.iter().zip(b) {
+            worst_e = worst_e.max((x - y).abs());
+        }
+    }
+    let unconverged = res.reports.iter().filter(|r| !r.converged).count();
+    println!(
+        "IMU IK ({label}): {} frames, max coordinate difference {:.3e} rad ({} at {} s), max orientation error difference {worst_e:.3e} rad, {unconverged} unconverged",
+        res.time_s.len(),
+        worst.0,
+        worst.1,
+        worst.2
+    );
+    assert!(worst.0 < 1e-3, "coordinate {} differs by {:e} rad at {} s", worst.1, worst.0, worst.2);
+    assert!(worst_e < 1e-3, "orientation error differs by {worst_e:e} rad");
+}
+
+#[test]
+fn imu_ik_matches_opensim_from_sinew_calibration() {
+    let (_, out) = calibrate();
+    compare_ik(&out, "sinew_cal");
+}
+
+#[test]
+fn imu_ik_matches_opensim_from_opensim_calibration() {
+    compare_ik(&data_dir().join("calibrated_model.osim"), "opensim_cal");
+}
