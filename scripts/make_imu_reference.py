@@ -10,13 +10,20 @@ orientation errors are written too). Writes into crates/sinew-analyses/tests/dat
 - imu_frames.csv: the calibrated `<name>_imu` PhysicalOffsetFrames (parent, rotation matrix row by
   row, translation in m), read back from the calibrated model with the API;
 - calibrated_model.osim: OpenSim's calibrated model as it printed it;
-- walking_motion.sto and walking_motion_orientationErrors.sto: IMUInverseKinematicsTool's outputs
-  over the setup's time_range (IK solved at 4.6's fixed accuracy 1e-4).
+- walking_motion.sto and walking_motion.sto_orientationErrors.sto: IMUInverseKinematicsTool's
+  outputs over the setup's time_range (IK solved at 4.6's fixed accuracy 1e-4; the errors file
+  name is 4.6's own);
+- walking_motion_tight.sto: the same problem solved to tight convergence (accuracy 1e-8) with
+  OpenSim's InverseKinematicsSolver exactly as the tool sets it up (translational coordinates
+  locked, orientations trimmed, rotated and converted by OpenSenseUtilities), all coordinates in
+  rad or m: 4.6's tool stops early at its fixed 1e-4 (its knee angles differ from this converged
+  solution by up to 1.1e-2 rad). Its reproduction at 1e-4 is checked to equal the tool's output.
 
 Read by crates/sinew-analyses/tests/conformance_imu.rs.
 
     pip install opensim==4.6 && python3 scripts/make_imu_reference.py
 """
+import math
 import os
 import shutil
 import tempfile
@@ -63,5 +70,51 @@ ik.run(False)
 for f in os.listdir("ikout"):
     print("IK wrote", f)
     shutil.copy(os.path.join("ikout", f), os.path.join(out, f))
+
+
+def solve(accuracy):
+    """The tool's problem with InverseKinematicsSolver at `accuracy`: (names, times, rows in rad/m)."""
+    m = osim.Model("calibrated_model.osim")
+    cs = m.getCoordinateSet()
+    for i in range(cs.getSize()):
+        if cs.get(i).getMotionType() == 2:  # Translational: the tool locks them
+            cs.get(i).setDefaultLocked(True)
+    q = osim.TimeSeriesTableQuaternion(ik.get_orientations_file())
+    q.trim(ik.get_time_range(0), ik.get_time_range(1))
+    r = ik.get_sensor_to_opensim_rotations()
+    R = osim.Rotation(osim.SpaceRotationSequence, r.get(0), osim.CoordinateAxis(0), r.get(1), osim.CoordinateAxis(1), r.get(2), osim.CoordinateAxis(2))
+    osim.OpenSenseUtilities.rotateOrientationTable(q, R)
+    oref = osim.OrientationsReference(osim.OpenSenseUtilities.convertQuaternionsToRotations(q))
+    s = m.initSystem()
+    solver = osim.InverseKinematicsSolver(m, osim.MarkersReference(), oref, osim.SimTKArrayCoordinateReference())
+    solver.setAccuracy(accuracy)
+    times = list(oref.getTimes())
+    s.setTime(times[0])
+    solver.assemble(s)
+    names = [c.getName() for c in m.getComponentsList() if c.getConcreteClassName() == "Coordinate"]
+    types = {n: cs.get(n).getMotionType() for n in names}
+    rows = []
+    for t in times:
+        s.setTime(t)
+        solver.track(s)
+        rows.append([cs.get(n).getValue(s) for n in names])
+    return names, types, times, rows
+
+
+# The reproduction at 1e-4 must equal the tool's output (so the tight run solves the same problem).
+names, types, times, rows = solve(1e-4)
+tool = osim.TimeSeriesTable("ikout/walking_motion.sto")
+worst = 0.0
+for j, n in enumerate(names):
+    col = tool.getDependentColumn(n).to_numpy()
+    f = 180 / math.pi if types[n] == 1 else 1.0  # Rotational in degrees
+    worst = max(worst, max(abs(col[i] - rows[i][j] * f) for i in range(len(times))))
+assert worst < 1e-9, worst
+names, types, times, rows = solve(1e-8)
+with open(os.path.join(out, "walking_motion_tight.sto"), "w") as f:
+    f.write("walking_motion_tight\nversion=1\nnRows=%d\nnColumns=%d\ninDegrees=no\nendheader\n" % (len(times), len(names) + 1))
+    f.write("\t".join(["time"] + names) + "\n")
+    for t, r in zip(times, rows):
+        f.write("\t".join("%.12g" % v for v in [t] + r) + "\n")
 shutil.rmtree(work)
 print(f"wrote {out}")

@@ -91,52 +91,81 @@ fn placer_frames_match_opensim() {
     assert!(max_p < 1e-12, "translation {max_p:e}");
 }
 
-fn compare_ik(model_file: &Path, label: &str) {
+/// Largest |a - b| over all coordinates and frames (rad or m), with its coordinate and time.
+fn max_difference(model: &sinew_model::Model, a: &Table, b: &Table) -> (f64, String, f64) {
+    assert_eq!(a.time.len(), b.time.len(), "rows in time_range");
+    for (x, y) in a.time.iter().zip(&b.time) {
+        assert!((x - y).abs() < 1e-9, "time {x} vs {y}");
+    }
+    let mut worst = (0.0f64, String::new(), 0.0);
+    for (j, l) in b.labels.iter().enumerate() {
+        let c = &model.coordinates[model.coord_id(l).unwrap().idx()];
+        let to_si = |t: &Table| if t.in_degrees && c.motion_type == MotionType::Rotational { 1f64.to_radians() } else { 1.0 };
+        let ja = a.column_index(l).unwrap_or_else(|| panic!("no column {l}"));
+        for (i, (x, y)) in a.columns[ja].iter().zip(&b.columns[j]).enumerate() {
+            let d = (x * to_si(a) - y * to_si(b)).abs();
+            if d > worst.0 {
+                worst = (d, l.clone(), b.time[i]);
+            }
+        }
+    }
+    worst
+}
+
+/// Runs sinew's IMU IK of the tutorial setup on `model_file` at `accuracy`; returns the motion
+/// and orientation error files written.
+fn run_ik(model_file: &Path, label: &str, accuracy: f64) -> (sinew_model::Model, Table, Table, usize) {
     let ToolSetup::ImuInverseKinematics(mut setup) = ToolSetup::read(&tutorial().join("imuInverseKinematics_Setup.xml")).unwrap() else { panic!() };
     setup.report_errors = true;
     setup.results_directory = tmp(label);
     let (model, frames) = load_osim_with_frames(model_file).unwrap();
     let data = Orientations::read(&setup.orientations_file).unwrap();
-    let res = ik::run(&model, &frames, &setup, &data, &ik::ImuIkOptions::default()).unwrap();
+    let res = ik::run(&model, &frames, &setup, &data, &ik::ImuIkOptions { accuracy, ..Default::default() }).unwrap();
     let written = ik::write_outputs(&model, &setup, &res).unwrap();
     assert_eq!(written.len(), 2);
-    let ours = Table::read(&written[0]).unwrap();
-    let theirs = Table::read(&data_dir().join("walking_motion.sto")).unwrap();
-    assert_eq!(ours.time.len(), theirs.time.len(), "rows in time_range");
-    for (a, b) in ours.time.iter().zip(&theirs.time) {
-        assert!((a - b).abs() < 1e-12, "time {a} vs {b}");
-    }
-    assert_eq!(ours.labels, theirs.labels);
-    let mut worst = (0.0f64, String::new(), 0.0);
-    for (j, l) in theirs.labels.iter().enumerate() {
-        let c = &model.coordinates[model.coord_id(l).unwrap().idx()];
-        let scale = if c.motion_type == MotionType::Rotational { 1f64.to_radians() } else { 1.0 };
-        for (i, (a, b)) in ours.columns[j].iter().zip(&theirs.columns[j]).enumerate() {
-            let d = (a - b).abs() * scale;
-            if d > worst.0 {
-                worst = (d, l.clone(), theirs.time[i]);
-            }
-        }
-    }
-    let errs_ours = Table::read(&written[1]).unwrap();
-    let errs_theirs = Table::read(&data_dir().join("walking_motion.sto_orientationErrors.sto")).unwrap();
-    assert_eq!(errs_ours.labels, errs_theirs.labels, "sensor order");
-    let mut worst_e = 0.0f64;
-    for (a, b) in errs_ours.columns.iter().zip(&errs_theirs.columns) {
-        for (x, y) in a.iter().zip(b) {
-            worst_e = worst_e.max((x - y).abs());
-        }
-    }
+    assert!(written[1].ends_with("walking_motion.sto_orientationErrors.sto"), "{written:?}");
     let unconverged = res.reports.iter().filter(|r| !r.converged).count();
-    println!(
-        "IMU IK ({label}): {} frames, max coordinate difference {:.3e} rad ({} at {} s), max orientation error difference {worst_e:.3e} rad, {unconverged} unconverged",
-        res.time_s.len(),
-        worst.0,
-        worst.1,
-        worst.2
-    );
-    assert!(worst.0 < 1e-3, "coordinate {} differs by {:e} rad at {} s", worst.1, worst.0, worst.2);
-    assert!(worst_e < 1e-3, "orientation error differs by {worst_e:e} rad");
+    (model, Table::read(&written[0]).unwrap(), Table::read(&written[1]).unwrap(), unconverged)
+}
+
+fn compare_ik(model_file: &Path, label: &str) {
+    let tool = Table::read(&data_dir().join("walking_motion.sto")).unwrap();
+    let tight = Table::read(&data_dir().join("walking_motion_tight.sto")).unwrap();
+    let errs_tool = Table::read(&data_dir().join("walking_motion.sto_orientationErrors.sto")).unwrap();
+    for accuracy in [ik::OPENSIM_IMU_IK_ACCURACY, 1e-8] {
+        let (model, ours, errs, unconverged) = run_ik(model_file, label, accuracy);
+        assert_eq!(unconverged, 0, "unconverged frames");
+        assert_eq!(ours.labels, tool.labels, "columns in OpenSim's component order");
+        assert_eq!(errs.labels, errs_tool.labels, "sensors in OpenSim's order");
+        let vs_tight = max_difference(&model, &ours, &tight);
+        let vs_tool = max_difference(&model, &ours, &tool);
+        let tool_vs_tight = max_difference(&model, &tool, &tight);
+        // Simbody's goal 1/2 sum a_i^2 / n per frame: sinew's is never above 4.6's.
+        let (mut excess, mut gain) = (f64::NEG_INFINITY, 0.0f64);
+        for i in 0..ours.time.len() {
+            let cost = |t: &Table| t.columns.iter().map(|c| c[i] * c[i]).sum::<f64>() / (2.0 * t.columns.len() as f64);
+            let (a, b) = (cost(&errs), cost(&errs_tool));
+            excess = excess.max((a - b) / b);
+            gain = gain.max((b - a) / b);
+        }
+        println!(
+            "IMU IK ({label}, sinew accuracy {accuracy:e}, {} frames): vs OpenSim 4.6 at accuracy 1e-8: max {:.3e} rad ({} at {:.2} s); \
+             vs the 4.6 tool (fixed 1e-4): max {:.3e} rad ({} at {:.2} s), which is 4.6 stopping early (4.6 at 1e-4 vs 4.6 at 1e-8: {:.3e} rad, {}); \
+             per-frame goal relative to the tool's: at most {excess:+.2e}, up to {gain:.2e} lower",
+            ours.time.len(),
+            vs_tight.0,
+            vs_tight.1,
+            vs_tight.2,
+            vs_tool.0,
+            vs_tool.1,
+            vs_tool.2,
+            tool_vs_tight.0,
+            tool_vs_tight.1
+        );
+        assert!(vs_tight.0 < 1e-3, "coordinate {} differs from converged OpenSim by {:e} rad at {} s", vs_tight.1, vs_tight.0, vs_tight.2);
+        assert!(excess < 1e-9, "sinew's goal exceeds 4.6's by a relative {excess:e} in some frame");
+        assert!(vs_tool.0 <= tool_vs_tight.0 + 1e-3, "difference to the 4.6 tool {:e} is not explained by its early stop {:e}", vs_tool.0, tool_vs_tight.0);
+    }
 }
 
 #[test]

@@ -146,7 +146,8 @@ pub fn run(model: &Model, frames: &[NamedFrame], setup: &ImuIkSetup, data: &Orie
     let sensor_names: Vec<String> = sensors.iter().map(|(_, g)| g.name.clone()).collect();
     let goals: Vec<Goal> = sensors.into_iter().map(|(_, g)| Goal::Orientation(g)).collect();
     let ik_err = |line: usize, source: IkError| ImuError::Invalid { path: data.path.clone(), message: format!("line {line}: {source}") };
-    let mut problem = IkProblem::new(&locked, &tree, goals, IkOptions { accuracy: options.accuracy, max_iterations: options.max_iterations }).map_err(|e| ik_err(0, e))?;
+    let mut problem =
+        IkProblem::new(&locked, &tree, goals, IkOptions { accuracy: options.accuracy, max_iterations: options.max_iterations }).map_err(|e| ik_err(0, e))?;
 
     let mut q = locked.default_q();
     let n = rows.len();
@@ -186,7 +187,13 @@ pub fn run(model: &Model, frames: &[NamedFrame], setup: &ImuIkSetup, data: &Orie
         }
         let report = problem.solve(&mut q).map_err(|e| ik_err(line, e))?;
         if !report.converged {
-            warnings.push(format!("{}:{line}: row {} (time {} s): IK did not converge in {} iterations", data.path.display(), row + 1, data.time_s[row], report.iterations));
+            warnings.push(format!(
+                "{}:{line}: row {} (time {} s): IK did not converge in {} iterations",
+                data.path.display(),
+                row + 1,
+                data.time_s[row],
+                report.iterations
+            ));
         }
         let kin = problem.kinematics();
         let errs: Vec<f64> = problem

@@ -104,7 +104,11 @@ pub fn calibrate(model: &Model, frames: &[NamedFrame], setup: &ImuPlacerSetup, d
         let label = setup.base_imu_label.trim();
         let col = data.column_index(label).ok_or_else(|| ImuError::Invalid {
             path: data.path.clone(),
-            message: format!("the base IMU '{label}' (base_imu_label of {}) is not a column of this file (columns: {})", setup.file.display(), data.labels.join(", ")),
+            message: format!(
+                "the base IMU '{label}' (base_imu_label of {}) is not a column of this file (columns: {})",
+                setup.file.display(),
+                data.labels.join(", ")
+            ),
         })?;
         let q = data.quaternions[0][col].ok_or_else(|| ImuError::Data {
             path: data.path.clone(),
@@ -112,12 +116,10 @@ pub fn calibrate(model: &Model, frames: &[NamedFrame], setup: &ImuPlacerSetup, d
             message: format!("row 1, column '{label}': the base IMU's orientation is NaN, so no heading correction can be computed"),
         })?;
         let heading = quat_to_rotation(&q).column(axis) * sign;
-        let base = model
-            .joints
-            .iter()
-            .filter(|j| j.parent == BodyId(0))
-            .min_by_key(|j| j.set_index)
-            .ok_or_else(|| ImuError::Invalid { path: model.source.clone().unwrap_or_default(), message: "no joint has ground as parent: no base segment for heading correction".into() })?;
+        let base = model.joints.iter().filter(|j| j.parent == BodyId(0)).min_by_key(|j| j.set_index).ok_or_else(|| ImuError::Invalid {
+            path: model.source.clone().unwrap_or_default(),
+            message: "no joint has ground as parent: no base segment for heading correction".into(),
+        })?;
         let x_base = r_gb(base.child).column(0).into_owned();
         let mut angle = heading.dot(&x_base).clamp(-1.0, 1.0).acos();
         if x_base.cross(&heading).y > 0.0 {
@@ -140,11 +142,15 @@ pub fn calibrate(model: &Model, frames: &[NamedFrame], setup: &ImuPlacerSetup, d
         };
         let body_name = &label[..ix];
         let Some(frame) = frames.iter().find(|f| f.name == body_name) else {
-            warnings.push(format!("{}: column '{label}': the model has no body '{body_name}'; this IMU is skipped (as OpenSim 4.6 skips it)", data.path.display()));
+            warnings
+                .push(format!("{}: column '{label}': the model has no body '{body_name}'; this IMU is skipped (as OpenSim 4.6 skips it)", data.path.display()));
             continue;
         };
         if frame.path != "/ground" && !frame.path.starts_with("/bodyset/") || frame.path.matches('/').count() > 2 {
-            warnings.push(format!("{}: column '{label}': '{body_name}' is a frame, not a body; sinew places IMUs on bodies only, so it is skipped", data.path.display()));
+            warnings.push(format!(
+                "{}: column '{label}': '{body_name}' is a frame, not a body; sinew places IMUs on bodies only, so it is skipped",
+                data.path.display()
+            ));
             continue;
         }
         let q = data.quaternions[0][col].ok_or_else(|| ImuError::Data {

@@ -83,7 +83,10 @@ fn resolve(dir: &Path, value: &str) -> PathBuf {
 }
 
 fn vec3(n: Node) -> Result<Vec3, XmlErr> {
-    let v: Vec<f64> = text(n).split_whitespace().map(|t| parse_f64(t).filter(|x| x.is_finite()).ok_or_else(|| err(n, format!("'{t}' is not a finite number")))).collect::<Result<_, _>>()?;
+    let v: Vec<f64> = text(n)
+        .split_whitespace()
+        .map(|t| parse_f64(t).filter(|x| x.is_finite()).ok_or_else(|| err(n, format!("'{t}' is not a finite number"))))
+        .collect::<Result<_, _>>()?;
     if v.len() != 3 {
         return Err(err(n, format!("expected 3 angles (rad), found {}", v.len())));
     }
@@ -155,7 +158,8 @@ pub fn parse_ik(tool: Node, path: &Path, dir: &Path) -> Result<ImuIkSetup, XmlEr
             "model_file" => s.model_file = file_value(c).map(|v| resolve(dir, &v)),
             "results_directory" => s.results_directory = file_value(c).map_or_else(|| dir.to_path_buf(), |v| resolve(dir, &v)),
             "time_range" => {
-                let v: Vec<f64> = text(c).split_whitespace().map(|t| parse_f64(t).ok_or_else(|| err(c, format!("'{t}' is not a number")))).collect::<Result<_, _>>()?;
+                let v: Vec<f64> =
+                    text(c).split_whitespace().map(|t| parse_f64(t).ok_or_else(|| err(c, format!("'{t}' is not a number")))).collect::<Result<_, _>>()?;
                 if v.len() != 2 || v.iter().any(|x| x.is_nan()) || v[0] > v[1] {
                     return Err(err(c, format!("time_range must be two numbers, start <= end; found '{}'", text(c))));
                 }
@@ -208,7 +212,9 @@ fn weights(n: Node) -> Result<Vec<(String, f64)>, XmlErr> {
                     for p in elements(w) {
                         match p.tag_name().name() {
                             "weight" => {
-                                weight = parse_f64(text(p)).filter(|x| x.is_finite() && *x >= 0.0).ok_or_else(|| err(p, format!("weight '{}' is not a number >= 0", text(p))))?
+                                weight = parse_f64(text(p))
+                                    .filter(|x| x.is_finite() && *x >= 0.0)
+                                    .ok_or_else(|| err(p, format!("weight '{}' is not a number >= 0", text(p))))?
                             }
                             _ => return Err(unknown(p, "OrientationWeight")),
                         }
