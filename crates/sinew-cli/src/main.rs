@@ -30,6 +30,10 @@ enum Command {
     JointReaction(cmd::joint_reaction::Args),
     /// Run an OpenSim InverseDynamicsTool or AnalyzeTool setup file (StaticOptimization, JointReaction, MuscleAnalysis).
     RunTool(cmd::run_tool::Args),
+    /// OpenSense IMU Placer: calibrate <body>_imu frames on a model from an orientation file (OpenSim IMUPlacer setup).
+    ImuPlacer(cmd::imu::PlacerArgs),
+    /// OpenSense IMU inverse kinematics: joint angles from IMU orientations (OpenSim IMUInverseKinematicsTool setup).
+    ImuIk(cmd::imu::IkArgs),
     /// Time model load, MuscleAnalysis, inverse dynamics and static optimization per frame (JSON on stdout).
     Bench(cmd::bench::Args),
     /// Evaluate a device design study (devices, objective, grid/GA/CMA-ES search) from a TOML file.
@@ -50,6 +54,8 @@ fn main() -> ExitCode {
         Command::JointReaction(a) => cmd::joint_reaction::run(a),
         Command::RunTool(a) => cmd::run_tool::run(a),
         Command::Bench(a) => cmd::bench::run(a),
+        Command::ImuPlacer(a) => cmd::imu::run_placer(a),
+        Command::ImuIk(a) => cmd::imu::run_ik(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

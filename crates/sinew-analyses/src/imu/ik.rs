@@ -274,3 +274,32 @@ pub fn write_outputs(model: &Model, setup: &ImuIkSetup, result: &ImuIkResult) ->
     }
     Ok(written)
 }
+
+/// What [`run_setup`] did.
+#[derive(Clone, Debug)]
+pub struct ImuIkRun {
+    /// The results.
+    pub result: ImuIkResult,
+    /// The model used.
+    pub model_file: PathBuf,
+    /// Files written (motion, then orientation errors if reported).
+    pub written: Vec<PathBuf>,
+}
+
+/// Runs an `<IMUInverseKinematicsTool>` setup on `model_file` (or the setup's), writing into
+/// `results_directory` (or the setup's).
+pub fn run_setup(setup: &ImuIkSetup, model_file: Option<&Path>, results_directory: Option<&Path>, options: &ImuIkOptions) -> Result<ImuIkRun, ImuError> {
+    let model_file = model_file.map(Path::to_path_buf).or_else(|| setup.model_file.clone()).ok_or_else(|| ImuError::Invalid {
+        path: setup.file.clone(),
+        message: "<IMUInverseKinematicsTool> has no model_file (OpenSim's tutorial sets it from a script): name the calibrated model".into(),
+    })?;
+    let (model, frames) = sinew_model::io::osim::load_osim_with_frames(&model_file)?;
+    let data = Orientations::read(&setup.orientations_file)?;
+    let result = run(&model, &frames, setup, &data, options)?;
+    let mut s = setup.clone();
+    if let Some(d) = results_directory {
+        s.results_directory = d.to_path_buf();
+    }
+    let written = write_outputs(&model, &s, &result)?;
+    Ok(ImuIkRun { result, model_file, written })
+}

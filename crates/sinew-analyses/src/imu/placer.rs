@@ -291,3 +291,41 @@ fn insert_into_list(source: &str, node: roxmltree::Node, list: &str, ind: &str, 
     let gt = source[start..].find('>').map(|i| start + i + 1).unwrap_or(start);
     Ok((gt..gt, format!("\n{ind}\t<{list}>\n{items}{ind}\t</{list}>")))
 }
+
+/// What [`run_setup`] did.
+#[derive(Clone, Debug)]
+pub struct PlacerRun {
+    /// The calibration.
+    pub calibration: Calibration,
+    /// The model calibrated.
+    pub model_file: std::path::PathBuf,
+    /// The calibrated model written.
+    pub output_model_file: std::path::PathBuf,
+}
+
+/// The calibrated model's default name: `<model stem>_calibrated.osim` in the setup's folder
+/// (OpenSim 4.6 writes no model when `output_model_file` is empty; sinew always writes one).
+pub fn default_output_model(setup: &ImuPlacerSetup, model_file: &Path) -> std::path::PathBuf {
+    let stem = model_file.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "model".into());
+    setup.file.parent().unwrap_or(Path::new("")).join(format!("{stem}_calibrated.osim"))
+}
+
+/// Runs an `<IMUPlacer>` setup: `model_file` (or the setup's), calibration, and the calibrated
+/// model written to `output_model_file` (or the setup's, or [`default_output_model`]).
+pub fn run_setup(setup: &ImuPlacerSetup, model_file: Option<&Path>, output_model_file: Option<&Path>) -> Result<PlacerRun, ImuError> {
+    let model_file = model_file.map(Path::to_path_buf).or_else(|| setup.model_file.clone()).ok_or_else(|| ImuError::Invalid {
+        path: setup.file.clone(),
+        message: "<IMUPlacer> has no model_file (OpenSim's tutorial sets it from a script): name the model to calibrate".into(),
+    })?;
+    let (model, frames) = sinew_model::io::osim::load_osim_with_frames(&model_file)?;
+    let data = Orientations::read(&setup.orientation_file)?;
+    let calibration = calibrate(&model, &frames, setup, &data)?;
+    let source = std::fs::read_to_string(&model_file).map_err(|source| sinew_model::Error::Io { path: model_file.clone(), source })?;
+    let text = calibrated_model_text(&source, &model_file, &model, &calibration)?;
+    let out = output_model_file.map(Path::to_path_buf).or_else(|| setup.output_model_file.clone()).unwrap_or_else(|| default_output_model(setup, &model_file));
+    if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).map_err(|source| ImuError::Write { path: dir.to_path_buf(), source })?;
+    }
+    std::fs::write(&out, text).map_err(|source| ImuError::Write { path: out.clone(), source })?;
+    Ok(PlacerRun { calibration, model_file, output_model_file: out })
+}

@@ -151,12 +151,16 @@ pub fn parse_ik(tool: Node, path: &Path, dir: &Path) -> Result<ImuIkSetup, XmlEr
         orientation_weights: Vec::new(),
         notes: Vec::new(),
     };
+    let mut explicit_results_dir = false;
     let note = |c: Node, what: &str| format!("{}:{}: <{}> {what}", path.display(), line_of(c), c.tag_name().name());
     let mut orient = None;
     for c in elements(tool) {
         match c.tag_name().name() {
             "model_file" => s.model_file = file_value(c).map(|v| resolve(dir, &v)),
-            "results_directory" => s.results_directory = file_value(c).map_or_else(|| dir.to_path_buf(), |v| resolve(dir, &v)),
+            "results_directory" => {
+                explicit_results_dir = file_value(c).is_some();
+                s.results_directory = file_value(c).map_or_else(|| dir.to_path_buf(), |v| resolve(dir, &v))
+            }
             "time_range" => {
                 let v: Vec<f64> =
                     text(c).split_whitespace().map(|t| parse_f64(t).ok_or_else(|| err(c, format!("'{t}' is not a number")))).collect::<Result<_, _>>()?;
@@ -178,6 +182,13 @@ pub fn parse_ik(tool: Node, path: &Path, dir: &Path) -> Result<ImuIkSetup, XmlEr
         }
     }
     s.orientations_file = resolve(dir, &orient.ok_or_else(|| err(tool, "no orientations_file given"))?);
+    let out_has_dir = s.output_motion_file.as_deref().is_some_and(|o| Path::new(o).parent().is_some_and(|p| !p.as_os_str().is_empty()));
+    if !explicit_results_dir && !out_has_dir {
+        s.notes.push(format!(
+            "{}: results_directory is empty and output_motion_file names no folder: OpenSim 4.6 then writes no output file at all (and reports success); sinew writes into the setup's folder",
+            path.display()
+        ));
+    }
     Ok(s)
 }
 

@@ -32,13 +32,17 @@ coordinates included), with external_loads_file (ground reactions), force_set_fi
 (CoordinateActuator, PointActuator, TorqueActuator residuals and reserves), step_interval (first and last frame, \
 and every row whose index is a multiple of it) and use_muscle_physiology. Elements OpenSim 4.6 ignores \
 (input_directory, a <defaults> block no object depends on) are noted. Any other option or analysis is an error \
-naming the element and line.")]
+naming the element and line. Also OpenSense's IMUPlacer and IMUInverseKinematicsTool (see `sinew imu-placer --help` \
+and `sinew imu-ik --help`; --model names the model when the setup leaves model_file empty).")]
 pub struct Args {
     /// The setup file (`<InverseDynamicsTool>` or `<AnalyzeTool>`).
     pub setup: PathBuf,
     /// Write the results here instead of the setup's `results_directory`.
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// The model, for setups that leave model_file empty (IMUPlacer, IMUInverseKinematicsTool); overrides it.
+    #[arg(long)]
+    pub model: Option<PathBuf>,
     /// Read every muscle as this OpenSim class (e.g. `Thelen2003Muscle_Deprecated`), as OpenSim's renameType.
     #[arg(long)]
     pub muscle_type: Option<String>,
@@ -50,7 +54,16 @@ pub fn run(a: Args) -> Result<()> {
     match setup {
         ToolSetup::InverseDynamics(s) => run_id(&s, &a),
         ToolSetup::Analyze(s) => run_analyze(&s, &a),
+        ToolSetup::ImuPlacer(s) => super::imu::placer_setup(&s, a.model.as_deref(), a.out.as_ref().map(|d| d.join(placer_output_name(&s, a.model.as_deref()))).as_deref()),
+        ToolSetup::ImuInverseKinematics(s) => super::imu::ik_setup(&s, a.model.as_deref(), a.out.as_deref(), None),
     }
+}
+
+/// File name of an IMUPlacer's calibrated model (placed into `--out` when given).
+fn placer_output_name(s: &sinew_analyses::imu::setup::ImuPlacerSetup, model: Option<&Path>) -> PathBuf {
+    let model = model.map(Path::to_path_buf).or_else(|| s.model_file.clone()).unwrap_or_default();
+    let out = s.output_model_file.clone().unwrap_or_else(|| sinew_analyses::imu::placer::default_output_model(s, &model));
+    PathBuf::from(out.file_name().unwrap_or_default())
 }
 
 /// Loads the setup's model, after checking that the setup's `<defaults>` would change none of its objects.
