@@ -372,7 +372,9 @@ fn parse_doc(doc: &roxmltree::Document, path: &Path, dir: &Path) -> Result<ToolS
         "AnalyzeTool" => parse_analyze(tool, path, dir).map(ToolSetup::Analyze),
         "IMUPlacer" => crate::imu::setup::parse_placer(tool, path, dir).map(ToolSetup::ImuPlacer),
         "IMUInverseKinematicsTool" => crate::imu::setup::parse_ik(tool, path, dir).map(ToolSetup::ImuInverseKinematics),
-        other => Err(err(tool, format!("<{other}> is not a tool sinew runs (supported: InverseDynamicsTool, AnalyzeTool, IMUPlacer, IMUInverseKinematicsTool)"))),
+        other => {
+            Err(err(tool, format!("<{other}> is not a tool sinew runs (supported: InverseDynamicsTool, AnalyzeTool, IMUPlacer, IMUInverseKinematicsTool)")))
+        }
     }
 }
 

@@ -146,8 +146,13 @@ fn setup_without_model_names_the_setup() {
     assert!(e.contains("imuInverseKinematics_Setup.xml") && e.contains("no model_file"), "{e}");
     let mut s = ik_setup();
     s.time_range_s = (100.0, 200.0);
-    let e = ik::run_setup(&s, Some(Path::new(&PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/data/imu/calibrated_model.osim"))), Some(&tmp("range")), &Default::default())
-        .unwrap_err()
-        .to_string();
+    let e = ik::run_setup(
+        &s,
+        Some(Path::new(&PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/data/imu/calibrated_model.osim"))),
+        Some(&tmp("range")),
+        &Default::default(),
+    )
+    .unwrap_err()
+    .to_string();
     assert!(e.contains("walking_orientations.sto") && e.contains("no row in time_range"), "{e}");
 }

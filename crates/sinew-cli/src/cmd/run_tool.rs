@@ -54,7 +54,9 @@ pub fn run(a: Args) -> Result<()> {
     match setup {
         ToolSetup::InverseDynamics(s) => run_id(&s, &a),
         ToolSetup::Analyze(s) => run_analyze(&s, &a),
-        ToolSetup::ImuPlacer(s) => super::imu::placer_setup(&s, a.model.as_deref(), a.out.as_ref().map(|d| d.join(placer_output_name(&s, a.model.as_deref()))).as_deref()),
+        ToolSetup::ImuPlacer(s) => {
+            super::imu::placer_setup(&s, a.model.as_deref(), a.out.as_ref().map(|d| d.join(placer_output_name(&s, a.model.as_deref()))).as_deref())
+        }
         ToolSetup::ImuInverseKinematics(s) => super::imu::ik_setup(&s, a.model.as_deref(), a.out.as_deref(), None),
     }
 }
