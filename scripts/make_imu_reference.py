@@ -71,6 +71,21 @@ for f in os.listdir("ikout"):
     print("IK wrote", f)
     shutil.copy(os.path.join("ikout", f), os.path.join(out, f))
 
+# 4.6 quirks the test relies on: the tool ignores its accuracy property (fixed 1e-4) and locks the
+# translational coordinates (they stay at their defaults).
+ik2 = osim.IMUInverseKinematicsTool("imuInverseKinematics_Setup.xml")
+ik2.set_model_file("calibrated_model.osim")
+ik2.set_results_directory("ikout_accuracy")
+ik2.set_accuracy(1e-8)
+ik2.run(False)
+a = osim.TimeSeriesTable("ikout/walking_motion.sto")
+b = osim.TimeSeriesTable("ikout_accuracy/walking_motion.sto")
+for n in a.getColumnLabels():
+    assert list(a.getDependentColumn(n).to_numpy()) == list(b.getDependentColumn(n).to_numpy()), n
+for n, v in [("pelvis_tx", 0.0), ("pelvis_ty", 0.93), ("pelvis_tz", 0.0)]:
+    assert all(abs(x - v) < 1e-12 for x in a.getDependentColumn(n).to_numpy()), n
+print("checked: accuracy 1e-8 in the setup gives the identical motion; translations stay at their defaults")
+
 
 def solve(accuracy):
     """The tool's problem with InverseKinematicsSolver at `accuracy`: (names, times, rows in rad/m)."""
@@ -93,16 +108,20 @@ def solve(accuracy):
     solver.assemble(s)
     names = [c.getName() for c in m.getComponentsList() if c.getConcreteClassName() == "Coordinate"]
     types = {n: cs.get(n).getMotionType() for n in names}
-    rows = []
+    rows, errors = [], []
     for t in times:
         s.setTime(t)
         solver.track(s)
         rows.append([cs.get(n).getValue(s) for n in names])
-    return names, types, times, rows
+        e = osim.SimTKArrayDouble()
+        solver.computeCurrentOrientationErrors(e)
+        errors.append([e.getElt(i) for i in range(e.size())])
+    sensors = [solver.getOrientationSensorNameForIndex(i) for i in range(solver.getNumOrientationSensorsInUse())]
+    return names, types, times, rows, sensors, errors
 
 
 # The reproduction at 1e-4 must equal the tool's output (so the tight run solves the same problem).
-names, types, times, rows = solve(1e-4)
+names, types, times, rows, _, _ = solve(1e-4)
 tool = osim.TimeSeriesTable("ikout/walking_motion.sto")
 worst = 0.0
 for j, n in enumerate(names):
@@ -110,11 +129,16 @@ for j, n in enumerate(names):
     f = 180 / math.pi if types[n] == 1 else 1.0  # Rotational in degrees
     worst = max(worst, max(abs(col[i] - rows[i][j] * f) for i in range(len(times))))
 assert worst < 1e-9, worst
-names, types, times, rows = solve(1e-8)
+names, types, times, rows, sensors, errors = solve(1e-8)
 with open(os.path.join(out, "walking_motion_tight.sto"), "w") as f:
     f.write("walking_motion_tight\nversion=1\nnRows=%d\nnColumns=%d\ninDegrees=no\nendheader\n" % (len(times), len(names) + 1))
     f.write("\t".join(["time"] + names) + "\n")
     for t, r in zip(times, rows):
+        f.write("\t".join("%.12g" % v for v in [t] + r) + "\n")
+with open(os.path.join(out, "walking_motion_tight_orientationErrors.sto"), "w") as f:
+    f.write("OrientationErrors\nversion=1\nnRows=%d\nnColumns=%d\ninDegrees=no\nendheader\n" % (len(times), len(sensors) + 1))
+    f.write("\t".join(["time"] + sensors) + "\n")
+    for t, r in zip(times, errors):
         f.write("\t".join("%.12g" % v for v in [t] + r) + "\n")
 shutil.rmtree(work)
 print(f"wrote {out}")

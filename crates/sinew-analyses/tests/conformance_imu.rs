@@ -5,9 +5,12 @@
 //!
 //! - Calibrated IMU frames: rotation in the body within 1e-10, translation (the body's mass
 //!   center) within 1e-12 m; also after the calibrated model sinew writes is read back.
-//! - IMU IK over the setup's time_range: every coordinate within 1e-3 rad (4.6 solves at its fixed
-//!   accuracy 1e-4, sinew at the same setting), from sinew's calibrated model and from OpenSim's;
-//!   orientation errors within 1e-3 rad.
+//! - IMU IK over the setup's time_range, from sinew's calibrated model and from OpenSim's, at
+//!   4.6's fixed accuracy 1e-4 and at 1e-8: every coordinate within 1e-3 rad of 4.6's
+//!   `InverseKinematicsSolver` run to accuracy 1e-8 (measured 3.9e-5), and Simbody's goal per
+//!   frame never above 4.6's (neither the tool's nor the 1e-8 run's). The tool itself (fixed
+//!   1e-4) stops early: it is 1.1e-2 rad from its own converged answer, so sinew is compared
+//!   with it only through the goal and the bound |sinew - tool| <= |tool - tight| + 1e-3.
 
 use sinew_analyses::imu::{ik, placer};
 use sinew_analyses::setup::ToolSetup;
@@ -132,6 +135,8 @@ fn compare_ik(model_file: &Path, label: &str) {
     let tool = Table::read(&data_dir().join("walking_motion.sto")).unwrap();
     let tight = Table::read(&data_dir().join("walking_motion_tight.sto")).unwrap();
     let errs_tool = Table::read(&data_dir().join("walking_motion.sto_orientationErrors.sto")).unwrap();
+    let errs_tight = Table::read(&data_dir().join("walking_motion_tight_orientationErrors.sto")).unwrap();
+    assert_eq!(errs_tight.labels, errs_tool.labels);
     for accuracy in [ik::OPENSIM_IMU_IK_ACCURACY, 1e-8] {
         let (model, ours, errs, unconverged) = run_ik(model_file, label, accuracy);
         assert_eq!(unconverged, 0, "unconverged frames");
@@ -141,17 +146,19 @@ fn compare_ik(model_file: &Path, label: &str) {
         let vs_tool = max_difference(&model, &ours, &tool);
         let tool_vs_tight = max_difference(&model, &tool, &tight);
         // Simbody's goal 1/2 sum a_i^2 / n per frame: sinew's is never above 4.6's.
-        let (mut excess, mut gain) = (f64::NEG_INFINITY, 0.0f64);
+        // ... nor above 4.6's at accuracy 1e-8 (whose remaining difference is 4.6 still short).
+        let (mut excess, mut gain, mut excess_tight) = (f64::NEG_INFINITY, 0.0f64, f64::NEG_INFINITY);
         for i in 0..ours.time.len() {
             let cost = |t: &Table| t.columns.iter().map(|c| c[i] * c[i]).sum::<f64>() / (2.0 * t.columns.len() as f64);
-            let (a, b) = (cost(&errs), cost(&errs_tool));
+            let (a, b, c) = (cost(&errs), cost(&errs_tool), cost(&errs_tight));
             excess = excess.max((a - b) / b);
             gain = gain.max((b - a) / b);
+            excess_tight = excess_tight.max((a - c) / c);
         }
         println!(
             "IMU IK ({label}, sinew accuracy {accuracy:e}, {} frames): vs OpenSim 4.6 at accuracy 1e-8: max {:.3e} rad ({} at {:.2} s); \
              vs the 4.6 tool (fixed 1e-4): max {:.3e} rad ({} at {:.2} s), which is 4.6 stopping early (4.6 at 1e-4 vs 4.6 at 1e-8: {:.3e} rad, {}); \
-             per-frame goal relative to the tool's: at most {excess:+.2e}, up to {gain:.2e} lower",
+             per-frame goal relative to the tool's: at most {excess:+.2e}, up to {gain:.2e} lower; relative to 4.6 at 1e-8: at most {excess_tight:+.2e}",
             ours.time.len(),
             vs_tight.0,
             vs_tight.1,
@@ -164,6 +171,7 @@ fn compare_ik(model_file: &Path, label: &str) {
         );
         assert!(vs_tight.0 < 1e-3, "coordinate {} differs from converged OpenSim by {:e} rad at {} s", vs_tight.1, vs_tight.0, vs_tight.2);
         assert!(excess < 1e-9, "sinew's goal exceeds 4.6's by a relative {excess:e} in some frame");
+        assert!(excess_tight < 1e-9, "sinew's goal exceeds 4.6's at accuracy 1e-8 by a relative {excess_tight:e} in some frame");
         assert!(vs_tool.0 <= tool_vs_tight.0 + 1e-3, "difference to the 4.6 tool {:e} is not explained by its early stop {:e}", vs_tool.0, tool_vs_tight.0);
     }
 }
