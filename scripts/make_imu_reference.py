@@ -63,6 +63,7 @@ with open(os.path.join(out, "imu_frames.csv"), "w") as f:
         f.write(",".join([pof.getName(), pof.getParentFrame().getName()] + [repr(v) for v in vals]) + "\n")
 
 ik = osim.IMUInverseKinematicsTool("imuInverseKinematics_Setup.xml")
+ik_tool = ik
 ik.set_model_file("calibrated_model.osim")
 ik.set_results_directory("ikout")
 ik.set_report_errors(True)
@@ -87,8 +88,19 @@ for n, v in [("pelvis_tx", 0.0), ("pelvis_ty", 0.93), ("pelvis_tz", 0.0)]:
 print("checked: accuracy 1e-8 in the setup gives the identical motion; translations stay at their defaults")
 
 
-def solve(accuracy):
-    """The tool's problem with InverseKinematicsSolver at `accuracy`: (names, times, rows in rad/m)."""
+def write_table(name, title, labels, times, rows):
+    """A version-1 .sto in rad/m with 12 significant digits."""
+    with open(os.path.join(out, name), "w") as f:
+        f.write("%s\nversion=1\nnRows=%d\nnColumns=%d\ninDegrees=no\nendheader\n" % (title, len(times), len(labels) + 1))
+        f.write("\t".join(["time"] + list(labels)) + "\n")
+        for t, r in zip(times, rows):
+            f.write("\t".join("%.12g" % v for v in [t] + list(r)) + "\n")
+
+
+def solve(accuracy, tool=None):
+    """The tool's problem with InverseKinematicsSolver at `accuracy`: (names, motion types, times,
+    rows in rad/m, sensor names, orientation errors in rad)."""
+    ik = tool if tool is not None else ik_tool
     m = osim.Model("calibrated_model.osim")
     cs = m.getCoordinateSet()
     for i in range(cs.getSize()):
@@ -99,7 +111,7 @@ def solve(accuracy):
     r = ik.get_sensor_to_opensim_rotations()
     R = osim.Rotation(osim.SpaceRotationSequence, r.get(0), osim.CoordinateAxis(0), r.get(1), osim.CoordinateAxis(1), r.get(2), osim.CoordinateAxis(2))
     osim.OpenSenseUtilities.rotateOrientationTable(q, R)
-    oref = osim.OrientationsReference(osim.OpenSenseUtilities.convertQuaternionsToRotations(q))
+    oref = osim.OrientationsReference(osim.OpenSenseUtilities.convertQuaternionsToRotations(q), ik.get_orientation_weights())
     s = m.initSystem()
     solver = osim.InverseKinematicsSolver(m, osim.MarkersReference(), oref, osim.SimTKArrayCoordinateReference())
     solver.setAccuracy(accuracy)
@@ -120,25 +132,34 @@ def solve(accuracy):
     return names, types, times, rows, sensors, errors
 
 
-# The reproduction at 1e-4 must equal the tool's output (so the tight run solves the same problem).
-names, types, times, rows, _, _ = solve(1e-4)
-tool = osim.TimeSeriesTable("ikout/walking_motion.sto")
-worst = 0.0
-for j, n in enumerate(names):
-    col = tool.getDependentColumn(n).to_numpy()
-    f = 180 / math.pi if types[n] == 1 else 1.0  # Rotational in degrees
-    worst = max(worst, max(abs(col[i] - rows[i][j] * f) for i in range(len(times))))
-assert worst < 1e-9, worst
+def check_reproduction(tool_output, tool=None):
+    """The reproduction at 1e-4 must equal the tool's output (so the tight run solves the same problem)."""
+    names, types, times, rows, _, _ = solve(1e-4, tool)
+    table = osim.TimeSeriesTable(tool_output)
+    worst = 0.0
+    for j, n in enumerate(names):
+        col = table.getDependentColumn(n).to_numpy()
+        f = 180 / math.pi if types[n] == 1 else 1.0  # Rotational in degrees
+        worst = max(worst, max(abs(col[i] - rows[i][j] * f) for i in range(len(times))))
+    assert worst < 1e-9, worst
+
+
+check_reproduction("ikout/walking_motion.sto")
 names, types, times, rows, sensors, errors = solve(1e-8)
-with open(os.path.join(out, "walking_motion_tight.sto"), "w") as f:
-    f.write("walking_motion_tight\nversion=1\nnRows=%d\nnColumns=%d\ninDegrees=no\nendheader\n" % (len(times), len(names) + 1))
-    f.write("\t".join(["time"] + names) + "\n")
-    for t, r in zip(times, rows):
-        f.write("\t".join("%.12g" % v for v in [t] + r) + "\n")
-with open(os.path.join(out, "walking_motion_tight_orientationErrors.sto"), "w") as f:
-    f.write("OrientationErrors\nversion=1\nnRows=%d\nnColumns=%d\ninDegrees=no\nendheader\n" % (len(times), len(sensors) + 1))
-    f.write("\t".join(["time"] + sensors) + "\n")
-    for t, r in zip(times, errors):
-        f.write("\t".join("%.12g" % v for v in [t] + r) + "\n")
+write_table("walking_motion_tight.sto", "walking_motion_tight", names, times, rows)
+write_table("walking_motion_tight_orientationErrors.sto", "OrientationErrors", sensors, times, errors)
+
+# Orientation weights: weighted_Setup.xml (kept with the references, run from the tutorial folder).
+shutil.copy(os.path.join(out, "weighted_Setup.xml"), "weighted_Setup.xml")
+ikw = osim.IMUInverseKinematicsTool("weighted_Setup.xml")
+ikw.set_model_file("calibrated_model.osim")
+ikw.run(False)
+for f in os.listdir("weighted"):
+    print("weighted IK wrote", f)
+    shutil.copy(os.path.join("weighted", f), os.path.join(out, f))
+check_reproduction("weighted/weighted_motion.mot", ikw)
+names, types, times, rows, sensors, errors = solve(1e-8, ikw)
+write_table("weighted_motion_tight.sto", "weighted_motion_tight", names, times, rows)
+write_table("weighted_motion_tight_orientationErrors.sto", "OrientationErrors", sensors, times, errors)
 shutil.rmtree(work)
 print(f"wrote {out}")

@@ -11,6 +11,10 @@
 //!   frame never above 4.6's (neither the tool's nor the 1e-8 run's). The tool itself (fixed
 //!   1e-4) stops early: it is 1.1e-2 rad from its own converged answer, so sinew is compared
 //!   with it only through the goal and the bound |sinew - tool| <= |tool - tight| + 1e-3.
+//! - The same with orientation_weights (tests/data/imu/weighted_Setup.xml: feet IMUs 0, torso 3).
+//!   The ankles then move no weighted IMU: sinew keeps them at their defaults and reports them;
+//!   4.6 drifts them toward the middle of their range (its interior-point bound barrier), so
+//!   they are not compared.
 
 use sinew_analyses::imu::{ik, placer};
 use sinew_analyses::setup::ToolSetup;
@@ -94,14 +98,14 @@ fn placer_frames_match_opensim() {
     assert!(max_p < 1e-12, "translation {max_p:e}");
 }
 
-/// Largest |a - b| over all coordinates and frames (rad or m), with its coordinate and time.
-fn max_difference(model: &sinew_model::Model, a: &Table, b: &Table) -> (f64, String, f64) {
+/// Largest |a - b| over all coordinates but `skip` and frames (rad or m), with its coordinate and time.
+fn max_difference(model: &sinew_model::Model, a: &Table, b: &Table, skip: &[String]) -> (f64, String, f64) {
     assert_eq!(a.time.len(), b.time.len(), "rows in time_range");
     for (x, y) in a.time.iter().zip(&b.time) {
         assert!((x - y).abs() < 1e-9, "time {x} vs {y}");
     }
     let mut worst = (0.0f64, String::new(), 0.0);
-    for (j, l) in b.labels.iter().enumerate() {
+    for (j, l) in b.labels.iter().enumerate().filter(|(_, l)| !skip.contains(l)) {
         let c = &model.coordinates[model.coord_id(l).unwrap().idx()];
         let to_si = |t: &Table| if t.in_degrees && c.motion_type == MotionType::Rotational { 1f64.to_radians() } else { 1.0 };
         let ja = a.column_index(l).unwrap_or_else(|| panic!("no column {l}"));
@@ -115,10 +119,44 @@ fn max_difference(model: &sinew_model::Model, a: &Table, b: &Table) -> (f64, Str
     worst
 }
 
-/// Runs sinew's IMU IK of the tutorial setup on `model_file` at `accuracy`; returns the motion
-/// and orientation error files written.
-fn run_ik(model_file: &Path, label: &str, accuracy: f64) -> (sinew_model::Model, Table, Table, usize) {
-    let ToolSetup::ImuInverseKinematics(mut setup) = ToolSetup::read(&tutorial().join("imuInverseKinematics_Setup.xml")).unwrap() else { panic!() };
+/// One IMU IK case: the setup (read as if in the tutorial folder) and 4.6's outputs.
+struct Case {
+    /// Setup file name in the tutorial folder, or in tests/data/imu (read as if in the tutorial folder).
+    setup: &'static str,
+    /// 4.6's tool outputs: motion, orientation errors.
+    tool: [&'static str; 2],
+    /// 4.6's solver at accuracy 1e-8: motion, orientation errors.
+    tight: [&'static str; 2],
+    /// Coordinates no IMU of positive weight moves.
+    untracked: &'static [&'static str],
+}
+
+const TUTORIAL: Case = Case {
+    setup: "imuInverseKinematics_Setup.xml",
+    tool: ["walking_motion.sto", "walking_motion.sto_orientationErrors.sto"],
+    tight: ["walking_motion_tight.sto", "walking_motion_tight_orientationErrors.sto"],
+    untracked: &[],
+};
+
+const WEIGHTED: Case = Case {
+    setup: "weighted_Setup.xml",
+    tool: ["weighted_motion.mot", "weighted_motion.mot_orientationErrors.sto"],
+    tight: ["weighted_motion_tight.sto", "weighted_motion_tight_orientationErrors.sto"],
+    untracked: &["ankle_angle_r", "ankle_angle_l"],
+};
+
+fn read_setup(case: &Case) -> sinew_analyses::imu::setup::ImuIkSetup {
+    let in_tutorial = tutorial().join(case.setup);
+    let file = if in_tutorial.exists() { in_tutorial.clone() } else { data_dir().join(case.setup) };
+    let text = std::fs::read_to_string(&file).unwrap();
+    let ToolSetup::ImuInverseKinematics(s) = ToolSetup::parse(&text, &tutorial().join(case.setup)).unwrap() else { panic!() };
+    s
+}
+
+/// Runs sinew's IMU IK of `case` on `model_file` at `accuracy`; returns the motion and
+/// orientation error files written, the weights per sensor and the unconverged frame count.
+fn run_ik(case: &Case, model_file: &Path, label: &str, accuracy: f64) -> (sinew_model::Model, Table, Table, Vec<f64>, usize, Vec<String>) {
+    let mut setup = read_setup(case);
     setup.report_errors = true;
     setup.results_directory = tmp(label);
     let (model, frames) = load_osim_with_frames(model_file).unwrap();
@@ -126,39 +164,58 @@ fn run_ik(model_file: &Path, label: &str, accuracy: f64) -> (sinew_model::Model,
     let res = ik::run(&model, &frames, &setup, &data, &ik::ImuIkOptions { accuracy, ..Default::default() }).unwrap();
     let written = ik::write_outputs(&model, &setup, &res).unwrap();
     assert_eq!(written.len(), 2);
-    assert!(written[1].ends_with("walking_motion.sto_orientationErrors.sto"), "{written:?}");
+    assert!(written[0].ends_with(case.tool[0]) && written[1].ends_with(case.tool[1]), "{written:?}");
+    let weights = res.sensor_names.iter().map(|n| setup.orientation_weights.iter().find(|(m, _)| m == n).map_or(1.0, |w| w.1)).collect();
     let unconverged = res.reports.iter().filter(|r| !r.converged).count();
-    (model, Table::read(&written[0]).unwrap(), Table::read(&written[1]).unwrap(), unconverged)
+    let untracked = res.untracked_coordinates.iter().map(|&k| model.coordinates[k].name.clone()).collect();
+    (model, Table::read(&written[0]).unwrap(), Table::read(&written[1]).unwrap(), weights, unconverged, untracked)
 }
 
-fn compare_ik(model_file: &Path, label: &str) {
-    let tool = Table::read(&data_dir().join("walking_motion.sto")).unwrap();
-    let tight = Table::read(&data_dir().join("walking_motion_tight.sto")).unwrap();
-    let errs_tool = Table::read(&data_dir().join("walking_motion.sto_orientationErrors.sto")).unwrap();
-    let errs_tight = Table::read(&data_dir().join("walking_motion_tight_orientationErrors.sto")).unwrap();
+fn compare_ik(case: &Case, model_file: &Path, label: &str) {
+    let tool = Table::read(&data_dir().join(case.tool[0])).unwrap();
+    let tight = Table::read(&data_dir().join(case.tight[0])).unwrap();
+    let errs_tool = Table::read(&data_dir().join(case.tool[1])).unwrap();
+    let errs_tight = Table::read(&data_dir().join(case.tight[1])).unwrap();
     assert_eq!(errs_tight.labels, errs_tool.labels);
     for accuracy in [ik::OPENSIM_IMU_IK_ACCURACY, 1e-8] {
-        let (model, ours, errs, unconverged) = run_ik(model_file, label, accuracy);
+        let (model, ours, errs, w, unconverged, untracked) = run_ik(case, model_file, label, accuracy);
         assert_eq!(unconverged, 0, "unconverged frames");
+        assert_eq!(untracked, case.untracked, "coordinates no weighted IMU determines");
+        // Those keep their default values (4.6 drifts them toward mid-range: not compared).
+        for n in &untracked {
+            let c = &model.coordinates[model.coord_id(n).unwrap().idx()];
+            let col = ours.column(n).unwrap();
+            assert!(col.iter().all(|v| (v - c.default_value.to_degrees()).abs() < 1e-12), "{n} moved");
+        }
         assert_eq!(ours.labels, tool.labels, "columns in OpenSim's component order");
         assert_eq!(errs.labels, errs_tool.labels, "sensors in OpenSim's order");
-        let vs_tight = max_difference(&model, &ours, &tight);
-        let vs_tool = max_difference(&model, &ours, &tool);
-        let tool_vs_tight = max_difference(&model, &tool, &tight);
-        // Simbody's goal 1/2 sum a_i^2 / n per frame: sinew's is never above 4.6's.
-        // ... nor above 4.6's at accuracy 1e-8 (whose remaining difference is 4.6 still short).
+        let vs_tight = max_difference(&model, &ours, &tight, &untracked);
+        let vs_tool = max_difference(&model, &ours, &tool, &untracked);
+        let tool_vs_tight = max_difference(&model, &tool, &tight, &untracked);
+        let mut worst_e = 0.0f64;
+        // Sensors of weight 0 are reported but not tracked (their errors follow the untracked coordinates).
+        for ((a, b), _) in errs.columns.iter().zip(&errs_tight.columns).zip(&w).filter(|(_, w)| **w > 0.0) {
+            for (x, y) in a.iter().zip(b) {
+                worst_e = worst_e.max((x - y).abs());
+            }
+        }
+        // Simbody's goal 1/2 sum w_i a_i^2 / sum w_i per frame: sinew's is never above 4.6's
+        // (the tool's), nor above 4.6's at accuracy 1e-8 (whose remaining difference is 4.6 still short).
+        let wsum: f64 = w.iter().sum();
         let (mut excess, mut gain, mut excess_tight) = (f64::NEG_INFINITY, 0.0f64, f64::NEG_INFINITY);
         for i in 0..ours.time.len() {
-            let cost = |t: &Table| t.columns.iter().map(|c| c[i] * c[i]).sum::<f64>() / (2.0 * t.columns.len() as f64);
+            let cost = |t: &Table| t.columns.iter().zip(&w).map(|(c, w)| w * c[i] * c[i]).sum::<f64>() / (2.0 * wsum);
             let (a, b, c) = (cost(&errs), cost(&errs_tool), cost(&errs_tight));
             excess = excess.max((a - b) / b);
             gain = gain.max((b - a) / b);
             excess_tight = excess_tight.max((a - c) / c);
         }
         println!(
-            "IMU IK ({label}, sinew accuracy {accuracy:e}, {} frames): vs OpenSim 4.6 at accuracy 1e-8: max {:.3e} rad ({} at {:.2} s); \
-             vs the 4.6 tool (fixed 1e-4): max {:.3e} rad ({} at {:.2} s), which is 4.6 stopping early (4.6 at 1e-4 vs 4.6 at 1e-8: {:.3e} rad, {}); \
-             per-frame goal relative to the tool's: at most {excess:+.2e}, up to {gain:.2e} lower; relative to 4.6 at 1e-8: at most {excess_tight:+.2e}",
+            "IMU IK ({} on {label}, sinew accuracy {accuracy:e}, {} frames): vs OpenSim 4.6 at accuracy 1e-8: max {:.3e} rad ({} at {:.2} s), \
+             orientation errors {worst_e:.3e} rad; vs the 4.6 tool (fixed 1e-4): max {:.3e} rad ({} at {:.2} s), which is 4.6 stopping early \
+             (4.6 at 1e-4 vs 4.6 at 1e-8: {:.3e} rad, {}); per-frame goal relative to the tool's: at most {excess:+.2e}, up to {gain:.2e} lower; \
+             relative to 4.6 at 1e-8: at most {excess_tight:+.2e}",
+            case.setup,
             ours.time.len(),
             vs_tight.0,
             vs_tight.1,
@@ -170,6 +227,7 @@ fn compare_ik(model_file: &Path, label: &str) {
             tool_vs_tight.1
         );
         assert!(vs_tight.0 < 1e-3, "coordinate {} differs from converged OpenSim by {:e} rad at {} s", vs_tight.1, vs_tight.0, vs_tight.2);
+        assert!(worst_e < 1e-3, "orientation errors differ from converged OpenSim by {worst_e:e} rad");
         assert!(excess < 1e-9, "sinew's goal exceeds 4.6's by a relative {excess:e} in some frame");
         assert!(excess_tight < 1e-9, "sinew's goal exceeds 4.6's at accuracy 1e-8 by a relative {excess_tight:e} in some frame");
         assert!(vs_tool.0 <= tool_vs_tight.0 + 1e-3, "difference to the 4.6 tool {:e} is not explained by its early stop {:e}", vs_tool.0, tool_vs_tight.0);
@@ -179,10 +237,16 @@ fn compare_ik(model_file: &Path, label: &str) {
 #[test]
 fn imu_ik_matches_opensim_from_sinew_calibration() {
     let (_, out) = calibrate();
-    compare_ik(&out, "sinew_cal");
+    compare_ik(&TUTORIAL, &out, "sinew_cal");
 }
 
 #[test]
 fn imu_ik_matches_opensim_from_opensim_calibration() {
-    compare_ik(&data_dir().join("calibrated_model.osim"), "opensim_cal");
+    compare_ik(&TUTORIAL, &data_dir().join("calibrated_model.osim"), "opensim_cal");
+}
+
+#[test]
+fn imu_ik_with_orientation_weights_matches_opensim() {
+    let (_, out) = calibrate();
+    compare_ik(&WEIGHTED, &out, "weighted");
 }

@@ -15,6 +15,10 @@
 //!    started from the previous solution. A sample that is NaN drops its sensor from that frame
 //!    (Simbody skips non-finite observations); a row with no finite sample of any sensor is an
 //!    error naming the file, line and row.
+//! 5. A free coordinate that moves no sensor of positive weight (e.g. the ankles when the feet
+//!    IMUs weigh 0) keeps its default value and is reported. Deviation: 4.6's interior-point
+//!    optimizer drifts it toward the middle of its clamped range (its bound barrier), by an amount
+//!    that depends on the solver's path; no goal determines it.
 //!
 //! The problem is solved by the shared IK solver ([`crate::ik`], goal
 //! [`crate::ik::OrientationGoal`]), which minimizes Simbody's goal
@@ -53,7 +57,12 @@ pub struct ImuIkResult {
     pub errors_rad: Vec<Vec<f64>>,
     /// Per frame: the solver's report.
     pub reports: Vec<IkReport>,
-    /// Ignored columns, weights naming no IMU, unconverged frames, for the user.
+    /// Free coordinates that no sensor of positive weight depends on (coordinate indices): no
+    /// goal determines them, so they keep their default values. (4.6 moves such a coordinate
+    /// toward the middle of its clamped range, a side effect of its interior-point optimizer's
+    /// bound barrier, by an amount that depends on the solver's path; sinew does not.)
+    pub untracked_coordinates: Vec<usize>,
+    /// Ignored columns, weights naming no IMU, untracked coordinates, unconverged frames, for the user.
     pub warnings: Vec<String>,
 }
 
@@ -149,6 +158,23 @@ pub fn run(model: &Model, frames: &[NamedFrame], setup: &ImuIkSetup, data: &Orie
     let mut problem =
         IkProblem::new(&locked, &tree, goals, IkOptions { accuracy: options.accuracy, max_iterations: options.max_iterations }).map_err(|e| ik_err(0, e))?;
 
+    let untracked_coordinates: Vec<usize> = problem
+        .free_coordinates()
+        .iter()
+        .copied()
+        .filter(|&k| {
+            !problem.goals().iter().any(|g| match g {
+                Goal::Orientation(o) => o.weight > 0.0 && tree.mobility_moves(k, o.node),
+                _ => false,
+            })
+        })
+        .collect();
+    for &k in &untracked_coordinates {
+        warnings.push(format!(
+            "coordinate '{}' moves no IMU of positive weight: it stays at its default value (OpenSim 4.6 drifts such a coordinate toward the middle of its range)",
+            locked.coordinates[k].name
+        ));
+    }
     let mut q = locked.default_q();
     let n = rows.len();
     let mut result = ImuIkResult {
@@ -157,6 +183,7 @@ pub fn run(model: &Model, frames: &[NamedFrame], setup: &ImuIkSetup, data: &Orie
         sensor_names,
         errors_rad: Vec::with_capacity(n),
         reports: Vec::with_capacity(n),
+        untracked_coordinates,
         warnings: Vec::new(),
     };
     let mut first = true;
