@@ -155,8 +155,13 @@ pub fn run(model: &Model, frames: &[NamedFrame], setup: &ImuIkSetup, data: &Orie
     let sensor_names: Vec<String> = sensors.iter().map(|(_, g)| g.name.clone()).collect();
     let goals: Vec<Goal> = sensors.into_iter().map(|(_, g)| Goal::Orientation(g)).collect();
     let ik_err = |line: usize, source: IkError| ImuError::Invalid { path: data.path.clone(), message: format!("line {line}: {source}") };
-    let mut problem =
-        IkProblem::new(&locked, &tree, goals, IkOptions { accuracy: options.accuracy, max_iterations: options.max_iterations }).map_err(|e| ik_err(0, e))?;
+    let mut problem = IkProblem::new(
+        &locked,
+        &tree,
+        goals,
+        IkOptions { accuracy: options.accuracy, max_iterations: options.max_iterations, constraint_weight: f64::INFINITY },
+    )
+    .map_err(|e| ik_err(0, e))?;
 
     let untracked_coordinates: Vec<usize> = problem
         .free_coordinates()

@@ -5,6 +5,7 @@ pub mod common;
 pub mod imu;
 pub mod inspect;
 pub mod inverse_dynamics;
+pub mod inverse_kinematics;
 pub mod joint_reaction;
 pub mod muscle_analysis;
 pub mod report;
