@@ -250,3 +250,30 @@ fn imu_ik_with_orientation_weights_matches_opensim() {
     let (_, out) = calibrate();
     compare_ik(&WEIGHTED, &out, "weighted");
 }
+
+/// Calibrating a model that already has the IMU frames (OpenSim's calibrated model) updates their
+/// rotations in place, as 4.6 does: no second frame or IMU component, the same rotations.
+#[test]
+fn placer_recalibrates_existing_frames_in_place() {
+    let ToolSetup::ImuPlacer(setup) = ToolSetup::read(&tutorial().join("imuPlacer_Setup.xml")).unwrap() else { panic!() };
+    let src = data_dir().join("calibrated_model.osim");
+    let (model, frames) = load_osim_with_frames(&src).unwrap();
+    let data = Orientations::read(&setup.orientation_file).unwrap();
+    let cal = placer::calibrate(&model, &frames, &setup, &data).unwrap();
+    assert!(cal.frames.iter().all(|f| f.existed));
+    let source = std::fs::read_to_string(&src).unwrap();
+    let text = placer::calibrated_model_text(&source, &src, &model, &cal).unwrap();
+    assert_eq!(text.matches("<IMU name=").count(), 8);
+    assert_eq!(text.matches("<PhysicalOffsetFrame name=\"pelvis_imu\"").count(), 1);
+    let out = tmp("recal").join("recalibrated.osim");
+    std::fs::write(&out, text).unwrap();
+    let (_, frames) = load_osim_with_frames(&out).unwrap();
+    let mut worst = 0.0f64;
+    for (name, _, r, p) in reference_frames() {
+        let f = frames.iter().find(|f| f.name == name).unwrap();
+        worst = worst.max((f.in_body.rotation - r).abs().max());
+        assert!((f.in_body.translation_m - sinew_model::math::spatial::Vec3::new(p[0], p[1], p[2])).norm() < 1e-15);
+    }
+    println!("re-calibration of OpenSim's calibrated model: max |R - R_4.6| {worst:.3e}");
+    assert!(worst < 1e-10, "{worst:e}");
+}
