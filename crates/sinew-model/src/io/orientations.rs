@@ -115,7 +115,11 @@ impl Orientations {
         for (i, raw) in rest {
             let ln = i + 1;
             let row = time_s.len() + 1;
-            let fields: Vec<&str> = raw.split('\t').map(str::trim).collect();
+            let mut fields: Vec<&str> = raw.split('\t').map(str::trim).collect();
+            // Trailing empty fields (a tab at the end of the line) are not values.
+            while fields.len() > labels.len() + 1 && fields.last() == Some(&"") {
+                fields.pop();
+            }
             let t = match crate::io::osim::xml::parse_f64(fields[0]) {
                 Some(t) if t.is_finite() => t,
                 _ => return Err(err(ln, format!("row {row}: the time '{}' is not a finite number", fields[0]))),
@@ -236,7 +240,7 @@ mod tests {
 
     #[test]
     fn reads_and_normalizes_quaternions_and_missing_cells() {
-        let o = parse("0\t2,0,0,0\t0.5,0.5,0.5,0.5\n0.01\tnan,nan,nan,nan\t0,1,0,0\n").unwrap();
+        let o = parse("0\t2,0,0,0\t0.5,0.5,0.5,0.5\t\r\n0.01\tnan,nan,nan,nan\t0,1,0,0\n").unwrap();
         assert_eq!(o.labels, ["a_imu", "b_imu"]);
         assert_eq!(o.time_s, [0.0, 0.01]);
         assert_eq!(o.quaternions[0][0], Some([1.0, 0.0, 0.0, 0.0]));
