@@ -42,7 +42,8 @@ pub struct ImuIkSetup {
     pub file: PathBuf,
     /// `model_file`, resolved (`None`: not given; the command line must name the model).
     pub model_file: Option<PathBuf>,
-    /// `results_directory`, resolved (default: the setup's folder).
+    /// `results_directory`, resolved (default: the folder of `output_motion_file` as 4.6 takes
+    /// it, else the setup's folder).
     pub results_directory: PathBuf,
     /// `time_range`, s (default -inf..inf: every row).
     pub time_range_s: (f64, f64),
@@ -182,8 +183,14 @@ pub fn parse_ik(tool: Node, path: &Path, dir: &Path) -> Result<ImuIkSetup, XmlEr
         }
     }
     s.orientations_file = resolve(dir, &orient.ok_or_else(|| err(tool, "no orientations_file given"))?);
-    let out_has_dir = s.output_motion_file.as_deref().is_some_and(|o| Path::new(o).parent().is_some_and(|p| !p.as_os_str().is_empty()));
-    if !explicit_results_dir && !out_has_dir {
+    let out_dir = s.output_motion_file.as_deref().and_then(|o| Path::new(o).parent()).filter(|p| !p.as_os_str().is_empty()).map(Path::to_path_buf);
+    if !explicit_results_dir {
+        // 4.6: without results_directory, the folder of output_motion_file is the results folder.
+        if let Some(d) = &out_dir {
+            s.results_directory = resolve(dir, &d.to_string_lossy());
+        }
+    }
+    if !explicit_results_dir && out_dir.is_none() {
         s.notes.push(format!(
             "{}: results_directory is empty and output_motion_file names no folder: OpenSim 4.6 then writes no output file at all (and reports success); sinew writes into the setup's folder",
             path.display()
@@ -260,6 +267,11 @@ mod tests {
         assert_eq!(s.time_range_s, (1.0, 2.0));
         assert_eq!(s.orientations_file, Path::new("d/o.sto"));
         assert!(!s.report_errors && s.notes[0].contains("fixed accuracy of 1e-4"));
+        assert_eq!(s.results_directory, Path::new("d"));
+        let d = tool("<IMUInverseKinematicsTool><orientations_file>o.sto</orientations_file><output_motion_file>res/m.sto</output_motion_file></IMUInverseKinematicsTool>");
+        let s = parse_ik(d.root_element(), Path::new("d/s.xml"), Path::new("d")).unwrap();
+        assert_eq!(s.results_directory, Path::new("d/res"));
+        assert!(s.notes.is_empty(), "{:?}", s.notes);
         let d = tool("<IMUInverseKinematicsTool><foo/></IMUInverseKinematicsTool>");
         let e = parse_ik(d.root_element(), Path::new("s.xml"), Path::new(".")).unwrap_err();
         assert!(e.message.contains("<foo>"), "{}", e.message);
