@@ -192,7 +192,7 @@ pub fn parse_ik(tool: Node, path: &Path, dir: &Path) -> Result<ImuIkSetup, XmlEr
     }
     if !explicit_results_dir && out_dir.is_none() {
         s.notes.push(format!(
-            "{}: results_directory is empty and output_motion_file names no folder: OpenSim 4.6 then writes no output file at all (and reports success); sinew writes into the setup's folder",
+            "{}: results_directory is empty and output_motion_file names no folder: OpenSim 4.6 then writes no output file at all (and reports success); sinew writes into the setup's folder unless told otherwise",
             path.display()
         ));
     }

@@ -94,6 +94,16 @@ pub fn ik_setup(s: &ImuIkSetup, model: Option<&Path>, out: Option<&Path>, accura
         eprintln!("warning: {w}");
     }
     println!("IMU IK: {} frames, {} sensors ({})", r.result.time_s.len(), r.result.sensor_names.len(), r.result.sensor_names.join(", "));
+    // Per-sensor orientation error over the frames where it was measured.
+    for (k, name) in r.result.sensor_names.iter().enumerate() {
+        let e: Vec<f64> = r.result.errors_rad.iter().map(|row| row[k]).filter(|v| v.is_finite()).collect();
+        if e.is_empty() {
+            continue;
+        }
+        let rms = (e.iter().map(|v| v * v).sum::<f64>() / e.len() as f64).sqrt();
+        let max = e.iter().fold(0.0f64, |m, v| m.max(*v));
+        println!("  {name}: orientation error RMS {:.2} deg, max {:.2} deg over {} frames", rms.to_degrees(), max.to_degrees(), e.len());
+    }
     for p in &r.written {
         println!("wrote {}", p.display());
     }
