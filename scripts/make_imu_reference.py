@@ -8,7 +8,9 @@ model_file (the calibrated model), results_directory and report_errors (true, so
 orientation errors are written too). Writes into crates/sinew-analyses/tests/data/imu/:
 
 - imu_frames.csv: the calibrated `<name>_imu` PhysicalOffsetFrames (parent, rotation matrix row by
-  row, translation in m), read back from the calibrated model with the API;
+  row, translation in m), read back from the calibrated model with the API; imu_frames_<base
+  IMU>_<axis>.csv: the same with other heading settings (pelvis_imu z, torso_imu -x, femur_r_imu y,
+  none);
 - calibrated_model.osim: OpenSim's calibrated model as it printed it;
 - walking_motion.sto and walking_motion.sto_orientationErrors.sto: IMUInverseKinematicsTool's
   outputs over the setup's time_range (IK solved at 4.6's fixed accuracy 1e-4; the errors file
@@ -48,19 +50,35 @@ placer.set_output_model_file("calibrated_model.osim")
 placer.run(False)
 shutil.copy("calibrated_model.osim", os.path.join(out, "calibrated_model.osim"))
 
-cal = osim.Model("calibrated_model.osim")
-cal.initSystem()
-with open(os.path.join(out, "imu_frames.csv"), "w") as f:
-    f.write("name,parent,R00,R01,R02,R10,R11,R12,R20,R21,R22,px_m,py_m,pz_m\n")
-    for fr in cal.getComponentsList():
-        if fr.getConcreteClassName() != "PhysicalOffsetFrame" or not fr.getName().endswith("_imu"):
-            continue
-        pof = osim.PhysicalOffsetFrame.safeDownCast(fr)
-        X = pof.getOffsetTransform()
-        R = X.R()
-        p = X.p()
-        vals = [R.get(i, j) for i in range(3) for j in range(3)] + [p.get(i) for i in range(3)]
-        f.write(",".join([pof.getName(), pof.getParentFrame().getName()] + [repr(v) for v in vals]) + "\n")
+
+
+def write_frames(model_file, csv_name):
+    """The calibrated <body>_imu frames of `model_file` (rotation row by row, translation in m)."""
+    cal = osim.Model(model_file)
+    cal.initSystem()
+    with open(os.path.join(out, csv_name), "w") as f:
+        f.write("name,parent,R00,R01,R02,R10,R11,R12,R20,R21,R22,px_m,py_m,pz_m\n")
+        for fr in cal.getComponentsList():
+            if fr.getConcreteClassName() != "PhysicalOffsetFrame" or not fr.getName().endswith("_imu"):
+                continue
+            pof = osim.PhysicalOffsetFrame.safeDownCast(fr)
+            X = pof.getOffsetTransform()
+            R = X.R()
+            p = X.p()
+            vals = [R.get(i, j) for i in range(3) for j in range(3)] + [p.get(i) for i in range(3)]
+            f.write(",".join([pof.getName(), pof.getParentFrame().getName()] + [repr(v) for v in vals]) + "\n")
+
+
+write_frames("calibrated_model.osim", "imu_frames.csv")
+# Heading correction from other base IMUs and axes, and none (imu_frames_<label>_<axis>.csv).
+for label, axis in [("pelvis_imu", "z"), ("torso_imu", "-x"), ("femur_r_imu", "y"), ("", "")]:
+    pl = osim.IMUPlacer("imuPlacer_Setup.xml")
+    pl.set_model_file(model)
+    pl.set_base_imu_label(label)
+    pl.set_base_heading_axis(axis)
+    pl.set_output_model_file("variant.osim")
+    pl.run(False)
+    write_frames("variant.osim", "imu_frames_%s_%s.csv" % (label or "none", axis.replace("-", "minus") or "none"))
 
 ik = osim.IMUInverseKinematicsTool("imuInverseKinematics_Setup.xml")
 ik_tool = ik

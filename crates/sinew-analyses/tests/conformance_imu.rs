@@ -46,7 +46,12 @@ fn tmp(name: &str) -> PathBuf {
 
 /// (name, parent, R, p) rows of imu_frames.csv.
 fn reference_frames() -> Vec<(String, String, Mat3, [f64; 3])> {
-    let text = std::fs::read_to_string(data_dir().join("imu_frames.csv")).expect("tests/data/imu/imu_frames.csv (scripts/make_imu_reference.py)");
+    frames_csv("imu_frames.csv")
+}
+
+/// (name, parent, R, p) rows of a frames file of tests/data/imu.
+fn frames_csv(file: &str) -> Vec<(String, String, Mat3, [f64; 3])> {
+    let text = std::fs::read_to_string(data_dir().join(file)).unwrap_or_else(|e| panic!("tests/data/imu/{file} (scripts/make_imu_reference.py): {e}"));
     text.lines()
         .skip(1)
         .map(|l| {
@@ -276,4 +281,33 @@ fn placer_recalibrates_existing_frames_in_place() {
     }
     println!("re-calibration of OpenSim's calibrated model: max |R - R_4.6| {worst:.3e}");
     assert!(worst < 1e-10, "{worst:e}");
+}
+
+/// Heading correction from other base IMUs and axes (and none) against 4.6's placer.
+#[test]
+fn placer_heading_variants_match_opensim() {
+    let ToolSetup::ImuPlacer(base) = ToolSetup::read(&tutorial().join("imuPlacer_Setup.xml")).unwrap() else { panic!() };
+    let (model, frames) = load_osim_with_frames(&model_path()).unwrap();
+    let data = Orientations::read(&base.orientation_file).unwrap();
+    for (label, axis, file) in [
+        ("pelvis_imu", "z", "imu_frames_pelvis_imu_z.csv"),
+        ("torso_imu", "-x", "imu_frames_torso_imu_minusx.csv"),
+        ("femur_r_imu", "y", "imu_frames_femur_r_imu_y.csv"),
+        ("", "", "imu_frames_none_none.csv"),
+    ] {
+        let mut setup = base.clone();
+        setup.base_imu_label = label.into();
+        setup.base_heading_axis = axis.into();
+        let cal = placer::calibrate(&model, &frames, &setup, &data).unwrap();
+        assert_eq!(cal.heading_rad.is_some(), !label.is_empty());
+        let reference = frames_csv(file);
+        assert_eq!(reference.len(), cal.frames.len());
+        let mut worst = 0.0f64;
+        for (name, _, r, _) in &reference {
+            let f = cal.frames.iter().find(|f| f.name == *name).unwrap();
+            worst = worst.max((f.rotation - r).abs().max());
+        }
+        println!("heading from {label:?} {axis:?} ({:?} deg): max |R - R_4.6| {worst:.3e}", cal.heading_rad.map(f64::to_degrees));
+        assert!(worst < 1e-10, "{label} {axis}: {worst:e}");
+    }
 }
