@@ -26,6 +26,10 @@ pub enum ToolSetup {
     Analyze(AnalyzeSetup),
     /// `<InverseKinematicsTool>`.
     InverseKinematics(crate::ik::InverseKinematicsSetup),
+    /// `<IMUPlacer>` (OpenSense calibration).
+    ImuPlacer(crate::imu::setup::ImuPlacerSetup),
+    /// `<IMUInverseKinematicsTool>` (OpenSense IMU IK).
+    ImuInverseKinematics(crate::imu::setup::ImuIkSetup),
 }
 
 /// `<InverseDynamicsTool>` settings.
@@ -369,7 +373,14 @@ fn parse_doc(doc: &roxmltree::Document, path: &Path, dir: &Path) -> Result<ToolS
         "InverseDynamicsTool" => parse_id(tool, path, dir).map(ToolSetup::InverseDynamics),
         "AnalyzeTool" => parse_analyze(tool, path, dir).map(ToolSetup::Analyze),
         "InverseKinematicsTool" => crate::ik::setup::parse_inverse_kinematics(tool, path, dir).map(ToolSetup::InverseKinematics),
-        other => Err(err(tool, format!("<{other}> is not a tool sinew runs (supported: InverseDynamicsTool, AnalyzeTool)"))),
+        "IMUPlacer" => crate::imu::setup::parse_placer(tool, path, dir).map(ToolSetup::ImuPlacer),
+        "IMUInverseKinematicsTool" => crate::imu::setup::parse_ik(tool, path, dir).map(ToolSetup::ImuInverseKinematics),
+        other => Err(err(
+            tool,
+            format!(
+                "<{other}> is not a tool sinew runs (supported: InverseDynamicsTool, AnalyzeTool, InverseKinematicsTool, IMUPlacer, IMUInverseKinematicsTool)"
+            ),
+        )),
     }
 }
 
