@@ -28,6 +28,10 @@ pub enum ToolSetup {
     Scale(crate::scale::ScaleSetup),
     /// `<InverseKinematicsTool>`.
     InverseKinematics(crate::ik::InverseKinematicsSetup),
+    /// `<IMUPlacer>` (OpenSense calibration).
+    ImuPlacer(crate::imu::setup::ImuPlacerSetup),
+    /// `<IMUInverseKinematicsTool>` (OpenSense IMU IK).
+    ImuInverseKinematics(crate::imu::setup::ImuIkSetup),
 }
 
 /// `<InverseDynamicsTool>` settings.
@@ -372,7 +376,14 @@ fn parse_doc(doc: &roxmltree::Document, path: &Path, dir: &Path) -> Result<ToolS
         "AnalyzeTool" => parse_analyze(tool, path, dir).map(ToolSetup::Analyze),
         "ScaleTool" => crate::scale::ScaleSetup::parse_tool(tool, path, dir).map(ToolSetup::Scale),
         "InverseKinematicsTool" => crate::ik::setup::parse_inverse_kinematics(tool, path, dir).map(ToolSetup::InverseKinematics),
-        other => Err(err(tool, format!("<{other}> is not a tool sinew runs (supported: InverseDynamicsTool, AnalyzeTool, InverseKinematicsTool, ScaleTool)"))),
+        "IMUPlacer" => crate::imu::setup::parse_placer(tool, path, dir).map(ToolSetup::ImuPlacer),
+        "IMUInverseKinematicsTool" => crate::imu::setup::parse_ik(tool, path, dir).map(ToolSetup::ImuInverseKinematics),
+        other => Err(err(
+            tool,
+            format!(
+                "<{other}> is not a tool sinew runs (supported: InverseDynamicsTool, AnalyzeTool, InverseKinematicsTool, IMUPlacer, IMUInverseKinematicsTool, ScaleTool)"
+            ),
+        )),
     }
 }
 

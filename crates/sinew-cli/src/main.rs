@@ -34,6 +34,10 @@ enum Command {
     RunTool(cmd::run_tool::Args),
     /// Scale a generic model to a subject and place its markers (OpenSim ScaleTool setup).
     Scale(cmd::scale::Args),
+    /// OpenSense IMU Placer: calibrate <body>_imu frames on a model from an orientation file (OpenSim IMUPlacer setup).
+    ImuPlacer(cmd::imu::PlacerArgs),
+    /// OpenSense IMU inverse kinematics: joint angles from IMU orientations (OpenSim IMUInverseKinematicsTool setup).
+    ImuIk(cmd::imu::IkArgs),
     /// Time model load, MuscleAnalysis, inverse dynamics and static optimization per frame (JSON on stdout).
     Bench(cmd::bench::Args),
     /// Evaluate a device design study (devices, objective, grid/GA/CMA-ES search) from a TOML file.
@@ -56,6 +60,8 @@ fn main() -> ExitCode {
         Command::RunTool(a) => cmd::run_tool::run(a),
         Command::Bench(a) => cmd::bench::run(a),
         Command::Scale(a) => cmd::scale::run(a),
+        Command::ImuPlacer(a) => cmd::imu::run_placer(a),
+        Command::ImuIk(a) => cmd::imu::run_ik(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
