@@ -1,0 +1,198 @@
+//! Actuator controls: constants, functions of time (OpenSim's `PrescribedController`) and
+//! tables (a controls `.sto`, or OpenSim's `ControlSet` `.xml` of `ControlLinear` nodes),
+//! linearly interpolated between nodes and held constant outside them, as OpenSim's
+//! `ControlLinear` does without steps.
+//!
+//! Controls are indexed like [`crate::Simulator::actuator_names`]; an actuator without a
+//! source has control 0 (OpenSim's value with no controller).
+
+use crate::error::SimError;
+use sinew_model::io::osim::functions::parse_function;
+use sinew_model::io::osim::xml::legalize_tag_names;
+use sinew_model::io::table::Table;
+use sinew_model::math::function::Function;
+use std::path::Path;
+
+/// Where one actuator's control comes from.
+#[derive(Clone, Debug)]
+pub enum ControlSource {
+    /// Control 0.
+    Zero,
+    /// A constant.
+    Constant(f64),
+    /// A function of time (s).
+    Function(Function),
+    /// Piecewise-linear nodes `(time_s, value)`, held constant outside.
+    Linear(Vec<(f64, f64)>),
+}
+
+impl ControlSource {
+    /// Value at time `t_s`.
+    pub fn value(&self, t_s: f64) -> f64 {
+        match self {
+            ControlSource::Zero => 0.0,
+            ControlSource::Constant(v) => *v,
+            ControlSource::Function(f) => f.eval(t_s).value,
+            ControlSource::Linear(nodes) => linear(nodes, t_s),
+        }
+    }
+}
+
+fn linear(nodes: &[(f64, f64)], t: f64) -> f64 {
+    match nodes.len() {
+        0 => 0.0,
+        1 => nodes[0].1,
+        n => {
+            if t <= nodes[0].0 {
+                return nodes[0].1;
+            }
+            if t >= nodes[n - 1].0 {
+                return nodes[n - 1].1;
+            }
+            let k = nodes.partition_point(|p| p.0 <= t).clamp(1, n - 1);
+            let (t0, v0) = nodes[k - 1];
+            let (t1, v1) = nodes[k];
+            if t1 > t0 {
+                v0 + (v1 - v0) * (t - t0) / (t1 - t0)
+            } else {
+                v1
+            }
+        }
+    }
+}
+
+/// The controls of every actuator of a simulator (same order as its actuators).
+#[derive(Clone, Debug)]
+pub struct Controls {
+    /// One source per actuator.
+    pub sources: Vec<ControlSource>,
+}
+
+impl Controls {
+    /// All controls zero.
+    pub fn zero(n_actuators: usize) -> Self {
+        Controls { sources: vec![ControlSource::Zero; n_actuators] }
+    }
+
+    /// Writes the controls at time `t_s` into `out` (length = number of actuators).
+    pub fn evaluate(&self, t_s: f64, out: &mut [f64]) {
+        for (o, s) in out.iter_mut().zip(&self.sources) {
+            *o = s.value(t_s);
+        }
+    }
+
+    /// Sets actuator `name`'s source; an unknown name is an error naming `source_name`.
+    pub fn set(&mut self, actuators: &[String], source_name: &str, name: &str, source: ControlSource) -> Result<(), SimError> {
+        match actuators.iter().position(|a| a == name) {
+            Some(i) => {
+                self.sources[i] = source;
+                Ok(())
+            }
+            None => Err(SimError::UnknownActuator { source_name: source_name.to_string(), name: name.to_string(), known: actuators.join(", ") }),
+        }
+    }
+
+    /// Reads the `PrescribedController`s of an `.osim` model file (its `ControllerSet`):
+    /// each actuator of a controller's `actuator_list` gets the function of the same index in
+    /// its `ControlFunctions`. Other controller classes are refused by name.
+    pub fn add_model_controllers(&mut self, actuators: &[String], osim: &Path) -> Result<(), SimError> {
+        let file = osim.display().to_string();
+        let text = std::fs::read_to_string(osim).map_err(|e| SimError::BadInput { file: file.clone(), message: e.to_string() })?;
+        let text = legalize_tag_names(&text);
+        let doc = roxmltree::Document::parse(&text).map_err(|e| SimError::BadInput { file: file.clone(), message: format!("malformed XML: {e}") })?;
+        let Some(set) = doc.descendants().find(|n| n.has_tag_name("ControllerSet")) else { return Ok(()) };
+        let Some(objects) = set.children().find(|n| n.has_tag_name("objects")) else { return Ok(()) };
+        for c in objects.children().filter(|n| n.is_element()) {
+            let line = doc.text_pos_at(c.range().start).row;
+            let cname = c.attribute("name").unwrap_or("");
+            let enabled = c.children().find(|n| n.has_tag_name("enabled")).and_then(|n| n.text()).map(|t| t.trim() != "false").unwrap_or(true);
+            if !enabled {
+                continue;
+            }
+            if c.tag_name().name() != "PrescribedController" {
+                return Err(SimError::BadInput {
+                    file,
+                    message: format!("line {line}: <{} name=\"{cname}\">: only PrescribedController is simulated", c.tag_name().name()),
+                });
+            }
+            let names: Vec<String> = c
+                .children()
+                .find(|n| n.has_tag_name("actuator_list"))
+                .and_then(|n| n.text())
+                .map(|t| t.split_whitespace().map(str::to_string).collect())
+                .unwrap_or_default();
+            let funcs: Vec<roxmltree::Node> = c
+                .descendants()
+                .find(|n| n.has_tag_name("FunctionSet"))
+                .and_then(|fs| fs.children().find(|n| n.has_tag_name("objects")))
+                .map(|o| o.children().filter(|n| n.is_element()).collect())
+                .unwrap_or_default();
+            if funcs.len() != names.len() {
+                return Err(SimError::BadInput {
+                    file,
+                    message: format!("line {line}: PrescribedController '{cname}': {} actuators but {} control functions", names.len(), funcs.len()),
+                });
+            }
+            for (name, f) in names.iter().zip(funcs) {
+                let func = parse_function(f).map_err(|e| SimError::BadInput { file: file.clone(), message: format!("line {}: {}: {}", e.line, e.element, e.message) })?;
+                self.set(actuators, &format!("{file}: PrescribedController '{cname}'"), name, ControlSource::Function(func))?;
+            }
+        }
+        Ok(())
+    }
+
+    /// Reads a controls file: a `.sto`/`.mot` table (columns named by actuator, optionally
+    /// with OpenSim's `.excitation` suffix), or an OpenSim `ControlSet` `.xml` whose
+    /// `ControlLinear` objects are named `<actuator>.excitation` (or the actuator name).
+    pub fn add_file(&mut self, actuators: &[String], path: &Path) -> Result<(), SimError> {
+        let file = path.display().to_string();
+        let is_xml = path.extension().map(|e| e.eq_ignore_ascii_case("xml")).unwrap_or(false);
+        if is_xml {
+            return self.add_control_set_xml(actuators, path);
+        }
+        let table = Table::read(path).map_err(|e| SimError::BadInput { file: file.clone(), message: e.to_string() })?;
+        for (j, label) in table.labels.iter().enumerate() {
+            let name = label.strip_suffix(".excitation").unwrap_or(label);
+            let nodes: Vec<(f64, f64)> = table.time.iter().copied().zip(table.columns[j].iter().copied()).collect();
+            if let Some((row, _)) = nodes.iter().enumerate().find(|(_, p)| !p.1.is_finite()) {
+                return Err(SimError::BadInput { file, message: format!("row {}: column '{label}' is not finite", row + 1) });
+            }
+            self.set(actuators, &file, name, ControlSource::Linear(nodes))?;
+        }
+        Ok(())
+    }
+
+    fn add_control_set_xml(&mut self, actuators: &[String], path: &Path) -> Result<(), SimError> {
+        let file = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|e| SimError::BadInput { file: file.clone(), message: e.to_string() })?;
+        let doc = roxmltree::Document::parse(&text).map_err(|e| SimError::BadInput { file: file.clone(), message: format!("malformed XML: {e}") })?;
+        let mut any = false;
+        for c in doc.descendants().filter(|n| n.has_tag_name("ControlLinear")) {
+            any = true;
+            let line = doc.text_pos_at(c.range().start).row;
+            let label = c.attribute("name").unwrap_or("");
+            let name = label.strip_suffix(".excitation").unwrap_or(label);
+            let mut nodes = Vec::new();
+            if let Some(x) = c.children().find(|n| n.has_tag_name("x_nodes")) {
+                for node in x.descendants().filter(|n| n.has_tag_name("ControlLinearNode")) {
+                    let get = |tag: &str| -> Result<f64, SimError> {
+                        let t = node.children().find(|n| n.has_tag_name(tag)).and_then(|n| n.text()).unwrap_or("");
+                        t.trim().parse::<f64>().ok().filter(|v| v.is_finite()).ok_or_else(|| SimError::BadInput {
+                            file: file.clone(),
+                            message: format!("line {}: ControlLinear '{label}': <{tag}> '{}' is not a finite number", doc.text_pos_at(node.range().start).row, t.trim()),
+                        })
+                    };
+                    nodes.push((get("t")?, get("value")?));
+                }
+            }
+            if nodes.windows(2).any(|w| w[1].0 < w[0].0) {
+                return Err(SimError::BadInput { file, message: format!("line {line}: ControlLinear '{label}': node times decrease") });
+            }
+            self.set(actuators, &file, name, ControlSource::Linear(nodes))?;
+        }
+        if !any {
+            return Err(SimError::BadInput { file, message: "no ControlLinear controls in the file".into() });
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,19 @@
+//! sinew layer 4b: forward simulation above the dynamics layer.
+//!
+//! A [`Simulator`] is compiled once from a model (tree, paths, the state layout, muscle
+//! state dynamics, the actuators' order) and is immutable; each run owns a [`SimData`]
+//! (kinematics, dynamics and path buffers, sized once) and a state vector
+//! `y = [q, u, z]` (coordinates, speeds, then the muscles' activations and fibre lengths,
+//! as Simbody orders them). [`integrator::RungeKuttaMerson`] advances the state with
+//! Simbody's error control so trajectories compare with OpenSim's `Manager` / ForwardTool.
+
+pub mod controls;
+pub mod error;
+pub mod integrator;
+pub mod muscle;
+pub mod system;
+
+pub use controls::Controls;
+pub use error::SimError;
+pub use integrator::{IntegratorOptions, RungeKuttaMerson, StepRecord};
+pub use system::{SimData, Simulator};

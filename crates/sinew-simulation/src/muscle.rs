@@ -1,0 +1,281 @@
+//! Muscle state dynamics as OpenSim 4.6 integrates them: first-order activation
+//! (`MuscleFirstOrderActivationDynamicModel`) and the fibre-length state of a compliant
+//! tendon (`Thelen2003Muscle::calcFiberVelocityInfo`), reusing the force laws of
+//! `sinew_dynamics::muscle`. Lengths in m, speeds in m/s, forces in N.
+
+use crate::error::SimError;
+use sinew_dynamics::muscle::thelen2003::Thelen2003;
+use sinew_dynamics::muscle::{CompiledMuscle, MuscleOptions};
+use sinew_model::{MuscleLaw, MuscleParams};
+
+/// `MuscleFirstOrderActivationDynamicModel` (Thelen2003Muscle and Millard2012's default):
+/// `da/dt = (u - ã) / τ`, `ã = (clamp(a) - a_min) / (1 - a_min)`,
+/// `τ = τ_a (0.5 + 1.5 ã)` if `u > ã` else `τ_d (0.5 + 1.5 ã)`; excitation clamped to [0, 1],
+/// activation to [a_min, 1].
+#[derive(Clone, Copy, Debug)]
+pub struct FirstOrderActivation {
+    /// Activation time constant, s.
+    pub tau_activation_s: f64,
+    /// Deactivation time constant, s.
+    pub tau_deactivation_s: f64,
+    /// Minimum activation.
+    pub minimum_activation: f64,
+}
+
+impl FirstOrderActivation {
+    /// Activation derivative, 1/s, for activation `a` and excitation `u`.
+    pub fn derivative(&self, a: f64, u: f64) -> f64 {
+        let min_a = self.minimum_activation;
+        let u = u.clamp(0.0, 1.0);
+        let ca = a.max(min_a).min(1.0);
+        let a_s = ca / (1.0 - min_a) - min_a / (1.0 - min_a);
+        let tau = if u > a_s { self.tau_activation_s * (0.5 + 1.5 * a_s) } else { self.tau_deactivation_s * (0.5 + 1.5 * a_s) };
+        (u - a_s) / tau
+    }
+}
+
+/// OpenSim's `MuscleFixedWidthPennationModel` angle.
+#[derive(Clone, Copy, Debug)]
+struct FixedWidth {
+    phi_opt: f64,
+    phi_max: f64,
+    height: f64,
+    sin_max: f64,
+    l_min: f64,
+}
+
+impl FixedWidth {
+    fn new(lo: f64, phi_opt: f64, phi_max: f64) -> Self {
+        let height = lo * phi_opt.sin();
+        let sin_max = phi_max.sin();
+        let l_min = if phi_max > 2.0097183471152322e-14 { height / sin_max } else { 0.01 * lo };
+        FixedWidth { phi_opt, phi_max, height, sin_max, l_min }
+    }
+    fn angle(&self, l: f64) -> f64 {
+        if self.phi_opt > f64::EPSILON {
+            if l > self.l_min {
+                let s = self.height / l;
+                if s < self.sin_max {
+                    s.asin()
+                } else {
+                    self.phi_max
+                }
+            } else {
+                self.phi_max
+            }
+        } else {
+            0.0
+        }
+    }
+}
+
+/// One muscle's state dynamics.
+#[derive(Clone, Debug)]
+pub enum MuscleDynamics {
+    /// `Thelen2003Muscle` with its compliant tendon: states activation and fibre length.
+    Thelen {
+        /// The force law (curves, force-velocity inversion).
+        law: Box<Thelen2003>,
+        /// Activation dynamics.
+        activation: FirstOrderActivation,
+        /// Max isometric force, N.
+        fmax_n: f64,
+        /// Optimal fibre length, m.
+        lo_m: f64,
+        /// Tendon slack length, m.
+        lts_m: f64,
+        /// Max contraction velocity, optimal fibre lengths / s.
+        vmax: f64,
+        /// Pennation model.
+        penn: PennationHandle,
+        /// `default_activation`.
+        default_activation: f64,
+    },
+}
+
+/// Opaque fixed-width pennation model of a muscle.
+#[derive(Clone, Copy, Debug)]
+pub struct PennationHandle(FixedWidth);
+
+/// Result of one muscle evaluation.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct MuscleEval {
+    /// Tension along the path (the actuation), N.
+    pub tension_n: f64,
+    /// d(activation)/dt, 1/s.
+    pub activation_rate: f64,
+    /// d(fibre length)/dt, m/s.
+    pub fiber_velocity_mps: f64,
+}
+
+impl MuscleDynamics {
+    /// Compiles the state dynamics of a muscle; kinds and modes OpenSim integrates that
+    /// sinew does not yet are refused by name.
+    pub fn new(name: &str, params: &MuscleParams) -> Result<Self, SimError> {
+        let unsupported = |message: &str| SimError::UnsupportedForce { force: name.to_string(), type_name: law_name(&params.law).into(), message: message.into() };
+        match &params.law {
+            MuscleLaw::Thelen2003(t) => {
+                if params.ignore_tendon_compliance {
+                    return Err(unsupported("ignore_tendon_compliance is not simulated for Thelen2003Muscle"));
+                }
+                if params.ignore_activation_dynamics {
+                    return Err(unsupported("ignore_activation_dynamics is not simulated yet"));
+                }
+                let compiled = CompiledMuscle::try_new(params, MuscleOptions::default()).map_err(|e| unsupported(&e.to_string()))?;
+                let law = compiled.as_thelen().expect("Thelen2003 law").clone();
+                Ok(MuscleDynamics::Thelen {
+                    law: Box::new(law),
+                    activation: FirstOrderActivation {
+                        tau_activation_s: t.activation_time_constant_s,
+                        tau_deactivation_s: t.deactivation_time_constant_s,
+                        minimum_activation: t.minimum_activation,
+                    },
+                    fmax_n: params.max_isometric_force_n,
+                    lo_m: params.optimal_fiber_length_m,
+                    lts_m: params.tendon_slack_length_m,
+                    vmax: params.max_contraction_velocity,
+                    penn: PennationHandle(FixedWidth::new(params.optimal_fiber_length_m, params.pennation_angle_at_optimal_rad, t.maximum_pennation_angle_rad)),
+                    default_activation: 0.05,
+                })
+            }
+            _ => Err(unsupported("state dynamics of this muscle class are not simulated yet")),
+        }
+    }
+
+    /// Number of state variables (activation, fibre length).
+    pub fn state_count(&self) -> usize {
+        2
+    }
+
+    /// State variable names (suffixes of `/forceset/<muscle>/`).
+    pub fn state_names(&self) -> &'static [&'static str] {
+        &["activation", "fiber_length"]
+    }
+
+    /// Default state (`default_activation`, optimal fibre length).
+    pub fn default_state(&self, z: &mut [f64]) {
+        match self {
+            MuscleDynamics::Thelen { default_activation, lo_m, .. } => {
+                z[0] = *default_activation;
+                z[1] = *lo_m;
+            }
+        }
+    }
+
+    /// Tension and state derivatives for states `z`, MTU length `length_m` and excitation `u`.
+    /// Errors (as strings for the step report) where OpenSim throws: zero activation or
+    /// active force-length multiplier, or 90-degree pennation.
+    pub fn evaluate(&self, z: &[f64], length_m: f64, excitation: f64) -> Result<MuscleEval, &'static str> {
+        match self {
+            MuscleDynamics::Thelen { law, activation, fmax_n, lo_m, lts_m, vmax, penn, .. } => {
+                let a = z[0];
+                let lce = z[1];
+                let phi = penn.0.angle(lce);
+                let cosphi = phi.cos();
+                let tl = length_m - lce * cosphi;
+                let fse = law.tendon_force_length(tl / lts_m);
+                let fal = law.active_force_length(lce / lo_m);
+                let fpe = law.passive_force_length(lce / lo_m);
+                if !(cosphi > f64::EPSILON) {
+                    return Err("pennation angle is 90 degrees");
+                }
+                let afalfv = fse / cosphi - fpe;
+                if !(a > f64::EPSILON) {
+                    return Err("activation is 0");
+                }
+                if !(fal > f64::EPSILON) {
+                    return Err("active force-length multiplier is 0");
+                }
+                let dlce_n = law.norm_fiber_velocity(a, fal, afalfv);
+                Ok(MuscleEval { tension_n: fse * fmax_n, activation_rate: activation.derivative(a, excitation), fiber_velocity_mps: dlce_n * vmax * lo_m })
+            }
+        }
+    }
+
+    /// Fibre length in equilibrium with the tendon at activation `z[0]` and MTU length
+    /// `length_m`, written to `z[1]`, as OpenSim's `equilibrateMuscles` does at rest: the
+    /// fibre force along the tendon `(a f_AL + f_PE) F_max cos φ` equals the tendon force, with
+    /// the force-velocity multiplier at zero fibre velocity (1). OpenSim stops its Newton
+    /// iteration at 1e-8 F_max; this root is bracketed and bisected to rounding.
+    pub fn equilibrate(&self, z: &mut [f64], length_m: f64) -> Result<(), String> {
+        match self {
+            MuscleDynamics::Thelen { law, lo_m, lts_m, penn, .. } => {
+                let a = z[0];
+                let g = |lce: f64| {
+                    let phi = penn.0.angle(lce);
+                    let c = phi.cos();
+                    let tl = length_m - lce * c;
+                    let n = lce / lo_m;
+                    (a * law.active_force_length(n) + law.passive_force_length(n)) * c - law.tendon_force_length(tl / lts_m)
+                };
+                // Bracket: at the minimum fibre length the tendon is longest; at the length
+                // that leaves the tendon at its slack length the tendon force is zero.
+                let mut lo = penn.0.l_min.max(1e-6 * lo_m);
+                let along = (length_m - lts_m).max(0.0);
+                let mut hi = (penn.0.height * penn.0.height + along * along).sqrt().max(lo);
+                let (glo, ghi) = (g(lo), g(hi));
+                if !(glo <= 0.0) {
+                    return Err(format!("no equilibrium: fibre force exceeds tendon force at the minimum fibre length {lo} m (MTU length {length_m} m)"));
+                }
+                if !(ghi >= 0.0) {
+                    // Slack or beyond: extend the upper end until the fibre side wins.
+                    let mut h = hi.max(*lo_m);
+                    let mut ok = false;
+                    for _ in 0..60 {
+                        h *= 1.5;
+                        if g(h) >= 0.0 {
+                            ok = true;
+                            break;
+                        }
+                    }
+                    if !ok {
+                        return Err(format!("no equilibrium fibre length for MTU length {length_m} m"));
+                    }
+                    hi = h;
+                }
+                for _ in 0..200 {
+                    let mid = 0.5 * (lo + hi);
+                    if mid <= lo || mid >= hi {
+                        break;
+                    }
+                    if g(mid) > 0.0 {
+                        hi = mid;
+                    } else {
+                        lo = mid;
+                    }
+                }
+                z[1] = 0.5 * (lo + hi);
+                Ok(())
+            }
+        }
+    }
+}
+
+fn law_name(law: &MuscleLaw) -> &'static str {
+    match law {
+        MuscleLaw::Thelen2003(_) => "Thelen2003Muscle",
+        MuscleLaw::Thelen2003Deprecated(_) => "Thelen2003Muscle_Deprecated",
+        MuscleLaw::Millard2012(_) => "Millard2012EquilibriumMuscle",
+        MuscleLaw::RigidTendon(_) => "RigidTendonMuscle",
+        MuscleLaw::Schutte1993Deprecated(_) => "Schutte1993Muscle_Deprecated",
+        MuscleLaw::Delp1990Deprecated(_) => "Delp1990Muscle_Deprecated",
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn activation_rate_is_zero_at_steady_state_and_signs_follow_excitation() {
+        let m = FirstOrderActivation { tau_activation_s: 0.01, tau_deactivation_s: 0.04, minimum_activation: 0.01 };
+        // a = 0.5 corresponds to the scaled activation (0.5 - 0.01)/0.99.
+        let a = 0.5;
+        let u_ss = (a - 0.01) / 0.99;
+        assert!(m.derivative(a, u_ss).abs() < 1e-14);
+        assert!(m.derivative(a, 1.0) > 0.0);
+        assert!(m.derivative(a, 0.0) < 0.0);
+        // Excitation above 1 is clamped: same rate as 1.
+        assert_eq!(m.derivative(a, 3.0), m.derivative(a, 1.0));
+    }
+}

@@ -1,0 +1,433 @@
+//! The compiled simulator (immutable, shared) and its per-run buffers.
+//!
+//! State vector `y = [q, u, z]`: one q and one u per coordinate (model order; for ball and
+//! free joints u is the angular velocity in the parent frame, so `q-dot = N(q) u`, as in
+//! Simbody with Euler angles), then each muscle's states (`activation`, `fiber_length`).
+
+use crate::controls::Controls;
+use crate::error::SimError;
+use crate::muscle::MuscleDynamics;
+use nalgebra::DMatrix;
+use sinew_dynamics::force::{apply_state_force, GeneralizedForces};
+use sinew_dynamics::forward::ConstrainedSystem;
+use sinew_dynamics::inverse::{inverse_dynamics, mass_matrix, DynamicsData};
+use sinew_kinematics::mobilizer::MobilizerKind;
+use sinew_kinematics::path::{PathData, PathSet};
+use sinew_kinematics::{KinematicsData, Tree};
+use sinew_model::{CoordId, ForceId, ForceKind, Model};
+
+/// A muscle with its path and states.
+#[derive(Clone, Debug)]
+struct MuscleEntry {
+    force: ForceId,
+    path: usize,
+    actuator: usize,
+    z: usize,
+    dynamics: MuscleDynamics,
+}
+
+/// A non-muscle actuator.
+#[derive(Clone, Debug)]
+enum OtherActuator {
+    Coordinate { actuator: usize, coord: CoordId, optimal_force: f64 },
+    Path { actuator: usize, path: usize, optimal_force_n: f64 },
+}
+
+/// Compiled model for simulation: immutable, `Send + Sync`, shared by runs.
+#[derive(Clone, Debug)]
+pub struct Simulator {
+    /// The model.
+    pub model: Model,
+    /// Its multibody tree.
+    pub tree: Tree,
+    /// Its compiled paths.
+    pub paths: PathSet,
+    actuator_names: Vec<String>,
+    muscles: Vec<MuscleEntry>,
+    others: Vec<OtherActuator>,
+    passive_paths: Vec<(ForceId, usize)>,
+    state_forces: Vec<ForceId>,
+    /// First mobility of each body-fixed XYZ rotation whose u is an angular velocity.
+    rotation_blocks: Vec<usize>,
+    constrained: bool,
+    nz: usize,
+    names: Vec<String>,
+    name_index: Vec<usize>,
+}
+
+/// Failure of one derivative evaluation (becomes part of a step report).
+#[derive(Clone, Debug)]
+pub struct EvalFailure {
+    /// What failed, e.g. `muscle 'BIClong': activation is 0`.
+    pub message: String,
+}
+
+/// Per-run buffers of a [`Simulator`], sized once.
+#[derive(Clone, Debug)]
+pub struct SimData {
+    kin: KinematicsData,
+    dyn_data: DynamicsData,
+    system: ConstrainedSystem,
+    path_data: Vec<PathData>,
+    tau: Vec<f64>,
+    bias: Vec<f64>,
+    zero_u: Vec<f64>,
+    controls: Vec<f64>,
+    chol: DMatrix<f64>,
+    udot: Vec<f64>,
+}
+
+impl Simulator {
+    /// Compiles a model. Forces without simulated dynamics, prescribed coordinates and
+    /// joints whose speeds are not handled are refused with the element's name.
+    pub fn new(model: Model) -> Result<Self, SimError> {
+        let tree = Tree::new(&model);
+        let paths = PathSet::new(&model, &tree);
+        let mut actuator_names = Vec::new();
+        let mut muscles = Vec::new();
+        let mut others = Vec::new();
+        let mut passive_paths = Vec::new();
+        let mut state_forces = Vec::new();
+        let mut nz = 0usize;
+        for (i, f) in model.forces.iter().enumerate() {
+            let id = ForceId(i as u32);
+            let path_of = |id: ForceId| paths.index_of(id);
+            match &f.kind {
+                ForceKind::Muscle { params, .. } => {
+                    let dynamics = MuscleDynamics::new(&f.name, params)?;
+                    let actuator = actuator_names.len();
+                    actuator_names.push(f.name.clone());
+                    if !f.applies_force {
+                        // OpenSim keeps its states but applies no force; simulate as such.
+                    }
+                    let Some(path) = path_of(id) else {
+                        // Disabled path forces have no compiled path.
+                        let z = nz;
+                        nz += dynamics.state_count();
+                        muscles.push(MuscleEntry { force: id, path: usize::MAX, actuator, z, dynamics });
+                        continue;
+                    };
+                    let z = nz;
+                    nz += dynamics.state_count();
+                    muscles.push(MuscleEntry { force: id, path, actuator, z, dynamics });
+                }
+                ForceKind::CoordinateActuator { coord, optimal_force, .. } => {
+                    let actuator = actuator_names.len();
+                    actuator_names.push(f.name.clone());
+                    if f.applies_force {
+                        others.push(OtherActuator::Coordinate { actuator, coord: *coord, optimal_force: *optimal_force });
+                    }
+                }
+                ForceKind::PathActuator { optimal_force_n, .. } => {
+                    let actuator = actuator_names.len();
+                    actuator_names.push(f.name.clone());
+                    if let (true, Some(path)) = (f.applies_force, path_of(id)) {
+                        others.push(OtherActuator::Path { actuator, path, optimal_force_n: *optimal_force_n });
+                    }
+                }
+                ForceKind::PathSpring { .. } | ForceKind::Ligament { .. } => {
+                    if let (true, Some(path)) = (f.applies_force, path_of(id)) {
+                        passive_paths.push((id, path));
+                    }
+                }
+                k if k.is_state_force() => {
+                    if f.applies_force {
+                        state_forces.push(id);
+                    }
+                }
+                _ => {
+                    if f.applies_force {
+                        return Err(SimError::UnsupportedForce { force: f.name.clone(), type_name: f.type_name.clone(), message: "not simulated yet".into() });
+                    }
+                }
+            }
+        }
+        if let Some(c) = model.coordinates.iter().find(|c| c.prescribed_function.is_some()) {
+            return Err(SimError::UnsupportedModel(format!("coordinate '{}' is prescribed: prescribed motion is not simulated yet", c.name)));
+        }
+        let mut rotation_blocks = Vec::new();
+        for m in &tree.mobilizers {
+            match m.kind {
+                MobilizerKind::Ball | MobilizerKind::Free | MobilizerKind::Ellipsoid { .. } => rotation_blocks.push(m.first_mobility),
+                _ => {}
+            }
+        }
+        let constrained = !model.constraints.is_empty() || model.coordinates.iter().any(|c| c.locked);
+        // State names in OpenSim's order: coordinates (value, speed), then force states.
+        let nq = model.coordinates.len();
+        let mut names = Vec::new();
+        let mut name_index = Vec::new();
+        for (i, c) in model.coordinates.iter().enumerate() {
+            let joint = &model.joints[c.joint.idx()].name;
+            names.push(format!("/jointset/{joint}/{}/value", c.name));
+            name_index.push(i);
+            names.push(format!("/jointset/{joint}/{}/speed", c.name));
+            name_index.push(nq + i);
+        }
+        for m in &muscles {
+            for (k, s) in m.dynamics.state_names().iter().enumerate() {
+                names.push(format!("/forceset/{}/{s}", model.forces[m.force.idx()].name));
+                name_index.push(2 * nq + m.z + k);
+            }
+        }
+        Ok(Simulator { model, tree, paths, actuator_names, muscles, others, passive_paths, state_forces, rotation_blocks, constrained, nz, names, name_index })
+    }
+
+    /// Number of coordinates (= speeds).
+    pub fn nq(&self) -> usize {
+        self.model.coordinates.len()
+    }
+
+    /// Length of the state vector `[q, u, z]`.
+    pub fn ny(&self) -> usize {
+        2 * self.nq() + self.nz
+    }
+
+    /// Number of auxiliary (muscle) states.
+    pub fn nz(&self) -> usize {
+        self.nz
+    }
+
+    /// Actuator names, in the order controls are indexed.
+    pub fn actuator_names(&self) -> &[String] {
+        &self.actuator_names
+    }
+
+    /// State variable names as OpenSim writes them (`/jointset/<joint>/<coord>/value`, ...,
+    /// `/forceset/<muscle>/activation`), in OpenSim's order.
+    pub fn state_names(&self) -> &[String] {
+        &self.names
+    }
+
+    /// Index into `y` of each entry of [`Self::state_names`].
+    pub fn state_name_index(&self) -> &[usize] {
+        &self.name_index
+    }
+
+    /// Name of the state at index `i` of `y`.
+    pub fn state_name_of(&self, i: usize) -> &str {
+        self.name_index.iter().position(|&k| k == i).map(|p| self.names[p].as_str()).unwrap_or("?")
+    }
+
+    /// Zero controls for this simulator.
+    pub fn zero_controls(&self) -> Controls {
+        Controls::zero(self.actuator_names.len())
+    }
+
+    /// Per-run buffers.
+    pub fn data(&self) -> SimData {
+        let nu = self.tree.nu;
+        SimData {
+            kin: KinematicsData::new(&self.tree),
+            dyn_data: DynamicsData::new(&self.tree),
+            system: ConstrainedSystem::new(&self.model, &self.tree),
+            path_data: self.paths.paths.iter().map(|p| PathData::new(p, nu)).collect(),
+            tau: vec![0.0; nu],
+            bias: vec![0.0; nu],
+            zero_u: vec![0.0; nu],
+            controls: vec![0.0; self.actuator_names.len()],
+            chol: DMatrix::zeros(nu, nu),
+            udot: vec![0.0; nu],
+        }
+    }
+
+    /// The model's default state: default coordinate values and speeds (locked coordinates
+    /// at rest), muscles at their default activation and optimal fibre length.
+    pub fn default_state(&self) -> Vec<f64> {
+        let nq = self.nq();
+        let mut y = vec![0.0; self.ny()];
+        for (i, c) in self.model.coordinates.iter().enumerate() {
+            y[i] = c.default_value;
+            y[nq + i] = if c.locked { 0.0 } else { c.default_speed };
+        }
+        for m in &self.muscles {
+            m.dynamics.default_state(&mut y[2 * nq + m.z..]);
+        }
+        y
+    }
+
+    /// Sets every muscle's fibre length to equilibrium with its tendon at the state's pose
+    /// and activation (OpenSim's `Model::equilibrateMuscles`, at rest).
+    pub fn equilibrate_muscles(&self, data: &mut SimData, t_s: f64, y: &mut [f64]) -> Result<(), SimError> {
+        let nq = self.nq();
+        let (q, rest) = y.split_at_mut(nq);
+        let (_u, z) = rest.split_at_mut(nq);
+        data.kin.update_positions(&self.tree, q);
+        for m in &self.muscles {
+            if m.path == usize::MAX {
+                continue;
+            }
+            let pd = &mut data.path_data[m.path];
+            pd.compute_geometry(&self.model, &self.paths.paths[m.path], &data.kin, q);
+            m.dynamics
+                .equilibrate(&mut z[m.z..m.z + m.dynamics.state_count()], pd.length_m)
+                .map_err(|message| SimError::Equilibrium { muscle: self.model.forces[m.force.idx()].name.clone(), time_s: t_s, message })?;
+        }
+        Ok(())
+    }
+
+    /// State derivative `ydot = f(t, y)` with controls `controls`: forces of the state
+    /// elements, actuators and muscles, gravity, the model's constraints and locks.
+    /// Allocation-free for models without constraints or locked coordinates.
+    pub fn derivatives(&self, data: &mut SimData, controls: &Controls, t_s: f64, y: &[f64], ydot: &mut [f64]) -> Result<(), EvalFailure> {
+        let nq = self.nq();
+        let (q, rest) = y.split_at(nq);
+        let (u, z) = rest.split_at(nq);
+        let (qdot, rest_dot) = ydot.split_at_mut(nq);
+        let (udot, zdot) = rest_dot.split_at_mut(nq);
+        data.kin.update_positions(&self.tree, q);
+        data.kin.update_velocities(&self.tree, u);
+        controls.evaluate(t_s, &mut data.controls);
+        data.tau.iter_mut().for_each(|x| *x = 0.0);
+        {
+            let mut sink = GeneralizedForces { tree: &self.tree, kin: &data.kin, tau: &mut data.tau };
+            for &id in &self.state_forces {
+                apply_state_force(&self.model, id, t_s, &self.tree, &data.kin, q, u, &mut sink);
+            }
+        }
+        for a in &self.others {
+            match *a {
+                OtherActuator::Coordinate { actuator, coord, optimal_force } => data.tau[coord.idx()] += data.controls[actuator] * optimal_force,
+                OtherActuator::Path { actuator, path, optimal_force_n } => {
+                    let tension = data.controls[actuator] * optimal_force_n;
+                    data.path_data[path].compute_geometry(&self.model, &self.paths.paths[path], &data.kin, q);
+                    add_path_tension(self, data, path, q, tension);
+                }
+            }
+        }
+        for &(id, path) in &self.passive_paths {
+            let pd = &mut data.path_data[path];
+            let cp = &self.paths.paths[path];
+            pd.compute_geometry(&self.model, cp, &data.kin, q);
+            pd.compute_speed(&self.model, cp, &data.kin, q, u);
+            let tension = sinew_dynamics::force::ligament::path_tension(&self.model.forces[id.idx()].kind, pd.length_m, pd.lengthening_speed_mps).unwrap_or(0.0);
+            add_path_tension(self, data, path, q, tension);
+        }
+        for m in &self.muscles {
+            let zs = &z[m.z..m.z + m.dynamics.state_count()];
+            let excitation = data.controls[m.actuator];
+            let length = if m.path == usize::MAX {
+                f64::NAN
+            } else {
+                let pd = &mut data.path_data[m.path];
+                pd.compute_geometry(&self.model, &self.paths.paths[m.path], &data.kin, q);
+                pd.length_m
+            };
+            let e = m.dynamics.evaluate(zs, length, excitation).map_err(|msg| EvalFailure { message: format!("muscle '{}': {msg}", self.model.forces[m.force.idx()].name) })?;
+            zdot[m.z] = e.activation_rate;
+            zdot[m.z + 1] = e.fiber_velocity_mps;
+            if self.model.forces[m.force.idx()].applies_force && m.path != usize::MAX {
+                add_path_tension(self, data, m.path, q, e.tension_n);
+            }
+        }
+        // Accelerations.
+        if self.constrained {
+            if !data.system.update(&self.model, &self.tree, &data.kin, q, u, t_s, &mut data.dyn_data) {
+                return Err(EvalFailure { message: "singular mass matrix".into() });
+            }
+            data.system.accelerations(&data.tau, udot);
+        } else {
+            mass_matrix(&self.tree, &data.kin, q, &mut data.dyn_data);
+            inverse_dynamics(&self.tree, &data.kin, q, u, &data.zero_u, true, None, &mut data.dyn_data, &mut data.bias);
+            for i in 0..nq {
+                data.udot[i] = data.tau[i] - data.bias[i];
+            }
+            data.chol.copy_from(&data.dyn_data.mass);
+            if !cholesky_solve_in_place(&mut data.chol, &mut data.udot) {
+                return Err(EvalFailure { message: "mass matrix is not positive definite".into() });
+            }
+            udot.copy_from_slice(&data.udot);
+        }
+        // q-dot = N(q) u.
+        qdot.copy_from_slice(u);
+        for &k in &self.rotation_blocks {
+            let (sa, ca) = q[k].sin_cos();
+            let (sb, cb) = q[k + 1].sin_cos();
+            let (w0, w1, w2) = (u[k], u[k + 1], u[k + 2]);
+            // w = [ex, Rx(a) ey, Rx(a) Ry(b) ez] q-dot for body-fixed X-Y-Z angles.
+            let bdot = ca * w1 + sa * w2;
+            let cdot = (-sa * w1 + ca * w2) / cb;
+            qdot[k] = w0 - sb * cdot;
+            qdot[k + 1] = bdot;
+            qdot[k + 2] = cdot;
+        }
+        if let Some(i) = ydot.iter().position(|v| !v.is_finite()) {
+            return Err(EvalFailure { message: format!("derivative of '{}' is not finite", self.state_name_of(i)) });
+        }
+        Ok(())
+    }
+
+    /// Mechanical energy (J) of state `y`: kinetic `u^T M u / 2` plus gravitational
+    /// potential `-sum m g . c` (body mass centres in ground, relative to the ground origin).
+    pub fn mechanical_energy(&self, data: &mut SimData, y: &[f64]) -> f64 {
+        let nq = self.nq();
+        let (q, u) = (&y[..nq], &y[nq..2 * nq]);
+        data.kin.update_positions(&self.tree, q);
+        mass_matrix(&self.tree, &data.kin, q, &mut data.dyn_data);
+        let m = &data.dyn_data.mass;
+        let mut ke = 0.0;
+        for i in 0..nq {
+            for j in 0..nq {
+                ke += 0.5 * u[i] * m[(i, j)] * u[j];
+            }
+        }
+        let mut pe = 0.0;
+        for n in 1..self.tree.node_count() {
+            let nm = &self.tree.node_mass[n];
+            if nm.mass_kg > 0.0 {
+                let c = data.kin.node_pose[n].apply(&nm.com_m);
+                pe -= nm.mass_kg * self.tree.gravity.dot(&c);
+            }
+        }
+        ke + pe
+    }
+}
+
+fn add_path_tension(sim: &Simulator, data: &mut SimData, path: usize, q: &[f64], tension: f64) {
+    let pd = &mut data.path_data[path];
+    let cp = &sim.paths.paths[path];
+    // Geometry was computed for this q by the caller.
+    pd.compute_forces(&sim.model, &sim.tree, cp, &data.kin, q);
+    for (t, g) in data.tau.iter_mut().zip(&pd.unit_generalized_force) {
+        *t += tension * g;
+    }
+}
+
+/// Solves `A x = b` for symmetric positive definite `A` in place (A overwritten by its
+/// Cholesky factor, b by x). Returns false if `A` is not positive definite.
+fn cholesky_solve_in_place(a: &mut DMatrix<f64>, b: &mut [f64]) -> bool {
+    let n = b.len();
+    for j in 0..n {
+        let mut d = a[(j, j)];
+        for k in 0..j {
+            d -= a[(j, k)] * a[(j, k)];
+        }
+        if !(d > 0.0) {
+            return false;
+        }
+        let d = d.sqrt();
+        a[(j, j)] = d;
+        for i in j + 1..n {
+            let mut s = a[(i, j)];
+            for k in 0..j {
+                s -= a[(i, k)] * a[(j, k)];
+            }
+            a[(i, j)] = s / d;
+        }
+    }
+    for i in 0..n {
+        let mut s = b[i];
+        for k in 0..i {
+            s -= a[(i, k)] * b[k];
+        }
+        b[i] = s / a[(i, i)];
+    }
+    for i in (0..n).rev() {
+        let mut s = b[i];
+        for k in i + 1..n {
+            s -= a[(k, i)] * b[k];
+        }
+        b[i] = s / a[(i, i)];
+    }
+    true
+}

@@ -1,0 +1,107 @@
+//! Forward simulations against OpenSim 4.6 (`Manager`, Runge-Kutta-Merson at accuracy 1e-9):
+//! the passive double pendulum (with its energy balance), Tug_of_War and arm26 with constant
+//! excitations (Thelen2003 muscles: activation and fibre-length states, equilibrated at t = 0).
+//! References: `tests/data/forward_sim/<case>_states.sto`, written by
+//! `scripts/make_forward_sim_reference.py`. Every state (coordinates, speeds, activations,
+//! fibre lengths) must stay within 1e-6 of its range over the run.
+
+use sinew_model::io::osim::load_osim;
+use sinew_model::io::table::Table;
+use sinew_simulation::controls::ControlSource;
+use sinew_simulation::{IntegratorOptions, RungeKuttaMerson, Simulator};
+use std::path::Path;
+
+struct Outcome {
+    worst_rel: f64,
+    worst_state: String,
+    initial_rel: f64,
+    energy_drift: f64,
+    energy_vs_opensim: f64,
+    steps: usize,
+}
+
+fn run_case(case: &str, model_rel: &str, excitations: &[(&str, f64)], equilibrate: bool) -> Outcome {
+    let model = load_osim(&sinew_model::reference::opensim_models().join("Models").join(model_rel)).unwrap();
+    let sim = Simulator::new(model).unwrap();
+    let table = Table::read(&Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("tests/data/forward_sim/{case}_states.sto"))).unwrap();
+    let mut controls = sim.zero_controls();
+    for (name, v) in excitations {
+        controls.set(sim.actuator_names(), "test", name, ControlSource::Constant(*v)).unwrap();
+    }
+    let mut data = sim.data();
+    let mut y = sim.default_state();
+    if equilibrate {
+        sim.equilibrate_muscles(&mut data, 0.0, &mut y).unwrap();
+    }
+    let cols: Vec<(usize, &[f64], f64)> = sim
+        .state_names()
+        .iter()
+        .zip(sim.state_name_index())
+        .map(|(n, &i)| {
+            let c = table.column(n).unwrap_or_else(|| panic!("reference lacks {n}"));
+            let (lo, hi) = c.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(*v), b.max(*v)));
+            // A state that does not move is compared relative to its magnitude.
+            let range = if hi - lo > 0.0 { hi - lo } else { hi.abs().max(1.0) };
+            (i, c, range)
+        })
+        .collect();
+    assert_eq!(cols.len(), table.labels.iter().filter(|l| *l != "energy").count(), "state count differs from OpenSim's");
+    let energy = table.column("energy");
+    let e0 = sim.mechanical_energy(&mut data, &y);
+    let mut out = Outcome { worst_rel: 0.0, worst_state: String::new(), initial_rel: 0.0, energy_drift: 0.0, energy_vs_opensim: 0.0, steps: 0 };
+    let mut integ = RungeKuttaMerson::new(&sim, IntegratorOptions { accuracy: 1e-9, ..Default::default() }).unwrap();
+    let mut t = 0.0;
+    for (row, &tr) in table.time.iter().enumerate() {
+        if row > 0 {
+            integ.step_to(&sim, &mut data, &controls, &mut t, &mut y, tr, |_| {}).unwrap();
+        }
+        for (k, (i, c, range)) in cols.iter().enumerate() {
+            let rel = (y[*i] - c[row]).abs() / range;
+            if row == 0 {
+                out.initial_rel = out.initial_rel.max(rel);
+            }
+            if rel > out.worst_rel {
+                out.worst_rel = rel;
+                out.worst_state = format!("{} at t = {tr}", sim.state_names()[k]);
+            }
+        }
+        if let Some(e) = energy {
+            let en = sim.mechanical_energy(&mut data, &y);
+            out.energy_drift = out.energy_drift.max((en - e0).abs() / e0.abs());
+            out.energy_vs_opensim = out.energy_vs_opensim.max((en - e[row]).abs() / e[row].abs());
+        }
+    }
+    out.steps = integ.stats.steps_taken;
+    println!(
+        "{case}: {} states over {} report times, {} steps: max |sinew - OpenSim| / range = {:.2e} ({}), at t = 0 {:.2e}",
+        cols.len(),
+        table.time.len(),
+        out.steps,
+        out.worst_rel,
+        out.worst_state,
+        out.initial_rel
+    );
+    out
+}
+
+#[test]
+fn double_pendulum_passive_matches_opensim_and_conserves_energy() {
+    let o = run_case("double_pendulum", "Pendulum/double_pendulum.osim", &[], false);
+    println!("double_pendulum: energy drift {:.2e} of the initial energy; energy vs OpenSim's {:.2e} relative", o.energy_drift, o.energy_vs_opensim);
+    assert!(o.worst_rel < 1e-6, "states differ by {:.3e} of their range ({})", o.worst_rel, o.worst_state);
+    assert!(o.energy_drift < 1e-8, "energy drift {:.3e}", o.energy_drift);
+    assert!(o.energy_vs_opensim < 1e-8, "energy differs from OpenSim's by {:.3e}", o.energy_vs_opensim);
+}
+
+#[test]
+fn tug_of_war_thelen_matches_opensim() {
+    let o = run_case("tug_of_war", "Tug_of_War/Tug_of_War.osim", &[("muscle1", 0.8), ("muscle2", 0.2)], true);
+    assert!(o.worst_rel < 1e-6, "states differ by {:.3e} of their range ({})", o.worst_rel, o.worst_state);
+}
+
+#[test]
+fn arm26_constant_excitations_match_opensim() {
+    let ex = [("TRIlong", 0.3), ("TRIlat", 0.2), ("TRImed", 0.1), ("BIClong", 0.6), ("BICshort", 0.5), ("BRA", 0.4)];
+    let o = run_case("arm26", "Arm26/arm26.osim", &ex, true);
+    assert!(o.worst_rel < 1e-6, "states differ by {:.3e} of their range ({})", o.worst_rel, o.worst_state);
+}

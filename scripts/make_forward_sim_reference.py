@@ -1,0 +1,83 @@
+"""OpenSim 4.6 forward simulations (Manager, Runge-Kutta-Merson at accuracy 1e-9) on opensim-models,
+for crates/sinew-simulation/tests/conformance_forward_sim.rs.
+
+Cases (model, initial state, controls, final time):
+- double_pendulum: Models/Pendulum/double_pendulum.osim from its default pose (q1 = -45 deg,
+  q2 = -60 deg, at rest), actuators at zero control (no controller), 2 s; passive and undamped,
+  so its mechanical energy (kinetic + gravitational potential, OpenSim's calcKineticEnergy and
+  calcPotentialEnergy) is a column too.
+- tug_of_war: Models/Tug_of_War/Tug_of_War.osim (two Thelen2003 muscles on a slider block),
+  muscles equilibrated at t = 0 (Model.equilibrateMuscles), constant excitations 0.8 and 0.2
+  (a PrescribedController of Constant functions), 0.5 s.
+- arm26: Models/Arm26/arm26.osim, equilibrated, constant excitations (below), 0.5 s.
+
+Each case writes crates/sinew-simulation/tests/data/forward_sim/<case>_states.sto: time, then every
+state variable by its OpenSim path (values 12 significant digits), at report times every 0.01 s
+(Manager.integrate called for each report time: the integrator is not restarted between them).
+Run with `pip install opensim==4.6`:  python3 scripts/make_forward_sim_reference.py
+"""
+import os
+import opensim as osim
+
+osim.Logger.setLevelString("error")
+here = os.path.dirname(os.path.abspath(__file__))
+repo = os.path.dirname(here)
+models = os.path.join(repo, "testdata", "opensim-models", "Models")
+out_dir = os.path.join(repo, "crates", "sinew-simulation", "tests", "data", "forward_sim")
+ACCURACY = 1e-9
+DT = 0.01
+
+ARM26_EXCITATIONS = {"TRIlong": 0.3, "TRIlat": 0.2, "TRImed": 0.1, "BIClong": 0.6, "BICshort": 0.5, "BRA": 0.4}
+TUG_EXCITATIONS = {"muscle1": 0.8, "muscle2": 0.2}
+
+
+def add_constant_controller(model, excitations):
+    c = osim.PrescribedController()
+    c.setName("constant_excitations")
+    for name, value in excitations.items():
+        c.addActuator(model.getActuators().get(name))
+        c.prescribeControlForActuator(name, osim.Constant(value))
+    model.addController(c)
+
+
+def run(case, path, t_final, excitations=None, equilibrate=False, energy=False):
+    model = osim.Model(path)
+    if excitations:
+        add_constant_controller(model, excitations)
+    s = model.initSystem()
+    if equilibrate:
+        model.equilibrateMuscles(s)
+    names = list(model.getStateVariableNames().getitem(i) for i in range(model.getNumStateVariables()))
+    manager = osim.Manager(model)
+    manager.setIntegratorMethod(osim.Manager.IntegratorMethod_RungeKuttaMerson)
+    manager.setIntegratorAccuracy(ACCURACY)
+    s.setTime(0.0)
+    manager.initialize(s)
+    rows = []
+
+    def record(st):
+        model.realizeDynamics(st)
+        row = [st.getTime()] + [model.getStateVariableValue(st, n) for n in names]
+        if energy:
+            row.append(model.calcKineticEnergy(st) + model.calcPotentialEnergy(st))
+        rows.append(row)
+
+    record(s)
+    n = int(round(t_final / DT))
+    for k in range(1, n + 1):
+        s = manager.integrate(k * DT)
+        record(s)
+    cols = ["time"] + names + (["energy"] if energy else [])
+    out = os.path.join(out_dir, "%s_states.sto" % case)
+    with open(out, "w") as f:
+        f.write("%s\nversion=1\nnRows=%d\nnColumns=%d\ninDegrees=no\naccuracy=%g\nendheader\n" % (case, len(rows), len(cols), ACCURACY))
+        f.write("\t".join(cols) + "\n")
+        for row in rows:
+            f.write("\t".join("%.12g" % v for v in row) + "\n")
+    print("wrote", out, len(rows), "rows")
+
+
+os.makedirs(out_dir, exist_ok=True)
+run("double_pendulum", os.path.join(models, "Pendulum", "double_pendulum.osim"), 2.0, energy=True)
+run("tug_of_war", os.path.join(models, "Tug_of_War", "Tug_of_War.osim"), 0.5, TUG_EXCITATIONS, equilibrate=True)
+run("arm26", os.path.join(models, "Arm26", "arm26.osim"), 0.5, ARM26_EXCITATIONS, equilibrate=True)
