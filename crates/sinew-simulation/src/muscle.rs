@@ -8,10 +8,10 @@ use sinew_dynamics::muscle::thelen2003::Thelen2003;
 use sinew_dynamics::muscle::{CompiledMuscle, MuscleOptions};
 use sinew_model::{MuscleLaw, MuscleParams};
 
-/// `MuscleFirstOrderActivationDynamicModel` (Thelen2003Muscle and Millard2012's default):
-/// `da/dt = (u - ã) / τ`, `ã = (clamp(a) - a_min) / (1 - a_min)`,
-/// `τ = τ_a (0.5 + 1.5 ã)` if `u > ã` else `τ_d (0.5 + 1.5 ã)`; excitation clamped to [0, 1],
-/// activation to [a_min, 1].
+/// `MuscleFirstOrderActivationDynamicModel` (Thelen2003Muscle's activation, OpenSim 4.6):
+/// `da/dt = (u - a) / τ` with the activation clamped to [a_min, 1],
+/// `τ = τ_a (0.5 + 1.5 a)` if `u > a` else `τ_d / (0.5 + 1.5 a)`; the excitation is used as
+/// the controller gives it (not clamped).
 #[derive(Clone, Copy, Debug)]
 pub struct FirstOrderActivation {
     /// Activation time constant, s.
@@ -25,12 +25,9 @@ pub struct FirstOrderActivation {
 impl FirstOrderActivation {
     /// Activation derivative, 1/s, for activation `a` and excitation `u`.
     pub fn derivative(&self, a: f64, u: f64) -> f64 {
-        let min_a = self.minimum_activation;
-        let u = u.clamp(0.0, 1.0);
-        let ca = a.max(min_a).min(1.0);
-        let a_s = ca / (1.0 - min_a) - min_a / (1.0 - min_a);
-        let tau = if u > a_s { self.tau_activation_s * (0.5 + 1.5 * a_s) } else { self.tau_deactivation_s * (0.5 + 1.5 * a_s) };
-        (u - a_s) / tau
+        let a = a.max(self.minimum_activation).min(1.0);
+        let tau = if u > a { self.tau_activation_s * (0.5 + 1.5 * a) } else { self.tau_deactivation_s / (0.5 + 1.5 * a) };
+        (u - a) / tau
     }
 }
 
@@ -90,6 +87,8 @@ pub enum MuscleDynamics {
         penn: PennationHandle,
         /// `default_activation`.
         default_activation: f64,
+        /// `default_fiber_length`, m.
+        default_fiber_length_m: f64,
     },
 }
 
@@ -135,7 +134,8 @@ impl MuscleDynamics {
                     lts_m: params.tendon_slack_length_m,
                     vmax: params.max_contraction_velocity,
                     penn: PennationHandle(FixedWidth::new(params.optimal_fiber_length_m, params.pennation_angle_at_optimal_rad, t.maximum_pennation_angle_rad)),
-                    default_activation: 0.05,
+                    default_activation: t.default_activation,
+                    default_fiber_length_m: t.default_fiber_length_m.unwrap_or(params.optimal_fiber_length_m),
                 })
             }
             _ => Err(unsupported("state dynamics of this muscle class are not simulated yet")),
@@ -152,12 +152,12 @@ impl MuscleDynamics {
         &["activation", "fiber_length"]
     }
 
-    /// Default state (`default_activation`, optimal fibre length).
+    /// Default state (`default_activation`, `default_fiber_length`).
     pub fn default_state(&self, z: &mut [f64]) {
         match self {
-            MuscleDynamics::Thelen { default_activation, lo_m, .. } => {
+            MuscleDynamics::Thelen { default_activation, default_fiber_length_m, .. } => {
                 z[0] = *default_activation;
-                z[1] = *lo_m;
+                z[1] = *default_fiber_length_m;
             }
         }
     }
@@ -269,13 +269,12 @@ mod tests {
     #[test]
     fn activation_rate_is_zero_at_steady_state_and_signs_follow_excitation() {
         let m = FirstOrderActivation { tau_activation_s: 0.01, tau_deactivation_s: 0.04, minimum_activation: 0.01 };
-        // a = 0.5 corresponds to the scaled activation (0.5 - 0.01)/0.99.
         let a = 0.5;
-        let u_ss = (a - 0.01) / 0.99;
-        assert!(m.derivative(a, u_ss).abs() < 1e-14);
-        assert!(m.derivative(a, 1.0) > 0.0);
-        assert!(m.derivative(a, 0.0) < 0.0);
-        // Excitation above 1 is clamped: same rate as 1.
-        assert_eq!(m.derivative(a, 3.0), m.derivative(a, 1.0));
+        assert_eq!(m.derivative(a, a), 0.0);
+        // Rise with tau_a (0.5 + 1.5 a), fall with tau_d / (0.5 + 1.5 a).
+        assert!((m.derivative(a, 1.0) - 0.5 / (0.01 * 1.25)).abs() < 1e-12);
+        assert!((m.derivative(a, 0.0) + 0.5 / (0.04 / 1.25)).abs() < 1e-12);
+        // Activation below the minimum is clamped up.
+        assert_eq!(m.derivative(0.0, 0.5), m.derivative(0.01, 0.5));
     }
 }

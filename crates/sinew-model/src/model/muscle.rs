@@ -149,6 +149,11 @@ pub struct Thelen2003Params {
     pub deactivation_time_constant_s: f64,
     /// `minimum_activation` (default 0.01; at least 0.01 in 4.6).
     pub minimum_activation: f64,
+    /// `default_activation`: the activation state a simulation starts from (default 0.05).
+    pub default_activation: f64,
+    /// `default_fiber_length`, m: the fibre-length state a simulation starts from before
+    /// equilibration (`None` = the optimal fibre length).
+    pub default_fiber_length_m: Option<f64>,
 }
 
 impl Default for Thelen2003Params {
@@ -165,6 +170,8 @@ impl Default for Thelen2003Params {
             activation_time_constant_s: 0.015,
             deactivation_time_constant_s: 0.050,
             minimum_activation: 0.01,
+            default_activation: 0.05,
+            default_fiber_length_m: None,
         }
     }
 }
@@ -1010,6 +1017,8 @@ pub fn parse_muscle(node: Node, type_name: &str, document_version: u32) -> Resul
                 activation_time_constant_s: l.f64_or("activation_time_constant", d.activation_time_constant_s)?,
                 deactivation_time_constant_s: l.f64_or("deactivation_time_constant", d.deactivation_time_constant_s)?,
                 minimum_activation: l.f64_or("minimum_activation", d.minimum_activation)?,
+                default_activation: l.f64_or("default_activation", d.default_activation)?,
+                default_fiber_length_m: l.f64("default_fiber_length")?,
             };
         }
         MuscleLaw::Thelen2003Deprecated(t) => {
