@@ -10,6 +10,9 @@ Cases (model, initial state, controls, final time):
   muscles equilibrated at t = 0 (Model.equilibrateMuscles), constant excitations 0.8 and 0.2
   (a PrescribedController of Constant functions), 0.5 s.
 - arm26: Models/Arm26/arm26.osim, equilibrated, constant excitations (below), 0.5 s.
+- bouncing_block: Models/BouncingBlock/bouncing_block.osim (free block with a two-link leg held
+  to the y axis by two PointOnLineConstraints, Hunt-Crossley foot contact, hip bushing, knee
+  limit, a point-to-point spring), from the state initSystem assembles, 1 s.
 
 Each case writes crates/sinew-simulation/tests/data/forward_sim/<case>_states.sto: time, then every
 state variable by its OpenSim path (values 12 significant digits), at report times every 0.01 s
@@ -81,3 +84,4 @@ os.makedirs(out_dir, exist_ok=True)
 run("double_pendulum", os.path.join(models, "Pendulum", "double_pendulum.osim"), 2.0, energy=True)
 run("tug_of_war", os.path.join(models, "Tug_of_War", "Tug_of_War.osim"), 0.5, TUG_EXCITATIONS, equilibrate=True)
 run("arm26", os.path.join(models, "Arm26", "arm26.osim"), 0.5, ARM26_EXCITATIONS, equilibrate=True)
+run("bouncing_block", os.path.join(models, "BouncingBlock", "bouncing_block.osim"), 1.0)

@@ -431,3 +431,34 @@ fn cholesky_solve_in_place(a: &mut DMatrix<f64>, b: &mut [f64]) -> bool {
     }
     true
 }
+
+impl Simulator {
+    /// The state in row `row` of a states table (`.sto` as OpenSim's ForwardTool writes and
+    /// reads them: one column per state variable by its path; rotational values and speeds in
+    /// degrees when the header says `inDegrees=yes`). Every state variable must have a column;
+    /// a missing one is named.
+    pub fn state_from_table(&self, table: &sinew_model::io::table::Table, row: usize, file: &str) -> Result<Vec<f64>, SimError> {
+        if row >= table.time.len() {
+            return Err(SimError::BadInput { file: file.to_string(), message: format!("no row {} (the table has {} rows)", row + 1, table.time.len()) });
+        }
+        let nq = self.nq();
+        let mut y = vec![0.0; self.ny()];
+        for (name, &i) in self.names.iter().zip(&self.name_index) {
+            let Some(col) = table.column(name) else {
+                return Err(SimError::MissingStateColumn { file: file.to_string(), column: name.clone() });
+            };
+            let mut v = col[row];
+            if !v.is_finite() {
+                return Err(SimError::BadInput { file: file.to_string(), message: format!("row {}: column '{name}' is not finite", row + 1) });
+            }
+            if table.in_degrees && i < 2 * nq {
+                let c = &self.model.coordinates[i % nq];
+                if c.motion_type == sinew_model::MotionType::Rotational {
+                    v = v.to_radians();
+                }
+            }
+            y[i] = v;
+        }
+        Ok(y)
+    }
+}

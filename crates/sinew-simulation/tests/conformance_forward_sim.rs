@@ -3,7 +3,9 @@
 //! excitations (Thelen2003 muscles: activation and fibre-length states, equilibrated at t = 0).
 //! References: `tests/data/forward_sim/<case>_states.sto`, written by
 //! `scripts/make_forward_sim_reference.py`. Every state (coordinates, speeds, activations,
-//! fibre lengths) must stay within 1e-6 of its range over the run.
+//! fibre lengths) must stay within 1e-6 of its range over the run (ranges below 1e-3 count
+//! as 1e-3: a state OpenSim keeps at rest must stay within 1e-9 of it). The bushing's
+//! `dissipated_energy` state of bouncing_block is not integrated by sinew and not compared.
 
 use sinew_model::io::osim::load_osim;
 use sinew_model::io::table::Table;
@@ -20,7 +22,19 @@ struct Outcome {
     steps: usize,
 }
 
+/// Smallest range a state is compared against (units of the state).
+const RANGE_FLOOR: f64 = 1e-3;
+
+/// Reference columns sinew does not integrate (yet): the bushing's dissipated-energy state.
+fn is_untracked(label: &str) -> bool {
+    label.ends_with("/dissipated_energy")
+}
+
 fn run_case(case: &str, model_rel: &str, excitations: &[(&str, f64)], equilibrate: bool) -> Outcome {
+    run_case_from(case, model_rel, excitations, equilibrate, false)
+}
+
+fn run_case_from(case: &str, model_rel: &str, excitations: &[(&str, f64)], equilibrate: bool, initial_from_reference: bool) -> Outcome {
     let model = load_osim(&sinew_model::reference::opensim_models().join("Models").join(model_rel)).unwrap();
     let sim = Simulator::new(model).unwrap();
     let table = Table::read(&Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("tests/data/forward_sim/{case}_states.sto"))).unwrap();
@@ -29,7 +43,7 @@ fn run_case(case: &str, model_rel: &str, excitations: &[(&str, f64)], equilibrat
         controls.set(sim.actuator_names(), "test", name, ControlSource::Constant(*v)).unwrap();
     }
     let mut data = sim.data();
-    let mut y = sim.default_state();
+    let mut y = if initial_from_reference { sim.state_from_table(&table, 0, case).unwrap() } else { sim.default_state() };
     if equilibrate {
         sim.equilibrate_muscles(&mut data, 0.0, &mut y).unwrap();
     }
@@ -40,12 +54,14 @@ fn run_case(case: &str, model_rel: &str, excitations: &[(&str, f64)], equilibrat
         .map(|(n, &i)| {
             let c = table.column(n).unwrap_or_else(|| panic!("reference lacks {n}"));
             let (lo, hi) = c.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(*v), b.max(*v)));
-            // A state that does not move is compared relative to its magnitude.
-            let range = if hi - lo > 0.0 { hi - lo } else { hi.abs().max(1.0) };
+            // A state that stays at rest (OpenSim's range at rounding level, e.g. the block's
+            // out-of-plane coordinates held by its constraints) is compared against a range
+            // of 1e-3 (rad, m, rad/s, m/s): an absolute 1e-9.
+            let range = (hi - lo).max(RANGE_FLOOR);
             (i, c, range)
         })
         .collect();
-    assert_eq!(cols.len(), table.labels.iter().filter(|l| *l != "energy").count(), "state count differs from OpenSim's");
+    assert_eq!(cols.len(), table.labels.iter().filter(|l| *l != "energy" && !is_untracked(l)).count(), "state count differs from OpenSim's");
     let energy = table.column("energy");
     let e0 = sim.mechanical_energy(&mut data, &y);
     let mut out = Outcome { worst_rel: 0.0, worst_state: String::new(), initial_rel: 0.0, energy_drift: 0.0, energy_vs_opensim: 0.0, steps: 0 };
@@ -72,6 +88,11 @@ fn run_case(case: &str, model_rel: &str, excitations: &[(&str, f64)], equilibrat
         }
     }
     out.steps = integ.stats.steps_taken;
+    if std::env::var("SINEW_SIM_DEBUG").is_ok() {
+        for (k, (i, c, range)) in cols.iter().enumerate() {
+            println!("  {} final sinew {:.12e} OpenSim {:.12e} range {:.3e}", sim.state_names()[k], y[*i], c[c.len() - 1], range);
+        }
+    }
     println!(
         "{case}: {} states over {} report times, {} steps: max |sinew - OpenSim| / range = {:.2e} ({}), at t = 0 {:.2e}",
         cols.len(),
@@ -103,5 +124,12 @@ fn tug_of_war_thelen_matches_opensim() {
 fn arm26_constant_excitations_match_opensim() {
     let ex = [("TRIlong", 0.3), ("TRIlat", 0.2), ("TRImed", 0.1), ("BIClong", 0.6), ("BICshort", 0.5), ("BRA", 0.4)];
     let o = run_case("arm26", "Arm26/arm26.osim", &ex, true);
+    assert!(o.worst_rel < 1e-6, "states differ by {:.3e} of their range ({})", o.worst_rel, o.worst_state);
+}
+
+#[test]
+fn bouncing_block_contact_matches_opensim() {
+    // From the state OpenSim's initSystem assembled (the PointOnLine constraints hold there).
+    let o = run_case_from("bouncing_block", "BouncingBlock/bouncing_block.osim", &[], false, true);
     assert!(o.worst_rel < 1e-6, "states differ by {:.3e} of their range ({})", o.worst_rel, o.worst_state);
 }
