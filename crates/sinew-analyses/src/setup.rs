@@ -24,6 +24,45 @@ pub enum ToolSetup {
     InverseDynamics(InverseDynamicsSetup),
     /// `<AnalyzeTool>`.
     Analyze(AnalyzeSetup),
+    /// `<ForwardTool>` (run by `sinew_simulation`; parsed here with the other tools).
+    Forward(ForwardSetup),
+}
+
+/// `<ForwardTool>` settings (OpenSim 4.6 defaults where an element is absent).
+#[derive(Clone, Debug)]
+pub struct ForwardSetup {
+    /// The setup file.
+    pub file: PathBuf,
+    /// Tool name (`name` attribute): output files are `<name>_states.sto`.
+    pub name: String,
+    /// `model_file`, resolved.
+    pub model_file: PathBuf,
+    /// `results_directory`, resolved (default: the setup's folder).
+    pub results_directory: PathBuf,
+    /// `output_precision` (default 8).
+    pub output_precision: usize,
+    /// `initial_time`, s (default 0).
+    pub initial_time_s: f64,
+    /// `final_time`, s (default 1).
+    pub final_time_s: f64,
+    /// `solve_for_equilibrium_for_auxiliary_states` (default true).
+    pub solve_for_equilibrium: bool,
+    /// `maximum_number_of_integrator_steps` (default 20000).
+    pub max_steps: usize,
+    /// `maximum_integrator_step_size`, s (default 1).
+    pub max_step_s: f64,
+    /// `minimum_integrator_step_size`, s (default 1e-8).
+    pub min_step_s: f64,
+    /// `integrator_error_tolerance` (default 1e-5).
+    pub accuracy: f64,
+    /// `controls_file`, resolved.
+    pub controls_file: Option<PathBuf>,
+    /// `states_file` (initial states), resolved.
+    pub states_file: Option<PathBuf>,
+    /// The `<defaults>` block, if any.
+    pub defaults: TypeDefaults,
+    /// Elements accepted without effect, for the user.
+    pub notes: Vec<String>,
 }
 
 /// `<InverseDynamicsTool>` settings.
@@ -366,8 +405,90 @@ fn parse_doc(doc: &roxmltree::Document, path: &Path, dir: &Path) -> Result<ToolS
     match tool.tag_name().name() {
         "InverseDynamicsTool" => parse_id(tool, path, dir).map(ToolSetup::InverseDynamics),
         "AnalyzeTool" => parse_analyze(tool, path, dir).map(ToolSetup::Analyze),
-        other => Err(err(tool, format!("<{other}> is not a tool sinew runs (supported: InverseDynamicsTool, AnalyzeTool)"))),
+        "ForwardTool" => parse_forward(tool, path, dir).map(ToolSetup::Forward),
+        other => Err(err(tool, format!("<{other}> is not a tool sinew runs (supported: InverseDynamicsTool, AnalyzeTool, ForwardTool)"))),
     }
+}
+
+fn parse_forward(tool: Node, path: &Path, dir: &Path) -> Result<ForwardSetup, XmlErr> {
+    let mut s = ForwardSetup {
+        file: path.to_path_buf(),
+        name: tool.attribute("name").unwrap_or("").to_string(),
+        model_file: PathBuf::new(),
+        results_directory: dir.to_path_buf(),
+        output_precision: 8,
+        initial_time_s: 0.0,
+        final_time_s: 1.0,
+        solve_for_equilibrium: true,
+        max_steps: 20000,
+        max_step_s: 1.0,
+        min_step_s: 1e-8,
+        accuracy: 1e-5,
+        controls_file: None,
+        states_file: None,
+        defaults: TypeDefaults::default(),
+        notes: Vec::new(),
+    };
+    let (mut model, mut model_at) = (None, tool);
+    let positive = |c: Node| -> Result<f64, XmlErr> {
+        let v = number(c)?;
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(err(c, format!("must be positive, got {v}")));
+        }
+        Ok(v)
+    };
+    for c in elements(tool) {
+        match c.tag_name().name() {
+            "model_file" => (model, model_at) = (file_value(c), c),
+            "results_directory" => s.results_directory = file_value(c).map_or_else(|| dir.to_path_buf(), |v| resolve(dir, &v)),
+            "output_precision" => s.output_precision = number(c)?.clamp(1.0, 20.0) as usize,
+            "initial_time" => s.initial_time_s = number(c)?,
+            "final_time" => s.final_time_s = number(c)?,
+            "solve_for_equilibrium_for_auxiliary_states" => s.solve_for_equilibrium = boolean(c)?,
+            "maximum_number_of_integrator_steps" => s.max_steps = positive(c)? as usize,
+            "maximum_integrator_step_size" => s.max_step_s = positive(c)?,
+            "minimum_integrator_step_size" => s.min_step_s = positive(c)?,
+            "integrator_error_tolerance" => s.accuracy = positive(c)?,
+            "controls_file" => s.controls_file = file_value(c).map(|v| resolve(dir, &v)),
+            "states_file" => s.states_file = file_value(c).map(|v| resolve(dir, &v)),
+            "replace_force_set" => {}
+            "force_set_files" | "external_loads_file" | "speeds_file" => {
+                if file_value(c).is_some() && !list(c).is_empty() {
+                    return Err(err(c, format!("<{}> is not supported by sinew's ForwardTool yet", c.tag_name().name())));
+                }
+            }
+            "use_specified_dt" => {
+                if boolean(c)? {
+                    return Err(err(c, "use_specified_dt = true (steps at the controls' times) is not supported"));
+                }
+            }
+            "AnalysisSet" => {
+                if c.descendants().any(|n| n.has_tag_name("on") && text(n).eq_ignore_ascii_case("true")) {
+                    s.notes.push(format!("{}:{}: the AnalysisSet's analyses are not run (only <name>_states.sto is written)", path.display(), line_of(c)));
+                }
+            }
+            "ControllerSet" => {
+                if c.descendants().any(|n| n.has_tag_name("objects") && elements(n).next().is_some()) {
+                    return Err(err(c, "controllers in the setup are not supported (the model's PrescribedControllers and controls_file are)"));
+                }
+            }
+            "print_every" | "optimizer_algorithm" | "output_model_file" | "adjust_com_to_reduce_residuals" | "compute_average_residuals"
+            | "adjusted_com_body" | "lowpass_cutoff_frequency" | "use_fast_optimization_target" => {
+                s.notes.push(format!("{}:{}: <{}> does not affect the forward simulation and is ignored", path.display(), line_of(c), c.tag_name().name()))
+            }
+            _ if common_element(c, path, &mut s.defaults, &mut s.notes) => {}
+            _ => return Err(unknown(c, "ForwardTool")),
+        }
+    }
+    let no_model = "no model_file given (OpenSim 4.6 cannot run this setup outside the GUI either, whose current model fills it in): name the model file";
+    s.model_file = resolve(dir, &model.ok_or_else(|| err(model_at, no_model))?);
+    if !(s.final_time_s > s.initial_time_s) {
+        return Err(err(tool, format!("final_time {} is not after initial_time {}", s.final_time_s, s.initial_time_s)));
+    }
+    if s.min_step_s > s.max_step_s {
+        return Err(err(tool, format!("minimum_integrator_step_size {} exceeds maximum_integrator_step_size {}", s.min_step_s, s.max_step_s)));
+    }
+    Ok(s)
 }
 
 fn parse_id(tool: Node, path: &Path, dir: &Path) -> Result<InverseDynamicsSetup, XmlErr> {
@@ -718,5 +839,37 @@ mod tests {
         let bad = an.replace("<step_interval>10</step_interval>", "<step_interval>0</step_interval>");
         let e = ToolSetup::parse(&bad, p).unwrap_err().to_string();
         assert!(e.contains("setup.xml:4:") && e.contains("positive integer"), "{e}");
+    }
+
+    #[test]
+    fn forward_tool_setup_and_its_empty_model_file() {
+        let p = Path::new("/data/setup.xml");
+        // The shipped Models/BouncingBlock/run_forward_bouncingBlock.xml leaves <model_file/>
+        // empty (the GUI fills it in); OpenSim 4.6 cannot run it either.
+        let shipped = r#"<OpenSimDocument Version="30000"><ForwardTool name="bouncing_block"><model_file/>
+            <replace_force_set>false</replace_force_set><force_set_files/><results_directory>./Results</results_directory>
+            <output_precision>8</output_precision><initial_time>0</initial_time><final_time>2</final_time>
+            <solve_for_equilibrium_for_auxiliary_states>false</solve_for_equilibrium_for_auxiliary_states>
+            <maximum_number_of_integrator_steps>20000</maximum_number_of_integrator_steps>
+            <maximum_integrator_step_size>1</maximum_integrator_step_size><minimum_integrator_step_size>1e-008</minimum_integrator_step_size>
+            <integrator_error_tolerance>1e-005</integrator_error_tolerance><AnalysisSet name="Analyses"><objects/><groups/></AnalysisSet>
+            <ControllerSet name="Controllers"><objects/><groups/></ControllerSet><external_loads_file/><states_file/>
+            <use_specified_dt>false</use_specified_dt></ForwardTool></OpenSimDocument>"#;
+        let e = ToolSetup::parse(shipped, p).unwrap_err().to_string();
+        assert!(e.contains("setup.xml:1") && e.contains("<model_file") && e.contains("no model_file given"), "{e}");
+        let named = shipped.replace("<model_file/>", "<model_file>bouncing_block.osim</model_file>");
+        match ToolSetup::parse(&named, p).unwrap() {
+            ToolSetup::Forward(f) => {
+                assert_eq!(f.model_file, Path::new("/data/bouncing_block.osim"));
+                assert_eq!(f.results_directory, Path::new("/data/./Results"));
+                assert_eq!((f.initial_time_s, f.final_time_s, f.accuracy, f.min_step_s, f.max_steps), (0.0, 2.0, 1e-5, 1e-8, 20000));
+                assert!(!f.solve_for_equilibrium && f.states_file.is_none() && f.controls_file.is_none());
+            }
+            _ => panic!("not a ForwardTool"),
+        }
+        let bad = named.replace("<final_time>2</final_time>", "<final_time>0</final_time>");
+        assert!(ToolSetup::parse(&bad, p).unwrap_err().to_string().contains("final_time 0 is not after initial_time 0"));
+        let bad = named.replace("<use_specified_dt>false", "<use_specified_dt>true");
+        assert!(ToolSetup::parse(&bad, p).unwrap_err().to_string().contains("use_specified_dt"));
     }
 }

@@ -28,6 +28,8 @@ enum Command {
     StaticOptimization(cmd::static_optimization::Args),
     /// Loads each joint transmits, from the accelerations the applied forces produce (OpenSim JointReaction).
     JointReaction(cmd::joint_reaction::Args),
+    /// Forward simulation as OpenSim's ForwardTool (muscle states, contact, controls; writes <name>_states.sto).
+    Forward(cmd::forward::Args),
     /// Run an OpenSim InverseDynamicsTool or AnalyzeTool setup file (StaticOptimization, JointReaction, MuscleAnalysis).
     RunTool(cmd::run_tool::Args),
     /// Time model load, MuscleAnalysis, inverse dynamics and static optimization per frame (JSON on stdout).
@@ -49,6 +51,7 @@ fn main() -> ExitCode {
         Command::Report(a) => cmd::report::run(a),
         Command::JointReaction(a) => cmd::joint_reaction::run(a),
         Command::RunTool(a) => cmd::run_tool::run(a),
+        Command::Forward(a) => cmd::forward::run(a),
         Command::Bench(a) => cmd::bench::run(a),
     };
     match result {

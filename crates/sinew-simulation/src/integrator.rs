@@ -67,6 +67,9 @@ pub struct IntegratorStats {
     pub steps_attempted: usize,
     /// Derivative evaluations.
     pub evaluations: usize,
+    /// Steps accepted at the minimum step size without meeting the accuracy (only with
+    /// [`IntegratorOptions::accept_inaccurate_min_steps`], as Simbody does).
+    pub inaccurate_steps: usize,
 }
 
 /// The integrator and its buffers (one per run).
@@ -190,7 +193,6 @@ impl RungeKuttaMerson {
                 self.stats.steps_attempted += 1;
                 let ok = self.attempt(sim, data, controls, t0, y, h);
                 let (err, worst) = if ok { self.error_norm(nq, ny, sim.nz()) } else { (f64::INFINITY, None) };
-                let h_before = self.h;
                 let accuracy = self.options.accuracy;
                 let at_min = self.options.min_step_s.map(|m| h <= m * (1.0 + 1e-12)).unwrap_or(false);
                 if at_min && !(err <= accuracy) && !self.options.accept_inaccurate_min_steps {
@@ -202,6 +204,9 @@ impl RungeKuttaMerson {
                     return Err(self.failure(sim, t0, y, reason, worst));
                 }
                 let success = self.adjust_step(err, limited);
+                if success && at_min && !(err <= accuracy) {
+                    self.stats.inaccurate_steps += 1;
+                }
                 if success {
                     if !err.is_finite() {
                         // Only reachable when accepting inaccurate minimum steps.
@@ -213,7 +218,6 @@ impl RungeKuttaMerson {
                     on_step(StepRecord { time_s: t1, y, step_s: h });
                     break;
                 }
-                let _ = h_before;
             }
         }
         Ok(())

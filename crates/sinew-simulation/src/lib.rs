@@ -11,6 +11,7 @@ pub mod controls;
 pub mod error;
 pub mod integrator;
 pub mod muscle;
+pub mod run;
 pub mod system;
 
 pub use controls::Controls;

@@ -50,6 +50,7 @@ pub fn run(a: Args) -> Result<()> {
     match setup {
         ToolSetup::InverseDynamics(s) => run_id(&s, &a),
         ToolSetup::Analyze(s) => run_analyze(&s, &a),
+        ToolSetup::Forward(s) => super::forward::run_setup(&s, a.out.as_deref()),
     }
 }
 
