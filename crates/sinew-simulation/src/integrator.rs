@@ -88,6 +88,7 @@ pub struct RungeKuttaMerson {
     ytmp: Vec<f64>,
     yerr: Vec<f64>,
     scale: Vec<f64>,
+    last_failure: Option<String>,
 }
 
 /// Simbody's default system timescale, s.
@@ -131,6 +132,7 @@ impl RungeKuttaMerson {
             ytmp: vec![0.0; ny],
             yerr: vec![0.0; ny],
             scale: vec![0.0; ny],
+            last_failure: None,
         })
     }
 
@@ -187,7 +189,11 @@ impl RungeKuttaMerson {
                     t_target
                 };
                 if !(t1 > t0) {
-                    return Err(self.failure(sim, t0, y, format!("step size underflow: cannot advance time past {t0} s"), None));
+                    let why = match &self.last_failure {
+                        Some(m) => format!(" (the last attempts failed: {m})"),
+                        None => String::new(),
+                    };
+                    return Err(self.failure(sim, t0, y, format!("step size underflow: cannot advance time past {t0} s{why}"), None));
                 }
                 let h = t1 - t0;
                 self.stats.steps_attempted += 1;
@@ -212,6 +218,7 @@ impl RungeKuttaMerson {
                         // Only reachable when accepting inaccurate minimum steps.
                         return Err(self.failure(sim, t0, y, "derivatives not finite at the minimum step size".into(), worst));
                     }
+                    self.last_failure = None;
                     y.copy_from_slice(&self.y1);
                     *t = t1;
                     self.stats.steps_taken += 1;
@@ -225,38 +232,46 @@ impl RungeKuttaMerson {
 
     /// One Merson step of size `h` from `(t0, y0)` with `f0` known; false if a stage failed.
     fn attempt(&mut self, sim: &Simulator, data: &mut SimData, controls: &Controls, t0: f64, y0: &[f64], h: f64) -> bool {
+        match self.stages(sim, data, controls, t0, y0, h) {
+            Ok(true) => true,
+            Ok(false) => {
+                if self.last_failure.is_none() {
+                    self.last_failure = Some("the new state is not finite".into());
+                }
+                false
+            }
+            Err(e) => {
+                self.last_failure = Some(e.message);
+                false
+            }
+        }
+    }
+
+    fn stages(&mut self, sim: &Simulator, data: &mut SimData, controls: &Controls, t0: f64, y0: &[f64], h: f64) -> Result<bool, crate::system::EvalFailure> {
         let ny = y0.len();
         let f0 = &self.f0;
         for i in 0..ny {
             self.ytmp[i] = y0[i] + (h / 3.0) * f0[i];
         }
         self.stats.evaluations += 4;
-        if sim.derivatives(data, controls, t0 + h / 3.0, &self.ytmp, &mut self.fa).is_err() {
-            return false;
-        }
+        sim.derivatives(data, controls, t0 + h / 3.0, &self.ytmp, &mut self.fa)?;
         for i in 0..ny {
             self.ytmp[i] = y0[i] + (h / 6.0) * (f0[i] + self.fa[i]);
         }
-        if sim.derivatives(data, controls, t0 + h / 3.0, &self.ytmp, &mut self.fa).is_err() {
-            return false;
-        }
+        sim.derivatives(data, controls, t0 + h / 3.0, &self.ytmp, &mut self.fa)?;
         for i in 0..ny {
             self.ytmp[i] = y0[i] + (h / 8.0) * (f0[i] + 3.0 * self.fa[i]);
         }
-        if sim.derivatives(data, controls, t0 + h / 2.0, &self.ytmp, &mut self.fb).is_err() {
-            return false;
-        }
+        sim.derivatives(data, controls, t0 + h / 2.0, &self.ytmp, &mut self.fb)?;
         for i in 0..ny {
             self.ysave[i] = y0[i] + (h / 2.0) * (f0[i] - 3.0 * self.fa[i] + 4.0 * self.fb[i]);
         }
-        if sim.derivatives(data, controls, t0 + h, &self.ysave, &mut self.fa).is_err() {
-            return false;
-        }
+        sim.derivatives(data, controls, t0 + h, &self.ysave, &mut self.fa)?;
         for i in 0..ny {
             self.y1[i] = y0[i] + (h / 6.0) * (f0[i] + 4.0 * self.fb[i] + self.fa[i]);
             self.yerr[i] = 0.2 * (self.y1[i] - self.ysave[i]).abs();
         }
-        self.y1.iter().all(|v| v.is_finite())
+        Ok(self.y1.iter().all(|v| v.is_finite()))
     }
 
     /// Simbody's error norm: max over the q, u, z groups of the weighted RMS; and the index
