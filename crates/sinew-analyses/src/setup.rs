@@ -472,10 +472,6 @@ fn parse_forward(tool: Node, path: &Path, dir: &Path) -> Result<ForwardSetup, Xm
                     return Err(err(c, "controllers in the setup are not supported (the model's PrescribedControllers and controls_file are)"));
                 }
             }
-            "print_every" | "optimizer_algorithm" | "output_model_file" | "adjust_com_to_reduce_residuals" | "compute_average_residuals"
-            | "adjusted_com_body" | "lowpass_cutoff_frequency" | "use_fast_optimization_target" => {
-                s.notes.push(format!("{}:{}: <{}> does not affect the forward simulation and is ignored", path.display(), line_of(c), c.tag_name().name()))
-            }
             _ if common_element(c, path, &mut s.defaults, &mut s.notes) => {}
             _ => return Err(unknown(c, "ForwardTool")),
         }

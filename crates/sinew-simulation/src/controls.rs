@@ -134,7 +134,8 @@ impl Controls {
                 });
             }
             for (name, f) in names.iter().zip(funcs) {
-                let func = parse_function(f).map_err(|e| SimError::BadInput { file: file.clone(), message: format!("line {}: {}: {}", e.line, e.element, e.message) })?;
+                let func = parse_function(f)
+                    .map_err(|e| SimError::BadInput { file: file.clone(), message: format!("line {}: {}: {}", e.line, e.element, e.message) })?;
                 self.set(actuators, &format!("{file}: PrescribedController '{cname}'"), name, ControlSource::Function(func))?;
             }
         }
@@ -179,7 +180,11 @@ impl Controls {
                         let t = node.children().find(|n| n.has_tag_name(tag)).and_then(|n| n.text()).unwrap_or("");
                         t.trim().parse::<f64>().ok().filter(|v| v.is_finite()).ok_or_else(|| SimError::BadInput {
                             file: file.clone(),
-                            message: format!("line {}: ControlLinear '{label}': <{tag}> '{}' is not a finite number", doc.text_pos_at(node.range().start).row, t.trim()),
+                            message: format!(
+                                "line {}: ControlLinear '{label}': <{tag}> '{}' is not a finite number",
+                                doc.text_pos_at(node.range().start).row,
+                                t.trim()
+                            ),
                         })
                     };
                     nodes.push((get("t")?, get("value")?));

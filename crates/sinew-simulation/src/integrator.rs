@@ -43,7 +43,14 @@ pub struct IntegratorOptions {
 
 impl Default for IntegratorOptions {
     fn default() -> Self {
-        IntegratorOptions { accuracy: 1e-5, min_step_s: None, max_step_s: None, initial_step_s: None, max_steps: 10_000_000, accept_inaccurate_min_steps: false }
+        IntegratorOptions {
+            accuracy: 1e-5,
+            min_step_s: None,
+            max_step_s: None,
+            initial_step_s: None,
+            max_steps: 10_000_000,
+            accept_inaccurate_min_steps: false,
+        }
     }
 }
 

@@ -111,7 +111,8 @@ impl MuscleDynamics {
     /// Compiles the state dynamics of a muscle; kinds and modes OpenSim integrates that
     /// sinew does not yet are refused by name.
     pub fn new(name: &str, params: &MuscleParams) -> Result<Self, SimError> {
-        let unsupported = |message: &str| SimError::UnsupportedForce { force: name.to_string(), type_name: law_name(&params.law).into(), message: message.into() };
+        let unsupported =
+            |message: &str| SimError::UnsupportedForce { force: name.to_string(), type_name: law_name(&params.law).into(), message: message.into() };
         match &params.law {
             MuscleLaw::Thelen2003(t) => {
                 if params.ignore_tendon_compliance {

@@ -259,9 +259,11 @@ impl Simulator {
             }
             let pd = &mut data.path_data[m.path];
             pd.compute_geometry(&self.model, &self.paths.paths[m.path], &data.kin, q);
-            m.dynamics
-                .equilibrate(&mut z[m.z..m.z + m.dynamics.state_count()], pd.length_m)
-                .map_err(|message| SimError::Equilibrium { muscle: self.model.forces[m.force.idx()].name.clone(), time_s: t_s, message })?;
+            m.dynamics.equilibrate(&mut z[m.z..m.z + m.dynamics.state_count()], pd.length_m).map_err(|message| SimError::Equilibrium {
+                muscle: self.model.forces[m.force.idx()].name.clone(),
+                time_s: t_s,
+                message,
+            })?;
         }
         Ok(())
     }
@@ -300,7 +302,8 @@ impl Simulator {
             let cp = &self.paths.paths[path];
             pd.compute_geometry(&self.model, cp, &data.kin, q);
             pd.compute_speed(&self.model, cp, &data.kin, q, u);
-            let tension = sinew_dynamics::force::ligament::path_tension(&self.model.forces[id.idx()].kind, pd.length_m, pd.lengthening_speed_mps).unwrap_or(0.0);
+            let tension =
+                sinew_dynamics::force::ligament::path_tension(&self.model.forces[id.idx()].kind, pd.length_m, pd.lengthening_speed_mps).unwrap_or(0.0);
             add_path_tension(self, data, path, q, tension);
         }
         for m in &self.muscles {
@@ -313,7 +316,10 @@ impl Simulator {
                 pd.compute_geometry(&self.model, &self.paths.paths[m.path], &data.kin, q);
                 pd.length_m
             };
-            let e = m.dynamics.evaluate(zs, length, excitation).map_err(|msg| EvalFailure { message: format!("muscle '{}': {msg}", self.model.forces[m.force.idx()].name) })?;
+            let e = m
+                .dynamics
+                .evaluate(zs, length, excitation)
+                .map_err(|msg| EvalFailure { message: format!("muscle '{}': {msg}", self.model.forces[m.force.idx()].name) })?;
             zdot[m.z] = e.activation_rate;
             zdot[m.z + 1] = e.fiber_velocity_mps;
             if self.model.forces[m.force.idx()].applies_force && m.path != usize::MAX {

@@ -108,7 +108,15 @@ pub fn run_setup(s: &ForwardSetup, out: Option<&Path>) -> Result<()> {
     forward(&s.model_file, s.controls_file.as_deref(), s.states_file.as_deref(), &spec, &dir, name, s.output_precision)
 }
 
-fn forward(model_path: &Path, controls_file: Option<&Path>, states: Option<&Path>, spec: &ForwardSpec, out: &Path, name: Option<&str>, precision: usize) -> Result<()> {
+fn forward(
+    model_path: &Path,
+    controls_file: Option<&Path>,
+    states: Option<&Path>,
+    spec: &ForwardSpec,
+    out: &Path,
+    name: Option<&str>,
+    precision: usize,
+) -> Result<()> {
     let model = load_osim(model_path)?;
     super::common::warn_model(&model);
     let model_name = model.name.clone();
