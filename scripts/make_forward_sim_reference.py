@@ -10,6 +10,10 @@ Cases (model, initial state, controls, final time):
   muscles equilibrated at t = 0 (Model.equilibrateMuscles), constant excitations 0.8 and 0.2
   (a PrescribedController of Constant functions), 0.5 s.
 - arm26: Models/Arm26/arm26.osim, equilibrated, constant excitations (below), 0.5 s.
+- tug_of_war_millard: Models/Tug_of_War/Tug_of_War_Millard.osim (two Millard2012EquilibriumMuscles,
+  compliant tendons, fiber_damping 0.1), equilibrated, constant excitations 0.8 and 0.2, 0.5 s.
+- tug_of_war_millard_rigid: the same with ignore_tendon_compliance = true on both muscles
+  (set through the API after loading; activation is the only muscle state).
 - bouncing_block: Models/BouncingBlock/bouncing_block.osim (free block with a two-link leg held
   to the y axis by two PointOnLineConstraints, Hunt-Crossley foot contact, hip bushing, knee
   limit, a point-to-point spring), from the state initSystem assembles, 1 s.
@@ -43,8 +47,11 @@ def add_constant_controller(model, excitations):
     model.addController(c)
 
 
-def run(case, path, t_final, excitations=None, equilibrate=False, energy=False):
+def run(case, path, t_final, excitations=None, equilibrate=False, energy=False, rigid_tendons=False):
     model = osim.Model(path)
+    if rigid_tendons:
+        for i in range(model.getMuscles().getSize()):
+            model.getMuscles().get(i).set_ignore_tendon_compliance(True)
     if excitations:
         add_constant_controller(model, excitations)
     s = model.initSystem()
@@ -84,4 +91,8 @@ os.makedirs(out_dir, exist_ok=True)
 run("double_pendulum", os.path.join(models, "Pendulum", "double_pendulum.osim"), 2.0, energy=True)
 run("tug_of_war", os.path.join(models, "Tug_of_War", "Tug_of_War.osim"), 0.5, TUG_EXCITATIONS, equilibrate=True)
 run("arm26", os.path.join(models, "Arm26", "arm26.osim"), 0.5, ARM26_EXCITATIONS, equilibrate=True)
+MILLARD_EXCITATIONS = {"LeftMuscle": 0.8, "RightMuscle": 0.2}
+run("tug_of_war_millard", os.path.join(models, "Tug_of_War", "Tug_of_War_Millard.osim"), 0.5, MILLARD_EXCITATIONS, equilibrate=True)
+run("tug_of_war_millard_rigid", os.path.join(models, "Tug_of_War", "Tug_of_War_Millard.osim"), 0.5, MILLARD_EXCITATIONS, equilibrate=True,
+    rigid_tendons=True)
 run("bouncing_block", os.path.join(models, "BouncingBlock", "bouncing_block.osim"), 1.0)

@@ -4,6 +4,7 @@
 //! `sinew_dynamics::muscle`. Lengths in m, speeds in m/s, forces in N.
 
 use crate::error::SimError;
+use sinew_dynamics::muscle::millard2012::Millard2012;
 use sinew_dynamics::muscle::thelen2003::Thelen2003;
 use sinew_dynamics::muscle::{CompiledMuscle, MuscleOptions};
 use sinew_model::{MuscleLaw, MuscleParams};
@@ -90,22 +91,38 @@ pub enum MuscleDynamics {
         /// `default_fiber_length`, m.
         default_fiber_length_m: f64,
     },
+    /// `Millard2012EquilibriumMuscle`: activation (unless `ignore_activation_dynamics`) and
+    /// fibre length (unless `ignore_tendon_compliance`) states; the compliant tendon with
+    /// fibre damping solves the damped equilibrium for the fibre velocity.
+    Millard {
+        /// The force law (curves, minimum fibre length, rigid-tendon state).
+        law: Box<Millard2012>,
+        /// Activation dynamics.
+        activation: FirstOrderActivation,
+        /// Constants of the compliant-tendon equilibrium.
+        c: MillardConstants,
+    },
+}
+
+/// Constants of a Millard2012EquilibriumMuscle's state dynamics.
+#[derive(Clone, Copy, Debug)]
+pub struct MillardConstants {
+    fmax_n: f64,
+    lo_m: f64,
+    lts_m: f64,
+    vmax: f64,
+    damping: f64,
+    l_min_m: f64,
+    penn: FixedWidth,
+    rigid_tendon: bool,
+    activation_state: bool,
+    default_activation: f64,
+    default_fiber_length_m: f64,
 }
 
 /// Opaque fixed-width pennation model of a muscle.
 #[derive(Clone, Copy, Debug)]
 pub struct PennationHandle(FixedWidth);
-
-/// Result of one muscle evaluation.
-#[derive(Clone, Copy, Debug, Default)]
-pub struct MuscleEval {
-    /// Tension along the path (the actuation), N.
-    pub tension_n: f64,
-    /// d(activation)/dt, 1/s.
-    pub activation_rate: f64,
-    /// d(fibre length)/dt, m/s.
-    pub fiber_velocity_mps: f64,
-}
 
 impl MuscleDynamics {
     /// Compiles the state dynamics of a muscle; kinds and modes OpenSim integrates that
@@ -139,18 +156,62 @@ impl MuscleDynamics {
                     default_fiber_length_m: t.default_fiber_length_m.unwrap_or(params.optimal_fiber_length_m),
                 })
             }
+            MuscleLaw::Millard2012(m) => {
+                if !params.ignore_tendon_compliance && !(m.fiber_damping > 0.0) {
+                    return Err(unsupported(
+                        "a compliant tendon without fiber_damping (fibre velocity from the inverse force-velocity curve) is not simulated yet",
+                    ));
+                }
+                let compiled = CompiledMuscle::try_new(params, MuscleOptions::default()).map_err(|e| unsupported(&e.to_string()))?;
+                let law = compiled.as_millard().expect("Millard2012 law").clone();
+                let l_min_m = law.minimum_fiber_length_m();
+                Ok(MuscleDynamics::Millard {
+                    activation: FirstOrderActivation {
+                        tau_activation_s: m.activation_time_constant_s,
+                        tau_deactivation_s: m.deactivation_time_constant_s,
+                        minimum_activation: if params.ignore_activation_dynamics { 0.01 } else { m.minimum_activation },
+                    },
+                    c: MillardConstants {
+                        fmax_n: params.max_isometric_force_n,
+                        lo_m: params.optimal_fiber_length_m,
+                        lts_m: params.tendon_slack_length_m,
+                        vmax: params.max_contraction_velocity,
+                        damping: m.fiber_damping,
+                        l_min_m,
+                        penn: FixedWidth::new(params.optimal_fiber_length_m, params.pennation_angle_at_optimal_rad, m.maximum_pennation_angle_rad),
+                        rigid_tendon: params.ignore_tendon_compliance,
+                        activation_state: !params.ignore_activation_dynamics,
+                        default_activation: m.default_activation,
+                        default_fiber_length_m: m.default_fiber_length_m.unwrap_or(params.optimal_fiber_length_m),
+                    },
+                    law: Box::new(law),
+                })
+            }
             _ => Err(unsupported("state dynamics of this muscle class are not simulated yet")),
         }
     }
 
-    /// Number of state variables (activation, fibre length).
+    /// Number of state variables.
     pub fn state_count(&self) -> usize {
-        2
+        self.state_names().len()
     }
 
-    /// State variable names (suffixes of `/forceset/<muscle>/`).
+    /// State variable names (suffixes of `/forceset/<muscle>/`), in OpenSim's order.
     pub fn state_names(&self) -> &'static [&'static str] {
-        &["activation", "fiber_length"]
+        match self {
+            MuscleDynamics::Thelen { .. } => &["activation", "fiber_length"],
+            MuscleDynamics::Millard { c, .. } => match (c.activation_state, c.rigid_tendon) {
+                (true, false) => &["activation", "fiber_length"],
+                (true, true) => &["activation"],
+                (false, false) => &["fiber_length"],
+                (false, true) => &[],
+            },
+        }
+    }
+
+    /// Whether the muscle's tension needs the path's lengthening speed.
+    pub fn needs_speed(&self) -> bool {
+        matches!(self, MuscleDynamics::Millard { c, .. } if c.rigid_tendon)
     }
 
     /// Default state (`default_activation`, `default_fiber_length`).
@@ -160,14 +221,60 @@ impl MuscleDynamics {
                 z[0] = *default_activation;
                 z[1] = *default_fiber_length_m;
             }
+            MuscleDynamics::Millard { c, .. } => {
+                let mut k = 0;
+                if c.activation_state {
+                    z[k] = c.default_activation;
+                    k += 1;
+                }
+                if !c.rigid_tendon {
+                    z[k] = c.default_fiber_length_m;
+                }
+            }
         }
     }
 
-    /// Tension and state derivatives for states `z`, MTU length `length_m` and excitation `u`.
-    /// Errors (as strings for the step report) where OpenSim throws: zero activation or
-    /// active force-length multiplier, or 90-degree pennation.
-    pub fn evaluate(&self, z: &[f64], length_m: f64, excitation: f64) -> Result<MuscleEval, &'static str> {
+    /// Tension and state derivatives (`zdot`, same layout as the states) for states `z`, MTU
+    /// length `length_m`, lengthening speed `speed_mps` (used by rigid tendons only) and
+    /// excitation `u`. Errors (as strings for the step report) where OpenSim throws: zero
+    /// activation or active force-length multiplier, or 90-degree pennation.
+    pub fn evaluate(&self, z: &[f64], length_m: f64, speed_mps: f64, excitation: f64, zdot: &mut [f64]) -> Result<f64, &'static str> {
         match self {
+            MuscleDynamics::Millard { law, activation, c } => {
+                let (a_state, lce_state) = match (c.activation_state, c.rigid_tendon) {
+                    (true, false) => (z[0], z[1]),
+                    (true, true) => (z[0], f64::NAN),
+                    (false, false) => (excitation, z[0]),
+                    (false, true) => (excitation, f64::NAN),
+                };
+                let a = a_state.max(activation.minimum_activation).min(1.0);
+                let mut k = 0;
+                if c.activation_state {
+                    zdot[0] = activation.derivative(a, excitation);
+                    k = 1;
+                }
+                if c.rigid_tendon {
+                    return Ok(law.rigid_tendon_state(length_m, speed_mps, a_state).tendon_force_n);
+                }
+                let lce = lce_state.max(c.l_min_m);
+                let lce_n = lce / c.lo_m;
+                let phi = c.penn.angle(lce);
+                let cosphi = phi.cos();
+                let tl_n = (length_m - lce * cosphi) / c.lts_m;
+                let fal = law.active_force_length().value(lce_n);
+                let fpe = law.fiber_force_length().value(lce_n);
+                let fse = law.tendon_force_length().value(tl_n);
+                if !(cosphi > 2.0097183471152322e-14) {
+                    return Err("pennation angle is 90 degrees");
+                }
+                let v_n = damped_fiber_velocity(law, c, a, fal, fpe, fse, cosphi).ok_or("fibre velocity Newton iteration did not converge")?;
+                let mut dlce = v_n * c.lo_m * c.vmax;
+                if (lce <= c.l_min_m && dlce <= 0.0) || lce < c.l_min_m {
+                    dlce = 0.0;
+                }
+                zdot[k] = dlce;
+                Ok(fse * c.fmax_n)
+            }
             MuscleDynamics::Thelen { law, activation, fmax_n, lo_m, lts_m, vmax, penn, .. } => {
                 let a = z[0];
                 let lce = z[1];
@@ -188,7 +295,9 @@ impl MuscleDynamics {
                     return Err("active force-length multiplier is 0");
                 }
                 let dlce_n = law.norm_fiber_velocity(a, fal, afalfv);
-                Ok(MuscleEval { tension_n: fse * fmax_n, activation_rate: activation.derivative(a, excitation), fiber_velocity_mps: dlce_n * vmax * lo_m })
+                zdot[0] = activation.derivative(a, excitation);
+                zdot[1] = dlce_n * vmax * lo_m;
+                Ok(fse * fmax_n)
             }
         }
     }
@@ -248,8 +357,113 @@ impl MuscleDynamics {
                 z[1] = 0.5 * (lo + hi);
                 Ok(())
             }
+            MuscleDynamics::Millard { law, c, .. } => {
+                if c.rigid_tendon {
+                    return Ok(());
+                }
+                let k = usize::from(c.activation_state);
+                // OpenSim's static equilibrium (computeFiberEquilibrium without velocity): the
+                // activation state as given, zero fibre velocity (f_V = 1, no damping force).
+                let a = if c.activation_state { z[0] } else { f64::NAN };
+                if !a.is_finite() {
+                    return Err("ignore_activation_dynamics: equilibrium needs the excitation".into());
+                }
+                let g = |lce: f64| {
+                    let c_phi = c.penn.angle(lce).cos();
+                    let n = lce / c.lo_m;
+                    (a * law.active_force_length().value(n) + law.fiber_force_length().value(n)) * c_phi
+                        - law.tendon_force_length().value((length_m - lce * c_phi) / c.lts_m)
+                };
+                let mut lo = c.l_min_m;
+                if g(lo) >= 0.0 {
+                    // The fibre at its lower bound already out-pulls the tendon (OpenSim:
+                    // Warning_FiberAtLowerBound, the minimum fibre length).
+                    z[k] = lo;
+                    return Ok(());
+                }
+                let mut hi = (length_m.max(c.lo_m)).max(lo * 2.0);
+                let mut ok = g(hi) >= 0.0;
+                for _ in 0..60 {
+                    if ok {
+                        break;
+                    }
+                    hi *= 1.5;
+                    ok = g(hi) >= 0.0;
+                }
+                if !ok {
+                    return Err(format!("no equilibrium fibre length for MTU length {length_m} m"));
+                }
+                for _ in 0..200 {
+                    let mid = 0.5 * (lo + hi);
+                    if mid <= lo || mid >= hi {
+                        break;
+                    }
+                    if g(mid) > 0.0 {
+                        hi = mid;
+                    } else {
+                        lo = mid;
+                    }
+                }
+                z[k] = 0.5 * (lo + hi);
+                Ok(())
+            }
         }
     }
+}
+
+/// Normalized fibre velocity solving OpenSim's damped equilibrium
+/// `F_max (a f_AL f_V(v) + f_PE + β v) cos φ = F_max f_SE` (strictly increasing in v, so the
+/// root is unique): Newton's method safeguarded by bisection, to 1e-12 F_max (OpenSim stops its
+/// Newton iteration at 1e-10 F_max).
+fn damped_fiber_velocity(law: &Millard2012, c: &MillardConstants, a: f64, fal: f64, fpe: f64, fse: f64, cosphi: f64) -> Option<f64> {
+    let fv = law.force_velocity();
+    let err = |v: f64| {
+        let (f, df) = fv.value_and_derivative(v);
+        ((a * fal * f + fpe + c.damping * v) * cosphi - fse, (a * fal * df + c.damping) * cosphi)
+    };
+    let tol = 1e-12;
+    // Bracket the root: err is increasing, at least with slope beta cos(phi).
+    let (mut lo, mut hi) = (-1.0f64, 1.0f64);
+    let mut e_lo = err(lo).0;
+    let mut e_hi = err(hi).0;
+    let mut n = 0;
+    while e_lo > 0.0 && n < 200 {
+        lo *= 2.0;
+        e_lo = err(lo).0;
+        n += 1;
+    }
+    while e_hi < 0.0 && n < 400 {
+        hi *= 2.0;
+        e_hi = err(hi).0;
+        n += 1;
+    }
+    if !(e_lo <= 0.0 && e_hi >= 0.0) {
+        return None;
+    }
+    let mut v = 0.0f64.clamp(lo, hi);
+    for _ in 0..200 {
+        let (e, de) = err(v);
+        if !e.is_finite() {
+            return None;
+        }
+        if e.abs() <= tol {
+            return Some(v);
+        }
+        if e > 0.0 {
+            hi = v;
+        } else {
+            lo = v;
+        }
+        let mut next = v - e / de;
+        if !(next > lo && next < hi) {
+            next = 0.5 * (lo + hi);
+        }
+        if next == v {
+            return Some(v);
+        }
+        v = next;
+    }
+    Some(v)
 }
 
 fn law_name(law: &MuscleLaw) -> &'static str {

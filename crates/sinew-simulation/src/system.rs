@@ -307,24 +307,30 @@ impl Simulator {
             add_path_tension(self, data, path, q, tension);
         }
         for m in &self.muscles {
-            let zs = &z[m.z..m.z + m.dynamics.state_count()];
-            let excitation = data.controls[m.actuator];
-            let length = if m.path == usize::MAX {
-                f64::NAN
-            } else {
-                let pd = &mut data.path_data[m.path];
-                pd.compute_geometry(&self.model, &self.paths.paths[m.path], &data.kin, q);
-                pd.length_m
-            };
-            let e = m
-                .dynamics
-                .evaluate(zs, length, excitation)
-                .map_err(|msg| EvalFailure { message: format!("muscle '{}': {msg}", self.model.forces[m.force.idx()].name) })?;
-            zdot[m.z] = e.activation_rate;
-            zdot[m.z + 1] = e.fiber_velocity_mps;
-            if self.model.forces[m.force.idx()].applies_force && m.path != usize::MAX {
-                add_path_tension(self, data, m.path, q, e.tension_n);
+            let ns = m.dynamics.state_count();
+            let zs = &z[m.z..m.z + ns];
+            let zd = &mut zdot[m.z..m.z + ns];
+            // OpenSim: a muscle that applies no force has zero state derivatives.
+            if !self.model.forces[m.force.idx()].applies_force || m.path == usize::MAX {
+                zd.iter_mut().for_each(|v| *v = 0.0);
+                continue;
             }
+            let excitation = data.controls[m.actuator];
+            let pd = &mut data.path_data[m.path];
+            let cp = &self.paths.paths[m.path];
+            pd.compute_geometry(&self.model, cp, &data.kin, q);
+            let speed = if m.dynamics.needs_speed() {
+                pd.compute_speed(&self.model, cp, &data.kin, q, u);
+                pd.lengthening_speed_mps
+            } else {
+                0.0
+            };
+            let length = pd.length_m;
+            let tension = m
+                .dynamics
+                .evaluate(zs, length, speed, excitation, zd)
+                .map_err(|msg| EvalFailure { message: format!("muscle '{}': {msg}", self.model.forces[m.force.idx()].name) })?;
+            add_path_tension(self, data, m.path, q, tension);
         }
         // Accelerations.
         if self.constrained {

@@ -1,6 +1,8 @@
 //! Forward simulations against OpenSim 4.6 (`Manager`, Runge-Kutta-Merson at accuracy 1e-9):
 //! the passive double pendulum (with its energy balance), Tug_of_War and arm26 with constant
-//! excitations (Thelen2003 muscles: activation and fibre-length states, equilibrated at t = 0).
+//! excitations (Thelen2003 muscles: activation and fibre-length states, equilibrated at t = 0),
+//! Tug_of_War_Millard (Millard2012EquilibriumMuscle with damped compliant tendons, and with
+//! `ignore_tendon_compliance`) and the bouncing block (contact, bushing, constraints).
 //! References: `tests/data/forward_sim/<case>_states.sto`, written by
 //! `scripts/make_forward_sim_reference.py`. Every state (coordinates, speeds, activations,
 //! fibre lengths) must stay within 1e-6 of its range over the run (ranges below 1e-3 count
@@ -31,11 +33,19 @@ fn is_untracked(label: &str) -> bool {
 }
 
 fn run_case(case: &str, model_rel: &str, excitations: &[(&str, f64)], equilibrate: bool) -> Outcome {
-    run_case_from(case, model_rel, excitations, equilibrate, false)
+    run_case_from(case, model_rel, excitations, equilibrate, false, &|_| {})
 }
 
-fn run_case_from(case: &str, model_rel: &str, excitations: &[(&str, f64)], equilibrate: bool, initial_from_reference: bool) -> Outcome {
-    let model = load_osim(&sinew_model::reference::opensim_models().join("Models").join(model_rel)).unwrap();
+fn run_case_from(
+    case: &str,
+    model_rel: &str,
+    excitations: &[(&str, f64)],
+    equilibrate: bool,
+    initial_from_reference: bool,
+    edit: &dyn Fn(&mut sinew_model::Model),
+) -> Outcome {
+    let mut model = load_osim(&sinew_model::reference::opensim_models().join("Models").join(model_rel)).unwrap();
+    edit(&mut model);
     let sim = Simulator::new(model).unwrap();
     let table = Table::read(&Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("tests/data/forward_sim/{case}_states.sto"))).unwrap();
     let mut controls = sim.zero_controls();
@@ -130,6 +140,25 @@ fn arm26_constant_excitations_match_opensim() {
 #[test]
 fn bouncing_block_contact_matches_opensim() {
     // From the state OpenSim's initSystem assembled (the PointOnLine constraints hold there).
-    let o = run_case_from("bouncing_block", "BouncingBlock/bouncing_block.osim", &[], false, true);
+    let o = run_case_from("bouncing_block", "BouncingBlock/bouncing_block.osim", &[], false, true, &|_| {});
+    assert!(o.worst_rel < 1e-6, "states differ by {:.3e} of their range ({})", o.worst_rel, o.worst_state);
+}
+
+#[test]
+fn tug_of_war_millard_damped_compliant_tendon_matches_opensim() {
+    let o = run_case("tug_of_war_millard", "Tug_of_War/Tug_of_War_Millard.osim", &[("LeftMuscle", 0.8), ("RightMuscle", 0.2)], true);
+    assert!(o.worst_rel < 1e-6, "states differ by {:.3e} of their range ({})", o.worst_rel, o.worst_state);
+}
+
+#[test]
+fn tug_of_war_millard_rigid_tendon_matches_opensim() {
+    let rigid = |m: &mut sinew_model::Model| {
+        for f in &mut m.forces {
+            if let sinew_model::ForceKind::Muscle { params, .. } = &mut f.kind {
+                params.ignore_tendon_compliance = true;
+            }
+        }
+    };
+    let o = run_case_from("tug_of_war_millard_rigid", "Tug_of_War/Tug_of_War_Millard.osim", &[("LeftMuscle", 0.8), ("RightMuscle", 0.2)], true, false, &rigid);
     assert!(o.worst_rel < 1e-6, "states differ by {:.3e} of their range ({})", o.worst_rel, o.worst_state);
 }
