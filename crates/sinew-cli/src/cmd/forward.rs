@@ -150,7 +150,7 @@ fn forward(
     traj.states_table(&sim, &name).write_storage(&path, precision)?;
     let sim_time = spec.t_final_s - spec.t_initial_s;
     println!(
-        "wrote {} ({} steps, {} derivative evaluations, {:.3} s wall for {:.3} s simulated: {:.1}x real time)",
+        "wrote {} ({} steps, {} derivative evaluations, {:.6} s wall for {:.3} s simulated: {:.1}x real time)",
         path.display(),
         traj.stats.steps_taken,
         traj.stats.evaluations,
