@@ -17,6 +17,9 @@ Cases (model, initial state, controls, final time):
 - bouncing_block: Models/BouncingBlock/bouncing_block.osim (free block with a two-link leg held
   to the y axis by two PointOnLineConstraints, Hunt-Crossley foot contact, hip bushing, knee
   limit, a point-to-point spring), from the state initSystem assembles, 1 s.
+- toy_landing: Models/ToyLanding/ToyLandingModel.osim as shipped (70 Thelen2003 muscles driven by
+  its ToyReflexController, Hunt-Crossley foot contact, locked coordinates), equilibrated, 0.5 s:
+  falls and lands at about 0.33 s.
 
 Each case writes crates/sinew-simulation/tests/data/forward_sim/<case>_states.sto: time, then every
 state variable by its OpenSim path (values 12 significant digits), at report times every 0.01 s
@@ -96,3 +99,4 @@ run("tug_of_war_millard", os.path.join(models, "Tug_of_War", "Tug_of_War_Millard
 run("tug_of_war_millard_rigid", os.path.join(models, "Tug_of_War", "Tug_of_War_Millard.osim"), 0.5, MILLARD_EXCITATIONS, equilibrate=True,
     rigid_tendons=True)
 run("bouncing_block", os.path.join(models, "BouncingBlock", "bouncing_block.osim"), 1.0)
+run("toy_landing", os.path.join(models, "ToyLanding", "ToyLandingModel.osim"), 0.5, equilibrate=True)

@@ -12,6 +12,70 @@ use sinew_model::io::osim::xml::legalize_tag_names;
 use sinew_model::io::table::Table;
 use sinew_model::math::function::Function;
 use std::path::Path;
+use std::sync::Arc;
+
+/// What a feedback law sees at one derivative evaluation.
+#[derive(Clone, Copy, Debug)]
+pub struct FeedbackInputs<'a> {
+    /// Time, s.
+    pub time_s: f64,
+    /// Coordinates (rad or m).
+    pub q: &'a [f64],
+    /// Speeds (rad/s or m/s).
+    pub u: &'a [f64],
+    /// Lengthening speed of each actuator's path, m/s (NaN for actuators without a path).
+    pub lengthening_speed_mps: &'a [f64],
+}
+
+/// A feedback control law: adds its controls (indexed like the simulator's actuators) to
+/// those of the open-loop sources, as OpenSim's controllers add theirs.
+pub trait Feedback: Send + Sync + std::fmt::Debug {
+    /// Adds this law's controls at the inputs `x` into `controls`.
+    fn add_controls(&self, x: &FeedbackInputs, controls: &mut [f64]);
+}
+
+/// OpenSim's `ToyReflexController`: each muscle's control gets
+/// `gain * max(0, L-dot) / (l_o v_max)` (stretch-velocity reflex).
+#[derive(Clone, Debug)]
+pub struct ToyReflex {
+    /// Actuator indices.
+    pub actuators: Vec<usize>,
+    /// `gain`.
+    pub gain: f64,
+    /// Each actuator's maximum fibre speed `l_o v_max`, m/s.
+    pub max_speed_mps: Vec<f64>,
+}
+
+impl Feedback for ToyReflex {
+    fn add_controls(&self, x: &FeedbackInputs, controls: &mut [f64]) {
+        for (&a, &vmax) in self.actuators.iter().zip(&self.max_speed_mps) {
+            let v = x.lengthening_speed_mps[a];
+            controls[a] += 0.5 * self.gain * (v.abs() + v) / vmax;
+        }
+    }
+}
+
+/// A PD law on one coordinate driving one actuator:
+/// `control += kp (target - q) - kd u`.
+#[derive(Clone, Debug)]
+pub struct CoordinatePd {
+    /// Actuator index.
+    pub actuator: usize,
+    /// Coordinate index.
+    pub coordinate: usize,
+    /// Target value (rad or m).
+    pub target: f64,
+    /// Proportional gain (control per rad or m).
+    pub kp: f64,
+    /// Derivative gain (control per rad/s or m/s).
+    pub kd: f64,
+}
+
+impl Feedback for CoordinatePd {
+    fn add_controls(&self, x: &FeedbackInputs, controls: &mut [f64]) {
+        controls[self.actuator] += self.kp * (self.target - x.q[self.coordinate]) - self.kd * x.u[self.coordinate];
+    }
+}
 
 /// Where one actuator's control comes from.
 #[derive(Clone, Debug)]
@@ -66,12 +130,21 @@ fn linear(nodes: &[(f64, f64)], t: f64) -> f64 {
 pub struct Controls {
     /// One source per actuator.
     pub sources: Vec<ControlSource>,
+    /// Feedback laws, added after the sources.
+    pub feedback: Vec<Arc<dyn Feedback>>,
 }
 
 impl Controls {
     /// All controls zero.
     pub fn zero(n_actuators: usize) -> Self {
-        Controls { sources: vec![ControlSource::Zero; n_actuators] }
+        Controls { sources: vec![ControlSource::Zero; n_actuators], feedback: Vec::new() }
+    }
+
+    /// Adds the feedback laws' controls at `x` (after [`Self::evaluate`]).
+    pub fn add_feedback(&self, x: &FeedbackInputs, out: &mut [f64]) {
+        for f in &self.feedback {
+            f.add_controls(x, out);
+        }
     }
 
     /// Writes the controls at time `t_s` into `out` (length = number of actuators).
@@ -92,10 +165,12 @@ impl Controls {
         }
     }
 
-    /// Reads the `PrescribedController`s of an `.osim` model file (its `ControllerSet`):
-    /// each actuator of a controller's `actuator_list` gets the function of the same index in
-    /// its `ControlFunctions`. Other controller classes are refused by name.
-    pub fn add_model_controllers(&mut self, actuators: &[String], osim: &Path) -> Result<(), SimError> {
+    /// Reads the enabled controllers of an `.osim` model file (its `ControllerSet`):
+    /// `PrescribedController` (each actuator of its `actuator_list` gets the function of the same
+    /// index in its `ControlFunctions`) and `ToyReflexController` (a [`ToyReflex`];
+    /// `max_speed_mps(i)` gives actuator i's `l_o v_max`, None for an actuator that is not a
+    /// muscle). Other controller classes are refused by name.
+    pub fn add_model_controllers(&mut self, actuators: &[String], max_speed_mps: &dyn Fn(usize) -> Option<f64>, osim: &Path) -> Result<(), SimError> {
         let file = osim.display().to_string();
         let text = std::fs::read_to_string(osim).map_err(|e| SimError::BadInput { file: file.clone(), message: e.to_string() })?;
         let text = legalize_tag_names(&text);
@@ -109,18 +184,48 @@ impl Controls {
             if !enabled {
                 continue;
             }
-            if c.tag_name().name() != "PrescribedController" {
-                return Err(SimError::BadInput {
-                    file,
-                    message: format!("line {line}: <{} name=\"{cname}\">: only PrescribedController is simulated", c.tag_name().name()),
-                });
-            }
             let names: Vec<String> = c
                 .children()
                 .find(|n| n.has_tag_name("actuator_list"))
                 .and_then(|n| n.text())
                 .map(|t| t.split_whitespace().map(str::to_string).collect())
                 .unwrap_or_default();
+            match c.tag_name().name() {
+                "PrescribedController" => {}
+                "ToyReflexController" => {
+                    let gain_text = c.children().find(|n| n.has_tag_name("gain")).and_then(|n| n.text()).unwrap_or("1");
+                    let gain = gain_text.trim().parse::<f64>().ok().filter(|g| g.is_finite()).ok_or_else(|| SimError::BadInput {
+                        file: file.clone(),
+                        message: format!("line {line}: ToyReflexController '{cname}': gain '{}' is not a finite number", gain_text.trim()),
+                    })?;
+                    let mut reflex = ToyReflex { actuators: Vec::new(), gain, max_speed_mps: Vec::new() };
+                    for n in &names {
+                        let Some(i) = actuators.iter().position(|a| a == n) else {
+                            return Err(SimError::UnknownActuator {
+                                source_name: format!("{file}: ToyReflexController '{cname}'"),
+                                name: n.clone(),
+                                known: actuators.join(", "),
+                            });
+                        };
+                        let Some(v) = max_speed_mps(i) else {
+                            return Err(SimError::BadInput {
+                                file,
+                                message: format!("line {line}: ToyReflexController '{cname}': actuator '{n}' is not a muscle"),
+                            });
+                        };
+                        reflex.actuators.push(i);
+                        reflex.max_speed_mps.push(v);
+                    }
+                    self.feedback.push(Arc::new(reflex));
+                    continue;
+                }
+                other => {
+                    return Err(SimError::BadInput {
+                        file,
+                        message: format!("line {line}: <{other} name=\"{cname}\">: only PrescribedController and ToyReflexController are simulated"),
+                    })
+                }
+            }
             let funcs: Vec<roxmltree::Node> = c
                 .descendants()
                 .find(|n| n.has_tag_name("FunctionSet"))

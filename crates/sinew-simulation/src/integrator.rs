@@ -216,6 +216,9 @@ impl RungeKuttaMerson {
                     };
                     return Err(self.failure(sim, t0, y, reason, worst));
                 }
+                if std::env::var("SINEW_INTEG_DEBUG").is_ok() && h < 1e-10 {
+                    eprintln!("t0 {t0} h {h:e} err {err:e} worst {:?} {}", worst, worst.map(|w| sim.state_name_of(w)).unwrap_or(""));
+                }
                 let success = self.adjust_step(err, limited);
                 if success && at_min && !(err <= accuracy) {
                     self.stats.inaccurate_steps += 1;

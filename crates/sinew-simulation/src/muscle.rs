@@ -236,8 +236,8 @@ impl MuscleDynamics {
 
     /// Tension and state derivatives (`zdot`, same layout as the states) for states `z`, MTU
     /// length `length_m`, lengthening speed `speed_mps` (used by rigid tendons only) and
-    /// excitation `u`. Errors (as strings for the step report) where OpenSim throws: zero
-    /// activation or active force-length multiplier, or 90-degree pennation.
+    /// excitation `u`. Errors (as strings for the step report) where OpenSim throws or would
+    /// produce non-finite velocities (90-degree pennation).
     pub fn evaluate(&self, z: &[f64], length_m: f64, speed_mps: f64, excitation: f64, zdot: &mut [f64]) -> Result<f64, &'static str> {
         match self {
             MuscleDynamics::Millard { law, activation, c } => {
@@ -276,26 +276,26 @@ impl MuscleDynamics {
                 Ok(fse * c.fmax_n)
             }
             MuscleDynamics::Thelen { law, activation, fmax_n, lo_m, lts_m, vmax, penn, .. } => {
-                let a = z[0];
-                let lce = z[1];
+                // OpenSim 4.6: the activation is clamped to [a_min, 1] and the fibre length to
+                // the pennation model's minimum; a fibre at its minimum that would shorten
+                // further is held (velocity 0).
+                let a = z[0].max(activation.minimum_activation).min(1.0);
+                let lce = z[1].max(penn.0.l_min);
                 let phi = penn.0.angle(lce);
                 let cosphi = phi.cos();
                 let tl = length_m - lce * cosphi;
                 let fse = law.tendon_force_length(tl / lts_m);
                 let fal = law.active_force_length(lce / lo_m);
                 let fpe = law.passive_force_length(lce / lo_m);
-                if !(cosphi > f64::EPSILON) {
-                    return Err("pennation angle is 90 degrees");
-                }
                 let afalfv = fse / cosphi - fpe;
-                if !(a > f64::EPSILON) {
-                    return Err("activation is 0");
+                let mut dlce_n = law.norm_fiber_velocity(a, fal, afalfv);
+                if z[1] <= penn.0.l_min && dlce_n <= 0.0 {
+                    dlce_n = 0.0;
                 }
-                if !(fal > f64::EPSILON) {
-                    return Err("active force-length multiplier is 0");
+                if !dlce_n.is_finite() {
+                    return Err("fibre velocity is not finite (pennation at 90 degrees or no active force)");
                 }
-                let dlce_n = law.norm_fiber_velocity(a, fal, afalfv);
-                zdot[0] = activation.derivative(a, excitation);
+                zdot[0] = activation.derivative(z[0], excitation);
                 zdot[1] = dlce_n * vmax * lo_m;
                 Ok(fse * fmax_n)
             }

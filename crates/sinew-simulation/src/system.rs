@@ -75,6 +75,8 @@ pub struct SimData {
     controls: Vec<f64>,
     chol: DMatrix<f64>,
     udot: Vec<f64>,
+    act_speed: Vec<f64>,
+    mus_len: Vec<f64>,
 }
 
 impl Simulator {
@@ -209,6 +211,15 @@ impl Simulator {
         self.name_index.iter().position(|&k| k == i).map(|p| self.names[p].as_str()).unwrap_or("?")
     }
 
+    /// Maximum fibre speed `l_o v_max` (m/s) of actuator `i` if it is a muscle.
+    pub fn actuator_max_speed_mps(&self, i: usize) -> Option<f64> {
+        let m = self.muscles.iter().find(|m| m.actuator == i)?;
+        match &self.model.forces[m.force.idx()].kind {
+            ForceKind::Muscle { params, .. } => Some(params.optimal_fiber_length_m * params.max_contraction_velocity),
+            _ => None,
+        }
+    }
+
     /// Zero controls for this simulator.
     pub fn zero_controls(&self) -> Controls {
         Controls::zero(self.actuator_names.len())
@@ -228,6 +239,8 @@ impl Simulator {
             controls: vec![0.0; self.actuator_names.len()],
             chol: DMatrix::zeros(nu, nu),
             udot: vec![0.0; nu],
+            act_speed: vec![f64::NAN; self.actuator_names.len()],
+            mus_len: vec![0.0; self.muscles.len()],
         }
     }
 
@@ -279,7 +292,25 @@ impl Simulator {
         let (udot, zdot) = rest_dot.split_at_mut(nq);
         data.kin.update_positions(&self.tree, q);
         data.kin.update_velocities(&self.tree, u);
+        // Muscle path lengths (and speeds where a tendon law or a feedback law needs them).
+        let feedback = !controls.feedback.is_empty();
+        for (k, m) in self.muscles.iter().enumerate() {
+            if m.path == usize::MAX {
+                continue;
+            }
+            let pd = &mut data.path_data[m.path];
+            let cp = &self.paths.paths[m.path];
+            pd.compute_geometry(&self.model, cp, &data.kin, q);
+            data.mus_len[k] = pd.length_m;
+            if feedback || m.dynamics.needs_speed() {
+                pd.compute_speed(&self.model, cp, &data.kin, q, u);
+                data.act_speed[m.actuator] = pd.lengthening_speed_mps;
+            }
+        }
         controls.evaluate(t_s, &mut data.controls);
+        if feedback {
+            controls.add_feedback(&crate::controls::FeedbackInputs { time_s: t_s, q, u, lengthening_speed_mps: &data.act_speed }, &mut data.controls);
+        }
         data.tau.iter_mut().for_each(|x| *x = 0.0);
         {
             let mut sink = GeneralizedForces { tree: &self.tree, kin: &data.kin, tau: &mut data.tau };
@@ -306,7 +337,7 @@ impl Simulator {
                 sinew_dynamics::force::ligament::path_tension(&self.model.forces[id.idx()].kind, pd.length_m, pd.lengthening_speed_mps).unwrap_or(0.0);
             add_path_tension(self, data, path, q, tension);
         }
-        for m in &self.muscles {
+        for (k, m) in self.muscles.iter().enumerate() {
             let ns = m.dynamics.state_count();
             let zs = &z[m.z..m.z + ns];
             let zd = &mut zdot[m.z..m.z + ns];
@@ -316,16 +347,8 @@ impl Simulator {
                 continue;
             }
             let excitation = data.controls[m.actuator];
-            let pd = &mut data.path_data[m.path];
-            let cp = &self.paths.paths[m.path];
-            pd.compute_geometry(&self.model, cp, &data.kin, q);
-            let speed = if m.dynamics.needs_speed() {
-                pd.compute_speed(&self.model, cp, &data.kin, q, u);
-                pd.lengthening_speed_mps
-            } else {
-                0.0
-            };
-            let length = pd.length_m;
+            let speed = if m.dynamics.needs_speed() { data.act_speed[m.actuator] } else { 0.0 };
+            let length = data.mus_len[k];
             let tension = m
                 .dynamics
                 .evaluate(zs, length, speed, excitation, zd)

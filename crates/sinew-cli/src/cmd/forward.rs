@@ -122,7 +122,7 @@ fn forward(
     let model_name = model.name.clone();
     let sim = Simulator::new(model).with_context(|| format!("{}", model_path.display()))?;
     let mut controls = sim.zero_controls();
-    controls.add_model_controllers(sim.actuator_names(), model_path)?;
+    controls.add_model_controllers(sim.actuator_names(), &|i| sim.actuator_max_speed_mps(i), model_path)?;
     if let Some(f) = controls_file {
         controls.add_file(sim.actuator_names(), f)?;
     }
