@@ -72,20 +72,14 @@ impl Trajectory {
     }
 }
 
-/// The state at time `t_s` of a states table, linearly interpolated between its rows (held
-/// at the first or last row outside them), every state variable required.
+/// The initial state for time `t_s` from a states table, as OpenSim's ForwardTool picks it:
+/// the row at `t_s`, or else the closest earlier row (no interpolation; the first row if
+/// `t_s` precedes the table). Every state variable must have a column.
 pub fn state_at_time(sim: &Simulator, table: &Table, t_s: f64, file: &str) -> Result<Vec<f64>, SimError> {
     let n = table.time.len();
     if n == 0 {
         return Err(SimError::BadInput { file: file.to_string(), message: "the table has no rows".into() });
     }
     let k = table.time.partition_point(|&x| x <= t_s);
-    if k == 0 || k >= n {
-        return sim.state_from_table(table, if k == 0 { 0 } else { n - 1 }, file);
-    }
-    let a = sim.state_from_table(table, k - 1, file)?;
-    let b = sim.state_from_table(table, k, file)?;
-    let (t0, t1) = (table.time[k - 1], table.time[k]);
-    let w = if t1 > t0 { (t_s - t0) / (t1 - t0) } else { 0.0 };
-    Ok(a.iter().zip(&b).map(|(x, y)| x + w * (y - x)).collect())
+    sim.state_from_table(table, k.saturating_sub(1), file)
 }

@@ -134,3 +134,29 @@ fn non_finite_derivatives_end_in_a_step_size_underflow_not_a_hang() {
     let bad = ForwardSpec { t_final_s: 0.0, ..spec };
     assert!(matches!(simulate(&sim, &controls, &sim.default_state(), &bad), Err(SimError::Settings(_))));
 }
+
+#[test]
+fn initial_states_take_the_row_at_or_before_the_initial_time() {
+    // OpenSim's ForwardTool does not interpolate a states file: it starts from the row at the
+    // initial time or the closest earlier one.
+    let sim = arm26();
+    let y = sim.default_state();
+    let mut text = String::from("s\nversion=1\nnRows=2\nnColumns=17\ninDegrees=no\nendheader\ntime");
+    for n in sim.state_names() {
+        text += &format!("\t{n}");
+    }
+    for (t, shift) in [(0.0, 0.0), (0.1, 0.5)] {
+        text += &format!("\n{t}");
+        for &i in sim.state_name_index() {
+            text += &format!("\t{}", y[i] + shift);
+        }
+    }
+    text += "\n";
+    let f = tmp("two_rows.sto", &text);
+    let t = Table::read(&f).unwrap();
+    let at = |time: f64| sinew_simulation::run::state_at_time(&sim, &t, time, "two_rows.sto").unwrap()[0];
+    assert_eq!(at(0.05), y[0]);
+    assert_eq!(at(0.1), y[0] + 0.5);
+    assert_eq!(at(-1.0), y[0]);
+    assert_eq!(at(2.0), y[0] + 0.5);
+}

@@ -15,7 +15,7 @@ use std::path::{Path, PathBuf};
 #[command(after_help = "Controls: the model's PrescribedControllers, then --controls (a .sto/.mot table with one \
 column per actuator, optionally named <actuator>.excitation, or an OpenSim ControlSet .xml of ControlLinear nodes), \
 linearly interpolated; actuators without a control get 0. Initial state: --initial-states (every state variable \
-by its OpenSim path, interpolated at --t-initial) or the model's defaults; muscles are then equilibrated unless \
+by its OpenSim path; the row at --t-initial or the closest earlier one, as OpenSim) or the model's defaults; muscles are then equilibrated unless \
 --no-equilibrate. Every accepted step is written, as OpenSim's ForwardTool writes its states.")]
 pub struct Args {
     /// The `.osim` model.
