@@ -1,0 +1,72 @@
+//! A derivative evaluation of a model without constraints or locked coordinates allocates
+//! nothing (buffers are sized once in `SimData`): counted with a global allocator over arm26
+//! (6 Thelen2003 muscles with wrapping) and Tug_of_War_Millard (damped Millard muscles).
+//! Models with constraints or locked coordinates go through `ConstrainedSystem`, which still
+//! allocates its block matrices per evaluation (not checked here).
+
+use sinew_model::io::osim::load_osim;
+use sinew_simulation::controls::ControlSource;
+use sinew_simulation::Simulator;
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+struct Counting;
+static ALLOCS: AtomicUsize = AtomicUsize::new(0);
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        ALLOCS.fetch_add(1, Ordering::Relaxed);
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        ALLOCS.fetch_add(1, Ordering::Relaxed);
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+fn count(model: &str, excitations: &[(&str, f64)]) -> (usize, usize) {
+    let sim = Simulator::new(load_osim(&sinew_model::reference::opensim_models().join(model)).unwrap()).unwrap();
+    let mut controls = sim.zero_controls();
+    for (n, v) in excitations {
+        controls.set(sim.actuator_names(), "test", n, ControlSource::Constant(*v)).unwrap();
+    }
+    let mut data = sim.data();
+    let mut y = sim.default_state();
+    sim.equilibrate_muscles(&mut data, 0.0, &mut y).unwrap();
+    let mut ydot = vec![0.0; y.len()];
+    let y0 = y.clone();
+    let n = 200;
+    // Pass 1 warms up (a path's point buffers grow to the most points it has had); pass 2,
+    // over the same states, must not allocate.
+    let mut counts = [0usize; 2];
+    for c in &mut counts {
+        y.copy_from_slice(&y0);
+        let before = ALLOCS.load(Ordering::Relaxed);
+        for k in 0..n {
+            let t = k as f64 * 1e-3;
+            // Move along the trajectory so paths wrap differently.
+            for i in 0..y.len() {
+                y[i] += 1e-3 * ydot[i];
+            }
+            sim.derivatives(&mut data, &controls, t, &y, &mut ydot).unwrap();
+        }
+        *c = ALLOCS.load(Ordering::Relaxed) - before;
+    }
+    println!("{model}: {} allocations in the first pass, {} in the second", counts[0], counts[1]);
+    (counts[1], n)
+}
+
+#[test]
+fn derivative_evaluations_allocate_nothing() {
+    let arm = count("Models/Arm26/arm26.osim", &[("BIClong", 0.6), ("TRIlong", 0.3), ("BRA", 0.4)]);
+    let millard = count("Models/Tug_of_War/Tug_of_War_Millard.osim", &[("LeftMuscle", 0.8), ("RightMuscle", 0.2)]);
+    println!("allocations over {} evaluations: arm26 {}, Tug_of_War_Millard {}", arm.1, arm.0, millard.0);
+    assert_eq!(arm.0, 0);
+    assert_eq!(millard.0, 0);
+}
