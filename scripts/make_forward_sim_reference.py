@@ -14,6 +14,8 @@ Cases (model, initial state, controls, final time):
   compliant tendons, fiber_damping 0.1), equilibrated, constant excitations 0.8 and 0.2, 0.5 s.
 - tug_of_war_millard_rigid: the same with ignore_tendon_compliance = true on both muscles
   (set through the API after loading; activation is the only muscle state).
+- tug_of_war_millard_undamped: the same with fiber_damping = 0 (OpenSim's classic-Hill branch:
+  fibre velocity from the inverse force-velocity curve).
 - bouncing_block: Models/BouncingBlock/bouncing_block.osim (free block with a two-link leg held
   to the y axis by two PointOnLineConstraints, Hunt-Crossley foot contact, hip bushing, knee
   limit, a point-to-point spring), from the state initSystem assembles, 1 s.
@@ -50,8 +52,11 @@ def add_constant_controller(model, excitations):
     model.addController(c)
 
 
-def run(case, path, t_final, excitations=None, equilibrate=False, energy=False, rigid_tendons=False):
+def run(case, path, t_final, excitations=None, equilibrate=False, energy=False, rigid_tendons=False, undamped=False):
     model = osim.Model(path)
+    if undamped:
+        for i in range(model.getMuscles().getSize()):
+            osim.Millard2012EquilibriumMuscle.safeDownCast(model.getMuscles().get(i)).set_fiber_damping(0.0)
     if rigid_tendons:
         for i in range(model.getMuscles().getSize()):
             model.getMuscles().get(i).set_ignore_tendon_compliance(True)
@@ -98,5 +103,7 @@ MILLARD_EXCITATIONS = {"LeftMuscle": 0.8, "RightMuscle": 0.2}
 run("tug_of_war_millard", os.path.join(models, "Tug_of_War", "Tug_of_War_Millard.osim"), 0.5, MILLARD_EXCITATIONS, equilibrate=True)
 run("tug_of_war_millard_rigid", os.path.join(models, "Tug_of_War", "Tug_of_War_Millard.osim"), 0.5, MILLARD_EXCITATIONS, equilibrate=True,
     rigid_tendons=True)
+run("tug_of_war_millard_undamped", os.path.join(models, "Tug_of_War", "Tug_of_War_Millard.osim"), 0.5, MILLARD_EXCITATIONS,
+    equilibrate=True, undamped=True)
 run("bouncing_block", os.path.join(models, "BouncingBlock", "bouncing_block.osim"), 1.0)
 run("toy_landing", os.path.join(models, "ToyLanding", "ToyLandingModel.osim"), 0.5, equilibrate=True)

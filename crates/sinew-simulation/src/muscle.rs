@@ -4,6 +4,7 @@
 //! `sinew_dynamics::muscle`. Lengths in m, speeds in m/s, forces in N.
 
 use crate::error::SimError;
+use sinew_dynamics::muscle::curves::{self, SmoothSegmentedFunction};
 use sinew_dynamics::muscle::millard2012::Millard2012;
 use sinew_dynamics::muscle::thelen2003::Thelen2003;
 use sinew_dynamics::muscle::{CompiledMuscle, MuscleOptions};
@@ -101,6 +102,8 @@ pub enum MuscleDynamics {
         activation: FirstOrderActivation,
         /// Constants of the compliant-tendon equilibrium.
         c: MillardConstants,
+        /// Inverse force-velocity curve (undamped compliant tendon only).
+        fv_inverse: Option<Box<SmoothSegmentedFunction>>,
     },
 }
 
@@ -157,11 +160,15 @@ impl MuscleDynamics {
                 })
             }
             MuscleLaw::Millard2012(m) => {
-                if !params.ignore_tendon_compliance && !(m.fiber_damping > 0.0) {
-                    return Err(unsupported(
-                        "a compliant tendon without fiber_damping (fibre velocity from the inverse force-velocity curve) is not simulated yet",
-                    ));
-                }
+                // The parameters as OpenSim adjusts them at load (damping below 0.001 is 0; an
+                // undamped compliant muscle gets classic-Hill curve slopes).
+                let mut m = m.clone();
+                m.apply_load_time_adjustments(params.ignore_tendon_compliance);
+                let fv_inverse = if !params.ignore_tendon_compliance && !(m.fiber_damping > 0.0) {
+                    Some(curves::force_velocity_inverse_curve(&m.force_velocity).map_err(|e| unsupported(&format!("ForceVelocityInverseCurve: {e}")))?)
+                } else {
+                    None
+                };
                 let compiled = CompiledMuscle::try_new(params, MuscleOptions::default()).map_err(|e| unsupported(&e.to_string()))?;
                 let law = compiled.as_millard().expect("Millard2012 law").clone();
                 let l_min_m = law.minimum_fiber_length_m();
@@ -185,6 +192,7 @@ impl MuscleDynamics {
                         default_fiber_length_m: m.default_fiber_length_m.unwrap_or(params.optimal_fiber_length_m),
                     },
                     law: Box::new(law),
+                    fv_inverse: fv_inverse.map(Box::new),
                 })
             }
             _ => Err(unsupported("state dynamics of this muscle class are not simulated yet")),
@@ -240,7 +248,7 @@ impl MuscleDynamics {
     /// produce non-finite velocities (90-degree pennation).
     pub fn evaluate(&self, z: &[f64], length_m: f64, speed_mps: f64, excitation: f64, zdot: &mut [f64]) -> Result<f64, &'static str> {
         match self {
-            MuscleDynamics::Millard { law, activation, c } => {
+            MuscleDynamics::Millard { law, activation, c, fv_inverse } => {
                 let (a_state, lce_state) = match (c.activation_state, c.rigid_tendon) {
                     (true, false) => (z[0], z[1]),
                     (true, true) => (z[0], f64::NAN),
@@ -267,7 +275,20 @@ impl MuscleDynamics {
                 if !(cosphi > 2.0097183471152322e-14) {
                     return Err("pennation angle is 90 degrees");
                 }
-                let v_n = damped_fiber_velocity(law, c, a, fal, fpe, fse, cosphi).ok_or("fibre velocity Newton iteration did not converge")?;
+                let v_n = match fv_inverse {
+                    // Undamped: f_V from the equilibrium, ṽ from the inverse curve (OpenSim throws
+                    // on the singular cases).
+                    Some(inv) => {
+                        if !(a > 2.0097183471152322e-14) {
+                            return Err("activation is 0, causing a singularity");
+                        }
+                        if !(fal > 2.0097183471152322e-14) {
+                            return Err("active-force-length factor is 0, causing a singularity");
+                        }
+                        inv.value((fse / cosphi - fpe) / (a * fal))
+                    }
+                    None => damped_fiber_velocity(law, c, a, fal, fpe, fse, cosphi).ok_or("fibre velocity Newton iteration did not converge")?,
+                };
                 let mut dlce = v_n * c.lo_m * c.vmax;
                 if (lce <= c.l_min_m && dlce <= 0.0) || lce < c.l_min_m {
                     dlce = 0.0;

@@ -1,8 +1,8 @@
 //! Forward simulations against OpenSim 4.6 (`Manager`, Runge-Kutta-Merson at accuracy 1e-9):
 //! the passive double pendulum (with its energy balance), Tug_of_War and arm26 with constant
 //! excitations (Thelen2003 muscles: activation and fibre-length states, equilibrated at t = 0),
-//! Tug_of_War_Millard (Millard2012EquilibriumMuscle with damped compliant tendons, and with
-//! `ignore_tendon_compliance`), the bouncing block (contact, bushing, constraints) and ToyLanding
+//! Tug_of_War_Millard (Millard2012EquilibriumMuscle with damped and undamped compliant tendons,
+//! and with `ignore_tendon_compliance`), the bouncing block (contact, bushing, constraints) and ToyLanding
 //! (70 Thelen2003 muscles under its ToyReflexController, Hunt-Crossley foot contact).
 //! References: `tests/data/forward_sim/<case>_states.sto`, written by
 //! `scripts/make_forward_sim_reference.py`. Every state (coordinates, speeds, activations,
@@ -185,5 +185,27 @@ fn toy_landing_reflexes_and_contact_match_opensim() {
     assert!(e.initial_rel < 1e-6, "equilibrated fibre lengths differ by {:.3e} of their range", e.initial_rel);
     // The dynamics from OpenSim's equilibrated state.
     let o = run_case_from("toy_landing", "ToyLanding/ToyLandingModel.osim", &[], false, true, &|_| {});
+    assert!(o.worst_rel < 1e-6, "states differ by {:.3e} of their range ({})", o.worst_rel, o.worst_state);
+}
+
+#[test]
+fn tug_of_war_millard_undamped_compliant_tendon_matches_opensim() {
+    let undamped = |m: &mut sinew_model::Model| {
+        for f in &mut m.forces {
+            if let sinew_model::ForceKind::Muscle { params, .. } = &mut f.kind {
+                if let sinew_model::MuscleLaw::Millard2012(p) = &mut params.law {
+                    p.fiber_damping = 0.0;
+                }
+            }
+        }
+    };
+    let o = run_case_from(
+        "tug_of_war_millard_undamped",
+        "Tug_of_War/Tug_of_War_Millard.osim",
+        &[("LeftMuscle", 0.8), ("RightMuscle", 0.2)],
+        true,
+        false,
+        &undamped,
+    );
     assert!(o.worst_rel < 1e-6, "states differ by {:.3e} of their range ({})", o.worst_rel, o.worst_state);
 }

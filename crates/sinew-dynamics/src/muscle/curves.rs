@@ -323,6 +323,39 @@ pub fn force_velocity_curve(p: &ForceVelocityCurveParams) -> Result<SmoothSegmen
     from_corners(&pts, &[cc, cc, ce, ce], [xc, xe], [yc, ye], [mc, me])
 }
 
+/// Inverse of the Millard force-velocity curve, ṽ(f_V) (OpenSim's `ForceVelocityInverseCurve`
+/// as `createFiberForceVelocityInverseCurve` builds it: the control points of
+/// [`force_velocity_curve`] with x and y swapped, reciprocal end slopes). Needs non-zero slopes
+/// at ±v_max (the classic-Hill load-time adjustment of an undamped compliant Millard muscle).
+pub fn force_velocity_inverse_curve(p: &ForceVelocityCurveParams) -> Result<SmoothSegmentedFunction, CurveError> {
+    let (mc, mnc, miso, me, mne, fe) = (
+        p.concentric_slope_at_vmax,
+        p.concentric_slope_near_vmax,
+        p.isometric_slope,
+        p.eccentric_slope_at_vmax,
+        p.eccentric_slope_near_vmax,
+        p.max_eccentric_velocity_force_multiplier,
+    );
+    let cc = scale_curviness(p.concentric_curviness);
+    let ce = scale_curviness(p.eccentric_curviness);
+    let (xc, yc) = (-1.0, 0.0);
+    let xnc = -0.9;
+    let ync = yc + 0.5 * mnc * (xnc - xc) + 0.5 * mc * (xnc - xc);
+    let (xe, ye) = (1.0, fe);
+    let xne = 0.9;
+    let yne = ye + 0.5 * mne * (xne - xe) + 0.5 * me * (xne - xe);
+    let pts = [(xc, yc, mc), (xnc, ync, mnc), (0.0, 1.0, miso), (xne, yne, mne), (xe, ye, me)];
+    let c = [cc, cc, ce, ce];
+    let mut cx = Vec::with_capacity(4);
+    let mut cy = Vec::with_capacity(4);
+    for (i, w) in pts.windows(2).enumerate() {
+        let (px, py) = corner_control_points(w[0].0, w[0].1, w[0].2, w[1].0, w[1].1, w[1].2, c[i])?;
+        cx.push(px);
+        cy.push(py);
+    }
+    Ok(SmoothSegmentedFunction::new(&cy, &cx, yc, ye, xc, xe, 1.0 / mc, 1.0 / me))
+}
+
 /// Millard passive fibre force-length curve f_PE(l̃) (`FiberForceLengthCurve`).
 pub fn fiber_force_length_curve(p: &FiberForceLengthCurveParams) -> Result<SmoothSegmentedFunction, CurveError> {
     let (k_low, k_iso, curv) = p.resolved().ok_or(CurveError::PartialOptional { curve: "FiberForceLengthCurve" })?;
