@@ -63,6 +63,22 @@ MODEL_EXTRA_FILES = [
     "Pipelines/Gait10dof18musc/OutputReference/IK/subject01_walk_IK.mot",
     # A running motion of the Hamner model (locked subtalar/mtp/wrist): locked-coordinate moment arms.
     "Pipelines/Hamner/outputReference/ResultsIK/subject02_running_ik.mot",
+    # CMC states and controls the metabolics tutorial's probes are evaluated on (OpenSim 4.6 reruns
+    # the probes on them; the shipped probe files are not a reference).
+    "Tutorials/Design_to_Reduce_Metabolic_Cost/CMC/ResultsCMC/walk_subject_states.sto",
+    "Tutorials/Design_to_Reduce_Metabolic_Cost/CMC/ResultsCMC/walk_subject_controls.sto",
+    "Tutorials/Design_to_Reduce_Metabolic_Cost/CMC/ResultsCMC_AnkleSpring/walk_subject_states.sto",
+    "Tutorials/Design_to_Reduce_Metabolic_Cost/CMC/ResultsCMC_AnkleSpring/walk_subject_controls.sto",
+    "Tutorials/Design_to_Reduce_Metabolic_Cost/CMC/ResultsCMC_PathActuator/walk_subject_states.sto",
+    "Tutorials/Design_to_Reduce_Metabolic_Cost/CMC/ResultsCMC_PathActuator/walk_subject_controls.sto",
+    "Tutorials/Design_to_Reduce_Metabolic_Cost/CMC/ResultsCMC_PathSpring/walk_subject_states.sto",
+    "Tutorials/Design_to_Reduce_Metabolic_Cost/CMC/ResultsCMC_PathSpring/walk_subject_controls.sto",
+    # gait2354's ForwardTool setup reads CMC's initial states and controls.
+    "Pipelines/Gait2354_Simbody/OutputReference/ResultsCMC/subject01_walk1_states.sto",
+    "Pipelines/Gait2354_Simbody/OutputReference/ResultsCMC/subject01_walk1_controls.xml",
+    "Pipelines/Gait2354_Simbody/OutputReference/subject01_simbody_adjusted.osim",
+    # The shipped forward setup whose <model_file/> is empty (OpenSim 4.6 refuses it too).
+    "Models/BouncingBlock/run_forward_bouncingBlock.xml",
 ]
 DATA_SUFFIXES = {".osim", ".xml", ".mot", ".sto", ".trc", ".anc"}
 

@@ -53,5 +53,5 @@ fn every_test_data_file_has_a_matching_provenance_record() {
         assert!(files.binary_search(name).is_ok(), "PROVENANCE.tsv names testdata/{name}, which does not exist");
     }
     println!("{} test data files, {:.1} MB, each with its provenance record", files.len(), bytes as f64 / 1e6);
-    assert!(bytes < 60_000_000, "test data must stay under 60 MB, is {bytes} bytes");
+    assert!(bytes < 80_000_000, "test data must stay under 80 MB, is {bytes} bytes");
 }
