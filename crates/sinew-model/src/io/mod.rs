@@ -1,5 +1,6 @@
 //! File formats: `.osim` models, `.sto`/`.mot` tables and `.trc` marker trajectories.
 
+pub mod anc;
 pub mod osim;
 pub mod table;
 pub mod trc;

@@ -1,6 +1,7 @@
 //! Mathematical building blocks of the model layer: rigid transforms, OpenSim's
 //! function types, data splines and filters.
 
+pub mod butterworth;
 pub mod data_spline;
 pub mod expression;
 pub mod filter;
