@@ -3,6 +3,7 @@
 
 pub mod analyze_tool;
 pub mod applied_forces;
+pub mod emg;
 pub mod external_loads;
 pub mod inverse_dynamics;
 pub mod joint_reaction;
