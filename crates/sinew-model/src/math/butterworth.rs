@@ -82,15 +82,64 @@ pub struct TransferFunction {
 
 type C = Complex<f64>;
 
-/// `np.poly`: coefficients of `prod(x - r)`, highest power first.
+/// Complex division as NumPy's ufunc does it (Smith's method).
+fn cdiv(a: C, b: C) -> C {
+    if b.re.abs() >= b.im.abs() {
+        let rat = b.im / b.re;
+        let scl = 1.0 / (b.re + b.im * rat);
+        C::new((a.re + a.im * rat) * scl, (a.im - a.re * rat) * scl)
+    } else {
+        let rat = b.re / b.im;
+        let scl = 1.0 / (b.im + b.re * rat);
+        C::new((a.re * rat + a.im) * scl, (a.im * rat - a.re) * scl)
+    }
+}
+
+/// Principal complex square root as C99 `csqrt` (glibc) computes it for moderate values.
+fn csqrt(x: C) -> C {
+    if x.im == 0.0 {
+        return if x.re < 0.0 { C::new(0.0, (-x.re).sqrt().copysign(x.im)) } else { C::new(x.re.sqrt().abs(), 0.0f64.copysign(x.im)) };
+    }
+    let d = x.re.hypot(x.im);
+    let (r, s) = if x.re > 0.0 {
+        let r = (0.5 * (d + x.re)).sqrt();
+        (r, 0.5 * (x.im / r))
+    } else {
+        let s = (0.5 * (d - x.re)).sqrt();
+        ((0.5 * (x.im / s)).abs(), s)
+    };
+    C::new(r, s.copysign(x.im))
+}
+
+/// `np.poly`: coefficients of `prod(x - r)`, highest power first. Each step is NumPy's
+/// `convolve(a, [1, -r])`, whose two-term sums are evaluated as BLAS `zdotu` does (real and
+/// imaginary products accumulated separately), so the coefficients agree bit for bit.
 fn poly(roots: &[C]) -> Vec<C> {
     let mut a = vec![C::new(1.0, 0.0)];
     for &r in roots {
-        // np.convolve(a, [1, -r]) (full mode)
-        let mut next = vec![C::new(0.0, 0.0); a.len() + 1];
-        for (i, &ai) in a.iter().enumerate() {
-            next[i] += ai;
-            next[i + 1] += ai * -r;
+        let v = [C::new(1.0, 0.0), -r];
+        let mut next = Vec::with_capacity(a.len() + 1);
+        for k in 0..=a.len() {
+            // Overlap of a[k-1], a[k] with v[1], v[0].
+            let (mut d0, mut d1, mut d2, mut d3) = (0.0, 0.0, 0.0, 0.0);
+            let mut term = |x: C, y: C| {
+                d0 += x.re * y.re;
+                d1 += x.im * y.im;
+                d2 += x.re * y.im;
+                d3 += x.im * y.re;
+            };
+            if a.len() == 1 {
+                // First root: NumPy swaps the operands; the products with 1 are exact.
+                next.push(if k == 0 { a[0] } else { v[1] * a[0] });
+                continue;
+            }
+            if k >= 1 {
+                term(a[k - 1], v[1]);
+            }
+            if k < a.len() {
+                term(a[k], v[0]);
+            }
+            next.push(C::new(d0 - d1, d2 + d3));
         }
         a = next;
     }
@@ -129,7 +178,9 @@ pub fn butter(order: usize, band: FilterBand, rate_hz: f64) -> Result<TransferFu
     let mut p: Vec<C> = (0..order)
         .map(|i| {
             let m = -(order as f64) + 1.0 + 2.0 * i as f64;
-            -(C::new(0.0, std::f64::consts::PI * m / (2.0 * n))).exp()
+            // NumPy divides the complex angle by 2N through the reciprocal (Smith's method).
+            let angle = (std::f64::consts::PI * m) * (1.0 / (2.0 * n));
+            -C::new(angle.cos(), angle.sin())
         })
         .collect();
     let mut z: Vec<C> = Vec::new();
@@ -146,15 +197,15 @@ pub fn butter(order: usize, band: FilterBand, rate_hz: f64) -> Result<TransferFu
             let wo = warp(f);
             z.iter_mut().for_each(|x| *x *= wo);
             p.iter_mut().for_each(|x| *x *= wo);
-            k *= wo.powi(degree as i32);
+            k *= wo.powf(degree as f64);
         }
         FilterBand::HighPass(f) => {
             let wo = warp(f);
             let num: C = z.iter().fold(C::new(1.0, 0.0), |acc, &x| acc * -x);
             let den: C = p.iter().fold(C::new(1.0, 0.0), |acc, &x| acc * -x);
-            k *= (num / den).re;
-            z = z.iter().map(|&x| C::new(wo, 0.0) / x).collect();
-            p = p.iter().map(|&x| C::new(wo, 0.0) / x).collect();
+            k *= cdiv(num, den).re;
+            z = z.iter().map(|&x| cdiv(C::new(wo, 0.0), x)).collect();
+            p = p.iter().map(|&x| cdiv(C::new(wo, 0.0), x)).collect();
             z.extend(std::iter::repeat_n(C::new(0.0, 0.0), degree));
         }
         FilterBand::BandPass(lo, hi) => {
@@ -164,14 +215,14 @@ pub fn butter(order: usize, band: FilterBand, rate_hz: f64) -> Result<TransferFu
             let zl: Vec<C> = z.iter().map(|&x| x * bw / 2.0).collect();
             let pl: Vec<C> = p.iter().map(|&x| x * bw / 2.0).collect();
             let wo2 = C::new(wo * wo, 0.0);
-            let mut zb: Vec<C> = zl.iter().map(|&x| x + (x * x - wo2).sqrt()).collect();
-            zb.extend(zl.iter().map(|&x| x - (x * x - wo2).sqrt()));
-            let mut pb: Vec<C> = pl.iter().map(|&x| x + (x * x - wo2).sqrt()).collect();
-            pb.extend(pl.iter().map(|&x| x - (x * x - wo2).sqrt()));
+            let mut zb: Vec<C> = zl.iter().map(|&x| x + csqrt(x * x - wo2)).collect();
+            zb.extend(zl.iter().map(|&x| x - csqrt(x * x - wo2)));
+            let mut pb: Vec<C> = pl.iter().map(|&x| x + csqrt(x * x - wo2)).collect();
+            pb.extend(pl.iter().map(|&x| x - csqrt(x * x - wo2)));
             zb.extend(std::iter::repeat_n(C::new(0.0, 0.0), degree));
             z = zb;
             p = pb;
-            k *= bw.powi(degree as i32);
+            k *= bw.powf(degree as f64);
         }
     }
     // bilinear_zpk at fs = 2.
@@ -179,12 +230,12 @@ pub fn butter(order: usize, band: FilterBand, rate_hz: f64) -> Result<TransferFu
     let degree = p.len() - z.len();
     let num: C = z.iter().fold(C::new(1.0, 0.0), |acc, &x| acc * (fs2 - x));
     let den: C = p.iter().fold(C::new(1.0, 0.0), |acc, &x| acc * (fs2 - x));
-    let mut zz: Vec<C> = z.iter().map(|&x| (fs2 + x) / (fs2 - x)).collect();
-    let pz: Vec<C> = p.iter().map(|&x| (fs2 + x) / (fs2 - x)).collect();
+    let mut zz: Vec<C> = z.iter().map(|&x| cdiv(fs2 + x, fs2 - x)).collect();
+    let pz: Vec<C> = p.iter().map(|&x| cdiv(fs2 + x, fs2 - x)).collect();
     zz.extend(std::iter::repeat_n(C::new(-1.0, 0.0), degree));
-    let kz = k * (num / den).re;
+    let kz = k * cdiv(num, den).re;
     // zpk2tf: the roots come in conjugate pairs, so the coefficients are real.
-    let b: Vec<f64> = poly(&zz).iter().map(|c| (c * kz).re).collect();
+    let b: Vec<f64> = poly(&zz).iter().map(|c| kz * c.re).collect();
     let a: Vec<f64> = poly(&pz).iter().map(|c| c.re).collect();
     Ok(TransferFunction { b, a })
 }
