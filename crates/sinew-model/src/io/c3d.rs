@@ -134,6 +134,64 @@ fn units_to_metres(u: &str) -> Option<f64> {
     }
 }
 
+/// The values and dimensions of the float parameter `group:name`, read straight from the
+/// parameter section of C3D `bytes` (Intel, DEC or MIPS processor formats). `None` if absent,
+/// not a float parameter, or the section is malformed.
+fn find_float_parameter(bytes: &[u8], group: &str, name: &str) -> Option<(Vec<f32>, Vec<usize>)> {
+    let block = *bytes.first()? as usize;
+    let start = block.checked_sub(1)? * 512;
+    let head = bytes.get(start..start + 4)?;
+    let processor = head[3].checked_sub(83)?; // 1 Intel, 2 DEC, 3 MIPS
+    let u16_at = |b: &[u8]| if processor == 3 { i16::from_be_bytes([b[0], b[1]]) } else { i16::from_le_bytes([b[0], b[1]]) };
+    let f32_at = |b: &[u8]| match processor {
+        1 => f32::from_le_bytes([b[0], b[1], b[2], b[3]]),
+        2 => f32::from_le_bytes([b[2], b[3], b[0], b[1]]) / 4.0,
+        _ => f32::from_be_bytes([b[0], b[1], b[2], b[3]]),
+    };
+    let mut groups: Vec<(i8, String)> = Vec::new();
+    let mut found: Option<(i8, usize)> = None;
+    let mut pos = start + 4;
+    // Each record moves forward, so the loop ends within the file's length.
+    while pos + 2 <= bytes.len() {
+        let len = (bytes[pos] as i8).unsigned_abs() as usize;
+        if len == 0 {
+            break;
+        }
+        let id = bytes[pos + 1] as i8;
+        let rec_name = std::str::from_utf8(bytes.get(pos + 2..pos + 2 + len)?).ok()?.to_ascii_uppercase();
+        let off_pos = pos + 2 + len;
+        let next = u16_at(bytes.get(off_pos..off_pos + 2)?);
+        if id < 0 {
+            groups.push((-id, rec_name));
+        } else if rec_name == name {
+            found.get_or_insert((id, off_pos + 2));
+            if let Some(g) = groups.iter().find(|g| g.0 == id) {
+                if g.1 == group {
+                    found = Some((id, off_pos + 2));
+                    break;
+                }
+            }
+        }
+        if next <= 0 {
+            break;
+        }
+        pos = off_pos + next as usize;
+    }
+    let (id, data) = found?;
+    if !groups.iter().any(|g| g.0 == id && g.1 == group) {
+        return None;
+    }
+    let ty = *bytes.get(data)? as i8;
+    if ty != 4 {
+        return None;
+    }
+    let nd = *bytes.get(data + 1)? as usize;
+    let dims: Vec<usize> = bytes.get(data + 2..data + 2 + nd)?.iter().map(|&d| d as usize).collect();
+    let n: usize = dims.iter().product::<usize>().max(if nd == 0 { 1 } else { 0 });
+    let vals = bytes.get(data + 2 + nd..data + 2 + nd + 4 * n)?.chunks_exact(4).map(f32_at).collect();
+    Some((vals, dims))
+}
+
 fn parse_error(path: &Path, e: c3dio::C3dParseError) -> C3dError {
     C3dError::Parse { path: path.to_path_buf(), message: format!("{e:?}") }
 }
@@ -260,12 +318,19 @@ impl C3dTrial {
                 channels.push(c as usize - 1);
             }
             let cal_matrix = if plate_type == 4 {
-                let m = fp.cal_matrix.ok_or_else(|| ferr(&name, "type 4 plate without FORCE_PLATFORM:CAL_MATRIX".into()))?;
-                // c3dio lays the stored (column-major) values out as m[col][row].
+                // c3dio 0.8 loses type-4 matrices (it appends them after the plates), so
+                // CAL_MATRIX is read from the parameter section here. The specification stores
+                // one 6 x 6 matrix per plate, column-major: element (r, c) at r + 6 c.
+                let (vals, dims) = find_float_parameter(bytes, "FORCE_PLATFORM", "CAL_MATRIX")
+                    .ok_or_else(|| ferr(&name, "type 4 plate without a readable FORCE_PLATFORM:CAL_MATRIX".into()))?;
+                let skip = dims.first().copied().unwrap_or(6) * dims.get(1).copied().unwrap_or(6);
+                if dims.len() < 2 || dims[0] != 6 || dims[1] != 6 || vals.len() < skip * (i + 1) {
+                    return Err(ferr(&name, format!("FORCE_PLATFORM:CAL_MATRIX has dimensions {dims:?}; 6 x 6 x (plates) expected")));
+                }
                 let mut cal = [[0.0; 6]; 6];
                 for (r, row) in cal.iter_mut().enumerate() {
                     for (c, v) in row.iter_mut().enumerate() {
-                        *v = m[c][r] as f64;
+                        *v = vals[skip * i + c * 6 + r] as f64;
                     }
                 }
                 Some(cal)
