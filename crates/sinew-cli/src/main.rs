@@ -36,6 +36,8 @@ enum Command {
     Study(cmd::study::Args),
     /// Plots and a self-contained HTML report (report.html) of a study's output folder.
     Report(cmd::report::Args),
+    /// EMG envelopes (band-pass, rectify, low-pass, delay, MVC/peak normalization) and their comparison with simulated activations.
+    Emg(cmd::emg::Args),
 }
 
 fn main() -> ExitCode {
@@ -50,6 +52,7 @@ fn main() -> ExitCode {
         Command::JointReaction(a) => cmd::joint_reaction::run(a),
         Command::RunTool(a) => cmd::run_tool::run(a),
         Command::Bench(a) => cmd::bench::run(a),
+        Command::Emg(a) => cmd::emg::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

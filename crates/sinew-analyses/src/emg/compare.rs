@@ -214,6 +214,43 @@ pub fn compare(env: &Envelopes, act: &Table, act_path: &Path, map: &MuscleMap, o
     Ok(out)
 }
 
+/// Envelope and activation of every mapped muscle at the activation frames the envelope
+/// covers: `(times, [(channel, muscle, envelope, activation)])`. Call after [`compare`] (which
+/// checks the map).
+pub fn paired_series(env: &Envelopes, act: &Table, map: &MuscleMap) -> (Vec<f64>, Vec<(String, String, Vec<f64>, Vec<f64>)>) {
+    let (t0, t1) = (env.time_s[0], env.time_s[env.time_s.len() - 1]);
+    let rows: Vec<usize> = (0..act.time.len()).filter(|&r| act.time[r] >= t0 && act.time[r] <= t1).collect();
+    let times: Vec<f64> = rows.iter().map(|&r| act.time[r]).collect();
+    let mut out = Vec::new();
+    for e in &map.entries {
+        let Some(j) = env.labels.iter().position(|l| *l == e.channel) else { continue };
+        let x: Vec<f64> = times.iter().map(|&t| interpolate(&env.time_s, &env.columns[j], t).unwrap_or(f64::NAN)).collect();
+        for m in &e.muscles {
+            let Some(c) = act.column_index(m) else { continue };
+            out.push((e.channel.clone(), m.clone(), x.clone(), rows.iter().map(|&r| act.columns[c][r]).collect()));
+        }
+    }
+    (times, out)
+}
+
+/// Writes [`paired_series`] as CSV: `time`, then per muscle `emg:<channel>:<muscle>` and
+/// `activation:<muscle>` (what the study report plots).
+pub fn write_pairs_csv(times: &[f64], pairs: &[(String, String, Vec<f64>, Vec<f64>)], w: &mut impl std::io::Write) -> std::io::Result<()> {
+    write!(w, "time")?;
+    for (c, m, _, _) in pairs {
+        write!(w, ",emg:{c}:{m},activation:{m}")?;
+    }
+    writeln!(w)?;
+    for (k, t) in times.iter().enumerate() {
+        write!(w, "{t:.6}")?;
+        for (_, _, x, y) in pairs {
+            write!(w, ",{:.8},{:.8}", x[k], y[k])?;
+        }
+        writeln!(w)?;
+    }
+    Ok(())
+}
+
 /// Writes the comparison as CSV (`channel,muscle,frames,pearson_r,rms_difference,
 /// emg_onset_s,activation_onset_s,onset_difference_s`); undefined values are empty fields.
 pub fn write_csv(rows: &[MuscleComparison], w: &mut impl std::io::Write) -> std::io::Result<()> {

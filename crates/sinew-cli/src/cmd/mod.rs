@@ -2,6 +2,7 @@
 
 pub mod bench;
 pub mod common;
+pub mod emg;
 pub mod inspect;
 pub mod inverse_dynamics;
 pub mod joint_reaction;
