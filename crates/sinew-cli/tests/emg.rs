@@ -144,3 +144,26 @@ fn bad_inputs_name_file_line_and_channel() {
     let e = fails(&["--emg", s(&ok_csv), "--band-pass", "30", "450", "--motion", s(&act), "--out", s(&d)]);
     assert!(e.contains("act.sto:") && e.contains("outside"), "{e}");
 }
+
+#[test]
+fn study_report_plots_emg_against_activation() {
+    let d = temp_dir("report");
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let o = Command::new(env!("CARGO_BIN_EXE_sinew"))
+        .args(["study", s(&root.join("examples/studies/elbow_cable_grid.toml")), "--out", s(&d), "--no-report"])
+        .env_remove("SLURM_ARRAY_TASK_ID")
+        .env_remove("SLURM_ARRAY_TASK_COUNT")
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let act = activations(&d);
+    let map = d.join("map.csv");
+    std::fs::write(&map, "TA,tibant_r\nSOL,soleus_r\n").unwrap();
+    let (ok, _, err) = run(&["--emg", s(&anc()), "--map", s(&map), "--activations", s(&act), "--out", s(&d)]);
+    assert!(ok, "{err}");
+    let o = Command::new(env!("CARGO_BIN_EXE_sinew")).args(["report", s(&d)]).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let html = std::fs::read_to_string(d.join("report.html")).unwrap();
+    assert!(html.contains("id=\"plot-emg_vs_activation\""));
+    assert!(d.join("plots/emg_vs_activation.png").is_file());
+}

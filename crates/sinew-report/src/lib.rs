@@ -7,6 +7,7 @@
 
 pub mod contour;
 pub mod data;
+pub mod emg;
 pub mod figure;
 pub mod html;
 pub mod plots;
@@ -68,7 +69,12 @@ pub fn write_report(dir: &Path) -> Result<Report> {
     let out = data::StudyOutput::load(dir)?;
     let plots_dir = dir.join("plots");
     std::fs::create_dir_all(&plots_dir).map_err(io_err(&plots_dir))?;
-    let (plots, mut warnings) = plots::make_plots(&out, &plots_dir);
+    let (mut plots, mut warnings) = plots::make_plots(&out, &plots_dir);
+    match emg::emg_plot(dir, &plots_dir) {
+        Some(Ok(p)) => plots.push(p),
+        Some(Err(w)) => warnings.push(w),
+        None => {}
+    }
     if out.series.is_empty() {
         warnings.push("no series_<motion>.json files: time-series plots are missing".into());
     }

@@ -1,0 +1,150 @@
+//! EMG envelope against simulated activation: one figure (a panel per muscle) from the
+//! `*_emg_vs_activation.csv` files `sinew emg --activations` writes into the output folder.
+//!
+//! File layout: a header `time,emg:<channel>:<muscle>,activation:<muscle>,...` (pairs), then one
+//! row per frame (times in s, envelope in its normalized unit, activation 0..1).
+
+use crate::figure::{render, LegendEntry, Line, Panel, Panels, Stroke, PALETTE};
+use crate::plots::Plot;
+use std::path::{Path, PathBuf};
+
+/// File-name suffix of the paired series.
+pub const SUFFIX: &str = "_emg_vs_activation.csv";
+
+/// One muscle's envelope and activation.
+#[derive(Clone, Debug, PartialEq)]
+pub struct EmgPair {
+    /// EMG channel.
+    pub channel: String,
+    /// Model muscle.
+    pub muscle: String,
+    /// Envelope per frame.
+    pub emg: Vec<f64>,
+    /// Activation per frame.
+    pub activation: Vec<f64>,
+}
+
+/// Parses a paired-series file; errors name the file's line.
+pub fn parse_pairs(text: &str, path: &Path) -> Result<(Vec<f64>, Vec<EmgPair>), String> {
+    let err = |line: usize, m: String| format!("{}:{line}: {m}", path.display());
+    let mut lines = text.lines().enumerate();
+    let (_, head) = lines.next().ok_or_else(|| err(1, "empty file".into()))?;
+    let cols: Vec<&str> = head.split(',').collect();
+    if cols.first() != Some(&"time") || cols.len() % 2 != 1 {
+        return Err(err(1, "expected `time` then pairs of `emg:<channel>:<muscle>,activation:<muscle>` columns".into()));
+    }
+    let mut pairs = Vec::new();
+    for p in cols[1..].chunks(2) {
+        let e: Vec<&str> = p[0].splitn(3, ':').collect();
+        if e.len() != 3 || e[0] != "emg" || p[1] != format!("activation:{}", e[2]) {
+            return Err(err(1, format!("columns `{}`, `{}` are not an emg/activation pair", p[0], p[1])));
+        }
+        pairs.push(EmgPair { channel: e[1].into(), muscle: e[2].into(), emg: vec![], activation: vec![] });
+    }
+    let mut times = Vec::new();
+    for (i, l) in lines {
+        if l.trim().is_empty() {
+            continue;
+        }
+        let v: Vec<f64> = l.split(',').map(|x| x.trim().parse::<f64>()).collect::<Result<_, _>>().map_err(|_| err(i + 1, "a value is not a number".into()))?;
+        if v.len() != cols.len() {
+            return Err(err(i + 1, format!("{} values for {} columns", v.len(), cols.len())));
+        }
+        times.push(v[0]);
+        for (k, p) in pairs.iter_mut().enumerate() {
+            p.emg.push(v[1 + 2 * k]);
+            p.activation.push(v[2 + 2 * k]);
+        }
+    }
+    Ok((times, pairs))
+}
+
+/// The paired-series files in `dir`, sorted by name.
+pub fn pair_files(dir: &Path) -> Vec<PathBuf> {
+    let mut v: Vec<PathBuf> = std::fs::read_dir(dir)
+        .map(|r| r.filter_map(|e| e.ok()).map(|e| e.path()).filter(|p| p.file_name().and_then(|n| n.to_str()).is_some_and(|n| n.ends_with(SUFFIX))).collect())
+        .unwrap_or_default();
+    v.sort();
+    v
+}
+
+/// Draws `emg_vs_activation` into `plots_dir` from the first paired-series file of `dir`.
+/// `None` if there is none; `Some(Err(warning))` if it cannot be read or drawn.
+pub fn emg_plot(dir: &Path, plots_dir: &Path) -> Option<Result<Plot, String>> {
+    let path = pair_files(dir).into_iter().next()?;
+    Some((|| {
+        let text = std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+        let (times, pairs) = parse_pairs(&text, &path)?;
+        if pairs.is_empty() || times.is_empty() {
+            return Err(format!("{}: no muscles or no frames to plot", path.display()));
+        }
+        let (emg_c, act_c) = (PALETTE[0], PALETTE[1]);
+        let panels = pairs
+            .iter()
+            .map(|p| Panel {
+                title: format!("{} (EMG {})", p.muscle, p.channel),
+                y_label: "envelope / activation".into(),
+                lines: vec![
+                    Line { xs: times.clone(), ys: p.emg.clone(), color: emg_c, stroke: Stroke::Solid, width: 2 },
+                    Line { xs: times.clone(), ys: p.activation.clone(), color: act_c, stroke: Stroke::Dashed, width: 2 },
+                ],
+                y_range: None,
+                hline: None,
+            })
+            .collect();
+        let file = path.file_name().and_then(|n| n.to_str()).unwrap_or_default().to_string();
+        let fig = Panels {
+            title: "EMG envelope against simulated activation".into(),
+            subtitle: file.clone(),
+            x_label: "time (s)".into(),
+            panels,
+            columns: 3,
+            panel_size: (340, 240),
+            legend: vec![
+                LegendEntry { color: emg_c, stroke: Stroke::Solid, label: "EMG envelope (normalized)".into() },
+                LegendEntry { color: act_c, stroke: Stroke::Dashed, label: "simulated activation".into() },
+            ],
+        };
+        let name = "emg_vs_activation".to_string();
+        let svg = render(&fig, plots_dir, &name).map_err(|e| format!("plot {name}: {e}"))?;
+        Ok(Plot {
+            name,
+            title: "EMG envelope against simulated activation".into(),
+            caption: format!("Per muscle, the processed EMG envelope of its mapped channel and the simulated activation at the activation file's frames ({file}, written by `sinew emg --activations`)."),
+            svg,
+        })
+    })())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn parses_pairs_and_names_bad_lines() {
+        let (t, p) = parse_pairs("time,emg:TA:tibant_r,activation:tibant_r\n0,0.1,0.2\n0.01,0.3,0.4\n", Path::new("x.csv")).unwrap();
+        assert_eq!(t, [0.0, 0.01]);
+        assert_eq!(p[0].emg, [0.1, 0.3]);
+        assert_eq!(p[0].activation, [0.2, 0.4]);
+        let e = parse_pairs("time,emg:TA:tibant_r,activation:tibant_r\n0,0.1\n", Path::new("x.csv")).unwrap_err();
+        assert!(e.contains("x.csv:2"), "{e}");
+        let e = parse_pairs("time,emg:TA:a,activation:b\n", Path::new("x.csv")).unwrap_err();
+        assert!(e.contains("x.csv:1"), "{e}");
+    }
+
+    #[test]
+    fn draws_the_figure() {
+        let d = std::env::temp_dir().join(format!("sinew_report_emg_{}", std::process::id()));
+        std::fs::create_dir_all(&d).unwrap();
+        let mut s = String::from("time,emg:TA:tibant_r,activation:tibant_r,emg:SOL:soleus_r,activation:soleus_r\n");
+        for i in 0..50 {
+            let t = i as f64 * 0.02;
+            s.push_str(&format!("{t},{},{},{},{}\n", (t * 6.0).sin().abs(), (t * 6.0 + 0.3).sin().abs(), t, 1.0 - t));
+        }
+        std::fs::write(d.join("trial_emg_vs_activation.csv"), s).unwrap();
+        let p = emg_plot(&d, &d).unwrap().unwrap();
+        assert!(p.svg.contains("<svg") && p.svg.contains("soleus_r"));
+        assert!(d.join("emg_vs_activation.png").is_file());
+        assert!(emg_plot(&d.join("nothing"), &d).is_none());
+    }
+}
