@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Bounded coverage-guided fuzzing of sinew's readers (.osim, .mot/.sto, .trc, study TOML) with cargo fuzz
+# Bounded coverage-guided fuzzing of sinew's readers (.osim, .mot/.sto, .trc, .c3d, .anc, study TOML) with cargo fuzz
 # (libFuzzer). Each target first replays its regression inputs (fuzz/regressions/<target>/, inputs
 # that once crashed or hung), then fuzzes for SINEW_FUZZ_SECONDS (default 60) starting from the
 # corpus kept in fuzz/corpus/<target>/ (new inputs go to a scratch folder, not the repository).
@@ -10,7 +10,7 @@ set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/../fuzz"
 SECONDS_EACH=${SINEW_FUZZ_SECONDS:-60}
 targets=("$@")
-[ ${#targets[@]} -gt 0 ] || targets=(osim table trc study)
+[ ${#targets[@]} -gt 0 ] || targets=(osim table trc study c3d anc)
 if ! command -v cargo-fuzz >/dev/null 2>&1; then
     echo "== installing cargo-fuzz"
     cargo install cargo-fuzz --locked --version 0.13.2

@@ -80,6 +80,12 @@ def add_int_parameter(c, group, name, values):
 
 
 def main():
+    build(FRAMES, MARKERS, EMG, os.path.join(OUT, NAME), provenance=True)
+    # The fuzz target's seed: 4 frames, 2 markers, one EMG channel, the same three plates.
+    build(4, MARKERS[:2], EMG[:1], os.path.join(ROOT, "fuzz", "corpus", "c3d", "tiny_plates.c3d"), provenance=False)
+
+
+def build(FRAMES, MARKERS, EMG, path, provenance):
     names, trc = read_trc(os.path.join(EXP, "motion_capture_walk.trc"))
     anc_labels, anc = read_anc(os.path.join(EXP, "emg_walk_raw.anc"))
     grf_labels, grf = read_mot(os.path.join(EXP, "grf_walk.mot"))
@@ -90,9 +96,10 @@ def main():
         k = names.index(m)
         pts[:3, j, :] = trc[:FRAMES, 3 * k:3 * k + 3].T
     pts[3] = 1.0
-    pts[:3, 4, 20] = np.nan
     residuals = np.zeros((1, len(MARKERS), FRAMES))
-    residuals[0, 2, 10:15] = -1.0
+    if FRAMES > 20 and len(MARKERS) > 4:
+        pts[:3, 4, 20] = np.nan
+        residuals[0, 2, 10:15] = -1.0
 
     def g(side, col):
         return grf[:n_an, grf_labels.index(f"ground_{col}".replace("SIDE", side))]
@@ -146,7 +153,7 @@ def main():
         plates.append((ptype, R, corners_of(centre, R, a, b), o, sig))
 
     emg = np.column_stack([anc[:n_an, anc_labels.index(c)] for c in EMG])
-    scales = [1.0, 0.5, 2.0, 1.0]
+    scales = [1.0, 0.5, 2.0, 1.0][: len(EMG)]
     labels = list(EMG)
     channels = []
     cols = [emg[:, j] for j in range(len(EMG))]
@@ -181,10 +188,12 @@ def main():
     for i, p in enumerate(plates):
         cal[:, :, i] = cal4 if p[0] == 4 else np.eye(6)
     c.add_parameter("FORCE_PLATFORM", "CAL_MATRIX", cal)
-    os.makedirs(OUT, exist_ok=True)
-    path = os.path.join(OUT, NAME)
+    os.makedirs(os.path.dirname(path), exist_ok=True)
     c.write(path)
     data = open(path, "rb").read()
+    print("wrote", path, len(data), "bytes")
+    if not provenance:
+        return
     with open(os.path.join(OUT, "PROVENANCE.tsv"), "w") as f:
         f.write("file\tsource_repository\tcommit\tpath\thow\tcredits\tbytes\tsha256\n")
         f.write(
@@ -195,7 +204,6 @@ def main():
             "data of opensim-org/opensim-models (Apache-2.0; Rajagopal et al. 2016 walking trial)\t"
             f"{len(data)}\t{hashlib.sha256(data).hexdigest()}\n"
         )
-    print("wrote", path, len(data), "bytes")
 
 
 if __name__ == "__main__":

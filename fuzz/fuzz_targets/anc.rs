@@ -1,0 +1,9 @@
+//! `.anc` analog reader: any bytes give channels or an error, never a panic.
+#![no_main]
+use libfuzzer_sys::fuzz_target;
+
+fuzz_target!(|data: &[u8]| {
+    if let Ok(text) = std::str::from_utf8(data) {
+        let _ = sinew_model::io::anc::AncData::parse(text, std::path::Path::new("fuzz.anc"));
+    }
+});
