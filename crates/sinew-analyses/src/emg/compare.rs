@@ -214,10 +214,23 @@ pub fn compare(env: &Envelopes, act: &Table, act_path: &Path, map: &MuscleMap, o
     Ok(out)
 }
 
+/// One muscle's envelope and activation at common frames.
+#[derive(Clone, Debug, PartialEq)]
+pub struct MusclePair {
+    /// EMG channel.
+    pub channel: String,
+    /// Model muscle.
+    pub muscle: String,
+    /// Envelope per frame.
+    pub emg: Vec<f64>,
+    /// Activation per frame.
+    pub activation: Vec<f64>,
+}
+
 /// Envelope and activation of every mapped muscle at the activation frames the envelope
-/// covers: `(times, [(channel, muscle, envelope, activation)])`. Call after [`compare`] (which
+/// covers: the frame times and one [`MusclePair`] per muscle. Call after [`compare`] (which
 /// checks the map).
-pub fn paired_series(env: &Envelopes, act: &Table, map: &MuscleMap) -> (Vec<f64>, Vec<(String, String, Vec<f64>, Vec<f64>)>) {
+pub fn paired_series(env: &Envelopes, act: &Table, map: &MuscleMap) -> (Vec<f64>, Vec<MusclePair>) {
     let (t0, t1) = (env.time_s[0], env.time_s[env.time_s.len() - 1]);
     let rows: Vec<usize> = (0..act.time.len()).filter(|&r| act.time[r] >= t0 && act.time[r] <= t1).collect();
     let times: Vec<f64> = rows.iter().map(|&r| act.time[r]).collect();
@@ -227,7 +240,12 @@ pub fn paired_series(env: &Envelopes, act: &Table, map: &MuscleMap) -> (Vec<f64>
         let x: Vec<f64> = times.iter().map(|&t| interpolate(&env.time_s, &env.columns[j], t).unwrap_or(f64::NAN)).collect();
         for m in &e.muscles {
             let Some(c) = act.column_index(m) else { continue };
-            out.push((e.channel.clone(), m.clone(), x.clone(), rows.iter().map(|&r| act.columns[c][r]).collect()));
+            out.push(MusclePair {
+                channel: e.channel.clone(),
+                muscle: m.clone(),
+                emg: x.clone(),
+                activation: rows.iter().map(|&r| act.columns[c][r]).collect(),
+            });
         }
     }
     (times, out)
@@ -235,16 +253,16 @@ pub fn paired_series(env: &Envelopes, act: &Table, map: &MuscleMap) -> (Vec<f64>
 
 /// Writes [`paired_series`] as CSV: `time`, then per muscle `emg:<channel>:<muscle>` and
 /// `activation:<muscle>` (what the study report plots).
-pub fn write_pairs_csv(times: &[f64], pairs: &[(String, String, Vec<f64>, Vec<f64>)], w: &mut impl std::io::Write) -> std::io::Result<()> {
+pub fn write_pairs_csv(times: &[f64], pairs: &[MusclePair], w: &mut impl std::io::Write) -> std::io::Result<()> {
     write!(w, "time")?;
-    for (c, m, _, _) in pairs {
-        write!(w, ",emg:{c}:{m},activation:{m}")?;
+    for p in pairs {
+        write!(w, ",emg:{}:{m},activation:{m}", p.channel, m = p.muscle)?;
     }
     writeln!(w)?;
     for (k, t) in times.iter().enumerate() {
         write!(w, "{t:.6}")?;
-        for (_, _, x, y) in pairs {
-            write!(w, ",{:.8},{:.8}", x[k], y[k])?;
+        for p in pairs {
+            write!(w, ",{:.8},{:.8}", p.emg[k], p.activation[k])?;
         }
         writeln!(w)?;
     }

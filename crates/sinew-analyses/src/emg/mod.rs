@@ -450,7 +450,7 @@ impl Envelopes {
     /// The envelopes linearly interpolated at `times` (e.g. a motion's frames); every time
     /// must lie within the envelopes' time range.
     pub fn resample(&self, times: &[f64], times_from: &Path) -> Result<Envelopes, EmgError> {
-        let mut columns = vec![Vec::with_capacity(times.len()); self.columns.len()];
+        let mut columns: Vec<Vec<f64>> = (0..self.columns.len()).map(|_| Vec::with_capacity(times.len())).collect();
         for (row, &t) in times.iter().enumerate() {
             for (j, c) in self.columns.iter().enumerate() {
                 let v = interpolate(&self.time_s, c, t).ok_or_else(|| EmgError::Format {

@@ -207,9 +207,9 @@ impl C3dTrial {
     pub fn from_bytes(bytes: &[u8], path: &Path) -> Result<C3dTrial, C3dError> {
         let ferr = |element: &str, message: String| C3dError::Format { path: path.to_path_buf(), element: element.into(), message };
         // c3dio indexes slices by header values; a corrupt file can make it panic. Contain it.
-        let parsed = std::panic::catch_unwind(|| c3dio::C3d::from_bytes(bytes));
+        let parsed = std::panic::catch_unwind(|| c3dio::C3d::from_bytes(bytes).map_err(Box::new));
         let c3d = match parsed {
-            Ok(r) => r.map_err(|e| parse_error(path, e))?,
+            Ok(r) => r.map_err(|e| parse_error(path, *e))?,
             Err(_) => return Err(C3dError::Parse { path: path.to_path_buf(), message: "corrupt file (the C3D reader failed on it)".into() }),
         };
         let pts = &c3d.points;
@@ -276,7 +276,7 @@ impl C3dTrial {
         let mut aunits: Vec<String> = an.units.iter().map(|l| l.trim().to_string()).collect();
         aunits.resize(n_ch, String::new());
         let t0 = if rate > 0.0 { (first - 1.0) / rate } else { 0.0 };
-        let mut values = vec![Vec::with_capacity(n_samples); n_ch];
+        let mut values: Vec<Vec<f64>> = (0..n_ch).map(|_| Vec::with_capacity(n_samples)).collect();
         for k in 0..n_samples {
             let row = &an.analog[k];
             for j in 0..n_ch {
@@ -435,7 +435,7 @@ impl C3dTrial {
                 labels.push(format!("ground_torque_{id}_{s}"));
             }
             let centre = (p.corners_m[0] + p.corners_m[1] + p.corners_m[2] + p.corners_m[3]) / 4.0;
-            let mut cols = vec![Vec::with_capacity(n); 9];
+            let mut cols: Vec<Vec<f64>> = (0..9).map(|_| Vec::with_capacity(n)).collect();
             for k in 0..n {
                 let s = self.plate_sample(i, k, min_force_n)?;
                 let (f, c, t) = match s {
