@@ -134,62 +134,187 @@ fn units_to_metres(u: &str) -> Option<f64> {
     }
 }
 
-/// The values and dimensions of the float parameter `group:name`, read straight from the
-/// parameter section of C3D `bytes` (Intel, DEC or MIPS processor formats). `None` if absent,
-/// not a float parameter, or the section is malformed.
-fn find_float_parameter(bytes: &[u8], group: &str, name: &str) -> Option<(Vec<f32>, Vec<usize>)> {
-    let block = *bytes.first()? as usize;
-    let start = block.checked_sub(1)? * 512;
-    let head = bytes.get(start..start + 4)?;
-    let processor = head[3].checked_sub(83)?; // 1 Intel, 2 DEC, 3 MIPS
-    let u16_at = |b: &[u8]| if processor == 3 { i16::from_be_bytes([b[0], b[1]]) } else { i16::from_le_bytes([b[0], b[1]]) };
-    let f32_at = |b: &[u8]| match processor {
+/// One parameter of a C3D parameter section, as stored.
+struct RawParameter {
+    /// Group name (upper case).
+    group: String,
+    /// Parameter name (upper case).
+    name: String,
+    /// Element type: -1 char, 1 byte, 2 integer, 4 float.
+    ty: i8,
+    /// Dimensions as c3dio keeps them (zeros, and ones of numbers, dropped).
+    dims: Vec<usize>,
+    /// Byte range of the data in the file.
+    data: std::ops::Range<usize>,
+}
+
+/// The processor format (1 Intel, 2 DEC, 3 MIPS) and the parameters of C3D `bytes`, walked as
+/// c3dio 0.8 walks them (the section from block 2 up to the data block, records chained by
+/// unsigned offsets), with every index checked; `Err` says what c3dio would read out of bounds.
+fn raw_parameters(bytes: &[u8]) -> Result<(u8, Vec<RawParameter>), String> {
+    if bytes.len() < 512 {
+        return Err(format!("{} bytes: shorter than the 512-byte header", bytes.len()));
+    }
+    let pblock = bytes[0] as usize;
+    if pblock == 0 || bytes.len() < 512 * pblock {
+        return Err(format!("parameter block {pblock} is not in the file"));
+    }
+    let processor = bytes[512 * (pblock - 1) + 3].wrapping_sub(83);
+    if !(1..=3).contains(&processor) {
+        return Err(format!("unknown processor type {}", bytes[512 * (pblock - 1) + 3]));
+    }
+    let u16_at = |b: &[u8]| if processor == 3 { u16::from_be_bytes([b[0], b[1]]) } else { u16::from_le_bytes([b[0], b[1]]) } as usize;
+    let dblock = u16_at(&bytes[16..18]);
+    if dblock < 3 || bytes.len() < 512 * dblock {
+        return Err(format!("data block {dblock} is not in the file (or leaves no parameter section)"));
+    }
+    let sec = &bytes[512..512 * (dblock - 1)];
+    let oob = |what: &str, at: usize| format!("parameter section: {what} at byte {} runs past its end", 512 + at);
+    let get = |r: std::ops::Range<usize>, what: &str| sec.get(r.clone()).ok_or_else(|| oob(what, r.start));
+    let mut groups: Vec<(i8, String)> = Vec::new();
+    let mut params: Vec<(i8, String, i8, Vec<usize>, std::ops::Range<usize>)> = Vec::new();
+    let mut index = 4;
+    // Each record's successor starts after its name, so the walk ends within the section.
+    while index + 1 < sec.len() {
+        let id = sec[index + 1] as i8;
+        if id == 0 {
+            break;
+        }
+        // c3dio takes `abs()` of the signed name length and group id, which overflows for -128.
+        if sec[index] as i8 == i8::MIN || id == i8::MIN {
+            return Err(format!("parameter section: record at byte {} has a name length or id of -128", 512 + index));
+        }
+        let len = (sec[index] as i8).unsigned_abs() as usize;
+        let name = String::from_utf8_lossy(get(index + 2..index + 2 + len, "a name")?).to_ascii_uppercase();
+        let off = index + 2 + len;
+        let next = u16_at(get(off..off + 2, "an offset")?) + off;
+        let mut i = off + 2;
+        if id < 0 {
+            groups.push((id.unsigned_abs() as i8, name));
+        } else {
+            let ty = *get(i..i + 1, "a type")?.first().unwrap_or(&0) as i8;
+            if !matches!(ty, -1 | 1 | 2 | 4) {
+                return Err(format!("parameter section: parameter {name} has type {ty}"));
+            }
+            let nd = *get(i + 1..i + 2, "a dimension count")?.first().unwrap_or(&0) as usize;
+            // As c3dio counts elements: zero dimensions (and, except for characters, ones) are
+            // dropped, and no dimension left means one element.
+            let dims: Vec<usize> = get(i + 2..i + 2 + nd, "dimensions")?.iter().map(|&d| d as usize).filter(|&d| d != 0 && (ty == -1 || d != 1)).collect();
+            let n: usize = dims.iter().product();
+            let first = i + 2 + nd;
+            let end = first + n * ty.unsigned_abs() as usize;
+            get(first..end, "data")?;
+            params.push((id, name, ty, dims, 512 + first..512 + end));
+            i = end;
+        }
+        let dl = *get(i..i + 1, "a description length")?.first().unwrap_or(&0) as usize;
+        get(i + 1..i + 1 + dl, "a description")?;
+        index = next;
+    }
+    let out = params
+        .into_iter()
+        .map(|(id, name, ty, dims, data)| RawParameter {
+            group: groups.iter().find(|g| g.0 == id).map(|g| g.1.clone()).unwrap_or_default(),
+            name,
+            ty,
+            dims,
+            data,
+        })
+        .collect();
+    Ok((processor, out))
+}
+
+/// A 4-byte float in the processor format (1 Intel, 2 DEC: words swapped and a quarter of the
+/// IEEE value, 3 MIPS big-endian).
+fn f32_of(processor: u8, b: &[u8]) -> f32 {
+    match processor {
         1 => f32::from_le_bytes([b[0], b[1], b[2], b[3]]),
         2 => f32::from_le_bytes([b[2], b[3], b[0], b[1]]) / 4.0,
         _ => f32::from_be_bytes([b[0], b[1], b[2], b[3]]),
-    };
-    let mut groups: Vec<(i8, String)> = Vec::new();
-    let mut found: Option<(i8, usize)> = None;
-    let mut pos = start + 4;
-    // Each record moves forward, so the loop ends within the file's length.
-    while pos + 2 <= bytes.len() {
-        let len = (bytes[pos] as i8).unsigned_abs() as usize;
-        if len == 0 {
-            break;
+    }
+}
+
+/// The values and dimensions of the float parameter `group:name` of C3D `bytes` (Intel, DEC or
+/// MIPS processor formats). `None` if absent, not a float parameter, or the section is malformed.
+fn find_float_parameter(bytes: &[u8], group: &str, name: &str) -> Option<(Vec<f32>, Vec<usize>)> {
+    let (processor, params) = raw_parameters(bytes).ok()?;
+    let p = params.into_iter().find(|p| p.group == group && p.name == name)?;
+    if p.ty != 4 {
+        return None;
+    }
+    let vals = bytes.get(p.data)?.chunks_exact(4).map(|b| f32_of(processor, b)).collect();
+    Some((vals, p.dims))
+}
+
+/// Parameters c3dio 0.8 reads as scalars (indexing their first element, or two for
+/// `FORCE_PLATFORM:ZERO`): present but shorter, they would make it panic.
+const SCALAR_PARAMETERS: &[(&str, &str, usize)] = &[
+    ("ANALOG", "USED", 1),
+    ("ANALOG", "GEN_SCALE", 1),
+    ("ANALOG", "RATE", 1),
+    ("ANALOG", "BITS", 1),
+    ("POINT", "FRAMES", 1),
+    ("POINT", "LONG_FRAMES", 1),
+    ("POINT", "USED", 1),
+    ("POINT", "RATE", 1),
+    ("POINT", "SCALE", 1),
+    ("FORCE_PLATFORM", "USED", 1),
+    ("FORCE_PLATFORM", "ZERO", 2),
+    ("EVENT", "USED", 1),
+    ("EVENT_CONTEXT", "USED", 1),
+    ("SEG", "MARKER_DIAMETER", 1),
+    ("SEG", "ACC_FACTOR", 1),
+    ("SEG", "NOISE_FACTOR", 1),
+    ("SEG", "RESIDUAL_ERROR_FACTOR", 1),
+    ("SEG", "INTERSECTION_LIMIT", 1),
+];
+
+/// Checks what c3dio 0.8 would otherwise panic on: the parameter section must be readable,
+/// scalar parameters must hold their elements, and force platforms need `FORCE_PLATFORM:CHANNEL`.
+fn precheck(bytes: &[u8], path: &Path) -> Result<(), C3dError> {
+    let ferr = |element: String, message: &str| C3dError::Format { path: path.to_path_buf(), element, message: message.into() };
+    let (processor, params) = raw_parameters(bytes).map_err(|message| C3dError::Parse { path: path.to_path_buf(), message })?;
+    // c3dio sizes its point and analog grids from the header before it looks at the data:
+    // bound them by the file's size (a point takes at least 8 bytes, a sample 2).
+    let u16_at = |i: usize| if processor == 3 { u16::from_be_bytes([bytes[i], bytes[i + 1]]) } else { u16::from_le_bytes([bytes[i], bytes[i + 1]]) } as usize;
+    let (markers, first, last) = (u16_at(2), u16_at(6), u16_at(8));
+    let frames = (last as u16).wrapping_sub(first as u16).wrapping_add(1) as usize;
+    let budget = bytes.len() + 8_000_000;
+    if frames * markers * 8 > budget {
+        return Err(ferr("header".into(), &format!("{frames} frames of {markers} points do not fit in a {}-byte file", bytes.len())));
+    }
+    let first_number = |g: &str, n: &str| -> Option<f64> {
+        let p = params.iter().find(|p| p.group == g && p.name == n)?;
+        let b = bytes.get(p.data.clone())?;
+        match p.ty {
+            1 => b.first().map(|&v| v as f64),
+            2 if b.len() >= 2 => Some(if processor == 3 { i16::from_be_bytes([b[0], b[1]]) } else { i16::from_le_bytes([b[0], b[1]]) } as f64),
+            4 if b.len() >= 4 => Some(f32_of(processor, b) as f64),
+            _ => None,
         }
-        let id = bytes[pos + 1] as i8;
-        let rec_name = std::str::from_utf8(bytes.get(pos + 2..pos + 2 + len)?).ok()?.to_ascii_uppercase();
-        let off_pos = pos + 2 + len;
-        let next = u16_at(bytes.get(off_pos..off_pos + 2)?);
-        if id < 0 {
-            groups.push((-id, rec_name));
-        } else if rec_name == name {
-            found.get_or_insert((id, off_pos + 2));
-            if let Some(g) = groups.iter().find(|g| g.0 == id) {
-                if g.1 == group {
-                    found = Some((id, off_pos + 2));
-                    break;
-                }
+    };
+    let used = first_number("ANALOG", "USED").unwrap_or(0.0).max(0.0) as usize;
+    let (per_frame, per_channel) = (u16_at(4), u16_at(18));
+    if used * per_channel > 0 && (per_frame != used * per_channel || frames * per_frame * 2 > budget) {
+        return Err(ferr(
+            "header".into(),
+            &format!("{per_frame} analog samples per frame do not match ANALOG:USED {used} x {per_channel} per channel, or do not fit in the file"),
+        ));
+    }
+    for p in &params {
+        let n = p.data.len() / (p.ty.unsigned_abs().max(1) as usize);
+        if let Some(&(_, _, need)) = SCALAR_PARAMETERS.iter().find(|s| s.0 == p.group && s.1 == p.name) {
+            if p.ty == -1 || n < need {
+                return Err(ferr(format!("{}:{}", p.group, p.name), &format!("must hold at least {need} number(s)")));
             }
         }
-        if next <= 0 {
-            break;
-        }
-        pos = off_pos + next as usize;
     }
-    let (id, data) = found?;
-    if !groups.iter().any(|g| g.0 == id && g.1 == group) {
-        return None;
+    let has = |g: &str, n: &str| params.iter().any(|p| p.group == g && p.name == n);
+    let plates = first_number("FORCE_PLATFORM", "USED").is_some_and(|v| v != 0.0);
+    if plates && !has("FORCE_PLATFORM", "CHANNEL") {
+        return Err(ferr("FORCE_PLATFORM:CHANNEL".into(), "missing while FORCE_PLATFORM:USED is not zero"));
     }
-    let ty = *bytes.get(data)? as i8;
-    if ty != 4 {
-        return None;
-    }
-    let nd = *bytes.get(data + 1)? as usize;
-    let dims: Vec<usize> = bytes.get(data + 2..data + 2 + nd)?.iter().map(|&d| d as usize).collect();
-    let n: usize = dims.iter().product::<usize>().max(if nd == 0 { 1 } else { 0 });
-    let vals = bytes.get(data + 2 + nd..data + 2 + nd + 4 * n)?.chunks_exact(4).map(f32_at).collect();
-    Some((vals, dims))
+    Ok(())
 }
 
 fn parse_error(path: &Path, e: c3dio::C3dParseError) -> C3dError {
@@ -206,7 +331,9 @@ impl C3dTrial {
     /// Parses C3D bytes; `path` names them in errors.
     pub fn from_bytes(bytes: &[u8], path: &Path) -> Result<C3dTrial, C3dError> {
         let ferr = |element: &str, message: String| C3dError::Format { path: path.to_path_buf(), element: element.into(), message };
-        // c3dio indexes slices by header values; a corrupt file can make it panic. Contain it.
+        // c3dio indexes slices by header and parameter values: what is known to make it panic is
+        // refused first, and any other panic is contained.
+        precheck(bytes, path)?;
         let parsed = std::panic::catch_unwind(|| c3dio::C3d::from_bytes(bytes).map_err(Box::new));
         let c3d = match parsed {
             Ok(r) => r.map_err(|e| parse_error(path, *e))?,
