@@ -172,7 +172,7 @@ fn raw_parameters(bytes: &[u8]) -> Result<(u8, Vec<RawParameter>), String> {
     let oob = |what: &str, at: usize| format!("parameter section: {what} at byte {} runs past its end", 512 + at);
     let get = |r: std::ops::Range<usize>, what: &str| sec.get(r.clone()).ok_or_else(|| oob(what, r.start));
     let mut groups: Vec<(i8, String)> = Vec::new();
-    let mut params: Vec<(i8, String, i8, Vec<usize>, std::ops::Range<usize>)> = Vec::new();
+    let mut params: Vec<(i8, RawParameter)> = Vec::new();
     let mut index = 4;
     // Each record's successor starts after its name, so the walk ends within the section.
     while index + 1 < sec.len() {
@@ -204,7 +204,7 @@ fn raw_parameters(bytes: &[u8]) -> Result<(u8, Vec<RawParameter>), String> {
             let first = i + 2 + nd;
             let end = first + n * ty.unsigned_abs() as usize;
             get(first..end, "data")?;
-            params.push((id, name, ty, dims, 512 + first..512 + end));
+            params.push((id, RawParameter { group: String::new(), name, ty, dims, data: 512 + first..512 + end }));
             i = end;
         }
         let dl = *get(i..i + 1, "a description length")?.first().unwrap_or(&0) as usize;
@@ -213,12 +213,9 @@ fn raw_parameters(bytes: &[u8]) -> Result<(u8, Vec<RawParameter>), String> {
     }
     let out = params
         .into_iter()
-        .map(|(id, name, ty, dims, data)| RawParameter {
-            group: groups.iter().find(|g| g.0 == id).map(|g| g.1.clone()).unwrap_or_default(),
-            name,
-            ty,
-            dims,
-            data,
+        .map(|(id, mut p)| {
+            p.group = groups.iter().find(|g| g.0 == id).map(|g| g.1.clone()).unwrap_or_default();
+            p
         })
         .collect();
     Ok((processor, out))
