@@ -167,3 +167,32 @@ fn study_report_plots_emg_against_activation() {
     assert!(html.contains("id=\"plot-emg_vs_activation\""));
     assert!(d.join("plots/emg_vs_activation.png").is_file());
 }
+
+#[test]
+fn example_map_names_rajagopal_muscles_and_an_unknown_one_is_refused() {
+    let d = temp_dir("model");
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let map = root.join("examples/emg/rajagopal_walk_map.csv");
+    let model = sinew_model::reference::opensim_models().join("Models/Rajagopal/Rajagopal2016.osim");
+    let (ok, _, err) = run(&["--emg", s(&anc()), "--map", s(&map), "--model", s(&model), "--recipe", "rajagopal", "--out", s(&d)]);
+    assert!(ok, "{err}");
+    let env = sinew_model::io::table::Table::read(&d.join("emg_walk_raw_envelopes.sto")).unwrap();
+    assert_eq!(env.labels.len(), 10);
+    let bad = d.join("bad_map.csv");
+    std::fs::write(&bad, "SOL,soleus_r\nTA,tibialis_anterior\n").unwrap();
+    let e = fails(&["--emg", s(&anc()), "--map", s(&bad), "--model", s(&model), "--out", s(&d)]);
+    assert!(e.contains("bad_map.csv:2") && e.contains("`tibialis_anterior`") && e.contains("Rajagopal2016.osim"), "{e}");
+}
+
+#[test]
+fn nan_row_in_a_sto_is_named() {
+    let d = temp_dir("nansto");
+    let p = d.join("emg.sto");
+    let mut text = String::from("emg\nversion=1\nnRows=50\nnColumns=2\ninDegrees=no\nendheader\ntime\tA\n");
+    for k in 0..50 {
+        text.push_str(&format!("{}\t{}\n", k as f64 / 1000.0, if k == 7 { "nan".into() } else { format!("{}", k % 5) }));
+    }
+    std::fs::write(&p, text).unwrap();
+    let e = fails(&["--emg", s(&p), "--out", s(&d)]);
+    assert!(e.contains("emg.sto:15") && e.contains("A"), "{e}");
+}

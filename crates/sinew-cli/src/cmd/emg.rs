@@ -57,6 +57,9 @@ pub struct Args {
     /// Channel → muscles map (`channel,muscle[;muscle...]` lines); default: channel names are muscle names.
     #[arg(long)]
     map: Option<PathBuf>,
+    /// Model whose muscles the map must name (checked before processing).
+    #[arg(long)]
+    model: Option<PathBuf>,
     /// Simulated activations (e.g. a static-optimization `_activation.sto`) to compare with.
     #[arg(long)]
     activations: Option<PathBuf>,
@@ -99,6 +102,12 @@ pub fn run(a: Args) -> Result<()> {
         (None, other) => bail!("unknown --normalize `{other}` (peak or none)"),
     };
     let map = a.map.as_deref().map(MuscleMap::read).transpose()?;
+    if let (Some(m), Some(model_path)) = (&map, &a.model) {
+        let model = sinew_model::io::osim::load_osim(model_path)?;
+        let muscles: Vec<String> =
+            model.forces.iter().filter(|f| matches!(f.kind, sinew_model::model::ForceKind::Muscle { .. })).map(|f| f.name.clone()).collect();
+        m.check_muscles(&muscles, model_path)?;
+    }
     let signals = read_signals(&a.emg)?;
     let channels = match (&a.channels, &map) {
         (Some(c), _) => split(c),
