@@ -55,3 +55,19 @@ fn mutated_c3d_files_never_panic() {
     assert!(ok1 > 1000 && ok2 > 100);
     assert_eq!(c1 + c2, 0, "c3dio panicked on inputs the pre-check let through");
 }
+
+#[test]
+fn fuzz_regressions_give_errors() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fuzz/regressions/c3d");
+    let mut n = 0;
+    for e in std::fs::read_dir(&dir).unwrap() {
+        let p = e.unwrap().path();
+        let bytes = std::fs::read(&p).unwrap();
+        let r = C3dTrial::from_bytes(&bytes, Path::new("r.c3d"));
+        if let Err(e) = &r {
+            assert!(!e.to_string().contains("the C3D reader failed"), "{}: {e}", p.display());
+        }
+        n += 1;
+    }
+    assert!(n >= 1);
+}

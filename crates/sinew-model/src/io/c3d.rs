@@ -185,13 +185,15 @@ fn raw_parameters(bytes: &[u8]) -> Result<(u8, Vec<RawParameter>), String> {
             return Err(format!("parameter section: record at byte {} has a name length or id of -128", 512 + index));
         }
         let len = (sec[index] as i8).unsigned_abs() as usize;
-        let name = String::from_utf8_lossy(get(index + 2..index + 2 + len, "a name")?).to_ascii_uppercase();
+        // As c3dio: bytes as Latin-1 characters; parameter names upper-cased, group names not.
+        let raw_name: String = get(index + 2..index + 2 + len, "a name")?.iter().map(|&b| b as char).collect();
         let off = index + 2 + len;
         let next = u16_at(get(off..off + 2, "an offset")?) + off;
         let mut i = off + 2;
         if id < 0 {
-            groups.push((id.unsigned_abs() as i8, name));
+            groups.push((id.unsigned_abs() as i8, raw_name));
         } else {
+            let name = raw_name.to_ascii_uppercase();
             let ty = *get(i..i + 1, "a type")?.first().unwrap_or(&0) as i8;
             if !matches!(ty, -1 | 1 | 2 | 4) {
                 return Err(format!("parameter section: parameter {name} has type {ty}"));
@@ -214,7 +216,8 @@ fn raw_parameters(bytes: &[u8]) -> Result<(u8, Vec<RawParameter>), String> {
     let out = params
         .into_iter()
         .map(|(id, mut p)| {
-            p.group = groups.iter().find(|g| g.0 == id).map(|g| g.1.clone()).unwrap_or_default();
+            // c3dio keeps the last group of an id.
+            p.group = groups.iter().rfind(|g| g.0 == id).map(|g| g.1.clone()).unwrap_or_default();
             p
         })
         .collect();
@@ -235,7 +238,8 @@ fn f32_of(processor: u8, b: &[u8]) -> f32 {
 /// MIPS processor formats). `None` if absent, not a float parameter, or the section is malformed.
 fn find_float_parameter(bytes: &[u8], group: &str, name: &str) -> Option<(Vec<f32>, Vec<usize>)> {
     let (processor, params) = raw_parameters(bytes).ok()?;
-    let p = params.into_iter().find(|p| p.group == group && p.name == name)?;
+    // c3dio keeps the last of parameters with the same name.
+    let p = params.into_iter().rfind(|p| p.group == group && p.name == name)?;
     if p.ty != 4 {
         return None;
     }
@@ -281,7 +285,7 @@ fn precheck(bytes: &[u8], path: &Path) -> Result<(), C3dError> {
         return Err(ferr("header".into(), &format!("{frames} frames of {markers} points do not fit in a {}-byte file", bytes.len())));
     }
     let first_number = |g: &str, n: &str| -> Option<f64> {
-        let p = params.iter().find(|p| p.group == g && p.name == n)?;
+        let p = params.iter().rfind(|p| p.group == g && p.name == n)?;
         let b = bytes.get(p.data.clone())?;
         match p.ty {
             1 => b.first().map(|&v| v as f64),
