@@ -294,6 +294,12 @@ fn precheck(bytes: &[u8], path: &Path) -> Result<(), C3dError> {
             _ => None,
         }
     };
+    // c3dio turns the signed counts into sizes (`as usize`): a negative one asks for a huge vector.
+    for (g, n) in [("EVENT", "USED"), ("EVENT_CONTEXT", "USED"), ("ANALOG", "USED"), ("POINT", "USED"), ("FORCE_PLATFORM", "USED")] {
+        if first_number(g, n).is_some_and(|v| v < 0.0) {
+            return Err(ferr(format!("{g}:{n}"), "must not be negative"));
+        }
+    }
     let used = first_number("ANALOG", "USED").unwrap_or(0.0).max(0.0) as usize;
     let (per_frame, per_channel) = (u16_at(4), u16_at(18));
     if used * per_channel > 0 && (per_frame != used * per_channel || frames * per_frame * 2 > budget) {
