@@ -300,6 +300,10 @@ fn precheck(bytes: &[u8], path: &Path) -> Result<(), C3dError> {
             return Err(ferr(format!("{g}:{n}"), "must not be negative"));
         }
     }
+    // c3dio reads each event's time from the header's 512 bytes (4 bytes each from byte 304).
+    if first_number("EVENT", "USED").is_some_and(|v| v > 52.0) {
+        return Err(ferr("EVENT:USED".into(), "more than 52 events: the C3D reader (c3dio 0.8) cannot read them"));
+    }
     let used = first_number("ANALOG", "USED").unwrap_or(0.0).max(0.0) as usize;
     let (per_frame, per_channel) = (u16_at(4), u16_at(18));
     if used * per_channel > 0 && (per_frame != used * per_channel || frames * per_frame * 2 > budget) {
