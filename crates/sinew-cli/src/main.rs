@@ -46,6 +46,8 @@ enum Command {
     Study(cmd::study::Args),
     /// Plots and a self-contained HTML report (report.html) of a study's output folder.
     Report(cmd::report::Args),
+    /// EMG envelopes (band-pass, rectify, low-pass, delay, MVC/peak normalization) and their comparison with simulated activations.
+    Emg(cmd::emg::Args),
 }
 
 fn main() -> ExitCode {
@@ -65,6 +67,7 @@ fn main() -> ExitCode {
         Command::Scale(a) => cmd::scale::run(a),
         Command::ImuPlacer(a) => cmd::imu::run_placer(a),
         Command::ImuIk(a) => cmd::imu::run_ik(a),
+        Command::Emg(a) => cmd::emg::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
