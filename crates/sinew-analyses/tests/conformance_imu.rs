@@ -62,21 +62,23 @@ fn frames_csv(file: &str) -> Vec<(String, String, Mat3, [f64; 3])> {
         .collect()
 }
 
-fn calibrate() -> (placer::Calibration, PathBuf) {
+/// Calibrates the tutorial model and writes it into a folder of its own per caller (tests run in
+/// parallel in one process, so a shared path would race).
+fn calibrate(caller: &str) -> (placer::Calibration, PathBuf) {
     let ToolSetup::ImuPlacer(setup) = ToolSetup::read(&tutorial().join("imuPlacer_Setup.xml")).unwrap() else { panic!("not an IMUPlacer setup") };
     let (model, frames) = load_osim_with_frames(&model_path()).unwrap();
     let data = Orientations::read(&setup.orientation_file).unwrap();
     let cal = placer::calibrate(&model, &frames, &setup, &data).unwrap();
     let source = std::fs::read_to_string(model_path()).unwrap();
     let text = placer::calibrated_model_text(&source, &model_path(), &model, &cal).unwrap();
-    let out = tmp("placer").join("calibrated.osim");
+    let out = tmp(&format!("placer_{caller}")).join("calibrated.osim");
     std::fs::write(&out, text).unwrap();
     (cal, out)
 }
 
 #[test]
 fn placer_frames_match_opensim() {
-    let (cal, out) = calibrate();
+    let (cal, out) = calibrate("frames");
     let (model, _) = load_osim_with_frames(&model_path()).unwrap();
     let reference = reference_frames();
     assert_eq!(cal.frames.len(), reference.len());
@@ -241,7 +243,7 @@ fn compare_ik(case: &Case, model_file: &Path, label: &str) {
 
 #[test]
 fn imu_ik_matches_opensim_from_sinew_calibration() {
-    let (_, out) = calibrate();
+    let (_, out) = calibrate("ik");
     compare_ik(&TUTORIAL, &out, "sinew_cal");
 }
 
@@ -252,7 +254,7 @@ fn imu_ik_matches_opensim_from_opensim_calibration() {
 
 #[test]
 fn imu_ik_with_orientation_weights_matches_opensim() {
-    let (_, out) = calibrate();
+    let (_, out) = calibrate("weighted");
     compare_ik(&WEIGHTED, &out, "weighted");
 }
 
