@@ -11,8 +11,14 @@
 //! markers after scaling) 1e-9 m. MarkerPlacer: marker locations after placement 1e-6 m given
 //! OpenSim's static pose (its placer's steps through the API with the IK at accuracy 1e-10;
 //! 4.6's own placer stops at 1e-4, up to 6e-3 rad from the optimum); the static pose's IK
-//! objective not above OpenSim's (relative 1e-9), except KNOWN_LOCAL_MINIMUM. The written model, read again, equals the in-memory scaled
-//! model exactly.
+//! objective not above OpenSim's (relative 1e-9), for every case. The written model, read again,
+//! equals the in-memory scaled model exactly.
+//!
+//! Rajagopal: sinew's placer IK ends at objective 3.249024e-4, below the reference pose's 3.261577e-4
+//! (which is not stationary: sinew's IK started from it descends to the same pose, objective equal
+//! to 1e-15). The reference stops on a nearly flat valley of the right forearm (pro_sup_r 0.526 rad
+//! there, 0 at the bound in the minimum; arm_rot_r 0.048 rad apart), so sinew's own placement is
+//! 6.4e-3 m from OpenSim's tight one; the must-show 1e-6 m is checked at OpenSim's pose.
 
 use sinew_analyses::scale::{run_scale_tool, ScaleRunOptions, ScaleSetup};
 use sinew_analyses::setup::ToolSetup;
@@ -20,11 +26,6 @@ use sinew_model::model::*;
 use sinew_model::reference::opensim_models;
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
-
-/// Cases where sinew's IK (the `ik` module's solver, from the default pose) ends in a local
-/// minimum of the static-pose objective above the one OpenSim's assembler reaches: Rajagopal's
-/// static_walk_1 (arms at their rotation bounds, objective 5.09e-4 against 3.26e-4).
-const KNOWN_LOCAL_MINIMUM: &[&str] = &["rajagopal"];
 
 fn data_dir() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/scale")
@@ -235,13 +236,7 @@ fn scale_tool_matches_opensim_4_6() {
             "  placer IK objective: sinew {:.12e}, at OpenSim's pose {cost_os:.12e} ({} iterations, converged {}); sinew's placement vs OpenSim tight: markers {own_vs_tight:.3e} m, pose {q_vs_tight:.3e}; vs 4.6's placer output (accuracy 1e-4): markers {own_vs_default:.3e} m",
             placement.cost, placement.iterations, placement.converged
         );
-        if KNOWN_LOCAL_MINIMUM.contains(&case.name.as_str()) {
-            // Flags the fix: once sinew's IK reaches OpenSim's basin, move the case out of the list.
-            assert!(placement.cost > cost_os * (1.0 + 1e-9), "{}: the IK now reaches OpenSim's objective; remove it from KNOWN_LOCAL_MINIMUM", case.name);
-            println!("  KNOWN: {}: sinew's IK from the default pose stops in a local minimum above OpenSim's", case.name);
-        } else {
-            assert!(placement.cost <= cost_os * (1.0 + 1e-9), "{}: sinew's static pose objective {} above OpenSim's {cost_os}", case.name, placement.cost);
-        }
+        assert!(placement.cost <= cost_os * (1.0 + 1e-9), "{}: sinew's static pose objective {} above OpenSim's {cost_os}", case.name, placement.cost);
         let again = sinew_model::io::osim::parse_osim(ptext, &case.model).unwrap_or_else(|e| panic!("{}: re-read placed: {e}", case.name));
         assert_models_equal(pm, &again, &case.name);
         println!("{}:", case.name);

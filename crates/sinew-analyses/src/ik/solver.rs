@@ -79,6 +79,15 @@ pub struct IkProblem<'m> {
     a: DMatrix<f64>,
     b: DVector<f64>,
     idx: Vec<usize>,
+    /// Box step buffers: the damped model matrix, the Cauchy step, the path direction, B times
+    /// a vector, the path's breakpoints, the coordinates at a bound, the subspace coordinates.
+    bmat: DMatrix<f64>,
+    dc: DVector<f64>,
+    pdir: DVector<f64>,
+    bp: DVector<f64>,
+    breaks: Vec<(f64, usize)>,
+    at_bound: Vec<bool>,
+    idx_sub: Vec<usize>,
     /// Secant estimate of the second-order term `sum r_i grad^2 r_i` (NL2SOL's structured
     /// update), kept across frames: with marker residuals of centimetres Gauss-Newton alone
     /// converges only linearly (step ratio near 0.5 on Hamner running).
@@ -248,6 +257,13 @@ impl<'m> IkProblem<'m> {
             a: DMatrix::zeros(nz, nz),
             b: DVector::zeros(nz),
             idx: Vec::with_capacity(nz),
+            bmat: DMatrix::zeros(nz, nz),
+            dc: DVector::zeros(nz),
+            pdir: DVector::zeros(nz),
+            bp: DVector::zeros(nz),
+            breaks: Vec::with_capacity(nz),
+            at_bound: vec![false; nz],
+            idx_sub: Vec::with_capacity(nz),
             sec: DMatrix::zeros(nz, nz),
             j_prev: DMatrix::zeros(nrows, nz),
             g_prev: DVector::zeros(nz),
@@ -492,6 +508,132 @@ impl<'m> IkProblem<'m> {
         }
     }
 
+    /// The step of one damped iteration within the box, into `z_trial`, for the quadratic model
+    /// `m(d) = g.d + d.B d / 2` with `B = H + S + lambda (diag H + 1e-12)`, as L-BFGS-B (Simbody's
+    /// Assembler optimizer for bounded coordinates) takes it: the generalized Cauchy point (the
+    /// first minimum of `m` along the projected steepest-descent path `P(z - t g)`), then `m`
+    /// minimized over the coordinates not at a bound there (the others held), the result
+    /// projected onto the box (or, if that loses model descent, cut back to the box along the
+    /// segment from the Cauchy point). A coordinate at its bound whose gradient points inward is
+    /// therefore moved inward first, instead of having a coupled Newton step clipped back onto
+    /// the bound. False if the subspace model is not positive definite.
+    fn box_step(&mut self, lambda: f64) -> bool {
+        let nz = self.free.len();
+        for a in 0..nz {
+            for b in 0..nz {
+                self.bmat[(a, b)] = self.h[(a, b)] + self.sec[(a, b)];
+            }
+            self.bmat[(a, a)] += lambda * (self.h[(a, a)] + 1e-12);
+        }
+        // Breakpoints of the projected gradient path.
+        self.breaks.clear();
+        for zi in 0..nz {
+            let [lo, hi] = self.bounds[zi];
+            let gi = self.g[zi];
+            let t = if gi > 0.0 {
+                (self.z[zi] - lo) / gi
+            } else if gi < 0.0 {
+                (self.z[zi] - hi) / gi
+            } else {
+                f64::INFINITY
+            };
+            self.at_bound[zi] = t <= 0.0;
+            self.pdir[zi] = if t <= 0.0 { 0.0 } else { -gi };
+            self.dc[zi] = 0.0;
+            if t > 0.0 && t.is_finite() {
+                self.breaks.push((t, zi));
+            }
+        }
+        self.breaks.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
+        let mut t_prev = 0.0;
+        let mut next = 0;
+        loop {
+            // f' = g.p + d.B p and f'' = p.B p on the current segment.
+            self.bp.gemv(1.0, &self.bmat, &self.pdir, 0.0);
+            let fp = self.g.dot(&self.pdir) + self.dc.dot(&self.bp);
+            let fpp = self.pdir.dot(&self.bp);
+            if fp >= 0.0 {
+                break;
+            }
+            let t_next = if next < self.breaks.len() { self.breaks[next].0 } else { f64::INFINITY };
+            if fpp > 0.0 && t_prev - fp / fpp < t_next {
+                self.dc.axpy(-fp / fpp, &self.pdir, 1.0);
+                break;
+            }
+            if !t_next.is_finite() {
+                return false;
+            }
+            self.dc.axpy(t_next - t_prev, &self.pdir, 1.0);
+            t_prev = t_next;
+            while next < self.breaks.len() && self.breaks[next].0 <= t_next {
+                let zi = self.breaks[next].1;
+                let [lo, hi] = self.bounds[zi];
+                self.dc[zi] = if self.pdir[zi] < 0.0 { lo } else { hi } - self.z[zi];
+                self.pdir[zi] = 0.0;
+                self.at_bound[zi] = true;
+                next += 1;
+            }
+        }
+        // Subspace minimization over the coordinates free at the Cauchy point.
+        self.idx_sub.clear();
+        for zi in 0..nz {
+            if !self.at_bound[zi] {
+                self.idx_sub.push(zi);
+            }
+        }
+        let n = self.idx_sub.len();
+        self.bp.gemv(1.0, &self.bmat, &self.dc, 0.0);
+        for (a, &ia) in self.idx_sub.iter().enumerate() {
+            for (b, &ib) in self.idx_sub.iter().enumerate() {
+                self.a[(a, b)] = self.bmat[(ia, ib)];
+            }
+            // Gradient of m at the Cauchy point, with the free part of d_c moved to the unknowns.
+            self.b[a] = -(self.g[ia] + self.bp[ia]);
+        }
+        if !cholesky_solve(&mut self.a, &mut self.b, n) {
+            return false;
+        }
+        // Candidate d = d_c + delta on the free coordinates; projected onto the box.
+        self.pdir.copy_from(&self.dc);
+        for (a, &ia) in self.idx_sub.iter().enumerate() {
+            self.pdir[ia] += self.b[a];
+        }
+        let model = |d: &DVector<f64>, bmat: &DMatrix<f64>, g: &DVector<f64>, tmp: &mut DVector<f64>| {
+            tmp.gemv(1.0, bmat, d, 0.0);
+            g.dot(d) + 0.5 * d.dot(tmp)
+        };
+        for zi in 0..nz {
+            let [lo, hi] = self.bounds[zi];
+            self.z_trial[zi] = (self.z[zi] + self.pdir[zi]).clamp(lo, hi);
+            self.pdir[zi] = self.z_trial[zi] - self.z[zi];
+        }
+        let m_proj = model(&self.pdir, &self.bmat, &self.g, &mut self.bp);
+        let m_c = model(&self.dc, &self.bmat, &self.g, &mut self.bp);
+        if !(m_proj <= m_c) {
+            // Cut back: the largest alpha in [0, 1] keeping d_c + alpha delta in the box.
+            let mut alpha: f64 = 1.0;
+            for (a, &ia) in self.idx_sub.iter().enumerate() {
+                let [lo, hi] = self.bounds[ia];
+                let x = self.z[ia] + self.dc[ia];
+                let db = self.b[a];
+                if db > 0.0 && x + db > hi {
+                    alpha = alpha.min((hi - x) / db);
+                } else if db < 0.0 && x + db < lo {
+                    alpha = alpha.min((lo - x) / db);
+                }
+            }
+            let alpha = alpha.max(0.0);
+            for zi in 0..nz {
+                self.z_trial[zi] = self.z[zi] + self.dc[zi];
+            }
+            for (a, &ia) in self.idx_sub.iter().enumerate() {
+                let [lo, hi] = self.bounds[ia];
+                self.z_trial[ia] = (self.z_trial[ia] + alpha * self.b[a]).clamp(lo, hi);
+            }
+        }
+        true
+    }
+
     /// Solves from `q` (coordinate order, rad or m; held coordinates keep their values) and
     /// leaves the solution in `q`. Does not allocate.
     pub fn solve(&mut self, q: &mut [f64]) -> Result<IkReport, IkError> {
@@ -545,15 +687,7 @@ impl<'m> IkProblem<'m> {
             self.j_prev.copy_from(&self.j);
             self.g_prev.copy_from(&self.g);
             while lambda < 1e12 {
-                let n = self.idx.len();
-                for (a, &ia) in self.idx.iter().enumerate() {
-                    for (bb, &ib) in self.idx.iter().enumerate() {
-                        self.a[(a, bb)] = self.h[(ia, ib)] + self.sec[(ia, ib)];
-                    }
-                    self.a[(a, a)] += lambda * (self.h[(ia, ia)] + 1e-12);
-                    self.b[a] = -self.g[ia];
-                }
-                if !cholesky_solve(&mut self.a, &mut self.b, n) {
+                if !self.box_step(lambda) {
                     if self.sec.iter().any(|v| *v != 0.0) {
                         // The secant term made the model indefinite: back to Gauss-Newton.
                         self.sec.fill(0.0);
@@ -561,11 +695,6 @@ impl<'m> IkProblem<'m> {
                         lambda = (lambda * 10.0).max(1e-6);
                     }
                     continue;
-                }
-                self.z_trial.copy_from_slice(&self.z);
-                for (a, &ia) in self.idx.iter().enumerate() {
-                    let [lo, hi] = self.bounds[ia];
-                    self.z_trial[ia] = (self.z[ia] + self.b[a]).clamp(lo, hi);
                 }
                 self.q_trial.copy_from_slice(q);
                 for zi in 0..nz {
