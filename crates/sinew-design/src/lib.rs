@@ -16,5 +16,6 @@ pub mod search;
 pub mod spec;
 pub mod study;
 pub mod subject;
+pub mod trial;
 
 pub use check::DeviceCx;

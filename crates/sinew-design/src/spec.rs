@@ -88,6 +88,18 @@ pub struct MotionSpec {
     pub name: String,
     /// Coordinates or states file, relative to the study file.
     pub file: Option<String>,
+    /// Marker trial (`.trc`), relative to the study file: the motion is its marker IK on the
+    /// study's (or subject's) model (see `trial.rs`).
+    pub markers: Option<Spanned<String>>,
+    /// `<InverseKinematicsTool>` setup for `markers` (IKTaskSet weights and coordinate tasks,
+    /// accuracy, coordinate_file); without it every model marker of the trial weighs 1.
+    pub ik_setup: Option<Spanned<String>>,
+    /// OpenSense orientations (`.sto` of quaternions), relative to the study file: the motion is
+    /// its IMU IK on the study's model, which must carry the IMU frames (see `trial.rs`).
+    pub orientations: Option<Spanned<String>>,
+    /// `<IMUInverseKinematicsTool>` setup for `orientations` (sensor_to_opensim_rotations,
+    /// orientation_weights).
+    pub imu_ik_setup: Option<Spanned<String>>,
     /// Time window of a file motion, s.
     pub time_range: Option<[f64; 2]>,
     /// Generated motion: duration, s.

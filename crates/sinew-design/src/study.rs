@@ -121,6 +121,8 @@ pub struct Study {
     pub text: String,
     /// The `[[subject]]` the model was scaled to, if the study has subjects.
     pub subject: Option<String>,
+    /// Warnings of the IK solved for trial motions (markers ignored, frames not converged).
+    pub warnings: Vec<String>,
 }
 
 fn parse_quadrant(q: &str) -> Option<Quadrant> {
@@ -321,8 +323,10 @@ impl Study {
             cx.file("the study has no [[motion]]");
         }
         let mut motions = Vec::new();
+        let mut warnings = Vec::new();
         for m in &spec.motion {
-            if let Some(sm) = read_motion(&mut cx, &model, dir, m, spec.study.lowpass_hz.as_ref().map(|l| *l.get_ref()), &limits) {
+            let lowpass = spec.study.lowpass_hz.as_ref().map(|l| *l.get_ref());
+            if let Some(sm) = read_motion(&mut cx, &model, &model_path, dir, m, lowpass, &limits, &mut warnings) {
                 motions.push(sm);
             }
         }
@@ -345,6 +349,7 @@ impl Study {
             search,
             text: text.to_string(),
             subject: subject_name,
+            warnings,
         })
     }
 
@@ -492,7 +497,17 @@ fn check_size(cx: &mut Checker, vars: &[Variable], s: &Search, motions: &[StudyM
     }
 }
 
-fn read_motion(cx: &mut Checker, model: &Model, dir: &Path, m: &Spanned<MotionSpec>, lowpass: Option<f64>, limits: &Limits) -> Option<StudyMotion> {
+#[allow(clippy::too_many_arguments)]
+fn read_motion(
+    cx: &mut Checker,
+    model: &Model,
+    model_path: &Path,
+    dir: &Path,
+    m: &Spanned<MotionSpec>,
+    lowpass: Option<f64>,
+    limits: &Limits,
+    warnings: &mut Vec<String>,
+) -> Option<StudyMotion> {
     let ms = m.get_ref();
     let range = ms.time_range.map(|r| (r[0], r[1]));
     if let Some((a, b)) = range {
@@ -500,6 +515,13 @@ fn read_motion(cx: &mut Checker, model: &Model, dir: &Path, m: &Spanned<MotionSp
             cx.at(m, format!("motion '{}': time_range [{a}, {b}] is not an ascending pair of finite times", ms.name));
             return None;
         }
+    }
+    let key_problems = crate::trial::check_keys(ms, m.span());
+    if !key_problems.is_empty() {
+        for (span, msg) in key_problems {
+            cx.at_span(span, msg);
+        }
+        return None;
     }
     let external_loads = match &ms.external_loads {
         Some(f) => match ExternalLoads::load(&dir.join(f), model, dir) {
@@ -511,6 +533,25 @@ fn read_motion(cx: &mut Checker, model: &Model, dir: &Path, m: &Spanned<MotionSp
         },
         None => None,
     };
+    if let Some((_, trial, _)) = crate::trial::source(ms) {
+        let states = match crate::trial::solve(model, model_path, dir, ms, range) {
+            Ok((mapped, w)) => {
+                warnings.extend(w);
+                analysis_states(model, &mapped, lowpass, Path::new(trial.get_ref()))
+            }
+            Err((span, msg)) => {
+                cx.at_span(span, msg);
+                return None;
+            }
+        };
+        return match states {
+            Ok(states) => Some(StudyMotion { name: ms.name.clone(), states, time_range: range, external_loads }),
+            Err(e) => {
+                cx.at(trial, format!("motion '{}': {e}", ms.name));
+                None
+            }
+        };
+    }
     if let Some(f) = &ms.file {
         let p = dir.join(f);
         if !p.is_file() {

@@ -87,6 +87,11 @@ pub fn run(a: Args) -> Result<()> {
     };
     let studies = Study::load_subjects_with(&file, limits).map_err(|e| anyhow::anyhow!("invalid study file:\n{e}"))?;
     let many = studies.len() > 1 || studies.iter().any(|s| s.subject.is_some());
+    for s in &studies {
+        for w in &s.warnings {
+            eprintln!("warning: {}{w}", s.subject.as_ref().map(|n| format!("subject '{n}': ")).unwrap_or_default());
+        }
+    }
     let mut scores = Vec::new();
     for study in studies {
         match study.subject.clone() {
