@@ -533,7 +533,7 @@ fn read_motion(
         },
         None => None,
     };
-    if let Some((_, trial, _)) = crate::trial::source(ms) {
+    if let Some(crate::trial::TrialSource { trial, .. }) = crate::trial::source(ms) {
         let states = match crate::trial::solve(model, model_path, dir, ms, range) {
             Ok((mapped, w)) => {
                 warnings.extend(w);

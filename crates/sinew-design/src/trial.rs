@@ -40,11 +40,49 @@ pub const IK_MARGIN_S: f64 = 0.1;
 /// A problem: where in the study file, and what.
 pub type Problem = (Range<usize>, String);
 
-/// The trial source of a motion, if it names one: `(trial key, trial, setup)`.
-pub fn source(ms: &MotionSpec) -> Option<(&'static str, &Spanned<String>, Option<&Spanned<String>>)> {
+/// What kind of trial a motion is solved from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum TrialKind {
+    /// `markers` (+ `ik_setup`): marker IK.
+    Markers,
+    /// `orientations` (+ `imu_ik_setup`): IMU IK.
+    Orientations,
+}
+
+impl TrialKind {
+    /// The trial's key in the study file.
+    pub fn key(self) -> &'static str {
+        match self {
+            TrialKind::Markers => "markers",
+            TrialKind::Orientations => "orientations",
+        }
+    }
+
+    /// The setup's key in the study file.
+    pub fn setup_key(self) -> &'static str {
+        match self {
+            TrialKind::Markers => "ik_setup",
+            TrialKind::Orientations => "imu_ik_setup",
+        }
+    }
+}
+
+/// A motion's trial: its kind, the trial file and the optional setup, as written.
+#[derive(Clone, Copy, Debug)]
+pub struct TrialSource<'a> {
+    /// Marker or IMU trial.
+    pub kind: TrialKind,
+    /// The trial file (relative to the study file).
+    pub trial: &'a Spanned<String>,
+    /// The IK setup (relative to the study file).
+    pub setup: Option<&'a Spanned<String>>,
+}
+
+/// The trial source of a motion, if it names one.
+pub fn source(ms: &MotionSpec) -> Option<TrialSource<'_>> {
     match (&ms.markers, &ms.orientations) {
-        (Some(m), _) => Some(("markers", m, ms.ik_setup.as_ref())),
-        (None, Some(o)) => Some(("orientations", o, ms.imu_ik_setup.as_ref())),
+        (Some(m), _) => Some(TrialSource { kind: TrialKind::Markers, trial: m, setup: ms.ik_setup.as_ref() }),
+        (None, Some(o)) => Some(TrialSource { kind: TrialKind::Orientations, trial: o, setup: ms.imu_ik_setup.as_ref() }),
         _ => None,
     }
 }
@@ -89,12 +127,12 @@ fn ik_range(range: Option<(f64, f64)>) -> (f64, f64) {
 /// Solves the motion's trial on `model` (read from `model_file`, for the IMU frames); returns
 /// the coordinates over time and the solver's warnings.
 pub fn solve(model: &Model, model_file: &Path, dir: &Path, ms: &MotionSpec, range: Option<(f64, f64)>) -> Result<(MappedMotion, Vec<String>), Problem> {
-    let (key, trial, setup) = source(ms).expect("a trial motion");
+    let TrialSource { kind, trial, setup } = source(ms).expect("a trial motion");
     let at = |s: &Spanned<String>, e: String| (s.span(), format!("motion '{}': {e}", ms.name));
-    let trial_path = existing(dir, trial, ms, key)?;
-    let setup_path = setup.map(|s| existing(dir, s, ms, if key == "markers" { "ik_setup" } else { "imu_ik_setup" }).map(|p| (s, p))).transpose()?;
+    let trial_path = existing(dir, trial, ms, kind.key())?;
+    let setup_path = setup.map(|s| existing(dir, s, ms, kind.setup_key()).map(|p| (s, p))).transpose()?;
     let read_setup = |s: &Spanned<String>, p: &Path| ToolSetup::read(p).map_err(|e| at(s, e.to_string()));
-    let (time, q, names, warnings) = if key == "markers" {
+    let (time, q, names, warnings) = if kind == TrialKind::Markers {
         let markers = MarkerTrajectories::read(&trial_path).map_err(|e| at(trial, e.to_string()))?;
         let mut settings = IkSettings::default();
         let mut coordinate_data = None;
