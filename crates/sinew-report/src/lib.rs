@@ -10,6 +10,7 @@ pub mod data;
 pub mod figure;
 pub mod html;
 pub mod plots;
+pub mod subjects;
 
 use std::path::{Path, PathBuf};
 

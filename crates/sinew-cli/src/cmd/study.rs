@@ -87,6 +87,7 @@ pub fn run(a: Args) -> Result<()> {
     };
     let studies = Study::load_subjects_with(&file, limits).map_err(|e| anyhow::anyhow!("invalid study file:\n{e}"))?;
     let many = studies.len() > 1 || studies.iter().any(|s| s.subject.is_some());
+    let study_name = studies.first().map(|s| s.name.clone()).unwrap_or_default();
     for s in &studies {
         for w in &s.warnings {
             eprintln!("warning: {}{w}", s.subject.as_ref().map(|n| format!("subject '{n}': ")).unwrap_or_default());
@@ -116,6 +117,10 @@ pub fn run(a: Args) -> Result<()> {
             None => println!("no design solved every frame of every subject"),
         }
         println!("wrote {}", path.display());
+        if !a.no_report {
+            let html = sinew_report::subjects::write_subjects_report(&out, &study_name)?;
+            println!("wrote {}", html.display());
+        }
     }
     Ok(())
 }
