@@ -30,6 +30,8 @@ enum Command {
     StaticOptimization(cmd::static_optimization::Args),
     /// Loads each joint transmits, from the accelerations the applied forces produce (OpenSim JointReaction).
     JointReaction(cmd::joint_reaction::Args),
+    /// Forward simulation as OpenSim's ForwardTool (muscle states, contact, controls; writes <name>_states.sto).
+    Forward(cmd::forward::Args),
     /// Run an OpenSim InverseDynamicsTool or AnalyzeTool setup file (StaticOptimization, JointReaction, MuscleAnalysis).
     RunTool(cmd::run_tool::Args),
     /// Scale a generic model to a subject and place its markers (OpenSim ScaleTool setup).
@@ -44,6 +46,8 @@ enum Command {
     Study(cmd::study::Args),
     /// Plots and a self-contained HTML report (report.html) of a study's output folder.
     Report(cmd::report::Args),
+    /// EMG envelopes (band-pass, rectify, low-pass, delay, MVC/peak normalization) and their comparison with simulated activations.
+    Emg(cmd::emg::Args),
 }
 
 fn main() -> ExitCode {
@@ -58,10 +62,12 @@ fn main() -> ExitCode {
         Command::Report(a) => cmd::report::run(a),
         Command::JointReaction(a) => cmd::joint_reaction::run(a),
         Command::RunTool(a) => cmd::run_tool::run(a),
+        Command::Forward(a) => cmd::forward::run(a),
         Command::Bench(a) => cmd::bench::run(a),
         Command::Scale(a) => cmd::scale::run(a),
         Command::ImuPlacer(a) => cmd::imu::run_placer(a),
         Command::ImuIk(a) => cmd::imu::run_ik(a),
+        Command::Emg(a) => cmd::emg::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -2,6 +2,8 @@
 
 pub mod bench;
 pub mod common;
+pub mod emg;
+pub mod forward;
 pub mod imu;
 pub mod inspect;
 pub mod inverse_dynamics;

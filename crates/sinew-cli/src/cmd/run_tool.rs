@@ -60,6 +60,7 @@ pub fn run(a: Args) -> Result<()> {
             super::imu::placer_setup(&s, a.model.as_deref(), a.out.as_ref().map(|d| d.join(placer_output_name(&s, a.model.as_deref()))).as_deref())
         }
         ToolSetup::ImuInverseKinematics(s) => super::imu::ik_setup(&s, a.model.as_deref(), a.out.as_deref(), None),
+        ToolSetup::Forward(s) => super::forward::run_setup(&s, a.out.as_deref()),
     }
 }
 

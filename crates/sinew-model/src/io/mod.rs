@@ -1,6 +1,8 @@
 //! File formats: `.osim` models, `.sto`/`.mot` tables, `.trc` marker trajectories and OpenSense
 //! orientation `.sto` files (quaternions).
 
+pub mod anc;
+pub mod c3d;
 pub mod orientations;
 pub mod osim;
 pub mod table;
