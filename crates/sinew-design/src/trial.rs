@@ -4,7 +4,8 @@
 //! `imu_ik_setup`) is solved here on the study's model (for a `[[subject]]`, that subject's
 //! scaled model), and the solution is then used as a motion file's coordinates would be.
 //!
-//! - Marker IK ([`sinew_analyses::ik::tool::run_inverse_kinematics`]): without `ik_setup`, every
+//! - Marker IK ([`sinew_analyses::ik::tool::run_inverse_kinematics`]; the trial a `.trc` or a
+//!   `.c3d`, read by `sinew_model::io::marker_trial`): without `ik_setup`, every
 //!   model marker the trial has is tracked with weight 1 at accuracy 1e-5; with it, its
 //!   IKTaskSet (marker weights, coordinate tasks), `accuracy`, `constraint_weight` and
 //!   `coordinate_file` apply.
@@ -27,7 +28,6 @@ use sinew_analyses::motion::MappedMotion;
 use sinew_analyses::setup::ToolSetup;
 use sinew_model::io::orientations::Orientations;
 use sinew_model::io::table::Table;
-use sinew_model::io::trc::MarkerTrajectories;
 use sinew_model::math::spatial::Vec3;
 use sinew_model::Model;
 use std::ops::Range;
@@ -133,7 +133,7 @@ pub fn solve(model: &Model, model_file: &Path, dir: &Path, ms: &MotionSpec, rang
     let setup_path = setup.map(|s| existing(dir, s, ms, kind.setup_key()).map(|p| (s, p))).transpose()?;
     let read_setup = |s: &Spanned<String>, p: &Path| ToolSetup::read(p).map_err(|e| at(s, e.to_string()));
     let (time, q, names, warnings) = if kind == TrialKind::Markers {
-        let markers = MarkerTrajectories::read(&trial_path).map_err(|e| at(trial, e.to_string()))?;
+        let markers = sinew_model::io::marker_trial::read_marker_trial(&trial_path).map_err(|e| at(trial, e.to_string()))?;
         let mut settings = IkSettings::default();
         let mut coordinate_data = None;
         if let Some((s, p)) = &setup_path {

@@ -9,7 +9,6 @@ use sinew_analyses::ik::InverseKinematicsSetup;
 use sinew_analyses::setup::ToolSetup;
 use sinew_model::io::osim::load_osim;
 use sinew_model::io::table::Table;
-use sinew_model::io::trc::MarkerTrajectories;
 use std::path::{Path, PathBuf};
 
 /// Arguments.
@@ -22,7 +21,7 @@ pub struct Args {
     /// The model (.osim).
     #[arg(long)]
     pub model: Option<PathBuf>,
-    /// The marker trial (.trc).
+    /// The marker trial (.trc, or .c3d: its markers, units from POINT:UNITS).
     #[arg(long)]
     pub markers: Option<PathBuf>,
     /// An InverseKinematicsTool setup file.
@@ -107,7 +106,7 @@ fn settings_of(s: &InverseKinematicsSetup) -> IkSettings {
 fn solve(model_file: &Path, marker_file: &Path, coordinate_file: Option<&Path>, settings: &IkSettings) -> Result<IkRun> {
     let model = load_osim(model_file)?;
     super::common::warn_model(&model);
-    let markers = MarkerTrajectories::read(marker_file)?;
+    let markers = sinew_model::io::marker_trial::read_marker_trial(marker_file)?;
     let coords = coordinate_file.map(Table::read).transpose()?;
     let run = run_inverse_kinematics(&model, &markers, coords.as_ref(), settings)?;
     for w in &run.warnings {
