@@ -508,7 +508,35 @@ impl<'m> IkProblem<'m> {
         }
     }
 
-    /// The step of one damped iteration within the box, into `z_trial`, for the quadratic model
+    /// The damped Newton step on the coordinates not held at a bound (`idx`), into `z_trial`:
+    /// `Some(true)` if it stays in the box (then it is the step), `Some(false)` if it would leave
+    /// it (then [`IkProblem::box_step`] computes the step instead of clipping this one), `None` if
+    /// the model is not positive definite.
+    fn newton_step(&mut self, lambda: f64) -> Option<bool> {
+        let n = self.idx.len();
+        for (a, &ia) in self.idx.iter().enumerate() {
+            for (bb, &ib) in self.idx.iter().enumerate() {
+                self.a[(a, bb)] = self.h[(ia, ib)] + self.sec[(ia, ib)];
+            }
+            self.a[(a, a)] += lambda * (self.h[(ia, ia)] + 1e-12);
+            self.b[a] = -self.g[ia];
+        }
+        if !cholesky_solve(&mut self.a, &mut self.b, n) {
+            return None;
+        }
+        self.z_trial.copy_from_slice(&self.z);
+        for (a, &ia) in self.idx.iter().enumerate() {
+            let [lo, hi] = self.bounds[ia];
+            let v = self.z[ia] + self.b[a];
+            if !(v >= lo && v <= hi) {
+                return Some(false);
+            }
+            self.z_trial[ia] = v;
+        }
+        Some(true)
+    }
+
+    /// The step of one damped iteration within the box when the Newton step would leave it, into `z_trial`, for the quadratic model
     /// `m(d) = g.d + d.B d / 2` with `B = H + S + lambda (diag H + 1e-12)`, as L-BFGS-B (Simbody's
     /// Assembler optimizer for bounded coordinates) takes it: the generalized Cauchy point (the
     /// first minimum of `m` along the projected steepest-descent path `P(z - t g)`), then `m`
@@ -687,7 +715,12 @@ impl<'m> IkProblem<'m> {
             self.j_prev.copy_from(&self.j);
             self.g_prev.copy_from(&self.g);
             while lambda < 1e12 {
-                if !self.box_step(lambda) {
+                let ok = match self.newton_step(lambda) {
+                    Some(true) => true,
+                    Some(false) => self.box_step(lambda),
+                    None => false,
+                };
+                if !ok {
                     if self.sec.iter().any(|v| *v != 0.0) {
                         // The secant term made the model indefinite: back to Gauss-Newton.
                         self.sec.fill(0.0);
