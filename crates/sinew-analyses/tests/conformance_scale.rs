@@ -18,7 +18,9 @@
 //! (which is not stationary: sinew's IK started from it descends to the same pose, objective equal
 //! to 1e-15). The reference stops on a nearly flat valley of the right forearm (pro_sup_r 0.526 rad
 //! there, 0 at the bound in the minimum; arm_rot_r 0.048 rad apart), so sinew's own placement is
-//! 6.4e-3 m from OpenSim's tight one; the must-show 1e-6 m is checked at OpenSim's pose.
+//! 6.4e-3 m from OpenSim's tight one; the must-show 1e-6 m is checked at OpenSim's pose, and sinew's
+//! own placement against the placement at the minimum sinew's IK reaches when started from
+//! OpenSim's pose (every case: the same pose within 1e-6, markers within 1e-6 m).
 
 use sinew_analyses::scale::{run_scale_tool, ScaleRunOptions, ScaleSetup};
 use sinew_analyses::setup::ToolSetup;
@@ -237,6 +239,35 @@ fn scale_tool_matches_opensim_4_6() {
             placement.cost, placement.iterations, placement.converged
         );
         assert!(placement.cost <= cost_os * (1.0 + 1e-9), "{}: sinew's static pose objective {} above OpenSim's {cost_os}", case.name, placement.cost);
+        // (4) sinew's IK started from OpenSim's pose: whether that pose is a minimum, and whether
+        // the minimum below it is the one sinew reaches from the default pose.
+        let mut from_os_model = out.scaled.clone();
+        let from_os = sinew_analyses::scale::place_markers_from(
+            &mut from_os_model,
+            &out.generic.marker_fixed,
+            pl,
+            &setup.file,
+            &trial,
+            &sinew_analyses::scale::PlacerOptions::default(),
+            &q_os,
+        )
+        .unwrap();
+        let dq = from_os.q.iter().zip(&placement.q).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+        let moved = from_os.q.iter().zip(&q_os).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+        println!(
+            "  started from OpenSim's pose: objective {:.12e} ({} iterations), moved {moved:.3e} from it; vs sinew from the default pose: objective {:+.3e} relative, pose {dq:.3e}",
+            from_os.cost,
+            from_os.iterations,
+            (from_os.cost - placement.cost) / placement.cost
+        );
+        assert!(from_os.cost <= cost_os * (1.0 + 1e-12), "{}: the IK rose from OpenSim's pose", case.name);
+        assert!(placement.cost <= from_os.cost * (1.0 + 1e-9), "{}: from the default pose sinew stops above the minimum below OpenSim's pose", case.name);
+        assert!(dq < 1e-6, "{}: the minimum below OpenSim's pose is {dq} from sinew's", case.name);
+        for (a, b) in from_os_model.markers.iter().zip(&pm.markers) {
+            for k in 0..3 {
+                mx.put("marker placed, minimum below OpenSim's pose m", (a.location_m[k] - b.location_m[k]).abs());
+            }
+        }
         let again = sinew_model::io::osim::parse_osim(ptext, &case.model).unwrap_or_else(|e| panic!("{}: re-read placed: {e}", case.name));
         assert_models_equal(pm, &again, &case.name);
         println!("{}:", case.name);
@@ -260,6 +291,7 @@ fn scale_tool_matches_opensim_4_6() {
         ("wrap size m", 1e-9),
         ("marker (scaled) m", 1e-9),
         ("marker placed at OpenSim's pose m", 1e-6),
+        ("marker placed, minimum below OpenSim's pose m", 1e-6),
     ];
     for (k, t) in tol {
         let v = all.0.get(k).copied().unwrap_or_else(|| panic!("{k} never measured"));

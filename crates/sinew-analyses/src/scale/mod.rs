@@ -13,7 +13,7 @@ pub mod placer;
 pub mod scaler;
 pub mod setup;
 
-pub use placer::{place_markers, place_markers_at_pose, Placement, PlacerOptions};
+pub use placer::{place_markers, place_markers_at_pose, place_markers_from, Placement, PlacerOptions};
 pub use scaler::{compute_scale_factors, scale_model, MeasurementResult, ScaleFactors, ScaleReport};
 pub use setup::{BodyScale, CoordinateTarget, IkTask, ManualScale, MarkerPlacerSetup, Measurement, ModelScalerSetup, ScaleSetup, ScalingStep};
 

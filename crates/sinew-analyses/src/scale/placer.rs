@@ -220,6 +220,21 @@ pub fn place_markers(
     trial: &MarkerTrajectories,
     options: &PlacerOptions,
 ) -> Result<Placement, ScaleError> {
+    let q0 = model.default_q();
+    place_markers_from(model, fixed, setup, setup_file, trial, options, &q0)
+}
+
+/// [`place_markers`] with its IK started from the pose `q0` (coordinate order) instead of the
+/// default pose (e.g. to check that another solver's static pose is, or is not, a minimum).
+pub fn place_markers_from(
+    model: &mut Model,
+    fixed: &HashMap<String, bool>,
+    setup: &MarkerPlacerSetup,
+    setup_file: &Path,
+    trial: &MarkerTrajectories,
+    options: &PlacerOptions,
+    q0: &[f64],
+) -> Result<Placement, ScaleError> {
     let at = |message: String| ScaleError::Setup { path: setup_file.to_path_buf(), line: setup.line, element: "<MarkerPlacer>".into(), message };
     let st = static_trial(setup, setup_file, trial)?;
     let mut notes = Vec::new();
@@ -229,7 +244,7 @@ pub fn place_markers(
     let mut problem =
         IkProblem::new(model, &tree, goals, IkOptions { accuracy: options.accuracy, max_iterations: options.max_iterations, ..Default::default() })
             .map_err(|e| at(e.to_string()))?;
-    let mut q = model.default_q();
+    let mut q = q0.to_vec();
     let report = problem.solve(&mut q).map_err(|e| at(format!("static pose at t = {} s: {e}", st.t0)))?;
     let marker_squared_errors = problem
         .goals()
