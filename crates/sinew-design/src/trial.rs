@@ -120,6 +120,16 @@ fn existing(dir: &Path, s: &Spanned<String>, ms: &MotionSpec, key: &str) -> Resu
     }
 }
 
+/// A problem if the motion's `time_range` misses the trial's times (named as the user wrote it,
+/// before the IK margin).
+fn check_overlap(times: &[f64], range: Option<(f64, f64)>, trial: &Path) -> Result<(), String> {
+    let (Some((a, b)), Some(&first), Some(&last)) = (range, times.first(), times.last()) else { return Ok(()) };
+    if b < first || a > last {
+        return Err(format!("time_range [{a}, {b}] s does not overlap {} ({first} to {last} s)", trial.display()));
+    }
+    Ok(())
+}
+
 fn ik_range(range: Option<(f64, f64)>) -> (f64, f64) {
     range.map_or((f64::NEG_INFINITY, f64::INFINITY), |(a, b)| (a - IK_MARGIN_S, b + IK_MARGIN_S))
 }
@@ -134,6 +144,7 @@ pub fn solve(model: &Model, model_file: &Path, dir: &Path, ms: &MotionSpec, rang
     let read_setup = |s: &Spanned<String>, p: &Path| ToolSetup::read(p).map_err(|e| at(s, e.to_string()));
     let (time, q, names, warnings) = if kind == TrialKind::Markers {
         let markers = sinew_model::io::marker_trial::read_marker_trial(&trial_path).map_err(|e| at(trial, e.to_string()))?;
+        check_overlap(&markers.time_s, range, &trial_path).map_err(|e| at(trial, e))?;
         let mut settings = IkSettings::default();
         let mut coordinate_data = None;
         if let Some((s, p)) = &setup_path {
@@ -153,6 +164,7 @@ pub fn solve(model: &Model, model_file: &Path, dir: &Path, ms: &MotionSpec, rang
         (run.time_s, run.q, run.coordinate_names, run.warnings)
     } else {
         let data = Orientations::read(&trial_path).map_err(|e| at(trial, e.to_string()))?;
+        check_overlap(&data.time_s, range, &trial_path).map_err(|e| at(trial, e))?;
         let mut imu = match &setup_path {
             Some((s, p)) => {
                 let ToolSetup::ImuInverseKinematics(imu) = read_setup(s, p)? else {

@@ -156,7 +156,15 @@ fn bad_trial_motions_name_the_line() {
     check(GAIT.replace("markers = ", "file = \"subject01_walk1_ik.mot\"\nmarkers = "), "[[motion]]", "give one of file, markers or orientations");
     check(GAIT.replace("markers = \"subject01_walk1.trc\"\n", ""), "ik_setup", "ik_setup needs markers");
     check(GAIT.replace("ik_setup = \"subject01_Setup_IK.xml\"", "imu_ik_setup = \"x.xml\""), "imu_ik_setup", "imu_ik_setup needs orientations");
-    check(GAIT.replace("[0.6, 0.9]", "[5.0, 6.0]"), "subject01_walk1.trc", "does not overlap");
+    check(GAIT.replace("[0.6, 0.9]", "[5.0, 6.0]"), "subject01_walk1.trc", "time_range [5, 6] s does not overlap");
+    // IMU trial on a model without IMU frames.
+    let imu = "../../Tutorials/Inverese_Kinematics_with_IMUs/walking_orientations.sto";
+    check(
+        GAIT.replace("markers = \"subject01_walk1.trc\"\nik_setup = \"subject01_Setup_IK.xml\"", &format!("orientations = \"{imu}\""))
+            .replace("[0.6, 0.9]", "[8.0, 8.2]"),
+        "orientations",
+        "walking_orientations.sto",
+    );
     // A trial that is not a marker file.
     check(GAIT.replace("subject01_walk1.trc", "subject01_walk1_grf.xml"), "subject01_walk1_grf.xml", "subject01_walk1_grf.xml");
 }
