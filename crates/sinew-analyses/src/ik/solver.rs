@@ -1,4 +1,14 @@
 //! The IK problem and its box-constrained Levenberg-Marquardt (Gauss-Newton) solver.
+//!
+//! Bounds (clamped coordinates): coordinates at a bound whose gradient points outward are held;
+//! the damped Newton step on the others is taken when it stays in the box. When it would leave
+//! the box, the step is computed as L-BFGS-B (Simbody's Assembler optimizer for bounded
+//! coordinates) computes its own, with the damped model instead of a limited-memory one: the
+//! generalized Cauchy point on the projected gradient path, then the model minimized over the
+//! coordinates not at a bound there. Clipping the Newton step instead can pin a coordinate on a
+//! bound its gradient pulls it away from (a coupled step pushing it out): from the default pose,
+//! Rajagopal's static trial then ended with the left elbow straight at its bound and the arm
+//! rotated the other way, objective 5.09e-4 against the 3.249e-4 reached now.
 
 use super::{Goal, GoalGroup, IkError};
 use nalgebra::{DMatrix, DVector};
