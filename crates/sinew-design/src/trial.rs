@@ -15,6 +15,8 @@
 //!   `sensor_to_opensim_rotations` and `orientation_weights` apply. The frames' rotations are read
 //!   from the model file (scaling moves frames, it does not rotate them, and orientation goals
 //!   use only the rotation).
+//! - The model is the study's as compiled: coordinates the study `lock`s are held at their
+//!   default values by the IK, as the analyses hold them.
 //! - Time: the study's `time_range` decides (a setup's own `time_range` is not used). IK is solved
 //!   over that range widened by [`IK_MARGIN_S`] on each side (within the trial), so that the
 //!   splined speeds and accelerations at the range's ends do not see the cut; without a
