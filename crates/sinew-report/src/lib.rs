@@ -11,6 +11,7 @@ pub mod emg;
 pub mod figure;
 pub mod html;
 pub mod plots;
+pub mod subjects;
 
 use std::path::{Path, PathBuf};
 
