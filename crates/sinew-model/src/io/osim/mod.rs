@@ -13,8 +13,8 @@ mod forces;
 mod frames;
 pub mod functions;
 pub mod marker_set;
-mod paths;
 pub mod patch;
+mod paths;
 pub mod xml;
 
 pub use force_set::{read_force_set_file, update_model_forces};
