@@ -1,0 +1,147 @@
+"""OpenSim 4.6 metabolic probes on the Design_to_Reduce_Metabolic_Cost tutorial's CMC states,
+for crates/sinew-simulation/tests/conformance_metabolics.rs.
+
+Cases (model in Models/Gait10dof18musc, states and controls in
+Tutorials/Design_to_Reduce_Metabolic_Cost/CMC/<results>/walk_subject_{states,controls}.sto):
+- none:          subject01_metabolics.osim,               ResultsCMC
+- ankle_spring:  subject01_metabolics_spring.osim,        ResultsCMC_AnkleSpring
+- path_spring:   subject01_metabolics_path_spring.osim,   ResultsCMC_PathSpring
+- path_actuator: subject01_metabolics_path_actuator.osim, ResultsCMC_PathActuator
+
+For each state row: every state variable of the model is set from its column (coordinates
+`<coord>` and `<coord>_u`, muscles `<muscle>.activation` and `<muscle>.fiber_length`; a model
+state without a column is an error), the system is realized to Velocity, the controls row with
+the same time (the controls file has the same times as the states file) is set with
+Model.setControls, the system is realized to Report and every enabled probe's
+getProbeOutputs is read, labelled by getProbeOutputLabels as ProbeReporter does.
+
+Writes crates/sinew-simulation/tests/data/metabolics/<case>_probes.sto (every STRIDE-th row,
+values at 12 significant digits; time, then the probe labels) and <case>_fiber_velocity.sto
+(each muscle's getFiberVelocity, m/s, same rows, for diagnosis), and summary.txt with each
+case's mean TOTAL over all rows and over the written rows.
+Run with `pip install opensim==4.6`:  python3 scripts/make_metabolics_reference.py
+"""
+import os
+import opensim as osim
+
+osim.Logger.setLevelString("error")
+here = os.path.dirname(os.path.abspath(__file__))
+repo = os.path.dirname(here)
+models = os.path.join(repo, "testdata", "opensim-models", "Models", "Gait10dof18musc")
+cmc = os.path.join(repo, "testdata", "opensim-models", "Tutorials", "Design_to_Reduce_Metabolic_Cost", "CMC")
+out_dir = os.path.join(repo, "crates", "sinew-simulation", "tests", "data", "metabolics")
+STRIDE = 4
+
+CASES = [
+    ("none", "subject01_metabolics.osim", "ResultsCMC"),
+    ("ankle_spring", "subject01_metabolics_spring.osim", "ResultsCMC_AnkleSpring"),
+    ("path_spring", "subject01_metabolics_path_spring.osim", "ResultsCMC_PathSpring"),
+    ("path_actuator", "subject01_metabolics_path_actuator.osim", "ResultsCMC_PathActuator"),
+]
+
+
+def downcast(p):
+    for cls in ("Umberger2010MuscleMetabolicsProbe", "Bhargava2004MuscleMetabolicsProbe"):
+        d = getattr(osim, cls).safeDownCast(p)
+        if d is not None:
+            return d
+    raise RuntimeError("probe %s of class %s not handled" % (p.getName(), p.getConcreteClassName()))
+
+
+def read_sto(path):
+    with open(path) as f:
+        lines = f.read().splitlines()
+    k = next(i for i, l in enumerate(lines) if l.strip() == "endheader")
+    labels = lines[k + 1].split("\t")
+    rows = [[float(v) for v in l.split()] for l in lines[k + 2:] if l.strip()]
+    return labels, rows
+
+
+def fmt(v):
+    return "%.12g" % v
+
+
+def run(case, model_file, results):
+    model = osim.Model(os.path.join(models, model_file))
+    s = model.initSystem()
+    s_labels, s_rows = read_sto(os.path.join(cmc, results, "walk_subject_states.sto"))
+    c_labels, c_rows = read_sto(os.path.join(cmc, results, "walk_subject_controls.sto"))
+    assert len(s_rows) == len(c_rows)
+    # Column of each model state variable (old-style state file names).
+    names = model.getStateVariableNames()
+    state_cols = []
+    for i in range(names.getSize()):
+        path = names.get(i)
+        parts = path.strip("/").split("/")
+        if parts[0] == "jointset":
+            col = parts[2] if parts[3] == "value" else parts[2] + "_u"
+        elif parts[0] == "forceset":
+            col = parts[1] + "." + parts[2]
+        else:
+            raise RuntimeError("state %s not mapped" % path)
+        state_cols.append((path, s_labels.index(col)))
+    acts = model.getActuators()
+    ctrl_cols = []
+    for i in range(acts.getSize()):
+        ctrl_cols.append(c_labels.index(acts.get(i).getName()))
+    probes = model.getProbeSet()
+    labels = []
+    for i in range(probes.getSize()):
+        p = probes.get(i)
+        if p.isEnabled():
+            lab = downcast(p).getProbeOutputLabels()
+            labels += [lab.get(j) for j in range(lab.getSize())]
+    muscles = model.getMuscles()
+    out_rows = []
+    fv_rows = []
+    totals = []
+    for r, (srow, crow) in enumerate(zip(s_rows, c_rows)):
+        assert abs(srow[0] - crow[0]) < 1e-12
+        s.setTime(srow[0])
+        for path, col in state_cols:
+            model.setStateVariableValue(s, path, srow[col])
+        model.realizeVelocity(s)
+        controls = model.updControls(s)
+        for i, col in enumerate(ctrl_cols):
+            controls.set(i, crow[col])
+        model.setControls(s, controls)
+        model.realizeReport(s)
+        values = []
+        for i in range(probes.getSize()):
+            p = probes.get(i)
+            if p.isEnabled():
+                v = p.getProbeOutputs(s)
+                values += [v.get(j) for j in range(v.size())]
+        totals.append(values[0])
+        if r % STRIDE == 0:
+            out_rows.append([srow[0]] + values)
+            fv_rows.append([srow[0]] + [muscles.get(m).getFiberVelocity(s) for m in range(muscles.getSize())])
+    write_sto(os.path.join(out_dir, case + "_probes.sto"), case + "_probes", ["time"] + labels, out_rows)
+    write_sto(os.path.join(out_dir, case + "_fiber_velocity.sto"), case + "_fiber_velocity",
+              ["time"] + [muscles.get(m).getName() for m in range(muscles.getSize())], fv_rows)
+    mean_all = sum(totals) / len(totals)
+    mean_written = sum(r[1] for r in out_rows) / len(out_rows)
+    return mean_all, mean_written, len(totals), len(out_rows)
+
+
+def write_sto(path, name, labels, rows):
+    with open(path, "w") as f:
+        f.write("%s\nversion=1\nnRows=%d\nnColumns=%d\ninDegrees=no\nendheader\n" % (name, len(rows), len(labels)))
+        f.write("\t".join(labels) + "\n")
+        for row in rows:
+            f.write("\t".join(fmt(v) for v in row) + "\n")
+
+
+def main():
+    os.makedirs(out_dir, exist_ok=True)
+    lines = ["case\tmean_total_W_all_rows\tmean_total_W_written_rows\trows\twritten_rows"]
+    for case, model_file, results in CASES:
+        m_all, m_w, n, nw = run(case, model_file, results)
+        lines.append("%s\t%.12g\t%.12g\t%d\t%d" % (case, m_all, m_w, n, nw))
+        print(lines[-1], flush=True)
+    with open(os.path.join(out_dir, "summary.txt"), "w") as f:
+        f.write("\n".join(lines) + "\n")
+
+
+if __name__ == "__main__":
+    main()
