@@ -10,6 +10,7 @@
 pub mod controls;
 pub mod error;
 pub mod integrator;
+pub mod metabolics;
 pub mod muscle;
 pub mod run;
 pub mod system;

@@ -1,0 +1,354 @@
+//! Muscle metabolic energy rate as OpenSim 4.6's probes compute it.
+//!
+//! The model's `<ProbeSet>` is read from the `.osim` text ([`ProbeSet::from_osim`]); each probe
+//! kind is one file and one [`ProbeKind`] arm. A probe is evaluated on one
+//! [`MuscleSample`] per model muscle (activation, excitation, fibre length and velocity, the
+//! force-length / force-velocity multipliers and the active fibre force, as OpenSim's
+//! `Muscle::get*` return them); [`states`] fills the samples from forward-simulation states
+//! (compliant tendons: fibre velocity from the muscle's state derivative) and
+//! [`rigid_tendon_sample`] from a prescribed motion with rigid tendons (static optimization).
+//! Values and labels are those ProbeReporter writes: `<probe>_TOTAL`, `<probe>_BASAL`, then
+//! `<probe>_<muscle>` per muscle parameter set entry (only `_TOTAL` with
+//! `report_total_metabolics_only`).
+
+pub mod states;
+pub mod umberger;
+
+use sinew_model::{ForceKind, Model};
+use thiserror::Error;
+
+pub use umberger::Umberger2010;
+
+/// Errors of reading or evaluating metabolic probes (file, probe, muscle, row named).
+#[derive(Debug, Error)]
+pub enum MetabolicsError {
+    /// The model file's XML cannot be parsed.
+    #[error("{file}: {message}")]
+    Xml {
+        /// File.
+        file: String,
+        /// Parser message.
+        message: String,
+    },
+    /// A probe property is malformed or out of range.
+    #[error("{file}: line {line}: probe '{probe}': {message}")]
+    BadProperty {
+        /// File.
+        file: String,
+        /// Line of the element.
+        line: u32,
+        /// Probe name.
+        probe: String,
+        /// What is wrong.
+        message: String,
+    },
+    /// A probe's muscle parameter names a muscle the model lacks (OpenSim 4.6 warns and
+    /// disables the whole probe; sinew refuses).
+    #[error("{file}: line {line}: probe '{probe}' names muscle '{muscle}', which the model lacks")]
+    UnknownMuscle {
+        /// File.
+        file: String,
+        /// Line of the parameter element.
+        line: u32,
+        /// Probe name.
+        probe: String,
+        /// The unknown muscle.
+        muscle: String,
+    },
+    /// A probe class or option sinew does not evaluate.
+    #[error("{file}: line {line}: probe '{probe}' ({class}): {message}")]
+    Unsupported {
+        /// File.
+        file: String,
+        /// Line.
+        line: u32,
+        /// Probe name.
+        probe: String,
+        /// OpenSim class.
+        class: String,
+        /// What is not supported.
+        message: String,
+    },
+    /// Bad states / controls input (file, row, column).
+    #[error("{file}: {message}")]
+    BadInput {
+        /// File.
+        file: String,
+        /// What is wrong.
+        message: String,
+    },
+    /// A states table lacks a column the muscles need.
+    #[error("{file}: no column for state '{state}' (looked for {tried})")]
+    MissingColumn {
+        /// File.
+        file: String,
+        /// State variable path.
+        state: String,
+        /// Labels tried, comma separated.
+        tried: String,
+    },
+    /// A muscle's state cannot be evaluated (as OpenSim would throw).
+    #[error("{file}: row {row} (t = {time_s} s): muscle '{muscle}': {message}")]
+    MuscleState {
+        /// File.
+        file: String,
+        /// Data row, 1-based.
+        row: usize,
+        /// Time, s.
+        time_s: f64,
+        /// Muscle.
+        muscle: String,
+        /// Why.
+        message: String,
+    },
+    /// The model cannot be compiled for evaluation.
+    #[error(transparent)]
+    Sim(#[from] crate::SimError),
+}
+
+/// One muscle's quantities at one state, as OpenSim's `Muscle` getters return them.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct MuscleSample {
+    /// `getActivation` (clamped to `[minimum_activation, 1]`).
+    pub activation: f64,
+    /// `getControl` (the excitation).
+    pub excitation: f64,
+    /// `getNormalizedFiberLength` (fibre length / optimal fibre length).
+    pub normalized_fiber_length: f64,
+    /// `getFiberVelocity`, m/s (negative when shortening).
+    pub fiber_velocity_mps: f64,
+    /// `getActiveForceLengthMultiplier`.
+    pub active_force_length_multiplier: f64,
+    /// `getActiveFiberForce`, N.
+    pub active_fiber_force_n: f64,
+    /// `getPassiveFiberForce`, N.
+    pub passive_fiber_force_n: f64,
+}
+
+/// Constant properties of a muscle that the probes use.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MuscleConstants {
+    /// `max_isometric_force`, N.
+    pub max_isometric_force_n: f64,
+    /// `optimal_fiber_length`, m.
+    pub optimal_fiber_length_m: f64,
+    /// `max_contraction_velocity`, optimal fibre lengths per second.
+    pub max_contraction_velocity: f64,
+}
+
+/// One probe of the model's ProbeSet.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Probe {
+    /// Probe name (`name` attribute).
+    pub name: String,
+    /// `gain` (multiplies every output).
+    pub gain: f64,
+    /// The probe's kind and parameters.
+    pub kind: ProbeKind,
+}
+
+/// Probe kinds sinew evaluates (one file each).
+#[derive(Clone, Debug, PartialEq)]
+pub enum ProbeKind {
+    /// `Umberger2010MuscleMetabolicsProbe`.
+    Umberger2010(Umberger2010),
+}
+
+impl ProbeKind {
+    /// OpenSim class name.
+    pub fn class_name(&self) -> &'static str {
+        match self {
+            ProbeKind::Umberger2010(_) => "Umberger2010MuscleMetabolicsProbe",
+        }
+    }
+}
+
+/// The enabled probes of a model, muscles resolved to indices of [`ProbeSet::muscles`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct ProbeSet {
+    /// Enabled probes in file order (disabled probes are not reported, as ProbeReporter).
+    pub probes: Vec<Probe>,
+    /// Names of the model's muscles, in model order (the index space of the samples).
+    pub muscles: Vec<String>,
+    /// Constants of each model muscle.
+    pub constants: Vec<MuscleConstants>,
+    /// Total mass of the model's bodies, kg (`calcSystemMass`, for basal rates).
+    pub body_mass_kg: f64,
+}
+
+impl ProbeSet {
+    /// Reads the `<ProbeSet>` of a model file's text `text` (file name `file` for errors),
+    /// resolving muscle names against `model` (the same file loaded).
+    pub fn from_osim(text: &str, file: &str, model: &Model) -> Result<Self, MetabolicsError> {
+        let doc = roxmltree::Document::parse(text).map_err(|e| MetabolicsError::Xml { file: file.into(), message: e.to_string() })?;
+        let mut muscles = Vec::new();
+        let mut constants = Vec::new();
+        for f in &model.forces {
+            if let ForceKind::Muscle { params, .. } = &f.kind {
+                muscles.push(f.name.clone());
+                constants.push(MuscleConstants {
+                    max_isometric_force_n: params.max_isometric_force_n,
+                    optimal_fiber_length_m: params.optimal_fiber_length_m,
+                    max_contraction_velocity: params.max_contraction_velocity,
+                });
+            }
+        }
+        let body_mass_kg = model.bodies.iter().map(|b| b.mass_kg).sum();
+        let mut set = ProbeSet { probes: Vec::new(), muscles, constants, body_mass_kg };
+        let Some(ps) = doc.descendants().find(|n| n.has_tag_name("ProbeSet")) else {
+            return Ok(set);
+        };
+        let Some(objects) = ps.children().find(|n| n.has_tag_name("objects")) else {
+            return Ok(set);
+        };
+        for node in objects.children().filter(|n| n.is_element()) {
+            let ctx = Ctx { file, doc: &doc, node, probe: node.attribute("name").unwrap_or("").to_string() };
+            if !ctx.bool_prop("enabled", true)? {
+                continue;
+            }
+            let class = node.tag_name().name();
+            let operation = ctx.text("probe_operation").unwrap_or("value").trim().to_string();
+            if operation != "value" {
+                return Err(ctx.unsupported(class, &format!("probe_operation '{operation}' (only 'value' is evaluated on states)")));
+            }
+            let gain = ctx.f64_prop("gain", 1.0)?;
+            let kind = match class {
+                "Umberger2010MuscleMetabolicsProbe" => ProbeKind::Umberger2010(Umberger2010::parse(&ctx, &set)?),
+                _ => return Err(ctx.unsupported(class, "probe class not evaluated by sinew")),
+            };
+            set.probes.push(Probe { name: ctx.probe.clone(), gain, kind });
+        }
+        Ok(set)
+    }
+
+    /// Column labels as ProbeReporter writes them (without `time`).
+    pub fn labels(&self) -> Vec<String> {
+        let mut out = Vec::new();
+        for p in &self.probes {
+            out.push(format!("{}_TOTAL", p.name));
+            match &p.kind {
+                ProbeKind::Umberger2010(u) => {
+                    if !u.report_total_metabolics_only {
+                        out.push(format!("{}_BASAL", p.name));
+                        for m in &u.muscles {
+                            out.push(format!("{}_{}", p.name, m.name));
+                        }
+                    }
+                }
+            }
+        }
+        out
+    }
+
+    /// Evaluates every probe on `samples` (one per model muscle, model order), appending the
+    /// values in [`labels`](Self::labels) order to `out` (cleared first), W.
+    pub fn evaluate(&self, samples: &[MuscleSample], out: &mut Vec<f64>) {
+        out.clear();
+        for p in &self.probes {
+            let start = out.len();
+            match &p.kind {
+                ProbeKind::Umberger2010(u) => u.evaluate(self, samples, out),
+            }
+            for v in &mut out[start..] {
+                *v *= p.gain;
+            }
+        }
+    }
+
+    /// Indices (into the model's muscles) of the muscles any probe uses.
+    pub fn used_muscles(&self) -> Vec<usize> {
+        let mut used = vec![false; self.muscles.len()];
+        for p in &self.probes {
+            match &p.kind {
+                ProbeKind::Umberger2010(u) => u.muscles.iter().for_each(|m| used[m.muscle] = true),
+            }
+        }
+        used.iter().enumerate().filter(|(_, &u)| u).map(|(i, _)| i).collect()
+    }
+}
+
+/// Reading context of one probe element (for the kinds' parsers).
+pub struct Ctx<'a, 'input> {
+    file: &'a str,
+    doc: &'a roxmltree::Document<'input>,
+    node: roxmltree::Node<'a, 'input>,
+    probe: String,
+}
+
+impl<'a, 'input> Ctx<'a, 'input> {
+    fn line(&self, n: roxmltree::Node) -> u32 {
+        self.doc.text_pos_at(n.range().start).row
+    }
+
+    fn text(&self, tag: &str) -> Option<&'a str> {
+        child_text(self.node, tag)
+    }
+
+    fn bad(&self, n: roxmltree::Node, message: String) -> MetabolicsError {
+        MetabolicsError::BadProperty { file: self.file.into(), line: self.line(n), probe: self.probe.clone(), message }
+    }
+
+    fn unsupported(&self, class: &str, message: &str) -> MetabolicsError {
+        MetabolicsError::Unsupported {
+            file: self.file.into(),
+            line: self.line(self.node),
+            probe: self.probe.clone(),
+            class: class.into(),
+            message: message.into(),
+        }
+    }
+
+    fn bool_prop(&self, tag: &str, default: bool) -> Result<bool, MetabolicsError> {
+        bool_in(self, self.node, tag, default)
+    }
+
+    fn f64_prop(&self, tag: &str, default: f64) -> Result<f64, MetabolicsError> {
+        f64_in(self, self.node, tag, default)
+    }
+}
+
+fn child_text<'a, 'input>(node: roxmltree::Node<'a, 'input>, tag: &str) -> Option<&'a str> {
+    node.children().find(|n| n.has_tag_name(tag)).map(|n| n.text().unwrap_or(""))
+}
+
+fn bool_in(ctx: &Ctx, node: roxmltree::Node, tag: &str, default: bool) -> Result<bool, MetabolicsError> {
+    match node.children().find(|n| n.has_tag_name(tag)) {
+        None => Ok(default),
+        Some(n) => match n.text().unwrap_or("").trim() {
+            "true" => Ok(true),
+            "false" => Ok(false),
+            other => Err(ctx.bad(n, format!("<{tag}> is '{other}', not true or false"))),
+        },
+    }
+}
+
+fn f64_in(ctx: &Ctx, node: roxmltree::Node, tag: &str, default: f64) -> Result<f64, MetabolicsError> {
+    match node.children().find(|n| n.has_tag_name(tag)) {
+        None => Ok(default),
+        Some(n) => {
+            let t = n.text().unwrap_or("").trim();
+            match t.parse::<f64>() {
+                Ok(v) if v.is_finite() => Ok(v),
+                _ => Err(ctx.bad(n, format!("<{tag}> is '{t}', not a finite number"))),
+            }
+        }
+    }
+}
+
+/// The sample of a rigid-tendon muscle (OpenSim's `ignore_tendon_compliance`, as static
+/// optimization uses) at MTU length `length_m`, lengthening speed `speed_mps` and activation
+/// `activation` (also the excitation, as SO assumes): fibre length from the path, fibre
+/// velocity `L̇ cos φ` (0 for a slack tendon or a clamped fibre). `law` is the muscle's
+/// compiled Millard2012 law.
+pub fn rigid_tendon_sample(law: &sinew_dynamics::muscle::millard2012::Millard2012, length_m: f64, speed_mps: f64, activation: f64) -> MuscleSample {
+    let st = law.rigid_tendon_state(length_m, speed_mps, activation);
+    MuscleSample {
+        activation: st.activation,
+        excitation: activation,
+        normalized_fiber_length: st.normalized_fiber_length,
+        fiber_velocity_mps: st.fiber_velocity_mps,
+        active_force_length_multiplier: st.active_force_length_multiplier,
+        active_fiber_force_n: st.active_fiber_force_n,
+        passive_fiber_force_n: st.passive_fiber_force_n,
+    }
+}
