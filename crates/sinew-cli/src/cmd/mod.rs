@@ -8,6 +8,7 @@ pub mod inspect;
 pub mod inverse_dynamics;
 pub mod inverse_kinematics;
 pub mod joint_reaction;
+pub mod metabolics;
 pub mod muscle_analysis;
 pub mod report;
 pub mod run_tool;
