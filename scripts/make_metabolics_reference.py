@@ -15,6 +15,11 @@ the same time (the controls file has the same times as the states file) is set w
 Model.setControls, the system is realized to Report and every enabled probe's
 getProbeOutputs is read, labelled by getProbeOutputLabels as ProbeReporter does.
 
+Case rigid_none: subject01_metabolics.osim with ignore_tendon_compliance = true on every muscle
+(static optimization's rigid tendon: fibre velocity from the path's lengthening speed), the
+ResultsCMC states' coordinates, speeds and activations, and each muscle's excitation set to its
+activation (SO's assumption); other actuators' controls from the controls file.
+
 Writes crates/sinew-simulation/tests/data/metabolics/<case>_probes.sto (every STRIDE-th row,
 values at 12 significant digits; time, then the probe labels) and <case>_fiber_velocity.sto
 (each muscle's getFiberVelocity, m/s, same rows, for diagnosis), and summary.txt with each
@@ -61,8 +66,11 @@ def fmt(v):
     return "%.12g" % v
 
 
-def run(case, model_file, results):
+def run(case, model_file, results, rigid=False):
     model = osim.Model(os.path.join(models, model_file))
+    if rigid:
+        for i in range(model.getMuscles().getSize()):
+            osim.Millard2012EquilibriumMuscle.safeDownCast(model.getMuscles().get(i)).set_ignore_tendon_compliance(True)
     s = model.initSystem()
     s_labels, s_rows = read_sto(os.path.join(cmc, results, "walk_subject_states.sto"))
     c_labels, c_rows = read_sto(os.path.join(cmc, results, "walk_subject_controls.sto"))
@@ -104,6 +112,12 @@ def run(case, model_file, results):
         controls = model.updControls(s)
         for i, col in enumerate(ctrl_cols):
             controls.set(i, crow[col])
+        if rigid:
+            # Static optimization's assumption: excitation = activation (the state).
+            for i in range(acts.getSize()):
+                m = osim.Muscle.safeDownCast(acts.get(i))
+                if m is not None:
+                    controls.set(i, srow[s_labels.index(m.getName() + ".activation")])
         model.setControls(s, controls)
         model.realizeReport(s)
         values = []
@@ -135,8 +149,9 @@ def write_sto(path, name, labels, rows):
 def main():
     os.makedirs(out_dir, exist_ok=True)
     lines = ["case\tmean_total_W_all_rows\tmean_total_W_written_rows\trows\twritten_rows"]
-    for case, model_file, results in CASES:
-        m_all, m_w, n, nw = run(case, model_file, results)
+    cases = [(c, m, r, False) for c, m, r in CASES] + [("rigid_none", CASES[0][1], CASES[0][2], True)]
+    for case, model_file, results, rigid in cases:
+        m_all, m_w, n, nw = run(case, model_file, results, rigid)
         lines.append("%s\t%.12g\t%.12g\t%d\t%d" % (case, m_all, m_w, n, nw))
         print(lines[-1], flush=True)
     with open(os.path.join(out_dir, "summary.txt"), "w") as f:

@@ -32,6 +32,9 @@ pub struct Metrics {
     /// Largest interface pressure (kPa) over the device points that give a `contact_area_m2`
     /// (force / area; 0 if none does).
     pub device_interface_pressure_peak: f64,
+    /// Muscle metabolic energy `∫ Ė dt` (J): the study's Umberger2010 probe on each frame's SO
+    /// activations (= excitations) with rigid tendons (fibre velocity from the path).
+    pub metabolic_energy: f64,
 }
 
 impl Metrics {
@@ -50,6 +53,7 @@ impl Metrics {
             Metric::JointReactionRss => self.joint_reaction_rss,
             Metric::DeviceInterfacePeak => self.device_interface_peak,
             Metric::DeviceInterfacePressurePeak => self.device_interface_pressure_peak,
+            Metric::MetabolicEnergy => self.metabolic_energy,
         }
     }
 }

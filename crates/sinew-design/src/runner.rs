@@ -77,6 +77,8 @@ pub struct MotionCache {
     pub known_loads: Option<Vec<AppliedLoads>>,
     /// Muscle lengthening speed per frame and actuator (0 for non-muscles), m/s.
     pub actuator_speed: Vec<Vec<f64>>,
+    /// Path length per frame and actuator (0 for non-path actuators), m.
+    pub actuator_length: Vec<Vec<f64>>,
     /// The no-device result.
     pub baseline: Evaluation,
 }
@@ -114,6 +116,15 @@ pub struct Series {
     pub interfaces: Vec<Vec<Vec<[f64; 3]>>>,
     /// Per device and slot, the contact area (m^2) if the study gives one.
     pub interface_areas_m2: Vec<Vec<Option<f64>>>,
+    /// Names of the model's muscles (columns of `metabolic_rate_w`).
+    pub metabolic_muscle_names: Vec<String>,
+    /// Metabolic rate (W) per frame and model muscle (the study's Umberger2010 probe on the SO
+    /// activations with rigid tendons).
+    pub metabolic_rate_w: Vec<Vec<f64>>,
+    /// Total metabolic rate (W, basal included if the probe has it) per frame.
+    pub metabolic_total_w: Vec<f64>,
+    /// Metabolic energy per model muscle over the motion, J.
+    pub metabolic_energy_j: Vec<f64>,
 }
 
 /// The study prepared for evaluation; owns (shares) the compiled study.
@@ -133,6 +144,10 @@ pub struct Engine {
     reaction: Option<ReactionRequest>,
     /// Interface slots per study device.
     slots: Vec<Vec<InterfaceSlot>>,
+    /// Per SO actuator, its index among the model's muscles (metabolic samples), if a muscle.
+    model_muscle: Vec<Option<usize>>,
+    /// Whether the objective needs the metabolic energy.
+    needs_metabolics: bool,
 }
 
 /// Per-worker buffers for evaluating designs, sized once for the study's devices.
@@ -144,10 +159,13 @@ pub struct Workspace {
     projector: ProjectorWork,
     /// Per-frame sums (time, effort, muscle effort, device force^2, max activation, muscle
     /// power, device power, reaction^2).
-    per_frame: [Vec<f64>; 8],
+    per_frame: [Vec<f64>; 9],
     /// Device outputs and force per unit control of SO-controlled devices at the current frame.
     dframes: Vec<DeviceFrame>,
     fpc_extra: Vec<f64>,
+    /// Metabolic samples and rates (W) per model muscle at the current frame.
+    met_samples: Vec<sinew_simulation::metabolics::MuscleSample>,
+    met_rates: Vec<f64>,
     /// Joint reaction solver, its output row and model path buffers.
     jr: Option<(JointReactionSolver, Vec<[f64; 9]>, Vec<PathData>)>,
 }
@@ -174,7 +192,16 @@ impl Engine {
             ReactionRequest { joint: *jid, on: OnBody::Child, frame: f, label: format!("{}_in_{fname}", model.joints[jid.idx()].name) }
         });
         let slots = study.devices.iter().map(|d| d.kind().interface_slots()).collect();
-        let mut engine = Engine { study: study.clone(), tree, paths, actuators: acts, free, motions: Vec::new(), reaction, slots };
+        let model_muscle = acts
+            .iter()
+            .map(|a| match a.kind {
+                ActuatorKind::Muscle { .. } => study.metabolics.muscles.iter().position(|m| *m == a.name),
+                _ => None,
+            })
+            .collect();
+        let needs_metabolics = study.objective.terms.iter().any(|(m, _)| *m == crate::spec::Metric::MetabolicEnergy);
+        let mut engine =
+            Engine { study: study.clone(), tree, paths, actuators: acts, free, motions: Vec::new(), reaction, slots, model_muscle, needs_metabolics };
         for m in &study.motions {
             let cache = engine.motion_cache(m, &settings).map_err(|source| EngineError::Motion { file: file.clone(), motion: m.name.clone(), source })?;
             engine.motions.push(cache);
@@ -205,6 +232,7 @@ impl Engine {
         let mut id_tau = Vec::with_capacity(frames.len());
         let mut gravity_tau = Vec::with_capacity(frames.len());
         let mut speeds = Vec::with_capacity(frames.len());
+        let mut lengths = Vec::with_capacity(frames.len());
         let targets = sinew_analyses::so::target_accelerations(&m.states)?;
         let mut dd = DynamicsData::new(&self.tree);
         let mut pdata: Vec<PathData> = self.paths.paths.iter().map(|p| PathData::new(p, nu)).collect();
@@ -239,15 +267,18 @@ impl Engine {
             inverse_dynamics(&self.tree, &k0, q, &zero, &zero, true, held, &mut dd, &mut g);
             gravity_tau.push(g);
             let mut sp = vec![0.0; n0];
+            let mut len = vec![0.0; n0];
             for (j, a) in self.actuators.iter().enumerate() {
                 if let ActuatorKind::Muscle { path, .. } | ActuatorKind::Path { path, .. } = &a.kind {
                     let d = &mut pdata[*path];
                     d.compute_geometry(model, &self.paths.paths[*path], &kin, q);
                     d.compute_speed(model, &self.paths.paths[*path], &kin, q, u);
                     sp[j] = d.lengthening_speed_mps;
+                    len[j] = d.length_m;
                 }
             }
             speeds.push(sp);
+            lengths.push(len);
             kin_all.push(kin);
         }
         Ok(MotionCache {
@@ -259,6 +290,7 @@ impl Engine {
             gravity_tau,
             known_loads: known_all,
             actuator_speed: speeds,
+            actuator_length: lengths,
             baseline: Evaluation::default(),
         })
     }
@@ -288,6 +320,8 @@ impl Engine {
             per_frame: std::array::from_fn(|_| Vec::with_capacity(nf)),
             dframes: Vec::new(),
             fpc_extra: vec![0.0; extra],
+            met_samples: vec![Default::default(); self.study.metabolics.muscles.len()],
+            met_rates: vec![0.0; self.study.metabolics.muscles.len()],
             jr: self
                 .reaction
                 .as_ref()
@@ -327,6 +361,13 @@ impl Engine {
                 failed += 1;
             }
             self.frame_metrics(ws, &mut bufs, devices, mi, fi, &mut metrics);
+            if self.needs_metabolics || with_series {
+                ws.per_frame[8][fi] = self.frame_metabolics(ws, mi, fi);
+                if let Some(se) = series.as_mut() {
+                    se.metabolic_rate_w.push(ws.met_rates.clone());
+                    se.metabolic_total_w.push(ws.per_frame[8][fi]);
+                }
+            }
             if self.reaction.is_some() {
                 let f = self.frame_reaction(ws, &bufs, devices, mi, fi);
                 let mag2 = f[0] * f[0] + f[1] * f[1] + f[2] * f[2];
@@ -344,6 +385,10 @@ impl Engine {
             }
         }
         finish_metrics(&ws.per_frame, nf, &mut metrics);
+        if let Some(se) = series.as_mut() {
+            let nm = self.study.metabolics.muscles.len();
+            se.metabolic_energy_j = (0..nm).map(|k| integrate(&se.time, &se.metabolic_rate_w.iter().map(|r| r[k]).collect::<Vec<_>>())).collect();
+        }
         Evaluation { metrics, failed_frames: failed, series }
     }
 
@@ -360,6 +405,7 @@ impl Engine {
             device_names: devices.iter().map(|d| d.name().to_string()).collect(),
             interface_names: slots.iter().map(|s| s.iter().map(|(n, _)| n.clone()).collect()).collect(),
             interface_areas_m2: slots.iter().map(|s| s.iter().map(|(_, a)| *a).collect()).collect(),
+            metabolic_muscle_names: self.study.metabolics.muscles.clone(),
             ..Default::default()
         }
     }
@@ -426,6 +472,20 @@ impl Engine {
         })
     }
 
+    /// Metabolic rate (W) of the solved frame `fi`: each SO muscle sampled with a rigid tendon
+    /// at its activation (= excitation), the other model muscles at rest; per-muscle rates in
+    /// `ws.met_rates`. Allocation-free.
+    fn frame_metabolics(&self, ws: &mut Workspace, mi: usize, fi: usize) -> f64 {
+        let mc = &self.motions[mi];
+        ws.met_samples.iter_mut().for_each(|s| *s = Default::default());
+        for (j, a) in self.actuators.iter().enumerate() {
+            if let (ActuatorKind::Muscle { law, .. }, Some(k)) = (&a.kind, self.model_muscle[j]) {
+                ws.met_samples[k] = sinew_simulation::metabolics::rigid_tendon_sample(law, mc.actuator_length[fi][j], mc.actuator_speed[fi][j], ws.fs.x()[j]);
+            }
+        }
+        self.study.metabolics.rates_by_muscle(&ws.met_samples, &mut ws.met_rates)
+    }
+
     /// Per-frame sums and running maxima of the solved frame `fi`.
     fn frame_metrics(&self, ws: &mut Workspace, bufs: &mut DeviceBuffers, devices: &[Device], mi: usize, fi: usize, metrics: &mut Metrics) {
         let mc = &self.motions[mi];
@@ -433,7 +493,7 @@ impl Engine {
         let ctx = self.frame_context(mi, fi, &mc.kin[fi]);
         let n0 = self.actuators.len();
         let p = self.study.exponent;
-        let [t, eff, meff, fsq, maxact, mpow, dpow, _] = &mut ws.per_frame;
+        let [t, eff, meff, fsq, maxact, mpow, dpow, _, _] = &mut ws.per_frame;
         t[fi] = fr.time;
         let mut col_k = 0;
         for (di, d) in devices.iter().enumerate() {
@@ -573,8 +633,9 @@ impl Engine {
 }
 
 /// Integrals and means of the per-frame sums.
-fn finish_metrics(per_frame: &[Vec<f64>; 8], nf: usize, metrics: &mut Metrics) {
-    let [t, eff, meff, fsq, maxact, mpow, dpow, jr2] = per_frame;
+fn finish_metrics(per_frame: &[Vec<f64>; 9], nf: usize, metrics: &mut Metrics) {
+    let [t, eff, meff, fsq, maxact, mpow, dpow, jr2, met] = per_frame;
+    metrics.metabolic_energy = integrate(t, met);
     metrics.effort = integrate(t, eff);
     metrics.muscle_effort = integrate(t, meff);
     metrics.device_force_squared = integrate(t, fsq);

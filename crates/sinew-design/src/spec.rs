@@ -220,7 +220,9 @@ pub struct ObjectiveSpec {
     /// `effort`, `device_force_squared`, `joint_reaction_peak`, `joint_reaction_rss`,
     /// `max_activation_mean`, `max_activation_peak`, `muscle_energy`, `device_energy`,
     /// `device_peak_power`, `device_interface_peak` (largest force at a device attachment, via
-    /// point or wrap surface, N; use with `ratio = false`), or `weighted` (with `terms`).
+    /// point or wrap surface, N; use with `ratio = false`), `metabolic_energy` (the model's
+    /// Umberger2010 probe, or OpenSim's defaults on every muscle, on the SO activations with
+    /// rigid tendons, J), or `weighted` (with `terms`).
     pub kind: ObjectiveKind,
     /// Joint (reaction objectives).
     pub joint: Option<Spanned<String>>,
@@ -293,6 +295,8 @@ pub enum Metric {
     DeviceInterfacePeak,
     /// Largest interface pressure.
     DeviceInterfacePressurePeak,
+    /// Muscle metabolic energy (Umberger2010 probe, rigid tendons, SO activations), J.
+    MetabolicEnergy,
 }
 
 impl Metric {
@@ -311,6 +315,7 @@ impl Metric {
             Metric::DevicePeakPower => "device_peak_power",
             Metric::DeviceInterfacePeak => "device_interface_peak",
             Metric::DeviceInterfacePressurePeak => "device_interface_pressure_peak",
+            Metric::MetabolicEnergy => "metabolic_energy",
         }
     }
 
@@ -332,7 +337,7 @@ pub enum ObjectiveKind {
 
 impl Metric {
     /// Every metric.
-    pub const ALL: [Metric; 12] = [
+    pub const ALL: [Metric; 13] = [
         Metric::Effort,
         Metric::MuscleEffort,
         Metric::DeviceForceSquared,
@@ -345,6 +350,7 @@ impl Metric {
         Metric::DevicePeakPower,
         Metric::DeviceInterfacePeak,
         Metric::DeviceInterfacePressurePeak,
+        Metric::MetabolicEnergy,
     ];
 }
 

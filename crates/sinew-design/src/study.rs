@@ -121,6 +121,9 @@ pub struct Study {
     pub text: String,
     /// The `[[subject]]` the model was scaled to, if the study has subjects.
     pub subject: Option<String>,
+    /// Metabolic probes for `metabolic_energy`: the model file's `<ProbeSet>` if it has an
+    /// enabled probe, else an Umberger2010 probe with OpenSim's defaults on every muscle.
+    pub metabolics: sinew_simulation::metabolics::ProbeSet,
 }
 
 fn parse_quadrant(q: &str) -> Option<Quadrant> {
@@ -329,6 +332,15 @@ impl Study {
         if cx.problems.is_empty() {
             check_size(&mut cx, &variables, &search, &motions, &limits);
         }
+        let metabolics = match std::fs::read_to_string(&model_path).map_err(|e| e.to_string()).and_then(|t| {
+            sinew_simulation::metabolics::ProbeSet::from_osim_or_default(&t, &model_path.display().to_string(), &model).map_err(|e| e.to_string())
+        }) {
+            Ok(p) => Some(p),
+            Err(e) => {
+                cx.at(&spec.study.model, format!("metabolic probes: {e}"));
+                None
+            }
+        };
         if !cx.problems.is_empty() {
             return Err(StudyError { problems: cx.problems });
         }
@@ -345,6 +357,7 @@ impl Study {
             search,
             text: text.to_string(),
             subject: subject_name,
+            metabolics: metabolics.expect("no problems"),
         })
     }
 

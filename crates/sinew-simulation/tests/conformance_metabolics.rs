@@ -72,3 +72,92 @@ fn umberger_probes_match_opensim_46() {
     }
     assert!(failures.is_empty(), "probe values beyond {TOL} relative: {failures:?}");
 }
+
+/// Static optimization's assumptions (rigid tendons, excitation = activation) against OpenSim 4.6
+/// run with `ignore_tendon_compliance = true` on every muscle (case `rigid_none`), evaluated two
+/// ways: through the states path (`evaluate_states` on the rigid model, activations as
+/// controls) and through the prescribed-motion library function `rigid_tendon_rates` (each
+/// muscle's compiled law at sinew's path length and lengthening speed), as the design study's
+/// `metabolic_energy` objective evaluates it.
+#[test]
+fn rigid_tendon_probes_match_opensim_46() {
+    use sinew_dynamics::muscle::{CompiledMuscle, MuscleOptions};
+    use sinew_kinematics::path::{PathData, PathSet};
+    use sinew_kinematics::{KinematicsData, Tree};
+    use sinew_model::{ForceKind, MuscleLaw};
+    use sinew_simulation::metabolics::{rigid_tendon_rates, MuscleSample};
+
+    let models = opensim_models();
+    let model_path = models.join("Models/Gait10dof18musc/subject01_metabolics.osim");
+    let mut model = load_osim(&model_path).unwrap();
+    for f in &mut model.forces {
+        if let ForceKind::Muscle { params, .. } = &mut f.kind {
+            assert!(matches!(params.law, MuscleLaw::Millard2012(_)));
+            params.ignore_tendon_compliance = true;
+        }
+    }
+    let text = std::fs::read_to_string(&model_path).unwrap();
+    let probes = ProbeSet::from_osim(&text, "subject01_metabolics.osim", &model).unwrap();
+    let dir = models.join("Tutorials/Design_to_Reduce_Metabolic_Cost/CMC/ResultsCMC");
+    let states = Table::read(&dir.join("walk_subject_states.sto")).unwrap();
+    // Controls: each muscle's excitation = its activation state.
+    let mut controls = states.clone();
+    controls.labels = probes.muscles.clone();
+    controls.columns = probes.muscles.iter().map(|m| states.column(&format!("{m}.activation")).unwrap().to_vec()).collect();
+    let via_states = evaluate_states(&model, &probes, &states, "walk_subject_states.sto", Some((&controls, "activations"))).unwrap();
+    let reference = Table::read(&Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/metabolics/rigid_none_probes.sto")).unwrap();
+    assert_eq!(reference.labels, via_states.labels);
+
+    // The library function on sinew's own path kinematics.
+    let tree = Tree::new(&model);
+    let paths = PathSet::new(&model, &tree);
+    let mut kin = KinematicsData::new(&tree);
+    let mut pdata: Vec<PathData> = paths.paths.iter().map(|p| PathData::new(p, tree.nu)).collect();
+    let muscles: Vec<(usize, CompiledMuscle)> = model
+        .forces
+        .iter()
+        .enumerate()
+        .filter_map(|(i, f)| match &f.kind {
+            ForceKind::Muscle { params, .. } => {
+                Some((paths.index_of(sinew_model::ForceId(i as u32)).unwrap(), CompiledMuscle::try_new(params, MuscleOptions::default()).unwrap()))
+            }
+            _ => None,
+        })
+        .collect();
+    let nq = model.coordinates.len();
+    let q_col: Vec<&[f64]> = model.coordinates.iter().map(|c| states.column(&c.name).unwrap()).collect();
+    let u_col: Vec<&[f64]> = model.coordinates.iter().map(|c| states.column(&format!("{}_u", c.name)).unwrap()).collect();
+    let a_col: Vec<&[f64]> = probes.muscles.iter().map(|m| states.column(&format!("{m}.activation")).unwrap()).collect();
+    let mut samples = vec![MuscleSample::default(); muscles.len()];
+    let mut per_muscle = vec![0.0; muscles.len()];
+    let (mut worst_states, mut worst_lib) = (0.0f64, 0.0f64);
+    let mut at = String::new();
+    for (r, &t) in reference.time.iter().enumerate() {
+        let row = 4 * r;
+        let q: Vec<f64> = (0..nq).map(|i| q_col[i][row]).collect();
+        let u: Vec<f64> = (0..nq).map(|i| u_col[i][row]).collect();
+        kin.update_positions(&tree, &q);
+        kin.update_velocities(&tree, &u);
+        let mut inputs = Vec::new();
+        for (k, (p, law)) in muscles.iter().enumerate() {
+            pdata[*p].compute_geometry(&model, &paths.paths[*p], &kin, &q);
+            pdata[*p].compute_speed(&model, &paths.paths[*p], &kin, &q, &u);
+            inputs.push(Some((law, pdata[*p].length_m, pdata[*p].lengthening_speed_mps, a_col[k][row])));
+        }
+        let total = rigid_tendon_rates(&probes, &inputs, &mut samples, &mut per_muscle);
+        let lib_row: Vec<f64> = std::iter::once(total).chain(std::iter::once(0.0)).chain(per_muscle.iter().copied()).collect();
+        for (c, label) in reference.labels.iter().enumerate() {
+            let want = reference.columns[c][r];
+            let scale = want.abs().max(FLOOR_W);
+            let rs = (via_states.rows[row][c] - want).abs() / scale;
+            let rl = (lib_row[c] - want).abs() / scale;
+            if rs.max(rl) > worst_states.max(worst_lib) {
+                at = format!("{label} at t = {t} (states {}, library {}, OpenSim {want})", via_states.rows[row][c], lib_row[c]);
+            }
+            worst_states = worst_states.max(rs);
+            worst_lib = worst_lib.max(rl);
+        }
+    }
+    println!("rigid_none: worst relative difference via states {worst_states:.3e}, via rigid_tendon_rates {worst_lib:.3e} ({at})");
+    assert!(worst_states <= TOL && worst_lib <= TOL, "rigid tendon probes beyond {TOL}: {at}");
+}

@@ -14,6 +14,7 @@
 pub mod states;
 pub mod umberger;
 
+use sinew_dynamics::muscle::CompiledMuscle;
 use sinew_model::{ForceKind, Model};
 use thiserror::Error;
 
@@ -336,19 +337,114 @@ fn f64_in(ctx: &Ctx, node: roxmltree::Node, tag: &str, default: f64) -> Result<f
 }
 
 /// The sample of a rigid-tendon muscle (OpenSim's `ignore_tendon_compliance`, as static
-/// optimization uses) at MTU length `length_m`, lengthening speed `speed_mps` and activation
-/// `activation` (also the excitation, as SO assumes): fibre length from the path, fibre
-/// velocity `L̇ cos φ` (0 for a slack tendon or a clamped fibre). `law` is the muscle's
-/// compiled Millard2012 law.
-pub fn rigid_tendon_sample(law: &sinew_dynamics::muscle::millard2012::Millard2012, length_m: f64, speed_mps: f64, activation: f64) -> MuscleSample {
-    let st = law.rigid_tendon_state(length_m, speed_mps, activation);
+/// optimization assumes) at MTU length `length_m`, lengthening speed `speed_mps` and
+/// activation `activation` (also the excitation, as SO assumes): fibre length from the path,
+/// fibre velocity `L̇ cos φ` (0 for a slack tendon or a clamped fibre), with the muscle's own
+/// compiled force law `law`.
+pub fn rigid_tendon_sample(law: &CompiledMuscle, length_m: f64, speed_mps: f64, activation: f64) -> MuscleSample {
+    sample_of_rigid_state(&law.rigid_tendon_state(length_m, speed_mps, activation), activation)
+}
+
+/// The sample of a rigid-tendon state at excitation `excitation`.
+pub(crate) fn sample_of_rigid_state(st: &sinew_dynamics::muscle::RigidTendonState, excitation: f64) -> MuscleSample {
     MuscleSample {
         activation: st.activation,
-        excitation: activation,
+        excitation,
         normalized_fiber_length: st.normalized_fiber_length,
         fiber_velocity_mps: st.fiber_velocity_mps,
         active_force_length_multiplier: st.active_force_length_multiplier,
         active_fiber_force_n: st.active_fiber_force_n,
         passive_fiber_force_n: st.passive_fiber_force_n,
+    }
+}
+
+/// Metabolic rate of a prescribed motion with rigid tendons (static optimization): each model
+/// muscle `k` with `muscles[k] = Some((law, length_m, lengthening_speed_mps, activation))` is
+/// sampled by [`rigid_tendon_sample`] (activation = excitation = the SO activation); muscles
+/// given `None` (not in the SO problem) are at rest (activation and excitation 0). Returns the
+/// total rate (W, with the probe's basal rate) of the set's first probe, and writes each model
+/// muscle's rate (W) to `per_muscle_w`. `samples` is a buffer of one entry per model muscle.
+pub fn rigid_tendon_rates(
+    probes: &ProbeSet,
+    muscles: &[Option<(&CompiledMuscle, f64, f64, f64)>],
+    samples: &mut [MuscleSample],
+    per_muscle_w: &mut [f64],
+) -> f64 {
+    for (s, m) in samples.iter_mut().zip(muscles) {
+        *s = match m {
+            Some((law, l, v, a)) => rigid_tendon_sample(law, *l, *v, *a),
+            None => MuscleSample::default(),
+        };
+    }
+    probes.rates_by_muscle(samples, per_muscle_w)
+}
+
+impl ProbeSet {
+    /// A set of one Umberger2010 probe named `metabolics` over every model muscle with
+    /// OpenSim 4.6's defaults (Uchida 2016's modifications on, `ratio_slow_twitch_fibers`
+    /// 0.5, masses from specific tension 0.25 MPa and density 1059.7 kg/m^3), except
+    /// `basal_rate_on = false`: the rate of the muscles alone. For models without a probe.
+    pub fn default_umberger(model: &Model) -> Self {
+        let empty = ProbeSet::from_osim("<OpenSimDocument/>", "", model).expect("an empty document parses");
+        let muscles = empty
+            .muscles
+            .iter()
+            .enumerate()
+            .map(|(k, name)| {
+                let c = &empty.constants[k];
+                umberger::UmbergerMuscle {
+                    name: name.clone(),
+                    muscle: k,
+                    ratio_slow_twitch_fibers: 0.5,
+                    muscle_mass_kg: (c.max_isometric_force_n / 0.25e6) * 1059.7 * c.optimal_fiber_length_m,
+                }
+            })
+            .collect();
+        let u = Umberger2010 {
+            activation_maintenance_rate_on: true,
+            shortening_rate_on: true,
+            basal_rate_on: false,
+            mechanical_work_rate_on: true,
+            enforce_minimum_heat_rate_per_muscle: true,
+            aerobic_factor: 1.5,
+            basal_coefficient: 1.2,
+            basal_exponent: 1.0,
+            muscle_effort_scaling_factor: 1.0,
+            use_bhargava_recruitment_model: true,
+            include_negative_mechanical_work: true,
+            forbid_negative_total_power: true,
+            report_total_metabolics_only: false,
+            muscles,
+        };
+        ProbeSet { probes: vec![Probe { name: "metabolics".into(), gain: 1.0, kind: ProbeKind::Umberger2010(u) }], ..empty }
+    }
+
+    /// The model file's probes if it has an enabled one, else [`ProbeSet::default_umberger`].
+    pub fn from_osim_or_default(text: &str, file: &str, model: &Model) -> Result<Self, MetabolicsError> {
+        let set = ProbeSet::from_osim(text, file, model)?;
+        Ok(if set.probes.is_empty() { ProbeSet::default_umberger(model) } else { set })
+    }
+
+    /// The first probe's total rate (W, basal included, gain applied) on `samples`, and each
+    /// model muscle's rate (W; 0 for muscles the probe does not list) in `per_muscle_w`.
+    /// Allocation-free.
+    pub fn rates_by_muscle(&self, samples: &[MuscleSample], per_muscle_w: &mut [f64]) -> f64 {
+        per_muscle_w.iter_mut().for_each(|v| *v = 0.0);
+        let Some(p) = self.probes.first() else {
+            return 0.0;
+        };
+        match &p.kind {
+            ProbeKind::Umberger2010(u) => {
+                let basal = if u.basal_rate_on { u.basal_coefficient * self.body_mass_kg.powf(u.basal_exponent) } else { 0.0 };
+                let mut total = basal * p.gain;
+                for mm in &u.muscles {
+                    let c = &self.constants[mm.muscle];
+                    let e = u.muscle_rate_w(mm, c.optimal_fiber_length_m, c.max_contraction_velocity, &samples[mm.muscle]) * p.gain;
+                    per_muscle_w[mm.muscle] += e;
+                    total += e;
+                }
+                total
+            }
+        }
     }
 }

@@ -129,7 +129,7 @@ impl StateSampler {
                     let a_raw = names.iter().position(|s| *s == "activation").map(|i| zk[i]).unwrap_or(e);
                     let a = a_raw.max(activation.minimum_activation).min(1.0);
                     match names.iter().position(|s| *s == "fiber_length") {
-                        None => super::rigid_tendon_sample(law, length, speed, a_raw),
+                        None => super::sample_of_rigid_state(&law.rigid_tendon_state(length, speed, a_raw), e),
                         Some(i) => {
                             let l_min = law.minimum_fiber_length_m();
                             let lce = zk[i].max(l_min);
