@@ -20,6 +20,10 @@ Case rigid_none: subject01_metabolics.osim with ignore_tendon_compliance = true 
 ResultsCMC states' coordinates, speeds and activations, and each muscle's excitation set to its
 activation (SO's assumption); other actuators' controls from the controls file.
 
+Case bhargava_none: the no-device case with two Bhargava2004MuscleMetabolicsProbes added through
+the API (see add_bhargava_probes) after the model's Umberger probe; the model's <ProbeSet> as
+OpenSim prints it is written to bhargava_probeset.xml (the test splices it into the model text).
+
 Writes crates/sinew-simulation/tests/data/metabolics/<case>_probes.sto (every STRIDE-th row,
 values at 12 significant digits; time, then the probe labels) and <case>_fiber_velocity.sto
 (each muscle's getFiberVelocity, m/s, same rows, for diagnosis), and summary.txt with each
@@ -66,8 +70,43 @@ def fmt(v):
     return "%.12g" % v
 
 
-def run(case, model_file, results, rigid=False):
+def add_bhargava_probes(model, model_path):
+    """Two Bhargava2004MuscleMetabolicsProbes over the Umberger probe's muscles and ratios:
+    `bhargava` (4.6 defaults, per-muscle outputs) and `bhargava_force` (force-dependent
+    shortening constant, no negative work, no basal rate, total only, heat constants
+    45/130/70/115 W/kg)."""
+    import xml.etree.ElementTree as ET
+    params = [(e.get("name"), float(e.find("ratio_slow_twitch_fibers").text))
+              for e in ET.parse(model_path).iter("Umberger2010MuscleMetabolicsProbe_MetabolicMuscleParameter")]
+    for name, kw in (("bhargava", {}), ("bhargava_force", {"force": True})):
+        b = osim.Bhargava2004MuscleMetabolicsProbe(True, True, True, not kw, True)
+        b.setName(name)
+        b.set_report_total_metabolics_only(bool(kw))
+        if kw:
+            b.set_use_force_dependent_shortening_prop_constant(True)
+            b.set_include_negative_mechanical_work(False)
+        for name_m, ratio in params:
+            if kw:
+                b.addMuscle(name_m, ratio, 45.0, 130.0, 70.0, 115.0)
+            else:
+                b.addMuscle(name_m, ratio, 40.0, 133.0, 74.0, 111.0)
+        model.addProbe(b)
+
+
+def run(case, model_file, results, rigid=False, bhargava=False):
     model = osim.Model(os.path.join(models, model_file))
+    if bhargava:
+        add_bhargava_probes(model, os.path.join(models, model_file))
+        model.finalizeConnections()
+        tmp = os.path.join(out_dir, "tmp_bhargava.osim")
+        model.printToXML(tmp)
+        with open(tmp) as f:
+            text = f.read()
+        os.remove(tmp)
+        a = text.index("<ProbeSet")
+        b = text.index("</ProbeSet>") + len("</ProbeSet>")
+        with open(os.path.join(out_dir, "bhargava_probeset.xml"), "w") as f:
+            f.write(text[a:b] + "\n")
     if rigid:
         for i in range(model.getMuscles().getSize()):
             osim.Millard2012EquilibriumMuscle.safeDownCast(model.getMuscles().get(i)).set_ignore_tendon_compliance(True)
@@ -149,9 +188,10 @@ def write_sto(path, name, labels, rows):
 def main():
     os.makedirs(out_dir, exist_ok=True)
     lines = ["case\tmean_total_W_all_rows\tmean_total_W_written_rows\trows\twritten_rows"]
-    cases = [(c, m, r, False) for c, m, r in CASES] + [("rigid_none", CASES[0][1], CASES[0][2], True)]
-    for case, model_file, results, rigid in cases:
-        m_all, m_w, n, nw = run(case, model_file, results, rigid)
+    cases = [(c, m, r, False, False) for c, m, r in CASES]
+    cases += [("rigid_none", CASES[0][1], CASES[0][2], True, False), ("bhargava_none", CASES[0][1], CASES[0][2], False, True)]
+    for case, model_file, results, rigid, bhargava in cases:
+        m_all, m_w, n, nw = run(case, model_file, results, rigid, bhargava)
         lines.append("%s\t%.12g\t%.12g\t%d\t%d" % (case, m_all, m_w, n, nw))
         print(lines[-1], flush=True)
     with open(os.path.join(out_dir, "summary.txt"), "w") as f:

@@ -161,3 +161,47 @@ fn rigid_tendon_probes_match_opensim_46() {
     println!("rigid_none: worst relative difference via states {worst_states:.3e}, via rigid_tendon_rates {worst_lib:.3e} ({at})");
     assert!(worst_states <= TOL && worst_lib <= TOL, "rigid tendon probes beyond {TOL}: {at}");
 }
+
+/// Bhargava2004MuscleMetabolicsProbe against OpenSim 4.6 (case `bhargava_none`: the no-device
+/// states with two Bhargava probes added after the Umberger one, `tests/data/metabolics/
+/// bhargava_probeset.xml` as OpenSim printed the ProbeSet, spliced into the model text here).
+#[test]
+fn bhargava_probes_match_opensim_46() {
+    let models = opensim_models();
+    let model_path = models.join("Models/Gait10dof18musc/subject01_metabolics.osim");
+    let model = load_osim(&model_path).unwrap();
+    let text = std::fs::read_to_string(&model_path).unwrap();
+    let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/metabolics");
+    let probeset = std::fs::read_to_string(data.join("bhargava_probeset.xml")).unwrap();
+    let (a, b) = (text.find("<ProbeSet").unwrap(), text.find("</ProbeSet>").unwrap() + "</ProbeSet>".len());
+    let spliced = format!("{}{}{}", &text[..a], probeset.trim(), &text[b..]);
+    let probes = ProbeSet::from_osim(&spliced, "subject01_metabolics.osim + bhargava_probeset.xml", &model).unwrap();
+    assert_eq!(probes.probes.len(), 3);
+    let dir = models.join("Tutorials/Design_to_Reduce_Metabolic_Cost/CMC/ResultsCMC");
+    let states = Table::read(&dir.join("walk_subject_states.sto")).unwrap();
+    let controls = Table::read(&dir.join("walk_subject_controls.sto")).unwrap();
+    let got = evaluate_states(&model, &probes, &states, "walk_subject_states.sto", Some((&controls, "walk_subject_controls.sto"))).unwrap();
+    let reference = Table::read(&data.join("bhargava_none_probes.sto")).unwrap();
+    assert_eq!(reference.labels, got.labels);
+    let mut worst = 0.0f64;
+    let mut at = String::new();
+    for (r, &t) in reference.time.iter().enumerate() {
+        let row = 4 * r;
+        for (c, label) in got.labels.iter().enumerate() {
+            let want = reference.columns[c][r];
+            let rel = (got.rows[row][c] - want).abs() / want.abs().max(FLOOR_W);
+            if rel > worst && label.starts_with("bhargava") {
+                worst = rel;
+                at = format!("{label} at t = {t} (sinew {}, OpenSim {want})", got.rows[row][c]);
+            }
+        }
+    }
+    let col = |l: &str| got.labels.iter().position(|x| x == l).unwrap();
+    let mean = |c: usize| got.rows.iter().map(|r| r[c]).sum::<f64>() / got.rows.len() as f64;
+    println!(
+        "bhargava_none: worst relative difference {worst:.3e} ({at}); mean bhargava_TOTAL {:.3} W, bhargava_force_TOTAL {:.3} W",
+        mean(col("bhargava_TOTAL")),
+        mean(col("bhargava_force_TOTAL"))
+    );
+    assert!(worst <= TOL, "Bhargava probes beyond {TOL}: {at}");
+}

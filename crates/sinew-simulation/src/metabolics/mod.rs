@@ -11,6 +11,7 @@
 //! `<probe>_<muscle>` per muscle parameter set entry (only `_TOTAL` with
 //! `report_total_metabolics_only`).
 
+pub mod bhargava;
 pub mod states;
 pub mod umberger;
 
@@ -18,6 +19,7 @@ use sinew_dynamics::muscle::CompiledMuscle;
 use sinew_model::{ForceKind, Model};
 use thiserror::Error;
 
+pub use bhargava::Bhargava2004;
 pub use umberger::Umberger2010;
 
 /// Errors of reading or evaluating metabolic probes (file, probe, muscle, row named).
@@ -153,6 +155,8 @@ pub struct Probe {
 pub enum ProbeKind {
     /// `Umberger2010MuscleMetabolicsProbe`.
     Umberger2010(Umberger2010),
+    /// `Bhargava2004MuscleMetabolicsProbe`.
+    Bhargava2004(Bhargava2004),
 }
 
 impl ProbeKind {
@@ -160,6 +164,7 @@ impl ProbeKind {
     pub fn class_name(&self) -> &'static str {
         match self {
             ProbeKind::Umberger2010(_) => "Umberger2010MuscleMetabolicsProbe",
+            ProbeKind::Bhargava2004(_) => "Bhargava2004MuscleMetabolicsProbe",
         }
     }
 }
@@ -215,6 +220,7 @@ impl ProbeSet {
             let gain = ctx.f64_prop("gain", 1.0)?;
             let kind = match class {
                 "Umberger2010MuscleMetabolicsProbe" => ProbeKind::Umberger2010(Umberger2010::parse(&ctx, &set)?),
+                "Bhargava2004MuscleMetabolicsProbe" => ProbeKind::Bhargava2004(Bhargava2004::parse(&ctx, &set)?),
                 _ => return Err(ctx.unsupported(class, "probe class not evaluated by sinew")),
             };
             set.probes.push(Probe { name: ctx.probe.clone(), gain, kind });
@@ -227,14 +233,14 @@ impl ProbeSet {
         let mut out = Vec::new();
         for p in &self.probes {
             out.push(format!("{}_TOTAL", p.name));
-            match &p.kind {
-                ProbeKind::Umberger2010(u) => {
-                    if !u.report_total_metabolics_only {
-                        out.push(format!("{}_BASAL", p.name));
-                        for m in &u.muscles {
-                            out.push(format!("{}_{}", p.name, m.name));
-                        }
-                    }
+            let (total_only, names): (bool, Vec<&str>) = match &p.kind {
+                ProbeKind::Umberger2010(u) => (u.report_total_metabolics_only, u.muscles.iter().map(|m| m.name.as_str()).collect()),
+                ProbeKind::Bhargava2004(b) => (b.report_total_metabolics_only, b.muscles.iter().map(|m| m.name.as_str()).collect()),
+            };
+            if !total_only {
+                out.push(format!("{}_BASAL", p.name));
+                for m in names {
+                    out.push(format!("{}_{m}", p.name));
                 }
             }
         }
@@ -249,6 +255,7 @@ impl ProbeSet {
             let start = out.len();
             match &p.kind {
                 ProbeKind::Umberger2010(u) => u.evaluate(self, samples, out),
+                ProbeKind::Bhargava2004(b) => b.evaluate(self, samples, out),
             }
             for v in &mut out[start..] {
                 *v *= p.gain;
@@ -262,6 +269,7 @@ impl ProbeSet {
         for p in &self.probes {
             match &p.kind {
                 ProbeKind::Umberger2010(u) => u.muscles.iter().for_each(|m| used[m.muscle] = true),
+                ProbeKind::Bhargava2004(b) => b.muscles.iter().for_each(|m| used[m.muscle] = true),
             }
         }
         used.iter().enumerate().filter(|(_, &u)| u).map(|(i, _)| i).collect()
@@ -306,6 +314,56 @@ impl<'a, 'input> Ctx<'a, 'input> {
     fn f64_prop(&self, tag: &str, default: f64) -> Result<f64, MetabolicsError> {
         f64_in(self, self.node, tag, default)
     }
+}
+
+/// The parameters every muscle-parameter element of a metabolics probe has.
+pub(crate) struct MuscleParameter {
+    pub(crate) name: String,
+    pub(crate) muscle: usize,
+    pub(crate) ratio_slow_twitch_fibers: f64,
+    pub(crate) muscle_mass_kg: f64,
+}
+
+/// Reads a `*_MetabolicMuscleParameter` element: the muscle (must exist in the model),
+/// `ratio_slow_twitch_fibers` in [0, 1], and the mass (`provided_muscle_mass` when
+/// `use_provided_muscle_mass`, else `F_max / specific_tension · density · l_o`).
+pub(crate) fn read_muscle_parameter(ctx: &Ctx, n: roxmltree::Node, set: &ProbeSet) -> Result<MuscleParameter, MetabolicsError> {
+    let name = n.attribute("name").unwrap_or("").to_string();
+    let Some(muscle) = set.muscles.iter().position(|m| *m == name) else {
+        return Err(MetabolicsError::UnknownMuscle { file: ctx.file.into(), line: ctx.line(n), probe: ctx.probe.clone(), muscle: name });
+    };
+    let ratio = f64_in(ctx, n, "ratio_slow_twitch_fibers", 0.5)?;
+    if !(0.0..=1.0).contains(&ratio) {
+        return Err(ctx.bad(n, format!("muscle '{name}': ratio_slow_twitch_fibers {ratio} is not in [0, 1]")));
+    }
+    let mass = if bool_in(ctx, n, "use_provided_muscle_mass", false)? {
+        let m = f64_in(ctx, n, "provided_muscle_mass", f64::NAN)?;
+        if !(m > 0.0) {
+            return Err(ctx.bad(n, format!("muscle '{name}': provided_muscle_mass must be a positive number (kg)")));
+        }
+        m
+    } else {
+        let sigma = f64_in(ctx, n, "specific_tension", 0.25e6)?;
+        let rho = f64_in(ctx, n, "density", 1059.7)?;
+        if !(sigma > 0.0) || !(rho > 0.0) {
+            return Err(ctx.bad(n, format!("muscle '{name}': specific_tension and density must be positive")));
+        }
+        let c = &set.constants[muscle];
+        (c.max_isometric_force_n / sigma) * rho * c.optimal_fiber_length_m
+    };
+    Ok(MuscleParameter { name, muscle, ratio_slow_twitch_fibers: ratio, muscle_mass_kg: mass })
+}
+
+/// The elements `<set_tag><objects><param_tag .../>...` of a probe, in file order.
+pub(crate) fn parameter_elements<'a, 'input>(
+    node: roxmltree::Node<'a, 'input>,
+    set_tag: &'a str,
+    param_tag: &'a str,
+) -> impl Iterator<Item = roxmltree::Node<'a, 'input>> + 'a {
+    node.children()
+        .filter(move |n| n.has_tag_name(set_tag))
+        .flat_map(|s| s.children().filter(|n| n.has_tag_name("objects")))
+        .flat_map(move |o| o.children().filter(move |n| n.has_tag_name(param_tag)))
 }
 
 fn child_text<'a, 'input>(node: roxmltree::Node<'a, 'input>, tag: &str) -> Option<&'a str> {
@@ -440,6 +498,16 @@ impl ProbeSet {
                 for mm in &u.muscles {
                     let c = &self.constants[mm.muscle];
                     let e = u.muscle_rate_w(mm, c.optimal_fiber_length_m, c.max_contraction_velocity, &samples[mm.muscle]) * p.gain;
+                    per_muscle_w[mm.muscle] += e;
+                    total += e;
+                }
+                total
+            }
+            ProbeKind::Bhargava2004(b) => {
+                let basal = if b.basal_rate_on { b.basal_coefficient * self.body_mass_kg.powf(b.basal_exponent) } else { 0.0 };
+                let mut total = basal * p.gain;
+                for mm in &b.muscles {
+                    let e = b.muscle_rate_w(mm, self.constants[mm.muscle].max_isometric_force_n, &samples[mm.muscle]) * p.gain;
                     per_muscle_w[mm.muscle] += e;
                     total += e;
                 }

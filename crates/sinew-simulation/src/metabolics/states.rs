@@ -20,6 +20,8 @@ struct Entry {
     lo_m: f64,
     vmax: f64,
     fmax_n: f64,
+    /// Millard2012 `fiber_damping` after OpenSim's load-time adjustment.
+    damping: f64,
     /// Thelen pennation: `l_o sin φ_o` and `sin φ_max`.
     height_m: f64,
     sin_max: f64,
@@ -66,6 +68,14 @@ impl StateSampler {
                     }
                     _ => (0.0, 1.0),
                 };
+                let damping = match &params.law {
+                    sinew_model::MuscleLaw::Millard2012(m) => {
+                        let mut m = m.clone();
+                        m.apply_load_time_adjustments(params.ignore_tendon_compliance);
+                        m.fiber_damping
+                    }
+                    _ => 0.0,
+                };
                 muscles.push(Entry {
                     name: f.name.clone(),
                     path: paths.index_of(sinew_model::ForceId(i as u32)),
@@ -73,6 +83,7 @@ impl StateSampler {
                     lo_m: params.optimal_fiber_length_m,
                     vmax: params.max_contraction_velocity,
                     fmax_n: params.max_isometric_force_n,
+                    damping,
                     height_m,
                     sin_max,
                 });
@@ -143,7 +154,7 @@ impl StateSampler {
                             } else {
                                 let v_n = v / (m.lo_m * m.vmax);
                                 let fv = law.force_velocity().value(v_n);
-                                (v, m.fmax_n * (a * fal * fv), m.fmax_n * fpe)
+                                (v, m.fmax_n * (a * fal * fv), m.fmax_n * fpe + m.fmax_n * m.damping * v_n)
                             };
                             MuscleSample {
                                 activation: a,

@@ -14,7 +14,7 @@
 //! negative). The heat rate is at least 1 W/kg with `enforce_minimum_heat_rate_per_muscle`.
 //! Muscle mass: `provided_muscle_mass`, or `F_max / specific_tension · density · l_o`.
 
-use super::{bool_in, f64_in, Ctx, MetabolicsError, MuscleSample, ProbeSet};
+use super::{Ctx, MetabolicsError, MuscleSample, ProbeSet};
 use std::f64::consts::PI;
 
 /// An Umberger2010 probe's options (OpenSim property names) and muscle parameters.
@@ -84,37 +84,15 @@ impl Umberger2010 {
         };
         let set_tag = "Umberger2010MuscleMetabolicsProbe_MetabolicMuscleParameterSet";
         let param_tag = "Umberger2010MuscleMetabolicsProbe_MetabolicMuscleParameter";
-        let params = ctx
-            .node
-            .children()
-            .filter(|n| n.has_tag_name(set_tag))
-            .flat_map(|s| s.children().filter(|n| n.has_tag_name("objects")))
-            .flat_map(|o| o.children().filter(|n| n.has_tag_name(param_tag)));
+        let params = super::parameter_elements(ctx.node, set_tag, param_tag);
         for n in params {
-            let name = n.attribute("name").unwrap_or("").to_string();
-            let Some(muscle) = set.muscles.iter().position(|m| *m == name) else {
-                return Err(MetabolicsError::UnknownMuscle { file: ctx.file.into(), line: ctx.line(n), probe: ctx.probe.clone(), muscle: name });
-            };
-            let ratio = f64_in(ctx, n, "ratio_slow_twitch_fibers", 0.5)?;
-            if !(0.0..=1.0).contains(&ratio) {
-                return Err(ctx.bad(n, format!("muscle '{name}': ratio_slow_twitch_fibers {ratio} is not in [0, 1]")));
-            }
-            let mass = if bool_in(ctx, n, "use_provided_muscle_mass", false)? {
-                let m = f64_in(ctx, n, "provided_muscle_mass", f64::NAN)?;
-                if !(m > 0.0) {
-                    return Err(ctx.bad(n, format!("muscle '{name}': provided_muscle_mass must be a positive number (kg)")));
-                }
-                m
-            } else {
-                let sigma = f64_in(ctx, n, "specific_tension", 0.25e6)?;
-                let rho = f64_in(ctx, n, "density", 1059.7)?;
-                if !(sigma > 0.0) || !(rho > 0.0) {
-                    return Err(ctx.bad(n, format!("muscle '{name}': specific_tension and density must be positive")));
-                }
-                let c = &set.constants[muscle];
-                (c.max_isometric_force_n / sigma) * rho * c.optimal_fiber_length_m
-            };
-            p.muscles.push(UmbergerMuscle { name, muscle, ratio_slow_twitch_fibers: ratio, muscle_mass_kg: mass });
+            let c = super::read_muscle_parameter(ctx, n, set)?;
+            p.muscles.push(UmbergerMuscle {
+                name: c.name,
+                muscle: c.muscle,
+                ratio_slow_twitch_fibers: c.ratio_slow_twitch_fibers,
+                muscle_mass_kg: c.muscle_mass_kg,
+            });
         }
         Ok(p)
     }
