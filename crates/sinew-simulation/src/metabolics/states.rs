@@ -235,7 +235,7 @@ pub fn evaluate_states(
     let mut u_cols = Vec::with_capacity(nq);
     for c in &model.coordinates {
         let joint = &model.joints[c.joint.idx()].name;
-        q_cols.push(find_column(states, states_file, &format!("/jointset/{joint}/{}/value", c.name), &[c.name.clone()])?);
+        q_cols.push(find_column(states, states_file, &format!("/jointset/{joint}/{}/value", c.name), std::slice::from_ref(&c.name))?);
         u_cols.push(find_column(states, states_file, &format!("/jointset/{joint}/{}/speed", c.name), &[format!("{}_u", c.name)])?);
     }
     // Muscle columns (only muscles a probe uses need them).
