@@ -24,9 +24,16 @@ Case bhargava_none: the no-device case with two Bhargava2004MuscleMetabolicsProb
 the API (see add_bhargava_probes) after the model's Umberger probe; the model's <ProbeSet> as
 OpenSim prints it is written to bhargava_probeset.xml (the test splices it into the model text).
 
+Case smoothed_none: the no-device case with three Bhargava2004SmoothedMuscleMetabolics
+components added (SMOOTHED: tanh smoothing; huber smoothing with the force-dependent shortening
+constant and no negative work; no smoothing); their XML as OpenSim prints it is written to
+smoothed_components.xml. Columns: <name>_TOTAL (getTotalMetabolicRate) and <name>_<muscle>
+(getMuscleMetabolicRate), sinew's labels for the component's outputs.
+
 Writes crates/sinew-simulation/tests/data/metabolics/<case>_probes.sto (every STRIDE-th row,
 values at 12 significant digits; time, then the probe labels) and <case>_fiber_velocity.sto
-(each muscle's getFiberVelocity, m/s, same rows, for diagnosis), and summary.txt with each
+(each muscle's getFiberVelocity, m/s, same rows, for diagnosis; not for the Bhargava cases,
+whose states are case none's), and summary.txt with each
 case's mean TOTAL over all rows and over the written rows.
 Run with `pip install opensim==4.6`:  python3 scripts/make_metabolics_reference.py
 """
@@ -93,8 +100,53 @@ def add_bhargava_probes(model, model_path):
         model.addProbe(b)
 
 
-def run(case, model_file, results, rigid=False, bhargava=False):
+SMOOTHED = [
+    # name, use_smoothing, smoothing_type, force-dependent shortening, include negative work
+    ("smoothed_tanh", True, "tanh", False, True),
+    ("smoothed_huber", True, "huber", True, False),
+    ("sharp", False, "tanh", False, True),
+]
+
+
+def add_smoothed_components(model, model_path):
+    """Bhargava2004SmoothedMuscleMetabolics components (SMOOTHED) over the Umberger probe's
+    muscles and slow-twitch ratios."""
+    import xml.etree.ElementTree as ET
+    params = [(e.get("name"), float(e.find("ratio_slow_twitch_fibers").text))
+              for e in ET.parse(model_path).iter("Umberger2010MuscleMetabolicsProbe_MetabolicMuscleParameter")]
+    comps = []
+    for name, smooth, kind, force_dep, neg in SMOOTHED:
+        c = osim.Bhargava2004SmoothedMuscleMetabolics()
+        c.setName(name)
+        c.set_use_smoothing(smooth)
+        c.set_smoothing_type(kind)
+        c.set_use_force_dependent_shortening_prop_constant(force_dep)
+        c.set_include_negative_mechanical_work(neg)
+        for m, ratio in params:
+            c.addMuscle(m, model.getMuscles().get(m), ratio, 0.25e6)
+        model.addComponent(c)
+        comps.append(c)
+    return [(n, params) for n, *_ in SMOOTHED]
+
+
+def run(case, model_file, results, rigid=False, bhargava=False, smoothed=False):
     model = osim.Model(os.path.join(models, model_file))
+    smoothed_info = None
+    if smoothed:
+        smoothed_info = add_smoothed_components(model, os.path.join(models, model_file))
+        model.finalizeConnections()
+        tmp = os.path.join(out_dir, "tmp_smoothed.osim")
+        model.printToXML(tmp)
+        with open(tmp) as f:
+            text = f.read()
+        os.remove(tmp)
+        blocks = []
+        for name, *_ in SMOOTHED:
+            a = text.index('<Bhargava2004SmoothedMuscleMetabolics name="%s"' % name)
+            b = text.index("</Bhargava2004SmoothedMuscleMetabolics>", a) + len("</Bhargava2004SmoothedMuscleMetabolics>")
+            blocks.append(text[a:b])
+        with open(os.path.join(out_dir, "smoothed_components.xml"), "w") as f:
+            f.write("\n".join(blocks) + "\n")
     if bhargava:
         add_bhargava_probes(model, os.path.join(models, model_file))
         model.finalizeConnections()
@@ -135,9 +187,15 @@ def run(case, model_file, results, rigid=False, bhargava=False):
     labels = []
     for i in range(probes.getSize()):
         p = probes.get(i)
-        if p.isEnabled():
+        if p.isEnabled() and not smoothed:
             lab = downcast(p).getProbeOutputLabels()
             labels += [lab.get(j) for j in range(lab.getSize())]
+    comps = []
+    if smoothed:
+        for name, params in smoothed_info:
+            c = osim.Bhargava2004SmoothedMuscleMetabolics.safeDownCast(model.getComponent(name))
+            comps.append((c, [model.getMuscles().get(m).getAbsolutePathString() for m, _ in params]))
+            labels += [name + "_TOTAL"] + [name + "_" + m for m, _ in params]
     muscles = model.getMuscles()
     out_rows = []
     fv_rows = []
@@ -160,7 +218,10 @@ def run(case, model_file, results, rigid=False, bhargava=False):
         model.setControls(s, controls)
         model.realizeReport(s)
         values = []
-        for i in range(probes.getSize()):
+        for c, paths in comps:
+            values.append(c.getTotalMetabolicRate(s))
+            values += [c.getMuscleMetabolicRate(s, path) for path in paths]
+        for i in range(probes.getSize() if not smoothed else 0):
             p = probes.get(i)
             if p.isEnabled():
                 v = p.getProbeOutputs(s)
@@ -170,8 +231,9 @@ def run(case, model_file, results, rigid=False, bhargava=False):
             out_rows.append([srow[0]] + values)
             fv_rows.append([srow[0]] + [muscles.get(m).getFiberVelocity(s) for m in range(muscles.getSize())])
     write_sto(os.path.join(out_dir, case + "_probes.sto"), case + "_probes", ["time"] + labels, out_rows)
-    write_sto(os.path.join(out_dir, case + "_fiber_velocity.sto"), case + "_fiber_velocity",
-              ["time"] + [muscles.get(m).getName() for m in range(muscles.getSize())], fv_rows)
+    if not (bhargava or smoothed):  # the same states as case none: same fibre velocities
+        write_sto(os.path.join(out_dir, case + "_fiber_velocity.sto"), case + "_fiber_velocity",
+                  ["time"] + [muscles.get(m).getName() for m in range(muscles.getSize())], fv_rows)
     mean_all = sum(totals) / len(totals)
     mean_written = sum(r[1] for r in out_rows) / len(out_rows)
     return mean_all, mean_written, len(totals), len(out_rows)
@@ -188,10 +250,11 @@ def write_sto(path, name, labels, rows):
 def main():
     os.makedirs(out_dir, exist_ok=True)
     lines = ["case\tmean_total_W_all_rows\tmean_total_W_written_rows\trows\twritten_rows"]
-    cases = [(c, m, r, False, False) for c, m, r in CASES]
-    cases += [("rigid_none", CASES[0][1], CASES[0][2], True, False), ("bhargava_none", CASES[0][1], CASES[0][2], False, True)]
-    for case, model_file, results, rigid, bhargava in cases:
-        m_all, m_w, n, nw = run(case, model_file, results, rigid, bhargava)
+    cases = [(c, m, r, False, False, False) for c, m, r in CASES]
+    cases += [("rigid_none", CASES[0][1], CASES[0][2], True, False, False), ("bhargava_none", CASES[0][1], CASES[0][2], False, True, False)]
+    cases += [("smoothed_none", CASES[0][1], CASES[0][2], False, False, True)]
+    for case, model_file, results, rigid, bhargava, smoothed in cases:
+        m_all, m_w, n, nw = run(case, model_file, results, rigid, bhargava, smoothed)
         lines.append("%s\t%.12g\t%.12g\t%d\t%d" % (case, m_all, m_w, n, nw))
         print(lines[-1], flush=True)
     with open(os.path.join(out_dir, "summary.txt"), "w") as f:

@@ -205,3 +205,51 @@ fn bhargava_probes_match_opensim_46() {
     );
     assert!(worst <= TOL, "Bhargava probes beyond {TOL}: {at}");
 }
+
+/// Bhargava2004SmoothedMuscleMetabolics against OpenSim 4.6 (case `smoothed_none`: three
+/// components, tanh smoothing, huber smoothing with the force-dependent shortening constant and
+/// no negative work, and no smoothing; `tests/data/metabolics/smoothed_components.xml` as
+/// OpenSim printed them, spliced into the model's `<components>` here).
+#[test]
+fn bhargava_smoothed_matches_opensim_46() {
+    let models = opensim_models();
+    let model_path = models.join("Models/Gait10dof18musc/subject01_metabolics.osim");
+    let model = load_osim(&model_path).unwrap();
+    let text = std::fs::read_to_string(&model_path).unwrap();
+    let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/metabolics");
+    let comps = std::fs::read_to_string(data.join("smoothed_components.xml")).unwrap();
+    // Only the components: drop the model's Umberger probe.
+    let (a, b) = (text.find("<ProbeSet").unwrap(), text.find("</ProbeSet>").unwrap() + "</ProbeSet>".len());
+    let end = text.rfind("</Model>").unwrap();
+    let spliced = format!("{}{}<components>{}</components>{}", &text[..a], &text[b..end], comps, &text[end..]);
+    let probes = ProbeSet::from_osim(&spliced, "subject01_metabolics.osim + smoothed_components.xml", &model).unwrap();
+    assert_eq!(probes.probes.len(), 3);
+    let dir = models.join("Tutorials/Design_to_Reduce_Metabolic_Cost/CMC/ResultsCMC");
+    let states = Table::read(&dir.join("walk_subject_states.sto")).unwrap();
+    let controls = Table::read(&dir.join("walk_subject_controls.sto")).unwrap();
+    let got = evaluate_states(&model, &probes, &states, "walk_subject_states.sto", Some((&controls, "walk_subject_controls.sto"))).unwrap();
+    let reference = Table::read(&data.join("smoothed_none_probes.sto")).unwrap();
+    assert_eq!(reference.labels, got.labels);
+    let mut worst = 0.0f64;
+    let mut at = String::new();
+    for (r, &t) in reference.time.iter().enumerate() {
+        let row = 4 * r;
+        for (c, label) in got.labels.iter().enumerate() {
+            let want = reference.columns[c][r];
+            let rel = (got.rows[row][c] - want).abs() / want.abs().max(FLOOR_W);
+            if rel > worst {
+                worst = rel;
+                at = format!("{label} at t = {t} (sinew {}, OpenSim {want})", got.rows[row][c]);
+            }
+        }
+    }
+    let col = |l: &str| got.labels.iter().position(|x| x == l).unwrap();
+    let mean = |c: usize| got.rows.iter().map(|r| r[c]).sum::<f64>() / got.rows.len() as f64;
+    println!(
+        "smoothed_none: worst relative difference {worst:.3e} ({at}); mean TOTAL tanh {:.3} W, huber {:.3} W, sharp {:.3} W",
+        mean(col("smoothed_tanh_TOTAL")),
+        mean(col("smoothed_huber_TOTAL")),
+        mean(col("sharp_TOTAL"))
+    );
+    assert!(worst <= TOL, "smoothed Bhargava beyond {TOL}: {at}");
+}

@@ -12,6 +12,7 @@
 //! `report_total_metabolics_only`).
 
 pub mod bhargava;
+pub mod bhargava_smoothed;
 pub mod states;
 pub mod umberger;
 
@@ -20,6 +21,7 @@ use sinew_model::{ForceKind, Model};
 use thiserror::Error;
 
 pub use bhargava::Bhargava2004;
+pub use bhargava_smoothed::Bhargava2004Smoothed;
 pub use umberger::Umberger2010;
 
 /// Errors of reading or evaluating metabolic probes (file, probe, muscle, row named).
@@ -157,6 +159,8 @@ pub enum ProbeKind {
     Umberger2010(Umberger2010),
     /// `Bhargava2004MuscleMetabolicsProbe`.
     Bhargava2004(Bhargava2004),
+    /// `Bhargava2004SmoothedMuscleMetabolics` (a model component, reported after the probes).
+    Bhargava2004Smoothed(Bhargava2004Smoothed),
 }
 
 impl ProbeKind {
@@ -165,6 +169,7 @@ impl ProbeKind {
         match self {
             ProbeKind::Umberger2010(_) => "Umberger2010MuscleMetabolicsProbe",
             ProbeKind::Bhargava2004(_) => "Bhargava2004MuscleMetabolicsProbe",
+            ProbeKind::Bhargava2004Smoothed(_) => "Bhargava2004SmoothedMuscleMetabolics",
         }
     }
 }
@@ -201,13 +206,8 @@ impl ProbeSet {
         }
         let body_mass_kg = model.bodies.iter().map(|b| b.mass_kg).sum();
         let mut set = ProbeSet { probes: Vec::new(), muscles, constants, body_mass_kg };
-        let Some(ps) = doc.descendants().find(|n| n.has_tag_name("ProbeSet")) else {
-            return Ok(set);
-        };
-        let Some(objects) = ps.children().find(|n| n.has_tag_name("objects")) else {
-            return Ok(set);
-        };
-        for node in objects.children().filter(|n| n.is_element()) {
+        let objects = doc.descendants().find(|n| n.has_tag_name("ProbeSet")).and_then(|ps| ps.children().find(|n| n.has_tag_name("objects")));
+        for node in objects.iter().flat_map(|o| o.children().filter(|n| n.is_element())) {
             let ctx = Ctx { file, doc: &doc, node, probe: node.attribute("name").unwrap_or("").to_string() };
             if !ctx.bool_prop("enabled", true)? {
                 continue;
@@ -225,6 +225,12 @@ impl ProbeSet {
             };
             set.probes.push(Probe { name: ctx.probe.clone(), gain, kind });
         }
+        // Smoothed Bhargava components, wherever they are in the model.
+        for node in doc.descendants().filter(|n| n.has_tag_name("Bhargava2004SmoothedMuscleMetabolics")) {
+            let ctx = Ctx { file, doc: &doc, node, probe: node.attribute("name").unwrap_or("").to_string() };
+            let kind = ProbeKind::Bhargava2004Smoothed(Bhargava2004Smoothed::parse(&ctx, &set, model)?);
+            set.probes.push(Probe { name: ctx.probe.clone(), gain: 1.0, kind });
+        }
         Ok(set)
     }
 
@@ -236,6 +242,10 @@ impl ProbeSet {
             let (total_only, names): (bool, Vec<&str>) = match &p.kind {
                 ProbeKind::Umberger2010(u) => (u.report_total_metabolics_only, u.muscles.iter().map(|m| m.name.as_str()).collect()),
                 ProbeKind::Bhargava2004(b) => (b.report_total_metabolics_only, b.muscles.iter().map(|m| m.name.as_str()).collect()),
+                ProbeKind::Bhargava2004Smoothed(b) => {
+                    out.extend(b.muscles.iter().map(|m| format!("{}_{}", p.name, m.name)));
+                    continue;
+                }
             };
             if !total_only {
                 out.push(format!("{}_BASAL", p.name));
@@ -256,6 +266,7 @@ impl ProbeSet {
             match &p.kind {
                 ProbeKind::Umberger2010(u) => u.evaluate(self, samples, out),
                 ProbeKind::Bhargava2004(b) => b.evaluate(self, samples, out),
+                ProbeKind::Bhargava2004Smoothed(b) => b.evaluate(self, samples, out),
             }
             for v in &mut out[start..] {
                 *v *= p.gain;
@@ -270,6 +281,7 @@ impl ProbeSet {
             match &p.kind {
                 ProbeKind::Umberger2010(u) => u.muscles.iter().for_each(|m| used[m.muscle] = true),
                 ProbeKind::Bhargava2004(b) => b.muscles.iter().for_each(|m| used[m.muscle] = true),
+                ProbeKind::Bhargava2004Smoothed(b) => b.muscles.iter().for_each(|m| used[m.muscle] = true),
             }
         }
         used.iter().enumerate().filter(|(_, &u)| u).map(|(i, _)| i).collect()
@@ -508,6 +520,15 @@ impl ProbeSet {
                 let mut total = basal * p.gain;
                 for mm in &b.muscles {
                     let e = b.muscle_rate_w(mm, self.constants[mm.muscle].max_isometric_force_n, &samples[mm.muscle]) * p.gain;
+                    per_muscle_w[mm.muscle] += e;
+                    total += e;
+                }
+                total
+            }
+            ProbeKind::Bhargava2004Smoothed(b) => {
+                let mut total = b.basal_coefficient * self.body_mass_kg.powf(b.basal_exponent);
+                for mm in &b.muscles {
+                    let e = b.muscle_rate_w(mm, self.constants[mm.muscle].max_isometric_force_n, &samples[mm.muscle]);
                     per_muscle_w[mm.muscle] += e;
                     total += e;
                 }
