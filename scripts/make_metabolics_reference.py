@@ -247,6 +247,54 @@ def write_sto(path, name, labels, rows):
             f.write("\t".join(fmt(v) for v in row) + "\n")
 
 
+def run_forward_tug():
+    """Case forward_tug_millard: OpenSim's own forward simulation of Tug_of_War_Millard
+    (crates/sinew-simulation/tests/data/forward_sim/tug_of_war_millard_states.sto, written by
+    make_forward_sim_reference.py with constant excitations LeftMuscle 0.8, RightMuscle 0.2)
+    with an Umberger2010 probe `metabolics` added (4.6 defaults, per-muscle outputs,
+    ratio_slow_twitch_fibers 0.5 and 0.6); its ProbeSet as printed goes to tug_probeset.xml."""
+    model = osim.Model(os.path.join(repo, "testdata", "opensim-models", "Models", "Tug_of_War", "Tug_of_War_Millard.osim"))
+    p = osim.Umberger2010MuscleMetabolicsProbe(True, True, True, True)
+    p.setName("metabolics")
+    p.set_report_total_metabolics_only(False)
+    p.addMuscle("LeftMuscle", 0.5)
+    p.addMuscle("RightMuscle", 0.6)
+    model.addProbe(p)
+    model.finalizeConnections()
+    tmp = os.path.join(out_dir, "tmp_tug.osim")
+    model.printToXML(tmp)
+    with open(tmp) as f:
+        text = f.read()
+    os.remove(tmp)
+    a = text.index("<ProbeSet")
+    b = text.index("</ProbeSet>") + len("</ProbeSet>")
+    with open(os.path.join(out_dir, "tug_probeset.xml"), "w") as f:
+        f.write(text[a:b] + "\n")
+    s = model.initSystem()
+    labels, rows = read_sto(os.path.join(repo, "crates", "sinew-simulation", "tests", "data", "forward_sim", "tug_of_war_millard_states.sto"))
+    names = [labels[i] for i in range(1, len(labels))]
+    exc = {"LeftMuscle": 0.8, "RightMuscle": 0.2}
+    acts = model.getActuators()
+    probe = osim.Umberger2010MuscleMetabolicsProbe.safeDownCast(model.getProbeSet().get("metabolics"))
+    lab = probe.getProbeOutputLabels()
+    out_labels = ["time"] + [lab.get(j) for j in range(lab.getSize())]
+    out = []
+    for row in rows:
+        s.setTime(row[0])
+        for i, n in enumerate(names):
+            model.setStateVariableValue(s, n, row[i + 1])
+        model.realizeVelocity(s)
+        c = model.updControls(s)
+        for i in range(acts.getSize()):
+            c.set(i, exc[acts.get(i).getName()])
+        model.setControls(s, c)
+        model.realizeReport(s)
+        v = probe.getProbeOutputs(s)
+        out.append([row[0]] + [v.get(j) for j in range(v.size())])
+    write_sto(os.path.join(out_dir, "forward_tug_millard_probes.sto"), "forward_tug_millard_probes", out_labels, out)
+    return sum(r[1] for r in out) / len(out), len(out)
+
+
 def main():
     os.makedirs(out_dir, exist_ok=True)
     lines = ["case\tmean_total_W_all_rows\tmean_total_W_written_rows\trows\twritten_rows"]
@@ -257,6 +305,9 @@ def main():
         m_all, m_w, n, nw = run(case, model_file, results, rigid, bhargava, smoothed)
         lines.append("%s\t%.12g\t%.12g\t%d\t%d" % (case, m_all, m_w, n, nw))
         print(lines[-1], flush=True)
+    m, n = run_forward_tug()
+    lines.append("forward_tug_millard\t%.12g\t%.12g\t%d\t%d" % (m, m, n, n))
+    print(lines[-1])
     with open(os.path.join(out_dir, "summary.txt"), "w") as f:
         f.write("\n".join(lines) + "\n")
 
