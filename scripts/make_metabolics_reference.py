@@ -247,18 +247,22 @@ def write_sto(path, name, labels, rows):
             f.write("\t".join(fmt(v) for v in row) + "\n")
 
 
-def run_forward_tug():
+def run_forward_tug(case="forward_tug_millard", model_name="Tug_of_War_Millard.osim", states_name="tug_of_war_millard_states.sto",
+                    exc={"LeftMuscle": 0.8, "RightMuscle": 0.2}, probeset_file="tug_probeset.xml"):
     """Case forward_tug_millard: OpenSim's own forward simulation of Tug_of_War_Millard
     (crates/sinew-simulation/tests/data/forward_sim/tug_of_war_millard_states.sto, written by
     make_forward_sim_reference.py with constant excitations LeftMuscle 0.8, RightMuscle 0.2)
     with an Umberger2010 probe `metabolics` added (4.6 defaults, per-muscle outputs,
-    ratio_slow_twitch_fibers 0.5 and 0.6); its ProbeSet as printed goes to tug_probeset.xml."""
-    model = osim.Model(os.path.join(repo, "testdata", "opensim-models", "Models", "Tug_of_War", "Tug_of_War_Millard.osim"))
+    ratio_slow_twitch_fibers 0.5 and 0.6); its ProbeSet as printed goes to tug_probeset.xml.
+    Case forward_tug_thelen: the same on Tug_of_War.osim (two Thelen2003Muscles) and its forward
+    run tug_of_war_states.sto (muscle1 0.8, muscle2 0.2), ProbeSet in tug_thelen_probeset.xml."""
+    model = osim.Model(os.path.join(repo, "testdata", "opensim-models", "Models", "Tug_of_War", model_name))
     p = osim.Umberger2010MuscleMetabolicsProbe(True, True, True, True)
     p.setName("metabolics")
     p.set_report_total_metabolics_only(False)
-    p.addMuscle("LeftMuscle", 0.5)
-    p.addMuscle("RightMuscle", 0.6)
+    names_m = list(exc)
+    p.addMuscle(names_m[0], 0.5)
+    p.addMuscle(names_m[1], 0.6)
     model.addProbe(p)
     model.finalizeConnections()
     tmp = os.path.join(out_dir, "tmp_tug.osim")
@@ -268,12 +272,11 @@ def run_forward_tug():
     os.remove(tmp)
     a = text.index("<ProbeSet")
     b = text.index("</ProbeSet>") + len("</ProbeSet>")
-    with open(os.path.join(out_dir, "tug_probeset.xml"), "w") as f:
+    with open(os.path.join(out_dir, probeset_file), "w") as f:
         f.write(text[a:b] + "\n")
     s = model.initSystem()
-    labels, rows = read_sto(os.path.join(repo, "crates", "sinew-simulation", "tests", "data", "forward_sim", "tug_of_war_millard_states.sto"))
+    labels, rows = read_sto(os.path.join(repo, "crates", "sinew-simulation", "tests", "data", "forward_sim", states_name))
     names = [labels[i] for i in range(1, len(labels))]
-    exc = {"LeftMuscle": 0.8, "RightMuscle": 0.2}
     acts = model.getActuators()
     probe = osim.Umberger2010MuscleMetabolicsProbe.safeDownCast(model.getProbeSet().get("metabolics"))
     lab = probe.getProbeOutputLabels()
@@ -291,7 +294,7 @@ def run_forward_tug():
         model.realizeReport(s)
         v = probe.getProbeOutputs(s)
         out.append([row[0]] + [v.get(j) for j in range(v.size())])
-    write_sto(os.path.join(out_dir, "forward_tug_millard_probes.sto"), "forward_tug_millard_probes", out_labels, out)
+    write_sto(os.path.join(out_dir, case + "_probes.sto"), case + "_probes", out_labels, out)
     return sum(r[1] for r in out) / len(out), len(out)
 
 
@@ -307,6 +310,9 @@ def main():
         print(lines[-1], flush=True)
     m, n = run_forward_tug()
     lines.append("forward_tug_millard\t%.12g\t%.12g\t%d\t%d" % (m, m, n, n))
+    print(lines[-1])
+    m, n = run_forward_tug("forward_tug_thelen", "Tug_of_War.osim", "tug_of_war_states.sto", {"muscle1": 0.8, "muscle2": 0.2}, "tug_thelen_probeset.xml")
+    lines.append("forward_tug_thelen\t%.12g\t%.12g\t%d\t%d" % (m, m, n, n))
     print(lines[-1])
     with open(os.path.join(out_dir, "summary.txt"), "w") as f:
         f.write("\n".join(lines) + "\n")

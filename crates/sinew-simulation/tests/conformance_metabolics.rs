@@ -253,3 +253,48 @@ fn bhargava_smoothed_matches_opensim_46() {
     );
     assert!(worst <= TOL, "smoothed Bhargava beyond {TOL}: {at}");
 }
+
+/// Umberger2010 on OpenSim 4.6's own forward simulations (states by OpenSim path, constant
+/// excitations 0.8 / 0.2): Tug_of_War_Millard (damped compliant Millard2012) and Tug_of_War
+/// (Thelen2003), probes from `tug_probeset.xml` / `tug_thelen_probeset.xml`.
+#[test]
+fn umberger_on_forward_simulation_states_matches_opensim_46() {
+    let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data");
+    for (case, model_file, states_file, probes_file, exc) in [
+        ("forward_tug_millard", "Tug_of_War_Millard.osim", "tug_of_war_millard_states.sto", "tug_probeset.xml", [("LeftMuscle", 0.8), ("RightMuscle", 0.2)]),
+        ("forward_tug_thelen", "Tug_of_War.osim", "tug_of_war_states.sto", "tug_thelen_probeset.xml", [("muscle1", 0.8), ("muscle2", 0.2)]),
+    ] {
+        let model_path = opensim_models().join("Models/Tug_of_War").join(model_file);
+        let model = load_osim(&model_path).unwrap();
+        let text = std::fs::read_to_string(&model_path).unwrap();
+        let ps = std::fs::read_to_string(data.join("metabolics").join(probes_file)).unwrap();
+        let (a, b) = (text.find("<ProbeSet").unwrap(), text.find("</ProbeSet>").unwrap() + "</ProbeSet>".len());
+        let probes = ProbeSet::from_osim(&format!("{}{}{}", &text[..a], ps.trim(), &text[b..]), model_file, &model).unwrap();
+        let states = Table::read(&data.join("forward_sim").join(states_file)).unwrap();
+        let controls = Table {
+            name: "controls".into(),
+            header: vec![],
+            in_degrees: false,
+            labels: exc.iter().map(|(n, _)| n.to_string()).collect(),
+            time: vec![0.0, 1.0],
+            columns: exc.iter().map(|(_, v)| vec![*v, *v]).collect(),
+        };
+        let got = evaluate_states(&model, &probes, &states, states_file, Some((&controls, "constant"))).unwrap();
+        let reference = Table::read(&data.join("metabolics").join(format!("{case}_probes.sto"))).unwrap();
+        assert_eq!(reference.labels, got.labels);
+        let mut worst = 0.0f64;
+        let mut at = String::new();
+        for r in 0..reference.time.len() {
+            for c in 0..got.labels.len() {
+                let want = reference.columns[c][r];
+                let rel = (got.rows[r][c] - want).abs() / want.abs().max(FLOOR_W);
+                if rel > worst {
+                    worst = rel;
+                    at = format!("{} at t = {} (sinew {}, OpenSim {want})", got.labels[c], reference.time[r], got.rows[r][c]);
+                }
+            }
+        }
+        println!("{case}: worst relative difference {worst:.3e} ({at})");
+        assert!(worst <= TOL, "{case}: beyond {TOL}: {at}");
+    }
+}
