@@ -9,6 +9,7 @@
 
 pub mod controls;
 pub mod error;
+pub mod hybrid;
 pub mod integrator;
 pub mod muscle;
 pub mod run;

@@ -1,0 +1,87 @@
+//! Torque controllers on exoskeleton actuators (seed 003's two kinds plus PD). Each drives a
+//! generalized torque on one exoskeleton coordinate (N m or N), e.g. the exo's hinge.
+//!
+//! - `InterferenceReduction`: `tau = -gain * F_axis` with `F_axis` the strap's force on the
+//!   exoskeleton along one axis of the human segment's frame (N): a torque that moves the
+//!   exoskeleton the way the strap pulls it, driving the strap force toward zero.
+//! - `Assistance`: `tau = fraction * tau_human` with `tau_human` the muscles' generalized
+//!   force on a human coordinate at the previous evaluation (recruitment mode; zero in forward
+//!   mode).
+//! - `Pd`: `tau = kp (q_ref - q) - kd u` on a coordinate.
+
+use super::strap::StrapState;
+use sinew_kinematics::{KinematicsData, Tree};
+
+/// Inputs of a control law at one evaluation.
+pub struct ControllerInputs<'a> {
+    /// Coordinates (model order).
+    pub q: &'a [f64],
+    /// Speeds.
+    pub u: &'a [f64],
+    /// The straps at this evaluation.
+    pub straps: &'a [StrapState],
+    /// Muscles' generalized force per coordinate at the previous evaluation, N m or N.
+    pub human_tau_nm: &'a [f64],
+}
+
+/// A control law.
+#[derive(Clone, Debug, PartialEq)]
+pub enum ControlLaw {
+    /// `-gain * strap force on the exo along axis`.
+    InterferenceReduction {
+        /// Strap index.
+        strap: usize,
+        /// Axis (0 x, 1 y, 2 z of the human segment's frame).
+        axis: usize,
+        /// N m per N.
+        gain_m: f64,
+    },
+    /// `fraction * human torque on coordinate`.
+    Assistance {
+        /// Human coordinate.
+        coord: usize,
+        /// Fraction (0.3 = 30 %).
+        fraction: f64,
+    },
+    /// `kp (q_ref - q) - kd u` on coordinate `coord`.
+    Pd {
+        /// Coordinate measured.
+        coord: usize,
+        /// Reference, rad or m.
+        reference: f64,
+        /// N m / rad.
+        kp: f64,
+        /// N m s / rad.
+        kd: f64,
+    },
+}
+
+/// A controller: a law and the exoskeleton coordinate it drives.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Controller {
+    /// Name (output column).
+    pub name: String,
+    /// Coordinate receiving the torque.
+    pub actuated_coord: usize,
+    /// Law.
+    pub law: ControlLaw,
+    /// Torque limit, N m (|tau| clipped).
+    pub max_torque_nm: f64,
+}
+
+impl Controller {
+    /// The torque at one evaluation, N m.
+    pub fn torque_nm(&self, x: &ControllerInputs) -> f64 {
+        let t = match self.law {
+            ControlLaw::InterferenceReduction { strap, axis, gain_m } => -gain_m * x.straps.get(strap).map_or(0.0, |s| s.force_on_exo_n[axis]),
+            ControlLaw::Assistance { coord, fraction } => fraction * x.human_tau_nm.get(coord).copied().unwrap_or(0.0),
+            ControlLaw::Pd { coord, reference, kp, kd } => kp * (reference - x.q[coord]) - kd * x.u[coord],
+        };
+        t.clamp(-self.max_torque_nm, self.max_torque_nm)
+    }
+
+    /// Adds the torque to the generalized forces.
+    pub fn apply(&self, _tree: &Tree, _kin: &KinematicsData, torque_nm: f64, tau: &mut [f64]) {
+        tau[self.actuated_coord] += torque_nm;
+    }
+}
