@@ -1,0 +1,119 @@
+//! A passive exoskeleton segment (2 kg, free joint) tied to a prescribed thigh by three stiff
+//! straps (1e6 N/m per axis) moves with the thigh within 1 mm, and its straps carry its weight
+//! and inertia as a rigid weld would: the straps' net force equals `m (a_com - g)` of the welded
+//! segment, and the hip torque recruited for the thigh equals static optimization's on the
+//! welded model, both within 1 % of the weld's (after the straps' first 50 ms of settling). Models and motion:
+//! `tests/data/hybrid/`, written by `scripts/make_hybrid_exo_model.py`.
+
+use sinew_analyses::motion::{map_table_with, MissingCoordinate};
+use sinew_analyses::preprocess::PreparedMotion;
+use sinew_analyses::so::{run_static_optimization, SoSettings};
+use sinew_model::io::osim::load_osim;
+use sinew_model::math::spatial::Vec3;
+use sinew_simulation::hybrid::ode::OdeMethod;
+use sinew_simulation::hybrid::strap::Strap;
+use sinew_simulation::hybrid::{run_hybrid, Device, HybridSpec, Recruitment};
+use sinew_simulation::Simulator;
+use std::path::{Path, PathBuf};
+
+fn data() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/hybrid")
+}
+
+fn prepared(model: &sinew_model::Model) -> PreparedMotion {
+    let p = data().join("hip_swing.mot");
+    let t = sinew_model::io::table::Table::read(&p).unwrap();
+    let m = map_table_with(model, &t, &p, true).unwrap();
+    PreparedMotion::new(model, &m, None, MissingCoordinate::Zero, &p).unwrap()
+}
+
+/// Frames before this are the straps' initial settling, s.
+const SETTLE_S: f64 = 0.05;
+
+#[test]
+fn passive_exo_on_stiff_straps_moves_with_the_thigh_and_carries_its_weight_like_a_weld() {
+    let model = load_osim(&data().join("thigh_exo_free.osim")).unwrap();
+    let motion = prepared(&model);
+    let sim = Simulator::new(model).unwrap();
+    let (thigh, exo) = (sim.tree.node_of(sim.model.body_id("thigh").unwrap()), sim.tree.node_of(sim.model.body_id("exo").unwrap()));
+    let points = [Vec3::new(0.0, -0.1, 0.05), Vec3::new(0.0, -0.35, 0.05), Vec3::new(0.06, -0.25, 0.05)];
+    let straps = points
+        .iter()
+        .enumerate()
+        .map(|(i, p)| Strap {
+            name: format!("strap{i}"),
+            node_a: thigh,
+            point_in_a_m: *p,
+            node_b: exo,
+            point_in_b_m: *p,
+            stiffness_n_per_m: [1e6; 3],
+            damping_n_s_per_m: [2e3; 3],
+            rest_m: Vec3::zeros(),
+        })
+        .collect();
+    let device = Device { straps, controllers: vec![] };
+    let free: Vec<usize> = ["exo_rx", "exo_ry", "exo_rz", "exo_tx", "exo_ty", "exo_tz"].iter().map(|n| sim.model.coord_id(n).unwrap().idx()).collect();
+    let spec = HybridSpec {
+        free,
+        so: SoSettings::default(),
+        recruitment: Recruitment::OpenSimEffort,
+        method: OdeMethod::Merson { accuracy: 1e-8, max_step_s: None },
+        t_initial_s: 0.0,
+        t_final_s: 1.0,
+        report_interval_s: None,
+    };
+    let res = run_hybrid(&sim, Some(&motion), &spec, &device, &sim.zero_controls(), None).unwrap();
+    // The rigid reference: the same segment welded to the thigh, static optimization.
+    let weld = load_osim(&data().join("thigh_exo_weld.osim")).unwrap();
+    let wmotion = prepared(&weld);
+    let wsim = Simulator::new(weld).unwrap();
+    let states = wmotion.states(&wsim.model);
+    let so = run_static_optimization(&wsim.model, &wsim.tree, &wsim.paths, &states, &SoSettings::default()).unwrap();
+    assert_eq!(so.time, res.time_s);
+    let exo_body = &sim.model.bodies[sim.model.body_id("exo").unwrap().idx()];
+    let (m, c) = (exo_body.mass_kg, exo_body.mass_center_m);
+    let g = 9.80665;
+    let hip = sim.model.coord_id("hip_flexion").unwrap().idx();
+    let (mut disp, mut dforce, mut dtau, mut peak_tau) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
+    for (k, &t) in res.time_s.iter().enumerate() {
+        // The exoskeleton starts on unloaded straps: skip their settling (period 5 ms, damping ratio 0.7).
+        if t < SETTLE_S {
+            continue;
+        }
+        for s in &res.straps[k] {
+            disp = disp.max(s.displacement_m.iter().map(|v| v * v).sum::<f64>().sqrt());
+        }
+        // Net strap force on the exo, ground frame (thigh rotation about z by q).
+        let (q, qd, qdd) = (motion.coords[hip].eval(t, 0), motion.coords[hip].eval(t, 1), motion.coords[hip].eval(t, 2));
+        let (s, co) = q.sin_cos();
+        let mut f = [0.0; 2];
+        for st in &res.straps[k] {
+            let [fx, fy, _] = st.force_on_exo_n;
+            f[0] += co * fx - s * fy;
+            f[1] += s * fx + co * fy;
+        }
+        let d1 = [-c.x * s - c.y * co, c.x * co - c.y * s];
+        let d2 = [-(c.x * co - c.y * s), -(c.x * s + c.y * co)];
+        let a = [qdd * d1[0] + qd * qd * d2[0], qdd * d1[1] + qd * qd * d2[1]];
+        let want = [m * a[0], m * (a[1] + g)];
+        dforce = dforce.max(((f[0] - want[0]).powi(2) + (f[1] - want[1]).powi(2)).sqrt());
+        let tau = res.activation[k][0] * 100.0;
+        let wtau = so.activation[k][0] * 100.0;
+        dtau = dtau.max((tau - wtau).abs());
+        peak_tau = peak_tau.max(wtau.abs());
+    }
+    println!(
+        "exo on 3 straps (1e6 N/m), {} frames, {} steps: max strap displacement {:.3e} m; net strap force vs weld m(a-g): max {:.3e} N = {:.2e} of the weight; hip torque vs welded SO: max {:.3e} N m = {:.2e} of peak {:.2} N m",
+        res.time_s.len(),
+        res.steps,
+        disp,
+        dforce,
+        dforce / (m * g),
+        dtau,
+        dtau / peak_tau,
+        peak_tau
+    );
+    assert!(disp < 1e-3, "{disp}");
+    assert!(dforce / (m * g) < 0.01, "{dforce}");
+    assert!(dtau / peak_tau < 0.01, "{dtau}");
+}
