@@ -3,6 +3,7 @@
 //!   on the same motion, prepared the same way) to 1e-9 per activation;
 //! - every coordinate free with zero controls equals `sinew forward` (`run::simulate`, and the
 //!   Runge-Kutta-Merson stepped to the same report times) to 1e-9 per state.
+//!
 //! Inputs: opensim-models' arm26 and the IK motion of `opensim_reference()/arm26` (no generated reference:
 //! both sides are sinew's own, already checked against OpenSim 4.6 by their conformance tests).
 
