@@ -21,6 +21,7 @@
 //! [`controller::Controller`]s.
 
 pub mod controller;
+pub mod exo;
 pub mod ode;
 pub mod strap;
 

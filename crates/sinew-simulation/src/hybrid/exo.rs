@@ -1,0 +1,150 @@
+//! The exoskeleton file (TOML) of `sinew hybrid --exo`: straps and controllers between the
+//! model's bodies and coordinates (the exoskeleton's segments and joints are bodies and joints
+//! of the `.osim` model). Example:
+//!
+//! ```toml
+//! [[strap]]
+//! name = "thigh_strap"
+//! human_body = "femur_r"          # strap frame
+//! human_point_m = [0.0, -0.2, 0.06]
+//! exo_body = "exo_thigh"
+//! exo_point_m = [0.0, -0.2, 0.06]
+//! stiffness_n_per_m = [1e4, 5e4, 1e4]   # along the human body's x, y, z (seed 003 Table 1)
+//! damping_n_s_per_m = [100, 100, 100]
+//!
+//! [[controller]]
+//! name = "hip_assist"
+//! actuated_coordinate = "exo_hip"
+//! max_torque_nm = 50
+//! law = { kind = "assistance", coordinate = "hip_flexion_r", fraction = 0.3 }
+//! # or { kind = "interference", strap = "thigh_strap", axis = 0, gain_m = 0.05 }
+//! # or { kind = "pd", coordinate = "exo_hip", reference = 0.0, kp = 50, kd = 2 }
+//! ```
+
+use super::controller::{ControlLaw, Controller};
+use super::strap::Strap;
+use super::Device;
+use sinew_kinematics::Tree;
+use sinew_model::math::spatial::Vec3;
+use sinew_model::Model;
+use std::path::Path;
+
+/// A bad exoskeleton file: the file and what is wrong (element named).
+#[derive(Debug, thiserror::Error)]
+#[error("{file}: {message}")]
+pub struct ExoError {
+    /// File.
+    pub file: String,
+    /// What is wrong.
+    pub message: String,
+}
+
+#[derive(serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ExoFile {
+    #[serde(default)]
+    strap: Vec<StrapSpec>,
+    #[serde(default)]
+    controller: Vec<ControllerSpec>,
+}
+
+#[derive(serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+struct StrapSpec {
+    name: String,
+    human_body: String,
+    human_point_m: [f64; 3],
+    exo_body: String,
+    exo_point_m: [f64; 3],
+    stiffness_n_per_m: [f64; 3],
+    damping_n_s_per_m: [f64; 3],
+    #[serde(default)]
+    rest_m: Option<[f64; 3]>,
+}
+
+#[derive(serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ControllerSpec {
+    name: String,
+    actuated_coordinate: String,
+    #[serde(default = "inf")]
+    max_torque_nm: f64,
+    law: LawSpec,
+}
+
+fn inf() -> f64 {
+    f64::INFINITY
+}
+
+#[derive(serde::Deserialize)]
+#[serde(deny_unknown_fields, tag = "kind", rename_all = "lowercase")]
+enum LawSpec {
+    Interference { strap: String, axis: usize, gain_m: f64 },
+    Assistance { coordinate: String, fraction: f64 },
+    Pd { coordinate: String, reference: f64, kp: f64, kd: f64 },
+}
+
+/// Reads an exoskeleton file against the model.
+pub fn read_exo(path: &Path, model: &Model, tree: &Tree) -> Result<Device, ExoError> {
+    let err = |message: String| ExoError { file: path.display().to_string(), message };
+    let text = std::fs::read_to_string(path).map_err(|e| err(e.to_string()))?;
+    let spec: ExoFile = toml::from_str(&text).map_err(|e| err(e.to_string()))?;
+    let body = |what: &str, name: &str| model.body_id(name).map(|b| tree.node_of(b)).ok_or_else(|| err(format!("{what}: no body '{name}' in the model")));
+    let coord = |what: &str, name: &str| model.coord_id(name).map(|c| c.idx()).ok_or_else(|| err(format!("{what}: no coordinate '{name}' in the model")));
+    let finite = |what: &str, v: &[f64]| {
+        if v.iter().all(|x| x.is_finite()) {
+            Ok(())
+        } else {
+            Err(err(format!("{what}: values must be finite")))
+        }
+    };
+    let mut straps = Vec::new();
+    for s in &spec.strap {
+        let what = format!("strap '{}'", s.name);
+        finite(&what, &s.human_point_m)?;
+        finite(&what, &s.exo_point_m)?;
+        finite(&what, &s.stiffness_n_per_m)?;
+        finite(&what, &s.damping_n_s_per_m)?;
+        if s.stiffness_n_per_m.iter().chain(&s.damping_n_s_per_m).any(|v| *v < 0.0) {
+            return Err(err(format!("{what}: stiffness and damping must be >= 0")));
+        }
+        let v = |a: [f64; 3]| Vec3::new(a[0], a[1], a[2]);
+        straps.push(Strap {
+            name: s.name.clone(),
+            node_a: body(&what, &s.human_body)?,
+            point_in_a_m: v(s.human_point_m),
+            node_b: body(&what, &s.exo_body)?,
+            point_in_b_m: v(s.exo_point_m),
+            stiffness_n_per_m: s.stiffness_n_per_m,
+            damping_n_s_per_m: s.damping_n_s_per_m,
+            rest_m: v(s.rest_m.unwrap_or([0.0; 3])),
+        });
+    }
+    let mut controllers = Vec::new();
+    for c in &spec.controller {
+        let what = format!("controller '{}'", c.name);
+        let law = match &c.law {
+            LawSpec::Interference { strap, axis, gain_m } => {
+                let Some(k) = spec.strap.iter().position(|s| &s.name == strap) else { return Err(err(format!("{what}: no strap '{strap}'"))) };
+                if *axis > 2 {
+                    return Err(err(format!("{what}: axis must be 0, 1 or 2, not {axis}")));
+                }
+                finite(&what, &[*gain_m])?;
+                ControlLaw::InterferenceReduction { strap: k, axis: *axis, gain_m: *gain_m }
+            }
+            LawSpec::Assistance { coordinate, fraction } => {
+                finite(&what, &[*fraction])?;
+                ControlLaw::Assistance { coord: coord(&what, coordinate)?, fraction: *fraction }
+            }
+            LawSpec::Pd { coordinate, reference, kp, kd } => {
+                finite(&what, &[*reference, *kp, *kd])?;
+                ControlLaw::Pd { coord: coord(&what, coordinate)?, reference: *reference, kp: *kp, kd: *kd }
+            }
+        };
+        if c.max_torque_nm.is_nan() || c.max_torque_nm < 0.0 {
+            return Err(err(format!("{what}: max_torque_nm must be >= 0")));
+        }
+        controllers.push(Controller { name: c.name.clone(), actuated_coord: coord(&what, &c.actuated_coordinate)?, law, max_torque_nm: c.max_torque_nm });
+    }
+    Ok(Device { straps, controllers })
+}
