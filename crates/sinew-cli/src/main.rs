@@ -32,6 +32,8 @@ enum Command {
     JointReaction(cmd::joint_reaction::Args),
     /// Forward simulation as OpenSim's ForwardTool (muscle states, contact, controls; writes <name>_states.sto).
     Forward(cmd::forward::Args),
+    /// Hybrid inverse/forward dynamics (seed 003): prescribed coordinates recruited from muscles, free ones and exoskeleton straps integrated.
+    Hybrid(cmd::hybrid::Args),
     /// Run an OpenSim InverseDynamicsTool or AnalyzeTool setup file (StaticOptimization, JointReaction, MuscleAnalysis).
     RunTool(cmd::run_tool::Args),
     /// Scale a generic model to a subject and place its markers (OpenSim ScaleTool setup).
@@ -61,6 +63,7 @@ fn main() -> ExitCode {
         Command::JointReaction(a) => cmd::joint_reaction::run(a),
         Command::RunTool(a) => cmd::run_tool::run(a),
         Command::Forward(a) => cmd::forward::run(a),
+        Command::Hybrid(a) => cmd::hybrid::run(a),
         Command::Bench(a) => cmd::bench::run(a),
         Command::Scale(a) => cmd::scale::run(a),
         Command::ImuPlacer(a) => cmd::imu::run_placer(a),

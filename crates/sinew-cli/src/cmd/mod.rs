@@ -3,6 +3,7 @@
 pub mod bench;
 pub mod common;
 pub mod forward;
+pub mod hybrid;
 pub mod imu;
 pub mod inspect;
 pub mod inverse_dynamics;

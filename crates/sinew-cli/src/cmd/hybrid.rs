@@ -1,0 +1,149 @@
+//! `sinew hybrid`: hybrid inverse/forward dynamics (seed 003). Prescribed coordinates follow
+//! the motion (splined as static optimization does) and are recruited from the muscles per
+//! evaluation; `--free` coordinates (and the exoskeleton's) are integrated under the muscle,
+//! strap, controller, contact and gravity forces.
+
+use super::common::{out_dir, write_rows, ModelMotion};
+use anyhow::{bail, Context, Result};
+use sinew_analyses::motion::MissingCoordinate;
+use sinew_analyses::preprocess::PreparedMotion;
+use sinew_analyses::so::{FrameStatus, SoSettings};
+use sinew_simulation::hybrid::exo::read_exo;
+use sinew_simulation::hybrid::ode::OdeMethod;
+use sinew_simulation::hybrid::{run_hybrid, Device, HybridSpec, Recruitment};
+use sinew_simulation::Simulator;
+use std::path::PathBuf;
+
+/// Arguments.
+#[derive(clap::Args)]
+pub struct Args {
+    #[command(flatten)]
+    io: ModelMotion,
+    /// Free (integrated) coordinates, by name (repeat or comma-separate); the others follow the motion.
+    #[arg(long, value_delimiter = ',')]
+    free: Vec<String>,
+    /// Exoskeleton file (TOML: straps and controllers; see sinew_simulation::hybrid::exo).
+    #[arg(long)]
+    exo: Option<PathBuf>,
+    /// Start time, s (default: the motion's first row).
+    #[arg(long)]
+    t_initial: Option<f64>,
+    /// End time, s.
+    #[arg(long)]
+    t_final: f64,
+    /// Runge-Kutta-Merson accuracy.
+    #[arg(long, default_value_t = 1e-6)]
+    accuracy: f64,
+    /// Fixed RK4 step instead, s.
+    #[arg(long)]
+    fixed_step: Option<f64>,
+    /// Effort exponent p.
+    #[arg(long, default_value_t = 2.0)]
+    exponent: f64,
+    /// Seed 003's objective sum (f/fmax)^p + w C^T C with this residual weight w (1/(N m)^2).
+    #[arg(long)]
+    residual_weight: Option<f64>,
+    /// `auto`: a reserve actuator on every prescribed coordinate (optimal force --reserve-optimal-force).
+    #[arg(long, default_value = "none")]
+    reserves: String,
+    /// Optimal force of reserves.
+    #[arg(long, default_value_t = 1.0)]
+    reserve_optimal_force: f64,
+    /// OpenSim ExternalLoads XML (ground reactions).
+    #[arg(long)]
+    external_loads: Option<PathBuf>,
+    /// ForceSet files of actuators appended to the model.
+    #[arg(long)]
+    actuators: Vec<PathBuf>,
+    /// Output folder.
+    #[arg(long)]
+    out: PathBuf,
+    /// Decimals written.
+    #[arg(long, default_value_t = 10)]
+    precision: usize,
+}
+
+/// Runs the hybrid simulation and writes its time series.
+pub fn run(a: Args) -> Result<()> {
+    let (model, mapped) = a.io.load_with_actuators(&a.actuators)?;
+    let external = a.io.external_loads(&a.external_loads, &model)?.map(std::sync::Arc::new);
+    let prepared = PreparedMotion::new(&model, &mapped, None, MissingCoordinate::Zero, &a.io.motion)?;
+    let mut free = Vec::new();
+    for n in &a.free {
+        let Some(c) = model.coord_id(n) else { bail!("--free: no coordinate '{n}' in {}", a.io.model.display()) };
+        free.push(c.idx());
+    }
+    let sim = Simulator::new(model).with_context(|| a.io.model.display().to_string())?;
+    let device = match &a.exo {
+        Some(p) => read_exo(p, &sim.model, &sim.tree)?,
+        None => Device::default(),
+    };
+    let reserve = match a.reserves.as_str() {
+        "auto" => Some(a.reserve_optimal_force),
+        "none" => None,
+        other => bail!("--reserves must be auto or none, not '{other}'"),
+    };
+    if a.exponent.is_nan() || a.exponent < 1.0 {
+        bail!("--exponent must be >= 1, is {}", a.exponent);
+    }
+    let recruitment = match a.residual_weight {
+        Some(w) if w > 0.0 && w.is_finite() => Recruitment::ForceRatioWithResidual { weight: w },
+        Some(w) => bail!("--residual-weight must be positive and finite, is {w}"),
+        None => Recruitment::OpenSimEffort,
+    };
+    let method = match a.fixed_step {
+        Some(h) => OdeMethod::FixedRk4 { step_s: h },
+        None => OdeMethod::Merson { accuracy: a.accuracy, max_step_s: None },
+    };
+    let t0 = a.t_initial.unwrap_or(prepared.time.first().copied().unwrap_or(0.0));
+    let spec = HybridSpec {
+        free,
+        so: SoSettings { exponent: a.exponent, reserve_optimal_force: reserve, external_loads: external, ..Default::default() },
+        recruitment,
+        method,
+        t_initial_s: t0,
+        t_final_s: a.t_final,
+        report_interval_s: None,
+    };
+    let clock = std::time::Instant::now();
+    let res = run_hybrid(&sim, Some(&prepared), &spec, &device, &sim.zero_controls(), None)?;
+    let dt = clock.elapsed().as_secs_f64();
+    out_dir(&a.out)?;
+    let name = &sim.model.name;
+    let mut labels = Vec::new();
+    for c in &sim.model.coordinates {
+        labels.push(format!("{}/value", c.name));
+    }
+    for c in &sim.model.coordinates {
+        labels.push(format!("{}/speed", c.name));
+    }
+    let states: Vec<Vec<f64>> = res.q.iter().zip(&res.u).map(|(q, u)| q.iter().chain(u).copied().collect()).collect();
+    let files = [
+        (format!("{name}_hybrid_states.sto"), labels, states),
+        (format!("{name}_hybrid_activation.sto"), res.actuator_names.clone(), res.activation.clone()),
+        (
+            format!("{name}_hybrid_straps.sto"),
+            res.strap_names.iter().flat_map(|s| ["fx", "fy", "fz", "dx", "dy", "dz"].map(|k| format!("{s}_{k}"))).collect(),
+            res.straps.iter().map(|row| row.iter().flat_map(|s| s.force_on_exo_n.iter().chain(&s.displacement_m).copied().collect::<Vec<_>>()).collect()).collect(),
+        ),
+        (format!("{name}_hybrid_controller_torques.sto"), res.controller_names.clone(), res.controller_torque_nm.clone()),
+    ];
+    for (f, labels, rows) in &files {
+        let p = a.out.join(f);
+        write_rows(&p, "Hybrid", labels, &res.time_s, rows, a.precision)?;
+        println!("wrote {}", p.display());
+    }
+    let failed = res.status.iter().filter(|s| **s != FrameStatus::Solved).count();
+    println!(
+        "{} report times, {} actuators, {} straps, {} controllers: {} steps, {} evaluations, {} frames not solved, {:.3} s",
+        res.time_s.len(),
+        res.actuator_names.len(),
+        res.strap_names.len(),
+        res.controller_names.len(),
+        res.steps,
+        res.evaluations,
+        failed,
+        dt
+    );
+    Ok(())
+}
