@@ -49,7 +49,11 @@ fn all_prescribed_equals_static_optimization() {
             }
         }
         assert!(h.status.iter().all(|s| *s == FrameStatus::Solved));
-        println!("arm26 {range:?}: {} frames x {} actuators, hybrid (all prescribed) vs static optimization: max |da| = {worst:.2e}", h.time_s.len(), h.actuator_names.len());
+        println!(
+            "arm26 {range:?}: {} frames x {} actuators, hybrid (all prescribed) vs static optimization: max |da| = {worst:.2e}",
+            h.time_s.len(),
+            h.actuator_names.len()
+        );
         assert!(worst <= 1e-9, "{worst}");
     }
 }
@@ -64,7 +68,13 @@ fn all_free_zero_controls_equals_forward() {
     let free: Vec<usize> = (0..sim.nq()).collect();
     let (t0, t1) = (0.0, 0.5);
     // sinew forward's run: one step_to to the final time.
-    let fwd = simulate(&sim, &controls, &y0, &ForwardSpec { t_initial_s: t0, t_final_s: t1, integrator: IntegratorOptions { accuracy: 1e-9, ..Default::default() }, equilibrate: false }).unwrap();
+    let fwd = simulate(
+        &sim,
+        &controls,
+        &y0,
+        &ForwardSpec { t_initial_s: t0, t_final_s: t1, integrator: IntegratorOptions { accuracy: 1e-9, ..Default::default() }, equilibrate: false },
+    )
+    .unwrap();
     let s = spec(free.clone(), t0, t1, OdeMethod::Merson { accuracy: 1e-9, max_step_s: None }, Some(t1 - t0));
     let h = run_hybrid(&sim, Some(&prepared), &s, &Device::default(), &controls, Some(&y0)).unwrap();
     let last = fwd.states.last().unwrap();

@@ -10,9 +10,10 @@ use sinew_analyses::preprocess::PreparedMotion;
 use sinew_analyses::so::{run_static_optimization, SoSettings};
 use sinew_model::io::osim::load_osim;
 use sinew_model::math::spatial::Vec3;
+use sinew_simulation::hybrid::controller::{ControlLaw, Controller};
 use sinew_simulation::hybrid::ode::OdeMethod;
 use sinew_simulation::hybrid::strap::Strap;
-use sinew_simulation::hybrid::{run_hybrid, Device, HybridSpec, Recruitment};
+use sinew_simulation::hybrid::{run_hybrid, Device, HybridResult, HybridSpec, Recruitment};
 use sinew_simulation::Simulator;
 use std::path::{Path, PathBuf};
 
@@ -30,8 +31,8 @@ fn prepared(model: &sinew_model::Model) -> PreparedMotion {
 /// Frames before this are the straps' initial settling, s.
 const SETTLE_S: f64 = 0.05;
 
-#[test]
-fn passive_exo_on_stiff_straps_moves_with_the_thigh_and_carries_its_weight_like_a_weld() {
+/// The free-exoskeleton model on its three straps with `controllers`: (simulator, motion, result).
+fn run_exo(controllers: &dyn Fn(&Simulator) -> Vec<Controller>) -> (Simulator, PreparedMotion, HybridResult) {
     let model = load_osim(&data().join("thigh_exo_free.osim")).unwrap();
     let motion = prepared(&model);
     let sim = Simulator::new(model).unwrap();
@@ -51,7 +52,7 @@ fn passive_exo_on_stiff_straps_moves_with_the_thigh_and_carries_its_weight_like_
             rest_m: Vec3::zeros(),
         })
         .collect();
-    let device = Device { straps, controllers: vec![] };
+    let device = Device { straps, controllers: controllers(&sim) };
     let free: Vec<usize> = ["exo_rx", "exo_ry", "exo_rz", "exo_tx", "exo_ty", "exo_tz"].iter().map(|n| sim.model.coord_id(n).unwrap().idx()).collect();
     let spec = HybridSpec {
         free,
@@ -63,6 +64,12 @@ fn passive_exo_on_stiff_straps_moves_with_the_thigh_and_carries_its_weight_like_
         report_interval_s: None,
     };
     let res = run_hybrid(&sim, Some(&motion), &spec, &device, &sim.zero_controls(), None).unwrap();
+    (sim, motion, res)
+}
+
+#[test]
+fn passive_exo_on_stiff_straps_moves_with_the_thigh_and_carries_its_weight_like_a_weld() {
+    let (sim, motion, res) = run_exo(&|_| vec![]);
     // The rigid reference: the same segment welded to the thigh, static optimization.
     let weld = load_osim(&data().join("thigh_exo_weld.osim")).unwrap();
     let wmotion = prepared(&weld);
@@ -116,4 +123,62 @@ fn passive_exo_on_stiff_straps_moves_with_the_thigh_and_carries_its_weight_like_
     assert!(disp < 1e-3, "{disp}");
     assert!(dforce / (m * g) < 0.01, "{dforce}");
     assert!(dtau / peak_tau < 0.01, "{dtau}");
+}
+
+fn rms(v: impl Iterator<Item = f64>) -> f64 {
+    let (s, n) = v.fold((0.0, 0usize), |(s, n), x| (s + x * x, n + 1));
+    (s / n.max(1) as f64).sqrt()
+}
+
+/// Interference reduction on the exo's rotation about the hip (lever of the lower strap's
+/// x axis 0.35 m) takes over part of the moment the lower strap transmitted: its fore-aft
+/// force RMS drops to at most 3/4 of the passive exoskeleton's (about 1/2 expected).
+#[test]
+fn interference_controller_reduces_the_fore_aft_strap_force() {
+    let (_, _, passive) = run_exo(&|_| vec![]);
+    let (_, _, ctl) = run_exo(&|sim| {
+        vec![Controller {
+            name: "interference".into(),
+            actuated_coord: sim.model.coord_id("exo_rz").unwrap().idx(),
+            law: ControlLaw::InterferenceReduction { strap: 1, axis: 0, gain_m: 0.35 },
+            max_torque_nm: 50.0,
+        }]
+    });
+    let fx = |r: &HybridResult| rms(r.time_s.iter().zip(&r.straps).filter(|(t, _)| **t >= SETTLE_S).map(|(_, s)| s[1].force_on_exo_n[0]));
+    let torque = rms(ctl.controller_torque_nm.iter().map(|v| v[0]));
+    println!(
+        "lower strap fore-aft force RMS: passive {:.3} N, interference controller {:.3} N (controller torque RMS {:.3} N m)",
+        fx(&passive),
+        fx(&ctl),
+        torque
+    );
+    assert!(fx(&ctl) < 0.75 * fx(&passive));
+    assert!(torque > 0.0);
+}
+
+/// Assistance of 30 % of the hip torque, applied to the exo about the hip axis, reaches the
+/// thigh through the straps: the recruited hip torque becomes the passive case's / 1.3
+/// (tau_h + 0.3 tau_h = the same total), within 1 % of its peak.
+#[test]
+fn assistance_controller_takes_over_its_fraction_of_the_hip_torque() {
+    let (_, _, passive) = run_exo(&|_| vec![]);
+    let (_, _, ctl) = run_exo(&|sim| {
+        vec![Controller {
+            name: "assist".into(),
+            actuated_coord: sim.model.coord_id("exo_rz").unwrap().idx(),
+            law: ControlLaw::Assistance { coord: sim.model.coord_id("hip_flexion").unwrap().idx(), fraction: 0.3 },
+            max_torque_nm: f64::INFINITY,
+        }]
+    });
+    let (mut worst, mut peak) = (0.0f64, 0.0f64);
+    for k in 0..passive.time_s.len() {
+        if passive.time_s[k] < SETTLE_S {
+            continue;
+        }
+        let (p, a) = (passive.activation[k][0] * 100.0, ctl.activation[k][0] * 100.0);
+        worst = worst.max((a - p / 1.3).abs());
+        peak = peak.max(p.abs());
+    }
+    println!("hip torque with 30 % assistance vs passive / 1.3: max difference {worst:.3e} N m of peak {peak:.2} N m");
+    assert!(worst < 0.01 * peak, "{worst}");
 }

@@ -124,7 +124,10 @@ pub fn run(a: Args) -> Result<()> {
         (
             format!("{name}_hybrid_straps.sto"),
             res.strap_names.iter().flat_map(|s| ["fx", "fy", "fz", "dx", "dy", "dz"].map(|k| format!("{s}_{k}"))).collect(),
-            res.straps.iter().map(|row| row.iter().flat_map(|s| s.force_on_exo_n.iter().chain(&s.displacement_m).copied().collect::<Vec<_>>()).collect()).collect(),
+            res.straps
+                .iter()
+                .map(|row| row.iter().flat_map(|s| s.force_on_exo_n.iter().chain(&s.displacement_m).copied().collect::<Vec<_>>()).collect())
+                .collect(),
         ),
         (format!("{name}_hybrid_controller_torques.sto"), res.controller_names.clone(), res.controller_torque_nm.clone()),
     ];

@@ -1,12 +1,13 @@
 //! Torque controllers on exoskeleton actuators (seed 003's two kinds plus PD). Each drives a
 //! generalized torque on one exoskeleton coordinate (N m or N), e.g. the exo's hinge.
 //!
-//! - `InterferenceReduction`: `tau = -gain * F_axis` with `F_axis` the strap's force on the
-//!   exoskeleton along one axis of the human segment's frame (N): a torque that moves the
-//!   exoskeleton the way the strap pulls it, driving the strap force toward zero.
+//! - `InterferenceReduction`: `tau = gain * F_axis` with `F_axis` the strap's force on the
+//!   exoskeleton along one axis of the human segment's frame (N) and `gain` the lever arm (m)
+//!   of that axis about the actuated coordinate: the actuator supplies the moment the strap
+//!   was supplying, driving the strap force toward zero (by `lever / (lever + gain)`).
 //! - `Assistance`: `tau = fraction * tau_human` with `tau_human` the muscles' generalized
-//!   force on a human coordinate at the previous evaluation (recruitment mode; zero in forward
-//!   mode).
+//!   force on a human coordinate (the recruited muscles and coordinate actuators) at the
+//!   previous evaluation (recruitment mode; zero in forward mode).
 //! - `Pd`: `tau = kp (q_ref - q) - kd u` on a coordinate.
 
 use super::strap::StrapState;
@@ -27,7 +28,7 @@ pub struct ControllerInputs<'a> {
 /// A control law.
 #[derive(Clone, Debug, PartialEq)]
 pub enum ControlLaw {
-    /// `-gain * strap force on the exo along axis`.
+    /// `gain * strap force on the exo along axis`.
     InterferenceReduction {
         /// Strap index.
         strap: usize,
@@ -73,7 +74,7 @@ impl Controller {
     /// The torque at one evaluation, N m.
     pub fn torque_nm(&self, x: &ControllerInputs) -> f64 {
         let t = match self.law {
-            ControlLaw::InterferenceReduction { strap, axis, gain_m } => -gain_m * x.straps.get(strap).map_or(0.0, |s| s.force_on_exo_n[axis]),
+            ControlLaw::InterferenceReduction { strap, axis, gain_m } => gain_m * x.straps.get(strap).map_or(0.0, |s| s.force_on_exo_n[axis]),
             ControlLaw::Assistance { coord, fraction } => fraction * x.human_tau_nm.get(coord).copied().unwrap_or(0.0),
             ControlLaw::Pd { coord, reference, kp, kd } => kp * (reference - x.q[coord]) - kd * x.u[coord],
         };

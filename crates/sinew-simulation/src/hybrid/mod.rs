@@ -373,7 +373,15 @@ impl<'a> Recruiter<'a> {
                 }
             }
         }
-        sinew_dynamics::force::apply_state_forces(model, t_s, tree, &self.kin, q, u, &mut sinew_dynamics::force::GeneralizedForces { tree, kin: &self.kin, tau: gen });
+        sinew_dynamics::force::apply_state_forces(
+            model,
+            t_s,
+            tree,
+            &self.kin,
+            q,
+            u,
+            &mut sinew_dynamics::force::GeneralizedForces { tree, kin: &self.kin, tau: gen },
+        );
         if let Some(el) = &self.settings.external_loads {
             self.loads.clear();
             el.apply(t_s, tree, &self.kin, &mut self.loads);
@@ -402,7 +410,11 @@ impl<'a> Recruiter<'a> {
             let per = match &a.kind {
                 ActuatorKind::Muscle { path, law, max_isometric_force_n } => {
                     let d = &self.pdata[*path];
-                    let fpa = if self.settings.use_muscle_physiology { law.active_force_per_activation(d.length_m, d.lengthening_speed_mps) } else { *max_isometric_force_n };
+                    let fpa = if self.settings.use_muscle_physiology {
+                        law.active_force_per_activation(d.length_m, d.lengthening_speed_mps)
+                    } else {
+                        *max_isometric_force_n
+                    };
                     self.fpa[j] = fpa;
                     let per = if force_ratio { *max_isometric_force_n } else { fpa };
                     if force_ratio {
@@ -481,11 +493,15 @@ impl<'a> Recruiter<'a> {
         }
         self.human_tau.iter_mut().for_each(|v| *v = 0.0);
         for (j, a) in self.acts.iter().enumerate() {
-            if let ActuatorKind::Muscle { path, .. } = a.kind {
-                let f = self.x[j] * self.per_var[j];
-                for (h, g) in self.human_tau.iter_mut().zip(&self.pdata[path].unit_generalized_force) {
-                    *h += f * g;
+            let f = self.x[j] * self.per_var[j];
+            match a.kind {
+                ActuatorKind::Muscle { path, .. } | ActuatorKind::Path { path, .. } => {
+                    for (h, g) in self.human_tau.iter_mut().zip(&self.pdata[path].unit_generalized_force) {
+                        *h += f * g;
+                    }
                 }
+                ActuatorKind::Coordinate { coord, .. } if !a.name.starts_with("reserve_") => self.human_tau[coord] += f,
+                _ => {}
             }
         }
         let nf = self.free.len();
@@ -616,7 +632,10 @@ pub fn run_hybrid(
             return Err(HybridError::FreeCoordinate { name: format!("#{c}"), message: "no such coordinate".into() });
         }
         if !unconstrained.contains(&c) {
-            return Err(HybridError::FreeCoordinate { name: model.coordinates[c].name.clone(), message: "is locked, prescribed or coupled in the model".into() });
+            return Err(HybridError::FreeCoordinate {
+                name: model.coordinates[c].name.clone(),
+                message: "is locked, prescribed or coupled in the model".into(),
+            });
         }
     }
     let mut res = HybridResult {
