@@ -12,18 +12,18 @@ use sinew_analyses::preprocess::PreparedMotion;
 use sinew_analyses::so::{run_static_optimization, FrameStatus, SoSettings};
 use sinew_model::io::osim::load_osim;
 use sinew_simulation::hybrid::ode::OdeMethod;
-use sinew_simulation::hybrid::{run_hybrid, Device, HybridSpec, Recruitment};
+use sinew_simulation::hybrid::{run_hybrid, Device, HybridModel, HybridSpec, Recruitment};
 use sinew_simulation::run::{simulate, ForwardSpec};
-use sinew_simulation::{IntegratorOptions, RungeKuttaMerson, Simulator};
+use sinew_simulation::{IntegratorOptions, RungeKuttaMerson};
 
-fn arm26() -> (Simulator, PreparedMotion) {
+fn arm26() -> (HybridModel, PreparedMotion) {
     let dir = sinew_model::reference::opensim_reference().join("arm26");
     let model = load_osim(&sinew_model::reference::opensim_models().join("Models/Arm26/arm26.osim")).unwrap();
     let mpath = dir.join("arm26_InverseKinematics.mot");
     let table = sinew_model::io::table::Table::read(&mpath).unwrap();
     let mapped = map_table_with(&model, &table, &mpath, true).unwrap();
     let prepared = PreparedMotion::new(&model, &mapped, None, MissingCoordinate::Zero, &mpath).unwrap();
-    (Simulator::new(model).unwrap(), prepared)
+    (HybridModel::new(model), prepared)
 }
 
 fn spec(free: Vec<usize>, t0: f64, t1: f64, method: OdeMethod, report: Option<f64>) -> HybridSpec {
@@ -32,14 +32,15 @@ fn spec(free: Vec<usize>, t0: f64, t1: f64, method: OdeMethod, report: Option<f6
 
 #[test]
 fn all_prescribed_equals_static_optimization() {
-    let (sim, prepared) = arm26();
+    let (hm, prepared) = arm26();
+    let sim = hm.simulator.as_ref().unwrap();
     let model = &sim.model;
     let states = prepared.states(model);
     for range in [(0.25, 0.75), (0.0, 1.0)] {
         let settings = SoSettings { time_range: Some(range), ..Default::default() };
         let so = run_static_optimization(model, &sim.tree, &sim.paths, &states, &settings).unwrap();
         let s = spec(vec![], range.0, range.1, OdeMethod::Merson { accuracy: 1e-6, max_step_s: None }, None);
-        let h = run_hybrid(&sim, Some(&prepared), &s, &Device::default(), &sim.zero_controls(), None).unwrap();
+        let h = run_hybrid(&hm, Some(&prepared), &s, &Device::default(), &sim.zero_controls(), None).unwrap();
         assert_eq!(h.time_s, so.time, "frame times");
         assert_eq!(h.actuator_names, so.names);
         let mut worst = 0.0f64;
@@ -60,7 +61,8 @@ fn all_prescribed_equals_static_optimization() {
 
 #[test]
 fn all_free_zero_controls_equals_forward() {
-    let (sim, prepared) = arm26();
+    let (hm, prepared) = arm26();
+    let sim = hm.simulator.as_ref().unwrap();
     let controls = sim.zero_controls();
     let mut data = sim.data();
     let mut y0 = sim.default_state();
@@ -76,7 +78,7 @@ fn all_free_zero_controls_equals_forward() {
     )
     .unwrap();
     let s = spec(free.clone(), t0, t1, OdeMethod::Merson { accuracy: 1e-9, max_step_s: None }, Some(t1 - t0));
-    let h = run_hybrid(&sim, Some(&prepared), &s, &Device::default(), &controls, Some(&y0)).unwrap();
+    let h = run_hybrid(&hm, Some(&prepared), &s, &Device::default(), &controls, Some(&y0)).unwrap();
     let last = fwd.states.last().unwrap();
     let nq = sim.nq();
     let yh: Vec<f64> = h.q.last().unwrap().iter().chain(h.u.last().unwrap()).copied().collect();
@@ -85,17 +87,53 @@ fn all_free_zero_controls_equals_forward() {
     assert!(worst <= 1e-9, "{worst}");
     // Report times every 10 ms: the simulator's integrator stepped to the same times.
     let s = spec(free, t0, t1, OdeMethod::Merson { accuracy: 1e-9, max_step_s: None }, Some(0.01));
-    let h = run_hybrid(&sim, Some(&prepared), &s, &Device::default(), &controls, Some(&y0)).unwrap();
-    let mut integ = RungeKuttaMerson::new(&sim, IntegratorOptions { accuracy: 1e-9, ..Default::default() }).unwrap();
+    let h = run_hybrid(&hm, Some(&prepared), &s, &Device::default(), &controls, Some(&y0)).unwrap();
+    let mut integ = RungeKuttaMerson::new(sim, IntegratorOptions { accuracy: 1e-9, ..Default::default() }).unwrap();
     let (mut t, mut y) = (t0, y0.clone());
     let mut worst = 0.0f64;
     for (k, &tr) in h.time_s.iter().enumerate() {
-        integ.step_to(&sim, &mut data, &controls, &mut t, &mut y, tr, |_| {}).unwrap();
+        integ.step_to(sim, &mut data, &controls, &mut t, &mut y, tr, |_| {}).unwrap();
         for i in 0..nq {
             worst = worst.max((h.q[k][i] - y[i]).abs()).max((h.u[k][i] - y[nq + i]).abs());
         }
     }
     println!("arm26 free, {} report times: max |dy| = {worst:.2e}", h.time_s.len());
     assert_eq!(h.time_s.len(), 51);
+    assert!(worst <= 1e-9, "{worst}");
+}
+
+/// The gait10dof18musc SO setup of `sinew-analyses/tests/data/gait_so/g10_setup.xml` (GRF,
+/// residual and reserve actuators from its force-set file, 6 Hz filter, its time range and
+/// step interval): every coordinate prescribed equals static optimization to 1e-9.
+#[test]
+fn all_prescribed_equals_static_optimization_on_gait_with_grf() {
+    use sinew_analyses::analyze_tool::{analyze_external_loads, analyze_model, so_settings};
+    use sinew_analyses::setup::{AnalysisSetup, AnalyzeInput, ToolSetup};
+    assert!(sinew_model::reference::opensim_models().is_dir(), "testdata/opensim-models is missing");
+    let p = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../sinew-analyses/tests/data/gait_so/g10_setup.xml");
+    let ToolSetup::Analyze(s) = ToolSetup::read(&p).unwrap() else { panic!("not an AnalyzeTool setup") };
+    let model = analyze_model(&s, &Default::default()).unwrap();
+    let external = analyze_external_loads(&s, &model).unwrap().map(std::sync::Arc::new);
+    let an = s.analyses.iter().find(|a| matches!(a, AnalysisSetup::StaticOptimization { .. })).unwrap();
+    let settings = so_settings(&s, an, external).unwrap();
+    let AnalyzeInput::Coordinates { path, lowpass_hz } = &s.input else { panic!("g10 reads a coordinates file") };
+    let table = sinew_model::io::table::Table::read(path).unwrap();
+    let mapped = map_table_with(&model, &table, path, true).unwrap();
+    let prepared = PreparedMotion::new(&model, &mapped, *lowpass_hz, MissingCoordinate::Zero, path).unwrap();
+    let states = prepared.states(&model);
+    let hm = HybridModel::new(model);
+    let so = run_static_optimization(&hm.model, &hm.tree, &hm.paths, &states, &settings).unwrap();
+    let (t0, t1) = settings.time_range.unwrap();
+    let hs = HybridSpec { so: settings.clone(), ..spec(vec![], t0, t1, OdeMethod::Merson { accuracy: 1e-6, max_step_s: None }, None) };
+    let h = run_hybrid(&hm, Some(&prepared), &hs, &Device::default(), &sinew_simulation::Controls::zero(0), None).unwrap();
+    assert_eq!(h.time_s, so.time);
+    assert_eq!(h.actuator_names, so.names);
+    let worst = h.activation.iter().zip(&so.activation).flat_map(|(a, b)| a.iter().zip(b).map(|(x, y)| (x - y).abs())).fold(0.0, f64::max);
+    assert_eq!(h.status, so.status);
+    println!(
+        "g10 (GRF, reserves): {} frames x {} actuators, hybrid (all prescribed) vs static optimization: max |da| = {worst:.2e}",
+        h.time_s.len(),
+        h.actuator_names.len()
+    );
     assert!(worst <= 1e-9, "{worst}");
 }

@@ -13,8 +13,7 @@ use sinew_model::math::spatial::Vec3;
 use sinew_simulation::hybrid::controller::{ControlLaw, Controller};
 use sinew_simulation::hybrid::ode::OdeMethod;
 use sinew_simulation::hybrid::strap::Strap;
-use sinew_simulation::hybrid::{run_hybrid, Device, HybridResult, HybridSpec, Recruitment};
-use sinew_simulation::Simulator;
+use sinew_simulation::hybrid::{run_hybrid, Device, HybridModel, HybridResult, HybridSpec, Recruitment};
 use std::path::{Path, PathBuf};
 
 fn data() -> PathBuf {
@@ -32,10 +31,10 @@ fn prepared(model: &sinew_model::Model) -> PreparedMotion {
 const SETTLE_S: f64 = 0.05;
 
 /// The free-exoskeleton model on its three straps with `controllers`: (simulator, motion, result).
-fn run_exo(controllers: &dyn Fn(&Simulator) -> Vec<Controller>) -> (Simulator, PreparedMotion, HybridResult) {
+fn run_exo(controllers: &dyn Fn(&HybridModel) -> Vec<Controller>) -> (HybridModel, PreparedMotion, HybridResult) {
     let model = load_osim(&data().join("thigh_exo_free.osim")).unwrap();
     let motion = prepared(&model);
-    let sim = Simulator::new(model).unwrap();
+    let sim = HybridModel::new(model);
     let (thigh, exo) = (sim.tree.node_of(sim.model.body_id("thigh").unwrap()), sim.tree.node_of(sim.model.body_id("exo").unwrap()));
     let points = [Vec3::new(0.0, -0.1, 0.05), Vec3::new(0.0, -0.35, 0.05), Vec3::new(0.06, -0.25, 0.05)];
     let straps = points
@@ -63,7 +62,7 @@ fn run_exo(controllers: &dyn Fn(&Simulator) -> Vec<Controller>) -> (Simulator, P
         t_final_s: 1.0,
         report_interval_s: None,
     };
-    let res = run_hybrid(&sim, Some(&motion), &spec, &device, &sim.zero_controls(), None).unwrap();
+    let res = run_hybrid(&sim, Some(&motion), &spec, &device, &sinew_simulation::Controls::zero(0), None).unwrap();
     (sim, motion, res)
 }
 
@@ -73,7 +72,7 @@ fn passive_exo_on_stiff_straps_moves_with_the_thigh_and_carries_its_weight_like_
     // The rigid reference: the same segment welded to the thigh, static optimization.
     let weld = load_osim(&data().join("thigh_exo_weld.osim")).unwrap();
     let wmotion = prepared(&weld);
-    let wsim = Simulator::new(weld).unwrap();
+    let wsim = HybridModel::new(weld);
     let states = wmotion.states(&wsim.model);
     let so = run_static_optimization(&wsim.model, &wsim.tree, &wsim.paths, &states, &SoSettings::default()).unwrap();
     assert_eq!(so.time, res.time_s);

@@ -10,8 +10,7 @@ use sinew_analyses::preprocess::PreparedMotion;
 use sinew_analyses::so::{FrameStatus, SoSettings};
 use sinew_simulation::hybrid::exo::read_exo;
 use sinew_simulation::hybrid::ode::OdeMethod;
-use sinew_simulation::hybrid::{run_hybrid, Device, HybridSpec, Recruitment};
-use sinew_simulation::Simulator;
+use sinew_simulation::hybrid::{run_hybrid, Device, HybridModel, HybridSpec, Recruitment};
 use std::path::PathBuf;
 
 /// Arguments.
@@ -73,7 +72,7 @@ pub fn run(a: Args) -> Result<()> {
         let Some(c) = model.coord_id(n) else { bail!("--free: no coordinate '{n}' in {}", a.io.model.display()) };
         free.push(c.idx());
     }
-    let sim = Simulator::new(model).with_context(|| a.io.model.display().to_string())?;
+    let sim = HybridModel::new(model);
     let device = match &a.exo {
         Some(p) => read_exo(p, &sim.model, &sim.tree)?,
         None => Device::default(),
@@ -106,7 +105,8 @@ pub fn run(a: Args) -> Result<()> {
         report_interval_s: None,
     };
     let clock = std::time::Instant::now();
-    let res = run_hybrid(&sim, Some(&prepared), &spec, &device, &sim.zero_controls(), None)?;
+    let res =
+        run_hybrid(&sim, Some(&prepared), &spec, &device, &sinew_simulation::Controls::zero(0), None).with_context(|| a.io.model.display().to_string())?;
     let dt = clock.elapsed().as_secs_f64();
     out_dir(&a.out)?;
     let name = &sim.model.name;

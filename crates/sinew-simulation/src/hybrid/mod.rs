@@ -185,7 +185,7 @@ fn qdot_of(blocks: &[usize], q: &[f64], u: &[f64], qdot: &mut [f64]) {
 
 /// Recruitment-mode system: prescribed coordinates from the motion, free ones integrated.
 pub struct Recruiter<'a> {
-    sim: &'a Simulator,
+    hm: &'a HybridModel,
     motion: &'a PreparedMotion,
     /// Target spline (derivative = SO's target acceleration) per coordinate, None if constant.
     targets: Vec<Option<DataSpline>>,
@@ -227,15 +227,15 @@ pub struct Recruiter<'a> {
 impl<'a> Recruiter<'a> {
     /// Compiles the recruitment problem for `free` coordinates.
     pub fn new(
-        sim: &'a Simulator,
+        hm: &'a HybridModel,
         motion: &'a PreparedMotion,
         settings: &'a SoSettings,
         device: &'a Device,
         free: &[usize],
         recruitment: Recruitment,
     ) -> Result<Self, HybridError> {
-        let (model, tree) = (&sim.model, &sim.tree);
-        let acts = actuators(model, &sim.paths, settings)?;
+        let (model, tree) = (&hm.model, &hm.tree);
+        let acts = actuators(model, &hm.paths, settings)?;
         let nu = tree.nu;
         let mut is_free = vec![false; nu];
         for &c in free {
@@ -266,7 +266,7 @@ impl<'a> Recruiter<'a> {
         upper.extend(std::iter::repeat_n(f64::INFINITY, extra));
         let blocks = rotation_blocks(tree);
         Ok(Recruiter {
-            sim,
+            hm,
             motion,
             targets,
             settings,
@@ -279,7 +279,7 @@ impl<'a> Recruiter<'a> {
             kin: KinematicsData::new(tree),
             dd: DynamicsData::new(tree),
             sys: ConstrainedSystem::new(model, tree),
-            pdata: sim.paths.paths.iter().map(|p| PathData::new(p, nu)).collect(),
+            pdata: hm.paths.paths.iter().map(|p| PathData::new(p, nu)).collect(),
             loads: AppliedLoads::new(tree),
             q: vec![0.0; nu],
             u: vec![0.0; nu],
@@ -329,7 +329,7 @@ impl<'a> Recruiter<'a> {
             self.q[c] = y[k];
             self.u[c] = y[nf + k];
         }
-        assemble_couplers(&self.sim.model, &mut self.q, &mut self.u);
+        assemble_couplers(&self.hm.model, &mut self.q, &mut self.u);
     }
 
     /// Activations of the last evaluation (one per recruited actuator).
@@ -351,7 +351,7 @@ impl<'a> Recruiter<'a> {
     /// Evaluates at (t, y): recruitment, then the free accelerations into `ydot`.
     pub fn evaluate(&mut self, t_s: f64, y: &[f64], ydot: &mut [f64]) -> Result<(), String> {
         self.assemble(t_s, y);
-        let (model, tree, paths) = (&self.sim.model, &self.sim.tree, &self.sim.paths);
+        let (model, tree, paths) = (&self.hm.model, &self.hm.tree, &self.hm.paths);
         let nu = tree.nu;
         let (q, u) = (&self.q, &self.u);
         self.kin.update_positions(tree, q);
@@ -608,11 +608,34 @@ impl OdeSystem for ForwardWithDevice<'_> {
     }
 }
 
+/// A model compiled for hybrid runs: tree and paths (recruitment) and, if the model can be
+/// simulated forward, its [`Simulator`] (forward mode).
+pub struct HybridModel {
+    /// The model.
+    pub model: sinew_model::Model,
+    /// Its tree.
+    pub tree: sinew_kinematics::Tree,
+    /// Its paths.
+    pub paths: sinew_kinematics::path::PathSet,
+    /// The forward simulator, or why the model cannot be simulated forward.
+    pub simulator: Result<Simulator, String>,
+}
+
+impl HybridModel {
+    /// Compiles a model (a model the forward simulator refuses still runs in recruitment mode).
+    pub fn new(model: sinew_model::Model) -> Self {
+        let tree = sinew_kinematics::Tree::new(&model);
+        let paths = sinew_kinematics::path::PathSet::new(&model, &tree);
+        let simulator = Simulator::new(model.clone()).map_err(|e| e.to_string());
+        HybridModel { model, tree, paths, simulator }
+    }
+}
+
 /// Runs a hybrid simulation over the motion's rows within `[t_initial, t_final]`.
 /// `controls` drive the model's actuators in forward mode (every coordinate free);
 /// `y0` is the forward-mode initial state (None: the simulator's default state, equilibrated).
 pub fn run_hybrid(
-    sim: &Simulator,
+    hm: &HybridModel,
     motion: Option<&PreparedMotion>,
     spec: &HybridSpec,
     device: &Device,
@@ -622,7 +645,7 @@ pub fn run_hybrid(
     if !(spec.t_initial_s.is_finite() && spec.t_final_s.is_finite() && spec.t_final_s >= spec.t_initial_s) {
         return Err(HybridError::Settings(format!("times {} .. {} s must be finite and increasing", spec.t_initial_s, spec.t_final_s)));
     }
-    let model = &sim.model;
+    let model = &hm.model;
     let mut free = spec.free.clone();
     free.sort_unstable();
     free.dedup();
@@ -651,12 +674,16 @@ pub fn run_hybrid(
             let n = ((spec.t_final_s - spec.t_initial_s) / dt + 1e-9).floor() as usize;
             (0..=n).map(|k| spec.t_initial_s + k as f64 * dt).collect()
         }
-        (None, Some(m)) => recorded_rows(&m.time, Some((spec.t_initial_s, spec.t_final_s)), 1).into_iter().map(|r| m.time[r]).collect(),
+        (None, Some(m)) => {
+            recorded_rows(&m.time, Some((spec.t_initial_s, spec.t_final_s)), spec.so.step_interval.max(1)).into_iter().map(|r| m.time[r]).collect()
+        }
         (None, None) => return Err(HybridError::Settings("without a motion a report interval is needed".into())),
     };
-    let nu = sim.tree.nu;
+    let nu = hm.tree.nu;
     if free.len() == model.nq() {
         // Forward mode.
+        let sim =
+            hm.simulator.as_ref().map_err(|e| HybridError::Settings(format!("every coordinate is free, but the model cannot be simulated forward: {e}")))?;
         let mut sys = ForwardWithDevice::new(sim, controls, device);
         let mut y = match y0 {
             Some(y) => y.to_vec(),
@@ -692,7 +719,7 @@ pub fn run_hybrid(
     let Some(motion) = motion else {
         return Err(HybridError::Settings("prescribed coordinates need a motion".into()));
     };
-    let mut rec = Recruiter::new(sim, motion, &spec.so, device, &free, spec.recruitment)?;
+    let mut rec = Recruiter::new(hm, motion, &spec.so, device, &free, spec.recruitment)?;
     res.actuator_names = rec.names();
     let t_start = report.first().copied().unwrap_or(spec.t_initial_s);
     let mut y = rec.initial_state(t_start);
