@@ -148,5 +148,18 @@ pub fn run(a: Args) -> Result<()> {
         failed,
         dt
     );
+    let tm = &res.timing;
+    if tm.total_s > 0.0 {
+        let other = tm.total_s - tm.setup_s - tm.kinematics_s - tm.problem_s - tm.solve_s;
+        println!(
+            "breakdown: setup {:.3} s, kinematics+paths+mass matrix {:.3} s, forces+SO columns {:.3} s, SO solve {:.3} s, integrator and output {:.3} s; {:.1} us per evaluation",
+            tm.setup_s,
+            tm.kinematics_s,
+            tm.problem_s,
+            tm.solve_s,
+            other,
+            1e6 * (tm.total_s - tm.setup_s) / res.evaluations.max(1) as f64
+        );
+    }
     Ok(())
 }

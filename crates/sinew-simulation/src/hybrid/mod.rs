@@ -129,6 +129,23 @@ pub struct HybridResult {
     pub evaluations: usize,
     /// Accepted integrator steps.
     pub steps: usize,
+    /// Where the time went (recruitment mode).
+    pub timing: Timing,
+}
+
+/// Wall-clock breakdown of a recruitment-mode run, s.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Timing {
+    /// Setup (actuators, target splines, buffers).
+    pub setup_s: f64,
+    /// Kinematics, muscle paths and the constrained system per evaluation.
+    pub kinematics_s: f64,
+    /// Known forces, external loads, straps, controllers and SO's columns `A`, `b`.
+    pub problem_s: f64,
+    /// SO's per-frame solver.
+    pub solve_s: f64,
+    /// The whole run.
+    pub total_s: f64,
 }
 
 /// Shared evaluation of straps and controllers into a generalized force.
@@ -222,6 +239,7 @@ pub struct Recruiter<'a> {
     status: FrameStatus,
     dev_out: DeviceOut,
     human_tau: Vec<f64>,
+    timing: Timing,
 }
 
 impl<'a> Recruiter<'a> {
@@ -299,6 +317,7 @@ impl<'a> Recruiter<'a> {
             status: FrameStatus::Solved,
             dev_out: DeviceOut { straps: vec![StrapState::default(); device.straps.len()], torques: vec![0.0; device.controllers.len()] },
             human_tau: vec![0.0; nu],
+            timing: Timing::default(),
         })
     }
 
@@ -350,6 +369,7 @@ impl<'a> Recruiter<'a> {
 
     /// Evaluates at (t, y): recruitment, then the free accelerations into `ydot`.
     pub fn evaluate(&mut self, t_s: f64, y: &[f64], ydot: &mut [f64]) -> Result<(), String> {
+        let clock = std::time::Instant::now();
         self.assemble(t_s, y);
         let (model, tree, paths) = (&self.hm.model, &self.hm.tree, &self.hm.paths);
         let nu = tree.nu;
@@ -363,6 +383,7 @@ impl<'a> Recruiter<'a> {
             d.compute_forces(model, tree, p, &self.kin, q);
         }
         let valid = self.sys.update(model, tree, &self.kin, q, u, t_s, &mut self.dd);
+        let t_kin = clock.elapsed().as_secs_f64();
         let gen = &mut self.gen;
         gen.iter_mut().for_each(|v| *v = 0.0);
         for (pi, fid) in paths.force.iter().enumerate() {
@@ -476,10 +497,15 @@ impl<'a> Recruiter<'a> {
             let target = self.targets[c].as_ref().map_or(0.0, |s| s.eval(t_s, 1));
             self.b[r] = target - self.udot0[c];
         }
+        let t_problem = clock.elapsed().as_secs_f64();
         if m > 0 {
             self.status =
                 solve_frame(&mut self.solver, &self.a, &self.b, m, &self.lower, &self.upper, self.settings.exponent, &self.rows, model, valid, &mut self.x);
         }
+        let t_solve = clock.elapsed().as_secs_f64();
+        self.timing.kinematics_s += t_kin;
+        self.timing.problem_s += t_problem - t_kin;
+        self.timing.solve_s += t_solve - t_problem;
         // Full accelerations and the human joint torques (for assistance controllers).
         let udot = &mut self.qd;
         udot.copy_from_slice(&self.udot0);
@@ -719,7 +745,9 @@ pub fn run_hybrid(
     let Some(motion) = motion else {
         return Err(HybridError::Settings("prescribed coordinates need a motion".into()));
     };
+    let clock = std::time::Instant::now();
     let mut rec = Recruiter::new(hm, motion, &spec.so, device, &free, spec.recruitment)?;
+    let setup_s = clock.elapsed().as_secs_f64();
     res.actuator_names = rec.names();
     let t_start = report.first().copied().unwrap_or(spec.t_initial_s);
     let mut y = rec.initial_state(t_start);
@@ -744,5 +772,6 @@ pub fn run_hybrid(
     }
     res.evaluations = ode.evaluations + report.len();
     res.steps = ode.steps;
+    res.timing = Timing { setup_s, total_s: clock.elapsed().as_secs_f64(), ..rec.timing };
     Ok(res)
 }
