@@ -1,0 +1,90 @@
+//! `sinew hybrid` end to end on the strapped thigh exoskeleton of
+//! `crates/sinew-simulation/tests/data/hybrid/` (written by `scripts/make_hybrid_exo_model.py`):
+//! the four output files with their columns, strap displacements within 1 mm on the stiff
+//! straps, and bad inputs as errors naming the file and element.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn data() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../sinew-simulation/tests/data/hybrid")
+}
+
+fn run(extra: &[&str], exo: &Path, out: &Path) -> std::process::Output {
+    let d = data();
+    let mut args: Vec<String> = vec![
+        "hybrid".into(),
+        "--model".into(),
+        d.join("thigh_exo_free.osim").display().to_string(),
+        "--motion".into(),
+        d.join("hip_swing.mot").display().to_string(),
+        "--exo".into(),
+        exo.display().to_string(),
+        "--t-final".into(),
+        "0.5".into(),
+        "--out".into(),
+        out.display().to_string(),
+    ];
+    args.extend(extra.iter().map(|s| s.to_string()));
+    Command::new(env!("CARGO_BIN_EXE_sinew")).args(&args).output().unwrap()
+}
+
+const FREE: &str = "exo_rx,exo_ry,exo_rz,exo_tx,exo_ty,exo_tz";
+
+#[test]
+fn hybrid_writes_states_activations_straps_and_controller_torques() {
+    let out = std::env::temp_dir().join(format!("sinew_hybrid_cli_{}", std::process::id()));
+    let o = run(&["--free", FREE], &data().join("exo_straps.toml"), &out);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let straps = sinew_model::io::table::Table::read(&out.join("thigh_exo_free_hybrid_straps.sto")).unwrap();
+    assert_eq!(straps.labels.len(), 18);
+    assert_eq!(straps.time.len(), 51);
+    let mut worst = 0.0f64;
+    for s in ["upper", "lower", "front"] {
+        for row in 0..straps.time.len() {
+            let d: f64 = ["dx", "dy", "dz"].iter().map(|k| straps.column(&format!("{s}_{k}")).unwrap()[row].powi(2)).sum();
+            worst = worst.max(d.sqrt());
+        }
+    }
+    println!("sinew hybrid: max strap displacement {worst:.3e} m");
+    assert!(worst < 1e-3);
+    let act = sinew_model::io::table::Table::read(&out.join("thigh_exo_free_hybrid_activation.sto")).unwrap();
+    assert_eq!(act.labels, vec!["hip_motor".to_string()]);
+    let tq = sinew_model::io::table::Table::read(&out.join("thigh_exo_free_hybrid_controller_torques.sto")).unwrap();
+    assert_eq!(tq.labels, vec!["exo_interference".to_string()]);
+    assert!(tq.columns[0].iter().any(|v| *v != 0.0));
+    let st = sinew_model::io::table::Table::read(&out.join("thigh_exo_free_hybrid_states.sto")).unwrap();
+    assert_eq!(st.labels.len(), 14);
+    let _ = std::fs::remove_dir_all(&out);
+}
+
+#[test]
+fn hybrid_bad_inputs_are_errors_naming_the_file_and_element() {
+    let tmp = std::env::temp_dir().join(format!("sinew_hybrid_bad_{}", std::process::id()));
+    std::fs::create_dir_all(&tmp).unwrap();
+    let good = std::fs::read_to_string(data().join("exo_straps.toml")).unwrap();
+    let cases: Vec<(&str, String, Vec<&str>, &str)> = vec![
+        ("unknown_body", good.replace("exo_body = \"exo\"", "exo_body = \"exo_shin\""), vec!["--free", FREE], "no body 'exo_shin'"),
+        ("unknown_key", good.replace("name = \"upper\"", "name = \"upper\"\nstifness = 3"), vec!["--free", FREE], "stifness"),
+        ("negative", good.replace("stiffness_n_per_m = [1e6, 1e6, 1e6]", "stiffness_n_per_m = [-1e6, 1e6, 1e6]"), vec!["--free", FREE], "must be >= 0"),
+        ("bad_strap_ref", good.replace("strap = \"lower\"", "strap = \"knee\""), vec!["--free", FREE], "no strap 'knee'"),
+        ("bad_axis", good.replace("axis = 0", "axis = 3"), vec!["--free", FREE], "axis must be 0, 1 or 2"),
+        ("bad_coord", good.replace("actuated_coordinate = \"exo_rz\"", "actuated_coordinate = \"exo_qq\""), vec!["--free", FREE], "no coordinate 'exo_qq'"),
+        ("syntax", good.replace("[[strap]]", "[[strap]"), vec!["--free", FREE], "syntax"),
+        ("free_unknown", good.clone(), vec!["--free", "exo_rx,knee"], "--free: no coordinate 'knee'"),
+        ("fixed_step", good.clone(), vec!["--free", FREE, "--fixed-step", "0"], "fixed step must be positive"),
+    ];
+    for (name, text, extra, want) in cases {
+        let f = tmp.join(format!("{name}.toml"));
+        std::fs::write(&f, text).unwrap();
+        let o = run(&extra, &f, &tmp.join("out"));
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(!o.status.success(), "{name}: accepted");
+        assert!(err.contains(want), "{name}: {err}");
+        if !name.starts_with("free") && name != "fixed_step" {
+            assert!(err.contains(&format!("{name}.toml")), "{name}: file not named: {err}");
+        }
+        assert!(!err.contains("panicked"), "{name}: {err}");
+    }
+    let _ = std::fs::remove_dir_all(&tmp);
+}
