@@ -71,7 +71,7 @@ fn all_free_zero_controls_equals_forward() {
     let (t0, t1) = (0.0, 0.5);
     // sinew forward's run: one step_to to the final time.
     let fwd = simulate(
-        &sim,
+        sim,
         &controls,
         &y0,
         &ForwardSpec { t_initial_s: t0, t_final_s: t1, integrator: IntegratorOptions { accuracy: 1e-9, ..Default::default() }, equilibrate: false },
@@ -136,4 +136,36 @@ fn all_prescribed_equals_static_optimization_on_gait_with_grf() {
         h.actuator_names.len()
     );
     assert!(worst <= 1e-9, "{worst}");
+}
+
+/// Seed 003's objective `sum (f/fmax)^2 + w C^T C` on arm26: the residual generalized forces
+/// C fall as 1/w (tenfold per tenfold w, within 20 %) and the activations converge
+/// (successive changes shrink tenfold), so at large w the prescribed motion is met by the
+/// muscles alone.
+#[test]
+fn residual_objective_converges_as_the_weight_grows() {
+    let (hm, prepared) = arm26();
+    let mut peaks = Vec::new();
+    let mut acts: Vec<Vec<Vec<f64>>> = Vec::new();
+    for w in [1e2, 1e3, 1e4] {
+        let s = HybridSpec {
+            recruitment: Recruitment::ForceRatioWithResidual { weight: w },
+            ..spec(vec![], 0.25, 0.75, OdeMethod::Merson { accuracy: 1e-6, max_step_s: None }, None)
+        };
+        let h = run_hybrid(&hm, Some(&prepared), &s, &Device::default(), &sinew_simulation::Controls::zero(0), None).unwrap();
+        assert!(h.status.iter().all(|s| *s == FrameStatus::Solved));
+        assert_eq!(h.residual_coords.len(), 2);
+        let peak = h.residual.iter().flatten().fold(0.0f64, |m, v| m.max(v.abs()));
+        println!("arm26, w = {w:e}: peak residual {peak:.3e} N m");
+        peaks.push(peak);
+        acts.push(h.activation);
+    }
+    for k in 0..2 {
+        let ratio = peaks[k] / peaks[k + 1];
+        assert!((8.0..12.0).contains(&ratio), "residual ratio {ratio}");
+    }
+    let diff = |a: &Vec<Vec<f64>>, b: &Vec<Vec<f64>>| a.iter().flatten().zip(b.iter().flatten()).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
+    let (d1, d2) = (diff(&acts[0], &acts[1]), diff(&acts[1], &acts[2]));
+    println!("activation changes: {d1:.3e} (1e2 -> 1e3), {d2:.3e} (1e3 -> 1e4)");
+    assert!(d2 < 0.2 * d1, "{d1} {d2}");
 }

@@ -115,6 +115,11 @@ pub struct HybridResult {
     pub actuator_names: Vec<String>,
     /// Activations (controls) per time.
     pub activation: Vec<Vec<f64>>,
+    /// Seed 003's residual generalized force per time and prescribed coordinate (N m or N;
+    /// empty unless `Recruitment::ForceRatioWithResidual`), and those coordinates.
+    pub residual: Vec<Vec<f64>>,
+    /// Coordinates of the residual columns.
+    pub residual_coords: Vec<usize>,
     /// Recruitment status per time (Solved in forward mode).
     pub status: Vec<FrameStatus>,
     /// Strap names.
@@ -349,6 +354,18 @@ impl<'a> Recruiter<'a> {
             self.u[c] = y[nf + k];
         }
         assemble_couplers(&self.hm.model, &mut self.q, &mut self.u);
+    }
+
+    /// Residual generalized forces of the last evaluation (seed 003's C), one per prescribed row.
+    pub fn residuals(&self, out: &mut Vec<f64>) {
+        out.clear();
+        if let Recruitment::ForceRatioWithResidual { weight } = self.recruitment {
+            let n0 = self.acts.len();
+            let s = 1.0 / weight.sqrt();
+            for r in 0..self.rows.len() {
+                out.push((self.x[n0 + 2 * r] - self.x[n0 + 2 * r + 1]) * s);
+            }
+        }
     }
 
     /// Activations of the last evaluation (one per recruited actuator).
@@ -749,6 +766,9 @@ pub fn run_hybrid(
     let mut rec = Recruiter::new(hm, motion, &spec.so, device, &free, spec.recruitment)?;
     let setup_s = clock.elapsed().as_secs_f64();
     res.actuator_names = rec.names();
+    if matches!(spec.recruitment, Recruitment::ForceRatioWithResidual { .. }) {
+        res.residual_coords = rec.rows.clone();
+    }
     let t_start = report.first().copied().unwrap_or(spec.t_initial_s);
     let mut y = rec.initial_state(t_start);
     let mut ydot = vec![0.0; y.len()];
@@ -762,6 +782,11 @@ pub fn run_hybrid(
         t = tr;
         rec.evaluate(t, &y, &mut ydot).map_err(HybridError::Integration)?;
         rec.activations(&mut act);
+        let mut c = Vec::new();
+        rec.residuals(&mut c);
+        if !c.is_empty() {
+            res.residual.push(c);
+        }
         res.time_s.push(t);
         res.q.push(rec.q.clone());
         res.u.push(rec.u.clone());
