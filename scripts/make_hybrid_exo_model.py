@@ -6,6 +6,8 @@ crates/sinew-simulation/tests/data/hybrid/ (no OpenSim needed; the models load i
   and an exoskeleton segment (2 kg) on a FreeJoint to ground, whose frame coincides with the
   thigh's at hip angle 0 (tied by straps in the test);
 - thigh_exo_weld.osim: the same exoskeleton welded to the thigh (the rigid reference);
+- thigh_only.osim and exo_fragment.osim: the thigh alone, and the exoskeleton segment with its
+  FreeJoint as an .osim fragment (`sinew hybrid --exo-bodies`), which merge into thigh_exo_free;
 - hip_swing.mot: hip flexion 0.4 (1 - cos(2 pi t)) rad over 1 s at 100 Hz.
 """
 import math
@@ -28,7 +30,10 @@ def body(name, mass, com, inertia):
     return f"""<Body name="{name}"><mass>{mass}</mass><mass_center>{com}</mass_center><inertia>{inertia}</inertia></Body>"""
 
 
-def model(name, exo_joint):
+EXO_BODY = body("exo", 2, "0.03 -0.22 0.05", "0.02 0.004 0.02 0 0 0")
+
+
+def model(name, exo_joint, exo_body=True):
     return f"""<?xml version="1.0" encoding="UTF-8" ?>
 <OpenSimDocument Version="40000">
 <Model name="{name}">
@@ -36,7 +41,7 @@ def model(name, exo_joint):
 <gravity>0 -9.80665 0</gravity>
 <BodySet name="bodyset"><objects>
 {body("thigh", 8, "0 -0.2 0", "0.12 0.02 0.12 0 0 0")}
-{body("exo", 2, "0.03 -0.22 0.05", "0.02 0.004 0.02 0 0 0")}
+{EXO_BODY if exo_body else ""}
 </objects><groups /></BodySet>
 <JointSet name="jointset"><objects>
 <PinJoint name="hip"><socket_parent_frame>ground_offset</socket_parent_frame><socket_child_frame>thigh_offset</socket_child_frame>
@@ -64,6 +69,21 @@ with open(os.path.join(OUT, "thigh_exo_free.osim"), "w") as f:
     f.write(model("thigh_exo_free", free))
 with open(os.path.join(OUT, "thigh_exo_weld.osim"), "w") as f:
     f.write(model("thigh_exo_weld", weld))
+with open(os.path.join(OUT, "thigh_only.osim"), "w") as f:
+    f.write(model("thigh_exo_free", "", exo_body=False))
+with open(os.path.join(OUT, "exo_fragment.osim"), "w") as f:
+    f.write(f"""<?xml version="1.0" encoding="UTF-8" ?>
+<OpenSimDocument Version="40000">
+<Model name="exo_fragment">
+<BodySet name="bodyset"><objects>
+{EXO_BODY}
+</objects></BodySet>
+<JointSet name="jointset"><objects>
+{free}
+</objects></JointSet>
+</Model>
+</OpenSimDocument>
+""")
 rows = [(i / 100.0, 0.4 * (1 - math.cos(2 * math.pi * i / 100.0))) for i in range(101)]
 with open(os.path.join(OUT, "hip_swing.mot"), "w") as f:
     f.write(f"hip_swing\nversion=1\nnRows={len(rows)}\nnColumns=2\ninDegrees=yes\nendheader\ntime\thip_flexion\n")

@@ -181,3 +181,46 @@ fn assistance_controller_takes_over_its_fraction_of_the_hip_torque() {
     println!("hip torque with 30 % assistance vs passive / 1.3: max difference {worst:.3e} N m of peak {peak:.2} N m");
     assert!(worst < 0.01 * peak, "{worst}");
 }
+
+/// The exoskeleton declared as an `.osim` fragment (`exo_fragment.osim`: its body and FreeJoint)
+/// merged into the thigh-only model gives the same model as `thigh_exo_free.osim`, and the same
+/// hybrid run to the last bit; a fragment naming an unknown parent frame is refused by the
+/// model reader, one without bodies or joints by the merge.
+#[test]
+fn exo_from_an_osim_fragment_equals_the_model_with_it() {
+    use sinew_simulation::hybrid::exo::merge_osim_fragment;
+    let (base, frag) = (data().join("thigh_only.osim"), data().join("exo_fragment.osim"));
+    let text = merge_osim_fragment(&std::fs::read_to_string(&base).unwrap(), &base, &std::fs::read_to_string(&frag).unwrap(), &frag).unwrap();
+    let merged = sinew_model::io::osim::parse_osim(&text, &base).unwrap();
+    let direct = load_osim(&data().join("thigh_exo_free.osim")).unwrap();
+    assert_eq!(merged.bodies.len(), direct.bodies.len());
+    let names = |m: &sinew_model::Model| m.coordinates.iter().map(|c| c.name.clone()).collect::<Vec<_>>();
+    assert_eq!(names(&merged), names(&direct));
+    let run = |model: sinew_model::Model| {
+        let motion = prepared(&model);
+        let hm = HybridModel::new(model);
+        let free: Vec<usize> = (1..7).collect();
+        let spec = HybridSpec {
+            free,
+            so: SoSettings::default(),
+            recruitment: Recruitment::OpenSimEffort,
+            method: OdeMethod::FixedRk4 { step_s: 1e-3 },
+            t_initial_s: 0.0,
+            t_final_s: 0.2,
+            report_interval_s: None,
+        };
+        run_hybrid(&hm, Some(&motion), &spec, &Device::default(), &sinew_simulation::Controls::zero(0), None).unwrap()
+    };
+    let (a, b) = (run(merged), run(direct));
+    assert_eq!(a.q, b.q);
+    assert_eq!(a.activation, b.activation);
+    println!("fragment-merged model: {} coordinates, hybrid run identical over {} frames", a.q[0].len(), a.time_s.len());
+    // Bad fragments.
+    let bad = std::fs::read_to_string(&frag).unwrap().replace("<socket_parent>/ground</socket_parent>", "<socket_parent>/bodyset/pelvis</socket_parent>");
+    let t = merge_osim_fragment(&std::fs::read_to_string(&base).unwrap(), &base, &bad, &frag).unwrap();
+    let e = sinew_model::io::osim::parse_osim(&t, &base).unwrap_err().to_string();
+    assert!(e.contains("exo_free") && e.contains("does not exist"), "{e}");
+    let empty = "<OpenSimDocument><Model name=\"x\"><BodySet><objects /></BodySet></Model></OpenSimDocument>";
+    let e = merge_osim_fragment(&std::fs::read_to_string(&base).unwrap(), &base, empty, &frag).unwrap_err().to_string();
+    assert!(e.contains("exo_fragment.osim") && e.contains("no bodies"), "{e}");
+}

@@ -148,3 +148,53 @@ pub fn read_exo(path: &Path, model: &Model, tree: &Tree) -> Result<Device, ExoEr
     }
     Ok(Device { straps, controllers })
 }
+
+/// Merges an `.osim` fragment (an OpenSim document whose `Model` holds a `BodySet`, a
+/// `JointSet` and optionally a `ForceSet`, e.g. the exoskeleton's segments, its joints to
+/// ground or to human bodies, and its actuators) into a model document's sets: the fragment's
+/// objects are inserted as text at the end of the model's matching `<objects>`. The result is
+/// parsed as one model, so names and sockets are checked by the model reader.
+pub fn merge_osim_fragment(model_text: &str, model_file: &Path, fragment_text: &str, fragment_file: &Path) -> Result<String, ExoError> {
+    let ferr = |m: String| ExoError { file: fragment_file.display().to_string(), message: m };
+    let merr = |m: String| ExoError { file: model_file.display().to_string(), message: m };
+    let frag = roxmltree::Document::parse(fragment_text).map_err(|e| ferr(e.to_string()))?;
+    let model = roxmltree::Document::parse(model_text).map_err(|e| merr(e.to_string()))?;
+    fn model_el<'a, 'i>(d: &'a roxmltree::Document<'i>) -> Option<roxmltree::Node<'a, 'i>> {
+        d.root_element().children().find(|n| n.has_tag_name("Model"))
+    }
+    let Some(fm) = model_el(&frag) else { return Err(ferr("no <Model> element".into())) };
+    let Some(mm) = model_el(&model) else { return Err(merr("no <Model> element".into())) };
+    // Replacements (start, end, text) in the model text.
+    let mut ops: Vec<(usize, usize, String)> = Vec::new();
+    let mut found = 0;
+    for set in ["BodySet", "JointSet", "ForceSet"] {
+        let Some(fs) = fm.children().find(|n| n.has_tag_name(set)) else { continue };
+        let Some(fo) = fs.children().find(|n| n.has_tag_name("objects")) else {
+            return Err(ferr(format!("line {}: <{set}> has no <objects>", frag.text_pos_at(fs.range().start).row)));
+        };
+        let items: Vec<roxmltree::Node> = fo.children().filter(|n| n.is_element()).collect();
+        if items.is_empty() {
+            continue;
+        }
+        found += items.len();
+        let text: String = items.iter().map(|n| format!("\n{}", &fragment_text[n.range()])).collect();
+        let Some(ms) = mm.children().find(|n| n.has_tag_name(set)) else { return Err(merr(format!("the model has no <{set}> to add the fragment's to"))) };
+        let Some(mo) = ms.children().find(|n| n.has_tag_name("objects")) else { return Err(merr(format!("<{set}> has no <objects>"))) };
+        let r = mo.range();
+        let inner = &model_text[r.clone()];
+        match inner.rfind("</objects>") {
+            Some(k) => ops.push((r.start + k, r.start + k, text)),
+            // <objects /> : replaced by an open/close pair.
+            None => ops.push((r.start, r.end, format!("<objects>{text}\n</objects>"))),
+        }
+    }
+    if found == 0 {
+        return Err(ferr("no bodies, joints or forces to add".into()));
+    }
+    let mut out = model_text.to_string();
+    ops.sort_by_key(|o| std::cmp::Reverse(o.0));
+    for (a, b, t) in ops {
+        out.replace_range(a..b, &t);
+    }
+    Ok(out)
+}
