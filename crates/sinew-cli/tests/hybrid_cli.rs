@@ -88,3 +88,31 @@ fn hybrid_bad_inputs_are_errors_naming_the_file_and_element() {
     }
     let _ = std::fs::remove_dir_all(&tmp);
 }
+
+/// `--exo-bodies`: the thigh-only model plus the exoskeleton fragment writes the same straps
+/// file as the model with the exoskeleton in it.
+#[test]
+fn hybrid_with_an_exo_fragment_equals_the_model_with_it() {
+    let d = data();
+    let (o1, o2) = (
+        std::env::temp_dir().join(format!("sinew_hybrid_frag1_{}", std::process::id())),
+        std::env::temp_dir().join(format!("sinew_hybrid_frag2_{}", std::process::id())),
+    );
+    let a = run(&["--free", FREE], &d.join("exo_straps.toml"), &o1);
+    assert!(a.status.success(), "{}", String::from_utf8_lossy(&a.stderr));
+    let mut args: Vec<String> = ["hybrid", "--model"].iter().map(|s| s.to_string()).collect();
+    args.push(d.join("thigh_only.osim").display().to_string());
+    for (k, v) in
+        [("--exo-bodies", d.join("exo_fragment.osim")), ("--motion", d.join("hip_swing.mot")), ("--exo", d.join("exo_straps.toml")), ("--out", o2.clone())]
+    {
+        args.push(k.into());
+        args.push(v.display().to_string());
+    }
+    args.extend(["--free", FREE, "--t-final", "0.5"].iter().map(|s| s.to_string()));
+    let b = Command::new(env!("CARGO_BIN_EXE_sinew")).args(&args).output().unwrap();
+    assert!(b.status.success(), "{}", String::from_utf8_lossy(&b.stderr));
+    let f = "thigh_exo_free_hybrid_straps.sto";
+    assert_eq!(std::fs::read_to_string(o1.join(f)).unwrap(), std::fs::read_to_string(o2.join(f)).unwrap());
+    let _ = std::fs::remove_dir_all(&o1);
+    let _ = std::fs::remove_dir_all(&o2);
+}

@@ -8,7 +8,7 @@ use anyhow::{bail, Context, Result};
 use sinew_analyses::motion::MissingCoordinate;
 use sinew_analyses::preprocess::PreparedMotion;
 use sinew_analyses::so::{FrameStatus, SoSettings};
-use sinew_simulation::hybrid::exo::read_exo;
+use sinew_simulation::hybrid::exo::{merge_osim_fragment, read_exo};
 use sinew_simulation::hybrid::ode::OdeMethod;
 use sinew_simulation::hybrid::{run_hybrid, Device, HybridModel, HybridSpec, Recruitment};
 use std::path::PathBuf;
@@ -24,6 +24,10 @@ pub struct Args {
     /// Exoskeleton file (TOML: straps and controllers; see sinew_simulation::hybrid::exo).
     #[arg(long)]
     exo: Option<PathBuf>,
+    /// Exoskeleton segments, joints and actuators as an .osim fragment (a Model with a BodySet,
+    /// JointSet and optionally ForceSet) merged into the model.
+    #[arg(long)]
+    exo_bodies: Option<PathBuf>,
     /// Start time, s (default: the motion's first row).
     #[arg(long)]
     t_initial: Option<f64>,
@@ -64,7 +68,21 @@ pub struct Args {
 
 /// Runs the hybrid simulation and writes its time series.
 pub fn run(a: Args) -> Result<()> {
-    let (model, mapped) = a.io.load_with_actuators(&a.actuators)?;
+    let (model, mapped) = match &a.exo_bodies {
+        None => a.io.load_with_actuators(&a.actuators)?,
+        Some(frag) => {
+            let read = |p: &PathBuf| std::fs::read_to_string(p).with_context(|| format!("reading {}", p.display()));
+            let text = merge_osim_fragment(&read(&a.io.model)?, &a.io.model, &read(frag)?, frag)?;
+            let opts = sinew_model::io::osim::LoadOptions { muscle_type: a.io.muscle_type.clone() };
+            let mut model = sinew_model::io::osim::parse_osim_with(&text, &a.io.model, &opts)
+                .with_context(|| format!("{} with the fragment {}", a.io.model.display(), frag.display()))?;
+            sinew_model::io::osim::update_model_forces(&mut model, false, &a.actuators)?;
+            super::common::warn_model(&model);
+            let table = sinew_model::io::table::Table::read(&a.io.motion)?;
+            let mapped = sinew_analyses::motion::map_table_with(&model, &table, &a.io.motion, a.io.ignore_extra_columns)?;
+            (model, mapped)
+        }
+    };
     let external = a.io.external_loads(&a.external_loads, &model)?.map(std::sync::Arc::new);
     let prepared = PreparedMotion::new(&model, &mapped, None, MissingCoordinate::Zero, &a.io.motion)?;
     let mut free = Vec::new();
