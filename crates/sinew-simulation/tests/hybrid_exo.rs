@@ -224,3 +224,61 @@ fn exo_from_an_osim_fragment_equals_the_model_with_it() {
     let e = merge_osim_fragment(&std::fs::read_to_string(&base).unwrap(), &base, empty, &frag).unwrap_err().to_string();
     assert!(e.contains("exo_fragment.osim") && e.contains("no bodies"), "{e}");
 }
+
+/// The coupled solve satisfies the partitioned equations of motion on every row: with the
+/// prescribed accelerations (the motion's targets) and the free ones the hybrid integrates,
+/// `M u-dot + C - g = tau_hip_motor + tau_straps` holds on the hip row and on all six exo rows
+/// (inverse dynamics by recursive Newton-Euler, independent of the projected inverse the
+/// hybrid uses), within 1e-9 of the largest term.
+#[test]
+fn recruitment_satisfies_the_coupled_equations_of_motion_on_every_row() {
+    use sinew_simulation::hybrid::Recruiter;
+    let model = load_osim(&data().join("thigh_exo_free.osim")).unwrap();
+    let motion = prepared(&model);
+    let hm = HybridModel::new(model);
+    let device = sinew_simulation::hybrid::exo::read_exo(&data().join("exo_straps.toml"), &hm.model, &hm.tree).unwrap();
+    let device = Device { straps: device.straps, controllers: vec![] };
+    let free: Vec<usize> = (1..7).collect();
+    let settings = SoSettings::default();
+    let mut rec = Recruiter::new(&hm, &motion, &settings, &device, &free, Recruitment::OpenSimEffort).unwrap();
+    let nu = hm.tree.nu;
+    let mut y = rec.initial_state(0.2);
+    // A state off the motion: the exo displaced by 0.5 mm and moving, so the straps pull.
+    y[3] += 5e-4;
+    y[6 + 2] += 0.05;
+    let mut ydot = vec![0.0; 12];
+    let mut kin = sinew_kinematics::KinematicsData::new(&hm.tree);
+    let mut dd = sinew_dynamics::inverse::DynamicsData::new(&hm.tree);
+    let mut worst = 0.0f64;
+    let mut scale = 0.0f64;
+    for t in [0.2, 0.35, 0.6] {
+        rec.evaluate(t, &y, &mut ydot).unwrap();
+        let (q, u) = (rec.q().to_vec(), rec.u().to_vec());
+        let mut udot = vec![0.0; nu];
+        for k in 0..6 {
+            udot[1 + k] = ydot[6 + k];
+        }
+        let mut act = vec![0.0; 1];
+        rec.activations(&mut act);
+        kin.update_positions(&hm.tree, &q);
+        kin.update_velocities(&hm.tree, &u);
+        let mut applied = vec![0.0; nu];
+        for s in &device.straps {
+            s.apply(&hm.tree, &kin, &mut applied);
+        }
+        applied[0] += act[0] * 100.0;
+        let mut tau = vec![0.0; nu];
+        // The prescribed hip's acceleration: SO's target (the spline through the u samples).
+        let states = motion.states(&hm.model);
+        let col: Vec<f64> = states.u.iter().map(|u| u[0]).collect();
+        let target = sinew_model::math::data_spline::DataSpline::natural_quintic(&states.time, &col).unwrap().eval(t, 1);
+        udot[0] = target;
+        sinew_dynamics::inverse::inverse_dynamics(&hm.tree, &kin, &q, &u, &udot, true, None, &mut dd, &mut tau);
+        for i in 0..nu {
+            worst = worst.max((tau[i] - applied[i]).abs());
+            scale = scale.max(applied[i].abs()).max(tau[i].abs());
+        }
+    }
+    println!("coupled equations of motion: max |M u-dot + C - g - tau_applied| = {worst:.2e} (largest term {scale:.2e})");
+    assert!(worst <= 1e-9 * scale, "{worst} vs {scale}");
+}

@@ -326,6 +326,16 @@ impl<'a> Recruiter<'a> {
         })
     }
 
+    /// Coordinates of the last evaluation (prescribed from the motion, free from the state).
+    pub fn q(&self) -> &[f64] {
+        &self.q
+    }
+
+    /// Speeds of the last evaluation.
+    pub fn u(&self) -> &[f64] {
+        &self.u
+    }
+
     /// Recruited actuator names.
     pub fn names(&self) -> Vec<String> {
         self.acts.iter().map(|a| a.name.clone()).collect()
