@@ -19,6 +19,7 @@
 //! law = { kind = "assistance", coordinate = "hip_flexion_r", fraction = 0.3 }
 //! # or { kind = "interference", strap = "thigh_strap", axis = 0, gain_m = 0.05 }
 //! # or { kind = "pd", coordinate = "exo_hip", reference = 0.0, kp = 50, kd = 2 }
+//! # or { kind = "profile", coordinate = "shoulder_elv", at = [-0.698, 0.0, 0.698], torque_nm = [0, 10, 0] }
 //! ```
 
 use super::controller::{ControlLaw, Controller};
@@ -82,6 +83,7 @@ enum LawSpec {
     Interference { strap: String, axis: usize, gain_m: f64 },
     Assistance { coordinate: String, fraction: f64 },
     Pd { coordinate: String, reference: f64, kp: f64, kd: f64 },
+    Profile { coordinate: String, at: Vec<f64>, torque_nm: Vec<f64> },
 }
 
 /// Reads an exoskeleton file against the model.
@@ -139,6 +141,14 @@ pub fn read_exo(path: &Path, model: &Model, tree: &Tree) -> Result<Device, ExoEr
             LawSpec::Pd { coordinate, reference, kp, kd } => {
                 finite(&what, &[*reference, *kp, *kd])?;
                 ControlLaw::Pd { coord: coord(&what, coordinate)?, reference: *reference, kp: *kp, kd: *kd }
+            }
+            LawSpec::Profile { coordinate, at, torque_nm } => {
+                finite(&what, at)?;
+                finite(&what, torque_nm)?;
+                if at.is_empty() || at.len() != torque_nm.len() || at.windows(2).any(|w| w[1] <= w[0]) {
+                    return Err(err(format!("{what}: 'at' must be increasing and as long as 'torque_nm' (got {} and {})", at.len(), torque_nm.len())));
+                }
+                ControlLaw::Profile { coord: coord(&what, coordinate)?, at: at.clone(), torque_nm: torque_nm.clone() }
             }
         };
         if c.max_torque_nm.is_nan() || c.max_torque_nm < 0.0 {
