@@ -255,9 +255,7 @@ fn recruitment_satisfies_the_coupled_equations_of_motion_on_every_row() {
         rec.evaluate(t, &y, &mut ydot).unwrap();
         let (q, u) = (rec.q().to_vec(), rec.u().to_vec());
         let mut udot = vec![0.0; nu];
-        for k in 0..6 {
-            udot[1 + k] = ydot[6 + k];
-        }
+        udot[1..7].copy_from_slice(&ydot[6..12]);
         let mut act = vec![0.0; 1];
         rec.activations(&mut act);
         kin.update_positions(&hm.tree, &q);
