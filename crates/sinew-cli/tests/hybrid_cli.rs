@@ -116,3 +116,33 @@ fn hybrid_with_an_exo_fragment_equals_the_model_with_it() {
     let _ = std::fs::remove_dir_all(&o1);
     let _ = std::fs::remove_dir_all(&o2);
 }
+
+/// `--sweep`: the row of the exo file's own gain (0.05) equals the peaks of the plain run's
+/// strap file, and a larger interference gain lowers the lower strap's fore-aft peak.
+#[test]
+fn hybrid_sweep_rows_match_single_runs() {
+    let d = data();
+    let (o1, o2) = (
+        std::env::temp_dir().join(format!("sinew_hybrid_sw1_{}", std::process::id())),
+        std::env::temp_dir().join(format!("sinew_hybrid_sw2_{}", std::process::id())),
+    );
+    let a = run(&["--free", FREE], &d.join("exo_straps.toml"), &o1);
+    assert!(a.status.success(), "{}", String::from_utf8_lossy(&a.stderr));
+    let b = run(&["--free", FREE, "--sweep", "exo_interference=0.05,0.35"], &d.join("exo_straps.toml"), &o2);
+    assert!(b.status.success(), "{}", String::from_utf8_lossy(&b.stderr));
+    let csv = std::fs::read_to_string(o2.join("thigh_exo_free_hybrid_sweep.csv")).unwrap();
+    let lines: Vec<&str> = csv.lines().collect();
+    assert_eq!(lines.len(), 3);
+    let header: Vec<&str> = lines[0].split(',').collect();
+    let col = header.iter().position(|h| *h == "lower_peak_fx_n").unwrap();
+    let val = |l: &str| l.split(',').nth(col).unwrap().parse::<f64>().unwrap();
+    let straps = sinew_model::io::table::Table::read(&o1.join("thigh_exo_free_hybrid_straps.sto")).unwrap();
+    let peak = straps.column("lower_fx").unwrap().iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    println!("sweep: lower strap fore-aft peak {:.6} N (gain 0.05; single run {peak:.6} N), {:.6} N (gain 0.35)", val(lines[1]), val(lines[2]));
+    assert!((val(lines[1]) - peak).abs() < 1e-8, "{} vs {peak}", val(lines[1]));
+    assert!(val(lines[2]) < val(lines[1]));
+    let bad = run(&["--free", FREE, "--sweep", "nope=1"], &d.join("exo_straps.toml"), &o2);
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("no controller 'nope'"));
+    let _ = std::fs::remove_dir_all(&o1);
+    let _ = std::fs::remove_dir_all(&o2);
+}

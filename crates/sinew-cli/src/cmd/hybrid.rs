@@ -58,6 +58,11 @@ pub struct Args {
     /// ForceSet files of actuators appended to the model.
     #[arg(long)]
     actuators: Vec<PathBuf>,
+    /// Sweep a controller's gain as a design variable: `NAME=v1,v2,...` (interference gain_m,
+    /// assistance fraction, PD kp, profile peak torque); runs in parallel and writes
+    /// `<model>_hybrid_sweep.csv` (effort, peak strap forces per axis, peak torques) and the best.
+    #[arg(long)]
+    sweep: Option<String>,
     /// Output folder.
     #[arg(long)]
     out: PathBuf,
@@ -122,6 +127,9 @@ pub fn run(a: Args) -> Result<()> {
         t_final_s: a.t_final,
         report_interval_s: None,
     };
+    if let Some(sw) = &a.sweep {
+        return sweep(&a, sw, &sim, &prepared, &spec, &device);
+    }
     let clock = std::time::Instant::now();
     let res =
         run_hybrid(&sim, Some(&prepared), &spec, &device, &sinew_simulation::Controls::zero(0), None).with_context(|| a.io.model.display().to_string())?;
@@ -178,6 +186,59 @@ pub fn run(a: Args) -> Result<()> {
             other,
             1e6 * (tm.total_s - tm.setup_s) / res.evaluations.max(1) as f64
         );
+    }
+    Ok(())
+}
+
+/// `--sweep NAME=v1,v2,...`: one hybrid run per gain value of controller NAME.
+fn sweep(a: &Args, sw: &str, hm: &HybridModel, motion: &PreparedMotion, spec: &HybridSpec, device: &Device) -> Result<()> {
+    use rayon::prelude::*;
+    use sinew_simulation::hybrid::objectives::Objectives;
+    let Some((name, values)) = sw.split_once('=') else { bail!("--sweep must be NAME=v1,v2,..., not '{sw}'") };
+    let Some(ci) = device.controllers.iter().position(|c| c.name == name) else {
+        bail!("--sweep: no controller '{name}' in {}", a.exo.as_ref().map_or("(no --exo file)".into(), |p| p.display().to_string()))
+    };
+    let mut gains = Vec::new();
+    for v in values.split(',') {
+        match v.trim().parse::<f64>() {
+            Ok(g) if g.is_finite() => gains.push(g),
+            _ => bail!("--sweep: '{v}' is not a finite number"),
+        }
+    }
+    let runs: Vec<Result<Objectives>> = gains
+        .par_iter()
+        .map(|g| {
+            let mut d = device.clone();
+            d.controllers[ci].set_gain(*g);
+            let r = run_hybrid(hm, Some(motion), spec, &d, &sinew_simulation::Controls::zero(0), None)?;
+            Ok(Objectives::of(&r))
+        })
+        .collect();
+    out_dir(&a.out)?;
+    let mut header = vec!["gain".to_string(), "effort_integral".to_string()];
+    for s in &device.straps {
+        header.extend(["fx", "fy", "fz"].map(|k| format!("{}_peak_{k}_n", s.name)));
+    }
+    for c in &device.controllers {
+        header.push(format!("{}_peak_torque_nm", c.name));
+    }
+    let mut text = header.join(",") + "\n";
+    let mut best: Option<(f64, f64)> = None;
+    for (g, r) in gains.iter().zip(runs) {
+        let o = r?;
+        let mut row = vec![format!("{g}"), format!("{:.10e}", o.effort_integral)];
+        row.extend(o.peak_strap_force_n.iter().flat_map(|f| f.map(|v| format!("{v:.10e}"))));
+        row.extend(o.peak_controller_torque_nm.iter().map(|v| format!("{v:.10e}")));
+        text += &(row.join(",") + "\n");
+        if best.is_none_or(|(_, e)| o.effort_integral < e) {
+            best = Some((*g, o.effort_integral));
+        }
+    }
+    let p = a.out.join(format!("{}_hybrid_sweep.csv", hm.model.name));
+    std::fs::write(&p, text).with_context(|| format!("writing {}", p.display()))?;
+    println!("wrote {}", p.display());
+    if let Some((g, e)) = best {
+        println!("{} gains of '{name}': least effort {e:.6} at gain {g}", gains.len());
     }
     Ok(())
 }

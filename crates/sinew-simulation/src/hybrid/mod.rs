@@ -22,6 +22,7 @@
 
 pub mod controller;
 pub mod exo;
+pub mod objectives;
 pub mod ode;
 pub mod strap;
 
