@@ -169,3 +169,28 @@ fn residual_objective_converges_as_the_weight_grows() {
     println!("activation changes: {d1:.3e} (1e2 -> 1e3), {d2:.3e} (1e3 -> 1e4)");
     assert!(d2 < 0.2 * d1, "{d1} {d2}");
 }
+
+/// Bad settings are typed errors naming what is wrong: reversed times, an unknown free
+/// coordinate index, a zero fixed step, prescribed coordinates without a motion, and every
+/// coordinate free on a model the forward simulator refuses (gait10's residual PointActuators).
+#[test]
+fn bad_hybrid_settings_are_errors() {
+    let (hm, prepared) = arm26();
+    let ok = OdeMethod::Merson { accuracy: 1e-6, max_step_s: None };
+    let z = sinew_simulation::Controls::zero(0);
+    let err = |s: HybridSpec, motion: Option<&PreparedMotion>| run_hybrid(&hm, motion, &s, &Device::default(), &z, None).unwrap_err().to_string();
+    assert!(err(spec(vec![], 0.5, 0.2, ok, None), Some(&prepared)).contains("finite and increasing"));
+    assert!(err(spec(vec![99], 0.0, 0.2, ok, None), Some(&prepared)).contains("no such coordinate"));
+    assert!(err(spec(vec![0], 0.0, 0.2, OdeMethod::FixedRk4 { step_s: 0.0 }, None), Some(&prepared)).contains("fixed step must be positive"));
+    assert!(err(spec(vec![0], 0.0, 0.2, ok, Some(0.01)), None).contains("need a motion"));
+    assert!(err(spec(vec![], 0.0, 0.2, ok, Some(-1.0)), Some(&prepared)).contains("report interval"));
+    // A model with a force the forward simulator does not integrate: every coordinate free.
+    let p = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../sinew-analyses/tests/data/gait_so/g10_setup.xml");
+    let sinew_analyses::setup::ToolSetup::Analyze(s) = sinew_analyses::setup::ToolSetup::read(&p).unwrap() else { panic!() };
+    let model = sinew_analyses::analyze_tool::analyze_model(&s, &Default::default()).unwrap();
+    let n = model.nq();
+    let g = HybridModel::new(model);
+    let e = run_hybrid(&g, None, &spec((0..n).collect(), 0.0, 0.1, ok, Some(0.05)), &Device::default(), &z, None).unwrap_err().to_string();
+    println!("{e}");
+    assert!(e.contains("cannot be simulated forward") && e.contains("PointActuator"), "{e}");
+}
