@@ -34,6 +34,8 @@ enum Command {
     Forward(cmd::forward::Args),
     /// Metabolic probes of the model (Umberger2010) on each state row, as OpenSim's ProbeReporter writes them.
     Metabolics(cmd::metabolics::Args),
+    /// Hybrid inverse/forward dynamics (seed 003): prescribed coordinates recruited from muscles, free ones and exoskeleton straps integrated.
+    Hybrid(cmd::hybrid::Args),
     /// Run an OpenSim InverseDynamicsTool or AnalyzeTool setup file (StaticOptimization, JointReaction, MuscleAnalysis).
     RunTool(cmd::run_tool::Args),
     /// Scale a generic model to a subject and place its markers (OpenSim ScaleTool setup).
@@ -66,6 +68,7 @@ fn main() -> ExitCode {
         Command::RunTool(a) => cmd::run_tool::run(a),
         Command::Forward(a) => cmd::forward::run(a),
         Command::Metabolics(a) => cmd::metabolics::run(a),
+        Command::Hybrid(a) => cmd::hybrid::run(a),
         Command::Bench(a) => cmd::bench::run(a),
         Command::Scale(a) => cmd::scale::run(a),
         Command::ImuPlacer(a) => cmd::imu::run_placer(a),

@@ -4,6 +4,7 @@ pub mod bench;
 pub mod common;
 pub mod emg;
 pub mod forward;
+pub mod hybrid;
 pub mod imu;
 pub mod inspect;
 pub mod inverse_dynamics;
