@@ -50,13 +50,78 @@ fn combine(m1: f64, m2: f64) -> f64 {
     }
 }
 
-/// Applies the contact forces of every touching pair of surfaces. As Simbody, a contact whose
-/// normal force would be <= 0 (fast separation) ends the evaluation: later contacts of this
-/// force apply nothing in this state.
+/// Largest number of surfaces of one force ordered on the stack (more use a heap buffer).
+const STACK_SURFACES: usize = 16;
+
+/// Simbody's bounding sphere of a surface in ground: the frame origin (centre of a sphere;
+/// the origin of a halfspace, radius infinite). A mesh counts with its frame origin and radius
+/// 0 (sinew does not load mesh vertices; meshes only affect the order of the point contacts).
+fn bounding_sphere(s: &ContactSurface, node: NodeId, kin: &KinematicsData) -> (Vec3, f64) {
+    let r = match s.shape {
+        ContactShape::Sphere { radius_m } => radius_m,
+        ContactShape::HalfSpace => f64::INFINITY,
+        ContactShape::Mesh { .. } => 0.0,
+    };
+    (sphere_centre(s, node, kin), r)
+}
+
+/// Writes into `order` the surfaces in the order Simbody's `GeneralContactSubsystem` visits
+/// them (its sweep-and-prune): along the ground axis on which the bounding-sphere centres
+/// deviate most from their mean (sum of absolute deviations; ties to the lower axis), sorted
+/// by the start `c - r` of each bounding sphere on that axis (so a halfspace comes first).
+fn simbody_order(p: &ContactForceParams, tree: &Tree, kin: &KinematicsData, order: &mut [usize], start: &mut [f64]) {
+    let n = order.len();
+    let mut mean = Vec3::zeros();
+    for s in &p.surfaces {
+        mean += sphere_centre(s, tree.node_of(s.body), kin);
+    }
+    mean /= n as f64;
+    let mut dev = Vec3::zeros();
+    for s in &p.surfaces {
+        dev += (sphere_centre(s, tree.node_of(s.body), kin) - mean).abs();
+    }
+    let mut axis = if dev.x > dev.y { 0 } else { 1 };
+    if dev.z > dev[axis] {
+        axis = 2;
+    }
+    for (k, s) in p.surfaces.iter().enumerate() {
+        let (c, r) = bounding_sphere(s, tree.node_of(s.body), kin);
+        start[k] = c[axis] - r;
+        order[k] = k;
+    }
+    // Insertion sort: stable, allocation-free, and the sets are small.
+    for i in 1..n {
+        let mut j = i;
+        while j > 0 && start[order[j]] < start[order[j - 1]] {
+            order.swap(j, j - 1);
+            j -= 1;
+        }
+    }
+}
+
+/// Applies the contact forces of every touching pair of surfaces, pairs visited in Simbody's
+/// order (see [`simbody_order`]). As Simbody, a contact whose normal force would be <= 0 (fast
+/// separation) ends the evaluation: later contacts of this force apply nothing in this state.
 pub fn apply(p: &ContactForceParams, tree: &Tree, kin: &KinematicsData, sink: &mut impl ForceSink) {
     let n = p.surfaces.len();
-    for i in 0..n {
-        for j in i + 1..n {
+    if n <= STACK_SURFACES {
+        let mut order = [0usize; STACK_SURFACES];
+        let mut start = [0.0f64; STACK_SURFACES];
+        simbody_order(p, tree, kin, &mut order[..n], &mut start[..n]);
+        apply_in_order(p, tree, kin, &order[..n], sink);
+    } else {
+        let mut order = vec![0usize; n];
+        let mut start = vec![0.0f64; n];
+        simbody_order(p, tree, kin, &mut order, &mut start);
+        apply_in_order(p, tree, kin, &order, sink);
+    }
+}
+
+fn apply_in_order(p: &ContactForceParams, tree: &Tree, kin: &KinematicsData, order: &[usize], sink: &mut impl ForceSink) {
+    let n = order.len();
+    for oi in 0..n {
+        for oj in oi + 1..n {
+            let (i, j) = (order[oi], order[oj]);
             let (a, b) = (&p.surfaces[i], &p.surfaces[j]);
             let (an, bn) = (tree.node_of(a.body), tree.node_of(b.body));
             // Surface 1 is the halfspace when there is one.
