@@ -50,6 +50,9 @@ pub struct Simulator {
     /// First mobility of each body-fixed XYZ rotation whose u is an angular velocity.
     rotation_blocks: Vec<usize>,
     constrained: bool,
+    /// Speeds that are not locked, when locks are the only constraints (`None` otherwise):
+    /// their accelerations solve `M_FF u-dot_F = (tau - C)_F` with locked accelerations 0.
+    free_speeds: Option<Vec<usize>>,
     nz: usize,
     names: Vec<String>,
     name_index: Vec<usize>,
@@ -74,6 +77,8 @@ pub struct SimData {
     zero_u: Vec<f64>,
     controls: Vec<f64>,
     chol: DMatrix<f64>,
+    chol_free: DMatrix<f64>,
+    udot_free: Vec<f64>,
     udot: Vec<f64>,
     act_speed: Vec<f64>,
     mus_len: Vec<f64>,
@@ -155,6 +160,8 @@ impl Simulator {
             }
         }
         let constrained = !model.constraints.is_empty() || model.coordinates.iter().any(|c| c.locked);
+        let free_speeds = (constrained && model.constraints.is_empty())
+            .then(|| model.coordinates.iter().enumerate().filter(|(_, c)| !c.locked).map(|(i, _)| i).collect::<Vec<_>>());
         // State names in OpenSim's order: coordinates (value, speed), then force states.
         let nq = model.coordinates.len();
         let mut names = Vec::new();
@@ -172,7 +179,22 @@ impl Simulator {
                 name_index.push(2 * nq + m.z + k);
             }
         }
-        Ok(Simulator { model, tree, paths, actuator_names, muscles, others, passive_paths, state_forces, rotation_blocks, constrained, nz, names, name_index })
+        Ok(Simulator {
+            model,
+            tree,
+            paths,
+            actuator_names,
+            muscles,
+            others,
+            passive_paths,
+            state_forces,
+            rotation_blocks,
+            constrained,
+            free_speeds,
+            nz,
+            names,
+            name_index,
+        })
     }
 
     /// Number of coordinates (= speeds).
@@ -238,6 +260,11 @@ impl Simulator {
             zero_u: vec![0.0; nu],
             controls: vec![0.0; self.actuator_names.len()],
             chol: DMatrix::zeros(nu, nu),
+            chol_free: {
+                let nf = self.free_speeds.as_ref().map_or(0, |f| f.len());
+                DMatrix::zeros(nf, nf)
+            },
+            udot_free: vec![0.0; self.free_speeds.as_ref().map_or(0, |f| f.len())],
             udot: vec![0.0; nu],
             act_speed: vec![f64::NAN; self.actuator_names.len()],
             mus_len: vec![0.0; self.muscles.len()],
@@ -356,7 +383,25 @@ impl Simulator {
             add_path_tension(self, data, m.path, q, tension);
         }
         // Accelerations.
-        if self.constrained {
+        if let Some(free) = &self.free_speeds {
+            // Locked coordinates only: their accelerations are 0 and the free block of the
+            // equations of motion gives the rest (allocation-free, no multipliers needed).
+            mass_matrix(&self.tree, &data.kin, q, &mut data.dyn_data);
+            inverse_dynamics(&self.tree, &data.kin, q, u, &data.zero_u, true, None, &mut data.dyn_data, &mut data.bias);
+            for (i, &fi) in free.iter().enumerate() {
+                data.udot_free[i] = data.tau[fi] - data.bias[fi];
+                for (j, &fj) in free.iter().enumerate() {
+                    data.chol_free[(i, j)] = data.dyn_data.mass[(fi, fj)];
+                }
+            }
+            if !cholesky_solve_in_place(&mut data.chol_free, &mut data.udot_free) {
+                return Err(EvalFailure { message: "mass matrix of the unlocked coordinates is not positive definite".into() });
+            }
+            udot.iter_mut().for_each(|v| *v = 0.0);
+            for (i, &fi) in free.iter().enumerate() {
+                udot[fi] = data.udot_free[i];
+            }
+        } else if self.constrained {
             if !data.system.update(&self.model, &self.tree, &data.kin, q, u, t_s, &mut data.dyn_data) {
                 return Err(EvalFailure { message: "singular mass matrix".into() });
             }
