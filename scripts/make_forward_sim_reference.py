@@ -22,13 +22,17 @@ Cases (model, initial state, controls, final time):
 - toy_landing: Models/ToyLanding/ToyLandingModel.osim as shipped (70 Thelen2003 muscles driven by
   its ToyReflexController, Hunt-Crossley foot contact, locked coordinates), equilibrated, 0.5 s:
   falls and lands at about 0.33 s.
+- toy_landing_tight: the same at accuracy 1e-11. At 1e-9 the landing's truncation error (OpenSim's
+  and sinew's alike) reaches about 2e-6 of a state's range (the reflex-driven activations); the
+  tight run is the converged trajectory both are compared against.
 
 Each case writes crates/sinew-simulation/tests/data/forward_sim/<case>_states.sto: time, then every
 state variable by its OpenSim path (values 12 significant digits), at report times every 0.01 s
 (Manager.integrate called for each report time: the integrator is not restarted between them).
-Run with `pip install opensim==4.6`:  python3 scripts/make_forward_sim_reference.py
+Run with `pip install opensim==4.6`:  python3 scripts/make_forward_sim_reference.py [case ...]
 """
 import os
+import sys
 import opensim as osim
 
 osim.Logger.setLevelString("error")
@@ -38,6 +42,8 @@ models = os.path.join(repo, "testdata", "opensim-models", "Models")
 out_dir = os.path.join(repo, "crates", "sinew-simulation", "tests", "data", "forward_sim")
 ACCURACY = 1e-9
 DT = 0.01
+# Optional case names on the command line: only those are rerun.
+ONLY = set(sys.argv[1:])
 
 ARM26_EXCITATIONS = {"TRIlong": 0.3, "TRIlat": 0.2, "TRImed": 0.1, "BIClong": 0.6, "BICshort": 0.5, "BRA": 0.4}
 TUG_EXCITATIONS = {"muscle1": 0.8, "muscle2": 0.2}
@@ -52,7 +58,9 @@ def add_constant_controller(model, excitations):
     model.addController(c)
 
 
-def run(case, path, t_final, excitations=None, equilibrate=False, energy=False, rigid_tendons=False, undamped=False):
+def run(case, path, t_final, excitations=None, equilibrate=False, energy=False, rigid_tendons=False, undamped=False, accuracy=ACCURACY):
+    if ONLY and case not in ONLY:
+        return
     model = osim.Model(path)
     if undamped:
         for i in range(model.getMuscles().getSize()):
@@ -68,7 +76,7 @@ def run(case, path, t_final, excitations=None, equilibrate=False, energy=False, 
     names = list(model.getStateVariableNames().getitem(i) for i in range(model.getNumStateVariables()))
     manager = osim.Manager(model)
     manager.setIntegratorMethod(osim.Manager.IntegratorMethod_RungeKuttaMerson)
-    manager.setIntegratorAccuracy(ACCURACY)
+    manager.setIntegratorAccuracy(accuracy)
     s.setTime(0.0)
     manager.initialize(s)
     rows = []
@@ -88,7 +96,7 @@ def run(case, path, t_final, excitations=None, equilibrate=False, energy=False, 
     cols = ["time"] + names + (["energy"] if energy else [])
     out = os.path.join(out_dir, "%s_states.sto" % case)
     with open(out, "w") as f:
-        f.write("%s\nversion=1\nnRows=%d\nnColumns=%d\ninDegrees=no\naccuracy=%g\nendheader\n" % (case, len(rows), len(cols), ACCURACY))
+        f.write("%s\nversion=1\nnRows=%d\nnColumns=%d\ninDegrees=no\naccuracy=%g\nendheader\n" % (case, len(rows), len(cols), accuracy))
         f.write("\t".join(cols) + "\n")
         for row in rows:
             f.write("\t".join("%.12g" % v for v in row) + "\n")
@@ -107,3 +115,4 @@ run("tug_of_war_millard_undamped", os.path.join(models, "Tug_of_War", "Tug_of_Wa
     equilibrate=True, undamped=True)
 run("bouncing_block", os.path.join(models, "BouncingBlock", "bouncing_block.osim"), 1.0)
 run("toy_landing", os.path.join(models, "ToyLanding", "ToyLandingModel.osim"), 0.5, equilibrate=True)
+run("toy_landing_tight", os.path.join(models, "ToyLanding", "ToyLandingModel.osim"), 0.5, equilibrate=True, accuracy=1e-11)

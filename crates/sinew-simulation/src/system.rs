@@ -12,9 +12,10 @@ use sinew_dynamics::force::{apply_state_force, GeneralizedForces};
 use sinew_dynamics::forward::ConstrainedSystem;
 use sinew_dynamics::inverse::{inverse_dynamics, mass_matrix, DynamicsData};
 use sinew_kinematics::mobilizer::MobilizerKind;
-use sinew_kinematics::path::{PathData, PathSet};
+use sinew_kinematics::path::{PathData, PathSet, PointSource};
 use sinew_kinematics::{KinematicsData, Tree};
-use sinew_model::{CoordId, ForceId, ForceKind, Model};
+use sinew_model::math::spatial::Vec3;
+use sinew_model::{CoordId, ForceId, ForceKind, Model, PathPointKind};
 
 /// A muscle with its path and states.
 #[derive(Clone, Debug)]
@@ -82,6 +83,10 @@ pub struct SimData {
     udot: Vec<f64>,
     act_speed: Vec<f64>,
     mus_len: Vec<f64>,
+    /// Path forces gathered per node (moment about the ground origin, force; ground frame),
+    /// mapped to generalized forces once per evaluation.
+    node_moment: Vec<Vec3>,
+    node_force: Vec<Vec3>,
 }
 
 impl Simulator {
@@ -268,6 +273,8 @@ impl Simulator {
             udot: vec![0.0; nu],
             act_speed: vec![f64::NAN; self.actuator_names.len()],
             mus_len: vec![0.0; self.muscles.len()],
+            node_moment: vec![Vec3::zeros(); self.tree.node_count()],
+            node_force: vec![Vec3::zeros(); self.tree.node_count()],
         }
     }
 
@@ -339,6 +346,8 @@ impl Simulator {
             controls.add_feedback(&crate::controls::FeedbackInputs { time_s: t_s, q, u, lengthening_speed_mps: &data.act_speed }, &mut data.controls);
         }
         data.tau.iter_mut().for_each(|x| *x = 0.0);
+        data.node_moment.iter_mut().for_each(|x| *x = Vec3::zeros());
+        data.node_force.iter_mut().for_each(|x| *x = Vec3::zeros());
         {
             let mut sink = GeneralizedForces { tree: &self.tree, kin: &data.kin, tau: &mut data.tau };
             for &id in &self.state_forces {
@@ -381,6 +390,18 @@ impl Simulator {
                 .evaluate(zs, length, speed, excitation, zd)
                 .map_err(|msg| EvalFailure { message: format!("muscle '{}': {msg}", self.model.forces[m.force.idx()].name) })?;
             add_path_tension(self, data, m.path, q, tension);
+        }
+        // Path forces gathered per node: one pass down the tree (mobilizer i moves node i + 1;
+        // parents come first) gives every mobility the spatial force of its subtree.
+        for (mi, m) in self.tree.mobilizers.iter().enumerate().rev() {
+            let child = mi + 1;
+            let (mo, fo) = (data.node_moment[child], data.node_force[child]);
+            for k in m.first_mobility..m.first_mobility + m.dof {
+                data.tau[k] += data.kin.twist_w[k].dot(&mo) + data.kin.twist_v0[k].dot(&fo);
+            }
+            let parent = m.parent.idx();
+            data.node_moment[parent] += mo;
+            data.node_force[parent] += fo;
         }
         // Accelerations.
         if let Some(free) = &self.free_speeds {
@@ -466,10 +487,34 @@ impl Simulator {
 fn add_path_tension(sim: &Simulator, data: &mut SimData, path: usize, q: &[f64], tension: f64) {
     let pd = &mut data.path_data[path];
     let cp = &sim.paths.paths[path];
-    // Geometry was computed for this q by the caller.
-    pd.compute_forces(&sim.model, &sim.tree, cp, &data.kin, q);
-    for (t, g) in data.tau.iter_mut().zip(&pd.unit_generalized_force) {
-        *t += tension * g;
+    // Geometry was computed for this q by the caller. A path with a moving point (its
+    // coordinate gets a mobility force) goes through the path's unit generalized forces.
+    let moving = pd.current.iter().any(|p| matches!(p.source, PointSource::Point(i) if matches!(cp.points[i].kind, PathPointKind::Moving { .. })));
+    if moving {
+        pd.compute_forces(&sim.model, &sim.tree, cp, &data.kin, q);
+        for (t, g) in data.tau.iter_mut().zip(&pd.unit_generalized_force) {
+            *t += tension * g;
+        }
+        return;
+    }
+    // Each segment between points on different nodes pulls both ends towards each other
+    // (the directions of the cached ground locations, applied at the points, as
+    // `PathData::compute_forces`).
+    for i in 0..pd.current.len().saturating_sub(1) {
+        let (a, b) = (&pd.current[i], &pd.current[i + 1]);
+        if a.node == b.node {
+            continue;
+        }
+        let d = b.cached_ground - a.cached_ground;
+        let n = d.norm();
+        if !(n > 0.0) {
+            continue;
+        }
+        let f = d * (tension / n);
+        data.node_force[a.node.idx()] += f;
+        data.node_moment[a.node.idx()] += a.in_ground.cross(&f);
+        data.node_force[b.node.idx()] -= f;
+        data.node_moment[b.node.idx()] -= b.in_ground.cross(&f);
     }
 }
 

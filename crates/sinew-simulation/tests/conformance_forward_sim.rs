@@ -48,6 +48,19 @@ fn run_case_from(
     initial_from_reference: bool,
     edit: &dyn Fn(&mut sinew_model::Model),
 ) -> Outcome {
+    run_case_at(case, model_rel, excitations, equilibrate, initial_from_reference, edit, 1e-9)
+}
+
+/// As [`run_case_from`], sinew at accuracy `accuracy` (the reference's own accuracy).
+fn run_case_at(
+    case: &str,
+    model_rel: &str,
+    excitations: &[(&str, f64)],
+    equilibrate: bool,
+    initial_from_reference: bool,
+    edit: &dyn Fn(&mut sinew_model::Model),
+    accuracy: f64,
+) -> Outcome {
     let path = sinew_model::reference::opensim_models().join("Models").join(model_rel);
     let mut model = load_osim(&path).unwrap();
     edit(&mut model);
@@ -82,7 +95,7 @@ fn run_case_from(
     let energy = table.column("energy");
     let e0 = sim.mechanical_energy(&mut data, &y);
     let mut out = Outcome { worst_rel: 0.0, worst_state: String::new(), initial_rel: 0.0, energy_drift: 0.0, energy_vs_opensim: 0.0, steps: 0 };
-    let mut integ = RungeKuttaMerson::new(&sim, IntegratorOptions { accuracy: 1e-9, ..Default::default() }).unwrap();
+    let mut integ = RungeKuttaMerson::new(&sim, IntegratorOptions { accuracy, ..Default::default() }).unwrap();
     let mut t = 0.0;
     let t_max = T_MAX.lock().unwrap().as_ref().filter(|(c, _)| c == case).map(|(_, t)| *t).unwrap_or(f64::INFINITY);
     for (row, &tr) in table.time.iter().enumerate() {
@@ -176,15 +189,25 @@ fn tug_of_war_millard_rigid_tendon_matches_opensim() {
 
 #[test]
 fn toy_landing_reflexes_and_contact_match_opensim() {
-    // Through the fall and the first 10 ms of foot contact (landing at about 0.33 s). Later,
-    // sinew's step size collapses (below 1e-10 s at 0.342 s, not yet understood), where OpenSim
-    // goes on: compared up to 0.34 s.
-    *T_MAX.lock().unwrap() = Some(("toy_landing".into(), 0.34));
     // sinew's own equilibration of the 70 muscles vs OpenSim's (Newton stopped at 1e-8 F_max):
     let e = run_case("toy_landing", "ToyLanding/ToyLandingModel.osim", &[], true);
     assert!(e.initial_rel < 1e-6, "equilibrated fibre lengths differ by {:.3e} of their range", e.initial_rel);
-    // The dynamics from OpenSim's equilibrated state.
+    // The dynamics from OpenSim's equilibrated state, both at accuracy 1e-9, through the fall
+    // and the first 20 ms of foot contact (landing at about 0.33 s). Later in the landing both
+    // integrators' truncation errors at 1e-9 reach about 2e-6 of a range (the reflex-driven
+    // activations; sinew at 1e-11 stays within 1.1e-6 of OpenSim at 1e-9 there): the whole run
+    // is compared at accuracy 1e-11 below.
+    *T_MAX.lock().unwrap() = Some(("toy_landing".into(), 0.35));
     let o = run_case_from("toy_landing", "ToyLanding/ToyLandingModel.osim", &[], false, true, &|_| {});
+    assert!(o.worst_rel < 1e-6, "states differ by {:.3e} of their range ({})", o.worst_rel, o.worst_state);
+}
+
+#[test]
+fn toy_landing_whole_run_matches_opensim_at_tight_accuracy() {
+    // All 0.5 s, both at accuracy 1e-11: the landing, the heel leaving the platform while the
+    // toes stay on (contacts visited in Simbody's order, so a separating heel does not drop
+    // the toes' forces), the reflex responses.
+    let o = run_case_at("toy_landing_tight", "ToyLanding/ToyLandingModel.osim", &[], false, true, &|_| {}, 1e-11);
     assert!(o.worst_rel < 1e-6, "states differ by {:.3e} of their range ({})", o.worst_rel, o.worst_state);
 }
 
