@@ -9,6 +9,7 @@
 
 pub mod controls;
 pub mod error;
+pub mod fixed_step;
 pub mod integrator;
 pub mod muscle;
 pub mod run;
@@ -16,5 +17,6 @@ pub mod system;
 
 pub use controls::Controls;
 pub use error::SimError;
+pub use fixed_step::FixedStepRk4;
 pub use integrator::{IntegratorOptions, RungeKuttaMerson, StepRecord};
 pub use system::{SimData, Simulator};
