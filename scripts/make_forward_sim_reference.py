@@ -22,6 +22,10 @@ Cases (model, initial state, controls, final time):
 - toy_landing: Models/ToyLanding/ToyLandingModel.osim as shipped (70 Thelen2003 muscles driven by
   its ToyReflexController, Hunt-Crossley foot contact, locked coordinates), equilibrated, 0.5 s:
   falls and lands at about 0.33 s.
+- double_pendulum_body_actuators: double_pendulum with two PointActuators on rod2 (body-fixed
+  point and direction; ground-fixed direction) and a TorqueActuator rod2-rod1, constant
+  controls 0.7, -0.4, 0.5, 1 s. The model is written to
+  crates/sinew-simulation/tests/data/forward_sim/double_pendulum_body_actuators.osim.
 - toy_landing_tight: the same at accuracy 1e-11. At 1e-9 the landing's truncation error (OpenSim's
   and sinew's alike) reaches about 2e-6 of a state's range (the reflex-driven activations); the
   tight run is the converged trajectory both are compared against.
@@ -56,6 +60,37 @@ def add_constant_controller(model, excitations):
         c.addActuator(model.getActuators().get(name))
         c.prescribeControlForActuator(name, osim.Constant(value))
     model.addController(c)
+
+
+def body_actuator_model(path, out):
+    """double_pendulum with a PointActuator on rod2 (body-fixed point and direction), one with a
+    ground-fixed direction, and a TorqueActuator on rod2 against rod1 (ground axis z); written to
+    `out` (the model sinew loads)."""
+    model = osim.Model(path)
+    rod1, rod2 = model.getBodySet().get("rod1"), model.getBodySet().get("rod2")
+    pa = osim.PointActuator("rod2")
+    pa.setName("push_local")
+    pa.set_point(osim.Vec3(0.1, -0.5, 0.05))
+    pa.set_direction(osim.Vec3(1, 0.2, 0))
+    pa.set_optimal_force(3.0)
+    model.addForce(pa)
+    pg = osim.PointActuator("rod2")
+    pg.setName("push_global")
+    pg.set_point(osim.Vec3(0, -0.3, 0))
+    pg.set_direction(osim.Vec3(0, 0, 1))
+    pg.set_force_is_global(True)
+    pg.set_optimal_force(2.0)
+    model.addForce(pg)
+    ta = osim.TorqueActuator()
+    ta.setName("twist")
+    ta.setBodyA(rod2)
+    ta.setBodyB(rod1)
+    ta.setAxis(osim.Vec3(0, 0, 1))
+    ta.setOptimalForce(1.5)
+    model.addForce(ta)
+    model.finalizeConnections()
+    model.printToXML(out)
+    return out
 
 
 def run(case, path, t_final, excitations=None, equilibrate=False, energy=False, rigid_tendons=False, undamped=False, accuracy=ACCURACY):
@@ -116,3 +151,7 @@ run("tug_of_war_millard_undamped", os.path.join(models, "Tug_of_War", "Tug_of_Wa
 run("bouncing_block", os.path.join(models, "BouncingBlock", "bouncing_block.osim"), 1.0)
 run("toy_landing", os.path.join(models, "ToyLanding", "ToyLandingModel.osim"), 0.5, equilibrate=True)
 run("toy_landing_tight", os.path.join(models, "ToyLanding", "ToyLandingModel.osim"), 0.5, equilibrate=True, accuracy=1e-11)
+BODY_ACTUATOR_MODEL = os.path.join(out_dir, "double_pendulum_body_actuators.osim")
+if not ONLY or "double_pendulum_body_actuators" in ONLY:
+    body_actuator_model(os.path.join(models, "Pendulum", "double_pendulum.osim"), BODY_ACTUATOR_MODEL)
+run("double_pendulum_body_actuators", BODY_ACTUATOR_MODEL, 1.0, {"push_local": 0.7, "push_global": -0.4, "twist": 0.5})

@@ -30,8 +30,21 @@ struct MuscleEntry {
 /// A non-muscle actuator.
 #[derive(Clone, Debug)]
 enum OtherActuator {
-    Coordinate { actuator: usize, coord: CoordId, optimal_force: f64 },
-    Path { actuator: usize, path: usize, optimal_force_n: f64 },
+    Coordinate {
+        actuator: usize,
+        coord: CoordId,
+        optimal_force: f64,
+    },
+    Path {
+        actuator: usize,
+        path: usize,
+        optimal_force_n: f64,
+    },
+    /// `PointActuator` or `TorqueActuator` (the force element holds the geometry).
+    Body {
+        actuator: usize,
+        force: ForceId,
+    },
 }
 
 /// Compiled model for simulation: immutable, `Send + Sync`, shared by runs.
@@ -135,6 +148,13 @@ impl Simulator {
                     actuator_names.push(f.name.clone());
                     if let (true, Some(path)) = (f.applies_force, path_of(id)) {
                         others.push(OtherActuator::Path { actuator, path, optimal_force_n: *optimal_force_n });
+                    }
+                }
+                ForceKind::PointActuator(_) | ForceKind::TorqueActuator(_) => {
+                    let actuator = actuator_names.len();
+                    actuator_names.push(f.name.clone());
+                    if f.applies_force {
+                        others.push(OtherActuator::Body { actuator, force: id });
                     }
                 }
                 ForceKind::PathSpring { .. } | ForceKind::Ligament { .. } => {
@@ -361,6 +381,24 @@ impl Simulator {
                     let tension = data.controls[actuator] * optimal_force_n;
                     data.path_data[path].compute_geometry(&self.model, &self.paths.paths[path], &data.kin, q);
                     add_path_tension(self, data, path, q, tension);
+                }
+                OtherActuator::Body { actuator, force } => {
+                    let c = data.controls[actuator];
+                    match &self.model.forces[force.idx()].kind {
+                        ForceKind::PointActuator(p) => {
+                            let node = self.tree.node_of(p.body);
+                            let (point, f) = p.load_in_ground(&data.kin.node_pose[node.idx()], c * p.optimal_force_n);
+                            data.node_force[node.idx()] += f;
+                            data.node_moment[node.idx()] += point.cross(&f);
+                        }
+                        ForceKind::TorqueActuator(ta) => {
+                            let (na, nb) = (self.tree.node_of(ta.body_a), self.tree.node_of(ta.body_b));
+                            let torque = ta.torque_in_ground(&data.kin.node_pose[na.idx()].rotation, c * ta.optimal_force_nm);
+                            data.node_moment[na.idx()] += torque;
+                            data.node_moment[nb.idx()] -= torque;
+                        }
+                        _ => {}
+                    }
                 }
             }
         }

@@ -232,3 +232,35 @@ fn tug_of_war_millard_undamped_compliant_tendon_matches_opensim() {
     );
     assert!(o.worst_rel < 1e-6, "states differ by {:.3e} of their range ({})", o.worst_rel, o.worst_state);
 }
+
+#[test]
+fn body_actuators_match_opensim() {
+    // PointActuators (body-fixed point and direction; ground-fixed direction) and a
+    // TorqueActuator between the two links of double_pendulum, constant controls
+    // (the model is written by the reference script next to its states).
+    let model = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/forward_sim/double_pendulum_body_actuators.osim");
+    let sim = Simulator::new(load_osim(&model).unwrap()).unwrap();
+    let table = Table::read(&Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/forward_sim/double_pendulum_body_actuators_states.sto")).unwrap();
+    let mut controls = sim.zero_controls();
+    for (name, v) in [("push_local", 0.7), ("push_global", -0.4), ("twist", 0.5)] {
+        controls.set(sim.actuator_names(), "test", name, ControlSource::Constant(v)).unwrap();
+    }
+    let mut data = sim.data();
+    let mut y = sim.state_from_table(&table, 0, "reference").unwrap();
+    let mut integ = RungeKuttaMerson::new(&sim, IntegratorOptions { accuracy: 1e-9, ..Default::default() }).unwrap();
+    let mut t = 0.0;
+    let mut worst = (0.0f64, String::new());
+    for (row, &tr) in table.time.iter().enumerate().skip(1) {
+        integ.step_to(&sim, &mut data, &controls, &mut t, &mut y, tr, |_| {}).unwrap();
+        for (n, &i) in sim.state_names().iter().zip(sim.state_name_index()) {
+            let c = table.column(n).unwrap();
+            let (lo, hi) = c.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(*v), b.max(*v)));
+            let rel = (y[i] - c[row]).abs() / (hi - lo).max(RANGE_FLOOR);
+            if rel > worst.0 {
+                worst = (rel, format!("{n} at t = {tr}"));
+            }
+        }
+    }
+    println!("double_pendulum_body_actuators: max |sinew - OpenSim| / range = {:.2e} ({})", worst.0, worst.1);
+    assert!(worst.0 < 1e-6, "states differ by {:.3e} of their range ({})", worst.0, worst.1);
+}
