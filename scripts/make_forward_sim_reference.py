@@ -26,6 +26,8 @@ Cases (model, initial state, controls, final time):
   point and direction; ground-fixed direction) and a TorqueActuator rod2-rod1, constant
   controls 0.7, -0.4, 0.5, 1 s. The model is written to
   crates/sinew-simulation/tests/data/forward_sim/double_pendulum_body_actuators.osim.
+- double_pendulum_prescribed: double_pendulum with q1 prescribed by a cubic (PolynomialFunction),
+  q2 swinging under gravity, 1 s; model written to tests/data/forward_sim/double_pendulum_prescribed.osim.
 - toy_landing_tight: the same at accuracy 1e-11. At 1e-9 the landing's truncation error (OpenSim's
   and sinew's alike) reaches about 2e-6 of a state's range (the reflex-driven activations); the
   tight run is the converged trajectory both are compared against.
@@ -93,6 +95,18 @@ def body_actuator_model(path, out):
     return out
 
 
+def prescribed_model(path, out):
+    """double_pendulum with q1 prescribed, q1(t) = -pi/4 + 0.6 t - 0.9 t^2 + 0.4 t^3 rad
+    (PolynomialFunction), q2 free; written to `out`."""
+    model = osim.Model(path)
+    c = model.getCoordinateSet().get("q1")
+    c.setPrescribedFunction(osim.PolynomialFunction(osim.Vector([0.4, -0.9, 0.6, -0.7853981633974483])))
+    c.setDefaultIsPrescribed(True)
+    model.finalizeConnections()
+    model.printToXML(out)
+    return out
+
+
 def run(case, path, t_final, excitations=None, equilibrate=False, energy=False, rigid_tendons=False, undamped=False, accuracy=ACCURACY):
     if ONLY and case not in ONLY:
         return
@@ -155,3 +169,7 @@ BODY_ACTUATOR_MODEL = os.path.join(out_dir, "double_pendulum_body_actuators.osim
 if not ONLY or "double_pendulum_body_actuators" in ONLY:
     body_actuator_model(os.path.join(models, "Pendulum", "double_pendulum.osim"), BODY_ACTUATOR_MODEL)
 run("double_pendulum_body_actuators", BODY_ACTUATOR_MODEL, 1.0, {"push_local": 0.7, "push_global": -0.4, "twist": 0.5})
+PRESCRIBED_MODEL = os.path.join(out_dir, "double_pendulum_prescribed.osim")
+if not ONLY or "double_pendulum_prescribed" in ONLY:
+    prescribed_model(os.path.join(models, "Pendulum", "double_pendulum.osim"), PRESCRIBED_MODEL)
+run("double_pendulum_prescribed", PRESCRIBED_MODEL, 1.0)

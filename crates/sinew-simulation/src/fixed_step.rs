@@ -60,6 +60,9 @@ impl FixedStepRk4 {
         mut on_step: impl FnMut(f64, &[f64]),
     ) -> Result<(), SimError> {
         let ny = y.len();
+        if sim.has_prescribed() {
+            sim.prescribe(*t, y);
+        }
         while *t < t_target {
             let t0 = *t;
             // Land on the target exactly; avoid a sliver step below 1e-3 of the step size.
@@ -108,6 +111,9 @@ impl FixedStepRk4 {
             }
             y.copy_from_slice(&self.ytmp);
             *t = if h == self.step_s { t0 + h } else { t_target };
+            if sim.has_prescribed() {
+                sim.prescribe(*t, y);
+            }
             self.steps_taken += 1;
             on_step(*t, y);
         }

@@ -163,6 +163,9 @@ impl RungeKuttaMerson {
     ) -> Result<(), SimError> {
         let nq = sim.nq();
         let ny = y.len();
+        if sim.has_prescribed() {
+            sim.prescribe(*t, y);
+        }
         while *t < t_target {
             if self.stats.steps_taken >= self.options.max_steps {
                 return Err(SimError::StepLimit { time_s: *t, steps: self.stats.steps_taken, t_final_s: t_target });
@@ -279,6 +282,13 @@ impl RungeKuttaMerson {
         sim.derivatives(data, controls, t0 + h, &self.ysave, &mut self.fa)?;
         for i in 0..ny {
             self.y1[i] = y0[i] + (h / 6.0) * (f0[i] + 4.0 * self.fb[i] + self.fa[i]);
+        }
+        if sim.has_prescribed() {
+            // Both candidates carry the prescribed values (no error on those states).
+            sim.prescribe(t0 + h, &mut self.y1);
+            sim.prescribe(t0 + h, &mut self.ysave);
+        }
+        for i in 0..ny {
             self.yerr[i] = 0.2 * (self.y1[i] - self.ysave[i]).abs();
         }
         Ok(self.y1.iter().all(|v| v.is_finite()))

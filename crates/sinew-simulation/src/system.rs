@@ -67,6 +67,8 @@ pub struct Simulator {
     /// Speeds that are not locked, when locks are the only constraints (`None` otherwise):
     /// their accelerations solve `M_FF u-dot_F = (tau - C)_F` with locked accelerations 0.
     free_speeds: Option<Vec<usize>>,
+    /// Prescribed (and not locked) coordinates.
+    prescribed: Vec<usize>,
     nz: usize,
     names: Vec<String>,
     name_index: Vec<usize>,
@@ -100,6 +102,10 @@ pub struct SimData {
     /// mapped to generalized forces once per evaluation.
     node_moment: Vec<Vec3>,
     node_force: Vec<Vec3>,
+    /// The evaluated state with prescribed coordinates set (empty without them).
+    y_prescribed: Vec<f64>,
+    /// Known accelerations (locked: 0, prescribed: f''(t)).
+    udot_known: Vec<f64>,
 }
 
 impl Simulator {
@@ -174,9 +180,10 @@ impl Simulator {
                 }
             }
         }
-        if let Some(c) = model.coordinates.iter().find(|c| c.prescribed_function.is_some()) {
-            return Err(SimError::UnsupportedModel(format!("coordinate '{}' is prescribed: prescribed motion is not simulated yet", c.name)));
-        }
+        // Prescribed coordinates (not locked): q = f(t), u = f'(t), u-dot = f''(t), as Simbody
+        // prescribes them on every state it evaluates.
+        let prescribed: Vec<usize> =
+            model.coordinates.iter().enumerate().filter(|(_, c)| c.prescribed_function.is_some() && !c.locked).map(|(i, _)| i).collect();
         let mut rotation_blocks = Vec::new();
         for m in &tree.mobilizers {
             match m.kind {
@@ -184,9 +191,10 @@ impl Simulator {
                 _ => {}
             }
         }
-        let constrained = !model.constraints.is_empty() || model.coordinates.iter().any(|c| c.locked);
+        let known = |c: &sinew_model::Coordinate| c.locked || c.prescribed_function.is_some();
+        let constrained = !model.constraints.is_empty() || model.coordinates.iter().any(known);
         let free_speeds = (constrained && model.constraints.is_empty())
-            .then(|| model.coordinates.iter().enumerate().filter(|(_, c)| !c.locked).map(|(i, _)| i).collect::<Vec<_>>());
+            .then(|| model.coordinates.iter().enumerate().filter(|(_, c)| !known(c)).map(|(i, _)| i).collect::<Vec<_>>());
         // State names in OpenSim's order: coordinates (value, speed), then force states.
         let nq = model.coordinates.len();
         let mut names = Vec::new();
@@ -216,6 +224,7 @@ impl Simulator {
             rotation_blocks,
             constrained,
             free_speeds,
+            prescribed,
             nz,
             names,
             name_index,
@@ -295,6 +304,8 @@ impl Simulator {
             mus_len: vec![0.0; self.muscles.len()],
             node_moment: vec![Vec3::zeros(); self.tree.node_count()],
             node_force: vec![Vec3::zeros(); self.tree.node_count()],
+            y_prescribed: if self.prescribed.is_empty() { Vec::new() } else { vec![0.0; self.ny()] },
+            udot_known: vec![0.0; nu],
         }
     }
 
@@ -339,6 +350,38 @@ impl Simulator {
     /// elements, actuators and muscles, gravity, the model's constraints and locks.
     /// Allocation-free for models without constraints or locked coordinates.
     pub fn derivatives(&self, data: &mut SimData, controls: &Controls, t_s: f64, y: &[f64], ydot: &mut [f64]) -> Result<(), EvalFailure> {
+        if self.prescribed.is_empty() {
+            return self.derivatives_at(data, controls, t_s, y, ydot);
+        }
+        // Evaluate at the state with the prescribed coordinates set (buffer taken out of
+        // `data` for the call and put back, so nothing allocates).
+        let mut yp = std::mem::take(&mut data.y_prescribed);
+        yp.copy_from_slice(y);
+        self.prescribe(t_s, &mut yp);
+        let r = self.derivatives_at(data, controls, t_s, &yp, ydot);
+        data.y_prescribed = yp;
+        r
+    }
+
+    /// Whether the model has prescribed coordinates.
+    pub fn has_prescribed(&self) -> bool {
+        !self.prescribed.is_empty()
+    }
+
+    /// Sets the prescribed coordinates' values and speeds in `y` to `f(t)` and `f'(t)`
+    /// (Simbody's `prescribeQ` / `prescribeU`).
+    pub fn prescribe(&self, t_s: f64, y: &mut [f64]) {
+        let nq = self.nq();
+        for &i in &self.prescribed {
+            if let Some(f) = &self.model.coordinates[i].prescribed_function {
+                let v = f.eval(t_s);
+                y[i] = v.value;
+                y[nq + i] = v.d1;
+            }
+        }
+    }
+
+    fn derivatives_at(&self, data: &mut SimData, controls: &Controls, t_s: f64, y: &[f64], ydot: &mut [f64]) -> Result<(), EvalFailure> {
         let nq = self.nq();
         let (q, rest) = y.split_at(nq);
         let (u, z) = rest.split_at(nq);
@@ -443,12 +486,23 @@ impl Simulator {
         }
         // Accelerations.
         if let Some(free) = &self.free_speeds {
-            // Locked coordinates only: their accelerations are 0 and the free block of the
-            // equations of motion gives the rest (allocation-free, no multipliers needed).
+            // Locked and prescribed coordinates only: their accelerations are known (0, f''(t))
+            // and the free block of the equations of motion gives the rest,
+            // M_FF u-dot_F = (tau - C)_F - M_FK u-dot_K (allocation-free, no multipliers).
             mass_matrix(&self.tree, &data.kin, q, &mut data.dyn_data);
             inverse_dynamics(&self.tree, &data.kin, q, u, &data.zero_u, true, None, &mut data.dyn_data, &mut data.bias);
+            data.udot_known.iter_mut().for_each(|v| *v = 0.0);
+            for &k in &self.prescribed {
+                if let Some(f) = &self.model.coordinates[k].prescribed_function {
+                    data.udot_known[k] = f.eval(t_s).d2;
+                }
+            }
             for (i, &fi) in free.iter().enumerate() {
-                data.udot_free[i] = data.tau[fi] - data.bias[fi];
+                let mut known_force = 0.0;
+                for &k in &self.prescribed {
+                    known_force += data.dyn_data.mass[(fi, k)] * data.udot_known[k];
+                }
+                data.udot_free[i] = data.tau[fi] - data.bias[fi] - known_force;
                 for (j, &fj) in free.iter().enumerate() {
                     data.chol_free[(i, j)] = data.dyn_data.mass[(fi, fj)];
                 }
@@ -456,7 +510,7 @@ impl Simulator {
             if !cholesky_solve_in_place(&mut data.chol_free, &mut data.udot_free) {
                 return Err(EvalFailure { message: "mass matrix of the unlocked coordinates is not positive definite".into() });
             }
-            udot.iter_mut().for_each(|v| *v = 0.0);
+            udot.copy_from_slice(&data.udot_known);
             for (i, &fi) in free.iter().enumerate() {
                 udot[fi] = data.udot_free[i];
             }

@@ -233,17 +233,15 @@ fn tug_of_war_millard_undamped_compliant_tendon_matches_opensim() {
     assert!(o.worst_rel < 1e-6, "states differ by {:.3e} of their range ({})", o.worst_rel, o.worst_state);
 }
 
-#[test]
-fn body_actuators_match_opensim() {
-    // PointActuators (body-fixed point and direction; ground-fixed direction) and a
-    // TorqueActuator between the two links of double_pendulum, constant controls
-    // (the model is written by the reference script next to its states).
-    let model = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/forward_sim/double_pendulum_body_actuators.osim");
+/// A case whose model the reference script wrote next to its states, with constant controls,
+/// from the reference's first row at accuracy 1e-9: the largest |sinew - OpenSim| / range.
+fn run_written_model(case: &str, constant_controls: &[(&str, f64)]) -> (f64, String) {
+    let model = Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("tests/data/forward_sim/{case}.osim"));
     let sim = Simulator::new(load_osim(&model).unwrap()).unwrap();
-    let table = Table::read(&Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/forward_sim/double_pendulum_body_actuators_states.sto")).unwrap();
+    let table = Table::read(&Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("tests/data/forward_sim/{case}_states.sto"))).unwrap();
     let mut controls = sim.zero_controls();
-    for (name, v) in [("push_local", 0.7), ("push_global", -0.4), ("twist", 0.5)] {
-        controls.set(sim.actuator_names(), "test", name, ControlSource::Constant(v)).unwrap();
+    for (name, v) in constant_controls {
+        controls.set(sim.actuator_names(), "test", name, ControlSource::Constant(*v)).unwrap();
     }
     let mut data = sim.data();
     let mut y = sim.state_from_table(&table, 0, "reference").unwrap();
@@ -261,6 +259,21 @@ fn body_actuators_match_opensim() {
             }
         }
     }
-    println!("double_pendulum_body_actuators: max |sinew - OpenSim| / range = {:.2e} ({})", worst.0, worst.1);
+    println!("{case}: max |sinew - OpenSim| / range = {:.2e} ({})", worst.0, worst.1);
+    worst
+}
+
+#[test]
+fn body_actuators_match_opensim() {
+    // PointActuators (body-fixed point and direction; ground-fixed direction) and a
+    // TorqueActuator between the two links of double_pendulum, constant controls.
+    let worst = run_written_model("double_pendulum_body_actuators", &[("push_local", 0.7), ("push_global", -0.4), ("twist", 0.5)]);
+    assert!(worst.0 < 1e-6, "states differ by {:.3e} of their range ({})", worst.0, worst.1);
+}
+
+#[test]
+fn prescribed_coordinate_matches_opensim() {
+    // q1 follows a cubic of time (value and speed exactly), q2 swings under the motion.
+    let worst = run_written_model("double_pendulum_prescribed", &[]);
     assert!(worst.0 < 1e-6, "states differ by {:.3e} of their range ({})", worst.0, worst.1);
 }
