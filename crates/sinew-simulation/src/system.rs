@@ -109,7 +109,7 @@ pub struct SimData {
 }
 
 impl Simulator {
-    /// Compiles a model. Forces without simulated dynamics, prescribed coordinates and
+    /// Compiles a model. Forces without simulated dynamics and
     /// joints whose speeds are not handled are refused with the element's name.
     pub fn new(model: Model) -> Result<Self, SimError> {
         let tree = Tree::new(&model);
