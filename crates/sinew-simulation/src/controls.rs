@@ -88,6 +88,18 @@ pub enum ControlSource {
     Function(Function),
     /// Piecewise-linear nodes `(time_s, value)`, held constant outside.
     Linear(Vec<(f64, f64)>),
+    /// OpenSim's `ControlLinear` (a ControlSet `.xml`): nodes `(time_s, value)`, linear
+    /// between nodes and linearly extrapolated from the end pairs (`extrapolate`, OpenSim's
+    /// default), or with `use_steps` the value of node `i+1` on `(t_i, t_i+1]` (node `i`'s
+    /// own value at exactly `t_i`) and the end values outside.
+    ControlLinear {
+        /// Nodes in time order.
+        nodes: Vec<(f64, f64)>,
+        /// `use_steps`.
+        use_steps: bool,
+        /// `extrapolate`.
+        extrapolate: bool,
+    },
 }
 
 impl ControlSource {
@@ -98,7 +110,42 @@ impl ControlSource {
             ControlSource::Constant(v) => *v,
             ControlSource::Function(f) => f.eval(t_s).value,
             ControlSource::Linear(nodes) => linear(nodes, t_s),
+            ControlSource::ControlLinear { nodes, use_steps, extrapolate } => control_linear(nodes, *use_steps, *extrapolate, t_s),
         }
+    }
+}
+
+/// Straight line through `(t1, v1)` and `(t2, v2)` at `t` (`v1` if the times coincide).
+fn interpolate(t1: f64, v1: f64, t2: f64, v2: f64, t: f64) -> f64 {
+    if t2 == t1 {
+        v1
+    } else {
+        v1 + (v2 - v1) * (t - t1) / (t2 - t1)
+    }
+}
+
+/// `ControlLinear::getControlValue` of OpenSim 4.6.
+fn control_linear(nodes: &[(f64, f64)], use_steps: bool, extrapolate: bool, t: f64) -> f64 {
+    let n = nodes.len();
+    if n == 0 {
+        return 0.0;
+    }
+    // Index of the last node at or before t (-1 before the first).
+    let after = nodes.partition_point(|p| p.0 <= t);
+    let linear_ends = !use_steps && extrapolate && n >= 2;
+    if after == 0 {
+        return if linear_ends { interpolate(nodes[0].0, nodes[0].1, nodes[1].0, nodes[1].1, t) } else { nodes[0].1 };
+    }
+    let i = after - 1;
+    if i >= n - 1 {
+        return if linear_ends { interpolate(nodes[n - 2].0, nodes[n - 2].1, nodes[n - 1].0, nodes[n - 1].1, t) } else { nodes[n - 1].1 };
+    }
+    if !use_steps {
+        interpolate(nodes[i].0, nodes[i].1, nodes[i + 1].0, nodes[i + 1].1, t)
+    } else if t == nodes[i].0 {
+        nodes[i].1
+    } else {
+        nodes[i + 1].1
     }
 }
 
@@ -298,11 +345,49 @@ impl Controls {
             if nodes.windows(2).any(|w| w[1].0 < w[0].0) {
                 return Err(SimError::BadInput { file, message: format!("line {line}: ControlLinear '{label}': node times decrease") });
             }
-            self.set(actuators, &file, name, ControlSource::Linear(nodes))?;
+            let flag = |tag: &str, default: bool| -> Result<bool, SimError> {
+                match c.children().find(|n| n.has_tag_name(tag)).and_then(|n| n.text()).map(str::trim) {
+                    None | Some("") => Ok(default),
+                    Some(v) if v.eq_ignore_ascii_case("true") => Ok(true),
+                    Some(v) if v.eq_ignore_ascii_case("false") => Ok(false),
+                    Some(v) => Err(SimError::BadInput {
+                        file: file.clone(),
+                        message: format!("line {line}: ControlLinear '{label}': <{tag}> '{v}' is not true or false"),
+                    }),
+                }
+            };
+            let (use_steps, extrapolate) = (flag("use_steps", false)?, flag("extrapolate", true)?);
+            self.set(actuators, &file, name, ControlSource::ControlLinear { nodes, use_steps, extrapolate })?;
         }
         if !any {
             return Err(SimError::BadInput { file, message: "no ControlLinear controls in the file".into() });
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod control_linear_tests {
+    use super::*;
+
+    #[test]
+    fn control_linear_follows_opensim_semantics() {
+        let nodes = vec![(0.0, 1.0), (1.0, 3.0), (2.0, 2.0)];
+        // Linear, extrapolated from the end pairs.
+        assert_eq!(control_linear(&nodes, false, true, 0.5), 2.0);
+        assert_eq!(control_linear(&nodes, false, true, -1.0), -1.0);
+        assert_eq!(control_linear(&nodes, false, true, 3.0), 1.0);
+        // Not extrapolated: the end values.
+        assert_eq!(control_linear(&nodes, false, false, -1.0), 1.0);
+        assert_eq!(control_linear(&nodes, false, false, 3.0), 2.0);
+        // Steps: node i+1's value on (t_i, t_i+1], node i's at exactly t_i, end values outside.
+        assert_eq!(control_linear(&nodes, true, true, 0.0), 1.0);
+        assert_eq!(control_linear(&nodes, true, true, 1e-9), 3.0);
+        assert_eq!(control_linear(&nodes, true, true, 1.0), 3.0);
+        assert_eq!(control_linear(&nodes, true, true, 1.5), 2.0);
+        assert_eq!(control_linear(&nodes, true, true, 2.0), 2.0);
+        assert_eq!(control_linear(&nodes, true, true, -0.5), 1.0);
+        assert_eq!(control_linear(&nodes, true, true, 5.0), 2.0);
+        assert_eq!(control_linear(&[(0.0, 4.0)], false, true, 7.0), 4.0);
     }
 }
