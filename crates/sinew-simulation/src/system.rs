@@ -650,10 +650,26 @@ fn cholesky_solve_in_place(a: &mut DMatrix<f64>, b: &mut [f64]) -> bool {
 }
 
 impl Simulator {
+    /// The pre-4.0 label of state `i` of `y` (OpenSim 3.x states files, e.g. CMC's): `<coord>`,
+    /// `<coord>_u`, `<muscle>.activation`, `<muscle>.fiber_length`.
+    fn legacy_state_label(&self, i: usize) -> Option<String> {
+        let nq = self.nq();
+        if i < nq {
+            return Some(self.model.coordinates[i].name.clone());
+        }
+        if i < 2 * nq {
+            return Some(format!("{}_u", self.model.coordinates[i - nq].name));
+        }
+        let zi = i - 2 * nq;
+        let m = self.muscles.iter().find(|m| zi >= m.z && zi < m.z + m.dynamics.state_count())?;
+        Some(format!("{}.{}", self.model.forces[m.force.idx()].name, m.dynamics.state_names()[zi - m.z]))
+    }
+
     /// The state in row `row` of a states table (`.sto` as OpenSim's ForwardTool writes and
     /// reads them: one column per state variable by its path; rotational values and speeds in
-    /// degrees when the header says `inDegrees=yes`). Every state variable must have a column;
-    /// a missing one is named.
+    /// degrees when the header says `inDegrees=yes`; pre-4.0 labels such as `knee_angle_r_u` and
+    /// `soleus_r.activation` are accepted). Every state variable must have a column; a missing
+    /// one is named.
     pub fn state_from_table(&self, table: &sinew_model::io::table::Table, row: usize, file: &str) -> Result<Vec<f64>, SimError> {
         if row >= table.time.len() {
             return Err(SimError::BadInput { file: file.to_string(), message: format!("no row {} (the table has {} rows)", row + 1, table.time.len()) });
@@ -661,7 +677,7 @@ impl Simulator {
         let nq = self.nq();
         let mut y = vec![0.0; self.ny()];
         for (name, &i) in self.names.iter().zip(&self.name_index) {
-            let Some(col) = table.column(name) else {
+            let Some(col) = table.column(name).or_else(|| self.legacy_state_label(i).and_then(|l| table.column(&l))) else {
                 return Err(SimError::MissingStateColumn { file: file.to_string(), column: name.clone() });
             };
             let mut v = col[row];

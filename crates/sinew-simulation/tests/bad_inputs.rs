@@ -160,3 +160,22 @@ fn initial_states_take_the_row_at_or_before_the_initial_time() {
     assert_eq!(at(-1.0), y[0]);
     assert_eq!(at(2.0), y[0] + 0.5);
 }
+
+#[test]
+fn pre_4_0_state_labels_are_read() {
+    // gait2354's CMC states (OpenSim 3.x labels: `pelvis_tilt`, `pelvis_tilt_u`,
+    // `glut_med1_r.activation`, `glut_med1_r.fiber_length`) for its adjusted model.
+    let pipe = sinew_model::reference::opensim_models().join("Pipelines/Gait2354_Simbody/OutputReference");
+    let sim = sinew_simulation::Simulator::new(sinew_model::io::osim::load_osim(&pipe.join("subject01_simbody_adjusted.osim")).unwrap()).unwrap();
+    let file = pipe.join("ResultsCMC/subject01_walk1_states.sto");
+    let table = sinew_model::io::table::Table::read(&file).unwrap();
+    let y = sim.state_from_table(&table, 0, "states").unwrap();
+    let nq = sim.nq();
+    assert_eq!(y[0], table.column(&sim.model.coordinates[0].name).unwrap()[0]);
+    assert_eq!(y[nq + 3], table.column(&format!("{}_u", sim.model.coordinates[3].name)).unwrap()[0]);
+    let act = sim.state_names().iter().position(|n| n == "/forceset/soleus_r/activation").unwrap();
+    assert_eq!(y[sim.state_name_index()[act]], table.column("soleus_r.activation").unwrap()[0]);
+    let fl = sim.state_names().iter().position(|n| n == "/forceset/soleus_r/fiber_length").unwrap();
+    assert_eq!(y[sim.state_name_index()[fl]], table.column("soleus_r.fiber_length").unwrap()[0]);
+    assert_eq!(y.len(), table.labels.len(), "every column is a state");
+}
