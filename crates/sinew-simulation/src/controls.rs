@@ -179,12 +179,24 @@ pub struct Controls {
     pub sources: Vec<ControlSource>,
     /// Feedback laws, added after the sources.
     pub feedback: Vec<Arc<dyn Feedback>>,
+    /// Loads given as functions of time and pose (OpenSim's `ExternalLoads`), applied at every
+    /// evaluation.
+    pub external: Vec<Arc<dyn ExternalLoad>>,
+}
+
+/// A load that follows time and the pose, e.g. measured ground reactions (OpenSim's
+/// `ExternalForce`s): adds body wrenches (ground frame, moments about the ground origin) and
+/// mobility forces into `loads`. Must not allocate (it runs in every derivative evaluation).
+pub trait ExternalLoad: Send + Sync + std::fmt::Debug {
+    /// Adds this load at time `t_s`, s, for the kinematics `kin` (positions and velocities
+    /// of the evaluated state).
+    fn apply(&self, t_s: f64, tree: &sinew_kinematics::Tree, kin: &sinew_kinematics::KinematicsData, loads: &mut sinew_dynamics::inverse::AppliedLoads);
 }
 
 impl Controls {
     /// All controls zero.
     pub fn zero(n_actuators: usize) -> Self {
-        Controls { sources: vec![ControlSource::Zero; n_actuators], feedback: Vec::new() }
+        Controls { sources: vec![ControlSource::Zero; n_actuators], feedback: Vec::new(), external: Vec::new() }
     }
 
     /// Adds the feedback laws' controls at `x` (after [`Self::evaluate`]).

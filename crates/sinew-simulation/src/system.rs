@@ -106,6 +106,8 @@ pub struct SimData {
     y_prescribed: Vec<f64>,
     /// Known accelerations (locked: 0, prescribed: f''(t)).
     udot_known: Vec<f64>,
+    /// Loads of the controls' external loads.
+    applied: sinew_dynamics::inverse::AppliedLoads,
 }
 
 impl Simulator {
@@ -306,6 +308,7 @@ impl Simulator {
             node_force: vec![Vec3::zeros(); self.tree.node_count()],
             y_prescribed: if self.prescribed.is_empty() { Vec::new() } else { vec![0.0; self.ny()] },
             udot_known: vec![0.0; nu],
+            applied: sinew_dynamics::inverse::AppliedLoads::new(&self.tree),
         }
     }
 
@@ -415,6 +418,19 @@ impl Simulator {
             let mut sink = GeneralizedForces { tree: &self.tree, kin: &data.kin, tau: &mut data.tau };
             for &id in &self.state_forces {
                 apply_state_force(&self.model, id, t_s, &self.tree, &data.kin, q, u, &mut sink);
+            }
+        }
+        if !controls.external.is_empty() {
+            data.applied.clear();
+            for e in &controls.external {
+                e.apply(t_s, &self.tree, &data.kin, &mut data.applied);
+            }
+            for (n, w) in data.applied.node_wrench.iter().enumerate() {
+                data.node_moment[n] += w.m;
+                data.node_force[n] += w.f;
+            }
+            for (t, m) in data.tau.iter_mut().zip(&data.applied.mobility) {
+                *t += m;
             }
         }
         for a in &self.others {

@@ -277,3 +277,57 @@ fn prescribed_coordinate_matches_opensim() {
     let worst = run_written_model("double_pendulum_prescribed", &[]);
     assert!(worst.0 < 1e-6, "states differ by {:.3e} of their range ({})", worst.0, worst.1);
 }
+
+/// A constant ground-frame force at a point of one body, as an external load.
+#[derive(Debug)]
+struct GroundForceOnBody {
+    body: sinew_model::BodyId,
+    point_in_body_m: sinew_model::math::spatial::Vec3,
+    force_n: sinew_model::math::spatial::Vec3,
+}
+
+impl sinew_simulation::controls::ExternalLoad for GroundForceOnBody {
+    fn apply(&self, _t: f64, tree: &sinew_kinematics::Tree, kin: &sinew_kinematics::KinematicsData, loads: &mut sinew_dynamics::inverse::AppliedLoads) {
+        let node = tree.node_of(self.body);
+        let p = kin.node_pose[node.idx()].apply(&self.point_in_body_m);
+        loads.add_point_force(node, &p, &self.force_n);
+    }
+}
+
+#[test]
+fn external_loads_act_as_the_equivalent_point_actuator() {
+    // The body-actuator model's `push_local` PointActuator at a fixed pose direction is not a
+    // constant ground force, so compare with a ground-fixed one instead: a PointActuator with
+    // `force_is_global` (control 1) against the same force given as an external load.
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/forward_sim/double_pendulum_body_actuators.osim");
+    let mut model = load_osim(&path).unwrap();
+    let k = model.forces.iter().position(|f| f.name == "push_local").unwrap();
+    let (body, point) = match &mut model.forces[k].kind {
+        sinew_model::ForceKind::PointActuator(p) => {
+            p.force_is_global = true;
+            p.direction = sinew_model::math::spatial::Vec3::new(0.6, 0.8, 0.0);
+            (p.body, p.point_m)
+        }
+        _ => unreachable!(),
+    };
+    let sim = Simulator::new(model).unwrap();
+    let run = |controls: &sinew_simulation::Controls| {
+        let mut data = sim.data();
+        let mut y = sim.default_state();
+        let mut t = 0.0;
+        let mut integ = RungeKuttaMerson::new(&sim, IntegratorOptions { accuracy: 1e-10, ..Default::default() }).unwrap();
+        integ.step_to(&sim, &mut data, controls, &mut t, &mut y, 0.5, |_| {}).unwrap();
+        y
+    };
+    let mut with_actuator = sim.zero_controls();
+    with_actuator.set(sim.actuator_names(), "test", "push_local", ControlSource::Constant(1.0)).unwrap();
+    let mut with_load = sim.zero_controls();
+    let force_n = sinew_model::math::spatial::Vec3::new(0.6, 0.8, 0.0) * 3.0;
+    with_load.external.push(std::sync::Arc::new(GroundForceOnBody { body, point_in_body_m: point, force_n }));
+    let (a, b, passive) = (run(&with_actuator), run(&with_load), run(&sim.zero_controls()));
+    let diff = a.iter().zip(&b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
+    let effect = a.iter().zip(&passive).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
+    println!("external load vs point actuator: max state difference {diff:.2e} (effect of the force {effect:.2e})");
+    assert!(effect > 1e-2, "the force should change the motion");
+    assert!(diff < 1e-12, "external load and actuator differ by {diff:.3e}");
+}
