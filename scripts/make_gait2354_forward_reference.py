@@ -7,7 +7,10 @@ the ControlSetController's controls_file).
 
 Runs (written to crates/sinew-simulation/tests/data/gait2354_forward/):
 - setup_accuracy: the setup as shipped (accuracy 5e-5, minimum step 1e-5 s), final_time FINAL_TIME;
-- tight: the same with integrator_error_tolerance 1e-9 and minimum step 1e-12 s.
+- tight: the same with integrator_error_tolerance 1e-9 and minimum step 1e-12 s;
+- tighter: 1e-11, minimum step 1e-14 s, up to 300000 steps. At 5e-5 OpenSim's own states end 9% of
+  a range away from the converged ones (the setup's minimum step accepts inaccurate steps), at
+  1e-9 about 1e-6: the 1e-11 run is what sinew's conformance test compares with.
 Each writes <run>_states.sto (the ForwardTool's states at about MAX_ROWS of its accepted steps, 12
 significant digits; the header gives the final time and OpenSim's wall time). The whole setup
 (0.83 to 1.08 s) takes OpenSim a few seconds at 1e-9, so FINAL_TIME is the setup's.
@@ -45,7 +48,7 @@ def stage(tmp):
     return os.path.join(tmp, "subject01_Setup_Forward.xml")
 
 
-def run(name, accuracy=None, min_step=None):
+def run(name, accuracy=None, min_step=None, max_steps=None):
     tmp = tempfile.mkdtemp(prefix="gait2354_forward_")
     setup = stage(tmp)
     cwd = os.getcwd()
@@ -57,6 +60,8 @@ def run(name, accuracy=None, min_step=None):
             tool.setErrorTolerance(accuracy)
         if min_step is not None:
             tool.setMinDT(min_step)
+        if max_steps is not None:
+            tool.setMaximumNumberOfSteps(max_steps)
         t0 = time.time()
         ok = tool.run()
         wall = time.time() - t0
@@ -83,3 +88,4 @@ def run(name, accuracy=None, min_step=None):
 
 run("setup_accuracy")
 run("tight", accuracy=1e-9, min_step=1e-12)
+run("tighter", accuracy=1e-11, min_step=1e-14, max_steps=300000)

@@ -71,6 +71,12 @@ pub struct ForwardSetup {
     pub defaults: TypeDefaults,
     /// Elements accepted without effect, for the user.
     pub notes: Vec<String>,
+    /// `force_set_files`, resolved (actuators added to the model, or replacing its forces).
+    pub force_set_files: Vec<PathBuf>,
+    /// `replace_force_set` (default false).
+    pub replace_force_set: bool,
+    /// `external_loads_file`, resolved.
+    pub external_loads_file: Option<PathBuf>,
 }
 
 /// `<InverseDynamicsTool>` settings.
@@ -445,7 +451,11 @@ fn parse_forward(tool: Node, path: &Path, dir: &Path) -> Result<ForwardSetup, Xm
         states_file: None,
         defaults: TypeDefaults::default(),
         notes: Vec::new(),
+        force_set_files: Vec::new(),
+        replace_force_set: false,
+        external_loads_file: None,
     };
+    let mut setup_controls = None;
     let (mut model, mut model_at) = (None, tool);
     let positive = |c: Node| -> Result<f64, XmlErr> {
         let v = number(c)?;
@@ -468,8 +478,10 @@ fn parse_forward(tool: Node, path: &Path, dir: &Path) -> Result<ForwardSetup, Xm
             "integrator_error_tolerance" => s.accuracy = positive(c)?,
             "controls_file" => s.controls_file = file_value(c).map(|v| resolve(dir, &v)),
             "states_file" => s.states_file = file_value(c).map(|v| resolve(dir, &v)),
-            "replace_force_set" => {}
-            "force_set_files" | "external_loads_file" | "speeds_file" => {
+            "replace_force_set" => s.replace_force_set = boolean(c)?,
+            "force_set_files" => s.force_set_files = list(c).iter().map(|v| resolve(dir, v)).collect(),
+            "external_loads_file" => s.external_loads_file = file_value(c).map(|v| resolve(dir, &v)),
+            "speeds_file" => {
                 if file_value(c).is_some() && !list(c).is_empty() {
                     return Err(err(c, format!("<{}> is not supported by sinew's ForwardTool yet", c.tag_name().name())));
                 }
@@ -485,13 +497,28 @@ fn parse_forward(tool: Node, path: &Path, dir: &Path) -> Result<ForwardSetup, Xm
                 }
             }
             "ControllerSet" => {
-                if c.descendants().any(|n| n.has_tag_name("objects") && elements(n).next().is_some()) {
-                    return Err(err(c, "controllers in the setup are not supported (the model's PrescribedControllers and controls_file are)"));
+                // Pre-4.0 setups: a ControlSetController with its controls_file (used when the
+                // tool has none), a disabled CorrectionController; other controllers are refused.
+                for obj in c.children().filter(|n| n.has_tag_name("objects")).flat_map(elements) {
+                    let disabled = elements(obj).find(|n| n.has_tag_name("isDisabled")).map(boolean).transpose()?.unwrap_or(false)
+                        || elements(obj).find(|n| n.has_tag_name("enabled")).map(boolean).transpose()?.map(|e| !e).unwrap_or(false);
+                    match obj.tag_name().name() {
+                        _ if disabled => {}
+                        "ControlSetController" => {
+                            setup_controls = elements(obj).find(|n| n.has_tag_name("controls_file")).and_then(file_value).map(|v| resolve(dir, &v));
+                        }
+                        other => {
+                            return Err(err(obj, format!("<{other}> in the setup is not supported (a ControlSetController with a controls_file, the model's PrescribedControllers and controls_file are)")))
+                        }
+                    }
                 }
             }
             _ if common_element(c, path, &mut s.defaults, &mut s.notes) => {}
             _ => return Err(unknown(c, "ForwardTool")),
         }
+    }
+    if s.controls_file.is_none() {
+        s.controls_file = setup_controls;
     }
     let no_model = "no model_file given (OpenSim 4.6 cannot run this setup outside the GUI either, whose current model fills it in): name the model file";
     s.model_file = resolve(dir, &model.ok_or_else(|| err(model_at, no_model))?);

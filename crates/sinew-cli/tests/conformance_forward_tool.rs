@@ -160,3 +160,50 @@ fn bad_forward_inputs_fail_with_the_file_and_element() {
     assert!(!o.status.success() && !e.contains("panicked"), "{e}");
     assert!(e.contains("c.sto") && e.contains("'deltoid'") && e.contains("names no actuator"), "{e}");
 }
+
+/// gait2354's shipped ForwardTool setup staged as OpenSim 4.6 needs it (reference and staging:
+/// `scripts/make_gait2354_forward_reference.py`), with the accuracy and minimum step replaced.
+fn stage_gait2354(tag: &str, accuracy: &str, min_step: &str) -> PathBuf {
+    let pipe = sinew_model::reference::opensim_models().join("Pipelines/Gait2354_Simbody");
+    let dir = temp_dir(tag);
+    std::fs::create_dir_all(dir.join("ResultsCMC")).unwrap();
+    for f in ["gait2354_CMC_Actuators.xml", "subject01_walk1_grf.xml", "subject01_walk1_grf.mot"] {
+        std::fs::copy(pipe.join(f), dir.join(f)).unwrap();
+    }
+    std::fs::copy(pipe.join("OutputReference/subject01_simbody_adjusted.osim"), dir.join(".osubject01_simbody_adjusted.osim")).unwrap();
+    for f in ["subject01_walk1_states.sto", "subject01_walk1_controls.xml"] {
+        std::fs::copy(pipe.join("OutputReference/ResultsCMC").join(f), dir.join("ResultsCMC").join(f)).unwrap();
+    }
+    let setup = std::fs::read_to_string(pipe.join("subject01_Setup_Forward.xml")).unwrap();
+    let replace = |s: String, tag: &str, value: &str| -> String {
+        let (a, b) = (format!("<{tag}>"), format!("</{tag}>"));
+        let i = s.find(&a).unwrap_or_else(|| panic!("setup lacks <{tag}>")) + a.len();
+        let j = i + s[i..].find(&b).unwrap();
+        format!("{}{value}{}", &s[..i], &s[j..])
+    };
+    let setup = replace(
+        replace(replace(setup, "integrator_error_tolerance", accuracy), "minimum_integrator_step_size", min_step),
+        "maximum_number_of_integrator_steps",
+        "300000",
+    );
+    std::fs::write(dir.join("setup.xml"), setup).unwrap();
+    dir
+}
+
+#[test]
+fn gait2354_forward_setup_matches_opensim_at_tight_accuracy() {
+    // The shipped setup: CMC actuators from force_set_files (PointActuators FX-FZ,
+    // TorqueActuators MX-MZ, coordinate reserves), ground reactions from external_loads_file,
+    // CMC's step-wise controls from the ControlSetController's controls_file, CMC's states
+    // (pre-4.0 labels) at 0.83 s, 54 Thelen2003 muscles, to 1.08 s. At the setup's accuracy
+    // (5e-5, minimum step 1e-5 s) OpenSim's own final states are 9% of a range from the
+    // converged ones and at 1e-9 about 1e-6, so both run at 1e-11.
+    let dir = stage_gait2354("gait2354", "1e-11", "1e-14");
+    let o = sinew(&[std::ffi::OsStr::new("run-tool"), dir.join("setup.xml").as_os_str()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let ours = Table::read(&dir.join("ResultsForward/subject01_walk1_states.sto")).unwrap();
+    let theirs = Table::read(&Path::new(env!("CARGO_MANIFEST_DIR")).join("../sinew-simulation/tests/data/gait2354_forward/tighter_states.sto")).unwrap();
+    let (worst, which) = final_difference(&ours, &theirs);
+    println!("run-tool gait2354 ForwardTool at 1e-11: {} rows, final state vs OpenSim 4.6 {worst:.2e} of range ({which})", ours.time.len());
+    assert!(worst < 1e-6, "{which}: {worst}");
+}

@@ -80,7 +80,7 @@ pub fn run(a: Args) -> Result<()> {
         },
         equilibrate: !a.no_equilibrate,
     };
-    forward(&a.model, a.controls.as_deref(), a.initial_states.as_deref(), &spec, &a.out, a.name.as_deref(), a.precision)
+    forward(&a.model, a.controls.as_deref(), a.initial_states.as_deref(), &spec, &a.out, a.name.as_deref(), a.precision, &Extras::default())
 }
 
 /// Runs a ForwardTool setup (`sinew run-tool`). As OpenSim, steps at the setup's
@@ -105,7 +105,32 @@ pub fn run_setup(s: &ForwardSetup, out: Option<&Path>) -> Result<()> {
     };
     let dir = out.map(Path::to_path_buf).unwrap_or_else(|| s.results_directory.clone());
     let name = (!s.name.is_empty()).then_some(s.name.as_str());
-    forward(&s.model_file, s.controls_file.as_deref(), s.states_file.as_deref(), &spec, &dir, name, s.output_precision)
+    let extras = Extras {
+        force_set_files: s.force_set_files.clone(),
+        replace_force_set: s.replace_force_set,
+        external_loads_file: s.external_loads_file.clone(),
+        setup_dir: s.file.parent().map(Path::to_path_buf).unwrap_or_default(),
+    };
+    forward(&s.model_file, s.controls_file.as_deref(), s.states_file.as_deref(), &spec, &dir, name, s.output_precision, &extras)
+}
+
+/// ForwardTool inputs beyond the model, controls and states.
+#[derive(Default)]
+struct Extras {
+    force_set_files: Vec<std::path::PathBuf>,
+    replace_force_set: bool,
+    external_loads_file: Option<std::path::PathBuf>,
+    setup_dir: std::path::PathBuf,
+}
+
+/// OpenSim's `ExternalLoads` as a load of the simulation.
+#[derive(Debug)]
+struct ExternalLoadsAsLoad(sinew_analyses::external_loads::ExternalLoads);
+
+impl sinew_simulation::controls::ExternalLoad for ExternalLoadsAsLoad {
+    fn apply(&self, t_s: f64, tree: &sinew_kinematics::Tree, kin: &sinew_kinematics::KinematicsData, loads: &mut sinew_dynamics::inverse::AppliedLoads) {
+        self.0.apply(t_s, tree, kin, loads);
+    }
 }
 
 fn forward(
@@ -116,8 +141,16 @@ fn forward(
     out: &Path,
     name: Option<&str>,
     precision: usize,
+    extras: &Extras,
 ) -> Result<()> {
-    let model = load_osim(model_path)?;
+    let mut model = load_osim(model_path)?;
+    if !extras.force_set_files.is_empty() {
+        sinew_model::io::osim::update_model_forces(&mut model, extras.replace_force_set, &extras.force_set_files)?;
+    }
+    let external = match &extras.external_loads_file {
+        Some(f) => Some(sinew_analyses::external_loads::ExternalLoads::load(f, &model, &extras.setup_dir)?),
+        None => None,
+    };
     super::common::warn_model(&model);
     let model_name = model.name.clone();
     let sim = Simulator::new(model).with_context(|| format!("{}", model_path.display()))?;
@@ -125,6 +158,9 @@ fn forward(
     controls.add_model_controllers(sim.actuator_names(), &|i| sim.actuator_max_speed_mps(i), model_path)?;
     if let Some(f) = controls_file {
         controls.add_file(sim.actuator_names(), f)?;
+    }
+    if let Some(e) = external {
+        controls.external.push(std::sync::Arc::new(ExternalLoadsAsLoad(e)));
     }
     let y0 = match states {
         Some(f) => {
