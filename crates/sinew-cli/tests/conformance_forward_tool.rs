@@ -207,3 +207,24 @@ fn gait2354_forward_setup_matches_opensim_at_tight_accuracy() {
     println!("run-tool gait2354 ForwardTool at 1e-11: {} rows, final state vs OpenSim 4.6 {worst:.2e} of range ({which})", ours.time.len());
     assert!(worst < 1e-6, "{which}: {worst}");
 }
+
+#[test]
+fn gait2354_setup_with_an_enabled_correction_controller_or_missing_loads_is_refused() {
+    // An enabled CorrectionController is not simulated: refused with its line.
+    let dir = stage_gait2354("gait2354_bad", "5e-5", "1e-5");
+    let setup = std::fs::read_to_string(dir.join("setup.xml")).unwrap();
+    let i = setup.find("<CorrectionController").unwrap();
+    let j = i + setup[i..].find("<isDisabled> true </isDisabled>").unwrap();
+    let enabled = format!("{}<isDisabled> false </isDisabled>{}", &setup[..j], &setup[j + "<isDisabled> true </isDisabled>".len()..]);
+    std::fs::write(dir.join("enabled.xml"), enabled).unwrap();
+    let o = sinew(&[std::ffi::OsStr::new("run-tool"), dir.join("enabled.xml").as_os_str()]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    println!("{err}");
+    assert!(!o.status.success() && err.contains("CorrectionController") && err.contains("enabled.xml"), "{err}");
+    // A missing ground-reaction data file: the error names it.
+    std::fs::remove_file(dir.join("subject01_walk1_grf.mot")).unwrap();
+    let o = sinew(&[std::ffi::OsStr::new("run-tool"), dir.join("setup.xml").as_os_str()]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    println!("{err}");
+    assert!(!o.status.success() && err.contains("subject01_walk1_grf"), "{err}");
+}
