@@ -8,6 +8,9 @@ around the integration only. sinew: `sinew forward` (release build), its own tim
 integration (it prints it) and the whole process (model load, output file included).
 Prints wall times, the ratio and the real-time factor (simulated / wall seconds).
 
+Then gait2354's ForwardTool setup (staged as OpenSim needs it): OpenSim's ForwardTool.run() against
+`sinew run-tool`, at the setup's accuracy and at 1e-9.
+
 Run from the repository root after `cargo build --release -p sinew-cli`:
     python3 scripts/bench_forward.py
 """
@@ -90,5 +93,54 @@ def main():
                 case, acc, o[0], s[0], s[1], o[0] / s[0], T_FINAL / o[0], T_FINAL / s[0], abs(o[1] - s[3])))
 
 
+PIPE = os.path.join(repo, "testdata", "opensim-models", "Pipelines", "Gait2354_Simbody")
+
+
+def stage_gait2354(accuracy, min_step):
+    """gait2354's shipped ForwardTool setup staged as 4.6 needs it (see
+    scripts/make_gait2354_forward_reference.py), accuracy and minimum step replaced."""
+    import shutil
+    tmp = tempfile.mkdtemp(prefix="sinew_bench_gait2354_")
+    os.makedirs(os.path.join(tmp, "ResultsCMC"))
+    for f in ["gait2354_CMC_Actuators.xml", "subject01_walk1_grf.xml", "subject01_walk1_grf.mot"]:
+        shutil.copy(os.path.join(PIPE, f), tmp)
+    shutil.copy(os.path.join(PIPE, "OutputReference", "subject01_simbody_adjusted.osim"), os.path.join(tmp, ".osubject01_simbody_adjusted.osim"))
+    for f in ["subject01_walk1_states.sto", "subject01_walk1_controls.xml"]:
+        shutil.copy(os.path.join(PIPE, "OutputReference", "ResultsCMC", f), os.path.join(tmp, "ResultsCMC"))
+    text = open(os.path.join(PIPE, "subject01_Setup_Forward.xml")).read()
+    text = re.sub(r"<integrator_error_tolerance>[^<]*<", "<integrator_error_tolerance>%g<" % accuracy, text)
+    text = re.sub(r"<minimum_integrator_step_size>[^<]*<", "<minimum_integrator_step_size>%g<" % min_step, text)
+    text = re.sub(r"<maximum_number_of_integrator_steps>[^<]*<", "<maximum_number_of_integrator_steps>300000<", text)
+    setup = os.path.join(tmp, "setup.xml")
+    open(setup, "w").write(text)
+    return tmp, setup
+
+
+def bench_gait2354():
+    """OpenSim 4.6 ForwardTool.run() and `sinew run-tool` (its printed integration time, and the
+    whole process) on gait2354's setup (0.83 to 1.08 s), at its accuracy and at 1e-9."""
+    print("gait2354 ForwardTool setup (0.25 s simulated: force set, GRF, CMC controls), best of %d" % REPEATS)
+    print("%-22s %11s %9s %12s %7s %11s %9s" % ("accuracy, min step", "OpenSim s", "sinew s", "sinew proc s", "ratio", "OpenSim RTF", "sinew RTF"))
+    for acc, hmin in ((5e-5, 1e-5), (1e-9, 1e-12)):
+        best_o, best_s, best_p = float("inf"), float("inf"), float("inf")
+        for _ in range(REPEATS):
+            tmp, setup = stage_gait2354(acc, hmin)
+            cwd = os.getcwd()
+            os.chdir(tmp)
+            try:
+                tool = osim.ForwardTool(setup)
+                t0 = time.perf_counter()
+                tool.run()
+                best_o = min(best_o, time.perf_counter() - t0)
+            finally:
+                os.chdir(cwd)
+            t0 = time.perf_counter()
+            r = subprocess.run([sinew, "run-tool", setup, "--out", os.path.join(tmp, "sinew")], capture_output=True, text=True, check=True)
+            best_p = min(best_p, time.perf_counter() - t0)
+            best_s = min(best_s, float(re.search(r"([0-9.]+) s wall", r.stdout).group(1)))
+        print("%-22s %11.4f %9.4f %12.4f %7.1f %11.3f %9.3f" % ("%g, %g" % (acc, hmin), best_o, best_s, best_p, best_o / best_s, 0.25 / best_o, 0.25 / best_s))
+
+
 if __name__ == "__main__":
     main()
+    bench_gait2354()
