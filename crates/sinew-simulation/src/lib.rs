@@ -9,6 +9,7 @@
 
 pub mod controls;
 pub mod error;
+pub mod fixed_step;
 pub mod hybrid;
 pub mod integrator;
 pub mod metabolics;
@@ -18,5 +19,6 @@ pub mod system;
 
 pub use controls::Controls;
 pub use error::SimError;
+pub use fixed_step::FixedStepRk4;
 pub use integrator::{IntegratorOptions, RungeKuttaMerson, StepRecord};
 pub use system::{SimData, Simulator};

@@ -12,9 +12,10 @@ use sinew_dynamics::force::{apply_state_force, GeneralizedForces};
 use sinew_dynamics::forward::ConstrainedSystem;
 use sinew_dynamics::inverse::{inverse_dynamics, mass_matrix, DynamicsData};
 use sinew_kinematics::mobilizer::MobilizerKind;
-use sinew_kinematics::path::{PathData, PathSet};
+use sinew_kinematics::path::{PathData, PathSet, PointSource};
 use sinew_kinematics::{KinematicsData, Tree};
-use sinew_model::{CoordId, ForceId, ForceKind, Model};
+use sinew_model::math::spatial::Vec3;
+use sinew_model::{CoordId, ForceId, ForceKind, Model, PathPointKind};
 
 /// A muscle with its path and states.
 #[derive(Clone, Debug)]
@@ -29,8 +30,21 @@ struct MuscleEntry {
 /// A non-muscle actuator.
 #[derive(Clone, Debug)]
 enum OtherActuator {
-    Coordinate { actuator: usize, coord: CoordId, optimal_force: f64 },
-    Path { actuator: usize, path: usize, optimal_force_n: f64 },
+    Coordinate {
+        actuator: usize,
+        coord: CoordId,
+        optimal_force: f64,
+    },
+    Path {
+        actuator: usize,
+        path: usize,
+        optimal_force_n: f64,
+    },
+    /// `PointActuator` or `TorqueActuator` (the force element holds the geometry).
+    Body {
+        actuator: usize,
+        force: ForceId,
+    },
 }
 
 /// Compiled model for simulation: immutable, `Send + Sync`, shared by runs.
@@ -50,6 +64,11 @@ pub struct Simulator {
     /// First mobility of each body-fixed XYZ rotation whose u is an angular velocity.
     rotation_blocks: Vec<usize>,
     constrained: bool,
+    /// Speeds that are not locked, when locks are the only constraints (`None` otherwise):
+    /// their accelerations solve `M_FF u-dot_F = (tau - C)_F` with locked accelerations 0.
+    free_speeds: Option<Vec<usize>>,
+    /// Prescribed (and not locked) coordinates.
+    prescribed: Vec<usize>,
     nz: usize,
     names: Vec<String>,
     name_index: Vec<usize>,
@@ -74,13 +93,25 @@ pub struct SimData {
     zero_u: Vec<f64>,
     controls: Vec<f64>,
     chol: DMatrix<f64>,
+    chol_free: DMatrix<f64>,
+    udot_free: Vec<f64>,
     udot: Vec<f64>,
     act_speed: Vec<f64>,
     mus_len: Vec<f64>,
+    /// Path forces gathered per node (moment about the ground origin, force; ground frame),
+    /// mapped to generalized forces once per evaluation.
+    node_moment: Vec<Vec3>,
+    node_force: Vec<Vec3>,
+    /// The evaluated state with prescribed coordinates set (empty without them).
+    y_prescribed: Vec<f64>,
+    /// Known accelerations (locked: 0, prescribed: f''(t)).
+    udot_known: Vec<f64>,
+    /// Loads of the controls' external loads.
+    applied: sinew_dynamics::inverse::AppliedLoads,
 }
 
 impl Simulator {
-    /// Compiles a model. Forces without simulated dynamics, prescribed coordinates and
+    /// Compiles a model. Forces without simulated dynamics and
     /// joints whose speeds are not handled are refused with the element's name.
     pub fn new(model: Model) -> Result<Self, SimError> {
         let tree = Tree::new(&model);
@@ -127,6 +158,13 @@ impl Simulator {
                         others.push(OtherActuator::Path { actuator, path, optimal_force_n: *optimal_force_n });
                     }
                 }
+                ForceKind::PointActuator(_) | ForceKind::TorqueActuator(_) => {
+                    let actuator = actuator_names.len();
+                    actuator_names.push(f.name.clone());
+                    if f.applies_force {
+                        others.push(OtherActuator::Body { actuator, force: id });
+                    }
+                }
                 ForceKind::PathSpring { .. } | ForceKind::Ligament { .. } => {
                     if let (true, Some(path)) = (f.applies_force, path_of(id)) {
                         passive_paths.push((id, path));
@@ -144,9 +182,10 @@ impl Simulator {
                 }
             }
         }
-        if let Some(c) = model.coordinates.iter().find(|c| c.prescribed_function.is_some()) {
-            return Err(SimError::UnsupportedModel(format!("coordinate '{}' is prescribed: prescribed motion is not simulated yet", c.name)));
-        }
+        // Prescribed coordinates (not locked): q = f(t), u = f'(t), u-dot = f''(t), as Simbody
+        // prescribes them on every state it evaluates.
+        let prescribed: Vec<usize> =
+            model.coordinates.iter().enumerate().filter(|(_, c)| c.prescribed_function.is_some() && !c.locked).map(|(i, _)| i).collect();
         let mut rotation_blocks = Vec::new();
         for m in &tree.mobilizers {
             match m.kind {
@@ -154,7 +193,10 @@ impl Simulator {
                 _ => {}
             }
         }
-        let constrained = !model.constraints.is_empty() || model.coordinates.iter().any(|c| c.locked);
+        let known = |c: &sinew_model::Coordinate| c.locked || c.prescribed_function.is_some();
+        let constrained = !model.constraints.is_empty() || model.coordinates.iter().any(known);
+        let free_speeds = (constrained && model.constraints.is_empty())
+            .then(|| model.coordinates.iter().enumerate().filter(|(_, c)| !known(c)).map(|(i, _)| i).collect::<Vec<_>>());
         // State names in OpenSim's order: coordinates (value, speed), then force states.
         let nq = model.coordinates.len();
         let mut names = Vec::new();
@@ -172,7 +214,23 @@ impl Simulator {
                 name_index.push(2 * nq + m.z + k);
             }
         }
-        Ok(Simulator { model, tree, paths, actuator_names, muscles, others, passive_paths, state_forces, rotation_blocks, constrained, nz, names, name_index })
+        Ok(Simulator {
+            model,
+            tree,
+            paths,
+            actuator_names,
+            muscles,
+            others,
+            passive_paths,
+            state_forces,
+            rotation_blocks,
+            constrained,
+            free_speeds,
+            prescribed,
+            nz,
+            names,
+            name_index,
+        })
     }
 
     /// Number of coordinates (= speeds).
@@ -238,9 +296,19 @@ impl Simulator {
             zero_u: vec![0.0; nu],
             controls: vec![0.0; self.actuator_names.len()],
             chol: DMatrix::zeros(nu, nu),
+            chol_free: {
+                let nf = self.free_speeds.as_ref().map_or(0, |f| f.len());
+                DMatrix::zeros(nf, nf)
+            },
+            udot_free: vec![0.0; self.free_speeds.as_ref().map_or(0, |f| f.len())],
             udot: vec![0.0; nu],
             act_speed: vec![f64::NAN; self.actuator_names.len()],
             mus_len: vec![0.0; self.muscles.len()],
+            node_moment: vec![Vec3::zeros(); self.tree.node_count()],
+            node_force: vec![Vec3::zeros(); self.tree.node_count()],
+            y_prescribed: if self.prescribed.is_empty() { Vec::new() } else { vec![0.0; self.ny()] },
+            udot_known: vec![0.0; nu],
+            applied: sinew_dynamics::inverse::AppliedLoads::new(&self.tree),
         }
     }
 
@@ -285,6 +353,38 @@ impl Simulator {
     /// elements, actuators and muscles, gravity, the model's constraints and locks.
     /// Allocation-free for models without constraints or locked coordinates.
     pub fn derivatives(&self, data: &mut SimData, controls: &Controls, t_s: f64, y: &[f64], ydot: &mut [f64]) -> Result<(), EvalFailure> {
+        if self.prescribed.is_empty() {
+            return self.derivatives_at(data, controls, t_s, y, ydot);
+        }
+        // Evaluate at the state with the prescribed coordinates set (buffer taken out of
+        // `data` for the call and put back, so nothing allocates).
+        let mut yp = std::mem::take(&mut data.y_prescribed);
+        yp.copy_from_slice(y);
+        self.prescribe(t_s, &mut yp);
+        let r = self.derivatives_at(data, controls, t_s, &yp, ydot);
+        data.y_prescribed = yp;
+        r
+    }
+
+    /// Whether the model has prescribed coordinates.
+    pub fn has_prescribed(&self) -> bool {
+        !self.prescribed.is_empty()
+    }
+
+    /// Sets the prescribed coordinates' values and speeds in `y` to `f(t)` and `f'(t)`
+    /// (Simbody's `prescribeQ` / `prescribeU`).
+    pub fn prescribe(&self, t_s: f64, y: &mut [f64]) {
+        let nq = self.nq();
+        for &i in &self.prescribed {
+            if let Some(f) = &self.model.coordinates[i].prescribed_function {
+                let v = f.eval(t_s);
+                y[i] = v.value;
+                y[nq + i] = v.d1;
+            }
+        }
+    }
+
+    fn derivatives_at(&self, data: &mut SimData, controls: &Controls, t_s: f64, y: &[f64], ydot: &mut [f64]) -> Result<(), EvalFailure> {
         let nq = self.nq();
         let (q, rest) = y.split_at(nq);
         let (u, z) = rest.split_at(nq);
@@ -312,10 +412,25 @@ impl Simulator {
             controls.add_feedback(&crate::controls::FeedbackInputs { time_s: t_s, q, u, lengthening_speed_mps: &data.act_speed }, &mut data.controls);
         }
         data.tau.iter_mut().for_each(|x| *x = 0.0);
+        data.node_moment.iter_mut().for_each(|x| *x = Vec3::zeros());
+        data.node_force.iter_mut().for_each(|x| *x = Vec3::zeros());
         {
             let mut sink = GeneralizedForces { tree: &self.tree, kin: &data.kin, tau: &mut data.tau };
             for &id in &self.state_forces {
                 apply_state_force(&self.model, id, t_s, &self.tree, &data.kin, q, u, &mut sink);
+            }
+        }
+        if !controls.external.is_empty() {
+            data.applied.clear();
+            for e in &controls.external {
+                e.apply(t_s, &self.tree, &data.kin, &mut data.applied);
+            }
+            for (n, w) in data.applied.node_wrench.iter().enumerate() {
+                data.node_moment[n] += w.m;
+                data.node_force[n] += w.f;
+            }
+            for (t, m) in data.tau.iter_mut().zip(&data.applied.mobility) {
+                *t += m;
             }
         }
         for a in &self.others {
@@ -325,6 +440,24 @@ impl Simulator {
                     let tension = data.controls[actuator] * optimal_force_n;
                     data.path_data[path].compute_geometry(&self.model, &self.paths.paths[path], &data.kin, q);
                     add_path_tension(self, data, path, q, tension);
+                }
+                OtherActuator::Body { actuator, force } => {
+                    let c = data.controls[actuator];
+                    match &self.model.forces[force.idx()].kind {
+                        ForceKind::PointActuator(p) => {
+                            let node = self.tree.node_of(p.body);
+                            let (point, f) = p.load_in_ground(&data.kin.node_pose[node.idx()], c * p.optimal_force_n);
+                            data.node_force[node.idx()] += f;
+                            data.node_moment[node.idx()] += point.cross(&f);
+                        }
+                        ForceKind::TorqueActuator(ta) => {
+                            let (na, nb) = (self.tree.node_of(ta.body_a), self.tree.node_of(ta.body_b));
+                            let torque = ta.torque_in_ground(&data.kin.node_pose[na.idx()].rotation, c * ta.optimal_force_nm);
+                            data.node_moment[na.idx()] += torque;
+                            data.node_moment[nb.idx()] -= torque;
+                        }
+                        _ => {}
+                    }
                 }
             }
         }
@@ -355,8 +488,49 @@ impl Simulator {
                 .map_err(|msg| EvalFailure { message: format!("muscle '{}': {msg}", self.model.forces[m.force.idx()].name) })?;
             add_path_tension(self, data, m.path, q, tension);
         }
+        // Path forces gathered per node: one pass down the tree (mobilizer i moves node i + 1;
+        // parents come first) gives every mobility the spatial force of its subtree.
+        for (mi, m) in self.tree.mobilizers.iter().enumerate().rev() {
+            let child = mi + 1;
+            let (mo, fo) = (data.node_moment[child], data.node_force[child]);
+            for k in m.first_mobility..m.first_mobility + m.dof {
+                data.tau[k] += data.kin.twist_w[k].dot(&mo) + data.kin.twist_v0[k].dot(&fo);
+            }
+            let parent = m.parent.idx();
+            data.node_moment[parent] += mo;
+            data.node_force[parent] += fo;
+        }
         // Accelerations.
-        if self.constrained {
+        if let Some(free) = &self.free_speeds {
+            // Locked and prescribed coordinates only: their accelerations are known (0, f''(t))
+            // and the free block of the equations of motion gives the rest,
+            // M_FF u-dot_F = (tau - C)_F - M_FK u-dot_K (allocation-free, no multipliers).
+            mass_matrix(&self.tree, &data.kin, q, &mut data.dyn_data);
+            inverse_dynamics(&self.tree, &data.kin, q, u, &data.zero_u, true, None, &mut data.dyn_data, &mut data.bias);
+            data.udot_known.iter_mut().for_each(|v| *v = 0.0);
+            for &k in &self.prescribed {
+                if let Some(f) = &self.model.coordinates[k].prescribed_function {
+                    data.udot_known[k] = f.eval(t_s).d2;
+                }
+            }
+            for (i, &fi) in free.iter().enumerate() {
+                let mut known_force = 0.0;
+                for &k in &self.prescribed {
+                    known_force += data.dyn_data.mass[(fi, k)] * data.udot_known[k];
+                }
+                data.udot_free[i] = data.tau[fi] - data.bias[fi] - known_force;
+                for (j, &fj) in free.iter().enumerate() {
+                    data.chol_free[(i, j)] = data.dyn_data.mass[(fi, fj)];
+                }
+            }
+            if !cholesky_solve_in_place(&mut data.chol_free, &mut data.udot_free) {
+                return Err(EvalFailure { message: "mass matrix of the unlocked coordinates is not positive definite".into() });
+            }
+            udot.copy_from_slice(&data.udot_known);
+            for (i, &fi) in free.iter().enumerate() {
+                udot[fi] = data.udot_free[i];
+            }
+        } else if self.constrained {
             if !data.system.update(&self.model, &self.tree, &data.kin, q, u, t_s, &mut data.dyn_data) {
                 return Err(EvalFailure { message: "singular mass matrix".into() });
             }
@@ -421,10 +595,34 @@ impl Simulator {
 fn add_path_tension(sim: &Simulator, data: &mut SimData, path: usize, q: &[f64], tension: f64) {
     let pd = &mut data.path_data[path];
     let cp = &sim.paths.paths[path];
-    // Geometry was computed for this q by the caller.
-    pd.compute_forces(&sim.model, &sim.tree, cp, &data.kin, q);
-    for (t, g) in data.tau.iter_mut().zip(&pd.unit_generalized_force) {
-        *t += tension * g;
+    // Geometry was computed for this q by the caller. A path with a moving point (its
+    // coordinate gets a mobility force) goes through the path's unit generalized forces.
+    let moving = pd.current.iter().any(|p| matches!(p.source, PointSource::Point(i) if matches!(cp.points[i].kind, PathPointKind::Moving { .. })));
+    if moving {
+        pd.compute_forces(&sim.model, &sim.tree, cp, &data.kin, q);
+        for (t, g) in data.tau.iter_mut().zip(&pd.unit_generalized_force) {
+            *t += tension * g;
+        }
+        return;
+    }
+    // Each segment between points on different nodes pulls both ends towards each other
+    // (the directions of the cached ground locations, applied at the points, as
+    // `PathData::compute_forces`).
+    for i in 0..pd.current.len().saturating_sub(1) {
+        let (a, b) = (&pd.current[i], &pd.current[i + 1]);
+        if a.node == b.node {
+            continue;
+        }
+        let d = b.cached_ground - a.cached_ground;
+        let n = d.norm();
+        if !(n > 0.0) {
+            continue;
+        }
+        let f = d * (tension / n);
+        data.node_force[a.node.idx()] += f;
+        data.node_moment[a.node.idx()] += a.in_ground.cross(&f);
+        data.node_force[b.node.idx()] -= f;
+        data.node_moment[b.node.idx()] -= b.in_ground.cross(&f);
     }
 }
 
@@ -468,10 +666,26 @@ fn cholesky_solve_in_place(a: &mut DMatrix<f64>, b: &mut [f64]) -> bool {
 }
 
 impl Simulator {
+    /// The pre-4.0 label of state `i` of `y` (OpenSim 3.x states files, e.g. CMC's): `<coord>`,
+    /// `<coord>_u`, `<muscle>.activation`, `<muscle>.fiber_length`.
+    fn legacy_state_label(&self, i: usize) -> Option<String> {
+        let nq = self.nq();
+        if i < nq {
+            return Some(self.model.coordinates[i].name.clone());
+        }
+        if i < 2 * nq {
+            return Some(format!("{}_u", self.model.coordinates[i - nq].name));
+        }
+        let zi = i - 2 * nq;
+        let m = self.muscles.iter().find(|m| zi >= m.z && zi < m.z + m.dynamics.state_count())?;
+        Some(format!("{}.{}", self.model.forces[m.force.idx()].name, m.dynamics.state_names()[zi - m.z]))
+    }
+
     /// The state in row `row` of a states table (`.sto` as OpenSim's ForwardTool writes and
     /// reads them: one column per state variable by its path; rotational values and speeds in
-    /// degrees when the header says `inDegrees=yes`). Every state variable must have a column;
-    /// a missing one is named.
+    /// degrees when the header says `inDegrees=yes`; pre-4.0 labels such as `knee_angle_r_u` and
+    /// `soleus_r.activation` are accepted). Every state variable must have a column; a missing
+    /// one is named.
     pub fn state_from_table(&self, table: &sinew_model::io::table::Table, row: usize, file: &str) -> Result<Vec<f64>, SimError> {
         if row >= table.time.len() {
             return Err(SimError::BadInput { file: file.to_string(), message: format!("no row {} (the table has {} rows)", row + 1, table.time.len()) });
@@ -479,7 +693,7 @@ impl Simulator {
         let nq = self.nq();
         let mut y = vec![0.0; self.ny()];
         for (name, &i) in self.names.iter().zip(&self.name_index) {
-            let Some(col) = table.column(name) else {
+            let Some(col) = table.column(name).or_else(|| self.legacy_state_label(i).and_then(|l| table.column(&l))) else {
                 return Err(SimError::MissingStateColumn { file: file.to_string(), column: name.clone() });
             };
             let mut v = col[row];

@@ -48,6 +48,19 @@ fn run_case_from(
     initial_from_reference: bool,
     edit: &dyn Fn(&mut sinew_model::Model),
 ) -> Outcome {
+    run_case_at(case, model_rel, excitations, equilibrate, initial_from_reference, edit, 1e-9)
+}
+
+/// As [`run_case_from`], sinew at accuracy `accuracy` (the reference's own accuracy).
+fn run_case_at(
+    case: &str,
+    model_rel: &str,
+    excitations: &[(&str, f64)],
+    equilibrate: bool,
+    initial_from_reference: bool,
+    edit: &dyn Fn(&mut sinew_model::Model),
+    accuracy: f64,
+) -> Outcome {
     let path = sinew_model::reference::opensim_models().join("Models").join(model_rel);
     let mut model = load_osim(&path).unwrap();
     edit(&mut model);
@@ -82,7 +95,7 @@ fn run_case_from(
     let energy = table.column("energy");
     let e0 = sim.mechanical_energy(&mut data, &y);
     let mut out = Outcome { worst_rel: 0.0, worst_state: String::new(), initial_rel: 0.0, energy_drift: 0.0, energy_vs_opensim: 0.0, steps: 0 };
-    let mut integ = RungeKuttaMerson::new(&sim, IntegratorOptions { accuracy: 1e-9, ..Default::default() }).unwrap();
+    let mut integ = RungeKuttaMerson::new(&sim, IntegratorOptions { accuracy, ..Default::default() }).unwrap();
     let mut t = 0.0;
     let t_max = T_MAX.lock().unwrap().as_ref().filter(|(c, _)| c == case).map(|(_, t)| *t).unwrap_or(f64::INFINITY);
     for (row, &tr) in table.time.iter().enumerate() {
@@ -176,15 +189,25 @@ fn tug_of_war_millard_rigid_tendon_matches_opensim() {
 
 #[test]
 fn toy_landing_reflexes_and_contact_match_opensim() {
-    // Through the fall and the first 10 ms of foot contact (landing at about 0.33 s). Later,
-    // sinew's step size collapses (below 1e-10 s at 0.342 s, not yet understood), where OpenSim
-    // goes on: compared up to 0.34 s.
-    *T_MAX.lock().unwrap() = Some(("toy_landing".into(), 0.34));
     // sinew's own equilibration of the 70 muscles vs OpenSim's (Newton stopped at 1e-8 F_max):
     let e = run_case("toy_landing", "ToyLanding/ToyLandingModel.osim", &[], true);
     assert!(e.initial_rel < 1e-6, "equilibrated fibre lengths differ by {:.3e} of their range", e.initial_rel);
-    // The dynamics from OpenSim's equilibrated state.
+    // The dynamics from OpenSim's equilibrated state, both at accuracy 1e-9, through the fall
+    // and the first 20 ms of foot contact (landing at about 0.33 s). Later in the landing both
+    // integrators' truncation errors at 1e-9 reach about 2e-6 of a range (the reflex-driven
+    // activations; sinew at 1e-11 stays within 1.1e-6 of OpenSim at 1e-9 there): the whole run
+    // is compared at accuracy 1e-11 below.
+    *T_MAX.lock().unwrap() = Some(("toy_landing".into(), 0.35));
     let o = run_case_from("toy_landing", "ToyLanding/ToyLandingModel.osim", &[], false, true, &|_| {});
+    assert!(o.worst_rel < 1e-6, "states differ by {:.3e} of their range ({})", o.worst_rel, o.worst_state);
+}
+
+#[test]
+fn toy_landing_whole_run_matches_opensim_at_tight_accuracy() {
+    // All 0.5 s, both at accuracy 1e-11: the landing, the heel leaving the platform while the
+    // toes stay on (contacts visited in Simbody's order, so a separating heel does not drop
+    // the toes' forces), the reflex responses.
+    let o = run_case_at("toy_landing_tight", "ToyLanding/ToyLandingModel.osim", &[], false, true, &|_| {}, 1e-11);
     assert!(o.worst_rel < 1e-6, "states differ by {:.3e} of their range ({})", o.worst_rel, o.worst_state);
 }
 
@@ -208,4 +231,103 @@ fn tug_of_war_millard_undamped_compliant_tendon_matches_opensim() {
         &undamped,
     );
     assert!(o.worst_rel < 1e-6, "states differ by {:.3e} of their range ({})", o.worst_rel, o.worst_state);
+}
+
+/// A case whose model the reference script wrote next to its states, with constant controls,
+/// from the reference's first row at accuracy 1e-9: the largest |sinew - OpenSim| / range.
+fn run_written_model(case: &str, constant_controls: &[(&str, f64)]) -> (f64, String) {
+    let model = Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("tests/data/forward_sim/{case}.osim"));
+    let sim = Simulator::new(load_osim(&model).unwrap()).unwrap();
+    let table = Table::read(&Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("tests/data/forward_sim/{case}_states.sto"))).unwrap();
+    let mut controls = sim.zero_controls();
+    for (name, v) in constant_controls {
+        controls.set(sim.actuator_names(), "test", name, ControlSource::Constant(*v)).unwrap();
+    }
+    let mut data = sim.data();
+    let mut y = sim.state_from_table(&table, 0, "reference").unwrap();
+    let mut integ = RungeKuttaMerson::new(&sim, IntegratorOptions { accuracy: 1e-9, ..Default::default() }).unwrap();
+    let mut t = 0.0;
+    let mut worst = (0.0f64, String::new());
+    for (row, &tr) in table.time.iter().enumerate().skip(1) {
+        integ.step_to(&sim, &mut data, &controls, &mut t, &mut y, tr, |_| {}).unwrap();
+        for (n, &i) in sim.state_names().iter().zip(sim.state_name_index()) {
+            let c = table.column(n).unwrap();
+            let (lo, hi) = c.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(*v), b.max(*v)));
+            let rel = (y[i] - c[row]).abs() / (hi - lo).max(RANGE_FLOOR);
+            if rel > worst.0 {
+                worst = (rel, format!("{n} at t = {tr}"));
+            }
+        }
+    }
+    println!("{case}: max |sinew - OpenSim| / range = {:.2e} ({})", worst.0, worst.1);
+    worst
+}
+
+#[test]
+fn body_actuators_match_opensim() {
+    // PointActuators (body-fixed point and direction; ground-fixed direction) and a
+    // TorqueActuator between the two links of double_pendulum, constant controls.
+    let worst = run_written_model("double_pendulum_body_actuators", &[("push_local", 0.7), ("push_global", -0.4), ("twist", 0.5)]);
+    assert!(worst.0 < 1e-6, "states differ by {:.3e} of their range ({})", worst.0, worst.1);
+}
+
+#[test]
+fn prescribed_coordinate_matches_opensim() {
+    // q1 follows a cubic of time (value and speed exactly), q2 swings under the motion.
+    let worst = run_written_model("double_pendulum_prescribed", &[]);
+    assert!(worst.0 < 1e-6, "states differ by {:.3e} of their range ({})", worst.0, worst.1);
+}
+
+/// A constant ground-frame force at a point of one body, as an external load.
+#[derive(Debug)]
+struct GroundForceOnBody {
+    body: sinew_model::BodyId,
+    point_in_body_m: sinew_model::math::spatial::Vec3,
+    force_n: sinew_model::math::spatial::Vec3,
+}
+
+impl sinew_simulation::controls::ExternalLoad for GroundForceOnBody {
+    fn apply(&self, _t: f64, tree: &sinew_kinematics::Tree, kin: &sinew_kinematics::KinematicsData, loads: &mut sinew_dynamics::inverse::AppliedLoads) {
+        let node = tree.node_of(self.body);
+        let p = kin.node_pose[node.idx()].apply(&self.point_in_body_m);
+        loads.add_point_force(node, &p, &self.force_n);
+    }
+}
+
+#[test]
+fn external_loads_act_as_the_equivalent_point_actuator() {
+    // The body-actuator model's `push_local` PointActuator at a fixed pose direction is not a
+    // constant ground force, so compare with a ground-fixed one instead: a PointActuator with
+    // `force_is_global` (control 1) against the same force given as an external load.
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/forward_sim/double_pendulum_body_actuators.osim");
+    let mut model = load_osim(&path).unwrap();
+    let k = model.forces.iter().position(|f| f.name == "push_local").unwrap();
+    let (body, point) = match &mut model.forces[k].kind {
+        sinew_model::ForceKind::PointActuator(p) => {
+            p.force_is_global = true;
+            p.direction = sinew_model::math::spatial::Vec3::new(0.6, 0.8, 0.0);
+            (p.body, p.point_m)
+        }
+        _ => unreachable!(),
+    };
+    let sim = Simulator::new(model).unwrap();
+    let run = |controls: &sinew_simulation::Controls| {
+        let mut data = sim.data();
+        let mut y = sim.default_state();
+        let mut t = 0.0;
+        let mut integ = RungeKuttaMerson::new(&sim, IntegratorOptions { accuracy: 1e-10, ..Default::default() }).unwrap();
+        integ.step_to(&sim, &mut data, controls, &mut t, &mut y, 0.5, |_| {}).unwrap();
+        y
+    };
+    let mut with_actuator = sim.zero_controls();
+    with_actuator.set(sim.actuator_names(), "test", "push_local", ControlSource::Constant(1.0)).unwrap();
+    let mut with_load = sim.zero_controls();
+    let force_n = sinew_model::math::spatial::Vec3::new(0.6, 0.8, 0.0) * 3.0;
+    with_load.external.push(std::sync::Arc::new(GroundForceOnBody { body, point_in_body_m: point, force_n }));
+    let (a, b, passive) = (run(&with_actuator), run(&with_load), run(&sim.zero_controls()));
+    let diff = a.iter().zip(&b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
+    let effect = a.iter().zip(&passive).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
+    println!("external load vs point actuator: max state difference {diff:.2e} (effect of the force {effect:.2e})");
+    assert!(effect > 1e-2, "the force should change the motion");
+    assert!(diff < 1e-12, "external load and actuator differ by {diff:.3e}");
 }
