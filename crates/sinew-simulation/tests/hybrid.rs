@@ -184,13 +184,14 @@ fn bad_hybrid_settings_are_errors() {
     assert!(err(spec(vec![0], 0.0, 0.2, OdeMethod::FixedRk4 { step_s: 0.0 }, None), Some(&prepared)).contains("fixed step must be positive"));
     assert!(err(spec(vec![0], 0.0, 0.2, ok, Some(0.01)), None).contains("need a motion"));
     assert!(err(spec(vec![], 0.0, 0.2, ok, Some(-1.0)), Some(&prepared)).contains("report interval"));
-    // A model with a force the forward simulator does not integrate: every coordinate free.
+    // The gait SO model's residual PointActuators are now integrated by the forward simulator:
+    // every coordinate free runs (it was refused before PointActuator joined the forward forces).
     let p = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../sinew-analyses/tests/data/gait_so/g10_setup.xml");
     let sinew_analyses::setup::ToolSetup::Analyze(s) = sinew_analyses::setup::ToolSetup::read(&p).unwrap() else { panic!() };
     let model = sinew_analyses::analyze_tool::analyze_model(&s, &Default::default()).unwrap();
     let n = model.nq();
     let g = HybridModel::new(model);
-    let e = run_hybrid(&g, None, &spec((0..n).collect(), 0.0, 0.1, ok, Some(0.05)), &Device::default(), &z, None).unwrap_err().to_string();
-    println!("{e}");
-    assert!(e.contains("cannot be simulated forward") && e.contains("PointActuator"), "{e}");
+    let r = run_hybrid(&g, None, &spec((0..n).collect(), 0.0, 0.1, ok, Some(0.05)), &Device::default(), &z, None).unwrap();
+    assert_eq!(r.time_s.len(), 3);
+    assert!(r.q.iter().flatten().chain(r.u.iter().flatten()).all(|v| v.is_finite()));
 }

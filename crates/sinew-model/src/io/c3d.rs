@@ -213,6 +213,17 @@ fn raw_parameters(bytes: &[u8]) -> Result<(u8, Vec<RawParameter>), String> {
         get(i + 1..i + 1 + dl, "a description")?;
         index = next;
     }
+    // c3dio then adds each of its required groups the file does not declare, with the ids after
+    // the largest declared one (in its order), so a parameter of an undeclared id can land in,
+    // say, FORCE_PLATFORM.
+    const REQUIRED_GROUPS: [&str; 8] = ["POINT", "ANALOG", "FORCE_PLATFORM", "EVENT", "EVENT_CONTEXT", "TRIAL", "MANUFACTURER", "SEG"];
+    let mut max_id = groups.iter().map(|g| g.0).max().unwrap_or(0);
+    for required in REQUIRED_GROUPS {
+        if !groups.iter().any(|g| g.1 == required) {
+            max_id = max_id.checked_add(1).ok_or_else(|| "parameter section: group ids leave no room for the required groups (id 127 in use)".to_string())?;
+            groups.push((max_id, required.to_string()));
+        }
+    }
     let out = params
         .into_iter()
         .map(|(id, mut p)| {
