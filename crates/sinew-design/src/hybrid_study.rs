@@ -1,0 +1,557 @@
+//! Hybrid inverse/forward simulation as a study's evaluation mode (`[study] evaluation =
+//! "hybrid"`, seed 003): every design point is one `sinew_simulation::hybrid::run_hybrid` on
+//! the study's model and motion, with strap stiffness/damping and controller gains set from the
+//! design variables (`"$var"`). Designs run in parallel (rayon, one run per design); results
+//! are one row per design (`results.csv`).
+//!
+//! ```toml
+//! [study]
+//! name = "thigh_straps"
+//! model = "thigh_exo_free.osim"
+//! evaluation = "hybrid"
+//! [hybrid]
+//! motion = "hip_swing.mot"
+//! free = ["exo_rx", "exo_ry", "exo_rz", "exo_tx", "exo_ty", "exo_tz"]
+//! exo = "exo_straps.toml"          # straps and controllers (sinew_simulation::hybrid::exo)
+//! # exo_bodies = "fragment.osim"   # exoskeleton segments merged into the model
+//! t_final_s = 0.2
+//! fixed_step_s = 5e-4              # or accuracy = 1e-6 (Runge-Kutta-Merson)
+//! # residual_weight = 1e-2         # seed 003's sum (f/fmax)^p + w C^T C
+//! [[hybrid.strap]]
+//! name = "lower"
+//! stiffness_n_per_m = ["$k", "$k", 1e6]
+//! [[hybrid.controller]]
+//! name = "exo_interference"
+//! gain = "$g"
+//! [[variable]]
+//! name = "k"
+//! range = [2e5, 1e6]
+//! steps = 3
+//! [objective]
+//! kind = "peak_strap_force"      # or muscle_effort, strap_displacement, controller_torque_peak
+//! strap = "lower"
+//! axis = 0
+//! ```
+//!
+//! The objective is the raw value (no baseline ratio); only grid search is offered.
+
+use crate::check::Checker;
+use crate::search::{grid_points, Variable};
+use crate::spec::{Value, VariableSpec};
+use crate::study::StudyError;
+use rayon::prelude::*;
+use serde::Deserialize;
+use sinew_analyses::motion::MissingCoordinate;
+use sinew_analyses::preprocess::PreparedMotion;
+use sinew_analyses::so::SoSettings;
+use sinew_simulation::hybrid::exo::{merge_osim_fragment, read_exo};
+use sinew_simulation::hybrid::objectives::Objectives;
+use sinew_simulation::hybrid::ode::OdeMethod;
+use sinew_simulation::hybrid::{run_hybrid, Device, HybridModel, HybridSpec, Recruitment};
+use std::path::{Path, PathBuf};
+use toml::Spanned;
+
+/// A hybrid study file as read.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct HybridStudySpec {
+    /// `[study]`: name, model, `evaluation = "hybrid"`.
+    pub study: HybridStudySection,
+    /// `[hybrid]`.
+    pub hybrid: Spanned<HybridSection>,
+    /// Design variables.
+    #[serde(default)]
+    pub variable: Vec<Spanned<VariableSpec>>,
+    /// What to minimize.
+    pub objective: Spanned<HybridObjectiveSpec>,
+}
+
+/// `[study]` of a hybrid study.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct HybridStudySection {
+    /// Study name.
+    pub name: String,
+    /// Model file, relative to the study file.
+    pub model: Spanned<String>,
+    /// Must be `"hybrid"`.
+    pub evaluation: Spanned<String>,
+    /// Effort exponent p (default 2).
+    pub exponent: Option<Spanned<f64>>,
+    /// Reserve actuators on the prescribed coordinates with this optimal force.
+    pub reserve_optimal_force: Option<Spanned<f64>>,
+}
+
+/// `[hybrid]`.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct HybridSection {
+    /// Motion file (prescribed coordinates), relative to the study file.
+    pub motion: Spanned<String>,
+    /// Free (integrated) coordinates by name.
+    #[serde(default)]
+    pub free: Vec<Spanned<String>>,
+    /// Exoskeleton TOML (straps, controllers), relative to the study file.
+    pub exo: Option<Spanned<String>>,
+    /// `.osim` fragment of exoskeleton bodies, joints and actuators merged into the model.
+    pub exo_bodies: Option<Spanned<String>>,
+    /// Start time, s (default: the motion's first row).
+    pub t_initial_s: Option<Spanned<f64>>,
+    /// End time, s.
+    pub t_final_s: Spanned<f64>,
+    /// Fixed RK4 step, s (else Runge-Kutta-Merson at `accuracy`).
+    pub fixed_step_s: Option<Spanned<f64>>,
+    /// Runge-Kutta-Merson accuracy (default 1e-6).
+    pub accuracy: Option<Spanned<f64>>,
+    /// Seed 003's residual weight w (1/(N m)^2); absent: OpenSim's SO effort.
+    pub residual_weight: Option<Spanned<f64>>,
+    /// Strap overrides.
+    #[serde(default)]
+    pub strap: Vec<Spanned<StrapOverride>>,
+    /// Controller gain overrides.
+    #[serde(default)]
+    pub controller: Vec<Spanned<ControllerOverride>>,
+}
+
+/// `[[hybrid.strap]]`: stiffness or damping per axis of a strap of the exo file.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StrapOverride {
+    /// Strap name in the exo file.
+    pub name: String,
+    /// Per-axis stiffness, N/m (numbers or `"$var"`).
+    pub stiffness_n_per_m: Option<[Value; 3]>,
+    /// Per-axis damping, N s/m.
+    pub damping_n_s_per_m: Option<[Value; 3]>,
+}
+
+/// `[[hybrid.controller]]`: a controller's gain (see `Controller::set_gain`).
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ControllerOverride {
+    /// Controller name in the exo file.
+    pub name: String,
+    /// Gain: interference `gain_m`, assistance fraction, PD `kp`, profile peak torque.
+    pub gain: Value,
+}
+
+/// `[objective]` of a hybrid study.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct HybridObjectiveSpec {
+    /// The metric.
+    pub kind: HybridMetric,
+    /// Strap (strap metrics).
+    pub strap: Option<String>,
+    /// Axis 0, 1, 2 of the strap frame (strap metrics).
+    pub axis: Option<usize>,
+    /// Controller (controller_torque_peak).
+    pub controller: Option<String>,
+}
+
+/// A score of one hybrid run.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum HybridMetric {
+    /// `∫ Σ a_i^2 dt` over the recruited actuators, s.
+    MuscleEffort,
+    /// Largest |force| of a strap along one axis, N.
+    PeakStrapForce,
+    /// Largest |relative displacement| of a strap along one axis, m.
+    StrapDisplacement,
+    /// Largest |torque| of a controller, N m.
+    ControllerTorquePeak,
+}
+
+/// A parameter: literal or design-variable index.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Param {
+    Fixed(f64),
+    Var(usize),
+}
+
+impl Param {
+    fn at(self, x: &[f64]) -> f64 {
+        match self {
+            Param::Fixed(v) => v,
+            Param::Var(i) => x[i],
+        }
+    }
+}
+
+/// What a design changes in the device.
+#[derive(Clone, Debug)]
+enum Setting {
+    Stiffness(usize, usize, Param),
+    Damping(usize, usize, Param),
+    Gain(usize, Param),
+}
+
+/// A compiled hybrid study.
+pub struct HybridStudy {
+    /// Study name.
+    pub name: String,
+    /// The compiled model (with the fragment merged).
+    pub model: HybridModel,
+    /// The motion.
+    pub motion: PreparedMotion,
+    /// Simulation settings (free coordinates, integrator, recruitment, times).
+    pub spec: HybridSpec,
+    /// The device as read (before the design's settings).
+    pub device: Device,
+    /// Design variables.
+    pub variables: Vec<Variable>,
+    /// Metric minimized.
+    pub metric: HybridMetric,
+    /// Strap or controller index of the metric, and the axis.
+    target: (usize, usize),
+    settings: Vec<Setting>,
+}
+
+/// One design's outcome.
+#[derive(Clone, Debug)]
+pub struct HybridDesign {
+    /// Design id (grid order).
+    pub id: usize,
+    /// Variable values.
+    pub x: Vec<f64>,
+    /// The run's scores, or why it failed.
+    pub objectives: Result<Objectives, String>,
+    /// The objective (infinite if the run failed).
+    pub score: f64,
+}
+
+impl HybridStudy {
+    /// Reads and compiles a hybrid study file; every problem is reported with its line.
+    pub fn load(file: &Path) -> Result<HybridStudy, StudyError> {
+        let text = std::fs::read_to_string(file).map_err(|e| StudyError { problems: vec![format!("{}: {e}", file.display())] })?;
+        HybridStudy::from_toml_str(&text, file)
+    }
+
+    /// Compiles a hybrid study from text; `origin` names it and anchors relative paths.
+    pub fn from_toml_str(text: &str, origin: &Path) -> Result<HybridStudy, StudyError> {
+        let spec: HybridStudySpec = toml::from_str(text).map_err(|e| {
+            let line = e.span().map(|s| text[..s.start.min(text.len())].matches('\n').count() + 1).unwrap_or(0);
+            StudyError { problems: vec![format!("{}:{}: {}", origin.display(), line, e.message())] }
+        })?;
+        let mut cx = Checker { origin, text, problems: Vec::new() };
+        let fail = |cx: Checker| Err(StudyError { problems: cx.problems });
+        if spec.study.evaluation.get_ref() != "hybrid" {
+            cx.at(&spec.study.evaluation, format!("[study] evaluation must be \"hybrid\" here, got \"{}\"", spec.study.evaluation.get_ref()));
+        }
+        let dir = origin.parent().unwrap_or(Path::new("."));
+        let h = spec.hybrid.get_ref();
+        let model_path = dir.join(spec.study.model.get_ref());
+        let read = |p: &Path| std::fs::read_to_string(p).map_err(|e| format!("{}: {e}", p.display()));
+        let model = match &h.exo_bodies {
+            None => sinew_model::io::osim::load_osim(&model_path).map_err(|e| (spec.study.model.span(), format!("model: {e}"))),
+            Some(frag) => {
+                let fp = dir.join(frag.get_ref());
+                match (read(&model_path), read(&fp)) {
+                    (Err(e), _) => Err((spec.study.model.span(), format!("model: {e}"))),
+                    (_, Err(e)) => Err((frag.span(), format!("exo_bodies: {e}"))),
+                    (Ok(mt), Ok(ft)) => merge_osim_fragment(&mt, &model_path, &ft, &fp)
+                        .map_err(|e| (frag.span(), format!("exo_bodies: {e}")))
+                        .and_then(|t| sinew_model::io::osim::parse_osim(&t, &model_path).map_err(|e| (frag.span(), format!("model with exo_bodies: {e}")))),
+                }
+            }
+        };
+        let model = match model {
+            Ok(m) => m,
+            Err((span, m)) => {
+                cx.at_span(span, m);
+                return fail(cx);
+            }
+        };
+        let motion_path = dir.join(h.motion.get_ref());
+        let motion = sinew_model::io::table::Table::read(&motion_path)
+            .map_err(|e| e.to_string())
+            .and_then(|t| sinew_analyses::motion::map_table_with(&model, &t, &motion_path, true).map_err(|e| e.to_string()))
+            .and_then(|m| PreparedMotion::new(&model, &m, None, MissingCoordinate::Zero, &motion_path).map_err(|e| e.to_string()));
+        let motion = match motion {
+            Ok(m) => Some(m),
+            Err(e) => {
+                cx.at(&h.motion, format!("motion: {e}"));
+                None
+            }
+        };
+        let mut free = Vec::new();
+        for f in &h.free {
+            match model.coord_id(f.get_ref()) {
+                Some(c) => free.push(c.idx()),
+                None => cx.at(f, format!("free: the model has no coordinate '{}'", f.get_ref())),
+            }
+        }
+        let hm = HybridModel::new(model);
+        let device = match &h.exo {
+            Some(p) => match read_exo(&dir.join(p.get_ref()), &hm.model, &hm.tree) {
+                Ok(d) => d,
+                Err(e) => {
+                    cx.at(p, format!("exo: {e}"));
+                    Device::default()
+                }
+            },
+            None => Device::default(),
+        };
+        let variables = read_variables(&mut cx, &spec.variable);
+        let param = |cx: &mut Checker, at: &Spanned<_>, what: &str, v: &Value| -> Param {
+            match v {
+                Value::Number(x) if x.is_finite() && *x >= 0.0 => Param::Fixed(*x),
+                Value::Number(x) => {
+                    cx.at::<()>(at, format!("{what}: {x} must be a finite number >= 0"));
+                    Param::Fixed(0.0)
+                }
+                Value::Var(s) => match s.strip_prefix('$').and_then(|n| variables.iter().position(|w| w.name == n)) {
+                    Some(i) => {
+                        if variables[i].lower < 0.0 {
+                            cx.at::<()>(at, format!("{what}: variable '{s}' may be negative (range starts at {})", variables[i].lower));
+                        }
+                        Param::Var(i)
+                    }
+                    None => {
+                        cx.at::<()>(at, format!("{what}: '{s}' is not a number or \"$variable\" of this study"));
+                        Param::Fixed(0.0)
+                    }
+                },
+            }
+        };
+        let mut settings = Vec::new();
+        for s in &h.strap {
+            let so = s.get_ref();
+            let unit = Spanned::new(s.span(), ());
+            let Some(k) = device.straps.iter().position(|t| t.name == so.name) else {
+                cx.at(s, format!("[[hybrid.strap]]: no strap '{}' in the exo file", so.name));
+                continue;
+            };
+            for (a, v) in so.stiffness_n_per_m.iter().flatten().enumerate() {
+                let p = param(&mut cx, &unit, &format!("strap '{}' stiffness_n_per_m[{a}]", so.name), v);
+                settings.push(Setting::Stiffness(k, a, p));
+            }
+            for (a, v) in so.damping_n_s_per_m.iter().flatten().enumerate() {
+                let p = param(&mut cx, &unit, &format!("strap '{}' damping_n_s_per_m[{a}]", so.name), v);
+                settings.push(Setting::Damping(k, a, p));
+            }
+        }
+        for c in &h.controller {
+            let co = c.get_ref();
+            let unit = Spanned::new(c.span(), ());
+            let Some(k) = device.controllers.iter().position(|t| t.name == co.name) else {
+                cx.at(c, format!("[[hybrid.controller]]: no controller '{}' in the exo file", co.name));
+                continue;
+            };
+            let p = param(&mut cx, &unit, &format!("controller '{}' gain", co.name), &co.gain);
+            settings.push(Setting::Gain(k, p));
+        }
+        let st = &spec.study;
+        let exponent = st.exponent.as_ref().map_or(2.0, |e| *e.get_ref());
+        if let Some(e) = &st.exponent {
+            if !(1.0..=20.0).contains(&exponent) {
+                cx.at(e, format!("[study] exponent must be a number from 1 to 20, got {exponent}"));
+            }
+        }
+        let reserve = st.reserve_optimal_force.as_ref().map(|r| *r.get_ref());
+        if let (Some(r), Some(v)) = (&st.reserve_optimal_force, reserve) {
+            if !(v.is_finite() && v > 0.0) {
+                cx.at(r, format!("reserve_optimal_force must be positive and finite, got {v}"));
+            }
+        }
+        let positive = |cx: &mut Checker, v: &Option<Spanned<f64>>, what: &str| {
+            if let Some(x) = v {
+                if !(x.get_ref().is_finite() && *x.get_ref() > 0.0) {
+                    cx.at(x, format!("[hybrid] {what} must be positive and finite, got {}", x.get_ref()));
+                }
+            }
+        };
+        positive(&mut cx, &h.fixed_step_s, "fixed_step_s");
+        positive(&mut cx, &h.accuracy, "accuracy");
+        positive(&mut cx, &h.residual_weight, "residual_weight");
+        if h.fixed_step_s.is_some() && h.accuracy.is_some() {
+            cx.at(&spec.hybrid, "[hybrid]: give fixed_step_s or accuracy, not both");
+        }
+        let t0 = h.t_initial_s.as_ref().map(|t| *t.get_ref()).or_else(|| motion.as_ref().and_then(|m| m.time.first().copied())).unwrap_or(0.0);
+        let t1 = *h.t_final_s.get_ref();
+        if !(t0.is_finite() && t1.is_finite() && t1 > t0) {
+            cx.at(&h.t_final_s, format!("[hybrid] t_final_s = {t1} must be finite and after the start {t0} s"));
+        }
+        if let Some(m) = &motion {
+            if let (Some(a), Some(b)) = (m.time.first(), m.time.last()) {
+                if t0 < *a || t1 > *b {
+                    cx.at(&h.t_final_s, format!("[hybrid] times {t0} .. {t1} s leave the motion's {a} .. {b} s"));
+                }
+            }
+        }
+        let o = spec.objective.get_ref();
+        let strap_of = |cx: &mut Checker| -> usize {
+            match &o.strap {
+                Some(n) => device.straps.iter().position(|s| &s.name == n).unwrap_or_else(|| {
+                    cx.at(&spec.objective, format!("objective: no strap '{n}' in the exo file"));
+                    0
+                }),
+                None => {
+                    cx.at(&spec.objective, "objective: strap metrics need `strap` and `axis`");
+                    0
+                }
+            }
+        };
+        let target = match o.kind {
+            HybridMetric::MuscleEffort => (0, 0),
+            HybridMetric::PeakStrapForce | HybridMetric::StrapDisplacement => {
+                let k = strap_of(&mut cx);
+                let a = o.axis.unwrap_or(3);
+                if a > 2 {
+                    cx.at(&spec.objective, "objective: `axis` must be 0, 1 or 2");
+                }
+                (k, a.min(2))
+            }
+            HybridMetric::ControllerTorquePeak => match &o.controller {
+                Some(n) => match device.controllers.iter().position(|c| &c.name == n) {
+                    Some(k) => (k, 0),
+                    None => {
+                        cx.at(&spec.objective, format!("objective: no controller '{n}' in the exo file"));
+                        (0, 0)
+                    }
+                },
+                None => {
+                    cx.at(&spec.objective, "objective: controller_torque_peak needs `controller`");
+                    (0, 0)
+                }
+            },
+        };
+        if !cx.problems.is_empty() {
+            return fail(cx);
+        }
+        let method = match &h.fixed_step_s {
+            Some(s) => OdeMethod::FixedRk4 { step_s: *s.get_ref() },
+            None => OdeMethod::Merson { accuracy: h.accuracy.as_ref().map_or(1e-6, |a| *a.get_ref()), max_step_s: None },
+        };
+        let recruitment = match &h.residual_weight {
+            Some(w) => Recruitment::ForceRatioWithResidual { weight: *w.get_ref() },
+            None => Recruitment::OpenSimEffort,
+        };
+        let spec_h = HybridSpec {
+            free,
+            so: SoSettings { exponent, reserve_optimal_force: reserve, ..Default::default() },
+            recruitment,
+            method,
+            t_initial_s: t0,
+            t_final_s: t1,
+            report_interval_s: None,
+        };
+        let motion = motion.expect("checked above");
+        Ok(HybridStudy { name: st.name.clone(), model: hm, motion, spec: spec_h, device, variables, metric: o.kind, target, settings })
+    }
+
+    /// The device of design `x` (the exo file's, with the study's settings applied).
+    pub fn device_at(&self, x: &[f64]) -> Device {
+        let mut d = self.device.clone();
+        for s in &self.settings {
+            match *s {
+                Setting::Stiffness(k, a, p) => d.straps[k].stiffness_n_per_m[a] = p.at(x),
+                Setting::Damping(k, a, p) => d.straps[k].damping_n_s_per_m[a] = p.at(x),
+                Setting::Gain(k, p) => d.controllers[k].set_gain(p.at(x)),
+            }
+        }
+        d
+    }
+
+    /// The objective of a run's scores.
+    pub fn score(&self, o: &Objectives) -> f64 {
+        let (k, a) = self.target;
+        match self.metric {
+            HybridMetric::MuscleEffort => o.effort_integral,
+            HybridMetric::PeakStrapForce => o.peak_strap_force_n[k][a],
+            HybridMetric::StrapDisplacement => o.peak_displacement_m[k][a],
+            HybridMetric::ControllerTorquePeak => o.peak_controller_torque_nm[k],
+        }
+    }
+
+    /// Runs design `x`.
+    pub fn evaluate(&self, id: usize, x: &[f64]) -> HybridDesign {
+        let d = self.device_at(x);
+        let objectives = run_hybrid(&self.model, Some(&self.motion), &self.spec, &d, &sinew_simulation::Controls::zero(0), None)
+            .map_err(|e| e.to_string())
+            .map(|r| Objectives::of(&r));
+        let score = objectives.as_ref().map_or(f64::INFINITY, |o| self.score(o));
+        HybridDesign { id, x: x.to_vec(), objectives, score }
+    }
+
+    /// Every grid point (variables need `steps`), evaluated in parallel, in id order.
+    pub fn run_grid(&self) -> Vec<HybridDesign> {
+        let xs = grid_points(&self.variables);
+        xs.par_iter().enumerate().map(|(i, x)| self.evaluate(i, x)).collect()
+    }
+
+    /// Writes `results.csv`: id, variables, score, effort, per strap the peak force and
+    /// displacement per axis, per controller the peak torque, and the run's status.
+    pub fn write_results(&self, designs: &[HybridDesign], w: &mut dyn std::io::Write) -> std::io::Result<()> {
+        let mut head: Vec<String> = vec!["id".into()];
+        head.extend(self.variables.iter().map(|v| v.name.clone()));
+        head.extend(["score".into(), "muscle_effort".into()]);
+        for s in &self.device.straps {
+            head.extend(["x", "y", "z"].map(|k| format!("{}_peak_force_{k}_n", s.name)));
+            head.extend(["x", "y", "z"].map(|k| format!("{}_displacement_{k}_m", s.name)));
+        }
+        head.extend(self.device.controllers.iter().map(|c| format!("{}_peak_torque_nm", c.name)));
+        head.push("status".into());
+        writeln!(w, "{}", head.join(","))?;
+        for d in designs {
+            let mut row = vec![d.id.to_string()];
+            row.extend(d.x.iter().map(|v| format!("{v}")));
+            match &d.objectives {
+                Ok(o) => {
+                    row.push(format!("{:.10e}", d.score));
+                    row.push(format!("{:.10e}", o.effort_integral));
+                    for (f, x) in o.peak_strap_force_n.iter().zip(&o.peak_displacement_m) {
+                        row.extend(f.iter().chain(x).map(|v| format!("{v:.10e}")));
+                    }
+                    row.extend(o.peak_controller_torque_nm.iter().map(|v| format!("{v:.10e}")));
+                    row.push("ok".into());
+                }
+                Err(e) => {
+                    row.extend(std::iter::repeat_n(String::new(), head.len() - row.len() - 1));
+                    row.push(format!("\"failed: {}\"", e.replace('"', "'")));
+                }
+            }
+            writeln!(w, "{}", row.join(","))?;
+        }
+        Ok(())
+    }
+
+    /// Runs the grid and writes `<dir>/results.csv`.
+    pub fn run_to(&self, dir: &Path) -> std::io::Result<(Vec<HybridDesign>, PathBuf)> {
+        let designs = self.run_grid();
+        std::fs::create_dir_all(dir)?;
+        let p = dir.join("results.csv");
+        let mut f = std::io::BufWriter::new(std::fs::File::create(&p)?);
+        self.write_results(&designs, &mut f)?;
+        std::io::Write::flush(&mut f)?;
+        Ok((designs, p))
+    }
+}
+
+fn read_variables(cx: &mut Checker, specs: &[Spanned<VariableSpec>]) -> Vec<Variable> {
+    let mut vars: Vec<Variable> = Vec::new();
+    for v in specs {
+        let vs = v.get_ref();
+        if vars.iter().any(|w| w.name == vs.name) {
+            cx.at(v, format!("variable '{}' is defined twice", vs.name));
+            continue;
+        }
+        if !vs.range.iter().all(|x| x.is_finite()) || vs.range[0] > vs.range[1] {
+            cx.at(v, format!("variable '{}': range [{}, {}] is not an ascending pair of finite numbers", vs.name, vs.range[0], vs.range[1]));
+        }
+        let steps = match vs.steps.as_ref().map(|s| (s, s.get_ref())) {
+            Some((_, toml::Value::Integer(i))) if (2..=10_000).contains(i) => Some(*i as usize),
+            Some((s, other)) => {
+                cx.at(s, format!("variable '{}': steps must be a whole number from 2 to 10000, got {other}", vs.name));
+                None
+            }
+            None => {
+                cx.at(v, format!("variable '{}': a hybrid study is a grid; give `steps`", vs.name));
+                None
+            }
+        };
+        vars.push(Variable { name: vs.name.clone(), lower: vs.range[0], upper: vs.range[1], steps });
+    }
+    vars
+}

@@ -1,0 +1,152 @@
+//! `[study] evaluation = "hybrid"`: a grid over a strap's stiffness and a controller's gain on
+//! the thigh + exoskeleton test data of sinew-simulation (`tests/data/hybrid/`, written by
+//! `scripts/make_hybrid_exo_model.py`) gives, design by design, exactly the scores of single
+//! `run_hybrid` calls with the same parameters; bad `[hybrid]` tables give errors with their line.
+
+use sinew_analyses::motion::{map_table_with, MissingCoordinate};
+use sinew_analyses::preprocess::PreparedMotion;
+use sinew_analyses::so::SoSettings;
+use sinew_design::hybrid_study::HybridStudy;
+use sinew_model::io::osim::load_osim;
+use sinew_simulation::hybrid::exo::read_exo;
+use sinew_simulation::hybrid::objectives::Objectives;
+use sinew_simulation::hybrid::ode::OdeMethod;
+use sinew_simulation::hybrid::{run_hybrid, HybridModel, HybridSpec, Recruitment};
+use std::path::{Path, PathBuf};
+
+fn data() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../sinew-simulation/tests/data/hybrid")
+}
+
+const FREE: [&str; 6] = ["exo_rx", "exo_ry", "exo_rz", "exo_tx", "exo_ty", "exo_tz"];
+
+const STUDY: &str = r#"
+[study]
+name = "thigh_strap_grid"
+model = "thigh_exo_free.osim"
+evaluation = "hybrid"
+
+[hybrid]
+motion = "hip_swing.mot"
+free = ["exo_rx", "exo_ry", "exo_rz", "exo_tx", "exo_ty", "exo_tz"]
+exo = "exo_straps.toml"
+t_final_s = 0.2
+fixed_step_s = 2e-4
+
+[[hybrid.strap]]
+name = "lower"
+stiffness_n_per_m = ["$k", "$k", 1e6]
+
+[[hybrid.controller]]
+name = "exo_interference"
+gain = "$g"
+
+[[variable]]
+name = "k"
+range = [2e5, 1e6]
+steps = 3
+
+[[variable]]
+name = "g"
+range = [0.0, 0.1]
+steps = 2
+
+[objective]
+kind = "peak_strap_force"
+strap = "lower"
+axis = 0
+"#;
+
+/// The same run by hand: the exo file read directly, the strap and gain set, `run_hybrid`.
+fn direct(k: f64, g: f64) -> Objectives {
+    let model = load_osim(&data().join("thigh_exo_free.osim")).unwrap();
+    let p = data().join("hip_swing.mot");
+    let t = sinew_model::io::table::Table::read(&p).unwrap();
+    let m = map_table_with(&model, &t, &p, true).unwrap();
+    let motion = PreparedMotion::new(&model, &m, None, MissingCoordinate::Zero, &p).unwrap();
+    let hm = HybridModel::new(model);
+    let mut device = read_exo(&data().join("exo_straps.toml"), &hm.model, &hm.tree).unwrap();
+    let lower = device.straps.iter().position(|s| s.name == "lower").unwrap();
+    device.straps[lower].stiffness_n_per_m[0] = k;
+    device.straps[lower].stiffness_n_per_m[1] = k;
+    device.controllers[0].set_gain(g);
+    let spec = HybridSpec {
+        free: FREE.iter().map(|n| hm.model.coord_id(n).unwrap().idx()).collect(),
+        so: SoSettings { exponent: 2.0, ..Default::default() },
+        recruitment: Recruitment::OpenSimEffort,
+        method: OdeMethod::FixedRk4 { step_s: 2e-4 },
+        t_initial_s: motion.time[0],
+        t_final_s: 0.2,
+        report_interval_s: None,
+    };
+    Objectives::of(&run_hybrid(&hm, Some(&motion), &spec, &device, &sinew_simulation::Controls::zero(0), None).unwrap())
+}
+
+#[test]
+fn grid_equals_single_runs() {
+    let study = HybridStudy::from_toml_str(STUDY, &data().join("grid.toml")).unwrap();
+    let designs = study.run_grid();
+    assert_eq!(designs.len(), 6);
+    let mut scores = Vec::new();
+    for d in &designs {
+        let o = d.objectives.as_ref().unwrap();
+        let want = direct(d.x[0], d.x[1]);
+        assert_eq!(o, &want, "design {} at k = {}, g = {}", d.id, d.x[0], d.x[1]);
+        assert_eq!(d.score, want.peak_strap_force_n[1][0], "score is the lower strap's peak x force");
+        assert!(d.score.is_finite() && d.score > 0.0);
+        println!("design {}: k = {:.0} N/m, gain = {} m: peak lower fx {:.6} N, effort {:.6e}", d.id, d.x[0], d.x[1], d.score, o.effort_integral);
+        scores.push(d.score);
+    }
+    // The designs differ: the variables reach the simulation.
+    assert!(scores.windows(2).any(|w| (w[0] - w[1]).abs() > 1e-9 * w[0].abs()), "{scores:?}");
+    let mut csv = Vec::new();
+    study.write_results(&designs, &mut csv).unwrap();
+    let text = String::from_utf8(csv).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    assert_eq!(lines.len(), 7, "{text}");
+    assert!(lines[0].starts_with("id,k,g,score,muscle_effort,upper_peak_force_x_n"), "{}", lines[0]);
+    assert!(lines[1..].iter().all(|l| l.ends_with(",ok")), "{text}");
+}
+
+fn problems(text: &str) -> String {
+    match HybridStudy::from_toml_str(text, &data().join("bad.toml")) {
+        Ok(_) => panic!("accepted a bad study"),
+        Err(e) => e.to_string(),
+    }
+}
+
+fn line_of(text: &str, needle: &str) -> usize {
+    text[..text.find(needle).unwrap()].matches('\n').count() + 1
+}
+
+#[test]
+fn bad_hybrid_studies_name_their_lines() {
+    // Unknown strap, undefined variable, unknown free coordinate, non-positive step.
+    let bad = STUDY
+        .replace("name = \"lower\"\nstiffness", "name = \"middle\"\nstiffness")
+        .replace("gain = \"$g\"", "gain = \"$gain\"")
+        .replace("\"exo_tz\"]", "\"exo_tw\"]")
+        .replace("fixed_step_s = 2e-4", "fixed_step_s = -1.0");
+    let e = problems(&bad);
+    println!("{e}");
+    assert!(e.contains(&format!("bad.toml:{}:", line_of(&bad, "[[hybrid.strap]]"))) && e.contains("no strap 'middle'"), "{e}");
+    assert!(e.contains(&format!("bad.toml:{}:", line_of(&bad, "[[hybrid.controller]]"))) && e.contains("'$gain' is not a number"), "{e}");
+    assert!(e.contains(&format!("bad.toml:{}:", line_of(&bad, "\"exo_tw\""))) && e.contains("no coordinate 'exo_tw'"), "{e}");
+    assert!(e.contains(&format!("bad.toml:{}:", line_of(&bad, "fixed_step_s"))) && e.contains("fixed_step_s must be positive"), "{e}");
+    // A negative stiffness, an objective axis out of range, a missing motion file.
+    let bad = STUDY.replace("\"$k\", \"$k\", 1e6", "\"$k\", \"$k\", -5").replace("axis = 0", "axis = 3");
+    let e = problems(&bad);
+    assert!(e.contains("stiffness_n_per_m[2]: -5 must be a finite number >= 0") && e.contains("`axis` must be 0, 1 or 2"), "{e}");
+    let bad = STUDY.replace("hip_swing.mot", "no_such.mot");
+    let e = problems(&bad);
+    assert!(e.contains(&format!("bad.toml:{}: motion:", line_of(&bad, "no_such.mot"))) && e.contains("no_such.mot"), "{e}");
+    // Unknown keys and a wrong evaluation mode.
+    let bad = STUDY.replace("t_final_s = 0.2", "t_final_s = 0.2\nstep = 1");
+    let e = problems(&bad);
+    assert!(e.contains(&format!("bad.toml:{}:", line_of(&bad, "step = 1"))) && e.contains("step"), "{e}");
+    let bad = STUDY.replace("evaluation = \"hybrid\"", "evaluation = \"so\"");
+    assert!(problems(&bad).contains("evaluation must be \"hybrid\""));
+    // A window beyond the motion.
+    let bad = STUDY.replace("t_final_s = 0.2", "t_final_s = 50.0");
+    assert!(problems(&bad).contains("leave the motion"));
+}
