@@ -529,6 +529,12 @@ impl HybridStudy {
     }
 }
 
+/// Whether a study text asks for `[study] evaluation = "hybrid"` (read with [`HybridStudy`]).
+pub fn is_hybrid_study(text: &str) -> bool {
+    let Ok(t) = text.parse::<toml::Table>() else { return false };
+    t.get("study").and_then(|s| s.get("evaluation")).and_then(|e| e.as_str()) == Some("hybrid")
+}
+
 fn read_variables(cx: &mut Checker, specs: &[Spanned<VariableSpec>]) -> Vec<Variable> {
     let mut vars: Vec<Variable> = Vec::new();
     for v in specs {

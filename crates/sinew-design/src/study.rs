@@ -192,6 +192,10 @@ impl Study {
     fn compile(text: &str, origin: &Path, limits: Limits, subject: Option<usize>) -> Result<Study, StudyError> {
         let file = origin;
         crate::device::read_kinds(text);
+        if crate::hybrid_study::is_hybrid_study(text) {
+            let problem = "evaluation = \"hybrid\": compile this study with sinew_design::hybrid_study::HybridStudy (as `sinew study` does)";
+            return Err(StudyError { problems: vec![format!("{}: {problem}", file.display())] });
+        }
         let spec: StudySpec = toml::from_str(text).map_err(|e| {
             let line = e.span().map(|s| text[..s.start.min(text.len())].matches('\n').count() + 1).unwrap_or(0);
             StudyError { problems: vec![format!("{}:{}: {}", file.display(), line, e.message())] }

@@ -150,3 +150,13 @@ fn bad_hybrid_studies_name_their_lines() {
     let bad = STUDY.replace("t_final_s = 0.2", "t_final_s = 50.0");
     assert!(problems(&bad).contains("leave the motion"));
 }
+
+#[test]
+fn the_example_compiles_and_the_frame_study_refers_to_it() {
+    let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/studies/thigh_exo_strap_stiffness_hybrid_seed003.toml");
+    let s = HybridStudy::load(&file).unwrap();
+    assert_eq!(s.variables.len(), 2);
+    assert_eq!(sinew_design::search::grid_len(&s.variables), 12);
+    let e = sinew_design::study::Study::load(&file).err().expect("the per-frame study refuses a hybrid file").to_string();
+    assert!(e.contains("HybridStudy"), "{e}");
+}

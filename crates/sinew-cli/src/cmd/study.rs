@@ -85,6 +85,10 @@ pub fn run(a: Args) -> Result<()> {
         max_design_frames: a.max_design_frames.unwrap_or(defaults.max_design_frames),
         max_motion_frames: a.max_motion_frames.unwrap_or(defaults.max_motion_frames),
     };
+    let text = std::fs::read_to_string(&file).with_context(|| format!("reading {}", file.display()))?;
+    if sinew_design::hybrid_study::is_hybrid_study(&text) {
+        return run_hybrid_study(&file, &text, &out);
+    }
     let studies = Study::load_subjects_with(&file, limits).map_err(|e| anyhow::anyhow!("invalid study file:\n{e}"))?;
     let many = studies.len() > 1 || studies.iter().any(|s| s.subject.is_some());
     let study_name = studies.first().map(|s| s.name.clone()).unwrap_or_default();
@@ -196,4 +200,26 @@ fn run_one(study: Study, out: &std::path::Path, shard: Option<(usize, usize)>, a
         }
     }
     Ok(run.rows.iter().map(|r| (r.id, r.result.score, r.result.failed_frames())).collect())
+}
+
+/// `[study] evaluation = "hybrid"`: one hybrid run per grid point, in parallel; writes results.csv.
+fn run_hybrid_study(file: &std::path::Path, text: &str, out: &std::path::Path) -> Result<()> {
+    let study = sinew_design::hybrid_study::HybridStudy::from_toml_str(text, file).map_err(|e| anyhow::anyhow!("invalid study file:\n{e}"))?;
+    let clock = std::time::Instant::now();
+    let (designs, path) = study.run_to(out).with_context(|| format!("writing {}", out.display()))?;
+    println!("wrote {}", path.display());
+    let failed = designs.iter().filter(|d| d.objectives.is_err()).count();
+    let best = designs.iter().filter(|d| d.objectives.is_ok()).min_by(|a, b| a.score.total_cmp(&b.score));
+    match best {
+        Some(d) => println!(
+            "{} hybrid designs ({failed} failed) in {:.2} s: best {} (score {:.6}) at {}",
+            designs.len(),
+            clock.elapsed().as_secs_f64(),
+            d.id,
+            d.score,
+            study.variables.iter().zip(&d.x).map(|(v, x)| format!("{} = {x}", v.name)).collect::<Vec<_>>().join(", ")
+        ),
+        None => println!("{} hybrid designs, all failed (see results.csv)", designs.len()),
+    }
+    Ok(())
 }
