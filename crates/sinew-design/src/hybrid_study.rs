@@ -43,7 +43,7 @@ use rayon::prelude::*;
 use serde::Deserialize;
 use sinew_analyses::motion::MissingCoordinate;
 use sinew_analyses::preprocess::PreparedMotion;
-use sinew_analyses::so::SoSettings;
+use sinew_analyses::so::{FrameStatus, SoSettings};
 use sinew_simulation::hybrid::exo::{merge_osim_fragment, read_exo};
 use sinew_simulation::hybrid::objectives::Objectives;
 use sinew_simulation::hybrid::ode::OdeMethod;
@@ -219,6 +219,8 @@ pub struct HybridDesign {
     pub objectives: Result<Objectives, String>,
     /// The objective (infinite if the run failed).
     pub score: f64,
+    /// Report times whose recruitment was not solved (SO's status), 0 if the run failed.
+    pub failed_frames: usize,
 }
 
 impl HybridStudy {
@@ -468,11 +470,11 @@ impl HybridStudy {
     /// Runs design `x`.
     pub fn evaluate(&self, id: usize, x: &[f64]) -> HybridDesign {
         let d = self.device_at(x);
-        let objectives = run_hybrid(&self.model, Some(&self.motion), &self.spec, &d, &sinew_simulation::Controls::zero(0), None)
-            .map_err(|e| e.to_string())
-            .map(|r| Objectives::of(&r));
+        let run = run_hybrid(&self.model, Some(&self.motion), &self.spec, &d, &sinew_simulation::Controls::zero(0), None).map_err(|e| e.to_string());
+        let failed_frames = run.as_ref().map_or(0, |r| r.status.iter().filter(|s| **s != FrameStatus::Solved).count());
+        let objectives = run.map(|r| Objectives::of(&r));
         let score = objectives.as_ref().map_or(f64::INFINITY, |o| self.score(o));
-        HybridDesign { id, x: x.to_vec(), objectives, score }
+        HybridDesign { id, x: x.to_vec(), objectives, score, failed_frames }
     }
 
     /// Every grid point (variables need `steps`), evaluated in parallel, in id order.
@@ -482,7 +484,8 @@ impl HybridStudy {
     }
 
     /// Writes `results.csv`: id, variables, score, effort, per strap the peak force and
-    /// displacement per axis, per controller the peak torque, and the run's status.
+    /// displacement per axis, per controller the peak torque, and the run's status (`ok`,
+    /// `N frames not solved`, or `failed: why`).
     pub fn write_results(&self, designs: &[HybridDesign], w: &mut dyn std::io::Write) -> std::io::Result<()> {
         let mut head: Vec<String> = vec!["id".into()];
         head.extend(self.variables.iter().map(|v| v.name.clone()));
@@ -505,7 +508,7 @@ impl HybridStudy {
                         row.extend(f.iter().chain(x).map(|v| format!("{v:.10e}")));
                     }
                     row.extend(o.peak_controller_torque_nm.iter().map(|v| format!("{v:.10e}")));
-                    row.push("ok".into());
+                    row.push(if d.failed_frames == 0 { "ok".into() } else { format!("{} frames not solved", d.failed_frames) });
                 }
                 Err(e) => {
                     row.extend(std::iter::repeat_n(String::new(), head.len() - row.len() - 1));

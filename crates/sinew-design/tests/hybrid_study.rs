@@ -94,6 +94,7 @@ fn grid_equals_single_runs() {
         assert_eq!(o, &want, "design {} at k = {}, g = {}", d.id, d.x[0], d.x[1]);
         assert_eq!(d.score, want.peak_strap_force_n[1][0], "score is the lower strap's peak x force");
         assert!(d.score.is_finite() && d.score > 0.0);
+        assert_eq!(d.failed_frames, 0);
         println!("design {}: k = {:.0} N/m, gain = {} m: peak lower fx {:.6} N, effort {:.6e}", d.id, d.x[0], d.x[1], d.score, o.effort_integral);
         scores.push(d.score);
     }
