@@ -28,7 +28,7 @@
 //! range = [2e5, 1e6]
 //! steps = 3
 //! [objective]
-//! kind = "peak_strap_force"      # or muscle_effort, strap_displacement, controller_torque_peak
+//! kind = "peak_strap_force"      # or muscle_effort, metabolic_energy, strap_displacement, controller_torque_peak
 //! strap = "lower"
 //! axis = 0
 //! ```
@@ -161,6 +161,11 @@ pub enum HybridMetric {
     StrapDisplacement,
     /// Largest |torque| of a controller, N m.
     ControllerTorquePeak,
+    /// `∫ metabolic rate dt` over the report times (trapezoid rule), J: the model's first
+    /// probe (or Umberger2010 with OpenSim's defaults on every muscle) on the recruited
+    /// activations with rigid tendons at the run's (q, u), as the per-frame studies'
+    /// `metabolic_energy`.
+    MetabolicEnergy,
 }
 
 /// A parameter: literal or design-variable index.
@@ -206,6 +211,15 @@ pub struct HybridStudy {
     /// Strap or controller index of the metric, and the axis.
     target: (usize, usize),
     settings: Vec<Setting>,
+    /// Metabolic probes and the SO actuators (with each one's model-muscle index), when the
+    /// objective is `metabolic_energy`.
+    metabolics: Option<Metabolics>,
+}
+
+struct Metabolics {
+    probes: sinew_simulation::metabolics::ProbeSet,
+    actuators: Vec<sinew_analyses::so::Actuator>,
+    muscle_of: Vec<Option<usize>>,
 }
 
 /// One design's outcome.
@@ -221,6 +235,8 @@ pub struct HybridDesign {
     pub score: f64,
     /// Report times whose recruitment was not solved (SO's status), 0 if the run failed.
     pub failed_frames: usize,
+    /// Metabolic energy over the run, J (objective `metabolic_energy` only).
+    pub metabolic_energy_j: Option<f64>,
 }
 
 impl HybridStudy {
@@ -396,7 +412,7 @@ impl HybridStudy {
             }
         };
         let target = match o.kind {
-            HybridMetric::MuscleEffort => (0, 0),
+            HybridMetric::MuscleEffort | HybridMetric::MetabolicEnergy => (0, 0),
             HybridMetric::PeakStrapForce | HybridMetric::StrapDisplacement => {
                 let k = strap_of(&mut cx);
                 let a = o.axis.unwrap_or(3);
@@ -440,7 +456,38 @@ impl HybridStudy {
             report_interval_s: None,
         };
         let motion = motion.expect("checked above");
-        Ok(HybridStudy { name: st.name.clone(), model: hm, motion, spec: spec_h, device, variables, metric: o.kind, target, settings })
+        let metabolics = if o.kind == HybridMetric::MetabolicEnergy {
+            let text = match &h.exo_bodies {
+                None => read(&model_path),
+                Some(frag) => read(&model_path).and_then(|mt| {
+                    let fp = dir.join(frag.get_ref());
+                    read(&fp).and_then(|ft| merge_osim_fragment(&mt, &model_path, &ft, &fp).map_err(|e| e.to_string()))
+                }),
+            };
+            let probes = text.and_then(|t| {
+                sinew_simulation::metabolics::ProbeSet::from_osim_or_default(&t, &model_path.display().to_string(), &hm.model).map_err(|e| e.to_string())
+            });
+            let acts = sinew_analyses::so::actuators(&hm.model, &hm.paths, &spec_h.so).map_err(|e| e.to_string());
+            match (probes, acts) {
+                (Ok(probes), Ok(actuators)) => {
+                    let muscle_of = actuators
+                        .iter()
+                        .map(|a| match a.kind {
+                            sinew_analyses::so::ActuatorKind::Muscle { .. } => probes.muscles.iter().position(|m| *m == a.name),
+                            _ => None,
+                        })
+                        .collect();
+                    Some(Metabolics { probes, actuators, muscle_of })
+                }
+                (Err(e), _) | (_, Err(e)) => {
+                    cx.at(&spec.objective, format!("objective metabolic_energy: {e}"));
+                    return fail(cx);
+                }
+            }
+        } else {
+            None
+        };
+        Ok(HybridStudy { name: st.name.clone(), model: hm, motion, spec: spec_h, device, variables, metric: o.kind, target, settings, metabolics })
     }
 
     /// The device of design `x` (the exo file's, with the study's settings applied).
@@ -456,10 +503,39 @@ impl HybridStudy {
         d
     }
 
-    /// The objective of a run's scores.
-    pub fn score(&self, o: &Objectives) -> f64 {
+    /// Metabolic energy (J) of a run: each recruited muscle sampled with a rigid tendon at its
+    /// path length and lengthening speed at the run's (q, u) and its activation.
+    fn metabolic_energy_j(&self, m: &Metabolics, r: &sinew_simulation::hybrid::HybridResult) -> f64 {
+        use sinew_analyses::so::ActuatorKind;
+        let (model, tree, paths) = (&self.model.model, &self.model.tree, &self.model.paths);
+        let col: Vec<Option<usize>> = m.actuators.iter().map(|a| r.actuator_names.iter().position(|n| *n == a.name)).collect();
+        let mut kin = sinew_kinematics::KinematicsData::new(tree);
+        let mut pdata: Vec<sinew_kinematics::path::PathData> = paths.paths.iter().map(|p| sinew_kinematics::path::PathData::new(p, tree.nu)).collect();
+        let mut samples = vec![sinew_simulation::metabolics::MuscleSample::default(); m.probes.muscles.len()];
+        let mut rates = vec![0.0; m.probes.muscles.len()];
+        let mut rate_w = Vec::with_capacity(r.time_s.len());
+        for (i, (q, u)) in r.q.iter().zip(&r.u).enumerate() {
+            kin.update_positions(tree, q);
+            kin.update_velocities(tree, u);
+            samples.iter_mut().for_each(|s| *s = Default::default());
+            for (j, a) in m.actuators.iter().enumerate() {
+                if let (ActuatorKind::Muscle { path, law, .. }, Some(k), Some(c)) = (&a.kind, m.muscle_of[j], col[j]) {
+                    let d = &mut pdata[*path];
+                    d.compute_geometry(model, &paths.paths[*path], &kin, q);
+                    d.compute_speed(model, &paths.paths[*path], &kin, q, u);
+                    samples[k] = sinew_simulation::metabolics::rigid_tendon_sample(law, d.length_m, d.lengthening_speed_mps, r.activation[i][c]);
+                }
+            }
+            rate_w.push(m.probes.rates_by_muscle(&samples, &mut rates));
+        }
+        r.time_s.windows(2).zip(rate_w.windows(2)).map(|(t, e)| 0.5 * (t[1] - t[0]) * (e[0] + e[1])).sum()
+    }
+
+    /// The objective of a run's scores (`metabolic_energy_j` for that metric).
+    pub fn score(&self, o: &Objectives, metabolic_energy_j: Option<f64>) -> f64 {
         let (k, a) = self.target;
         match self.metric {
+            HybridMetric::MetabolicEnergy => metabolic_energy_j.unwrap_or(f64::INFINITY),
             HybridMetric::MuscleEffort => o.effort_integral,
             HybridMetric::PeakStrapForce => o.peak_strap_force_n[k][a],
             HybridMetric::StrapDisplacement => o.peak_displacement_m[k][a],
@@ -472,9 +548,13 @@ impl HybridStudy {
         let d = self.device_at(x);
         let run = run_hybrid(&self.model, Some(&self.motion), &self.spec, &d, &sinew_simulation::Controls::zero(0), None).map_err(|e| e.to_string());
         let failed_frames = run.as_ref().map_or(0, |r| r.status.iter().filter(|s| **s != FrameStatus::Solved).count());
+        let metabolic_energy_j = match (&run, &self.metabolics) {
+            (Ok(r), Some(m)) => Some(self.metabolic_energy_j(m, r)),
+            _ => None,
+        };
         let objectives = run.map(|r| Objectives::of(&r));
-        let score = objectives.as_ref().map_or(f64::INFINITY, |o| self.score(o));
-        HybridDesign { id, x: x.to_vec(), objectives, score, failed_frames }
+        let score = objectives.as_ref().map_or(f64::INFINITY, |o| self.score(o, metabolic_energy_j));
+        HybridDesign { id, x: x.to_vec(), objectives, score, failed_frames, metabolic_energy_j }
     }
 
     /// Every grid point (variables need `steps`), evaluated in parallel, in id order.
@@ -489,7 +569,7 @@ impl HybridStudy {
     pub fn write_results(&self, designs: &[HybridDesign], w: &mut dyn std::io::Write) -> std::io::Result<()> {
         let mut head: Vec<String> = vec!["id".into()];
         head.extend(self.variables.iter().map(|v| v.name.clone()));
-        head.extend(["score".into(), "muscle_effort".into()]);
+        head.extend(["score".into(), "muscle_effort".into(), "metabolic_energy_j".into()]);
         for s in &self.device.straps {
             head.extend(["x", "y", "z"].map(|k| format!("{}_peak_force_{k}_n", s.name)));
             head.extend(["x", "y", "z"].map(|k| format!("{}_displacement_{k}_m", s.name)));
@@ -504,6 +584,7 @@ impl HybridStudy {
                 Ok(o) => {
                     row.push(format!("{:.10e}", d.score));
                     row.push(format!("{:.10e}", o.effort_integral));
+                    row.push(d.metabolic_energy_j.map_or(String::new(), |e| format!("{e:.10e}")));
                     for (f, x) in o.peak_strap_force_n.iter().zip(&o.peak_displacement_m) {
                         row.extend(f.iter().chain(x).map(|v| format!("{v:.10e}")));
                     }

@@ -105,7 +105,7 @@ fn grid_equals_single_runs() {
     let text = String::from_utf8(csv).unwrap();
     let lines: Vec<&str> = text.lines().collect();
     assert_eq!(lines.len(), 7, "{text}");
-    assert!(lines[0].starts_with("id,k,g,score,muscle_effort,upper_peak_force_x_n"), "{}", lines[0]);
+    assert!(lines[0].starts_with("id,k,g,score,muscle_effort,metabolic_energy_j,upper_peak_force_x_n"), "{}", lines[0]);
     assert!(lines[1..].iter().all(|l| l.ends_with(",ok")), "{text}");
 }
 
@@ -160,4 +160,44 @@ fn the_example_compiles_and_the_frame_study_refers_to_it() {
     assert_eq!(sinew_design::search::grid_len(&s.variables), 12);
     let e = sinew_design::study::Study::load(&file).err().expect("the per-frame study refuses a hybrid file").to_string();
     assert!(e.contains("HybridStudy"), "{e}");
+}
+
+/// With every coordinate prescribed (no free coordinates, no exoskeleton) a hybrid run is
+/// static optimization, so `metabolic_energy` equals the per-frame study's baseline
+/// `metabolic_energy` on the same model and motion (the elbow example, Umberger2010 defaults).
+#[test]
+fn all_prescribed_metabolic_energy_equals_the_per_frame_study() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/elbow");
+    let hybrid = r#"
+[study]
+name = "elbow_hybrid"
+model = "elbow.osim"
+evaluation = "hybrid"
+[hybrid]
+motion = "elbow_flexion.mot"
+t_final_s = 3.0
+[objective]
+kind = "metabolic_energy"
+"#;
+    let hs = HybridStudy::from_toml_str(hybrid, &dir.join("hybrid.toml")).unwrap();
+    let designs = hs.run_grid();
+    assert_eq!(designs.len(), 1);
+    let e_h = designs[0].metabolic_energy_j.unwrap();
+    assert_eq!(designs[0].score, e_h);
+    let frame = r#"
+[study]
+name = "elbow_frames"
+model = "elbow.osim"
+[[motion]]
+name = "flexion"
+file = "elbow_flexion.mot"
+[objective]
+kind = "metabolic_energy"
+ratio = false
+"#;
+    let st = sinew_design::study::Study::from_toml_str(frame, &dir.join("frames.toml")).unwrap();
+    let engine = sinew_design::runner::Engine::new(st).unwrap();
+    let e_f = engine.motions[0].baseline.metrics.metabolic_energy;
+    println!("metabolic energy: hybrid (all prescribed) {e_h:.9} J, per-frame study {e_f:.9} J");
+    assert!(e_f > 0.0 && (e_h - e_f).abs() <= 1e-9 * e_f, "{e_h} vs {e_f}");
 }
