@@ -201,3 +201,20 @@ ratio = false
     println!("metabolic energy: hybrid (all prescribed) {e_h:.9} J, per-frame study {e_f:.9} J");
     assert!(e_f > 0.0 && (e_h - e_f).abs() <= 1e-9 * e_f, "{e_h} vs {e_f}");
 }
+
+/// The exoskeleton segment from `exo_bodies` (the `.osim` fragment merged into the thigh-only
+/// model) gives the same designs as the model that contains it; a missing fragment is an error
+/// at its line.
+#[test]
+fn exo_bodies_fragment_gives_the_same_designs() {
+    let direct = HybridStudy::from_toml_str(STUDY, &data().join("grid.toml")).unwrap().run_grid();
+    let text = STUDY.replace("model = \"thigh_exo_free.osim\"", "model = \"thigh_only.osim\"").replace("exo = ", "exo_bodies = \"exo_fragment.osim\"\nexo = ");
+    let merged = HybridStudy::from_toml_str(&text, &data().join("grid.toml")).unwrap().run_grid();
+    assert_eq!(direct.len(), merged.len());
+    for (a, b) in direct.iter().zip(&merged) {
+        assert_eq!(a.objectives.as_ref().unwrap(), b.objectives.as_ref().unwrap(), "design {}", a.id);
+    }
+    let bad = text.replace("exo_fragment.osim", "no_fragment.osim");
+    let e = problems(&bad);
+    assert!(e.contains(&format!("bad.toml:{}: exo_bodies:", line_of(&bad, "no_fragment.osim"))), "{e}");
+}
