@@ -312,16 +312,17 @@ impl HybridStudy {
             None => Device::default(),
         };
         let variables = read_variables(&mut cx, &spec.variable);
-        let param = |cx: &mut Checker, at: &Spanned<_>, what: &str, v: &Value| -> Param {
+        // Strap stiffness and damping must be >= 0; a controller gain may have either sign.
+        let param = |cx: &mut Checker, at: &Spanned<_>, what: &str, v: &Value, nonneg: bool| -> Param {
             match v {
-                Value::Number(x) if x.is_finite() && *x >= 0.0 => Param::Fixed(*x),
+                Value::Number(x) if x.is_finite() && (*x >= 0.0 || !nonneg) => Param::Fixed(*x),
                 Value::Number(x) => {
-                    cx.at::<()>(at, format!("{what}: {x} must be a finite number >= 0"));
+                    cx.at::<()>(at, format!("{what}: {x} must be a finite number{}", if nonneg { " >= 0" } else { "" }));
                     Param::Fixed(0.0)
                 }
                 Value::Var(s) => match s.strip_prefix('$').and_then(|n| variables.iter().position(|w| w.name == n)) {
                     Some(i) => {
-                        if variables[i].lower < 0.0 {
+                        if nonneg && variables[i].lower < 0.0 {
                             cx.at::<()>(at, format!("{what}: variable '{s}' may be negative (range starts at {})", variables[i].lower));
                         }
                         Param::Var(i)
@@ -342,11 +343,11 @@ impl HybridStudy {
                 continue;
             };
             for (a, v) in so.stiffness_n_per_m.iter().flatten().enumerate() {
-                let p = param(&mut cx, &unit, &format!("strap '{}' stiffness_n_per_m[{a}]", so.name), v);
+                let p = param(&mut cx, &unit, &format!("strap '{}' stiffness_n_per_m[{a}]", so.name), v, true);
                 settings.push(Setting::Stiffness(k, a, p));
             }
             for (a, v) in so.damping_n_s_per_m.iter().flatten().enumerate() {
-                let p = param(&mut cx, &unit, &format!("strap '{}' damping_n_s_per_m[{a}]", so.name), v);
+                let p = param(&mut cx, &unit, &format!("strap '{}' damping_n_s_per_m[{a}]", so.name), v, true);
                 settings.push(Setting::Damping(k, a, p));
             }
         }
@@ -357,7 +358,7 @@ impl HybridStudy {
                 cx.at(c, format!("[[hybrid.controller]]: no controller '{}' in the exo file", co.name));
                 continue;
             };
-            let p = param(&mut cx, &unit, &format!("controller '{}' gain", co.name), &co.gain);
+            let p = param(&mut cx, &unit, &format!("controller '{}' gain", co.name), &co.gain, false);
             settings.push(Setting::Gain(k, p));
         }
         let st = &spec.study;

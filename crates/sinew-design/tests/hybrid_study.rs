@@ -141,6 +141,12 @@ fn bad_hybrid_studies_name_their_lines() {
     let bad = STUDY.replace("hip_swing.mot", "no_such.mot");
     let e = problems(&bad);
     assert!(e.contains(&format!("bad.toml:{}: motion:", line_of(&bad, "no_such.mot"))) && e.contains("no_such.mot"), "{e}");
+    // A stiffness variable that may go negative; a negative controller gain is accepted.
+    let bad = STUDY.replace("range = [2e5, 1e6]", "range = [-1e5, 1e6]");
+    let e = problems(&bad);
+    assert!(e.contains(&format!("bad.toml:{}:", line_of(&bad, "[[hybrid.strap]]"))) && e.contains("'$k' may be negative"), "{e}");
+    let ok = STUDY.replace("range = [0.0, 0.1]", "range = [-0.1, 0.1]");
+    assert!(HybridStudy::from_toml_str(&ok, &data().join("ok.toml")).is_ok());
     // Unknown keys and a wrong evaluation mode.
     let bad = STUDY.replace("t_final_s = 0.2", "t_final_s = 0.2\nstep = 1");
     let e = problems(&bad);
