@@ -224,3 +224,28 @@ fn exo_bodies_fragment_gives_the_same_designs() {
     let e = problems(&bad);
     assert!(e.contains(&format!("bad.toml:{}: exo_bodies:", line_of(&bad, "no_fragment.osim"))), "{e}");
 }
+
+/// A design whose run failed is a row with empty scores and its reason, as wide as the others.
+#[test]
+fn a_failed_run_is_a_status_row() {
+    let study = HybridStudy::from_toml_str(STUDY, &data().join("grid.toml")).unwrap();
+    let ok = study.evaluate(0, &[1e6, 0.0]);
+    let failed = sinew_design::hybrid_study::HybridDesign {
+        id: 1,
+        x: vec![1e6, 0.1],
+        objectives: Err("integration failed: step \"h\" too small".into()),
+        score: f64::INFINITY,
+        failed_frames: 0,
+        metabolic_energy_j: None,
+    };
+    let mut csv = Vec::new();
+    study.write_results(&[ok, failed], &mut csv).unwrap();
+    let text = String::from_utf8(csv).unwrap();
+    let mut r = csv::ReaderBuilder::new().from_reader(text.as_bytes());
+    let rows: Vec<csv::StringRecord> = r.records().map(|x| x.unwrap()).collect();
+    let width = r.headers().unwrap().len();
+    assert!(rows.iter().all(|x| x.len() == width), "{text}");
+    assert_eq!(&rows[0][width - 1], "ok");
+    assert_eq!(&rows[1][width - 1], "failed: integration failed: step 'h' too small");
+    assert_eq!(&rows[1][3], "");
+}
