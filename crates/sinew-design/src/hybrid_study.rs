@@ -168,6 +168,9 @@ pub enum HybridMetric {
     MetabolicEnergy,
 }
 
+/// Largest grid accepted (each design is a whole hybrid run).
+pub const MAX_DESIGNS: usize = 100_000;
+
 /// A parameter: literal or design-variable index.
 #[derive(Clone, Copy, Debug, PartialEq)]
 enum Param {
@@ -312,6 +315,10 @@ impl HybridStudy {
             None => Device::default(),
         };
         let variables = read_variables(&mut cx, &spec.variable);
+        let designs = variables.iter().map(|v| v.steps.unwrap_or(1) as u128).product::<u128>();
+        if designs > MAX_DESIGNS as u128 {
+            cx.file(format!("the grid has {designs} designs (one hybrid run each); at most {MAX_DESIGNS} are accepted"));
+        }
         // Strap stiffness and damping must be >= 0; a controller gain may have either sign.
         let param = |cx: &mut Checker, at: &Spanned<_>, what: &str, v: &Value, nonneg: bool| -> Param {
             match v {

@@ -147,6 +147,9 @@ fn bad_hybrid_studies_name_their_lines() {
     assert!(e.contains(&format!("bad.toml:{}:", line_of(&bad, "[[hybrid.strap]]"))) && e.contains("'$k' may be negative"), "{e}");
     let ok = STUDY.replace("range = [0.0, 0.1]", "range = [-0.1, 0.1]");
     assert!(HybridStudy::from_toml_str(&ok, &data().join("ok.toml")).is_ok());
+    // A grid too large to run.
+    let bad = STUDY.replace("steps = 3", "steps = 1000").replace("steps = 2", "steps = 1000");
+    assert!(problems(&bad).contains("1000000 designs"));
     // Unknown keys and a wrong evaluation mode.
     let bad = STUDY.replace("t_final_s = 0.2", "t_final_s = 0.2\nstep = 1");
     let e = problems(&bad);
