@@ -1,0 +1,254 @@
+//! `[study] evaluation = "hybrid"`: a grid over a strap's stiffness and a controller's gain on
+//! the thigh + exoskeleton test data of sinew-simulation (`tests/data/hybrid/`, written by
+//! `scripts/make_hybrid_exo_model.py`) gives, design by design, exactly the scores of single
+//! `run_hybrid` calls with the same parameters; bad `[hybrid]` tables give errors with their line.
+
+use sinew_analyses::motion::{map_table_with, MissingCoordinate};
+use sinew_analyses::preprocess::PreparedMotion;
+use sinew_analyses::so::SoSettings;
+use sinew_design::hybrid_study::HybridStudy;
+use sinew_model::io::osim::load_osim;
+use sinew_simulation::hybrid::exo::read_exo;
+use sinew_simulation::hybrid::objectives::Objectives;
+use sinew_simulation::hybrid::ode::OdeMethod;
+use sinew_simulation::hybrid::{run_hybrid, HybridModel, HybridSpec, Recruitment};
+use std::path::{Path, PathBuf};
+
+fn data() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../sinew-simulation/tests/data/hybrid")
+}
+
+const FREE: [&str; 6] = ["exo_rx", "exo_ry", "exo_rz", "exo_tx", "exo_ty", "exo_tz"];
+
+const STUDY: &str = r#"
+[study]
+name = "thigh_strap_grid"
+model = "thigh_exo_free.osim"
+evaluation = "hybrid"
+
+[hybrid]
+motion = "hip_swing.mot"
+free = ["exo_rx", "exo_ry", "exo_rz", "exo_tx", "exo_ty", "exo_tz"]
+exo = "exo_straps.toml"
+t_final_s = 0.2
+fixed_step_s = 2e-4
+
+[[hybrid.strap]]
+name = "lower"
+stiffness_n_per_m = ["$k", "$k", 1e6]
+
+[[hybrid.controller]]
+name = "exo_interference"
+gain = "$g"
+
+[[variable]]
+name = "k"
+range = [2e5, 1e6]
+steps = 3
+
+[[variable]]
+name = "g"
+range = [0.0, 0.1]
+steps = 2
+
+[objective]
+kind = "peak_strap_force"
+strap = "lower"
+axis = 0
+"#;
+
+/// The same run by hand: the exo file read directly, the strap and gain set, `run_hybrid`.
+fn direct(k: f64, g: f64) -> Objectives {
+    let model = load_osim(&data().join("thigh_exo_free.osim")).unwrap();
+    let p = data().join("hip_swing.mot");
+    let t = sinew_model::io::table::Table::read(&p).unwrap();
+    let m = map_table_with(&model, &t, &p, true).unwrap();
+    let motion = PreparedMotion::new(&model, &m, None, MissingCoordinate::Zero, &p).unwrap();
+    let hm = HybridModel::new(model);
+    let mut device = read_exo(&data().join("exo_straps.toml"), &hm.model, &hm.tree).unwrap();
+    let lower = device.straps.iter().position(|s| s.name == "lower").unwrap();
+    device.straps[lower].stiffness_n_per_m[0] = k;
+    device.straps[lower].stiffness_n_per_m[1] = k;
+    device.controllers[0].set_gain(g);
+    let spec = HybridSpec {
+        free: FREE.iter().map(|n| hm.model.coord_id(n).unwrap().idx()).collect(),
+        so: SoSettings { exponent: 2.0, ..Default::default() },
+        recruitment: Recruitment::OpenSimEffort,
+        method: OdeMethod::FixedRk4 { step_s: 2e-4 },
+        t_initial_s: motion.time[0],
+        t_final_s: 0.2,
+        report_interval_s: None,
+    };
+    Objectives::of(&run_hybrid(&hm, Some(&motion), &spec, &device, &sinew_simulation::Controls::zero(0), None).unwrap())
+}
+
+#[test]
+fn grid_equals_single_runs() {
+    let study = HybridStudy::from_toml_str(STUDY, &data().join("grid.toml")).unwrap();
+    let designs = study.run_grid();
+    assert_eq!(designs.len(), 6);
+    let mut scores = Vec::new();
+    for d in &designs {
+        let o = d.objectives.as_ref().unwrap();
+        let want = direct(d.x[0], d.x[1]);
+        assert_eq!(o, &want, "design {} at k = {}, g = {}", d.id, d.x[0], d.x[1]);
+        assert_eq!(d.score, want.peak_strap_force_n[1][0], "score is the lower strap's peak x force");
+        assert!(d.score.is_finite() && d.score > 0.0);
+        assert_eq!(d.failed_frames, 0);
+        println!("design {}: k = {:.0} N/m, gain = {} m: peak lower fx {:.6} N, effort {:.6e}", d.id, d.x[0], d.x[1], d.score, o.effort_integral);
+        scores.push(d.score);
+    }
+    // The designs differ: the variables reach the simulation.
+    assert!(scores.windows(2).any(|w| (w[0] - w[1]).abs() > 1e-9 * w[0].abs()), "{scores:?}");
+    let mut csv = Vec::new();
+    study.write_results(&designs, &mut csv).unwrap();
+    let text = String::from_utf8(csv).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    assert_eq!(lines.len(), 7, "{text}");
+    assert!(lines[0].starts_with("id,k,g,score,muscle_effort,metabolic_energy_j,upper_peak_force_x_n"), "{}", lines[0]);
+    assert!(lines[1..].iter().all(|l| l.ends_with(",ok")), "{text}");
+}
+
+fn problems(text: &str) -> String {
+    match HybridStudy::from_toml_str(text, &data().join("bad.toml")) {
+        Ok(_) => panic!("accepted a bad study"),
+        Err(e) => e.to_string(),
+    }
+}
+
+fn line_of(text: &str, needle: &str) -> usize {
+    text[..text.find(needle).unwrap()].matches('\n').count() + 1
+}
+
+#[test]
+fn bad_hybrid_studies_name_their_lines() {
+    // Unknown strap, undefined variable, unknown free coordinate, non-positive step.
+    let bad = STUDY
+        .replace("name = \"lower\"\nstiffness", "name = \"middle\"\nstiffness")
+        .replace("gain = \"$g\"", "gain = \"$gain\"")
+        .replace("\"exo_tz\"]", "\"exo_tw\"]")
+        .replace("fixed_step_s = 2e-4", "fixed_step_s = -1.0");
+    let e = problems(&bad);
+    println!("{e}");
+    assert!(e.contains(&format!("bad.toml:{}:", line_of(&bad, "[[hybrid.strap]]"))) && e.contains("no strap 'middle'"), "{e}");
+    assert!(e.contains(&format!("bad.toml:{}:", line_of(&bad, "[[hybrid.controller]]"))) && e.contains("'$gain' is not a number"), "{e}");
+    assert!(e.contains(&format!("bad.toml:{}:", line_of(&bad, "\"exo_tw\""))) && e.contains("no coordinate 'exo_tw'"), "{e}");
+    assert!(e.contains(&format!("bad.toml:{}:", line_of(&bad, "fixed_step_s"))) && e.contains("fixed_step_s must be positive"), "{e}");
+    // A negative stiffness, an objective axis out of range, a missing motion file.
+    let bad = STUDY.replace("\"$k\", \"$k\", 1e6", "\"$k\", \"$k\", -5").replace("axis = 0", "axis = 3");
+    let e = problems(&bad);
+    assert!(e.contains("stiffness_n_per_m[2]: -5 must be a finite number >= 0") && e.contains("`axis` must be 0, 1 or 2"), "{e}");
+    let bad = STUDY.replace("hip_swing.mot", "no_such.mot");
+    let e = problems(&bad);
+    assert!(e.contains(&format!("bad.toml:{}: motion:", line_of(&bad, "no_such.mot"))) && e.contains("no_such.mot"), "{e}");
+    // A stiffness variable that may go negative; a negative controller gain is accepted.
+    let bad = STUDY.replace("range = [2e5, 1e6]", "range = [-1e5, 1e6]");
+    let e = problems(&bad);
+    assert!(e.contains(&format!("bad.toml:{}:", line_of(&bad, "[[hybrid.strap]]"))) && e.contains("'$k' may be negative"), "{e}");
+    let ok = STUDY.replace("range = [0.0, 0.1]", "range = [-0.1, 0.1]");
+    assert!(HybridStudy::from_toml_str(&ok, &data().join("ok.toml")).is_ok());
+    // A grid too large to run.
+    let bad = STUDY.replace("steps = 3", "steps = 1000").replace("steps = 2", "steps = 1000");
+    assert!(problems(&bad).contains("1000000 designs"));
+    // Unknown keys and a wrong evaluation mode.
+    let bad = STUDY.replace("t_final_s = 0.2", "t_final_s = 0.2\nstep = 1");
+    let e = problems(&bad);
+    assert!(e.contains(&format!("bad.toml:{}:", line_of(&bad, "step = 1"))) && e.contains("step"), "{e}");
+    let bad = STUDY.replace("evaluation = \"hybrid\"", "evaluation = \"so\"");
+    assert!(problems(&bad).contains("evaluation must be \"hybrid\""));
+    // A window beyond the motion.
+    let bad = STUDY.replace("t_final_s = 0.2", "t_final_s = 50.0");
+    assert!(problems(&bad).contains("leave the motion"));
+}
+
+#[test]
+fn the_example_compiles_and_the_frame_study_refers_to_it() {
+    let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/studies/thigh_exo_strap_stiffness_hybrid_seed003.toml");
+    let s = HybridStudy::load(&file).unwrap();
+    assert_eq!(s.variables.len(), 2);
+    assert_eq!(sinew_design::search::grid_len(&s.variables), 12);
+    let e = sinew_design::study::Study::load(&file).err().expect("the per-frame study refuses a hybrid file").to_string();
+    assert!(e.contains("HybridStudy"), "{e}");
+}
+
+/// With every coordinate prescribed (no free coordinates, no exoskeleton) a hybrid run is
+/// static optimization, so `metabolic_energy` equals the per-frame study's baseline
+/// `metabolic_energy` on the same model and motion (the elbow example, Umberger2010 defaults).
+#[test]
+fn all_prescribed_metabolic_energy_equals_the_per_frame_study() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/elbow");
+    let hybrid = r#"
+[study]
+name = "elbow_hybrid"
+model = "elbow.osim"
+evaluation = "hybrid"
+[hybrid]
+motion = "elbow_flexion.mot"
+t_final_s = 3.0
+[objective]
+kind = "metabolic_energy"
+"#;
+    let hs = HybridStudy::from_toml_str(hybrid, &dir.join("hybrid.toml")).unwrap();
+    let designs = hs.run_grid();
+    assert_eq!(designs.len(), 1);
+    let e_h = designs[0].metabolic_energy_j.unwrap();
+    assert_eq!(designs[0].score, e_h);
+    let frame = r#"
+[study]
+name = "elbow_frames"
+model = "elbow.osim"
+[[motion]]
+name = "flexion"
+file = "elbow_flexion.mot"
+[objective]
+kind = "metabolic_energy"
+ratio = false
+"#;
+    let st = sinew_design::study::Study::from_toml_str(frame, &dir.join("frames.toml")).unwrap();
+    let engine = sinew_design::runner::Engine::new(st).unwrap();
+    let e_f = engine.motions[0].baseline.metrics.metabolic_energy;
+    println!("metabolic energy: hybrid (all prescribed) {e_h:.9} J, per-frame study {e_f:.9} J");
+    assert!(e_f > 0.0 && (e_h - e_f).abs() <= 1e-9 * e_f, "{e_h} vs {e_f}");
+}
+
+/// The exoskeleton segment from `exo_bodies` (the `.osim` fragment merged into the thigh-only
+/// model) gives the same designs as the model that contains it; a missing fragment is an error
+/// at its line.
+#[test]
+fn exo_bodies_fragment_gives_the_same_designs() {
+    let direct = HybridStudy::from_toml_str(STUDY, &data().join("grid.toml")).unwrap().run_grid();
+    let text = STUDY.replace("model = \"thigh_exo_free.osim\"", "model = \"thigh_only.osim\"").replace("exo = ", "exo_bodies = \"exo_fragment.osim\"\nexo = ");
+    let merged = HybridStudy::from_toml_str(&text, &data().join("grid.toml")).unwrap().run_grid();
+    assert_eq!(direct.len(), merged.len());
+    for (a, b) in direct.iter().zip(&merged) {
+        assert_eq!(a.objectives.as_ref().unwrap(), b.objectives.as_ref().unwrap(), "design {}", a.id);
+    }
+    let bad = text.replace("exo_fragment.osim", "no_fragment.osim");
+    let e = problems(&bad);
+    assert!(e.contains(&format!("bad.toml:{}: exo_bodies:", line_of(&bad, "no_fragment.osim"))), "{e}");
+}
+
+/// A design whose run failed is a row with empty scores and its reason, as wide as the others.
+#[test]
+fn a_failed_run_is_a_status_row() {
+    let study = HybridStudy::from_toml_str(STUDY, &data().join("grid.toml")).unwrap();
+    let ok = study.evaluate(0, &[1e6, 0.0]);
+    let failed = sinew_design::hybrid_study::HybridDesign {
+        id: 1,
+        x: vec![1e6, 0.1],
+        objectives: Err("integration failed: step \"h\" too small".into()),
+        score: f64::INFINITY,
+        failed_frames: 0,
+        metabolic_energy_j: None,
+    };
+    let mut csv = Vec::new();
+    study.write_results(&[ok, failed], &mut csv).unwrap();
+    let text = String::from_utf8(csv).unwrap();
+    let mut r = csv::ReaderBuilder::new().from_reader(text.as_bytes());
+    let rows: Vec<csv::StringRecord> = r.records().map(|x| x.unwrap()).collect();
+    let width = r.headers().unwrap().len();
+    assert!(rows.iter().all(|x| x.len() == width), "{text}");
+    assert_eq!(&rows[0][width - 1], "ok");
+    assert_eq!(&rows[1][width - 1], "failed: integration failed: step 'h' too small");
+    assert_eq!(&rows[1][3], "");
+}
