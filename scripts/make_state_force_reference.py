@@ -2,7 +2,8 @@
 """Generalized forces of OpenSim 4.6's state-dependent force elements at random states, for
 crates/sinew-analyses/tests/conformance_state_forces.rs.
 
-For every CoordinateLimitForce, BushingForce, PointToPointSpring and HuntCrossleyForce of the
+For every CoordinateLimitForce, BushingForce, PointToPointSpring, HuntCrossleyForce and
+SmoothSphereHalfSpaceForce (and the other KINDS) of the
 models below, at several random states (q, u), the force's generalized force is
     tau_ID(force disabled) - tau_ID(force enabled)
 with OpenSim's InverseDynamicsSolver on zero accelerations (constraints ignored, as the ID
@@ -31,9 +32,12 @@ CASES = [
     ("Gait10dof18musc/subject01_metabolics_spring.osim", 6, 0.6, 0.02, 1.0),
     # Written by scripts/make_extra_forces_model.py (kinds no opensim-models file uses).
     ("crates/sinew-analyses/tests/data/extra_forces.osim", 8, 1.5, 0.05, 2.0),
+    # Written by scripts/make_smooth_contact_model.py (SmoothSphereHalfSpaceForce).
+    ("crates/sinew-analyses/tests/data/smooth_contact.osim", 8, 0.3, 0.02, 0.5),
 ]
 KINDS = {"CoordinateLimitForce", "BushingForce", "PointToPointSpring", "HuntCrossleyForce", "SpringGeneralizedForce",
-         "ExpressionBasedCoordinateForce", "Ligament", "PrescribedForce", "ExpressionBasedBushingForce"}
+         "ExpressionBasedCoordinateForce", "Ligament", "PrescribedForce", "ExpressionBasedBushingForce",
+         "SmoothSphereHalfSpaceForce"}
 # Coordinates that move the contact spheres up (+1) or the half space up (-1); clamped
 # coordinates may stop short, so the next one takes the rest.
 VERTICAL = [("yTranslation", 1.0), ("pelvis_ty", 1.0), ("platform_ty", -1.0)]
@@ -89,7 +93,7 @@ def main():
         by_name = {c.getName(): c for c in coords}
         vertical = [(by_name[n], sign) for n, sign in VERTICAL if n in by_name]
         limits = [f for f in targets if f.getConcreteClassName() == "CoordinateLimitForce"]
-        has_contact = any(f.getConcreteClassName() == "HuntCrossleyForce" for f in targets)
+        has_contact = any(f.getConcreteClassName() in ("HuntCrossleyForce", "SmoothSphereHalfSpaceForce") for f in targets)
         solver = osim.InverseDynamicsSolver(m)
         ui = u_indices(s, coords)
         states = []

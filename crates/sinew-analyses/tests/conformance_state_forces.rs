@@ -4,7 +4,9 @@
 //! PointToPointSpring, HuntCrossleyForce on BouncingBlock, ToyLanding and Gait10dof18musc (ankle
 //! limit spring); SpringGeneralizedForce, ExpressionBasedCoordinateForce, Ligament,
 //! PrescribedForce, ExpressionBasedBushingForce on `tests/data/extra_forces.osim` (OpenSim's
-//! double pendulum with one of each, written by `scripts/make_extra_forces_model.py`).
+//! double pendulum with one of each, written by `scripts/make_extra_forces_model.py`);
+//! SmoothSphereHalfSpaceForce on `tests/data/smooth_contact.osim` (the bouncing block with two
+//! of them, written by `scripts/make_smooth_contact_model.py`).
 //! Reference: `tests/data/state_forces.json`, written by `scripts/make_state_force_reference.py`
 //! (OpenSim's InverseDynamicsSolver at zero accelerations, force disabled minus enabled).
 //! Tolerance: |sinew - OpenSim| <= 1e-9 * max(1, max |tau| of that force in that state).
@@ -117,6 +119,7 @@ fn state_forces_match_opensim_at_random_states() {
         "Ligament",
         "PrescribedForce",
         "ExpressionBasedBushingForce",
+        "SmoothSphereHalfSpaceForce",
     ] {
         assert!(per_kind.get(kind).is_some_and(|e| e.2 > 0), "no nonzero reference for {kind}");
     }

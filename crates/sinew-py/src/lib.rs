@@ -300,7 +300,8 @@ fn inspect_dict<'py>(py: Python<'py>, m: &sinew_model::Model, path: &Path) -> Py
             | ForceKind::ExpressionCoordinate(_)
             | ForceKind::Ligament { .. }
             | ForceKind::Prescribed(_)
-            | ForceKind::ExpressionBushing(_) => passive.append(e)?,
+            | ForceKind::ExpressionBushing(_)
+            | ForceKind::SmoothSphereHalfSpace(_) => passive.append(e)?,
         }
     }
     let counts = PyDict::new(py);

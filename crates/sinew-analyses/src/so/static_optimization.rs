@@ -239,6 +239,7 @@ pub fn actuators(model: &Model, paths: &PathSet, settings: &SoSettings) -> Resul
             | ForceKind::Ligament { .. }
             | ForceKind::Prescribed(_)
             | ForceKind::ExpressionBushing(_) => {}
+            ForceKind::SmoothSphereHalfSpace(_) => {}
         }
     }
     if let Some(fr) = settings.reserve_optimal_force {

@@ -226,6 +226,15 @@ pub fn run(a: Args) -> Result<()> {
                 devices += 1;
                 println!("  {:<24} ExpressionBasedBushingForce {} <-> {}", f.name, m.bodies[p.bushing.body1.idx()].name, m.bodies[p.bushing.body2.idx()].name)
             }
+            ForceKind::SmoothSphereHalfSpace(p) => {
+                devices += 1;
+                println!(
+                    "  {:<24} SmoothSphereHalfSpaceForce sphere on {} <-> half space on {}",
+                    f.name,
+                    m.bodies[p.sphere_body.idx()].name,
+                    m.bodies[p.half_space_body.idx()].name
+                )
+            }
         }
     }
     println!(

@@ -10,6 +10,7 @@ pub mod hunt_crossley;
 pub mod ligament;
 pub mod point_to_point_spring;
 pub mod prescribed;
+pub mod smooth_sphere_half_space;
 pub mod spring_generalized;
 
 use crate::inverse::AppliedLoads;
@@ -76,6 +77,7 @@ pub fn apply_state_force(model: &Model, id: ForceId, t: f64, tree: &Tree, kin: &
         ForceKind::ExpressionCoordinate(p) => expression_coordinate::apply(p, q, u, sink),
         ForceKind::Prescribed(p) => prescribed::apply(p, t, tree, kin, sink),
         ForceKind::ExpressionBushing(p) => expression_bushing::apply(p, tree, kin, sink),
+        ForceKind::SmoothSphereHalfSpace(p) => smooth_sphere_half_space::apply(p, tree, kin, sink),
         _ => return false,
     }
     true

@@ -183,3 +183,37 @@ pub struct ExpressionBushingParams {
     /// `Fy_expression`, `Fz_expression` (N).
     pub expressions: Box<[Expression; 6]>,
 }
+
+/// `SmoothSphereHalfSpaceForce` (OpenSim 4.6, Simbody `SmoothSphereHalfSpaceForce`): smoothed
+/// Hertz + Hunt-Crossley contact with Stribeck friction between one sphere and one half space.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SmoothSphereHalfSpaceParams {
+    /// Body carrying the `sphere` socket's ContactSphere.
+    pub sphere_body: BodyId,
+    /// Sphere centre in the sphere body's frame, m.
+    pub sphere_centre_m: Vec3,
+    /// Sphere radius, m.
+    pub radius_m: f64,
+    /// Body carrying the `half_space` socket's ContactHalfSpace.
+    pub half_space_body: BodyId,
+    /// Half-space frame in its body's frame (solid region x > 0 of that frame).
+    pub half_space_in_body: Transform,
+    /// `stiffness`, Pa.
+    pub stiffness: f64,
+    /// `dissipation`, s/m.
+    pub dissipation: f64,
+    /// `static_friction` coefficient.
+    pub static_friction: f64,
+    /// `dynamic_friction` coefficient.
+    pub dynamic_friction: f64,
+    /// `viscous_friction`, s/m.
+    pub viscous_friction: f64,
+    /// `transition_velocity`, m/s.
+    pub transition_velocity_mps: f64,
+    /// `constant_contact_force`: smoothing constant added under the square roots (m^2 and m^2/s^2).
+    pub constant_contact_force: f64,
+    /// `hertz_smoothing`, 1/m.
+    pub hertz_smoothing: f64,
+    /// `hunt_crossley_smoothing`, s/m.
+    pub hunt_crossley_smoothing: f64,
+}

@@ -493,6 +493,8 @@ pub enum ForceKind {
     PointActuator(PointActuator),
     /// `TorqueActuator`: torque `control * optimal_force` between two bodies.
     TorqueActuator(TorqueActuator),
+    /// `SmoothSphereHalfSpaceForce`: smoothed sphere/half-space contact.
+    SmoothSphereHalfSpace(Box<SmoothSphereHalfSpaceParams>),
 }
 
 impl ForceKind {
@@ -508,6 +510,7 @@ impl ForceKind {
                 | ForceKind::ExpressionCoordinate(_)
                 | ForceKind::Prescribed(_)
                 | ForceKind::ExpressionBushing(_)
+                | ForceKind::SmoothSphereHalfSpace(_)
         )
     }
     /// The path, for path-based forces.
@@ -518,6 +521,7 @@ impl ForceKind {
             ForceKind::CoordinateLimit(_) | ForceKind::Bushing(_) | ForceKind::PointToPointSpring(_) | ForceKind::HuntCrossley(_) => None,
             ForceKind::Ligament { path, .. } => Some(path),
             ForceKind::SpringGeneralized(_) | ForceKind::ExpressionCoordinate(_) | ForceKind::Prescribed(_) | ForceKind::ExpressionBushing(_) => None,
+            ForceKind::SmoothSphereHalfSpace(_) => None,
         }
     }
 }

@@ -163,6 +163,41 @@ pub fn contact_force(b: &Builder, f: Node) -> XResult<ContactForceParams> {
     Ok(ContactForceParams { surfaces, transition_velocity_mps: prop_f64_or(f, "transition_velocity", 0.01)? })
 }
 
+/// `SmoothSphereHalfSpaceForce` (OpenSim 4.6): sockets `sphere` (a ContactSphere) and
+/// `half_space` (a ContactHalfSpace) of the model's `ContactGeometrySet`, by path or name.
+pub fn smooth_sphere_half_space(b: &Builder, f: Node) -> XResult<SmoothSphereHalfSpaceParams> {
+    let geometry = |sock: &str| -> XResult<(BodyIdFrame, ContactShape)> {
+        let path = socket(f, sock, sock).ok_or_else(|| err(f, format!("SmoothSphereHalfSpaceForce without socket '{sock}'")))?;
+        let gname = path.trim_end_matches('/').rsplit('/').next().unwrap_or(path);
+        contact_geometry(b, f, gname)
+    };
+    let ((sphere_body, x_bs), sphere) = geometry("sphere")?;
+    let ContactShape::Sphere { radius_m } = sphere else {
+        return Err(err(f, "socket 'sphere' must name a ContactSphere"));
+    };
+    let ((half_space_body, half_space_in_body), half) = geometry("half_space")?;
+    if half != ContactShape::HalfSpace {
+        return Err(err(f, "socket 'half_space' must name a ContactHalfSpace"));
+    }
+    Ok(SmoothSphereHalfSpaceParams {
+        sphere_body,
+        // Simbody takes the sphere location only (its orientation does not matter).
+        sphere_centre_m: x_bs.translation_m,
+        radius_m,
+        half_space_body,
+        half_space_in_body,
+        stiffness: prop_f64_or(f, "stiffness", 1.0)?,
+        dissipation: prop_f64_or(f, "dissipation", 0.0)?,
+        static_friction: prop_f64_or(f, "static_friction", 0.0)?,
+        dynamic_friction: prop_f64_or(f, "dynamic_friction", 0.0)?,
+        viscous_friction: prop_f64_or(f, "viscous_friction", 0.0)?,
+        transition_velocity_mps: prop_f64_or(f, "transition_velocity", 0.01)?,
+        constant_contact_force: prop_f64_or(f, "constant_contact_force", 1e-5)?,
+        hertz_smoothing: prop_f64_or(f, "hertz_smoothing", 300.0)?,
+        hunt_crossley_smoothing: prop_f64_or(f, "hunt_crossley_smoothing", 50.0)?,
+    })
+}
+
 /// Parses a Lepton expression property with the given variables; errors name the element.
 fn expression_prop(node: Node, tag: &str, variables: &[&str]) -> XResult<crate::math::expression::Expression> {
     let c = child(node, tag);

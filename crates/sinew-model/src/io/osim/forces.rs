@@ -250,7 +250,8 @@ pub fn read_forces(b: &mut Builder) -> XResult<()> {
                 "Ligament" => ForceKind::Ligament { params: Box::new(fe::ligament(f)?), path: read_path(b, f, &owner)? },
                 "PrescribedForce" => ForceKind::Prescribed(Box::new(fe::prescribed(b, f, &owner)?)),
                 "ExpressionBasedBushingForce" => ForceKind::ExpressionBushing(Box::new(fe::expression_bushing(b, f, &owner)?)),
-                other => return Err(err(f, format!("force type '{other}' is not supported (supported: Thelen2003Muscle, Thelen2003Muscle_Deprecated, Millard2012EquilibriumMuscle, RigidTendonMuscle, Schutte1993Muscle_Deprecated, Delp1990Muscle_Deprecated, PathSpring, PathActuator, CoordinateActuator, PointActuator, TorqueActuator, CoordinateLimitForce, BushingForce, PointToPointSpring, HuntCrossleyForce, SpringGeneralizedForce, ExpressionBasedCoordinateForce, Ligament, PrescribedForce, ExpressionBasedBushingForce)"))),
+                "SmoothSphereHalfSpaceForce" => ForceKind::SmoothSphereHalfSpace(Box::new(fe::smooth_sphere_half_space(b, f)?)),
+                other => return Err(err(f, format!("force type '{other}' is not supported (supported: Thelen2003Muscle, Thelen2003Muscle_Deprecated, Millard2012EquilibriumMuscle, RigidTendonMuscle, Schutte1993Muscle_Deprecated, Delp1990Muscle_Deprecated, PathSpring, PathActuator, CoordinateActuator, PointActuator, TorqueActuator, CoordinateLimitForce, BushingForce, PointToPointSpring, HuntCrossleyForce, SpringGeneralizedForce, ExpressionBasedCoordinateForce, Ligament, PrescribedForce, ExpressionBasedBushingForce, SmoothSphereHalfSpaceForce)"))),
             };
             if b.forces.iter().any(|o| o.name == fname) {
                 return Err(err(f, format!("duplicate force name '{fname}'")));
