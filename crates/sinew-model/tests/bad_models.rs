@@ -209,3 +209,13 @@ fn delp_muscle_loads_its_parameters() {
     let sinew_model::MuscleLaw::Delp1990Deprecated(d) = &params.law else { panic!() };
     assert_eq!((params.max_isometric_force_n, d.time_scale_s, d.mass, d.activation1), (300.0, Some(0.1), Some(0.00287), None));
 }
+
+#[test]
+fn smooth_sphere_half_space_on_a_missing_geometry_names_the_element() {
+    let e = err(&with_forces(
+        "<SmoothSphereHalfSpaceForce name=\"foot\">\n<socket_sphere>/contactgeometryset/heel</socket_sphere><socket_half_space>/contactgeometryset/floor</socket_half_space></SmoothSphereHalfSpaceForce>",
+    ));
+    assert!(e.contains("bad.osim:20") && e.contains("<SmoothSphereHalfSpaceForce name=\"foot\">") && e.contains("contact geometry 'heel'"), "{e}");
+    let e = err(&with_forces("<SmoothSphereHalfSpaceForce name=\"foot\"><socket_sphere>heel</socket_sphere></SmoothSphereHalfSpaceForce>"));
+    assert!(e.contains("<SmoothSphereHalfSpaceForce name=\"foot\">") && e.contains("contact geometry 'heel'"), "{e}");
+}
