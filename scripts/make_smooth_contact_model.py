@@ -18,7 +18,8 @@ SRC = os.path.join(ROOT, "testdata", "opensim-models", "Models", "BouncingBlock"
 OUT = os.path.join(ROOT, "crates", "sinew-analyses", "tests", "data", "smooth_contact.osim")
 
 
-def main():
+def build():
+    """The bouncing block with the two SmoothSphereHalfSpaceForces (connected, not initialized)."""
     m = osim.Model(SRC)
     m.setName("smooth_contact")
     m.updForceSet().clearAndDestroy()
@@ -47,8 +48,12 @@ def main():
     f2.set_hertz_smoothing(500.0)
     f2.set_hunt_crossley_smoothing(30.0)
     m.addForce(f2)
-
     m.finalizeConnections()
+    return m
+
+
+def main():
+    m = build()
     m.initSystem()
     m.printToXML(OUT)
     print("wrote", OUT)

@@ -55,13 +55,14 @@ def u_indices(s, coords):
     return out
 
 
-def lowest_contact_depth(m, s):
-    """Largest penetration R + p_x over sphere/half-space pairs of the ContactGeometrySet."""
+def lowest_contact_depth(m, s, only=None):
+    """Largest penetration R + p_x over sphere/half-space pairs of the ContactGeometrySet
+    (spheres named `only`, if given)."""
     cg = m.getContactGeometrySet()
     spheres, halves = [], []
     for i in range(cg.getSize()):
         g = cg.get(i)
-        if g.getConcreteClassName() == "ContactSphere":
+        if g.getConcreteClassName() == "ContactSphere" and only in (None, g.getName()):
             spheres.append(osim.ContactSphere.safeDownCast(g))
         elif g.getConcreteClassName() == "ContactHalfSpace":
             halves.append(g)
@@ -119,14 +120,16 @@ def main():
                     c.setValue(s, lo - off, False)
             if has_contact:
                 target = rng.uniform(0.001, 0.01)
+                # smooth_contact: every other state puts its block-corner sphere into contact.
+                only = "corner" if rel.endswith("smooth_contact.osim") and k % 2 == 1 else None
                 # The half space may be tilted: iterate (locked coordinates do not move).
                 for _ in range(30):
                     for c, sign in vertical:
                         m.realizePosition(s)
-                        d = lowest_contact_depth(m, s)
+                        d = lowest_contact_depth(m, s, only)
                         c.setValue(s, c.getValue(s) + sign * (d - target), False)
                 m.realizePosition(s)
-                assert abs(lowest_contact_depth(m, s) - target) < 1e-9, rel
+                assert abs(lowest_contact_depth(m, s, only) - target) < 1e-9, rel
             s.setTime(rng.uniform(0.0, 2.0))
             m.realizeVelocity(s)
             udot = osim.Vector(s.getNU(), 0.0)
