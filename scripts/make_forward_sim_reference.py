@@ -28,6 +28,11 @@ Cases (model, initial state, controls, final time):
   crates/sinew-simulation/tests/data/forward_sim/double_pendulum_body_actuators.osim.
 - double_pendulum_prescribed: double_pendulum with q1 prescribed by a cubic (PolynomialFunction),
   q2 swinging under gravity, 1 s; model written to tests/data/forward_sim/double_pendulum_prescribed.osim.
+- smooth_contact: the bouncing block with its forces replaced by two SmoothSphereHalfSpaceForces
+  (scripts/make_smooth_contact_model.py's build()), from the state initSystem assembles, 0.45 s
+  (the heel lands at about 0.22 s; the block corner hits at 0.46 s, after which OpenSim's own run at
+  accuracy 1e-9 differs from its 1e-12 run by 0.3 of a state's range: the reference stops before);
+  model written to tests/data/forward_sim/smooth_contact.osim.
 - toy_landing_tight: the same at accuracy 1e-11. At 1e-9 the landing's truncation error (OpenSim's
   and sinew's alike) reaches about 2e-6 of a state's range (the reflex-driven activations); the
   tight run is the converged trajectory both are compared against.
@@ -173,3 +178,10 @@ PRESCRIBED_MODEL = os.path.join(out_dir, "double_pendulum_prescribed.osim")
 if not ONLY or "double_pendulum_prescribed" in ONLY:
     prescribed_model(os.path.join(models, "Pendulum", "double_pendulum.osim"), PRESCRIBED_MODEL)
 run("double_pendulum_prescribed", PRESCRIBED_MODEL, 1.0)
+SMOOTH_MODEL = os.path.join(out_dir, "smooth_contact.osim")
+if not ONLY or "smooth_contact" in ONLY:
+    sys.path.insert(0, here)
+    from make_smooth_contact_model import build as build_smooth_contact
+
+    build_smooth_contact().printToXML(SMOOTH_MODEL)
+run("smooth_contact", SMOOTH_MODEL, 0.45)

@@ -331,3 +331,12 @@ fn external_loads_act_as_the_equivalent_point_actuator() {
     assert!(effect > 1e-2, "the force should change the motion");
     assert!(diff < 1e-12, "external load and actuator differ by {diff:.3e}");
 }
+
+#[test]
+fn smooth_sphere_half_space_contact_matches_opensim() {
+    // The bouncing block with two SmoothSphereHalfSpaceForces (heel and a block corner against
+    // the platform), falling from its assembled state: the heel lands at about 0.22 s; the run
+    // stops at 0.45 s, before the corner's impact (where OpenSim's 1e-9 run is not converged).
+    let worst = run_written_model("smooth_contact", &[]);
+    assert!(worst.0 < 1e-6, "states differ by {:.3e} of their range ({})", worst.0, worst.1);
+}
