@@ -3,7 +3,8 @@
 //! excitations (Thelen2003 muscles: activation and fibre-length states, equilibrated at t = 0),
 //! Tug_of_War_Millard (Millard2012EquilibriumMuscle with damped and undamped compliant tendons,
 //! and with `ignore_tendon_compliance`), the bouncing block (contact, bushing, constraints) and ToyLanding
-//! (70 Thelen2003 muscles under its ToyReflexController, Hunt-Crossley foot contact).
+//! (70 Thelen2003 muscles under its ToyReflexController, Hunt-Crossley foot contact), and the
+//! bouncing block on two SmoothSphereHalfSpaceForces (`smooth_contact`).
 //! References: `tests/data/forward_sim/<case>_states.sto`, written by
 //! `scripts/make_forward_sim_reference.py`. Every state (coordinates, speeds, activations,
 //! fibre lengths) must stay within 1e-6 of its range over the run (ranges below 1e-3 count
