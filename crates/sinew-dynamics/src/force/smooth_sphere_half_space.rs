@@ -35,7 +35,8 @@ pub fn apply(p: &SmoothSphereHalfSpaceParams, tree: &Tree, kin: &KinematicsData,
     let vrel = slip / p.transition_velocity_mps;
     let (us, ud) = (p.static_friction, p.dynamic_friction);
     let ff = fhc * (vrel.min(1.0) * (ud + 2.0 * (us - ud) / (1.0 + vrel * vrel)) + p.viscous_friction * slip);
-    let force = normal * fhc + vt * (ff / slip);
+    // With constant_contact_force = 0 and no slip Simbody divides 0 by 0; the limit is no friction.
+    let force = if slip > 0.0 { normal * fhc + vt * (ff / slip) } else { normal * fhc };
     sink.point_force(sn, &point, &(-force));
     sink.point_force(hn, &point, &force);
 }

@@ -179,6 +179,10 @@ pub fn smooth_sphere_half_space(b: &Builder, f: Node) -> XResult<SmoothSphereHal
     if half != ContactShape::HalfSpace {
         return Err(err(f, "socket 'half_space' must name a ContactHalfSpace"));
     }
+    let transition_velocity_mps = prop_f64_or(f, "transition_velocity", 0.01)?;
+    if !(transition_velocity_mps > 0.0 && transition_velocity_mps.is_finite()) {
+        return Err(err(f, format!("transition_velocity must be positive and finite, is {transition_velocity_mps}")));
+    }
     Ok(SmoothSphereHalfSpaceParams {
         sphere_body,
         // Simbody takes the sphere location only (its orientation does not matter).
@@ -191,7 +195,7 @@ pub fn smooth_sphere_half_space(b: &Builder, f: Node) -> XResult<SmoothSphereHal
         static_friction: prop_f64_or(f, "static_friction", 0.0)?,
         dynamic_friction: prop_f64_or(f, "dynamic_friction", 0.0)?,
         viscous_friction: prop_f64_or(f, "viscous_friction", 0.0)?,
-        transition_velocity_mps: prop_f64_or(f, "transition_velocity", 0.01)?,
+        transition_velocity_mps,
         constant_contact_force: prop_f64_or(f, "constant_contact_force", 1e-5)?,
         hertz_smoothing: prop_f64_or(f, "hertz_smoothing", 300.0)?,
         hunt_crossley_smoothing: prop_f64_or(f, "hunt_crossley_smoothing", 50.0)?,
