@@ -219,3 +219,23 @@ fn smooth_sphere_half_space_on_a_missing_geometry_names_the_element() {
     let e = err(&with_forces("<SmoothSphereHalfSpaceForce name=\"foot\"><socket_sphere>heel</socket_sphere></SmoothSphereHalfSpaceForce>"));
     assert!(e.contains("<SmoothSphereHalfSpaceForce name=\"foot\">") && e.contains("contact geometry 'heel'"), "{e}");
 }
+
+#[test]
+fn smooth_sphere_half_space_with_zero_dissipation_and_smoothing_is_refused() {
+    // Simbody's Hunt-Crossley smoothing multiplies 2/(3 dissipation): both zero is 0 * inf = NaN.
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../sinew-analyses/tests/data/smooth_contact.osim");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let start = text.find("<SmoothSphereHalfSpaceForce name=\"corner_smooth\">").unwrap();
+    let (head, tail) = text.split_at(start);
+    let tail = tail.replacen("<dissipation>1</dissipation>", "<dissipation>0</dissipation>", 1).replacen(
+        "<hunt_crossley_smoothing>30</hunt_crossley_smoothing>",
+        "<hunt_crossley_smoothing>0</hunt_crossley_smoothing>",
+        1,
+    );
+    let e = err(&format!("{head}{tail}"));
+    assert!(e.contains("corner_smooth") && e.contains("hunt_crossley_smoothing must be non-zero"), "{e}");
+    // Either one alone is a valid model.
+    let ok =
+        format!("{head}{}", tail.replacen("<hunt_crossley_smoothing>0</hunt_crossley_smoothing>", "<hunt_crossley_smoothing>30</hunt_crossley_smoothing>", 1));
+    parse_osim(&ok, Path::new("ok.osim")).unwrap();
+}

@@ -183,6 +183,13 @@ pub fn smooth_sphere_half_space(b: &Builder, f: Node) -> XResult<SmoothSphereHal
     if !(transition_velocity_mps > 0.0 && transition_velocity_mps.is_finite()) {
         return Err(err(f, format!("transition_velocity must be positive and finite, is {transition_velocity_mps}")));
     }
+    let dissipation = prop_f64_or(f, "dissipation", 0.0)?;
+    let hunt_crossley_smoothing = prop_f64_or(f, "hunt_crossley_smoothing", 50.0)?;
+    // The Hunt-Crossley smoothing multiplies 2/(3 dissipation): with both zero Simbody's force is
+    // 0 * inf = NaN, so the pair is refused here instead of giving NaN forces.
+    if dissipation == 0.0 && hunt_crossley_smoothing == 0.0 {
+        return Err(err(f, "hunt_crossley_smoothing must be non-zero when dissipation is 0 (OpenSim's force is NaN then)"));
+    }
     Ok(SmoothSphereHalfSpaceParams {
         sphere_body,
         // Simbody takes the sphere location only (its orientation does not matter).
@@ -191,14 +198,14 @@ pub fn smooth_sphere_half_space(b: &Builder, f: Node) -> XResult<SmoothSphereHal
         half_space_body,
         half_space_in_body,
         stiffness: prop_f64_or(f, "stiffness", 1.0)?,
-        dissipation: prop_f64_or(f, "dissipation", 0.0)?,
+        dissipation,
         static_friction: prop_f64_or(f, "static_friction", 0.0)?,
         dynamic_friction: prop_f64_or(f, "dynamic_friction", 0.0)?,
         viscous_friction: prop_f64_or(f, "viscous_friction", 0.0)?,
         transition_velocity_mps,
         constant_contact_force: prop_f64_or(f, "constant_contact_force", 1e-5)?,
         hertz_smoothing: prop_f64_or(f, "hertz_smoothing", 300.0)?,
-        hunt_crossley_smoothing: prop_f64_or(f, "hunt_crossley_smoothing", 50.0)?,
+        hunt_crossley_smoothing,
     })
 }
 
