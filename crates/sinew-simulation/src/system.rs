@@ -14,6 +14,7 @@ use sinew_dynamics::inverse::{inverse_dynamics, mass_matrix, DynamicsData};
 use sinew_kinematics::mobilizer::MobilizerKind;
 use sinew_kinematics::path::{PathData, PathSet, PointSource};
 use sinew_kinematics::{KinematicsData, Tree};
+use sinew_model::math::cholesky::cholesky_solve_in_place;
 use sinew_model::math::spatial::Vec3;
 use sinew_model::{CoordId, ForceId, ForceKind, Model, PathPointKind};
 
@@ -624,45 +625,6 @@ fn add_path_tension(sim: &Simulator, data: &mut SimData, path: usize, q: &[f64],
         data.node_force[b.node.idx()] -= f;
         data.node_moment[b.node.idx()] -= b.in_ground.cross(&f);
     }
-}
-
-/// Solves `A x = b` for symmetric positive definite `A` in place (A overwritten by its
-/// Cholesky factor, b by x). Returns false if `A` is not positive definite.
-fn cholesky_solve_in_place(a: &mut DMatrix<f64>, b: &mut [f64]) -> bool {
-    let n = b.len();
-    for j in 0..n {
-        let mut d = a[(j, j)];
-        for k in 0..j {
-            d -= a[(j, k)] * a[(j, k)];
-        }
-        if !(d > 0.0) {
-            return false;
-        }
-        let d = d.sqrt();
-        a[(j, j)] = d;
-        for i in j + 1..n {
-            let mut s = a[(i, j)];
-            for k in 0..j {
-                s -= a[(i, k)] * a[(j, k)];
-            }
-            a[(i, j)] = s / d;
-        }
-    }
-    for i in 0..n {
-        let mut s = b[i];
-        for k in 0..i {
-            s -= a[(i, k)] * b[k];
-        }
-        b[i] = s / a[(i, i)];
-    }
-    for i in (0..n).rev() {
-        let mut s = b[i];
-        for k in i + 1..n {
-            s -= a[(k, i)] * b[k];
-        }
-        b[i] = s / a[(i, i)];
-    }
-    true
 }
 
 impl Simulator {

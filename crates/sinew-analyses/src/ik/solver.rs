@@ -14,6 +14,7 @@ use super::{Goal, GoalGroup, IkError};
 use nalgebra::{DMatrix, DVector};
 use sinew_kinematics::mobilizer::MobilizerKind;
 use sinew_kinematics::{KinematicsData, Tree};
+use sinew_model::math::cholesky::cholesky_solve_in_place;
 use sinew_model::{Constraint, Model};
 
 /// Solver settings.
@@ -531,7 +532,7 @@ impl<'m> IkProblem<'m> {
             self.a[(a, a)] += lambda * (self.h[(ia, ia)] + 1e-12);
             self.b[a] = -self.g[ia];
         }
-        if !cholesky_solve(&mut self.a, &mut self.b, n) {
+        if !cholesky_solve_in_place(&mut self.a, &mut self.b.as_mut_slice()[..n]) {
             return None;
         }
         self.z_trial.copy_from_slice(&self.z);
@@ -628,7 +629,7 @@ impl<'m> IkProblem<'m> {
             // Gradient of m at the Cauchy point, with the free part of d_c moved to the unknowns.
             self.b[a] = -(self.g[ia] + self.bp[ia]);
         }
-        if !cholesky_solve(&mut self.a, &mut self.b, n) {
+        if !cholesky_solve_in_place(&mut self.a, &mut self.b.as_mut_slice()[..n]) {
             return false;
         }
         // Candidate d = d_c + delta on the free coordinates; projected onto the box.
@@ -778,42 +779,4 @@ impl<'m> IkProblem<'m> {
         }
         Ok(IkReport { iterations: it, converged, cost })
     }
-}
-
-/// In-place Cholesky solve of the leading `n x n` block of `a` (SPD) with right side `b[..n]`;
-/// false if not positive definite.
-fn cholesky_solve(a: &mut DMatrix<f64>, b: &mut DVector<f64>, n: usize) -> bool {
-    for j in 0..n {
-        let mut d = a[(j, j)];
-        for k in 0..j {
-            d -= a[(j, k)] * a[(j, k)];
-        }
-        if !(d > 0.0) || !d.is_finite() {
-            return false;
-        }
-        let d = d.sqrt();
-        a[(j, j)] = d;
-        for i in j + 1..n {
-            let mut s = a[(i, j)];
-            for k in 0..j {
-                s -= a[(i, k)] * a[(j, k)];
-            }
-            a[(i, j)] = s / d;
-        }
-    }
-    for i in 0..n {
-        let mut s = b[i];
-        for k in 0..i {
-            s -= a[(i, k)] * b[k];
-        }
-        b[i] = s / a[(i, i)];
-    }
-    for i in (0..n).rev() {
-        let mut s = b[i];
-        for k in i + 1..n {
-            s -= a[(k, i)] * b[k];
-        }
-        b[i] = s / a[(i, i)];
-    }
-    true
 }

@@ -2,6 +2,7 @@
 //! function types, data splines and filters.
 
 pub mod butterworth;
+pub mod cholesky;
 pub mod data_spline;
 pub mod expression;
 pub mod filter;
