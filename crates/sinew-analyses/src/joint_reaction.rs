@@ -3,7 +3,7 @@
 //! force at the parent frame origin), from the accelerations that the applied forces produce
 //! (constrained forward dynamics), including the joint's own mobility forces.
 
-use sinew_dynamics::forward::ConstrainedSystem;
+use sinew_dynamics::constrained_system::ConstrainedSystem;
 use sinew_dynamics::inverse::{inverse_dynamics, AppliedLoads, DynamicsData};
 use sinew_kinematics::{KinematicsData, Tree};
 use sinew_model::math::spatial::{Mat3, Vec3};

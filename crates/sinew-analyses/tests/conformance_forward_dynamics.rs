@@ -5,7 +5,7 @@
 //! This is the quantity static optimization's targets are matched with, on a model whose mass
 //! matrix spans a 25 kg thorax and a scapula of ~1e-4 kg m^2.
 
-use sinew_dynamics::forward::ConstrainedSystem;
+use sinew_dynamics::constrained_system::ConstrainedSystem;
 use sinew_dynamics::inverse::{mass_matrix, mass_matrix_by_columns, DynamicsData};
 use sinew_kinematics::{KinematicsData, Tree};
 use sinew_model::io::osim::load_osim;

@@ -4,8 +4,8 @@
 //! Reference: `tests/data/bouncing_block_accelerations.json`, written by
 //! `scripts/make_point_on_line_reference.py`. Tolerance: 1e-8 of the largest |u-dot| per state.
 
+use sinew_dynamics::constrained_system::ConstrainedSystem;
 use sinew_dynamics::force::{apply_state_forces, GeneralizedForces};
-use sinew_dynamics::forward::ConstrainedSystem;
 use sinew_dynamics::inverse::DynamicsData;
 use sinew_kinematics::{KinematicsData, Tree};
 use sinew_model::io::osim::load_osim;

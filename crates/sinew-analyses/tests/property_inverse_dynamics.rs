@@ -19,7 +19,7 @@
 use sinew_analyses::inverse_dynamics::run_inverse_dynamics;
 use sinew_analyses::motion::{MappedMotion, MissingCoordinate};
 use sinew_analyses::preprocess::PreparedMotion;
-use sinew_dynamics::forward::ConstrainedSystem;
+use sinew_dynamics::constrained_system::ConstrainedSystem;
 use sinew_dynamics::inverse::DynamicsData;
 use sinew_kinematics::{KinematicsData, Tree};
 use sinew_model::io::osim::parse_osim;

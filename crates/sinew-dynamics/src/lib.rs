@@ -1,8 +1,8 @@
 //! sinew layer 3: multibody dynamics (inverse dynamics, mass matrix, constrained forward
 //! dynamics, joint reactions) and muscle force laws.
 
+pub mod constrained_system;
 pub mod force;
-pub mod forward;
 pub mod inverse;
 pub mod muscle;
 pub mod spatial;

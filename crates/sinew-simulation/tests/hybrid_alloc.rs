@@ -58,7 +58,7 @@ fn recruitment_evaluation_allocates_only_in_the_constrained_system() {
     }
     let per_eval = (ALLOCS.load(Ordering::Relaxed) - before) as f64 / 10.0;
     // The constrained system alone, for comparison.
-    let mut sys = sinew_dynamics::forward::ConstrainedSystem::new(&hm.model, &hm.tree);
+    let mut sys = sinew_dynamics::constrained_system::ConstrainedSystem::new(&hm.model, &hm.tree);
     let mut kin = sinew_kinematics::KinematicsData::new(&hm.tree);
     let mut dd = sinew_dynamics::inverse::DynamicsData::new(&hm.tree);
     let q = vec![0.1; hm.tree.nu];

@@ -8,7 +8,7 @@ use super::solver::{Problem, SolveStatus, Solver};
 use crate::applied_forces::BodyLoad;
 use crate::external_loads::ExternalLoads;
 use crate::motion::States;
-use sinew_dynamics::forward::ConstrainedSystem;
+use sinew_dynamics::constrained_system::ConstrainedSystem;
 use sinew_dynamics::inverse::AppliedLoads;
 use sinew_dynamics::inverse::DynamicsData;
 use sinew_dynamics::muscle::CompiledMuscle;

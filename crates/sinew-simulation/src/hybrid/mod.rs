@@ -35,7 +35,7 @@ use sinew_analyses::motion::assemble_couplers;
 use sinew_analyses::preprocess::PreparedMotion;
 use sinew_analyses::so::solver::Solver;
 use sinew_analyses::so::{actuators, free_coordinates, recorded_rows, solve_frame, Actuator, ActuatorKind, FrameStatus, SoError, SoSettings};
-use sinew_dynamics::forward::ConstrainedSystem;
+use sinew_dynamics::constrained_system::ConstrainedSystem;
 use sinew_dynamics::inverse::{AppliedLoads, DynamicsData};
 use sinew_kinematics::mobilizer::MobilizerKind;
 use sinew_kinematics::path::PathData;
