@@ -15,4 +15,5 @@ pub mod muscle_analysis;
 pub mod preprocess;
 pub mod scale;
 pub mod setup;
+mod setup_xml;
 pub mod so;

@@ -13,6 +13,7 @@
 //! at joints, controllers) are errors rather than silently ignored. `force_set_files` (with
 //! `replace_force_set`) are read by [`sinew_model::io::osim::update_model_forces`].
 
+use crate::setup_xml::{boolean, file_value, line_of, list, number, numbers, resolve, text, unknown};
 use sinew_model::io::osim::xml::{describe, elements, err, parse_f64, XmlErr};
 use sinew_model::Error;
 use std::path::{Path, PathBuf};
@@ -334,58 +335,6 @@ fn common_element(c: Node, path: &Path, defaults: &mut TypeDefaults, notes: &mut
         }
         _ => false,
     }
-}
-
-fn text<'a>(n: Node<'a, '_>) -> &'a str {
-    n.text().unwrap_or("").trim()
-}
-
-/// An OpenSim file property: `None` if empty or `Unassigned`.
-fn file_value(n: Node) -> Option<String> {
-    let t = text(n);
-    (!t.is_empty() && t != "Unassigned").then(|| t.to_string())
-}
-
-fn number(n: Node) -> Result<f64, XmlErr> {
-    let t = text(n);
-    parse_f64(t).ok_or_else(|| err(n, format!("'{t}' is not a number")))
-}
-
-fn numbers(n: Node, count: usize) -> Result<Vec<f64>, XmlErr> {
-    let v: Vec<f64> = text(n).split_whitespace().map(|t| parse_f64(t).ok_or_else(|| err(n, format!("'{t}' is not a number")))).collect::<Result<_, _>>()?;
-    if v.len() != count {
-        return Err(err(n, format!("expected {count} numbers, found {}", v.len())));
-    }
-    Ok(v)
-}
-
-fn boolean(n: Node) -> Result<bool, XmlErr> {
-    match text(n).to_ascii_lowercase().as_str() {
-        "true" => Ok(true),
-        "false" => Ok(false),
-        o => Err(err(n, format!("'{o}' is not true or false"))),
-    }
-}
-
-fn list(n: Node) -> Vec<String> {
-    text(n).split_whitespace().map(str::to_string).collect()
-}
-
-fn line_of(n: Node) -> u32 {
-    n.document().text_pos_at(n.range().start).row
-}
-
-fn resolve(dir: &Path, value: &str) -> PathBuf {
-    let p = PathBuf::from(value);
-    if p.is_absolute() {
-        p
-    } else {
-        dir.join(p)
-    }
-}
-
-fn unknown(n: Node, owner: &str) -> XmlErr {
-    err(n, format!("<{}> in <{owner}> is not an option sinew supports (and not one OpenSim 4.6 reads there)", n.tag_name().name()))
 }
 
 impl ToolSetup {

@@ -6,6 +6,7 @@
 //! - 4.6 writes the motion before creating `results_directory` (so a motion file inside a missing
 //!   folder is not written while `run()` reports success); sinew creates the folder first.
 
+use crate::setup_xml::{boolean, file_value, line_of, number, resolve, text};
 use sinew_model::io::osim::xml::{describe, elements, err, parse_f64, XmlErr};
 use std::path::{Path, PathBuf};
 
@@ -87,46 +88,6 @@ pub struct InverseKinematicsSetup {
     pub report_marker_locations: bool,
     /// Notes on elements read but without effect.
     pub notes: Vec<String>,
-}
-
-fn text<'a>(n: Node<'a, '_>) -> &'a str {
-    n.text().unwrap_or("").trim()
-}
-
-fn file_value(n: Node) -> Option<String> {
-    let t = text(n);
-    (!t.is_empty() && t != "Unassigned").then(|| t.to_string())
-}
-
-fn number(n: Node) -> Result<f64, XmlErr> {
-    let t = text(n);
-    match t.to_ascii_lowercase().as_str() {
-        "inf" | "infinity" | "+inf" => return Ok(f64::INFINITY),
-        "-inf" | "-infinity" => return Ok(f64::NEG_INFINITY),
-        _ => {}
-    }
-    parse_f64(t).ok_or_else(|| err(n, format!("'{t}' is not a number")))
-}
-
-fn boolean(n: Node) -> Result<bool, XmlErr> {
-    match text(n).to_ascii_lowercase().as_str() {
-        "true" => Ok(true),
-        "false" => Ok(false),
-        o => Err(err(n, format!("'{o}' is not true or false"))),
-    }
-}
-
-fn line_of(n: Node) -> u32 {
-    n.document().text_pos_at(n.range().start).row
-}
-
-fn resolve(dir: &Path, value: &str) -> PathBuf {
-    let p = PathBuf::from(value);
-    if p.is_absolute() {
-        p
-    } else {
-        dir.join(p)
-    }
 }
 
 /// Parses an `<InverseKinematicsTool>` element of setup `path` (folder `dir`).

@@ -7,6 +7,7 @@
 //! solves at a fixed 1e-4) and `constraint_weight` (4.6 always enforces the constraints
 //! exactly). Unknown elements are errors naming the element and line.
 
+use crate::setup_xml::{boolean, file_value, line_of, resolve, text, unknown};
 use roxmltree::Node;
 use sinew_model::io::osim::xml::{describe, elements, err, parse_f64, XmlErr};
 use sinew_model::math::spatial::Vec3;
@@ -61,28 +62,6 @@ pub struct ImuIkSetup {
     pub notes: Vec<String>,
 }
 
-fn text<'a>(n: Node<'a, '_>) -> &'a str {
-    n.text().unwrap_or("").trim()
-}
-
-fn file_value(n: Node) -> Option<String> {
-    let t = text(n);
-    (!t.is_empty() && t != "Unassigned").then(|| t.to_string())
-}
-
-fn line_of(n: Node) -> u32 {
-    n.document().text_pos_at(n.range().start).row
-}
-
-fn resolve(dir: &Path, value: &str) -> PathBuf {
-    let p = PathBuf::from(value);
-    if p.is_absolute() {
-        p
-    } else {
-        dir.join(p)
-    }
-}
-
 fn vec3(n: Node) -> Result<Vec3, XmlErr> {
     let v: Vec<f64> = text(n)
         .split_whitespace()
@@ -92,18 +71,6 @@ fn vec3(n: Node) -> Result<Vec3, XmlErr> {
         return Err(err(n, format!("expected 3 angles (rad), found {}", v.len())));
     }
     Ok(Vec3::new(v[0], v[1], v[2]))
-}
-
-fn boolean(n: Node) -> Result<bool, XmlErr> {
-    match text(n).to_ascii_lowercase().as_str() {
-        "true" => Ok(true),
-        "false" => Ok(false),
-        o => Err(err(n, format!("'{o}' is not true or false"))),
-    }
-}
-
-fn unknown(n: Node, owner: &str) -> XmlErr {
-    err(n, format!("<{}> in <{owner}> is not an option sinew supports (and not one OpenSim 4.6 reads there)", n.tag_name().name()))
 }
 
 /// Parses an `<IMUPlacer>` element of `path` (relative files from `dir`).

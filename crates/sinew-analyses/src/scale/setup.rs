@@ -5,7 +5,8 @@
 //! the 3.x `output_joint_file`, `output_muscle_file` and `optimizer_algorithm`) are noted; any other unknown element is an
 //! error naming the file, line and element.
 
-use sinew_model::io::osim::xml::{elements, err, parse_f64, set_objects, XmlErr};
+use crate::setup_xml::{boolean, file_path as file_value, line_of, number, numbers, text, unknown};
+use sinew_model::io::osim::xml::{elements, err, set_objects, XmlErr};
 use std::path::{Path, PathBuf};
 
 type Node<'a, 'i> = roxmltree::Node<'a, 'i>;
@@ -170,54 +171,6 @@ pub struct MarkerPlacerSetup {
     pub max_marker_movement: f64,
     /// Line of `<MarkerPlacer>`.
     pub line: u32,
-}
-
-fn text<'a>(n: Node<'a, '_>) -> &'a str {
-    n.text().unwrap_or("").trim()
-}
-
-fn line_of(n: Node) -> u32 {
-    n.document().text_pos_at(n.range().start).row
-}
-
-fn file_value(dir: &Path, n: Node) -> Option<PathBuf> {
-    let t = text(n);
-    if t.is_empty() || t == "Unassigned" {
-        return None;
-    }
-    let p = PathBuf::from(t);
-    Some(if p.is_absolute() { p } else { dir.join(p) })
-}
-
-fn number(n: Node) -> Result<f64, XmlErr> {
-    let t = text(n);
-    match parse_f64(t) {
-        Some(v) if !v.is_nan() => Ok(v),
-        _ => Err(err(n, format!("'{t}' is not a number"))),
-    }
-}
-
-fn numbers(n: Node, count: usize) -> Result<Vec<f64>, XmlErr> {
-    let v: Vec<f64> = text(n)
-        .split_whitespace()
-        .map(|t| parse_f64(t).filter(|x| !x.is_nan()).ok_or_else(|| err(n, format!("'{t}' is not a number"))))
-        .collect::<Result<_, _>>()?;
-    if v.len() != count {
-        return Err(err(n, format!("expected {count} numbers, found {}", v.len())));
-    }
-    Ok(v)
-}
-
-fn boolean(n: Node) -> Result<bool, XmlErr> {
-    match text(n).to_ascii_lowercase().as_str() {
-        "true" => Ok(true),
-        "false" => Ok(false),
-        o => Err(err(n, format!("'{o}' is not true or false"))),
-    }
-}
-
-fn unknown(n: Node, owner: &str) -> XmlErr {
-    err(n, format!("<{}> in <{owner}> is not an element OpenSim 4.6 reads there", n.tag_name().name()))
 }
 
 fn time_range(n: Node) -> Result<(f64, f64), XmlErr> {

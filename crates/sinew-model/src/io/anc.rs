@@ -42,28 +42,8 @@ pub struct AncData {
     pub columns: Vec<Vec<f64>>,
 }
 
-/// A `.anc` file that cannot be read.
-#[derive(Debug, thiserror::Error)]
-pub enum AncError {
-    /// The file could not be read.
-    #[error("{path}: cannot read file: {source}")]
-    Io {
-        /// The file.
-        path: PathBuf,
-        /// Underlying error.
-        source: std::io::Error,
-    },
-    /// The content is invalid.
-    #[error("{path}:{line}: {message}")]
-    Format {
-        /// The file.
-        path: PathBuf,
-        /// 1-based line.
-        line: usize,
-        /// What is wrong.
-        message: String,
-    },
-}
+/// A `.anc` file that cannot be read. (the shared lab-file error).
+pub type AncError = super::lab_file::LabFileError;
 
 /// Most channels accepted (bounds the allocation a corrupt header can ask for).
 const MAX_CHANNELS: usize = 4096;
@@ -71,13 +51,13 @@ const MAX_CHANNELS: usize = 4096;
 impl AncData {
     /// Reads a `.anc` file.
     pub fn read(path: &Path) -> Result<AncData, AncError> {
-        let text = std::fs::read_to_string(path).map_err(|source| AncError::Io { path: path.to_path_buf(), source })?;
+        let text = super::lab_file::read_text(path)?;
         Self::parse(&text, path)
     }
 
     /// Parses `.anc` text; `path` names it in errors.
     pub fn parse(text: &str, path: &Path) -> Result<AncData, AncError> {
-        let err = |line: usize, message: String| AncError::Format { path: path.to_path_buf(), line, message };
+        let err = |line: usize, message: String| AncError::format(path, line, message);
         let fields = |l: &str| -> Vec<String> {
             let mut f: Vec<String> = l.split('\t').map(|s| s.trim().to_string()).collect();
             while f.last().is_some_and(|s| s.is_empty()) {

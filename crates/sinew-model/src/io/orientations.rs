@@ -41,39 +41,19 @@ pub struct Orientations {
     pub lines: Vec<usize>,
 }
 
-/// An orientation file that cannot be read.
-#[derive(Debug, thiserror::Error)]
-pub enum OrientationsError {
-    /// The file could not be read.
-    #[error("{path}: cannot read file: {source}")]
-    Io {
-        /// The file.
-        path: PathBuf,
-        /// Underlying error.
-        source: std::io::Error,
-    },
-    /// The content is invalid.
-    #[error("{path}:{line}: {message}")]
-    Format {
-        /// The file.
-        path: PathBuf,
-        /// 1-based line.
-        line: usize,
-        /// What is wrong (naming the row and the column where there is one).
-        message: String,
-    },
-}
+/// An orientation file that cannot be read. (the shared lab-file error).
+pub type OrientationsError = super::lab_file::LabFileError;
 
 impl Orientations {
     /// Reads an orientation `.sto` file.
     pub fn read(path: &Path) -> Result<Orientations, OrientationsError> {
-        let text = std::fs::read_to_string(path).map_err(|source| OrientationsError::Io { path: path.to_path_buf(), source })?;
+        let text = super::lab_file::read_text(path)?;
         Self::parse(&text, path)
     }
 
     /// Parses orientation `.sto` text; `path` names it in errors.
     pub fn parse(text: &str, path: &Path) -> Result<Orientations, OrientationsError> {
-        let err = |line: usize, message: String| OrientationsError::Format { path: path.to_path_buf(), line, message };
+        let err = |line: usize, message: String| OrientationsError::format(path, line, message);
         let lines: Vec<&str> = text.lines().map(|l| l.strip_suffix('\r').unwrap_or(l)).collect();
         if lines.iter().all(|l| l.trim().is_empty()) {
             return Err(err(1, "the file is empty (an orientation .sto needs a header, endheader, a label line and data rows)".into()));

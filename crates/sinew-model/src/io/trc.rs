@@ -37,39 +37,19 @@ pub struct MarkerTrajectories {
     pub positions_m: Vec<Vec<Option<Vec3>>>,
 }
 
-/// A `.trc` file that cannot be read.
-#[derive(Debug, thiserror::Error)]
-pub enum TrcError {
-    /// The file could not be read.
-    #[error("{path}: cannot read file: {source}")]
-    Io {
-        /// The file.
-        path: PathBuf,
-        /// Underlying error.
-        source: std::io::Error,
-    },
-    /// The content is invalid.
-    #[error("{path}:{line}: {message}")]
-    Format {
-        /// The file.
-        path: PathBuf,
-        /// 1-based line.
-        line: usize,
-        /// What is wrong.
-        message: String,
-    },
-}
+/// A `.trc` file that cannot be read. (the shared lab-file error).
+pub type TrcError = super::lab_file::LabFileError;
 
 impl MarkerTrajectories {
     /// Reads a `.trc` file.
     pub fn read(path: &Path) -> Result<MarkerTrajectories, TrcError> {
-        let text = std::fs::read_to_string(path).map_err(|source| TrcError::Io { path: path.to_path_buf(), source })?;
+        let text = super::lab_file::read_text(path)?;
         Self::parse(&text, path)
     }
 
     /// Parses `.trc` text; `path` names it in errors.
     pub fn parse(text: &str, path: &Path) -> Result<MarkerTrajectories, TrcError> {
-        let err = |line: usize, message: String| TrcError::Format { path: path.to_path_buf(), line, message };
+        let err = |line: usize, message: String| TrcError::format(path, line, message);
         let lines: Vec<&str> = text.lines().map(|l| l.strip_suffix('\r').unwrap_or(l)).collect();
         let line = |i: usize| lines.get(i).copied().ok_or_else(|| err(i + 1, "the file ends inside the header (a .trc header has 5 lines)".into()));
         if !line(0)?.starts_with("PathFileType") {
