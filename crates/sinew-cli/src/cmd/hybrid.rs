@@ -95,6 +95,8 @@ pub fn run(a: Args) -> Result<()> {
         let Some(c) = model.coord_id(n) else { bail!("--free: no coordinate '{n}' in {}", a.io.model.display()) };
         free.push(c.idx());
     }
+    let mut model = model;
+    sinew_simulation::hybrid::contact::add_ground(&mut model, a.exo.as_deref(), Some(&prepared))?;
     let sim = HybridModel::new(model);
     let device = match &a.exo {
         Some(p) => read_exo(p, &sim.model, &sim.tree)?,

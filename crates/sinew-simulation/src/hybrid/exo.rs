@@ -47,6 +47,19 @@ struct ExoFile {
     strap: Vec<StrapSpec>,
     #[serde(default)]
     controller: Vec<ControllerSpec>,
+    // Ground contact (read by `contact::add_ground`).
+    #[serde(default)]
+    #[allow(dead_code)]
+    ground: Option<toml::Value>,
+    #[serde(default)]
+    #[allow(dead_code)]
+    contact: Option<toml::Value>,
+    #[serde(default)]
+    #[allow(dead_code)]
+    contact_sphere: Vec<toml::Value>,
+    #[serde(default)]
+    #[allow(dead_code)]
+    equivalent_force: Option<toml::Value>,
 }
 
 #[derive(serde::Deserialize)]

@@ -20,7 +20,9 @@
 //! ([`strap::Strap`]) tie them to human segments; exoskeleton torque actuators are driven by
 //! [`controller::Controller`]s.
 
+pub mod contact;
 pub mod controller;
+pub mod equivalent_force;
 pub mod exo;
 pub mod objectives;
 pub mod ode;

@@ -1,0 +1,312 @@
+//! Seed 003's equivalent-force prediction of the ground reaction in single support (running):
+//! with one foot on the ground and no measured GRF, the ground reaction on that foot is the
+//! wrench that makes the six residual generalized forces of the root (pelvis) joint zero —
+//! whole-body Newton-Euler: the pelvis residuals of inverse dynamics without ground reaction,
+//! transported to the stance foot and expressed as a force at the centre of pressure on the
+//! ground plane plus a free moment.
+//!
+//! ```toml
+//! ground = "equivalent_force"
+//! [equivalent_force]
+//! feet = ["calcn_r", "calcn_l"]
+//! contact_point_m = [[0.0, 0.0, 0.0], [0.0, 0.0, 0.0]]  # per foot, in its body (default origin)
+//! stance_height_m = 0.05     # a foot is in stance while its contact point is this close to the ground
+//! ground_height_m = 0.0
+//! # or a foot-contact schedule instead of the threshold:
+//! # schedule = [{ start_s = 0.71, end_s = 0.93, foot = "calcn_r" }]
+//! ```
+//!
+//! Per motion sample the kinematics (q, u) are the prescribed curves and the accelerations the
+//! derivative of the natural quintic spline through the u samples — the hybrid loop's targets —
+//! so with every root coordinate prescribed the predicted wrench makes the root rows of the
+//! recruitment need no residual at the samples. Free coordinates enter with the motion's
+//! accelerations (the prediction is made once, before the run). In flight no force is applied;
+//! when both feet satisfy the threshold the lower one carries the whole wrench (double support
+//! is not split). The wrench enters the model as one `PrescribedForce` per foot (force, centre
+//! of pressure and free moment in ground, piecewise linear in time through the samples).
+
+use serde::Deserialize;
+use sinew_analyses::motion::assemble_couplers;
+use sinew_analyses::preprocess::PreparedMotion;
+use sinew_dynamics::inverse::{inverse_dynamics, AppliedLoads, DynamicsData};
+use sinew_kinematics::{KinematicsData, Tree};
+use sinew_model::math::data_spline::DataSpline;
+use sinew_model::math::function::Function;
+use sinew_model::math::spatial::{Transform, Vec3};
+use sinew_model::{BodyId, Force, ForceKind, Model, PrescribedForceParams};
+
+/// `[equivalent_force]` as written.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EquivalentForceSpec {
+    /// Foot bodies that can be in stance.
+    pub feet: Vec<String>,
+    /// Per foot, the point (body frame, m) whose height decides stance; default the origin.
+    #[serde(default)]
+    pub contact_point_m: Option<Vec<[f64; 3]>>,
+    /// Stance threshold on the contact point's height above the ground, m.
+    #[serde(default)]
+    pub stance_height_m: Option<f64>,
+    /// Ground plane height (ground y), m.
+    #[serde(default)]
+    pub ground_height_m: f64,
+    /// Foot-contact schedule (instead of the threshold).
+    #[serde(default)]
+    pub schedule: Vec<StanceSpec>,
+}
+
+/// One stance interval of the schedule.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StanceSpec {
+    /// Start, s.
+    pub start_s: f64,
+    /// End, s.
+    pub end_s: f64,
+    /// Foot body.
+    pub foot: String,
+}
+
+/// How the stance foot is chosen.
+#[derive(Clone, Debug)]
+pub enum StanceRule {
+    /// The foot whose contact point is below this height above the ground, m (the lower one if both).
+    Height(f64),
+    /// Intervals `[start, end]` s with the foot index.
+    Schedule(Vec<(f64, f64, usize)>),
+}
+
+/// Checked settings.
+#[derive(Clone, Debug)]
+pub struct EquivalentForceSettings {
+    /// Foot bodies.
+    pub feet: Vec<BodyId>,
+    /// Contact point per foot in its body, m.
+    pub contact_point_m: Vec<Vec3>,
+    /// Stance rule.
+    pub stance: StanceRule,
+    /// Ground plane height, m.
+    pub ground_height_m: f64,
+}
+
+impl EquivalentForceSettings {
+    /// Checks a spec against the model.
+    pub fn from_spec(s: &EquivalentForceSpec, model: &Model) -> Result<Self, String> {
+        if s.feet.is_empty() {
+            return Err("feet must name at least one body".into());
+        }
+        let mut feet = Vec::new();
+        for f in &s.feet {
+            match model.body_id(f) {
+                Some(b) if b != BodyId(0) => feet.push(b),
+                _ => return Err(format!("foot '{f}': no body of that name in the model")),
+            }
+        }
+        let contact_point_m = match &s.contact_point_m {
+            None => vec![Vec3::zeros(); feet.len()],
+            Some(p) if p.len() == feet.len() && p.iter().flatten().all(|v| v.is_finite()) => p.iter().map(|p| Vec3::new(p[0], p[1], p[2])).collect(),
+            Some(p) => return Err(format!("contact_point_m needs one finite point per foot ({} feet, {} points)", feet.len(), p.len())),
+        };
+        if !s.ground_height_m.is_finite() {
+            return Err("ground_height_m must be finite".into());
+        }
+        let stance = match (s.stance_height_m, s.schedule.is_empty()) {
+            (Some(h), true) if h.is_finite() && h > 0.0 => StanceRule::Height(h),
+            (Some(h), true) => return Err(format!("stance_height_m must be positive and finite, is {h}")),
+            (None, false) => {
+                let mut iv = Vec::new();
+                for st in &s.schedule {
+                    let Some(k) = s.feet.iter().position(|f| *f == st.foot) else { return Err(format!("schedule: foot '{}' is not in feet", st.foot)) };
+                    if !(st.start_s.is_finite() && st.end_s.is_finite() && st.end_s >= st.start_s) {
+                        return Err(format!("schedule: interval {} .. {} s of '{}' must be finite and increasing", st.start_s, st.end_s, st.foot));
+                    }
+                    iv.push((st.start_s, st.end_s, k));
+                }
+                StanceRule::Schedule(iv)
+            }
+            (Some(_), false) => return Err("give stance_height_m or schedule, not both".into()),
+            (None, true) => return Err("needs stance_height_m or a schedule".into()),
+        };
+        Ok(EquivalentForceSettings { feet, contact_point_m, stance, ground_height_m: s.ground_height_m })
+    }
+}
+
+/// The predicted ground reaction per motion sample.
+#[derive(Clone, Debug)]
+pub struct EquivalentGround {
+    /// Foot bodies.
+    pub feet: Vec<BodyId>,
+    /// Sample times, s.
+    pub time_s: Vec<f64>,
+    /// Stance foot index per sample (None: flight).
+    pub stance: Vec<Option<usize>>,
+    /// Force on the stance foot, ground, N.
+    pub force_n: Vec<Vec3>,
+    /// Centre of pressure on the ground plane, ground, m.
+    pub cop_m: Vec<Vec3>,
+    /// Free moment (about the centre of pressure), ground, N m.
+    pub torque_nm: Vec<Vec3>,
+    /// Root (pelvis) residual generalized forces without ground reaction per sample (the six
+    /// root coordinates, in model order), N m or N.
+    pub root_residual: Vec<[f64; 6]>,
+    /// The six root coordinates.
+    pub root_coords: [usize; 6],
+}
+
+/// The six coordinates of the joint between ground and the rest of the model.
+pub fn root_coordinates(model: &Model) -> Result<[usize; 6], String> {
+    let roots: Vec<_> = model.joints.iter().filter(|j| j.parent == BodyId(0) && j.dof() == 6).collect();
+    match roots.as_slice() {
+        [j] => {
+            let c: Vec<usize> = j.coord_ids().map(|c| c.idx()).collect();
+            Ok([c[0], c[1], c[2], c[3], c[4], c[5]])
+        }
+        [] => Err("the model has no 6-dof joint to ground (the equivalent force needs a free-floating root)".into()),
+        _ => Err("the model has several 6-dof joints to ground".into()),
+    }
+}
+
+/// Solves the 6x6 system `a x = b` (Gaussian elimination with partial pivoting); None if singular.
+fn solve6(mut a: [[f64; 6]; 6], mut b: [f64; 6]) -> Option<[f64; 6]> {
+    for k in 0..6 {
+        let p = (k..6).max_by(|&i, &j| a[i][k].abs().total_cmp(&a[j][k].abs()))?;
+        if a[p][k].abs() < 1e-300 {
+            return None;
+        }
+        a.swap(k, p);
+        b.swap(k, p);
+        for i in k + 1..6 {
+            let f = a[i][k] / a[k][k];
+            for j in k..6 {
+                a[i][j] -= f * a[k][j];
+            }
+            b[i] -= f * b[k];
+        }
+    }
+    let mut x = [0.0; 6];
+    for k in (0..6).rev() {
+        let s: f64 = (k + 1..6).map(|j| a[k][j] * x[j]).sum();
+        x[k] = (b[k] - s) / a[k][k];
+    }
+    Some(x)
+}
+
+/// Predicts the ground reaction at every sample of `motion` (see the module docs).
+pub fn equivalent_ground_force(model: &Model, motion: &PreparedMotion, s: &EquivalentForceSettings) -> Result<EquivalentGround, String> {
+    let root = root_coordinates(model)?;
+    let tree = Tree::new(model);
+    let nu = tree.nu;
+    let states = motion.states(model);
+    let mut targets = Vec::with_capacity(nu);
+    for c in 0..nu {
+        let col: Vec<f64> = states.u.iter().map(|u| u[c]).collect();
+        if col.iter().all(|v| *v == col[0]) {
+            targets.push(None);
+        } else {
+            targets.push(Some(DataSpline::natural_quintic(&states.time, &col).map_err(|e| format!("acceleration spline of speed {c}: {e}"))?));
+        }
+    }
+    let mut kin = KinematicsData::new(&tree);
+    let mut dd = DynamicsData::new(&tree);
+    let mut loads = AppliedLoads::new(&tree);
+    let (mut q, mut u, mut udot, mut tau, mut unit) = (vec![0.0; nu], vec![0.0; nu], vec![0.0; nu], vec![0.0; nu], vec![0.0; nu]);
+    let h = s.ground_height_m;
+    let mut out = EquivalentGround {
+        feet: s.feet.clone(),
+        time_s: Vec::new(),
+        stance: Vec::new(),
+        force_n: Vec::new(),
+        cop_m: Vec::new(),
+        torque_nm: Vec::new(),
+        root_residual: Vec::new(),
+        root_coords: root,
+    };
+    for &t in &motion.time {
+        for (c, curve) in motion.coords.iter().enumerate() {
+            q[c] = curve.eval(t, 0);
+            u[c] = curve.eval(t, 1);
+            udot[c] = targets[c].as_ref().map_or(0.0, |sp| sp.eval(t, 1));
+        }
+        assemble_couplers(model, &mut q, &mut u);
+        kin.update_positions(&tree, &q);
+        kin.update_velocities(&tree, &u);
+        loads.clear();
+        sinew_dynamics::force::apply_state_forces(model, t, &tree, &kin, &q, &u, &mut loads);
+        inverse_dynamics(&tree, &kin, &q, &u, &udot, true, Some(&loads), &mut dd, &mut tau);
+        let residual: [f64; 6] = std::array::from_fn(|r| tau[root[r]]);
+        let heights: Vec<f64> = s.feet.iter().zip(&s.contact_point_m).map(|(b, p)| kin.station_in_ground(tree.node_of(*b), p).y - h).collect();
+        let stance = match &s.stance {
+            StanceRule::Height(th) => (0..s.feet.len()).filter(|&k| heights[k] < *th).min_by(|&a, &b| heights[a].total_cmp(&heights[b])),
+            StanceRule::Schedule(iv) => iv.iter().find(|(a, b, _)| t >= *a && t <= *b).map(|x| x.2),
+        };
+        let (mut f, mut cop, mut m) = (Vec3::zeros(), Vec3::zeros(), Vec3::zeros());
+        if let Some(k) = stance {
+            let node = tree.node_of(s.feet[k]);
+            // Generalized force on the root rows of a unit spatial force (moment about the
+            // ground origin, then force) on the stance foot.
+            let mut a = [[0.0; 6]; 6];
+            for j in 0..6 {
+                unit.iter_mut().for_each(|v| *v = 0.0);
+                let mut e = Vec3::zeros();
+                e[j % 3] = 1.0;
+                let (mo, fo) = if j < 3 { (e, Vec3::zeros()) } else { (Vec3::zeros(), e) };
+                kin.add_spatial_force(&tree, node, &mo, &fo, &mut unit);
+                for r in 0..6 {
+                    a[r][j] = unit[root[r]];
+                }
+            }
+            let w = solve6(a, residual).ok_or_else(|| format!("t = {t} s: the root rows of the stance foot's wrench are singular"))?;
+            let m_o = Vec3::new(w[0], w[1], w[2]);
+            f = Vec3::new(w[3], w[4], w[5]);
+            // Centre of pressure on the plane y = h: the point where the moment of F leaves only
+            // a vertical free moment; with no vertical force, the contact point's projection.
+            let foot = kin.station_in_ground(node, &s.contact_point_m[k]);
+            cop =
+                if f.y.abs() > 1e-9 * (1.0 + f.norm()) { Vec3::new((m_o.z + h * f.x) / f.y, h, (h * f.z - m_o.x) / f.y) } else { Vec3::new(foot.x, h, foot.z) };
+            m = m_o - cop.cross(&f);
+        }
+        out.time_s.push(t);
+        out.stance.push(stance);
+        out.force_n.push(f);
+        out.cop_m.push(cop);
+        out.torque_nm.push(m);
+        out.root_residual.push(residual);
+    }
+    Ok(out)
+}
+
+impl EquivalentGround {
+    /// Adds one `PrescribedForce` per foot (`equivalent_grf_<foot>`: force, centre of pressure
+    /// and free moment in ground, piecewise linear through the samples, zero off stance).
+    pub fn add_to_model(&self, model: &mut Model) -> Result<(), String> {
+        if self.time_s.len() < 2 {
+            return Err("the motion needs at least two samples".into());
+        }
+        for (k, &foot) in self.feet.iter().enumerate() {
+            let on = |i: usize| self.stance[i] == Some(k);
+            let col = |sel: &dyn Fn(usize) -> f64| -> Result<Function, String> {
+                Function::piecewise_linear(self.time_s.clone(), (0..self.time_s.len()).map(sel).collect()).map_err(|e| e.to_string())
+            };
+            let vec3 = |v: &Vec<Vec3>, zero_off: bool| -> Result<Box<[Function; 3]>, String> {
+                let f = |d: usize| col(&|i| if zero_off && !on(i) { 0.0 } else { v[i][d] });
+                Ok(Box::new([f(0)?, f(1)?, f(2)?]))
+            };
+            let name = format!("equivalent_grf_{}", model.bodies[foot.idx()].name);
+            model.forces.push(Force {
+                name,
+                type_name: "PrescribedForce".into(),
+                applies_force: true,
+                kind: ForceKind::Prescribed(Box::new(PrescribedForceParams {
+                    body: foot,
+                    frame_in_body: Transform::identity(),
+                    force_is_global: true,
+                    point_is_global: true,
+                    force: Some(vec3(&self.force_n, true)?),
+                    point: Some(vec3(&self.cop_m, false)?),
+                    torque: Some(vec3(&self.torque_nm, true)?),
+                })),
+            });
+        }
+        Ok(())
+    }
+}
