@@ -9,8 +9,9 @@
 //! ground = "equivalent_force"
 //! [equivalent_force]
 //! feet = ["calcn_r", "calcn_l"]
-//! contact_point_m = [[0.0, 0.0, 0.0], [0.0, 0.0, 0.0]]  # per foot, in its body (default origin)
-//! stance_height_m = 0.05     # a foot is in stance while its contact point is this close to the ground
+//! # per foot, points in its body (default its origin); the lowest decides stance
+//! contact_points_m = [[[0.0, -0.01, 0.0], [0.18, -0.01, 0.0]], [[0.0, -0.01, 0.0], [0.18, -0.01, 0.0]]]
+//! stance_height_m = 0.05     # a foot is in stance while a contact point is this close to the ground
 //! ground_height_m = 0.0
 //! # or a foot-contact schedule instead of the threshold:
 //! # schedule = [{ start_s = 0.71, end_s = 0.93, foot = "calcn_r" }]
@@ -41,9 +42,9 @@ use sinew_model::{BodyId, Force, ForceKind, Model, PrescribedForceParams};
 pub struct EquivalentForceSpec {
     /// Foot bodies that can be in stance.
     pub feet: Vec<String>,
-    /// Per foot, the point (body frame, m) whose height decides stance; default the origin.
+    /// Per foot, the points (body frame, m) whose lowest height decides stance; default the origin.
     #[serde(default)]
-    pub contact_point_m: Option<Vec<[f64; 3]>>,
+    pub contact_points_m: Option<Vec<Vec<[f64; 3]>>>,
     /// Stance threshold on the contact point's height above the ground, m.
     #[serde(default)]
     pub stance_height_m: Option<f64>,
@@ -81,8 +82,8 @@ pub enum StanceRule {
 pub struct EquivalentForceSettings {
     /// Foot bodies.
     pub feet: Vec<BodyId>,
-    /// Contact point per foot in its body, m.
-    pub contact_point_m: Vec<Vec3>,
+    /// Contact points per foot in its body, m (the lowest decides stance).
+    pub contact_points_m: Vec<Vec<Vec3>>,
     /// Stance rule.
     pub stance: StanceRule,
     /// Ground plane height, m.
@@ -102,10 +103,12 @@ impl EquivalentForceSettings {
                 _ => return Err(format!("foot '{f}': no body of that name in the model")),
             }
         }
-        let contact_point_m = match &s.contact_point_m {
-            None => vec![Vec3::zeros(); feet.len()],
-            Some(p) if p.len() == feet.len() && p.iter().flatten().all(|v| v.is_finite()) => p.iter().map(|p| Vec3::new(p[0], p[1], p[2])).collect(),
-            Some(p) => return Err(format!("contact_point_m needs one finite point per foot ({} feet, {} points)", feet.len(), p.len())),
+        let contact_points_m = match &s.contact_points_m {
+            None => vec![vec![Vec3::zeros()]; feet.len()],
+            Some(p) if p.len() == feet.len() && p.iter().all(|f| !f.is_empty()) && p.iter().flatten().flatten().all(|v| v.is_finite()) => {
+                p.iter().map(|f| f.iter().map(|p| Vec3::new(p[0], p[1], p[2])).collect()).collect()
+            }
+            Some(p) => return Err(format!("contact_points_m needs a non-empty list of finite points per foot ({} feet, {} lists)", feet.len(), p.len())),
         };
         if !s.ground_height_m.is_finite() {
             return Err("ground_height_m must be finite".into());
@@ -127,7 +130,7 @@ impl EquivalentForceSettings {
             (Some(_), false) => return Err("give stance_height_m or schedule, not both".into()),
             (None, true) => return Err("needs stance_height_m or a schedule".into()),
         };
-        Ok(EquivalentForceSettings { feet, contact_point_m, stance, ground_height_m: s.ground_height_m })
+        Ok(EquivalentForceSettings { feet, contact_points_m, stance, ground_height_m: s.ground_height_m })
     }
 }
 
@@ -138,6 +141,8 @@ pub struct EquivalentGround {
     pub feet: Vec<BodyId>,
     /// Sample times, s.
     pub time_s: Vec<f64>,
+    /// Lowest contact-point height above the ground per sample and foot, m.
+    pub foot_height_m: Vec<Vec<f64>>,
     /// Stance foot index per sample (None: flight).
     pub stance: Vec<Option<usize>>,
     /// Force on the stance foot, ground, N.
@@ -215,6 +220,7 @@ pub fn equivalent_ground_force(model: &Model, motion: &PreparedMotion, s: &Equiv
         feet: s.feet.clone(),
         time_s: Vec::new(),
         stance: Vec::new(),
+        foot_height_m: Vec::new(),
         force_n: Vec::new(),
         cop_m: Vec::new(),
         torque_nm: Vec::new(),
@@ -234,7 +240,12 @@ pub fn equivalent_ground_force(model: &Model, motion: &PreparedMotion, s: &Equiv
         sinew_dynamics::force::apply_state_forces(model, t, &tree, &kin, &q, &u, &mut loads);
         inverse_dynamics(&tree, &kin, &q, &u, &udot, true, Some(&loads), &mut dd, &mut tau);
         let residual: [f64; 6] = std::array::from_fn(|r| tau[root[r]]);
-        let heights: Vec<f64> = s.feet.iter().zip(&s.contact_point_m).map(|(b, p)| kin.station_in_ground(tree.node_of(*b), p).y - h).collect();
+        let heights: Vec<f64> = s
+            .feet
+            .iter()
+            .zip(&s.contact_points_m)
+            .map(|(b, pts)| pts.iter().map(|p| kin.station_in_ground(tree.node_of(*b), p).y - h).fold(f64::INFINITY, f64::min))
+            .collect();
         let stance = match &s.stance {
             StanceRule::Height(th) => (0..s.feet.len()).filter(|&k| heights[k] < *th).min_by(|&a, &b| heights[a].total_cmp(&heights[b])),
             StanceRule::Schedule(iv) => iv.iter().find(|(a, b, _)| t >= *a && t <= *b).map(|x| x.2),
@@ -260,13 +271,14 @@ pub fn equivalent_ground_force(model: &Model, motion: &PreparedMotion, s: &Equiv
             f = Vec3::new(w[3], w[4], w[5]);
             // Centre of pressure on the plane y = h: the point where the moment of F leaves only
             // a vertical free moment; with no vertical force, the contact point's projection.
-            let foot = kin.station_in_ground(node, &s.contact_point_m[k]);
+            let foot = kin.station_in_ground(node, &s.contact_points_m[k][0]);
             cop =
                 if f.y.abs() > 1e-9 * (1.0 + f.norm()) { Vec3::new((m_o.z + h * f.x) / f.y, h, (h * f.z - m_o.x) / f.y) } else { Vec3::new(foot.x, h, foot.z) };
             m = m_o - cop.cross(&f);
         }
         out.time_s.push(t);
         out.stance.push(stance);
+        out.foot_height_m.push(heights);
         out.force_n.push(f);
         out.cop_m.push(cop);
         out.torque_nm.push(m);

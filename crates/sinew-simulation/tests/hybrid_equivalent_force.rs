@@ -1,0 +1,166 @@
+//! Seed 003's equivalent-force prediction of the ground reaction in single support, on the
+//! Hamner running trial (`testdata/opensim-models/Pipelines/Hamner`: the registered model, its
+//! IK motion filtered at RRA's 15 Hz, RRA's window 0.7-1.6 s). The measured GRF
+//! (`subject02_running_grf.mot`) is the check:
+//! - in frames where the measured data show single support and the prediction picks the same
+//!   foot, the predicted vertical force correlates with the measured one (> 0.9) and its peak is
+//!   within 25 % of the measured peak; RMS and peak differences per axis are printed;
+//! - the stance rule (contact-point height) agrees with the measured contact in most frames;
+//! - with the predicted force applied (and no GRF) the hybrid loop, every coordinate
+//!   prescribed, recruits pelvis residuals of ~0 in the stance frames (1e-9 of body weight).
+//!
+//! No generated reference: the data are the pipeline's measured GRF.
+
+use sinew_analyses::motion::{map_table_with, MissingCoordinate};
+use sinew_analyses::preprocess::PreparedMotion;
+use sinew_analyses::so::SoSettings;
+use sinew_model::io::osim::load_osim;
+use sinew_model::io::table::Table;
+use sinew_simulation::hybrid::contact::{parse_ground, Ground};
+use sinew_simulation::hybrid::equivalent_force::equivalent_ground_force;
+use sinew_simulation::hybrid::ode::OdeMethod;
+use sinew_simulation::hybrid::{run_hybrid, Device, HybridModel, HybridSpec, Recruitment};
+use std::path::Path;
+
+const TOML: &str = r#"
+ground = "equivalent_force"
+[equivalent_force]
+feet = ["calcn_r", "calcn_l"]
+# heel and forefoot (metatarsal heads) of each calcaneus
+contact_points_m = [[[0.0, -0.01, 0.0], [0.17, -0.01, 0.0]], [[0.0, -0.01, 0.0], [0.17, -0.01, 0.0]]]
+stance_height_m = 0.035
+"#;
+
+fn interp(t: &[f64], y: &[f64], x: f64) -> f64 {
+    let k = t.partition_point(|v| *v <= x).clamp(1, t.len() - 1);
+    let (t0, t1) = (t[k - 1], t[k]);
+    y[k - 1] + (y[k] - y[k - 1]) * (x - t0) / (t1 - t0)
+}
+
+#[test]
+fn hamner_running_equivalent_force_matches_measured_grf_in_single_support() {
+    let dir = sinew_model::reference::opensim_models().join("Pipelines/Hamner");
+    let model = load_osim(&dir.join("outputReference/subject02_registered.osim")).unwrap();
+    let mpath = dir.join("outputReference/ResultsIK/subject02_running_ik.mot");
+    let table = Table::read(&mpath).unwrap();
+    let mapped = map_table_with(&model, &table, &mpath, true).unwrap();
+    let prepared = PreparedMotion::new(&model, &mapped, Some(15.0), MissingCoordinate::Zero, &mpath).unwrap();
+    let Some(Ground::EquivalentForce(settings)) = parse_ground(TOML, Path::new("hamner_ground.toml"), &model).unwrap() else { panic!("equivalent force") };
+    let g = equivalent_ground_force(&model, &prepared, &settings).unwrap();
+    let grf = Table::read(&dir.join("subject02_running_grf.mot")).unwrap();
+    let col = |l: &str| grf.column(l).unwrap_or_else(|| panic!("GRF column {l}"));
+    let labels = [["ground_force_vx", "ground_force_vy", "ground_force_vz"], ["1_ground_force_vx", "1_ground_force_vy", "1_ground_force_vz"]];
+    let cop_labels = [["ground_force_px", "ground_force_pz"], ["1_ground_force_px", "1_ground_force_pz"]];
+    let weight_n = model.bodies.iter().map(|b| b.mass_kg).sum::<f64>() * 9.80665;
+    let (t0, t1) = (0.7, 1.6);
+    let (mut pred, mut meas) = (Vec::new(), Vec::new());
+    let (mut agree, mut total, mut single) = (0, 0, 0);
+    let (mut cop_err, mut cop_ss, mut n_cop) = (0.0f64, 0.0f64, 0);
+    for (i, &t) in g.time_s.iter().enumerate() {
+        if t < t0 - 1e-9 || t > t1 + 1e-9 {
+            continue;
+        }
+        total += 1;
+        let vy = [interp(&grf.time, col(labels[0][1]), t), interp(&grf.time, col(labels[1][1]), t)];
+        let measured_stance = match (vy[0] > 50.0, vy[1] > 50.0) {
+            (true, false) => Some(0),
+            (false, true) => Some(1),
+            (false, false) => None,
+            _ => Some(9),
+        };
+        if measured_stance == g.stance[i] {
+            agree += 1;
+        }
+        if let (Some(k), Some(m)) = (g.stance[i], measured_stance) {
+            if k == m {
+                single += 1;
+                let mf: [f64; 3] = std::array::from_fn(|d| interp(&grf.time, col(labels[k][d]), t));
+                pred.push([g.force_n[i].x, g.force_n[i].y, g.force_n[i].z]);
+                meas.push(mf);
+                if mf[1] > 0.5 * weight_n {
+                    let px = interp(&grf.time, col(cop_labels[k][0]), t);
+                    let pz = interp(&grf.time, col(cop_labels[k][1]), t);
+                    let d2 = (g.cop_m[i].x - px).powi(2) + (g.cop_m[i].z - pz).powi(2);
+                    cop_err = cop_err.max(d2.sqrt());
+                    cop_ss += d2;
+                    n_cop += 1;
+                }
+            }
+        }
+        println!(
+            "t {t:.3} heights [{:.3}, {:.3}] stance pred {:?} meas {:?}: Fy pred {:.0} meas [{:.0}, {:.0}] cop {:.3} {:.3} M {:.1?}",
+            g.foot_height_m[i][0],
+            g.foot_height_m[i][1],
+            g.stance[i],
+            measured_stance,
+            g.force_n[i].y,
+            vy[0],
+            vy[1],
+            g.cop_m[i].x,
+            g.cop_m[i].z,
+            g.torque_nm[i]
+        );
+    }
+    assert!(single >= 15, "too few single-support frames: {single}");
+    let mut stats = Vec::new();
+    for d in 0..3 {
+        let n = pred.len() as f64;
+        let rms = (pred.iter().zip(&meas).map(|(p, m)| (p[d] - m[d]).powi(2)).sum::<f64>() / n).sqrt();
+        let peak_diff = pred.iter().zip(&meas).map(|(p, m)| (p[d] - m[d]).abs()).fold(0.0, f64::max);
+        let (mp, mm) = (pred.iter().map(|p| p[d]).sum::<f64>() / n, meas.iter().map(|m| m[d]).sum::<f64>() / n);
+        let cov: f64 = pred.iter().zip(&meas).map(|(p, m)| (p[d] - mp) * (m[d] - mm)).sum();
+        let sp = pred.iter().map(|p| (p[d] - mp).powi(2)).sum::<f64>().sqrt();
+        let sm = meas.iter().map(|m| (m[d] - mm).powi(2)).sum::<f64>().sqrt();
+        stats.push((rms, peak_diff, cov / (sp * sm)));
+    }
+    let peak = |v: &Vec<[f64; 3]>| v.iter().map(|p| p[1]).fold(0.0, f64::max);
+    let (pp, pm) = (peak(&pred), peak(&meas));
+    println!("Hamner running {t0}-{t1} s: {total} frames, stance rule agrees with the measured contact in {agree}; {single} single-support frames compared (body weight {weight_n:.0} N)");
+    for (d, (rms, pk, r)) in stats.iter().enumerate() {
+        println!("  F{}: RMS diff {rms:.1} N, peak |diff| {pk:.1} N, correlation {r:.4}", ["x", "y", "z"][d]);
+    }
+    println!(
+        "  peak vertical: predicted {pp:.0} N, measured {pm:.0} N; centre-of-pressure distance (Fy > BW/2, {n_cop} frames) RMS {:.3} m, max {cop_err:.3} m",
+        (cop_ss / n_cop as f64).sqrt()
+    );
+    assert!(stats[1].2 > 0.9, "vertical force correlation {}", stats[1].2);
+    assert!((pp - pm).abs() < 0.25 * pm, "peak vertical force {pp} vs measured {pm}");
+    assert!(agree as f64 >= 0.8 * total as f64, "stance rule agrees in {agree} of {total} frames");
+
+    // The predicted force in the hybrid loop: pelvis residuals ~0 in the stance frames.
+    let mut with_force = model.clone();
+    g.add_to_model(&mut with_force).unwrap();
+    let hm = HybridModel::new(with_force);
+    let spec = HybridSpec {
+        free: vec![],
+        so: SoSettings { reserve_optimal_force: Some(1.0), ..Default::default() },
+        recruitment: Recruitment::OpenSimEffort,
+        method: OdeMethod::Merson { accuracy: 1e-6, max_step_s: None },
+        t_initial_s: t0,
+        t_final_s: t1,
+        report_interval_s: None,
+    };
+    let h = run_hybrid(&hm, Some(&prepared), &spec, &Device::default(), &sinew_simulation::Controls::zero(0), None).unwrap();
+    let pelvis: Vec<usize> = g
+        .root_coords
+        .iter()
+        .map(|&c| {
+            let name = format!("reserve_{}", model.coordinates[c].name);
+            h.actuator_names.iter().position(|n| *n == name).unwrap_or_else(|| panic!("no {name} in {:?}", h.actuator_names))
+        })
+        .collect();
+    let (mut worst_stance, mut worst_flight, mut n_stance) = (0.0f64, 0.0f64, 0);
+    for (k, &t) in h.time_s.iter().enumerate() {
+        let i = g.time_s.iter().position(|x| (x - t).abs() < 1e-12).expect("report time is a motion sample");
+        let r = pelvis.iter().map(|&j| h.activation[k][j].abs()).fold(0.0, f64::max);
+        if g.stance[i].is_some() {
+            worst_stance = worst_stance.max(r);
+            n_stance += 1;
+        } else {
+            worst_flight = worst_flight.max(r);
+        }
+    }
+    println!("  hybrid, all prescribed, no GRF, predicted force: max pelvis residual {worst_stance:.2e} (N or N m) in {n_stance} stance frames; {worst_flight:.1} in flight (no force there)");
+    assert!(n_stance >= single);
+    assert!(worst_stance <= 1e-9 * weight_n, "{worst_stance}");
+}
