@@ -1,17 +1,19 @@
 //! Contact spheres replacing the measured GRF in the hybrid loop on walking (gait10dof18musc,
 //! the SO setup `sinew-analyses/tests/data/gait_so/g10_setup.xml`: its residual and reserve
 //! actuators, 6 Hz filter, 0.6-1.4 s), every coordinate prescribed:
-//! - once with the measured GRF (the setup's ExternalLoads), once with six
-//!   SmoothSphereHalfSpaceForce spheres per foot on calcn and toes (positions of Falisse et al.
-//!   2019's gait model) against the ground plane at the force plates' height and no GRF;
-//! - prints the difference in the pelvis residual actuators (FX, FY, MZ) and in the recruited
-//!   muscle activations;
-//! - asserts the physically necessary facts: the spheres' vertical force vanishes on a foot in
-//!   swing (measured GRF of that foot 0), and in mid-stance single support (one foot with the
-//!   measured vertical GRF above body weight x 0.8, the other 0) the spheres' vertical force on
-//!   the stance foot is within 50 % of the measured one; the residuals with spheres are printed,
-//!   not bounded (prescribed kinematics decide the penetration, so the spheres cannot reproduce
-//!   the GRF exactly).
+//! - once with the measured GRF (the setup's ExternalLoads, lab frame), once with six
+//!   SmoothSphereHalfSpaceForce spheres per foot on calcn and toes (centres and radius of
+//!   Falisse et al. 2019's gait model, its stiffness 1e6 Pa and dissipation 2 s/m) and no GRF;
+//! - the trial is on a treadmill, so the sphere run uses the motion in the belt's frame
+//!   (pelvis_tx + 1.15 m/s t: no acceleration changes); the ground plane's height is the one at
+//!   which the spheres' mean vertical force over the window equals body weight (the IK feet
+//!   stand up to ~2 cm off the force plates' surface);
+//! - prints the pelvis residual actuators (FX, FY, MZ) with either ground and the muscle
+//!   activation differences; asserts the physically necessary facts: no contact force (< 1 N)
+//!   on a foot whose spheres are all >= 20 mm above the plane, and in mid-stance single support
+//!   (measured vertical GRF > 0.8 body weight, other foot 0) the spheres' vertical force within
+//!   50 % of the measured one. Residual and activation differences are printed, not bounded:
+//!   the penetration follows the prescribed kinematics, so the spheres cannot reproduce the GRF.
 //!
 //! No generated reference: the measured GRF and sinew's own SO on it are the comparison.
 
