@@ -132,6 +132,23 @@ fn bad_contact_declarations_are_typed_errors() {
     println!("{e}");
     assert_eq!((e.line, e.element.as_str()), (2, "[equivalent_force]"));
     assert!(e.message.contains("calcn_r"), "{e}");
+    // The equivalent force's stance rule.
+    let eq = |body: &str| format!("ground = \"equivalent_force\"\n[equivalent_force]\nfeet = [\"{body}\"]\n");
+    let e = bad(&format!("{}stance_height_m = -0.01\n", eq("block")));
+    println!("{e}");
+    assert!(e.line == 2 && e.element == "[equivalent_force]" && e.message.contains("stance_height_m"), "{e}");
+    let e = bad(&format!("{}stance_height_m = 0.05\nschedule = [{{ start_s = 0.0, end_s = 0.2, foot = \"block\" }}]\n", eq("block")));
+    println!("{e}");
+    assert!(e.line == 2 && e.message.contains("not both"), "{e}");
+    let e = bad(&format!("{}schedule = [{{ start_s = 0.0, end_s = 0.2, foot = \"toes_r\" }}]\n", eq("block")));
+    println!("{e}");
+    assert!(e.line == 2 && e.message.contains("'toes_r' is not in feet"), "{e}");
+    let e = bad(&format!("{}schedule = [{{ start_s = 0.3, end_s = 0.2, foot = \"block\" }}]\n", eq("block")));
+    println!("{e}");
+    assert!(e.line == 2 && e.message.contains("increasing"), "{e}");
+    let e = bad(&eq("block"));
+    println!("{e}");
+    assert!(e.line == 2 && e.message.contains("needs stance_height_m or a schedule"), "{e}");
     // Spheres with the same name as each other.
     let two = format!("{}\n[[contact_sphere]]\nname = \"heel\"\nbody = \"block\"\ncentre_m = [0, 0, 0]\nradius_m = 0.02\n", sphere("block", 0.02, ""));
     let e = bad(&two);
