@@ -2,6 +2,11 @@
 //! - contact spheres declared in the exoskeleton TOML, every coordinate free: equal to
 //!   `sinew forward` (`run::simulate`) on the same contact model written by OpenSim 4.6
 //!   (`scripts/make_hybrid_contact_model.py` → `tests/data/hybrid_contact/`), to 1e-9;
+//! - the same block with its rotations prescribed (constant, held by reserve actuators) and its
+//!   translations free in the recruitment mode equals `run::simulate` with the rotations locked
+//!   (the contact forces enter the free coordinates' dynamics and the prescribed rows'
+//!   requirement), to 1e-9 (both integrators at accuracy 1e-11: their error norms count
+//!   different states, so their steps differ);
 //! - bad declarations are typed errors naming file, line and element.
 //!
 //! Both sides of the forward comparison are sinew's (the force laws are checked against
@@ -154,4 +159,79 @@ fn bad_contact_declarations_are_typed_errors() {
     let e = bad(&two);
     println!("{e}");
     assert_eq!(e.line, 9, "{e}");
+}
+
+#[test]
+fn block_with_prescribed_rotations_and_free_translations_on_spheres_equals_forward_with_locked_rotations() {
+    use sinew_analyses::motion::{map_table_with, MissingCoordinate};
+    use sinew_analyses::preprocess::PreparedMotion;
+    let mut bare = load_osim(&data("block_bare.osim")).unwrap();
+    add_ground_from_str(&mut bare, &block_toml("hunt_crossley"), Path::new("block.toml"), None).unwrap();
+    // The motion: rotations constant at the defaults, translations linear (their values and
+    // slopes at t = 0 are the free coordinates' initial state).
+    let names: Vec<String> = bare.coordinates.iter().map(|c| c.name.clone()).collect();
+    let (rot, tr0, tr_speed) = ([0.05, 0.1, -0.08], [0.0, 0.3, 0.0], [0.5, 0.0, -0.2]);
+    let mut text = format!("block\nversion=1\nnRows=61\nnColumns=7\ninDegrees=no\nendheader\ntime\t{}\n", names.join("\t"));
+    for k in 0..=60 {
+        let t = k as f64 * 0.01;
+        let row: Vec<f64> = (0..6).map(|c| if c < 3 { rot[c] } else { tr0[c - 3] + tr_speed[c - 3] * t }).collect();
+        text += &format!("{t}\t{}\n", row.iter().map(|v| v.to_string()).collect::<Vec<_>>().join("\t"));
+    }
+    let mpath = Path::new("block_motion.mot");
+    let table = sinew_model::io::table::Table::parse(&text, mpath).unwrap();
+    let mapped = map_table_with(&bare, &table, mpath, false).unwrap();
+    let prepared = PreparedMotion::new(&bare, &mapped, None, MissingCoordinate::Zero, mpath).unwrap();
+    let hm = HybridModel::new(bare.clone());
+    let (t0, t1) = (0.0, 0.6);
+    let spec = HybridSpec {
+        free: vec![3, 4, 5],
+        so: sinew_analyses::so::SoSettings { reserve_optimal_force: Some(1.0), ..Default::default() },
+        recruitment: Recruitment::OpenSimEffort,
+        method: OdeMethod::Merson { accuracy: 1e-11, max_step_s: None },
+        t_initial_s: t0,
+        t_final_s: t1,
+        report_interval_s: Some(0.1),
+    };
+    let h = run_hybrid(&hm, Some(&prepared), &spec, &Device::default(), &sinew_simulation::Controls::zero(0), None).unwrap();
+    // Forward: the same model with the rotations locked at the motion's values.
+    let mut locked = bare;
+    for c in 0..3 {
+        locked.coordinates[c].locked = true;
+        locked.coordinates[c].default_value = rot[c];
+        locked.coordinates[c].default_speed = 0.0;
+    }
+    let fm = HybridModel::new(locked);
+    let sim = fm.simulator.as_ref().unwrap();
+    let mut y0 = sim.default_state();
+    let nq = sim.nq();
+    for c in 0..6 {
+        y0[c] = h.q[0][c];
+        y0[nq + c] = h.u[0][c];
+    }
+    let mut worst = 0.0f64;
+    let mut max_reserve = 0.0f64;
+    for (k, &t) in h.time_s.iter().enumerate().skip(1) {
+        let fwd = simulate(
+            sim,
+            &sim.zero_controls(),
+            &y0,
+            &ForwardSpec { t_initial_s: t0, t_final_s: t, integrator: IntegratorOptions { accuracy: 1e-11, ..Default::default() }, equilibrate: false },
+        )
+        .unwrap();
+        let last = fwd.states.last().unwrap();
+        for c in 0..6 {
+            worst = worst.max((h.q[k][c] - last[c]).abs()).max((h.u[k][c] - last[nq + c]).abs());
+        }
+        max_reserve = max_reserve.max(h.activation[k].iter().fold(0.0f64, |m, v| m.max(v.abs())));
+    }
+    let ty = h.q.last().unwrap()[4];
+    println!(
+        "block, rotations prescribed, translations free on 4 Hunt-Crossley spheres: ty({t1}) = {ty:.5} m, peak reserve torque {max_reserve:.2} N m; vs forward with rotations locked: max |dy| = {worst:.2e}"
+    );
+    // Tilted by its prescribed rotations, the block rests on its lowest corner (higher centre).
+    let vy = h.u.last().unwrap()[4];
+    assert!(ty > 0.03 && ty < 0.1 && vy.abs() < 1e-2, "the block should rest on the ground, ty = {ty}, vy = {vy}");
+    assert!(max_reserve > 0.1, "the contact torques must be held by the rotations' reserves");
+    assert!(h.status.iter().all(|s| *s == sinew_analyses::so::FrameStatus::Solved));
+    assert!(worst <= 1e-9, "{worst}");
 }
