@@ -204,10 +204,8 @@ fn block_with_prescribed_rotations_and_free_translations_on_spheres_equals_forwa
     let sim = fm.simulator.as_ref().unwrap();
     let mut y0 = sim.default_state();
     let nq = sim.nq();
-    for c in 0..6 {
-        y0[c] = h.q[0][c];
-        y0[nq + c] = h.u[0][c];
-    }
+    y0[..6].copy_from_slice(&h.q[0]);
+    y0[nq..nq + 6].copy_from_slice(&h.u[0]);
     let mut worst = 0.0f64;
     let mut max_reserve = 0.0f64;
     for (k, &t) in h.time_s.iter().enumerate().skip(1) {
