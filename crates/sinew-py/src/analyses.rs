@@ -152,7 +152,7 @@ impl TableResult {
     }
 }
 
-fn table_result(py: Python<'_>, kind: &str, time: &[f64], names: Vec<String>, rows: &[Vec<f64>]) -> PyResult<TableResult> {
+pub(crate) fn table_result(py: Python<'_>, kind: &str, time: &[f64], names: Vec<String>, rows: &[Vec<f64>]) -> PyResult<TableResult> {
     Ok(TableResult { kind: kind.into(), time: array1(py, time).unbind(), values: array2(py, rows, names.len())?.unbind(), names })
 }
 

@@ -18,6 +18,8 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 mod analyses;
+mod lab;
+mod simulation;
 mod study;
 
 pyo3::create_exception!(sinew, SinewError, PyException, "An invalid model, motion, setup or study: the message names the file, line and element.");
@@ -470,5 +472,7 @@ fn sinew_module(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Motion>()?;
     analyses::register(m)?;
     study::register(m)?;
+    lab::register(m)?;
+    simulation::register(m)?;
     Ok(())
 }
