@@ -87,3 +87,57 @@ class Study:
     def evaluate(self, x: Sequence[float]) -> float: ...
     def evaluate_design(self, x: Sequence[float]) -> dict[str, Any]: ...
     def run(self, out: Optional[PathArg] = None) -> dict[str, Any]: ...
+
+# Lab-data tools (src/lab.rs): the calls of `sinew inverse-kinematics`, `scale`, `imu-placer`,
+# `imu-ik` and `emg`.
+ModelArg = Union[Model, PathArg]
+MarkersArg = Union[PathArg, Tuple[npt.ArrayLike, npt.ArrayLike, Sequence[str]]]
+
+class InverseKinematicsResult:
+    coordinates: TableResult  # rad or m (SI)
+    rotational: list[bool]
+    marker_errors: TableResult  # total_squared_error (m^2), marker_error_RMS, marker_error_max (m)
+    marker_locations: Optional[TableResult]  # <marker>_tx/_ty/_tz in ground, m
+    marker_names: list[str]
+    iterations: list[int]
+    warnings: list[str]
+
+class ScaleResult:
+    model: Model
+    scaled_model: Model
+    scaled_xml: str
+    placed_model: Optional[Model]
+    placed_xml: Optional[str]
+    scale_factors: Optional[dict[str, tuple[float, float, float]]]
+    measurements: Optional[dict[str, float]]
+    static_pose: Optional[dict[str, float]]
+    marker_squared_errors: Optional[dict[str, float]]
+    written: list[Path]
+    notes: list[str]
+
+class ImuInverseKinematicsResult:
+    coordinates: TableResult  # rad or m (SI), model order
+    orientation_errors: TableResult  # rad
+    sensor_names: list[str]
+    written: list[Path]
+    warnings: list[str]
+
+def inverse_kinematics(model: Optional[ModelArg] = None, markers: Optional[MarkersArg] = None, setup: Optional[PathArg] = None, accuracy: Optional[float] = None, report_marker_locations: bool = False) -> InverseKinematicsResult: ...
+def scale(setup: PathArg, model: Optional[PathArg] = None, out: Optional[PathArg] = None, write: bool = False, strict: bool = False) -> ScaleResult: ...
+def imu_placer(setup: PathArg, model: Optional[PathArg] = None, output_model: Optional[PathArg] = None) -> dict[str, Any]: ...
+def imu_inverse_kinematics(setup: PathArg, model: Optional[PathArg] = None, out: Optional[PathArg] = None, accuracy: Optional[float] = None) -> ImuInverseKinematicsResult: ...
+def emg(emg: PathArg, channels: Optional[Names] = None, recipe: str = "seed001", band_pass: Optional[Tuple[float, float]] = None, band_pass_order: int = 2, no_band_pass: bool = False, low_pass: Optional[float] = None, low_pass_order: int = 2, remove_mean: bool = False, delay: float = 0.0, mvc: Optional[PathArg] = None, normalize: str = "peak", motion: Optional[PathArg] = None) -> TableResult: ...
+
+# Simulations (src/simulation.rs): the calls of `sinew forward`, `metabolics` and `hybrid`.
+class HybridResult:
+    states: TableResult  # <coord>/value, <coord>/speed
+    activation: TableResult
+    straps: TableResult  # <strap>_fx.._fz (N), _dx.._dz (m)
+    controller_torques: TableResult  # N m
+    status: list[str]
+    steps: int
+    evaluations: int
+
+def forward(model: ModelArg, t_final: float, controls: Optional[PathArg] = None, initial_states: Optional[MotionArg] = None, t_initial: float = 0.0, accuracy: float = 1e-5, min_step: Optional[float] = None, accept_inaccurate_steps: bool = False, max_step: float = 1.0, max_steps: int = 20000, equilibrate: bool = True) -> TableResult: ...
+def metabolics(model: ModelArg, states: MotionArg, controls: Optional[MotionArg] = None) -> TableResult: ...
+def hybrid(model: ModelArg, motion: MotionArg, t_final: float, free: Sequence[str] = (), exo: Optional[PathArg] = None, t_initial: Optional[float] = None, accuracy: float = 1e-6, fixed_step: Optional[float] = None, exponent: float = 2.0, residual_weight: Optional[float] = None, reserves: Optional[str] = None, reserve_optimal_force: float = 1.0, external_loads: Optional[PathArg] = None, actuators: Sequence[PathArg] = (), ignore_extra_columns: bool = False) -> HybridResult: ...

@@ -349,6 +349,84 @@ fn imu_inverse_kinematics(py: Python<'_>, setup: PathBuf, model: Option<PathBuf>
     })
 }
 
+/// A table as a [`TableResult`] (rows from its columns).
+fn table_of(py: Python<'_>, kind: &str, t: &Table) -> PyResult<TableResult> {
+    let rows: Vec<Vec<f64>> = (0..t.time.len()).map(|r| t.columns.iter().map(|c| c[r]).collect()).collect();
+    table_result(py, kind, &t.time, t.labels.clone(), &rows)
+}
+
+/// EMG envelopes from raw channels, as `sinew emg` (without its comparison with activations):
+/// `emg` a `.sto`/`.mot`, `.csv`, `.anc` or `.c3d` file; `recipe` `seed001` or `rajagopal`,
+/// `band_pass` (lo, hi) Hz and `low_pass` Hz overriding its stages (zero-phase Butterworth as
+/// scipy's filtfilt), `delay` s moving the envelope later, `mvc` a `channel,value` file, else
+/// `normalize` `peak` or `none`; `channels` (names or comma-separated). Returns the envelopes at
+/// the EMG samples, or at the frames of `motion` (a file) when given.
+#[pyfunction]
+#[pyo3(signature = (emg, channels = None, recipe = "seed001", band_pass = None, band_pass_order = 2, no_band_pass = false, low_pass = None, low_pass_order = 2, remove_mean = false, delay = 0.0, mvc = None, normalize = "peak", motion = None))]
+#[allow(clippy::too_many_arguments)]
+fn emg(
+    py: Python<'_>,
+    emg: PathBuf,
+    channels: Option<&Bound<'_, PyAny>>,
+    recipe: &str,
+    band_pass: Option<(f64, f64)>,
+    band_pass_order: usize,
+    no_band_pass: bool,
+    low_pass: Option<f64>,
+    low_pass_order: usize,
+    remove_mean: bool,
+    delay: f64,
+    mvc: Option<PathBuf>,
+    normalize: &str,
+    motion: Option<PathBuf>,
+) -> PyResult<TableResult> {
+    use sinew_analyses::emg::{process, read_mvc, read_signals, EmgRecipe, Normalization, Stage};
+    use sinew_model::math::butterworth::FilterBand;
+    let mut r = EmgRecipe::named(recipe).ok_or_else(|| err(format!("unknown recipe `{recipe}` (known: {})", EmgRecipe::NAMES.join(", "))))?;
+    if let Some((lo, hi)) = band_pass {
+        r.band_pass = Some(Stage { order: band_pass_order, band: FilterBand::BandPass(lo, hi) });
+    }
+    if no_band_pass {
+        r.band_pass = None;
+    }
+    if let Some(f) = low_pass {
+        r.low_pass = Some(Stage { order: low_pass_order, band: FilterBand::LowPass(f) });
+    }
+    r.remove_mean = remove_mean;
+    r.delay_s = delay;
+    let norm = match (&mvc, normalize) {
+        (Some(p), _) => read_mvc(p).map_err(err)?,
+        (None, "peak") => Normalization::Peak,
+        (None, "none") => Normalization::None,
+        (None, other) => return Err(err(format!("unknown normalize `{other}` (peak or none)"))),
+    };
+    let channels: Option<Vec<String>> = match channels.filter(|c| !c.is_none()) {
+        Some(c) => Some(match c.extract::<String>() {
+            Ok(s) => s.split(',').map(str::trim).filter(|x| !x.is_empty()).map(String::from).collect(),
+            Err(_) => c.extract()?,
+        }),
+        None => None,
+    };
+    let t = py
+        .detach(|| -> Result<Table, String> {
+            let signals = read_signals(&emg).map_err(|e| e.to_string())?;
+            let signals = match &channels {
+                Some(c) => signals.select(c).map_err(|e| e.to_string())?,
+                None => signals,
+            };
+            let env = process(&signals, &r, &norm).map_err(|e| e.to_string())?;
+            match &motion {
+                Some(m) => {
+                    let times = Table::read(m).map_err(|e| e.to_string())?;
+                    Ok(env.resample(&times.time, m).map_err(|e| e.to_string())?.to_table("EMG envelopes"))
+                }
+                None => Ok(env.to_table("EMG envelopes")),
+            }
+        })
+        .map_err(err)?;
+    table_of(py, "EMG envelopes", &t)
+}
+
 /// Adds the lab-data tools to the module.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<InverseKinematicsResult>()?;
@@ -358,5 +436,6 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(scale, m)?)?;
     m.add_function(wrap_pyfunction!(imu_placer, m)?)?;
     m.add_function(wrap_pyfunction!(imu_inverse_kinematics, m)?)?;
+    m.add_function(wrap_pyfunction!(emg, m)?)?;
     Ok(())
 }
