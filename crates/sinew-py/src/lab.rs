@@ -80,9 +80,8 @@ fn markers_arg(py: Python<'_>, arg: &Bound<'_, PyAny>) -> PyResult<MarkerTraject
             positions_m,
         });
     }
-    let path: PathBuf = arg
-        .extract()
-        .map_err(|_| pyo3::exceptions::PyTypeError::new_err("markers must be a .trc/.c3d path or a (time, positions, names) tuple"))?;
+    let path: PathBuf =
+        arg.extract().map_err(|_| pyo3::exceptions::PyTypeError::new_err("markers must be a .trc/.c3d path or a (time, positions, names) tuple"))?;
     py.detach(|| sinew_model::io::marker_trial::read_marker_trial(&path)).map_err(err)
 }
 
@@ -235,19 +234,27 @@ fn scale(py: Python<'_>, setup: PathBuf, model: Option<PathBuf>, out: Option<Pat
     };
     let scale_factors = match &o.factors {
         Some(f) => Some(dict_of(
-            o.scaled.bodies.iter().zip(&f.per_body).map(|(b, v)| Ok((b.name.clone(), (v[0], v[1], v[2]).into_pyobject(py)?.into_any().unbind()))).collect::<PyResult<_>>()?,
+            o.scaled
+                .bodies
+                .iter()
+                .zip(&f.per_body)
+                .map(|(b, v)| Ok((b.name.clone(), (v[0], v[1], v[2]).into_pyobject(py)?.into_any().unbind())))
+                .collect::<PyResult<_>>()?,
         )?),
         None => None,
     };
     let measurements = match &o.factors {
-        Some(f) => Some(dict_of(f.measurements.iter().map(|m| Ok((m.name.clone(), m.factor.into_pyobject(py)?.into_any().unbind()))).collect::<PyResult<_>>()?)?),
+        Some(f) => {
+            Some(dict_of(f.measurements.iter().map(|m| Ok((m.name.clone(), m.factor.into_pyobject(py)?.into_any().unbind()))).collect::<PyResult<_>>()?)?)
+        }
         None => None,
     };
     let scaled_model = Py::new(py, py_model(o.scaled.clone(), scaled_file))?;
     let (placed_model, placed_xml, static_pose, marker_squared_errors) = match &o.placed {
         Some((m, text, p)) => {
             let file = placed_path(s.placer.as_ref().and_then(|pl| pl.output_model_file.as_deref()));
-            let pose = dict_of(m.coordinates.iter().zip(&p.q).map(|(c, v)| Ok((c.name.clone(), v.into_pyobject(py)?.into_any().unbind()))).collect::<PyResult<_>>()?)?;
+            let pose =
+                dict_of(m.coordinates.iter().zip(&p.q).map(|(c, v)| Ok((c.name.clone(), v.into_pyobject(py)?.into_any().unbind()))).collect::<PyResult<_>>()?)?;
             let errs =
                 dict_of(p.marker_squared_errors.iter().map(|(n, v)| Ok((n.clone(), v.into_pyobject(py)?.into_any().unbind()))).collect::<PyResult<_>>()?)?;
             (Some(Py::new(py, py_model(m.clone(), file))?), Some(text.clone()), Some(pose), Some(errs))
@@ -321,7 +328,13 @@ pub struct ImuInverseKinematicsResult {
 /// CLI does); `accuracy` replaces OpenSim 4.6's fixed 1e-4.
 #[pyfunction]
 #[pyo3(signature = (setup, model = None, out = None, accuracy = None))]
-fn imu_inverse_kinematics(py: Python<'_>, setup: PathBuf, model: Option<PathBuf>, out: Option<PathBuf>, accuracy: Option<f64>) -> PyResult<ImuInverseKinematicsResult> {
+fn imu_inverse_kinematics(
+    py: Python<'_>,
+    setup: PathBuf,
+    model: Option<PathBuf>,
+    out: Option<PathBuf>,
+    accuracy: Option<f64>,
+) -> PyResult<ImuInverseKinematicsResult> {
     let s = match py.detach(|| ToolSetup::read(&setup)).map_err(err)? {
         ToolSetup::ImuInverseKinematics(s) => s,
         _ => return Err(err(format!("{}: not an <IMUInverseKinematicsTool> setup", setup.display()))),
