@@ -78,6 +78,31 @@ def test_inverse_kinematics_accuracy_equals_cli(tmp_path):
     assert setup.exists()
 
 
+def read_trc_m(path):
+    """(time, positions frames x markers x 3 in m with NaN where unseen, names) of a .trc in mm."""
+    lines = path.read_text().splitlines()
+    assert lines[2].split("\t")[4] == "mm"
+    names = [n for n in lines[3].split("\t")[2:] if n.strip()]
+    rows = [l.split("\t") for l in lines[5:] if l.strip()]
+    time = np.array([float(r[1]) for r in rows])
+    pos = np.full((len(rows), len(names), 3), np.nan)
+    for f, r in enumerate(rows):
+        for m in range(len(names)):
+            xyz = r[2 + 3 * m : 5 + 3 * m]
+            if len(xyz) == 3 and all(v.strip() for v in xyz):
+                pos[f, m] = [float(v) for v in xyz]
+    return time, pos * 1e-3, names
+
+
+def test_inverse_kinematics_marker_arrays_equal_file(tmp_path):
+    """Markers as numpy arrays (m) give the numbers of the .trc file read by the library."""
+    setup = stage_leg39(tmp_path)
+    from_file = sinew.inverse_kinematics(setup=setup)
+    from_arrays = sinew.inverse_kinematics(tmp_path / "leg39.osim", read_trc_m(tmp_path / "leg39_swing.trc"), setup=setup)
+    assert_bitwise("IK coordinates, arrays vs file", from_arrays.coordinates.values, from_file.coordinates.values)
+    assert_bitwise("IK marker errors, arrays vs file", from_arrays.marker_errors.values, from_file.marker_errors.values)
+
+
 def test_inverse_kinematics_bad_inputs_name_the_file(tmp_path):
     setup = stage_leg39(tmp_path)
     with pytest.raises(sinew.SinewError, match=r"nothere\.trc") as e:
