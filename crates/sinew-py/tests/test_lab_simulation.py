@@ -258,6 +258,10 @@ def test_forward_bad_inputs_name_the_file_and_element(tmp_path):
         sinew.forward(TUG, 0.2, initial_states=bad)
     with pytest.raises(sinew.SinewError, match=r"nothere\.sto"):
         sinew.forward(TUG, 0.2, controls=tmp_path / "nothere.sto")
+    unknown = constant_controls(tmp_path)
+    unknown.write_text(unknown.read_text().replace("RightMuscle", "MiddleMuscle"))
+    with pytest.raises(sinew.SinewError, match=r"controls\.sto: control 'MiddleMuscle' names no actuator of the model"):
+        sinew.forward(TUG, 0.2, controls=unknown)
 
 
 def tug_with_probe(d, edit=lambda t: t):
