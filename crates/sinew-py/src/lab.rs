@@ -372,10 +372,11 @@ fn table_of(py: Python<'_>, kind: &str, t: &Table) -> PyResult<TableResult> {
 /// `emg` a `.sto`/`.mot`, `.csv`, `.anc` or `.c3d` file; `recipe` `seed001` or `rajagopal`,
 /// `band_pass` (lo, hi) Hz and `low_pass` Hz overriding its stages (zero-phase Butterworth as
 /// scipy's filtfilt), `delay` s moving the envelope later, `mvc` a `channel,value` file, else
-/// `normalize` `peak` or `none`; `channels` (names or comma-separated). Returns the envelopes at
+/// `normalize` `peak` or `none`; `channels` (names or comma-separated; default: the channels of
+/// `map`, a `channel,muscle[;muscle]` file whose muscles `model` must have, else all). Returns the envelopes at
 /// the EMG samples, or at the frames of `motion` (a file) when given.
 #[pyfunction]
-#[pyo3(signature = (emg, channels = None, recipe = "seed001", band_pass = None, band_pass_order = 2, no_band_pass = false, low_pass = None, low_pass_order = 2, remove_mean = false, delay = 0.0, mvc = None, normalize = "peak", motion = None))]
+#[pyo3(signature = (emg, channels = None, recipe = "seed001", band_pass = None, band_pass_order = 2, no_band_pass = false, low_pass = None, low_pass_order = 2, remove_mean = false, delay = 0.0, mvc = None, normalize = "peak", motion = None, map = None, model = None))]
 #[allow(clippy::too_many_arguments)]
 fn emg(
     py: Python<'_>,
@@ -392,6 +393,8 @@ fn emg(
     mvc: Option<PathBuf>,
     normalize: &str,
     motion: Option<PathBuf>,
+    map: Option<PathBuf>,
+    model: Option<PathBuf>,
 ) -> PyResult<TableResult> {
     use sinew_analyses::emg::{process, read_mvc, read_signals, EmgRecipe, Normalization, Stage};
     use sinew_model::math::butterworth::FilterBand;
@@ -422,11 +425,21 @@ fn emg(
     };
     let t = py
         .detach(|| -> Result<Table, String> {
+            use sinew_analyses::emg::compare::MuscleMap;
+            let map = map.as_deref().map(MuscleMap::read).transpose().map_err(|e| e.to_string())?;
+            if let (Some(m), Some(model_path)) = (&map, &model) {
+                let md = load_osim(model_path).map_err(|e| e.to_string())?;
+                let muscles: Vec<String> =
+                    md.forces.iter().filter(|f| matches!(f.kind, sinew_model::ForceKind::Muscle { .. })).map(|f| f.name.clone()).collect();
+                m.check_muscles(&muscles, model_path).map_err(|e| e.to_string())?;
+            }
             let signals = read_signals(&emg).map_err(|e| e.to_string())?;
-            let signals = match &channels {
-                Some(c) => signals.select(c).map_err(|e| e.to_string())?,
-                None => signals,
+            let channels = match (&channels, &map) {
+                (Some(c), _) => c.clone(),
+                (None, Some(m)) => m.channels(),
+                (None, None) => signals.labels.clone(),
             };
+            let signals = signals.select(&channels).map_err(|e| e.to_string())?;
             let env = process(&signals, &r, &norm).map_err(|e| e.to_string())?;
             match &motion {
                 Some(m) => {

@@ -10,7 +10,7 @@ use sinew_analyses::external_loads::ExternalLoads;
 use sinew_analyses::motion::{map_table_with, MissingCoordinate};
 use sinew_analyses::preprocess::PreparedMotion;
 use sinew_analyses::so::{FrameStatus, SoSettings};
-use sinew_simulation::hybrid::exo::read_exo;
+use sinew_simulation::hybrid::exo::{merge_osim_fragment, read_exo};
 use sinew_simulation::hybrid::ode::OdeMethod;
 use sinew_simulation::hybrid::{run_hybrid, Device, HybridModel, HybridSpec, Recruitment};
 use sinew_simulation::metabolics::states::evaluate_states;
@@ -137,9 +137,10 @@ pub struct HybridResult {
 /// integrated from `t_initial` (default: the motion's first time) to `t_final` (s). `exo` is the
 /// exoskeleton TOML (straps, controllers, contact), `actuators` ForceSet files appended to the
 /// model, `external_loads` an ExternalLoads file; `fixed_step` (s) uses RK4 instead of Merson at
-/// `accuracy`; `residual_weight` selects seed 003's force-ratio objective.
+/// `accuracy`; `residual_weight` selects seed 003's force-ratio objective; `exo_bodies` an `.osim`
+/// fragment (BodySet, JointSet, ForceSet) merged into the model file's text, read with `muscle_type`.
 #[pyfunction]
-#[pyo3(signature = (model, motion, t_final, free = Vec::new(), exo = None, t_initial = None, accuracy = 1e-6, fixed_step = None, exponent = 2.0, residual_weight = None, reserves = None, reserve_optimal_force = 1.0, external_loads = None, actuators = Vec::new(), ignore_extra_columns = false))]
+#[pyo3(signature = (model, motion, t_final, free = Vec::new(), exo = None, t_initial = None, accuracy = 1e-6, fixed_step = None, exponent = 2.0, residual_weight = None, reserves = None, reserve_optimal_force = 1.0, external_loads = None, actuators = Vec::new(), ignore_extra_columns = false, exo_bodies = None, muscle_type = None))]
 #[allow(clippy::too_many_arguments)]
 fn hybrid(
     py: Python<'_>,
@@ -158,9 +159,28 @@ fn hybrid(
     external_loads: Option<PathBuf>,
     actuators: Vec<PathBuf>,
     ignore_extra_columns: bool,
+    exo_bodies: Option<PathBuf>,
+    muscle_type: Option<String>,
 ) -> PyResult<HybridResult> {
-    let (md, model_path) = model_arg(py, model)?;
-    let mut model = (*md).clone();
+    let (mut model, model_path) = match &exo_bodies {
+        None => {
+            let (md, model_path) = model_arg(py, model)?;
+            ((*md).clone(), model_path)
+        }
+        Some(frag) => {
+            // As the CLI: the model file's text with the fragment merged, read with `muscle_type`.
+            let model_path: PathBuf = match model.cast::<crate::Model>() {
+                Ok(m) => m.get().path.clone(),
+                Err(_) => model.extract()?,
+            };
+            let read = |p: &PathBuf| std::fs::read_to_string(p).map_err(|e| err(format!("reading {}: {e}", p.display())));
+            let text = merge_osim_fragment(&read(&model_path)?, &model_path, &read(frag)?, frag).map_err(err)?;
+            let opts = sinew_model::io::osim::LoadOptions { muscle_type };
+            let m = sinew_model::io::osim::parse_osim_with(&text, &model_path, &opts)
+                .map_err(|e| err(format!("{} with the fragment {}: {e}", model_path.display(), frag.display())))?;
+            (m, model_path)
+        }
+    };
     sinew_model::io::osim::update_model_forces(&mut model, false, &actuators).map_err(err)?;
     let m = Motion::from_arg(py, motion)?;
     let mapped = map_table_with(&model, &m.table, &m.path, ignore_extra_columns).map_err(err)?;

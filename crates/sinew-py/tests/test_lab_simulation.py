@@ -353,3 +353,32 @@ def test_emg_bad_inputs_name_the_file_and_channel(tmp_path):
         sinew.emg(tmp_path / "ok.csv", channels="B")
     with pytest.raises(sinew.SinewError, match=r"unknown recipe `nope`"):
         sinew.emg(tmp_path / "ok.csv", recipe="nope")
+
+
+def test_emg_map_and_model_equal_cli(tmp_path):
+    emg_map = ROOT / "examples" / "emg" / "rajagopal_walk_map.csv"
+    model = MODELS / "Models" / "Rajagopal" / "Rajagopal2016.osim"
+    run_cli("emg", "--emg", EMG_ANC, "--map", emg_map, "--model", model, "--recipe", "rajagopal", "--out", tmp_path, "--precision", EXACT_PRECISION)
+    res = sinew.emg(EMG_ANC, map=emg_map, model=model, recipe="rajagopal")
+    labels, t, values = read_sto(tmp_path / "emg_walk_raw_envelopes.sto")
+    assert labels == res.names and len(labels) == 10
+    assert_bitwise("EMG envelopes (map channels)", res.values, values)
+    bad = tmp_path / "bad_map.csv"
+    bad.write_text("SOL,soleus_r\nTA,tibialis_anterior\n")
+    with pytest.raises(sinew.SinewError, match=r"bad_map\.csv:2.*`tibialis_anterior`") as e:
+        sinew.emg(EMG_ANC, map=bad, model=model)
+    assert "Rajagopal2016.osim" in str(e.value)
+
+
+def test_hybrid_exo_bodies_equals_cli(tmp_path):
+    """The thigh-only model with the exoskeleton fragment merged (--exo-bodies)."""
+    model, frag, motion, exo = HYBRID / "thigh_only.osim", HYBRID / "exo_fragment.osim", HYBRID / "hip_swing.mot", HYBRID / "exo_straps.toml"
+    run_cli("hybrid", "--model", model, "--exo-bodies", frag, "--motion", motion, "--exo", exo, "--free", ",".join(FREE), "--t-final", 0.2, "--out", tmp_path, "--precision", EXACT_PRECISION)
+    res = sinew.hybrid(model, motion, t_final=0.2, free=FREE, exo=exo, exo_bodies=frag)
+    name = next(tmp_path.glob("*_hybrid_straps.sto")).name[: -len("_hybrid_straps.sto")]
+    for kind, table in [("states", res.states), ("activation", res.activation), ("straps", res.straps), ("controller_torques", res.controller_torques)]:
+        labels, t, values = read_sto(tmp_path / f"{name}_hybrid_{kind}.sto")
+        assert labels == table.names, kind
+        assert_bitwise(f"hybrid with fragment {kind}", table.values, values)
+    with pytest.raises(sinew.SinewError, match=r"nothere\.osim"):
+        sinew.hybrid(model, motion, t_final=0.2, free=FREE, exo=exo, exo_bodies=tmp_path / "nothere.osim")
