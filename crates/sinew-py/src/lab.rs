@@ -453,6 +453,62 @@ fn emg(
     table_of(py, "EMG envelopes", &t)
 }
 
+/// Compares EMG envelopes with simulated activations as `sinew emg --activations` does:
+/// `envelopes` the `TableResult` of [`emg`] at the EMG samples, `activations` a file or Motion
+/// (e.g. a static-optimization `_activation.sto`), `map` a `channel,muscle[;muscle]` file
+/// (default: channel names are muscle names), onsets at `onset_threshold` of each signal's peak.
+/// Returns a dict: `comparison` (per pair: channel, muscle, frames, pearson_r, rms_difference,
+/// emg_onset_s, activation_onset_s, onset_difference_s; `None` where undefined) and `pairs` (the
+/// series at the activation frames: `emg:<channel>:<muscle>`, `activation:<muscle>`).
+#[pyfunction]
+#[pyo3(signature = (envelopes, activations, map = None, onset_threshold = 0.25))]
+fn emg_comparison<'py>(
+    py: Python<'py>,
+    envelopes: &Bound<'py, TableResult>,
+    activations: &Bound<'py, PyAny>,
+    map: Option<PathBuf>,
+    onset_threshold: f64,
+) -> PyResult<Bound<'py, PyDict>> {
+    use sinew_analyses::emg::compare::{compare, paired_series, MuscleMap};
+    let e = envelopes.as_any();
+    let time: Vec<f64> = e.getattr("time")?.extract()?;
+    let labels: Vec<String> = e.getattr("names")?.extract()?;
+    let values: numpy::PyReadonlyArray2<'_, f64> = e.getattr("values")?.extract()?;
+    let v = values.as_array();
+    let env = sinew_analyses::emg::Envelopes {
+        path: PathBuf::from("<envelopes>"),
+        time_s: time,
+        columns: (0..labels.len()).map(|j| v.column(j).to_vec()).collect(),
+        labels,
+    };
+    let act = crate::Motion::from_arg(py, activations)?;
+    let map = match &map {
+        Some(p) => py.detach(|| MuscleMap::read(p)).map_err(err)?,
+        None => MuscleMap::identity(&env.labels),
+    };
+    let rows = py.detach(|| compare(&env, &act.table, &act.path, &map, onset_threshold)).map_err(err)?;
+    let list = PyList::empty(py);
+    for r in &rows {
+        let d = PyDict::new(py);
+        d.set_item("channel", &r.channel)?;
+        d.set_item("muscle", &r.muscle)?;
+        d.set_item("frames", r.frames)?;
+        d.set_item("pearson_r", r.pearson_r)?;
+        d.set_item("rms_difference", r.rms_difference)?;
+        d.set_item("emg_onset_s", r.emg_onset_s)?;
+        d.set_item("activation_onset_s", r.activation_onset_s)?;
+        d.set_item("onset_difference_s", r.onset_difference_s())?;
+        list.append(d)?;
+    }
+    let (times, pairs) = paired_series(&env, &act.table, &map);
+    let names = pairs.iter().flat_map(|p| [format!("emg:{}:{}", p.channel, p.muscle), format!("activation:{}", p.muscle)]).collect();
+    let rows: Vec<Vec<f64>> = (0..times.len()).map(|k| pairs.iter().flat_map(|p| [p.emg[k], p.activation[k]]).collect()).collect();
+    let out = PyDict::new(py);
+    out.set_item("comparison", list)?;
+    out.set_item("pairs", Py::new(py, table_result(py, "EMG vs activation", &times, names, &rows)?)?)?;
+    Ok(out)
+}
+
 /// Adds the lab-data tools to the module.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<InverseKinematicsResult>()?;
@@ -463,5 +519,6 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(imu_placer, m)?)?;
     m.add_function(wrap_pyfunction!(imu_inverse_kinematics, m)?)?;
     m.add_function(wrap_pyfunction!(emg, m)?)?;
+    m.add_function(wrap_pyfunction!(emg_comparison, m)?)?;
     Ok(())
 }

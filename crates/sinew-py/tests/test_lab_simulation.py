@@ -382,3 +382,30 @@ def test_hybrid_exo_bodies_equals_cli(tmp_path):
         assert_bitwise(f"hybrid with fragment {kind}", table.values, values)
     with pytest.raises(sinew.SinewError, match=r"nothere\.osim"):
         sinew.hybrid(model, motion, t_final=0.2, free=FREE, exo=exo, exo_bodies=tmp_path / "nothere.osim")
+
+
+def test_emg_comparison_equals_cli(tmp_path):
+    """sinew.emg then sinew.emg_comparison give the CLI's comparison and paired-series CSVs."""
+    act = tmp_path / "act.sto"
+    rows = "".join(f"{t:.4f}\t{np.exp(-(((t - 1.0) / 0.1) ** 2)):.8f}\t{0.3 + 0.2 * t:.8f}\n" for t in (0.5 + i * 0.01 for i in range(101)))
+    act.write_text("Static Optimization\nversion=1\nnRows=101\nnColumns=3\ninDegrees=no\nendheader\ntime\ttibant_r\tsoleus_r\n" + rows)
+    emg_map = tmp_path / "map.csv"
+    emg_map.write_text("channel,muscles\nTA,tibant_r\nSOL,soleus_r;tibant_r\n")
+    run_cli("emg", "--emg", EMG_ANC, "--map", emg_map, "--activations", act, "--delay", 0.05, "--out", tmp_path / "cli")
+    env = sinew.emg(EMG_ANC, map=emg_map, delay=0.05)
+    res = sinew.emg_comparison(env, act, map=emg_map)
+    f10 = lambda v: "" if v is None else f"{v:.10f}"
+    lines = ["channel,muscle,frames,pearson_r,rms_difference,emg_onset_s,activation_onset_s,onset_difference_s"]
+    for r in res["comparison"]:
+        fields = [r["pearson_r"], r["rms_difference"], r["emg_onset_s"], r["activation_onset_s"], r["onset_difference_s"]]
+        lines.append(",".join([r["channel"], r["muscle"], str(r["frames"])] + [f10(v) for v in fields]))
+    assert "\n".join(lines) + "\n" == (tmp_path / "cli" / "emg_walk_raw_emg_comparison.csv").read_text()
+    assert len(res["comparison"]) == 3 and res["comparison"][0]["frames"] == 101
+    pairs = res["pairs"]
+    f8 = lambda v: "NaN" if np.isnan(v) else f"{v:.8f}"
+    text = "time" + "".join("," + n for n in pairs.names) + "\n"
+    text += "".join(f"{t:.6f}" + "".join("," + f8(v) for v in row) + "\n" for t, row in zip(pairs.time, pairs.values))
+    assert text == (tmp_path / "cli" / "emg_walk_raw_emg_vs_activation.csv").read_text()
+    # An activation column the map names but the file lacks is skipped; a missing file is named.
+    with pytest.raises(sinew.SinewError, match=r"nothere\.sto"):
+        sinew.emg_comparison(env, tmp_path / "nothere.sto", map=emg_map)
