@@ -71,7 +71,10 @@ def test_inverse_kinematics_accuracy_equals_cli(tmp_path):
     setup = stage_leg39(tmp_path)
     out = tmp_path / "cli"
     run_cli("inverse-kinematics", "--model", tmp_path / "leg39.osim", "--markers", tmp_path / "leg39_swing.trc", "--accuracy", "1e-4", "--out", out)
-    res = sinew.inverse_kinematics(tmp_path / "leg39.osim", tmp_path / "leg39_swing.trc", accuracy=1e-4)
+    # The trial's markers that leg39 lacks are warned about, as the CLI prints them.
+    with pytest.warns(UserWarning, match=r"leg39_swing\.trc: marker\(s\) the model does not have, ignored: 'L\.Thigh\.Upper'"):
+        res = sinew.inverse_kinematics(tmp_path / "leg39.osim", tmp_path / "leg39_swing.trc", accuracy=1e-4)
+    assert any("L.Thigh.Upper" in w for w in res.warnings)
     labels, t, values = read_sto(out / "leg39_swing_ik.mot")
     deg = np.where(res.rotational, res.coordinates.values * (180.0 / np.pi), res.coordinates.values)
     assert_bitwise("IK coordinates at 1e-4 (8 decimals, degrees)", printed8(deg), values)
