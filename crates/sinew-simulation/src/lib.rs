@@ -15,10 +15,14 @@ pub mod integrator;
 pub mod metabolics;
 pub mod muscle;
 pub mod run;
+pub mod scheme;
+pub mod semi_implicit;
 pub mod system;
 
 pub use controls::Controls;
 pub use error::SimError;
 pub use fixed_step::FixedStepRk4;
+pub use scheme::{Scheme, Stepper};
+pub use semi_implicit::SemiImplicitRos2;
 pub use integrator::{IntegratorOptions, RungeKuttaMerson, StepRecord};
 pub use system::{SimData, Simulator};

@@ -567,6 +567,75 @@ impl Simulator {
         Ok(())
     }
 
+    /// Number of muscles with states (the blocks of [`Self::muscle_state_jacobian`]).
+    pub fn muscle_count(&self) -> usize {
+        self.muscles.len()
+    }
+
+    /// Index in `y` of muscle `k`'s first state and its number of states (0 to 2).
+    pub fn muscle_state_block(&self, k: usize) -> (usize, usize) {
+        let m = &self.muscles[k];
+        (2 * self.nq() + m.z, m.dynamics.state_count())
+    }
+
+    /// Per-muscle blocks of the state Jacobian `d z-dot_k / d z_k` (row-major 2x2, the first
+    /// `ns x ns` entries used; 1/s) at state `y`, with path lengths, speeds and controls held
+    /// at the values of the last [`Self::derivatives`] call, which must have been at `y` and
+    /// given `ydot`. Each muscle's states drive only its own derivatives at fixed `q, u`, so
+    /// these blocks are the whole `d z-dot / d z`. Forward differences of the muscle laws
+    /// (no path evaluation); a muscle whose law fails at the perturbed state gets a zero block.
+    ///
+    /// `jzq` (`nz x nq`, row-major by muscle state) receives `d z-dot / d q`: the law's
+    /// derivative with respect to the path length times `dL/dq` (the path's unit generalized
+    /// force, negated; exact for coordinates whose speed is their q-dot).
+    pub fn muscle_state_jacobian(&self, data: &mut SimData, y: &[f64], ydot: &[f64], jac: &mut [[f64; 4]], jzq: &mut [f64]) {
+        let nq = self.nq();
+        let z = &y[2 * nq..];
+        let zdot = &ydot[2 * nq..];
+        for (k, m) in self.muscles.iter().enumerate() {
+            let ns = m.dynamics.state_count();
+            jac[k] = [0.0; 4];
+            if ns == 0 || m.path == usize::MAX || !self.model.forces[m.force.idx()].applies_force {
+                continue;
+            }
+            let excitation = data.controls[m.actuator];
+            let speed = if m.dynamics.needs_speed() { data.act_speed[m.actuator] } else { 0.0 };
+            let length = data.mus_len[k];
+            let mut zp = [0.0; 2];
+            let mut fp = [0.0; 2];
+            zp[..ns].copy_from_slice(&z[m.z..m.z + ns]);
+            for i in 0..ns {
+                jzq[(m.z + i) * nq..(m.z + i + 1) * nq].iter_mut().for_each(|v| *v = 0.0);
+            }
+            // d z-dot / d L, then along dL/dq.
+            let dl = 1.5e-8 * length.abs().max(1e-2);
+            if m.dynamics.evaluate(&zp[..ns], length + dl, speed, excitation, &mut fp[..ns]).is_ok() {
+                let pd = &mut data.path_data[m.path];
+                pd.compute_forces(&self.model, &self.tree, &self.paths.paths[m.path], &data.kin, &y[..nq]);
+                for i in 0..ns {
+                    let dzdl = (fp[i] - zdot[m.z + i]) / dl;
+                    if !dzdl.is_finite() || dzdl == 0.0 {
+                        continue;
+                    }
+                    for (j, g) in pd.unit_generalized_force.iter().enumerate().take(nq) {
+                        jzq[(m.z + i) * nq + j] = -dzdl * g;
+                    }
+                }
+            }
+            for j in 0..ns {
+                let v = zp[j];
+                let dv = 1.5e-8 * v.abs().max(1e-2);
+                zp[j] = v + dv;
+                let ok = m.dynamics.evaluate(&zp[..ns], length, speed, excitation, &mut fp[..ns]).is_ok();
+                zp[j] = v;
+                for i in 0..ns {
+                    let d = if ok { (fp[i] - zdot[m.z + i]) / dv } else { 0.0 };
+                    jac[k][2 * i + j] = if d.is_finite() { d } else { 0.0 };
+                }
+            }
+        }
+    }
+
     /// Mechanical energy (J) of state `y`: kinetic `u^T M u / 2` plus gravitational
     /// potential `-sum m g . c` (body mass centres in ground, relative to the ground origin).
     pub fn mechanical_energy(&self, data: &mut SimData, y: &[f64]) -> f64 {

@@ -1,0 +1,197 @@
+//! Semi-implicit fixed-step scheme for studies: the two-stage Rosenbrock W-method ROS2
+//! (Verwer, Spee, Blom & Hundsdorfer 1999), implicit in the muscle states only.
+//!
+//! With `W = I - γ h J` (`γ = 1 + 1/√2`) and `J` the block-diagonal muscle-state Jacobian
+//! `d z-dot / d z` (per muscle, from [`Simulator::muscle_state_jacobian`]; zero for `q` and `u`,
+//! which stay explicit):
+//!
+//! - `W k1 = f(t, y)`, `W k2 = f(t + h, y + h k1) - 2 k1`, `y' = y + h (3 k1 + k2) / 2`.
+//!
+//! ROS2 is of order 2 for any matrix `J` (a W-method), so the approximate Jacobian costs no
+//! order; the implicit part damps the stiff fibre-length modes of compliant tendons, which
+//! limit explicit schemes (RK4, Runge-Kutta-Merson) to steps near 1e-4 s. Two derivative
+//! evaluations per step plus one muscle-law evaluation per muscle state (no path geometry).
+//! No error control: measure the error of a step size against a Runge-Kutta-Merson run
+//! (`tests/semi_implicit.rs`); a non-finite state is a [`SimError::StepFailed`].
+
+use crate::controls::Controls;
+use crate::error::SimError;
+use crate::system::{SimData, Simulator};
+
+const GAMMA: f64 = 1.0 - std::f64::consts::FRAC_1_SQRT_2;
+
+/// ROS2 with the muscle states implicit, and its buffers (one per run).
+#[derive(Clone, Debug)]
+pub struct SemiImplicitRos2 {
+    /// Step size, s.
+    pub step_s: f64,
+    /// Steps taken.
+    pub steps_taken: usize,
+    /// Derivative evaluations.
+    pub evaluations: usize,
+    f: Vec<f64>,
+    k1: Vec<f64>,
+    k2: Vec<f64>,
+    ytmp: Vec<f64>,
+    jac: Vec<[f64; 4]>,
+    /// `d z-dot / d q` (`nz x nq`).
+    jzq: Vec<f64>,
+    /// Inverse of each muscle's block of `W` (row-major 2x2).
+    winv: Vec<[f64; 4]>,
+}
+
+impl SemiImplicitRos2 {
+    /// A scheme with step `step_s` (positive, finite) for a simulator's state size.
+    pub fn new(sim: &Simulator, step_s: f64) -> Result<Self, SimError> {
+        if !(step_s > 0.0 && step_s.is_finite()) {
+            return Err(SimError::Settings(format!("semi-implicit step size must be positive and finite, got {step_s}")));
+        }
+        let ny = sim.ny();
+        let nm = sim.muscle_count();
+        Ok(SemiImplicitRos2 {
+            step_s,
+            steps_taken: 0,
+            evaluations: 0,
+            f: vec![0.0; ny],
+            k1: vec![0.0; ny],
+            k2: vec![0.0; ny],
+            ytmp: vec![0.0; ny],
+            jac: vec![[0.0; 4]; nm],
+            jzq: vec![0.0; sim.nz() * sim.nq()],
+            winv: vec![[0.0; 4]; nm],
+        })
+    }
+
+    /// `k = W^-1 k` in place: identity on q and u; the muscle rows of `W` are
+    /// `-γ h J_zq` on q and `I - γ h J_zz` on z (block lower-triangular).
+    fn solve(&self, sim: &Simulator, h: f64, k: &mut [f64]) {
+        let nq = sim.nq();
+        let c = GAMMA * h;
+        let (kq, rest) = k.split_at_mut(2 * nq);
+        let kz = &mut rest[..];
+        for (zi, v) in kz.iter_mut().enumerate() {
+            let row = &self.jzq[zi * nq..(zi + 1) * nq];
+            let mut s = 0.0;
+            for j in 0..nq {
+                s += row[j] * kq[j];
+            }
+            *v += c * s;
+        }
+        for (m, w) in self.winv.iter().enumerate() {
+            let (i0, ns) = sim.muscle_state_block(m);
+            match ns {
+                1 => k[i0] *= w[0],
+                2 => {
+                    let (a, b) = (k[i0], k[i0 + 1]);
+                    k[i0] = w[0] * a + w[1] * b;
+                    k[i0 + 1] = w[2] * a + w[3] * b;
+                }
+                _ => {}
+            }
+        }
+    }
+
+    /// Inverts each muscle's block of `W = I - γ h J`; false if one is singular.
+    fn factor(&mut self, sim: &Simulator, h: f64) -> bool {
+        let c = GAMMA * h;
+        for m in 0..self.jac.len() {
+            let (_, ns) = sim.muscle_state_block(m);
+            let j = &self.jac[m];
+            match ns {
+                1 => {
+                    let d = 1.0 - c * j[0];
+                    if !(d.abs() > 1e-300) {
+                        return false;
+                    }
+                    self.winv[m] = [1.0 / d, 0.0, 0.0, 0.0];
+                }
+                2 => {
+                    let (a, b, cc, d) = (1.0 - c * j[0], -c * j[1], -c * j[2], 1.0 - c * j[3]);
+                    let det = a * d - b * cc;
+                    if !(det.abs() > 1e-300) || !det.is_finite() {
+                        return false;
+                    }
+                    self.winv[m] = [d / det, -b / det, -cc / det, a / det];
+                }
+                _ => {}
+            }
+        }
+        true
+    }
+
+    /// Advances `(t, y)` to exactly `t_target` in steps of `step_s` (the last one shortened to
+    /// land on `t_target`), calling `on_step(t, y)` after each. A non-finite state or a failed
+    /// derivative evaluation is a [`SimError::StepFailed`] with the time and the last state.
+    pub fn step_to(
+        &mut self,
+        sim: &Simulator,
+        data: &mut SimData,
+        controls: &Controls,
+        t: &mut f64,
+        y: &mut [f64],
+        t_target: f64,
+        mut on_step: impl FnMut(f64, &[f64]),
+    ) -> Result<(), SimError> {
+        let ny = y.len();
+        if sim.has_prescribed() {
+            sim.prescribe(*t, y);
+        }
+        while *t < t_target {
+            let t0 = *t;
+            let h = if t_target - t0 <= self.step_s * 1.001 { t_target - t0 } else { self.step_s };
+            let fail = |me: &Self, reason: String, y: &[f64]| {
+                let worst = y.iter().position(|v| !v.is_finite()).unwrap_or(0);
+                let summary = sim.state_names().iter().zip(sim.state_name_index()).map(|(n, &i)| format!("{n}={}", y[i])).collect::<Vec<_>>().join(", ");
+                SimError::StepFailed {
+                    time_s: t0,
+                    step_size_s: me.step_s,
+                    reason,
+                    worst_state: sim.state_name_of(worst).to_string(),
+                    worst_value: y.get(worst).copied().unwrap_or(f64::NAN),
+                    state_summary: summary,
+                    state: y.to_vec(),
+                }
+            };
+            self.evaluations += 2;
+            if let Err(e) = sim.derivatives(data, controls, t0, y, &mut self.f) {
+                return Err(fail(self, format!("semi-implicit step of {h} s: {}", e.message), y));
+            }
+            sim.muscle_state_jacobian(data, y, &self.f, &mut self.jac, &mut self.jzq);
+            if std::env::var("ROS2_NOJAC").is_ok() { self.jac.iter_mut().for_each(|j| *j = [0.0; 4]); self.jzq.iter_mut().for_each(|j| *j = 0.0); }
+            if std::env::var("ROS2_DBG").is_ok() && self.steps_taken % 50 == 0 { eprintln!("t {t0} jac {:?}", self.jac); }
+            if !self.factor(sim, h) {
+                return Err(fail(self, format!("semi-implicit step of {h} s: a muscle's iteration matrix I - γ h J is singular"), y));
+            }
+            self.k1.copy_from_slice(&self.f);
+            let mut k1 = std::mem::take(&mut self.k1);
+            self.solve(sim, h, &mut k1);
+            self.k1 = k1;
+            for i in 0..ny {
+                self.ytmp[i] = y[i] + h * self.k1[i];
+            }
+            if let Err(e) = sim.derivatives(data, controls, t0 + h, &self.ytmp, &mut self.f) {
+                return Err(fail(self, format!("semi-implicit step of {h} s: {}", e.message), y));
+            }
+            for i in 0..ny {
+                self.k2[i] = self.f[i] - 2.0 * self.k1[i];
+            }
+            let mut k2 = std::mem::take(&mut self.k2);
+            self.solve(sim, h, &mut k2);
+            self.k2 = k2;
+            for i in 0..ny {
+                self.ytmp[i] = y[i] + h * (1.5 * self.k1[i] + 0.5 * self.k2[i]);
+            }
+            if let Some(i) = self.ytmp.iter().position(|v| !v.is_finite()) {
+                return Err(fail(self, format!("semi-implicit step of {h} s: '{}' is not finite after the step", sim.state_name_of(i)), y));
+            }
+            y.copy_from_slice(&self.ytmp);
+            *t = if h == self.step_s { t0 + h } else { t_target };
+            if sim.has_prescribed() {
+                sim.prescribe(*t, y);
+            }
+            self.steps_taken += 1;
+            on_step(*t, y);
+        }
+        Ok(())
+    }
+}
