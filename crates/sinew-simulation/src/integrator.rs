@@ -21,6 +21,7 @@
 
 use crate::controls::Controls;
 use crate::error::SimError;
+use crate::step_control::{adjust_step_size, StepLimits};
 use crate::system::{SimData, Simulator};
 
 /// Integrator settings (OpenSim ForwardTool names in brackets).
@@ -322,40 +323,11 @@ impl RungeKuttaMerson {
         (norm, worst)
     }
 
-    /// Simbody's `adjustStepSize`; returns true if the step is accepted.
+    /// Simbody's `adjustStepSize` ([`crate::step_control::adjust_step_size`]); returns true
+    /// if the step is accepted.
     fn adjust_step(&mut self, err: f64, limited: bool) -> bool {
-        const SAFETY: f64 = 0.9;
-        const MIN_SHRINK: f64 = 0.1;
-        const MAX_GROW: f64 = 5.0;
-        const HYST_LOW: f64 = 0.9;
-        const HYST_HIGH: f64 = 1.2;
-        let acc = self.options.accuracy;
-        let cur = self.h;
-        let mut new = if !err.is_finite() {
-            MIN_SHRINK * cur
-        } else if err == 0.0 {
-            MAX_GROW * cur
-        } else {
-            SAFETY * cur * (acc / err).powf(0.25)
-        };
-        if new > cur && (limited || new < HYST_HIGH * cur) {
-            new = cur;
-        }
-        if new < cur {
-            if err <= acc {
-                new = cur;
-            } else {
-                new = new.min(HYST_LOW * cur);
-            }
-        }
-        new = new.min(MAX_GROW * cur).max(MIN_SHRINK * cur);
-        if let Some(m) = self.options.min_step_s {
-            new = new.max(m);
-        }
-        if let Some(m) = self.options.max_step_s {
-            new = new.min(m);
-        }
-        let success = new >= cur;
+        let lim = StepLimits { accuracy: self.options.accuracy, min_step_s: self.options.min_step_s, max_step_s: self.options.max_step_s, exponent: 0.25 };
+        let (new, success) = adjust_step_size(self.h, err, limited, &lim);
         self.h = new;
         success
     }

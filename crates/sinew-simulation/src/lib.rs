@@ -17,6 +17,7 @@ pub mod muscle;
 pub mod run;
 pub mod scheme;
 pub mod semi_implicit;
+pub mod step_control;
 pub mod system;
 
 pub use controls::Controls;

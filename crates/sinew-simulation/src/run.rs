@@ -56,6 +56,34 @@ pub fn simulate(sim: &Simulator, controls: &Controls, y0: &[f64], spec: &Forward
     Ok(traj)
 }
 
+/// Runs a forward simulation from `y0` with any [`crate::Scheme`] (the spec's integrator
+/// options are ignored); every step recorded, counters in `stats`.
+pub fn simulate_scheme(sim: &Simulator, controls: &Controls, y0: &[f64], spec: &ForwardSpec, scheme: crate::Scheme) -> Result<Trajectory, SimError> {
+    if !(spec.t_final_s.is_finite() && spec.t_initial_s.is_finite() && spec.t_final_s > spec.t_initial_s) {
+        return Err(SimError::Settings(format!("final time {} s must be finite and after the initial time {} s", spec.t_final_s, spec.t_initial_s)));
+    }
+    if y0.len() != sim.ny() {
+        return Err(SimError::Settings(format!("initial state has {} values, the model {}", y0.len(), sim.ny())));
+    }
+    let mut data = sim.data();
+    let mut y = y0.to_vec();
+    if spec.equilibrate {
+        sim.equilibrate_muscles(&mut data, spec.t_initial_s, &mut y)?;
+    }
+    let mut stepper = crate::Stepper::new(sim, scheme)?;
+    let mut t = spec.t_initial_s;
+    let mut traj = Trajectory { time_s: vec![t], states: vec![y.clone()], stats: IntegratorStats::default() };
+    stepper.step_to(sim, &mut data, controls, &mut t, &mut y, spec.t_final_s, |ts, ys| {
+        traj.time_s.push(ts);
+        traj.states.push(ys.to_vec());
+    })?;
+    traj.stats = match &stepper {
+        crate::Stepper::RungeKuttaMerson(i) => i.stats,
+        _ => IntegratorStats { steps_taken: traj.time_s.len() - 1, steps_attempted: traj.time_s.len() - 1, evaluations: stepper.evaluations(), inaccurate_steps: 0 },
+    };
+    Ok(traj)
+}
+
 impl Trajectory {
     /// The states table OpenSim's ForwardTool writes (`<name>_states.sto`): one column per
     /// state variable by its path, in OpenSim's order, radians.

@@ -22,6 +22,8 @@ pub enum Scheme {
         /// Step size, s.
         step_s: f64,
     },
+    /// The same ROS2 with error control (accuracy, min/max/initial step, step limit).
+    AdaptiveRos2(IntegratorOptions),
 }
 
 /// A scheme's integrator with its buffers.
@@ -42,6 +44,7 @@ impl Stepper {
             Scheme::RungeKuttaMerson(o) => Stepper::RungeKuttaMerson(RungeKuttaMerson::new(sim, o)?),
             Scheme::FixedStepRk4 { step_s } => Stepper::FixedStepRk4(FixedStepRk4::new(sim, step_s)?),
             Scheme::SemiImplicitRos2 { step_s } => Stepper::SemiImplicitRos2(SemiImplicitRos2::new(sim, step_s)?),
+            Scheme::AdaptiveRos2(o) => Stepper::SemiImplicitRos2(SemiImplicitRos2::adaptive(sim, o)?),
         })
     }
 

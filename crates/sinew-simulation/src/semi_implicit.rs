@@ -16,6 +16,8 @@
 
 use crate::controls::Controls;
 use crate::error::SimError;
+use crate::integrator::IntegratorOptions;
+use crate::step_control::{adjust_step_size, StepLimits};
 use crate::system::{SimData, Simulator};
 
 const GAMMA: f64 = 1.0 - std::f64::consts::FRAC_1_SQRT_2;
@@ -38,6 +40,11 @@ pub struct SemiImplicitRos2 {
     jzq: Vec<f64>,
     /// Inverse of each muscle's block of `W` (row-major 2x2).
     winv: Vec<[f64; 4]>,
+    /// Error control (adaptive steps) or `None` (fixed steps of `step_s`).
+    control: Option<IntegratorOptions>,
+    f0: Vec<f64>,
+    /// Rejected steps (adaptive only).
+    pub steps_rejected: usize,
 }
 
 impl SemiImplicitRos2 {
@@ -59,7 +66,30 @@ impl SemiImplicitRos2 {
             jac: vec![[0.0; 4]; nm],
             jzq: vec![0.0; sim.nz() * sim.nq()],
             winv: vec![[0.0; 4]; nm],
+            control: None,
+            f0: vec![0.0; ny],
+            steps_rejected: 0,
         })
+    }
+
+    /// The same scheme with error control: the embedded first-order solution `y + h k1`
+    /// (linearly implicit Euler) estimates the error, normed as Simbody does (RMS of the q,
+    /// u and z groups, u and z relative to `max(1, |v|)`), and the step size follows
+    /// [`crate::step_control::adjust_step_size`] with exponent 1/2. `options.accuracy`,
+    /// `min_step_s`, `max_step_s`, `initial_step_s` (default 1e-3 s) and `max_steps` apply;
+    /// a step that cannot meet the accuracy at the minimum size is a failed step.
+    pub fn adaptive(sim: &Simulator, options: IntegratorOptions) -> Result<Self, SimError> {
+        // Validates the settings as Runge-Kutta-Merson does.
+        crate::integrator::RungeKuttaMerson::new(sim, options)?;
+        let mut me = Self::new(sim, options.initial_step_s.unwrap_or(1e-3))?;
+        if let Some(m) = options.min_step_s {
+            me.step_s = me.step_s.max(m);
+        }
+        if let Some(m) = options.max_step_s {
+            me.step_s = me.step_s.min(m);
+        }
+        me.control = Some(options);
+        Ok(me)
     }
 
     /// `k = W^-1 k` in place: identity on q and u; the muscle rows of `W` are
@@ -119,9 +149,74 @@ impl SemiImplicitRos2 {
         true
     }
 
-    /// Advances `(t, y)` to exactly `t_target` in steps of `step_s` (the last one shortened to
-    /// land on `t_target`), calling `on_step(t, y)` after each. A non-finite state or a failed
-    /// derivative evaluation is a [`SimError::StepFailed`] with the time and the last state.
+    /// `f0 = f(t0, y)` and the muscle-state Jacobian there.
+    fn start(&mut self, sim: &Simulator, data: &mut SimData, controls: &Controls, t0: f64, y: &[f64]) -> Result<(), String> {
+        self.evaluations += 1;
+        sim.derivatives(data, controls, t0, y, &mut self.f0).map_err(|e| e.message)?;
+        sim.muscle_state_jacobian(data, y, &self.f0, &mut self.jac, &mut self.jzq);
+        Ok(())
+    }
+
+    /// One ROS2 step of size `h` from `(t0, y0)` (after [`Self::start`]) into `ytmp`; error estimate `h (k1 + k2) / 2`
+    /// into `k1`. Err with the reason if an evaluation failed or the result is not finite.
+    fn attempt(&mut self, sim: &Simulator, data: &mut SimData, controls: &Controls, t0: f64, y: &[f64], h: f64) -> Result<(), String> {
+        let ny = y.len();
+        if !self.factor(sim, h) {
+            return Err("a muscle's iteration matrix I - γ h J is singular".into());
+        }
+        self.k1.copy_from_slice(&self.f0);
+        let mut k1 = std::mem::take(&mut self.k1);
+        self.solve(sim, h, &mut k1);
+        self.k1 = k1;
+        for i in 0..ny {
+            self.ytmp[i] = y[i] + h * self.k1[i];
+        }
+        self.evaluations += 1;
+        sim.derivatives(data, controls, t0 + h, &self.ytmp, &mut self.f).map_err(|e| e.message)?;
+        for i in 0..ny {
+            self.k2[i] = self.f[i] - 2.0 * self.k1[i];
+        }
+        let mut k2 = std::mem::take(&mut self.k2);
+        self.solve(sim, h, &mut k2);
+        self.k2 = k2;
+        for i in 0..ny {
+            self.ytmp[i] = y[i] + h * (1.5 * self.k1[i] + 0.5 * self.k2[i]);
+            self.k1[i] = 0.5 * h * (self.k1[i] + self.k2[i]);
+        }
+        if let Some(i) = self.ytmp.iter().position(|v| !v.is_finite()) {
+            return Err(format!("'{}' is not finite after the step", sim.state_name_of(i)));
+        }
+        Ok(())
+    }
+
+    /// Simbody's error norm of the estimate in `k1`, scaled by the step-start state `y`.
+    fn error_norm(&self, sim: &Simulator, y: &[f64]) -> f64 {
+        let nq = sim.nq();
+        let ny = y.len();
+        let mut norm = 0.0f64;
+        for (a, b) in [(0, nq), (nq, 2 * nq), (2 * nq, ny)] {
+            if b <= a {
+                continue;
+            }
+            let mut s = 0.0;
+            for i in a..b {
+                let sc = if i >= nq && y[i].abs() > 1.0 { 1.0 / y[i].abs() } else { 1.0 };
+                let w = self.k1[i] * sc;
+                s += w * w;
+            }
+            let rms = (s / (b - a) as f64).sqrt();
+            if !(rms <= norm) {
+                norm = rms;
+            }
+        }
+        norm
+    }
+
+    /// Advances `(t, y)` to exactly `t_target`, calling `on_step(t, y)` after each accepted
+    /// step: steps of `step_s` (the last one shortened to land on `t_target`), or with
+    /// [`Self::adaptive`] error-controlled steps. A non-finite state, a failed derivative
+    /// evaluation or an unmet accuracy at the minimum step is a [`SimError::StepFailed`] with
+    /// the time and the last state.
     pub fn step_to(
         &mut self,
         sim: &Simulator,
@@ -132,13 +227,11 @@ impl SemiImplicitRos2 {
         t_target: f64,
         mut on_step: impl FnMut(f64, &[f64]),
     ) -> Result<(), SimError> {
-        let ny = y.len();
         if sim.has_prescribed() {
             sim.prescribe(*t, y);
         }
         while *t < t_target {
             let t0 = *t;
-            let h = if t_target - t0 <= self.step_s * 1.001 { t_target - t0 } else { self.step_s };
             let fail = |me: &Self, reason: String, y: &[f64]| {
                 let worst = y.iter().position(|v| !v.is_finite()).unwrap_or(0);
                 let summary = sim.state_names().iter().zip(sim.state_name_index()).map(|(n, &i)| format!("{n}={}", y[i])).collect::<Vec<_>>().join(", ");
@@ -152,45 +245,62 @@ impl SemiImplicitRos2 {
                     state: y.to_vec(),
                 }
             };
-            self.evaluations += 2;
-            if let Err(e) = sim.derivatives(data, controls, t0, y, &mut self.f) {
-                return Err(fail(self, format!("semi-implicit step of {h} s: {}", e.message), y));
+            if let Err(m) = self.start(sim, data, controls, t0, y) {
+                return Err(fail(self, format!("derivatives at the accepted state failed: {m}"), y));
             }
-            sim.muscle_state_jacobian(data, y, &self.f, &mut self.jac, &mut self.jzq);
-            if std::env::var("ROS2_NOJAC").is_ok() { self.jac.iter_mut().for_each(|j| *j = [0.0; 4]); self.jzq.iter_mut().for_each(|j| *j = 0.0); }
-            if std::env::var("ROS2_DBG").is_ok() && self.steps_taken % 50 == 0 { eprintln!("t {t0} jac {:?}", self.jac); }
-            if !self.factor(sim, h) {
-                return Err(fail(self, format!("semi-implicit step of {h} s: a muscle's iteration matrix I - γ h J is singular"), y));
+            let Some(opts) = self.control else {
+                let h = if t_target - t0 <= self.step_s * 1.001 { t_target - t0 } else { self.step_s };
+                if let Err(m) = self.attempt(sim, data, controls, t0, y, h) {
+                    return Err(fail(self, format!("semi-implicit step of {h} s: {m}"), y));
+                }
+                y.copy_from_slice(&self.ytmp);
+                *t = if h == self.step_s { t0 + h } else { t_target };
+                if sim.has_prescribed() {
+                    sim.prescribe(*t, y);
+                }
+                self.steps_taken += 1;
+                on_step(*t, y);
+                continue;
+            };
+            if self.steps_taken >= opts.max_steps {
+                return Err(SimError::StepLimit { time_s: t0, steps: self.steps_taken, t_final_s: t_target });
             }
-            self.k1.copy_from_slice(&self.f);
-            let mut k1 = std::mem::take(&mut self.k1);
-            self.solve(sim, h, &mut k1);
-            self.k1 = k1;
-            for i in 0..ny {
-                self.ytmp[i] = y[i] + h * self.k1[i];
+            let lim = StepLimits { accuracy: opts.accuracy, min_step_s: opts.min_step_s, max_step_s: opts.max_step_s, exponent: 0.5 };
+            loop {
+                let mut limited = false;
+                let t1 = if t_target < t0 + 0.95 * self.step_s {
+                    limited = true;
+                    t_target
+                } else if t_target > t0 + 1.001 * self.step_s {
+                    t0 + self.step_s
+                } else {
+                    t_target
+                };
+                if !(t1 > t0) {
+                    return Err(fail(self, format!("step size underflow: cannot advance time past {t0} s"), y));
+                }
+                let h = t1 - t0;
+                let r = self.attempt(sim, data, controls, t0, y, h);
+                let err = if r.is_ok() { self.error_norm(sim, y) } else { f64::INFINITY };
+                let at_min = opts.min_step_s.map(|m| h <= m * (1.0 + 1e-12)).unwrap_or(false);
+                if at_min && !(err <= opts.accuracy) {
+                    let why = r.err().unwrap_or_else(|| format!("cannot meet accuracy {:e} at the minimum step size (error norm {err:e})", opts.accuracy));
+                    return Err(fail(self, why, y));
+                }
+                let (new, ok) = adjust_step_size(self.step_s, err, limited, &lim);
+                self.step_s = new;
+                if ok && err.is_finite() {
+                    y.copy_from_slice(&self.ytmp);
+                    *t = t1;
+                    if sim.has_prescribed() {
+                        sim.prescribe(*t, y);
+                    }
+                    self.steps_taken += 1;
+                    on_step(*t, y);
+                    break;
+                }
+                self.steps_rejected += 1;
             }
-            if let Err(e) = sim.derivatives(data, controls, t0 + h, &self.ytmp, &mut self.f) {
-                return Err(fail(self, format!("semi-implicit step of {h} s: {}", e.message), y));
-            }
-            for i in 0..ny {
-                self.k2[i] = self.f[i] - 2.0 * self.k1[i];
-            }
-            let mut k2 = std::mem::take(&mut self.k2);
-            self.solve(sim, h, &mut k2);
-            self.k2 = k2;
-            for i in 0..ny {
-                self.ytmp[i] = y[i] + h * (1.5 * self.k1[i] + 0.5 * self.k2[i]);
-            }
-            if let Some(i) = self.ytmp.iter().position(|v| !v.is_finite()) {
-                return Err(fail(self, format!("semi-implicit step of {h} s: '{}' is not finite after the step", sim.state_name_of(i)), y));
-            }
-            y.copy_from_slice(&self.ytmp);
-            *t = if h == self.step_s { t0 + h } else { t_target };
-            if sim.has_prescribed() {
-                sim.prescribe(*t, y);
-            }
-            self.steps_taken += 1;
-            on_step(*t, y);
         }
         Ok(())
     }

@@ -6,8 +6,8 @@ use anyhow::{Context, Result};
 use sinew_analyses::setup::ForwardSetup;
 use sinew_model::io::osim::load_osim;
 use sinew_model::io::table::Table;
-use sinew_simulation::run::{simulate, state_at_time, ForwardSpec};
-use sinew_simulation::{IntegratorOptions, Simulator};
+use sinew_simulation::run::{simulate, simulate_scheme, state_at_time, ForwardSpec};
+use sinew_simulation::{IntegratorOptions, Scheme, Simulator};
 use std::path::{Path, PathBuf};
 
 /// Forward simulation (Runge-Kutta-Merson with Simbody's error control, as OpenSim's ForwardTool).
@@ -63,6 +63,14 @@ pub struct Args {
     /// Decimals written.
     #[arg(long, default_value_t = 8)]
     pub precision: usize,
+    /// Integrator: `rkm` (OpenSim's Runge-Kutta-Merson), `ros2` (semi-implicit ROS2,
+    /// implicit in the muscle states, error-controlled at --accuracy), `ros2-fixed` and
+    /// `rk4` (fixed steps of --step).
+    #[arg(long, default_value = "rkm")]
+    pub integrator: String,
+    /// Fixed step size, s (`ros2-fixed`, `rk4`).
+    #[arg(long)]
+    pub step: Option<f64>,
 }
 
 /// Runs `sinew forward`.
@@ -80,7 +88,16 @@ pub fn run(a: Args) -> Result<()> {
         },
         equilibrate: !a.no_equilibrate,
     };
-    forward(&a.model, a.controls.as_deref(), a.initial_states.as_deref(), &spec, &a.out, a.name.as_deref(), a.precision, &Extras::default())
+    let fixed = || a.step.ok_or_else(|| anyhow::anyhow!("--integrator {} needs --step", a.integrator));
+    let scheme = match a.integrator.as_str() {
+        "rkm" => None,
+        "ros2" => Some(Scheme::AdaptiveRos2(spec.integrator)),
+        "ros2-fixed" => Some(Scheme::SemiImplicitRos2 { step_s: fixed()? }),
+        "rk4" => Some(Scheme::FixedStepRk4 { step_s: fixed()? }),
+        other => anyhow::bail!("unknown --integrator '{other}' (rkm, ros2, ros2-fixed, rk4)"),
+    };
+    let extras = Extras { scheme, ..Extras::default() };
+    forward(&a.model, a.controls.as_deref(), a.initial_states.as_deref(), &spec, &a.out, a.name.as_deref(), a.precision, &extras)
 }
 
 /// Runs a ForwardTool setup (`sinew run-tool`). As OpenSim, steps at the setup's
@@ -110,6 +127,7 @@ pub fn run_setup(s: &ForwardSetup, out: Option<&Path>) -> Result<()> {
         replace_force_set: s.replace_force_set,
         external_loads_file: s.external_loads_file.clone(),
         setup_dir: s.file.parent().map(Path::to_path_buf).unwrap_or_default(),
+        scheme: None,
     };
     forward(&s.model_file, s.controls_file.as_deref(), s.states_file.as_deref(), &spec, &dir, name, s.output_precision, &extras)
 }
@@ -121,6 +139,8 @@ struct Extras {
     replace_force_set: bool,
     external_loads_file: Option<std::path::PathBuf>,
     setup_dir: std::path::PathBuf,
+    /// Another integrator than Runge-Kutta-Merson (`sinew forward --integrator`).
+    scheme: Option<Scheme>,
 }
 
 /// OpenSim's `ExternalLoads` as a load of the simulation.
@@ -170,7 +190,10 @@ fn forward(
         None => sim.default_state(),
     };
     let t0 = std::time::Instant::now();
-    let traj = simulate(&sim, &controls, &y0, spec)?;
+    let traj = match extras.scheme {
+        Some(scheme) => simulate_scheme(&sim, &controls, &y0, spec, scheme)?,
+        None => simulate(&sim, &controls, &y0, spec)?,
+    };
     let dt = t0.elapsed().as_secs_f64();
     if traj.stats.inaccurate_steps > 0 {
         eprintln!(

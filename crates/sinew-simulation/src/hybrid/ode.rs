@@ -202,29 +202,8 @@ impl Ode {
     }
 
     fn adjust(&mut self, err: f64, limited: bool, acc: f64, max_step_s: Option<f64>) -> bool {
-        let cur = self.h;
-        let mut new = if !err.is_finite() {
-            0.1 * cur
-        } else if err == 0.0 {
-            5.0 * cur
-        } else {
-            0.9 * cur * (acc / err).powf(0.25)
-        };
-        if new > cur && (limited || new < 1.2 * cur) {
-            new = cur;
-        }
-        if new < cur {
-            if err <= acc {
-                new = cur;
-            } else {
-                new = new.min(0.9 * cur);
-            }
-        }
-        new = new.min(5.0 * cur).max(0.1 * cur);
-        if let Some(m) = max_step_s {
-            new = new.min(m);
-        }
-        let ok = new >= cur;
+        let lim = crate::step_control::StepLimits { accuracy: acc, min_step_s: None, max_step_s, exponent: 0.25 };
+        let (new, ok) = crate::step_control::adjust_step_size(self.h, err, limited, &lim);
         self.h = new;
         ok
     }
