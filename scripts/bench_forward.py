@@ -11,9 +11,19 @@ Prints wall times, the ratio and the real-time factor (simulated / wall seconds)
 Then gait2354's ForwardTool setup (staged as OpenSim needs it): OpenSim's ForwardTool.run() against
 `sinew run-tool`, at the setup's accuracy and at 1e-9.
 
-Run from the repository root after `cargo build --release -p sinew-cli`:
-    python3 scripts/bench_forward.py
+Then, at equal state error (`bench_equal_error`): OpenSim 4.6's Manager (Runge-Kutta-Merson at
+several accuracies) against sinew's Runge-Kutta-Merson, adaptive semi-implicit ROS2 and fixed-step
+ROS2, each integrated to the report times of crates/sinew-simulation/tests/data/forward_sim/
+<case>_states.sto (OpenSim 4.6 at accuracy 1e-9, scripts/make_forward_sim_reference.py) and scored
+by the largest state error relative to the state's range; the wall time of each at a target error
+is interpolated log-log between the settings that bracket it, and the ratios printed.
+
+Run from the repository root after
+`cargo build --release -p sinew-cli && cargo build --release -p sinew-simulation --example bench_schemes`:
+    python3 scripts/bench_forward.py [equal-error]
 """
+import math
+import sys
 import os
 import re
 import subprocess
@@ -141,6 +151,115 @@ def bench_gait2354():
         print("%-22s %11.4f %9.4f %12.4f %7.1f %11.3f %9.3f" % ("%g, %g" % (acc, hmin), best_o, best_s, best_p, best_o / best_s, 0.25 / best_o, 0.25 / best_s))
 
 
+REF = os.path.join(repo, "crates", "sinew-simulation", "tests", "data", "forward_sim")
+BENCH = os.path.join(repo, "target", "release", "examples", "bench_schemes")
+EQUAL_CASES = [
+    ("tug_of_war", os.path.join(models, "Tug_of_War", "Tug_of_War.osim"), {"muscle1": 0.8, "muscle2": 0.2}),
+    ("tug_of_war_millard", os.path.join(models, "Tug_of_War", "Tug_of_War_Millard.osim"), {"LeftMuscle": 0.8, "RightMuscle": 0.2}),
+    ("arm26", os.path.join(models, "Arm26", "arm26.osim"),
+     {"TRIlong": 0.3, "TRIlat": 0.2, "TRImed": 0.1, "BIClong": 0.6, "BICshort": 0.5, "BRA": 0.4}),
+]
+
+
+def read_reference(case):
+    lines = open(os.path.join(REF, case + "_states.sto")).read().strip().splitlines()
+    k = [i for i, l in enumerate(lines) if l.strip() == "endheader"][0]
+    header = lines[k + 1].split("\t")
+    rows = [[float(v) for v in l.split()] for l in lines[k + 2:]]
+    cols = {h: [r[j] for r in rows] for j, h in enumerate(header)}
+    return cols["time"], {h: c for h, c in cols.items() if h != "time"}
+
+
+def opensim_error(model_path, excitations, accuracy, times, ref):
+    """OpenSim 4.6 Manager at `accuracy`, integrated to each report time (best of REPEATS)."""
+    best, err = float("inf"), 0.0
+    for _ in range(REPEATS):
+        model = osim.Model(model_path)
+        c = osim.PrescribedController()
+        for name, value in excitations.items():
+            c.addActuator(model.getActuators().get(name))
+            c.prescribeControlForActuator(name, osim.Constant(value))
+        model.addController(c)
+        s = model.initSystem()
+        model.equilibrateMuscles(s)
+        names = [n for n in ref]
+        manager = osim.Manager(model)
+        manager.setIntegratorMethod(osim.Manager.IntegratorMethod_RungeKuttaMerson)
+        manager.setIntegratorAccuracy(accuracy)
+        s.setTime(0.0)
+        manager.initialize(s)
+        values = []
+        t0 = time.perf_counter()
+        for t in times[1:]:
+            s = manager.integrate(t)
+            values.append([model.getStateVariableValue(s, n) for n in names])
+        best = min(best, time.perf_counter() - t0)
+        err = 0.0
+        for j, n in enumerate(names):
+            col = ref[n]
+            rng = max(max(col) - min(col), 1e-3)
+            for row, v in enumerate(values):
+                err = max(err, abs(v[j] - col[row + 1]) / rng)
+    return err, best
+
+
+def sinew_error(model_path, case, excitations, scheme, setting):
+    r = subprocess.run([BENCH, model_path, os.path.join(REF, case + "_states.sto"), scheme, repr(setting)] +
+                       ["%s=%r" % kv for kv in excitations.items()], capture_output=True, text=True)
+    if r.returncode != 0:
+        return None
+    m = re.search(r"error (\S+) evaluations (\d+) wall_s (\S+)", r.stdout)
+    return float(m.group(1)), float(m.group(3)), int(m.group(2))
+
+
+def wall_at(points, target):
+    """Wall time at state error `target`, log-log interpolated between the cheapest setting
+    reaching it and the dearest missing it; None if no setting reaches it."""
+    ok = [p for p in points if p[0] <= target]
+    if not ok:
+        return None
+    a = min(ok, key=lambda p: p[1])
+    worse = [p for p in points if p[0] > target and p[1] < a[1]]
+    if not worse:
+        return a[1]
+    b = max(worse, key=lambda p: p[1])
+    f = (math.log(target) - math.log(a[0])) / (math.log(b[0]) - math.log(a[0]))
+    return math.exp(math.log(a[1]) + f * (math.log(b[1]) - math.log(a[1])))
+
+
+def bench_equal_error():
+    print("Equal state error (max error / state range against OpenSim 4.6 at 1e-9), 0.5 s, best of %d; load %s" % (REPEATS, os.getloadavg()))
+    targets = (1e-2, 1e-3, 1e-4)
+    for case, model_path, excitations in EQUAL_CASES:
+        times, ref = read_reference(case)
+        runs = {"OpenSim RKM": [], "sinew RKM": [], "sinew ROS2 adaptive": [], "sinew ROS2 fixed": []}
+        for acc in (1e-2, 1e-3, 1e-4, 1e-5, 1e-6):
+            e, w = opensim_error(model_path, excitations, acc, times, ref)
+            runs["OpenSim RKM"].append((e, w, "acc %g" % acc))
+        for scheme, key, settings in (("rkm", "sinew RKM", (1e-2, 1e-3, 1e-4, 1e-5, 1e-6)),
+                                      ("ros2", "sinew ROS2 adaptive", (1e-2, 1e-3, 1e-4, 1e-5, 1e-6)),
+                                      ("ros2-fixed", "sinew ROS2 fixed", (4e-3, 2e-3, 1e-3, 5e-4, 2.5e-4))):
+            for v in settings:
+                r = sinew_error(model_path, case, excitations, scheme, v)
+                if r is not None:
+                    runs[key].append((r[0], r[1], "%g (%d evals)" % (v, r[2])))
+        print("%s:" % case)
+        for key, pts in runs.items():
+            print("  %-20s " % key + "; ".join("%s: err %.2e, %.5f s" % (p[2], p[0], p[1]) for p in pts))
+        for target in targets:
+            w = {k: wall_at(v, target) for k, v in runs.items()}
+            fmt = lambda x: "n/a" if x is None else "%.5f s" % x
+            ratio = lambda a, b: "n/a" if (w[a] is None or w[b] is None) else "%.1fx" % (w[a] / w[b])
+            print("  at error %g: %s; ROS2 adaptive vs sinew RKM %s, vs OpenSim %s; ROS2 fixed vs sinew RKM %s, vs OpenSim %s; sinew RKM vs OpenSim %s" % (
+                target, ", ".join("%s %s" % (k, fmt(x)) for k, x in w.items()),
+                ratio("sinew RKM", "sinew ROS2 adaptive"), ratio("OpenSim RKM", "sinew ROS2 adaptive"),
+                ratio("sinew RKM", "sinew ROS2 fixed"), ratio("OpenSim RKM", "sinew ROS2 fixed"), ratio("OpenSim RKM", "sinew RKM")))
+
+
 if __name__ == "__main__":
-    main()
-    bench_gait2354()
+    if sys.argv[1:] == ["equal-error"]:
+        bench_equal_error()
+    else:
+        main()
+        bench_gait2354()
+        bench_equal_error()

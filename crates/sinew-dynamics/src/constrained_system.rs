@@ -11,7 +11,8 @@
 use crate::inverse::{inverse_dynamics, mass_matrix, node_accelerations, AppliedLoads, DynamicsData};
 use crate::spatial::Motion;
 use nalgebra::{DMatrix, DVector};
-use sinew_kinematics::constraints::{constraint_jacobian, point_on_line_geometry};
+use sinew_kinematics::constraints::{constraint_jacobian_with, point_on_line_geometry};
+use sinew_model::math::pivoted::PivotedCholesky;
 use sinew_kinematics::{KinematicsData, Tree};
 use sinew_model::{Constraint, Model};
 
@@ -37,6 +38,33 @@ pub struct ConstrainedSystem {
     scratch_u: Vec<f64>,
     scratch_tau: Vec<f64>,
     acc: Vec<Motion>,
+    /// Solve buffers, sized once (free / known coordinates, `M_FF` and its inverse, ...).
+    ws: Workspace,
+}
+
+/// Buffers of [`ConstrainedSystem::update`]'s solve, sized once in `new`.
+#[derive(Clone, Debug)]
+struct Workspace {
+    free: Vec<usize>,
+    fixed: Vec<usize>,
+    col: Vec<f64>,
+    udot_known: Vec<f64>,
+    m_ff: DMatrix<f64>,
+    minv_ff: DMatrix<f64>,
+    unit: Vec<f64>,
+    g_f: DMatrix<f64>,
+    /// `M_FF^-1 G_F^T` (nf x nc).
+    y: DMatrix<f64>,
+    s: DMatrix<f64>,
+    s_inv: DMatrix<f64>,
+    piv: PivotedCholesky,
+    map_c: DMatrix<f64>,
+    p_ff: DMatrix<f64>,
+    h: Vec<f64>,
+    r_c: Vec<f64>,
+    t_c: Vec<f64>,
+    a0_f: Vec<f64>,
+    mult_c: Vec<f64>,
 }
 
 impl ConstrainedSystem {
@@ -53,10 +81,38 @@ impl ConstrainedSystem {
             multiplier_map: DMatrix::zeros(m, nu),
             rhs_acceleration: DVector::zeros(nu),
             rhs_multipliers: DVector::zeros(m),
-            gj: DMatrix::zeros(0, 0),
+            gj: DMatrix::zeros(model.constraints.iter().map(|c| c.equation_count()).sum::<usize>(), nu),
             scratch_u: vec![0.0; nu],
             scratch_tau: vec![0.0; nu],
             acc: vec![Motion::zero(); tree.node_count()],
+            ws: {
+                let known = |c: &sinew_model::Coordinate| c.locked || c.prescribed_function.is_some();
+                let free: Vec<usize> = (0..nu).filter(|&i| !model.coordinates.get(i).is_some_and(known)).collect();
+                let fixed: Vec<usize> = (0..nu).filter(|&i| model.coordinates.get(i).is_some_and(known)).collect();
+                let nc: usize = model.constraints.iter().map(|c| c.equation_count()).sum();
+                let nf = free.len();
+                Workspace {
+                    free,
+                    fixed,
+                    col: vec![0.0; nu],
+                    udot_known: vec![0.0; nu],
+                    m_ff: DMatrix::zeros(nf, nf),
+                    minv_ff: DMatrix::zeros(nf, nf),
+                    unit: vec![0.0; nf],
+                    g_f: DMatrix::zeros(nc, nf),
+                    y: DMatrix::zeros(nf, nc),
+                    s: DMatrix::zeros(nc, nc),
+                    s_inv: DMatrix::zeros(nc, nc),
+                    piv: PivotedCholesky::new(nc),
+                    map_c: DMatrix::zeros(nc, nf),
+                    p_ff: DMatrix::zeros(nf, nf),
+                    h: vec![0.0; nf],
+                    r_c: vec![0.0; nc],
+                    t_c: vec![0.0; nc],
+                    a0_f: vec![0.0; nf],
+                    mult_c: vec![0.0; nc],
+                }
+            },
         }
     }
 
@@ -77,7 +133,7 @@ impl ConstrainedSystem {
             self.bias[i] = self.scratch_tau[i];
         }
         // Constraint rows and right-hand sides.
-        constraint_jacobian(model, tree, kin, q, &mut self.gj);
+        constraint_jacobian_with(model, tree, kin, q, &mut self.gj, &mut self.ws.col);
         let nc = self.gj.nrows();
         self.g.fill(0.0);
         self.g.view_mut((0, 0), (nc, nu)).copy_from(&self.gj);
@@ -150,73 +206,181 @@ impl ConstrainedSystem {
     /// multipliers on the remaining block `M_FF`: forming `G M^-1 G^T` with lock rows over the
     /// whole `M^-1` lost up to 1e-3 relative on the thoracoscapular model (a 25 kg thorax beside
     /// a clavicle and scapula of ~1e-4 kg m^2), and let locked coordinates drift.
-    fn solve_operators(&mut self, model: &Model, dyn_data: &DynamicsData) -> bool {
-        let nu = self.bias.len();
+    ///
+    /// Allocation-free: `S = G_F M_FF^-1 G_F^T` is solved by a pivoted Cholesky factor
+    /// ([`PivotedCholesky`]; redundant rows get zero multipliers, the accelerations are the
+    /// same as with a pseudo-inverse), every block lives in buffers sized at `new`.
+    fn solve_operators(&mut self, _model: &Model, dyn_data: &DynamicsData) -> bool {
         let nc = self.gj.nrows();
-        let known: Vec<bool> = model.coordinates.iter().map(|c| c.locked || c.prescribed_function.is_some()).collect();
-        let free: Vec<usize> = (0..nu).filter(|i| !known[*i]).collect();
-        let fixed: Vec<usize> = (0..nu).filter(|i| known[*i]).collect();
-        let nf = free.len();
+        let w = &mut self.ws;
+        let (nf, nk) = (w.free.len(), w.fixed.len());
         // Known accelerations of the locked / prescribed coordinates (rows nc.. of rhs).
-        let mut udot_known = DVector::zeros(nu);
-        for (k, &l) in fixed.iter().enumerate() {
-            udot_known[l] = self.rhs[nc + k];
+        w.udot_known.iter_mut().for_each(|v| *v = 0.0);
+        for k in 0..nk {
+            w.udot_known[w.fixed[k]] = self.rhs[nc + k];
         }
         let mass = &dyn_data.mass;
-        let m_ff = DMatrix::from_fn(nf, nf, |i, j| mass[(free[i], free[j])]);
-        let Some(chol) = m_ff.cholesky() else { return false };
-        let minv_ff = chol.inverse();
+        for j in 0..nf {
+            for i in 0..nf {
+                w.m_ff[(i, j)] = mass[(w.free[i], w.free[j])];
+            }
+        }
+        // M_FF^-1 column by column (the factor stays in m_ff's lower triangle).
+        for j in 0..nf {
+            w.unit.iter_mut().for_each(|v| *v = 0.0);
+            w.unit[j] = 1.0;
+            if j == 0 {
+                if !sinew_model::math::cholesky::cholesky_solve_in_place(&mut w.m_ff, &mut w.unit) {
+                    return false;
+                }
+            } else {
+                sinew_model::math::cholesky::cholesky_solve_factored(&w.m_ff, &mut w.unit);
+            }
+            for i in 0..nf {
+                w.minv_ff[(i, j)] = w.unit[i];
+            }
+        }
         // h = -M_FL u-dot_L: the force the known accelerations need on the free block.
-        let h = DVector::from_fn(nf, |i, _| -fixed.iter().map(|&l| mass[(free[i], l)] * udot_known[l]).sum::<f64>());
-        let g_f = DMatrix::from_fn(nc, nf, |r, j| self.gj[(r, free[j])]);
-        let r_c = DVector::from_fn(nc, |r, _| self.rhs[r] - fixed.iter().map(|&l| self.gj[(r, l)] * udot_known[l]).sum::<f64>());
-        let y = &minv_ff * g_f.transpose(); // nf x nc
-        let s_pinv = if nc > 0 {
-            let svd = (&g_f * &y).svd(true, true);
-            let tol = 1e-12 * svd.singular_values.max().max(1e-300);
-            svd.pseudo_inverse(tol).unwrap_or_else(|_| DMatrix::zeros(nc, nc))
-        } else {
-            DMatrix::zeros(0, 0)
-        };
-        let map_c = &s_pinv * y.transpose(); // nc x nf
-        let p_ff = &minv_ff - &y * &map_c;
-        let a0_f = &p_ff * &h + &y * (&s_pinv * &r_c);
-        let mult_c = &s_pinv * (&r_c - y.transpose() * &h);
+        for i in 0..nf {
+            let mut v = 0.0;
+            for &l in &w.fixed {
+                v += mass[(w.free[i], l)] * w.udot_known[l];
+            }
+            w.h[i] = -v;
+        }
+        for r in 0..nc {
+            for j in 0..nf {
+                w.g_f[(r, j)] = self.gj[(r, w.free[j])];
+            }
+            let mut v = self.rhs[r];
+            for &l in &w.fixed {
+                v -= self.gj[(r, l)] * w.udot_known[l];
+            }
+            w.r_c[r] = v;
+        }
+        // Y = M_FF^-1 G_F^T, S = G_F Y.
+        for c in 0..nc {
+            for i in 0..nf {
+                let mut v = 0.0;
+                for k in 0..nf {
+                    v += w.minv_ff[(i, k)] * w.g_f[(c, k)];
+                }
+                w.y[(i, c)] = v;
+            }
+        }
+        for b in 0..nc {
+            for a in 0..nc {
+                let mut v = 0.0;
+                for k in 0..nf {
+                    v += w.g_f[(a, k)] * w.y[(k, b)];
+                }
+                w.s[(a, b)] = v;
+            }
+        }
+        for b in 0..nc {
+            for a in 0..b {
+                let v = 0.5 * (w.s[(a, b)] + w.s[(b, a)]);
+                w.s[(a, b)] = v;
+                w.s[(b, a)] = v;
+            }
+        }
+        // S^g (a generalized inverse) column by column.
+        if nc > 0 {
+            w.piv.factor(&w.s, 1e-12);
+            for j in 0..nc {
+                w.t_c.iter_mut().for_each(|v| *v = 0.0);
+                w.t_c[j] = 1.0;
+                w.piv.solve(&mut w.t_c);
+                for i in 0..nc {
+                    w.s_inv[(i, j)] = w.t_c[i];
+                }
+            }
+        }
+        // map_c = S^g Y^T (nc x nf), P_FF = M_FF^-1 - Y map_c.
+        for j in 0..nf {
+            for r in 0..nc {
+                let mut v = 0.0;
+                for k in 0..nc {
+                    v += w.s_inv[(r, k)] * w.y[(j, k)];
+                }
+                w.map_c[(r, j)] = v;
+            }
+        }
+        for j in 0..nf {
+            for i in 0..nf {
+                let mut v = w.minv_ff[(i, j)];
+                for k in 0..nc {
+                    v -= w.y[(i, k)] * w.map_c[(k, j)];
+                }
+                w.p_ff[(i, j)] = v;
+            }
+        }
+        // t = S^g r_c; a0_F = P_FF h + Y t; mult_c = S^g (r_c - Y^T h).
+        for r in 0..nc {
+            let mut v = 0.0;
+            for k in 0..nc {
+                v += w.s_inv[(r, k)] * w.r_c[k];
+            }
+            w.t_c[r] = v;
+        }
+        for i in 0..nf {
+            let mut v = 0.0;
+            for k in 0..nf {
+                v += w.p_ff[(i, k)] * w.h[k];
+            }
+            for k in 0..nc {
+                v += w.y[(i, k)] * w.t_c[k];
+            }
+            w.a0_f[i] = v;
+        }
+        for r in 0..nc {
+            let mut v = 0.0;
+            for k in 0..nc {
+                let mut yh = 0.0;
+                for i in 0..nf {
+                    yh += w.y[(i, k)] * w.h[i];
+                }
+                v += w.s_inv[(r, k)] * (w.r_c[k] - yh);
+            }
+            w.mult_c[r] = v;
+        }
         self.projected_inverse.fill(0.0);
         self.multiplier_map.fill(0.0);
-        self.rhs_acceleration.copy_from(&udot_known);
-        for (i, &fi) in free.iter().enumerate() {
-            self.rhs_acceleration[fi] = a0_f[i];
-            for (j, &fj) in free.iter().enumerate() {
-                self.projected_inverse[(fi, fj)] = p_ff[(i, j)];
+        for i in 0..w.udot_known.len() {
+            self.rhs_acceleration[i] = w.udot_known[i];
+        }
+        for (i, &fi) in w.free.iter().enumerate() {
+            self.rhs_acceleration[fi] = w.a0_f[i];
+            for (j, &fj) in w.free.iter().enumerate() {
+                self.projected_inverse[(fi, fj)] = w.p_ff[(i, j)];
             }
         }
         for r in 0..nc {
-            self.rhs_multipliers[r] = mult_c[r];
-            for (j, &fj) in free.iter().enumerate() {
-                self.multiplier_map[(r, fj)] = map_c[(r, j)];
+            self.rhs_multipliers[r] = w.mult_c[r];
+            for (j, &fj) in w.free.iter().enumerate() {
+                self.multiplier_map[(r, fj)] = w.map_c[(r, j)];
             }
         }
         // Lock multipliers: the generalized force row l of M u-dot + C - tau - G_c^T lambda_c.
-        for (k, &l) in fixed.iter().enumerate() {
+        for (k, &l) in w.fixed.iter().enumerate() {
             let row = nc + k;
-            let mut c0 = fixed.iter().map(|&j| mass[(l, j)] * udot_known[j]).sum::<f64>();
-            for (i, &fi) in free.iter().enumerate() {
-                c0 += mass[(l, fi)] * a0_f[i];
+            let mut c0 = w.fixed.iter().map(|&j| mass[(l, j)] * w.udot_known[j]).sum::<f64>();
+            for (i, &fi) in w.free.iter().enumerate() {
+                c0 += mass[(l, fi)] * w.a0_f[i];
             }
             for r in 0..nc {
-                c0 -= self.gj[(r, l)] * mult_c[r];
+                c0 -= self.gj[(r, l)] * w.mult_c[r];
             }
             self.rhs_multipliers[row] = c0;
             for j in 0..nf {
                 let mut coef = 0.0;
-                for (i, &fi) in free.iter().enumerate() {
-                    coef += mass[(l, fi)] * p_ff[(i, j)];
+                for (i, &fi) in w.free.iter().enumerate() {
+                    coef += mass[(l, fi)] * w.p_ff[(i, j)];
                 }
                 for r in 0..nc {
-                    coef += self.gj[(r, l)] * map_c[(r, j)];
+                    coef += self.gj[(r, l)] * w.map_c[(r, j)];
                 }
-                self.multiplier_map[(row, free[j])] = -coef;
+                self.multiplier_map[(row, w.free[j])] = -coef;
             }
             self.multiplier_map[(row, l)] = 1.0;
         }

@@ -11,6 +11,13 @@ use sinew_model::{Constraint, Model};
 /// Rows of the velocity constraint Jacobian of the model's constraints (not locks), one per
 /// scalar equation, for the current pose. `g` is resized to (rows x nu).
 pub fn constraint_jacobian(model: &Model, tree: &Tree, kin: &KinematicsData, q: &[f64], g: &mut DMatrix<f64>) {
+    let mut col = vec![0.0; tree.nu];
+    constraint_jacobian_with(model, tree, kin, q, g, &mut col);
+}
+
+/// [`constraint_jacobian`] with a caller's scratch column (length nu): allocation-free once
+/// `g` has its size.
+pub fn constraint_jacobian_with(model: &Model, tree: &Tree, kin: &KinematicsData, q: &[f64], g: &mut DMatrix<f64>, col: &mut [f64]) {
     let rows: usize = model.constraints.iter().map(|c| c.equation_count()).sum();
     if g.nrows() != rows || g.ncols() != tree.nu {
         *g = DMatrix::zeros(rows, tree.nu);
@@ -18,7 +25,6 @@ pub fn constraint_jacobian(model: &Model, tree: &Tree, kin: &KinematicsData, q: 
         g.fill(0.0);
     }
     let mut r = 0;
-    let mut col = vec![0.0; tree.nu];
     for c in &model.constraints {
         match c {
             Constraint::Point { body1, location1_m, body2, location2_m, .. } => {
@@ -29,8 +35,8 @@ pub fn constraint_jacobian(model: &Model, tree: &Tree, kin: &KinematicsData, q: 
                     let mut e = Vec3::zeros();
                     e[axis] = 1.0;
                     col.iter_mut().for_each(|x| *x = 0.0);
-                    kin.add_point_force(tree, n1, &p1, &e, &mut col);
-                    kin.add_point_force(tree, n2, &p2, &(-e), &mut col);
+                    kin.add_point_force(tree, n1, &p1, &e, col);
+                    kin.add_point_force(tree, n2, &p2, &(-e), col);
                     for k in 0..tree.nu {
                         g[(r + axis, k)] = col[k];
                     }
@@ -45,14 +51,14 @@ pub fn constraint_jacobian(model: &Model, tree: &Tree, kin: &KinematicsData, q: 
                     let mut e = Vec3::zeros();
                     e[axis] = 1.0;
                     col.iter_mut().for_each(|x| *x = 0.0);
-                    kin.add_spatial_force(tree, n1, &e, &Vec3::zeros(), &mut col);
-                    kin.add_spatial_force(tree, n2, &(-e), &Vec3::zeros(), &mut col);
+                    kin.add_spatial_force(tree, n1, &e, &Vec3::zeros(), col);
+                    kin.add_spatial_force(tree, n2, &(-e), &Vec3::zeros(), col);
                     for k in 0..tree.nu {
                         g[(r + axis, k)] = col[k];
                     }
                     col.iter_mut().for_each(|x| *x = 0.0);
-                    kin.add_point_force(tree, n1, &p1, &e, &mut col);
-                    kin.add_point_force(tree, n2, &p2, &(-e), &mut col);
+                    kin.add_point_force(tree, n1, &p1, &e, col);
+                    kin.add_point_force(tree, n2, &p2, &(-e), col);
                     for k in 0..tree.nu {
                         g[(r + 3 + axis, k)] = col[k];
                     }
@@ -64,8 +70,8 @@ pub fn constraint_jacobian(model: &Model, tree: &Tree, kin: &KinematicsData, q: 
                 let (p, normals) = point_on_line_geometry(kin, nl, direction, nf, point_on_follower_m);
                 for (i, n) in normals.iter().enumerate() {
                     col.iter_mut().for_each(|x| *x = 0.0);
-                    kin.add_point_force(tree, nf, &p, n, &mut col);
-                    kin.add_point_force(tree, nl, &p, &(-n), &mut col);
+                    kin.add_point_force(tree, nf, &p, n, col);
+                    kin.add_point_force(tree, nl, &p, &(-n), col);
                     for k in 0..tree.nu {
                         g[(r + i, k)] = col[k];
                     }
@@ -84,6 +90,56 @@ pub fn constraint_jacobian(model: &Model, tree: &Tree, kin: &KinematicsData, q: 
                     g[(r, c.idx())] += scale * grad[i];
                 }
                 g[(r, dependent.idx())] -= 1.0;
+                r += 1;
+            }
+        }
+    }
+}
+
+/// Position errors of the model's constraints (not locks), one per row of
+/// [`constraint_jacobian`] and with the same sign (so `G du = -err` moves towards zero error):
+/// point and weld offsets `p1 - p2` (m, ground), weld orientation `vee(R1 R2^T)` (rad),
+/// point-on-line `(p - p_line) . n_i` (m), coupler `scale f(q_ind) - q_dep`. `out` has one
+/// entry per row.
+pub fn constraint_position_errors(model: &Model, tree: &Tree, kin: &KinematicsData, q: &[f64], out: &mut [f64]) {
+    let mut r = 0;
+    for c in &model.constraints {
+        match c {
+            Constraint::Point { body1, location1_m, body2, location2_m, .. } => {
+                let d = kin.station_in_ground(tree.node_of(*body1), location1_m) - kin.station_in_ground(tree.node_of(*body2), location2_m);
+                out[r..r + 3].copy_from_slice(d.as_slice());
+                r += 3;
+            }
+            Constraint::Weld { body1, frame1, body2, frame2, .. } => {
+                let (n1, n2) = (tree.node_of(*body1), tree.node_of(*body2));
+                let r1 = kin.node_pose[n1.idx()].rotation * frame1.rotation;
+                let r2 = kin.node_pose[n2.idx()].rotation * frame2.rotation;
+                let m = r1 * r2.transpose();
+                out[r] = 0.5 * (m[(2, 1)] - m[(1, 2)]);
+                out[r + 1] = 0.5 * (m[(0, 2)] - m[(2, 0)]);
+                out[r + 2] = 0.5 * (m[(1, 0)] - m[(0, 1)]);
+                let d = kin.station_in_ground(n1, &frame1.translation_m) - kin.station_in_ground(n2, &frame2.translation_m);
+                out[r + 3..r + 6].copy_from_slice(d.as_slice());
+                r += 6;
+            }
+            Constraint::PointOnLine { line_body, direction, point_on_line_m, follower_body, point_on_follower_m, .. } => {
+                let (nl, nf) = (tree.node_of(*line_body), tree.node_of(*follower_body));
+                let (p, normals) = point_on_line_geometry(kin, nl, direction, nf, point_on_follower_m);
+                let p_line = kin.station_in_ground(nl, point_on_line_m);
+                for (i, n) in normals.iter().enumerate() {
+                    out[r + i] = (p - p_line).dot(n);
+                }
+                r += 2;
+            }
+            Constraint::CoordinateCoupler { independent, dependent, function, scale, .. } => {
+                let mut x = [0.0; 6];
+                let mut grad = [0.0; 6];
+                let n = independent.len().min(6);
+                for (i, c) in independent.iter().enumerate().take(6) {
+                    x[i] = q[c.idx()];
+                }
+                let v = function.eval_multi(&x[..n], &mut grad[..n]);
+                out[r] = scale * v - q[dependent.idx()];
                 r += 1;
             }
         }

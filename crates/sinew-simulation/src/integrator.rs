@@ -97,6 +97,12 @@ pub struct RungeKuttaMerson {
     yerr: Vec<f64>,
     scale: Vec<f64>,
     last_failure: Option<String>,
+    project: bool,
+    /// Largest constraint position error found after a step, before its projection (m or
+    /// rad; models with constraints only).
+    pub max_position_drift: f64,
+    /// Largest constraint velocity error found after a step, before its projection.
+    pub max_velocity_drift: f64,
 }
 
 /// Simbody's default system timescale, s.
@@ -141,7 +147,17 @@ impl RungeKuttaMerson {
             yerr: vec![0.0; ny],
             scale: vec![0.0; ny],
             last_failure: None,
+            project: sim.has_model_constraints(),
+            max_position_drift: 0.0,
+            max_velocity_drift: 0.0,
         })
+    }
+
+    /// The integrator without the constraint projection after each accepted step (the
+    /// constraints then drift at the accuracy; for comparison).
+    pub fn without_projection(mut self) -> Self {
+        self.project = false;
+        self
     }
 
     /// Step size the next step will try, s.
@@ -234,6 +250,17 @@ impl RungeKuttaMerson {
                     }
                     self.last_failure = None;
                     y.copy_from_slice(&self.y1);
+                    if self.project {
+                        // Simbody projects every accepted state onto the constraint manifold
+                        // (constraint tolerance = the accuracy).
+                        match sim.project_constraints(data, y, accuracy) {
+                            Ok(r) => {
+                                self.max_position_drift = self.max_position_drift.max(r.position_error_before);
+                                self.max_velocity_drift = self.max_velocity_drift.max(r.velocity_error_before);
+                            }
+                            Err(e) => return Err(self.failure(sim, t1, y, format!("constraint projection failed: {}", e.message), None)),
+                        }
+                    }
                     *t = t1;
                     self.stats.steps_taken += 1;
                     on_step(StepRecord { time_s: t1, y, step_s: h });

@@ -109,6 +109,36 @@ pub struct SimData {
     udot_known: Vec<f64>,
     /// Loads of the controls' external loads.
     applied: sinew_dynamics::inverse::AppliedLoads,
+    /// Constraint projection buffers (sized once; empty without model constraints).
+    proj: Projection,
+}
+
+/// Buffers of [`Simulator::project_constraints`].
+#[derive(Clone, Debug)]
+struct Projection {
+    g: DMatrix<f64>,
+    a: DMatrix<f64>,
+    piv: sinew_model::math::pivoted::PivotedCholesky,
+    err: Vec<f64>,
+    lam: Vec<f64>,
+    col: Vec<f64>,
+    du: Vec<f64>,
+    dq: Vec<f64>,
+}
+
+/// What one constraint projection did.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct ProjectionReport {
+    /// Largest position error before / after (m or rad).
+    pub position_error_before: f64,
+    /// Largest position error after.
+    pub position_error_after: f64,
+    /// Largest velocity error `|G u|` before (m/s or rad/s).
+    pub velocity_error_before: f64,
+    /// Largest velocity error after.
+    pub velocity_error_after: f64,
+    /// Newton iterations of the position projection.
+    pub iterations: usize,
 }
 
 impl Simulator {
@@ -310,6 +340,163 @@ impl Simulator {
             y_prescribed: if self.prescribed.is_empty() { Vec::new() } else { vec![0.0; self.ny()] },
             udot_known: vec![0.0; nu],
             applied: sinew_dynamics::inverse::AppliedLoads::new(&self.tree),
+            proj: {
+                let nc: usize = self.model.constraints.iter().map(|c| c.equation_count()).sum();
+                Projection {
+                    g: DMatrix::zeros(nc, nu),
+                    a: DMatrix::zeros(nc, nc),
+                    piv: sinew_model::math::pivoted::PivotedCholesky::new(nc),
+                    err: vec![0.0; nc],
+                    lam: vec![0.0; nc],
+                    col: vec![0.0; nu],
+                    du: vec![0.0; nu],
+                    dq: vec![0.0; nu],
+                }
+            },
+        }
+    }
+
+    /// Whether the model has constraints of its own (`<ConstraintSet>`, not only locks).
+    pub fn has_model_constraints(&self) -> bool {
+        !self.model.constraints.is_empty()
+    }
+
+    /// Largest position error of the model's constraints at `y` (m or rad; 0 without them).
+    pub fn constraint_position_error(&self, data: &mut SimData, y: &[f64]) -> f64 {
+        let nq = self.nq();
+        if data.proj.err.is_empty() {
+            return 0.0;
+        }
+        data.kin.update_positions(&self.tree, &y[..nq]);
+        sinew_kinematics::constraints::constraint_position_errors(&self.model, &self.tree, &data.kin, &y[..nq], &mut data.proj.err);
+        data.proj.err.iter().fold(0.0f64, |m, v| m.max(v.abs()))
+    }
+
+    /// Projects `y` onto the model's constraint manifold as Simbody's `project` does after an
+    /// accepted step: positions by least-squares Newton steps `du = -G^T (G G^T)^-1 err`,
+    /// `dq = N(q) du` (locked and prescribed coordinates held), until the RMS position error is
+    /// at most `1e-3 tol` (at most 10 iterations; `tol` is the integrator accuracy, Simbody's
+    /// default constraint tolerance), then speeds by `u -= G^T (G G^T)^-1 G u`. Nothing is
+    /// done when the RMS error is already below `1e-3 tol`. Allocation-free; redundant
+    /// constraints go through a pivoted factor. Err if the error grows (a singular pose).
+    pub fn project_constraints(&self, data: &mut SimData, y: &mut [f64], tol: f64) -> Result<ProjectionReport, EvalFailure> {
+        let nq = self.nq();
+        let nc = data.proj.err.len();
+        let mut rep = ProjectionReport::default();
+        if nc == 0 {
+            return Ok(rep);
+        }
+        let target = 1e-3 * tol;
+        let rms = |e: &[f64]| (e.iter().map(|v| v * v).sum::<f64>() / e.len() as f64).sqrt();
+        let known = |i: usize| self.model.coordinates[i].locked || self.model.coordinates[i].prescribed_function.is_some();
+        for it in 0..=10 {
+            let (q, _) = y.split_at_mut(nq);
+            data.kin.update_positions(&self.tree, q);
+            sinew_kinematics::constraints::constraint_position_errors(&self.model, &self.tree, &data.kin, q, &mut data.proj.err);
+            let e_max = data.proj.err.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            if !e_max.is_finite() {
+                return Err(EvalFailure { message: "constraint position errors are not finite".into() });
+            }
+            if it == 0 {
+                rep.position_error_before = e_max;
+            }
+            rep.position_error_after = e_max;
+            if rms(&data.proj.err) <= target {
+                break;
+            }
+            if it == 10 {
+                return Err(EvalFailure { message: format!("constraint projection did not converge (largest error {e_max:e})") });
+            }
+            rep.iterations += 1;
+            self.projection_step(data, q, known);
+            // du = -G^T lam, dq = N(q) du.
+            let p = &mut data.proj;
+            for j in 0..self.tree.nu {
+                let mut v = 0.0;
+                for r in 0..nc {
+                    v += p.g[(r, j)] * p.lam[r];
+                }
+                p.du[j] = -v;
+            }
+            self.map_n(q, &p.du, &mut p.dq);
+            for j in 0..nq {
+                q[j] += p.dq[j];
+            }
+        }
+        // Speeds: remove G u (the model's constraints are homogeneous in u).
+        let (q, rest) = y.split_at_mut(nq);
+        let u = &mut rest[..nq];
+        data.kin.update_positions(&self.tree, q);
+        sinew_kinematics::constraints::constraint_jacobian_with(&self.model, &self.tree, &data.kin, q, &mut data.proj.g, &mut data.proj.col);
+        let p = &mut data.proj;
+        for j in 0..nq {
+            if known(j) {
+                for r in 0..nc {
+                    p.g[(r, j)] = 0.0;
+                }
+            }
+        }
+        for r in 0..nc {
+            let mut v = 0.0;
+            for j in 0..nq {
+                v += p.g[(r, j)] * u[j];
+            }
+            p.err[r] = v;
+        }
+        rep.velocity_error_before = p.err.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        if rms(&p.err) > target {
+            gram(&p.g, &mut p.a);
+            p.piv.factor(&p.a, 1e-12);
+            p.lam.copy_from_slice(&p.err);
+            p.piv.solve(&mut p.lam);
+            for j in 0..nq {
+                let mut v = 0.0;
+                for r in 0..nc {
+                    v += p.g[(r, j)] * p.lam[r];
+                }
+                u[j] -= v;
+            }
+            for r in 0..nc {
+                let mut v = 0.0;
+                for j in 0..nq {
+                    v += p.g[(r, j)] * u[j];
+                }
+                p.err[r] = v;
+            }
+        }
+        rep.velocity_error_after = p.err.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        Ok(rep)
+    }
+
+    /// `lam = (G G^T)^-1 err` at `q` (G with the known coordinates' columns zeroed).
+    fn projection_step(&self, data: &mut SimData, q: &[f64], known: impl Fn(usize) -> bool) {
+        let nc = data.proj.err.len();
+        sinew_kinematics::constraints::constraint_jacobian_with(&self.model, &self.tree, &data.kin, q, &mut data.proj.g, &mut data.proj.col);
+        let p = &mut data.proj;
+        for j in 0..q.len() {
+            if known(j) {
+                for r in 0..nc {
+                    p.g[(r, j)] = 0.0;
+                }
+            }
+        }
+        gram(&p.g, &mut p.a);
+        p.piv.factor(&p.a, 1e-12);
+        p.lam.copy_from_slice(&p.err);
+        p.piv.solve(&mut p.lam);
+    }
+
+    /// `dq = N(q) du` (the q-dot of speeds `du`).
+    fn map_n(&self, q: &[f64], du: &[f64], dq: &mut [f64]) {
+        dq.copy_from_slice(du);
+        for &k in &self.rotation_blocks {
+            let (sa, ca) = q[k].sin_cos();
+            let (sb, cb) = q[k + 1].sin_cos();
+            let (w1, w2) = (du[k + 1], du[k + 2]);
+            let cdot = (-sa * w1 + ca * w2) / cb;
+            dq[k] = du[k] - sb * cdot;
+            dq[k + 1] = ca * w1 + sa * w2;
+            dq[k + 2] = cdot;
         }
     }
 
@@ -659,6 +846,21 @@ impl Simulator {
             }
         }
         ke + pe
+    }
+}
+
+/// `a = G G^T` (rows of `g`).
+fn gram(g: &DMatrix<f64>, a: &mut DMatrix<f64>) {
+    let (nc, nu) = (g.nrows(), g.ncols());
+    for i in 0..nc {
+        for j in 0..=i {
+            let mut v = 0.0;
+            for k in 0..nu {
+                v += g[(i, k)] * g[(j, k)];
+            }
+            a[(i, j)] = v;
+            a[(j, i)] = v;
+        }
     }
 }
 

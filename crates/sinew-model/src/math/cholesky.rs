@@ -45,6 +45,26 @@ pub fn cholesky_solve_in_place(a: &mut DMatrix<f64>, b: &mut [f64]) -> bool {
     true
 }
 
+/// Solves `A x = b` with the factor [`cholesky_solve_in_place`] left in `l`'s lower triangle
+/// (`n = b.len()`), `b` overwritten by `x`: further right-hand sides of the same matrix.
+pub fn cholesky_solve_factored(l: &DMatrix<f64>, b: &mut [f64]) {
+    let n = b.len();
+    for i in 0..n {
+        let mut s = b[i];
+        for k in 0..i {
+            s -= l[(i, k)] * b[k];
+        }
+        b[i] = s / l[(i, i)];
+    }
+    for i in (0..n).rev() {
+        let mut s = b[i];
+        for k in i + 1..n {
+            s -= l[(k, i)] * b[k];
+        }
+        b[i] = s / l[(i, i)];
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

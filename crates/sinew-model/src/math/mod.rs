@@ -7,4 +7,5 @@ pub mod data_spline;
 pub mod expression;
 pub mod filter;
 pub mod function;
+pub mod pivoted;
 pub mod spatial;
