@@ -323,6 +323,150 @@ impl MuscleDynamics {
         }
     }
 
+    /// Fibre length in equilibrium at MTU length `length_m` moving at `speed_mps` (m/s), as
+    /// OpenSim 4.6's `equilibrateMuscles` with the state's speeds: Thelen2003Muscle's
+    /// `initMuscleState` (Newton steps on the force error with step halving, the MTU speed
+    /// shared between fibre and tendon by their stiffnesses in series, the force-velocity
+    /// multiplier lagged one iteration; force tolerance 1e-8 F_max, 20 iterations; a fibre
+    /// reaching its minimum length stays there). At zero speed, and for Millard2012 muscles
+    /// (whose speed is not used yet), the static equilibrium [`Self::equilibrate`].
+    pub fn equilibrate_moving(&self, z: &mut [f64], length_m: f64, speed_mps: f64) -> Result<(), String> {
+        let MuscleDynamics::Thelen { law, fmax_n, lo_m, lts_m, vmax, penn, .. } = self else {
+            return self.equilibrate(z, length_m);
+        };
+        if speed_mps == 0.0 {
+            return self.equilibrate(z, length_m);
+        }
+        if !speed_mps.is_finite() || !length_m.is_finite() {
+            return Err(format!("MTU length {length_m} m or speed {speed_mps} m/s is not finite"));
+        }
+        const SIGNIFICANT_REAL: f64 = 2.0097183471152322e-14;
+        let sqrt_eps = f64::EPSILON.sqrt();
+        let (ma, ml, dml) = (z[0], length_m, speed_mps);
+        let (tsl, ofl, fiso, vmax) = (*lts_m, *lo_m, *fmax_n, *vmax);
+        let p = &penn.0;
+        let vol = p.height;
+        let tol = (1e-8 * fiso).max(SIGNIFICANT_REAL * 10.0);
+        let max_iter = 20;
+        // Initial guess: the tendon 1% beyond slack.
+        let l_min_at = (p.l_min * p.l_min - vol * vol).max(0.0).sqrt();
+        let tl0 = tsl * 1.01;
+        let l_at = ml - tl0;
+        let mut lce = if l_at >= l_min_at { (vol * vol + l_at * l_at).sqrt() } else { p.l_min };
+        #[derive(Default)]
+        struct St {
+            phi: f64,
+            cosphi: f64,
+            tl: f64,
+            lce_n: f64,
+            tl_n: f64,
+            fse: f64,
+            fal: f64,
+            fpe: f64,
+            fv: f64,
+            fm: f64,
+            ferr: f64,
+            dfm_at_dlce: f64,
+            dfm_at_dlce_at: f64,
+            dft_dtl: f64,
+            dft_dlce: f64,
+        }
+        let mut st = St::default();
+        let position = |st: &mut St, lce: f64| {
+            st.phi = p.angle(lce);
+            st.cosphi = st.phi.cos();
+            st.tl = ml - lce * st.cosphi;
+            st.lce_n = lce / ofl;
+            st.tl_n = st.tl / tsl;
+        };
+        let multipliers = |st: &mut St| {
+            st.fse = law.tendon_force_length(st.tl_n);
+            st.fal = law.active_force_length(st.lce_n);
+            st.fpe = law.passive_force_length(st.lce_n);
+        };
+        let force_error = |st: &mut St| {
+            st.fm = (ma * st.fal * st.fv + st.fpe) * fiso;
+            st.ferr = st.fm * st.cosphi - st.fse * fiso;
+        };
+        let partials = |st: &mut St, lce: f64| {
+            let dfm_dlce = ((ma * st.fv) * law.active_force_length_derivative(st.lce_n) + law.passive_force_length_derivative(st.lce_n)) * fiso * (1.0 / ofl);
+            let (t1, t2) = (vol * vol, lce * lce);
+            let dcosphi_dlce = t1 / (t2 * lce * (1.0 - t1 / t2).powf(0.5));
+            st.dfm_at_dlce = dfm_dlce * st.cosphi + st.fm * dcosphi_dlce;
+            st.dfm_at_dlce_at = st.dfm_at_dlce * st.cosphi;
+            let dfse = law.tendon_force_length_derivative(st.tl_n);
+            st.dft_dtl = dfse * (fiso / tsl);
+            let r = vol / lce;
+            let dphi_dlce = -vol / (lce * lce * (1.0 - r * r).powf(0.5));
+            let dtl_dlce = -st.phi.cos() + lce * st.phi.sin() * dphi_dlce;
+            st.dft_dlce = dfse * dtl_dlce * (fiso / tsl);
+        };
+        let velocity = |st: &mut St| -> Result<(), String> {
+            let dtl = if (st.dfm_at_dlce_at + st.dft_dtl).abs() > SIGNIFICANT_REAL && st.tl > tsl {
+                (st.dfm_at_dlce_at / (st.dfm_at_dlce_at + st.dft_dtl)) * dml
+            } else {
+                dml
+            };
+            let dlce_n = (dml - dtl) * st.cosphi / (vmax * ofl);
+            st.fv = law
+                .force_velocity_newton_with(ma, st.fal, dlce_n, tol, 100)
+                .ok_or_else(|| format!("force-velocity inversion did not converge (normalized fibre velocity {dlce_n})"))?;
+            Ok(())
+        };
+        position(&mut st, lce);
+        multipliers(&mut st);
+        st.fv = 1.0;
+        partials(&mut st, lce);
+        velocity(&mut st)?;
+        force_error(&mut st);
+        partials(&mut st, lce);
+        let (mut ferr_prev, mut lce_prev) = (st.ferr, lce);
+        let mut iter = 0;
+        while st.ferr.abs() > tol && iter < max_iter {
+            let dferr_dlce = st.dfm_at_dlce - st.dft_dlce;
+            let mut h = 1.0;
+            while st.ferr.abs() >= ferr_prev.abs() {
+                let delta = -h * ferr_prev / dferr_dlce;
+                if delta.abs() > SIGNIFICANT_REAL {
+                    lce = lce_prev + delta;
+                } else {
+                    let sign = if delta > 0.0 {
+                        1.0
+                    } else if delta < 0.0 {
+                        -1.0
+                    } else {
+                        0.0
+                    };
+                    lce = lce_prev - sign * sqrt_eps;
+                    h = 0.0;
+                }
+                if lce < p.l_min {
+                    lce = p.l_min;
+                }
+                position(&mut st, lce);
+                multipliers(&mut st);
+                force_error(&mut st);
+                if !st.ferr.is_finite() {
+                    return Err(format!("force error not finite at fibre length {lce} m"));
+                }
+                if h <= sqrt_eps {
+                    break;
+                }
+                h *= 0.5;
+            }
+            ferr_prev = st.ferr;
+            lce_prev = lce;
+            partials(&mut st, lce);
+            velocity(&mut st)?;
+            iter += 1;
+        }
+        if st.ferr.abs() < tol || lce <= p.l_min {
+            z[1] = lce.max(p.l_min);
+            return Ok(());
+        }
+        Err(format!("no equilibrium within {max_iter} iterations (force error {:e} N) at MTU length {ml} m, speed {dml} m/s", st.ferr))
+    }
+
     /// Fibre length in equilibrium with the tendon at activation `z[0]` and MTU length
     /// `length_m`, written to `z[1]`, as OpenSim's `equilibrateMuscles` does at rest: the
     /// fibre force along the tendon `(a f_AL + f_PE) F_max cos φ` equals the tendon force, with

@@ -515,20 +515,31 @@ impl Simulator {
         y
     }
 
-    /// Sets every muscle's fibre length to equilibrium with its tendon at the state's pose
-    /// and activation (OpenSim's `Model::equilibrateMuscles`, at rest).
+    /// Sets every muscle's fibre length to equilibrium with its tendon at the state's pose,
+    /// speeds and activation (OpenSim's `Model::equilibrateMuscles`; the MTU lengthening speed
+    /// enters Thelen2003 muscles' equilibrium, [`MuscleDynamics::equilibrate_moving`]).
     pub fn equilibrate_muscles(&self, data: &mut SimData, t_s: f64, y: &mut [f64]) -> Result<(), SimError> {
         let nq = self.nq();
         let (q, rest) = y.split_at_mut(nq);
-        let (_u, z) = rest.split_at_mut(nq);
+        let (u, z) = rest.split_at_mut(nq);
         data.kin.update_positions(&self.tree, q);
+        let moving = u.iter().any(|v| *v != 0.0);
+        if moving {
+            data.kin.update_velocities(&self.tree, u);
+        }
         for m in &self.muscles {
             if m.path == usize::MAX {
                 continue;
             }
             let pd = &mut data.path_data[m.path];
             pd.compute_geometry(&self.model, &self.paths.paths[m.path], &data.kin, q);
-            m.dynamics.equilibrate(&mut z[m.z..m.z + m.dynamics.state_count()], pd.length_m).map_err(|message| SimError::Equilibrium {
+            let speed = if moving {
+                pd.compute_speed(&self.model, &self.paths.paths[m.path], &data.kin, q, u);
+                pd.lengthening_speed_mps
+            } else {
+                0.0
+            };
+            m.dynamics.equilibrate_moving(&mut z[m.z..m.z + m.dynamics.state_count()], pd.length_m, speed).map_err(|message| SimError::Equilibrium {
                 muscle: self.model.forces[m.force.idx()].name.clone(),
                 time_s: t_s,
                 message,

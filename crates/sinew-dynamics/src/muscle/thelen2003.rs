@@ -110,6 +110,36 @@ impl Thelen2003 {
         }
     }
 
+    /// d f_AL / d l̃ (`calcDfalDlceN`).
+    pub fn active_force_length_derivative(&self, lce_n: f64) -> f64 {
+        let t1 = lce_n - 1.0;
+        let t2 = 1.0 / self.kshape_active;
+        -2.0 * t1 * t2 * (-t1 * t1 * t2).exp()
+    }
+
+    /// d f_PE / d l̃ (`calcDfpeDlceN`; 0 for l̃ ≤ 1).
+    pub fn passive_force_length_derivative(&self, lce_n: f64) -> f64 {
+        if lce_n > 1.0 {
+            let t1 = 1.0 / self.fmax_muscle_strain;
+            self.kshape_passive * t1 * (self.kshape_passive * (lce_n - 1.0) * t1).exp() / (self.kshape_passive.exp() - 1.0)
+        } else {
+            0.0
+        }
+    }
+
+    /// d f_SE / d l̃_t (`calcDfseDtlN`).
+    pub fn tendon_force_length_derivative(&self, tl_n: f64) -> f64 {
+        let x = tl_n - 1.0;
+        let (k_toe, f_toe) = (3.0, 0.33);
+        if x > self.toe_strain {
+            self.linear_stiffness
+        } else if x > 0.0 {
+            (f_toe / (f64::exp(k_toe) - 1.0)) * (k_toe / self.toe_strain) * (k_toe * x / self.toe_strain).exp()
+        } else {
+            0.0
+        }
+    }
+
     /// Implicit f-v relation: normalized fibre velocity for activation `a`, active
     /// force-length multiplier `fal` and normalized active force `a·fal·fv` (`calcdlceN`).
     pub fn norm_fiber_velocity(&self, a: f64, fal: f64, a_fal_fv: f64) -> f64 {
@@ -161,10 +191,16 @@ impl Thelen2003 {
     /// OpenSim's `calcfvInv(a, fal, ṽ, 1e-6, 100)`: the f-v multiplier by Newton's method,
     /// `None` where OpenSim would throw (no convergence).
     pub fn force_velocity_newton(&self, a: f64, fal: f64, dlce_n: f64) -> Option<f64> {
+        self.force_velocity_newton_with(a, fal, dlce_n, FV_TOL, FV_MAX_ITER)
+    }
+
+    /// [`Self::force_velocity_newton`] with OpenSim's tolerance and iteration limit as
+    /// arguments (`initMuscleState` passes its force tolerance, 1e-8 F_max N, and 100).
+    pub fn force_velocity_newton_with(&self, a: f64, fal: f64, dlce_n: f64, tol: f64, max_iter: usize) -> Option<f64> {
         let mut ferr = 1.0f64;
         let mut iter = 0;
         let mut a_fal_fv = 1.0 * a * fal;
-        while ferr.abs() >= FV_TOL && iter < FV_MAX_ITER {
+        while ferr.abs() >= tol && iter < max_iter {
             let v = self.norm_fiber_velocity(a, fal, a_fal_fv);
             ferr = v - dlce_n;
             let d = self.d_norm_fiber_velocity(a, fal, a_fal_fv);
@@ -173,7 +209,7 @@ impl Thelen2003 {
             }
             iter += 1;
         }
-        (ferr.abs() < FV_TOL).then(|| (a_fal_fv / (a * fal)).max(0.0))
+        (ferr.abs() < tol).then(|| (a_fal_fv / (a * fal)).max(0.0))
     }
 
     /// Exact inverse of the f-v relation: f_V for activation `a` at normalized fibre
