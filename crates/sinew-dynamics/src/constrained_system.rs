@@ -12,8 +12,8 @@ use crate::inverse::{inverse_dynamics, mass_matrix, node_accelerations, AppliedL
 use crate::spatial::Motion;
 use nalgebra::{DMatrix, DVector};
 use sinew_kinematics::constraints::{constraint_jacobian_with, point_on_line_geometry};
-use sinew_model::math::pivoted::PivotedCholesky;
 use sinew_kinematics::{KinematicsData, Tree};
+use sinew_model::math::pivoted::PivotedCholesky;
 use sinew_model::{Constraint, Model};
 
 /// Per-frame constrained system: mass matrix factor, constraint Jacobian and the operators

@@ -79,7 +79,12 @@ pub fn simulate_scheme(sim: &Simulator, controls: &Controls, y0: &[f64], spec: &
     })?;
     traj.stats = match &stepper {
         crate::Stepper::RungeKuttaMerson(i) => i.stats,
-        _ => IntegratorStats { steps_taken: traj.time_s.len() - 1, steps_attempted: traj.time_s.len() - 1, evaluations: stepper.evaluations(), inaccurate_steps: 0 },
+        _ => IntegratorStats {
+            steps_taken: traj.time_s.len() - 1,
+            steps_attempted: traj.time_s.len() - 1,
+            evaluations: stepper.evaluations(),
+            inaccurate_steps: 0,
+        },
     };
     Ok(traj)
 }
