@@ -62,6 +62,9 @@ pub struct Simulator {
     others: Vec<OtherActuator>,
     passive_paths: Vec<(ForceId, usize)>,
     state_forces: Vec<ForceId>,
+    /// BushingForces and the index in z of their `dissipated_energy` state
+    /// (`d/dt = sum c_i qdot_i^2` over the bushing's 6 coordinates, as OpenSim 4.6 reports it).
+    bushings: Vec<(ForceId, usize)>,
     /// First mobility of each body-fixed XYZ rotation whose u is an angular velocity.
     rotation_blocks: Vec<usize>,
     constrained: bool,
@@ -213,6 +216,14 @@ impl Simulator {
                 }
             }
         }
+        // BushingForce's dissipated energy (one z each, after the muscles' states).
+        let mut bushings = Vec::new();
+        for (i, f) in model.forces.iter().enumerate() {
+            if matches!(f.kind, ForceKind::Bushing(_)) {
+                bushings.push((ForceId(i as u32), nz));
+                nz += 1;
+            }
+        }
         // Prescribed coordinates (not locked): q = f(t), u = f'(t), u-dot = f''(t), as Simbody
         // prescribes them on every state it evaluates.
         let prescribed: Vec<usize> =
@@ -245,6 +256,10 @@ impl Simulator {
                 name_index.push(2 * nq + m.z + k);
             }
         }
+        for &(id, z) in &bushings {
+            names.push(format!("/forceset/{}/dissipated_energy", model.forces[id.idx()].name));
+            name_index.push(2 * nq + z);
+        }
         Ok(Simulator {
             model,
             tree,
@@ -254,6 +269,7 @@ impl Simulator {
             others,
             passive_paths,
             state_forces,
+            bushings,
             rotation_blocks,
             constrained,
             free_speeds,
@@ -686,6 +702,20 @@ impl Simulator {
                 .evaluate(zs, length, speed, excitation, zd)
                 .map_err(|msg| EvalFailure { message: format!("muscle '{}': {msg}", self.model.forces[m.force.idx()].name) })?;
             add_path_tension(self, data, m.path, q, tension);
+        }
+        // Dissipated energy of the bushings: the damping power sum c_i qdot_i^2 over the
+        // bushing's 6 coordinates (OpenSim 4.6's column; Simbody's LinearBushing doubles it).
+        for &(id, zi) in &self.bushings {
+            let f = &self.model.forces[id.idx()];
+            zdot[zi] = match &f.kind {
+                ForceKind::Bushing(p) if f.applies_force => {
+                    let (_, _, theta_dot, delta_dot) = sinew_dynamics::force::bushing::deflection(p, &self.tree, &data.kin);
+                    let c_rot = p.rotational_damping.component_mul(&theta_dot).dot(&theta_dot);
+                    let c_tr = p.translational_damping.component_mul(&delta_dot).dot(&delta_dot);
+                    c_rot + c_tr
+                }
+                _ => 0.0,
+            };
         }
         // Path forces gathered per node: one pass down the tree (mobilizer i moves node i + 1;
         // parents come first) gives every mobility the spatial force of its subtree.

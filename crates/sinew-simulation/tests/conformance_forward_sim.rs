@@ -9,7 +9,7 @@
 //! `scripts/make_forward_sim_reference.py`. Every state (coordinates, speeds, activations,
 //! fibre lengths) must stay within 1e-6 of its range over the run (ranges below 1e-3 count
 //! as 1e-3: a state OpenSim keeps at rest must stay within 1e-9 of it). The bushing's
-//! `dissipated_energy` state of bouncing_block is not integrated by sinew and not compared.
+//! `dissipated_energy` states (bouncing_block, ToyLanding) are integrated and compared too.
 
 use sinew_model::io::osim::load_osim;
 use sinew_model::io::table::Table;
@@ -29,10 +29,6 @@ struct Outcome {
 /// Smallest range a state is compared against (units of the state).
 const RANGE_FLOOR: f64 = 1e-3;
 
-/// Reference columns sinew does not integrate (yet): the bushing's dissipated-energy state.
-fn is_untracked(label: &str) -> bool {
-    label.ends_with("/dissipated_energy")
-}
 
 fn run_case(case: &str, model_rel: &str, excitations: &[(&str, f64)], equilibrate: bool) -> Outcome {
     run_case_from(case, model_rel, excitations, equilibrate, false, &|_| {})
@@ -92,7 +88,7 @@ fn run_case_at(
             (i, c, range)
         })
         .collect();
-    assert_eq!(cols.len(), table.labels.iter().filter(|l| *l != "energy" && !is_untracked(l)).count(), "state count differs from OpenSim's");
+    assert_eq!(cols.len(), table.labels.iter().filter(|l| *l != "energy").count(), "state count differs from OpenSim's");
     let energy = table.column("energy");
     let e0 = sim.mechanical_energy(&mut data, &y);
     let mut out = Outcome { worst_rel: 0.0, worst_state: String::new(), initial_rel: 0.0, energy_drift: 0.0, energy_vs_opensim: 0.0, steps: 0 };
