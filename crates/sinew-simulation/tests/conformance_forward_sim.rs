@@ -29,7 +29,6 @@ struct Outcome {
 /// Smallest range a state is compared against (units of the state).
 const RANGE_FLOOR: f64 = 1e-3;
 
-
 fn run_case(case: &str, model_rel: &str, excitations: &[(&str, f64)], equilibrate: bool) -> Outcome {
     run_case_from(case, model_rel, excitations, equilibrate, false, &|_| {})
 }
