@@ -21,6 +21,7 @@
 
 use crate::controls::Controls;
 use crate::error::SimError;
+use crate::step_control::{adjust_step_size, StepLimits};
 use crate::system::{SimData, Simulator};
 
 /// Integrator settings (OpenSim ForwardTool names in brackets).
@@ -96,6 +97,12 @@ pub struct RungeKuttaMerson {
     yerr: Vec<f64>,
     scale: Vec<f64>,
     last_failure: Option<String>,
+    project: bool,
+    /// Largest constraint position error found after a step, before its projection (m or
+    /// rad; models with constraints only).
+    pub max_position_drift: f64,
+    /// Largest constraint velocity error found after a step, before its projection.
+    pub max_velocity_drift: f64,
 }
 
 /// Simbody's default system timescale, s.
@@ -140,7 +147,17 @@ impl RungeKuttaMerson {
             yerr: vec![0.0; ny],
             scale: vec![0.0; ny],
             last_failure: None,
+            project: sim.has_model_constraints(),
+            max_position_drift: 0.0,
+            max_velocity_drift: 0.0,
         })
+    }
+
+    /// The integrator without the constraint projection after each accepted step (the
+    /// constraints then drift at the accuracy; for comparison).
+    pub fn without_projection(mut self) -> Self {
+        self.project = false;
+        self
     }
 
     /// Step size the next step will try, s.
@@ -233,6 +250,17 @@ impl RungeKuttaMerson {
                     }
                     self.last_failure = None;
                     y.copy_from_slice(&self.y1);
+                    if self.project {
+                        // Simbody projects every accepted state onto the constraint manifold
+                        // (constraint tolerance = the accuracy).
+                        match sim.project_constraints(data, y, accuracy) {
+                            Ok(r) => {
+                                self.max_position_drift = self.max_position_drift.max(r.position_error_before);
+                                self.max_velocity_drift = self.max_velocity_drift.max(r.velocity_error_before);
+                            }
+                            Err(e) => return Err(self.failure(sim, t1, y, format!("constraint projection failed: {}", e.message), None)),
+                        }
+                    }
                     *t = t1;
                     self.stats.steps_taken += 1;
                     on_step(StepRecord { time_s: t1, y, step_s: h });
@@ -322,40 +350,11 @@ impl RungeKuttaMerson {
         (norm, worst)
     }
 
-    /// Simbody's `adjustStepSize`; returns true if the step is accepted.
+    /// Simbody's `adjustStepSize` ([`crate::step_control::adjust_step_size`]); returns true
+    /// if the step is accepted.
     fn adjust_step(&mut self, err: f64, limited: bool) -> bool {
-        const SAFETY: f64 = 0.9;
-        const MIN_SHRINK: f64 = 0.1;
-        const MAX_GROW: f64 = 5.0;
-        const HYST_LOW: f64 = 0.9;
-        const HYST_HIGH: f64 = 1.2;
-        let acc = self.options.accuracy;
-        let cur = self.h;
-        let mut new = if !err.is_finite() {
-            MIN_SHRINK * cur
-        } else if err == 0.0 {
-            MAX_GROW * cur
-        } else {
-            SAFETY * cur * (acc / err).powf(0.25)
-        };
-        if new > cur && (limited || new < HYST_HIGH * cur) {
-            new = cur;
-        }
-        if new < cur {
-            if err <= acc {
-                new = cur;
-            } else {
-                new = new.min(HYST_LOW * cur);
-            }
-        }
-        new = new.min(MAX_GROW * cur).max(MIN_SHRINK * cur);
-        if let Some(m) = self.options.min_step_s {
-            new = new.max(m);
-        }
-        if let Some(m) = self.options.max_step_s {
-            new = new.min(m);
-        }
-        let success = new >= cur;
+        let lim = StepLimits { accuracy: self.options.accuracy, min_step_s: self.options.min_step_s, max_step_s: self.options.max_step_s, exponent: 0.25 };
+        let (new, success) = adjust_step_size(self.h, err, limited, &lim);
         self.h = new;
         success
     }

@@ -62,6 +62,9 @@ pub struct Simulator {
     others: Vec<OtherActuator>,
     passive_paths: Vec<(ForceId, usize)>,
     state_forces: Vec<ForceId>,
+    /// BushingForces and the index in z of their `dissipated_energy` state
+    /// (`d/dt = sum c_i qdot_i^2` over the bushing's 6 coordinates, as OpenSim 4.6 reports it).
+    bushings: Vec<(ForceId, usize)>,
     /// First mobility of each body-fixed XYZ rotation whose u is an angular velocity.
     rotation_blocks: Vec<usize>,
     constrained: bool,
@@ -109,6 +112,36 @@ pub struct SimData {
     udot_known: Vec<f64>,
     /// Loads of the controls' external loads.
     applied: sinew_dynamics::inverse::AppliedLoads,
+    /// Constraint projection buffers (sized once; empty without model constraints).
+    proj: Projection,
+}
+
+/// Buffers of [`Simulator::project_constraints`].
+#[derive(Clone, Debug)]
+struct Projection {
+    g: DMatrix<f64>,
+    a: DMatrix<f64>,
+    piv: sinew_model::math::pivoted::PivotedCholesky,
+    err: Vec<f64>,
+    lam: Vec<f64>,
+    col: Vec<f64>,
+    du: Vec<f64>,
+    dq: Vec<f64>,
+}
+
+/// What one constraint projection did.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct ProjectionReport {
+    /// Largest position error before / after (m or rad).
+    pub position_error_before: f64,
+    /// Largest position error after.
+    pub position_error_after: f64,
+    /// Largest velocity error `|G u|` before (m/s or rad/s).
+    pub velocity_error_before: f64,
+    /// Largest velocity error after.
+    pub velocity_error_after: f64,
+    /// Newton iterations of the position projection.
+    pub iterations: usize,
 }
 
 impl Simulator {
@@ -183,6 +216,14 @@ impl Simulator {
                 }
             }
         }
+        // BushingForce's dissipated energy (one z each, after the muscles' states).
+        let mut bushings = Vec::new();
+        for (i, f) in model.forces.iter().enumerate() {
+            if matches!(f.kind, ForceKind::Bushing(_)) {
+                bushings.push((ForceId(i as u32), nz));
+                nz += 1;
+            }
+        }
         // Prescribed coordinates (not locked): q = f(t), u = f'(t), u-dot = f''(t), as Simbody
         // prescribes them on every state it evaluates.
         let prescribed: Vec<usize> =
@@ -215,6 +256,10 @@ impl Simulator {
                 name_index.push(2 * nq + m.z + k);
             }
         }
+        for &(id, z) in &bushings {
+            names.push(format!("/forceset/{}/dissipated_energy", model.forces[id.idx()].name));
+            name_index.push(2 * nq + z);
+        }
         Ok(Simulator {
             model,
             tree,
@@ -224,6 +269,7 @@ impl Simulator {
             others,
             passive_paths,
             state_forces,
+            bushings,
             rotation_blocks,
             constrained,
             free_speeds,
@@ -310,6 +356,163 @@ impl Simulator {
             y_prescribed: if self.prescribed.is_empty() { Vec::new() } else { vec![0.0; self.ny()] },
             udot_known: vec![0.0; nu],
             applied: sinew_dynamics::inverse::AppliedLoads::new(&self.tree),
+            proj: {
+                let nc: usize = self.model.constraints.iter().map(|c| c.equation_count()).sum();
+                Projection {
+                    g: DMatrix::zeros(nc, nu),
+                    a: DMatrix::zeros(nc, nc),
+                    piv: sinew_model::math::pivoted::PivotedCholesky::new(nc),
+                    err: vec![0.0; nc],
+                    lam: vec![0.0; nc],
+                    col: vec![0.0; nu],
+                    du: vec![0.0; nu],
+                    dq: vec![0.0; nu],
+                }
+            },
+        }
+    }
+
+    /// Whether the model has constraints of its own (`<ConstraintSet>`, not only locks).
+    pub fn has_model_constraints(&self) -> bool {
+        !self.model.constraints.is_empty()
+    }
+
+    /// Largest position error of the model's constraints at `y` (m or rad; 0 without them).
+    pub fn constraint_position_error(&self, data: &mut SimData, y: &[f64]) -> f64 {
+        let nq = self.nq();
+        if data.proj.err.is_empty() {
+            return 0.0;
+        }
+        data.kin.update_positions(&self.tree, &y[..nq]);
+        sinew_kinematics::constraints::constraint_position_errors(&self.model, &self.tree, &data.kin, &y[..nq], &mut data.proj.err);
+        data.proj.err.iter().fold(0.0f64, |m, v| m.max(v.abs()))
+    }
+
+    /// Projects `y` onto the model's constraint manifold as Simbody's `project` does after an
+    /// accepted step: positions by least-squares Newton steps `du = -G^T (G G^T)^-1 err`,
+    /// `dq = N(q) du` (locked and prescribed coordinates held), until the RMS position error is
+    /// at most `1e-3 tol` (at most 10 iterations; `tol` is the integrator accuracy, Simbody's
+    /// default constraint tolerance), then speeds by `u -= G^T (G G^T)^-1 G u`. Nothing is
+    /// done when the RMS error is already below `1e-3 tol`. Allocation-free; redundant
+    /// constraints go through a pivoted factor. Err if the error grows (a singular pose).
+    pub fn project_constraints(&self, data: &mut SimData, y: &mut [f64], tol: f64) -> Result<ProjectionReport, EvalFailure> {
+        let nq = self.nq();
+        let nc = data.proj.err.len();
+        let mut rep = ProjectionReport::default();
+        if nc == 0 {
+            return Ok(rep);
+        }
+        let target = 1e-3 * tol;
+        let rms = |e: &[f64]| (e.iter().map(|v| v * v).sum::<f64>() / e.len() as f64).sqrt();
+        let known = |i: usize| self.model.coordinates[i].locked || self.model.coordinates[i].prescribed_function.is_some();
+        for it in 0..=10 {
+            let (q, _) = y.split_at_mut(nq);
+            data.kin.update_positions(&self.tree, q);
+            sinew_kinematics::constraints::constraint_position_errors(&self.model, &self.tree, &data.kin, q, &mut data.proj.err);
+            let e_max = data.proj.err.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            if !e_max.is_finite() {
+                return Err(EvalFailure { message: "constraint position errors are not finite".into() });
+            }
+            if it == 0 {
+                rep.position_error_before = e_max;
+            }
+            rep.position_error_after = e_max;
+            if rms(&data.proj.err) <= target {
+                break;
+            }
+            if it == 10 {
+                return Err(EvalFailure { message: format!("constraint projection did not converge (largest error {e_max:e})") });
+            }
+            rep.iterations += 1;
+            self.projection_step(data, q, known);
+            // du = -G^T lam, dq = N(q) du.
+            let p = &mut data.proj;
+            for j in 0..self.tree.nu {
+                let mut v = 0.0;
+                for r in 0..nc {
+                    v += p.g[(r, j)] * p.lam[r];
+                }
+                p.du[j] = -v;
+            }
+            self.map_n(q, &p.du, &mut p.dq);
+            for j in 0..nq {
+                q[j] += p.dq[j];
+            }
+        }
+        // Speeds: remove G u (the model's constraints are homogeneous in u).
+        let (q, rest) = y.split_at_mut(nq);
+        let u = &mut rest[..nq];
+        data.kin.update_positions(&self.tree, q);
+        sinew_kinematics::constraints::constraint_jacobian_with(&self.model, &self.tree, &data.kin, q, &mut data.proj.g, &mut data.proj.col);
+        let p = &mut data.proj;
+        for j in 0..nq {
+            if known(j) {
+                for r in 0..nc {
+                    p.g[(r, j)] = 0.0;
+                }
+            }
+        }
+        for r in 0..nc {
+            let mut v = 0.0;
+            for j in 0..nq {
+                v += p.g[(r, j)] * u[j];
+            }
+            p.err[r] = v;
+        }
+        rep.velocity_error_before = p.err.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        if rms(&p.err) > target {
+            gram(&p.g, &mut p.a);
+            p.piv.factor(&p.a, 1e-12);
+            p.lam.copy_from_slice(&p.err);
+            p.piv.solve(&mut p.lam);
+            for j in 0..nq {
+                let mut v = 0.0;
+                for r in 0..nc {
+                    v += p.g[(r, j)] * p.lam[r];
+                }
+                u[j] -= v;
+            }
+            for r in 0..nc {
+                let mut v = 0.0;
+                for j in 0..nq {
+                    v += p.g[(r, j)] * u[j];
+                }
+                p.err[r] = v;
+            }
+        }
+        rep.velocity_error_after = p.err.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        Ok(rep)
+    }
+
+    /// `lam = (G G^T)^-1 err` at `q` (G with the known coordinates' columns zeroed).
+    fn projection_step(&self, data: &mut SimData, q: &[f64], known: impl Fn(usize) -> bool) {
+        let nc = data.proj.err.len();
+        sinew_kinematics::constraints::constraint_jacobian_with(&self.model, &self.tree, &data.kin, q, &mut data.proj.g, &mut data.proj.col);
+        let p = &mut data.proj;
+        for j in 0..q.len() {
+            if known(j) {
+                for r in 0..nc {
+                    p.g[(r, j)] = 0.0;
+                }
+            }
+        }
+        gram(&p.g, &mut p.a);
+        p.piv.factor(&p.a, 1e-12);
+        p.lam.copy_from_slice(&p.err);
+        p.piv.solve(&mut p.lam);
+    }
+
+    /// `dq = N(q) du` (the q-dot of speeds `du`).
+    fn map_n(&self, q: &[f64], du: &[f64], dq: &mut [f64]) {
+        dq.copy_from_slice(du);
+        for &k in &self.rotation_blocks {
+            let (sa, ca) = q[k].sin_cos();
+            let (sb, cb) = q[k + 1].sin_cos();
+            let (w1, w2) = (du[k + 1], du[k + 2]);
+            let cdot = (-sa * w1 + ca * w2) / cb;
+            dq[k] = du[k] - sb * cdot;
+            dq[k + 1] = ca * w1 + sa * w2;
+            dq[k + 2] = cdot;
         }
     }
 
@@ -328,20 +531,31 @@ impl Simulator {
         y
     }
 
-    /// Sets every muscle's fibre length to equilibrium with its tendon at the state's pose
-    /// and activation (OpenSim's `Model::equilibrateMuscles`, at rest).
+    /// Sets every muscle's fibre length to equilibrium with its tendon at the state's pose,
+    /// speeds and activation (OpenSim's `Model::equilibrateMuscles`; the MTU lengthening speed
+    /// enters Thelen2003 muscles' equilibrium, [`MuscleDynamics::equilibrate_moving`]).
     pub fn equilibrate_muscles(&self, data: &mut SimData, t_s: f64, y: &mut [f64]) -> Result<(), SimError> {
         let nq = self.nq();
         let (q, rest) = y.split_at_mut(nq);
-        let (_u, z) = rest.split_at_mut(nq);
+        let (u, z) = rest.split_at_mut(nq);
         data.kin.update_positions(&self.tree, q);
+        let moving = u.iter().any(|v| *v != 0.0);
+        if moving {
+            data.kin.update_velocities(&self.tree, u);
+        }
         for m in &self.muscles {
             if m.path == usize::MAX {
                 continue;
             }
             let pd = &mut data.path_data[m.path];
             pd.compute_geometry(&self.model, &self.paths.paths[m.path], &data.kin, q);
-            m.dynamics.equilibrate(&mut z[m.z..m.z + m.dynamics.state_count()], pd.length_m).map_err(|message| SimError::Equilibrium {
+            let speed = if moving {
+                pd.compute_speed(&self.model, &self.paths.paths[m.path], &data.kin, q, u);
+                pd.lengthening_speed_mps
+            } else {
+                0.0
+            };
+            m.dynamics.equilibrate_moving(&mut z[m.z..m.z + m.dynamics.state_count()], pd.length_m, speed).map_err(|message| SimError::Equilibrium {
                 muscle: self.model.forces[m.force.idx()].name.clone(),
                 time_s: t_s,
                 message,
@@ -489,6 +703,20 @@ impl Simulator {
                 .map_err(|msg| EvalFailure { message: format!("muscle '{}': {msg}", self.model.forces[m.force.idx()].name) })?;
             add_path_tension(self, data, m.path, q, tension);
         }
+        // Dissipated energy of the bushings: the damping power sum c_i qdot_i^2 over the
+        // bushing's 6 coordinates (OpenSim 4.6's column; Simbody's LinearBushing doubles it).
+        for &(id, zi) in &self.bushings {
+            let f = &self.model.forces[id.idx()];
+            zdot[zi] = match &f.kind {
+                ForceKind::Bushing(p) if f.applies_force => {
+                    let (_, _, theta_dot, delta_dot) = sinew_dynamics::force::bushing::deflection(p, &self.tree, &data.kin);
+                    let c_rot = p.rotational_damping.component_mul(&theta_dot).dot(&theta_dot);
+                    let c_tr = p.translational_damping.component_mul(&delta_dot).dot(&delta_dot);
+                    c_rot + c_tr
+                }
+                _ => 0.0,
+            };
+        }
         // Path forces gathered per node: one pass down the tree (mobilizer i moves node i + 1;
         // parents come first) gives every mobility the spatial force of its subtree.
         for (mi, m) in self.tree.mobilizers.iter().enumerate().rev() {
@@ -567,6 +795,75 @@ impl Simulator {
         Ok(())
     }
 
+    /// Number of muscles with states (the blocks of [`Self::muscle_state_jacobian`]).
+    pub fn muscle_count(&self) -> usize {
+        self.muscles.len()
+    }
+
+    /// Index in `y` of muscle `k`'s first state and its number of states (0 to 2).
+    pub fn muscle_state_block(&self, k: usize) -> (usize, usize) {
+        let m = &self.muscles[k];
+        (2 * self.nq() + m.z, m.dynamics.state_count())
+    }
+
+    /// Per-muscle blocks of the state Jacobian `d z-dot_k / d z_k` (row-major 2x2, the first
+    /// `ns x ns` entries used; 1/s) at state `y`, with path lengths, speeds and controls held
+    /// at the values of the last [`Self::derivatives`] call, which must have been at `y` and
+    /// given `ydot`. Each muscle's states drive only its own derivatives at fixed `q, u`, so
+    /// these blocks are the whole `d z-dot / d z`. Forward differences of the muscle laws
+    /// (no path evaluation); a muscle whose law fails at the perturbed state gets a zero block.
+    ///
+    /// `jzq` (`nz x nq`, row-major by muscle state) receives `d z-dot / d q`: the law's
+    /// derivative with respect to the path length times `dL/dq` (the path's unit generalized
+    /// force, negated; exact for coordinates whose speed is their q-dot).
+    pub fn muscle_state_jacobian(&self, data: &mut SimData, y: &[f64], ydot: &[f64], jac: &mut [[f64; 4]], jzq: &mut [f64]) {
+        let nq = self.nq();
+        let z = &y[2 * nq..];
+        let zdot = &ydot[2 * nq..];
+        for (k, m) in self.muscles.iter().enumerate() {
+            let ns = m.dynamics.state_count();
+            jac[k] = [0.0; 4];
+            if ns == 0 || m.path == usize::MAX || !self.model.forces[m.force.idx()].applies_force {
+                continue;
+            }
+            let excitation = data.controls[m.actuator];
+            let speed = if m.dynamics.needs_speed() { data.act_speed[m.actuator] } else { 0.0 };
+            let length = data.mus_len[k];
+            let mut zp = [0.0; 2];
+            let mut fp = [0.0; 2];
+            zp[..ns].copy_from_slice(&z[m.z..m.z + ns]);
+            for i in 0..ns {
+                jzq[(m.z + i) * nq..(m.z + i + 1) * nq].iter_mut().for_each(|v| *v = 0.0);
+            }
+            // d z-dot / d L, then along dL/dq.
+            let dl = 1.5e-8 * length.abs().max(1e-2);
+            if m.dynamics.evaluate(&zp[..ns], length + dl, speed, excitation, &mut fp[..ns]).is_ok() {
+                let pd = &mut data.path_data[m.path];
+                pd.compute_forces(&self.model, &self.tree, &self.paths.paths[m.path], &data.kin, &y[..nq]);
+                for i in 0..ns {
+                    let dzdl = (fp[i] - zdot[m.z + i]) / dl;
+                    if !dzdl.is_finite() || dzdl == 0.0 {
+                        continue;
+                    }
+                    for (j, g) in pd.unit_generalized_force.iter().enumerate().take(nq) {
+                        jzq[(m.z + i) * nq + j] = -dzdl * g;
+                    }
+                }
+            }
+            for j in 0..ns {
+                let v = zp[j];
+                let dv = 1.5e-8 * v.abs().max(1e-2);
+                zp[j] = v + dv;
+                let ok = m.dynamics.evaluate(&zp[..ns], length, speed, excitation, &mut fp[..ns]).is_ok();
+                zp[j] = v;
+                for i in 0..ns {
+                    let d = if ok { (fp[i] - zdot[m.z + i]) / dv } else { 0.0 };
+                    jac[k][2 * i + j] = if d.is_finite() { d } else { 0.0 };
+                }
+            }
+        }
+    }
+
     /// Mechanical energy (J) of state `y`: kinetic `u^T M u / 2` plus gravitational
     /// potential `-sum m g . c` (body mass centres in ground, relative to the ground origin).
     pub fn mechanical_energy(&self, data: &mut SimData, y: &[f64]) -> f64 {
@@ -590,6 +887,21 @@ impl Simulator {
             }
         }
         ke + pe
+    }
+}
+
+/// `a = G G^T` (rows of `g`).
+fn gram(g: &DMatrix<f64>, a: &mut DMatrix<f64>) {
+    let (nc, nu) = (g.nrows(), g.ncols());
+    for i in 0..nc {
+        for j in 0..=i {
+            let mut v = 0.0;
+            for k in 0..nu {
+                v += g[(i, k)] * g[(j, k)];
+            }
+            a[(i, j)] = v;
+            a[(j, i)] = v;
+        }
     }
 }
 
