@@ -24,6 +24,7 @@ pub mod controller;
 pub mod exo;
 pub mod objectives;
 pub mod ode;
+pub mod reactions;
 pub mod strap;
 
 use crate::controls::Controls;
@@ -131,6 +132,9 @@ pub struct HybridResult {
     pub controller_names: Vec<String>,
     /// Per time and controller: torque, N m.
     pub controller_torque_nm: Vec<Vec<f64>>,
+    /// Per time and recruited actuator: its force (N, or N m for coordinate actuators), x times
+    /// its force per unit control (recruitment mode; empty in forward mode).
+    pub actuator_force_n: Vec<Vec<f64>>,
     /// Derivative evaluations.
     pub evaluations: usize,
     /// Accepted integrator steps.
@@ -805,6 +809,7 @@ pub fn run_hybrid(
         res.status.push(rec.status.clone());
         res.straps.push(rec.dev_out.straps.clone());
         res.controller_torque_nm.push(rec.dev_out.torques.clone());
+        res.actuator_force_n.push(rec.actuator_forces());
     }
     res.evaluations = ode.evaluations + report.len();
     res.steps = ode.steps;

@@ -42,6 +42,14 @@ pub struct StrapState {
 impl Strap {
     /// Evaluates the strap at the current kinematics and adds its generalized forces to `tau`.
     pub fn apply(&self, tree: &Tree, kin: &KinematicsData, tau: &mut [f64]) -> StrapState {
+        let (state, l) = self.loads(kin);
+        kin.add_point_force(tree, self.node_b, &l.point_b_g, &l.force_on_b_g, tau);
+        kin.add_point_force(tree, self.node_a, &l.point_a_g, &(-l.force_on_b_g), tau);
+        state
+    }
+
+    /// The strap's state and its loads in ground at the current kinematics (no side effect).
+    pub fn loads(&self, kin: &KinematicsData) -> (StrapState, StrapLoads) {
         let pa = kin.station_in_ground(self.node_a, &self.point_in_a_m);
         let pb = kin.station_in_ground(self.node_b, &self.point_in_b_m);
         let ra = kin.node_pose[self.node_a.idx()].rotation;
@@ -56,8 +64,21 @@ impl Strap {
             f_local[k] = -(self.stiffness_n_per_m[k] * d[k] + self.damping_n_s_per_m[k] * ddot[k]);
         }
         let f = ra * f_local;
-        kin.add_point_force(tree, self.node_b, &pb, &f, tau);
-        kin.add_point_force(tree, self.node_a, &pa, &(-f), tau);
-        StrapState { displacement_m: [d[0], d[1], d[2]], force_on_exo_n: [f_local[0], f_local[1], f_local[2]] }
+        (
+            StrapState { displacement_m: [d[0], d[1], d[2]], force_on_exo_n: [f_local[0], f_local[1], f_local[2]] },
+            StrapLoads { point_a_g: pa, point_b_g: pb, force_on_b_g: f },
+        )
     }
+}
+
+/// A strap's loads in ground: `force_on_b_g` on the exoskeleton at `point_b_g`, its opposite on
+/// the human segment at `point_a_g`.
+#[derive(Clone, Copy, Debug)]
+pub struct StrapLoads {
+    /// Strap point on the human segment, m in ground.
+    pub point_a_g: Vec3,
+    /// Strap point on the exoskeleton segment, m in ground.
+    pub point_b_g: Vec3,
+    /// Force on the exoskeleton segment, N in ground.
+    pub force_on_b_g: Vec3,
 }
