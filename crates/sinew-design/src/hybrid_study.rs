@@ -111,6 +111,17 @@ pub struct HybridSection {
     /// Controller gain overrides.
     #[serde(default)]
     pub controller: Vec<Spanned<ControllerOverride>>,
+    /// OpenSim ExternalLoads XML (e.g. measured GRF), relative to the study file.
+    pub external_loads: Option<Spanned<String>>,
+    /// OpenSim ForceSet files of actuators appended to the model (residuals, reserves).
+    #[serde(default)]
+    pub actuators: Vec<Spanned<String>>,
+    /// Low-pass cutoff of the motion before splining, Hz (OpenSim's `lowpass_cutoff_frequency`).
+    pub lowpass_hz: Option<Spanned<f64>>,
+    /// Joints whose reactions (on the child, in ground) go into the time series of
+    /// [`HybridStudy::write_series`].
+    #[serde(default)]
+    pub reactions: Vec<Spanned<String>>,
 }
 
 /// `[[hybrid.strap]]`: stiffness or damping per axis of a strap of the exo file.
@@ -147,6 +158,10 @@ pub struct HybridObjectiveSpec {
     pub axis: Option<usize>,
     /// Controller (controller_torque_peak).
     pub controller: Option<String>,
+    /// Joint (peak_joint_reaction).
+    pub joint: Option<String>,
+    /// `child` (default) or `parent` (peak_joint_reaction).
+    pub on: Option<String>,
 }
 
 /// A score of one hybrid run.
@@ -166,6 +181,9 @@ pub enum HybridMetric {
     /// activations with rigid tendons at the run's (q, u), as the per-frame studies'
     /// `metabolic_energy`.
     MetabolicEnergy,
+    /// Largest magnitude of a joint's reaction force over the run (on the child or parent,
+    /// sinew's JointReaction analysis on every force the hybrid loop applied), N.
+    PeakJointReaction,
 }
 
 /// Largest grid accepted (each design is a whole hybrid run).
@@ -217,6 +235,13 @@ pub struct HybridStudy {
     /// Metabolic probes and the SO actuators (with each one's model-muscle index), when the
     /// objective is `metabolic_energy`.
     metabolics: Option<Metabolics>,
+    /// The objective's reaction (peak_joint_reaction).
+    reaction: Option<sinew_analyses::joint_reaction::ReactionRequest>,
+    /// Reactions written in the time series (`[hybrid] reactions`).
+    pub series_reactions: Vec<sinew_analyses::joint_reaction::ReactionRequest>,
+    /// The human alone (the model without `exo_bodies`), its motion and settings: the
+    /// no-device run of [`HybridStudy::write_series`]; None without a fragment.
+    pub no_device: Option<(HybridModel, PreparedMotion, HybridSpec)>,
 }
 
 struct Metabolics {
@@ -240,6 +265,8 @@ pub struct HybridDesign {
     pub failed_frames: usize,
     /// Metabolic energy over the run, J (objective `metabolic_energy` only).
     pub metabolic_energy_j: Option<f64>,
+    /// Peak reaction force of the objective's joint, N (objective `peak_joint_reaction` only).
+    pub peak_joint_reaction_n: Option<f64>,
 }
 
 impl HybridStudy {
@@ -277,18 +304,39 @@ impl HybridStudy {
                 }
             }
         };
-        let model = match model {
+        let mut model = match model {
             Ok(m) => m,
             Err((span, m)) => {
                 cx.at_span(span, m);
                 return fail(cx);
             }
         };
+        let actuator_files: Vec<PathBuf> = h.actuators.iter().map(|a| dir.join(a.get_ref())).collect();
+        if let Err(e) = sinew_model::io::osim::update_model_forces(&mut model, false, &actuator_files) {
+            cx.at(h.actuators.first().expect("an error needs a file"), format!("actuators: {e}"));
+            return fail(cx);
+        }
+        let lowpass = h.lowpass_hz.as_ref().map(|l| *l.get_ref());
+        if let (Some(l), Some(v)) = (&h.lowpass_hz, lowpass) {
+            if !(v.is_finite() && v > 0.0) {
+                cx.at(l, format!("[hybrid] lowpass_hz must be positive and finite, got {v}"));
+            }
+        }
         let motion_path = dir.join(h.motion.get_ref());
         let motion = sinew_model::io::table::Table::read(&motion_path)
             .map_err(|e| e.to_string())
             .and_then(|t| sinew_analyses::motion::map_table_with(&model, &t, &motion_path, true).map_err(|e| e.to_string()))
-            .and_then(|m| PreparedMotion::new(&model, &m, None, MissingCoordinate::Zero, &motion_path).map_err(|e| e.to_string()));
+            .and_then(|m| PreparedMotion::new(&model, &m, lowpass, MissingCoordinate::Zero, &motion_path).map_err(|e| e.to_string()));
+        let external = match &h.external_loads {
+            None => None,
+            Some(p) => match sinew_analyses::external_loads::ExternalLoads::load(&dir.join(p.get_ref()), &model, dir) {
+                Ok(e) => Some(std::sync::Arc::new(e)),
+                Err(e) => {
+                    cx.at(p, format!("external_loads: {e}"));
+                    None
+                }
+            },
+        };
         let motion = match motion {
             Ok(m) => Some(m),
             Err(e) => {
@@ -420,7 +468,7 @@ impl HybridStudy {
             }
         };
         let target = match o.kind {
-            HybridMetric::MuscleEffort | HybridMetric::MetabolicEnergy => (0, 0),
+            HybridMetric::MuscleEffort | HybridMetric::MetabolicEnergy | HybridMetric::PeakJointReaction => (0, 0),
             HybridMetric::PeakStrapForce | HybridMetric::StrapDisplacement => {
                 let k = strap_of(&mut cx);
                 let a = o.axis.unwrap_or(3);
@@ -443,6 +491,35 @@ impl HybridStudy {
                 }
             },
         };
+        let reaction = if o.kind == HybridMetric::PeakJointReaction {
+            match &o.joint {
+                None => {
+                    cx.at(&spec.objective, "objective: peak_joint_reaction needs `joint`");
+                    None
+                }
+                Some(j) => match sinew_analyses::joint_reaction_analysis::reaction_requests(
+                    &hm.model,
+                    std::slice::from_ref(j),
+                    &[o.on.clone().unwrap_or_else(|| "child".into())],
+                    &["ground".into()],
+                ) {
+                    Ok(mut r) => r.pop(),
+                    Err(e) => {
+                        cx.at(&spec.objective, format!("objective: {e}"));
+                        None
+                    }
+                },
+            }
+        } else {
+            None
+        };
+        let mut series_reactions = Vec::new();
+        for j in &h.reactions {
+            match sinew_analyses::joint_reaction_analysis::reaction_requests(&hm.model, std::slice::from_ref(j.get_ref()), &[], &[]) {
+                Ok(r) => series_reactions.extend(r),
+                Err(e) => cx.at(j, format!("reactions: {e}")),
+            }
+        }
         if !cx.problems.is_empty() {
             return fail(cx);
         }
@@ -456,7 +533,7 @@ impl HybridStudy {
         };
         let spec_h = HybridSpec {
             free,
-            so: SoSettings { exponent, reserve_optimal_force: reserve, ..Default::default() },
+            so: SoSettings { exponent, reserve_optimal_force: reserve, external_loads: external, ..Default::default() },
             recruitment,
             method,
             t_initial_s: t0,
@@ -495,7 +572,31 @@ impl HybridStudy {
         } else {
             None
         };
-        Ok(HybridStudy { name: st.name.clone(), model: hm, motion, spec: spec_h, device, variables, metric: o.kind, target, settings, metabolics })
+        let no_device = match &h.exo_bodies {
+            None => None,
+            Some(_) => match crate::hybrid_series::no_device_run(&model_path, &actuator_files, &motion_path, lowpass, h.external_loads.as_ref().map(|p| dir.join(p.get_ref())).as_deref(), &hm, &spec_h) {
+                Ok(n) => Some(n),
+                Err(e) => {
+                    cx.file(format!("the model without exo_bodies (the no-device run): {e}"));
+                    return fail(cx);
+                }
+            },
+        };
+        Ok(HybridStudy {
+            name: st.name.clone(),
+            model: hm,
+            motion,
+            spec: spec_h,
+            device,
+            variables,
+            metric: o.kind,
+            target,
+            settings,
+            metabolics,
+            reaction,
+            series_reactions,
+            no_device,
+        })
     }
 
     /// The device of design `x` (the exo file's, with the study's settings applied).
@@ -548,6 +649,7 @@ impl HybridStudy {
             HybridMetric::PeakStrapForce => o.peak_strap_force_n[k][a],
             HybridMetric::StrapDisplacement => o.peak_displacement_m[k][a],
             HybridMetric::ControllerTorquePeak => o.peak_controller_torque_nm[k],
+            HybridMetric::PeakJointReaction => f64::INFINITY,
         }
     }
 
@@ -560,9 +662,18 @@ impl HybridStudy {
             (Ok(r), Some(m)) => Some(self.metabolic_energy_j(m, r)),
             _ => None,
         };
+        let peak_joint_reaction_n = match (&run, &self.reaction) {
+            (Ok(r), Some(req)) => sinew_simulation::hybrid::reactions::hybrid_joint_reactions(&self.model, &self.spec, &d, r, std::slice::from_ref(req))
+                .ok()
+                .map(|jr| sinew_simulation::hybrid::reactions::peak_reaction_force_n(&jr)[0]),
+            _ => None,
+        };
         let objectives = run.map(|r| Objectives::of(&r));
-        let score = objectives.as_ref().map_or(f64::INFINITY, |o| self.score(o, metabolic_energy_j));
-        HybridDesign { id, x: x.to_vec(), objectives, score, failed_frames, metabolic_energy_j }
+        let mut score = objectives.as_ref().map_or(f64::INFINITY, |o| self.score(o, metabolic_energy_j));
+        if self.metric == HybridMetric::PeakJointReaction {
+            score = if objectives.is_ok() { peak_joint_reaction_n.unwrap_or(f64::INFINITY) } else { f64::INFINITY };
+        }
+        HybridDesign { id, x: x.to_vec(), objectives, score, failed_frames, metabolic_energy_j, peak_joint_reaction_n }
     }
 
     /// Every grid point (variables need `steps`), evaluated in parallel, in id order.
@@ -578,6 +689,9 @@ impl HybridStudy {
         let mut head: Vec<String> = vec!["id".into()];
         head.extend(self.variables.iter().map(|v| v.name.clone()));
         head.extend(["score".into(), "muscle_effort".into(), "metabolic_energy_j".into()]);
+        if let Some(r) = &self.reaction {
+            head.push(format!("{}_peak_force_n", r.label));
+        }
         for s in &self.device.straps {
             head.extend(["x", "y", "z"].map(|k| format!("{}_peak_force_{k}_n", s.name)));
             head.extend(["x", "y", "z"].map(|k| format!("{}_displacement_{k}_m", s.name)));
@@ -593,6 +707,9 @@ impl HybridStudy {
                     row.push(format!("{:.10e}", d.score));
                     row.push(format!("{:.10e}", o.effort_integral));
                     row.push(d.metabolic_energy_j.map_or(String::new(), |e| format!("{e:.10e}")));
+                    if self.reaction.is_some() {
+                        row.push(d.peak_joint_reaction_n.map_or(String::new(), |e| format!("{e:.10e}")));
+                    }
                     for (f, x) in o.peak_strap_force_n.iter().zip(&o.peak_displacement_m) {
                         row.extend(f.iter().chain(x).map(|v| format!("{v:.10e}")));
                     }
@@ -617,6 +734,7 @@ impl HybridStudy {
         let mut f = std::io::BufWriter::new(std::fs::File::create(&p)?);
         self.write_results(&designs, &mut f)?;
         std::io::Write::flush(&mut f)?;
+        self.write_series(&designs, dir)?;
         Ok((designs, p))
     }
 }

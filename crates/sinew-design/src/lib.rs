@@ -7,6 +7,7 @@
 //! `run::run_study` runs the search; `output` writes the results.
 mod check;
 pub mod device;
+pub mod hybrid_series;
 pub mod hybrid_study;
 pub mod merge;
 pub mod objective;
