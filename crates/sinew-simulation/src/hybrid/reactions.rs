@@ -20,7 +20,7 @@ use super::{Device, HybridError, HybridModel, HybridResult, HybridSpec};
 use sinew_analyses::applied_forces::{BodyLoad, ModelForces, ModelForcesOptions};
 use sinew_analyses::joint_reaction::{JointReactionSolver, ReactionRequest, ReactionRow};
 use sinew_analyses::joint_reaction_analysis::{reaction_labels, JointReactionResult};
-use sinew_analyses::so::{actuators, ActuatorKind};
+use sinew_analyses::so::ActuatorKind;
 use sinew_dynamics::inverse::AppliedLoads;
 use sinew_kinematics::path::PathData;
 use sinew_kinematics::KinematicsData;
@@ -40,7 +40,10 @@ pub fn hybrid_joint_reactions(
             "joint reactions need the recruited actuator forces: a run with some coordinate prescribed (every coordinate free is forward mode)".into(),
         ));
     }
-    let acts = actuators(model, paths, &spec.so)?;
+    let mut free = spec.free.clone();
+    free.sort_unstable();
+    free.dedup();
+    let acts = super::recruited_actuators(model, paths, &spec.so, &free)?;
     if acts.len() != res.actuator_names.len() || acts.iter().zip(&res.actuator_names).any(|(a, n)| a.name != *n) {
         return Err(HybridError::Settings("joint reactions: the run's actuators are not this model's and settings'".into()));
     }
