@@ -7,7 +7,8 @@
 //! child, in ground) the force (`<label>_f{x,y,z}_n`) and its magnitude (`<label>_fmag_n`);
 //! per recruited actuator its activation (`act_<name>`). The cases are `best` (the best
 //! design) and `no_device` (the human alone: the model without `exo_bodies`, no straps or
-//! controllers, only the free coordinates the human model has).
+//! controllers, only the free coordinates the human model has; without `exo_bodies`, the
+//! study's model with no straps or controllers, e.g. an ideal device's "without").
 
 use crate::hybrid_study::{HybridDesign, HybridStudy};
 use sinew_analyses::joint_reaction::ReactionRequest;
@@ -90,8 +91,7 @@ impl HybridStudy {
     }
 
     /// Re-runs the best design and the no-device case and writes `best.toml`,
-    /// `series_best.csv` and (with `exo_bodies`) `series_no_device.csv` into `dir`. Returns the
-    /// files written.
+    /// `series_best.csv` and `series_no_device.csv` into `dir`. Returns the files written.
     pub fn write_series(&self, designs: &[HybridDesign], dir: &Path) -> std::io::Result<Vec<PathBuf>> {
         let mut files = Vec::new();
         let Some(best) = self.best(designs) else { return Ok(files) };
@@ -122,7 +122,12 @@ impl HybridStudy {
         write_series_csv(&self.model, &self.spec, &device, &run, &self.series_reactions, &mut f)?;
         f.flush()?;
         files.push(p);
-        if let Some((hm, motion, spec)) = &self.no_device {
+        // Without exo_bodies the human alone is the study's model with no straps or controllers.
+        let (hm, motion, spec) = match &self.no_device {
+            Some((hm, motion, spec)) => (hm, motion, spec),
+            None => (&self.model, &self.motion, &self.spec),
+        };
+        {
             let run = run_hybrid(hm, Some(motion), spec, &Device::default(), &sinew_simulation::Controls::zero(0), None).map_err(std::io::Error::other)?;
             let reactions: Vec<ReactionRequest> = self
                 .series_reactions
