@@ -240,6 +240,7 @@ fn a_failed_run_is_a_status_row() {
         score: f64::INFINITY,
         failed_frames: 0,
         metabolic_energy_j: None,
+        peak_joint_reaction_n: None,
     };
     let mut csv = Vec::new();
     study.write_results(&[ok, failed], &mut csv).unwrap();

@@ -10,6 +10,7 @@ pub mod data;
 pub mod emg;
 pub mod figure;
 pub mod html;
+pub mod hybrid;
 pub mod plots;
 pub mod subjects;
 
@@ -67,6 +68,9 @@ pub struct Report {
 
 /// Draws the plots of the study output in `dir` into `dir/plots/` and writes `dir/report.html`.
 pub fn write_report(dir: &Path) -> Result<Report> {
+    if hybrid::is_hybrid_output(dir) {
+        return hybrid::write_hybrid_report(dir);
+    }
     let out = data::StudyOutput::load(dir)?;
     let plots_dir = dir.join("plots");
     std::fs::create_dir_all(&plots_dir).map_err(io_err(&plots_dir))?;
