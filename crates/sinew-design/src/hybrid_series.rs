@@ -49,7 +49,14 @@ pub(crate) fn no_device_run(
 }
 
 /// Writes one run's time series (see the module documentation) to `w`.
-pub fn write_series_csv(hm: &HybridModel, spec: &HybridSpec, device: &Device, r: &HybridResult, reactions: &[ReactionRequest], w: &mut dyn Write) -> std::io::Result<()> {
+pub fn write_series_csv(
+    hm: &HybridModel,
+    spec: &HybridSpec,
+    device: &Device,
+    r: &HybridResult,
+    reactions: &[ReactionRequest],
+    w: &mut dyn Write,
+) -> std::io::Result<()> {
     let jr = if reactions.is_empty() { None } else { hybrid_joint_reactions(hm, spec, device, r, reactions).ok() };
     let mut head = vec!["time_s".to_string()];
     for s in &r.strap_names {
@@ -116,7 +123,8 @@ impl HybridStudy {
         f.flush()?;
         files.push(p);
         let device = self.device_at(&best.x);
-        let run = run_hybrid(&self.model, Some(&self.motion), &self.spec, &device, &sinew_simulation::Controls::zero(0), None).map_err(std::io::Error::other)?;
+        let run =
+            run_hybrid(&self.model, Some(&self.motion), &self.spec, &device, &sinew_simulation::Controls::zero(0), None).map_err(std::io::Error::other)?;
         let p = dir.join("series_best.csv");
         let mut f = std::io::BufWriter::new(std::fs::File::create(&p)?);
         write_series_csv(&self.model, &self.spec, &device, &run, &self.series_reactions, &mut f)?;

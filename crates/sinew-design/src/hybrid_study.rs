@@ -574,7 +574,15 @@ impl HybridStudy {
         };
         let no_device = match &h.exo_bodies {
             None => None,
-            Some(_) => match crate::hybrid_series::no_device_run(&model_path, &actuator_files, &motion_path, lowpass, h.external_loads.as_ref().map(|p| dir.join(p.get_ref())).as_deref(), &hm, &spec_h) {
+            Some(_) => match crate::hybrid_series::no_device_run(
+                &model_path,
+                &actuator_files,
+                &motion_path,
+                lowpass,
+                h.external_loads.as_ref().map(|p| dir.join(p.get_ref())).as_deref(),
+                &hm,
+                &spec_h,
+            ) {
                 Ok(n) => Some(n),
                 Err(e) => {
                     cx.file(format!("the model without exo_bodies (the no-device run): {e}"));

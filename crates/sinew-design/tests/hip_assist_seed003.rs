@@ -31,7 +31,8 @@ fn check(example: &str) {
         let peak = a.iter().cloned().fold(0.0, f64::max);
         let torque = r.controller_torque_nm.iter().map(|t| t[0].abs()).fold(0.0, f64::max);
         // The pelvis residuals (FX, FY, MZ of the reserve file): what the GRF leaves unexplained.
-        let peak_of = |n: &str| r.actuator_names.iter().position(|a| a == n).map_or(f64::NAN, |k| r.actuator_force_n.iter().map(|f| f[k].abs()).fold(0.0, f64::max));
+        let peak_of =
+            |n: &str| r.actuator_names.iter().position(|a| a == n).map_or(f64::NAN, |k| r.actuator_force_n.iter().map(|f| f[k].abs()).fold(0.0, f64::max));
         println!("{example} {name}: peak pelvis residuals |FX| {:.1} N, |FY| {:.1} N, |MZ| {:.1} N m", peak_of("FX"), peak_of("FY"), peak_of("MZ"));
         println!(
             "{example} {name}: rect_fem_r activation mean {mean:.4} peak {peak:.4}; metabolic energy {energy:.2} J over {duration:.3} s = mean rate {:.1} W; peak right hip device torque {torque:.1} N m",

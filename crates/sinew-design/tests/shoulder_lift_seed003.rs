@@ -40,7 +40,11 @@ fn shoulder_lift_eksovest_seed003() {
         println!("{line}");
         effort.push(e);
     }
-    println!("lift: effort {:+.1} %, DeltoideusClavicle_A mean activation {:+.1} % with the zone", 100.0 * (effort[1] / effort[0] - 1.0), 100.0 * (mean_ad[1] / mean_ad[0] - 1.0));
+    println!(
+        "lift: effort {:+.1} %, DeltoideusClavicle_A mean activation {:+.1} % with the zone",
+        100.0 * (effort[1] / effort[0] - 1.0),
+        100.0 * (mean_ad[1] / mean_ad[0] - 1.0)
+    );
     assert!(effort[1] < effort[0]);
     assert!(mean_ad[1] < mean_ad[0]);
 }

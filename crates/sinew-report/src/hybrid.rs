@@ -119,7 +119,8 @@ pub fn hybrid_plots(best: &Series, none: Option<&Series>, plots_dir: &Path) -> R
             disp.push((format!("{s} displacement {a}"), format!("{s}_disp_{a}_m")));
         }
     }
-    let cap = "Force of each strap on the exoskeleton segment per axis of the human segment's frame (x fore-aft, y vertical, z lateral) over the best design's run.";
+    let cap =
+        "Force of each strap on the exoskeleton segment per axis of the human segment's frame (x fore-aft, y vertical, z lateral) over the best design's run.";
     out.extend(figure("hybrid_strap_forces", "Strap forces", cap, panels(best, None, &force, "force (N)"), 3, false, plots_dir)?);
     let cap = "Relative displacement of each strap's exoskeleton point from its human point, per axis of the human segment's frame.";
     out.extend(figure("hybrid_strap_displacement", "Strap relative displacement", cap, panels(best, None, &disp, "displacement (m)"), 3, false, plots_dir)?);

@@ -39,7 +39,11 @@ fn compare(h: &JointReactionResult, r: &JointReactionResult) -> (f64, f64) {
     let (mut rel, mut pt) = (0.0f64, 0.0f64);
     for k in 0..n {
         for (lo, scale_of) in [(0usize, 0usize), (3, 3)] {
-            let peak = r.rows.iter().map(|row| (row[9 * k + scale_of].powi(2) + row[9 * k + scale_of + 1].powi(2) + row[9 * k + scale_of + 2].powi(2)).sqrt()).fold(0.0, f64::max);
+            let peak = r
+                .rows
+                .iter()
+                .map(|row| (row[9 * k + scale_of].powi(2) + row[9 * k + scale_of + 1].powi(2) + row[9 * k + scale_of + 2].powi(2)).sqrt())
+                .fold(0.0, f64::max);
             for (a, b) in h.rows.iter().zip(&r.rows) {
                 for c in 9 * k + lo..9 * k + lo + 3 {
                     rel = rel.max((a[c] - b[c]).abs() / (1.0 + peak));

@@ -213,7 +213,12 @@ fn qdot_of(blocks: &[usize], q: &[f64], u: &[f64], qdot: &mut [f64]) {
 /// SO's actuators for a hybrid run: SO's reserves (`reserve_optimal_force`) only on the
 /// prescribed coordinates. A reserve on a free coordinate (e.g. an exoskeleton joint) would be
 /// an unphysical torque the recruitment could use to move the free coordinates.
-pub fn recruited_actuators(model: &sinew_model::Model, paths: &sinew_kinematics::path::PathSet, settings: &SoSettings, free: &[usize]) -> Result<Vec<Actuator>, SoError> {
+pub fn recruited_actuators(
+    model: &sinew_model::Model,
+    paths: &sinew_kinematics::path::PathSet,
+    settings: &SoSettings,
+    free: &[usize],
+) -> Result<Vec<Actuator>, SoError> {
     let mut acts = actuators(model, paths, settings)?;
     acts.retain(|a| match a.kind {
         ActuatorKind::Coordinate { coord, .. } => !(free.contains(&coord) && a.name == format!("reserve_{}", model.coordinates[coord].name)),

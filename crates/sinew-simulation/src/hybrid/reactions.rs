@@ -59,7 +59,8 @@ pub fn hybrid_joint_reactions(
     );
     let mut pdata: Vec<PathData> = paths.paths.iter().map(|p| PathData::new(p, tree.nu)).collect();
     let mut row: ReactionRow = Vec::with_capacity(requests.len());
-    let mut out = JointReactionResult { time: Vec::with_capacity(res.time_s.len()), labels: reaction_labels(requests), rows: Vec::with_capacity(res.time_s.len()) };
+    let mut out =
+        JointReactionResult { time: Vec::with_capacity(res.time_s.len()), labels: reaction_labels(requests), rows: Vec::with_capacity(res.time_s.len()) };
     for i in 0..res.time_s.len() {
         let (t, q, u) = (res.time_s[i], &res.q[i], &res.u[i]);
         let f_act = &res.actuator_force_n[i];
