@@ -136,7 +136,15 @@ impl HybridStudy {
             None => (&self.model, &self.motion, &self.spec),
         };
         {
-            let run = run_hybrid(hm, Some(motion), spec, &Device::default(), &sinew_simulation::Controls::zero(0), None).map_err(std::io::Error::other)?;
+            let run = match run_hybrid(hm, Some(motion), spec, &Device::default(), &sinew_simulation::Controls::zero(0), None) {
+                Ok(r) => r,
+                Err(e) => {
+                    // The grid's results stand; the failed no-device run is noted in best.toml.
+                    let mut f = std::fs::OpenOptions::new().append(true).open(dir.join("best.toml"))?;
+                    writeln!(f, "\n# The no-device run failed, so there is no series_no_device.csv: {}", e.to_string().replace('\n', " "))?;
+                    return Ok(files);
+                }
+            };
             let reactions: Vec<ReactionRequest> = self
                 .series_reactions
                 .iter()

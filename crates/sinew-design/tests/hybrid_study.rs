@@ -253,3 +253,39 @@ fn a_failed_run_is_a_status_row() {
     assert_eq!(&rows[1][width - 1], "failed: integration failed: step 'h' too small");
     assert_eq!(&rows[1][3], "");
 }
+
+/// `peak_joint_reaction`: the score is the largest reaction force magnitude of the joint over the
+/// run, as `hybrid_joint_reactions` computes it; a missing or unknown joint, an unknown
+/// `[hybrid] reactions` joint, a bad `actuators` or `external_loads` file are errors naming the line.
+#[test]
+fn peak_joint_reaction_objective_and_its_bad_inputs() {
+    let text = STUDY.replace("kind = \"peak_strap_force\"\nstrap = \"lower\"\naxis = 0", "kind = \"peak_joint_reaction\"\njoint = \"hip\"");
+    let study = HybridStudy::from_toml_str(&text, &data().join("grid.toml")).unwrap_or_else(|e| panic!("{e}"));
+    let x = [1e6, 0.05];
+    let d = study.evaluate(0, &x);
+    let run = run_hybrid(&study.model, Some(&study.motion), &study.spec, &study.device_at(&x), &sinew_simulation::Controls::zero(0), None).unwrap();
+    let req = sinew_analyses::joint_reaction_analysis::reaction_requests(&study.model.model, &["hip".into()], &[], &[]).unwrap();
+    let jr = sinew_simulation::hybrid::reactions::hybrid_joint_reactions(&study.model, &study.spec, &study.device_at(&x), &run, &req).unwrap();
+    let peak = sinew_simulation::hybrid::reactions::peak_reaction_force_n(&jr)[0];
+    println!("thigh + exo, peak hip reaction {peak:.3} N (score {:.3})", d.score);
+    assert_eq!(d.score, peak);
+    assert_eq!(d.peak_joint_reaction_n, Some(peak));
+    assert!(peak > 1.0);
+    let bad = STUDY.replace("kind = \"peak_strap_force\"\nstrap = \"lower\"\naxis = 0", "kind = \"peak_joint_reaction\"");
+    let e = problems(&bad);
+    assert!(e.contains("needs `joint`") && e.contains(&format!(":{}:", line_of(&bad, "[objective]"))), "{e}");
+    let bad = STUDY.replace("kind = \"peak_strap_force\"\nstrap = \"lower\"\naxis = 0", "kind = \"peak_joint_reaction\"\njoint = \"knee\"");
+    let e = problems(&bad);
+    assert!(e.contains("no joint 'knee'"), "{e}");
+    let bad = STUDY.replace("t_final_s = 0.2", "t_final_s = 0.2\nreactions = [\"elbow\"]");
+    let e = problems(&bad);
+    assert!(e.contains("reactions") && e.contains("'elbow'") && e.contains(&format!(":{}:", line_of(&bad, "\"elbow\""))), "{e}");
+    let bad = STUDY.replace("t_final_s = 0.2", "t_final_s = 0.2\nactuators = [\"no_such_actuators.xml\"]");
+    let e = problems(&bad);
+    assert!(e.contains("actuators") && e.contains("no_such_actuators.xml"), "{e}");
+    let bad = STUDY.replace("t_final_s = 0.2", "t_final_s = 0.2\nexternal_loads = \"no_such_grf.xml\"");
+    let e = problems(&bad);
+    assert!(e.contains("external_loads") && e.contains("no_such_grf.xml"), "{e}");
+    let bad = STUDY.replace("t_final_s = 0.2", "t_final_s = 0.2\nlowpass_hz = -6");
+    assert!(problems(&bad).contains("lowpass_hz"));
+}
