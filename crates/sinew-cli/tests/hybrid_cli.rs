@@ -146,3 +146,55 @@ fn hybrid_sweep_rows_match_single_runs() {
     let _ = std::fs::remove_dir_all(&o1);
     let _ = std::fs::remove_dir_all(&o2);
 }
+
+/// `--reactions`: the hip reaction of the thigh carrying the 2 kg exoskeleton on stiff straps
+/// (free, integrated) equals that of the model with the exoskeleton welded to the thigh, to 1 %
+/// of its peak (the straps carry the exo's weight and inertia to the thigh), after the first
+/// report time: at t = 0 the straps are unstretched (the exo starts where the motion puts it, at
+/// rest in the straps), so they carry nothing yet and the hip misses the exo's weight (19.6 N),
+/// which a weld carries from the start. A bad joint is an error naming it.
+#[test]
+fn hybrid_reactions_of_stiff_straps_match_a_weld() {
+    let d = data();
+    let out = std::env::temp_dir().join(format!("sinew_hybrid_jr_{}", std::process::id()));
+    std::fs::create_dir_all(&out).unwrap();
+    let straps_only = std::fs::read_to_string(d.join("exo_straps.toml")).unwrap();
+    let straps_only = straps_only.split("[[controller]]").next().unwrap().to_string();
+    let exo = out.join("straps_only.toml");
+    std::fs::write(&exo, straps_only).unwrap();
+    let o = run(&["--free", FREE, "--fixed-step", "2e-4", "--reactions", "hip"], &exo, &out.join("free"));
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let free = sinew_model::io::table::Table::read(&out.join("free/thigh_exo_free_hybrid_reactions.sto")).unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_sinew"))
+        .args(["hybrid", "--model", &d.join("thigh_exo_weld.osim").display().to_string(), "--motion", &d.join("hip_swing.mot").display().to_string()])
+        .args(["--t-final", "0.5", "--reactions", "hip", "--out", &out.join("weld").display().to_string()])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let weld_dir = out.join("weld");
+    let weld_file = std::fs::read_dir(&weld_dir)
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .map(|e| e.path())
+        .find(|p| p.to_string_lossy().ends_with("_hybrid_reactions.sto"))
+        .unwrap();
+    let weld = sinew_model::io::table::Table::read(&weld_file).unwrap();
+    assert_eq!(free.time, weld.time);
+    let (mut worst, mut peak) = (0.0f64, 0.0f64);
+    for a in ["fx", "fy", "fz"] {
+        let f = free.column(&format!("hip_on_thigh_in_ground_{a}")).unwrap();
+        let w = weld.column(&format!("hip_on_thigh_in_ground_{a}")).unwrap();
+        for (x, y) in f.iter().zip(w).skip(1) {
+            worst = worst.max((x - y).abs());
+            peak = peak.max(y.abs());
+        }
+    }
+    println!("hip reaction, exo on stiff straps vs welded: max |dF| = {worst:.4} N of peak {peak:.3} N ({:.3} %)", 100.0 * worst / peak);
+    assert!(peak > 1.0);
+    assert!(worst <= 0.01 * peak, "{worst} vs {peak}");
+    let o = run(&["--reactions", "elbow"], &exo, &out.join("bad"));
+    assert!(!o.status.success());
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(e.contains("elbow") && e.contains("thigh_exo_free.osim"), "{e}");
+    let _ = std::fs::remove_dir_all(&out);
+}

@@ -63,6 +63,16 @@ pub struct Args {
     /// `<model>_hybrid_sweep.csv` (effort, peak strap forces per axis, peak torques) and the best.
     #[arg(long)]
     sweep: Option<String>,
+    /// Joints whose reactions (sinew's JointReaction on every force of the hybrid loop) are
+    /// written to `<model>_hybrid_reactions.sto` (comma separated, or `ALL`); none by default.
+    #[arg(long)]
+    reactions: Option<String>,
+    /// Body the reactions act on: `child` or `parent` (one, or one per joint).
+    #[arg(long, default_value = "child")]
+    reactions_on: String,
+    /// Frame the reactions are expressed in: `ground`, `child`, `parent`, a body (one, or one per joint).
+    #[arg(long, default_value = "ground")]
+    reactions_in: String,
     /// Output folder.
     #[arg(long)]
     out: PathBuf,
@@ -160,6 +170,16 @@ pub fn run(a: Args) -> Result<()> {
     for (f, labels, rows) in &files {
         let p = a.out.join(f);
         write_rows(&p, "Hybrid", labels, &res.time_s, rows, a.precision)?;
+        println!("wrote {}", p.display());
+    }
+    if let Some(j) = &a.reactions {
+        let list = |s: &str| s.split(',').map(|x| x.trim().to_string()).filter(|x| !x.is_empty()).collect::<Vec<_>>();
+        let req = sinew_analyses::joint_reaction_analysis::reaction_requests(&sim.model, &list(j), &list(&a.reactions_on), &list(&a.reactions_in))
+            .map_err(|e| anyhow::anyhow!("--reactions: {}: {e}", a.io.model.display()))?;
+        let jr =
+            sinew_simulation::hybrid::reactions::hybrid_joint_reactions(&sim, &spec, &device, &res, &req).with_context(|| a.io.model.display().to_string())?;
+        let p = a.out.join(format!("{name}_hybrid_reactions.sto"));
+        super::joint_reaction::write_reactions(&p, &jr, a.precision)?;
         println!("wrote {}", p.display());
     }
     let failed = res.status.iter().filter(|s| **s != FrameStatus::Solved).count();
