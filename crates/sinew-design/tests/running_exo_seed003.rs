@@ -11,6 +11,8 @@
 //! was chosen from these numbers): controller 2's fore-aft strap forces have the opposite sign
 //! over most (> 50 %) of the cycle on at least one strap, and its peak knee or hip reaction is
 //! below the passive exoskeleton's. Every run's recruitment must solve at every report time.
+//! Measured when written: opposite sign at 59 % (femur) and 44 % (tibia) of the report times;
+//! peak hip reaction passive 5959 N vs controller 2 4981 N, knee 6672 N vs 6388 N.
 
 use sinew_analyses::joint_reaction_analysis::reaction_requests;
 use sinew_analyses::so::FrameStatus;
