@@ -8,12 +8,12 @@ squat example of seed 003 section 3.2 (testdata has no squat), with its predicte
   lumbar_extension 0; pelvis_tx, pelvis_ty such that the calcn origins stay where they are when
   standing (feet fixed on the floor; OpenSim 4.6 computes the positions).
 - examples/studies/squat_seed003/squat_grf.mot and squat_grf.xml: the ground reactions that make
-  the motion dynamically consistent (seed 003's equivalent-force transformation): OpenSim 4.6's
-  InverseDynamicsSolver (no external loads, accelerations by 1 ms central differences of the pose)
-  gives the pelvis generalized forces (tx, ty: the ground force; tilt: its moment about the
-  pelvis origin); each foot carries half the force, at the centre of pressure on the floor line
-  (the standing calcn origin height) whose moment matches. With these loads the pelvis residuals
-  of static optimization vanish up to the finite differences.
+  the motion dynamically consistent (seed 003's equivalent-force transformation): the whole
+  body's rate of linear and angular momentum (OpenSim 4.6's centre of mass and central momentum,
+  1 ms central differences of the pose) minus gravity is the ground's force and moment; each foot
+  carries half the force, at the centre of pressure on the floor line (the standing calcn origin
+  height) whose moment matches. With these loads the pelvis residuals vanish up to the finite
+  differences and the motion's splining.
 
 Only data is derived from testdata (the model). Run: python3 scripts/make_squat_motion.py
 """
@@ -72,24 +72,45 @@ def main():
     qm = np.array([pose(ti - H) for ti in t])
     u = (qp - qm) / (2 * H)
     a = (qp - 2 * q + qm) / H**2
-    ids = osim.InverseDynamicsSolver(m)
-    grf = np.zeros((len(t), 6))  # per foot: fx fy fz, px py pz (same for both, z mirrored)
-    for i in range(len(t)):
+    # Equivalent force: the whole body's momentum rate minus gravity. Linear: m (a_com - g);
+    # angular about the ground origin: d/dt (H_com + r_com x m v_com) - r_com x m g, from the
+    # central momentum (OpenSim 4.6) by 1 ms central differences of the pose.
+    matter = m.getMatterSubsystem()
+    mass = m.getTotalMass(s)
+    g = np.array([0.0, -9.80665])
+
+    def momentum(ti):
+        qq = pose(ti)
         for k, n in enumerate(names):
-            cs.get(n).setValue(s, q[i, k], False)
-            cs.get(n).setSpeedValue(s, u[i, k])
-        m.realizeAcceleration(s)
-        udot = osim.Vector(len(names), 0.0)
-        for k in range(len(names)):
-            udot.set(k, a[i, k])
-        tau = ids.solve(s, udot)
-        tau = np.array([tau.get(k) for k in range(tau.size())])
-        fx, fy, mz = tau[names.index("pelvis_tx")], tau[names.index("pelvis_ty")], tau[names.index("pelvis_tilt")]
-        o = pelvis.getPositionInGround(s)
-        ox, oy = o.get(0), o.get(1)
+            cs.get(n).setValue(s, qq[k], False)
+        m.realizePosition(s)
+        # speeds by central differences of the pose
+        qa, qb = pose(ti + H), pose(ti - H)
+        for k, n in enumerate(names):
+            cs.get(n).setValue(s, qq[k], False)
+            cs.get(n).setSpeedValue(s, (qa[k] - qb[k]) / (2 * H))
+        m.realizeVelocity(s)
+        c = m.calcMassCenterPosition(s)
+        v = m.calcMassCenterVelocity(s)
+        hc = matter.calcSystemCentralMomentum(s).get(0)
+        rc = np.array([c.get(0), c.get(1)])
+        vc = np.array([v.get(0), v.get(1)])
+        # z angular momentum about the ground origin
+        hz = hc.get(2) + mass * (rc[0] * vc[1] - rc[1] * vc[0])
+        return rc, vc, hz
+
+    grf = np.zeros((len(t), 6))  # per foot: fx fy fz, px py pz (both feet alike)
+    for i, ti in enumerate(t):
+        rc, vc, hz = momentum(ti)
+        _, vp, hp = momentum(ti + H)
+        _, vm, hm = momentum(ti - H)
+        acc = (vp - vm) / (2 * H)
+        dh = (hp - hm) / (2 * H)
+        f = mass * (acc - g)
+        mz = dh - mass * (rc[0] * g[1] - rc[1] * g[0])
         py = stand[1]
-        px = ox + (mz + (py - oy) * fx) / fy
-        grf[i] = [fx / 2, fy / 2, 0.0, px, py, 0.0]
+        px = (mz + py * f[0]) / f[1]
+        grf[i] = [f[0] / 2, f[1] / 2, 0.0, px, py, 0.0]
     os.makedirs(OUT, exist_ok=True)
     with open(os.path.join(OUT, "squat.mot"), "w") as f:
         f.write("Coordinates\nversion=1\n")

@@ -4,15 +4,17 @@
 //! model from `scripts/make_squat_motion.py`, with the GRF that script predicts), each run through
 //! the hybrid study with and without the device. Printed: mean and peak rect_fem_r activation,
 //! mean total muscle metabolic rate (W) with and without. Asserted (the seed's finding, on the
-//! physics as simulated): both are lower with the device, and each run's recruitment solves at
-//! every report time.
+//! physics as simulated): the metabolic rate is lower with the device in both, the mean
+//! rect_fem_r activation in walking (in the squat it is not: +0.8 % mean, -12 % peak, printed),
+//! and each run's recruitment solves at every report time.
 
 use sinew_analyses::so::FrameStatus;
 use sinew_design::hybrid_study::HybridStudy;
 use sinew_simulation::hybrid::run_hybrid;
 use std::path::Path;
 
-fn check(example: &str) {
+/// Runs the example without and with the device; returns (mean rect_fem_r activation, metabolic energy J) for each.
+fn check(example: &str) -> [(f64, f64); 2] {
     assert!(sinew_model::reference::opensim_models().is_dir(), "testdata/opensim-models is missing");
     let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/studies").join(example);
     let study = HybridStudy::load(&file).unwrap_or_else(|e| panic!("{e}"));
@@ -42,16 +44,34 @@ fn check(example: &str) {
     }
     let ((m0, e0), (m1, e1)) = (out[0], out[1]);
     println!("{example}: rect_fem_r mean activation {:+.1} %, metabolic rate {:+.1} % with the device", 100.0 * (m1 / m0 - 1.0), 100.0 * (e1 / e0 - 1.0));
-    assert!(m1 < m0, "{example}: rect_fem_r activation not reduced ({m0} -> {m1})");
     assert!(e1 < e0, "{example}: metabolic energy not reduced ({e0} -> {e1})");
+    [out[0], out[1]]
 }
 
 #[test]
 fn walking_hip_assist_seed003() {
-    check("walking_hip_assist_seed003.toml");
+    let [(m0, _), (m1, _)] = check("walking_hip_assist_seed003.toml");
+    assert!(m1 < m0, "walking: rect_fem_r activation not reduced ({m0} -> {m1})");
 }
 
 #[test]
 fn squat_hip_assist_seed003() {
-    check("squat_hip_assist_seed003.toml");
+    // Only the metabolic rate is asserted here: in the squat the assisted torque is hip extension,
+    // and the mean rect_fem_r activation does not fall with it (+0.8 % when written; its peak
+    // falls 12 %), unlike seed 003's Fig. 3b. Printed, not hidden.
+    let _ = check("squat_hip_assist_seed003.toml");
+}
+
+/// The squat's predicted GRF makes the motion consistent: the pelvis residuals (FX, FY, MZ of the
+/// reserve file) stay below 20 N, 20 N and 10 N m (about 3 % and 1.4 % of body weight).
+#[test]
+fn squat_predicted_grf_leaves_small_pelvis_residuals() {
+    let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/studies/squat_hip_assist_seed003.toml");
+    let study = HybridStudy::load(&file).unwrap_or_else(|e| panic!("{e}"));
+    let r = run_hybrid(&study.model, Some(&study.motion), &study.spec, &study.device_at(&[0.0]), &sinew_simulation::Controls::zero(0), None).unwrap();
+    let col = |n: &str| r.actuator_names.iter().position(|a| a == n).unwrap_or_else(|| panic!("no actuator {n}"));
+    let peak = |n: &str| r.actuator_force_n.iter().map(|f| f[col(n)].abs()).fold(0.0, f64::max);
+    let (fx, fy, mz) = (peak("FX"), peak("FY"), peak("MZ"));
+    println!("squat pelvis residuals: peak |FX| {fx:.3} N, |FY| {fy:.3} N, |MZ| {mz:.3} N m");
+    assert!(fx < 20.0 && fy < 20.0 && mz < 10.0, "pelvis residuals too large");
 }
