@@ -26,6 +26,7 @@ pub mod equivalent_force;
 pub mod exo;
 pub mod objectives;
 pub mod ode;
+pub mod reactions;
 pub mod strap;
 
 use crate::controls::Controls;
@@ -133,6 +134,9 @@ pub struct HybridResult {
     pub controller_names: Vec<String>,
     /// Per time and controller: torque, N m.
     pub controller_torque_nm: Vec<Vec<f64>>,
+    /// Per time and recruited actuator: its force (N, or N m for coordinate actuators), x times
+    /// its force per unit control (recruitment mode; empty in forward mode).
+    pub actuator_force_n: Vec<Vec<f64>>,
     /// Derivative evaluations.
     pub evaluations: usize,
     /// Accepted integrator steps.
@@ -208,6 +212,23 @@ fn qdot_of(blocks: &[usize], q: &[f64], u: &[f64], qdot: &mut [f64]) {
     }
 }
 
+/// SO's actuators for a hybrid run: SO's reserves (`reserve_optimal_force`) only on the
+/// prescribed coordinates. A reserve on a free coordinate (e.g. an exoskeleton joint) would be
+/// an unphysical torque the recruitment could use to move the free coordinates.
+pub fn recruited_actuators(
+    model: &sinew_model::Model,
+    paths: &sinew_kinematics::path::PathSet,
+    settings: &SoSettings,
+    free: &[usize],
+) -> Result<Vec<Actuator>, SoError> {
+    let mut acts = actuators(model, paths, settings)?;
+    acts.retain(|a| match a.kind {
+        ActuatorKind::Coordinate { coord, .. } => !(free.contains(&coord) && a.name == format!("reserve_{}", model.coordinates[coord].name)),
+        _ => true,
+    });
+    Ok(acts)
+}
+
 /// Recruitment-mode system: prescribed coordinates from the motion, free ones integrated.
 pub struct Recruiter<'a> {
     hm: &'a HybridModel,
@@ -261,7 +282,7 @@ impl<'a> Recruiter<'a> {
         recruitment: Recruitment,
     ) -> Result<Self, HybridError> {
         let (model, tree) = (&hm.model, &hm.tree);
-        let acts = actuators(model, &hm.paths, settings)?;
+        let acts = recruited_actuators(model, &hm.paths, settings, free)?;
         let nu = tree.nu;
         let mut is_free = vec![false; nu];
         for &c in free {
@@ -807,6 +828,7 @@ pub fn run_hybrid(
         res.status.push(rec.status.clone());
         res.straps.push(rec.dev_out.straps.clone());
         res.controller_torque_nm.push(rec.dev_out.torques.clone());
+        res.actuator_force_n.push(rec.actuator_forces());
     }
     res.evaluations = ode.evaluations + report.len();
     res.steps = ode.steps;
