@@ -6,6 +6,7 @@
 //! `runner::Engine::new(study)` builds its caches, `Engine::evaluate(x)` scores one design, and
 //! `run::run_study` runs the search; `output` writes the results.
 mod check;
+pub mod contact;
 pub mod device;
 pub mod hybrid_study;
 pub mod merge;

@@ -14,6 +14,7 @@
 
 pub mod body_force;
 pub mod cable;
+pub mod contact_cuff;
 pub mod exotendon;
 pub mod joint_assist;
 pub mod path;
@@ -211,6 +212,7 @@ device_kinds! {
     Cable(cable::{CableSpec, CableTemplate, Cable}) = "cable",
     JointAssist(joint_assist::{JointAssistSpec, JointAssistTemplate, JointAssist}) = "joint_assist",
     BodyForce(body_force::{BodyForceSpec, BodyForceTemplate, BodyForce}) = "body_force",
+    ContactCuff(contact_cuff::{ContactCuffSpec, ContactCuffTemplate, ContactCuff}) = "contact_cuff",
 }
 
 thread_local! {

@@ -1,0 +1,508 @@
+//! Recruitment with contact (seed 004, AnyBody's FrictionContactMuscles): the node forces of
+//! [`ContactCuff`] devices are unknowns of each frame's static-optimization problem beside the
+//! muscles, with the polynomial criterion `sum (f/N)^p` over muscles (`x` = activation) and edge
+//! rays of the friction cones (`x` = ray weight / N_C), and the exoskeleton's equilibrium as extra
+//! equality rows.
+//!
+//! Frame problem (column-major `A`, `M = m + R` rows, `N = n0 + C` columns):
+//! ```text
+//! [ A_muscles  P_free J^T (N_C rays) ] [x_m]   [ b - P_free tau_known ]   m free coordinates
+//! [    0       exo equilibrium rows   ] [x_c] = [ tau_exo ; 0 ... ]        R exoskeleton rows
+//! ```
+//! solved exactly by the SO [`Solver`] (the same KKT tolerance and statuses as SO). A frame whose
+//! contacts cannot carry the exoskeleton's torque inside the friction cones is `Infeasible`,
+//! with the residual per row (free coordinates, then `<device>:axis_moment`, `<device>:force_x`, ...).
+//!
+//! Buffers are sized once per [`ContactWorkspace`]; a frame's solve does not allocate.
+
+use crate::device::contact_cuff::{ContactCuff, ExoFrame};
+use crate::device::{Device, DeviceScratch, FrameContext};
+use crate::objective::integrate;
+use crate::runner::Engine;
+use sinew_analyses::joint_reaction::{ExpressIn, JointReactionSolver, OnBody, ReactionRequest, ReactionRow};
+use sinew_analyses::so::solver::{Problem, SolveStatus, Solver};
+use sinew_analyses::so::{ActuatorKind, FrameStatus};
+use sinew_dynamics::inverse::AppliedLoads;
+use sinew_kinematics::path::PathData;
+use sinew_kinematics::KinematicsData;
+use sinew_model::math::spatial::Vec3;
+use std::io::Write;
+
+/// Why contact recruitment cannot run on a study.
+#[derive(Debug, thiserror::Error)]
+pub enum ContactError {
+    /// Contact recruitment needs the human rows without kinematic constraints.
+    #[error("{file}: device '{device}': contact cuffs need a model without kinematic constraints (its SO rows are projected)")]
+    Constrained {
+        /// Study file.
+        file: String,
+        /// Device.
+        device: String,
+    },
+    /// Another device adds SO controls (not supported beside contact cuffs).
+    #[error("{file}: device '{device}': SO-controlled devices cannot be combined with contact cuffs")]
+    Controlled {
+        /// Study file.
+        file: String,
+        /// Device.
+        device: String,
+    },
+}
+
+/// Per-worker buffers of contact recruitment, sized once for a study's devices.
+pub struct ContactWorkspace {
+    solver: Solver,
+    a: Vec<f64>,
+    b: Vec<f64>,
+    x: Vec<f64>,
+    lower: Vec<f64>,
+    upper: Vec<f64>,
+    gen: Vec<f64>,
+    col: Vec<f64>,
+    row_names: Vec<String>,
+    exo: Vec<ExoFrame>,
+    /// Node forces on the limb (ground, N), all devices' cuffs' nodes in order, at the last frame.
+    pub node_force: Vec<Vec3>,
+    /// Exo-frame geometry per device at the last frame.
+    jr: Option<(JointReactionSolver, ReactionRow, Vec<PathData>, ReactionRequest)>,
+    /// Rows M and columns N.
+    pub size: (usize, usize),
+}
+
+/// Per-cuff results over one motion.
+#[derive(Clone, Debug, Default, serde::Serialize)]
+pub struct CuffMetrics {
+    /// `<device>:<body>`.
+    pub name: String,
+    /// Largest node force magnitude, N.
+    pub peak_node_force_n: f64,
+    /// Largest node normal force, N.
+    pub peak_normal_n: f64,
+    /// Largest node pressure (normal force / node area), kPa.
+    pub peak_pressure_kpa: f64,
+    /// Fraction of the frames with some node above the cuff's pressure pain threshold (0 without one).
+    pub fraction_above_ppt: f64,
+    /// Largest shear / normal ratio of a loaded node (normal > 1e-6 of the peak).
+    pub max_shear_normal: f64,
+    /// Largest node friction in excess of mu x normal, N (0 up to rounding: the polygon is inscribed).
+    pub max_cone_excess_n: f64,
+    /// Largest gap between an exo base node and its limb target, m (misalignment).
+    pub peak_gap_m: f64,
+}
+
+/// One design on one motion with contact recruitment.
+#[derive(Clone, Debug, Default)]
+pub struct ContactEvaluation {
+    /// `∫ Σ_all |x|^p dt` (muscles and contact rays).
+    pub effort: f64,
+    /// `∫ Σ_muscles |a|^p dt`.
+    pub muscle_effort: f64,
+    /// Peak joint reaction force magnitude of the study's `joint` (N; 0 without one).
+    pub joint_reaction_peak: f64,
+    /// Per cuff.
+    pub cuffs: Vec<CuffMetrics>,
+    /// Per frame status.
+    pub status: Vec<FrameStatus>,
+    /// Frames not solved.
+    pub failed_frames: usize,
+    /// Frame times, s.
+    pub time: Vec<f64>,
+    /// Per frame, the node forces on the limb (ground, N), every cuff's nodes in order.
+    pub node_force: Vec<Vec<[f64; 3]>>,
+    /// Per frame, the node normal forces, N.
+    pub node_normal: Vec<Vec<f64>>,
+    /// Per frame, node pressure (normal / node area), kPa.
+    pub node_pressure_kpa: Vec<Vec<f64>>,
+    /// Node names (`<device>:<body>_n<k>`).
+    pub node_names: Vec<String>,
+    /// Per frame, the joint reaction force (x, y, z), N.
+    pub reaction: Vec<[f64; 3]>,
+    /// Per frame, the muscle activations.
+    pub activation: Vec<Vec<f64>>,
+}
+
+fn contact_devices(devices: &[Device]) -> impl Iterator<Item = &ContactCuff> {
+    devices.iter().filter_map(|d| match d {
+        Device::ContactCuff(c) => Some(c),
+        _ => None,
+    })
+}
+
+/// True if a device set holds a contact cuff (its frames need [`evaluate_motion`]).
+pub fn has_contact(devices: &[Device]) -> bool {
+    contact_devices(devices).next().is_some()
+}
+
+impl ContactWorkspace {
+    /// Buffers for `engine`'s model and the devices `devices` (one design's binding; every
+    /// design of a study binds the same sizes).
+    pub fn new(engine: &Engine, devices: &[Device]) -> Result<ContactWorkspace, ContactError> {
+        let study = &engine.study;
+        let model = &study.model;
+        let file = study.file.display().to_string();
+        for d in devices {
+            if d.controls() > 0 {
+                return Err(ContactError::Controlled { file, device: d.name().to_string() });
+            }
+            if !model.constraints.is_empty() && matches!(d, Device::ContactCuff(_)) {
+                return Err(ContactError::Constrained { file, device: d.name().to_string() });
+            }
+        }
+        let (n0, m) = (engine.actuators.len(), engine.free.len());
+        let cols: usize = contact_devices(devices).map(|c| c.columns()).sum();
+        let rows: usize = contact_devices(devices).map(|c| c.rows()).sum();
+        let (mm, nn) = (m + rows, n0 + cols);
+        let mut lower: Vec<f64> = engine.actuators.iter().map(|a| a.bounds[0]).collect();
+        let mut upper: Vec<f64> = engine.actuators.iter().map(|a| a.bounds[1]).collect();
+        lower.resize(nn, 0.0);
+        upper.resize(nn, f64::INFINITY);
+        let mut row_names: Vec<String> = engine.free.iter().map(|c| model.coordinates[*c].name.clone()).collect();
+        for c in contact_devices(devices) {
+            row_names.push(format!("{}:axis_moment", c.name));
+            if c.harness.is_none() {
+                for s in ["force_x", "force_y", "force_z", "moment_x", "moment_y", "moment_z"] {
+                    row_names.push(format!("{}:{s}", c.name));
+                }
+            }
+        }
+        let nodes: usize = contact_devices(devices).map(|c| c.interface_count_nodes()).sum();
+        let nu = engine.tree.nu;
+        let jr = study.objective.joint.as_ref().map(|(jid, frame)| {
+            let (f, fname) = sinew_analyses::joint_reaction::resolve_frame(model, *jid, frame).unwrap_or((ExpressIn::Ground, "ground".into()));
+            let req = ReactionRequest { joint: *jid, on: OnBody::Child, frame: f, label: format!("{}_in_{fname}", model.joints[jid.idx()].name) };
+            (JointReactionSolver::new(model, &engine.tree), Vec::new(), engine.paths.paths.iter().map(|p| PathData::new(p, nu)).collect(), req)
+        });
+        Ok(ContactWorkspace {
+            solver: Solver::new(nn, mm),
+            a: vec![0.0; mm * nn],
+            b: vec![0.0; mm],
+            x: vec![0.0; nn],
+            lower,
+            upper,
+            gen: vec![0.0; nu],
+            col: vec![0.0; nu],
+            row_names,
+            exo: contact_devices(devices).map(|c| c.exo_frame()).collect(),
+            node_force: vec![Vec3::zeros(); nodes],
+            jr,
+            size: (mm, nn),
+        })
+    }
+
+    /// Controls of the last frame: muscles (activations), then contact ray weights / N_C.
+    pub fn x(&self) -> &[f64] {
+        &self.x
+    }
+
+    /// Exoskeleton geometry per contact device at the last frame.
+    pub fn exo(&self) -> &[ExoFrame] {
+        &self.exo
+    }
+
+    /// The residual `A x - b` per row of the last solve, with the row names.
+    pub fn residual(&self) -> impl Iterator<Item = (&str, f64)> {
+        self.row_names.iter().map(|s| s.as_str()).zip(self.solver.residual().iter().copied())
+    }
+}
+
+impl ContactCuff {
+    /// Number of nodes over all cuffs.
+    pub fn interface_count_nodes(&self) -> usize {
+        self.cuffs.iter().map(|c| c.nodes.len()).sum()
+    }
+}
+
+/// Builds and solves frame `fi` of motion `mi` with the devices' contact unknowns; node forces
+/// in `ws.node_force`.
+pub fn solve_frame(engine: &Engine, ws: &mut ContactWorkspace, devices: &[Device], scratch: &mut [DeviceScratch], mi: usize, fi: usize) -> FrameStatus {
+    let study = &engine.study;
+    let model = &study.model;
+    let mc = &engine.motions[mi];
+    let motion = &study.motions[mi];
+    let fr = &mc.frames[fi];
+    let kin = &mc.kin[fi];
+    let ctx = FrameContext {
+        model,
+        tree: &engine.tree,
+        kin,
+        q: &motion.states.q[fr.row],
+        u: &motion.states.u[fr.row],
+        time: fr.time,
+        id_tau: &mc.id_tau[fi],
+        gravity_tau: &mc.gravity_tau[fi],
+    };
+    let (nu, n0, m) = (engine.tree.nu, engine.actuators.len(), engine.free.len());
+    let (mm, nn) = ws.size;
+    let ContactWorkspace { solver, a, b, x, lower, upper, gen, col, exo, node_force, .. } = ws;
+    a.iter_mut().for_each(|v| *v = 0.0);
+    for j in 0..n0 {
+        a[j * mm..j * mm + m].copy_from_slice(&fr.a[j * m..(j + 1) * m]);
+    }
+    b[..m].copy_from_slice(&fr.b);
+    b[m..].iter_mut().for_each(|v| *v = 0.0);
+    // Known forces of the other devices.
+    gen.iter_mut().for_each(|g| *g = 0.0);
+    for (di, d) in devices.iter().enumerate() {
+        if !matches!(d, Device::ContactCuff(_)) {
+            d.evaluate(&ctx, &mut scratch[di], gen, col);
+        }
+    }
+    if gen.iter().any(|g| *g != 0.0) {
+        for r in 0..m {
+            b[r] -= fr.p_free[r * nu..(r + 1) * nu].iter().zip(gen.iter()).map(|(p, g)| p * g).sum::<f64>();
+        }
+    }
+    let mut j = n0;
+    let mut row = m;
+    let mut placed = true;
+    for (ci, c) in contact_devices(devices).enumerate() {
+        let ex = &mut exo[ci];
+        placed &= c.place(kin, ex).is_some();
+        let tau = c.assist.moment(&ctx);
+        b[row] = tau;
+        let nd = c.distal();
+        for (k, cuff) in c.cuffs.iter().enumerate() {
+            for nf in &ex.nodes[k] {
+                for f in 0..cuff.facets {
+                    let force = ContactCuff::ray(cuff, nf, f) * cuff.optimal_force_n;
+                    col.iter_mut().for_each(|v| *v = 0.0);
+                    kin.add_point_force(&engine.tree, cuff.node, &nf.point, &force, col);
+                    let cj = &mut a[j * mm..(j + 1) * mm];
+                    for r in 0..m {
+                        cj[r] = fr.p_free[r * nu..(r + 1) * nu].iter().zip(col.iter()).map(|(p, g)| p * g).sum();
+                    }
+                    let moment = (nf.point - ex.origin).cross(&force);
+                    if k == nd {
+                        cj[row] = ex.axis.dot(&moment);
+                    }
+                    if c.harness.is_none() {
+                        for d in 0..3 {
+                            cj[row + 1 + d] = force[d];
+                            cj[row + 4 + d] = moment[d];
+                        }
+                    }
+                    j += 1;
+                }
+            }
+        }
+        row += c.rows();
+    }
+    debug_assert_eq!((j, row), (nn, mm));
+    let valid = fr.valid && placed;
+    let status = if valid {
+        let sol = solver.solve(&Problem::new(a, mm, nn, b, lower, upper, study.exponent), x);
+        match sol.status {
+            SolveStatus::Optimal => FrameStatus::Solved,
+            SolveStatus::Infeasible => FrameStatus::Infeasible(ws.row_names.iter().cloned().zip(solver.residual().iter().copied()).collect()),
+            SolveStatus::MaxIterations => FrameStatus::NotConverged,
+            SolveStatus::InvalidInput => FrameStatus::InvalidInput,
+        }
+    } else {
+        FrameStatus::InvalidInput
+    };
+    if status == FrameStatus::InvalidInput {
+        x.iter_mut().for_each(|v| *v = 0.0);
+    }
+    // Node forces from the ray weights.
+    let (mut j, mut k0) = (n0, 0);
+    for (ci, c) in contact_devices(devices).enumerate() {
+        for (k, cuff) in c.cuffs.iter().enumerate() {
+            for nf in &exo[ci].nodes[k] {
+                let mut f = Vec3::zeros();
+                for r in 0..cuff.facets {
+                    f += ContactCuff::ray(cuff, nf, r) * (x[j] * cuff.optimal_force_n);
+                    j += 1;
+                }
+                node_force[k0] = f;
+                k0 += 1;
+            }
+        }
+    }
+    status
+}
+
+/// The joint reaction of the study's `joint` at the solved frame `fi` (ground/requested frame, N).
+pub fn frame_reaction(engine: &Engine, ws: &mut ContactWorkspace, devices: &[Device], mi: usize, fi: usize) -> Option<[f64; 3]> {
+    let study = &engine.study;
+    let model = &study.model;
+    let (mc, motion) = (&engine.motions[mi], &study.motions[mi]);
+    let fr = &mc.frames[fi];
+    let (q, u) = (&motion.states.q[fr.row], &motion.states.u[fr.row]);
+    let (tree, paths, acts) = (&engine.tree, &engine.paths, &engine.actuators);
+    let ContactWorkspace { jr, x, node_force, exo, .. } = ws;
+    let (solver, row, pd, req) = jr.as_mut()?;
+    for a in acts {
+        if let ActuatorKind::Muscle { path, .. } | ActuatorKind::Path { path, .. } = &a.kind {
+            pd[*path].compute_geometry(model, &paths.paths[*path], &mc.kin[fi], q);
+            pd[*path].compute_forces(model, tree, &paths.paths[*path], &mc.kin[fi], q);
+        }
+    }
+    let fpc = &fr.force_per_control;
+    let pd = &*pd;
+    let known = mc.known_loads.as_ref().map(|k| &k[fi]);
+    let (x, node_force, exo) = (&*x, &*node_force, &*exo);
+    let mut apply = |kin: &KinematicsData, loads: &mut AppliedLoads| {
+        if let Some(k) = known {
+            for (w, kw) in loads.node_wrench.iter_mut().zip(&k.node_wrench) {
+                w.m += kw.m;
+                w.f += kw.f;
+            }
+            for (v, kv) in loads.mobility.iter_mut().zip(&k.mobility) {
+                *v += kv;
+            }
+        }
+        for (j, a) in acts.iter().enumerate() {
+            let f = x[j] * fpc[j];
+            match &a.kind {
+                ActuatorKind::Muscle { path, .. } | ActuatorKind::Path { path, .. } => {
+                    for uf in &pd[*path].unit_forces {
+                        if uf.force.iter().all(|v| v.is_finite()) {
+                            loads.add_point_force(uf.node, &uf.point, &(uf.force * f));
+                        }
+                    }
+                    for (c, v) in &pd[*path].unit_mobility_forces {
+                        loads.mobility[*c] += v * f;
+                    }
+                }
+                ActuatorKind::Coordinate { coord, .. } => loads.mobility[*coord] += f,
+                ActuatorKind::Body { force, .. } => {
+                    if let Some(l) = sinew_analyses::applied_forces::BodyLoad::of(&model.forces[force.idx()].kind, f, tree, kin) {
+                        l.add_to(loads);
+                    }
+                }
+            }
+        }
+        let mut k0 = 0;
+        for (ci, c) in contact_devices(devices).enumerate() {
+            let (mut sf, mut sm) = (Vec3::zeros(), Vec3::zeros());
+            for (k, cuff) in c.cuffs.iter().enumerate() {
+                for nf in &exo[ci].nodes[k] {
+                    let f = node_force[k0];
+                    loads.add_point_force(cuff.node, &nf.point, &f);
+                    sf += f;
+                    sm += nf.point.cross(&f);
+                    k0 += 1;
+                }
+            }
+            // The harness carries the rest of the (massless) exoskeleton's wrench.
+            if let Some((hn, _)) = c.harness {
+                let w = &mut loads.node_wrench[hn.idx()];
+                w.f -= sf;
+                w.m -= sm;
+            }
+        }
+    };
+    solver.solve(model, tree, fr.time, q, u, &mut apply, std::slice::from_ref(req), row);
+    Some([row[0][0], row[0][1], row[0][2]])
+}
+
+/// Evaluates a design's devices (some of them contact cuffs) on motion `mi`.
+pub fn evaluate_motion(engine: &Engine, ws: &mut ContactWorkspace, devices: &[Device], mi: usize) -> ContactEvaluation {
+    let mc = &engine.motions[mi];
+    let nf = mc.frames.len();
+    let nu = engine.tree.nu;
+    let n0 = engine.actuators.len();
+    let p = engine.study.exponent;
+    let mut scratch: Vec<DeviceScratch> = devices.iter().map(|d| d.scratch(nu)).collect();
+    ws.x.iter_mut().for_each(|v| *v = 0.0);
+    let mut ev = ContactEvaluation::default();
+    let mut cuff_info = Vec::new();
+    for c in contact_devices(devices) {
+        for cuff in &c.cuffs {
+            ev.cuffs.push(CuffMetrics { name: format!("{}:{}", c.name, cuff.body_name), ..Default::default() });
+            cuff_info.push((cuff.nodes.len(), cuff.mu, cuff.node_area_m2, cuff.ppt_kpa));
+            for k in 0..cuff.nodes.len() {
+                ev.node_names.push(format!("{}:{}_n{}", c.name, cuff.body_name, k + 1));
+            }
+        }
+    }
+    let mut above = vec![0usize; cuff_info.len()];
+    let (mut eff, mut meff) = (vec![0.0; nf], vec![0.0; nf]);
+    for fi in 0..nf {
+        let status = solve_frame(engine, ws, devices, &mut scratch, mi, fi);
+        if status != FrameStatus::Solved {
+            ev.failed_frames += 1;
+        }
+        eff[fi] = ws.x.iter().map(|v| v.abs().powf(p)).sum();
+        meff[fi] = ws.x[..n0].iter().zip(&engine.actuators).filter(|(_, a)| matches!(a.kind, ActuatorKind::Muscle { .. })).map(|(v, _)| v.abs().powf(p)).sum();
+        // Per-node normal and shear (normal along the exo cuff's inward normal).
+        let (mut normals, mut press, mut forces) = (Vec::with_capacity(ws.node_force.len()), Vec::new(), Vec::new());
+        let (mut k0, mut cu) = (0, 0);
+        for (ci, c) in contact_devices(devices).enumerate() {
+            for (k, _) in c.cuffs.iter().enumerate() {
+                let (nodes, mu, area, ppt) = cuff_info[cu];
+                let cm = &mut ev.cuffs[cu];
+                let peak_n = (0..nodes).map(|i| ws.node_force[k0 + i].norm()).fold(0.0, f64::max);
+                let mut over = false;
+                for i in 0..nodes {
+                    let f = ws.node_force[k0 + i];
+                    let nfr = &ws.exo[ci].nodes[k][i];
+                    let fnorm = f.dot(&nfr.normal);
+                    let shear = (f - nfr.normal * fnorm).norm();
+                    let pk = if area > 0.0 { fnorm / area * 1e-3 } else { 0.0 };
+                    cm.peak_node_force_n = cm.peak_node_force_n.max(f.norm());
+                    cm.peak_normal_n = cm.peak_normal_n.max(fnorm);
+                    cm.peak_pressure_kpa = cm.peak_pressure_kpa.max(pk);
+                    cm.max_cone_excess_n = cm.max_cone_excess_n.max(shear - mu * fnorm);
+                    if fnorm > 1e-6 * peak_n.max(1e-300) && fnorm > 0.0 {
+                        cm.max_shear_normal = cm.max_shear_normal.max(shear / fnorm);
+                    }
+                    cm.peak_gap_m = cm.peak_gap_m.max((nfr.base - nfr.point).norm());
+                    over |= ppt.is_some_and(|t| pk > t);
+                    normals.push(fnorm);
+                    press.push(pk);
+                    forces.push([f.x, f.y, f.z]);
+                }
+                if over {
+                    above[cu] += 1;
+                }
+                k0 += nodes;
+                cu += 1;
+            }
+        }
+        if let Some(r) = frame_reaction(engine, ws, devices, mi, fi) {
+            ev.joint_reaction_peak = ev.joint_reaction_peak.max((r[0] * r[0] + r[1] * r[1] + r[2] * r[2]).sqrt());
+            ev.reaction.push(r);
+        }
+        ev.time.push(mc.frames[fi].time);
+        ev.node_force.push(forces);
+        ev.node_normal.push(normals);
+        ev.node_pressure_kpa.push(press);
+        ev.activation.push(ws.x[..n0].to_vec());
+        ev.status.push(status);
+    }
+    for (cm, a) in ev.cuffs.iter_mut().zip(&above) {
+        cm.fraction_above_ppt = if nf > 0 { *a as f64 / nf as f64 } else { 0.0 };
+    }
+    ev.effort = integrate(&ev.time, &eff);
+    ev.muscle_effort = integrate(&ev.time, &meff);
+    ev
+}
+
+/// Writes the node forces and pressures over time (`interfaces_<motion>.csv` of a contact
+/// design): `time`, then per node `<node>_fx,_fy,_fz` (ground, N), `<node>_normal_N` and
+/// `<node>_pressure_kPa`, then `status`.
+pub fn write_interfaces(ev: &ContactEvaluation, out: &mut dyn Write) -> std::io::Result<()> {
+    write!(out, "time")?;
+    for n in &ev.node_names {
+        write!(out, ",{n}_fx,{n}_fy,{n}_fz,{n}_normal_N,{n}_pressure_kPa")?;
+    }
+    writeln!(out, ",status")?;
+    for (fi, t) in ev.time.iter().enumerate() {
+        write!(out, "{t}")?;
+        for (k, f) in ev.node_force[fi].iter().enumerate() {
+            write!(out, ",{},{},{},{},{}", f[0], f[1], f[2], ev.node_normal[fi][k], ev.node_pressure_kpa[fi][k])?;
+        }
+        let s = match &ev.status[fi] {
+            FrameStatus::Solved => "solved".to_string(),
+            FrameStatus::Infeasible(r) => {
+                let worst = r.iter().fold(("", 0.0f64), |w, (n, v)| if v.abs() > w.1.abs() { (n.as_str(), *v) } else { w });
+                format!("infeasible({}={:e})", worst.0, worst.1)
+            }
+            FrameStatus::NotConverged => "not_converged".into(),
+            FrameStatus::InvalidInput => "invalid_input".into(),
+        };
+        writeln!(out, ",{s}")?;
+    }
+    Ok(())
+}
