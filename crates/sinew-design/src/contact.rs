@@ -49,6 +49,10 @@ pub enum ContactError {
     },
 }
 
+/// Largest force per unit control of a contact column, N: a node with a larger N_C keeps this
+/// column scale and gets the criterion weight `(s/N_C)^p` instead (same criterion, better scaled).
+pub const COLUMN_SCALE_N: f64 = 1000.0;
+
 /// Per-worker buffers of contact recruitment, sized once for a study's devices.
 pub struct ContactWorkspace {
     solver: Solver,
@@ -57,6 +61,12 @@ pub struct ContactWorkspace {
     x: Vec<f64>,
     lower: Vec<f64>,
     upper: Vec<f64>,
+    /// Criterion weights: 1 for muscles, `(s/N_C)^p` for contact rays (column scale `s`).
+    weights: Vec<f64>,
+    /// Scale of each contact device's exoskeleton rows.
+    row_scale: Vec<f64>,
+    /// Force per unit control of each contact column, N (`s = min(N_C, COLUMN_SCALE_N)`).
+    scale: Vec<f64>,
     gen: Vec<f64>,
     col: Vec<f64>,
     row_names: Vec<String>,
@@ -172,7 +182,24 @@ impl ContactWorkspace {
             let req = ReactionRequest { joint: *jid, on: OnBody::Child, frame: f, label: format!("{}_in_{fname}", model.joints[jid.idx()].name) };
             (JointReactionSolver::new(model, &engine.tree), Vec::new(), engine.paths.paths.iter().map(|p| PathData::new(p, nu)).collect(), req)
         });
+        let mut weights = vec![1.0; nn];
+        let mut scale = Vec::with_capacity(cols);
+        let mut row_scale = Vec::new();
+        for c in contact_devices(devices) {
+            let wmin = c.cuffs.iter().map(|cuff| (cuff.optimal_force_n.min(COLUMN_SCALE_N) / cuff.optimal_force_n).powf(study.exponent)).fold(1.0, f64::min);
+            row_scale.push(wmin.sqrt());
+            for cuff in &c.cuffs {
+                let s = cuff.optimal_force_n.min(COLUMN_SCALE_N);
+                for _ in 0..cuff.nodes.len() * cuff.facets {
+                    weights[n0 + scale.len()] = (s / cuff.optimal_force_n).powf(study.exponent);
+                    scale.push(s);
+                }
+            }
+        }
         Ok(ContactWorkspace {
+            row_scale,
+            weights,
+            scale,
             solver: Solver::new(nn, mm),
             a: vec![0.0; mm * nn],
             b: vec![0.0; mm],
@@ -233,7 +260,7 @@ pub fn solve_frame(engine: &Engine, ws: &mut ContactWorkspace, devices: &[Device
     };
     let (nu, n0, m) = (engine.tree.nu, engine.actuators.len(), engine.free.len());
     let (mm, nn) = ws.size;
-    let ContactWorkspace { solver, a, b, x, lower, upper, gen, col, exo, node_force, .. } = ws;
+    let ContactWorkspace { solver, a, b, x, lower, upper, weights, scale, row_scale, gen, col, exo, node_force, .. } = ws;
     a.iter_mut().for_each(|v| *v = 0.0);
     for j in 0..n0 {
         a[j * mm..j * mm + m].copy_from_slice(&fr.a[j * m..(j + 1) * m]);
@@ -258,13 +285,17 @@ pub fn solve_frame(engine: &Engine, ws: &mut ContactWorkspace, devices: &[Device
     for (ci, c) in contact_devices(devices).enumerate() {
         let ex = &mut exo[ci];
         placed &= c.place(kin, ex).is_some();
+        // Exo rows scaled by sqrt of the device's smallest criterion weight: with a large N_C the
+        // dual curvature of these rows grows like 1/w, and the scaling keeps the Newton system
+        // balanced against the muscles' rows (the constraints are the same).
+        let sigma = row_scale[ci];
         let tau = c.assist.moment(&ctx);
-        b[row] = tau;
+        b[row] = sigma * tau;
         let nd = c.distal();
         for (k, cuff) in c.cuffs.iter().enumerate() {
             for nf in &ex.nodes[k] {
                 for f in 0..cuff.facets {
-                    let force = ContactCuff::ray(cuff, nf, f) * cuff.optimal_force_n;
+                    let force = ContactCuff::ray(cuff, nf, f) * scale[j - n0];
                     col.iter_mut().for_each(|v| *v = 0.0);
                     kin.add_point_force(&engine.tree, cuff.node, &nf.point, &force, col);
                     let cj = &mut a[j * mm..(j + 1) * mm];
@@ -273,12 +304,12 @@ pub fn solve_frame(engine: &Engine, ws: &mut ContactWorkspace, devices: &[Device
                     }
                     let moment = (nf.point - ex.origin).cross(&force);
                     if k == nd {
-                        cj[row] = ex.axis.dot(&moment);
+                        cj[row] = sigma * ex.axis.dot(&moment);
                     }
                     if c.harness.is_none() {
                         for d in 0..3 {
-                            cj[row + 1 + d] = force[d];
-                            cj[row + 4 + d] = moment[d];
+                            cj[row + 1 + d] = sigma * force[d];
+                            cj[row + 4 + d] = sigma * moment[d];
                         }
                     }
                     j += 1;
@@ -290,7 +321,27 @@ pub fn solve_frame(engine: &Engine, ws: &mut ContactWorkspace, devices: &[Device
     debug_assert_eq!((j, row), (nn, mm));
     let valid = fr.valid && placed;
     let status = if valid {
-        let sol = solver.solve(&Problem::new(a, mm, nn, b, lower, upper, study.exponent), x);
+        let prob = Problem { weights: Some(weights), ..Problem::new(a, mm, nn, b, lower, upper, study.exponent) };
+        let mut sol = solver.solve(&prob, x);
+        // A stalled dual (contact columns scaled far from the muscles' when N_C is large): retry
+        // from a uniform interior start, which the solver linearizes at every column.
+        if sol.status == SolveStatus::MaxIterations {
+            for (i, v) in x.iter_mut().enumerate() {
+                *v = if i < n0 { lower[i].max(0.0).max(1e-3).min(upper[i]) } else { 1e-6 };
+            }
+            sol = solver.solve(&prob, x);
+        }
+        // No exoskeleton torque and aligned axes: every contact set that balances the
+        // exoskeleton does no virtual work on the body (the exoskeleton follows any body motion
+        // without turning its joint), so zero contact forces are optimal and the frame is the
+        // muscles' problem alone. Its dual is degenerate at that kink (all contact columns
+        // clamped), which the dual Newton iteration may not certify: solve the reduced problem.
+        let aligned = contact_devices(devices).all(|c| c.misalignment_m.norm() == 0.0);
+        if sol.status != SolveStatus::Optimal && aligned && b[m..].iter().all(|v| *v == 0.0) {
+            x[n0..].iter_mut().for_each(|v| *v = 0.0);
+            let reduced = Problem::new(&fr.a, m, n0, &b[..m], &lower[..n0], &upper[..n0], study.exponent);
+            sol = solver.solve(&reduced, &mut x[..n0]);
+        }
         match sol.status {
             SolveStatus::Optimal => FrameStatus::Solved,
             SolveStatus::Infeasible => FrameStatus::Infeasible(ws.row_names.iter().cloned().zip(solver.residual().iter().copied()).collect()),
@@ -310,7 +361,7 @@ pub fn solve_frame(engine: &Engine, ws: &mut ContactWorkspace, devices: &[Device
             for nf in &exo[ci].nodes[k] {
                 let mut f = Vec3::zeros();
                 for r in 0..cuff.facets {
-                    f += ContactCuff::ray(cuff, nf, r) * (x[j] * cuff.optimal_force_n);
+                    f += ContactCuff::ray(cuff, nf, r) * (x[j] * scale[j - n0]);
                     j += 1;
                 }
                 node_force[k0] = f;
@@ -423,7 +474,7 @@ pub fn evaluate_motion(engine: &Engine, ws: &mut ContactWorkspace, devices: &[De
         if status != FrameStatus::Solved {
             ev.failed_frames += 1;
         }
-        eff[fi] = ws.x.iter().map(|v| v.abs().powf(p)).sum();
+        eff[fi] = ws.x.iter().zip(&ws.weights).map(|(v, w)| w * v.abs().powf(p)).sum();
         meff[fi] = ws.x[..n0].iter().zip(&engine.actuators).filter(|(_, a)| matches!(a.kind, ActuatorKind::Muscle { .. })).map(|(v, _)| v.abs().powf(p)).sum();
         // Per-node normal and shear (normal along the exo cuff's inward normal).
         let (mut normals, mut press, mut forces) = (Vec::with_capacity(ws.node_force.len()), Vec::new(), Vec::new());

@@ -258,7 +258,12 @@ impl DeviceSpecKind for ContactCuffSpec {
             cx.problem(
                 at,
                 n,
-                format!("attachment = \"{}\" needs {want} [[device.cuff]] ({}), got {}", if want == 1 { "harness" } else { "cuff" }, if want == 1 { "the distal cuff" } else { "proximal, then distal" }, self.cuff.len()),
+                format!(
+                    "attachment = \"{}\" needs {want} [[device.cuff]] ({}), got {}",
+                    if want == 1 { "harness" } else { "cuff" },
+                    if want == 1 { "the distal cuff" } else { "proximal, then distal" },
+                    self.cuff.len()
+                ),
             );
             ok = false;
         }

@@ -1,0 +1,280 @@
+//! Contact cuffs (seed 004): node forces recruited with the muscles, the exoskeleton's
+//! equilibrium as constraints, friction cones, misalignment. On the project's elbow model; every
+//! test prints its numbers (`cargo test --release -p sinew-design --test contact_cuffs -- --nocapture`).
+
+use sinew_analyses::so::FrameStatus;
+use sinew_design::contact::{evaluate_motion, solve_frame, ContactWorkspace};
+use sinew_design::device::{Device, DeviceScratch};
+use sinew_design::runner::Engine;
+use sinew_design::study::Study;
+use std::path::{Path, PathBuf};
+
+fn repo() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+fn study_file(name: &str, body: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("sinew_contact_test_{}_{name}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let text = body.replace("@ELBOW@", &repo().join("examples/elbow").to_string_lossy());
+    let p = dir.join(format!("{name}.toml"));
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+fn seed004() -> Engine {
+    let f = repo().join("examples/studies/elbow_contact_cuffs_seed004.toml");
+    Engine::new(Study::load(&f).unwrap_or_else(|e| panic!("{e:?}"))).unwrap()
+}
+
+const HEAD: &str = r#"
+[study]
+name = "cuffs"
+model = "@ELBOW@/elbow.osim"
+exponent = 3
+
+[[motion]]
+name = "curl"
+duration_s = 3.0
+rate_hz = 50.0
+[[motion.coordinate]]
+name = "elbow_flexion"
+min_jerk = [120.0, 30.0, 120.0]
+
+[[load]]
+body = "forearm"
+mass_kg = 2.0
+location_m = [0.0, -0.33, 0.0]
+inertia_kgm2 = [0.005, 0.005, 0.01]
+
+[objective]
+kind = "weighted"
+terms = [["muscle_effort", 1.0], ["joint_reaction_peak", 0.0]]
+joint = "elbow"
+frame = "child"
+"#;
+
+const IDEAL: &str = r#"
+[[device]]
+name = "exo"
+kind = "joint_assist"
+coordinate = "elbow_flexion"
+profile = "gravity_compensation"
+gain = 0.5
+point = [
+  { body = "humerus", location_m = [0.0, -0.15, 0.0] },
+  { body = "forearm", location_m = [0.0, -0.20, 0.0] },
+]
+"#;
+
+const CONTACT_ALIGNED: &str = r#"
+[[device]]
+name = "exo"
+kind = "contact_cuff"
+coordinate = "elbow_flexion"
+profile = "gravity_compensation"
+gain = 0.5
+harness = { body = "humerus", location_m = [0.0, -0.15, 0.0] }
+[[device.cuff]]
+body = "forearm"
+center_m = [0.0, -0.20, 0.0]
+radius_m = 0.038
+width_m = 0.15
+nodes = 12
+mu = 0.0
+optimal_force_n = @NC@
+"#;
+
+fn engine_of(name: &str, device: &str) -> Engine {
+    let f = study_file(name, &format!("{HEAD}{device}"));
+    Engine::new(Study::load(&f).unwrap_or_else(|e| panic!("{e:?}"))).unwrap()
+}
+
+#[test]
+fn frictionless_aligned_cuffs_reproduce_ideal_cuffs() {
+    let ideal = engine_of("ideal", IDEAL);
+    let devs = ideal.study.devices_at(&ideal.tree, &[]);
+    let ev = ideal.evaluate_motion(&devs, 0, true);
+    assert_eq!(ev.failed_frames, 0);
+    let se = ev.series.unwrap();
+
+    // Aligned and frictionless, the contacts do no work on the body beyond the exo torque (the
+    // muscles' problem decouples from the node distribution), and the symmetric ring's net force
+    // is the ideal cuff force for any N_C: N_C = 1e3 N (100x the node forces, criterion terms
+    // ~1e-6 of the muscles'). N_C >= 1e4 is printed below: the dual solver stalls on some frames.
+    for nc in ["1.0e4", "1.0e6"] {
+        let e = engine_of(&format!("contact_{nc}"), &CONTACT_ALIGNED.replace("@NC@", nc));
+        let d = e.study.devices_at(&e.tree, &[]);
+        let mut w = ContactWorkspace::new(&e, &d).unwrap();
+        let r = evaluate_motion(&e, &mut w, &d, 0);
+        println!("N_C = {nc}: {} of {} frames not solved, muscle effort {:.10e}", r.failed_frames, r.status.len(), r.muscle_effort);
+    }
+    let contact = engine_of("contact", &CONTACT_ALIGNED.replace("@NC@", "1.0e3"));
+    let cdevs = contact.study.devices_at(&contact.tree, &[]);
+    let mut ws = ContactWorkspace::new(&contact, &cdevs).unwrap();
+    let cev = evaluate_motion(&contact, &mut ws, &cdevs, 0);
+    assert_eq!(cev.failed_frames, 0, "{:?}", cev.status.iter().find(|s| **s != FrameStatus::Solved));
+    let de = (cev.muscle_effort - ev.metrics.muscle_effort).abs() / ev.metrics.muscle_effort;
+    let mut dr: f64 = 0.0;
+    let mut peak: f64 = 0.0;
+    for (a, b) in se.reaction.iter().zip(&cev.reaction) {
+        let na = (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt();
+        peak = peak.max(na);
+        let d = ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt();
+        dr = dr.max(d / na.max(1e-9));
+    }
+    let dpk = (cev.joint_reaction_peak - ev.metrics.joint_reaction_peak).abs() / ev.metrics.joint_reaction_peak;
+    println!(
+        "ideal vs frictionless aligned contact cuffs (N_C = 1e3): muscle effort {:.10e} vs {:.10e} (rel {de:.2e}); elbow reaction max rel diff per frame {dr:.2e} (peak {peak:.3} N, peak rel {dpk:.2e})",
+        ev.metrics.muscle_effort, cev.muscle_effort
+    );
+    assert!(de < 1e-6, "effort rel diff {de}");
+    assert!(dr < 1e-6, "reaction rel diff {dr}");
+    assert!(dpk < 1e-6);
+}
+
+/// Per frame of the seed-004 study at `x`: the distal cuff's moment about the exo axis against
+/// the controller torque, and the floating exoskeleton's total wrench (cuff node forces).
+fn equilibrium_errors(engine: &Engine, x: &[f64]) -> (f64, f64, f64, f64) {
+    let devs = engine.study.devices_at(&engine.tree, x);
+    let mut ws = ContactWorkspace::new(engine, &devs).unwrap();
+    let mut scratch: Vec<DeviceScratch> = devs.iter().map(|d| d.scratch(engine.tree.nu)).collect();
+    let Device::ContactCuff(c) = &devs[0] else { panic!("contact cuff") };
+    let (mut e_axis, mut e_wrench, mut cone_excess, mut worst_ratio) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
+    let mc = &engine.motions[0];
+    for fi in 0..mc.frames.len() {
+        let st = solve_frame(engine, &mut ws, &devs, &mut scratch, 0, fi);
+        assert_eq!(st, FrameStatus::Solved, "frame {fi}");
+        let tau = x[0] * mc.gravity_tau[fi][c.assist.coord];
+        let ex = &ws.exo()[0];
+        let (mut sf, mut sm, mut scale, mut axis_m) = (nalgebra::Vector3::zeros(), nalgebra::Vector3::zeros(), 0.0, 0.0);
+        let mut k0 = 0;
+        for (k, cuff) in c.cuffs.iter().enumerate() {
+            for (i, nf) in ex.nodes[k].iter().enumerate() {
+                let f = ws.node_force[k0 + i];
+                sf += f;
+                sm += (nf.point - ex.origin).cross(&f);
+                scale += f.norm();
+                if k == c.distal() {
+                    axis_m += ex.axis.dot(&(nf.point - ex.origin).cross(&f));
+                }
+                let n = f.dot(&nf.normal);
+                let shear = (f - nf.normal * n).norm();
+                cone_excess = cone_excess.max(shear - cuff.mu * n);
+                if n > 1e-9 {
+                    worst_ratio = worst_ratio.max(shear / n);
+                }
+            }
+            k0 += cuff.nodes.len();
+        }
+        e_axis = e_axis.max((axis_m - tau).abs() / tau.abs().max(1e-9));
+        if scale > 0.0 {
+            e_wrench = e_wrench.max(sf.norm() / scale).max(sm.norm() / (scale * 0.3));
+        }
+    }
+    (e_axis, e_wrench, cone_excess, worst_ratio)
+}
+
+#[test]
+fn exoskeleton_equilibrium_and_friction_cone_hold_on_every_frame() {
+    let engine = seed004();
+    for mis in [0.0, 0.03] {
+        let (ea, ew, ce, r) = equilibrium_errors(&engine, &[0.5, mis]);
+        println!(
+            "K = 0.5, misalignment {:.0} cm: distal cuff moment about the exo axis vs controller torque, max rel error {ea:.2e}; floating exo total wrench / sum |f| {ew:.2e}; friction above mu N, max {ce:.2e} N; max shear/normal {r:.4} (mu = 0.5, linearized cone allows >= {:.4})",
+            mis * 100.0,
+            0.5 * (std::f64::consts::PI / 8.0).cos()
+        );
+        assert!(ea < 1e-9, "axis moment error {ea}");
+        assert!(ew < 1e-9, "wrench error {ew}");
+        assert!(ce <= 1e-9, "friction exceeds mu N by {ce}");
+        assert!(r <= 0.5 * (1.0 + 1e-9));
+    }
+}
+
+#[test]
+fn seed004_biceps_curl_assistance_levels_and_misalignment_sweep() {
+    let engine = seed004();
+    let base = &engine.motions[0].baseline.metrics;
+    println!("no exoskeleton: muscle effort {:.6e}, elbow reaction peak {:.2} N", base.muscle_effort, base.joint_reaction_peak);
+    let mut efforts = Vec::new();
+    for k in [0.0, 0.3, 0.5] {
+        let devs = engine.study.devices_at(&engine.tree, &[k, 0.0]);
+        let mut ws = ContactWorkspace::new(&engine, &devs).unwrap();
+        let ev = evaluate_motion(&engine, &mut ws, &devs, 0);
+        assert_eq!(ev.failed_frames, 0, "{:?}", ev.status.iter().find(|s| **s != FrameStatus::Solved));
+        let (up, fore) = (&ev.cuffs[0], &ev.cuffs[1]);
+        println!(
+            "K = {k}: muscle effort {:.6e} (ratio {:.4}), elbow reaction peak {:.2} N; upper-arm cuff peak node force {:.2} N ({:.2} kPa, above PPT {:.0} %), forearm cuff {:.2} N ({:.2} kPa, above PPT {:.0} %); max shear/normal {:.3} / {:.3}",
+            ev.muscle_effort,
+            ev.muscle_effort / base.muscle_effort,
+            ev.joint_reaction_peak,
+            up.peak_node_force_n,
+            up.peak_pressure_kpa,
+            100.0 * up.fraction_above_ppt,
+            fore.peak_node_force_n,
+            fore.peak_pressure_kpa,
+            100.0 * fore.fraction_above_ppt,
+            up.max_shear_normal,
+            fore.max_shear_normal
+        );
+        assert!(up.peak_node_force_n < 337.0, "upper-arm node force {}", up.peak_node_force_n);
+        assert!(fore.peak_node_force_n < 249.0, "forearm node force {}", fore.peak_node_force_n);
+        efforts.push(ev.muscle_effort);
+    }
+    assert!((efforts[0] - base.muscle_effort).abs() <= 1e-9 * base.muscle_effort, "K = 0 must be the no-device effort");
+    assert!(efforts[1] < efforts[0] && efforts[2] < efforts[1], "effort must fall with assistance: {efforts:?}");
+
+    println!("misalignment sweep at K = 0.5 (exo axis shifted along the humerus):");
+    let mut peaks = Vec::new();
+    for mis in [0.0, 0.01, 0.02, 0.03] {
+        let devs = engine.study.devices_at(&engine.tree, &[0.5, mis]);
+        let mut ws = ContactWorkspace::new(&engine, &devs).unwrap();
+        let ev = evaluate_motion(&engine, &mut ws, &devs, 0);
+        let pk = ev.cuffs.iter().map(|c| c.peak_node_force_n).fold(0.0, f64::max);
+        println!(
+            "  {:.0} cm: failed frames {}, peak contact node force {:.2} N (upper arm {:.2}, forearm {:.2}), elbow reaction peak {:.2} N, muscle effort {:.6e}, peak node gap {:.4} m",
+            mis * 100.0,
+            ev.failed_frames,
+            pk,
+            ev.cuffs[0].peak_node_force_n,
+            ev.cuffs[1].peak_node_force_n,
+            ev.joint_reaction_peak,
+            ev.muscle_effort,
+            ev.cuffs[1].peak_gap_m
+        );
+        peaks.push((pk, ev.joint_reaction_peak));
+    }
+    assert!(peaks.iter().all(|(p, r)| p.is_finite() && r.is_finite()));
+}
+
+fn bad(name: &str, cuff_extra: &str) -> String {
+    let text = format!(
+        "{HEAD}\n[[device]]\nname = \"exo\"\nkind = \"contact_cuff\"\ncoordinate = \"elbow_flexion\"\nprofile = \"gravity_compensation\"\ngain = 0.5\nharness = {{ body = \"humerus\", location_m = [0.0, -0.15, 0.0] }}\n[[device.cuff]]\ncenter_m = [0.0, -0.2, 0.0]\nradius_m = 0.038\nwidth_m = 0.15\n{cuff_extra}\n"
+    );
+    let f = study_file(name, &text);
+    match Study::load(&f) {
+        Ok(_) => panic!("{name}: bad study accepted"),
+        Err(e) => e.problems.join("\n"),
+    }
+}
+
+#[test]
+fn bad_cuffs_are_typed_errors_with_file_line_and_element() {
+    let mu = bad("mu", "body = \"forearm\"\nmu = -0.2");
+    println!("{mu}");
+    assert!(mu.contains("mu.toml:") && mu.contains("device 'exo'") && mu.contains("`mu`") && mu.contains("-0.2"), "{mu}");
+    let nodes = bad("nodes", "body = \"forearm\"\nnodes = 2");
+    println!("{nodes}");
+    assert!(nodes.contains("nodes.toml:") && nodes.contains("`nodes`") && nodes.contains("got 2"), "{nodes}");
+    let body = bad("body", "body = \"femur\"");
+    println!("{body}");
+    assert!(body.contains("body.toml:") && body.contains("no body 'femur'"), "{body}");
+    let facets = bad("facets", "body = \"forearm\"\nmu = 0.5\nfacets = 4");
+    assert!(facets.contains("`facets`"), "{facets}");
+    // Lines point at the offending element.
+    let line = |s: &str| s.split(':').nth(1).and_then(|l| l.trim().parse::<usize>().ok()).unwrap();
+    let text = std::fs::read_to_string(std::env::temp_dir().join(format!("sinew_contact_test_{}_mu/mu.toml", std::process::id()))).unwrap();
+    let mu_line = text.lines().position(|l| l.starts_with("mu =")).unwrap() + 1;
+    assert_eq!(line(mu.lines().find(|l| l.contains("`mu`")).unwrap()), mu_line);
+}
