@@ -557,3 +557,95 @@ pub fn write_interfaces(ev: &ContactEvaluation, out: &mut dyn Write) -> std::io:
     }
     Ok(())
 }
+
+/// A design with contact cuffs evaluated for the runner ([`Engine::evaluate_motion_in`] calls
+/// this when a device is a [`ContactCuff`]): metrics (effort, activations, muscle energy, joint
+/// reaction, interface peaks over the nodes and the `contact_*` metrics) and, when asked, the
+/// series with one interface slot per node. Metabolic rates are not sampled here (zero). A study
+/// the contact recruitment cannot run (constraints, SO-controlled devices) fails every frame.
+pub fn runner_evaluation(engine: &Engine, devices: &[Device], mi: usize, with_series: bool) -> crate::runner::Evaluation {
+    use crate::runner::{Evaluation, Series};
+    let mc = &engine.motions[mi];
+    let nf = mc.frames.len();
+    let mut ws = match ContactWorkspace::new(engine, devices) {
+        Ok(ws) => ws,
+        Err(_) => return Evaluation { failed_frames: nf, metrics: crate::objective::Metrics { effort: f64::INFINITY, ..Default::default() }, series: None },
+    };
+    let ev = evaluate_motion(engine, &mut ws, devices, mi);
+    let n0 = engine.actuators.len();
+    let mut m = crate::objective::Metrics { effort: ev.effort, muscle_effort: ev.muscle_effort, joint_reaction_peak: ev.joint_reaction_peak, ..Default::default() };
+    let (mut maxact, mut mpow, mut jr2) = (vec![0.0; nf], vec![0.0; nf], vec![0.0; nf]);
+    for fi in 0..nf {
+        let fr = &mc.frames[fi];
+        for (j, a) in engine.actuators.iter().enumerate() {
+            if matches!(a.kind, ActuatorKind::Muscle { .. }) {
+                let xj = ev.activation[fi][j];
+                maxact[fi] = f64::max(maxact[fi], xj);
+                mpow[fi] += (xj * fr.force_per_control[j] * mc.actuator_speed[fi][j]).abs();
+            }
+        }
+        if let Some(r) = ev.reaction.get(fi) {
+            jr2[fi] = r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
+        }
+    }
+    m.max_activation_mean = if nf > 0 { maxact.iter().sum::<f64>() / nf as f64 } else { 0.0 };
+    m.max_activation_peak = maxact.iter().fold(0.0, |a, b| a.max(*b));
+    m.muscle_energy = integrate(&ev.time, &mpow);
+    m.joint_reaction_rss = integrate(&ev.time, &jr2).sqrt();
+    for c in &ev.cuffs {
+        m.device_interface_peak = m.device_interface_peak.max(c.peak_node_force_n);
+        m.device_interface_pressure_peak = m.device_interface_pressure_peak.max(c.peak_pressure_kpa);
+        m.contact_pressure_peak = m.contact_pressure_peak.max(c.peak_pressure_kpa);
+        m.contact_above_ppt_fraction = m.contact_above_ppt_fraction.max(c.fraction_above_ppt);
+        m.contact_shear_normal_peak = m.contact_shear_normal_peak.max(c.max_shear_normal);
+    }
+    if engine.study.objective.joint.is_some() && contact_devices(devices).any(|c| c.misalignment_m.norm() > 0.0) {
+        let aligned: Vec<Device> = devices
+            .iter()
+            .map(|d| match d {
+                Device::ContactCuff(c) => Device::ContactCuff(ContactCuff { misalignment_m: Vec3::zeros(), ..c.clone() }),
+                other => other.clone(),
+            })
+            .collect();
+        let e0 = evaluate_motion(engine, &mut ws, &aligned, mi);
+        m.contact_reaction_change = ev.joint_reaction_peak - e0.joint_reaction_peak;
+    }
+    let series = with_series.then(|| {
+        let mut se = Series {
+            time: ev.time.clone(),
+            control_names: engine.actuators.iter().map(|a| a.name.clone()).collect(),
+            controls: ev.activation.clone(),
+            device_names: devices.iter().map(|d| d.name().to_string()).collect(),
+            reaction: ev.reaction.clone(),
+            metabolic_muscle_names: engine.study.metabolics.muscles.clone(),
+            ..Default::default()
+        };
+        let slots: Vec<_> = (0..devices.len()).map(|di| engine.interface_slots(di)).collect();
+        se.interface_names = slots.iter().map(|s| s.iter().map(|(n, _)| n.clone()).collect()).collect();
+        se.interface_areas_m2 = slots.iter().map(|s| s.iter().map(|(_, a)| *a).collect()).collect();
+        let nmet = engine.study.metabolics.muscles.len();
+        for fi in 0..nf {
+            let mut k0 = 0;
+            let per_dev: Vec<Vec<[f64; 3]>> = devices
+                .iter()
+                .map(|d| match d {
+                    Device::ContactCuff(c) => {
+                        let n = c.interface_count_nodes();
+                        let v = ev.node_force[fi][k0..k0 + n].to_vec();
+                        k0 += n;
+                        v
+                    }
+                    _ => vec![[0.0; 3]; d.interface_count()],
+                })
+                .collect();
+            se.interfaces.push(per_dev);
+            se.device.push(devices.iter().map(|_| [0.0; 4]).collect());
+            se.metabolic_rate_w.push(vec![0.0; nmet]);
+            se.metabolic_total_w.push(0.0);
+        }
+        se.metabolic_energy_j = vec![0.0; nmet];
+        se
+    });
+    let _ = n0;
+    Evaluation { metrics: m, failed_frames: ev.failed_frames, series }
+}

@@ -35,6 +35,14 @@ pub struct Metrics {
     /// Muscle metabolic energy `∫ Ė dt` (J): the study's Umberger2010 probe on each frame's SO
     /// activations (= excitations) with rigid tendons (fibre velocity from the path).
     pub metabolic_energy: f64,
+    /// Largest contact-node pressure (kPa) of the contact cuffs (0 without).
+    pub contact_pressure_peak: f64,
+    /// Largest fraction of the frames a contact cuff has a node above its PPT.
+    pub contact_above_ppt_fraction: f64,
+    /// Largest shear / normal ratio of a loaded contact node.
+    pub contact_shear_normal_peak: f64,
+    /// Joint reaction peak minus the same design's with zero misalignment, N.
+    pub contact_reaction_change: f64,
 }
 
 impl Metrics {
@@ -54,6 +62,10 @@ impl Metrics {
             Metric::DeviceInterfacePeak => self.device_interface_peak,
             Metric::DeviceInterfacePressurePeak => self.device_interface_pressure_peak,
             Metric::MetabolicEnergy => self.metabolic_energy,
+            Metric::ContactPressurePeak => self.contact_pressure_peak,
+            Metric::ContactAbovePptFraction => self.contact_above_ppt_fraction,
+            Metric::ContactShearNormalPeak => self.contact_shear_normal_peak,
+            Metric::ContactReactionChange => self.contact_reaction_change,
         }
     }
 }

@@ -338,6 +338,9 @@ impl Engine {
 
     /// Evaluates a set of devices on motion `mi` in a worker's buffers.
     pub fn evaluate_motion_in(&self, ws: &mut Workspace, devices: &[Device], mi: usize, with_series: bool) -> Evaluation {
+        if crate::contact::has_contact(devices) {
+            return crate::contact::runner_evaluation(self, devices, mi, with_series);
+        }
         let mc = &self.motions[mi];
         let nf = mc.frames.len();
         let nu = self.tree.nu;

@@ -309,6 +309,14 @@ pub enum Metric {
     DeviceInterfacePressurePeak,
     /// Muscle metabolic energy (Umberger2010 probe, rigid tendons, SO activations), J.
     MetabolicEnergy,
+    /// Largest contact-node pressure of any contact cuff, kPa.
+    ContactPressurePeak,
+    /// Largest fraction of the motion a contact cuff spends above its pressure pain threshold.
+    ContactAbovePptFraction,
+    /// Largest shear / normal force ratio of a loaded contact node.
+    ContactShearNormalPeak,
+    /// Joint reaction peak minus that of the same design with its cuffs' misalignment set to 0, N.
+    ContactReactionChange,
 }
 
 impl Metric {
@@ -328,12 +336,16 @@ impl Metric {
             Metric::DeviceInterfacePeak => "device_interface_peak",
             Metric::DeviceInterfacePressurePeak => "device_interface_pressure_peak",
             Metric::MetabolicEnergy => "metabolic_energy",
+            Metric::ContactPressurePeak => "contact_pressure_peak",
+            Metric::ContactAbovePptFraction => "contact_above_ppt_fraction",
+            Metric::ContactShearNormalPeak => "contact_shear_normal_peak",
+            Metric::ContactReactionChange => "contact_reaction_change",
         }
     }
 
     /// True for the joint reaction metrics (they need `joint`).
     pub fn needs_joint(&self) -> bool {
-        matches!(self, Metric::JointReactionPeak | Metric::JointReactionRss)
+        matches!(self, Metric::JointReactionPeak | Metric::JointReactionRss | Metric::ContactReactionChange)
     }
 }
 
@@ -349,7 +361,7 @@ pub enum ObjectiveKind {
 
 impl Metric {
     /// Every metric.
-    pub const ALL: [Metric; 13] = [
+    pub const ALL: [Metric; 17] = [
         Metric::Effort,
         Metric::MuscleEffort,
         Metric::DeviceForceSquared,
@@ -363,6 +375,10 @@ impl Metric {
         Metric::DeviceInterfacePeak,
         Metric::DeviceInterfacePressurePeak,
         Metric::MetabolicEnergy,
+        Metric::ContactPressurePeak,
+        Metric::ContactAbovePptFraction,
+        Metric::ContactShearNormalPeak,
+        Metric::ContactReactionChange,
     ];
 }
 
