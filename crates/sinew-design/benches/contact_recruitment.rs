@@ -33,5 +33,10 @@ fn main() {
         best_plain = best_plain.min(t.elapsed().as_secs_f64() / nf as f64);
     }
     println!("{nf} frames; problem with contacts {} x {} (rows x unknowns), {nodes} nodes", ws.size.0, ws.size.1);
-    println!("per frame with {nodes} contact nodes: {:.1} us; without contacts (runner SO frame): {:.1} us; ratio {:.1}", best_contact * 1e6, best_plain * 1e6, best_contact / best_plain);
+    println!(
+        "per frame with {nodes} contact nodes: {:.1} us; without contacts (runner SO frame): {:.1} us; ratio {:.1}",
+        best_contact * 1e6,
+        best_plain * 1e6,
+        best_contact / best_plain
+    );
 }

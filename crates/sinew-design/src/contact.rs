@@ -573,7 +573,8 @@ pub fn runner_evaluation(engine: &Engine, devices: &[Device], mi: usize, with_se
     };
     let ev = evaluate_motion(engine, &mut ws, devices, mi);
     let n0 = engine.actuators.len();
-    let mut m = crate::objective::Metrics { effort: ev.effort, muscle_effort: ev.muscle_effort, joint_reaction_peak: ev.joint_reaction_peak, ..Default::default() };
+    let mut m =
+        crate::objective::Metrics { effort: ev.effort, muscle_effort: ev.muscle_effort, joint_reaction_peak: ev.joint_reaction_peak, ..Default::default() };
     let (mut maxact, mut mpow, mut jr2) = (vec![0.0; nf], vec![0.0; nf], vec![0.0; nf]);
     for fi in 0..nf {
         let fr = &mc.frames[fi];

@@ -278,3 +278,27 @@ fn bad_cuffs_are_typed_errors_with_file_line_and_element() {
     let mu_line = text.lines().position(|l| l.starts_with("mu =")).unwrap() + 1;
     assert_eq!(line(mu.lines().find(|l| l.contains("`mu`")).unwrap()), mu_line);
 }
+
+#[test]
+fn runner_reports_contact_metrics_and_node_interfaces() {
+    let engine = seed004();
+    let r = engine.evaluate(&[0.5, 0.02], true);
+    let e = &r.evaluations[0];
+    let m = &e.metrics;
+    println!(
+        "runner, K = 0.5, 2 cm: failed {}, muscle effort {:.6e}, contact pressure peak {:.2} kPa, above PPT {:.3}, shear/normal peak {:.3}, joint reaction peak {:.2} N, reaction change from misalignment {:+.2} N",
+        e.failed_frames, m.muscle_effort, m.contact_pressure_peak, m.contact_above_ppt_fraction, m.contact_shear_normal_peak, m.joint_reaction_peak, m.contact_reaction_change
+    );
+    assert_eq!(e.failed_frames, 0);
+    assert!(m.contact_pressure_peak > 0.0 && m.contact_shear_normal_peak <= 0.5 + 1e-9);
+    let se = e.series.as_ref().unwrap();
+    assert_eq!(se.interface_names[0].len(), 24);
+    assert_eq!(se.interfaces[0][0].len(), 24);
+    let mut csv = Vec::new();
+    sinew_design::output::write_interfaces_csv(se, &mut csv).unwrap();
+    let head = String::from_utf8(csv).unwrap();
+    assert!(head.lines().next().unwrap().contains("exo_elbow/forearm_n12/pressure_kPa"));
+    // Aligned, the change is exactly zero (the metric is not evaluated twice).
+    let r0 = engine.evaluate(&[0.5, 0.0], false);
+    assert_eq!(r0.evaluations[0].metrics.contact_reaction_change, 0.0);
+}
