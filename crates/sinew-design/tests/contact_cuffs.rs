@@ -302,3 +302,51 @@ fn runner_reports_contact_metrics_and_node_interfaces() {
     let r0 = engine.evaluate(&[0.5, 0.0], false);
     assert_eq!(r0.evaluations[0].metrics.contact_reaction_change, 0.0);
 }
+
+#[test]
+fn contacts_that_cannot_carry_the_load_are_never_reported_solved() {
+    // A floating exoskeleton on two frictionless single-ring cuffs: each cuff's net force passes
+    // through its centre, perpendicular to its limb, so the two cannot balance each other (nor the
+    // elbow torque) except in special poses.
+    let dev = r#"
+[[device]]
+name = "exo"
+kind = "contact_cuff"
+coordinate = "elbow_flexion"
+profile = "gravity_compensation"
+gain = 0.5
+attachment = "cuff"
+[[device.cuff]]
+body = "humerus"
+center_m = [0.0, -0.14, 0.0]
+radius_m = 0.0515
+width_m = 0.15
+mu = 0.0
+[[device.cuff]]
+body = "forearm"
+center_m = [0.0, -0.13, 0.0]
+radius_m = 0.038
+width_m = 0.15
+mu = 0.0
+"#;
+    let e = engine_of("infeasible", dev);
+    let devs = e.study.devices_at(&e.tree, &[]);
+    let mut ws = ContactWorkspace::new(&e, &devs).unwrap();
+    let ev = evaluate_motion(&e, &mut ws, &devs, 0);
+    // Never a false success: no frame may be reported solved, and the row residual shows the
+    // exoskeleton rows the contacts cannot meet. (The dual solver reports these frames as
+    // NotConverged or Infeasible; only Infeasible carries the residual in the status.)
+    let res: Vec<(String, f64)> = ws.residual().map(|(n, v)| (n.to_string(), v)).collect();
+    println!(
+        "frictionless single-ring floating cuffs: {} of {} frames not solved; first status {:?}; last frame's row residual {res:?}",
+        ev.failed_frames,
+        ev.status.len(),
+        ev.status[0]
+    );
+    assert_eq!(ev.failed_frames, ev.status.len());
+    assert!(res.iter().any(|(n, v)| n.starts_with("exo:") && v.abs() > 1e-6), "{res:?}");
+    let mut csv = Vec::new();
+    sinew_design::contact::write_interfaces(&ev, &mut csv).unwrap();
+    let text = String::from_utf8(csv).unwrap();
+    assert!(!text.contains(",solved"));
+}
