@@ -58,6 +58,14 @@ pub struct ContactWorkspace {
     solver: Solver,
     a: Vec<f64>,
     b: Vec<f64>,
+    /// Right-hand side of the block solves.
+    bb: Vec<f64>,
+    /// Multipliers of the muscle block.
+    lam: Vec<f64>,
+    /// KKT certificate scratch: per contact column, exo-row normal matrix and right-hand side.
+    v: Vec<f64>,
+    g: Vec<f64>,
+    rhs: Vec<f64>,
     x: Vec<f64>,
     lower: Vec<f64>,
     upper: Vec<f64>,
@@ -203,6 +211,11 @@ impl ContactWorkspace {
             solver: Solver::new(nn, mm),
             a: vec![0.0; mm * nn],
             b: vec![0.0; mm],
+            bb: vec![0.0; mm],
+            lam: vec![0.0; mm],
+            v: vec![0.0; cols],
+            g: vec![0.0; rows * rows],
+            rhs: vec![0.0; rows],
             x: vec![0.0; nn],
             lower,
             upper,
@@ -260,7 +273,7 @@ pub fn solve_frame(engine: &Engine, ws: &mut ContactWorkspace, devices: &[Device
     };
     let (nu, n0, m) = (engine.tree.nu, engine.actuators.len(), engine.free.len());
     let (mm, nn) = ws.size;
-    let ContactWorkspace { solver, a, b, x, lower, upper, weights, scale, row_scale, gen, col, exo, node_force, .. } = ws;
+    let ContactWorkspace { solver, a, b, bb, lam, v, g, rhs, x, lower, upper, weights, scale, row_scale, gen, col, exo, node_force, .. } = ws;
     a.iter_mut().for_each(|v| *v = 0.0);
     for j in 0..n0 {
         a[j * mm..j * mm + m].copy_from_slice(&fr.a[j * m..(j + 1) * m]);
@@ -323,13 +336,70 @@ pub fn solve_frame(engine: &Engine, ws: &mut ContactWorkspace, devices: &[Device
     let status = if valid {
         let prob = Problem { weights: Some(weights), ..Problem::new(a, mm, nn, b, lower, upper, study.exponent) };
         let mut sol = solver.solve(&prob, x);
-        // A stalled dual (contact columns scaled far from the muscles' when N_C is large): retry
-        // from a uniform interior start, which the solver linearizes at every column.
+        // A stalled dual (contact columns weighted far from the muscles' when N_C is large):
+        // alternate the two well-scaled blocks a few times (muscles with the contacts fixed,
+        // contacts with the muscles fixed), then re-solve the whole problem warm started there.
+        // Only the whole problem's own KKT test can report the frame solved.
         if sol.status == SolveStatus::MaxIterations {
-            for (i, v) in x.iter_mut().enumerate() {
-                *v = if i < n0 { lower[i].max(0.0).max(1e-3).min(upper[i]) } else { 1e-6 };
+            let cols = nn - n0;
+            let mut certified = false;
+            for _ in 0..10 {
+                // Muscles, contacts fixed: b_h - A_hc x_c on the free-coordinate rows.
+                for r in 0..m {
+                    bb[r] = b[r] - (0..cols).map(|k| a[(n0 + k) * mm + r] * x[n0 + k]).sum::<f64>();
+                }
+                let pm = Problem::new(&fr.a, m, n0, &bb[..m], &lower[..n0], &upper[..n0], study.exponent);
+                let sa = solver.solve(&pm, &mut x[..n0]);
+                lam[..m].copy_from_slice(&solver.multipliers()[..m]);
+                // Contacts, muscles fixed: b - A_m x_m on every row.
+                for r in 0..mm {
+                    bb[r] = b[r] - (0..n0).map(|k| a[k * mm + r] * x[k]).sum::<f64>();
+                }
+                let pc =
+                    Problem { weights: Some(&weights[n0..]), ..Problem::new(&a[n0 * mm..], mm, cols, &bb[..mm], &lower[n0..], &upper[n0..], study.exponent) };
+                let sc = solver.solve(&pc, &mut x[n0..]);
+                // KKT of the whole problem at x: one multiplier vector for every column. The
+                // muscle block fixes the free-coordinate rows' multipliers (lam_A); the contact
+                // block's (lam_B) may split differently between dependent rows, so look for
+                // exo-row multipliers d with A_c^T [lam_A; lam_B,exo + d] = A_c^T lam_B, i.e.
+                // A_exo^T d = -A_h^T (lam_A - lam_B,h) (least squares over the contact columns);
+                // certified when that leaves every contact column's dual value unchanged.
+                let lb = solver.multipliers();
+                let rr = mm - m;
+                let mut vmax = 0.0f64;
+                for k in 0..cols {
+                    let cj = &a[(n0 + k) * mm..(n0 + k + 1) * mm];
+                    v[k] = (0..m).map(|r| cj[r] * (lam[r] - lb[r])).sum::<f64>();
+                    let cb: f64 = (0..mm).map(|r| cj[r] * lb[r]).sum();
+                    vmax = vmax.max(v[k].abs()).max(cb.abs());
+                }
+                g.iter_mut().for_each(|e| *e = 0.0);
+                rhs.iter_mut().for_each(|e| *e = 0.0);
+                for k in 0..cols {
+                    let ce = &a[(n0 + k) * mm + m..(n0 + k + 1) * mm];
+                    for i in 0..rr {
+                        rhs[i] -= ce[i] * v[k];
+                        for j in 0..rr {
+                            g[i * rr + j] += ce[i] * ce[j];
+                        }
+                    }
+                }
+                let solved = solve_spd(&mut g[..rr * rr], &mut rhs[..rr], rr);
+                let worst = (0..cols)
+                    .map(|k| {
+                        let ce = &a[(n0 + k) * mm + m..(n0 + k + 1) * mm];
+                        (v[k] + (0..rr).map(|i| ce[i] * rhs[i]).sum::<f64>()).abs()
+                    })
+                    .fold(0.0f64, f64::max);
+                if sa.status == SolveStatus::Optimal && sc.status == SolveStatus::Optimal && solved && worst <= 1e-9 * vmax.max(1e-300) {
+                    certified = true;
+                    sol = sc;
+                    break;
+                }
             }
-            sol = solver.solve(&prob, x);
+            if !certified {
+                sol = solver.solve(&prob, x);
+            }
         }
         // No exoskeleton torque and aligned axes: every contact set that balances the
         // exoskeleton does no virtual work on the body (the exoskeleton follows any body motion
@@ -649,4 +719,37 @@ pub fn runner_evaluation(engine: &Engine, devices: &[Device], mi: usize, with_se
     });
     let _ = n0;
     Evaluation { metrics: m, failed_frames: ev.failed_frames, series }
+}
+
+/// Solves the symmetric positive semidefinite `n x n` system `g y = r` in place (Cholesky with a
+/// relative pivot floor: dependent directions get `y = 0`); `y` in `r`. False if `g` is not finite.
+fn solve_spd(g: &mut [f64], r: &mut [f64], n: usize) -> bool {
+    if !g.iter().chain(r.iter()).all(|v| v.is_finite()) {
+        return false;
+    }
+    let dmax = (0..n).map(|i| g[i * n + i]).fold(0.0f64, f64::max);
+    for j in 0..n {
+        let mut d = g[j * n + j] - (0..j).map(|k| g[j * n + k] * g[j * n + k]).sum::<f64>();
+        let dead = d <= 1e-14 * dmax;
+        if dead {
+            d = 0.0;
+        }
+        let l = d.sqrt();
+        g[j * n + j] = l;
+        for i in j + 1..n {
+            let s = g[i * n + j] - (0..j).map(|k| g[i * n + k] * g[j * n + k]).sum::<f64>();
+            g[i * n + j] = if dead { 0.0 } else { s / l };
+        }
+    }
+    for i in 0..n {
+        let l = g[i * n + i];
+        let s = r[i] - (0..i).map(|k| g[i * n + k] * r[k]).sum::<f64>();
+        r[i] = if l > 0.0 { s / l } else { 0.0 };
+    }
+    for i in (0..n).rev() {
+        let l = g[i * n + i];
+        let s = r[i] - (i + 1..n).map(|k| g[k * n + i] * r[k]).sum::<f64>();
+        r[i] = if l > 0.0 { s / l } else { 0.0 };
+    }
+    true
 }

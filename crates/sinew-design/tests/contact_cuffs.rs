@@ -100,37 +100,38 @@ fn frictionless_aligned_cuffs_reproduce_ideal_cuffs() {
 
     // Aligned and frictionless, the contacts do no work on the body beyond the exo torque (the
     // muscles' problem decouples from the node distribution), and the symmetric ring's net force
-    // is the ideal cuff force for any N_C: N_C = 1e3 N (100x the node forces, criterion terms
-    // ~1e-6 of the muscles'). N_C >= 1e4 is printed below: the dual solver stalls on some frames.
-    for nc in ["1.0e4", "1.0e6"] {
-        let e = engine_of(&format!("contact_{nc}"), &CONTACT_ALIGNED.replace("@NC@", nc));
-        let d = e.study.devices_at(&e.tree, &[]);
-        let mut w = ContactWorkspace::new(&e, &d).unwrap();
-        let r = evaluate_motion(&e, &mut w, &d, 0);
-        println!("N_C = {nc}: {} of {} frames not solved, muscle effort {:.10e}", r.failed_frames, r.status.len(), r.muscle_effort);
+    // is the ideal cuff force for any N_C. Asserted at N_C = 1e3 and 1e4 N (node forces are
+    // ~15 N, so the contact criterion terms are 1e-6 to 1e-9 of the muscles'); N_C = 1e6 is
+    // printed: the dual solver still stalls on some of its frames (reported NotConverged).
+    let e6 = engine_of("contact_1e6", &CONTACT_ALIGNED.replace("@NC@", "1.0e6"));
+    let d6 = e6.study.devices_at(&e6.tree, &[]);
+    let mut w6 = ContactWorkspace::new(&e6, &d6).unwrap();
+    let r6 = evaluate_motion(&e6, &mut w6, &d6, 0);
+    println!("N_C = 1e6: {} of {} frames not solved (not asserted)", r6.failed_frames, r6.status.len());
+    for nc in ["1.0e3", "1.0e4"] {
+        let contact = engine_of(&format!("contact_{nc}"), &CONTACT_ALIGNED.replace("@NC@", nc));
+        let cdevs = contact.study.devices_at(&contact.tree, &[]);
+        let mut ws = ContactWorkspace::new(&contact, &cdevs).unwrap();
+        let cev = evaluate_motion(&contact, &mut ws, &cdevs, 0);
+        assert_eq!(cev.failed_frames, 0, "{:?}", cev.status.iter().find(|s| **s != FrameStatus::Solved));
+        let de = (cev.muscle_effort - ev.metrics.muscle_effort).abs() / ev.metrics.muscle_effort;
+        let mut dr: f64 = 0.0;
+        let mut peak: f64 = 0.0;
+        for (a, b) in se.reaction.iter().zip(&cev.reaction) {
+            let na = (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt();
+            peak = peak.max(na);
+            let d = ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt();
+            dr = dr.max(d / na.max(1e-9));
+        }
+        let dpk = (cev.joint_reaction_peak - ev.metrics.joint_reaction_peak).abs() / ev.metrics.joint_reaction_peak;
+        println!(
+            "ideal vs frictionless aligned contact cuffs (N_C = {nc}): muscle effort {:.10e} vs {:.10e} (rel {de:.2e}); elbow reaction max rel diff per frame {dr:.2e} (peak {peak:.3} N, peak rel {dpk:.2e})",
+            ev.metrics.muscle_effort, cev.muscle_effort
+        );
+        assert!(de < 1e-6, "effort rel diff {de}");
+        assert!(dr < 1e-6, "reaction rel diff {dr}");
+        assert!(dpk < 1e-6);
     }
-    let contact = engine_of("contact", &CONTACT_ALIGNED.replace("@NC@", "1.0e3"));
-    let cdevs = contact.study.devices_at(&contact.tree, &[]);
-    let mut ws = ContactWorkspace::new(&contact, &cdevs).unwrap();
-    let cev = evaluate_motion(&contact, &mut ws, &cdevs, 0);
-    assert_eq!(cev.failed_frames, 0, "{:?}", cev.status.iter().find(|s| **s != FrameStatus::Solved));
-    let de = (cev.muscle_effort - ev.metrics.muscle_effort).abs() / ev.metrics.muscle_effort;
-    let mut dr: f64 = 0.0;
-    let mut peak: f64 = 0.0;
-    for (a, b) in se.reaction.iter().zip(&cev.reaction) {
-        let na = (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt();
-        peak = peak.max(na);
-        let d = ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt();
-        dr = dr.max(d / na.max(1e-9));
-    }
-    let dpk = (cev.joint_reaction_peak - ev.metrics.joint_reaction_peak).abs() / ev.metrics.joint_reaction_peak;
-    println!(
-        "ideal vs frictionless aligned contact cuffs (N_C = 1e3): muscle effort {:.10e} vs {:.10e} (rel {de:.2e}); elbow reaction max rel diff per frame {dr:.2e} (peak {peak:.3} N, peak rel {dpk:.2e})",
-        ev.metrics.muscle_effort, cev.muscle_effort
-    );
-    assert!(de < 1e-6, "effort rel diff {de}");
-    assert!(dr < 1e-6, "reaction rel diff {dr}");
-    assert!(dpk < 1e-6);
 }
 
 /// Per frame of the seed-004 study at `x`: the distal cuff's moment about the exo axis against
