@@ -1,0 +1,755 @@
+//! Recruitment with contact (seed 004, AnyBody's FrictionContactMuscles): the node forces of
+//! [`ContactCuff`] devices are unknowns of each frame's static-optimization problem beside the
+//! muscles, with the polynomial criterion `sum (f/N)^p` over muscles (`x` = activation) and edge
+//! rays of the friction cones (`x` = ray weight / N_C), and the exoskeleton's equilibrium as extra
+//! equality rows.
+//!
+//! Frame problem (column-major `A`, `M = m + R` rows, `N = n0 + C` columns):
+//! ```text
+//! [ A_muscles  P_free J^T (N_C rays) ] [x_m]   [ b - P_free tau_known ]   m free coordinates
+//! [    0       exo equilibrium rows   ] [x_c] = [ tau_exo ; 0 ... ]        R exoskeleton rows
+//! ```
+//! solved exactly by the SO [`Solver`] (the same KKT tolerance and statuses as SO). A frame whose
+//! contacts cannot carry the exoskeleton's torque inside the friction cones is `Infeasible`,
+//! with the residual per row (free coordinates, then `<device>:axis_moment`, `<device>:force_x`, ...).
+//!
+//! Buffers are sized once per [`ContactWorkspace`]; a frame's solve does not allocate.
+
+use crate::device::contact_cuff::{ContactCuff, ExoFrame};
+use crate::device::{Device, DeviceScratch, FrameContext};
+use crate::objective::integrate;
+use crate::runner::Engine;
+use sinew_analyses::joint_reaction::{ExpressIn, JointReactionSolver, OnBody, ReactionRequest, ReactionRow};
+use sinew_analyses::so::solver::{Problem, SolveStatus, Solver};
+use sinew_analyses::so::{ActuatorKind, FrameStatus};
+use sinew_dynamics::inverse::AppliedLoads;
+use sinew_kinematics::path::PathData;
+use sinew_kinematics::KinematicsData;
+use sinew_model::math::spatial::Vec3;
+use std::io::Write;
+
+/// Why contact recruitment cannot run on a study.
+#[derive(Debug, thiserror::Error)]
+pub enum ContactError {
+    /// Contact recruitment needs the human rows without kinematic constraints.
+    #[error("{file}: device '{device}': contact cuffs need a model without kinematic constraints (its SO rows are projected)")]
+    Constrained {
+        /// Study file.
+        file: String,
+        /// Device.
+        device: String,
+    },
+    /// Another device adds SO controls (not supported beside contact cuffs).
+    #[error("{file}: device '{device}': SO-controlled devices cannot be combined with contact cuffs")]
+    Controlled {
+        /// Study file.
+        file: String,
+        /// Device.
+        device: String,
+    },
+}
+
+/// Largest force per unit control of a contact column, N: a node with a larger N_C keeps this
+/// column scale and gets the criterion weight `(s/N_C)^p` instead (same criterion, better scaled).
+pub const COLUMN_SCALE_N: f64 = 1000.0;
+
+/// Per-worker buffers of contact recruitment, sized once for a study's devices.
+pub struct ContactWorkspace {
+    solver: Solver,
+    a: Vec<f64>,
+    b: Vec<f64>,
+    /// Right-hand side of the block solves.
+    bb: Vec<f64>,
+    /// Multipliers of the muscle block.
+    lam: Vec<f64>,
+    /// KKT certificate scratch: per contact column, exo-row normal matrix and right-hand side.
+    v: Vec<f64>,
+    g: Vec<f64>,
+    rhs: Vec<f64>,
+    x: Vec<f64>,
+    lower: Vec<f64>,
+    upper: Vec<f64>,
+    /// Criterion weights: 1 for muscles, `(s/N_C)^p` for contact rays (column scale `s`).
+    weights: Vec<f64>,
+    /// Scale of each contact device's exoskeleton rows.
+    row_scale: Vec<f64>,
+    /// Force per unit control of each contact column, N (`s = min(N_C, COLUMN_SCALE_N)`).
+    scale: Vec<f64>,
+    gen: Vec<f64>,
+    col: Vec<f64>,
+    row_names: Vec<String>,
+    exo: Vec<ExoFrame>,
+    /// Node forces on the limb (ground, N), all devices' cuffs' nodes in order, at the last frame.
+    pub node_force: Vec<Vec3>,
+    /// Exo-frame geometry per device at the last frame.
+    jr: Option<(JointReactionSolver, ReactionRow, Vec<PathData>, ReactionRequest)>,
+    /// Rows M and columns N.
+    pub size: (usize, usize),
+}
+
+/// Per-cuff results over one motion.
+#[derive(Clone, Debug, Default, serde::Serialize)]
+pub struct CuffMetrics {
+    /// `<device>:<body>`.
+    pub name: String,
+    /// Largest node force magnitude, N.
+    pub peak_node_force_n: f64,
+    /// Largest node normal force, N.
+    pub peak_normal_n: f64,
+    /// Largest node pressure (normal force / node area), kPa.
+    pub peak_pressure_kpa: f64,
+    /// Fraction of the frames with some node above the cuff's pressure pain threshold (0 without one).
+    pub fraction_above_ppt: f64,
+    /// Largest shear / normal ratio of a loaded node (normal > 1e-6 of the peak).
+    pub max_shear_normal: f64,
+    /// Largest node friction in excess of mu x normal, N (0 up to rounding: the polygon is inscribed).
+    pub max_cone_excess_n: f64,
+    /// Largest gap between an exo base node and its limb target, m (misalignment).
+    pub peak_gap_m: f64,
+}
+
+/// One design on one motion with contact recruitment.
+#[derive(Clone, Debug, Default)]
+pub struct ContactEvaluation {
+    /// `∫ Σ_all |x|^p dt` (muscles and contact rays).
+    pub effort: f64,
+    /// `∫ Σ_muscles |a|^p dt`.
+    pub muscle_effort: f64,
+    /// Peak joint reaction force magnitude of the study's `joint` (N; 0 without one).
+    pub joint_reaction_peak: f64,
+    /// Per cuff.
+    pub cuffs: Vec<CuffMetrics>,
+    /// Per frame status.
+    pub status: Vec<FrameStatus>,
+    /// Frames not solved.
+    pub failed_frames: usize,
+    /// Frame times, s.
+    pub time: Vec<f64>,
+    /// Per frame, the node forces on the limb (ground, N), every cuff's nodes in order.
+    pub node_force: Vec<Vec<[f64; 3]>>,
+    /// Per frame, the node normal forces, N.
+    pub node_normal: Vec<Vec<f64>>,
+    /// Per frame, node pressure (normal / node area), kPa.
+    pub node_pressure_kpa: Vec<Vec<f64>>,
+    /// Node names (`<device>:<body>_n<k>`).
+    pub node_names: Vec<String>,
+    /// Per frame, the joint reaction force (x, y, z), N.
+    pub reaction: Vec<[f64; 3]>,
+    /// Per frame, the muscle activations.
+    pub activation: Vec<Vec<f64>>,
+}
+
+fn contact_devices(devices: &[Device]) -> impl Iterator<Item = &ContactCuff> {
+    devices.iter().filter_map(|d| match d {
+        Device::ContactCuff(c) => Some(c),
+        _ => None,
+    })
+}
+
+/// True if a device set holds a contact cuff (its frames need [`evaluate_motion`]).
+pub fn has_contact(devices: &[Device]) -> bool {
+    contact_devices(devices).next().is_some()
+}
+
+impl ContactWorkspace {
+    /// Buffers for `engine`'s model and the devices `devices` (one design's binding; every
+    /// design of a study binds the same sizes).
+    pub fn new(engine: &Engine, devices: &[Device]) -> Result<ContactWorkspace, ContactError> {
+        let study = &engine.study;
+        let model = &study.model;
+        let file = study.file.display().to_string();
+        for d in devices {
+            if d.controls() > 0 {
+                return Err(ContactError::Controlled { file, device: d.name().to_string() });
+            }
+            if !model.constraints.is_empty() && matches!(d, Device::ContactCuff(_)) {
+                return Err(ContactError::Constrained { file, device: d.name().to_string() });
+            }
+        }
+        let (n0, m) = (engine.actuators.len(), engine.free.len());
+        let cols: usize = contact_devices(devices).map(|c| c.columns()).sum();
+        let rows: usize = contact_devices(devices).map(|c| c.rows()).sum();
+        let (mm, nn) = (m + rows, n0 + cols);
+        let mut lower: Vec<f64> = engine.actuators.iter().map(|a| a.bounds[0]).collect();
+        let mut upper: Vec<f64> = engine.actuators.iter().map(|a| a.bounds[1]).collect();
+        lower.resize(nn, 0.0);
+        upper.resize(nn, f64::INFINITY);
+        let mut row_names: Vec<String> = engine.free.iter().map(|c| model.coordinates[*c].name.clone()).collect();
+        for c in contact_devices(devices) {
+            row_names.push(format!("{}:axis_moment", c.name));
+            if c.harness.is_none() {
+                for s in ["force_x", "force_y", "force_z", "moment_x", "moment_y", "moment_z"] {
+                    row_names.push(format!("{}:{s}", c.name));
+                }
+            }
+        }
+        let nodes: usize = contact_devices(devices).map(|c| c.interface_count_nodes()).sum();
+        let nu = engine.tree.nu;
+        let jr = study.objective.joint.as_ref().map(|(jid, frame)| {
+            let (f, fname) = sinew_analyses::joint_reaction::resolve_frame(model, *jid, frame).unwrap_or((ExpressIn::Ground, "ground".into()));
+            let req = ReactionRequest { joint: *jid, on: OnBody::Child, frame: f, label: format!("{}_in_{fname}", model.joints[jid.idx()].name) };
+            (JointReactionSolver::new(model, &engine.tree), Vec::new(), engine.paths.paths.iter().map(|p| PathData::new(p, nu)).collect(), req)
+        });
+        let mut weights = vec![1.0; nn];
+        let mut scale = Vec::with_capacity(cols);
+        let mut row_scale = Vec::new();
+        for c in contact_devices(devices) {
+            let wmin = c.cuffs.iter().map(|cuff| (cuff.optimal_force_n.min(COLUMN_SCALE_N) / cuff.optimal_force_n).powf(study.exponent)).fold(1.0, f64::min);
+            row_scale.push(wmin.sqrt());
+            for cuff in &c.cuffs {
+                let s = cuff.optimal_force_n.min(COLUMN_SCALE_N);
+                for _ in 0..cuff.nodes.len() * cuff.facets {
+                    weights[n0 + scale.len()] = (s / cuff.optimal_force_n).powf(study.exponent);
+                    scale.push(s);
+                }
+            }
+        }
+        Ok(ContactWorkspace {
+            row_scale,
+            weights,
+            scale,
+            solver: Solver::new(nn, mm),
+            a: vec![0.0; mm * nn],
+            b: vec![0.0; mm],
+            bb: vec![0.0; mm],
+            lam: vec![0.0; mm],
+            v: vec![0.0; cols],
+            g: vec![0.0; rows * rows],
+            rhs: vec![0.0; rows],
+            x: vec![0.0; nn],
+            lower,
+            upper,
+            gen: vec![0.0; nu],
+            col: vec![0.0; nu],
+            row_names,
+            exo: contact_devices(devices).map(|c| c.exo_frame()).collect(),
+            node_force: vec![Vec3::zeros(); nodes],
+            jr,
+            size: (mm, nn),
+        })
+    }
+
+    /// Controls of the last frame: muscles (activations), then contact ray weights / N_C.
+    pub fn x(&self) -> &[f64] {
+        &self.x
+    }
+
+    /// Exoskeleton geometry per contact device at the last frame.
+    pub fn exo(&self) -> &[ExoFrame] {
+        &self.exo
+    }
+
+    /// The residual `A x - b` per row of the last solve, with the row names.
+    pub fn residual(&self) -> impl Iterator<Item = (&str, f64)> {
+        self.row_names.iter().map(|s| s.as_str()).zip(self.solver.residual().iter().copied())
+    }
+}
+
+impl ContactCuff {
+    /// Number of nodes over all cuffs.
+    pub fn interface_count_nodes(&self) -> usize {
+        self.cuffs.iter().map(|c| c.nodes.len()).sum()
+    }
+}
+
+/// Builds and solves frame `fi` of motion `mi` with the devices' contact unknowns; node forces
+/// in `ws.node_force`.
+pub fn solve_frame(engine: &Engine, ws: &mut ContactWorkspace, devices: &[Device], scratch: &mut [DeviceScratch], mi: usize, fi: usize) -> FrameStatus {
+    let study = &engine.study;
+    let model = &study.model;
+    let mc = &engine.motions[mi];
+    let motion = &study.motions[mi];
+    let fr = &mc.frames[fi];
+    let kin = &mc.kin[fi];
+    let ctx = FrameContext {
+        model,
+        tree: &engine.tree,
+        kin,
+        q: &motion.states.q[fr.row],
+        u: &motion.states.u[fr.row],
+        time: fr.time,
+        id_tau: &mc.id_tau[fi],
+        gravity_tau: &mc.gravity_tau[fi],
+    };
+    let (nu, n0, m) = (engine.tree.nu, engine.actuators.len(), engine.free.len());
+    let (mm, nn) = ws.size;
+    let ContactWorkspace { solver, a, b, bb, lam, v, g, rhs, x, lower, upper, weights, scale, row_scale, gen, col, exo, node_force, .. } = ws;
+    a.iter_mut().for_each(|v| *v = 0.0);
+    for j in 0..n0 {
+        a[j * mm..j * mm + m].copy_from_slice(&fr.a[j * m..(j + 1) * m]);
+    }
+    b[..m].copy_from_slice(&fr.b);
+    b[m..].iter_mut().for_each(|v| *v = 0.0);
+    // Known forces of the other devices.
+    gen.iter_mut().for_each(|g| *g = 0.0);
+    for (di, d) in devices.iter().enumerate() {
+        if !matches!(d, Device::ContactCuff(_)) {
+            d.evaluate(&ctx, &mut scratch[di], gen, col);
+        }
+    }
+    if gen.iter().any(|g| *g != 0.0) {
+        for r in 0..m {
+            b[r] -= fr.p_free[r * nu..(r + 1) * nu].iter().zip(gen.iter()).map(|(p, g)| p * g).sum::<f64>();
+        }
+    }
+    let mut j = n0;
+    let mut row = m;
+    let mut placed = true;
+    for (ci, c) in contact_devices(devices).enumerate() {
+        let ex = &mut exo[ci];
+        placed &= c.place(kin, ex).is_some();
+        // Exo rows scaled by sqrt of the device's smallest criterion weight: with a large N_C the
+        // dual curvature of these rows grows like 1/w, and the scaling keeps the Newton system
+        // balanced against the muscles' rows (the constraints are the same).
+        let sigma = row_scale[ci];
+        let tau = c.assist.moment(&ctx);
+        b[row] = sigma * tau;
+        let nd = c.distal();
+        for (k, cuff) in c.cuffs.iter().enumerate() {
+            for nf in &ex.nodes[k] {
+                for f in 0..cuff.facets {
+                    let force = ContactCuff::ray(cuff, nf, f) * scale[j - n0];
+                    col.iter_mut().for_each(|v| *v = 0.0);
+                    kin.add_point_force(&engine.tree, cuff.node, &nf.point, &force, col);
+                    let cj = &mut a[j * mm..(j + 1) * mm];
+                    for r in 0..m {
+                        cj[r] = fr.p_free[r * nu..(r + 1) * nu].iter().zip(col.iter()).map(|(p, g)| p * g).sum();
+                    }
+                    let moment = (nf.point - ex.origin).cross(&force);
+                    if k == nd {
+                        cj[row] = sigma * ex.axis.dot(&moment);
+                    }
+                    if c.harness.is_none() {
+                        for d in 0..3 {
+                            cj[row + 1 + d] = sigma * force[d];
+                            cj[row + 4 + d] = sigma * moment[d];
+                        }
+                    }
+                    j += 1;
+                }
+            }
+        }
+        row += c.rows();
+    }
+    debug_assert_eq!((j, row), (nn, mm));
+    let valid = fr.valid && placed;
+    let status = if valid {
+        let prob = Problem { weights: Some(weights), ..Problem::new(a, mm, nn, b, lower, upper, study.exponent) };
+        let mut sol = solver.solve(&prob, x);
+        // A stalled dual (contact columns weighted far from the muscles' when N_C is large):
+        // alternate the two well-scaled blocks a few times (muscles with the contacts fixed,
+        // contacts with the muscles fixed), then re-solve the whole problem warm started there.
+        // Only the whole problem's own KKT test can report the frame solved.
+        if sol.status == SolveStatus::MaxIterations {
+            let cols = nn - n0;
+            let mut certified = false;
+            for _ in 0..10 {
+                // Muscles, contacts fixed: b_h - A_hc x_c on the free-coordinate rows.
+                for r in 0..m {
+                    bb[r] = b[r] - (0..cols).map(|k| a[(n0 + k) * mm + r] * x[n0 + k]).sum::<f64>();
+                }
+                let pm = Problem::new(&fr.a, m, n0, &bb[..m], &lower[..n0], &upper[..n0], study.exponent);
+                let sa = solver.solve(&pm, &mut x[..n0]);
+                lam[..m].copy_from_slice(&solver.multipliers()[..m]);
+                // Contacts, muscles fixed: b - A_m x_m on every row.
+                for r in 0..mm {
+                    bb[r] = b[r] - (0..n0).map(|k| a[k * mm + r] * x[k]).sum::<f64>();
+                }
+                let pc =
+                    Problem { weights: Some(&weights[n0..]), ..Problem::new(&a[n0 * mm..], mm, cols, &bb[..mm], &lower[n0..], &upper[n0..], study.exponent) };
+                let sc = solver.solve(&pc, &mut x[n0..]);
+                // KKT of the whole problem at x: one multiplier vector for every column. The
+                // muscle block fixes the free-coordinate rows' multipliers (lam_A); the contact
+                // block's (lam_B) may split differently between dependent rows, so look for
+                // exo-row multipliers d with A_c^T [lam_A; lam_B,exo + d] = A_c^T lam_B, i.e.
+                // A_exo^T d = -A_h^T (lam_A - lam_B,h) (least squares over the contact columns);
+                // certified when that leaves every contact column's dual value unchanged.
+                let lb = solver.multipliers();
+                let rr = mm - m;
+                let mut vmax = 0.0f64;
+                for k in 0..cols {
+                    let cj = &a[(n0 + k) * mm..(n0 + k + 1) * mm];
+                    v[k] = (0..m).map(|r| cj[r] * (lam[r] - lb[r])).sum::<f64>();
+                    let cb: f64 = (0..mm).map(|r| cj[r] * lb[r]).sum();
+                    vmax = vmax.max(v[k].abs()).max(cb.abs());
+                }
+                g.iter_mut().for_each(|e| *e = 0.0);
+                rhs.iter_mut().for_each(|e| *e = 0.0);
+                for k in 0..cols {
+                    let ce = &a[(n0 + k) * mm + m..(n0 + k + 1) * mm];
+                    for i in 0..rr {
+                        rhs[i] -= ce[i] * v[k];
+                        for j in 0..rr {
+                            g[i * rr + j] += ce[i] * ce[j];
+                        }
+                    }
+                }
+                let solved = solve_spd(&mut g[..rr * rr], &mut rhs[..rr], rr);
+                let worst = (0..cols)
+                    .map(|k| {
+                        let ce = &a[(n0 + k) * mm + m..(n0 + k + 1) * mm];
+                        (v[k] + (0..rr).map(|i| ce[i] * rhs[i]).sum::<f64>()).abs()
+                    })
+                    .fold(0.0f64, f64::max);
+                if sa.status == SolveStatus::Optimal && sc.status == SolveStatus::Optimal && solved && worst <= 1e-9 * vmax.max(1e-300) {
+                    certified = true;
+                    sol = sc;
+                    break;
+                }
+            }
+            if !certified {
+                sol = solver.solve(&prob, x);
+            }
+        }
+        // No exoskeleton torque and aligned axes: every contact set that balances the
+        // exoskeleton does no virtual work on the body (the exoskeleton follows any body motion
+        // without turning its joint), so zero contact forces are optimal and the frame is the
+        // muscles' problem alone. Its dual is degenerate at that kink (all contact columns
+        // clamped), which the dual Newton iteration may not certify: solve the reduced problem.
+        let aligned = contact_devices(devices).all(|c| c.misalignment_m.norm() == 0.0);
+        if sol.status != SolveStatus::Optimal && aligned && b[m..].iter().all(|v| *v == 0.0) {
+            x[n0..].iter_mut().for_each(|v| *v = 0.0);
+            let reduced = Problem::new(&fr.a, m, n0, &b[..m], &lower[..n0], &upper[..n0], study.exponent);
+            sol = solver.solve(&reduced, &mut x[..n0]);
+        }
+        match sol.status {
+            SolveStatus::Optimal => FrameStatus::Solved,
+            SolveStatus::Infeasible => FrameStatus::Infeasible(ws.row_names.iter().cloned().zip(solver.residual().iter().copied()).collect()),
+            SolveStatus::MaxIterations => FrameStatus::NotConverged,
+            SolveStatus::InvalidInput => FrameStatus::InvalidInput,
+        }
+    } else {
+        FrameStatus::InvalidInput
+    };
+    if status == FrameStatus::InvalidInput {
+        x.iter_mut().for_each(|v| *v = 0.0);
+    }
+    // Node forces from the ray weights.
+    let (mut j, mut k0) = (n0, 0);
+    for (ci, c) in contact_devices(devices).enumerate() {
+        for (k, cuff) in c.cuffs.iter().enumerate() {
+            for nf in &exo[ci].nodes[k] {
+                let mut f = Vec3::zeros();
+                for r in 0..cuff.facets {
+                    f += ContactCuff::ray(cuff, nf, r) * (x[j] * scale[j - n0]);
+                    j += 1;
+                }
+                node_force[k0] = f;
+                k0 += 1;
+            }
+        }
+    }
+    status
+}
+
+/// The joint reaction of the study's `joint` at the solved frame `fi` (ground/requested frame, N).
+pub fn frame_reaction(engine: &Engine, ws: &mut ContactWorkspace, devices: &[Device], mi: usize, fi: usize) -> Option<[f64; 3]> {
+    let study = &engine.study;
+    let model = &study.model;
+    let (mc, motion) = (&engine.motions[mi], &study.motions[mi]);
+    let fr = &mc.frames[fi];
+    let (q, u) = (&motion.states.q[fr.row], &motion.states.u[fr.row]);
+    let (tree, paths, acts) = (&engine.tree, &engine.paths, &engine.actuators);
+    let ContactWorkspace { jr, x, node_force, exo, .. } = ws;
+    let (solver, row, pd, req) = jr.as_mut()?;
+    for a in acts {
+        if let ActuatorKind::Muscle { path, .. } | ActuatorKind::Path { path, .. } = &a.kind {
+            pd[*path].compute_geometry(model, &paths.paths[*path], &mc.kin[fi], q);
+            pd[*path].compute_forces(model, tree, &paths.paths[*path], &mc.kin[fi], q);
+        }
+    }
+    let fpc = &fr.force_per_control;
+    let pd = &*pd;
+    let known = mc.known_loads.as_ref().map(|k| &k[fi]);
+    let (x, node_force, exo) = (&*x, &*node_force, &*exo);
+    let mut apply = |kin: &KinematicsData, loads: &mut AppliedLoads| {
+        if let Some(k) = known {
+            for (w, kw) in loads.node_wrench.iter_mut().zip(&k.node_wrench) {
+                w.m += kw.m;
+                w.f += kw.f;
+            }
+            for (v, kv) in loads.mobility.iter_mut().zip(&k.mobility) {
+                *v += kv;
+            }
+        }
+        for (j, a) in acts.iter().enumerate() {
+            let f = x[j] * fpc[j];
+            match &a.kind {
+                ActuatorKind::Muscle { path, .. } | ActuatorKind::Path { path, .. } => {
+                    for uf in &pd[*path].unit_forces {
+                        if uf.force.iter().all(|v| v.is_finite()) {
+                            loads.add_point_force(uf.node, &uf.point, &(uf.force * f));
+                        }
+                    }
+                    for (c, v) in &pd[*path].unit_mobility_forces {
+                        loads.mobility[*c] += v * f;
+                    }
+                }
+                ActuatorKind::Coordinate { coord, .. } => loads.mobility[*coord] += f,
+                ActuatorKind::Body { force, .. } => {
+                    if let Some(l) = sinew_analyses::applied_forces::BodyLoad::of(&model.forces[force.idx()].kind, f, tree, kin) {
+                        l.add_to(loads);
+                    }
+                }
+            }
+        }
+        let mut k0 = 0;
+        for (ci, c) in contact_devices(devices).enumerate() {
+            let (mut sf, mut sm) = (Vec3::zeros(), Vec3::zeros());
+            for (k, cuff) in c.cuffs.iter().enumerate() {
+                for nf in &exo[ci].nodes[k] {
+                    let f = node_force[k0];
+                    loads.add_point_force(cuff.node, &nf.point, &f);
+                    sf += f;
+                    sm += nf.point.cross(&f);
+                    k0 += 1;
+                }
+            }
+            // The harness carries the rest of the (massless) exoskeleton's wrench.
+            if let Some((hn, _)) = c.harness {
+                let w = &mut loads.node_wrench[hn.idx()];
+                w.f -= sf;
+                w.m -= sm;
+            }
+        }
+    };
+    solver.solve(model, tree, fr.time, q, u, &mut apply, std::slice::from_ref(req), row);
+    Some([row[0][0], row[0][1], row[0][2]])
+}
+
+/// Evaluates a design's devices (some of them contact cuffs) on motion `mi`.
+pub fn evaluate_motion(engine: &Engine, ws: &mut ContactWorkspace, devices: &[Device], mi: usize) -> ContactEvaluation {
+    let mc = &engine.motions[mi];
+    let nf = mc.frames.len();
+    let nu = engine.tree.nu;
+    let n0 = engine.actuators.len();
+    let p = engine.study.exponent;
+    let mut scratch: Vec<DeviceScratch> = devices.iter().map(|d| d.scratch(nu)).collect();
+    ws.x.iter_mut().for_each(|v| *v = 0.0);
+    let mut ev = ContactEvaluation::default();
+    let mut cuff_info = Vec::new();
+    for c in contact_devices(devices) {
+        for cuff in &c.cuffs {
+            ev.cuffs.push(CuffMetrics { name: format!("{}:{}", c.name, cuff.body_name), ..Default::default() });
+            cuff_info.push((cuff.nodes.len(), cuff.mu, cuff.node_area_m2, cuff.ppt_kpa));
+            for k in 0..cuff.nodes.len() {
+                ev.node_names.push(format!("{}:{}_n{}", c.name, cuff.body_name, k + 1));
+            }
+        }
+    }
+    let mut above = vec![0usize; cuff_info.len()];
+    let (mut eff, mut meff) = (vec![0.0; nf], vec![0.0; nf]);
+    for fi in 0..nf {
+        let status = solve_frame(engine, ws, devices, &mut scratch, mi, fi);
+        if status != FrameStatus::Solved {
+            ev.failed_frames += 1;
+        }
+        eff[fi] = ws.x.iter().zip(&ws.weights).map(|(v, w)| w * v.abs().powf(p)).sum();
+        meff[fi] = ws.x[..n0].iter().zip(&engine.actuators).filter(|(_, a)| matches!(a.kind, ActuatorKind::Muscle { .. })).map(|(v, _)| v.abs().powf(p)).sum();
+        // Per-node normal and shear (normal along the exo cuff's inward normal).
+        let (mut normals, mut press, mut forces) = (Vec::with_capacity(ws.node_force.len()), Vec::new(), Vec::new());
+        let (mut k0, mut cu) = (0, 0);
+        for (ci, c) in contact_devices(devices).enumerate() {
+            for (k, _) in c.cuffs.iter().enumerate() {
+                let (nodes, mu, area, ppt) = cuff_info[cu];
+                let cm = &mut ev.cuffs[cu];
+                let peak_n = (0..nodes).map(|i| ws.node_force[k0 + i].norm()).fold(0.0, f64::max);
+                let mut over = false;
+                for i in 0..nodes {
+                    let f = ws.node_force[k0 + i];
+                    let nfr = &ws.exo[ci].nodes[k][i];
+                    let fnorm = f.dot(&nfr.normal);
+                    let shear = (f - nfr.normal * fnorm).norm();
+                    let pk = if area > 0.0 { fnorm / area * 1e-3 } else { 0.0 };
+                    cm.peak_node_force_n = cm.peak_node_force_n.max(f.norm());
+                    cm.peak_normal_n = cm.peak_normal_n.max(fnorm);
+                    cm.peak_pressure_kpa = cm.peak_pressure_kpa.max(pk);
+                    cm.max_cone_excess_n = cm.max_cone_excess_n.max(shear - mu * fnorm);
+                    if fnorm > 1e-6 * peak_n.max(1e-300) && fnorm > 0.0 {
+                        cm.max_shear_normal = cm.max_shear_normal.max(shear / fnorm);
+                    }
+                    cm.peak_gap_m = cm.peak_gap_m.max((nfr.base - nfr.point).norm());
+                    over |= ppt.is_some_and(|t| pk > t);
+                    normals.push(fnorm);
+                    press.push(pk);
+                    forces.push([f.x, f.y, f.z]);
+                }
+                if over {
+                    above[cu] += 1;
+                }
+                k0 += nodes;
+                cu += 1;
+            }
+        }
+        if let Some(r) = frame_reaction(engine, ws, devices, mi, fi) {
+            ev.joint_reaction_peak = ev.joint_reaction_peak.max((r[0] * r[0] + r[1] * r[1] + r[2] * r[2]).sqrt());
+            ev.reaction.push(r);
+        }
+        ev.time.push(mc.frames[fi].time);
+        ev.node_force.push(forces);
+        ev.node_normal.push(normals);
+        ev.node_pressure_kpa.push(press);
+        ev.activation.push(ws.x[..n0].to_vec());
+        ev.status.push(status);
+    }
+    for (cm, a) in ev.cuffs.iter_mut().zip(&above) {
+        cm.fraction_above_ppt = if nf > 0 { *a as f64 / nf as f64 } else { 0.0 };
+    }
+    ev.effort = integrate(&ev.time, &eff);
+    ev.muscle_effort = integrate(&ev.time, &meff);
+    ev
+}
+
+/// Writes the node forces and pressures over time (`interfaces_<motion>.csv` of a contact
+/// design): `time`, then per node `<node>_fx,_fy,_fz` (ground, N), `<node>_normal_N` and
+/// `<node>_pressure_kPa`, then `status`.
+pub fn write_interfaces(ev: &ContactEvaluation, out: &mut dyn Write) -> std::io::Result<()> {
+    write!(out, "time")?;
+    for n in &ev.node_names {
+        write!(out, ",{n}_fx,{n}_fy,{n}_fz,{n}_normal_N,{n}_pressure_kPa")?;
+    }
+    writeln!(out, ",status")?;
+    for (fi, t) in ev.time.iter().enumerate() {
+        write!(out, "{t}")?;
+        for (k, f) in ev.node_force[fi].iter().enumerate() {
+            write!(out, ",{},{},{},{},{}", f[0], f[1], f[2], ev.node_normal[fi][k], ev.node_pressure_kpa[fi][k])?;
+        }
+        let s = match &ev.status[fi] {
+            FrameStatus::Solved => "solved".to_string(),
+            FrameStatus::Infeasible(r) => {
+                let worst = r.iter().fold(("", 0.0f64), |w, (n, v)| if v.abs() > w.1.abs() { (n.as_str(), *v) } else { w });
+                format!("infeasible({}={:e})", worst.0, worst.1)
+            }
+            FrameStatus::NotConverged => "not_converged".into(),
+            FrameStatus::InvalidInput => "invalid_input".into(),
+        };
+        writeln!(out, ",{s}")?;
+    }
+    Ok(())
+}
+
+/// A design with contact cuffs evaluated for the runner ([`Engine::evaluate_motion_in`] calls
+/// this when a device is a [`ContactCuff`]): metrics (effort, activations, muscle energy, joint
+/// reaction, interface peaks over the nodes and the `contact_*` metrics) and, when asked, the
+/// series with one interface slot per node. Metabolic rates are not sampled here (zero). A study
+/// the contact recruitment cannot run (constraints, SO-controlled devices) fails every frame.
+pub fn runner_evaluation(engine: &Engine, devices: &[Device], mi: usize, with_series: bool) -> crate::runner::Evaluation {
+    use crate::runner::{Evaluation, Series};
+    let mc = &engine.motions[mi];
+    let nf = mc.frames.len();
+    let mut ws = match ContactWorkspace::new(engine, devices) {
+        Ok(ws) => ws,
+        Err(_) => return Evaluation { failed_frames: nf, metrics: crate::objective::Metrics { effort: f64::INFINITY, ..Default::default() }, series: None },
+    };
+    let ev = evaluate_motion(engine, &mut ws, devices, mi);
+    let n0 = engine.actuators.len();
+    let mut m =
+        crate::objective::Metrics { effort: ev.effort, muscle_effort: ev.muscle_effort, joint_reaction_peak: ev.joint_reaction_peak, ..Default::default() };
+    let (mut maxact, mut mpow, mut jr2) = (vec![0.0; nf], vec![0.0; nf], vec![0.0; nf]);
+    for fi in 0..nf {
+        let fr = &mc.frames[fi];
+        for (j, a) in engine.actuators.iter().enumerate() {
+            if matches!(a.kind, ActuatorKind::Muscle { .. }) {
+                let xj = ev.activation[fi][j];
+                maxact[fi] = f64::max(maxact[fi], xj);
+                mpow[fi] += (xj * fr.force_per_control[j] * mc.actuator_speed[fi][j]).abs();
+            }
+        }
+        if let Some(r) = ev.reaction.get(fi) {
+            jr2[fi] = r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
+        }
+    }
+    m.max_activation_mean = if nf > 0 { maxact.iter().sum::<f64>() / nf as f64 } else { 0.0 };
+    m.max_activation_peak = maxact.iter().fold(0.0, |a, b| a.max(*b));
+    m.muscle_energy = integrate(&ev.time, &mpow);
+    m.joint_reaction_rss = integrate(&ev.time, &jr2).sqrt();
+    for c in &ev.cuffs {
+        m.device_interface_peak = m.device_interface_peak.max(c.peak_node_force_n);
+        m.device_interface_pressure_peak = m.device_interface_pressure_peak.max(c.peak_pressure_kpa);
+        m.contact_pressure_peak = m.contact_pressure_peak.max(c.peak_pressure_kpa);
+        m.contact_above_ppt_fraction = m.contact_above_ppt_fraction.max(c.fraction_above_ppt);
+        m.contact_shear_normal_peak = m.contact_shear_normal_peak.max(c.max_shear_normal);
+    }
+    if engine.study.objective.joint.is_some() && contact_devices(devices).any(|c| c.misalignment_m.norm() > 0.0) {
+        let aligned: Vec<Device> = devices
+            .iter()
+            .map(|d| match d {
+                Device::ContactCuff(c) => Device::ContactCuff(ContactCuff { misalignment_m: Vec3::zeros(), ..c.clone() }),
+                other => other.clone(),
+            })
+            .collect();
+        let e0 = evaluate_motion(engine, &mut ws, &aligned, mi);
+        m.contact_reaction_change = ev.joint_reaction_peak - e0.joint_reaction_peak;
+    }
+    let series = with_series.then(|| {
+        let mut se = Series {
+            time: ev.time.clone(),
+            control_names: engine.actuators.iter().map(|a| a.name.clone()).collect(),
+            controls: ev.activation.clone(),
+            device_names: devices.iter().map(|d| d.name().to_string()).collect(),
+            reaction: ev.reaction.clone(),
+            metabolic_muscle_names: engine.study.metabolics.muscles.clone(),
+            ..Default::default()
+        };
+        let slots: Vec<_> = (0..devices.len()).map(|di| engine.interface_slots(di)).collect();
+        se.interface_names = slots.iter().map(|s| s.iter().map(|(n, _)| n.clone()).collect()).collect();
+        se.interface_areas_m2 = slots.iter().map(|s| s.iter().map(|(_, a)| *a).collect()).collect();
+        let nmet = engine.study.metabolics.muscles.len();
+        for fi in 0..nf {
+            let mut k0 = 0;
+            let per_dev: Vec<Vec<[f64; 3]>> = devices
+                .iter()
+                .map(|d| match d {
+                    Device::ContactCuff(c) => {
+                        let n = c.interface_count_nodes();
+                        let v = ev.node_force[fi][k0..k0 + n].to_vec();
+                        k0 += n;
+                        v
+                    }
+                    _ => vec![[0.0; 3]; d.interface_count()],
+                })
+                .collect();
+            se.interfaces.push(per_dev);
+            se.device.push(devices.iter().map(|_| [0.0; 4]).collect());
+            se.metabolic_rate_w.push(vec![0.0; nmet]);
+            se.metabolic_total_w.push(0.0);
+        }
+        se.metabolic_energy_j = vec![0.0; nmet];
+        se
+    });
+    let _ = n0;
+    Evaluation { metrics: m, failed_frames: ev.failed_frames, series }
+}
+
+/// Solves the symmetric positive semidefinite `n x n` system `g y = r` in place (Cholesky with a
+/// relative pivot floor: dependent directions get `y = 0`); `y` in `r`. False if `g` is not finite.
+fn solve_spd(g: &mut [f64], r: &mut [f64], n: usize) -> bool {
+    if !g.iter().chain(r.iter()).all(|v| v.is_finite()) {
+        return false;
+    }
+    let dmax = (0..n).map(|i| g[i * n + i]).fold(0.0f64, f64::max);
+    for j in 0..n {
+        let mut d = g[j * n + j] - (0..j).map(|k| g[j * n + k] * g[j * n + k]).sum::<f64>();
+        let dead = d <= 1e-14 * dmax;
+        if dead {
+            d = 0.0;
+        }
+        let l = d.sqrt();
+        g[j * n + j] = l;
+        for i in j + 1..n {
+            let s = g[i * n + j] - (0..j).map(|k| g[i * n + k] * g[j * n + k]).sum::<f64>();
+            g[i * n + j] = if dead { 0.0 } else { s / l };
+        }
+    }
+    for i in 0..n {
+        let l = g[i * n + i];
+        let s = r[i] - (0..i).map(|k| g[i * n + k] * r[k]).sum::<f64>();
+        r[i] = if l > 0.0 { s / l } else { 0.0 };
+    }
+    for i in (0..n).rev() {
+        let l = g[i * n + i];
+        let s = r[i] - (i + 1..n).map(|k| g[k * n + i] * r[k]).sum::<f64>();
+        r[i] = if l > 0.0 { s / l } else { 0.0 };
+    }
+    true
+}
