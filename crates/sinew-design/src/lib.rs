@@ -18,5 +18,6 @@ pub mod spec;
 pub mod study;
 pub mod subject;
 pub mod trial;
+pub mod view_frames;
 
 pub use check::DeviceCx;

@@ -258,9 +258,25 @@ pub fn write_results(engine: &Engine, run: &StudyRun, dir: &Path) -> Result<Vec<
             if let Some(se) = series.filter(|se| se.interface_names.iter().any(|n| !n.is_empty())) {
                 file(&format!("interfaces_{}.csv", m.name), &mut |w| write_interfaces_csv(&se, w).map_err(e("interfaces.csv")))?;
             }
+            // The 3-D view's frames (no device and the best design), read by the report.
+            file(&format!("view_frames_{}.bin", m.name), &mut |w| {
+                crate::view_frames::ViewFrames::of_study(engine, Some(&row.result.x), mi).write(&engine.study.model, w).map_err(e("view_frames.bin"))
+            })?;
+        }
+        if let Some((model_file, geometry)) = study_model_file(engine).and_then(|f| crate::view_frames::geometry_dir_beside(&f).map(|g| (f, g))) {
+            if let Ok(meshes) = sinew_model::io::vtp::model_meshes(&model_file) {
+                file("view_meshes.bin", &mut |w| crate::view_frames::write_meshes(&engine.study.model, &meshes, &geometry, w).map(|_| ()).map_err(e("view_meshes.bin")))?;
+            }
         }
     }
     Ok(written)
+}
+
+/// The study's model file (`[study] model`, relative to the study file), if the text names one.
+fn study_model_file(engine: &Engine) -> Option<PathBuf> {
+    let doc: toml::Table = engine.study.text.parse().ok()?;
+    let m = doc.get("study")?.get("model")?.as_str()?;
+    Some(engine.study.file.parent().unwrap_or(Path::new(".")).join(m))
 }
 
 /// `subjects.csv` of a study over `[[subject]]`s: one line per subject and evaluated design

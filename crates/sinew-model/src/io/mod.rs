@@ -8,3 +8,4 @@ pub mod orientations;
 pub mod osim;
 pub mod table;
 pub mod trc;
+pub mod vtp;
