@@ -52,6 +52,8 @@ enum Command {
     Report(cmd::report::Args),
     /// EMG envelopes (band-pass, rectify, low-pass, delay, MVC/peak normalization) and their comparison with simulated activations.
     Emg(cmd::emg::Args),
+    /// A standalone 3-D view (view.html): the model over a motion, or a study output's best design and no device.
+    View(cmd::view::Args),
 }
 
 fn main() -> ExitCode {
@@ -74,6 +76,7 @@ fn main() -> ExitCode {
         Command::ImuPlacer(a) => cmd::imu::run_placer(a),
         Command::ImuIk(a) => cmd::imu::run_ik(a),
         Command::Emg(a) => cmd::emg::run(a),
+        Command::View(a) => cmd::view::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

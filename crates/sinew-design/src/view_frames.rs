@@ -49,6 +49,9 @@ pub struct DeviceTrack {
     pub slots: Vec<(String, &'static str, usize)>,
     /// Per frame: tension, count, capacity xyz, attachments xyz, slot forces xyz.
     pub data: Vec<f32>,
+    /// The attachment points (ground, m) at the first, middle and last frames, in full
+    /// precision: written in the header so that a viewer test can check what is drawn.
+    pub check: Vec<(usize, Vec<[f64; 3]>)>,
 }
 
 /// One scene: no device, or a design's devices, with the SO activations.
@@ -219,6 +222,9 @@ impl ViewFrames {
             let cap = path.capacity();
             let mut data = d.scratch(tree.nu).path.unwrap_or_else(|| PathData::new(path, tree.nu));
             let mut out = Vec::new();
+            let mut check = Vec::new();
+            let nf = mc.frames.len();
+            let check_frames = [0, nf / 2, nf.saturating_sub(1)];
             for (fi, fr) in mc.frames.iter().enumerate() {
                 let q = &states.q[fr.row];
                 data.compute_geometry(model, path, &mc.kin[fi], q);
@@ -244,13 +250,21 @@ impl ViewFrames {
                             sinew_model::PathPointKind::Moving { .. } => Vec3::zeros(),
                         });
                     out.extend(g.iter().map(|v| *v as f32));
+                    if check_frames.contains(&fi) {
+                        if i == 0 {
+                            check.push((fi, Vec::new()));
+                        }
+                        if let Some(c) = check.last_mut() {
+                            c.1.push(g.into());
+                        }
+                    }
                 }
                 for k in 0..slots.len() {
                     let f = series.interfaces.get(fi).and_then(|dv| dv.get(di)).and_then(|s| s.get(k)).copied().unwrap_or([0.0; 3]);
                     out.extend(f.iter().map(|v| *v as f32));
                 }
             }
-            tracks.push(DeviceTrack { name: d.name().to_string(), capacity: cap, attachments: np_listed, slots, data: out });
+            tracks.push(DeviceTrack { name: d.name().to_string(), capacity: cap, attachments: np_listed, slots, data: out, check });
         }
         Scene { name, activation: if series.controls.is_empty() { Vec::new() } else { activation }, devices: tracks }
     }
@@ -280,6 +294,7 @@ impl ViewFrames {
                         "slots": d.slots.iter().map(|(n, k, i)| serde_json::json!({"name": n, "anchor": k, "index": if *i == usize::MAX { -1 } else { *i as i64 }})).collect::<Vec<_>>(),
                         "data": off,
                         "stride": 2 + 3 * d.capacity + 3 * d.attachments + 3 * d.slots.len(),
+                        "check": d.check.iter().map(|(f, a)| serde_json::json!({"frame": f, "attachments": a})).collect::<Vec<_>>(),
                     })
                 })
                 .collect();

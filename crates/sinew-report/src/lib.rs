@@ -12,6 +12,7 @@ pub mod figure;
 pub mod html;
 pub mod plots;
 pub mod subjects;
+pub mod viewer;
 
 use std::path::{Path, PathBuf};
 

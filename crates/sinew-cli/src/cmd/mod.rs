@@ -18,3 +18,4 @@ pub mod scale;
 pub mod static_optimization;
 pub mod study;
 pub mod study_merge;
+pub mod view;
