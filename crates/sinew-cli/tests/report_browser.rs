@@ -137,9 +137,9 @@ fn report_opens_in_chromium_with_a_drawn_heatmap() {
         }
         assert!(html.contains(&format!("id=\"plot-{p}\"")), "report.html lacks plot {p}");
     }
-    // Self-contained: no scripts, no external resources.
+    // Self-contained: no external scripts or resources (the 3-D viewer's script is inline).
     let lower = html.to_ascii_lowercase();
-    for bad in ["<script", "<link", "src=\"http", "href=\"http", "url(http", "@import", "<img src=\"plots"] {
+    for bad in ["<script src", "<link", "src=\"http", "href=\"http", "url(http", "@import", "<img src=\"plots"] {
         assert!(!lower.contains(bad), "report.html contains `{bad}`");
     }
     assert!(html.contains("id=\"top-designs\"") && html.contains("id=\"study-toml\"") && html.contains("id=\"best-variables\""));

@@ -7,7 +7,9 @@
   "use strict";
 
   function b64bytes(s) {
-    var bin = atob(s.replace(/\s+/g, ""));
+    s = s.trim();
+    if (typeof Uint8Array.fromBase64 === "function") return Uint8Array.fromBase64(s);
+    var bin = atob(s);
     var n = bin.length, out = new Uint8Array(n);
     for (var i = 0; i < n; i++) out[i] = bin.charCodeAt(i);
     return out;
@@ -125,7 +127,7 @@
 
   var BG = [0.965, 0.969, 0.976];
   var ATTACH = [0.0, 0.85, 0.85];   // attachment points of device paths
-  var BONE = [0.35, 0.35, 0.40], COM = [0.10, 0.10, 0.10];
+  var BONE = [0.35, 0.35, 0.40], COM = [0.10, 0.10, 0.10], MESH = [0.92, 0.86, 0.70, 1];
 
   function activationColour(a) {
     if (a < 0) return [0.75, 0.30, 0.30];
@@ -189,13 +191,24 @@
     });
     // Camera from the bounds of frame 0.
     var lo = [1e9, 1e9, 1e9], hi = [-1e9, -1e9, -1e9];
-    for (var b = 0; b < this.nb; b++) {
-      var o = H.sections.poses + 12 * b;
+    for (var fb = 0; fb < this.nf * this.nb; fb++) {
+      if (H.bodies[fb % this.nb].parent < 0) continue;
+      var o = H.sections.poses + 12 * fb;
       for (var k = 0; k < 3; k++) { lo[k] = Math.min(lo[k], D[o + 9 + k]); hi[k] = Math.max(hi[k], D[o + 9 + k]); }
     }
-    var ext = Math.max(hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2], 0.3);
-    this.floorY = lo[1];
-    this.cam = { target: [(lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2, (lo[2] + hi[2]) / 2], dist: 1.9 * ext + 0.4, yaw: 0.6, pitch: 0.25 };
+    // Muscle and device path points of frame 0 too (bodies' origins may all sit at one joint).
+    var po = H.sections.paths;
+    H.paths.forEach(function (pa) {
+      for (var q = 0; q < D[po]; q++) for (var k = 0; k < 3; k++) { var v = D[po + 1 + 3 * q + k]; lo[k] = Math.min(lo[k], v); hi[k] = Math.max(hi[k], v); }
+      po += 1 + 3 * pa.capacity;
+    });
+    this.devicePaths(this.scene, 0).forEach(function (d) {
+      d.points.forEach(function (p) { for (var k = 0; k < 3; k++) { lo[k] = Math.min(lo[k], p[k]); hi[k] = Math.max(hi[k], p[k]); } });
+    });
+    var ext = Math.max(hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2], 0.1);
+    this.floorY = lo[1] - 0.02 * ext;
+    this.gridStep = Math.pow(10, Math.round(Math.log10(ext / 5)));
+    this.cam = { target: [(lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2, (lo[2] + hi[2]) / 2], dist: 1.6 * ext, yaw: 0.9, pitch: 0.2 };
     this.bindUi();
     this.draw();
   }
@@ -256,7 +269,7 @@
       pts.push(com[0], com[1], com[2]); pcol.push(COM[0], COM[1], COM[2]);
     }
     // Floor grid.
-    var g = 0.25, nG = 8, y = this.floorY, cx = Math.round(this.cam.target[0] / g) * g, cz = Math.round(this.cam.target[2] / g) * g;
+    var g = this.gridStep, nG = 8, y = this.floorY, cx = Math.round(this.cam.target[0] / g) * g, cz = Math.round(this.cam.target[2] / g) * g;
     for (var i = -nG; i <= nG; i++) {
       seg([cx + i * g, y, cz - nG * g], [cx + i * g, y, cz + nG * g], [0.86, 0.87, 0.89]);
       seg([cx - nG * g, y, cz + i * g], [cx + nG * g, y, cz + i * g], [0.86, 0.87, 0.89]);
@@ -335,14 +348,14 @@
     gl.clearColor(BG[0], BG[1], BG[2], 1); gl.clear(gl.COLOR_BUFFER_BIT | gl.DEPTH_BUFFER_BIT);
     gl.enable(gl.DEPTH_TEST); gl.disable(gl.BLEND); gl.depthMask(true);
     var vp = this.viewProj();
-    this.meshes.forEach(function (m) { self.drawTris(vp, self.pose(m.body), m.geom, [0.93, 0.90, 0.84, 1]); });
+    this.meshes.forEach(function (m) { self.drawTris(vp, self.pose(m.body), m.geom, MESH); });
     var L = this.buildLines();
     this.drawArrays(vp, L.lines, L.lcol, gl.LINES, 1, false);
     this.drawArrays(vp, L.dlines, L.dcol, gl.LINES, 1, false);
     this.drawArrays(vp, L.pts, L.pcol, gl.POINTS, 5 * dpr, true);
     // Translucent wrap surfaces.
     gl.enable(gl.BLEND); gl.blendFunc(gl.SRC_ALPHA, gl.ONE_MINUS_SRC_ALPHA); gl.depthMask(false);
-    this.wraps.forEach(function (wr) { self.drawTris(vp, mul(self.pose(wr.body), wr.local), wr.geom, [0.3, 0.55, 0.95, 0.22]); });
+    this.wraps.forEach(function (wr) { self.drawTris(vp, mul(self.pose(wr.body), wr.local), wr.geom, [0.25, 0.45, 0.90, 0.30]); });
     gl.depthMask(true); gl.disable(gl.BLEND);
     // Device paths and attachments on top (always visible).
     gl.disable(gl.DEPTH_TEST);
@@ -401,15 +414,21 @@
   };
 
   function start() {
+    var t0 = performance.now();
     window.sinewViewers = [];
     var roots = document.querySelectorAll(".sinew-viewer");
     for (var i = 0; i < roots.length; i++) {
       var root = roots[i];
       var fd = root.querySelector("script.sv-frames"), md = root.querySelector("script.sv-meshes");
-      var v = new Viewer(root, b64bytes(fd.textContent), md ? b64bytes(md.textContent) : null);
+      var t1 = performance.now();
+      var fb = b64bytes(fd.textContent), mbytes = md ? b64bytes(md.textContent) : null;
+      var t2 = performance.now();
+      var v = new Viewer(root, fb, mbytes);
+      v.timing = { decode_ms: t2 - t1, build_ms: performance.now() - t2 };
       window.sinewViewers.push(v);
     }
     window.sinewViewer = window.sinewViewers[0];
+    window.sinewViewerTiming = { start_ms: t0, ready_ms: performance.now() };
     window.sinewViewerReady = true;
   }
   if (document.readyState === "loading") document.addEventListener("DOMContentLoaded", start); else start();

@@ -2,7 +2,8 @@
 //! `best.toml`, `study.toml`, `series_<motion>.json`, as written by `sinew study`).
 //!
 //! [`write_report`] draws every plot as SVG and PNG into `DIR/plots/` and writes `DIR/report.html`,
-//! which inlines the SVGs and CSS (no network, no JavaScript). This crate reads files only: it
+//! which inlines the SVGs and CSS (no network; the only script is the inlined 3-D viewer of
+//! [`viewer`], when the folder holds view frames). This crate reads files only: it
 //! does not depend on the engine crates.
 
 pub mod contour;
