@@ -265,7 +265,9 @@ pub fn write_results(engine: &Engine, run: &StudyRun, dir: &Path) -> Result<Vec<
         }
         if let Some((model_file, geometry)) = study_model_file(engine).and_then(|f| crate::view_frames::geometry_dir_beside(&f).map(|g| (f, g))) {
             if let Ok(meshes) = sinew_model::io::vtp::model_meshes(&model_file) {
-                file("view_meshes.bin", &mut |w| crate::view_frames::write_meshes(&engine.study.model, &meshes, &geometry, w).map(|_| ()).map_err(e("view_meshes.bin")))?;
+                file("view_meshes.bin", &mut |w| {
+                    crate::view_frames::write_meshes(&engine.study.model, &meshes, &geometry, w).map(|_| ()).map_err(e("view_meshes.bin"))
+                })?;
             }
         }
     }

@@ -238,17 +238,12 @@ impl ViewFrames {
                 out.extend(std::iter::repeat_n(0.0, 3 * (cap - n)));
                 // Attachments: the listed points in ground (also when a conditional one is off).
                 for (i, p) in path.points.iter().enumerate() {
-                    let g = data
-                        .current
-                        .iter()
-                        .find(|c| c.source == PointSource::Point(i))
-                        .map(|c| c.in_ground)
-                        .unwrap_or_else(|| match &p.kind {
-                            sinew_model::PathPointKind::Fixed { location_m } | sinew_model::PathPointKind::Conditional { location_m, .. } => {
-                                mc.kin[fi].station_in_ground(p.node, location_m)
-                            }
-                            sinew_model::PathPointKind::Moving { .. } => Vec3::zeros(),
-                        });
+                    let g = data.current.iter().find(|c| c.source == PointSource::Point(i)).map(|c| c.in_ground).unwrap_or_else(|| match &p.kind {
+                        sinew_model::PathPointKind::Fixed { location_m } | sinew_model::PathPointKind::Conditional { location_m, .. } => {
+                            mc.kin[fi].station_in_ground(p.node, location_m)
+                        }
+                        sinew_model::PathPointKind::Moving { .. } => Vec3::zeros(),
+                    });
                     out.extend(g.iter().map(|v| *v as f32));
                     if check_frames.contains(&fi) {
                         if i == 0 {

@@ -80,7 +80,11 @@ fn bad_files_give_typed_errors_with_file_and_line() {
     assert!(e.contains("'x' is not a number") && e.contains("bad.vtp:4"), "{e}");
     let e = err_of(&format!("{HEAD}{}{}</Piece></PolyData></VTKFile>", pts.replace(" 0 1 0<", "<"), cells("0 1 2", "3")));
     assert!(e.contains("6 values for 3 points"), "{e}");
-    let e = err_of(&format!("{HEAD}{}{}</Piece></PolyData></VTKFile>", pts.replace("format=\"ascii\">0 0 0 1 0 0 0 1 0", "format=\"binary\">!!!!"), cells("0 1 2", "3")));
+    let e = err_of(&format!(
+        "{HEAD}{}{}</Piece></PolyData></VTKFile>",
+        pts.replace("format=\"ascii\">0 0 0 1 0 0 0 1 0", "format=\"binary\">!!!!"),
+        cells("0 1 2", "3")
+    ));
     assert!(e.contains("not base64"), "{e}");
     let e = err_of(&format!("{HEAD}{}{}</Piece></PolyData></VTKFile>", pts.replace("0 1 0<", "0 NaN 0<"), cells("0 1 2", "3")));
     assert!(e.contains("non-finite"), "{e}");

@@ -24,7 +24,7 @@ fn check_blob(bytes: &[u8], magic: &[u8; 8], path: &Path) -> Result<()> {
         return Err(bad(format!("not a sinew view file (expected it to start with {})", String::from_utf8_lossy(magic))));
     }
     let h = u32::from_le_bytes([bytes[8], bytes[9], bytes[10], bytes[11]]) as usize;
-    if h % 4 != 0 || 12 + h > bytes.len() || (bytes.len() - 12 - h) % 4 != 0 {
+    if !h.is_multiple_of(4) || 12 + h > bytes.len() || !(bytes.len() - 12 - h).is_multiple_of(4) {
         return Err(bad(format!("header length {h} does not fit the file's {} bytes", bytes.len())));
     }
     serde_json::from_slice::<serde_json::Value>(&bytes[12..12 + h]).map_err(|e| bad(format!("header: {e}")))?;
@@ -100,7 +100,8 @@ pub fn report_section(dir: &Path) -> String {
     let meshes = std::fs::read(&mesh_path).ok();
     let mut any = false;
     for (motion, path) in files {
-        let block = std::fs::read(&path).map_err(io_err(&path)).and_then(|b| viewer_block(&motion, &b, &path, meshes.as_deref().map(|m| (m, mesh_path.as_path()))));
+        let block =
+            std::fs::read(&path).map_err(io_err(&path)).and_then(|b| viewer_block(&motion, &b, &path, meshes.as_deref().map(|m| (m, mesh_path.as_path()))));
         match block {
             Ok(b) => {
                 let _ = writeln!(h, "<h3>Motion <code>{}</code></h3>", esc(&motion));

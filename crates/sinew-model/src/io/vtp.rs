@@ -292,7 +292,11 @@ fn binary_block(cx: &Cx, n: roxmltree::Node, t: &str, data: &[u8], header64: boo
     if data.len() < hs {
         return Err(cx.err(n, "binary data shorter than its size header"));
     }
-    let len = if header64 { u64::from_le_bytes(data[..8].try_into().unwrap_or([0; 8])) as usize } else { u32::from_le_bytes([data[0], data[1], data[2], data[3]]) as usize };
+    let len = if header64 {
+        u64::from_le_bytes(data[..8].try_into().unwrap_or([0; 8])) as usize
+    } else {
+        u32::from_le_bytes([data[0], data[1], data[2], data[3]]) as usize
+    };
     let size = type_size(t).ok_or_else(|| cx.err(n, format!("type '{t}' is not supported")))?;
     if data.len() < hs + len || len % size != 0 {
         return Err(cx.err(n, format!("binary block of {len} bytes does not fit the {} bytes given or {t}", data.len() - hs)));
@@ -304,12 +308,7 @@ fn read_array(cx: &Cx, n: roxmltree::Node, header64: bool, app: Option<&Appended
     let t = n.attribute("type").ok_or_else(|| cx.err(n, "DataArray without type"))?;
     type_size(t).ok_or_else(|| cx.err(n, format!("type '{t}' is not supported")))?;
     match n.attribute("format").unwrap_or("ascii") {
-        "ascii" => n
-            .text()
-            .unwrap_or("")
-            .split_ascii_whitespace()
-            .map(|w| w.parse::<f64>().map_err(|_| cx.err(n, format!("'{w}' is not a number"))))
-            .collect(),
+        "ascii" => n.text().unwrap_or("").split_ascii_whitespace().map(|w| w.parse::<f64>().map_err(|_| cx.err(n, format!("'{w}' is not a number")))).collect(),
         "binary" => {
             let bytes = base64_decode(n.text().unwrap_or("")).ok_or_else(|| cx.err(n, "binary data is not base64"))?;
             binary_block(cx, n, t, &bytes, header64)
@@ -325,8 +324,8 @@ fn read_array(cx: &Cx, n: roxmltree::Node, header64: bool, app: Option<&Appended
                 Some(AppendedBlock::Base64(s)) => {
                     // The offset counts base64 characters; each block is encoded on its own.
                     let d = s.get(off..).ok_or_else(|| cx.err(n, format!("offset {off} is past the {} appended characters", s.len())))?;
-                    let hs = if header64 { 8 } else { 4 };
-                    let head_chars = (hs as usize).div_ceil(3) * 4;
+                    let hs: usize = if header64 { 8 } else { 4 };
+                    let head_chars = hs.div_ceil(3) * 4;
                     let head = base64_decode(d.get(..head_chars).unwrap_or("")).ok_or_else(|| cx.err(n, "appended data is not base64"))?;
                     let len = if head.len() < hs {
                         return Err(cx.err(n, "appended data shorter than its size header"));
@@ -356,7 +355,8 @@ fn read_array(cx: &Cx, n: roxmltree::Node, header64: bool, app: Option<&Appended
 
 fn parse_vec3(cx: &Cx, n: roxmltree::Node, child: &str, default: Vec3) -> Result<Vec3, VtpError> {
     let Some(c) = n.children().find(|c| c.has_tag_name(child)) else { return Ok(default) };
-    let v: Vec<f64> = c.text().unwrap_or("").split_ascii_whitespace().map(|w| w.parse::<f64>()).collect::<Result<_, _>>().map_err(|_| cx.err(c, "not numbers"))?;
+    let v: Vec<f64> =
+        c.text().unwrap_or("").split_ascii_whitespace().map(|w| w.parse::<f64>()).collect::<Result<_, _>>().map_err(|_| cx.err(c, "not numbers"))?;
     if v.len() != 3 || v.iter().any(|x| !x.is_finite()) {
         return Err(cx.err(c, format!("expected 3 finite numbers, got {v:?}")));
     }
