@@ -193,8 +193,10 @@
     var lo = [1e9, 1e9, 1e9], hi = [-1e9, -1e9, -1e9];
     for (var fb = 0; fb < this.nf * this.nb; fb++) {
       if (H.bodies[fb % this.nb].parent < 0) continue;
-      var o = H.sections.poses + 12 * fb;
-      for (var k = 0; k < 3; k++) { lo[k] = Math.min(lo[k], D[o + 9 + k]); hi[k] = Math.max(hi[k], D[o + 9 + k]); }
+      var o = H.sections.poses + 12 * fb, c = apply(poseMat(D, o), H.bodies[fb % this.nb].com);
+      for (var k = 0; k < 3; k++) {
+        lo[k] = Math.min(lo[k], D[o + 9 + k], c[k]); hi[k] = Math.max(hi[k], D[o + 9 + k], c[k]);
+      }
     }
     // Muscle and device path points of frame 0 too (bodies' origins may all sit at one joint).
     var po = H.sections.paths;

@@ -70,8 +70,9 @@ pub fn run(a: Args) -> Result<()> {
         let refs = sinew_model::io::vtp::model_meshes(&a.model)?;
         let mut b = Vec::new();
         let skipped = write_meshes(&model, &refs, dir, &mut b)?;
-        for s in &skipped {
-            eprintln!("warning: mesh not drawn: {s}");
+        if !skipped.is_empty() {
+            let more = if skipped.len() > 3 { format!(" (and {} more)", skipped.len() - 3) } else { String::new() };
+            eprintln!("warning: {} meshes not drawn: {}{more}", skipped.len(), skipped[..skipped.len().min(3)].join("; "));
         }
         println!("meshes: {} of {} read from {}", refs.len() - skipped.len(), refs.len(), dir.display());
         meshes = Some((b, dir.clone()));
