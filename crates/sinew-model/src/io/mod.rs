@@ -9,3 +9,4 @@ pub mod orientations;
 pub mod osim;
 pub mod table;
 pub mod trc;
+pub mod vtp;
