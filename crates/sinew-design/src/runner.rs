@@ -168,6 +168,43 @@ pub struct Workspace {
     met_rates: Vec<f64>,
     /// Joint reaction solver, its output row and model path buffers.
     jr: Option<(JointReactionSolver, Vec<[f64; 9]>, Vec<PathData>)>,
+    /// Per study device, the per-frame path results of the last motion evaluated with its path
+    /// geometry (see [`PathMemo`]).
+    path_memo: Vec<PathMemo>,
+    /// Whether repeated path geometries are replayed from `path_memo` (default true).
+    replay_paths: bool,
+}
+
+/// The per-frame results of one device path over one motion, kept by a worker so that the next
+/// design with the same path geometry (e.g. a grid point that changes only a rest length or a
+/// stiffness) copies them instead of recomputing the wrapping.
+///
+/// Exact: a device path's results at a frame are a pure function of its compiled geometry
+/// (points, wraps), the frame's kinematics and the wrap memory carried from the motion's
+/// earlier frames, which itself starts empty at every motion and depends only on the same
+/// inputs. The key is the motion and the compiled path's `Debug` text (shortest round-trip
+/// form of every number, so equal text means bitwise-equal geometry); a replayed motion is
+/// bit-identical to a computed one (`tests/path_replay.rs`).
+#[derive(Default)]
+struct PathMemo {
+    key: Option<(usize, String)>,
+    frames: Vec<PathData>,
+}
+
+impl PathMemo {
+    /// Key of device `d`'s path on motion `mi` (`None` for devices without a path).
+    fn key_of(d: &Device, mi: usize) -> Option<(usize, String)> {
+        d.path().map(|p| (mi, format!("{p:?}")))
+    }
+}
+
+impl Workspace {
+    /// Turns the replay of repeated device path geometries on or off for this worker (on by
+    /// default; results are the same either way, see [`PathMemo`]).
+    pub fn set_replay_paths(&mut self, on: bool) {
+        self.replay_paths = on;
+        self.path_memo.clear();
+    }
 }
 
 /// Per-design buffers that depend on the bound devices (their paths).
@@ -326,6 +363,8 @@ impl Engine {
                 .reaction
                 .as_ref()
                 .map(|_| (JointReactionSolver::new(model, &self.tree), Vec::new(), self.paths.paths.iter().map(|p| PathData::new(p, nu)).collect())),
+            path_memo: Vec::new(),
+            replay_paths: true,
         }
     }
 
@@ -355,8 +394,41 @@ impl Engine {
         let mut series = with_series.then(|| self.empty_series(devices));
         let mut metrics = Metrics::default();
         let mut failed = 0;
+        // Path replay (see `PathMemo`): per device, whether its results are copied from the
+        // memo (same geometry as the memo's motion) or computed and recorded into it.
+        if ws.path_memo.len() < devices.len() {
+            ws.path_memo.resize_with(devices.len(), PathMemo::default);
+        }
+        let mut replay: Vec<Option<bool>> = Vec::with_capacity(devices.len());
+        for (di, d) in devices.iter().enumerate() {
+            let key = if ws.replay_paths { PathMemo::key_of(d, mi) } else { None };
+            let memo = &mut ws.path_memo[di];
+            replay.push(key.map(|k| {
+                let hit = memo.key.as_ref() == Some(&k) && memo.frames.len() == nf;
+                if !hit {
+                    memo.frames.truncate(nf);
+                    let template = bufs.scratch[di].path.as_ref().expect("path device");
+                    while memo.frames.len() < nf {
+                        memo.frames.push(template.clone());
+                    }
+                    memo.key = Some(k);
+                }
+                hit
+            }));
+        }
         for fi in 0..nf {
+            for (di, r) in replay.iter().enumerate() {
+                if let (Some(true), Some(p)) = (r, bufs.scratch[di].path.as_mut()) {
+                    p.copy_from(&ws.path_memo[di].frames[fi]);
+                    bufs.scratch[di].path_precomputed = true;
+                }
+            }
             let status = self.solve_design_frame(ws, &mut bufs, devices, mi, fi);
+            for (di, r) in replay.iter().enumerate() {
+                if let (Some(false), Some(p)) = (r, bufs.scratch[di].path.as_ref()) {
+                    ws.path_memo[di].frames[fi].copy_from(p);
+                }
+            }
             if status != FrameStatus::Solved {
                 failed += 1;
             }
@@ -618,17 +690,37 @@ impl Engine {
     }
 
     /// Evaluates many designs in parallel (order preserved), one workspace per worker.
+    ///
+    /// Designs are visited grouped by their device path geometry (stable order within a group),
+    /// so that a worker meets the same geometry consecutively and replays its paths (see
+    /// [`PathMemo`]); each design's result does not depend on the visiting order.
     pub fn evaluate_all(&self, xs: &[Vec<f64>], progress: &(dyn Fn(usize) + Sync)) -> Vec<DesignResult> {
-        xs.par_iter()
+        let keys: Vec<String> = xs
+            .iter()
+            .map(|x| {
+                let devices = self.study.devices_at(&self.tree, x);
+                devices.iter().filter_map(|d| d.path().map(|p| format!("{p:?}"))).collect::<Vec<_>>().join("|")
+            })
+            .collect();
+        let mut order: Vec<usize> = (0..xs.len()).collect();
+        order.sort_by(|a, b| keys[*a].cmp(&keys[*b]));
+        drop(keys);
+        let results: Vec<(usize, DesignResult)> = order
+            .par_iter()
             .map_init(
                 || self.workspace(),
-                |ws, x| {
-                    let r = self.evaluate_in(ws, x, false);
+                |ws, &i| {
+                    let r = self.evaluate_in(ws, &xs[i], false);
                     progress(1);
-                    r
+                    (i, r)
                 },
             )
-            .collect()
+            .collect();
+        let mut out: Vec<Option<DesignResult>> = (0..xs.len()).map(|_| None).collect();
+        for (i, r) in results {
+            out[i] = Some(r);
+        }
+        out.into_iter().map(|r| r.expect("every design evaluated")).collect()
     }
 }
 

@@ -115,8 +115,11 @@ impl DeviceBehaviour for Cable {
 
     /// Prescribed: adds the tension's generalized force. Controlled: fills `column`.
     fn evaluate(&self, ctx: &FrameContext, scratch: &mut DeviceScratch, gen: &mut [f64], column: &mut [f64]) -> DeviceFrame {
+        let precomputed = scratch.path_precomputed;
         let data = scratch.path.as_mut().expect("path device");
-        update_path(ctx, &self.path, data);
+        if !precomputed {
+            update_path(ctx, &self.path, data);
+        }
         match &self.tension_profile {
             Some(t) => {
                 let tension = interpolate(t, ctx.time).max(0.0);

@@ -109,8 +109,11 @@ impl DeviceBehaviour for Exotendon {
     }
 
     fn evaluate(&self, ctx: &FrameContext, scratch: &mut DeviceScratch, gen: &mut [f64], _column: &mut [f64]) -> DeviceFrame {
+        let precomputed = scratch.path_precomputed;
         let data = scratch.path.as_mut().expect("path device");
-        update_path(ctx, &self.path, data);
+        if !precomputed {
+            update_path(ctx, &self.path, data);
+        }
         let stretch = (data.length_m - self.rest_length_m).max(0.0);
         let tension = (self.stiffness_npm * stretch * (1.0 + self.dissipation_spm * data.lengthening_speed_mps)).max(0.0);
         if tension > 0.0 {

@@ -92,6 +92,9 @@ pub struct DeviceFrame {
 pub struct DeviceScratch {
     /// Path buffers, for path devices.
     pub path: Option<PathData>,
+    /// True when the runner has already filled `path` with this frame's results (a replay of an
+    /// identical path geometry, see `runner.rs`): `evaluate` then skips recomputing the path.
+    pub path_precomputed: bool,
 }
 
 /// The `[[device]]` keys of one kind, as read.
@@ -264,7 +267,7 @@ impl Device {
 
     /// Scratch sized for this device.
     pub fn scratch(&self, nu: usize) -> DeviceScratch {
-        DeviceScratch { path: self.path().map(|p| PathData::new(p, nu)) }
+        DeviceScratch { path: self.path().map(|p| PathData::new(p, nu)), path_precomputed: false }
     }
 
     /// Number of SO controls the device adds (0 or 1).

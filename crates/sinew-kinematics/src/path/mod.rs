@@ -202,6 +202,23 @@ impl PathData {
         }
     }
 
+    /// Makes `self` an exact copy of `other` (buffers of the same path), reusing its
+    /// allocations: after the first copy nothing allocates. A design study replays a path's
+    /// per-frame results with it when a design's path geometry repeats (see the design runner).
+    pub fn copy_from(&mut self, other: &PathData) {
+        self.current.clone_from(&other.current);
+        self.wrap_length.clone_from(&other.wrap_length);
+        self.wrap_memory.clone_from(&other.wrap_memory);
+        self.length_m = other.length_m;
+        self.lengthening_speed_mps = other.lengthening_speed_mps;
+        self.unit_forces.clone_from(&other.unit_forces);
+        self.unit_mobility_forces.clone_from(&other.unit_mobility_forces);
+        self.unit_generalized_force.clone_from(&other.unit_generalized_force);
+        self.order.clone_from(&other.order);
+        self.result.clone_from(&other.result);
+        self.ground_cache.clone_from(&other.ground_cache);
+    }
+
     fn point_is_active(p: &CompiledPoint, q: &[f64]) -> bool {
         match &p.kind {
             PathPointKind::Conditional { coord, range, .. } => conditional_active(q[coord.idx()], *range),
