@@ -168,8 +168,8 @@ pub struct Workspace {
     met_rates: Vec<f64>,
     /// Joint reaction solver, its output row and model path buffers.
     jr: Option<(JointReactionSolver, Vec<[f64; 9]>, Vec<PathData>)>,
-    /// Per study device, the per-frame path results of the last motion evaluated with its path
-    /// geometry (see [`PathMemo`]).
+    /// Per study device and motion (`device * motions + motion`), the per-frame path results of
+    /// the last geometry evaluated (see [`PathMemo`]).
     path_memo: Vec<PathMemo>,
     /// Whether repeated path geometries are replayed from `path_memo` (default true).
     replay_paths: bool,
@@ -396,13 +396,15 @@ impl Engine {
         let mut failed = 0;
         // Path replay (see `PathMemo`): per device, whether its results are copied from the
         // memo (same geometry as the memo's motion) or computed and recorded into it.
-        if ws.path_memo.len() < devices.len() {
-            ws.path_memo.resize_with(devices.len(), PathMemo::default);
+        // One memo per (device, motion): a design visits every motion in turn.
+        let nmot = self.motions.len();
+        if ws.path_memo.len() < devices.len() * nmot {
+            ws.path_memo.resize_with(devices.len() * nmot, PathMemo::default);
         }
         let mut replay: Vec<Option<bool>> = Vec::with_capacity(devices.len());
         for (di, d) in devices.iter().enumerate() {
             let key = if ws.replay_paths { PathMemo::key_of(d, mi) } else { None };
-            let memo = &mut ws.path_memo[di];
+            let memo = &mut ws.path_memo[di * nmot + mi];
             replay.push(key.map(|k| {
                 let hit = memo.key.as_ref() == Some(&k) && memo.frames.len() == nf;
                 if !hit {
@@ -419,14 +421,14 @@ impl Engine {
         for fi in 0..nf {
             for (di, r) in replay.iter().enumerate() {
                 if let (Some(true), Some(p)) = (r, bufs.scratch[di].path.as_mut()) {
-                    p.copy_from(&ws.path_memo[di].frames[fi]);
+                    p.copy_from(&ws.path_memo[di * nmot + mi].frames[fi]);
                     bufs.scratch[di].path_precomputed = true;
                 }
             }
             let status = self.solve_design_frame(ws, &mut bufs, devices, mi, fi);
             for (di, r) in replay.iter().enumerate() {
                 if let (Some(false), Some(p)) = (r, bufs.scratch[di].path.as_ref()) {
-                    ws.path_memo[di].frames[fi].copy_from(p);
+                    ws.path_memo[di * nmot + mi].frames[fi].copy_from(p);
                 }
             }
             if status != FrameStatus::Solved {
