@@ -11,6 +11,7 @@ use crate::study::Study;
 use rayon::prelude::*;
 use sinew_analyses::applied_forces::{ModelForces, ModelForcesOptions};
 use sinew_analyses::joint_reaction::{ExpressIn, JointReactionSolver, OnBody, ReactionRequest};
+use sinew_analyses::so::solver::StructuralFactor;
 use sinew_analyses::so::{
     actuators, build_frames, free_coordinates, Actuator, ActuatorKind, FrameSolver, FrameStatus, ProjectorWork, RangeProjector, SoError, SoFrame, SoSettings,
 };
@@ -63,6 +64,11 @@ pub struct MotionCache {
     /// Per frame, the projector onto the range of its `A` (constrained models only): a design
     /// that adds no SO control keeps `A`, so the factorization is shared by every design.
     pub projectors: Vec<Option<RangeProjector>>,
+    /// Per frame, the structural factor of its SO problem (the Gram matrix of `A`, its Cholesky
+    /// and pivoted-QR rank; see `sinew_analyses::so::solver::StructuralFactor`): a design that
+    /// adds no SO control keeps `A` and the bounds, so the solver takes it from here instead of
+    /// forming it again (bit-identical results).
+    pub structural: Vec<Option<Arc<StructuralFactor>>>,
     /// Kinematics per frame.
     pub kin: Vec<KinematicsData>,
     /// Net ID generalized forces per frame (passive forces and external loads applied as known
@@ -265,6 +271,8 @@ impl Engine {
         let (n0, nm) = (self.actuators.len(), self.free.len());
         let constrained = !model.constraints.is_empty();
         let projectors = frames.iter().map(|fr| constrained.then(|| RangeProjector::new(&fr.a, nm, n0))).collect();
+        let mut fs = FrameSolver::new(model, &self.actuators, 0, self.study.exponent);
+        let structural = frames.iter().map(|fr| fs.structural_factor(fr).map(Arc::new)).collect();
         let mut kin_all = Vec::with_capacity(frames.len());
         let mut id_tau = Vec::with_capacity(frames.len());
         let mut gravity_tau = Vec::with_capacity(frames.len());
@@ -322,6 +330,7 @@ impl Engine {
             name: m.name.clone(),
             frames,
             projectors,
+            structural,
             kin: kin_all,
             id_tau,
             gravity_tau,
@@ -510,7 +519,7 @@ impl Engine {
         let extra = ws.fpc_extra.len();
         let n = n0 + extra;
         let Workspace { fs, gen, column, projector, dframes, fpc_extra, .. } = ws;
-        fs.solve_extended(fr, model, |a, b| {
+        fs.solve_extended_factored(fr, model, mc.structural[fi].as_ref(), |a, b| {
             gen.iter_mut().for_each(|g| *g = 0.0);
             let mut col_k = 0;
             for (di, d) in devices.iter().enumerate() {

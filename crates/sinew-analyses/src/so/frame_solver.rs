@@ -4,8 +4,9 @@
 //! with further actuator columns and known forces before solving. Nothing allocates per frame
 //! (except the per-coordinate residuals of an infeasible frame).
 
-use super::solver::Solver;
-use super::static_optimization::{free_coordinates, solve_frame, Actuator, FrameStatus, SoFrame};
+use super::solver::{Problem, Solver, StructuralFactor};
+use super::static_optimization::{free_coordinates, solve_frame, solve_frame_factored, Actuator, FrameStatus, SoFrame};
+use std::sync::Arc;
 use sinew_model::Model;
 
 /// Solves the SO problems of a sequence of frames for `n0` model actuators plus `extra`
@@ -69,6 +70,36 @@ impl FrameSolver {
         self.b.copy_from_slice(&fr.b);
         extend(&mut self.a, &mut self.b);
         solve_frame(&mut self.solver, &self.a, &self.b, m, &self.lower, &self.upper, self.exponent, &self.free, model, fr.valid, &mut self.x)
+    }
+
+    /// The structural factor (see [`StructuralFactor`]) of frame `fr`'s own `A` with this
+    /// solver's bounds, for [`FrameSolver::solve_extended_factored`]; `None` when the solver has
+    /// extra columns (the extended `A` differs per design) or the frame is not solvable.
+    pub fn structural_factor(&mut self, fr: &SoFrame) -> Option<StructuralFactor> {
+        if self.extra() > 0 || !fr.valid {
+            return None;
+        }
+        let m = self.free.len();
+        let n = self.x.len();
+        self.solver.structural_factor(&Problem::new(&fr.a, m, n, &fr.b, &self.lower, &self.upper, self.exponent))
+    }
+
+    /// [`FrameSolver::solve_extended`] with the structural factor of `fr`'s `A` from
+    /// [`FrameSolver::structural_factor`] (used only without extra columns, where `extend`
+    /// changes `b` alone); bit-identical results.
+    pub fn solve_extended_factored(
+        &mut self,
+        fr: &SoFrame,
+        model: &Model,
+        factor: Option<&Arc<StructuralFactor>>,
+        extend: impl FnOnce(&mut [f64], &mut [f64]),
+    ) -> FrameStatus {
+        let m = self.free.len();
+        self.a[..fr.a.len()].copy_from_slice(&fr.a);
+        self.b.copy_from_slice(&fr.b);
+        extend(&mut self.a, &mut self.b);
+        let factor = if self.extra() == 0 { factor } else { None };
+        solve_frame_factored(&mut self.solver, &self.a, &self.b, m, &self.lower, &self.upper, self.exponent, &self.free, model, fr.valid, &mut self.x, factor)
     }
 
     /// The SO objective `sum |x_i|^p` of the last solved frame.

@@ -380,6 +380,33 @@ pub struct Solver {
     nlast: usize,
     /// Absolute cap on the per-row equality tolerance (least-squares second stage).
     eq_cap: f64,
+    /// The caller's precomputed structural metric of this solve's problem (see
+    /// [`StructuralFactor`]), used by the first `ensure_g` while the bounds are the problem's.
+    factor: Option<std::sync::Arc<StructuralFactor>>,
+}
+
+/// The structural metric `G = Σ_{i not fixed} a_i a_iᵀ / (2 w_i)` of one problem, its Cholesky
+/// factor and the rank of its pivoted QR, exactly as [`Solver::solve`] forms them (the solver's
+/// buffers after that step, bit for bit). They depend only on `A`, the bounds and the weights,
+/// not on `b` or the warm start, so a caller that solves the same `A` with many right-hand sides
+/// (a design study: one frame, many designs) builds them once with
+/// [`Solver::structural_factor`] and passes them to [`Solver::solve_with_factor`]; the results
+/// are bit-identical to [`Solver::solve`]'s.
+#[derive(Clone, Debug)]
+pub struct StructuralFactor {
+    n: usize,
+    m: usize,
+    k: usize,
+    g_drops: usize,
+    g_trace: f64,
+    g_rank: usize,
+    ew: Vec<f64>,
+    g: Vec<f64>,
+    gl: Vec<f64>,
+    qbt: Vec<f64>,
+    qperm: Vec<usize>,
+    qnorm: Vec<f64>,
+    qrd: Vec<f64>,
 }
 
 impl Solver {
@@ -441,7 +468,49 @@ impl Solver {
             mlast: 0,
             nlast: 0,
             eq_cap: f64::INFINITY,
+            factor: None,
         }
+    }
+
+    /// The structural metric of `problem` (see [`StructuralFactor`]); `None` for an invalid
+    /// problem or a linear one (p = 1, which does not use it).
+    pub fn structural_factor(&mut self, problem: &Problem) -> Option<StructuralFactor> {
+        let x = vec![0.0; problem.n];
+        if !self.valid(problem, &x) || problem.exponent == 1.0 {
+            return None;
+        }
+        let (n, m) = (problem.n, problem.m);
+        self.factor = None;
+        self.setup(problem);
+        self.ensure_g(problem.a, n, m);
+        // The row count of `ensure_g`'s `load_factor(.., 0.0, 1.0)`, evaluated the same way.
+        let k = (0..n).filter(|&i| 0.0 * self.dd[i] + 1.0 * self.ew[i] > 0.0).count();
+        Some(StructuralFactor {
+            n,
+            m,
+            k,
+            g_drops: self.g_drops,
+            g_trace: self.g_trace,
+            g_rank: self.g_rank,
+            ew: self.ew[..n].to_vec(),
+            g: self.g[..m * m].to_vec(),
+            gl: self.gl[..m * m].to_vec(),
+            qbt: self.qbt[..k * m].to_vec(),
+            qperm: self.qperm[..m].to_vec(),
+            qnorm: self.qnorm[..m].to_vec(),
+            qrd: self.qrd[..m].to_vec(),
+        })
+    }
+
+    /// [`Solver::solve`] with the problem's structural metric precomputed by
+    /// [`Solver::structural_factor`] on the same `A`, bounds and weights (the caller's
+    /// guarantee; a factor of other sizes is ignored). Bit-identical results, without forming
+    /// and factoring `G` (a Gram product, a Cholesky and a pivoted QR) in the solve.
+    pub fn solve_with_factor(&mut self, problem: &Problem, x: &mut [f64], factor: Option<&std::sync::Arc<StructuralFactor>>) -> Solution {
+        self.factor = factor.filter(|f| f.n == problem.n && f.m == problem.m).cloned();
+        let sol = self.solve_inner(problem, x);
+        self.factor = None;
+        sol
     }
 
     /// The options in use.
@@ -776,6 +845,11 @@ impl Solver {
     /// previous frame's solution) and the solution on exit. Never allocates, never panics on
     /// finite or non-finite data, and never writes NaN into `x`.
     pub fn solve(&mut self, problem: &Problem, x: &mut [f64]) -> Solution {
+        self.factor = None;
+        self.solve_inner(problem, x)
+    }
+
+    fn solve_inner(&mut self, problem: &Problem, x: &mut [f64]) -> Solution {
         if !self.valid(problem, x) {
             self.mlast = 0;
             return Solution {
@@ -924,6 +998,22 @@ impl Solver {
     /// most once per solve and bound set).
     fn ensure_g(&mut self, a: &[f64], n: usize, m: usize) {
         if self.g_ready {
+            return;
+        }
+        // The caller's factor of this problem (valid while the bounds are the problem's: a
+        // bound change drops it, see `least_squares_branch`).
+        if let Some(f) = self.factor.take() {
+            self.ew[..n].copy_from_slice(&f.ew);
+            self.g[..m * m].copy_from_slice(&f.g);
+            self.gl[..m * m].copy_from_slice(&f.gl);
+            self.qbt[..f.k * m].copy_from_slice(&f.qbt);
+            self.qperm[..m].copy_from_slice(&f.qperm);
+            self.qnorm[..m].copy_from_slice(&f.qnorm);
+            self.qrd[..m].copy_from_slice(&f.qrd);
+            self.g_drops = f.g_drops;
+            self.g_trace = f.g_trace;
+            self.g_rank = f.g_rank;
+            self.g_ready = true;
             return;
         }
         for i in 0..n {
@@ -1502,6 +1592,7 @@ impl Solver {
                     self.vars.hi[i] = self.x[i];
                     self.vars.thresholds(i);
                     self.g_ready = false;
+                    self.factor = None;
                 }
             }
             // Keep the miss of the effort stage far below the least-squares residual, so the

@@ -557,9 +557,29 @@ pub fn solve_frame(
     valid: bool,
     x: &mut [f64],
 ) -> FrameStatus {
+    solve_frame_factored(solver, a, b, m, lower, upper, exponent, free, model, valid, x, None)
+}
+
+/// [`solve_frame`] with `A`'s structural metric precomputed for these bounds (see
+/// [`crate::so::solver::StructuralFactor`]); bit-identical results.
+#[allow(clippy::too_many_arguments)]
+pub fn solve_frame_factored(
+    solver: &mut Solver,
+    a: &[f64],
+    b: &[f64],
+    m: usize,
+    lower: &[f64],
+    upper: &[f64],
+    exponent: f64,
+    free: &[usize],
+    model: &Model,
+    valid: bool,
+    x: &mut [f64],
+    factor: Option<&std::sync::Arc<crate::so::solver::StructuralFactor>>,
+) -> FrameStatus {
     let n = lower.len();
     let prob = Problem::new(a, m, n, b, lower, upper, exponent);
-    let sol = if valid { Some(solver.solve(&prob, x)) } else { None };
+    let sol = if valid { Some(solver.solve_with_factor(&prob, x, factor)) } else { None };
     let status = match sol.map(|s| s.status) {
         Some(SolveStatus::Optimal) => FrameStatus::Solved,
         Some(SolveStatus::Infeasible) => {
