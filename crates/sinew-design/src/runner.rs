@@ -179,6 +179,10 @@ pub struct Workspace {
     path_memo: Vec<PathMemo>,
     /// Whether repeated path geometries are replayed from `path_memo` (default true).
     replay_paths: bool,
+    /// Whether the SO solves take the motion cache's structural factors (default true).
+    structural_factors: bool,
+    /// Motions whose device paths were replayed (not recomputed) in this workspace.
+    path_replays: usize,
 }
 
 /// The per-frame results of one device path over one motion, kept by a worker so that the next
@@ -210,6 +214,18 @@ impl Workspace {
     pub fn set_replay_paths(&mut self, on: bool) {
         self.replay_paths = on;
         self.path_memo.clear();
+    }
+
+    /// Turns the use of the motion cache's per-frame SO structural factors on or off for this
+    /// worker (on by default; results are the same either way).
+    pub fn set_structural_factors(&mut self, on: bool) {
+        self.structural_factors = on;
+    }
+
+    /// Number of (design, motion) evaluations in this workspace whose device paths were
+    /// replayed from an earlier design with the same path geometry.
+    pub fn path_replays(&self) -> usize {
+        self.path_replays
     }
 }
 
@@ -374,6 +390,8 @@ impl Engine {
                 .map(|_| (JointReactionSolver::new(model, &self.tree), Vec::new(), self.paths.paths.iter().map(|p| PathData::new(p, nu)).collect())),
             path_memo: Vec::new(),
             replay_paths: true,
+            structural_factors: true,
+            path_replays: 0,
         }
     }
 
@@ -426,6 +444,9 @@ impl Engine {
                 }
                 hit
             }));
+        }
+        if replay.contains(&Some(true)) {
+            ws.path_replays += 1;
         }
         for fi in 0..nf {
             for (di, r) in replay.iter().enumerate() {
@@ -518,8 +539,9 @@ impl Engine {
         let (nu, n0, m) = (self.tree.nu, self.actuators.len(), self.free.len());
         let extra = ws.fpc_extra.len();
         let n = n0 + extra;
+        let factor = if ws.structural_factors { mc.structural[fi].as_ref() } else { None };
         let Workspace { fs, gen, column, projector, dframes, fpc_extra, .. } = ws;
-        fs.solve_extended_factored(fr, model, mc.structural[fi].as_ref(), |a, b| {
+        fs.solve_extended_factored(fr, model, factor, |a, b| {
             gen.iter_mut().for_each(|g| *g = 0.0);
             let mut col_k = 0;
             for (di, d) in devices.iter().enumerate() {

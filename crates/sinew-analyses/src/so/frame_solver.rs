@@ -6,8 +6,8 @@
 
 use super::solver::{Problem, Solver, StructuralFactor};
 use super::static_optimization::{free_coordinates, solve_frame, solve_frame_factored, Actuator, FrameStatus, SoFrame};
-use std::sync::Arc;
 use sinew_model::Model;
+use std::sync::Arc;
 
 /// Solves the SO problems of a sequence of frames for `n0` model actuators plus `extra`
 /// further columns (controls >= 0, e.g. devices' tensions).
