@@ -10,9 +10,11 @@
    issue's 4.3-4.5 s figure. With ``--before BIN`` (a sinew binary built from the commit before
    the issue-15 work) the same studies run with it as well: its times, and whether
    ``results.csv``, the series and the interface files are byte-identical.
-2. **arm26 lengths and moment arms per frame**: sinew's MuscleAnalysis (``sinew bench``, timed in
-   Rust: lengths, lengthening speeds and OpenSim's generalized-force moment arms of the 6 muscles
-   about both coordinates) against MuJoCo on MyoSuite's arm26 port
+2. **arm26 lengths and moment arms per frame**, sinew timed in Rust two ways: the like-for-like
+   ``crates/sinew-kinematics/examples/path_lengths_moment_arms.rs`` (tree positions, then per path
+   its wrapped length and its generalized force per unit tension, which is OpenSim's
+   generalized-force moment arm about every coordinate in one pass), and the whole MuscleAnalysis
+   (``sinew bench``: also lengthening speeds, fibre states and forces); against MuJoCo on MyoSuite's arm26 port
    (``myo_sim/elbow/myoelbow_2dof6muscles.xml``, 2 joints, 6 muscle tendons), timed from C (a small
    program compiled here against the ``mujoco`` wheel's ``libmujoco``, no Python in the loop):
    ``mj_kinematics + mj_comPos + mj_tendon + mj_transmission`` per frame (tendon lengths and the
@@ -253,6 +255,20 @@ def mujoco_part(args, tmp, q_rows):
     return r
 
 
+def sinew_arm26_paths(repeats, q_rows, tmp):
+    exe = REPO / "target" / "release" / "examples" / "path_lengths_moment_arms"
+    if not exe.exists():
+        print("building the path example (cargo build --release -p sinew-kinematics --example path_lengths_moment_arms) ...", file=sys.stderr)
+        subprocess.run(["cargo", "build", "--release", "-p", "sinew-kinematics", "--example", "path_lengths_moment_arms"], cwd=REPO, check=True)
+    qf = Path(tmp) / "q_arm26.txt"
+    qf.write_text("%d %d\n" % (len(q_rows), len(ARM26_COORDS)) + "\n".join(" ".join(repr(x) for x in r[1:]) for r in q_rows) + "\n")
+    p = subprocess.run([str(exe), str(REF / "arm26" / "arm26.osim"), str(qf), ",".join(ARM26_COORDS), str(max(repeats, 7) * 3),
+                        "Thelen2003Muscle_Deprecated"], capture_output=True, text=True)
+    if p.returncode != 0:
+        raise RuntimeError("path example failed:\n" + p.stderr)
+    return json.loads(p.stdout)
+
+
 def sinew_arm26(exe, repeats):
     args = ["--model", str(REF / "arm26" / "arm26.osim"), "--muscle-type", "Thelen2003Muscle_Deprecated",
             "--states", str(REF / "arm26" / "results" / "muscle_analysis" / "arm26_states_used.sto"),
@@ -314,6 +330,7 @@ def main():
         ma = s["muscle_analysis"]
         report["arm26_sinew"] = {"per_frame_us": ma["per_frame_ms"]["median"] * 1e3, "frames": ma["frames"]}
         q_rows = read_states_q(REF / "arm26" / "results" / "muscle_analysis" / "arm26_states_used.sto", ARM26_COORDS)
+        report["arm26_sinew_paths"] = sinew_arm26_paths(args.repeats, q_rows, tmp)
         if args.myo_sim:
             try:
                 report["arm26_mujoco"] = mujoco_part(args, tmp, q_rows)
@@ -363,15 +380,18 @@ def main():
     print()
     a, m = report["arm26_sinew"], report["arm26_mujoco"]
     print("arm26 lengths + moment arms per frame (sinew from Rust: MuscleAnalysis, %d frames; MuJoCo from C)" % a["frames"])
-    print("  sinew (lengths, speeds, generalized-force moment arms, 6 muscles x 2 coordinates): %.2f us" % a["per_frame_us"])
+    ap_ = report["arm26_sinew_paths"]
+    print("  sinew paths (positions, wrapped lengths, generalized-force moment arms, %d paths x %d coordinates): %.2f us (fastest pass %.2f us)" % (
+        ap_["paths"], ap_["coordinates"], ap_["per_frame_us"], ap_["min_per_frame_us"]))
+    print("  sinew MuscleAnalysis (also speeds, fibre states, forces): %.2f us" % a["per_frame_us"])
     if "error" in m:
         print("  MuJoCo: %s" % m["error"])
     else:
         print("  MuJoCo %s (%s, %d tendons): kinematics+comPos+tendon+transmission %.2f us, mj_fwdPosition %.2f us" % (
             m["mujoco"], m["model"], m["ntendon"], m["minimal_us"], m["fwd_position_us"]))
-        r = m["minimal_us"] / a["per_frame_us"]
-        print("  ratio MuJoCo/sinew: %.2fx (minimal), %.2fx (fwdPosition); goal sinew <= MuJoCo: %s" % (
-            r, m["fwd_position_us"] / a["per_frame_us"], verdict(a["per_frame_us"] <= m["minimal_us"])))
+        sp_ = ap_["per_frame_us"]
+        print("  ratio sinew paths / MuJoCo minimal %.2fx, / mj_fwdPosition %.2fx; MuscleAnalysis / MuJoCo minimal %.2fx; goal sinew <= MuJoCo: %s" % (
+            sp_ / m["minimal_us"], sp_ / m["fwd_position_us"], a["per_frame_us"] / m["minimal_us"], verdict(sp_ <= m["minimal_us"])))
 
     so = report.get("so_vs_opensim")
     print()
