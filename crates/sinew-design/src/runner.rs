@@ -187,7 +187,9 @@ pub struct Workspace {
 
 /// The per-frame results of one device path over one motion, kept by a worker so that the next
 /// design with the same path geometry (e.g. a grid point that changes only a rest length or a
-/// stiffness) copies them instead of recomputing the wrapping.
+/// stiffness) copies them instead of recomputing the wrapping. Only the results are copied
+/// (`PathData::copy_results_from`): a replayed motion replays every frame, so the wrap memory
+/// and the path builder's scratch are never read.
 ///
 /// Exact: a device path's results at a frame are a pure function of its compiled geometry
 /// (points, wraps), the frame's kinematics and the wrap memory carried from the motion's
@@ -451,14 +453,14 @@ impl Engine {
         for fi in 0..nf {
             for (di, r) in replay.iter().enumerate() {
                 if let (Some(true), Some(p)) = (r, bufs.scratch[di].path.as_mut()) {
-                    p.copy_from(&ws.path_memo[di * nmot + mi].frames[fi]);
+                    p.copy_results_from(&ws.path_memo[di * nmot + mi].frames[fi]);
                     bufs.scratch[di].path_precomputed = true;
                 }
             }
             let status = self.solve_design_frame(ws, &mut bufs, devices, mi, fi);
             for (di, r) in replay.iter().enumerate() {
                 if let (Some(false), Some(p)) = (r, bufs.scratch[di].path.as_ref()) {
-                    ws.path_memo[di * nmot + mi].frames[fi].copy_from(p);
+                    ws.path_memo[di * nmot + mi].frames[fi].copy_results_from(p);
                 }
             }
             if status != FrameStatus::Solved {
@@ -541,13 +543,16 @@ impl Engine {
         let n = n0 + extra;
         let factor = if ws.structural_factors { mc.structural[fi].as_ref() } else { None };
         let Workspace { fs, gen, column, projector, dframes, fpc_extra, .. } = ws;
-        fs.solve_extended_factored(fr, model, factor, |a, b| {
+        // `a` is the extended A (None without device controls: the frame's own A is solved as
+        // is, not copied).
+        let mut fill = |mut a: Option<&mut [f64]>, b: &mut [f64]| {
             gen.iter_mut().for_each(|g| *g = 0.0);
             let mut col_k = 0;
             for (di, d) in devices.iter().enumerate() {
                 column.iter_mut().for_each(|c| *c = 0.0);
                 dframes[di] = d.evaluate(&ctx, &mut bufs.scratch[di], gen, column);
                 if d.controls() > 0 {
+                    let a = a.as_deref_mut().expect("extended A for device controls");
                     let j = n0 + col_k;
                     fpc_extra[col_k] = dframes[di].force;
                     for r in 0..m {
@@ -569,12 +574,17 @@ impl Engine {
                         p.project(b, projector);
                     }
                     (Some(_), _) => {
-                        sinew_analyses::so::project_onto_range(a, m, n, b);
+                        sinew_analyses::so::project_onto_range(a.as_deref().expect("extended A"), m, n, b);
                     }
                     (None, _) => {}
                 }
             }
-        })
+        };
+        if extra == 0 {
+            fs.solve_rhs_factored(fr, model, factor, |b| fill(None, b))
+        } else {
+            fs.solve_extended_factored(fr, model, factor, |a, b| fill(Some(a), b))
+        }
     }
 
     /// Metabolic rate (W) of the solved frame `fi`: each SO muscle sampled with a rigid tendon

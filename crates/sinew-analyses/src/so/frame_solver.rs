@@ -102,6 +102,21 @@ impl FrameSolver {
         solve_frame_factored(&mut self.solver, &self.a, &self.b, m, &self.lower, &self.upper, self.exponent, &self.free, model, fr.valid, &mut self.x, factor)
     }
 
+    /// Solves frame `fr`'s own `A` (no extra columns; `self.extra()` must be 0, else the frame is
+    /// solved as [`FrameSolver::solve_extended_factored`] with untouched extra columns) with a copy
+    /// of `fr.b` changed by `rhs` (known forces), and the structural factor of `fr`'s `A` from
+    /// [`FrameSolver::structural_factor`]. `A` is not copied. Bit-identical to
+    /// [`FrameSolver::solve_extended`] with the same changes to `b`.
+    pub fn solve_rhs_factored(&mut self, fr: &SoFrame, model: &Model, factor: Option<&Arc<StructuralFactor>>, rhs: impl FnOnce(&mut [f64])) -> FrameStatus {
+        if self.extra() > 0 {
+            return self.solve_extended_factored(fr, model, factor, |_, b| rhs(b));
+        }
+        let m = self.free.len();
+        self.b.copy_from_slice(&fr.b);
+        rhs(&mut self.b);
+        solve_frame_factored(&mut self.solver, &fr.a, &self.b, m, &self.lower, &self.upper, self.exponent, &self.free, model, fr.valid, &mut self.x, factor)
+    }
+
     /// The SO objective `sum |x_i|^p` of the last solved frame.
     pub fn effort(&self) -> f64 {
         self.x.iter().map(|v| v.abs().powf(self.exponent)).sum()

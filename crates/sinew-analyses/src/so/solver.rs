@@ -392,21 +392,19 @@ pub struct Solver {
 /// (a design study: one frame, many designs) builds them once with
 /// [`Solver::structural_factor`] and passes them to [`Solver::solve_with_factor`]; the results
 /// are bit-identical to [`Solver::solve`]'s.
+///
+/// Only what later steps read is kept: the weights `ew`, the Cholesky factor `gl` and the
+/// scalars. `G` itself and the QR buffers are scratch after `ensure_g` (every later reader
+/// rewrites them first: `load_factor`, then `qr_pivoted`), so they are not restored.
 #[derive(Clone, Debug)]
 pub struct StructuralFactor {
     n: usize,
     m: usize,
-    k: usize,
     g_drops: usize,
     g_trace: f64,
     g_rank: usize,
     ew: Vec<f64>,
-    g: Vec<f64>,
     gl: Vec<f64>,
-    qbt: Vec<f64>,
-    qperm: Vec<usize>,
-    qnorm: Vec<f64>,
-    qrd: Vec<f64>,
 }
 
 impl Solver {
@@ -483,22 +481,14 @@ impl Solver {
         self.factor = None;
         self.setup(problem);
         self.ensure_g(problem.a, n, m);
-        // The row count of `ensure_g`'s `load_factor(.., 0.0, 1.0)`, evaluated the same way.
-        let k = (0..n).filter(|&i| 0.0 * self.dd[i] + 1.0 * self.ew[i] > 0.0).count();
         Some(StructuralFactor {
             n,
             m,
-            k,
             g_drops: self.g_drops,
             g_trace: self.g_trace,
             g_rank: self.g_rank,
             ew: self.ew[..n].to_vec(),
-            g: self.g[..m * m].to_vec(),
             gl: self.gl[..m * m].to_vec(),
-            qbt: self.qbt[..k * m].to_vec(),
-            qperm: self.qperm[..m].to_vec(),
-            qnorm: self.qnorm[..m].to_vec(),
-            qrd: self.qrd[..m].to_vec(),
         })
     }
 
@@ -1004,12 +994,7 @@ impl Solver {
         // bound change drops it, see `least_squares_branch`).
         if let Some(f) = self.factor.take() {
             self.ew[..n].copy_from_slice(&f.ew);
-            self.g[..m * m].copy_from_slice(&f.g);
             self.gl[..m * m].copy_from_slice(&f.gl);
-            self.qbt[..f.k * m].copy_from_slice(&f.qbt);
-            self.qperm[..m].copy_from_slice(&f.qperm);
-            self.qnorm[..m].copy_from_slice(&f.qnorm);
-            self.qrd[..m].copy_from_slice(&f.qrd);
             self.g_drops = f.g_drops;
             self.g_trace = f.g_trace;
             self.g_rank = f.g_rank;

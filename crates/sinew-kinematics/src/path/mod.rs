@@ -219,6 +219,20 @@ impl PathData {
         self.ground_cache.clone_from(&other.ground_cache);
     }
 
+    /// Copies the results of `other` (buffers of the same path): the current path, wrap lengths,
+    /// length, lengthening speed and unit forces, not the wrap memory nor the path builder's
+    /// scratch, so a later `compute_geometry` on `self` starts from `self`'s own wrap memory.
+    /// Allocation-free after the first copy.
+    pub fn copy_results_from(&mut self, other: &PathData) {
+        self.current.clone_from(&other.current);
+        self.wrap_length.clone_from(&other.wrap_length);
+        self.length_m = other.length_m;
+        self.lengthening_speed_mps = other.lengthening_speed_mps;
+        self.unit_forces.clone_from(&other.unit_forces);
+        self.unit_mobility_forces.clone_from(&other.unit_mobility_forces);
+        self.unit_generalized_force.clone_from(&other.unit_generalized_force);
+    }
+
     fn point_is_active(p: &CompiledPoint, q: &[f64]) -> bool {
         match &p.kind {
             PathPointKind::Conditional { coord, range, .. } => conditional_active(q[coord.idx()], *range),
