@@ -11,6 +11,7 @@ use crate::study::Study;
 use rayon::prelude::*;
 use sinew_analyses::applied_forces::{ModelForces, ModelForcesOptions};
 use sinew_analyses::joint_reaction::{ExpressIn, JointReactionSolver, OnBody, ReactionRequest};
+use sinew_analyses::so::solver::StructuralFactor;
 use sinew_analyses::so::{
     actuators, build_frames, free_coordinates, Actuator, ActuatorKind, FrameSolver, FrameStatus, ProjectorWork, RangeProjector, SoError, SoFrame, SoSettings,
 };
@@ -63,6 +64,11 @@ pub struct MotionCache {
     /// Per frame, the projector onto the range of its `A` (constrained models only): a design
     /// that adds no SO control keeps `A`, so the factorization is shared by every design.
     pub projectors: Vec<Option<RangeProjector>>,
+    /// Per frame, the structural factor of its SO problem (the Gram matrix of `A`, its Cholesky
+    /// and pivoted-QR rank; see `sinew_analyses::so::solver::StructuralFactor`): a design that
+    /// adds no SO control keeps `A` and the bounds, so the solver takes it from here instead of
+    /// forming it again (bit-identical results).
+    pub structural: Vec<Option<Arc<StructuralFactor>>>,
     /// Kinematics per frame.
     pub kin: Vec<KinematicsData>,
     /// Net ID generalized forces per frame (passive forces and external loads applied as known
@@ -168,6 +174,61 @@ pub struct Workspace {
     met_rates: Vec<f64>,
     /// Joint reaction solver, its output row and model path buffers.
     jr: Option<(JointReactionSolver, Vec<[f64; 9]>, Vec<PathData>)>,
+    /// Per study device and motion (`device * motions + motion`), the per-frame path results of
+    /// the last geometry evaluated (see [`PathMemo`]).
+    path_memo: Vec<PathMemo>,
+    /// Whether repeated path geometries are replayed from `path_memo` (default true).
+    replay_paths: bool,
+    /// Whether the SO solves take the motion cache's structural factors (default true).
+    structural_factors: bool,
+    /// Motions whose device paths were replayed (not recomputed) in this workspace.
+    path_replays: usize,
+}
+
+/// The per-frame results of one device path over one motion, kept by a worker so that the next
+/// design with the same path geometry (e.g. a grid point that changes only a rest length or a
+/// stiffness) copies them instead of recomputing the wrapping. Only the results are copied
+/// (`PathData::copy_results_from`): a replayed motion replays every frame, so the wrap memory
+/// and the path builder's scratch are never read.
+///
+/// Exact: a device path's results at a frame are a pure function of its compiled geometry
+/// (points, wraps), the frame's kinematics and the wrap memory carried from the motion's
+/// earlier frames, which itself starts empty at every motion and depends only on the same
+/// inputs. The key is the motion and the compiled path's `Debug` text (shortest round-trip
+/// form of every number, so equal text means bitwise-equal geometry); a replayed motion is
+/// bit-identical to a computed one (`tests/path_replay.rs`).
+#[derive(Default)]
+struct PathMemo {
+    key: Option<(usize, String)>,
+    frames: Vec<PathData>,
+}
+
+impl PathMemo {
+    /// Key of device `d`'s path on motion `mi` (`None` for devices without a path).
+    fn key_of(d: &Device, mi: usize) -> Option<(usize, String)> {
+        d.path().map(|p| (mi, format!("{p:?}")))
+    }
+}
+
+impl Workspace {
+    /// Turns the replay of repeated device path geometries on or off for this worker (on by
+    /// default; results are the same either way, see [`PathMemo`]).
+    pub fn set_replay_paths(&mut self, on: bool) {
+        self.replay_paths = on;
+        self.path_memo.clear();
+    }
+
+    /// Turns the use of the motion cache's per-frame SO structural factors on or off for this
+    /// worker (on by default; results are the same either way).
+    pub fn set_structural_factors(&mut self, on: bool) {
+        self.structural_factors = on;
+    }
+
+    /// Number of (design, motion) evaluations in this workspace whose device paths were
+    /// replayed from an earlier design with the same path geometry.
+    pub fn path_replays(&self) -> usize {
+        self.path_replays
+    }
 }
 
 /// Per-design buffers that depend on the bound devices (their paths).
@@ -228,6 +289,8 @@ impl Engine {
         let (n0, nm) = (self.actuators.len(), self.free.len());
         let constrained = !model.constraints.is_empty();
         let projectors = frames.iter().map(|fr| constrained.then(|| RangeProjector::new(&fr.a, nm, n0))).collect();
+        let mut fs = FrameSolver::new(model, &self.actuators, 0, self.study.exponent);
+        let structural = frames.iter().map(|fr| fs.structural_factor(fr).map(Arc::new)).collect();
         let mut kin_all = Vec::with_capacity(frames.len());
         let mut id_tau = Vec::with_capacity(frames.len());
         let mut gravity_tau = Vec::with_capacity(frames.len());
@@ -285,6 +348,7 @@ impl Engine {
             name: m.name.clone(),
             frames,
             projectors,
+            structural,
             kin: kin_all,
             id_tau,
             gravity_tau,
@@ -326,6 +390,10 @@ impl Engine {
                 .reaction
                 .as_ref()
                 .map(|_| (JointReactionSolver::new(model, &self.tree), Vec::new(), self.paths.paths.iter().map(|p| PathData::new(p, nu)).collect())),
+            path_memo: Vec::new(),
+            replay_paths: true,
+            structural_factors: true,
+            path_replays: 0,
         }
     }
 
@@ -358,8 +426,46 @@ impl Engine {
         let mut series = with_series.then(|| self.empty_series(devices));
         let mut metrics = Metrics::default();
         let mut failed = 0;
+        // Path replay (see `PathMemo`): per device, whether its results are copied from the
+        // memo (same geometry as the memo's motion) or computed and recorded into it.
+        // One memo per (device, motion): a design visits every motion in turn.
+        let nmot = self.motions.len();
+        if ws.path_memo.len() < devices.len() * nmot {
+            ws.path_memo.resize_with(devices.len() * nmot, PathMemo::default);
+        }
+        let mut replay: Vec<Option<bool>> = Vec::with_capacity(devices.len());
+        for (di, d) in devices.iter().enumerate() {
+            let key = if ws.replay_paths { PathMemo::key_of(d, mi) } else { None };
+            let memo = &mut ws.path_memo[di * nmot + mi];
+            replay.push(key.map(|k| {
+                let hit = memo.key.as_ref() == Some(&k) && memo.frames.len() == nf;
+                if !hit {
+                    memo.frames.truncate(nf);
+                    let template = bufs.scratch[di].path.as_ref().expect("path device");
+                    while memo.frames.len() < nf {
+                        memo.frames.push(template.clone());
+                    }
+                    memo.key = Some(k);
+                }
+                hit
+            }));
+        }
+        if replay.contains(&Some(true)) {
+            ws.path_replays += 1;
+        }
         for fi in 0..nf {
+            for (di, r) in replay.iter().enumerate() {
+                if let (Some(true), Some(p)) = (r, bufs.scratch[di].path.as_mut()) {
+                    p.copy_results_from(&ws.path_memo[di * nmot + mi].frames[fi]);
+                    bufs.scratch[di].path_precomputed = true;
+                }
+            }
             let status = self.solve_design_frame(ws, &mut bufs, devices, mi, fi);
+            for (di, r) in replay.iter().enumerate() {
+                if let (Some(false), Some(p)) = (r, bufs.scratch[di].path.as_ref()) {
+                    ws.path_memo[di * nmot + mi].frames[fi].copy_results_from(p);
+                }
+            }
             if status != FrameStatus::Solved {
                 failed += 1;
             }
@@ -438,14 +544,18 @@ impl Engine {
         let (nu, n0, m) = (self.tree.nu, self.actuators.len(), self.free.len());
         let extra = ws.fpc_extra.len();
         let n = n0 + extra;
+        let factor = if ws.structural_factors { mc.structural[fi].as_ref() } else { None };
         let Workspace { fs, gen, column, projector, dframes, fpc_extra, .. } = ws;
-        fs.solve_extended(fr, model, |a, b| {
+        // `a` is the extended A (None without device controls: the frame's own A is solved as
+        // is, not copied).
+        let mut fill = |mut a: Option<&mut [f64]>, b: &mut [f64]| {
             gen.iter_mut().for_each(|g| *g = 0.0);
             let mut col_k = 0;
             for (di, d) in devices.iter().enumerate() {
                 column.iter_mut().for_each(|c| *c = 0.0);
                 dframes[di] = d.evaluate(&ctx, &mut bufs.scratch[di], gen, column);
                 if d.controls() > 0 {
+                    let a = a.as_deref_mut().expect("extended A for device controls");
                     let j = n0 + col_k;
                     fpc_extra[col_k] = dframes[di].force;
                     for r in 0..m {
@@ -467,12 +577,17 @@ impl Engine {
                         p.project(b, projector);
                     }
                     (Some(_), _) => {
-                        sinew_analyses::so::project_onto_range(a, m, n, b);
+                        sinew_analyses::so::project_onto_range(a.as_deref().expect("extended A"), m, n, b);
                     }
                     (None, _) => {}
                 }
             }
-        })
+        };
+        if extra == 0 {
+            fs.solve_rhs_factored(fr, model, factor, |b| fill(None, b))
+        } else {
+            fs.solve_extended_factored(fr, model, factor, |a, b| fill(Some(a), b))
+        }
     }
 
     /// Metabolic rate (W) of the solved frame `fi`: each SO muscle sampled with a rigid tendon
@@ -621,17 +736,37 @@ impl Engine {
     }
 
     /// Evaluates many designs in parallel (order preserved), one workspace per worker.
+    ///
+    /// Designs are visited grouped by their device path geometry (stable order within a group),
+    /// so that a worker meets the same geometry consecutively and replays its paths (see
+    /// [`PathMemo`]); each design's result does not depend on the visiting order.
     pub fn evaluate_all(&self, xs: &[Vec<f64>], progress: &(dyn Fn(usize) + Sync)) -> Vec<DesignResult> {
-        xs.par_iter()
+        let keys: Vec<String> = xs
+            .iter()
+            .map(|x| {
+                let devices = self.study.devices_at(&self.tree, x);
+                devices.iter().filter_map(|d| d.path().map(|p| format!("{p:?}"))).collect::<Vec<_>>().join("|")
+            })
+            .collect();
+        let mut order: Vec<usize> = (0..xs.len()).collect();
+        order.sort_by(|a, b| keys[*a].cmp(&keys[*b]));
+        drop(keys);
+        let results: Vec<(usize, DesignResult)> = order
+            .par_iter()
             .map_init(
                 || self.workspace(),
-                |ws, x| {
-                    let r = self.evaluate_in(ws, x, false);
+                |ws, &i| {
+                    let r = self.evaluate_in(ws, &xs[i], false);
                     progress(1);
-                    r
+                    (i, r)
                 },
             )
-            .collect()
+            .collect();
+        let mut out: Vec<Option<DesignResult>> = (0..xs.len()).map(|_| None).collect();
+        for (i, r) in results {
+            out[i] = Some(r);
+        }
+        out.into_iter().map(|r| r.expect("every design evaluated")).collect()
     }
 }
 
