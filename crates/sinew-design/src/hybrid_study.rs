@@ -351,7 +351,6 @@ impl HybridStudy {
                 None => cx.at(f, format!("free: the model has no coordinate '{}'", f.get_ref())),
             }
         }
-        let mut model = model;
         if let Some(p) = &h.exo {
             // The exo file's ground contact (spheres or the equivalent force), added before compiling.
             if let Err(e) = sinew_simulation::hybrid::contact::add_ground(&mut model, Some(&dir.join(p.get_ref())), motion.as_ref()) {

@@ -23,7 +23,7 @@ pub mod system;
 pub use controls::Controls;
 pub use error::SimError;
 pub use fixed_step::FixedStepRk4;
+pub use integrator::{IntegratorOptions, RungeKuttaMerson, StepRecord};
 pub use scheme::{Scheme, Stepper};
 pub use semi_implicit::SemiImplicitRos2;
-pub use integrator::{IntegratorOptions, RungeKuttaMerson, StepRecord};
 pub use system::{SimData, Simulator};
