@@ -163,7 +163,34 @@ impl Ell {
     /// once its own `|f| < 1e-9` test passes), so the results are bit-identical
     /// while the compiler can use SIMD and overlap the divisions. Chunks with a
     /// sample near a coordinate plane (2-D cross-section) use [`Ell::closest`].
+    ///
+    /// On x86-64 CPUs with AVX2 the same code runs compiled for AVX2 (wider vectors for the
+    /// lanes; no fused multiply-add, since Rust never contracts `a * b + c`), chosen at run
+    /// time, so results are bit-identical on every CPU.
     fn fan_sum(&self, r1: &Vec3, r1r2: &Vec3) -> Vec3 {
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::arch::is_x86_feature_detected!("avx2") {
+                // SAFETY: the CPU supports AVX2 (checked just above).
+                return unsafe { self.fan_sum_avx2(r1, r1r2) };
+            }
+        }
+        self.fan_sum_portable(r1, r1r2)
+    }
+
+    /// [`Ell::fan_sum`] compiled for AVX2.
+    ///
+    /// # Safety
+    /// The CPU must support AVX2.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn fan_sum_avx2(&self, r1: &Vec3, r1r2: &Vec3) -> Vec3 {
+        self.fan_sum_portable(r1, r1r2)
+    }
+
+    /// The body of [`Ell::fan_sum`] (inlined into each target-specific copy).
+    #[inline(always)]
+    fn fan_sum_portable(&self, r1: &Vec3, r1r2: &Vec3) -> Vec3 {
         let mut v_sum = Vec3::zeros();
         let mut scratch = *r1;
         let mut i0 = 1;
@@ -203,7 +230,7 @@ impl Ell {
     /// The general 3-D Newton iteration of [`Ell::closest`] (cold start, at most
     /// 64 steps, stop at `|f| < 1e-9`) for `LANES` points at once; `None` for a
     /// point whose iteration does not converge.
-    #[inline]
+    #[inline(always)]
     fn newton_lanes(&self, qs: &[Vec3; LANES]) -> [Option<Vec3>; LANES] {
         let (a, b, c) = (self.a[0], self.a[1], self.a[2]);
         let (a2, b2, c2) = (a * a, b * b, c * c);
