@@ -51,7 +51,33 @@ fn axis_dir() -> Vec3 {
 }
 
 /// Wrap `p1 -> p2` over the cylinder (cylinder frame, m).
+///
+/// On x86-64 CPUs with AVX2 the same code runs compiled for AVX2, chosen at run time (no fused
+/// multiply-add: Rust never contracts `a * b + c`), so results are bit-identical on every CPU.
 pub(crate) fn wrap(radius: f64, length: f64, side: Side, p1: &Vec3, p2: &Vec3, single_wrap: bool) -> Raw {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU supports AVX2 (checked just above).
+            return unsafe { wrap_avx2(radius, length, side, p1, p2, single_wrap) };
+        }
+    }
+    wrap_portable(radius, length, side, p1, p2, single_wrap)
+}
+
+/// [`wrap`] compiled for AVX2.
+///
+/// # Safety
+/// The CPU must support AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn wrap_avx2(radius: f64, length: f64, side: Side, p1: &Vec3, p2: &Vec3, single_wrap: bool) -> Raw {
+    wrap_portable(radius, length, side, p1, p2, single_wrap)
+}
+
+/// The body of [`wrap`] (inlined into each target-specific copy).
+#[inline(always)]
+fn wrap_portable(radius: f64, length: f64, side: Side, p1: &Vec3, p2: &Vec3, single_wrap: bool) -> Raw {
     let p0 = axis_origin();
     let dn = axis_dir();
     let r_sq = radius * radius;
@@ -289,6 +315,7 @@ impl Memo {
 
 /// Length of the helix between `r1` and `r2`; runs the tangency refinement
 /// (which moves `r1`, `r2`) when `single_wrap` is false.
+#[inline(always)]
 fn spiral_path(radius: f64, p1: &Vec3, p2: &Vec3, far_side_wrap: bool, single_wrap: bool, r1: &mut Vec3, r2: &mut Vec3) -> f64 {
     let p0 = axis_origin();
     let dn = axis_dir();

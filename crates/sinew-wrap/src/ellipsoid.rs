@@ -356,6 +356,29 @@ fn closest_on_ellipse(a: f64, b: f64, u: f64, v: f64) -> (f64, f64) {
 /// Wrap `p1 -> p2` (ellipsoid frame, m). `prev_c1` is the memory of the last
 /// surface point `c1` (scaled units), used only if a closest-point iteration fails.
 pub(crate) fn wrap(dims: &Vec3, side: Side, method: WrapMethod, p1_m: &Vec3, p2_m: &Vec3, prev_c1: &mut Option<Vec3>) -> Raw {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU supports AVX2 (checked just above).
+            return unsafe { wrap_avx2(dims, side, method, p1_m, p2_m, prev_c1) };
+        }
+    }
+    wrap_portable(dims, side, method, p1_m, p2_m, prev_c1)
+}
+
+/// [`wrap`] compiled for AVX2 (same operations, bit-identical; see [`Ell::fan_sum`]).
+///
+/// # Safety
+/// The CPU must support AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn wrap_avx2(dims: &Vec3, side: Side, method: WrapMethod, p1_m: &Vec3, p2_m: &Vec3, prev_c1: &mut Option<Vec3>) -> Raw {
+    wrap_portable(dims, side, method, p1_m, p2_m, prev_c1)
+}
+
+/// The body of [`wrap`] (inlined into each target-specific copy).
+#[inline(always)]
+fn wrap_portable(dims: &Vec3, side: Side, method: WrapMethod, p1_m: &Vec3, p2_m: &Vec3, prev_c1: &mut Option<Vec3>) -> Raw {
     let factor = 3.0 / (dims[0] + dims[1] + dims[2]);
     let p1 = p1_m * factor;
     let p2 = p2_m * factor;
@@ -541,6 +564,7 @@ fn residuals(r: &Vec3, d: f64, p: &Vec3, a: &Vec3, vs: &Vec3, vs4: f64) -> (Vect
 }
 
 /// Inverse of a 4x4 matrix by Gauss-Jordan elimination with partial pivoting.
+#[inline(always)]
 fn invert4(m: &Matrix4<f64>) -> Option<Matrix4<f64>> {
     let mut a = *m;
     let mut inv = Matrix4::<f64>::identity();
@@ -582,6 +606,7 @@ fn invert4(m: &Matrix4<f64>) -> Option<Matrix4<f64>> {
 /// the ellipsoid, and the tangent plane at `r` contains `p` (scaled units).
 /// OpenSim's damped Gauss-Newton loop with step halving/doubling, reproduced
 /// step for step (including its cumulative trial steps).
+#[inline(always)]
 fn tangent_point(pe: f64, r: &mut Vec3, p: &Vec3, a: &Vec3, vs: &Vec3, vs4: f64) {
     const MAXIT: usize = 50;
     const MAXIT2: usize = 1000;
@@ -698,6 +723,7 @@ struct Polyline {
     w2: Vec3,
 }
 
+#[inline(always)]
 fn polyline(r1: &Vec3, r2: &Vec3, a: &Vec3, vs: &Vec3, vs4: f64, far_side: bool, factor: f64) -> Polyline {
     let len = (r1 - r2).norm() / factor;
     if len < DESIRED_SEG_LENGTH {
