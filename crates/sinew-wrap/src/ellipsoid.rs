@@ -163,7 +163,34 @@ impl Ell {
     /// once its own `|f| < 1e-9` test passes), so the results are bit-identical
     /// while the compiler can use SIMD and overlap the divisions. Chunks with a
     /// sample near a coordinate plane (2-D cross-section) use [`Ell::closest`].
+    ///
+    /// On x86-64 CPUs with AVX2 the same code runs compiled for AVX2 (wider vectors for the
+    /// lanes; no fused multiply-add, since Rust never contracts `a * b + c`), chosen at run
+    /// time, so results are bit-identical on every CPU.
     fn fan_sum(&self, r1: &Vec3, r1r2: &Vec3) -> Vec3 {
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::arch::is_x86_feature_detected!("avx2") {
+                // SAFETY: the CPU supports AVX2 (checked just above).
+                return unsafe { self.fan_sum_avx2(r1, r1r2) };
+            }
+        }
+        self.fan_sum_portable(r1, r1r2)
+    }
+
+    /// [`Ell::fan_sum`] compiled for AVX2.
+    ///
+    /// # Safety
+    /// The CPU must support AVX2.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn fan_sum_avx2(&self, r1: &Vec3, r1r2: &Vec3) -> Vec3 {
+        self.fan_sum_portable(r1, r1r2)
+    }
+
+    /// The body of [`Ell::fan_sum`] (inlined into each target-specific copy).
+    #[inline(always)]
+    fn fan_sum_portable(&self, r1: &Vec3, r1r2: &Vec3) -> Vec3 {
         let mut v_sum = Vec3::zeros();
         let mut scratch = *r1;
         let mut i0 = 1;
@@ -203,7 +230,7 @@ impl Ell {
     /// The general 3-D Newton iteration of [`Ell::closest`] (cold start, at most
     /// 64 steps, stop at `|f| < 1e-9`) for `LANES` points at once; `None` for a
     /// point whose iteration does not converge.
-    #[inline]
+    #[inline(always)]
     fn newton_lanes(&self, qs: &[Vec3; LANES]) -> [Option<Vec3>; LANES] {
         let (a, b, c) = (self.a[0], self.a[1], self.a[2]);
         let (a2, b2, c2) = (a * a, b * b, c * c);
@@ -329,6 +356,29 @@ fn closest_on_ellipse(a: f64, b: f64, u: f64, v: f64) -> (f64, f64) {
 /// Wrap `p1 -> p2` (ellipsoid frame, m). `prev_c1` is the memory of the last
 /// surface point `c1` (scaled units), used only if a closest-point iteration fails.
 pub(crate) fn wrap(dims: &Vec3, side: Side, method: WrapMethod, p1_m: &Vec3, p2_m: &Vec3, prev_c1: &mut Option<Vec3>) -> Raw {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU supports AVX2 (checked just above).
+            return unsafe { wrap_avx2(dims, side, method, p1_m, p2_m, prev_c1) };
+        }
+    }
+    wrap_portable(dims, side, method, p1_m, p2_m, prev_c1)
+}
+
+/// [`wrap`] compiled for AVX2 (same operations, bit-identical; see [`Ell::fan_sum`]).
+///
+/// # Safety
+/// The CPU must support AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn wrap_avx2(dims: &Vec3, side: Side, method: WrapMethod, p1_m: &Vec3, p2_m: &Vec3, prev_c1: &mut Option<Vec3>) -> Raw {
+    wrap_portable(dims, side, method, p1_m, p2_m, prev_c1)
+}
+
+/// The body of [`wrap`] (inlined into each target-specific copy).
+#[inline(always)]
+fn wrap_portable(dims: &Vec3, side: Side, method: WrapMethod, p1_m: &Vec3, p2_m: &Vec3, prev_c1: &mut Option<Vec3>) -> Raw {
     let factor = 3.0 / (dims[0] + dims[1] + dims[2]);
     let p1 = p1_m * factor;
     let p2 = p2_m * factor;
@@ -514,6 +564,7 @@ fn residuals(r: &Vec3, d: f64, p: &Vec3, a: &Vec3, vs: &Vec3, vs4: f64) -> (Vect
 }
 
 /// Inverse of a 4x4 matrix by Gauss-Jordan elimination with partial pivoting.
+#[inline(always)]
 fn invert4(m: &Matrix4<f64>) -> Option<Matrix4<f64>> {
     let mut a = *m;
     let mut inv = Matrix4::<f64>::identity();
@@ -555,6 +606,7 @@ fn invert4(m: &Matrix4<f64>) -> Option<Matrix4<f64>> {
 /// the ellipsoid, and the tangent plane at `r` contains `p` (scaled units).
 /// OpenSim's damped Gauss-Newton loop with step halving/doubling, reproduced
 /// step for step (including its cumulative trial steps).
+#[inline(always)]
 fn tangent_point(pe: f64, r: &mut Vec3, p: &Vec3, a: &Vec3, vs: &Vec3, vs4: f64) {
     const MAXIT: usize = 50;
     const MAXIT2: usize = 1000;
@@ -671,6 +723,7 @@ struct Polyline {
     w2: Vec3,
 }
 
+#[inline(always)]
 fn polyline(r1: &Vec3, r2: &Vec3, a: &Vec3, vs: &Vec3, vs4: f64, far_side: bool, factor: f64) -> Polyline {
     let len = (r1 - r2).norm() / factor;
     if len < DESIRED_SEG_LENGTH {
