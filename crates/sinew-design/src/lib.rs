@@ -8,6 +8,7 @@
 mod check;
 pub mod contact;
 pub mod device;
+pub mod emg;
 pub mod hybrid_series;
 pub mod hybrid_study;
 pub mod merge;

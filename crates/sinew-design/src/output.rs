@@ -1,5 +1,6 @@
 //! The one module that writes a study's output folder: `results.csv`, `best.toml` (a runnable
-//! single-design study), `series_<motion>.json`, `interfaces_<motion>.csv`, `study.toml`. Each
+//! single-design study), `series_<motion>.json`, `interfaces_<motion>.csv`, `emg_<motion>.csv`
+//! (a motion with `emg`), `study.toml`. Each
 //! file's content is also available through a function writing to any `io::Write`.
 
 use crate::run::{Row, StudyRun};
@@ -255,6 +256,11 @@ pub fn write_results(engine: &Engine, run: &StudyRun, dir: &Path) -> Result<Vec<
                 series = write_series_json(engine, &row.result.x, mi, w).map_err(e("series.json"))?;
                 Ok(())
             })?;
+            // The motion's EMG envelopes at its frames (the study's `emg`), read by the report.
+            if let (Some(emg), Some(se)) = (&engine.study.motions[mi].emg, &series) {
+                let from = PathBuf::from(format!("motion '{}'", m.name));
+                file(&format!("emg_{}.csv", m.name), &mut |w| crate::emg::write_emg_csv(emg, &se.time, &from, w).map_err(e("emg.csv")))?;
+            }
             if let Some(se) = series.filter(|se| se.interface_names.iter().any(|n| !n.is_empty())) {
                 file(&format!("interfaces_{}.csv", m.name), &mut |w| write_interfaces_csv(&se, w).map_err(e("interfaces.csv")))?;
             }

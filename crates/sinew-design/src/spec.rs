@@ -112,6 +112,14 @@ pub struct MotionSpec {
     /// OpenSim external loads file (ground reactions), relative to the study file: applied in
     /// the motion's SO problems, inverse dynamics and joint reactions.
     pub external_loads: Option<String>,
+    /// EMG of the trial (`.anc`, `.csv`, `.sto`/`.mot` or `.c3d` analog channels), relative to the
+    /// study file; needs `emg_map`. The output writer resamples its envelopes to the motion's
+    /// frames into `emg_<motion>.csv` (see `emg.rs`).
+    pub emg: Option<Spanned<String>>,
+    /// Channel → muscles map of `emg` (`channel,muscle[;muscle...]` lines), relative to the study file.
+    pub emg_map: Option<Spanned<String>>,
+    /// EMG processing recipe: `seed001` (default) or `rajagopal`.
+    pub emg_recipe: Option<Spanned<String>>,
 }
 
 /// A generated coordinate trajectory (angles in degrees for rotational coordinates).

@@ -58,6 +58,8 @@ pub struct StudyMotion {
     pub time_range: Option<(f64, f64)>,
     /// External loads (ground reactions) of the motion, if the study gives a file.
     pub external_loads: Option<Arc<ExternalLoads>>,
+    /// The motion's EMG (`emg`, `emg_map`), if the study gives one.
+    pub emg: Option<Arc<crate::emg::MotionEmg>>,
 }
 
 impl StudyMotion {
@@ -333,7 +335,8 @@ impl Study {
         let mut warnings = Vec::new();
         for m in &spec.motion {
             let lowpass = spec.study.lowpass_hz.as_ref().map(|l| *l.get_ref());
-            if let Some(sm) = read_motion(&mut cx, &model, &model_path, dir, m, lowpass, &limits, &mut warnings) {
+            if let Some(mut sm) = read_motion(&mut cx, &model, &model_path, dir, m, lowpass, &limits, &mut warnings) {
+                sm.emg = crate::emg::read_motion_emg(&mut cx, &model, &model_path, dir, m.get_ref(), &sm);
                 motions.push(sm);
             }
         }
@@ -562,7 +565,7 @@ fn read_motion(
             }
         };
         return match states {
-            Ok(states) => Some(StudyMotion { name: ms.name.clone(), states, time_range: range, external_loads }),
+            Ok(states) => Some(StudyMotion { name: ms.name.clone(), states, time_range: range, external_loads, emg: None }),
             Err(e) => {
                 cx.at(trial, format!("motion '{}': {e}", ms.name));
                 None
@@ -580,7 +583,7 @@ fn read_motion(
             .and_then(|t| map_table(model, &t, &p).map_err(|e| e.to_string()))
             .and_then(|mm| analysis_states(model, &mm, lowpass, &p).map_err(|e| e.to_string()));
         return match states {
-            Ok(states) => Some(StudyMotion { name: ms.name.clone(), states, time_range: range, external_loads }),
+            Ok(states) => Some(StudyMotion { name: ms.name.clone(), states, time_range: range, external_loads, emg: None }),
             Err(e) => {
                 cx.at(m, format!("motion '{}': {e}", ms.name));
                 None
@@ -640,7 +643,7 @@ fn read_motion(
     }
     let mapped = sinew_analyses::motion::MappedMotion { time, values, speeds: vec![None; model.nq()] };
     match analysis_states(model, &mapped, None, Path::new(&ms.name)) {
-        Ok(states) => Some(StudyMotion { name: ms.name.clone(), states, time_range: range, external_loads }),
+        Ok(states) => Some(StudyMotion { name: ms.name.clone(), states, time_range: range, external_loads, emg: None }),
         Err(e) => {
             cx.at(m, format!("motion '{}': {e}", ms.name));
             None
