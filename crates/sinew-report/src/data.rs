@@ -188,6 +188,10 @@ pub struct Series {
     pub interfaces: Vec<Vec<Vec<Vec<f64>>>>,
     /// Per device and slot: contact area (m^2), where the study gives one.
     pub interface_areas_m2: Vec<Vec<Option<f64>>>,
+    /// Total muscle metabolic rate per frame (the study's Umberger2010 probe on the SO
+    /// activations), W; empty in outputs written before it was recorded.
+    #[serde(deserialize_with = "v1")]
+    pub metabolic_total_w: Vec<f64>,
 }
 
 impl Series {

@@ -116,6 +116,107 @@ pub fn emg_plot(dir: &Path, plots_dir: &Path) -> Option<Result<Plot, String>> {
     })())
 }
 
+/// Parses `emg_<motion>.csv` as the study output writes it (`time,emg:<channel>:<muscle>,...`,
+/// then one row per frame); errors name the file's line and column.
+pub fn parse_study_emg(text: &str, path: &Path) -> Result<(Vec<f64>, Vec<(String, String, Vec<f64>)>), String> {
+    let err = |line: usize, m: String| format!("{}:{line}: {m}", path.display());
+    let mut lines = text.lines().enumerate();
+    let (_, head) = lines.next().ok_or_else(|| err(1, "empty file".into()))?;
+    let cols: Vec<&str> = head.split(',').map(str::trim).collect();
+    if cols.first() != Some(&"time") {
+        return Err(err(1, "the first column must be `time`".into()));
+    }
+    let mut out = Vec::new();
+    for c in &cols[1..] {
+        let e: Vec<&str> = c.splitn(3, ':').collect();
+        if e.len() != 3 || e[0] != "emg" {
+            return Err(err(1, format!("column `{c}` is not `emg:<channel>:<muscle>`")));
+        }
+        out.push((e[1].to_string(), e[2].to_string(), Vec::new()));
+    }
+    let mut times = Vec::new();
+    for (i, l) in lines {
+        if l.trim().is_empty() {
+            continue;
+        }
+        let cells: Vec<&str> = l.split(',').collect();
+        if cells.len() != cols.len() {
+            return Err(err(i + 1, format!("{} values for {} columns", cells.len(), cols.len())));
+        }
+        let mut v = Vec::with_capacity(cells.len());
+        for (k, c) in cells.iter().enumerate() {
+            v.push(c.trim().parse::<f64>().map_err(|_| err(i + 1, format!("column `{}`: `{}` is not a number", cols[k], c.trim())))?);
+        }
+        times.push(v[0]);
+        for (k, o) in out.iter_mut().enumerate() {
+            o.2.push(v[k + 1]);
+        }
+    }
+    Ok((times, out))
+}
+
+/// Draws `emg_<motion>` into `plots_dir` for each motion whose `emg_<motion>.csv` (the study's
+/// `[[motion]] emg`) is in the folder: a panel per mapped muscle with the EMG envelope and the
+/// muscle's activation with the best design and without a device (`series_<motion>.json`).
+/// Each item is a plot or a warning.
+pub fn study_emg_plots(out: &crate::data::StudyOutput, plots_dir: &Path) -> Vec<Result<Plot, String>> {
+    let (emg_c, best_c, none_c) = (PALETTE[3], PALETTE[0], plotters::style::RGBColor(85, 85, 85));
+    let mut plots = Vec::new();
+    for s in &out.series {
+        let path = out.dir.join(format!("emg_{}.csv", s.motion));
+        let Ok(text) = std::fs::read_to_string(&path) else { continue };
+        let r = (|| {
+            let (times, cols) = parse_study_emg(&text, &path)?;
+            let mut missing = Vec::new();
+            let mut panels = Vec::new();
+            for (ch, muscle, env) in &cols {
+                let (Some(b), n) = (s.best.control(muscle), s.baseline.control(muscle)) else {
+                    missing.push(muscle.clone());
+                    continue;
+                };
+                let mut lines = vec![
+                    Line { xs: times.clone(), ys: env.clone(), color: emg_c, stroke: Stroke::Solid, width: 2 },
+                    Line { xs: s.best.time.clone(), ys: b, color: best_c, stroke: Stroke::Solid, width: 2 },
+                ];
+                if let Some(n) = n {
+                    lines.push(Line { xs: s.baseline.time.clone(), ys: n, color: none_c, stroke: Stroke::Dashed, width: 2 });
+                }
+                panels.push(Panel { title: format!("{muscle} (EMG {ch})"), y_label: "envelope / activation".into(), lines, y_range: None, hline: None });
+            }
+            if panels.is_empty() {
+                return Err(format!("{}: none of its muscles ({}) is an SO control of the series", path.display(), missing.join(", ")));
+            }
+            let fig = Panels {
+                title: format!("EMG envelope against simulated activation, motion {}", s.motion),
+                subtitle: String::new(),
+                x_label: "time (s)".into(),
+                panels,
+                columns: 4,
+                panel_size: (320, 230),
+                legend: vec![
+                    LegendEntry { color: emg_c, stroke: Stroke::Solid, label: "EMG envelope (peak = 1)".into() },
+                    LegendEntry { color: best_c, stroke: Stroke::Solid, label: "activation, best design".into() },
+                    LegendEntry { color: none_c, stroke: Stroke::Dashed, label: "activation, no device".into() },
+                ],
+            };
+            let name = format!("emg_{}", s.motion);
+            let svg = render(&fig, plots_dir, &name).map_err(|e| format!("plot {name}: {e}"))?;
+            let not = if missing.is_empty() { String::new() } else { format!(" Not drawn (no activation in the series): {}.", missing.join(", ")) };
+            Ok(Plot {
+                name,
+                title: format!("EMG against simulated activation ({})", s.motion),
+                caption: format!(
+                    "Per mapped muscle, the processed EMG envelope of its channel (normalized to the channel's peak, resampled to the motion's frames; emg_{}.csv) and the static-optimization activation with the best design and without a device.{not}",
+                    s.motion
+                ),
+                svg,
+            })
+        })();
+        plots.push(r);
+    }
+    plots
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

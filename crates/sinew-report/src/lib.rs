@@ -12,6 +12,7 @@ pub mod emg;
 pub mod figure;
 pub mod html;
 pub mod hybrid;
+pub mod metabolic;
 pub mod plots;
 pub mod subjects;
 pub mod viewer;
@@ -81,6 +82,17 @@ pub fn write_report(dir: &Path) -> Result<Report> {
         Some(Ok(p)) => plots.push(p),
         Some(Err(w)) => warnings.push(w),
         None => {}
+    }
+    match metabolic::metabolic_plot(&out, &plots_dir) {
+        Some(Ok(p)) => plots.push(p),
+        Some(Err(w)) => warnings.push(w),
+        None => {}
+    }
+    for r in emg::study_emg_plots(&out, &plots_dir) {
+        match r {
+            Ok(p) => plots.push(p),
+            Err(w) => warnings.push(w),
+        }
     }
     if out.series.is_empty() {
         warnings.push("no series_<motion>.json files: time-series plots are missing".into());
