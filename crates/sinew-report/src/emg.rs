@@ -116,9 +116,12 @@ pub fn emg_plot(dir: &Path, plots_dir: &Path) -> Option<Result<Plot, String>> {
     })())
 }
 
+/// The columns of `emg_<motion>.csv`: (channel, muscle, envelope per frame).
+pub type StudyEmgColumns = Vec<(String, String, Vec<f64>)>;
+
 /// Parses `emg_<motion>.csv` as the study output writes it (`time,emg:<channel>:<muscle>,...`,
 /// then one row per frame); errors name the file's line and column.
-pub fn parse_study_emg(text: &str, path: &Path) -> Result<(Vec<f64>, Vec<(String, String, Vec<f64>)>), String> {
+pub fn parse_study_emg(text: &str, path: &Path) -> Result<(Vec<f64>, StudyEmgColumns), String> {
     let err = |line: usize, m: String| format!("{}:{line}: {m}", path.display());
     let mut lines = text.lines().enumerate();
     let (_, head) = lines.next().ok_or_else(|| err(1, "empty file".into()))?;
@@ -231,6 +234,19 @@ mod tests {
         assert!(e.contains("x.csv:2"), "{e}");
         let e = parse_pairs("time,emg:TA:a,activation:b\n", Path::new("x.csv")).unwrap_err();
         assert!(e.contains("x.csv:1"), "{e}");
+    }
+
+    #[test]
+    fn study_emg_file_errors_name_line_and_column() {
+        let (t, c) = parse_study_emg("time,emg:TA:tibant_r\n0.5,0.1\n0.51,0.2\n", Path::new("emg_walk.csv")).unwrap();
+        assert_eq!(t, [0.5, 0.51]);
+        assert_eq!(c[0], ("TA".to_string(), "tibant_r".to_string(), vec![0.1, 0.2]));
+        let e = parse_study_emg("time,emg:TA:tibant_r\n0.5,x\n", Path::new("emg_walk.csv")).unwrap_err();
+        assert!(e.contains("emg_walk.csv:2") && e.contains("emg:TA:tibant_r"), "{e}");
+        let e = parse_study_emg("time,TA\n", Path::new("emg_walk.csv")).unwrap_err();
+        assert!(e.contains("emg_walk.csv:1") && e.contains("`TA`"), "{e}");
+        let e = parse_study_emg("time,emg:TA:tibant_r\n0.5,1,2\n", Path::new("emg_walk.csv")).unwrap_err();
+        assert!(e.contains("emg_walk.csv:2"), "{e}");
     }
 
     #[test]
