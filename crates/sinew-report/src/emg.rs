@@ -158,6 +158,23 @@ pub fn parse_study_emg(text: &str, path: &Path) -> Result<(Vec<f64>, StudyEmgCol
     Ok((times, out))
 }
 
+/// Pearson correlation of two equally long series (`None` if shorter than 2 or either is constant).
+pub fn pearson(a: &[f64], b: &[f64]) -> Option<f64> {
+    let n = a.len();
+    if n < 2 || b.len() != n {
+        return None;
+    }
+    let (ma, mb) = (a.iter().sum::<f64>() / n as f64, b.iter().sum::<f64>() / n as f64);
+    let (mut sab, mut saa, mut sbb) = (0.0, 0.0, 0.0);
+    for (x, y) in a.iter().zip(b) {
+        sab += (x - ma) * (y - mb);
+        saa += (x - ma) * (x - ma);
+        sbb += (y - mb) * (y - mb);
+    }
+    let d = (saa * sbb).sqrt();
+    (d > 0.0 && d.is_finite()).then(|| sab / d)
+}
+
 /// Draws `emg_<motion>` into `plots_dir` for each motion whose `emg_<motion>.csv` (the study's
 /// `[[motion]] emg`) is in the folder: a panel per mapped muscle with the EMG envelope and the
 /// muscle's activation with the best design and without a device (`series_<motion>.json`).
@@ -172,11 +189,15 @@ pub fn study_emg_plots(out: &crate::data::StudyOutput, plots_dir: &Path) -> Vec<
             let (times, cols) = parse_study_emg(&text, &path)?;
             let mut missing = Vec::new();
             let mut panels = Vec::new();
+            let mut corr = Vec::new();
             for (ch, muscle, env) in &cols {
                 let (Some(b), n) = (s.best.control(muscle), s.baseline.control(muscle)) else {
                     missing.push(muscle.clone());
                     continue;
                 };
+                let r =
+                    |a: Option<&Vec<f64>>| a.filter(|a| a.len() == env.len()).and_then(|a| pearson(env, a)).map_or("–".to_string(), |r| format!("{r:.2}"));
+                corr.push(format!("{muscle} {}/{}", r(Some(&b)), r(n.as_ref())));
                 let mut lines = vec![
                     Line { xs: times.clone(), ys: env.clone(), color: emg_c, stroke: Stroke::Solid, width: 2 },
                     Line { xs: s.best.time.clone(), ys: b, color: best_c, stroke: Stroke::Solid, width: 2 },
@@ -209,8 +230,9 @@ pub fn study_emg_plots(out: &crate::data::StudyOutput, plots_dir: &Path) -> Vec<
                 name,
                 title: format!("EMG against simulated activation ({})", s.motion),
                 caption: format!(
-                    "Per mapped muscle, the processed EMG envelope of its channel (normalized to the channel's peak, resampled to the motion's frames; emg_{}.csv) and the static-optimization activation with the best design and without a device.{not}",
-                    s.motion
+                    "Per mapped muscle, the processed EMG envelope of its channel (normalized to the channel's peak, resampled to the motion's frames; emg_{}.csv) and the static-optimization activation with the best design and without a device. Pearson r of envelope and activation (best design/no device): {}.{not}",
+                    s.motion,
+                    corr.join(", ")
                 ),
                 svg,
             })
@@ -234,6 +256,13 @@ mod tests {
         assert!(e.contains("x.csv:2"), "{e}");
         let e = parse_pairs("time,emg:TA:a,activation:b\n", Path::new("x.csv")).unwrap_err();
         assert!(e.contains("x.csv:1"), "{e}");
+    }
+
+    #[test]
+    fn pearson_values() {
+        assert!((pearson(&[1.0, 2.0, 3.0], &[2.0, 4.0, 6.5]).unwrap() - 0.9979487157886733).abs() < 1e-12); // numpy.corrcoef
+        assert!((pearson(&[1.0, 2.0, 3.0], &[3.0, 2.0, 1.0]).unwrap() + 1.0).abs() < 1e-12);
+        assert_eq!(pearson(&[1.0, 1.0], &[1.0, 2.0]), None);
     }
 
     #[test]
