@@ -304,6 +304,13 @@ fn inspect_dict<'py>(py: Python<'py>, m: &sinew_model::Model, path: &Path) -> Py
             | ForceKind::Prescribed(_)
             | ForceKind::ExpressionBushing(_)
             | ForceKind::SmoothSphereHalfSpace(_) => passive.append(e)?,
+            ForceKind::ClutchedPathSpring { path, params } => {
+                e.set_item("stiffness_npm", params.stiffness_npm)?;
+                e.set_item("dissipation_spm", params.dissipation_spm)?;
+                e.set_item("path_points", path.points.len())?;
+                e.set_item("wraps", path.wraps.len())?;
+                actuators.append(e)?;
+            }
         }
     }
     let counts = PyDict::new(py);

@@ -248,6 +248,13 @@ impl Controls {
                 .find(|n| n.has_tag_name("actuator_list"))
                 .and_then(|n| n.text())
                 .map(|t| t.split_whitespace().map(str::to_string).collect())
+                // 4.x list socket: actuator paths (`/forceset/clutch`), named by their last part.
+                .or_else(|| {
+                    c.children()
+                        .find(|n| n.has_tag_name("socket_actuators"))
+                        .and_then(|n| n.text())
+                        .map(|t| t.split_whitespace().map(|p| p.rsplit('/').next().unwrap_or(p).to_string()).collect())
+                })
                 .unwrap_or_default();
             match c.tag_name().name() {
                 "PrescribedController" => {}

@@ -48,6 +48,16 @@ enum OtherActuator {
     },
 }
 
+/// A `ClutchedPathSpring`: its path, control and `stretch` state.
+#[derive(Clone, Debug)]
+struct ClutchEntry {
+    force: ForceId,
+    /// Compiled path (`usize::MAX` when the force applies nothing: no compiled path).
+    path: usize,
+    actuator: usize,
+    z: usize,
+}
+
 /// Compiled model for simulation: immutable, `Send + Sync`, shared by runs.
 #[derive(Clone, Debug)]
 pub struct Simulator {
@@ -65,6 +75,8 @@ pub struct Simulator {
     /// BushingForces and the index in z of their `dissipated_energy` state
     /// (`d/dt = sum c_i qdot_i^2` over the bushing's 6 coordinates, as OpenSim 4.6 reports it).
     bushings: Vec<(ForceId, usize)>,
+    /// ClutchedPathSprings (their `stretch` z states after the bushings').
+    clutches: Vec<ClutchEntry>,
     /// First mobility of each body-fixed XYZ rotation whose u is an angular velocity.
     rotation_blocks: Vec<usize>,
     constrained: bool,
@@ -155,6 +167,7 @@ impl Simulator {
         let mut others = Vec::new();
         let mut passive_paths = Vec::new();
         let mut state_forces = Vec::new();
+        let mut clutches: Vec<ClutchEntry> = Vec::new();
         let mut nz = 0usize;
         for (i, f) in model.forces.iter().enumerate() {
             let id = ForceId(i as u32);
@@ -199,6 +212,12 @@ impl Simulator {
                         others.push(OtherActuator::Body { actuator, force: id });
                     }
                 }
+                ForceKind::ClutchedPathSpring { .. } => {
+                    let actuator = actuator_names.len();
+                    actuator_names.push(f.name.clone());
+                    let path = if f.applies_force { path_of(id).unwrap_or(usize::MAX) } else { usize::MAX };
+                    clutches.push(ClutchEntry { force: id, path, actuator, z: 0 });
+                }
                 ForceKind::PathSpring { .. } | ForceKind::Ligament { .. } => {
                     if let (true, Some(path)) = (f.applies_force, path_of(id)) {
                         passive_paths.push((id, path));
@@ -223,6 +242,11 @@ impl Simulator {
                 bushings.push((ForceId(i as u32), nz));
                 nz += 1;
             }
+        }
+        // ClutchedPathSpring stretch (one z each, after the bushings').
+        for c in &mut clutches {
+            c.z = nz;
+            nz += 1;
         }
         // Prescribed coordinates (not locked): q = f(t), u = f'(t), u-dot = f''(t), as Simbody
         // prescribes them on every state it evaluates.
@@ -260,6 +284,10 @@ impl Simulator {
             names.push(format!("/forceset/{}/dissipated_energy", model.forces[id.idx()].name));
             name_index.push(2 * nq + z);
         }
+        for c in &clutches {
+            names.push(format!("/forceset/{}/stretch", model.forces[c.force.idx()].name));
+            name_index.push(2 * nq + c.z);
+        }
         Ok(Simulator {
             model,
             tree,
@@ -270,6 +298,7 @@ impl Simulator {
             passive_paths,
             state_forces,
             bushings,
+            clutches,
             rotation_blocks,
             constrained,
             free_speeds,
@@ -528,6 +557,11 @@ impl Simulator {
         for m in &self.muscles {
             m.dynamics.default_state(&mut y[2 * nq + m.z..]);
         }
+        for c in &self.clutches {
+            if let ForceKind::ClutchedPathSpring { params, .. } = &self.model.forces[c.force.idx()].kind {
+                y[2 * nq + c.z] = params.initial_stretch_m;
+            }
+        }
         y
     }
 
@@ -702,6 +736,24 @@ impl Simulator {
                 .evaluate(zs, length, speed, excitation, zd)
                 .map_err(|msg| EvalFailure { message: format!("muscle '{}': {msg}", self.model.forces[m.force.idx()].name) })?;
             add_path_tension(self, data, m.path, q, tension);
+        }
+        // ClutchedPathSprings: tension from the stretch state, the clamped clutch control and
+        // the path's lengthening speed; the stretch follows the path while engaged, else
+        // relaxes (OpenSim 4.6's law, `sinew_model::model::clutched_path_spring`). Disabled
+        // springs keep their state with a zero derivative.
+        for c in &self.clutches {
+            let ForceKind::ClutchedPathSpring { params, .. } = &self.model.forces[c.force.idx()].kind else { continue };
+            if c.path == usize::MAX {
+                zdot[c.z] = 0.0;
+                continue;
+            }
+            let pd = &mut data.path_data[c.path];
+            let cp = &self.paths.paths[c.path];
+            pd.compute_geometry(&self.model, cp, &data.kin, q);
+            pd.compute_speed(&self.model, cp, &data.kin, q, u);
+            let (stretch, control, speed) = (z[c.z], data.controls[c.actuator], pd.lengthening_speed_mps);
+            zdot[c.z] = params.stretch_rate_mps(stretch, control, speed);
+            add_path_tension(self, data, c.path, q, params.tension_n(stretch, control, speed));
         }
         // Dissipated energy of the bushings: the damping power sum c_i qdot_i^2 over the
         // bushing's 6 coordinates (OpenSim 4.6's column; Simbody's LinearBushing doubles it).

@@ -240,6 +240,8 @@ pub fn actuators(model: &Model, paths: &PathSet, settings: &SoSettings) -> Resul
             | ForceKind::Prescribed(_)
             | ForceKind::ExpressionBushing(_) => {}
             ForceKind::SmoothSphereHalfSpace(_) => {}
+            // Its tension needs the `stretch` state of a forward simulation: not an SO actuator.
+            ForceKind::ClutchedPathSpring { .. } => {}
         }
     }
     if let Some(fr) = settings.reserve_optimal_force {

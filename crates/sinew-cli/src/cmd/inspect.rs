@@ -235,6 +235,19 @@ pub fn run(a: Args) -> Result<()> {
                     m.bodies[p.half_space_body.idx()].name
                 )
             }
+            ForceKind::ClutchedPathSpring { path, params } => {
+                devices += 1;
+                println!(
+                    "  {:<24} ClutchedPathSpring k {} N/m, dissipation {} s/m, relaxation {} s, initial stretch {} m, {} points, {} wraps",
+                    f.name,
+                    params.stiffness_npm,
+                    params.dissipation_spm,
+                    params.relaxation_time_constant_s,
+                    params.initial_stretch_m,
+                    path.points.len(),
+                    path.wraps.len()
+                )
+            }
         }
     }
     println!(

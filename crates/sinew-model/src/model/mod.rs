@@ -8,11 +8,13 @@
 //!   (`Joint::coords`), so a coordinate index is also its mobility index in `q`, `u` and `tau`.
 
 pub mod body_actuator;
+pub mod clutched_path_spring;
 pub mod edit;
 mod force_elements;
 mod muscle;
 
 pub use body_actuator::{PointActuator, TorqueActuator};
+pub use clutched_path_spring::ClutchedPathSpringParams;
 pub use force_elements::*;
 pub use muscle::*;
 
@@ -495,6 +497,13 @@ pub enum ForceKind {
     TorqueActuator(TorqueActuator),
     /// `SmoothSphereHalfSpaceForce`: smoothed sphere/half-space contact.
     SmoothSphereHalfSpace(Box<SmoothSphereHalfSpaceParams>),
+    /// `ClutchedPathSpring`: a path spring with a `stretch` state engaged by its control.
+    ClutchedPathSpring {
+        /// Path.
+        path: GeometryPath,
+        /// Stiffness, dissipation, relaxation, initial stretch, control range.
+        params: Box<ClutchedPathSpringParams>,
+    },
 }
 
 impl ForceKind {
@@ -519,7 +528,7 @@ impl ForceKind {
             ForceKind::Muscle { path, .. } | ForceKind::PathSpring { path, .. } | ForceKind::PathActuator { path, .. } => Some(path),
             ForceKind::CoordinateActuator { .. } | ForceKind::PointActuator(_) | ForceKind::TorqueActuator(_) => None,
             ForceKind::CoordinateLimit(_) | ForceKind::Bushing(_) | ForceKind::PointToPointSpring(_) | ForceKind::HuntCrossley(_) => None,
-            ForceKind::Ligament { path, .. } => Some(path),
+            ForceKind::Ligament { path, .. } | ForceKind::ClutchedPathSpring { path, .. } => Some(path),
             ForceKind::SpringGeneralized(_) | ForceKind::ExpressionCoordinate(_) | ForceKind::Prescribed(_) | ForceKind::ExpressionBushing(_) => None,
             ForceKind::SmoothSphereHalfSpace(_) => None,
         }

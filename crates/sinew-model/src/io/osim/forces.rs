@@ -251,7 +251,8 @@ pub fn read_forces(b: &mut Builder) -> XResult<()> {
                 "PrescribedForce" => ForceKind::Prescribed(Box::new(fe::prescribed(b, f, &owner)?)),
                 "ExpressionBasedBushingForce" => ForceKind::ExpressionBushing(Box::new(fe::expression_bushing(b, f, &owner)?)),
                 "SmoothSphereHalfSpaceForce" => ForceKind::SmoothSphereHalfSpace(Box::new(fe::smooth_sphere_half_space(b, f)?)),
-                other => return Err(err(f, format!("force type '{other}' is not supported (supported: Thelen2003Muscle, Thelen2003Muscle_Deprecated, Millard2012EquilibriumMuscle, RigidTendonMuscle, Schutte1993Muscle_Deprecated, Delp1990Muscle_Deprecated, PathSpring, PathActuator, CoordinateActuator, PointActuator, TorqueActuator, CoordinateLimitForce, BushingForce, PointToPointSpring, HuntCrossleyForce, SpringGeneralizedForce, ExpressionBasedCoordinateForce, Ligament, PrescribedForce, ExpressionBasedBushingForce, SmoothSphereHalfSpaceForce)"))),
+                "ClutchedPathSpring" => ForceKind::ClutchedPathSpring { params: Box::new(clutched_path_spring(f)?), path: read_path(b, f, &owner)? },
+                other => return Err(err(f, format!("force type '{other}' is not supported (supported: Thelen2003Muscle, Thelen2003Muscle_Deprecated, Millard2012EquilibriumMuscle, RigidTendonMuscle, Schutte1993Muscle_Deprecated, Delp1990Muscle_Deprecated, PathSpring, PathActuator, CoordinateActuator, PointActuator, TorqueActuator, CoordinateLimitForce, BushingForce, PointToPointSpring, HuntCrossleyForce, SpringGeneralizedForce, ExpressionBasedCoordinateForce, Ligament, PrescribedForce, ExpressionBasedBushingForce, SmoothSphereHalfSpaceForce, ClutchedPathSpring)"))),
             };
             if b.forces.iter().any(|o| o.name == fname) {
                 return Err(err(f, format!("duplicate force name '{fname}'")));
@@ -265,6 +266,32 @@ pub fn read_forces(b: &mut Builder) -> XResult<()> {
         }
     }
     Ok(())
+}
+
+/// A `ClutchedPathSpring`'s parameters, checked as 4.6's `extendFinalizeFromProperties`
+/// (stiffness, dissipation and initial stretch given or defaulted, finite and >= 0; the
+/// relaxation time constant > 0, where 4.6 only refuses < 0 and would divide by 0).
+fn clutched_path_spring(f: Node) -> XResult<ClutchedPathSpringParams> {
+    let at = |tag: &str| child(f, tag).unwrap_or(f);
+    let k = required(f, "stiffness")?;
+    let d = required(f, "dissipation")?;
+    let tau = prop_f64_or(f, "relaxation_time_constant", 0.001)?;
+    let s0 = prop_f64_or(f, "initial_stretch", 0.0)?;
+    for (tag, v) in [("stiffness", k), ("dissipation", d), ("initial_stretch", s0)] {
+        if !(v.is_finite() && v >= 0.0) {
+            return Err(err(at(tag), format!("ClutchedPathSpring '{}' <{tag}> must be finite and >= 0, is {v}", name(f))));
+        }
+    }
+    if !(tau.is_finite() && tau > 0.0) {
+        return Err(err(at("relaxation_time_constant"), format!("ClutchedPathSpring '{}' <relaxation_time_constant> must be finite and > 0, is {tau}", name(f))));
+    }
+    Ok(ClutchedPathSpringParams {
+        stiffness_npm: k,
+        dissipation_spm: d,
+        relaxation_time_constant_s: tau,
+        initial_stretch_m: s0,
+        control_range: control_range(f, [0.0, 1.0])?,
+    })
 }
 
 /// Reads the `MarkerSet`.
