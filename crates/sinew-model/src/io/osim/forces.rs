@@ -283,7 +283,10 @@ fn clutched_path_spring(f: Node) -> XResult<ClutchedPathSpringParams> {
         }
     }
     if !(tau.is_finite() && tau > 0.0) {
-        return Err(err(at("relaxation_time_constant"), format!("ClutchedPathSpring '{}' <relaxation_time_constant> must be finite and > 0, is {tau}", name(f))));
+        return Err(err(
+            at("relaxation_time_constant"),
+            format!("ClutchedPathSpring '{}' <relaxation_time_constant> must be finite and > 0, is {tau}", name(f)),
+        ));
     }
     Ok(ClutchedPathSpringParams {
         stiffness_npm: k,
