@@ -67,6 +67,10 @@ pub struct ContactWorkspace {
     g: Vec<f64>,
     rhs: Vec<f64>,
     x: Vec<f64>,
+    /// Controls of the feasibility test (p = 1) of a stalled frame.
+    xf: Vec<f64>,
+    /// `A x - b` per row of the last frame, exoskeleton rows unscaled (N m, N).
+    resid: Vec<f64>,
     lower: Vec<f64>,
     upper: Vec<f64>,
     /// Criterion weights: 1 for muscles, `(s/N_C)^p` for contact rays (column scale `s`).
@@ -217,6 +221,8 @@ impl ContactWorkspace {
             g: vec![0.0; rows * rows],
             rhs: vec![0.0; rows],
             x: vec![0.0; nn],
+            xf: vec![0.0; nn],
+            resid: vec![0.0; mm],
             lower,
             upper,
             gen: vec![0.0; nu],
@@ -239,9 +245,11 @@ impl ContactWorkspace {
         &self.exo
     }
 
-    /// The residual `A x - b` per row of the last solve, with the row names.
+    /// The residual `A x - b` per row of the last frame, with the row names: free coordinates
+    /// (rad/s^2 or m/s^2, as SO), then per contact device `<device>:axis_moment` (N m) and,
+    /// floating, `:force_x..z` (N) and `:moment_x..z` (N m), ground frame.
     pub fn residual(&self) -> impl Iterator<Item = (&str, f64)> {
-        self.row_names.iter().map(|s| s.as_str()).zip(self.solver.residual().iter().copied())
+        self.row_names.iter().map(|s| s.as_str()).zip(self.resid.iter().copied())
     }
 }
 
@@ -273,7 +281,9 @@ pub fn solve_frame(engine: &Engine, ws: &mut ContactWorkspace, devices: &[Device
     };
     let (nu, n0, m) = (engine.tree.nu, engine.actuators.len(), engine.free.len());
     let (mm, nn) = ws.size;
-    let ContactWorkspace { solver, a, b, bb, lam, v, g, rhs, x, lower, upper, weights, scale, row_scale, gen, col, exo, node_force, .. } = ws;
+    let ContactWorkspace {
+        solver, a, b, bb, lam, v, g, rhs, x, xf, resid, lower, upper, weights, scale, row_scale, gen, col, exo, node_force, row_names, ..
+    } = ws;
     a.iter_mut().for_each(|v| *v = 0.0);
     for j in 0..n0 {
         a[j * mm..j * mm + m].copy_from_slice(&fr.a[j * m..(j + 1) * m]);
@@ -412,9 +422,23 @@ pub fn solve_frame(engine: &Engine, ws: &mut ContactWorkspace, devices: &[Device
             let reduced = Problem::new(&fr.a, m, n0, &b[..m], &lower[..n0], &upper[..n0], study.exponent);
             sol = solver.solve(&reduced, &mut x[..n0]);
         }
-        match sol.status {
+        // Still stalled: decide feasibility exactly with the linear program (p = 1) on the same
+        // rows and cones (the same feasible set; its phase 1 is a simplex, which does not stall
+        // like the dual). Infeasible there: the frame is infeasible, its controls the
+        // least-squares compromise; feasible there: the frame stays not converged.
+        let mut status = sol.status;
+        if status == SolveStatus::MaxIterations {
+            xf.iter_mut().for_each(|v| *v = 0.0);
+            let lp = Problem::new(a, mm, nn, b, lower, upper, 1.0);
+            if solver.solve(&lp, xf).status == SolveStatus::Infeasible {
+                x.copy_from_slice(xf);
+                status = SolveStatus::Infeasible;
+            }
+        }
+        frame_residual(a, b, x, mm, nn, m, row_scale, devices, resid);
+        match status {
             SolveStatus::Optimal => FrameStatus::Solved,
-            SolveStatus::Infeasible => FrameStatus::Infeasible(ws.row_names.iter().cloned().zip(solver.residual().iter().copied()).collect()),
+            SolveStatus::Infeasible => FrameStatus::Infeasible(row_names.iter().cloned().zip(resid.iter().copied()).collect()),
             SolveStatus::MaxIterations => FrameStatus::NotConverged,
             SolveStatus::InvalidInput => FrameStatus::InvalidInput,
         }
@@ -423,6 +447,7 @@ pub fn solve_frame(engine: &Engine, ws: &mut ContactWorkspace, devices: &[Device
     };
     if status == FrameStatus::InvalidInput {
         x.iter_mut().for_each(|v| *v = 0.0);
+        resid.iter_mut().for_each(|v| *v = f64::NAN);
     }
     // Node forces from the ray weights.
     let (mut j, mut k0) = (n0, 0);
@@ -440,6 +465,29 @@ pub fn solve_frame(engine: &Engine, ws: &mut ContactWorkspace, devices: &[Device
         }
     }
     status
+}
+
+/// `resid = A x - b` of a frame problem (`mm x nn`, column-major), the exoskeleton rows (from
+/// row `m`) divided by their device's row scale, so they are in N m and N.
+#[allow(clippy::too_many_arguments)]
+fn frame_residual(a: &[f64], b: &[f64], x: &[f64], mm: usize, nn: usize, m: usize, row_scale: &[f64], devices: &[Device], resid: &mut [f64]) {
+    for (r, v) in resid.iter_mut().enumerate() {
+        *v = -b[r];
+    }
+    for j in 0..nn {
+        if x[j] != 0.0 {
+            for (r, v) in resid.iter_mut().enumerate() {
+                *v += a[j * mm + r] * x[j];
+            }
+        }
+    }
+    let mut row = m;
+    for (ci, c) in contact_devices(devices).enumerate() {
+        for v in &mut resid[row..row + c.rows()] {
+            *v /= row_scale[ci];
+        }
+        row += c.rows();
+    }
 }
 
 /// The joint reaction of the study's `joint` at the solved frame `fi` (ground/requested frame, N).

@@ -334,20 +334,33 @@ mu = 0.0
     let devs = e.study.devices_at(&e.tree, &[]);
     let mut ws = ContactWorkspace::new(&e, &devs).unwrap();
     let ev = evaluate_motion(&e, &mut ws, &devs, 0);
-    // Never a false success: no frame may be reported solved, and the row residual shows the
-    // exoskeleton rows the contacts cannot meet. (The dual solver reports these frames as
-    // NotConverged or Infeasible; only Infeasible carries the residual in the status.)
+    // Never a false success: every frame is reported Infeasible (the dual's stalls are decided
+    // by the exact linear-program feasibility test), with the named row residual of the
+    // least-squares compromise, and the exoskeleton rows the contacts cannot meet miss.
     let res: Vec<(String, f64)> = ws.residual().map(|(n, v)| (n.to_string(), v)).collect();
+    let kinds = |k: fn(&FrameStatus) -> bool| ev.status.iter().filter(|s| k(s)).count();
     println!(
-        "frictionless single-ring floating cuffs: {} of {} frames not solved; first status {:?}; last frame's row residual {res:?}",
+        "frictionless single-ring floating cuffs: {} of {} frames not solved ({} infeasible, {} not converged); first status {:?}; last frame's row residual {res:?}",
         ev.failed_frames,
         ev.status.len(),
+        kinds(|s| matches!(s, FrameStatus::Infeasible(_))),
+        kinds(|s| *s == FrameStatus::NotConverged),
         ev.status[0]
     );
     assert_eq!(ev.failed_frames, ev.status.len());
+    let mut worst_min = f64::INFINITY;
+    for (fi, s) in ev.status.iter().enumerate() {
+        let FrameStatus::Infeasible(r) = s else { panic!("frame {fi}: {s:?}, expected Infeasible") };
+        assert_eq!(r.len(), ws.size.0, "frame {fi}: one residual per row");
+        let (name, worst) = r.iter().fold(("", 0.0f64), |w, (n, v)| if v.abs() > w.1.abs() { (n.as_str(), *v) } else { w });
+        assert!(name.starts_with("exo:") && worst.abs() > 1e-6 && worst.is_finite(), "frame {fi}: {r:?}");
+        worst_min = worst_min.min(worst.abs());
+    }
+    println!("smallest per-frame worst exo-row residual {worst_min:.6e}");
     assert!(res.iter().any(|(n, v)| n.starts_with("exo:") && v.abs() > 1e-6), "{res:?}");
     let mut csv = Vec::new();
     sinew_design::contact::write_interfaces(&ev, &mut csv).unwrap();
     let text = String::from_utf8(csv).unwrap();
     assert!(!text.contains(",solved"));
+    assert!(text.lines().skip(1).all(|l| l.contains(",infeasible(exo:")), "{text}");
 }
