@@ -323,6 +323,24 @@ impl Study {
                 cx.at(d, format!("device name '{name}' is used twice"));
             }
         }
+        // Contact recruitment has no SO control columns: an SO-controlled device beside a
+        // contact cuff would fail every frame, so it is refused here by name.
+        if devices.len() == spec.device.len() {
+            if let Some(cuff) = devices.iter().find(|t| matches!(t, DeviceTemplate::ContactCuff(_))) {
+                for (t, d) in devices.iter().zip(&spec.device) {
+                    if t.kind().controls() > 0 {
+                        cx.at(
+                            d,
+                            format!(
+                                "device '{}': an SO-controlled device cannot be combined with the contact cuff '{}' (contact recruitment has no SO control columns; give it a prescribed profile, e.g. `tension_profile`)",
+                                t.kind().name(),
+                                cuff.kind().name()
+                            ),
+                        );
+                    }
+                }
+            }
+        }
         let objective = read_objective(&mut cx, &model, &spec.objective);
         let search = read_search(&mut cx, &spec.search, &variables);
         // Motions.

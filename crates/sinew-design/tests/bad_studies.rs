@@ -192,3 +192,45 @@ fn a_missing_external_loads_file_is_named_with_the_motion_line() {
     let e = problems(&study_text(&[("file = \"elbow_flexion.mot\"", "file = \"elbow_flexion.mot\"\nexternal_loads = \"no_such_grf.xml\"")]));
     assert!(e.contains("bad_study.toml:6:") && e.contains("external_loads") && e.contains("no_such_grf.xml"), "{e}");
 }
+
+/// An SO-controlled device (a cable without `tension_profile`) beside a contact cuff is refused
+/// when the study is read, naming the file, the cable's line and both devices (contact
+/// recruitment has no SO control columns; before, every frame of every design failed).
+#[test]
+fn an_so_controlled_device_beside_a_contact_cuff_is_refused_with_its_line() {
+    const CUFF: &str = r#"
+[[device]]
+name = "exo"
+kind = "contact_cuff"
+coordinate = "elbow_flexion"
+profile = "gravity_compensation"
+gain = 0.3
+harness = { body = "humerus", location_m = [0.0, -0.15, 0.0] }
+[[device.cuff]]
+body = "forearm"
+center_m = [0.0, -0.2, 0.0]
+radius_m = 0.038
+width_m = 0.15
+"#;
+    const CABLE: &str = r#"
+[[device]]
+name = "tether"
+kind = "cable"
+optimal_force_n = 100.0
+point = [
+  { body = "humerus", location_m = [0.05, -0.10, 0.0] },
+  { body = "forearm", location_m = [0.04, -0.12, 0.0] },
+]
+"#;
+    let text = study_text(&[("[[variable]]", &format!("{CUFF}{CABLE}\n[[variable]]"))]);
+    let e = problems(&text);
+    // The cable's `[[device]]` header, 1-based: the line just above `name = "tether"`.
+    let line = text.lines().position(|l| l == "name = \"tether\"").unwrap();
+    assert!(
+        e.contains(&format!("bad_study.toml:{line}:")) && e.contains("device 'tether'") && e.contains("SO-controlled") && e.contains("contact cuff 'exo'"),
+        "{e}"
+    );
+    // The same cable with a prescribed tension is accepted beside the cuff.
+    let ok = text.replace("optimal_force_n = 100.0", "tension_profile = [[0.0, 10.0], [10.0, 10.0]]");
+    Study::from_toml_str(&ok, &origin()).unwrap_or_else(|e| panic!("{e}"));
+}

@@ -78,6 +78,10 @@ impl DeviceSpecKind for CableSpec {
 }
 
 impl DeviceTemplateKind for CableTemplate {
+    fn controls(&self) -> usize {
+        usize::from(self.tension_profile.is_none())
+    }
+
     fn name(&self) -> &str {
         &self.name
     }

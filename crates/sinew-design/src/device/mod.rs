@@ -119,6 +119,11 @@ pub trait DeviceTemplateKind {
     fn interface_slots(&self) -> Vec<InterfaceSlot> {
         Vec::new()
     }
+    /// Number of SO controls every binding of this template adds (0 or 1; as
+    /// [`DeviceBehaviour::controls`], known before a design is bound).
+    fn controls(&self) -> usize {
+        0
+    }
 }
 
 /// A device with its values bound: what it does at a frame.
