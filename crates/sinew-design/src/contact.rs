@@ -758,6 +758,21 @@ pub fn runner_evaluation(engine: &Engine, devices: &[Device], mi: usize, with_se
                 })
                 .collect();
             se.interfaces.push(per_dev);
+            let mut k0 = 0;
+            se.interface_normals_n.push(
+                devices
+                    .iter()
+                    .map(|d| match d {
+                        Device::ContactCuff(c) => {
+                            let n = c.interface_count_nodes();
+                            let v = ev.node_normal[fi][k0..k0 + n].to_vec();
+                            k0 += n;
+                            v
+                        }
+                        _ => Vec::new(),
+                    })
+                    .collect(),
+            );
             se.device.push(devices.iter().map(|_| [0.0; 4]).collect());
             se.metabolic_rate_w.push(vec![0.0; nmet]);
             se.metabolic_total_w.push(0.0);

@@ -120,14 +120,23 @@ pub fn write_series_json(engine: &Engine, x: &[f64], mi: usize, w: &mut dyn Writ
 }
 
 /// The device interface forces of a series as CSV: time, then per device and slot (path points,
-/// wrap surfaces, cuffs) the ground components and magnitude (N) it applies there.
+/// wrap surfaces, cuffs, contact-cuff nodes) the ground components and magnitude (N) it applies
+/// there (`<device>/<slot>/fx_N, fy_N, fz_N, magnitude_N`); for contact-cuff nodes also
+/// `normal_N` (along the exo cuff's inward normal, pressing on the limb) and `shear_N` (the
+/// force's component across it); for slots with a contact area `pressure_kPa`, which is
+/// normal force / area for contact nodes (as the `contact_pressure_peak` metric) and
+/// magnitude / area for the other (single-force) cuffs.
 pub fn write_interfaces_csv(se: &Series, w: &mut dyn Write) -> std::io::Result<()> {
     let area = |di: usize, k: usize| se.interface_areas_m2.get(di).and_then(|a| a.get(k)).copied().flatten();
+    let has_normal = |di: usize| se.interface_normals_n.first().and_then(|f| f.get(di)).is_some_and(|v| !v.is_empty());
     write!(w, "time")?;
     for (di, names) in se.interface_names.iter().enumerate() {
         for (k, n) in names.iter().enumerate() {
             for c in ["fx", "fy", "fz", "magnitude"] {
                 write!(w, ",{}/{n}/{c}_N", se.device_names[di])?;
+            }
+            if has_normal(di) {
+                write!(w, ",{0}/{n}/normal_N,{0}/{n}/shear_N", se.device_names[di])?;
             }
             if area(di, k).is_some() {
                 write!(w, ",{}/{n}/pressure_kPa", se.device_names[di])?;
@@ -138,12 +147,18 @@ pub fn write_interfaces_csv(se: &Series, w: &mut dyn Write) -> std::io::Result<(
     for (fi, t) in se.time.iter().enumerate() {
         write!(w, "{t}")?;
         for (di, dev) in se.interfaces[fi].iter().enumerate() {
+            let normals = se.interface_normals_n.get(fi).and_then(|f| f.get(di)).filter(|_| has_normal(di));
             for (k, f) in dev.iter().enumerate() {
                 let mag = (f[0] * f[0] + f[1] * f[1] + f[2] * f[2]).sqrt();
                 // (+ 0.0 writes a negative zero as 0)
                 write!(w, ",{},{},{},{mag}", f[0] + 0.0, f[1] + 0.0, f[2] + 0.0)?;
+                let normal = normals.map(|v| v.get(k).copied().unwrap_or(f64::NAN));
+                if let Some(fnorm) = normal {
+                    let shear = (mag * mag - fnorm * fnorm).max(0.0).sqrt();
+                    write!(w, ",{},{shear}", fnorm + 0.0)?;
+                }
                 if let Some(a) = area(di, k) {
-                    write!(w, ",{}", mag / a * 1e-3)?;
+                    write!(w, ",{}", normal.unwrap_or(mag) / a * 1e-3 + 0.0)?;
                 }
             }
         }

@@ -122,6 +122,12 @@ pub struct Series {
     pub interfaces: Vec<Vec<Vec<[f64; 3]>>>,
     /// Per device and slot, the contact area (m^2) if the study gives one.
     pub interface_areas_m2: Vec<Vec<Option<f64>>>,
+    /// Per frame, device and slot, the normal force (N, pressing on the limb along the exo
+    /// cuff's inward normal) of contact-cuff nodes; empty per device without contact nodes and
+    /// empty altogether for designs without contact cuffs. Where present, a slot's pressure is
+    /// normal force / area and its shear the rest of the force.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub interface_normals_n: Vec<Vec<Vec<f64>>>,
     /// Names of the model's muscles (columns of `metabolic_rate_w`).
     pub metabolic_muscle_names: Vec<String>,
     /// Metabolic rate (W) per frame and model muscle (the study's Umberger2010 probe on the SO

@@ -299,6 +299,26 @@ fn runner_reports_contact_metrics_and_node_interfaces() {
     sinew_design::output::write_interfaces_csv(se, &mut csv).unwrap();
     let head = String::from_utf8(csv).unwrap();
     assert!(head.lines().next().unwrap().contains("exo_elbow/forearm_n12/pressure_kPa"));
+    // The CSV's pressure is normal force / node area, as the contact metrics: its peak is the
+    // `contact_pressure_peak` metric; normal and shear make up the force.
+    let cols: Vec<&str> = head.lines().next().unwrap().split(',').collect();
+    let rows: Vec<Vec<f64>> = head.lines().skip(1).map(|l| l.split(',').map(|v| v.parse().unwrap()).collect()).collect();
+    assert_eq!(rows.len(), se.time.len());
+    let (mut peak, mut worst_p, mut worst_ns) = (0.0f64, 0.0f64, 0.0f64);
+    for (k, name) in se.interface_names[0].iter().enumerate() {
+        let at = |c: &str| cols.iter().position(|h| *h == format!("exo_elbow/{name}/{c}")).unwrap_or_else(|| panic!("no {name}/{c}"));
+        let (im, inn, ish, ip) = (at("magnitude_N"), at("normal_N"), at("shear_N"), at("pressure_kPa"));
+        let area = se.interface_areas_m2[0][k].unwrap();
+        for (fi, r) in rows.iter().enumerate() {
+            assert_eq!(r[inn], se.interface_normals_n[fi][0][k]);
+            worst_p = worst_p.max((r[ip] - r[inn] / area * 1e-3).abs());
+            worst_ns = worst_ns.max((r[inn].hypot(r[ish]) - r[im]).abs());
+            peak = peak.max(r[ip]);
+        }
+    }
+    println!("interfaces csv: peak pressure {peak:.6} kPa (metric {:.6}), |p - normal/area| max {worst_p:.2e} kPa, |hypot(normal, shear) - |f|| max {worst_ns:.2e} N", m.contact_pressure_peak);
+    assert!(worst_p <= 1e-12 * peak && worst_ns <= 1e-9, "{worst_p} {worst_ns}");
+    assert!((peak - m.contact_pressure_peak).abs() <= 1e-12 * peak, "{peak} vs {}", m.contact_pressure_peak);
     // Aligned, the change is exactly zero (the metric is not evaluated twice).
     let r0 = engine.evaluate(&[0.5, 0.0], false);
     assert_eq!(r0.evaluations[0].metrics.contact_reaction_change, 0.0);
