@@ -16,7 +16,7 @@
 //! Buffers are sized once per [`ContactWorkspace`]; a frame's solve does not allocate.
 
 use crate::device::contact_cuff::{ContactCuff, ExoFrame};
-use crate::device::{Device, DeviceScratch, FrameContext};
+use crate::device::{Device, DeviceFrame, DeviceScratch, FrameContext};
 use crate::objective::integrate;
 use crate::runner::Engine;
 use sinew_analyses::joint_reaction::{ExpressIn, JointReactionSolver, OnBody, ReactionRequest, ReactionRow};
@@ -83,6 +83,8 @@ pub struct ContactWorkspace {
     col: Vec<f64>,
     row_names: Vec<String>,
     exo: Vec<ExoFrame>,
+    /// Every device's state at the last frame (force or moment, length, speed, power).
+    dframes: Vec<DeviceFrame>,
     /// Node forces on the limb (ground, N), all devices' cuffs' nodes in order, at the last frame.
     pub node_force: Vec<Vec3>,
     /// Exo-frame geometry per device at the last frame.
@@ -141,6 +143,12 @@ pub struct ContactEvaluation {
     pub reaction: Vec<[f64; 3]>,
     /// Per frame, the muscle activations.
     pub activation: Vec<Vec<f64>>,
+    /// Per frame and device: force or moment, length, speed, power absorbed (W).
+    pub device: Vec<Vec<[f64; 4]>>,
+    /// Per frame and model muscle of the study's probe set, metabolic rate (W).
+    pub metabolic_rate_w: Vec<Vec<f64>>,
+    /// Per frame, total metabolic rate (W).
+    pub metabolic_total_w: Vec<f64>,
 }
 
 fn contact_devices(devices: &[Device]) -> impl Iterator<Item = &ContactCuff> {
@@ -229,6 +237,7 @@ impl ContactWorkspace {
             col: vec![0.0; nu],
             row_names,
             exo: contact_devices(devices).map(|c| c.exo_frame()).collect(),
+            dframes: vec![DeviceFrame::default(); devices.len()],
             node_force: vec![Vec3::zeros(); nodes],
             jr,
             size: (mm, nn),
@@ -243,6 +252,12 @@ impl ContactWorkspace {
     /// Exoskeleton geometry per contact device at the last frame.
     pub fn exo(&self) -> &[ExoFrame] {
         &self.exo
+    }
+
+    /// Every device's state at the last frame: force (N) or moment (N m, contact cuffs: the
+    /// controller torque), length or coordinate value, speed, power absorbed (W).
+    pub fn device_frames(&self) -> &[DeviceFrame] {
+        &self.dframes
     }
 
     /// The residual `A x - b` per row of the last frame, with the row names: free coordinates
@@ -282,7 +297,29 @@ pub fn solve_frame(engine: &Engine, ws: &mut ContactWorkspace, devices: &[Device
     let (nu, n0, m) = (engine.tree.nu, engine.actuators.len(), engine.free.len());
     let (mm, nn) = ws.size;
     let ContactWorkspace {
-        solver, a, b, bb, lam, v, g, rhs, x, xf, resid, lower, upper, weights, scale, row_scale, gen, col, exo, node_force, row_names, ..
+        solver,
+        a,
+        b,
+        bb,
+        lam,
+        v,
+        g,
+        rhs,
+        x,
+        xf,
+        resid,
+        lower,
+        upper,
+        weights,
+        scale,
+        row_scale,
+        gen,
+        col,
+        exo,
+        node_force,
+        row_names,
+        dframes,
+        ..
     } = ws;
     a.iter_mut().for_each(|v| *v = 0.0);
     for j in 0..n0 {
@@ -290,12 +327,11 @@ pub fn solve_frame(engine: &Engine, ws: &mut ContactWorkspace, devices: &[Device
     }
     b[..m].copy_from_slice(&fr.b);
     b[m..].iter_mut().for_each(|v| *v = 0.0);
-    // Known forces of the other devices.
+    // Known forces of the other devices (a contact cuff's `evaluate` adds none: its torque
+    // reaches the limb through the contact columns); every device's state for the outputs.
     gen.iter_mut().for_each(|g| *g = 0.0);
     for (di, d) in devices.iter().enumerate() {
-        if !matches!(d, Device::ContactCuff(_)) {
-            d.evaluate(&ctx, &mut scratch[di], gen, col);
-        }
+        dframes[di] = d.evaluate(&ctx, &mut scratch[di], gen, col);
     }
     if gen.iter().any(|g| *g != 0.0) {
         for r in 0..m {
@@ -586,6 +622,8 @@ pub fn evaluate_motion(engine: &Engine, ws: &mut ContactWorkspace, devices: &[De
         }
     }
     let mut above = vec![0usize; cuff_info.len()];
+    let nmet = engine.study.metabolics.muscles.len();
+    let (mut met_samples, mut met_rates) = (vec![Default::default(); nmet], vec![0.0; nmet]);
     let (mut eff, mut meff) = (vec![0.0; nf], vec![0.0; nf]);
     for fi in 0..nf {
         let status = solve_frame(engine, ws, devices, &mut scratch, mi, fi);
@@ -638,6 +676,9 @@ pub fn evaluate_motion(engine: &Engine, ws: &mut ContactWorkspace, devices: &[De
         ev.node_normal.push(normals);
         ev.node_pressure_kpa.push(press);
         ev.activation.push(ws.x[..n0].to_vec());
+        ev.device.push(ws.dframes.iter().map(|d| [d.force, d.length, d.speed, d.power_w]).collect());
+        ev.metabolic_total_w.push(engine.metabolic_rate_at(mi, fi, &ws.x[..n0], &mut met_samples, &mut met_rates));
+        ev.metabolic_rate_w.push(met_rates.clone());
         ev.status.push(status);
     }
     for (cm, a) in ev.cuffs.iter_mut().zip(&above) {
@@ -679,8 +720,10 @@ pub fn write_interfaces(ev: &ContactEvaluation, out: &mut dyn Write) -> std::io:
 /// A design with contact cuffs evaluated for the runner ([`Engine::evaluate_motion_in`] calls
 /// this when a device is a [`ContactCuff`]): metrics (effort, activations, muscle energy, joint
 /// reaction, interface peaks over the nodes and the `contact_*` metrics) and, when asked, the
-/// series with one interface slot per node. Metabolic rates are not sampled here (zero). A study
-/// the contact recruitment cannot run (constraints, SO-controlled devices) fails every frame.
+/// series with one interface slot per node, the devices' states and power, and the metabolic
+/// rates (as the runner: rigid-tendon samples of the recruited activations). A study the contact
+/// recruitment cannot run (model constraints) fails every frame; SO-controlled devices beside a
+/// contact cuff are refused when the study is read.
 pub fn runner_evaluation(engine: &Engine, devices: &[Device], mi: usize, with_series: bool) -> crate::runner::Evaluation {
     use crate::runner::{Evaluation, Series};
     let mc = &engine.motions[mi];
@@ -694,6 +737,7 @@ pub fn runner_evaluation(engine: &Engine, devices: &[Device], mi: usize, with_se
     let mut m =
         crate::objective::Metrics { effort: ev.effort, muscle_effort: ev.muscle_effort, joint_reaction_peak: ev.joint_reaction_peak, ..Default::default() };
     let (mut maxact, mut mpow, mut jr2) = (vec![0.0; nf], vec![0.0; nf], vec![0.0; nf]);
+    let (mut fsq, mut dpow) = (vec![0.0; nf], vec![0.0; nf]);
     for fi in 0..nf {
         let fr = &mc.frames[fi];
         for (j, a) in engine.actuators.iter().enumerate() {
@@ -706,7 +750,16 @@ pub fn runner_evaluation(engine: &Engine, devices: &[Device], mi: usize, with_se
         if let Some(r) = ev.reaction.get(fi) {
             jr2[fi] = r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
         }
+        // Devices (none adds SO controls beside contact cuffs): as the runner's frame metrics.
+        for d in &ev.device[fi] {
+            fsq[fi] += d[0] * d[0];
+            dpow[fi] += d[3].abs();
+            m.device_peak_power = m.device_peak_power.max(d[3].abs());
+        }
     }
+    m.device_force_squared = integrate(&ev.time, &fsq);
+    m.device_energy = integrate(&ev.time, &dpow);
+    m.metabolic_energy = integrate(&ev.time, &ev.metabolic_total_w);
     m.max_activation_mean = if nf > 0 { maxact.iter().sum::<f64>() / nf as f64 } else { 0.0 };
     m.max_activation_peak = maxact.iter().fold(0.0, |a, b| a.max(*b));
     m.muscle_energy = integrate(&ev.time, &mpow);
@@ -773,11 +826,11 @@ pub fn runner_evaluation(engine: &Engine, devices: &[Device], mi: usize, with_se
                     })
                     .collect(),
             );
-            se.device.push(devices.iter().map(|_| [0.0; 4]).collect());
-            se.metabolic_rate_w.push(vec![0.0; nmet]);
-            se.metabolic_total_w.push(0.0);
         }
-        se.metabolic_energy_j = vec![0.0; nmet];
+        se.device = ev.device.clone();
+        se.metabolic_rate_w = ev.metabolic_rate_w.clone();
+        se.metabolic_total_w = ev.metabolic_total_w.clone();
+        se.metabolic_energy_j = (0..nmet).map(|k| integrate(&se.time, &se.metabolic_rate_w.iter().map(|r| r[k]).collect::<Vec<_>>())).collect();
         se
     });
     let _ = n0;

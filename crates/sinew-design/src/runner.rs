@@ -600,14 +600,22 @@ impl Engine {
     /// at its activation (= excitation), the other model muscles at rest; per-muscle rates in
     /// `ws.met_rates`. Allocation-free.
     fn frame_metabolics(&self, ws: &mut Workspace, mi: usize, fi: usize) -> f64 {
+        self.metabolic_rate_at(mi, fi, ws.fs.x(), &mut ws.met_samples, &mut ws.met_rates)
+    }
+
+    /// Metabolic rate (W) of frame `fi` of motion `mi` at the controls `x` (SO actuators first):
+    /// each SO muscle sampled with a rigid tendon at its activation (= excitation), the other
+    /// model muscles at rest; `samples` and `rates` (per model muscle, W) have one entry per
+    /// muscle of the study's probe set. Allocation-free.
+    pub fn metabolic_rate_at(&self, mi: usize, fi: usize, x: &[f64], samples: &mut [sinew_simulation::metabolics::MuscleSample], rates: &mut [f64]) -> f64 {
         let mc = &self.motions[mi];
-        ws.met_samples.iter_mut().for_each(|s| *s = Default::default());
+        samples.iter_mut().for_each(|s| *s = Default::default());
         for (j, a) in self.actuators.iter().enumerate() {
             if let (ActuatorKind::Muscle { law, .. }, Some(k)) = (&a.kind, self.model_muscle[j]) {
-                ws.met_samples[k] = sinew_simulation::metabolics::rigid_tendon_sample(law, mc.actuator_length[fi][j], mc.actuator_speed[fi][j], ws.fs.x()[j]);
+                samples[k] = sinew_simulation::metabolics::rigid_tendon_sample(law, mc.actuator_length[fi][j], mc.actuator_speed[fi][j], x[j]);
             }
         }
-        self.study.metabolics.rates_by_muscle(&ws.met_samples, &mut ws.met_rates)
+        self.study.metabolics.rates_by_muscle(samples, rates)
     }
 
     /// Per-frame sums and running maxima of the solved frame `fi`.

@@ -131,6 +131,31 @@ fn frictionless_aligned_cuffs_reproduce_ideal_cuffs() {
         assert!(de < 1e-6, "effort rel diff {de}");
         assert!(dr < 1e-6, "reaction rel diff {dr}");
         assert!(dpk < 1e-6);
+        // The runner's contact path samples the metabolic rates and the device's state and
+        // power as the ideal device's runner does.
+        let cr = contact.evaluate_motion(&cdevs, 0, true);
+        let cse = cr.series.as_ref().unwrap();
+        let rel = |a: f64, b: f64| (a - b).abs() / a.abs().max(1e-12);
+        let (mut dmet, mut dpow) = (0.0f64, 0.0f64);
+        for fi in 0..se.time.len() {
+            dmet = dmet.max(rel(se.metabolic_total_w[fi], cse.metabolic_total_w[fi]));
+            for k in 0..se.metabolic_rate_w[fi].len() {
+                dmet = dmet.max((se.metabolic_rate_w[fi][k] - cse.metabolic_rate_w[fi][k]).abs() / se.metabolic_total_w[fi].abs().max(1e-12));
+            }
+            for c in 0..4 {
+                dpow = dpow.max((se.device[fi][0][c] - cse.device[fi][0][c]).abs() / se.device[fi][0][c].abs().max(1.0));
+            }
+        }
+        let (m0, m1) = (&ev.metrics, &cr.metrics);
+        println!(
+            "  runner contact path: metabolic energy {:.6} J vs {:.6} J (per-frame rate max rel {dmet:.2e}), device energy {:.6} J vs {:.6} J, peak power {:.6} W vs {:.6} W (frame state max diff {dpow:.2e})",
+            m0.metabolic_energy, m1.metabolic_energy, m0.device_energy, m1.device_energy, m0.device_peak_power, m1.device_peak_power
+        );
+        assert!(m0.metabolic_energy > 0.0 && m0.device_energy > 0.0);
+        assert!(dmet < 1e-6 && dpow < 1e-12, "{dmet} {dpow}");
+        assert!(rel(m0.metabolic_energy, m1.metabolic_energy) < 1e-6 && rel(m0.device_energy, m1.device_energy) < 1e-12);
+        assert!(rel(m0.device_peak_power, m1.device_peak_power) < 1e-12 && rel(m0.device_force_squared, m1.device_force_squared) < 1e-12);
+        assert_eq!(cse.metabolic_energy_j.len(), se.metabolic_energy_j.len());
     }
 }
 

@@ -188,6 +188,10 @@ pub struct Series {
     pub interfaces: Vec<Vec<Vec<Vec<f64>>>>,
     /// Per device and slot: contact area (m^2), where the study gives one.
     pub interface_areas_m2: Vec<Vec<Option<f64>>>,
+    /// Per frame, device and slot: normal force of contact-cuff nodes, N (empty elsewhere); a
+    /// slot with one has pressure = normal force / area.
+    #[serde(deserialize_with = "v3")]
+    pub interface_normals_n: Vec<Vec<Vec<f64>>>,
 }
 
 impl Series {
@@ -198,7 +202,8 @@ impl Series {
     }
 
     /// Per device and interface slot: (device name, slot name, peak |F| in N, time of the peak in s,
-    /// mean |F| in N over the frames, peak pressure in kPa if the slot has a contact area).
+    /// mean |F| in N over the frames, peak pressure in kPa if the slot has a contact area: peak
+    /// normal force / area for contact-cuff nodes, peak |F| / area otherwise).
     pub fn interface_peaks(&self) -> Vec<(String, String, f64, f64, f64, Option<f64>)> {
         let mut out = Vec::new();
         for (di, names) in self.interface_names.iter().enumerate() {
@@ -217,7 +222,9 @@ impl Series {
                 }
                 let mean = if mags.is_empty() { f64::NAN } else { mags.iter().sum::<f64>() / mags.len() as f64 };
                 let area = self.interface_areas_m2.get(di).and_then(|a| a.get(k)).copied().flatten();
-                out.push((self.device_names.get(di).cloned().unwrap_or_default(), n.clone(), peak, at, mean, area.map(|a| peak / a * 1e-3)));
+                let normals: Vec<f64> = self.interface_normals_n.iter().filter_map(|fr| fr.get(di).and_then(|d| d.get(k)).copied()).collect();
+                let pressing = if normals.is_empty() { peak } else { normals.iter().copied().fold(0.0f64, f64::max) };
+                out.push((self.device_names.get(di).cloned().unwrap_or_default(), n.clone(), peak, at, mean, area.map(|a| pressing / a * 1e-3)));
             }
         }
         out

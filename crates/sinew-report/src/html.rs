@@ -266,6 +266,9 @@ pub fn report_html(out: &StudyOutput, plots: &[Plot], warnings: &[String]) -> St
     // 3-D view (crate::viewer), when the folder holds view frames.
     h.push_str(&crate::viewer::report_section(&out.dir));
 
+    // Contact cuffs' node forces (crate::contact), when the interfaces have contact nodes.
+    h.push_str(&crate::contact::report_section(&out.dir));
+
     // Top designs.
     let ranked = res.ranked();
     let _ = writeln!(h, "<h2 id=\"top\">Top {} designs</h2>", ranked.len().min(10));

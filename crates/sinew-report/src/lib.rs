@@ -6,6 +6,7 @@
 //! [`viewer`], when the folder holds view frames). This crate reads files only: it
 //! does not depend on the engine crates.
 
+pub mod contact;
 pub mod contour;
 pub mod data;
 pub mod emg;
