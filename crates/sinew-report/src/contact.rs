@@ -42,6 +42,11 @@ fn interface_files(dir: &Path) -> Vec<(String, PathBuf)> {
     v
 }
 
+/// (device, cuff body).
+type CuffKey = (String, String);
+/// (node number, CSV column).
+type NodeColumn = (usize, usize);
+
 /// Splits a `<device>/<cuff>_n<k>/normal_N` column name.
 fn node_column(h: &str) -> Option<(&str, &str, usize)> {
     let rest = h.strip_suffix("/normal_N")?;
@@ -59,8 +64,7 @@ pub fn parse_cuff_nodes(text: &str, path: &Path) -> Result<Vec<CuffNodes>> {
     if head.first() != Some(&"time") {
         return Err(bad("line 1: the first column must be `time`".into()));
     }
-    // (device, cuff) -> [(node, column)]
-    let mut cuffs: Vec<((String, String), Vec<(usize, usize)>)> = Vec::new();
+    let mut cuffs: Vec<(CuffKey, Vec<NodeColumn>)> = Vec::new();
     for (c, h) in head.iter().enumerate() {
         if let Some((d, cuff, k)) = node_column(h) {
             let key = (d.to_string(), cuff.to_string());
