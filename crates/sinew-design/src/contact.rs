@@ -262,7 +262,8 @@ impl ContactWorkspace {
 
     /// The residual `A x - b` per row of the last frame, with the row names: free coordinates
     /// (rad/s^2 or m/s^2, as SO), then per contact device `<device>:axis_moment` (N m) and,
-    /// floating, `:force_x..z` (N) and `:moment_x..z` (N m), ground frame.
+    /// floating, `:force_x..z` (N) and `:moment_x..z` (N m), ground frame. NaN after an
+    /// `InvalidInput` frame.
     pub fn residual(&self) -> impl Iterator<Item = (&str, f64)> {
         self.row_names.iter().map(|s| s.as_str()).zip(self.resid.iter().copied())
     }
