@@ -131,6 +131,31 @@ fn frictionless_aligned_cuffs_reproduce_ideal_cuffs() {
         assert!(de < 1e-6, "effort rel diff {de}");
         assert!(dr < 1e-6, "reaction rel diff {dr}");
         assert!(dpk < 1e-6);
+        // The runner's contact path samples the metabolic rates and the device's state and
+        // power as the ideal device's runner does.
+        let cr = contact.evaluate_motion(&cdevs, 0, true);
+        let cse = cr.series.as_ref().unwrap();
+        let rel = |a: f64, b: f64| (a - b).abs() / a.abs().max(1e-12);
+        let (mut dmet, mut dpow) = (0.0f64, 0.0f64);
+        for fi in 0..se.time.len() {
+            dmet = dmet.max(rel(se.metabolic_total_w[fi], cse.metabolic_total_w[fi]));
+            for k in 0..se.metabolic_rate_w[fi].len() {
+                dmet = dmet.max((se.metabolic_rate_w[fi][k] - cse.metabolic_rate_w[fi][k]).abs() / se.metabolic_total_w[fi].abs().max(1e-12));
+            }
+            for c in 0..4 {
+                dpow = dpow.max((se.device[fi][0][c] - cse.device[fi][0][c]).abs() / se.device[fi][0][c].abs().max(1.0));
+            }
+        }
+        let (m0, m1) = (&ev.metrics, &cr.metrics);
+        println!(
+            "  runner contact path: metabolic energy {:.6} J vs {:.6} J (per-frame rate max rel {dmet:.2e}), device energy {:.6} J vs {:.6} J, peak power {:.6} W vs {:.6} W (frame state max diff {dpow:.2e})",
+            m0.metabolic_energy, m1.metabolic_energy, m0.device_energy, m1.device_energy, m0.device_peak_power, m1.device_peak_power
+        );
+        assert!(m0.metabolic_energy > 0.0 && m0.device_energy > 0.0);
+        assert!(dmet < 1e-6 && dpow < 1e-12, "{dmet} {dpow}");
+        assert!(rel(m0.metabolic_energy, m1.metabolic_energy) < 1e-6 && rel(m0.device_energy, m1.device_energy) < 1e-12);
+        assert!(rel(m0.device_peak_power, m1.device_peak_power) < 1e-12 && rel(m0.device_force_squared, m1.device_force_squared) < 1e-12);
+        assert_eq!(cse.metabolic_energy_j.len(), se.metabolic_energy_j.len());
     }
 }
 
@@ -299,6 +324,26 @@ fn runner_reports_contact_metrics_and_node_interfaces() {
     sinew_design::output::write_interfaces_csv(se, &mut csv).unwrap();
     let head = String::from_utf8(csv).unwrap();
     assert!(head.lines().next().unwrap().contains("exo_elbow/forearm_n12/pressure_kPa"));
+    // The CSV's pressure is normal force / node area, as the contact metrics: its peak is the
+    // `contact_pressure_peak` metric; normal and shear make up the force.
+    let cols: Vec<&str> = head.lines().next().unwrap().split(',').collect();
+    let rows: Vec<Vec<f64>> = head.lines().skip(1).map(|l| l.split(',').map(|v| v.parse().unwrap()).collect()).collect();
+    assert_eq!(rows.len(), se.time.len());
+    let (mut peak, mut worst_p, mut worst_ns) = (0.0f64, 0.0f64, 0.0f64);
+    for (k, name) in se.interface_names[0].iter().enumerate() {
+        let at = |c: &str| cols.iter().position(|h| *h == format!("exo_elbow/{name}/{c}")).unwrap_or_else(|| panic!("no {name}/{c}"));
+        let (im, inn, ish, ip) = (at("magnitude_N"), at("normal_N"), at("shear_N"), at("pressure_kPa"));
+        let area = se.interface_areas_m2[0][k].unwrap();
+        for (fi, r) in rows.iter().enumerate() {
+            assert_eq!(r[inn], se.interface_normals_n[fi][0][k]);
+            worst_p = worst_p.max((r[ip] - r[inn] / area * 1e-3).abs());
+            worst_ns = worst_ns.max((r[inn].hypot(r[ish]) - r[im]).abs());
+            peak = peak.max(r[ip]);
+        }
+    }
+    println!("interfaces csv: peak pressure {peak:.6} kPa (metric {:.6}), |p - normal/area| max {worst_p:.2e} kPa, |hypot(normal, shear) - |f|| max {worst_ns:.2e} N", m.contact_pressure_peak);
+    assert!(worst_p <= 1e-12 * peak && worst_ns <= 1e-9, "{worst_p} {worst_ns}");
+    assert!((peak - m.contact_pressure_peak).abs() <= 1e-12 * peak, "{peak} vs {}", m.contact_pressure_peak);
     // Aligned, the change is exactly zero (the metric is not evaluated twice).
     let r0 = engine.evaluate(&[0.5, 0.0], false);
     assert_eq!(r0.evaluations[0].metrics.contact_reaction_change, 0.0);
@@ -334,20 +379,33 @@ mu = 0.0
     let devs = e.study.devices_at(&e.tree, &[]);
     let mut ws = ContactWorkspace::new(&e, &devs).unwrap();
     let ev = evaluate_motion(&e, &mut ws, &devs, 0);
-    // Never a false success: no frame may be reported solved, and the row residual shows the
-    // exoskeleton rows the contacts cannot meet. (The dual solver reports these frames as
-    // NotConverged or Infeasible; only Infeasible carries the residual in the status.)
+    // Never a false success: every frame is reported Infeasible (the dual's stalls are decided
+    // by the exact linear-program feasibility test), with the named row residual of the
+    // least-squares compromise, and the exoskeleton rows the contacts cannot meet miss.
     let res: Vec<(String, f64)> = ws.residual().map(|(n, v)| (n.to_string(), v)).collect();
+    let kinds = |k: fn(&FrameStatus) -> bool| ev.status.iter().filter(|s| k(s)).count();
     println!(
-        "frictionless single-ring floating cuffs: {} of {} frames not solved; first status {:?}; last frame's row residual {res:?}",
+        "frictionless single-ring floating cuffs: {} of {} frames not solved ({} infeasible, {} not converged); first status {:?}; last frame's row residual {res:?}",
         ev.failed_frames,
         ev.status.len(),
+        kinds(|s| matches!(s, FrameStatus::Infeasible(_))),
+        kinds(|s| *s == FrameStatus::NotConverged),
         ev.status[0]
     );
     assert_eq!(ev.failed_frames, ev.status.len());
+    let mut worst_min = f64::INFINITY;
+    for (fi, s) in ev.status.iter().enumerate() {
+        let FrameStatus::Infeasible(r) = s else { panic!("frame {fi}: {s:?}, expected Infeasible") };
+        assert_eq!(r.len(), ws.size.0, "frame {fi}: one residual per row");
+        let (name, worst) = r.iter().fold(("", 0.0f64), |w, (n, v)| if v.abs() > w.1.abs() { (n.as_str(), *v) } else { w });
+        assert!(name.starts_with("exo:") && worst.abs() > 1e-6 && worst.is_finite(), "frame {fi}: {r:?}");
+        worst_min = worst_min.min(worst.abs());
+    }
+    println!("smallest per-frame worst exo-row residual {worst_min:.6e}");
     assert!(res.iter().any(|(n, v)| n.starts_with("exo:") && v.abs() > 1e-6), "{res:?}");
     let mut csv = Vec::new();
     sinew_design::contact::write_interfaces(&ev, &mut csv).unwrap();
     let text = String::from_utf8(csv).unwrap();
     assert!(!text.contains(",solved"));
+    assert!(text.lines().skip(1).all(|l| l.contains(",infeasible(exo:")), "{text}");
 }
