@@ -548,36 +548,7 @@ pub fn frame_reaction(engine: &Engine, ws: &mut ContactWorkspace, devices: &[Dev
     let known = mc.known_loads.as_ref().map(|k| &k[fi]);
     let (x, node_force, exo) = (&*x, &*node_force, &*exo);
     let mut apply = |kin: &KinematicsData, loads: &mut AppliedLoads| {
-        if let Some(k) = known {
-            for (w, kw) in loads.node_wrench.iter_mut().zip(&k.node_wrench) {
-                w.m += kw.m;
-                w.f += kw.f;
-            }
-            for (v, kv) in loads.mobility.iter_mut().zip(&k.mobility) {
-                *v += kv;
-            }
-        }
-        for (j, a) in acts.iter().enumerate() {
-            let f = x[j] * fpc[j];
-            match &a.kind {
-                ActuatorKind::Muscle { path, .. } | ActuatorKind::Path { path, .. } => {
-                    for uf in &pd[*path].unit_forces {
-                        if uf.force.iter().all(|v| v.is_finite()) {
-                            loads.add_point_force(uf.node, &uf.point, &(uf.force * f));
-                        }
-                    }
-                    for (c, v) in &pd[*path].unit_mobility_forces {
-                        loads.mobility[*c] += v * f;
-                    }
-                }
-                ActuatorKind::Coordinate { coord, .. } => loads.mobility[*coord] += f,
-                ActuatorKind::Body { force, .. } => {
-                    if let Some(l) = sinew_analyses::applied_forces::BodyLoad::of(&model.forces[force.idx()].kind, f, tree, kin) {
-                        l.add_to(loads);
-                    }
-                }
-            }
-        }
+        crate::runner::add_recruited_loads(loads, known, acts, x, fpc, pd, model, tree, kin);
         let mut k0 = 0;
         for (ci, c) in contact_devices(devices).enumerate() {
             let (mut sf, mut sm) = (Vec3::zeros(), Vec3::zeros());

@@ -679,37 +679,7 @@ impl Engine {
         let pd = &*pd;
         let known = mc.known_loads.as_ref().map(|k| &k[fi]);
         let mut apply = |kin: &KinematicsData, loads: &mut AppliedLoads| {
-            // The model's passive forces and the external loads (JointReaction applies every force).
-            if let Some(k) = known {
-                for (w, kw) in loads.node_wrench.iter_mut().zip(&k.node_wrench) {
-                    w.m += kw.m;
-                    w.f += kw.f;
-                }
-                for (v, kv) in loads.mobility.iter_mut().zip(&k.mobility) {
-                    *v += kv;
-                }
-            }
-            for (j, a) in acts.iter().enumerate() {
-                let f = x[j] * fpc[j];
-                match &a.kind {
-                    ActuatorKind::Muscle { path, .. } | ActuatorKind::Path { path, .. } => {
-                        for uf in &pd[*path].unit_forces {
-                            if uf.force.iter().all(|v| v.is_finite()) {
-                                loads.add_point_force(uf.node, &uf.point, &(uf.force * f));
-                            }
-                        }
-                        for (c, v) in &pd[*path].unit_mobility_forces {
-                            loads.mobility[*c] += v * f;
-                        }
-                    }
-                    ActuatorKind::Coordinate { coord, .. } => loads.mobility[*coord] += f,
-                    ActuatorKind::Body { force, .. } => {
-                        if let Some(l) = sinew_analyses::applied_forces::BodyLoad::of(&model.forces[force.idx()].kind, f, tree, kin) {
-                            l.add_to(loads);
-                        }
-                    }
-                }
-            }
+            add_recruited_loads(loads, known, acts, x, fpc, pd, model, tree, kin);
             let dctx = self.frame_context(mi, fi, kin);
             for (di, d) in devices.iter().enumerate() {
                 let mut mob = std::mem::take(&mut loads.mobility);
@@ -820,5 +790,52 @@ impl DesignResult {
     /// True if the design can be the best: a finite score and every frame solved.
     pub fn eligible(&self) -> bool {
         self.score.is_finite() && self.failed_frames() == 0
+    }
+}
+
+/// Adds what JointReaction applies besides the devices to `loads` at one solved frame: the frame's
+/// known loads (the model's passive forces and external loads, if any) and each recruited actuator's
+/// force `x[j] * fpc[j]` (N or N·m) through its path's unit forces, its coordinate or its body.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn add_recruited_loads(
+    loads: &mut AppliedLoads,
+    known: Option<&AppliedLoads>,
+    acts: &[Actuator],
+    x: &[f64],
+    fpc: &[f64],
+    pd: &[PathData],
+    model: &sinew_model::Model,
+    tree: &Tree,
+    kin: &KinematicsData,
+) {
+    if let Some(k) = known {
+        for (w, kw) in loads.node_wrench.iter_mut().zip(&k.node_wrench) {
+            w.m += kw.m;
+            w.f += kw.f;
+        }
+        for (v, kv) in loads.mobility.iter_mut().zip(&k.mobility) {
+            *v += kv;
+        }
+    }
+    for (j, a) in acts.iter().enumerate() {
+        let f = x[j] * fpc[j];
+        match &a.kind {
+            ActuatorKind::Muscle { path, .. } | ActuatorKind::Path { path, .. } => {
+                for uf in &pd[*path].unit_forces {
+                    if uf.force.iter().all(|v| v.is_finite()) {
+                        loads.add_point_force(uf.node, &uf.point, &(uf.force * f));
+                    }
+                }
+                for (c, v) in &pd[*path].unit_mobility_forces {
+                    loads.mobility[*c] += v * f;
+                }
+            }
+            ActuatorKind::Coordinate { coord, .. } => loads.mobility[*coord] += f,
+            ActuatorKind::Body { force, .. } => {
+                if let Some(l) = sinew_analyses::applied_forces::BodyLoad::of(&model.forces[force.idx()].kind, f, tree, kin) {
+                    l.add_to(loads);
+                }
+            }
+        }
     }
 }

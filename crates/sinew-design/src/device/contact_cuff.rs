@@ -21,7 +21,7 @@
 //! lets friction exceed `mu N`, and in the worst direction it allows only `cos(pi/K) mu N`
 //! (friction underestimated by at most `1 - cos(pi/K)`, 7.6 % for K = 8, 1.9 % for K = 16).
 
-use super::joint_assist::{JointAssist, Profile, ProfileKind};
+use super::joint_assist::{compile_profile, JointAssist, Profile, ProfileKind};
 use super::{Device, DeviceBehaviour, DeviceFrame, DeviceScratch, DeviceSpec, DeviceSpecKind, DeviceTemplate, DeviceTemplateKind, FrameContext};
 use super::{InterfaceSlot, Param};
 use crate::check::DeviceCx;
@@ -292,23 +292,7 @@ impl DeviceSpecKind for ContactCuffSpec {
         let zero = [Value::Number(0.0), Value::Number(0.0), Value::Number(0.0)];
         let mis = cx.vec3(at, n, "misalignment_m", self.misalignment_m.as_ref().unwrap_or(&zero));
         let profile = *self.profile.get_ref();
-        let (table, gain) = match profile {
-            ProfileKind::Angle | ProfileKind::Time => match &self.table {
-                Some(t) if cx.table(&self.profile, n, "table", t) => (t.clone(), cx.param_or(at, n, "gain", &self.gain, 1.0, None)),
-                Some(_) => (Vec::new(), None),
-                None => {
-                    cx.problem(&self.profile, n, "profile needs `table` with >= 2 rows of ascending x");
-                    (Vec::new(), None)
-                }
-            },
-            ProfileKind::IdFraction | ProfileKind::GravityCompensation => match &self.gain {
-                Some(g) => (Vec::new(), cx.param(at, n, "gain", g, None)),
-                None => {
-                    cx.problem(at, n, "`gain` is required");
-                    (Vec::new(), None)
-                }
-            },
-        };
+        let (table, gain) = compile_profile(cx, at, n, &self.profile, &self.table, &self.gain);
         if !ok {
             return None;
         }

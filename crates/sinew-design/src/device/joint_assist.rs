@@ -97,23 +97,7 @@ impl DeviceSpecKind for JointAssistSpec {
             ok &= cuffs.is_some();
         }
         let profile = *self.profile.get_ref();
-        let (table, gain) = match profile {
-            ProfileKind::Angle | ProfileKind::Time => match &self.table {
-                Some(t) if cx.table(&self.profile, n, "table", t) => (t.clone(), cx.param_or(at, n, "gain", &self.gain, 1.0, None)),
-                Some(_) => (Vec::new(), None),
-                None => {
-                    cx.problem(&self.profile, n, "profile needs `table` with >= 2 rows of ascending x");
-                    (Vec::new(), None)
-                }
-            },
-            ProfileKind::IdFraction | ProfileKind::GravityCompensation => match &self.gain {
-                Some(g) => (Vec::new(), cx.param(at, n, "gain", g, None)),
-                None => {
-                    cx.problem(at, n, "`gain` is required");
-                    (Vec::new(), None)
-                }
-            },
-        };
+        let (table, gain) = compile_profile(cx, at, n, &self.profile, &self.table, &self.gain);
         if !ok {
             return None;
         }
@@ -292,5 +276,35 @@ impl DeviceBehaviour for JointAssist {
             out[0] = l.distal_force;
             out[1] = l.proximal_force;
         }
+    }
+}
+
+/// The assistance profile's table and gain, checked (shared by the ideal joint assistance and the
+/// contact cuff): angle and time profiles need a `table` (gain defaults to 1), ID-fraction and
+/// gravity-compensation profiles need a `gain`. `None` gain: a problem was recorded.
+pub(super) fn compile_profile(
+    cx: &mut DeviceCx,
+    at: &Spanned<DeviceSpec>,
+    n: &str,
+    profile: &Spanned<ProfileKind>,
+    table: &Option<Vec<[f64; 2]>>,
+    gain: &Option<Value>,
+) -> (Vec<[f64; 2]>, Option<Param>) {
+    match profile.get_ref() {
+        ProfileKind::Angle | ProfileKind::Time => match table {
+            Some(t) if cx.table(profile, n, "table", t) => (t.clone(), cx.param_or(at, n, "gain", gain, 1.0, None)),
+            Some(_) => (Vec::new(), None),
+            None => {
+                cx.problem(profile, n, "profile needs `table` with >= 2 rows of ascending x");
+                (Vec::new(), None)
+            }
+        },
+        ProfileKind::IdFraction | ProfileKind::GravityCompensation => match gain {
+            Some(g) => (Vec::new(), cx.param(at, n, "gain", g, None)),
+            None => {
+                cx.problem(at, n, "`gain` is required");
+                (Vec::new(), None)
+            }
+        },
     }
 }
