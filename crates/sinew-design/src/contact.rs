@@ -66,6 +66,14 @@ pub struct ContactWorkspace {
     v: Vec<f64>,
     g: Vec<f64>,
     rhs: Vec<f64>,
+    /// Row transform of the frame (`m x R`, row-major): the free-coordinate rows minus
+    /// `T` x the exoskeleton rows (see [`decouple_rows`]).
+    t: Vec<f64>,
+    /// The contact columns' free-coordinate entries and `b`'s free rows before the transform
+    /// (restored to decide an infeasible frame on the body's own rows).
+    ah0: Vec<f64>,
+    /// The frame's warm start.
+    x0: Vec<f64>,
     x: Vec<f64>,
     /// Controls of the feasibility test (p = 1) of a stalled frame.
     xf: Vec<f64>,
@@ -228,6 +236,9 @@ impl ContactWorkspace {
             v: vec![0.0; cols],
             g: vec![0.0; rows * rows],
             rhs: vec![0.0; rows],
+            t: vec![0.0; m * rows],
+            ah0: vec![0.0; m * cols + m],
+            x0: vec![0.0; nn],
             x: vec![0.0; nn],
             xf: vec![0.0; nn],
             resid: vec![0.0; mm],
@@ -306,6 +317,9 @@ pub fn solve_frame(engine: &Engine, ws: &mut ContactWorkspace, devices: &[Device
         v,
         g,
         rhs,
+        t,
+        ah0,
+        x0,
         x,
         xf,
         resid,
@@ -379,105 +393,128 @@ pub fn solve_frame(engine: &Engine, ws: &mut ContactWorkspace, devices: &[Device
         row += c.rows();
     }
     debug_assert_eq!((j, row), (nn, mm));
+    for k in n0..nn {
+        ah0[(k - n0) * m..(k - n0 + 1) * m].copy_from_slice(&a[k * mm..k * mm + m]);
+    }
+    ah0[(nn - n0) * m..].copy_from_slice(&b[..m]);
+    decouple_rows(a, b, mm, n0, m, g, rhs, t);
     let valid = fr.valid && placed;
+    x0.copy_from_slice(x);
+    let mut pass = 0;
     let status = if valid {
-        let prob = Problem { weights: Some(weights), ..Problem::new(a, mm, nn, b, lower, upper, study.exponent) };
-        let mut sol = solver.solve(&prob, x);
-        // A stalled dual (contact columns weighted far from the muscles' when N_C is large):
-        // alternate the two well-scaled blocks a few times (muscles with the contacts fixed,
-        // contacts with the muscles fixed), then re-solve the whole problem warm started there.
-        // Only the whole problem's own KKT test can report the frame solved.
-        if sol.status == SolveStatus::MaxIterations {
-            let cols = nn - n0;
-            let mut certified = false;
-            for _ in 0..10 {
-                // Muscles, contacts fixed: b_h - A_hc x_c on the free-coordinate rows.
-                for r in 0..m {
-                    bb[r] = b[r] - (0..cols).map(|k| a[(n0 + k) * mm + r] * x[n0 + k]).sum::<f64>();
-                }
-                let pm = Problem::new(&fr.a, m, n0, &bb[..m], &lower[..n0], &upper[..n0], study.exponent);
-                let sa = solver.solve(&pm, &mut x[..n0]);
-                lam[..m].copy_from_slice(&solver.multipliers()[..m]);
-                // Contacts, muscles fixed: b - A_m x_m on every row.
-                for r in 0..mm {
-                    bb[r] = b[r] - (0..n0).map(|k| a[k * mm + r] * x[k]).sum::<f64>();
-                }
-                let pc =
-                    Problem { weights: Some(&weights[n0..]), ..Problem::new(&a[n0 * mm..], mm, cols, &bb[..mm], &lower[n0..], &upper[n0..], study.exponent) };
-                let sc = solver.solve(&pc, &mut x[n0..]);
-                // KKT of the whole problem at x: one multiplier vector for every column. The
-                // muscle block fixes the free-coordinate rows' multipliers (lam_A); the contact
-                // block's (lam_B) may split differently between dependent rows, so look for
-                // exo-row multipliers d with A_c^T [lam_A; lam_B,exo + d] = A_c^T lam_B, i.e.
-                // A_exo^T d = -A_h^T (lam_A - lam_B,h) (least squares over the contact columns);
-                // certified when that leaves every contact column's dual value unchanged.
-                let lb = solver.multipliers();
-                let rr = mm - m;
-                let mut vmax = 0.0f64;
-                for k in 0..cols {
-                    let cj = &a[(n0 + k) * mm..(n0 + k + 1) * mm];
-                    v[k] = (0..m).map(|r| cj[r] * (lam[r] - lb[r])).sum::<f64>();
-                    let cb: f64 = (0..mm).map(|r| cj[r] * lb[r]).sum();
-                    vmax = vmax.max(v[k].abs()).max(cb.abs());
-                }
-                g.iter_mut().for_each(|e| *e = 0.0);
-                rhs.iter_mut().for_each(|e| *e = 0.0);
-                for k in 0..cols {
-                    let ce = &a[(n0 + k) * mm + m..(n0 + k + 1) * mm];
-                    for i in 0..rr {
-                        rhs[i] -= ce[i] * v[k];
-                        for j in 0..rr {
-                            g[i * rr + j] += ce[i] * ce[j];
+        loop {
+            let prob = Problem { weights: Some(weights), ..Problem::new(a, mm, nn, b, lower, upper, study.exponent) };
+            let mut sol = solver.solve(&prob, x);
+            // A stalled dual (contact columns weighted far from the muscles' when N_C is large):
+            // alternate the two well-scaled blocks a few times (muscles with the contacts fixed,
+            // contacts with the muscles fixed), then re-solve the whole problem warm started there.
+            // Only the whole problem's own KKT test can report the frame solved.
+            if sol.status == SolveStatus::MaxIterations {
+                let cols = nn - n0;
+                let mut certified = false;
+                for _ in 0..10 {
+                    // Muscles, contacts fixed: b_h - A_hc x_c on the free-coordinate rows.
+                    for r in 0..m {
+                        bb[r] = b[r] - (0..cols).map(|k| a[(n0 + k) * mm + r] * x[n0 + k]).sum::<f64>();
+                    }
+                    let pm = Problem::new(&fr.a, m, n0, &bb[..m], &lower[..n0], &upper[..n0], study.exponent);
+                    let sa = solver.solve(&pm, &mut x[..n0]);
+                    lam[..m].copy_from_slice(&solver.multipliers()[..m]);
+                    // Contacts, muscles fixed: b - A_m x_m on every row.
+                    for r in 0..mm {
+                        bb[r] = b[r] - (0..n0).map(|k| a[k * mm + r] * x[k]).sum::<f64>();
+                    }
+                    let pc = Problem {
+                        weights: Some(&weights[n0..]),
+                        ..Problem::new(&a[n0 * mm..], mm, cols, &bb[..mm], &lower[n0..], &upper[n0..], study.exponent)
+                    };
+                    let sc = solver.solve(&pc, &mut x[n0..]);
+                    // KKT of the whole problem at x: one multiplier vector for every column. The
+                    // muscle block fixes the free-coordinate rows' multipliers (lam_A); the contact
+                    // block's (lam_B) may split differently between dependent rows, so look for
+                    // exo-row multipliers d with A_c^T [lam_A; lam_B,exo + d] = A_c^T lam_B, i.e.
+                    // A_exo^T d = -A_h^T (lam_A - lam_B,h) (least squares over the contact columns);
+                    // certified when that leaves every contact column's dual value unchanged.
+                    let lb = solver.multipliers();
+                    let rr = mm - m;
+                    let mut vmax = 0.0f64;
+                    for k in 0..cols {
+                        let cj = &a[(n0 + k) * mm..(n0 + k + 1) * mm];
+                        v[k] = (0..m).map(|r| cj[r] * (lam[r] - lb[r])).sum::<f64>();
+                        let cb: f64 = (0..mm).map(|r| cj[r] * lb[r]).sum();
+                        vmax = vmax.max(v[k].abs()).max(cb.abs());
+                    }
+                    g.iter_mut().for_each(|e| *e = 0.0);
+                    rhs.iter_mut().for_each(|e| *e = 0.0);
+                    for k in 0..cols {
+                        let ce = &a[(n0 + k) * mm + m..(n0 + k + 1) * mm];
+                        for i in 0..rr {
+                            rhs[i] -= ce[i] * v[k];
+                            for j in 0..rr {
+                                g[i * rr + j] += ce[i] * ce[j];
+                            }
                         }
                     }
+                    let solved = solve_spd(&mut g[..rr * rr], &mut rhs[..rr], rr);
+                    let worst = (0..cols)
+                        .map(|k| {
+                            let ce = &a[(n0 + k) * mm + m..(n0 + k + 1) * mm];
+                            (v[k] + (0..rr).map(|i| ce[i] * rhs[i]).sum::<f64>()).abs()
+                        })
+                        .fold(0.0f64, f64::max);
+                    if sa.status == SolveStatus::Optimal && sc.status == SolveStatus::Optimal && solved && worst <= 1e-9 * vmax.max(1e-300) {
+                        certified = true;
+                        sol = sc;
+                        break;
+                    }
                 }
-                let solved = solve_spd(&mut g[..rr * rr], &mut rhs[..rr], rr);
-                let worst = (0..cols)
-                    .map(|k| {
-                        let ce = &a[(n0 + k) * mm + m..(n0 + k + 1) * mm];
-                        (v[k] + (0..rr).map(|i| ce[i] * rhs[i]).sum::<f64>()).abs()
-                    })
-                    .fold(0.0f64, f64::max);
-                if sa.status == SolveStatus::Optimal && sc.status == SolveStatus::Optimal && solved && worst <= 1e-9 * vmax.max(1e-300) {
-                    certified = true;
-                    sol = sc;
-                    break;
+                if !certified {
+                    sol = solver.solve(&prob, x);
                 }
             }
-            if !certified {
-                sol = solver.solve(&prob, x);
+            // No exoskeleton torque and aligned axes: every contact set that balances the
+            // exoskeleton does no virtual work on the body (the exoskeleton follows any body motion
+            // without turning its joint), so zero contact forces are optimal and the frame is the
+            // muscles' problem alone. Its dual is degenerate at that kink (all contact columns
+            // clamped), which the dual Newton iteration may not certify: solve the reduced problem.
+            let aligned = contact_devices(devices).all(|c| c.misalignment_m.norm() == 0.0);
+            if sol.status != SolveStatus::Optimal && aligned && b[m..].iter().all(|v| *v == 0.0) {
+                x[n0..].iter_mut().for_each(|v| *v = 0.0);
+                let reduced = Problem::new(&fr.a, m, n0, &b[..m], &lower[..n0], &upper[..n0], study.exponent);
+                sol = solver.solve(&reduced, &mut x[..n0]);
             }
-        }
-        // No exoskeleton torque and aligned axes: every contact set that balances the
-        // exoskeleton does no virtual work on the body (the exoskeleton follows any body motion
-        // without turning its joint), so zero contact forces are optimal and the frame is the
-        // muscles' problem alone. Its dual is degenerate at that kink (all contact columns
-        // clamped), which the dual Newton iteration may not certify: solve the reduced problem.
-        let aligned = contact_devices(devices).all(|c| c.misalignment_m.norm() == 0.0);
-        if sol.status != SolveStatus::Optimal && aligned && b[m..].iter().all(|v| *v == 0.0) {
-            x[n0..].iter_mut().for_each(|v| *v = 0.0);
-            let reduced = Problem::new(&fr.a, m, n0, &b[..m], &lower[..n0], &upper[..n0], study.exponent);
-            sol = solver.solve(&reduced, &mut x[..n0]);
-        }
-        // Still stalled: decide feasibility exactly with the linear program (p = 1) on the same
-        // rows and cones (the same feasible set; its phase 1 is a simplex, which does not stall
-        // like the dual). Infeasible there: the frame is infeasible, its controls the
-        // least-squares compromise; feasible there: the frame stays not converged.
-        let mut status = sol.status;
-        if status == SolveStatus::MaxIterations {
-            xf.iter_mut().for_each(|v| *v = 0.0);
-            let lp = Problem::new(a, mm, nn, b, lower, upper, 1.0);
-            if solver.solve(&lp, xf).status == SolveStatus::Infeasible {
-                x.copy_from_slice(xf);
-                status = SolveStatus::Infeasible;
+            // Still stalled: decide feasibility exactly with the linear program (p = 1) on the same
+            // rows and cones (the same feasible set; its phase 1 is a simplex, which does not stall
+            // like the dual). Infeasible there: the frame is infeasible, its controls the
+            // least-squares compromise; feasible there: the frame stays not converged.
+            let mut status = sol.status;
+            if status == SolveStatus::MaxIterations {
+                xf.iter_mut().for_each(|v| *v = 0.0);
+                let lp = Problem::new(a, mm, nn, b, lower, upper, 1.0);
+                if solver.solve(&lp, xf).status == SolveStatus::Infeasible {
+                    x.copy_from_slice(xf);
+                    status = SolveStatus::Infeasible;
+                }
             }
-        }
-        frame_residual(a, b, x, mm, nn, m, row_scale, devices, resid);
-        match status {
-            SolveStatus::Optimal => FrameStatus::Solved,
-            SolveStatus::Infeasible => FrameStatus::Infeasible(row_names.iter().cloned().zip(resid.iter().copied()).collect()),
-            SolveStatus::MaxIterations => FrameStatus::NotConverged,
-            SolveStatus::InvalidInput => FrameStatus::InvalidInput,
+            // Infeasible: the least-squares compromise depends on the rows' basis, so decide it
+            // again on the body's own rows (the transform undone exactly, the same warm start).
+            if status == SolveStatus::Infeasible && pass == 0 && t.iter().any(|v| *v != 0.0) {
+                for k in n0..nn {
+                    a[k * mm..k * mm + m].copy_from_slice(&ah0[(k - n0) * m..(k - n0 + 1) * m]);
+                }
+                b[..m].copy_from_slice(&ah0[(nn - n0) * m..]);
+                t.iter_mut().for_each(|v| *v = 0.0);
+                x.copy_from_slice(x0);
+                pass = 1;
+                continue;
+            }
+            frame_residual(a, b, x, mm, nn, m, row_scale, t, devices, resid);
+            break match status {
+                SolveStatus::Optimal => FrameStatus::Solved,
+                SolveStatus::Infeasible => FrameStatus::Infeasible(row_names.iter().cloned().zip(resid.iter().copied()).collect()),
+                SolveStatus::MaxIterations => FrameStatus::NotConverged,
+                SolveStatus::InvalidInput => FrameStatus::InvalidInput,
+            };
         }
     } else {
         FrameStatus::InvalidInput
@@ -504,10 +541,75 @@ pub fn solve_frame(engine: &Engine, ws: &mut ContactWorkspace, devices: &[Device
     status
 }
 
-/// `resid = A x - b` of a frame problem (`mm x nn`, column-major), the exoskeleton rows (from
-/// row `m`) divided by their device's row scale, so they are in N m and N.
+/// Replaces the free-coordinate rows `h` of the frame problem (`mm x nn`, column-major, muscles
+/// in the first `n0` columns, exoskeleton rows `e` from row `m`) by `h - T e`, with `T` the
+/// least-squares fit of the contact columns' free-coordinate entries by their exoskeleton-row
+/// entries (`T = A_hc A_ec^T (A_ec A_ec^T)^+`, into `t`, `m x R` row-major). Same feasible set
+/// and optimum (an invertible row combination; the muscle columns have no exoskeleton-row
+/// entries, so they are unchanged). Why: with a large N_C a contact column's dual value
+/// `a_hc^T l_h + a_ec^T l_e` is the tiny `p w x^(p-1)`, the difference of two large terms
+/// (the contacts carry the exoskeleton torque into the body's rows, where the muscles set
+/// `l_h`): at N_C = 1e6 N it lost ~1e-4 of its value to rounding and the dual stalled. Aligned,
+/// the contacts' body rows are combinations of the exoskeleton rows, so after the transform
+/// their entries there vanish and their dual values no longer cancel.
 #[allow(clippy::too_many_arguments)]
-fn frame_residual(a: &[f64], b: &[f64], x: &[f64], mm: usize, nn: usize, m: usize, row_scale: &[f64], devices: &[Device], resid: &mut [f64]) {
+fn decouple_rows(a: &mut [f64], b: &mut [f64], mm: usize, n0: usize, m: usize, g: &mut [f64], rhs: &mut [f64], t: &mut [f64]) {
+    let rr = mm - m;
+    let nn = a.len() / mm.max(1);
+    t.iter_mut().for_each(|v| *v = 0.0);
+    if rr == 0 || m == 0 {
+        return;
+    }
+    let g = &mut g[..rr * rr];
+    g.iter_mut().for_each(|v| *v = 0.0);
+    for k in n0..nn {
+        let ce = &a[k * mm + m..(k + 1) * mm];
+        for i in 0..rr {
+            for j in 0..rr {
+                g[i * rr + j] += ce[i] * ce[j];
+            }
+        }
+    }
+    if !cholesky_in_place(g, rr) {
+        return;
+    }
+    for r in 0..m {
+        let rh = &mut rhs[..rr];
+        rh.iter_mut().for_each(|v| *v = 0.0);
+        for k in n0..nn {
+            let (ah, ce) = (a[k * mm + r], &a[k * mm + m..(k + 1) * mm]);
+            for i in 0..rr {
+                rh[i] += ce[i] * ah;
+            }
+        }
+        cholesky_solve(g, rh, rr);
+        t[r * rr..(r + 1) * rr].copy_from_slice(rh);
+    }
+    // What is left of an entry at rounding level (a body row that is a combination of the
+    // exoskeleton rows, as aligned) is set to zero: it is noise of `A` itself, and multiplied by
+    // the muscles' multipliers it would perturb the contacts' tiny dual values again.
+    for k in n0..nn {
+        for r in 0..m {
+            let (mut s, mut mag) = (0.0, a[k * mm + r].abs());
+            for i in 0..rr {
+                let v = t[r * rr + i] * a[k * mm + m + i];
+                s += v;
+                mag += v.abs();
+            }
+            let v = a[k * mm + r] - s;
+            a[k * mm + r] = if v.abs() <= 64.0 * f64::EPSILON * mag { 0.0 } else { v };
+        }
+    }
+    for r in 0..m {
+        b[r] -= (0..rr).map(|i| t[r * rr + i] * b[m + i]).sum::<f64>();
+    }
+}
+
+/// `resid = A x - b` of a frame problem (`mm x nn`, column-major) on the original rows: the
+/// free-coordinate rows un-transformed (`+ T e`, see [`decouple_rows`]), the exoskeleton rows
+/// (from row `m`) divided by their device's row scale, so they are in N m and N.
+#[allow(clippy::too_many_arguments)]
+fn frame_residual(a: &[f64], b: &[f64], x: &[f64], mm: usize, nn: usize, m: usize, row_scale: &[f64], t: &[f64], devices: &[Device], resid: &mut [f64]) {
     for (r, v) in resid.iter_mut().enumerate() {
         *v = -b[r];
     }
@@ -517,6 +619,11 @@ fn frame_residual(a: &[f64], b: &[f64], x: &[f64], mm: usize, nn: usize, m: usiz
                 *v += a[j * mm + r] * x[j];
             }
         }
+    }
+    let rr = mm - m;
+    for r in 0..m {
+        let s: f64 = (0..rr).map(|i| t[r * rr + i] * resid[m + i]).sum();
+        resid[r] += s;
     }
     let mut row = m;
     for (ci, c) in contact_devices(devices).enumerate() {
@@ -812,7 +919,18 @@ pub fn runner_evaluation(engine: &Engine, devices: &[Device], mi: usize, with_se
 /// Solves the symmetric positive semidefinite `n x n` system `g y = r` in place (Cholesky with a
 /// relative pivot floor: dependent directions get `y = 0`); `y` in `r`. False if `g` is not finite.
 fn solve_spd(g: &mut [f64], r: &mut [f64], n: usize) -> bool {
-    if !g.iter().chain(r.iter()).all(|v| v.is_finite()) {
+    if !r.iter().all(|v| v.is_finite()) || !cholesky_in_place(g, n) {
+        return false;
+    }
+    cholesky_solve(g, r, n);
+    true
+}
+
+/// Cholesky factor `L` (lower triangle of `g`, row-major `n x n`) of a symmetric positive
+/// semidefinite matrix, with a relative pivot floor (1e-14 of the largest diagonal): dependent
+/// directions get a zero column. False if `g` is not finite.
+fn cholesky_in_place(g: &mut [f64], n: usize) -> bool {
+    if !g.iter().all(|v| v.is_finite()) {
         return false;
     }
     let dmax = (0..n).map(|i| g[i * n + i]).fold(0.0f64, f64::max);
@@ -829,6 +947,12 @@ fn solve_spd(g: &mut [f64], r: &mut [f64], n: usize) -> bool {
             g[i * n + j] = if dead { 0.0 } else { s / l };
         }
     }
+    true
+}
+
+/// Solves `L L^T y = r` with the factor of [`cholesky_in_place`] (zero pivots give `y = 0` in
+/// their direction); `y` in `r`.
+fn cholesky_solve(g: &[f64], r: &mut [f64], n: usize) {
     for i in 0..n {
         let l = g[i * n + i];
         let s = r[i] - (0..i).map(|k| g[i * n + k] * r[k]).sum::<f64>();
@@ -839,5 +963,4 @@ fn solve_spd(g: &mut [f64], r: &mut [f64], n: usize) -> bool {
         let s = r[i] - (i + 1..n).map(|k| g[k * n + i] * r[k]).sum::<f64>();
         r[i] = if l > 0.0 { s / l } else { 0.0 };
     }
-    true
 }

@@ -100,15 +100,9 @@ fn frictionless_aligned_cuffs_reproduce_ideal_cuffs() {
 
     // Aligned and frictionless, the contacts do no work on the body beyond the exo torque (the
     // muscles' problem decouples from the node distribution), and the symmetric ring's net force
-    // is the ideal cuff force for any N_C. Asserted at N_C = 1e3 and 1e4 N (node forces are
-    // ~15 N, so the contact criterion terms are 1e-6 to 1e-9 of the muscles'); N_C = 1e6 is
-    // printed: the dual solver still stalls on some of its frames (reported NotConverged).
-    let e6 = engine_of("contact_1e6", &CONTACT_ALIGNED.replace("@NC@", "1.0e6"));
-    let d6 = e6.study.devices_at(&e6.tree, &[]);
-    let mut w6 = ContactWorkspace::new(&e6, &d6).unwrap();
-    let r6 = evaluate_motion(&e6, &mut w6, &d6, 0);
-    println!("N_C = 1e6: {} of {} frames not solved (not asserted)", r6.failed_frames, r6.status.len());
-    for nc in ["1.0e3", "1.0e4"] {
+    // is the ideal cuff force for any N_C. Node forces are ~15 N, so at N_C = 1e6 N the contact
+    // criterion terms are ~1e-15 of the muscles' ("a very high N_C"): every frame must solve.
+    for nc in ["1.0e3", "1.0e4", "1.0e5", "1.0e6"] {
         let contact = engine_of(&format!("contact_{nc}"), &CONTACT_ALIGNED.replace("@NC@", nc));
         let cdevs = contact.study.devices_at(&contact.tree, &[]);
         let mut ws = ContactWorkspace::new(&contact, &cdevs).unwrap();
