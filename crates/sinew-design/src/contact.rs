@@ -31,14 +31,6 @@ use std::io::Write;
 /// Why contact recruitment cannot run on a study.
 #[derive(Debug, thiserror::Error)]
 pub enum ContactError {
-    /// Contact recruitment needs the human rows without kinematic constraints.
-    #[error("{file}: device '{device}': contact cuffs need a model without kinematic constraints (its SO rows are projected)")]
-    Constrained {
-        /// Study file.
-        file: String,
-        /// Device.
-        device: String,
-    },
     /// Another device adds SO controls (not supported beside contact cuffs).
     #[error("{file}: device '{device}': SO-controlled devices cannot be combined with contact cuffs")]
     Controlled {
@@ -69,6 +61,8 @@ pub struct ContactWorkspace {
     /// Row transform of the frame (`m x R`, row-major): the free-coordinate rows minus
     /// `T` x the exoskeleton rows (see [`decouple_rows`]).
     t: Vec<f64>,
+    /// Range projection of `b` (constrained models, when other devices add known forces).
+    projector: sinew_analyses::so::static_optimization::ProjectorWork,
     /// The contact columns' free-coordinate entries and `b`'s free rows before the transform
     /// (restored to decide an infeasible frame on the body's own rows).
     ah0: Vec<f64>,
@@ -182,9 +176,6 @@ impl ContactWorkspace {
             if d.controls() > 0 {
                 return Err(ContactError::Controlled { file, device: d.name().to_string() });
             }
-            if !model.constraints.is_empty() && matches!(d, Device::ContactCuff(_)) {
-                return Err(ContactError::Constrained { file, device: d.name().to_string() });
-            }
         }
         let (n0, m) = (engine.actuators.len(), engine.free.len());
         let cols: usize = contact_devices(devices).map(|c| c.columns()).sum();
@@ -237,6 +228,7 @@ impl ContactWorkspace {
             g: vec![0.0; rows * rows],
             rhs: vec![0.0; rows],
             t: vec![0.0; m * rows],
+            projector: sinew_analyses::so::static_optimization::ProjectorWork::new(m),
             ah0: vec![0.0; m * cols + m],
             x0: vec![0.0; nn],
             x: vec![0.0; nn],
@@ -318,6 +310,7 @@ pub fn solve_frame(engine: &Engine, ws: &mut ContactWorkspace, devices: &[Device
         g,
         rhs,
         t,
+        projector,
         ah0,
         x0,
         x,
@@ -352,6 +345,10 @@ pub fn solve_frame(engine: &Engine, ws: &mut ContactWorkspace, devices: &[Device
         for r in 0..m {
             b[r] -= fr.p_free[r * nu..(r + 1) * nu].iter().zip(gen.iter()).map(|(p, g)| p * g).sum::<f64>();
         }
+        // Constrained models: back onto the range of the body rows, as the runner does.
+        if let Some(p) = &mc.projectors[fi] {
+            p.project(&mut b[..m], projector);
+        }
     }
     let mut j = n0;
     let mut row = m;
@@ -372,6 +369,11 @@ pub fn solve_frame(engine: &Engine, ws: &mut ContactWorkspace, devices: &[Device
                     let force = ContactCuff::ray(cuff, nf, f) * scale[j - n0];
                     col.iter_mut().for_each(|v| *v = 0.0);
                     kin.add_point_force(&engine.tree, cuff.node, &nf.point, &force, col);
+                    // The harness carries the rest of the massless exoskeleton's wrench: the
+                    // opposite force at the same point, on the harness body (nothing on ground).
+                    if let Some((hn, _)) = c.harness {
+                        kin.add_point_force(&engine.tree, hn, &nf.point, &(-force), col);
+                    }
                     let cj = &mut a[j * mm..(j + 1) * mm];
                     for r in 0..m {
                         cj[r] = fr.p_free[r * nu..(r + 1) * nu].iter().zip(col.iter()).map(|(p, g)| p * g).sum();
@@ -800,9 +802,9 @@ pub fn write_interfaces(ev: &ContactEvaluation, out: &mut dyn Write) -> std::io:
 /// this when a device is a [`ContactCuff`]): metrics (effort, activations, muscle energy, joint
 /// reaction, interface peaks over the nodes and the `contact_*` metrics) and, when asked, the
 /// series with one interface slot per node, the devices' states and power, and the metabolic
-/// rates (as the runner: rigid-tendon samples of the recruited activations). A study the contact
-/// recruitment cannot run (model constraints) fails every frame; SO-controlled devices beside a
-/// contact cuff are refused when the study is read.
+/// rates (as the runner: rigid-tendon samples of the recruited activations). A device set the
+/// contact recruitment cannot run (an SO-controlled device) fails every frame; such studies are
+/// refused when read.
 pub fn runner_evaluation(engine: &Engine, devices: &[Device], mi: usize, with_series: bool) -> crate::runner::Evaluation {
     use crate::runner::{Evaluation, Series};
     let mc = &engine.motions[mi];

@@ -403,3 +403,165 @@ mu = 0.0
     assert!(!text.contains(",solved"));
     assert!(text.lines().skip(1).all(|l| l.contains(",infeasible(exo:")), "{text}");
 }
+
+/// leg6dof9musc (testdata): the patella coordinate follows the knee through a
+/// CoordinateCouplerConstraint, the hip stays free (the femur moves: a harness there carries the
+/// exoskeleton's wrench into the hip's row), pelvis and ankle locked; a knee flexion with the
+/// patella coordinate given the coupled values.
+const LEG_HEAD: &str = r#"
+[study]
+name = "leg_cuffs"
+model = "@TESTDATA@/opensim-models/Models/Leg6Dof9Musc/leg6dof9musc.osim"
+exponent = 3
+lock = ["pelvis_tilt", "pelvis_tx", "pelvis_ty", "ankle_angle_r"]
+reserve_optimal_force = 100.0
+
+[[motion]]
+name = "knee_swing"
+duration_s = 2.0
+rate_hz = 50.0
+[[motion.coordinate]]
+name = "hip_flexion_r"
+constant = 20.0
+[[motion.coordinate]]
+name = "knee_angle_r"
+min_jerk = [-10.0, -90.0, -10.0]
+[[motion.coordinate]]
+name = "knee_angle_pat_r"
+min_jerk = [-10.0, -90.0, -10.0]
+
+[[load]]
+body = "calcn_r"
+mass_kg = 3.0
+location_m = [0.1, 0.0, 0.0]
+inertia_kgm2 = [0.005, 0.005, 0.005]
+
+[objective]
+kind = "weighted"
+terms = [["muscle_effort", 1.0], ["joint_reaction_peak", 0.0]]
+joint = "knee_r"
+frame = "child"
+"#;
+
+fn leg_engine(name: &str, device: &str) -> Engine {
+    let text = format!("{LEG_HEAD}{device}").replace("@TESTDATA@", &sinew_model::reference::testdata_dir().to_string_lossy());
+    let f = study_file(name, &text);
+    Engine::new(Study::load(&f).unwrap_or_else(|e| panic!("{e:?}"))).unwrap()
+}
+
+#[test]
+fn contact_cuffs_on_a_constrained_model() {
+    let engine0 = leg_engine("leg_ideal", "");
+    assert!(!engine0.study.model.constraints.is_empty(), "the test model must have a kinematic constraint");
+    let ideal = leg_engine(
+        "leg_ideal",
+        r#"
+[[device]]
+name = "exo"
+kind = "joint_assist"
+coordinate = "knee_angle_r"
+profile = "gravity_compensation"
+gain = 0.5
+point = [
+  { body = "femur_r", location_m = [0.0, -0.2, 0.0] },
+  { body = "tibia_r", location_m = [0.0, -0.2, 0.0] },
+]
+"#,
+    );
+    let devs = ideal.study.devices_at(&ideal.tree, &[]);
+    let ev = ideal.evaluate_motion(&devs, 0, true);
+    assert_eq!(ev.failed_frames, 0);
+    let se = ev.series.unwrap();
+    // Frictionless aligned harness cuff on the moving femur: the ideal cuffs at every N_C.
+    for nc in ["1.0e3", "1.0e6"] {
+        let contact = leg_engine(
+            &format!("leg_contact_{nc}"),
+            &format!(
+                r#"
+[[device]]
+name = "exo"
+kind = "contact_cuff"
+coordinate = "knee_angle_r"
+profile = "gravity_compensation"
+gain = 0.5
+harness = {{ body = "femur_r", location_m = [0.0, -0.2, 0.0] }}
+[[device.cuff]]
+body = "tibia_r"
+center_m = [0.0, -0.2, 0.0]
+radius_m = 0.045
+width_m = 0.12
+nodes = 12
+mu = 0.0
+optimal_force_n = {nc}
+"#
+            ),
+        );
+        let cdevs = contact.study.devices_at(&contact.tree, &[]);
+        let mut ws = ContactWorkspace::new(&contact, &cdevs).unwrap();
+        let cev = evaluate_motion(&contact, &mut ws, &cdevs, 0);
+        assert_eq!(cev.failed_frames, 0, "{:?}", cev.status.iter().find(|s| **s != FrameStatus::Solved));
+        let de = (cev.muscle_effort - ev.metrics.muscle_effort).abs() / ev.metrics.muscle_effort;
+        let mut dr: f64 = 0.0;
+        for (a, b) in se.reaction.iter().zip(&cev.reaction) {
+            let na = (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt();
+            let d = ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt();
+            dr = dr.max(d / na.max(1e-9));
+        }
+        println!(
+            "leg6dof9musc (patella coupler), ideal vs frictionless aligned contact cuff on a femur harness, N_C = {nc}: muscle effort {:.10e} vs {:.10e} (rel {de:.2e}); knee reaction max rel diff per frame {dr:.2e} (peak {:.3} N)",
+            ev.metrics.muscle_effort, cev.muscle_effort, ev.metrics.joint_reaction_peak
+        );
+        // The generalized forces are the ideal's (same effort: the harness reaction enters the
+        // hip's row), but not the knee reaction: this knee's screw axis moves off the tibia's long
+        // axis (its tibia translates with the angle), so the ideal single force (normal to the
+        // lever arm from the axis) and the frictionless ring's net force (in the cuff's plane)
+        // differ in direction. Printed, not asserted (the elbow model above asserts it).
+        assert!(de < 1e-6, "{de}");
+    }
+    // Floating exoskeleton on two friction cuffs (thigh, shank): equilibrium and cones.
+    let floating = leg_engine(
+        "leg_floating",
+        r#"
+[[device]]
+name = "exo"
+kind = "contact_cuff"
+coordinate = "knee_angle_r"
+profile = "gravity_compensation"
+gain = "$K"
+attachment = "cuff"
+misalignment_m = [0.0, "$misalignment", 0.0]
+[[device.cuff]]
+body = "femur_r"
+center_m = [0.0, -0.2, 0.0]
+radius_m = 0.06
+width_m = 0.15
+rings = 2
+mu = 0.5
+[[device.cuff]]
+body = "tibia_r"
+center_m = [0.0, -0.2, 0.0]
+radius_m = 0.045
+width_m = 0.12
+rings = 2
+mu = 0.5
+
+[[variable]]
+name = "K"
+range = [0.0, 0.5]
+steps = 2
+
+[[variable]]
+name = "misalignment"
+range = [0.0, 0.02]
+steps = 2
+"#,
+    );
+    for mis in [0.0, 0.02] {
+        let (ea, ew, ce, r) = equilibrium_errors(&floating, &[0.5, mis]);
+        println!(
+            "leg6dof9musc floating knee exoskeleton, K = 0.5, misalignment {:.0} cm: axis moment rel error {ea:.2e}, total wrench / sum |f| {ew:.2e}, friction above mu N {ce:.2e} N, max shear/normal {r:.4}",
+            mis * 100.0
+        );
+        assert!(ea < 1e-9 && ew < 1e-9 && ce <= 1e-9 && r <= 0.5 * (1.0 + 1e-9), "{ea} {ew} {ce} {r}");
+    }
+}

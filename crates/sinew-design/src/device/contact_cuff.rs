@@ -250,9 +250,6 @@ impl DeviceSpecKind for ContactCuffSpec {
             }
             _ => {}
         }
-        if !cx.model.constraints.is_empty() {
-            cx.problem(at, n, "contact cuffs need a model without kinematic constraints (its SO rows are projected)");
-        }
         let attachment = self.attachment.as_ref().map(|a| *a.get_ref()).unwrap_or(Attachment::Harness);
         let cuffs: Vec<Option<CuffTemplate>> = self.cuff.iter().map(|c| CuffSpec::compile(c, cx, n)).collect();
         let mut ok = cuffs.iter().all(|c| c.is_some());
