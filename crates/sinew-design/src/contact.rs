@@ -186,7 +186,7 @@ impl ContactWorkspace {
         lower.resize(nn, 0.0);
         upper.resize(nn, f64::INFINITY);
         let mut row_names: Vec<String> = engine.free.iter().map(|c| model.coordinates[*c].name.clone()).collect();
-        for c in contact_devices(devices) {
+        for c in contact_devices(devices).filter(|c| !c.compliant()) {
             row_names.push(format!("{}:axis_moment", c.name));
             if c.harness.is_none() {
                 for s in ["force_x", "force_y", "force_z", "moment_x", "moment_y", "moment_z"] {
@@ -207,7 +207,7 @@ impl ContactWorkspace {
         for c in contact_devices(devices) {
             let wmin = c.cuffs.iter().map(|cuff| (cuff.optimal_force_n.min(COLUMN_SCALE_N) / cuff.optimal_force_n).powf(study.exponent)).fold(1.0, f64::min);
             row_scale.push(wmin.sqrt());
-            for cuff in &c.cuffs {
+            for cuff in c.cuffs.iter().filter(|_| !c.compliant()) {
                 let s = cuff.optimal_force_n.min(COLUMN_SCALE_N);
                 for _ in 0..cuff.nodes.len() * cuff.facets {
                     weights[n0 + scale.len()] = (s / cuff.optimal_force_n).powf(study.exponent);
@@ -341,6 +341,23 @@ pub fn solve_frame(engine: &Engine, ws: &mut ContactWorkspace, devices: &[Device
     for (di, d) in devices.iter().enumerate() {
         dframes[di] = d.evaluate(&ctx, &mut scratch[di], gen, col);
     }
+    // Compliant cuffs: the exoskeleton settles on its node springs; their forces are known
+    // forces on the limb (and the harness carries the rest of the exoskeleton's wrench).
+    let mut placed = true;
+    let mut settled = true;
+    for (ci, c) in contact_devices(devices).enumerate().filter(|(_, c)| c.compliant()) {
+        let ex = &mut exo[ci];
+        placed &= c.place(kin, ex).is_some();
+        settled &= c.settle(ex, c.assist.moment(&ctx));
+        for (k, cuff) in c.cuffs.iter().enumerate() {
+            for nf in &ex.nodes[k] {
+                kin.add_point_force(&engine.tree, cuff.node, &nf.point, &nf.spring_force, gen);
+                if let Some((hn, _)) = c.harness {
+                    kin.add_point_force(&engine.tree, hn, &nf.point, &(-nf.spring_force), gen);
+                }
+            }
+        }
+    }
     if gen.iter().any(|g| *g != 0.0) {
         for r in 0..m {
             b[r] -= fr.p_free[r * nu..(r + 1) * nu].iter().zip(gen.iter()).map(|(p, g)| p * g).sum::<f64>();
@@ -352,8 +369,7 @@ pub fn solve_frame(engine: &Engine, ws: &mut ContactWorkspace, devices: &[Device
     }
     let mut j = n0;
     let mut row = m;
-    let mut placed = true;
-    for (ci, c) in contact_devices(devices).enumerate() {
+    for (ci, c) in contact_devices(devices).enumerate().filter(|(_, c)| !c.compliant()) {
         let ex = &mut exo[ci];
         placed &= c.place(kin, ex).is_some();
         // Exo rows scaled by sqrt of the device's smallest criterion weight: with a large N_C the
@@ -525,11 +541,18 @@ pub fn solve_frame(engine: &Engine, ws: &mut ContactWorkspace, devices: &[Device
         x.iter_mut().for_each(|v| *v = 0.0);
         resid.iter_mut().for_each(|v| *v = f64::NAN);
     }
-    // Node forces from the ray weights.
+    // A compliant exoskeleton that did not settle: the frame is not converged.
+    let status = if !settled && status == FrameStatus::Solved { FrameStatus::NotConverged } else { status };
+    // Node forces from the ray weights (compliant cuffs: their springs).
     let (mut j, mut k0) = (n0, 0);
     for (ci, c) in contact_devices(devices).enumerate() {
         for (k, cuff) in c.cuffs.iter().enumerate() {
             for nf in &exo[ci].nodes[k] {
+                if c.compliant() {
+                    node_force[k0] = nf.spring_force;
+                    k0 += 1;
+                    continue;
+                }
                 let mut f = Vec3::zeros();
                 for r in 0..cuff.facets {
                     f += ContactCuff::ray(cuff, nf, r) * (x[j] * scale[j - n0]);

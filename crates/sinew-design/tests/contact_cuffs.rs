@@ -565,3 +565,64 @@ steps = 2
         assert!(ea < 1e-9 && ew < 1e-9 && ce <= 1e-9 && r <= 0.5 * (1.0 + 1e-9), "{ea} {ew} {ce} {r}");
     }
 }
+
+/// The seed-004 curl with compliant cuffs: node springs (normal 2000 N/m per node, liner shear
+/// 500 N/m; assumed, the seed gives none), the exoskeleton placed by the springs' equilibrium.
+fn seed004_compliant(kn: f64, kt: f64) -> Engine {
+    let text = std::fs::read_to_string(repo().join("examples/studies/elbow_contact_cuffs_seed004.toml")).unwrap();
+    let text = text
+        .replace("\"../elbow/elbow.osim\"", &format!("\"{}\"", repo().join("examples/elbow/elbow.osim").to_string_lossy()))
+        .replace("ppt_kpa = 83.5", &format!("ppt_kpa = 83.5\nstiffness_n_per_m = {kn:?}\nshear_stiffness_n_per_m = {kt:?}"));
+    let f = study_file(&format!("compliant_{kn}_{kt}"), &text);
+    Engine::new(Study::load(&f).unwrap_or_else(|e| panic!("{e:?}"))).unwrap()
+}
+
+#[test]
+fn compliant_cuffs_settle_and_carry_the_misalignment_preload() {
+    let engine = seed004_compliant(2000.0, 500.0);
+    let base = &engine.motions[0].baseline.metrics;
+    // Equilibrium of the settled exoskeleton on every frame (tolerance 1e-9), aligned and at 3 cm.
+    for mis in [0.0, 0.03] {
+        let (ea, ew, _, _) = equilibrium_errors(&engine, &[0.5, mis]);
+        println!("compliant cuffs, K = 0.5, {:.0} cm: distal spring moment about the settled exo axis vs controller torque, max rel error {ea:.2e}; total wrench / sum |f| {ew:.2e}", mis * 100.0);
+        assert!(ea < 1e-9 && ew < 1e-9, "{ea} {ew}");
+    }
+    println!("compliant misalignment sweep (no exoskeleton: muscle effort {:.6e}, elbow reaction peak {:.2} N):", base.muscle_effort, base.joint_reaction_peak);
+    let mut sweep = Vec::new();
+    for k in [0.0, 0.5] {
+        for mis in [0.0, 0.01, 0.02, 0.03] {
+            let devs = engine.study.devices_at(&engine.tree, &[k, mis]);
+            let mut ws = ContactWorkspace::new(&engine, &devs).unwrap();
+            let ev = evaluate_motion(&engine, &mut ws, &devs, 0);
+            assert_eq!(ev.failed_frames, 0, "{:?}", ev.status.iter().find(|s| **s != FrameStatus::Solved));
+            let pk = ev.cuffs.iter().map(|c| c.peak_node_force_n).fold(0.0, f64::max);
+            println!(
+                "  K = {k}, {:.0} cm: peak node force {:.2} N (upper arm {:.2}, forearm {:.2}), elbow reaction peak {:.2} N, muscle effort {:.6e} (ratio {:.4}), peak node gap {:.4} m",
+                mis * 100.0,
+                pk,
+                ev.cuffs[0].peak_node_force_n,
+                ev.cuffs[1].peak_node_force_n,
+                ev.joint_reaction_peak,
+                ev.muscle_effort,
+                ev.muscle_effort / base.muscle_effort,
+                ev.cuffs[1].peak_gap_m
+            );
+            sweep.push((k, mis, pk, ev.joint_reaction_peak, ev.muscle_effort));
+        }
+    }
+    // Aligned and unpowered, the springs stay unloaded (to rounding): the no-exoskeleton problem.
+    assert!(sweep[0].2 < 1e-9, "{}", sweep[0].2);
+    assert!((sweep[0].4 - base.muscle_effort).abs() <= 1e-9 * base.muscle_effort);
+    // The joint reaction grows with the misalignment, motor on and off; so does the peak node
+    // force unpowered (pure preload) and, powered, from 1 cm on (at 1 cm the preload first
+    // offsets part of the torque's load on the most loaded node).
+    for w in sweep.windows(2).filter(|w| w[0].0 == w[1].0) {
+        assert!(w[1].3 > w[0].3, "joint reaction must grow with misalignment: {w:?}");
+        if w[0].0 == 0.0 || w[0].1 >= 0.01 {
+            assert!(w[1].2 > w[0].2, "peak contact force must grow with misalignment: {w:?}");
+        }
+    }
+    // Not a brace: unpowered at 3 cm the muscles keep most of their effort (rigid cuffs: 0.154
+    // of it at 1 cm already).
+    assert!(sweep[3].4 > 0.9 * base.muscle_effort, "{}", sweep[3].4 / base.muscle_effort);
+}

@@ -77,6 +77,11 @@ pub struct CuffSpec {
     pub optimal_force_n: Option<Spanned<f64>>,
     /// Pressure pain threshold, kPa (for the fraction of the motion above it).
     pub ppt_kpa: Option<Spanned<f64>>,
+    /// Compliant cuff: normal stiffness of each node, N/m (compression only). Given on every
+    /// cuff of a device or on none (rigid, recruited nodes).
+    pub stiffness_n_per_m: Option<Spanned<f64>>,
+    /// Compliant cuff: shear stiffness of each node's strapped liner, N/m (default 0).
+    pub shear_stiffness_n_per_m: Option<Spanned<f64>>,
 }
 
 /// `[[device]] kind = "contact_cuff"`.
@@ -123,6 +128,7 @@ pub struct CuffTemplate {
     facets: usize,
     optimal_force_n: f64,
     ppt_kpa: Option<f64>,
+    stiffness: Option<Stiffness>,
 }
 
 /// A compiled contact-cuff exoskeleton joint.
@@ -196,6 +202,22 @@ impl CuffSpec {
                 None
             }
         };
+        let mut stiff = |v: &Option<Spanned<f64>>, what: &str, min_ok: f64| match v {
+            None => None,
+            Some(k) if k.get_ref().is_finite() && *k.get_ref() >= min_ok && (min_ok > 0.0 || *k.get_ref() >= 0.0) => Some(*k.get_ref()),
+            Some(k) => {
+                cx.problem(k, n, format!("cuff `{what}` must be a finite number {} 0, got {}", if min_ok > 0.0 { ">" } else { ">=" }, k.get_ref()));
+                ok = false;
+                None
+            }
+        };
+        let kn = stiff(&s.stiffness_n_per_m, "stiffness_n_per_m", f64::MIN_POSITIVE);
+        let kt = stiff(&s.shear_stiffness_n_per_m, "shear_stiffness_n_per_m", 0.0);
+        if let (None, Some(k)) = (&s.stiffness_n_per_m, &s.shear_stiffness_n_per_m) {
+            cx.problem(k, n, "cuff `shear_stiffness_n_per_m` needs `stiffness_n_per_m` (a compliant cuff)");
+            ok = false;
+        }
+        let stiffness = kn.map(|normal| Stiffness { normal_n_per_m: normal, shear_n_per_m: kt.unwrap_or(0.0) });
         let axis = unit(s.axis.unwrap_or([0.0, 1.0, 0.0]));
         if axis.is_none() {
             cx.problem(c, n, "cuff `axis` must be a finite non-zero vector");
@@ -231,6 +253,7 @@ impl CuffSpec {
             facets: facets?,
             optimal_force_n: nc,
             ppt_kpa: ppt,
+            stiffness,
         })
     }
 }
@@ -253,6 +276,11 @@ impl DeviceSpecKind for ContactCuffSpec {
         let attachment = self.attachment.as_ref().map(|a| *a.get_ref()).unwrap_or(Attachment::Harness);
         let cuffs: Vec<Option<CuffTemplate>> = self.cuff.iter().map(|c| CuffSpec::compile(c, cx, n)).collect();
         let mut ok = cuffs.iter().all(|c| c.is_some());
+        let compliant = self.cuff.iter().filter(|c| c.get_ref().stiffness_n_per_m.is_some()).count();
+        if compliant != 0 && compliant != self.cuff.len() {
+            cx.problem(at, n, "give `stiffness_n_per_m` on every [[device.cuff]] of the device (compliant) or on none (rigid)");
+            ok = false;
+        }
         let want = if attachment == Attachment::Harness { 1 } else { 2 };
         if self.cuff.len() != want {
             cx.problem(
@@ -358,6 +386,7 @@ impl DeviceTemplateKind for ContactCuffTemplate {
                     optimal_force_n: c.optimal_force_n,
                     node_area_m2: arc_len * w / c.nodes as f64,
                     ppt_kpa: c.ppt_kpa,
+                    stiffness: c.stiffness,
                 }
             })
             .collect();
@@ -423,6 +452,19 @@ pub struct Cuff {
     pub node_area_m2: f64,
     /// Pressure pain threshold, kPa.
     pub ppt_kpa: Option<f64>,
+    /// Node springs of a compliant cuff (`None`: rigid, recruited nodes).
+    pub stiffness: Option<Stiffness>,
+}
+
+/// Node springs of a compliant cuff: the force on the limb is `k_n max(d.n, 0) n + k_t (d - (d.n) n)`
+/// with `d` = exo base node minus limb point (ground), `n` the exo cuff's inward normal: the
+/// cuff pushes only (compression), its strapped liner shears both ways, with no slip limit.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Stiffness {
+    /// Normal stiffness per node, N/m.
+    pub normal_n_per_m: f64,
+    /// Shear stiffness per node, N/m.
+    pub shear_n_per_m: f64,
 }
 
 /// An exoskeleton joint delivering its torque through contact cuffs.
@@ -455,6 +497,8 @@ pub struct NodeFrame {
     pub t1: Vec3,
     /// Circumferential tangent of the exo cuff, unit.
     pub t2: Vec3,
+    /// Compliant cuffs: the node spring's force on the limb at the settled placement (ground, N).
+    pub spring_force: Vec3,
 }
 
 /// Ground-frame exoskeleton geometry at a frame.
@@ -478,14 +522,24 @@ fn rotate(v: &Vec3, axis: &Vec3, angle: f64) -> Vec3 {
 }
 
 impl ContactCuff {
-    /// Number of unknown columns (edge-ray weights) the device adds.
+    /// True for compliant cuffs (node springs; no recruited columns or rows).
+    pub fn compliant(&self) -> bool {
+        self.cuffs.iter().any(|c| c.stiffness.is_some())
+    }
+
+    /// Number of unknown columns (edge-ray weights) the device adds (0 when compliant).
     pub fn columns(&self) -> usize {
+        if self.compliant() {
+            return 0;
+        }
         self.cuffs.iter().map(|c| c.nodes.len() * c.facets).sum()
     }
 
-    /// Number of exoskeleton equilibrium rows (1 with a harness, 7 floating).
+    /// Number of exoskeleton equilibrium rows (1 with a harness, 7 floating; 0 when compliant).
     pub fn rows(&self) -> usize {
-        if self.harness.is_some() {
+        if self.compliant() {
+            0
+        } else if self.harness.is_some() {
             1
         } else {
             7
@@ -543,7 +597,7 @@ impl ContactCuff {
                 let point = center + radial * c.radius_m + e * g.along_m;
                 let re = rotate(&radial, &axis, angle);
                 let base = center + shift + re * c.radius_m + ee * g.along_m;
-                out.nodes[ci][k] = NodeFrame { point, base, normal: -re, t1: ee, t2: ee.cross(&re) };
+                out.nodes[ci][k] = NodeFrame { point, base, normal: -re, t1: ee, t2: ee.cross(&re), spring_force: Vec3::zeros() };
             }
         }
         Some(())
@@ -556,6 +610,186 @@ impl ContactCuff {
         }
         let th = std::f64::consts::TAU * k as f64 / c.facets as f64;
         nf.normal + (nf.t1 * th.cos() + nf.t2 * th.sin()) * c.mu
+    }
+}
+
+/// Length that scales the settle iteration's rotations and moments, m.
+const SETTLE_LENGTH_M: f64 = 0.1;
+/// Relative residual at which the settled exoskeleton counts as in equilibrium.
+const SETTLE_TOLERANCE: f64 = 1e-12;
+/// Absolute floor of the settle residual, N (rounding of an unloaded, aligned placement).
+const SETTLE_FLOOR_N: f64 = 1e-10;
+
+/// `[v]_x`, the cross-product matrix.
+fn skew(v: &Vec3) -> nalgebra::Matrix3<f64> {
+    nalgebra::Matrix3::new(0.0, -v.z, v.y, v.z, 0.0, -v.x, -v.y, v.x, 0.0)
+}
+
+/// The settle iteration's pose of the exoskeleton relative to its nominal placement: a rotation
+/// `r` and translation `t` of the whole exoskeleton about the exo axis point, and the distal
+/// segment's extra turn `alpha` about the exo axis.
+#[derive(Clone, Copy)]
+struct ExoPose {
+    r: nalgebra::Matrix3<f64>,
+    t: Vec3,
+    alpha: f64,
+}
+
+impl ContactCuff {
+    /// Node `k` of cuff `ci` at `pose`: base, normal, limb-axis and circumferential tangents.
+    fn moved(&self, ex: &ExoFrame, pose: &ExoPose, ci: usize, k: usize) -> (Vec3, Vec3, Vec3, Vec3) {
+        let nf = &ex.nodes[ci][k];
+        let o = ex.origin;
+        let turn = |v: &Vec3| if ci == self.distal() { rotate(v, &ex.axis, pose.alpha) } else { *v };
+        let base = o + pose.t + pose.r * turn(&(nf.base - o));
+        (base, pose.r * turn(&nf.normal), pose.r * turn(&nf.t1), pose.r * turn(&nf.t2))
+    }
+
+    /// Residual (scaled: forces N, moments / L) of the exoskeleton's equilibrium at `pose` and,
+    /// with `jac`, its Gauss-Newton Jacobian (node springs' stiffness, geometric terms left out)
+    /// over `[rotation L, translation, alpha L]`. Floating: the limb forces' total force and
+    /// moment about the exo axis point, then the distal forces' moment about the exo axis minus
+    /// `tau`; with a harness only the last row (and `alpha`).
+    fn settle_residual(&self, ex: &ExoFrame, pose: &ExoPose, tau: f64, mut jac: Option<&mut nalgebra::SMatrix<f64, 7, 7>>) -> (nalgebra::SVector<f64, 7>, f64) {
+        let l = SETTLE_LENGTH_M;
+        let floating = self.harness.is_none();
+        let o = ex.origin + pose.t;
+        let axis = pose.r * ex.axis;
+        let mut res = nalgebra::SVector::<f64, 7>::zeros();
+        let mut scale = tau.abs() / l;
+        if let Some(j) = jac.as_deref_mut() {
+            j.fill(0.0);
+        }
+        for (ci, c) in self.cuffs.iter().enumerate() {
+            let Some(k) = c.stiffness else { continue };
+            for i in 0..c.nodes.len() {
+                let (b, n, _, _) = self.moved(ex, pose, ci, i);
+                let p = ex.nodes[ci][i].point;
+                let d = b - p;
+                let dn = d.dot(&n);
+                let f = n * (k.normal_n_per_m * dn.max(0.0)) + (d - n * dn) * k.shear_n_per_m;
+                scale += f.norm();
+                let lever = p - o;
+                let m = lever.cross(&f);
+                let distal = ci == self.distal();
+                if floating {
+                    for a in 0..3 {
+                        res[a] += f[a];
+                        res[3 + a] += m[a] / l;
+                    }
+                }
+                if distal {
+                    res[6] += axis.dot(&m) / l;
+                }
+                if let Some(j) = jac.as_deref_mut() {
+                    let nn = n * n.transpose();
+                    let on = if dn >= 0.0 { k.normal_n_per_m } else { 0.0 };
+                    let sm = nn * on + (nalgebra::Matrix3::identity() - nn) * k.shear_n_per_m;
+                    let r = b - o;
+                    // d(base)/d[phi L, t, alpha L] (3 x 7).
+                    let mut bm = nalgebra::SMatrix::<f64, 3, 7>::zeros();
+                    if floating {
+                        bm.fixed_view_mut::<3, 3>(0, 0).copy_from(&(-skew(&r) / l));
+                        bm.fixed_view_mut::<3, 3>(0, 3).copy_from(&nalgebra::Matrix3::identity());
+                    }
+                    if distal {
+                        bm.set_column(6, &(axis.cross(&r) / l));
+                    }
+                    let df = sm * bm;
+                    let dm = skew(&lever) * df;
+                    if floating {
+                        for a in 0..3 {
+                            for q in 0..7 {
+                                j[(a, q)] += df[(a, q)];
+                                j[(3 + a, q)] += dm[(a, q)] / l;
+                            }
+                        }
+                    }
+                    if distal {
+                        let row = axis.transpose() * dm;
+                        for q in 0..7 {
+                            j[(6, q)] += row[q] / l;
+                        }
+                    }
+                }
+            }
+        }
+        res[6] -= tau / l;
+        (res, scale)
+    }
+
+    /// Compliant cuffs: moves the exoskeleton in `ex` from its nominal placement (from
+    /// [`Self::place`]) to the equilibrium of its node springs under the joint torque `tau_nm`:
+    /// floating, the whole exoskeleton (6 degrees of freedom) and its distal segment's turn about
+    /// the exo axis (1); with a harness only the turn. Damped Gauss-Newton on the equilibrium
+    /// residual from the nominal placement (zero-stiffness directions, such as a frictionless
+    /// cuff sliding along the limb, are held by a 1e-12 relative damping). Writes the settled
+    /// exo axis, nodes and `spring_force`s. False if the residual does not reach 1e-12 of the
+    /// forces (+ 1e-10 N) in 200 iterations.
+    pub fn settle(&self, ex: &mut ExoFrame, tau_nm: f64) -> bool {
+        let mut pose = ExoPose { r: nalgebra::Matrix3::identity(), t: Vec3::zeros(), alpha: 0.0 };
+        let mut jac = nalgebra::SMatrix::<f64, 7, 7>::zeros();
+        let (mut res, mut scale) = self.settle_residual(ex, &pose, tau_nm, Some(&mut jac));
+        let mut ok = false;
+        for _ in 0..200 {
+            let norm = res.norm();
+            if norm <= SETTLE_TOLERANCE * scale + SETTLE_FLOOR_N {
+                ok = true;
+                break;
+            }
+            let mut h = jac.transpose() * jac;
+            let mu = 1e-12 * h.trace().max(1e-300);
+            for q in 0..7 {
+                h[(q, q)] += mu;
+            }
+            let Some(ch) = h.cholesky() else { break };
+            let step = -ch.solve(&(jac.transpose() * res));
+            let mut s = 1.0;
+            let mut accepted = false;
+            for _ in 0..40 {
+                let rot = nalgebra::Rotation3::new(Vec3::new(step[0], step[1], step[2]) * (s / SETTLE_LENGTH_M));
+                let trial = ExoPose {
+                    r: rot.matrix() * pose.r,
+                    t: pose.t + Vec3::new(step[3], step[4], step[5]) * s,
+                    alpha: pose.alpha + step[6] * s / SETTLE_LENGTH_M,
+                };
+                let (r2, sc2) = self.settle_residual(ex, &trial, tau_nm, None);
+                if r2.norm() < norm * (1.0 - 1e-4 * s) {
+                    pose = trial;
+                    res = r2;
+                    scale = sc2;
+                    accepted = true;
+                    break;
+                }
+                s *= 0.5;
+            }
+            if !accepted {
+                ok = res.norm() <= 1e3 * SETTLE_TOLERANCE * scale + SETTLE_FLOOR_N;
+                break;
+            }
+            let _ = self.settle_residual(ex, &pose, tau_nm, Some(&mut jac));
+        }
+        // The settled placement and spring forces.
+        let o = ex.origin + pose.t;
+        let axis = pose.r * ex.axis;
+        for (ci, c) in self.cuffs.iter().enumerate() {
+            let k = c.stiffness.unwrap_or(Stiffness { normal_n_per_m: 0.0, shear_n_per_m: 0.0 });
+            for i in 0..c.nodes.len() {
+                let (b, n, t1, t2) = self.moved(ex, &pose, ci, i);
+                let d = b - ex.nodes[ci][i].point;
+                let dn = d.dot(&n);
+                let nf = &mut ex.nodes[ci][i];
+                nf.spring_force = n * (k.normal_n_per_m * dn.max(0.0)) + (d - n * dn) * k.shear_n_per_m;
+                nf.base = b;
+                nf.normal = n;
+                nf.t1 = t1;
+                nf.t2 = t2;
+            }
+        }
+        ex.origin = o;
+        ex.axis = axis;
+        ex.distal_rotation_rad += pose.alpha;
+        ok
     }
 }
 
