@@ -197,6 +197,17 @@ fn equilibrium_errors(engine: &Engine, x: &[f64]) -> (f64, f64, f64, f64) {
 
 #[test]
 fn exoskeleton_equilibrium_and_friction_cone_hold_on_every_frame() {
+    // The floating friction cuffs of seed 004 with a very high N_C solve on every frame too.
+    let text = std::fs::read_to_string(repo().join("examples/studies/elbow_contact_cuffs_seed004.toml")).unwrap();
+    let text = text
+        .replace("\"../elbow/elbow.osim\"", &format!("\"{}\"", repo().join("examples/elbow/elbow.osim").to_string_lossy()))
+        .replace("optimal_force_n = 1000.0", "optimal_force_n = 1.0e6");
+    let high = Engine::new(Study::load(&study_file("seed004_nc1e6", &text)).unwrap()).unwrap();
+    for mis in [0.0, 0.03] {
+        let (ea, ew, ce, _) = equilibrium_errors(&high, &[0.5, mis]);
+        println!("seed-004 floating friction cuffs at N_C = 1e6, {:.0} cm: every frame solved; axis moment rel error {ea:.2e}, wrench {ew:.2e}, cone excess {ce:.2e} N", mis * 100.0);
+        assert!(ea < 1e-9 && ew < 1e-9 && ce <= 1e-9);
+    }
     let engine = seed004();
     for mis in [0.0, 0.03] {
         let (ea, ew, ce, r) = equilibrium_errors(&engine, &[0.5, mis]);
@@ -292,6 +303,12 @@ fn bad_cuffs_are_typed_errors_with_file_line_and_element() {
     assert!(body.contains("body.toml:") && body.contains("no body 'femur'"), "{body}");
     let facets = bad("facets", "body = \"forearm\"\nmu = 0.5\nfacets = 4");
     assert!(facets.contains("`facets`"), "{facets}");
+    let stiff = bad("stiffness", "body = \"forearm\"\nstiffness_n_per_m = -5.0");
+    println!("{stiff}");
+    assert!(stiff.contains("stiffness.toml:") && stiff.contains("`stiffness_n_per_m`") && stiff.contains("-5"), "{stiff}");
+    let shear = bad("shear", "body = \"forearm\"\nshear_stiffness_n_per_m = 100.0");
+    println!("{shear}");
+    assert!(shear.contains("shear.toml:") && shear.contains("needs `stiffness_n_per_m`"), "{shear}");
     // Lines point at the offending element.
     let line = |s: &str| s.split(':').nth(1).and_then(|l| l.trim().parse::<usize>().ok()).unwrap();
     let text = std::fs::read_to_string(std::env::temp_dir().join(format!("sinew_contact_test_{}_mu/mu.toml", std::process::id()))).unwrap();
@@ -566,20 +583,16 @@ steps = 2
     }
 }
 
-/// The seed-004 curl with compliant cuffs: node springs (normal 2000 N/m per node, liner shear
-/// 500 N/m; assumed, the seed gives none), the exoskeleton placed by the springs' equilibrium.
-fn seed004_compliant(kn: f64, kt: f64) -> Engine {
-    let text = std::fs::read_to_string(repo().join("examples/studies/elbow_contact_cuffs_seed004.toml")).unwrap();
-    let text = text
-        .replace("\"../elbow/elbow.osim\"", &format!("\"{}\"", repo().join("examples/elbow/elbow.osim").to_string_lossy()))
-        .replace("ppt_kpa = 83.5", &format!("ppt_kpa = 83.5\nstiffness_n_per_m = {kn:?}\nshear_stiffness_n_per_m = {kt:?}"));
-    let f = study_file(&format!("compliant_{kn}_{kt}"), &text);
+/// The seed-004 curl with compliant cuffs (`examples/studies/elbow_compliant_cuffs_seed004.toml`:
+/// node springs 2000 N/m normal, 500 N/m liner shear; assumed, the seed gives none).
+fn seed004_compliant() -> Engine {
+    let f = repo().join("examples/studies/elbow_compliant_cuffs_seed004.toml");
     Engine::new(Study::load(&f).unwrap_or_else(|e| panic!("{e:?}"))).unwrap()
 }
 
 #[test]
 fn compliant_cuffs_settle_and_carry_the_misalignment_preload() {
-    let engine = seed004_compliant(2000.0, 500.0);
+    let engine = seed004_compliant();
     let base = &engine.motions[0].baseline.metrics;
     // Equilibrium of the settled exoskeleton on every frame (tolerance 1e-9), aligned and at 3 cm.
     for mis in [0.0, 0.03] {
