@@ -1,7 +1,8 @@
 //! A contact-recruitment frame (`sinew_design::contact::solve_frame`) allocates nothing after
 //! warm-up: a counting global allocator (per thread) is installed in this dedicated test binary
 //! and every frame of the seed-004 curl (24 nodes x 8 cone edges beside 7 muscles, floating
-//! exoskeleton, misaligned by 2 cm) is solved twice in one `ContactWorkspace`.
+//! exoskeleton, misaligned by 2 cm) is solved twice in one `ContactWorkspace`; so is the
+//! compliant-cuff curl (the exoskeleton settled on its node springs each frame).
 
 use sinew_analyses::so::FrameStatus;
 use sinew_design::contact::{solve_frame, ContactWorkspace};
@@ -44,9 +45,13 @@ static GLOBAL: Counting = Counting;
 
 #[test]
 fn contact_frames_allocate_nothing_after_warm_up() {
-    let file = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/studies/elbow_contact_cuffs_seed004.toml");
-    let engine = Engine::new(Study::load(&file).unwrap()).unwrap();
-    for x in [[0.5, 0.0], [0.3, 0.02]] {
+    for (study, x) in [
+        ("elbow_contact_cuffs_seed004.toml", [0.5, 0.0]),
+        ("elbow_contact_cuffs_seed004.toml", [0.3, 0.02]),
+        ("elbow_compliant_cuffs_seed004.toml", [0.5, 0.02]),
+    ] {
+        let file = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/studies").join(study);
+        let engine = Engine::new(Study::load(&file).unwrap()).unwrap();
         let devs = engine.study.devices_at(&engine.tree, &x);
         let mut ws = ContactWorkspace::new(&engine, &devs).unwrap();
         let mut scratch: Vec<DeviceScratch> = devs.iter().map(|d| d.scratch(engine.tree.nu)).collect();
@@ -59,7 +64,7 @@ fn contact_frames_allocate_nothing_after_warm_up() {
             assert!(solve_frame(&engine, &mut ws, &devs, &mut scratch, 0, fi) == FrameStatus::Solved);
         }
         let n = ALLOCS.with(|c| c.get()) - before;
-        println!("x = {x:?}: {n} allocations over {nf} contact frames ({} x {} problem)", ws.size.0, ws.size.1);
+        println!("{study}, x = {x:?}: {n} allocations over {nf} contact frames ({} x {} problem)", ws.size.0, ws.size.1);
         assert_eq!(n, 0);
     }
 }
