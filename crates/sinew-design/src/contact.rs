@@ -9,9 +9,14 @@
 //! [ A_muscles  P_free J^T (N_C rays) ] [x_m]   [ b - P_free tau_known ]   m free coordinates
 //! [    0       exo equilibrium rows   ] [x_c] = [ tau_exo ; 0 ... ]        R exoskeleton rows
 //! ```
-//! solved exactly by the SO [`Solver`] (the same KKT tolerance and statuses as SO). A frame whose
+//! solved exactly by the SO [`Solver`] (the same KKT tolerance and statuses as SO), after the
+//! body rows are decoupled from the exoskeleton rows (`decouple_rows`: same solution, no
+//! cancellation in the contacts' dual values at a large N_C). A frame whose
 //! contacts cannot carry the exoskeleton's torque inside the friction cones is `Infeasible`,
 //! with the residual per row (free coordinates, then `<device>:axis_moment`, `<device>:force_x`, ...).
+//!
+//! Compliant cuffs (node springs, [`ContactCuff::settle`]) add no unknowns: their settled spring
+//! forces are known loads in `b`.
 //!
 //! Buffers are sized once per [`ContactWorkspace`]; a frame's solve does not allocate.
 

@@ -16,6 +16,11 @@
 //! moment about the exo axis equals the controller torque; with a soft proximal cuff also the
 //! whole exoskeleton's six wrench components vanish.
 //!
+//! Compliant cuffs (`stiffness_n_per_m` on every cuff): the nodes are springs between the exo
+//! cuff and the limb instead of recruited unknowns; [`ContactCuff::settle`] places the
+//! exoskeleton at the equilibrium of its springs under the joint torque (so a misalignment
+//! preloads the cuffs) and the spring forces are known loads on the limb.
+//!
 //! Friction cone: the node force is `f = sum_k w_k (n + mu t_k)`, `w_k >= 0`, over `facets` edge
 //! rays (`t_k` evenly spaced unit tangents). The polygon is inscribed in the true cone: it never
 //! lets friction exceed `mu N`, and in the worst direction it allows only `cos(pi/K) mu N`
