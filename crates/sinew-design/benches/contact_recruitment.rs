@@ -39,4 +39,23 @@ fn main() {
         best_plain * 1e6,
         best_contact / best_plain
     );
+    // Compliant cuffs (the exoskeleton settled on its node springs; 24 known node forces).
+    let file = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/studies/elbow_compliant_cuffs_seed004.toml");
+    let ce = Engine::new(Study::load(&file).expect("seed 004 compliant study")).expect("engine");
+    let cdevs = ce.study.devices_at(&ce.tree, &[0.5, 0.02]);
+    let mut cws = ContactWorkspace::new(&ce, &cdevs).expect("workspace");
+    let mut cscratch: Vec<DeviceScratch> = cdevs.iter().map(|d| d.scratch(ce.tree.nu)).collect();
+    let mut best_compliant = f64::INFINITY;
+    for _ in 0..5 {
+        let t = Instant::now();
+        for fi in 0..nf {
+            std::hint::black_box(solve_frame(&ce, &mut cws, &cdevs, &mut cscratch, 0, fi));
+        }
+        best_compliant = best_compliant.min(t.elapsed().as_secs_f64() / nf as f64);
+    }
+    println!(
+        "per frame with {nodes} compliant nodes (settle + muscles, 2 cm): {:.1} us; ratio to the plain frame {:.1}",
+        best_compliant * 1e6,
+        best_compliant / best_plain
+    );
 }
