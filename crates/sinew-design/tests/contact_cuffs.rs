@@ -90,6 +90,20 @@ fn engine_of(name: &str, device: &str) -> Engine {
     Engine::new(Study::load(&f).unwrap_or_else(|e| panic!("{e:?}"))).unwrap()
 }
 
+/// Muscle effort relative difference, largest per-frame joint-reaction relative difference and the
+/// ideal's reaction peak (N), of a contact evaluation against the ideal cuffs' effort and reactions.
+fn ideal_vs_contact(effort: f64, reaction: &[[f64; 3]], cev: &sinew_design::contact::ContactEvaluation) -> (f64, f64, f64) {
+    let de = (cev.muscle_effort - effort).abs() / effort;
+    let (mut dr, mut peak) = (0.0f64, 0.0f64);
+    for (a, b) in reaction.iter().zip(&cev.reaction) {
+        let na = (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt();
+        peak = peak.max(na);
+        let d = ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt();
+        dr = dr.max(d / na.max(1e-9));
+    }
+    (de, dr, peak)
+}
+
 #[test]
 fn frictionless_aligned_cuffs_reproduce_ideal_cuffs() {
     let ideal = engine_of("ideal", IDEAL);
@@ -108,15 +122,7 @@ fn frictionless_aligned_cuffs_reproduce_ideal_cuffs() {
         let mut ws = ContactWorkspace::new(&contact, &cdevs).unwrap();
         let cev = evaluate_motion(&contact, &mut ws, &cdevs, 0);
         assert_eq!(cev.failed_frames, 0, "{:?}", cev.status.iter().find(|s| **s != FrameStatus::Solved));
-        let de = (cev.muscle_effort - ev.metrics.muscle_effort).abs() / ev.metrics.muscle_effort;
-        let mut dr: f64 = 0.0;
-        let mut peak: f64 = 0.0;
-        for (a, b) in se.reaction.iter().zip(&cev.reaction) {
-            let na = (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt();
-            peak = peak.max(na);
-            let d = ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt();
-            dr = dr.max(d / na.max(1e-9));
-        }
+        let (de, dr, peak) = ideal_vs_contact(ev.metrics.muscle_effort, &se.reaction, &cev);
         let dpk = (cev.joint_reaction_peak - ev.metrics.joint_reaction_peak).abs() / ev.metrics.joint_reaction_peak;
         println!(
             "ideal vs frictionless aligned contact cuffs (N_C = {nc}): muscle effort {:.10e} vs {:.10e} (rel {de:.2e}); elbow reaction max rel diff per frame {dr:.2e} (peak {peak:.3} N, peak rel {dpk:.2e})",
@@ -517,13 +523,7 @@ optimal_force_n = {nc}
         let mut ws = ContactWorkspace::new(&contact, &cdevs).unwrap();
         let cev = evaluate_motion(&contact, &mut ws, &cdevs, 0);
         assert_eq!(cev.failed_frames, 0, "{:?}", cev.status.iter().find(|s| **s != FrameStatus::Solved));
-        let de = (cev.muscle_effort - ev.metrics.muscle_effort).abs() / ev.metrics.muscle_effort;
-        let mut dr: f64 = 0.0;
-        for (a, b) in se.reaction.iter().zip(&cev.reaction) {
-            let na = (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt();
-            let d = ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt();
-            dr = dr.max(d / na.max(1e-9));
-        }
+        let (de, dr, _) = ideal_vs_contact(ev.metrics.muscle_effort, &se.reaction, &cev);
         println!(
             "leg6dof9musc (patella coupler), ideal vs frictionless aligned contact cuff on a femur harness, N_C = {nc}: muscle effort {:.10e} vs {:.10e} (rel {de:.2e}); knee reaction max rel diff per frame {dr:.2e} (peak {:.3} N)",
             ev.metrics.muscle_effort, cev.muscle_effort, ev.metrics.joint_reaction_peak
@@ -534,6 +534,10 @@ optimal_force_n = {nc}
         // lever arm from the axis) and the frictionless ring's net force (in the cuff's plane)
         // differ in direction. Printed, not asserted (the elbow model above asserts it).
         assert!(de < 1e-6, "{de}");
+        // The muscles' problem is the ideal's, frame by frame.
+        let da = se.controls.iter().zip(&cev.activation).flat_map(|(a, b)| a.iter().zip(b).map(|(x, y)| (x - y).abs())).fold(0.0f64, f64::max);
+        println!("  activations (muscles and reserves) max abs diff per frame {da:.2e}");
+        assert!(da < 1e-6, "{da}");
     }
     // Floating exoskeleton on two friction cuffs (thigh, shank): equilibrium and cones.
     let floating = leg_engine(
