@@ -639,6 +639,25 @@ fn compliant_cuffs_settle_and_carry_the_misalignment_preload() {
             assert!(w[1].2 > w[0].2, "peak contact force must grow with misalignment: {w:?}");
         }
     }
+    // A compliant harness cuff (aligned, humerus fixed): the exoskeleton's axis stays the elbow's,
+    // so the settled springs' moment about it is the controller torque and the muscles see the
+    // ideal cuffs' problem exactly (the node distribution, hence the reaction, is the springs').
+    let ideal = engine_of("ideal_for_compliant", IDEAL);
+    let idevs = ideal.study.devices_at(&ideal.tree, &[]);
+    let iev = ideal.evaluate_motion(&idevs, 0, true);
+    let ise = iev.series.as_ref().unwrap();
+    let harness = engine_of(
+        "compliant_harness",
+        &CONTACT_ALIGNED.replace("@NC@", "1000.0").replace("mu = 0.0", "mu = 0.0\nstiffness_n_per_m = 2000.0\nshear_stiffness_n_per_m = 500.0"),
+    );
+    let hdevs = harness.study.devices_at(&harness.tree, &[]);
+    let mut hws = ContactWorkspace::new(&harness, &hdevs).unwrap();
+    let hev = evaluate_motion(&harness, &mut hws, &hdevs, 0);
+    assert_eq!(hev.failed_frames, 0);
+    let (de, dr, _) = ideal_vs_contact(iev.metrics.muscle_effort, &ise.reaction, &hev);
+    let pk = hev.cuffs[0].peak_node_force_n;
+    println!("compliant harness cuff, aligned, K = 0.5: muscle effort vs the ideal cuffs rel {de:.2e}; elbow reaction max rel diff per frame {dr:.2e} (not asserted); peak node force {pk:.2} N");
+    assert!(de < 1e-9, "{de}");
     // Not a brace: unpowered at 3 cm the muscles keep most of their effort (rigid cuffs: 0.154
     // of it at 1 cm already).
     assert!(sweep[3].4 > 0.9 * base.muscle_effort, "{}", sweep[3].4 / base.muscle_effort);
