@@ -36,6 +36,16 @@ use std::io::Write;
 /// Why contact recruitment cannot run on a study.
 #[derive(Debug, thiserror::Error)]
 pub enum ContactError {
+    /// `carried_by` names no earlier harness-attached rigid contact cuff.
+    #[error("{file}: device '{device}': `carried_by = \"{carrier}\"` must name an earlier rigid contact cuff with a harness")]
+    Carrier {
+        /// Study file.
+        file: String,
+        /// Device.
+        device: String,
+        /// The name given.
+        carrier: String,
+    },
     /// Another device adds SO controls (not supported beside contact cuffs).
     #[error("{file}: device '{device}': SO-controlled devices cannot be combined with contact cuffs")]
     Controlled {
@@ -89,6 +99,10 @@ pub struct ContactWorkspace {
     gen: Vec<f64>,
     col: Vec<f64>,
     row_names: Vec<String>,
+    /// Per contact device: the carrying contact device (`attachment = "exoskeleton"`).
+    carrier: Vec<Option<usize>>,
+    /// Per contact device: its first exoskeleton row.
+    first_row: Vec<usize>,
     exo: Vec<ExoFrame>,
     /// Every device's state at the last frame (force or moment, length, speed, power).
     dframes: Vec<DeviceFrame>,
@@ -193,11 +207,26 @@ impl ContactWorkspace {
         let mut row_names: Vec<String> = engine.free.iter().map(|c| model.coordinates[*c].name.clone()).collect();
         for c in contact_devices(devices).filter(|c| !c.compliant()) {
             row_names.push(format!("{}:axis_moment", c.name));
-            if c.harness.is_none() {
+            if c.harness.is_none() && c.carried_by.is_none() {
                 for s in ["force_x", "force_y", "force_z", "moment_x", "moment_y", "moment_z"] {
                     row_names.push(format!("{}:{s}", c.name));
                 }
             }
+        }
+        let cds: Vec<&ContactCuff> = contact_devices(devices).collect();
+        let mut carrier = Vec::with_capacity(cds.len());
+        let mut first_row = Vec::with_capacity(cds.len());
+        let mut r0 = m;
+        for (ci, c) in cds.iter().enumerate() {
+            first_row.push(r0);
+            r0 += c.rows();
+            carrier.push(match &c.carried_by {
+                None => None,
+                Some(name) => match cds[..ci].iter().position(|d| &d.name == name) {
+                    Some(k) if cds[k].harness.is_some() && !cds[k].compliant() && !c.compliant() => Some(k),
+                    _ => return Err(ContactError::Carrier { file, device: c.name.clone(), carrier: name.clone() }),
+                },
+            });
         }
         let nodes: usize = contact_devices(devices).map(|c| c.interface_count_nodes()).sum();
         let nu = engine.tree.nu;
@@ -244,6 +273,8 @@ impl ContactWorkspace {
             gen: vec![0.0; nu],
             col: vec![0.0; nu],
             row_names,
+            carrier,
+            first_row,
             exo: contact_devices(devices).map(|c| c.exo_frame()).collect(),
             dframes: vec![DeviceFrame::default(); devices.len()],
             node_force: vec![Vec3::zeros(); nodes],
@@ -332,6 +363,8 @@ pub fn solve_frame(engine: &Engine, ws: &mut ContactWorkspace, devices: &[Device
         node_force,
         row_names,
         dframes,
+        carrier,
+        first_row,
         ..
     } = ws;
     a.iter_mut().for_each(|v| *v = 0.0);
@@ -374,9 +407,21 @@ pub fn solve_frame(engine: &Engine, ws: &mut ContactWorkspace, devices: &[Device
     }
     let mut j = n0;
     let mut row = m;
+    // Rigid placements first (a carried joint turns with its carrier's distal segment).
     for (ci, c) in contact_devices(devices).enumerate().filter(|(_, c)| !c.compliant()) {
-        let ex = &mut exo[ci];
-        placed &= c.place(kin, ex).is_some();
+        let link = carrier[ci].map(|k| (exo[k].origin, exo[k].axis, exo[k].distal_rotation_rad));
+        placed &= c.place_on(kin, &mut exo[ci], link).is_some();
+    }
+    for (ci, c) in contact_devices(devices).enumerate().filter(|(_, c)| !c.compliant()) {
+        // The carrier's geometry (its axis row takes this joint's contacts too) and harness.
+        let (link, harness) = match carrier[ci] {
+            Some(k) => {
+                let d = contact_devices(devices).nth(k).expect("carrier index");
+                (Some((exo[k].origin, exo[k].axis, first_row[k], row_scale[k])), d.harness)
+            }
+            None => (None, c.harness),
+        };
+        let ex = &exo[ci];
         // Exo rows scaled by sqrt of the device's smallest criterion weight: with a large N_C the
         // dual curvature of these rows grows like 1/w, and the scaling keeps the Newton system
         // balanced against the muscles' rows (the constraints are the same).
@@ -392,7 +437,7 @@ pub fn solve_frame(engine: &Engine, ws: &mut ContactWorkspace, devices: &[Device
                     kin.add_point_force(&engine.tree, cuff.node, &nf.point, &force, col);
                     // The harness carries the rest of the massless exoskeleton's wrench: the
                     // opposite force at the same point, on the harness body (nothing on ground).
-                    if let Some((hn, _)) = c.harness {
+                    if let Some((hn, _)) = harness {
                         kin.add_point_force(&engine.tree, hn, &nf.point, &(-force), col);
                     }
                     let cj = &mut a[j * mm..(j + 1) * mm];
@@ -403,7 +448,10 @@ pub fn solve_frame(engine: &Engine, ws: &mut ContactWorkspace, devices: &[Device
                     if k == nd {
                         cj[row] = sigma * ex.axis.dot(&moment);
                     }
-                    if c.harness.is_none() {
+                    if let Some((lo, la, lr, ls)) = link {
+                        cj[lr] = ls * la.dot(&(nf.point - lo).cross(&force));
+                    }
+                    if c.harness.is_none() && link.is_none() {
                         for d in 0..3 {
                             cj[row + 1 + d] = sigma * force[d];
                             cj[row + 4 + d] = sigma * moment[d];
@@ -698,8 +746,13 @@ pub fn frame_reaction(engine: &Engine, ws: &mut ContactWorkspace, devices: &[Dev
                     k0 += 1;
                 }
             }
-            // The harness carries the rest of the (massless) exoskeleton's wrench.
-            if let Some((hn, _)) = c.harness {
+            // The harness (a carried joint's: its carrier's) takes the rest of the (massless)
+            // exoskeleton's wrench.
+            let harness = match &c.carried_by {
+                Some(name) => contact_devices(devices).find(|d| &d.name == name).and_then(|d| d.harness),
+                None => c.harness,
+            };
+            if let Some((hn, _)) = harness {
                 let w = &mut loads.node_wrench[hn.idx()];
                 w.f -= sf;
                 w.m -= sm;

@@ -325,6 +325,17 @@ impl Study {
                 cx.at(d, format!("device name '{name}' is used twice"));
             }
         }
+        // A chained contact cuff (`carried_by`) needs an earlier rigid contact cuff with a harness.
+        if devices.len() == spec.device.len() {
+            for (i, (t, d)) in devices.iter().zip(&spec.device).enumerate() {
+                let DeviceTemplate::ContactCuff(c) = t else { continue };
+                let Some(name) = c.carried_by() else { continue };
+                let ok = devices[..i].iter().any(|e| matches!(e, DeviceTemplate::ContactCuff(e) if e.kind_name() == name && e.has_harness()));
+                if !ok {
+                    cx.at(d, format!("device '{}': `carried_by = \"{name}\"` must name an earlier contact cuff with a harness", c.kind_name()));
+                }
+            }
+        }
         // Contact recruitment has no SO control columns: an SO-controlled device beside a
         // contact cuff would fail every frame, so it is refused here by name.
         if devices.len() == spec.device.len() {

@@ -662,3 +662,152 @@ fn compliant_cuffs_settle_and_carry_the_misalignment_preload() {
     // of it at 1 cm already).
     assert!(sweep[3].4 > 0.9 * base.muscle_effort, "{}", sweep[3].4 / base.muscle_effort);
 }
+
+/// arm26 overhead reach (as `examples/studies/arm26_overhead_reach_contact_cuffs_seed004.toml`)
+/// with `@DEVICES@` to fill.
+const REACH: &str = r#"
+[study]
+name = "reach"
+model = "@TESTDATA@/opensim-reference/arm26/arm26_bounds.osim"
+exponent = 3
+reserve_optimal_force = 10.0
+
+[[motion]]
+name = "overhead_reach"
+duration_s = 2.0
+rate_hz = 50.0
+[[motion.coordinate]]
+name = "r_shoulder_elev"
+min_jerk = [10.0, 150.0]
+[[motion.coordinate]]
+name = "r_elbow_flex"
+min_jerk = [60.0, 20.0]
+
+[[load]]
+body = "r_ulna_radius_hand"
+mass_kg = 1.0
+location_m = [0.0, -0.33, 0.0]
+
+[objective]
+kind = "weighted"
+terms = [["muscle_effort", 1.0], ["joint_reaction_peak", 0.0]]
+joint = "r_shoulder"
+frame = "child"
+"#;
+
+/// One shared exoskeleton upper arm: the shoulder joint on a torso (ground) harness with the
+/// upper-arm cuff, the elbow joint carried by the shoulder joint's distal segment with the forearm
+/// cuff. `@MU@`, `@NC@` to fill.
+const CHAIN: &str = r#"
+[[device]]
+name = "exo_shoulder"
+kind = "contact_cuff"
+coordinate = "r_shoulder_elev"
+profile = "gravity_compensation"
+gain = 0.5
+harness = { body = "ground", location_m = [0.0, 0.0, 0.1] }
+[[device.cuff]]
+body = "r_humerus"
+center_m = [0.0, -0.14, 0.0]
+radius_m = 0.0515
+width_m = 0.15
+rings = 2
+mu = @MU@
+optimal_force_n = @NC@
+
+[[device]]
+name = "exo_elbow"
+kind = "contact_cuff"
+coordinate = "r_elbow_flex"
+profile = "gravity_compensation"
+gain = 0.5
+attachment = "exoskeleton"
+carried_by = "exo_shoulder"
+[[device.cuff]]
+body = "r_ulna_radius_hand"
+center_m = [0.0, -0.13, 0.0]
+radius_m = 0.038
+width_m = 0.15
+rings = 2
+mu = @MU@
+optimal_force_n = @NC@
+"#;
+
+fn reach_engine(name: &str, devices: &str) -> Engine {
+    let text = format!("{REACH}{devices}").replace("@TESTDATA@", &sinew_model::reference::testdata_dir().to_string_lossy());
+    Engine::new(Study::load(&study_file(name, &text)).unwrap_or_else(|e| panic!("{e:?}"))).unwrap()
+}
+
+#[test]
+fn one_shared_exoskeleton_upper_arm() {
+    let ideal = reach_engine(
+        "reach_ideal",
+        r#"
+[[device]]
+name = "exo_shoulder"
+kind = "joint_assist"
+coordinate = "r_shoulder_elev"
+profile = "gravity_compensation"
+gain = 0.5
+point = [
+  { body = "ground", location_m = [0.0, 0.0, 0.1] },
+  { body = "r_humerus", location_m = [0.0, -0.14, 0.0] },
+]
+[[device]]
+name = "exo_elbow"
+kind = "joint_assist"
+coordinate = "r_elbow_flex"
+profile = "gravity_compensation"
+gain = 0.5
+point = [
+  { body = "r_humerus", location_m = [0.0, -0.14, 0.0] },
+  { body = "r_ulna_radius_hand", location_m = [0.0, -0.13, 0.0] },
+]
+"#,
+    );
+    let idevs = ideal.study.devices_at(&ideal.tree, &[]);
+    let iev = ideal.evaluate_motion(&idevs, 0, true);
+    assert_eq!(iev.failed_frames, 0);
+    let ise = iev.series.unwrap();
+    // Frictionless and aligned, the chain delivers both joint torques exactly: the muscles see
+    // the ideal cuffs' problem (the shoulder row takes every cuff's moment about the shoulder
+    // axis, the elbow row the forearm cuff's about the elbow axis).
+    for nc in ["1.0e3", "1.0e6"] {
+        let chain = reach_engine(&format!("reach_chain_{nc}"), &CHAIN.replace("@MU@", "0.0").replace("@NC@", nc));
+        let devs = chain.study.devices_at(&chain.tree, &[]);
+        let mut ws = ContactWorkspace::new(&chain, &devs).unwrap();
+        let ev = evaluate_motion(&chain, &mut ws, &devs, 0);
+        assert_eq!(ev.failed_frames, 0, "{:?}", ev.status.iter().find(|s| **s != FrameStatus::Solved));
+        assert_eq!(ws.size.0, 2 + 2, "two free coordinates, one axis row per joint");
+        let (de, dr, pk) = ideal_vs_contact(iev.metrics.muscle_effort, &ise.reaction, &ev);
+        println!(
+            "shared exoskeleton upper arm (arm26 reach, K = 0.5, frictionless, N_C = {nc}): muscle effort vs the ideal cuffs rel {de:.2e}; shoulder reaction max rel diff per frame {dr:.2e} (peak {pk:.2} N); peak node force upper arm {:.2} N, forearm {:.2} N",
+            ev.cuffs[0].peak_node_force_n, ev.cuffs[1].peak_node_force_n
+        );
+        assert!(de < 1e-6, "{de}");
+    }
+    // With friction: each joint's equilibrium and the cones on every frame.
+    let chain = reach_engine("reach_chain_mu", &CHAIN.replace("@MU@", "0.5").replace("@NC@", "1000.0"));
+    let devs = chain.study.devices_at(&chain.tree, &[]);
+    let mut ws = ContactWorkspace::new(&chain, &devs).unwrap();
+    let mut scratch: Vec<DeviceScratch> = devs.iter().map(|d| d.scratch(chain.tree.nu)).collect();
+    let (Device::ContactCuff(sh), Device::ContactCuff(el)) = (&devs[0], &devs[1]) else { panic!("contact cuffs") };
+    let mc = &chain.motions[0];
+    let (mut e_s, mut e_e, mut cone) = (0.0f64, 0.0f64, 0.0f64);
+    for fi in 0..mc.frames.len() {
+        assert_eq!(solve_frame(&chain, &mut ws, &devs, &mut scratch, 0, fi), FrameStatus::Solved, "frame {fi}");
+        let (exs, exe) = (&ws.exo()[0], &ws.exo()[1]);
+        let (ts, te) = (0.5 * mc.gravity_tau[fi][sh.assist.coord], 0.5 * mc.gravity_tau[fi][el.assist.coord]);
+        let (fu, ff) = (&ws.node_force[..12], &ws.node_force[12..]);
+        let ms: f64 = fu.iter().zip(&exs.nodes[0]).chain(ff.iter().zip(&exe.nodes[0])).map(|(f, nf)| exs.axis.dot(&(nf.point - exs.origin).cross(f))).sum();
+        let me: f64 = ff.iter().zip(&exe.nodes[0]).map(|(f, nf)| exe.axis.dot(&(nf.point - exe.origin).cross(f))).sum();
+        e_s = e_s.max((ms - ts).abs() / ts.abs().max(1e-9));
+        e_e = e_e.max((me - te).abs() / te.abs().max(1e-9));
+        for (f, nf) in fu.iter().zip(&exs.nodes[0]).chain(ff.iter().zip(&exe.nodes[0])) {
+            let n = f.dot(&nf.normal);
+            cone = cone.max((f - nf.normal * n).norm() - 0.5 * n);
+        }
+    }
+    println!("shared upper arm with mu = 0.5: shoulder-axis moment of all cuffs vs torque max rel {e_s:.2e}, forearm cuff's elbow-axis moment vs torque {e_e:.2e}, friction above mu N {cone:.2e} N");
+    assert!(e_s < 1e-9 && e_e < 1e-9 && cone <= 1e-9, "{e_s} {e_e} {cone}");
+}

@@ -50,6 +50,10 @@ pub enum Attachment {
     Harness,
     /// Soft: the first `cuff` is a contact cuff on the proximal body; the exoskeleton floats.
     Cuff,
+    /// Chained: the proximal exo segment is the distal segment of the harness-attached contact
+    /// cuff `carried_by` (one shared exoskeleton link, e.g. the upper arm between a shoulder and
+    /// an elbow joint); one (distal) cuff.
+    Exoskeleton,
 }
 
 /// One `[[device.cuff]]` as read.
@@ -111,7 +115,9 @@ pub struct ContactCuffSpec {
     pub attachment: Option<Spanned<Attachment>>,
     /// The hard attachment point on the proximal body (`attachment = "harness"`).
     pub harness: Option<Spanned<PointSpec>>,
-    /// Contact cuffs: `[distal]` with a harness, `[proximal, distal]` with `attachment = "cuff"`.
+    /// The contact-cuff device whose distal segment carries this one (`attachment = "exoskeleton"`).
+    pub carried_by: Option<Spanned<String>>,
+    /// Contact cuffs: `[distal]` with a harness or `carried_by`, `[proximal, distal]` with `attachment = "cuff"`.
     #[serde(default)]
     pub cuff: Vec<Spanned<CuffSpec>>,
 }
@@ -148,7 +154,25 @@ pub struct ContactCuffTemplate {
     /// Proximal body whose frame holds the misalignment.
     proximal_body: sinew_model::BodyId,
     harness: Option<(sinew_model::BodyId, [Param; 3])>,
+    carried_by: Option<String>,
     cuffs: Vec<CuffTemplate>,
+}
+
+impl ContactCuffTemplate {
+    /// The carrying device's name (`attachment = "exoskeleton"`).
+    pub fn carried_by(&self) -> Option<&str> {
+        self.carried_by.as_deref()
+    }
+
+    /// True with a hard harness (rigid cuffs: a chained joint's carrier must be one).
+    pub fn has_harness(&self) -> bool {
+        self.harness.is_some() && self.cuffs.iter().all(|c| c.stiffness.is_none())
+    }
+
+    /// The device's name.
+    pub fn kind_name(&self) -> &str {
+        &self.name
+    }
 }
 
 fn positive_int(cx: &mut DeviceCx, v: &Option<Spanned<i64>>, at: &Spanned<CuffSpec>, n: &str, what: &str, default: usize, min: i64, max: i64) -> Option<usize> {
@@ -286,20 +310,38 @@ impl DeviceSpecKind for ContactCuffSpec {
             cx.problem(at, n, "give `stiffness_n_per_m` on every [[device.cuff]] of the device (compliant) or on none (rigid)");
             ok = false;
         }
-        let want = if attachment == Attachment::Harness { 1 } else { 2 };
+        let want = if attachment == Attachment::Cuff { 2 } else { 1 };
         if self.cuff.len() != want {
             cx.problem(
                 at,
                 n,
                 format!(
                     "attachment = \"{}\" needs {want} [[device.cuff]] ({}), got {}",
-                    if want == 1 { "harness" } else { "cuff" },
+                    match attachment {
+                        Attachment::Harness => "harness",
+                        Attachment::Cuff => "cuff",
+                        Attachment::Exoskeleton => "exoskeleton",
+                    },
                     if want == 1 { "the distal cuff" } else { "proximal, then distal" },
                     self.cuff.len()
                 ),
             );
             ok = false;
         }
+        let carried_by = match (attachment, &self.carried_by) {
+            (Attachment::Exoskeleton, Some(c)) => Some(c.get_ref().clone()),
+            (Attachment::Exoskeleton, None) => {
+                cx.problem(at, n, "attachment = \"exoskeleton\" needs `carried_by = \"<contact cuff device>\"` (whose distal segment carries this joint)");
+                ok = false;
+                None
+            }
+            (_, Some(c)) => {
+                cx.problem(c, n, "`carried_by` is only for attachment = \"exoskeleton\"");
+                ok = false;
+                None
+            }
+            (_, None) => None,
+        };
         let harness = match (attachment, &self.harness) {
             (Attachment::Harness, Some(h)) => {
                 let b = cx.body(&h.get_ref().body, n);
@@ -312,12 +354,12 @@ impl DeviceSpecKind for ContactCuffSpec {
                 ok = false;
                 None
             }
-            (Attachment::Cuff, Some(h)) => {
+            (_, Some(h)) => {
                 cx.problem(h, n, "`harness` is only for attachment = \"harness\"");
                 ok = false;
                 None
             }
-            (Attachment::Cuff, None) => None,
+            (_, None) => None,
         };
         let zero = [Value::Number(0.0), Value::Number(0.0), Value::Number(0.0)];
         let mis = cx.vec3(at, n, "misalignment_m", self.misalignment_m.as_ref().unwrap_or(&zero));
@@ -329,6 +371,8 @@ impl DeviceSpecKind for ContactCuffSpec {
         let cuffs: Vec<CuffTemplate> = cuffs.into_iter().map(|c| c.expect("checked")).collect();
         let proximal_body = match (&harness, attachment) {
             (Some((b, _)), _) => *b,
+            // Chained: the joint's parent body (the carrier's distal cuff's limb) holds the misalignment.
+            (None, Attachment::Exoskeleton) => cx.model.joints[cx.model.coordinates[coord?].joint.idx()].parent,
             _ => cuffs[0].body,
         };
         Some(DeviceTemplate::ContactCuff(ContactCuffTemplate {
@@ -340,6 +384,7 @@ impl DeviceSpecKind for ContactCuffSpec {
             misalignment_m: mis?,
             proximal_body,
             harness,
+            carried_by,
             cuffs,
         }))
     }
@@ -401,6 +446,7 @@ impl DeviceTemplateKind for ContactCuffTemplate {
             misalignment_m: Param::vec3(&self.misalignment_m, x),
             proximal: tree.node_of(self.proximal_body),
             harness: self.harness.as_ref().map(|(b, p)| (tree.node_of(*b), Param::vec3(p, x))),
+            carried_by: self.carried_by.clone(),
             cuffs,
         })
     }
@@ -483,8 +529,10 @@ pub struct ContactCuff {
     pub misalignment_m: Vec3,
     /// Proximal limb node (frame of the misalignment).
     pub proximal: NodeId,
-    /// Hard attachment (node, point in its frame, m), or `None` for a floating exoskeleton.
+    /// Hard attachment (node, point in its frame, m), or `None` for a floating or carried exoskeleton.
     pub harness: Option<(NodeId, Vec3)>,
+    /// The contact cuff whose distal segment carries this joint (`attachment = "exoskeleton"`).
+    pub carried_by: Option<String>,
     /// Cuffs: `[distal]` or `[proximal, distal]`.
     pub cuffs: Vec<Cuff>,
 }
@@ -544,7 +592,7 @@ impl ContactCuff {
     pub fn rows(&self) -> usize {
         if self.compliant() {
             0
-        } else if self.harness.is_some() {
+        } else if self.harness.is_some() || self.carried_by.is_some() {
             1
         } else {
             7
@@ -564,16 +612,26 @@ impl ContactCuff {
     /// The exoskeleton's placement at this frame (follows the body), into `out`. `None` if the
     /// coordinate's mobility is not a rotation at this pose.
     pub fn place(&self, kin: &KinematicsData, out: &mut ExoFrame) -> Option<()> {
+        self.place_on(kin, out, None)
+    }
+
+    /// [`Self::place`] for a joint carried by another exoskeleton segment: `link` = the carrier's
+    /// exo axis point, axis and distal turn (rad); this joint's axis turns with that segment.
+    pub fn place_on(&self, kin: &KinematicsData, out: &mut ExoFrame, link: Option<(Vec3, Vec3, f64)>) -> Option<()> {
         let coord = self.assist.coord;
         let (w, v0) = (kin.twist_w[coord], kin.twist_v0[coord]);
         let wn = w.norm();
         if wn < 1e-12 {
             return None;
         }
-        let axis = w / wn;
+        let mut axis = w / wn;
         let o_h = w.cross(&v0) / (wn * wn);
         let rp = kin.node_pose[self.proximal.idx()].rotation;
-        let o_e = o_h + rp * self.misalignment_m;
+        let mut o_e = o_h + rp * self.misalignment_m;
+        if let Some((lo, la, angle)) = link {
+            o_e = lo + rotate(&(o_e - lo), &la, angle);
+            axis = rotate(&axis, &la, angle);
+        }
         out.axis = axis;
         out.origin = o_e;
         out.human_origin = o_h;
