@@ -810,4 +810,19 @@ point = [
     }
     println!("shared upper arm with mu = 0.5: shoulder-axis moment of all cuffs vs torque max rel {e_s:.2e}, forearm cuff's elbow-axis moment vs torque {e_e:.2e}, friction above mu N {cone:.2e} N");
     assert!(e_s < 1e-9 && e_e < 1e-9 && cone <= 1e-9, "{e_s} {e_e} {cone}");
+    // Bad chains: an unknown carrier, and `carried_by` without `attachment = "exoskeleton"`.
+    let load = |name: &str, text: String| {
+        let text = format!("{REACH}{text}").replace("@TESTDATA@", &sinew_model::reference::testdata_dir().to_string_lossy());
+        match Study::load(&study_file(name, &text)) {
+            Ok(_) => panic!("{name}: bad chain accepted"),
+            Err(e) => e.problems.join("\n"),
+        }
+    };
+    let unknown =
+        load("chain_unknown", CHAIN.replace("@MU@", "0.0").replace("@NC@", "1000.0").replace("carried_by = \"exo_shoulder\"", "carried_by = \"exo_hip\""));
+    println!("{unknown}");
+    assert!(unknown.contains("chain_unknown.toml:") && unknown.contains("device 'exo_elbow'") && unknown.contains("exo_hip"), "{unknown}");
+    let stray = load("chain_stray", CHAIN.replace("@MU@", "0.0").replace("@NC@", "1000.0").replace("attachment = \"exoskeleton\"", "attachment = \"harness\""));
+    println!("{stray}");
+    assert!(stray.contains("chain_stray.toml:") && stray.contains("`carried_by` is only for"), "{stray}");
 }
