@@ -90,6 +90,22 @@ fn engine_of(name: &str, device: &str) -> Engine {
     Engine::new(Study::load(&f).unwrap_or_else(|e| panic!("{e:?}"))).unwrap()
 }
 
+/// A contact design of `engine` at `x` over its first motion: the workspace (last frame) and the evaluation.
+fn contact_run(engine: &Engine, x: &[f64]) -> (ContactWorkspace, sinew_design::contact::ContactEvaluation) {
+    let devs = engine.study.devices_at(&engine.tree, x);
+    let mut ws = ContactWorkspace::new(engine, &devs).unwrap();
+    let ev = evaluate_motion(engine, &mut ws, &devs, 0);
+    (ws, ev)
+}
+
+/// The ideal cuffs' (runner) muscle effort and series over the first motion, every frame solved.
+fn ideal_run(engine: &Engine) -> (f64, sinew_design::runner::Series) {
+    let devs = engine.study.devices_at(&engine.tree, &[]);
+    let ev = engine.evaluate_motion(&devs, 0, true);
+    assert_eq!(ev.failed_frames, 0);
+    (ev.metrics.muscle_effort, ev.series.unwrap())
+}
+
 /// Muscle effort relative difference, largest per-frame joint-reaction relative difference and the
 /// ideal's reaction peak (N), of a contact evaluation against the ideal cuffs' effort and reactions.
 fn ideal_vs_contact(effort: f64, reaction: &[[f64; 3]], cev: &sinew_design::contact::ContactEvaluation) -> (f64, f64, f64) {
@@ -236,9 +252,7 @@ fn seed004_biceps_curl_assistance_levels_and_misalignment_sweep() {
     println!("no exoskeleton: muscle effort {:.6e}, elbow reaction peak {:.2} N", base.muscle_effort, base.joint_reaction_peak);
     let mut efforts = Vec::new();
     for k in [0.0, 0.3, 0.5] {
-        let devs = engine.study.devices_at(&engine.tree, &[k, 0.0]);
-        let mut ws = ContactWorkspace::new(&engine, &devs).unwrap();
-        let ev = evaluate_motion(&engine, &mut ws, &devs, 0);
+        let (_, ev) = contact_run(&engine, &[k, 0.0]);
         assert_eq!(ev.failed_frames, 0, "{:?}", ev.status.iter().find(|s| **s != FrameStatus::Solved));
         let (up, fore) = (&ev.cuffs[0], &ev.cuffs[1]);
         println!(
@@ -265,9 +279,7 @@ fn seed004_biceps_curl_assistance_levels_and_misalignment_sweep() {
     println!("misalignment sweep at K = 0.5 (exo axis shifted along the humerus):");
     let mut peaks = Vec::new();
     for mis in [0.0, 0.01, 0.02, 0.03] {
-        let devs = engine.study.devices_at(&engine.tree, &[0.5, mis]);
-        let mut ws = ContactWorkspace::new(&engine, &devs).unwrap();
-        let ev = evaluate_motion(&engine, &mut ws, &devs, 0);
+        let (_, ev) = contact_run(&engine, &[0.5, mis]);
         let pk = ev.cuffs.iter().map(|c| c.peak_node_force_n).fold(0.0, f64::max);
         println!(
             "  {:.0} cm: failed frames {}, peak contact node force {:.2} N (upper arm {:.2}, forearm {:.2}), elbow reaction peak {:.2} N, muscle effort {:.6e}, peak node gap {:.4} m",
@@ -393,9 +405,7 @@ width_m = 0.15
 mu = 0.0
 "#;
     let e = engine_of("infeasible", dev);
-    let devs = e.study.devices_at(&e.tree, &[]);
-    let mut ws = ContactWorkspace::new(&e, &devs).unwrap();
-    let ev = evaluate_motion(&e, &mut ws, &devs, 0);
+    let (ws, ev) = contact_run(&e, &[]);
     // Never a false success: every frame is reported Infeasible (the dual's stalls are decided
     // by the exact linear-program feasibility test), with the named row residual of the
     // least-squares compromise, and the exoskeleton rows the contacts cannot meet miss.
@@ -491,10 +501,7 @@ point = [
 ]
 "#,
     );
-    let devs = ideal.study.devices_at(&ideal.tree, &[]);
-    let ev = ideal.evaluate_motion(&devs, 0, true);
-    assert_eq!(ev.failed_frames, 0);
-    let se = ev.series.unwrap();
+    let (ideal_effort, se) = ideal_run(&ideal);
     // Frictionless aligned harness cuff on the moving femur: the ideal cuffs at every N_C.
     for nc in ["1.0e3", "1.0e6"] {
         let contact = leg_engine(
@@ -519,14 +526,12 @@ optimal_force_n = {nc}
 "#
             ),
         );
-        let cdevs = contact.study.devices_at(&contact.tree, &[]);
-        let mut ws = ContactWorkspace::new(&contact, &cdevs).unwrap();
-        let cev = evaluate_motion(&contact, &mut ws, &cdevs, 0);
+        let (_, cev) = contact_run(&contact, &[]);
         assert_eq!(cev.failed_frames, 0, "{:?}", cev.status.iter().find(|s| **s != FrameStatus::Solved));
-        let (de, dr, _) = ideal_vs_contact(ev.metrics.muscle_effort, &se.reaction, &cev);
+        let (de, dr, peak) = ideal_vs_contact(ideal_effort, &se.reaction, &cev);
         println!(
             "leg6dof9musc (patella coupler), ideal vs frictionless aligned contact cuff on a femur harness, N_C = {nc}: muscle effort {:.10e} vs {:.10e} (rel {de:.2e}); knee reaction max rel diff per frame {dr:.2e} (peak {:.3} N)",
-            ev.metrics.muscle_effort, cev.muscle_effort, ev.metrics.joint_reaction_peak
+            ideal_effort, cev.muscle_effort, peak
         );
         // The generalized forces are the ideal's (same effort: the harness reaction enters the
         // hip's row), but not the knee reaction: this knee's screw axis moves off the tibia's long
@@ -608,9 +613,7 @@ fn compliant_cuffs_settle_and_carry_the_misalignment_preload() {
     let mut sweep = Vec::new();
     for k in [0.0, 0.5] {
         for mis in [0.0, 0.01, 0.02, 0.03] {
-            let devs = engine.study.devices_at(&engine.tree, &[k, mis]);
-            let mut ws = ContactWorkspace::new(&engine, &devs).unwrap();
-            let ev = evaluate_motion(&engine, &mut ws, &devs, 0);
+            let (_, ev) = contact_run(&engine, &[k, mis]);
             assert_eq!(ev.failed_frames, 0, "{:?}", ev.status.iter().find(|s| **s != FrameStatus::Solved));
             let pk = ev.cuffs.iter().map(|c| c.peak_node_force_n).fold(0.0, f64::max);
             println!(
@@ -643,18 +646,14 @@ fn compliant_cuffs_settle_and_carry_the_misalignment_preload() {
     // so the settled springs' moment about it is the controller torque and the muscles see the
     // ideal cuffs' problem exactly (the node distribution, hence the reaction, is the springs').
     let ideal = engine_of("ideal_for_compliant", IDEAL);
-    let idevs = ideal.study.devices_at(&ideal.tree, &[]);
-    let iev = ideal.evaluate_motion(&idevs, 0, true);
-    let ise = iev.series.as_ref().unwrap();
+    let (ideal_effort, ise) = ideal_run(&ideal);
     let harness = engine_of(
         "compliant_harness",
         &CONTACT_ALIGNED.replace("@NC@", "1000.0").replace("mu = 0.0", "mu = 0.0\nstiffness_n_per_m = 2000.0\nshear_stiffness_n_per_m = 500.0"),
     );
-    let hdevs = harness.study.devices_at(&harness.tree, &[]);
-    let mut hws = ContactWorkspace::new(&harness, &hdevs).unwrap();
-    let hev = evaluate_motion(&harness, &mut hws, &hdevs, 0);
+    let (_, hev) = contact_run(&harness, &[]);
     assert_eq!(hev.failed_frames, 0);
-    let (de, dr, _) = ideal_vs_contact(iev.metrics.muscle_effort, &ise.reaction, &hev);
+    let (de, dr, _) = ideal_vs_contact(ideal_effort, &ise.reaction, &hev);
     let pk = hev.cuffs[0].peak_node_force_n;
     println!("compliant harness cuff, aligned, K = 0.5: muscle effort vs the ideal cuffs rel {de:.2e}; elbow reaction max rel diff per frame {dr:.2e} (not asserted); peak node force {pk:.2} N");
     assert!(de < 1e-9, "{de}");
@@ -765,21 +764,16 @@ point = [
 ]
 "#,
     );
-    let idevs = ideal.study.devices_at(&ideal.tree, &[]);
-    let iev = ideal.evaluate_motion(&idevs, 0, true);
-    assert_eq!(iev.failed_frames, 0);
-    let ise = iev.series.unwrap();
+    let (ideal_effort, ise) = ideal_run(&ideal);
     // Frictionless and aligned, the chain delivers both joint torques exactly: the muscles see
     // the ideal cuffs' problem (the shoulder row takes every cuff's moment about the shoulder
     // axis, the elbow row the forearm cuff's about the elbow axis).
     for nc in ["1.0e3", "1.0e6"] {
         let chain = reach_engine(&format!("reach_chain_{nc}"), &CHAIN.replace("@MU@", "0.0").replace("@NC@", nc));
-        let devs = chain.study.devices_at(&chain.tree, &[]);
-        let mut ws = ContactWorkspace::new(&chain, &devs).unwrap();
-        let ev = evaluate_motion(&chain, &mut ws, &devs, 0);
+        let (ws, ev) = contact_run(&chain, &[]);
         assert_eq!(ev.failed_frames, 0, "{:?}", ev.status.iter().find(|s| **s != FrameStatus::Solved));
         assert_eq!(ws.size.0, 2 + 2, "two free coordinates, one axis row per joint");
-        let (de, dr, pk) = ideal_vs_contact(iev.metrics.muscle_effort, &ise.reaction, &ev);
+        let (de, dr, pk) = ideal_vs_contact(ideal_effort, &ise.reaction, &ev);
         println!(
             "shared exoskeleton upper arm (arm26 reach, K = 0.5, frictionless, N_C = {nc}): muscle effort vs the ideal cuffs rel {de:.2e}; shoulder reaction max rel diff per frame {dr:.2e} (peak {pk:.2} N); peak node force upper arm {:.2} N, forearm {:.2} N",
             ev.cuffs[0].peak_node_force_n, ev.cuffs[1].peak_node_force_n
