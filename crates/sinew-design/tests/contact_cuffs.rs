@@ -820,3 +820,27 @@ point = [
     println!("{stray}");
     assert!(stray.contains("chain_stray.toml:") && stray.contains("`carried_by` is only for"), "{stray}");
 }
+
+#[test]
+fn seed004_curl_with_five_degrees_of_shoulder_flexion_and_the_whole_exoskeleton() {
+    let f = repo().join("examples/studies/arm26_biceps_curl_contact_cuffs_seed004.toml");
+    let engine = Engine::new(Study::load(&f).unwrap_or_else(|e| panic!("{e:?}"))).unwrap();
+    let base = &engine.motions[0].baseline.metrics;
+    let mut efforts = vec![base.muscle_effort];
+    for k in [0.3, 0.5] {
+        let (_, ev) = contact_run(&engine, &[k]);
+        assert_eq!(ev.failed_frames, 0, "{:?}", ev.status.iter().find(|s| **s != FrameStatus::Solved));
+        let (up, fore) = (&ev.cuffs[0], &ev.cuffs[1]);
+        println!(
+            "arm26 curl, shoulder at 5 deg, shared exo upper arm, K = {k}: muscle effort ratio {:.4}, elbow reaction peak {:.2} N (no exo {:.2} N), peak node force upper arm {:.2} N, forearm {:.2} N",
+            ev.muscle_effort / base.muscle_effort,
+            ev.joint_reaction_peak,
+            base.joint_reaction_peak,
+            up.peak_node_force_n,
+            fore.peak_node_force_n
+        );
+        assert!(up.peak_node_force_n < 337.0 && fore.peak_node_force_n < 249.0);
+        efforts.push(ev.muscle_effort);
+    }
+    assert!(efforts[1] < efforts[0] && efforts[2] < efforts[1], "effort must fall with assistance: {efforts:?}");
+}
