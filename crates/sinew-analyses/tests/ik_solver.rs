@@ -4,39 +4,14 @@
 
 use sinew_analyses::ik::{CoordinateGoal, Goal, IkOptions, IkProblem, MarkerGoal, OrientationGoal};
 use sinew_kinematics::{KinematicsData, Tree};
+use sinew_model::alloc_counter::{allocations_on_this_thread, CountingAllocator};
 use sinew_model::io::osim::load_osim;
 use sinew_model::math::spatial::Vec3;
 use sinew_model::reference::opensim_models;
 use sinew_model::Model;
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
 
-struct Counting;
-thread_local! {
-    static ALLOCS: Cell<usize> = const { Cell::new(0) };
-}
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        let _ = ALLOCS.try_with(|c| c.set(c.get() + 1));
-        System.alloc(layout)
-    }
-    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
-        let _ = ALLOCS.try_with(|c| c.set(c.get() + 1));
-        System.alloc_zeroed(layout)
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        let _ = ALLOCS.try_with(|c| c.set(c.get() + 1));
-        System.realloc(ptr, layout, new_size)
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        System.dealloc(ptr, layout)
-    }
-}
 #[global_allocator]
-static GLOBAL: Counting = Counting;
-fn allocations() -> usize {
-    ALLOCS.with(|c| c.get())
-}
+static GLOBAL: CountingAllocator = CountingAllocator;
 
 fn model(rel: &str) -> Model {
     load_osim(&opensim_models().join(rel)).unwrap()
@@ -191,9 +166,9 @@ fn frame_solve_does_not_allocate() {
     set_targets(&mut p, &tree, &truth2);
     // One marker missing in this frame.
     p.goals_mut()[0].as_marker_mut().unwrap().target_in_ground_m = Vec3::new(f64::NAN, 0.0, 0.0);
-    let before = allocations();
+    let before = allocations_on_this_thread();
     let rep = p.solve(&mut q).unwrap();
-    let after = allocations();
+    let after = allocations_on_this_thread();
     assert!(rep.converged);
     assert_eq!(after - before, 0, "a frame's solve allocated");
 }

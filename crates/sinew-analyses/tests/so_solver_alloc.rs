@@ -2,43 +2,10 @@
 //! this dedicated test binary and every code path of the solver is exercised while counting.
 
 use sinew_analyses::so::solver::{Options, Problem, SolveStatus, Solver};
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
-
-struct Counting;
-
-thread_local! {
-    static ALLOCS: Cell<usize> = const { Cell::new(0) };
-}
-
-fn bump() {
-    let _ = ALLOCS.try_with(|c| c.set(c.get() + 1));
-}
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        bump();
-        System.alloc(layout)
-    }
-    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
-        bump();
-        System.alloc_zeroed(layout)
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        bump();
-        System.realloc(ptr, layout, new_size)
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        System.dealloc(ptr, layout)
-    }
-}
+use sinew_model::alloc_counter::{allocations_on_this_thread, CountingAllocator};
 
 #[global_allocator]
-static GLOBAL: Counting = Counting;
-
-fn allocations() -> usize {
-    ALLOCS.with(|c| c.get())
-}
+static GLOBAL: CountingAllocator = CountingAllocator;
 
 struct Rng(u64);
 
@@ -114,7 +81,7 @@ fn solve_does_not_allocate() {
     let bad_a = vec![f64::NAN; 50 * 10];
     let mut seen = [0usize; 4];
 
-    let before = allocations();
+    let before = allocations_on_this_thread();
     for round in 0..20 {
         for (k, c) in cases.iter().enumerate() {
             for (e, &p) in exponents.iter().enumerate() {
@@ -145,11 +112,11 @@ fn solve_does_not_allocate() {
         let prob = Problem::new(&bad_a, c.m, c.n, &c.b, &c.lo, &c.hi, 2.0);
         seen[3] += (solver.solve(&prob, &mut xs[0]).status == SolveStatus::InvalidInput) as usize;
     }
-    let after = allocations();
+    let after = allocations_on_this_thread();
     assert_eq!(after - before, 0, "solve() allocated {} times", after - before);
     // The counter does see allocations on this thread.
     let probe = std::hint::black_box(Box::new([1u8; 64]));
-    assert!(allocations() > after && probe.len() == 64);
+    assert!(allocations_on_this_thread() > after && probe.len() == 64);
     assert!(seen[0] > 0 && seen[1] > 0 && seen[3] > 0, "paths exercised: {seen:?}");
     println!("statuses (optimal, infeasible, max-iter, invalid): {seen:?}");
 }
@@ -176,7 +143,7 @@ fn frame_solver_does_not_allocate_per_frame() {
     let m = frames[0].b.len();
     let n0 = acts.len();
     let mut effort = 0.0;
-    let before = allocations();
+    let before = allocations_on_this_thread();
     for fr in &frames {
         assert_eq!(plain.solve(fr, &model), FrameStatus::Solved);
         let st = extended.solve_extended(fr, &model, |a, b| {
@@ -189,7 +156,15 @@ fn frame_solver_does_not_allocate_per_frame() {
         assert_eq!(st, FrameStatus::Solved);
         effort += plain.effort() + extended.effort();
     }
-    let n = allocations() - before;
+    let n = allocations_on_this_thread() - before;
     println!("FrameSolver over {} frames (plain and extended): {n} allocations, effort sum {effort}", frames.len());
     assert_eq!(n, 0);
+}
+
+/// The counter this binary's allocation checks rely on sees an allocation on this thread.
+#[test]
+fn the_counter_counts_this_threads_allocations() {
+    let before = allocations_on_this_thread();
+    let v = std::hint::black_box(vec![1.0_f64; 16]);
+    assert_eq!(allocations_on_this_thread() - before, 1, "{v:?}");
 }

@@ -8,39 +8,10 @@ use sinew_design::contact::{solve_frame, ContactWorkspace};
 use sinew_design::device::DeviceScratch;
 use sinew_design::runner::Engine;
 use sinew_design::study::Study;
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
-
-struct Counting;
-
-thread_local! {
-    static ALLOCS: Cell<usize> = const { Cell::new(0) };
-}
-
-fn bump() {
-    let _ = ALLOCS.try_with(|c| c.set(c.get() + 1));
-}
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        bump();
-        System.alloc(layout)
-    }
-    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
-        bump();
-        System.alloc_zeroed(layout)
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        bump();
-        System.realloc(ptr, layout, new_size)
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        System.dealloc(ptr, layout)
-    }
-}
+use sinew_model::alloc_counter::{allocations_on_this_thread, CountingAllocator};
 
 #[global_allocator]
-static GLOBAL: Counting = Counting;
+static GLOBAL: CountingAllocator = CountingAllocator;
 
 #[test]
 fn contact_frames_allocate_nothing_after_warm_up() {
@@ -54,11 +25,11 @@ fn contact_frames_allocate_nothing_after_warm_up() {
         for fi in 0..nf {
             assert_eq!(solve_frame(&engine, &mut ws, &devs, &mut scratch, 0, fi), FrameStatus::Solved);
         }
-        let before = ALLOCS.with(|c| c.get());
+        let before = allocations_on_this_thread();
         for fi in 0..nf {
             assert!(solve_frame(&engine, &mut ws, &devs, &mut scratch, 0, fi) == FrameStatus::Solved);
         }
-        let n = ALLOCS.with(|c| c.get()) - before;
+        let n = allocations_on_this_thread() - before;
         println!("x = {x:?}: {n} allocations over {nf} contact frames ({} x {} problem)", ws.size.0, ws.size.1);
         assert_eq!(n, 0);
     }

@@ -8,52 +8,19 @@
 
 use sinew_design::runner::Engine;
 use sinew_design::study::Study;
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
+use sinew_model::alloc_counter::{allocations_on_this_thread, CountingAllocator};
 use std::path::Path;
 
-struct Counting;
-
-thread_local! {
-    static ALLOCS: Cell<usize> = const { Cell::new(0) };
-}
-
-fn bump() {
-    let _ = ALLOCS.try_with(|c| c.set(c.get() + 1));
-}
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        bump();
-        System.alloc(layout)
-    }
-    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
-        bump();
-        System.alloc_zeroed(layout)
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        bump();
-        System.realloc(ptr, layout, new_size)
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        System.dealloc(ptr, layout)
-    }
-}
-
 #[global_allocator]
-static GLOBAL: Counting = Counting;
-
-fn allocations() -> usize {
-    ALLOCS.with(|c| c.get())
-}
+static GLOBAL: CountingAllocator = CountingAllocator;
 
 /// Allocations of one design evaluation after a warm-up one, and the frame count.
 fn count(engine: &Engine, x: &[f64]) -> (usize, usize) {
     let mut ws = engine.workspace();
     let warm = engine.evaluate_in(&mut ws, x, false);
-    let before = allocations();
+    let before = allocations_on_this_thread();
     let r = engine.evaluate_in(&mut ws, x, false);
-    let n = allocations() - before;
+    let n = allocations_on_this_thread() - before;
     assert_eq!(r.score.to_bits(), warm.score.to_bits(), "a reused workspace changes nothing");
     assert_eq!(r.failed_frames(), 0, "the design must solve every frame (a failed frame reports its residuals)");
     (n, engine.motions.iter().map(|m| m.frames.len()).sum())

@@ -5,6 +5,7 @@
 //! model. The [`Model`] is immutable after loading and is shared read-only
 //! (`&Model`) by every thread; per-thread scratch lives in the higher layers.
 
+pub mod alloc_counter;
 pub mod error;
 pub mod ids;
 pub mod io;

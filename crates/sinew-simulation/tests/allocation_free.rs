@@ -6,31 +6,13 @@
 //! on the platform. Models with model constraints (`<ConstraintSet>`) go through
 //! `ConstrainedSystem`, which still allocates its block matrices per evaluation (not checked).
 
+use sinew_model::alloc_counter::{allocations_on_this_thread, CountingAllocator};
 use sinew_model::io::osim::load_osim;
 use sinew_simulation::controls::ControlSource;
 use sinew_simulation::Simulator;
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
-
-struct Counting;
-static ALLOCS: AtomicUsize = AtomicUsize::new(0);
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::Relaxed);
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::Relaxed);
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
 
 #[global_allocator]
-static GLOBAL: Counting = Counting;
+static GLOBAL: CountingAllocator = CountingAllocator;
 
 fn count(model: &str, excitations: &[(&str, f64)]) -> (usize, usize) {
     count_from(model, excitations, None, 1e-3)
@@ -66,7 +48,7 @@ fn count_from(model: &str, excitations: &[(&str, f64)], start: Option<(&str, usi
     let mut counts = [0usize; 2];
     for c in &mut counts {
         y.copy_from_slice(&y0);
-        let before = ALLOCS.load(Ordering::Relaxed);
+        let before = allocations_on_this_thread();
         for k in 0..n {
             let t = k as f64 * dt;
             // Move along the trajectory so paths wrap differently.
@@ -75,7 +57,7 @@ fn count_from(model: &str, excitations: &[(&str, f64)], start: Option<(&str, usi
             }
             sim.derivatives(&mut data, &controls, t, &y, &mut ydot).unwrap();
         }
-        *c = ALLOCS.load(Ordering::Relaxed) - before;
+        *c = allocations_on_this_thread() - before;
     }
     println!("{model}: {} allocations in the first pass, {} in the second", counts[0], counts[1]);
     (counts[1], n)

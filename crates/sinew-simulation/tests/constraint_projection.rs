@@ -8,30 +8,12 @@
 //! unprojected ones drift further. Then counts allocations: a derivative evaluation through
 //! `ConstrainedSystem` and a projection allocate nothing after the first pass.
 
+use sinew_model::alloc_counter::{allocations_on_this_thread, CountingAllocator};
 use sinew_model::io::osim::load_osim;
 use sinew_simulation::{IntegratorOptions, RungeKuttaMerson, Simulator};
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
-
-struct Counting;
-static ALLOCS: AtomicUsize = AtomicUsize::new(0);
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::Relaxed);
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::Relaxed);
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
 
 #[global_allocator]
-static GLOBAL: Counting = Counting;
+static GLOBAL: CountingAllocator = CountingAllocator;
 
 fn bouncing_block() -> (Simulator, Vec<f64>) {
     let sim = Simulator::new(load_osim(&sinew_model::reference::opensim_models().join("Models/BouncingBlock/bouncing_block.osim")).unwrap()).unwrap();
@@ -101,7 +83,7 @@ fn constrained_evaluations_and_projections_allocate_nothing() {
     let dt = 1e-4;
     for c in &mut counts {
         y.copy_from_slice(&y0);
-        let before = ALLOCS.load(Ordering::Relaxed);
+        let before = allocations_on_this_thread();
         for k in 0..200 {
             let t = k as f64 * dt;
             for i in 0..y.len() {
@@ -110,7 +92,7 @@ fn constrained_evaluations_and_projections_allocate_nothing() {
             sim.derivatives(&mut data, &controls, t, &y, &mut ydot).unwrap();
             sim.project_constraints(&mut data, &mut y, 1e-9).unwrap();
         }
-        *c = ALLOCS.load(Ordering::Relaxed) - before;
+        *c = allocations_on_this_thread() - before;
     }
     println!("bouncing_block: {} allocations in the first pass of 200 evaluations and projections, {} in the second", counts[0], counts[1]);
     assert_eq!(counts[1], 0);

@@ -8,32 +8,14 @@
 use sinew_analyses::motion::{map_table_with, MissingCoordinate};
 use sinew_analyses::preprocess::PreparedMotion;
 use sinew_analyses::so::SoSettings;
+use sinew_model::alloc_counter::{allocations_on_this_thread, CountingAllocator};
 use sinew_model::io::osim::load_osim;
 use sinew_simulation::hybrid::exo::read_exo;
 use sinew_simulation::hybrid::{HybridModel, Recruiter, Recruitment};
-use std::alloc::{GlobalAlloc, Layout, System};
 use std::path::Path;
-use std::sync::atomic::{AtomicUsize, Ordering};
-
-struct Counting;
-static ALLOCS: AtomicUsize = AtomicUsize::new(0);
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::Relaxed);
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::Relaxed);
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
 
 #[global_allocator]
-static A: Counting = Counting;
+static GLOBAL: CountingAllocator = CountingAllocator;
 
 #[test]
 fn recruitment_evaluation_allocates_only_in_the_constrained_system() {
@@ -52,11 +34,11 @@ fn recruitment_evaluation_allocates_only_in_the_constrained_system() {
     let y = rec.initial_state(0.1);
     let mut ydot = vec![0.0; y.len()];
     rec.evaluate(0.1, &y, &mut ydot).unwrap();
-    let before = ALLOCS.load(Ordering::Relaxed);
+    let before = allocations_on_this_thread();
     for k in 0..10 {
         rec.evaluate(0.1 + 0.01 * k as f64, &y, &mut ydot).unwrap();
     }
-    let per_eval = (ALLOCS.load(Ordering::Relaxed) - before) as f64 / 10.0;
+    let per_eval = (allocations_on_this_thread() - before) as f64 / 10.0;
     // The constrained system alone, for comparison.
     let mut sys = sinew_dynamics::constrained_system::ConstrainedSystem::new(&hm.model, &hm.tree);
     let mut kin = sinew_kinematics::KinematicsData::new(&hm.tree);
@@ -65,9 +47,9 @@ fn recruitment_evaluation_allocates_only_in_the_constrained_system() {
     kin.update_positions(&hm.tree, &q);
     kin.update_velocities(&hm.tree, &q);
     sys.update(&hm.model, &hm.tree, &kin, &q, &q, 0.0, &mut dd);
-    let before = ALLOCS.load(Ordering::Relaxed);
+    let before = allocations_on_this_thread();
     sys.update(&hm.model, &hm.tree, &kin, &q, &q, 0.0, &mut dd);
-    let sys_allocs = (ALLOCS.load(Ordering::Relaxed) - before) as f64;
+    let sys_allocs = (allocations_on_this_thread() - before) as f64;
     println!("recruitment evaluation: {per_eval} allocations (ConstrainedSystem::update alone: {sys_allocs})");
     assert!(per_eval <= sys_allocs, "{per_eval} > {sys_allocs}");
 }
