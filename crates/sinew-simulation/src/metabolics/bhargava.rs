@@ -183,27 +183,10 @@ impl Bhargava2004 {
                 s_dot -= total;
             }
         }
-        let mut heat = a_dot + m_dot + s_dot;
-        if self.enforce_minimum_heat_rate_per_muscle && heat < mass && self.activation_rate_on && self.maintenance_rate_on && self.shortening_rate_on {
-            heat = mass;
-        }
-        let mut e = 0.0;
-        if self.activation_rate_on && self.maintenance_rate_on && self.shortening_rate_on {
-            e += heat;
-        } else {
-            if self.activation_rate_on {
-                e += a_dot;
-            }
-            if self.maintenance_rate_on {
-                e += m_dot;
-            }
-            if self.shortening_rate_on {
-                e += s_dot;
-            }
-        }
-        if self.mechanical_work_rate_on {
-            e += w_dot;
-        }
-        e
+        super::sum_heat_and_work(
+            &[(self.activation_rate_on, a_dot), (self.maintenance_rate_on, m_dot), (self.shortening_rate_on, s_dot)],
+            self.enforce_minimum_heat_rate_per_muscle.then_some(mass),
+            self.mechanical_work_rate_on.then_some(w_dot),
+        )
     }
 }

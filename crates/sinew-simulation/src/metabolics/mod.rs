@@ -537,3 +537,35 @@ impl ProbeSet {
         }
     }
 }
+
+/// One muscle's metabolic rate from its heat terms `(on, rate)` and its mechanical work rate, as
+/// OpenSim's Umberger2010 and Bhargava2004 probes sum them: when every heat term is on, their sum
+/// (raised to `minimum_heat_rate` when that is given) counts; otherwise only the terms that are on
+/// count. `work_rate` is added when the probe's work rate is on. Units are the caller's (W, or
+/// W/kg before the Umberger probe's mass scaling).
+pub(crate) fn sum_heat_and_work(heat_terms: &[(bool, f64)], minimum_heat_rate: Option<f64>, work_rate: Option<f64>) -> f64 {
+    let all_on = heat_terms.iter().all(|&(on, _)| on);
+    let mut e = 0.0;
+    if all_on {
+        let mut heat = heat_terms[0].1;
+        for &(_, rate) in &heat_terms[1..] {
+            heat += rate;
+        }
+        if let Some(minimum) = minimum_heat_rate {
+            if heat < minimum {
+                heat = minimum;
+            }
+        }
+        e += heat;
+    } else {
+        for &(on, rate) in heat_terms {
+            if on {
+                e += rate;
+            }
+        }
+    }
+    if let Some(w) = work_rate {
+        e += w;
+    }
+    e
+}

@@ -170,24 +170,11 @@ impl Umberger2010 {
                 sh -= total;
             }
         }
-        let mut heat = am + sh;
-        if self.enforce_minimum_heat_rate_per_muscle && heat < 1.0 && self.activation_maintenance_rate_on && self.shortening_rate_on {
-            heat = 1.0;
-        }
-        let mut e = 0.0;
-        if self.activation_maintenance_rate_on && self.shortening_rate_on {
-            e += heat;
-        } else {
-            if self.activation_maintenance_rate_on {
-                e += am;
-            }
-            if self.shortening_rate_on {
-                e += sh;
-            }
-        }
-        if self.mechanical_work_rate_on {
-            e += work;
-        }
+        let e = super::sum_heat_and_work(
+            &[(self.activation_maintenance_rate_on, am), (self.shortening_rate_on, sh)],
+            self.enforce_minimum_heat_rate_per_muscle.then_some(1.0),
+            self.mechanical_work_rate_on.then_some(work),
+        );
         e * mm.muscle_mass_kg
     }
 }
