@@ -174,7 +174,8 @@ fn parse_tasks(set: Node) -> Result<Vec<IkTask>, XmlErr> {
     Ok(out)
 }
 
-fn parse_task(t: Node) -> Result<IkTask, XmlErr> {
+/// One `<IKMarkerTask>` or `<IKCoordinateTask>` of an `IKTaskSet` (IK's and the marker placer's).
+pub(crate) fn parse_task(t: Node) -> Result<IkTask, XmlErr> {
     let name = t.attribute("name").unwrap_or("").to_string();
     if name.is_empty() {
         return Err(err(t, "task without a name"));

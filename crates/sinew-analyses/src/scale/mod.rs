@@ -15,7 +15,7 @@ pub mod setup;
 
 pub use placer::{place_markers, place_markers_at_pose, place_markers_from, Placement, PlacerOptions};
 pub use scaler::{compute_scale_factors, scale_model, MeasurementResult, ScaleFactors, ScaleReport};
-pub use setup::{BodyScale, CoordinateTarget, IkTask, ManualScale, MarkerPlacerSetup, Measurement, ModelScalerSetup, ScaleSetup, ScalingStep};
+pub use setup::{BodyScale, CoordinateTaskValue, IkTask, ManualScale, MarkerPlacerSetup, Measurement, ModelScalerSetup, ScaleSetup, ScalingStep};
 
 use sinew_model::io::osim::marker_set::{marker_fixed_flags, read_marker_set_file, update_marker_set};
 use sinew_model::io::osim::patch::{fmt_number, patch_osim_with, PatchOptions};

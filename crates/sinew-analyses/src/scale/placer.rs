@@ -16,7 +16,7 @@
 //!   1e-4, which stops its IK up to 6e-3 rad from the optimum on the shipped setups; sinew
 //!   solves to [`PlacerOptions::accuracy`] (default 1e-9).
 
-use super::setup::{CoordinateTarget, IkTask, MarkerPlacerSetup};
+use super::setup::{CoordinateTaskValue, IkTask, MarkerPlacerSetup};
 use super::ScaleError;
 use crate::ik::{CoordinateGoal, Goal, IkOptions, IkProblem, MarkerGoal};
 use sinew_kinematics::Tree;
@@ -176,13 +176,13 @@ fn goals(
         return Err(at(setup.line, "<MarkerPlacer>", format!("no marker of {} is a marker of model '{}'", trial.path.display(), model.name)));
     }
     for t in &setup.tasks {
-        let IkTask::Coordinate { name, apply: true, weight, target, line } = t else { continue };
+        let IkTask::Coordinate { name, apply: true, weight, value: target, line } = t else { continue };
         let element = format!("<IKCoordinateTask name=\"{name}\">");
         let c = model.coord_id(name).ok_or_else(|| at(*line, &element, format!("model '{}' has no coordinate '{name}'", model.name)))?;
         let value = match target {
-            CoordinateTarget::DefaultValue => model.coordinates[c.idx()].default_value,
-            CoordinateTarget::ManualValue(v) => *v,
-            CoordinateTarget::FromFile => return Err(at(*line, &element, "value_type from_file is not supported by sinew's MarkerPlacer".into())),
+            CoordinateTaskValue::Default => model.coordinates[c.idx()].default_value,
+            CoordinateTaskValue::Manual(v) => *v,
+            CoordinateTaskValue::FromFile => return Err(at(*line, &element, "value_type from_file is not supported by sinew's MarkerPlacer".into())),
         };
         goals.push(Goal::Coordinate(CoordinateGoal { name: name.clone(), coordinate: c, target: value, weight: *weight }));
     }

@@ -5,6 +5,7 @@
 //! the 3.x `output_joint_file`, `output_muscle_file` and `optimizer_algorithm`) are noted; any other unknown element is an
 //! error naming the file, line and element.
 
+pub use crate::ik::setup::{CoordinateTaskValue, IkTask};
 use crate::setup_xml::{boolean, file_path as file_value, line_of, number, numbers, text, unknown};
 use sinew_model::io::osim::xml::{elements, err, set_objects, XmlErr};
 use std::path::{Path, PathBuf};
@@ -106,46 +107,6 @@ pub struct ModelScalerSetup {
     pub output_scale_file: Option<PathBuf>,
     /// Line of `<ModelScaler>`.
     pub line: u32,
-}
-
-/// How an IK coordinate task takes its target (`value_type`).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum CoordinateTarget {
-    /// `default_value`: the coordinate's value in the model's default pose.
-    DefaultValue,
-    /// `manual_value`: `value` (rad or m; degrees in the file for rotations are converted by the reader).
-    ManualValue(f64),
-    /// `from_file`: the placer's `coordinate_file`.
-    FromFile,
-}
-
-/// A task of the placer's `IKTaskSet`.
-#[derive(Clone, Debug)]
-pub enum IkTask {
-    /// `<IKMarkerTask>`.
-    Marker {
-        /// Marker name.
-        name: String,
-        /// `apply`.
-        apply: bool,
-        /// `weight`.
-        weight: f64,
-        /// Line.
-        line: u32,
-    },
-    /// `<IKCoordinateTask>`.
-    Coordinate {
-        /// Coordinate name.
-        name: String,
-        /// `apply`.
-        apply: bool,
-        /// `weight`.
-        weight: f64,
-        /// Target (a manual value as written: OpenSim reads it in the coordinate's internal units).
-        target: CoordinateTarget,
-        /// Line.
-        line: u32,
-    },
 }
 
 /// `<MarkerPlacer>` settings.
@@ -352,7 +313,7 @@ fn parse_placer(n: Node, dir: &Path, path: &Path, notes: &mut Vec<String>) -> Re
             "apply" => s.apply = boolean(c)?,
             "IKTaskSet" => {
                 for t in set_objects(c) {
-                    s.tasks.push(parse_task(t)?);
+                    s.tasks.push(crate::ik::setup::parse_task(t)?);
                 }
             }
             "marker_file" => s.marker_file = file_value(dir, c),
@@ -369,31 +330,3 @@ fn parse_placer(n: Node, dir: &Path, path: &Path, notes: &mut Vec<String>) -> Re
     Ok(s)
 }
 
-fn parse_task(t: Node) -> Result<IkTask, XmlErr> {
-    let name = t.attribute("name").unwrap_or("").to_string();
-    let (mut apply, mut weight, mut value_type, mut value) = (true, 1.0, "default_value".to_string(), 0.0);
-    let kind = t.tag_name().name();
-    if kind != "IKMarkerTask" && kind != "IKCoordinateTask" {
-        return Err(unknown(t, "IKTaskSet"));
-    }
-    for c in elements(t) {
-        match (kind, c.tag_name().name()) {
-            (_, "apply") => apply = boolean(c)?,
-            (_, "weight") => weight = number(c)?,
-            ("IKCoordinateTask", "value_type") => value_type = text(c).to_string(),
-            ("IKCoordinateTask", "value") => value = number(c)?,
-            _ => return Err(unknown(c, kind)),
-        }
-    }
-    let line = line_of(t);
-    if kind == "IKMarkerTask" {
-        return Ok(IkTask::Marker { name, apply, weight, line });
-    }
-    let target = match value_type.as_str() {
-        "default_value" => CoordinateTarget::DefaultValue,
-        "manual_value" => CoordinateTarget::ManualValue(value),
-        "from_file" => CoordinateTarget::FromFile,
-        o => return Err(err(t, format!("value_type '{o}' is not default_value, manual_value or from_file"))),
-    };
-    Ok(IkTask::Coordinate { name, apply, weight, target, line })
-}
