@@ -300,32 +300,20 @@ fn static_optimization(
     for (t, s) in res.time.iter().zip(&res.status) {
         let d = PyDict::new(py);
         d.set_item("time", t)?;
-        match s {
-            FrameStatus::Solved => continue,
-            FrameStatus::Infeasible(miss) => {
-                d.set_item("status", "infeasible")?;
-                let m = PyDict::new(py);
-                for (c, v) in miss {
-                    m.set_item(c, v)?;
-                }
-                d.set_item("acceleration_miss", m)?;
+        if *s == FrameStatus::Solved {
+            continue;
+        }
+        d.set_item("status", s.kind_name())?;
+        if let FrameStatus::Infeasible(miss) = s {
+            let m = PyDict::new(py);
+            for (c, v) in miss {
+                m.set_item(c, v)?;
             }
-            FrameStatus::NotConverged => d.set_item("status", "not_converged")?,
-            FrameStatus::InvalidInput => d.set_item("status", "invalid_input")?,
+            d.set_item("acceleration_miss", m)?;
         }
         failures.append(d)?;
     }
-    let status = res
-        .status
-        .iter()
-        .map(|s| match s {
-            FrameStatus::Solved => "solved",
-            FrameStatus::Infeasible(_) => "infeasible",
-            FrameStatus::NotConverged => "not_converged",
-            FrameStatus::InvalidInput => "invalid_input",
-        })
-        .map(String::from)
-        .collect();
+    let status = res.status.iter().map(FrameStatus::kind_name).map(String::from).collect();
     let n = res.names.len();
     let bounds: Vec<Vec<f64>> = res.bounds.iter().map(|b| b.to_vec()).collect();
     Ok(StaticOptimizationResult {

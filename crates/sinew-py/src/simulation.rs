@@ -243,17 +243,7 @@ fn hybrid(
     let strap_labels = res.strap_names.iter().flat_map(|s| ["fx", "fy", "fz", "dx", "dy", "dz"].map(|k| format!("{s}_{k}"))).collect();
     let strap_rows: Vec<Vec<f64>> =
         res.straps.iter().map(|row| row.iter().flat_map(|s| s.force_on_exo_n.iter().chain(&s.displacement_m).copied().collect::<Vec<_>>()).collect()).collect();
-    let status = res
-        .status
-        .iter()
-        .map(|s| match s {
-            FrameStatus::Solved => "solved",
-            FrameStatus::Infeasible(_) => "infeasible",
-            FrameStatus::NotConverged => "not_converged",
-            FrameStatus::InvalidInput => "invalid_input",
-        })
-        .map(String::from)
-        .collect();
+    let status = res.status.iter().map(FrameStatus::kind_name).map(String::from).collect();
     Ok(HybridResult {
         states: Py::new(py, table_result(py, "Hybrid states", &res.time_s, labels, &states)?)?,
         activation: Py::new(py, table_result(py, "Hybrid activation", &res.time_s, res.actuator_names.clone(), &res.activation)?)?,

@@ -149,6 +149,19 @@ pub enum FrameStatus {
     InvalidInput,
 }
 
+impl FrameStatus {
+    /// The status's name without its details, as the Python package and the CSVs spell it:
+    /// `solved`, `infeasible`, `not_converged` or `invalid_input`.
+    pub fn kind_name(&self) -> &'static str {
+        match self {
+            FrameStatus::Solved => "solved",
+            FrameStatus::Infeasible(_) => "infeasible",
+            FrameStatus::NotConverged => "not_converged",
+            FrameStatus::InvalidInput => "invalid_input",
+        }
+    }
+}
+
 /// Results of a static optimization.
 #[derive(Clone, Debug)]
 pub struct SoResult {
