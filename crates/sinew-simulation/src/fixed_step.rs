@@ -9,6 +9,7 @@
 
 use crate::controls::Controls;
 use crate::error::SimError;
+use crate::step_control::{fixed_step_end, step_failure};
 use crate::system::{SimData, Simulator};
 
 /// Fixed-step RK4 and its buffers (one per run).
@@ -66,20 +67,8 @@ impl FixedStepRk4 {
         while *t < t_target {
             let t0 = *t;
             // Land on the target exactly; avoid a sliver step below 1e-3 of the step size.
-            let h = if t_target - t0 <= self.step_s * 1.001 { t_target - t0 } else { self.step_s };
-            let fail = |me: &Self, reason: String, y: &[f64]| {
-                let worst = y.iter().position(|v| !v.is_finite()).unwrap_or(0);
-                let summary = sim.state_names().iter().zip(sim.state_name_index()).map(|(n, &i)| format!("{n}={}", y[i])).collect::<Vec<_>>().join(", ");
-                SimError::StepFailed {
-                    time_s: t0,
-                    step_size_s: me.step_s,
-                    reason,
-                    worst_state: sim.state_name_of(worst).to_string(),
-                    worst_value: y.get(worst).copied().unwrap_or(f64::NAN),
-                    state_summary: summary,
-                    state: y.to_vec(),
-                }
-            };
+            let (h, t1) = fixed_step_end(t0, self.step_s, t_target);
+            let fail = |me: &Self, reason: String, y: &[f64]| step_failure(sim, t0, me.step_s, y, reason, None);
             self.evaluations += 4;
             let r = (|| {
                 sim.derivatives(data, controls, t0, y, &mut self.k1)?;
@@ -110,7 +99,7 @@ impl FixedStepRk4 {
                 ));
             }
             y.copy_from_slice(&self.ytmp);
-            *t = if h == self.step_s { t0 + h } else { t_target };
+            *t = t1;
             if sim.has_prescribed() {
                 sim.prescribe(*t, y);
             }

@@ -21,7 +21,7 @@
 
 use crate::controls::Controls;
 use crate::error::SimError;
-use crate::step_control::{adjust_step_size, StepLimits};
+use crate::step_control::{adjust_step_size, step_end, step_failure, StepLimits};
 use crate::system::{SimData, Simulator};
 
 /// Integrator settings (OpenSim ForwardTool names in brackets).
@@ -206,15 +206,7 @@ impl RungeKuttaMerson {
                 };
             }
             loop {
-                let mut limited = false;
-                let t1 = if t_target < t0 + 0.95 * self.h {
-                    limited = true;
-                    t_target
-                } else if t_target > t0 + 1.001 * self.h {
-                    t0 + self.h
-                } else {
-                    t_target
-                };
+                let (t1, limited) = step_end(t0, self.h, t_target);
                 if !(t1 > t0) {
                     let why = match &self.last_failure {
                         Some(m) => format!(" (the last attempts failed: {m})"),
@@ -360,16 +352,6 @@ impl RungeKuttaMerson {
     }
 
     fn failure(&self, sim: &Simulator, t: f64, y: &[f64], reason: String, worst: Option<usize>) -> SimError {
-        let worst = worst.or_else(|| y.iter().position(|v| !v.is_finite())).unwrap_or(0);
-        let summary = sim.state_names().iter().zip(sim.state_name_index()).map(|(n, &i)| format!("{n}={}", y[i])).collect::<Vec<_>>().join(", ");
-        SimError::StepFailed {
-            time_s: t,
-            step_size_s: self.h,
-            reason,
-            worst_state: sim.state_name_of(worst).to_string(),
-            worst_value: y.get(worst).copied().unwrap_or(f64::NAN),
-            state_summary: summary,
-            state: y.to_vec(),
-        }
+        step_failure(sim, t, self.h, y, reason, worst)
     }
 }

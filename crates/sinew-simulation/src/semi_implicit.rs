@@ -17,7 +17,7 @@
 use crate::controls::Controls;
 use crate::error::SimError;
 use crate::integrator::IntegratorOptions;
-use crate::step_control::{adjust_step_size, StepLimits};
+use crate::step_control::{adjust_step_size, fixed_step_end, step_end, step_failure, StepLimits};
 use crate::system::{SimData, Simulator};
 
 const GAMMA: f64 = 1.0 - std::f64::consts::FRAC_1_SQRT_2;
@@ -232,29 +232,17 @@ impl SemiImplicitRos2 {
         }
         while *t < t_target {
             let t0 = *t;
-            let fail = |me: &Self, reason: String, y: &[f64]| {
-                let worst = y.iter().position(|v| !v.is_finite()).unwrap_or(0);
-                let summary = sim.state_names().iter().zip(sim.state_name_index()).map(|(n, &i)| format!("{n}={}", y[i])).collect::<Vec<_>>().join(", ");
-                SimError::StepFailed {
-                    time_s: t0,
-                    step_size_s: me.step_s,
-                    reason,
-                    worst_state: sim.state_name_of(worst).to_string(),
-                    worst_value: y.get(worst).copied().unwrap_or(f64::NAN),
-                    state_summary: summary,
-                    state: y.to_vec(),
-                }
-            };
+            let fail = |me: &Self, reason: String, y: &[f64]| step_failure(sim, t0, me.step_s, y, reason, None);
             if let Err(m) = self.start(sim, data, controls, t0, y) {
                 return Err(fail(self, format!("derivatives at the accepted state failed: {m}"), y));
             }
             let Some(opts) = self.control else {
-                let h = if t_target - t0 <= self.step_s * 1.001 { t_target - t0 } else { self.step_s };
+                let (h, t1) = fixed_step_end(t0, self.step_s, t_target);
                 if let Err(m) = self.attempt(sim, data, controls, t0, y, h) {
                     return Err(fail(self, format!("semi-implicit step of {h} s: {m}"), y));
                 }
                 y.copy_from_slice(&self.ytmp);
-                *t = if h == self.step_s { t0 + h } else { t_target };
+                *t = t1;
                 if sim.has_prescribed() {
                     sim.prescribe(*t, y);
                 }
@@ -267,15 +255,7 @@ impl SemiImplicitRos2 {
             }
             let lim = StepLimits { accuracy: opts.accuracy, min_step_s: opts.min_step_s, max_step_s: opts.max_step_s, exponent: 0.5 };
             loop {
-                let mut limited = false;
-                let t1 = if t_target < t0 + 0.95 * self.step_s {
-                    limited = true;
-                    t_target
-                } else if t_target > t0 + 1.001 * self.step_s {
-                    t0 + self.step_s
-                } else {
-                    t_target
-                };
+                let (t1, limited) = step_end(t0, self.step_s, t_target);
                 if !(t1 > t0) {
                     return Err(fail(self, format!("step size underflow: cannot advance time past {t0} s"), y));
                 }

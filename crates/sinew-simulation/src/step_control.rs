@@ -1,6 +1,10 @@
 //! Simbody's step-size control (`IntegratorRep::adjustStepSize`), shared by every
 //! error-controlled integrator of this crate ([`crate::RungeKuttaMerson`],
-//! [`crate::hybrid::ode`], the adaptive semi-implicit scheme).
+//! [`crate::hybrid::ode`], the adaptive semi-implicit scheme), the step-end choice and the
+//! failed-step error of every integrator.
+
+use crate::error::SimError;
+use crate::system::Simulator;
 
 /// Limits of a step-size adjustment.
 #[derive(Clone, Copy, Debug)]
@@ -53,4 +57,49 @@ pub fn adjust_step_size(cur_s: f64, err: f64, limited: bool, lim: &StepLimits) -
         new = new.min(m);
     }
     (new, new >= cur)
+}
+
+/// End time of the next error-controlled step of size `h_s` from `t0` towards `t_target`
+/// (Simbody's rule, as `RungeKuttaMerson`, `hybrid::ode` and the adaptive ROS2 use it):
+/// `t_target` when it is nearer than `0.95 h` (then the step is `limited`: it does not
+/// grow after it) or within `1.001 h` (land on it rather than leave a sliver), else
+/// `t0 + h`. Returns `(t1, limited)`.
+pub fn step_end(t0: f64, h_s: f64, t_target: f64) -> (f64, bool) {
+    if t_target < t0 + 0.95 * h_s {
+        (t_target, true)
+    } else if t_target > t0 + 1.001 * h_s {
+        (t0 + h_s, false)
+    } else {
+        (t_target, false)
+    }
+}
+
+/// Size and end time of the next fixed step of `step_s` from `t0` towards `t_target`: the
+/// last step is shortened (or stretched by up to 1e-3 of `step_s`, to avoid a sliver) to
+/// land on `t_target` exactly. Returns `(h, t1)`.
+pub fn fixed_step_end(t0: f64, step_s: f64, t_target: f64) -> (f64, f64) {
+    if t_target - t0 <= step_s * 1.001 {
+        let h = t_target - t0;
+        // A remainder that equals the step exactly ends at `t0 + h` (as before the merge).
+        (h, if h == step_s { t0 + h } else { t_target })
+    } else {
+        (step_s, t0 + step_s)
+    }
+}
+
+/// The [`SimError::StepFailed`] of a step from `(time_s, y)`: the worst state is `worst`, or
+/// else the first non-finite entry of `y` (else the first state); every state is listed by
+/// its OpenSim name.
+pub fn step_failure(sim: &Simulator, time_s: f64, step_size_s: f64, y: &[f64], reason: String, worst: Option<usize>) -> SimError {
+    let worst = worst.or_else(|| y.iter().position(|v| !v.is_finite())).unwrap_or(0);
+    let summary = sim.state_names().iter().zip(sim.state_name_index()).map(|(n, &i)| format!("{n}={}", y[i])).collect::<Vec<_>>().join(", ");
+    SimError::StepFailed {
+        time_s,
+        step_size_s,
+        reason,
+        worst_state: sim.state_name_of(worst).to_string(),
+        worst_value: y.get(worst).copied().unwrap_or(f64::NAN),
+        state_summary: summary,
+        state: y.to_vec(),
+    }
 }

@@ -97,15 +97,7 @@ impl Ode {
                         self.scale[i] = if i >= nq && v > 1.0 { 1.0 / v } else { 1.0 };
                     }
                     loop {
-                        let mut limited = false;
-                        let t1 = if t_target < t0 + 0.95 * self.h {
-                            limited = true;
-                            t_target
-                        } else if t_target > t0 + 1.001 * self.h {
-                            t0 + self.h
-                        } else {
-                            t_target
-                        };
+                        let (t1, limited) = crate::step_control::step_end(t0, self.h, t_target);
                         if !(t1 > t0) {
                             return Err(format!("step size underflow at t = {t0} s"));
                         }
