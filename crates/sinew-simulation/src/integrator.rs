@@ -21,7 +21,7 @@
 
 use crate::controls::Controls;
 use crate::error::SimError;
-use crate::step_control::{adjust_step_size, step_end, step_failure, StepLimits};
+use crate::step_control::{adjust_step_size, project_accepted, step_end, step_failure, ConstraintDrift, StepLimits};
 use crate::system::{SimData, Simulator};
 
 /// Integrator settings (OpenSim ForwardTool names in brackets).
@@ -98,11 +98,9 @@ pub struct RungeKuttaMerson {
     scale: Vec<f64>,
     last_failure: Option<String>,
     project: bool,
-    /// Largest constraint position error found after a step, before its projection (m or
-    /// rad; models with constraints only).
-    pub max_position_drift: f64,
-    /// Largest constraint velocity error found after a step, before its projection.
-    pub max_velocity_drift: f64,
+    /// Largest constraint errors found after a step, before its projection (models with
+    /// constraints only).
+    pub drift: ConstraintDrift,
 }
 
 /// Simbody's default system timescale, s.
@@ -148,8 +146,7 @@ impl RungeKuttaMerson {
             scale: vec![0.0; ny],
             last_failure: None,
             project: sim.has_model_constraints(),
-            max_position_drift: 0.0,
-            max_velocity_drift: 0.0,
+            drift: ConstraintDrift::default(),
         })
     }
 
@@ -245,12 +242,8 @@ impl RungeKuttaMerson {
                     if self.project {
                         // Simbody projects every accepted state onto the constraint manifold
                         // (constraint tolerance = the accuracy).
-                        match sim.project_constraints(data, y, accuracy) {
-                            Ok(r) => {
-                                self.max_position_drift = self.max_position_drift.max(r.position_error_before);
-                                self.max_velocity_drift = self.max_velocity_drift.max(r.velocity_error_before);
-                            }
-                            Err(e) => return Err(self.failure(sim, t1, y, format!("constraint projection failed: {}", e.message), None)),
+                        if let Err(m) = project_accepted(sim, data, y, accuracy, &mut self.drift) {
+                            return Err(self.failure(sim, t1, y, m, None));
                         }
                     }
                     *t = t1;

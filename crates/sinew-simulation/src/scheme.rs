@@ -5,6 +5,7 @@ use crate::error::SimError;
 use crate::fixed_step::FixedStepRk4;
 use crate::integrator::{IntegratorOptions, RungeKuttaMerson};
 use crate::semi_implicit::SemiImplicitRos2;
+use crate::step_control::ConstraintDrift;
 use crate::system::{SimData, Simulator};
 
 /// Which integrator advances a run.
@@ -63,6 +64,15 @@ impl Stepper {
             Stepper::RungeKuttaMerson(i) => i.step_to(sim, data, controls, t, y, t_target, |r| on_step(r.time_s, r.y)),
             Stepper::FixedStepRk4(i) => i.step_to(sim, data, controls, t, y, t_target, on_step),
             Stepper::SemiImplicitRos2(i) => i.step_to(sim, data, controls, t, y, t_target, on_step),
+        }
+    }
+
+    /// Largest constraint errors found after a step, before its projection.
+    pub fn constraint_drift(&self) -> ConstraintDrift {
+        match self {
+            Stepper::RungeKuttaMerson(i) => i.drift,
+            Stepper::FixedStepRk4(i) => i.drift,
+            Stepper::SemiImplicitRos2(i) => i.drift,
         }
     }
 

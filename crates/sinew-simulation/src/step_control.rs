@@ -4,7 +4,7 @@
 //! failed-step error of every integrator.
 
 use crate::error::SimError;
-use crate::system::Simulator;
+use crate::system::{SimData, Simulator};
 
 /// Limits of a step-size adjustment.
 #[derive(Clone, Copy, Debug)]
@@ -102,4 +102,28 @@ pub fn step_failure(sim: &Simulator, time_s: f64, step_size_s: f64, y: &[f64], r
         state_summary: summary,
         state: y.to_vec(),
     }
+}
+
+/// Constraint tolerance of the fixed-step schemes (which have no accuracy): OpenSim's default
+/// integrator accuracy, which Simbody also uses as the constraint tolerance.
+pub const DEFAULT_CONSTRAINT_TOLERANCE: f64 = 1e-5;
+
+/// Largest constraint errors found after steps, before their projections (models with
+/// `<ConstraintSet>` constraints only).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ConstraintDrift {
+    /// Largest position error, m or rad.
+    pub position: f64,
+    /// Largest velocity error, m/s or rad/s.
+    pub velocity: f64,
+}
+
+/// Projects an accepted state `y` onto the model's constraints as Simbody does after every
+/// step ([`Simulator::project_constraints`], tolerance `tol`), recording the errors found
+/// before the projection in `drift`; the reason if the projection failed.
+pub fn project_accepted(sim: &Simulator, data: &mut SimData, y: &mut [f64], tol: f64, drift: &mut ConstraintDrift) -> Result<(), String> {
+    let r = sim.project_constraints(data, y, tol).map_err(|e| format!("constraint projection failed: {}", e.message))?;
+    drift.position = drift.position.max(r.position_error_before);
+    drift.velocity = drift.velocity.max(r.velocity_error_before);
+    Ok(())
 }
