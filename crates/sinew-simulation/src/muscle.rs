@@ -328,8 +328,11 @@ impl MuscleDynamics {
     /// `initMuscleState` (Newton steps on the force error with step halving, the MTU speed
     /// shared between fibre and tendon by their stiffnesses in series, the force-velocity
     /// multiplier lagged one iteration; force tolerance 1e-8 F_max, 20 iterations; a fibre
-    /// reaching its minimum length stays there). At zero speed, and for Millard2012 muscles
-    /// (whose speed is not used yet), the static equilibrium [`Self::equilibrate`].
+    /// reaching its minimum length stays there). At zero speed, and for Millard2012 muscles,
+    /// the static equilibrium [`Self::equilibrate`]: 4.6 initializes Millard fibres statically
+    /// whatever the speed (`computeInitialFiberEquilibrium` passes `solveForVelocity = false`,
+    /// and `true` reaches `estimateMuscleFiberState` as its `staticSolution` flag;
+    /// `tests/conformance_thelen_speed_equilibrium.rs`).
     pub fn equilibrate_moving(&self, z: &mut [f64], length_m: f64, speed_mps: f64) -> Result<(), String> {
         let MuscleDynamics::Thelen { law, fmax_n, lo_m, lts_m, vmax, penn, .. } = self else {
             return self.equilibrate(z, length_m);
