@@ -7,11 +7,11 @@
 //! DEVELOPERS.md, "Simulation", lists them). Explicit: a step above the stability limit of the
 //! stiffest state (compliant tendons, contact) diverges, which is reported as a failed step.
 //! Models with constraints are projected onto them after every step, as Simbody does
-//! ([`FixedStepRk4::with_constraint_tolerance`]).
+//! ([`FixedStepRk4::projection`]).
 
 use crate::controls::Controls;
 use crate::error::SimError;
-use crate::step_control::{fixed_step_end, project_accepted, step_failure, ConstraintDrift, DEFAULT_CONSTRAINT_TOLERANCE};
+use crate::step_control::{fixed_step_end, step_failure, Projection, DEFAULT_CONSTRAINT_TOLERANCE};
 use crate::system::{SimData, Simulator};
 
 /// Fixed-step RK4 and its buffers (one per run).
@@ -28,12 +28,9 @@ pub struct FixedStepRk4 {
     k3: Vec<f64>,
     k4: Vec<f64>,
     ytmp: Vec<f64>,
-    project: bool,
-    /// Constraint tolerance of the projection after each step (models with
-    /// `<ConstraintSet>` constraints; default [`DEFAULT_CONSTRAINT_TOLERANCE`]).
-    pub constraint_tolerance: f64,
-    /// Largest constraint errors found after a step, before its projection.
-    pub drift: ConstraintDrift,
+    /// The constraint projection after each step (tolerance [`DEFAULT_CONSTRAINT_TOLERANCE`]
+    /// unless set).
+    pub projection: Projection,
 }
 
 impl FixedStepRk4 {
@@ -52,28 +49,8 @@ impl FixedStepRk4 {
             k3: vec![0.0; ny],
             k4: vec![0.0; ny],
             ytmp: vec![0.0; ny],
-            project: sim.has_model_constraints(),
-            constraint_tolerance: DEFAULT_CONSTRAINT_TOLERANCE,
-            drift: ConstraintDrift::default(),
+            projection: Projection::new(sim, DEFAULT_CONSTRAINT_TOLERANCE),
         })
-    }
-
-    /// The integrator projecting onto the constraints at tolerance `tol` (positive, finite)
-    /// after each step: Simbody's `project` ([`crate::Simulator::project_constraints`]), as
-    /// [`crate::RungeKuttaMerson`] does at its accuracy.
-    pub fn with_constraint_tolerance(mut self, tol: f64) -> Result<Self, SimError> {
-        if !(tol > 0.0 && tol.is_finite()) {
-            return Err(SimError::Settings(format!("constraint tolerance must be positive and finite, got {tol}")));
-        }
-        self.constraint_tolerance = tol;
-        Ok(self)
-    }
-
-    /// The integrator without the constraint projection after each step (the constraints
-    /// then drift with the step's truncation error; for comparison).
-    pub fn without_projection(mut self) -> Self {
-        self.project = false;
-        self
     }
 
     /// Advances `(t, y)` to exactly `t_target` in steps of `step_s` (the last one shortened to
@@ -132,11 +109,7 @@ impl FixedStepRk4 {
             if sim.has_prescribed() {
                 sim.prescribe(*t, y);
             }
-            if self.project {
-                if let Err(m) = project_accepted(sim, data, y, self.constraint_tolerance, &mut self.drift) {
-                    return Err(step_failure(sim, t1, self.step_s, y, m, None));
-                }
-            }
+            self.projection.apply(sim, data, t1, self.step_s, y)?;
             self.steps_taken += 1;
             on_step(*t, y);
         }

@@ -21,7 +21,7 @@
 
 use crate::controls::Controls;
 use crate::error::SimError;
-use crate::step_control::{adjust_step_size, project_accepted, step_end, step_failure, ConstraintDrift, StepLimits};
+use crate::step_control::{adjust_step_size, step_end, step_failure, Projection, StepLimits};
 use crate::system::{SimData, Simulator};
 
 /// Integrator settings (OpenSim ForwardTool names in brackets).
@@ -97,10 +97,8 @@ pub struct RungeKuttaMerson {
     yerr: Vec<f64>,
     scale: Vec<f64>,
     last_failure: Option<String>,
-    project: bool,
-    /// Largest constraint errors found after a step, before its projection (models with
-    /// constraints only).
-    pub drift: ConstraintDrift,
+    /// The constraint projection after each accepted step (tolerance = the accuracy).
+    pub projection: Projection,
 }
 
 /// Simbody's default system timescale, s.
@@ -145,15 +143,14 @@ impl RungeKuttaMerson {
             yerr: vec![0.0; ny],
             scale: vec![0.0; ny],
             last_failure: None,
-            project: sim.has_model_constraints(),
-            drift: ConstraintDrift::default(),
+            projection: Projection::new(sim, options.accuracy),
         })
     }
 
     /// The integrator without the constraint projection after each accepted step (the
     /// constraints then drift at the accuracy; for comparison).
     pub fn without_projection(mut self) -> Self {
-        self.project = false;
+        self.projection.enabled = false;
         self
     }
 
@@ -239,13 +236,9 @@ impl RungeKuttaMerson {
                     }
                     self.last_failure = None;
                     y.copy_from_slice(&self.y1);
-                    if self.project {
-                        // Simbody projects every accepted state onto the constraint manifold
-                        // (constraint tolerance = the accuracy).
-                        if let Err(m) = project_accepted(sim, data, y, accuracy, &mut self.drift) {
-                            return Err(self.failure(sim, t1, y, m, None));
-                        }
-                    }
+                    // Simbody projects every accepted state onto the constraint manifold
+                    // (constraint tolerance = the accuracy).
+                    self.projection.apply(sim, data, t1, self.h, y)?;
                     *t = t1;
                     self.stats.steps_taken += 1;
                     on_step(StepRecord { time_s: t1, y, step_s: h });

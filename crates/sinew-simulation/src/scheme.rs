@@ -70,9 +70,9 @@ impl Stepper {
     /// Largest constraint errors found after a step, before its projection.
     pub fn constraint_drift(&self) -> ConstraintDrift {
         match self {
-            Stepper::RungeKuttaMerson(i) => i.drift,
-            Stepper::FixedStepRk4(i) => i.drift,
-            Stepper::SemiImplicitRos2(i) => i.drift,
+            Stepper::RungeKuttaMerson(i) => i.projection.drift,
+            Stepper::FixedStepRk4(i) => i.projection.drift,
+            Stepper::SemiImplicitRos2(i) => i.projection.drift,
         }
     }
 

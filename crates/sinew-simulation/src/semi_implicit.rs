@@ -18,9 +18,7 @@
 use crate::controls::Controls;
 use crate::error::SimError;
 use crate::integrator::IntegratorOptions;
-use crate::step_control::{
-    adjust_step_size, fixed_step_end, project_accepted, step_end, step_failure, ConstraintDrift, StepLimits, DEFAULT_CONSTRAINT_TOLERANCE,
-};
+use crate::step_control::{adjust_step_size, fixed_step_end, step_end, step_failure, Projection, StepLimits, DEFAULT_CONSTRAINT_TOLERANCE};
 use crate::system::{SimData, Simulator};
 
 const GAMMA: f64 = 1.0 - std::f64::consts::FRAC_1_SQRT_2;
@@ -48,13 +46,9 @@ pub struct SemiImplicitRos2 {
     f0: Vec<f64>,
     /// Rejected steps (adaptive only).
     pub steps_rejected: usize,
-    project: bool,
-    /// Constraint tolerance of the projection after each step (models with
-    /// `<ConstraintSet>` constraints): the accuracy when adaptive, else
-    /// [`DEFAULT_CONSTRAINT_TOLERANCE`].
-    pub constraint_tolerance: f64,
-    /// Largest constraint errors found after a step, before its projection.
-    pub drift: ConstraintDrift,
+    /// The constraint projection after each step (tolerance
+    /// [`DEFAULT_CONSTRAINT_TOLERANCE`]; the accuracy when adaptive).
+    pub projection: Projection,
 }
 
 impl SemiImplicitRos2 {
@@ -79,26 +73,8 @@ impl SemiImplicitRos2 {
             control: None,
             f0: vec![0.0; ny],
             steps_rejected: 0,
-            project: sim.has_model_constraints(),
-            constraint_tolerance: DEFAULT_CONSTRAINT_TOLERANCE,
-            drift: ConstraintDrift::default(),
+            projection: Projection::new(sim, DEFAULT_CONSTRAINT_TOLERANCE),
         })
-    }
-
-    /// The scheme projecting onto the constraints at tolerance `tol` (positive, finite) after
-    /// each step ([`crate::Simulator::project_constraints`], Simbody's `project`).
-    pub fn with_constraint_tolerance(mut self, tol: f64) -> Result<Self, SimError> {
-        if !(tol > 0.0 && tol.is_finite()) {
-            return Err(SimError::Settings(format!("constraint tolerance must be positive and finite, got {tol}")));
-        }
-        self.constraint_tolerance = tol;
-        Ok(self)
-    }
-
-    /// The scheme without the constraint projection after each step (for comparison).
-    pub fn without_projection(mut self) -> Self {
-        self.project = false;
-        self
     }
 
     /// The same scheme with error control: the embedded first-order solution `y + h k1`
@@ -118,7 +94,7 @@ impl SemiImplicitRos2 {
             me.step_s = me.step_s.min(m);
         }
         me.control = Some(options);
-        me.constraint_tolerance = options.accuracy;
+        me.projection.set_tolerance(options.accuracy)?;
         Ok(me)
     }
 
@@ -242,16 +218,6 @@ impl SemiImplicitRos2 {
         norm
     }
 
-    /// Projects the accepted state `(t1, y)` onto the constraints (when the model has them).
-    fn project_step(&mut self, sim: &Simulator, data: &mut SimData, t1: f64, y: &mut [f64]) -> Result<(), SimError> {
-        if self.project {
-            if let Err(m) = project_accepted(sim, data, y, self.constraint_tolerance, &mut self.drift) {
-                return Err(step_failure(sim, t1, self.step_s, y, m, None));
-            }
-        }
-        Ok(())
-    }
-
     /// Advances `(t, y)` to exactly `t_target`, calling `on_step(t, y)` after each accepted
     /// step: steps of `step_s` (the last one shortened to land on `t_target`), or with
     /// [`Self::adaptive`] error-controlled steps. A non-finite state, a failed derivative
@@ -286,7 +252,7 @@ impl SemiImplicitRos2 {
                 if sim.has_prescribed() {
                     sim.prescribe(*t, y);
                 }
-                self.project_step(sim, data, t1, y)?;
+                self.projection.apply(sim, data, t1, self.step_s, y)?;
                 self.steps_taken += 1;
                 on_step(*t, y);
                 continue;
@@ -316,7 +282,7 @@ impl SemiImplicitRos2 {
                     if sim.has_prescribed() {
                         sim.prescribe(*t, y);
                     }
-                    self.project_step(sim, data, t1, y)?;
+                    self.projection.apply(sim, data, t1, self.step_s, y)?;
                     self.steps_taken += 1;
                     on_step(*t, y);
                     break;

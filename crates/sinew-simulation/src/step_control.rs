@@ -118,12 +118,55 @@ pub struct ConstraintDrift {
     pub velocity: f64,
 }
 
-/// Projects an accepted state `y` onto the model's constraints as Simbody does after every
-/// step ([`Simulator::project_constraints`], tolerance `tol`), recording the errors found
-/// before the projection in `drift`; the reason if the projection failed.
-pub fn project_accepted(sim: &Simulator, data: &mut SimData, y: &mut [f64], tol: f64, drift: &mut ConstraintDrift) -> Result<(), String> {
-    let r = sim.project_constraints(data, y, tol).map_err(|e| format!("constraint projection failed: {}", e.message))?;
-    drift.position = drift.position.max(r.position_error_before);
-    drift.velocity = drift.velocity.max(r.velocity_error_before);
-    Ok(())
+/// The constraint projection after each accepted step of an integrator, as Simbody's
+/// `project` ([`Simulator::project_constraints`]); on only for models with `<ConstraintSet>`
+/// constraints.
+#[derive(Clone, Copy, Debug)]
+pub struct Projection {
+    /// Whether accepted states are projected (off: the constraints drift with the step's
+    /// truncation error; for comparison).
+    pub enabled: bool,
+    /// Constraint tolerance (Simbody's: the integrator accuracy); set with
+    /// [`Projection::set_tolerance`].
+    tolerance: f64,
+    /// Largest constraint errors found after a step, before its projection.
+    pub drift: ConstraintDrift,
+}
+
+impl Projection {
+    /// The projection of `sim`'s constraints at tolerance `tolerance`.
+    pub fn new(sim: &Simulator, tolerance: f64) -> Self {
+        Projection { enabled: sim.has_model_constraints(), tolerance, drift: ConstraintDrift::default() }
+    }
+
+    /// Constraint tolerance.
+    pub fn tolerance(&self) -> f64 {
+        self.tolerance
+    }
+
+    /// Sets the constraint tolerance (positive, finite; else [`SimError::Settings`]).
+    pub fn set_tolerance(&mut self, tol: f64) -> Result<(), SimError> {
+        if !(tol > 0.0 && tol.is_finite()) {
+            return Err(SimError::Settings(format!("constraint tolerance must be positive and finite, got {tol}")));
+        }
+        self.tolerance = tol;
+        Ok(())
+    }
+
+    /// Projects the accepted state `(t1_s, y)` (when enabled), recording the errors found
+    /// before in [`Projection::drift`]; a failed projection is a [`SimError::StepFailed`] at
+    /// `t1_s` with step size `step_s`.
+    pub fn apply(&mut self, sim: &Simulator, data: &mut SimData, t1_s: f64, step_s: f64, y: &mut [f64]) -> Result<(), SimError> {
+        if !self.enabled {
+            return Ok(());
+        }
+        match sim.project_constraints(data, y, self.tolerance) {
+            Ok(r) => {
+                self.drift.position = self.drift.position.max(r.position_error_before);
+                self.drift.velocity = self.drift.velocity.max(r.velocity_error_before);
+                Ok(())
+            }
+            Err(e) => Err(step_failure(sim, t1_s, step_s, y, format!("constraint projection failed: {}", e.message), None)),
+        }
+    }
 }

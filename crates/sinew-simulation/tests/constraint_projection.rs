@@ -69,7 +69,7 @@ fn run(sim: &Simulator, y0: &[f64], accuracy: f64, project: bool) -> (f64, f64, 
             })
             .unwrap();
     }
-    (worst, integ.drift.position, integ.stats.steps_taken)
+    (worst, integ.projection.drift.position, integ.stats.steps_taken)
 }
 
 #[test]

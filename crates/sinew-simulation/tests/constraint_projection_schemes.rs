@@ -116,19 +116,37 @@ fn merson_projects_and_matches_opensim() {
     }
 }
 
+/// Runs a fixed-step scheme at `steps` with projection at `tol` and without; returns the errors
+/// against OpenSim at 1e-11.
+fn study(c: &Case, label: &str, steps: &[f64], tol: f64, make: &dyn Fn(f64, Option<f64>) -> Stepper) -> Vec<f64> {
+    let mut errs = vec![];
+    for &h in steps {
+        let with = run(c, make(h, Some(tol)));
+        let without = run(c, make(h, None));
+        report(&format!("{label} step {h:e} s"), &with, &without, tol);
+        errs.push(with.vs_ref[1]);
+    }
+    println!("{label} errors vs OpenSim 1e-11: {:?}", errs.iter().map(|e| format!("{e:.2e}")).collect::<Vec<_>>());
+    errs
+}
+
+/// The projection of a fixed-step scheme: at `tol`, or off.
+fn projected(p: &mut sinew_simulation::step_control::Projection, tol: Option<f64>) {
+    match tol {
+        Some(t) => p.set_tolerance(t).unwrap(),
+        None => p.enabled = false,
+    }
+}
+
 #[test]
 fn fixed_step_rk4_projects_and_converges_to_opensim() {
     let c = case();
     // RK4's constraint drift is tiny (3e-13 m at 4e-4 s): a tight tolerance makes it project.
-    let tol = 1e-11;
-    let mut errs = vec![];
-    for h in [4e-4, 2e-4, 1e-4, 5e-5] {
-        let with = run(&c, Stepper::FixedStepRk4(FixedStepRk4::new(&c.sim, h).unwrap().with_constraint_tolerance(tol).unwrap()));
-        let without = run(&c, Stepper::FixedStepRk4(FixedStepRk4::new(&c.sim, h).unwrap().without_projection()));
-        report(&format!("RK4 step {h:e} s"), &with, &without, tol);
-        errs.push(with.vs_ref[1]);
-    }
-    println!("RK4 errors vs OpenSim 1e-11: {:?}", errs.iter().map(|e| format!("{e:.2e}")).collect::<Vec<_>>());
+    let errs = study(&c, "RK4", &[4e-4, 2e-4, 1e-4, 5e-5], 1e-11, &|h, tol| {
+        let mut s = FixedStepRk4::new(&c.sim, h).unwrap();
+        projected(&mut s.projection, tol);
+        Stepper::FixedStepRk4(s)
+    });
     // Fourth order between the contact events, less across them (observed 4.3x, 7.3x, 3.8x).
     assert_converges("RK4", &errs, 3.0);
     assert!(errs[3] < 1e-6, "RK4 at 5e-5 s differs from OpenSim by {:e} of range", errs[3]);
@@ -137,22 +155,31 @@ fn fixed_step_rk4_projects_and_converges_to_opensim() {
 #[test]
 fn ros2_projects_and_converges_to_opensim() {
     let c = case();
-    let tol = 1e-9;
-    let mut errs = vec![];
-    for h in [1e-4, 5e-5, 2.5e-5, 1.25e-5] {
-        let with = run(&c, Stepper::SemiImplicitRos2(SemiImplicitRos2::new(&c.sim, h).unwrap().with_constraint_tolerance(tol).unwrap()));
-        let without = run(&c, Stepper::SemiImplicitRos2(SemiImplicitRos2::new(&c.sim, h).unwrap().without_projection()));
-        report(&format!("ROS2 step {h:e} s"), &with, &without, tol);
-        errs.push(with.vs_ref[1]);
-    }
-    println!("ROS2 errors vs OpenSim 1e-11: {:?}", errs.iter().map(|e| format!("{e:.2e}")).collect::<Vec<_>>());
+    let errs = study(&c, "ROS2", &[1e-4, 5e-5, 2.5e-5, 1.25e-5], 1e-9, &|h, tol| {
+        let mut s = SemiImplicitRos2::new(&c.sim, h).unwrap();
+        projected(&mut s.projection, tol);
+        Stepper::SemiImplicitRos2(s)
+    });
     // Second order (observed 4.05x, 4.04x, 4.03x per halving).
     assert_converges("ROS2", &errs, 3.5);
     assert!(errs[3] < 1.5e-5, "ROS2 at 1.25e-5 s differs from OpenSim by {:e} of range", errs[3]);
     for acc in [1e-5, 1e-7] {
         let o = IntegratorOptions { accuracy: acc, ..Default::default() };
         let with = run(&c, Stepper::new(&c.sim, Scheme::AdaptiveRos2(o)).unwrap());
-        let without = run(&c, Stepper::SemiImplicitRos2(SemiImplicitRos2::adaptive(&c.sim, o).unwrap().without_projection()));
+        let mut unprojected = SemiImplicitRos2::adaptive(&c.sim, o).unwrap();
+        unprojected.projection.enabled = false;
+        let without = run(&c, Stepper::SemiImplicitRos2(unprojected));
         report(&format!("adaptive ROS2 accuracy {acc:e}"), &with, &without, acc);
     }
+}
+
+#[test]
+fn a_bad_constraint_tolerance_is_a_settings_error() {
+    let c = case();
+    let mut s = FixedStepRk4::new(&c.sim, 1e-4).unwrap();
+    for bad in [0.0, -1e-9, f64::NAN, f64::INFINITY] {
+        assert!(matches!(s.projection.set_tolerance(bad), Err(sinew_simulation::SimError::Settings(_))), "tolerance {bad} accepted");
+    }
+    assert_eq!(s.projection.tolerance(), sinew_simulation::step_control::DEFAULT_CONSTRAINT_TOLERANCE);
+    assert!(s.projection.enabled, "bouncing_block has constraints");
 }
