@@ -18,6 +18,7 @@ Run with `pip install opensim==4.6`:  python3 scripts/make_constraint_projection
 import math
 import os
 import opensim as osim
+from opensim_rkm import rkm_manager, state_names, write_states
 
 osim.Logger.setLevelString("error")
 here = os.path.dirname(os.path.abspath(__file__))
@@ -35,12 +36,8 @@ def run(accuracy, tag):
     for i in range(cs.getSize()):
         c = cs.get(i)
         c.setSpeedValue(s, c.getSpeedValue(s) + 0.3 * math.sin(1.7 * i))
-    names = list(model.getStateVariableNames().getitem(i) for i in range(model.getNumStateVariables()))
-    manager = osim.Manager(model)
-    manager.setIntegratorMethod(osim.Manager.IntegratorMethod_RungeKuttaMerson)
-    manager.setIntegratorAccuracy(accuracy)
-    s.setTime(0.0)
-    manager.initialize(s)
+    names = state_names(model)
+    manager = rkm_manager(model, s, accuracy)
     rows = []
 
     def record(st):
@@ -55,11 +52,7 @@ def run(accuracy, tag):
         record(manager.integrate(k * DT))
     cols = ["time"] + names + ["max_qerr", "max_uerr"]
     out = os.path.join(out_dir, "bouncing_block_3d_%s_states.sto" % tag)
-    with open(out, "w") as f:
-        f.write("bouncing_block_3d\nversion=1\nnRows=%d\nnColumns=%d\ninDegrees=no\naccuracy=%g\nendheader\n" % (len(rows), len(cols), accuracy))
-        f.write("\t".join(cols) + "\n")
-        for row in rows:
-            f.write("\t".join("%.17g" % v for v in row) + "\n")
+    write_states(out, "bouncing_block_3d", cols, rows, ["accuracy=%g" % accuracy])
     print("wrote", out, len(rows), "rows; largest |QErr| %.3g, |UErr| %.3g" % (max(r[-2] for r in rows), max(r[-1] for r in rows)))
 
 

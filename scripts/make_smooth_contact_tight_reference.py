@@ -19,6 +19,7 @@ import os
 import sys
 import time
 import opensim as osim
+from opensim_rkm import rkm_manager, state_names, write_states
 
 osim.Logger.setLevelString("error")
 here = os.path.dirname(os.path.abspath(__file__))
@@ -32,16 +33,12 @@ T_FINAL = 1.0
 def run(accuracy):
     model = osim.Model(model_path)
     s = model.initSystem()
-    names = list(model.getStateVariableNames().getitem(i) for i in range(model.getNumStateVariables()))
-    manager = osim.Manager(model)
-    manager.setIntegratorMethod(osim.Manager.IntegratorMethod_RungeKuttaMerson)
-    manager.setIntegratorAccuracy(accuracy)
-    s.setTime(0.0)
-    manager.initialize(s)
+    names = state_names(model)
+    manager = rkm_manager(model, s, accuracy)
     rows = [[s.getTime()] + [model.getStateVariableValue(s, n) for n in names]]
     t0 = time.time()
     n = int(round(T_FINAL / DT))
-    failure = ""
+    failure = None
     for k in range(1, n + 1):
         try:
             st = manager.integrate(k * DT)
@@ -50,19 +47,14 @@ def run(accuracy):
             # time goes into the header.
             msg = str(e)
             at = msg.split("Integrator step failed at time ")[1].split()[0] if "failed at time" in msg else "?"
-            failure = "failed_at_s=%s\n" % at
+            failure = "failed_at_s=%s" % at
             print("accuracy %g: integration failed at t = %s s" % (accuracy, at))
             break
         rows.append([st.getTime()] + [model.getStateVariableValue(st, n) for n in names])
     wall = time.time() - t0
     cols = ["time"] + names
     out = os.path.join(out_dir, "smooth_contact_%g_states.sto" % accuracy)
-    with open(out, "w") as f:
-        f.write("smooth_contact\nversion=1\nnRows=%d\nnColumns=%d\ninDegrees=no\naccuracy=%g\nwall_s=%.2f\n%sendheader\n"
-                % (len(rows), len(cols), accuracy, wall, failure))
-        f.write("\t".join(cols) + "\n")
-        for row in rows:
-            f.write("\t".join("%.17g" % v for v in row) + "\n")
+    write_states(out, "smooth_contact", cols, rows, ["accuracy=%g" % accuracy, "wall_s=%.2f" % wall] + ([failure] if failure else []))
     print("wrote", out, len(rows), "rows in %.1f s" % wall)
 
 
