@@ -22,6 +22,7 @@ Run with `pip install opensim==4.6`:  python3 scripts/make_millard_speed_equilib
 """
 import os
 import opensim as osim
+from make_thelen_speed_equilibrium_reference import set_pose
 
 osim.Logger.setLevelString("error")
 here = os.path.dirname(os.path.abspath(__file__))
@@ -49,14 +50,7 @@ def main():
                 for i in range(model.getMuscles().getSize()):
                     osim.Millard2012EquilibriumMuscle.safeDownCast(model.getMuscles().get(i)).set_fiber_damping(0.0)
             s = model.initSystem()
-            for cname, (q, u) in coords.items():
-                c = model.getCoordinateSet().get(cname)
-                c.setValue(s, q, False)
-                c.setSpeedValue(s, u)
-                rows.append([name, "coord", cname, repr(q), repr(u)])
-            muscles = model.getMuscles()
-            for i in range(muscles.getSize()):
-                muscles.get(i).setActivation(s, act)
+            muscles = set_pose(model, s, name, coords, act, rows)
             base = osim.State(s)
             model.equilibrateMuscles(s)
             model.realizeVelocity(s)

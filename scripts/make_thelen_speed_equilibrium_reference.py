@@ -32,19 +32,26 @@ CASES = [
 ]
 
 
+def set_pose(model, s, case, coords, act, rows):
+    """Sets the coordinates' values and speeds (one "coord" row each in `rows`) and every
+    muscle's activation in state `s`; returns the model's muscles."""
+    for name, (q, u) in coords.items():
+        c = model.getCoordinateSet().get(name)
+        c.setValue(s, q, False)
+        c.setSpeedValue(s, u)
+        rows.append([case, "coord", name, repr(q), repr(u)])
+    muscles = model.getMuscles()
+    for i in range(muscles.getSize()):
+        muscles.get(i).setActivation(s, act)
+    return muscles
+
+
 def main():
     rows = []
     for case, rel, coords, act in CASES:
         model = osim.Model(os.path.join(models, rel))
         s = model.initSystem()
-        for name, (q, u) in coords.items():
-            c = model.getCoordinateSet().get(name)
-            c.setValue(s, q, False)
-            c.setSpeedValue(s, u)
-            rows.append([case, "coord", name, repr(q), repr(u)])
-        muscles = model.getMuscles()
-        for i in range(muscles.getSize()):
-            muscles.get(i).setActivation(s, act)
+        muscles = set_pose(model, s, case, coords, act, rows)
         model.equilibrateMuscles(s)
         model.realizeVelocity(s)
         for i in range(muscles.getSize()):
