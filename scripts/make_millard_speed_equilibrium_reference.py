@@ -22,7 +22,7 @@ Run with `pip install opensim==4.6`:  python3 scripts/make_millard_speed_equilib
 """
 import os
 import opensim as osim
-from make_thelen_speed_equilibrium_reference import set_pose
+from make_thelen_speed_equilibrium_reference import set_pose, write_cases
 
 osim.Logger.setLevelString("error")
 here = os.path.dirname(os.path.abspath(__file__))
@@ -64,11 +64,7 @@ def main():
                              m.getFiberLength(vel))])
     os.makedirs(out_dir, exist_ok=True)
     out = os.path.join(out_dir, "cases.tsv")
-    with open(out, "w") as f:
-        f.write("case\tkind\tname\tv1\tv2\tv3\tv4\tv5\n")
-        for r in rows:
-            f.write("\t".join(r) + "\n")
-    print("wrote", out, len(rows), "rows")
+    write_cases(out, 5, rows)
 
 
 if __name__ == "__main__":

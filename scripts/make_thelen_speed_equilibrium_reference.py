@@ -46,6 +46,15 @@ def set_pose(model, s, case, coords, act, rows):
     return muscles
 
 
+def write_cases(out, nvalues, rows):
+    """Writes the rows as a tab-separated table: case, kind, name, v1 ... v<nvalues>."""
+    with open(out, "w") as f:
+        f.write("\t".join(["case", "kind", "name"] + ["v%d" % (i + 1) for i in range(nvalues)]) + "\n")
+        for r in rows:
+            f.write("\t".join(r) + "\n")
+    print("wrote", out, len(rows), "rows")
+
+
 def main():
     rows = []
     for case, rel, coords, act in CASES:
@@ -58,11 +67,7 @@ def main():
             m = muscles.get(i)
             rows.append([case, "muscle", m.getName()] + ["%.15g" % v for v in
                         (m.getActivation(s), m.getFiberLength(s), m.getLength(s), m.getLengtheningSpeed(s))])
-    with open(out, "w") as f:
-        f.write("case\tkind\tname\tv1\tv2\tv3\tv4\n")
-        for r in rows:
-            f.write("\t".join(r) + "\n")
-    print("wrote", out, len(rows), "rows")
+    write_cases(out, 4, rows)
 
 
 if __name__ == "__main__":
