@@ -123,11 +123,12 @@ impl HybridStudy {
         f.flush()?;
         files.push(p);
         let device = self.device_at(&best.x);
-        let run =
-            run_hybrid(&self.model, Some(&self.motion), &self.spec, &device, &sinew_simulation::Controls::zero(0), None).map_err(std::io::Error::other)?;
+        let own = self.design_model(&best.x);
+        let best_model = own.as_ref().unwrap_or(&self.model);
+        let run = run_hybrid(best_model, Some(&self.motion), &self.spec, &device, &sinew_simulation::Controls::zero(0), None).map_err(std::io::Error::other)?;
         let p = dir.join("series_best.csv");
         let mut f = std::io::BufWriter::new(std::fs::File::create(&p)?);
-        write_series_csv(&self.model, &self.spec, &device, &run, &self.series_reactions, &mut f)?;
+        write_series_csv(best_model, &self.spec, &device, &run, &self.series_reactions, &mut f)?;
         f.flush()?;
         files.push(p);
         // Without exo_bodies the human alone is the study's model with no straps or controllers.

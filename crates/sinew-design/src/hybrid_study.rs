@@ -111,6 +111,9 @@ pub struct HybridSection {
     /// Controller gain overrides.
     #[serde(default)]
     pub controller: Vec<Spanned<ControllerOverride>>,
+    /// Exoskeleton segment overrides (mass, mass centre).
+    #[serde(default)]
+    pub exo_body: Vec<Spanned<ExoBodyOverride>>,
     /// OpenSim ExternalLoads XML (e.g. measured GRF), relative to the study file.
     pub external_loads: Option<Spanned<String>>,
     /// OpenSim ForceSet files of actuators appended to the model (residuals, reserves).
@@ -134,7 +137,31 @@ pub struct StrapOverride {
     pub stiffness_n_per_m: Option<[Value; 3]>,
     /// Per-axis damping, N s/m.
     pub damping_n_s_per_m: Option<[Value; 3]>,
+    /// Strap point on the human segment, m in its body frame (each within +-[`MAX_ATTACHMENT_M`]).
+    pub human_point_m: Option<[Value; 3]>,
+    /// Strap point on the exoskeleton segment, m in its body frame (each within +-[`MAX_ATTACHMENT_M`]).
+    pub exo_point_m: Option<[Value; 3]>,
 }
+
+/// `[[hybrid.exo_body]]`: an exoskeleton segment's inertial parameters as design variables. The
+/// body must be the exo body of one of the exo file's straps; its inertia about the mass centre is
+/// kept. A design that changes them compiles its own model (tree, paths, simulator).
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ExoBodyOverride {
+    /// Body name in the model.
+    pub name: String,
+    /// Mass, kg (within [`MASS_RANGE_KG`]).
+    pub mass_kg: Option<Value>,
+    /// Mass centre, m in the body frame (each within +-[`MAX_ATTACHMENT_M`]).
+    pub mass_center_m: Option<[Value; 3]>,
+}
+
+/// Largest |coordinate| of a strap point or an exo segment's mass centre in its body frame, m.
+pub const MAX_ATTACHMENT_M: f64 = 1.0;
+
+/// Accepted exoskeleton segment masses, kg.
+pub const MASS_RANGE_KG: (f64, f64) = (1e-3, 500.0);
 
 /// `[[hybrid.controller]]`: a controller's gain (see `Controller::set_gain`).
 #[derive(Clone, Debug, Deserialize)]
@@ -211,6 +238,15 @@ enum Setting {
     Stiffness(usize, usize, Param),
     Damping(usize, usize, Param),
     Gain(usize, Param),
+    HumanPoint(usize, usize, Param),
+    ExoPoint(usize, usize, Param),
+}
+
+/// What a design changes in the model (compiled per design).
+#[derive(Clone, Debug)]
+enum BodySetting {
+    Mass(usize, Param),
+    MassCenter(usize, usize, Param),
 }
 
 /// A compiled hybrid study.
@@ -232,6 +268,7 @@ pub struct HybridStudy {
     /// Strap or controller index of the metric, and the axis.
     target: (usize, usize),
     settings: Vec<Setting>,
+    body_settings: Vec<BodySetting>,
     /// Metabolic probes and the SO actuators (with each one's model-muscle index), when the
     /// objective is `metabolic_energy`.
     metabolics: Option<Metabolics>,
@@ -395,6 +432,29 @@ impl HybridStudy {
                 },
             }
         };
+        // Geometry and mass: a literal, or every value of the variable's range, within [lo, hi].
+        let param_in = |cx: &mut Checker, at: &Spanned<()>, what: &str, v: &Value, lo: f64, hi: f64| -> Param {
+            match v {
+                Value::Number(x) if x.is_finite() && (lo..=hi).contains(x) => Param::Fixed(*x),
+                Value::Number(x) => {
+                    cx.at(at, format!("{what}: {x} is out of range [{lo}, {hi}]"));
+                    Param::Fixed(lo)
+                }
+                Value::Var(s) => match s.strip_prefix('$').and_then(|n| variables.iter().position(|w| w.name == n)) {
+                    Some(i) => {
+                        let (a, b) = (variables[i].lower, variables[i].upper);
+                        if !(lo..=hi).contains(&a) || !(lo..=hi).contains(&b) {
+                            cx.at(at, format!("{what}: variable '{s}' range [{a}, {b}] leaves [{lo}, {hi}]"));
+                        }
+                        Param::Var(i)
+                    }
+                    None => {
+                        cx.at(at, format!("{what}: '{s}' is not a number or \"$variable\" of this study"));
+                        Param::Fixed(lo)
+                    }
+                },
+            }
+        };
         let mut settings = Vec::new();
         for s in &h.strap {
             let so = s.get_ref();
@@ -410,6 +470,36 @@ impl HybridStudy {
             for (a, v) in so.damping_n_s_per_m.iter().flatten().enumerate() {
                 let p = param(&mut cx, &unit, &format!("strap '{}' damping_n_s_per_m[{a}]", so.name), v, true);
                 settings.push(Setting::Damping(k, a, p));
+            }
+            for (a, v) in so.human_point_m.iter().flatten().enumerate() {
+                let p = param_in(&mut cx, &unit, &format!("strap '{}' human_point_m[{a}]", so.name), v, -MAX_ATTACHMENT_M, MAX_ATTACHMENT_M);
+                settings.push(Setting::HumanPoint(k, a, p));
+            }
+            for (a, v) in so.exo_point_m.iter().flatten().enumerate() {
+                let p = param_in(&mut cx, &unit, &format!("strap '{}' exo_point_m[{a}]", so.name), v, -MAX_ATTACHMENT_M, MAX_ATTACHMENT_M);
+                settings.push(Setting::ExoPoint(k, a, p));
+            }
+        }
+        let mut body_settings = Vec::new();
+        for b in &h.exo_body {
+            let bo = b.get_ref();
+            let unit = Spanned::new(b.span(), ());
+            let Some(id) = hm.model.body_id(&bo.name) else {
+                cx.at(b, format!("[[hybrid.exo_body]]: no body '{}' in the model", bo.name));
+                continue;
+            };
+            let node = hm.tree.node_of(id);
+            if !device.straps.iter().any(|s| s.node_b == node) {
+                cx.at(b, format!("[[hybrid.exo_body]]: body '{}' is no strap's exo_body in the exo file", bo.name));
+                continue;
+            }
+            if let Some(v) = &bo.mass_kg {
+                let p = param_in(&mut cx, &unit, &format!("exo body '{}' mass_kg", bo.name), v, MASS_RANGE_KG.0, MASS_RANGE_KG.1);
+                body_settings.push(BodySetting::Mass(id.idx(), p));
+            }
+            for (a, v) in bo.mass_center_m.iter().flatten().enumerate() {
+                let p = param_in(&mut cx, &unit, &format!("exo body '{}' mass_center_m[{a}]", bo.name), v, -MAX_ATTACHMENT_M, MAX_ATTACHMENT_M);
+                body_settings.push(BodySetting::MassCenter(id.idx(), a, p));
             }
         }
         for c in &h.controller {
@@ -606,6 +696,7 @@ impl HybridStudy {
             metric: o.kind,
             target,
             settings,
+            body_settings,
             metabolics,
             reaction,
             series_reactions,
@@ -621,16 +712,36 @@ impl HybridStudy {
                 Setting::Stiffness(k, a, p) => d.straps[k].stiffness_n_per_m[a] = p.at(x),
                 Setting::Damping(k, a, p) => d.straps[k].damping_n_s_per_m[a] = p.at(x),
                 Setting::Gain(k, p) => d.controllers[k].set_gain(p.at(x)),
+                Setting::HumanPoint(k, a, p) => d.straps[k].point_in_a_m[a] = p.at(x),
+                Setting::ExoPoint(k, a, p) => d.straps[k].point_in_b_m[a] = p.at(x),
             }
         }
         d
     }
 
+    /// The model of design `x`, when it differs from [`HybridStudy::model`]: None without
+    /// `[[hybrid.exo_body]]`, else the model with the design's exo segment masses and mass
+    /// centres, compiled for this design (same bodies, joints and coordinates, so the device's
+    /// node ids stay valid). Use `own.as_ref().unwrap_or(&study.model)`.
+    pub fn design_model(&self, x: &[f64]) -> Option<HybridModel> {
+        if self.body_settings.is_empty() {
+            return None;
+        }
+        let mut m = self.model.model.clone();
+        for s in &self.body_settings {
+            match *s {
+                BodySetting::Mass(b, p) => m.bodies[b].mass_kg = p.at(x),
+                BodySetting::MassCenter(b, a, p) => m.bodies[b].mass_center_m[a] = p.at(x),
+            }
+        }
+        Some(HybridModel::new(m))
+    }
+
     /// Metabolic energy (J) of a run: each recruited muscle sampled with a rigid tendon at its
     /// path length and lengthening speed at the run's (q, u) and its activation.
-    fn metabolic_energy_j(&self, m: &Metabolics, r: &sinew_simulation::hybrid::HybridResult) -> f64 {
+    fn metabolic_energy_j(&self, hm: &HybridModel, m: &Metabolics, r: &sinew_simulation::hybrid::HybridResult) -> f64 {
         use sinew_analyses::so::ActuatorKind;
-        let (model, tree, paths) = (&self.model.model, &self.model.tree, &self.model.paths);
+        let (model, tree, paths) = (&hm.model, &hm.tree, &hm.paths);
         let col: Vec<Option<usize>> = m.actuators.iter().map(|a| r.actuator_names.iter().position(|n| *n == a.name)).collect();
         let mut kin = sinew_kinematics::KinematicsData::new(tree);
         let mut pdata: Vec<sinew_kinematics::path::PathData> = paths.paths.iter().map(|p| sinew_kinematics::path::PathData::new(p, tree.nu)).collect();
@@ -670,14 +781,16 @@ impl HybridStudy {
     /// Runs design `x`.
     pub fn evaluate(&self, id: usize, x: &[f64]) -> HybridDesign {
         let d = self.device_at(x);
-        let run = run_hybrid(&self.model, Some(&self.motion), &self.spec, &d, &sinew_simulation::Controls::zero(0), None).map_err(|e| e.to_string());
+        let own = self.design_model(x);
+        let hm = own.as_ref().unwrap_or(&self.model);
+        let run = run_hybrid(hm, Some(&self.motion), &self.spec, &d, &sinew_simulation::Controls::zero(0), None).map_err(|e| e.to_string());
         let failed_frames = run.as_ref().map_or(0, |r| r.status.iter().filter(|s| **s != FrameStatus::Solved).count());
         let metabolic_energy_j = match (&run, &self.metabolics) {
-            (Ok(r), Some(m)) => Some(self.metabolic_energy_j(m, r)),
+            (Ok(r), Some(m)) => Some(self.metabolic_energy_j(hm, m, r)),
             _ => None,
         };
         let peak_joint_reaction_n = match (&run, &self.reaction) {
-            (Ok(r), Some(req)) => sinew_simulation::hybrid::reactions::hybrid_joint_reactions(&self.model, &self.spec, &d, r, std::slice::from_ref(req))
+            (Ok(r), Some(req)) => sinew_simulation::hybrid::reactions::hybrid_joint_reactions(hm, &self.spec, &d, r, std::slice::from_ref(req))
                 .ok()
                 .map(|jr| sinew_simulation::hybrid::reactions::peak_reaction_force_n(&jr)[0]),
             _ => None,

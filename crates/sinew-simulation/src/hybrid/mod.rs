@@ -31,7 +31,7 @@ pub mod strap;
 
 use crate::controls::Controls;
 use crate::system::{SimData, Simulator};
-use controller::{Controller, ControllerInputs};
+use controller::{ControlLaw, Controller, ControllerInputs};
 use ode::{Ode, OdeMethod, OdeSystem};
 use sinew_analyses::applied_forces::BodyLoad;
 use sinew_analyses::motion::assemble_couplers;
@@ -177,12 +177,24 @@ struct DeviceOut {
 }
 
 impl Device {
-    fn apply(&self, tree: &sinew_kinematics::Tree, kin: &KinematicsData, q: &[f64], u: &[f64], human_tau: &[f64], tau: &mut [f64], out: &mut DeviceOut) {
+    /// Straps and controllers into `tau`. An assistance controller's torque is `assist[k]` when
+    /// given (a known torque: saturated at its limit in the recruiter); otherwise nothing is
+    /// applied here (the recruiter adds it to the recruited actuators' columns, see
+    /// [`Recruiter::evaluate`]; in forward mode, where there is no recruited human torque, it is 0).
+    fn apply(&self, tree: &sinew_kinematics::Tree, kin: &KinematicsData, q: &[f64], u: &[f64], assist: &[Option<f64>], tau: &mut [f64], out: &mut DeviceOut) {
         for (s, o) in self.straps.iter().zip(out.straps.iter_mut()) {
             *o = s.apply(tree, kin, tau);
         }
-        for (c, o) in self.controllers.iter().zip(out.torques.iter_mut()) {
-            let x = ControllerInputs { q, u, straps: &out.straps, human_tau_nm: human_tau };
+        for (k, (c, o)) in self.controllers.iter().zip(out.torques.iter_mut()).enumerate() {
+            if let ControlLaw::Assistance { .. } = c.law {
+                *o = 0.0;
+                if let Some(t) = assist.get(k).copied().flatten() {
+                    *o = t;
+                    c.apply(tree, kin, t, tau);
+                }
+                continue;
+            }
+            let x = ControllerInputs { q, u, straps: &out.straps, human_tau_nm: &[] };
             *o = c.torque_nm(&x);
             c.apply(tree, kin, *o, tau);
         }
@@ -268,6 +280,13 @@ pub struct Recruiter<'a> {
     status: FrameStatus,
     dev_out: DeviceOut,
     human_tau: Vec<f64>,
+    /// Per controller: an assistance torque held at its limit at this evaluation (None: linear in
+    /// the recruited forces).
+    assist: Vec<Option<f64>>,
+    /// Per controller: `fraction * (an actuator's generalized force on its human coordinate)`.
+    assist_add: Vec<f64>,
+    /// Whether any controller is an assistance law.
+    has_assistance: bool,
     timing: Timing,
 }
 
@@ -346,6 +365,9 @@ impl<'a> Recruiter<'a> {
             status: FrameStatus::Solved,
             dev_out: DeviceOut { straps: vec![StrapState::default(); device.straps.len()], torques: vec![0.0; device.controllers.len()] },
             human_tau: vec![0.0; nu],
+            assist: vec![None; device.controllers.len()],
+            assist_add: vec![0.0; device.controllers.len()],
+            has_assistance: device.controllers.iter().any(|c| matches!(c.law, ControlLaw::Assistance { .. })),
             timing: Timing::default(),
         })
     }
@@ -435,155 +457,199 @@ impl<'a> Recruiter<'a> {
         }
         let valid = self.sys.update(model, tree, &self.kin, q, u, t_s, &mut self.dd);
         let t_kin = clock.elapsed().as_secs_f64();
-        let gen = &mut self.gen;
-        gen.iter_mut().for_each(|v| *v = 0.0);
-        for (pi, fid) in paths.force.iter().enumerate() {
-            let d = &self.pdata[pi];
-            if let Some(tension) = sinew_dynamics::force::ligament::path_tension(&model.forces[fid.idx()].kind, d.length_m, d.lengthening_speed_mps) {
-                for k in 0..nu {
-                    gen[k] += tension * d.unit_generalized_force[k];
-                }
-            }
-        }
-        sinew_dynamics::force::apply_state_forces(
-            model,
-            t_s,
-            tree,
-            &self.kin,
-            q,
-            u,
-            &mut sinew_dynamics::force::GeneralizedForces { tree, kin: &self.kin, tau: gen },
-        );
-        if let Some(el) = &self.settings.external_loads {
-            self.loads.clear();
-            el.apply(t_s, tree, &self.kin, &mut self.loads);
-            for (n, w) in self.loads.node_wrench.iter().enumerate().skip(1) {
-                if w.m != Vec3::zeros() || w.f != Vec3::zeros() {
-                    self.kin.add_spatial_force(tree, sinew_kinematics::NodeId(n as u32), &w.m, &w.f, gen);
-                }
-            }
-            for (g, m) in gen.iter_mut().zip(&self.loads.mobility) {
-                *g += m;
-            }
-        }
-        if !self.device.straps.is_empty() || !self.device.controllers.is_empty() {
-            self.gen_dev.iter_mut().for_each(|v| *v = 0.0);
-            self.device.apply(tree, &self.kin, q, u, &self.human_tau, &mut self.gen_dev, &mut self.dev_out);
-            for (g, d) in gen.iter_mut().zip(&self.gen_dev) {
-                *g += d;
-            }
-        }
-        self.sys.accelerations(gen, &mut self.udot0);
-        let m = self.rows.len();
-        let n0 = self.acts.len();
-        let force_ratio = matches!(self.recruitment, Recruitment::ForceRatioWithResidual { .. });
-        for (j, a) in self.acts.iter().enumerate() {
+        self.assist.iter_mut().for_each(|a| *a = None);
+        let mut t_mark = t_kin;
+        // Assistance without lag: `tau_a = fraction * tau_human` with tau_human the recruited
+        // human actuators' generalized force on the law's coordinate at THIS evaluation. It is
+        // linear in the recruited forces x, so each human actuator's column carries its share
+        // `fraction * g_j[coord]` on the actuated coordinate and the recruitment solves for
+        // both at once (on the human coordinate itself this is tau_a = fraction/(1+fraction)
+        // tau_required). A torque beyond `max_torque_nm` is held at the limit as a known force
+        // and the evaluation re-solved (saturations only added, so at most one pass per
+        // controller).
+        loop {
+            let gen = &mut self.gen;
             gen.iter_mut().for_each(|v| *v = 0.0);
-            let per = match &a.kind {
-                ActuatorKind::Muscle { path, law, max_isometric_force_n } => {
-                    let d = &self.pdata[*path];
-                    let fpa = if self.settings.use_muscle_physiology {
-                        law.active_force_per_activation(d.length_m, d.lengthening_speed_mps)
+            for (pi, fid) in paths.force.iter().enumerate() {
+                let d = &self.pdata[pi];
+                if let Some(tension) = sinew_dynamics::force::ligament::path_tension(&model.forces[fid.idx()].kind, d.length_m, d.lengthening_speed_mps) {
+                    for k in 0..nu {
+                        gen[k] += tension * d.unit_generalized_force[k];
+                    }
+                }
+            }
+            sinew_dynamics::force::apply_state_forces(
+                model,
+                t_s,
+                tree,
+                &self.kin,
+                q,
+                u,
+                &mut sinew_dynamics::force::GeneralizedForces { tree, kin: &self.kin, tau: gen },
+            );
+            if let Some(el) = &self.settings.external_loads {
+                self.loads.clear();
+                el.apply(t_s, tree, &self.kin, &mut self.loads);
+                for (n, w) in self.loads.node_wrench.iter().enumerate().skip(1) {
+                    if w.m != Vec3::zeros() || w.f != Vec3::zeros() {
+                        self.kin.add_spatial_force(tree, sinew_kinematics::NodeId(n as u32), &w.m, &w.f, gen);
+                    }
+                }
+                for (g, m) in gen.iter_mut().zip(&self.loads.mobility) {
+                    *g += m;
+                }
+            }
+            if !self.device.straps.is_empty() || !self.device.controllers.is_empty() {
+                self.gen_dev.iter_mut().for_each(|v| *v = 0.0);
+                self.device.apply(tree, &self.kin, q, u, &self.assist, &mut self.gen_dev, &mut self.dev_out);
+                for (g, d) in gen.iter_mut().zip(&self.gen_dev) {
+                    *g += d;
+                }
+            }
+            self.sys.accelerations(gen, &mut self.udot0);
+            let m = self.rows.len();
+            let n0 = self.acts.len();
+            let force_ratio = matches!(self.recruitment, Recruitment::ForceRatioWithResidual { .. });
+            for (j, a) in self.acts.iter().enumerate() {
+                gen.iter_mut().for_each(|v| *v = 0.0);
+                let per = match &a.kind {
+                    ActuatorKind::Muscle { path, law, max_isometric_force_n } => {
+                        let d = &self.pdata[*path];
+                        let fpa = if self.settings.use_muscle_physiology {
+                            law.active_force_per_activation(d.length_m, d.lengthening_speed_mps)
+                        } else {
+                            *max_isometric_force_n
+                        };
+                        self.fpa[j] = fpa;
+                        let per = if force_ratio { *max_isometric_force_n } else { fpa };
+                        if force_ratio {
+                            self.upper[j] = a.bounds[1] * fpa / max_isometric_force_n;
+                            self.lower[j] = a.bounds[0] * fpa / max_isometric_force_n;
+                        }
+                        for k in 0..nu {
+                            gen[k] = per * d.unit_generalized_force[k];
+                        }
+                        per
+                    }
+                    ActuatorKind::Path { path, optimal_force_n } => {
+                        for k in 0..nu {
+                            gen[k] = optimal_force_n * self.pdata[*path].unit_generalized_force[k];
+                        }
+                        self.fpa[j] = *optimal_force_n;
+                        *optimal_force_n
+                    }
+                    ActuatorKind::Coordinate { coord, optimal_force } => {
+                        gen[*coord] = *optimal_force;
+                        self.fpa[j] = *optimal_force;
+                        *optimal_force
+                    }
+                    ActuatorKind::Body { force, optimal_force } => {
+                        if let Some(l) = BodyLoad::of(&model.forces[force.idx()].kind, *optimal_force, tree, &self.kin) {
+                            l.add_generalized(tree, &self.kin, gen);
+                        }
+                        self.fpa[j] = *optimal_force;
+                        *optimal_force
+                    }
+                };
+                self.per_var[j] = per;
+                let human = match a.kind {
+                    ActuatorKind::Muscle { .. } | ActuatorKind::Path { .. } => true,
+                    ActuatorKind::Coordinate { .. } => !a.name.starts_with("reserve_"),
+                    ActuatorKind::Body { .. } => false,
+                };
+                if human && self.has_assistance {
+                    for (k, c) in self.device.controllers.iter().enumerate() {
+                        self.assist_add[k] = match c.law {
+                            ControlLaw::Assistance { coord, fraction } if self.assist[k].is_none() => fraction * gen[coord],
+                            _ => 0.0,
+                        };
+                    }
+                    for (c, add) in self.device.controllers.iter().zip(&self.assist_add) {
+                        gen[c.actuated_coord] += add;
+                    }
+                }
+                let col = &mut self.cols[j * nu..(j + 1) * nu];
+                for (c, out) in col.iter_mut().enumerate() {
+                    *out = (0..nu).map(|k| self.sys.projected_inverse[(c, k)] * gen[k]).sum();
+                }
+            }
+            if let Recruitment::ForceRatioWithResidual { weight } = self.recruitment {
+                // Residual generalized forces +C and -C on each prescribed coordinate, scaled so
+                // that the variable's square is w C^2.
+                let s = 1.0 / weight.sqrt();
+                for (r, &c) in self.rows.iter().enumerate() {
+                    for (sign, j) in [(1.0, n0 + 2 * r), (-1.0, n0 + 2 * r + 1)] {
+                        self.per_var[j] = sign * s;
+                        let col = &mut self.cols[j * nu..(j + 1) * nu];
+                        for (i, out) in col.iter_mut().enumerate() {
+                            *out = sign * s * self.sys.projected_inverse[(i, c)];
+                        }
+                    }
+                }
+            }
+            let n = self.x.len();
+            for j in 0..n {
+                for (r, &c) in self.rows.iter().enumerate() {
+                    self.a[j * m + r] = self.cols[j * nu + c];
+                }
+            }
+            for (r, &c) in self.rows.iter().enumerate() {
+                let target = self.targets[c].as_ref().map_or(0.0, |s| s.eval(t_s, 1));
+                self.b[r] = target - self.udot0[c];
+            }
+            let t_problem = clock.elapsed().as_secs_f64();
+            if m > 0 {
+                self.status =
+                    solve_frame(&mut self.solver, &self.a, &self.b, m, &self.lower, &self.upper, self.settings.exponent, &self.rows, model, valid, &mut self.x);
+            }
+            let t_solve = clock.elapsed().as_secs_f64();
+            self.timing.problem_s += t_problem - t_mark;
+            self.timing.solve_s += t_solve - t_problem;
+            // Full accelerations and the human joint torques (for assistance controllers).
+            let udot = &mut self.qd;
+            udot.copy_from_slice(&self.udot0);
+            for j in 0..n {
+                let xj = self.x[j];
+                if xj != 0.0 {
+                    for (o, cval) in udot.iter_mut().zip(&self.cols[j * nu..(j + 1) * nu]) {
+                        *o += xj * cval;
+                    }
+                }
+            }
+            self.human_tau.iter_mut().for_each(|v| *v = 0.0);
+            for (j, a) in self.acts.iter().enumerate() {
+                let f = self.x[j] * self.per_var[j];
+                match a.kind {
+                    ActuatorKind::Muscle { path, .. } | ActuatorKind::Path { path, .. } => {
+                        for (h, g) in self.human_tau.iter_mut().zip(&self.pdata[path].unit_generalized_force) {
+                            *h += f * g;
+                        }
+                    }
+                    ActuatorKind::Coordinate { coord, .. } if !a.name.starts_with("reserve_") => self.human_tau[coord] += f,
+                    _ => {}
+                }
+            }
+            let mut saturated = false;
+            for (k, c) in self.device.controllers.iter().enumerate() {
+                if let (ControlLaw::Assistance { coord, fraction }, None) = (&c.law, self.assist[k]) {
+                    let t = fraction * self.human_tau[*coord];
+                    if t.abs() > c.max_torque_nm {
+                        self.assist[k] = Some(t.clamp(-c.max_torque_nm, c.max_torque_nm));
+                        saturated = true;
                     } else {
-                        *max_isometric_force_n
-                    };
-                    self.fpa[j] = fpa;
-                    let per = if force_ratio { *max_isometric_force_n } else { fpa };
-                    if force_ratio {
-                        self.upper[j] = a.bounds[1] * fpa / max_isometric_force_n;
-                        self.lower[j] = a.bounds[0] * fpa / max_isometric_force_n;
-                    }
-                    for k in 0..nu {
-                        gen[k] = per * d.unit_generalized_force[k];
-                    }
-                    per
-                }
-                ActuatorKind::Path { path, optimal_force_n } => {
-                    for k in 0..nu {
-                        gen[k] = optimal_force_n * self.pdata[*path].unit_generalized_force[k];
-                    }
-                    self.fpa[j] = *optimal_force_n;
-                    *optimal_force_n
-                }
-                ActuatorKind::Coordinate { coord, optimal_force } => {
-                    gen[*coord] = *optimal_force;
-                    self.fpa[j] = *optimal_force;
-                    *optimal_force
-                }
-                ActuatorKind::Body { force, optimal_force } => {
-                    if let Some(l) = BodyLoad::of(&model.forces[force.idx()].kind, *optimal_force, tree, &self.kin) {
-                        l.add_generalized(tree, &self.kin, gen);
-                    }
-                    self.fpa[j] = *optimal_force;
-                    *optimal_force
-                }
-            };
-            self.per_var[j] = per;
-            let col = &mut self.cols[j * nu..(j + 1) * nu];
-            for (c, out) in col.iter_mut().enumerate() {
-                *out = (0..nu).map(|k| self.sys.projected_inverse[(c, k)] * gen[k]).sum();
-            }
-        }
-        if let Recruitment::ForceRatioWithResidual { weight } = self.recruitment {
-            // Residual generalized forces +C and -C on each prescribed coordinate, scaled so
-            // that the variable's square is w C^2.
-            let s = 1.0 / weight.sqrt();
-            for (r, &c) in self.rows.iter().enumerate() {
-                for (sign, j) in [(1.0, n0 + 2 * r), (-1.0, n0 + 2 * r + 1)] {
-                    self.per_var[j] = sign * s;
-                    let col = &mut self.cols[j * nu..(j + 1) * nu];
-                    for (i, out) in col.iter_mut().enumerate() {
-                        *out = sign * s * self.sys.projected_inverse[(i, c)];
+                        self.dev_out.torques[k] = t;
                     }
                 }
             }
-        }
-        let n = self.x.len();
-        for j in 0..n {
-            for (r, &c) in self.rows.iter().enumerate() {
-                self.a[j * m + r] = self.cols[j * nu + c];
+            if !saturated {
+                break;
             }
+            t_mark = clock.elapsed().as_secs_f64();
         }
-        for (r, &c) in self.rows.iter().enumerate() {
-            let target = self.targets[c].as_ref().map_or(0.0, |s| s.eval(t_s, 1));
-            self.b[r] = target - self.udot0[c];
-        }
-        let t_problem = clock.elapsed().as_secs_f64();
-        if m > 0 {
-            self.status =
-                solve_frame(&mut self.solver, &self.a, &self.b, m, &self.lower, &self.upper, self.settings.exponent, &self.rows, model, valid, &mut self.x);
-        }
-        let t_solve = clock.elapsed().as_secs_f64();
         self.timing.kinematics_s += t_kin;
-        self.timing.problem_s += t_problem - t_kin;
-        self.timing.solve_s += t_solve - t_problem;
-        // Full accelerations and the human joint torques (for assistance controllers).
-        let udot = &mut self.qd;
-        udot.copy_from_slice(&self.udot0);
-        for j in 0..n {
-            let xj = self.x[j];
-            if xj != 0.0 {
-                for (o, cval) in udot.iter_mut().zip(&self.cols[j * nu..(j + 1) * nu]) {
-                    *o += xj * cval;
-                }
-            }
-        }
-        self.human_tau.iter_mut().for_each(|v| *v = 0.0);
-        for (j, a) in self.acts.iter().enumerate() {
-            let f = self.x[j] * self.per_var[j];
-            match a.kind {
-                ActuatorKind::Muscle { path, .. } | ActuatorKind::Path { path, .. } => {
-                    for (h, g) in self.human_tau.iter_mut().zip(&self.pdata[path].unit_generalized_force) {
-                        *h += f * g;
-                    }
-                }
-                ActuatorKind::Coordinate { coord, .. } if !a.name.starts_with("reserve_") => self.human_tau[coord] += f,
-                _ => {}
-            }
-        }
         let nf = self.free.len();
         for (k, &c) in self.free.iter().enumerate() {
-            ydot[nf + k] = udot[c];
+            ydot[nf + k] = self.qd[c];
         }
         if !self.blocks.is_empty() {
             let mut qdot = std::mem::take(&mut self.gen);
@@ -671,7 +737,7 @@ impl OdeSystem for ForwardWithDevice<'_> {
         self.kin.update_positions(tree, q);
         self.kin.update_velocities(tree, u);
         self.tau.iter_mut().for_each(|v| *v = 0.0);
-        self.device.apply(tree, &self.kin, q, u, &self.zero, &mut self.tau, &mut self.dev_out);
+        self.device.apply(tree, &self.kin, q, u, &[], &mut self.tau, &mut self.dev_out);
         if !self.sys.update(&self.sim.model, tree, &self.kin, q, u, t_s, &mut self.dd) {
             return Err("singular mass matrix".into());
         }
