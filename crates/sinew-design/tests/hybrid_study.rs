@@ -289,3 +289,130 @@ fn peak_joint_reaction_objective_and_its_bad_inputs() {
     let bad = STUDY.replace("t_final_s = 0.2", "t_final_s = 0.2\nlowpass_hz = -6");
     assert!(problems(&bad).contains("lowpass_hz"));
 }
+
+/// Issue 14 item 5: exoskeleton geometry as design variables. A grid over the lower strap's
+/// attachment (both points moved along the thigh's x by `$dx`, m in the body frames) and the exo
+/// segment's mass (`[[hybrid.exo_body]]`, kg): each design equals a direct run on the model and
+/// device changed by hand, the design equal to the files reproduces the base run bit for bit,
+/// and the designs differ.
+const GEOMETRY: &str = r#"
+[study]
+name = "thigh_strap_geometry"
+model = "thigh_exo_free.osim"
+evaluation = "hybrid"
+
+[hybrid]
+motion = "hip_swing.mot"
+free = ["exo_rx", "exo_ry", "exo_rz", "exo_tx", "exo_ty", "exo_tz"]
+exo = "exo_straps.toml"
+t_final_s = 0.2
+fixed_step_s = 2e-4
+
+[[hybrid.strap]]
+name = "lower"
+human_point_m = ["$dx", -0.35, 0.05]
+exo_point_m = ["$dx", -0.35, 0.05]
+
+[[hybrid.exo_body]]
+name = "exo"
+mass_kg = "$m"
+
+[[variable]]
+name = "dx"
+range = [0.0, 0.04]
+steps = 3
+
+[[variable]]
+name = "m"
+range = [2.0, 3.0]
+steps = 2
+
+[objective]
+kind = "peak_strap_force"
+strap = "lower"
+axis = 0
+"#;
+
+/// The geometry design by hand: the exo body's mass set in the model, the lower strap's points moved.
+fn direct_geometry(dx: f64, mass_kg: f64) -> Objectives {
+    let mut model = load_osim(&data().join("thigh_exo_free.osim")).unwrap();
+    let p = data().join("hip_swing.mot");
+    let t = sinew_model::io::table::Table::read(&p).unwrap();
+    let m = map_table_with(&model, &t, &p, true).unwrap();
+    let motion = PreparedMotion::new(&model, &m, None, MissingCoordinate::Zero, &p).unwrap();
+    let exo = model.body_id("exo").unwrap().idx();
+    model.bodies[exo].mass_kg = mass_kg;
+    let hm = HybridModel::new(model);
+    let mut device = read_exo(&data().join("exo_straps.toml"), &hm.model, &hm.tree).unwrap();
+    let lower = device.straps.iter().position(|s| s.name == "lower").unwrap();
+    device.straps[lower].point_in_a_m[0] = dx;
+    device.straps[lower].point_in_b_m[0] = dx;
+    let spec = HybridSpec {
+        free: FREE.iter().map(|n| hm.model.coord_id(n).unwrap().idx()).collect(),
+        so: SoSettings { exponent: 2.0, ..Default::default() },
+        recruitment: Recruitment::OpenSimEffort,
+        method: OdeMethod::FixedRk4 { step_s: 2e-4 },
+        t_initial_s: motion.time[0],
+        t_final_s: 0.2,
+        report_interval_s: None,
+    };
+    Objectives::of(&run_hybrid(&hm, Some(&motion), &spec, &device, &sinew_simulation::Controls::zero(0), None).unwrap())
+}
+
+#[test]
+fn strap_attachment_and_exo_mass_are_design_variables() {
+    let study = HybridStudy::from_toml_str(GEOMETRY, &data().join("geometry.toml")).unwrap_or_else(|e| panic!("{e}"));
+    let designs = study.run_grid();
+    assert_eq!(designs.len(), 6);
+    // The files' values: dx = 0 (the exo file's points), m = 2 kg (thigh_exo_free.osim).
+    let base = direct(1e6, 0.05);
+    let mut scores = Vec::new();
+    for d in &designs {
+        let o = d.objectives.as_ref().unwrap();
+        assert_eq!(d.failed_frames, 0);
+        assert_eq!(o, &direct_geometry(d.x[0], d.x[1]), "design {} at dx = {}, m = {}", d.id, d.x[0], d.x[1]);
+        if d.x == [0.0, 2.0] {
+            assert_eq!(o, &base, "the design equal to the files must reproduce the base run bit for bit");
+            println!("design {} (dx = 0, m = 2 kg) = the base run bit for bit", d.id);
+        }
+        println!("design {}: dx = {} m, exo mass {} kg: peak lower fx {:.6} N, effort {:.6e}", d.id, d.x[0], d.x[1], d.score, o.effort_integral);
+        scores.push((d.x.clone(), d.score));
+    }
+    assert!(designs.iter().any(|d| d.x == [0.0, 2.0]));
+    // Each variable changes the result.
+    let at = |dx: f64, m: f64| scores.iter().find(|(x, _)| x[0] == dx && x[1] == m).unwrap().1;
+    assert!((at(0.0, 2.0) - at(0.04, 2.0)).abs() > 1e-6 * at(0.0, 2.0), "dx must reach the straps");
+    assert!((at(0.0, 2.0) - at(0.0, 3.0)).abs() > 1e-6 * at(0.0, 2.0), "the mass must reach the model");
+}
+
+#[test]
+fn bad_geometry_variables_name_their_lines() {
+    // A strap point variable whose range leaves +-1 m, a literal out of range, an unknown strap.
+    let bad = GEOMETRY.replace("range = [0.0, 0.04]", "range = [0.0, 1.5]");
+    let e = problems(&bad);
+    println!("{e}");
+    assert!(
+        e.contains(&format!("bad.toml:{}:", line_of(&bad, "[[hybrid.strap]]"))) && e.contains("human_point_m[0]: variable '$dx' range [0, 1.5] leaves [-1, 1]"),
+        "{e}"
+    );
+    let bad = GEOMETRY.replace("human_point_m = [\"$dx\", -0.35", "human_point_m = [\"$dx\", -2.5");
+    let e = problems(&bad);
+    assert!(e.contains(&format!("bad.toml:{}:", line_of(&bad, "[[hybrid.strap]]"))) && e.contains("human_point_m[1]: -2.5 is out of range [-1, 1]"), "{e}");
+    let bad = GEOMETRY.replace("name = \"lower\"\nhuman_point_m", "name = \"middle\"\nhuman_point_m");
+    let e = problems(&bad);
+    assert!(e.contains(&format!("bad.toml:{}:", line_of(&bad, "[[hybrid.strap]]"))) && e.contains("no strap 'middle'"), "{e}");
+    // Exo bodies: unknown, a human segment, a mass range reaching 0, an undefined variable.
+    let body_line = |bad: &str| format!("bad.toml:{}:", line_of(bad, "[[hybrid.exo_body]]"));
+    let bad = GEOMETRY.replace("name = \"exo\"", "name = \"exo_x\"");
+    let e = problems(&bad);
+    assert!(e.contains(&body_line(&bad)) && e.contains("no body 'exo_x'"), "{e}");
+    let bad = GEOMETRY.replace("name = \"exo\"", "name = \"thigh\"");
+    let e = problems(&bad);
+    assert!(e.contains(&body_line(&bad)) && e.contains("body 'thigh' is no strap's exo_body"), "{e}");
+    let bad = GEOMETRY.replace("range = [2.0, 3.0]", "range = [0.0, 3.0]");
+    let e = problems(&bad);
+    assert!(e.contains(&body_line(&bad)) && e.contains("mass_kg: variable '$m' range [0, 3] leaves [0.001, 500]"), "{e}");
+    let bad = GEOMETRY.replace("mass_kg = \"$m\"", "mass_kg = 2.0\nmass_center_m = [0.03, \"$c\", 0.05]");
+    let e = problems(&bad);
+    assert!(e.contains(&body_line(&bad)) && e.contains("mass_center_m[1]: '$c' is not a number"), "{e}");
+}

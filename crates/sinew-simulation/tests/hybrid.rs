@@ -195,3 +195,87 @@ fn bad_hybrid_settings_are_errors() {
     assert_eq!(r.time_s.len(), 3);
     assert!(r.q.iter().flatten().chain(r.u.iter().flatten()).all(|v| v.is_finite()));
 }
+
+/// Issue 14: an assistance controller uses the human torque of the same evaluation, not of the
+/// previous report time. arm26 with every coordinate prescribed and `tau_a = 0.3 tau_human` on
+/// the elbow itself: at every report time the controller's torque equals 0.3 x the recruited
+/// muscles' elbow torque (their forces times moment arms, recomputed here from the paths) to
+/// 1e-9 of its peak, and the muscles then carry `tau_required / 1.3`. With a torque limit of half
+/// the peak the saturated times hold the limit exactly and the others still equal 0.3 tau_human.
+#[test]
+fn assistance_uses_the_human_torque_of_the_same_evaluation() {
+    use sinew_analyses::so::ActuatorKind;
+    use sinew_simulation::hybrid::controller::{ControlLaw, Controller};
+    let (hm, prepared) = arm26();
+    let (model, tree) = (&hm.model, &hm.tree);
+    let elbow = model.coord_id("r_elbow_flex").unwrap().idx();
+    let run = |max_torque_nm: f64| {
+        let device = Device {
+            straps: vec![],
+            controllers: vec![Controller {
+                name: "elbow_assist".into(),
+                actuated_coord: elbow,
+                law: ControlLaw::Assistance { coord: elbow, fraction: 0.3 },
+                max_torque_nm,
+            }],
+        };
+        let s = spec(vec![], 0.0, 1.0, OdeMethod::Merson { accuracy: 1e-6, max_step_s: None }, None);
+        run_hybrid(&hm, Some(&prepared), &s, &device, &hm.simulator.as_ref().unwrap().zero_controls(), None).unwrap()
+    };
+    let acts = sinew_simulation::hybrid::recruited_actuators(model, &hm.paths, &SoSettings::default(), &[]).unwrap();
+    // The muscles' elbow torque at each report time from the run's forces and the paths' moment arms.
+    let human_torque = |h: &sinew_simulation::hybrid::HybridResult| -> Vec<f64> {
+        let mut kin = sinew_kinematics::KinematicsData::new(tree);
+        let mut pdata: Vec<_> = hm.paths.paths.iter().map(|p| sinew_kinematics::path::PathData::new(p, tree.nu)).collect();
+        h.q.iter()
+            .zip(&h.actuator_force_n)
+            .map(|(q, f)| {
+                kin.update_positions(tree, q);
+                let mut tau = 0.0;
+                for (a, fj) in acts.iter().zip(f) {
+                    if let ActuatorKind::Muscle { path, .. } = a.kind {
+                        let d = &mut pdata[path];
+                        d.compute_geometry(model, &hm.paths.paths[path], &kin, q);
+                        d.compute_forces(model, tree, &hm.paths.paths[path], &kin, q);
+                        tau += fj * d.unit_generalized_force[elbow];
+                    }
+                }
+                tau
+            })
+            .collect()
+    };
+    let free_run = run(f64::INFINITY);
+    assert!(free_run.status.iter().all(|s| *s == FrameStatus::Solved));
+    let tau_h = human_torque(&free_run);
+    let peak = free_run.controller_torque_nm.iter().map(|t| t[0].abs()).fold(0.0, f64::max);
+    let worst = free_run.controller_torque_nm.iter().zip(&tau_h).map(|(t, h)| (t[0] - 0.3 * h).abs()).fold(0.0, f64::max);
+    println!("arm26, 30 % elbow assistance, {} report times: max |tau_a - 0.3 tau_human| = {worst:.2e} N m of peak {peak:.3} N m", tau_h.len());
+    assert!(peak > 0.1, "the assistance must act: peak {peak}");
+    assert!(worst <= 1e-9 * peak, "{worst}");
+    // Without the device the muscles carry the whole required torque; with it, 1/1.3 of it.
+    let s = spec(vec![], 0.0, 1.0, OdeMethod::Merson { accuracy: 1e-6, max_step_s: None }, None);
+    let plain = run_hybrid(&hm, Some(&prepared), &s, &Device::default(), &hm.simulator.as_ref().unwrap().zero_controls(), None).unwrap();
+    let tau_req = human_torque(&plain);
+    let share = tau_req.iter().zip(&tau_h).map(|(r, h)| (h - r / 1.3).abs()).fold(0.0, f64::max);
+    let req_peak = tau_req.iter().map(|v| v.abs()).fold(0.0, f64::max);
+    println!("  muscles' elbow torque vs tau_required / 1.3: max difference {share:.2e} N m of peak {req_peak:.3} N m");
+    assert!(share <= 1e-9 * req_peak, "{share}");
+    // Limited to half the peak: saturated times hold the limit, the others are 0.3 tau_human.
+    let limit = 0.5 * peak;
+    let lim = run(limit);
+    assert!(lim.status.iter().all(|s| *s == FrameStatus::Solved));
+    let tau_h = human_torque(&lim);
+    let (mut saturated, mut worst) = (0, 0.0f64);
+    for (t, h) in lim.controller_torque_nm.iter().zip(&tau_h) {
+        if (t[0].abs() - limit).abs() <= 1e-12 * limit {
+            saturated += 1;
+            assert!((0.3 * h).abs() >= limit * (1.0 - 1e-9), "held at the limit although 0.3 tau_human = {}", 0.3 * h);
+        } else {
+            assert!(t[0].abs() < limit);
+            worst = worst.max((t[0] - 0.3 * h).abs());
+        }
+    }
+    println!("  limit {limit:.3} N m: {saturated} of {} times saturated, max |tau_a - 0.3 tau_human| elsewhere {worst:.2e}", tau_h.len());
+    assert!(saturated > 0 && saturated < tau_h.len());
+    assert!(worst <= 1e-9 * peak, "{worst}");
+}
