@@ -6,8 +6,9 @@
 //!   of that axis about the actuated coordinate: the actuator supplies the moment the strap
 //!   was supplying, driving the strap force toward zero (by `lever / (lever + gain)`).
 //! - `Assistance`: `tau = fraction * tau_human` with `tau_human` the muscles' generalized
-//!   force on a human coordinate (the recruited muscles and coordinate actuators) at the
-//!   previous evaluation (recruitment mode; zero in forward mode).
+//!   force on a human coordinate (the recruited muscles, path and coordinate actuators, not
+//!   SO's reserves) at the same evaluation: the recruiter solves the fixed point (see
+//!   `Recruiter::solve_with_assistance`; zero in forward mode).
 //! - `Pd`: `tau = kp (q_ref - q) - kd u` on a coordinate.
 //! - `Profile`: `tau = f(q)`, piecewise linear through (angle, torque) points of a coordinate,
 //!   zero outside them (seed 003's EksoVest-like shoulder zone: 0 at -40 deg, 10 N m at 0,
@@ -24,7 +25,8 @@ pub struct ControllerInputs<'a> {
     pub u: &'a [f64],
     /// The straps at this evaluation.
     pub straps: &'a [StrapState],
-    /// Muscles' generalized force per coordinate at the previous evaluation, N m or N.
+    /// Muscles' generalized force per coordinate, N m or N (the recruiter evaluates assistance
+    /// laws itself, at the same evaluation's recruitment).
     pub human_tau_nm: &'a [f64],
 }
 

@@ -177,21 +177,16 @@ struct DeviceOut {
 }
 
 impl Device {
-    /// Straps and controllers into `tau`. An assistance controller's torque is `assist[k]` when
-    /// given (a known torque: saturated at its limit in the recruiter); otherwise nothing is
-    /// applied here (the recruiter adds it to the recruited actuators' columns, see
-    /// [`Recruiter::evaluate`]; in forward mode, where there is no recruited human torque, it is 0).
-    fn apply(&self, tree: &sinew_kinematics::Tree, kin: &KinematicsData, q: &[f64], u: &[f64], assist: &[Option<f64>], tau: &mut [f64], out: &mut DeviceOut) {
+    /// Straps and controllers into `tau`, except the assistance controllers: their torque
+    /// depends on the recruitment of the same evaluation and is added by
+    /// [`Recruiter::evaluate`] (in forward mode there is no recruited human torque: 0).
+    fn apply(&self, tree: &sinew_kinematics::Tree, kin: &KinematicsData, q: &[f64], u: &[f64], tau: &mut [f64], out: &mut DeviceOut) {
         for (s, o) in self.straps.iter().zip(out.straps.iter_mut()) {
             *o = s.apply(tree, kin, tau);
         }
-        for (k, (c, o)) in self.controllers.iter().zip(out.torques.iter_mut()).enumerate() {
+        for (c, o) in self.controllers.iter().zip(out.torques.iter_mut()) {
             if let ControlLaw::Assistance { .. } = c.law {
                 *o = 0.0;
-                if let Some(t) = assist.get(k).copied().flatten() {
-                    *o = t;
-                    c.apply(tree, kin, t, tau);
-                }
                 continue;
             }
             let x = ControllerInputs { q, u, straps: &out.straps, human_tau_nm: &[] };
@@ -279,15 +274,28 @@ pub struct Recruiter<'a> {
     solver: Solver,
     status: FrameStatus,
     dev_out: DeviceOut,
-    human_tau: Vec<f64>,
-    /// Per controller: an assistance torque held at its limit at this evaluation (None: linear in
-    /// the recruited forces).
-    assist: Vec<Option<f64>>,
-    /// Per controller: `fraction * (an actuator's generalized force on its human coordinate)`.
-    assist_add: Vec<f64>,
-    /// Whether any controller is an assistance law.
-    has_assistance: bool,
+    assist: AssistBuffers,
     timing: Timing,
+}
+
+/// Buffers of the assistance fixed point (sized once; empty without assistance controllers).
+struct AssistBuffers {
+    /// Controller index of each assistance law.
+    ids: Vec<usize>,
+    /// Their torques, N m (kept between evaluations as the next start).
+    tau: Vec<f64>,
+    /// Per assistance law, the projected inverse's column of its actuated coordinate (nu each).
+    cols: Vec<f64>,
+    /// `b` without the assistance torques.
+    b0: Vec<f64>,
+    /// The laws' torques `clamp(fraction * tau_human)` of the current solution and a perturbed one.
+    f: Vec<f64>,
+    fp: Vec<f64>,
+    /// Newton matrix `I - dF/dtau` (k x k, row-major) and step.
+    jac: Vec<f64>,
+    step: Vec<f64>,
+    /// Recruited variables saved around the perturbed solves.
+    x_save: Vec<f64>,
 }
 
 impl<'a> Recruiter<'a> {
@@ -364,10 +372,22 @@ impl<'a> Recruiter<'a> {
             solver: Solver::new(n, m),
             status: FrameStatus::Solved,
             dev_out: DeviceOut { straps: vec![StrapState::default(); device.straps.len()], torques: vec![0.0; device.controllers.len()] },
-            human_tau: vec![0.0; nu],
-            assist: vec![None; device.controllers.len()],
-            assist_add: vec![0.0; device.controllers.len()],
-            has_assistance: device.controllers.iter().any(|c| matches!(c.law, ControlLaw::Assistance { .. })),
+            assist: {
+                let ids: Vec<usize> =
+                    device.controllers.iter().enumerate().filter(|(_, c)| matches!(c.law, ControlLaw::Assistance { .. })).map(|(k, _)| k).collect();
+                let k = ids.len();
+                AssistBuffers {
+                    tau: vec![0.0; k],
+                    cols: vec![0.0; k * nu],
+                    b0: vec![0.0; if k > 0 { m } else { 0 }],
+                    f: vec![0.0; k],
+                    fp: vec![0.0; k],
+                    jac: vec![0.0; k * k],
+                    step: vec![0.0; k],
+                    x_save: vec![0.0; if k > 0 { n } else { 0 }],
+                    ids,
+                }
+            },
             timing: Timing::default(),
         })
     }
@@ -457,196 +477,150 @@ impl<'a> Recruiter<'a> {
         }
         let valid = self.sys.update(model, tree, &self.kin, q, u, t_s, &mut self.dd);
         let t_kin = clock.elapsed().as_secs_f64();
-        self.assist.iter_mut().for_each(|a| *a = None);
-        let mut t_mark = t_kin;
-        // Assistance without lag: `tau_a = fraction * tau_human` with tau_human the recruited
-        // human actuators' generalized force on the law's coordinate at THIS evaluation. It is
-        // linear in the recruited forces x, so each human actuator's column carries its share
-        // `fraction * g_j[coord]` on the actuated coordinate and the recruitment solves for
-        // both at once (on the human coordinate itself this is tau_a = fraction/(1+fraction)
-        // tau_required). A torque beyond `max_torque_nm` is held at the limit as a known force
-        // and the evaluation re-solved (saturations only added, so at most one pass per
-        // controller).
-        loop {
-            let gen = &mut self.gen;
+        let gen = &mut self.gen;
+        gen.iter_mut().for_each(|v| *v = 0.0);
+        for (pi, fid) in paths.force.iter().enumerate() {
+            let d = &self.pdata[pi];
+            if let Some(tension) = sinew_dynamics::force::ligament::path_tension(&model.forces[fid.idx()].kind, d.length_m, d.lengthening_speed_mps) {
+                for k in 0..nu {
+                    gen[k] += tension * d.unit_generalized_force[k];
+                }
+            }
+        }
+        sinew_dynamics::force::apply_state_forces(
+            model,
+            t_s,
+            tree,
+            &self.kin,
+            q,
+            u,
+            &mut sinew_dynamics::force::GeneralizedForces { tree, kin: &self.kin, tau: gen },
+        );
+        if let Some(el) = &self.settings.external_loads {
+            self.loads.clear();
+            el.apply(t_s, tree, &self.kin, &mut self.loads);
+            for (n, w) in self.loads.node_wrench.iter().enumerate().skip(1) {
+                if w.m != Vec3::zeros() || w.f != Vec3::zeros() {
+                    self.kin.add_spatial_force(tree, sinew_kinematics::NodeId(n as u32), &w.m, &w.f, gen);
+                }
+            }
+            for (g, m) in gen.iter_mut().zip(&self.loads.mobility) {
+                *g += m;
+            }
+        }
+        if !self.device.straps.is_empty() || !self.device.controllers.is_empty() {
+            self.gen_dev.iter_mut().for_each(|v| *v = 0.0);
+            self.device.apply(tree, &self.kin, q, u, &mut self.gen_dev, &mut self.dev_out);
+            for (g, d) in gen.iter_mut().zip(&self.gen_dev) {
+                *g += d;
+            }
+        }
+        self.sys.accelerations(gen, &mut self.udot0);
+        let m = self.rows.len();
+        let n0 = self.acts.len();
+        let force_ratio = matches!(self.recruitment, Recruitment::ForceRatioWithResidual { .. });
+        for (j, a) in self.acts.iter().enumerate() {
             gen.iter_mut().for_each(|v| *v = 0.0);
-            for (pi, fid) in paths.force.iter().enumerate() {
-                let d = &self.pdata[pi];
-                if let Some(tension) = sinew_dynamics::force::ligament::path_tension(&model.forces[fid.idx()].kind, d.length_m, d.lengthening_speed_mps) {
+            let per = match &a.kind {
+                ActuatorKind::Muscle { path, law, max_isometric_force_n } => {
+                    let d = &self.pdata[*path];
+                    let fpa = if self.settings.use_muscle_physiology {
+                        law.active_force_per_activation(d.length_m, d.lengthening_speed_mps)
+                    } else {
+                        *max_isometric_force_n
+                    };
+                    self.fpa[j] = fpa;
+                    let per = if force_ratio { *max_isometric_force_n } else { fpa };
+                    if force_ratio {
+                        self.upper[j] = a.bounds[1] * fpa / max_isometric_force_n;
+                        self.lower[j] = a.bounds[0] * fpa / max_isometric_force_n;
+                    }
                     for k in 0..nu {
-                        gen[k] += tension * d.unit_generalized_force[k];
+                        gen[k] = per * d.unit_generalized_force[k];
                     }
+                    per
                 }
+                ActuatorKind::Path { path, optimal_force_n } => {
+                    for k in 0..nu {
+                        gen[k] = optimal_force_n * self.pdata[*path].unit_generalized_force[k];
+                    }
+                    self.fpa[j] = *optimal_force_n;
+                    *optimal_force_n
+                }
+                ActuatorKind::Coordinate { coord, optimal_force } => {
+                    gen[*coord] = *optimal_force;
+                    self.fpa[j] = *optimal_force;
+                    *optimal_force
+                }
+                ActuatorKind::Body { force, optimal_force } => {
+                    if let Some(l) = BodyLoad::of(&model.forces[force.idx()].kind, *optimal_force, tree, &self.kin) {
+                        l.add_generalized(tree, &self.kin, gen);
+                    }
+                    self.fpa[j] = *optimal_force;
+                    *optimal_force
+                }
+            };
+            self.per_var[j] = per;
+            let col = &mut self.cols[j * nu..(j + 1) * nu];
+            for (c, out) in col.iter_mut().enumerate() {
+                *out = (0..nu).map(|k| self.sys.projected_inverse[(c, k)] * gen[k]).sum();
             }
-            sinew_dynamics::force::apply_state_forces(
-                model,
-                t_s,
-                tree,
-                &self.kin,
-                q,
-                u,
-                &mut sinew_dynamics::force::GeneralizedForces { tree, kin: &self.kin, tau: gen },
-            );
-            if let Some(el) = &self.settings.external_loads {
-                self.loads.clear();
-                el.apply(t_s, tree, &self.kin, &mut self.loads);
-                for (n, w) in self.loads.node_wrench.iter().enumerate().skip(1) {
-                    if w.m != Vec3::zeros() || w.f != Vec3::zeros() {
-                        self.kin.add_spatial_force(tree, sinew_kinematics::NodeId(n as u32), &w.m, &w.f, gen);
-                    }
-                }
-                for (g, m) in gen.iter_mut().zip(&self.loads.mobility) {
-                    *g += m;
-                }
-            }
-            if !self.device.straps.is_empty() || !self.device.controllers.is_empty() {
-                self.gen_dev.iter_mut().for_each(|v| *v = 0.0);
-                self.device.apply(tree, &self.kin, q, u, &self.assist, &mut self.gen_dev, &mut self.dev_out);
-                for (g, d) in gen.iter_mut().zip(&self.gen_dev) {
-                    *g += d;
-                }
-            }
-            self.sys.accelerations(gen, &mut self.udot0);
-            let m = self.rows.len();
-            let n0 = self.acts.len();
-            let force_ratio = matches!(self.recruitment, Recruitment::ForceRatioWithResidual { .. });
-            for (j, a) in self.acts.iter().enumerate() {
-                gen.iter_mut().for_each(|v| *v = 0.0);
-                let per = match &a.kind {
-                    ActuatorKind::Muscle { path, law, max_isometric_force_n } => {
-                        let d = &self.pdata[*path];
-                        let fpa = if self.settings.use_muscle_physiology {
-                            law.active_force_per_activation(d.length_m, d.lengthening_speed_mps)
-                        } else {
-                            *max_isometric_force_n
-                        };
-                        self.fpa[j] = fpa;
-                        let per = if force_ratio { *max_isometric_force_n } else { fpa };
-                        if force_ratio {
-                            self.upper[j] = a.bounds[1] * fpa / max_isometric_force_n;
-                            self.lower[j] = a.bounds[0] * fpa / max_isometric_force_n;
-                        }
-                        for k in 0..nu {
-                            gen[k] = per * d.unit_generalized_force[k];
-                        }
-                        per
-                    }
-                    ActuatorKind::Path { path, optimal_force_n } => {
-                        for k in 0..nu {
-                            gen[k] = optimal_force_n * self.pdata[*path].unit_generalized_force[k];
-                        }
-                        self.fpa[j] = *optimal_force_n;
-                        *optimal_force_n
-                    }
-                    ActuatorKind::Coordinate { coord, optimal_force } => {
-                        gen[*coord] = *optimal_force;
-                        self.fpa[j] = *optimal_force;
-                        *optimal_force
-                    }
-                    ActuatorKind::Body { force, optimal_force } => {
-                        if let Some(l) = BodyLoad::of(&model.forces[force.idx()].kind, *optimal_force, tree, &self.kin) {
-                            l.add_generalized(tree, &self.kin, gen);
-                        }
-                        self.fpa[j] = *optimal_force;
-                        *optimal_force
-                    }
-                };
-                self.per_var[j] = per;
-                let human = match a.kind {
-                    ActuatorKind::Muscle { .. } | ActuatorKind::Path { .. } => true,
-                    ActuatorKind::Coordinate { .. } => !a.name.starts_with("reserve_"),
-                    ActuatorKind::Body { .. } => false,
-                };
-                if human && self.has_assistance {
-                    for (k, c) in self.device.controllers.iter().enumerate() {
-                        self.assist_add[k] = match c.law {
-                            ControlLaw::Assistance { coord, fraction } if self.assist[k].is_none() => fraction * gen[coord],
-                            _ => 0.0,
-                        };
-                    }
-                    for (c, add) in self.device.controllers.iter().zip(&self.assist_add) {
-                        gen[c.actuated_coord] += add;
-                    }
-                }
-                let col = &mut self.cols[j * nu..(j + 1) * nu];
-                for (c, out) in col.iter_mut().enumerate() {
-                    *out = (0..nu).map(|k| self.sys.projected_inverse[(c, k)] * gen[k]).sum();
-                }
-            }
-            if let Recruitment::ForceRatioWithResidual { weight } = self.recruitment {
-                // Residual generalized forces +C and -C on each prescribed coordinate, scaled so
-                // that the variable's square is w C^2.
-                let s = 1.0 / weight.sqrt();
-                for (r, &c) in self.rows.iter().enumerate() {
-                    for (sign, j) in [(1.0, n0 + 2 * r), (-1.0, n0 + 2 * r + 1)] {
-                        self.per_var[j] = sign * s;
-                        let col = &mut self.cols[j * nu..(j + 1) * nu];
-                        for (i, out) in col.iter_mut().enumerate() {
-                            *out = sign * s * self.sys.projected_inverse[(i, c)];
-                        }
-                    }
-                }
-            }
-            let n = self.x.len();
-            for j in 0..n {
-                for (r, &c) in self.rows.iter().enumerate() {
-                    self.a[j * m + r] = self.cols[j * nu + c];
-                }
-            }
+        }
+        if let Recruitment::ForceRatioWithResidual { weight } = self.recruitment {
+            // Residual generalized forces +C and -C on each prescribed coordinate, scaled so
+            // that the variable's square is w C^2.
+            let s = 1.0 / weight.sqrt();
             for (r, &c) in self.rows.iter().enumerate() {
-                let target = self.targets[c].as_ref().map_or(0.0, |s| s.eval(t_s, 1));
-                self.b[r] = target - self.udot0[c];
+                for (sign, j) in [(1.0, n0 + 2 * r), (-1.0, n0 + 2 * r + 1)] {
+                    self.per_var[j] = sign * s;
+                    let col = &mut self.cols[j * nu..(j + 1) * nu];
+                    for (i, out) in col.iter_mut().enumerate() {
+                        *out = sign * s * self.sys.projected_inverse[(i, c)];
+                    }
+                }
             }
-            let t_problem = clock.elapsed().as_secs_f64();
+        }
+        let n = self.x.len();
+        for j in 0..n {
+            for (r, &c) in self.rows.iter().enumerate() {
+                self.a[j * m + r] = self.cols[j * nu + c];
+            }
+        }
+        for (r, &c) in self.rows.iter().enumerate() {
+            let target = self.targets[c].as_ref().map_or(0.0, |s| s.eval(t_s, 1));
+            self.b[r] = target - self.udot0[c];
+        }
+        let t_problem = clock.elapsed().as_secs_f64();
+        if self.assist.ids.is_empty() {
             if m > 0 {
                 self.status =
                     solve_frame(&mut self.solver, &self.a, &self.b, m, &self.lower, &self.upper, self.settings.exponent, &self.rows, model, valid, &mut self.x);
             }
-            let t_solve = clock.elapsed().as_secs_f64();
-            self.timing.problem_s += t_problem - t_mark;
-            self.timing.solve_s += t_solve - t_problem;
-            // Full accelerations and the human joint torques (for assistance controllers).
-            let udot = &mut self.qd;
-            udot.copy_from_slice(&self.udot0);
-            for j in 0..n {
-                let xj = self.x[j];
-                if xj != 0.0 {
-                    for (o, cval) in udot.iter_mut().zip(&self.cols[j * nu..(j + 1) * nu]) {
-                        *o += xj * cval;
-                    }
-                }
-            }
-            self.human_tau.iter_mut().for_each(|v| *v = 0.0);
-            for (j, a) in self.acts.iter().enumerate() {
-                let f = self.x[j] * self.per_var[j];
-                match a.kind {
-                    ActuatorKind::Muscle { path, .. } | ActuatorKind::Path { path, .. } => {
-                        for (h, g) in self.human_tau.iter_mut().zip(&self.pdata[path].unit_generalized_force) {
-                            *h += f * g;
-                        }
-                    }
-                    ActuatorKind::Coordinate { coord, .. } if !a.name.starts_with("reserve_") => self.human_tau[coord] += f,
-                    _ => {}
-                }
-            }
-            let mut saturated = false;
-            for (k, c) in self.device.controllers.iter().enumerate() {
-                if let (ControlLaw::Assistance { coord, fraction }, None) = (&c.law, self.assist[k]) {
-                    let t = fraction * self.human_tau[*coord];
-                    if t.abs() > c.max_torque_nm {
-                        self.assist[k] = Some(t.clamp(-c.max_torque_nm, c.max_torque_nm));
-                        saturated = true;
-                    } else {
-                        self.dev_out.torques[k] = t;
-                    }
-                }
-            }
-            if !saturated {
-                break;
-            }
-            t_mark = clock.elapsed().as_secs_f64();
+        } else {
+            self.solve_with_assistance(valid);
         }
+        let t_solve = clock.elapsed().as_secs_f64();
         self.timing.kinematics_s += t_kin;
+        self.timing.problem_s += t_problem - t_kin;
+        self.timing.solve_s += t_solve - t_problem;
+        // Full accelerations and the human joint torques (for assistance controllers).
+        let udot = &mut self.qd;
+        udot.copy_from_slice(&self.udot0);
+        for j in 0..n {
+            let xj = self.x[j];
+            if xj != 0.0 {
+                for (o, cval) in udot.iter_mut().zip(&self.cols[j * nu..(j + 1) * nu]) {
+                    *o += xj * cval;
+                }
+            }
+        }
+        for (k, &id) in self.assist.ids.iter().enumerate() {
+            let tau = self.assist.tau[k];
+            self.dev_out.torques[id] = tau;
+            for (o, e) in udot.iter_mut().zip(&self.assist.cols[k * nu..(k + 1) * nu]) {
+                *o += tau * e;
+            }
+        }
         let nf = self.free.len();
         for (k, &c) in self.free.iter().enumerate() {
             ydot[nf + k] = self.qd[c];
@@ -668,6 +642,159 @@ impl<'a> Recruiter<'a> {
         }
         Ok(())
     }
+}
+
+impl Recruiter<'_> {
+    /// The recruited human actuators' generalized force on coordinate `c` (muscles and path
+    /// actuators along their paths, coordinate actuators other than SO's reserves), N m or N.
+    fn human_torque(&self, c: usize) -> f64 {
+        let mut tau = 0.0;
+        for (j, a) in self.acts.iter().enumerate() {
+            let f = self.x[j] * self.per_var[j];
+            match a.kind {
+                ActuatorKind::Muscle { path, .. } | ActuatorKind::Path { path, .. } => tau += f * self.pdata[path].unit_generalized_force[c],
+                ActuatorKind::Coordinate { coord, .. } if coord == c && !a.name.starts_with("reserve_") => tau += f,
+                _ => {}
+            }
+        }
+        tau
+    }
+
+    /// Solves the recruitment at assistance torques `tau` (known generalized forces on their
+    /// actuated coordinates), then evaluates each law: `out[k] = clamp(fraction * tau_human)`.
+    fn solve_at(&mut self, valid: bool, which: Which) {
+        let (m, nu) = (self.rows.len(), self.hm.tree.nu);
+        let tau: &[f64] = match which {
+            Which::Current => &self.assist.tau,
+            Which::Perturbed => &self.assist.step,
+        };
+        for (r, &c) in self.rows.iter().enumerate() {
+            let mut b = self.assist.b0[r];
+            for (k, t) in tau.iter().enumerate() {
+                b -= t * self.assist.cols[k * nu + c];
+            }
+            self.b[r] = b;
+        }
+        if m > 0 {
+            self.status = solve_frame(
+                &mut self.solver,
+                &self.a,
+                &self.b,
+                m,
+                &self.lower,
+                &self.upper,
+                self.settings.exponent,
+                &self.rows,
+                &self.hm.model,
+                valid,
+                &mut self.x,
+            );
+        }
+        for k in 0..self.assist.ids.len() {
+            let c = &self.device.controllers[self.assist.ids[k]];
+            let ControlLaw::Assistance { coord, fraction } = c.law else { unreachable!("assistance ids hold assistance laws") };
+            let v = (fraction * self.human_torque(coord)).clamp(-c.max_torque_nm, c.max_torque_nm);
+            match which {
+                Which::Current => self.assist.f[k] = v,
+                Which::Perturbed => self.assist.fp[k] = v,
+            }
+        }
+    }
+
+    /// Assistance without lag. Each law's torque is `tau_a = clamp(fraction * tau_human)` with
+    /// tau_human the recruited human torque on its coordinate at THIS evaluation. The
+    /// recruitment treats `tau_a` as a known force (the controller measures the human; the
+    /// recruitment does not steer through it), so the evaluation is the fixed point
+    /// `tau_a = F(tau_a)`, F = the laws applied to the recruitment solved with `tau_a` known.
+    /// With the active set fixed, F is affine (an exact equality-constrained least-squares
+    /// solve), so Newton's method with a finite-difference Jacobian (one extra solve per law)
+    /// converges in one step; it stops when `|F - tau| <= 1e-12 (1 + |tau|)` (at most 20
+    /// iterations). On the human coordinate itself, with one muscle group and no limit, this is
+    /// `tau_a = fraction / (1 + fraction) tau_required`.
+    fn solve_with_assistance(&mut self, valid: bool) {
+        let (m, nu, k) = (self.rows.len(), self.hm.tree.nu, self.assist.ids.len());
+        self.assist.b0.copy_from_slice(&self.b[..m]);
+        for (i, &id) in self.assist.ids.iter().enumerate() {
+            let a = self.device.controllers[id].actuated_coord;
+            for c in 0..nu {
+                self.assist.cols[i * nu + c] = self.sys.projected_inverse[(c, a)];
+            }
+        }
+        for _ in 0..20 {
+            self.solve_at(valid, Which::Current);
+            let scale = 1.0 + self.assist.tau.iter().fold(0.0f64, |s, t| s.max(t.abs()));
+            if self.assist.tau.iter().zip(&self.assist.f).all(|(t, f)| (f - t).abs() <= 1e-12 * scale) {
+                return;
+            }
+            // Jacobian of F by forward differences about tau; x restored afterwards.
+            self.assist.x_save.copy_from_slice(&self.x);
+            let status = self.status.clone();
+            for j in 0..k {
+                let h = 1e-4 * (1.0 + self.assist.tau[j].abs());
+                self.assist.step.copy_from_slice(&self.assist.tau);
+                self.assist.step[j] += h;
+                self.solve_at(valid, Which::Perturbed);
+                for i in 0..k {
+                    let d = (self.assist.fp[i] - self.assist.f[i]) / h;
+                    self.assist.jac[i * k + j] = if i == j { 1.0 } else { 0.0 } - d;
+                }
+                self.x.copy_from_slice(&self.assist.x_save);
+            }
+            self.status = status;
+            // (I - J) step = F - tau.
+            for i in 0..k {
+                self.assist.step[i] = self.assist.f[i] - self.assist.tau[i];
+            }
+            if !solve_small(&mut self.assist.jac, &mut self.assist.step, k) {
+                // Singular: fall back to the plain fixed-point update.
+                for i in 0..k {
+                    self.assist.step[i] = self.assist.f[i] - self.assist.tau[i];
+                }
+            }
+            for i in 0..k {
+                self.assist.tau[i] += self.assist.step[i];
+            }
+        }
+        self.solve_at(valid, Which::Current);
+    }
+}
+
+/// Which assistance torques [`Recruiter::solve_at`] applies.
+#[derive(Clone, Copy)]
+enum Which {
+    Current,
+    Perturbed,
+}
+
+/// Solves the k x k system `a x = b` in place (Gaussian elimination, partial pivoting); false if singular.
+fn solve_small(a: &mut [f64], b: &mut [f64], k: usize) -> bool {
+    for col in 0..k {
+        let p = (col..k).max_by(|&i, &j| a[i * k + col].abs().total_cmp(&a[j * k + col].abs())).unwrap_or(col);
+        if !(a[p * k + col].abs() > 1e-300) {
+            return false;
+        }
+        if p != col {
+            for c in 0..k {
+                a.swap(p * k + c, col * k + c);
+            }
+            b.swap(p, col);
+        }
+        for r in col + 1..k {
+            let f = a[r * k + col] / a[col * k + col];
+            for c in col..k {
+                a[r * k + c] -= f * a[col * k + c];
+            }
+            b[r] -= f * b[col];
+        }
+    }
+    for r in (0..k).rev() {
+        let mut v = b[r];
+        for c in r + 1..k {
+            v -= a[r * k + c] * b[c];
+        }
+        b[r] = v / a[r * k + r];
+    }
+    true
 }
 
 impl OdeSystem for Recruiter<'_> {
@@ -737,7 +864,7 @@ impl OdeSystem for ForwardWithDevice<'_> {
         self.kin.update_positions(tree, q);
         self.kin.update_velocities(tree, u);
         self.tau.iter_mut().for_each(|v| *v = 0.0);
-        self.device.apply(tree, &self.kin, q, u, &[], &mut self.tau, &mut self.dev_out);
+        self.device.apply(tree, &self.kin, q, u, &mut self.tau, &mut self.dev_out);
         if !self.sys.update(&self.sim.model, tree, &self.kin, q, u, t_s, &mut self.dd) {
             return Err("singular mass matrix".into());
         }
