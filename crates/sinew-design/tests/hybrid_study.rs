@@ -416,3 +416,101 @@ fn bad_geometry_variables_name_their_lines() {
     let e = problems(&bad);
     assert!(e.contains(&body_line(&bad)) && e.contains("mass_center_m[1]: '$c' is not a number"), "{e}");
 }
+
+/// A hybrid study whose exo file declares a ground (`ground = "spheres"`, twelve smooth contact
+/// spheres on gait10dof18musc's feet; no measured GRF, every coordinate prescribed, the peak
+/// ankle reaction as the objective): the study's design equals a direct `run_hybrid` on the model
+/// with `add_ground_from_str`'s spheres (effort and peak reaction bit for bit), and differs from
+/// the same study without the ground.
+#[test]
+fn hybrid_study_with_a_ground_declaration() {
+    let g10 = sinew_model::reference::opensim_models().join("Pipelines/Gait10dof18musc");
+    assert!(g10.is_dir(), "testdata/opensim-models is missing");
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("hybrid_study_ground");
+    std::fs::create_dir_all(&dir).unwrap();
+    let mut spheres = String::from(
+        "ground = \"spheres\"\n[contact]\nlaw = \"smooth_sphere_half_space\"\nground_height_m = 0.0146\nstiffness_pa = 1e6\ndissipation_s_per_m = 2.0\n",
+    );
+    let centres = [
+        ("calcn", [0.0019, -0.01, -0.0038]),
+        ("calcn", [0.148, -0.01, -0.028]),
+        ("calcn", [0.133, -0.01, 0.051]),
+        ("calcn", [0.066, -0.01, 0.026]),
+        ("toes", [0.06, -0.01, -0.0187]),
+        ("toes", [0.045, -0.01, 0.06]),
+    ];
+    for side in ["r", "l"] {
+        for (k, (body, c)) in centres.iter().enumerate() {
+            let z = if side == "l" { -c[2] } else { c[2] };
+            spheres +=
+                &format!("[[contact_sphere]]\nname = \"s{k}_{side}\"\nbody = \"{body}_{side}\"\ncentre_m = [{}, {}, {z}]\nradius_m = 0.032\n", c[0], c[1]);
+        }
+    }
+    std::fs::write(dir.join("spheres.toml"), &spheres).unwrap();
+    let (model_p, motion_p, reserves_p) =
+        (g10.join("OutputReference/subject01.osim"), g10.join("OutputReference/IK/subject01_walk_IK.mot"), g10.join("gait10dof_Reserve_Actuators.xml"));
+    let study = format!(
+        r#"
+[study]
+name = "g10_spheres"
+model = "{}"
+evaluation = "hybrid"
+
+[hybrid]
+motion = "{}"
+exo = "spheres.toml"
+actuators = ["{}"]
+lowpass_hz = 6
+t_initial_s = 0.6
+t_final_s = 1.4
+
+[objective]
+kind = "peak_joint_reaction"
+joint = "ankle_r"
+"#,
+        model_p.display(),
+        motion_p.display(),
+        reserves_p.display()
+    );
+    let hs = HybridStudy::from_toml_str(&study, &dir.join("study.toml")).unwrap_or_else(|e| panic!("{e}"));
+    let designs = hs.run_grid();
+    assert_eq!(designs.len(), 1);
+    let d = &designs[0];
+    assert_eq!(d.failed_frames, 0);
+    // By hand: the model with the reserve file and the spheres, the motion, run_hybrid, reactions.
+    let mut model = load_osim(&model_p).unwrap();
+    sinew_model::io::osim::update_model_forces(&mut model, false, &[reserves_p.clone()]).unwrap();
+    let t = sinew_model::io::table::Table::read(&motion_p).unwrap();
+    let m = map_table_with(&model, &t, &motion_p, true).unwrap();
+    let motion = PreparedMotion::new(&model, &m, Some(6.0), MissingCoordinate::Zero, &motion_p).unwrap();
+    let bare_forces = model.forces.len();
+    sinew_simulation::hybrid::contact::add_ground_from_str(&mut model, &spheres, &dir.join("spheres.toml"), None).unwrap();
+    assert_eq!(model.forces.len(), bare_forces + 12);
+    assert_eq!(hs.model.model.forces.len(), model.forces.len(), "the study's model carries the exo file's spheres");
+    let hm = HybridModel::new(model);
+    let spec = HybridSpec {
+        free: vec![],
+        so: SoSettings { exponent: 2.0, ..Default::default() },
+        recruitment: Recruitment::OpenSimEffort,
+        method: OdeMethod::Merson { accuracy: 1e-6, max_step_s: None },
+        t_initial_s: 0.6,
+        t_final_s: 1.4,
+        report_interval_s: None,
+    };
+    let run = run_hybrid(&hm, Some(&motion), &spec, &sinew_simulation::hybrid::Device::default(), &sinew_simulation::Controls::zero(0), None).unwrap();
+    let req = sinew_analyses::joint_reaction_analysis::reaction_requests(&hm.model, &["ankle_r".into()], &["child".into()], &["ground".into()]).unwrap();
+    let jr = sinew_simulation::hybrid::reactions::hybrid_joint_reactions(&hm, &spec, &sinew_simulation::hybrid::Device::default(), &run, &req).unwrap();
+    let peak = sinew_simulation::hybrid::reactions::peak_reaction_force_n(&jr)[0];
+    assert_eq!(d.objectives.as_ref().unwrap(), &Objectives::of(&run));
+    assert_eq!(d.score, peak);
+    // Without the ground the feet carry nothing (the pelvis residuals do): another answer.
+    let no_ground = HybridStudy::from_toml_str(&study.replace("exo = \"spheres.toml\"\n", ""), &dir.join("study.toml")).unwrap_or_else(|e| panic!("{e}"));
+    let d0 = &no_ground.run_grid()[0];
+    println!(
+        "g10 study on 12 foot spheres: peak ankle_r reaction {:.1} N (direct run {peak:.1} N), effort {:.4e}; without the ground {:.1} N",
+        d.score,
+        d.objectives.as_ref().unwrap().effort_integral,
+        d0.score
+    );
+    assert!((d.score - d0.score).abs() > 1.0, "the ground must change the reactions");
+}
