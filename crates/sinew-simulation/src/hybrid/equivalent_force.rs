@@ -21,10 +21,23 @@
 //! derivative of the natural quintic spline through the u samples — the hybrid loop's targets —
 //! so with every root coordinate prescribed the predicted wrench makes the root rows of the
 //! recruitment need no residual at the samples. Free coordinates enter with the motion's
-//! accelerations (the prediction is made once, before the run). In flight no force is applied;
-//! when both feet satisfy the threshold the lower one carries the whole wrench (double support
-//! is not split). The wrench enters the model as one `PrescribedForce` per foot (force, centre
-//! of pressure and free moment in ground, piecewise linear in time through the samples).
+//! accelerations (the prediction is made once, before the run). In flight no force is applied.
+//!
+//! Double support (two feet in contact: both below the threshold, or overlapping schedule
+//! intervals) is split by a smooth transition, as in Ren et al. 2008's smooth transition
+//! assumption: over a double-support run of samples, from the last single-support sample before
+//! it (`t_s`) to the first after it (`t_e`), the trailing foot (the one in single support
+//! before; else the one that leaves contact after) carries the share
+//! `w(t) = 1 - (3 s^2 - 2 s^3)`, `s = (t - t_s) / (t_e - t_s)` (C1, 1 at `t_s` and 0 at `t_e`,
+//! so it joins both single supports continuously), the leading foot `1 - w`; a run with no
+//! single support on either side is split evenly. The root rows of a spatial force are the
+//! same for every body below the root, so the whole-body wrench (force F, moment M_O about the
+//! ground origin) is split exactly: foot k gets `w_k F` at its centre of pressure `c_k` (its
+//! lowest contact point projected on the ground plane) plus the free moment
+//! `w_k (M_O - sum_j c_j x w_j F)`, and the two feet together still zero the root residuals.
+//! (Ren's method also shapes each force component and the CoP path; here only the share.)
+//! Each foot's wrench enters the model as one `PrescribedForce` (force, centre of pressure and
+//! free moment in ground, piecewise linear in time through the samples).
 
 use serde::Deserialize;
 use sinew_analyses::motion::assemble_couplers;
@@ -143,14 +156,24 @@ pub struct EquivalentGround {
     pub time_s: Vec<f64>,
     /// Lowest contact-point height above the ground per sample and foot, m.
     pub foot_height_m: Vec<Vec<f64>>,
-    /// Stance foot index per sample (None: flight).
+    /// Stance foot index per sample (None: flight; in double support the foot with the larger share).
     pub stance: Vec<Option<usize>>,
-    /// Force on the stance foot, ground, N.
+    /// Feet in contact per sample (two or more: double support).
+    pub contact: Vec<Vec<bool>>,
+    /// Whole-body ground force (all feet), ground, N.
     pub force_n: Vec<Vec3>,
-    /// Centre of pressure on the ground plane, ground, m.
+    /// Whole-body centre of pressure on the ground plane, ground, m.
     pub cop_m: Vec<Vec3>,
-    /// Free moment (about the centre of pressure), ground, N m.
+    /// Whole-body free moment (about `cop_m`), ground, N m.
     pub torque_nm: Vec<Vec3>,
+    /// Per sample and foot: its share of the whole-body wrench (0 off contact, 1 in single support).
+    pub share: Vec<Vec<f64>>,
+    /// Per sample and foot: its force, ground, N.
+    pub foot_force_n: Vec<Vec<Vec3>>,
+    /// Per sample and foot: its centre of pressure on the ground plane, ground, m.
+    pub foot_cop_m: Vec<Vec<Vec3>>,
+    /// Per sample and foot: its free moment about its centre of pressure, ground, N m.
+    pub foot_torque_nm: Vec<Vec<Vec3>>,
     /// Root (pelvis) residual generalized forces without ground reaction per sample (the six
     /// root coordinates, in model order), N m or N.
     pub root_residual: Vec<[f64; 6]>,
@@ -220,10 +243,15 @@ pub fn equivalent_ground_force(model: &Model, motion: &PreparedMotion, s: &Equiv
         feet: s.feet.clone(),
         time_s: Vec::new(),
         stance: Vec::new(),
+        contact: Vec::new(),
         foot_height_m: Vec::new(),
         force_n: Vec::new(),
         cop_m: Vec::new(),
         torque_nm: Vec::new(),
+        share: Vec::new(),
+        foot_force_n: Vec::new(),
+        foot_cop_m: Vec::new(),
+        foot_torque_nm: Vec::new(),
         root_residual: Vec::new(),
         root_coords: root,
     };
@@ -246,11 +274,24 @@ pub fn equivalent_ground_force(model: &Model, motion: &PreparedMotion, s: &Equiv
             .zip(&s.contact_points_m)
             .map(|(b, pts)| pts.iter().map(|p| kin.station_in_ground(tree.node_of(*b), p).y - h).fold(f64::INFINITY, f64::min))
             .collect();
-        let stance = match &s.stance {
-            StanceRule::Height(th) => (0..s.feet.len()).filter(|&k| heights[k] < *th).min_by(|&a, &b| heights[a].total_cmp(&heights[b])),
-            StanceRule::Schedule(iv) => iv.iter().find(|(a, b, _)| t >= *a && t <= *b).map(|x| x.2),
+        let contact: Vec<bool> = match &s.stance {
+            StanceRule::Height(th) => heights.iter().map(|z| z < th).collect(),
+            StanceRule::Schedule(iv) => (0..s.feet.len()).map(|k| iv.iter().any(|(a, b, f)| *f == k && t >= *a && t <= *b)).collect(),
         };
-        let (mut f, mut cop, mut m) = (Vec3::zeros(), Vec3::zeros(), Vec3::zeros());
+        // The foot whose unit forces give the root rows: the lowest in contact.
+        let stance = (0..s.feet.len()).filter(|&k| contact[k]).min_by(|&a, &b| heights[a].total_cmp(&heights[b]));
+        // Each foot's centre of pressure in double support: its lowest contact point on the plane.
+        let projections: Vec<Vec3> = s
+            .feet
+            .iter()
+            .zip(&s.contact_points_m)
+            .map(|(b, pts)| {
+                let p =
+                    pts.iter().map(|p| kin.station_in_ground(tree.node_of(*b), p)).min_by(|a, b| a.y.total_cmp(&b.y)).expect("contact points are not empty");
+                Vec3::new(p.x, h, p.z)
+            })
+            .collect();
+        let (mut f, mut cop, mut m, mut m_origin) = (Vec3::zeros(), Vec3::zeros(), Vec3::zeros(), Vec3::zeros());
         if let Some(k) = stance {
             let node = tree.node_of(s.feet[k]);
             // Generalized force on the root rows of a unit spatial force (moment about the
@@ -275,32 +316,111 @@ pub fn equivalent_ground_force(model: &Model, motion: &PreparedMotion, s: &Equiv
             cop =
                 if f.y.abs() > 1e-9 * (1.0 + f.norm()) { Vec3::new((m_o.z + h * f.x) / f.y, h, (h * f.z - m_o.x) / f.y) } else { Vec3::new(foot.x, h, foot.z) };
             m = m_o - cop.cross(&f);
+            m_origin = m_o;
         }
         out.time_s.push(t);
         out.stance.push(stance);
+        out.contact.push(contact);
+        out.foot_cop_m.push(projections);
+        out.foot_torque_nm.push(vec![m_origin; s.feet.len()]);
         out.foot_height_m.push(heights);
         out.force_n.push(f);
         out.cop_m.push(cop);
         out.torque_nm.push(m);
         out.root_residual.push(residual);
     }
+    out.split_between_feet();
     Ok(out)
 }
 
+/// The smooth transition share of the trailing foot at `s` in [0, 1] of a double-support run.
+fn trailing_share(s: f64) -> f64 {
+    let s = s.clamp(0.0, 1.0);
+    1.0 - (3.0 * s * s - 2.0 * s * s * s)
+}
+
 impl EquivalentGround {
-    /// Adds one `PrescribedForce` per foot (`equivalent_grf_<foot>`: force, centre of pressure
-    /// and free moment in ground, piecewise linear through the samples, zero off stance).
+    /// Fills `share`, `foot_force_n`, `foot_cop_m`, `foot_torque_nm` from the whole-body wrench
+    /// (`foot_torque_nm` holds the moment about the ground origin on entry; see the module docs).
+    fn split_between_feet(&mut self) {
+        let (n, nf) = (self.time_s.len(), self.feet.len());
+        let in_contact = |i: usize| (0..nf).filter(|&k| self.contact[i][k]).count();
+        let mut share = vec![vec![0.0; nf]; n];
+        let mut i = 0;
+        while i < n {
+            match in_contact(i) {
+                0 => i += 1,
+                1 => {
+                    share[i][self.stance[i].expect("one foot in contact")] = 1.0;
+                    i += 1;
+                }
+                _ => {
+                    let i0 = i;
+                    while i < n && in_contact(i) >= 2 {
+                        i += 1;
+                    }
+                    let i1 = i - 1;
+                    let feet: Vec<usize> = (0..nf).filter(|&k| self.contact[i0][k]).collect();
+                    let before = (i0 > 0 && in_contact(i0 - 1) == 1).then(|| self.stance[i0 - 1]).flatten().filter(|k| feet.contains(k));
+                    let after = (i1 + 1 < n && in_contact(i1 + 1) == 1).then(|| self.stance[i1 + 1]).flatten();
+                    let trailing = before.or_else(|| after.and_then(|a| feet.iter().copied().find(|&k| k != a)));
+                    let (ts, te) = (self.time_s[i0.saturating_sub(1)], self.time_s[(i1 + 1).min(n - 1)]);
+                    for (r, row) in share.iter_mut().enumerate().take(i1 + 1).skip(i0) {
+                        let here: Vec<usize> = (0..nf).filter(|&k| self.contact[r][k]).collect();
+                        match (trailing, feet.len()) {
+                            (Some(tr), 2) if here.len() == 2 && here.contains(&tr) && te > ts => {
+                                let w = trailing_share((self.time_s[r] - ts) / (te - ts));
+                                let lead = if here[0] == tr { here[1] } else { here[0] };
+                                row[tr] = w;
+                                row[lead] = 1.0 - w;
+                            }
+                            _ => here.iter().for_each(|&k| row[k] = 1.0 / here.len() as f64),
+                        }
+                    }
+                }
+            }
+        }
+        self.foot_force_n = vec![vec![Vec3::zeros(); nf]; n];
+        for i in 0..n {
+            let (f, m_o) = (self.force_n[i], self.foot_torque_nm[i][0]);
+            let mut torques = vec![Vec3::zeros(); nf];
+            if in_contact(i) == 1 {
+                // Single support: the whole-body centre of pressure and free moment.
+                let k = self.stance[i].expect("one foot in contact");
+                self.foot_force_n[i][k] = f;
+                self.foot_cop_m[i][k] = self.cop_m[i];
+                torques[k] = self.torque_nm[i];
+            } else if in_contact(i) >= 2 {
+                let mut rest = m_o;
+                for k in 0..nf {
+                    self.foot_force_n[i][k] = f * share[i][k];
+                    rest -= self.foot_cop_m[i][k].cross(&self.foot_force_n[i][k]);
+                }
+                for k in 0..nf {
+                    torques[k] = rest * share[i][k];
+                }
+                // The foot with the larger share names the sample's stance.
+                self.stance[i] = (0..nf).max_by(|&a, &b| share[i][a].total_cmp(&share[i][b]));
+            }
+            self.foot_torque_nm[i] = torques;
+        }
+        self.share = share;
+    }
+}
+
+impl EquivalentGround {
+    /// Adds one `PrescribedForce` per foot (`equivalent_grf_<foot>`: its force, centre of
+    /// pressure and free moment in ground, piecewise linear through the samples, zero off contact).
     pub fn add_to_model(&self, model: &mut Model) -> Result<(), String> {
         if self.time_s.len() < 2 {
             return Err("the motion needs at least two samples".into());
         }
         for (k, &foot) in self.feet.iter().enumerate() {
-            let on = |i: usize| self.stance[i] == Some(k);
             let col = |sel: &dyn Fn(usize) -> f64| -> Result<Function, String> {
                 Function::piecewise_linear(self.time_s.clone(), (0..self.time_s.len()).map(sel).collect()).map_err(|e| e.to_string())
             };
-            let vec3 = |v: &Vec<Vec3>, zero_off: bool| -> Result<Box<[Function; 3]>, String> {
-                let f = |d: usize| col(&|i| if zero_off && !on(i) { 0.0 } else { v[i][d] });
+            let vec3 = |v: &Vec<Vec<Vec3>>| -> Result<Box<[Function; 3]>, String> {
+                let f = |d: usize| col(&|i| v[i][k][d]);
                 Ok(Box::new([f(0)?, f(1)?, f(2)?]))
             };
             let name = format!("equivalent_grf_{}", model.bodies[foot.idx()].name);
@@ -313,9 +433,9 @@ impl EquivalentGround {
                     frame_in_body: Transform::identity(),
                     force_is_global: true,
                     point_is_global: true,
-                    force: Some(vec3(&self.force_n, true)?),
-                    point: Some(vec3(&self.cop_m, false)?),
-                    torque: Some(vec3(&self.torque_nm, true)?),
+                    force: Some(vec3(&self.foot_force_n)?),
+                    point: Some(vec3(&self.foot_cop_m)?),
+                    torque: Some(vec3(&self.foot_torque_nm)?),
                 })),
             });
         }
