@@ -479,7 +479,7 @@ joint = "ankle_r"
     assert_eq!(d.failed_frames, 0);
     // By hand: the model with the reserve file and the spheres, the motion, run_hybrid, reactions.
     let mut model = load_osim(&model_p).unwrap();
-    sinew_model::io::osim::update_model_forces(&mut model, false, &[reserves_p.clone()]).unwrap();
+    sinew_model::io::osim::update_model_forces(&mut model, false, std::slice::from_ref(&reserves_p)).unwrap();
     let t = sinew_model::io::table::Table::read(&motion_p).unwrap();
     let m = map_table_with(&model, &t, &motion_p, true).unwrap();
     let motion = PreparedMotion::new(&model, &m, Some(6.0), MissingCoordinate::Zero, &motion_p).unwrap();

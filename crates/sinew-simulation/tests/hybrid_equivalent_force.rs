@@ -177,6 +177,8 @@ fn hamner_running_equivalent_force_matches_measured_grf_in_single_support() {
 /// the feet's forces sum to the whole-body one and their shares to 1, and with the predicted
 /// forces (no GRF) the hybrid loop's pelvis residuals stay below 1e-9 body weight in every
 /// contact frame, double support included (the split keeps the whole-body wrench).
+type FootSeries = (Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>);
+
 #[test]
 fn walking_double_support_is_split_between_the_feet() {
     let dir = sinew_model::reference::opensim_models().join("Pipelines/Gait2354_Simbody");
@@ -225,7 +227,8 @@ fn walking_double_support_is_split_between_the_feet() {
         (cov / (sp * sm), (p.iter().zip(m).map(|(a, b)| (a - b).powi(2)).sum::<f64>() / n).sqrt())
     };
     let mut double = 0;
-    let mut per_foot: [(Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>); 2] = Default::default();
+    // Per foot: predicted and measured vertical force over the contact frames, then over the double-support frames.
+    let mut per_foot: [FootSeries; 2] = Default::default();
     let mut frames = 0;
     for (i, &t) in g.time_s.iter().enumerate() {
         if t < t0 - 1e-9 || t > t1 + 1e-9 {
