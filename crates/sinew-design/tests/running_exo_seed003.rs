@@ -12,7 +12,11 @@
 //! over most (> 50 %) of the cycle on at least one strap, and its peak knee or hip reaction is
 //! below the passive exoskeleton's. Every run's recruitment must solve at every report time.
 //! Measured when written: opposite sign at 59 % (femur) and 44 % (tibia) of the report times;
-//! peak hip reaction passive 5959 N vs controller 2 4981 N, knee 6672 N vs 6388 N.
+//! peak hip reaction passive 5959 N vs controller 2 4978 N, knee 6672 N vs 6391 N (assistance from
+//! the same evaluation's human torque; 4981 / 6388 N with the previous evaluation's).
+//! Also printed per report time: the fore-aft strap forces of passive and controller 2, the
+//! assistance part (controller 2 minus passive), the controller torques and the tibia strap's
+//! fore-aft stretch, and the sign fractions in stance (measured right vertical GRF > 50 N) and swing.
 
 use sinew_analyses::joint_reaction_analysis::reaction_requests;
 use sinew_analyses::so::FrameStatus;
@@ -78,6 +82,44 @@ fn running_exo_controllers_seed003() {
     }
     for c in &cases {
         println!("{}: {} report times, {} steps, {} evaluations", c.name, c.run.time_s.len(), c.run.steps, c.run.evaluations);
+    }
+    // Where the signs agree: per report time, and by phase (stance from the measured GRF).
+    let grf = sinew_model::io::table::Table::read(&sinew_model::reference::opensim_models().join("Pipelines/Hamner/subject02_running_grf.mot")).unwrap();
+    let vy = grf.column("ground_force_vy").unwrap();
+    let at = |t: f64| {
+        let k = grf.time.partition_point(|v| *v <= t).clamp(1, grf.time.len() - 1);
+        vy[k - 1] + (vy[k] - vy[k - 1]) * (t - grf.time[k - 1]) / (grf.time[k] - grf.time[k - 1])
+    };
+    println!("t, right vGRF, femur fx passive / c2 / c2-passive, tibia fx passive / c2 / c2-passive, c2 hip / knee assist torque, tibia dx passive / c2 (mm)");
+    let ids: Vec<usize> = ["hip_assist", "knee_assist"].iter().map(|n| c2.run.controller_names.iter().position(|c| c == n).unwrap()).collect();
+    let mut phase = [[0usize; 4]; 2]; // per strap: stance opposite, stance total, swing opposite, swing total
+    for i in 1..n {
+        let t = passive.run.time_s[i];
+        let g = at(t);
+        let f = |c: &Case, k: usize| c.run.straps[i][k].force_on_exo_n[0];
+        println!(
+            "{t:.3} {g:7.0} | {:7.1} {:7.1} {:7.1} | {:7.1} {:7.1} {:7.1} | {:7.1} {:7.1} | {:6.2} {:6.2}",
+            f(passive, 0),
+            f(c2, 0),
+            f(c2, 0) - f(passive, 0),
+            f(passive, 1),
+            f(c2, 1),
+            f(c2, 1) - f(passive, 1),
+            c2.run.controller_torque_nm[i][ids[0]],
+            c2.run.controller_torque_nm[i][ids[1]],
+            1e3 * passive.run.straps[i][1].displacement_m[0],
+            1e3 * c2.run.straps[i][1].displacement_m[0]
+        );
+        for (k, ph) in phase.iter_mut().enumerate() {
+            let o = if g > 50.0 { 0 } else { 2 };
+            ph[o + 1] += 1;
+            if f(passive, k) * f(c2, k) < 0.0 {
+                ph[o] += 1;
+            }
+        }
+    }
+    for (k, ph) in phase.iter().enumerate() {
+        println!("{} strap: opposite sign in stance {}/{}, in swing {}/{}", ["femur", "tibia"][k], ph[0], ph[1], ph[2], ph[3]);
     }
     assert!(best_fraction > 0.5, "controller 2's fore-aft strap forces are opposite to passive over only {:.0} % of the cycle", 100.0 * best_fraction);
     assert!(
