@@ -14,25 +14,30 @@ use sinew_simulation::hybrid::ode::OdeMethod;
 use sinew_simulation::hybrid::{run_hybrid, HybridModel, HybridSpec, Recruitment};
 use std::path::{Path, PathBuf};
 
+#[path = "../../sinew-simulation/tests/common/foot_spheres.rs"]
+mod foot_spheres;
+
 fn data() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../sinew-simulation/tests/data/hybrid")
 }
 
 const FREE: [&str; 6] = ["exo_rx", "exo_ry", "exo_rz", "exo_tx", "exo_ty", "exo_tz"];
 
-const STUDY: &str = r#"
-[study]
-name = "thigh_strap_grid"
-model = "thigh_exo_free.osim"
-evaluation = "hybrid"
+/// The thigh + exo study's `[study]` (named) and `[hybrid]` tables, then `$tail`.
+macro_rules! thigh_study {
+    ($name:literal, $tail:literal) => {
+        concat!(
+            "\n[study]\nname = \"",
+            $name,
+            "\"\nmodel = \"thigh_exo_free.osim\"\nevaluation = \"hybrid\"\n\n[hybrid]\nmotion = \"hip_swing.mot\"\nfree = [\"exo_rx\", \"exo_ry\", \"exo_rz\", \"exo_tx\", \"exo_ty\", \"exo_tz\"]\nexo = \"exo_straps.toml\"\nt_final_s = 0.2\nfixed_step_s = 2e-4\n",
+            $tail
+        )
+    };
+}
 
-[hybrid]
-motion = "hip_swing.mot"
-free = ["exo_rx", "exo_ry", "exo_rz", "exo_tx", "exo_ty", "exo_tz"]
-exo = "exo_straps.toml"
-t_final_s = 0.2
-fixed_step_s = 2e-4
-
+const STUDY: &str = thigh_study!(
+    "thigh_strap_grid",
+    r#"
 [[hybrid.strap]]
 name = "lower"
 stiffness_n_per_m = ["$k", "$k", 1e6]
@@ -55,21 +60,24 @@ steps = 2
 kind = "peak_strap_force"
 strap = "lower"
 axis = 0
-"#;
+"#
+);
 
-/// The same run by hand: the exo file read directly, the strap and gain set, `run_hybrid`.
-fn direct(k: f64, g: f64) -> Objectives {
-    let model = load_osim(&data().join("thigh_exo_free.osim")).unwrap();
+/// A run by hand: the model (with the exo body's mass set, if given) and the exo file read
+/// directly, `edit` applied to the device, `run_hybrid`.
+fn direct_with(exo_mass_kg: Option<f64>, edit: impl FnOnce(&mut sinew_simulation::hybrid::Device)) -> Objectives {
+    let mut model = load_osim(&data().join("thigh_exo_free.osim")).unwrap();
     let p = data().join("hip_swing.mot");
     let t = sinew_model::io::table::Table::read(&p).unwrap();
     let m = map_table_with(&model, &t, &p, true).unwrap();
     let motion = PreparedMotion::new(&model, &m, None, MissingCoordinate::Zero, &p).unwrap();
+    if let Some(mass) = exo_mass_kg {
+        let exo = model.body_id("exo").unwrap().idx();
+        model.bodies[exo].mass_kg = mass;
+    }
     let hm = HybridModel::new(model);
     let mut device = read_exo(&data().join("exo_straps.toml"), &hm.model, &hm.tree).unwrap();
-    let lower = device.straps.iter().position(|s| s.name == "lower").unwrap();
-    device.straps[lower].stiffness_n_per_m[0] = k;
-    device.straps[lower].stiffness_n_per_m[1] = k;
-    device.controllers[0].set_gain(g);
+    edit(&mut device);
     let spec = HybridSpec {
         free: FREE.iter().map(|n| hm.model.coord_id(n).unwrap().idx()).collect(),
         so: SoSettings { exponent: 2.0, ..Default::default() },
@@ -80,6 +88,16 @@ fn direct(k: f64, g: f64) -> Objectives {
         report_interval_s: None,
     };
     Objectives::of(&run_hybrid(&hm, Some(&motion), &spec, &device, &sinew_simulation::Controls::zero(0), None).unwrap())
+}
+
+/// The grid's design by hand: the lower strap's x and y stiffness and the controller's gain set.
+fn direct(k: f64, g: f64) -> Objectives {
+    direct_with(None, |device| {
+        let lower = device.straps.iter().position(|s| s.name == "lower").unwrap();
+        device.straps[lower].stiffness_n_per_m[0] = k;
+        device.straps[lower].stiffness_n_per_m[1] = k;
+        device.controllers[0].set_gain(g);
+    })
 }
 
 #[test]
@@ -295,19 +313,9 @@ fn peak_joint_reaction_objective_and_its_bad_inputs() {
 /// segment's mass (`[[hybrid.exo_body]]`, kg): each design equals a direct run on the model and
 /// device changed by hand, the design equal to the files reproduces the base run bit for bit,
 /// and the designs differ.
-const GEOMETRY: &str = r#"
-[study]
-name = "thigh_strap_geometry"
-model = "thigh_exo_free.osim"
-evaluation = "hybrid"
-
-[hybrid]
-motion = "hip_swing.mot"
-free = ["exo_rx", "exo_ry", "exo_rz", "exo_tx", "exo_ty", "exo_tz"]
-exo = "exo_straps.toml"
-t_final_s = 0.2
-fixed_step_s = 2e-4
-
+const GEOMETRY: &str = thigh_study!(
+    "thigh_strap_geometry",
+    r#"
 [[hybrid.strap]]
 name = "lower"
 human_point_m = ["$dx", -0.35, 0.05]
@@ -331,32 +339,16 @@ steps = 2
 kind = "peak_strap_force"
 strap = "lower"
 axis = 0
-"#;
+"#
+);
 
 /// The geometry design by hand: the exo body's mass set in the model, the lower strap's points moved.
 fn direct_geometry(dx: f64, mass_kg: f64) -> Objectives {
-    let mut model = load_osim(&data().join("thigh_exo_free.osim")).unwrap();
-    let p = data().join("hip_swing.mot");
-    let t = sinew_model::io::table::Table::read(&p).unwrap();
-    let m = map_table_with(&model, &t, &p, true).unwrap();
-    let motion = PreparedMotion::new(&model, &m, None, MissingCoordinate::Zero, &p).unwrap();
-    let exo = model.body_id("exo").unwrap().idx();
-    model.bodies[exo].mass_kg = mass_kg;
-    let hm = HybridModel::new(model);
-    let mut device = read_exo(&data().join("exo_straps.toml"), &hm.model, &hm.tree).unwrap();
-    let lower = device.straps.iter().position(|s| s.name == "lower").unwrap();
-    device.straps[lower].point_in_a_m[0] = dx;
-    device.straps[lower].point_in_b_m[0] = dx;
-    let spec = HybridSpec {
-        free: FREE.iter().map(|n| hm.model.coord_id(n).unwrap().idx()).collect(),
-        so: SoSettings { exponent: 2.0, ..Default::default() },
-        recruitment: Recruitment::OpenSimEffort,
-        method: OdeMethod::FixedRk4 { step_s: 2e-4 },
-        t_initial_s: motion.time[0],
-        t_final_s: 0.2,
-        report_interval_s: None,
-    };
-    Objectives::of(&run_hybrid(&hm, Some(&motion), &spec, &device, &sinew_simulation::Controls::zero(0), None).unwrap())
+    direct_with(Some(mass_kg), |device| {
+        let lower = device.straps.iter().position(|s| s.name == "lower").unwrap();
+        device.straps[lower].point_in_a_m[0] = dx;
+        device.straps[lower].point_in_b_m[0] = dx;
+    })
 }
 
 #[test]
@@ -428,24 +420,7 @@ fn hybrid_study_with_a_ground_declaration() {
     assert!(g10.is_dir(), "testdata/opensim-models is missing");
     let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("hybrid_study_ground");
     std::fs::create_dir_all(&dir).unwrap();
-    let mut spheres = String::from(
-        "ground = \"spheres\"\n[contact]\nlaw = \"smooth_sphere_half_space\"\nground_height_m = 0.0146\nstiffness_pa = 1e6\ndissipation_s_per_m = 2.0\n",
-    );
-    let centres = [
-        ("calcn", [0.0019, -0.01, -0.0038]),
-        ("calcn", [0.148, -0.01, -0.028]),
-        ("calcn", [0.133, -0.01, 0.051]),
-        ("calcn", [0.066, -0.01, 0.026]),
-        ("toes", [0.06, -0.01, -0.0187]),
-        ("toes", [0.045, -0.01, 0.06]),
-    ];
-    for side in ["r", "l"] {
-        for (k, (body, c)) in centres.iter().enumerate() {
-            let z = if side == "l" { -c[2] } else { c[2] };
-            spheres +=
-                &format!("[[contact_sphere]]\nname = \"s{k}_{side}\"\nbody = \"{body}_{side}\"\ncentre_m = [{}, {}, {z}]\nradius_m = 0.032\n", c[0], c[1]);
-        }
-    }
+    let spheres = foot_spheres::spheres_toml(0.0146);
     std::fs::write(dir.join("spheres.toml"), &spheres).unwrap();
     let (model_p, motion_p, reserves_p) =
         (g10.join("OutputReference/subject01.osim"), g10.join("OutputReference/IK/subject01_walk_IK.mot"), g10.join("gait10dof_Reserve_Actuators.xml"));

@@ -31,34 +31,14 @@ use sinew_simulation::hybrid::{run_hybrid, Device, HybridModel, HybridSpec, Recr
 use std::io::Write;
 use std::path::Path;
 
+#[path = "common/foot_spheres.rs"]
+mod foot_spheres;
+use foot_spheres::spheres_toml;
+
 /// Treadmill belt speed, m/s (`hybrid_contact_walking.rs`).
 const BELT_SPEED_MPS: f64 = 1.15;
 /// Ground height, m: where `hybrid_contact_walking.rs` finds the spheres' mean vertical force equal to body weight.
 const GROUND_HEIGHT_M: f64 = 0.0146;
-
-/// Sphere centres in calcn / toes (Falisse et al. 2019, right foot; z mirrored for the left).
-const SPHERES: [(&str, [f64; 3]); 6] = [
-    ("calcn", [0.0019, -0.01, -0.0038]),
-    ("calcn", [0.148, -0.01, -0.028]),
-    ("calcn", [0.133, -0.01, 0.051]),
-    ("calcn", [0.066, -0.01, 0.026]),
-    ("toes", [0.06, -0.01, -0.0187]),
-    ("toes", [0.045, -0.01, 0.06]),
-];
-
-/// The exo file's ground: the spheres (smooth law, Falisse's 1e6 Pa and 2 s/m).
-fn spheres_toml() -> String {
-    let mut s = format!(
-        "ground = \"spheres\"\n[contact]\nlaw = \"smooth_sphere_half_space\"\nground_height_m = {GROUND_HEIGHT_M}\nstiffness_pa = 1e6\ndissipation_s_per_m = 2.0\n"
-    );
-    for side in ["r", "l"] {
-        for (k, (body, c)) in SPHERES.iter().enumerate() {
-            let z = if side == "l" { -c[2] } else { c[2] };
-            s += &format!("[[contact_sphere]]\nname = \"s{k}_{side}\"\nbody = \"{body}_{side}\"\ncentre_m = [{}, {}, {z}]\nradius_m = 0.032\n", c[0], c[1]);
-        }
-    }
-    s
-}
 
 /// Per node: the force and its moment about the ground origin (ground node skipped).
 struct Wrenches {
@@ -101,7 +81,7 @@ fn hybrid_reactions_with_foot_spheres_equal_joint_reaction_with_the_sphere_force
     let mapped = map_table_with(&model, &table, path, true).unwrap();
     let belt = PreparedMotion::new(&model, &mapped, *lowpass_hz, MissingCoordinate::Zero, path).unwrap();
     let mut with_spheres = model.clone();
-    add_ground_from_str(&mut with_spheres, &spheres_toml(), Path::new("g10_spheres.toml"), None).unwrap();
+    add_ground_from_str(&mut with_spheres, &spheres_toml(GROUND_HEIGHT_M), Path::new("g10_spheres.toml"), None).unwrap();
     let hm = HybridModel::new(with_spheres);
     let (t0, t1) = settings.time_range.unwrap();
     let spec = HybridSpec {

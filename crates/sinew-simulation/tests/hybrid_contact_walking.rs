@@ -29,29 +29,12 @@ use sinew_simulation::hybrid::ode::OdeMethod;
 use sinew_simulation::hybrid::{run_hybrid, Device, HybridModel, HybridSpec, Recruitment};
 use std::path::Path;
 
+#[path = "common/foot_spheres.rs"]
+mod foot_spheres;
+use foot_spheres::{spheres_toml, SPHERES};
+
 /// Treadmill belt speed, m/s (see the test).
 const BELT_SPEED_MPS: f64 = 1.15;
-
-/// Sphere centres in calcn / toes (Falisse et al. 2019, right foot; z mirrored for the left).
-const SPHERES: [(&str, [f64; 3]); 6] = [
-    ("calcn", [0.0019, -0.01, -0.0038]),
-    ("calcn", [0.148, -0.01, -0.028]),
-    ("calcn", [0.133, -0.01, 0.051]),
-    ("calcn", [0.066, -0.01, 0.026]),
-    ("toes", [0.06, -0.01, -0.0187]),
-    ("toes", [0.045, -0.01, 0.06]),
-];
-
-fn spheres_toml(ground_height_m: f64) -> String {
-    let mut s = format!("ground = \"spheres\"\n[contact]\nlaw = \"smooth_sphere_half_space\"\nground_height_m = {ground_height_m}\nstiffness_pa = 1e6\ndissipation_s_per_m = 2.0\n");
-    for side in ["r", "l"] {
-        for (k, (body, c)) in SPHERES.iter().enumerate() {
-            let z = if side == "l" { -c[2] } else { c[2] };
-            s += &format!("[[contact_sphere]]\nname = \"s{k}_{side}\"\nbody = \"{body}_{side}\"\ncentre_m = [{}, {}, {z}]\nradius_m = 0.032\n", c[0], c[1]);
-        }
-    }
-    s
-}
 
 /// Sums the forces the contact elements put on each foot (bodies other than ground).
 struct FootForces<'a> {

@@ -18,7 +18,7 @@ use sinew_model::io::osim::load_osim;
 use sinew_model::io::table::Table;
 use sinew_model::math::spatial::Vec3;
 use sinew_simulation::hybrid::contact::{parse_ground, Ground};
-use sinew_simulation::hybrid::equivalent_force::equivalent_ground_force;
+use sinew_simulation::hybrid::equivalent_force::{equivalent_ground_force, EquivalentGround};
 use sinew_simulation::hybrid::ode::OdeMethod;
 use sinew_simulation::hybrid::{run_hybrid, Device, HybridModel, HybridSpec, Recruitment};
 use std::path::Path;
@@ -31,6 +31,41 @@ feet = ["calcn_r", "calcn_l"]
 contact_points_m = [[[0.0, -0.01, 0.0], [0.17, -0.01, 0.0]], [[0.0, -0.01, 0.0], [0.17, -0.01, 0.0]]]
 stance_height_m = 0.035
 "#;
+
+/// The hybrid loop on `model` plus the predicted ground force (no GRF, every coordinate
+/// prescribed, reserves of 1 N or N m): per report time, its motion sample index and the largest
+/// |pelvis reserve| (N or N m).
+fn pelvis_residuals(model: &sinew_model::Model, prepared: &PreparedMotion, g: &EquivalentGround, t0: f64, t1: f64) -> Vec<(usize, f64)> {
+    let mut with_force = model.clone();
+    g.add_to_model(&mut with_force).unwrap();
+    let hm = HybridModel::new(with_force);
+    let spec = HybridSpec {
+        free: vec![],
+        so: SoSettings { reserve_optimal_force: Some(1.0), ..Default::default() },
+        recruitment: Recruitment::OpenSimEffort,
+        method: OdeMethod::Merson { accuracy: 1e-6, max_step_s: None },
+        t_initial_s: t0,
+        t_final_s: t1,
+        report_interval_s: None,
+    };
+    let h = run_hybrid(&hm, Some(prepared), &spec, &Device::default(), &sinew_simulation::Controls::zero(0), None).unwrap();
+    let pelvis: Vec<usize> = g
+        .root_coords
+        .iter()
+        .map(|&c| {
+            let name = format!("reserve_{}", model.coordinates[c].name);
+            h.actuator_names.iter().position(|n| *n == name).unwrap_or_else(|| panic!("no {name} in {:?}", h.actuator_names))
+        })
+        .collect();
+    h.time_s
+        .iter()
+        .enumerate()
+        .map(|(k, &t)| {
+            let i = g.time_s.iter().position(|x| (x - t).abs() < 1e-12).expect("report time is a motion sample");
+            (i, pelvis.iter().map(|&j| h.activation[k][j].abs()).fold(0.0, f64::max))
+        })
+        .collect()
+}
 
 fn interp(t: &[f64], y: &[f64], x: f64) -> f64 {
     let k = t.partition_point(|v| *v <= x).clamp(1, t.len() - 1);
@@ -129,31 +164,8 @@ fn hamner_running_equivalent_force_matches_measured_grf_in_single_support() {
     assert!(agree as f64 >= 0.8 * total as f64, "stance rule agrees in {agree} of {total} frames");
 
     // The predicted force in the hybrid loop: pelvis residuals ~0 in the stance frames.
-    let mut with_force = model.clone();
-    g.add_to_model(&mut with_force).unwrap();
-    let hm = HybridModel::new(with_force);
-    let spec = HybridSpec {
-        free: vec![],
-        so: SoSettings { reserve_optimal_force: Some(1.0), ..Default::default() },
-        recruitment: Recruitment::OpenSimEffort,
-        method: OdeMethod::Merson { accuracy: 1e-6, max_step_s: None },
-        t_initial_s: t0,
-        t_final_s: t1,
-        report_interval_s: None,
-    };
-    let h = run_hybrid(&hm, Some(&prepared), &spec, &Device::default(), &sinew_simulation::Controls::zero(0), None).unwrap();
-    let pelvis: Vec<usize> = g
-        .root_coords
-        .iter()
-        .map(|&c| {
-            let name = format!("reserve_{}", model.coordinates[c].name);
-            h.actuator_names.iter().position(|n| *n == name).unwrap_or_else(|| panic!("no {name} in {:?}", h.actuator_names))
-        })
-        .collect();
     let (mut worst_stance, mut worst_flight, mut n_stance) = (0.0f64, 0.0f64, 0);
-    for (k, &t) in h.time_s.iter().enumerate() {
-        let i = g.time_s.iter().position(|x| (x - t).abs() < 1e-12).expect("report time is a motion sample");
-        let r = pelvis.iter().map(|&j| h.activation[k][j].abs()).fold(0.0, f64::max);
+    for (i, r) in pelvis_residuals(&model, &prepared, &g, t0, t1) {
         if g.stance[i].is_some() {
             worst_stance = worst_stance.max(r);
             n_stance += 1;
@@ -281,26 +293,9 @@ fn walking_double_support_is_split_between_the_feet() {
     assert!(double >= 5, "walking has double support: {double} frames");
 
     // The predicted forces in the hybrid loop: pelvis residuals ~0 in every contact frame.
-    let mut with_force = model.clone();
-    g.add_to_model(&mut with_force).unwrap();
-    let hm = HybridModel::new(with_force);
-    let spec = HybridSpec {
-        free: vec![],
-        so: SoSettings { reserve_optimal_force: Some(1.0), ..Default::default() },
-        recruitment: Recruitment::OpenSimEffort,
-        method: OdeMethod::Merson { accuracy: 1e-6, max_step_s: None },
-        t_initial_s: t0,
-        t_final_s: t1,
-        report_interval_s: None,
-    };
-    let h = run_hybrid(&hm, Some(&prepared), &spec, &Device::default(), &sinew_simulation::Controls::zero(0), None).unwrap();
-    let pelvis: Vec<usize> =
-        g.root_coords.iter().map(|&c| h.actuator_names.iter().position(|n| *n == format!("reserve_{}", model.coordinates[c].name)).unwrap()).collect();
     let (mut worst, mut worst_double, mut n) = (0.0f64, 0.0f64, 0);
-    for (k, &t) in h.time_s.iter().enumerate() {
-        let i = g.time_s.iter().position(|x| (x - t).abs() < 1e-12).expect("report time is a motion sample");
+    for (i, r) in pelvis_residuals(&model, &prepared, &g, t0, t1) {
         if g.contact[i].iter().any(|c| *c) {
-            let r = pelvis.iter().map(|&j| h.activation[k][j].abs()).fold(0.0, f64::max);
             worst = worst.max(r);
             if g.contact[i].iter().all(|c| *c) {
                 worst_double = worst_double.max(r);

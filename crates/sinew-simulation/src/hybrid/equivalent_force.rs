@@ -195,28 +195,9 @@ pub fn root_coordinates(model: &Model) -> Result<[usize; 6], String> {
 }
 
 /// Solves the 6x6 system `a x = b` (Gaussian elimination with partial pivoting); None if singular.
-fn solve6(mut a: [[f64; 6]; 6], mut b: [f64; 6]) -> Option<[f64; 6]> {
-    for k in 0..6 {
-        let p = (k..6).max_by(|&i, &j| a[i][k].abs().total_cmp(&a[j][k].abs()))?;
-        if a[p][k].abs() < 1e-300 {
-            return None;
-        }
-        a.swap(k, p);
-        b.swap(k, p);
-        for i in k + 1..6 {
-            let f = a[i][k] / a[k][k];
-            for j in k..6 {
-                a[i][j] -= f * a[k][j];
-            }
-            b[i] -= f * b[k];
-        }
-    }
-    let mut x = [0.0; 6];
-    for k in (0..6).rev() {
-        let s: f64 = (k + 1..6).map(|j| a[k][j] * x[j]).sum();
-        x[k] = (b[k] - s) / a[k][k];
-    }
-    Some(x)
+fn solve6(a: [[f64; 6]; 6], mut b: [f64; 6]) -> Option<[f64; 6]> {
+    let mut m: Vec<f64> = a.iter().flatten().copied().collect();
+    super::solve_small(&mut m, &mut b, 6).then_some(b)
 }
 
 /// Predicts the ground reaction at every sample of `motion` (see the module docs).

@@ -766,8 +766,9 @@ enum Which {
     Perturbed,
 }
 
-/// Solves the k x k system `a x = b` in place (Gaussian elimination, partial pivoting); false if singular.
-fn solve_small(a: &mut [f64], b: &mut [f64], k: usize) -> bool {
+/// Solves the k x k system `a x = b` (row-major `a`) in place, `b` becoming `x` (Gaussian
+/// elimination, partial pivoting); false if singular.
+pub(crate) fn solve_small(a: &mut [f64], b: &mut [f64], k: usize) -> bool {
     for col in 0..k {
         let p = (col..k).max_by(|&i, &j| a[i * k + col].abs().total_cmp(&a[j * k + col].abs())).unwrap_or(col);
         if !(a[p * k + col].abs() > 1e-300) {
