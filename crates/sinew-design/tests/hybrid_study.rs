@@ -63,17 +63,18 @@ axis = 0
 "#
 );
 
-/// A run by hand: the model (with the exo body's mass set, if given) and the exo file read
+/// A run by hand: the model (with the exo body's mass and mass centre height set, if given) and the exo file read
 /// directly, `edit` applied to the device, `run_hybrid`.
-fn direct_with(exo_mass_kg: Option<f64>, edit: impl FnOnce(&mut sinew_simulation::hybrid::Device)) -> Objectives {
+fn direct_with(exo_mass_com_y: Option<(f64, f64)>, edit: impl FnOnce(&mut sinew_simulation::hybrid::Device)) -> Objectives {
     let mut model = load_osim(&data().join("thigh_exo_free.osim")).unwrap();
     let p = data().join("hip_swing.mot");
     let t = sinew_model::io::table::Table::read(&p).unwrap();
     let m = map_table_with(&model, &t, &p, true).unwrap();
     let motion = PreparedMotion::new(&model, &m, None, MissingCoordinate::Zero, &p).unwrap();
-    if let Some(mass) = exo_mass_kg {
+    if let Some((mass, com_y)) = exo_mass_com_y {
         let exo = model.body_id("exo").unwrap().idx();
         model.bodies[exo].mass_kg = mass;
+        model.bodies[exo].mass_center_m[1] = com_y;
     }
     let hm = HybridModel::new(model);
     let mut device = read_exo(&data().join("exo_straps.toml"), &hm.model, &hm.tree).unwrap();
@@ -311,7 +312,8 @@ fn peak_joint_reaction_objective_and_its_bad_inputs() {
 /// Issue 14 item 5: exoskeleton geometry as design variables. A grid over the lower strap's
 /// attachment (both points moved along the thigh's x by `$dx`, m in the body frames) and the exo
 /// segment's mass (`[[hybrid.exo_body]]`, kg): each design equals a direct run on the model and
-/// device changed by hand, the design equal to the files reproduces the base run bit for bit,
+/// device changed by hand (also the mass centre's height `$cy`), the design equal to the files
+/// (dx = 0, 2 kg, mass centre y = -0.22 m) reproduces the base run bit for bit,
 /// and the designs differ.
 const GEOMETRY: &str = thigh_study!(
     "thigh_strap_geometry",
@@ -324,6 +326,7 @@ exo_point_m = ["$dx", -0.35, 0.05]
 [[hybrid.exo_body]]
 name = "exo"
 mass_kg = "$m"
+mass_center_m = [0.03, "$cy", 0.05]
 
 [[variable]]
 name = "dx"
@@ -335,6 +338,11 @@ name = "m"
 range = [2.0, 3.0]
 steps = 2
 
+[[variable]]
+name = "cy"
+range = [-0.22, -0.12]
+steps = 2
+
 [objective]
 kind = "peak_strap_force"
 strap = "lower"
@@ -342,9 +350,10 @@ axis = 0
 "#
 );
 
-/// The geometry design by hand: the exo body's mass set in the model, the lower strap's points moved.
-fn direct_geometry(dx: f64, mass_kg: f64) -> Objectives {
-    direct_with(Some(mass_kg), |device| {
+/// The geometry design by hand: the exo body's mass and mass centre height set in the model, the
+/// lower strap's points moved.
+fn direct_geometry(dx: f64, mass_kg: f64, com_y_m: f64) -> Objectives {
+    direct_with(Some((mass_kg, com_y_m)), |device| {
         let lower = device.straps.iter().position(|s| s.name == "lower").unwrap();
         device.straps[lower].point_in_a_m[0] = dx;
         device.straps[lower].point_in_b_m[0] = dx;
@@ -355,26 +364,30 @@ fn direct_geometry(dx: f64, mass_kg: f64) -> Objectives {
 fn strap_attachment_and_exo_mass_are_design_variables() {
     let study = HybridStudy::from_toml_str(GEOMETRY, &data().join("geometry.toml")).unwrap_or_else(|e| panic!("{e}"));
     let designs = study.run_grid();
-    assert_eq!(designs.len(), 6);
+    assert_eq!(designs.len(), 12);
     // The files' values: dx = 0 (the exo file's points), m = 2 kg (thigh_exo_free.osim).
     let base = direct(1e6, 0.05);
     let mut scores = Vec::new();
     for d in &designs {
         let o = d.objectives.as_ref().unwrap();
         assert_eq!(d.failed_frames, 0);
-        assert_eq!(o, &direct_geometry(d.x[0], d.x[1]), "design {} at dx = {}, m = {}", d.id, d.x[0], d.x[1]);
-        if d.x == [0.0, 2.0] {
+        assert_eq!(o, &direct_geometry(d.x[0], d.x[1], d.x[2]), "design {} at dx = {}, m = {}, cy = {}", d.id, d.x[0], d.x[1], d.x[2]);
+        if d.x == [0.0, 2.0, -0.22] {
             assert_eq!(o, &base, "the design equal to the files must reproduce the base run bit for bit");
-            println!("design {} (dx = 0, m = 2 kg) = the base run bit for bit", d.id);
+            println!("design {} (dx = 0, m = 2 kg, mass centre y -0.22 m) = the base run bit for bit", d.id);
         }
-        println!("design {}: dx = {} m, exo mass {} kg: peak lower fx {:.6} N, effort {:.6e}", d.id, d.x[0], d.x[1], d.score, o.effort_integral);
+        println!(
+            "design {}: dx = {} m, exo mass {} kg, mass centre y {} m: peak lower fx {:.6} N, effort {:.6e}",
+            d.id, d.x[0], d.x[1], d.x[2], d.score, o.effort_integral
+        );
         scores.push((d.x.clone(), d.score));
     }
-    assert!(designs.iter().any(|d| d.x == [0.0, 2.0]));
+    assert!(designs.iter().any(|d| d.x == [0.0, 2.0, -0.22]));
     // Each variable changes the result.
-    let at = |dx: f64, m: f64| scores.iter().find(|(x, _)| x[0] == dx && x[1] == m).unwrap().1;
-    assert!((at(0.0, 2.0) - at(0.04, 2.0)).abs() > 1e-6 * at(0.0, 2.0), "dx must reach the straps");
-    assert!((at(0.0, 2.0) - at(0.0, 3.0)).abs() > 1e-6 * at(0.0, 2.0), "the mass must reach the model");
+    let at = |dx: f64, m: f64, cy: f64| scores.iter().find(|(x, _)| x[0] == dx && x[1] == m && x[2] == cy).unwrap().1;
+    assert!((at(0.0, 2.0, -0.22) - at(0.04, 2.0, -0.22)).abs() > 1e-6 * at(0.0, 2.0, -0.22), "dx must reach the straps");
+    assert!((at(0.0, 2.0, -0.22) - at(0.0, 3.0, -0.22)).abs() > 1e-6 * at(0.0, 2.0, -0.22), "the mass must reach the model");
+    assert!((at(0.0, 2.0, -0.22) - at(0.0, 2.0, -0.12)).abs() > 1e-6 * at(0.0, 2.0, -0.22), "the mass centre must reach the model");
 }
 
 #[test]
@@ -404,7 +417,7 @@ fn bad_geometry_variables_name_their_lines() {
     let bad = GEOMETRY.replace("range = [2.0, 3.0]", "range = [0.0, 3.0]");
     let e = problems(&bad);
     assert!(e.contains(&body_line(&bad)) && e.contains("mass_kg: variable '$m' range [0, 3] leaves [0.001, 500]"), "{e}");
-    let bad = GEOMETRY.replace("mass_kg = \"$m\"", "mass_kg = 2.0\nmass_center_m = [0.03, \"$c\", 0.05]");
+    let bad = GEOMETRY.replace("\"$cy\"", "\"$c\"");
     let e = problems(&bad);
     assert!(e.contains(&body_line(&bad)) && e.contains("mass_center_m[1]: '$c' is not a number"), "{e}");
 }
