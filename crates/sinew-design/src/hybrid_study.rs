@@ -1,7 +1,7 @@
 //! Hybrid inverse/forward simulation as a study's evaluation mode (`[study] evaluation =
 //! "hybrid"`, seed 003): every design point is one `sinew_simulation::hybrid::run_hybrid` on
-//! the study's model and motion, with strap stiffness/damping and controller gains set from the
-//! design variables (`"$var"`). Designs run in parallel (rayon, one run per design); results
+//! the study's model and motion, with strap stiffness/damping, strap attachment points,
+//! controller gains and exo segment masses / mass centres set from the design variables (`"$var"`). Designs run in parallel (rayon, one run per design); results
 //! are one row per design (`results.csv`).
 //!
 //! ```toml
@@ -20,9 +20,16 @@
 //! [[hybrid.strap]]
 //! name = "lower"
 //! stiffness_n_per_m = ["$k", "$k", 1e6]
+//! # strap points (m, body frames) as design variables, each within +-1 m:
+//! # human_point_m = ["$dx", -0.35, 0.05]
+//! # exo_point_m = ["$dx", -0.35, 0.05]
 //! [[hybrid.controller]]
 //! name = "exo_interference"
 //! gain = "$g"
+//! # [[hybrid.exo_body]]           # an exo segment (a strap's exo_body); compiled per design
+//! # name = "exo"
+//! # mass_kg = "$m"                # 1e-3 .. 500 kg
+//! # mass_center_m = [0.03, "$cy", 0.05]
 //! [[variable]]
 //! name = "k"
 //! range = [2e5, 1e6]

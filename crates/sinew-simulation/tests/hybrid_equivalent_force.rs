@@ -151,7 +151,8 @@ fn hamner_running_equivalent_force_matches_measured_grf_in_single_support() {
     }
     let peak = |v: &Vec<[f64; 3]>| v.iter().map(|p| p[1]).fold(0.0, f64::max);
     let (pp, pm) = (peak(&pred), peak(&meas));
-    println!("Hamner running {t0}-{t1} s: {total} frames, stance rule agrees with the measured contact in {agree}; {single} single-support frames compared (body weight {weight_n:.0} N)");
+    let double = g.time_s.iter().zip(&g.contact).filter(|(t, c)| **t >= t0 - 1e-9 && **t <= t1 + 1e-9 && c.iter().all(|x| *x)).count();
+    println!("Hamner running {t0}-{t1} s: {total} frames, stance rule agrees with the measured contact in {agree}; {single} single-support frames compared (body weight {weight_n:.0} N); {double} frames with both feet below the threshold (split)");
     for (d, (rms, pk, r)) in stats.iter().enumerate() {
         println!("  F{}: RMS diff {rms:.1} N, peak |diff| {pk:.1} N, correlation {r:.4}", ["x", "y", "z"][d]);
     }
