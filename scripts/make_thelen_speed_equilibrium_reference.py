@@ -32,30 +32,42 @@ CASES = [
 ]
 
 
+def set_pose(model, s, case, coords, act, rows):
+    """Sets the coordinates' values and speeds (one "coord" row each in `rows`) and every
+    muscle's activation in state `s`; returns the model's muscles."""
+    for name, (q, u) in coords.items():
+        c = model.getCoordinateSet().get(name)
+        c.setValue(s, q, False)
+        c.setSpeedValue(s, u)
+        rows.append([case, "coord", name, repr(q), repr(u)])
+    muscles = model.getMuscles()
+    for i in range(muscles.getSize()):
+        muscles.get(i).setActivation(s, act)
+    return muscles
+
+
+def write_cases(out, nvalues, rows):
+    """Writes the rows as a tab-separated table: case, kind, name, v1 ... v<nvalues>."""
+    with open(out, "w") as f:
+        f.write("\t".join(["case", "kind", "name"] + ["v%d" % (i + 1) for i in range(nvalues)]) + "\n")
+        for r in rows:
+            f.write("\t".join(r) + "\n")
+    print("wrote", out, len(rows), "rows")
+
+
 def main():
     rows = []
     for case, rel, coords, act in CASES:
         model = osim.Model(os.path.join(models, rel))
         s = model.initSystem()
-        for name, (q, u) in coords.items():
-            c = model.getCoordinateSet().get(name)
-            c.setValue(s, q, False)
-            c.setSpeedValue(s, u)
-            rows.append([case, "coord", name, repr(q), repr(u)])
-        muscles = model.getMuscles()
-        for i in range(muscles.getSize()):
-            muscles.get(i).setActivation(s, act)
+        muscles = set_pose(model, s, case, coords, act, rows)
         model.equilibrateMuscles(s)
         model.realizeVelocity(s)
         for i in range(muscles.getSize()):
             m = muscles.get(i)
             rows.append([case, "muscle", m.getName()] + ["%.15g" % v for v in
                         (m.getActivation(s), m.getFiberLength(s), m.getLength(s), m.getLengtheningSpeed(s))])
-    with open(out, "w") as f:
-        f.write("case\tkind\tname\tv1\tv2\tv3\tv4\n")
-        for r in rows:
-            f.write("\t".join(r) + "\n")
-    print("wrote", out, len(rows), "rows")
+    write_cases(out, 4, rows)
 
 
 if __name__ == "__main__":

@@ -21,7 +21,7 @@
 
 use crate::controls::Controls;
 use crate::error::SimError;
-use crate::step_control::{adjust_step_size, StepLimits};
+use crate::step_control::{adjust_step_size, step_end, step_failure, Projection, StepLimits};
 use crate::system::{SimData, Simulator};
 
 /// Integrator settings (OpenSim ForwardTool names in brackets).
@@ -97,12 +97,8 @@ pub struct RungeKuttaMerson {
     yerr: Vec<f64>,
     scale: Vec<f64>,
     last_failure: Option<String>,
-    project: bool,
-    /// Largest constraint position error found after a step, before its projection (m or
-    /// rad; models with constraints only).
-    pub max_position_drift: f64,
-    /// Largest constraint velocity error found after a step, before its projection.
-    pub max_velocity_drift: f64,
+    /// The constraint projection after each accepted step (tolerance = the accuracy).
+    pub projection: Projection,
 }
 
 /// Simbody's default system timescale, s.
@@ -147,16 +143,14 @@ impl RungeKuttaMerson {
             yerr: vec![0.0; ny],
             scale: vec![0.0; ny],
             last_failure: None,
-            project: sim.has_model_constraints(),
-            max_position_drift: 0.0,
-            max_velocity_drift: 0.0,
+            projection: Projection::new(sim, options.accuracy),
         })
     }
 
     /// The integrator without the constraint projection after each accepted step (the
     /// constraints then drift at the accuracy; for comparison).
     pub fn without_projection(mut self) -> Self {
-        self.project = false;
+        self.projection.enabled = false;
         self
     }
 
@@ -206,15 +200,7 @@ impl RungeKuttaMerson {
                 };
             }
             loop {
-                let mut limited = false;
-                let t1 = if t_target < t0 + 0.95 * self.h {
-                    limited = true;
-                    t_target
-                } else if t_target > t0 + 1.001 * self.h {
-                    t0 + self.h
-                } else {
-                    t_target
-                };
+                let (t1, limited) = step_end(t0, self.h, t_target);
                 if !(t1 > t0) {
                     let why = match &self.last_failure {
                         Some(m) => format!(" (the last attempts failed: {m})"),
@@ -250,17 +236,9 @@ impl RungeKuttaMerson {
                     }
                     self.last_failure = None;
                     y.copy_from_slice(&self.y1);
-                    if self.project {
-                        // Simbody projects every accepted state onto the constraint manifold
-                        // (constraint tolerance = the accuracy).
-                        match sim.project_constraints(data, y, accuracy) {
-                            Ok(r) => {
-                                self.max_position_drift = self.max_position_drift.max(r.position_error_before);
-                                self.max_velocity_drift = self.max_velocity_drift.max(r.velocity_error_before);
-                            }
-                            Err(e) => return Err(self.failure(sim, t1, y, format!("constraint projection failed: {}", e.message), None)),
-                        }
-                    }
+                    // Simbody projects every accepted state onto the constraint manifold
+                    // (constraint tolerance = the accuracy).
+                    self.projection.apply(sim, data, t1, self.h, y)?;
                     *t = t1;
                     self.stats.steps_taken += 1;
                     on_step(StepRecord { time_s: t1, y, step_s: h });
@@ -360,16 +338,6 @@ impl RungeKuttaMerson {
     }
 
     fn failure(&self, sim: &Simulator, t: f64, y: &[f64], reason: String, worst: Option<usize>) -> SimError {
-        let worst = worst.or_else(|| y.iter().position(|v| !v.is_finite())).unwrap_or(0);
-        let summary = sim.state_names().iter().zip(sim.state_name_index()).map(|(n, &i)| format!("{n}={}", y[i])).collect::<Vec<_>>().join(", ");
-        SimError::StepFailed {
-            time_s: t,
-            step_size_s: self.h,
-            reason,
-            worst_state: sim.state_name_of(worst).to_string(),
-            worst_value: y.get(worst).copied().unwrap_or(f64::NAN),
-            state_summary: summary,
-            state: y.to_vec(),
-        }
+        step_failure(sim, t, self.h, y, reason, worst)
     }
 }

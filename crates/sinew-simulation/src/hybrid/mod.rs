@@ -31,7 +31,7 @@ pub mod strap;
 
 use crate::controls::Controls;
 use crate::system::{SimData, Simulator};
-use controller::{Controller, ControllerInputs};
+use controller::{ControlLaw, Controller, ControllerInputs};
 use ode::{Ode, OdeMethod, OdeSystem};
 use sinew_analyses::applied_forces::BodyLoad;
 use sinew_analyses::motion::assemble_couplers;
@@ -177,12 +177,19 @@ struct DeviceOut {
 }
 
 impl Device {
-    fn apply(&self, tree: &sinew_kinematics::Tree, kin: &KinematicsData, q: &[f64], u: &[f64], human_tau: &[f64], tau: &mut [f64], out: &mut DeviceOut) {
+    /// Straps and controllers into `tau`, except the assistance controllers: their torque
+    /// depends on the recruitment of the same evaluation and is added by
+    /// [`Recruiter::evaluate`] (in forward mode there is no recruited human torque: 0).
+    fn apply(&self, tree: &sinew_kinematics::Tree, kin: &KinematicsData, q: &[f64], u: &[f64], tau: &mut [f64], out: &mut DeviceOut) {
         for (s, o) in self.straps.iter().zip(out.straps.iter_mut()) {
             *o = s.apply(tree, kin, tau);
         }
         for (c, o) in self.controllers.iter().zip(out.torques.iter_mut()) {
-            let x = ControllerInputs { q, u, straps: &out.straps, human_tau_nm: human_tau };
+            if let ControlLaw::Assistance { .. } = c.law {
+                *o = 0.0;
+                continue;
+            }
+            let x = ControllerInputs { q, u, straps: &out.straps, human_tau_nm: &[] };
             *o = c.torque_nm(&x);
             c.apply(tree, kin, *o, tau);
         }
@@ -267,8 +274,28 @@ pub struct Recruiter<'a> {
     solver: Solver,
     status: FrameStatus,
     dev_out: DeviceOut,
-    human_tau: Vec<f64>,
+    assist: AssistBuffers,
     timing: Timing,
+}
+
+/// Buffers of the assistance fixed point (sized once; empty without assistance controllers).
+struct AssistBuffers {
+    /// Controller index of each assistance law.
+    ids: Vec<usize>,
+    /// Their torques, N m (kept between evaluations as the next start).
+    tau: Vec<f64>,
+    /// Per assistance law, the projected inverse's column of its actuated coordinate (nu each).
+    cols: Vec<f64>,
+    /// `b` without the assistance torques.
+    b0: Vec<f64>,
+    /// The laws' torques `clamp(fraction * tau_human)` of the current solution and a perturbed one.
+    f: Vec<f64>,
+    fp: Vec<f64>,
+    /// Newton matrix `I - dF/dtau` (k x k, row-major) and step.
+    jac: Vec<f64>,
+    step: Vec<f64>,
+    /// Recruited variables saved around the perturbed solves.
+    x_save: Vec<f64>,
 }
 
 impl<'a> Recruiter<'a> {
@@ -345,7 +372,22 @@ impl<'a> Recruiter<'a> {
             solver: Solver::new(n, m),
             status: FrameStatus::Solved,
             dev_out: DeviceOut { straps: vec![StrapState::default(); device.straps.len()], torques: vec![0.0; device.controllers.len()] },
-            human_tau: vec![0.0; nu],
+            assist: {
+                let ids: Vec<usize> =
+                    device.controllers.iter().enumerate().filter(|(_, c)| matches!(c.law, ControlLaw::Assistance { .. })).map(|(k, _)| k).collect();
+                let k = ids.len();
+                AssistBuffers {
+                    tau: vec![0.0; k],
+                    cols: vec![0.0; k * nu],
+                    b0: vec![0.0; if k > 0 { m } else { 0 }],
+                    f: vec![0.0; k],
+                    fp: vec![0.0; k],
+                    jac: vec![0.0; k * k],
+                    step: vec![0.0; k],
+                    x_save: vec![0.0; if k > 0 { n } else { 0 }],
+                    ids,
+                }
+            },
             timing: Timing::default(),
         })
     }
@@ -468,7 +510,7 @@ impl<'a> Recruiter<'a> {
         }
         if !self.device.straps.is_empty() || !self.device.controllers.is_empty() {
             self.gen_dev.iter_mut().for_each(|v| *v = 0.0);
-            self.device.apply(tree, &self.kin, q, u, &self.human_tau, &mut self.gen_dev, &mut self.dev_out);
+            self.device.apply(tree, &self.kin, q, u, &mut self.gen_dev, &mut self.dev_out);
             for (g, d) in gen.iter_mut().zip(&self.gen_dev) {
                 *g += d;
             }
@@ -549,9 +591,13 @@ impl<'a> Recruiter<'a> {
             self.b[r] = target - self.udot0[c];
         }
         let t_problem = clock.elapsed().as_secs_f64();
-        if m > 0 {
-            self.status =
-                solve_frame(&mut self.solver, &self.a, &self.b, m, &self.lower, &self.upper, self.settings.exponent, &self.rows, model, valid, &mut self.x);
+        if self.assist.ids.is_empty() {
+            if m > 0 {
+                self.status =
+                    solve_frame(&mut self.solver, &self.a, &self.b, m, &self.lower, &self.upper, self.settings.exponent, &self.rows, model, valid, &mut self.x);
+            }
+        } else {
+            self.solve_with_assistance(valid);
         }
         let t_solve = clock.elapsed().as_secs_f64();
         self.timing.kinematics_s += t_kin;
@@ -568,22 +614,16 @@ impl<'a> Recruiter<'a> {
                 }
             }
         }
-        self.human_tau.iter_mut().for_each(|v| *v = 0.0);
-        for (j, a) in self.acts.iter().enumerate() {
-            let f = self.x[j] * self.per_var[j];
-            match a.kind {
-                ActuatorKind::Muscle { path, .. } | ActuatorKind::Path { path, .. } => {
-                    for (h, g) in self.human_tau.iter_mut().zip(&self.pdata[path].unit_generalized_force) {
-                        *h += f * g;
-                    }
-                }
-                ActuatorKind::Coordinate { coord, .. } if !a.name.starts_with("reserve_") => self.human_tau[coord] += f,
-                _ => {}
+        for (k, &id) in self.assist.ids.iter().enumerate() {
+            let tau = self.assist.tau[k];
+            self.dev_out.torques[id] = tau;
+            for (o, e) in udot.iter_mut().zip(&self.assist.cols[k * nu..(k + 1) * nu]) {
+                *o += tau * e;
             }
         }
         let nf = self.free.len();
         for (k, &c) in self.free.iter().enumerate() {
-            ydot[nf + k] = udot[c];
+            ydot[nf + k] = self.qd[c];
         }
         if !self.blocks.is_empty() {
             let mut qdot = std::mem::take(&mut self.gen);
@@ -602,6 +642,160 @@ impl<'a> Recruiter<'a> {
         }
         Ok(())
     }
+}
+
+impl Recruiter<'_> {
+    /// The recruited human actuators' generalized force on coordinate `c` (muscles and path
+    /// actuators along their paths, coordinate actuators other than SO's reserves), N m or N.
+    fn human_torque(&self, c: usize) -> f64 {
+        let mut tau = 0.0;
+        for (j, a) in self.acts.iter().enumerate() {
+            let f = self.x[j] * self.per_var[j];
+            match a.kind {
+                ActuatorKind::Muscle { path, .. } | ActuatorKind::Path { path, .. } => tau += f * self.pdata[path].unit_generalized_force[c],
+                ActuatorKind::Coordinate { coord, .. } if coord == c && !a.name.starts_with("reserve_") => tau += f,
+                _ => {}
+            }
+        }
+        tau
+    }
+
+    /// Solves the recruitment at assistance torques `tau` (known generalized forces on their
+    /// actuated coordinates), then evaluates each law: `out[k] = clamp(fraction * tau_human)`.
+    fn solve_at(&mut self, valid: bool, which: Which) {
+        let (m, nu) = (self.rows.len(), self.hm.tree.nu);
+        let tau: &[f64] = match which {
+            Which::Current => &self.assist.tau,
+            Which::Perturbed => &self.assist.step,
+        };
+        for (r, &c) in self.rows.iter().enumerate() {
+            let mut b = self.assist.b0[r];
+            for (k, t) in tau.iter().enumerate() {
+                b -= t * self.assist.cols[k * nu + c];
+            }
+            self.b[r] = b;
+        }
+        if m > 0 {
+            self.status = solve_frame(
+                &mut self.solver,
+                &self.a,
+                &self.b,
+                m,
+                &self.lower,
+                &self.upper,
+                self.settings.exponent,
+                &self.rows,
+                &self.hm.model,
+                valid,
+                &mut self.x,
+            );
+        }
+        for k in 0..self.assist.ids.len() {
+            let c = &self.device.controllers[self.assist.ids[k]];
+            let ControlLaw::Assistance { coord, fraction } = c.law else { unreachable!("assistance ids hold assistance laws") };
+            let v = (fraction * self.human_torque(coord)).clamp(-c.max_torque_nm, c.max_torque_nm);
+            match which {
+                Which::Current => self.assist.f[k] = v,
+                Which::Perturbed => self.assist.fp[k] = v,
+            }
+        }
+    }
+
+    /// Assistance without lag. Each law's torque is `tau_a = clamp(fraction * tau_human)` with
+    /// tau_human the recruited human torque on its coordinate at THIS evaluation. The
+    /// recruitment treats `tau_a` as a known force (the controller measures the human; the
+    /// recruitment does not steer through it), so the evaluation is the fixed point
+    /// `tau_a = F(tau_a)`, F = the laws applied to the recruitment solved with `tau_a` known.
+    /// With the active set fixed, F is affine (an exact equality-constrained least-squares
+    /// solve), so Newton's method with a finite-difference Jacobian (one extra solve per law)
+    /// converges in one step; it stops when `|F - tau| <= 1e-12 (1 + |tau|)` (at most 20
+    /// iterations). On the human coordinate itself, with one muscle group and no limit, this is
+    /// `tau_a = fraction / (1 + fraction) tau_required`.
+    fn solve_with_assistance(&mut self, valid: bool) {
+        let (m, nu, k) = (self.rows.len(), self.hm.tree.nu, self.assist.ids.len());
+        self.assist.b0.copy_from_slice(&self.b[..m]);
+        for (i, &id) in self.assist.ids.iter().enumerate() {
+            let a = self.device.controllers[id].actuated_coord;
+            for c in 0..nu {
+                self.assist.cols[i * nu + c] = self.sys.projected_inverse[(c, a)];
+            }
+        }
+        for _ in 0..20 {
+            self.solve_at(valid, Which::Current);
+            let scale = 1.0 + self.assist.tau.iter().fold(0.0f64, |s, t| s.max(t.abs()));
+            if self.assist.tau.iter().zip(&self.assist.f).all(|(t, f)| (f - t).abs() <= 1e-12 * scale) {
+                return;
+            }
+            // Jacobian of F by forward differences about tau; x restored afterwards.
+            self.assist.x_save.copy_from_slice(&self.x);
+            let status = self.status.clone();
+            for j in 0..k {
+                let h = 1e-4 * (1.0 + self.assist.tau[j].abs());
+                self.assist.step.copy_from_slice(&self.assist.tau);
+                self.assist.step[j] += h;
+                self.solve_at(valid, Which::Perturbed);
+                for i in 0..k {
+                    let d = (self.assist.fp[i] - self.assist.f[i]) / h;
+                    self.assist.jac[i * k + j] = if i == j { 1.0 } else { 0.0 } - d;
+                }
+                self.x.copy_from_slice(&self.assist.x_save);
+            }
+            self.status = status;
+            // (I - J) step = F - tau.
+            for i in 0..k {
+                self.assist.step[i] = self.assist.f[i] - self.assist.tau[i];
+            }
+            if !solve_small(&mut self.assist.jac, &mut self.assist.step, k) {
+                // Singular: fall back to the plain fixed-point update.
+                for i in 0..k {
+                    self.assist.step[i] = self.assist.f[i] - self.assist.tau[i];
+                }
+            }
+            for i in 0..k {
+                self.assist.tau[i] += self.assist.step[i];
+            }
+        }
+        self.solve_at(valid, Which::Current);
+    }
+}
+
+/// Which assistance torques [`Recruiter::solve_at`] applies.
+#[derive(Clone, Copy)]
+enum Which {
+    Current,
+    Perturbed,
+}
+
+/// Solves the k x k system `a x = b` (row-major `a`) in place, `b` becoming `x` (Gaussian
+/// elimination, partial pivoting); false if singular.
+pub(crate) fn solve_small(a: &mut [f64], b: &mut [f64], k: usize) -> bool {
+    for col in 0..k {
+        let p = (col..k).max_by(|&i, &j| a[i * k + col].abs().total_cmp(&a[j * k + col].abs())).unwrap_or(col);
+        if !(a[p * k + col].abs() > 1e-300) {
+            return false;
+        }
+        if p != col {
+            for c in 0..k {
+                a.swap(p * k + c, col * k + c);
+            }
+            b.swap(p, col);
+        }
+        for r in col + 1..k {
+            let f = a[r * k + col] / a[col * k + col];
+            for c in col..k {
+                a[r * k + c] -= f * a[col * k + c];
+            }
+            b[r] -= f * b[col];
+        }
+    }
+    for r in (0..k).rev() {
+        let mut v = b[r];
+        for c in r + 1..k {
+            v -= a[r * k + c] * b[c];
+        }
+        b[r] = v / a[r * k + r];
+    }
+    true
 }
 
 impl OdeSystem for Recruiter<'_> {
@@ -671,7 +865,7 @@ impl OdeSystem for ForwardWithDevice<'_> {
         self.kin.update_positions(tree, q);
         self.kin.update_velocities(tree, u);
         self.tau.iter_mut().for_each(|v| *v = 0.0);
-        self.device.apply(tree, &self.kin, q, u, &self.zero, &mut self.tau, &mut self.dev_out);
+        self.device.apply(tree, &self.kin, q, u, &mut self.tau, &mut self.dev_out);
         if !self.sys.update(&self.sim.model, tree, &self.kin, q, u, t_s, &mut self.dd) {
             return Err("singular mass matrix".into());
         }
