@@ -329,4 +329,3 @@ fn parse_placer(n: Node, dir: &Path, path: &Path, notes: &mut Vec<String>) -> Re
     }
     Ok(s)
 }
-
