@@ -47,6 +47,8 @@ const DESIRED_SEG_LENGTH: f64 = 0.001;
 /// Number of fan samples whose closest points are solved side by side in
 /// [`Ell::fan_sum`] (fastest of 4..16 on x86-64 with SSE2).
 const LANES: usize = 12;
+/// [`LANES`] for the AVX-512 copy of the fan (two or more 8-wide registers per quantity).
+const LANES_AVX512: usize = 32;
 
 #[inline]
 fn near_zero(x: f64) -> bool {
@@ -167,15 +169,32 @@ impl Ell {
     /// On x86-64 CPUs with AVX2 the same code runs compiled for AVX2 (wider vectors for the
     /// lanes; no fused multiply-add, since Rust never contracts `a * b + c`), chosen at run
     /// time, so results are bit-identical on every CPU.
+    ///
+    /// With AVX-512 (checked first) the copy compiled for it solves `LANES_AVX512` samples
+    /// side by side (8 per vector register); the chunking changes nothing in the numbers.
     fn fan_sum(&self, r1: &Vec3, r1r2: &Vec3) -> Vec3 {
         #[cfg(target_arch = "x86_64")]
         {
+            if std::arch::is_x86_feature_detected!("avx512f") {
+                // SAFETY: the CPU supports AVX-512F (checked just above).
+                return unsafe { self.fan_sum_avx512(r1, r1r2) };
+            }
             if std::arch::is_x86_feature_detected!("avx2") {
                 // SAFETY: the CPU supports AVX2 (checked just above).
                 return unsafe { self.fan_sum_avx2(r1, r1r2) };
             }
         }
-        self.fan_sum_portable(r1, r1r2)
+        self.fan_sum_portable::<LANES>(r1, r1r2)
+    }
+
+    /// [`Ell::fan_sum`] compiled for AVX-512F.
+    ///
+    /// # Safety
+    /// The CPU must support AVX-512F.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx512f")]
+    unsafe fn fan_sum_avx512(&self, r1: &Vec3, r1r2: &Vec3) -> Vec3 {
+        self.fan_sum_portable::<LANES_AVX512>(r1, r1r2)
     }
 
     /// [`Ell::fan_sum`] compiled for AVX2.
@@ -185,25 +204,25 @@ impl Ell {
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
     unsafe fn fan_sum_avx2(&self, r1: &Vec3, r1r2: &Vec3) -> Vec3 {
-        self.fan_sum_portable(r1, r1r2)
+        self.fan_sum_portable::<LANES>(r1, r1r2)
     }
 
     /// The body of [`Ell::fan_sum`] (inlined into each target-specific copy).
     #[inline(always)]
-    fn fan_sum_portable(&self, r1: &Vec3, r1r2: &Vec3) -> Vec3 {
+    fn fan_sum_portable<const L: usize>(&self, r1: &Vec3, r1r2: &Vec3) -> Vec3 {
         let mut v_sum = Vec3::zeros();
         let mut scratch = *r1;
         let mut i0 = 1;
         while i0 < NUM_FAN_SAMPLES - 1 {
-            let n = (NUM_FAN_SAMPLES - 1 - i0).min(LANES);
+            let n = (NUM_FAN_SAMPLES - 1 - i0).min(L);
             // Samples of this chunk; unused lanes repeat the last sample.
-            let mut samples = [Vec3::zeros(); LANES];
+            let mut samples = [Vec3::zeros(); L];
             for (k, s) in samples.iter_mut().enumerate() {
                 let tt = (i0 + k.min(n - 1)) as f64 / NUM_FAN_SAMPLES as f64;
                 *s = r1 + r1r2 * tt;
             }
             let general = samples[..n].iter().all(|q| !(0..3).any(|j| near_zero(q[j])));
-            let mut found = [None; LANES];
+            let mut found = [None; L];
             if general {
                 found = self.newton_lanes(&samples);
             } else {
@@ -228,10 +247,10 @@ impl Ell {
     }
 
     /// The general 3-D Newton iteration of [`Ell::closest`] (cold start, at most
-    /// 64 steps, stop at `|f| < 1e-9`) for `LANES` points at once; `None` for a
+    /// 64 steps, stop at `|f| < 1e-9`) for `L` points at once; `None` for a
     /// point whose iteration does not converge.
     #[inline(always)]
-    fn newton_lanes(&self, qs: &[Vec3; LANES]) -> [Option<Vec3>; LANES] {
+    fn newton_lanes<const L: usize>(&self, qs: &[Vec3; L]) -> [Option<Vec3>; L] {
         let (a, b, c) = (self.a[0], self.a[1], self.a[2]);
         let (a2, b2, c2) = (a * a, b * b, c * c);
         let mut max = a;
@@ -241,14 +260,14 @@ impl Ell {
         if c > max {
             max = c;
         }
-        let mut u = [0.0; LANES];
-        let mut v = [0.0; LANES];
-        let mut w = [0.0; LANES];
-        let mut a2u2 = [0.0; LANES];
-        let mut b2v2 = [0.0; LANES];
-        let mut c2w2 = [0.0; LANES];
-        let mut t = [0.0; LANES];
-        for k in 0..LANES {
+        let mut u = [0.0; L];
+        let mut v = [0.0; L];
+        let mut w = [0.0; L];
+        let mut a2u2 = [0.0; L];
+        let mut b2v2 = [0.0; L];
+        let mut c2w2 = [0.0; L];
+        let mut t = [0.0; L];
+        for k in 0..L {
             let (uk, vk, wk) = (qs[k][0], qs[k][1], qs[k][2]);
             u[k] = uk;
             v[k] = vk;
@@ -260,11 +279,11 @@ impl Ell {
         }
         // All-ones bits for lanes whose iteration has converged (their `t` is
         // frozen); bit masks instead of `bool`s so that the selects vectorize.
-        let mut done = [0u64; LANES];
+        let mut done = [0u64; L];
         for _ in 0..64 {
-            let mut f = [0.0; LANES];
-            let mut fp = [0.0; LANES];
-            for k in 0..LANES {
+            let mut f = [0.0; L];
+            let mut fp = [0.0; L];
+            for k in 0..L {
                 let p = t[k] + a2;
                 let p2 = p * p;
                 let qq = t[k] + b2;
@@ -279,7 +298,7 @@ impl Ell {
                 fp[k] = 2.0 * (pqr * (qr + pr + pq) - a2u2[k] * qr * (qq + r) - b2v2[k] * pr * (p + r) - c2w2[k] * pq * (p + qq));
             }
             let mut all = !0u64;
-            for k in 0..LANES {
+            for k in 0..L {
                 done[k] |= 0u64.wrapping_sub((f[k].abs() < 1e-09) as u64);
                 let step = t[k] - f[k] / fp[k];
                 t[k] = f64::from_bits((t[k].to_bits() & done[k]) | (step.to_bits() & !done[k]));
@@ -289,8 +308,8 @@ impl Ell {
                 break;
             }
         }
-        let mut out = [None; LANES];
-        for k in 0..LANES {
+        let mut out = [None; L];
+        for k in 0..L {
             if done[k] != 0 {
                 let p = t[k] + a2;
                 let qq = t[k] + b2;
@@ -358,6 +377,10 @@ fn closest_on_ellipse(a: f64, b: f64, u: f64, v: f64) -> (f64, f64) {
 pub(crate) fn wrap(dims: &Vec3, side: Side, method: WrapMethod, p1_m: &Vec3, p2_m: &Vec3, prev_c1: &mut Option<Vec3>) -> Raw {
     #[cfg(target_arch = "x86_64")]
     {
+        if std::arch::is_x86_feature_detected!("avx512f") {
+            // SAFETY: the CPU supports AVX-512F (checked just above).
+            return unsafe { wrap_avx512(dims, side, method, p1_m, p2_m, prev_c1) };
+        }
         if std::arch::is_x86_feature_detected!("avx2") {
             // SAFETY: the CPU supports AVX2 (checked just above).
             return unsafe { wrap_avx2(dims, side, method, p1_m, p2_m, prev_c1) };
@@ -366,7 +389,17 @@ pub(crate) fn wrap(dims: &Vec3, side: Side, method: WrapMethod, p1_m: &Vec3, p2_
     wrap_portable(dims, side, method, p1_m, p2_m, prev_c1)
 }
 
-/// [`wrap`] compiled for AVX2 (same operations, bit-identical; see [`Ell::fan_sum`]).
+/// [`wrap`] compiled for AVX-512F (same operations, bit-identical).
+///
+/// # Safety
+/// The CPU must support AVX-512F.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+unsafe fn wrap_avx512(dims: &Vec3, side: Side, method: WrapMethod, p1_m: &Vec3, p2_m: &Vec3, prev_c1: &mut Option<Vec3>) -> Raw {
+    wrap_portable(dims, side, method, p1_m, p2_m, prev_c1)
+}
+
+/// [`wrap`] compiled for AVX2.
 ///
 /// # Safety
 /// The CPU must support AVX2.
@@ -874,7 +907,7 @@ mod tests {
         v_sum
     }
 
-    /// `fan_sum` (samples solved `LANES` at a time) is bit-identical to the
+    /// `fan_sum` (samples solved `LANES` or `LANES_AVX512` at a time) is bit-identical to the
     /// sequential loop, also when samples fall on a coordinate plane (2-D
     /// section) or the chord runs along one.
     #[test]
@@ -904,10 +937,12 @@ mod tests {
                 _ => {}
             }
             let r1r2 = r2 - r1;
-            let lanes = ell.fan_sum(&r1, &r1r2);
             let seq = fan_sum_sequential(&ell, &r1, &r1r2);
-            for i in 0..3 {
-                assert_eq!(lanes[i].to_bits(), seq[i].to_bits(), "case {k}: {lanes:?} {seq:?}");
+            // The dispatched copy (AVX-512, AVX2 or portable on this CPU) and both chunk widths.
+            for lanes in [ell.fan_sum(&r1, &r1r2), ell.fan_sum_portable::<LANES>(&r1, &r1r2), ell.fan_sum_portable::<LANES_AVX512>(&r1, &r1r2)] {
+                for i in 0..3 {
+                    assert_eq!(lanes[i].to_bits(), seq[i].to_bits(), "case {k}: {lanes:?} {seq:?}");
+                }
             }
             n += 1;
         }
