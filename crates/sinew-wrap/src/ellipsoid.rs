@@ -50,6 +50,17 @@ const LANES: usize = 12;
 /// [`LANES`] for the AVX-512 copy of the fan (two or more 8-wide registers per quantity).
 const LANES_AVX512: usize = 32;
 
+/// The fan's sample fractions `i / 300` (`i = 0..300`), divided once at compile time.
+static FAN_T: [f64; NUM_FAN_SAMPLES] = {
+    let mut t = [0.0; NUM_FAN_SAMPLES];
+    let mut i = 0;
+    while i < NUM_FAN_SAMPLES {
+        t[i] = i as f64 / NUM_FAN_SAMPLES as f64;
+        i += 1;
+    }
+    t
+};
+
 #[inline]
 fn near_zero(x: f64) -> bool {
     x.abs() <= ROUNDOFF_ERROR
@@ -218,8 +229,7 @@ impl Ell {
             // Samples of this chunk; unused lanes repeat the last sample.
             let mut samples = [Vec3::zeros(); L];
             for (k, s) in samples.iter_mut().enumerate() {
-                let tt = (i0 + k.min(n - 1)) as f64 / NUM_FAN_SAMPLES as f64;
-                *s = r1 + r1r2 * tt;
+                *s = r1 + r1r2 * FAN_T[i0 + k.min(n - 1)];
             }
             let general = samples[..n].iter().all(|q| !(0..3).any(|j| near_zero(q[j])));
             let mut found = [None; L];
@@ -233,13 +243,32 @@ impl Ell {
                     }
                 }
             }
+            // Each sample's closest point (a failed one keeps the previous, in order), then
+            // the unit vectors of all lanes side by side (`unit`'s operations: `|d|` as
+            // `sqrt((x² + y²) + z²)`, zero below `f64::EPSILON`, else `d * (1 / |d|)`), summed
+            // in sample order.
+            let (mut dx, mut dy, mut dz) = ([0.0; L], [0.0; L], [0.0; L]);
             for k in 0..n {
                 match found[k] {
                     Some(x) => scratch = x,
                     None if i0 + k == 1 => scratch = samples[k],
                     None => {}
                 }
-                v_sum += unit(&(scratch - samples[k]));
+                let d = scratch - samples[k];
+                (dx[k], dy[k], dz[k]) = (d[0], d[1], d[2]);
+            }
+            for k in 0..L {
+                let mag = (dx[k] * dx[k] + dy[k] * dy[k] + dz[k] * dz[k]).sqrt();
+                let (x, y, z) = if mag >= f64::EPSILON {
+                    let inv = 1.0 / mag;
+                    (dx[k] * inv, dy[k] * inv, dz[k] * inv)
+                } else {
+                    (0.0, 0.0, 0.0)
+                };
+                (dx[k], dy[k], dz[k]) = (x, y, z);
+            }
+            for k in 0..n {
+                v_sum += Vec3::new(dx[k], dy[k], dz[k]);
             }
             i0 += n;
         }
