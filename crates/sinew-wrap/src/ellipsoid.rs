@@ -645,16 +645,23 @@ fn invert4(m: &Matrix4<f64>) -> Option<Matrix4<f64>> {
             a.swap_rows(piv, col);
             inv.swap_rows(piv, col);
         }
-        for j in 0..4 {
+        // Columns `0..=col` of `a` are never read again (the pivot search and the factors
+        // `f` look at columns above `col` only), so only the columns right of the pivot are
+        // updated: the same numbers in every entry that is read, fewer divisions.
+        for j in col + 1..4 {
             a[(col, j)] /= pv;
+        }
+        for j in 0..4 {
             inv[(col, j)] /= pv;
         }
         for row in 0..4 {
             if row != col {
                 let f = a[(row, col)];
                 if f != 0.0 {
-                    for j in 0..4 {
+                    for j in col + 1..4 {
                         a[(row, j)] -= f * a[(col, j)];
+                    }
+                    for j in 0..4 {
                         inv[(row, j)] -= f * inv[(col, j)];
                     }
                 }
