@@ -322,6 +322,7 @@ fn spiral_path(radius: f64, p1: &Vec3, p2: &Vec3, far_side_wrap: bool, single_wr
     let sense = if far_side_wrap { -1.0 } else { 1.0 };
     let mut iterations = 0;
     let (mut atan2_memo, mut w1_memo, mut w2_memo) = (Memo::default(), Memo::default(), Memo::default());
+    let (mut last_n, mut t, mut one_minus_t) = (0i64, 0.0, 0.0);
     loop {
         let (r1a, _) = closest_point_on_line(r1, &p0, &dn);
         let (r2a, _) = closest_point_on_line(r2, &p0, &dn);
@@ -342,11 +343,16 @@ fn spiral_path(radius: f64, p1: &Vec3, p2: &Vec3, far_side_wrap: bool, single_wr
         if n < 2 {
             return len;
         }
-        let t = 1.0 / n as f64;
+        // `1 / n` and `1 - 1 / n`, divided again only when `n` changes.
+        if n != last_n {
+            last_n = n;
+            t = 1.0 / n as f64;
+            one_minus_t = 1.0 - t;
+        }
         let w1 = spiral_point(r1, sense, theta, axial, t, &mut w1_memo);
         let adj1 = adjust_tangent_point(p1, r1, &w1);
         // OpenSim evaluates the second sample after r1 may have moved.
-        let w2 = spiral_point(r1, sense, theta, axial, 1.0 - t, &mut w2_memo);
+        let w2 = spiral_point(r1, sense, theta, axial, one_minus_t, &mut w2_memo);
         let adj2 = adjust_tangent_point(p2, r2, &w2);
         if adj1 || adj2 {
             iterations += 1;
