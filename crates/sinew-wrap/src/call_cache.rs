@@ -17,8 +17,17 @@ use crate::{Quadrant, Vec3, WrapMethod, WrapResult, WrapShape};
 const ENTRIES: usize = 4;
 
 /// Bit pattern of everything a wrap computation reads.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Eq)]
 pub(crate) struct CallKey([u64; 13]);
+
+impl PartialEq for CallKey {
+    /// Equal bit patterns, compared word by word without a `memcmp` call (the cache is looked
+    /// up on every wrap call).
+    #[inline]
+    fn eq(&self, other: &Self) -> bool {
+        self.0.iter().zip(&other.0).fold(0u64, |acc, (a, b)| acc | (a ^ b)) == 0
+    }
+}
 
 impl CallKey {
     /// Key of a call with these arguments and memory value `prev_c1`.
