@@ -70,7 +70,8 @@ fn main() {
         WrapShape::Cylinder { radius_m: 0.016, length_m: 0.2 },
         WrapShape::Cylinder { radius_m: 0.03, length_m: 0.05 },
     ];
-    let quadrants = [Quadrant::All, Quadrant::Axis { axis: 0, positive: true }, Quadrant::Axis { axis: 1, positive: false }, Quadrant::Axis { axis: 2, positive: true }];
+    let quadrants =
+        [Quadrant::All, Quadrant::Axis { axis: 0, positive: true }, Quadrant::Axis { axis: 1, positive: false }, Quadrant::Axis { axis: 2, positive: true }];
     let mut calls = 0usize;
     for k in 0..6000 {
         let scale = [0.05, 0.1, 0.2, 0.4][k % 4];
