@@ -5,7 +5,10 @@
 //! a wider set of calls (every method, quadrant and `single_wrap`, segments that miss, touch or
 //! cross): equal hashes before and after a change mean bit-identical results on those calls.
 //!
-//! Usage: `cargo run --release -p sinew-wrap --example wrap_timing [REPEATS]`.
+//! Usage: `cargo run --release -p sinew-wrap --example wrap_timing [REPEATS] [CALLS]`. `CALLS`
+//! replays recorded cylinder calls, one a line: `CYL radius length axis sign p1x p1y p1z p2x p2y
+//! p2z single`, the numbers as `f64::to_bits` integers (axis 0..2, sign -1/0/1 as the quadrant,
+//! single 0/1); their median and fastest time per call are printed as `replay`.
 
 use sinew_wrap::{wrap_segment, Quadrant, Vec3, WrapMemory, WrapMethod, WrapShape};
 use std::hint::black_box;
@@ -55,6 +58,42 @@ fn main() {
             .collect();
         t.sort_by(|a, b| a.total_cmp(b));
         out.push(format!("\"{name}\": {{\"median_us\": {:.4}, \"min_us\": {:.4}, \"check\": {check:e}}}", t[t.len() / 2], t[0]));
+    }
+    if let Some(file) = std::env::args().nth(2) {
+        let text = std::fs::read_to_string(&file).unwrap_or_else(|e| panic!("{file}: {e}"));
+        let calls: Vec<(WrapShape, Quadrant, Vec3, Vec3, bool)> = text
+            .lines()
+            .filter(|l| l.starts_with("CYL "))
+            .map(|l| {
+                let v: Vec<&str> = l.split_whitespace().skip(1).collect();
+                let f = |i: usize| f64::from_bits(v[i].parse().unwrap_or_else(|e| panic!("{file}: {l}: {e}")));
+                let sign: i32 = v[3].parse().unwrap_or(0);
+                let quadrant = if sign == 0 { Quadrant::All } else { Quadrant::Axis { axis: v[2].parse().unwrap_or(0), positive: sign > 0 } };
+                let shape = WrapShape::Cylinder { radius_m: f(0), length_m: f(1) };
+                (shape, quadrant, Vec3::new(f(4), f(5), f(6)), Vec3::new(f(7), f(8), f(9)), v[10] == "1")
+            })
+            .collect();
+        let pass = || {
+            let mut check = 0.0;
+            let mut mem = WrapMemory::default();
+            for (shape, quadrant, p1, p2, single) in &calls {
+                mem = WrapMemory::default();
+                let r = wrap_segment(shape, *quadrant, WrapMethod::Hybrid, p1, p2, *single, &mut mem);
+                check += r.length_m + r.r1[0] + r.r2[2];
+            }
+            black_box(&mem);
+            check
+        };
+        let check = pass();
+        let mut t: Vec<f64> = (0..repeats)
+            .map(|_| {
+                let t0 = Instant::now();
+                black_box(pass());
+                t0.elapsed().as_secs_f64() * 1e6 / calls.len().max(1) as f64
+            })
+            .collect();
+        t.sort_by(|a, b| a.total_cmp(b));
+        out.push(format!("\"replay\": {{\"calls\": {}, \"median_us\": {:.4}, \"min_us\": {:.4}, \"check\": {check:e}}}", calls.len(), t[t.len() / 2], t[0]));
     }
     // Bitwise hash over many varied calls.
     let mut h = 0xcbf2_9ce4_8422_2325u64;

@@ -339,7 +339,7 @@ fn spiral_path(radius: f64, p1: &Vec3, p2: &Vec3, far_side_wrap: bool, single_wr
         if single_wrap || iterations >= MAX_ITERATIONS || !len.is_finite() {
             return len;
         }
-        let n = (len / 0.002) as i64;
+        let n = samples_of(len);
         if n < 2 {
             return len;
         }
@@ -360,6 +360,23 @@ fn spiral_path(radius: f64, p1: &Vec3, p2: &Vec3, far_side_wrap: bool, single_wr
             return len;
         }
     }
+}
+
+/// OpenSim's helix sample count `(len / 0.002) as i64` (`len` finite, >= 0). Not OpenSim's
+/// code, same number: `len * 500` differs from the quotient by less than 1e-9 below 1e6, so
+/// its integer part is the quotient's unless it lies within 1e-9 of an integer, where the
+/// quotient is divided as OpenSim does (the division is off the refinement's critical path).
+#[inline]
+fn samples_of(len: f64) -> i64 {
+    let y = len * 500.0;
+    if y < 1e6 {
+        let n = y as i64;
+        let frac = y - n as f64;
+        if frac > 1e-9 && frac < 1.0 - 1e-9 {
+            return n;
+        }
+    }
+    (len / 0.002) as i64
 }
 
 /// Slide `r` along the generator through it when the line `pt -> r` and the
@@ -402,11 +419,38 @@ fn adjust_tangent_point(pt: &Vec3, r: &mut Vec3, w: &Vec3) -> bool {
 /// `|sin(alpha - omega)| > sin(threshold)`, both from `sin(acos(x)) =
 /// sqrt((1 - x)(1 + x))`. Arguments outside `[-1, 1]` (or NaN) make `acos` NaN
 /// and OpenSim's comparison false; so does this.
+///
+/// Clear cases are decided first without the square roots (not in OpenSim, same decisions,
+/// see [`tangency_formula`]): `|acos x - acos y| >= |x - y|` and, by the mean value theorem,
+/// `|acos x - acos y| <= |x - y| / sqrt(1 - m²)` with `m = max(|x|, |y|)`; a difference more
+/// than 1e-9 rad from the threshold by these bounds is decided by them, where the formula's
+/// round-off (about 1e-15) cannot change its answer.
 #[inline]
 fn tangency_exceeded(x: f64, y: f64) -> bool {
     if !(x.abs() <= 1.0 && y.abs() <= 1.0) {
         return false;
     }
+    let d = x - y;
+    let d2 = d * d;
+    if d2 > CLEAR_ABOVE_SQ {
+        return true;
+    }
+    let m = x.abs().max(y.abs());
+    if d2 < CLEAR_BELOW_SQ * ((1.0 - m) * (1.0 + m)) {
+        return false;
+    }
+    tangency_formula(x, y)
+}
+
+/// `(0.1° + 1e-9 rad)²` and `(0.1° - 1e-9 rad)²`: beyond these bounds [`tangency_exceeded`]
+/// needs no square root.
+const CLEAR_ABOVE_SQ: f64 = (0.0017453292519943296 + 1e-9) * (0.0017453292519943296 + 1e-9);
+const CLEAR_BELOW_SQ: f64 = (0.0017453292519943296 - 1e-9) * (0.0017453292519943296 - 1e-9);
+
+/// The acos-free form of the tangency test for `x`, `y` in `[-1, 1]` (see
+/// [`tangency_exceeded`]).
+#[inline]
+fn tangency_formula(x: f64, y: f64) -> bool {
     let sx = ((1.0 - x) * (1.0 + x)).sqrt();
     let sy = ((1.0 - y) * (1.0 + y)).sqrt();
     let cos_diff = x * y + sx * sy;
@@ -418,6 +462,46 @@ fn tangency_exceeded(x: f64, y: f64) -> bool {
 mod tests {
     use super::*;
     use std::f64::consts::PI;
+
+    /// The square-root-free clear cases of `tangency_exceeded` decide as the formula (also
+    /// within 1e-8 of the threshold and near |x| = 1), and `samples_of` gives the quotient's
+    /// integer part (also next to multiples of 2 mm).
+    #[test]
+    fn clear_cases_decide_as_the_formula() {
+        let mut rnd = crate::test_uniform(0x7a1e_5eed_0bad_f00d);
+        let mut clear = 0;
+        for k in 0..400_000 {
+            let x = match k % 5 {
+                0 => rnd().signum() * (1.0 - 1e-7 * rnd().abs()),
+                _ => rnd(),
+            };
+            let y = match k % 4 {
+                0 => rnd(),
+                1 | 2 => {
+                    let d = TANGENCY_THRESHOLD * (1.0 + [1e-3, 1e-6, 1e-8][k % 3] * rnd());
+                    (x.acos() + if k % 4 == 1 { d } else { -d }).cos()
+                }
+                _ => x + 1e-4 * rnd(),
+            };
+            if !(x.abs() <= 1.0 && y.abs() <= 1.0) {
+                continue;
+            }
+            let d2 = (x - y) * (x - y);
+            let m = x.abs().max(y.abs());
+            clear += (d2 > CLEAR_ABOVE_SQ || d2 < CLEAR_BELOW_SQ * ((1.0 - m) * (1.0 + m))) as usize;
+            assert_eq!(tangency_exceeded(x, y), tangency_formula(x, y), "{x} {y}");
+        }
+        assert!(clear > 100_000, "{clear}");
+        // The sample count: the product's integer part or the quotient's, always the quotient's.
+        for k in 0..200_000 {
+            let len = match k % 3 {
+                0 => rnd().abs() * 0.5,
+                1 => (k / 3) as f64 * 0.002 * (1.0 + 1e-15 * rnd()),
+                _ => rnd().abs() * 3e3,
+            };
+            assert_eq!(samples_of(len), (len / 0.002) as i64, "{len}");
+        }
+    }
 
     /// The acos-free test decides as OpenSim's `|acos(x) - acos(y)| > 0.1 deg`,
     /// except within round-off of the threshold.
