@@ -14,6 +14,34 @@ use sinew_wrap::{wrap_segment, Quadrant, Vec3, WrapMemory, WrapMethod, WrapShape
 use std::hint::black_box;
 use std::time::Instant;
 
+/// One `wrap_segment` call: surface, quadrant, end points (surface frame, m), `single_wrap`.
+type Call = (WrapShape, Quadrant, Vec3, Vec3, bool);
+
+/// Median and fastest time per call (µs) of `repeats` passes over `calls` (hybrid method, a
+/// fresh memory per call, so the call cache never answers), after one untimed pass, and a
+/// checksum of the results.
+fn time_calls(repeats: usize, calls: &[Call]) -> (f64, f64, f64) {
+    let pass = || {
+        let mut check = 0.0;
+        for (shape, quadrant, p1, p2, single) in calls {
+            let mut mem = WrapMemory::default();
+            let r = wrap_segment(shape, *quadrant, WrapMethod::Hybrid, p1, p2, *single, &mut mem);
+            check += r.length_m + r.r1[0] + r.r2[2];
+        }
+        check
+    };
+    let check = pass();
+    let mut t: Vec<f64> = (0..repeats.max(1))
+        .map(|_| {
+            let t0 = Instant::now();
+            black_box(pass());
+            t0.elapsed().as_secs_f64() * 1e6 / calls.len().max(1) as f64
+        })
+        .collect();
+    t.sort_by(|a, b| a.total_cmp(b));
+    (t[t.len() / 2], t[0], check)
+}
+
 fn main() {
     let repeats: usize = std::env::args().nth(1).and_then(|s| s.parse().ok()).unwrap_or(15);
     let mut state = 0x9e37_79b9_7f4a_7c15u64;
@@ -38,30 +66,13 @@ fn main() {
     ];
     let mut out = Vec::new();
     for (name, shape, quadrant, single) in cases {
-        let pass = || {
-            let mut check = 0.0;
-            let mut mem = WrapMemory::default();
-            for (p1, p2) in &segs {
-                mem.clear();
-                let r = wrap_segment(&shape, quadrant, WrapMethod::Hybrid, p1, p2, single, &mut mem);
-                check += r.length_m + r.r1[0] + r.r2[2];
-            }
-            check
-        };
-        let check = pass();
-        let mut t: Vec<f64> = (0..repeats)
-            .map(|_| {
-                let t0 = Instant::now();
-                black_box(pass());
-                t0.elapsed().as_secs_f64() * 1e6 / segs.len() as f64
-            })
-            .collect();
-        t.sort_by(|a, b| a.total_cmp(b));
-        out.push(format!("\"{name}\": {{\"median_us\": {:.4}, \"min_us\": {:.4}, \"check\": {check:e}}}", t[t.len() / 2], t[0]));
+        let calls: Vec<Call> = segs.iter().map(|(p1, p2)| (shape, quadrant, *p1, *p2, single)).collect();
+        let (median, min, check) = time_calls(repeats, &calls);
+        out.push(format!("\"{name}\": {{\"median_us\": {median:.4}, \"min_us\": {min:.4}, \"check\": {check:e}}}"));
     }
     if let Some(file) = std::env::args().nth(2) {
         let text = std::fs::read_to_string(&file).unwrap_or_else(|e| panic!("{file}: {e}"));
-        let calls: Vec<(WrapShape, Quadrant, Vec3, Vec3, bool)> = text
+        let calls: Vec<Call> = text
             .lines()
             .filter(|l| l.starts_with("CYL "))
             .map(|l| {
@@ -73,27 +84,8 @@ fn main() {
                 (shape, quadrant, Vec3::new(f(4), f(5), f(6)), Vec3::new(f(7), f(8), f(9)), v[10] == "1")
             })
             .collect();
-        let pass = || {
-            let mut check = 0.0;
-            let mut mem = WrapMemory::default();
-            for (shape, quadrant, p1, p2, single) in &calls {
-                mem = WrapMemory::default();
-                let r = wrap_segment(shape, *quadrant, WrapMethod::Hybrid, p1, p2, *single, &mut mem);
-                check += r.length_m + r.r1[0] + r.r2[2];
-            }
-            black_box(&mem);
-            check
-        };
-        let check = pass();
-        let mut t: Vec<f64> = (0..repeats)
-            .map(|_| {
-                let t0 = Instant::now();
-                black_box(pass());
-                t0.elapsed().as_secs_f64() * 1e6 / calls.len().max(1) as f64
-            })
-            .collect();
-        t.sort_by(|a, b| a.total_cmp(b));
-        out.push(format!("\"replay\": {{\"calls\": {}, \"median_us\": {:.4}, \"min_us\": {:.4}, \"check\": {check:e}}}", calls.len(), t[t.len() / 2], t[0]));
+        let (median, min, check) = time_calls(repeats, &calls);
+        out.push(format!("\"replay\": {{\"calls\": {}, \"median_us\": {median:.4}, \"min_us\": {min:.4}, \"check\": {check:e}}}", calls.len()));
     }
     // Bitwise hash over many varied calls.
     let mut h = 0xcbf2_9ce4_8422_2325u64;
