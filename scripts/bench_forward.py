@@ -18,9 +18,13 @@ ROS2, each integrated to the report times of crates/sinew-simulation/tests/data/
 by the largest state error relative to the state's range; the wall time of each at a target error
 is interpolated log-log between the settings that bracket it, and the ratios printed.
 
+OpenSim and sinew runs are interleaved (one of each per repeat) and the medians printed, with the
+load average before and after, since the machine is shared; the ratio is of the medians.
+
 Run from the repository root after
 `cargo build --release -p sinew-cli && cargo build --release -p sinew-simulation --example bench_schemes`:
-    python3 scripts/bench_forward.py [equal-error]
+    python3 scripts/bench_forward.py [speed|equal-error] [--repeats N]
+(`speed`: arm26, Tug_of_War and gait2354 only; no argument: all three parts.)
 """
 import math
 import sys
@@ -44,6 +48,31 @@ CASES = [
 ]
 T_FINAL = 1.0
 REPEATS = 3
+if "--repeats" in sys.argv:
+    REPEATS = int(sys.argv[sys.argv.index("--repeats") + 1])
+    del sys.argv[sys.argv.index("--repeats"):sys.argv.index("--repeats") + 2]
+
+
+def median(values):
+    v = sorted(values)
+    n = len(v)
+    return v[n // 2] if n % 2 else 0.5 * (v[n // 2 - 1] + v[n // 2])
+
+
+class quiet_stdout:
+    """Sends the process's stdout (OpenSim's C++ messages) to /dev/null inside the block."""
+
+    def __enter__(self):
+        sys.stdout.flush()
+        self.saved = os.dup(1)
+        null = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(null, 1)
+        os.close(null)
+
+    def __exit__(self, *exc):
+        sys.stdout.flush()
+        os.dup2(self.saved, 1)
+        os.close(self.saved)
 
 
 def opensim_run(model_path, excitations, coord, accuracy):
@@ -84,8 +113,8 @@ def sinew_run(model_path, coord, accuracy, controls, out):
 
 
 def main():
-    print("%.1f s simulated, constant excitations, best of %d" % (T_FINAL, REPEATS))
-    print("%-11s %-9s %11s %9s %12s %7s %11s %9s %12s" % ("model", "accuracy", "OpenSim s", "sinew s", "sinew proc s", "ratio", "OpenSim RTF", "sinew RTF", "final q diff"))
+    print("%.1f s simulated, constant excitations, median of %d interleaved runs; load %s" % (T_FINAL, REPEATS, os.getloadavg()))
+    print("%-11s %-9s %11s %9s %12s %7s %11s %9s %12s %7s" % ("model", "accuracy", "OpenSim s", "sinew s", "sinew proc s", "ratio", "OpenSim RTF", "sinew RTF", "final q diff", "steps"))
     for case, model_path, excitations, coord in CASES:
         tmp = tempfile.mkdtemp(prefix="sinew_bench_forward_")
         controls = os.path.join(tmp, "controls.sto")
@@ -97,10 +126,16 @@ def main():
                 f.write("\t".join([str(t)] + [str(excitations[n]) for n in names]) + "\n")
         out = os.path.join(tmp, "out")
         for acc in (1e-5, 1e-7, 1e-9):
-            o = min((opensim_run(model_path, excitations, coord, acc) for _ in range(REPEATS)), key=lambda r: r[0])
-            s = min((sinew_run(model_path, coord, acc, controls, out) for _ in range(REPEATS)), key=lambda r: r[0])
-            print("%-11s %-9g %11.4f %9.4f %12.4f %7.1f %11.2f %9.2f %12.2e" % (
-                case, acc, o[0], s[0], s[1], o[0] / s[0], T_FINAL / o[0], T_FINAL / s[0], abs(o[1] - s[3])))
+            os_runs, s_runs = [], []
+            for _ in range(REPEATS):
+                os_runs.append(opensim_run(model_path, excitations, coord, acc))
+                s_runs.append(sinew_run(model_path, coord, acc, controls, out))
+            o_t = median([r[0] for r in os_runs])
+            s_t = median([r[0] for r in s_runs])
+            s_p = median([r[1] for r in s_runs])
+            print("%-11s %-9g %11.4f %9.4f %12.4f %7.1f %11.2f %9.2f %12.2e %7d" % (
+                case, acc, o_t, s_t, s_p, o_t / s_t, T_FINAL / o_t, T_FINAL / s_t, abs(os_runs[0][1] - s_runs[0][3]), s_runs[0][2]))
+    print("load %s" % (os.getloadavg(),))
 
 
 PIPE = os.path.join(repo, "testdata", "opensim-models", "Pipelines", "Gait2354_Simbody")
@@ -129,26 +164,31 @@ def stage_gait2354(accuracy, min_step):
 def bench_gait2354():
     """OpenSim 4.6 ForwardTool.run() and `sinew run-tool` (its printed integration time, and the
     whole process) on gait2354's setup (0.83 to 1.08 s), at its accuracy and at 1e-9."""
-    print("gait2354 ForwardTool setup (0.25 s simulated: force set, GRF, CMC controls), best of %d" % REPEATS)
+    print("gait2354 ForwardTool setup (0.25 s simulated: force set, GRF, CMC controls), median of %d interleaved runs; load %s" % (REPEATS, os.getloadavg()))
     print("%-22s %11s %9s %12s %7s %11s %9s" % ("accuracy, min step", "OpenSim s", "sinew s", "sinew proc s", "ratio", "OpenSim RTF", "sinew RTF"))
     for acc, hmin in ((5e-5, 1e-5), (1e-9, 1e-12)):
-        best_o, best_s, best_p = float("inf"), float("inf"), float("inf")
+        runs_o, runs_s, runs_p = [], [], []
         for _ in range(REPEATS):
             tmp, setup = stage_gait2354(acc, hmin)
             cwd = os.getcwd()
             os.chdir(tmp)
             try:
-                tool = osim.ForwardTool(setup)
-                t0 = time.perf_counter()
-                tool.run()
-                best_o = min(best_o, time.perf_counter() - t0)
+                with quiet_stdout():
+                    tool = osim.ForwardTool(setup)
+                    t0 = time.perf_counter()
+                    tool.run()
+                    runs_o.append(time.perf_counter() - t0)
             finally:
                 os.chdir(cwd)
             t0 = time.perf_counter()
             r = subprocess.run([sinew, "run-tool", setup, "--out", os.path.join(tmp, "sinew")], capture_output=True, text=True, check=True)
-            best_p = min(best_p, time.perf_counter() - t0)
-            best_s = min(best_s, float(re.search(r"([0-9.]+) s wall", r.stdout).group(1)))
-        print("%-22s %11.4f %9.4f %12.4f %7.1f %11.3f %9.3f" % ("%g, %g" % (acc, hmin), best_o, best_s, best_p, best_o / best_s, 0.25 / best_o, 0.25 / best_s))
+            runs_p.append(time.perf_counter() - t0)
+            runs_s.append(float(re.search(r"([0-9.]+) s wall", r.stdout).group(1)))
+            steps = re.search(r"\((\d+) steps, (\d+) derivative", r.stdout).groups()
+        best_o, best_s, best_p = median(runs_o), median(runs_s), median(runs_p)
+        print("%-22s %11.4f %9.4f %12.4f %7.1f %11.3f %9.3f  %s steps, %s evaluations" % (
+            "%g, %g" % (acc, hmin), best_o, best_s, best_p, best_o / best_s, 0.25 / best_o, 0.25 / best_s, steps[0], steps[1]))
+    print("load %s" % (os.getloadavg(),))
 
 
 REF = os.path.join(repo, "crates", "sinew-simulation", "tests", "data", "forward_sim")
@@ -259,6 +299,9 @@ def bench_equal_error():
 if __name__ == "__main__":
     if sys.argv[1:] == ["equal-error"]:
         bench_equal_error()
+    elif sys.argv[1:] == ["speed"]:
+        main()
+        bench_gait2354()
     else:
         main()
         bench_gait2354()

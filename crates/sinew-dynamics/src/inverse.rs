@@ -48,6 +48,10 @@ pub struct DynamicsData {
     col: Vec<f64>,
     /// Per node: subtree mass (kg), first moment (kg m) and inertia about the ground origin.
     composite: Vec<(f64, Vec3, Mat3)>,
+    /// Per node: mass centre in ground (m) and central inertia in ground axes (kg m²), valid
+    /// after [`mass_matrix`] (for [`mass_matrix_and_bias`]).
+    body_com: Vec<Vec3>,
+    body_inertia: Vec<Mat3>,
 }
 
 impl DynamicsData {
@@ -61,6 +65,8 @@ impl DynamicsData {
             unit: vec![0.0; tree.nu],
             col: vec![0.0; tree.nu],
             composite: vec![(0.0, Vec3::zeros(), Mat3::zeros()); tree.node_count()],
+            body_com: vec![Vec3::zeros(); tree.node_count()],
+            body_inertia: vec![Mat3::zeros(); tree.node_count()],
         }
     }
 }
@@ -85,8 +91,12 @@ fn accelerations(tree: &Tree, kin: &KinematicsData, q: &[f64], u: &[f64], udot: 
         }
         let vp = Motion { w: kin.node_omega[p], v: kin.node_v0[p] };
         let st = &kin.mobilizer_state[mi];
-        let r = kin.mobilizer_frame[mi].rotation;
-        let o_m = kin.node_pose[p].compose(&m.parent_frame).compose(&st.x_fm).translation_m;
+        // `mobilizer_frame[mi]` is `node_pose[p] ∘ parent_frame` as the kinematics computed it,
+        // so this is the translation of `node_pose[p] ∘ parent_frame ∘ x_fm` bit for bit
+        // without the two rotation products.
+        let x_gf = &kin.mobilizer_frame[mi];
+        let r = x_gf.rotation;
+        let o_m = x_gf.rotation * st.x_fm.translation_m + x_gf.translation_m;
         let mut rel = Motion::zero();
         let mut rel_dot = Motion::zero();
         let mut w_rel = Vec3::zeros();
@@ -138,6 +148,26 @@ fn rnea(
     data: &mut DynamicsData,
     tau: &mut [f64],
 ) {
+    rnea_with(tree, kin, q, u, udot, gravity, with_velocity, loads, data, tau, false)
+}
+
+/// [`rnea`]; with `body_cached` the mass centres and inertias in ground are taken from
+/// `data.body_com` / `data.body_inertia` (written by [`mass_matrix`] at the same q with the
+/// same expressions, so the result is bit-identical).
+#[allow(clippy::too_many_arguments)]
+fn rnea_with(
+    tree: &Tree,
+    kin: &KinematicsData,
+    q: &[f64],
+    u: &[f64],
+    udot: &[f64],
+    gravity: bool,
+    with_velocity: bool,
+    loads: Option<&AppliedLoads>,
+    data: &mut DynamicsData,
+    tau: &mut [f64],
+    body_cached: bool,
+) {
     accelerations(tree, kin, q, u, udot, with_velocity, &mut data.node_acc);
     let g = if gravity { tree.gravity } else { Vec3::zeros() };
     // Body (node) inertial wrenches minus applied wrenches.
@@ -146,11 +176,14 @@ fn rnea(
         let mut w = Wrench::zero();
         if mass.mass_kg > 0.0 {
             let pose = &kin.node_pose[n];
-            let c = pose.apply(&mass.com_m);
+            let (c, ic) = if body_cached {
+                (data.body_com[n], data.body_inertia[n])
+            } else {
+                (pose.apply(&mass.com_m), pose.rotation * mass.inertia_com * pose.rotation.transpose())
+            };
             let (omega, v0) = if with_velocity { (kin.node_omega[n], kin.node_v0[n]) } else { (Vec3::zeros(), Vec3::zeros()) };
             let a = &data.node_acc[n];
             let a_c = a.v + a.w.cross(&c) + omega.cross(&(v0 + omega.cross(&c)));
-            let ic = pose.rotation * mass.inertia_com * pose.rotation.transpose();
             let f = (a_c - g) * mass.mass_kg;
             let n_c = ic * a.w + omega.cross(&(ic * omega));
             w = Wrench { m: n_c + c.cross(&f), f };
@@ -193,6 +226,8 @@ pub fn mass_matrix(tree: &Tree, kin: &KinematicsData, _q: &[f64], data: &mut Dyn
             let pose = &kin.node_pose[n];
             let c = pose.apply(&mass.com_m);
             let ic = pose.rotation * mass.inertia_com * pose.rotation.transpose();
+            data.body_com[n] = c;
+            data.body_inertia[n] = ic;
             let i_o = ic + (Mat3::identity() * c.dot(&c) - c * c.transpose()) * mass.mass_kg;
             (mass.mass_kg, c * mass.mass_kg, i_o)
         } else {
@@ -234,6 +269,69 @@ pub fn mass_matrix(tree: &Tree, kin: &KinematicsData, _q: &[f64], data: &mut Dyn
             }
         }
     }
+}
+
+/// The mass matrix ([`mass_matrix`]) and the bias forces `C(q, u)` with gravity (what
+/// [`inverse_dynamics`] gives for zero accelerations, no loads) at once: the bodies' mass
+/// centres and inertias in ground are computed once for both. Bit-identical to the two calls.
+pub fn mass_matrix_and_bias(tree: &Tree, kin: &KinematicsData, q: &[f64], u: &[f64], data: &mut DynamicsData, bias: &mut [f64]) {
+    mass_matrix(tree, kin, q, data);
+    let zero = std::mem::take(&mut data.zero_u);
+    rnea_with(tree, kin, q, u, &zero, true, true, None, data, bias, true);
+    data.zero_u = zero;
+}
+
+/// Solves `M x = b` in place for a bitwise-symmetric positive definite `m` (`n = b.len()`,
+/// the leading block; e.g. [`mass_matrix`], which writes both triangles): the same operations
+/// in the same order as `sinew_model::math::cholesky::cholesky_solve_in_place`, so the same
+/// bits, but the factor's rows are stored in `m`'s columns (upper triangle), which makes every
+/// dot product contiguous. `m`'s upper triangle is overwritten by the factor (`L[i][k]` at
+/// `(k, i)`). Returns false if a pivot is not positive and finite.
+pub fn solve_symmetric_in_place(m: &mut DMatrix<f64>, b: &mut [f64]) -> bool {
+    let n = b.len();
+    let ld = m.nrows();
+    debug_assert!(ld >= n && m.ncols() >= n);
+    let a = m.as_mut_slice();
+    // Column-major: entry (r, c) at c * ld + r. L[i][k] lives at (k, i), i.e. a[i * ld + k]:
+    // row i of L is contiguous. Before it is written, (k, i) holds M[k][i] = M[i][k].
+    for j in 0..n {
+        let (head, tail) = a.split_at_mut((j + 1) * ld);
+        let row_j = &mut head[j * ld..j * ld + j + 1];
+        let mut d = row_j[j];
+        for &l in &row_j[..j] {
+            d -= l * l;
+        }
+        if !(d > 0.0 && d.is_finite()) {
+            return false;
+        }
+        let d = d.sqrt();
+        row_j[j] = d;
+        let row_j = &row_j[..j];
+        for i in j + 1..n {
+            let row_i = &mut tail[(i - j - 1) * ld..(i - j - 1) * ld + j + 1];
+            let mut s = row_i[j];
+            for (x, y) in row_i[..j].iter().zip(row_j) {
+                s -= x * y;
+            }
+            row_i[j] = s / d;
+        }
+    }
+    for i in 0..n {
+        let row_i = &a[i * ld..i * ld + i + 1];
+        let mut s = b[i];
+        for (l, x) in row_i[..i].iter().zip(&b[..i]) {
+            s -= l * x;
+        }
+        b[i] = s / row_i[i];
+    }
+    for i in (0..n).rev() {
+        let mut s = b[i];
+        for k in i + 1..n {
+            s -= a[k * ld + i] * b[k];
+        }
+        b[i] = s / a[i * ld + i];
+    }
+    true
 }
 
 /// The mass matrix column by column with the recursive Newton-Euler pass (unit accelerations,

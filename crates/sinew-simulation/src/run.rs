@@ -41,6 +41,8 @@ pub fn simulate(sim: &Simulator, controls: &Controls, y0: &[f64], spec: &Forward
         return Err(SimError::Settings(format!("initial state has {} values, the model {}", y0.len(), sim.ny())));
     }
     let mut data = sim.data();
+    // This run evaluates `controls` only.
+    sim.reuse_controls_at_equal_times(&mut data);
     let mut y = y0.to_vec();
     if spec.equilibrate {
         sim.equilibrate_muscles(&mut data, spec.t_initial_s, &mut y)?;
@@ -66,6 +68,8 @@ pub fn simulate_scheme(sim: &Simulator, controls: &Controls, y0: &[f64], spec: &
         return Err(SimError::Settings(format!("initial state has {} values, the model {}", y0.len(), sim.ny())));
     }
     let mut data = sim.data();
+    // This run evaluates `controls` only.
+    sim.reuse_controls_at_equal_times(&mut data);
     let mut y = y0.to_vec();
     if spec.equilibrate {
         sim.equilibrate_muscles(&mut data, spec.t_initial_s, &mut y)?;

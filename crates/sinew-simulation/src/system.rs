@@ -10,11 +10,10 @@ use crate::muscle::MuscleDynamics;
 use nalgebra::DMatrix;
 use sinew_dynamics::constrained_system::ConstrainedSystem;
 use sinew_dynamics::force::{apply_state_force, GeneralizedForces};
-use sinew_dynamics::inverse::{inverse_dynamics, mass_matrix, DynamicsData};
+use sinew_dynamics::inverse::{mass_matrix, mass_matrix_and_bias, solve_symmetric_in_place, DynamicsData};
 use sinew_kinematics::mobilizer::MobilizerKind;
-use sinew_kinematics::path::{PathData, PathSet, PointSource};
+use sinew_kinematics::path::{PathData, PathSet};
 use sinew_kinematics::{KinematicsData, Tree};
-use sinew_model::math::cholesky::cholesky_solve_in_place;
 use sinew_model::math::spatial::Vec3;
 use sinew_model::{CoordId, ForceId, ForceKind, Model, PathPointKind};
 
@@ -88,6 +87,9 @@ pub struct Simulator {
     nz: usize,
     names: Vec<String>,
     name_index: Vec<usize>,
+    /// Per compiled path: whether it has a `MovingPathPoint` (always active, so always
+    /// among the current points).
+    path_moving: Vec<bool>,
 }
 
 /// Failure of one derivative evaluation (becomes part of a step report).
@@ -106,8 +108,13 @@ pub struct SimData {
     path_data: Vec<PathData>,
     tau: Vec<f64>,
     bias: Vec<f64>,
-    zero_u: Vec<f64>,
     controls: Vec<f64>,
+    /// Whether the open-loop controls in `controls` may be reused when an evaluation is at
+    /// the same time (bitwise) as the last one (set by `run::simulate*`, whose `SimData` sees
+    /// one `Controls` only; off by default, since a `SimData` may meet other controls).
+    reuse_controls: bool,
+    /// Time of the open-loop controls in `controls` (NaN: none).
+    controls_time_s: f64,
     chol: DMatrix<f64>,
     chol_free: DMatrix<f64>,
     udot_free: Vec<f64>,
@@ -288,7 +295,9 @@ impl Simulator {
             names.push(format!("/forceset/{}/stretch", model.forces[c.force.idx()].name));
             name_index.push(2 * nq + c.z);
         }
+        let path_moving = paths.paths.iter().map(|cp| cp.points.iter().any(|p| matches!(p.kind, PathPointKind::Moving { .. }))).collect();
         Ok(Simulator {
+            path_moving,
             model,
             tree,
             paths,
@@ -369,8 +378,9 @@ impl Simulator {
             path_data: self.paths.paths.iter().map(|p| PathData::new(p, nu)).collect(),
             tau: vec![0.0; nu],
             bias: vec![0.0; nu],
-            zero_u: vec![0.0; nu],
             controls: vec![0.0; self.actuator_names.len()],
+            reuse_controls: false,
+            controls_time_s: f64::NAN,
             chol: DMatrix::zeros(nu, nu),
             chol_free: {
                 let nf = self.free_speeds.as_ref().map_or(0, |f| f.len());
@@ -399,6 +409,14 @@ impl Simulator {
                 }
             },
         }
+    }
+
+    /// Lets `data` reuse its open-loop control values when an evaluation is at the same
+    /// time as the previous one. Only for a `SimData` that is evaluated with one `Controls`
+    /// (as `run::simulate` does); off by default.
+    pub fn reuse_controls_at_equal_times(&self, data: &mut SimData) {
+        data.reuse_controls = true;
+        data.controls_time_s = f64::NAN;
     }
 
     /// Whether the model has constraints of its own (`<ConstraintSet>`, not only locks).
@@ -656,7 +674,13 @@ impl Simulator {
                 data.act_speed[m.actuator] = pd.lengthening_speed_mps;
             }
         }
-        controls.evaluate(t_s, &mut data.controls);
+        // Open-loop controls depend on the time only: within a Runge-Kutta-Merson step two
+        // stages share t0 + h/3, and the next step's first evaluation is at the last stage's
+        // t0 + h (bit-identical reuse; feedback adds to them, so not with feedback).
+        if !(data.reuse_controls && !feedback && data.controls_time_s.to_bits() == t_s.to_bits()) {
+            controls.evaluate(t_s, &mut data.controls);
+            data.controls_time_s = if feedback { f64::NAN } else { t_s };
+        }
         if feedback {
             controls.add_feedback(&crate::controls::FeedbackInputs { time_s: t_s, q, u, lengthening_speed_mps: &data.act_speed }, &mut data.controls);
         }
@@ -786,8 +810,7 @@ impl Simulator {
             // Locked and prescribed coordinates only: their accelerations are known (0, f''(t))
             // and the free block of the equations of motion gives the rest,
             // M_FF u-dot_F = (tau - C)_F - M_FK u-dot_K (allocation-free, no multipliers).
-            mass_matrix(&self.tree, &data.kin, q, &mut data.dyn_data);
-            inverse_dynamics(&self.tree, &data.kin, q, u, &data.zero_u, true, None, &mut data.dyn_data, &mut data.bias);
+            mass_matrix_and_bias(&self.tree, &data.kin, q, u, &mut data.dyn_data, &mut data.bias);
             data.udot_known.iter_mut().for_each(|v| *v = 0.0);
             for &k in &self.prescribed {
                 if let Some(f) = &self.model.coordinates[k].prescribed_function {
@@ -804,7 +827,7 @@ impl Simulator {
                     data.chol_free[(i, j)] = data.dyn_data.mass[(fi, fj)];
                 }
             }
-            if !cholesky_solve_in_place(&mut data.chol_free, &mut data.udot_free) {
+            if !solve_symmetric_in_place(&mut data.chol_free, &mut data.udot_free) {
                 return Err(EvalFailure { message: "mass matrix of the unlocked coordinates is not positive definite".into() });
             }
             udot.copy_from_slice(&data.udot_known);
@@ -817,13 +840,12 @@ impl Simulator {
             }
             data.system.accelerations(&data.tau, udot);
         } else {
-            mass_matrix(&self.tree, &data.kin, q, &mut data.dyn_data);
-            inverse_dynamics(&self.tree, &data.kin, q, u, &data.zero_u, true, None, &mut data.dyn_data, &mut data.bias);
+            mass_matrix_and_bias(&self.tree, &data.kin, q, u, &mut data.dyn_data, &mut data.bias);
             for i in 0..nq {
                 data.udot[i] = data.tau[i] - data.bias[i];
             }
             data.chol.copy_from(&data.dyn_data.mass);
-            if !cholesky_solve_in_place(&mut data.chol, &mut data.udot) {
+            if !solve_symmetric_in_place(&mut data.chol, &mut data.udot) {
                 return Err(EvalFailure { message: "mass matrix is not positive definite".into() });
             }
             udot.copy_from_slice(&data.udot);
@@ -962,8 +984,8 @@ fn add_path_tension(sim: &Simulator, data: &mut SimData, path: usize, q: &[f64],
     let cp = &sim.paths.paths[path];
     // Geometry was computed for this q by the caller. A path with a moving point (its
     // coordinate gets a mobility force) goes through the path's unit generalized forces.
-    let moving = pd.current.iter().any(|p| matches!(p.source, PointSource::Point(i) if matches!(cp.points[i].kind, PathPointKind::Moving { .. })));
-    if moving {
+    // (Moving points are always active, so this is "a current point is moving".)
+    if sim.path_moving[path] {
         pd.compute_forces(&sim.model, &sim.tree, cp, &data.kin, q);
         for (t, g) in data.tau.iter_mut().zip(&pd.unit_generalized_force) {
             *t += tension * g;
