@@ -303,7 +303,8 @@ impl MuscleDynamics {
                 let a = z[0].max(activation.minimum_activation).min(1.0);
                 let lce = z[1].max(penn.0.l_min);
                 let phi = penn.0.angle(lce);
-                let cosphi = phi.cos();
+                // cos(0) is exactly 1 (unpennated muscles skip the call).
+                let cosphi = if phi == 0.0 { 1.0 } else { phi.cos() };
                 let tl = length_m - lce * cosphi;
                 let fse = law.tendon_force_length(tl / lts_m);
                 let fal = law.active_force_length(lce / lo_m);

@@ -38,6 +38,10 @@ pub struct Thelen2003 {
     toe_strain: f64,
     linear_stiffness: f64,
     fv_method: ThelenForceVelocity,
+    /// `exp(k_PE) - 1` (the passive curve's denominator; the same bits as computed per call).
+    passive_denominator: f64,
+    /// `0.33 / (exp(3) - 1)` (the tendon toe curve's factor; the same bits as computed per call).
+    toe_factor: f64,
 }
 
 impl Thelen2003 {
@@ -63,6 +67,8 @@ impl Thelen2003 {
             toe_strain,
             linear_stiffness,
             fv_method,
+            passive_denominator: t.kshape_passive.exp() - 1.0,
+            toe_factor: 0.33 / (f64::exp(3.0) - 1.0),
         }
     }
 
@@ -91,7 +97,7 @@ impl Thelen2003 {
     pub fn passive_force_length(&self, lce_n: f64) -> f64 {
         if lce_n > 1.0 {
             let t5 = (self.kshape_passive * (lce_n - 1.0) / self.fmax_muscle_strain).exp();
-            (t5 - 1.0) / (self.kshape_passive.exp() - 1.0)
+            (t5 - 1.0) / self.passive_denominator
         } else {
             0.0
         }
@@ -104,7 +110,7 @@ impl Thelen2003 {
         if x > self.toe_strain {
             self.linear_stiffness * (x - self.toe_strain) + f_toe
         } else if x > 0.0 {
-            (f_toe / (f64::exp(k_toe) - 1.0)) * ((k_toe * x / self.toe_strain).exp() - 1.0)
+            self.toe_factor * ((k_toe * x / self.toe_strain).exp() - 1.0)
         } else {
             0.0
         }
