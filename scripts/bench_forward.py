@@ -40,7 +40,8 @@ osim.Logger.setLevelString("error")
 here = os.path.dirname(os.path.abspath(__file__))
 repo = os.path.dirname(here)
 models = os.path.join(repo, "testdata", "opensim-models", "Models")
-sinew = os.path.join(repo, "target", "release", "sinew")
+# SINEW_BIN: another sinew binary (e.g. a build of an earlier commit, to compare).
+sinew = os.environ.get("SINEW_BIN", os.path.join(repo, "target", "release", "sinew"))
 CASES = [
     ("arm26", os.path.join(models, "Arm26", "arm26.osim"),
      {"TRIlong": 0.3, "TRIlat": 0.2, "TRImed": 0.1, "BIClong": 0.6, "BICshort": 0.5, "BRA": 0.4}, "r_elbow_flex"),

@@ -307,7 +307,32 @@ pub fn solve_symmetric_in_place(m: &mut DMatrix<f64>, b: &mut [f64]) -> bool {
         let d = d.sqrt();
         row_j[j] = d;
         let row_j = &row_j[..j];
-        for i in j + 1..n {
+        // Four rows at a time: each row's sum keeps its own order (the same bits), but four
+        // independent chains hide the subtraction latency.
+        let mut i = j + 1;
+        while i + 4 <= n {
+            let rows = &mut tail[(i - j - 1) * ld..(i - j + 3) * ld];
+            let (r0, rest) = rows.split_at_mut(ld);
+            let (r1, rest) = rest.split_at_mut(ld);
+            let (r2, r3) = rest.split_at_mut(ld);
+            let (mut s0, mut s1, mut s2, mut s3) = (r0[j], r1[j], r2[j], r3[j]);
+            {
+                let (a0, a1, a2, a3) = (&r0[..j], &r1[..j], &r2[..j], &r3[..j]);
+                for k in 0..j {
+                    let y = row_j[k];
+                    s0 -= a0[k] * y;
+                    s1 -= a1[k] * y;
+                    s2 -= a2[k] * y;
+                    s3 -= a3[k] * y;
+                }
+            }
+            r0[j] = s0 / d;
+            r1[j] = s1 / d;
+            r2[j] = s2 / d;
+            r3[j] = s3 / d;
+            i += 4;
+        }
+        for i in i..n {
             let row_i = &mut tail[(i - j - 1) * ld..(i - j - 1) * ld + j + 1];
             let mut s = row_i[j];
             for (x, y) in row_i[..j].iter().zip(row_j) {
@@ -352,4 +377,60 @@ pub fn mass_matrix_by_columns(tree: &Tree, kin: &KinematicsData, q: &[f64], data
     data.zero_u = zero;
     data.unit = unit;
     data.col = col;
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use sinew_model::math::cholesky::cholesky_solve_in_place;
+
+    /// A symmetric positive definite n x n matrix (bitwise symmetric) from a small LCG.
+    fn spd(n: usize, seed: u64) -> DMatrix<f64> {
+        let mut state = seed;
+        let mut next = || {
+            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            ((state >> 11) as f64 / (1u64 << 53) as f64) - 0.5
+        };
+        let b = DMatrix::from_fn(n, n, |_, _| next());
+        let mut a = &b * b.transpose() + DMatrix::identity(n, n) * (n as f64 * 0.1);
+        for i in 0..n {
+            for j in 0..i {
+                a[(j, i)] = a[(i, j)];
+            }
+        }
+        a
+    }
+
+    #[test]
+    fn symmetric_solve_is_bit_identical_to_the_dense_cholesky() {
+        for n in 1..=30 {
+            let a = spd(n, n as u64 + 7);
+            let rhs: Vec<f64> = (0..n).map(|i| (i as f64 * 0.37).sin() * 3.0 - 1.0).collect();
+            let (mut a1, mut x1) = (a.clone(), rhs.clone());
+            let (mut a2, mut x2) = (a.clone(), rhs.clone());
+            assert!(cholesky_solve_in_place(&mut a1, &mut x1));
+            assert!(solve_symmetric_in_place(&mut a2, &mut x2));
+            for i in 0..n {
+                assert_eq!(x1[i].to_bits(), x2[i].to_bits(), "n = {n}, entry {i}: {} vs {}", x1[i], x2[i]);
+            }
+            // And it solves the system.
+            let r = &a * nalgebra::DVector::from_vec(x2) - nalgebra::DVector::from_vec(rhs);
+            assert!(r.amax() < 1e-10, "n = {n}: residual {}", r.amax());
+        }
+        // The leading block of a larger matrix, as the free-block solve uses it.
+        let a = spd(12, 3);
+        let (mut a1, mut x1) = (a.clone(), vec![1.0; 9]);
+        let (mut a2, mut x2) = (a.clone(), vec![1.0; 9]);
+        assert!(cholesky_solve_in_place(&mut a1, &mut x1));
+        assert!(solve_symmetric_in_place(&mut a2, &mut x2));
+        assert!(x1.iter().zip(&x2).all(|(p, q)| p.to_bits() == q.to_bits()));
+    }
+
+    #[test]
+    fn symmetric_solve_refuses_an_indefinite_or_non_finite_matrix() {
+        let mut a = DMatrix::from_row_slice(2, 2, &[1.0, 2.0, 2.0, 1.0]);
+        assert!(!solve_symmetric_in_place(&mut a, &mut [1.0, 1.0]));
+        let mut a = DMatrix::from_row_slice(2, 2, &[f64::NAN, 0.0, 0.0, 1.0]);
+        assert!(!solve_symmetric_in_place(&mut a, &mut [1.0, 1.0]));
+    }
 }
