@@ -132,30 +132,14 @@ pub fn inverse_dynamics(
     data: &mut DynamicsData,
     tau: &mut [f64],
 ) {
-    rnea(tree, kin, q, u, udot, gravity, true, loads, data, tau)
+    rnea(tree, kin, q, u, udot, gravity, true, loads, data, tau, false)
 }
 
-#[allow(clippy::too_many_arguments)]
-fn rnea(
-    tree: &Tree,
-    kin: &KinematicsData,
-    q: &[f64],
-    u: &[f64],
-    udot: &[f64],
-    gravity: bool,
-    with_velocity: bool,
-    loads: Option<&AppliedLoads>,
-    data: &mut DynamicsData,
-    tau: &mut [f64],
-) {
-    rnea_with(tree, kin, q, u, udot, gravity, with_velocity, loads, data, tau, false)
-}
-
-/// [`rnea`]; with `body_cached` the mass centres and inertias in ground are taken from
+/// The recursive Newton-Euler pass; with `body_cached` the mass centres and inertias in ground are taken from
 /// `data.body_com` / `data.body_inertia` (written by [`mass_matrix`] at the same q with the
 /// same expressions, so the result is bit-identical).
 #[allow(clippy::too_many_arguments)]
-fn rnea_with(
+fn rnea(
     tree: &Tree,
     kin: &KinematicsData,
     q: &[f64],
@@ -277,7 +261,7 @@ pub fn mass_matrix(tree: &Tree, kin: &KinematicsData, _q: &[f64], data: &mut Dyn
 pub fn mass_matrix_and_bias(tree: &Tree, kin: &KinematicsData, q: &[f64], u: &[f64], data: &mut DynamicsData, bias: &mut [f64]) {
     mass_matrix(tree, kin, q, data);
     let zero = std::mem::take(&mut data.zero_u);
-    rnea_with(tree, kin, q, u, &zero, true, true, None, data, bias, true);
+    rnea(tree, kin, q, u, &zero, true, true, None, data, bias, true);
     data.zero_u = zero;
 }
 
@@ -369,7 +353,7 @@ pub fn mass_matrix_by_columns(tree: &Tree, kin: &KinematicsData, q: &[f64], data
     for k in 0..nu {
         unit.iter_mut().for_each(|x| *x = 0.0);
         unit[k] = 1.0;
-        rnea(tree, kin, q, &zero, &unit, false, false, None, data, &mut col);
+        rnea(tree, kin, q, &zero, &unit, false, false, None, data, &mut col, false);
         for i in 0..nu {
             data.mass[(i, k)] = col[i];
         }
