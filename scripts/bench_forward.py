@@ -103,19 +103,23 @@ def sinew_run(model_path, coord, accuracy, controls, out):
                         "--accuracy", str(accuracy), "--out", out], capture_output=True, text=True, check=True)
     total = time.perf_counter() - t0
     m = re.search(r"([0-9.]+) s wall", r.stdout)
-    steps = re.search(r"\((\d+) steps", r.stdout).group(1)
+    steps, evals = re.search(r"\((\d+) steps, (\d+) derivative", r.stdout).groups()
     name = os.path.splitext(os.path.basename(model_path))[0]
     with open([os.path.join(out, f) for f in os.listdir(out) if f.endswith("_states.sto")][0]) as f:
         lines = f.read().strip().splitlines()
     header = lines[[i for i, l in enumerate(lines) if l.strip() == "endheader"][0] + 1].split("\t")
     last = [float(v) for v in lines[-1].split()]
     value = last[[i for i, h in enumerate(header) if h.endswith("/%s/value" % coord)][0]]
-    return float(m.group(1)), total, int(steps), value
+    return float(m.group(1)), total, int(steps), value, int(evals)
 
 
 def main():
     print("%.1f s simulated, constant excitations, median of %d interleaved runs; load %s" % (T_FINAL, REPEATS, os.getloadavg()))
-    print("%-11s %-9s %11s %9s %12s %7s %11s %9s %12s %7s" % ("model", "accuracy", "OpenSim s", "sinew s", "sinew proc s", "ratio", "OpenSim RTF", "sinew RTF", "final q diff", "steps"))
+    # us/eval: wall time per derivative evaluation, OpenSim's with sinew's count (the two take
+    # the same steps: same Runge-Kutta-Merson and error control; OpenSim records as many rows).
+    print("%-11s %-9s %11s %9s %12s %7s %11s %9s %12s %7s %7s %8s %8s" % (
+        "model", "accuracy", "OpenSim s", "sinew s", "sinew proc s", "ratio", "OpenSim RTF", "sinew RTF", "final q diff", "steps", "evals",
+        "OS us/ev", "s us/ev"))
     for case, model_path, excitations, coord in CASES:
         tmp = tempfile.mkdtemp(prefix="sinew_bench_forward_")
         controls = os.path.join(tmp, "controls.sto")
@@ -134,8 +138,10 @@ def main():
             o_t = median([r[0] for r in os_runs])
             s_t = median([r[0] for r in s_runs])
             s_p = median([r[1] for r in s_runs])
-            print("%-11s %-9g %11.4f %9.4f %12.4f %7.1f %11.2f %9.2f %12.2e %7d" % (
-                case, acc, o_t, s_t, s_p, o_t / s_t, T_FINAL / o_t, T_FINAL / s_t, abs(os_runs[0][1] - s_runs[0][3]), s_runs[0][2]))
+            ev = s_runs[0][4]
+            print("%-11s %-9g %11.4f %9.4f %12.4f %7.1f %11.2f %9.2f %12.2e %7d %7d %8.1f %8.2f" % (
+                case, acc, o_t, s_t, s_p, o_t / s_t, T_FINAL / o_t, T_FINAL / s_t, abs(os_runs[0][1] - s_runs[0][3]), s_runs[0][2], ev,
+                1e6 * o_t / ev, 1e6 * s_t / ev))
     print("load %s" % (os.getloadavg(),))
 
 
@@ -187,8 +193,10 @@ def bench_gait2354():
             runs_s.append(float(re.search(r"([0-9.]+) s wall", r.stdout).group(1)))
             steps = re.search(r"\((\d+) steps, (\d+) derivative", r.stdout).groups()
         best_o, best_s, best_p = median(runs_o), median(runs_s), median(runs_p)
-        print("%-22s %11.4f %9.4f %12.4f %7.1f %11.3f %9.3f  %s steps, %s evaluations" % (
-            "%g, %g" % (acc, hmin), best_o, best_s, best_p, best_o / best_s, 0.25 / best_o, 0.25 / best_s, steps[0], steps[1]))
+        ev = int(steps[1])
+        print("%-22s %11.4f %9.4f %12.4f %7.1f %11.3f %9.3f  %s steps, %s evaluations, us/evaluation OpenSim %.1f sinew %.2f" % (
+            "%g, %g" % (acc, hmin), best_o, best_s, best_p, best_o / best_s, 0.25 / best_o, 0.25 / best_s, steps[0], steps[1],
+            1e6 * best_o / ev, 1e6 * best_s / ev))
     print("load %s" % (os.getloadavg(),))
 
 
