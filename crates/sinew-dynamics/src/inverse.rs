@@ -52,6 +52,8 @@ pub struct DynamicsData {
     /// after [`mass_matrix`] (for [`mass_matrix_and_bias`]).
     body_com: Vec<Vec3>,
     body_inertia: Vec<Mat3>,
+    /// [`mass_matrix_rows`] of the tree.
+    mass_rows: Vec<Vec<usize>>,
 }
 
 impl DynamicsData {
@@ -67,6 +69,7 @@ impl DynamicsData {
             composite: vec![(0.0, Vec3::zeros(), Mat3::zeros()); tree.node_count()],
             body_com: vec![Vec3::zeros(); tree.node_count()],
             body_inertia: vec![Mat3::zeros(); tree.node_count()],
+            mass_rows: mass_matrix_rows(tree),
         }
     }
 }
@@ -229,7 +232,7 @@ pub fn mass_matrix(tree: &Tree, kin: &KinematicsData, _q: &[f64], data: &mut Dyn
         }
     }
     data.mass.fill(0.0);
-    for (mi, m) in tree.mobilizers.iter().enumerate() {
+    for m in tree.mobilizers.iter() {
         let (mass, h, i_o) = data.composite[m.child.idx()];
         for k in 0..m.dof {
             let j = m.first_mobility + k;
@@ -237,22 +240,38 @@ pub fn mass_matrix(tree: &Tree, kin: &KinematicsData, _q: &[f64], data: &mut Dyn
             // Momentum (about the origin) of the subtree moving with unit speed of mobility j.
             let f = v0 * mass - h.cross(&w);
             let mo = h.cross(&v0) + i_o * w;
+            let nu = data.mass.nrows();
+            let mass = data.mass.as_mut_slice();
+            for &i in &data.mass_rows[j] {
+                let v = kin.twist_w[i].dot(&mo) + kin.twist_v0[i].dot(&f);
+                mass[j * nu + i] = v;
+                mass[i * nu + j] = v;
+            }
+        }
+    }
+}
+
+/// Per mobility j, the mobilities i whose mass-matrix entry `(i, j)` [`mass_matrix`] computes:
+/// j's own mobilizer's up to j, then every ancestor mobilizer's (the walk to the root).
+fn mass_matrix_rows(tree: &Tree) -> Vec<Vec<usize>> {
+    let mut rows = vec![Vec::new(); tree.nu];
+    for (mi, m) in tree.mobilizers.iter().enumerate() {
+        for k in 0..m.dof {
+            let j = m.first_mobility + k;
             let mut walk = Some(mi);
             while let Some(a) = walk {
                 let am = &tree.mobilizers[a];
                 for kk in 0..am.dof {
                     let i = am.first_mobility + kk;
-                    if a == mi && i > j {
-                        continue;
+                    if !(a == mi && i > j) {
+                        rows[j].push(i);
                     }
-                    let v = kin.twist_w[i].dot(&mo) + kin.twist_v0[i].dot(&f);
-                    data.mass[(i, j)] = v;
-                    data.mass[(j, i)] = v;
                 }
                 walk = tree.node_mobilizer[am.parent.idx()];
             }
         }
     }
+    rows
 }
 
 /// The mass matrix ([`mass_matrix`]) and the bias forces `C(q, u)` with gravity (what
