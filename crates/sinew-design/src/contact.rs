@@ -9,9 +9,14 @@
 //! [ A_muscles  P_free J^T (N_C rays) ] [x_m]   [ b - P_free tau_known ]   m free coordinates
 //! [    0       exo equilibrium rows   ] [x_c] = [ tau_exo ; 0 ... ]        R exoskeleton rows
 //! ```
-//! solved exactly by the SO [`Solver`] (the same KKT tolerance and statuses as SO). A frame whose
+//! solved exactly by the SO [`Solver`] (the same KKT tolerance and statuses as SO), after the
+//! body rows are decoupled from the exoskeleton rows (`decouple_rows`: same solution, no
+//! cancellation in the contacts' dual values at a large N_C). A frame whose
 //! contacts cannot carry the exoskeleton's torque inside the friction cones is `Infeasible`,
 //! with the residual per row (free coordinates, then `<device>:axis_moment`, `<device>:force_x`, ...).
+//!
+//! Compliant cuffs (node springs, [`ContactCuff::settle`]) add no unknowns: their settled spring
+//! forces are known loads in `b`.
 //!
 //! Buffers are sized once per [`ContactWorkspace`]; a frame's solve does not allocate.
 
@@ -31,13 +36,15 @@ use std::io::Write;
 /// Why contact recruitment cannot run on a study.
 #[derive(Debug, thiserror::Error)]
 pub enum ContactError {
-    /// Contact recruitment needs the human rows without kinematic constraints.
-    #[error("{file}: device '{device}': contact cuffs need a model without kinematic constraints (its SO rows are projected)")]
-    Constrained {
+    /// `carried_by` names no earlier harness-attached rigid contact cuff.
+    #[error("{file}: device '{device}': `carried_by = \"{carrier}\"` must name an earlier rigid contact cuff with a harness")]
+    Carrier {
         /// Study file.
         file: String,
         /// Device.
         device: String,
+        /// The name given.
+        carrier: String,
     },
     /// Another device adds SO controls (not supported beside contact cuffs).
     #[error("{file}: device '{device}': SO-controlled devices cannot be combined with contact cuffs")]
@@ -66,6 +73,16 @@ pub struct ContactWorkspace {
     v: Vec<f64>,
     g: Vec<f64>,
     rhs: Vec<f64>,
+    /// Row transform of the frame (`m x R`, row-major): the free-coordinate rows minus
+    /// `T` x the exoskeleton rows (see [`decouple_rows`]).
+    t: Vec<f64>,
+    /// Range projection of `b` (constrained models, when other devices add known forces).
+    projector: sinew_analyses::so::static_optimization::ProjectorWork,
+    /// The contact columns' free-coordinate entries and `b`'s free rows before the transform
+    /// (restored to decide an infeasible frame on the body's own rows).
+    ah0: Vec<f64>,
+    /// The frame's warm start.
+    x0: Vec<f64>,
     x: Vec<f64>,
     /// Controls of the feasibility test (p = 1) of a stalled frame.
     xf: Vec<f64>,
@@ -82,6 +99,10 @@ pub struct ContactWorkspace {
     gen: Vec<f64>,
     col: Vec<f64>,
     row_names: Vec<String>,
+    /// Per contact device: the carrying contact device (`attachment = "exoskeleton"`).
+    carrier: Vec<Option<usize>>,
+    /// Per contact device: its first exoskeleton row.
+    first_row: Vec<usize>,
     exo: Vec<ExoFrame>,
     /// Every device's state at the last frame (force or moment, length, speed, power).
     dframes: Vec<DeviceFrame>,
@@ -174,9 +195,6 @@ impl ContactWorkspace {
             if d.controls() > 0 {
                 return Err(ContactError::Controlled { file, device: d.name().to_string() });
             }
-            if !model.constraints.is_empty() && matches!(d, Device::ContactCuff(_)) {
-                return Err(ContactError::Constrained { file, device: d.name().to_string() });
-            }
         }
         let (n0, m) = (engine.actuators.len(), engine.free.len());
         let cols: usize = contact_devices(devices).map(|c| c.columns()).sum();
@@ -187,13 +205,28 @@ impl ContactWorkspace {
         lower.resize(nn, 0.0);
         upper.resize(nn, f64::INFINITY);
         let mut row_names: Vec<String> = engine.free.iter().map(|c| model.coordinates[*c].name.clone()).collect();
-        for c in contact_devices(devices) {
+        for c in contact_devices(devices).filter(|c| !c.compliant()) {
             row_names.push(format!("{}:axis_moment", c.name));
-            if c.harness.is_none() {
+            if c.harness.is_none() && c.carried_by.is_none() {
                 for s in ["force_x", "force_y", "force_z", "moment_x", "moment_y", "moment_z"] {
                     row_names.push(format!("{}:{s}", c.name));
                 }
             }
+        }
+        let cds: Vec<&ContactCuff> = contact_devices(devices).collect();
+        let mut carrier = Vec::with_capacity(cds.len());
+        let mut first_row = Vec::with_capacity(cds.len());
+        let mut r0 = m;
+        for (ci, c) in cds.iter().enumerate() {
+            first_row.push(r0);
+            r0 += c.rows();
+            carrier.push(match &c.carried_by {
+                None => None,
+                Some(name) => match cds[..ci].iter().position(|d| &d.name == name) {
+                    Some(k) if cds[k].harness.is_some() && !cds[k].compliant() && !c.compliant() => Some(k),
+                    _ => return Err(ContactError::Carrier { file, device: c.name.clone(), carrier: name.clone() }),
+                },
+            });
         }
         let nodes: usize = contact_devices(devices).map(|c| c.interface_count_nodes()).sum();
         let nu = engine.tree.nu;
@@ -208,7 +241,7 @@ impl ContactWorkspace {
         for c in contact_devices(devices) {
             let wmin = c.cuffs.iter().map(|cuff| (cuff.optimal_force_n.min(COLUMN_SCALE_N) / cuff.optimal_force_n).powf(study.exponent)).fold(1.0, f64::min);
             row_scale.push(wmin.sqrt());
-            for cuff in &c.cuffs {
+            for cuff in c.cuffs.iter().filter(|_| !c.compliant()) {
                 let s = cuff.optimal_force_n.min(COLUMN_SCALE_N);
                 for _ in 0..cuff.nodes.len() * cuff.facets {
                     weights[n0 + scale.len()] = (s / cuff.optimal_force_n).powf(study.exponent);
@@ -228,6 +261,10 @@ impl ContactWorkspace {
             v: vec![0.0; cols],
             g: vec![0.0; rows * rows],
             rhs: vec![0.0; rows],
+            t: vec![0.0; m * rows],
+            projector: sinew_analyses::so::static_optimization::ProjectorWork::new(m),
+            ah0: vec![0.0; m * cols + m],
+            x0: vec![0.0; nn],
             x: vec![0.0; nn],
             xf: vec![0.0; nn],
             resid: vec![0.0; mm],
@@ -236,6 +273,8 @@ impl ContactWorkspace {
             gen: vec![0.0; nu],
             col: vec![0.0; nu],
             row_names,
+            carrier,
+            first_row,
             exo: contact_devices(devices).map(|c| c.exo_frame()).collect(),
             dframes: vec![DeviceFrame::default(); devices.len()],
             node_force: vec![Vec3::zeros(); nodes],
@@ -306,6 +345,10 @@ pub fn solve_frame(engine: &Engine, ws: &mut ContactWorkspace, devices: &[Device
         v,
         g,
         rhs,
+        t,
+        projector,
+        ah0,
+        x0,
         x,
         xf,
         resid,
@@ -320,6 +363,8 @@ pub fn solve_frame(engine: &Engine, ws: &mut ContactWorkspace, devices: &[Device
         node_force,
         row_names,
         dframes,
+        carrier,
+        first_row,
         ..
     } = ws;
     a.iter_mut().for_each(|v| *v = 0.0);
@@ -334,17 +379,49 @@ pub fn solve_frame(engine: &Engine, ws: &mut ContactWorkspace, devices: &[Device
     for (di, d) in devices.iter().enumerate() {
         dframes[di] = d.evaluate(&ctx, &mut scratch[di], gen, col);
     }
+    // Compliant cuffs: the exoskeleton settles on its node springs; their forces are known
+    // forces on the limb (and the harness carries the rest of the exoskeleton's wrench).
+    let mut placed = true;
+    let mut settled = true;
+    for (ci, c) in contact_devices(devices).enumerate().filter(|(_, c)| c.compliant()) {
+        let ex = &mut exo[ci];
+        placed &= c.place(kin, ex).is_some();
+        settled &= c.settle(ex, c.assist.moment(&ctx));
+        for (k, cuff) in c.cuffs.iter().enumerate() {
+            for nf in &ex.nodes[k] {
+                kin.add_point_force(&engine.tree, cuff.node, &nf.point, &nf.spring_force, gen);
+                if let Some((hn, _)) = c.harness {
+                    kin.add_point_force(&engine.tree, hn, &nf.point, &(-nf.spring_force), gen);
+                }
+            }
+        }
+    }
     if gen.iter().any(|g| *g != 0.0) {
         for r in 0..m {
             b[r] -= fr.p_free[r * nu..(r + 1) * nu].iter().zip(gen.iter()).map(|(p, g)| p * g).sum::<f64>();
         }
+        // Constrained models: back onto the range of the body rows, as the runner does.
+        if let Some(p) = &mc.projectors[fi] {
+            p.project(&mut b[..m], projector);
+        }
     }
     let mut j = n0;
     let mut row = m;
-    let mut placed = true;
-    for (ci, c) in contact_devices(devices).enumerate() {
-        let ex = &mut exo[ci];
-        placed &= c.place(kin, ex).is_some();
+    // Rigid placements first (a carried joint turns with its carrier's distal segment).
+    for (ci, c) in contact_devices(devices).enumerate().filter(|(_, c)| !c.compliant()) {
+        let link = carrier[ci].map(|k| (exo[k].origin, exo[k].axis, exo[k].distal_rotation_rad));
+        placed &= c.place_on(kin, &mut exo[ci], link).is_some();
+    }
+    for (ci, c) in contact_devices(devices).enumerate().filter(|(_, c)| !c.compliant()) {
+        // The carrier's geometry (its axis row takes this joint's contacts too) and harness.
+        let (link, harness) = match carrier[ci] {
+            Some(k) => {
+                let d = contact_devices(devices).nth(k).expect("carrier index");
+                (Some((exo[k].origin, exo[k].axis, first_row[k], row_scale[k])), d.harness)
+            }
+            None => (None, c.harness),
+        };
+        let ex = &exo[ci];
         // Exo rows scaled by sqrt of the device's smallest criterion weight: with a large N_C the
         // dual curvature of these rows grows like 1/w, and the scaling keeps the Newton system
         // balanced against the muscles' rows (the constraints are the same).
@@ -358,6 +435,11 @@ pub fn solve_frame(engine: &Engine, ws: &mut ContactWorkspace, devices: &[Device
                     let force = ContactCuff::ray(cuff, nf, f) * scale[j - n0];
                     col.iter_mut().for_each(|v| *v = 0.0);
                     kin.add_point_force(&engine.tree, cuff.node, &nf.point, &force, col);
+                    // The harness carries the rest of the massless exoskeleton's wrench: the
+                    // opposite force at the same point, on the harness body (nothing on ground).
+                    if let Some((hn, _)) = harness {
+                        kin.add_point_force(&engine.tree, hn, &nf.point, &(-force), col);
+                    }
                     let cj = &mut a[j * mm..(j + 1) * mm];
                     for r in 0..m {
                         cj[r] = fr.p_free[r * nu..(r + 1) * nu].iter().zip(col.iter()).map(|(p, g)| p * g).sum();
@@ -366,7 +448,10 @@ pub fn solve_frame(engine: &Engine, ws: &mut ContactWorkspace, devices: &[Device
                     if k == nd {
                         cj[row] = sigma * ex.axis.dot(&moment);
                     }
-                    if c.harness.is_none() {
+                    if let Some((lo, la, lr, ls)) = link {
+                        cj[lr] = ls * la.dot(&(nf.point - lo).cross(&force));
+                    }
+                    if c.harness.is_none() && link.is_none() {
                         for d in 0..3 {
                             cj[row + 1 + d] = sigma * force[d];
                             cj[row + 4 + d] = sigma * moment[d];
@@ -379,105 +464,128 @@ pub fn solve_frame(engine: &Engine, ws: &mut ContactWorkspace, devices: &[Device
         row += c.rows();
     }
     debug_assert_eq!((j, row), (nn, mm));
+    for k in n0..nn {
+        ah0[(k - n0) * m..(k - n0 + 1) * m].copy_from_slice(&a[k * mm..k * mm + m]);
+    }
+    ah0[(nn - n0) * m..].copy_from_slice(&b[..m]);
+    decouple_rows(a, b, mm, n0, m, g, rhs, t);
     let valid = fr.valid && placed;
+    x0.copy_from_slice(x);
+    let mut pass = 0;
     let status = if valid {
-        let prob = Problem { weights: Some(weights), ..Problem::new(a, mm, nn, b, lower, upper, study.exponent) };
-        let mut sol = solver.solve(&prob, x);
-        // A stalled dual (contact columns weighted far from the muscles' when N_C is large):
-        // alternate the two well-scaled blocks a few times (muscles with the contacts fixed,
-        // contacts with the muscles fixed), then re-solve the whole problem warm started there.
-        // Only the whole problem's own KKT test can report the frame solved.
-        if sol.status == SolveStatus::MaxIterations {
-            let cols = nn - n0;
-            let mut certified = false;
-            for _ in 0..10 {
-                // Muscles, contacts fixed: b_h - A_hc x_c on the free-coordinate rows.
-                for r in 0..m {
-                    bb[r] = b[r] - (0..cols).map(|k| a[(n0 + k) * mm + r] * x[n0 + k]).sum::<f64>();
-                }
-                let pm = Problem::new(&fr.a, m, n0, &bb[..m], &lower[..n0], &upper[..n0], study.exponent);
-                let sa = solver.solve(&pm, &mut x[..n0]);
-                lam[..m].copy_from_slice(&solver.multipliers()[..m]);
-                // Contacts, muscles fixed: b - A_m x_m on every row.
-                for r in 0..mm {
-                    bb[r] = b[r] - (0..n0).map(|k| a[k * mm + r] * x[k]).sum::<f64>();
-                }
-                let pc =
-                    Problem { weights: Some(&weights[n0..]), ..Problem::new(&a[n0 * mm..], mm, cols, &bb[..mm], &lower[n0..], &upper[n0..], study.exponent) };
-                let sc = solver.solve(&pc, &mut x[n0..]);
-                // KKT of the whole problem at x: one multiplier vector for every column. The
-                // muscle block fixes the free-coordinate rows' multipliers (lam_A); the contact
-                // block's (lam_B) may split differently between dependent rows, so look for
-                // exo-row multipliers d with A_c^T [lam_A; lam_B,exo + d] = A_c^T lam_B, i.e.
-                // A_exo^T d = -A_h^T (lam_A - lam_B,h) (least squares over the contact columns);
-                // certified when that leaves every contact column's dual value unchanged.
-                let lb = solver.multipliers();
-                let rr = mm - m;
-                let mut vmax = 0.0f64;
-                for k in 0..cols {
-                    let cj = &a[(n0 + k) * mm..(n0 + k + 1) * mm];
-                    v[k] = (0..m).map(|r| cj[r] * (lam[r] - lb[r])).sum::<f64>();
-                    let cb: f64 = (0..mm).map(|r| cj[r] * lb[r]).sum();
-                    vmax = vmax.max(v[k].abs()).max(cb.abs());
-                }
-                g.iter_mut().for_each(|e| *e = 0.0);
-                rhs.iter_mut().for_each(|e| *e = 0.0);
-                for k in 0..cols {
-                    let ce = &a[(n0 + k) * mm + m..(n0 + k + 1) * mm];
-                    for i in 0..rr {
-                        rhs[i] -= ce[i] * v[k];
-                        for j in 0..rr {
-                            g[i * rr + j] += ce[i] * ce[j];
+        loop {
+            let prob = Problem { weights: Some(weights), ..Problem::new(a, mm, nn, b, lower, upper, study.exponent) };
+            let mut sol = solver.solve(&prob, x);
+            // A stalled dual (contact columns weighted far from the muscles' when N_C is large):
+            // alternate the two well-scaled blocks a few times (muscles with the contacts fixed,
+            // contacts with the muscles fixed), then re-solve the whole problem warm started there.
+            // Only the whole problem's own KKT test can report the frame solved.
+            if sol.status == SolveStatus::MaxIterations {
+                let cols = nn - n0;
+                let mut certified = false;
+                for _ in 0..10 {
+                    // Muscles, contacts fixed: b_h - A_hc x_c on the free-coordinate rows.
+                    for r in 0..m {
+                        bb[r] = b[r] - (0..cols).map(|k| a[(n0 + k) * mm + r] * x[n0 + k]).sum::<f64>();
+                    }
+                    let pm = Problem::new(&fr.a, m, n0, &bb[..m], &lower[..n0], &upper[..n0], study.exponent);
+                    let sa = solver.solve(&pm, &mut x[..n0]);
+                    lam[..m].copy_from_slice(&solver.multipliers()[..m]);
+                    // Contacts, muscles fixed: b - A_m x_m on every row.
+                    for r in 0..mm {
+                        bb[r] = b[r] - (0..n0).map(|k| a[k * mm + r] * x[k]).sum::<f64>();
+                    }
+                    let pc = Problem {
+                        weights: Some(&weights[n0..]),
+                        ..Problem::new(&a[n0 * mm..], mm, cols, &bb[..mm], &lower[n0..], &upper[n0..], study.exponent)
+                    };
+                    let sc = solver.solve(&pc, &mut x[n0..]);
+                    // KKT of the whole problem at x: one multiplier vector for every column. The
+                    // muscle block fixes the free-coordinate rows' multipliers (lam_A); the contact
+                    // block's (lam_B) may split differently between dependent rows, so look for
+                    // exo-row multipliers d with A_c^T [lam_A; lam_B,exo + d] = A_c^T lam_B, i.e.
+                    // A_exo^T d = -A_h^T (lam_A - lam_B,h) (least squares over the contact columns);
+                    // certified when that leaves every contact column's dual value unchanged.
+                    let lb = solver.multipliers();
+                    let rr = mm - m;
+                    let mut vmax = 0.0f64;
+                    for k in 0..cols {
+                        let cj = &a[(n0 + k) * mm..(n0 + k + 1) * mm];
+                        v[k] = (0..m).map(|r| cj[r] * (lam[r] - lb[r])).sum::<f64>();
+                        let cb: f64 = (0..mm).map(|r| cj[r] * lb[r]).sum();
+                        vmax = vmax.max(v[k].abs()).max(cb.abs());
+                    }
+                    g.iter_mut().for_each(|e| *e = 0.0);
+                    rhs.iter_mut().for_each(|e| *e = 0.0);
+                    for k in 0..cols {
+                        let ce = &a[(n0 + k) * mm + m..(n0 + k + 1) * mm];
+                        for i in 0..rr {
+                            rhs[i] -= ce[i] * v[k];
+                            for j in 0..rr {
+                                g[i * rr + j] += ce[i] * ce[j];
+                            }
                         }
                     }
+                    let solved = solve_spd(&mut g[..rr * rr], &mut rhs[..rr], rr);
+                    let worst = (0..cols)
+                        .map(|k| {
+                            let ce = &a[(n0 + k) * mm + m..(n0 + k + 1) * mm];
+                            (v[k] + (0..rr).map(|i| ce[i] * rhs[i]).sum::<f64>()).abs()
+                        })
+                        .fold(0.0f64, f64::max);
+                    if sa.status == SolveStatus::Optimal && sc.status == SolveStatus::Optimal && solved && worst <= 1e-9 * vmax.max(1e-300) {
+                        certified = true;
+                        sol = sc;
+                        break;
+                    }
                 }
-                let solved = solve_spd(&mut g[..rr * rr], &mut rhs[..rr], rr);
-                let worst = (0..cols)
-                    .map(|k| {
-                        let ce = &a[(n0 + k) * mm + m..(n0 + k + 1) * mm];
-                        (v[k] + (0..rr).map(|i| ce[i] * rhs[i]).sum::<f64>()).abs()
-                    })
-                    .fold(0.0f64, f64::max);
-                if sa.status == SolveStatus::Optimal && sc.status == SolveStatus::Optimal && solved && worst <= 1e-9 * vmax.max(1e-300) {
-                    certified = true;
-                    sol = sc;
-                    break;
+                if !certified {
+                    sol = solver.solve(&prob, x);
                 }
             }
-            if !certified {
-                sol = solver.solve(&prob, x);
+            // No exoskeleton torque and aligned axes: every contact set that balances the
+            // exoskeleton does no virtual work on the body (the exoskeleton follows any body motion
+            // without turning its joint), so zero contact forces are optimal and the frame is the
+            // muscles' problem alone. Its dual is degenerate at that kink (all contact columns
+            // clamped), which the dual Newton iteration may not certify: solve the reduced problem.
+            let aligned = contact_devices(devices).all(|c| c.misalignment_m.norm() == 0.0);
+            if sol.status != SolveStatus::Optimal && aligned && b[m..].iter().all(|v| *v == 0.0) {
+                x[n0..].iter_mut().for_each(|v| *v = 0.0);
+                let reduced = Problem::new(&fr.a, m, n0, &b[..m], &lower[..n0], &upper[..n0], study.exponent);
+                sol = solver.solve(&reduced, &mut x[..n0]);
             }
-        }
-        // No exoskeleton torque and aligned axes: every contact set that balances the
-        // exoskeleton does no virtual work on the body (the exoskeleton follows any body motion
-        // without turning its joint), so zero contact forces are optimal and the frame is the
-        // muscles' problem alone. Its dual is degenerate at that kink (all contact columns
-        // clamped), which the dual Newton iteration may not certify: solve the reduced problem.
-        let aligned = contact_devices(devices).all(|c| c.misalignment_m.norm() == 0.0);
-        if sol.status != SolveStatus::Optimal && aligned && b[m..].iter().all(|v| *v == 0.0) {
-            x[n0..].iter_mut().for_each(|v| *v = 0.0);
-            let reduced = Problem::new(&fr.a, m, n0, &b[..m], &lower[..n0], &upper[..n0], study.exponent);
-            sol = solver.solve(&reduced, &mut x[..n0]);
-        }
-        // Still stalled: decide feasibility exactly with the linear program (p = 1) on the same
-        // rows and cones (the same feasible set; its phase 1 is a simplex, which does not stall
-        // like the dual). Infeasible there: the frame is infeasible, its controls the
-        // least-squares compromise; feasible there: the frame stays not converged.
-        let mut status = sol.status;
-        if status == SolveStatus::MaxIterations {
-            xf.iter_mut().for_each(|v| *v = 0.0);
-            let lp = Problem::new(a, mm, nn, b, lower, upper, 1.0);
-            if solver.solve(&lp, xf).status == SolveStatus::Infeasible {
-                x.copy_from_slice(xf);
-                status = SolveStatus::Infeasible;
+            // Still stalled: decide feasibility exactly with the linear program (p = 1) on the same
+            // rows and cones (the same feasible set; its phase 1 is a simplex, which does not stall
+            // like the dual). Infeasible there: the frame is infeasible, its controls the
+            // least-squares compromise; feasible there: the frame stays not converged.
+            let mut status = sol.status;
+            if status == SolveStatus::MaxIterations {
+                xf.iter_mut().for_each(|v| *v = 0.0);
+                let lp = Problem::new(a, mm, nn, b, lower, upper, 1.0);
+                if solver.solve(&lp, xf).status == SolveStatus::Infeasible {
+                    x.copy_from_slice(xf);
+                    status = SolveStatus::Infeasible;
+                }
             }
-        }
-        frame_residual(a, b, x, mm, nn, m, row_scale, devices, resid);
-        match status {
-            SolveStatus::Optimal => FrameStatus::Solved,
-            SolveStatus::Infeasible => FrameStatus::Infeasible(row_names.iter().cloned().zip(resid.iter().copied()).collect()),
-            SolveStatus::MaxIterations => FrameStatus::NotConverged,
-            SolveStatus::InvalidInput => FrameStatus::InvalidInput,
+            // Infeasible: the least-squares compromise depends on the rows' basis, so decide it
+            // again on the body's own rows (the transform undone exactly, the same warm start).
+            if status == SolveStatus::Infeasible && pass == 0 && t.iter().any(|v| *v != 0.0) {
+                for k in n0..nn {
+                    a[k * mm..k * mm + m].copy_from_slice(&ah0[(k - n0) * m..(k - n0 + 1) * m]);
+                }
+                b[..m].copy_from_slice(&ah0[(nn - n0) * m..]);
+                t.iter_mut().for_each(|v| *v = 0.0);
+                x.copy_from_slice(x0);
+                pass = 1;
+                continue;
+            }
+            frame_residual(a, b, x, mm, nn, m, row_scale, t, devices, resid);
+            break match status {
+                SolveStatus::Optimal => FrameStatus::Solved,
+                SolveStatus::Infeasible => FrameStatus::Infeasible(row_names.iter().cloned().zip(resid.iter().copied()).collect()),
+                SolveStatus::MaxIterations => FrameStatus::NotConverged,
+                SolveStatus::InvalidInput => FrameStatus::InvalidInput,
+            };
         }
     } else {
         FrameStatus::InvalidInput
@@ -486,11 +594,18 @@ pub fn solve_frame(engine: &Engine, ws: &mut ContactWorkspace, devices: &[Device
         x.iter_mut().for_each(|v| *v = 0.0);
         resid.iter_mut().for_each(|v| *v = f64::NAN);
     }
-    // Node forces from the ray weights.
+    // A compliant exoskeleton that did not settle: the frame is not converged.
+    let status = if !settled && status == FrameStatus::Solved { FrameStatus::NotConverged } else { status };
+    // Node forces from the ray weights (compliant cuffs: their springs).
     let (mut j, mut k0) = (n0, 0);
     for (ci, c) in contact_devices(devices).enumerate() {
         for (k, cuff) in c.cuffs.iter().enumerate() {
             for nf in &exo[ci].nodes[k] {
+                if c.compliant() {
+                    node_force[k0] = nf.spring_force;
+                    k0 += 1;
+                    continue;
+                }
                 let mut f = Vec3::zeros();
                 for r in 0..cuff.facets {
                     f += ContactCuff::ray(cuff, nf, r) * (x[j] * scale[j - n0]);
@@ -504,10 +619,75 @@ pub fn solve_frame(engine: &Engine, ws: &mut ContactWorkspace, devices: &[Device
     status
 }
 
-/// `resid = A x - b` of a frame problem (`mm x nn`, column-major), the exoskeleton rows (from
-/// row `m`) divided by their device's row scale, so they are in N m and N.
+/// Replaces the free-coordinate rows `h` of the frame problem (`mm x nn`, column-major, muscles
+/// in the first `n0` columns, exoskeleton rows `e` from row `m`) by `h - T e`, with `T` the
+/// least-squares fit of the contact columns' free-coordinate entries by their exoskeleton-row
+/// entries (`T = A_hc A_ec^T (A_ec A_ec^T)^+`, into `t`, `m x R` row-major). Same feasible set
+/// and optimum (an invertible row combination; the muscle columns have no exoskeleton-row
+/// entries, so they are unchanged). Why: with a large N_C a contact column's dual value
+/// `a_hc^T l_h + a_ec^T l_e` is the tiny `p w x^(p-1)`, the difference of two large terms
+/// (the contacts carry the exoskeleton torque into the body's rows, where the muscles set
+/// `l_h`): at N_C = 1e6 N it lost ~1e-4 of its value to rounding and the dual stalled. Aligned,
+/// the contacts' body rows are combinations of the exoskeleton rows, so after the transform
+/// their entries there vanish and their dual values no longer cancel.
 #[allow(clippy::too_many_arguments)]
-fn frame_residual(a: &[f64], b: &[f64], x: &[f64], mm: usize, nn: usize, m: usize, row_scale: &[f64], devices: &[Device], resid: &mut [f64]) {
+fn decouple_rows(a: &mut [f64], b: &mut [f64], mm: usize, n0: usize, m: usize, g: &mut [f64], rhs: &mut [f64], t: &mut [f64]) {
+    let rr = mm - m;
+    let nn = a.len() / mm.max(1);
+    t.iter_mut().for_each(|v| *v = 0.0);
+    if rr == 0 || m == 0 {
+        return;
+    }
+    let g = &mut g[..rr * rr];
+    g.iter_mut().for_each(|v| *v = 0.0);
+    for k in n0..nn {
+        let ce = &a[k * mm + m..(k + 1) * mm];
+        for i in 0..rr {
+            for j in 0..rr {
+                g[i * rr + j] += ce[i] * ce[j];
+            }
+        }
+    }
+    if !cholesky_in_place(g, rr) {
+        return;
+    }
+    for r in 0..m {
+        let rh = &mut rhs[..rr];
+        rh.iter_mut().for_each(|v| *v = 0.0);
+        for k in n0..nn {
+            let (ah, ce) = (a[k * mm + r], &a[k * mm + m..(k + 1) * mm]);
+            for i in 0..rr {
+                rh[i] += ce[i] * ah;
+            }
+        }
+        cholesky_solve(g, rh, rr);
+        t[r * rr..(r + 1) * rr].copy_from_slice(rh);
+    }
+    // What is left of an entry at rounding level (a body row that is a combination of the
+    // exoskeleton rows, as aligned) is set to zero: it is noise of `A` itself, and multiplied by
+    // the muscles' multipliers it would perturb the contacts' tiny dual values again.
+    for k in n0..nn {
+        for r in 0..m {
+            let (mut s, mut mag) = (0.0, a[k * mm + r].abs());
+            for i in 0..rr {
+                let v = t[r * rr + i] * a[k * mm + m + i];
+                s += v;
+                mag += v.abs();
+            }
+            let v = a[k * mm + r] - s;
+            a[k * mm + r] = if v.abs() <= 64.0 * f64::EPSILON * mag { 0.0 } else { v };
+        }
+    }
+    for r in 0..m {
+        b[r] -= (0..rr).map(|i| t[r * rr + i] * b[m + i]).sum::<f64>();
+    }
+}
+
+/// `resid = A x - b` of a frame problem (`mm x nn`, column-major) on the original rows: the
+/// free-coordinate rows un-transformed (`+ T e`, see [`decouple_rows`]), the exoskeleton rows
+/// (from row `m`) divided by their device's row scale, so they are in N m and N.
+#[allow(clippy::too_many_arguments)]
+fn frame_residual(a: &[f64], b: &[f64], x: &[f64], mm: usize, nn: usize, m: usize, row_scale: &[f64], t: &[f64], devices: &[Device], resid: &mut [f64]) {
     for (r, v) in resid.iter_mut().enumerate() {
         *v = -b[r];
     }
@@ -517,6 +697,11 @@ fn frame_residual(a: &[f64], b: &[f64], x: &[f64], mm: usize, nn: usize, m: usiz
                 *v += a[j * mm + r] * x[j];
             }
         }
+    }
+    let rr = mm - m;
+    for r in 0..m {
+        let s: f64 = (0..rr).map(|i| t[r * rr + i] * resid[m + i]).sum();
+        resid[r] += s;
     }
     let mut row = m;
     for (ci, c) in contact_devices(devices).enumerate() {
@@ -561,8 +746,13 @@ pub fn frame_reaction(engine: &Engine, ws: &mut ContactWorkspace, devices: &[Dev
                     k0 += 1;
                 }
             }
-            // The harness carries the rest of the (massless) exoskeleton's wrench.
-            if let Some((hn, _)) = c.harness {
+            // The harness (a carried joint's: its carrier's) takes the rest of the (massless)
+            // exoskeleton's wrench.
+            let harness = match &c.carried_by {
+                Some(name) => contact_devices(devices).find(|d| &d.name == name).and_then(|d| d.harness),
+                None => c.harness,
+            };
+            if let Some((hn, _)) = harness {
                 let w = &mut loads.node_wrench[hn.idx()];
                 w.f -= sf;
                 w.m -= sm;
@@ -693,9 +883,9 @@ pub fn write_interfaces(ev: &ContactEvaluation, out: &mut dyn Write) -> std::io:
 /// this when a device is a [`ContactCuff`]): metrics (effort, activations, muscle energy, joint
 /// reaction, interface peaks over the nodes and the `contact_*` metrics) and, when asked, the
 /// series with one interface slot per node, the devices' states and power, and the metabolic
-/// rates (as the runner: rigid-tendon samples of the recruited activations). A study the contact
-/// recruitment cannot run (model constraints) fails every frame; SO-controlled devices beside a
-/// contact cuff are refused when the study is read.
+/// rates (as the runner: rigid-tendon samples of the recruited activations). A device set the
+/// contact recruitment cannot run (an SO-controlled device) fails every frame; such studies are
+/// refused when read.
 pub fn runner_evaluation(engine: &Engine, devices: &[Device], mi: usize, with_series: bool) -> crate::runner::Evaluation {
     use crate::runner::{Evaluation, Series};
     let mc = &engine.motions[mi];
@@ -812,7 +1002,18 @@ pub fn runner_evaluation(engine: &Engine, devices: &[Device], mi: usize, with_se
 /// Solves the symmetric positive semidefinite `n x n` system `g y = r` in place (Cholesky with a
 /// relative pivot floor: dependent directions get `y = 0`); `y` in `r`. False if `g` is not finite.
 fn solve_spd(g: &mut [f64], r: &mut [f64], n: usize) -> bool {
-    if !g.iter().chain(r.iter()).all(|v| v.is_finite()) {
+    if !r.iter().all(|v| v.is_finite()) || !cholesky_in_place(g, n) {
+        return false;
+    }
+    cholesky_solve(g, r, n);
+    true
+}
+
+/// Cholesky factor `L` (lower triangle of `g`, row-major `n x n`) of a symmetric positive
+/// semidefinite matrix, with a relative pivot floor (1e-14 of the largest diagonal): dependent
+/// directions get a zero column. False if `g` is not finite.
+fn cholesky_in_place(g: &mut [f64], n: usize) -> bool {
+    if !g.iter().all(|v| v.is_finite()) {
         return false;
     }
     let dmax = (0..n).map(|i| g[i * n + i]).fold(0.0f64, f64::max);
@@ -829,6 +1030,12 @@ fn solve_spd(g: &mut [f64], r: &mut [f64], n: usize) -> bool {
             g[i * n + j] = if dead { 0.0 } else { s / l };
         }
     }
+    true
+}
+
+/// Solves `L L^T y = r` with the factor of [`cholesky_in_place`] (zero pivots give `y = 0` in
+/// their direction); `y` in `r`.
+fn cholesky_solve(g: &[f64], r: &mut [f64], n: usize) {
     for i in 0..n {
         let l = g[i * n + i];
         let s = r[i] - (0..i).map(|k| g[i * n + k] * r[k]).sum::<f64>();
@@ -839,5 +1046,4 @@ fn solve_spd(g: &mut [f64], r: &mut [f64], n: usize) -> bool {
         let s = r[i] - (i + 1..n).map(|k| g[k * n + i] * r[k]).sum::<f64>();
         r[i] = if l > 0.0 { s / l } else { 0.0 };
     }
-    true
 }

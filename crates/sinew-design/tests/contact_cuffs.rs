@@ -90,6 +90,36 @@ fn engine_of(name: &str, device: &str) -> Engine {
     Engine::new(Study::load(&f).unwrap_or_else(|e| panic!("{e:?}"))).unwrap()
 }
 
+/// A contact design of `engine` at `x` over its first motion: the workspace (last frame) and the evaluation.
+fn contact_run(engine: &Engine, x: &[f64]) -> (ContactWorkspace, sinew_design::contact::ContactEvaluation) {
+    let devs = engine.study.devices_at(&engine.tree, x);
+    let mut ws = ContactWorkspace::new(engine, &devs).unwrap();
+    let ev = evaluate_motion(engine, &mut ws, &devs, 0);
+    (ws, ev)
+}
+
+/// The ideal cuffs' (runner) muscle effort and series over the first motion, every frame solved.
+fn ideal_run(engine: &Engine) -> (f64, sinew_design::runner::Series) {
+    let devs = engine.study.devices_at(&engine.tree, &[]);
+    let ev = engine.evaluate_motion(&devs, 0, true);
+    assert_eq!(ev.failed_frames, 0);
+    (ev.metrics.muscle_effort, ev.series.unwrap())
+}
+
+/// Muscle effort relative difference, largest per-frame joint-reaction relative difference and the
+/// ideal's reaction peak (N), of a contact evaluation against the ideal cuffs' effort and reactions.
+fn ideal_vs_contact(effort: f64, reaction: &[[f64; 3]], cev: &sinew_design::contact::ContactEvaluation) -> (f64, f64, f64) {
+    let de = (cev.muscle_effort - effort).abs() / effort;
+    let (mut dr, mut peak) = (0.0f64, 0.0f64);
+    for (a, b) in reaction.iter().zip(&cev.reaction) {
+        let na = (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt();
+        peak = peak.max(na);
+        let d = ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt();
+        dr = dr.max(d / na.max(1e-9));
+    }
+    (de, dr, peak)
+}
+
 #[test]
 fn frictionless_aligned_cuffs_reproduce_ideal_cuffs() {
     let ideal = engine_of("ideal", IDEAL);
@@ -100,29 +130,15 @@ fn frictionless_aligned_cuffs_reproduce_ideal_cuffs() {
 
     // Aligned and frictionless, the contacts do no work on the body beyond the exo torque (the
     // muscles' problem decouples from the node distribution), and the symmetric ring's net force
-    // is the ideal cuff force for any N_C. Asserted at N_C = 1e3 and 1e4 N (node forces are
-    // ~15 N, so the contact criterion terms are 1e-6 to 1e-9 of the muscles'); N_C = 1e6 is
-    // printed: the dual solver still stalls on some of its frames (reported NotConverged).
-    let e6 = engine_of("contact_1e6", &CONTACT_ALIGNED.replace("@NC@", "1.0e6"));
-    let d6 = e6.study.devices_at(&e6.tree, &[]);
-    let mut w6 = ContactWorkspace::new(&e6, &d6).unwrap();
-    let r6 = evaluate_motion(&e6, &mut w6, &d6, 0);
-    println!("N_C = 1e6: {} of {} frames not solved (not asserted)", r6.failed_frames, r6.status.len());
-    for nc in ["1.0e3", "1.0e4"] {
+    // is the ideal cuff force for any N_C. Node forces are ~15 N, so at N_C = 1e6 N the contact
+    // criterion terms are ~1e-15 of the muscles' ("a very high N_C"): every frame must solve.
+    for nc in ["1.0e3", "1.0e4", "1.0e5", "1.0e6"] {
         let contact = engine_of(&format!("contact_{nc}"), &CONTACT_ALIGNED.replace("@NC@", nc));
         let cdevs = contact.study.devices_at(&contact.tree, &[]);
         let mut ws = ContactWorkspace::new(&contact, &cdevs).unwrap();
         let cev = evaluate_motion(&contact, &mut ws, &cdevs, 0);
         assert_eq!(cev.failed_frames, 0, "{:?}", cev.status.iter().find(|s| **s != FrameStatus::Solved));
-        let de = (cev.muscle_effort - ev.metrics.muscle_effort).abs() / ev.metrics.muscle_effort;
-        let mut dr: f64 = 0.0;
-        let mut peak: f64 = 0.0;
-        for (a, b) in se.reaction.iter().zip(&cev.reaction) {
-            let na = (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt();
-            peak = peak.max(na);
-            let d = ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt();
-            dr = dr.max(d / na.max(1e-9));
-        }
+        let (de, dr, peak) = ideal_vs_contact(ev.metrics.muscle_effort, &se.reaction, &cev);
         let dpk = (cev.joint_reaction_peak - ev.metrics.joint_reaction_peak).abs() / ev.metrics.joint_reaction_peak;
         println!(
             "ideal vs frictionless aligned contact cuffs (N_C = {nc}): muscle effort {:.10e} vs {:.10e} (rel {de:.2e}); elbow reaction max rel diff per frame {dr:.2e} (peak {peak:.3} N, peak rel {dpk:.2e})",
@@ -203,6 +219,17 @@ fn equilibrium_errors(engine: &Engine, x: &[f64]) -> (f64, f64, f64, f64) {
 
 #[test]
 fn exoskeleton_equilibrium_and_friction_cone_hold_on_every_frame() {
+    // The floating friction cuffs of seed 004 with a very high N_C solve on every frame too.
+    let text = std::fs::read_to_string(repo().join("examples/studies/elbow_contact_cuffs_seed004.toml")).unwrap();
+    let text = text
+        .replace("\"../elbow/elbow.osim\"", &format!("\"{}\"", repo().join("examples/elbow/elbow.osim").to_string_lossy()))
+        .replace("optimal_force_n = 1000.0", "optimal_force_n = 1.0e6");
+    let high = Engine::new(Study::load(&study_file("seed004_nc1e6", &text)).unwrap()).unwrap();
+    for mis in [0.0, 0.03] {
+        let (ea, ew, ce, _) = equilibrium_errors(&high, &[0.5, mis]);
+        println!("seed-004 floating friction cuffs at N_C = 1e6, {:.0} cm: every frame solved; axis moment rel error {ea:.2e}, wrench {ew:.2e}, cone excess {ce:.2e} N", mis * 100.0);
+        assert!(ea < 1e-9 && ew < 1e-9 && ce <= 1e-9);
+    }
     let engine = seed004();
     for mis in [0.0, 0.03] {
         let (ea, ew, ce, r) = equilibrium_errors(&engine, &[0.5, mis]);
@@ -225,9 +252,7 @@ fn seed004_biceps_curl_assistance_levels_and_misalignment_sweep() {
     println!("no exoskeleton: muscle effort {:.6e}, elbow reaction peak {:.2} N", base.muscle_effort, base.joint_reaction_peak);
     let mut efforts = Vec::new();
     for k in [0.0, 0.3, 0.5] {
-        let devs = engine.study.devices_at(&engine.tree, &[k, 0.0]);
-        let mut ws = ContactWorkspace::new(&engine, &devs).unwrap();
-        let ev = evaluate_motion(&engine, &mut ws, &devs, 0);
+        let (_, ev) = contact_run(&engine, &[k, 0.0]);
         assert_eq!(ev.failed_frames, 0, "{:?}", ev.status.iter().find(|s| **s != FrameStatus::Solved));
         let (up, fore) = (&ev.cuffs[0], &ev.cuffs[1]);
         println!(
@@ -254,9 +279,7 @@ fn seed004_biceps_curl_assistance_levels_and_misalignment_sweep() {
     println!("misalignment sweep at K = 0.5 (exo axis shifted along the humerus):");
     let mut peaks = Vec::new();
     for mis in [0.0, 0.01, 0.02, 0.03] {
-        let devs = engine.study.devices_at(&engine.tree, &[0.5, mis]);
-        let mut ws = ContactWorkspace::new(&engine, &devs).unwrap();
-        let ev = evaluate_motion(&engine, &mut ws, &devs, 0);
+        let (_, ev) = contact_run(&engine, &[0.5, mis]);
         let pk = ev.cuffs.iter().map(|c| c.peak_node_force_n).fold(0.0, f64::max);
         println!(
             "  {:.0} cm: failed frames {}, peak contact node force {:.2} N (upper arm {:.2}, forearm {:.2}), elbow reaction peak {:.2} N, muscle effort {:.6e}, peak node gap {:.4} m",
@@ -298,6 +321,12 @@ fn bad_cuffs_are_typed_errors_with_file_line_and_element() {
     assert!(body.contains("body.toml:") && body.contains("no body 'femur'"), "{body}");
     let facets = bad("facets", "body = \"forearm\"\nmu = 0.5\nfacets = 4");
     assert!(facets.contains("`facets`"), "{facets}");
+    let stiff = bad("stiffness", "body = \"forearm\"\nstiffness_n_per_m = -5.0");
+    println!("{stiff}");
+    assert!(stiff.contains("stiffness.toml:") && stiff.contains("`stiffness_n_per_m`") && stiff.contains("-5"), "{stiff}");
+    let shear = bad("shear", "body = \"forearm\"\nshear_stiffness_n_per_m = 100.0");
+    println!("{shear}");
+    assert!(shear.contains("shear.toml:") && shear.contains("needs `stiffness_n_per_m`"), "{shear}");
     // Lines point at the offending element.
     let line = |s: &str| s.split(':').nth(1).and_then(|l| l.trim().parse::<usize>().ok()).unwrap();
     let text = std::fs::read_to_string(std::env::temp_dir().join(format!("sinew_contact_test_{}_mu/mu.toml", std::process::id()))).unwrap();
@@ -376,9 +405,7 @@ width_m = 0.15
 mu = 0.0
 "#;
     let e = engine_of("infeasible", dev);
-    let devs = e.study.devices_at(&e.tree, &[]);
-    let mut ws = ContactWorkspace::new(&e, &devs).unwrap();
-    let ev = evaluate_motion(&e, &mut ws, &devs, 0);
+    let (ws, ev) = contact_run(&e, &[]);
     // Never a false success: every frame is reported Infeasible (the dual's stalls are decided
     // by the exact linear-program feasibility test), with the named row residual of the
     // least-squares compromise, and the exoskeleton rows the contacts cannot meet miss.
@@ -408,4 +435,412 @@ mu = 0.0
     let text = String::from_utf8(csv).unwrap();
     assert!(!text.contains(",solved"));
     assert!(text.lines().skip(1).all(|l| l.contains(",infeasible(exo:")), "{text}");
+}
+
+/// leg6dof9musc (testdata): the patella coordinate follows the knee through a
+/// CoordinateCouplerConstraint, the hip stays free (the femur moves: a harness there carries the
+/// exoskeleton's wrench into the hip's row), pelvis and ankle locked; a knee flexion with the
+/// patella coordinate given the coupled values.
+const LEG_HEAD: &str = r#"
+[study]
+name = "leg_cuffs"
+model = "@TESTDATA@/opensim-models/Models/Leg6Dof9Musc/leg6dof9musc.osim"
+exponent = 3
+lock = ["pelvis_tilt", "pelvis_tx", "pelvis_ty", "ankle_angle_r"]
+reserve_optimal_force = 100.0
+
+[[motion]]
+name = "knee_swing"
+duration_s = 2.0
+rate_hz = 50.0
+[[motion.coordinate]]
+name = "hip_flexion_r"
+constant = 20.0
+[[motion.coordinate]]
+name = "knee_angle_r"
+min_jerk = [-10.0, -90.0, -10.0]
+[[motion.coordinate]]
+name = "knee_angle_pat_r"
+min_jerk = [-10.0, -90.0, -10.0]
+
+[[load]]
+body = "calcn_r"
+mass_kg = 3.0
+location_m = [0.1, 0.0, 0.0]
+inertia_kgm2 = [0.005, 0.005, 0.005]
+
+[objective]
+kind = "weighted"
+terms = [["muscle_effort", 1.0], ["joint_reaction_peak", 0.0]]
+joint = "knee_r"
+frame = "child"
+"#;
+
+fn leg_engine(name: &str, device: &str) -> Engine {
+    let text = format!("{LEG_HEAD}{device}").replace("@TESTDATA@", &sinew_model::reference::testdata_dir().to_string_lossy());
+    let f = study_file(name, &text);
+    Engine::new(Study::load(&f).unwrap_or_else(|e| panic!("{e:?}"))).unwrap()
+}
+
+#[test]
+fn contact_cuffs_on_a_constrained_model() {
+    let engine0 = leg_engine("leg_ideal", "");
+    assert!(!engine0.study.model.constraints.is_empty(), "the test model must have a kinematic constraint");
+    let ideal = leg_engine(
+        "leg_ideal",
+        r#"
+[[device]]
+name = "exo"
+kind = "joint_assist"
+coordinate = "knee_angle_r"
+profile = "gravity_compensation"
+gain = 0.5
+point = [
+  { body = "femur_r", location_m = [0.0, -0.2, 0.0] },
+  { body = "tibia_r", location_m = [0.0, -0.2, 0.0] },
+]
+"#,
+    );
+    let (ideal_effort, se) = ideal_run(&ideal);
+    // Frictionless aligned harness cuff on the moving femur: the ideal cuffs at every N_C.
+    for nc in ["1.0e3", "1.0e6"] {
+        let contact = leg_engine(
+            &format!("leg_contact_{nc}"),
+            &format!(
+                r#"
+[[device]]
+name = "exo"
+kind = "contact_cuff"
+coordinate = "knee_angle_r"
+profile = "gravity_compensation"
+gain = 0.5
+harness = {{ body = "femur_r", location_m = [0.0, -0.2, 0.0] }}
+[[device.cuff]]
+body = "tibia_r"
+center_m = [0.0, -0.2, 0.0]
+radius_m = 0.045
+width_m = 0.12
+nodes = 12
+mu = 0.0
+optimal_force_n = {nc}
+"#
+            ),
+        );
+        let (_, cev) = contact_run(&contact, &[]);
+        assert_eq!(cev.failed_frames, 0, "{:?}", cev.status.iter().find(|s| **s != FrameStatus::Solved));
+        let (de, dr, peak) = ideal_vs_contact(ideal_effort, &se.reaction, &cev);
+        println!(
+            "leg6dof9musc (patella coupler), ideal vs frictionless aligned contact cuff on a femur harness, N_C = {nc}: muscle effort {:.10e} vs {:.10e} (rel {de:.2e}); knee reaction max rel diff per frame {dr:.2e} (peak {:.3} N)",
+            ideal_effort, cev.muscle_effort, peak
+        );
+        // The generalized forces are the ideal's (same effort: the harness reaction enters the
+        // hip's row), but not the knee reaction: this knee's screw axis moves off the tibia's long
+        // axis (its tibia translates with the angle), so the ideal single force (normal to the
+        // lever arm from the axis) and the frictionless ring's net force (in the cuff's plane)
+        // differ in direction. Printed, not asserted (the elbow model above asserts it).
+        assert!(de < 1e-6, "{de}");
+        // The muscles' problem is the ideal's, frame by frame.
+        let da = se.controls.iter().zip(&cev.activation).flat_map(|(a, b)| a.iter().zip(b).map(|(x, y)| (x - y).abs())).fold(0.0f64, f64::max);
+        println!("  activations (muscles and reserves) max abs diff per frame {da:.2e}");
+        assert!(da < 1e-6, "{da}");
+    }
+    // Floating exoskeleton on two friction cuffs (thigh, shank): equilibrium and cones.
+    let floating = leg_engine(
+        "leg_floating",
+        r#"
+[[device]]
+name = "exo"
+kind = "contact_cuff"
+coordinate = "knee_angle_r"
+profile = "gravity_compensation"
+gain = "$K"
+attachment = "cuff"
+misalignment_m = [0.0, "$misalignment", 0.0]
+[[device.cuff]]
+body = "femur_r"
+center_m = [0.0, -0.2, 0.0]
+radius_m = 0.06
+width_m = 0.15
+rings = 2
+mu = 0.5
+[[device.cuff]]
+body = "tibia_r"
+center_m = [0.0, -0.2, 0.0]
+radius_m = 0.045
+width_m = 0.12
+rings = 2
+mu = 0.5
+
+[[variable]]
+name = "K"
+range = [0.0, 0.5]
+steps = 2
+
+[[variable]]
+name = "misalignment"
+range = [0.0, 0.02]
+steps = 2
+"#,
+    );
+    for mis in [0.0, 0.02] {
+        let (ea, ew, ce, r) = equilibrium_errors(&floating, &[0.5, mis]);
+        println!(
+            "leg6dof9musc floating knee exoskeleton, K = 0.5, misalignment {:.0} cm: axis moment rel error {ea:.2e}, total wrench / sum |f| {ew:.2e}, friction above mu N {ce:.2e} N, max shear/normal {r:.4}",
+            mis * 100.0
+        );
+        assert!(ea < 1e-9 && ew < 1e-9 && ce <= 1e-9 && r <= 0.5 * (1.0 + 1e-9), "{ea} {ew} {ce} {r}");
+    }
+}
+
+/// The seed-004 curl with compliant cuffs (`examples/studies/elbow_compliant_cuffs_seed004.toml`:
+/// node springs 2000 N/m normal, 500 N/m liner shear; assumed, the seed gives none).
+fn seed004_compliant() -> Engine {
+    let f = repo().join("examples/studies/elbow_compliant_cuffs_seed004.toml");
+    Engine::new(Study::load(&f).unwrap_or_else(|e| panic!("{e:?}"))).unwrap()
+}
+
+#[test]
+fn compliant_cuffs_settle_and_carry_the_misalignment_preload() {
+    let engine = seed004_compliant();
+    let base = &engine.motions[0].baseline.metrics;
+    // Equilibrium of the settled exoskeleton on every frame (tolerance 1e-9), aligned and at 3 cm.
+    for mis in [0.0, 0.03] {
+        let (ea, ew, _, _) = equilibrium_errors(&engine, &[0.5, mis]);
+        println!("compliant cuffs, K = 0.5, {:.0} cm: distal spring moment about the settled exo axis vs controller torque, max rel error {ea:.2e}; total wrench / sum |f| {ew:.2e}", mis * 100.0);
+        assert!(ea < 1e-9 && ew < 1e-9, "{ea} {ew}");
+    }
+    println!("compliant misalignment sweep (no exoskeleton: muscle effort {:.6e}, elbow reaction peak {:.2} N):", base.muscle_effort, base.joint_reaction_peak);
+    let mut sweep = Vec::new();
+    for k in [0.0, 0.5] {
+        for mis in [0.0, 0.01, 0.02, 0.03] {
+            let (_, ev) = contact_run(&engine, &[k, mis]);
+            assert_eq!(ev.failed_frames, 0, "{:?}", ev.status.iter().find(|s| **s != FrameStatus::Solved));
+            let pk = ev.cuffs.iter().map(|c| c.peak_node_force_n).fold(0.0, f64::max);
+            println!(
+                "  K = {k}, {:.0} cm: peak node force {:.2} N (upper arm {:.2}, forearm {:.2}), elbow reaction peak {:.2} N, muscle effort {:.6e} (ratio {:.4}), peak node gap {:.4} m",
+                mis * 100.0,
+                pk,
+                ev.cuffs[0].peak_node_force_n,
+                ev.cuffs[1].peak_node_force_n,
+                ev.joint_reaction_peak,
+                ev.muscle_effort,
+                ev.muscle_effort / base.muscle_effort,
+                ev.cuffs[1].peak_gap_m
+            );
+            sweep.push((k, mis, pk, ev.joint_reaction_peak, ev.muscle_effort));
+        }
+    }
+    // Aligned and unpowered, the springs stay unloaded (to rounding): the no-exoskeleton problem.
+    assert!(sweep[0].2 < 1e-9, "{}", sweep[0].2);
+    assert!((sweep[0].4 - base.muscle_effort).abs() <= 1e-9 * base.muscle_effort);
+    // The joint reaction grows with the misalignment, motor on and off; so does the peak node
+    // force unpowered (pure preload) and, powered, from 1 cm on (at 1 cm the preload first
+    // offsets part of the torque's load on the most loaded node).
+    for w in sweep.windows(2).filter(|w| w[0].0 == w[1].0) {
+        assert!(w[1].3 > w[0].3, "joint reaction must grow with misalignment: {w:?}");
+        if w[0].0 == 0.0 || w[0].1 >= 0.01 {
+            assert!(w[1].2 > w[0].2, "peak contact force must grow with misalignment: {w:?}");
+        }
+    }
+    // A compliant harness cuff (aligned, humerus fixed): the exoskeleton's axis stays the elbow's,
+    // so the settled springs' moment about it is the controller torque and the muscles see the
+    // ideal cuffs' problem exactly (the node distribution, hence the reaction, is the springs').
+    let ideal = engine_of("ideal_for_compliant", IDEAL);
+    let (ideal_effort, ise) = ideal_run(&ideal);
+    let harness = engine_of(
+        "compliant_harness",
+        &CONTACT_ALIGNED.replace("@NC@", "1000.0").replace("mu = 0.0", "mu = 0.0\nstiffness_n_per_m = 2000.0\nshear_stiffness_n_per_m = 500.0"),
+    );
+    let (_, hev) = contact_run(&harness, &[]);
+    assert_eq!(hev.failed_frames, 0);
+    let (de, dr, _) = ideal_vs_contact(ideal_effort, &ise.reaction, &hev);
+    let pk = hev.cuffs[0].peak_node_force_n;
+    println!("compliant harness cuff, aligned, K = 0.5: muscle effort vs the ideal cuffs rel {de:.2e}; elbow reaction max rel diff per frame {dr:.2e} (not asserted); peak node force {pk:.2} N");
+    assert!(de < 1e-9, "{de}");
+    // Not a brace: unpowered at 3 cm the muscles keep most of their effort (rigid cuffs: 0.154
+    // of it at 1 cm already).
+    assert!(sweep[3].4 > 0.9 * base.muscle_effort, "{}", sweep[3].4 / base.muscle_effort);
+}
+
+/// arm26 overhead reach (as `examples/studies/arm26_overhead_reach_contact_cuffs_seed004.toml`)
+/// with `@DEVICES@` to fill.
+const REACH: &str = r#"
+[study]
+name = "reach"
+model = "@TESTDATA@/opensim-reference/arm26/arm26_bounds.osim"
+exponent = 3
+reserve_optimal_force = 10.0
+
+[[motion]]
+name = "overhead_reach"
+duration_s = 2.0
+rate_hz = 50.0
+[[motion.coordinate]]
+name = "r_shoulder_elev"
+min_jerk = [10.0, 150.0]
+[[motion.coordinate]]
+name = "r_elbow_flex"
+min_jerk = [60.0, 20.0]
+
+[[load]]
+body = "r_ulna_radius_hand"
+mass_kg = 1.0
+location_m = [0.0, -0.33, 0.0]
+
+[objective]
+kind = "weighted"
+terms = [["muscle_effort", 1.0], ["joint_reaction_peak", 0.0]]
+joint = "r_shoulder"
+frame = "child"
+"#;
+
+/// One shared exoskeleton upper arm: the shoulder joint on a torso (ground) harness with the
+/// upper-arm cuff, the elbow joint carried by the shoulder joint's distal segment with the forearm
+/// cuff. `@MU@`, `@NC@` to fill.
+const CHAIN: &str = r#"
+[[device]]
+name = "exo_shoulder"
+kind = "contact_cuff"
+coordinate = "r_shoulder_elev"
+profile = "gravity_compensation"
+gain = 0.5
+harness = { body = "ground", location_m = [0.0, 0.0, 0.1] }
+[[device.cuff]]
+body = "r_humerus"
+center_m = [0.0, -0.14, 0.0]
+radius_m = 0.0515
+width_m = 0.15
+rings = 2
+mu = @MU@
+optimal_force_n = @NC@
+
+[[device]]
+name = "exo_elbow"
+kind = "contact_cuff"
+coordinate = "r_elbow_flex"
+profile = "gravity_compensation"
+gain = 0.5
+attachment = "exoskeleton"
+carried_by = "exo_shoulder"
+[[device.cuff]]
+body = "r_ulna_radius_hand"
+center_m = [0.0, -0.13, 0.0]
+radius_m = 0.038
+width_m = 0.15
+rings = 2
+mu = @MU@
+optimal_force_n = @NC@
+"#;
+
+fn reach_engine(name: &str, devices: &str) -> Engine {
+    let text = format!("{REACH}{devices}").replace("@TESTDATA@", &sinew_model::reference::testdata_dir().to_string_lossy());
+    Engine::new(Study::load(&study_file(name, &text)).unwrap_or_else(|e| panic!("{e:?}"))).unwrap()
+}
+
+#[test]
+fn one_shared_exoskeleton_upper_arm() {
+    let ideal = reach_engine(
+        "reach_ideal",
+        r#"
+[[device]]
+name = "exo_shoulder"
+kind = "joint_assist"
+coordinate = "r_shoulder_elev"
+profile = "gravity_compensation"
+gain = 0.5
+point = [
+  { body = "ground", location_m = [0.0, 0.0, 0.1] },
+  { body = "r_humerus", location_m = [0.0, -0.14, 0.0] },
+]
+[[device]]
+name = "exo_elbow"
+kind = "joint_assist"
+coordinate = "r_elbow_flex"
+profile = "gravity_compensation"
+gain = 0.5
+point = [
+  { body = "r_humerus", location_m = [0.0, -0.14, 0.0] },
+  { body = "r_ulna_radius_hand", location_m = [0.0, -0.13, 0.0] },
+]
+"#,
+    );
+    let (ideal_effort, ise) = ideal_run(&ideal);
+    // Frictionless and aligned, the chain delivers both joint torques exactly: the muscles see
+    // the ideal cuffs' problem (the shoulder row takes every cuff's moment about the shoulder
+    // axis, the elbow row the forearm cuff's about the elbow axis).
+    for nc in ["1.0e3", "1.0e6"] {
+        let chain = reach_engine(&format!("reach_chain_{nc}"), &CHAIN.replace("@MU@", "0.0").replace("@NC@", nc));
+        let (ws, ev) = contact_run(&chain, &[]);
+        assert_eq!(ev.failed_frames, 0, "{:?}", ev.status.iter().find(|s| **s != FrameStatus::Solved));
+        assert_eq!(ws.size.0, 2 + 2, "two free coordinates, one axis row per joint");
+        let (de, dr, pk) = ideal_vs_contact(ideal_effort, &ise.reaction, &ev);
+        println!(
+            "shared exoskeleton upper arm (arm26 reach, K = 0.5, frictionless, N_C = {nc}): muscle effort vs the ideal cuffs rel {de:.2e}; shoulder reaction max rel diff per frame {dr:.2e} (peak {pk:.2} N); peak node force upper arm {:.2} N, forearm {:.2} N",
+            ev.cuffs[0].peak_node_force_n, ev.cuffs[1].peak_node_force_n
+        );
+        assert!(de < 1e-6, "{de}");
+    }
+    // With friction: each joint's equilibrium and the cones on every frame.
+    let chain = reach_engine("reach_chain_mu", &CHAIN.replace("@MU@", "0.5").replace("@NC@", "1000.0"));
+    let devs = chain.study.devices_at(&chain.tree, &[]);
+    let mut ws = ContactWorkspace::new(&chain, &devs).unwrap();
+    let mut scratch: Vec<DeviceScratch> = devs.iter().map(|d| d.scratch(chain.tree.nu)).collect();
+    let (Device::ContactCuff(sh), Device::ContactCuff(el)) = (&devs[0], &devs[1]) else { panic!("contact cuffs") };
+    let mc = &chain.motions[0];
+    let (mut e_s, mut e_e, mut cone) = (0.0f64, 0.0f64, 0.0f64);
+    for fi in 0..mc.frames.len() {
+        assert_eq!(solve_frame(&chain, &mut ws, &devs, &mut scratch, 0, fi), FrameStatus::Solved, "frame {fi}");
+        let (exs, exe) = (&ws.exo()[0], &ws.exo()[1]);
+        let (ts, te) = (0.5 * mc.gravity_tau[fi][sh.assist.coord], 0.5 * mc.gravity_tau[fi][el.assist.coord]);
+        let (fu, ff) = (&ws.node_force[..12], &ws.node_force[12..]);
+        let ms: f64 = fu.iter().zip(&exs.nodes[0]).chain(ff.iter().zip(&exe.nodes[0])).map(|(f, nf)| exs.axis.dot(&(nf.point - exs.origin).cross(f))).sum();
+        let me: f64 = ff.iter().zip(&exe.nodes[0]).map(|(f, nf)| exe.axis.dot(&(nf.point - exe.origin).cross(f))).sum();
+        e_s = e_s.max((ms - ts).abs() / ts.abs().max(1e-9));
+        e_e = e_e.max((me - te).abs() / te.abs().max(1e-9));
+        for (f, nf) in fu.iter().zip(&exs.nodes[0]).chain(ff.iter().zip(&exe.nodes[0])) {
+            let n = f.dot(&nf.normal);
+            cone = cone.max((f - nf.normal * n).norm() - 0.5 * n);
+        }
+    }
+    println!("shared upper arm with mu = 0.5: shoulder-axis moment of all cuffs vs torque max rel {e_s:.2e}, forearm cuff's elbow-axis moment vs torque {e_e:.2e}, friction above mu N {cone:.2e} N");
+    assert!(e_s < 1e-9 && e_e < 1e-9 && cone <= 1e-9, "{e_s} {e_e} {cone}");
+    // Bad chains: an unknown carrier, and `carried_by` without `attachment = "exoskeleton"`.
+    let load = |name: &str, text: String| {
+        let text = format!("{REACH}{text}").replace("@TESTDATA@", &sinew_model::reference::testdata_dir().to_string_lossy());
+        match Study::load(&study_file(name, &text)) {
+            Ok(_) => panic!("{name}: bad chain accepted"),
+            Err(e) => e.problems.join("\n"),
+        }
+    };
+    let unknown =
+        load("chain_unknown", CHAIN.replace("@MU@", "0.0").replace("@NC@", "1000.0").replace("carried_by = \"exo_shoulder\"", "carried_by = \"exo_hip\""));
+    println!("{unknown}");
+    assert!(unknown.contains("chain_unknown.toml:") && unknown.contains("device 'exo_elbow'") && unknown.contains("exo_hip"), "{unknown}");
+    let stray = load("chain_stray", CHAIN.replace("@MU@", "0.0").replace("@NC@", "1000.0").replace("attachment = \"exoskeleton\"", "attachment = \"harness\""));
+    println!("{stray}");
+    assert!(stray.contains("chain_stray.toml:") && stray.contains("`carried_by` is only for"), "{stray}");
+}
+
+#[test]
+fn seed004_curl_with_five_degrees_of_shoulder_flexion_and_the_whole_exoskeleton() {
+    let f = repo().join("examples/studies/arm26_biceps_curl_contact_cuffs_seed004.toml");
+    let engine = Engine::new(Study::load(&f).unwrap_or_else(|e| panic!("{e:?}"))).unwrap();
+    let base = &engine.motions[0].baseline.metrics;
+    let mut efforts = vec![base.muscle_effort];
+    for k in [0.3, 0.5] {
+        let (_, ev) = contact_run(&engine, &[k]);
+        assert_eq!(ev.failed_frames, 0, "{:?}", ev.status.iter().find(|s| **s != FrameStatus::Solved));
+        let (up, fore) = (&ev.cuffs[0], &ev.cuffs[1]);
+        println!(
+            "arm26 curl, shoulder at 5 deg, shared exo upper arm, K = {k}: muscle effort ratio {:.4}, elbow reaction peak {:.2} N (no exo {:.2} N), peak node force upper arm {:.2} N, forearm {:.2} N",
+            ev.muscle_effort / base.muscle_effort,
+            ev.joint_reaction_peak,
+            base.joint_reaction_peak,
+            up.peak_node_force_n,
+            fore.peak_node_force_n
+        );
+        assert!(up.peak_node_force_n < 337.0 && fore.peak_node_force_n < 249.0);
+        efforts.push(ev.muscle_effort);
+    }
+    assert!(efforts[1] < efforts[0] && efforts[2] < efforts[1], "effort must fall with assistance: {efforts:?}");
 }

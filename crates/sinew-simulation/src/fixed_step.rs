@@ -6,9 +6,12 @@
 //! (`tests/fixed_step.rs` prints the error of several step sizes for arm26 and Tug_of_War;
 //! DEVELOPERS.md, "Simulation", lists them). Explicit: a step above the stability limit of the
 //! stiffest state (compliant tendons, contact) diverges, which is reported as a failed step.
+//! Models with constraints are projected onto them after every step, as Simbody does
+//! ([`FixedStepRk4::projection`]).
 
 use crate::controls::Controls;
 use crate::error::SimError;
+use crate::step_control::{fixed_step_end, step_failure, Projection, DEFAULT_CONSTRAINT_TOLERANCE};
 use crate::system::{SimData, Simulator};
 
 /// Fixed-step RK4 and its buffers (one per run).
@@ -25,6 +28,9 @@ pub struct FixedStepRk4 {
     k3: Vec<f64>,
     k4: Vec<f64>,
     ytmp: Vec<f64>,
+    /// The constraint projection after each step (tolerance [`DEFAULT_CONSTRAINT_TOLERANCE`]
+    /// unless set).
+    pub projection: Projection,
 }
 
 impl FixedStepRk4 {
@@ -43,6 +49,7 @@ impl FixedStepRk4 {
             k3: vec![0.0; ny],
             k4: vec![0.0; ny],
             ytmp: vec![0.0; ny],
+            projection: Projection::new(sim, DEFAULT_CONSTRAINT_TOLERANCE),
         })
     }
 
@@ -66,20 +73,8 @@ impl FixedStepRk4 {
         while *t < t_target {
             let t0 = *t;
             // Land on the target exactly; avoid a sliver step below 1e-3 of the step size.
-            let h = if t_target - t0 <= self.step_s * 1.001 { t_target - t0 } else { self.step_s };
-            let fail = |me: &Self, reason: String, y: &[f64]| {
-                let worst = y.iter().position(|v| !v.is_finite()).unwrap_or(0);
-                let summary = sim.state_names().iter().zip(sim.state_name_index()).map(|(n, &i)| format!("{n}={}", y[i])).collect::<Vec<_>>().join(", ");
-                SimError::StepFailed {
-                    time_s: t0,
-                    step_size_s: me.step_s,
-                    reason,
-                    worst_state: sim.state_name_of(worst).to_string(),
-                    worst_value: y.get(worst).copied().unwrap_or(f64::NAN),
-                    state_summary: summary,
-                    state: y.to_vec(),
-                }
-            };
+            let (h, t1) = fixed_step_end(t0, self.step_s, t_target);
+            let fail = |me: &Self, reason: String, y: &[f64]| step_failure(sim, t0, me.step_s, y, reason, None);
             self.evaluations += 4;
             let r = (|| {
                 sim.derivatives(data, controls, t0, y, &mut self.k1)?;
@@ -110,10 +105,11 @@ impl FixedStepRk4 {
                 ));
             }
             y.copy_from_slice(&self.ytmp);
-            *t = if h == self.step_s { t0 + h } else { t_target };
+            *t = t1;
             if sim.has_prescribed() {
                 sim.prescribe(*t, y);
             }
+            self.projection.apply(sim, data, t1, self.step_s, y)?;
             self.steps_taken += 1;
             on_step(*t, y);
         }

@@ -47,6 +47,19 @@ const DESIRED_SEG_LENGTH: f64 = 0.001;
 /// Number of fan samples whose closest points are solved side by side in
 /// [`Ell::fan_sum`] (fastest of 4..16 on x86-64 with SSE2).
 const LANES: usize = 12;
+/// [`LANES`] for the AVX-512 copy of the fan (two or more 8-wide registers per quantity).
+const LANES_AVX512: usize = 32;
+
+/// The fan's sample fractions `i / 300` (`i = 0..300`), divided once at compile time.
+static FAN_T: [f64; NUM_FAN_SAMPLES] = {
+    let mut t = [0.0; NUM_FAN_SAMPLES];
+    let mut i = 0;
+    while i < NUM_FAN_SAMPLES {
+        t[i] = i as f64 / NUM_FAN_SAMPLES as f64;
+        i += 1;
+    }
+    t
+};
 
 #[inline]
 fn near_zero(x: f64) -> bool {
@@ -167,15 +180,32 @@ impl Ell {
     /// On x86-64 CPUs with AVX2 the same code runs compiled for AVX2 (wider vectors for the
     /// lanes; no fused multiply-add, since Rust never contracts `a * b + c`), chosen at run
     /// time, so results are bit-identical on every CPU.
+    ///
+    /// With AVX-512 (checked first) the copy compiled for it solves `LANES_AVX512` samples
+    /// side by side (8 per vector register); the chunking changes nothing in the numbers.
     fn fan_sum(&self, r1: &Vec3, r1r2: &Vec3) -> Vec3 {
         #[cfg(target_arch = "x86_64")]
         {
+            if std::arch::is_x86_feature_detected!("avx512f") {
+                // SAFETY: the CPU supports AVX-512F (checked just above).
+                return unsafe { self.fan_sum_avx512(r1, r1r2) };
+            }
             if std::arch::is_x86_feature_detected!("avx2") {
                 // SAFETY: the CPU supports AVX2 (checked just above).
                 return unsafe { self.fan_sum_avx2(r1, r1r2) };
             }
         }
-        self.fan_sum_portable(r1, r1r2)
+        self.fan_sum_portable::<LANES>(r1, r1r2)
+    }
+
+    /// [`Ell::fan_sum`] compiled for AVX-512F.
+    ///
+    /// # Safety
+    /// The CPU must support AVX-512F.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx512f")]
+    unsafe fn fan_sum_avx512(&self, r1: &Vec3, r1r2: &Vec3) -> Vec3 {
+        self.fan_sum_portable::<LANES_AVX512>(r1, r1r2)
     }
 
     /// [`Ell::fan_sum`] compiled for AVX2.
@@ -185,25 +215,24 @@ impl Ell {
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
     unsafe fn fan_sum_avx2(&self, r1: &Vec3, r1r2: &Vec3) -> Vec3 {
-        self.fan_sum_portable(r1, r1r2)
+        self.fan_sum_portable::<LANES>(r1, r1r2)
     }
 
     /// The body of [`Ell::fan_sum`] (inlined into each target-specific copy).
     #[inline(always)]
-    fn fan_sum_portable(&self, r1: &Vec3, r1r2: &Vec3) -> Vec3 {
+    fn fan_sum_portable<const L: usize>(&self, r1: &Vec3, r1r2: &Vec3) -> Vec3 {
         let mut v_sum = Vec3::zeros();
         let mut scratch = *r1;
         let mut i0 = 1;
         while i0 < NUM_FAN_SAMPLES - 1 {
-            let n = (NUM_FAN_SAMPLES - 1 - i0).min(LANES);
+            let n = (NUM_FAN_SAMPLES - 1 - i0).min(L);
             // Samples of this chunk; unused lanes repeat the last sample.
-            let mut samples = [Vec3::zeros(); LANES];
+            let mut samples = [Vec3::zeros(); L];
             for (k, s) in samples.iter_mut().enumerate() {
-                let tt = (i0 + k.min(n - 1)) as f64 / NUM_FAN_SAMPLES as f64;
-                *s = r1 + r1r2 * tt;
+                *s = r1 + r1r2 * FAN_T[i0 + k.min(n - 1)];
             }
             let general = samples[..n].iter().all(|q| !(0..3).any(|j| near_zero(q[j])));
-            let mut found = [None; LANES];
+            let mut found = [None; L];
             if general {
                 found = self.newton_lanes(&samples);
             } else {
@@ -214,13 +243,32 @@ impl Ell {
                     }
                 }
             }
+            // Each sample's closest point (a failed one keeps the previous, in order), then
+            // the unit vectors of all lanes side by side (`unit`'s operations: `|d|` as
+            // `sqrt((x² + y²) + z²)`, zero below `f64::EPSILON`, else `d * (1 / |d|)`), summed
+            // in sample order.
+            let (mut dx, mut dy, mut dz) = ([0.0; L], [0.0; L], [0.0; L]);
             for k in 0..n {
                 match found[k] {
                     Some(x) => scratch = x,
                     None if i0 + k == 1 => scratch = samples[k],
                     None => {}
                 }
-                v_sum += unit(&(scratch - samples[k]));
+                let d = scratch - samples[k];
+                (dx[k], dy[k], dz[k]) = (d[0], d[1], d[2]);
+            }
+            for k in 0..L {
+                let mag = (dx[k] * dx[k] + dy[k] * dy[k] + dz[k] * dz[k]).sqrt();
+                let (x, y, z) = if mag >= f64::EPSILON {
+                    let inv = 1.0 / mag;
+                    (dx[k] * inv, dy[k] * inv, dz[k] * inv)
+                } else {
+                    (0.0, 0.0, 0.0)
+                };
+                (dx[k], dy[k], dz[k]) = (x, y, z);
+            }
+            for k in 0..n {
+                v_sum += Vec3::new(dx[k], dy[k], dz[k]);
             }
             i0 += n;
         }
@@ -228,10 +276,10 @@ impl Ell {
     }
 
     /// The general 3-D Newton iteration of [`Ell::closest`] (cold start, at most
-    /// 64 steps, stop at `|f| < 1e-9`) for `LANES` points at once; `None` for a
+    /// 64 steps, stop at `|f| < 1e-9`) for `L` points at once; `None` for a
     /// point whose iteration does not converge.
     #[inline(always)]
-    fn newton_lanes(&self, qs: &[Vec3; LANES]) -> [Option<Vec3>; LANES] {
+    fn newton_lanes<const L: usize>(&self, qs: &[Vec3; L]) -> [Option<Vec3>; L] {
         let (a, b, c) = (self.a[0], self.a[1], self.a[2]);
         let (a2, b2, c2) = (a * a, b * b, c * c);
         let mut max = a;
@@ -241,14 +289,14 @@ impl Ell {
         if c > max {
             max = c;
         }
-        let mut u = [0.0; LANES];
-        let mut v = [0.0; LANES];
-        let mut w = [0.0; LANES];
-        let mut a2u2 = [0.0; LANES];
-        let mut b2v2 = [0.0; LANES];
-        let mut c2w2 = [0.0; LANES];
-        let mut t = [0.0; LANES];
-        for k in 0..LANES {
+        let mut u = [0.0; L];
+        let mut v = [0.0; L];
+        let mut w = [0.0; L];
+        let mut a2u2 = [0.0; L];
+        let mut b2v2 = [0.0; L];
+        let mut c2w2 = [0.0; L];
+        let mut t = [0.0; L];
+        for k in 0..L {
             let (uk, vk, wk) = (qs[k][0], qs[k][1], qs[k][2]);
             u[k] = uk;
             v[k] = vk;
@@ -260,11 +308,11 @@ impl Ell {
         }
         // All-ones bits for lanes whose iteration has converged (their `t` is
         // frozen); bit masks instead of `bool`s so that the selects vectorize.
-        let mut done = [0u64; LANES];
+        let mut done = [0u64; L];
         for _ in 0..64 {
-            let mut f = [0.0; LANES];
-            let mut fp = [0.0; LANES];
-            for k in 0..LANES {
+            let mut f = [0.0; L];
+            let mut fp = [0.0; L];
+            for k in 0..L {
                 let p = t[k] + a2;
                 let p2 = p * p;
                 let qq = t[k] + b2;
@@ -279,7 +327,7 @@ impl Ell {
                 fp[k] = 2.0 * (pqr * (qr + pr + pq) - a2u2[k] * qr * (qq + r) - b2v2[k] * pr * (p + r) - c2w2[k] * pq * (p + qq));
             }
             let mut all = !0u64;
-            for k in 0..LANES {
+            for k in 0..L {
                 done[k] |= 0u64.wrapping_sub((f[k].abs() < 1e-09) as u64);
                 let step = t[k] - f[k] / fp[k];
                 t[k] = f64::from_bits((t[k].to_bits() & done[k]) | (step.to_bits() & !done[k]));
@@ -289,8 +337,8 @@ impl Ell {
                 break;
             }
         }
-        let mut out = [None; LANES];
-        for k in 0..LANES {
+        let mut out = [None; L];
+        for k in 0..L {
             if done[k] != 0 {
                 let p = t[k] + a2;
                 let qq = t[k] + b2;
@@ -358,6 +406,10 @@ fn closest_on_ellipse(a: f64, b: f64, u: f64, v: f64) -> (f64, f64) {
 pub(crate) fn wrap(dims: &Vec3, side: Side, method: WrapMethod, p1_m: &Vec3, p2_m: &Vec3, prev_c1: &mut Option<Vec3>) -> Raw {
     #[cfg(target_arch = "x86_64")]
     {
+        if std::arch::is_x86_feature_detected!("avx512f") {
+            // SAFETY: the CPU supports AVX-512F (checked just above).
+            return unsafe { wrap_avx512(dims, side, method, p1_m, p2_m, prev_c1) };
+        }
         if std::arch::is_x86_feature_detected!("avx2") {
             // SAFETY: the CPU supports AVX2 (checked just above).
             return unsafe { wrap_avx2(dims, side, method, p1_m, p2_m, prev_c1) };
@@ -366,7 +418,17 @@ pub(crate) fn wrap(dims: &Vec3, side: Side, method: WrapMethod, p1_m: &Vec3, p2_
     wrap_portable(dims, side, method, p1_m, p2_m, prev_c1)
 }
 
-/// [`wrap`] compiled for AVX2 (same operations, bit-identical; see [`Ell::fan_sum`]).
+/// [`wrap`] compiled for AVX-512F (same operations, bit-identical).
+///
+/// # Safety
+/// The CPU must support AVX-512F.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+unsafe fn wrap_avx512(dims: &Vec3, side: Side, method: WrapMethod, p1_m: &Vec3, p2_m: &Vec3, prev_c1: &mut Option<Vec3>) -> Raw {
+    wrap_portable(dims, side, method, p1_m, p2_m, prev_c1)
+}
+
+/// [`wrap`] compiled for AVX2.
 ///
 /// # Safety
 /// The CPU must support AVX2.
@@ -583,16 +645,23 @@ fn invert4(m: &Matrix4<f64>) -> Option<Matrix4<f64>> {
             a.swap_rows(piv, col);
             inv.swap_rows(piv, col);
         }
-        for j in 0..4 {
+        // Columns `0..=col` of `a` are never read again (the pivot search and the factors
+        // `f` look at columns above `col` only), so only the columns right of the pivot are
+        // updated: the same numbers in every entry that is read, fewer divisions.
+        for j in col + 1..4 {
             a[(col, j)] /= pv;
+        }
+        for j in 0..4 {
             inv[(col, j)] /= pv;
         }
         for row in 0..4 {
             if row != col {
                 let f = a[(row, col)];
                 if f != 0.0 {
-                    for j in 0..4 {
+                    for j in col + 1..4 {
                         a[(row, j)] -= f * a[(col, j)];
+                    }
+                    for j in 0..4 {
                         inv[(row, j)] -= f * inv[(col, j)];
                     }
                 }
@@ -874,7 +943,7 @@ mod tests {
         v_sum
     }
 
-    /// `fan_sum` (samples solved `LANES` at a time) is bit-identical to the
+    /// `fan_sum` (samples solved `LANES` or `LANES_AVX512` at a time) is bit-identical to the
     /// sequential loop, also when samples fall on a coordinate plane (2-D
     /// section) or the chord runs along one.
     #[test]
@@ -904,10 +973,12 @@ mod tests {
                 _ => {}
             }
             let r1r2 = r2 - r1;
-            let lanes = ell.fan_sum(&r1, &r1r2);
             let seq = fan_sum_sequential(&ell, &r1, &r1r2);
-            for i in 0..3 {
-                assert_eq!(lanes[i].to_bits(), seq[i].to_bits(), "case {k}: {lanes:?} {seq:?}");
+            // The dispatched copy (AVX-512, AVX2 or portable on this CPU) and both chunk widths.
+            for lanes in [ell.fan_sum(&r1, &r1r2), ell.fan_sum_portable::<LANES>(&r1, &r1r2), ell.fan_sum_portable::<LANES_AVX512>(&r1, &r1r2)] {
+                for i in 0..3 {
+                    assert_eq!(lanes[i].to_bits(), seq[i].to_bits(), "case {k}: {lanes:?} {seq:?}");
+                }
             }
             n += 1;
         }
