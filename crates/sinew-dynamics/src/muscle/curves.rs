@@ -113,28 +113,41 @@ impl GuessSpline {
 }
 
 /// One quintic Bézier segment with its Newton start spline.
+///
+/// The start spline (100 samples of x(u) and a tridiagonal solve) is built on the segment's
+/// first evaluation, not with the curve: an analysis evaluates only some curves of a muscle
+/// (static optimization: the active force-length and force-velocity curves) and only the
+/// segments its fibre lengths and velocities reach, so most are never built. The spline is
+/// the same whenever it is built, so values are bit-identical to building it eagerly.
 #[derive(Clone, Debug)]
 struct Segment {
     px: [f64; 6],
     py: [f64; 6],
-    guess: GuessSpline,
+    guess: std::sync::OnceLock<GuessSpline>,
 }
 
 impl Segment {
     fn new(px: [f64; 6], py: [f64; 6]) -> Segment {
-        let mut xs = Vec::with_capacity(N_SAMPLES);
-        let mut us = Vec::with_capacity(N_SAMPLES);
-        for i in 0..N_SAMPLES {
-            let u = i as f64 / (N_SAMPLES - 1) as f64;
-            us.push(u);
-            xs.push(bezier(u, &px));
-        }
-        Segment { px, py, guess: GuessSpline::natural(xs, us) }
+        Segment { px, py, guess: std::sync::OnceLock::new() }
+    }
+
+    /// The Newton start spline of u(x), built on first use.
+    fn guess(&self) -> &GuessSpline {
+        self.guess.get_or_init(|| {
+            let mut xs = Vec::with_capacity(N_SAMPLES);
+            let mut us = Vec::with_capacity(N_SAMPLES);
+            for i in 0..N_SAMPLES {
+                let u = i as f64 / (N_SAMPLES - 1) as f64;
+                us.push(u);
+                xs.push(bezier(u, &self.px));
+            }
+            GuessSpline::natural(xs, us)
+        })
     }
 
     /// u in [0, 1] with x(u) = x (Newton).
     fn solve_u(&self, x: f64) -> f64 {
-        let mut u = self.guess.eval(x).clamp(0.0, 1.0);
+        let mut u = self.guess().eval(x).clamp(0.0, 1.0);
         let mut f = bezier(u, &self.px) - x;
         let mut iter = 0;
         while f.abs() > U_TOL && iter < MAX_ITER {
