@@ -294,24 +294,22 @@ impl DataSpline {
         let mut r2 = r1 * 2.0;
         let err = |source| ColumnSplineError { column: 0, source };
         fitter.counted_factor(r2, &mut fits).map_err(err)?;
-        for j in 0..k {
-            gf2[j] = fitter.solve(columns[j], &mut coef[j]);
-        }
+        let all: Vec<usize> = (0..k).collect();
+        fitter.solve_columns(columns, &mut coef, &all, |j, g| gf2[j] = g);
+        // The columns still on the shared halving sequence.
+        let mut active = all;
         loop {
             let p_used = fitter.counted_factor(r1, &mut fits).map_err(err)?;
             let mut on = 0;
-            for j in 0..k {
-                if left[j].is_some() {
-                    continue;
-                }
-                let gf1 = fitter.solve(columns[j], &mut coef[j]);
+            fitter.solve_columns(columns, &mut coef, &active, |j, gf1| {
                 if gf1 > gf2[j] {
                     left[j] = Some((r1, r2, gf2[j]));
                 } else {
                     gf2[j] = gf1;
                     on += 1;
                 }
-            }
+            });
+            active.retain(|&j| left[j].is_none());
             if p_used <= 0.0 || on == 0 {
                 break;
             }
@@ -319,14 +317,14 @@ impl DataSpline {
             r1 /= 2.0;
         }
         // The final fits: at the clamped parameter for the columns that stayed on the shared
-        // sequence (one factorisation), after their own search for the others.
-        let final_shared = r1;
-        fitter.counted_factor(final_shared, &mut fits).map_err(err)?;
-        for j in 0..k {
-            if left[j].is_none() {
-                fitter.solve(columns[j], &mut coef[j]);
-            }
+        // sequence, after their own search for the others. The factorisation at `r1` is the
+        // one the loop left in place (the solves do not change it): GCVSPL forms it again,
+        // here it is only counted against the trial budget.
+        fits += 1;
+        if fits > MAX_FITS {
+            return Err(err(SplineError::NoTermination));
         }
+        fitter.solve_columns(columns, &mut coef, &active, |_, _| {});
         for j in 0..k {
             if let Some((a, b, g)) = left[j] {
                 let mut own = fits;
@@ -549,26 +547,55 @@ impl Fitter {
 
     /// With the current factorisation: the coefficients `c` for data `y` and the criterion.
     fn solve(&self, y: &[f64], c: &mut [f64]) -> f64 {
+        let [g] = self.solve_k([y], [c]);
+        g
+    }
+
+    /// [`Self::solve`] for `K` data columns side by side: each column's operations are those of
+    /// [`Self::solve`] in the same order (bit-identical); the substitutions are recurrences, so
+    /// two columns in one loop keep two independent dependency chains in flight.
+    fn solve_k<const K: usize>(&self, y: [&[f64]; K], c: [&mut [f64]; K]) -> [f64; K] {
         let m = self.m as isize;
-        let n = y.len();
-        band_solve(&self.bwe, y, c, self.m, n);
+        let n = y[0].len();
+        let mut c = c;
+        band_solve_k(&self.bwe, &y, &mut c, self.m, n);
         // (GCVSPL also computes the trace of the influence matrix here; with error
         // variance 0 it is multiplied by 0 in the criterion and is not needed.)
-        let mut esn = 0.0;
+        let mut esn = [0.0; K];
         let hb = self.b.h;
         let wb = 2 * hb + 1;
         let b = &self.b.data;
         for i in 1..n + 1 {
-            let mut dt = -y[i - 1];
             let km = -((m - 1).min(i as isize - 1));
             let kp = (m - 1).min((n - i) as isize);
             let rb = ((i - 1) * wb + hb) as isize;
-            for l in km..kp + 1 {
-                dt += b[(rb + l) as usize] * c[(i as isize + l - 1) as usize];
+            for j in 0..K {
+                let mut dt = -y[j][i - 1];
+                for l in km..kp + 1 {
+                    dt += b[(rb + l) as usize] * c[j][(i as isize + l - 1) as usize];
+                }
+                esn[j] += dt * dt;
             }
-            esn += dt * dt;
         }
-        esn / n as f64
+        esn.map(|e| e / n as f64)
+    }
+
+    /// [`Self::solve`] for the columns `which` (in order, two at a time): the criterion of each
+    /// goes to `gf(j, value)`.
+    fn solve_columns(&self, columns: &[&[f64]], coef: &mut [Vec<f64>], which: &[usize], mut gf: impl FnMut(usize, f64)) {
+        let mut pairs = which.chunks_exact(2);
+        for pair in pairs.by_ref() {
+            let (j0, j1) = (pair[0], pair[1]);
+            debug_assert!(j0 < j1);
+            let (lo, hi) = coef.split_at_mut(j1);
+            let [g0, g1] = self.solve_k([columns[j0], columns[j1]], [&mut lo[j0], &mut hi[0]]);
+            gf(j0, g0);
+            gf(j1, g1);
+        }
+        for &j in pairs.remainder() {
+            let g = self.solve(columns[j], &mut coef[j]);
+            gf(j, g);
+        }
     }
 }
 
@@ -818,35 +845,44 @@ fn band_ldu_rows(e: &mut Band, m: usize, first: usize, last: usize, n: usize) {
     }
 }
 
-/// Solves `L·(D·U)·c = y` with the factors from [`band_ldu`].
-fn band_solve(e: &Band, y: &[f64], c: &mut [f64], m: usize, n: usize) {
+/// Solves `L·(D·U)·c = y` with the factors from [`band_ldu`], for `K` columns side by side
+/// (each column's operations in the order of the one-column solve).
+fn band_solve_k<const K: usize>(e: &Band, y: &[&[f64]; K], c: &mut [&mut [f64]; K], m: usize, n: usize) {
     let h = e.h;
     let w = 2 * h + 1;
     let d = &e.data;
-    c[0] = y[0];
+    for j in 0..K {
+        c[j][0] = y[j][0];
+    }
     for i in 2..n + 1 {
         let mi = m.min(i - 1);
         let start = (i - 1) * w + h - mi;
         let lower = &d[start..start + mi];
-        let prev = &c[i - 1 - mi..i - 1];
-        let mut v = y[i - 1];
-        // l = 1..=mi: lower[mi - l] * c[i - 1 - l] = lower[mi - l] * prev[mi - l]
-        for l in 1..mi + 1 {
-            v -= lower[mi - l] * prev[mi - l];
+        for j in 0..K {
+            let prev = &c[j][i - 1 - mi..i - 1];
+            let mut v = y[j][i - 1];
+            // l = 1..=mi: lower[mi - l] * c[i - 1 - l] = lower[mi - l] * prev[mi - l]
+            for l in 1..mi + 1 {
+                v -= lower[mi - l] * prev[mi - l];
+            }
+            c[j][i - 1] = v;
         }
-        c[i - 1] = v;
     }
-    c[n - 1] /= d[(n - 1) * w + h];
+    for j in 0..K {
+        c[j][n - 1] /= d[(n - 1) * w + h];
+    }
     for i in (1..n).rev() {
         let row = (i - 1) * w + h;
         let mi = m.min(n - i);
         let upper = &d[row + 1..row + 1 + mi];
-        let mut v = c[i - 1];
-        let next = &c[i..i + mi];
-        for l in 1..mi + 1 {
-            v -= upper[l - 1] * next[l - 1];
+        for j in 0..K {
+            let mut v = c[j][i - 1];
+            let next = &c[j][i..i + mi];
+            for l in 1..mi + 1 {
+                v -= upper[l - 1] * next[l - 1];
+            }
+            c[j][i - 1] = v / d[row];
         }
-        c[i - 1] = v / d[row];
     }
 }
 
