@@ -272,6 +272,14 @@ pub fn actuators(model: &Model, paths: &PathSet, settings: &SoSettings) -> Resul
 /// Target accelerations per frame: the derivative of a natural quintic spline through the
 /// speed samples (OpenSim builds it over every stored row, padded rows included).
 pub fn target_accelerations(states: &States) -> Result<Vec<Vec<f64>>, SoError> {
+    let rows: Vec<usize> = (0..states.len()).collect();
+    target_accelerations_at(states, &rows)
+}
+
+/// [`target_accelerations`] evaluated only at `rows` (the other rows stay zero): the splines
+/// are fitted over every row as there (bit-identical values), but evaluated where a frame is
+/// analysed.
+pub fn target_accelerations_at(states: &States, rows: &[usize]) -> Result<Vec<Vec<f64>>, SoError> {
     let n = states.len();
     let nu = states.u.first().map_or(0, |u| u.len());
     let mut out = vec![vec![0.0; nu]; n];
@@ -282,8 +290,8 @@ pub fn target_accelerations(states: &States) -> Result<Vec<Vec<f64>>, SoError> {
     let refs: Vec<&[f64]> = cols.iter().map(|(_, col)| col.as_slice()).collect();
     let splines = DataSpline::natural_quintic_columns(&states.time, &refs).map_err(|e| SoError::TargetSpline { speed: cols[e.column].0, source: e.source })?;
     for ((c, _), s) in cols.iter().zip(&splines) {
-        for (r, t) in states.time.iter().enumerate() {
-            out[r][*c] = s.eval(*t, 1);
+        for &r in rows {
+            out[r][*c] = s.eval(states.time[r], 1);
         }
     }
     Ok(out)
@@ -379,7 +387,8 @@ pub fn build_frames(model: &Model, tree: &Tree, paths: &PathSet, states: &States
     if !undriven.is_empty() {
         return Err(SoError::Undriven { coordinates: undriven.iter().map(|c| model.coordinates[*c].name.clone()).collect() });
     }
-    let targets = target_accelerations(states)?;
+    let rows = recorded_rows(&states.time, settings.time_range, settings.step_interval);
+    let targets = target_accelerations_at(states, &rows)?;
     let (n, m, nu) = (acts.len(), free.len(), tree.nu);
     let mut kin = KinematicsData::new(tree);
     let mut dd = DynamicsData::new(tree);
@@ -389,7 +398,7 @@ pub fn build_frames(model: &Model, tree: &Tree, paths: &PathSet, states: &States
     let mut udot = vec![0.0; nu];
     let mut loads = AppliedLoads::new(tree);
     let mut out = Vec::new();
-    for f in recorded_rows(&states.time, settings.time_range, settings.step_interval) {
+    for f in rows {
         let t = states.time[f];
         let (q, u) = (&states.q[f], &states.u[f]);
         kin.update_positions(tree, q);
