@@ -462,7 +462,18 @@ impl Fitter {
         let (hb, hw) = (self.b.h, self.we.h);
         let (wb, ww) = (2 * hb + 1, 2 * hw + 1);
         let (b, we, bwe) = (&self.b.data, &self.we.data, &mut self.bwe.data);
+        let mu = self.m;
         for i in 1..n + 1 {
+            if i > mu && i + mu <= n {
+                // Interior row: the whole band row, the same sums as the loop below.
+                let (out, wrow, brow) = (&mut bwe[(i - 1) * ww..i * ww], &we[(i - 1) * ww..i * ww], &b[(i - 1) * wb..i * wb]);
+                out[0] = dp * wrow[0];
+                out[2 * mu] = dp * wrow[2 * mu];
+                for ((o, w), bv) in out[1..2 * mu].iter_mut().zip(&wrow[1..2 * mu]).zip(brow) {
+                    *o = bv + dp * w;
+                }
+                continue;
+            }
             let km = -(m.min(i as isize - 1));
             let kp = m.min((n - i) as isize);
             let rb = ((i - 1) * wb + hb) as isize;
@@ -565,7 +576,20 @@ impl Fitter {
         let hb = self.b.h;
         let wb = 2 * hb + 1;
         let b = &self.b.data;
+        let mu = self.m;
         for i in 1..n + 1 {
+            if i >= mu && i + mu <= n + 1 {
+                // Interior row: the whole band row, summed in the order of the loop below.
+                let brow = &b[(i - 1) * wb..i * wb];
+                for j in 0..K {
+                    let mut dt = -y[j][i - 1];
+                    for (bv, cv) in brow.iter().zip(&c[j][i - mu..i + mu - 1]) {
+                        dt += bv * cv;
+                    }
+                    esn[j] += dt * dt;
+                }
+                continue;
+            }
             let km = -((m - 1).min(i as isize - 1));
             let kp = (m - 1).min((n - i) as isize);
             let rb = ((i - 1) * wb + hb) as isize;
