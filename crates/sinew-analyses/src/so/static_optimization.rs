@@ -397,6 +397,10 @@ pub fn build_frames(model: &Model, tree: &Tree, paths: &PathSet, states: &States
     let mut gen = vec![0.0; nu];
     let mut udot = vec![0.0; nu];
     let mut loads = AppliedLoads::new(tree);
+    // Per actuator: the bits of the last (length, lengthening speed) a muscle's force per
+    // activation was computed at, and that force. The law is a pure function of the two, and
+    // paths that only cross still joints repeat them bitwise from frame to frame.
+    let mut last_force: Vec<Option<(u64, u64, f64)>> = vec![None; n];
     let mut out = Vec::new();
     for f in rows {
         let t = states.time[f];
@@ -452,7 +456,15 @@ pub fn build_frames(model: &Model, tree: &Tree, paths: &PathSet, states: &States
                 ActuatorKind::Muscle { path, law, max_isometric_force_n } => {
                     let d = &pdata[*path];
                     fr.force_per_control[j] = if settings.use_muscle_physiology {
-                        law.active_force_per_activation(d.length_m, d.lengthening_speed_mps)
+                        let key = (d.length_m.to_bits(), d.lengthening_speed_mps.to_bits());
+                        match last_force[j] {
+                            Some((l, v, force)) if (l, v) == key => force,
+                            _ => {
+                                let force = law.active_force_per_activation(d.length_m, d.lengthening_speed_mps);
+                                last_force[j] = Some((key.0, key.1, force));
+                                force
+                            }
+                        }
                     } else {
                         *max_isometric_force_n
                     };
