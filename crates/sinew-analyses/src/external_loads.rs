@@ -263,9 +263,42 @@ impl ExternalLoads {
         }
         let mut labels = vec!["time".to_string()];
         labels.extend(table.labels.iter().cloned());
+        // First pass: which columns the forces use (every other check and its error as in the
+        // second pass). Their splines are then fitted together, one factorisation per trial of
+        // the smoothing parameter for all of them (bit-identical to fitting each alone).
+        let mut used: Vec<usize> = Vec::new();
+        for f in &force_nodes {
+            Self::read_force(*f, model, &labels, &data_file, &mut |i| {
+                used.push(i);
+                Ok(Curve::Constant(0.0))
+            })?;
+        }
+        used.sort_unstable();
+        used.dedup();
+        let column = |i: usize| -> &[f64] {
+            if i == 0 {
+                &table.time
+            } else {
+                &table.columns[i - 1]
+            }
+        };
+        let mut fitted: Vec<Option<Curve>> = vec![None; labels.len()];
+        if table.time.len() >= 4 && used.len() > 1 {
+            let refs: Vec<&[f64]> = used.iter().map(|&i| column(i)).collect();
+            // On an error the second pass fits the columns one by one and reports it there.
+            if let Ok(splines) = DataSpline::natural_cubic_columns(&table.time, &refs) {
+                for (&i, s) in used.iter().zip(splines) {
+                    fitted[i] = Some(Curve::Spline(s));
+                }
+            }
+        }
         let mut forces = Vec::new();
         for f in force_nodes {
-            if let Some(ef) = Self::read_force(f, model, &table, &labels, &data_file)? {
+            let mut curve = |i: usize| match fitted[i].clone() {
+                Some(c) => Ok(c),
+                None => Curve::new(&table.time, column(i)),
+            };
+            if let Some(ef) = Self::read_force(f, model, &labels, &data_file, &mut curve)? {
                 forces.push(ef);
             }
         }
@@ -280,7 +313,14 @@ impl ExternalLoads {
         })
     }
 
-    fn read_force(f: roxmltree::Node, model: &Model, table: &Table, labels: &[String], data_file: &Path) -> Result<Option<ExternalForce>, XmlErr> {
+    /// One `ExternalForce`; `curve(i)` gives the time function of label `i` (0: time).
+    fn read_force(
+        f: roxmltree::Node,
+        model: &Model,
+        labels: &[String],
+        data_file: &Path,
+        curve: &mut dyn FnMut(usize) -> Result<Curve, CurveError>,
+    ) -> Result<Option<ExternalForce>, XmlErr> {
         let mut applies = true;
         let mut body: Option<(roxmltree::Node, String)> = None;
         let mut force_in = None;
@@ -337,7 +377,7 @@ impl ExternalLoads {
             return Err(err(*pnode, format!("ExternalForce '{fname}' specifies a point but no force")));
         }
         let point_expressed_in = if pid.is_some() { frame(point_in, "point_expressed_in_body")? } else { BodyId(0) };
-        let columns = |v: Option<(roxmltree::Node, String)>, what: &str| -> Result<Option<Vec3Curve>, XmlErr> {
+        let mut columns = |v: Option<(roxmltree::Node, String)>, what: &str| -> Result<Option<Vec3Curve>, XmlErr> {
             let Some((n, id)) = v else { return Ok(None) };
             let found: Vec<usize> = labels.iter().enumerate().filter(|(_, l)| l.starts_with(id.as_str())).map(|(i, _)| i).collect();
             if found.len() != 3 {
@@ -354,8 +394,7 @@ impl ExternalLoads {
             }
             let mut curves = Vec::with_capacity(3);
             for &i in &found {
-                let col: &[f64] = if i == 0 { &table.time } else { &table.columns[i - 1] };
-                curves.push(Curve::new(&table.time, col).map_err(|m| err(n, format!("column '{}' of '{}': {m}", labels[i], data_file.display())))?);
+                curves.push(curve(i).map_err(|m| err(n, format!("column '{}' of '{}': {m}", labels[i], data_file.display())))?);
             }
             let curves: [Curve; 3] = curves.try_into().expect("three curves");
             Ok(Some(Vec3Curve { labels: [labels[found[0]].clone(), labels[found[1]].clone(), labels[found[2]].clone()], curves }))

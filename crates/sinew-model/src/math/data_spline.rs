@@ -142,6 +142,14 @@ impl DataSpline {
         Self::fit_columns(3, t, columns)
     }
 
+    /// [`Self::natural_cubic`] of several columns sampled at the same `t` (OpenSim's
+    /// `ExternalForce` data), bit-identical to fitting each alone; shares each trial's
+    /// factorisation as [`Self::natural_quintic_columns`] does. The error names the failing
+    /// column's index.
+    pub fn natural_cubic_columns(t: &[f64], columns: &[&[f64]]) -> Result<Vec<Self>, ColumnSplineError> {
+        Self::fit_columns(2, t, columns)
+    }
+
     /// Degree of the spline (5 or 3).
     pub fn degree(&self) -> usize {
         2 * self.m - 1
@@ -891,6 +899,11 @@ mod tests {
         for (j, c) in cols.iter().enumerate() {
             let one = DataSpline::natural_quintic(&t, c).unwrap();
             assert!(one == many[j], "column {j} differs");
+        }
+        let many = DataSpline::natural_cubic_columns(&t, &refs).unwrap();
+        for (j, c) in cols.iter().enumerate() {
+            let one = DataSpline::natural_cubic(&t, c).unwrap();
+            assert!(one == many[j], "cubic column {j} differs");
         }
         // Errors name the column.
         let mut bad = cols.clone();
