@@ -557,6 +557,11 @@ impl Fitter {
 
     /// With the current factorisation: the coefficients `c` for data `y` and the criterion.
     fn solve(&self, y: &[f64], c: &mut [f64]) -> f64 {
+        match (self.m, self.bwe.h, self.b.h) {
+            (2, 2, 1) => return self.solve_with::<2, 5, 3>(y, c),
+            (3, 3, 2) => return self.solve_with::<3, 7, 5>(y, c),
+            _ => {}
+        }
         let m = self.m as isize;
         let n = y.len();
         band_solve(&self.bwe, y, c, self.m, n);
@@ -577,6 +582,104 @@ impl Fitter {
             esn += dt * dt;
         }
         esn / n as f64
+    }
+
+    /// [`Self::solve`] with the half order `M` known at compile time (`W = 2M + 1` the width
+    /// of `B + p·WE`, `WB = 2M - 1` that of B): the interior rows, whose loops run full
+    /// length, index fixed-size windows; the first and last rows take the general loops. The
+    /// same operations in the same order as [`band_solve`] and the general residual loop.
+    fn solve_with<const M: usize, const W: usize, const WB: usize>(&self, y: &[f64], c: &mut [f64]) -> f64 {
+        let n = y.len();
+        if n < 2 * M + 2 {
+            let m = self.m;
+            band_solve(&self.bwe, y, c, m, n);
+            return self.residual(y, c, 1, n) / n as f64;
+        }
+        let h = M;
+        let d = &self.bwe.data;
+        // Forward substitution (unit lower factor).
+        c[0] = y[0];
+        for i in 2..M + 1 {
+            let mi = i - 1;
+            let start = (i - 1) * W + h - mi;
+            let mut v = y[i - 1];
+            for l in 1..mi + 1 {
+                v -= d[start + mi - l] * c[i - 1 - l];
+            }
+            c[i - 1] = v;
+        }
+        for i in M + 1..n + 1 {
+            let start = (i - 1) * W + h - M;
+            let lower: &[f64; M] = d[start..start + M].try_into().expect("band row");
+            let prev: &[f64; M] = c[i - 1 - M..i - 1].try_into().expect("previous coefficients");
+            let mut v = y[i - 1];
+            for l in 1..M + 1 {
+                v -= lower[M - l] * prev[M - l];
+            }
+            c[i - 1] = v;
+        }
+        // Back substitution (the upper factor D·U).
+        c[n - 1] /= d[(n - 1) * W + h];
+        for i in (n - M + 1..n).rev() {
+            let row = (i - 1) * W + h;
+            let mi = n - i;
+            let mut v = c[i - 1];
+            for l in 1..mi + 1 {
+                v -= d[row + l] * c[i - 1 + l];
+            }
+            c[i - 1] = v / d[row];
+        }
+        for i in (1..n - M + 1).rev() {
+            let row = (i - 1) * W + h;
+            let upper: &[f64; M] = d[row + 1..row + 1 + M].try_into().expect("band row");
+            let next: &[f64; M] = c[i..i + M].try_into().expect("next coefficients");
+            let mut v = c[i - 1];
+            for l in 1..M + 1 {
+                v -= upper[l - 1] * next[l - 1];
+            }
+            c[i - 1] = v / d[row];
+        }
+        // The criterion: mean squared residual of B·c against y, summed in row order.
+        let hb = M - 1;
+        let b = &self.b.data;
+        let mut esn = self.residual(y, c, 1, M - 1);
+        for i in M..n - M + 2 {
+            let rb = (i - 1) * WB;
+            let row: &[f64; WB] = b[rb..rb + WB].try_into().expect("basis row");
+            let ci: &[f64; WB] = c[i - 1 - hb..i + hb].try_into().expect("coefficients");
+            let mut dt = -y[i - 1];
+            for k in 0..WB {
+                dt += row[k] * ci[k];
+            }
+            esn += dt * dt;
+        }
+        esn = self.residual_from(esn, y, c, n - M + 2, n);
+        esn / n as f64
+    }
+
+    /// Sum of squared residuals `(B·c − y)_i` for rows `first..=last` (1-based), from 0.
+    fn residual(&self, y: &[f64], c: &[f64], first: usize, last: usize) -> f64 {
+        self.residual_from(0.0, y, c, first, last)
+    }
+
+    /// [`Self::residual`] added to `esn` row by row.
+    fn residual_from(&self, mut esn: f64, y: &[f64], c: &[f64], first: usize, last: usize) -> f64 {
+        let m = self.m as isize;
+        let n = y.len();
+        let hb = self.b.h;
+        let wb = 2 * hb + 1;
+        let b = &self.b.data;
+        for i in first..last + 1 {
+            let mut dt = -y[i - 1];
+            let km = -((m - 1).min(i as isize - 1));
+            let kp = (m - 1).min((n - i) as isize);
+            let rb = ((i - 1) * wb + hb) as isize;
+            for l in km..kp + 1 {
+                dt += b[(rb + l) as usize] * c[(i as isize + l - 1) as usize];
+            }
+            esn += dt * dt;
+        }
+        esn
     }
 }
 
