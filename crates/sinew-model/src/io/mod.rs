@@ -3,6 +3,7 @@
 
 pub mod anc;
 pub mod c3d;
+pub mod fixed_decimal;
 pub mod lab_file;
 pub mod marker_trial;
 pub mod orientations;

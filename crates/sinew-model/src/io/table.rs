@@ -532,7 +532,7 @@ impl Table {
             if !t.is_finite() {
                 return Err(table_err(path, first_row_line + row, format!("column `time`, row {row}: value is {t}; refusing to write it")));
             }
-            let _ = write!(s, "{t:>width$.precision$}");
+            super::fixed_decimal::push_fixed(&mut s, t, width, precision);
             for (label, c) in self.labels.iter().zip(&self.columns) {
                 let v = c[row];
                 if allow_nan && v.is_nan() {
@@ -546,7 +546,8 @@ impl Table {
                         format!("column `{label}` at time {t}: value is {v}; refusing to write a non-finite number"),
                     ));
                 }
-                let _ = write!(s, "\t{v:>width$.precision$}");
+                s.push('\t');
+                super::fixed_decimal::push_fixed(&mut s, v, width, precision);
             }
             s.push('\n');
         }
