@@ -143,6 +143,11 @@ impl ExternalForce {
         }
     }
 
+    /// Force (0), point (1) or torque (2) columns, if given.
+    fn part(&self, part: usize) -> Option<&Vec3Curve> {
+        [&self.force, &self.point, &self.torque][part].as_ref()
+    }
+
     /// The data columns used (force, point, torque), for reporting.
     pub fn columns(&self) -> Vec<&str> {
         [&self.force, &self.point, &self.torque].iter().filter_map(|c| c.as_ref()).flat_map(|c| c.labels.iter().map(|s| s.as_str())).collect()
@@ -411,21 +416,49 @@ impl ExternalLoads {
     /// Adds every force's body wrench at time `t` to `loads` (kinematics at the current
     /// positions). Allocation-free.
     pub fn apply(&self, t: f64, tree: &Tree, kin: &KinematicsData, loads: &mut AppliedLoads) {
-        for f in &self.forces {
+        self.apply_with(|_, f, part| f.part(part).map_or_else(Vec3::zeros, |c| c.eval(t)), tree, kin, loads);
+    }
+
+    /// Number of vectors [`Self::data_into`] writes (force, point and torque per force).
+    pub fn data_len(&self) -> usize {
+        3 * self.forces.len()
+    }
+
+    /// The data at time `t` (s), before any frame change: per force its force (N), point (m)
+    /// and torque (N m) in their data frames (zero for parts it does not give), into
+    /// `out[3k..3k + 3]`. With [`Self::apply_data`] the same loads as [`Self::apply`], bit for
+    /// bit, so a caller can keep the data of a time it evaluates again.
+    pub fn data_into(&self, t: f64, out: &mut [Vec3]) {
+        for (k, f) in self.forces.iter().enumerate() {
+            for part in 0..3 {
+                out[3 * k + part] = f.part(part).map_or_else(Vec3::zeros, |c| c.eval(t));
+            }
+        }
+    }
+
+    /// [`Self::apply`] with the data of [`Self::data_into`] at the time.
+    pub fn apply_data(&self, data: &[Vec3], tree: &Tree, kin: &KinematicsData, loads: &mut AppliedLoads) {
+        self.apply_with(|k, _, part| data[3 * k + part], tree, kin, loads);
+    }
+
+    /// The loads, with `value(k, force, part)` the data vector of force `k`'s part (0 force,
+    /// 1 point, 2 torque) at the time.
+    fn apply_with(&self, value: impl Fn(usize, &ExternalForce, usize) -> Vec3, tree: &Tree, kin: &KinematicsData, loads: &mut AppliedLoads) {
+        for (k, f) in self.forces.iter().enumerate() {
             let node = tree.node_of(f.applied_to);
             let r_force = kin.node_pose[tree.node_of(f.force_expressed_in).idx()].rotation;
-            if let Some(fc) = &f.force {
-                let force_g = r_force * fc.eval(t);
+            if f.force.is_some() {
+                let force_g = r_force * value(k, f, 0);
                 let point_g = match &f.point {
                     // X_G,point_frame * p: the same ground point as the point converted into the
                     // applied body and mapped back to ground.
-                    Some(pc) => kin.node_pose[tree.node_of(f.point_expressed_in).idx()].apply(&pc.eval(t)),
+                    Some(_) => kin.node_pose[tree.node_of(f.point_expressed_in).idx()].apply(&value(k, f, 1)),
                     None => kin.node_pose[node.idx()].translation_m,
                 };
                 loads.add_point_force(node, &point_g, &force_g);
             }
-            if let Some(tc) = &f.torque {
-                loads.node_wrench[node.idx()].m += r_force * tc.eval(t);
+            if f.torque.is_some() {
+                loads.node_wrench[node.idx()].m += r_force * value(k, f, 2);
             }
         }
     }

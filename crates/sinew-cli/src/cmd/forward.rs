@@ -143,13 +143,37 @@ struct Extras {
     scheme: Option<Scheme>,
 }
 
-/// OpenSim's `ExternalLoads` as a load of the simulation.
+/// OpenSim's `ExternalLoads` as a load of the simulation, keeping the data (the splines'
+/// values) of the last time it was evaluated at: Runge-Kutta-Merson evaluates two stages at
+/// `t0 + h/3` and starts the next step at the last stage's time, so about 2 of 5 evaluations
+/// repeat a time. The same time gives the same data, bit for bit.
 #[derive(Debug)]
-struct ExternalLoadsAsLoad(sinew_analyses::external_loads::ExternalLoads);
+struct ExternalLoadsAsLoad {
+    loads: sinew_analyses::external_loads::ExternalLoads,
+    /// The time (s) and the data (`ExternalLoads::data_into`) of the last evaluation; NaN
+    /// before the first.
+    last: std::sync::Mutex<(f64, Vec<sinew_model::math::spatial::Vec3>)>,
+}
+
+impl ExternalLoadsAsLoad {
+    fn new(loads: sinew_analyses::external_loads::ExternalLoads) -> Self {
+        let data = vec![sinew_model::math::spatial::Vec3::zeros(); loads.data_len()];
+        ExternalLoadsAsLoad { loads, last: std::sync::Mutex::new((f64::NAN, data)) }
+    }
+}
 
 impl sinew_simulation::controls::ExternalLoad for ExternalLoadsAsLoad {
     fn apply(&self, t_s: f64, tree: &sinew_kinematics::Tree, kin: &sinew_kinematics::KinematicsData, loads: &mut sinew_dynamics::inverse::AppliedLoads) {
-        self.0.apply(t_s, tree, kin, loads);
+        // Another thread evaluating at the same moment: compute directly (same values).
+        let Ok(mut last) = self.last.try_lock() else {
+            return self.loads.apply(t_s, tree, kin, loads);
+        };
+        let (t_last, data) = &mut *last;
+        if t_last.to_bits() != t_s.to_bits() {
+            self.loads.data_into(t_s, data);
+            *t_last = t_s;
+        }
+        self.loads.apply_data(data, tree, kin, loads);
     }
 }
 
@@ -180,7 +204,7 @@ fn forward(
         controls.add_file(sim.actuator_names(), f)?;
     }
     if let Some(e) = external {
-        controls.external.push(std::sync::Arc::new(ExternalLoadsAsLoad(e)));
+        controls.external.push(std::sync::Arc::new(ExternalLoadsAsLoad::new(e)));
     }
     let y0 = match states {
         Some(f) => {
