@@ -70,6 +70,16 @@ impl Curve {
             Curve::Spline(s) => s.eval(t, 0),
         }
     }
+
+    /// [`Self::eval`] with the knot interval of `t` found (`DataSpline::interval`; every
+    /// spline of one ExternalLoads has the data file's times as knots); `t` not NaN.
+    #[inline]
+    fn eval_in(&self, l: usize, t: f64) -> f64 {
+        match self {
+            Curve::Spline(s) => s.eval_in(l, t, 0),
+            other => other.eval(t),
+        }
+    }
 }
 
 /// Three columns (x, y, z) of the data file.
@@ -429,9 +439,19 @@ impl ExternalLoads {
     /// `out[3k..3k + 3]`. With [`Self::apply_data`] the same loads as [`Self::apply`], bit for
     /// bit, so a caller can keep the data of a time it evaluates again.
     pub fn data_into(&self, t: f64, out: &mut [Vec3]) {
+        // The splines share the data file's times as knots: one interval search for all.
+        let spline = self.forces.iter().flat_map(|f| (0..3).filter_map(move |p| f.part(p))).flat_map(|c| c.curves.iter()).find_map(|c| match c {
+            Curve::Spline(s) => Some(s),
+            _ => None,
+        });
+        let l = spline.filter(|_| !t.is_nan()).map(|s| s.interval(t));
         for (k, f) in self.forces.iter().enumerate() {
             for part in 0..3 {
-                out[3 * k + part] = f.part(part).map_or_else(Vec3::zeros, |c| c.eval(t));
+                out[3 * k + part] = match (f.part(part), l) {
+                    (None, _) => Vec3::zeros(),
+                    (Some(c), Some(l)) => Vec3::new(c.curves[0].eval_in(l, t), c.curves[1].eval_in(l, t), c.curves[2].eval_in(l, t)),
+                    (Some(c), None) => c.eval(t),
+                };
             }
         }
     }

@@ -168,7 +168,37 @@ impl DataSpline {
         if t.is_nan() {
             return f64::NAN;
         }
-        let m = self.m;
+        self.eval_in(self.interval(t), t, derivative)
+    }
+
+    /// The knot interval `l` of `t` (1-based: `x_l <= t < x_{l+1}`; 0 before the first knot,
+    /// n at or after the last one), for [`Self::eval_in`]. Splines with the same knots share it.
+    pub fn interval(&self, t: f64) -> usize {
+        let n = self.x.len();
+        if t < self.x[0] {
+            0
+        } else if t >= self.x[n - 1] {
+            n
+        } else {
+            self.x.partition_point(|&v| v <= t)
+        }
+    }
+
+    /// [`Self::eval`] with the interval `l = self.interval(t)` already found (e.g. once for
+    /// several splines on the same knots); the same value bit for bit. `t` must not be NaN.
+    #[inline]
+    pub fn eval_in(&self, l: usize, t: f64, derivative: usize) -> f64 {
+        match self.m {
+            2 => self.eval_with::<2>(l, t, derivative),
+            _ => self.eval_with::<3>(l, t, derivative),
+        }
+    }
+
+    /// [`Self::eval_in`] for half order `M` known at compile time.
+    #[inline(always)]
+    fn eval_with<const M: usize>(&self, l: usize, t: f64, derivative: usize) -> f64 {
+        let m = M;
+        debug_assert_eq!(m, self.m);
         let n = self.x.len();
         let m2 = 2 * m;
         if derivative >= m2 {
@@ -176,16 +206,6 @@ impl DataSpline {
         }
         let x = |i: usize| self.x[i - 1]; // 1-based knots
         let c = |i: usize| self.c[i - 1]; // 1-based coefficients
-
-        // Interval l (1-based): x_l <= t < x_{l+1}; 0 before the first knot, n at
-        // or after the last one.
-        let l = if t < self.x[0] {
-            0
-        } else if t >= self.x[n - 1] {
-            n
-        } else {
-            self.x.partition_point(|&v| v <= t)
-        };
 
         let ider = derivative;
         let k = m2 - ider; // order of the polynomial piece still to evaluate
