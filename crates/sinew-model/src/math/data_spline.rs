@@ -492,7 +492,16 @@ impl Fitter {
         let (hb, hw) = (self.b.h, self.we.h);
         let (wb, ww) = (2 * hb + 1, 2 * hw + 1);
         let (b, we, bwe) = (&self.b.data, &self.we.data, &mut self.bwe.data);
+        match (m, hb, hw) {
+            (2, 1, 2) => form_interior::<2, 3, 5>(b, we, bwe, dp, n),
+            (3, 2, 3) => form_interior::<3, 5, 7>(b, we, bwe, dp, n),
+            _ => {}
+        }
+        let interior = |i: usize| matches!((m, hb, hw), (2, 1, 2) | (3, 2, 3)) && i > m as usize && i + (m as usize) <= n;
         for i in 1..n + 1 {
+            if interior(i) {
+                continue;
+            }
             let km = -(m.min(i as isize - 1));
             let kp = m.min((n - i) as isize);
             let rb = ((i - 1) * wb + hb) as isize;
@@ -700,6 +709,24 @@ impl Fitter {
             esn += dt * dt;
         }
         esn
+    }
+}
+
+/// The interior rows `i ∈ M+1 ..= n−M` of `B + dp·WE` (all 2M+1 entries in the band) with the
+/// widths known at compile time (`WB = 2M − 1` of B, `W = 2M + 1` of WE): the same
+/// expressions as [`Fitter::factor`]'s general loop, which fills the other rows.
+fn form_interior<const M: usize, const WB: usize, const W: usize>(b: &[f64], we: &[f64], bwe: &mut [f64], dp: f64, n: usize) {
+    for i in M + 1..n.saturating_sub(M) + 1 {
+        let rw = (i - 1) * W;
+        let rb = (i - 1) * WB;
+        let wrow: &[f64; W] = we[rw..rw + W].try_into().expect("penalty row");
+        let brow: &[f64; WB] = b[rb..rb + WB].try_into().expect("basis row");
+        let out: &mut [f64; W] = (&mut bwe[rw..rw + W]).try_into().expect("band row");
+        out[0] = dp * wrow[0];
+        for k in 1..W - 1 {
+            out[k] = brow[k - 1] + dp * wrow[k];
+        }
+        out[W - 1] = dp * wrow[W - 1];
     }
 }
 
