@@ -587,6 +587,42 @@ mod tests {
         }
     }
 
+    /// The data path (`data_into` + `apply_data`, the forward command's time-keyed cache) gives
+    /// the loads of `apply` bit for bit, for every row count (constant, linear, spline curves),
+    /// inside, outside and at the knots; and the jointly fitted splines equal single fits.
+    #[test]
+    fn data_path_is_bit_identical_to_apply() {
+        let model = parse_osim(MODEL, Path::new("pend.osim")).unwrap();
+        let tree = Tree::new(&model);
+        let mut kin = KinematicsData::new(&tree);
+        kin.update_positions(&tree, &[0.7]);
+        for rows in [1usize, 2, 3, 4, 9] {
+            let d = temp_dir(&format!("data{rows}"));
+            write_data(&d, rows);
+            let p = d.join("l.xml");
+            std::fs::write(&p, xml("rod", "f", "rod")).unwrap();
+            let el = ExternalLoads::load(&p, &model, &d).unwrap();
+            let mut data = vec![Vec3::zeros(); el.data_len()];
+            for t in [-0.3, 0.0, 0.1, 0.1234567, 0.35, 0.8, 5.0] {
+                let mut a = AppliedLoads::new(&tree);
+                el.apply(t, &tree, &kin, &mut a);
+                el.data_into(t, &mut data);
+                let mut b = AppliedLoads::new(&tree);
+                el.apply_data(&data, &tree, &kin, &mut b);
+                for (wa, wb) in a.node_wrench.iter().zip(&b.node_wrench) {
+                    for (x, y) in wa.f.iter().chain(wa.m.iter()).zip(wb.f.iter().chain(wb.m.iter())) {
+                        assert_eq!(x.to_bits(), y.to_bits(), "rows {rows}, t {t}");
+                    }
+                }
+            }
+            if rows >= 4 {
+                let table = Table::read(&d.join("push.mot")).unwrap();
+                let Curve::Spline(joint) = &el.forces[0].force.as_ref().unwrap().curves[0] else { panic!("spline expected") };
+                assert!(*joint == DataSpline::natural_cubic(&table.time, &table.columns[0]).unwrap());
+            }
+        }
+    }
+
     #[test]
     fn row_count_selects_the_interpolant() {
         let model = parse_osim(MODEL, Path::new("pend.osim")).unwrap();
