@@ -57,11 +57,26 @@ pub struct MobilizerState {
     pub s_ang: [Vec3; MAX_DOF],
     /// Per mobility: velocity of M's origin in F per unit u, expressed in F.
     pub s_lin: [Vec3; MAX_DOF],
+    /// CustomJoint only (zero otherwise), kept for [`MobilizerKind::bias`] at the same q:
+    /// per transform axis the derivatives of its function by each argument.
+    pub axis_grad: [[f64; MAX_DOF]; 6],
+    /// CustomJoint only: per transform axis the second derivative of a one-argument
+    /// function (0 for other functions).
+    pub axis_d2: [f64; 6],
+    /// CustomJoint only: the three rotation axes after the previous rotations, in F (unit).
+    pub axis_dir: [Vec3; 3],
 }
 
 impl Default for MobilizerState {
     fn default() -> Self {
-        MobilizerState { x_fm: Transform::identity(), s_ang: [Vec3::zeros(); MAX_DOF], s_lin: [Vec3::zeros(); MAX_DOF] }
+        MobilizerState {
+            x_fm: Transform::identity(),
+            s_ang: [Vec3::zeros(); MAX_DOF],
+            s_lin: [Vec3::zeros(); MAX_DOF],
+            axis_grad: [[0.0; MAX_DOF]; 6],
+            axis_d2: [0.0; 6],
+            axis_dir: [Vec3::zeros(); 3],
+        }
     }
 }
 
@@ -149,8 +164,9 @@ impl MobilizerKind {
     }
 
     /// Velocity-product acceleration of M in F (angular, and of M's origin), expressed in F,
-    /// for speeds `u` and zero mobility accelerations.
-    pub fn bias(&self, q: &[f64], u: &[f64], first: usize, st: &MobilizerState) -> (Vec3, Vec3) {
+    /// for speeds `u` and zero mobility accelerations; `st` is `self.state(q, first)` (a
+    /// CustomJoint takes its axis functions' derivatives and rotation axes from it).
+    pub fn bias(&self, _q: &[f64], u: &[f64], first: usize, st: &MobilizerState) -> (Vec3, Vec3) {
         match self {
             MobilizerKind::Weld | MobilizerKind::Pin | MobilizerKind::Slider | MobilizerKind::Ball | MobilizerKind::Free | MobilizerKind::Planar => {
                 // Planar: omega along fixed z, translations along fixed axes: no bias.
@@ -171,22 +187,21 @@ impl MobilizerKind {
                 let n = st.x_fm.rotation * EZ;
                 (Vec3::zeros(), radii_m.component_mul(&w.cross(&w.cross(&n))))
             }
-            MobilizerKind::Custom(axes) => custom_bias(axes, q, u, st),
+            MobilizerKind::Custom(axes) => custom_bias(axes, u, st),
         }
     }
 }
 
-/// Value, per-argument first derivatives, and the velocity-product second derivative
-/// `sum_ij d2f/dqi dqj u_i u_j` of an axis function.
-fn axis_eval(a: &FunctionAxis, q: &[f64], u: Option<&[f64]>) -> (f64, [f64; MAX_DOF], f64) {
+/// Value, per-argument first derivatives, and (one-argument functions; 0 otherwise) the
+/// second derivative of an axis function.
+fn axis_eval(a: &FunctionAxis, q: &[f64]) -> (f64, [f64; MAX_DOF], f64) {
     let mut grad = [0.0; MAX_DOF];
     match a.args.len() {
         0 => (a.function.eval(0.0).value, grad, 0.0),
         1 => {
             let v = a.function.eval(q[a.args[0]]);
             grad[0] = v.d1;
-            let b = u.map_or(0.0, |u| v.d2 * u[a.args[0]] * u[a.args[0]]);
-            (v.value, grad, b)
+            (v.value, grad, v.d2)
         }
         n => {
             let mut x = [0.0; MAX_DOF];
@@ -203,9 +218,12 @@ fn custom_state(axes: &[FunctionAxis; 6], q: &[f64], first: usize, st: &mut Mobi
     let mut r = Mat3::identity();
     let mut p = Vec3::zeros();
     for (i, a) in axes.iter().enumerate() {
-        let (s, grad, _) = axis_eval(a, q, None);
+        let (s, grad, d2) = axis_eval(a, q);
+        st.axis_grad[i] = grad;
+        st.axis_d2[i] = d2;
         if i < 3 {
             let dir = r * a.axis; // axis after the previous rotations, in F
+            st.axis_dir[i] = dir;
             for (k, &arg) in a.args.iter().enumerate() {
                 st.s_ang[arg - first] += dir * grad[k];
             }
@@ -220,22 +238,24 @@ fn custom_state(axes: &[FunctionAxis; 6], q: &[f64], first: usize, st: &mut Mobi
     st.x_fm = Transform::new(r, p);
 }
 
-fn custom_bias(axes: &[FunctionAxis; 6], q: &[f64], u: &[f64], _st: &MobilizerState) -> (Vec3, Vec3) {
-    let mut r = Mat3::identity();
+/// The CustomJoint's bias from the axis derivatives and rotation axes `custom_state` kept.
+fn custom_bias(axes: &[FunctionAxis; 6], u: &[f64], st: &MobilizerState) -> (Vec3, Vec3) {
     let mut omega = Vec3::zeros();
     let mut alpha = Vec3::zeros();
     let mut acc = Vec3::zeros();
     for (i, a) in axes.iter().enumerate() {
-        let (s, grad, sdd) = axis_eval(a, q, Some(u));
+        let grad = &st.axis_grad[i];
+        // The velocity-product second derivative sum_ij d2f/dqi dqj u_i u_j (one-argument
+        // functions only: the others are linear).
+        let sdd = if a.args.len() == 1 { st.axis_d2[i] * u[a.args[0]] * u[a.args[0]] } else { 0.0 };
         let mut sd = 0.0;
         for (k, &arg) in a.args.iter().enumerate() {
             sd += grad[k] * u[arg];
         }
         if i < 3 {
-            let dir = r * a.axis;
+            let dir = st.axis_dir[i];
             alpha += omega.cross(&dir) * sd + dir * sdd;
             omega += dir * sd;
-            r *= axis_angle(&a.axis, s);
         } else {
             acc += a.axis * sdd;
         }
