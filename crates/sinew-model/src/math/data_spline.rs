@@ -591,26 +591,11 @@ impl Fitter {
             (3, 3, 2) => return self.solve_with::<3, 7, 5>(y, c),
             _ => {}
         }
-        let m = self.m as isize;
         let n = y.len();
         band_solve(&self.bwe, y, c, self.m, n);
         // (GCVSPL also computes the trace of the influence matrix here; with error
         // variance 0 it is multiplied by 0 in the criterion and is not needed.)
-        let mut esn = 0.0;
-        let hb = self.b.h;
-        let wb = 2 * hb + 1;
-        let b = &self.b.data;
-        for i in 1..n + 1 {
-            let mut dt = -y[i - 1];
-            let km = -((m - 1).min(i as isize - 1));
-            let kp = (m - 1).min((n - i) as isize);
-            let rb = ((i - 1) * wb + hb) as isize;
-            for l in km..kp + 1 {
-                dt += b[(rb + l) as usize] * c[(i as isize + l - 1) as usize];
-            }
-            esn += dt * dt;
-        }
-        esn / n as f64
+        self.residual(y, c, 1, n) / n as f64
     }
 
     /// [`Self::solve`] with the half order `M` known at compile time (`W = 2M + 1` the width
