@@ -70,6 +70,16 @@ impl Curve {
             Curve::Spline(s) => s.eval(t, 0),
         }
     }
+
+    /// [`Self::eval`] with the knot interval of `t` found (`DataSpline::interval`; every
+    /// spline of one ExternalLoads has the data file's times as knots); `t` not NaN.
+    #[inline]
+    fn eval_in(&self, l: usize, t: f64) -> f64 {
+        match self {
+            Curve::Spline(s) => s.eval_in(l, t, 0),
+            other => other.eval(t),
+        }
+    }
 }
 
 /// Three columns (x, y, z) of the data file.
@@ -141,6 +151,11 @@ impl ExternalForce {
         if let Some(c) = &self.torque {
             out.extend((r_force * c.eval(t)).iter());
         }
+    }
+
+    /// Force (0), point (1) or torque (2) columns, if given.
+    fn part(&self, part: usize) -> Option<&Vec3Curve> {
+        [&self.force, &self.point, &self.torque][part].as_ref()
     }
 
     /// The data columns used (force, point, torque), for reporting.
@@ -263,9 +278,42 @@ impl ExternalLoads {
         }
         let mut labels = vec!["time".to_string()];
         labels.extend(table.labels.iter().cloned());
+        // First pass: which columns the forces use (every other check and its error as in the
+        // second pass). Their splines are then fitted together, one factorisation per trial of
+        // the smoothing parameter for all of them (bit-identical to fitting each alone).
+        let mut used: Vec<usize> = Vec::new();
+        for f in &force_nodes {
+            Self::read_force(*f, model, &labels, &data_file, &mut |i| {
+                used.push(i);
+                Ok(Curve::Constant(0.0))
+            })?;
+        }
+        used.sort_unstable();
+        used.dedup();
+        let column = |i: usize| -> &[f64] {
+            if i == 0 {
+                &table.time
+            } else {
+                &table.columns[i - 1]
+            }
+        };
+        let mut fitted: Vec<Option<Curve>> = vec![None; labels.len()];
+        if table.time.len() >= 4 && used.len() > 1 {
+            let refs: Vec<&[f64]> = used.iter().map(|&i| column(i)).collect();
+            // On an error the second pass fits the columns one by one and reports it there.
+            if let Ok(splines) = DataSpline::natural_cubic_columns(&table.time, &refs) {
+                for (&i, s) in used.iter().zip(splines) {
+                    fitted[i] = Some(Curve::Spline(s));
+                }
+            }
+        }
         let mut forces = Vec::new();
         for f in force_nodes {
-            if let Some(ef) = Self::read_force(f, model, &table, &labels, &data_file)? {
+            let mut curve = |i: usize| match fitted[i].clone() {
+                Some(c) => Ok(c),
+                None => Curve::new(&table.time, column(i)),
+            };
+            if let Some(ef) = Self::read_force(f, model, &labels, &data_file, &mut curve)? {
                 forces.push(ef);
             }
         }
@@ -280,7 +328,14 @@ impl ExternalLoads {
         })
     }
 
-    fn read_force(f: roxmltree::Node, model: &Model, table: &Table, labels: &[String], data_file: &Path) -> Result<Option<ExternalForce>, XmlErr> {
+    /// One `ExternalForce`; `curve(i)` gives the time function of label `i` (0: time).
+    fn read_force(
+        f: roxmltree::Node,
+        model: &Model,
+        labels: &[String],
+        data_file: &Path,
+        curve: &mut dyn FnMut(usize) -> Result<Curve, CurveError>,
+    ) -> Result<Option<ExternalForce>, XmlErr> {
         let mut applies = true;
         let mut body: Option<(roxmltree::Node, String)> = None;
         let mut force_in = None;
@@ -337,7 +392,7 @@ impl ExternalLoads {
             return Err(err(*pnode, format!("ExternalForce '{fname}' specifies a point but no force")));
         }
         let point_expressed_in = if pid.is_some() { frame(point_in, "point_expressed_in_body")? } else { BodyId(0) };
-        let columns = |v: Option<(roxmltree::Node, String)>, what: &str| -> Result<Option<Vec3Curve>, XmlErr> {
+        let mut columns = |v: Option<(roxmltree::Node, String)>, what: &str| -> Result<Option<Vec3Curve>, XmlErr> {
             let Some((n, id)) = v else { return Ok(None) };
             let found: Vec<usize> = labels.iter().enumerate().filter(|(_, l)| l.starts_with(id.as_str())).map(|(i, _)| i).collect();
             if found.len() != 3 {
@@ -354,8 +409,7 @@ impl ExternalLoads {
             }
             let mut curves = Vec::with_capacity(3);
             for &i in &found {
-                let col: &[f64] = if i == 0 { &table.time } else { &table.columns[i - 1] };
-                curves.push(Curve::new(&table.time, col).map_err(|m| err(n, format!("column '{}' of '{}': {m}", labels[i], data_file.display())))?);
+                curves.push(curve(i).map_err(|m| err(n, format!("column '{}' of '{}': {m}", labels[i], data_file.display())))?);
             }
             let curves: [Curve; 3] = curves.try_into().expect("three curves");
             Ok(Some(Vec3Curve { labels: [labels[found[0]].clone(), labels[found[1]].clone(), labels[found[2]].clone()], curves }))
@@ -372,21 +426,59 @@ impl ExternalLoads {
     /// Adds every force's body wrench at time `t` to `loads` (kinematics at the current
     /// positions). Allocation-free.
     pub fn apply(&self, t: f64, tree: &Tree, kin: &KinematicsData, loads: &mut AppliedLoads) {
-        for f in &self.forces {
+        self.apply_with(|_, f, part| f.part(part).map_or_else(Vec3::zeros, |c| c.eval(t)), tree, kin, loads);
+    }
+
+    /// Number of vectors [`Self::data_into`] writes (force, point and torque per force).
+    pub fn data_len(&self) -> usize {
+        3 * self.forces.len()
+    }
+
+    /// The data at time `t` (s), before any frame change: per force its force (N), point (m)
+    /// and torque (N m) in their data frames (zero for parts it does not give), into
+    /// `out[3k..3k + 3]`. With [`Self::apply_data`] the same loads as [`Self::apply`], bit for
+    /// bit, so a caller can keep the data of a time it evaluates again.
+    pub fn data_into(&self, t: f64, out: &mut [Vec3]) {
+        // The splines share the data file's times as knots: one interval search for all.
+        let spline = self.forces.iter().flat_map(|f| (0..3).filter_map(move |p| f.part(p))).flat_map(|c| c.curves.iter()).find_map(|c| match c {
+            Curve::Spline(s) => Some(s),
+            _ => None,
+        });
+        let l = spline.filter(|_| !t.is_nan()).map(|s| s.interval(t));
+        for (k, f) in self.forces.iter().enumerate() {
+            for part in 0..3 {
+                out[3 * k + part] = match (f.part(part), l) {
+                    (None, _) => Vec3::zeros(),
+                    (Some(c), Some(l)) => Vec3::new(c.curves[0].eval_in(l, t), c.curves[1].eval_in(l, t), c.curves[2].eval_in(l, t)),
+                    (Some(c), None) => c.eval(t),
+                };
+            }
+        }
+    }
+
+    /// [`Self::apply`] with the data of [`Self::data_into`] at the time.
+    pub fn apply_data(&self, data: &[Vec3], tree: &Tree, kin: &KinematicsData, loads: &mut AppliedLoads) {
+        self.apply_with(|k, _, part| data[3 * k + part], tree, kin, loads);
+    }
+
+    /// The loads, with `value(k, force, part)` the data vector of force `k`'s part (0 force,
+    /// 1 point, 2 torque) at the time.
+    fn apply_with(&self, value: impl Fn(usize, &ExternalForce, usize) -> Vec3, tree: &Tree, kin: &KinematicsData, loads: &mut AppliedLoads) {
+        for (k, f) in self.forces.iter().enumerate() {
             let node = tree.node_of(f.applied_to);
             let r_force = kin.node_pose[tree.node_of(f.force_expressed_in).idx()].rotation;
-            if let Some(fc) = &f.force {
-                let force_g = r_force * fc.eval(t);
+            if f.force.is_some() {
+                let force_g = r_force * value(k, f, 0);
                 let point_g = match &f.point {
                     // X_G,point_frame * p: the same ground point as the point converted into the
                     // applied body and mapped back to ground.
-                    Some(pc) => kin.node_pose[tree.node_of(f.point_expressed_in).idx()].apply(&pc.eval(t)),
+                    Some(_) => kin.node_pose[tree.node_of(f.point_expressed_in).idx()].apply(&value(k, f, 1)),
                     None => kin.node_pose[node.idx()].translation_m,
                 };
                 loads.add_point_force(node, &point_g, &force_g);
             }
-            if let Some(tc) = &f.torque {
-                loads.node_wrench[node.idx()].m += r_force * tc.eval(t);
+            if f.torque.is_some() {
+                loads.node_wrench[node.idx()].m += r_force * value(k, f, 2);
             }
         }
     }
@@ -492,6 +584,42 @@ mod tests {
             let p_g = if point_in == "ground" { Vec3::new(0.0, py, 0.0) } else { kin.node_pose[1].apply(&Vec3::new(0.0, py, 0.0)) };
             let expect_m = p_g.cross(&Vec3::new(fx, 0.0, 0.0)) + Vec3::new(0.0, 0.0, mz);
             assert!((w.m - expect_m).norm() < 1e-12, "{:?} vs {:?}", w.m, expect_m);
+        }
+    }
+
+    /// The data path (`data_into` + `apply_data`, the forward command's time-keyed cache) gives
+    /// the loads of `apply` bit for bit, for every row count (constant, linear, spline curves),
+    /// inside, outside and at the knots; and the jointly fitted splines equal single fits.
+    #[test]
+    fn data_path_is_bit_identical_to_apply() {
+        let model = parse_osim(MODEL, Path::new("pend.osim")).unwrap();
+        let tree = Tree::new(&model);
+        let mut kin = KinematicsData::new(&tree);
+        kin.update_positions(&tree, &[0.7]);
+        for rows in [1usize, 2, 3, 4, 9] {
+            let d = temp_dir(&format!("data{rows}"));
+            write_data(&d, rows);
+            let p = d.join("l.xml");
+            std::fs::write(&p, xml("rod", "f", "rod")).unwrap();
+            let el = ExternalLoads::load(&p, &model, &d).unwrap();
+            let mut data = vec![Vec3::zeros(); el.data_len()];
+            for t in [-0.3, 0.0, 0.1, 0.1234567, 0.35, 0.8, 5.0] {
+                let mut a = AppliedLoads::new(&tree);
+                el.apply(t, &tree, &kin, &mut a);
+                el.data_into(t, &mut data);
+                let mut b = AppliedLoads::new(&tree);
+                el.apply_data(&data, &tree, &kin, &mut b);
+                for (wa, wb) in a.node_wrench.iter().zip(&b.node_wrench) {
+                    for (x, y) in wa.f.iter().chain(wa.m.iter()).zip(wb.f.iter().chain(wb.m.iter())) {
+                        assert_eq!(x.to_bits(), y.to_bits(), "rows {rows}, t {t}");
+                    }
+                }
+            }
+            if rows >= 4 {
+                let table = Table::read(&d.join("push.mot")).unwrap();
+                let Curve::Spline(joint) = &el.forces[0].force.as_ref().unwrap().curves[0] else { panic!("spline expected") };
+                assert!(*joint == DataSpline::natural_cubic(&table.time, &table.columns[0]).unwrap());
+            }
         }
     }
 

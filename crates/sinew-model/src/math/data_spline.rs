@@ -142,6 +142,14 @@ impl DataSpline {
         Self::fit_columns(3, t, columns)
     }
 
+    /// [`Self::natural_cubic`] of several columns sampled at the same `t` (OpenSim's
+    /// `ExternalForce` data), bit-identical to fitting each alone; shares each trial's
+    /// factorisation as [`Self::natural_quintic_columns`] does. The error names the failing
+    /// column's index.
+    pub fn natural_cubic_columns(t: &[f64], columns: &[&[f64]]) -> Result<Vec<Self>, ColumnSplineError> {
+        Self::fit_columns(2, t, columns)
+    }
+
     /// Degree of the spline (5 or 3).
     pub fn degree(&self) -> usize {
         2 * self.m - 1
@@ -160,7 +168,37 @@ impl DataSpline {
         if t.is_nan() {
             return f64::NAN;
         }
-        let m = self.m;
+        self.eval_in(self.interval(t), t, derivative)
+    }
+
+    /// The knot interval `l` of `t` (1-based: `x_l <= t < x_{l+1}`; 0 before the first knot,
+    /// n at or after the last one), for [`Self::eval_in`]. Splines with the same knots share it.
+    pub fn interval(&self, t: f64) -> usize {
+        let n = self.x.len();
+        if t < self.x[0] {
+            0
+        } else if t >= self.x[n - 1] {
+            n
+        } else {
+            self.x.partition_point(|&v| v <= t)
+        }
+    }
+
+    /// [`Self::eval`] with the interval `l = self.interval(t)` already found (e.g. once for
+    /// several splines on the same knots); the same value bit for bit. `t` must not be NaN.
+    #[inline]
+    pub fn eval_in(&self, l: usize, t: f64, derivative: usize) -> f64 {
+        match self.m {
+            2 => self.eval_with::<2>(l, t, derivative),
+            _ => self.eval_with::<3>(l, t, derivative),
+        }
+    }
+
+    /// [`Self::eval_in`] for half order `M` known at compile time.
+    #[inline(always)]
+    fn eval_with<const M: usize>(&self, l: usize, t: f64, derivative: usize) -> f64 {
+        let m = M;
+        debug_assert_eq!(m, self.m);
         let n = self.x.len();
         let m2 = 2 * m;
         if derivative >= m2 {
@@ -168,16 +206,6 @@ impl DataSpline {
         }
         let x = |i: usize| self.x[i - 1]; // 1-based knots
         let c = |i: usize| self.c[i - 1]; // 1-based coefficients
-
-        // Interval l (1-based): x_l <= t < x_{l+1}; 0 before the first knot, n at
-        // or after the last one.
-        let l = if t < self.x[0] {
-            0
-        } else if t >= self.x[n - 1] {
-            n
-        } else {
-            self.x.partition_point(|&v| v <= t)
-        };
 
         let ider = derivative;
         let k = m2 - ider; // order of the polynomial piece still to evaluate
@@ -294,22 +322,24 @@ impl DataSpline {
         let mut r2 = r1 * 2.0;
         let err = |source| ColumnSplineError { column: 0, source };
         fitter.counted_factor(r2, &mut fits).map_err(err)?;
-        let all: Vec<usize> = (0..k).collect();
-        fitter.solve_columns(columns, &mut coef, &all, |j, g| gf2[j] = g);
-        // The columns still on the shared halving sequence.
-        let mut active = all;
+        for j in 0..k {
+            gf2[j] = fitter.solve(columns[j], &mut coef[j]);
+        }
         loop {
             let p_used = fitter.counted_factor(r1, &mut fits).map_err(err)?;
             let mut on = 0;
-            fitter.solve_columns(columns, &mut coef, &active, |j, gf1| {
+            for j in 0..k {
+                if left[j].is_some() {
+                    continue;
+                }
+                let gf1 = fitter.solve(columns[j], &mut coef[j]);
                 if gf1 > gf2[j] {
                     left[j] = Some((r1, r2, gf2[j]));
                 } else {
                     gf2[j] = gf1;
                     on += 1;
                 }
-            });
-            active.retain(|&j| left[j].is_none());
+            }
             if p_used <= 0.0 || on == 0 {
                 break;
             }
@@ -317,14 +347,14 @@ impl DataSpline {
             r1 /= 2.0;
         }
         // The final fits: at the clamped parameter for the columns that stayed on the shared
-        // sequence, after their own search for the others. The factorisation at `r1` is the
-        // one the loop left in place (the solves do not change it): GCVSPL forms it again,
-        // here it is only counted against the trial budget.
-        fits += 1;
-        if fits > MAX_FITS {
-            return Err(err(SplineError::NoTermination));
+        // sequence (one factorisation), after their own search for the others.
+        let final_shared = r1;
+        fitter.counted_factor(final_shared, &mut fits).map_err(err)?;
+        for j in 0..k {
+            if left[j].is_none() {
+                fitter.solve(columns[j], &mut coef[j]);
+            }
         }
-        fitter.solve_columns(columns, &mut coef, &active, |_, _| {});
         for j in 0..k {
             if let Some((a, b, g)) = left[j] {
                 let mut own = fits;
@@ -462,16 +492,14 @@ impl Fitter {
         let (hb, hw) = (self.b.h, self.we.h);
         let (wb, ww) = (2 * hb + 1, 2 * hw + 1);
         let (b, we, bwe) = (&self.b.data, &self.we.data, &mut self.bwe.data);
-        let mu = self.m;
+        match (m, hb, hw) {
+            (2, 1, 2) => form_interior::<2, 3, 5>(b, we, bwe, dp, n),
+            (3, 2, 3) => form_interior::<3, 5, 7>(b, we, bwe, dp, n),
+            _ => {}
+        }
+        let interior = |i: usize| matches!((m, hb, hw), (2, 1, 2) | (3, 2, 3)) && i > m as usize && i + (m as usize) <= n;
         for i in 1..n + 1 {
-            if i > mu && i + mu <= n {
-                // Interior row: the whole band row, the same sums as the loop below.
-                let (out, wrow, brow) = (&mut bwe[(i - 1) * ww..i * ww], &we[(i - 1) * ww..i * ww], &b[(i - 1) * wb..i * wb]);
-                out[0] = dp * wrow[0];
-                out[2 * mu] = dp * wrow[2 * mu];
-                for ((o, w), bv) in out[1..2 * mu].iter_mut().zip(&wrow[1..2 * mu]).zip(brow) {
-                    *o = bv + dp * w;
-                }
+            if interior(i) {
                 continue;
             }
             let km = -(m.min(i as isize - 1));
@@ -558,68 +586,132 @@ impl Fitter {
 
     /// With the current factorisation: the coefficients `c` for data `y` and the criterion.
     fn solve(&self, y: &[f64], c: &mut [f64]) -> f64 {
-        let [g] = self.solve_k([y], [c]);
-        g
-    }
-
-    /// [`Self::solve`] for `K` data columns side by side: each column's operations are those of
-    /// [`Self::solve`] in the same order (bit-identical); the substitutions are recurrences, so
-    /// two columns in one loop keep two independent dependency chains in flight.
-    fn solve_k<const K: usize>(&self, y: [&[f64]; K], c: [&mut [f64]; K]) -> [f64; K] {
-        let m = self.m as isize;
-        let n = y[0].len();
-        let mut c = c;
-        band_solve_k(&self.bwe, &y, &mut c, self.m, n);
+        match (self.m, self.bwe.h, self.b.h) {
+            (2, 2, 1) => return self.solve_with::<2, 5, 3>(y, c),
+            (3, 3, 2) => return self.solve_with::<3, 7, 5>(y, c),
+            _ => {}
+        }
+        let n = y.len();
+        band_solve(&self.bwe, y, c, self.m, n);
         // (GCVSPL also computes the trace of the influence matrix here; with error
         // variance 0 it is multiplied by 0 in the criterion and is not needed.)
-        let mut esn = [0.0; K];
+        self.residual(y, c, 1, n) / n as f64
+    }
+
+    /// [`Self::solve`] with the half order `M` known at compile time (`W = 2M + 1` the width
+    /// of `B + p·WE`, `WB = 2M - 1` that of B): the interior rows, whose loops run full
+    /// length, index fixed-size windows; the first and last rows take the general loops. The
+    /// same operations in the same order as [`band_solve`] and the general residual loop.
+    fn solve_with<const M: usize, const W: usize, const WB: usize>(&self, y: &[f64], c: &mut [f64]) -> f64 {
+        let n = y.len();
+        if n < 2 * M + 2 {
+            let m = self.m;
+            band_solve(&self.bwe, y, c, m, n);
+            return self.residual(y, c, 1, n) / n as f64;
+        }
+        let h = M;
+        let d = &self.bwe.data;
+        // Forward substitution (unit lower factor).
+        c[0] = y[0];
+        for i in 2..M + 1 {
+            let mi = i - 1;
+            let start = (i - 1) * W + h - mi;
+            let mut v = y[i - 1];
+            for l in 1..mi + 1 {
+                v -= d[start + mi - l] * c[i - 1 - l];
+            }
+            c[i - 1] = v;
+        }
+        for i in M + 1..n + 1 {
+            let start = (i - 1) * W + h - M;
+            let lower: &[f64; M] = d[start..start + M].try_into().expect("band row");
+            let prev: &[f64; M] = c[i - 1 - M..i - 1].try_into().expect("previous coefficients");
+            let mut v = y[i - 1];
+            for l in 1..M + 1 {
+                v -= lower[M - l] * prev[M - l];
+            }
+            c[i - 1] = v;
+        }
+        // Back substitution (the upper factor D·U).
+        c[n - 1] /= d[(n - 1) * W + h];
+        for i in (n - M + 1..n).rev() {
+            let row = (i - 1) * W + h;
+            let mi = n - i;
+            let mut v = c[i - 1];
+            for l in 1..mi + 1 {
+                v -= d[row + l] * c[i - 1 + l];
+            }
+            c[i - 1] = v / d[row];
+        }
+        for i in (1..n - M + 1).rev() {
+            let row = (i - 1) * W + h;
+            let upper: &[f64; M] = d[row + 1..row + 1 + M].try_into().expect("band row");
+            let next: &[f64; M] = c[i..i + M].try_into().expect("next coefficients");
+            let mut v = c[i - 1];
+            for l in 1..M + 1 {
+                v -= upper[l - 1] * next[l - 1];
+            }
+            c[i - 1] = v / d[row];
+        }
+        // The criterion: mean squared residual of B·c against y, summed in row order.
+        let hb = M - 1;
+        let b = &self.b.data;
+        let mut esn = self.residual(y, c, 1, M - 1);
+        for i in M..n - M + 2 {
+            let rb = (i - 1) * WB;
+            let row: &[f64; WB] = b[rb..rb + WB].try_into().expect("basis row");
+            let ci: &[f64; WB] = c[i - 1 - hb..i + hb].try_into().expect("coefficients");
+            let mut dt = -y[i - 1];
+            for k in 0..WB {
+                dt += row[k] * ci[k];
+            }
+            esn += dt * dt;
+        }
+        esn = self.residual_from(esn, y, c, n - M + 2, n);
+        esn / n as f64
+    }
+
+    /// Sum of squared residuals `(B·c − y)_i` for rows `first..=last` (1-based), from 0.
+    fn residual(&self, y: &[f64], c: &[f64], first: usize, last: usize) -> f64 {
+        self.residual_from(0.0, y, c, first, last)
+    }
+
+    /// [`Self::residual`] added to `esn` row by row.
+    fn residual_from(&self, mut esn: f64, y: &[f64], c: &[f64], first: usize, last: usize) -> f64 {
+        let m = self.m as isize;
+        let n = y.len();
         let hb = self.b.h;
         let wb = 2 * hb + 1;
         let b = &self.b.data;
-        let mu = self.m;
-        for i in 1..n + 1 {
-            if i >= mu && i + mu <= n + 1 {
-                // Interior row: the whole band row, summed in the order of the loop below.
-                let brow = &b[(i - 1) * wb..i * wb];
-                for j in 0..K {
-                    let mut dt = -y[j][i - 1];
-                    for (bv, cv) in brow.iter().zip(&c[j][i - mu..i + mu - 1]) {
-                        dt += bv * cv;
-                    }
-                    esn[j] += dt * dt;
-                }
-                continue;
-            }
+        for i in first..last + 1 {
+            let mut dt = -y[i - 1];
             let km = -((m - 1).min(i as isize - 1));
             let kp = (m - 1).min((n - i) as isize);
             let rb = ((i - 1) * wb + hb) as isize;
-            for j in 0..K {
-                let mut dt = -y[j][i - 1];
-                for l in km..kp + 1 {
-                    dt += b[(rb + l) as usize] * c[j][(i as isize + l - 1) as usize];
-                }
-                esn[j] += dt * dt;
+            for l in km..kp + 1 {
+                dt += b[(rb + l) as usize] * c[(i as isize + l - 1) as usize];
             }
+            esn += dt * dt;
         }
-        esn.map(|e| e / n as f64)
+        esn
     }
+}
 
-    /// [`Self::solve`] for the columns `which` (in order, two at a time): the criterion of each
-    /// goes to `gf(j, value)`.
-    fn solve_columns(&self, columns: &[&[f64]], coef: &mut [Vec<f64>], which: &[usize], mut gf: impl FnMut(usize, f64)) {
-        let mut pairs = which.chunks_exact(2);
-        for pair in pairs.by_ref() {
-            let (j0, j1) = (pair[0], pair[1]);
-            debug_assert!(j0 < j1);
-            let (lo, hi) = coef.split_at_mut(j1);
-            let [g0, g1] = self.solve_k([columns[j0], columns[j1]], [&mut lo[j0], &mut hi[0]]);
-            gf(j0, g0);
-            gf(j1, g1);
+/// The interior rows `i ∈ M+1 ..= n−M` of `B + dp·WE` (all 2M+1 entries in the band) with the
+/// widths known at compile time (`WB = 2M − 1` of B, `W = 2M + 1` of WE): the same
+/// expressions as [`Fitter::factor`]'s general loop, which fills the other rows.
+fn form_interior<const M: usize, const WB: usize, const W: usize>(b: &[f64], we: &[f64], bwe: &mut [f64], dp: f64, n: usize) {
+    for i in M + 1..n.saturating_sub(M) + 1 {
+        let rw = (i - 1) * W;
+        let rb = (i - 1) * WB;
+        let wrow: &[f64; W] = we[rw..rw + W].try_into().expect("penalty row");
+        let brow: &[f64; WB] = b[rb..rb + WB].try_into().expect("basis row");
+        let out: &mut [f64; W] = (&mut bwe[rw..rw + W]).try_into().expect("band row");
+        out[0] = dp * wrow[0];
+        for k in 1..W - 1 {
+            out[k] = brow[k - 1] + dp * wrow[k];
         }
-        for &j in pairs.remainder() {
-            let g = self.solve(columns[j], &mut coef[j]);
-            gf(j, g);
-        }
+        out[W - 1] = dp * wrow[W - 1];
     }
 }
 
@@ -869,44 +961,35 @@ fn band_ldu_rows(e: &mut Band, m: usize, first: usize, last: usize, n: usize) {
     }
 }
 
-/// Solves `L·(D·U)·c = y` with the factors from [`band_ldu`], for `K` columns side by side
-/// (each column's operations in the order of the one-column solve).
-fn band_solve_k<const K: usize>(e: &Band, y: &[&[f64]; K], c: &mut [&mut [f64]; K], m: usize, n: usize) {
+/// Solves `L·(D·U)·c = y` with the factors from [`band_ldu`].
+fn band_solve(e: &Band, y: &[f64], c: &mut [f64], m: usize, n: usize) {
     let h = e.h;
     let w = 2 * h + 1;
     let d = &e.data;
-    for j in 0..K {
-        c[j][0] = y[j][0];
-    }
+    c[0] = y[0];
     for i in 2..n + 1 {
         let mi = m.min(i - 1);
         let start = (i - 1) * w + h - mi;
         let lower = &d[start..start + mi];
-        for j in 0..K {
-            let prev = &c[j][i - 1 - mi..i - 1];
-            let mut v = y[j][i - 1];
-            // l = 1..=mi: lower[mi - l] * c[i - 1 - l] = lower[mi - l] * prev[mi - l]
-            for l in 1..mi + 1 {
-                v -= lower[mi - l] * prev[mi - l];
-            }
-            c[j][i - 1] = v;
+        let prev = &c[i - 1 - mi..i - 1];
+        let mut v = y[i - 1];
+        // l = 1..=mi: lower[mi - l] * c[i - 1 - l] = lower[mi - l] * prev[mi - l]
+        for l in 1..mi + 1 {
+            v -= lower[mi - l] * prev[mi - l];
         }
+        c[i - 1] = v;
     }
-    for j in 0..K {
-        c[j][n - 1] /= d[(n - 1) * w + h];
-    }
+    c[n - 1] /= d[(n - 1) * w + h];
     for i in (1..n).rev() {
         let row = (i - 1) * w + h;
         let mi = m.min(n - i);
         let upper = &d[row + 1..row + 1 + mi];
-        for j in 0..K {
-            let mut v = c[j][i - 1];
-            let next = &c[j][i..i + mi];
-            for l in 1..mi + 1 {
-                v -= upper[l - 1] * next[l - 1];
-            }
-            c[j][i - 1] = v / d[row];
+        let mut v = c[i - 1];
+        let next = &c[i..i + mi];
+        for l in 1..mi + 1 {
+            v -= upper[l - 1] * next[l - 1];
         }
+        c[i - 1] = v / d[row];
     }
 }
 
@@ -951,6 +1034,11 @@ mod tests {
         for (j, c) in cols.iter().enumerate() {
             let one = DataSpline::natural_quintic(&t, c).unwrap();
             assert!(one == many[j], "column {j} differs");
+        }
+        let many = DataSpline::natural_cubic_columns(&t, &refs).unwrap();
+        for (j, c) in cols.iter().enumerate() {
+            let one = DataSpline::natural_cubic(&t, c).unwrap();
+            assert!(one == many[j], "cubic column {j} differs");
         }
         // Errors name the column.
         let mut bad = cols.clone();
